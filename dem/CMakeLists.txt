@@ -1,0 +1,13 @@
+# mesogran_dem: the DEM engine. Needs only Eigen: no deal.II, no HDF5.
+add_library(mesogran_dem
+  error.cpp grains.cpp neighbor_list.cpp forces.cpp integrator.cpp timestep.cpp
+  simulation.cpp packing.cpp)
+target_include_directories(mesogran_dem PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(mesogran_dem PUBLIC Eigen3::Eigen)
+target_compile_features(mesogran_dem PUBLIC cxx_std_17)
+set_target_properties(mesogran_dem PROPERTIES CXX_STANDARD 20)
+target_compile_options(mesogran_dem PRIVATE ${MESOGRAN_WARNINGS})
+
+if(NOT MESOGRAN_SANITIZE)
+  # add_subdirectory(io)
+endif()

@@ -1,0 +1,14 @@
+#include "dem/error.hpp"
+
+namespace mesogran {
+
+std::string InputError::where() const {
+  std::string s;
+  if (!file_.empty()) s += file_ + ":";
+  if (line_ > 0) s += std::to_string(line_) + ":";
+  if (!s.empty()) s += " ";
+  if (!key_.empty()) s += "'" + key_ + "': ";
+  return s + what();
+}
+
+} // namespace mesogran

@@ -1,0 +1,54 @@
+// Error handling in two kinds, after MFEM's general/error.hpp:
+//  - checks that always run, for what a user can get wrong (input, numerical blow-up);
+//  - debug-only invariants (MESOGRAN_ASSERT), compiled out of Release builds.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace mesogran {
+
+// Bad user input; where() names the file, line and key when known.
+class InputError : public std::runtime_error {
+public:
+  InputError(const std::string& what, std::string file = {}, int line = 0, std::string key = {})
+      : std::runtime_error(what), file_(std::move(file)), line_(line), key_(std::move(key)) {}
+  const std::string& file() const { return file_; }
+  int line() const { return line_; }
+  const std::string& key() const { return key_; }
+  // "file:line: key: what", omitting the parts that are unknown.
+  std::string where() const;
+
+private:
+  std::string file_;
+  int line_;
+  std::string key_;
+};
+
+// The simulation left its domain of validity (NaN, overlap blow-up, lost grain, dt too large).
+class NumericalError : public std::runtime_error {
+public:
+  using std::runtime_error::runtime_error;
+};
+
+} // namespace mesogran
+
+// Always-on check of user input or run-time state.
+#define MESOGRAN_REQUIRE(cond, msg)                                                                \
+  do {                                                                                             \
+    if (!(cond)) throw ::mesogran::InputError(msg);                                                \
+  } while (false)
+
+#ifdef NDEBUG
+#define MESOGRAN_ASSERT(cond) ((void)0)
+#else
+#include <cstdio>
+#include <cstdlib>
+#define MESOGRAN_ASSERT(cond)                                                                      \
+  do {                                                                                             \
+    if (!(cond)) {                                                                                 \
+      std::fprintf(stderr, "%s:%d: invariant failed: %s\n", __FILE__, __LINE__, #cond);           \
+      std::abort();                                                                                \
+    }                                                                                              \
+  } while (false)
+#endif

@@ -1,0 +1,178 @@
+#include "dem/forces.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace mesogran::dem {
+
+namespace {
+
+// One kernel for all cases; Periodic adds the image shift and the affine velocity L d,
+// Damped adds the optional dashpot. Both are compile-time so the common case stays lean.
+template <bool Periodic, bool Damped>
+void pair_kernel(Grains& g, PairList& pl, const LinearCoulombLaw& law, const Cell& cell, double dt,
+                 ForceTally& tally) {
+  const std::size_t n = g.size();
+  const double* __restrict x = g.x.data();
+  const double* __restrict y = g.y.data();
+  const double* __restrict vx = g.vx.data();
+  const double* __restrict vy = g.vy.data();
+  const double* __restrict w = g.w.data();
+  const double* __restrict r = g.r.data();
+  const double* __restrict m = g.m.data();
+  double* __restrict fx = g.fx.data();
+  double* __restrict fy = g.fy.data();
+  double* __restrict tq = g.tq.data();
+  const std::uint32_t* __restrict start = pl.start.data();
+  const std::uint32_t* __restrict jj = pl.j.data();
+  const std::int8_t* __restrict kxs = pl.kx.data();
+  const std::int8_t* __restrict kys = pl.ky.data();
+  double* __restrict ut = pl.ut.data();
+
+  const double two_e = 2.0 * law.normal.young;
+  const double alpha = law.tangential.stiffness_ratio;
+  const double mu = law.friction;
+  const double h00 = cell.h(0, 0), h01 = cell.h(0, 1), h10 = cell.h(1, 0), h11 = cell.h(1, 1);
+  const double L00 = cell.L(0, 0), L01 = cell.L(0, 1), L10 = cell.L(1, 0), L11 = cell.L(1, 1);
+
+  double plastic = 0, viscous = 0, elastic = 0, max_ratio = 0, sum_force = 0;
+  double s00 = 0, s01 = 0, s10 = 0, s11 = 0;
+  long contacts = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double xi = x[i], yi = y[i], ri = r[i], vxi = vx[i], vyi = vy[i], wi = w[i];
+    double fxi = 0, fyi = 0, tqi = 0;
+    for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
+      const std::uint32_t j = jj[k];
+      double dx = x[j] - xi, dy = y[j] - yi;
+      if constexpr (Periodic) {
+        const double kx = kxs[k], ky = kys[k];
+        dx += h00 * kx + h01 * ky;
+        dy += h10 * kx + h11 * ky;
+      }
+      const double rj = r[j];
+      const double rs = ri + rj;
+      const double d2 = dx * dx + dy * dy;
+      if (d2 >= rs * rs) {
+        ut[k] = 0.0; // contact lost: its history ends (2.15 restarts from zero)
+        continue;
+      }
+      const double dist = std::sqrt(d2);
+      const double inv = 1.0 / dist;
+      const double nx = dx * inv, ny = dy * inv; // n from i to j (2.11)
+      const double delta = rs - dist;            // (2.8)
+      const double kn = two_e * ri * rj / rs;    // (2.7)
+      const double kt = alpha * kn;              // (2.10)
+      double dvx = vx[j] - vxi, dvy = vy[j] - vyi;
+      if constexpr (Periodic) {
+        dvx += L00 * dx + L01 * dy;
+        dvy += L10 * dx + L11 * dy;
+      }
+      const double ai = ri - 0.5 * delta, aj = rj - 0.5 * delta; // lever arms to x_c (2.12)
+      const double vt = -ny * dvx + nx * dvy - ai * wi - aj * w[j]; // v_1/2 . t (2.13)
+      const double fn_el = LinearNormal::force(kn, delta);          // (2.6)
+      double fn = fn_el;
+      if constexpr (Damped) {
+        const double meff = m[i] * m[j] / (m[i] + m[j]);
+        const double vn = -(dvx * nx + dvy * ny);
+        const double fd = law.damping.force(kn, meff, vn);
+        viscous += fd * vn * dt;
+        fn = std::max(0.0, fn_el + fd);
+      } else {
+        (void)m;
+      }
+      const double ft = CoulombTangential::update(ut[k], vt * dt, kt, fn_el, mu, plastic); // (2.14-2.16)
+      elastic += 0.5 * (fn_el * delta + kt * ut[k] * ut[k]); // (3.14)
+      const double Fx = fn * nx - ft * ny, Fy = fn * ny + ft * nx; // on j
+      fx[j] += Fx;
+      fy[j] += Fy;
+      tq[j] -= aj * ft;
+      fxi -= Fx;
+      fyi -= Fy;
+      tqi -= ai * ft;
+      s00 += Fx * dx;
+      s01 += Fx * dy;
+      s10 += Fy * dx;
+      s11 += Fy * dy;
+      sum_force += std::sqrt(fn * fn + ft * ft);
+      max_ratio = std::max(max_ratio, delta / std::min(ri, rj));
+      ++contacts;
+    }
+    fx[i] += fxi;
+    fy[i] += fyi;
+    tq[i] += tqi;
+  }
+  tally.plastic += plastic;
+  tally.viscous += viscous;
+  tally.elastic += elastic;
+  tally.sum_force += sum_force;
+  tally.max_overlap_ratio = std::max(tally.max_overlap_ratio, max_ratio);
+  tally.contacts += contacts;
+  tally.fabric_stress(0, 0) += s00;
+  tally.fabric_stress(0, 1) += s01;
+  tally.fabric_stress(1, 0) += s10;
+  tally.fabric_stress(1, 1) += s11;
+}
+
+} // namespace
+
+void pair_forces(Grains& g, PairList& pairs, const LinearCoulombLaw& law, const Cell& cell,
+                 double dt, ForceTally& tally) {
+  const bool periodic = cell.any_periodic();
+  const bool damped = law.damping.active();
+  if (periodic && damped) pair_kernel<true, true>(g, pairs, law, cell, dt, tally);
+  else if (periodic) pair_kernel<true, false>(g, pairs, law, cell, dt, tally);
+  else if (damped) pair_kernel<false, true>(g, pairs, law, cell, dt, tally);
+  else pair_kernel<false, false>(g, pairs, law, cell, dt, tally);
+}
+
+void wall_forces(Grains& g, std::vector<Wall>& walls, const LinearCoulombLaw& law, double dt,
+                 ForceTally& tally) {
+  const double alpha = law.tangential.stiffness_ratio;
+  for (Wall& wall : walls) {
+    wall.force_normal = wall.force_tangent = wall.stiffness = 0;
+    wall.n_contacts = 0;
+    const double s = wall.side;
+    const std::vector<double>& c = wall.axis == 0 ? g.x : g.y;
+    // n from grain to wall = -s e_axis; t = ez x n.
+    const double nx = wall.axis == 0 ? -s : 0.0, ny = wall.axis == 1 ? -s : 0.0;
+    const double tx = -ny, ty = nx;
+    const double vwx = wall.axis == 0 ? wall.velocity : 0.0, vwy = wall.axis == 1 ? wall.velocity : 0.0;
+    for (std::size_t q = 0; q < wall.candidates.size(); ++q) {
+      const std::uint32_t i = wall.candidates[q];
+      const double ri = g.r[i];
+      const double delta = ri - s * (c[i] - wall.position);
+      if (delta <= 0) {
+        wall.ut[q] = 0.0;
+        continue;
+      }
+      const double kn = law.normal.wall_stiffness(ri); // (2.7), r2 -> infinity
+      const double kt = alpha * kn;
+      const double ai = ri - 0.5 * delta;
+      const double vt = (vwx - g.vx[i]) * tx + (vwy - g.vy[i]) * ty - ai * g.w[i];
+      const double fn = LinearNormal::force(kn, delta);
+      double fn_tot = fn;
+      if (law.damping.active()) {
+        const double vn = (g.vx[i] - vwx) * nx + (g.vy[i] - vwy) * ny;
+        const double fd = law.damping.force(kn, g.m[i], vn);
+        tally.viscous += fd * vn * dt;
+        fn_tot = std::max(0.0, fn + fd);
+      }
+      const double ft = CoulombTangential::update(wall.ut[q], vt * dt, kt, fn, wall.friction,
+                                                  tally.plastic);
+      tally.elastic += 0.5 * (fn * delta + kt * wall.ut[q] * wall.ut[q]);
+      const double Fx = fn_tot * nx + ft * tx, Fy = fn_tot * ny + ft * ty; // on the wall
+      g.fx[i] -= Fx;
+      g.fy[i] -= Fy;
+      g.tq[i] -= ai * ft;
+      wall.force_normal += fn_tot;
+      wall.force_tangent += ft;
+      wall.stiffness += kn;
+      ++wall.n_contacts;
+      tally.sum_force += std::sqrt(fn_tot * fn_tot + ft * ft);
+      tally.max_overlap_ratio = std::max(tally.max_overlap_ratio, delta / ri);
+      ++tally.wall_contacts;
+    }
+  }
+}
+
+} // namespace mesogran::dem

@@ -1,0 +1,35 @@
+// Contact force evaluation: grain-grain pairs from the Verlet list and grain-wall contacts.
+#pragma once
+
+#include <vector>
+
+#include "dem/cell.hpp"
+#include "dem/contact_law.hpp"
+#include "dem/grains.hpp"
+#include "dem/neighbor_list.hpp"
+#include "dem/walls.hpp"
+
+namespace mesogran::dem {
+
+// What one force pass measured, summed over contacts.
+struct ForceTally {
+  double plastic = 0;   // slip dissipation of this step (3.17), J
+  double viscous = 0;   // dashpot dissipation of this step, J
+  double elastic = 0;   // stored elastic energy (3.14), J
+  double max_overlap_ratio = 0; // max delta / min(r1, r2)
+  double sum_force = 0; // sum of |F_c| over contacts, for the unbalanced force (2.30)
+  long contacts = 0;    // grain-grain contacts
+  long wall_contacts = 0;
+  Eigen::Matrix2d fabric_stress = Eigen::Matrix2d::Zero(); // sum f (x) l over pair contacts, N m
+};
+
+// Adds grain-grain contact forces and torques to g.fx, g.fy, g.tq and updates contact state.
+// dt is the step that led to the current positions (used for the tangential increment 2.14).
+void pair_forces(Grains& g, PairList& pairs, const LinearCoulombLaw& law, const Cell& cell,
+                 double dt, ForceTally& tally);
+
+// Adds grain-wall forces and fills each wall's force, stiffness and contact count.
+void wall_forces(Grains& g, std::vector<Wall>& walls, const LinearCoulombLaw& law, double dt,
+                 ForceTally& tally);
+
+} // namespace mesogran::dem

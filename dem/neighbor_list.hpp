@@ -1,0 +1,48 @@
+// Verlet pair list with skin, built on a cell grid, and the contact state stored beside it:
+// entry k of the list holds the pair (i, j>i), the periodic image of j and the tangential
+// displacement u_t of the contact (2.15). History survives rebuilds and grain reordering.
+#pragma once
+
+#include <Eigen/Dense>
+#include <cstdint>
+#include <vector>
+
+#include "dem/cell.hpp"
+#include "dem/grains.hpp"
+#include "dem/walls.hpp"
+
+namespace mesogran::dem {
+
+struct PairList {
+  std::vector<std::uint32_t> start; // CSR row offsets, size n+1
+  std::vector<std::uint32_t> j;     // partner, j > i
+  std::vector<std::int8_t> kx, ky;  // image of j: d = x_j - x_i + h (kx, ky)
+  std::vector<double> ut;           // tangential displacement along t = ez x n, m (0: no contact)
+  std::vector<double> x_ref, y_ref; // positions at the last build, for the skin criterion
+  Eigen::Matrix2d h_ref = Eigen::Matrix2d::Identity();
+  double skin = 0;                  // m
+  long builds = 0;
+
+  std::size_t size() const { return j.size(); }
+};
+
+struct NeighborSettings {
+  double skin = 0;          // m, extra reach of the list beyond r_i + r_j
+  bool sort_grains = true;  // reorder grains along the grid at each build (cache locality)
+};
+
+// Rebuilds the pair list and the wall candidate lists, wrapping periodic positions and
+// (optionally) reordering the grains; contact history is carried over.
+void build_neighbors(Grains& g, std::vector<Wall>& walls, Cell& cell, PairList& pairs,
+                     const NeighborSettings& settings);
+
+// True when some pair may have come within contact range unseen since the last build.
+bool needs_rebuild(const Grains& g, const std::vector<Wall>& walls, const Cell& cell,
+                   const PairList& pairs);
+
+// Reference all-pairs search (O(n^2)), for tests: pairs (i<j) closer than r_i + r_j + skin.
+std::vector<std::pair<std::uint32_t, std::uint32_t>> brute_force_pairs(const Grains& g,
+                                                                       const Cell& cell,
+                                                                       double skin);
+
+} // namespace mesogran::dem

@@ -1,0 +1,79 @@
+#include "dem/packing.hpp"
+
+#include <cmath>
+#include <random>
+
+#include "dem/error.hpp"
+
+namespace mesogran::dem {
+
+Box make_cloud(Simulation& sim, const CloudSpec& spec) {
+  Grains& g = sim.grains;
+  sim.thickness = spec.thickness;
+  MESOGRAN_REQUIRE(spec.count > 0, "number of grains must be positive");
+  MESOGRAN_REQUIRE(spec.mean_radius > 0, "mean radius must be positive");
+  MESOGRAN_REQUIRE(spec.size_ratio >= 1, "size ratio Dmax/Dmin must be >= 1");
+  MESOGRAN_REQUIRE(spec.aspect > 0, "box aspect must be positive");
+  MESOGRAN_REQUIRE(spec.thickness > 0, "thickness must be positive");
+  const double rmin = 2.0 * spec.mean_radius / (1.0 + spec.size_ratio);
+  const double rmax = spec.size_ratio * rmin;
+  const double site = 2.0 * rmax * (1.0 + spec.gap);
+  const long nx = std::max(1L, std::lround(std::sqrt(static_cast<double>(spec.count) / spec.aspect)));
+  const long ny = (spec.count + nx - 1) / nx;
+  std::mt19937_64 rng(spec.seed);
+  auto uniform = [&rng]() { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  Box box{0.0, static_cast<double>(nx) * site, 0.0, static_cast<double>(ny) * site};
+  for (long k = 0; k < spec.count; ++k) {
+    const double r = rmin + (rmax - rmin) * uniform();
+    const double room = 0.5 * site - r; // jitter that keeps the grain inside its site
+    const double cx = (static_cast<double>(k % nx) + 0.5) * site + room * (2 * uniform() - 1);
+    const double cy = (static_cast<double>(k / nx) + 0.5) * site + room * (2 * uniform() - 1);
+    g.add(cx, cy, r, spec.density, spec.mass_model, spec.thickness);
+  }
+  return box;
+}
+
+void add_box_walls(Simulation& sim, const Box& box, double wall_friction) {
+  auto wall = [&](const char* name, int axis, int side, double pos) {
+    Wall w;
+    w.name = name;
+    w.axis = axis;
+    w.side = side;
+    w.position = pos;
+    w.friction = wall_friction;
+    sim.walls.push_back(w);
+  };
+  wall("left", 0, +1, box.x0);
+  wall("right", 0, -1, box.x1);
+  wall("bottom", 1, +1, box.y0);
+  wall("top", 1, -1, box.y1);
+}
+
+void make_hex_lattice(Simulation& sim, int nx, int ny, double r, double a, double density,
+                      MassModel model) {
+  MESOGRAN_REQUIRE(ny % 2 == 0, "hexagonal lattice needs an even number of rows");
+  const double row = a * std::sqrt(3.0) / 2.0;
+  sim.cell.periodic_x = sim.cell.periodic_y = true;
+  sim.cell.h << nx * a, 0.0, 0.0, ny * row;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i)
+      sim.grains.add((i + 0.5 * (j % 2) + 0.25) * a, (j + 0.5) * row, r, density, model, sim.thickness);
+}
+
+long compress_isotropic(Simulation& sim, double p, double tolerance, double ufb, long max_steps) {
+  for (Wall& w : sim.walls) {
+    w.control = WallControl::kStress;
+    w.target_stress = p;
+  }
+  long s = 0;
+  for (; s < max_steps; ++s) {
+    sim.advance();
+    if (s % 50 != 0) continue;
+    bool ok = sim.unbalanced_force() < ufb;
+    for (const Wall& w : sim.walls) ok = ok && std::fabs(w.stress - p) < tolerance * p;
+    if (ok) break;
+  }
+  return s;
+}
+
+} // namespace mesogran::dem

@@ -1,0 +1,43 @@
+// Sample generation: random loose clouds, lattices, and the walls of a rectangular box.
+#pragma once
+
+#include <cstdint>
+
+#include "dem/simulation.hpp"
+
+namespace mesogran::dem {
+
+struct CloudSpec {
+  long count = 400;
+  double mean_radius = 4e-3;  // m
+  double size_ratio = 2.0;    // Dmax / Dmin, radii uniform in [rmin, rmax]
+  double aspect = 1.5;        // height / width of the box
+  double gap = 0.05;          // clearance between grid sites, fraction of Dmax
+  double density = 24000;     // kg/m^3 (thesis S2)
+  MassModel mass_model = MassModel::kSphere;
+  double thickness = 0.04;    // m, out-of-plane thickness for stresses (and disc mass)
+  std::uint64_t seed = 1;
+};
+
+struct Box {
+  double x0 = 0, x1 = 0, y0 = 0, y1 = 0; // m
+};
+
+// Adds non-overlapping grains on a jittered square grid, in a box of the requested aspect,
+// sets sim.thickness; returns the box.
+Box make_cloud(Simulation& sim, const CloudSpec& spec);
+
+// Four frictionless walls named left, right, bottom, top on the box edges.
+void add_box_walls(Simulation& sim, const Box& box, double wall_friction);
+
+// Triangular (hexagonal) lattice of nx x ny equal grains of radius r at spacing a, for a
+// fully periodic cell with edges (nx a, 0) and (0, ny a sqrt(3)/2); ny must be even.
+void make_hex_lattice(Simulation& sim, int nx, int ny, double r, double a, double density,
+                      MassModel model);
+
+// Drives the four box walls in stress control to pressure p (Pa) until the wall stresses are
+// within tolerance of p and the unbalanced force is below ufb, or max_steps pass.
+// Returns the number of steps taken; throws NumericalError on blow-up.
+long compress_isotropic(Simulation& sim, double p, double tolerance, double ufb, long max_steps);
+
+} // namespace mesogran::dem

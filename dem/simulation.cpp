@@ -1,0 +1,248 @@
+#include "dem/simulation.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "dem/error.hpp"
+#include "dem/timestep.hpp"
+
+namespace mesogran::dem {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+} // namespace
+
+void Simulation::initialize(double overlap_tolerance) {
+  MESOGRAN_REQUIRE(law.normal.young > 0, "contact modulus E must be positive");
+  MESOGRAN_REQUIRE(law.tangential.stiffness_ratio >= 0, "stiffness ratio kt/kn must be >= 0");
+  MESOGRAN_REQUIRE(law.friction >= 0 && law.wall_friction >= 0, "friction must be >= 0");
+  MESOGRAN_REQUIRE(thickness > 0, "out-of-plane thickness must be positive");
+  MESOGRAN_REQUIRE(timestep.fraction > 0, "time step fraction must be positive");
+  MESOGRAN_REQUIRE(timestep.fraction <= 1.0 || timestep.allow_unstable,
+                   "time step fraction above 1 exceeds the stable limit (set allow unstable to study it)");
+  MESOGRAN_REQUIRE(local_damping >= 0 && local_damping < 1, "local damping must lie in [0, 1)");
+  MESOGRAN_REQUIRE(grains.size() > 0, "the sample has no grain");
+  for (std::size_t i = 0; i < grains.size(); ++i) {
+    MESOGRAN_REQUIRE(grains.r[i] > 0 && grains.m[i] > 0, "grain radius and mass must be positive");
+    MESOGRAN_REQUIRE(std::isfinite(grains.x[i]) && std::isfinite(grains.y[i]), "grain position is not finite");
+  }
+  if (cell.any_periodic()) MESOGRAN_REQUIRE(cell.area() > 0, "periodic cell has zero area");
+  for (std::size_t a = 0; a < walls.size(); ++a)
+    for (std::size_t b = a + 1; b < walls.size(); ++b)
+      if (walls[a].axis == walls[b].axis && walls[a].side != walls[b].side) {
+        const Wall& lo = walls[a].side > 0 ? walls[a] : walls[b];
+        const Wall& hi = walls[a].side > 0 ? walls[b] : walls[a];
+        MESOGRAN_REQUIRE(hi.position > lo.position, "walls '" + lo.name + "' and '" + hi.name + "' enclose a zero-size box");
+      }
+  if (neighbor.skin <= 0) {
+    double rmin = grains.r[0];
+    for (double r : grains.r) rmin = std::min(rmin, r);
+    neighbor.skin = 0.2 * rmin;
+  }
+  build_neighbors(grains, walls, cell, pairs, neighbor);
+
+  // Initial overlaps beyond tolerance are an input error, named by grain ids.
+  ForceTally probe;
+  {
+    Grains copy = grains;
+    PairList pl = pairs;
+    std::vector<Wall> ws = walls;
+    pair_forces(copy, pl, law, cell, 0.0, probe);
+    wall_forces(copy, ws, law, 0.0, probe);
+  }
+  if (probe.max_overlap_ratio > overlap_tolerance) {
+    std::ostringstream os;
+    for (std::size_t i = 0; i < grains.size() && os.tellp() < 200; ++i)
+      for (std::uint32_t k = pairs.start[i]; k < pairs.start[i + 1]; ++k) {
+        const std::uint32_t j = pairs.j[k];
+        double dx = grains.x[j] - grains.x[i] + cell.h(0, 0) * pairs.kx[k] + cell.h(0, 1) * pairs.ky[k];
+        double dy = grains.y[j] - grains.y[i] + cell.h(1, 0) * pairs.kx[k] + cell.h(1, 1) * pairs.ky[k];
+        const double delta = grains.r[i] + grains.r[j] - std::hypot(dx, dy);
+        if (delta > overlap_tolerance * std::min(grains.r[i], grains.r[j]))
+          os << " (" << grains.id[i] << "," << grains.id[j] << ")";
+      }
+    throw InputError("initial grains overlap by up to " + std::to_string(probe.max_overlap_ratio) +
+                     " of a radius (tolerance " + std::to_string(overlap_tolerance) + "); pairs:" + os.str());
+  }
+  wall_force_prev.assign(walls.size(), 0.0);
+  for (std::size_t w = 0; w < walls.size(); ++w) wall_force_prev[w] = 0;
+  update_timestep();
+  dt_move = 0;
+  reset_energy();
+}
+
+void Simulation::update_timestep() {
+  dt_critical = critical_timestep(grains, pairs, walls, law, cell);
+  dt = timestep.fraction * dt_critical;
+  if (!std::isfinite(dt) || dt <= 0)
+    throw NumericalError("no finite critical time step (check radii, masses and E)");
+}
+
+void Simulation::reset_energy() {
+  // Energies at the current state: one force pass without motion.
+  Grains copy = grains;
+  PairList pl = pairs;
+  std::vector<Wall> ws = walls;
+  ForceTally t;
+  std::fill(copy.fx.begin(), copy.fx.end(), 0.0);
+  std::fill(copy.fy.begin(), copy.fy.end(), 0.0);
+  std::fill(copy.tq.begin(), copy.tq.end(), 0.0);
+  pair_forces(copy, pl, law, cell, 0.0, t);
+  wall_forces(copy, ws, law, 0.0, t);
+  double ek = 0;
+  for (std::size_t i = 0; i < grains.size(); ++i)
+    ek += 0.5 * grains.m[i] * (grains.vx[i] * grains.vx[i] + grains.vy[i] * grains.vy[i]) +
+          0.5 * grains.J[i] * grains.w[i] * grains.w[i];
+  energy = EnergyLedger{};
+  energy.kinetic = ek;
+  energy.elastic = t.elastic;
+  energy.initial = ek + t.elastic;
+  fabric_prev = t.fabric_stress;
+  for (std::size_t w = 0; w < ws.size() && w < wall_force_prev.size(); ++w) wall_force_prev[w] = ws[w].force_normal;
+}
+
+void Simulation::servo_walls() {
+  for (std::size_t w = 0; w < walls.size(); ++w) {
+    Wall& wall = walls[w];
+    wall.length = extent(1 - wall.axis);
+    wall.stress = wall.length > 0 ? wall.force_normal / (wall.length * thickness) : 0.0;
+    if (wall.control != WallControl::kStress) continue;
+    // Stiffness-based servo: close the force gap by a fraction per step, capped in speed.
+    const double target = wall.target_stress * wall.length * thickness;
+    double v;
+    if (wall.stiffness > 0) {
+      const double dp = wall.servo_gain * (wall.force_normal - target) / wall.stiffness;
+      v = -wall.side * dp / dt;
+    } else {
+      v = wall.side * wall.max_speed; // no contact yet: approach the grains
+    }
+    wall.velocity = std::clamp(v, -wall.max_speed, wall.max_speed);
+  }
+}
+
+void Simulation::advance() {
+  auto t0 = Clock::now();
+  if (needs_rebuild(grains, walls, cell, pairs)) build_neighbors(grains, walls, cell, pairs, neighbor);
+  if (profile) {
+    timers.neighbors += seconds_since(t0);
+    t0 = Clock::now();
+  }
+
+  std::fill(grains.fx.begin(), grains.fx.end(), 0.0);
+  std::fill(grains.fy.begin(), grains.fy.end(), 0.0);
+  std::fill(grains.tq.begin(), grains.tq.end(), 0.0);
+  forces = ForceTally{};
+  pair_forces(grains, pairs, law, cell, dt_move, forces);
+  wall_forces(grains, walls, law, dt_move, forces);
+  if (profile) {
+    timers.forces += seconds_since(t0);
+    t0 = Clock::now();
+  }
+
+  // Work of walls and cell over the last move, trapezoidal in the force.
+  for (std::size_t w = 0; w < walls.size(); ++w) {
+    energy.work_walls += 0.5 * (wall_force_prev[w] + walls[w].force_normal) * walls[w].side *
+                         walls[w].velocity * dt_move;
+    wall_force_prev[w] = walls[w].force_normal;
+  }
+  if (cell.any_periodic()) {
+    energy.work_cell -= 0.5 * ((fabric_prev + forces.fabric_stress).cwiseProduct(L_move)).sum() * dt_move;
+    fabric_prev = forces.fabric_stress;
+  }
+  servo_walls();
+
+  integration = IntegrationTally{};
+  leapfrog(grains, cell, gravity.vector(), local_damping, dt, integration);
+  if (profile) {
+    timers.integration += seconds_since(t0);
+    t0 = Clock::now();
+  }
+
+  energy.kinetic = integration.kinetic;
+  energy.elastic = forces.elastic;
+  energy.plastic += forces.plastic;
+  energy.viscous += forces.viscous;
+  energy.damping += integration.damping;
+  energy.work_gravity += integration.work_gravity;
+  energy.work_imposed += integration.work_imposed;
+
+  for (Wall& wall : walls) wall.position += wall.velocity * dt;
+  L_move = cell.L;
+  if (cell.deforming()) cell.deform(dt);
+  dt_move = dt;
+  time += dt;
+  ++step;
+  gravity.advance(dt);
+
+  if (!std::isfinite(integration.kinetic) || !std::isfinite(forces.elastic))
+    throw NumericalError("numerical blow-up at step " + std::to_string(step) +
+                         ": energy is not finite (dt = " + std::to_string(dt) +
+                         " s, critical " + std::to_string(dt_critical) + " s)");
+  if (forces.max_overlap_ratio > max_overlap_ratio)
+    throw NumericalError("numerical blow-up at step " + std::to_string(step) + ": overlap reached " +
+                         std::to_string(forces.max_overlap_ratio) + " of a radius (limit " +
+                         std::to_string(max_overlap_ratio) + "); dt = " + std::to_string(dt) +
+                         " s is " + std::to_string(dt / dt_critical) +
+                         " x the critical step: lower 'timestep fraction' or the loading rate");
+  if (timestep.update_interval > 0 && step % timestep.update_interval == 0) update_timestep();
+  if (profile) timers.other += seconds_since(t0);
+}
+
+double Simulation::unbalanced_force() const {
+  const long nc = forces.contacts + forces.wall_contacts;
+  if (integration.free_grains == 0 || nc == 0 || forces.sum_force == 0) return 0.0;
+  return (integration.sum_resultant / static_cast<double>(integration.free_grains)) /
+         (forces.sum_force / static_cast<double>(nc)); // (2.30)
+}
+
+double Simulation::extent(int axis) const {
+  const bool per = axis == 0 ? cell.periodic_x : cell.periodic_y;
+  if (per) return cell.width(axis);
+  double lo = NAN, hi = NAN;
+  for (const Wall& w : walls)
+    if (w.axis == axis) (w.side > 0 ? lo : hi) = w.position;
+  if (std::isfinite(lo) && std::isfinite(hi)) return hi - lo;
+  const std::vector<double>& c = axis == 0 ? grains.x : grains.y;
+  double mn = INFINITY, mx = -INFINITY;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    mn = std::min(mn, c[i] - grains.r[i]);
+    mx = std::max(mx, c[i] + grains.r[i]);
+  }
+  return mx - mn;
+}
+
+Eigen::Matrix2d Simulation::stress(bool include_kinetic) const {
+  const double volume = (cell.periodic_x && cell.periodic_y ? cell.area() : extent(0) * extent(1)) * thickness;
+  Eigen::Matrix2d s = forces.fabric_stress;
+  if (include_kinetic)
+    for (std::size_t i = 0; i < grains.size(); ++i) {
+      const Eigen::Vector2d v(grains.vx[i], grains.vy[i]);
+      s += grains.m[i] * v * v.transpose();
+    }
+  return s / volume;
+}
+
+double Simulation::coordination() const {
+  if (grains.size() == 0) return 0.0;
+  return 2.0 * static_cast<double>(forces.contacts) / static_cast<double>(grains.size()) +
+         static_cast<double>(forces.wall_contacts) / static_cast<double>(grains.size());
+}
+
+double Simulation::porosity() const {
+  double solid = 0;
+  for (double r : grains.r) solid += M_PI * r * r;
+  const double area = cell.periodic_x && cell.periodic_y ? cell.area() : extent(0) * extent(1);
+  return 1.0 - solid / area;
+}
+
+int Simulation::wall_index(const std::string& name) const {
+  for (std::size_t w = 0; w < walls.size(); ++w)
+    if (walls[w].name == name) return static_cast<int>(w);
+  return -1;
+}
+
+} // namespace mesogran::dem

@@ -1,0 +1,70 @@
+#include "dem/timestep.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace mesogran::dem {
+
+double pwave_timestep(const Grains& g, const LinearNormal& normal) {
+  double dt = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < g.size(); ++i)
+    dt = std::min(dt, std::sqrt(g.m[i] / (2.0 * normal.young * g.r[i]))); // (2.28)
+  return dt;
+}
+
+double gershgorin_timestep(const Grains& g, const PairList& pairs, const std::vector<Wall>& walls,
+                           const LinearCoulombLaw& law, const Cell& cell) {
+  const std::size_t n = g.size();
+  // Row sums of |M^-1/2 K M^-1/2| for the x, y and rotation rows of every grain.
+  std::vector<double> rx(n, 0.0), ry(n, 0.0), rr(n, 0.0);
+  const double alpha = law.tangential.stiffness_ratio;
+  auto add_side = [&](std::size_t i, double mj, double Jj, double aj, double kn, double nx,
+                      double ny, double ai) {
+    const double kt = alpha * kn;
+    const double tx = -ny, ty = nx;
+    const double mi = g.m[i], Ji = g.J[i];
+    const double self_m = 1.0 / mi + (mj > 0 ? 1.0 / std::sqrt(mi * mj) : 0.0);
+    const double cross = std::fabs(kn - kt) * std::fabs(nx * ny);
+    const double rot_i = ai / std::sqrt(mi * Ji) + (Jj > 0 ? aj / std::sqrt(mi * Jj) : 0.0);
+    rx[i] += (kn * nx * nx + kt * tx * tx + cross) * self_m + kt * std::fabs(tx) * rot_i;
+    ry[i] += (kn * ny * ny + kt * ty * ty + cross) * self_m + kt * std::fabs(ty) * rot_i;
+    const double trans = std::fabs(tx) + std::fabs(ty);
+    rr[i] += kt * ai * ai / Ji + (Jj > 0 ? kt * ai * aj / std::sqrt(Ji * Jj) : 0.0) +
+             kt * ai * trans * (1.0 / std::sqrt(Ji * mi) + (mj > 0 ? 1.0 / std::sqrt(Ji * mj) : 0.0));
+  };
+  bool any = false;
+  for (std::size_t i = 0; i + 1 < pairs.start.size(); ++i)
+    for (std::uint32_t k = pairs.start[i]; k < pairs.start[i + 1]; ++k) {
+      const std::uint32_t j = pairs.j[k];
+      double dx = g.x[j] - g.x[i], dy = g.y[j] - g.y[i];
+      dx += cell.h(0, 0) * pairs.kx[k] + cell.h(0, 1) * pairs.ky[k];
+      dy += cell.h(1, 0) * pairs.kx[k] + cell.h(1, 1) * pairs.ky[k];
+      const double dist = std::sqrt(dx * dx + dy * dy);
+      if (dist >= g.r[i] + g.r[j] || dist == 0.0) continue;
+      any = true;
+      const double kn = law.normal.stiffness(g.r[i], g.r[j]);
+      const double nx = dx / dist, ny = dy / dist;
+      add_side(i, g.m[j], g.J[j], g.r[j], kn, nx, ny, g.r[i]);
+      add_side(j, g.m[i], g.J[i], g.r[i], kn, -nx, -ny, g.r[j]);
+    }
+  for (const Wall& w : walls)
+    for (std::uint32_t i : w.candidates) {
+      const double c = w.axis == 0 ? g.x[i] : g.y[i];
+      if (g.r[i] - w.side * (c - w.position) <= 0) continue;
+      any = true;
+      const double nx = w.axis == 0 ? -w.side : 0.0, ny = w.axis == 1 ? -w.side : 0.0;
+      add_side(i, 0.0, 0.0, 0.0, law.normal.wall_stiffness(g.r[i]), nx, ny, g.r[i]);
+    }
+  if (!any) return std::numeric_limits<double>::infinity();
+  double lam = 0;
+  for (std::size_t i = 0; i < n; ++i) lam = std::max({lam, rx[i], ry[i], rr[i]});
+  return 2.0 / std::sqrt(lam); // (2.26)
+}
+
+double critical_timestep(const Grains& g, const PairList& pairs, const std::vector<Wall>& walls,
+                         const LinearCoulombLaw& law, const Cell& cell) {
+  return std::min(pwave_timestep(g, law.normal), gershgorin_timestep(g, pairs, walls, law, cell));
+}
+
+} // namespace mesogran::dem

@@ -1,0 +1,27 @@
+// Critical time step of the explicit scheme (thesis §2.2.3).
+#pragma once
+
+#include <vector>
+
+#include "dem/cell.hpp"
+#include "dem/contact_law.hpp"
+#include "dem/grains.hpp"
+#include "dem/neighbor_list.hpp"
+#include "dem/walls.hpp"
+
+namespace mesogran::dem {
+
+// P-wave estimate (2.28): min_i sqrt(m_i / (2 E r_i)); the bound used before contacts exist.
+double pwave_timestep(const Grains& g, const LinearNormal& normal);
+
+// dt_cr = 2 / w_max (2.26) with w_max^2 bounded by Gershgorin's theorem on the mass-normalised
+// stiffness of the current contacts (translations and rotations): a rigorous form of (2.27).
+// Returns +infinity when there is no contact.
+double gershgorin_timestep(const Grains& g, const PairList& pairs, const std::vector<Wall>& walls,
+                           const LinearCoulombLaw& law, const Cell& cell);
+
+// The critical step used: the smaller of the two estimates.
+double critical_timestep(const Grains& g, const PairList& pairs, const std::vector<Wall>& walls,
+                         const LinearCoulombLaw& law, const Cell& cell);
+
+} // namespace mesogran::dem

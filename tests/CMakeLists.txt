@@ -1,0 +1,6 @@
+find_package(GTest REQUIRED)
+add_executable(dem_tests test_contact_law.cpp test_neighbors.cpp test_timestep.cpp test_energy.cpp)
+target_link_libraries(dem_tests PRIVATE mesogran_dem GTest::gtest_main)
+target_compile_options(dem_tests PRIVATE ${MESOGRAN_WARNINGS})
+include(GoogleTest)
+gtest_discover_tests(dem_tests DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,45 @@
+// Energy balance Ek + Ee + Dp + Dd - W = E0 (thesis §3.1.3) in a quasi-static compression
+// with friction, local damping and moving walls (servo laterals, velocity-driven top).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "dem/packing.hpp"
+
+using namespace mesogran::dem;
+
+static double balance_error(double fraction) {
+  Simulation sim;
+  CloudSpec spec;
+  spec.count = 300;
+  Box box = make_cloud(sim, spec);
+  add_box_walls(sim, box, 0.0);
+  sim.law.friction = 0.0;
+  sim.local_damping = 0.3;
+  sim.initialize();
+  for (auto& w : sim.walls) w.max_speed = 0.2;
+  compress_isotropic(sim, 1e5, 0.01, 1e-3, 200000);
+  sim.law.friction = 0.5;
+  sim.local_damping = 0.05;
+  sim.timestep.fraction = fraction;
+  sim.update_timestep();
+  sim.reset_energy();
+  Wall& top = sim.walls[static_cast<std::size_t>(sim.wall_index("top"))];
+  sim.walls[static_cast<std::size_t>(sim.wall_index("bottom"))].control = WallControl::kFixed;
+  top.control = WallControl::kVelocity;
+  top.velocity = -sim.extent(1); // axial strain rate 1/s
+  const long steps = static_cast<long>(0.02 / sim.dt);
+  for (long s = 0; s < steps; ++s) sim.advance();
+  const auto& e = sim.energy;
+  EXPECT_GT(e.plastic, 0);
+  EXPECT_GT(e.damping, 0);
+  EXPECT_GT(e.work_walls, 0);
+  return std::fabs(e.residual()) / e.dissipated();
+}
+
+TEST(Energy, BalanceHoldsInFrictionalDampedCompression) {
+  const double coarse = balance_error(0.5), fine = balance_error(0.125);
+  EXPECT_LT(coarse, 0.01);
+  EXPECT_LT(fine, 0.01);
+  EXPECT_LT(fine, coarse); // the residual is a discretisation error: it must shrink with dt
+}
