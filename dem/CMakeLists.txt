@@ -9,5 +9,5 @@ set_target_properties(mesogran_dem PROPERTIES CXX_STANDARD 20)
 target_compile_options(mesogran_dem PRIVATE ${MESOGRAN_WARNINGS})
 
 if(NOT MESOGRAN_SANITIZE)
-  # add_subdirectory(io)
+  add_subdirectory(io)
 endif()

@@ -1,0 +1,11 @@
+# apps: the `mesogran` program on top of every library. Uses deal.II's ParameterHandler for
+# scene files, hence deal.II's flags (C++17).
+find_package(CLI11 REQUIRED)
+add_executable(mesogran
+  main.cpp parameters.cpp run_directory.cpp plots.cpp bench.cpp
+  scenes/common.cpp scenes/compression.cpp
+  verify/verification.cpp)
+target_include_directories(mesogran PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(mesogran mesogran_dem mesogran_dem_io mesogran_analysis CLI11::CLI11)
+deal_ii_setup_target(mesogran)
+target_compile_options(mesogran PRIVATE -Wno-shadow)

@@ -1,0 +1,18 @@
+// `mesogran bench`: speed and memory of the DEM engine on a dense confined quasi-2D
+// packing with the thesis S2 parameters, printed as JSON.
+#pragma once
+
+#include <string>
+
+namespace mesogran::app {
+
+struct BenchOptions {
+  long grains = 20000;
+  long steps = 2000;
+  std::uint64_t seed = 1;
+};
+
+// Prepares the packing (not timed), runs the steps without I/O; returns the JSON text.
+std::string run_bench(const BenchOptions& options);
+
+} // namespace mesogran::app

@@ -1,0 +1,162 @@
+#include "apps/parameters.hpp"
+
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+namespace mesogran::app {
+
+namespace {
+
+std::vector<std::string> split_path(const std::string& path) {
+  std::vector<std::string> parts;
+  std::string cur;
+  for (char c : path) {
+    if (c == '/') {
+      parts.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  parts.push_back(cur);
+  return parts;
+}
+
+std::string trim(const std::string& s) {
+  const auto a = s.find_first_not_of(" \t\r\n");
+  if (a == std::string::npos) return {};
+  const auto b = s.find_last_not_of(" \t\r\n");
+  return s.substr(a, b - a + 1);
+}
+
+std::string info_of(const dealii::ExceptionBase& e) {
+  std::ostringstream os;
+  e.print_info(os);
+  return trim(os.str());
+}
+
+// Runs f inside the subsections of path; returns the last component (the key).
+template <class F> auto in_subsection(dealii::ParameterHandler& ph, const std::string& path, F&& f) {
+  const auto parts = split_path(path);
+  for (std::size_t k = 0; k + 1 < parts.size(); ++k) ph.enter_subsection(parts[k]);
+  struct Leave {
+    dealii::ParameterHandler& ph;
+    std::size_t n;
+    ~Leave() {
+      for (std::size_t k = 0; k < n; ++k) ph.leave_subsection();
+    }
+  } leave{ph, parts.size() - 1};
+  return f(parts.back());
+}
+
+} // namespace
+
+SceneParameters::SceneParameters(const std::function<void(dealii::ParameterHandler&)>& declare) {
+  declare(ph_);
+}
+
+void SceneParameters::parse_file(const std::string& path) {
+  file_ = path;
+  std::ifstream probe(path);
+  if (!probe) throw InputError("cannot open the scene file", path);
+  try {
+    ph_.parse_input(path, "", false, false);
+  } catch (const dealii::ExceptionBase& e) {
+    const std::string info = info_of(e);
+    // deal.II reports "Line <N> of file <F>: ... <Key> ..."; keep N and the key for our format.
+    std::smatch m;
+    int line = 0;
+    std::string key;
+    if (std::regex_search(info, m, std::regex("Line <([0-9]+)>"))) line = std::stoi(m[1]);
+    if (std::regex_search(info, m, std::regex("name <([^>]+)>")) ||
+        std::regex_search(info, m, std::regex("entry <([^>]+)>")) ||
+        std::regex_search(info, m, std::regex("value <[^>]*> for the entry named <([^>]+)>")))
+      key = m[1];
+    std::string what = info;
+    const auto colon = what.find(": ");
+    if (line > 0 && colon != std::string::npos) what = what.substr(colon + 2);
+    throw InputError(what, path, line, key);
+  }
+}
+
+void SceneParameters::apply_set(const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos)
+    throw InputError("expected \"Subsection/Key=value\" in --set, got \"" + assignment + "\"", "--set");
+  const std::string path = trim(assignment.substr(0, eq)), value = trim(assignment.substr(eq + 1));
+  try {
+    in_subsection(ph_, path, [&](const std::string& key) {
+      ph_.set(key, value);
+      return 0;
+    });
+  } catch (const dealii::ExceptionBase& e) {
+    throw InputError(info_of(e), "--set", 0, path);
+  }
+  set_sources_.push_back(path);
+}
+
+void SceneParameters::check_mandatory() const {
+  try {
+    ph_.assert_that_entries_have_been_set();
+  } catch (const dealii::ExceptionBase& e) {
+    throw InputError("mandatory entries missing: " + info_of(e), file_);
+  }
+}
+
+double SceneParameters::get_double(const std::string& path) const {
+  return in_subsection(ph_, path, [&](const std::string& k) { return ph_.get_double(k); });
+}
+long SceneParameters::get_integer(const std::string& path) const {
+  return in_subsection(ph_, path, [&](const std::string& k) { return ph_.get_integer(k); });
+}
+bool SceneParameters::get_bool(const std::string& path) const {
+  return in_subsection(ph_, path, [&](const std::string& k) { return ph_.get_bool(k); });
+}
+std::string SceneParameters::get(const std::string& path) const {
+  return in_subsection(ph_, path, [&](const std::string& k) { return ph_.get(k); });
+}
+
+int SceneParameters::locate(const std::string& path) const {
+  if (file_.empty()) return 0;
+  std::ifstream in(file_);
+  const auto parts = split_path(path);
+  std::vector<std::string> stack;
+  std::string line;
+  int n = 0;
+  const std::regex sub("^\\s*subsection\\s+(.*?)\\s*$"), end("^\\s*end\\s*$"),
+      set("^\\s*set\\s+(.*?)\\s*=.*$");
+  std::smatch m;
+  while (std::getline(in, line)) {
+    ++n;
+    line = line.substr(0, line.find('#'));
+    if (std::regex_match(line, m, sub)) stack.push_back(m[1]);
+    else if (std::regex_match(line, m, end) && !stack.empty()) stack.pop_back();
+    else if (std::regex_match(line, m, set) && m[1] == parts.back() &&
+             stack == std::vector<std::string>(parts.begin(), parts.end() - 1))
+      return n;
+  }
+  return 0;
+}
+
+InputError SceneParameters::invalid(const std::string& path, const std::string& what) const {
+  for (const auto& s : set_sources_)
+    if (s == path) return InputError(what, "--set", 0, path);
+  const int line = locate(path);
+  return InputError(what, line > 0 ? file_ : (file_.empty() ? "defaults" : file_), line, path);
+}
+
+double SceneParameters::positive(const std::string& path, bool allow_zero) const {
+  const double v = get_double(path);
+  if (allow_zero ? v < 0 : v <= 0)
+    throw invalid(path, std::string("must be ") + (allow_zero ? ">= 0" : "> 0") + ", got " + get(path));
+  return v;
+}
+
+std::string SceneParameters::to_prm() const {
+  std::ostringstream os;
+  ph_.print_parameters(os, dealii::ParameterHandler::OutputStyle::PRM);
+  return os.str();
+}
+
+} // namespace mesogran::app

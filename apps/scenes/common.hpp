@@ -1,0 +1,27 @@
+// Parameter sections shared by the DEM scenes (Sample, Contact, Time, Output) and the
+// construction of a Simulation from them.
+#pragma once
+
+#include <deal.II/base/parameter_handler.h>
+
+#include "apps/parameters.hpp"
+#include "dem/packing.hpp"
+
+namespace mesogran::app {
+
+void declare_sample(dealii::ParameterHandler& ph);
+void declare_contact(dealii::ParameterHandler& ph);
+void declare_time(dealii::ParameterHandler& ph);
+void declare_output(dealii::ParameterHandler& ph);
+
+// Grains from Sample (random cloud or grain file), contact law and time settings; box walls
+// around the sample. Validates every value; throws InputError naming file, line and key.
+dem::Box build_sample(const SceneParameters& prm, dem::Simulation& sim);
+void apply_contact(const SceneParameters& prm, dem::Simulation& sim);
+void apply_time(const SceneParameters& prm, dem::Simulation& sim);
+
+// Reads "x,y,r" rows (m; header line optional, '#' comments) into g; errors name file and line.
+void read_grain_file(const std::string& path, double density, dem::MassModel model, double thickness,
+                     dem::Grains& g, std::vector<int>& line_of_grain);
+
+} // namespace mesogran::app

@@ -1,0 +1,210 @@
+#include "dem/io/checkpoint.hpp"
+
+#include <filesystem>
+
+#include "dem/io/hdf5_file.hpp"
+
+namespace mesogran::io {
+
+namespace {
+
+using dem::Simulation;
+using I64 = std::vector<std::int64_t>;
+using F64 = std::vector<double>;
+
+template <class T> I64 to_i64(const std::vector<T>& v) { return I64(v.begin(), v.end()); }
+template <class T> std::vector<T> from_i64(const I64& v) {
+  std::vector<T> out(v.size());
+  for (std::size_t k = 0; k < v.size(); ++k) out[k] = static_cast<T>(v[k]);
+  return out;
+}
+F64 mat(const Eigen::Matrix2d& m) { return {m(0, 0), m(0, 1), m(1, 0), m(1, 1)}; }
+Eigen::Matrix2d mat(const F64& v) {
+  Eigen::Matrix2d m;
+  m << v.at(0), v.at(1), v.at(2), v.at(3);
+  return m;
+}
+
+// Every scalar of the simulation, in one list so save and load cannot drift apart.
+template <class S, class F> void scalars(S& sim, F&& f) {
+  f("time", sim.time);
+  f("dt", sim.dt);
+  f("dt_critical", sim.dt_critical);
+  f("dt_move", sim.dt_move);
+  f("local_damping", sim.local_damping);
+  f("thickness", sim.thickness);
+  f("max_overlap_ratio", sim.max_overlap_ratio);
+  f("young", sim.law.normal.young);
+  f("stiffness_ratio", sim.law.tangential.stiffness_ratio);
+  f("damping_ratio", sim.law.damping.ratio);
+  f("friction", sim.law.friction);
+  f("wall_friction", sim.law.wall_friction);
+  f("skin", sim.neighbor.skin);
+  f("pairs_skin", sim.pairs.skin);
+  f("gravity_magnitude", sim.gravity.magnitude);
+  f("gravity_angle", sim.gravity.angle);
+  f("gravity_rate", sim.gravity.rate);
+  f("gravity_angle_max", sim.gravity.angle_max);
+  f("timestep_fraction", sim.timestep.fraction);
+  f("e_kinetic", sim.energy.kinetic);
+  f("e_elastic", sim.energy.elastic);
+  f("e_plastic", sim.energy.plastic);
+  f("e_damping", sim.energy.damping);
+  f("e_viscous", sim.energy.viscous);
+  f("e_work_gravity", sim.energy.work_gravity);
+  f("e_work_walls", sim.energy.work_walls);
+  f("e_work_cell", sim.energy.work_cell);
+  f("e_work_imposed", sim.energy.work_imposed);
+  f("e_initial", sim.energy.initial);
+}
+
+} // namespace
+
+void save_checkpoint(const Simulation& sim, const SceneState& scene, const std::string& path) {
+  const std::string tmp = path + ".tmp";
+  {
+    H5File f(tmp, H5File::Mode::kCreate);
+    f.group("/s");
+    scalars(sim, [&](const char* name, const double& v) { f.write_scalar(std::string("/s/") + name, v); });
+    f.write("/s/ints", I64{sim.step, sim.pairs.builds, sim.timestep.update_interval,
+                           sim.timestep.allow_unstable, sim.neighbor.sort_grains,
+                           sim.cell.periodic_x, sim.cell.periodic_y});
+    f.write("/s/h", mat(sim.cell.h));
+    f.write("/s/L", mat(sim.cell.L));
+    f.write("/s/L_move", mat(sim.L_move));
+    f.write("/s/fabric_prev", mat(sim.fabric_prev));
+    f.write("/s/h_ref", mat(sim.pairs.h_ref));
+    f.write("/s/origin", F64{sim.cell.origin.x(), sim.cell.origin.y()});
+    f.write("/s/wall_force_prev", sim.wall_force_prev);
+    const auto& g = sim.grains;
+    f.group("/g");
+    f.write("/g/x", g.x);
+    f.write("/g/y", g.y);
+    f.write("/g/vx", g.vx);
+    f.write("/g/vy", g.vy);
+    f.write("/g/w", g.w);
+    f.write("/g/theta", g.theta);
+    f.write("/g/r", g.r);
+    f.write("/g/m", g.m);
+    f.write("/g/J", g.J);
+    f.write("/g/blocked", to_i64(g.blocked));
+    f.write("/g/id", g.id);
+    f.group("/p");
+    f.write("/p/start", to_i64(sim.pairs.start));
+    f.write("/p/j", to_i64(sim.pairs.j));
+    f.write("/p/kx", to_i64(sim.pairs.kx));
+    f.write("/p/ky", to_i64(sim.pairs.ky));
+    f.write("/p/ut", sim.pairs.ut);
+    f.write("/p/x_ref", sim.pairs.x_ref);
+    f.write("/p/y_ref", sim.pairs.y_ref);
+    f.group("/w");
+    for (std::size_t k = 0; k < sim.walls.size(); ++k) {
+      const auto& w = sim.walls[k];
+      const std::string p = "/w/" + std::to_string(k);
+      f.group(p);
+      f.write_string(p + "/name", w.name);
+      f.write(p + "/ints", I64{w.axis, w.side, static_cast<int>(w.control), w.n_contacts});
+      f.write(p + "/vals", F64{w.position, w.velocity, w.target_stress, w.servo_gain, w.max_speed, w.friction,
+                               w.force_normal, w.force_tangent, w.stiffness, w.stress, w.length, w.position_ref});
+      f.write(p + "/candidates", to_i64(w.candidates));
+      f.write(p + "/ut", w.ut);
+    }
+    f.write_scalar("/w/count", static_cast<double>(sim.walls.size()));
+    f.group("/scene");
+    for (const auto& [k, v] : scene) f.write_scalar("/scene/" + k, v);
+    f.write_string("/scene_keys", [&] {
+      std::string s;
+      for (const auto& kv : scene) s += kv.first + "\n";
+      return s;
+    }());
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+void load_checkpoint(const std::string& path, Simulation& sim, SceneState& scene) {
+  H5File f(path, H5File::Mode::kRead);
+  Simulation s;
+  scalars(s, [&](const char* name, double& v) { v = f.read_scalar(std::string("/s/") + name); });
+  const I64 ints = f.read_ints("/s/ints");
+  s.step = ints.at(0);
+  s.pairs.builds = ints.at(1);
+  s.timestep.update_interval = ints.at(2);
+  s.timestep.allow_unstable = ints.at(3) != 0;
+  s.neighbor.sort_grains = ints.at(4) != 0;
+  s.cell.periodic_x = ints.at(5) != 0;
+  s.cell.periodic_y = ints.at(6) != 0;
+  s.cell.h = mat(f.read_doubles("/s/h"));
+  s.cell.L = mat(f.read_doubles("/s/L"));
+  s.L_move = mat(f.read_doubles("/s/L_move"));
+  s.fabric_prev = mat(f.read_doubles("/s/fabric_prev"));
+  s.pairs.h_ref = mat(f.read_doubles("/s/h_ref"));
+  const F64 o = f.read_doubles("/s/origin");
+  s.cell.origin = Eigen::Vector2d(o.at(0), o.at(1));
+  s.wall_force_prev = f.read_doubles("/s/wall_force_prev");
+  auto& g = s.grains;
+  g.x = f.read_doubles("/g/x");
+  g.y = f.read_doubles("/g/y");
+  g.vx = f.read_doubles("/g/vx");
+  g.vy = f.read_doubles("/g/vy");
+  g.w = f.read_doubles("/g/w");
+  g.theta = f.read_doubles("/g/theta");
+  g.r = f.read_doubles("/g/r");
+  g.m = f.read_doubles("/g/m");
+  g.J = f.read_doubles("/g/J");
+  g.blocked = from_i64<std::uint8_t>(f.read_ints("/g/blocked"));
+  g.id = f.read_ints("/g/id");
+  g.fx.assign(g.x.size(), 0.0);
+  g.fy.assign(g.x.size(), 0.0);
+  g.tq.assign(g.x.size(), 0.0);
+  s.pairs.start = from_i64<std::uint32_t>(f.read_ints("/p/start"));
+  s.pairs.j = from_i64<std::uint32_t>(f.read_ints("/p/j"));
+  s.pairs.kx = from_i64<std::int8_t>(f.read_ints("/p/kx"));
+  s.pairs.ky = from_i64<std::int8_t>(f.read_ints("/p/ky"));
+  s.pairs.ut = f.read_doubles("/p/ut");
+  s.pairs.x_ref = f.read_doubles("/p/x_ref");
+  s.pairs.y_ref = f.read_doubles("/p/y_ref");
+  const auto nw = static_cast<std::size_t>(f.read_scalar("/w/count"));
+  for (std::size_t k = 0; k < nw; ++k) {
+    const std::string p = "/w/" + std::to_string(k);
+    dem::Wall w;
+    const I64 name = f.read_ints(p + "/name");
+    w.name.assign(name.begin(), name.end());
+    const I64 wi = f.read_ints(p + "/ints");
+    w.axis = static_cast<int>(wi.at(0));
+    w.side = static_cast<int>(wi.at(1));
+    w.control = static_cast<dem::WallControl>(wi.at(2));
+    w.n_contacts = static_cast<int>(wi.at(3));
+    const F64 v = f.read_doubles(p + "/vals");
+    w.position = v.at(0);
+    w.velocity = v.at(1);
+    w.target_stress = v.at(2);
+    w.servo_gain = v.at(3);
+    w.max_speed = v.at(4);
+    w.friction = v.at(5);
+    w.force_normal = v.at(6);
+    w.force_tangent = v.at(7);
+    w.stiffness = v.at(8);
+    w.stress = v.at(9);
+    w.length = v.at(10);
+    w.position_ref = v.at(11);
+    w.candidates = from_i64<std::uint32_t>(f.read_ints(p + "/candidates"));
+    w.ut = f.read_doubles(p + "/ut");
+    s.walls.push_back(std::move(w));
+  }
+  const I64 keys = f.read_ints("/scene_keys");
+  std::string all(keys.begin(), keys.end()), key;
+  SceneState sc;
+  for (char ch : all) {
+    if (ch == '\n') {
+      if (!key.empty()) sc[key] = f.read_scalar("/scene/" + key);
+      key.clear();
+    } else {
+      key += ch;
+    }
+  }
+  s.profile = sim.profile;
+  sim = std::move(s);
+  scene = std::move(sc);
+}
+
+} // namespace mesogran::io

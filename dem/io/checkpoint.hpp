@@ -1,0 +1,21 @@
+// Complete, bit-exact state of a Simulation in one HDF5 file, written atomically
+// (path.tmp then rename). Restoring it and running on reproduces the uninterrupted run
+// exactly with the same binary and thread count: the neighbour list and its order are saved too.
+#pragma once
+
+#include <map>
+#include <string>
+
+#include "dem/simulation.hpp"
+
+namespace mesogran::io {
+
+// Scene-level state that must survive a restart (protocol phase, counters), by name.
+using SceneState = std::map<std::string, double>;
+
+// Saves sim and scene to path atomically.
+void save_checkpoint(const dem::Simulation& sim, const SceneState& scene, const std::string& path);
+// Replaces sim and scene by the content of path; throws std::runtime_error if it is unreadable.
+void load_checkpoint(const std::string& path, dem::Simulation& sim, SceneState& scene);
+
+} // namespace mesogran::io

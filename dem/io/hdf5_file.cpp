@@ -1,0 +1,92 @@
+#include "dem/io/hdf5_file.hpp"
+
+#include <hdf5.h>
+#include <stdexcept>
+
+namespace mesogran::io {
+
+namespace {
+hid_t fid(long long id) { return static_cast<hid_t>(id); }
+
+void check(herr_t status, const std::string& what, const std::string& file) {
+  if (status < 0) throw std::runtime_error("HDF5: cannot " + what + " in " + file);
+}
+
+template <class T>
+void write_array(hid_t file, const std::string& path, const std::vector<T>& v, std::size_t cols,
+                 hid_t type, const std::string& fname) {
+  const hsize_t dims[2] = {cols ? v.size() / cols : 0, cols};
+  const hid_t space = H5Screate_simple(cols == 1 ? 1 : 2, dims, nullptr);
+  const hid_t set = H5Dcreate2(file, path.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  if (set < 0) {
+    H5Sclose(space);
+    throw std::runtime_error("HDF5: cannot create " + path + " in " + fname);
+  }
+  herr_t st = v.empty() ? 0 : H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+  H5Dclose(set);
+  H5Sclose(space);
+  check(st, "write " + path, fname);
+}
+
+template <class T>
+std::vector<T> read_array(hid_t file, const std::string& path, hid_t type, const std::string& fname) {
+  const hid_t set = H5Dopen2(file, path.c_str(), H5P_DEFAULT);
+  if (set < 0) throw std::runtime_error("HDF5: dataset " + path + " missing in " + fname);
+  const hid_t space = H5Dget_space(set);
+  const hssize_t n = H5Sget_simple_extent_npoints(space);
+  std::vector<T> v(static_cast<std::size_t>(n));
+  herr_t st = n > 0 ? H5Dread(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) : 0;
+  H5Sclose(space);
+  H5Dclose(set);
+  check(st, "read " + path, fname);
+  return v;
+}
+} // namespace
+
+H5File::H5File(const std::string& path, Mode mode) : path_(path) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); // errors are reported by exceptions
+  const hid_t id = mode == Mode::kCreate ? H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT)
+                                         : H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (id < 0) throw std::runtime_error("HDF5: cannot open " + path);
+  id_ = id;
+}
+
+H5File::~H5File() {
+  if (id_ >= 0) H5Fclose(fid(id_));
+}
+
+void H5File::group(const std::string& p) {
+  const hid_t g = H5Gcreate2(fid(id_), p.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  if (g < 0) throw std::runtime_error("HDF5: cannot create group " + p + " in " + path_);
+  H5Gclose(g);
+}
+
+void H5File::write(const std::string& p, const std::vector<double>& v, std::size_t cols) {
+  write_array(fid(id_), p, v, cols, H5T_NATIVE_DOUBLE, path_);
+}
+void H5File::write(const std::string& p, const std::vector<std::int64_t>& v, std::size_t cols) {
+  write_array(fid(id_), p, v, cols, H5T_NATIVE_INT64, path_);
+}
+void H5File::write_scalar(const std::string& p, double v) { write(p, std::vector<double>{v}); }
+
+void H5File::write_string(const std::string& p, const std::string& s) {
+  std::vector<std::int64_t> bytes(s.begin(), s.end());
+  write(p, bytes);
+}
+
+std::vector<double> H5File::read_doubles(const std::string& p) const {
+  return read_array<double>(fid(id_), p, H5T_NATIVE_DOUBLE, path_);
+}
+std::vector<std::int64_t> H5File::read_ints(const std::string& p) const {
+  return read_array<std::int64_t>(fid(id_), p, H5T_NATIVE_INT64, path_);
+}
+double H5File::read_scalar(const std::string& p) const {
+  const auto v = read_doubles(p);
+  if (v.size() != 1) throw std::runtime_error("HDF5: " + p + " is not a scalar in " + path_);
+  return v[0];
+}
+bool H5File::exists(const std::string& p) const {
+  return H5Lexists(fid(id_), p.c_str(), H5P_DEFAULT) > 0;
+}
+
+} // namespace mesogran::io

@@ -1,0 +1,205 @@
+#include "dem/io/output.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iomanip>
+#include <sstream>
+#include <stdexcept>
+
+#include "dem/io/hdf5_file.hpp"
+
+namespace mesogran::io {
+
+namespace fs = std::filesystem;
+
+void write_atomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error("cannot write " + tmp);
+    out << text;
+    out.flush();
+    if (!out) throw std::runtime_error("cannot write " + tmp);
+  }
+  fs::rename(tmp, path);
+}
+
+ContactTable contact_table(const dem::Simulation& sim) {
+  ContactTable t;
+  const auto& g = sim.grains;
+  const auto& pl = sim.pairs;
+  const auto& h = sim.cell.h;
+  for (std::size_t i = 0; i + 1 < pl.start.size(); ++i)
+    for (std::uint32_t k = pl.start[i]; k < pl.start[i + 1]; ++k) {
+      const std::uint32_t j = pl.j[k];
+      const double dx = g.x[j] - g.x[i] + h(0, 0) * pl.kx[k] + h(0, 1) * pl.ky[k];
+      const double dy = g.y[j] - g.y[i] + h(1, 0) * pl.kx[k] + h(1, 1) * pl.ky[k];
+      const double d = std::hypot(dx, dy), delta = g.r[i] + g.r[j] - d;
+      if (delta <= 0) continue;
+      const double kn = sim.law.normal.stiffness(g.r[i], g.r[j]);
+      const double a = (g.r[i] - 0.5 * delta) / d;
+      t.i.push_back(static_cast<std::int64_t>(i));
+      t.j.push_back(static_cast<std::int64_t>(j));
+      t.fn.push_back(kn * delta);
+      t.ft.push_back(-sim.law.tangential.stiffness(kn) * pl.ut[k]);
+      t.xc.push_back(g.x[i] + a * dx);
+      t.yc.push_back(g.y[i] + a * dy);
+      t.bx.push_back(dx);
+      t.by.push_back(dy);
+    }
+  return t;
+}
+
+SnapshotSeries::SnapshotSeries(std::string dir) : dir_(std::move(dir)) {
+  fs::create_directories(fs::path(dir_) / "snapshots");
+}
+
+std::string SnapshotSeries::write(const dem::Simulation& sim) {
+  std::ostringstream name;
+  name << "snapshots/snap_" << std::setw(6) << std::setfill('0') << entries_.size() << ".h5";
+  const std::string rel = name.str(), path = (fs::path(dir_) / rel).string();
+  const auto& g = sim.grains;
+  const ContactTable c = contact_table(sim);
+  {
+    H5File f(path + ".tmp", H5File::Mode::kCreate);
+    f.write_scalar("/time", sim.time);
+    f.write_scalar("/step", static_cast<double>(sim.step));
+    f.group("/grains");
+    std::vector<double> xyz(3 * g.size());
+    for (std::size_t i = 0; i < g.size(); ++i) {
+      xyz[3 * i] = g.x[i];
+      xyz[3 * i + 1] = g.y[i];
+      xyz[3 * i + 2] = 0.0;
+    }
+    f.write("/grains/position", xyz, 3);
+    f.write("/grains/radius", g.r);
+    f.write("/grains/vx", g.vx);
+    f.write("/grains/vy", g.vy);
+    f.write("/grains/spin", g.w);
+    f.write("/grains/theta", g.theta);
+    f.write("/grains/id", g.id);
+    std::vector<double> ek(g.size());
+    for (std::size_t i = 0; i < g.size(); ++i)
+      ek[i] = 0.5 * g.m[i] * (g.vx[i] * g.vx[i] + g.vy[i] * g.vy[i]) + 0.5 * g.J[i] * g.w[i] * g.w[i];
+    f.write("/grains/kinetic_energy", ek);
+    f.group("/contacts");
+    f.write("/contacts/i", c.i);
+    f.write("/contacts/j", c.j);
+    f.write("/contacts/normal_force", c.fn);
+    f.write("/contacts/tangential_force", c.ft);
+    std::vector<double> seg(6 * c.i.size()), cp(3 * c.i.size());
+    for (std::size_t k = 0; k < c.i.size(); ++k) {
+      const auto i = static_cast<std::size_t>(c.i[k]);
+      seg[6 * k] = g.x[i];
+      seg[6 * k + 1] = g.y[i];
+      seg[6 * k + 3] = g.x[i] + c.bx[k];
+      seg[6 * k + 4] = g.y[i] + c.by[k];
+      cp[3 * k] = c.xc[k];
+      cp[3 * k + 1] = c.yc[k];
+    }
+    f.write("/contacts/segment", seg, 3);
+    f.write("/contacts/point", cp, 3);
+    f.group("/walls");
+    std::vector<double> wpos, wforce, wstress, wseg;
+    for (const auto& w : sim.walls) {
+      wpos.push_back(w.position);
+      wforce.push_back(w.force_normal);
+      wstress.push_back(w.stress);
+      double a0 = 0, a1 = sim.extent(1 - w.axis);
+      for (const auto& o : sim.walls)
+        if (o.axis != w.axis && o.side > 0) a0 = o.position, a1 = a0 + sim.extent(1 - w.axis);
+      const double p0[3] = {w.axis == 0 ? w.position : a0, w.axis == 0 ? a0 : w.position, 0};
+      const double p1[3] = {w.axis == 0 ? w.position : a1, w.axis == 0 ? a1 : w.position, 0};
+      wseg.insert(wseg.end(), p0, p0 + 3);
+      wseg.insert(wseg.end(), p1, p1 + 3);
+    }
+    f.write("/walls/position", wpos);
+    f.write("/walls/normal_force", wforce);
+    f.write("/walls/stress", wstress);
+    f.write("/walls/segment", wseg, 3);
+    f.group("/cell");
+    f.write("/cell/h", std::vector<double>{sim.cell.h(0, 0), sim.cell.h(0, 1), sim.cell.h(1, 0), sim.cell.h(1, 1)}, 2);
+    f.write("/cell/L", std::vector<double>{sim.cell.L(0, 0), sim.cell.L(0, 1), sim.cell.L(1, 0), sim.cell.L(1, 1)}, 2);
+    f.write("/cell/origin", std::vector<double>{sim.cell.origin.x(), sim.cell.origin.y()});
+  }
+  fs::rename(path + ".tmp", path);
+  entries_.push_back({rel, sim.time, g.size(), c.i.size(), sim.walls.size()});
+  write_index();
+  return path;
+}
+
+void SnapshotSeries::resume(std::size_t count) {
+  entries_.clear();
+  for (std::size_t k = 0; k < count; ++k) {
+    std::ostringstream name;
+    name << "snapshots/snap_" << std::setw(6) << std::setfill('0') << k << ".h5";
+    H5File f((fs::path(dir_) / name.str()).string(), H5File::Mode::kRead);
+    entries_.push_back({name.str(), f.read_scalar("/time"), f.read_doubles("/grains/radius").size(),
+                        f.read_ints("/contacts/i").size(), f.read_doubles("/walls/position").size()});
+  }
+  if (count > 0) write_index();
+}
+
+void SnapshotSeries::write_index() const {
+  std::ostringstream x;
+  x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n<Domain>\n"
+    << "<Grid Name=\"run\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (const Entry& e : entries_) {
+    x << std::setprecision(17) << "<Grid Name=\"t\" GridType=\"Collection\" CollectionType=\"Spatial\">\n"
+      << "<Time Value=\"" << e.time << "\"/>\n";
+    auto item = [&](const std::string& path, std::size_t rows, std::size_t cols, const char* type) {
+      std::ostringstream s;
+      s << "<DataItem Dimensions=\"" << rows;
+      if (cols > 1) s << " " << cols;
+      s << "\" NumberType=\"" << type << "\" Precision=\"8\" Format=\"HDF\">" << e.file << ":" << path
+        << "</DataItem>";
+      return s.str();
+    };
+    x << "<Grid Name=\"grains\"><Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << e.grains
+      << "\"/>\n<Geometry GeometryType=\"XYZ\">" << item("/grains/position", e.grains, 3, "Float")
+      << "</Geometry>\n";
+    for (const char* a : {"radius", "vx", "vy", "spin", "kinetic_energy"})
+      x << "<Attribute Name=\"" << a << "\" Center=\"Node\">" << item(std::string("/grains/") + a, e.grains, 1, "Float")
+        << "</Attribute>\n";
+    x << "<Attribute Name=\"id\" Center=\"Node\">" << item("/grains/id", e.grains, 1, "Int") << "</Attribute>\n</Grid>\n";
+    if (e.contacts > 0) {
+      x << "<Grid Name=\"contacts\"><Topology TopologyType=\"Polyline\" NodesPerElement=\"2\" NumberOfElements=\""
+        << e.contacts << "\"/>\n<Geometry GeometryType=\"XYZ\">" << item("/contacts/segment", 2 * e.contacts, 3, "Float")
+        << "</Geometry>\n";
+      for (const char* a : {"normal_force", "tangential_force"})
+        x << "<Attribute Name=\"" << a << "\" Center=\"Cell\">" << item(std::string("/contacts/") + a, e.contacts, 1, "Float")
+          << "</Attribute>\n";
+      x << "</Grid>\n";
+    }
+    if (e.walls > 0)
+      x << "<Grid Name=\"walls\"><Topology TopologyType=\"Polyline\" NodesPerElement=\"2\" NumberOfElements=\""
+        << e.walls << "\"/>\n<Geometry GeometryType=\"XYZ\">" << item("/walls/segment", 2 * e.walls, 3, "Float")
+        << "</Geometry>\n<Attribute Name=\"stress\" Center=\"Cell\">" << item("/walls/stress", e.walls, 1, "Float")
+        << "</Attribute>\n</Grid>\n";
+    x << "</Grid>\n";
+  }
+  x << "</Grid>\n</Domain>\n</Xdmf>\n";
+  write_atomically((fs::path(dir_) / "snapshots.xdmf").string(), x.str());
+}
+
+TimeSeries::TimeSeries(const std::string& path, const std::vector<std::string>& columns, bool append)
+    : columns_(columns) {
+  const bool fresh = !append || !fs::exists(path);
+  out_.open(path, fresh ? std::ios::trunc : std::ios::app);
+  if (!out_) throw std::runtime_error("cannot write " + path);
+  if (fresh) {
+    for (std::size_t k = 0; k < columns.size(); ++k) out_ << (k ? "," : "") << columns[k];
+    out_ << "\n";
+  }
+  out_ << std::setprecision(10);
+}
+
+void TimeSeries::row(const std::vector<double>& values) {
+  if (values.size() != columns_.size()) throw std::logic_error("timeseries row does not match its header");
+  for (std::size_t k = 0; k < values.size(); ++k) out_ << (k ? "," : "") << values[k];
+  out_ << "\n";
+  out_.flush();
+}
+
+} // namespace mesogran::io

@@ -1,0 +1,59 @@
+// Run outputs: HDF5 snapshots with an XDMF index for ParaView, timeseries CSV, atomic files.
+#pragma once
+
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "dem/simulation.hpp"
+
+namespace mesogran::io {
+
+// Writes text to path through path.tmp and a rename, so a reader never sees half a file.
+void write_atomically(const std::string& path, const std::string& text);
+
+// Contacts of the current state, recomputed from positions and stored tangential state.
+struct ContactTable {
+  std::vector<std::int64_t> i, j;  // grain indices in the snapshot's order
+  std::vector<double> fn, ft;      // N
+  std::vector<double> xc, yc;      // contact point, m
+  std::vector<double> bx, by;      // branch vector x_j - x_i (periodic image), m
+};
+ContactTable contact_table(const dem::Simulation& sim);
+
+// One snapshot per call in DIR/snapshots/snap_NNNNNN.h5, indexed by DIR/snapshots.xdmf
+// (a temporal collection of grains as points, contacts and walls as lines).
+class SnapshotSeries {
+public:
+  explicit SnapshotSeries(std::string dir);
+  // Writes the current state; returns the snapshot file path.
+  std::string write(const dem::Simulation& sim);
+  std::size_t count() const { return entries_.size(); }
+  // Re-indexes the first count snapshots already in DIR (a resumed run); later files are dropped.
+  void resume(std::size_t count);
+
+private:
+  struct Entry {
+    std::string file;
+    double time;
+    std::size_t grains, contacts, walls;
+  };
+  void write_index() const;
+  std::string dir_;
+  std::vector<Entry> entries_;
+};
+
+// Timeseries CSV with one header line; each row is flushed so a killed run keeps its rows.
+class TimeSeries {
+public:
+  TimeSeries(const std::string& path, const std::vector<std::string>& columns, bool append = false);
+  // Appends one row; values must match the columns.
+  void row(const std::vector<double>& values);
+  const std::vector<std::string>& columns() const { return columns_; }
+
+private:
+  std::ofstream out_;
+  std::vector<std::string> columns_;
+};
+
+} // namespace mesogran::io
