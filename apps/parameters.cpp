@@ -30,10 +30,11 @@ std::string trim(const std::string& s) {
   return s.substr(a, b - a + 1);
 }
 
+// deal.II's exception text, on one line.
 std::string info_of(const dealii::ExceptionBase& e) {
   std::ostringstream os;
   e.print_info(os);
-  return trim(os.str());
+  return std::regex_replace(trim(os.str()), std::regex("\\s+"), " ");
 }
 
 // Runs f inside the subsections of path; returns the last component (the key).
@@ -70,12 +71,11 @@ void SceneParameters::parse_file(const std::string& path) {
     std::string key;
     if (std::regex_search(info, m, std::regex("Line <([0-9]+)>"))) line = std::stoi(m[1]);
     if (std::regex_search(info, m, std::regex("name <([^>]+)>")) ||
-        std::regex_search(info, m, std::regex("entry <([^>]+)>")) ||
-        std::regex_search(info, m, std::regex("value <[^>]*> for the entry named <([^>]+)>")))
-      key = m[1];
+        std::regex_search(info, m, std::regex("entry named <?([^<>]+?)>? does not match")) ||
+        std::regex_search(info, m, std::regex("entry <([^>]+)>")))
+      key = trim(m[1]);
     std::string what = info;
-    const auto colon = what.find(": ");
-    if (line > 0 && colon != std::string::npos) what = what.substr(colon + 2);
+    if (line > 0) what = std::regex_replace(what, std::regex("^Line <[0-9]+> of file <[^>]*>: ?"), "");
     throw InputError(what, path, line, key);
   }
 }

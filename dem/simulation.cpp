@@ -188,6 +188,14 @@ void Simulation::advance() {
                          std::to_string(max_overlap_ratio) + "); dt = " + std::to_string(dt) +
                          " s is " + std::to_string(dt / dt_critical) +
                          " x the critical step: lower 'timestep fraction' or the loading rate");
+  // An unstable scheme creates energy from nothing (residual > 0, growing to the whole
+  // energy); discretisation errors of collisions are far smaller or lose energy.
+  const double scale = energy.kinetic + energy.elastic + energy.dissipated() +
+                       std::fabs(energy.external_work()) + std::fabs(energy.initial);
+  if (scale > 0 && energy.residual() > max_energy_error * scale)
+    throw NumericalError("numerical blow-up at step " + std::to_string(step) + ": energy balance violated (residual " +
+                         std::to_string(energy.residual()) + " J of " + std::to_string(scale) + " J exchanged); dt = " +
+                         std::to_string(dt / dt_critical) + " x the critical step");
   if (timestep.update_interval > 0 && step % timestep.update_interval == 0) update_timestep();
   if (profile) timers.other += seconds_since(t0);
 }

@@ -55,6 +55,7 @@ public:
   double local_damping = 0.0; // Cundall lambda_d (2.29)
   double thickness = 1.0;     // out-of-plane thickness for stresses (§3.1.2), m
   double max_overlap_ratio = 0.5; // blow-up threshold on delta / r
+  double max_energy_error = 0.5; // blow-up threshold on energy created / energy exchanged
   bool profile = false;       // time the phases of a step
 
   EnergyLedger energy;

@@ -31,7 +31,7 @@ std::string frac_label(double f) {
 
 // Two grains, free, head-on (vt = 0) or oblique; returns the simulation after separation.
 struct Collision {
-  double duration = 0, dvn2 = 0, dvt2 = 0, dw2 = 0, m = 0, J = 0, r = 0, kn = 0;
+  double duration = 0, dvn2 = 0, dw2 = 0, jn = 0, jt = 0, m = 0, J = 0, r = 0, kn = 0;
 };
 Collision collide(double fraction, double vn, double vt, double mu) {
   Simulation sim;
@@ -51,7 +51,7 @@ Collision collide(double fraction, double vn, double vt, double mu) {
   c.J = sim.grains.J[1];
   c.r = r;
   c.kn = sim.law.normal.stiffness(r, r);
-  const double vx0 = sim.grains.vx[1], vy0 = sim.grains.vy[1], w0 = sim.grains.w[1];
+  const double vx0 = sim.grains.vx[1], w0 = sim.grains.w[1];
   // Gap at the force time of each step; crossings interpolated linearly in time.
   double prev_gap = 0, t_prev = 0, t_on = -1, t_off = -1;
   for (int s = 0; s < 1000000 && t_off < 0; ++s) {
@@ -61,11 +61,15 @@ Collision collide(double fraction, double vn, double vt, double mu) {
     if (s > 0 && t_on >= 0 && prev_gap <= 0 && gap > 0) t_off = t_prev + (t - t_prev) * (-prev_gap) / (gap - prev_gap);
     prev_gap = gap;
     t_prev = t;
+    // Impulse on grain 2 in the contact frame of this step's force evaluation.
+    const double dx = sim.grains.x[1] - sim.grains.x[0], dy = sim.grains.y[1] - sim.grains.y[0];
+    const double d = std::hypot(dx, dy), nx = dx / d, ny = dy / d;
     sim.advance();
+    c.jn += (sim.grains.fx[1] * nx + sim.grains.fy[1] * ny) * sim.dt;
+    c.jt += (-sim.grains.fx[1] * ny + sim.grains.fy[1] * nx) * sim.dt;
   }
   c.duration = t_off - t_on;
   c.dvn2 = sim.grains.vx[1] - vx0;
-  c.dvt2 = sim.grains.vy[1] - vy0;
   c.dw2 = sim.grains.w[1] - w0;
   return c;
 }
@@ -98,10 +102,9 @@ VerifyResult case_b() {
     const double t0 = now_s();
     const Collision c = collide(f, 0.2, 1.0, mu); // v_t / v_n = 5: gross sliding throughout
     const double sec = now_s() - t0;
-    const double jn = c.m * c.dvn2, jt = c.m * std::fabs(c.dvt2);
-    const double ratio = jt / (mu * jn);
-    // Spin from the tangential impulse at lever arm ~ r: J dw = r Jt (sign: opposes sliding).
-    const double spin_exact = c.r * c.m * c.dvt2 / c.J;
+    const double ratio = std::fabs(c.jt) / (mu * c.jn);
+    // Spin from the tangential impulse at lever arm ~ r: J dw = -r Jt (torque of ft t at -r n).
+    const double spin_exact = -c.r * c.jt / c.J;
     res.rows.push_back({"b", "Jt/(mu Jn) [-]", frac_label(f), ratio, 1.0, rel(ratio, 1.0), sec});
     res.rows.push_back({"b", "spin change [rad/s]", frac_label(f), c.dw2, spin_exact, rel(c.dw2, spin_exact), sec});
     ok = ok && ratio <= 1.0 + 1e-9 && ratio > 0.97 && rel(c.dw2, spin_exact) < 0.01;
@@ -355,6 +358,7 @@ VerifyResult case_g() {
   VerifyResult res;
   Simulation base;
   periodic_packing(base, 100, 2.0, 1e5, 5);
+  base.law.friction = 0.7; // sticking contacts: the tangential springs take part in w_max
   base.local_damping = 0.0;
   base.timestep.update_interval = 0;
   base.timestep.allow_unstable = true;
@@ -400,7 +404,7 @@ double servo_to_pressure(double stiffness_factor, double size_ratio, double& dt,
   sim.initialize();
   // Wall speed scales with the wave speed sqrt(E/rho) so the inertial regime is the same.
   for (auto& w : sim.walls) w.max_speed = 0.2 * std::sqrt(stiffness_factor);
-  const double p = 1e5 * stiffness_factor; // same overlaps delta/r ~ p/E
+  const double p = 1e5; // same target: 1000x stiffer contacts overlap 1000x less
   double reached = NAN;
   try {
     compress_isotropic(sim, p, 0.005, 1e-4, 2000000);

@@ -34,6 +34,7 @@ template <class S, class F> void scalars(S& sim, F&& f) {
   f("local_damping", sim.local_damping);
   f("thickness", sim.thickness);
   f("max_overlap_ratio", sim.max_overlap_ratio);
+  f("max_energy_error", sim.max_energy_error);
   f("young", sim.law.normal.young);
   f("stiffness_ratio", sim.law.tangential.stiffness_ratio);
   f("damping_ratio", sim.law.damping.ratio);

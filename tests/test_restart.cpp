@@ -1,0 +1,80 @@
+// A checkpoint restores the exact state: the restarted run matches the uninterrupted one
+// bit for bit (same binary, one thread), through neighbour rebuilds and grain reordering.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "dem/io/checkpoint.hpp"
+#include "dem/io/output.hpp"
+#include "dem/io/hdf5_file.hpp"
+#include "dem/packing.hpp"
+
+using namespace mesogran;
+
+static dem::Simulation make_run() {
+  dem::Simulation sim;
+  dem::CloudSpec spec;
+  spec.count = 250;
+  const dem::Box box = dem::make_cloud(sim, spec);
+  dem::add_box_walls(sim, box, 0.3);
+  sim.local_damping = 0.1;
+  sim.gravity.magnitude = 9.81;
+  sim.gravity.rate = 0.5;
+  sim.gravity.angle_max = 0.3;
+  sim.initialize();
+  for (auto& w : sim.walls) {
+    w.control = dem::WallControl::kStress;
+    w.target_stress = 5e4;
+    w.max_speed = 0.2;
+  }
+  return sim;
+}
+
+TEST(Restart, ReproducesUninterruptedRunExactly) {
+  const std::string dir = ::testing::TempDir() + "/mesogran_restart";
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/ckpt.h5";
+  dem::Simulation a = make_run();
+  for (int s = 0; s < 3000; ++s) a.advance();
+  io::save_checkpoint(a, {{"phase", 1}, {"H0", 0.123}}, path);
+  EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
+  const long builds_at_ckpt = a.pairs.builds;
+  for (int s = 0; s < 4000; ++s) a.advance();
+  ASSERT_GT(a.pairs.builds, builds_at_ckpt); // the continuation rebuilt the list
+
+  dem::Simulation b;
+  io::SceneState scene;
+  io::load_checkpoint(path, b, scene);
+  EXPECT_EQ(scene.at("H0"), 0.123);
+  for (int s = 0; s < 4000; ++s) b.advance();
+  ASSERT_EQ(a.grains.size(), b.grains.size());
+  EXPECT_EQ(a.step, b.step);
+  EXPECT_EQ(a.time, b.time);
+  EXPECT_EQ(a.grains.id, b.grains.id);
+  EXPECT_EQ(a.grains.x, b.grains.x);
+  EXPECT_EQ(a.grains.vy, b.grains.vy);
+  EXPECT_EQ(a.grains.w, b.grains.w);
+  EXPECT_EQ(a.pairs.ut, b.pairs.ut);
+  EXPECT_EQ(a.energy.plastic, b.energy.plastic);
+  EXPECT_EQ(a.energy.residual(), b.energy.residual());
+  EXPECT_EQ(a.walls[3].position, b.walls[3].position);
+  EXPECT_EQ(a.gravity.angle, b.gravity.angle);
+}
+
+TEST(Snapshot, WritesGrainsContactsWallsAndIndex) {
+  const std::string dir = ::testing::TempDir() + "/mesogran_snap";
+  std::filesystem::remove_all(dir);
+  dem::Simulation sim = make_run();
+  for (int s = 0; s < 20000; ++s) sim.advance();
+  io::SnapshotSeries series(dir);
+  const std::string file = series.write(sim);
+  io::H5File f(file, io::H5File::Mode::kRead);
+  EXPECT_EQ(f.read_doubles("/grains/radius").size(), sim.grains.size());
+  const auto fn = f.read_doubles("/contacts/normal_force");
+  const auto table = io::contact_table(sim);
+  EXPECT_EQ(fn.size(), table.fn.size());
+  EXPECT_GT(fn.size(), 100u);
+  for (double v : fn) EXPECT_GT(v, 0.0);
+  EXPECT_EQ(f.read_doubles("/walls/stress").size(), 4u);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/snapshots.xdmf"));
+}
