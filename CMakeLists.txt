@@ -9,6 +9,7 @@ endif()
 option(MESOGRAN_NATIVE "Tune for the build machine (-march=native)" ON)
 option(MESOGRAN_SANITIZE "Build only the pure-C++ parts (dem, analysis) with ASan+UBSan" OFF)
 option(MESOGRAN_WITH_DEALII "Build the deal.II parts (fem, coupling, apps)" ON)
+set(MESOGRAN_SANITIZED_TESTS_DIR "" CACHE PATH "Build tree made with MESOGRAN_SANITIZE=ON whose tests join this ctest run")
 
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 set(MESOGRAN_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)

@@ -11,6 +11,12 @@ if(MESOGRAN_SANITIZE)
   return()
 endif()
 
+if(MESOGRAN_SANITIZED_TESTS_DIR)
+  add_test(NAME sanitize.dem_tests COMMAND ${MESOGRAN_SANITIZED_TESTS_DIR}/tests/dem_tests)
+  set_tests_properties(sanitize.dem_tests PROPERTIES
+    ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1;UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
+endif()
+
 add_executable(io_tests test_restart.cpp)
 target_link_libraries(io_tests PRIVATE mesogran_dem_io GTest::gtest_main)
 gtest_discover_tests(io_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "io.")
