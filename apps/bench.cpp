@@ -1,6 +1,7 @@
 #include "apps/bench.hpp"
 
 #include <sys/resource.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
@@ -11,8 +12,38 @@
 
 namespace mesogran::app {
 
+namespace {
+
+// Resident set size now, from /proc/self/statm (bytes).
+double current_rss() {
+  long pages = 0, resident = 0;
+  if (std::FILE* f = std::fopen("/proc/self/statm", "r")) {
+    if (std::fscanf(f, "%ld %ld", &pages, &resident) != 2) resident = 0;
+    std::fclose(f);
+  }
+  return static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE));
+}
+
+template <class T> double bytes(const std::vector<T>& v) { return static_cast<double>(v.capacity() * sizeof(T)); }
+
+// Bytes held by the engine's arrays: grains, pair list with contact state, wall lists.
+double state_bytes(const dem::Simulation& sim) {
+  const auto& g = sim.grains;
+  double b = 0;
+  for (const auto* v : {&g.x, &g.y, &g.vx, &g.vy, &g.w, &g.theta, &g.r, &g.m, &g.J, &g.inv_m, &g.inv_J, &g.fx,
+                        &g.fy, &g.tq, &sim.pairs.ut, &sim.pairs.harmonic, &sim.pairs.x_ref, &sim.pairs.y_ref})
+    b += bytes(*v);
+  b += bytes(g.blocked) + bytes(g.id) + bytes(sim.pairs.start) + bytes(sim.pairs.i) + bytes(sim.pairs.j) +
+       bytes(sim.pairs.kx) + bytes(sim.pairs.ky);
+  for (const auto& w : sim.walls) b += bytes(w.candidates) + bytes(w.ut);
+  return b;
+}
+
+} // namespace
+
 std::string run_bench(const BenchOptions& opt) {
   using Clock = std::chrono::steady_clock;
+  const double rss0 = current_rss();
   dem::Simulation sim;
   dem::CloudSpec spec; // S2: R 4e-3 m, Dmax/Dmin 2, rho 24000, t 0.04 m, H/L 1.5
   spec.count = opt.grains;
@@ -23,9 +54,12 @@ std::string run_bench(const BenchOptions& opt) {
   sim.law.friction = 0.0; // frictionless preparation gives the dense state (§4.1.1)
   sim.local_damping = 0.5;
   sim.initialize();
-  for (auto& w : sim.walls) w.max_speed = 1.0;
   const auto t_prep = Clock::now();
-  const long prep = dem::compress_isotropic(sim, 1e5, 0.02, 1e-2, 400000);
+  long prep = dem::grow_radii(sim, spec.density, spec.mass_model, 1e5, 0.02, 1e-2, 400000);
+  for (auto& w : sim.walls) { // confined by servo walls during the timed steps
+    w.control = dem::WallControl::kStress;
+    w.target_stress = 1e5;
+  }
   const double prep_s = std::chrono::duration<double>(Clock::now() - t_prep).count();
   sim.law.friction = std::tan(35.0 * M_PI / 180.0);
   sim.local_damping = 0.05;
@@ -49,7 +83,9 @@ std::string run_bench(const BenchOptions& opt) {
      << ",\n  \"pair_list_entries_per_grain\": " << static_cast<double>(sim.pairs.size()) / n
      << ",\n  \"neighbor_rebuilds\": " << sim.pairs.builds - builds0
      << ",\n  \"peak_rss_bytes\": " << static_cast<long long>(peak)
-     << ",\n  \"peak_rss_bytes_per_grain\": " << peak / n
+     << ",\n  \"rss_before_sample_bytes\": " << static_cast<long long>(rss0)
+     << ",\n  \"rss_growth_bytes_per_grain\": " << (current_rss() - rss0) / n
+     << ",\n  \"engine_state_bytes_per_grain\": " << state_bytes(sim) / n
      << ",\n  \"porosity\": " << sim.porosity()
      << ",\n  \"mean_wall_stress_pa\": " << 0.25 * (sim.walls[0].stress + sim.walls[1].stress + sim.walls[2].stress + sim.walls[3].stress)
      << ",\n  \"dt_s\": " << sim.dt

@@ -6,7 +6,8 @@ target_include_directories(mesogran_dem PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mesogran_dem PUBLIC Eigen3::Eigen)
 target_compile_features(mesogran_dem PUBLIC cxx_std_17)
 set_target_properties(mesogran_dem PROPERTIES CXX_STANDARD 20)
-target_compile_options(mesogran_dem PRIVATE ${MESOGRAN_WARNINGS})
+# No errno from sqrt: lets the integrator vectorise and keeps branches out of the force loop.
+target_compile_options(mesogran_dem PRIVATE ${MESOGRAN_WARNINGS} -fopenmp-simd -fno-math-errno)
 
 if(NOT MESOGRAN_SANITIZE)
   add_subdirectory(io)

@@ -5,7 +5,7 @@ namespace mesogran::dem {
 
 struct EnergyLedger {
   double kinetic = 0;      // translation + rotation at the last force time (3.9), J
-  double elastic = 0;      // stored in contact springs (3.14), J
+  double elastic = 0;      // stored in contact springs (3.14) at the last measured step, J
   double plastic = 0;      // accumulated slip dissipation (3.17), J
   double damping = 0;      // accumulated Cundall local damping dissipation (2.29), J
   double viscous = 0;      // accumulated dashpot dissipation, J
@@ -18,6 +18,7 @@ struct EnergyLedger {
   double external_work() const { return work_gravity + work_walls + work_cell + work_imposed; }
   double dissipated() const { return plastic + damping + viscous; }
   // Balance residual, J; zero up to O(dt^2) fluctuations when every exchange is accounted for.
+  // Exact on measured steps (Simulation::advance(true)), when elastic is current.
   double residual() const { return kinetic + elastic + dissipated() - external_work() - initial; }
 };
 

@@ -8,11 +8,12 @@ namespace mesogran::dem {
 namespace {
 
 // One kernel for all cases; Periodic adds the image shift and the affine velocity L d,
-// Damped adds the optional dashpot. Both are compile-time so the common case stays lean.
-template <bool Periodic, bool Damped>
+// Damped adds the optional dashpot, Measure the diagnostics (force sums for Eq. 2.30, overlap
+// ratio, contact count, fabric). All compile-time so the common case stays lean.
+template <bool Periodic, bool Damped, bool Measure>
 void pair_kernel(Grains& g, PairList& pl, const LinearCoulombLaw& law, const Cell& cell, double dt,
                  ForceTally& tally) {
-  const std::size_t n = g.size();
+  const std::size_t npairs = pl.size();
   const double* __restrict x = g.x.data();
   const double* __restrict y = g.y.data();
   const double* __restrict vx = g.vx.data();
@@ -20,16 +21,17 @@ void pair_kernel(Grains& g, PairList& pl, const LinearCoulombLaw& law, const Cel
   const double* __restrict w = g.w.data();
   const double* __restrict r = g.r.data();
   const double* __restrict m = g.m.data();
+  const double* __restrict harmonic = pl.harmonic.data();
   double* __restrict fx = g.fx.data();
   double* __restrict fy = g.fy.data();
   double* __restrict tq = g.tq.data();
-  const std::uint32_t* __restrict start = pl.start.data();
+  const std::uint32_t* __restrict ii = pl.i.data();
   const std::uint32_t* __restrict jj = pl.j.data();
   const std::int8_t* __restrict kxs = pl.kx.data();
   const std::int8_t* __restrict kys = pl.ky.data();
   double* __restrict ut = pl.ut.data();
 
-  const double two_e = 2.0 * law.normal.young;
+  const double young = law.normal.young;
   const double alpha = law.tangential.stiffness_ratio;
   const double mu = law.friction;
   const double h00 = cell.h(0, 0), h01 = cell.h(0, 1), h10 = cell.h(1, 0), h11 = cell.h(1, 1);
@@ -38,11 +40,11 @@ void pair_kernel(Grains& g, PairList& pl, const LinearCoulombLaw& law, const Cel
   double plastic = 0, viscous = 0, elastic = 0, max_ratio = 0, sum_force = 0;
   double s00 = 0, s01 = 0, s10 = 0, s11 = 0;
   long contacts = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double xi = x[i], yi = y[i], ri = r[i], vxi = vx[i], vyi = vy[i], wi = w[i];
-    double fxi = 0, fyi = 0, tqi = 0;
-    for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
-      const std::uint32_t j = jj[k];
+  // One flat loop over entries: rows hold ~2 entries, so a nested loop mispredicts at every row end.
+  for (std::size_t k = 0; k < npairs; ++k) {
+    {
+      const std::uint32_t i = ii[k], j = jj[k];
+      const double xi = x[i], yi = y[i], ri = r[i], vxi = vx[i], vyi = vy[i], wi = w[i];
       double dx = x[j] - xi, dy = y[j] - yi;
       if constexpr (Periodic) {
         const double kx = kxs[k], ky = kys[k];
@@ -60,7 +62,7 @@ void pair_kernel(Grains& g, PairList& pl, const LinearCoulombLaw& law, const Cel
       const double inv = 1.0 / dist;
       const double nx = dx * inv, ny = dy * inv; // n from i to j (2.11)
       const double delta = rs - dist;            // (2.8)
-      const double kn = two_e * ri * rj / rs;    // (2.7)
+      const double kn = young * harmonic[k];     // (2.7)
       const double kt = alpha * kn;              // (2.10)
       double dvx = vx[j] - vxi, dvy = vy[j] - vyi;
       if constexpr (Periodic) {
@@ -81,25 +83,26 @@ void pair_kernel(Grains& g, PairList& pl, const LinearCoulombLaw& law, const Cel
         (void)m;
       }
       const double ft = CoulombTangential::update(ut[k], vt * dt, kt, fn_el, mu, plastic); // (2.14-2.16)
-      elastic += 0.5 * (fn_el * delta + kt * ut[k] * ut[k]); // (3.14)
       const double Fx = fn * nx - ft * ny, Fy = fn * ny + ft * nx; // on j
       fx[j] += Fx;
       fy[j] += Fy;
       tq[j] -= aj * ft;
-      fxi -= Fx;
-      fyi -= Fy;
-      tqi -= ai * ft;
-      s00 += Fx * dx;
-      s01 += Fx * dy;
-      s10 += Fy * dx;
-      s11 += Fy * dy;
-      sum_force += std::sqrt(fn * fn + ft * ft);
-      max_ratio = std::max(max_ratio, delta / std::min(ri, rj));
-      ++contacts;
+      fx[i] -= Fx;
+      fy[i] -= Fy;
+      tq[i] -= ai * ft;
+      if constexpr (Periodic || Measure) {
+        s00 += Fx * dx;
+        s01 += Fx * dy;
+        s10 += Fy * dx;
+        s11 += Fy * dy;
+      }
+      if constexpr (Measure) {
+        elastic += 0.5 * (fn_el * delta + kt * ut[k] * ut[k]); // (3.14)
+        sum_force += std::sqrt(fn * fn + ft * ft);
+        max_ratio = std::max(max_ratio, delta / harmonic[k]);
+        ++contacts;
+      }
     }
-    fx[i] += fxi;
-    fy[i] += fyi;
-    tq[i] += tqi;
   }
   tally.plastic += plastic;
   tally.viscous += viscous;
@@ -113,16 +116,23 @@ void pair_kernel(Grains& g, PairList& pl, const LinearCoulombLaw& law, const Cel
   tally.fabric_stress(1, 1) += s11;
 }
 
+template <bool Periodic, bool Damped>
+void dispatch_measure(Grains& g, PairList& pairs, const LinearCoulombLaw& law, const Cell& cell, double dt,
+                      bool measure, ForceTally& tally) {
+  if (measure) pair_kernel<Periodic, Damped, true>(g, pairs, law, cell, dt, tally);
+  else pair_kernel<Periodic, Damped, false>(g, pairs, law, cell, dt, tally);
+}
+
 } // namespace
 
 void pair_forces(Grains& g, PairList& pairs, const LinearCoulombLaw& law, const Cell& cell,
-                 double dt, ForceTally& tally) {
+                 double dt, ForceTally& tally, bool measure) {
   const bool periodic = cell.any_periodic();
   const bool damped = law.damping.active();
-  if (periodic && damped) pair_kernel<true, true>(g, pairs, law, cell, dt, tally);
-  else if (periodic) pair_kernel<true, false>(g, pairs, law, cell, dt, tally);
-  else if (damped) pair_kernel<false, true>(g, pairs, law, cell, dt, tally);
-  else pair_kernel<false, false>(g, pairs, law, cell, dt, tally);
+  if (periodic && damped) dispatch_measure<true, true>(g, pairs, law, cell, dt, measure, tally);
+  else if (periodic) dispatch_measure<true, false>(g, pairs, law, cell, dt, measure, tally);
+  else if (damped) dispatch_measure<false, true>(g, pairs, law, cell, dt, measure, tally);
+  else dispatch_measure<false, false>(g, pairs, law, cell, dt, measure, tally);
 }
 
 void wall_forces(Grains& g, std::vector<Wall>& walls, const LinearCoulombLaw& law, double dt,

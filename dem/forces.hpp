@@ -15,8 +15,8 @@ namespace mesogran::dem {
 struct ForceTally {
   double plastic = 0;   // slip dissipation of this step (3.17), J
   double viscous = 0;   // dashpot dissipation of this step, J
-  double elastic = 0;   // stored elastic energy (3.14), J
-  double max_overlap_ratio = 0; // max delta / min(r1, r2)
+  double elastic = 0;   // stored elastic energy (3.14), J (pairs: measured steps only)
+  double max_overlap_ratio = 0; // max delta / (2 r1 r2 / (r1 + r2)), delta / r at walls
   double sum_force = 0; // sum of |F_c| over contacts, for the unbalanced force (2.30)
   long contacts = 0;    // grain-grain contacts
   long wall_contacts = 0;
@@ -25,8 +25,9 @@ struct ForceTally {
 
 // Adds grain-grain contact forces and torques to g.fx, g.fy, g.tq and updates contact state.
 // dt is the step that led to the current positions (used for the tangential increment 2.14).
+// Without measure, only the dissipation (and the fabric of a periodic cell) is tallied.
 void pair_forces(Grains& g, PairList& pairs, const LinearCoulombLaw& law, const Cell& cell,
-                 double dt, ForceTally& tally);
+                 double dt, ForceTally& tally, bool measure = true);
 
 // Adds grain-wall forces and fills each wall's force, stiffness and contact count.
 void wall_forces(Grains& g, std::vector<Wall>& walls, const LinearCoulombLaw& law, double dt,

@@ -25,6 +25,8 @@ void Grains::add(double x0, double y0, double radius, double rho, MassModel mode
   r.push_back(radius);
   m.push_back(mass);
   J.push_back(grain_inertia(radius, mass, model));
+  inv_m.push_back(1.0 / m.back());
+  inv_J.push_back(1.0 / J.back());
   fx.push_back(0);
   fy.push_back(0);
   tq.push_back(0);
@@ -37,6 +39,16 @@ void Grains::update_masses(double rho, MassModel model, double thickness) {
     m[i] = grain_mass(r[i], rho, model, thickness);
     J[i] = grain_inertia(r[i], m[i], model);
   }
+  update_inverse_masses();
+}
+
+void Grains::update_inverse_masses() {
+  inv_m.resize(size());
+  inv_J.resize(size());
+  for (std::size_t i = 0; i < size(); ++i) {
+    inv_m[i] = 1.0 / m[i];
+    inv_J[i] = 1.0 / J[i];
+  }
 }
 
 namespace {
@@ -48,7 +60,7 @@ template <class T> void apply(std::vector<T>& v, const std::vector<std::uint32_t
 } // namespace
 
 void Grains::permute(const std::vector<std::uint32_t>& perm) {
-  for (auto* v : {&x, &y, &vx, &vy, &w, &theta, &r, &m, &J, &fx, &fy, &tq}) apply(*v, perm);
+  for (auto* v : {&x, &y, &vx, &vy, &w, &theta, &r, &m, &J, &inv_m, &inv_J, &fx, &fy, &tq}) apply(*v, perm);
   apply(blocked, perm);
   apply(id, perm);
 }

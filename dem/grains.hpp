@@ -23,6 +23,7 @@ struct Grains {
   std::vector<double> theta;  // orientation, rad
   std::vector<double> r;      // radius, m
   std::vector<double> m, J;   // mass kg, moment of inertia kg m^2
+  std::vector<double> inv_m, inv_J; // derived from m, J: the integrator multiplies, never divides
   std::vector<double> fx, fy, tq; // contact force N and torque N m of the current step
   std::vector<std::uint8_t> blocked; // BlockedDof mask
   std::vector<std::int64_t> id;      // stable identity across reordering
@@ -33,6 +34,8 @@ struct Grains {
            std::uint8_t blocked_mask = kFree);
   // Recomputes m and J from r for every grain (after radius growth).
   void update_masses(double rho, MassModel model, double thickness);
+  // Recomputes inv_m, inv_J from m, J (after changing masses by hand).
+  void update_inverse_masses();
   // Reorders every array so that new index k holds old grain perm[k].
   void permute(const std::vector<std::uint32_t>& perm);
   // Index of the grain with identity gid, or -1.

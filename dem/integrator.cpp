@@ -6,67 +6,116 @@ namespace mesogran::dem {
 
 namespace {
 
-inline double sgn(double v) { return static_cast<double>((v > 0) - (v < 0)); }
-
 // One degree of freedom: returns the new half-step velocity; f is the undamped resultant.
-// Damping (2.29): dF = -lambda sign(F (v + a dt/2)) F.
+// Damping (2.29): dF = -lambda sign(F (v + a dt/2)) F. vbar is the force-time velocity.
 inline double advance_dof(double v, double f, double inv_mass, double lambda, double dt,
-                          double& damping_power_dt, double& vbar) {
-  const double fd = f * (1.0 - lambda * sgn(f * (v + 0.5 * dt * f * inv_mass)));
+                          double& damping_work, double& vbar) {
+  // copysign instead of sign(): branch-free, so the loop vectorises. They differ only when
+  // F (v + a dt/2) = 0 exactly, i.e. F = 0, where both give dF = 0.
+  const double fd = f * (1.0 - lambda * std::copysign(1.0, f * (v + 0.5 * dt * f * inv_mass)));
   const double vnew = v + dt * fd * inv_mass; // (2.22), (2.25)
   vbar = 0.5 * (v + vnew);
-  damping_power_dt += (f - fd) * vbar * dt;
+  damping_work += (f - fd) * vbar * dt;
   return vnew;
 }
 
 } // namespace
 
 void leapfrog(Grains& g, const Cell& cell, const Eigen::Vector2d& gravity, double lambda, double dt,
-              IntegrationTally& tally) {
+              IntegrationTally& tally, bool measure) {
   const std::size_t n = g.size();
   const bool affine = cell.deforming();
   const double gx = gravity.x(), gy = gravity.y();
+  double* __restrict x = g.x.data();
+  double* __restrict y = g.y.data();
+  double* __restrict vx = g.vx.data();
+  double* __restrict vy = g.vy.data();
+  double* __restrict w = g.w.data();
+  double* __restrict theta = g.theta.data();
+  const double* __restrict m = g.m.data();
+  const double* __restrict J = g.J.data();
+  const double* __restrict inv_m = g.inv_m.data();
+  const double* __restrict inv_J = g.inv_J.data();
+  const double* __restrict fxs = g.fx.data();
+  const double* __restrict fys = g.fy.data();
+  const double* __restrict tqs = g.tq.data();
+  const std::uint8_t* __restrict blocked = g.blocked.data();
   double kinetic = 0, damping = 0, wg = 0, wimp = 0, resultant = 0;
   long free_grains = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double m = g.m[i], inv_m = 1.0 / m, inv_J = 1.0 / g.J[i];
-    const std::uint8_t b = g.blocked[i];
-    const double fx = g.fx[i] + m * gx, fy = g.fy[i] + m * gy, tq = g.tq[i];
-    double vbx, vby, vbw;
-    if (!(b & kBlockX)) {
-      g.vx[i] = advance_dof(g.vx[i], fx, inv_m, lambda, dt, damping, vbx);
-      wg += m * gx * vbx * dt;
-    } else {
-      vbx = g.vx[i];
-      wimp -= g.fx[i] * vbx * dt; // the driver pushes against the contacts
-    }
-    if (!(b & kBlockY)) {
-      g.vy[i] = advance_dof(g.vy[i], fy, inv_m, lambda, dt, damping, vby);
-      wg += m * gy * vby * dt;
-    } else {
-      vby = g.vy[i];
-      wimp -= g.fy[i] * vby * dt;
-    }
-    if (!(b & kBlockRot)) {
-      g.w[i] = advance_dof(g.w[i], tq, inv_J, lambda, dt, damping, vbw);
-    } else {
-      vbw = g.w[i];
-      wimp -= tq * vbw * dt;
-    }
-    if (b == kFree) {
+  bool any_blocked = false;
+  for (std::size_t i = 0; i < n; ++i) any_blocked |= blocked[i] != kFree;
+  if (!any_blocked && !affine) {
+    // Fast path: no branch in the loop body, so the reductions vectorise (omp simd).
+#pragma omp simd reduction(+ : kinetic, damping, wg, resultant)
+    for (std::size_t i = 0; i < n; ++i) {
+      const double fx = fxs[i] + m[i] * gx, fy = fys[i] + m[i] * gy, tq = tqs[i];
+      double vbx, vby, vbw, dx = 0, dy = 0, dw = 0;
+      vx[i] = advance_dof(vx[i], fx, inv_m[i], lambda, dt, dx, vbx);
+      vy[i] = advance_dof(vy[i], fy, inv_m[i], lambda, dt, dy, vby);
+      w[i] = advance_dof(w[i], tq, inv_J[i], lambda, dt, dw, vbw);
+      damping += dx + dy + dw;
+      wg += m[i] * (gx * vbx + gy * vby) * dt;
       resultant += std::sqrt(fx * fx + fy * fy);
-      ++free_grains;
+      kinetic += 0.5 * m[i] * (vbx * vbx + vby * vby) + 0.5 * J[i] * vbw * vbw; // (3.9)
+      x[i] += vx[i] * dt; // (2.23)
+      y[i] += vy[i] * dt;
+      theta[i] += w[i] * dt;
     }
-    kinetic += 0.5 * m * (vbx * vbx + vby * vby) + 0.5 * g.J[i] * vbw * vbw; // (3.9)
-    double ux = g.vx[i], uy = g.vy[i];
+    tally.kinetic += kinetic;
+    tally.damping += damping;
+    tally.work_gravity += wg;
+    if (measure) {
+      tally.sum_resultant += resultant;
+      tally.free_grains += static_cast<long>(n);
+    }
+    return;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint8_t b = blocked[i];
+    const double fx = fxs[i] + m[i] * gx, fy = fys[i] + m[i] * gy, tq = tqs[i];
+    double vbx, vby, vbw;
+    if (b == kFree) { // the common case, without per-DOF branches
+      vx[i] = advance_dof(vx[i], fx, inv_m[i], lambda, dt, damping, vbx);
+      vy[i] = advance_dof(vy[i], fy, inv_m[i], lambda, dt, damping, vby);
+      w[i] = advance_dof(w[i], tq, inv_J[i], lambda, dt, damping, vbw);
+      wg += m[i] * (gx * vbx + gy * vby) * dt;
+      if (measure) {
+        resultant += std::sqrt(fx * fx + fy * fy);
+        ++free_grains;
+      }
+    } else {
+      // Blocked DOFs keep their imposed velocity; the driver works against the contacts.
+      if (!(b & kBlockX)) {
+        vx[i] = advance_dof(vx[i], fx, inv_m[i], lambda, dt, damping, vbx);
+        wg += m[i] * gx * vbx * dt;
+      } else {
+        vbx = vx[i];
+        wimp -= fxs[i] * vbx * dt;
+      }
+      if (!(b & kBlockY)) {
+        vy[i] = advance_dof(vy[i], fy, inv_m[i], lambda, dt, damping, vby);
+        wg += m[i] * gy * vby * dt;
+      } else {
+        vby = vy[i];
+        wimp -= fys[i] * vby * dt;
+      }
+      if (!(b & kBlockRot)) {
+        w[i] = advance_dof(w[i], tq, inv_J[i], lambda, dt, damping, vbw);
+      } else {
+        vbw = w[i];
+        wimp -= tq * vbw * dt;
+      }
+    }
+    kinetic += 0.5 * m[i] * (vbx * vbx + vby * vby) + 0.5 * J[i] * vbw * vbw; // (3.9)
+    double ux = vx[i], uy = vy[i];
     if (affine) { // grains ride the cell's affine field, v = v' + L (x - origin)
-      const double rx = g.x[i] - cell.origin.x(), ry = g.y[i] - cell.origin.y();
+      const double rx = x[i] - cell.origin.x(), ry = y[i] - cell.origin.y();
       ux += cell.L(0, 0) * rx + cell.L(0, 1) * ry;
       uy += cell.L(1, 0) * rx + cell.L(1, 1) * ry;
     }
-    g.x[i] += ux * dt; // (2.23)
-    g.y[i] += uy * dt;
-    g.theta[i] += g.w[i] * dt;
+    x[i] += ux * dt; // (2.23)
+    y[i] += uy * dt;
+    theta[i] += w[i] * dt;
   }
   tally.kinetic += kinetic;
   tally.damping += damping;

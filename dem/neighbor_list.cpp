@@ -194,6 +194,7 @@ void build_neighbors(Grains& g, std::vector<Wall>& walls, Cell& cell, PairList& 
     pairs.start[i + 1] = static_cast<std::uint32_t>(pairs.j.size());
   }
   pairs.ut.assign(pairs.j.size(), 0.0);
+  update_pair_geometry(g, pairs);
   for (const Old& o : old) {
     std::uint32_t a = new_of_old[o.i], c = new_of_old[o.j];
     if (a > c) std::swap(a, c); // u_t along t = ez x n is symmetric under the swap
@@ -223,6 +224,17 @@ void build_neighbors(Grains& g, std::vector<Wall>& walls, Cell& cell, PairList& 
   pairs.y_ref = g.y;
   pairs.h_ref = cell.h;
   ++pairs.builds;
+}
+
+void update_pair_geometry(const Grains& g, PairList& pairs) {
+  pairs.harmonic.resize(pairs.j.size());
+  pairs.i.resize(pairs.j.size());
+  for (std::size_t i = 0; i + 1 < pairs.start.size(); ++i)
+    for (std::uint32_t k = pairs.start[i]; k < pairs.start[i + 1]; ++k) {
+      pairs.i[k] = static_cast<std::uint32_t>(i);
+      const double ri = g.r[i], rj = g.r[pairs.j[k]];
+      pairs.harmonic[k] = 2.0 * ri * rj / (ri + rj);
+    }
 }
 
 bool needs_rebuild(const Grains& g, const std::vector<Wall>& walls, const Cell& cell,

@@ -15,9 +15,11 @@ namespace mesogran::dem {
 
 struct PairList {
   std::vector<std::uint32_t> start; // CSR row offsets, size n+1
+  std::vector<std::uint32_t> i;     // first grain of each entry (derived from start)
   std::vector<std::uint32_t> j;     // partner, j > i
   std::vector<std::int8_t> kx, ky;  // image of j: d = x_j - x_i + h (kx, ky)
   std::vector<double> ut;           // tangential displacement along t = ez x n, m (0: no contact)
+  std::vector<double> harmonic;     // 2 r_i r_j / (r_i + r_j), m: k_n = E * harmonic (2.7)
   std::vector<double> x_ref, y_ref; // positions at the last build, for the skin criterion
   Eigen::Matrix2d h_ref = Eigen::Matrix2d::Identity();
   double skin = 0;                  // m
@@ -35,6 +37,9 @@ struct NeighborSettings {
 // (optionally) reordering the grains; contact history is carried over.
 void build_neighbors(Grains& g, std::vector<Wall>& walls, Cell& cell, PairList& pairs,
                      const NeighborSettings& settings);
+
+// Recomputes the derived per-pair data (first index, harmonic radii) from start, j and the grains.
+void update_pair_geometry(const Grains& g, PairList& pairs);
 
 // True when some pair may have come within contact range unseen since the last build.
 bool needs_rebuild(const Grains& g, const std::vector<Wall>& walls, const Cell& cell,

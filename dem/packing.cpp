@@ -1,5 +1,6 @@
 #include "dem/packing.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -67,12 +68,52 @@ long compress_isotropic(Simulation& sim, double p, double tolerance, double ufb,
   }
   long s = 0;
   for (; s < max_steps; ++s) {
-    sim.advance();
+    sim.advance(s % 50 == 0);
     if (s % 50 != 0) continue;
     bool ok = sim.unbalanced_force() < ufb;
     for (const Wall& w : sim.walls) ok = ok && std::fabs(w.stress - p) < tolerance * p;
     if (ok) break;
   }
+  return s;
+}
+
+long grow_radii(Simulation& sim, double density, MassModel model, double p, double tolerance,
+                double ufb, long max_steps, double max_rate) {
+  for (Wall& w : sim.walls) {
+    w.control = WallControl::kFixed;
+    w.velocity = 0;
+  }
+  // Growth stores elastic energy without work: the balance restarts when it is over.
+  const double energy_check = sim.max_energy_error;
+  sim.max_energy_error = INFINITY;
+  double grown = 0; // relative growth since the last neighbour build
+  long s = 0;
+  for (; s < max_steps; ++s) {
+    sim.advance(s % 50 == 0);
+    double mean = 0;
+    for (const Wall& w : sim.walls) mean += w.stress;
+    mean /= static_cast<double>(std::max<std::size_t>(1, sim.walls.size()));
+    if (s % 50 == 0) {
+      bool ok = sim.unbalanced_force() < ufb;
+      for (const Wall& w : sim.walls) ok = ok && std::fabs(w.stress - p) < tolerance * p;
+      if (ok) break;
+    }
+    const double rate = max_rate * std::clamp(1.0 - mean / p, -1.0, 1.0);
+    for (double& r : sim.grains.r) r *= 1.0 + rate;
+    sim.grains.update_masses(density, model, sim.thickness);
+    update_pair_geometry(sim.grains, sim.pairs);
+    grown += std::fabs(rate);
+    // Growth eats the skin: rebuild before any pair can come within reach unseen.
+    double rmax = 0;
+    for (double r : sim.grains.r) rmax = std::max(rmax, r);
+    if (2.0 * grown * rmax > 0.5 * sim.pairs.skin) {
+      build_neighbors(sim.grains, sim.walls, sim.cell, sim.pairs, sim.neighbor);
+      grown = 0;
+    }
+  }
+  sim.max_energy_error = energy_check;
+  sim.update_timestep();
+  sim.reset_energy();
   return s;
 }
 

@@ -124,7 +124,8 @@ void Simulation::servo_walls() {
   }
 }
 
-void Simulation::advance() {
+void Simulation::advance(bool measure) {
+  measure = measure || diagnostics_interval <= 1 || (step + 1) % diagnostics_interval == 0;
   auto t0 = Clock::now();
   if (needs_rebuild(grains, walls, cell, pairs)) build_neighbors(grains, walls, cell, pairs, neighbor);
   if (profile) {
@@ -135,9 +136,9 @@ void Simulation::advance() {
   std::fill(grains.fx.begin(), grains.fx.end(), 0.0);
   std::fill(grains.fy.begin(), grains.fy.end(), 0.0);
   std::fill(grains.tq.begin(), grains.tq.end(), 0.0);
-  forces = ForceTally{};
-  pair_forces(grains, pairs, law, cell, dt_move, forces);
-  wall_forces(grains, walls, law, dt_move, forces);
+  ForceTally tally;
+  pair_forces(grains, pairs, law, cell, dt_move, tally, measure);
+  wall_forces(grains, walls, law, dt_move, tally);
   if (profile) {
     timers.forces += seconds_since(t0);
     t0 = Clock::now();
@@ -150,25 +151,30 @@ void Simulation::advance() {
     wall_force_prev[w] = walls[w].force_normal;
   }
   if (cell.any_periodic()) {
-    energy.work_cell -= 0.5 * ((fabric_prev + forces.fabric_stress).cwiseProduct(L_move)).sum() * dt_move;
-    fabric_prev = forces.fabric_stress;
+    energy.work_cell -= 0.5 * ((fabric_prev + tally.fabric_stress).cwiseProduct(L_move)).sum() * dt_move;
+    fabric_prev = tally.fabric_stress;
   }
   servo_walls();
 
-  integration = IntegrationTally{};
-  leapfrog(grains, cell, gravity.vector(), local_damping, dt, integration);
+  IntegrationTally motion;
+  leapfrog(grains, cell, gravity.vector(), local_damping, dt, motion, measure);
   if (profile) {
     timers.integration += seconds_since(t0);
     t0 = Clock::now();
   }
 
-  energy.kinetic = integration.kinetic;
-  energy.elastic = forces.elastic;
-  energy.plastic += forces.plastic;
-  energy.viscous += forces.viscous;
-  energy.damping += integration.damping;
-  energy.work_gravity += integration.work_gravity;
-  energy.work_imposed += integration.work_imposed;
+  energy.kinetic = motion.kinetic;
+  if (measure) energy.elastic = tally.elastic; // the balance is exact on measured steps
+  energy.plastic += tally.plastic;
+  energy.viscous += tally.viscous;
+  energy.damping += motion.damping;
+  energy.work_gravity += motion.work_gravity;
+  energy.work_imposed += motion.work_imposed;
+  if (measure) {
+    forces = tally;
+    integration = motion;
+    measured_step = step;
+  }
 
   for (Wall& wall : walls) wall.position += wall.velocity * dt;
   L_move = cell.L;
@@ -178,13 +184,13 @@ void Simulation::advance() {
   ++step;
   gravity.advance(dt);
 
-  if (!std::isfinite(integration.kinetic) || !std::isfinite(forces.elastic))
+  if (!std::isfinite(motion.kinetic))
     throw NumericalError("numerical blow-up at step " + std::to_string(step) +
                          ": energy is not finite (dt = " + std::to_string(dt) +
                          " s, critical " + std::to_string(dt_critical) + " s)");
-  if (forces.max_overlap_ratio > max_overlap_ratio)
+  if (measure && tally.max_overlap_ratio > max_overlap_ratio)
     throw NumericalError("numerical blow-up at step " + std::to_string(step) + ": overlap reached " +
-                         std::to_string(forces.max_overlap_ratio) + " of a radius (limit " +
+                         std::to_string(tally.max_overlap_ratio) + " of a radius (limit " +
                          std::to_string(max_overlap_ratio) + "); dt = " + std::to_string(dt) +
                          " s is " + std::to_string(dt / dt_critical) +
                          " x the critical step: lower 'timestep fraction' or the loading rate");
@@ -192,7 +198,7 @@ void Simulation::advance() {
   // energy); discretisation errors of collisions are far smaller or lose energy.
   const double scale = energy.kinetic + energy.elastic + energy.dissipated() +
                        std::fabs(energy.external_work()) + std::fabs(energy.initial);
-  if (scale > 0 && energy.residual() > max_energy_error * scale)
+  if (measure && scale > 0 && energy.residual() > max_energy_error * scale)
     throw NumericalError("numerical blow-up at step " + std::to_string(step) + ": energy balance violated (residual " +
                          std::to_string(energy.residual()) + " J of " + std::to_string(scale) + " J exchanged); dt = " +
                          std::to_string(dt / dt_critical) + " x the critical step");

@@ -57,6 +57,7 @@ public:
   double max_overlap_ratio = 0.5; // blow-up threshold on delta / r
   double max_energy_error = 0.5; // blow-up threshold on energy created / energy exchanged
   bool profile = false;       // time the phases of a step
+  long diagnostics_interval = 10; // steps between measured steps (force sums, overlap check)
 
   EnergyLedger energy;
   double time = 0;
@@ -76,15 +77,18 @@ public:
   // Validates the set-up, builds neighbours and dt; throws InputError when grains overlap
   // by more than overlap_tolerance * r or a parameter is out of range.
   void initialize(double overlap_tolerance = 0.05);
-  // One time step: forces at t, velocities to t+dt/2, positions to t+dt.
-  // Throws NumericalError on blow-up (NaN, overlap beyond max_overlap_ratio).
-  void advance();
+  // One time step: forces at t, velocities to t+dt/2, positions to t+dt. With measure (and on
+  // every diagnostics_interval-th step) the unbalanced force, contact counts and overlaps are
+  // measured. Throws NumericalError on blow-up (NaN, overlap, energy created from nothing).
+  void advance(bool measure = false);
   // Re-evaluates dt_critical and dt; throws NumericalError if dt exceeds it and it is not allowed.
   void update_timestep();
   // Starts the energy balance from the current state.
   void reset_energy();
 
-  // Unbalanced force (2.30) of the last step.
+  // Step of the last measured diagnostics.
+  long measured_step = -1;
+  // Unbalanced force (2.30) of the last measured step.
   double unbalanced_force() const;
   // Extent of the domain along an axis: periodic cell, or distance between opposite walls.
   double extent(int axis) const;

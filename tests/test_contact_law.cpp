@@ -47,7 +47,7 @@ static void collide(double fraction, double& duration, double& restitution, doub
   long in_contact = 0;
   bool touched = false;
   for (int s = 0; s < 200000; ++s) {
-    sim.advance();
+    sim.advance(true);
     if (sim.forces.contacts > 0) {
       ++in_contact;
       touched = true;

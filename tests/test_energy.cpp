@@ -29,7 +29,7 @@ static double balance_error(double fraction) {
   top.control = WallControl::kVelocity;
   top.velocity = -sim.extent(1); // axial strain rate 1/s
   const long steps = static_cast<long>(0.02 / sim.dt);
-  for (long s = 0; s < steps; ++s) sim.advance();
+  for (long s = 0; s < steps; ++s) sim.advance(s == steps - 1);
   const auto& e = sim.energy;
   EXPECT_GT(e.plastic, 0);
   EXPECT_GT(e.damping, 0);

@@ -188,7 +188,7 @@ int run_compression(const SceneParameters& prm, const RunOptions& opt) {
       } else if ((ref.height - sim.extent(1)) / ref.height >= final_strain) {
         break;
       }
-      sim.advance();
+      sim.advance((sim.step + 1) % ts_every == 0);
       if (sim.step % ts_every == 0) ts.row(row_of(sim, phase, ref, dmean, density));
       if (snap_every > 0 && sim.step % snap_every == 0) snapshot();
       if (ckpt_every > 0 && sim.step % ckpt_every == 0) checkpoint();

@@ -192,7 +192,7 @@ void periodic_packing(Simulation& sim, long n, double size_ratio, double p, std:
     // Strain-rate feedback on the mean stress, slowing down near the target.
     const double rate = pn < p ? -2.0 * (1.0 - pn / p) : 0.5 * (pn / p - 1.0);
     sim.cell.L = rate * Eigen::Matrix2d::Identity();
-    sim.advance();
+    sim.advance(true);
     if (s > 1000 && std::fabs(pn / p - 1) < 0.02 && sim.unbalanced_force() < 1e-3) break;
   }
   sim.cell.L.setZero();
@@ -225,7 +225,7 @@ VerifyResult case_d() {
     double worst = 0;
     const double e0 = sim.energy.initial;
     while (sim.time - base.time < T) {
-      sim.advance();
+      sim.advance(true);
       worst = std::max(worst, std::fabs(sim.energy.kinetic + sim.energy.elastic - e0));
     }
     errs.push_back(worst / e0);
@@ -269,7 +269,7 @@ VerifyResult case_e() {
     top.control = WallControl::kVelocity;
     top.velocity = -sim.extent(1);
     const long steps = static_cast<long>(0.03 / sim.dt);
-    for (long s = 0; s < steps; ++s) sim.advance();
+    for (long s = 0; s < steps; ++s) sim.advance(s == steps - 1);
     const double r = std::fabs(sim.energy.residual()) / sim.energy.dissipated();
     res.rows.push_back({"e", "|residual| / dissipated [-]", frac_label(f), r, 0.0, r, now_s() - t0});
     ok = ok && r < 0.01 && sim.energy.plastic > 0 && sim.energy.damping > 0;
@@ -312,7 +312,7 @@ VerifyResult case_f() {
     sim.cell.L = L;
     while (sim.time < 5e-3) sim.advance(); // strain ~ 1e-3
     sim.cell.L.setZero();
-    sim.advance(); // forces of the final configuration
+    sim.advance(true); // forces of the final configuration
     const Eigen::Matrix2d F = sim.cell.h * h0.inverse();
     const Eigen::Matrix2d exact = hex_stress(r, a, sim.law.normal.young, sim.thickness, F);
     const Eigen::Matrix2d got = sim.stress();

@@ -57,6 +57,17 @@ template <class S, class F> void scalars(S& sim, F&& f) {
   f("e_work_cell", sim.energy.work_cell);
   f("e_work_imposed", sim.energy.work_imposed);
   f("e_initial", sim.energy.initial);
+  // Diagnostics of the last measured step, so that a resumed run takes the same decisions.
+  f("d_plastic", sim.forces.plastic);
+  f("d_viscous", sim.forces.viscous);
+  f("d_elastic", sim.forces.elastic);
+  f("d_max_overlap", sim.forces.max_overlap_ratio);
+  f("d_sum_force", sim.forces.sum_force);
+  f("d_kinetic", sim.integration.kinetic);
+  f("d_damping", sim.integration.damping);
+  f("d_work_gravity", sim.integration.work_gravity);
+  f("d_work_imposed", sim.integration.work_imposed);
+  f("d_sum_resultant", sim.integration.sum_resultant);
 }
 
 } // namespace
@@ -69,11 +80,14 @@ void save_checkpoint(const Simulation& sim, const SceneState& scene, const std::
     scalars(sim, [&](const char* name, const double& v) { f.write_scalar(std::string("/s/") + name, v); });
     f.write("/s/ints", I64{sim.step, sim.pairs.builds, sim.timestep.update_interval,
                            sim.timestep.allow_unstable, sim.neighbor.sort_grains,
-                           sim.cell.periodic_x, sim.cell.periodic_y});
+                           sim.cell.periodic_x, sim.cell.periodic_y, sim.forces.contacts,
+                           sim.forces.wall_contacts, sim.integration.free_grains, sim.measured_step,
+                           sim.diagnostics_interval});
     f.write("/s/h", mat(sim.cell.h));
     f.write("/s/L", mat(sim.cell.L));
     f.write("/s/L_move", mat(sim.L_move));
     f.write("/s/fabric_prev", mat(sim.fabric_prev));
+    f.write("/s/fabric", mat(sim.forces.fabric_stress));
     f.write("/s/h_ref", mat(sim.pairs.h_ref));
     f.write("/s/origin", F64{sim.cell.origin.x(), sim.cell.origin.y()});
     f.write("/s/wall_force_prev", sim.wall_force_prev);
@@ -134,10 +148,16 @@ void load_checkpoint(const std::string& path, Simulation& sim, SceneState& scene
   s.neighbor.sort_grains = ints.at(4) != 0;
   s.cell.periodic_x = ints.at(5) != 0;
   s.cell.periodic_y = ints.at(6) != 0;
+  s.forces.contacts = ints.at(7);
+  s.forces.wall_contacts = ints.at(8);
+  s.integration.free_grains = ints.at(9);
+  s.measured_step = ints.at(10);
+  s.diagnostics_interval = ints.at(11);
   s.cell.h = mat(f.read_doubles("/s/h"));
   s.cell.L = mat(f.read_doubles("/s/L"));
   s.L_move = mat(f.read_doubles("/s/L_move"));
   s.fabric_prev = mat(f.read_doubles("/s/fabric_prev"));
+  s.forces.fabric_stress = mat(f.read_doubles("/s/fabric"));
   s.pairs.h_ref = mat(f.read_doubles("/s/h_ref"));
   const F64 o = f.read_doubles("/s/origin");
   s.cell.origin = Eigen::Vector2d(o.at(0), o.at(1));
@@ -164,6 +184,8 @@ void load_checkpoint(const std::string& path, Simulation& sim, SceneState& scene
   s.pairs.ut = f.read_doubles("/p/ut");
   s.pairs.x_ref = f.read_doubles("/p/x_ref");
   s.pairs.y_ref = f.read_doubles("/p/y_ref");
+  g.update_inverse_masses();
+  dem::update_pair_geometry(g, s.pairs);
   const auto nw = static_cast<std::size_t>(f.read_scalar("/w/count"));
   for (std::size_t k = 0; k < nw; ++k) {
     const std::string p = "/w/" + std::to_string(k);
