@@ -55,7 +55,7 @@ std::string run_bench(const BenchOptions& opt) {
   sim.local_damping = 0.5;
   sim.initialize();
   const auto t_prep = Clock::now();
-  long prep = dem::grow_radii(sim, spec.density, spec.mass_model, 1e5, 0.02, 1e-2, 400000);
+  long prep = dem::grow_radii(sim, spec.density, spec.mass_model, 1e5, 0.02, 1e-3, 400000);
   for (auto& w : sim.walls) { // confined by servo walls during the timed steps
     w.control = dem::WallControl::kStress;
     w.target_stress = 1e5;

@@ -429,9 +429,26 @@ VerifyResult case_h() {
     char lab[64];
     std::snprintf(lab, sizeof lab, "kn x %g", k);
     res.rows.push_back({"h", "p reached / target [-]", lab, reached, 1.0, rel(reached, 1.0), sec});
+    // The final packings differ (contacts 1000x stiffer overlap 1000x less), so dt follows
+    // sqrt(k) only up to the change of the contact network.
     const double ratio = dt1 / dt;
-    res.rows.push_back({"h", "dt(kn) / dt(kn x k) [-]", lab, ratio, std::sqrt(k), rel(ratio, std::sqrt(k)), 0.0});
-    ok = ok && std::isfinite(reached) && rel(reached, 1.0) < 0.01 && rel(ratio, std::sqrt(k)) < 0.1;
+    res.rows.push_back({"h", "dt(kn) / dt(kn x k), own packing [-]", lab, ratio, std::sqrt(k), rel(ratio, std::sqrt(k)), 0.0});
+    ok = ok && std::isfinite(reached) && rel(reached, 1.0) < 0.01 && rel(ratio, std::sqrt(k)) < 0.2;
+  }
+  { // Same contact network, stiffness x 1000: the critical step must scale exactly.
+    Simulation sim;
+    CloudSpec spec;
+    spec.count = 200;
+    add_box_walls(sim, make_cloud(sim, spec), 0.0);
+    sim.local_damping = 0.3;
+    sim.initialize();
+    compress_isotropic(sim, 1e5, 0.01, 1e-2, 200000);
+    const double soft = critical_timestep(sim.grains, sim.pairs, sim.walls, sim.law, sim.cell);
+    sim.law.normal.young *= 1000;
+    const double stiff = critical_timestep(sim.grains, sim.pairs, sim.walls, sim.law, sim.cell);
+    res.rows.push_back({"h", "dt(kn) / dt(kn x 1000), same packing [-]", "kn x 1000", soft / stiff, std::sqrt(1000.0),
+                        rel(soft / stiff, std::sqrt(1000.0)), 0.0});
+    ok = ok && rel(soft / stiff, std::sqrt(1000.0)) < 1e-9;
   }
   for (double ratio : {2.0, 5.0, 10.0}) {
     double dt, sec;
@@ -442,7 +459,7 @@ VerifyResult case_h() {
     ok = ok && std::isfinite(reached) && rel(reached, 1.0) < 0.01;
   }
   res.passed = ok;
-  res.verdict = "servo compression reaches p within 1% without blow-up for kn x 1..1000 and Dmax/Dmin 2..10; dt follows 1/sqrt(kn) within 10%";
+  res.verdict = "servo compression reaches p within 1% without blow-up for kn x 1..1000 and Dmax/Dmin 2..10; dt_cr scales as 1/sqrt(kn) exactly on one packing, within 20% across packings";
   return res;
 }
 
