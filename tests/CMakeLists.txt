@@ -45,3 +45,7 @@ set_tests_properties(cli.blow_up PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli.blow_up_message COMMAND mesogran run --quiet --out ${CMAKE_CURRENT_BINARY_DIR}/cli_blowup2
          --set "Time/Timestep fraction=10" --set "Time/Allow unstable=true")
 set_tests_properties(cli.blow_up_message PROPERTIES PASS_REGULAR_EXPRESSION "numerical blow-up at step")
+
+# The shipped scene file parses and matches the built-in defaults.
+add_test(NAME cli.scene_file COMMAND mesogran run ${PROJECT_SOURCE_DIR}/scenes/compression.prm --quiet
+         --out ${CMAKE_CURRENT_BINARY_DIR}/cli_scene_file --set "Loading/Final axial strain=0.01" --set "Output/Plots=false")
