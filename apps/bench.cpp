@@ -24,18 +24,22 @@ double current_rss() {
   return static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE));
 }
 
-template <class T> double bytes(const std::vector<T>& v) { return static_cast<double>(v.capacity() * sizeof(T)); }
+template <class T> double bytes(const std::vector<T>& v) {
+  return static_cast<double>(v.capacity() * sizeof(T));
+}
 
 // Bytes held by the engine's arrays: grains, pair list with contact state, wall lists.
 double state_bytes(const dem::Simulation& sim) {
   const auto& g = sim.grains;
   double b = 0;
-  for (const auto* v : {&g.x, &g.y, &g.vx, &g.vy, &g.w, &g.theta, &g.r, &g.m, &g.J, &g.inv_m, &g.inv_J, &g.fx,
-                        &g.fy, &g.tq, &sim.pairs.ut, &sim.pairs.harmonic, &sim.pairs.x_ref, &sim.pairs.y_ref})
+  for (const auto* v :
+       {&g.x, &g.y, &g.vx, &g.vy, &g.w, &g.theta, &g.r, &g.m, &g.J, &g.inv_m, &g.inv_J, &g.fx,
+        &g.fy, &g.tq, &sim.pairs.ut, &sim.pairs.harmonic, &sim.pairs.x_ref, &sim.pairs.y_ref})
     b += bytes(*v);
-  b += bytes(g.blocked) + bytes(g.id) + bytes(sim.pairs.start) + bytes(sim.pairs.i) + bytes(sim.pairs.j) +
-       bytes(sim.pairs.kx) + bytes(sim.pairs.ky);
-  for (const auto& w : sim.walls) b += bytes(w.candidates) + bytes(w.ut);
+  b += bytes(g.blocked) + bytes(g.id) + bytes(sim.pairs.start) + bytes(sim.pairs.i) +
+       bytes(sim.pairs.j) + bytes(sim.pairs.kx) + bytes(sim.pairs.ky);
+  for (const auto& w : sim.walls)
+    b += bytes(w.candidates) + bytes(w.ut);
   return b;
 }
 
@@ -67,7 +71,8 @@ std::string run_bench(const BenchOptions& opt) {
   sim.timers = {};
   const long builds0 = sim.pairs.builds;
   const auto t0 = Clock::now();
-  for (long s = 0; s < opt.steps; ++s) sim.advance();
+  for (long s = 0; s < opt.steps; ++s)
+    sim.advance();
   const double run_s = std::chrono::duration<double>(Clock::now() - t0).count();
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
@@ -79,19 +84,22 @@ std::string run_bench(const BenchOptions& opt) {
      << ",\n  \"threads\": 1"
      << ",\n  \"seconds\": " << run_s
      << ",\n  \"particle_steps_per_second\": " << n * static_cast<double>(opt.steps) / run_s
-     << ",\n  \"contacts_per_grain\": " << static_cast<double>(sim.forces.contacts + sim.forces.wall_contacts) / n
+     << ",\n  \"contacts_per_grain\": "
+     << static_cast<double>(sim.forces.contacts + sim.forces.wall_contacts) / n
      << ",\n  \"pair_list_entries_per_grain\": " << static_cast<double>(sim.pairs.size()) / n
      << ",\n  \"neighbor_rebuilds\": " << sim.pairs.builds - builds0
      << ",\n  \"peak_rss_bytes\": " << static_cast<long long>(peak)
      << ",\n  \"rss_before_sample_bytes\": " << static_cast<long long>(rss0)
      << ",\n  \"rss_growth_bytes_per_grain\": " << (current_rss() - rss0) / n
      << ",\n  \"engine_state_bytes_per_grain\": " << state_bytes(sim) / n
-     << ",\n  \"porosity\": " << sim.porosity()
-     << ",\n  \"mean_wall_stress_pa\": " << 0.25 * (sim.walls[0].stress + sim.walls[1].stress + sim.walls[2].stress + sim.walls[3].stress)
-     << ",\n  \"dt_s\": " << sim.dt
-     << ",\n  \"preparation_steps\": " << prep << ",\n  \"preparation_seconds\": " << prep_s
-     << ",\n  \"profile_seconds\": {\"neighbors\": " << sim.timers.neighbors << ", \"forces\": " << sim.timers.forces
-     << ", \"integration\": " << sim.timers.integration << ", \"other\": " << sim.timers.other << "}\n}\n";
+     << ",\n  \"porosity\": " << sim.porosity() << ",\n  \"mean_wall_stress_pa\": "
+     << 0.25 *
+            (sim.walls[0].stress + sim.walls[1].stress + sim.walls[2].stress + sim.walls[3].stress)
+     << ",\n  \"dt_s\": " << sim.dt << ",\n  \"preparation_steps\": " << prep
+     << ",\n  \"preparation_seconds\": " << prep_s
+     << ",\n  \"profile_seconds\": {\"neighbors\": " << sim.timers.neighbors
+     << ", \"forces\": " << sim.timers.forces << ", \"integration\": " << sim.timers.integration
+     << ", \"other\": " << sim.timers.other << "}\n}\n";
   return js.str();
 }
 

@@ -31,8 +31,8 @@ using namespace mesogran::app;
 
 namespace {
 
-int cmd_run(const std::string& scene_file, const std::vector<std::string>& sets, const std::string& out,
-            const std::string& resume, bool print, bool quiet) {
+int cmd_run(const std::string& scene_file, const std::vector<std::string>& sets,
+            const std::string& out, const std::string& resume, bool print, bool quiet) {
   SceneParameters prm(declare_compression);
   if (print) {
     std::cout << prm.to_prm();
@@ -47,7 +47,8 @@ int cmd_run(const std::string& scene_file, const std::vector<std::string>& sets,
     prm.parse_file(file);
     prm.check_mandatory();
   }
-  for (const auto& s : sets) prm.apply_set(s);
+  for (const auto& s : sets)
+    prm.apply_set(s);
   RunOptions opt;
   opt.out_dir = out;
   opt.resume_dir = resume;
@@ -58,7 +59,8 @@ int cmd_run(const std::string& scene_file, const std::vector<std::string>& sets,
 int cmd_verify(const std::vector<std::string>& ids_in, const std::string& csv) {
   std::vector<std::string> ids = ids_in;
   if (ids.empty())
-    for (const auto& c : verification_cases()) ids.push_back(c.first);
+    for (const auto& c : verification_cases())
+      ids.push_back(c.first);
   std::ofstream out;
   if (!csv.empty()) {
     out.open(csv);
@@ -66,17 +68,21 @@ int cmd_verify(const std::vector<std::string>& ids_in, const std::string& csv) {
     out << "case,quantity,resolution,measured,exact,relative_error,seconds\n";
   }
   int failed = 0;
-  std::printf("%-4s %-46s %-24s %14s %14s %10s %8s\n", "case", "quantity", "resolution", "measured", "exact",
-              "rel.err", "seconds");
+  std::printf("%-4s %-46s %-24s %14s %14s %10s %8s\n", "case", "quantity", "resolution", "measured",
+              "exact", "rel.err", "seconds");
   for (const auto& id : ids) {
     const VerifyResult r = run_verification(id);
     for (const auto& row : r.rows) {
-      std::printf("%-4s %-46s %-24s %14.7g %14.7g %10.3e %8.3f\n", row.case_id.c_str(), row.quantity.c_str(),
-                  row.resolution.c_str(), row.measured, row.exact, row.rel_error, row.seconds);
-      if (out) out << row.case_id << ",\"" << row.quantity << "\"," << row.resolution << "," << row.measured << ","
-                   << row.exact << "," << row.rel_error << "," << row.seconds << "\n";
+      std::printf("%-4s %-46s %-24s %14.7g %14.7g %10.3e %8.3f\n", row.case_id.c_str(),
+                  row.quantity.c_str(), row.resolution.c_str(), row.measured, row.exact,
+                  row.rel_error, row.seconds);
+      if (out)
+        out << row.case_id << ",\"" << row.quantity << "\"," << row.resolution << ","
+            << row.measured << "," << row.exact << "," << row.rel_error << "," << row.seconds
+            << "\n";
     }
-    std::printf("==> case %s %s: %s\n\n", id.c_str(), r.passed ? "PASSED" : "FAILED", r.verdict.c_str());
+    std::printf("==> case %s %s: %s\n\n", id.c_str(), r.passed ? "PASSED" : "FAILED",
+                r.verdict.c_str());
     failed += r.passed ? 0 : 1;
   }
   std::printf("%zu passed, %d failed\n", ids.size() - static_cast<std::size_t>(failed), failed);
@@ -97,10 +103,12 @@ int main(int argc, char** argv) {
   run->add_option("--set", sets, "Override an entry: \"Subsection/Key=value\" (repeatable)");
   run->add_option("--out", out, "Output folder")->capture_default_str();
   run->add_option("--resume", resume, "Continue the run checkpointed in this folder");
-  run->add_flag("--print-parameters", print, "Print every entry with its documentation and default");
+  run->add_flag("--print-parameters", print,
+                "Print every entry with its documentation and default");
   run->add_flag("--quiet", quiet, "No progress line");
 
-  auto* verify = app.add_subcommand("verify", "Run the verification cases and print error against run time");
+  auto* verify =
+      app.add_subcommand("verify", "Run the verification cases and print error against run time");
   std::vector<std::string> cases;
   std::string csv;
   verify->add_option("--case", cases, "Case id a..h (repeatable; default all)");
@@ -119,7 +127,8 @@ int main(int argc, char** argv) {
     if (*run) return cmd_run(scene, sets, out, resume, print, quiet);
     if (*verify) return cmd_verify(cases, csv);
     if (*bench) {
-      if (bo.grains <= 0 || bo.steps <= 0) throw InputError("--grains and --steps must be positive", "bench");
+      if (bo.grains <= 0 || bo.steps <= 0)
+        throw InputError("--grains and --steps must be positive", "bench");
       std::cout << run_bench(bo);
       return 0;
     }

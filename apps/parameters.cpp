@@ -38,14 +38,17 @@ std::string info_of(const dealii::ExceptionBase& e) {
 }
 
 // Runs f inside the subsections of path; returns the last component (the key).
-template <class F> auto in_subsection(dealii::ParameterHandler& ph, const std::string& path, F&& f) {
+template <class F>
+auto in_subsection(dealii::ParameterHandler& ph, const std::string& path, F&& f) {
   const auto parts = split_path(path);
-  for (std::size_t k = 0; k + 1 < parts.size(); ++k) ph.enter_subsection(parts[k]);
+  for (std::size_t k = 0; k + 1 < parts.size(); ++k)
+    ph.enter_subsection(parts[k]);
   struct Leave {
     dealii::ParameterHandler& ph;
     std::size_t n;
     ~Leave() {
-      for (std::size_t k = 0; k < n; ++k) ph.leave_subsection();
+      for (std::size_t k = 0; k < n; ++k)
+        ph.leave_subsection();
     }
   } leave{ph, parts.size() - 1};
   return f(parts.back());
@@ -75,7 +78,8 @@ void SceneParameters::parse_file(const std::string& path) {
         std::regex_search(info, m, std::regex("entry <([^>]+)>")))
       key = trim(m[1]);
     std::string what = info;
-    if (line > 0) what = std::regex_replace(what, std::regex("^Line <[0-9]+> of file <[^>]*>: ?"), "");
+    if (line > 0)
+      what = std::regex_replace(what, std::regex("^Line <[0-9]+> of file <[^>]*>: ?"), "");
     throw InputError(what, path, line, key);
   }
 }
@@ -83,7 +87,8 @@ void SceneParameters::parse_file(const std::string& path) {
 void SceneParameters::apply_set(const std::string& assignment) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos)
-    throw InputError("expected \"Subsection/Key=value\" in --set, got \"" + assignment + "\"", "--set");
+    throw InputError("expected \"Subsection/Key=value\" in --set, got \"" + assignment + "\"",
+                     "--set");
   const std::string path = trim(assignment.substr(0, eq)), value = trim(assignment.substr(eq + 1));
   try {
     in_subsection(ph_, path, [&](const std::string& key) {
@@ -130,8 +135,10 @@ int SceneParameters::locate(const std::string& path) const {
   while (std::getline(in, line)) {
     ++n;
     line = line.substr(0, line.find('#'));
-    if (std::regex_match(line, m, sub)) stack.push_back(m[1]);
-    else if (std::regex_match(line, m, end) && !stack.empty()) stack.pop_back();
+    if (std::regex_match(line, m, sub))
+      stack.push_back(m[1]);
+    else if (std::regex_match(line, m, end) && !stack.empty())
+      stack.pop_back();
     else if (std::regex_match(line, m, set) && m[1] == parts.back() &&
              stack == std::vector<std::string>(parts.begin(), parts.end() - 1))
       return n;
@@ -149,7 +156,8 @@ InputError SceneParameters::invalid(const std::string& path, const std::string& 
 double SceneParameters::positive(const std::string& path, bool allow_zero) const {
   const double v = get_double(path);
   if (allow_zero ? v < 0 : v <= 0)
-    throw invalid(path, std::string("must be ") + (allow_zero ? ">= 0" : "> 0") + ", got " + get(path));
+    throw invalid(path,
+                  std::string("must be ") + (allow_zero ? ">= 0" : "> 0") + ", got " + get(path));
   return v;
 }
 

@@ -8,8 +8,8 @@
 
 namespace mesogran::app {
 
-bool draw_plots(const std::string& dir, const std::string& csv, const std::vector<std::string>& columns,
-                const std::vector<PlotSpec>& plots) {
+bool draw_plots(const std::string& dir, const std::string& csv,
+                const std::vector<std::string>& columns, const std::vector<PlotSpec>& plots) {
   namespace fs = std::filesystem;
   fs::create_directories(fs::path(dir) / "plots");
   auto col = [&](const std::string& name) {
@@ -18,18 +18,20 @@ bool draw_plots(const std::string& dir, const std::string& csv, const std::vecto
   };
   const std::string script = (fs::path(dir) / "plots" / "plots.gp").string();
   std::ofstream gp(script);
-  gp << "set datafile separator ','\nset terminal pngcairo size 900,600 noenhanced\nset key outside right\nset grid\n";
+  gp << "set datafile separator ','\nset terminal pngcairo size 900,600 noenhanced\nset key "
+        "outside right\nset grid\n";
   for (const PlotSpec& p : plots) {
     gp << "set output '" << (fs::path(dir) / "plots" / p.png).string() << "'\n"
-       << "set title '" << p.title << "'\nset xlabel '" << p.xlabel << "'\nset ylabel '" << p.ylabel << "'\nplot ";
+       << "set title '" << p.title << "'\nset xlabel '" << p.xlabel << "'\nset ylabel '" << p.ylabel
+       << "'\nplot ";
     for (std::size_t k = 0; k < p.y.size(); ++k) {
       const int cx = col(p.x), cy = col(p.y[k]);
       std::string ycol = "$" + std::to_string(cy);
       if (!p.where_column.empty())
-        ycol = "(column(" + std::to_string(col(p.where_column)) + ")==" + std::to_string(p.where_value) + " ? $" +
-               std::to_string(cy) + " : NaN)";
-      gp << (k ? ", " : "") << "'" << csv << "' every ::1 using " << cx << ":" << ycol << " with lines lw 2 title '"
-         << p.y[k] << "'";
+        ycol = "(column(" + std::to_string(col(p.where_column)) +
+               ")==" + std::to_string(p.where_value) + " ? $" + std::to_string(cy) + " : NaN)";
+      gp << (k ? ", " : "") << "'" << csv << "' every ::1 using " << cx << ":" << ycol
+         << " with lines lw 2 title '" << p.y[k] << "'";
     }
     gp << "\n";
   }

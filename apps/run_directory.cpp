@@ -11,7 +11,9 @@ namespace mesogran::app {
 
 namespace {
 std::atomic<bool> g_stop{false};
-extern "C" void on_signal(int) { g_stop.store(true); }
+extern "C" void on_signal(int) {
+  g_stop.store(true);
+}
 } // namespace
 
 RunDirectory::RunDirectory(std::string dir) : dir_(std::move(dir)) {
@@ -23,14 +25,18 @@ std::string RunDirectory::file(const std::string& name) const {
   return (std::filesystem::path(dir_) / name).string();
 }
 
-void RunDirectory::finish(const std::string& status) const { io::write_atomically(file("status"), status + "\n"); }
+void RunDirectory::finish(const std::string& status) const {
+  io::write_atomically(file("status"), status + "\n");
+}
 
 void install_stop_handlers() {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
 }
 
-bool stop_requested() { return g_stop.load(); }
+bool stop_requested() {
+  return g_stop.load();
+}
 
 void Progress::update(double fraction, long steps, const std::string& phase) {
   if (!enabled_) return;
@@ -41,8 +47,8 @@ void Progress::update(double fraction, long steps, const std::string& phase) {
   const double el = std::chrono::duration<double>(now - start_).count();
   const double rate = el > 0 ? static_cast<double>(steps - steps0_) / el : 0.0;
   const double left = fraction > 1e-6 ? el * (1.0 - fraction) / fraction : 0.0;
-  std::fprintf(stderr, "\r[%-11s] %5.1f%%  %9.0f steps/s  %6.0f s left   ", phase.c_str(), 100.0 * fraction,
-               rate, left);
+  std::fprintf(stderr, "\r[%-11s] %5.1f%%  %9.0f steps/s  %6.0f s left   ", phase.c_str(),
+               100.0 * fraction, rate, left);
   std::fflush(stderr);
 }
 

@@ -21,9 +21,7 @@ struct Cell {
   // Advances h by one step of the velocity gradient: h <- (I + dt L) h.
   void deform(double dt) { h = h + dt * L * h; }
   // Width of the cell perpendicular to edge `other` (0 or 1): the room for one bin stencil.
-  double width(int axis) const {
-    return area() / h.col(1 - axis).norm();
-  }
+  double width(int axis) const { return area() / h.col(1 - axis).norm(); }
 };
 
 } // namespace mesogran::dem

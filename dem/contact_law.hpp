@@ -28,8 +28,7 @@ struct CoulombTangential {
   double stiffness(double kn) const { return stiffness_ratio * kn; }
   // Adds the increment du (2.14) to ut, clips it to the Coulomb cone mu*fn (2.16); returns the
   // tangential force on grain 2 and adds the slip dissipation Ft . du_slip (3.17) to dissipated.
-  static double update(double& ut, double du, double kt, double fn, double mu,
-                       double& dissipated) {
+  static double update(double& ut, double du, double kt, double fn, double mu, double& dissipated) {
     ut += du;
     double ft = -kt * ut;
     const double limit = mu * fn;
@@ -60,8 +59,8 @@ struct LinearCoulombLaw {
   LinearNormal normal;
   CoulombTangential tangential;
   NormalViscousDamping damping;
-  double friction = 0.7002075382097097;      // mu = tan(phi) between grains (35 deg)
-  double wall_friction = 0.0;                // mu between grains and walls
+  double friction = 0.7002075382097097; // mu = tan(phi) between grains (35 deg)
+  double wall_friction = 0.0;           // mu between grains and walls
 };
 
 } // namespace mesogran::dem

@@ -47,7 +47,7 @@ public:
 #define MESOGRAN_ASSERT(cond)                                                                      \
   do {                                                                                             \
     if (!(cond)) {                                                                                 \
-      std::fprintf(stderr, "%s:%d: invariant failed: %s\n", __FILE__, __LINE__, #cond);           \
+      std::fprintf(stderr, "%s:%d: invariant failed: %s\n", __FILE__, __LINE__, #cond);            \
       std::abort();                                                                                \
     }                                                                                              \
   } while (false)

@@ -40,7 +40,8 @@ void pair_kernel(Grains& g, PairList& pl, const LinearCoulombLaw& law, const Cel
   double plastic = 0, viscous = 0, elastic = 0, max_ratio = 0, sum_force = 0;
   double s00 = 0, s01 = 0, s10 = 0, s11 = 0;
   long contacts = 0;
-  // One flat loop over entries: rows hold ~2 entries, so a nested loop mispredicts at every row end.
+  // One flat loop over entries: rows hold ~2 entries, so a nested loop mispredicts at every row
+  // end.
   for (std::size_t k = 0; k < npairs; ++k) {
     {
       const std::uint32_t i = ii[k], j = jj[k];
@@ -69,7 +70,7 @@ void pair_kernel(Grains& g, PairList& pl, const LinearCoulombLaw& law, const Cel
         dvx += L00 * dx + L01 * dy;
         dvy += L10 * dx + L11 * dy;
       }
-      const double ai = ri - 0.5 * delta, aj = rj - 0.5 * delta; // lever arms to x_c (2.12)
+      const double ai = ri - 0.5 * delta, aj = rj - 0.5 * delta;    // lever arms to x_c (2.12)
       const double vt = -ny * dvx + nx * dvy - ai * wi - aj * w[j]; // v_1/2 . t (2.13)
       const double fn_el = LinearNormal::force(kn, delta);          // (2.6)
       double fn = fn_el;
@@ -82,8 +83,9 @@ void pair_kernel(Grains& g, PairList& pl, const LinearCoulombLaw& law, const Cel
       } else {
         (void)m;
       }
-      const double ft = CoulombTangential::update(ut[k], vt * dt, kt, fn_el, mu, plastic); // (2.14-2.16)
-      const double Fx = fn * nx - ft * ny, Fy = fn * ny + ft * nx; // on j
+      const double ft =
+          CoulombTangential::update(ut[k], vt * dt, kt, fn_el, mu, plastic); // (2.14-2.16)
+      const double Fx = fn * nx - ft * ny, Fy = fn * ny + ft * nx;           // on j
       fx[j] += Fx;
       fy[j] += Fy;
       tq[j] -= aj * ft;
@@ -117,10 +119,12 @@ void pair_kernel(Grains& g, PairList& pl, const LinearCoulombLaw& law, const Cel
 }
 
 template <bool Periodic, bool Damped>
-void dispatch_measure(Grains& g, PairList& pairs, const LinearCoulombLaw& law, const Cell& cell, double dt,
-                      bool measure, ForceTally& tally) {
-  if (measure) pair_kernel<Periodic, Damped, true>(g, pairs, law, cell, dt, tally);
-  else pair_kernel<Periodic, Damped, false>(g, pairs, law, cell, dt, tally);
+void dispatch_measure(Grains& g, PairList& pairs, const LinearCoulombLaw& law, const Cell& cell,
+                      double dt, bool measure, ForceTally& tally) {
+  if (measure)
+    pair_kernel<Periodic, Damped, true>(g, pairs, law, cell, dt, tally);
+  else
+    pair_kernel<Periodic, Damped, false>(g, pairs, law, cell, dt, tally);
 }
 
 } // namespace
@@ -129,10 +133,14 @@ void pair_forces(Grains& g, PairList& pairs, const LinearCoulombLaw& law, const 
                  double dt, ForceTally& tally, bool measure) {
   const bool periodic = cell.any_periodic();
   const bool damped = law.damping.active();
-  if (periodic && damped) dispatch_measure<true, true>(g, pairs, law, cell, dt, measure, tally);
-  else if (periodic) dispatch_measure<true, false>(g, pairs, law, cell, dt, measure, tally);
-  else if (damped) dispatch_measure<false, true>(g, pairs, law, cell, dt, measure, tally);
-  else dispatch_measure<false, false>(g, pairs, law, cell, dt, measure, tally);
+  if (periodic && damped)
+    dispatch_measure<true, true>(g, pairs, law, cell, dt, measure, tally);
+  else if (periodic)
+    dispatch_measure<true, false>(g, pairs, law, cell, dt, measure, tally);
+  else if (damped)
+    dispatch_measure<false, true>(g, pairs, law, cell, dt, measure, tally);
+  else
+    dispatch_measure<false, false>(g, pairs, law, cell, dt, measure, tally);
 }
 
 void wall_forces(Grains& g, std::vector<Wall>& walls, const LinearCoulombLaw& law, double dt,
@@ -146,7 +154,8 @@ void wall_forces(Grains& g, std::vector<Wall>& walls, const LinearCoulombLaw& la
     // n from grain to wall = -s e_axis; t = ez x n.
     const double nx = wall.axis == 0 ? -s : 0.0, ny = wall.axis == 1 ? -s : 0.0;
     const double tx = -ny, ty = nx;
-    const double vwx = wall.axis == 0 ? wall.velocity : 0.0, vwy = wall.axis == 1 ? wall.velocity : 0.0;
+    const double vwx = wall.axis == 0 ? wall.velocity : 0.0,
+                 vwy = wall.axis == 1 ? wall.velocity : 0.0;
     for (std::size_t q = 0; q < wall.candidates.size(); ++q) {
       const std::uint32_t i = wall.candidates[q];
       const double ri = g.r[i];
@@ -167,8 +176,8 @@ void wall_forces(Grains& g, std::vector<Wall>& walls, const LinearCoulombLaw& la
         tally.viscous += fd * vn * dt;
         fn_tot = std::max(0.0, fn + fd);
       }
-      const double ft = CoulombTangential::update(wall.ut[q], vt * dt, kt, fn, wall.friction,
-                                                  tally.plastic);
+      const double ft =
+          CoulombTangential::update(wall.ut[q], vt * dt, kt, fn, wall.friction, tally.plastic);
       tally.elastic += 0.5 * (fn * delta + kt * wall.ut[q] * wall.ut[q]);
       const double Fx = fn_tot * nx + ft * tx, Fy = fn_tot * ny + ft * ty; // on the wall
       g.fx[i] -= Fx;

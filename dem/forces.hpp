@@ -13,12 +13,12 @@ namespace mesogran::dem {
 
 // What one force pass measured, summed over contacts.
 struct ForceTally {
-  double plastic = 0;   // slip dissipation of this step (3.17), J
-  double viscous = 0;   // dashpot dissipation of this step, J
-  double elastic = 0;   // stored elastic energy (3.14), J (pairs: measured steps only)
+  double plastic = 0;           // slip dissipation of this step (3.17), J
+  double viscous = 0;           // dashpot dissipation of this step, J
+  double elastic = 0;           // stored elastic energy (3.14), J (pairs: measured steps only)
   double max_overlap_ratio = 0; // max delta / (2 r1 r2 / (r1 + r2)), delta / r at walls
-  double sum_force = 0; // sum of |F_c| over contacts, for the unbalanced force (2.30)
-  long contacts = 0;    // grain-grain contacts
+  double sum_force = 0;         // sum of |F_c| over contacts, for the unbalanced force (2.30)
+  long contacts = 0;            // grain-grain contacts
   long wall_contacts = 0;
   Eigen::Matrix2d fabric_stress = Eigen::Matrix2d::Zero(); // sum f (x) l over pair contacts, N m
 };

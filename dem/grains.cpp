@@ -13,8 +13,8 @@ double grain_inertia(double r, double mass, MassModel model) {
   return (model == MassModel::kSphere ? 0.4 : 0.5) * mass * r * r; // J = 2/5 m r^2 (§2.2.2)
 }
 
-void Grains::add(double x0, double y0, double radius, double rho, MassModel model,
-                 double thickness, std::uint8_t blocked_mask) {
+void Grains::add(double x0, double y0, double radius, double rho, MassModel model, double thickness,
+                 std::uint8_t blocked_mask) {
   const double mass = grain_mass(radius, rho, model, thickness);
   x.push_back(x0);
   y.push_back(y0);
@@ -54,13 +54,15 @@ void Grains::update_inverse_masses() {
 namespace {
 template <class T> void apply(std::vector<T>& v, const std::vector<std::uint32_t>& perm) {
   std::vector<T> out(v.size());
-  for (std::size_t k = 0; k < perm.size(); ++k) out[k] = v[perm[k]];
+  for (std::size_t k = 0; k < perm.size(); ++k)
+    out[k] = v[perm[k]];
   v.swap(out);
 }
 } // namespace
 
 void Grains::permute(const std::vector<std::uint32_t>& perm) {
-  for (auto* v : {&x, &y, &vx, &vy, &w, &theta, &r, &m, &J, &inv_m, &inv_J, &fx, &fy, &tq}) apply(*v, perm);
+  for (auto* v : {&x, &y, &vx, &vy, &w, &theta, &r, &m, &J, &inv_m, &inv_J, &fx, &fy, &tq})
+    apply(*v, perm);
   apply(blocked, perm);
   apply(id, perm);
 }

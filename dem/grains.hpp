@@ -8,7 +8,13 @@
 namespace mesogran::dem {
 
 // Degrees of freedom a grain may have blocked (bit mask).
-enum BlockedDof : std::uint8_t { kFree = 0, kBlockX = 1, kBlockY = 2, kBlockRot = 4, kBlockAll = 7 };
+enum BlockedDof : std::uint8_t {
+  kFree = 0,
+  kBlockX = 1,
+  kBlockY = 2,
+  kBlockRot = 4,
+  kBlockAll = 7
+};
 
 // How a grain's mass and inertia follow from its radius (thesis §3.1).
 enum class MassModel {
@@ -17,14 +23,15 @@ enum class MassModel {
 };
 
 struct Grains {
-  std::vector<double> x, y;   // centre, m
-  std::vector<double> vx, vy; // velocity at the last half step, m/s (fluctuating part in a deforming cell)
-  std::vector<double> w;      // spin about the plane normal at the last half step, rad/s
-  std::vector<double> theta;  // orientation, rad
-  std::vector<double> r;      // radius, m
-  std::vector<double> m, J;   // mass kg, moment of inertia kg m^2
-  std::vector<double> inv_m, inv_J; // derived from m, J: the integrator multiplies, never divides
-  std::vector<double> fx, fy, tq; // contact force N and torque N m of the current step
+  std::vector<double> x, y; // centre, m
+  std::vector<double> vx,
+      vy; // velocity at the last half step, m/s (fluctuating part in a deforming cell)
+  std::vector<double> w;             // spin about the plane normal at the last half step, rad/s
+  std::vector<double> theta;         // orientation, rad
+  std::vector<double> r;             // radius, m
+  std::vector<double> m, J;          // mass kg, moment of inertia kg m^2
+  std::vector<double> inv_m, inv_J;  // derived from m, J: the integrator multiplies, never divides
+  std::vector<double> fx, fy, tq;    // contact force N and torque N m of the current step
   std::vector<std::uint8_t> blocked; // BlockedDof mask
   std::vector<std::int64_t> id;      // stable identity across reordering
 

@@ -43,7 +43,8 @@ void leapfrog(Grains& g, const Cell& cell, const Eigen::Vector2d& gravity, doubl
   double kinetic = 0, damping = 0, wg = 0, wimp = 0, resultant = 0;
   long free_grains = 0;
   bool any_blocked = false;
-  for (std::size_t i = 0; i < n; ++i) any_blocked |= blocked[i] != kFree;
+  for (std::size_t i = 0; i < n; ++i)
+    any_blocked |= blocked[i] != kFree;
   if (!any_blocked && !affine) {
     // Fast path: no branch in the loop body, so the reductions vectorise (omp simd).
 #pragma omp simd reduction(+ : kinetic, damping, wg, resultant)
@@ -57,7 +58,7 @@ void leapfrog(Grains& g, const Cell& cell, const Eigen::Vector2d& gravity, doubl
       wg += m[i] * (gx * vbx + gy * vby) * dt;
       resultant += std::sqrt(fx * fx + fy * fy);
       kinetic += 0.5 * m[i] * (vbx * vbx + vby * vby) + 0.5 * J[i] * vbw * vbw; // (3.9)
-      x[i] += vx[i] * dt; // (2.23)
+      x[i] += vx[i] * dt;                                                       // (2.23)
       y[i] += vy[i] * dt;
       theta[i] += w[i] * dt;
     }

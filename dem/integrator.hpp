@@ -11,10 +11,10 @@ namespace mesogran::dem {
 
 // What one integration pass measured.
 struct IntegrationTally {
-  double kinetic = 0;      // at the force time, from the mean of the two half-step velocities
-  double damping = 0;      // Cundall dissipation of this step, J
-  double work_gravity = 0; // J
-  double work_imposed = 0; // J
+  double kinetic = 0;       // at the force time, from the mean of the two half-step velocities
+  double damping = 0;       // Cundall dissipation of this step, J
+  double work_gravity = 0;  // J
+  double work_imposed = 0;  // J
   double sum_resultant = 0; // sum over free grains of |sum_c F_c| (numerator of 2.30)
   long free_grains = 0;
 };

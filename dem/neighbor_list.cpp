@@ -38,7 +38,7 @@ void wrap_positions(Grains& g, const Cell& cell) {
 
 struct Grid {
   int nx = 1, ny = 1;
-  std::vector<std::uint32_t> bin_of;   // per grain
+  std::vector<std::uint32_t> bin_of;    // per grain
   std::vector<std::uint32_t> bin_start; // CSR over bins
   std::vector<std::uint32_t> members;   // grain indices, grouped by bin
 };
@@ -87,11 +87,13 @@ Grid make_grid(const Grains& g, const Cell& cell, double cutoff) {
   }
   const std::size_t nbins = static_cast<std::size_t>(nb[0]) * nb[1];
   grid.bin_start.assign(nbins + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) ++grid.bin_start[grid.bin_of[i] + 1];
+  for (std::size_t i = 0; i < n; ++i)
+    ++grid.bin_start[grid.bin_of[i] + 1];
   std::partial_sum(grid.bin_start.begin(), grid.bin_start.end(), grid.bin_start.begin());
   grid.members.resize(n);
   std::vector<std::uint32_t> fill(grid.bin_start.begin(), grid.bin_start.end() - 1);
-  for (std::size_t i = 0; i < n; ++i) grid.members[fill[grid.bin_of[i]]++] = static_cast<std::uint32_t>(i);
+  for (std::size_t i = 0; i < n; ++i)
+    grid.members[fill[grid.bin_of[i]]++] = static_cast<std::uint32_t>(i);
   return grid;
 }
 
@@ -113,7 +115,8 @@ void build_neighbors(Grains& g, std::vector<Wall>& walls, Cell& cell, PairList& 
   std::vector<Old> old;
   for (std::size_t i = 0; i + 1 < pairs.start.size(); ++i)
     for (std::uint32_t k = pairs.start[i]; k < pairs.start[i + 1]; ++k)
-      if (pairs.ut[k] != 0.0) old.push_back({static_cast<std::uint32_t>(i), pairs.j[k], pairs.ut[k]});
+      if (pairs.ut[k] != 0.0)
+        old.push_back({static_cast<std::uint32_t>(i), pairs.j[k], pairs.ut[k]});
   std::vector<std::vector<double>> wall_ut(walls.size());
   for (std::size_t w = 0; w < walls.size(); ++w) {
     wall_ut[w].assign(n, 0.0);
@@ -123,12 +126,15 @@ void build_neighbors(Grains& g, std::vector<Wall>& walls, Cell& cell, PairList& 
 
   wrap_positions(g, cell);
   double rmax = 0;
-  for (double r : g.r) rmax = std::max(rmax, r);
+  for (double r : g.r)
+    rmax = std::max(rmax, r);
   const double cutoff = 2.0 * rmax + settings.skin;
   if (cell.periodic_x)
-    MESOGRAN_REQUIRE(cell.width(0) > 2.0 * cutoff, "periodic cell narrower than twice the contact reach along x");
+    MESOGRAN_REQUIRE(cell.width(0) > 2.0 * cutoff,
+                     "periodic cell narrower than twice the contact reach along x");
   if (cell.periodic_y)
-    MESOGRAN_REQUIRE(cell.width(1) > 2.0 * cutoff, "periodic cell narrower than twice the contact reach along y");
+    MESOGRAN_REQUIRE(cell.width(1) > 2.0 * cutoff,
+                     "periodic cell narrower than twice the contact reach along y");
 
   Grid grid = make_grid(g, cell, cutoff);
   // new_of_old maps an old index to the new one after the optional reorder.
@@ -137,9 +143,11 @@ void build_neighbors(Grains& g, std::vector<Wall>& walls, Cell& cell, PairList& 
   if (settings.sort_grains) {
     const std::vector<std::uint32_t> perm = grid.members; // new k <- old perm[k]
     g.permute(perm);
-    for (std::size_t k = 0; k < n; ++k) new_of_old[perm[k]] = static_cast<std::uint32_t>(k);
+    for (std::size_t k = 0; k < n; ++k)
+      new_of_old[perm[k]] = static_cast<std::uint32_t>(k);
     std::vector<std::uint32_t> bin_new(n);
-    for (std::size_t k = 0; k < n; ++k) bin_new[k] = grid.bin_of[perm[k]];
+    for (std::size_t k = 0; k < n; ++k)
+      bin_new[k] = grid.bin_of[perm[k]];
     grid.bin_of.swap(bin_new);
     std::iota(grid.members.begin(), grid.members.end(), 0u);
   }
@@ -161,12 +169,16 @@ void build_neighbors(Grains& g, std::vector<Wall>& walls, Cell& cell, PairList& 
     stencil.clear();
     for (int dy = -1; dy <= 1; ++dy) {
       int yy = by + dy;
-      if (cell.periodic_y) yy = (yy + grid.ny) % grid.ny;
-      else if (yy < 0 || yy >= grid.ny) continue;
+      if (cell.periodic_y)
+        yy = (yy + grid.ny) % grid.ny;
+      else if (yy < 0 || yy >= grid.ny)
+        continue;
       for (int dx = -1; dx <= 1; ++dx) {
         int xx = bx + dx;
-        if (cell.periodic_x) xx = (xx + grid.nx) % grid.nx;
-        else if (xx < 0 || xx >= grid.nx) continue;
+        if (cell.periodic_x)
+          xx = (xx + grid.nx) % grid.nx;
+        else if (xx < 0 || xx >= grid.nx)
+          continue;
         stencil.push_back(static_cast<std::uint32_t>(yy * grid.nx + xx));
       }
     }
@@ -198,7 +210,8 @@ void build_neighbors(Grains& g, std::vector<Wall>& walls, Cell& cell, PairList& 
   for (const Old& o : old) {
     std::uint32_t a = new_of_old[o.i], c = new_of_old[o.j];
     if (a > c) std::swap(a, c); // u_t along t = ez x n is symmetric under the swap
-    const auto first = pairs.j.begin() + pairs.start[a], last = pairs.j.begin() + pairs.start[a + 1];
+    const auto first = pairs.j.begin() + pairs.start[a],
+               last = pairs.j.begin() + pairs.start[a + 1];
     const auto it = std::lower_bound(first, last, c);
     if (it != last && *it == c) pairs.ut[static_cast<std::size_t>(it - pairs.j.begin())] = o.ut;
   }
@@ -206,7 +219,8 @@ void build_neighbors(Grains& g, std::vector<Wall>& walls, Cell& cell, PairList& 
   for (std::size_t w = 0; w < walls.size(); ++w) {
     Wall& wall = walls[w];
     std::vector<double> by_new(n, 0.0);
-    for (std::size_t i = 0; i < n; ++i) by_new[new_of_old[i]] = wall_ut[w][i];
+    for (std::size_t i = 0; i < n; ++i)
+      by_new[new_of_old[i]] = wall_ut[w][i];
     wall.candidates.clear();
     wall.ut.clear();
     wall.position_ref = wall.position;
@@ -253,14 +267,14 @@ bool needs_rebuild(const Grains& g, const std::vector<Wall>& walls, const Cell& 
     cell_shift = dh.col(0).norm() + dh.col(1).norm();
   }
   double wall_shift = 0;
-  for (const Wall& w : walls) wall_shift = std::max(wall_shift, std::fabs(w.position - w.position_ref));
+  for (const Wall& w : walls)
+    wall_shift = std::max(wall_shift, std::fabs(w.position - w.position_ref));
   const double d = std::sqrt(max2);
   return std::max(2.0 * d + cell_shift, d + wall_shift) > pairs.skin;
 }
 
-std::vector<std::pair<std::uint32_t, std::uint32_t>> brute_force_pairs(const Grains& g,
-                                                                       const Cell& cell,
-                                                                       double skin) {
+std::vector<std::pair<std::uint32_t, std::uint32_t>>
+brute_force_pairs(const Grains& g, const Cell& cell, double skin) {
   std::vector<std::pair<std::uint32_t, std::uint32_t>> out;
   const Eigen::Matrix2d hinv = cell.h.inverse();
   for (std::uint32_t i = 0; i < g.size(); ++i)

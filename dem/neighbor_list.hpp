@@ -22,15 +22,15 @@ struct PairList {
   std::vector<double> harmonic;     // 2 r_i r_j / (r_i + r_j), m: k_n = E * harmonic (2.7)
   std::vector<double> x_ref, y_ref; // positions at the last build, for the skin criterion
   Eigen::Matrix2d h_ref = Eigen::Matrix2d::Identity();
-  double skin = 0;                  // m
+  double skin = 0; // m
   long builds = 0;
 
   std::size_t size() const { return j.size(); }
 };
 
 struct NeighborSettings {
-  double skin = 0;          // m, extra reach of the list beyond r_i + r_j
-  bool sort_grains = true;  // reorder grains along the grid at each build (cache locality)
+  double skin = 0;         // m, extra reach of the list beyond r_i + r_j
+  bool sort_grains = true; // reorder grains along the grid at each build (cache locality)
 };
 
 // Rebuilds the pair list and the wall candidate lists, wrapping periodic positions and
@@ -46,8 +46,7 @@ bool needs_rebuild(const Grains& g, const std::vector<Wall>& walls, const Cell& 
                    const PairList& pairs);
 
 // Reference all-pairs search (O(n^2)), for tests: pairs (i<j) closer than r_i + r_j + skin.
-std::vector<std::pair<std::uint32_t, std::uint32_t>> brute_force_pairs(const Grains& g,
-                                                                       const Cell& cell,
-                                                                       double skin);
+std::vector<std::pair<std::uint32_t, std::uint32_t>>
+brute_force_pairs(const Grains& g, const Cell& cell, double skin);
 
 } // namespace mesogran::dem

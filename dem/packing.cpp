@@ -19,7 +19,8 @@ Box make_cloud(Simulation& sim, const CloudSpec& spec) {
   const double rmin = 2.0 * spec.mean_radius / (1.0 + spec.size_ratio);
   const double rmax = spec.size_ratio * rmin;
   const double site = 2.0 * rmax * (1.0 + spec.gap);
-  const long nx = std::max(1L, std::lround(std::sqrt(static_cast<double>(spec.count) / spec.aspect)));
+  const long nx =
+      std::max(1L, std::lround(std::sqrt(static_cast<double>(spec.count) / spec.aspect)));
   const long ny = (spec.count + nx - 1) / nx;
   std::mt19937_64 rng(spec.seed);
   auto uniform = [&rng]() { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
@@ -58,7 +59,8 @@ void make_hex_lattice(Simulation& sim, int nx, int ny, double r, double a, doubl
   sim.cell.h << nx * a, 0.0, 0.0, ny * row;
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nx; ++i)
-      sim.grains.add((i + 0.5 * (j % 2) + 0.25) * a, (j + 0.5) * row, r, density, model, sim.thickness);
+      sim.grains.add((i + 0.5 * (j % 2) + 0.25) * a, (j + 0.5) * row, r, density, model,
+                     sim.thickness);
 }
 
 long compress_isotropic(Simulation& sim, double p, double tolerance, double ufb, long max_steps) {
@@ -71,7 +73,8 @@ long compress_isotropic(Simulation& sim, double p, double tolerance, double ufb,
     sim.advance(s % 50 == 0);
     if (s % 50 != 0) continue;
     bool ok = sim.unbalanced_force() < ufb;
-    for (const Wall& w : sim.walls) ok = ok && std::fabs(w.stress - p) < tolerance * p;
+    for (const Wall& w : sim.walls)
+      ok = ok && std::fabs(w.stress - p) < tolerance * p;
     if (ok) break;
   }
   return s;
@@ -91,21 +94,25 @@ long grow_radii(Simulation& sim, double density, MassModel model, double p, doub
   for (; s < max_steps; ++s) {
     sim.advance(s % 50 == 0);
     double mean = 0;
-    for (const Wall& w : sim.walls) mean += w.stress;
+    for (const Wall& w : sim.walls)
+      mean += w.stress;
     mean /= static_cast<double>(std::max<std::size_t>(1, sim.walls.size()));
     if (s % 50 == 0) {
       bool ok = sim.unbalanced_force() < ufb;
-      for (const Wall& w : sim.walls) ok = ok && std::fabs(w.stress - p) < tolerance * p;
+      for (const Wall& w : sim.walls)
+        ok = ok && std::fabs(w.stress - p) < tolerance * p;
       if (ok) break;
     }
     const double rate = max_rate * std::clamp(1.0 - mean / p, -1.0, 1.0);
-    for (double& r : sim.grains.r) r *= 1.0 + rate;
+    for (double& r : sim.grains.r)
+      r *= 1.0 + rate;
     sim.grains.update_masses(density, model, sim.thickness);
     update_pair_geometry(sim.grains, sim.pairs);
     grown += std::fabs(rate);
     // Growth eats the skin: rebuild before any pair can come within reach unseen.
     double rmax = 0;
-    for (double r : sim.grains.r) rmax = std::max(rmax, r);
+    for (double r : sim.grains.r)
+      rmax = std::max(rmax, r);
     if (2.0 * grown * rmax > 0.5 * sim.pairs.skin) {
       build_neighbors(sim.grains, sim.walls, sim.cell, sim.pairs, sim.neighbor);
       grown = 0;

@@ -9,13 +9,13 @@ namespace mesogran::dem {
 
 struct CloudSpec {
   long count = 400;
-  double mean_radius = 4e-3;  // m
-  double size_ratio = 2.0;    // Dmax / Dmin, radii uniform in [rmin, rmax]
-  double aspect = 1.5;        // height / width of the box
-  double gap = 0.05;          // clearance between grid sites, fraction of Dmax
-  double density = 24000;     // kg/m^3 (thesis S2)
+  double mean_radius = 4e-3; // m
+  double size_ratio = 2.0;   // Dmax / Dmin, radii uniform in [rmin, rmax]
+  double aspect = 1.5;       // height / width of the box
+  double gap = 0.05;         // clearance between grid sites, fraction of Dmax
+  double density = 24000;    // kg/m^3 (thesis S2)
   MassModel mass_model = MassModel::kSphere;
-  double thickness = 0.04;    // m, out-of-plane thickness for stresses (and disc mass)
+  double thickness = 0.04; // m, out-of-plane thickness for stresses (and disc mass)
   std::uint64_t seed = 1;
 };
 

@@ -22,13 +22,15 @@ void Simulation::initialize(double overlap_tolerance) {
   MESOGRAN_REQUIRE(law.friction >= 0 && law.wall_friction >= 0, "friction must be >= 0");
   MESOGRAN_REQUIRE(thickness > 0, "out-of-plane thickness must be positive");
   MESOGRAN_REQUIRE(timestep.fraction > 0, "time step fraction must be positive");
-  MESOGRAN_REQUIRE(timestep.fraction <= 1.0 || timestep.allow_unstable,
-                   "time step fraction above 1 exceeds the stable limit (set allow unstable to study it)");
+  MESOGRAN_REQUIRE(
+      timestep.fraction <= 1.0 || timestep.allow_unstable,
+      "time step fraction above 1 exceeds the stable limit (set allow unstable to study it)");
   MESOGRAN_REQUIRE(local_damping >= 0 && local_damping < 1, "local damping must lie in [0, 1)");
   MESOGRAN_REQUIRE(grains.size() > 0, "the sample has no grain");
   for (std::size_t i = 0; i < grains.size(); ++i) {
     MESOGRAN_REQUIRE(grains.r[i] > 0 && grains.m[i] > 0, "grain radius and mass must be positive");
-    MESOGRAN_REQUIRE(std::isfinite(grains.x[i]) && std::isfinite(grains.y[i]), "grain position is not finite");
+    MESOGRAN_REQUIRE(std::isfinite(grains.x[i]) && std::isfinite(grains.y[i]),
+                     "grain position is not finite");
   }
   if (cell.any_periodic()) MESOGRAN_REQUIRE(cell.area() > 0, "periodic cell has zero area");
   for (std::size_t a = 0; a < walls.size(); ++a)
@@ -36,11 +38,13 @@ void Simulation::initialize(double overlap_tolerance) {
       if (walls[a].axis == walls[b].axis && walls[a].side != walls[b].side) {
         const Wall& lo = walls[a].side > 0 ? walls[a] : walls[b];
         const Wall& hi = walls[a].side > 0 ? walls[b] : walls[a];
-        MESOGRAN_REQUIRE(hi.position > lo.position, "walls '" + lo.name + "' and '" + hi.name + "' enclose a zero-size box");
+        MESOGRAN_REQUIRE(hi.position > lo.position,
+                         "walls '" + lo.name + "' and '" + hi.name + "' enclose a zero-size box");
       }
   if (neighbor.skin <= 0) {
     double rmin = grains.r[0];
-    for (double r : grains.r) rmin = std::min(rmin, r);
+    for (double r : grains.r)
+      rmin = std::min(rmin, r);
     neighbor.skin = 0.2 * rmin;
   }
   build_neighbors(grains, walls, cell, pairs, neighbor);
@@ -59,17 +63,21 @@ void Simulation::initialize(double overlap_tolerance) {
     for (std::size_t i = 0; i < grains.size() && os.tellp() < 200; ++i)
       for (std::uint32_t k = pairs.start[i]; k < pairs.start[i + 1]; ++k) {
         const std::uint32_t j = pairs.j[k];
-        double dx = grains.x[j] - grains.x[i] + cell.h(0, 0) * pairs.kx[k] + cell.h(0, 1) * pairs.ky[k];
-        double dy = grains.y[j] - grains.y[i] + cell.h(1, 0) * pairs.kx[k] + cell.h(1, 1) * pairs.ky[k];
+        double dx =
+            grains.x[j] - grains.x[i] + cell.h(0, 0) * pairs.kx[k] + cell.h(0, 1) * pairs.ky[k];
+        double dy =
+            grains.y[j] - grains.y[i] + cell.h(1, 0) * pairs.kx[k] + cell.h(1, 1) * pairs.ky[k];
         const double delta = grains.r[i] + grains.r[j] - std::hypot(dx, dy);
         if (delta > overlap_tolerance * std::min(grains.r[i], grains.r[j]))
           os << " (" << grains.id[i] << "," << grains.id[j] << ")";
       }
     throw InputError("initial grains overlap by up to " + std::to_string(probe.max_overlap_ratio) +
-                     " of a radius (tolerance " + std::to_string(overlap_tolerance) + "); pairs:" + os.str());
+                     " of a radius (tolerance " + std::to_string(overlap_tolerance) +
+                     "); pairs:" + os.str());
   }
   wall_force_prev.assign(walls.size(), 0.0);
-  for (std::size_t w = 0; w < walls.size(); ++w) wall_force_prev[w] = 0;
+  for (std::size_t w = 0; w < walls.size(); ++w)
+    wall_force_prev[w] = 0;
   update_timestep();
   dt_move = 0;
   reset_energy();
@@ -102,7 +110,8 @@ void Simulation::reset_energy() {
   energy.elastic = t.elastic;
   energy.initial = ek + t.elastic;
   fabric_prev = t.fabric_stress;
-  for (std::size_t w = 0; w < ws.size() && w < wall_force_prev.size(); ++w) wall_force_prev[w] = ws[w].force_normal;
+  for (std::size_t w = 0; w < ws.size() && w < wall_force_prev.size(); ++w)
+    wall_force_prev[w] = ws[w].force_normal;
 }
 
 void Simulation::servo_walls() {
@@ -127,7 +136,8 @@ void Simulation::servo_walls() {
 void Simulation::advance(bool measure) {
   measure = measure || diagnostics_interval <= 1 || (step + 1) % diagnostics_interval == 0;
   auto t0 = Clock::now();
-  if (needs_rebuild(grains, walls, cell, pairs)) build_neighbors(grains, walls, cell, pairs, neighbor);
+  if (needs_rebuild(grains, walls, cell, pairs))
+    build_neighbors(grains, walls, cell, pairs, neighbor);
   if (profile) {
     timers.neighbors += seconds_since(t0);
     t0 = Clock::now();
@@ -151,7 +161,8 @@ void Simulation::advance(bool measure) {
     wall_force_prev[w] = walls[w].force_normal;
   }
   if (cell.any_periodic()) {
-    energy.work_cell -= 0.5 * ((fabric_prev + tally.fabric_stress).cwiseProduct(L_move)).sum() * dt_move;
+    energy.work_cell -=
+        0.5 * ((fabric_prev + tally.fabric_stress).cwiseProduct(L_move)).sum() * dt_move;
     fabric_prev = tally.fabric_stress;
   }
   servo_walls();
@@ -176,7 +187,8 @@ void Simulation::advance(bool measure) {
     measured_step = step;
   }
 
-  for (Wall& wall : walls) wall.position += wall.velocity * dt;
+  for (Wall& wall : walls)
+    wall.position += wall.velocity * dt;
   L_move = cell.L;
   if (cell.deforming()) cell.deform(dt);
   dt_move = dt;
@@ -186,22 +198,24 @@ void Simulation::advance(bool measure) {
 
   if (!std::isfinite(motion.kinetic))
     throw NumericalError("numerical blow-up at step " + std::to_string(step) +
-                         ": energy is not finite (dt = " + std::to_string(dt) +
-                         " s, critical " + std::to_string(dt_critical) + " s)");
+                         ": energy is not finite (dt = " + std::to_string(dt) + " s, critical " +
+                         std::to_string(dt_critical) + " s)");
   if (measure && tally.max_overlap_ratio > max_overlap_ratio)
-    throw NumericalError("numerical blow-up at step " + std::to_string(step) + ": overlap reached " +
-                         std::to_string(tally.max_overlap_ratio) + " of a radius (limit " +
-                         std::to_string(max_overlap_ratio) + "); dt = " + std::to_string(dt) +
-                         " s is " + std::to_string(dt / dt_critical) +
+    throw NumericalError("numerical blow-up at step " + std::to_string(step) +
+                         ": overlap reached " + std::to_string(tally.max_overlap_ratio) +
+                         " of a radius (limit " + std::to_string(max_overlap_ratio) + "); dt = " +
+                         std::to_string(dt) + " s is " + std::to_string(dt / dt_critical) +
                          " x the critical step: lower 'timestep fraction' or the loading rate");
   // An unstable scheme creates energy from nothing (residual > 0, growing to the whole
   // energy); discretisation errors of collisions are far smaller or lose energy.
   const double scale = energy.kinetic + energy.elastic + energy.dissipated() +
                        std::fabs(energy.external_work()) + std::fabs(energy.initial);
   if (measure && scale > 0 && energy.residual() > max_energy_error * scale)
-    throw NumericalError("numerical blow-up at step " + std::to_string(step) + ": energy balance violated (residual " +
-                         std::to_string(energy.residual()) + " J of " + std::to_string(scale) + " J exchanged); dt = " +
-                         std::to_string(dt / dt_critical) + " x the critical step");
+    throw NumericalError("numerical blow-up at step " + std::to_string(step) +
+                         ": energy balance violated (residual " +
+                         std::to_string(energy.residual()) + " J of " + std::to_string(scale) +
+                         " J exchanged); dt = " + std::to_string(dt / dt_critical) +
+                         " x the critical step");
   if (timestep.update_interval > 0 && step % timestep.update_interval == 0) update_timestep();
   if (profile) timers.other += seconds_since(t0);
 }
@@ -230,7 +244,8 @@ double Simulation::extent(int axis) const {
 }
 
 Eigen::Matrix2d Simulation::stress(bool include_kinetic) const {
-  const double volume = (cell.periodic_x && cell.periodic_y ? cell.area() : extent(0) * extent(1)) * thickness;
+  const double volume =
+      (cell.periodic_x && cell.periodic_y ? cell.area() : extent(0) * extent(1)) * thickness;
   Eigen::Matrix2d s = forces.fabric_stress;
   if (include_kinetic)
     for (std::size_t i = 0; i < grains.size(); ++i) {
@@ -248,7 +263,8 @@ double Simulation::coordination() const {
 
 double Simulation::porosity() const {
   double solid = 0;
-  for (double r : grains.r) solid += M_PI * r * r;
+  for (double r : grains.r)
+    solid += M_PI * r * r;
   const double area = cell.periodic_x && cell.periodic_y ? cell.area() : extent(0) * extent(1);
   return 1.0 - solid / area;
 }

@@ -25,15 +25,19 @@ struct Gravity {
   double rate = 0;      // rad/s
   double angle_max = 0; // rad, rotation stops there
 
-  Eigen::Vector2d vector() const { return magnitude * Eigen::Vector2d(std::sin(angle), -std::cos(angle)); }
+  Eigen::Vector2d vector() const {
+    return magnitude * Eigen::Vector2d(std::sin(angle), -std::cos(angle));
+  }
   // Rotates by rate*dt, not beyond angle_max.
   void advance(double dt) {
-    if (rate != 0) angle = rate > 0 ? std::min(angle + rate * dt, angle_max) : std::max(angle + rate * dt, angle_max);
+    if (rate != 0)
+      angle = rate > 0 ? std::min(angle + rate * dt, angle_max)
+                       : std::max(angle + rate * dt, angle_max);
   }
 };
 
 struct TimeStepSettings {
-  double fraction = 0.5;      // dt = fraction * dt_critical
+  double fraction = 0.5;       // dt = fraction * dt_critical
   bool allow_unstable = false; // accept fraction > 1 (stability studies only)
   long update_interval = 100;  // steps between re-evaluations of dt_critical
 };
@@ -52,11 +56,11 @@ public:
   PairList pairs;
   Gravity gravity;
   TimeStepSettings timestep;
-  double local_damping = 0.0; // Cundall lambda_d (2.29)
-  double thickness = 1.0;     // out-of-plane thickness for stresses (§3.1.2), m
+  double local_damping = 0.0;     // Cundall lambda_d (2.29)
+  double thickness = 1.0;         // out-of-plane thickness for stresses (§3.1.2), m
   double max_overlap_ratio = 0.5; // blow-up threshold on delta / r
-  double max_energy_error = 0.5; // blow-up threshold on energy created / energy exchanged
-  bool profile = false;       // time the phases of a step
+  double max_energy_error = 0.5;  // blow-up threshold on energy created / energy exchanged
+  bool profile = false;           // time the phases of a step
   long diagnostics_interval = 10; // steps between measured steps (force sums, overlap check)
 
   EnergyLedger energy;
@@ -64,7 +68,7 @@ public:
   long step = 0;
   double dt = 0;
   double dt_critical = 0;
-  ForceTally forces;           // of the last step
+  ForceTally forces;            // of the last step
   IntegrationTally integration; // of the last step
   Timers timers;
 

@@ -30,8 +30,9 @@ double gershgorin_timestep(const Grains& g, const PairList& pairs, const std::ve
     rx[i] += (kn * nx * nx + kt * tx * tx + cross) * self_m + kt * std::fabs(tx) * rot_i;
     ry[i] += (kn * ny * ny + kt * ty * ty + cross) * self_m + kt * std::fabs(ty) * rot_i;
     const double trans = std::fabs(tx) + std::fabs(ty);
-    rr[i] += kt * ai * ai / Ji + (Jj > 0 ? kt * ai * aj / std::sqrt(Ji * Jj) : 0.0) +
-             kt * ai * trans * (1.0 / std::sqrt(Ji * mi) + (mj > 0 ? 1.0 / std::sqrt(Ji * mj) : 0.0));
+    rr[i] +=
+        kt * ai * ai / Ji + (Jj > 0 ? kt * ai * aj / std::sqrt(Ji * Jj) : 0.0) +
+        kt * ai * trans * (1.0 / std::sqrt(Ji * mi) + (mj > 0 ? 1.0 / std::sqrt(Ji * mj) : 0.0));
   };
   bool any = false;
   for (std::size_t i = 0; i + 1 < pairs.start.size(); ++i)
@@ -58,7 +59,8 @@ double gershgorin_timestep(const Grains& g, const PairList& pairs, const std::ve
     }
   if (!any) return std::numeric_limits<double>::infinity();
   double lam = 0;
-  for (std::size_t i = 0; i < n; ++i) lam = std::max({lam, rx[i], ry[i], rr[i]});
+  for (std::size_t i = 0; i < n; ++i)
+    lam = std::max({lam, rx[i], ry[i], rr[i]});
   return 2.0 / std::sqrt(lam); // (2.26)
 }
 

@@ -11,11 +11,11 @@ namespace mesogran::dem {
 enum class WallControl { kFixed, kVelocity, kStress };
 
 struct Wall {
-  std::string name;     // e.g. "left", "top"
-  int axis = 0;         // 0: normal along x, 1: along y
-  int side = +1;        // +1: grains lie on the + side (a bottom/left wall), -1: on the - side
-  double position = 0;  // m
-  double velocity = 0;  // m/s along the axis (half-step value)
+  std::string name;    // e.g. "left", "top"
+  int axis = 0;        // 0: normal along x, 1: along y
+  int side = +1;       // +1: grains lie on the + side (a bottom/left wall), -1: on the - side
+  double position = 0; // m
+  double velocity = 0; // m/s along the axis (half-step value)
   WallControl control = WallControl::kFixed;
   double target_stress = 0; // Pa, compression positive (kStress)
   double servo_gain = 0.3;  // fraction of the stiffness-based correction applied per step
@@ -27,8 +27,8 @@ struct Wall {
   double force_tangent = 0; // N along the wall
   double stiffness = 0;     // sum of kn of its contacts, N/m
   int n_contacts = 0;
-  double stress = 0;        // Pa, force_normal / (length * thickness)
-  double length = 0;        // m, current extent of the wall used for its stress
+  double stress = 0; // Pa, force_normal / (length * thickness)
+  double length = 0; // m, current extent of the wall used for its stress
 
   double position_ref = 0;               // position at the last neighbour build, m
   std::vector<std::uint32_t> candidates; // grains within reach, rebuilt with the pair list

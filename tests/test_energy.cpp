@@ -17,7 +17,8 @@ static double balance_error(double fraction) {
   sim.law.friction = 0.0;
   sim.local_damping = 0.3;
   sim.initialize();
-  for (auto& w : sim.walls) w.max_speed = 0.2;
+  for (auto& w : sim.walls)
+    w.max_speed = 0.2;
   compress_isotropic(sim, 1e5, 0.01, 1e-3, 200000);
   sim.law.friction = 0.5;
   sim.local_damping = 0.05;
@@ -29,7 +30,8 @@ static double balance_error(double fraction) {
   top.control = WallControl::kVelocity;
   top.velocity = -sim.extent(1); // axial strain rate 1/s
   const long steps = static_cast<long>(0.02 / sim.dt);
-  for (long s = 0; s < steps; ++s) sim.advance(s == steps - 1);
+  for (long s = 0; s < steps; ++s)
+    sim.advance(s == steps - 1);
   const auto& e = sim.energy;
   EXPECT_GT(e.plastic, 0);
   EXPECT_GT(e.damping, 0);

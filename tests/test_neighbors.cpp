@@ -11,7 +11,8 @@
 
 using namespace mesogran::dem;
 
-static std::vector<std::pair<std::int64_t, std::int64_t>> by_id(const Grains& g, const PairList& pl) {
+static std::vector<std::pair<std::int64_t, std::int64_t>> by_id(const Grains& g,
+                                                                const PairList& pl) {
   std::vector<std::pair<std::int64_t, std::int64_t>> out;
   for (std::size_t i = 0; i < g.size(); ++i)
     for (std::uint32_t k = pl.start[i]; k < pl.start[i + 1]; ++k) {
@@ -38,15 +39,22 @@ static void check_against_brute_force(bool px, bool py, double shear) {
   auto ref = brute_force_pairs(sim.grains, sim.cell, ns.skin);
   std::vector<std::pair<std::int64_t, std::int64_t>> ref_ids;
   for (auto [i, j] : ref)
-    ref_ids.emplace_back(std::min(sim.grains.id[i], sim.grains.id[j]), std::max(sim.grains.id[i], sim.grains.id[j]));
+    ref_ids.emplace_back(std::min(sim.grains.id[i], sim.grains.id[j]),
+                         std::max(sim.grains.id[i], sim.grains.id[j]));
   std::sort(ref_ids.begin(), ref_ids.end());
   EXPECT_EQ(by_id(sim.grains, sim.pairs), ref_ids);
   EXPECT_GT(ref_ids.size(), 100u);
 }
 
-TEST(Neighbors, MatchesBruteForceOpen) { check_against_brute_force(false, false, 0.0); }
-TEST(Neighbors, MatchesBruteForcePeriodicX) { check_against_brute_force(true, false, 0.0); }
-TEST(Neighbors, MatchesBruteForceFullyPeriodicSheared) { check_against_brute_force(true, true, 0.03); }
+TEST(Neighbors, MatchesBruteForceOpen) {
+  check_against_brute_force(false, false, 0.0);
+}
+TEST(Neighbors, MatchesBruteForcePeriodicX) {
+  check_against_brute_force(true, false, 0.0);
+}
+TEST(Neighbors, MatchesBruteForceFullyPeriodicSheared) {
+  check_against_brute_force(true, true, 0.03);
+}
 
 TEST(Neighbors, HistorySurvivesRebuildAndReorder) {
   Simulation sim;

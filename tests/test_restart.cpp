@@ -5,8 +5,8 @@
 #include <filesystem>
 
 #include "dem/io/checkpoint.hpp"
-#include "dem/io/output.hpp"
 #include "dem/io/hdf5_file.hpp"
+#include "dem/io/output.hpp"
 #include "dem/packing.hpp"
 
 using namespace mesogran;
@@ -35,18 +35,21 @@ TEST(Restart, ReproducesUninterruptedRunExactly) {
   std::filesystem::create_directories(dir);
   const std::string path = dir + "/ckpt.h5";
   dem::Simulation a = make_run();
-  for (int s = 0; s < 3000; ++s) a.advance();
+  for (int s = 0; s < 3000; ++s)
+    a.advance();
   io::save_checkpoint(a, {{"phase", 1}, {"H0", 0.123}}, path);
   EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
   const long builds_at_ckpt = a.pairs.builds;
-  for (int s = 0; s < 4000; ++s) a.advance();
+  for (int s = 0; s < 4000; ++s)
+    a.advance();
   ASSERT_GT(a.pairs.builds, builds_at_ckpt); // the continuation rebuilt the list
 
   dem::Simulation b;
   io::SceneState scene;
   io::load_checkpoint(path, b, scene);
   EXPECT_EQ(scene.at("H0"), 0.123);
-  for (int s = 0; s < 4000; ++s) b.advance();
+  for (int s = 0; s < 4000; ++s)
+    b.advance();
   ASSERT_EQ(a.grains.size(), b.grains.size());
   EXPECT_EQ(a.step, b.step);
   EXPECT_EQ(a.time, b.time);
@@ -65,7 +68,8 @@ TEST(Snapshot, WritesGrainsContactsWallsAndIndex) {
   const std::string dir = ::testing::TempDir() + "/mesogran_snap";
   std::filesystem::remove_all(dir);
   dem::Simulation sim = make_run();
-  for (int s = 0; s < 20000; ++s) sim.advance();
+  for (int s = 0; s < 20000; ++s)
+    sim.advance();
   io::SnapshotSeries series(dir);
   const std::string file = series.write(sim);
   io::H5File f(file, io::H5File::Mode::kRead);
@@ -74,7 +78,8 @@ TEST(Snapshot, WritesGrainsContactsWallsAndIndex) {
   const auto table = io::contact_table(sim);
   EXPECT_EQ(fn.size(), table.fn.size());
   EXPECT_GT(fn.size(), 100u);
-  for (double v : fn) EXPECT_GT(v, 0.0);
+  for (double v : fn)
+    EXPECT_GT(v, 0.0);
   EXPECT_EQ(f.read_doubles("/walls/stress").size(), 4u);
   EXPECT_TRUE(std::filesystem::exists(dir + "/snapshots.xdmf"));
 }

@@ -20,11 +20,17 @@ static double true_critical_dt(const Simulation& sim) {
     // Relative displacement of j wrt i at the contact: B q; energy 1/2 q^T B^T k B q.
     const double tx = -ny, ty = nx, kt = alpha * kn;
     Eigen::VectorXd bn = Eigen::VectorXd::Zero(3 * n), bt = Eigen::VectorXd::Zero(3 * n);
-    bn(3 * i) = -nx; bn(3 * i + 1) = -ny;
-    bt(3 * i) = -tx; bt(3 * i + 1) = -ty; bt(3 * i + 2) = -ai;
+    bn(3 * i) = -nx;
+    bn(3 * i + 1) = -ny;
+    bt(3 * i) = -tx;
+    bt(3 * i + 1) = -ty;
+    bt(3 * i + 2) = -ai;
     if (j >= 0) {
-      bn(3 * j) = nx; bn(3 * j + 1) = ny;
-      bt(3 * j) = tx; bt(3 * j + 1) = ty; bt(3 * j + 2) = -aj;
+      bn(3 * j) = nx;
+      bn(3 * j + 1) = ny;
+      bt(3 * j) = tx;
+      bt(3 * j + 1) = ty;
+      bt(3 * j + 2) = -aj;
     }
     K += kn * bn * bn.transpose() + kt * bt * bt.transpose();
   };
@@ -39,8 +45,8 @@ static double true_critical_dt(const Simulation& sim) {
     for (std::uint32_t i : w.candidates) {
       const double c = w.axis == 0 ? g.x[i] : g.y[i];
       if (g.r[i] - w.side * (c - w.position) <= 0) continue;
-      add(static_cast<int>(i), -1, sim.law.normal.wall_stiffness(g.r[i]), w.axis == 0 ? -w.side : 0.0,
-          w.axis == 1 ? -w.side : 0.0, g.r[i], 0);
+      add(static_cast<int>(i), -1, sim.law.normal.wall_stiffness(g.r[i]),
+          w.axis == 0 ? -w.side : 0.0, w.axis == 1 ? -w.side : 0.0, g.r[i], 0);
     }
   Eigen::VectorXd minv(3 * n);
   for (int i = 0; i < n; ++i) {
@@ -75,6 +81,7 @@ TEST(TimeStep, ScalesWithInverseSquareRootOfStiffness) {
   make_cloud(a, spec);
   make_cloud(b, spec);
   b.law.normal.young *= 1000;
-  const double ta = pwave_timestep(a.grains, a.law.normal), tb = pwave_timestep(b.grains, b.law.normal);
+  const double ta = pwave_timestep(a.grains, a.law.normal),
+               tb = pwave_timestep(b.grains, b.law.normal);
   EXPECT_NEAR(ta / tb, std::sqrt(1000.0), 1e-9);
 }

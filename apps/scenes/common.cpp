@@ -19,48 +19,63 @@ void declare_sample(dealii::ParameterHandler& ph) {
   ph.declare_entry("Number of grains", "400", Integer(1), "Grains in the random cloud [-]");
   ph.declare_entry("Mean radius", "4e-3", Double(), "Mean grain radius [m] (S2: 4e-3)");
   ph.declare_entry("Size ratio", "2", Double(), "Dmax/Dmin, radii uniform in between [-] (S2: 2)");
-  ph.declare_entry("Aspect ratio", "1.5", Double(), "Box height / width of the initial cloud [-] (S2: 1.5)");
+  ph.declare_entry("Aspect ratio", "1.5", Double(),
+                   "Box height / width of the initial cloud [-] (S2: 1.5)");
   ph.declare_entry("Density", "24000", Double(), "Grain density [kg/m^3] (S2: 24000)");
   ph.declare_entry("Mass model", "sphere", Selection("sphere|disc"),
-                   "sphere: quasi-2D spheres, m = 4/3 pi r^3 rho, J = 2/5 m r^2; disc: m = pi r^2 t rho, J = 1/2 m r^2");
-  ph.declare_entry("Thickness", "0.04", Double(), "Out-of-plane thickness for stresses (and disc mass) [m] (S2: 0.04)");
+                   "sphere: quasi-2D spheres, m = 4/3 pi r^3 rho, J = 2/5 m r^2; disc: m = pi r^2 "
+                   "t rho, J = 1/2 m r^2");
+  ph.declare_entry("Thickness", "0.04", Double(),
+                   "Out-of-plane thickness for stresses (and disc mass) [m] (S2: 0.04)");
   ph.declare_entry("Seed", "1", Integer(0), "Random seed of the cloud [-]");
-  ph.declare_entry("Grain file", "", Anything(), "Optional CSV of grains x,y,r [m]; replaces the random cloud");
-  ph.declare_entry("Overlap tolerance", "0.05", Double(), "Largest initial overlap accepted, fraction of the smaller radius [-]");
+  ph.declare_entry("Grain file", "", Anything(),
+                   "Optional CSV of grains x,y,r [m]; replaces the random cloud");
+  ph.declare_entry("Overlap tolerance", "0.05", Double(),
+                   "Largest initial overlap accepted, fraction of the smaller radius [-]");
   ph.leave_subsection();
 }
 
 void declare_contact(dealii::ParameterHandler& ph) {
   ph.enter_subsection("Contact");
-  ph.declare_entry("Young modulus", "356e6", Double(), "E in kn = E 2 r1 r2/(r1+r2) (Eq. 2.7) [Pa]");
+  ph.declare_entry("Young modulus", "356e6", Double(),
+                   "E in kn = E 2 r1 r2/(r1+r2) (Eq. 2.7) [Pa]");
   ph.declare_entry("Stiffness ratio", "0.42", Double(), "alpha = kt/kn (Eq. 2.10) [-]");
-  ph.declare_entry("Friction angle", "35", Double(), "Grain-grain friction angle phi (Eq. 2.16) [deg]");
+  ph.declare_entry("Friction angle", "35", Double(),
+                   "Grain-grain friction angle phi (Eq. 2.16) [deg]");
   ph.declare_entry("Wall friction angle", "0", Double(), "Grain-wall friction angle [deg]");
-  ph.declare_entry("Normal damping ratio", "0", Double(), "Viscous normal dashpot, fraction of critical [-] (thesis: 0)");
+  ph.declare_entry("Normal damping ratio", "0", Double(),
+                   "Viscous normal dashpot, fraction of critical [-] (thesis: 0)");
   ph.leave_subsection();
 }
 
 void declare_time(dealii::ParameterHandler& ph) {
   ph.enter_subsection("Time");
-  ph.declare_entry("Timestep fraction", "0.5", Double(), "dt = fraction x critical time step (Eqs. 2.26-2.28) [-]");
-  ph.declare_entry("Allow unstable", "false", Bool(), "Accept a fraction above 1 (stability studies; blow-up is then detected) [-]");
-  ph.declare_entry("Timestep update interval", "100", Integer(0), "Steps between re-evaluations of the critical time step [-]");
-  ph.declare_entry("Local damping", "0.05", Double(), "Cundall non-viscous damping lambda_d (Eq. 2.29) [-]");
+  ph.declare_entry("Timestep fraction", "0.5", Double(),
+                   "dt = fraction x critical time step (Eqs. 2.26-2.28) [-]");
+  ph.declare_entry("Allow unstable", "false", Bool(),
+                   "Accept a fraction above 1 (stability studies; blow-up is then detected) [-]");
+  ph.declare_entry("Timestep update interval", "100", Integer(0),
+                   "Steps between re-evaluations of the critical time step [-]");
+  ph.declare_entry("Local damping", "0.05", Double(),
+                   "Cundall non-viscous damping lambda_d (Eq. 2.29) [-]");
   ph.declare_entry("Skin", "0.2", Double(), "Verlet skin, fraction of the smallest radius [-]");
   ph.leave_subsection();
 }
 
 void declare_output(dealii::ParameterHandler& ph) {
   ph.enter_subsection("Output");
-  ph.declare_entry("Timeseries interval", "200", Integer(1), "Steps between rows of timeseries.csv [-]");
-  ph.declare_entry("Snapshot interval", "20000", Integer(0), "Steps between HDF5 snapshots, 0: phase ends only [-]");
-  ph.declare_entry("Checkpoint interval", "100000", Integer(0), "Steps between checkpoints, 0: at the end and on SIGINT only [-]");
+  ph.declare_entry("Timeseries interval", "200", Integer(1),
+                   "Steps between rows of timeseries.csv [-]");
+  ph.declare_entry("Snapshot interval", "20000", Integer(0),
+                   "Steps between HDF5 snapshots, 0: phase ends only [-]");
+  ph.declare_entry("Checkpoint interval", "100000", Integer(0),
+                   "Steps between checkpoints, 0: at the end and on SIGINT only [-]");
   ph.declare_entry("Plots", "true", Bool(), "Draw PNG plots with gnuplot at the end [-]");
   ph.leave_subsection();
 }
 
-void read_grain_file(const std::string& path, double density, dem::MassModel model, double thickness,
-                     dem::Grains& g, std::vector<int>& line_of_grain) {
+void read_grain_file(const std::string& path, double density, dem::MassModel model,
+                     double thickness, dem::Grains& g, std::vector<int>& line_of_grain) {
   std::ifstream in(path);
   if (!in) throw InputError("cannot open the grain file", path);
   std::string line;
@@ -88,7 +103,8 @@ void read_grain_file(const std::string& path, double density, dem::MassModel mod
 dem::Box build_sample(const SceneParameters& prm, dem::Simulation& sim) {
   const double density = prm.positive("Sample/Density");
   const double thickness = prm.positive("Sample/Thickness");
-  const auto model = prm.get("Sample/Mass model") == "disc" ? dem::MassModel::kDisc : dem::MassModel::kSphere;
+  const auto model =
+      prm.get("Sample/Mass model") == "disc" ? dem::MassModel::kDisc : dem::MassModel::kSphere;
   const std::string file = prm.get("Sample/Grain file");
   dem::Box box;
   if (!file.empty()) {
@@ -115,12 +131,13 @@ dem::Box build_sample(const SceneParameters& prm, dem::Simulation& sim) {
     for (std::size_t i = 0; i < probe.grains.size(); ++i)
       for (std::uint32_t k = probe.pairs.start[i]; k < probe.pairs.start[i + 1]; ++k) {
         const std::uint32_t j = probe.pairs.j[k];
-        const double d = std::hypot(probe.grains.x[j] - probe.grains.x[i], probe.grains.y[j] - probe.grains.y[i]);
+        const double d = std::hypot(probe.grains.x[j] - probe.grains.x[i],
+                                    probe.grains.y[j] - probe.grains.y[i]);
         const double delta = probe.grains.r[i] + probe.grains.r[j] - d;
         if (delta > tol * std::min(probe.grains.r[i], probe.grains.r[j]))
-          throw InputError("grains on lines " + std::to_string(lines[i]) + " and " + std::to_string(lines[j]) +
-                               " overlap by " + std::to_string(delta) + " m (tolerance " + std::to_string(tol) +
-                               " of the smaller radius)",
+          throw InputError("grains on lines " + std::to_string(lines[i]) + " and " +
+                               std::to_string(lines[j]) + " overlap by " + std::to_string(delta) +
+                               " m (tolerance " + std::to_string(tol) + " of the smaller radius)",
                            file, lines[j], "Grain file");
       }
     if (!(box.x1 - box.x0 > 0 && box.y1 - box.y0 > 0))
@@ -146,12 +163,14 @@ void apply_contact(const SceneParameters& prm, dem::Simulation& sim) {
   const double deg = M_PI / 180.0;
   sim.law.normal.young = prm.positive("Contact/Young modulus");
   sim.law.tangential.stiffness_ratio = prm.positive("Contact/Stiffness ratio", true);
-  const double phi = prm.positive("Contact/Friction angle", true), phiw = prm.positive("Contact/Wall friction angle", true);
+  const double phi = prm.positive("Contact/Friction angle", true),
+               phiw = prm.positive("Contact/Wall friction angle", true);
   if (phi >= 90) throw prm.invalid("Contact/Friction angle", "must be below 90 degrees");
   if (phiw >= 90) throw prm.invalid("Contact/Wall friction angle", "must be below 90 degrees");
   sim.law.friction = std::tan(phi * deg);
   sim.law.wall_friction = std::tan(phiw * deg);
-  for (auto& w : sim.walls) w.friction = sim.law.wall_friction;
+  for (auto& w : sim.walls)
+    w.friction = sim.law.wall_friction;
   sim.law.damping.ratio = prm.positive("Contact/Normal damping ratio", true);
 }
 
@@ -159,12 +178,14 @@ void apply_time(const SceneParameters& prm, dem::Simulation& sim) {
   sim.timestep.fraction = prm.positive("Time/Timestep fraction");
   sim.timestep.allow_unstable = prm.get_bool("Time/Allow unstable");
   if (sim.timestep.fraction > 1 && !sim.timestep.allow_unstable)
-    throw prm.invalid("Time/Timestep fraction", "above 1 exceeds the stable limit; set 'Allow unstable' to study it");
+    throw prm.invalid("Time/Timestep fraction",
+                      "above 1 exceeds the stable limit; set 'Allow unstable' to study it");
   sim.timestep.update_interval = prm.get_integer("Time/Timestep update interval");
   sim.local_damping = prm.positive("Time/Local damping", true);
   if (sim.local_damping >= 1) throw prm.invalid("Time/Local damping", "must be below 1");
   double rmin = INFINITY;
-  for (double r : sim.grains.r) rmin = std::min(rmin, r);
+  for (double r : sim.grains.r)
+    rmin = std::min(rmin, r);
   sim.neighbor.skin = prm.positive("Time/Skin") * rmin;
 }
 

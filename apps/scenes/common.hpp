@@ -21,7 +21,7 @@ void apply_contact(const SceneParameters& prm, dem::Simulation& sim);
 void apply_time(const SceneParameters& prm, dem::Simulation& sim);
 
 // Reads "x,y,r" rows (m; header line optional, '#' comments) into g; errors name file and line.
-void read_grain_file(const std::string& path, double density, dem::MassModel model, double thickness,
-                     dem::Grains& g, std::vector<int>& line_of_grain);
+void read_grain_file(const std::string& path, double density, dem::MassModel model,
+                     double thickness, dem::Grains& g, std::vector<int>& line_of_grain);
 
 } // namespace mesogran::app

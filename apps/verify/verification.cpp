@@ -22,7 +22,9 @@ namespace {
 double now_s() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
-double rel(double m, double e) { return e != 0 ? std::fabs(m - e) / std::fabs(e) : std::fabs(m); }
+double rel(double m, double e) {
+  return e != 0 ? std::fabs(m - e) / std::fabs(e) : std::fabs(m);
+}
 std::string frac_label(double f) {
   char b[64];
   std::snprintf(b, sizeof b, "dt=%.4g dt_cr", f);
@@ -56,9 +58,12 @@ Collision collide(double fraction, double vn, double vt, double mu) {
   double prev_gap = 0, t_prev = 0, t_on = -1, t_off = -1;
   for (int s = 0; s < 1000000 && t_off < 0; ++s) {
     const double t = sim.time;
-    const double gap = std::hypot(sim.grains.x[1] - sim.grains.x[0], sim.grains.y[1] - sim.grains.y[0]) - 2 * r;
-    if (s > 0 && prev_gap > 0 && gap <= 0) t_on = t_prev + (t - t_prev) * prev_gap / (prev_gap - gap);
-    if (s > 0 && t_on >= 0 && prev_gap <= 0 && gap > 0) t_off = t_prev + (t - t_prev) * (-prev_gap) / (gap - prev_gap);
+    const double gap =
+        std::hypot(sim.grains.x[1] - sim.grains.x[0], sim.grains.y[1] - sim.grains.y[0]) - 2 * r;
+    if (s > 0 && prev_gap > 0 && gap <= 0)
+      t_on = t_prev + (t - t_prev) * prev_gap / (prev_gap - gap);
+    if (s > 0 && t_on >= 0 && prev_gap <= 0 && gap > 0)
+      t_off = t_prev + (t - t_prev) * (-prev_gap) / (gap - prev_gap);
     prev_gap = gap;
     t_prev = t;
     // Impulse on grain 2 in the contact frame of this step's force evaluation.
@@ -82,15 +87,18 @@ VerifyResult case_a() {
     const Collision c = collide(f, 0.2, 0.0, 0.5);
     const double sec = now_s() - t0;
     const double exact = M_PI * std::sqrt(0.5 * c.m / c.kn); // pi sqrt(m*/kn), m* = m/2
-    const double restitution = c.dvn2 / 0.1 - 1.0;            // grain 2: -0.1 m/s -> +e 0.1 m/s
-    res.rows.push_back({"a", "contact duration [s]", frac_label(f), c.duration, exact, rel(c.duration, exact), sec});
-    res.rows.push_back({"a", "restitution [-]", frac_label(f), restitution, 1.0, rel(restitution, 1.0), sec});
+    const double restitution = c.dvn2 / 0.1 - 1.0;           // grain 2: -0.1 m/s -> +e 0.1 m/s
+    res.rows.push_back({"a", "contact duration [s]", frac_label(f), c.duration, exact,
+                        rel(c.duration, exact), sec});
+    res.rows.push_back(
+        {"a", "restitution [-]", frac_label(f), restitution, 1.0, rel(restitution, 1.0), sec});
     if (f == 0.4) first_err = rel(c.duration, exact);
     last_err = rel(c.duration, exact);
     worst_e = std::max(worst_e, rel(restitution, 1.0));
   }
   res.passed = last_err < 1e-3 && last_err < first_err && worst_e < 1e-2;
-  res.verdict = "duration error at dt=0.05 dt_cr < 1e-3 and decreasing with dt; |e-1| < 1e-2 at every dt";
+  res.verdict =
+      "duration error at dt=0.05 dt_cr < 1e-3 and decreasing with dt; |e-1| < 1e-2 at every dt";
   return res;
 }
 
@@ -106,11 +114,13 @@ VerifyResult case_b() {
     // Spin from the tangential impulse at lever arm ~ r: J dw = -r Jt (torque of ft t at -r n).
     const double spin_exact = -c.r * c.jt / c.J;
     res.rows.push_back({"b", "Jt/(mu Jn) [-]", frac_label(f), ratio, 1.0, rel(ratio, 1.0), sec});
-    res.rows.push_back({"b", "spin change [rad/s]", frac_label(f), c.dw2, spin_exact, rel(c.dw2, spin_exact), sec});
+    res.rows.push_back({"b", "spin change [rad/s]", frac_label(f), c.dw2, spin_exact,
+                        rel(c.dw2, spin_exact), sec});
     ok = ok && ratio <= 1.0 + 1e-9 && ratio > 0.97 && rel(c.dw2, spin_exact) < 0.01;
   }
   res.passed = ok;
-  res.verdict = "Jt <= mu Jn (to 1e-9) and > 0.97 mu Jn (sliding throughout); spin = r Jt / J within 1%";
+  res.verdict =
+      "Jt <= mu Jn (to 1e-9) and > 0.97 mu Jn (sliding throughout); spin = r Jt / J within 1%";
   return res;
 }
 
@@ -158,19 +168,22 @@ VerifyResult case_c() {
     double theta, mu, exact;
   };
   const double th1 = 20 * M_PI / 180, th2 = 60 * M_PI / 180;
-  const Regime regimes[] = {{"rolling a [m/s2] (tan th < 7/2 mu)", 20, 0.3, 5.0 / 7.0 * g * std::sin(th1)},
-                            {"slipping a [m/s2] (tan th > 7/2 mu)", 60, 0.3, g * (std::sin(th2) - 0.3 * std::cos(th2))}};
+  const Regime regimes[] = {
+      {"rolling a [m/s2] (tan th < 7/2 mu)", 20, 0.3, 5.0 / 7.0 * g * std::sin(th1)},
+      {"slipping a [m/s2] (tan th > 7/2 mu)", 60, 0.3, g * (std::sin(th2) - 0.3 * std::cos(th2))}};
   for (const Regime& rg : regimes)
     for (double f : {0.4, 0.2, 0.1}) {
       const double t0 = now_s();
       double slip;
       const double a = incline(rg.theta, rg.mu, f, slip);
-      res.rows.push_back({"c", rg.name, frac_label(f), a, rg.exact, rel(a, rg.exact), now_s() - t0});
+      res.rows.push_back(
+          {"c", rg.name, frac_label(f), a, rg.exact, rel(a, rg.exact), now_s() - t0});
       ok = ok && rel(a, rg.exact) < 0.01;
       if (rg.theta == 20) ok = ok && std::fabs(slip) < 0.02;
     }
   res.passed = ok;
-  res.verdict = "acceleration within 1% in both regimes at every dt; rolling case slips by < 2% (v + w r)";
+  res.verdict =
+      "acceleration within 1% in both regimes at every dt; rolling case slips by < 2% (v + w r)";
   return res;
 }
 
@@ -229,16 +242,19 @@ VerifyResult case_d() {
       worst = std::max(worst, std::fabs(sim.energy.kinetic + sim.energy.elastic - e0));
     }
     errs.push_back(worst / e0);
-    res.rows.push_back({"d", "max |E - E0| / E0 [-]", frac_label(f), worst / e0, 0.0, worst / e0, now_s() - t0});
+    res.rows.push_back(
+        {"d", "max |E - E0| / E0 [-]", frac_label(f), worst / e0, 0.0, worst / e0, now_s() - t0});
   }
   double order_min = 10;
   for (std::size_t k = 1; k < errs.size(); ++k) {
     const double order = std::log2(errs[k - 1] / errs[k]);
     order_min = std::min(order_min, order);
-    res.rows.push_back({"d", "convergence order [-]", frac_label(fracs[k]), order, 2.0, rel(order, 2.0), 0.0});
+    res.rows.push_back(
+        {"d", "convergence order [-]", frac_label(fracs[k]), order, 2.0, rel(order, 2.0), 0.0});
   }
   res.passed = order_min > 1.8 && errs.back() < 1e-3;
-  res.verdict = "energy error falls as dt^p with p > 1.8 between successive dt, and < 1e-3 at the finest";
+  res.verdict =
+      "energy error falls as dt^p with p > 1.8 between successive dt, and < 1e-3 at the finest";
   return res;
 }
 
@@ -255,11 +271,13 @@ VerifyResult case_e() {
     sim.law.friction = 0.0;
     sim.local_damping = 0.3;
     sim.initialize();
-    for (auto& w : sim.walls) w.max_speed = 0.2;
+    for (auto& w : sim.walls)
+      w.max_speed = 0.2;
     compress_isotropic(sim, 1e5, 0.01, 1e-3, 200000);
     sim.law.friction = 0.5;
     sim.law.wall_friction = 0.2;
-    for (auto& w : sim.walls) w.friction = 0.2;
+    for (auto& w : sim.walls)
+      w.friction = 0.2;
     sim.local_damping = 0.05;
     sim.timestep.fraction = f;
     sim.update_timestep();
@@ -269,18 +287,22 @@ VerifyResult case_e() {
     top.control = WallControl::kVelocity;
     top.velocity = -sim.extent(1);
     const long steps = static_cast<long>(0.03 / sim.dt);
-    for (long s = 0; s < steps; ++s) sim.advance(s == steps - 1);
+    for (long s = 0; s < steps; ++s)
+      sim.advance(s == steps - 1);
     const double r = std::fabs(sim.energy.residual()) / sim.energy.dissipated();
-    res.rows.push_back({"e", "|residual| / dissipated [-]", frac_label(f), r, 0.0, r, now_s() - t0});
+    res.rows.push_back(
+        {"e", "|residual| / dissipated [-]", frac_label(f), r, 0.0, r, now_s() - t0});
     ok = ok && r < 0.01 && sim.energy.plastic > 0 && sim.energy.damping > 0;
   }
   res.passed = ok;
-  res.verdict = "|Ek + Ee + Dp + Dd - W - E0| < 1% of Dp + Dd at every dt (friction 0.5, walls 0.2, damping 0.05)";
+  res.verdict = "|Ek + Ee + Dp + Dd - W - E0| < 1% of Dp + Dd at every dt (friction 0.5, walls "
+                "0.2, damping 0.05)";
   return res;
 }
 
 // Exact stress of a frictionless hexagonal lattice deformed affinely by F = h h0^-1.
-Eigen::Matrix2d hex_stress(double r, double a, double E, double thickness, const Eigen::Matrix2d& F) {
+Eigen::Matrix2d hex_stress(double r, double a, double E, double thickness,
+                           const Eigen::Matrix2d& F) {
   Eigen::Matrix2d s = Eigen::Matrix2d::Zero();
   const double kn = E * r; // (2.7) with r1 = r2 = r
   for (int k = 0; k < 3; ++k) {
@@ -310,20 +332,22 @@ VerifyResult case_f() {
     sim.initialize();
     const Eigen::Matrix2d h0 = sim.cell.h;
     sim.cell.L = L;
-    while (sim.time < 5e-3) sim.advance(); // strain ~ 1e-3
+    while (sim.time < 5e-3)
+      sim.advance(); // strain ~ 1e-3
     sim.cell.L.setZero();
     sim.advance(true); // forces of the final configuration
     const Eigen::Matrix2d F = sim.cell.h * h0.inverse();
     const Eigen::Matrix2d exact = hex_stress(r, a, sim.law.normal.young, sim.thickness, F);
     const Eigen::Matrix2d got = sim.stress();
     const double err = (got - exact).norm() / exact.norm();
-    res.rows.push_back({"f", "||sigma - sigma_affine|| / ||sigma_affine||", frac_label(f), got.trace() / 2,
-                        exact.trace() / 2, err, now_s() - t0});
+    res.rows.push_back({"f", "||sigma - sigma_affine|| / ||sigma_affine||", frac_label(f),
+                        got.trace() / 2, exact.trace() / 2, err, now_s() - t0});
     ok = ok && err < 1e-6;
   }
   // Small-strain elasticity of the lattice: lambda = mu = sqrt(3)/4 kn / t (per unit thickness).
   res.passed = ok;
-  res.verdict = "Love-Weber stress equals the affine lattice stress to 1e-6 (columns: mean stress, Pa)";
+  res.verdict =
+      "Love-Weber stress equals the affine lattice stress to 1e-6 (columns: mean stress, Pa)";
   return res;
 }
 
@@ -336,8 +360,10 @@ double exact_critical_dt(const Simulation& sim) {
   for (int i = 0; i < n; ++i)
     for (std::uint32_t k = sim.pairs.start[i]; k < sim.pairs.start[i + 1]; ++k) {
       const int j = static_cast<int>(sim.pairs.j[k]);
-      const double dx = g.x[j] - g.x[i] + sim.cell.h(0, 0) * sim.pairs.kx[k] + sim.cell.h(0, 1) * sim.pairs.ky[k];
-      const double dy = g.y[j] - g.y[i] + sim.cell.h(1, 0) * sim.pairs.kx[k] + sim.cell.h(1, 1) * sim.pairs.ky[k];
+      const double dx =
+          g.x[j] - g.x[i] + sim.cell.h(0, 0) * sim.pairs.kx[k] + sim.cell.h(0, 1) * sim.pairs.ky[k];
+      const double dy =
+          g.y[j] - g.y[i] + sim.cell.h(1, 0) * sim.pairs.kx[k] + sim.cell.h(1, 1) * sim.pairs.ky[k];
       const double d = std::hypot(dx, dy);
       if (d >= g.r[i] + g.r[j]) continue;
       const double kn = sim.law.normal.stiffness(g.r[i], g.r[j]), kt = alpha * kn;
@@ -349,8 +375,10 @@ double exact_critical_dt(const Simulation& sim) {
       K += kn * bn * bn.transpose() + kt * bt * bt.transpose();
     }
   Eigen::VectorXd s(3 * n);
-  for (int i = 0; i < n; ++i) s(3 * i) = s(3 * i + 1) = 1 / std::sqrt(g.m[i]), s(3 * i + 2) = 1 / std::sqrt(g.J[i]);
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(s.asDiagonal() * K * s.asDiagonal(), Eigen::EigenvaluesOnly);
+  for (int i = 0; i < n; ++i)
+    s(3 * i) = s(3 * i + 1) = 1 / std::sqrt(g.m[i]), s(3 * i + 2) = 1 / std::sqrt(g.J[i]);
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(s.asDiagonal() * K * s.asDiagonal(),
+                                                    Eigen::EigenvaluesOnly);
   return 2.0 / std::sqrt(es.eigenvalues().maxCoeff());
 }
 
@@ -371,21 +399,23 @@ VerifyResult case_g() {
     long detected = -1;
     std::string message;
     try {
-      for (long s = 0; s < 20000; ++s) sim.advance();
+      for (long s = 0; s < 20000; ++s)
+        sim.advance();
     } catch (const NumericalError& e) {
       detected = sim.step - base.step;
       message = e.what();
     }
     res.rows.push_back({"g", "steps to blow-up detection (-1: none in 20000)",
-                        "dt=" + std::to_string(ratio).substr(0, 4) + " x exact limit", static_cast<double>(detected),
-                        ratio < 1 ? -1.0 : 0.0, 0.0, now_s() - t0});
+                        "dt=" + std::to_string(ratio).substr(0, 4) + " x exact limit",
+                        static_cast<double>(detected), ratio < 1 ? -1.0 : 0.0, 0.0, now_s() - t0});
     ok = ok && (ratio < 1 ? detected < 0 : detected > 0);
   }
-  res.rows.push_back({"g", "Gershgorin dt_cr / exact limit [-]", "100 grains", base.dt_critical / exact, 1.0,
-                      rel(base.dt_critical / exact, 1.0), 0.0});
+  res.rows.push_back({"g", "Gershgorin dt_cr / exact limit [-]", "100 grains",
+                      base.dt_critical / exact, 1.0, rel(base.dt_critical / exact, 1.0), 0.0});
   ok = ok && base.dt_critical <= exact;
   res.passed = ok;
-  res.verdict = "no detection below the exact limit 2/w_max, detection (NumericalError) above it; dt_cr <= limit";
+  res.verdict = "no detection below the exact limit 2/w_max, detection (NumericalError) above it; "
+                "dt_cr <= limit";
   return res;
 }
 
@@ -403,13 +433,15 @@ double servo_to_pressure(double stiffness_factor, double size_ratio, double& dt,
   sim.local_damping = 0.3;
   sim.initialize();
   // Wall speed scales with the wave speed sqrt(E/rho) so the inertial regime is the same.
-  for (auto& w : sim.walls) w.max_speed = 0.2 * std::sqrt(stiffness_factor);
+  for (auto& w : sim.walls)
+    w.max_speed = 0.2 * std::sqrt(stiffness_factor);
   const double p = 1e5; // same target: 1000x stiffer contacts overlap 1000x less
   double reached = NAN;
   try {
     compress_isotropic(sim, p, 0.005, 1e-4, 2000000);
     double s = 0;
-    for (const auto& w : sim.walls) s += w.stress;
+    for (const auto& w : sim.walls)
+      s += w.stress;
     reached = s / 4 / p;
   } catch (const NumericalError&) {
   }
@@ -432,7 +464,8 @@ VerifyResult case_h() {
     // The final packings differ (contacts 1000x stiffer overlap 1000x less), so dt follows
     // sqrt(k) only up to the change of the contact network.
     const double ratio = dt1 / dt;
-    res.rows.push_back({"h", "dt(kn) / dt(kn x k), own packing [-]", lab, ratio, std::sqrt(k), rel(ratio, std::sqrt(k)), 0.0});
+    res.rows.push_back({"h", "dt(kn) / dt(kn x k), own packing [-]", lab, ratio, std::sqrt(k),
+                        rel(ratio, std::sqrt(k)), 0.0});
     ok = ok && std::isfinite(reached) && rel(reached, 1.0) < 0.01 && rel(ratio, std::sqrt(k)) < 0.2;
   }
   { // Same contact network, stiffness x 1000: the critical step must scale exactly.
@@ -446,8 +479,8 @@ VerifyResult case_h() {
     const double soft = critical_timestep(sim.grains, sim.pairs, sim.walls, sim.law, sim.cell);
     sim.law.normal.young *= 1000;
     const double stiff = critical_timestep(sim.grains, sim.pairs, sim.walls, sim.law, sim.cell);
-    res.rows.push_back({"h", "dt(kn) / dt(kn x 1000), same packing [-]", "kn x 1000", soft / stiff, std::sqrt(1000.0),
-                        rel(soft / stiff, std::sqrt(1000.0)), 0.0});
+    res.rows.push_back({"h", "dt(kn) / dt(kn x 1000), same packing [-]", "kn x 1000", soft / stiff,
+                        std::sqrt(1000.0), rel(soft / stiff, std::sqrt(1000.0)), 0.0});
     ok = ok && rel(soft / stiff, std::sqrt(1000.0)) < 1e-9;
   }
   for (double ratio : {2.0, 5.0, 10.0}) {
@@ -459,21 +492,24 @@ VerifyResult case_h() {
     ok = ok && std::isfinite(reached) && rel(reached, 1.0) < 0.01;
   }
   res.passed = ok;
-  res.verdict = "servo compression reaches p within 1% without blow-up for kn x 1..1000 and Dmax/Dmin 2..10; dt_cr scales as 1/sqrt(kn) exactly on one packing, within 20% across packings";
+  res.verdict =
+      "servo compression reaches p within 1% without blow-up for kn x 1..1000 and Dmax/Dmin 2..10; "
+      "dt_cr scales as 1/sqrt(kn) exactly on one packing, within 20% across packings";
   return res;
 }
 
 } // namespace
 
 std::vector<std::pair<std::string, std::string>> verification_cases() {
-  return {{"a", "undamped head-on collision: duration pi sqrt(m*/kn), restitution 1"},
-          {"b", "oblique collision with sliding: Jt <= mu Jn, spin from Jt"},
-          {"c", "sphere on an incline: rolling a = 5/7 g sin th, slipping a = g (sin th - mu cos th)"},
-          {"d", "undamped frictionless dense packing: energy error second order in dt"},
-          {"e", "energy balance with friction and damping in a compression test"},
-          {"f", "frictionless hexagonal lattice in the deforming periodic cell: affine stress"},
-          {"g", "time step above the stable limit: blow-up detected"},
-          {"h", "stiff contacts (kn x 1000) and wide size ratio (Dmax/Dmin = 10) stay stable"}};
+  return {
+      {"a", "undamped head-on collision: duration pi sqrt(m*/kn), restitution 1"},
+      {"b", "oblique collision with sliding: Jt <= mu Jn, spin from Jt"},
+      {"c", "sphere on an incline: rolling a = 5/7 g sin th, slipping a = g (sin th - mu cos th)"},
+      {"d", "undamped frictionless dense packing: energy error second order in dt"},
+      {"e", "energy balance with friction and damping in a compression test"},
+      {"f", "frictionless hexagonal lattice in the deforming periodic cell: affine stress"},
+      {"g", "time step above the stable limit: blow-up detected"},
+      {"h", "stiff contacts (kn x 1000) and wide size ratio (Dmax/Dmin = 10) stay stable"}};
 }
 
 VerifyResult run_verification(const std::string& id) {

@@ -12,13 +12,18 @@ using dem::Simulation;
 using I64 = std::vector<std::int64_t>;
 using F64 = std::vector<double>;
 
-template <class T> I64 to_i64(const std::vector<T>& v) { return I64(v.begin(), v.end()); }
+template <class T> I64 to_i64(const std::vector<T>& v) {
+  return I64(v.begin(), v.end());
+}
 template <class T> std::vector<T> from_i64(const I64& v) {
   std::vector<T> out(v.size());
-  for (std::size_t k = 0; k < v.size(); ++k) out[k] = static_cast<T>(v[k]);
+  for (std::size_t k = 0; k < v.size(); ++k)
+    out[k] = static_cast<T>(v[k]);
   return out;
 }
-F64 mat(const Eigen::Matrix2d& m) { return {m(0, 0), m(0, 1), m(1, 0), m(1, 1)}; }
+F64 mat(const Eigen::Matrix2d& m) {
+  return {m(0, 0), m(0, 1), m(1, 0), m(1, 1)};
+}
 Eigen::Matrix2d mat(const F64& v) {
   Eigen::Matrix2d m;
   m << v.at(0), v.at(1), v.at(2), v.at(3);
@@ -77,12 +82,14 @@ void save_checkpoint(const Simulation& sim, const SceneState& scene, const std::
   {
     H5File f(tmp, H5File::Mode::kCreate);
     f.group("/s");
-    scalars(sim, [&](const char* name, const double& v) { f.write_scalar(std::string("/s/") + name, v); });
-    f.write("/s/ints", I64{sim.step, sim.pairs.builds, sim.timestep.update_interval,
-                           sim.timestep.allow_unstable, sim.neighbor.sort_grains,
-                           sim.cell.periodic_x, sim.cell.periodic_y, sim.forces.contacts,
-                           sim.forces.wall_contacts, sim.integration.free_grains, sim.measured_step,
-                           sim.diagnostics_interval});
+    scalars(sim, [&](const char* name, const double& v) {
+      f.write_scalar(std::string("/s/") + name, v);
+    });
+    f.write("/s/ints",
+            I64{sim.step, sim.pairs.builds, sim.timestep.update_interval,
+                sim.timestep.allow_unstable, sim.neighbor.sort_grains, sim.cell.periodic_x,
+                sim.cell.periodic_y, sim.forces.contacts, sim.forces.wall_contacts,
+                sim.integration.free_grains, sim.measured_step, sim.diagnostics_interval});
     f.write("/s/h", mat(sim.cell.h));
     f.write("/s/L", mat(sim.cell.L));
     f.write("/s/L_move", mat(sim.L_move));
@@ -119,17 +126,20 @@ void save_checkpoint(const Simulation& sim, const SceneState& scene, const std::
       f.group(p);
       f.write_string(p + "/name", w.name);
       f.write(p + "/ints", I64{w.axis, w.side, static_cast<int>(w.control), w.n_contacts});
-      f.write(p + "/vals", F64{w.position, w.velocity, w.target_stress, w.servo_gain, w.max_speed, w.friction,
-                               w.force_normal, w.force_tangent, w.stiffness, w.stress, w.length, w.position_ref});
+      f.write(p + "/vals", F64{w.position, w.velocity, w.target_stress, w.servo_gain, w.max_speed,
+                               w.friction, w.force_normal, w.force_tangent, w.stiffness, w.stress,
+                               w.length, w.position_ref});
       f.write(p + "/candidates", to_i64(w.candidates));
       f.write(p + "/ut", w.ut);
     }
     f.write_scalar("/w/count", static_cast<double>(sim.walls.size()));
     f.group("/scene");
-    for (const auto& [k, v] : scene) f.write_scalar("/scene/" + k, v);
+    for (const auto& [k, v] : scene)
+      f.write_scalar("/scene/" + k, v);
     f.write_string("/scene_keys", [&] {
       std::string s;
-      for (const auto& kv : scene) s += kv.first + "\n";
+      for (const auto& kv : scene)
+        s += kv.first + "\n";
       return s;
     }());
   }

@@ -6,7 +6,9 @@
 namespace mesogran::io {
 
 namespace {
-hid_t fid(long long id) { return static_cast<hid_t>(id); }
+hid_t fid(long long id) {
+  return static_cast<hid_t>(id);
+}
 
 void check(herr_t status, const std::string& what, const std::string& file) {
   if (status < 0) throw std::runtime_error("HDF5: cannot " + what + " in " + file);
@@ -17,7 +19,8 @@ void write_array(hid_t file, const std::string& path, const std::vector<T>& v, s
                  hid_t type, const std::string& fname) {
   const hsize_t dims[2] = {cols ? v.size() / cols : 0, cols};
   const hid_t space = H5Screate_simple(cols == 1 ? 1 : 2, dims, nullptr);
-  const hid_t set = H5Dcreate2(file, path.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  const hid_t set =
+      H5Dcreate2(file, path.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
   if (set < 0) {
     H5Sclose(space);
     throw std::runtime_error("HDF5: cannot create " + path + " in " + fname);
@@ -29,7 +32,8 @@ void write_array(hid_t file, const std::string& path, const std::vector<T>& v, s
 }
 
 template <class T>
-std::vector<T> read_array(hid_t file, const std::string& path, hid_t type, const std::string& fname) {
+std::vector<T> read_array(hid_t file, const std::string& path, hid_t type,
+                          const std::string& fname) {
   const hid_t set = H5Dopen2(file, path.c_str(), H5P_DEFAULT);
   if (set < 0) throw std::runtime_error("HDF5: dataset " + path + " missing in " + fname);
   const hid_t space = H5Dget_space(set);
@@ -45,8 +49,9 @@ std::vector<T> read_array(hid_t file, const std::string& path, hid_t type, const
 
 H5File::H5File(const std::string& path, Mode mode) : path_(path) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); // errors are reported by exceptions
-  const hid_t id = mode == Mode::kCreate ? H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT)
-                                         : H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  const hid_t id = mode == Mode::kCreate
+                       ? H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT)
+                       : H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   if (id < 0) throw std::runtime_error("HDF5: cannot open " + path);
   id_ = id;
 }
@@ -67,7 +72,9 @@ void H5File::write(const std::string& p, const std::vector<double>& v, std::size
 void H5File::write(const std::string& p, const std::vector<std::int64_t>& v, std::size_t cols) {
   write_array(fid(id_), p, v, cols, H5T_NATIVE_INT64, path_);
 }
-void H5File::write_scalar(const std::string& p, double v) { write(p, std::vector<double>{v}); }
+void H5File::write_scalar(const std::string& p, double v) {
+  write(p, std::vector<double>{v});
+}
 
 void H5File::write_string(const std::string& p, const std::string& s) {
   std::vector<std::int64_t> bytes(s.begin(), s.end());

@@ -81,7 +81,8 @@ std::string SnapshotSeries::write(const dem::Simulation& sim) {
     f.write("/grains/id", g.id);
     std::vector<double> ek(g.size());
     for (std::size_t i = 0; i < g.size(); ++i)
-      ek[i] = 0.5 * g.m[i] * (g.vx[i] * g.vx[i] + g.vy[i] * g.vy[i]) + 0.5 * g.J[i] * g.w[i] * g.w[i];
+      ek[i] =
+          0.5 * g.m[i] * (g.vx[i] * g.vx[i] + g.vy[i] * g.vy[i]) + 0.5 * g.J[i] * g.w[i] * g.w[i];
     f.write("/grains/kinetic_energy", ek);
     f.group("/contacts");
     f.write("/contacts/i", c.i);
@@ -119,8 +120,14 @@ std::string SnapshotSeries::write(const dem::Simulation& sim) {
     f.write("/walls/stress", wstress);
     f.write("/walls/segment", wseg, 3);
     f.group("/cell");
-    f.write("/cell/h", std::vector<double>{sim.cell.h(0, 0), sim.cell.h(0, 1), sim.cell.h(1, 0), sim.cell.h(1, 1)}, 2);
-    f.write("/cell/L", std::vector<double>{sim.cell.L(0, 0), sim.cell.L(0, 1), sim.cell.L(1, 0), sim.cell.L(1, 1)}, 2);
+    f.write(
+        "/cell/h",
+        std::vector<double>{sim.cell.h(0, 0), sim.cell.h(0, 1), sim.cell.h(1, 0), sim.cell.h(1, 1)},
+        2);
+    f.write(
+        "/cell/L",
+        std::vector<double>{sim.cell.L(0, 0), sim.cell.L(0, 1), sim.cell.L(1, 0), sim.cell.L(1, 1)},
+        2);
     f.write("/cell/origin", std::vector<double>{sim.cell.origin.x(), sim.cell.origin.y()});
   }
   fs::rename(path + ".tmp", path);
@@ -136,7 +143,8 @@ void SnapshotSeries::resume(std::size_t count) {
     name << "snapshots/snap_" << std::setw(6) << std::setfill('0') << k << ".h5";
     H5File f((fs::path(dir_) / name.str()).string(), H5File::Mode::kRead);
     entries_.push_back({name.str(), f.read_scalar("/time"), f.read_doubles("/grains/radius").size(),
-                        f.read_ints("/contacts/i").size(), f.read_doubles("/walls/position").size()});
+                        f.read_ints("/contacts/i").size(),
+                        f.read_doubles("/walls/position").size()});
   }
   if (count > 0) write_index();
 }
@@ -146,58 +154,67 @@ void SnapshotSeries::write_index() const {
   x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n<Domain>\n"
     << "<Grid Name=\"run\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
   for (const Entry& e : entries_) {
-    x << std::setprecision(17) << "<Grid Name=\"t\" GridType=\"Collection\" CollectionType=\"Spatial\">\n"
+    x << std::setprecision(17)
+      << "<Grid Name=\"t\" GridType=\"Collection\" CollectionType=\"Spatial\">\n"
       << "<Time Value=\"" << e.time << "\"/>\n";
     auto item = [&](const std::string& path, std::size_t rows, std::size_t cols, const char* type) {
       std::ostringstream s;
       s << "<DataItem Dimensions=\"" << rows;
       if (cols > 1) s << " " << cols;
-      s << "\" NumberType=\"" << type << "\" Precision=\"8\" Format=\"HDF\">" << e.file << ":" << path
-        << "</DataItem>";
+      s << "\" NumberType=\"" << type << "\" Precision=\"8\" Format=\"HDF\">" << e.file << ":"
+        << path << "</DataItem>";
       return s.str();
     };
-    x << "<Grid Name=\"grains\"><Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << e.grains
-      << "\"/>\n<Geometry GeometryType=\"XYZ\">" << item("/grains/position", e.grains, 3, "Float")
-      << "</Geometry>\n";
+    x << "<Grid Name=\"grains\"><Topology TopologyType=\"Polyvertex\" NumberOfElements=\""
+      << e.grains << "\"/>\n<Geometry GeometryType=\"XYZ\">"
+      << item("/grains/position", e.grains, 3, "Float") << "</Geometry>\n";
     for (const char* a : {"radius", "vx", "vy", "spin", "kinetic_energy"})
-      x << "<Attribute Name=\"" << a << "\" Center=\"Node\">" << item(std::string("/grains/") + a, e.grains, 1, "Float")
-        << "</Attribute>\n";
-    x << "<Attribute Name=\"id\" Center=\"Node\">" << item("/grains/id", e.grains, 1, "Int") << "</Attribute>\n</Grid>\n";
+      x << "<Attribute Name=\"" << a << "\" Center=\"Node\">"
+        << item(std::string("/grains/") + a, e.grains, 1, "Float") << "</Attribute>\n";
+    x << "<Attribute Name=\"id\" Center=\"Node\">" << item("/grains/id", e.grains, 1, "Int")
+      << "</Attribute>\n</Grid>\n";
     if (e.contacts > 0) {
-      x << "<Grid Name=\"contacts\"><Topology TopologyType=\"Polyline\" NodesPerElement=\"2\" NumberOfElements=\""
-        << e.contacts << "\"/>\n<Geometry GeometryType=\"XYZ\">" << item("/contacts/segment", 2 * e.contacts, 3, "Float")
-        << "</Geometry>\n";
+      x << "<Grid Name=\"contacts\"><Topology TopologyType=\"Polyline\" NodesPerElement=\"2\" "
+           "NumberOfElements=\""
+        << e.contacts << "\"/>\n<Geometry GeometryType=\"XYZ\">"
+        << item("/contacts/segment", 2 * e.contacts, 3, "Float") << "</Geometry>\n";
       for (const char* a : {"normal_force", "tangential_force"})
-        x << "<Attribute Name=\"" << a << "\" Center=\"Cell\">" << item(std::string("/contacts/") + a, e.contacts, 1, "Float")
-          << "</Attribute>\n";
+        x << "<Attribute Name=\"" << a << "\" Center=\"Cell\">"
+          << item(std::string("/contacts/") + a, e.contacts, 1, "Float") << "</Attribute>\n";
       x << "</Grid>\n";
     }
     if (e.walls > 0)
-      x << "<Grid Name=\"walls\"><Topology TopologyType=\"Polyline\" NodesPerElement=\"2\" NumberOfElements=\""
-        << e.walls << "\"/>\n<Geometry GeometryType=\"XYZ\">" << item("/walls/segment", 2 * e.walls, 3, "Float")
-        << "</Geometry>\n<Attribute Name=\"stress\" Center=\"Cell\">" << item("/walls/stress", e.walls, 1, "Float")
-        << "</Attribute>\n</Grid>\n";
+      x << "<Grid Name=\"walls\"><Topology TopologyType=\"Polyline\" NodesPerElement=\"2\" "
+           "NumberOfElements=\""
+        << e.walls << "\"/>\n<Geometry GeometryType=\"XYZ\">"
+        << item("/walls/segment", 2 * e.walls, 3, "Float")
+        << "</Geometry>\n<Attribute Name=\"stress\" Center=\"Cell\">"
+        << item("/walls/stress", e.walls, 1, "Float") << "</Attribute>\n</Grid>\n";
     x << "</Grid>\n";
   }
   x << "</Grid>\n</Domain>\n</Xdmf>\n";
   write_atomically((fs::path(dir_) / "snapshots.xdmf").string(), x.str());
 }
 
-TimeSeries::TimeSeries(const std::string& path, const std::vector<std::string>& columns, bool append)
+TimeSeries::TimeSeries(const std::string& path, const std::vector<std::string>& columns,
+                       bool append)
     : columns_(columns) {
   const bool fresh = !append || !fs::exists(path);
   out_.open(path, fresh ? std::ios::trunc : std::ios::app);
   if (!out_) throw std::runtime_error("cannot write " + path);
   if (fresh) {
-    for (std::size_t k = 0; k < columns.size(); ++k) out_ << (k ? "," : "") << columns[k];
+    for (std::size_t k = 0; k < columns.size(); ++k)
+      out_ << (k ? "," : "") << columns[k];
     out_ << "\n";
   }
   out_ << std::setprecision(10);
 }
 
 void TimeSeries::row(const std::vector<double>& values) {
-  if (values.size() != columns_.size()) throw std::logic_error("timeseries row does not match its header");
-  for (std::size_t k = 0; k < values.size(); ++k) out_ << (k ? "," : "") << values[k];
+  if (values.size() != columns_.size())
+    throw std::logic_error("timeseries row does not match its header");
+  for (std::size_t k = 0; k < values.size(); ++k)
+    out_ << (k ? "," : "") << values[k];
   out_ << "\n";
   out_.flush();
 }

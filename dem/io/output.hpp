@@ -14,10 +14,10 @@ void write_atomically(const std::string& path, const std::string& text);
 
 // Contacts of the current state, recomputed from positions and stored tangential state.
 struct ContactTable {
-  std::vector<std::int64_t> i, j;  // grain indices in the snapshot's order
-  std::vector<double> fn, ft;      // N
-  std::vector<double> xc, yc;      // contact point, m
-  std::vector<double> bx, by;      // branch vector x_j - x_i (periodic image), m
+  std::vector<std::int64_t> i, j; // grain indices in the snapshot's order
+  std::vector<double> fn, ft;     // N
+  std::vector<double> xc, yc;     // contact point, m
+  std::vector<double> bx, by;     // branch vector x_j - x_i (periodic image), m
 };
 ContactTable contact_table(const dem::Simulation& sim);
 
