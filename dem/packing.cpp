@@ -80,6 +80,19 @@ long compress_isotropic(Simulation& sim, double p, double tolerance, double ufb,
   return s;
 }
 
+double start_axial_compression(Simulation& sim, double strain_rate) {
+  const int top = sim.wall_index("top"), bottom = sim.wall_index("bottom");
+  MESOGRAN_REQUIRE(top >= 0 && bottom >= 0, "axial compression needs walls named top and bottom");
+  Wall& b = sim.walls[static_cast<std::size_t>(bottom)];
+  Wall& t = sim.walls[static_cast<std::size_t>(top)];
+  const double height = sim.extent(1);
+  b.control = WallControl::kFixed;
+  b.velocity = 0;
+  t.control = WallControl::kVelocity;
+  t.velocity = -strain_rate * height;
+  return height;
+}
+
 long grow_radii(Simulation& sim, double density, MassModel model, double p, double tolerance,
                 double ufb, long max_steps, double max_rate) {
   for (Wall& w : sim.walls) {

@@ -40,6 +40,11 @@ void make_hex_lattice(Simulation& sim, int nx, int ny, double r, double a, doubl
 // Returns the number of steps taken; throws NumericalError on blow-up.
 long compress_isotropic(Simulation& sim, double p, double tolerance, double ufb, long max_steps);
 
+// Axial compression of a box sample (§4.1.2): bottom wall fixed, top wall driven down at
+// strain_rate * current height, lateral walls left as they are (stress-controlled after
+// compress_isotropic). Returns the initial height.
+double start_axial_compression(Simulation& sim, double strain_rate);
+
 // Homothetic radius growth inside fixed walls to pressure p (thesis §4.1.1): every radius is
 // multiplied each step by 1 + rate (1 - p_walls / p), rate capped at max_rate; masses follow.
 // Stops when the wall stresses are within tolerance of p and the unbalanced force is below ufb.

@@ -1,5 +1,6 @@
 #include "dem/timestep.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -62,6 +63,58 @@ double gershgorin_timestep(const Grains& g, const PairList& pairs, const std::ve
   for (std::size_t i = 0; i < n; ++i)
     lam = std::max({lam, rx[i], ry[i], rr[i]});
   return 2.0 / std::sqrt(lam); // (2.26)
+}
+
+double exact_critical_timestep(const Grains& g, const PairList& pairs,
+                               const std::vector<Wall>& walls, const LinearCoulombLaw& law,
+                               const Cell& cell) {
+  const int n = static_cast<int>(g.size());
+  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(3 * n, 3 * n);
+  const double alpha = law.tangential.stiffness_ratio;
+  // Relative displacement of j with respect to i at the contact, normal and tangential rows
+  // B; K += kn bn bn^T + kt bt bt^T. j < 0: a wall (no degree of freedom).
+  auto add = [&](int i, int j, double kn, double nx, double ny, double ai, double aj) {
+    const double tx = -ny, ty = nx;
+    Eigen::VectorXd bn = Eigen::VectorXd::Zero(3 * n), bt = Eigen::VectorXd::Zero(3 * n);
+    bn(3 * i) = -nx;
+    bn(3 * i + 1) = -ny;
+    bt(3 * i) = -tx;
+    bt(3 * i + 1) = -ty;
+    bt(3 * i + 2) = -ai;
+    if (j >= 0) {
+      bn(3 * j) = nx;
+      bn(3 * j + 1) = ny;
+      bt(3 * j) = tx;
+      bt(3 * j + 1) = ty;
+      bt(3 * j + 2) = -aj;
+    }
+    K += kn * bn * bn.transpose() + alpha * kn * bt * bt.transpose();
+  };
+  for (int i = 0; i < n; ++i)
+    for (std::uint32_t k = pairs.start[i]; k < pairs.start[i + 1]; ++k) {
+      const int j = static_cast<int>(pairs.j[k]);
+      const double dx = g.x[j] - g.x[i] + cell.h(0, 0) * pairs.kx[k] + cell.h(0, 1) * pairs.ky[k];
+      const double dy = g.y[j] - g.y[i] + cell.h(1, 0) * pairs.kx[k] + cell.h(1, 1) * pairs.ky[k];
+      const double d = std::hypot(dx, dy);
+      if (d >= g.r[i] + g.r[j]) continue;
+      add(i, j, law.normal.stiffness(g.r[i], g.r[j]), dx / d, dy / d, g.r[i], g.r[j]);
+    }
+  for (const Wall& w : walls)
+    for (std::uint32_t i : w.candidates) {
+      const double c = w.axis == 0 ? g.x[i] : g.y[i];
+      if (g.r[i] - w.side * (c - w.position) <= 0) continue;
+      add(static_cast<int>(i), -1, law.normal.wall_stiffness(g.r[i]), w.axis == 0 ? -w.side : 0.0,
+          w.axis == 1 ? -w.side : 0.0, g.r[i], 0.0);
+    }
+  Eigen::VectorXd s(3 * n);
+  for (int i = 0; i < n; ++i) {
+    s(3 * i) = s(3 * i + 1) = 1.0 / std::sqrt(g.m[i]);
+    s(3 * i + 2) = 1.0 / std::sqrt(g.J[i]);
+  }
+  const Eigen::MatrixXd A = s.asDiagonal() * K * s.asDiagonal();
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(A, Eigen::EigenvaluesOnly);
+  const double lam = es.eigenvalues().maxCoeff();
+  return lam > 0 ? 2.0 / std::sqrt(lam) : std::numeric_limits<double>::infinity(); // (2.26)
 }
 
 double critical_timestep(const Grains& g, const PairList& pairs, const std::vector<Wall>& walls,

@@ -20,6 +20,12 @@ double pwave_timestep(const Grains& g, const LinearNormal& normal);
 double gershgorin_timestep(const Grains& g, const PairList& pairs, const std::vector<Wall>& walls,
                            const LinearCoulombLaw& law, const Cell& cell);
 
+// Exact 2 / w_max of the linearised current contacts (all springs elastic), from the eigenvalues
+// of the dense M^-1/2 K M^-1/2: O(n^3), for verification of small systems only.
+double exact_critical_timestep(const Grains& g, const PairList& pairs,
+                               const std::vector<Wall>& walls, const LinearCoulombLaw& law,
+                               const Cell& cell);
+
 // The critical step used: the smaller of the two estimates.
 double critical_timestep(const Grains& g, const PairList& pairs, const std::vector<Wall>& walls,
                          const LinearCoulombLaw& law, const Cell& cell);

@@ -25,10 +25,7 @@ static double balance_error(double fraction) {
   sim.timestep.fraction = fraction;
   sim.update_timestep();
   sim.reset_energy();
-  Wall& top = sim.walls[static_cast<std::size_t>(sim.wall_index("top"))];
-  sim.walls[static_cast<std::size_t>(sim.wall_index("bottom"))].control = WallControl::kFixed;
-  top.control = WallControl::kVelocity;
-  top.velocity = -sim.extent(1); // axial strain rate 1/s
+  start_axial_compression(sim, 1.0); // axial strain rate 1/s
   const long steps = static_cast<long>(0.02 / sim.dt);
   for (long s = 0; s < steps; ++s)
     sim.advance(s == steps - 1);

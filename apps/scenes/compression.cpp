@@ -206,11 +206,7 @@ int run_compression(const SceneParameters& prm, const RunOptions& opt) {
     scene["W0"] = sim.extent(0);
     sim.law.friction = test_friction;
     sim.local_damping = test_damping;
-    const int top = sim.wall_index("top"), bottom = sim.wall_index("bottom");
-    sim.walls[static_cast<std::size_t>(bottom)].control = dem::WallControl::kFixed;
-    sim.walls[static_cast<std::size_t>(bottom)].velocity = 0;
-    sim.walls[static_cast<std::size_t>(top)].control = dem::WallControl::kVelocity;
-    sim.walls[static_cast<std::size_t>(top)].velocity = -rate * scene["H0"];
+    dem::start_axial_compression(sim, rate);
     sim.reset_energy(); // the balance is reported over the axial test (thesis Fig. 4.5)
   };
 

@@ -1,6 +1,5 @@
 #include "apps/verify/verification.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -282,10 +281,7 @@ VerifyResult case_e() {
     sim.timestep.fraction = f;
     sim.update_timestep();
     sim.reset_energy();
-    Wall& top = sim.walls[static_cast<std::size_t>(sim.wall_index("top"))];
-    sim.walls[static_cast<std::size_t>(sim.wall_index("bottom"))].control = WallControl::kFixed;
-    top.control = WallControl::kVelocity;
-    top.velocity = -sim.extent(1);
+    start_axial_compression(sim, 1.0);
     const long steps = static_cast<long>(0.03 / sim.dt);
     for (long s = 0; s < steps; ++s)
       sim.advance(s == steps - 1);
@@ -351,37 +347,6 @@ VerifyResult case_f() {
   return res;
 }
 
-// Exact critical step 2 / w_max of the current contacts (eigenvalues of M^-1/2 K M^-1/2).
-double exact_critical_dt(const Simulation& sim) {
-  const auto& g = sim.grains;
-  const int n = static_cast<int>(g.size());
-  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(3 * n, 3 * n);
-  const double alpha = sim.law.tangential.stiffness_ratio;
-  for (int i = 0; i < n; ++i)
-    for (std::uint32_t k = sim.pairs.start[i]; k < sim.pairs.start[i + 1]; ++k) {
-      const int j = static_cast<int>(sim.pairs.j[k]);
-      const double dx =
-          g.x[j] - g.x[i] + sim.cell.h(0, 0) * sim.pairs.kx[k] + sim.cell.h(0, 1) * sim.pairs.ky[k];
-      const double dy =
-          g.y[j] - g.y[i] + sim.cell.h(1, 0) * sim.pairs.kx[k] + sim.cell.h(1, 1) * sim.pairs.ky[k];
-      const double d = std::hypot(dx, dy);
-      if (d >= g.r[i] + g.r[j]) continue;
-      const double kn = sim.law.normal.stiffness(g.r[i], g.r[j]), kt = alpha * kn;
-      const double nx = dx / d, ny = dy / d, tx = -ny, ty = nx;
-      Eigen::VectorXd bn = Eigen::VectorXd::Zero(3 * n), bt = Eigen::VectorXd::Zero(3 * n);
-      bn(3 * i) = -nx, bn(3 * i + 1) = -ny, bn(3 * j) = nx, bn(3 * j + 1) = ny;
-      bt(3 * i) = -tx, bt(3 * i + 1) = -ty, bt(3 * i + 2) = -g.r[i];
-      bt(3 * j) = tx, bt(3 * j + 1) = ty, bt(3 * j + 2) = -g.r[j];
-      K += kn * bn * bn.transpose() + kt * bt * bt.transpose();
-    }
-  Eigen::VectorXd s(3 * n);
-  for (int i = 0; i < n; ++i)
-    s(3 * i) = s(3 * i + 1) = 1 / std::sqrt(g.m[i]), s(3 * i + 2) = 1 / std::sqrt(g.J[i]);
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(s.asDiagonal() * K * s.asDiagonal(),
-                                                    Eigen::EigenvaluesOnly);
-  return 2.0 / std::sqrt(es.eigenvalues().maxCoeff());
-}
-
 VerifyResult case_g() {
   VerifyResult res;
   Simulation base;
@@ -390,7 +355,8 @@ VerifyResult case_g() {
   base.local_damping = 0.0;
   base.timestep.update_interval = 0;
   base.timestep.allow_unstable = true;
-  const double exact = exact_critical_dt(base);
+  const double exact =
+      exact_critical_timestep(base.grains, base.pairs, base.walls, base.law, base.cell);
   bool ok = true;
   for (double ratio : {0.9, 1.1, 1.5, 3.0}) {
     Simulation sim = base;
