@@ -68,6 +68,7 @@ std::string run_bench(const BenchOptions& opt) {
   sim.law.friction = std::tan(35.0 * M_PI / 180.0);
   sim.local_damping = 0.05;
   sim.profile = true;
+  sim.threads = opt.threads;
   sim.timers = {};
   const long builds0 = sim.pairs.builds;
   const auto t0 = Clock::now();
@@ -81,8 +82,7 @@ std::string run_bench(const BenchOptions& opt) {
   std::ostringstream js;
   js.precision(6);
   js << "{\n  \"grains\": " << sim.grains.size() << ",\n  \"steps\": " << opt.steps
-     << ",\n  \"threads\": 1"
-     << ",\n  \"seconds\": " << run_s
+     << ",\n  \"threads\": " << opt.threads << ",\n  \"seconds\": " << run_s
      << ",\n  \"particle_steps_per_second\": " << n * static_cast<double>(opt.steps) / run_s
      << ",\n  \"contacts_per_grain\": "
      << static_cast<double>(sim.forces.contacts + sim.forces.wall_contacts) / n

@@ -10,6 +10,7 @@ struct BenchOptions {
   long grains = 20000;
   long steps = 2000;
   std::uint64_t seed = 1;
+  int threads = 1; // OpenMP threads of the timed steps
 };
 
 // Prepares the packing (not timed), runs the steps without I/O; returns the JSON text.

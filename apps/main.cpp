@@ -10,6 +10,7 @@
 //   mesogran verify --csv verify.csv              # analytic cases a..h, error vs run time
 //   mesogran verify --case d
 //   mesogran bench --grains 20000 --steps 2000 --json
+//   mesogran bench --grains 20000 --steps 2000 --threads 2 --json
 //
 // Exit codes: 0 success, 1 verification failed, 2 bad input, 3 interrupted (checkpoint
 // written), 4 numerical blow-up.
@@ -32,7 +33,8 @@ using namespace mesogran::app;
 namespace {
 
 int cmd_run(const std::string& scene_file, const std::vector<std::string>& sets,
-            const std::string& out, const std::string& resume, bool print, bool quiet) {
+            const std::string& out, const std::string& resume, bool print, bool quiet,
+            int threads) {
   SceneParameters prm(declare_compression);
   if (print) {
     std::cout << prm.to_prm();
@@ -53,6 +55,8 @@ int cmd_run(const std::string& scene_file, const std::vector<std::string>& sets,
   opt.out_dir = out;
   opt.resume_dir = resume;
   opt.progress = !quiet;
+  if (threads < 0) throw InputError("--threads must be positive", "--threads");
+  opt.threads = threads;
   return run_compression(prm, opt);
 }
 
@@ -106,6 +110,9 @@ int main(int argc, char** argv) {
   run->add_flag("--print-parameters", print,
                 "Print every entry with its documentation and default");
   run->add_flag("--quiet", quiet, "No progress line");
+  int run_threads = 0;
+  run->add_option("--threads", run_threads,
+                  "OpenMP threads (default 1; on --resume the checkpoint's count)");
 
   auto* verify =
       app.add_subcommand("verify", "Run the verification cases and print error against run time");
@@ -120,15 +127,17 @@ int main(int argc, char** argv) {
   bench->add_option("--grains", bo.grains, "Number of grains")->capture_default_str();
   bench->add_option("--steps", bo.steps, "Timed steps")->capture_default_str();
   bench->add_option("--seed", bo.seed, "Random seed of the packing")->capture_default_str();
+  bench->add_option("--threads", bo.threads, "OpenMP threads of the timed steps")
+      ->capture_default_str();
   bench->add_flag("--json", json, "Print JSON (the only format for now)");
 
   CLI11_PARSE(app, argc, argv);
   try {
-    if (*run) return cmd_run(scene, sets, out, resume, print, quiet);
+    if (*run) return cmd_run(scene, sets, out, resume, print, quiet, run_threads);
     if (*verify) return cmd_verify(cases, csv);
     if (*bench) {
-      if (bo.grains <= 0 || bo.steps <= 0)
-        throw InputError("--grains and --steps must be positive", "bench");
+      if (bo.grains <= 0 || bo.steps <= 0 || bo.threads <= 0)
+        throw InputError("--grains, --steps and --threads must be positive", "bench");
       std::cout << run_bench(bo);
       return 0;
     }

@@ -3,11 +3,12 @@ add_library(mesogran_dem
   error.cpp grains.cpp neighbor_list.cpp forces.cpp integrator.cpp timestep.cpp
   simulation.cpp packing.cpp)
 target_include_directories(mesogran_dem PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(mesogran_dem PUBLIC Eigen3::Eigen)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+target_link_libraries(mesogran_dem PUBLIC Eigen3::Eigen PRIVATE OpenMP::OpenMP_CXX)
 target_compile_features(mesogran_dem PUBLIC cxx_std_17)
 set_target_properties(mesogran_dem PROPERTIES CXX_STANDARD 20)
 # No errno from sqrt: lets the integrator vectorise and keeps branches out of the force loop.
-target_compile_options(mesogran_dem PRIVATE ${MESOGRAN_WARNINGS} -fopenmp-simd -fno-math-errno)
+target_compile_options(mesogran_dem PRIVATE ${MESOGRAN_WARNINGS} -fno-math-errno)
 
 if(NOT MESOGRAN_SANITIZE)
   add_subdirectory(io)

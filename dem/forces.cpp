@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <omp.h>
 
 namespace mesogran::dem {
 
@@ -12,8 +13,8 @@ namespace {
 // ratio, contact count, fabric). All compile-time so the common case stays lean.
 template <bool Periodic, bool Damped, bool Measure>
 void pair_kernel(Grains& g, PairList& pl, const LinearCoulombLaw& law, const Cell& cell, double dt,
-                 ForceTally& tally) {
-  const std::size_t npairs = pl.size();
+                 std::size_t k_begin, std::size_t k_end, double* __restrict fx,
+                 double* __restrict fy, double* __restrict tq, ForceTally& tally) {
   const double* __restrict x = g.x.data();
   const double* __restrict y = g.y.data();
   const double* __restrict vx = g.vx.data();
@@ -22,9 +23,6 @@ void pair_kernel(Grains& g, PairList& pl, const LinearCoulombLaw& law, const Cel
   const double* __restrict r = g.r.data();
   const double* __restrict m = g.m.data();
   const double* __restrict harmonic = pl.harmonic.data();
-  double* __restrict fx = g.fx.data();
-  double* __restrict fy = g.fy.data();
-  double* __restrict tq = g.tq.data();
   const std::uint32_t* __restrict ii = pl.i.data();
   const std::uint32_t* __restrict jj = pl.j.data();
   const std::int8_t* __restrict kxs = pl.kx.data();
@@ -42,7 +40,7 @@ void pair_kernel(Grains& g, PairList& pl, const LinearCoulombLaw& law, const Cel
   long contacts = 0;
   // One flat loop over entries: rows hold ~2 entries, so a nested loop mispredicts at every row
   // end.
-  for (std::size_t k = 0; k < npairs; ++k) {
+  for (std::size_t k = k_begin; k < k_end; ++k) {
     {
       const std::uint32_t i = ii[k], j = jj[k];
       const double xi = x[i], yi = y[i], ri = r[i], vxi = vx[i], vyi = vy[i], wi = w[i];
@@ -120,27 +118,97 @@ void pair_kernel(Grains& g, PairList& pl, const LinearCoulombLaw& law, const Cel
 
 template <bool Periodic, bool Damped>
 void dispatch_measure(Grains& g, PairList& pairs, const LinearCoulombLaw& law, const Cell& cell,
-                      double dt, bool measure, ForceTally& tally) {
+                      double dt, bool measure, std::size_t k0, std::size_t k1, double* fx,
+                      double* fy, double* tq, ForceTally& tally) {
   if (measure)
-    pair_kernel<Periodic, Damped, true>(g, pairs, law, cell, dt, tally);
+    pair_kernel<Periodic, Damped, true>(g, pairs, law, cell, dt, k0, k1, fx, fy, tq, tally);
   else
-    pair_kernel<Periodic, Damped, false>(g, pairs, law, cell, dt, tally);
+    pair_kernel<Periodic, Damped, false>(g, pairs, law, cell, dt, k0, k1, fx, fy, tq, tally);
+}
+
+void pair_range(Grains& g, PairList& pairs, const LinearCoulombLaw& law, const Cell& cell,
+                double dt, bool measure, std::size_t k0, std::size_t k1, double* fx, double* fy,
+                double* tq, ForceTally& tally) {
+  const bool periodic = cell.any_periodic();
+  const bool damped = law.damping.active();
+  if (periodic && damped)
+    dispatch_measure<true, true>(g, pairs, law, cell, dt, measure, k0, k1, fx, fy, tq, tally);
+  else if (periodic)
+    dispatch_measure<true, false>(g, pairs, law, cell, dt, measure, k0, k1, fx, fy, tq, tally);
+  else if (damped)
+    dispatch_measure<false, true>(g, pairs, law, cell, dt, measure, k0, k1, fx, fy, tq, tally);
+  else
+    dispatch_measure<false, false>(g, pairs, law, cell, dt, measure, k0, k1, fx, fy, tq, tally);
+}
+
+void add_tally(ForceTally& into, const ForceTally& t) {
+  into.plastic += t.plastic;
+  into.viscous += t.viscous;
+  into.elastic += t.elastic;
+  into.sum_force += t.sum_force;
+  into.max_overlap_ratio = std::max(into.max_overlap_ratio, t.max_overlap_ratio);
+  into.contacts += t.contacts;
+  into.wall_contacts += t.wall_contacts;
+  into.fabric_stress += t.fabric_stress;
 }
 
 } // namespace
 
 void pair_forces(Grains& g, PairList& pairs, const LinearCoulombLaw& law, const Cell& cell,
-                 double dt, ForceTally& tally, bool measure) {
-  const bool periodic = cell.any_periodic();
-  const bool damped = law.damping.active();
-  if (periodic && damped)
-    dispatch_measure<true, true>(g, pairs, law, cell, dt, measure, tally);
-  else if (periodic)
-    dispatch_measure<true, false>(g, pairs, law, cell, dt, measure, tally);
-  else if (damped)
-    dispatch_measure<false, true>(g, pairs, law, cell, dt, measure, tally);
-  else
-    dispatch_measure<false, false>(g, pairs, law, cell, dt, measure, tally);
+                 double dt, ForceTally& tally, bool measure, ForceScratch* scratch) {
+  const std::size_t np = pairs.size();
+  const int threads = scratch ? scratch->threads : 1;
+  if (threads <= 1 || np < 1024) {
+    pair_range(g, pairs, law, cell, dt, measure, 0, np, g.fx.data(), g.fy.data(), g.tq.data(),
+               tally);
+    return;
+  }
+  // Fixed partition of the entries and a fixed reduction order: the result depends on the
+  // thread count only. Thread 0 writes the grain arrays, the others private buffers.
+  const std::size_t n = g.size();
+  scratch->resize(n);
+  std::vector<ForceTally>& parts = scratch->tallies;
+  parts.assign(static_cast<std::size_t>(threads), ForceTally{});
+#pragma omp parallel num_threads(threads)
+  {
+    const int t = omp_get_thread_num();
+    const std::size_t k0 = np * static_cast<std::size_t>(t) / static_cast<std::size_t>(threads);
+    const std::size_t k1 = np * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(threads);
+    double *fx = g.fx.data(), *fy = g.fy.data(), *tq = g.tq.data();
+    if (t > 0) {
+      // Entries hold j > i, so this thread only touches grains from its first i on.
+      const std::size_t lo = k0 < np ? pairs.i[k0] : n;
+      scratch->lowest[static_cast<std::size_t>(t - 1)] = lo;
+      double* b = scratch->buffers[static_cast<std::size_t>(t - 1)].data();
+      std::fill(b + lo, b + n, 0.0);
+      std::fill(b + n + lo, b + 2 * n, 0.0);
+      std::fill(b + 2 * n + lo, b + 3 * n, 0.0);
+      fx = b;
+      fy = b + n;
+      tq = b + 2 * n;
+    }
+    pair_range(g, pairs, law, cell, dt, measure, k0, k1, fx, fy, tq,
+               parts[static_cast<std::size_t>(t)]);
+#pragma omp barrier
+#pragma omp for schedule(static)
+    for (std::size_t i = 0; i < n; ++i)
+      for (int u = 1; u < threads; ++u) {
+        if (i < scratch->lowest[static_cast<std::size_t>(u - 1)]) continue;
+        const double* b = scratch->buffers[static_cast<std::size_t>(u - 1)].data();
+        g.fx[i] += b[i];
+        g.fy[i] += b[n + i];
+        g.tq[i] += b[2 * n + i];
+      }
+  }
+  for (const ForceTally& t : parts)
+    add_tally(tally, t);
+}
+
+void ForceScratch::resize(std::size_t n) {
+  buffers.resize(static_cast<std::size_t>(std::max(0, threads - 1)));
+  lowest.resize(buffers.size());
+  for (auto& b : buffers)
+    b.resize(3 * n);
 }
 
 void wall_forces(Grains& g, std::vector<Wall>& walls, const LinearCoulombLaw& law, double dt,

@@ -23,11 +23,24 @@ struct ForceTally {
   Eigen::Matrix2d fabric_stress = Eigen::Matrix2d::Zero(); // sum f (x) l over pair contacts, N m
 };
 
+// Per-thread force buffers, kept between steps so that the loop never allocates.
+struct ForceScratch {
+  int threads = 1;
+  std::vector<std::vector<double>> buffers; // fx, fy, tq of threads 1.. (3 n each)
+  std::vector<std::size_t> lowest;          // first grain each buffer holds
+  std::vector<ForceTally> tallies;
+  // Sizes the buffers for n grains.
+  void resize(std::size_t n);
+};
+
 // Adds grain-grain contact forces and torques to g.fx, g.fy, g.tq and updates contact state.
 // dt is the step that led to the current positions (used for the tangential increment 2.14).
 // Without measure, only the dissipation (and the fabric of a periodic cell) is tallied.
+// With scratch->threads > 1 the entries are split among OpenMP threads (deterministic for a
+// given thread count).
 void pair_forces(Grains& g, PairList& pairs, const LinearCoulombLaw& law, const Cell& cell,
-                 double dt, ForceTally& tally, bool measure = true);
+                 double dt, ForceTally& tally, bool measure = true,
+                 ForceScratch* scratch = nullptr);
 
 // Adds grain-wall forces and fills each wall's force, stiffness and contact count.
 void wall_forces(Grains& g, std::vector<Wall>& walls, const LinearCoulombLaw& law, double dt,

@@ -1,6 +1,8 @@
 #include "dem/integrator.hpp"
 
 #include <cmath>
+#include <omp.h>
+#include <vector>
 
 namespace mesogran::dem {
 
@@ -19,11 +21,9 @@ inline double advance_dof(double v, double f, double inv_mass, double lambda, do
   return vnew;
 }
 
-} // namespace
-
-void leapfrog(Grains& g, const Cell& cell, const Eigen::Vector2d& gravity, double lambda, double dt,
-              IntegrationTally& tally, bool measure) {
-  const std::size_t n = g.size();
+void leapfrog_range(Grains& g, const Cell& cell, const Eigen::Vector2d& gravity, double lambda,
+                    double dt, IntegrationTally& tally, bool measure, std::size_t i0,
+                    std::size_t i1) {
   const bool affine = cell.deforming();
   const double gx = gravity.x(), gy = gravity.y();
   double* __restrict x = g.x.data();
@@ -43,12 +43,12 @@ void leapfrog(Grains& g, const Cell& cell, const Eigen::Vector2d& gravity, doubl
   double kinetic = 0, damping = 0, wg = 0, wimp = 0, resultant = 0;
   long free_grains = 0;
   bool any_blocked = false;
-  for (std::size_t i = 0; i < n; ++i)
+  for (std::size_t i = i0; i < i1; ++i)
     any_blocked |= blocked[i] != kFree;
   if (!any_blocked && !affine) {
     // Fast path: no branch in the loop body, so the reductions vectorise (omp simd).
 #pragma omp simd reduction(+ : kinetic, damping, wg, resultant)
-    for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t i = i0; i < i1; ++i) {
       const double fx = fxs[i] + m[i] * gx, fy = fys[i] + m[i] * gy, tq = tqs[i];
       double vbx, vby, vbw, dx = 0, dy = 0, dw = 0;
       vx[i] = advance_dof(vx[i], fx, inv_m[i], lambda, dt, dx, vbx);
@@ -67,11 +67,11 @@ void leapfrog(Grains& g, const Cell& cell, const Eigen::Vector2d& gravity, doubl
     tally.work_gravity += wg;
     if (measure) {
       tally.sum_resultant += resultant;
-      tally.free_grains += static_cast<long>(n);
+      tally.free_grains += static_cast<long>(i1 - i0);
     }
     return;
   }
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = i0; i < i1; ++i) {
     const std::uint8_t b = blocked[i];
     const double fx = fxs[i] + m[i] * gx, fy = fys[i] + m[i] * gy, tq = tqs[i];
     double vbx, vby, vbw;
@@ -124,6 +124,33 @@ void leapfrog(Grains& g, const Cell& cell, const Eigen::Vector2d& gravity, doubl
   tally.work_imposed += wimp;
   tally.sum_resultant += resultant;
   tally.free_grains += free_grains;
+}
+
+} // namespace
+
+void leapfrog(Grains& g, const Cell& cell, const Eigen::Vector2d& gravity, double lambda, double dt,
+              IntegrationTally& tally, bool measure, int threads) {
+  const std::size_t n = g.size();
+  if (threads <= 1 || n < 2048) {
+    leapfrog_range(g, cell, gravity, lambda, dt, tally, measure, 0, n);
+    return;
+  }
+  // Fixed ranges and a fixed order of the partial sums: deterministic for a thread count.
+  std::vector<IntegrationTally> parts(static_cast<std::size_t>(threads));
+#pragma omp parallel num_threads(threads)
+  {
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    const auto T = static_cast<std::size_t>(threads);
+    leapfrog_range(g, cell, gravity, lambda, dt, parts[t], measure, n * t / T, n * (t + 1) / T);
+  }
+  for (const IntegrationTally& p : parts) {
+    tally.kinetic += p.kinetic;
+    tally.damping += p.damping;
+    tally.work_gravity += p.work_gravity;
+    tally.work_imposed += p.work_imposed;
+    tally.sum_resultant += p.sum_resultant;
+    tally.free_grains += p.free_grains;
+  }
 }
 
 } // namespace mesogran::dem

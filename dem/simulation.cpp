@@ -147,7 +147,8 @@ void Simulation::advance(bool measure) {
   std::fill(grains.fy.begin(), grains.fy.end(), 0.0);
   std::fill(grains.tq.begin(), grains.tq.end(), 0.0);
   ForceTally tally;
-  pair_forces(grains, pairs, law, cell, dt_move, tally, measure);
+  scratch_.threads = threads;
+  pair_forces(grains, pairs, law, cell, dt_move, tally, measure, &scratch_);
   wall_forces(grains, walls, law, dt_move, tally);
   if (profile) {
     timers.forces += seconds_since(t0);
@@ -168,7 +169,7 @@ void Simulation::advance(bool measure) {
   servo_walls();
 
   IntegrationTally motion;
-  leapfrog(grains, cell, gravity.vector(), local_damping, dt, motion, measure);
+  leapfrog(grains, cell, gravity.vector(), local_damping, dt, motion, measure, threads);
   if (profile) {
     timers.integration += seconds_since(t0);
     t0 = Clock::now();

@@ -62,6 +62,7 @@ public:
   double max_energy_error = 0.5;  // blow-up threshold on energy created / energy exchanged
   bool profile = false;           // time the phases of a step
   long diagnostics_interval = 10; // steps between measured steps (force sums, overlap check)
+  int threads = 1; // OpenMP threads for forces and integration (results depend on it)
 
   EnergyLedger energy;
   double time = 0;
@@ -108,6 +109,7 @@ public:
 
 private:
   void servo_walls();
+  ForceScratch scratch_; // per-thread force buffers, reused every step
 };
 
 } // namespace mesogran::dem

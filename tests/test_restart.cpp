@@ -2,6 +2,8 @@
 // bit for bit (same binary, one thread), through neighbour rebuilds and grain reordering.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include "dem/io/checkpoint.hpp"
@@ -11,8 +13,9 @@
 
 using namespace mesogran;
 
-static dem::Simulation make_run() {
+static dem::Simulation make_run(int threads = 1) {
   dem::Simulation sim;
+  sim.threads = threads;
   dem::CloudSpec spec;
   spec.count = 250;
   const dem::Box box = dem::make_cloud(sim, spec);
@@ -30,11 +33,14 @@ static dem::Simulation make_run() {
   return sim;
 }
 
-TEST(Restart, ReproducesUninterruptedRunExactly) {
-  const std::string dir = ::testing::TempDir() + "/mesogran_restart";
+class Restart : public ::testing::TestWithParam<int> {};
+
+TEST_P(Restart, ReproducesUninterruptedRunExactly) {
+  const int threads = GetParam();
+  const std::string dir = ::testing::TempDir() + "/mesogran_restart" + std::to_string(threads);
   std::filesystem::create_directories(dir);
   const std::string path = dir + "/ckpt.h5";
-  dem::Simulation a = make_run();
+  dem::Simulation a = make_run(threads);
   for (int s = 0; s < 3000; ++s)
     a.advance();
   io::save_checkpoint(a, {{"phase", 1}, {"H0", 0.123}}, path);
@@ -62,6 +68,38 @@ TEST(Restart, ReproducesUninterruptedRunExactly) {
   EXPECT_EQ(a.energy.residual(), b.energy.residual());
   EXPECT_EQ(a.walls[3].position, b.walls[3].position);
   EXPECT_EQ(a.gravity.angle, b.gravity.angle);
+  EXPECT_EQ(b.threads, threads);
+}
+
+INSTANTIATE_TEST_SUITE_P(Threads, Restart, ::testing::Values(1, 2));
+
+// Threads only change the order of summation: forces agree to round-off.
+TEST(Threads, ForcesMatchSerialToRoundOff) {
+  dem::Simulation sim = make_run(1);
+  for (int s = 0; s < 20000; ++s)
+    sim.advance();
+  dem::Grains a = sim.grains, b = sim.grains;
+  dem::PairList pa = sim.pairs, pb = sim.pairs;
+  dem::ForceTally ta, tb;
+  for (auto* g : {&a, &b}) {
+    std::fill(g->fx.begin(), g->fx.end(), 0.0);
+    std::fill(g->fy.begin(), g->fy.end(), 0.0);
+    std::fill(g->tq.begin(), g->tq.end(), 0.0);
+  }
+  dem::ForceScratch two;
+  two.threads = 2;
+  dem::pair_forces(a, pa, sim.law, sim.cell, sim.dt, ta, true);
+  dem::pair_forces(b, pb, sim.law, sim.cell, sim.dt, tb, true, &two);
+  ASSERT_GT(ta.contacts, 200);
+  EXPECT_EQ(ta.contacts, tb.contacts);
+  double scale = 0, diff = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    scale = std::max(scale, std::hypot(a.fx[i], a.fy[i]));
+    diff = std::max(diff, std::hypot(a.fx[i] - b.fx[i], a.fy[i] - b.fy[i]));
+  }
+  EXPECT_LT(diff, 1e-12 * scale);
+  EXPECT_EQ(pa.ut, pb.ut);
+  EXPECT_NEAR(ta.elastic, tb.elastic, 1e-12 * ta.elastic);
 }
 
 TEST(Snapshot, WritesGrainsContactsWallsAndIndex) {

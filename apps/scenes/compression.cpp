@@ -173,6 +173,7 @@ int run_compression(const SceneParameters& prm, const RunOptions& opt) {
   }
   sim.law.friction = std::tan(prep_phi * M_PI / 180.0);
   sim.local_damping = prep_damping;
+  sim.threads = std::max(1, opt.threads);
   sim.initialize(prm.positive("Sample/Overlap tolerance", true));
 
   const std::string dir = opt.resume_dir.empty() ? opt.out_dir : opt.resume_dir;
@@ -182,6 +183,7 @@ int run_compression(const SceneParameters& prm, const RunOptions& opt) {
   const std::string ckpt = run.file("checkpoint.h5");
   if (!opt.resume_dir.empty()) {
     io::load_checkpoint(ckpt, sim, scene);
+    if (opt.threads > 0) sim.threads = opt.threads; // exact continuation needs the same count
     truncate_timeseries(run.file("timeseries.csv"), sim.step);
     std::fprintf(stderr, "resumed %s at step %ld (phase %d)\n", dir.c_str(), sim.step,
                  static_cast<int>(scene["phase"]));

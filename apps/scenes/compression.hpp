@@ -14,6 +14,7 @@ struct RunOptions {
   std::string out_dir = "out";
   std::string resume_dir; // continue the run checkpointed there
   bool progress = true;
+  int threads = 0; // OpenMP threads; 0: 1 for a new run, the checkpoint's for --resume
 };
 
 void declare_compression(dealii::ParameterHandler& ph);

@@ -85,11 +85,11 @@ void save_checkpoint(const Simulation& sim, const SceneState& scene, const std::
     scalars(sim, [&](const char* name, const double& v) {
       f.write_scalar(std::string("/s/") + name, v);
     });
-    f.write("/s/ints",
-            I64{sim.step, sim.pairs.builds, sim.timestep.update_interval,
-                sim.timestep.allow_unstable, sim.neighbor.sort_grains, sim.cell.periodic_x,
-                sim.cell.periodic_y, sim.forces.contacts, sim.forces.wall_contacts,
-                sim.integration.free_grains, sim.measured_step, sim.diagnostics_interval});
+    f.write("/s/ints", I64{sim.step, sim.pairs.builds, sim.timestep.update_interval,
+                           sim.timestep.allow_unstable, sim.neighbor.sort_grains,
+                           sim.cell.periodic_x, sim.cell.periodic_y, sim.forces.contacts,
+                           sim.forces.wall_contacts, sim.integration.free_grains, sim.measured_step,
+                           sim.diagnostics_interval, sim.threads});
     f.write("/s/h", mat(sim.cell.h));
     f.write("/s/L", mat(sim.cell.L));
     f.write("/s/L_move", mat(sim.L_move));
@@ -163,6 +163,7 @@ void load_checkpoint(const std::string& path, Simulation& sim, SceneState& scene
   s.integration.free_grains = ints.at(9);
   s.measured_step = ints.at(10);
   s.diagnostics_interval = ints.at(11);
+  s.threads = static_cast<int>(ints.at(12));
   s.cell.h = mat(f.read_doubles("/s/h"));
   s.cell.L = mat(f.read_doubles("/s/L"));
   s.L_move = mat(f.read_doubles("/s/L_move"));
