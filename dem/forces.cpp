@@ -38,39 +38,50 @@ void pair_kernel(Grains& g, PairList& pl, const LinearCoulombLaw& law, const Cel
   double plastic = 0, viscous = 0, elastic = 0, max_ratio = 0, sum_force = 0;
   double s00 = 0, s01 = 0, s10 = 0, s11 = 0;
   long contacts = 0;
-  // One flat loop over entries: rows hold ~2 entries, so a nested loop mispredicts at every row
-  // end.
-  for (std::size_t k = k_begin; k < k_end; ++k) {
-    {
+  // Entries are processed in blocks, in two passes. Pass 1 (geometry: one sqrt and one division
+  // per entry, independent across entries) fills small stack arrays; pass 2 (forces) then
+  // carries a much shorter dependency chain, so the out-of-order core overlaps several
+  // entries. One flat loop over entries, not rows: rows hold ~2 entries and a nested loop
+  // mispredicts at every row end.
+  constexpr std::size_t kBlock = 256;
+  double nxb[kBlock], nyb[kBlock], deltab[kBlock];
+  for (std::size_t k0 = k_begin; k0 < k_end; k0 += kBlock) {
+    const std::size_t k1 = std::min(k_end, k0 + kBlock);
+    for (std::size_t k = k0; k < k1; ++k) {
       const std::uint32_t i = ii[k], j = jj[k];
-      const double xi = x[i], yi = y[i], ri = r[i], vxi = vx[i], vyi = vy[i], wi = w[i];
-      double dx = x[j] - xi, dy = y[j] - yi;
+      double dx = x[j] - x[i], dy = y[j] - y[i];
       if constexpr (Periodic) {
         const double kx = kxs[k], ky = kys[k];
         dx += h00 * kx + h01 * ky;
         dy += h10 * kx + h11 * ky;
       }
-      const double rj = r[j];
-      const double rs = ri + rj;
-      const double d2 = dx * dx + dy * dy;
-      if (d2 >= rs * rs) {
+      const double dist = std::sqrt(std::max(dx * dx + dy * dy, 1e-300));
+      const double inv = 1.0 / dist;
+      nxb[k - k0] = dx * inv; // n from i to j (2.11)
+      nyb[k - k0] = dy * inv;
+      deltab[k - k0] = r[i] + r[j] - dist; // (2.8); <= 0: no contact
+    }
+    for (std::size_t k = k0; k < k1; ++k) {
+      const double delta = deltab[k - k0];
+      if (delta <= 0.0) {
         ut[k] = 0.0; // contact lost: its history ends (2.15 restarts from zero)
         continue;
       }
-      const double dist = std::sqrt(d2);
-      const double inv = 1.0 / dist;
-      const double nx = dx * inv, ny = dy * inv; // n from i to j (2.11)
-      const double delta = rs - dist;            // (2.8)
-      const double kn = young * harmonic[k];     // (2.7)
-      const double kt = alpha * kn;              // (2.10)
-      double dvx = vx[j] - vxi, dvy = vy[j] - vyi;
+      const std::uint32_t i = ii[k], j = jj[k];
+      const double nx = nxb[k - k0], ny = nyb[k - k0];
+      const double ri = r[i], rj = r[j];
+      const double kn = young * harmonic[k]; // (2.7)
+      const double kt = alpha * kn;          // (2.10)
+      double dvx = vx[j] - vx[i], dvy = vy[j] - vy[i];
+      const double dist = ri + rj - delta;
+      const double dx = nx * dist, dy = ny * dist; // branch vector (periodic image)
       if constexpr (Periodic) {
         dvx += L00 * dx + L01 * dy;
         dvy += L10 * dx + L11 * dy;
       }
-      const double ai = ri - 0.5 * delta, aj = rj - 0.5 * delta;    // lever arms to x_c (2.12)
-      const double vt = -ny * dvx + nx * dvy - ai * wi - aj * w[j]; // v_1/2 . t (2.13)
-      const double fn_el = LinearNormal::force(kn, delta);          // (2.6)
+      const double ai = ri - 0.5 * delta, aj = rj - 0.5 * delta;      // lever arms to x_c (2.12)
+      const double vt = -ny * dvx + nx * dvy - ai * w[i] - aj * w[j]; // v_1/2 . t (2.13)
+      const double fn_el = LinearNormal::force(kn, delta);            // (2.6)
       double fn = fn_el;
       if constexpr (Damped) {
         const double meff = m[i] * m[j] / (m[i] + m[j]);
