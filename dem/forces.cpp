@@ -178,8 +178,8 @@ void pair_forces(Grains& g, PairList& pairs, const LinearCoulombLaw& law, const 
   // thread count only. Thread 0 writes the grain arrays, the others private buffers.
   const std::size_t n = g.size();
   scratch->resize(n);
-  std::vector<ForceTally>& parts = scratch->tallies;
-  parts.assign(static_cast<std::size_t>(threads), ForceTally{});
+  std::vector<ForceTally>& parts = scratch->tallies; // sized by resize(): no allocation here
+  std::fill(parts.begin(), parts.end(), ForceTally{});
 #pragma omp parallel num_threads(threads)
   {
     const int t = omp_get_thread_num();
@@ -218,6 +218,7 @@ void pair_forces(Grains& g, PairList& pairs, const LinearCoulombLaw& law, const 
 void ForceScratch::resize(std::size_t n) {
   buffers.resize(static_cast<std::size_t>(std::max(0, threads - 1)));
   lowest.resize(buffers.size());
+  tallies.resize(static_cast<std::size_t>(std::max(1, threads)));
   for (auto& b : buffers)
     b.resize(3 * n);
 }

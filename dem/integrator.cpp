@@ -1,8 +1,8 @@
 #include "dem/integrator.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <omp.h>
-#include <vector>
 
 namespace mesogran::dem {
 
@@ -136,14 +136,17 @@ void leapfrog(Grains& g, const Cell& cell, const Eigen::Vector2d& gravity, doubl
     return;
   }
   // Fixed ranges and a fixed order of the partial sums: deterministic for a thread count.
-  std::vector<IntegrationTally> parts(static_cast<std::size_t>(threads));
+  constexpr int kMaxThreads = 64; // partial sums on the stack: no allocation per step
+  threads = std::min(threads, kMaxThreads);
+  IntegrationTally parts[kMaxThreads];
 #pragma omp parallel num_threads(threads)
   {
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
     const auto T = static_cast<std::size_t>(threads);
     leapfrog_range(g, cell, gravity, lambda, dt, parts[t], measure, n * t / T, n * (t + 1) / T);
   }
-  for (const IntegrationTally& p : parts) {
+  for (int t = 0; t < threads; ++t) {
+    const IntegrationTally& p = parts[t];
     tally.kinetic += p.kinetic;
     tally.damping += p.damping;
     tally.work_gravity += p.work_gravity;
