@@ -46,9 +46,12 @@ void Progress::update(double fraction, long steps, const std::string& phase) {
   last_ = now;
   const double el = std::chrono::duration<double>(now - start_).count();
   const double rate = el > 0 ? static_cast<double>(steps - steps0_) / el : 0.0;
-  const double left = fraction > 1e-6 ? el * (1.0 - fraction) / fraction : 0.0;
-  std::fprintf(stderr, "\r[%-11s] %5.1f%%  %9.0f steps/s  %6.0f s left   ", phase.c_str(),
-               100.0 * fraction, rate, left);
+  if (fraction > 1e-6)
+    std::fprintf(stderr, "\r[%-11s] %5.1f%%  %9.0f steps/s  %6.0f s left   ", phase.c_str(),
+                 100.0 * fraction, rate, el * (1.0 - fraction) / fraction);
+  else
+    std::fprintf(stderr, "\r[%-11s]   ...   %9.0f steps/s  step %ld          ", phase.c_str(), rate,
+                 steps);
   std::fflush(stderr);
 }
 

@@ -28,8 +28,9 @@ bool stop_requested();
 // Progress on standard error: percent, steps per second, estimated time left.
 class Progress {
 public:
-  explicit Progress(bool enabled) : enabled_(enabled), start_(std::chrono::steady_clock::now()) {}
-  // fraction in [0, 1] of the whole run, steps done since start.
+  explicit Progress(bool enabled)
+      : enabled_(enabled), start_(std::chrono::steady_clock::now()), last_(start_) {}
+  // fraction in [0, 1] of the whole run (<= 0: unknown, e.g. preparation), steps so far.
   void update(double fraction, long steps, const std::string& phase);
   void done();
 

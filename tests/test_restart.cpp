@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <regex>
 
 #include "dem/io/checkpoint.hpp"
 #include "dem/io/hdf5_file.hpp"
@@ -119,5 +122,26 @@ TEST(Snapshot, WritesGrainsContactsWallsAndIndex) {
   for (double v : fn)
     EXPECT_GT(v, 0.0);
   EXPECT_EQ(f.read_doubles("/walls/stress").size(), 4u);
-  EXPECT_TRUE(std::filesystem::exists(dir + "/snapshots.xdmf"));
+  ASSERT_TRUE(std::filesystem::exists(dir + "/snapshots.xdmf"));
+  EXPECT_EQ(f.read_ints("/contacts/connectivity").size(), 2 * fn.size());
+
+  // Every DataItem of the XDMF index names a dataset of the announced size (ParaView builds
+  // cells only from explicit connectivity, so topology items are checked too).
+  std::ifstream in(dir + "/snapshots.xdmf");
+  const std::string xdmf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::regex item(
+      "<DataItem Dimensions=\"([0-9]+)(?: ([0-9]+))?\"[^>]*>([^:<]+):([^<]+)</DataItem>");
+  int checked = 0;
+  for (auto it = std::sregex_iterator(xdmf.begin(), xdmf.end(), item); it != std::sregex_iterator();
+       ++it) {
+    const auto& m = *it;
+    const std::size_t rows = std::stoul(m[1]), cols = m[2].matched ? std::stoul(m[2]) : 1;
+    io::H5File h(dir + "/" + m[3].str(), io::H5File::Mode::kRead);
+    const std::string path = m[4];
+    const bool ints = path.find("connectivity") != std::string::npos || path == "/grains/id";
+    const std::size_t n = ints ? h.read_ints(path).size() : h.read_doubles(path).size();
+    EXPECT_EQ(n, rows * cols) << path;
+    ++checked;
+  }
+  EXPECT_GT(checked, 10);
 }

@@ -73,6 +73,11 @@ std::string SnapshotSeries::write(const dem::Simulation& sim) {
       xyz[3 * i + 2] = 0.0;
     }
     f.write("/grains/position", xyz, 3);
+    // Explicit connectivity: ParaView's XDMF reader builds cells only from it.
+    std::vector<std::int64_t> ids(g.size());
+    for (std::size_t i = 0; i < ids.size(); ++i)
+      ids[i] = static_cast<std::int64_t>(i);
+    f.write("/grains/connectivity", ids);
     f.write("/grains/radius", g.r);
     f.write("/grains/vx", g.vx);
     f.write("/grains/vy", g.vy);
@@ -100,6 +105,10 @@ std::string SnapshotSeries::write(const dem::Simulation& sim) {
       cp[3 * k + 1] = c.yc[k];
     }
     f.write("/contacts/segment", seg, 3);
+    std::vector<std::int64_t> ends(2 * c.i.size());
+    for (std::size_t k = 0; k < ends.size(); ++k)
+      ends[k] = static_cast<std::int64_t>(k);
+    f.write("/contacts/connectivity", ends, 2);
     f.write("/contacts/point", cp, 3);
     f.group("/walls");
     std::vector<double> wpos, wforce, wstress, wseg;
@@ -119,6 +128,10 @@ std::string SnapshotSeries::write(const dem::Simulation& sim) {
     f.write("/walls/normal_force", wforce);
     f.write("/walls/stress", wstress);
     f.write("/walls/segment", wseg, 3);
+    std::vector<std::int64_t> wends(2 * sim.walls.size());
+    for (std::size_t k = 0; k < wends.size(); ++k)
+      wends[k] = static_cast<std::int64_t>(k);
+    f.write("/walls/connectivity", wends, 2);
     f.group("/cell");
     f.write(
         "/cell/h",
@@ -165,18 +178,26 @@ void SnapshotSeries::write_index() const {
         << path << "</DataItem>";
       return s.str();
     };
-    x << "<Grid Name=\"grains\"><Topology TopologyType=\"Polyvertex\" NumberOfElements=\""
-      << e.grains << "\"/>\n<Geometry GeometryType=\"XYZ\">"
-      << item("/grains/position", e.grains, 3, "Float") << "</Geometry>\n";
+    auto topology = [&](const char* type, int nodes, std::size_t elements,
+                        const std::string& path) {
+      std::ostringstream s;
+      s << "<Topology TopologyType=\"" << type << "\" NodesPerElement=\"" << nodes
+        << "\" NumberOfElements=\"" << elements << "\">"
+        << item(path, elements, static_cast<std::size_t>(nodes), "Int") << "</Topology>\n";
+      return s.str();
+    };
+    x << "<Grid Name=\"grains\">" << topology("Polyvertex", 1, e.grains, "/grains/connectivity")
+      << "<Geometry GeometryType=\"XYZ\">" << item("/grains/position", e.grains, 3, "Float")
+      << "</Geometry>\n";
     for (const char* a : {"radius", "vx", "vy", "spin", "kinetic_energy"})
       x << "<Attribute Name=\"" << a << "\" Center=\"Node\">"
         << item(std::string("/grains/") + a, e.grains, 1, "Float") << "</Attribute>\n";
     x << "<Attribute Name=\"id\" Center=\"Node\">" << item("/grains/id", e.grains, 1, "Int")
       << "</Attribute>\n</Grid>\n";
     if (e.contacts > 0) {
-      x << "<Grid Name=\"contacts\"><Topology TopologyType=\"Polyline\" NodesPerElement=\"2\" "
-           "NumberOfElements=\""
-        << e.contacts << "\"/>\n<Geometry GeometryType=\"XYZ\">"
+      x << "<Grid Name=\"contacts\">"
+        << topology("Polyline", 2, e.contacts, "/contacts/connectivity")
+        << "<Geometry GeometryType=\"XYZ\">"
         << item("/contacts/segment", 2 * e.contacts, 3, "Float") << "</Geometry>\n";
       for (const char* a : {"normal_force", "tangential_force"})
         x << "<Attribute Name=\"" << a << "\" Center=\"Cell\">"
@@ -184,10 +205,8 @@ void SnapshotSeries::write_index() const {
       x << "</Grid>\n";
     }
     if (e.walls > 0)
-      x << "<Grid Name=\"walls\"><Topology TopologyType=\"Polyline\" NodesPerElement=\"2\" "
-           "NumberOfElements=\""
-        << e.walls << "\"/>\n<Geometry GeometryType=\"XYZ\">"
-        << item("/walls/segment", 2 * e.walls, 3, "Float")
+      x << "<Grid Name=\"walls\">" << topology("Polyline", 2, e.walls, "/walls/connectivity")
+        << "<Geometry GeometryType=\"XYZ\">" << item("/walls/segment", 2 * e.walls, 3, "Float")
         << "</Geometry>\n<Attribute Name=\"stress\" Center=\"Cell\">"
         << item("/walls/stress", e.walls, 1, "Float") << "</Attribute>\n</Grid>\n";
     x << "</Grid>\n";
