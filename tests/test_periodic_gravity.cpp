@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "dem/packing.hpp"
 
@@ -53,6 +54,8 @@ TEST(PeriodicGravity, DepositionOnBlockedGrainsConservesEnergyBookkeeping) {
   ASSERT_GT(e.work_gravity, 0);
   ASSERT_GT(e.dissipated(), 0.5 * e.work_gravity);
   EXPECT_LT(std::fabs(e.residual()), 0.02 * e.work_gravity);
+  std::printf("gravity work %.4g J, dissipated %.4g J, |residual|/work %.3g\n", e.work_gravity,
+              e.dissipated(), std::fabs(e.residual()) / e.work_gravity);
 }
 
 TEST(PeriodicGravity, ImposedVelocityWorkIsAccounted) {
@@ -74,4 +77,42 @@ TEST(PeriodicGravity, ImposedVelocityWorkIsAccounted) {
   EXPECT_NEAR(sim.grains.vx[static_cast<std::size_t>(ball)], 0.4, 0.004);
   EXPECT_GT(sim.energy.work_imposed, 0);
   EXPECT_LT(std::fabs(sim.energy.residual()), 1e-3 * sim.energy.work_imposed);
+}
+
+// A frictional, damped packing sheared by the periodic cell: the cell's work -V sigma:L dt
+// must balance kinetic + elastic energy and dissipation, as the walls' work does in a box.
+TEST(PeriodicCell, ShearWorkBalancesEnergy) {
+  Simulation sim;
+  CloudSpec spec;
+  spec.count = 300;
+  spec.aspect = 1.0;
+  const Box box = make_cloud(sim, spec);
+  sim.cell.periodic_x = sim.cell.periodic_y = true;
+  sim.cell.h << box.x1 - box.x0, 0.0, 0.0, box.y1 - box.y0;
+  sim.law.friction = 0.0;
+  sim.local_damping = 0.5;
+  sim.initialize();
+  for (long s = 0; s < 200000; ++s) { // isotropic compression by the cell to ~1e5 Pa
+    const double p = 0.5 * sim.stress().trace();
+    if (p > 1e5) break;
+    sim.cell.L = -2.0 * (1.0 - p / 1e5) * Eigen::Matrix2d::Identity();
+    sim.advance(true);
+  }
+  sim.cell.L.setZero();
+  for (int s = 0; s < 2000; ++s)
+    sim.advance();
+  sim.law.friction = 0.5;
+  sim.local_damping = 0.05;
+  sim.reset_energy();
+  sim.cell.L << 0.0, 1.0, 0.0, 0.0; // simple shear, rate 1/s
+  const long steps = static_cast<long>(0.02 / sim.dt);
+  for (long s = 0; s < steps; ++s)
+    sim.advance(s == steps - 1);
+  const auto& e = sim.energy;
+  ASSERT_GT(e.work_cell, 0);
+  ASSERT_GT(e.plastic, 0);
+  EXPECT_LT(std::fabs(e.residual()), 0.01 * e.work_cell);
+  std::printf("cell work %.4g J, plastic %.4g J, damping %.4g J, |residual|/work %.3g\n",
+              e.work_cell, e.plastic, e.damping, std::fabs(e.residual()) / e.work_cell);
+  EXPECT_NEAR(sim.cell.h(0, 1), 0.02 * sim.cell.h(1, 1), 1e-3 * sim.cell.h(1, 1));
 }
