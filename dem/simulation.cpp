@@ -119,6 +119,11 @@ void Simulation::servo_walls() {
     Wall& wall = walls[w];
     wall.length = extent(1 - wall.axis);
     wall.stress = wall.length > 0 ? wall.force_normal / (wall.length * thickness) : 0.0;
+    if (wall.control == WallControl::kPosition) {
+      wall.velocity =
+          std::clamp((wall.target_position - wall.position) / dt, -wall.max_speed, wall.max_speed);
+      continue;
+    }
     if (wall.control != WallControl::kStress) continue;
     // Stiffness-based servo: close the force gap by a fraction per step, capped in speed.
     const double target = wall.target_stress * wall.length * thickness;

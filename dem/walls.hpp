@@ -8,7 +8,9 @@
 
 namespace mesogran::dem {
 
-enum class WallControl { kFixed, kVelocity, kStress };
+// kFixed: at rest; kVelocity: moves at `velocity`; kPosition: moves towards
+// `target_position` at up to `max_speed` and stops there; kStress: servo on `target_stress`.
+enum class WallControl { kFixed, kVelocity, kStress, kPosition };
 
 struct Wall {
   std::string name;    // e.g. "left", "top"
@@ -17,10 +19,11 @@ struct Wall {
   double position = 0; // m
   double velocity = 0; // m/s along the axis (half-step value)
   WallControl control = WallControl::kFixed;
-  double target_stress = 0; // Pa, compression positive (kStress)
-  double servo_gain = 0.3;  // fraction of the stiffness-based correction applied per step
-  double max_speed = 1.0;   // m/s cap of the servo velocity
-  double friction = 0.0;    // mu = tan(phi) grain-wall
+  double target_stress = 0;   // Pa, compression positive (kStress)
+  double target_position = 0; // m (kPosition)
+  double servo_gain = 0.3;    // fraction of the stiffness-based correction applied per step
+  double max_speed = 1.0;     // m/s cap of the servo velocity
+  double friction = 0.0;      // mu = tan(phi) grain-wall
 
   // Filled by the force loop each step.
   double force_normal = 0;  // N pushed on the wall by the grains, along -side*axis (>= 0)

@@ -116,3 +116,28 @@ TEST(PeriodicCell, ShearWorkBalancesEnergy) {
               e.work_cell, e.plastic, e.damping, std::fabs(e.residual()) / e.work_cell);
   EXPECT_NEAR(sim.cell.h(0, 1), 0.02 * sim.cell.h(1, 1), 1e-3 * sim.cell.h(1, 1));
 }
+
+// Position control: the wall travels to its target at its speed cap, then stays there.
+TEST(Walls, PositionControlReachesTargetAndStops) {
+  Simulation sim;
+  sim.thickness = 0.04;
+  sim.grains.add(0.0, 0.0, 4e-3, 24000, MassModel::kSphere, 0.04);
+  Wall w;
+  w.name = "top";
+  w.axis = 1;
+  w.side = -1;
+  w.position = 0.05;
+  w.control = WallControl::kPosition;
+  w.target_position = 0.03;
+  w.max_speed = 0.5;
+  sim.walls.push_back(w);
+  sim.initialize();
+  const double t_travel = 0.02 / 0.5;
+  while (sim.time < 0.5 * t_travel)
+    sim.advance();
+  EXPECT_NEAR(sim.walls[0].velocity, -0.5, 1e-12);
+  while (sim.time < 2 * t_travel)
+    sim.advance();
+  EXPECT_NEAR(sim.walls[0].position, 0.03, 1e-12);
+  EXPECT_EQ(sim.walls[0].velocity, 0.0);
+}

@@ -128,7 +128,7 @@ void save_checkpoint(const Simulation& sim, const SceneState& scene, const std::
       f.write(p + "/ints", I64{w.axis, w.side, static_cast<int>(w.control), w.n_contacts});
       f.write(p + "/vals", F64{w.position, w.velocity, w.target_stress, w.servo_gain, w.max_speed,
                                w.friction, w.force_normal, w.force_tangent, w.stiffness, w.stress,
-                               w.length, w.position_ref});
+                               w.length, w.position_ref, w.target_position});
       f.write(p + "/candidates", to_i64(w.candidates));
       f.write(p + "/ut", w.ut);
     }
@@ -221,6 +221,7 @@ void load_checkpoint(const std::string& path, Simulation& sim, SceneState& scene
     w.stress = v.at(9);
     w.length = v.at(10);
     w.position_ref = v.at(11);
+    w.target_position = v.at(12);
     w.candidates = from_i64<std::uint32_t>(f.read_ints(p + "/candidates"));
     w.ut = f.read_doubles(p + "/ut");
     s.walls.push_back(std::move(w));
