@@ -80,6 +80,35 @@ long compress_isotropic(Simulation& sim, double p, double tolerance, double ufb,
   return s;
 }
 
+void make_dense_box(Simulation& sim, const CloudSpec& spec, double p) {
+  add_box_walls(sim, make_cloud(sim, spec), 0.0);
+  sim.law.friction = 0.0;
+  sim.local_damping = 0.3;
+  sim.initialize();
+  for (auto& w : sim.walls)
+    w.max_speed = 0.2;
+  compress_isotropic(sim, p, 0.01, 1e-3, 200000);
+}
+
+void make_periodic_packing(Simulation& sim, const CloudSpec& spec, double p) {
+  const Box box = make_cloud(sim, spec);
+  sim.cell.periodic_x = sim.cell.periodic_y = true;
+  sim.cell.h << box.x1 - box.x0, 0.0, 0.0, box.y1 - box.y0;
+  sim.law.friction = 0.0;
+  sim.local_damping = 0.5;
+  sim.initialize();
+  for (long s = 0; s < 400000; ++s) {
+    const double pn = 0.5 * sim.stress().trace();
+    // Strain-rate feedback on the mean stress, slowing down near the target.
+    const double rate = pn < p ? -2.0 * (1.0 - pn / p) : 0.5 * (pn / p - 1.0);
+    sim.cell.L = rate * Eigen::Matrix2d::Identity();
+    sim.advance(true);
+    if (s > 1000 && std::fabs(pn / p - 1) < 0.02 && sim.unbalanced_force() < 1e-3) break;
+  }
+  sim.cell.L.setZero();
+  sim.update_timestep();
+}
+
 double start_axial_compression(Simulation& sim, double strain_rate) {
   const int top = sim.wall_index("top"), bottom = sim.wall_index("bottom");
   MESOGRAN_REQUIRE(top >= 0 && bottom >= 0, "axial compression needs walls named top and bottom");

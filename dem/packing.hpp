@@ -40,6 +40,16 @@ void make_hex_lattice(Simulation& sim, int nx, int ny, double r, double a, doubl
 // Returns the number of steps taken; throws NumericalError on blow-up.
 long compress_isotropic(Simulation& sim, double p, double tolerance, double ufb, long max_steps);
 
+// A dense box sample: the cloud of spec in four walls, compressed frictionless (damping 0.3,
+// walls at up to 0.2 m/s) to pressure p within 1% and unbalanced force < 1e-3 (§4.1.1).
+// Friction and damping are left at 0 and 0.3: set the test's values afterwards.
+void make_dense_box(Simulation& sim, const CloudSpec& spec, double p);
+
+// A cloud of spec turned into a fully periodic cell and compressed by the cell (strain-rate
+// feedback on the mean Love-Weber stress) to pressure p, frictionless with strong damping,
+// until within 2% of p with unbalanced force < 1e-3; the cell is then at rest (L = 0).
+void make_periodic_packing(Simulation& sim, const CloudSpec& spec, double p);
+
 // Axial compression of a box sample (§4.1.2): bottom wall fixed, top wall driven down at
 // strain_rate * current height, lateral walls left as they are (stress-controlled after
 // compress_isotropic). Returns the initial height.

@@ -12,14 +12,7 @@ static double balance_error(double fraction) {
   Simulation sim;
   CloudSpec spec;
   spec.count = 300;
-  Box box = make_cloud(sim, spec);
-  add_box_walls(sim, box, 0.0);
-  sim.law.friction = 0.0;
-  sim.local_damping = 0.3;
-  sim.initialize();
-  for (auto& w : sim.walls)
-    w.max_speed = 0.2;
-  compress_isotropic(sim, 1e5, 0.01, 1e-3, 200000);
+  make_dense_box(sim, spec, 1e5);
   sim.law.friction = 0.5;
   sim.local_damping = 0.05;
   sim.timestep.fraction = fraction;

@@ -86,21 +86,7 @@ TEST(PeriodicCell, ShearWorkBalancesEnergy) {
   CloudSpec spec;
   spec.count = 300;
   spec.aspect = 1.0;
-  const Box box = make_cloud(sim, spec);
-  sim.cell.periodic_x = sim.cell.periodic_y = true;
-  sim.cell.h << box.x1 - box.x0, 0.0, 0.0, box.y1 - box.y0;
-  sim.law.friction = 0.0;
-  sim.local_damping = 0.5;
-  sim.initialize();
-  for (long s = 0; s < 200000; ++s) { // isotropic compression by the cell to ~1e5 Pa
-    const double p = 0.5 * sim.stress().trace();
-    if (p > 1e5) break;
-    sim.cell.L = -2.0 * (1.0 - p / 1e5) * Eigen::Matrix2d::Identity();
-    sim.advance(true);
-  }
-  sim.cell.L.setZero();
-  for (int s = 0; s < 2000; ++s)
-    sim.advance();
+  make_periodic_packing(sim, spec, 1e5);
   sim.law.friction = 0.5;
   sim.local_damping = 0.05;
   sim.reset_energy();

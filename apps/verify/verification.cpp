@@ -186,29 +186,14 @@ VerifyResult case_c() {
   return res;
 }
 
-// Dense periodic packing: a cloud compressed by the cell to pressure p, then relaxed.
+// Dense frictionless periodic packing of n grains at pressure p.
 void periodic_packing(Simulation& sim, long n, double size_ratio, double p, std::uint64_t seed) {
   CloudSpec spec;
   spec.count = n;
   spec.size_ratio = size_ratio;
   spec.aspect = 1.0;
   spec.seed = seed;
-  const Box box = make_cloud(sim, spec);
-  sim.cell.periodic_x = sim.cell.periodic_y = true;
-  sim.cell.h << box.x1 - box.x0, 0.0, 0.0, box.y1 - box.y0;
-  sim.law.friction = 0.0;
-  sim.local_damping = 0.5;
-  sim.initialize();
-  for (long s = 0; s < 400000; ++s) {
-    const double pn = 0.5 * sim.stress().trace();
-    // Strain-rate feedback on the mean stress, slowing down near the target.
-    const double rate = pn < p ? -2.0 * (1.0 - pn / p) : 0.5 * (pn / p - 1.0);
-    sim.cell.L = rate * Eigen::Matrix2d::Identity();
-    sim.advance(true);
-    if (s > 1000 && std::fabs(pn / p - 1) < 0.02 && sim.unbalanced_force() < 1e-3) break;
-  }
-  sim.cell.L.setZero();
-  sim.update_timestep();
+  make_periodic_packing(sim, spec, p);
 }
 
 VerifyResult case_d() {
@@ -265,14 +250,7 @@ VerifyResult case_e() {
     Simulation sim;
     CloudSpec spec;
     spec.count = 300;
-    const Box box = make_cloud(sim, spec);
-    add_box_walls(sim, box, 0.0);
-    sim.law.friction = 0.0;
-    sim.local_damping = 0.3;
-    sim.initialize();
-    for (auto& w : sim.walls)
-      w.max_speed = 0.2;
-    compress_isotropic(sim, 1e5, 0.01, 1e-3, 200000);
+    make_dense_box(sim, spec, 1e5);
     sim.law.friction = 0.5;
     sim.law.wall_friction = 0.2;
     for (auto& w : sim.walls)
