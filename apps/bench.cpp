@@ -6,8 +6,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <sstream>
 
+#include "dem/error.hpp"
+#include "dem/io/checkpoint.hpp"
 #include "dem/packing.hpp"
 
 namespace mesogran::app {
@@ -53,18 +56,39 @@ std::string run_bench(const BenchOptions& opt) {
   spec.count = opt.grains;
   spec.seed = opt.seed;
   spec.gap = 0.01;
-  const dem::Box box = dem::make_cloud(sim, spec);
-  dem::add_box_walls(sim, box, 0.0);
-  sim.law.friction = 0.0; // frictionless preparation gives the dense state (§4.1.1)
-  sim.local_damping = 0.5;
-  sim.initialize();
-  const auto t_prep = Clock::now();
-  long prep = dem::grow_radii(sim, spec.density, spec.mass_model, 1e5, 0.02, 1e-3, 400000);
-  for (auto& w : sim.walls) { // confined by servo walls during the timed steps
-    w.control = dem::WallControl::kStress;
-    w.target_stress = 1e5;
+  long prep = 0;
+  double prep_s = 0;
+  const bool cached = !opt.sample.empty() && std::filesystem::exists(opt.sample);
+  if (cached) {
+    io::SceneState scene;
+    io::load_checkpoint(opt.sample, sim, scene);
+    if (scene["grains"] != static_cast<double>(opt.grains) ||
+        scene["seed"] != static_cast<double>(opt.seed))
+      throw InputError("the sample holds " + std::to_string(static_cast<long>(scene["grains"])) +
+                           " grains (seed " + std::to_string(static_cast<long>(scene["seed"])) +
+                           "), not the requested ones",
+                       opt.sample, 0, "--sample");
+    prep = static_cast<long>(scene["preparation_steps"]);
+  } else {
+    const dem::Box box = dem::make_cloud(sim, spec);
+    dem::add_box_walls(sim, box, 0.0);
+    sim.law.friction = 0.0; // frictionless preparation gives the dense state (§4.1.1)
+    sim.local_damping = 0.5;
+    sim.initialize();
+    const auto t_prep = Clock::now();
+    prep = dem::grow_radii(sim, spec.density, spec.mass_model, 1e5, 0.02, 1e-3, 400000);
+    for (auto& w : sim.walls) { // confined by servo walls during the timed steps
+      w.control = dem::WallControl::kStress;
+      w.target_stress = 1e5;
+    }
+    prep_s = std::chrono::duration<double>(Clock::now() - t_prep).count();
+    if (!opt.sample.empty())
+      io::save_checkpoint(sim,
+                          {{"grains", static_cast<double>(opt.grains)},
+                           {"seed", static_cast<double>(opt.seed)},
+                           {"preparation_steps", static_cast<double>(prep)}},
+                          opt.sample);
   }
-  const double prep_s = std::chrono::duration<double>(Clock::now() - t_prep).count();
   sim.law.friction = std::tan(35.0 * M_PI / 180.0);
   sim.local_damping = 0.05;
   sim.profile = true;
@@ -97,6 +121,7 @@ std::string run_bench(const BenchOptions& opt) {
             (sim.walls[0].stress + sim.walls[1].stress + sim.walls[2].stress + sim.walls[3].stress)
      << ",\n  \"dt_s\": " << sim.dt << ",\n  \"preparation_steps\": " << prep
      << ",\n  \"preparation_seconds\": " << prep_s
+     << ",\n  \"sample_loaded\": " << (cached ? "true" : "false")
      << ",\n  \"profile_seconds\": {\"neighbors\": " << sim.timers.neighbors
      << ", \"forces\": " << sim.timers.forces << ", \"integration\": " << sim.timers.integration
      << ", \"other\": " << sim.timers.other << "}\n}\n";

@@ -11,6 +11,7 @@ struct BenchOptions {
   long steps = 2000;
   std::uint64_t seed = 1;
   int threads = 1; // OpenMP threads of the timed steps
+  std::string sample; // checkpoint of the prepared packing: loaded if it exists, else written
 };
 
 // Prepares the packing (not timed), runs the steps without I/O; returns the JSON text.

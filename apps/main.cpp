@@ -129,6 +129,9 @@ int main(int argc, char** argv) {
   bench->add_option("--seed", bo.seed, "Random seed of the packing")->capture_default_str();
   bench->add_option("--threads", bo.threads, "OpenMP threads of the timed steps")
       ->capture_default_str();
+  bench->add_option(
+      "--sample", bo.sample,
+      "Prepared packing: loaded if the file exists, otherwise prepared and saved there");
   bench->add_flag("--json", json, "Print JSON (the only format for now)");
 
   CLI11_PARSE(app, argc, argv);
