@@ -50,3 +50,5 @@ set_tests_properties(cli.blow_up_message PROPERTIES PASS_REGULAR_EXPRESSION "num
 # The shipped scene file parses and matches the built-in defaults.
 add_test(NAME cli.scene_file COMMAND mesogran run ${PROJECT_SOURCE_DIR}/scenes/compression.prm --quiet
          --out ${CMAKE_CURRENT_BINARY_DIR}/cli_scene_file --set "Loading/Final axial strain=0.01" --set "Output/Plots=false")
+add_test(NAME cli.bench COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_bench.cmake)
