@@ -10,7 +10,7 @@ struct BenchOptions {
   long grains = 20000;
   long steps = 2000;
   std::uint64_t seed = 1;
-  int threads = 1; // OpenMP threads of the timed steps
+  int threads = 1;    // OpenMP threads of the timed steps
   std::string sample; // checkpoint of the prepared packing: loaded if it exists, else written
 };
 

@@ -21,6 +21,45 @@ inline double advance_dof(double v, double f, double inv_mass, double lambda, do
   return vnew;
 }
 
+// The all-free, non-affine loop. Full adds gravity, kinetic energy and resultants.
+template <bool Full>
+void free_fast(const double* __restrict m, const double* __restrict J,
+               const double* __restrict inv_m, const double* __restrict inv_J,
+               const double* __restrict fxs, const double* __restrict fys,
+               const double* __restrict tqs, double* __restrict vx, double* __restrict vy,
+               double* __restrict w, double* __restrict x, double* __restrict y,
+               double* __restrict theta, double gx, double gy, double lambda, double dt,
+               std::size_t i0, std::size_t i1, double& kinetic_out, double& damping_out,
+               double& wg_out, double& resultant_out) {
+  double kinetic = 0, damping = 0, wg = 0, resultant = 0;
+#pragma omp simd reduction(+ : kinetic, damping, wg, resultant)
+  for (std::size_t i = i0; i < i1; ++i) {
+    double fx = fxs[i], fy = fys[i];
+    if constexpr (Full) {
+      fx += m[i] * gx;
+      fy += m[i] * gy;
+    }
+    const double tq = tqs[i];
+    double vbx, vby, vbw, dx = 0, dy = 0, dw = 0;
+    vx[i] = advance_dof(vx[i], fx, inv_m[i], lambda, dt, dx, vbx);
+    vy[i] = advance_dof(vy[i], fy, inv_m[i], lambda, dt, dy, vby);
+    w[i] = advance_dof(w[i], tq, inv_J[i], lambda, dt, dw, vbw);
+    damping += dx + dy + dw;
+    if constexpr (Full) {
+      wg += m[i] * (gx * vbx + gy * vby) * dt;
+      resultant += std::sqrt(fx * fx + fy * fy);
+      kinetic += 0.5 * m[i] * (vbx * vbx + vby * vby) + 0.5 * J[i] * vbw * vbw; // (3.9)
+    }
+    x[i] += vx[i] * dt; // (2.23)
+    y[i] += vy[i] * dt;
+    theta[i] += w[i] * dt;
+  }
+  kinetic_out += kinetic;
+  damping_out += damping;
+  wg_out += wg;
+  resultant_out += resultant;
+}
+
 void leapfrog_range(Grains& g, const Cell& cell, const Eigen::Vector2d& gravity, double lambda,
                     double dt, IntegrationTally& tally, bool measure, std::size_t i0,
                     std::size_t i1) {
@@ -46,22 +85,15 @@ void leapfrog_range(Grains& g, const Cell& cell, const Eigen::Vector2d& gravity,
   for (std::size_t i = i0; i < i1; ++i)
     any_blocked |= blocked[i] != kFree;
   if (!any_blocked && !affine) {
-    // Fast path: no branch in the loop body, so the reductions vectorise (omp simd).
-#pragma omp simd reduction(+ : kinetic, damping, wg, resultant)
-    for (std::size_t i = i0; i < i1; ++i) {
-      const double fx = fxs[i] + m[i] * gx, fy = fys[i] + m[i] * gy, tq = tqs[i];
-      double vbx, vby, vbw, dx = 0, dy = 0, dw = 0;
-      vx[i] = advance_dof(vx[i], fx, inv_m[i], lambda, dt, dx, vbx);
-      vy[i] = advance_dof(vy[i], fy, inv_m[i], lambda, dt, dy, vby);
-      w[i] = advance_dof(w[i], tq, inv_J[i], lambda, dt, dw, vbw);
-      damping += dx + dy + dw;
-      wg += m[i] * (gx * vbx + gy * vby) * dt;
-      resultant += std::sqrt(fx * fx + fy * fy);
-      kinetic += 0.5 * m[i] * (vbx * vbx + vby * vby) + 0.5 * J[i] * vbw * vbw; // (3.9)
-      x[i] += vx[i] * dt;                                                       // (2.23)
-      y[i] += vy[i] * dt;
-      theta[i] += w[i] * dt;
-    }
+    // Fast path: no branch in the loop body, so the reductions vectorise (omp simd). Without
+    // gravity and off measured steps it does not even read the masses (memory-bound loop).
+    const bool gravity_on = gx != 0.0 || gy != 0.0;
+    if (measure || gravity_on)
+      free_fast<true>(m, J, inv_m, inv_J, fxs, fys, tqs, vx, vy, w, x, y, theta, gx, gy, lambda, dt,
+                      i0, i1, kinetic, damping, wg, resultant);
+    else
+      free_fast<false>(m, J, inv_m, inv_J, fxs, fys, tqs, vx, vy, w, x, y, theta, gx, gy, lambda,
+                       dt, i0, i1, kinetic, damping, wg, resultant);
     tally.kinetic += kinetic;
     tally.damping += damping;
     tally.work_gravity += wg;

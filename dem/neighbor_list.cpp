@@ -254,12 +254,16 @@ void update_pair_geometry(const Grains& g, PairList& pairs) {
 bool needs_rebuild(const Grains& g, const std::vector<Wall>& walls, const Cell& cell,
                    const PairList& pairs) {
   if (pairs.start.size() != g.size() + 1) return true;
-  double max2 = 0;
+  double max2 = 0, sum2 = 0;
   const std::size_t n = g.size();
   for (std::size_t i = 0; i < n; ++i) {
     const double dx = g.x[i] - pairs.x_ref[i], dy = g.y[i] - pairs.y_ref[i];
     max2 = std::max(max2, dx * dx + dy * dy);
+    sum2 += dx * dx + dy * dy;
   }
+  // A NaN never wins std::max: the sum catches it before it reaches the grid.
+  if (!std::isfinite(sum2))
+    throw NumericalError("numerical blow-up: a grain position is not finite");
   // Images move with the cell: |dh k| <= |dh col0| + |dh col1| for |k| <= 1.
   double cell_shift = 0;
   if (cell.any_periodic()) {

@@ -180,8 +180,8 @@ void Simulation::advance(bool measure) {
     t0 = Clock::now();
   }
 
-  energy.kinetic = motion.kinetic;
-  if (measure) energy.elastic = tally.elastic; // the balance is exact on measured steps
+  if (measure) energy.kinetic = motion.kinetic; // kinetic and elastic: measured steps only
+  if (measure) energy.elastic = tally.elastic;  // the balance is exact on measured steps
   energy.plastic += tally.plastic;
   energy.viscous += tally.viscous;
   energy.damping += motion.damping;
@@ -202,7 +202,7 @@ void Simulation::advance(bool measure) {
   ++step;
   gravity.advance(dt);
 
-  if (!std::isfinite(motion.kinetic))
+  if (measure && !std::isfinite(motion.kinetic + motion.damping))
     throw NumericalError("numerical blow-up at step " + std::to_string(step) +
                          ": energy is not finite (dt = " + std::to_string(dt) + " s, critical " +
                          std::to_string(dt_critical) + " s)");
