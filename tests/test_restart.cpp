@@ -16,18 +16,23 @@
 
 using namespace mesogran;
 
+// Threads engage from 2048 grains and 1024 list entries: threaded runs use a larger sample.
+// The sample is grown to contact first; a small skin makes the continuation rebuild often.
 static dem::Simulation make_run(int threads = 1) {
   dem::Simulation sim;
   sim.threads = threads;
   dem::CloudSpec spec;
-  spec.count = 250;
+  spec.count = threads > 1 ? 2200 : 250;
+  spec.gap = 0.01;
   const dem::Box box = dem::make_cloud(sim, spec);
   dem::add_box_walls(sim, box, 0.3);
-  sim.local_damping = 0.1;
+  sim.local_damping = 0.2;
+  sim.neighbor.skin = 0.05 * spec.mean_radius;
+  sim.initialize();
+  dem::grow_radii(sim, spec.density, spec.mass_model, 5e4, 0.05, 0.05, 4000);
   sim.gravity.magnitude = 9.81;
   sim.gravity.rate = 0.5;
   sim.gravity.angle_max = 0.3;
-  sim.initialize();
   for (auto& w : sim.walls) {
     w.control = dem::WallControl::kStress;
     w.target_stress = 5e4;
@@ -51,7 +56,8 @@ TEST_P(Restart, ReproducesUninterruptedRunExactly) {
   const long builds_at_ckpt = a.pairs.builds;
   for (int s = 0; s < 4000; ++s)
     a.advance();
-  ASSERT_GT(a.pairs.builds, builds_at_ckpt); // the continuation rebuilt the list
+  ASSERT_GT(a.pairs.builds, builds_at_ckpt);         // the continuation rebuilt the list
+  if (threads > 1) ASSERT_GE(a.pairs.size(), 1024u); // and took the threaded path
 
   dem::Simulation b;
   io::SceneState scene;
@@ -78,9 +84,8 @@ INSTANTIATE_TEST_SUITE_P(Threads, Restart, ::testing::Values(1, 2));
 
 // Threads only change the order of summation: forces agree to round-off.
 TEST(Threads, ForcesMatchSerialToRoundOff) {
-  dem::Simulation sim = make_run(1);
-  for (int s = 0; s < 20000; ++s)
-    sim.advance();
+  dem::Simulation sim = make_run(2);
+  sim.threads = 1;
   dem::Grains a = sim.grains, b = sim.grains;
   dem::PairList pa = sim.pairs, pb = sim.pairs;
   dem::ForceTally ta, tb;
@@ -93,7 +98,8 @@ TEST(Threads, ForcesMatchSerialToRoundOff) {
   two.threads = 2;
   dem::pair_forces(a, pa, sim.law, sim.cell, sim.dt, ta, true);
   dem::pair_forces(b, pb, sim.law, sim.cell, sim.dt, tb, true, &two);
-  ASSERT_GT(ta.contacts, 200);
+  ASSERT_GT(ta.contacts, 2000);
+  ASSERT_GE(pa.size(), 1024u); // large enough for the threaded path
   EXPECT_EQ(ta.contacts, tb.contacts);
   double scale = 0, diff = 0;
   for (std::size_t i = 0; i < a.size(); ++i) {
@@ -109,7 +115,7 @@ TEST(Snapshot, WritesGrainsContactsWallsAndIndex) {
   const std::string dir = ::testing::TempDir() + "/mesogran_snap";
   std::filesystem::remove_all(dir);
   dem::Simulation sim = make_run();
-  for (int s = 0; s < 20000; ++s)
+  for (int s = 0; s < 2000; ++s)
     sim.advance();
   io::SnapshotSeries series(dir);
   const std::string file = series.write(sim);
