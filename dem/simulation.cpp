@@ -76,8 +76,6 @@ void Simulation::initialize(double overlap_tolerance) {
                      "); pairs:" + os.str());
   }
   wall_force_prev.assign(walls.size(), 0.0);
-  for (std::size_t w = 0; w < walls.size(); ++w)
-    wall_force_prev[w] = 0;
   update_timestep();
   dt_move = 0;
   reset_energy();

@@ -179,7 +179,13 @@ int run_compression(const SceneParameters& prm, const RunOptions& opt) {
   const std::string dir = opt.resume_dir.empty() ? opt.out_dir : opt.resume_dir;
   RunDirectory run(dir);
   io::write_atomically(run.file("parameters.prm"), prm.to_prm());
-  io::SceneState scene{{"phase", 0}, {"H0", 0}, {"W0", 0}, {"snapshots", 0}, {"prep_steps", 0}};
+  // Strains are measured from the initial cloud during preparation (compaction), then from
+  // the prepared sample (H0, W0) during the axial test.
+  io::SceneState scene{{"phase", 0},
+                       {"H0", sim.extent(1)},
+                       {"W0", sim.extent(0)},
+                       {"snapshots", 0},
+                       {"prep_steps", 0}};
   const std::string ckpt = run.file("checkpoint.h5");
   if (!opt.resume_dir.empty()) {
     io::load_checkpoint(ckpt, sim, scene);
@@ -216,8 +222,7 @@ int run_compression(const SceneParameters& prm, const RunOptions& opt) {
     if (opt.resume_dir.empty()) snapshot();
     while (true) {
       const int phase = static_cast<int>(scene["phase"]);
-      const Box2 ref =
-          phase == 0 ? Box2{sim.extent(0), sim.extent(1)} : Box2{scene["W0"], scene["H0"]};
+      const Box2 ref = Box2{scene["W0"], scene["H0"]};
       if (phase == 0) {
         bool ok = sim.unbalanced_force() < ufb_tol && sim.step > 0;
         for (const auto& w : sim.walls)
