@@ -89,6 +89,13 @@ std::string run_bench(const BenchOptions& opt) {
                            {"preparation_steps", static_cast<double>(prep)}},
                           opt.sample);
   }
+  double rmin = sim.grains.r[0];
+  for (double r : sim.grains.r)
+    rmin = std::min(rmin, r);
+  if (std::fabs(sim.neighbor.skin - opt.skin * rmin) > 1e-12 * rmin) {
+    sim.neighbor.skin = opt.skin * rmin;
+    dem::build_neighbors(sim.grains, sim.walls, sim.cell, sim.pairs, sim.neighbor);
+  }
   sim.law.friction = std::tan(35.0 * M_PI / 180.0);
   sim.local_damping = 0.05;
   sim.profile = true;
@@ -111,6 +118,7 @@ std::string run_bench(const BenchOptions& opt) {
      << ",\n  \"contacts_per_grain\": "
      << static_cast<double>(sim.forces.contacts + sim.forces.wall_contacts) / n
      << ",\n  \"pair_list_entries_per_grain\": " << static_cast<double>(sim.pairs.size()) / n
+     << ",\n  \"skin_over_rmin\": " << opt.skin
      << ",\n  \"neighbor_rebuilds\": " << sim.pairs.builds - builds0
      << ",\n  \"peak_rss_bytes\": " << static_cast<long long>(peak)
      << ",\n  \"rss_before_sample_bytes\": " << static_cast<long long>(rss0)

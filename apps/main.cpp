@@ -129,6 +129,8 @@ int main(int argc, char** argv) {
   bench->add_option("--seed", bo.seed, "Random seed of the packing")->capture_default_str();
   bench->add_option("--threads", bo.threads, "OpenMP threads of the timed steps")
       ->capture_default_str();
+  bench->add_option("--skin", bo.skin, "Verlet skin, fraction of the smallest radius")
+      ->capture_default_str();
   bench->add_option(
       "--sample", bo.sample,
       "Prepared packing: loaded if the file exists, otherwise prepared and saved there");
