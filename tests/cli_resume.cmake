@@ -1,12 +1,12 @@
 # SIGINT writes a checkpoint and exits with code 3; --resume then finishes the run with a
 # timeseries identical to the uninterrupted run's.
 file(REMOVE_RECURSE ${WORK})
-set(args --quiet --set "Output/Plots=false")
+set(args --quiet --set "Output/Plots=false" --set "Loading/Final axial strain=0.3")
 execute_process(COMMAND ${MESOGRAN} run ${args} --out ${WORK}/full RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "uninterrupted run failed: ${rc}")
 endif()
-execute_process(COMMAND timeout --preserve-status -s INT 2 ${MESOGRAN} run ${args} --out ${WORK}/cut RESULT_VARIABLE rc ERROR_VARIABLE err)
+execute_process(COMMAND timeout --preserve-status -s INT 1.5 ${MESOGRAN} run ${args} --out ${WORK}/cut RESULT_VARIABLE rc ERROR_VARIABLE err)
 if(NOT rc EQUAL 3)
   message(FATAL_ERROR "interrupted run should exit 3 (it exited ${rc}): ${err}")
 endif()
