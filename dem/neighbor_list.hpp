@@ -38,6 +38,15 @@ struct NeighborSettings {
 void build_neighbors(Grains& g, std::vector<Wall>& walls, Cell& cell, PairList& pairs,
                      const NeighborSettings& settings);
 
+// Branch vector x_j - x_i of list entry k (row i), with the periodic image of j.
+inline Eigen::Vector2d branch_vector(const Grains& g, const PairList& pairs, const Cell& cell,
+                                     std::size_t i, std::size_t k) {
+  const std::uint32_t j = pairs.j[k];
+  const double kx = pairs.kx[k], ky = pairs.ky[k];
+  return {(g.x[j] - g.x[i]) + (cell.h(0, 0) * kx + cell.h(0, 1) * ky),
+          (g.y[j] - g.y[i]) + (cell.h(1, 0) * kx + cell.h(1, 1) * ky)};
+}
+
 // Recomputes the derived per-pair data (first index, harmonic radii) from start, j and the grains.
 void update_pair_geometry(const Grains& g, PairList& pairs);
 

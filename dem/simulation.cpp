@@ -50,24 +50,14 @@ void Simulation::initialize(double overlap_tolerance) {
   build_neighbors(grains, walls, cell, pairs, neighbor);
 
   // Initial overlaps beyond tolerance are an input error, named by grain ids.
-  ForceTally probe;
-  {
-    Grains copy = grains;
-    PairList pl = pairs;
-    std::vector<Wall> ws = walls;
-    pair_forces(copy, pl, law, cell, 0.0, probe);
-    wall_forces(copy, ws, law, 0.0, probe);
-  }
+  const ForceTally probe = static_forces().tally;
   if (probe.max_overlap_ratio > overlap_tolerance) {
     std::ostringstream os;
     for (std::size_t i = 0; i < grains.size() && os.tellp() < 200; ++i)
       for (std::uint32_t k = pairs.start[i]; k < pairs.start[i + 1]; ++k) {
         const std::uint32_t j = pairs.j[k];
-        double dx =
-            grains.x[j] - grains.x[i] + cell.h(0, 0) * pairs.kx[k] + cell.h(0, 1) * pairs.ky[k];
-        double dy =
-            grains.y[j] - grains.y[i] + cell.h(1, 0) * pairs.kx[k] + cell.h(1, 1) * pairs.ky[k];
-        const double delta = grains.r[i] + grains.r[j] - std::hypot(dx, dy);
+        const Eigen::Vector2d b = branch_vector(grains, pairs, cell, i, k);
+        const double delta = grains.r[i] + grains.r[j] - std::hypot(b.x(), b.y());
         if (delta > overlap_tolerance * std::min(grains.r[i], grains.r[j]))
           os << " (" << grains.id[i] << "," << grains.id[j] << ")";
       }
@@ -89,16 +79,8 @@ void Simulation::update_timestep() {
 }
 
 void Simulation::reset_energy() {
-  // Energies at the current state: one force pass without motion.
-  Grains copy = grains;
-  PairList pl = pairs;
-  std::vector<Wall> ws = walls;
-  ForceTally t;
-  std::fill(copy.fx.begin(), copy.fx.end(), 0.0);
-  std::fill(copy.fy.begin(), copy.fy.end(), 0.0);
-  std::fill(copy.tq.begin(), copy.tq.end(), 0.0);
-  pair_forces(copy, pl, law, cell, 0.0, t);
-  wall_forces(copy, ws, law, 0.0, t);
+  const StaticForces now = static_forces();
+  const ForceTally& t = now.tally;
   double ek = 0;
   for (std::size_t i = 0; i < grains.size(); ++i)
     ek += 0.5 * grains.m[i] * (grains.vx[i] * grains.vx[i] + grains.vy[i] * grains.vy[i]) +
@@ -108,8 +90,24 @@ void Simulation::reset_energy() {
   energy.elastic = t.elastic;
   energy.initial = ek + t.elastic;
   fabric_prev = t.fabric_stress;
-  for (std::size_t w = 0; w < ws.size() && w < wall_force_prev.size(); ++w)
-    wall_force_prev[w] = ws[w].force_normal;
+  for (std::size_t w = 0; w < now.wall_force.size() && w < wall_force_prev.size(); ++w)
+    wall_force_prev[w] = now.wall_force[w];
+}
+
+Simulation::StaticForces Simulation::static_forces() const {
+  // On copies: contact state and forces of the running simulation stay untouched.
+  Grains copy = grains;
+  PairList pl = pairs;
+  std::vector<Wall> ws = walls;
+  std::fill(copy.fx.begin(), copy.fx.end(), 0.0);
+  std::fill(copy.fy.begin(), copy.fy.end(), 0.0);
+  std::fill(copy.tq.begin(), copy.tq.end(), 0.0);
+  StaticForces out;
+  pair_forces(copy, pl, law, cell, 0.0, out.tally);
+  wall_forces(copy, ws, law, 0.0, out.tally);
+  for (const Wall& w : ws)
+    out.wall_force.push_back(w.force_normal);
+  return out;
 }
 
 void Simulation::servo_walls() {

@@ -108,6 +108,12 @@ public:
   int wall_index(const std::string& name) const;
 
 private:
+  struct StaticForces {
+    ForceTally tally;               // measured, without motion (dt = 0)
+    std::vector<double> wall_force; // normal force on each wall, N
+  };
+  // One force pass at the current positions, on copies of the state.
+  StaticForces static_forces() const;
   void servo_walls();
   ForceScratch scratch_; // per-thread force buffers, reused every step
 };

@@ -39,10 +39,8 @@ double gershgorin_timestep(const Grains& g, const PairList& pairs, const std::ve
   for (std::size_t i = 0; i + 1 < pairs.start.size(); ++i)
     for (std::uint32_t k = pairs.start[i]; k < pairs.start[i + 1]; ++k) {
       const std::uint32_t j = pairs.j[k];
-      double dx = g.x[j] - g.x[i], dy = g.y[j] - g.y[i];
-      dx += cell.h(0, 0) * pairs.kx[k] + cell.h(0, 1) * pairs.ky[k];
-      dy += cell.h(1, 0) * pairs.kx[k] + cell.h(1, 1) * pairs.ky[k];
-      const double dist = std::sqrt(dx * dx + dy * dy);
+      const Eigen::Vector2d d = branch_vector(g, pairs, cell, i, k);
+      const double dx = d.x(), dy = d.y(), dist = std::sqrt(dx * dx + dy * dy);
       if (dist >= g.r[i] + g.r[j] || dist == 0.0) continue;
       any = true;
       const double kn = law.normal.stiffness(g.r[i], g.r[j]);
@@ -93,11 +91,10 @@ double exact_critical_timestep(const Grains& g, const PairList& pairs,
   for (int i = 0; i < n; ++i)
     for (std::uint32_t k = pairs.start[i]; k < pairs.start[i + 1]; ++k) {
       const int j = static_cast<int>(pairs.j[k]);
-      const double dx = g.x[j] - g.x[i] + cell.h(0, 0) * pairs.kx[k] + cell.h(0, 1) * pairs.ky[k];
-      const double dy = g.y[j] - g.y[i] + cell.h(1, 0) * pairs.kx[k] + cell.h(1, 1) * pairs.ky[k];
-      const double d = std::hypot(dx, dy);
+      const Eigen::Vector2d b = branch_vector(g, pairs, cell, static_cast<std::size_t>(i), k);
+      const double d = std::hypot(b.x(), b.y());
       if (d >= g.r[i] + g.r[j]) continue;
-      add(i, j, law.normal.stiffness(g.r[i], g.r[j]), dx / d, dy / d, g.r[i], g.r[j]);
+      add(i, j, law.normal.stiffness(g.r[i], g.r[j]), b.x() / d, b.y() / d, g.r[i], g.r[j]);
     }
   for (const Wall& w : walls)
     for (std::uint32_t i : w.candidates) {

@@ -29,12 +29,11 @@ ContactTable contact_table(const dem::Simulation& sim) {
   ContactTable t;
   const auto& g = sim.grains;
   const auto& pl = sim.pairs;
-  const auto& h = sim.cell.h;
   for (std::size_t i = 0; i + 1 < pl.start.size(); ++i)
     for (std::uint32_t k = pl.start[i]; k < pl.start[i + 1]; ++k) {
       const std::uint32_t j = pl.j[k];
-      const double dx = g.x[j] - g.x[i] + h(0, 0) * pl.kx[k] + h(0, 1) * pl.ky[k];
-      const double dy = g.y[j] - g.y[i] + h(1, 0) * pl.kx[k] + h(1, 1) * pl.ky[k];
+      const Eigen::Vector2d b = dem::branch_vector(g, pl, sim.cell, i, k);
+      const double dx = b.x(), dy = b.y();
       const double d = std::hypot(dx, dy), delta = g.r[i] + g.r[j] - d;
       if (delta <= 0) continue;
       const double kn = sim.law.normal.stiffness(g.r[i], g.r[j]);
