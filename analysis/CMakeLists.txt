@@ -1,5 +1,7 @@
-# mesogran_analysis: meso-analysis of DEM states (grain loops, meso stress/strain, bursts).
-# Uses dem only. Its content arrives with the meso-analysis issue; the target exists now
-# so that the dependency rules are enforced from the start.
-add_library(mesogran_analysis INTERFACE)
-target_link_libraries(mesogran_analysis INTERFACE mesogran_dem)
+# mesogran_analysis: analyses of DEM states (grain stresses, layer and slope measures; the
+# meso-analysis of grain loops arrives with its issue). Uses dem only: no deal.II, no HDF5.
+add_library(mesogran_analysis grain_stress.cpp slope.cpp)
+target_link_libraries(mesogran_analysis PUBLIC mesogran_dem)
+target_compile_features(mesogran_analysis PUBLIC cxx_std_17)
+set_target_properties(mesogran_analysis PROPERTIES CXX_STANDARD 20)
+target_compile_options(mesogran_analysis PRIVATE ${MESOGRAN_WARNINGS})

@@ -5,6 +5,7 @@
 #include <random>
 
 #include "dem/error.hpp"
+#include "dem/preparation.hpp"
 
 namespace mesogran::dem {
 
@@ -33,6 +34,26 @@ Box make_cloud(Simulation& sim, const CloudSpec& spec) {
     g.add(cx, cy, r, spec.density, spec.mass_model, spec.thickness);
   }
   return box;
+}
+
+Box make_growth_cloud(Simulation& sim, const CloudSpec& spec, double expected_porosity) {
+  MESOGRAN_REQUIRE(expected_porosity > 0 && expected_porosity < 1,
+                   "expected porosity must lie in (0, 1)");
+  const std::size_t first = sim.grains.size();
+  const Box box = make_cloud(sim, spec);
+  Grains& g = sim.grains;
+  double solid = 0;
+  for (std::size_t i = first; i < g.size(); ++i)
+    solid += M_PI * g.r[i] * g.r[i];
+  const double area = (box.x1 - box.x0) * (box.y1 - box.y0);
+  const double c = std::min(1.0, std::sqrt(solid / (1.0 - expected_porosity) / area));
+  for (std::size_t i = first; i < g.size(); ++i) {
+    g.x[i] = box.x0 + c * (g.x[i] - box.x0);
+    g.y[i] = box.y0 + c * (g.y[i] - box.y0);
+    g.r[i] *= c;
+  }
+  g.update_masses(spec.density, spec.mass_model, spec.thickness);
+  return {box.x0, box.x0 + c * (box.x1 - box.x0), box.y0, box.y0 + c * (box.y1 - box.y0)};
 }
 
 void add_box_walls(Simulation& sim, const Box& box, double wall_friction) {
@@ -124,46 +145,25 @@ double start_axial_compression(Simulation& sim, double strain_rate) {
 
 long grow_radii(Simulation& sim, double density, MassModel model, double p, double tolerance,
                 double ufb, long max_steps, double max_rate) {
-  for (Wall& w : sim.walls) {
+  PreparationSpec spec;
+  spec.pressure = p;
+  spec.pressure_tolerance = tolerance;
+  spec.unbalanced_tolerance = ufb;
+  spec.initial_friction = spec.final_friction = sim.law.friction;
+  spec.growth_rate = max_rate;
+  spec.density = density;
+  spec.mass_model = model;
+  spec.max_steps = max_steps;
+  PreparationState st = start_preparation(sim, spec);
+  while (st.phase == PrepPhase::kGrow && st.steps < max_steps)
+    advance_preparation(sim, spec, st);
+  for (Wall& w : sim.walls) { // the walls stay where growth left them
     w.control = WallControl::kFixed;
     w.velocity = 0;
   }
-  // Growth stores elastic energy without work: the balance restarts when it is over.
-  const double energy_check = sim.max_energy_error;
-  sim.max_energy_error = INFINITY;
-  double grown = 0; // relative growth since the last neighbour build
-  long s = 0;
-  for (; s < max_steps; ++s) {
-    sim.advance(s % 50 == 0);
-    double mean = 0;
-    for (const Wall& w : sim.walls)
-      mean += w.stress;
-    mean /= static_cast<double>(std::max<std::size_t>(1, sim.walls.size()));
-    if (s % 50 == 0) {
-      bool ok = sim.unbalanced_force() < ufb;
-      for (const Wall& w : sim.walls)
-        ok = ok && std::fabs(w.stress - p) < tolerance * p;
-      if (ok) break;
-    }
-    const double rate = max_rate * std::clamp(1.0 - mean / p, -1.0, 1.0);
-    for (double& r : sim.grains.r)
-      r *= 1.0 + rate;
-    sim.grains.update_masses(density, model, sim.thickness);
-    update_pair_geometry(sim.grains, sim.pairs);
-    grown += std::fabs(rate);
-    // Growth eats the skin: rebuild before any pair can come within reach unseen.
-    double rmax = 0;
-    for (double r : sim.grains.r)
-      rmax = std::max(rmax, r);
-    if (2.0 * grown * rmax > 0.5 * sim.pairs.skin) {
-      build_neighbors(sim.grains, sim.walls, sim.cell, sim.pairs, sim.neighbor);
-      grown = 0;
-    }
-  }
-  sim.max_energy_error = energy_check;
   sim.update_timestep();
   sim.reset_energy();
-  return s;
+  return st.steps;
 }
 
 } // namespace mesogran::dem

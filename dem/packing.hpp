@@ -27,6 +27,11 @@ struct Box {
 // sets sim.thickness; returns the box.
 Box make_cloud(Simulation& sim, const CloudSpec& spec);
 
+// The cloud of spec shrunk homothetically (positions, radii and box by one factor) so that
+// radius growth to a packing of porosity expected_porosity restores the radii of spec
+// (§4.1.1: grains start smaller than targeted). Returns the shrunk box.
+Box make_growth_cloud(Simulation& sim, const CloudSpec& spec, double expected_porosity);
+
 // Four frictionless walls named left, right, bottom, top on the box edges.
 void add_box_walls(Simulation& sim, const Box& box, double wall_friction);
 

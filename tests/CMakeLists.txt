@@ -8,13 +8,19 @@ target_link_libraries(dem_tests PRIVATE mesogran_dem GTest::gtest_main)
 target_compile_options(dem_tests PRIVATE ${MESOGRAN_WARNINGS})
 gtest_discover_tests(dem_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "dem.")
 
+add_executable(analysis_tests test_analysis.cpp)
+target_link_libraries(analysis_tests PRIVATE mesogran_analysis GTest::gtest_main)
+target_compile_options(analysis_tests PRIVATE ${MESOGRAN_WARNINGS})
+gtest_discover_tests(analysis_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "analysis.")
+
 if(MESOGRAN_SANITIZE)
   return()
 endif()
 
 if(MESOGRAN_SANITIZED_TESTS_DIR)
   add_test(NAME sanitize.dem_tests COMMAND ${MESOGRAN_SANITIZED_TESTS_DIR}/tests/dem_tests)
-  set_tests_properties(sanitize.dem_tests PROPERTIES
+  add_test(NAME sanitize.analysis_tests COMMAND ${MESOGRAN_SANITIZED_TESTS_DIR}/tests/analysis_tests)
+  set_tests_properties(sanitize.dem_tests sanitize.analysis_tests PROPERTIES
     ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1;UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
 endif()
 

@@ -1,0 +1,78 @@
+#include "analysis/slope.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace mesogran::analysis {
+
+double disc_area_below(double r, double yc, double y) {
+  const double h = std::clamp(y - yc, -r, r); // signed distance of the cut from the centre
+  // Circular segment below the chord at height h: r^2 acos(-h/r) + h sqrt(r^2 - h^2).
+  // (r - h)(r + h), not r^2 - h^2: FMA contraction would leave a residue at h = r.
+  return r * r * std::acos(-h / r) + h * std::sqrt(std::max(0.0, (r - h) * (r + h)));
+}
+
+FreeSurface free_surface(const dem::Simulation& sim, double bottom, double x0, double x1) {
+  const dem::Grains& g = sim.grains;
+  FreeSurface s;
+  s.bottom = bottom;
+  if (g.size() == 0 || !(x1 > x0)) return s;
+  double rmax = 0, dmean = 0;
+  for (double r : g.r) {
+    rmax = std::max(rmax, r);
+    dmean += 2 * r;
+  }
+  dmean /= static_cast<double>(g.size());
+  const int bins = std::max(1, static_cast<int>((x1 - x0) / (4 * rmax)));
+  const double bw = (x1 - x0) / bins;
+  auto bin_of = [&](std::size_t i) {
+    return std::clamp(static_cast<int>((g.x[i] - x0) / bw), 0, bins - 1);
+  };
+  std::vector<double> top(static_cast<std::size_t>(bins), bottom);
+  double fixed_top = bottom;
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    auto& t = top[static_cast<std::size_t>(bin_of(i))];
+    t = std::max(t, g.y[i] + g.r[i]);
+    if (g.blocked[i] == dem::kBlockAll) fixed_top = std::max(fixed_top, g.y[i] + g.r[i]);
+  }
+  int filled = 0;
+  for (double t : top)
+    if (t > bottom) s.height += t - bottom, ++filled;
+  s.height = filled ? s.height / filled : 0.0;
+  double vs = 0, vb = 0;
+  long ns = 0, nb = 0;
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    if (g.blocked[i] == dem::kBlockAll) continue;
+    const double v = std::hypot(g.vx[i], g.vy[i]);
+    if (g.y[i] + g.r[i] > top[static_cast<std::size_t>(bin_of(i))] - dmean) vs += v, ++ns;
+    if (g.y[i] - g.r[i] < fixed_top + dmean) vb += v, ++nb;
+  }
+  s.v_surface = ns ? vs / static_cast<double>(ns) : 0.0;
+  s.v_bottom = nb ? vb / static_cast<double>(nb) : 0.0;
+  return s;
+}
+
+InertialNumber slope_inertial_number(const FreeSurface& s, double porosity, double rho, double g,
+                                     double d) {
+  InertialNumber in;
+  if (!(s.height > 0)) return in;
+  in.pressure = (1.0 - porosity) * rho * g * s.height / 2.0;                        // (5.1)
+  in.shear_rate = std::fabs(s.v_surface - s.v_bottom) / s.height;                   // (5.2)
+  if (in.pressure > 0) in.value = in.shear_rate * d / std::sqrt(in.pressure / rho); // (2.5)
+  return in;
+}
+
+double strip_porosity(const dem::Simulation& sim, double x0, double x1, double bottom, double top) {
+  const dem::Grains& g = sim.grains;
+  if (!(x1 > x0 && top > bottom)) return 0.0;
+  double solid = 0;
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    if (g.x[i] < x0 || g.x[i] >= x1) continue; // discs are counted whole across x by centre
+    const double r = g.r[i];
+    solid += disc_area_below(r, g.y[i], top) - disc_area_below(r, g.y[i], bottom);
+  }
+  return 1.0 - solid / ((x1 - x0) * (top - bottom)); // (5.4)
+}
+
+} // namespace mesogran::analysis

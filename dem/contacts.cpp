@@ -1,0 +1,50 @@
+#include "dem/contacts.hpp"
+
+#include <cmath>
+
+namespace mesogran::dem {
+
+ContactList active_contacts(const Simulation& sim) {
+  ContactList c;
+  const Grains& g = sim.grains;
+  const PairList& pl = sim.pairs;
+  const auto push = [&c](std::uint32_t i, std::int32_t j, double fn, double ft, double nx,
+                         double ny, double ai, double aj) {
+    c.i.push_back(i);
+    c.j.push_back(j);
+    c.fn.push_back(fn);
+    c.ft.push_back(ft);
+    c.nx.push_back(nx);
+    c.ny.push_back(ny);
+    c.ai.push_back(ai);
+    c.aj.push_back(aj);
+  };
+  for (std::size_t i = 0; i + 1 < pl.start.size(); ++i)
+    for (std::uint32_t k = pl.start[i]; k < pl.start[i + 1]; ++k) {
+      const std::uint32_t j = pl.j[k];
+      const Eigen::Vector2d b = branch_vector(g, pl, sim.cell, i, k);
+      const double d = b.norm(), delta = g.r[i] + g.r[j] - d;
+      if (delta <= 0) continue;
+      const double kn = sim.law.normal.stiffness(g.r[i], g.r[j]);
+      push(static_cast<std::uint32_t>(i), static_cast<std::int32_t>(j), kn * delta,
+           -sim.law.tangential.stiffness(kn) * pl.ut[k], b.x() / d, b.y() / d, g.r[i] - 0.5 * delta,
+           g.r[j] - 0.5 * delta);
+    }
+  for (std::size_t w = 0; w < sim.walls.size(); ++w) {
+    const Wall& wall = sim.walls[w];
+    const double s = wall.side;
+    const std::vector<double>& pos = wall.axis == 0 ? g.x : g.y;
+    for (std::size_t q = 0; q < wall.candidates.size(); ++q) {
+      const std::uint32_t i = wall.candidates[q];
+      const double delta = g.r[i] - s * (pos[i] - wall.position);
+      if (delta <= 0) continue;
+      const double kn = sim.law.normal.wall_stiffness(g.r[i]);
+      push(i, -1 - static_cast<std::int32_t>(w), kn * delta,
+           -sim.law.tangential.stiffness(kn) * wall.ut[q], wall.axis == 0 ? -s : 0.0,
+           wall.axis == 1 ? -s : 0.0, g.r[i] - 0.5 * delta, 0.0);
+    }
+  }
+  return c;
+}
+
+} // namespace mesogran::dem

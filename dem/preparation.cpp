@@ -1,0 +1,149 @@
+#include "dem/preparation.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace mesogran::dem {
+
+namespace {
+
+bool walls_at_pressure(const Simulation& sim, const PreparationSpec& spec) {
+  for (const Wall& w : sim.walls)
+    if (std::fabs(w.stress - spec.pressure) >= spec.pressure_tolerance * spec.pressure)
+      return false;
+  return true;
+}
+
+// Equilibrium is judged on measured steps only, and never on a contact-free sample (the
+// unbalanced force is 0 there by convention).
+bool in_equilibrium(const Simulation& sim, const PreparationSpec& spec) {
+  return sim.forces.contacts > 0 && sim.unbalanced_force() < spec.unbalanced_tolerance;
+}
+
+void enter(PreparationState& st, PrepPhase phase) {
+  st.phase = phase;
+  st.phase_steps = 0;
+}
+
+double porosity_of(const Simulation& sim, const PreparationSpec& spec) {
+  return spec.porosity ? spec.porosity(sim) : sim.porosity();
+}
+
+} // namespace
+
+const char* phase_name(PrepPhase phase) {
+  switch (phase) {
+  case PrepPhase::kGrow:
+    return "radius growth";
+  case PrepPhase::kDeposit:
+    return "gravity deposition";
+  case PrepPhase::kReduceFriction:
+    return "friction reduction";
+  case PrepPhase::kEquilibrate:
+    return "equilibrium";
+  case PrepPhase::kDone:
+    return "prepared";
+  }
+  return "?";
+}
+
+void grow_radii_step(Simulation& sim, double density, MassModel model, double p, double max_rate,
+                     double& grown) {
+  double mean = 0;
+  for (const Wall& w : sim.walls)
+    mean += w.stress;
+  mean /= static_cast<double>(std::max<std::size_t>(1, sim.walls.size()));
+  const double rate = max_rate * std::clamp(1.0 - mean / p, -1.0, 1.0);
+  for (double& r : sim.grains.r)
+    r *= 1.0 + rate;
+  sim.grains.update_masses(density, model, sim.thickness);
+  update_pair_geometry(sim.grains, sim.pairs);
+  grown += std::fabs(rate);
+  // Growth eats the skin: rebuild before any pair can come within reach unseen.
+  double rmax = 0;
+  for (double r : sim.grains.r)
+    rmax = std::max(rmax, r);
+  if (2.0 * grown * rmax > 0.5 * sim.pairs.skin) {
+    build_neighbors(sim.grains, sim.walls, sim.cell, sim.pairs, sim.neighbor);
+    grown = 0;
+  }
+}
+
+PreparationState start_preparation(Simulation& sim, const PreparationSpec& spec) {
+  PreparationState st;
+  sim.law.friction = spec.initial_friction;
+  st.friction_end = spec.initial_friction;
+  if (spec.gravity_deposition) {
+    enter(st, PrepPhase::kDeposit);
+  } else {
+    for (Wall& w : sim.walls) {
+      w.control = WallControl::kFixed;
+      w.velocity = 0;
+    }
+    enter(st, PrepPhase::kGrow);
+  }
+  return st;
+}
+
+bool advance_preparation(Simulation& sim, const PreparationSpec& spec, PreparationState& st) {
+  if (st.phase == PrepPhase::kDone) return true;
+  if (st.steps >= spec.max_steps) {
+    st.converged = false;
+    enter(st, PrepPhase::kDone);
+    return true;
+  }
+  const bool growing = st.phase == PrepPhase::kGrow;
+  // Growth stores elastic energy without any work: no energy-creation check while it runs.
+  const double energy_check = sim.max_energy_error;
+  if (growing) sim.max_energy_error = INFINITY;
+  sim.advance();
+  sim.max_energy_error = energy_check;
+  ++st.steps;
+  ++st.phase_steps;
+  const bool measured = sim.measured_step == sim.step;
+
+  switch (st.phase) {
+  case PrepPhase::kGrow:
+    if (measured && in_equilibrium(sim, spec) && walls_at_pressure(sim, spec)) {
+      sim.update_timestep();
+      sim.reset_energy();
+      for (Wall& w : sim.walls) {
+        w.control = WallControl::kStress;
+        w.target_stress = spec.pressure;
+      }
+      enter(st, spec.final_friction < spec.initial_friction ? PrepPhase::kReduceFriction
+                                                            : PrepPhase::kEquilibrate);
+    } else {
+      grow_radii_step(sim, spec.density, spec.mass_model, spec.pressure, spec.growth_rate,
+                      st.grown);
+    }
+    break;
+  case PrepPhase::kDeposit:
+    if (measured && in_equilibrium(sim, spec))
+      enter(st, spec.final_friction < spec.initial_friction ? PrepPhase::kReduceFriction
+                                                            : PrepPhase::kEquilibrate);
+    break;
+  case PrepPhase::kReduceFriction: {
+    // phi, not mu, decreases linearly: the thesis speaks of friction angles.
+    const double s = std::min(1.0, static_cast<double>(st.phase_steps) /
+                                       static_cast<double>(std::max(1L, spec.reduction_steps)));
+    const double phi0 = std::atan(spec.initial_friction), phi1 = std::atan(spec.final_friction);
+    sim.law.friction = std::tan(phi0 + (phi1 - phi0) * s);
+    st.friction_end = sim.law.friction;
+    const bool dense_enough =
+        spec.target_porosity > 0 && measured && porosity_of(sim, spec) <= spec.target_porosity;
+    if (s >= 1.0 || dense_enough) enter(st, PrepPhase::kEquilibrate);
+    break;
+  }
+  case PrepPhase::kEquilibrate:
+    if (measured && in_equilibrium(sim, spec) &&
+        (spec.gravity_deposition || walls_at_pressure(sim, spec)))
+      enter(st, PrepPhase::kDone);
+    break;
+  case PrepPhase::kDone:
+    break;
+  }
+  return st.phase == PrepPhase::kDone;
+}
+
+} // namespace mesogran::dem

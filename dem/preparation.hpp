@@ -1,0 +1,55 @@
+// Sample preparation protocols of the thesis as a resumable state machine: radius growth in
+// a wall box to a confining pressure (§4.1.1, §5.1.1) or deposition under gravity (§5.1.3),
+// then friction reduction to densify and a final equilibrium on the unbalanced force (2.30).
+// One call per time step, so that scenes keep their progress line, checkpoints and SIGINT.
+#pragma once
+
+#include <functional>
+
+#include "dem/simulation.hpp"
+
+namespace mesogran::dem {
+
+enum class PrepPhase { kGrow = 0, kDeposit = 1, kReduceFriction = 2, kEquilibrate = 3, kDone = 4 };
+
+struct PreparationSpec {
+  bool gravity_deposition = false;    // false: radius growth in the walls; true: deposition
+  double pressure = 1e5;              // Pa: growth target, then servo stress of every wall
+  double pressure_tolerance = 0.01;   // wall stresses within this fraction of pressure
+  double unbalanced_tolerance = 1e-5; // equilibrium when the unbalanced force (2.30) is below
+  double initial_friction = 0.7002;   // mu = tan(phi) while growing / depositing (35 deg)
+  double final_friction = 0.0;        // mu at the end of the reduction
+  long reduction_steps = 20000;       // phi decreases linearly over this many steps
+  double target_porosity = 0;         // > 0: the reduction stops once porosity <= this
+  double growth_rate = 2e-4;          // largest relative radius growth per step
+  double density = 24000;             // kg/m^3, for the masses of growing grains
+  MassModel mass_model = MassModel::kSphere;
+  long max_steps = 1000000; // gives up (converged = false) after this many steps in all
+  // Porosity used by target_porosity; default Simulation::porosity().
+  std::function<double(const Simulation&)> porosity;
+};
+
+struct PreparationState {
+  PrepPhase phase = PrepPhase::kGrow;
+  long steps = 0;          // steps of the whole preparation
+  long phase_steps = 0;    // steps in the current phase
+  double grown = 0;        // relative radius growth since the last neighbour build
+  double friction_end = 0; // mu where the reduction stopped
+  bool converged = true;   // false when max_steps ran out
+};
+
+// First phase of spec; sets the walls (fixed for growth, stress servo otherwise left to the
+// scene) and the friction.
+PreparationState start_preparation(Simulation& sim, const PreparationSpec& spec);
+// Advances one time step of the protocol; returns true once the sample is prepared (phase
+// kDone). Throws NumericalError on blow-up.
+bool advance_preparation(Simulation& sim, const PreparationSpec& spec, PreparationState& state);
+// Name of a phase for progress lines and logs.
+const char* phase_name(PrepPhase phase);
+
+// One step of homothetic radius growth (§4.1.1): radii times 1 + rate (1 - p_walls / p), rate
+// capped at max_rate, masses updated; grown accumulates |rate| and triggers neighbour rebuilds.
+void grow_radii_step(Simulation& sim, double density, MassModel model, double p, double max_rate,
+                     double& grown);
+
+} // namespace mesogran::dem

@@ -1,0 +1,160 @@
+// Grain stresses, layer stresses (5.3) and the slope measures (5.1, 5.2, 5.4) against exact
+// results: the Love-Weber sum of a periodic packing, the wall stresses of a box in
+// equilibrium, the infinite-slope ratio tau/sigma = tan(theta) of a static tilted layer,
+// and exact areas of cut discs.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "analysis/grain_stress.hpp"
+#include "analysis/slope.hpp"
+#include "dem/contacts.hpp"
+#include "dem/packing.hpp"
+
+using namespace mesogran;
+
+namespace {
+// Every DOF blocked: a step evaluates forces without moving, so the state is unchanged.
+void freeze(dem::Simulation& sim) {
+  for (auto& b : sim.grains.blocked)
+    b = dem::kBlockAll;
+  std::fill(sim.grains.vx.begin(), sim.grains.vx.end(), 0.0);
+  std::fill(sim.grains.vy.begin(), sim.grains.vy.end(), 0.0);
+  std::fill(sim.grains.w.begin(), sim.grains.w.end(), 0.0);
+}
+
+Eigen::Matrix2d total(const std::vector<Eigen::Matrix2d>& m) {
+  Eigen::Matrix2d s = Eigen::Matrix2d::Zero();
+  for (const auto& x : m)
+    s += x;
+  return s;
+}
+} // namespace
+
+TEST(GrainStress, SumsToLoveWeberStressOfPeriodicCell) {
+  dem::Simulation sim;
+  dem::CloudSpec spec;
+  spec.count = 150;
+  dem::make_periodic_packing(sim, spec, 1e5);
+  sim.law.friction = 0.7;
+  for (int s = 0; s < 200; ++s) // some tangential history
+    sim.advance();
+  freeze(sim);
+  sim.advance(true);
+  const Eigen::Matrix2d sum = total(analysis::grain_stress_moments(sim, dem::active_contacts(sim)));
+  const Eigen::Matrix2d expect = sim.stress() * sim.cell.area() * sim.thickness;
+  EXPECT_LT((sum - expect).norm(), 1e-9 * expect.norm()) << sum << "\n" << expect;
+}
+
+TEST(GrainStress, BoxInEquilibriumCarriesTheWallStresses) {
+  dem::Simulation sim;
+  dem::CloudSpec spec;
+  spec.count = 200;
+  dem::add_box_walls(sim, dem::make_growth_cloud(sim, spec, 0.2), 0.0);
+  sim.law.friction = 0.5;
+  sim.local_damping = 0.3;
+  sim.initialize();
+  dem::grow_radii(sim, spec.density, spec.mass_model, 1e5, 0.01, 1e-5, 300000);
+  sim.advance(true);
+  const Eigen::Matrix2d sum = total(analysis::grain_stress_moments(sim, dem::active_contacts(sim)));
+  const double V = sim.extent(0) * sim.extent(1) * sim.thickness;
+  const double sxx = 0.5 * (sim.walls[0].stress + sim.walls[1].stress),
+               syy = 0.5 * (sim.walls[2].stress + sim.walls[3].stress);
+  std::printf("grain-averaged sxx %.6g syy %.6g sxy %.3g; walls %.6g %.6g; ufb %.2g\n",
+              sum(0, 0) / V, sum(1, 1) / V, sum(0, 1) / V, sxx, syy, sim.unbalanced_force());
+  EXPECT_NEAR(sum(0, 0) / V, sxx, 2e-3 * sxx);
+  EXPECT_NEAR(sum(1, 1) / V, syy, 2e-3 * syy);
+  EXPECT_LT(std::fabs(sum(0, 1) - sum(1, 0)) / V, 1e-3 * sxx); // static: symmetric
+  EXPECT_NEAR(analysis::invariants(sum / V).p, 0.5 * (sxx + syy), 2e-3 * sxx);
+}
+
+TEST(LayerStress, StaticTiltedLayerHasInfiniteSlopeStressRatio) {
+  // A periodic-in-x layer at rest on a fixed rough floor with gravity tilted by theta:
+  // equilibrium of the material above any depth gives sigma_xy / sigma_yy = tan(theta).
+  dem::Simulation sim;
+  sim.thickness = 0.01;
+  const double r = 4e-3, W = 60 * 2 * r, theta = 5.0 * M_PI / 180;
+  sim.cell.periodic_x = true;
+  sim.cell.h << W, 0.0, 0.0, 1.0;
+  for (int k = 0; k < 60; ++k)
+    sim.grains.add((k + 0.5) * 2 * r, r, r, 3000, dem::MassModel::kSphere, 0.01, dem::kBlockAll);
+  for (int row = 0; row < 12; ++row)
+    for (int k = 0; k < 45; ++k)
+      sim.grains.add((k + 0.3 * (row % 2) + 0.5) * W / 45, 4 * r + row * 2.6 * r,
+                     r * (0.7 + 0.3 * ((k * 7 + row * 3) % 5) / 4.0), 3000, dem::MassModel::kSphere,
+                     0.01);
+  sim.gravity.magnitude = 9.81;
+  sim.gravity.angle = theta;
+  sim.law.friction = std::tan(35 * M_PI / 180);
+  sim.local_damping = 0.3;
+  sim.initialize();
+  // 5 deg: well below the layer's internal friction angle (~16-18 deg for discs without rolling
+  // resistance, thesis §5.2.2); at 12 deg this layer still creeps after 1 s.
+  for (long s = 0; s < 200000; ++s)
+    sim.advance(s == 199999);
+  double ek_per_grain = sim.energy.kinetic / static_cast<double>(sim.grains.size());
+  std::printf("kinetic energy per grain %.3g J, unbalanced force %.3g\n", ek_per_grain,
+              sim.unbalanced_force());
+  ASSERT_LT(ek_per_grain, 1e-9); // m g r = 3e-5 J
+  ASSERT_LT(sim.unbalanced_force(), 1e-2);
+  const auto surf = analysis::free_surface(sim, 0.0, 0.0, W);
+  const auto m = analysis::grain_stress_moments(sim, dem::active_contacts(sim));
+  const auto layers = analysis::layer_stresses(sim, m, 2 * r, surf.height, W, 4);
+  // Per layer, contacts crossing the layer bounds blur the ratio; over the layers together it is
+  // the equilibrium of the whole column. Sign: x force on a y lever, gravity towards +x.
+  Eigen::Matrix2d all = Eigen::Matrix2d::Zero();
+  for (std::size_t k = 0; k + 1 < layers.size(); ++k) { // the top layer is half empty
+    const auto& L = layers[k];
+    const double ratio = -0.5 * (L.sigma(0, 1) + L.sigma(1, 0)) / L.sigma(1, 1);
+    std::printf("layer %zu: %d grains, syy %.4g Pa, -sxy/syy %.4f (tan theta %.4f)\n", k, L.grains,
+                L.sigma(1, 1), ratio, std::tan(theta));
+    EXPECT_NEAR(ratio, std::tan(theta), 0.25 * std::tan(theta));
+    all += L.sigma;
+  }
+  const double ratio_all = -0.5 * (all(0, 1) + all(1, 0)) / all(1, 1);
+  std::printf("layers 0-2: -sxy/syy %.4f\n", ratio_all);
+  EXPECT_NEAR(ratio_all, std::tan(theta), 0.05 * std::tan(theta));
+  // Overburden of the bottom layer's centre: weight above it per unit area, within 15 %.
+  double weight_above = 0;
+  const double ymid = 0.5 * (layers[0].y0 + layers[0].y1);
+  for (std::size_t i = 0; i < sim.grains.size(); ++i)
+    if (sim.grains.y[i] > ymid) weight_above += sim.grains.m[i] * 9.81 * std::cos(theta);
+  EXPECT_NEAR(layers[0].sigma(1, 1), weight_above / (W * sim.thickness),
+              0.15 * weight_above / (W * sim.thickness));
+  const auto I = analysis::slope_inertial_number(surf, 0.2, 3000, 9.81, 2 * r);
+  EXPECT_LT(I.value, 1e-4); // at rest
+  EXPECT_GT(I.pressure, 0);
+}
+
+TEST(SlopeMeasures, DiscSegmentAreasAreExact) {
+  const double r = 0.3;
+  EXPECT_DOUBLE_EQ(analysis::disc_area_below(r, 0, 0), 0.5 * M_PI * r * r);
+  EXPECT_NEAR(analysis::disc_area_below(r, 0, 1), M_PI * r * r, 1e-15);
+  EXPECT_NEAR(analysis::disc_area_below(r, 0, -1), 0.0, 1e-15);
+  // Against a midpoint quadrature of the chord lengths.
+  for (double y : {-0.25, -0.1, 0.05, 0.2}) {
+    const int n = 200000;
+    double a = 0;
+    for (int k = 0; k < n; ++k) {
+      const double s = -r + (y + r) * (k + 0.5) / n;
+      a += 2 * std::sqrt(r * r - s * s) * (y + r) / n;
+    }
+    EXPECT_NEAR(analysis::disc_area_below(r, 0, y), a, 1e-9);
+  }
+}
+
+TEST(SlopeMeasures, StripPorosityOfSquareLatticeIsExact) {
+  dem::Simulation sim;
+  const double r = 1e-3;
+  for (int j = 0; j < 10; ++j)
+    for (int i = 0; i < 10; ++i)
+      sim.grains.add((2 * i + 1) * r, (2 * j + 1) * r, r, 3000, dem::MassModel::kSphere, 1.0);
+  // Whole rows, and a cut through the centres of row 5: both give 1 - pi/4.
+  EXPECT_NEAR(analysis::strip_porosity(sim, 0, 20 * r, 0, 8 * r), 1 - M_PI / 4, 1e-12);
+  EXPECT_NEAR(analysis::strip_porosity(sim, 0, 20 * r, 0, 11 * r), 1 - M_PI / 4, 1e-12);
+  // A cut at a quarter of row 0's height: the exact segment areas.
+  const double y = 0.5 * r;
+  const double solid = 10 * analysis::disc_area_below(r, r, y);
+  EXPECT_NEAR(analysis::strip_porosity(sim, 0, 20 * r, 0, y), 1 - solid / (20 * r * y), 1e-12);
+}
