@@ -8,7 +8,7 @@ mode=${1:-run}
 shift || true
 
 packages=(cmake make g++ libdeal.ii-dev libeigen3-dev libcli11-dev libhdf5-openmpi-dev libopenmpi-dev
-          libgtest-dev gnuplot-nox coreutils)
+          libgtest-dev nlohmann-json3-dev gnuplot-nox coreutils)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -19,11 +19,16 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
+#include <iterator>
+#include <map>
+#include <regex>
 
 #include "apps/bench.hpp"
 #include "apps/parameters.hpp"
-#include "apps/scenes/compression.hpp"
+#include "apps/scenes/biaxial.hpp"
+#include "apps/scenes/tilt.hpp"
 #include "apps/verify/verification.hpp"
 #include "dem/error.hpp"
 
@@ -32,32 +37,90 @@ using namespace mesogran::app;
 
 namespace {
 
-int cmd_run(const std::string& scene_file, const std::vector<std::string>& sets,
-            const std::string& out, const std::string& resume, bool print, bool quiet,
-            int threads) {
-  SceneParameters prm(declare_compression);
-  if (print) {
+struct SceneKind {
+  std::function<void(dealii::ParameterHandler&)> declare;
+  std::function<int(const SceneParameters&, const RunOptions&)> run;
+};
+
+const std::map<std::string, SceneKind>& scene_kinds() {
+  static const std::map<std::string, SceneKind> kinds = {
+      {"biaxial", {declare_biaxial, run_biaxial}}, {"tilt", {declare_tilt, run_tilt}}};
+  return kinds;
+}
+
+// The Scene entry of a scene file (.prm "set Scene = x" or JSON "Scene": "x"), or "".
+std::string scene_of(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw InputError("cannot open the scene file", file);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::smatch m;
+  static const std::regex prm(R"re((^|\n)\s*set\s+Scene\s*=\s*([A-Za-z_]+))re"),
+      json(R"re("Scene"\s*:\s*"([A-Za-z_]+)")re");
+  if (std::regex_search(text, m, prm)) return m[2];
+  if (std::regex_search(text, m, json)) return m[1];
+  return "";
+}
+
+struct SceneArgs {
+  std::string file, out = "out", resume, sample;
+  std::vector<std::string> sets;
+  bool print = false, quiet = false;
+  int threads = 0;
+};
+
+void add_scene_options(CLI::App* c, SceneArgs& a) {
+  c->add_option("scene", a.file, "Scene file (.prm or .json)");
+  c->add_option("--set", a.sets, "Override an entry: \"Subsection/Key=value\" (repeatable)");
+  c->add_option("--out", a.out, "Output folder")->capture_default_str();
+  c->add_option("--resume", a.resume, "Continue the run checkpointed in this folder");
+  c->add_option("--sample", a.sample,
+                "Prepared sample: loaded (preparation skipped) if the file exists, otherwise "
+                "written there after the preparation");
+  c->add_flag("--print-parameters", a.print,
+              "Print every entry with its documentation and default");
+  c->add_flag("--quiet", a.quiet, "No progress line");
+  c->add_option("--threads", a.threads,
+                "OpenMP threads (default 1; on --resume the checkpoint's count)");
+}
+
+// kind "": from the scene file (or the resumed run), default biaxial.
+int cmd_scene(std::string kind, const SceneArgs& a) {
+  std::string file = a.file;
+  if (!a.resume.empty()) {
+    if (!file.empty()) throw InputError("give either a scene file or --resume, not both", file);
+    file = (std::filesystem::path(a.resume) / "parameters.prm").string();
+  }
+  if (!file.empty()) {
+    const std::string in_file = scene_of(file);
+    if (kind.empty()) kind = in_file;
+    if (kind.empty()) throw InputError("the mandatory entry is missing", file, 0, "Scene");
+    if (!in_file.empty() && in_file != kind)
+      throw InputError("this file describes a '" + in_file + "' scene, not '" + kind + "'", file,
+                       0, "Scene");
+  }
+  if (kind.empty()) kind = "biaxial";
+  const auto it = scene_kinds().find(kind);
+  if (it == scene_kinds().end())
+    throw InputError("unknown scene type '" + kind + "' (biaxial, tilt)", file, 0, "Scene");
+  SceneParameters prm(it->second.declare);
+  if (!file.empty()) {
+    prm.parse_file(file);
+    if (!a.print) prm.check_mandatory();
+  }
+  for (const auto& s : a.sets)
+    prm.apply_set(s);
+  if (a.print) { // the defaults, or the effective values of the file and --set
     std::cout << prm.to_prm();
     return 0;
   }
-  std::string file = scene_file;
-  if (!resume.empty()) {
-    if (!file.empty()) throw InputError("give either a scene file or --resume, not both", file);
-    file = (std::filesystem::path(resume) / "parameters.prm").string();
-  }
-  if (!file.empty()) {
-    prm.parse_file(file);
-    prm.check_mandatory();
-  }
-  for (const auto& s : sets)
-    prm.apply_set(s);
   RunOptions opt;
-  opt.out_dir = out;
-  opt.resume_dir = resume;
-  opt.progress = !quiet;
-  if (threads < 0) throw InputError("--threads must be positive", "--threads");
-  opt.threads = threads;
-  return run_compression(prm, opt);
+  opt.out_dir = a.out;
+  opt.resume_dir = a.resume;
+  opt.sample_file = a.sample;
+  opt.progress = !a.quiet;
+  if (a.threads < 0) throw InputError("--threads must be positive", "--threads");
+  opt.threads = a.threads;
+  return it->second.run(prm, opt);
 }
 
 int cmd_verify(const std::vector<std::string>& ids_in, const std::string& csv) {
@@ -99,20 +162,16 @@ int main(int argc, char** argv) {
   CLI::App app{"mesogran: DEM x FEM framework for the inertial transition of granular materials"};
   app.require_subcommand(1);
 
-  auto* run = app.add_subcommand("run", "Run a scene (default: the built-in compression scene)");
-  std::string scene, out = "out", resume;
-  std::vector<std::string> sets;
-  bool print = false, quiet = false;
-  run->add_option("scene", scene, "Scene file (.prm or .json)");
-  run->add_option("--set", sets, "Override an entry: \"Subsection/Key=value\" (repeatable)");
-  run->add_option("--out", out, "Output folder")->capture_default_str();
-  run->add_option("--resume", resume, "Continue the run checkpointed in this folder");
-  run->add_flag("--print-parameters", print,
-                "Print every entry with its documentation and default");
-  run->add_flag("--quiet", quiet, "No progress line");
-  int run_threads = 0;
-  run->add_option("--threads", run_threads,
-                  "OpenMP threads (default 1; on --resume the checkpoint's count)");
+  SceneArgs run_args, biaxial_args, tilt_args;
+  auto* run = app.add_subcommand(
+      "run", "Run a scene file of any type (default: the built-in small dense biaxial test)");
+  add_scene_options(run, run_args);
+  auto* biaxial = app.add_subcommand(
+      "biaxial", "Drained biaxial test (thesis 4.1): preparation, then constant axial strain rate");
+  add_scene_options(biaxial, biaxial_args);
+  auto* tilt = app.add_subcommand(
+      "tilt", "Gravity tilt test (thesis 5.1), rigid box (rbc) or periodic in x (pbc)");
+  add_scene_options(tilt, tilt_args);
 
   auto* verify =
       app.add_subcommand("verify", "Run the verification cases and print error against run time");
@@ -138,7 +197,9 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
   try {
-    if (*run) return cmd_run(scene, sets, out, resume, print, quiet, run_threads);
+    if (*run) return cmd_scene("", run_args);
+    if (*biaxial) return cmd_scene("biaxial", biaxial_args);
+    if (*tilt) return cmd_scene("tilt", tilt_args);
     if (*verify) return cmd_verify(cases, csv);
     if (*bench) {
       if (bo.grains <= 0 || bo.steps <= 0 || bo.threads <= 0)

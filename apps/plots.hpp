@@ -2,11 +2,17 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace mesogran::app {
 
 struct PlotSpec {
+  PlotSpec(std::string png_, std::string title_, std::string x_, std::vector<std::string> y_,
+           std::string xlabel_, std::string ylabel_, std::string where = "", double value = 0)
+      : png(std::move(png_)), title(std::move(title_)), x(std::move(x_)), y(std::move(y_)),
+        xlabel(std::move(xlabel_)), ylabel(std::move(ylabel_)), where_column(std::move(where)),
+        where_value(value) {}
   std::string png; // file name in DIR/plots
   std::string title;
   std::string x;              // column name
@@ -14,6 +20,8 @@ struct PlotSpec {
   std::string xlabel, ylabel;
   std::string where_column; // optional: plot only rows where this column equals where_value
   double where_value = 0;
+  std::vector<std::string> xs; // optional: x column of each series (q-p paths), else x
+  bool log_y = false;
 };
 
 // Writes DIR/plots/plots.gp and runs gnuplot; returns false (with a warning) if gnuplot fails.

@@ -7,6 +7,16 @@ namespace mesogran::dem {
 
 namespace {
 
+// Growth with fixed walls cannot equalise the walls of an elongated box: it aims at the mean
+// wall stress; the servo phases that follow bring every wall to the pressure.
+bool mean_at_pressure(const Simulation& sim, const PreparationSpec& spec) {
+  double mean = 0;
+  for (const Wall& w : sim.walls)
+    mean += w.stress;
+  mean /= static_cast<double>(std::max<std::size_t>(1, sim.walls.size()));
+  return std::fabs(mean - spec.pressure) < spec.pressure_tolerance * spec.pressure;
+}
+
 bool walls_at_pressure(const Simulation& sim, const PreparationSpec& spec) {
   for (const Wall& w : sim.walls)
     if (std::fabs(w.stress - spec.pressure) >= spec.pressure_tolerance * spec.pressure)
@@ -100,11 +110,11 @@ bool advance_preparation(Simulation& sim, const PreparationSpec& spec, Preparati
   sim.max_energy_error = energy_check;
   ++st.steps;
   ++st.phase_steps;
-  const bool measured = sim.measured_step == sim.step;
+  const bool measured = sim.last_step_measured();
 
   switch (st.phase) {
   case PrepPhase::kGrow:
-    if (measured && in_equilibrium(sim, spec) && walls_at_pressure(sim, spec)) {
+    if (measured && in_equilibrium(sim, spec) && mean_at_pressure(sim, spec)) {
       sim.update_timestep();
       sim.reset_energy();
       for (Wall& w : sim.walls) {

@@ -91,8 +91,10 @@ public:
   // Starts the energy balance from the current state.
   void reset_energy();
 
-  // Step of the last measured diagnostics.
+  // Step of the last measured diagnostics (the step's index before it advanced).
   long measured_step = -1;
+  // True when the step just taken measured its diagnostics (unbalanced force, contacts).
+  bool last_step_measured() const { return measured_step == step - 1; }
   // Unbalanced force (2.30) of the last measured step.
   double unbalanced_force() const;
   // Extent of the domain along an axis: periodic cell, or distance between opposite walls.

@@ -14,19 +14,24 @@ using dealii::Patterns::Double;
 using dealii::Patterns::Integer;
 using dealii::Patterns::Selection;
 
-void declare_sample(dealii::ParameterHandler& ph) {
+void declare_sample(dealii::ParameterHandler& ph, const SampleDefaults& d) {
   ph.enter_subsection("Sample");
-  ph.declare_entry("Number of grains", "400", Integer(1), "Grains in the random cloud [-]");
-  ph.declare_entry("Mean radius", "4e-3", Double(), "Mean grain radius [m] (S2: 4e-3)");
-  ph.declare_entry("Size ratio", "2", Double(), "Dmax/Dmin, radii uniform in between [-] (S2: 2)");
-  ph.declare_entry("Aspect ratio", "1.5", Double(),
-                   "Box height / width of the initial cloud [-] (S2: 1.5)");
-  ph.declare_entry("Density", "24000", Double(), "Grain density [kg/m^3] (S2: 24000)");
+  ph.declare_entry("Number of grains", d.count, Integer(1), "Grains in the random cloud [-]");
+  ph.declare_entry("Mean radius", d.mean_radius, Double(),
+                   "Mean grain radius after preparation (radius growth aims at it) [m] (S2: "
+                   "4e-3, rbc: 1.5e-2, pbc: 5.4e-3)");
+  ph.declare_entry("Size ratio", d.size_ratio, Double(),
+                   "Dmax/Dmin, radii uniform in between [-] (S2: 2, rbc/pbc: 1.98)");
+  ph.declare_entry("Aspect ratio", d.aspect, Double(),
+                   "Box height / width of the initial cloud [-] (S2: 1.5, rbc: 0.14)");
+  ph.declare_entry("Density", d.density, Double(),
+                   "Grain density [kg/m^3] (S2: 24000, rbc/pbc: 3000)");
   ph.declare_entry("Mass model", "sphere", Selection("sphere|disc"),
                    "sphere: quasi-2D spheres, m = 4/3 pi r^3 rho, J = 2/5 m r^2; disc: m = pi r^2 "
                    "t rho, J = 1/2 m r^2");
-  ph.declare_entry("Thickness", "0.04", Double(),
-                   "Out-of-plane thickness for stresses (and disc mass) [m] (S2: 0.04)");
+  ph.declare_entry("Thickness", d.thickness, Double(),
+                   "Out-of-plane thickness for stresses (and disc mass) [m] (S2: 0.04, rbc/pbc: "
+                   "one Dmax)");
   ph.declare_entry("Seed", "1", Integer(0), "Random seed of the cloud [-]");
   ph.declare_entry("Grain file", "", Anything(),
                    "Optional CSV of grains x,y,r [m]; replaces the random cloud");
@@ -100,7 +105,8 @@ void read_grain_file(const std::string& path, double density, dem::MassModel mod
   if (g.size() == 0) throw InputError("no grain in the file", path);
 }
 
-dem::Box build_sample(const SceneParameters& prm, dem::Simulation& sim) {
+dem::Box build_sample(const SceneParameters& prm, dem::Simulation& sim,
+                      double expected_porosity) {
   const double density = prm.positive("Sample/Density");
   const double thickness = prm.positive("Sample/Thickness");
   const auto model =
@@ -153,7 +159,8 @@ dem::Box build_sample(const SceneParameters& prm, dem::Simulation& sim) {
     spec.mass_model = model;
     spec.thickness = thickness;
     spec.seed = static_cast<std::uint64_t>(prm.get_integer("Sample/Seed"));
-    box = dem::make_cloud(sim, spec);
+    box = expected_porosity > 0 ? dem::make_growth_cloud(sim, spec, expected_porosity)
+                                : dem::make_cloud(sim, spec);
   }
   dem::add_box_walls(sim, box, 0.0);
   return box;

@@ -9,14 +9,25 @@
 
 namespace mesogran::app {
 
-void declare_sample(dealii::ParameterHandler& ph);
+// Defaults of the Sample section, per scene (the small default of each scene).
+struct SampleDefaults {
+  const char* count = "400";
+  const char* mean_radius = "4e-3";
+  const char* size_ratio = "2";
+  const char* aspect = "1.5";
+  const char* density = "24000";
+  const char* thickness = "0.04";
+};
+void declare_sample(dealii::ParameterHandler& ph, const SampleDefaults& d = {});
 void declare_contact(dealii::ParameterHandler& ph);
 void declare_time(dealii::ParameterHandler& ph);
 void declare_output(dealii::ParameterHandler& ph);
 
 // Grains from Sample (random cloud or grain file), contact law and time settings; box walls
-// around the sample. Validates every value; throws InputError naming file, line and key.
-dem::Box build_sample(const SceneParameters& prm, dem::Simulation& sim);
+// around the sample. With expected_porosity > 0 the cloud starts shrunk for radius growth
+// (dem::make_growth_cloud). Validates every value; throws InputError naming file, line and key.
+dem::Box build_sample(const SceneParameters& prm, dem::Simulation& sim,
+                      double expected_porosity = 0);
 void apply_contact(const SceneParameters& prm, dem::Simulation& sim);
 void apply_time(const SceneParameters& prm, dem::Simulation& sim);
 

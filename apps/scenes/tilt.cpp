@@ -1,0 +1,450 @@
+#include "apps/scenes/tilt.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "analysis/grain_stress.hpp"
+#include "analysis/slope.hpp"
+#include "apps/scenes/common.hpp"
+#include "dem/contacts.hpp"
+#include "dem/error.hpp"
+
+namespace mesogran::app {
+
+using dealii::Patterns::Double;
+using dealii::Patterns::Integer;
+
+constexpr int kLayers = 5;
+
+void declare_tilt(dealii::ParameterHandler& ph) {
+  ph.declare_entry("Scene", "tilt", dealii::Patterns::Selection("tilt"),
+                   "Scene type; mandatory in a scene file", true);
+  SampleDefaults d; // the small dense pbc default
+  d.count = "400";
+  d.mean_radius = "5.4e-3";
+  d.size_ratio = "1.98";
+  d.aspect = "0.96";
+  d.density = "3000";
+  d.thickness = "0.01435";
+  declare_sample(ph, d);
+  declare_contact(ph);
+  declare_time(ph);
+  declare_preparation(ph, false, "0.3", "1e-4"); // small default: a faster deposition
+  ph.enter_subsection("Tilt");
+  ph.declare_entry("Boundary", "pbc", dealii::Patterns::Selection("rbc|pbc"),
+                   "rbc: rigid box prepared by radius growth (§5.1.1); pbc: periodic in x, "
+                   "prepared by gravity deposition (§5.1.3); the growth entries of Preparation "
+                   "apply to rbc only");
+  ph.declare_entry("Gravity", "9.81", Double(0), "Magnitude of gravity [m/s^2]");
+  ph.declare_entry("Tilt rate", "5", Double(0),
+                   "Angular velocity of the gravity vector [deg/s] (thesis: rbc 0.18, pbc 0.5; "
+                   "the small default's 5 keeps I below 1e-5 up to 20 deg)");
+  ph.declare_entry("Final angle", "40", Double(0, 89),
+                   "The test ends at this slope angle [deg] (rbc 50, pbc 40)");
+  ph.declare_entry("Box width", "0.4", Double(0),
+                   "pbc: width of the periodic cell, the cloud is spread over it (thesis 1.25); "
+                   "0: the cloud's own width [m]");
+  ph.declare_entry("Box height", "0.45", Double(0),
+                   "pbc: height of the box the cloud is poured from (thesis 1.20); 0: the "
+                   "cloud's own height [m]");
+  ph.declare_entry("Top wall lift", "5", Double(0),
+                   "rbc: the top wall is lifted by this many mean radii (§5.1.2) [-]");
+  ph.declare_entry("Lift speed", "0.05", Double(0),
+                   "rbc: speed of the top wall while the unbalanced force is below the "
+                   "tolerance (it waits otherwise) [m/s]");
+  ph.declare_entry("Unbalanced force tolerance", "1e-4", Double(0),
+                   "Settling under gravity and the lift go on while the unbalanced force "
+                   "(2.30) is below this (thesis 1e-5) [-]");
+  ph.declare_entry("Settle steps", "20000", Integer(0),
+                   "rbc: at least this many steps under gravity before the lift [-]");
+  ph.declare_entry("Maximum settle steps", "2000000", Integer(1),
+                   "Give up waiting for the unbalanced force after this many steps [-]");
+  ph.declare_entry("Fix tolerance", "0.02", Double(0),
+                   "Grains within this fraction of their radius of the bottom wall are fixed "
+                   "[-]");
+  ph.declare_entry("Inertial threshold", "1e-3", Double(0),
+                   "The quasi-static regime ends when the inertial number (5.1, 5.2) exceeds "
+                   "this [-] (thesis 1e-3)");
+  ph.declare_entry("Transition rows", "5", Integer(1),
+                   "... for this many consecutive timeseries rows [-]");
+  ph.leave_subsection();
+  declare_output(ph);
+}
+
+namespace {
+
+std::vector<std::string> columns() {
+  std::vector<std::string> c = {"step",
+                                "time",
+                                "phase",
+                                "slope_angle_deg",
+                                "kinetic_energy",
+                                "elastic_energy",
+                                "plastic_dissipation",
+                                "damping_dissipation",
+                                "external_work",
+                                "energy_residual",
+                                "unbalanced_force",
+                                "n_contacts",
+                                "coordination",
+                                "packing_height",
+                                "porosity_phi80",
+                                "v_surface",
+                                "v_bottom",
+                                "pressure_5_1",
+                                "shear_rate_5_2",
+                                "inertial_number",
+                                "top_wall_force",
+                                "dt"};
+  for (int k = 1; k <= kLayers; ++k) {
+    c.push_back("q_layer" + std::to_string(k));
+    c.push_back("p_layer" + std::to_string(k));
+  }
+  return c;
+}
+
+enum Phase { kPrepare = 0, kSettle = 1, kLift = 2, kTilt = 3 };
+
+struct Geometry {
+  double x0, x1, bottom;
+};
+
+Geometry geometry(const dem::Simulation& sim) {
+  Geometry g{0, 0, 0};
+  for (const auto& w : sim.walls) {
+    if (w.name == "bottom") g.bottom = w.position;
+    if (w.name == "left") g.x0 = w.position;
+    if (w.name == "right") g.x1 = w.position;
+  }
+  if (sim.cell.periodic_x) g.x0 = 0, g.x1 = sim.cell.width(0);
+  return g;
+}
+
+// Fixes the grains touching the bottom wall to it (§5.1.2): all DOFs blocked, at rest.
+long fix_bottom_grains(dem::Simulation& sim, double tolerance) {
+  const double bottom = geometry(sim).bottom;
+  long n = 0;
+  auto& g = sim.grains;
+  for (std::size_t i = 0; i < g.size(); ++i)
+    if (g.y[i] - g.r[i] - bottom < tolerance * g.r[i]) {
+      g.blocked[i] = dem::kBlockAll;
+      g.vx[i] = g.vy[i] = g.w[i] = 0;
+      ++n;
+    }
+  return n;
+}
+
+} // namespace
+
+int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  dem::Simulation sim;
+  const bool periodic = prm.get("Tilt/Boundary") == "pbc";
+  const double density = prm.positive("Sample/Density");
+  const auto model =
+      prm.get("Sample/Mass model") == "disc" ? dem::MassModel::kDisc : dem::MassModel::kSphere;
+  build_sample(prm, sim, periodic ? 0.0 : prm.get_double("Preparation/Expected porosity"));
+  apply_contact(prm, sim);
+  apply_time(prm, sim);
+  const double deg = M_PI / 180;
+  const double gmag = prm.positive("Tilt/Gravity");
+  const double rate = prm.positive("Tilt/Tilt rate") * deg;
+  const double final_angle = prm.positive("Tilt/Final angle") * deg;
+  const double lift = prm.positive("Tilt/Top wall lift", true);
+  const double lift_speed = prm.positive("Tilt/Lift speed");
+  const double ufb_tol = prm.positive("Tilt/Unbalanced force tolerance");
+  const long settle_min = prm.get_integer("Tilt/Settle steps");
+  const long settle_max = prm.get_integer("Tilt/Maximum settle steps");
+  const double fix_tol = prm.positive("Tilt/Fix tolerance", true);
+  const double threshold = prm.positive("Tilt/Inertial threshold");
+  const long transition_rows = prm.get_integer("Tilt/Transition rows");
+  const long ts_every = prm.get_integer("Output/Timeseries interval");
+  const double prep_damping = prm.get_double("Preparation/Local damping");
+  dem::PreparationSpec spec = preparation_spec(prm, periodic, density, model);
+  if (periodic) {
+    // The cloud is spread over the cell width and poured from the box height (§5.1.3).
+    const double W = prm.positive("Tilt/Box width", true), Hb = prm.positive("Tilt/Box height", true);
+    const Geometry g0{sim.walls[0].position, sim.walls[1].position, sim.walls[2].position};
+    const double sx = W > 0 ? W / (g0.x1 - g0.x0) : 1.0;
+    const double sy = Hb > 0 ? Hb / (sim.walls[3].position - g0.bottom) : 1.0;
+    if (sx < 1 || sy < 1)
+      throw prm.invalid(sx < 1 ? "Tilt/Box width" : "Tilt/Box height",
+                        "the cloud of this many grains needs a larger box");
+    for (std::size_t i = 0; i < sim.grains.size(); ++i) {
+      sim.grains.x[i] = g0.x0 + sx * (sim.grains.x[i] - g0.x0);
+      sim.grains.y[i] = g0.bottom + sy * (sim.grains.y[i] - g0.bottom);
+    }
+    const double top = g0.bottom + sy * (sim.walls[3].position - g0.bottom);
+    sim.walls.erase(sim.walls.begin(), sim.walls.begin() + 2); // left, right
+    sim.walls[1].position = top;
+    sim.cell.periodic_x = true;
+    sim.cell.h << sx * (g0.x1 - g0.x0), 0.0, 0.0, top - g0.bottom;
+    sim.cell.origin = Eigen::Vector2d(g0.x0, g0.bottom);
+    sim.gravity.magnitude = gmag;
+    spec.porosity = [](const dem::Simulation& s) {
+      const Geometry g = geometry(s);
+      const auto fs = analysis::free_surface(s, g.bottom, g.x0, g.x1);
+      return analysis::strip_porosity(s, g.x0, g.x1, g.bottom, g.bottom + 0.8 * fs.height);
+    };
+  } else {
+    for (auto& w : sim.walls) {
+      w.max_speed = prm.positive("Preparation/Wall max speed");
+      w.servo_gain = prm.positive("Preparation/Servo gain");
+    }
+  }
+  const double test_friction = sim.law.friction, test_damping = sim.local_damping;
+  sim.local_damping = prep_damping;
+  sim.threads = std::max(1, opt.threads);
+  sim.initialize(prm.positive("Sample/Overlap tolerance", true));
+
+  io::SceneState scene{{"phase", kPrepare}, {"phase_steps", 0},       {"top_target", 0},
+                       {"layer_y0", 0},     {"layer_y1", 0},          {"transition_deg", -1},
+                       {"above_rows", 0},   {"above_since_deg", -1},  {"fixed", 0},
+                       {"porosity_start", 0}};
+  const auto cols = columns();
+  SceneRun run(prm, opt, sim, scene, cols);
+  run.start_preparation(spec);
+  scene.emplace("dmean", mean_diameter(sim.grains)); // final after the preparation
+  const int top = sim.wall_index("top");
+
+  auto measures = [&](int phase) {
+    const Geometry g = geometry(sim);
+    const auto fs = analysis::free_surface(sim, g.bottom, g.x0, g.x1);
+    const double phi80 =
+        analysis::strip_porosity(sim, g.x0, g.x1, g.bottom, g.bottom + 0.8 * fs.height); // (5.4)
+    const auto in = analysis::slope_inertial_number(fs, phi80, density, gmag, scene["dmean"]);
+    const auto contacts = dem::active_contacts(sim);
+    const auto moments = analysis::grain_stress_moments(sim, contacts);
+    const double ly0 = scene["layer_y1"] > 0 ? scene["layer_y0"] : g.bottom;
+    const double ly1 = scene["layer_y1"] > 0 ? scene["layer_y1"] : g.bottom + fs.height;
+    const auto layers = analysis::layer_stresses(sim, moments, ly0, ly1, g.x1 - g.x0, kLayers);
+    const auto& e = sim.energy;
+    std::vector<double> r = {static_cast<double>(sim.step),
+                             sim.time,
+                             static_cast<double>(phase),
+                             sim.gravity.angle / deg,
+                             e.kinetic,
+                             e.elastic,
+                             e.plastic,
+                             e.damping,
+                             e.external_work(),
+                             e.residual(),
+                             sim.unbalanced_force(),
+                             static_cast<double>(sim.forces.contacts + sim.forces.wall_contacts),
+                             sim.coordination(),
+                             fs.height,
+                             phi80,
+                             fs.v_surface,
+                             fs.v_bottom,
+                             in.pressure,
+                             in.shear_rate,
+                             in.value,
+                             top >= 0 ? sim.walls[static_cast<std::size_t>(top)].force_normal : 0.0,
+                             sim.dt};
+    for (int k = kLayers - 1; k >= 0; --k) { // layer 1 is the top one, as in thesis Fig. 5.7
+      const auto inv = analysis::invariants(layers[static_cast<std::size_t>(k)].sigma);
+      r.push_back(inv.q);
+      r.push_back(inv.p);
+    }
+    return r;
+  };
+
+  auto enter = [&](Phase p) {
+    scene["phase"] = p;
+    scene["phase_steps"] = 0;
+  };
+  auto start_gravity = [&] { // after the preparation: §5.1.2 steps (b) and (c)
+    scene["dmean"] = mean_diameter(sim.grains);
+    sim.law.friction = test_friction;
+    sim.local_damping = test_damping;
+    sim.gravity.magnitude = gmag;
+    sim.gravity.angle = 0;
+    for (auto& w : sim.walls) {
+      w.control = dem::WallControl::kFixed;
+      w.velocity = 0;
+    }
+    scene["fixed"] = static_cast<double>(fix_bottom_grains(sim, fix_tol));
+    std::fprintf(stderr, "gravity on, %.0f grains fixed to the bottom\n", scene["fixed"]);
+    if (periodic || top < 0) {
+      enter(kTilt);
+    } else {
+      scene["top_target"] = sim.walls[static_cast<std::size_t>(top)].position + lift * 0.5 * scene["dmean"];
+      enter(kSettle);
+    }
+  };
+  auto start_tilt = [&] {
+    const Geometry g = geometry(sim);
+    const auto fs = analysis::free_surface(sim, g.bottom, g.x0, g.x1);
+    double fixed_top = g.bottom;
+    for (std::size_t i = 0; i < sim.grains.size(); ++i)
+      if (sim.grains.blocked[i] == dem::kBlockAll)
+        fixed_top = std::max(fixed_top, sim.grains.y[i] + sim.grains.r[i]);
+    // Five layers of equal thickness between the fixed grains and the free surface, fixed in
+    // space for the whole tilt (thesis Fig. 5.7a).
+    scene["layer_y0"] = fixed_top;
+    scene["layer_y1"] = g.bottom + fs.height;
+    scene["porosity_start"] =
+        analysis::strip_porosity(sim, g.x0, g.x1, g.bottom, g.bottom + 0.8 * fs.height);
+    sim.gravity.rate = rate;
+    sim.gravity.angle_max = final_angle;
+    sim.update_timestep();
+    sim.reset_energy(); // the balance is reported over the tilt
+    run.snapshot();
+    std::fprintf(stderr, "tilting at %.3g deg/s to %.1f deg; packing height %.4f m, phi80 %.4f\n",
+                 rate / deg, final_angle / deg, fs.height, scene["porosity_start"]);
+  };
+  if (!run.resumed()) {
+    if (run.load_sample(periodic ? "periodic-x" : "a wall box")) {
+      sim.initialize(1.0);
+      start_gravity();
+      if (scene["phase"] == kTilt) start_tilt();
+    } else {
+      run.snapshot();
+    }
+  }
+
+  auto step = [&]() -> bool {
+    const int phase = static_cast<int>(scene["phase"]);
+    if (phase == kPrepare) {
+      if (run.advance_preparation()) {
+        start_gravity();
+        if (scene["phase"] == kTilt) start_tilt();
+      }
+      if (sim.step % ts_every == 0) run.row(measures(kPrepare));
+      return true;
+    }
+    if (phase == kTilt && sim.gravity.angle >= final_angle) return false;
+    const bool measured = (sim.step + 1) % ts_every == 0;
+    if (phase == kLift) { // lift only while the packing stays in equilibrium (§5.1.2)
+      auto& w = sim.walls[static_cast<std::size_t>(top)];
+      const bool calm = sim.unbalanced_force() < ufb_tol;
+      w.control = dem::WallControl::kVelocity;
+      w.velocity = calm ? std::min(lift_speed, (scene["top_target"] - w.position) / sim.dt) : 0.0;
+    }
+    sim.advance(measured);
+    scene["phase_steps"] += 1;
+    if (phase == kSettle && sim.last_step_measured() &&
+        ((scene["phase_steps"] >= static_cast<double>(settle_min) &&
+          sim.unbalanced_force() < ufb_tol) ||
+         scene["phase_steps"] >= static_cast<double>(settle_max)))
+      enter(kLift);
+    if (phase == kLift) {
+      auto& w = sim.walls[static_cast<std::size_t>(top)];
+      const bool there = w.position >= scene["top_target"] - 1e-12;
+      if ((there && sim.last_step_measured() && sim.unbalanced_force() < ufb_tol) ||
+          scene["phase_steps"] >= static_cast<double>(settle_max)) {
+        w.control = dem::WallControl::kFixed;
+        w.velocity = 0;
+        enter(kTilt);
+        start_tilt();
+      }
+    }
+    if (sim.step % ts_every == 0) {
+      const auto r = measures(phase);
+      run.row(r);
+      if (phase == kTilt && scene["transition_deg"] < 0) {
+        if (r[19] > threshold) {
+          if (scene["above_rows"] == 0) scene["above_since_deg"] = r[3];
+          scene["above_rows"] += 1;
+          if (scene["above_rows"] >= static_cast<double>(transition_rows)) {
+            scene["transition_deg"] = scene["above_since_deg"];
+            std::fprintf(stderr, "\ninertial transition: I > %.1e from %.2f deg\n", threshold,
+                         scene["transition_deg"]);
+          }
+        } else {
+          scene["above_rows"] = 0;
+        }
+      }
+    }
+    return true;
+  };
+  auto fraction = [&] {
+    return scene["phase"] == kTilt ? sim.gravity.angle / final_angle : 0.0;
+  };
+  auto phase_label = [&]() -> std::string {
+    switch (static_cast<int>(scene["phase"])) {
+    case kPrepare:
+      return dem::phase_name(run.preparation().phase);
+    case kSettle:
+      return "settling";
+    case kLift:
+      return "lift";
+    default:
+      return "tilt";
+    }
+  };
+  const int rc = run.loop(step, fraction, phase_label);
+  if (rc != 0) return rc;
+
+  const auto last = measures(kTilt);
+  nlohmann::json s;
+  s["scene"] = "tilt";
+  s["boundary"] = periodic ? "pbc" : "rbc";
+  s["grains"] = sim.grains.size();
+  s["fixed_grains"] = scene["fixed"];
+  s["mean_radius"] = 0.5 * scene["dmean"];
+  s["porosity_phi80_start"] = scene["porosity_start"];
+  s["porosity_phi80_end"] = last[14];
+  s["transition_angle_deg"] = scene["transition_deg"] >= 0 ? nlohmann::json(scene["transition_deg"])
+                                                           : nlohmann::json(nullptr);
+  s["inertial_threshold"] = threshold;
+  s["final_angle_deg"] = sim.gravity.angle / deg;
+  s["steps"] = sim.step;
+  s["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  io::write_atomically(run.file("summary.json"), s.dump(2) + "\n");
+  if (scene["transition_deg"] >= 0)
+    std::fprintf(stderr, "inertial transition at %.2f deg (I > %.1e)\n", scene["transition_deg"],
+                 threshold);
+  else
+    std::fprintf(stderr, "no inertial transition up to %.1f deg (I <= %.1e)\n",
+                 sim.gravity.angle / deg, threshold);
+
+  std::vector<std::string> qs, ps, qp_titles;
+  for (int k = 1; k <= kLayers; ++k) {
+    qs.push_back("q_layer" + std::to_string(k));
+    ps.push_back("p_layer" + std::to_string(k));
+  }
+  PlotSpec inertial{"inertial_number.png", "Inertial number (5.1, 5.2; thesis Fig. 5.5)",
+                    "slope_angle_deg",     {"inertial_number"},
+                    "slope angle [deg]",   "I [-]",
+                    "phase",               kTilt};
+  inertial.log_y = true;
+  PlotSpec qp{"layer_q_p.png", "Layer q-p paths (5.3; thesis Fig. 5.7, layer 1 on top)",
+              "p_layer1",      qs,
+              "p [Pa]",        "q [Pa]",
+              "phase",         kTilt};
+  qp.xs = ps;
+  run.complete({inertial,
+                {"kinetic_energy.png",
+                 "Kinetic energy (thesis Fig. 5.15)",
+                 "slope_angle_deg",
+                 {"kinetic_energy"},
+                 "slope angle [deg]",
+                 "energy [J]",
+                 "phase",
+                 kTilt},
+                {"energies.png",
+                 "Energies since the start of the tilt",
+                 "slope_angle_deg",
+                 {"kinetic_energy", "elastic_energy", "plastic_dissipation", "damping_dissipation",
+                  "external_work", "energy_residual"},
+                 "slope angle [deg]",
+                 "energy [J]",
+                 "phase",
+                 kTilt},
+                {"porosity_phi80.png",
+                 "phi_80 porosity (5.4; thesis Fig. 5.10)",
+                 "slope_angle_deg",
+                 {"porosity_phi80"},
+                 "slope angle [deg]",
+                 "porosity [-]",
+                 "phase",
+                 kTilt},
+                qp});
+  return 0;
+}
+
+} // namespace mesogran::app
