@@ -95,8 +95,8 @@ int cmd_scene(std::string kind, const SceneArgs& a) {
     if (kind.empty()) kind = in_file;
     if (kind.empty()) throw InputError("the mandatory entry is missing", file, 0, "Scene");
     if (!in_file.empty() && in_file != kind)
-      throw InputError("this file describes a '" + in_file + "' scene, not '" + kind + "'", file,
-                       0, "Scene");
+      throw InputError("this file describes a '" + in_file + "' scene, not '" + kind + "'", file, 0,
+                       "Scene");
   }
   if (kind.empty()) kind = "biaxial";
   const auto it = scene_kinds().find(kind);

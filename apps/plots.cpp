@@ -23,7 +23,8 @@ bool draw_plots(const std::string& dir, const std::string& csv,
   for (const PlotSpec& p : plots) {
     gp << "set output '" << (fs::path(dir) / "plots" / p.png).string() << "'\n"
        << "set title '" << p.title << "'\nset xlabel '" << p.xlabel << "'\nset ylabel '" << p.ylabel
-       << "'\n" << (p.log_y ? "set logscale y\n" : "unset logscale y\n") << "plot ";
+       << "'\n"
+       << (p.log_y ? "set logscale y\n" : "unset logscale y\n") << "plot ";
     for (std::size_t k = 0; k < p.y.size(); ++k) {
       const int cx = col(k < p.xs.size() ? p.xs[k] : p.x), cy = col(p.y[k]);
       std::string ycol = "$" + std::to_string(cy);

@@ -53,8 +53,28 @@ add_test(NAME cli.blow_up_message COMMAND mesogran run --quiet --out ${CMAKE_CUR
          --set "Time/Timestep fraction=10" --set "Time/Allow unstable=true")
 set_tests_properties(cli.blow_up_message PROPERTIES PASS_REGULAR_EXPRESSION "numerical blow-up at step")
 
-# The shipped scene file parses and matches the built-in defaults.
-add_test(NAME cli.scene_file COMMAND mesogran run ${PROJECT_SOURCE_DIR}/scenes/compression.prm --quiet
-         --out ${CMAKE_CURRENT_BINARY_DIR}/cli_scene_file --set "Loading/Final axial strain=0.01" --set "Output/Plots=false")
+# Every shipped scene file parses (effective parameters printed without running).
+file(GLOB scene_files ${PROJECT_SOURCE_DIR}/scenes/*.prm)
+foreach(f ${scene_files})
+  get_filename_component(n ${f} NAME_WE)
+  add_test(NAME scene_file.${n} COMMAND mesogran run ${f} --print-parameters)
+  set_tests_properties(scene_file.${n} PROPERTIES PASS_REGULAR_EXPRESSION "set Scene")
+endforeach()
+# Thesis behaviour of the small biaxial defaults (dense / loose, in parallel), then the
+# comparison of their critical states and the --sample reuse.
+foreach(kind dense loose)
+  add_test(NAME scene.biaxial_${kind} COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
+           -DKIND=${kind} -DSCENES=${PROJECT_SOURCE_DIR}/scenes
+           -DWORK=${CMAKE_CURRENT_BINARY_DIR}/scene_biaxial -P ${CMAKE_CURRENT_SOURCE_DIR}/scene_biaxial.cmake)
+  set_tests_properties(scene.biaxial_${kind} PROPERTIES FIXTURES_SETUP biaxial_${kind})
+endforeach()
+add_test(NAME scene.biaxial_critical_state COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
+         -DSCENES=${PROJECT_SOURCE_DIR}/scenes -DWORK=${CMAKE_CURRENT_BINARY_DIR}/scene_biaxial
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/scene_critical_state.cmake)
+set_tests_properties(scene.biaxial_critical_state PROPERTIES FIXTURES_REQUIRED "biaxial_dense;biaxial_loose")
+# The small pbc tilt default: columns, plots and the detected inertial transition.
+add_test(NAME scene.tilt_pbc COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
+         -DSCENES=${PROJECT_SOURCE_DIR}/scenes -DWORK=${CMAKE_CURRENT_BINARY_DIR}/scene_tilt
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/scene_tilt.cmake)
 add_test(NAME cli.bench COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
          -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_bench.cmake)

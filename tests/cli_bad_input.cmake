@@ -19,25 +19,25 @@ function(expect_error name content pattern)
   set(failures "${failures}" PARENT_SCOPE)
 endfunction()
 
-expect_error(unknown_key "set Scene = compression\nsubsection Sample\n  set Radius of grains = 1\nend\n"
+expect_error(unknown_key "set Scene = biaxial\nsubsection Sample\n  set Radius of grains = 1\nend\n"
              "unknown_key.prm:3: 'Radius of grains'")
-expect_error(negative_radius "set Scene = compression\nsubsection Sample\n  set Number of grains = 50\n  set Mean radius = -4e-3\nend\n"
+expect_error(negative_radius "set Scene = biaxial\nsubsection Sample\n  set Number of grains = 50\n  set Mean radius = -4e-3\nend\n"
              "negative_radius.prm:4: 'Sample/Mean radius': must be > 0")
-expect_error(negative_stiffness "set Scene = compression\nsubsection Contact\n  set Young modulus = -356e6\nend\n"
+expect_error(negative_stiffness "set Scene = biaxial\nsubsection Contact\n  set Young modulus = -356e6\nend\n"
              "negative_stiffness.prm:3: 'Contact/Young modulus': must be > 0")
-expect_error(missing_value "set Scene = compression\nsubsection Sample\n  set Density =\nend\n"
+expect_error(missing_value "set Scene = biaxial\nsubsection Sample\n  set Density =\nend\n"
              "missing_value.prm:3: 'Density'")
 expect_error(missing_key "subsection Sample\n  set Density = 2600\nend\n"
              "missing_key.prm: .*Scene")
-expect_error(zero_box "set Scene = compression\nsubsection Sample\n  set Aspect ratio = 0\nend\n"
+expect_error(zero_box "set Scene = biaxial\nsubsection Sample\n  set Aspect ratio = 0\nend\n"
              "zero_box.prm:3: 'Sample/Aspect ratio': must be > 0")
 file(WRITE ${WORK}/overlap.csv "x,y,r\n0,0,1e-3\n1.5e-3,0,1e-3\n")
-expect_error(overlap "set Scene = compression\nsubsection Sample\n  set Grain file = ${WORK}/overlap.csv\nend\n"
+expect_error(overlap "set Scene = biaxial\nsubsection Sample\n  set Grain file = ${WORK}/overlap.csv\nend\n"
              "overlap.csv:3: 'Grain file': grains on lines 2 and 3 overlap")
 file(WRITE ${WORK}/negative.csv "0,0,1e-3\n5e-3,0,-1e-3\n")
-expect_error(negative_grain "set Scene = compression\nsubsection Sample\n  set Grain file = ${WORK}/negative.csv\nend\n"
+expect_error(negative_grain "set Scene = biaxial\nsubsection Sample\n  set Grain file = ${WORK}/negative.csv\nend\n"
              "negative.csv:2: 'r': radius must be positive")
-expect_error(unstable "set Scene = compression\nsubsection Time\n  set Timestep fraction = 3\nend\n"
+expect_error(unstable "set Scene = biaxial\nsubsection Time\n  set Timestep fraction = 3\nend\n"
              "unstable.prm:3: 'Time/Timestep fraction': above 1 exceeds the stable limit")
 
 # A --set naming an undeclared entry.

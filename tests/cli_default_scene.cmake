@@ -1,11 +1,12 @@
 # The default scene writes every promised output and marks itself complete.
 file(REMOVE_RECURSE ${WORK})
-execute_process(COMMAND ${MESOGRAN} run --quiet --out ${WORK} RESULT_VARIABLE rc ERROR_VARIABLE err)
+execute_process(COMMAND ${MESOGRAN} run --quiet --out ${WORK} --set "Sample/Number of grains=400"
+                --set "Loading/Final axial strain=0.05" RESULT_VARIABLE rc ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "default scene failed (${rc}): ${err}")
 endif()
 foreach(f status parameters.prm timeseries.csv snapshots.xdmf checkpoint.h5 snapshots/snap_000000.h5
-          plots/q_axial_strain.png plots/volumetric_strain.png plots/energies.png)
+          plots/q_axial_strain.png plots/volumetric_strain.png plots/energies.png summary.json sample.h5)
   if(NOT EXISTS ${WORK}/${f})
     message(FATAL_ERROR "missing output ${f}")
   endif()

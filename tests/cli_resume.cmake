@@ -1,7 +1,8 @@
 # SIGINT writes a checkpoint and exits with code 3; --resume then finishes the run with a
 # timeseries identical to the uninterrupted run's.
 file(REMOVE_RECURSE ${WORK})
-set(args --quiet --set "Output/Plots=false" --set "Loading/Final axial strain=0.3")
+# 400 grains: the uninterrupted run takes ~6 s, so SIGINT at 1.5 s lands mid-run (preparation).
+set(args --quiet --set "Output/Plots=false" --set "Sample/Number of grains=400" --set "Loading/Final axial strain=0.1")
 execute_process(COMMAND ${MESOGRAN} run ${args} --out ${WORK}/full RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "uninterrupted run failed: ${rc}")

@@ -19,7 +19,7 @@ void declare_biaxial(dealii::ParameterHandler& ph) {
   ph.declare_entry("Scene", "biaxial", dealii::Patterns::Selection("biaxial"),
                    "Scene type; mandatory in a scene file", true);
   SampleDefaults d;
-  d.count = "1600"; // the small dense S2 default: 30 s on one core
+  d.count = "3200"; // the small dense S2 default: ~1 min on one core
   declare_sample(ph, d);
   declare_contact(ph);
   declare_time(ph);
@@ -45,13 +45,29 @@ void declare_biaxial(dealii::ParameterHandler& ph) {
 
 namespace {
 
-const std::vector<std::string> kColumns = {
-    "step",          "time",           "phase",         "axial_strain",
-    "lateral_strain", "volumetric_strain", "deviatoric_strain", "sxx",
-    "syy",           "p",              "q",             "kinetic_energy",
-    "elastic_energy", "plastic_dissipation", "damping_dissipation", "external_work",
-    "energy_residual", "unbalanced_force", "n_contacts",  "coordination",
-    "porosity",      "inertial_number", "dt"};
+const std::vector<std::string> kColumns = {"step",
+                                           "time",
+                                           "phase",
+                                           "axial_strain",
+                                           "lateral_strain",
+                                           "volumetric_strain",
+                                           "deviatoric_strain",
+                                           "sxx",
+                                           "syy",
+                                           "p",
+                                           "q",
+                                           "kinetic_energy",
+                                           "elastic_energy",
+                                           "plastic_dissipation",
+                                           "damping_dissipation",
+                                           "external_work",
+                                           "energy_residual",
+                                           "unbalanced_force",
+                                           "n_contacts",
+                                           "coordination",
+                                           "porosity",
+                                           "inertial_number",
+                                           "dt"};
 
 double wall_stress_mean(const dem::Simulation& sim, int axis) {
   double s = 0;
@@ -84,8 +100,8 @@ std::vector<double> row_of(const dem::Simulation& sim, int phase, const Referenc
           static_cast<double>(phase),
           ea,
           el,
-          ea + el,                    // (3.2)
-          0.5 * std::fabs(ea - el),   // (3.4)
+          ea + el,                  // (3.2)
+          0.5 * std::fabs(ea - el), // (3.4)
           sxx,
           syy,
           p,
@@ -109,7 +125,7 @@ nlohmann::json summarise(const std::vector<std::vector<double>>& rows, double cr
   enum { kEa = 3, kEv = 5, kP = 9, kQ = 10, kPlastic = 13, kResidual = 16, kPor = 20, kI = 21 };
   nlohmann::json s;
   double peak = 0, at_peak = 0, ev_max = -1e300, ev_at_max = 0, crit = 0, crit_por = 0, at10 = NAN;
-  double res_max = 0, imax = 0;
+  double res_max = 0, imax = 0, crit_ev = 0;
   long ncrit = 0;
   // The peak is taken on q/p averaged over a window of 1 % axial strain: a 1600-grain sample
   // has stress drops (bursts) that a single row would count as peaks.
@@ -130,7 +146,7 @@ nlohmann::json summarise(const std::vector<std::vector<double>>& rows, double cr
     const auto& r = rows[k];
     const double ratio = ratios[k];
     if (r[kEv] > ev_max) ev_max = r[kEv], ev_at_max = r[kEa];
-    if (r[kEa] >= critical_from) crit += ratio, crit_por += r[kPor], ++ncrit;
+    if (r[kEa] >= critical_from) crit += ratio, crit_por += r[kPor], crit_ev += r[kEv], ++ncrit;
     if (std::isnan(at10) && r[kEa] >= 0.1) at10 = ratio; // single row, as read off a plot
     if (r[kEa] >= 0.01 && r[kPlastic] > 0)
       res_max = std::max(res_max, std::fabs(r[kResidual]) / r[kPlastic]);
@@ -143,6 +159,7 @@ nlohmann::json summarise(const std::vector<std::vector<double>>& rows, double cr
   s["stress_ratio_at_10pct"] = std::isnan(at10) ? nullptr : nlohmann::json(at10);
   s["critical_stress_ratio"] = ncrit ? crit / static_cast<double>(ncrit) : 0.0;
   s["critical_porosity"] = ncrit ? crit_por / static_cast<double>(ncrit) : 0.0;
+  s["critical_volumetric_strain"] = ncrit ? crit_ev / static_cast<double>(ncrit) : 0.0;
   s["critical_state_rows"] = ncrit;
   s["final_stress_ratio"] = last[kP] > 0 ? last[kQ] / last[kP] : 0.0;
   s["max_contraction"] = ev_max;
@@ -252,9 +269,7 @@ int run_biaxial(const SceneParameters& prm, const RunOptions& opt) {
     return true;
   };
   auto fraction = [&] {
-    return scene["phase"] == 0
-               ? 0.0
-               : std::log(scene["H0"] / sim.extent(1)) / final_strain;
+    return scene["phase"] == 0 ? 0.0 : std::log(scene["H0"] / sim.extent(1)) / final_strain;
   };
   auto phase = [&]() -> std::string {
     return scene["phase"] == 0 ? dem::phase_name(run.preparation().phase) : "biaxial";
@@ -274,18 +289,16 @@ int run_biaxial(const SceneParameters& prm, const RunOptions& opt) {
   summary["prepared_porosity"] = rows.front()[20]; // the first test row: the prepared state
   summary["prepared_coordination"] = rows.front()[19];
   io::write_atomically(run.file("summary.json"), summary.dump(2) + "\n");
-  std::fprintf(stderr,
-               "q/p peak %.3f at axial strain %.4f, at 10%% %.3f, critical %.3f; contraction max "
-               "%.4f, final volumetric strain %.4f; |residual|/plastic max %.2e\n",
-               summary["peak_stress_ratio"].get<double>(),
-               summary["axial_strain_at_peak"].get<double>(),
-               summary["stress_ratio_at_10pct"].is_null()
-                   ? NAN
-                   : summary["stress_ratio_at_10pct"].get<double>(),
-               summary["critical_stress_ratio"].get<double>(),
-               summary["max_contraction"].get<double>(),
-               summary["final_volumetric_strain"].get<double>(),
-               summary["max_residual_over_plastic"].get<double>());
+  std::fprintf(
+      stderr,
+      "q/p peak %.3f at axial strain %.4f, at 10%% %.3f, critical %.3f; contraction max "
+      "%.4f, final volumetric strain %.4f; |residual|/plastic max %.2e\n",
+      summary["peak_stress_ratio"].get<double>(), summary["axial_strain_at_peak"].get<double>(),
+      summary["stress_ratio_at_10pct"].is_null() ? NAN
+                                                 : summary["stress_ratio_at_10pct"].get<double>(),
+      summary["critical_stress_ratio"].get<double>(), summary["max_contraction"].get<double>(),
+      summary["final_volumetric_strain"].get<double>(),
+      summary["max_residual_over_plastic"].get<double>());
 
   run.complete(
       {{"q_axial_strain.png",

@@ -105,8 +105,7 @@ void read_grain_file(const std::string& path, double density, dem::MassModel mod
   if (g.size() == 0) throw InputError("no grain in the file", path);
 }
 
-dem::Box build_sample(const SceneParameters& prm, dem::Simulation& sim,
-                      double expected_porosity) {
+dem::Box build_sample(const SceneParameters& prm, dem::Simulation& sim, double expected_porosity) {
   const double density = prm.positive("Sample/Density");
   const double thickness = prm.positive("Sample/Thickness");
   const auto model =

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "dem/error.hpp"
 
@@ -13,7 +14,7 @@ using dealii::Patterns::Double;
 using dealii::Patterns::Integer;
 
 void declare_preparation(dealii::ParameterHandler& ph, bool deposition, const char* damping,
-                         const char* unbalanced) {
+                         const char* unbalanced, const char* max_steps) {
   ph.enter_subsection("Preparation");
   ph.declare_entry("Initial friction angle", "35", Double(0, 89),
                    deposition ? "Grain friction during the gravity deposition [deg]"
@@ -32,7 +33,7 @@ void declare_preparation(dealii::ParameterHandler& ph, bool deposition, const ch
                    "Equilibrium when the unbalanced force (Eq. 2.30) is below this [-]");
   ph.declare_entry("Local damping", damping, Double(0, 0.99),
                    "Cundall damping during the preparation (thesis: 0.05) [-]");
-  ph.declare_entry("Maximum steps", "2000000", Integer(1),
+  ph.declare_entry("Maximum steps", max_steps, Integer(1),
                    "Give up (with a warning) after this many preparation steps [-]");
   if (!deposition) {
     ph.declare_entry("Confining pressure", "1e5", Double(0),
@@ -40,7 +41,8 @@ void declare_preparation(dealii::ParameterHandler& ph, bool deposition, const ch
     ph.declare_entry("Pressure tolerance", "0.01", Double(0),
                      "Wall stresses within this fraction of sigma_0 [-]");
     ph.declare_entry("Growth rate", "2e-5", Double(0),
-                     "Largest relative radius growth per step; slower growth gives looser samples (2e-5: S2 loose 0.210, 2e-3: 0.194 at 400 grains) [-]");
+                     "Largest relative radius growth per step; slower growth gives looser samples "
+                     "(2e-5: S2 loose 0.210, 2e-3: 0.194 at 400 grains) [-]");
     ph.declare_entry("Expected porosity", "0.2", Double(0.01, 0.9),
                      "The cloud starts smaller by the factor that brings the radii to the given "
                      "mean radius at this porosity [-]");
@@ -51,8 +53,8 @@ void declare_preparation(dealii::ParameterHandler& ph, bool deposition, const ch
   ph.leave_subsection();
 }
 
-dem::PreparationSpec preparation_spec(const SceneParameters& prm, bool deposition,
-                                      double density, dem::MassModel model) {
+dem::PreparationSpec preparation_spec(const SceneParameters& prm, bool deposition, double density,
+                                      dem::MassModel model) {
   const double deg = M_PI / 180;
   dem::PreparationSpec s;
   s.gravity_deposition = deposition;
@@ -155,13 +157,26 @@ bool SceneRun::advance_preparation() {
   std::fprintf(stderr,
                "\nprepared in %ld steps: %zu grains, porosity %.4f, coordination %.3f, friction "
                "%.1f deg, unbalanced force %.2g\n",
-               prep_.steps, sim_.grains.size(), spec_.porosity ? spec_.porosity(sim_) : sim_.porosity(),
-               sim_.coordination(), std::atan(prep_.friction_end) * 180 / M_PI,
-               sim_.unbalanced_force());
+               prep_.steps, sim_.grains.size(),
+               spec_.porosity ? spec_.porosity(sim_) : sim_.porosity(), sim_.coordination(),
+               std::atan(prep_.friction_end) * 180 / M_PI, sim_.unbalanced_force());
   save_preparation_state();
   io::SceneState sample{{"sample_kind_periodic_x", sim_.cell.periodic_x ? 1.0 : 0.0},
                         {"preparation_steps", static_cast<double>(prep_.steps)}};
   io::save_checkpoint(sim_, sample, run_.file("sample.h5"));
+  // The same sample as text, readable as a Sample/Grain file and by other codes (YADE peer
+  // check, docs/peer_check.md); wall positions in the comments.
+  std::ostringstream csv;
+  csv.precision(17);
+  csv << "# prepared sample: " << sim_.grains.size() << " grains, porosity " << sim_.porosity()
+      << ", thickness " << sim_.thickness << " m\n";
+  for (const auto& w : sim_.walls)
+    csv << "# wall " << w.name << " " << w.position << "\n";
+  if (sim_.cell.periodic_x) csv << "# periodic x, width " << sim_.cell.width(0) << "\n";
+  csv << "x,y,r\n";
+  for (std::size_t i = 0; i < sim_.grains.size(); ++i)
+    csv << sim_.grains.x[i] << "," << sim_.grains.y[i] << "," << sim_.grains.r[i] << "\n";
+  io::write_atomically(run_.file("sample.csv"), csv.str());
   if (!opt_.sample_file.empty() && !std::filesystem::exists(opt_.sample_file))
     io::save_checkpoint(sim_, sample, opt_.sample_file);
   return true;
@@ -176,7 +191,8 @@ bool SceneRun::load_sample(const std::string& kind) {
   } catch (const std::exception& e) {
     throw InputError(std::string("cannot read the prepared sample: ") + e.what(), opt_.sample_file);
   }
-  const bool periodic = sample.count("sample_kind_periodic_x") && sample["sample_kind_periodic_x"] > 0;
+  const bool periodic =
+      sample.count("sample_kind_periodic_x") && sample["sample_kind_periodic_x"] > 0;
   if (periodic != (kind == "periodic-x"))
     throw InputError("the prepared sample is " +
                          std::string(periodic ? "periodic in x" : "a wall box") +
@@ -227,7 +243,8 @@ int SceneRun::loop(const std::function<bool()>& step, const std::function<double
 void SceneRun::complete(const std::vector<PlotSpec>& plots) {
   snapshot();
   checkpoint();
-  if (prm_.get_bool("Output/Plots")) draw_plots(dir(), run_.file("timeseries.csv"), columns_, plots);
+  if (prm_.get_bool("Output/Plots"))
+    draw_plots(dir(), run_.file("timeseries.csv"), columns_, plots);
   run_.finish("completed");
   std::fprintf(stderr, "completed %ld steps; outputs in %s\n", sim_.step, dir().c_str());
 }

@@ -30,10 +30,11 @@ struct RunOptions {
 // Sections every scene has: the preparation protocol (§4.1.1, §5.1.1, §5.1.3).
 // damping and unbalanced are the defaults of the preparation's damping and equilibrium criterion.
 void declare_preparation(dealii::ParameterHandler& ph, bool deposition,
-                         const char* damping = "0.05", const char* unbalanced = "1e-5");
+                         const char* damping = "0.05", const char* unbalanced = "1e-5",
+                         const char* max_steps = "2000000");
 // The protocol from the Preparation section; validates every value.
-dem::PreparationSpec preparation_spec(const SceneParameters& prm, bool deposition,
-                                      double density, dem::MassModel model);
+dem::PreparationSpec preparation_spec(const SceneParameters& prm, bool deposition, double density,
+                                      dem::MassModel model);
 
 class SceneRun {
 public:

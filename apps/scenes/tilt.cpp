@@ -32,7 +32,10 @@ void declare_tilt(dealii::ParameterHandler& ph) {
   declare_sample(ph, d);
   declare_contact(ph);
   declare_time(ph);
-  declare_preparation(ph, false, "0.3", "1e-4"); // small default: a faster deposition
+  // Small default: a faster deposition. Under gravity the unbalanced force lingers at 1e-3 to
+  // 1e-2 for a million steps (slow creep of the deposit), so the default asks for 1e-2, as
+  // YADE users do for gravity deposits.
+  declare_preparation(ph, false, "0.3", "1e-2", "800000");
   ph.enter_subsection("Tilt");
   ph.declare_entry("Boundary", "pbc", dealii::Patterns::Selection("rbc|pbc"),
                    "rbc: rigid box prepared by radius growth (§5.1.1); pbc: periodic in x, "
@@ -41,7 +44,7 @@ void declare_tilt(dealii::ParameterHandler& ph) {
   ph.declare_entry("Gravity", "9.81", Double(0), "Magnitude of gravity [m/s^2]");
   ph.declare_entry("Tilt rate", "5", Double(0),
                    "Angular velocity of the gravity vector [deg/s] (thesis: rbc 0.18, pbc 0.5; "
-                   "the small default's 5 keeps I below 1e-5 up to 20 deg)");
+                   "the small default's 5 keeps I below 2e-4 up to 15 deg)");
   ph.declare_entry("Final angle", "40", Double(0, 89),
                    "The test ends at this slope angle [deg] (rbc 50, pbc 40)");
   ph.declare_entry("Box width", "0.4", Double(0),
@@ -166,7 +169,8 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
   dem::PreparationSpec spec = preparation_spec(prm, periodic, density, model);
   if (periodic) {
     // The cloud is spread over the cell width and poured from the box height (§5.1.3).
-    const double W = prm.positive("Tilt/Box width", true), Hb = prm.positive("Tilt/Box height", true);
+    const double W = prm.positive("Tilt/Box width", true),
+                 Hb = prm.positive("Tilt/Box height", true);
     const Geometry g0{sim.walls[0].position, sim.walls[1].position, sim.walls[2].position};
     const double sx = W > 0 ? W / (g0.x1 - g0.x0) : 1.0;
     const double sy = Hb > 0 ? Hb / (sim.walls[3].position - g0.bottom) : 1.0;
@@ -200,9 +204,9 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
   sim.threads = std::max(1, opt.threads);
   sim.initialize(prm.positive("Sample/Overlap tolerance", true));
 
-  io::SceneState scene{{"phase", kPrepare}, {"phase_steps", 0},       {"top_target", 0},
-                       {"layer_y0", 0},     {"layer_y1", 0},          {"transition_deg", -1},
-                       {"above_rows", 0},   {"above_since_deg", -1},  {"fixed", 0},
+  io::SceneState scene{{"phase", kPrepare},  {"phase_steps", 0},      {"top_target", 0},
+                       {"layer_y0", 0},      {"layer_y1", 0},         {"transition_deg", -1},
+                       {"above_rows", 0},    {"above_since_deg", -1}, {"fixed", 0},
                        {"porosity_start", 0}};
   const auto cols = columns();
   SceneRun run(prm, opt, sim, scene, cols);
@@ -271,7 +275,8 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
     if (periodic || top < 0) {
       enter(kTilt);
     } else {
-      scene["top_target"] = sim.walls[static_cast<std::size_t>(top)].position + lift * 0.5 * scene["dmean"];
+      scene["top_target"] =
+          sim.walls[static_cast<std::size_t>(top)].position + lift * 0.5 * scene["dmean"];
       enter(kSettle);
     }
   };
@@ -361,9 +366,7 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
     }
     return true;
   };
-  auto fraction = [&] {
-    return scene["phase"] == kTilt ? sim.gravity.angle / final_angle : 0.0;
-  };
+  auto fraction = [&] { return scene["phase"] == kTilt ? sim.gravity.angle / final_angle : 0.0; };
   auto phase_label = [&]() -> std::string {
     switch (static_cast<int>(scene["phase"])) {
     case kPrepare:
@@ -407,10 +410,14 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
     qs.push_back("q_layer" + std::to_string(k));
     ps.push_back("p_layer" + std::to_string(k));
   }
-  PlotSpec inertial{"inertial_number.png", "Inertial number (5.1, 5.2; thesis Fig. 5.5)",
-                    "slope_angle_deg",     {"inertial_number"},
-                    "slope angle [deg]",   "I [-]",
-                    "phase",               kTilt};
+  PlotSpec inertial{"inertial_number.png",
+                    "Inertial number (5.1, 5.2; thesis Fig. 5.5)",
+                    "slope_angle_deg",
+                    {"inertial_number"},
+                    "slope angle [deg]",
+                    "I [-]",
+                    "phase",
+                    kTilt};
   inertial.log_y = true;
   PlotSpec qp{"layer_q_p.png", "Layer q-p paths (5.3; thesis Fig. 5.7, layer 1 on top)",
               "p_layer1",      qs,

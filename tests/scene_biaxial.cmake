@@ -1,0 +1,53 @@
+# One small biaxial default (KIND dense or loose) behaves as the thesis's S2 sample (§4.1.2,
+# Fig. 4.3). dense: q/p peaks at least 30 % above its critical-state value, then softens, and
+# the sample dilates (mean volumetric strain of the critical state < 0). loose: q/p hardens to
+# a plateau (peak within 20 % of the critical-state value) and the sample contracts (> 0).
+# Both: energy residual below 1 % of the plastic dissipation, inertial number below 1e-3.
+# Peaks are on q/p averaged over 1 % of axial strain (summary.json), the critical state is the
+# mean from 15 % to 25 % axial strain.
+file(REMOVE_RECURSE ${WORK}/${KIND})
+execute_process(COMMAND ${MESOGRAN} biaxial ${SCENES}/biaxial_${KIND}_small.prm --quiet
+                --out ${WORK}/${KIND} RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "${KIND} biaxial failed (${rc}): ${err}")
+endif()
+message(STATUS "${err}")
+foreach(f plots/q_axial_strain.png plots/volumetric_strain.png plots/energies.png sample.h5
+          sample.csv summary.json)
+  if(NOT EXISTS ${WORK}/${KIND}/${f})
+    message(FATAL_ERROR "missing ${f}")
+  endif()
+endforeach()
+file(READ ${WORK}/${KIND}/summary.json json)
+foreach(key peak_stress_ratio critical_stress_ratio critical_volumetric_strain
+            max_residual_over_plastic max_inertial_number)
+  string(JSON ${key} GET "${json}" ${key})
+endforeach()
+if(NOT max_residual_over_plastic LESS 0.01)
+  message(FATAL_ERROR "energy residual ${max_residual_over_plastic} of the plastic dissipation")
+endif()
+if(NOT max_inertial_number LESS 0.001)
+  message(FATAL_ERROR "inertial number reached ${max_inertial_number}")
+endif()
+# peak / critical with CMake's integer arithmetic on micro-units (values in [0, 10)).
+string(REGEX MATCH "^[0-9]\\.[0-9][0-9][0-9][0-9][0-9][0-9]" a "${peak_stress_ratio}000000")
+string(REGEX MATCH "^[0-9]\\.[0-9][0-9][0-9][0-9][0-9][0-9]" b "${critical_stress_ratio}000000")
+string(REPLACE "." "" a "${a}")
+string(REPLACE "." "" b "${b}")
+math(EXPR excess "(${a} - ${b}) * 100 / ${b}")
+message(STATUS "${KIND}: q/p peak ${peak_stress_ratio}, critical ${critical_stress_ratio} (+${excess} %), critical volumetric strain ${critical_volumetric_strain}")
+if(KIND STREQUAL "dense")
+  if(excess LESS 30)
+    message(FATAL_ERROR "dense: no marked peak of q/p (${excess} % above the critical state)")
+  endif()
+  if(NOT critical_volumetric_strain LESS 0)
+    message(FATAL_ERROR "dense: not dilatant (${critical_volumetric_strain})")
+  endif()
+else()
+  if(excess GREATER 20)
+    message(FATAL_ERROR "loose: q/p peaks ${excess} % above its plateau")
+  endif()
+  if(NOT critical_volumetric_strain GREATER 0)
+    message(FATAL_ERROR "loose: not contractant (${critical_volumetric_strain})")
+  endif()
+endif()

@@ -1,0 +1,31 @@
+# Dense and loose reach the same critical state: q/p within 10 % (thesis Fig. 4.3); the dense
+# sample was prepared denser. Then --sample: the dense prepared sample is reused, preparation
+# skipped, and the test starts from its porosity.
+foreach(k dense loose)
+  file(READ ${WORK}/${k}/summary.json json)
+  string(JSON ${k}_crit GET "${json}" critical_stress_ratio)
+  string(JSON ${k}_por GET "${json}" prepared_porosity)
+  string(REGEX MATCH "^[0-9]\\.[0-9][0-9][0-9][0-9][0-9][0-9]" m "${${k}_crit}000000")
+  string(REPLACE "." "" ${k}_m "${m}")
+endforeach()
+math(EXPR gap "(${dense_m} - ${loose_m}) * 200 / (${dense_m} + ${loose_m})")
+message(STATUS "critical q/p dense ${dense_crit}, loose ${loose_crit}: ${gap} %; porosity dense ${dense_por}, loose ${loose_por}")
+if(gap GREATER 10 OR gap LESS -10)
+  message(FATAL_ERROR "critical-state q/p of dense and loose differ by ${gap} %")
+endif()
+if(NOT dense_por LESS loose_por)
+  message(FATAL_ERROR "dense porosity ${dense_por} not below loose ${loose_por}")
+endif()
+execute_process(COMMAND ${MESOGRAN} biaxial ${SCENES}/biaxial_dense_small.prm --quiet
+                --sample ${WORK}/dense/sample.h5 --out ${WORK}/reuse
+                --set "Loading/Final axial strain=0.01" RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 0 OR NOT err MATCHES "loaded prepared sample")
+  message(FATAL_ERROR "--sample reuse failed (${rc}): ${err}")
+endif()
+file(READ ${WORK}/reuse/summary.json json)
+string(JSON reused GET "${json}" prepared_porosity)
+string(SUBSTRING "${reused}" 0 5 a)
+string(SUBSTRING "${dense_por}" 0 5 b)
+if(NOT a STREQUAL b)
+  message(FATAL_ERROR "reused sample porosity ${reused} differs from ${dense_por}")
+endif()
