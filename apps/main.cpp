@@ -1,12 +1,16 @@
 // mesogran: DEM x FEM framework for the inertial transition of granular materials.
 //
-// This program runs the DEM scenes, the verification cases and the benchmark.
+// This program runs the DEM scenes (drained biaxial test, gravity tilt test), the verification
+// cases and the benchmark.
 //
 // Sample runs:
-//   mesogran run                                  # default scene (400-grain compression) -> out/
-//   mesogran run scenes/compression.prm --out runs/c1 --set "Loading/Axial strain rate=0.05"
-//   mesogran run --print-parameters               # every entry, documented with its unit
-//   mesogran run --resume runs/c1                 # continue after Ctrl-C / SIGTERM
+//   mesogran run                                  # default scene (small dense biaxial) -> out/
+//   mesogran biaxial scenes/biaxial_S2_dense.prm --out runs/s2 --sample s2.h5
+//   mesogran biaxial scenes/biaxial_loose_small.prm --set "Loading/Axial strain rate=0.05"
+//   mesogran tilt scenes/tilt_rbc_small.prm --out runs/rbc  # rigid box, gravity tilted to 50 deg
+//   mesogran tilt --print-parameters              # every entry, documented with its unit
+//   mesogran run scenes/tilt_pbc_dense.prm        # `run` takes the scene type from the file
+//   mesogran run --resume runs/s2                 # continue after Ctrl-C / SIGTERM
 //   mesogran verify --csv verify.csv              # analytic cases a..h, error vs run time
 //   mesogran verify --case d
 //   mesogran bench --grains 20000 --steps 2000 --json

@@ -28,10 +28,19 @@ bool draw_plots(const std::string& dir, const std::string& csv,
     for (std::size_t k = 0; k < p.y.size(); ++k) {
       const int cx = col(k < p.xs.size() ? p.xs[k] : p.x), cy = col(p.y[k]);
       std::string ycol = "$" + std::to_string(cy);
+      std::string keep;
       if (!p.where_column.empty())
-        ycol = "(column(" + std::to_string(col(p.where_column)) +
-               ")==" + std::to_string(p.where_value) + " ? $" + std::to_string(cy) + " : NaN)";
-      gp << (k ? ", " : "") << "'" << csv << "' every ::1 using " << cx << ":" << ycol
+        keep =
+            "column(" + std::to_string(col(p.where_column)) + ")==" + std::to_string(p.where_value);
+      if (!p.upto_column.empty())
+        keep += (keep.empty() ? "" : " && ") + std::string("column(") +
+                std::to_string(col(p.upto_column)) + ")<=" + std::to_string(p.upto_value);
+      std::string xcol = "$" + std::to_string(cx);
+      if (!keep.empty()) { // filtered rows leave the x range too
+        ycol = "(" + keep + " ? $" + std::to_string(cy) + " : NaN)";
+        xcol = "(" + keep + " ? $" + std::to_string(cx) + " : NaN)";
+      }
+      gp << (k ? ", " : "") << "'" << csv << "' every ::1 using " << xcol << ":" << ycol
          << " with lines lw 2 title '" << p.y[k] << "'";
     }
     gp << "\n";

@@ -22,6 +22,8 @@ struct PlotSpec {
   double where_value = 0;
   std::vector<std::string> xs; // optional: x column of each series (q-p paths), else x
   bool log_y = false;
+  std::string upto_column; // optional: and only rows where this column is <= upto_value
+  double upto_value = 0;
 };
 
 // Writes DIR/plots/plots.gp and runs gnuplot; returns false (with a warning) if gnuplot fails.

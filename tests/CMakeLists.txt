@@ -44,8 +44,11 @@ add_test(NAME cli.bad_input COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:me
          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_bad_input -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input.cmake)
 add_test(NAME cli.default_scene COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_default -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_default_scene.cmake)
-add_test(NAME cli.resume COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
-         -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_resume -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_resume.cmake)
+foreach(scene biaxial tilt)
+  add_test(NAME cli.resume_${scene} COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
+           -DSCENE=${scene} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_resume_${scene}
+           -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_resume.cmake)
+endforeach()
 add_test(NAME cli.blow_up COMMAND mesogran run --quiet --out ${CMAKE_CURRENT_BINARY_DIR}/cli_blowup
          --set "Time/Timestep fraction=10" --set "Time/Allow unstable=true")
 set_tests_properties(cli.blow_up PROPERTIES WILL_FAIL TRUE)
@@ -53,6 +56,10 @@ add_test(NAME cli.blow_up_message COMMAND mesogran run --quiet --out ${CMAKE_CUR
          --set "Time/Timestep fraction=10" --set "Time/Allow unstable=true")
 set_tests_properties(cli.blow_up_message PROPERTIES PASS_REGULAR_EXPRESSION "numerical blow-up at step")
 
+# A JSON scene file (deal.II's short JSON form) runs like a .prm one.
+add_test(NAME cli.json_scene COMMAND mesogran run ${CMAKE_CURRENT_SOURCE_DIR}/data/biaxial_tiny.json
+         --quiet --out ${CMAKE_CURRENT_BINARY_DIR}/cli_json)
+set_tests_properties(cli.json_scene PROPERTIES PASS_REGULAR_EXPRESSION "completed [0-9]+ steps")
 # Every shipped scene file parses (effective parameters printed without running).
 file(GLOB scene_files ${PROJECT_SOURCE_DIR}/scenes/*.prm)
 foreach(f ${scene_files})

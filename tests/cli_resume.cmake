@@ -1,13 +1,19 @@
 # SIGINT writes a checkpoint and exits with code 3; --resume then finishes the run with a
-# timeseries identical to the uninterrupted run's.
+# timeseries identical to the uninterrupted run's. SCENE: biaxial or tilt.
 file(REMOVE_RECURSE ${WORK})
-# 400 grains: the uninterrupted run takes ~6 s, so SIGINT at 1.5 s lands mid-run (preparation).
-set(args --quiet --set "Output/Plots=false" --set "Sample/Number of grains=400" --set "Loading/Final axial strain=0.1")
-execute_process(COMMAND ${MESOGRAN} run ${args} --out ${WORK}/full RESULT_VARIABLE rc)
+# Runs of ~5 s, so that SIGINT at 1.5 s lands mid-run.
+if(SCENE STREQUAL "tilt")
+  set(args --quiet --set "Output/Plots=false" --set "Sample/Number of grains=150"
+      --set "Tilt/Box width=0.25" --set "Tilt/Final angle=10" --set "Preparation/Maximum steps=100000")
+else()
+  set(args --quiet --set "Output/Plots=false" --set "Sample/Number of grains=400"
+      --set "Loading/Final axial strain=0.1")
+endif()
+execute_process(COMMAND ${MESOGRAN} ${SCENE} ${args} --out ${WORK}/full RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "uninterrupted run failed: ${rc}")
 endif()
-execute_process(COMMAND timeout --preserve-status -s INT 1.5 ${MESOGRAN} run ${args} --out ${WORK}/cut RESULT_VARIABLE rc ERROR_VARIABLE err)
+execute_process(COMMAND timeout --preserve-status -s INT 1.5 ${MESOGRAN} ${SCENE} ${args} --out ${WORK}/cut RESULT_VARIABLE rc ERROR_VARIABLE err)
 if(NOT rc EQUAL 3)
   message(FATAL_ERROR "interrupted run should exit 3 (it exited ${rc}): ${err}")
 endif()

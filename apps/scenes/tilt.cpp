@@ -419,11 +419,18 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
                     "phase",
                     kTilt};
   inertial.log_y = true;
-  PlotSpec qp{"layer_q_p.png", "Layer q-p paths (5.3; thesis Fig. 5.7, layer 1 on top)",
-              "p_layer1",      qs,
-              "p [Pa]",        "q [Pa]",
-              "phase",         kTilt};
+  PlotSpec qp{"layer_q_p.png",
+              "Layer q-p paths up to the transition (5.3; thesis Fig. 5.7, layer 1 on top)",
+              "p_layer1",
+              qs,
+              "p [Pa]",
+              "q [Pa]",
+              "phase",
+              kTilt};
   qp.xs = ps;
+  // The quasi-static path, up to the transition (after it the layers flow; thesis Fig. 5.7).
+  qp.upto_column = "slope_angle_deg";
+  qp.upto_value = scene["transition_deg"] >= 0 ? scene["transition_deg"] : sim.gravity.angle / deg;
   run.complete({inertial,
                 {"kinetic_energy.png",
                  "Kinetic energy (thesis Fig. 5.15)",

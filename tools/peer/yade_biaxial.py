@@ -3,7 +3,10 @@
 # x/y rotations blocked), lateral walls servo-controlled at sigma_0, top wall at a constant
 # true axial strain rate, frictionless walls, Cundall damping 0.05 (thesis §4.1.2).
 #
-#   yade -j1 -n -x tools/peer/yade_biaxial.py RUN/sample.csv yade.csv [final_strain] [rate]
+#   yade -j1 -n -x tools/peer/yade_biaxial.py RUN/sample.csv yade.csv [final_strain] [rate] [period]
+#
+# period: steps between calls of the Python wall control (default 1, as mesogran's servo; 10
+# measures YADE's own speed with less Python overhead).
 #
 # RUN/sample.csv is written by mesogran after the preparation (grains and wall positions).
 # Writes yade.csv (axial_strain,lateral_strain,volumetric_strain,sxx,syy,p,q,kinetic_energy)
@@ -18,6 +21,7 @@ from yade import utils
 sample, out = sys.argv[1], sys.argv[2]
 final_strain = float(sys.argv[3]) if len(sys.argv) > 3 else 0.1
 rate = float(sys.argv[4]) if len(sys.argv) > 4 else 0.1
+period = int(sys.argv[5]) if len(sys.argv) > 5 else 1
 sigma0, E, alpha, phi, rho, damping = 1e5, 356e6, 0.42, 35.0, 24000.0, 0.05
 
 walls_at, grains, thickness = {}, [], None
@@ -49,7 +53,7 @@ O.engines = [
     InteractionLoop([Ig2_Sphere_Sphere_ScGeom(), Ig2_Wall_Sphere_ScGeom()],
                     [Ip2_FrictMat_FrictMat_FrictPhys()], [Law2_ScGeom_FrictPhys_CundallStrack()]),
     NewtonIntegrator(damping=damping, gravity=(0, 0, 0)),
-    PyRunner(command='control()', iterPeriod=1),
+    PyRunner(command='control()', iterPeriod=period),
 ]
 O.dt = 0.5 * utils.PWaveTimeStep()
 
@@ -71,12 +75,12 @@ def control():
     for name, s in (('left', 1), ('right', -1)):
         k = sum(i.phys.kn for i in O.interactions.withBody(wall[name]) if i.isReal)
         f = abs(O.forces.f(wall[name])[0])
-        v = 0.3 * (f - sigma0 * H * thickness) / max(k, 1e-30) / O.dt if k > 0 else -0.01 * s
+        v = 0.3 * (f - sigma0 * H * thickness) / max(k, 1e-30) / (O.dt * period) if k > 0 else -0.01 * s
         v = max(-0.2, min(0.2, v))
         O.bodies[wall[name]].state.vel = (-s * v, 0, 0)
     O.bodies[wall['top']].state.vel = (0, -rate * H, 0)
     ea, el = math.log(H0 / H), math.log(W0 / W)
-    if O.iter % 200 == 0:
+    if O.iter % 200 < period:
         p, q = 0.5 * (sxx + syy), abs(syy - sxx)
         ek = sum(0.5 * b.state.mass * b.state.vel.squaredNorm() for b in O.bodies
                  if isinstance(b.shape, Sphere))
@@ -99,7 +103,7 @@ for e, _ in ratio:
     w = [q for ee, q in ratio if abs(ee - e) <= 0.005]
     if sum(w) / len(w) > peak:
         peak, at = sum(w) / len(w), e
-at10 = next((q for e, q in ratio if e >= 0.1), float('nan'))
+at10 = next((q for e, q in ratio if e >= 0.1), float('nan'))  # first row at or past 10 %
 print('YADE %s: %d grains, %d steps, dt %.3g s, %.1f s; q/p peak %.3f at %.4f, at 10%% %.3f'
       % (Version if 'Version' in dir() else '2023.02a', len(grains), O.iter, O.dt, seconds, peak,
          at, at10))
