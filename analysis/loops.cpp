@@ -1,0 +1,287 @@
+#include "analysis/loops.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace mesogran::analysis {
+
+namespace {
+
+struct HalfEdges {
+  std::vector<std::int32_t> from, to, twin;
+  std::vector<double> dx, dy; // vector from `from` to `to` (periodic image included), m
+  void add(std::int32_t u, std::int32_t v, double x, double y) {
+    const auto h = static_cast<std::int32_t>(from.size());
+    from.insert(from.end(), {u, v});
+    to.insert(to.end(), {v, u});
+    twin.insert(twin.end(), {h + 1, h});
+    dx.insert(dx.end(), {x, -x});
+    dy.insert(dy.end(), {y, -y});
+  }
+};
+
+struct UnionFind {
+  std::vector<std::int32_t> parent;
+  explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  std::int32_t find(std::int32_t a) {
+    while (parent[static_cast<std::size_t>(a)] != a)
+      a = parent[static_cast<std::size_t>(a)] =
+          parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(a)])];
+    return a;
+  }
+  void unite(std::int32_t a, std::int32_t b) {
+    parent[static_cast<std::size_t>(find(a))] = find(b);
+  }
+};
+
+} // namespace
+
+LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
+  const dem::Grains& g = sim.grains;
+  const std::size_t n = g.size(), nw = sim.walls.size();
+  LoopSet out;
+
+  // 1. Prune rattlers: grains with fewer than two contacts, until none is left (chains go too).
+  std::vector<int> degree(n, 0);
+  std::vector<char> kept(n, 1);
+  std::vector<std::vector<std::uint32_t>> nbr(n); // contact partners, walls as n + w
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    if (c.fn[k] <= 0) continue;
+    const std::uint32_t i = c.i[k];
+    const std::uint32_t j =
+        c.j[k] >= 0 ? static_cast<std::uint32_t>(c.j[k])
+                    : static_cast<std::uint32_t>(n) + static_cast<std::uint32_t>(-1 - c.j[k]);
+    ++degree[i];
+    nbr[i].push_back(j);
+    if (j < n) ++degree[j], nbr[j].push_back(i);
+  }
+  std::vector<std::uint32_t> stack;
+  for (std::size_t i = 0; i < n; ++i)
+    if (degree[i] < 2) stack.push_back(static_cast<std::uint32_t>(i));
+  while (!stack.empty()) {
+    const std::uint32_t i = stack.back();
+    stack.pop_back();
+    if (!kept[i]) continue;
+    kept[i] = 0;
+    ++out.rattlers;
+    for (std::uint32_t j : nbr[i])
+      if (j < n && kept[j] && --degree[j] == 1) stack.push_back(j);
+  }
+
+  // 2. Nodes: kept grains, then wall points (one per grain-wall contact) and box corners.
+  std::vector<std::int32_t> node_of(n, -1);
+  std::vector<std::int64_t> node_grain; // grain id, or -1 for wall nodes
+  std::vector<std::int32_t> node_wall;  // wall index of a wall node (corners: the first wall)
+  std::vector<std::int32_t> node_wall2; // second wall of a corner, else -1
+  for (std::size_t i = 0; i < n; ++i)
+    if (kept[i]) {
+      node_of[i] = static_cast<std::int32_t>(node_grain.size());
+      node_grain.push_back(g.id[i]);
+      node_wall.push_back(-1);
+      node_wall2.push_back(-1);
+    }
+  HalfEdges he;
+  for (std::size_t k = 0; k < c.size(); ++k) // grain-grain edges
+    if (c.fn[k] > 0 && c.j[k] >= 0 && kept[c.i[k]] && kept[static_cast<std::size_t>(c.j[k])]) {
+      const double l = c.ai[k] + c.aj[k];
+      he.add(node_of[c.i[k]], node_of[static_cast<std::size_t>(c.j[k])], l * c.nx[k], l * c.ny[k]);
+    }
+  // Wall chains: the contact points along each wall, sorted, ended by corners where the
+  // perpendicular wall also carries contacts; periodic walls close on themselves.
+  struct Point {
+    double t;          // coordinate along the wall
+    std::int32_t node; // wall node
+  };
+  std::vector<std::vector<Point>> along(nw);
+  std::vector<char> touched(nw, 0);
+  auto new_wall_node = [&](std::int32_t w, std::int32_t w2) {
+    node_grain.push_back(-1);
+    node_wall.push_back(w);
+    node_wall2.push_back(w2);
+    return static_cast<std::int32_t>(node_grain.size() - 1);
+  };
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    if (c.fn[k] <= 0 || c.j[k] >= 0 || !kept[c.i[k]]) continue;
+    const auto w = static_cast<std::int32_t>(-1 - c.j[k]);
+    const dem::Wall& wall = sim.walls[static_cast<std::size_t>(w)];
+    const std::uint32_t i = c.i[k];
+    const double xi[2] = {g.x[i], g.y[i]};
+    const std::int32_t v = new_wall_node(w, -1);
+    double d[2] = {0, 0};
+    d[wall.axis] = wall.position - xi[wall.axis];
+    he.add(node_of[i], v, d[0], d[1]);
+    along[static_cast<std::size_t>(w)].push_back({xi[1 - wall.axis], v});
+    touched[static_cast<std::size_t>(w)] = 1;
+  }
+  const bool periodic_x = sim.cell.periodic_x, periodic_y = sim.cell.periodic_y;
+  for (std::size_t w = 0; w < nw; ++w) {
+    if (!touched[w]) continue;
+    const dem::Wall& wall = sim.walls[w];
+    const int other = 1 - wall.axis; // the coordinate along the wall
+    const bool periodic = other == 0 ? periodic_x : periodic_y;
+    const double period = periodic ? sim.cell.width(other) : 0.0;
+    auto& pts = along[w];
+    if (periodic) {
+      const double o = other == 0 ? sim.cell.origin.x() : sim.cell.origin.y();
+      for (auto& p : pts)
+        p.t = o + std::fmod(std::fmod(p.t - o, period) + period, period);
+    }
+    // Corners with touched perpendicular walls, at the ends of the chain.
+    double lo_pos = 0, hi_pos = 0;
+    std::int32_t lo_wall = -1, hi_wall = -1;
+    if (!periodic)
+      for (std::size_t u = 0; u < nw; ++u) {
+        const dem::Wall& p = sim.walls[u];
+        if (p.axis != other || !touched[u]) continue;
+        if (p.side > 0)
+          lo_wall = static_cast<std::int32_t>(u), lo_pos = p.position;
+        else
+          hi_wall = static_cast<std::int32_t>(u), hi_pos = p.position;
+      }
+    std::sort(pts.begin(), pts.end(), [](const Point& a, const Point& b) { return a.t < b.t; });
+    std::vector<Point> chain;
+    // Corners are marked -2 - (perpendicular wall) here and made nodes below, once per pair.
+    if (lo_wall >= 0) chain.push_back({lo_pos, -2 - lo_wall});
+    chain.insert(chain.end(), pts.begin(), pts.end());
+    if (hi_wall >= 0) chain.push_back({hi_pos, -2 - hi_wall});
+    pts.swap(chain);
+  }
+  // Corner nodes: one per pair of touched perpendicular walls, keyed by the two indices.
+  std::vector<std::int32_t> corner_node(nw * nw, -1);
+  auto corner_of = [&](std::int32_t a, std::int32_t b) {
+    const auto lo = std::min(a, b), hi = std::max(a, b);
+    auto& slot = corner_node[static_cast<std::size_t>(lo) * nw + static_cast<std::size_t>(hi)];
+    if (slot < 0) slot = new_wall_node(lo, hi);
+    return slot;
+  };
+  for (std::size_t w = 0; w < nw; ++w) {
+    if (!touched[w]) continue;
+    const dem::Wall& wall = sim.walls[w];
+    const int other = 1 - wall.axis;
+    const bool periodic = other == 0 ? periodic_x : periodic_y;
+    auto& pts = along[w];
+    for (auto& p : pts)
+      if (p.node <= -2) p.node = corner_of(static_cast<std::int32_t>(w), -2 - p.node);
+    for (std::size_t k = 0; k + 1 < pts.size(); ++k) {
+      double d[2] = {0, 0};
+      d[other] = pts[k + 1].t - pts[k].t;
+      he.add(pts[k].node, pts[k + 1].node, d[0], d[1]);
+    }
+    if (periodic && pts.size() > 1) {
+      double d[2] = {0, 0};
+      d[other] = pts.front().t + sim.cell.width(other) - pts.back().t;
+      he.add(pts.back().node, pts.front().node, d[0], d[1]);
+    }
+  }
+
+  // 3. Wall chain ends that lead nowhere (a wall touched on one side only) are pruned like
+  // rattlers, so that the open side of the packing stays the outer face.
+  const std::size_t nn = node_grain.size(), nh = he.from.size();
+  std::vector<int> deg(nn, 0);
+  for (std::size_t h = 0; h < nh; ++h)
+    ++deg[static_cast<std::size_t>(he.from[h])];
+  std::vector<char> alive_edge(nh, 1), alive_node(nn, 1);
+  std::vector<std::vector<std::int32_t>> out_edges(nn);
+  for (std::size_t h = 0; h < nh; ++h)
+    out_edges[static_cast<std::size_t>(he.from[h])].push_back(static_cast<std::int32_t>(h));
+  std::vector<std::int32_t> todo;
+  for (std::size_t v = 0; v < nn; ++v)
+    if (deg[v] < 2) todo.push_back(static_cast<std::int32_t>(v));
+  while (!todo.empty()) {
+    const auto v = static_cast<std::size_t>(todo.back());
+    todo.pop_back();
+    if (!alive_node[v]) continue;
+    alive_node[v] = 0;
+    if (node_grain[v] >= 0) ++out.rattlers;
+    for (std::int32_t h : out_edges[v]) {
+      if (!alive_edge[static_cast<std::size_t>(h)]) continue;
+      alive_edge[static_cast<std::size_t>(h)] = 0;
+      alive_edge[static_cast<std::size_t>(he.twin[static_cast<std::size_t>(h)])] = 0;
+      const auto u = static_cast<std::size_t>(he.to[static_cast<std::size_t>(h)]);
+      if (alive_node[u] && --deg[u] == 1) todo.push_back(static_cast<std::int32_t>(u));
+    }
+  }
+
+  // 4. Half-edges of each node sorted counterclockwise; pos[h] is h's rank around its node.
+  std::vector<std::vector<std::int32_t>> around(nn);
+  std::vector<std::int32_t> pos(nh, -1);
+  for (std::size_t v = 0; v < nn; ++v) {
+    if (!alive_node[v]) continue;
+    auto& a = around[v];
+    for (std::int32_t h : out_edges[v])
+      if (alive_edge[static_cast<std::size_t>(h)]) a.push_back(h);
+    std::sort(a.begin(), a.end(), [&](std::int32_t p, std::int32_t q) {
+      return std::atan2(he.dy[static_cast<std::size_t>(p)], he.dx[static_cast<std::size_t>(p)]) <
+             std::atan2(he.dy[static_cast<std::size_t>(q)], he.dx[static_cast<std::size_t>(q)]);
+    });
+    for (std::size_t k = 0; k < a.size(); ++k)
+      pos[static_cast<std::size_t>(a[k])] = static_cast<std::int32_t>(k);
+  }
+  UnionFind uf(nn);
+  for (std::size_t h = 0; h < nh; ++h)
+    if (alive_edge[h]) uf.unite(he.from[h], he.to[h]);
+  for (std::size_t v = 0; v < nn; ++v)
+    if (alive_node[v]) {
+      ++out.nodes;
+      if (uf.find(static_cast<std::int32_t>(v)) == static_cast<std::int32_t>(v)) ++out.components;
+    }
+  for (std::size_t h = 0; h < nh; ++h)
+    if (alive_edge[h]) ++out.edges;
+  out.edges /= 2;
+
+  // 5. Faces: from (u -> v) go on to the neighbour of v just clockwise of u, the smallest
+  // left turn (Fig. 2.8a). Counterclockwise faces of positive area that close in the plane
+  // are loops; the outer face runs clockwise, faces around a periodic axis do not close.
+  std::vector<char> done(nh, 0);
+  std::vector<std::int32_t> walk;
+  for (std::size_t h0 = 0; h0 < nh; ++h0) {
+    if (!alive_edge[h0] || done[h0]) continue;
+    walk.clear();
+    double px = 0, py = 0, area2 = 0;
+    std::size_t h = h0;
+    while (!done[h]) {
+      done[h] = 1;
+      walk.push_back(he.from[h]);
+      const double qx = px + he.dx[h], qy = py + he.dy[h];
+      area2 += px * qy - py * qx;
+      px = qx, py = qy;
+      const auto v = static_cast<std::size_t>(he.to[h]);
+      const auto& a = around[v];
+      const auto t = static_cast<std::size_t>(pos[static_cast<std::size_t>(he.twin[h])]);
+      h = static_cast<std::size_t>(a[(t + a.size() - 1) % a.size()]);
+    }
+    const double scale = std::fabs(px) + std::fabs(py);
+    if (scale > 1e-9 * (std::sqrt(std::fabs(area2)) + 1e-300) || area2 <= 0) continue;
+    GrainLoop L;
+    L.area = 0.5 * area2;
+    // Members: grains, and each maximal run of wall nodes counts its distinct walls.
+    std::size_t first = 0; // start the count at a grain so that no wall run is split
+    while (first < walk.size() && node_grain[static_cast<std::size_t>(walk[first])] < 0)
+      ++first;
+    std::vector<std::int32_t> run;
+    auto close_run = [&] {
+      std::sort(run.begin(), run.end());
+      L.walls += static_cast<int>(std::unique(run.begin(), run.end()) - run.begin());
+      run.clear();
+    };
+    for (std::size_t k = 0; k < walk.size(); ++k) {
+      const auto v = static_cast<std::size_t>(walk[(first + k) % walk.size()]);
+      if (node_grain[v] >= 0) {
+        close_run();
+        L.grains.push_back(node_grain[v]);
+      } else {
+        run.push_back(node_wall[v]);
+        if (node_wall2[v] >= 0) run.push_back(node_wall2[v]);
+      }
+    }
+    close_run();
+    L.order = static_cast<int>(L.grains.size()) + L.walls;
+    out.enclosed_area += L.area;
+    ++out.count[std::clamp(L.order, 3, 6) - 3];
+    out.loops.push_back(std::move(L));
+  }
+  return out;
+}
+
+} // namespace mesogran::analysis

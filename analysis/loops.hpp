@@ -1,0 +1,39 @@
+// Grain loops (thesis §2.3.1, Fig. 2.8): the faces of the contact network drawn through the
+// grain centres. Each directed contact edge bounds exactly one face; walking from an edge
+// (n-1, n) to the neighbour n+1 of n that makes the smallest turn gives the unique partition.
+// Walls take part (Fig. 2.8b): a wall is a chain of nodes at its contact points, so that a
+// loop closed by a wall has the wall's segment as one side; it counts as one member of the
+// loop. Rattlers (fewer than two contacts) are pruned iteratively, dangling chains with them.
+#pragma once
+
+#include <Eigen/Dense>
+#include <cstdint>
+#include <vector>
+
+#include "dem/contacts.hpp"
+#include "dem/simulation.hpp"
+
+namespace mesogran::analysis {
+
+struct GrainLoop {
+  std::vector<std::int64_t> grains; // grain ids (stable identities), in walk order
+  int walls = 0;                    // wall sides in the loop (each counts as one member)
+  int order = 0;                    // members: grains + walls (L3, L4, L5, L6+)
+  double area = 0;                  // m^2, polygon through the centres and wall points (3.6)
+};
+
+struct LoopSet {
+  std::vector<GrainLoop> loops;
+  long nodes = 0;               // grains kept after pruning + wall nodes
+  long edges = 0;               // contacts between kept grains, grain-wall contacts, wall segments
+  long components = 0;          // connected components of the pruned graph
+  long rattlers = 0;            // grains pruned (fewer than two contacts, iteratively)
+  long count[4] = {0, 0, 0, 0}; // L3, L4, L5, L6+
+  double enclosed_area = 0;     // sum of the loop areas, m^2
+};
+
+// Loops of the current contact network (contacts with fn > 0). Periodic axes are followed
+// through the branch vectors; faces that wind around a periodic axis are not loops.
+LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& contacts);
+
+} // namespace mesogran::analysis
