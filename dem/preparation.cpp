@@ -25,8 +25,11 @@ bool walls_at_pressure(const Simulation& sim, const PreparationSpec& spec) {
 }
 
 // Equilibrium is judged on measured steps only, and never on a contact-free sample (the
-// unbalanced force is 0 there by convention).
+// unbalanced force is 0 there by convention). A cloud falling under gravity can show a small
+// unbalanced force while only its first grains collide (a few large contact forces against
+// the weights): a deposit must also be a packing, coordination >= 2.
 bool in_equilibrium(const Simulation& sim, const PreparationSpec& spec) {
+  if (spec.gravity_deposition && sim.coordination() < 2.0) return false;
   return sim.forces.contacts > 0 && sim.unbalanced_force() < spec.unbalanced_tolerance;
 }
 

@@ -3,7 +3,7 @@ include(GoogleTest)
 
 # Pure-C++ engine tests: these also run under ASan+UBSan (MESOGRAN_SANITIZE).
 add_executable(dem_tests test_contact_law.cpp test_neighbors.cpp test_timestep.cpp test_energy.cpp
-  test_periodic_gravity.cpp)
+  test_periodic_gravity.cpp test_preparation.cpp)
 target_link_libraries(dem_tests PRIVATE mesogran_dem GTest::gtest_main)
 target_compile_options(dem_tests PRIVATE ${MESOGRAN_WARNINGS})
 gtest_discover_tests(dem_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "dem.")

@@ -44,7 +44,7 @@ void declare_tilt(dealii::ParameterHandler& ph) {
   ph.declare_entry("Gravity", "9.81", Double(0), "Magnitude of gravity [m/s^2]");
   ph.declare_entry("Tilt rate", "5", Double(0),
                    "Angular velocity of the gravity vector [deg/s] (thesis: rbc 0.18, pbc 0.5; "
-                   "the small default's 5 keeps I below 2e-4 up to 15 deg)");
+                   "the small default's 5 keeps I below 1e-3 (3.1e-4 measured) up to 15 deg)");
   ph.declare_entry("Final angle", "40", Double(0, 89),
                    "The test ends at this slope angle [deg] (rbc 50, pbc 40)");
   ph.declare_entry("Box width", "0.4", Double(0),
