@@ -52,17 +52,18 @@ const std::map<std::string, SceneKind>& scene_kinds() {
   return kinds;
 }
 
-// The Scene entry of a scene file (.prm "set Scene = x" or JSON "Scene": "x"), or "".
-std::string scene_of(const std::string& file) {
+// The Scene entry of a scene file (.prm "set Scene = x" or JSON "Scene": "x") and its line,
+// or "" and 0.
+std::pair<std::string, int> scene_of(const std::string& file) {
   std::ifstream in(file);
   if (!in) throw InputError("cannot open the scene file", file);
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  std::smatch m;
-  static const std::regex prm(R"re((^|\n)\s*set\s+Scene\s*=\s*([A-Za-z_]+))re"),
+  static const std::regex prm(R"re(^\s*set\s+Scene\s*=\s*([A-Za-z_]+))re"),
       json(R"re("Scene"\s*:\s*"([A-Za-z_]+)")re");
-  if (std::regex_search(text, m, prm)) return m[2];
-  if (std::regex_search(text, m, json)) return m[1];
-  return "";
+  std::string line;
+  std::smatch m;
+  for (int n = 1; std::getline(in, line); ++n)
+    if (std::regex_search(line, m, prm) || std::regex_search(line, m, json)) return {m[1], n};
+  return {"", 0};
 }
 
 struct SceneArgs {
@@ -90,22 +91,25 @@ void add_scene_options(CLI::App* c, SceneArgs& a) {
 // kind "": from the scene file (or the resumed run), default biaxial.
 int cmd_scene(std::string kind, const SceneArgs& a) {
   std::string file = a.file;
+  int scene_line = 0;
   if (!a.resume.empty()) {
     if (!file.empty()) throw InputError("give either a scene file or --resume, not both", file);
     file = (std::filesystem::path(a.resume) / "parameters.prm").string();
   }
   if (!file.empty()) {
-    const std::string in_file = scene_of(file);
+    const auto [in_file, line] = scene_of(file);
+    scene_line = line;
     if (kind.empty()) kind = in_file;
     if (kind.empty()) throw InputError("the mandatory entry is missing", file, 0, "Scene");
     if (!in_file.empty() && in_file != kind)
-      throw InputError("this file describes a '" + in_file + "' scene, not '" + kind + "'", file, 0,
-                       "Scene");
+      throw InputError("this file describes a '" + in_file + "' scene, not '" + kind + "'", file,
+                       line, "Scene");
   }
   if (kind.empty()) kind = "biaxial";
   const auto it = scene_kinds().find(kind);
   if (it == scene_kinds().end())
-    throw InputError("unknown scene type '" + kind + "' (biaxial, tilt)", file, 0, "Scene");
+    throw InputError("unknown scene type '" + kind + "' (biaxial, tilt)", file, scene_line,
+                     "Scene");
   SceneParameters prm(it->second.declare);
   if (!file.empty()) {
     prm.parse_file(file);

@@ -40,6 +40,21 @@ expect_error(negative_grain "set Scene = biaxial\nsubsection Sample\n  set Grain
 expect_error(unstable "set Scene = biaxial\nsubsection Time\n  set Timestep fraction = 3\nend\n"
              "unstable.prm:3: 'Time/Timestep fraction': above 1 exceeds the stable limit")
 
+expect_error(unknown_scene "# old file\nset Scene = compression\n" "unknown_scene.prm:2: 'Scene': unknown scene type")
+# Preparation entries checked at run time, located in the file.
+expect_error(friction_up "set Scene = biaxial\nsubsection Preparation\n  set Initial friction angle = 10\n  set Final friction angle = 20\nend\n"
+             "friction_up.prm:4: 'Preparation/Final friction angle': must not exceed")
+expect_error(tilt_box "set Scene = tilt\nsubsection Tilt\n  set Box width = 0.01\nend\n"
+             "tilt_box.prm:3: 'Tilt/Box width': the cloud of this many grains needs a larger box")
+
+# A scene file given to the other scene's subcommand.
+file(WRITE ${WORK}/tilt.prm "set Scene = tilt\n")
+execute_process(COMMAND ${MESOGRAN} biaxial ${WORK}/tilt.prm --quiet --out ${WORK}/out_mismatch
+                RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(rc EQUAL 0 OR NOT err MATCHES "tilt.prm:1: 'Scene': this file describes a 'tilt' scene, not 'biaxial'")
+  set(failures "${failures}\nmismatch: ${rc} ${err}")
+endif()
+
 # A --set naming an undeclared entry.
 execute_process(COMMAND ${MESOGRAN} run --quiet --out ${WORK}/out_set --set "Sample/Colour=red"
                 RESULT_VARIABLE rc ERROR_VARIABLE err)
