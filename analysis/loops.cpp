@@ -204,6 +204,9 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
   }
 
   // 4. Half-edges of each node sorted counterclockwise; pos[h] is h's rank around its node.
+  std::vector<double> angle(nh);
+  for (std::size_t h = 0; h < nh; ++h)
+    angle[h] = std::atan2(he.dy[h], he.dx[h]);
   std::vector<std::vector<std::int32_t>> around(nn);
   std::vector<std::int32_t> pos(nh, -1);
   for (std::size_t v = 0; v < nn; ++v) {
@@ -212,8 +215,7 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
     for (std::int32_t h : out_edges[v])
       if (alive_edge[static_cast<std::size_t>(h)]) a.push_back(h);
     std::sort(a.begin(), a.end(), [&](std::int32_t p, std::int32_t q) {
-      return std::atan2(he.dy[static_cast<std::size_t>(p)], he.dx[static_cast<std::size_t>(p)]) <
-             std::atan2(he.dy[static_cast<std::size_t>(q)], he.dx[static_cast<std::size_t>(q)]);
+      return angle[static_cast<std::size_t>(p)] < angle[static_cast<std::size_t>(q)];
     });
     for (std::size_t k = 0; k < a.size(); ++k)
       pos[static_cast<std::size_t>(a[k])] = static_cast<std::int32_t>(k);

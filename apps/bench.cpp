@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <sstream>
 
+#include "analysis/loops.hpp"
+#include "dem/contacts.hpp"
 #include "dem/error.hpp"
 #include "dem/io/checkpoint.hpp"
 #include "dem/packing.hpp"
@@ -106,6 +108,22 @@ std::string run_bench(const BenchOptions& opt) {
   for (long s = 0; s < opt.steps; ++s)
     sim.advance();
   const double run_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  // Analyses of the final state, as a scene would run them every K steps (best of 5).
+  double contacts_ms = 0, loops_ms = 0;
+  long n_loops = 0;
+  if (opt.analysis) {
+    contacts_ms = loops_ms = INFINITY;
+    for (int k = 0; k < 5; ++k) {
+      const auto a = Clock::now();
+      const dem::ContactList c = dem::active_contacts(sim);
+      const auto b = Clock::now();
+      const analysis::LoopSet L = analysis::find_loops(sim, c);
+      const auto e = Clock::now();
+      contacts_ms = std::min(contacts_ms, std::chrono::duration<double, std::milli>(b - a).count());
+      loops_ms = std::min(loops_ms, std::chrono::duration<double, std::milli>(e - b).count());
+      n_loops = static_cast<long>(L.loops.size());
+    }
+  }
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
   const double peak = static_cast<double>(ru.ru_maxrss) * 1024.0;
@@ -132,7 +150,11 @@ std::string run_bench(const BenchOptions& opt) {
      << ",\n  \"sample_loaded\": " << (cached ? "true" : "false")
      << ",\n  \"profile_seconds\": {\"neighbors\": " << sim.timers.neighbors
      << ", \"forces\": " << sim.timers.forces << ", \"integration\": " << sim.timers.integration
-     << ", \"other\": " << sim.timers.other << "}\n}\n";
+     << ", \"other\": " << sim.timers.other << "}";
+  if (opt.analysis)
+    js << ",\n  \"contact_list_ms\": " << contacts_ms
+       << ",\n  \"loops_ms_per_snapshot\": " << loops_ms << ",\n  \"loops\": " << n_loops;
+  js << "\n}\n";
   return js.str();
 }
 

@@ -13,6 +13,7 @@ struct BenchOptions {
   int threads = 1;    // OpenMP threads of the timed steps
   double skin = 0.2;  // Verlet skin, fraction of the smallest radius
   std::string sample; // checkpoint of the prepared packing: loaded if it exists, else written
+  bool analysis = false; // also time the analyses of one snapshot (contact list, grain loops)
 };
 
 // Prepares the packing (not timed), runs the steps without I/O; returns the JSON text.

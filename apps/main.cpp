@@ -202,6 +202,8 @@ int main(int argc, char** argv) {
       "--sample", bo.sample,
       "Prepared packing: loaded if the file exists, otherwise prepared and saved there");
   bench->add_flag("--json", json, "Print JSON (the only format for now)");
+  bench->add_flag("--analysis", bo.analysis,
+                  "Also time the analyses of one snapshot: contact list and grain loops");
 
   CLI11_PARSE(app, argc, argv);
   try {
