@@ -45,16 +45,26 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
   // 1. Prune rattlers: grains with fewer than two contacts, until none is left (chains go too).
   std::vector<int> degree(n, 0);
   std::vector<char> kept(n, 1);
-  std::vector<std::vector<std::uint32_t>> nbr(n); // contact partners, walls as n + w
+  // Contact partners of each grain in CSR form (no allocation per grain).
+  std::vector<std::uint32_t> nbr_first(n + 1, 0), nbr;
   for (std::size_t k = 0; k < c.size(); ++k) {
-    if (c.fn[k] <= 0) continue;
-    const std::uint32_t i = c.i[k];
-    const std::uint32_t j =
-        c.j[k] >= 0 ? static_cast<std::uint32_t>(c.j[k])
-                    : static_cast<std::uint32_t>(n) + static_cast<std::uint32_t>(-1 - c.j[k]);
-    ++degree[i];
-    nbr[i].push_back(j);
-    if (j < n) ++degree[j], nbr[j].push_back(i);
+    if (c.fn[k] <= 0 || c.j[k] < 0) continue;
+    ++nbr_first[c.i[k] + 1];
+    ++nbr_first[static_cast<std::size_t>(c.j[k]) + 1];
+  }
+  std::partial_sum(nbr_first.begin(), nbr_first.end(), nbr_first.begin());
+  nbr.resize(nbr_first[n]);
+  {
+    std::vector<std::uint32_t> fill(nbr_first.begin(), nbr_first.end() - 1);
+    for (std::size_t k = 0; k < c.size(); ++k) {
+      if (c.fn[k] <= 0) continue;
+      ++degree[c.i[k]];
+      if (c.j[k] < 0) continue; // walls count in the degree, never pruned
+      const auto j = static_cast<std::uint32_t>(c.j[k]);
+      ++degree[j];
+      nbr[fill[c.i[k]]++] = j;
+      nbr[fill[j]++] = c.i[k];
+    }
   }
   std::vector<std::uint32_t> stack;
   for (std::size_t i = 0; i < n; ++i)
@@ -65,8 +75,8 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
     if (!kept[i]) continue;
     kept[i] = 0;
     ++out.rattlers;
-    for (std::uint32_t j : nbr[i])
-      if (j < n && kept[j] && --degree[j] == 1) stack.push_back(j);
+    for (std::uint32_t q = nbr_first[i]; q < nbr_first[i + 1]; ++q)
+      if (const std::uint32_t j = nbr[q]; kept[j] && --degree[j] == 1) stack.push_back(j);
   }
 
   // 2. Nodes: kept grains, then wall points (one per grain-wall contact) and box corners.
@@ -82,6 +92,10 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
       node_wall2.push_back(-1);
     }
   HalfEdges he;
+  for (auto* v : {&he.from, &he.to, &he.twin})
+    v->reserve(4 * c.size());
+  he.dx.reserve(4 * c.size());
+  he.dy.reserve(4 * c.size());
   for (std::size_t k = 0; k < c.size(); ++k) // grain-grain edges
     if (c.fn[k] > 0 && c.j[k] >= 0 && kept[c.i[k]] && kept[static_cast<std::size_t>(c.j[k])]) {
       const double l = c.ai[k] + c.aj[k];
@@ -182,9 +196,17 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
   for (std::size_t h = 0; h < nh; ++h)
     ++deg[static_cast<std::size_t>(he.from[h])];
   std::vector<char> alive_edge(nh, 1), alive_node(nn, 1);
-  std::vector<std::vector<std::int32_t>> out_edges(nn);
+  // Half-edges by their first node, CSR: out[first[v] .. first[v + 1]).
+  std::vector<std::int32_t> first(nn + 1, 0), out_edges(nh);
   for (std::size_t h = 0; h < nh; ++h)
-    out_edges[static_cast<std::size_t>(he.from[h])].push_back(static_cast<std::int32_t>(h));
+    ++first[static_cast<std::size_t>(he.from[h]) + 1];
+  std::partial_sum(first.begin(), first.end(), first.begin());
+  {
+    std::vector<std::int32_t> fill(first.begin(), first.end() - 1);
+    for (std::size_t h = 0; h < nh; ++h)
+      out_edges[static_cast<std::size_t>(fill[static_cast<std::size_t>(he.from[h])]++)] =
+          static_cast<std::int32_t>(h);
+  }
   std::vector<std::int32_t> todo;
   for (std::size_t v = 0; v < nn; ++v)
     if (deg[v] < 2) todo.push_back(static_cast<std::int32_t>(v));
@@ -194,7 +216,8 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
     if (!alive_node[v]) continue;
     alive_node[v] = 0;
     if (node_grain[v] >= 0) ++out.rattlers;
-    for (std::int32_t h : out_edges[v]) {
+    for (std::int32_t q = first[v]; q < first[v + 1]; ++q) {
+      const std::int32_t h = out_edges[static_cast<std::size_t>(q)];
       if (!alive_edge[static_cast<std::size_t>(h)]) continue;
       alive_edge[static_cast<std::size_t>(h)] = 0;
       alive_edge[static_cast<std::size_t>(he.twin[static_cast<std::size_t>(h)])] = 0;
@@ -204,21 +227,26 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
   }
 
   // 4. Half-edges of each node sorted counterclockwise; pos[h] is h's rank around its node.
+  // A pseudo-angle increasing with atan2(dy, dx) over (-pi, pi]: sorting needs only the order.
   std::vector<double> angle(nh);
-  for (std::size_t h = 0; h < nh; ++h)
-    angle[h] = std::atan2(he.dy[h], he.dx[h]);
-  std::vector<std::vector<std::int32_t>> around(nn);
-  std::vector<std::int32_t> pos(nh, -1);
+  for (std::size_t h = 0; h < nh; ++h) {
+    const double x = he.dx[h], y = he.dy[h], q = y / (std::fabs(x) + std::fabs(y));
+    angle[h] = x >= 0 ? q : (y >= 0 ? 2.0 - q : -2.0 - q);
+  }
+  // The live half-edges of each node, in place in out_edges, sorted counterclockwise; ring
+  // v is out_edges[first[v] .. first[v] + live[v]).
+  std::vector<std::int32_t> live(nn, 0), pos(nh, -1);
   for (std::size_t v = 0; v < nn; ++v) {
     if (!alive_node[v]) continue;
-    auto& a = around[v];
-    for (std::int32_t h : out_edges[v])
-      if (alive_edge[static_cast<std::size_t>(h)]) a.push_back(h);
-    std::sort(a.begin(), a.end(), [&](std::int32_t p, std::int32_t q) {
+    const auto b = out_edges.begin() + first[v], e = out_edges.begin() + first[v + 1];
+    const auto mid = std::partition(
+        b, e, [&](std::int32_t h) { return alive_edge[static_cast<std::size_t>(h)] != 0; });
+    std::sort(b, mid, [&](std::int32_t p, std::int32_t q) {
       return angle[static_cast<std::size_t>(p)] < angle[static_cast<std::size_t>(q)];
     });
-    for (std::size_t k = 0; k < a.size(); ++k)
-      pos[static_cast<std::size_t>(a[k])] = static_cast<std::int32_t>(k);
+    live[v] = static_cast<std::int32_t>(mid - b);
+    for (std::int32_t k = 0; k < live[v]; ++k)
+      pos[static_cast<std::size_t>(out_edges[static_cast<std::size_t>(first[v] + k)])] = k;
   }
   UnionFind uf(nn);
   for (std::size_t h = 0; h < nh; ++h)
@@ -249,18 +277,18 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
       area2 += px * qy - py * qx;
       px = qx, py = qy;
       const auto v = static_cast<std::size_t>(he.to[h]);
-      const auto& a = around[v];
-      const auto t = static_cast<std::size_t>(pos[static_cast<std::size_t>(he.twin[h])]);
-      h = static_cast<std::size_t>(a[(t + a.size() - 1) % a.size()]);
+      const std::int32_t t = pos[static_cast<std::size_t>(he.twin[h])];
+      h = static_cast<std::size_t>(
+          out_edges[static_cast<std::size_t>(first[v] + (t + live[v] - 1) % live[v])]);
     }
     const double scale = std::fabs(px) + std::fabs(py);
     if (scale > 1e-9 * (std::sqrt(std::fabs(area2)) + 1e-300) || area2 <= 0) continue;
     GrainLoop L;
     L.area = 0.5 * area2;
     // Members: grains, and each maximal run of wall nodes counts its distinct walls.
-    std::size_t first = 0; // start the count at a grain so that no wall run is split
-    while (first < walk.size() && node_grain[static_cast<std::size_t>(walk[first])] < 0)
-      ++first;
+    std::size_t start = 0; // start the count at a grain so that no wall run is split
+    while (start < walk.size() && node_grain[static_cast<std::size_t>(walk[start])] < 0)
+      ++start;
     std::vector<std::int32_t> run;
     auto close_run = [&] {
       std::sort(run.begin(), run.end());
@@ -268,7 +296,7 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
       run.clear();
     };
     for (std::size_t k = 0; k < walk.size(); ++k) {
-      const auto v = static_cast<std::size_t>(walk[(first + k) % walk.size()]);
+      const auto v = static_cast<std::size_t>(walk[(start + k) % walk.size()]);
       if (node_grain[v] >= 0) {
         close_run();
         L.grains.push_back(node_grain[v]);
