@@ -75,6 +75,7 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
     if (!kept[i]) continue;
     kept[i] = 0;
     ++out.rattlers;
+    out.rattler_ids.push_back(g.id[i]);
     for (std::uint32_t q = nbr_first[i]; q < nbr_first[i + 1]; ++q)
       if (const std::uint32_t j = nbr[q]; kept[j] && --degree[j] == 1) stack.push_back(j);
   }
@@ -215,7 +216,7 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
     todo.pop_back();
     if (!alive_node[v]) continue;
     alive_node[v] = 0;
-    if (node_grain[v] >= 0) ++out.rattlers;
+    if (node_grain[v] >= 0) ++out.rattlers, out.rattler_ids.push_back(node_grain[v]);
     for (std::int32_t q = first[v]; q < first[v + 1]; ++q) {
       const std::int32_t h = out_edges[static_cast<std::size_t>(q)];
       if (!alive_edge[static_cast<std::size_t>(h)]) continue;

@@ -24,12 +24,13 @@ struct GrainLoop {
 
 struct LoopSet {
   std::vector<GrainLoop> loops;
-  long nodes = 0;               // grains kept after pruning + wall nodes
-  long edges = 0;               // contacts between kept grains, grain-wall contacts, wall segments
-  long components = 0;          // connected components of the pruned graph
-  long rattlers = 0;            // grains pruned (fewer than two contacts, iteratively)
-  long count[4] = {0, 0, 0, 0}; // L3, L4, L5, L6+
-  double enclosed_area = 0;     // sum of the loop areas, m^2
+  long nodes = 0;      // grains kept after pruning + wall nodes
+  long edges = 0;      // contacts between kept grains, grain-wall contacts, wall segments
+  long components = 0; // connected components of the pruned graph
+  long rattlers = 0;   // grains pruned (fewer than two contacts, iteratively)
+  std::vector<std::int64_t> rattler_ids; // their ids
+  long count[4] = {0, 0, 0, 0};          // L3, L4, L5, L6+
+  double enclosed_area = 0;              // sum of the loop areas, m^2
 };
 
 // Loops of the current contact network (contacts with fn > 0). Periodic axes are followed

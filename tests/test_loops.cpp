@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "analysis/evolution.hpp"
 #include "analysis/loops.hpp"
 #include "dem/contacts.hpp"
 #include "dem/packing.hpp"
@@ -150,4 +151,29 @@ TEST(GrainLoops, PeriodicLayerOnAWallFollowsEulerOnTheCylinder) {
     with_wall += loop.walls;
   }
   EXPECT_GT(with_wall, 0);
+}
+
+TEST(MesoEvolution, VacancyLosesSixL3AndGainsOneL6) {
+  // Loss and gain (2.32, 2.33) and surviving rate (2.34) between a perfect hexagonal lattice
+  // and the same lattice with one grain shrunk to a rattler; identities follow grain sets, so
+  // the loops away from the vacancy survive although the list order changes.
+  dem::Simulation a, b;
+  const double r = 1e-3;
+  dem::make_hex_lattice(a, 8, 6, r, 1.99 * r, 3000, dem::MassModel::kSphere);
+  dem::make_hex_lattice(b, 8, 6, r, 1.99 * r, 3000, dem::MassModel::kSphere);
+  b.grains.r[3 * 8 + 4] = 0.3 * r;
+  b.grains.update_masses(3000, dem::MassModel::kSphere, 1.0);
+  const auto sa = analysis::meso_set(loops_of(a)), sb = analysis::meso_set(loops_of(b));
+  const auto e = analysis::relative_evolution(sa, sb, sa);
+  EXPECT_DOUBLE_EQ(e.loss[analysis::kL3], 6.0 / 96.0);
+  EXPECT_DOUBLE_EQ(e.gain[analysis::kL3], 0.0);
+  EXPECT_EQ(sb.keys[analysis::kL6plus].size(), 1u);
+  EXPECT_EQ(sb.keys[analysis::kRattler].size(), 1u);
+  const auto back = analysis::relative_evolution(sb, sa, sa);
+  EXPECT_DOUBLE_EQ(back.gain[analysis::kL3], 6.0 / 96.0);
+  EXPECT_DOUBLE_EQ(analysis::surviving_rate(sa, sb)[analysis::kL3], 90.0 / 96.0);
+  EXPECT_DOUBLE_EQ(analysis::surviving_rate(sa, sa)[analysis::kL3], 1.0);
+  const auto same = analysis::relative_evolution(sa, sa, sa);
+  for (int m = 0; m < analysis::kMesoKinds; ++m)
+    EXPECT_EQ(same.loss[static_cast<std::size_t>(m)] + same.gain[static_cast<std::size_t>(m)], 0.0);
 }
