@@ -16,7 +16,7 @@ double disc_area_below(double r, double yc, double y) {
 FreeSurface free_surface(const dem::Simulation& sim, double bottom, double x0, double x1) {
   const dem::Grains& g = sim.grains;
   FreeSurface s;
-  s.bottom = bottom;
+  s.bottom = s.fixed_top = bottom;
   if (g.size() == 0 || !(x1 > x0)) return s;
   double rmax = 0, dmean = 0;
   for (double r : g.r) {
@@ -48,6 +48,7 @@ FreeSurface free_surface(const dem::Simulation& sim, double bottom, double x0, d
     if (g.y[i] + g.r[i] > top[static_cast<std::size_t>(bin_of(i))] - dmean) vs += v, ++ns;
     if (g.y[i] - g.r[i] < fixed_top + dmean) vb += v, ++nb;
   }
+  s.fixed_top = fixed_top;
   s.v_surface = ns ? vs / static_cast<double>(ns) : 0.0;
   s.v_bottom = nb ? vb / static_cast<double>(nb) : 0.0;
   return s;

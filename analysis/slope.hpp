@@ -8,6 +8,7 @@ namespace mesogran::analysis {
 
 struct FreeSurface {
   double bottom = 0;    // m, y of the bottom wall
+  double fixed_top = 0; // m, highest top of the grains fixed to the bottom (bottom if none)
   double height = 0;    // m, mean height of the free surface above the bottom
   double v_surface = 0; // m/s, mean speed of the grains at the free surface
   double v_bottom = 0;  // m/s, mean speed of the free grains of the bottom layer

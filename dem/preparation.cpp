@@ -7,14 +7,17 @@ namespace mesogran::dem {
 
 namespace {
 
-// Growth with fixed walls cannot equalise the walls of an elongated box: it aims at the mean
-// wall stress; the servo phases that follow bring every wall to the pressure.
-bool mean_at_pressure(const Simulation& sim, const PreparationSpec& spec) {
+double mean_wall_stress(const Simulation& sim) {
   double mean = 0;
   for (const Wall& w : sim.walls)
     mean += w.stress;
-  mean /= static_cast<double>(std::max<std::size_t>(1, sim.walls.size()));
-  return std::fabs(mean - spec.pressure) < spec.pressure_tolerance * spec.pressure;
+  return mean / static_cast<double>(std::max<std::size_t>(1, sim.walls.size()));
+}
+
+// Growth with fixed walls cannot equalise the walls of an elongated box: it aims at the mean
+// wall stress; the servo phases that follow bring every wall to the pressure.
+bool mean_at_pressure(const Simulation& sim, const PreparationSpec& spec) {
+  return std::fabs(mean_wall_stress(sim) - spec.pressure) < spec.pressure_tolerance * spec.pressure;
 }
 
 bool walls_at_pressure(const Simulation& sim, const PreparationSpec& spec) {
@@ -62,11 +65,7 @@ const char* phase_name(PrepPhase phase) {
 
 void grow_radii_step(Simulation& sim, double density, MassModel model, double p, double max_rate,
                      double& grown) {
-  double mean = 0;
-  for (const Wall& w : sim.walls)
-    mean += w.stress;
-  mean /= static_cast<double>(std::max<std::size_t>(1, sim.walls.size()));
-  const double rate = max_rate * std::clamp(1.0 - mean / p, -1.0, 1.0);
+  const double rate = max_rate * std::clamp(1.0 - mean_wall_stress(sim) / p, -1.0, 1.0);
   for (double& r : sim.grains.r)
     r *= 1.0 + rate;
   sim.grains.update_masses(density, model, sim.thickness);

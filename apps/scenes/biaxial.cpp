@@ -200,8 +200,7 @@ int run_biaxial(const SceneParameters& prm, const RunOptions& opt) {
   // Everything that can be wrong in the input is checked before anything is written.
   dem::Simulation sim;
   const double density = prm.positive("Sample/Density");
-  const auto model =
-      prm.get("Sample/Mass model") == "disc" ? dem::MassModel::kDisc : dem::MassModel::kSphere;
+  const auto model = mass_model(prm);
   build_sample(prm, sim, prm.get_double("Preparation/Expected porosity"));
   apply_contact(prm, sim);
   apply_time(prm, sim);

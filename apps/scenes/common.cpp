@@ -108,8 +108,7 @@ void read_grain_file(const std::string& path, double density, dem::MassModel mod
 dem::Box build_sample(const SceneParameters& prm, dem::Simulation& sim, double expected_porosity) {
   const double density = prm.positive("Sample/Density");
   const double thickness = prm.positive("Sample/Thickness");
-  const auto model =
-      prm.get("Sample/Mass model") == "disc" ? dem::MassModel::kDisc : dem::MassModel::kSphere;
+  const auto model = mass_model(prm);
   const std::string file = prm.get("Sample/Grain file");
   dem::Box box;
   if (!file.empty()) {
@@ -163,6 +162,10 @@ dem::Box build_sample(const SceneParameters& prm, dem::Simulation& sim, double e
   }
   dem::add_box_walls(sim, box, 0.0);
   return box;
+}
+
+dem::MassModel mass_model(const SceneParameters& prm) {
+  return prm.get("Sample/Mass model") == "disc" ? dem::MassModel::kDisc : dem::MassModel::kSphere;
 }
 
 void apply_contact(const SceneParameters& prm, dem::Simulation& sim) {

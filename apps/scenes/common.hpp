@@ -28,6 +28,8 @@ void declare_output(dealii::ParameterHandler& ph);
 // (dem::make_growth_cloud). Validates every value; throws InputError naming file, line and key.
 dem::Box build_sample(const SceneParameters& prm, dem::Simulation& sim,
                       double expected_porosity = 0);
+// The Sample/Mass model entry.
+dem::MassModel mass_model(const SceneParameters& prm);
 void apply_contact(const SceneParameters& prm, dem::Simulation& sim);
 void apply_time(const SceneParameters& prm, dem::Simulation& sim);
 

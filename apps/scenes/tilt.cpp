@@ -126,6 +126,18 @@ Geometry geometry(const dem::Simulation& sim) {
   return g;
 }
 
+// Free surface of the layer and its phi_80 porosity (5.4).
+struct Layer {
+  Geometry geometry;
+  analysis::FreeSurface surface;
+  double phi80;
+};
+Layer layer_of(const dem::Simulation& sim) {
+  const Geometry g = geometry(sim);
+  const auto fs = analysis::free_surface(sim, g.bottom, g.x0, g.x1);
+  return {g, fs, analysis::strip_porosity(sim, g.x0, g.x1, g.bottom, g.bottom + 0.8 * fs.height)};
+}
+
 // Fixes the grains touching the bottom wall to it (§5.1.2): all DOFs blocked, at rest.
 long fix_bottom_grains(dem::Simulation& sim, double tolerance) {
   const double bottom = geometry(sim).bottom;
@@ -147,8 +159,7 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
   dem::Simulation sim;
   const bool periodic = prm.get("Tilt/Boundary") == "pbc";
   const double density = prm.positive("Sample/Density");
-  const auto model =
-      prm.get("Sample/Mass model") == "disc" ? dem::MassModel::kDisc : dem::MassModel::kSphere;
+  const auto model = mass_model(prm);
   build_sample(prm, sim, periodic ? 0.0 : prm.get_double("Preparation/Expected porosity"));
   apply_contact(prm, sim);
   apply_time(prm, sim);
@@ -188,11 +199,7 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
     sim.cell.h << sx * (g0.x1 - g0.x0), 0.0, 0.0, top - g0.bottom;
     sim.cell.origin = Eigen::Vector2d(g0.x0, g0.bottom);
     sim.gravity.magnitude = gmag;
-    spec.porosity = [](const dem::Simulation& s) {
-      const Geometry g = geometry(s);
-      const auto fs = analysis::free_surface(s, g.bottom, g.x0, g.x1);
-      return analysis::strip_porosity(s, g.x0, g.x1, g.bottom, g.bottom + 0.8 * fs.height);
-    };
+    spec.porosity = [](const dem::Simulation& s) { return layer_of(s).phi80; };
   } else {
     for (auto& w : sim.walls) {
       w.max_speed = prm.positive("Preparation/Wall max speed");
@@ -215,10 +222,7 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
   const int top = sim.wall_index("top");
 
   auto measures = [&](int phase) {
-    const Geometry g = geometry(sim);
-    const auto fs = analysis::free_surface(sim, g.bottom, g.x0, g.x1);
-    const double phi80 =
-        analysis::strip_porosity(sim, g.x0, g.x1, g.bottom, g.bottom + 0.8 * fs.height); // (5.4)
+    const auto [g, fs, phi80] = layer_of(sim);
     const auto in = analysis::slope_inertial_number(fs, phi80, density, gmag, scene["dmean"]);
     const auto contacts = dem::active_contacts(sim);
     const auto moments = analysis::grain_stress_moments(sim, contacts);
@@ -281,25 +285,19 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
     }
   };
   auto start_tilt = [&] {
-    const Geometry g = geometry(sim);
-    const auto fs = analysis::free_surface(sim, g.bottom, g.x0, g.x1);
-    double fixed_top = g.bottom;
-    for (std::size_t i = 0; i < sim.grains.size(); ++i)
-      if (sim.grains.blocked[i] == dem::kBlockAll)
-        fixed_top = std::max(fixed_top, sim.grains.y[i] + sim.grains.r[i]);
+    const Layer L = layer_of(sim);
     // Five layers of equal thickness between the fixed grains and the free surface, fixed in
     // space for the whole tilt (thesis Fig. 5.7a).
-    scene["layer_y0"] = fixed_top;
-    scene["layer_y1"] = g.bottom + fs.height;
-    scene["porosity_start"] =
-        analysis::strip_porosity(sim, g.x0, g.x1, g.bottom, g.bottom + 0.8 * fs.height);
+    scene["layer_y0"] = L.surface.fixed_top;
+    scene["layer_y1"] = L.geometry.bottom + L.surface.height;
+    scene["porosity_start"] = L.phi80;
     sim.gravity.rate = rate;
     sim.gravity.angle_max = final_angle;
     sim.update_timestep();
     sim.reset_energy(); // the balance is reported over the tilt
     run.snapshot();
     std::fprintf(stderr, "tilting at %.3g deg/s to %.1f deg; packing height %.4f m, phi80 %.4f\n",
-                 rate / deg, final_angle / deg, fs.height, scene["porosity_start"]);
+                 rate / deg, final_angle / deg, L.surface.height, scene["porosity_start"]);
   };
   if (!run.resumed()) {
     if (run.load_sample(periodic ? "periodic-x" : "a wall box")) {

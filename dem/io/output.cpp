@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "dem/contacts.hpp"
 #include "dem/io/hdf5_file.hpp"
 
 namespace mesogran::io {
@@ -26,27 +27,22 @@ void write_atomically(const std::string& path, const std::string& text) {
 }
 
 ContactTable contact_table(const dem::Simulation& sim) {
-  ContactTable t;
+  const dem::ContactList c = dem::active_contacts(sim);
   const auto& g = sim.grains;
-  const auto& pl = sim.pairs;
-  for (std::size_t i = 0; i + 1 < pl.start.size(); ++i)
-    for (std::uint32_t k = pl.start[i]; k < pl.start[i + 1]; ++k) {
-      const std::uint32_t j = pl.j[k];
-      const Eigen::Vector2d b = dem::branch_vector(g, pl, sim.cell, i, k);
-      const double dx = b.x(), dy = b.y();
-      const double d = std::hypot(dx, dy), delta = g.r[i] + g.r[j] - d;
-      if (delta <= 0) continue;
-      const double kn = sim.law.normal.stiffness(g.r[i], g.r[j]);
-      const double a = (g.r[i] - 0.5 * delta) / d;
-      t.i.push_back(static_cast<std::int64_t>(i));
-      t.j.push_back(static_cast<std::int64_t>(j));
-      t.fn.push_back(kn * delta);
-      t.ft.push_back(-sim.law.tangential.stiffness(kn) * pl.ut[k]);
-      t.xc.push_back(g.x[i] + a * dx);
-      t.yc.push_back(g.y[i] + a * dy);
-      t.bx.push_back(dx);
-      t.by.push_back(dy);
-    }
+  ContactTable t;
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    if (c.j[k] < 0) continue; // grain-grain contacts only; walls have their own group
+    const std::size_t i = c.i[k];
+    const double l = c.ai[k] + c.aj[k]; // branch length |x_j - x_i|
+    t.i.push_back(static_cast<std::int64_t>(i));
+    t.j.push_back(c.j[k]);
+    t.fn.push_back(c.fn[k]);
+    t.ft.push_back(c.ft[k]);
+    t.xc.push_back(g.x[i] + c.ai[k] * c.nx[k]);
+    t.yc.push_back(g.y[i] + c.ai[k] * c.ny[k]);
+    t.bx.push_back(l * c.nx[k]);
+    t.by.push_back(l * c.ny[k]);
+  }
   return t;
 }
 
