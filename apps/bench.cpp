@@ -39,12 +39,12 @@ double state_bytes(const dem::Simulation& sim) {
   double b = 0;
   for (const auto* v :
        {&g.x, &g.y, &g.vx, &g.vy, &g.w, &g.theta, &g.r, &g.m, &g.J, &g.inv_m, &g.inv_J, &g.fx,
-        &g.fy, &g.tq, &sim.pairs.ut, &sim.pairs.harmonic, &sim.pairs.x_ref, &sim.pairs.y_ref})
+        &g.fy, &g.tq, &sim.pairs.ut, &sim.pairs.slip, &sim.pairs.harmonic, &sim.pairs.x_ref, &sim.pairs.y_ref})
     b += bytes(*v);
   b += bytes(g.blocked) + bytes(g.id) + bytes(sim.pairs.start) + bytes(sim.pairs.i) +
        bytes(sim.pairs.j) + bytes(sim.pairs.kx) + bytes(sim.pairs.ky);
   for (const auto& w : sim.walls)
-    b += bytes(w.candidates) + bytes(w.ut);
+    b += bytes(w.candidates) + bytes(w.ut) + bytes(w.slip);
   return b;
 }
 

@@ -15,6 +15,8 @@ struct ContactList {
   std::vector<double> fn, ft;   // N: normal (>= 0, repulsive) and tangential force on j
   std::vector<double> nx, ny;   // unit normal from i towards j (into the wall)
   std::vector<double> ai, aj;   // m: centre of i / j to the contact point (aj = 0 for walls)
+  std::vector<double> kn, kt;   // N/m: normal (2.7) and tangential (2.10) stiffness
+  std::vector<double> slip;     // J: slip dissipation (3.17) since the last reset_slip
   std::size_t size() const { return i.size(); }
   // Force exerted by i on j (or on the wall): fn n + ft t, t = ez x n.
   double force_x(std::size_t c) const { return fn[c] * nx[c] - ft[c] * ny[c]; }
@@ -23,5 +25,9 @@ struct ContactList {
 
 // Elastic contact forces of the current positions and contact state (no dashpot part).
 ContactList active_contacts(const Simulation& sim);
+
+// Starts a new account of slip dissipation per contact: zeroes pairs.slip, Wall::slip and
+// Simulation::slip_released (the ledger's total is untouched).
+void reset_slip(Simulation& sim);
 
 } // namespace mesogran::dem

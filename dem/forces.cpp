@@ -28,6 +28,7 @@ void pair_kernel(Grains& g, PairList& pl, const LinearCoulombLaw& law, const Cel
   const std::int8_t* __restrict kxs = pl.kx.data();
   const std::int8_t* __restrict kys = pl.ky.data();
   double* __restrict ut = pl.ut.data();
+  double* __restrict slip = pl.slip.data();
 
   const double young = law.normal.young;
   const double alpha = law.tangential.stiffness_ratio;
@@ -35,7 +36,7 @@ void pair_kernel(Grains& g, PairList& pl, const LinearCoulombLaw& law, const Cel
   const double h00 = cell.h(0, 0), h01 = cell.h(0, 1), h10 = cell.h(1, 0), h11 = cell.h(1, 1);
   const double L00 = cell.L(0, 0), L01 = cell.L(0, 1), L10 = cell.L(1, 0), L11 = cell.L(1, 1);
 
-  double plastic = 0, viscous = 0, elastic = 0, max_ratio = 0, sum_force = 0;
+  double plastic = 0, viscous = 0, elastic = 0, max_ratio = 0, sum_force = 0, released = 0;
   double s00 = 0, s01 = 0, s10 = 0, s11 = 0;
   long contacts = 0;
   // Entries are processed in blocks, in two passes. Pass 1 (geometry: one sqrt and one division
@@ -65,6 +66,8 @@ void pair_kernel(Grains& g, PairList& pl, const LinearCoulombLaw& law, const Cel
       const double delta = deltab[k - k0];
       if (delta <= 0.0) {
         ut[k] = 0.0; // contact lost: its history ends (2.15 restarts from zero)
+        released += slip[k];
+        slip[k] = 0.0;
         continue;
       }
       const std::uint32_t i = ii[k], j = jj[k];
@@ -92,8 +95,11 @@ void pair_kernel(Grains& g, PairList& pl, const LinearCoulombLaw& law, const Cel
       } else {
         (void)m;
       }
+      double slipped = 0;
       const double ft =
-          CoulombTangential::update(ut[k], vt * dt, kt, fn_el, mu, plastic); // (2.14-2.16)
+          CoulombTangential::update(ut[k], vt * dt, kt, fn_el, mu, slipped); // (2.14-2.16)
+      plastic += slipped;
+      slip[k] += slipped;
       const double Fx = fn * nx - ft * ny, Fy = fn * ny + ft * nx;           // on j
       fx[j] += Fx;
       fy[j] += Fy;
@@ -116,6 +122,7 @@ void pair_kernel(Grains& g, PairList& pl, const LinearCoulombLaw& law, const Cel
     }
   }
   tally.plastic += plastic;
+  tally.slip_released += released;
   tally.viscous += viscous;
   tally.elastic += elastic;
   tally.sum_force += sum_force;
@@ -154,6 +161,7 @@ void pair_range(Grains& g, PairList& pairs, const LinearCoulombLaw& law, const C
 
 void add_tally(ForceTally& into, const ForceTally& t) {
   into.plastic += t.plastic;
+  into.slip_released += t.slip_released;
   into.viscous += t.viscous;
   into.elastic += t.elastic;
   into.sum_force += t.sum_force;
@@ -242,6 +250,8 @@ void wall_forces(Grains& g, std::vector<Wall>& walls, const LinearCoulombLaw& la
       const double delta = ri - s * (c[i] - wall.position);
       if (delta <= 0) {
         wall.ut[q] = 0.0;
+        tally.slip_released += wall.slip[q];
+        wall.slip[q] = 0.0;
         continue;
       }
       const double kn = law.normal.wall_stiffness(ri); // (2.7), r2 -> infinity
@@ -256,8 +266,11 @@ void wall_forces(Grains& g, std::vector<Wall>& walls, const LinearCoulombLaw& la
         tally.viscous += fd * vn * dt;
         fn_tot = std::max(0.0, fn + fd);
       }
+      double slipped = 0;
       const double ft =
-          CoulombTangential::update(wall.ut[q], vt * dt, kt, fn, wall.friction, tally.plastic);
+          CoulombTangential::update(wall.ut[q], vt * dt, kt, fn, wall.friction, slipped);
+      tally.plastic += slipped;
+      wall.slip[q] += slipped;
       tally.elastic += 0.5 * (fn * delta + kt * wall.ut[q] * wall.ut[q]);
       const double Fx = fn_tot * nx + ft * tx, Fy = fn_tot * ny + ft * ty; // on the wall
       g.fx[i] -= Fx;

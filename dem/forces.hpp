@@ -14,6 +14,7 @@ namespace mesogran::dem {
 // What one force pass measured, summed over contacts.
 struct ForceTally {
   double plastic = 0;           // slip dissipation of this step (3.17), J
+  double slip_released = 0;     // slip dissipation held by contacts that ended this step, J
   double viscous = 0;           // dashpot dissipation of this step, J
   double elastic = 0;           // stored elastic energy (3.14), J (pairs: measured steps only)
   double max_overlap_ratio = 0; // max delta / (2 r1 r2 / (r1 + r2)), delta / r at walls

@@ -110,18 +110,22 @@ void build_neighbors(Grains& g, std::vector<Wall>& walls, Cell& cell, PairList& 
   // History to carry over: contacts with a non-zero tangential state, by old index.
   struct Old {
     std::uint32_t i, j;
-    double ut;
+    double ut, slip;
   };
   std::vector<Old> old;
   for (std::size_t i = 0; i + 1 < pairs.start.size(); ++i)
     for (std::uint32_t k = pairs.start[i]; k < pairs.start[i + 1]; ++k)
-      if (pairs.ut[k] != 0.0)
-        old.push_back({static_cast<std::uint32_t>(i), pairs.j[k], pairs.ut[k]});
-  std::vector<std::vector<double>> wall_ut(walls.size());
+      if (pairs.ut[k] != 0.0 || pairs.slip[k] != 0.0)
+        old.push_back({static_cast<std::uint32_t>(i), pairs.j[k], pairs.ut[k], pairs.slip[k]});
+  std::vector<std::vector<double>> wall_ut(walls.size()), wall_slip(walls.size());
   for (std::size_t w = 0; w < walls.size(); ++w) {
     wall_ut[w].assign(n, 0.0);
+    wall_slip[w].assign(n, 0.0);
     for (std::size_t c = 0; c < walls[w].candidates.size(); ++c)
-      if (walls[w].candidates[c] < n) wall_ut[w][walls[w].candidates[c]] = walls[w].ut[c];
+      if (const auto i = walls[w].candidates[c]; i < n) {
+        wall_ut[w][i] = walls[w].ut[c];
+        wall_slip[w][i] = walls[w].slip[c];
+      }
   }
 
   wrap_positions(g, cell);
@@ -206,6 +210,7 @@ void build_neighbors(Grains& g, std::vector<Wall>& walls, Cell& cell, PairList& 
     pairs.start[i + 1] = static_cast<std::uint32_t>(pairs.j.size());
   }
   pairs.ut.assign(pairs.j.size(), 0.0);
+  pairs.slip.assign(pairs.j.size(), 0.0);
   update_pair_geometry(g, pairs);
   for (const Old& o : old) {
     std::uint32_t a = new_of_old[o.i], c = new_of_old[o.j];
@@ -213,16 +218,23 @@ void build_neighbors(Grains& g, std::vector<Wall>& walls, Cell& cell, PairList& 
     const auto first = pairs.j.begin() + pairs.start[a],
                last = pairs.j.begin() + pairs.start[a + 1];
     const auto it = std::lower_bound(first, last, c);
-    if (it != last && *it == c) pairs.ut[static_cast<std::size_t>(it - pairs.j.begin())] = o.ut;
+    if (it != last && *it == c) {
+      const auto k = static_cast<std::size_t>(it - pairs.j.begin());
+      pairs.ut[k] = o.ut;
+      pairs.slip[k] = o.slip;
+    }
   }
 
   for (std::size_t w = 0; w < walls.size(); ++w) {
     Wall& wall = walls[w];
-    std::vector<double> by_new(n, 0.0);
-    for (std::size_t i = 0; i < n; ++i)
+    std::vector<double> by_new(n, 0.0), slip_new(n, 0.0);
+    for (std::size_t i = 0; i < n; ++i) {
       by_new[new_of_old[i]] = wall_ut[w][i];
+      slip_new[new_of_old[i]] = wall_slip[w][i];
+    }
     wall.candidates.clear();
     wall.ut.clear();
+    wall.slip.clear();
     wall.position_ref = wall.position;
     const std::vector<double>& c = wall.axis == 0 ? g.x : g.y;
     for (std::size_t i = 0; i < n; ++i) {
@@ -230,6 +242,7 @@ void build_neighbors(Grains& g, std::vector<Wall>& walls, Cell& cell, PairList& 
       if (gap < g.r[i] + settings.skin) {
         wall.candidates.push_back(static_cast<std::uint32_t>(i));
         wall.ut.push_back(by_new[i]);
+        wall.slip.push_back(slip_new[i]);
       }
     }
   }

@@ -179,6 +179,7 @@ void Simulation::advance(bool measure) {
   if (measure) energy.kinetic = motion.kinetic; // kinetic and elastic: measured steps only
   if (measure) energy.elastic = tally.elastic;  // the balance is exact on measured steps
   energy.plastic += tally.plastic;
+  slip_released += tally.slip_released;
   energy.viscous += tally.viscous;
   energy.damping += motion.damping;
   energy.work_gravity += motion.work_gravity;

@@ -65,6 +65,9 @@ public:
   int threads = 1; // OpenMP threads for forces and integration (results depend on it)
 
   EnergyLedger energy;
+  // Slip dissipation held by contacts that ended since the last dem::reset_slip (the rest is
+  // in pairs.slip and Wall::slip): what a per-contact account of (3.17) cannot attribute.
+  double slip_released = 0;
   double time = 0;
   long step = 0;
   double dt = 0;

@@ -36,6 +36,7 @@ struct Wall {
   double position_ref = 0;               // position at the last neighbour build, m
   std::vector<std::uint32_t> candidates; // grains within reach, rebuilt with the pair list
   std::vector<double> ut;                // tangential displacement per candidate, m
+  std::vector<double> slip;              // slip dissipation per candidate since the last reset, J
 };
 
 } // namespace mesogran::dem

@@ -73,6 +73,7 @@ TEST_P(Restart, ReproducesUninterruptedRunExactly) {
   EXPECT_EQ(a.grains.vy, b.grains.vy);
   EXPECT_EQ(a.grains.w, b.grains.w);
   EXPECT_EQ(a.pairs.ut, b.pairs.ut);
+  EXPECT_EQ(a.pairs.slip, b.pairs.slip);
   EXPECT_EQ(a.energy.plastic, b.energy.plastic);
   EXPECT_EQ(a.energy.residual(), b.energy.residual());
   EXPECT_EQ(a.walls[3].position, b.walls[3].position);
