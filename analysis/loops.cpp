@@ -10,12 +10,14 @@ namespace {
 
 struct HalfEdges {
   std::vector<std::int32_t> from, to, twin;
-  std::vector<double> dx, dy; // vector from `from` to `to` (periodic image included), m
-  void add(std::int32_t u, std::int32_t v, double x, double y) {
+  std::vector<std::int32_t> contact; // ContactList index, -1 for a wall segment
+  std::vector<double> dx, dy;        // vector from `from` to `to` (periodic image included), m
+  void add(std::int32_t u, std::int32_t v, double x, double y, std::int32_t k) {
     const auto h = static_cast<std::int32_t>(from.size());
     from.insert(from.end(), {u, v});
     to.insert(to.end(), {v, u});
     twin.insert(twin.end(), {h + 1, h});
+    contact.insert(contact.end(), {k, k});
     dx.insert(dx.end(), {x, -x});
     dy.insert(dy.end(), {y, -y});
   }
@@ -85,22 +87,28 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
   std::vector<std::int64_t> node_grain; // grain id, or -1 for wall nodes
   std::vector<std::int32_t> node_wall;  // wall index of a wall node (corners: the first wall)
   std::vector<std::int32_t> node_wall2; // second wall of a corner, else -1
+  std::vector<std::int32_t> node_index; // grain index, -1 for wall nodes
+  std::vector<double> node_x, node_y;   // position, m
   for (std::size_t i = 0; i < n; ++i)
     if (kept[i]) {
       node_of[i] = static_cast<std::int32_t>(node_grain.size());
       node_grain.push_back(g.id[i]);
       node_wall.push_back(-1);
       node_wall2.push_back(-1);
+      node_index.push_back(static_cast<std::int32_t>(i));
+      node_x.push_back(g.x[i]);
+      node_y.push_back(g.y[i]);
     }
   HalfEdges he;
-  for (auto* v : {&he.from, &he.to, &he.twin})
+  for (auto* v : {&he.from, &he.to, &he.twin, &he.contact})
     v->reserve(4 * c.size());
   he.dx.reserve(4 * c.size());
   he.dy.reserve(4 * c.size());
   for (std::size_t k = 0; k < c.size(); ++k) // grain-grain edges
     if (c.fn[k] > 0 && c.j[k] >= 0 && kept[c.i[k]] && kept[static_cast<std::size_t>(c.j[k])]) {
       const double l = c.ai[k] + c.aj[k];
-      he.add(node_of[c.i[k]], node_of[static_cast<std::size_t>(c.j[k])], l * c.nx[k], l * c.ny[k]);
+      he.add(node_of[c.i[k]], node_of[static_cast<std::size_t>(c.j[k])], l * c.nx[k], l * c.ny[k],
+             static_cast<std::int32_t>(k));
     }
   // Wall chains: the contact points along each wall, sorted, ended by corners where the
   // perpendicular wall also carries contacts; periodic walls close on themselves.
@@ -110,10 +118,13 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
   };
   std::vector<std::vector<Point>> along(nw);
   std::vector<char> touched(nw, 0);
-  auto new_wall_node = [&](std::int32_t w, std::int32_t w2) {
+  auto new_wall_node = [&](std::int32_t w, std::int32_t w2, double x, double y) {
     node_grain.push_back(-1);
     node_wall.push_back(w);
     node_wall2.push_back(w2);
+    node_index.push_back(-1);
+    node_x.push_back(x);
+    node_y.push_back(y);
     return static_cast<std::int32_t>(node_grain.size() - 1);
   };
   for (std::size_t k = 0; k < c.size(); ++k) {
@@ -122,10 +133,10 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
     const dem::Wall& wall = sim.walls[static_cast<std::size_t>(w)];
     const std::uint32_t i = c.i[k];
     const double xi[2] = {g.x[i], g.y[i]};
-    const std::int32_t v = new_wall_node(w, -1);
     double d[2] = {0, 0};
     d[wall.axis] = wall.position - xi[wall.axis];
-    he.add(node_of[i], v, d[0], d[1]);
+    const std::int32_t v = new_wall_node(w, -1, xi[0] + d[0], xi[1] + d[1]);
+    he.add(node_of[i], v, d[0], d[1], static_cast<std::int32_t>(k));
     along[static_cast<std::size_t>(w)].push_back({xi[1 - wall.axis], v});
     touched[static_cast<std::size_t>(w)] = 1;
   }
@@ -167,7 +178,13 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
   auto corner_of = [&](std::int32_t a, std::int32_t b) {
     const auto lo = std::min(a, b), hi = std::max(a, b);
     auto& slot = corner_node[static_cast<std::size_t>(lo) * nw + static_cast<std::size_t>(hi)];
-    if (slot < 0) slot = new_wall_node(lo, hi);
+    if (slot < 0) {
+      const dem::Wall &wa = sim.walls[static_cast<std::size_t>(lo)],
+                      &wb = sim.walls[static_cast<std::size_t>(hi)];
+      const double x = wa.axis == 0 ? wa.position : wb.position;
+      const double y = wa.axis == 1 ? wa.position : wb.position;
+      slot = new_wall_node(lo, hi, x, y);
+    }
     return slot;
   };
   for (std::size_t w = 0; w < nw; ++w) {
@@ -181,12 +198,12 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
     for (std::size_t k = 0; k + 1 < pts.size(); ++k) {
       double d[2] = {0, 0};
       d[other] = pts[k + 1].t - pts[k].t;
-      he.add(pts[k].node, pts[k + 1].node, d[0], d[1]);
+      he.add(pts[k].node, pts[k + 1].node, d[0], d[1], -1);
     }
     if (periodic && pts.size() > 1) {
       double d[2] = {0, 0};
       d[other] = pts.front().t + sim.cell.width(other) - pts.back().t;
-      he.add(pts.back().node, pts.front().node, d[0], d[1]);
+      he.add(pts.back().node, pts.front().node, d[0], d[1], -1);
     }
   }
 
@@ -265,15 +282,22 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
   // left turn (Fig. 2.8a). Counterclockwise faces of positive area that close in the plane
   // are loops; the outer face runs clockwise, faces around a periodic axis do not close.
   std::vector<char> done(nh, 0);
-  std::vector<std::int32_t> walk;
+  std::vector<std::int32_t> walk, walk_edge;
+  std::vector<double> walk_x, walk_y;
   for (std::size_t h0 = 0; h0 < nh; ++h0) {
     if (!alive_edge[h0] || done[h0]) continue;
     walk.clear();
+    walk_edge.clear();
+    walk_x.clear();
+    walk_y.clear();
     double px = 0, py = 0, area2 = 0;
     std::size_t h = h0;
     while (!done[h]) {
       done[h] = 1;
       walk.push_back(he.from[h]);
+      walk_edge.push_back(he.contact[h]);
+      walk_x.push_back(px);
+      walk_y.push_back(py);
       const double qx = px + he.dx[h], qy = py + he.dy[h];
       area2 += px * qy - py * qx;
       px = qx, py = qy;
@@ -308,6 +332,17 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
     }
     close_run();
     L.order = static_cast<int>(L.grains.size()) + L.walls;
+    const auto v0 = static_cast<std::size_t>(walk.front());
+    for (std::size_t k = 0; k < walk.size(); ++k) {
+      const auto v = static_cast<std::size_t>(walk[k]);
+      out.vx.push_back(node_x[v0] + walk_x[k]);
+      out.vy.push_back(node_y[v0] + walk_y[k]);
+      out.vgrain.push_back(node_index[v]);
+      out.vwall.push_back(node_wall[v]);
+      out.vwall2.push_back(node_wall2[v]);
+      out.vedge.push_back(walk_edge[k]);
+    }
+    out.vertex_first.push_back(static_cast<std::uint32_t>(out.vx.size()));
     out.enclosed_area += L.area;
     ++out.count[std::clamp(L.order, 3, 6) - 3];
     out.loops.push_back(std::move(L));

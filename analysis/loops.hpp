@@ -31,6 +31,17 @@ struct LoopSet {
   std::vector<std::int64_t> rattler_ids; // their ids
   long count[4] = {0, 0, 0, 0};          // L3, L4, L5, L6+
   double enclosed_area = 0;              // sum of the loop areas, m^2
+
+  // Polygons, flat (loop l: vertices vertex_first[l] .. vertex_first[l + 1]), counterclockwise.
+  // Positions are unwrapped along the loop: the first vertex lies in the cell, the others
+  // follow the branch vectors, so a loop across a periodic boundary stays one polygon.
+  std::vector<std::uint32_t> vertex_first{0};
+  std::vector<double> vx, vy;       // m
+  std::vector<std::int32_t> vgrain; // grain index in the analysed state, -1 for a wall point
+  std::vector<std::int32_t> vwall;  // wall of a wall point (a corner: its first wall), else -1
+  std::vector<std::int32_t> vwall2; // second wall of a corner, else -1
+  std::vector<std::int32_t> vedge;  // contact (ContactList index) of edge k -> k + 1, -1: wall
+  std::size_t vertices(std::size_t l) const { return vertex_first[l + 1] - vertex_first[l]; }
 };
 
 // Loops of the current contact network (contacts with fn > 0). Periodic axes are followed

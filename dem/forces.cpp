@@ -100,7 +100,7 @@ void pair_kernel(Grains& g, PairList& pl, const LinearCoulombLaw& law, const Cel
           CoulombTangential::update(ut[k], vt * dt, kt, fn_el, mu, slipped); // (2.14-2.16)
       plastic += slipped;
       slip[k] += slipped;
-      const double Fx = fn * nx - ft * ny, Fy = fn * ny + ft * nx;           // on j
+      const double Fx = fn * nx - ft * ny, Fy = fn * ny + ft * nx; // on j
       fx[j] += Fx;
       fy[j] += Fy;
       tq[j] -= aj * ft;

@@ -64,7 +64,7 @@ TEST(Energy, SlipPerContactAddsUpToTheLedger) {
     for (double d : w.slip)
       held += d;
   const double total = sim.energy.plastic - before;
-  EXPECT_GT(sim.slip_released, 0);  // some sliding contacts opened
+  EXPECT_GT(sim.slip_released, 0);    // some sliding contacts opened
   EXPECT_GT(held, sim.slip_released); // most stayed
   EXPECT_NEAR(held + sim.slip_released, total, 1e-12 * total);
   std::printf("slip: held %.6e J + released %.6e J = ledger %.6e J\n", held, sim.slip_released,

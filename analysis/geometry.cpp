@@ -1,0 +1,94 @@
+#include "analysis/geometry.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace mesogran::analysis {
+
+namespace {
+
+double cross(double ax, double ay, double bx, double by) {
+  return ax * by - ay * bx;
+}
+double angle(double ax, double ay, double bx, double by) {
+  return std::atan2(cross(ax, ay, bx, by), ax * bx + ay * by);
+}
+
+// Signed area of disc(0, r) n triangle(0, a, b) minus that of the sector spanned by a and b:
+// zero when the segment ab misses the disc, so only the few edges that cut it cost anything.
+double edge_correction(double ax, double ay, double bx, double by, double r) {
+  const double dx = bx - ax, dy = by - ay;
+  const double A = dx * dx + dy * dy;
+  if (A <= 0) return 0;
+  const double r2 = r * r;
+  const double aa = ax * ax + ay * ay, bb = bx * bx + by * by;
+  // Closest point of the segment to the centre.
+  const double t0 = std::clamp(-(ax * dx + ay * dy) / A, 0.0, 1.0);
+  const double qx = ax + t0 * dx, qy = ay + t0 * dy;
+  if (qx * qx + qy * qy >= r2) return 0; // misses: triangle part = sector part
+  const double sector = 0.5 * r2 * angle(ax, ay, bx, by);
+  const double B = ax * dx + ay * dy, C = (std::sqrt(aa) - r) * (std::sqrt(aa) + r);
+  const double root = std::sqrt(std::max(B * B - A * C, 0.0));
+  const double t1 = (-B - root) / A, t2 = (-B + root) / A; // entry and exit along ab
+  const bool a_in = aa < r2, b_in = bb < r2;
+  double area;
+  if (a_in && b_in) {
+    area = 0.5 * cross(ax, ay, bx, by);
+  } else if (a_in) {
+    const double px = ax + t2 * dx, py = ay + t2 * dy;
+    area = 0.5 * cross(ax, ay, px, py) + 0.5 * r2 * angle(px, py, bx, by);
+  } else if (b_in) {
+    const double px = ax + t1 * dx, py = ay + t1 * dy;
+    area = 0.5 * r2 * angle(ax, ay, px, py) + 0.5 * cross(px, py, bx, by);
+  } else {
+    const double px = ax + t1 * dx, py = ay + t1 * dy, sx = ax + t2 * dx, sy = ay + t2 * dy;
+    area = 0.5 * r2 * angle(ax, ay, px, py) + 0.5 * cross(px, py, sx, sy) +
+           0.5 * r2 * angle(sx, sy, bx, by);
+  }
+  return area - sector;
+}
+
+} // namespace
+
+double disc_polygon_area(double cx, double cy, double r, const double* x, const double* y,
+                         std::size_t n) {
+  // Fan of triangles (c, v_k, v_k+1): sum of disc n triangle. Written as sectors plus
+  // corrections on the edges that cut the disc; the sectors add up to the angle the polygon
+  // subtends at c: 2 pi inside, 0 outside, the interior angle at a vertex equal to c.
+  const double r2 = r * r;
+  double base = 0, corr = 0;
+  bool at_vertex = false;
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t k1 = (k + 1) % n, k0 = (k + n - 1) % n;
+    const double ax = x[k] - cx, ay = y[k] - cy, bx = x[k1] - cx, by = y[k1] - cy;
+    if (ax == 0 && ay == 0) {
+      at_vertex = true; // interior angle from the outgoing to the incoming edge, ccw
+      const double px = x[k0] - cx, py = y[k0] - cy;
+      double th = angle(bx, by, px, py);
+      if (th < 0) th += 2 * std::numbers::pi;
+      base += 0.5 * r2 * th;
+      continue;
+    }
+    if (bx == 0 && by == 0) continue; // degenerate triangle: no area
+    if (cross(ax, ay, bx, by) == 0 && ax * bx + ay * by < 0) {
+      at_vertex = true; // the centre on this side: the polygon subtends pi there
+      base += 0.5 * r2 * std::numbers::pi;
+      continue;
+    }
+    corr += edge_correction(ax, ay, bx, by, r);
+  }
+  if (!at_vertex && point_in_polygon(cx, cy, x, y, n)) base = std::numbers::pi * r2;
+  return base + corr;
+}
+
+bool point_in_polygon(double px, double py, const double* x, const double* y, std::size_t n) {
+  bool inside = false;
+  for (std::size_t k = 0, m = n - 1; k < n; m = k++) {
+    if ((y[k] > py) != (y[m] > py) && px < x[m] + (py - y[m]) * (x[k] - x[m]) / (y[k] - y[m]))
+      inside = !inside;
+  }
+  return inside;
+}
+
+} // namespace mesogran::analysis

@@ -1,0 +1,18 @@
+// Exact plane geometry the meso-analysis needs: disc-polygon intersection areas (3.7, 3.12,
+// 3.36) and point location in a loop polygon (rattlers inside a loop, 3.8, 3.10).
+#pragma once
+
+#include <cstddef>
+
+namespace mesogran::analysis {
+
+// Area of the disc (cx, cy, r) inside the counterclockwise polygon (x[k], y[k]), k < n, m^2.
+// Vertices that coincide with the centre (the disc of a loop member) are handled exactly:
+// such a vertex contributes its interior-angle sector.
+double disc_polygon_area(double cx, double cy, double r, const double* x, const double* y,
+                         std::size_t n);
+
+// Whether (px, py) lies inside the polygon (crossing rule; a point on an edge may go either way).
+bool point_in_polygon(double px, double py, const double* x, const double* y, std::size_t n);
+
+} // namespace mesogran::analysis

@@ -1,0 +1,528 @@
+#include "analysis/meso.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "analysis/geometry.hpp"
+#include "analysis/grain_stress.hpp"
+
+namespace mesogran::analysis {
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+Tensor2 sym(const Tensor2& a) {
+  return 0.5 * (a + a.transpose());
+}
+
+// Force of contact c on grain `side` (0: its first grain i, 1: its second j), N.
+Eigen::Vector2d force_on(const dem::ContactList& c, std::size_t k, int side) {
+  const Eigen::Vector2d F(c.force_x(k), c.force_y(k)); // of i on j (or on the wall)
+  return side == 1 ? F : Eigen::Vector2d(-F);
+}
+
+// F (x) l of a contact, compression positive: the Love-Weber term of a branch (3.42).
+Tensor2 branch_term(const dem::ContactList& c, std::size_t k) {
+  const Eigen::Vector2d F(c.force_x(k), c.force_y(k)), n(c.nx[k], c.ny[k]);
+  return (c.ai[k] + c.aj[k]) * F * n.transpose();
+}
+
+// Contacts of each grain index in CSR form, for lookups by pair.
+struct ContactIndex {
+  std::vector<std::uint32_t> first;
+  std::vector<std::uint32_t> contact;
+  std::vector<std::int32_t> other; // partner grain index, or -1 - wall
+  ContactIndex(const dem::ContactList& c, std::size_t n) : first(n + 1, 0) {
+    for (std::size_t k = 0; k < c.size(); ++k) {
+      ++first[c.i[k] + 1];
+      if (c.j[k] >= 0) ++first[static_cast<std::size_t>(c.j[k]) + 1];
+    }
+    for (std::size_t i = 0; i < n; ++i)
+      first[i + 1] += first[i];
+    contact.resize(first[n]);
+    other.resize(first[n]);
+    std::vector<std::uint32_t> fill(first.begin(), first.end() - 1);
+    for (std::size_t k = 0; k < c.size(); ++k) {
+      const std::uint32_t q = fill[c.i[k]]++;
+      contact[q] = static_cast<std::uint32_t>(k);
+      other[q] = c.j[k];
+      if (c.j[k] >= 0) {
+        const std::uint32_t p = fill[static_cast<std::size_t>(c.j[k])]++;
+        contact[p] = static_cast<std::uint32_t>(k);
+        other[p] = static_cast<std::int32_t>(c.i[k]);
+      }
+    }
+  }
+  // Contact between grain index a and partner b (grain index or -1 - wall), or -1.
+  long find(std::size_t a, std::int32_t b) const {
+    for (std::uint32_t q = first[a]; q < first[a + 1]; ++q)
+      if (other[q] == b) return contact[q];
+    return -1;
+  }
+};
+
+std::vector<std::size_t> index_of_id(const dem::Grains& g) {
+  std::int64_t top = 0;
+  for (auto id : g.id)
+    top = std::max(top, id);
+  std::vector<std::size_t> out(static_cast<std::size_t>(top) + 1, SIZE_MAX);
+  for (std::size_t i = 0; i < g.size(); ++i)
+    out[static_cast<std::size_t>(g.id[i])] = i;
+  return out;
+}
+
+// Total elastic contact force on each grain index, N.
+void contact_force_sums(const dem::ContactList& c, std::size_t n, std::vector<double>& fx,
+                        std::vector<double>& fy) {
+  fx.assign(n, 0.0);
+  fy.assign(n, 0.0);
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    const double Fx = c.force_x(k), Fy = c.force_y(k);
+    fx[c.i[k]] -= Fx;
+    fy[c.i[k]] -= Fy;
+    if (c.j[k] >= 0) {
+      fx[static_cast<std::size_t>(c.j[k])] += Fx;
+      fy[static_cast<std::size_t>(c.j[k])] += Fy;
+    }
+  }
+}
+
+// Walls forming a box: indices of the low and high wall along each axis, or -1.
+struct Box {
+  int lo[2] = {-1, -1}, hi[2] = {-1, -1};
+  bool complete() const { return lo[0] >= 0 && hi[0] >= 0 && lo[1] >= 0 && hi[1] >= 0; }
+};
+Box find_box(const dem::Simulation& sim) {
+  Box b;
+  for (std::size_t w = 0; w < sim.walls.size(); ++w) {
+    const dem::Wall& wall = sim.walls[w];
+    (wall.side > 0 ? b.lo : b.hi)[wall.axis] = static_cast<int>(w);
+  }
+  return b;
+}
+
+// Macro stress of a state: wall stresses for a box, Love-Weber over the cell for a fully
+// periodic cell, else none (the caller falls back on the loops, 3.38). Compression positive.
+bool macro_stress(const dem::Simulation& sim, const dem::ContactList& c,
+                  const std::vector<Tensor2>& moments, Tensor2& s, Eigen::Vector2d& box) {
+  const Box b = find_box(sim);
+  box.setZero();
+  if (b.complete()) {
+    double f[2] = {0, 0};
+    for (std::size_t k = 0; k < c.size(); ++k)
+      if (c.j[k] < 0) f[sim.walls[static_cast<std::size_t>(-1 - c.j[k])].axis] += c.fn[k];
+    for (int a = 0; a < 2; ++a)
+      box[a] = sim.walls[static_cast<std::size_t>(b.hi[a])].position -
+               sim.walls[static_cast<std::size_t>(b.lo[a])].position;
+    s.setZero();
+    // Both walls of an axis carry the force: the mean of the two is half the sum.
+    s(0, 0) = 0.5 * f[0] / (box[1] * sim.thickness);
+    s(1, 1) = 0.5 * f[1] / (box[0] * sim.thickness);
+    return true;
+  }
+  if (sim.cell.periodic_x && sim.cell.periodic_y) {
+    s.setZero();
+    for (const Tensor2& m : moments)
+      s += m;
+    s = sym(s) / (sim.cell.area() * sim.thickness);
+    return true;
+  }
+  return false;
+}
+
+// Image of a loop vertex: which cell period separates it from its grain's centre.
+Eigen::Vector2d image_of(const dem::Cell& cell, const Eigen::Vector2d& shift) {
+  if (cell.periodic_x && cell.periodic_y) {
+    const Eigen::Vector2d k = cell.h.inverse() * shift;
+    return {std::round(k.x()), std::round(k.y())};
+  }
+  return {cell.periodic_x ? std::round(shift.x() / cell.h(0, 0)) : 0.0,
+          cell.periodic_y ? std::round(shift.y() / cell.h(1, 1)) : 0.0};
+}
+
+Eigen::Vector2d wrap(const dem::Cell& cell, Eigen::Vector2d p) {
+  if (cell.periodic_x && !cell.periodic_y) {
+    const double w = cell.h(0, 0), o = cell.origin.x();
+    p.x() = o + std::fmod(std::fmod(p.x() - o, w) + w, w);
+  } else if (cell.periodic_x && cell.periodic_y) {
+    Eigen::Vector2d s = cell.h.inverse() * (p - cell.origin);
+    s = s.array() - s.array().floor();
+    p = cell.origin + cell.h * s;
+  }
+  return p;
+}
+
+} // namespace
+
+MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, double loading) {
+  const dem::Grains& g = sim.grains;
+  const std::size_t n = g.size();
+  MesoState s;
+  s.step = sim.step;
+  s.time = sim.time;
+  s.loading = loading;
+  s.loops = find_loops(sim, c);
+  s.h = sim.cell.h;
+  for (const dem::Wall& w : sim.walls)
+    s.wall_position.push_back(w.position);
+  s.index_id = g.id;
+  const auto of_id = index_of_id(g);
+  s.x.assign(of_id.size(), 0.0);
+  s.y.assign(of_id.size(), 0.0);
+  s.ek.assign(of_id.size(), 0.0);
+  std::vector<double> ek(n), fx, fy;
+  for (std::size_t i = 0; i < n; ++i) {
+    ek[i] = 0.5 * (g.m[i] * (g.vx[i] * g.vx[i] + g.vy[i] * g.vy[i]) + g.J[i] * g.w[i] * g.w[i]);
+    const auto id = static_cast<std::size_t>(g.id[i]);
+    s.x[id] = g.x[i];
+    s.y[id] = g.y[i];
+    s.ek[id] = ek[i];
+  }
+  contact_force_sums(c, n, fx, fy);
+  s.fx.assign(of_id.size(), 0.0);
+  s.fy.assign(of_id.size(), 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    s.fx[static_cast<std::size_t>(g.id[i])] = fx[i];
+    s.fy[static_cast<std::size_t>(g.id[i])] = fy[i];
+  }
+  const std::vector<Tensor2> M = grain_stress_moments(sim, c);
+
+  const LoopSet& L = s.loops;
+  LoopMeasures& m = s.m;
+  const std::size_t nl = L.loops.size(), nv = L.vx.size();
+  for (auto* v : {&m.area, &m.solid, &m.rattler_area, &m.v_struct, &m.porosity_real,
+                  &m.porosity_eff, &m.ek_struct_real, &m.ek_struct_eff, &m.ek_part_real,
+                  &m.ek_part_eff, &m.ee_struct, &m.ee_part, &m.dp_struct, &m.dp_part})
+    v->assign(nl, 0.0);
+  m.rattlers.assign(nl, 0);
+  m.sigma_grain.assign(nl, Tensor2::Zero());
+  m.sigma_weber.assign(nl, Tensor2::Zero());
+  m.sigma_bagi.assign(nl, Tensor2::Zero());
+  m.centroid.assign(nl, Eigen::Vector2d::Zero());
+  m.share.assign(nv, 0.0);
+  m.f_internal.assign(nv, Eigen::Vector2d::Zero());
+  const double t = sim.thickness;
+  for (std::size_t l = 0; l < nl; ++l) {
+    const std::size_t v0 = L.vertex_first[l], v1 = L.vertex_first[l + 1], nk = v1 - v0;
+    const double* px = L.vx.data() + v0;
+    const double* py = L.vy.data() + v0;
+    const double A = L.loops[l].area;
+    m.area[l] = A;
+    double cx = 0, cy = 0;
+    Tensor2 grain = Tensor2::Zero(), bagi = Tensor2::Zero(), weber = Tensor2::Zero();
+    double outer = 0; // members' disc area outside the polygon
+    for (std::size_t k = 0; k < nk; ++k) {
+      const std::size_t k1 = (k + 1) % nk;
+      const double cr = px[k] * py[k1] - px[k1] * py[k];
+      cx += (px[k] + px[k1]) * cr;
+      cy += (py[k] + py[k1]) * cr;
+      const std::int32_t e = L.vedge[v0 + k];
+      if (e >= 0) {
+        const auto ke = static_cast<std::size_t>(e);
+        for (std::size_t q : {k, k1})
+          if (const std::int32_t gq = L.vgrain[v0 + q]; gq >= 0)
+            m.f_internal[v0 + q] +=
+                force_on(c, ke, c.i[ke] == static_cast<std::uint32_t>(gq) ? 0 : 1);
+        const double ee =
+            0.5 * c.fn[ke] * c.fn[ke] / c.kn[ke] + 0.5 * c.ft[ke] * c.ft[ke] / c.kt[ke];
+        m.ee_struct[l] += ee; // (3.14), (3.15)
+        m.dp_struct[l] += c.slip[ke];
+        weber += branch_term(c, ke);
+      }
+      const std::int32_t gi = L.vgrain[v0 + k];
+      if (gi < 0) continue;
+      bool repeat = false; // the same disc met again along the walk is counted once
+      for (std::size_t q = 0; q < k && !repeat; ++q)
+        repeat = L.vgrain[v0 + q] == gi && px[q] == px[k] && py[q] == py[k];
+      if (repeat) continue;
+      const auto i = static_cast<std::size_t>(gi);
+      const double disc = kPi * g.r[i] * g.r[i];
+      const double inside = disc_polygon_area(px[k], py[k], g.r[i], px, py, nk);
+      const double share = inside / disc;
+      m.share[v0 + k] = share;
+      m.solid[l] += inside;
+      outer += disc - inside;
+      m.ek_struct_real[l] += ek[i];       // (3.11)
+      m.ek_part_real[l] += share * ek[i]; // (3.12), share of the grain as the text defines it
+      grain += share * sym(M[i]);         // (3.30), (3.36)
+      bagi += sym(M[i]);                  // (3.41): all contacts of the members
+    }
+    m.ee_part[l] = 0.5 * m.ee_struct[l]; // (3.16): each contact bounds two loops
+    m.dp_part[l] = 0.5 * m.dp_struct[l];
+    m.v_struct[l] = A + outer;
+    m.sigma_grain[l] = grain / (A * t);
+    m.sigma_weber[l] = sym(weber) / (m.v_struct[l] * t);
+    m.sigma_bagi[l] = bagi / (m.v_struct[l] * t);
+    m.centroid[l] = wrap(sim.cell, Eigen::Vector2d(cx, cy) / (6.0 * A));
+    s.slip_in_loops += m.dp_part[l];
+  }
+
+  // Rattlers inside loops (3.8, 3.10, 3.13): point location on a grid of loop boxes.
+  if (nl > 0 && !L.rattler_ids.empty()) {
+    double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+    for (std::size_t v = 0; v < nv; ++v) {
+      x0 = std::min(x0, L.vx[v]), x1 = std::max(x1, L.vx[v]);
+      y0 = std::min(y0, L.vy[v]), y1 = std::max(y1, L.vy[v]);
+    }
+    const double cell_size = 2.0 * std::sqrt(L.enclosed_area / static_cast<double>(nl));
+    const auto nx = static_cast<long>(std::min(4096.0, std::floor((x1 - x0) / cell_size) + 1));
+    const auto ny = static_cast<long>(std::min(4096.0, std::floor((y1 - y0) / cell_size) + 1));
+    const double sx = (x1 - x0) / static_cast<double>(nx) + 1e-300,
+                 sy = (y1 - y0) / static_cast<double>(ny) + 1e-300;
+    auto bin = [&](double v, double o, double sz, long nb) {
+      return std::clamp(static_cast<long>((v - o) / sz), 0L, nb - 1);
+    };
+    std::vector<std::uint32_t> first(static_cast<std::size_t>(nx * ny) + 1, 0), items;
+    auto each_bin = [&](std::size_t l, auto&& f) {
+      double a0 = 1e300, a1 = -1e300, b0 = 1e300, b1 = -1e300;
+      for (std::size_t v = L.vertex_first[l]; v < L.vertex_first[l + 1]; ++v) {
+        a0 = std::min(a0, L.vx[v]), a1 = std::max(a1, L.vx[v]);
+        b0 = std::min(b0, L.vy[v]), b1 = std::max(b1, L.vy[v]);
+      }
+      for (long p = bin(a0, x0, sx, nx); p <= bin(a1, x0, sx, nx); ++p)
+        for (long q = bin(b0, y0, sy, ny); q <= bin(b1, y0, sy, ny); ++q)
+          f(static_cast<std::size_t>(q * nx + p));
+    };
+    for (std::size_t l = 0; l < nl; ++l)
+      each_bin(l, [&](std::size_t b) { ++first[b + 1]; });
+    for (std::size_t b = 0; b + 1 < first.size(); ++b)
+      first[b + 1] += first[b];
+    items.resize(first.back());
+    std::vector<std::uint32_t> fill(first.begin(), first.end() - 1);
+    for (std::size_t l = 0; l < nl; ++l)
+      each_bin(l, [&](std::size_t b) { items[fill[b]++] = static_cast<std::uint32_t>(l); });
+    const bool px_ = sim.cell.periodic_x, py_ = sim.cell.periodic_y;
+    for (std::int64_t id : L.rattler_ids) {
+      const std::size_t i = of_id[static_cast<std::size_t>(id)];
+      // The images of the centre that can fall in the unwrapped loop boxes.
+      for (int ix = px_ ? -1 : 0; ix <= (px_ ? 1 : 0); ++ix)
+        for (int iy = py_ ? -1 : 0; iy <= (py_ ? 1 : 0); ++iy) {
+          const Eigen::Vector2d p =
+              Eigen::Vector2d(g.x[i], g.y[i]) + sim.cell.h * Eigen::Vector2d(ix, iy);
+          if (p.x() < x0 || p.x() > x1 || p.y() < y0 || p.y() > y1) continue;
+          const auto b =
+              static_cast<std::size_t>(bin(p.y(), y0, sy, ny) * nx + bin(p.x(), x0, sx, nx));
+          for (std::uint32_t q = first[b]; q < first[b + 1]; ++q) {
+            const std::size_t l = items[q], v0 = L.vertex_first[l];
+            if (!point_in_polygon(p.x(), p.y(), L.vx.data() + v0, L.vy.data() + v0, L.vertices(l)))
+              continue;
+            m.rattlers[l] += 1;
+            m.rattler_area[l] += kPi * g.r[i] * g.r[i]; // A_r of (3.8)
+            m.ek_struct_eff[l] += ek[i];
+            m.ek_part_eff[l] += ek[i];
+            goto next_rattler;
+          }
+        }
+    next_rattler:;
+    }
+  }
+  for (std::size_t l = 0; l < nl; ++l) {
+    const double A = m.area[l];
+    m.porosity_real[l] = (A - m.solid[l]) / A;                    // (3.7)
+    m.porosity_eff[l] = (A - m.solid[l] - m.rattler_area[l]) / A; // (3.8)
+    m.ek_struct_eff[l] += m.ek_struct_real[l];                    // (3.10)
+    m.ek_part_eff[l] += m.ek_part_real[l];                        // (3.13)
+  }
+
+  if (!macro_stress(sim, c, M, s.macro_stress, s.box)) {
+    Tensor2 sum = Tensor2::Zero(); // (3.38): the loops' partition of the stress
+    double area = 0;
+    for (std::size_t l = 0; l < nl; ++l)
+      sum += m.area[l] * m.sigma_grain[l], area += m.area[l];
+    s.macro_stress = area > 0 ? Tensor2(sum / area) : Tensor2::Zero();
+  }
+  s.slip_released = sim.slip_released;
+  for (double d : c.slip)
+    s.slip_total += d;
+  return s;
+}
+
+MesoIncrement meso_increment(const MesoState& a, const dem::Simulation& b,
+                             const dem::ContactList& cb) {
+  const dem::Grains& g = b.grains;
+  const std::size_t n = g.size();
+  const LoopSet& L = a.loops;
+  const LoopMeasures& m = a.m;
+  const std::size_t nl = L.loops.size();
+  MesoIncrement r;
+  for (auto* v : {&r.deps, &r.dsig_grain, &r.dsig_weber, &r.dsig_bagi})
+    v->assign(nl, Tensor2::Zero());
+  for (auto* v : {&r.w2_grain, &r.w2_weber, &r.w2_bagi, &r.residue_weber, &r.residue_bagi})
+    v->assign(nl, 0.0);
+  const auto of_id = index_of_id(g);
+  const std::vector<Tensor2> M = grain_stress_moments(b, cb);
+  std::vector<double> fx, fy;
+  contact_force_sums(cb, n, fx, fy);
+  const ContactIndex idx(cb, n);
+  const double t = b.thickness;
+  const Tensor2 dh = b.cell.h - a.h;
+  dem::Cell cell_a = b.cell;
+  cell_a.h = a.h;
+
+  std::vector<Eigen::Vector2d> du;     // displacement of each vertex of the loop
+  std::vector<Eigen::Vector2d> f_in_a; // internal force on each vertex's grain at a and b
+  std::vector<Eigen::Vector2d> f_in_b;
+  std::vector<long> ib; // grain index in b of each vertex, -1 for walls
+  Tensor2 net_deps = Tensor2::Zero(), net_sig = Tensor2::Zero();
+  double net_area = 0;
+  for (std::size_t l = 0; l < nl; ++l) {
+    const std::size_t v0 = L.vertex_first[l], nk = L.vertices(l);
+    du.assign(nk, Eigen::Vector2d::Zero());
+    ib.assign(nk, -1);
+    for (std::size_t k = 0; k < nk; ++k) {
+      const std::int32_t gi = L.vgrain[v0 + k];
+      const Eigen::Vector2d v(L.vx[v0 + k], L.vy[v0 + k]);
+      if (gi >= 0) {
+        const auto id = static_cast<std::size_t>(a.index_id[static_cast<std::size_t>(gi)]);
+        const std::size_t i = of_id[id];
+        ib[k] = static_cast<long>(i);
+        const Eigen::Vector2d xa(a.x[id], a.y[id]), xb(g.x[i], g.y[i]);
+        Eigen::Vector2d d = xb - xa;
+        d -= b.cell.h * image_of(b.cell, d);       // a grain that crossed the boundary meanwhile
+        du[k] = d + dh * image_of(cell_a, v - xa); // the image moves with the cell
+      } else {
+        for (std::int32_t w : {L.vwall[v0 + k], L.vwall2[v0 + k]}) {
+          if (w < 0) continue;
+          const dem::Wall& wall = b.walls[static_cast<std::size_t>(w)];
+          du[k][wall.axis] = wall.position - a.wall_position[static_cast<std::size_t>(w)];
+        }
+      }
+    }
+    // (3.26), extension positive: sum over edges of the mean displacement (x) n l.
+    Tensor2 e = Tensor2::Zero();
+    for (std::size_t k = 0; k < nk; ++k) {
+      const std::size_t k1 = (k + 1) % nk;
+      const Eigen::Vector2d nl_(L.vy[v0 + k1] - L.vy[v0 + k], L.vx[v0 + k] - L.vx[v0 + k1]);
+      e += 0.5 * (du[k] + du[k1]) * nl_.transpose();
+    }
+    const double A = m.area[l], V = m.v_struct[l];
+    r.deps[l] = -sym(e) / A; // compression positive
+
+    // Stresses of b over the domains of a (3.39), and the member forces for (3.23).
+    Tensor2 grain = Tensor2::Zero(), bagi = Tensor2::Zero(), weber = Tensor2::Zero();
+    f_in_a.assign(nk, Eigen::Vector2d::Zero());
+    f_in_b.assign(nk, Eigen::Vector2d::Zero());
+    for (std::size_t k = 0; k < nk; ++k) {
+      const std::size_t k1 = (k + 1) % nk;
+      if (L.vedge[v0 + k] < 0) continue;
+      // The side's contact in b: between the same grains, or the same grain and wall.
+      long kb = -1;
+      std::size_t gk = k, go = k1; // grain end and other end
+      if (ib[k] < 0) std::swap(gk, go);
+      const std::int32_t partner =
+          ib[go] >= 0 ? static_cast<std::int32_t>(ib[go]) : -1 - L.vwall[v0 + go];
+      if (ib[gk] >= 0) kb = idx.find(static_cast<std::size_t>(ib[gk]), partner);
+      if (kb >= 0) {
+        const auto q = static_cast<std::size_t>(kb);
+        weber += branch_term(cb, q);
+        const int side = cb.i[q] == static_cast<std::uint32_t>(ib[gk]) ? 0 : 1;
+        f_in_b[gk] += force_on(cb, q, side);
+        if (ib[go] >= 0) f_in_b[go] += force_on(cb, q, 1 - side);
+      }
+    }
+    double dek = 0, w2_ext = 0;
+    for (std::size_t k = 0; k < nk; ++k) {
+      if (ib[k] < 0 || m.share[v0 + k] == 0.0) continue;
+      const auto i = static_cast<std::size_t>(ib[k]);
+      const auto id = static_cast<std::size_t>(g.id[i]);
+      grain += m.share[v0 + k] * sym(M[i]);
+      bagi += sym(M[i]);
+      const double ekb =
+          0.5 * (g.m[i] * (g.vx[i] * g.vx[i] + g.vy[i] * g.vy[i]) + g.J[i] * g.w[i] * g.w[i]);
+      dek += ekb - a.ek[id];
+      // External force on the member = total - internal sides, at a and at b.
+      const Eigen::Vector2d fa = Eigen::Vector2d(a.fx[id], a.fy[id]) - m.f_internal[v0 + k];
+      const Eigen::Vector2d fb = Eigen::Vector2d(fx[i], fy[i]) - f_in_b[k];
+      w2_ext += (fb - fa).dot(du[k]);
+    }
+    r.dsig_grain[l] = grain / (A * t) - m.sigma_grain[l];
+    r.dsig_weber[l] = sym(weber) / (V * t) - m.sigma_weber[l];
+    r.dsig_bagi[l] = bagi / (V * t) - m.sigma_bagi[l];
+    r.w2_grain[l] = contract(r.dsig_grain[l], r.deps[l]); // (3.20)
+    r.w2_weber[l] = contract(r.dsig_weber[l], r.deps[l]);
+    r.w2_bagi[l] = contract(r.dsig_bagi[l], r.deps[l]);
+    r.residue_weber[l] = dek - 0.5 * (w2_ext - V * t * r.w2_weber[l]); // (3.23)
+    r.residue_bagi[l] = dek - 0.5 * (w2_ext - V * t * r.w2_bagi[l]);
+    net_deps += A * r.deps[l];
+    net_sig += grain / t;
+    net_area += A;
+  }
+
+  Tensor2 sb;
+  Eigen::Vector2d box;
+  if (macro_stress(b, cb, M, sb, box)) {
+    r.macro_dsig = sb - a.macro_stress;
+    if (box.x() > 0 && a.box.x() > 0) {
+      r.macro_deps.setZero();
+      for (int k = 0; k < 2; ++k)
+        r.macro_deps(k, k) = -std::log(box[k] / a.box[k]); // true strain, compression positive
+    } else {
+      r.macro_deps = -sym(b.cell.h * a.h.inverse() - Tensor2::Identity());
+    }
+  } else if (net_area > 0) { // the network boundary (its strain = the area-weighted meso-strain)
+    r.macro_dsig = net_sig / net_area - a.macro_stress;
+    r.macro_deps = net_deps / net_area;
+  }
+  r.w2_macro = contract(r.macro_dsig, r.macro_deps);
+  return r;
+}
+
+double weighted_porosity(const LoopMeasures& m, const Domain& d, bool effective) {
+  double num = 0, den = 0;
+  for (std::size_t l = 0; l < m.size(); ++l)
+    if (d.contains(m.centroid[l])) {
+      num += (effective ? m.porosity_eff[l] : m.porosity_real[l]) * m.area[l];
+      den += m.area[l];
+    }
+  return den > 0 ? num / den : 0.0;
+}
+
+double weighted_mean(const std::vector<double>& value, const std::vector<double>& weight,
+                     const LoopMeasures& m, const Domain& d) {
+  double num = 0, den = 0;
+  for (std::size_t l = 0; l < m.size(); ++l)
+    if (d.contains(m.centroid[l])) {
+      num += weight[l] * value[l];
+      den += weight[l];
+    }
+  return den > 0 ? num / den : 0.0;
+}
+
+std::array<double, 5> loop_density(const LoopSet& loops, const LoopMeasures& m, const Domain& d) {
+  std::array<double, 5> count{};
+  double area = 0;
+  for (std::size_t l = 0; l < m.size(); ++l)
+    if (d.contains(m.centroid[l])) {
+      count[static_cast<std::size_t>(std::clamp(loops.loops[l].order, 3, 6) - 3)] += 1;
+      count[4] += 1;
+      area += m.area[l];
+    }
+  for (double& c : count)
+    c = area > 0 ? c / area : 0.0;
+  return count;
+}
+
+std::vector<double> sliding_index_pdf(const dem::Simulation& sim, const dem::ContactList& c,
+                                      const Domain& d, int bins) {
+  std::vector<double> h(static_cast<std::size_t>(bins), 0.0);
+  double total = 0;
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    const double mu =
+        c.j[k] >= 0 ? sim.law.friction : sim.walls[static_cast<std::size_t>(-1 - c.j[k])].friction;
+    if (mu <= 0 || c.fn[k] <= 0) continue;
+    const std::size_t i = c.i[k];
+    const Eigen::Vector2d p(sim.grains.x[i] + c.ai[k] * c.nx[k],
+                            sim.grains.y[i] + c.ai[k] * c.ny[k]);
+    if (!d.contains(p)) continue;
+    const double ip = std::fabs(c.ft[k]) / (mu * c.fn[k]); // (2.31)
+    h[static_cast<std::size_t>(std::clamp(static_cast<int>(ip * bins), 0, bins - 1))] += 1;
+    total += 1;
+  }
+  for (double& v : h)
+    v = total > 0 ? v * bins / total : 0.0;
+  return h;
+}
+
+} // namespace mesogran::analysis

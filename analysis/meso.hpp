@@ -1,0 +1,114 @@
+// Meso quantities of grain loops (thesis chapter 3): porosity (3.6-3.8), kinetic (3.10-3.13),
+// elastic (3.15, 3.16) and plastic (3.17) meso-energies, meso-stresses (3.36, 3.41, 3.42) of
+// one state, and over an increment between two states the meso-strain (3.26), the
+// second-order meso-works (3.20) and residues (3.23), with their weighted averages (4.3, 4.4).
+//
+// Conventions. Stresses and strains are positive in compression (as the scenes' macro
+// measures), so W2 = dsigma : deps keeps its sign. Volumes are areas times the scene's
+// thickness (quasi-2D, §3.1.2); a disc's share |V_p n Omega_l| / |V_p| is its area share.
+#pragma once
+
+#include <Eigen/Dense>
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "analysis/loops.hpp"
+#include "dem/contacts.hpp"
+#include "dem/simulation.hpp"
+
+namespace mesogran::analysis {
+
+using Tensor2 = Eigen::Matrix2d;
+
+// Per-loop measures of one state, structure of arrays indexed like LoopSet::loops.
+struct LoopMeasures {
+  std::vector<double> area;              // |Omega_l| (3.6), m^2: the partition domain
+  std::vector<double> solid;             // sum over members of |disc n Omega_l|, m^2
+  std::vector<double> rattler_area;      // sum of pi R^2 of the rattlers inside, m^2
+  std::vector<int> rattlers;             // rattlers whose centre lies inside
+  std::vector<double> v_struct;          // |V^struct| / thickness: loop + members' outer parts, m^2
+  std::vector<double> porosity_real;     // (3.7)
+  std::vector<double> porosity_eff;      // (3.8)
+  std::vector<double> ek_struct_real;    // (3.11), J
+  std::vector<double> ek_struct_eff;     // (3.10), J
+  std::vector<double> ek_part_real;      // (3.12), J
+  std::vector<double> ek_part_eff;       // (3.13), J
+  std::vector<double> ee_struct;         // (3.15), J: contacts that are sides of the loop
+  std::vector<double> ee_part;           // (3.16), J
+  std::vector<double> dp_struct;         // slip dissipation (3.17) of the loop's contacts, J
+  std::vector<double> dp_part;           // its partition share (one half per contact), J
+  std::vector<Tensor2> sigma_grain;      // grain-averaged meso-stress (3.36), Pa
+  std::vector<Tensor2> sigma_weber;      // (3.42), Pa
+  std::vector<Tensor2> sigma_bagi;       // (3.41), Pa
+  std::vector<Eigen::Vector2d> centroid; // of the polygon, wrapped into the cell, m
+  std::vector<double> share;             // per vertex: |V_p n Omega_l| / |V_p| (0: wall point)
+  std::vector<Eigen::Vector2d> f_internal; // per vertex: force of the loop's sides on its grain, N
+  std::size_t size() const { return area.size(); }
+};
+
+// Everything of one state that the per-loop measures and an increment from it need.
+struct MesoState {
+  long step = 0;
+  double time = 0, loading = 0;
+  LoopSet loops;
+  LoopMeasures m;
+  std::vector<double> x, y;               // grain centres by id, m
+  std::vector<double> ek;                 // grain kinetic energy by id (3.9), J
+  std::vector<double> fx, fy;             // total elastic contact force on each grain by id, N
+  std::vector<std::int64_t> index_id;     // id of each grain index of this state
+  std::vector<double> wall_position;      // m
+  Tensor2 h = Tensor2::Identity();        // cell matrix
+  Tensor2 macro_stress = Tensor2::Zero(); // Pa: walls for a box, cell for a periodic cell,
+                                          // else Love-Weber over the loops (3.38)
+  Eigen::Vector2d box = Eigen::Vector2d::Zero(); // box widths from walls (m), 0 without walls
+  double slip_released = 0; // J, slip of contacts that ended since the last reset (unattributed)
+  double slip_total = 0;    // J, slip held by all current contacts
+  double slip_in_loops = 0; // J, partition shares summed over the loops
+};
+
+// Loops and per-loop measures of the current state; loading = axial strain or slope angle.
+MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& contacts, double loading);
+
+// Per-loop results of an increment from state a to the current state b (updated Lagrangian:
+// the loops, domains and shares of a, the forces of b).
+struct MesoIncrement {
+  std::vector<Tensor2> deps;                              // meso-strain increment (3.26)
+  std::vector<Tensor2> dsig_grain, dsig_weber, dsig_bagi; // (3.39)
+  std::vector<double> w2_grain, w2_weber, w2_bagi;        // (3.20), Pa
+  std::vector<double> residue_weber, residue_bagi;        // (3.23), J
+  Tensor2 macro_deps = Tensor2::Zero(), macro_dsig = Tensor2::Zero();
+  double w2_macro = 0; // Pa, from walls or cell (network boundary otherwise)
+};
+MesoIncrement meso_increment(const MesoState& a, const dem::Simulation& b,
+                             const dem::ContactList& contacts_b);
+
+// A domain of interest: an axis-aligned box (loops by centroid, contacts by contact point).
+struct Domain {
+  double x0 = -1e300, x1 = 1e300, y0 = -1e300, y1 = 1e300;
+  bool contains(const Eigen::Vector2d& p) const {
+    return p.x() >= x0 && p.x() <= x1 && p.y() >= y0 && p.y() <= y1;
+  }
+  static Domain all() { return {}; }
+};
+
+// (4.3): sum of p_l^eff |Omega_l| over the loops in d, over the sum of their areas.
+double weighted_porosity(const LoopMeasures& m, const Domain& d, bool effective = true);
+// (4.4): area-weighted mean of per-loop values over the loops in d with the given weights
+// (|Omega_l| for the grain-averaged W2, |V^struct| for Weber and Bagi).
+double weighted_mean(const std::vector<double>& value, const std::vector<double>& weight,
+                     const LoopMeasures& m, const Domain& d);
+// Loops per order and per m^2 in d: L3, L4, L5, L6+ and all.
+std::array<double, 5> loop_density(const LoopSet& loops, const LoopMeasures& m, const Domain& d);
+
+// Sliding index (2.31) |Ft| / (mu Fn) of every contact whose contact point lies in d,
+// as a histogram of `bins` equal bins over [0, 1] (normalised to a probability density).
+std::vector<double> sliding_index_pdf(const dem::Simulation& sim, const dem::ContactList& contacts,
+                                      const Domain& d, int bins);
+
+// Double contraction a : b.
+inline double contract(const Tensor2& a, const Tensor2& b) {
+  return (a.array() * b.array()).sum();
+}
+
+} // namespace mesogran::analysis
