@@ -282,6 +282,12 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
   // left turn (Fig. 2.8a). Counterclockwise faces of positive area that close in the plane
   // are loops; the outer face runs clockwise, faces around a periodic axis do not close.
   std::vector<char> done(nh, 0);
+  for (auto* v : {&out.vgrain, &out.vwall, &out.vwall2, &out.vedge})
+    v->reserve(nh);
+  out.vx.reserve(nh);
+  out.vy.reserve(nh);
+  out.vertex_first.reserve(nh / 3 + 2);
+  out.loops.reserve(nh / 4 + 1);
   std::vector<std::int32_t> walk, walk_edge;
   std::vector<double> walk_x, walk_y;
   for (std::size_t h0 = 0; h0 < nh; ++h0) {

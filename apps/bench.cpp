@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "analysis/loops.hpp"
+#include "analysis/meso.hpp"
 #include "dem/contacts.hpp"
 #include "dem/error.hpp"
 #include "dem/io/checkpoint.hpp"
@@ -37,9 +38,9 @@ template <class T> double bytes(const std::vector<T>& v) {
 double state_bytes(const dem::Simulation& sim) {
   const auto& g = sim.grains;
   double b = 0;
-  for (const auto* v :
-       {&g.x, &g.y, &g.vx, &g.vy, &g.w, &g.theta, &g.r, &g.m, &g.J, &g.inv_m, &g.inv_J, &g.fx,
-        &g.fy, &g.tq, &sim.pairs.ut, &sim.pairs.slip, &sim.pairs.harmonic, &sim.pairs.x_ref, &sim.pairs.y_ref})
+  for (const auto* v : {&g.x, &g.y, &g.vx, &g.vy, &g.w, &g.theta, &g.r, &g.m, &g.J, &g.inv_m,
+                        &g.inv_J, &g.fx, &g.fy, &g.tq, &sim.pairs.ut, &sim.pairs.slip,
+                        &sim.pairs.harmonic, &sim.pairs.x_ref, &sim.pairs.y_ref})
     b += bytes(*v);
   b += bytes(g.blocked) + bytes(g.id) + bytes(sim.pairs.start) + bytes(sim.pairs.i) +
        bytes(sim.pairs.j) + bytes(sim.pairs.kx) + bytes(sim.pairs.ky);
@@ -109,10 +110,31 @@ std::string run_bench(const BenchOptions& opt) {
     sim.advance();
   const double run_s = std::chrono::duration<double>(Clock::now() - t0).count();
   // Analyses of the final state, as a scene would run them every K steps (best of 5).
-  double contacts_ms = 0, loops_ms = 0;
+  double contacts_ms = 0, loops_ms = 0, state_ms = 0, increment_ms = 0;
   long n_loops = 0;
   if (opt.analysis) {
-    contacts_ms = loops_ms = INFINITY;
+    contacts_ms = loops_ms = state_ms = increment_ms = INFINITY;
+    // A snapshot of the in-situ analysis: contacts, loops and their measures (meso_state),
+    // and the increment from the previous snapshot (10 steps earlier here).
+    for (int k = 0; k < 5; ++k) {
+      const analysis::MesoState a = analysis::meso_state(sim, dem::active_contacts(sim), 0.0);
+      dem::Simulation b = sim;
+      for (int s = 0; s < 10; ++s)
+        b.advance();
+      const auto t1 = Clock::now();
+      const dem::ContactList cb = dem::active_contacts(b);
+      const auto t2 = Clock::now();
+      const analysis::MesoIncrement inc = analysis::meso_increment(a, b, cb);
+      const auto t3 = Clock::now();
+      const analysis::MesoState sb = analysis::meso_state(b, cb, 0.0);
+      const auto t4 = Clock::now();
+      increment_ms =
+          std::min(increment_ms, std::chrono::duration<double, std::milli>(t3 - t2).count());
+      state_ms = std::min(state_ms, std::chrono::duration<double, std::milli>(t4 - t3).count());
+      (void)t1;
+      (void)inc;
+      (void)sb;
+    }
     for (int k = 0; k < 5; ++k) {
       const auto a = Clock::now();
       const dem::ContactList c = dem::active_contacts(sim);
@@ -153,7 +175,9 @@ std::string run_bench(const BenchOptions& opt) {
      << ", \"other\": " << sim.timers.other << "}";
   if (opt.analysis)
     js << ",\n  \"contact_list_ms\": " << contacts_ms
-       << ",\n  \"loops_ms_per_snapshot\": " << loops_ms << ",\n  \"loops\": " << n_loops;
+       << ",\n  \"loops_ms_per_snapshot\": " << loops_ms << ",\n  \"loops\": " << n_loops
+       << ",\n  \"meso_state_ms\": " << state_ms << ",\n  \"meso_increment_ms\": " << increment_ms
+       << ",\n  \"analysis_ms_per_snapshot\": " << contacts_ms + state_ms + increment_ms;
   js << "\n}\n";
   return js.str();
 }

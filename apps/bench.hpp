@@ -10,9 +10,9 @@ struct BenchOptions {
   long grains = 20000;
   long steps = 2000;
   std::uint64_t seed = 1;
-  int threads = 1;    // OpenMP threads of the timed steps
-  double skin = 0.2;  // Verlet skin, fraction of the smallest radius
-  std::string sample; // checkpoint of the prepared packing: loaded if it exists, else written
+  int threads = 1;       // OpenMP threads of the timed steps
+  double skin = 0.2;     // Verlet skin, fraction of the smallest radius
+  std::string sample;    // checkpoint of the prepared packing: loaded if it exists, else written
   bool analysis = false; // also time the analyses of one snapshot (contact list, grain loops)
 };
 

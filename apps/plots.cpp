@@ -9,14 +9,15 @@
 namespace mesogran::app {
 
 bool draw_plots(const std::string& dir, const std::string& csv,
-                const std::vector<std::string>& columns, const std::vector<PlotSpec>& plots) {
+                const std::vector<std::string>& columns, const std::vector<PlotSpec>& plots,
+                const std::string& script_name) {
   namespace fs = std::filesystem;
   fs::create_directories(fs::path(dir) / "plots");
   auto col = [&](const std::string& name) {
     const auto it = std::find(columns.begin(), columns.end(), name);
     return it == columns.end() ? 0 : static_cast<int>(it - columns.begin()) + 1;
   };
-  const std::string script = (fs::path(dir) / "plots" / "plots.gp").string();
+  const std::string script = (fs::path(dir) / "plots" / script_name).string();
   std::ofstream gp(script);
   gp << "set datafile separator ','\nset terminal pngcairo size 900,600 noenhanced\nset key "
         "outside right\nset grid\n";
@@ -27,7 +28,7 @@ bool draw_plots(const std::string& dir, const std::string& csv,
        << (p.log_y ? "set logscale y\n" : "unset logscale y\n") << "plot ";
     for (std::size_t k = 0; k < p.y.size(); ++k) {
       const int cx = col(k < p.xs.size() ? p.xs[k] : p.x), cy = col(p.y[k]);
-      std::string ycol = "$" + std::to_string(cy);
+      std::string ycol = "($" + std::to_string(cy) + ")";
       std::string keep;
       if (!p.where_column.empty())
         keep =
@@ -35,7 +36,7 @@ bool draw_plots(const std::string& dir, const std::string& csv,
       if (!p.upto_column.empty())
         keep += (keep.empty() ? "" : " && ") + std::string("column(") +
                 std::to_string(col(p.upto_column)) + ")<=" + std::to_string(p.upto_value);
-      std::string xcol = "$" + std::to_string(cx);
+      std::string xcol = "($" + std::to_string(cx) + ")";
       if (!keep.empty()) { // filtered rows leave the x range too
         ycol = "(" + keep + " ? $" + std::to_string(cy) + " : NaN)";
         xcol = "(" + keep + " ? $" + std::to_string(cx) + " : NaN)";

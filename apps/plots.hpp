@@ -26,8 +26,9 @@ struct PlotSpec {
   double upto_value = 0;
 };
 
-// Writes DIR/plots/plots.gp and runs gnuplot; returns false (with a warning) if gnuplot fails.
+// Writes DIR/plots/<script_name> and runs gnuplot; returns false (with a warning) if gnuplot fails.
 bool draw_plots(const std::string& dir, const std::string& csv,
-                const std::vector<std::string>& columns, const std::vector<PlotSpec>& plots);
+                const std::vector<std::string>& columns, const std::vector<PlotSpec>& plots,
+                const std::string& script_name = "plots.gp");
 
 } // namespace mesogran::app

@@ -79,6 +79,9 @@ add_test(NAME scene.biaxial_critical_state COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$
          -DSCENES=${PROJECT_SOURCE_DIR}/scenes -DWORK=${CMAKE_CURRENT_BINARY_DIR}/scene_biaxial
          -P ${CMAKE_CURRENT_SOURCE_DIR}/scene_critical_state.cmake)
 set_tests_properties(scene.biaxial_critical_state PROPERTIES FIXTURES_REQUIRED "biaxial_dense;biaxial_loose")
+add_test(NAME scene.meso_biaxial COMMAND ${CMAKE_COMMAND} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/scene_biaxial
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/scene_meso.cmake)
+set_tests_properties(scene.meso_biaxial PROPERTIES FIXTURES_REQUIRED biaxial_dense)
 # The small pbc tilt default: columns, plots and the detected inertial transition.
 add_test(NAME scene.tilt_pbc COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
          -DSCENES=${PROJECT_SOURCE_DIR}/scenes -DWORK=${CMAKE_CURRENT_BINARY_DIR}/scene_tilt

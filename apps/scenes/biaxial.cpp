@@ -9,6 +9,7 @@
 #include <fstream>
 
 #include "apps/scenes/common.hpp"
+#include "apps/scenes/meso_run.hpp"
 #include "dem/error.hpp"
 
 namespace mesogran::app {
@@ -40,6 +41,7 @@ void declare_biaxial(dealii::ParameterHandler& ph) {
   ph.declare_entry("Servo gain", "0.3", Double(0),
                    "Fraction of the wall force gap closed per step, over the wall stiffness [-]");
   ph.leave_subsection();
+  declare_meso(ph, "axial strain [-]", "1e-6", "true");
   declare_output(ph);
 }
 
@@ -225,6 +227,7 @@ int run_biaxial(const SceneParameters& prm, const RunOptions& opt) {
   // Strains are measured from the prepared sample (H0, W0).
   io::SceneState scene{{"phase", 0}, {"H0", 0}, {"W0", 0}};
   SceneRun run(prm, opt, sim, scene, kColumns);
+  MesoRecorder meso(prm, run.dir(), run.resumed());
   run.start_preparation(spec);
   scene.emplace("dmean", mean_diameter(sim.grains)); // final after the radius growth
   auto start_test = [&] {
@@ -245,8 +248,9 @@ int run_biaxial(const SceneParameters& prm, const RunOptions& opt) {
     sim.reset_energy(); // the balance is reported over the test (thesis Fig. 4.5)
     run.snapshot();
   };
+  bool loaded = false;
   if (!run.resumed()) {
-    if (run.load_sample("a wall box")) {
+    if ((loaded = run.load_sample("a wall box"))) {
       sim.initialize(1.0);
       start_test();
     } else {
@@ -265,6 +269,7 @@ int run_biaxial(const SceneParameters& prm, const RunOptions& opt) {
     if (std::log(ref.height / sim.extent(1)) >= final_strain) return false;
     sim.advance((sim.step + 1) % ts_every == 0);
     if (sim.step % ts_every == 0) run.row(row_of(sim, 1, ref, scene["dmean"], density));
+    meso.after_step(sim, std::log(ref.height / sim.extent(1)), rate * sim.dt);
     return true;
   };
   auto fraction = [&] {
@@ -287,6 +292,11 @@ int run_biaxial(const SceneParameters& prm, const RunOptions& opt) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   summary["prepared_porosity"] = rows.front()[20]; // the first test row: the prepared state
   summary["prepared_coordination"] = rows.front()[19];
+  meso.finish(prm.get_bool("Output/Plots"));
+  if (meso.enabled()) {
+    summary["meso_snapshots"] = meso.snapshots();
+    summary["bursts"] = meso.bursts();
+  }
   io::write_atomically(run.file("summary.json"), summary.dump(2) + "\n");
   std::fprintf(
       stderr,
@@ -299,41 +309,44 @@ int run_biaxial(const SceneParameters& prm, const RunOptions& opt) {
       summary["final_volumetric_strain"].get<double>(),
       summary["max_residual_over_plastic"].get<double>());
 
-  run.complete(
-      {{"q_axial_strain.png",
-        "Deviatoric stress (thesis Fig. 4.3)",
-        "axial_strain",
-        {"q", "p"},
-        "axial strain [-]",
-        "stress [Pa]",
-        "phase",
-        1},
-       {"volumetric_strain.png",
-        "Volumetric strain, compression + (thesis Fig. 4.3)",
-        "axial_strain",
-        {"volumetric_strain"},
-        "axial strain [-]",
-        "volumetric strain [-]",
-        "phase",
-        1},
-       {"energies.png",
-        "Energies since the start of the test (thesis Fig. 4.5)",
-        "axial_strain",
-        {"kinetic_energy", "elastic_energy", "plastic_dissipation", "damping_dissipation",
-         "external_work", "energy_residual"},
-        "axial strain [-]",
-        "energy [J]",
-        "phase",
-        1},
-       {"kinetic_energy.png",
-        "Kinetic energy (thesis Fig. 4.5, right axis)",
-        "axial_strain",
-        {"kinetic_energy"},
-        "axial strain [-]",
-        "energy [J]",
-        "phase",
-        1},
-       {"preparation.png", "Preparation", "step", {"p", "q"}, "step", "stress [Pa]", "phase", 0}});
+  std::vector<PlotSpec> plots = {{"q_axial_strain.png",
+                                  "Deviatoric stress (thesis Fig. 4.3)",
+                                  "axial_strain",
+                                  {"q", "p"},
+                                  "axial strain [-]",
+                                  "stress [Pa]",
+                                  "phase",
+                                  1},
+                                 {"volumetric_strain.png",
+                                  "Volumetric strain, compression + (thesis Fig. 4.3)",
+                                  "axial_strain",
+                                  {"volumetric_strain"},
+                                  "axial strain [-]",
+                                  "volumetric strain [-]",
+                                  "phase",
+                                  1},
+                                 {"energies.png",
+                                  "Energies since the start of the test (thesis Fig. 4.5)",
+                                  "axial_strain",
+                                  {"kinetic_energy", "elastic_energy", "plastic_dissipation",
+                                   "damping_dissipation", "external_work", "energy_residual"},
+                                  "axial strain [-]",
+                                  "energy [J]",
+                                  "phase",
+                                  1},
+                                 {"kinetic_energy.png",
+                                  "Kinetic energy (thesis Fig. 4.5, right axis)",
+                                  "axial_strain",
+                                  {"kinetic_energy"},
+                                  "axial strain [-]",
+                                  "energy [J]",
+                                  "phase",
+                                  1}};
+  // A loaded sample has no preparation rows to draw.
+  if (!loaded)
+    plots.push_back(
+        {"preparation.png", "Preparation", "step", {"p", "q"}, "step", "stress [Pa]", "phase", 0});
+  run.complete(plots);
   return 0;
 }
 

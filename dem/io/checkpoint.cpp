@@ -62,7 +62,6 @@ template <class S, class F> void scalars(S& sim, F&& f) {
   f("e_work_cell", sim.energy.work_cell);
   f("e_work_imposed", sim.energy.work_imposed);
   f("e_initial", sim.energy.initial);
-  f("slip_released", sim.slip_released);
   // Diagnostics of the last measured step, so that a resumed run takes the same decisions.
   f("d_plastic", sim.forces.plastic);
   f("d_viscous", sim.forces.viscous);
@@ -119,6 +118,7 @@ void save_checkpoint(const Simulation& sim, const SceneState& scene, const std::
     f.write("/p/ky", to_i64(sim.pairs.ky));
     f.write("/p/ut", sim.pairs.ut);
     f.write("/p/slip", sim.pairs.slip);
+    f.write_scalar("/p/slip_released", sim.slip_released);
     f.write("/p/x_ref", sim.pairs.x_ref);
     f.write("/p/y_ref", sim.pairs.y_ref);
     f.group("/w");
@@ -196,7 +196,13 @@ void load_checkpoint(const std::string& path, Simulation& sim, SceneState& scene
   s.pairs.kx = from_i64<std::int8_t>(f.read_ints("/p/kx"));
   s.pairs.ky = from_i64<std::int8_t>(f.read_ints("/p/ky"));
   s.pairs.ut = f.read_doubles("/p/ut");
-  s.pairs.slip = f.read_doubles("/p/slip");
+  // Files from before the per-contact slip account start it at zero.
+  if (f.exists("/p/slip")) {
+    s.pairs.slip = f.read_doubles("/p/slip");
+    s.slip_released = f.read_scalar("/p/slip_released");
+  } else {
+    s.pairs.slip.assign(s.pairs.ut.size(), 0.0);
+  }
   s.pairs.x_ref = f.read_doubles("/p/x_ref");
   s.pairs.y_ref = f.read_doubles("/p/y_ref");
   g.update_inverse_masses();
@@ -228,7 +234,7 @@ void load_checkpoint(const std::string& path, Simulation& sim, SceneState& scene
     w.target_position = v.at(12);
     w.candidates = from_i64<std::uint32_t>(f.read_ints(p + "/candidates"));
     w.ut = f.read_doubles(p + "/ut");
-    w.slip = f.read_doubles(p + "/slip");
+    w.slip = f.exists(p + "/slip") ? f.read_doubles(p + "/slip") : F64(w.ut.size(), 0.0);
     s.walls.push_back(std::move(w));
   }
   const I64 keys = f.read_ints("/scene_keys");

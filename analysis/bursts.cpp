@@ -1,0 +1,134 @@
+#include "analysis/bursts.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace mesogran::analysis {
+
+std::vector<double> grain_kinetic_energies(const dem::Grains& g) {
+  std::vector<double> ek(g.size());
+  for (std::size_t i = 0; i < g.size(); ++i)
+    ek[i] = 0.5 * (g.m[i] * (g.vx[i] * g.vx[i] + g.vy[i] * g.vy[i]) + g.J[i] * g.w[i] * g.w[i]);
+  return ek;
+}
+
+std::vector<BurstCluster> burst_clusters(const dem::Simulation& sim, const std::vector<double>& ek,
+                                         double threshold, double gap_ratio, int min_grains) {
+  const dem::Grains& g = sim.grains;
+  const std::size_t n = g.size();
+  std::vector<std::int32_t> parent(n);
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](std::int32_t a) {
+    while (parent[static_cast<std::size_t>(a)] != a)
+      a = parent[static_cast<std::size_t>(a)] =
+          parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(a)])];
+    return a;
+  };
+  std::vector<char> hot(n, 0);
+  for (std::size_t i = 0; i < n; ++i)
+    hot[i] = ek[i] > threshold;
+  // Neighbours from the pair list (it holds every pair within the contact reach + skin).
+  const dem::PairList& pl = sim.pairs;
+  for (std::size_t i = 0; i + 1 < pl.start.size(); ++i) {
+    if (!hot[i]) continue;
+    for (std::uint32_t k = pl.start[i]; k < pl.start[i + 1]; ++k) {
+      const std::uint32_t j = pl.j[k];
+      if (!hot[j]) continue;
+      const double d = dem::branch_vector(g, pl, sim.cell, i, k).norm();
+      if (d - g.r[i] - g.r[j] < gap_ratio * (g.r[i] + g.r[j]))
+        parent[static_cast<std::size_t>(find(static_cast<std::int32_t>(i)))] =
+            find(static_cast<std::int32_t>(j));
+    }
+  }
+  std::vector<std::int32_t> slot(n, -1);
+  std::vector<BurstCluster> out;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!hot[i]) continue;
+    const auto root = static_cast<std::size_t>(find(static_cast<std::int32_t>(i)));
+    if (slot[root] < 0) {
+      slot[root] = static_cast<std::int32_t>(out.size());
+      out.emplace_back();
+      out.back().lo = Eigen::Vector2d(g.x[i], g.y[i]);
+      out.back().hi = out.back().lo;
+    }
+    BurstCluster& c = out[static_cast<std::size_t>(slot[root])];
+    c.grains.push_back(g.id[i]);
+    c.energy += ek[i];
+    c.centroid += ek[i] * Eigen::Vector2d(g.x[i], g.y[i]);
+    c.lo = c.lo.cwiseMin(Eigen::Vector2d(g.x[i] - g.r[i], g.y[i] - g.r[i]));
+    c.hi = c.hi.cwiseMax(Eigen::Vector2d(g.x[i] + g.r[i], g.y[i] + g.r[i]));
+  }
+  std::vector<BurstCluster> kept;
+  for (auto& c : out)
+    if (static_cast<int>(c.grains.size()) >= min_grains) {
+      c.centroid /= c.energy;
+      std::sort(c.grains.begin(), c.grains.end());
+      kept.push_back(std::move(c));
+    }
+  return kept;
+}
+
+namespace {
+std::size_t shared(const std::vector<std::int64_t>& a, const std::vector<std::int64_t>& b) {
+  std::size_t n = 0;
+  for (std::size_t p = 0, q = 0; p < a.size() && q < b.size();)
+    if (a[p] < b[q])
+      ++p;
+    else if (b[q] < a[p])
+      ++q;
+    else
+      ++n, ++p, ++q;
+  return n;
+}
+} // namespace
+
+void BurstTracker::update(long step, double time, double loading,
+                          const std::vector<BurstCluster>& clusters) {
+  std::vector<char> matched(running_.size(), 0);
+  for (const BurstCluster& c : clusters) {
+    std::size_t best = SIZE_MAX, most = 0;
+    for (std::size_t b = 0; b < running_.size(); ++b)
+      if (const std::size_t s = shared(running_[b].last, c.grains); s > most) most = s, best = b;
+    if (best == SIZE_MAX || matched[best]) { // a new burst (or a split: its own burst)
+      Burst nb;
+      nb.id = next_id_++;
+      nb.onset_step = nb.peak_step = step;
+      nb.onset_time = nb.peak_time = time;
+      nb.onset_loading = nb.peak_loading = loading;
+      running_.push_back(std::move(nb));
+      matched.push_back(0);
+      best = running_.size() - 1;
+    }
+    Burst& b = running_[best];
+    matched[best] = 1;
+    b.missed = 0;
+    b.end_step = step, b.end_time = time, b.end_loading = loading;
+    if (c.energy > b.peak_energy) {
+      b.peak_energy = c.energy;
+      b.peak_step = step, b.peak_time = time, b.peak_loading = loading;
+    }
+    b.max_grains = std::max(b.max_grains, static_cast<int>(c.grains.size()));
+    b.lo = b.lo.cwiseMin(c.lo);
+    b.hi = b.hi.cwiseMax(c.hi);
+    b.path.emplace_back(time, c.centroid.x(), c.centroid.y());
+    b.last = c.grains;
+  }
+  for (std::size_t b = 0; b < running_.size();) {
+    if (!matched[b] && ++running_[b].missed > patience_) {
+      finished_.push_back(std::move(running_[b]));
+      running_.erase(running_.begin() + static_cast<long>(b));
+      matched.erase(matched.begin() + static_cast<long>(b));
+    } else {
+      ++b;
+    }
+  }
+}
+
+void BurstTracker::close() {
+  for (auto& b : running_)
+    finished_.push_back(std::move(b));
+  running_.clear();
+}
+
+} // namespace mesogran::analysis
