@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <random>
 
+#include "analysis/bursts.hpp"
 #include "analysis/geometry.hpp"
 #include "analysis/grain_stress.hpp"
 #include "analysis/meso.hpp"
@@ -287,4 +288,43 @@ TEST(MesoQuantities, GrainAveragedMesoStressAddsUpToLoveWeberInAStaticPeriodicPa
   EXPECT_LT((weighted * sim.thickness - all).norm(), 1e-3 * all.norm());
   std::printf("periodic packing: %zu loops, %ld rattlers; p meso %.6f Pa, Love-Weber %.6f Pa\n",
               st.m.size(), st.loops.rattlers, 0.5 * weighted.trace() / area, 0.5 * all.trace() / V);
+}
+
+TEST(Bursts, ClustersOfFastNeighboursAreFollowedFromOnsetToEnd) {
+  Lattice lat;
+  auto& sim = lat.sim;
+  // Seven grains around (and including) grain 3*8+4 move fast: one cluster; one far grain too
+  // (a cluster of one, dropped by min_grains).
+  std::vector<double> ek(sim.grains.size(), 1e-9);
+  const std::size_t centre = 3 * 8 + 4;
+  int hot = 0;
+  for (std::size_t i = 0; i < sim.grains.size(); ++i) {
+    const double d =
+        std::hypot(sim.grains.x[i] - sim.grains.x[centre], sim.grains.y[i] - sim.grains.y[centre]);
+    if (d < 1.1 * lat.a) ek[i] = 1e-6, ++hot;
+  }
+  ek[0] = 1e-6;
+  ASSERT_EQ(hot, 7);
+  auto clusters = analysis::burst_clusters(sim, ek, 5e-9, 0.1, 3);
+  ASSERT_EQ(clusters.size(), 1u);
+  EXPECT_EQ(clusters[0].grains.size(), 7u);
+  EXPECT_NEAR(clusters[0].energy, 7e-6, 1e-18);
+  EXPECT_NEAR(clusters[0].centroid.x(), sim.grains.x[centre], 1e-12);
+  analysis::BurstTracker tracker(1);
+  tracker.update(100, 0.1, 0.001, clusters);
+  clusters[0].energy = 2e-5; // the peak
+  tracker.update(200, 0.2, 0.002, clusters);
+  clusters[0].energy = 1e-6;
+  clusters[0].grains.erase(clusters[0].grains.begin()); // shrinking, still sharing grains
+  tracker.update(300, 0.3, 0.003, clusters);
+  tracker.update(400, 0.4, 0.004, {}); // quiet once: still running (patience 1)
+  EXPECT_TRUE(tracker.finished().empty());
+  tracker.update(500, 0.5, 0.005, {});
+  ASSERT_EQ(tracker.finished().size(), 1u);
+  const auto& b = tracker.finished()[0];
+  EXPECT_EQ(b.onset_step, 100);
+  EXPECT_EQ(b.peak_step, 200);
+  EXPECT_EQ(b.end_step, 300);
+  EXPECT_EQ(b.max_grains, 7);
+  EXPECT_EQ(b.path.size(), 3u);
 }
