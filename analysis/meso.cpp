@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "analysis/bursts.hpp"
 #include "analysis/geometry.hpp"
 #include "analysis/grain_stress.hpp"
 
@@ -172,9 +173,9 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, doub
   s.x.assign(of_id.size(), 0.0);
   s.y.assign(of_id.size(), 0.0);
   s.ek.assign(of_id.size(), 0.0);
-  std::vector<double> ek(n), fx, fy;
+  const std::vector<double> ek = grain_kinetic_energies(g);
+  std::vector<double> fx, fy;
   for (std::size_t i = 0; i < n; ++i) {
-    ek[i] = 0.5 * (g.m[i] * (g.vx[i] * g.vx[i] + g.vy[i] * g.vy[i]) + g.J[i] * g.w[i] * g.w[i]);
     const auto id = static_cast<std::size_t>(g.id[i]);
     s.x[id] = g.x[i];
     s.y[id] = g.y[i];
@@ -355,6 +356,7 @@ MesoIncrement meso_increment(const MesoState& a, const dem::Simulation& b,
   const std::vector<Tensor2> M = grain_stress_moments(b, cb);
   std::vector<double> fx, fy;
   contact_force_sums(cb, n, fx, fy);
+  const std::vector<double> ek = grain_kinetic_energies(g);
   const ContactIndex idx(cb, n);
   const double t = b.thickness;
   const Tensor2 dh = b.cell.h - a.h;
@@ -429,9 +431,7 @@ MesoIncrement meso_increment(const MesoState& a, const dem::Simulation& b,
       const auto id = static_cast<std::size_t>(g.id[i]);
       grain += m.share[v0 + k] * sym(M[i]);
       bagi += sym(M[i]);
-      const double ekb =
-          0.5 * (g.m[i] * (g.vx[i] * g.vx[i] + g.vy[i] * g.vy[i]) + g.J[i] * g.w[i] * g.w[i]);
-      dek += ekb - a.ek[id];
+      dek += ek[i] - a.ek[id];
       // External force on the member = total - internal sides, at a and at b.
       const Eigen::Vector2d fa = Eigen::Vector2d(a.fx[id], a.fy[id]) - m.f_internal[v0 + k];
       const Eigen::Vector2d fb = Eigen::Vector2d(fx[i], fy[i]) - f_in_b[k];
@@ -504,20 +504,28 @@ std::array<double, 5> loop_density(const LoopSet& loops, const LoopMeasures& m, 
   return count;
 }
 
-std::vector<double> sliding_index_pdf(const dem::Simulation& sim, const dem::ContactList& c,
-                                      const Domain& d, int bins) {
-  std::vector<double> h(static_cast<std::size_t>(bins), 0.0);
-  double total = 0;
+SlidingIndices sliding_indices(const dem::Simulation& sim, const dem::ContactList& c) {
+  SlidingIndices out;
   for (std::size_t k = 0; k < c.size(); ++k) {
     const double mu =
         c.j[k] >= 0 ? sim.law.friction : sim.walls[static_cast<std::size_t>(-1 - c.j[k])].friction;
     if (mu <= 0 || c.fn[k] <= 0) continue;
     const std::size_t i = c.i[k];
-    const Eigen::Vector2d p(sim.grains.x[i] + c.ai[k] * c.nx[k],
-                            sim.grains.y[i] + c.ai[k] * c.ny[k]);
-    if (!d.contains(p)) continue;
-    const double ip = std::fabs(c.ft[k]) / (mu * c.fn[k]); // (2.31)
-    h[static_cast<std::size_t>(std::clamp(static_cast<int>(ip * bins), 0, bins - 1))] += 1;
+    out.point.emplace_back(sim.grains.x[i] + c.ai[k] * c.nx[k],
+                           sim.grains.y[i] + c.ai[k] * c.ny[k]);
+    out.value.push_back(std::fabs(c.ft[k]) / (mu * c.fn[k])); // (2.31)
+  }
+  return out;
+}
+
+std::vector<double> sliding_index_pdf(const dem::Simulation& sim, const dem::ContactList& c,
+                                      const Domain& d, int bins) {
+  const SlidingIndices s = sliding_indices(sim, c);
+  std::vector<double> h(static_cast<std::size_t>(bins), 0.0);
+  double total = 0;
+  for (std::size_t k = 0; k < s.value.size(); ++k) {
+    if (!d.contains(s.point[k])) continue;
+    h[static_cast<std::size_t>(std::clamp(static_cast<int>(s.value[k] * bins), 0, bins - 1))] += 1;
     total += 1;
   }
   for (double& v : h)

@@ -101,6 +101,13 @@ double weighted_mean(const std::vector<double>& value, const std::vector<double>
 // Loops per order and per m^2 in d: L3, L4, L5, L6+ and all.
 std::array<double, 5> loop_density(const LoopSet& loops, const LoopMeasures& m, const Domain& d);
 
+// Sliding index (2.31) |Ft| / (mu Fn) of every frictional contact, with its contact point.
+struct SlidingIndices {
+  std::vector<Eigen::Vector2d> point; // m
+  std::vector<double> value;
+};
+SlidingIndices sliding_indices(const dem::Simulation& sim, const dem::ContactList& contacts);
+
 // Sliding index (2.31) |Ft| / (mu Fn) of every contact whose contact point lies in d,
 // as a histogram of `bins` equal bins over [0, 1] (normalised to a probability density).
 std::vector<double> sliding_index_pdf(const dem::Simulation& sim, const dem::ContactList& contacts,

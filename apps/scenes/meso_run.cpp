@@ -206,15 +206,9 @@ void MesoRecorder::capture(dem::Simulation& sim, double loading, double loading_
     rec->order.push_back(loop.order);
     rec->key.push_back(analysis::loop_key(loop));
   }
-  for (std::size_t k = 0; k < c.size(); ++k) {
-    const double mu =
-        c.j[k] >= 0 ? sim.law.friction : sim.walls[static_cast<std::size_t>(-1 - c.j[k])].friction;
-    if (mu <= 0 || c.fn[k] <= 0) continue;
-    const std::size_t i = c.i[k];
-    rec->contact_point.emplace_back(sim.grains.x[i] + c.ai[k] * c.nx[k],
-                                    sim.grains.y[i] + c.ai[k] * c.ny[k]);
-    rec->sliding.push_back(std::fabs(c.ft[k]) / (mu * c.fn[k]));
-  }
+  analysis::SlidingIndices si = analysis::sliding_indices(sim, c);
+  rec->contact_point = std::move(si.point);
+  rec->sliding = std::move(si.value);
   for (std::size_t i = 0; i < sim.grains.size(); ++i)
     rec->grain.emplace_back(sim.grains.x[i], sim.grains.y[i]);
   rec->ek = ek;
