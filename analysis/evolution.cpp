@@ -7,13 +7,6 @@ namespace mesogran::analysis {
 
 namespace {
 
-std::uint64_t mix(std::uint64_t x) { // splitmix64 finaliser
-  x += 0x9e3779b97f4a7c15ull;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
-  return x ^ (x >> 31);
-}
-
 std::size_t common(const std::vector<std::uint64_t>& a, const std::vector<std::uint64_t>& b) {
   std::size_t n = 0;
   for (auto p = a.begin(), q = b.begin(); p != a.end() && q != b.end();) {
@@ -33,21 +26,12 @@ double fraction(std::size_t part, std::size_t whole) {
 
 } // namespace
 
-std::uint64_t loop_key(const GrainLoop& loop) {
-  std::vector<std::int64_t> ids = loop.grains;
-  std::sort(ids.begin(), ids.end());
-  std::uint64_t h = mix(static_cast<std::uint64_t>(loop.walls) + 0x51ed2701ull);
-  for (std::int64_t id : ids)
-    h = mix(h ^ static_cast<std::uint64_t>(id));
-  return h;
-}
-
 MesoSet meso_set(const LoopSet& loops) {
   MesoSet s;
   for (const GrainLoop& L : loops.loops)
-    s.keys[static_cast<std::size_t>(std::clamp(L.order, 3, 6) - 3)].push_back(loop_key(L));
+    s.keys[static_cast<std::size_t>(std::clamp(L.order, 3, 6) - 3)].push_back(L.key);
   for (std::int64_t id : loops.rattler_ids)
-    s.keys[kRattler].push_back(mix(static_cast<std::uint64_t>(id)));
+    s.keys[kRattler].push_back(identity_hash(static_cast<std::uint64_t>(id)));
   for (auto& k : s.keys)
     std::sort(k.begin(), k.end());
   return s;

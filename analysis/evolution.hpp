@@ -1,5 +1,5 @@
 // Reorganisation of the meso-structure between two states (thesis §2.3.2): identities of loops
-// and rattlers, loss and gain (2.32, 2.33) and surviving rate (2.34) per category.
+// (GrainLoop::key: grain set and wall sides) and rattlers, loss and gain (2.32, 2.33) and surviving rate (2.34) per category.
 #pragma once
 
 #include <array>
@@ -12,9 +12,6 @@ namespace mesogran::analysis {
 
 // Categories of meso-structures: loop orders and rattlers.
 enum MesoKind { kL3 = 0, kL4 = 1, kL5 = 2, kL6plus = 3, kRattler = 4, kMesoKinds = 5 };
-
-// Identity of a loop over time: its grain set (order-free) and its number of wall sides.
-std::uint64_t loop_key(const GrainLoop& loop);
 
 // The identities present in one state, per category, sorted.
 struct MesoSet {

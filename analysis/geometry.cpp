@@ -82,6 +82,31 @@ double disc_polygon_area(double cx, double cy, double r, const double* x, const 
   return base + corr;
 }
 
+double disc_polygon_area_at_vertex(std::size_t k, double r, const double* x, const double* y,
+                                   std::size_t n) {
+  const double cx = x[k], cy = y[k];
+  double corr = 0;
+  for (std::size_t q = 0; q < n; ++q) {
+    if (q == k) continue;
+    const std::size_t q1 = (q + 1) % n;
+    if (x[q] == cx && y[q] == cy) // the centre again (a member met twice): the general case
+      return disc_polygon_area(cx, cy, r, x, y, n);
+    if (q1 == k) continue;
+    const double ax = x[q] - cx, ay = y[q] - cy, bx = x[q1] - cx, by = y[q1] - cy;
+    // Most sides miss the disc: rule them out before anything costly.
+    if (std::min(ax, bx) >= r || std::max(ax, bx) <= -r || std::min(ay, by) >= r ||
+        std::max(ay, by) <= -r)
+      continue;
+    if (cross(ax, ay, bx, by) == 0 && ax * bx + ay * by < 0) // the centre on this side
+      return disc_polygon_area(cx, cy, r, x, y, n);
+    corr += edge_correction(ax, ay, bx, by, r);
+  }
+  const std::size_t k0 = (k + n - 1) % n, k1 = (k + 1) % n;
+  double th = angle(x[k1] - cx, y[k1] - cy, x[k0] - cx, y[k0] - cy); // interior angle, ccw
+  if (th < 0) th += 2 * std::numbers::pi;
+  return 0.5 * r * r * th + corr;
+}
+
 bool point_in_polygon(double px, double py, const double* x, const double* y, std::size_t n) {
   bool inside = false;
   for (std::size_t k = 0, m = n - 1; k < n; m = k++) {

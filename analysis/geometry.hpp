@@ -12,6 +12,11 @@ namespace mesogran::analysis {
 double disc_polygon_area(double cx, double cy, double r, const double* x, const double* y,
                          std::size_t n);
 
+// The same for the disc centred on vertex k of the polygon (a loop member), m^2: the sector
+// of the interior angle at k plus corrections where other sides cut the disc.
+double disc_polygon_area_at_vertex(std::size_t k, double r, const double* x, const double* y,
+                                   std::size_t n);
+
 // Whether (px, py) lies inside the polygon (crossing rule; a point on an edge may go either way).
 bool point_in_polygon(double px, double py, const double* x, const double* y, std::size_t n);
 

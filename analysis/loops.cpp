@@ -32,12 +32,20 @@ struct UnionFind {
           parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(a)])];
     return a;
   }
-  void unite(std::int32_t a, std::int32_t b) {
-    parent[static_cast<std::size_t>(find(a))] = find(b);
+  void unite(std::int32_t a, std::int32_t b) { // the smaller root joins: trees stay shallow
+    a = find(a), b = find(b);
+    if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
   }
 };
 
 } // namespace
+
+std::uint64_t identity_hash(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ull;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+  return x ^ (x >> 31);
+}
 
 LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
   const dem::Grains& g = sim.grains;
@@ -244,7 +252,7 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
     }
   }
 
-  // 4. Half-edges of each node sorted counterclockwise; pos[h] is h's rank around its node.
+  // 4. Half-edges of each node sorted counterclockwise.
   // A pseudo-angle increasing with atan2(dy, dx) over (-pi, pi]: sorting needs only the order.
   std::vector<double> angle(nh);
   for (std::size_t h = 0; h < nh; ++h) {
@@ -253,7 +261,7 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
   }
   // The live half-edges of each node, in place in out_edges, sorted counterclockwise; ring
   // v is out_edges[first[v] .. first[v] + live[v]).
-  std::vector<std::int32_t> live(nn, 0), pos(nh, -1);
+  std::vector<std::int32_t> live(nn, 0);
   for (std::size_t v = 0; v < nn; ++v) {
     if (!alive_node[v]) continue;
     const auto b = out_edges.begin() + first[v], e = out_edges.begin() + first[v + 1];
@@ -263,11 +271,9 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
       return angle[static_cast<std::size_t>(p)] < angle[static_cast<std::size_t>(q)];
     });
     live[v] = static_cast<std::int32_t>(mid - b);
-    for (std::int32_t k = 0; k < live[v]; ++k)
-      pos[static_cast<std::size_t>(out_edges[static_cast<std::size_t>(first[v] + k)])] = k;
   }
   UnionFind uf(nn);
-  for (std::size_t h = 0; h < nh; ++h)
+  for (std::size_t h = 0; h < nh; h += 2) // half-edges come in twin pairs (h, h + 1)
     if (alive_edge[h]) uf.unite(he.from[h], he.to[h]);
   for (std::size_t v = 0; v < nn; ++v)
     if (alive_node[v]) {
@@ -281,78 +287,115 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
   // 5. Faces: from (u -> v) go on to the neighbour of v just clockwise of u, the smallest
   // left turn (Fig. 2.8a). Counterclockwise faces of positive area that close in the plane
   // are loops; the outer face runs clockwise, faces around a periodic axis do not close.
-  std::vector<char> done(nh, 0);
+  // The walk follows next[h] through memory it reads once: one record per half-edge.
+  struct Step {
+    std::int32_t next = -1; // half-edge after this one around its face; -1 once walked
+    std::int32_t from = 0, contact = -1;
+    double dx = 0, dy = 0;
+  };
+  std::vector<Step> step(nh);
+  for (std::size_t v = 0; v < nn; ++v) {
+    const std::int32_t* ring = out_edges.data() + first[v];
+    for (std::int32_t k = 0; k < live[v]; ++k) // into v along ring[k]'s twin, out along ring[k-1]
+      step[static_cast<std::size_t>(ring[k] ^ 1)].next = ring[(k + live[v] - 1) % live[v]];
+  }
+  for (std::size_t h = 0; h < nh; ++h) {
+    step[h].from = he.from[h];
+    step[h].contact = he.contact[h];
+    step[h].dx = he.dx[h];
+    step[h].dy = he.dy[h];
+  }
+  // Every live half-edge is one vertex of one face: nh bounds the output, which is written
+  // through a cursor and trimmed at the end (no reallocation in the walk).
   for (auto* v : {&out.vgrain, &out.vwall, &out.vwall2, &out.vedge})
-    v->reserve(nh);
-  out.vx.reserve(nh);
-  out.vy.reserve(nh);
+    v->resize(nh);
+  out.vx.resize(nh);
+  out.vy.resize(nh);
   out.vertex_first.reserve(nh / 3 + 2);
-  out.loops.reserve(nh / 4 + 1);
-  std::vector<std::int32_t> walk, walk_edge;
-  std::vector<double> walk_x, walk_y;
+  out.loops.reserve(nh / 3 + 1);
+  std::size_t nv = 0;
+  std::vector<std::int32_t> run;
+  std::vector<std::int64_t> sorted;
+  out.member_first.reserve(nh / 3 + 2);
+  out.member_id.reserve(nh);
   for (std::size_t h0 = 0; h0 < nh; ++h0) {
-    if (!alive_edge[h0] || done[h0]) continue;
-    walk.clear();
-    walk_edge.clear();
-    walk_x.clear();
-    walk_y.clear();
+    if (!alive_edge[h0] || step[h0].next < 0) continue;
+    // Positions relative to the first vertex; the node of each vertex waits in vgrain.
+    const std::size_t base = nv;
     double px = 0, py = 0, area2 = 0;
-    std::size_t h = h0;
-    while (!done[h]) {
-      done[h] = 1;
-      walk.push_back(he.from[h]);
-      walk_edge.push_back(he.contact[h]);
-      walk_x.push_back(px);
-      walk_y.push_back(py);
-      const double qx = px + he.dx[h], qy = py + he.dy[h];
+    auto h = h0;
+    do { // faces are cycles: the walk ends back at h0, already marked
+      Step& e = step[h];
+      out.vgrain[nv] = e.from;
+      out.vedge[nv] = e.contact;
+      out.vx[nv] = px;
+      out.vy[nv] = py;
+      ++nv;
+      const double qx = px + e.dx, qy = py + e.dy;
       area2 += px * qy - py * qx;
       px = qx, py = qy;
-      const auto v = static_cast<std::size_t>(he.to[h]);
-      const std::int32_t t = pos[static_cast<std::size_t>(he.twin[h])];
-      h = static_cast<std::size_t>(
-          out_edges[static_cast<std::size_t>(first[v] + (t + live[v] - 1) % live[v])]);
-    }
+      h = static_cast<std::size_t>(e.next);
+      e.next = -1;
+    } while (step[h].next >= 0);
     const double scale = std::fabs(px) + std::fabs(py);
-    if (scale > 1e-9 * (std::sqrt(std::fabs(area2)) + 1e-300) || area2 <= 0) continue;
+    if (scale > 1e-9 * (std::sqrt(std::fabs(area2)) + 1e-300) || area2 <= 0) {
+      nv = base; // not a loop: the outer face, or a face around a periodic axis
+      continue;
+    }
+    const std::size_t nk = nv - base;
+    const std::int32_t* walk = out.vgrain.data() + base;
     GrainLoop L;
     L.area = 0.5 * area2;
+    const std::size_t m0 = out.member_id.size();
     // Members: grains, and each maximal run of wall nodes counts its distinct walls.
     std::size_t start = 0; // start the count at a grain so that no wall run is split
-    while (start < walk.size() && node_grain[static_cast<std::size_t>(walk[start])] < 0)
+    while (start < nk && node_grain[static_cast<std::size_t>(walk[start])] < 0)
       ++start;
-    std::vector<std::int32_t> run;
     auto close_run = [&] {
+      if (run.empty()) return;
       std::sort(run.begin(), run.end());
       L.walls += static_cast<int>(std::unique(run.begin(), run.end()) - run.begin());
       run.clear();
     };
-    for (std::size_t k = 0; k < walk.size(); ++k) {
-      const auto v = static_cast<std::size_t>(walk[(start + k) % walk.size()]);
+    for (std::size_t k = 0; k < nk; ++k) {
+      const auto v = static_cast<std::size_t>(walk[(start + k) % nk]);
       if (node_grain[v] >= 0) {
         close_run();
-        L.grains.push_back(node_grain[v]);
+        out.member_id.push_back(node_grain[v]);
       } else {
         run.push_back(node_wall[v]);
         if (node_wall2[v] >= 0) run.push_back(node_wall2[v]);
       }
     }
     close_run();
-    L.order = static_cast<int>(L.grains.size()) + L.walls;
-    const auto v0 = static_cast<std::size_t>(walk.front());
-    for (std::size_t k = 0; k < walk.size(); ++k) {
-      const auto v = static_cast<std::size_t>(walk[k]);
-      out.vx.push_back(node_x[v0] + walk_x[k]);
-      out.vy.push_back(node_y[v0] + walk_y[k]);
-      out.vgrain.push_back(node_index[v]);
-      out.vwall.push_back(node_wall[v]);
-      out.vwall2.push_back(node_wall2[v]);
-      out.vedge.push_back(walk_edge[k]);
+    const std::size_t m1 = out.member_id.size();
+    L.order = static_cast<int>(m1 - m0) + L.walls;
+    // The identity: the sorted ids (a copy, so the walk order stays) hashed with the walls.
+    sorted.assign(out.member_id.begin() + static_cast<std::ptrdiff_t>(m0), out.member_id.end());
+    std::sort(sorted.begin(), sorted.end());
+    L.key = identity_hash(static_cast<std::uint64_t>(L.walls) + 0x51ed2701ull);
+    for (std::int64_t id : sorted)
+      L.key = identity_hash(L.key ^ static_cast<std::uint64_t>(id));
+    out.member_first.push_back(static_cast<std::uint32_t>(m1));
+    const auto v0 = static_cast<std::size_t>(walk[0]);
+    const double x0 = node_x[v0], y0 = node_y[v0];
+    for (std::size_t q = base; q < nv; ++q) {
+      const auto v = static_cast<std::size_t>(out.vgrain[q]);
+      out.vx[q] += x0;
+      out.vy[q] += y0;
+      out.vgrain[q] = node_index[v];
+      out.vwall[q] = node_wall[v];
+      out.vwall2[q] = node_wall2[v];
     }
-    out.vertex_first.push_back(static_cast<std::uint32_t>(out.vx.size()));
+    out.vertex_first.push_back(static_cast<std::uint32_t>(nv));
     out.enclosed_area += L.area;
     ++out.count[std::clamp(L.order, 3, 6) - 3];
     out.loops.push_back(std::move(L));
   }
+  for (auto* v : {&out.vgrain, &out.vwall, &out.vwall2, &out.vedge})
+    v->resize(nv);
+  out.vx.resize(nv);
+  out.vy.resize(nv);
   return out;
 }
 

@@ -16,10 +16,10 @@
 namespace mesogran::analysis {
 
 struct GrainLoop {
-  std::vector<std::int64_t> grains; // grain ids (stable identities), in walk order
-  int walls = 0;                    // wall sides in the loop (each counts as one member)
-  int order = 0;                    // members: grains + walls (L3, L4, L5, L6+)
-  double area = 0;                  // m^2, polygon through the centres and wall points (3.6)
+  int walls = 0;         // wall sides in the loop (each counts as one member)
+  int order = 0;         // members: grains + walls (L3, L4, L5, L6+)
+  double area = 0;       // m^2, polygon through the centres and wall points (3.6)
+  std::uint64_t key = 0; // identity over time: a hash of the set of grain ids and of walls
 };
 
 struct LoopSet {
@@ -42,7 +42,15 @@ struct LoopSet {
   std::vector<std::int32_t> vwall2; // second wall of a corner, else -1
   std::vector<std::int32_t> vedge;  // contact (ContactList index) of edge k -> k + 1, -1: wall
   std::size_t vertices(std::size_t l) const { return vertex_first[l + 1] - vertex_first[l]; }
+
+  // Grain members of loop l, ids in walk order: member_id[member_first[l] .. member_first[l+1]).
+  std::vector<std::uint32_t> member_first{0};
+  std::vector<std::int64_t> member_id;
+  std::size_t members(std::size_t l) const { return member_first[l + 1] - member_first[l]; }
 };
+
+// Well-mixed 64-bit hash of one value (splitmix64 finaliser): loop and rattler identities.
+std::uint64_t identity_hash(std::uint64_t x);
 
 // Loops of the current contact network (contacts with fn > 0). Periodic axes are followed
 // through the branch vectors; faces that wind around a periodic axis are not loops.

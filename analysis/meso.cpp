@@ -18,16 +18,11 @@ Tensor2 sym(const Tensor2& a) {
   return 0.5 * (a + a.transpose());
 }
 
-// Force of contact c on grain `side` (0: its first grain i, 1: its second j), N.
-Eigen::Vector2d force_on(const dem::ContactList& c, std::size_t k, int side) {
-  const Eigen::Vector2d F(c.force_x(k), c.force_y(k)); // of i on j (or on the wall)
-  return side == 1 ? F : Eigen::Vector2d(-F);
-}
-
-// F (x) l of a contact, compression positive: the Love-Weber term of a branch (3.42).
-Tensor2 branch_term(const dem::ContactList& c, std::size_t k) {
-  const Eigen::Vector2d F(c.force_x(k), c.force_y(k)), n(c.nx[k], c.ny[k]);
-  return (c.ai[k] + c.aj[k]) * F * n.transpose();
+// The symmetric tensor of the components (xx, xy, yy) times a scale.
+Tensor2 sym_tensor(const double* v, double scale) {
+  Tensor2 out;
+  out << v[0] * scale, v[1] * scale, v[1] * scale, v[2] * scale;
+  return out;
 }
 
 // Contacts of each grain index in CSR form, for lookups by pair.
@@ -155,6 +150,43 @@ Eigen::Vector2d wrap(const dem::Cell& cell, Eigen::Vector2d p) {
   return p;
 }
 
+// What the per-loop passes read of a contact, packed in one cache line: the loops visit
+// contacts in walk order, and eleven separate arrays would cost eleven misses per side.
+struct ContactRecord {
+  double fx, fy;        // force of i on j (or on the wall), N
+  double wxx, wxy, wyy; // sym(F (x) l), the Love-Weber term of the branch (3.42), N m
+  double ee;            // elastic energy (3.14), J
+  double slip;          // slip dissipation (3.17), J
+  std::uint32_t i;      // first grain
+};
+std::vector<ContactRecord> contact_records(const dem::ContactList& c) {
+  std::vector<ContactRecord> out(c.size());
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    const double Fx = c.force_x(k), Fy = c.force_y(k), l = c.ai[k] + c.aj[k];
+    out[k] = {Fx,
+              Fy,
+              l * Fx * c.nx[k],
+              0.5 * l * (Fx * c.ny[k] + Fy * c.nx[k]),
+              l * Fy * c.ny[k],
+              0.5 * c.fn[k] * c.fn[k] / c.kn[k] + 0.5 * c.ft[k] * c.ft[k] / c.kt[k],
+              c.slip[k],
+              c.i[k]};
+  }
+  return out;
+}
+
+// What the per-loop passes read of a grain: radius, kinetic energy (3.9), sym(sigma_p V_p).
+struct GrainRecord {
+  double r, ek, mxx, mxy, myy;
+};
+std::vector<GrainRecord> grain_records(const dem::Grains& g, const std::vector<double>& ek,
+                                       const std::vector<Tensor2>& M) {
+  std::vector<GrainRecord> out(g.size());
+  for (std::size_t i = 0; i < g.size(); ++i)
+    out[i] = {g.r[i], ek[i], M[i](0, 0), 0.5 * (M[i](0, 1) + M[i](1, 0)), M[i](1, 1)};
+  return out;
+}
+
 } // namespace
 
 MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, double loading) {
@@ -170,24 +202,12 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, doub
     s.wall_position.push_back(w.position);
   s.index_id = g.id;
   const auto of_id = index_of_id(g);
-  s.x.assign(of_id.size(), 0.0);
-  s.y.assign(of_id.size(), 0.0);
-  s.ek.assign(of_id.size(), 0.0);
   const std::vector<double> ek = grain_kinetic_energies(g);
   std::vector<double> fx, fy;
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto id = static_cast<std::size_t>(g.id[i]);
-    s.x[id] = g.x[i];
-    s.y[id] = g.y[i];
-    s.ek[id] = ek[i];
-  }
   contact_force_sums(c, n, fx, fy);
-  s.fx.assign(of_id.size(), 0.0);
-  s.fy.assign(of_id.size(), 0.0);
-  for (std::size_t i = 0; i < n; ++i) {
-    s.fx[static_cast<std::size_t>(g.id[i])] = fx[i];
-    s.fy[static_cast<std::size_t>(g.id[i])] = fy[i];
-  }
+  s.grains.resize(n);
+  for (std::size_t i = 0; i < n; ++i)
+    s.grains[i] = {g.x[i], g.y[i], ek[i], fx[i], fy[i]};
   const std::vector<Tensor2> M = grain_stress_moments(sim, c);
 
   const LoopSet& L = s.loops;
@@ -205,6 +225,8 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, doub
   m.share.assign(nv, 0.0);
   m.f_internal.assign(nv, Eigen::Vector2d::Zero());
   const double t = sim.thickness;
+  const std::vector<ContactRecord> cr = contact_records(c);
+  const std::vector<GrainRecord> gr = grain_records(g, ek, M);
   for (std::size_t l = 0; l < nl; ++l) {
     const std::size_t v0 = L.vertex_first[l], v1 = L.vertex_first[l + 1], nk = v1 - v0;
     const double* px = L.vx.data() + v0;
@@ -212,50 +234,55 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, doub
     const double A = L.loops[l].area;
     m.area[l] = A;
     double cx = 0, cy = 0;
-    Tensor2 grain = Tensor2::Zero(), bagi = Tensor2::Zero(), weber = Tensor2::Zero();
-    double outer = 0; // members' disc area outside the polygon
+    double grain[3] = {0, 0, 0}, bagi[3] = {0, 0, 0}, weber[3] = {0, 0, 0}; // xx, xy, yy
+    double outer = 0, ee = 0, dp = 0, solid = 0, ek_real = 0, ek_part = 0;
     for (std::size_t k = 0; k < nk; ++k) {
-      const std::size_t k1 = (k + 1) % nk;
-      const double cr = px[k] * py[k1] - px[k1] * py[k];
-      cx += (px[k] + px[k1]) * cr;
-      cy += (py[k] + py[k1]) * cr;
-      const std::int32_t e = L.vedge[v0 + k];
-      if (e >= 0) {
-        const auto ke = static_cast<std::size_t>(e);
-        for (std::size_t q : {k, k1})
-          if (const std::int32_t gq = L.vgrain[v0 + q]; gq >= 0)
-            m.f_internal[v0 + q] +=
-                force_on(c, ke, c.i[ke] == static_cast<std::uint32_t>(gq) ? 0 : 1);
-        const double ee =
-            0.5 * c.fn[ke] * c.fn[ke] / c.kn[ke] + 0.5 * c.ft[ke] * c.ft[ke] / c.kt[ke];
-        m.ee_struct[l] += ee; // (3.14), (3.15)
-        m.dp_struct[l] += c.slip[ke];
-        weber += branch_term(c, ke);
-      }
+      const std::size_t k1 = k + 1 == nk ? 0 : k + 1;
+      const double crs = px[k] * py[k1] - px[k1] * py[k];
+      cx += (px[k] + px[k1]) * crs;
+      cy += (py[k] + py[k1]) * crs;
       const std::int32_t gi = L.vgrain[v0 + k];
+      if (const std::int32_t e = L.vedge[v0 + k]; e >= 0) {
+        const ContactRecord& q = cr[static_cast<std::size_t>(e)];
+        // The side's force on each of its grains: F on j, -F on i.
+        const double sk = q.i == static_cast<std::uint32_t>(gi) ? -1.0 : 1.0;
+        if (gi >= 0) m.f_internal[v0 + k] += sk * Eigen::Vector2d(q.fx, q.fy);
+        if (L.vgrain[v0 + k1] >= 0)
+          m.f_internal[v0 + k1] +=
+              (q.i == static_cast<std::uint32_t>(L.vgrain[v0 + k1]) ? -1.0 : 1.0) *
+              Eigen::Vector2d(q.fx, q.fy);
+        ee += q.ee; // (3.14), (3.15)
+        dp += q.slip;
+        weber[0] += q.wxx, weber[1] += q.wxy, weber[2] += q.wyy;
+      }
       if (gi < 0) continue;
       bool repeat = false; // the same disc met again along the walk is counted once
       for (std::size_t q = 0; q < k && !repeat; ++q)
         repeat = L.vgrain[v0 + q] == gi && px[q] == px[k] && py[q] == py[k];
       if (repeat) continue;
-      const auto i = static_cast<std::size_t>(gi);
-      const double disc = kPi * g.r[i] * g.r[i];
-      const double inside = disc_polygon_area(px[k], py[k], g.r[i], px, py, nk);
+      const GrainRecord& G = gr[static_cast<std::size_t>(gi)];
+      const double disc = kPi * G.r * G.r;
+      const double inside = disc_polygon_area_at_vertex(k, G.r, px, py, nk);
       const double share = inside / disc;
       m.share[v0 + k] = share;
-      m.solid[l] += inside;
+      solid += inside;
       outer += disc - inside;
-      m.ek_struct_real[l] += ek[i];       // (3.11)
-      m.ek_part_real[l] += share * ek[i]; // (3.12), share of the grain as the text defines it
-      grain += share * sym(M[i]);         // (3.30), (3.36)
-      bagi += sym(M[i]);                  // (3.41): all contacts of the members
+      ek_real += G.ek;         // (3.11)
+      ek_part += share * G.ek; // (3.12), share of the grain as the text defines it
+      grain[0] += share * G.mxx, grain[1] += share * G.mxy, grain[2] += share * G.myy; // (3.36)
+      bagi[0] += G.mxx, bagi[1] += G.mxy, bagi[2] += G.myy; // (3.41): all member contacts
     }
-    m.ee_part[l] = 0.5 * m.ee_struct[l]; // (3.16): each contact bounds two loops
-    m.dp_part[l] = 0.5 * m.dp_struct[l];
+    m.solid[l] = solid;
+    m.ek_struct_real[l] = ek_real;
+    m.ek_part_real[l] = ek_part;
+    m.ee_struct[l] = ee;
+    m.dp_struct[l] = dp;
+    m.ee_part[l] = 0.5 * ee; // (3.16): each contact bounds two loops
+    m.dp_part[l] = 0.5 * dp;
     m.v_struct[l] = A + outer;
-    m.sigma_grain[l] = grain / (A * t);
-    m.sigma_weber[l] = sym(weber) / (m.v_struct[l] * t);
-    m.sigma_bagi[l] = bagi / (m.v_struct[l] * t);
+    m.sigma_grain[l] = sym_tensor(grain, 1.0 / (A * t));
+    m.sigma_weber[l] = sym_tensor(weber, 1.0 / (m.v_struct[l] * t));
+    m.sigma_bagi[l] = sym_tensor(bagi, 1.0 / (m.v_struct[l] * t));
     m.centroid[l] = wrap(sim.cell, Eigen::Vector2d(cx, cy) / (6.0 * A));
     s.slip_in_loops += m.dp_part[l];
   }
@@ -363,10 +390,12 @@ MesoIncrement meso_increment(const MesoState& a, const dem::Simulation& b,
   dem::Cell cell_a = b.cell;
   cell_a.h = a.h;
 
+  const std::vector<ContactRecord> cr = contact_records(cb);
+  const std::vector<GrainRecord> gr = grain_records(g, ek, M);
+  const bool periodic = b.cell.periodic_x || b.cell.periodic_y;
   std::vector<Eigen::Vector2d> du;     // displacement of each vertex of the loop
-  std::vector<Eigen::Vector2d> f_in_a; // internal force on each vertex's grain at a and b
-  std::vector<Eigen::Vector2d> f_in_b;
-  std::vector<long> ib; // grain index in b of each vertex, -1 for walls
+  std::vector<Eigen::Vector2d> f_in_b; // force of the loop's sides on each vertex's grain at b
+  std::vector<long> ib;                // grain index in b of each vertex, -1 for walls
   Tensor2 net_deps = Tensor2::Zero(), net_sig = Tensor2::Zero();
   double net_area = 0;
   for (std::size_t l = 0; l < nl; ++l) {
@@ -375,15 +404,18 @@ MesoIncrement meso_increment(const MesoState& a, const dem::Simulation& b,
     ib.assign(nk, -1);
     for (std::size_t k = 0; k < nk; ++k) {
       const std::int32_t gi = L.vgrain[v0 + k];
-      const Eigen::Vector2d v(L.vx[v0 + k], L.vy[v0 + k]);
       if (gi >= 0) {
-        const auto id = static_cast<std::size_t>(a.index_id[static_cast<std::size_t>(gi)]);
-        const std::size_t i = of_id[id];
+        const auto ia = static_cast<std::size_t>(gi);
+        const std::size_t i = of_id[static_cast<std::size_t>(a.index_id[ia])];
         ib[k] = static_cast<long>(i);
-        const Eigen::Vector2d xa(a.x[id], a.y[id]), xb(g.x[i], g.y[i]);
-        Eigen::Vector2d d = xb - xa;
-        d -= b.cell.h * image_of(b.cell, d);       // a grain that crossed the boundary meanwhile
-        du[k] = d + dh * image_of(cell_a, v - xa); // the image moves with the cell
+        const Eigen::Vector2d xa(a.grains[ia].x, a.grains[ia].y);
+        Eigen::Vector2d d = Eigen::Vector2d(g.x[i], g.y[i]) - xa;
+        if (periodic) {
+          const Eigen::Vector2d v(L.vx[v0 + k], L.vy[v0 + k]);
+          d -= b.cell.h * image_of(b.cell, d); // a grain that crossed the boundary meanwhile
+          d += dh * image_of(cell_a, v - xa);  // the image moves with the cell
+        }
+        du[k] = d;
       } else {
         for (std::int32_t w : {L.vwall[v0 + k], L.vwall2[v0 + k]}) {
           if (w < 0) continue;
@@ -393,60 +425,63 @@ MesoIncrement meso_increment(const MesoState& a, const dem::Simulation& b,
       }
     }
     // (3.26), extension positive: sum over edges of the mean displacement (x) n l.
-    Tensor2 e = Tensor2::Zero();
+    double e00 = 0, e01 = 0, e10 = 0, e11 = 0;
     for (std::size_t k = 0; k < nk; ++k) {
-      const std::size_t k1 = (k + 1) % nk;
-      const Eigen::Vector2d nl_(L.vy[v0 + k1] - L.vy[v0 + k], L.vx[v0 + k] - L.vx[v0 + k1]);
-      e += 0.5 * (du[k] + du[k1]) * nl_.transpose();
+      const std::size_t k1 = k + 1 == nk ? 0 : k + 1;
+      const double nx = L.vy[v0 + k1] - L.vy[v0 + k], ny = L.vx[v0 + k] - L.vx[v0 + k1];
+      const double ux = 0.5 * (du[k].x() + du[k1].x()), uy = 0.5 * (du[k].y() + du[k1].y());
+      e00 += ux * nx, e01 += ux * ny, e10 += uy * nx, e11 += uy * ny;
     }
     const double A = m.area[l], V = m.v_struct[l];
-    r.deps[l] = -sym(e) / A; // compression positive
+    Tensor2 deps;
+    deps << -e00 / A, -0.5 * (e01 + e10) / A, -0.5 * (e01 + e10) / A, -e11 / A;
+    r.deps[l] = deps; // compression positive
 
     // Stresses of b over the domains of a (3.39), and the member forces for (3.23).
-    Tensor2 grain = Tensor2::Zero(), bagi = Tensor2::Zero(), weber = Tensor2::Zero();
-    f_in_a.assign(nk, Eigen::Vector2d::Zero());
+    double grain[3] = {0, 0, 0}, bagi[3] = {0, 0, 0}, weber[3] = {0, 0, 0}; // xx, xy, yy
     f_in_b.assign(nk, Eigen::Vector2d::Zero());
     for (std::size_t k = 0; k < nk; ++k) {
-      const std::size_t k1 = (k + 1) % nk;
+      const std::size_t k1 = k + 1 == nk ? 0 : k + 1;
       if (L.vedge[v0 + k] < 0) continue;
       // The side's contact in b: between the same grains, or the same grain and wall.
-      long kb = -1;
       std::size_t gk = k, go = k1; // grain end and other end
       if (ib[k] < 0) std::swap(gk, go);
+      if (ib[gk] < 0) continue;
       const std::int32_t partner =
           ib[go] >= 0 ? static_cast<std::int32_t>(ib[go]) : -1 - L.vwall[v0 + go];
-      if (ib[gk] >= 0) kb = idx.find(static_cast<std::size_t>(ib[gk]), partner);
-      if (kb >= 0) {
-        const auto q = static_cast<std::size_t>(kb);
-        weber += branch_term(cb, q);
-        const int side = cb.i[q] == static_cast<std::uint32_t>(ib[gk]) ? 0 : 1;
-        f_in_b[gk] += force_on(cb, q, side);
-        if (ib[go] >= 0) f_in_b[go] += force_on(cb, q, 1 - side);
-      }
+      const long kb = idx.find(static_cast<std::size_t>(ib[gk]), partner);
+      if (kb < 0) continue; // the contact opened: its side carries no force at b
+      const ContactRecord& q = cr[static_cast<std::size_t>(kb)];
+      weber[0] += q.wxx, weber[1] += q.wxy, weber[2] += q.wyy;
+      const double sk = q.i == static_cast<std::uint32_t>(ib[gk]) ? -1.0 : 1.0; // F on j
+      f_in_b[gk] += sk * Eigen::Vector2d(q.fx, q.fy);
+      if (ib[go] >= 0) f_in_b[go] -= sk * Eigen::Vector2d(q.fx, q.fy);
     }
     double dek = 0, w2_ext = 0;
     for (std::size_t k = 0; k < nk; ++k) {
       if (ib[k] < 0 || m.share[v0 + k] == 0.0) continue;
       const auto i = static_cast<std::size_t>(ib[k]);
-      const auto id = static_cast<std::size_t>(g.id[i]);
-      grain += m.share[v0 + k] * sym(M[i]);
-      bagi += sym(M[i]);
-      dek += ek[i] - a.ek[id];
+      const GrainRecord& G = gr[i];
+      const MesoState::Grain& Ga = a.grains[static_cast<std::size_t>(L.vgrain[v0 + k])];
+      const double sh = m.share[v0 + k];
+      grain[0] += sh * G.mxx, grain[1] += sh * G.mxy, grain[2] += sh * G.myy;
+      bagi[0] += G.mxx, bagi[1] += G.mxy, bagi[2] += G.myy;
+      dek += G.ek - Ga.ek;
       // External force on the member = total - internal sides, at a and at b.
-      const Eigen::Vector2d fa = Eigen::Vector2d(a.fx[id], a.fy[id]) - m.f_internal[v0 + k];
+      const Eigen::Vector2d fa = Eigen::Vector2d(Ga.fx, Ga.fy) - m.f_internal[v0 + k];
       const Eigen::Vector2d fb = Eigen::Vector2d(fx[i], fy[i]) - f_in_b[k];
       w2_ext += (fb - fa).dot(du[k]);
     }
-    r.dsig_grain[l] = grain / (A * t) - m.sigma_grain[l];
-    r.dsig_weber[l] = sym(weber) / (V * t) - m.sigma_weber[l];
-    r.dsig_bagi[l] = bagi / (V * t) - m.sigma_bagi[l];
-    r.w2_grain[l] = contract(r.dsig_grain[l], r.deps[l]); // (3.20)
-    r.w2_weber[l] = contract(r.dsig_weber[l], r.deps[l]);
-    r.w2_bagi[l] = contract(r.dsig_bagi[l], r.deps[l]);
+    r.dsig_grain[l] = sym_tensor(grain, 1.0 / (A * t)) - m.sigma_grain[l];
+    r.dsig_weber[l] = sym_tensor(weber, 1.0 / (V * t)) - m.sigma_weber[l];
+    r.dsig_bagi[l] = sym_tensor(bagi, 1.0 / (V * t)) - m.sigma_bagi[l];
+    r.w2_grain[l] = contract(r.dsig_grain[l], deps); // (3.20)
+    r.w2_weber[l] = contract(r.dsig_weber[l], deps);
+    r.w2_bagi[l] = contract(r.dsig_bagi[l], deps);
     r.residue_weber[l] = dek - 0.5 * (w2_ext - V * t * r.w2_weber[l]); // (3.23)
     r.residue_bagi[l] = dek - 0.5 * (w2_ext - V * t * r.w2_bagi[l]);
-    net_deps += A * r.deps[l];
-    net_sig += grain / t;
+    net_deps += A * deps;
+    net_sig += sym_tensor(grain, 1.0 / t);
     net_area += A;
   }
 

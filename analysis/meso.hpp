@@ -53,9 +53,12 @@ struct MesoState {
   double time = 0, loading = 0;
   LoopSet loops;
   LoopMeasures m;
-  std::vector<double> x, y;               // grain centres by id, m
-  std::vector<double> ek;                 // grain kinetic energy by id (3.9), J
-  std::vector<double> fx, fy;             // total elastic contact force on each grain by id, N
+  struct Grain {
+    double x, y; // centre, m
+    double ek;   // kinetic energy (3.9), J
+    double fx, fy; // total elastic contact force, N
+  };
+  std::vector<Grain> grains;              // by grain index of this state (LoopSet::vgrain)
   std::vector<std::int64_t> index_id;     // id of each grain index of this state
   std::vector<double> wall_position;      // m
   Tensor2 h = Tensor2::Identity();        // cell matrix

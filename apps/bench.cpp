@@ -109,6 +109,7 @@ std::string run_bench(const BenchOptions& opt) {
   for (long s = 0; s < opt.steps; ++s)
     sim.advance();
   const double run_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  const double rss_engine = current_rss(); // before the analyses, whose heap stays mapped
   // Analyses of the final state, as a scene would run them every K steps (best of 5).
   double contacts_ms = 0, loops_ms = 0, state_ms = 0, increment_ms = 0;
   long n_loops = 0;
@@ -162,7 +163,7 @@ std::string run_bench(const BenchOptions& opt) {
      << ",\n  \"neighbor_rebuilds\": " << sim.pairs.builds - builds0
      << ",\n  \"peak_rss_bytes\": " << static_cast<long long>(peak)
      << ",\n  \"rss_before_sample_bytes\": " << static_cast<long long>(rss0)
-     << ",\n  \"rss_growth_bytes_per_grain\": " << (current_rss() - rss0) / n
+     << ",\n  \"rss_growth_bytes_per_grain\": " << (rss_engine - rss0) / n
      << ",\n  \"engine_state_bytes_per_grain\": " << state_bytes(sim) / n
      << ",\n  \"porosity\": " << sim.porosity() << ",\n  \"mean_wall_stress_pa\": "
      << 0.25 *

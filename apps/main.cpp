@@ -28,6 +28,9 @@
 #include <iterator>
 #include <map>
 #include <regex>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 
 #include "apps/bench.hpp"
 #include "apps/parameters.hpp"
@@ -167,6 +170,13 @@ int cmd_verify(const std::vector<std::string>& ids_in, const std::string& csv) {
 } // namespace
 
 int main(int argc, char** argv) {
+#ifdef __GLIBC__
+  // The meso-analysis builds and frees arrays of a few MB at every snapshot. glibc would give
+  // them back to the kernel and fault them in again next time (3-4 ms a snapshot at 20,000
+  // grains): keep them in the heap instead.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+#endif
   CLI::App app{"mesogran: DEM x FEM framework for the inertial transition of granular materials"};
   app.require_subcommand(1);
 

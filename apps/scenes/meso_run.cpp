@@ -204,7 +204,7 @@ void MesoRecorder::capture(dem::Simulation& sim, double loading, double loading_
   rec->porosity_eff = m.porosity_eff;
   for (const auto& loop : pending_->loops.loops) {
     rec->order.push_back(loop.order);
-    rec->key.push_back(analysis::loop_key(loop));
+    rec->key.push_back(loop.key);
   }
   analysis::SlidingIndices si = analysis::sliding_indices(sim, c);
   rec->contact_point = std::move(si.point);
