@@ -46,6 +46,40 @@ TEST(MesoGeometry, DiscPolygonAreasAreExact) {
   // The disc of a vertex of an equilateral triangle: its 60 degree sector.
   const double tx[3] = {0, 2, 1}, ty[3] = {0, 0, std::sqrt(3.0)};
   EXPECT_NEAR(analysis::disc_polygon_area(0, 0, 0.9, tx, ty, 3), kPi * 0.81 / 6, 1e-15);
+  EXPECT_NEAR(analysis::disc_polygon_area_at_vertex(0, 0.9, tx, ty, 3), kPi * 0.81 / 6, 1e-15);
+}
+
+// The vertex-centred fast path agrees with the general area on star-shaped random polygons
+// whose discs are cut by other sides, and on a polygon that meets its centre twice.
+TEST(MesoGeometry, VertexCentredDiscAreaMatchesTheGeneralOne) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int cut = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    const std::size_t n = 3 + static_cast<std::size_t>(u(rng) * 6);
+    std::vector<double> x(n), y(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const double a = 2 * kPi * (static_cast<double>(k) + 0.8 * u(rng)) / static_cast<double>(n);
+      const double rho = 0.5 + u(rng);
+      x[k] = rho * std::cos(a), y[k] = rho * std::sin(a);
+    }
+    const std::size_t k = trial % n;
+    const double r = 0.2 + 1.2 * u(rng);
+    const double general = analysis::disc_polygon_area(x[k], y[k], r, x.data(), y.data(), n);
+    const double fast = analysis::disc_polygon_area_at_vertex(k, r, x.data(), y.data(), n);
+    ASSERT_NEAR(fast, general, 1e-13) << trial;
+    const std::size_t k0 = (k + n - 1) % n, k1 = (k + 1) % n;
+    double th = std::atan2((x[k1] - x[k]) * (y[k0] - y[k]) - (y[k1] - y[k]) * (x[k0] - x[k]),
+                           (x[k1] - x[k]) * (x[k0] - x[k]) + (y[k1] - y[k]) * (y[k0] - y[k]));
+    if (th < 0) th += 2 * kPi;
+    cut += std::fabs(general - 0.5 * r * r * th) > 1e-9 ? 1 : 0; // another side cuts the disc
+  }
+  std::printf("2000 random polygons: %d discs cut by a side not their own\n", cut);
+  EXPECT_GT(cut, 200);
+  // A bow-tie walk through the same point twice (a member met twice): the general case.
+  const double bx[6] = {0, 1, 1, 0, -1, -1}, by[6] = {0, -0.5, 0.5, 0, 0.5, -0.5};
+  EXPECT_NEAR(analysis::disc_polygon_area_at_vertex(0, 0.3, bx, by, 6),
+              analysis::disc_polygon_area(0, 0, 0.3, bx, by, 6), 1e-15);
 }
 
 namespace {
