@@ -1,5 +1,6 @@
 // Reorganisation of the meso-structure between two states (thesis §2.3.2): identities of loops
-// (GrainLoop::key: grain set and wall sides) and rattlers, loss and gain (2.32, 2.33) and surviving rate (2.34) per category.
+// (GrainLoop::key: grain set and wall sides) and rattlers, loss and gain (2.32, 2.33) and surviving
+// rate (2.34) per category.
 #pragma once
 
 #include <array>

@@ -92,11 +92,12 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
 
   // 2. Nodes: kept grains, then wall points (one per grain-wall contact) and box corners.
   std::vector<std::int32_t> node_of(n, -1);
-  std::vector<std::int64_t> node_grain; // grain id, or -1 for wall nodes
-  std::vector<std::int32_t> node_wall;  // wall index of a wall node (corners: the first wall)
-  std::vector<std::int32_t> node_wall2; // second wall of a corner, else -1
-  std::vector<std::int32_t> node_index; // grain index, -1 for wall nodes
-  std::vector<double> node_x, node_y;   // position, m
+  std::vector<std::int64_t> node_grain;  // grain id, or -1 for wall nodes
+  std::vector<std::int32_t> node_wall;   // wall index of a wall node (corners: the first wall)
+  std::vector<std::int32_t> node_wall2;  // second wall of a corner, else -1
+  std::vector<std::int32_t> node_index;  // grain index, -1 for wall nodes
+  std::vector<std::int32_t> node_anchor; // grain of a wall point's contact, else -1
+  std::vector<double> node_x, node_y;    // position, m
   for (std::size_t i = 0; i < n; ++i)
     if (kept[i]) {
       node_of[i] = static_cast<std::int32_t>(node_grain.size());
@@ -104,6 +105,7 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
       node_wall.push_back(-1);
       node_wall2.push_back(-1);
       node_index.push_back(static_cast<std::int32_t>(i));
+      node_anchor.push_back(-1);
       node_x.push_back(g.x[i]);
       node_y.push_back(g.y[i]);
     }
@@ -126,11 +128,13 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
   };
   std::vector<std::vector<Point>> along(nw);
   std::vector<char> touched(nw, 0);
-  auto new_wall_node = [&](std::int32_t w, std::int32_t w2, double x, double y) {
+  auto new_wall_node = [&](std::int32_t w, std::int32_t w2, double x, double y,
+                           std::int32_t anchor) {
     node_grain.push_back(-1);
     node_wall.push_back(w);
     node_wall2.push_back(w2);
     node_index.push_back(-1);
+    node_anchor.push_back(anchor);
     node_x.push_back(x);
     node_y.push_back(y);
     return static_cast<std::int32_t>(node_grain.size() - 1);
@@ -143,7 +147,8 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
     const double xi[2] = {g.x[i], g.y[i]};
     double d[2] = {0, 0};
     d[wall.axis] = wall.position - xi[wall.axis];
-    const std::int32_t v = new_wall_node(w, -1, xi[0] + d[0], xi[1] + d[1]);
+    const std::int32_t v =
+        new_wall_node(w, -1, xi[0] + d[0], xi[1] + d[1], static_cast<std::int32_t>(i));
     he.add(node_of[i], v, d[0], d[1], static_cast<std::int32_t>(k));
     along[static_cast<std::size_t>(w)].push_back({xi[1 - wall.axis], v});
     touched[static_cast<std::size_t>(w)] = 1;
@@ -191,7 +196,7 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
                       &wb = sim.walls[static_cast<std::size_t>(hi)];
       const double x = wa.axis == 0 ? wa.position : wb.position;
       const double y = wa.axis == 1 ? wa.position : wb.position;
-      slot = new_wall_node(lo, hi, x, y);
+      slot = new_wall_node(lo, hi, x, y, -1);
     }
     return slot;
   };
@@ -307,7 +312,7 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
   }
   // Every live half-edge is one vertex of one face: nh bounds the output, which is written
   // through a cursor and trimmed at the end (no reallocation in the walk).
-  for (auto* v : {&out.vgrain, &out.vwall, &out.vwall2, &out.vedge})
+  for (auto* v : {&out.vgrain, &out.vwall, &out.vwall2, &out.vanchor, &out.vedge})
     v->resize(nh);
   out.vx.resize(nh);
   out.vy.resize(nh);
@@ -386,13 +391,14 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
       out.vgrain[q] = node_index[v];
       out.vwall[q] = node_wall[v];
       out.vwall2[q] = node_wall2[v];
+      out.vanchor[q] = node_anchor[v];
     }
     out.vertex_first.push_back(static_cast<std::uint32_t>(nv));
     out.enclosed_area += L.area;
     ++out.count[std::clamp(L.order, 3, 6) - 3];
     out.loops.push_back(std::move(L));
   }
-  for (auto* v : {&out.vgrain, &out.vwall, &out.vwall2, &out.vedge})
+  for (auto* v : {&out.vgrain, &out.vwall, &out.vwall2, &out.vanchor, &out.vedge})
     v->resize(nv);
   out.vx.resize(nv);
   out.vy.resize(nv);

@@ -36,11 +36,12 @@ struct LoopSet {
   // Positions are unwrapped along the loop: the first vertex lies in the cell, the others
   // follow the branch vectors, so a loop across a periodic boundary stays one polygon.
   std::vector<std::uint32_t> vertex_first{0};
-  std::vector<double> vx, vy;       // m
-  std::vector<std::int32_t> vgrain; // grain index in the analysed state, -1 for a wall point
-  std::vector<std::int32_t> vwall;  // wall of a wall point (a corner: its first wall), else -1
-  std::vector<std::int32_t> vwall2; // second wall of a corner, else -1
-  std::vector<std::int32_t> vedge;  // contact (ContactList index) of edge k -> k + 1, -1: wall
+  std::vector<double> vx, vy;        // m
+  std::vector<std::int32_t> vgrain;  // grain index in the analysed state, -1 for a wall point
+  std::vector<std::int32_t> vwall;   // wall of a wall point (a corner: its first wall), else -1
+  std::vector<std::int32_t> vwall2;  // second wall of a corner, else -1
+  std::vector<std::int32_t> vanchor; // grain index whose wall contact a wall point is, else -1
+  std::vector<std::int32_t> vedge;   // contact (ContactList index) of edge k -> k + 1, -1: wall
   std::size_t vertices(std::size_t l) const { return vertex_first[l + 1] - vertex_first[l]; }
 
   // Grain members of loop l, ids in walk order: member_id[member_first[l] .. member_first[l+1]).

@@ -187,6 +187,85 @@ std::vector<GrainRecord> grain_records(const dem::Grains& g, const std::vector<d
   return out;
 }
 
+// Motion of the loops of state a to state b: vertex displacements and meso-strain (3.26).
+class LoopMotion {
+public:
+  LoopMotion(const MesoState& a, const dem::Simulation& b)
+      : a_(a), b_(b), of_id_(index_of_id(b.grains)), dh_(b.cell.h - a.h), cell_a_(b.cell),
+        periodic_(b.cell.periodic_x || b.cell.periodic_y) {
+    cell_a_.h = a.h;
+  }
+  // du: displacement of each vertex of loop l; ib: its grain index in b (-1: a wall point, or
+  // a grain that is gone).
+  void displacements(std::size_t l, std::vector<Eigen::Vector2d>& du, std::vector<long>& ib) const {
+    const LoopSet& L = a_.loops;
+    const std::size_t v0 = L.vertex_first[l], nk = L.vertices(l);
+    du.assign(nk, Eigen::Vector2d::Zero());
+    ib.assign(nk, -1);
+    for (std::size_t k = 0; k < nk; ++k) {
+      const std::int32_t gi = L.vgrain[v0 + k];
+      if (gi >= 0) {
+        const auto ia = static_cast<std::size_t>(gi);
+        const auto id = static_cast<std::size_t>(a_.index_id[ia]);
+        if (id >= of_id_.size() || of_id_[id] == SIZE_MAX) continue; // the grain left
+        const std::size_t i = of_id_[id];
+        ib[k] = static_cast<long>(i);
+        const Eigen::Vector2d xa(a_.grains[ia].x, a_.grains[ia].y);
+        Eigen::Vector2d d = Eigen::Vector2d(b_.grains.x[i], b_.grains.y[i]) - xa;
+        if (periodic_) {
+          const Eigen::Vector2d v(L.vx[v0 + k], L.vy[v0 + k]);
+          d -= b_.cell.h * image_of(b_.cell, d); // a grain that crossed the boundary meanwhile
+          d += dh_ * image_of(cell_a_, v - xa);  // the image moves with the cell
+        }
+        du[k] = d;
+      } else {
+        // A wall point is its grain's contact point: along the wall it moves with the grain
+        // (a corner stays a corner), across with the wall.
+        if (const std::int32_t g = L.vanchor[v0 + k]; g >= 0) {
+          const auto ia = static_cast<std::size_t>(g);
+          const auto id = static_cast<std::size_t>(a_.index_id[ia]);
+          if (id < of_id_.size() && of_id_[id] != SIZE_MAX) {
+            const std::size_t i = of_id_[id];
+            du[k] =
+                Eigen::Vector2d(b_.grains.x[i] - a_.grains[ia].x, b_.grains.y[i] - a_.grains[ia].y);
+            if (periodic_) du[k] -= b_.cell.h * image_of(b_.cell, du[k]);
+          }
+        }
+        for (std::int32_t w : {L.vwall[v0 + k], L.vwall2[v0 + k]}) {
+          if (w < 0) continue;
+          const dem::Wall& wall = b_.walls[static_cast<std::size_t>(w)];
+          du[k][wall.axis] = wall.position - a_.wall_position[static_cast<std::size_t>(w)];
+        }
+      }
+    }
+  }
+  // (3.26), compression positive: minus the sum over sides of the mean displacement (x) n l
+  // over the loop's area, symmetrised.
+  Tensor2 strain(std::size_t l, const std::vector<Eigen::Vector2d>& du) const {
+    const LoopSet& L = a_.loops;
+    const std::size_t v0 = L.vertex_first[l], nk = L.vertices(l);
+    double e00 = 0, e01 = 0, e10 = 0, e11 = 0;
+    for (std::size_t k = 0; k < nk; ++k) {
+      const std::size_t k1 = k + 1 == nk ? 0 : k + 1;
+      const double nx = L.vy[v0 + k1] - L.vy[v0 + k], ny = L.vx[v0 + k] - L.vx[v0 + k1];
+      const double ux = 0.5 * (du[k].x() + du[k1].x()), uy = 0.5 * (du[k].y() + du[k1].y());
+      e00 += ux * nx, e01 += ux * ny, e10 += uy * nx, e11 += uy * ny;
+    }
+    const double A = a_.m.area[l];
+    Tensor2 e;
+    e << -e00 / A, -0.5 * (e01 + e10) / A, -0.5 * (e01 + e10) / A, -e11 / A;
+    return e;
+  }
+
+private:
+  const MesoState& a_;
+  const dem::Simulation& b_;
+  std::vector<std::size_t> of_id_; // grain index in b of each id
+  Tensor2 dh_;
+  dem::Cell cell_a_;
+  bool periodic_;
+};
+
 } // namespace
 
 MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, double loading) {
@@ -379,20 +458,16 @@ MesoIncrement meso_increment(const MesoState& a, const dem::Simulation& b,
     v->assign(nl, Tensor2::Zero());
   for (auto* v : {&r.w2_grain, &r.w2_weber, &r.w2_bagi, &r.residue_weber, &r.residue_bagi})
     v->assign(nl, 0.0);
-  const auto of_id = index_of_id(g);
   const std::vector<Tensor2> M = grain_stress_moments(b, cb);
   std::vector<double> fx, fy;
   contact_force_sums(cb, n, fx, fy);
   const std::vector<double> ek = grain_kinetic_energies(g);
   const ContactIndex idx(cb, n);
   const double t = b.thickness;
-  const Tensor2 dh = b.cell.h - a.h;
-  dem::Cell cell_a = b.cell;
-  cell_a.h = a.h;
 
   const std::vector<ContactRecord> cr = contact_records(cb);
   const std::vector<GrainRecord> gr = grain_records(g, ek, M);
-  const bool periodic = b.cell.periodic_x || b.cell.periodic_y;
+  const LoopMotion motion(a, b);
   std::vector<Eigen::Vector2d> du;     // displacement of each vertex of the loop
   std::vector<Eigen::Vector2d> f_in_b; // force of the loop's sides on each vertex's grain at b
   std::vector<long> ib;                // grain index in b of each vertex, -1 for walls
@@ -400,42 +475,10 @@ MesoIncrement meso_increment(const MesoState& a, const dem::Simulation& b,
   double net_area = 0;
   for (std::size_t l = 0; l < nl; ++l) {
     const std::size_t v0 = L.vertex_first[l], nk = L.vertices(l);
-    du.assign(nk, Eigen::Vector2d::Zero());
-    ib.assign(nk, -1);
-    for (std::size_t k = 0; k < nk; ++k) {
-      const std::int32_t gi = L.vgrain[v0 + k];
-      if (gi >= 0) {
-        const auto ia = static_cast<std::size_t>(gi);
-        const std::size_t i = of_id[static_cast<std::size_t>(a.index_id[ia])];
-        ib[k] = static_cast<long>(i);
-        const Eigen::Vector2d xa(a.grains[ia].x, a.grains[ia].y);
-        Eigen::Vector2d d = Eigen::Vector2d(g.x[i], g.y[i]) - xa;
-        if (periodic) {
-          const Eigen::Vector2d v(L.vx[v0 + k], L.vy[v0 + k]);
-          d -= b.cell.h * image_of(b.cell, d); // a grain that crossed the boundary meanwhile
-          d += dh * image_of(cell_a, v - xa);  // the image moves with the cell
-        }
-        du[k] = d;
-      } else {
-        for (std::int32_t w : {L.vwall[v0 + k], L.vwall2[v0 + k]}) {
-          if (w < 0) continue;
-          const dem::Wall& wall = b.walls[static_cast<std::size_t>(w)];
-          du[k][wall.axis] = wall.position - a.wall_position[static_cast<std::size_t>(w)];
-        }
-      }
-    }
-    // (3.26), extension positive: sum over edges of the mean displacement (x) n l.
-    double e00 = 0, e01 = 0, e10 = 0, e11 = 0;
-    for (std::size_t k = 0; k < nk; ++k) {
-      const std::size_t k1 = k + 1 == nk ? 0 : k + 1;
-      const double nx = L.vy[v0 + k1] - L.vy[v0 + k], ny = L.vx[v0 + k] - L.vx[v0 + k1];
-      const double ux = 0.5 * (du[k].x() + du[k1].x()), uy = 0.5 * (du[k].y() + du[k1].y());
-      e00 += ux * nx, e01 += ux * ny, e10 += uy * nx, e11 += uy * ny;
-    }
-    const double A = m.area[l], V = m.v_struct[l];
-    Tensor2 deps;
-    deps << -e00 / A, -0.5 * (e01 + e10) / A, -0.5 * (e01 + e10) / A, -e11 / A;
+    motion.displacements(l, du, ib);
+    const Tensor2 deps = motion.strain(l, du);
     r.deps[l] = deps; // compression positive
+    const double A = m.area[l], V = m.v_struct[l];
 
     // Stresses of b over the domains of a (3.39), and the member forces for (3.23).
     double grain[3] = {0, 0, 0}, bagi[3] = {0, 0, 0}, weber[3] = {0, 0, 0}; // xx, xy, yy
@@ -502,6 +545,18 @@ MesoIncrement meso_increment(const MesoState& a, const dem::Simulation& b,
   }
   r.w2_macro = contract(r.macro_dsig, r.macro_deps);
   return r;
+}
+
+std::vector<Tensor2> meso_strain(const MesoState& a, const dem::Simulation& b) {
+  const LoopMotion motion(a, b);
+  std::vector<Tensor2> out(a.loops.loops.size());
+  std::vector<Eigen::Vector2d> du;
+  std::vector<long> ib;
+  for (std::size_t l = 0; l < out.size(); ++l) {
+    motion.displacements(l, du, ib);
+    out[l] = motion.strain(l, du);
+  }
+  return out;
 }
 
 double weighted_porosity(const LoopMeasures& m, const Domain& d, bool effective) {

@@ -54,16 +54,16 @@ struct MesoState {
   LoopSet loops;
   LoopMeasures m;
   struct Grain {
-    double x, y; // centre, m
-    double ek;   // kinetic energy (3.9), J
+    double x, y;   // centre, m
+    double ek;     // kinetic energy (3.9), J
     double fx, fy; // total elastic contact force, N
   };
-  std::vector<Grain> grains;              // by grain index of this state (LoopSet::vgrain)
-  std::vector<std::int64_t> index_id;     // id of each grain index of this state
-  std::vector<double> wall_position;      // m
-  Tensor2 h = Tensor2::Identity();        // cell matrix
-  Tensor2 macro_stress = Tensor2::Zero(); // Pa: walls for a box, cell for a periodic cell,
-                                          // else Love-Weber over the loops (3.38)
+  std::vector<Grain> grains;                     // by grain index of this state (LoopSet::vgrain)
+  std::vector<std::int64_t> index_id;            // id of each grain index of this state
+  std::vector<double> wall_position;             // m
+  Tensor2 h = Tensor2::Identity();               // cell matrix
+  Tensor2 macro_stress = Tensor2::Zero();        // Pa: walls for a box, cell for a periodic cell,
+                                                 // else Love-Weber over the loops (3.38)
   Eigen::Vector2d box = Eigen::Vector2d::Zero(); // box widths from walls (m), 0 without walls
   double slip_released = 0; // J, slip of contacts that ended since the last reset (unattributed)
   double slip_total = 0;    // J, slip held by all current contacts
@@ -85,6 +85,10 @@ struct MesoIncrement {
 };
 MesoIncrement meso_increment(const MesoState& a, const dem::Simulation& b,
                              const dem::ContactList& contacts_b);
+
+// Meso-strain (3.26) of each loop of a from state a to state b, however far apart (the loops
+// need not exist in b: their vertices follow their grains and walls). Compression positive.
+std::vector<Tensor2> meso_strain(const MesoState& a, const dem::Simulation& b);
 
 // A domain of interest: an axis-aligned box (loops by centroid, contacts by contact point).
 struct Domain {

@@ -1,6 +1,7 @@
 #include "apps/plots.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -52,6 +53,46 @@ bool draw_plots(const std::string& dir, const std::string& csv,
   const int rc = std::system(cmd.c_str());
   if (rc != 0) {
     std::fprintf(stderr, "warning: gnuplot failed (see %s.log); plots not drawn\n", script.c_str());
+    return false;
+  }
+  return true;
+}
+
+bool draw_polygon_map(const std::string& dir, const PolygonMapSpec& spec,
+                      const std::vector<std::uint32_t>& first, const std::vector<double>& x,
+                      const std::vector<double>& y, const std::vector<double>& value) {
+  namespace fs = std::filesystem;
+  fs::create_directories(fs::path(dir) / "plots");
+  const std::string base = (fs::path(dir) / "plots" / spec.png).string();
+  double top = 0;
+  {
+    std::ofstream d(base + ".dat");
+    d.precision(9);
+    for (std::size_t p = 0; p + 1 < first.size(); ++p) {
+      const double v = value[p];
+      if (!std::isfinite(v) || (spec.log_scale && v <= 0)) continue;
+      top = std::max(top, std::fabs(v));
+      for (std::uint32_t k = first[p]; k < first[p + 1]; ++k)
+        d << x[k] << " " << y[k] << " " << v << "\n";
+      d << "\n";
+    }
+  }
+  std::ofstream gp(base + ".gp");
+  gp << "set terminal pngcairo size 800,1000 noenhanced\nset output '" << base << "'\n"
+     << "set title '" << spec.title << "'\nset size ratio -1\nunset key\n"
+     << "set xlabel 'x [m]'\nset ylabel 'y [m]'\nset cblabel '" << spec.cblabel << "'\n";
+  if (spec.symmetric) // blue - white - red, centred on zero
+    gp << "set palette defined (-1 '#2166ac', 0 '#f7f7f7', 1 '#b2182b')\nset cbrange [" << -top
+       << ":" << top << "]\n";
+  else
+    gp << "set palette rgb 33,13,10\n";
+  if (spec.log_scale) gp << "set logscale cb\n";
+  gp << "plot '" << base << ".dat' using 1:2:3 with polygons fs solid noborder fc palette z\n"
+     << "unset output\n";
+  gp.close();
+  const std::string cmd = "gnuplot '" + base + ".gp' 2> '" + base + ".log'";
+  if (std::system(cmd.c_str()) != 0) {
+    std::fprintf(stderr, "warning: gnuplot failed (see %s.log); map not drawn\n", base.c_str());
     return false;
   }
   return true;

@@ -1,6 +1,7 @@
 // PNG plots of a run's timeseries.csv, drawn by gnuplot (Debian gnuplot-nox).
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -30,5 +31,17 @@ struct PlotSpec {
 bool draw_plots(const std::string& dir, const std::string& csv,
                 const std::vector<std::string>& columns, const std::vector<PlotSpec>& plots,
                 const std::string& script_name = "plots.gp");
+
+// A map of polygons (grain loops) filled by value: DIR/plots/<png>, its data in <png>.dat.
+// symmetric: a diverging palette centred on zero (signed fields such as W2). NaN values are
+// left out. Returns false (with a warning) if gnuplot fails.
+struct PolygonMapSpec {
+  std::string png, title, cblabel;
+  bool symmetric = false;
+  bool log_scale = false;
+};
+bool draw_polygon_map(const std::string& dir, const PolygonMapSpec& spec,
+                      const std::vector<std::uint32_t>& first, const std::vector<double>& x,
+                      const std::vector<double>& y, const std::vector<double>& value);
 
 } // namespace mesogran::app

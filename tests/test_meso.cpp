@@ -214,7 +214,8 @@ TEST(MesoQuantities, BoxMesoStrainIsTheStrainOfTheNetworkBoundary) {
   sum /= W * H;
   // The network's boundary, built here from the wall contacts of the first state: the wall
   // points of each wall in counterclockwise order between the box corners; a wall point moves
-  // with its wall, a corner with both (the interpolation 3.26 uses along the sides).
+  // with its wall across it and with its grain along it, a corner with both walls (the
+  // interpolation 3.26 uses along the sides).
   const auto ca = dem::active_contacts(sim);
   std::vector<Eigen::Vector2d> poly, disp;
   int wall_of[2][2]; // [axis][side > 0]
@@ -238,19 +239,20 @@ TEST(MesoQuantities, BoxMesoStrainIsTheStrainOfTheNetworkBoundary) {
     cd[ax] = move(ax, low), cd[other] = move(other, c_low_other);
     poly.push_back(corner);
     disp.push_back(cd);
-    std::vector<double> t;
+    std::vector<std::pair<double, std::size_t>> t; // along the wall, grain
     const int w = wall_of[ax][low];
     for (std::size_t k = 0; k < ca.size(); ++k)
       if (ca.j[k] == -1 - w) {
         const std::size_t i = ca.i[k];
-        t.push_back(other == 0 ? sim.grains.x[i] : sim.grains.y[i]);
+        t.emplace_back(other == 0 ? sim.grains.x[i] : sim.grains.y[i], i);
       }
     std::sort(t.begin(), t.end());
     if (!forward) std::reverse(t.begin(), t.end());
-    for (double v : t) {
+    for (const auto& [v, i] : t) {
       Eigen::Vector2d p, d = Eigen::Vector2d::Zero();
       p[ax] = pos(ax, low), p[other] = v;
       d[ax] = move(ax, low);
+      d[other] = other == 0 ? b.grains.x[i] - sim.grains.x[i] : b.grains.y[i] - sim.grains.y[i];
       poly.push_back(p);
       disp.push_back(d);
     }

@@ -41,7 +41,8 @@ void declare_biaxial(dealii::ParameterHandler& ph) {
   ph.declare_entry("Servo gain", "0.3", Double(0),
                    "Fraction of the wall force gap closed per step, over the wall stiffness [-]");
   ph.leave_subsection();
-  declare_meso(ph, "axial strain [-]", "1e-6", "true");
+  declare_meso(ph,
+               {"axial strain [-]", "1e-6", "true", "0.15", "0.01, 0.05, 0.2", "0.01, 0.05, 0.15"});
   declare_output(ph);
 }
 
@@ -292,7 +293,7 @@ int run_biaxial(const SceneParameters& prm, const RunOptions& opt) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   summary["prepared_porosity"] = rows.front()[20]; // the first test row: the prepared state
   summary["prepared_coordination"] = rows.front()[19];
-  meso.finish(prm.get_bool("Output/Plots"));
+  meso.finish(sim);
   if (meso.enabled()) {
     summary["meso_snapshots"] = meso.snapshots();
     summary["bursts"] = meso.bursts();

@@ -9,6 +9,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "analysis/grain_stress.hpp"
 #include "apps/plots.hpp"
 #include "apps/scenes/scene_run.hpp"
 #include "dem/contacts.hpp"
@@ -20,16 +21,16 @@ using dealii::Patterns::Double;
 using dealii::Patterns::Integer;
 using dealii::Patterns::Selection;
 
-void declare_meso(dealii::ParameterHandler& ph, const char* loading, const char* increment,
-                  const char* enabled) {
+void declare_meso(dealii::ParameterHandler& ph, const MesoDefaults& d) {
+  const std::string loading = d.loading;
   ph.enter_subsection("Meso analysis");
-  ph.declare_entry("Enabled", enabled, Bool(),
+  ph.declare_entry("Enabled", d.enabled, Bool(),
                    "Grain loops, meso quantities and bursts during the loading phase [-]");
   ph.declare_entry("Interval", "200", Integer(2),
                    "Steps between analysed snapshots (bursts are followed at this rate) [-]");
-  ph.declare_entry("Increment", increment, Double(0),
-                   std::string("Increment of the second-order meso-work (thesis: 1e-6 axial "
-                               "strain), converted to steps; ") +
+  ph.declare_entry("Increment", d.increment, Double(0),
+                   "Increment of the second-order meso-work (thesis: 1e-6 axial strain), "
+                   "converted to steps; " +
                        loading);
   ph.declare_entry("Increment steps", "0", Integer(0),
                    "Increment in steps instead (0: use Increment) [-]");
@@ -39,9 +40,8 @@ void declare_meso(dealii::ParameterHandler& ph, const char* loading, const char*
                    "current: mean grain kinetic energy of the snapshot (§5.4.2); window: its "
                    "mean over the snapshots with loading in [Reference from, Reference to] "
                    "(§4.1.4; the current mean is used before the window) [-]");
-  ph.declare_entry("Reference from", "0.15", Double(),
-                   std::string("Start of the window, ") + loading);
-  ph.declare_entry("Reference to", "1e300", Double(), std::string("End of the window, ") + loading);
+  ph.declare_entry("Reference from", d.reference_from, Double(), "Start of the window, " + loading);
+  ph.declare_entry("Reference to", "1e300", Double(), "End of the window, " + loading);
   ph.declare_entry("Burst min grains", "5", Integer(1), "Smallest cluster counted as a burst [-]");
   ph.declare_entry("Burst gap", "0.1", Double(0),
                    "Burst grains are neighbours when their gap is below this fraction of the "
@@ -51,6 +51,24 @@ void declare_meso(dealii::ParameterHandler& ph, const char* loading, const char*
                    "diameters [-]");
   ph.declare_entry("History", "200", Integer(2),
                    "Analysed snapshots kept in memory for the statistics of each burst [-]");
+  ph.declare_entry("Field interval", "10", Integer(0),
+                   "Analysed snapshots between files of loop polygons and per-loop fields for "
+                   "ParaView (DIR/meso_loops.xdmf); 0: none [-]");
+  ph.declare_entry("Map from", d.reference_from, Double(),
+                   "Start of the interval of the mean deviatoric meso-strain (4.1) and mean "
+                   "kinetic meso-energy (4.2) maps, " +
+                       loading);
+  ph.declare_entry("Map to", "1e300", Double(),
+                   "End of that interval (past the end of the run: the end), " + loading);
+  ph.declare_entry("W2 maps at", d.w2_maps, dealii::Patterns::List(Double()),
+                   "Loadings of the per-loop W2 maps (the first snapshot at or after each), " +
+                       loading);
+  ph.declare_entry("Lifespan at", d.lifespans, dealii::Patterns::List(Double()),
+                   "Reference loadings of the lifespan and life-expectancy tables (thesis "
+                   "Fig. 5.9), " +
+                       loading);
+  ph.declare_entry("Lifespan bins", "40", Integer(2),
+                   "Bins of the lifespan tables over the loading range of the run [-]");
   ph.leave_subsection();
 }
 
@@ -97,7 +115,12 @@ const std::vector<std::string> kMesoColumns = {"step",
                                                "grain_kinetic_mean",
                                                "burst_threshold",
                                                "burst_grains",
-                                               "bursts_running"};
+                                               "bursts_running",
+                                               "L3_per_grain",
+                                               "L4_per_grain",
+                                               "L5_per_grain",
+                                               "L6plus_per_grain",
+                                               "rattlers_per_grain"};
 
 analysis::Domain box_domain(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, double m) {
   analysis::Domain d;
@@ -137,6 +160,19 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+std::vector<double> doubles(const std::string& list) {
+  std::vector<double> out;
+  for (const std::string& v : dealii::Utilities::split_string_list(list))
+    out.push_back(dealii::Utilities::string_to_double(v));
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// Principal difference eps_I - eps_II of a symmetric 2D tensor.
+double deviator(const analysis::Tensor2& e) {
+  return 2.0 * std::hypot(0.5 * (e(0, 0) - e(1, 1)), 0.5 * (e(0, 1) + e(1, 0)));
+}
+
 nlohmann::json num(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
 }
@@ -164,7 +200,17 @@ MesoRecorder::MesoRecorder(const SceneParameters& prm, const std::string& dir, b
   gap_ = prm.get_double("Meso analysis/Burst gap");
   margin_ = prm.get_double("Meso analysis/Burst margin");
   history_ = static_cast<std::size_t>(prm.get_integer("Meso analysis/History"));
+  field_interval_ = prm.get_integer("Meso analysis/Field interval");
+  map_from_ = prm.get_double("Meso analysis/Map from");
+  map_to_ = prm.get_double("Meso analysis/Map to");
+  if (map_to_ <= map_from_) throw prm.invalid("Meso analysis/Map to", "must be above Map from");
+  w2_maps_ = doubles(prm.get("Meso analysis/W2 maps at"));
+  life_ =
+      std::make_unique<analysis::LoopLifeTracker>(doubles(prm.get("Meso analysis/Lifespan at")));
+  life_bins_ = static_cast<int>(prm.get_integer("Meso analysis/Lifespan bins"));
+  plots_ = prm.get_bool("Output/Plots");
   csv_ = std::make_unique<io::TimeSeries>(dir + "/meso.csv", kMesoColumns, append);
+  if (field_interval_ > 0) fields_ = std::make_unique<io::PolygonSeries>(dir, "meso_loops", append);
 }
 
 void MesoRecorder::after_step(dem::Simulation& sim, double loading, double loading_per_step) {
@@ -194,6 +240,11 @@ void MesoRecorder::capture(dem::Simulation& sim, double loading, double loading_
   }
   const auto clusters = analysis::burst_clusters(sim, ek, k_ * ref, gap_, min_grains_);
   tracker_.update(sim.step, sim.time, loading, clusters);
+  life_->update(loading, pending_->loops);
+  if (std::isnan(first_loading_)) first_loading_ = loading;
+  last_loading_ = loading;
+  grains_ = static_cast<double>(std::max<std::size_t>(1, sim.grains.size()));
+  map_snapshot(sim, ek, loading);
 
   auto rec = std::make_shared<Record>();
   rec->step = sim.step, rec->time = sim.time, rec->loading = loading;
@@ -265,11 +316,17 @@ void MesoRecorder::complete(const dem::Simulation& sim) {
              rec_extra_[0],
              rec_extra_[1],
              rec_extra_[2],
-             rec_extra_[3]});
+             rec_extra_[3],
+             static_cast<double>(L.count[0]) / grains_,
+             static_cast<double>(L.count[1]) / grains_,
+             static_cast<double>(L.count[2]) / grains_,
+             static_cast<double>(L.count[3]) / grains_,
+             static_cast<double>(L.rattlers) / grains_});
   ++rows_;
   Record& rec = *history_records_.back();
   rec.w2_grain = inc.w2_grain;
   rec.w2_weber = inc.w2_weber;
+  write_loop_fields(a, inc);
   pending_.reset();
   while (history_records_.size() > history_)
     history_records_.pop_front();
@@ -425,8 +482,10 @@ void MesoRecorder::burst_statistics(const analysis::Burst& b) {
   surv_out_.push_back(s_out[3]);
 }
 
-void MesoRecorder::finish(bool plots) {
+void MesoRecorder::finish(const dem::Simulation& sim) {
   if (!enabled_) return;
+  if (map_start_ && !map_done_) write_maps(sim, last_loading_);
+  write_lifespans();
   tracker_.close();
   for (auto& b : tracker_.finished())
     burst_statistics(b);
@@ -478,32 +537,197 @@ void MesoRecorder::finish(bool plots) {
                "Weber %ld)\n",
                rows_, done_.size(), static_cast<long>(count_finite(lead_grain_)),
                static_cast<long>(count_finite(lead_weber_)));
-  if (!plots || rows_ == 0) return;
-  std::vector<PlotSpec> specs = {{"meso_loop_orders.png",
-                                  "Grain loops per order (thesis Fig. 4.4)",
-                                  "loading",
-                                  {"n_L3", "n_L4", "n_L5", "n_L6plus", "n_rattlers"},
-                                  "loading",
-                                  "count [-]"},
-                                 {"meso_w2.png",
-                                  "Second-order work: macro and weighted meso (4.4)",
-                                  "loading",
-                                  {"W2_macro", "W2_grain_avg", "W2_weber"},
-                                  "loading",
-                                  "W2 [Pa]"},
-                                 {"meso_porosity.png",
-                                  "Loop porosity, area-weighted (4.3)",
-                                  "loading",
-                                  {"porosity_real", "porosity_effective"},
-                                  "loading",
-                                  "porosity [-]"},
-                                 {"meso_bursts.png",
-                                  "Grains in bursts",
-                                  "loading",
-                                  {"burst_grains"},
-                                  "loading",
-                                  "grains [-]"}};
+  if (!plots_ || rows_ == 0) return;
+  std::vector<PlotSpec> specs = {
+      {"meso_loop_orders.png",
+       "Grain loops per order (thesis Fig. 4.4)",
+       "loading",
+       {"n_L3", "n_L4", "n_L5", "n_L6plus", "n_rattlers"},
+       "loading",
+       "count [-]"},
+      {"meso_w2.png",
+       "Second-order work: macro and weighted meso (4.4)",
+       "loading",
+       {"W2_macro", "W2_grain_avg", "W2_weber"},
+       "loading",
+       "W2 [Pa]"},
+      {"meso_porosity.png",
+       "Loop porosity, area-weighted (4.3)",
+       "loading",
+       {"porosity_real", "porosity_effective"},
+       "loading",
+       "porosity [-]"},
+      {"meso_bursts.png", "Grains in bursts", "loading", {"burst_grains"}, "loading", "grains [-]"},
+      {"meso_loops_per_grain.png",
+       "Grain loops per order and rattlers, per grain",
+       "loading",
+       {"L3_per_grain", "L4_per_grain", "L5_per_grain", "L6plus_per_grain", "rattlers_per_grain"},
+       "loading",
+       "per grain [-]"}};
   draw_plots(dir_, dir_ + "/meso.csv", kMesoColumns, specs, "meso_plots.gp");
+}
+
+void MesoRecorder::write_loop_fields(const analysis::MesoState& a,
+                                     const analysis::MesoIncrement& inc) {
+  const bool field = fields_ && (rows_ - 1) % field_interval_ == 0;
+  const bool w2_map =
+      plots_ && next_w2_map_ < w2_maps_.size() && a.loading >= w2_maps_[next_w2_map_];
+  if (!field && !w2_map) return;
+  const auto& m = a.m;
+  const auto& L = a.loops;
+  const std::size_t nl = m.size();
+  std::vector<io::NamedField> f;
+  auto add = [&](const char* name, auto value) {
+    std::vector<double> v(nl);
+    for (std::size_t l = 0; l < nl; ++l)
+      v[l] = value(l);
+    f.emplace_back(name, std::move(v));
+  };
+  add("order", [&](std::size_t l) { return static_cast<double>(L.loops[l].order); });
+  add("area", [&](std::size_t l) { return m.area[l]; });
+  add("porosity_real", [&](std::size_t l) { return m.porosity_real[l]; });
+  add("porosity_effective", [&](std::size_t l) { return m.porosity_eff[l]; });
+  add("kinetic_partition", [&](std::size_t l) { return m.ek_part_eff[l]; });
+  add("elastic_partition", [&](std::size_t l) { return m.ee_part[l]; });
+  add("plastic_partition", [&](std::size_t l) { return m.dp_part[l]; });
+  add("p_grain_avg", [&](std::size_t l) { return analysis::invariants(m.sigma_grain[l]).p; });
+  add("q_grain_avg", [&](std::size_t l) { return analysis::invariants(m.sigma_grain[l]).q; });
+  add("W2_grain_avg", [&](std::size_t l) { return inc.w2_grain[l]; });
+  add("W2_weber", [&](std::size_t l) { return inc.w2_weber[l]; });
+  add("W2_bagi", [&](std::size_t l) { return inc.w2_bagi[l]; });
+  add("W2_grain_avg_normalised", [&](std::size_t l) { // W2 / (|dsigma| |deps|)
+    const double d = inc.dsig_grain[l].norm() * inc.deps[l].norm();
+    return d > 0 ? inc.w2_grain[l] / d : 0.0;
+  });
+  add("residue_weber", [&](std::size_t l) { return inc.residue_weber[l]; });
+  add("deviatoric_strain_increment", [&](std::size_t l) { return deviator(inc.deps[l]); });
+  add("age", [&](std::size_t l) { return a.loading - life_->birth(L.loops[l].key); });
+  const io::PolygonMesh mesh{L.vertex_first, L.vx, L.vy};
+  if (field) fields_->write(a.time, a.loading, mesh, f);
+  if (w2_map) {
+    for (const char* which : {"W2_grain_avg", "W2_weber"}) {
+      const auto it =
+          std::find_if(f.begin(), f.end(), [&](const auto& x) { return x.first == which; });
+      std::ostringstream png, title;
+      png << "meso_map_" << which << "_" << next_w2_map_ + 1 << ".png";
+      title << which << " per loop at loading " << a.loading << " (thesis Figs. 4.25, 4.27)";
+      draw_polygon_map(dir_, {png.str(), title.str(), "W2 [Pa]", true, false}, L.vertex_first, L.vx,
+                       L.vy, it->second);
+    }
+    while (next_w2_map_ < w2_maps_.size() && a.loading >= w2_maps_[next_w2_map_])
+      ++next_w2_map_;
+  }
+}
+
+void MesoRecorder::map_snapshot(const dem::Simulation& sim, const std::vector<double>& ek,
+                                double loading) {
+  if (map_done_ || loading < map_from_) return;
+  if (!map_start_) { // the loops at t_i and the weights |V_p n Omega_l| / |Omega_l| of (4.2)
+    map_start_ = std::make_unique<analysis::MesoState>(*pending_);
+    const auto& L = map_start_->loops;
+    map_weight_.assign(L.vx.size(), 0.0);
+    for (std::size_t l = 0; l < L.loops.size(); ++l)
+      for (std::size_t v = L.vertex_first[l]; v < L.vertex_first[l + 1]; ++v)
+        if (const std::int32_t gi = L.vgrain[v]; gi >= 0) {
+          const double r = sim.grains.r[static_cast<std::size_t>(gi)];
+          map_weight_[v] = map_start_->m.share[v] * M_PI * r * r / map_start_->m.area[l];
+        }
+  }
+  if (loading > map_to_) {
+    write_maps(sim, loading);
+    return;
+  }
+  for (std::size_t i = 0; i < sim.grains.size(); ++i) { // <E_c^p> over the interval
+    const auto id = static_cast<std::size_t>(sim.grains.id[i]);
+    if (id >= map_ek_sum_.size()) map_ek_sum_.resize(id + 1, 0.0);
+    map_ek_sum_[id] += ek[i];
+  }
+  ++map_n_;
+}
+
+void MesoRecorder::write_maps(const dem::Simulation& sim, double loading) {
+  map_done_ = true;
+  const analysis::MesoState& a = *map_start_;
+  const auto& L = a.loops;
+  const std::size_t nl = L.loops.size();
+  const double dload = loading - a.loading;
+  const std::vector<analysis::Tensor2> eps = analysis::meso_strain(a, sim); // (3.26) over t_f-t_i
+  std::vector<double> dev(nl), kin(nl, 0.0), order(nl);
+  for (std::size_t l = 0; l < nl; ++l) {
+    dev[l] = dload != 0 ? deviator(eps[l]) / std::fabs(dload) : NAN; // (4.1)
+    order[l] = L.loops[l].order;
+    for (std::size_t v = L.vertex_first[l]; v < L.vertex_first[l + 1]; ++v) // (4.2)
+      if (const std::int32_t gi = L.vgrain[v]; gi >= 0 && map_n_ > 0) {
+        const auto id = static_cast<std::size_t>(a.index_id[static_cast<std::size_t>(gi)]);
+        if (id < map_ek_sum_.size())
+          kin[l] += map_weight_[v] * map_ek_sum_[id] / static_cast<double>(map_n_);
+      }
+  }
+  io::PolygonSeries map(dir_, "meso_map", false);
+  const io::PolygonMesh mesh{L.vertex_first, L.vx, L.vy};
+  map.write(a.time, a.loading, mesh,
+            {{"mean_deviatoric_strain", dev}, {"mean_kinetic_energy", kin}, {"order", order}});
+  std::vector<double> sorted = dev;
+  std::sort(sorted.begin(), sorted.end());
+  nlohmann::json j;
+  j["from_loading"] = a.loading;
+  j["to_loading"] = loading;
+  j["snapshots"] = map_n_;
+  j["loops"] = nl;
+  j["median_mean_deviatoric_strain"] = num(median(dev));
+  j["p90_mean_deviatoric_strain"] = num(nl ? sorted[nl * 9 / 10] : NAN);
+  j["median_mean_kinetic_energy"] = num(median(kin));
+  io::write_atomically(dir_ + "/meso_map.json", j.dump(2) + "\n");
+  if (!plots_) return;
+  std::ostringstream span;
+  span << " over loading " << a.loading << " - " << loading;
+  draw_polygon_map(dir_,
+                   {"meso_map_deviatoric_strain.png",
+                    "Mean deviatoric meso-strain (4.1)" + span.str(), "[-]", false, false},
+                   L.vertex_first, L.vx, L.vy, dev);
+  draw_polygon_map(dir_,
+                   {"meso_map_kinetic_energy.png", "Mean kinetic meso-energy (4.2)" + span.str(),
+                    "[J]", false, true},
+                   L.vertex_first, L.vx, L.vy, kin);
+}
+
+void MesoRecorder::write_lifespans() {
+  const auto& tables = life_->tables();
+  if (tables.empty() || std::isnan(first_loading_)) return;
+  const double lo = first_loading_, hi = last_loading_ + 1e-12 * (1 + std::fabs(last_loading_));
+  std::vector<std::string> rows;
+  nlohmann::json j = nlohmann::json::array();
+  std::vector<PlotSpec> specs;
+  for (std::size_t t = 0; t < tables.size(); ++t) {
+    const analysis::LifeTable& T = tables[t];
+    if (!T.taken) continue;
+    const auto born = analysis::histogram(T.birth, lo, hi, life_bins_);
+    const auto died = analysis::histogram(T.death, lo, hi, life_bins_);
+    const double w = (hi - lo) / life_bins_;
+    for (int b = 0; b < life_bins_; ++b)
+      rows.push_back(
+          fmt_row({static_cast<double>(t), T.reference, lo + b * w, lo + (b + 0.5) * w,
+                   born[static_cast<std::size_t>(b)], died[static_cast<std::size_t>(b)]}));
+    const auto alive =
+        std::count_if(T.death.begin(), T.death.end(), [](double d) { return std::isnan(d); });
+    j.push_back({{"reference", T.reference},
+                 {"loops", T.birth.size()},
+                 {"alive_at_end", alive},
+                 {"median_birth", num(median(T.birth))},
+                 {"median_death", num(median(T.death))}});
+    std::ostringstream png, title;
+    png << "meso_lifespan_" << t + 1 << ".png";
+    title << "Loops alive at loading " << T.reference
+          << ": formation (lifespan) and disappearance (life expectancy), thesis Fig. 5.9";
+    specs.emplace_back(png.str(), title.str(), "bin_mid", std::vector<std::string>{"born", "died"},
+                       "loading", "loops per bin [-]", "table", static_cast<double>(t));
+  }
+  const std::vector<std::string> columns = {"table",   "reference", "bin_start",
+                                            "bin_mid", "born",      "died"};
+  write_csv(dir_ + "/meso_lifespans.csv", "table,reference,bin_start,bin_mid,born,died", rows);
+  io::write_atomically(dir_ + "/meso_lifespans.json", j.dump(2) + "\n");
+  if (plots_ && !specs.empty())
+    draw_plots(dir_, dir_ + "/meso_lifespans.csv", columns, specs, "meso_lifespans.gp");
 }
 
 } // namespace mesogran::app

@@ -3,24 +3,38 @@
 // second-order meso-works, residues), burst detection and tracking, and for every finished
 // burst its inner/outer statistics. Writes DIR/meso.csv (one row per analysed snapshot),
 // DIR/bursts.csv (one row per burst), DIR/bursts_w2.csv, DIR/bursts_sliding_index.csv and
-// DIR/bursts_summary.json. Runs only when the scene's "Meso analysis/Enabled" is true.
+// DIR/bursts_summary.json; loop polygons with their fields (DIR/meso_loops.xdmf), the maps of
+// mean deviatoric meso-strain (4.1) and mean kinetic meso-energy (4.2) over an interval
+// (DIR/meso_map.xdmf), per-loop W2 maps and lifespan tables (DIR/meso_lifespans.csv), with
+// their PNG plots. Runs only when the scene's "Meso analysis/Enabled" is true.
 #pragma once
 
+#include <cmath>
 #include <deque>
 #include <memory>
 #include <string>
 
 #include "analysis/bursts.hpp"
 #include "analysis/evolution.hpp"
+#include "analysis/lifespan.hpp"
 #include "analysis/meso.hpp"
 #include "apps/parameters.hpp"
 #include "dem/io/output.hpp"
+#include "dem/io/polygons.hpp"
 
 namespace mesogran::app {
 
-// The "Meso analysis" section; loading names the loading parameter and its unit.
-void declare_meso(dealii::ParameterHandler& ph, const char* loading, const char* increment,
-                  const char* enabled);
+// Scene-specific defaults of the "Meso analysis" section.
+struct MesoDefaults {
+  const char* loading;        // the loading parameter and its unit, for the documentation
+  const char* increment;      // Increment, in that unit
+  const char* enabled;        // Enabled
+  const char* reference_from; // start of the stationary window (bursts, maps)
+  const char* w2_maps;        // loadings of the per-loop W2 maps
+  const char* lifespans;      // reference loadings of the lifespan tables
+};
+// Declares the "Meso analysis" section.
+void declare_meso(dealii::ParameterHandler& ph, const MesoDefaults& d);
 
 class MesoRecorder {
 public:
@@ -30,8 +44,9 @@ public:
   // After each step of the loading phase; loading_per_step converts the loading increment
   // of the section into steps (>= 1).
   void after_step(dem::Simulation& sim, double loading, double loading_per_step);
-  // Ends the running bursts, writes the burst files and (plots) the meso plots.
-  void finish(bool plots);
+  // Ends the running bursts; writes the burst files, the maps (4.1, 4.2) of the interval up to
+  // sim, the lifespan tables and (Output/Plots) the meso plots.
+  void finish(const dem::Simulation& sim);
   long snapshots() const { return rows_; }
   long bursts() const { return static_cast<long>(done_.size()); }
 
@@ -40,6 +55,10 @@ private:
   void capture(dem::Simulation& sim, double loading, double loading_per_step);
   void complete(const dem::Simulation& sim);
   void burst_statistics(const analysis::Burst& b);
+  void write_loop_fields(const analysis::MesoState& a, const analysis::MesoIncrement& inc);
+  void map_snapshot(const dem::Simulation& sim, const std::vector<double>& ek, double loading);
+  void write_maps(const dem::Simulation& sim, double loading);
+  void write_lifespans();
 
   bool enabled_ = false;
   std::string dir_;
@@ -60,6 +79,27 @@ private:
   std::vector<double> lead_grain_, lead_weber_, por_in_, por_out_, surv_in_, surv_out_;
   double mean_diameter_ = 0;
   std::vector<double> rec_extra_ = std::vector<double>(5, 0.0); // of the pending snapshot
+  bool plots_ = true;
+  double grains_ = 1; // grain count of the scene, for the per-grain loop counts
+
+  // Loop polygons and per-loop fields for ParaView, every field_interval_ snapshots.
+  long field_interval_ = 0;
+  std::unique_ptr<io::PolygonSeries> fields_;
+  // Per-loop W2 maps (thesis Figs. 4.25, 4.27, 4.28) at these loadings.
+  std::vector<double> w2_maps_;
+  std::size_t next_w2_map_ = 0;
+  // Maps over [map_from_, map_to_] (4.1, 4.2): the loops at the start, the share weights of
+  // their members |V_p n Omega_l| / |Omega_l|, and the sum of each grain's kinetic energy.
+  double map_from_ = 0, map_to_ = 0;
+  std::unique_ptr<analysis::MesoState> map_start_;
+  std::vector<double> map_weight_;
+  std::vector<double> map_ek_sum_; // by grain id
+  long map_n_ = 0;
+  bool map_done_ = false;
+  // Lifespans and life expectancies (thesis Fig. 5.9).
+  std::unique_ptr<analysis::LoopLifeTracker> life_;
+  int life_bins_ = 40;
+  double first_loading_ = NAN, last_loading_ = NAN;
 };
 
 } // namespace mesogran::app

@@ -81,6 +81,11 @@ void H5File::write_string(const std::string& p, const std::string& s) {
   write(p, bytes);
 }
 
+std::string H5File::read_string(const std::string& p) const {
+  const auto bytes = read_ints(p);
+  return std::string(bytes.begin(), bytes.end());
+}
+
 std::vector<double> H5File::read_doubles(const std::string& p) const {
   return read_array<double>(fid(id_), p, H5T_NATIVE_DOUBLE, path_);
 }

@@ -27,6 +27,7 @@ public:
   std::vector<double> read_doubles(const std::string& path) const;
   std::vector<std::int64_t> read_ints(const std::string& path) const;
   double read_scalar(const std::string& path) const;
+  std::string read_string(const std::string& path) const; // as write_string stored it
   bool exists(const std::string& path) const;
   const std::string& path() const { return path_; }
 
