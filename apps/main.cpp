@@ -35,6 +35,7 @@
 #include "apps/bench.hpp"
 #include "apps/parameters.hpp"
 #include "apps/scenes/biaxial.hpp"
+#include "apps/scenes/meso_run.hpp"
 #include "apps/scenes/tilt.hpp"
 #include "apps/verify/verification.hpp"
 #include "dem/error.hpp"
@@ -134,6 +135,23 @@ int cmd_scene(std::string kind, const SceneArgs& a) {
   return it->second.run(prm, opt);
 }
 
+// mesogran analyze DIR: the run's own parameters (DIR/parameters.prm) with overrides.
+int cmd_analyze(const std::string& dir, std::string out, const std::vector<std::string>& sets) {
+  const std::string file = (std::filesystem::path(dir) / "parameters.prm").string();
+  if (!std::filesystem::exists(file)) throw InputError("not a run folder (no parameters.prm)", dir);
+  const auto [kind, line] = scene_of(file);
+  const auto it = scene_kinds().find(kind);
+  if (it == scene_kinds().end())
+    throw InputError("unknown scene type '" + kind + "'", file, line, "Scene");
+  SceneParameters prm(it->second.declare);
+  prm.parse_file(file);
+  for (const auto& s : sets)
+    prm.apply_set(s);
+  prm.apply_set("Meso analysis/Save states=0"); // reads states, never writes them
+  if (out.empty()) out = (std::filesystem::path(dir) / "analysis").string();
+  return analyze_saved_states(prm, dir, out);
+}
+
 int cmd_verify(const std::vector<std::string>& ids_in, const std::string& csv) {
   std::vector<std::string> ids = ids_in;
   if (ids.empty())
@@ -215,12 +233,23 @@ int main(int argc, char** argv) {
   bench->add_flag("--analysis", bo.analysis,
                   "Also time the analyses of one snapshot: contact list and grain loops");
 
+  auto* analyze = app.add_subcommand(
+      "analyze", "Meso-analysis of a finished run from the states it saved (Meso analysis/Save "
+                 "states = K): meso.csv, bursts, maps and lifespans in DIR/analysis");
+  std::string analyze_dir, analyze_out;
+  std::vector<std::string> analyze_sets;
+  analyze->add_option("dir", analyze_dir, "Run folder")->required();
+  analyze->add_option("--out", analyze_out, "Output folder (default DIR/analysis)");
+  analyze->add_option("--set", analyze_sets,
+                      "Override an entry of the run, e.g. \"Meso analysis/Burst threshold=10\"");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run) return cmd_scene("", run_args);
     if (*biaxial) return cmd_scene("biaxial", biaxial_args);
     if (*tilt) return cmd_scene("tilt", tilt_args);
     if (*verify) return cmd_verify(cases, csv);
+    if (*analyze) return cmd_analyze(analyze_dir, analyze_out, analyze_sets);
     if (*bench) {
       if (bo.grains <= 0 || bo.steps <= 0 || bo.threads <= 0)
         throw InputError("--grains, --steps and --threads must be positive", "bench");

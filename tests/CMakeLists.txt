@@ -82,6 +82,11 @@ set_tests_properties(scene.biaxial_critical_state PROPERTIES FIXTURES_REQUIRED "
 add_test(NAME scene.meso_biaxial COMMAND ${CMAKE_COMMAND} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/scene_biaxial
          -P ${CMAKE_CURRENT_SOURCE_DIR}/scene_meso.cmake)
 set_tests_properties(scene.meso_biaxial PROPERTIES FIXTURES_REQUIRED biaxial_dense)
+add_test(NAME cli.analyze COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
+         -DSCENES=${PROJECT_SOURCE_DIR}/scenes -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_analyze
+         -DSAMPLE=${CMAKE_CURRENT_BINARY_DIR}/scene_biaxial/dense/sample.h5
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_analyze.cmake)
+set_tests_properties(cli.analyze PROPERTIES FIXTURES_REQUIRED biaxial_dense)
 # The small pbc tilt default: columns, plots and the detected inertial transition.
 add_test(NAME scene.tilt_pbc COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
          -DSCENES=${PROJECT_SOURCE_DIR}/scenes -DWORK=${CMAKE_CURRENT_BINARY_DIR}/scene_tilt

@@ -12,6 +12,7 @@
 #include "analysis/bursts.hpp"
 #include "analysis/geometry.hpp"
 #include "analysis/grain_stress.hpp"
+#include "analysis/lifespan.hpp"
 #include "analysis/meso.hpp"
 #include "analysis/slope.hpp"
 #include "dem/contacts.hpp"
@@ -184,6 +185,56 @@ TEST(MesoQuantities, AffineIncrementGivesTheCellStrainInEveryLoop) {
   EXPECT_NEAR(w2 / area, inc.w2_macro, 0.05 * inc.w2_macro);
   std::printf("affine lattice: W2 macro %.6e Pa, weighted grain-averaged %.6e Pa\n", inc.w2_macro,
               w2 / area);
+}
+
+// Over a large interval the loops need not survive: meso_strain follows their vertices, and
+// (3.26) integrates a linear field exactly, so a 5 % affine strain is recovered in every loop.
+TEST(MesoQuantities, IntervalMesoStrainOfALargeAffineDeformation) {
+  Lattice lat;
+  auto& sim = lat.sim;
+  const auto st = analysis::meso_state(sim, dem::active_contacts(sim), 0.0);
+  dem::Simulation b = sim;
+  Tensor2 G;
+  G << -0.05, 0.02, 0.01, 0.03;
+  for (std::size_t i = 0; i < b.grains.size(); ++i) {
+    const Eigen::Vector2d x(b.grains.x[i], b.grains.y[i]);
+    const Eigen::Vector2d y = x + G * (x - sim.cell.origin);
+    b.grains.x[i] = y.x(), b.grains.y[i] = y.y();
+  }
+  b.cell.h = (Tensor2::Identity() + G) * sim.cell.h;
+  const auto eps = analysis::meso_strain(st, b);
+  ASSERT_EQ(eps.size(), st.loops.loops.size());
+  const Tensor2 expected = -0.5 * (G + G.transpose());
+  for (std::size_t l = 0; l < eps.size(); ++l)
+    EXPECT_LT((eps[l] - expected).norm(), 1e-9 * expected.norm()) << l;
+}
+
+// Lifespans (thesis Fig. 5.9): formation and disappearance of the loops alive at a reference.
+TEST(MesoEvolution, LoopLifeTablesRecordFormationAndDisappearance) {
+  auto set = [](std::vector<std::uint64_t> keys) {
+    analysis::LoopSet s;
+    for (auto k : keys) {
+      analysis::GrainLoop L;
+      L.key = k;
+      s.loops.push_back(L);
+    }
+    return s;
+  };
+  analysis::LoopLifeTracker life({1.0, 5.0});
+  life.update(0.0, set({1, 2}));
+  life.update(1.0, set({1, 2, 3}));
+  life.update(2.0, set({2, 3})); // 1 disappears
+  life.update(3.0, set({2, 1})); // 3 disappears; 1 is a new loop with the same grains
+  const auto& t = life.tables();
+  ASSERT_TRUE(t[0].taken);
+  EXPECT_FALSE(t[1].taken); // the run never reached 5
+  ASSERT_EQ(t[0].birth.size(), 3u);
+  EXPECT_EQ(t[0].birth, (std::vector<double>{0.0, 0.0, 1.0}));
+  EXPECT_EQ(t[0].death[0], 2.0);
+  EXPECT_TRUE(std::isnan(t[0].death[1])); // alive at the end
+  EXPECT_EQ(t[0].death[2], 3.0);
+  EXPECT_EQ(life.birth(1), 3.0);
+  EXPECT_EQ(analysis::histogram(t[0].birth, 0.0, 4.0, 4), (std::vector<double>{2, 1, 0, 0}));
 }
 
 TEST(MesoQuantities, BoxMesoStrainIsTheStrainOfTheNetworkBoundary) {

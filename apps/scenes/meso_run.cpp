@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <numeric>
 #include <sstream>
 
@@ -13,6 +15,7 @@
 #include "apps/plots.hpp"
 #include "apps/scenes/scene_run.hpp"
 #include "dem/contacts.hpp"
+#include "dem/io/checkpoint.hpp"
 
 namespace mesogran::app {
 
@@ -67,6 +70,10 @@ void declare_meso(dealii::ParameterHandler& ph, const MesoDefaults& d) {
                    "Reference loadings of the lifespan and life-expectancy tables (thesis "
                    "Fig. 5.9), " +
                        loading);
+  ph.declare_entry("Save states", "0", Integer(0),
+                   "Save the full states (a and a + increment) of every K-th analysed snapshot in "
+                   "DIR/meso_states for `mesogran analyze DIR` (0: none; about 0.4 MB per 1,000 "
+                   "grains per state) [-]");
   ph.declare_entry("Lifespan bins", "40", Integer(2),
                    "Bins of the lifespan tables over the loading range of the run [-]");
   ph.leave_subsection();
@@ -209,6 +216,8 @@ MesoRecorder::MesoRecorder(const SceneParameters& prm, const std::string& dir, b
       std::make_unique<analysis::LoopLifeTracker>(doubles(prm.get("Meso analysis/Lifespan at")));
   life_bins_ = static_cast<int>(prm.get_integer("Meso analysis/Lifespan bins"));
   plots_ = prm.get_bool("Output/Plots");
+  save_states_ = prm.get_integer("Meso analysis/Save states");
+  if (save_states_ > 0) std::filesystem::create_directories(dir + "/meso_states");
   csv_ = std::make_unique<io::TimeSeries>(dir + "/meso.csv", kMesoColumns, append);
   if (field_interval_ > 0) fields_ = std::make_unique<io::PolygonSeries>(dir, "meso_loops", append);
 }
@@ -219,7 +228,74 @@ void MesoRecorder::after_step(dem::Simulation& sim, double loading, double loadi
   if (!pending_ && sim.step % interval_ == 0) capture(sim, loading, loading_per_step);
 }
 
+namespace {
+std::string state_path(const std::string& dir, long row, char which) {
+  std::ostringstream p;
+  p << dir << "/meso_states/state_" << std::setw(6) << std::setfill('0') << row << "_" << which
+    << ".h5";
+  return p.str();
+}
+} // namespace
+
+void MesoRecorder::analyze_pair(dem::Simulation& a, double loading, double loading_per_step,
+                                const dem::Simulation& b) {
+  if (!enabled_) return;
+  offline_ = true;
+  capture(a, loading, loading_per_step);
+  rec_extra_[4] = static_cast<double>(b.step - a.step); // the increment the run saved
+  complete(b);
+}
+
+int analyze_saved_states(const SceneParameters& prm, const std::string& dir,
+                         const std::string& out) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> pairs;
+  if (fs::is_directory(fs::path(dir) / "meso_states"))
+    for (const auto& e : fs::directory_iterator(fs::path(dir) / "meso_states")) {
+      const std::string name = e.path().filename().string();
+      if (name.size() > 5 && name.compare(name.size() - 5, 5, "_a.h5") == 0)
+        pairs.push_back(e.path().string());
+    }
+  if (pairs.empty())
+    throw InputError("no saved states in " + (fs::path(dir) / "meso_states").string() +
+                         " (run the scene with Meso analysis/Save states = K)",
+                     (fs::path(dir) / "parameters.prm").string(), 0, "Meso analysis/Save states");
+  std::sort(pairs.begin(), pairs.end());
+  if (fs::exists(out) && fs::equivalent(dir, out))
+    throw InputError("the output folder must not be the run folder (its results would be "
+                     "overwritten)",
+                     out, 0, "--out");
+  fs::create_directories(out);
+  MesoRecorder rec(prm, out, false);
+  if (!rec.enabled())
+    throw InputError("the meso-analysis is disabled", (fs::path(dir) / "parameters.prm").string(),
+                     0, "Meso analysis/Enabled");
+  dem::Simulation b;
+  for (const std::string& pa : pairs) {
+    const std::string pb = pa.substr(0, pa.size() - 5) + "_b.h5";
+    dem::Simulation a;
+    io::SceneState sa, sb;
+    try {
+      io::load_checkpoint(pa, a, sa);
+      io::load_checkpoint(pb, b, sb);
+    } catch (const std::exception& e) {
+      throw InputError(std::string("cannot read a saved state: ") + e.what(), pa);
+    }
+    if (!sa.count("loading") || !sa.count("loading_per_step"))
+      throw InputError("not a state saved by the meso-analysis (no loading)", pa);
+    rec.analyze_pair(a, sa["loading"], sa["loading_per_step"], b);
+  }
+  rec.finish(b);
+  std::fprintf(stderr, "analysed %zu saved snapshots of %s; outputs in %s\n", pairs.size(),
+               dir.c_str(), out.c_str());
+  return 0;
+}
+
 void MesoRecorder::capture(dem::Simulation& sim, double loading, double loading_per_step) {
+  saving_ = !offline_ && save_states_ > 0 && rows_ % save_states_ == 0;
+  if (saving_) // before anything changes the state (reset_slip below)
+    io::save_checkpoint(sim, {{"loading", loading}, {"loading_per_step", loading_per_step}},
+                        state_path(dir_, rows_, 'a'));
   const dem::ContactList c = dem::active_contacts(sim);
   pending_ = std::make_unique<analysis::MesoState>(analysis::meso_state(sim, c, loading));
   dem::reset_slip(sim); // the next snapshot's loops get the slip of the interval between
@@ -228,6 +304,7 @@ void MesoRecorder::capture(dem::Simulation& sim, double loading, double loading_
     steps = std::max(1L, std::lround(increment_ / std::max(std::fabs(loading_per_step), 1e-300)));
   steps = std::min(steps, interval_ - 1);
   pending_due_ = sim.step + steps;
+  loading_per_step_ = loading_per_step;
   mean_diameter_ = mean_diameter(sim.grains);
 
   // Bursts: the grains above k x reference, clustered and tracked (§4.1.4, §5.4.2).
@@ -274,6 +351,7 @@ void MesoRecorder::capture(dem::Simulation& sim, double loading, double loading_
 }
 
 void MesoRecorder::complete(const dem::Simulation& sim) {
+  if (saving_) io::save_checkpoint(sim, {}, state_path(dir_, rows_, 'b'));
   const analysis::MesoState& a = *pending_;
   const dem::ContactList cb = dem::active_contacts(sim);
   const analysis::MesoIncrement inc = analysis::meso_increment(a, sim, cb);
@@ -327,6 +405,13 @@ void MesoRecorder::complete(const dem::Simulation& sim) {
   rec.w2_grain = inc.w2_grain;
   rec.w2_weber = inc.w2_weber;
   write_loop_fields(a, inc);
+  if (map_start_ && !map_done_) {
+    if (map_end_)
+      *map_end_ = sim;
+    else
+      map_end_ = std::make_unique<dem::Simulation>(sim);
+    map_end_loading_ = a.loading + rec_extra_[4] * loading_per_step_;
+  }
   pending_.reset();
   while (history_records_.size() > history_)
     history_records_.pop_front();
@@ -484,7 +569,12 @@ void MesoRecorder::burst_statistics(const analysis::Burst& b) {
 
 void MesoRecorder::finish(const dem::Simulation& sim) {
   if (!enabled_) return;
-  if (map_start_ && !map_done_) write_maps(sim, last_loading_);
+  if (map_start_ && !map_done_) { // the interval ends with the last analysed state
+    if (map_end_)
+      write_maps(*map_end_, map_end_loading_);
+    else
+      write_maps(sim, last_loading_);
+  }
   write_lifespans();
   tracker_.close();
   for (auto& b : tracker_.finished())

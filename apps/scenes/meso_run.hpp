@@ -44,6 +44,10 @@ public:
   // After each step of the loading phase; loading_per_step converts the loading increment
   // of the section into steps (>= 1).
   void after_step(dem::Simulation& sim, double loading, double loading_per_step);
+  // Offline (mesogran analyze): one saved pair, state a at loading and state b an increment
+  // later, analysed exactly as the run did in situ.
+  void analyze_pair(dem::Simulation& a, double loading, double loading_per_step,
+                    const dem::Simulation& b);
   // Ends the running bursts; writes the burst files, the maps (4.1, 4.2) of the interval up to
   // sim, the lifespan tables and (Output/Plots) the meso plots.
   void finish(const dem::Simulation& sim);
@@ -80,6 +84,9 @@ private:
   double mean_diameter_ = 0;
   std::vector<double> rec_extra_ = std::vector<double>(5, 0.0); // of the pending snapshot
   bool plots_ = true;
+  long save_states_ = 0; // every K-th snapshot's pair of states in DIR/meso_states (0: none)
+  bool saving_ = false;  // the pending snapshot's state a was saved
+  bool offline_ = false;
   double grains_ = 1; // grain count of the scene, for the per-grain loop counts
 
   // Loop polygons and per-loop fields for ParaView, every field_interval_ snapshots.
@@ -96,10 +103,17 @@ private:
   std::vector<double> map_ek_sum_; // by grain id
   long map_n_ = 0;
   bool map_done_ = false;
+  std::unique_ptr<dem::Simulation> map_end_; // the last state b, the end of an open interval
+  double map_end_loading_ = 0, loading_per_step_ = 0;
   // Lifespans and life expectancies (thesis Fig. 5.9).
   std::unique_ptr<analysis::LoopLifeTracker> life_;
   int life_bins_ = 40;
   double first_loading_ = NAN, last_loading_ = NAN;
 };
+
+// mesogran analyze: the meso-analysis of the pairs of states a run saved in DIR/meso_states,
+// with the run's parameters (and overrides) in prm, written to out. Returns the exit status.
+int analyze_saved_states(const SceneParameters& prm, const std::string& dir,
+                         const std::string& out);
 
 } // namespace mesogran::app
