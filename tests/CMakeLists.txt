@@ -91,5 +91,10 @@ set_tests_properties(cli.analyze PROPERTIES FIXTURES_REQUIRED biaxial_dense)
 add_test(NAME scene.tilt_pbc COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
          -DSCENES=${PROJECT_SOURCE_DIR}/scenes -DWORK=${CMAKE_CURRENT_BINARY_DIR}/scene_tilt
          -P ${CMAKE_CURRENT_SOURCE_DIR}/scene_tilt.cmake)
+set_tests_properties(scene.tilt_pbc PROPERTIES FIXTURES_SETUP tilt_pbc)
+add_test(NAME scene.meso_tilt COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
+         -DSCENES=${PROJECT_SOURCE_DIR}/scenes -DWORK=${CMAKE_CURRENT_BINARY_DIR}/scene_tilt
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/scene_meso_tilt.cmake)
+set_tests_properties(scene.meso_tilt PROPERTIES FIXTURES_REQUIRED tilt_pbc)
 add_test(NAME cli.bench COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
          -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_bench.cmake)

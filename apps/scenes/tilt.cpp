@@ -1,5 +1,7 @@
 #include "apps/scenes/tilt.hpp"
 
+#include "apps/scenes/meso_run.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <chrono>
@@ -75,6 +77,8 @@ void declare_tilt(dealii::ParameterHandler& ph) {
                    "... for this many consecutive timeseries rows [-]");
   ph.leave_subsection();
   declare_output(ph);
+  // Off by default in the tilt: it costs about as much as the engine on small samples.
+  declare_meso(ph, {"slope angle [deg]", "1e-4", "false", "0", "7.5, 15, 20", "7.5, 18"});
 }
 
 namespace {
@@ -217,6 +221,7 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
                        {"porosity_start", 0}};
   const auto cols = columns();
   SceneRun run(prm, opt, sim, scene, cols);
+  MesoRecorder meso(prm, run.dir(), run.resumed());
   run.start_preparation(spec);
   scene.emplace("dmean", mean_diameter(sim.grains)); // final after the preparation
   const int top = sim.wall_index("top");
@@ -329,6 +334,7 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
     }
     sim.advance(measured);
     scene["phase_steps"] += 1;
+    if (phase == kTilt) meso.after_step(sim, sim.gravity.angle / deg, rate * sim.dt / deg);
     if (phase == kSettle && sim.last_step_measured() &&
         ((scene["phase_steps"] >= static_cast<double>(settle_min) &&
           sim.unbalanced_force() < ufb_tol) ||
@@ -394,6 +400,11 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
   s["inertial_threshold"] = threshold;
   s["final_angle_deg"] = sim.gravity.angle / deg;
   s["steps"] = sim.step;
+  meso.finish(sim);
+  if (meso.enabled()) {
+    s["meso_snapshots"] = meso.snapshots();
+    s["bursts"] = meso.bursts();
+  }
   s["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   io::write_atomically(run.file("summary.json"), s.dump(2) + "\n");
   if (scene["transition_deg"] >= 0)
