@@ -64,18 +64,24 @@ bool draw_polygon_map(const std::string& dir, const PolygonMapSpec& spec,
   namespace fs = std::filesystem;
   fs::create_directories(fs::path(dir) / "plots");
   const std::string base = (fs::path(dir) / "plots" / spec.png).string();
-  double top = 0;
+  std::vector<double> mags; // the colour range: 95th percentile of |value| (outliers saturate)
   {
     std::ofstream d(base + ".dat");
     d.precision(9);
     for (std::size_t p = 0; p + 1 < first.size(); ++p) {
       const double v = value[p];
       if (!std::isfinite(v) || (spec.log_scale && v <= 0)) continue;
-      top = std::max(top, std::fabs(v));
+      mags.push_back(std::fabs(v));
       for (std::uint32_t k = first[p]; k < first[p + 1]; ++k)
         d << x[k] << " " << y[k] << " " << v << "\n";
       d << "\n";
     }
+  }
+  double top = 0;
+  if (!mags.empty()) {
+    const auto q = mags.begin() + static_cast<std::ptrdiff_t>(mags.size() * 95 / 100);
+    std::nth_element(mags.begin(), q, mags.end());
+    top = *q > 0 ? *q : 1.0;
   }
   std::ofstream gp(base + ".gp");
   gp << "set terminal pngcairo size 800,1000 noenhanced\nset output '" << base << "'\n"

@@ -3,7 +3,9 @@
 # network in a box (loops = edges - nodes + components); the effective porosity (rattlers as
 # solid, 3.8) is below the real one (3.7); before the peak the area-weighted grain-averaged
 # second-order meso-work (4.4) is positive in at least 90 % of the snapshots (a hardening,
-# stable sample); bursts were found and written.
+# stable sample); bursts were found and written; the mean deviatoric meso-strain map (4.1) of
+# the critical state is localised (shear bands: its 90th percentile over 3 x its median); the
+# loop files, the maps and the lifespan tables are there.
 set(dir ${WORK}/dense)
 file(STRINGS ${dir}/meso.csv lines)
 list(GET lines 0 header)
@@ -58,3 +60,15 @@ message(STATUS "${nb} bursts")
 if(nb LESS 1 OR NOT nb EQUAL count)
   message(FATAL_ERROR "bursts.csv has ${nb} bursts, the summary ${count}")
 endif()
+file(READ ${dir}/meso_map.json map)
+string(JSON ratio GET "${map}" p90_over_median_deviatoric_strain)
+message(STATUS "mean deviatoric meso-strain (4.1): 90th percentile / median = ${ratio}")
+if(ratio LESS 3)
+  message(FATAL_ERROR "the critical-state strain map is not localised: p90/median = ${ratio}")
+endif()
+foreach(f meso_loops.xdmf meso_map.xdmf meso_lifespans.csv meso_lifespans.json
+          plots/meso_map_deviatoric_strain.png plots/meso_lifespan_1.png)
+  if(NOT EXISTS ${dir}/${f})
+    message(FATAL_ERROR "missing ${f}")
+  endif()
+endforeach()

@@ -54,7 +54,7 @@ void declare_meso(dealii::ParameterHandler& ph, const MesoDefaults& d) {
                    "diameters [-]");
   ph.declare_entry("History", "200", Integer(2),
                    "Analysed snapshots kept in memory for the statistics of each burst [-]");
-  ph.declare_entry("Field interval", "10", Integer(0),
+  ph.declare_entry("Field interval", "50", Integer(0),
                    "Analysed snapshots between files of loop polygons and per-loop fields for "
                    "ParaView (DIR/meso_loops.xdmf); 0: none [-]");
   ph.declare_entry("Map from", d.reference_from, Double(),
@@ -767,6 +767,7 @@ void MesoRecorder::write_maps(const dem::Simulation& sim, double loading) {
   j["median_mean_deviatoric_strain"] = num(median(dev));
   j["p90_mean_deviatoric_strain"] = num(nl ? sorted[nl * 9 / 10] : NAN);
   j["median_mean_kinetic_energy"] = num(median(kin));
+  j["p90_over_median_deviatoric_strain"] = num(nl ? sorted[nl * 9 / 10] / median(dev) : NAN);
   io::write_atomically(dir_ + "/meso_map.json", j.dump(2) + "\n");
   if (!plots_) return;
   std::ostringstream span;
