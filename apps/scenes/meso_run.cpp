@@ -72,7 +72,7 @@ void declare_meso(dealii::ParameterHandler& ph, const MesoDefaults& d) {
                        loading);
   ph.declare_entry("Save states", "0", Integer(0),
                    "Save the full states (a and a + increment) of every K-th analysed snapshot in "
-                   "DIR/meso_states for `mesogran analyze DIR` (0: none; about 0.4 MB per 1,000 "
+                   "DIR/meso_states for `mesogran analyze DIR` (0: none; about 0.2 MB per 1,000 "
                    "grains per state) [-]");
   ph.declare_entry("Lifespan bins", "40", Integer(2),
                    "Bins of the lifespan tables over the loading range of the run [-]");
