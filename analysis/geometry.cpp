@@ -11,8 +11,18 @@ namespace {
 double cross(double ax, double ay, double bx, double by) {
   return ax * by - ay * bx;
 }
+// atan(k / 8), k = 0..8, from libm once.
+struct AtanTable {
+  double v[9];
+  AtanTable() {
+    for (int k = 0; k <= 8; ++k)
+      v[k] = std::atan(k / 8.0);
+  }
+};
+const AtanTable kAtan;
+
 double angle(double ax, double ay, double bx, double by) {
-  return std::atan2(cross(ax, ay, bx, by), ax * bx + ay * by);
+  return atan2_fast(cross(ax, ay, bx, by), ax * bx + ay * by);
 }
 
 // Signed area of disc(0, r) n triangle(0, a, b) minus that of the sector spanned by a and b:
@@ -105,6 +115,25 @@ double disc_polygon_area_at_vertex(std::size_t k, double r, const double* x, con
   double th = angle(x[k1] - cx, y[k1] - cy, x[k0] - cx, y[k0] - cy); // interior angle, ccw
   if (th < 0) th += 2 * std::numbers::pi;
   return 0.5 * r * r * th + corr;
+}
+
+double atan2_fast(double y, double x) {
+  const double ax = std::fabs(x), ay = std::fabs(y);
+  const double mx = std::max(ax, ay), mn = std::min(ax, ay);
+  if (!(mx > 0) || !std::isfinite(mx)) return std::atan2(y, x);
+  const double t = mn / mx; // [0, 1]
+  const int k = static_cast<int>(t * 8 + 0.5);
+  const double c = k / 8.0;
+  // atan t = atan c + atan u with u = (t - c) / (1 + t c), |u| <= 1/16: the odd series to
+  // u^13 leaves less than u^15 / 15 < 1e-19.
+  const double u = (t - c) / (1 + t * c), z = u * u;
+  const double p =
+      1 + z * (-1.0 / 3 +
+               z * (1.0 / 5 + z * (-1.0 / 7 + z * (1.0 / 9 + z * (-1.0 / 11 + z * (1.0 / 13))))));
+  double a = kAtan.v[k] + u * p;
+  if (ay > ax) a = std::numbers::pi / 2 - a;
+  if (std::signbit(x)) a = std::numbers::pi - a;
+  return std::signbit(y) ? -a : a;
 }
 
 bool point_in_polygon(double px, double py, const double* x, const double* y, std::size_t n) {

@@ -17,6 +17,10 @@ double disc_polygon_area(double cx, double cy, double r, const double* x, const 
 double disc_polygon_area_at_vertex(std::size_t k, double r, const double* x, const double* y,
                                    std::size_t n);
 
+// atan2(y, x) without libm's rounding-mode guard: table of atan(k/8) and a 7-term series on
+// the remainder; |error| < 1e-15 rad for finite arguments (libm for the rest).
+double atan2_fast(double y, double x);
+
 // Whether (px, py) lies inside the polygon (crossing rule; a point on an edge may go either way).
 bool point_in_polygon(double px, double py, const double* x, const double* y, std::size_t n);
 

@@ -14,12 +14,12 @@ struct HalfEdges {
   std::vector<double> dx, dy;        // vector from `from` to `to` (periodic image included), m
   void add(std::int32_t u, std::int32_t v, double x, double y, std::int32_t k) {
     const auto h = static_cast<std::int32_t>(from.size());
-    from.insert(from.end(), {u, v});
-    to.insert(to.end(), {v, u});
-    twin.insert(twin.end(), {h + 1, h});
-    contact.insert(contact.end(), {k, k});
-    dx.insert(dx.end(), {x, -x});
-    dy.insert(dy.end(), {y, -y});
+    from.push_back(u), from.push_back(v);
+    to.push_back(v), to.push_back(u);
+    twin.push_back(h + 1), twin.push_back(h);
+    contact.push_back(k), contact.push_back(k);
+    dx.push_back(x), dx.push_back(-x);
+    dy.push_back(y), dy.push_back(-y);
   }
 };
 
@@ -267,15 +267,20 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
   // The live half-edges of each node, in place in out_edges, sorted counterclockwise; ring
   // v is out_edges[first[v] .. first[v] + live[v]).
   std::vector<std::int32_t> live(nn, 0);
+  std::vector<std::pair<double, std::int32_t>> ring; // (angle, half-edge) of one node
   for (std::size_t v = 0; v < nn; ++v) {
     if (!alive_node[v]) continue;
-    const auto b = out_edges.begin() + first[v], e = out_edges.begin() + first[v + 1];
-    const auto mid = std::partition(
-        b, e, [&](std::int32_t h) { return alive_edge[static_cast<std::size_t>(h)] != 0; });
-    std::sort(b, mid, [&](std::int32_t p, std::int32_t q) {
-      return angle[static_cast<std::size_t>(p)] < angle[static_cast<std::size_t>(q)];
-    });
-    live[v] = static_cast<std::int32_t>(mid - b);
+    ring.clear();
+    for (std::int32_t q = first[v]; q < first[v + 1]; ++q)
+      if (const std::int32_t h = out_edges[static_cast<std::size_t>(q)];
+          alive_edge[static_cast<std::size_t>(h)])
+        ring.emplace_back(angle[static_cast<std::size_t>(h)], h);
+    for (std::size_t a = 1; a < ring.size(); ++a) // a handful of edges: insertion sort
+      for (std::size_t b = a; b > 0 && ring[b].first < ring[b - 1].first; --b)
+        std::swap(ring[b], ring[b - 1]);
+    for (std::size_t k = 0; k < ring.size(); ++k)
+      out_edges[static_cast<std::size_t>(first[v]) + k] = ring[k].second;
+    live[v] = static_cast<std::int32_t>(ring.size());
   }
   UnionFind uf(nn);
   for (std::size_t h = 0; h < nh; h += 2) // half-edges come in twin pairs (h, h + 1)
@@ -300,9 +305,9 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
   };
   std::vector<Step> step(nh);
   for (std::size_t v = 0; v < nn; ++v) {
-    const std::int32_t* ring = out_edges.data() + first[v];
-    for (std::int32_t k = 0; k < live[v]; ++k) // into v along ring[k]'s twin, out along ring[k-1]
-      step[static_cast<std::size_t>(ring[k] ^ 1)].next = ring[(k + live[v] - 1) % live[v]];
+    const std::int32_t* around = out_edges.data() + first[v];
+    for (std::int32_t k = 0; k < live[v]; ++k) // in along around[k]'s twin, out along around[k-1]
+      step[static_cast<std::size_t>(around[k] ^ 1)].next = around[(k + live[v] - 1) % live[v]];
   }
   for (std::size_t h = 0; h < nh; ++h) {
     step[h].from = he.from[h];

@@ -191,9 +191,13 @@ std::vector<GrainRecord> grain_records(const dem::Grains& g, const std::vector<d
 class LoopMotion {
 public:
   LoopMotion(const MesoState& a, const dem::Simulation& b)
-      : a_(a), b_(b), of_id_(index_of_id(b.grains)), dh_(b.cell.h - a.h), cell_a_(b.cell),
+      : a_(a), b_(b), b_of_a_(a.index_id.size(), SIZE_MAX), dh_(b.cell.h - a.h), cell_a_(b.cell),
         periodic_(b.cell.periodic_x || b.cell.periodic_y) {
     cell_a_.h = a.h;
+    const auto of_id = index_of_id(b.grains);
+    for (std::size_t ia = 0; ia < b_of_a_.size(); ++ia)
+      if (const auto id = static_cast<std::size_t>(a.index_id[ia]); id < of_id.size())
+        b_of_a_[ia] = of_id[id];
   }
   // du: displacement of each vertex of loop l; ib: its grain index in b (-1: a wall point, or
   // a grain that is gone).
@@ -206,9 +210,8 @@ public:
       const std::int32_t gi = L.vgrain[v0 + k];
       if (gi >= 0) {
         const auto ia = static_cast<std::size_t>(gi);
-        const auto id = static_cast<std::size_t>(a_.index_id[ia]);
-        if (id >= of_id_.size() || of_id_[id] == SIZE_MAX) continue; // the grain left
-        const std::size_t i = of_id_[id];
+        const std::size_t i = b_of_a_[ia];
+        if (i == SIZE_MAX) continue; // the grain left
         ib[k] = static_cast<long>(i);
         const Eigen::Vector2d xa(a_.grains[ia].x, a_.grains[ia].y);
         Eigen::Vector2d d = Eigen::Vector2d(b_.grains.x[i], b_.grains.y[i]) - xa;
@@ -223,9 +226,7 @@ public:
         // (a corner stays a corner), across with the wall.
         if (const std::int32_t g = L.vanchor[v0 + k]; g >= 0) {
           const auto ia = static_cast<std::size_t>(g);
-          const auto id = static_cast<std::size_t>(a_.index_id[ia]);
-          if (id < of_id_.size() && of_id_[id] != SIZE_MAX) {
-            const std::size_t i = of_id_[id];
+          if (const std::size_t i = b_of_a_[ia]; i != SIZE_MAX) {
             du[k] =
                 Eigen::Vector2d(b_.grains.x[i] - a_.grains[ia].x, b_.grains.y[i] - a_.grains[ia].y);
             if (periodic_) du[k] -= b_.cell.h * image_of(b_.cell, du[k]);
@@ -260,7 +261,7 @@ public:
 private:
   const MesoState& a_;
   const dem::Simulation& b_;
-  std::vector<std::size_t> of_id_; // grain index in b of each id
+  std::vector<std::size_t> b_of_a_; // grain index in b of each grain index of a
   Tensor2 dh_;
   dem::Cell cell_a_;
   bool periodic_;
@@ -366,63 +367,76 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, doub
     s.slip_in_loops += m.dp_part[l];
   }
 
-  // Rattlers inside loops (3.8, 3.10, 3.13): point location on a grid of loop boxes.
+  // Rattlers inside loops (3.8, 3.10, 3.13): the rattler centres (and their periodic images)
+  // on a grid of about a loop's size; each loop tests the few centres in the cells its box
+  // covers. Loops in index order, so a centre on a shared side goes to the first loop.
   if (nl > 0 && !L.rattler_ids.empty()) {
-    double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
-    for (std::size_t v = 0; v < nv; ++v) {
-      x0 = std::min(x0, L.vx[v]), x1 = std::max(x1, L.vx[v]);
-      y0 = std::min(y0, L.vy[v]), y1 = std::max(y1, L.vy[v]);
+    struct Centre {
+      double x, y;
+      std::uint32_t rattler;
+    };
+    std::vector<Centre> pts;
+    const bool px_ = sim.cell.periodic_x, py_ = sim.cell.periodic_y;
+    for (std::size_t q = 0; q < L.rattler_ids.size(); ++q) {
+      const std::size_t i = of_id[static_cast<std::size_t>(L.rattler_ids[q])];
+      for (int ix = px_ ? -1 : 0; ix <= (px_ ? 1 : 0); ++ix)
+        for (int iy = py_ ? -1 : 0; iy <= (py_ ? 1 : 0); ++iy) {
+          const Eigen::Vector2d p =
+              Eigen::Vector2d(g.x[i], g.y[i]) + sim.cell.h * Eigen::Vector2d(ix, iy);
+          pts.push_back({p.x(), p.y(), static_cast<std::uint32_t>(q)});
+        }
     }
+    double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+    for (const Centre& p : pts)
+      x0 = std::min(x0, p.x), x1 = std::max(x1, p.x), y0 = std::min(y0, p.y),
+      y1 = std::max(y1, p.y);
     const double cell_size = 2.0 * std::sqrt(L.enclosed_area / static_cast<double>(nl));
     const auto nx = static_cast<long>(std::min(4096.0, std::floor((x1 - x0) / cell_size) + 1));
     const auto ny = static_cast<long>(std::min(4096.0, std::floor((y1 - y0) / cell_size) + 1));
     const double sx = (x1 - x0) / static_cast<double>(nx) + 1e-300,
                  sy = (y1 - y0) / static_cast<double>(ny) + 1e-300;
-    auto bin = [&](double v, double o, double sz, long nb) {
-      return std::clamp(static_cast<long>((v - o) / sz), 0L, nb - 1);
+    auto bin = [](double v, double o, double sz, long nb) {
+      return std::clamp(static_cast<long>(std::floor((v - o) / sz)), -1L, nb);
     };
-    std::vector<std::uint32_t> first(static_cast<std::size_t>(nx * ny) + 1, 0), items;
-    auto each_bin = [&](std::size_t l, auto&& f) {
-      double a0 = 1e300, a1 = -1e300, b0 = 1e300, b1 = -1e300;
-      for (std::size_t v = L.vertex_first[l]; v < L.vertex_first[l + 1]; ++v) {
-        a0 = std::min(a0, L.vx[v]), a1 = std::max(a1, L.vx[v]);
-        b0 = std::min(b0, L.vy[v]), b1 = std::max(b1, L.vy[v]);
-      }
-      for (long p = bin(a0, x0, sx, nx); p <= bin(a1, x0, sx, nx); ++p)
-        for (long q = bin(b0, y0, sy, ny); q <= bin(b1, y0, sy, ny); ++q)
-          f(static_cast<std::size_t>(q * nx + p));
+    auto cell_of = [&](const Centre& p) {
+      return static_cast<std::size_t>(std::clamp(bin(p.y, y0, sy, ny), 0L, ny - 1) * nx +
+                                      std::clamp(bin(p.x, x0, sx, nx), 0L, nx - 1));
     };
-    for (std::size_t l = 0; l < nl; ++l)
-      each_bin(l, [&](std::size_t b) { ++first[b + 1]; });
+    std::vector<std::uint32_t> first(static_cast<std::size_t>(nx * ny) + 1, 0), items(pts.size());
+    for (const Centre& p : pts)
+      ++first[cell_of(p) + 1];
     for (std::size_t b = 0; b + 1 < first.size(); ++b)
       first[b + 1] += first[b];
-    items.resize(first.back());
-    std::vector<std::uint32_t> fill(first.begin(), first.end() - 1);
-    for (std::size_t l = 0; l < nl; ++l)
-      each_bin(l, [&](std::size_t b) { items[fill[b]++] = static_cast<std::uint32_t>(l); });
-    const bool px_ = sim.cell.periodic_x, py_ = sim.cell.periodic_y;
-    for (std::int64_t id : L.rattler_ids) {
-      const std::size_t i = of_id[static_cast<std::size_t>(id)];
-      // The images of the centre that can fall in the unwrapped loop boxes.
-      for (int ix = px_ ? -1 : 0; ix <= (px_ ? 1 : 0); ++ix)
-        for (int iy = py_ ? -1 : 0; iy <= (py_ ? 1 : 0); ++iy) {
-          const Eigen::Vector2d p =
-              Eigen::Vector2d(g.x[i], g.y[i]) + sim.cell.h * Eigen::Vector2d(ix, iy);
-          if (p.x() < x0 || p.x() > x1 || p.y() < y0 || p.y() > y1) continue;
-          const auto b =
-              static_cast<std::size_t>(bin(p.y(), y0, sy, ny) * nx + bin(p.x(), x0, sx, nx));
-          for (std::uint32_t q = first[b]; q < first[b + 1]; ++q) {
-            const std::size_t l = items[q], v0 = L.vertex_first[l];
-            if (!point_in_polygon(p.x(), p.y(), L.vx.data() + v0, L.vy.data() + v0, L.vertices(l)))
-              continue;
+    {
+      std::vector<std::uint32_t> fill(first.begin(), first.end() - 1);
+      for (std::size_t k = 0; k < pts.size(); ++k)
+        items[fill[cell_of(pts[k])]++] = static_cast<std::uint32_t>(k);
+    }
+    std::vector<char> placed(L.rattler_ids.size(), 0);
+    for (std::size_t l = 0; l < nl; ++l) {
+      const std::size_t v0 = L.vertex_first[l], nk = L.vertices(l);
+      double a0 = 1e300, a1 = -1e300, b0 = 1e300, b1 = -1e300;
+      for (std::size_t v = v0; v < v0 + nk; ++v)
+        a0 = std::min(a0, L.vx[v]), a1 = std::max(a1, L.vx[v]), b0 = std::min(b0, L.vy[v]),
+        b1 = std::max(b1, L.vy[v]);
+      const long p0 = std::max(0L, bin(a0, x0, sx, nx)), p1 = std::min(nx - 1, bin(a1, x0, sx, nx));
+      const long q0 = std::max(0L, bin(b0, y0, sy, ny)), q1 = std::min(ny - 1, bin(b1, y0, sy, ny));
+      for (long q = q0; q <= q1; ++q)
+        for (long p = p0; p <= p1; ++p) {
+          const auto cell = static_cast<std::size_t>(q * nx + p);
+          for (std::uint32_t e = first[cell]; e < first[cell + 1]; ++e) {
+            const Centre& pt = pts[items[e]];
+            if (placed[pt.rattler]) continue;
+            if (pt.x < a0 || pt.x > a1 || pt.y < b0 || pt.y > b1) continue;
+            if (!point_in_polygon(pt.x, pt.y, L.vx.data() + v0, L.vy.data() + v0, nk)) continue;
+            placed[pt.rattler] = 1;
+            const std::size_t i = of_id[static_cast<std::size_t>(L.rattler_ids[pt.rattler])];
             m.rattlers[l] += 1;
             m.rattler_area[l] += kPi * g.r[i] * g.r[i]; // A_r of (3.8)
             m.ek_struct_eff[l] += ek[i];
             m.ek_part_eff[l] += ek[i];
-            goto next_rattler;
           }
         }
-    next_rattler:;
     }
   }
   for (std::size_t l = 0; l < nl; ++l) {

@@ -50,6 +50,25 @@ TEST(MesoGeometry, DiscPolygonAreasAreExact) {
   EXPECT_NEAR(analysis::disc_polygon_area_at_vertex(0, 0.9, tx, ty, 3), kPi * 0.81 / 6, 1e-15);
 }
 
+// The interior angles of the disc areas: atan2_fast against libm over all quadrants and
+// magnitudes, the axes and signed zeros included.
+TEST(MesoGeometry, FastAtan2MatchesLibm) {
+  std::mt19937 rng(11);
+  std::normal_distribution<double> n(0.0, 1.0);
+  std::uniform_real_distribution<double> e(-30.0, 30.0);
+  double worst = 0;
+  for (int k = 0; k < 1000000; ++k) {
+    const double s = std::pow(10.0, e(rng) / 10);
+    const double y = n(rng) * s, x = n(rng) * s;
+    worst = std::max(worst, std::fabs(analysis::atan2_fast(y, x) - std::atan2(y, x)));
+  }
+  for (double y : {0.0, -0.0, 1.0, -1.0})
+    for (double x : {0.0, -0.0, 1.0, -1.0})
+      worst = std::max(worst, std::fabs(analysis::atan2_fast(y, x) - std::atan2(y, x)));
+  std::printf("atan2_fast: largest difference from libm over 1e6 pairs %.3e rad\n", worst);
+  EXPECT_LT(worst, 1e-15);
+}
+
 // The vertex-centred fast path agrees with the general area on star-shaped random polygons
 // whose discs are cut by other sides, and on a polygon that meets its centre twice.
 TEST(MesoGeometry, VertexCentredDiscAreaMatchesTheGeneralOne) {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -74,6 +75,9 @@ void declare_meso(dealii::ParameterHandler& ph, const MesoDefaults& d) {
                    "Save the full states (a and a + increment) of every K-th analysed snapshot in "
                    "DIR/meso_states for `mesogran analyze DIR` (0: none; about 0.2 MB per 1,000 "
                    "grains per state) [-]");
+  ph.declare_entry("Time lapses", "3", Integer(0),
+                   "Bursts of largest peak energy drawn as time lapses (thesis Figs. 4.9, 4.15), "
+                   "grains coloured by kinetic energy [-]");
   ph.declare_entry("Lifespan bins", "40", Integer(2),
                    "Bins of the lifespan tables over the loading range of the run [-]");
   ph.leave_subsection();
@@ -89,7 +93,7 @@ struct MesoRecorder::Record {
   std::vector<Eigen::Vector2d> contact_point;
   std::vector<double> sliding; // (2.31) per contact with friction
   std::vector<Eigen::Vector2d> grain;
-  std::vector<double> ek;
+  std::vector<double> radius, ek;
 };
 
 namespace {
@@ -216,6 +220,7 @@ MesoRecorder::MesoRecorder(const SceneParameters& prm, const std::string& dir, b
       std::make_unique<analysis::LoopLifeTracker>(doubles(prm.get("Meso analysis/Lifespan at")));
   life_bins_ = static_cast<int>(prm.get_integer("Meso analysis/Lifespan bins"));
   plots_ = prm.get_bool("Output/Plots");
+  lapses_ = static_cast<std::size_t>(prm.get_integer("Meso analysis/Time lapses"));
   save_states_ = prm.get_integer("Meso analysis/Save states");
   if (save_states_ > 0) std::filesystem::create_directories(dir + "/meso_states");
   csv_ = std::make_unique<io::TimeSeries>(dir + "/meso.csv", kMesoColumns, append);
@@ -339,6 +344,7 @@ void MesoRecorder::capture(dem::Simulation& sim, double loading, double loading_
   rec->sliding = std::move(si.value);
   for (std::size_t i = 0; i < sim.grains.size(); ++i)
     rec->grain.emplace_back(sim.grains.x[i], sim.grains.y[i]);
+  rec->radius = sim.grains.r;
   rec->ek = ek;
   history_records_.push_back(rec);
 
@@ -559,6 +565,7 @@ void MesoRecorder::burst_statistics(const analysis::Burst& b) {
     row.push_back(s_out[static_cast<std::size_t>(o)]);
   row.insert(row.end(), {minimum[0], minimum[1], lead[0], lead[1]});
   burst_rows_.push_back(fmt_row(row));
+  if (plots_ && lapses_ > 0) time_lapse(b, in, before, after);
   lead_grain_.push_back(lead[0]);
   lead_weber_.push_back(lead[1]);
   por_in_.push_back(p_in);
@@ -819,6 +826,71 @@ void MesoRecorder::write_lifespans() {
   io::write_atomically(dir_ + "/meso_lifespans.json", j.dump(2) + "\n");
   if (plots_ && !specs.empty())
     draw_plots(dir_, dir_ + "/meso_lifespans.csv", columns, specs, "meso_lifespans.gp");
+}
+
+// The largest bursts so far (by peak energy) keep their time lapse: up to six snapshots from
+// before the onset to after the end, the inner box grown by its margin once more, grains as
+// discs coloured by kinetic energy (log scale), the inner domain in red.
+void MesoRecorder::time_lapse(const analysis::Burst& b, const analysis::Domain& in,
+                              std::size_t before, std::size_t after) {
+  namespace fs = std::filesystem;
+  auto png = [&](long id) {
+    return (fs::path(dir_) / "plots" / ("meso_burst_" + std::to_string(id) + ".png")).string();
+  };
+  if (lapse_ids_.size() >= lapses_) {
+    const auto low = std::min_element(lapse_ids_.begin(), lapse_ids_.end());
+    if (low->first >= b.peak_energy) return;
+    for (const char* ext : {"", ".dat", ".gp", ".log"})
+      fs::remove(png(low->second) + ext);
+    lapse_ids_.erase(low);
+  }
+  lapse_ids_.emplace_back(b.peak_energy, b.id);
+  fs::create_directories(fs::path(dir_) / "plots");
+  const double grow = in.x1 - in.x0 > 0 ? 0.5 * std::min(in.x1 - in.x0, in.y1 - in.y0) : 0.0;
+  const double x0 = in.x0 - grow, x1 = in.x1 + grow, y0 = in.y0 - grow, y1 = in.y1 + grow;
+  std::vector<std::size_t> frames;
+  const std::size_t n = after - before + 1, count = std::min<std::size_t>(6, n);
+  for (std::size_t k = 0; k < count; ++k)
+    frames.push_back(before + (count > 1 ? k * (n - 1) / (count - 1) : 0));
+  const std::string base = png(b.id);
+  std::ofstream d(base + ".dat");
+  d.precision(8);
+  double lo = INFINITY, hi = 0;
+  for (std::size_t f : frames) {
+    const Record& r = *history_records_[f];
+    for (std::size_t i = 0; i < r.grain.size(); ++i) {
+      const Eigen::Vector2d& p = r.grain[i];
+      if (p.x() < x0 || p.x() > x1 || p.y() < y0 || p.y() > y1) continue;
+      const double e = std::max(r.ek[i], 1e-300);
+      d << p.x() << " " << p.y() << " " << r.radius[i] << " " << e << "\n";
+      lo = std::min(lo, e), hi = std::max(hi, e);
+    }
+    d << "\n\n";
+  }
+  d.close();
+  std::ofstream gp(base + ".gp");
+  gp << "set terminal pngcairo size " << 330 * frames.size() << ",420 noenhanced\n"
+     << "set output '" << base << "'\nset multiplot layout 1," << frames.size() << " title 'Burst "
+     << b.id << ": peak " << b.peak_energy << " J at loading " << b.peak_loading << ", "
+     << b.max_grains << " grains (thesis Figs. 4.9, 4.15)'\n"
+     << "set size ratio -1\nunset key\nset palette rgb 33,13,10\nset logscale cb\n"
+     << "set cbrange [" << std::max(lo, hi * 1e-6) << ":" << hi << "]\nunset colorbox\n"
+     << "set xrange [" << x0 << ":" << x1 << "]\nset yrange [" << y0 << ":" << y1 << "]\n"
+     << "set format x ''\nset format y ''\n"
+     << "set object 1 rect from " << in.x0 << "," << in.y0 << " to " << in.x1 << "," << in.y1
+     << " fs empty border lc rgb 'red' lw 2 front\n";
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    const Record& r = *history_records_[frames[k]];
+    gp << "set title 'loading " << r.loading << "'\n"
+       << "plot '" << base << ".dat' index " << k
+       << " using 1:2:3:4 with circles fs solid noborder lc palette\n";
+  }
+  gp << "unset multiplot\nunset output\n";
+  gp.close();
+  const std::string cmd = "gnuplot '" + base + ".gp' 2> '" + base + ".log'";
+  if (std::system(cmd.c_str()) != 0)
+    std::fprintf(stderr, "warning: gnuplot failed (see %s.log); time lapse not drawn\n",
+                 base.c_str());
 }
 
 } // namespace mesogran::app

@@ -63,6 +63,8 @@ private:
   void map_snapshot(const dem::Simulation& sim, const std::vector<double>& ek, double loading);
   void write_maps(const dem::Simulation& sim, double loading);
   void write_lifespans();
+  void time_lapse(const analysis::Burst& b, const analysis::Domain& in, std::size_t before,
+                  std::size_t after);
 
   bool enabled_ = false;
   std::string dir_;
@@ -84,6 +86,8 @@ private:
   double mean_diameter_ = 0;
   std::vector<double> rec_extra_ = std::vector<double>(5, 0.0); // of the pending snapshot
   bool plots_ = true;
+  std::size_t lapses_ = 3;                         // time lapses kept (largest peak energy)
+  std::vector<std::pair<double, long>> lapse_ids_; // (peak energy, burst id) drawn so far
   long save_states_ = 0; // every K-th snapshot's pair of states in DIR/meso_states (0: none)
   bool saving_ = false;  // the pending snapshot's state a was saved
   bool offline_ = false;
