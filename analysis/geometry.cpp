@@ -92,13 +92,32 @@ double disc_polygon_area(double cx, double cy, double r, const double* x, const 
   return base + corr;
 }
 
+double interior_angle(std::size_t k, const double* x, const double* y, std::size_t n) {
+  const std::size_t k0 = (k + n - 1) % n, k1 = (k + 1) % n;
+  const double th = angle(x[k1] - x[k], y[k1] - y[k], x[k0] - x[k], y[k0] - y[k]); // ccw
+  return th < 0 ? th + 2 * std::numbers::pi : th;
+}
+
+void interior_angles(const double* x, const double* y, std::size_t n, double* out) {
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t k0 = k == 0 ? n - 1 : k - 1, k1 = k + 1 == n ? 0 : k + 1;
+    const double th = angle(x[k1] - x[k], y[k1] - y[k], x[k0] - x[k], y[k0] - y[k]);
+    out[k] = th < 0 ? th + 2 * std::numbers::pi : th;
+  }
+}
+
 double disc_polygon_area_at_vertex(std::size_t k, double r, const double* x, const double* y,
                                    std::size_t n) {
+  return disc_polygon_area_at_vertex(k, r, x, y, n, interior_angle(k, x, y, n));
+}
+
+double disc_polygon_area_at_vertex(std::size_t k, double r, const double* x, const double* y,
+                                   std::size_t n, double interior) {
   const double cx = x[k], cy = y[k];
   double corr = 0;
   for (std::size_t q = 0; q < n; ++q) {
     if (q == k) continue;
-    const std::size_t q1 = (q + 1) % n;
+    const std::size_t q1 = q + 1 == n ? 0 : q + 1;
     if (x[q] == cx && y[q] == cy) // the centre again (a member met twice): the general case
       return disc_polygon_area(cx, cy, r, x, y, n);
     if (q1 == k) continue;
@@ -111,10 +130,7 @@ double disc_polygon_area_at_vertex(std::size_t k, double r, const double* x, con
       return disc_polygon_area(cx, cy, r, x, y, n);
     corr += edge_correction(ax, ay, bx, by, r);
   }
-  const std::size_t k0 = (k + n - 1) % n, k1 = (k + 1) % n;
-  double th = angle(x[k1] - cx, y[k1] - cy, x[k0] - cx, y[k0] - cy); // interior angle, ccw
-  if (th < 0) th += 2 * std::numbers::pi;
-  return 0.5 * r * r * th + corr;
+  return 0.5 * r * r * interior + corr;
 }
 
 double atan2_fast(double y, double x) {
@@ -130,10 +146,13 @@ double atan2_fast(double y, double x) {
   const double p =
       1 + z * (-1.0 / 3 +
                z * (1.0 / 5 + z * (-1.0 / 7 + z * (1.0 / 9 + z * (-1.0 / 11 + z * (1.0 / 13))))));
+  // Back to the octant of (x, y) by selects, not branches: the quadrants of the interior
+  // angles are random, and mispredicted branches cost more than the series.
   double a = kAtan.v[k] + u * p;
-  if (ay > ax) a = std::numbers::pi / 2 - a;
-  if (std::signbit(x)) a = std::numbers::pi - a;
-  return std::signbit(y) ? -a : a;
+  const bool steep = ay > ax, left = std::signbit(x);
+  a = (steep ? std::numbers::pi / 2 : 0.0) + (steep ? -a : a);
+  a = (left ? std::numbers::pi : 0.0) + (left ? -a : a);
+  return std::copysign(a, y);
 }
 
 bool point_in_polygon(double px, double py, const double* x, const double* y, std::size_t n) {

@@ -16,6 +16,14 @@ double disc_polygon_area(double cx, double cy, double r, const double* x, const 
 // of the interior angle at k plus corrections where other sides cut the disc.
 double disc_polygon_area_at_vertex(std::size_t k, double r, const double* x, const double* y,
                                    std::size_t n);
+// The same with the interior angle at k given (interior_angle), so that callers can compute
+// the angles of many vertices in one independent, pipelined pass.
+double disc_polygon_area_at_vertex(std::size_t k, double r, const double* x, const double* y,
+                                   std::size_t n, double interior);
+// Interior angle at vertex k of the counterclockwise polygon, in (0, 2 pi), rad.
+double interior_angle(std::size_t k, const double* x, const double* y, std::size_t n);
+// All n interior angles of the polygon into out.
+void interior_angles(const double* x, const double* y, std::size_t n, double* out);
 
 // atan2(y, x) without libm's rounding-mode guard: table of atan(k/8) and a 7-term series on
 // the remainder; |error| < 1e-15 rad for finite arguments (libm for the rest).

@@ -92,22 +92,21 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
 
   // 2. Nodes: kept grains, then wall points (one per grain-wall contact) and box corners.
   std::vector<std::int32_t> node_of(n, -1);
-  std::vector<std::int64_t> node_grain;  // grain id, or -1 for wall nodes
-  std::vector<std::int32_t> node_wall;   // wall index of a wall node (corners: the first wall)
-  std::vector<std::int32_t> node_wall2;  // second wall of a corner, else -1
-  std::vector<std::int32_t> node_index;  // grain index, -1 for wall nodes
-  std::vector<std::int32_t> node_anchor; // grain of a wall point's contact, else -1
-  std::vector<double> node_x, node_y;    // position, m
+  // One record per node: the walk reads all of it for each vertex.
+  struct Node {
+    double x, y;         // position, m
+    std::int64_t id;     // grain id, or -1 for wall nodes
+    std::int32_t index;  // grain index, -1 for wall nodes
+    std::int32_t wall;   // wall index of a wall node (corners: the first wall), else -1
+    std::int32_t wall2;  // second wall of a corner, else -1
+    std::int32_t anchor; // grain of a wall point's contact, else -1
+  };
+  std::vector<Node> node;
+  node.reserve(n + c.size() + 8);
   for (std::size_t i = 0; i < n; ++i)
     if (kept[i]) {
-      node_of[i] = static_cast<std::int32_t>(node_grain.size());
-      node_grain.push_back(g.id[i]);
-      node_wall.push_back(-1);
-      node_wall2.push_back(-1);
-      node_index.push_back(static_cast<std::int32_t>(i));
-      node_anchor.push_back(-1);
-      node_x.push_back(g.x[i]);
-      node_y.push_back(g.y[i]);
+      node_of[i] = static_cast<std::int32_t>(node.size());
+      node.push_back({g.x[i], g.y[i], g.id[i], static_cast<std::int32_t>(i), -1, -1, -1});
     }
   HalfEdges he;
   for (auto* v : {&he.from, &he.to, &he.twin, &he.contact})
@@ -130,14 +129,8 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
   std::vector<char> touched(nw, 0);
   auto new_wall_node = [&](std::int32_t w, std::int32_t w2, double x, double y,
                            std::int32_t anchor) {
-    node_grain.push_back(-1);
-    node_wall.push_back(w);
-    node_wall2.push_back(w2);
-    node_index.push_back(-1);
-    node_anchor.push_back(anchor);
-    node_x.push_back(x);
-    node_y.push_back(y);
-    return static_cast<std::int32_t>(node_grain.size() - 1);
+    node.push_back({x, y, -1, -1, w, w2, anchor});
+    return static_cast<std::int32_t>(node.size() - 1);
   };
   for (std::size_t k = 0; k < c.size(); ++k) {
     if (c.fn[k] <= 0 || c.j[k] >= 0 || !kept[c.i[k]]) continue;
@@ -222,7 +215,7 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
 
   // 3. Wall chain ends that lead nowhere (a wall touched on one side only) are pruned like
   // rattlers, so that the open side of the packing stays the outer face.
-  const std::size_t nn = node_grain.size(), nh = he.from.size();
+  const std::size_t nn = node.size(), nh = he.from.size();
   std::vector<int> deg(nn, 0);
   for (std::size_t h = 0; h < nh; ++h)
     ++deg[static_cast<std::size_t>(he.from[h])];
@@ -246,7 +239,7 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
     todo.pop_back();
     if (!alive_node[v]) continue;
     alive_node[v] = 0;
-    if (node_grain[v] >= 0) ++out.rattlers, out.rattler_ids.push_back(node_grain[v]);
+    if (node[v].id >= 0) ++out.rattlers, out.rattler_ids.push_back(node[v].id);
     for (std::int32_t q = first[v]; q < first[v + 1]; ++q) {
       const std::int32_t h = out_edges[static_cast<std::size_t>(q)];
       if (!alive_edge[static_cast<std::size_t>(h)]) continue;
@@ -307,7 +300,7 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
   for (std::size_t v = 0; v < nn; ++v) {
     const std::int32_t* around = out_edges.data() + first[v];
     for (std::int32_t k = 0; k < live[v]; ++k) // in along around[k]'s twin, out along around[k-1]
-      step[static_cast<std::size_t>(around[k] ^ 1)].next = around[(k + live[v] - 1) % live[v]];
+      step[static_cast<std::size_t>(around[k] ^ 1)].next = around[k == 0 ? live[v] - 1 : k - 1];
   }
   for (std::size_t h = 0; h < nh; ++h) {
     step[h].from = he.from[h];
@@ -325,7 +318,6 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
   out.loops.reserve(nh / 3 + 1);
   std::size_t nv = 0;
   std::vector<std::int32_t> run;
-  std::vector<std::int64_t> sorted;
   out.member_first.reserve(nh / 3 + 2);
   out.member_id.reserve(nh);
   for (std::size_t h0 = 0; h0 < nh; ++h0) {
@@ -359,7 +351,7 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
     const std::size_t m0 = out.member_id.size();
     // Members: grains, and each maximal run of wall nodes counts its distinct walls.
     std::size_t start = 0; // start the count at a grain so that no wall run is split
-    while (start < nk && node_grain[static_cast<std::size_t>(walk[start])] < 0)
+    while (start < nk && node[static_cast<std::size_t>(walk[start])].id < 0)
       ++start;
     auto close_run = [&] {
       if (run.empty()) return;
@@ -367,36 +359,35 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
       L.walls += static_cast<int>(std::unique(run.begin(), run.end()) - run.begin());
       run.clear();
     };
-    for (std::size_t k = 0; k < nk; ++k) {
-      const auto v = static_cast<std::size_t>(walk[(start + k) % nk]);
-      if (node_grain[v] >= 0) {
+    for (std::size_t k = 0, w = start; k < nk; ++k, w = w + 1 == nk ? 0 : w + 1) {
+      const Node& nd = node[static_cast<std::size_t>(walk[w])];
+      if (nd.id >= 0) {
         close_run();
-        out.member_id.push_back(node_grain[v]);
+        out.member_id.push_back(nd.id);
       } else {
-        run.push_back(node_wall[v]);
-        if (node_wall2[v] >= 0) run.push_back(node_wall2[v]);
+        run.push_back(nd.wall);
+        if (nd.wall2 >= 0) run.push_back(nd.wall2);
       }
     }
     close_run();
     const std::size_t m1 = out.member_id.size();
     L.order = static_cast<int>(m1 - m0) + L.walls;
-    // The identity: the sorted ids (a copy, so the walk order stays) hashed with the walls.
-    sorted.assign(out.member_id.begin() + static_cast<std::ptrdiff_t>(m0), out.member_id.end());
-    std::sort(sorted.begin(), sorted.end());
+    // The identity: a sum of the members' hashes does not depend on the walk's start or
+    // direction (a set hash), plus the walls.
     L.key = identity_hash(static_cast<std::uint64_t>(L.walls) + 0x51ed2701ull);
-    for (std::int64_t id : sorted)
-      L.key = identity_hash(L.key ^ static_cast<std::uint64_t>(id));
+    for (std::size_t q = m0; q < m1; ++q)
+      L.key += identity_hash(static_cast<std::uint64_t>(out.member_id[q]));
     out.member_first.push_back(static_cast<std::uint32_t>(m1));
     const auto v0 = static_cast<std::size_t>(walk[0]);
-    const double x0 = node_x[v0], y0 = node_y[v0];
+    const double x0 = node[v0].x, y0 = node[v0].y;
     for (std::size_t q = base; q < nv; ++q) {
-      const auto v = static_cast<std::size_t>(out.vgrain[q]);
+      const Node& nd = node[static_cast<std::size_t>(out.vgrain[q])];
       out.vx[q] += x0;
       out.vy[q] += y0;
-      out.vgrain[q] = node_index[v];
-      out.vwall[q] = node_wall[v];
-      out.vwall2[q] = node_wall2[v];
-      out.vanchor[q] = node_anchor[v];
+      out.vgrain[q] = nd.index;
+      out.vwall[q] = nd.wall;
+      out.vwall2[q] = nd.wall2;
+      out.vanchor[q] = nd.anchor;
     }
     out.vertex_first.push_back(static_cast<std::uint32_t>(nv));
     out.enclosed_area += L.area;

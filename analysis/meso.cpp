@@ -69,22 +69,6 @@ std::vector<std::size_t> index_of_id(const dem::Grains& g) {
   return out;
 }
 
-// Total elastic contact force on each grain index, N.
-void contact_force_sums(const dem::ContactList& c, std::size_t n, std::vector<double>& fx,
-                        std::vector<double>& fy) {
-  fx.assign(n, 0.0);
-  fy.assign(n, 0.0);
-  for (std::size_t k = 0; k < c.size(); ++k) {
-    const double Fx = c.force_x(k), Fy = c.force_y(k);
-    fx[c.i[k]] -= Fx;
-    fy[c.i[k]] -= Fy;
-    if (c.j[k] >= 0) {
-      fx[static_cast<std::size_t>(c.j[k])] += Fx;
-      fy[static_cast<std::size_t>(c.j[k])] += Fy;
-    }
-  }
-}
-
 // Walls forming a box: indices of the low and high wall along each axis, or -1.
 struct Box {
   int lo[2] = {-1, -1}, hi[2] = {-1, -1};
@@ -100,9 +84,10 @@ Box find_box(const dem::Simulation& sim) {
 }
 
 // Macro stress of a state: wall stresses for a box, Love-Weber over the cell for a fully
-// periodic cell, else none (the caller falls back on the loops, 3.38). Compression positive.
-bool macro_stress(const dem::Simulation& sim, const dem::ContactList& c,
-                  const std::vector<Tensor2>& moments, Tensor2& s, Eigen::Vector2d& box) {
+// periodic cell (moment_sum: sum of sym(sigma_p V_p)), else none (the caller falls back on
+// the loops, 3.38). Compression positive.
+bool macro_stress(const dem::Simulation& sim, const dem::ContactList& c, const Tensor2& moment_sum,
+                  Tensor2& s, Eigen::Vector2d& box) {
   const Box b = find_box(sim);
   box.setZero();
   if (b.complete()) {
@@ -119,10 +104,7 @@ bool macro_stress(const dem::Simulation& sim, const dem::ContactList& c,
     return true;
   }
   if (sim.cell.periodic_x && sim.cell.periodic_y) {
-    s.setZero();
-    for (const Tensor2& m : moments)
-      s += m;
-    s = sym(s) / (sim.cell.area() * sim.thickness);
+    s = moment_sum / (sim.cell.area() * sim.thickness);
     return true;
   }
   return false;
@@ -159,31 +141,49 @@ struct ContactRecord {
   double slip;          // slip dissipation (3.17), J
   std::uint32_t i;      // first grain
 };
-std::vector<ContactRecord> contact_records(const dem::ContactList& c) {
-  std::vector<ContactRecord> out(c.size());
-  for (std::size_t k = 0; k < c.size(); ++k) {
-    const double Fx = c.force_x(k), Fy = c.force_y(k), l = c.ai[k] + c.aj[k];
-    out[k] = {Fx,
-              Fy,
-              l * Fx * c.nx[k],
-              0.5 * l * (Fx * c.ny[k] + Fy * c.nx[k]),
-              l * Fy * c.ny[k],
-              0.5 * c.fn[k] * c.fn[k] / c.kn[k] + 0.5 * c.ft[k] * c.ft[k] / c.kt[k],
-              c.slip[k],
-              c.i[k]};
-  }
-  return out;
-}
 
-// What the per-loop passes read of a grain: radius, kinetic energy (3.9), sym(sigma_p V_p).
+// What the per-loop passes read of a grain: radius, kinetic energy (3.9), sym(sigma_p V_p)
+// (the moments of grain_stress_moments), total elastic contact force.
 struct GrainRecord {
-  double r, ek, mxx, mxy, myy;
+  double r, ek, mxx, mxy, myy, fx, fy;
 };
-std::vector<GrainRecord> grain_records(const dem::Grains& g, const std::vector<double>& ek,
-                                       const std::vector<Tensor2>& M) {
-  std::vector<GrainRecord> out(g.size());
+
+// Both kinds of records in one pass over the contacts.
+struct Records {
+  std::vector<ContactRecord> contacts;
+  std::vector<GrainRecord> grains;
+  Tensor2 moment_sum = Tensor2::Zero(); // sum of sym(sigma_p V_p) over the grains, N m
+};
+Records make_records(const dem::Grains& g, const dem::ContactList& c,
+                     const std::vector<double>& ek) {
+  Records out;
+  out.grains.resize(g.size());
   for (std::size_t i = 0; i < g.size(); ++i)
-    out[i] = {g.r[i], ek[i], M[i](0, 0), 0.5 * (M[i](0, 1) + M[i](1, 0)), M[i](1, 1)};
+    out.grains[i] = {g.r[i], ek[i], 0, 0, 0, 0, 0};
+  out.contacts.resize(c.size());
+  double sxx = 0, sxy = 0, syy = 0;
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    const double Fx = c.force_x(k), Fy = c.force_y(k), nx = c.nx[k], ny = c.ny[k];
+    const double l = c.ai[k] + c.aj[k];
+    const double txx = Fx * nx, txy = 0.5 * (Fx * ny + Fy * nx), tyy = Fy * ny; // sym(F (x) n)
+    out.contacts[k] = {Fx,      Fy,      l * txx,
+                       l * txy, l * tyy, 0.5 * c.fn[k] * c.fn[k] / c.kn[k] +
+                                             0.5 * c.ft[k] * c.ft[k] / c.kt[k],
+                       c.slip[k], c.i[k]};
+    // -(force on i) (x) (x_c - x_i) = F (x) a_i n, and F (x) a_j n for j: compression positive.
+    GrainRecord& gi = out.grains[c.i[k]];
+    gi.mxx += c.ai[k] * txx, gi.mxy += c.ai[k] * txy, gi.myy += c.ai[k] * tyy;
+    gi.fx -= Fx, gi.fy -= Fy;
+    double a = c.ai[k];
+    if (c.j[k] >= 0) {
+      GrainRecord& gj = out.grains[static_cast<std::size_t>(c.j[k])];
+      gj.mxx += c.aj[k] * txx, gj.mxy += c.aj[k] * txy, gj.myy += c.aj[k] * tyy;
+      gj.fx += Fx, gj.fy += Fy;
+      a += c.aj[k];
+    }
+    sxx += a * txx, sxy += a * txy, syy += a * tyy;
+  }
+  out.moment_sum << sxx, sxy, sxy, syy;
   return out;
 }
 
@@ -283,12 +283,12 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, doub
   s.index_id = g.id;
   const auto of_id = index_of_id(g);
   const std::vector<double> ek = grain_kinetic_energies(g);
-  std::vector<double> fx, fy;
-  contact_force_sums(c, n, fx, fy);
+  const Records rec = make_records(g, c, ek);
+  const std::vector<ContactRecord>& cr = rec.contacts;
+  const std::vector<GrainRecord>& gr = rec.grains;
   s.grains.resize(n);
   for (std::size_t i = 0; i < n; ++i)
-    s.grains[i] = {g.x[i], g.y[i], ek[i], fx[i], fy[i]};
-  const std::vector<Tensor2> M = grain_stress_moments(sim, c);
+    s.grains[i] = {g.x[i], g.y[i], ek[i], gr[i].fx, gr[i].fy};
 
   const LoopSet& L = s.loops;
   LoopMeasures& m = s.m;
@@ -305,8 +305,11 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, doub
   m.share.assign(nv, 0.0);
   m.f_internal.assign(nv, Eigen::Vector2d::Zero());
   const double t = sim.thickness;
-  const std::vector<ContactRecord> cr = contact_records(c);
-  const std::vector<GrainRecord> gr = grain_records(g, ek, M);
+  std::vector<double> interior(nv); // every vertex's angle first: independent, pipelined
+  for (std::size_t l = 0; l < nl; ++l) {
+    const std::size_t v0 = L.vertex_first[l];
+    interior_angles(L.vx.data() + v0, L.vy.data() + v0, L.vertices(l), interior.data() + v0);
+  }
   for (std::size_t l = 0; l < nl; ++l) {
     const std::size_t v0 = L.vertex_first[l], v1 = L.vertex_first[l + 1], nk = v1 - v0;
     const double* px = L.vx.data() + v0;
@@ -342,7 +345,7 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, doub
       if (repeat) continue;
       const GrainRecord& G = gr[static_cast<std::size_t>(gi)];
       const double disc = kPi * G.r * G.r;
-      const double inside = disc_polygon_area_at_vertex(k, G.r, px, py, nk);
+      const double inside = disc_polygon_area_at_vertex(k, G.r, px, py, nk, interior[v0 + k]);
       const double share = inside / disc;
       m.share[v0 + k] = share;
       solid += inside;
@@ -447,7 +450,7 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, doub
     m.ek_part_eff[l] += m.ek_part_real[l];                        // (3.13)
   }
 
-  if (!macro_stress(sim, c, M, s.macro_stress, s.box)) {
+  if (!macro_stress(sim, c, rec.moment_sum, s.macro_stress, s.box)) {
     Tensor2 sum = Tensor2::Zero(); // (3.38): the loops' partition of the stress
     double area = 0;
     for (std::size_t l = 0; l < nl; ++l)
@@ -472,15 +475,13 @@ MesoIncrement meso_increment(const MesoState& a, const dem::Simulation& b,
     v->assign(nl, Tensor2::Zero());
   for (auto* v : {&r.w2_grain, &r.w2_weber, &r.w2_bagi, &r.residue_weber, &r.residue_bagi})
     v->assign(nl, 0.0);
-  const std::vector<Tensor2> M = grain_stress_moments(b, cb);
-  std::vector<double> fx, fy;
-  contact_force_sums(cb, n, fx, fy);
   const std::vector<double> ek = grain_kinetic_energies(g);
+  const Records rec = make_records(g, cb, ek);
+  const std::vector<ContactRecord>& cr = rec.contacts;
+  const std::vector<GrainRecord>& gr = rec.grains;
   const ContactIndex idx(cb, n);
   const double t = b.thickness;
 
-  const std::vector<ContactRecord> cr = contact_records(cb);
-  const std::vector<GrainRecord> gr = grain_records(g, ek, M);
   const LoopMotion motion(a, b);
   std::vector<Eigen::Vector2d> du;     // displacement of each vertex of the loop
   std::vector<Eigen::Vector2d> f_in_b; // force of the loop's sides on each vertex's grain at b
@@ -526,7 +527,7 @@ MesoIncrement meso_increment(const MesoState& a, const dem::Simulation& b,
       dek += G.ek - Ga.ek;
       // External force on the member = total - internal sides, at a and at b.
       const Eigen::Vector2d fa = Eigen::Vector2d(Ga.fx, Ga.fy) - m.f_internal[v0 + k];
-      const Eigen::Vector2d fb = Eigen::Vector2d(fx[i], fy[i]) - f_in_b[k];
+      const Eigen::Vector2d fb = Eigen::Vector2d(G.fx, G.fy) - f_in_b[k];
       w2_ext += (fb - fa).dot(du[k]);
     }
     r.dsig_grain[l] = sym_tensor(grain, 1.0 / (A * t)) - m.sigma_grain[l];
@@ -544,7 +545,7 @@ MesoIncrement meso_increment(const MesoState& a, const dem::Simulation& b,
 
   Tensor2 sb;
   Eigen::Vector2d box;
-  if (macro_stress(b, cb, M, sb, box)) {
+  if (macro_stress(b, cb, rec.moment_sum, sb, box)) {
     r.macro_dsig = sb - a.macro_stress;
     if (box.x() > 0 && a.box.x() > 0) {
       r.macro_deps.setZero();
