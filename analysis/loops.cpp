@@ -8,18 +8,19 @@ namespace mesogran::analysis {
 
 namespace {
 
+// Half-edges in twin pairs (h, h ^ 1), one record each: what the face walk reads of a step.
+struct HalfEdge {
+  std::int32_t next;    // half-edge after this one around its face; -1 once walked
+  std::int32_t from;    // node it leaves
+  std::int32_t contact; // ContactList index, -1 for a wall segment
+  std::int32_t to;      // node it enters
+  double dx, dy;        // vector from `from` to `to` (periodic image included), m
+};
 struct HalfEdges {
-  std::vector<std::int32_t> from, to, twin;
-  std::vector<std::int32_t> contact; // ContactList index, -1 for a wall segment
-  std::vector<double> dx, dy;        // vector from `from` to `to` (periodic image included), m
+  std::vector<HalfEdge> e;
   void add(std::int32_t u, std::int32_t v, double x, double y, std::int32_t k) {
-    const auto h = static_cast<std::int32_t>(from.size());
-    from.push_back(u), from.push_back(v);
-    to.push_back(v), to.push_back(u);
-    twin.push_back(h + 1), twin.push_back(h);
-    contact.push_back(k), contact.push_back(k);
-    dx.push_back(x), dx.push_back(-x);
-    dy.push_back(y), dy.push_back(-y);
+    e.push_back({-1, u, k, v, x, y});
+    e.push_back({-1, v, k, u, -x, -y});
   }
 };
 
@@ -109,10 +110,7 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
       node.push_back({g.x[i], g.y[i], g.id[i], static_cast<std::int32_t>(i), -1, -1, -1});
     }
   HalfEdges he;
-  for (auto* v : {&he.from, &he.to, &he.twin, &he.contact})
-    v->reserve(4 * c.size());
-  he.dx.reserve(4 * c.size());
-  he.dy.reserve(4 * c.size());
+  he.e.reserve(4 * c.size());
   for (std::size_t k = 0; k < c.size(); ++k) // grain-grain edges
     if (c.fn[k] > 0 && c.j[k] >= 0 && kept[c.i[k]] && kept[static_cast<std::size_t>(c.j[k])]) {
       const double l = c.ai[k] + c.aj[k];
@@ -215,20 +213,20 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
 
   // 3. Wall chain ends that lead nowhere (a wall touched on one side only) are pruned like
   // rattlers, so that the open side of the packing stays the outer face.
-  const std::size_t nn = node.size(), nh = he.from.size();
+  const std::size_t nn = node.size(), nh = he.e.size();
   std::vector<int> deg(nn, 0);
   for (std::size_t h = 0; h < nh; ++h)
-    ++deg[static_cast<std::size_t>(he.from[h])];
+    ++deg[static_cast<std::size_t>(he.e[h].from)];
   std::vector<char> alive_edge(nh, 1), alive_node(nn, 1);
   // Half-edges by their first node, CSR: out[first[v] .. first[v + 1]).
   std::vector<std::int32_t> first(nn + 1, 0), out_edges(nh);
   for (std::size_t h = 0; h < nh; ++h)
-    ++first[static_cast<std::size_t>(he.from[h]) + 1];
+    ++first[static_cast<std::size_t>(he.e[h].from) + 1];
   std::partial_sum(first.begin(), first.end(), first.begin());
   {
     std::vector<std::int32_t> fill(first.begin(), first.end() - 1);
     for (std::size_t h = 0; h < nh; ++h)
-      out_edges[static_cast<std::size_t>(fill[static_cast<std::size_t>(he.from[h])]++)] =
+      out_edges[static_cast<std::size_t>(fill[static_cast<std::size_t>(he.e[h].from)]++)] =
           static_cast<std::int32_t>(h);
   }
   std::vector<std::int32_t> todo;
@@ -244,8 +242,8 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
       const std::int32_t h = out_edges[static_cast<std::size_t>(q)];
       if (!alive_edge[static_cast<std::size_t>(h)]) continue;
       alive_edge[static_cast<std::size_t>(h)] = 0;
-      alive_edge[static_cast<std::size_t>(he.twin[static_cast<std::size_t>(h)])] = 0;
-      const auto u = static_cast<std::size_t>(he.to[static_cast<std::size_t>(h)]);
+      alive_edge[static_cast<std::size_t>(h ^ 1)] = 0;
+      const auto u = static_cast<std::size_t>(he.e[static_cast<std::size_t>(h)].to);
       if (alive_node[u] && --deg[u] == 1) todo.push_back(static_cast<std::int32_t>(u));
     }
   }
@@ -254,7 +252,7 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
   // A pseudo-angle increasing with atan2(dy, dx) over (-pi, pi]: sorting needs only the order.
   std::vector<double> angle(nh);
   for (std::size_t h = 0; h < nh; ++h) {
-    const double x = he.dx[h], y = he.dy[h], q = y / (std::fabs(x) + std::fabs(y));
+    const double x = he.e[h].dx, y = he.e[h].dy, q = y / (std::fabs(x) + std::fabs(y));
     angle[h] = x >= 0 ? q : (y >= 0 ? 2.0 - q : -2.0 - q);
   }
   // The live half-edges of each node, in place in out_edges, sorted counterclockwise; ring
@@ -277,7 +275,7 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
   }
   UnionFind uf(nn);
   for (std::size_t h = 0; h < nh; h += 2) // half-edges come in twin pairs (h, h + 1)
-    if (alive_edge[h]) uf.unite(he.from[h], he.to[h]);
+    if (alive_edge[h]) uf.unite(he.e[h].from, he.e[h].to);
   for (std::size_t v = 0; v < nn; ++v)
     if (alive_node[v]) {
       ++out.nodes;
@@ -290,23 +288,12 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
   // 5. Faces: from (u -> v) go on to the neighbour of v just clockwise of u, the smallest
   // left turn (Fig. 2.8a). Counterclockwise faces of positive area that close in the plane
   // are loops; the outer face runs clockwise, faces around a periodic axis do not close.
-  // The walk follows next[h] through memory it reads once: one record per half-edge.
-  struct Step {
-    std::int32_t next = -1; // half-edge after this one around its face; -1 once walked
-    std::int32_t from = 0, contact = -1;
-    double dx = 0, dy = 0;
-  };
-  std::vector<Step> step(nh);
+  // The walk follows next through memory it reads once: one record per half-edge.
+  std::vector<HalfEdge>& step = he.e;
   for (std::size_t v = 0; v < nn; ++v) {
     const std::int32_t* around = out_edges.data() + first[v];
     for (std::int32_t k = 0; k < live[v]; ++k) // in along around[k]'s twin, out along around[k-1]
       step[static_cast<std::size_t>(around[k] ^ 1)].next = around[k == 0 ? live[v] - 1 : k - 1];
-  }
-  for (std::size_t h = 0; h < nh; ++h) {
-    step[h].from = he.from[h];
-    step[h].contact = he.contact[h];
-    step[h].dx = he.dx[h];
-    step[h].dy = he.dy[h];
   }
   // Every live half-edge is one vertex of one face: nh bounds the output, which is written
   // through a cursor and trimmed at the end (no reallocation in the walk).
@@ -327,7 +314,7 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
     double px = 0, py = 0, area2 = 0;
     auto h = h0;
     do { // faces are cycles: the walk ends back at h0, already marked
-      Step& e = step[h];
+      HalfEdge& e = step[h];
       out.vgrain[nv] = e.from;
       out.vedge[nv] = e.contact;
       out.vx[nv] = px;
