@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numeric>
 
+#include "dem/error.hpp"
+
 namespace mesogran::analysis {
 
 namespace {
@@ -17,10 +19,12 @@ struct HalfEdge {
   double dx, dy;        // vector from `from` to `to` (periodic image included), m
 };
 struct HalfEdges {
-  std::vector<HalfEdge> e;
+  std::vector<HalfEdge> e; // sized once to a bound, filled through a cursor, trimmed
+  std::size_t n = 0;
   void add(std::int32_t u, std::int32_t v, double x, double y, std::int32_t k) {
-    e.push_back({-1, u, k, v, x, y});
-    e.push_back({-1, v, k, u, -x, -y});
+    MESOGRAN_ASSERT(n + 2 <= e.size());
+    e[n++] = {-1, u, k, v, x, y};
+    e[n++] = {-1, v, k, u, -x, -y};
   }
 };
 
@@ -110,7 +114,9 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
       node.push_back({g.x[i], g.y[i], g.id[i], static_cast<std::int32_t>(i), -1, -1, -1});
     }
   HalfEdges he;
-  he.e.reserve(4 * c.size());
+  // Bound: two per grain-grain contact, two per wall contact and two per wall-chain segment
+  // (at most one per wall contact, plus the corners and periodic closures).
+  he.e.resize(4 * c.size() + 4 * nw + 8);
   for (std::size_t k = 0; k < c.size(); ++k) // grain-grain edges
     if (c.fn[k] > 0 && c.j[k] >= 0 && kept[c.i[k]] && kept[static_cast<std::size_t>(c.j[k])]) {
       const double l = c.ai[k] + c.aj[k];
@@ -213,6 +219,7 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
 
   // 3. Wall chain ends that lead nowhere (a wall touched on one side only) are pruned like
   // rattlers, so that the open side of the packing stays the outer face.
+  he.e.resize(he.n);
   const std::size_t nn = node.size(), nh = he.e.size();
   std::vector<int> deg(nn, 0);
   for (std::size_t h = 0; h < nh; ++h)

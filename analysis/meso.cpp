@@ -25,11 +25,15 @@ Tensor2 sym_tensor(const double* v, double scale) {
   return out;
 }
 
-// Contacts of each grain index in CSR form, for lookups by pair.
+// Contacts of each grain index in CSR form, for lookups by pair: partner and contact side by
+// side, so that a lookup reads one short run of memory.
 struct ContactIndex {
+  struct Entry {
+    std::int32_t other;    // partner grain index, or -1 - wall
+    std::uint32_t contact; // ContactList index
+  };
   std::vector<std::uint32_t> first;
-  std::vector<std::uint32_t> contact;
-  std::vector<std::int32_t> other; // partner grain index, or -1 - wall
+  std::vector<Entry> entry;
   ContactIndex(const dem::ContactList& c, std::size_t n) : first(n + 1, 0) {
     for (std::size_t k = 0; k < c.size(); ++k) {
       ++first[c.i[k] + 1];
@@ -37,24 +41,19 @@ struct ContactIndex {
     }
     for (std::size_t i = 0; i < n; ++i)
       first[i + 1] += first[i];
-    contact.resize(first[n]);
-    other.resize(first[n]);
+    entry.resize(first[n]);
     std::vector<std::uint32_t> fill(first.begin(), first.end() - 1);
     for (std::size_t k = 0; k < c.size(); ++k) {
-      const std::uint32_t q = fill[c.i[k]]++;
-      contact[q] = static_cast<std::uint32_t>(k);
-      other[q] = c.j[k];
-      if (c.j[k] >= 0) {
-        const std::uint32_t p = fill[static_cast<std::size_t>(c.j[k])]++;
-        contact[p] = static_cast<std::uint32_t>(k);
-        other[p] = static_cast<std::int32_t>(c.i[k]);
-      }
+      entry[fill[c.i[k]]++] = {c.j[k], static_cast<std::uint32_t>(k)};
+      if (c.j[k] >= 0)
+        entry[fill[static_cast<std::size_t>(c.j[k])]++] = {static_cast<std::int32_t>(c.i[k]),
+                                                           static_cast<std::uint32_t>(k)};
     }
   }
   // Contact between grain index a and partner b (grain index or -1 - wall), or -1.
   long find(std::size_t a, std::int32_t b) const {
     for (std::uint32_t q = first[a]; q < first[a + 1]; ++q)
-      if (other[q] == b) return contact[q];
+      if (entry[q].other == b) return entry[q].contact;
     return -1;
   }
 };
@@ -166,10 +165,10 @@ Records make_records(const dem::Grains& g, const dem::ContactList& c,
     const double Fx = c.force_x(k), Fy = c.force_y(k), nx = c.nx[k], ny = c.ny[k];
     const double l = c.ai[k] + c.aj[k];
     const double txx = Fx * nx, txy = 0.5 * (Fx * ny + Fy * nx), tyy = Fy * ny; // sym(F (x) n)
-    out.contacts[k] = {Fx,      Fy,      l * txx,
-                       l * txy, l * tyy, 0.5 * c.fn[k] * c.fn[k] / c.kn[k] +
-                                             0.5 * c.ft[k] * c.ft[k] / c.kt[k],
-                       c.slip[k], c.i[k]};
+    out.contacts[k] = {
+        Fx,        Fy,      l * txx,
+        l * txy,   l * tyy, 0.5 * c.fn[k] * c.fn[k] / c.kn[k] + 0.5 * c.ft[k] * c.ft[k] / c.kt[k],
+        c.slip[k], c.i[k]};
     // -(force on i) (x) (x_c - x_i) = F (x) a_i n, and F (x) a_j n for j: compression positive.
     GrainRecord& gi = out.grains[c.i[k]];
     gi.mxx += c.ai[k] * txx, gi.mxy += c.ai[k] * txy, gi.myy += c.ai[k] * tyy;
