@@ -91,6 +91,7 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
     kept[i] = 0;
     ++out.rattlers;
     out.rattler_ids.push_back(g.id[i]);
+    out.rattler_index.push_back(static_cast<std::int32_t>(i));
     for (std::uint32_t q = nbr_first[i]; q < nbr_first[i + 1]; ++q)
       if (const std::uint32_t j = nbr[q]; kept[j] && --degree[j] == 1) stack.push_back(j);
   }
@@ -244,7 +245,11 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
     todo.pop_back();
     if (!alive_node[v]) continue;
     alive_node[v] = 0;
-    if (node[v].id >= 0) ++out.rattlers, out.rattler_ids.push_back(node[v].id);
+    if (node[v].id >= 0) {
+      ++out.rattlers;
+      out.rattler_ids.push_back(node[v].id);
+      out.rattler_index.push_back(node[v].index);
+    }
     for (std::int32_t q = first[v]; q < first[v + 1]; ++q) {
       const std::int32_t h = out_edges[static_cast<std::size_t>(q)];
       if (!alive_edge[static_cast<std::size_t>(h)]) continue;
@@ -268,17 +273,22 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
   std::vector<std::pair<double, std::int32_t>> ring; // (angle, half-edge) of one node
   for (std::size_t v = 0; v < nn; ++v) {
     if (!alive_node[v]) continue;
-    ring.clear();
+    ring.resize(static_cast<std::size_t>(first[v + 1] - first[v]));
+    std::size_t m = 0;
     for (std::int32_t q = first[v]; q < first[v + 1]; ++q)
       if (const std::int32_t h = out_edges[static_cast<std::size_t>(q)];
           alive_edge[static_cast<std::size_t>(h)])
-        ring.emplace_back(angle[static_cast<std::size_t>(h)], h);
-    for (std::size_t a = 1; a < ring.size(); ++a) // a handful of edges: insertion sort
-      for (std::size_t b = a; b > 0 && ring[b].first < ring[b - 1].first; --b)
-        std::swap(ring[b], ring[b - 1]);
-    for (std::size_t k = 0; k < ring.size(); ++k)
+        ring[m++] = {angle[static_cast<std::size_t>(h)], h};
+    for (std::size_t a = 1; a < m; ++a) { // a handful of edges: insertion sort
+      const auto x = ring[a];
+      std::size_t b = a;
+      for (; b > 0 && x.first < ring[b - 1].first; --b)
+        ring[b] = ring[b - 1];
+      ring[b] = x;
+    }
+    for (std::size_t k = 0; k < m; ++k)
       out_edges[static_cast<std::size_t>(first[v]) + k] = ring[k].second;
-    live[v] = static_cast<std::int32_t>(ring.size());
+    live[v] = static_cast<std::int32_t>(m);
   }
   UnionFind uf(nn);
   for (std::size_t h = 0; h < nh; h += 2) // half-edges come in twin pairs (h, h + 1)

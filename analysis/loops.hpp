@@ -28,9 +28,10 @@ struct LoopSet {
   long edges = 0;      // contacts between kept grains, grain-wall contacts, wall segments
   long components = 0; // connected components of the pruned graph
   long rattlers = 0;   // grains pruned (fewer than two contacts, iteratively)
-  std::vector<std::int64_t> rattler_ids; // their ids
-  long count[4] = {0, 0, 0, 0};          // L3, L4, L5, L6+
-  double enclosed_area = 0;              // sum of the loop areas, m^2
+  std::vector<std::int64_t> rattler_ids;   // their ids
+  std::vector<std::int32_t> rattler_index; // their grain indices in the analysed state
+  long count[4] = {0, 0, 0, 0};            // L3, L4, L5, L6+
+  double enclosed_area = 0;                // sum of the loop areas, m^2
 
   // Polygons, flat (loop l: vertices vertex_first[l] .. vertex_first[l + 1]), counterclockwise.
   // Positions are unwrapped along the loop: the first vertex lies in the cell, the others

@@ -147,14 +147,15 @@ struct GrainRecord {
   double r, ek, mxx, mxy, myy, fx, fy;
 };
 
-// Both kinds of records in one pass over the contacts.
+// Both kinds of records in one pass over the contacts (energies: also the elastic energy of
+// each contact, which only a state's measures need).
 struct Records {
   std::vector<ContactRecord> contacts;
   std::vector<GrainRecord> grains;
   Tensor2 moment_sum = Tensor2::Zero(); // sum of sym(sigma_p V_p) over the grains, N m
 };
-Records make_records(const dem::Grains& g, const dem::ContactList& c,
-                     const std::vector<double>& ek) {
+Records make_records(const dem::Grains& g, const dem::ContactList& c, const std::vector<double>& ek,
+                     bool energies) {
   Records out;
   out.grains.resize(g.size());
   for (std::size_t i = 0; i < g.size(); ++i)
@@ -165,10 +166,9 @@ Records make_records(const dem::Grains& g, const dem::ContactList& c,
     const double Fx = c.force_x(k), Fy = c.force_y(k), nx = c.nx[k], ny = c.ny[k];
     const double l = c.ai[k] + c.aj[k];
     const double txx = Fx * nx, txy = 0.5 * (Fx * ny + Fy * nx), tyy = Fy * ny; // sym(F (x) n)
-    out.contacts[k] = {
-        Fx,        Fy,      l * txx,
-        l * txy,   l * tyy, 0.5 * c.fn[k] * c.fn[k] / c.kn[k] + 0.5 * c.ft[k] * c.ft[k] / c.kt[k],
-        c.slip[k], c.i[k]};
+    const double ee =
+        energies ? 0.5 * c.fn[k] * c.fn[k] / c.kn[k] + 0.5 * c.ft[k] * c.ft[k] / c.kt[k] : 0.0;
+    out.contacts[k] = {Fx, Fy, l * txx, l * txy, l * tyy, ee, c.slip[k], c.i[k]};
     // -(force on i) (x) (x_c - x_i) = F (x) a_i n, and F (x) a_j n for j: compression positive.
     GrainRecord& gi = out.grains[c.i[k]];
     gi.mxx += c.ai[k] * txx, gi.mxy += c.ai[k] * txy, gi.myy += c.ai[k] * tyy;
@@ -280,9 +280,8 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, doub
   for (const dem::Wall& w : sim.walls)
     s.wall_position.push_back(w.position);
   s.index_id = g.id;
-  const auto of_id = index_of_id(g);
   const std::vector<double> ek = grain_kinetic_energies(g);
-  const Records rec = make_records(g, c, ek);
+  const Records rec = make_records(g, c, ek, true);
   const std::vector<ContactRecord>& cr = rec.contacts;
   const std::vector<GrainRecord>& gr = rec.grains;
   s.grains.resize(n);
@@ -380,7 +379,7 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, doub
     std::vector<Centre> pts;
     const bool px_ = sim.cell.periodic_x, py_ = sim.cell.periodic_y;
     for (std::size_t q = 0; q < L.rattler_ids.size(); ++q) {
-      const std::size_t i = of_id[static_cast<std::size_t>(L.rattler_ids[q])];
+      const auto i = static_cast<std::size_t>(L.rattler_index[q]);
       for (int ix = px_ ? -1 : 0; ix <= (px_ ? 1 : 0); ++ix)
         for (int iy = py_ ? -1 : 0; iy <= (py_ ? 1 : 0); ++iy) {
           const Eigen::Vector2d p =
@@ -432,7 +431,7 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, doub
             if (pt.x < a0 || pt.x > a1 || pt.y < b0 || pt.y > b1) continue;
             if (!point_in_polygon(pt.x, pt.y, L.vx.data() + v0, L.vy.data() + v0, nk)) continue;
             placed[pt.rattler] = 1;
-            const std::size_t i = of_id[static_cast<std::size_t>(L.rattler_ids[pt.rattler])];
+            const auto i = static_cast<std::size_t>(L.rattler_index[pt.rattler]);
             m.rattlers[l] += 1;
             m.rattler_area[l] += kPi * g.r[i] * g.r[i]; // A_r of (3.8)
             m.ek_struct_eff[l] += ek[i];
@@ -475,7 +474,7 @@ MesoIncrement meso_increment(const MesoState& a, const dem::Simulation& b,
   for (auto* v : {&r.w2_grain, &r.w2_weber, &r.w2_bagi, &r.residue_weber, &r.residue_bagi})
     v->assign(nl, 0.0);
   const std::vector<double> ek = grain_kinetic_energies(g);
-  const Records rec = make_records(g, cb, ek);
+  const Records rec = make_records(g, cb, ek, false);
   const std::vector<ContactRecord>& cr = rec.contacts;
   const std::vector<GrainRecord>& gr = rec.grains;
   const ContactIndex idx(cb, n);
