@@ -5,7 +5,8 @@
 # second-order meso-work (4.4) is positive in at least 90 % of the snapshots (a hardening,
 # stable sample); bursts were found and written; the mean deviatoric meso-strain map (4.1) of
 # the critical state is localised (shear bands: its 90th percentile over 3 x its median); the
-# loop files, the maps and the lifespan tables are there.
+# loop files, the maps and the lifespan tables are there; high-order loops renew faster than
+# triangles (loss 2.32 of L6+ above that of L3 in most snapshots, as §4.2.4 reports).
 set(dir ${WORK}/dense)
 file(STRINGS ${dir}/meso.csv lines)
 list(GET lines 0 header)
@@ -72,3 +73,24 @@ foreach(f meso_loops.xdmf meso_map.xdmf meso_lifespans.csv meso_lifespans.json
     message(FATAL_ERROR "missing ${f}")
   endif()
 endforeach()
+string(REPLACE "," ";" names "${header}")
+list(FIND names loss_L3 c3)
+list(FIND names loss_L6plus c6)
+if(c3 LESS 0 OR c6 LESS 0)
+  message(FATAL_ERROR "meso.csv lacks the loss columns")
+endif()
+set(faster 0)
+foreach(k RANGE 2 ${rows})
+  list(GET lines ${k} line)
+  string(REPLACE "," ";" v "${line}")
+  list(GET v ${c3} l3)
+  list(GET v ${c6} l6)
+  if(l6 GREATER l3)
+    math(EXPR faster "${faster} + 1")
+  endif()
+endforeach()
+math(EXPR share "${faster} * 100 / (${rows} - 1)")
+message(STATUS "loss of L6+ above that of L3 in ${faster} of ${rows} snapshots")
+if(share LESS 60)
+  message(FATAL_ERROR "L6+ lost faster than L3 in only ${share} % of the snapshots")
+endif()

@@ -131,7 +131,17 @@ const std::vector<std::string> kMesoColumns = {"step",
                                                "L4_per_grain",
                                                "L5_per_grain",
                                                "L6plus_per_grain",
-                                               "rattlers_per_grain"};
+                                               "rattlers_per_grain",
+                                               "loss_L3",
+                                               "gain_L3",
+                                               "loss_L4",
+                                               "gain_L4",
+                                               "loss_L5",
+                                               "gain_L5",
+                                               "loss_L6plus",
+                                               "gain_L6plus",
+                                               "loss_rattlers",
+                                               "gain_rattlers"};
 
 analysis::Domain box_domain(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, double m) {
   analysis::Domain d;
@@ -372,40 +382,50 @@ void MesoRecorder::complete(const dem::Simulation& sim) {
     ee_part += m.ee_part[l];
   }
   const double nl = std::max<double>(1.0, static_cast<double>(m.size()));
-  csv_->row({static_cast<double>(a.step),
-             a.time,
-             a.loading,
-             static_cast<double>(L.nodes),
-             static_cast<double>(L.edges),
-             static_cast<double>(L.components),
-             static_cast<double>(L.loops.size()),
-             static_cast<double>(L.count[0]),
-             static_cast<double>(L.count[1]),
-             static_cast<double>(L.count[2]),
-             static_cast<double>(L.count[3]),
-             static_cast<double>(L.rattlers),
-             analysis::weighted_porosity(m, all, false),
-             analysis::weighted_porosity(m, all, true),
-             inc.w2_macro,
-             analysis::weighted_mean(inc.w2_grain, m.area, m, all),
-             analysis::weighted_mean(inc.w2_weber, m.v_struct, m, all),
-             analysis::weighted_mean(inc.w2_bagi, m.v_struct, m, all),
-             res_w / nl,
-             res_b / nl,
-             rec_extra_[4],
-             ek_part,
-             ee_part,
-             a.slip_in_loops,
-             a.slip_released + a.slip_total - a.slip_in_loops,
-             rec_extra_[0],
-             rec_extra_[1],
-             rec_extra_[2],
-             rec_extra_[3],
-             static_cast<double>(L.count[0]) / grains_,
-             static_cast<double>(L.count[1]) / grains_,
-             static_cast<double>(L.count[2]) / grains_,
-             static_cast<double>(L.count[3]) / grains_,
-             static_cast<double>(L.rattlers) / grains_});
+  // Loss and gain (2.32, 2.33) of each kind since the previous analysed snapshot, over its
+  // counts (the first snapshot has none: 0).
+  analysis::MesoSet now = analysis::meso_set(L);
+  analysis::RelativeEvolution evo;
+  if (!prev_set_.keys[0].empty() || !prev_set_.keys[analysis::kRattler].empty())
+    evo = analysis::relative_evolution(prev_set_, now, prev_set_);
+  prev_set_ = std::move(now);
+  std::vector<double> row = {static_cast<double>(a.step),
+                             a.time,
+                             a.loading,
+                             static_cast<double>(L.nodes),
+                             static_cast<double>(L.edges),
+                             static_cast<double>(L.components),
+                             static_cast<double>(L.loops.size()),
+                             static_cast<double>(L.count[0]),
+                             static_cast<double>(L.count[1]),
+                             static_cast<double>(L.count[2]),
+                             static_cast<double>(L.count[3]),
+                             static_cast<double>(L.rattlers),
+                             analysis::weighted_porosity(m, all, false),
+                             analysis::weighted_porosity(m, all, true),
+                             inc.w2_macro,
+                             analysis::weighted_mean(inc.w2_grain, m.area, m, all),
+                             analysis::weighted_mean(inc.w2_weber, m.v_struct, m, all),
+                             analysis::weighted_mean(inc.w2_bagi, m.v_struct, m, all),
+                             res_w / nl,
+                             res_b / nl,
+                             rec_extra_[4],
+                             ek_part,
+                             ee_part,
+                             a.slip_in_loops,
+                             a.slip_released + a.slip_total - a.slip_in_loops,
+                             rec_extra_[0],
+                             rec_extra_[1],
+                             rec_extra_[2],
+                             rec_extra_[3],
+                             static_cast<double>(L.count[0]) / grains_,
+                             static_cast<double>(L.count[1]) / grains_,
+                             static_cast<double>(L.count[2]) / grains_,
+                             static_cast<double>(L.count[3]) / grains_,
+                             static_cast<double>(L.rattlers) / grains_};
+  for (std::size_t k = 0; k < analysis::kMesoKinds; ++k)
+    row.insert(row.end(), {evo.loss[k], evo.gain[k]});
+  csv_->row(row);
   ++rows_;
   Record& rec = *history_records_.back();
   rec.w2_grain = inc.w2_grain;
@@ -655,6 +675,12 @@ void MesoRecorder::finish(const dem::Simulation& sim) {
        "loading",
        "porosity [-]"},
       {"meso_bursts.png", "Grains in bursts", "loading", {"burst_grains"}, "loading", "grains [-]"},
+      {"meso_loop_evolution.png",
+       "Loss and gain of loops per snapshot (2.32, 2.33)",
+       "loading",
+       {"loss_L3", "gain_L3", "loss_L6plus", "gain_L6plus", "loss_rattlers", "gain_rattlers"},
+       "loading",
+       "fraction of the previous count [-]"},
       {"meso_loops_per_grain.png",
        "Grain loops per order and rattlers, per grain",
        "loading",

@@ -86,7 +86,8 @@ private:
   double mean_diameter_ = 0;
   std::vector<double> rec_extra_ = std::vector<double>(5, 0.0); // of the pending snapshot
   bool plots_ = true;
-  std::size_t lapses_ = 3;                         // time lapses kept (largest peak energy)
+  analysis::MesoSet prev_set_; // identities of the previous analysed snapshot (2.32, 2.33)
+  std::size_t lapses_ = 3;     // time lapses kept (largest peak energy)
   std::vector<std::pair<double, long>> lapse_ids_; // (peak energy, burst id) drawn so far
   long save_states_ = 0; // every K-th snapshot's pair of states in DIR/meso_states (0: none)
   bool saving_ = false;  // the pending snapshot's state a was saved
