@@ -90,6 +90,17 @@ void BurstTracker::update(long step, double time, double loading,
     std::size_t best = SIZE_MAX, most = 0;
     for (std::size_t b = 0; b < running_.size(); ++b)
       if (const std::size_t s = shared(running_[b].last, c.grains); s > most) most = s, best = b;
+    if (best == SIZE_MAX && reach_ > 0) { // no grain in common: the nearest overlapping box
+      double nearest = INFINITY;
+      for (std::size_t b = 0; b < running_.size(); ++b) {
+        const Burst& r = running_[b];
+        if (matched[b] || (r.last_lo.array() - reach_ > c.hi.array()).any() ||
+            (r.last_hi.array() + reach_ < c.lo.array()).any())
+          continue;
+        if (const double d = (r.last_centroid - c.centroid).norm(); d < nearest)
+          nearest = d, best = b;
+      }
+    }
     if (best == SIZE_MAX || matched[best]) { // a new burst (or a split: its own burst)
       Burst nb;
       nb.id = next_id_++;
@@ -113,6 +124,7 @@ void BurstTracker::update(long step, double time, double loading,
     b.hi = b.hi.cwiseMax(c.hi);
     b.path.emplace_back(time, c.centroid.x(), c.centroid.y());
     b.last = c.grains;
+    b.last_lo = c.lo, b.last_hi = c.hi, b.last_centroid = c.centroid;
   }
   for (std::size_t b = 0; b < running_.size();) {
     if (!matched[b] && ++running_[b].missed > patience_) {

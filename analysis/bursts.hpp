@@ -37,16 +37,22 @@ struct Burst {
   Eigen::Vector2d lo = Eigen::Vector2d::Constant(1e300), hi = Eigen::Vector2d::Constant(-1e300);
   std::vector<Eigen::Vector3d> path; // (time, x, y) of the centroid at each snapshot
   std::vector<std::int64_t> last;    // grains of the latest cluster (for the matching)
-  int missed = 0;                    // snapshots without a matching cluster
+  Eigen::Vector2d last_lo = Eigen::Vector2d::Zero(), last_hi = Eigen::Vector2d::Zero(); // its box
+  Eigen::Vector2d last_centroid = Eigen::Vector2d::Zero();
+  int missed = 0; // snapshots without a matching cluster
 };
 
 // Follows clusters from snapshot to snapshot: a cluster sharing a grain with a running burst
-// continues it (the largest share wins); a burst unmatched for more than `patience`
-// snapshots ends. Finished bursts are moved to finished().
+// continues it (the largest share wins); one sharing none continues the running burst whose
+// latest box, grown by `reach` (m), overlaps its own (the nearest centroid wins), since the
+// energy passes to neighbouring grains between snapshots. A burst unmatched for more than
+// `patience` snapshots ends. Finished bursts are moved to finished().
 class BurstTracker {
 public:
-  explicit BurstTracker(int patience = 1) : patience_(patience) {}
+  explicit BurstTracker(int patience = 1, double reach = 0) : patience_(patience), reach_(reach) {}
   void update(long step, double time, double loading, const std::vector<BurstCluster>& clusters);
+  // The reach of the box matching, m (0: grains in common only).
+  void set_reach(double reach) { reach_ = reach; }
   // Ends every running burst (at the end of the run).
   void close();
   std::vector<Burst>& finished() { return finished_; }
@@ -54,6 +60,7 @@ public:
 
 private:
   int patience_;
+  double reach_;
   long next_id_ = 1;
   std::vector<Burst> running_, finished_;
 };

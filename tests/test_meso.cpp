@@ -434,3 +434,34 @@ TEST(Bursts, ClustersOfFastNeighboursAreFollowedFromOnsetToEnd) {
   EXPECT_EQ(b.max_grains, 7);
   EXPECT_EQ(b.path.size(), 3u);
 }
+
+// Between snapshots the energy passes to neighbouring grains: a cluster with other grains
+// whose box lies within the reach of a running burst's box continues it; a far one does not.
+TEST(Bursts, AClusterThatMovedToNeighbouringGrainsContinuesItsBurst) {
+  auto cluster = [](std::int64_t first_id, double x) {
+    analysis::BurstCluster c;
+    for (std::int64_t k = 0; k < 6; ++k)
+      c.grains.push_back(first_id + k);
+    c.energy = 1e-6;
+    c.centroid = Eigen::Vector2d(x, 0.0);
+    c.lo = Eigen::Vector2d(x - 0.01, -0.01);
+    c.hi = Eigen::Vector2d(x + 0.01, 0.01);
+    return c;
+  };
+  for (double reach : {0.0, 0.005}) {
+    analysis::BurstTracker tracker(1, reach);
+    tracker.update(100, 0.1, 0.001, {cluster(1, 0.0)});
+    tracker.update(200, 0.2, 0.002, {cluster(101, 0.024), cluster(201, 0.5)}); // gap 0.004; far
+    tracker.close();
+    const auto& f = tracker.finished();
+    if (reach == 0) {
+      EXPECT_EQ(f.size(), 3u); // grains only: three bursts
+    } else {
+      ASSERT_EQ(f.size(), 2u); // the moved cluster continues the first; the far one is new
+      EXPECT_EQ(f[0].onset_step, 100);
+      EXPECT_EQ(f[0].end_step, 200);
+      EXPECT_EQ(f[0].path.size(), 2u);
+      EXPECT_EQ(f[1].onset_step, 200);
+    }
+  }
+}

@@ -50,6 +50,9 @@ void declare_meso(dealii::ParameterHandler& ph, const MesoDefaults& d) {
   ph.declare_entry("Burst gap", "0.1", Double(0),
                    "Burst grains are neighbours when their gap is below this fraction of the "
                    "sum of their radii [-]");
+  ph.declare_entry("Burst reach", "1", Double(0),
+                   "A cluster with no grain in common with a running burst continues it when "
+                   "their boxes, grown by this many mean diameters, overlap (0: grains only) [-]");
   ph.declare_entry("Burst margin", "2", Double(0),
                    "Inner domain of a burst: the box of its grains grown by this many mean "
                    "diameters [-]");
@@ -220,6 +223,7 @@ MesoRecorder::MesoRecorder(const SceneParameters& prm, const std::string& dir, b
   min_grains_ = static_cast<int>(prm.get_integer("Meso analysis/Burst min grains"));
   gap_ = prm.get_double("Meso analysis/Burst gap");
   margin_ = prm.get_double("Meso analysis/Burst margin");
+  reach_ = prm.get_double("Meso analysis/Burst reach");
   history_ = static_cast<std::size_t>(prm.get_integer("Meso analysis/History"));
   field_interval_ = prm.get_integer("Meso analysis/Field interval");
   map_from_ = prm.get_double("Meso analysis/Map from");
@@ -331,6 +335,7 @@ void MesoRecorder::capture(dem::Simulation& sim, double loading, double loading_
     if (ek_window_n_ > 0) ref = ek_window_sum_ / static_cast<double>(ek_window_n_);
   }
   const auto clusters = analysis::burst_clusters(sim, ek, k_ * ref, gap_, min_grains_);
+  tracker_.set_reach(reach_ * mean_diameter_);
   tracker_.update(sim.step, sim.time, loading, clusters);
   life_->update(loading, pending_->loops);
   if (std::isnan(first_loading_)) first_loading_ = loading;

@@ -69,7 +69,7 @@ private:
   bool enabled_ = false;
   std::string dir_;
   long interval_ = 0, fixed_steps_ = 0;
-  double increment_ = 0, k_ = 5, ref_from_ = 0, ref_to_ = 0, gap_ = 0, margin_ = 0;
+  double increment_ = 0, k_ = 5, ref_from_ = 0, ref_to_ = 0, gap_ = 0, margin_ = 0, reach_ = 1;
   bool window_ref_ = false;
   int min_grains_ = 3;
   std::size_t history_ = 0;
