@@ -86,7 +86,15 @@ add_test(NAME cli.analyze COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:meso
          -DSCENES=${PROJECT_SOURCE_DIR}/scenes -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_analyze
          -DSAMPLE=${CMAKE_CURRENT_BINARY_DIR}/scene_biaxial/dense/sample.h5
          -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_analyze.cmake)
-set_tests_properties(cli.analyze PROPERTIES FIXTURES_REQUIRED biaxial_dense)
+set_tests_properties(cli.analyze PROPERTIES FIXTURES_REQUIRED biaxial_dense FIXTURES_SETUP analyze_run)
+# ParaView opens the XDMF files (grains, loop polygons, map) of that run, where it is installed.
+find_program(PVPYTHON pvpython)
+if(PVPYTHON)
+  add_test(NAME io.paraview_reads_xdmf
+           COMMAND ${PVPYTHON} --force-offscreen-rendering ${CMAKE_CURRENT_SOURCE_DIR}/paraview_xdmf.py
+                   ${CMAKE_CURRENT_BINARY_DIR}/cli_analyze/analyze_run)
+  set_tests_properties(io.paraview_reads_xdmf PROPERTIES FIXTURES_REQUIRED analyze_run)
+endif()
 # The small pbc tilt default: columns, plots and the detected inertial transition.
 add_test(NAME scene.tilt_pbc COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
          -DSCENES=${PROJECT_SOURCE_DIR}/scenes -DWORK=${CMAKE_CURRENT_BINARY_DIR}/scene_tilt
