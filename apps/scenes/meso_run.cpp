@@ -660,6 +660,7 @@ void MesoRecorder::finish(const dem::Simulation& sim) {
                rows_, done_.size(), static_cast<long>(count_finite(lead_grain_)),
                static_cast<long>(count_finite(lead_weber_)));
   if (!plots_ || rows_ == 0) return;
+  draw_time_lapses();
   std::vector<PlotSpec> specs = {
       {"meso_loop_orders.png",
        "Grain loops per order (thesis Fig. 4.4)",
@@ -859,9 +860,9 @@ void MesoRecorder::write_lifespans() {
     draw_plots(dir_, dir_ + "/meso_lifespans.csv", columns, specs, "meso_lifespans.gp");
 }
 
-// The largest bursts so far (by peak energy) keep their time lapse: up to six snapshots from
-// before the onset to after the end, the inner box grown by its margin once more, grains as
-// discs coloured by kinetic energy (log scale), the inner domain in red.
+// The largest bursts so far (by peak energy) keep the data of their time lapse: up to six
+// snapshots from before the onset to after the end, the inner box grown by its margin once more,
+// grains as discs coloured by kinetic energy (log scale), the inner domain in red.
 void MesoRecorder::time_lapse(const analysis::Burst& b, const analysis::Domain& in,
                               std::size_t before, std::size_t after) {
   namespace fs = std::filesystem;
@@ -917,11 +918,19 @@ void MesoRecorder::time_lapse(const analysis::Burst& b, const analysis::Domain& 
        << " using 1:2:3:4 with circles fs solid noborder lc palette\n";
   }
   gp << "unset multiplot\nunset output\n";
-  gp.close();
-  const std::string cmd = "gnuplot '" + base + ".gp' 2> '" + base + ".log'";
-  if (std::system(cmd.c_str()) != 0)
-    std::fprintf(stderr, "warning: gnuplot failed (see %s.log); time lapse not drawn\n",
-                 base.c_str());
+  // Drawn by finish(): a top-N burst may still be displaced, and gnuplot costs 0.3 s a call.
+}
+
+void MesoRecorder::draw_time_lapses() const {
+  namespace fs = std::filesystem;
+  for (const auto& [energy, id] : lapse_ids_) {
+    const std::string base =
+        (fs::path(dir_) / "plots" / ("meso_burst_" + std::to_string(id) + ".png")).string();
+    const std::string cmd = "gnuplot '" + base + ".gp' 2> '" + base + ".log'";
+    if (std::system(cmd.c_str()) != 0)
+      std::fprintf(stderr, "warning: gnuplot failed (see %s.log); time lapse not drawn\n",
+                   base.c_str());
+  }
 }
 
 } // namespace mesogran::app

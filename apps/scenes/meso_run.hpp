@@ -65,6 +65,7 @@ private:
   void write_lifespans();
   void time_lapse(const analysis::Burst& b, const analysis::Domain& in, std::size_t before,
                   std::size_t after);
+  void draw_time_lapses() const;
 
   bool enabled_ = false;
   std::string dir_;
