@@ -157,6 +157,16 @@ void SnapshotSeries::resume(std::size_t count) {
   if (count > 0) write_index();
 }
 
+std::string xdmf_data_item(const std::string& file, const std::string& path, std::size_t rows,
+                           std::size_t cols, const char* type) {
+  std::ostringstream s;
+  s << "<DataItem Dimensions=\"" << rows;
+  if (cols > 1) s << " " << cols;
+  s << "\" NumberType=\"" << type << "\" Precision=\"8\" Format=\"HDF\">" << file << ":" << path
+    << "</DataItem>";
+  return s.str();
+}
+
 void SnapshotSeries::write_index() const {
   std::ostringstream x;
   x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n<Domain>\n"
@@ -166,12 +176,7 @@ void SnapshotSeries::write_index() const {
       << "<Grid Name=\"t\" GridType=\"Collection\" CollectionType=\"Spatial\">\n"
       << "<Time Value=\"" << e.time << "\"/>\n";
     auto item = [&](const std::string& path, std::size_t rows, std::size_t cols, const char* type) {
-      std::ostringstream s;
-      s << "<DataItem Dimensions=\"" << rows;
-      if (cols > 1) s << " " << cols;
-      s << "\" NumberType=\"" << type << "\" Precision=\"8\" Format=\"HDF\">" << e.file << ":"
-        << path << "</DataItem>";
-      return s.str();
+      return xdmf_data_item(e.file, path, rows, cols, type);
     };
     auto topology = [&](const char* type, int nodes, std::size_t elements,
                         const std::string& path) {

@@ -12,6 +12,11 @@ namespace mesogran::io {
 // Writes text to path through path.tmp and a rename, so a reader never sees half a file.
 void write_atomically(const std::string& path, const std::string& text);
 
+// An XDMF DataItem of rows x cols values (cols = 1: a vector) of type ("Int", "Float"), stored
+// as dataset path of the HDF5 file (relative to the XDMF index).
+std::string xdmf_data_item(const std::string& file, const std::string& path, std::size_t rows,
+                           std::size_t cols, const char* type);
+
 // Contacts of the current state, recomputed from positions and stored tangential state.
 struct ContactTable {
   std::vector<std::int64_t> i, j; // grain indices in the snapshot's order

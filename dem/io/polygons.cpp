@@ -89,12 +89,7 @@ void PolygonSeries::write_index() const {
     << "<Grid Name=\"" << name_ << "\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
   for (const Entry& e : entries_) {
     auto item = [&](const std::string& path, std::size_t rows, std::size_t cols, const char* type) {
-      std::ostringstream s;
-      s << "<DataItem Dimensions=\"" << rows;
-      if (cols > 1) s << " " << cols;
-      s << "\" NumberType=\"" << type << "\" Precision=\"8\" Format=\"HDF\">" << e.file << ":"
-        << path << "</DataItem>";
-      return s.str();
+      return xdmf_data_item(e.file, path, rows, cols, type);
     };
     x << std::setprecision(17) << "<Grid Name=\"" << name_ << "\">\n<Time Value=\"" << e.time
       << "\"/>\n<Topology TopologyType=\"Mixed\" NumberOfElements=\"" << e.polygons << "\">"
