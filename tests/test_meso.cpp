@@ -164,20 +164,27 @@ TEST(MesoQuantities, LatticeTrianglePorosityAndPartitions) {
   EXPECT_LT((st.macro_stress * sim.cell.area() * sim.thickness - lw).norm(), 1e-12 * lw.norm());
 }
 
+namespace {
+// The state sim with every grain and the periodic cell moved by the displacement gradient G.
+dem::Simulation affinely_deformed(const dem::Simulation& sim, const Tensor2& G) {
+  dem::Simulation b = sim;
+  for (std::size_t i = 0; i < b.grains.size(); ++i) {
+    const Eigen::Vector2d x(b.grains.x[i], b.grains.y[i]);
+    const Eigen::Vector2d y = x + G * (x - sim.cell.origin);
+    b.grains.x[i] = y.x(), b.grains.y[i] = y.y();
+  }
+  b.cell.h = (Tensor2::Identity() + G) * sim.cell.h;
+  return b;
+}
+} // namespace
+
 TEST(MesoQuantities, AffineIncrementGivesTheCellStrainInEveryLoop) {
   Lattice lat;
   auto& sim = lat.sim;
   const auto st = analysis::meso_state(sim, dem::active_contacts(sim), 0.0);
-  dem::Simulation b = sim;
   Tensor2 G;
   G << -2e-4, 3e-5, 1e-5, -1e-4; // small affine displacement gradient
-  for (std::size_t i = 0; i < b.grains.size(); ++i) {
-    const Eigen::Vector2d x(b.grains.x[i], b.grains.y[i]);
-    const Eigen::Vector2d y = x + G * (x - sim.cell.origin);
-    b.grains.x[i] = y.x();
-    b.grains.y[i] = y.y();
-  }
-  b.cell.h = (Tensor2::Identity() + G) * sim.cell.h;
+  const dem::Simulation b = affinely_deformed(sim, G);
   const auto inc = analysis::meso_increment(st, b, dem::active_contacts(b));
   const Tensor2 expected = -0.5 * (G + G.transpose()); // compression positive
   double w2 = 0, area = 0;
@@ -212,15 +219,9 @@ TEST(MesoQuantities, IntervalMesoStrainOfALargeAffineDeformation) {
   Lattice lat;
   auto& sim = lat.sim;
   const auto st = analysis::meso_state(sim, dem::active_contacts(sim), 0.0);
-  dem::Simulation b = sim;
   Tensor2 G;
   G << -0.05, 0.02, 0.01, 0.03;
-  for (std::size_t i = 0; i < b.grains.size(); ++i) {
-    const Eigen::Vector2d x(b.grains.x[i], b.grains.y[i]);
-    const Eigen::Vector2d y = x + G * (x - sim.cell.origin);
-    b.grains.x[i] = y.x(), b.grains.y[i] = y.y();
-  }
-  b.cell.h = (Tensor2::Identity() + G) * sim.cell.h;
+  const dem::Simulation b = affinely_deformed(sim, G);
   const auto eps = analysis::meso_strain(st, b);
   ASSERT_EQ(eps.size(), st.loops.loops.size());
   const Tensor2 expected = -0.5 * (G + G.transpose());
