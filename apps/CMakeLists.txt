@@ -4,7 +4,8 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 add_executable(mesogran
   main.cpp parameters.cpp run_directory.cpp plots.cpp bench.cpp
-  scenes/common.cpp scenes/scene_run.cpp scenes/meso_run.cpp scenes/biaxial.cpp scenes/tilt.cpp
+  scenes/common.cpp scenes/scene_run.cpp scenes/meso_run.cpp scenes/meso_outputs.cpp scenes/meso_analyze.cpp
+  scenes/biaxial.cpp scenes/tilt.cpp
   verify/verification.cpp)
 target_include_directories(mesogran PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(mesogran mesogran_dem mesogran_dem_io mesogran_analysis CLI11::CLI11

@@ -14,6 +14,7 @@
 
 #include "analysis/grain_stress.hpp"
 #include "apps/plots.hpp"
+#include "apps/scenes/meso_detail.hpp"
 #include "apps/scenes/scene_run.hpp"
 #include "dem/contacts.hpp"
 #include "dem/io/checkpoint.hpp"
@@ -86,19 +87,6 @@ void declare_meso(dealii::ParameterHandler& ph, const MesoDefaults& d) {
   ph.leave_subsection();
 }
 
-struct MesoRecorder::Record {
-  long step = 0;
-  double time = 0, loading = 0;
-  std::vector<Eigen::Vector2d> centroid;
-  std::vector<double> area, v_struct, w2_grain, w2_weber, porosity_eff;
-  std::vector<int> order;
-  std::vector<std::uint64_t> key;
-  std::vector<Eigen::Vector2d> contact_point;
-  std::vector<double> sliding; // (2.31) per contact with friction
-  std::vector<Eigen::Vector2d> grain;
-  std::vector<double> radius, ek;
-};
-
 namespace {
 
 const std::vector<std::string> kMesoColumns = {"step",
@@ -160,45 +148,12 @@ double weighted(const std::vector<double>& v, const std::vector<double>& w, F in
   return b > 0 ? a / b : NAN;
 }
 
-std::string fmt_row(const std::vector<double>& v) {
-  std::ostringstream s;
-  s.precision(10);
-  for (std::size_t k = 0; k < v.size(); ++k)
-    s << (k ? "," : "") << v[k];
-  return s.str();
-}
-
-void write_csv(const std::string& path, const std::string& header,
-               const std::vector<std::string>& rows) {
-  std::ostringstream s;
-  s << header << "\n";
-  for (const auto& r : rows)
-    s << r << "\n";
-  io::write_atomically(path, s.str());
-}
-
-double median(std::vector<double> v) {
-  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return std::isnan(x); }), v.end());
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-
 std::vector<double> doubles(const std::string& list) {
   std::vector<double> out;
   for (const std::string& v : dealii::Utilities::split_string_list(list))
     out.push_back(dealii::Utilities::string_to_double(v));
   std::sort(out.begin(), out.end());
   return out;
-}
-
-// Principal difference eps_I - eps_II of a symmetric 2D tensor.
-double deviator(const analysis::Tensor2& e) {
-  return 2.0 * std::hypot(0.5 * (e(0, 0) - e(1, 1)), 0.5 * (e(0, 1) + e(1, 0)));
-}
-
-nlohmann::json num(double v) {
-  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
 }
 
 } // namespace
@@ -255,60 +210,6 @@ std::string state_path(const std::string& dir, long row, char which) {
   return p.str();
 }
 } // namespace
-
-void MesoRecorder::analyze_pair(dem::Simulation& a, double loading, double loading_per_step,
-                                const dem::Simulation& b) {
-  if (!enabled_) return;
-  offline_ = true;
-  capture(a, loading, loading_per_step);
-  rec_extra_[4] = static_cast<double>(b.step - a.step); // the increment the run saved
-  complete(b);
-}
-
-int analyze_saved_states(const SceneParameters& prm, const std::string& dir,
-                         const std::string& out) {
-  namespace fs = std::filesystem;
-  std::vector<std::string> pairs;
-  if (fs::is_directory(fs::path(dir) / "meso_states"))
-    for (const auto& e : fs::directory_iterator(fs::path(dir) / "meso_states")) {
-      const std::string name = e.path().filename().string();
-      if (name.size() > 5 && name.compare(name.size() - 5, 5, "_a.h5") == 0)
-        pairs.push_back(e.path().string());
-    }
-  if (pairs.empty())
-    throw InputError("no saved states in " + (fs::path(dir) / "meso_states").string() +
-                         " (run the scene with Meso analysis/Save states = K)",
-                     (fs::path(dir) / "parameters.prm").string(), 0, "Meso analysis/Save states");
-  std::sort(pairs.begin(), pairs.end());
-  if (fs::exists(out) && fs::equivalent(dir, out))
-    throw InputError("the output folder must not be the run folder (its results would be "
-                     "overwritten)",
-                     out, 0, "--out");
-  fs::create_directories(out);
-  MesoRecorder rec(prm, out, false);
-  if (!rec.enabled())
-    throw InputError("the meso-analysis is disabled", (fs::path(dir) / "parameters.prm").string(),
-                     0, "Meso analysis/Enabled");
-  dem::Simulation b;
-  for (const std::string& pa : pairs) {
-    const std::string pb = pa.substr(0, pa.size() - 5) + "_b.h5";
-    dem::Simulation a;
-    io::SceneState sa, sb;
-    try {
-      io::load_checkpoint(pa, a, sa);
-      io::load_checkpoint(pb, b, sb);
-    } catch (const std::exception& e) {
-      throw InputError(std::string("cannot read a saved state: ") + e.what(), pa);
-    }
-    if (!sa.count("loading") || !sa.count("loading_per_step"))
-      throw InputError("not a state saved by the meso-analysis (no loading)", pa);
-    rec.analyze_pair(a, sa["loading"], sa["loading_per_step"], b);
-  }
-  rec.finish(b);
-  std::fprintf(stderr, "analysed %zu saved snapshots of %s; outputs in %s\n", pairs.size(),
-               dir.c_str(), out.c_str());
-  return 0;
-}
 
 void MesoRecorder::capture(dem::Simulation& sim, double loading, double loading_per_step) {
   saving_ = !offline_ && save_states_ > 0 && rows_ % save_states_ == 0;
@@ -694,243 +595,6 @@ void MesoRecorder::finish(const dem::Simulation& sim) {
        "loading",
        "per grain [-]"}};
   draw_plots(dir_, dir_ + "/meso.csv", kMesoColumns, specs, "meso_plots.gp");
-}
-
-void MesoRecorder::write_loop_fields(const analysis::MesoState& a,
-                                     const analysis::MesoIncrement& inc) {
-  const bool field = fields_ && (rows_ - 1) % field_interval_ == 0;
-  const bool w2_map =
-      plots_ && next_w2_map_ < w2_maps_.size() && a.loading >= w2_maps_[next_w2_map_];
-  if (!field && !w2_map) return;
-  const auto& m = a.m;
-  const auto& L = a.loops;
-  const std::size_t nl = m.size();
-  std::vector<io::NamedField> f;
-  auto add = [&](const char* name, auto value) {
-    std::vector<double> v(nl);
-    for (std::size_t l = 0; l < nl; ++l)
-      v[l] = value(l);
-    f.emplace_back(name, std::move(v));
-  };
-  add("order", [&](std::size_t l) { return static_cast<double>(L.loops[l].order); });
-  add("area", [&](std::size_t l) { return m.area[l]; });
-  add("porosity_real", [&](std::size_t l) { return m.porosity_real[l]; });
-  add("porosity_effective", [&](std::size_t l) { return m.porosity_eff[l]; });
-  add("kinetic_partition", [&](std::size_t l) { return m.ek_part_eff[l]; });
-  add("elastic_partition", [&](std::size_t l) { return m.ee_part[l]; });
-  add("plastic_partition", [&](std::size_t l) { return m.dp_part[l]; });
-  add("p_grain_avg", [&](std::size_t l) { return analysis::invariants(m.sigma_grain[l]).p; });
-  add("q_grain_avg", [&](std::size_t l) { return analysis::invariants(m.sigma_grain[l]).q; });
-  add("W2_grain_avg", [&](std::size_t l) { return inc.w2_grain[l]; });
-  add("W2_weber", [&](std::size_t l) { return inc.w2_weber[l]; });
-  add("W2_bagi", [&](std::size_t l) { return inc.w2_bagi[l]; });
-  add("W2_grain_avg_normalised", [&](std::size_t l) { // W2 / (|dsigma| |deps|)
-    const double d = inc.dsig_grain[l].norm() * inc.deps[l].norm();
-    return d > 0 ? inc.w2_grain[l] / d : 0.0;
-  });
-  add("residue_weber", [&](std::size_t l) { return inc.residue_weber[l]; });
-  add("deviatoric_strain_increment", [&](std::size_t l) { return deviator(inc.deps[l]); });
-  add("age", [&](std::size_t l) { return a.loading - life_->birth(L.loops[l].key); });
-  const io::PolygonMesh mesh{L.vertex_first, L.vx, L.vy};
-  if (field) fields_->write(a.time, a.loading, mesh, f);
-  if (w2_map) {
-    for (const char* which : {"W2_grain_avg", "W2_weber"}) {
-      const auto it =
-          std::find_if(f.begin(), f.end(), [&](const auto& x) { return x.first == which; });
-      std::ostringstream png, title;
-      png << "meso_map_" << which << "_" << next_w2_map_ + 1 << ".png";
-      title << which << " per loop at loading " << a.loading << " (thesis Figs. 4.25, 4.27)";
-      draw_polygon_map(dir_, {png.str(), title.str(), "W2 [Pa]", true, false}, L.vertex_first, L.vx,
-                       L.vy, it->second);
-    }
-    while (next_w2_map_ < w2_maps_.size() && a.loading >= w2_maps_[next_w2_map_])
-      ++next_w2_map_;
-  }
-}
-
-void MesoRecorder::map_snapshot(const dem::Simulation& sim, const std::vector<double>& ek,
-                                double loading) {
-  if (map_done_ || loading < map_from_) return;
-  if (!map_start_) { // the loops at t_i and the weights |V_p n Omega_l| / |Omega_l| of (4.2)
-    map_start_ = std::make_unique<analysis::MesoState>(*pending_);
-    const auto& L = map_start_->loops;
-    map_weight_.assign(L.vx.size(), 0.0);
-    for (std::size_t l = 0; l < L.loops.size(); ++l)
-      for (std::size_t v = L.vertex_first[l]; v < L.vertex_first[l + 1]; ++v)
-        if (const std::int32_t gi = L.vgrain[v]; gi >= 0) {
-          const double r = sim.grains.r[static_cast<std::size_t>(gi)];
-          map_weight_[v] = map_start_->m.share[v] * M_PI * r * r / map_start_->m.area[l];
-        }
-  }
-  if (loading > map_to_) {
-    write_maps(sim, loading);
-    return;
-  }
-  for (std::size_t i = 0; i < sim.grains.size(); ++i) { // <E_c^p> over the interval
-    const auto id = static_cast<std::size_t>(sim.grains.id[i]);
-    if (id >= map_ek_sum_.size()) map_ek_sum_.resize(id + 1, 0.0);
-    map_ek_sum_[id] += ek[i];
-  }
-  ++map_n_;
-}
-
-void MesoRecorder::write_maps(const dem::Simulation& sim, double loading) {
-  map_done_ = true;
-  const analysis::MesoState& a = *map_start_;
-  const auto& L = a.loops;
-  const std::size_t nl = L.loops.size();
-  const double dload = loading - a.loading;
-  const std::vector<analysis::Tensor2> eps = analysis::meso_strain(a, sim); // (3.26) over t_f-t_i
-  std::vector<double> dev(nl), kin(nl, 0.0), order(nl);
-  for (std::size_t l = 0; l < nl; ++l) {
-    dev[l] = dload != 0 ? deviator(eps[l]) / std::fabs(dload) : NAN; // (4.1)
-    order[l] = L.loops[l].order;
-    for (std::size_t v = L.vertex_first[l]; v < L.vertex_first[l + 1]; ++v) // (4.2)
-      if (const std::int32_t gi = L.vgrain[v]; gi >= 0 && map_n_ > 0) {
-        const auto id = static_cast<std::size_t>(a.index_id[static_cast<std::size_t>(gi)]);
-        if (id < map_ek_sum_.size())
-          kin[l] += map_weight_[v] * map_ek_sum_[id] / static_cast<double>(map_n_);
-      }
-  }
-  io::PolygonSeries map(dir_, "meso_map", false);
-  const io::PolygonMesh mesh{L.vertex_first, L.vx, L.vy};
-  map.write(a.time, a.loading, mesh,
-            {{"mean_deviatoric_strain", dev}, {"mean_kinetic_energy", kin}, {"order", order}});
-  std::vector<double> sorted = dev;
-  std::sort(sorted.begin(), sorted.end());
-  nlohmann::json j;
-  j["from_loading"] = a.loading;
-  j["to_loading"] = loading;
-  j["snapshots"] = map_n_;
-  j["loops"] = nl;
-  j["median_mean_deviatoric_strain"] = num(median(dev));
-  j["p90_mean_deviatoric_strain"] = num(nl ? sorted[nl * 9 / 10] : NAN);
-  j["median_mean_kinetic_energy"] = num(median(kin));
-  j["p90_over_median_deviatoric_strain"] = num(nl ? sorted[nl * 9 / 10] / median(dev) : NAN);
-  io::write_atomically(dir_ + "/meso_map.json", j.dump(2) + "\n");
-  if (!plots_) return;
-  std::ostringstream span;
-  span << " over loading " << a.loading << " - " << loading;
-  draw_polygon_map(dir_,
-                   {"meso_map_deviatoric_strain.png",
-                    "Mean deviatoric meso-strain (4.1)" + span.str(), "[-]", false, false},
-                   L.vertex_first, L.vx, L.vy, dev);
-  draw_polygon_map(dir_,
-                   {"meso_map_kinetic_energy.png", "Mean kinetic meso-energy (4.2)" + span.str(),
-                    "[J]", false, true},
-                   L.vertex_first, L.vx, L.vy, kin);
-}
-
-void MesoRecorder::write_lifespans() {
-  const auto& tables = life_->tables();
-  if (tables.empty() || std::isnan(first_loading_)) return;
-  const double lo = first_loading_, hi = last_loading_ + 1e-12 * (1 + std::fabs(last_loading_));
-  std::vector<std::string> rows;
-  nlohmann::json j = nlohmann::json::array();
-  std::vector<PlotSpec> specs;
-  for (std::size_t t = 0; t < tables.size(); ++t) {
-    const analysis::LifeTable& T = tables[t];
-    if (!T.taken) continue;
-    const auto born = analysis::histogram(T.birth, lo, hi, life_bins_);
-    const auto died = analysis::histogram(T.death, lo, hi, life_bins_);
-    const double w = (hi - lo) / life_bins_;
-    for (int b = 0; b < life_bins_; ++b)
-      rows.push_back(
-          fmt_row({static_cast<double>(t), T.reference, lo + b * w, lo + (b + 0.5) * w,
-                   born[static_cast<std::size_t>(b)], died[static_cast<std::size_t>(b)]}));
-    const auto alive =
-        std::count_if(T.death.begin(), T.death.end(), [](double d) { return std::isnan(d); });
-    j.push_back({{"reference", T.reference},
-                 {"loops", T.birth.size()},
-                 {"alive_at_end", alive},
-                 {"median_birth", num(median(T.birth))},
-                 {"median_death", num(median(T.death))}});
-    std::ostringstream png, title;
-    png << "meso_lifespan_" << t + 1 << ".png";
-    title << "Loops alive at loading " << T.reference
-          << ": formation (lifespan) and disappearance (life expectancy), thesis Fig. 5.9";
-    specs.emplace_back(png.str(), title.str(), "bin_mid", std::vector<std::string>{"born", "died"},
-                       "loading", "loops per bin [-]", "table", static_cast<double>(t));
-  }
-  const std::vector<std::string> columns = {"table",   "reference", "bin_start",
-                                            "bin_mid", "born",      "died"};
-  write_csv(dir_ + "/meso_lifespans.csv", "table,reference,bin_start,bin_mid,born,died", rows);
-  io::write_atomically(dir_ + "/meso_lifespans.json", j.dump(2) + "\n");
-  if (plots_ && !specs.empty())
-    draw_plots(dir_, dir_ + "/meso_lifespans.csv", columns, specs, "meso_lifespans.gp");
-}
-
-// The largest bursts so far (by peak energy) keep the data of their time lapse: up to six
-// snapshots from before the onset to after the end, the inner box grown by its margin once more,
-// grains as discs coloured by kinetic energy (log scale), the inner domain in red.
-void MesoRecorder::time_lapse(const analysis::Burst& b, const analysis::Domain& in,
-                              std::size_t before, std::size_t after) {
-  namespace fs = std::filesystem;
-  auto png = [&](long id) {
-    return (fs::path(dir_) / "plots" / ("meso_burst_" + std::to_string(id) + ".png")).string();
-  };
-  if (lapse_ids_.size() >= lapses_) {
-    const auto low = std::min_element(lapse_ids_.begin(), lapse_ids_.end());
-    if (low->first >= b.peak_energy) return;
-    for (const char* ext : {"", ".dat", ".gp", ".log"})
-      fs::remove(png(low->second) + ext);
-    lapse_ids_.erase(low);
-  }
-  lapse_ids_.emplace_back(b.peak_energy, b.id);
-  fs::create_directories(fs::path(dir_) / "plots");
-  const double grow = in.x1 - in.x0 > 0 ? 0.5 * std::min(in.x1 - in.x0, in.y1 - in.y0) : 0.0;
-  const double x0 = in.x0 - grow, x1 = in.x1 + grow, y0 = in.y0 - grow, y1 = in.y1 + grow;
-  std::vector<std::size_t> frames;
-  const std::size_t n = after - before + 1, count = std::min<std::size_t>(6, n);
-  for (std::size_t k = 0; k < count; ++k)
-    frames.push_back(before + (count > 1 ? k * (n - 1) / (count - 1) : 0));
-  const std::string base = png(b.id);
-  std::ofstream d(base + ".dat");
-  d.precision(8);
-  double lo = INFINITY, hi = 0;
-  for (std::size_t f : frames) {
-    const Record& r = *history_records_[f];
-    for (std::size_t i = 0; i < r.grain.size(); ++i) {
-      const Eigen::Vector2d& p = r.grain[i];
-      if (p.x() < x0 || p.x() > x1 || p.y() < y0 || p.y() > y1) continue;
-      const double e = std::max(r.ek[i], 1e-300);
-      d << p.x() << " " << p.y() << " " << r.radius[i] << " " << e << "\n";
-      lo = std::min(lo, e), hi = std::max(hi, e);
-    }
-    d << "\n\n";
-  }
-  d.close();
-  std::ofstream gp(base + ".gp");
-  gp << "set terminal pngcairo size " << 330 * frames.size() << ",420 noenhanced\n"
-     << "set output '" << base << "'\nset multiplot layout 1," << frames.size() << " title 'Burst "
-     << b.id << ": peak " << b.peak_energy << " J at loading " << b.peak_loading << ", "
-     << b.max_grains << " grains (thesis Figs. 4.9, 4.15)'\n"
-     << "set size ratio -1\nunset key\nset palette rgb 33,13,10\nset logscale cb\n"
-     << "set cbrange [" << std::max(lo, hi * 1e-6) << ":" << hi << "]\nunset colorbox\n"
-     << "set xrange [" << x0 << ":" << x1 << "]\nset yrange [" << y0 << ":" << y1 << "]\n"
-     << "set format x ''\nset format y ''\n"
-     << "set object 1 rect from " << in.x0 << "," << in.y0 << " to " << in.x1 << "," << in.y1
-     << " fs empty border lc rgb 'red' lw 2 front\n";
-  for (std::size_t k = 0; k < frames.size(); ++k) {
-    const Record& r = *history_records_[frames[k]];
-    gp << "set title 'loading " << r.loading << "'\n"
-       << "plot '" << base << ".dat' index " << k
-       << " using 1:2:3:4 with circles fs solid noborder lc palette\n";
-  }
-  gp << "unset multiplot\nunset output\n";
-  // Drawn by finish(): a top-N burst may still be displaced, and gnuplot costs 0.3 s a call.
-}
-
-void MesoRecorder::draw_time_lapses() const {
-  namespace fs = std::filesystem;
-  for (const auto& [energy, id] : lapse_ids_) {
-    const std::string base =
-        (fs::path(dir_) / "plots" / ("meso_burst_" + std::to_string(id) + ".png")).string();
-    const std::string cmd = "gnuplot '" + base + ".gp' 2> '" + base + ".log'";
-    if (std::system(cmd.c_str()) != 0)
-      std::fprintf(stderr, "warning: gnuplot failed (see %s.log); time lapse not drawn\n",
-                   base.c_str());
-  }
 }
 
 } // namespace mesogran::app
