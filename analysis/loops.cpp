@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <numeric>
 
 #include "dem/error.hpp"
@@ -19,10 +20,13 @@ struct HalfEdge {
   double dx, dy;        // vector from `from` to `to` (periodic image included), m
 };
 struct HalfEdges {
-  std::vector<HalfEdge> e; // sized once to a bound, filled through a cursor, trimmed
-  std::size_t n = 0;
+  // Sized once to a bound and filled through a cursor; left uninitialised (a vector would
+  // zero megabytes that add() overwrites).
+  std::unique_ptr<HalfEdge[]> e;
+  std::size_t n = 0, capacity = 0;
+  explicit HalfEdges(std::size_t bound) : e(new HalfEdge[bound]), capacity(bound) {}
   void add(std::int32_t u, std::int32_t v, double x, double y, std::int32_t k) {
-    MESOGRAN_ASSERT(n + 2 <= e.size());
+    MESOGRAN_ASSERT(n + 2 <= capacity);
     e[n++] = {-1, u, k, v, x, y};
     e[n++] = {-1, v, k, u, -x, -y};
   }
@@ -114,10 +118,9 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
       node_of[i] = static_cast<std::int32_t>(node.size());
       node.push_back({g.x[i], g.y[i], g.id[i], static_cast<std::int32_t>(i), -1, -1, -1});
     }
-  HalfEdges he;
   // Bound: two per grain-grain contact, two per wall contact and two per wall-chain segment
   // (at most one per wall contact, plus the corners and periodic closures).
-  he.e.resize(4 * c.size() + 4 * nw + 8);
+  HalfEdges he(4 * c.size() + 4 * nw + 8);
   for (std::size_t k = 0; k < c.size(); ++k) // grain-grain edges
     if (c.fn[k] > 0 && c.j[k] >= 0 && kept[c.i[k]] && kept[static_cast<std::size_t>(c.j[k])]) {
       const double l = c.ai[k] + c.aj[k];
@@ -220,14 +223,14 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
 
   // 3. Wall chain ends that lead nowhere (a wall touched on one side only) are pruned like
   // rattlers, so that the open side of the packing stays the outer face.
-  he.e.resize(he.n);
-  const std::size_t nn = node.size(), nh = he.e.size();
+  const std::size_t nn = node.size(), nh = he.n;
   std::vector<int> deg(nn, 0);
   for (std::size_t h = 0; h < nh; ++h)
     ++deg[static_cast<std::size_t>(he.e[h].from)];
   std::vector<char> alive_edge(nh, 1), alive_node(nn, 1);
   // Half-edges by their first node, CSR: out[first[v] .. first[v + 1]).
-  std::vector<std::int32_t> first(nn + 1, 0), out_edges(nh);
+  std::vector<std::int32_t> first(nn + 1, 0);
+  Buffer<std::int32_t> out_edges(nh);
   for (std::size_t h = 0; h < nh; ++h)
     ++first[static_cast<std::size_t>(he.e[h].from) + 1];
   std::partial_sum(first.begin(), first.end(), first.begin());
@@ -262,10 +265,15 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
 
   // 4. Half-edges of each node sorted counterclockwise.
   // A pseudo-angle increasing with atan2(dy, dx) over (-pi, pi]: sorting needs only the order.
-  std::vector<double> angle(nh);
-  for (std::size_t h = 0; h < nh; ++h) {
+  // A twin points the other way (-x, -y): one division serves both.
+  Buffer<double> angle(nh);
+  auto pseudo = [](double x, double y, double q) {
+    return x >= 0 ? q : (y >= 0 ? 2.0 - q : -2.0 - q);
+  };
+  for (std::size_t h = 0; h < nh; h += 2) {
     const double x = he.e[h].dx, y = he.e[h].dy, q = y / (std::fabs(x) + std::fabs(y));
-    angle[h] = x >= 0 ? q : (y >= 0 ? 2.0 - q : -2.0 - q);
+    angle[h] = pseudo(x, y, q);
+    angle[h + 1] = pseudo(he.e[h + 1].dx, he.e[h + 1].dy, -q);
   }
   // The live half-edges of each node, in place in out_edges, sorted counterclockwise; ring
   // v is out_edges[first[v] .. first[v] + live[v]).
@@ -306,7 +314,7 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
   // left turn (Fig. 2.8a). Counterclockwise faces of positive area that close in the plane
   // are loops; the outer face runs clockwise, faces around a periodic axis do not close.
   // The walk follows next through memory it reads once: one record per half-edge.
-  std::vector<HalfEdge>& step = he.e;
+  HalfEdge* step = he.e.get();
   for (std::size_t v = 0; v < nn; ++v) {
     const std::int32_t* around = out_edges.data() + first[v];
     for (std::int32_t k = 0; k < live[v]; ++k) // in along around[k]'s twin, out along around[k-1]

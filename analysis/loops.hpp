@@ -8,12 +8,27 @@
 
 #include <Eigen/Dense>
 #include <cstdint>
+#include <memory>
+#include <utility>
 #include <vector>
 
 #include "dem/contacts.hpp"
 #include "dem/simulation.hpp"
 
 namespace mesogran::analysis {
+
+// An allocator whose value-initialisation is default-initialisation: resize() leaves trivial
+// elements unset, for buffers sized to a bound and then written once (the zero fill of a
+// plain vector costs more than the writes).
+template <class T> struct DefaultInitAllocator : std::allocator<T> {
+  template <class U> struct rebind { using other = DefaultInitAllocator<U>; };
+  using std::allocator<T>::allocator;
+  template <class U> void construct(U* p) noexcept { ::new (static_cast<void*>(p)) U; }
+  template <class U, class... A> void construct(U* p, A&&... a) {
+    ::new (static_cast<void*>(p)) U(std::forward<A>(a)...);
+  }
+};
+template <class T> using Buffer = std::vector<T, DefaultInitAllocator<T>>;
 
 struct GrainLoop {
   int walls = 0;         // wall sides in the loop (each counts as one member)
@@ -37,12 +52,12 @@ struct LoopSet {
   // Positions are unwrapped along the loop: the first vertex lies in the cell, the others
   // follow the branch vectors, so a loop across a periodic boundary stays one polygon.
   std::vector<std::uint32_t> vertex_first{0};
-  std::vector<double> vx, vy;        // m
-  std::vector<std::int32_t> vgrain;  // grain index in the analysed state, -1 for a wall point
-  std::vector<std::int32_t> vwall;   // wall of a wall point (a corner: its first wall), else -1
-  std::vector<std::int32_t> vwall2;  // second wall of a corner, else -1
-  std::vector<std::int32_t> vanchor; // grain index whose wall contact a wall point is, else -1
-  std::vector<std::int32_t> vedge;   // contact (ContactList index) of edge k -> k + 1, -1: wall
+  Buffer<double> vx, vy;        // m
+  Buffer<std::int32_t> vgrain;  // grain index in the analysed state, -1 for a wall point
+  Buffer<std::int32_t> vwall;   // wall of a wall point (a corner: its first wall), else -1
+  Buffer<std::int32_t> vwall2;  // second wall of a corner, else -1
+  Buffer<std::int32_t> vanchor; // grain index whose wall contact a wall point is, else -1
+  Buffer<std::int32_t> vedge;   // contact (ContactList index) of edge k -> k + 1, -1: wall
   std::size_t vertices(std::size_t l) const { return vertex_first[l + 1] - vertex_first[l]; }
 
   // Grain members of loop l, ids in walk order: member_id[member_first[l] .. member_first[l+1]).

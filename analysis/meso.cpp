@@ -19,7 +19,7 @@ Tensor2 sym(const Tensor2& a) {
 }
 
 // The symmetric tensor of the components (xx, xy, yy) times a scale.
-Tensor2 sym_tensor(const double* v, double scale) {
+[[gnu::always_inline]] inline Tensor2 sym_tensor(const double* v, double scale) {
   Tensor2 out;
   out << v[0] * scale, v[1] * scale, v[1] * scale, v[2] * scale;
   return out;
@@ -33,7 +33,7 @@ struct ContactIndex {
     std::uint32_t contact; // ContactList index
   };
   std::vector<std::uint32_t> first;
-  std::vector<Entry> entry;
+  Buffer<Entry> entry;
   ContactIndex(const dem::ContactList& c, std::size_t n) : first(n + 1, 0) {
     for (std::size_t k = 0; k < c.size(); ++k) {
       ++first[c.i[k] + 1];
@@ -150,8 +150,8 @@ struct GrainRecord {
 // Both kinds of records in one pass over the contacts (energies: also the elastic energy of
 // each contact, which only a state's measures need).
 struct Records {
-  std::vector<ContactRecord> contacts;
-  std::vector<GrainRecord> grains;
+  Buffer<ContactRecord> contacts; // written once each: no zero fill
+  Buffer<GrainRecord> grains;
   Tensor2 moment_sum = Tensor2::Zero(); // sum of sym(sigma_p V_p) over the grains, N m
 };
 Records make_records(const dem::Grains& g, const dem::ContactList& c, const std::vector<double>& ek,
@@ -186,50 +186,70 @@ Records make_records(const dem::Grains& g, const dem::ContactList& c, const std:
   return out;
 }
 
+// (3.36), (3.42), (3.41) of loop l from their sums; kept out of line, as the state's per-loop
+// pass runs short of registers with it inlined (measured: 0.5 ms at 20,000 grains).
+[[gnu::noinline]] void store_stresses(LoopMeasures& m, std::size_t l, const double* grain,
+                                      const double* weber, const double* bagi, double inv_at,
+                                      double inv_vt) {
+  m.sigma_grain[l] = sym_tensor(grain, inv_at);
+  m.sigma_weber[l] = sym_tensor(weber, inv_vt);
+  m.sigma_bagi[l] = sym_tensor(bagi, inv_vt);
+}
+
 // Motion of the loops of state a to state b: vertex displacements and meso-strain (3.26).
 class LoopMotion {
 public:
+  // Where each grain of a went: its index in b (-1: gone) and its displacement (a periodic
+  // crossing undone). Per grain, so that a vertex reads one record, not four arrays.
+  struct Grain {
+    std::int64_t ib;
+    double dx, dy; // m
+  };
   LoopMotion(const MesoState& a, const dem::Simulation& b)
-      : a_(a), b_(b), b_of_a_(a.index_id.size(), SIZE_MAX), dh_(b.cell.h - a.h), cell_a_(b.cell),
+      : a_(a), b_(b), grain_(a.index_id.size()), dh_(b.cell.h - a.h), cell_a_(b.cell),
         periodic_(b.cell.periodic_x || b.cell.periodic_y) {
     cell_a_.h = a.h;
     const auto of_id = index_of_id(b.grains);
-    for (std::size_t ia = 0; ia < b_of_a_.size(); ++ia)
-      if (const auto id = static_cast<std::size_t>(a.index_id[ia]); id < of_id.size())
-        b_of_a_[ia] = of_id[id];
+    for (std::size_t ia = 0; ia < grain_.size(); ++ia) {
+      const auto id = static_cast<std::size_t>(a.index_id[ia]);
+      const std::size_t i = id < of_id.size() ? of_id[id] : SIZE_MAX;
+      if (i == SIZE_MAX) { // the grain left
+        grain_[ia] = {-1, 0.0, 0.0};
+        continue;
+      }
+      Eigen::Vector2d d(b.grains.x[i] - a.grains[ia].x, b.grains.y[i] - a.grains[ia].y);
+      if (periodic_) d -= b.cell.h * image_of(b.cell, d); // crossed the boundary meanwhile
+      grain_[ia] = {static_cast<std::int64_t>(i), d.x(), d.y()};
+    }
   }
+  const Grain& grain(std::size_t ia) const { return grain_[ia]; }
   // du: displacement of each vertex of loop l; ib: its grain index in b (-1: a wall point, or
   // a grain that is gone).
   void displacements(std::size_t l, std::vector<Eigen::Vector2d>& du, std::vector<long>& ib) const {
     const LoopSet& L = a_.loops;
     const std::size_t v0 = L.vertex_first[l], nk = L.vertices(l);
-    du.assign(nk, Eigen::Vector2d::Zero());
-    ib.assign(nk, -1);
+    du.resize(nk);
+    ib.resize(nk);
     for (std::size_t k = 0; k < nk; ++k) {
       const std::int32_t gi = L.vgrain[v0 + k];
+      du[k].setZero();
+      ib[k] = -1;
       if (gi >= 0) {
-        const auto ia = static_cast<std::size_t>(gi);
-        const std::size_t i = b_of_a_[ia];
-        if (i == SIZE_MAX) continue; // the grain left
-        ib[k] = static_cast<long>(i);
-        const Eigen::Vector2d xa(a_.grains[ia].x, a_.grains[ia].y);
-        Eigen::Vector2d d = Eigen::Vector2d(b_.grains.x[i], b_.grains.y[i]) - xa;
-        if (periodic_) {
-          const Eigen::Vector2d v(L.vx[v0 + k], L.vy[v0 + k]);
-          d -= b_.cell.h * image_of(b_.cell, d); // a grain that crossed the boundary meanwhile
-          d += dh_ * image_of(cell_a_, v - xa);  // the image moves with the cell
+        const Grain& G = grain_[static_cast<std::size_t>(gi)];
+        if (G.ib < 0) continue;
+        ib[k] = static_cast<long>(G.ib);
+        du[k] = {G.dx, G.dy};
+        if (periodic_) { // the image moves with the cell
+          const MesoState::Grain& Ga = a_.grains[static_cast<std::size_t>(gi)];
+          du[k] +=
+              dh_ * image_of(cell_a_, Eigen::Vector2d(L.vx[v0 + k] - Ga.x, L.vy[v0 + k] - Ga.y));
         }
-        du[k] = d;
       } else {
         // A wall point is its grain's contact point: along the wall it moves with the grain
         // (a corner stays a corner), across with the wall.
         if (const std::int32_t g = L.vanchor[v0 + k]; g >= 0) {
-          const auto ia = static_cast<std::size_t>(g);
-          if (const std::size_t i = b_of_a_[ia]; i != SIZE_MAX) {
-            du[k] =
-                Eigen::Vector2d(b_.grains.x[i] - a_.grains[ia].x, b_.grains.y[i] - a_.grains[ia].y);
-            if (periodic_) du[k] -= b_.cell.h * image_of(b_.cell, du[k]);
-          }
+          const Grain& G = grain_[static_cast<std::size_t>(g)];
+          if (G.ib >= 0) du[k] = {G.dx, G.dy};
         }
         for (std::int32_t w : {L.vwall[v0 + k], L.vwall2[v0 + k]}) {
           if (w < 0) continue;
@@ -260,7 +280,7 @@ public:
 private:
   const MesoState& a_;
   const dem::Simulation& b_;
-  std::vector<std::size_t> b_of_a_; // grain index in b of each grain index of a
+  std::vector<Grain> grain_; // by grain index of a
   Tensor2 dh_;
   dem::Cell cell_a_;
   bool periodic_;
@@ -282,8 +302,8 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, doub
   s.index_id = g.id;
   const std::vector<double> ek = grain_kinetic_energies(g);
   const Records rec = make_records(g, c, ek, true);
-  const std::vector<ContactRecord>& cr = rec.contacts;
-  const std::vector<GrainRecord>& gr = rec.grains;
+  const auto& cr = rec.contacts;
+  const auto& gr = rec.grains;
   s.grains.resize(n);
   for (std::size_t i = 0; i < n; ++i)
     s.grains[i] = {g.x[i], g.y[i], ek[i], gr[i].fx, gr[i].fy};
@@ -291,19 +311,23 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, doub
   const LoopSet& L = s.loops;
   LoopMeasures& m = s.m;
   const std::size_t nl = L.loops.size(), nv = L.vx.size();
-  for (auto* v : {&m.area, &m.solid, &m.rattler_area, &m.v_struct, &m.porosity_real,
-                  &m.porosity_eff, &m.ek_struct_real, &m.ek_struct_eff, &m.ek_part_real,
-                  &m.ek_part_eff, &m.ee_struct, &m.ee_part, &m.dp_struct, &m.dp_part})
+  // Sums start at zero; what each loop writes once is appended (no zero fill of megabytes
+  // that are overwritten at once), and Eigen types are left uninitialised by resize.
+  for (auto* v : {&m.rattler_area, &m.ek_struct_eff, &m.ek_part_eff})
     v->assign(nl, 0.0);
+  for (auto* v :
+       {&m.area, &m.solid, &m.v_struct, &m.porosity_real, &m.porosity_eff, &m.ek_struct_real,
+        &m.ek_part_real, &m.ee_struct, &m.ee_part, &m.dp_struct, &m.dp_part})
+    v->resize(nl);
   m.rattlers.assign(nl, 0);
-  m.sigma_grain.assign(nl, Tensor2::Zero());
-  m.sigma_weber.assign(nl, Tensor2::Zero());
-  m.sigma_bagi.assign(nl, Tensor2::Zero());
-  m.centroid.assign(nl, Eigen::Vector2d::Zero());
+  m.sigma_grain.resize(nl);
+  m.sigma_weber.resize(nl);
+  m.sigma_bagi.resize(nl);
+  m.centroid.resize(nl);
   m.share.assign(nv, 0.0);
-  m.f_internal.assign(nv, Eigen::Vector2d::Zero());
+  m.f_internal.resize(nv);
   const double t = sim.thickness;
-  std::vector<double> interior(nv); // every vertex's angle first: independent, pipelined
+  Buffer<double> interior(nv); // every vertex's angle first: independent, pipelined
   for (std::size_t l = 0; l < nl; ++l) {
     const std::size_t v0 = L.vertex_first[l];
     interior_angles(L.vx.data() + v0, L.vy.data() + v0, L.vertices(l), interior.data() + v0);
@@ -317,25 +341,30 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, doub
     double cx = 0, cy = 0;
     double grain[3] = {0, 0, 0}, bagi[3] = {0, 0, 0}, weber[3] = {0, 0, 0}; // xx, xy, yy
     double outer = 0, ee = 0, dp = 0, solid = 0, ek_real = 0, ek_part = 0;
+    Eigen::Vector2d f_carry = Eigen::Vector2d::Zero(); // the last side's force on vertex k
     for (std::size_t k = 0; k < nk; ++k) {
       const std::size_t k1 = k + 1 == nk ? 0 : k + 1;
       const double crs = px[k] * py[k1] - px[k1] * py[k];
       cx += (px[k] + px[k1]) * crs;
       cy += (py[k] + py[k1]) * crs;
       const std::int32_t gi = L.vgrain[v0 + k];
+      Eigen::Vector2d f_here = Eigen::Vector2d::Zero(), f_next = Eigen::Vector2d::Zero();
       if (const std::int32_t e = L.vedge[v0 + k]; e >= 0) {
         const ContactRecord& q = cr[static_cast<std::size_t>(e)];
         // The side's force on each of its grains: F on j, -F on i.
-        const double sk = q.i == static_cast<std::uint32_t>(gi) ? -1.0 : 1.0;
-        if (gi >= 0) m.f_internal[v0 + k] += sk * Eigen::Vector2d(q.fx, q.fy);
-        if (L.vgrain[v0 + k1] >= 0)
-          m.f_internal[v0 + k1] +=
-              (q.i == static_cast<std::uint32_t>(L.vgrain[v0 + k1]) ? -1.0 : 1.0) *
-              Eigen::Vector2d(q.fx, q.fy);
+        // The orientation is random: arithmetic, not a mispredicted branch.
+        const double sk = 1.0 - 2.0 * (q.i == static_cast<std::uint32_t>(gi));
+        const double sk1 = 1.0 - 2.0 * (q.i == static_cast<std::uint32_t>(L.vgrain[v0 + k1]));
+        if (gi >= 0) f_here = sk * Eigen::Vector2d(q.fx, q.fy);
+        if (L.vgrain[v0 + k1] >= 0) f_next = sk1 * Eigen::Vector2d(q.fx, q.fy);
         ee += q.ee; // (3.14), (3.15)
         dp += q.slip;
         weber[0] += q.wxx, weber[1] += q.wxy, weber[2] += q.wyy;
       }
+      // Vertex k gets sides k - 1 and k; each vertex is written once (vertex 0 is closed
+      // after the loop), so the array needs no zero fill.
+      m.f_internal[v0 + k] = f_carry + f_here;
+      f_carry = f_next;
       if (gi < 0) continue;
       bool repeat = false; // the same disc met again along the walk is counted once
       for (std::size_t q = 0; q < k && !repeat; ++q)
@@ -353,6 +382,8 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, doub
       grain[0] += share * G.mxx, grain[1] += share * G.mxy, grain[2] += share * G.myy; // (3.36)
       bagi[0] += G.mxx, bagi[1] += G.mxy, bagi[2] += G.myy; // (3.41): all member contacts
     }
+    const double V = A + outer, inv_at = 1.0 / (A * t), inv_vt = 1.0 / (V * t);
+    m.f_internal[v0] += f_carry;
     m.solid[l] = solid;
     m.ek_struct_real[l] = ek_real;
     m.ek_part_real[l] = ek_part;
@@ -360,12 +391,10 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, doub
     m.dp_struct[l] = dp;
     m.ee_part[l] = 0.5 * ee; // (3.16): each contact bounds two loops
     m.dp_part[l] = 0.5 * dp;
-    m.v_struct[l] = A + outer;
-    m.sigma_grain[l] = sym_tensor(grain, 1.0 / (A * t));
-    m.sigma_weber[l] = sym_tensor(weber, 1.0 / (m.v_struct[l] * t));
-    m.sigma_bagi[l] = sym_tensor(bagi, 1.0 / (m.v_struct[l] * t));
+    m.v_struct[l] = V;
+    store_stresses(m, l, grain, weber, bagi, inv_at, inv_vt);
     m.centroid[l] = wrap(sim.cell, Eigen::Vector2d(cx, cy) / (6.0 * A));
-    s.slip_in_loops += m.dp_part[l];
+    s.slip_in_loops += 0.5 * dp;
   }
 
   // Rattlers inside loops (3.8, 3.10, 3.13): the rattler centres (and their periodic images)
@@ -470,15 +499,15 @@ MesoIncrement meso_increment(const MesoState& a, const dem::Simulation& b,
   const std::size_t nl = L.loops.size();
   MesoIncrement r;
   for (auto* v : {&r.deps, &r.dsig_grain, &r.dsig_weber, &r.dsig_bagi})
-    v->assign(nl, Tensor2::Zero());
+    v->resize(nl); // each written once per loop, as are the scalars appended below
   for (auto* v : {&r.w2_grain, &r.w2_weber, &r.w2_bagi, &r.residue_weber, &r.residue_bagi})
-    v->assign(nl, 0.0);
+    v->reserve(nl);
   const std::vector<double> ek = grain_kinetic_energies(g);
   const Records rec = make_records(g, cb, ek, false);
-  const std::vector<ContactRecord>& cr = rec.contacts;
-  const std::vector<GrainRecord>& gr = rec.grains;
+  const auto& cr = rec.contacts;
+  const auto& gr = rec.grains;
   const ContactIndex idx(cb, n);
-  const double t = b.thickness;
+  const double t = b.thickness, inv_t = 1.0 / t;
 
   const LoopMotion motion(a, b);
   std::vector<Eigen::Vector2d> du;     // displacement of each vertex of the loop
@@ -528,16 +557,19 @@ MesoIncrement meso_increment(const MesoState& a, const dem::Simulation& b,
       const Eigen::Vector2d fb = Eigen::Vector2d(G.fx, G.fy) - f_in_b[k];
       w2_ext += (fb - fa).dot(du[k]);
     }
+    const double inv_vt = 1.0 / (V * t);
     r.dsig_grain[l] = sym_tensor(grain, 1.0 / (A * t)) - m.sigma_grain[l];
-    r.dsig_weber[l] = sym_tensor(weber, 1.0 / (V * t)) - m.sigma_weber[l];
-    r.dsig_bagi[l] = sym_tensor(bagi, 1.0 / (V * t)) - m.sigma_bagi[l];
-    r.w2_grain[l] = contract(r.dsig_grain[l], deps); // (3.20)
-    r.w2_weber[l] = contract(r.dsig_weber[l], deps);
-    r.w2_bagi[l] = contract(r.dsig_bagi[l], deps);
-    r.residue_weber[l] = dek - 0.5 * (w2_ext - V * t * r.w2_weber[l]); // (3.23)
-    r.residue_bagi[l] = dek - 0.5 * (w2_ext - V * t * r.w2_bagi[l]);
+    r.dsig_weber[l] = sym_tensor(weber, inv_vt) - m.sigma_weber[l];
+    r.dsig_bagi[l] = sym_tensor(bagi, inv_vt) - m.sigma_bagi[l];
+    const double w2_weber = contract(r.dsig_weber[l], deps);
+    const double w2_bagi = contract(r.dsig_bagi[l], deps);
+    r.w2_grain.push_back(contract(r.dsig_grain[l], deps)); // (3.20)
+    r.w2_weber.push_back(w2_weber);
+    r.w2_bagi.push_back(w2_bagi);
+    r.residue_weber.push_back(dek - 0.5 * (w2_ext - V * t * w2_weber)); // (3.23)
+    r.residue_bagi.push_back(dek - 0.5 * (w2_ext - V * t * w2_bagi));
     net_deps += A * deps;
-    net_sig += sym_tensor(grain, 1.0 / t);
+    net_sig += sym_tensor(grain, inv_t);
     net_area += A;
   }
 

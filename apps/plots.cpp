@@ -59,8 +59,8 @@ bool draw_plots(const std::string& dir, const std::string& csv,
 }
 
 bool draw_polygon_map(const std::string& dir, const PolygonMapSpec& spec,
-                      const std::vector<std::uint32_t>& first, const std::vector<double>& x,
-                      const std::vector<double>& y, const std::vector<double>& value) {
+                      const std::vector<std::uint32_t>& first, const double* x, const double* y,
+                      const std::vector<double>& value) {
   namespace fs = std::filesystem;
   fs::create_directories(fs::path(dir) / "plots");
   const std::string base = (fs::path(dir) / "plots" / spec.png).string();

@@ -41,7 +41,7 @@ struct PolygonMapSpec {
   bool log_scale = false;
 };
 bool draw_polygon_map(const std::string& dir, const PolygonMapSpec& spec,
-                      const std::vector<std::uint32_t>& first, const std::vector<double>& x,
-                      const std::vector<double>& y, const std::vector<double>& value);
+                      const std::vector<std::uint32_t>& first, const double* x, const double* y,
+                      const std::vector<double>& value);
 
 } // namespace mesogran::app

@@ -23,6 +23,15 @@ ContactList active_contacts(const Simulation& sim) {
     c.kt.push_back(kt);
     c.slip.push_back(slip);
   };
+  // Bound: every neighbour pair and wall candidate touching (growing 11 arrays by doubling
+  // cost more than the whole pass).
+  std::size_t bound = pl.j.size();
+  for (const Wall& wall : sim.walls)
+    bound += wall.candidates.size();
+  for (auto* v : {&c.fn, &c.ft, &c.nx, &c.ny, &c.ai, &c.aj, &c.kn, &c.kt, &c.slip})
+    v->reserve(bound);
+  c.i.reserve(bound);
+  c.j.reserve(bound);
   for (std::size_t i = 0; i + 1 < pl.start.size(); ++i)
     for (std::uint32_t k = pl.start[i]; k < pl.start[i + 1]; ++k) {
       const std::uint32_t j = pl.j[k];

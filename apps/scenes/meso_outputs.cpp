@@ -50,7 +50,7 @@ void MesoRecorder::write_loop_fields(const analysis::MesoState& a,
   add("residue_weber", [&](std::size_t l) { return inc.residue_weber[l]; });
   add("deviatoric_strain_increment", [&](std::size_t l) { return deviator(inc.deps[l]); });
   add("age", [&](std::size_t l) { return a.loading - life_->birth(L.loops[l].key); });
-  const io::PolygonMesh mesh{L.vertex_first, L.vx, L.vy};
+  const io::PolygonMesh mesh{L.vertex_first, L.vx.data(), L.vy.data()};
   if (field) fields_->write(a.time, a.loading, mesh, f);
   if (w2_map) {
     for (const char* which : {"W2_grain_avg", "W2_weber"}) {
@@ -59,8 +59,8 @@ void MesoRecorder::write_loop_fields(const analysis::MesoState& a,
       std::ostringstream png, title;
       png << "meso_map_" << which << "_" << next_w2_map_ + 1 << ".png";
       title << which << " per loop at loading " << a.loading << " (thesis Figs. 4.25, 4.27)";
-      draw_polygon_map(dir_, {png.str(), title.str(), "W2 [Pa]", true, false}, L.vertex_first, L.vx,
-                       L.vy, it->second);
+      draw_polygon_map(dir_, {png.str(), title.str(), "W2 [Pa]", true, false}, L.vertex_first,
+                       L.vx.data(), L.vy.data(), it->second);
     }
     while (next_w2_map_ < w2_maps_.size() && a.loading >= w2_maps_[next_w2_map_])
       ++next_w2_map_;
@@ -112,7 +112,7 @@ void MesoRecorder::write_maps(const dem::Simulation& sim, double loading) {
       }
   }
   io::PolygonSeries map(dir_, "meso_map", false);
-  const io::PolygonMesh mesh{L.vertex_first, L.vx, L.vy};
+  const io::PolygonMesh mesh{L.vertex_first, L.vx.data(), L.vy.data()};
   map.write(a.time, a.loading, mesh,
             {{"mean_deviatoric_strain", dev}, {"mean_kinetic_energy", kin}, {"order", order}});
   std::vector<double> sorted = dev;
@@ -133,11 +133,11 @@ void MesoRecorder::write_maps(const dem::Simulation& sim, double loading) {
   draw_polygon_map(dir_,
                    {"meso_map_deviatoric_strain.png",
                     "Mean deviatoric meso-strain (4.1)" + span.str(), "[-]", false, false},
-                   L.vertex_first, L.vx, L.vy, dev);
+                   L.vertex_first, L.vx.data(), L.vy.data(), dev);
   draw_polygon_map(dir_,
                    {"meso_map_kinetic_energy.png", "Mean kinetic meso-energy (4.2)" + span.str(),
                     "[J]", false, true},
-                   L.vertex_first, L.vx, L.vy, kin);
+                   L.vertex_first, L.vx.data(), L.vy.data(), kin);
 }
 
 void MesoRecorder::write_lifespans() {

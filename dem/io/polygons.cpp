@@ -40,7 +40,7 @@ PolygonSeries::PolygonSeries(std::string dir, std::string name, bool resume)
 
 std::string PolygonSeries::write(double time, double loading, const PolygonMesh& m,
                                  const std::vector<NamedField>& fields) {
-  const std::size_t np = m.first.size() - 1, nv = m.x.size();
+  const std::size_t np = m.first.size() - 1, nv = m.first.back();
   for (const auto& [name, v] : fields)
     if (v.size() != np) throw std::logic_error("polygon field " + name + " has a wrong size");
   std::ostringstream rel;

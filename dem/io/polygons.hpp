@@ -10,11 +10,12 @@
 
 namespace mesogran::io {
 
-// Polygon p has vertices first[p] .. first[p + 1] of x, y (m); fields hold one value each.
+// Polygon p has vertices first[p] .. first[p + 1] of x, y (m; first.back() of each, which need
+// not live in std::vector); fields hold one value each.
 struct PolygonMesh {
   const std::vector<std::uint32_t>& first;
-  const std::vector<double>& x;
-  const std::vector<double>& y;
+  const double* x;
+  const double* y;
 };
 using NamedField = std::pair<std::string, std::vector<double>>;
 
