@@ -224,21 +224,34 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
   // 3. Wall chain ends that lead nowhere (a wall touched on one side only) are pruned like
   // rattlers, so that the open side of the packing stays the outer face.
   const std::size_t nn = node.size(), nh = he.n;
-  std::vector<int> deg(nn, 0);
-  for (std::size_t h = 0; h < nh; ++h)
-    ++deg[static_cast<std::size_t>(he.e[h].from)];
   std::vector<char> alive_edge(nh, 1), alive_node(nn, 1);
-  // Half-edges by their first node, CSR: out[first[v] .. first[v + 1]).
+  // Half-edges by their first node, CSR: out_edges[first[v] .. first[v + 1]), each with the
+  // pseudo-angle that step 4 sorts by, computed here where the half-edges are read in order.
+  struct Out {
+    double angle;   // increasing with atan2(dy, dx) over (-pi, pi]: sorting needs only the order
+    std::int32_t h; // half-edge
+  };
   std::vector<std::int32_t> first(nn + 1, 0);
-  Buffer<std::int32_t> out_edges(nh);
+  Buffer<Out> out_edges(nh);
   for (std::size_t h = 0; h < nh; ++h)
     ++first[static_cast<std::size_t>(he.e[h].from) + 1];
+  std::vector<int> deg(nn);
+  for (std::size_t v = 0; v < nn; ++v)
+    deg[v] = first[v + 1];
   std::partial_sum(first.begin(), first.end(), first.begin());
   {
+    auto pseudo = [](double x, double y, double q) {
+      return x >= 0 ? q : (y >= 0 ? 2.0 - q : -2.0 - q);
+    };
     std::vector<std::int32_t> fill(first.begin(), first.end() - 1);
-    for (std::size_t h = 0; h < nh; ++h)
-      out_edges[static_cast<std::size_t>(fill[static_cast<std::size_t>(he.e[h].from)]++)] =
-          static_cast<std::int32_t>(h);
+    for (std::size_t h = 0; h < nh; h += 2) { // a twin points the other way: one division
+      const HalfEdge &e = he.e[h], &t = he.e[h + 1];
+      const double q = e.dy / (std::fabs(e.dx) + std::fabs(e.dy));
+      out_edges[static_cast<std::size_t>(fill[static_cast<std::size_t>(e.from)]++)] = {
+          pseudo(e.dx, e.dy, q), static_cast<std::int32_t>(h)};
+      out_edges[static_cast<std::size_t>(fill[static_cast<std::size_t>(t.from)]++)] = {
+          pseudo(t.dx, t.dy, -q), static_cast<std::int32_t>(h + 1)};
+    }
   }
   std::vector<std::int32_t> todo;
   for (std::size_t v = 0; v < nn; ++v)
@@ -254,7 +267,7 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
       out.rattler_index.push_back(node[v].index);
     }
     for (std::int32_t q = first[v]; q < first[v + 1]; ++q) {
-      const std::int32_t h = out_edges[static_cast<std::size_t>(q)];
+      const std::int32_t h = out_edges[static_cast<std::size_t>(q)].h;
       if (!alive_edge[static_cast<std::size_t>(h)]) continue;
       alive_edge[static_cast<std::size_t>(h)] = 0;
       alive_edge[static_cast<std::size_t>(h ^ 1)] = 0;
@@ -263,39 +276,22 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
     }
   }
 
-  // 4. Half-edges of each node sorted counterclockwise.
-  // A pseudo-angle increasing with atan2(dy, dx) over (-pi, pi]: sorting needs only the order.
-  // A twin points the other way (-x, -y): one division serves both.
-  Buffer<double> angle(nh);
-  auto pseudo = [](double x, double y, double q) {
-    return x >= 0 ? q : (y >= 0 ? 2.0 - q : -2.0 - q);
-  };
-  for (std::size_t h = 0; h < nh; h += 2) {
-    const double x = he.e[h].dx, y = he.e[h].dy, q = y / (std::fabs(x) + std::fabs(y));
-    angle[h] = pseudo(x, y, q);
-    angle[h + 1] = pseudo(he.e[h + 1].dx, he.e[h + 1].dy, -q);
-  }
-  // The live half-edges of each node, in place in out_edges, sorted counterclockwise; ring
+  // 4. Half-edges of each node sorted counterclockwise: the live ones, in place, so that ring
   // v is out_edges[first[v] .. first[v] + live[v]).
   std::vector<std::int32_t> live(nn, 0);
-  std::vector<std::pair<double, std::int32_t>> ring; // (angle, half-edge) of one node
   for (std::size_t v = 0; v < nn; ++v) {
     if (!alive_node[v]) continue;
-    ring.resize(static_cast<std::size_t>(first[v + 1] - first[v]));
+    Out* ring = out_edges.data() + first[v];
     std::size_t m = 0;
-    for (std::int32_t q = first[v]; q < first[v + 1]; ++q)
-      if (const std::int32_t h = out_edges[static_cast<std::size_t>(q)];
-          alive_edge[static_cast<std::size_t>(h)])
-        ring[m++] = {angle[static_cast<std::size_t>(h)], h};
+    for (std::int32_t q = 0; q < first[v + 1] - first[v]; ++q)
+      if (alive_edge[static_cast<std::size_t>(ring[q].h)]) ring[m++] = ring[q];
     for (std::size_t a = 1; a < m; ++a) { // a handful of edges: insertion sort
-      const auto x = ring[a];
+      const Out x = ring[a];
       std::size_t b = a;
-      for (; b > 0 && x.first < ring[b - 1].first; --b)
+      for (; b > 0 && x.angle < ring[b - 1].angle; --b)
         ring[b] = ring[b - 1];
       ring[b] = x;
     }
-    for (std::size_t k = 0; k < m; ++k)
-      out_edges[static_cast<std::size_t>(first[v]) + k] = ring[k].second;
     live[v] = static_cast<std::int32_t>(m);
   }
   UnionFind uf(nn);
@@ -316,9 +312,9 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
   // The walk follows next through memory it reads once: one record per half-edge.
   HalfEdge* step = he.e.get();
   for (std::size_t v = 0; v < nn; ++v) {
-    const std::int32_t* around = out_edges.data() + first[v];
+    const Out* around = out_edges.data() + first[v];
     for (std::int32_t k = 0; k < live[v]; ++k) // in along around[k]'s twin, out along around[k-1]
-      step[static_cast<std::size_t>(around[k] ^ 1)].next = around[k == 0 ? live[v] - 1 : k - 1];
+      step[static_cast<std::size_t>(around[k].h ^ 1)].next = around[k == 0 ? live[v] - 1 : k - 1].h;
   }
   // Every live half-edge is one vertex of one face: nh bounds the output, which is written
   // through a cursor and trimmed at the end (no reallocation in the walk).
@@ -357,10 +353,12 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
       continue;
     }
     const std::size_t nk = nv - base;
-    const std::int32_t* walk = out.vgrain.data() + base;
+    std::int32_t* walk = out.vgrain.data() + base; // nodes, replaced by grain indices below
     GrainLoop L;
     L.area = 0.5 * area2;
     const std::size_t m0 = out.member_id.size();
+    const Node& first_node = node[static_cast<std::size_t>(walk[0])];
+    const double x0 = first_node.x, y0 = first_node.y;
     // Members: grains, and each maximal run of wall nodes counts its distinct walls.
     std::size_t start = 0; // start the count at a grain so that no wall run is split
     while (start < nk && node[static_cast<std::size_t>(walk[start])].id < 0)
@@ -371,11 +369,22 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
       L.walls += static_cast<int>(std::unique(run.begin(), run.end()) - run.begin());
       run.clear();
     };
+    // The identity: a sum of the members' hashes does not depend on the walk's start or
+    // direction (a set hash), plus the walls. One read of each node fills the vertex too.
+    std::uint64_t key = 0;
     for (std::size_t k = 0, w = start; k < nk; ++k, w = w + 1 == nk ? 0 : w + 1) {
       const Node& nd = node[static_cast<std::size_t>(walk[w])];
+      const std::size_t q = base + w;
+      out.vx[q] += x0;
+      out.vy[q] += y0;
+      out.vgrain[q] = nd.index;
+      out.vwall[q] = nd.wall;
+      out.vwall2[q] = nd.wall2;
+      out.vanchor[q] = nd.anchor;
       if (nd.id >= 0) {
         close_run();
         out.member_id.push_back(nd.id);
+        key += identity_hash(static_cast<std::uint64_t>(nd.id));
       } else {
         run.push_back(nd.wall);
         if (nd.wall2 >= 0) run.push_back(nd.wall2);
@@ -384,23 +393,8 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
     close_run();
     const std::size_t m1 = out.member_id.size();
     L.order = static_cast<int>(m1 - m0) + L.walls;
-    // The identity: a sum of the members' hashes does not depend on the walk's start or
-    // direction (a set hash), plus the walls.
-    L.key = identity_hash(static_cast<std::uint64_t>(L.walls) + 0x51ed2701ull);
-    for (std::size_t q = m0; q < m1; ++q)
-      L.key += identity_hash(static_cast<std::uint64_t>(out.member_id[q]));
+    L.key = identity_hash(static_cast<std::uint64_t>(L.walls) + 0x51ed2701ull) + key;
     out.member_first.push_back(static_cast<std::uint32_t>(m1));
-    const auto v0 = static_cast<std::size_t>(walk[0]);
-    const double x0 = node[v0].x, y0 = node[v0].y;
-    for (std::size_t q = base; q < nv; ++q) {
-      const Node& nd = node[static_cast<std::size_t>(out.vgrain[q])];
-      out.vx[q] += x0;
-      out.vy[q] += y0;
-      out.vgrain[q] = nd.index;
-      out.vwall[q] = nd.wall;
-      out.vwall2[q] = nd.wall2;
-      out.vanchor[q] = nd.anchor;
-    }
     out.vertex_first.push_back(static_cast<std::uint32_t>(nv));
     out.enclosed_area += L.area;
     ++out.count[std::clamp(L.order, 3, 6) - 3];

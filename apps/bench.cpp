@@ -3,6 +3,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -113,6 +114,7 @@ std::string run_bench(const BenchOptions& opt) {
   // Analyses of the final state, as a scene would run them every K steps (best of 5).
   double contacts_ms = 0, loops_ms = 0, state_ms = 0, increment_ms = 0;
   long n_loops = 0;
+  std::vector<double> snapshot_ms; // whole snapshots (contacts, increment, state), each try
   if (opt.analysis) {
     contacts_ms = loops_ms = state_ms = increment_ms = INFINITY;
     // A snapshot of the in-situ analysis: contacts, loops and their measures (meso_state),
@@ -132,7 +134,7 @@ std::string run_bench(const BenchOptions& opt) {
       increment_ms =
           std::min(increment_ms, std::chrono::duration<double, std::milli>(t3 - t2).count());
       state_ms = std::min(state_ms, std::chrono::duration<double, std::milli>(t4 - t3).count());
-      (void)t1;
+      snapshot_ms.push_back(std::chrono::duration<double, std::milli>(t4 - t1).count());
       (void)inc;
       (void)sb;
     }
@@ -174,11 +176,15 @@ std::string run_bench(const BenchOptions& opt) {
      << ",\n  \"profile_seconds\": {\"neighbors\": " << sim.timers.neighbors
      << ", \"forces\": " << sim.timers.forces << ", \"integration\": " << sim.timers.integration
      << ", \"other\": " << sim.timers.other << "}";
-  if (opt.analysis)
+  if (opt.analysis) {
     js << ",\n  \"contact_list_ms\": " << contacts_ms
        << ",\n  \"loops_ms_per_snapshot\": " << loops_ms << ",\n  \"loops\": " << n_loops
        << ",\n  \"meso_state_ms\": " << state_ms << ",\n  \"meso_increment_ms\": " << increment_ms
        << ",\n  \"analysis_ms_per_snapshot\": " << contacts_ms + state_ms + increment_ms;
+    // The sum of bests hides the variation between tries: the median whole snapshot too.
+    std::sort(snapshot_ms.begin(), snapshot_ms.end());
+    js << ",\n  \"analysis_ms_per_snapshot_median\": " << snapshot_ms[snapshot_ms.size() / 2];
+  }
   js << "\n}\n";
   return js.str();
 }
