@@ -1,4 +1,5 @@
 # mesogran_fem: the deal.II continuum model. Knows nothing of grains: it must not link dem.
-add_library(mesogran_fem INTERFACE)
-target_link_libraries(mesogran_fem INTERFACE deal.ii)
-target_include_directories(mesogran_fem INTERFACE ${DEAL_II_INCLUDE_DIRS})
+add_library(mesogran_fem constitutive.cpp)
+target_include_directories(mesogran_fem PUBLIC ${PROJECT_SOURCE_DIR})
+deal_ii_setup_target(mesogran_fem)
+target_compile_options(mesogran_fem PRIVATE ${MESOGRAN_WARNINGS} -Wno-shadow)

@@ -32,6 +32,13 @@ if(NOT MESOGRAN_WITH_DEALII)
   return()
 endif()
 
+# Continuum model: constitutive laws and their tangents.
+add_executable(fem_tests test_constitutive.cpp)
+target_link_libraries(fem_tests mesogran_fem GTest::gtest_main)
+deal_ii_setup_target(fem_tests)
+target_compile_options(fem_tests PRIVATE ${MESOGRAN_WARNINGS} -Wno-shadow)
+gtest_discover_tests(fem_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "fem.")
+
 # Verification cases of `mesogran verify`, one test each: the program exits non-zero when a
 # case misses its tolerance.
 foreach(c a b c d e f g h)

@@ -1,0 +1,219 @@
+// Constitutive laws of the continuum model: every tangent against central finite differences
+// of the update (elastic, cone return, apex), the return on the yield surface, the flow
+// direction of the non-associated potential, Mohr-Coulomb's plane-strain collapse stress, and
+// commit / revert / serialisation of the point history.
+#include <gtest/gtest.h>
+
+#include <boost/archive/text_iarchive.hpp>
+#include <boost/archive/text_oarchive.hpp>
+#include <cmath>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+
+#include "fem/constitutive.hpp"
+#include "fem/point_history.hpp"
+
+using namespace mesogran::fem;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+Tensor2 isotropic(double p) { // tension positive: p > 0 is a compression
+  return -p * dealii::unit_symmetric_tensor<3>();
+}
+
+Tensor2 plane_strain(double xx, double yy, double xy) {
+  Tensor2 e;
+  e[0][0] = xx, e[1][1] = yy, e[0][1] = xy;
+  return e;
+}
+
+Tensor2 random_symmetric(std::mt19937& rng, double scale, bool plane) {
+  std::uniform_real_distribution<double> u(-1, 1);
+  Tensor2 e;
+  for (unsigned i = 0; i < 3; ++i)
+    for (unsigned j = i; j < 3; ++j)
+      e[i][j] = (plane && (i == 2 || j == 2)) ? 0.0 : scale * u(rng);
+  return e;
+}
+
+// Largest |D : E - (sigma(de + h E) - sigma(de - h E)) / 2h| over random directions E,
+// relative to |D : E|.
+double tangent_error(const ConstitutiveLaw& law, const MaterialState& s0, const Tensor2& de,
+                     std::mt19937& rng, bool plane, int directions = 12) {
+  const MaterialResponse r = law.update(s0, de);
+  double worst = 0;
+  for (int d = 0; d < directions; ++d) {
+    const Tensor2 E = random_symmetric(rng, 1.0, plane);
+    const double h = 1e-5 * de.norm(); // round-off and truncation both below 1e-8
+    const Tensor2 fd =
+        (law.update(s0, de + h * E).state.stress - law.update(s0, de - h * E).state.stress) /
+        (2 * h);
+    const Tensor2 an = r.tangent * E;
+    worst = std::max(worst, (an - fd).norm() / std::max(an.norm(), 1e-300));
+  }
+  return worst;
+}
+
+DruckerPragerParameters sand(double psi_deg) {
+  return {50e6, 0.3, 10e3, 30.0, psi_deg};
+}
+
+} // namespace
+
+TEST(LinearElastic, StressAndTangentAreHookesLaw) {
+  const LinearElastic law(200e9, 0.25);
+  const double lambda = 200e9 * 0.25 / (1.25 * 0.5), mu = 200e9 / 2.5;
+  const Tensor2 e = plane_strain(1e-4, -2e-4, 3e-5);
+  const MaterialResponse r = law.update(MaterialState{}, e);
+  EXPECT_NEAR(r.state.stress[0][0], lambda * (-1e-4) + 2 * mu * 1e-4, 1e-3);
+  EXPECT_NEAR(r.state.stress[2][2], lambda * (-1e-4), 1e-3); // the plane-strain sigma_zz
+  EXPECT_NEAR(r.state.stress[0][1], 2 * mu * 3e-5, 1e-3);
+  std::mt19937 rng(1);
+  EXPECT_LT(tangent_error(law, MaterialState{}, e, rng, false), 1e-7);
+  EXPECT_FALSE(r.plastic);
+}
+
+TEST(DruckerPrager, RejectsUnstableOrInconsistentParameters) {
+  EXPECT_THROW(DruckerPrager({-1, 0.3, 1e3, 30, 0}), std::invalid_argument);
+  EXPECT_THROW(DruckerPrager({1e7, 0.5, 1e3, 30, 0}), std::invalid_argument);
+  EXPECT_THROW(DruckerPrager({1e7, 0.3, 1e3, 30, 35}), std::invalid_argument); // psi > phi
+  EXPECT_THROW(DruckerPrager({1e7, 0.3, 0, 0, 0}), std::invalid_argument);     // no strength
+  EXPECT_THROW(DruckerPrager({1e7, 0.3, -1, 30, 0}), std::invalid_argument);
+}
+
+TEST(DruckerPrager, ElasticInsideTheCone) {
+  const DruckerPrager law(sand(0));
+  MaterialState s0;
+  s0.stress = isotropic(100e3);
+  const Tensor2 de = plane_strain(-1e-5, 0.5e-5, 0);
+  const MaterialResponse r = law.update(s0, de);
+  EXPECT_FALSE(r.plastic);
+  std::mt19937 rng(2);
+  EXPECT_LT(tangent_error(law, s0, de, rng, true), 1e-7);
+}
+
+// The consistent tangent of the cone return against finite differences, for associated and
+// non-associated flow, plane-strain and general increments, from many stressed states.
+TEST(DruckerPrager, ConeTangentMatchesFiniteDifferences) {
+  std::mt19937 rng(3);
+  for (double psi : {0.0, 10.0, 30.0}) {
+    const DruckerPrager law(sand(psi));
+    int plastic = 0;
+    for (int trial = 0; trial < 40; ++trial) {
+      MaterialState s0;
+      s0.stress = isotropic(100e3) + random_symmetric(rng, 20e3, trial % 2 == 0);
+      if (law.yield_function(s0.stress) > 0) continue;
+      const bool plane = trial % 2 == 0;
+      const Tensor2 de = random_symmetric(rng, 2e-3, plane);
+      const MaterialResponse r = law.update(s0, de);
+      if (!r.plastic || r.apex) continue;
+      ++plastic;
+      EXPECT_LT(tangent_error(law, s0, de, rng, plane), 1e-5) << "psi " << psi;
+      // The return lands on the yield surface.
+      EXPECT_LT(std::fabs(law.yield_function(r.state.stress)), 1e-9 * 100e3);
+    }
+    EXPECT_GE(plastic, 10) << "too few plastic cases to test, psi " << psi;
+  }
+}
+
+TEST(DruckerPrager, ApexReturnHasZeroTangentAndStaysAtTheApex) {
+  const DruckerPrager law(sand(20));
+  MaterialState s0;
+  s0.stress = isotropic(1e3);
+  const Tensor2 de = 1e-3 * dealii::unit_symmetric_tensor<3>(); // strong volumetric extension
+  const MaterialResponse r = law.update(s0, de);
+  ASSERT_TRUE(r.apex);
+  const double apex = law.k() / (3 * law.alpha());
+  for (unsigned i = 0; i < 3; ++i)
+    EXPECT_NEAR(r.state.stress[i][i], apex, 1e-9 * apex);
+  EXPECT_NEAR(law.yield_function(r.state.stress), 0.0, 1e-9 * law.k());
+  std::mt19937 rng(4);
+  const Tensor2 E = random_symmetric(rng, 1.0, false);
+  const double h = 1e-9;
+  EXPECT_LT((law.update(s0, de + h * E).state.stress - r.state.stress).norm(), 1e-9 * apex);
+  EXPECT_EQ(r.tangent.norm(), 0.0);
+}
+
+// Non-associated flow: the plastic strain increment follows dg/dsigma = n / 2 + beta I, so
+// its volumetric part over the norm of its deviatoric part is 3 beta / (|n| / 2) = 3 beta sqrt 2.
+TEST(DruckerPrager, PlasticFlowFollowsThePotentialNotTheYieldSurface) {
+  for (double psi : {0.0, 15.0, 30.0}) {
+    const DruckerPrager law(sand(psi));
+    MaterialState s0;
+    s0.stress = isotropic(100e3);
+    const MaterialResponse r = law.update(s0, plane_strain(-5e-3, 2e-3, 1e-3));
+    ASSERT_TRUE(r.plastic);
+    const Tensor2 dp = r.state.plastic_strain;
+    const double ratio = dealii::trace(dp) / dealii::deviator(dp).norm();
+    EXPECT_NEAR(ratio, 3 * law.beta() * std::sqrt(2.0), 1e-9) << "psi " << psi;
+  }
+}
+
+// Plane-strain biaxial compression at constant lateral stress p0: with associated flow the
+// collapse stress is Mohr-Coulomb's, sigma1 = p0 (1 + sin phi) / (1 - sin phi)
+// + 2 c cos phi / (1 - sin phi) (compression positive). The lateral strain is solved by
+// Newton with the law's own tangent, so the tangent is exercised as a solver would use it.
+TEST(DruckerPrager, PlaneStrainCollapseStressIsMohrCoulombs) {
+  const double p0 = 100e3;
+  for (double psi : {30.0, 0.0}) {
+    const DruckerPrager law(sand(psi));
+    MaterialState s;
+    s.stress = isotropic(p0);
+    double sigma1 = 0;
+    for (int step = 0; step < 4000; ++step) {
+      double eyy = 0; // lateral strain increment of this step
+      MaterialResponse r;
+      for (int it = 0; it < 30; ++it) {
+        r = law.update(s, plane_strain(-2e-5, eyy, 0));
+        const double residual = r.state.stress[1][1] + p0;
+        if (std::fabs(residual) < 1e-9 * p0) break;
+        eyy -= residual / r.tangent[1][1][1][1];
+      }
+      ASSERT_NEAR(r.state.stress[1][1], -p0, 1e-6 * p0) << "lateral stress not held";
+      s = r.state;
+      sigma1 = -s.stress[0][0];
+    }
+    const double phi = 30.0 * kPi / 180.0, c = 10e3;
+    const double mc = p0 * (1 + std::sin(phi)) / (1 - std::sin(phi)) +
+                      2 * c * std::cos(phi) / (1 - std::sin(phi));
+    if (psi == 30.0) {
+      EXPECT_NEAR(sigma1, mc, 1e-6 * mc);
+    } else { // non-associated: below the associated collapse stress, and not far
+      EXPECT_LT(sigma1, mc * (1 + 1e-9));
+      EXPECT_GT(sigma1, 0.85 * mc);
+    }
+  }
+}
+
+TEST(PointHistory, CommitRevertAndSerialiseTheCommittedState) {
+  const DruckerPrager law(sand(10));
+  PointHistory h;
+  h.committed.stress = isotropic(100e3);
+  h.trial = h.committed;
+  const MaterialResponse r = h.update(law, plane_strain(-5e-3, 2e-3, 0));
+  ASSERT_TRUE(r.plastic);
+  h.revert(); // a cut load step: back to the committed state
+  EXPECT_EQ((h.trial.stress - isotropic(100e3)).norm(), 0.0);
+  h.update(law, plane_strain(-5e-3, 2e-3, 0));
+  h.commit();
+  EXPECT_GT(h.committed.plastic_multiplier, 0.0);
+
+  std::stringstream buffer;
+  {
+    boost::archive::text_oarchive out(buffer);
+    out << h;
+  }
+  PointHistory back;
+  {
+    boost::archive::text_iarchive in(buffer);
+    in >> back;
+  }
+  EXPECT_LT((back.committed.stress - h.committed.stress).norm(), 1e-12 * h.committed.stress.norm());
+  EXPECT_LT((back.committed.plastic_strain - h.committed.plastic_strain).norm(),
+            1e-12 * h.committed.plastic_strain.norm());
+  EXPECT_EQ(back.committed.plastic_multiplier, h.committed.plastic_multiplier);
+  EXPECT_EQ((back.trial.stress - back.committed.stress).norm(), 0.0);
+}
