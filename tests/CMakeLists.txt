@@ -39,6 +39,20 @@ deal_ii_setup_target(fem_tests)
 target_compile_options(fem_tests PRIVATE ${MESOGRAN_WARNINGS} -Wno-shadow)
 gtest_discover_tests(fem_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "fem.")
 
+# The plane-strain solver against exact solutions, serial and on two MPI ranks.
+add_executable(fem_solver_tests test_solid.cpp)
+target_link_libraries(fem_solver_tests mesogran_fem GTest::gtest)
+deal_ii_setup_target(fem_solver_tests)
+target_compile_options(fem_solver_tests PRIVATE ${MESOGRAN_WARNINGS} -Wno-shadow)
+gtest_discover_tests(fem_solver_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "fem.")
+find_package(MPI REQUIRED COMPONENTS CXX)
+add_test(NAME fem.solver_on_2_ranks
+         COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 ${MPIEXEC_PREFLAGS}
+                 $<TARGET_FILE:fem_solver_tests> ${MPIEXEC_POSTFLAGS})
+set_tests_properties(fem.solver_on_2_ranks PROPERTIES
+  ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
+  PASS_REGULAR_EXPRESSION "PASSED.*3 tests" FAIL_REGULAR_EXPRESSION "FAILED")
+
 # Verification cases of `mesogran verify`, one test each: the program exits non-zero when a
 # case misses its tolerance.
 foreach(c a b c d e f g h)

@@ -1,0 +1,32 @@
+// Meshes of the continuum scenes: a slope on an optional foundation, and a rectangle (the
+// column and patch tests). Boundary ids are the same for both, so boundary conditions can be
+// given by name in a scene file.
+#pragma once
+
+#include <deal.II/grid/tria.h>
+
+namespace mesogran::fem {
+
+// Boundary ids of every generated mesh.
+enum BoundaryId : unsigned { kLeft = 0, kRight = 1, kBottom = 2, kSurface = 3 };
+
+struct SlopeGeometry {
+  double height = 10;          // H, m: crest above toe
+  double angle_deg = 26.57;    // slope face angle to the horizontal, degrees
+  double crest_width = 10;     // m, flat top behind the crest
+  double toe_width = 10;       // m, flat ground in front of the toe (with a foundation only)
+  double foundation_depth = 0; // m below the toe; 0: the slope stands on a rigid base
+  unsigned cells_per_height = 4;
+};
+
+// Slope with its crest on the left (x = 0 at the back), toe at height 0, base at
+// -foundation_depth. Left and right: kLeft, kRight; base: kBottom; crest, face and toe
+// ground: kSurface. Throws std::invalid_argument for an inconsistent geometry.
+void make_slope(dealii::Triangulation<2>& tria, const SlopeGeometry& g);
+
+// Rectangle [0, width] x [0, height] with nx by ny cells; distortion > 0 moves the interior
+// vertices at random by up to that fraction of a cell (patch tests).
+void make_rectangle(dealii::Triangulation<2>& tria, double width, double height, unsigned nx,
+                    unsigned ny, double distortion = 0);
+
+} // namespace mesogran::fem

@@ -1,0 +1,373 @@
+#include "fem/solid.hpp"
+
+#include <deal.II/base/mpi.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_q.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/grid/filtered_iterator.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/petsc_precondition.h>
+#include <deal.II/lac/petsc_solver.h>
+#include <deal.II/lac/sparsity_tools.h>
+#include <deal.II/numerics/data_out.h>
+#include <deal.II/numerics/vector_tools.h>
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace mesogran::fem {
+
+namespace {
+
+// The in-plane strain of a plane-strain problem as a 3D tensor (zz, xz, yz zero).
+Tensor2 embed(const dealii::SymmetricTensor<2, 2>& e) {
+  Tensor2 out;
+  out[0][0] = e[0][0], out[1][1] = e[1][1], out[0][1] = e[0][1];
+  return out;
+}
+
+// Boundary values of the BCs as a deal.II function of the two displacement components.
+class BCFunction : public dealii::Function<2> {
+public:
+  explicit BCFunction(const DisplacementBC& bc) : dealii::Function<2>(2), bc_(bc) {}
+  double value(const dealii::Point<2>& p, const unsigned int c) const override {
+    return bc_.value ? bc_.value(p)[c] : 0.0;
+  }
+
+private:
+  const DisplacementBC& bc_;
+};
+
+} // namespace
+
+QuasiStaticSolid::QuasiStaticSolid(Triangulation& tria, const ConstitutiveLaw& law, double density,
+                                   unsigned degree, std::vector<DisplacementBC> bcs,
+                                   NewtonSettings newton)
+    : comm_(tria.get_communicator()), tria_(tria), law_(&law), density_(density),
+      fe_(dealii::FE_Q<2>(degree), 2), quadrature_(degree + 1), dof_(tria), bcs_(std::move(bcs)),
+      newton_(std::move(newton)) {
+  setup();
+}
+
+void QuasiStaticSolid::setup() {
+  dof_.distribute_dofs(fe_);
+  owned_ = dof_.locally_owned_dofs();
+  dealii::DoFTools::extract_locally_relevant_dofs(dof_, relevant_);
+  make_constraints(false);
+  dealii::DynamicSparsityPattern dsp(relevant_);
+  dealii::DoFTools::make_sparsity_pattern(dof_, dsp, homogeneous_, false);
+  dealii::SparsityTools::distribute_sparsity_pattern(dsp, owned_, comm_, relevant_);
+  tangent_.reinit(owned_, owned_, dsp, comm_);
+  rhs_.reinit(owned_, comm_);
+  step_.reinit(owned_, comm_);
+  total_.reinit(owned_, comm_);
+  for (const auto& cell : tria_.active_cell_iterators())
+    if (cell->is_locally_owned()) history_.initialize(cell, quadrature_.size());
+  cell_w2_.reinit(tria_.n_active_cells());
+  cell_w2_normalised_.reinit(tria_.n_active_cells());
+}
+
+// Homogeneous: every Newton correction after the first keeps the boundary values. The first
+// correction of a step carries the change of the boundary values over the step.
+void QuasiStaticSolid::make_constraints(bool inhomogeneous) {
+  dealii::AffineConstraints<double>& c = inhomogeneous ? inhomogeneous_ : homogeneous_;
+  c.clear();
+  c.reinit(relevant_);
+  dealii::DoFTools::make_hanging_node_constraints(dof_, c);
+  dealii::PETScWrappers::MPI::Vector ghosted(owned_, relevant_, comm_);
+  ghosted = total_;
+  for (const DisplacementBC& bc : bcs_) {
+    const dealii::ComponentMask mask(std::vector<bool>{bc.x, bc.y});
+    if (!inhomogeneous) {
+      dealii::VectorTools::interpolate_boundary_values(
+          dof_, bc.id, dealii::Functions::ZeroFunction<2>(2), c, mask);
+      continue;
+    }
+    // Increment = target - committed value, dof by dof.
+    dealii::AffineConstraints<double> target;
+    target.reinit(relevant_);
+    dealii::VectorTools::interpolate_boundary_values(dof_, bc.id, BCFunction(bc), target, mask);
+    target.close();
+    for (const auto& line : target.get_lines())
+      if (relevant_.is_element(line.index) && !c.is_constrained(line.index)) {
+        c.add_line(line.index);
+        c.set_inhomogeneity(line.index, line.inhomogeneity - ghosted[line.index]);
+      }
+  }
+  c.close();
+}
+
+double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI::Vector& du,
+                                  const Vec2& gravity,
+                                  const dealii::AffineConstraints<double>& constraints) {
+  if (matrix) tangent_ = 0;
+  rhs_ = 0;
+  dealii::PETScWrappers::MPI::Vector ghosted(owned_, relevant_, comm_);
+  ghosted = du;
+  dealii::FEValues<2> fv(fe_, quadrature_,
+                         dealii::update_values | dealii::update_gradients |
+                             dealii::update_JxW_values);
+  const dealii::FEValuesExtractors::Vector u(0);
+  const unsigned n = fe_.n_dofs_per_cell(), nq = quadrature_.size();
+  dealii::FullMatrix<double> cell_matrix(n, n);
+  dealii::Vector<double> cell_rhs(n);
+  std::vector<dealii::types::global_dof_index> dofs(n);
+  std::vector<dealii::SymmetricTensor<2, 2>> strain(nq);
+  std::vector<Tensor2> B(n); // symmetric gradients of the shape functions, 3D
+  double f_ext2 = 0, f_int2 = 0;
+  for (const auto& cell : dof_.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    fv.reinit(cell);
+    cell_matrix = 0;
+    cell_rhs = 0;
+    fv[u].get_function_symmetric_gradients(ghosted, strain);
+    const auto points = history_.get_data(cell);
+    for (unsigned q = 0; q < nq; ++q) {
+      const MaterialResponse r = points[q]->update(*law_, embed(strain[q]));
+      const double jxw = fv.JxW(q);
+      for (unsigned i = 0; i < n; ++i)
+        B[i] = embed(fv[u].symmetric_gradient(i, q));
+      for (unsigned i = 0; i < n; ++i) {
+        const double fi = B[i] * r.state.stress * jxw;                    // internal force
+        const double bi = density_ * (fv[u].value(i, q) * gravity) * jxw; // body force
+        cell_rhs(i) += bi - fi;
+        f_ext2 += bi * bi, f_int2 += fi * fi; // per-cell magnitudes: a scale, not a norm
+        if (!matrix) continue;
+        const Tensor2 DBi = B[i] * r.tangent; // row i of B^T D (D need not be symmetric)
+        for (unsigned j = 0; j < n; ++j)
+          cell_matrix(i, j) += DBi * B[j] * jxw;
+      }
+    }
+    cell->get_dof_indices(dofs);
+    if (matrix)
+      constraints.distribute_local_to_global(cell_matrix, cell_rhs, dofs, tangent_, rhs_);
+    else
+      constraints.distribute_local_to_global(cell_rhs, dofs, rhs_);
+  }
+  if (matrix) tangent_.compress(dealii::VectorOperation::add);
+  rhs_.compress(dealii::VectorOperation::add);
+  const double scale = dealii::Utilities::MPI::sum(std::max(f_ext2, f_int2), comm_);
+  return std::sqrt(scale);
+}
+
+void QuasiStaticSolid::linear_solve(dealii::PETScWrappers::MPI::Vector& delta) {
+  if (newton_.linear_solver == "mumps") {
+    dealii::SolverControl control(1, 0);
+    dealii::PETScWrappers::SparseDirectMUMPS solver(control, comm_);
+    solver.solve(tangent_, delta, rhs_);
+    return;
+  }
+  dealii::SolverControl control(2000, 1e-12 * rhs_.l2_norm());
+  dealii::PETScWrappers::SolverGMRES solver(control, comm_);
+  dealii::PETScWrappers::PreconditionBoomerAMG::AdditionalData data;
+  data.symmetric_operator = false;
+  dealii::PETScWrappers::PreconditionBoomerAMG amg(tangent_, data);
+  solver.solve(tangent_, delta, rhs_, amg);
+}
+
+void QuasiStaticSolid::revert() {
+  step_ = 0;
+  for (const auto& cell : tria_.active_cell_iterators())
+    if (cell->is_locally_owned())
+      for (const auto& p : history_.get_data(cell))
+        p->revert();
+}
+
+StepReport QuasiStaticSolid::solve(const Vec2& gravity) {
+  StepReport report;
+  make_constraints(true);
+  step_ = 0;
+  dealii::PETScWrappers::MPI::Vector delta(owned_, comm_), trial(owned_, comm_);
+  try {
+    for (unsigned it = 0; it <= newton_.max_iterations; ++it) {
+      const bool first = it == 0;
+      const double scale = assemble(true, step_, gravity, first ? inhomogeneous_ : homogeneous_);
+      const double residual = rhs_.l2_norm() / std::max(scale, 1e-300);
+      if (!std::isfinite(residual)) {
+        report.failure = "the residual is not finite";
+        break;
+      }
+      if (!first) {
+        report.iterations = it;
+        report.residual = residual;
+        if (residual <= newton_.tolerance) {
+          report.converged = true;
+          return report;
+        }
+        if (it == newton_.max_iterations) {
+          report.failure = "no convergence in " + std::to_string(it) + " iterations";
+          break;
+        }
+      }
+      delta = 0;
+      linear_solve(delta);
+      (first ? inhomogeneous_ : homogeneous_).distribute(delta);
+      if (!std::isfinite(delta.l2_norm())) {
+        report.failure = "the Newton correction is not finite";
+        break;
+      }
+      // Backtracking on the residual norm: near a limit load the full step overshoots.
+      double s = 1;
+      if (newton_.line_search && !first) {
+        bool decrease = false;
+        for (int cut = 0; cut < 6 && !decrease; ++cut) {
+          trial = step_;
+          trial.add(s, delta);
+          const double sc = assemble(false, trial, gravity, homogeneous_);
+          const double r = rhs_.l2_norm() / std::max(sc, 1e-300);
+          decrease = std::isfinite(r) && r < (1 - 1e-4 * s) * residual;
+          if (!decrease) s *= 0.5;
+        }
+        if (!decrease) s = 1; // no decrease found: take the full step, let Newton decide
+        if (s < 1) ++report.line_searches;
+      }
+      step_.add(s, delta);
+    }
+  } catch (const std::exception& e) {
+    report.failure = std::string("linear solver: ") + e.what();
+  }
+  revert();
+  return report;
+}
+
+SecondOrderWork QuasiStaticSolid::commit() {
+  SecondOrderWork w;
+  dealii::PETScWrappers::MPI::Vector ghosted(owned_, relevant_, comm_);
+  ghosted = step_;
+  dealii::FEValues<2> fv(fe_, quadrature_,
+                         dealii::update_gradients | dealii::update_JxW_values |
+                             dealii::update_quadrature_points);
+  const dealii::FEValuesExtractors::Vector u(0);
+  std::vector<dealii::SymmetricTensor<2, 2>> strain(quadrature_.size());
+  double area = 0, negative = 0, sum = 0, plastic = 0;
+  double min_normalised = 1;
+  dealii::Point<2> where;
+  cell_w2_ = 0;
+  cell_w2_normalised_ = 0;
+  for (const auto& cell : dof_.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    fv.reinit(cell);
+    fv[u].get_function_symmetric_gradients(ghosted, strain);
+    const auto points = history_.get_data(cell);
+    double cell_area = 0, cell_w2 = 0, cell_norm = 0;
+    for (unsigned q = 0; q < quadrature_.size(); ++q) {
+      const Tensor2 ds = points[q]->trial.stress - points[q]->committed.stress;
+      const Tensor2 de = embed(strain[q]);
+      const double w2 = ds * de; // (Pa) second-order work of the step at this point
+      const double d = ds.norm() * de.norm();
+      const double normalised = d > 0 ? w2 / d : 1.0;
+      const double jxw = fv.JxW(q);
+      cell_area += jxw, cell_w2 += w2 * jxw, cell_norm += normalised * jxw;
+      if (d > 0 && w2 <= 0) negative += jxw, ++w.points_negative;
+      if (points[q]->trial.plastic_multiplier > points[q]->committed.plastic_multiplier)
+        plastic += jxw;
+      if (normalised < min_normalised) min_normalised = normalised, where = fv.quadrature_point(q);
+      points[q]->commit();
+    }
+    area += cell_area, sum += cell_w2;
+    cell_w2_[cell->active_cell_index()] = static_cast<float>(cell_w2 / cell_area);
+    cell_w2_normalised_[cell->active_cell_index()] = static_cast<float>(cell_norm / cell_area);
+  }
+  total_.add(1.0, step_);
+  step_ = 0;
+  area = dealii::Utilities::MPI::sum(area, comm_);
+  w.mean = dealii::Utilities::MPI::sum(sum, comm_) / area;
+  w.area_fraction_negative = dealii::Utilities::MPI::sum(negative, comm_) / area;
+  w.plastic_area_fraction = dealii::Utilities::MPI::sum(plastic, comm_) / area;
+  w.points_negative = dealii::Utilities::MPI::sum(w.points_negative, comm_);
+  // The global minimum and its point: the rank holding it broadcasts.
+  const auto m = dealii::Utilities::MPI::min_max_avg(min_normalised, comm_);
+  w.min_normalised = m.min;
+  const unsigned owner = m.min_index;
+  std::vector<double> xy{where[0], where[1]};
+  xy = dealii::Utilities::MPI::broadcast(comm_, xy, owner);
+  w.where_min = dealii::Point<2>(xy[0], xy[1]);
+  return w;
+}
+
+Vec2 QuasiStaticSolid::displacement_near(const dealii::Point<2>& p) const {
+  dealii::PETScWrappers::MPI::Vector ghosted(owned_, relevant_, comm_);
+  ghosted = total_;
+  double best = std::numeric_limits<double>::infinity();
+  Vec2 value;
+  for (const auto& cell : dof_.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    for (const unsigned v : cell->vertex_indices()) {
+      const double d = cell->vertex(v).distance(p);
+      if (d >= best) continue;
+      best = d;
+      for (unsigned c = 0; c < 2; ++c)
+        value[c] = ghosted[cell->vertex_dof_index(v, c)];
+    }
+  }
+  const auto m = dealii::Utilities::MPI::min_max_avg(best, comm_);
+  std::vector<double> uv{value[0], value[1]};
+  uv = dealii::Utilities::MPI::broadcast(comm_, uv, m.min_index);
+  Vec2 out;
+  out[0] = uv[0], out[1] = uv[1];
+  return out;
+}
+
+void QuasiStaticSolid::for_each_point(
+    const std::function<void(const dealii::Point<2>&, double, const MaterialState&)>& f) const {
+  dealii::FEValues<2> fv(fe_, quadrature_,
+                         dealii::update_quadrature_points | dealii::update_JxW_values);
+  for (const auto& cell : dof_.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    fv.reinit(cell);
+    const auto points = history_.get_data(cell);
+    for (unsigned q = 0; q < quadrature_.size(); ++q)
+      f(fv.quadrature_point(q), fv.JxW(q), points[q]->committed);
+  }
+}
+
+std::string QuasiStaticSolid::write_vtu(const std::string& dir, const std::string& name,
+                                        unsigned index) const {
+  dealii::PETScWrappers::MPI::Vector ghosted(owned_, relevant_, comm_);
+  ghosted = total_;
+  const unsigned nc = tria_.n_active_cells();
+  std::vector<dealii::Vector<float>> fields(7, dealii::Vector<float>(nc));
+  const char* names[] = {"sigma_xx", "sigma_yy",           "sigma_xy", "sigma_zz",
+                         "mises",    "plastic_multiplier", "subdomain"};
+  dealii::FEValues<2> fv(fe_, quadrature_, dealii::update_JxW_values);
+  for (const auto& cell : dof_.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    fv.reinit(cell);
+    const auto points = history_.get_data(cell);
+    double a = 0, m[6] = {0, 0, 0, 0, 0, 0};
+    for (unsigned q = 0; q < quadrature_.size(); ++q) {
+      const MaterialState& s = points[q]->committed;
+      const double jxw = fv.JxW(q);
+      const Tensor2 dev = dealii::deviator(s.stress);
+      const double v[6] = {s.stress[0][0],
+                           s.stress[1][1],
+                           s.stress[0][1],
+                           s.stress[2][2],
+                           std::sqrt(1.5 * (dev * dev)),
+                           s.plastic_multiplier};
+      for (int k = 0; k < 6; ++k)
+        m[k] += v[k] * jxw;
+      a += jxw;
+    }
+    const auto c = cell->active_cell_index();
+    for (int k = 0; k < 6; ++k)
+      fields[k][c] = static_cast<float>(m[k] / a);
+    fields[6][c] = static_cast<float>(tria_.locally_owned_subdomain());
+  }
+  dealii::DataOut<2> out;
+  out.attach_dof_handler(dof_);
+  const std::vector<std::string> u_names{"displacement", "displacement"};
+  const std::vector<dealii::DataComponentInterpretation::DataComponentInterpretation> kind(
+      2, dealii::DataComponentInterpretation::component_is_part_of_vector);
+  out.add_data_vector(ghosted, u_names, dealii::DataOut<2>::type_dof_data, kind);
+  for (int k = 0; k < 7; ++k)
+    out.add_data_vector(fields[static_cast<std::size_t>(k)], names[k],
+                        dealii::DataOut<2>::type_cell_data);
+  out.add_data_vector(cell_w2_, "W2", dealii::DataOut<2>::type_cell_data);
+  out.add_data_vector(cell_w2_normalised_, "W2_normalised", dealii::DataOut<2>::type_cell_data);
+  out.build_patches(fe_.degree);
+  return out.write_vtu_with_pvtu_record(dir + "/", name, index, comm_, 4);
+}
+
+} // namespace mesogran::fem

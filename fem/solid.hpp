@@ -1,0 +1,119 @@
+// Quasi-static small-strain plane-strain solid under gravity (issue 5): Q_p elements on a
+// parallel::distributed::Triangulation, PETSc matrices and vectors, the quadrature-point
+// history of step-44, and a Newton iteration with line search on the step's displacement
+// increment. The caller drives the load (gravity factor, gravity direction, strength
+// reduction) and owns the step control: solve() either converges or reverts to the last
+// committed state, and commit() accepts a converged step.
+#pragma once
+
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/base/quadrature_point_data.h>
+#include <deal.II/base/tensor.h>
+#include <deal.II/distributed/tria.h>
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/fe/fe_system.h>
+#include <deal.II/lac/affine_constraints.h>
+#include <deal.II/lac/petsc_sparse_matrix.h>
+#include <deal.II/lac/petsc_vector.h>
+#include <deal.II/lac/vector.h>
+
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "fem/constitutive.hpp"
+#include "fem/point_history.hpp"
+
+namespace mesogran::fem {
+
+using Triangulation = dealii::parallel::distributed::Triangulation<2>;
+using Vec2 = dealii::Tensor<1, 2>;
+
+// Dirichlet condition on boundary id: the x and/or y displacement (m) held at value(p),
+// the total displacement at the end of the step (empty: zero).
+struct DisplacementBC {
+  unsigned id = 0;
+  bool x = true, y = true;
+  std::function<Vec2(const dealii::Point<2>&)> value;
+};
+
+struct NewtonSettings {
+  unsigned max_iterations = 30;
+  double tolerance = 1e-9; // |residual| over |external or internal forces|
+  bool line_search = true;
+  std::string linear_solver = "mumps"; // "mumps" (direct) or "gmres-amg"
+};
+
+struct StepReport {
+  bool converged = false;
+  unsigned iterations = 0;
+  double residual = 0;        // relative residual at exit
+  unsigned line_searches = 0; // iterations whose full Newton step was cut
+  std::string failure;        // why it did not converge
+};
+
+// Second-order work of a committed step at the quadrature points, W2 = dsigma : deps (Pa).
+struct SecondOrderWork {
+  double mean = 0;                   // area-weighted, Pa
+  double area_fraction_negative = 0; // of the domain where W2 <= 0
+  unsigned points_negative = 0;
+  double min_normalised = 1;        // min over points of W2 / (|dsigma| |deps|)
+  dealii::Point<2> where_min;       // point of that minimum
+  double plastic_area_fraction = 0; // of the domain that flowed plastically in the step
+};
+
+class QuasiStaticSolid {
+public:
+  // law and tria must outlive the solver; density in kg/m^3.
+  QuasiStaticSolid(Triangulation& tria, const ConstitutiveLaw& law, double density, unsigned degree,
+                   std::vector<DisplacementBC> bcs, NewtonSettings newton);
+
+  // Equilibrium under the body force density * gravity (m/s^2) and the boundary values, from
+  // the committed state. On failure the trial state is the committed one again.
+  StepReport solve(const Vec2& gravity);
+  // Accepts the last converged solve: point states, displacement, and W2 of the step.
+  SecondOrderWork commit();
+  // The law for the following steps (strength reduction changes it between steps).
+  void set_law(const ConstitutiveLaw& law) { law_ = &law; }
+
+  // Total committed displacement at the mesh vertex nearest p (all ranks get it), m.
+  Vec2 displacement_near(const dealii::Point<2>& p) const;
+  // Visits the committed state of every locally owned quadrature point.
+  void for_each_point(const std::function<void(const dealii::Point<2>&, double jxw,
+                                               const MaterialState&)>& f) const;
+  // Writes DIR/NAME_NNNN.pvtu (and its .vtu pieces) with the displacement and the cell means
+  // of stress, plastic multiplier and the last step's W2; returns the .pvtu file name.
+  std::string write_vtu(const std::string& dir, const std::string& name, unsigned index) const;
+
+  dealii::types::global_dof_index n_dofs() const { return dof_.n_dofs(); }
+  MPI_Comm communicator() const { return comm_; }
+
+private:
+  void setup();
+  void make_constraints(bool inhomogeneous);
+  // Assembles rhs = f_ext - f_int (and the tangent when matrix) at the step increment du,
+  // updating the trial states; returns the reference force norm for the convergence test.
+  double assemble(bool matrix, const dealii::PETScWrappers::MPI::Vector& du, const Vec2& gravity,
+                  const dealii::AffineConstraints<double>& constraints);
+  void linear_solve(dealii::PETScWrappers::MPI::Vector& delta);
+  void revert();
+
+  MPI_Comm comm_;
+  Triangulation& tria_;
+  const ConstitutiveLaw* law_;
+  double density_;
+  dealii::FESystem<2> fe_;
+  dealii::QGauss<2> quadrature_;
+  dealii::DoFHandler<2> dof_;
+  std::vector<DisplacementBC> bcs_;
+  NewtonSettings newton_;
+  dealii::IndexSet owned_, relevant_;
+  dealii::AffineConstraints<double> homogeneous_, inhomogeneous_;
+  dealii::PETScWrappers::MPI::SparseMatrix tangent_;
+  dealii::PETScWrappers::MPI::Vector rhs_, step_, total_; // owned: rhs, step increment, committed u
+  dealii::CellDataStorage<typename dealii::Triangulation<2>::cell_iterator, PointHistory> history_;
+  dealii::Vector<float> cell_w2_, cell_w2_normalised_; // last committed step, per active cell
+};
+
+} // namespace mesogran::fem
