@@ -1,7 +1,7 @@
 // mesogran: DEM x FEM framework for the inertial transition of granular materials.
 //
-// This program runs the DEM scenes (drained biaxial test, gravity tilt test), the verification
-// cases and the benchmark.
+// This program runs the DEM scenes (drained biaxial test, gravity tilt test), the continuum
+// slope (deal.II), the verification cases and the benchmark.
 //
 // Sample runs:
 //   mesogran run                                  # default scene (small dense biaxial) -> out/
@@ -9,6 +9,8 @@
 //   mesogran biaxial scenes/biaxial_loose_small.prm --set "Loading/Axial strain rate=0.05"
 //   mesogran tilt scenes/tilt_rbc_small.prm --out runs/rbc  # rigid box, gravity tilted to 50 deg
 //   mesogran tilt --print-parameters              # every entry, documented with its unit
+//   mesogran slope --out runs/slope               # continuum slope, gravity increase to failure
+//   mpirun -n 2 mesogran slope scenes/slope_strength_reduction.prm --out runs/fs
 //   mesogran run scenes/tilt_pbc_dense.prm        # `run` takes the scene type from the file
 //   mesogran run --resume runs/s2                 # continue after Ctrl-C / SIGTERM
 //   mesogran verify --csv verify.csv              # analytic cases a..h, error vs run time
@@ -36,6 +38,7 @@
 #include "apps/parameters.hpp"
 #include "apps/scenes/biaxial.hpp"
 #include "apps/scenes/meso_run.hpp"
+#include "apps/scenes/slope.hpp"
 #include "apps/scenes/tilt.hpp"
 #include "apps/verify/verification.hpp"
 #include "dem/error.hpp"
@@ -52,7 +55,9 @@ struct SceneKind {
 
 const std::map<std::string, SceneKind>& scene_kinds() {
   static const std::map<std::string, SceneKind> kinds = {
-      {"biaxial", {declare_biaxial, run_biaxial}}, {"tilt", {declare_tilt, run_tilt}}};
+      {"biaxial", {declare_biaxial, run_biaxial}},
+      {"tilt", {declare_tilt, run_tilt}},
+      {"slope", {declare_slope, run_slope}}};
   return kinds;
 }
 
@@ -112,7 +117,7 @@ int cmd_scene(std::string kind, const SceneArgs& a) {
   if (kind.empty()) kind = "biaxial";
   const auto it = scene_kinds().find(kind);
   if (it == scene_kinds().end())
-    throw InputError("unknown scene type '" + kind + "' (biaxial, tilt)", file, scene_line,
+    throw InputError("unknown scene type '" + kind + "' (biaxial, tilt, slope)", file, scene_line,
                      "Scene");
   SceneParameters prm(it->second.declare);
   if (!file.empty()) {
@@ -198,7 +203,7 @@ int main(int argc, char** argv) {
   CLI::App app{"mesogran: DEM x FEM framework for the inertial transition of granular materials"};
   app.require_subcommand(1);
 
-  SceneArgs run_args, biaxial_args, tilt_args;
+  SceneArgs run_args, biaxial_args, tilt_args, slope_args;
   auto* run = app.add_subcommand(
       "run", "Run a scene file of any type (default: the built-in small dense biaxial test)");
   add_scene_options(run, run_args);
@@ -208,6 +213,10 @@ int main(int argc, char** argv) {
   auto* tilt = app.add_subcommand(
       "tilt", "Gravity tilt test (thesis 5.1), rigid box (rbc) or periodic in x (pbc)");
   add_scene_options(tilt, tilt_args);
+  auto* slope = app.add_subcommand(
+      "slope", "Continuum slope (deal.II, plane strain): gravity increase, gravity rotation or "
+               "strength reduction to failure; runs under mpirun -n N");
+  add_scene_options(slope, slope_args);
 
   auto* verify =
       app.add_subcommand("verify", "Run the verification cases and print error against run time");
@@ -248,6 +257,7 @@ int main(int argc, char** argv) {
     if (*run) return cmd_scene("", run_args);
     if (*biaxial) return cmd_scene("biaxial", biaxial_args);
     if (*tilt) return cmd_scene("tilt", tilt_args);
+    if (*slope) return cmd_scene("slope", slope_args);
     if (*verify) return cmd_verify(cases, csv);
     if (*analyze) return cmd_analyze(analyze_dir, analyze_out, analyze_sets);
     if (*bench) {

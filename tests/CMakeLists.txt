@@ -53,6 +53,17 @@ set_tests_properties(fem.solver_on_2_ranks PROPERTIES
   ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
   PASS_REGULAR_EXPRESSION "PASSED.*3 tests" FAIL_REGULAR_EXPRESSION "FAILED")
 
+# mesogran slope: the default scene serial and on 2 ranks; the factor of safety of the
+# Griffiths & Lane slope.
+add_test(NAME scene.slope COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
+         -DMPIEXEC=${MPIEXEC_EXECUTABLE} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/scene_slope
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/scene_slope.cmake)
+add_test(NAME scene.slope_factor_of_safety COMMAND ${CMAKE_COMMAND}
+         -DMESOGRAN=$<TARGET_FILE:mesogran> -DSCENES=${PROJECT_SOURCE_DIR}/scenes
+         -DWORK=${CMAKE_CURRENT_BINARY_DIR}/scene_slope -P ${CMAKE_CURRENT_SOURCE_DIR}/scene_slope_fs.cmake)
+set_tests_properties(scene.slope scene.slope_factor_of_safety PROPERTIES
+  ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
+
 # Verification cases of `mesogran verify`, one test each: the program exits non-zero when a
 # case misses its tolerance.
 foreach(c a b c d e f g h)
