@@ -21,6 +21,7 @@
 // Exit codes: 0 success, 1 verification failed, 2 bad input, 3 interrupted (checkpoint
 // written), 4 numerical blow-up.
 #include <CLI/CLI.hpp>
+#include <deal.II/base/mpi.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -158,6 +159,12 @@ int cmd_analyze(const std::string& dir, std::string out, const std::vector<std::
 }
 
 int cmd_verify(const std::vector<std::string>& ids_in, const std::string& csv) {
+  // MPI (and PETSc) for the continuum cases, once for the whole run.
+  int argc = 1;
+  char name[] = "mesogran";
+  char* args[] = {name, nullptr};
+  char** argv = args;
+  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
   std::vector<std::string> ids = ids_in;
   if (ids.empty())
     for (const auto& c : verification_cases())
@@ -222,7 +229,7 @@ int main(int argc, char** argv) {
       app.add_subcommand("verify", "Run the verification cases and print error against run time");
   std::vector<std::string> cases;
   std::string csv;
-  verify->add_option("--case", cases, "Case id a..h (repeatable; default all)");
+  verify->add_option("--case", cases, "Case id a..i (repeatable; default all)");
   verify->add_option("--csv", csv, "Also write the table as CSV");
 
   auto* bench = app.add_subcommand("bench", "Benchmark the DEM engine on a dense S2 packing");

@@ -107,7 +107,7 @@ double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI:
   ghosted = du;
   dealii::FEValues<2> fv(fe_, quadrature_,
                          dealii::update_values | dealii::update_gradients |
-                             dealii::update_JxW_values);
+                             dealii::update_JxW_values | dealii::update_quadrature_points);
   const dealii::FEValuesExtractors::Vector u(0);
   const unsigned n = fe_.n_dofs_per_cell(), nq = quadrature_.size();
   dealii::FullMatrix<double> cell_matrix(n, n);
@@ -126,11 +126,13 @@ double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI:
     for (unsigned q = 0; q < nq; ++q) {
       const MaterialResponse r = points[q]->update(*law_, embed(strain[q]));
       const double jxw = fv.JxW(q);
+      Vec2 b = density_ * gravity;
+      if (body_force_) b += body_force_(fv.quadrature_point(q));
       for (unsigned i = 0; i < n; ++i)
         B[i] = embed(fv[u].symmetric_gradient(i, q));
       for (unsigned i = 0; i < n; ++i) {
-        const double fi = B[i] * r.state.stress * jxw;                    // internal force
-        const double bi = density_ * (fv[u].value(i, q) * gravity) * jxw; // body force
+        const double fi = B[i] * r.state.stress * jxw;   // internal force
+        const double bi = (fv[u].value(i, q) * b) * jxw; // body force
         cell_rhs(i) += bi - fi;
         f_ext2 += bi * bi, f_int2 += fi * fi; // per-cell magnitudes: a scale, not a norm
         if (!matrix) continue;
@@ -307,6 +309,36 @@ Vec2 QuasiStaticSolid::displacement_near(const dealii::Point<2>& p) const {
   Vec2 out;
   out[0] = uv[0], out[1] = uv[1];
   return out;
+}
+
+std::pair<double, double> QuasiStaticSolid::errors(
+    const std::function<Vec2(const dealii::Point<2>&)>& exact,
+    const std::function<dealii::SymmetricTensor<2, 2>(const dealii::Point<2>&)>& strain) const {
+  dealii::PETScWrappers::MPI::Vector ghosted(owned_, relevant_, comm_);
+  ghosted = total_;
+  const dealii::QGauss<2> q(fe_.degree + 3); // beyond the solution's degree
+  dealii::FEValues<2> fv(fe_, q,
+                         dealii::update_values | dealii::update_gradients |
+                             dealii::update_quadrature_points | dealii::update_JxW_values);
+  const dealii::FEValuesExtractors::Vector u(0);
+  std::vector<Vec2> uh(q.size());
+  std::vector<dealii::SymmetricTensor<2, 2>> eh(q.size());
+  const Tensor4 C = law_->elastic_tangent();
+  double l2 = 0, energy = 0;
+  for (const auto& cell : dof_.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    fv.reinit(cell);
+    fv[u].get_function_values(ghosted, uh);
+    fv[u].get_function_symmetric_gradients(ghosted, eh);
+    for (unsigned k = 0; k < q.size(); ++k) {
+      const dealii::Point<2>& x = fv.quadrature_point(k);
+      const Tensor2 de = embed(eh[k] - strain(x));
+      l2 += (uh[k] - exact(x)).norm_square() * fv.JxW(k);
+      energy += de * (C * de) * fv.JxW(k);
+    }
+  }
+  return {std::sqrt(dealii::Utilities::MPI::sum(l2, comm_)),
+          std::sqrt(dealii::Utilities::MPI::sum(energy, comm_))};
 }
 
 void QuasiStaticSolid::for_each_point(

@@ -76,6 +76,15 @@ public:
   SecondOrderWork commit();
   // The law for the following steps (strength reduction changes it between steps).
   void set_law(const ConstitutiveLaw& law) { law_ = &law; }
+  // An extra body force field (N/m^3) added to density * gravity (manufactured solutions).
+  void set_body_force(std::function<Vec2(const dealii::Point<2>&)> f) {
+    body_force_ = std::move(f);
+  }
+  // L2 norm of u_h - u (m^2... m times m) and energy norm sqrt(int (e_h - e) : C : (e_h - e))
+  // of the committed displacement against an exact field and its strain, over all ranks.
+  std::pair<double, double>
+  errors(const std::function<Vec2(const dealii::Point<2>&)>& u,
+         const std::function<dealii::SymmetricTensor<2, 2>(const dealii::Point<2>&)>& strain) const;
 
   // Total committed displacement at the mesh vertex nearest p (all ranks get it), m.
   Vec2 displacement_near(const dealii::Point<2>& p) const;
@@ -114,6 +123,7 @@ private:
   dealii::PETScWrappers::MPI::Vector rhs_, step_, total_; // owned: rhs, step increment, committed u
   dealii::CellDataStorage<typename dealii::Triangulation<2>::cell_iterator, PointHistory> history_;
   dealii::Vector<float> cell_w2_, cell_w2_normalised_; // last committed step, per active cell
+  std::function<Vec2(const dealii::Point<2>&)> body_force_;
 };
 
 } // namespace mesogran::fem

@@ -66,7 +66,7 @@ set_tests_properties(scene.slope scene.slope_factor_of_safety PROPERTIES
 
 # Verification cases of `mesogran verify`, one test each: the program exits non-zero when a
 # case misses its tolerance.
-foreach(c a b c d e f g h)
+foreach(c a b c d e f g h i)
   add_test(NAME verify.${c} COMMAND mesogran verify --case ${c})
   set_tests_properties(verify.${c} PROPERTIES PASS_REGULAR_EXPRESSION "1 passed, 0 failed")
 endforeach()
