@@ -97,4 +97,16 @@ void make_rectangle(dealii::Triangulation<2>& tria, double width, double height,
   label_boundaries(tria, 0, width, 0, width + height);
 }
 
+void make_layer(dealii::parallel::distributed::Triangulation<2>& tria, double width, double depth,
+                unsigned nx, unsigned ny) {
+  if (!(width > 0) || !(depth > 0)) throw std::invalid_argument("layer size must be positive");
+  if (nx < 2) throw std::invalid_argument("a periodic layer needs at least 2 cells across");
+  make_rectangle(tria, width, depth, nx, ny);
+  std::vector<dealii::GridTools::PeriodicFacePair<
+      dealii::parallel::distributed::Triangulation<2>::cell_iterator>>
+      pairs;
+  dealii::GridTools::collect_periodic_faces(tria, kLeft, kRight, 0, pairs);
+  tria.add_periodicity(pairs);
+}
+
 } // namespace mesogran::fem

@@ -3,6 +3,7 @@
 // given by name in a scene file.
 #pragma once
 
+#include <deal.II/distributed/tria.h>
 #include <deal.II/grid/tria.h>
 
 namespace mesogran::fem {
@@ -28,5 +29,11 @@ void make_slope(dealii::Triangulation<2>& tria, const SlopeGeometry& g);
 // vertices at random by up to that fraction of a cell (patch tests).
 void make_rectangle(dealii::Triangulation<2>& tria, double width, double height, unsigned nx,
                     unsigned ny, double distortion = 0);
+
+// Periodic layer (an infinite slope when gravity is turned): [0, width] x [0, depth], nx by
+// ny cells, its left and right sides made periodic on the distributed triangulation.
+// Boundary ids: kLeft/kRight (periodic pair), kBottom, kSurface.
+void make_layer(dealii::parallel::distributed::Triangulation<2>& tria, double width, double depth,
+                unsigned nx, unsigned ny);
 
 } // namespace mesogran::fem

@@ -1,5 +1,7 @@
 #include "fem/solid.hpp"
 
+#include "fem/geometry.hpp"
+
 #include <deal.II/base/mpi.h>
 #include <deal.II/dofs/dof_tools.h>
 #include <deal.II/fe/fe_q.h>
@@ -43,10 +45,10 @@ private:
 
 QuasiStaticSolid::QuasiStaticSolid(Triangulation& tria, const ConstitutiveLaw& law, double density,
                                    unsigned degree, std::vector<DisplacementBC> bcs,
-                                   NewtonSettings newton)
+                                   NewtonSettings newton, bool periodic_x)
     : comm_(tria.get_communicator()), tria_(tria), law_(&law), density_(density),
       fe_(dealii::FE_Q<2>(degree), 2), quadrature_(degree + 1), dof_(tria), bcs_(std::move(bcs)),
-      newton_(std::move(newton)) {
+      newton_(std::move(newton)), periodic_x_(periodic_x) {
   setup();
 }
 
@@ -75,6 +77,7 @@ void QuasiStaticSolid::make_constraints(bool inhomogeneous) {
   c.clear();
   c.reinit(relevant_);
   dealii::DoFTools::make_hanging_node_constraints(dof_, c);
+  if (periodic_x_) dealii::DoFTools::make_periodicity_constraints(dof_, kLeft, kRight, 0, c);
   dealii::PETScWrappers::MPI::Vector ghosted(owned_, relevant_, comm_);
   ghosted = total_;
   for (const DisplacementBC& bc : bcs_) {

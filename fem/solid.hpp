@@ -66,8 +66,9 @@ struct SecondOrderWork {
 class QuasiStaticSolid {
 public:
   // law and tria must outlive the solver; density in kg/m^3.
+  // periodic_x: the kLeft and kRight boundaries are a periodic pair (make_layer).
   QuasiStaticSolid(Triangulation& tria, const ConstitutiveLaw& law, double density, unsigned degree,
-                   std::vector<DisplacementBC> bcs, NewtonSettings newton);
+                   std::vector<DisplacementBC> bcs, NewtonSettings newton, bool periodic_x = false);
 
   // Equilibrium under the body force density * gravity (m/s^2) and the boundary values, from
   // the committed state. On failure the trial state is the committed one again.
@@ -117,6 +118,7 @@ private:
   dealii::DoFHandler<2> dof_;
   std::vector<DisplacementBC> bcs_;
   NewtonSettings newton_;
+  bool periodic_x_;
   dealii::IndexSet owned_, relevant_;
   dealii::AffineConstraints<double> homogeneous_, inhomogeneous_;
   dealii::PETScWrappers::MPI::SparseMatrix tangent_;

@@ -61,7 +61,10 @@ add_test(NAME scene.slope COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:meso
 add_test(NAME scene.slope_factor_of_safety COMMAND ${CMAKE_COMMAND}
          -DMESOGRAN=$<TARGET_FILE:mesogran> -DSCENES=${PROJECT_SOURCE_DIR}/scenes
          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/scene_slope -P ${CMAKE_CURRENT_SOURCE_DIR}/scene_slope_fs.cmake)
-set_tests_properties(scene.slope scene.slope_factor_of_safety PROPERTIES
+add_test(NAME scene.layer_tilt COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
+         -DMPIEXEC=${MPIEXEC_EXECUTABLE} -DSCENES=${PROJECT_SOURCE_DIR}/scenes
+         -DWORK=${CMAKE_CURRENT_BINARY_DIR}/scene_slope -P ${CMAKE_CURRENT_SOURCE_DIR}/scene_layer_tilt.cmake)
+set_tests_properties(scene.slope scene.slope_factor_of_safety scene.layer_tilt PROPERTIES
   ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
 
 # Verification cases of `mesogran verify`, one test each: the program exits non-zero when a

@@ -32,7 +32,12 @@ void declare_slope(dealii::ParameterHandler& ph) {
   ph.declare_entry("Scene", "slope", Selection("slope"), "Scene type; mandatory in a scene file",
                    true);
   ph.enter_subsection("Geometry");
-  ph.declare_entry("Height", "10", Double(0), "Height of the crest above the toe [m]");
+  ph.declare_entry("Type", "slope", Selection("slope|layer"),
+                   "slope: a finite slope; layer: a layer periodic in x (an infinite slope when "
+                   "the gravity vector is turned), Height deep and Layer width wide");
+  ph.declare_entry("Height", "10", Double(0),
+                   "Height of the crest above the toe, or depth of the layer [m]");
+  ph.declare_entry("Layer width", "2", Double(0), "layer: period along x [m]");
   ph.declare_entry("Angle", "26.57", Double(0, 90),
                    "Angle of the slope face to the horizontal [deg] (26.57: a 2:1 slope)");
   ph.declare_entry("Crest width", "10", Double(0), "Flat ground behind the crest [m]");
@@ -179,20 +184,32 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
   if (control[0] < 0) control[0] = geo.crest_width;
   if (control[1] < 0) control[1] = geo.height;
 
+  const bool layer = prm.get("Geometry/Type") == "layer";
   fem::Triangulation tria(comm);
   try {
-    fem::make_slope(tria, geo);
+    if (layer) {
+      const double width = prm.positive("Geometry/Layer width");
+      const auto nx = static_cast<unsigned>(
+          std::max(2L, std::lround(width / geo.height * geo.cells_per_height)));
+      fem::make_layer(tria, width, geo.height, nx, geo.cells_per_height);
+      if (prm.get_double("Output/Control point x") < 0) control[0] = 0.5 * width;
+    } else {
+      fem::make_slope(tria, geo);
+    }
   } catch (const std::invalid_argument& e) {
-    throw prm.invalid("Geometry/Height", e.what());
+    throw prm.invalid(layer ? "Geometry/Layer width" : "Geometry/Height", e.what());
   }
   std::unique_ptr<fem::ConstitutiveLaw> law =
       make_law(mat, loading == "strength-reduction" ? start : 1.0);
-  const std::vector<fem::DisplacementBC> bcs{{fem::kLeft, true, false, {}},
-                                             {fem::kRight, true, false, {}},
-                                             {fem::kBottom, true, true, {}}};
+  // Rollers on the sides of a slope, a fixed base; a layer is periodic across its sides.
+  std::vector<fem::DisplacementBC> bcs{{fem::kBottom, true, true, {}}};
+  if (!layer) {
+    bcs.push_back({fem::kLeft, true, false, {}});
+    bcs.push_back({fem::kRight, true, false, {}});
+  }
   fem::QuasiStaticSolid solid(tria, *law, mat.density,
                               static_cast<unsigned>(prm.get_integer("Geometry/Degree")), bcs,
-                              newton);
+                              newton, layer);
 
   std::unique_ptr<RunDirectory> run;
   std::ofstream csv;

@@ -1,0 +1,23 @@
+# Infinite slope (scenes/layer_tilt.prm): the cohesionless periodic layer collapses at a
+# slope angle within 0.5 deg of its friction angle (30 deg), on one and on two MPI ranks.
+foreach(ranks 1 2)
+  set(run ${WORK}/layer_${ranks})
+  file(REMOVE_RECURSE ${run})
+  if(ranks EQUAL 1)
+    set(cmd ${MESOGRAN})
+  else()
+    set(cmd ${MPIEXEC} -n 2 ${MESOGRAN})
+  endif()
+  execute_process(COMMAND ${cmd} slope ${SCENES}/layer_tilt.prm --quiet --out ${run}
+                  --set "Output/Plots=false" RESULT_VARIABLE rc ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "layer on ${ranks} rank(s) failed (${rc}): ${err}")
+  endif()
+  file(READ ${run}/slope_summary.json s)
+  string(JSON angle GET "${s}" last_converged_load)
+  string(JSON limit GET "${s}" limit_reached)
+  if(NOT limit OR angle LESS 29.5 OR angle GREATER 30.5)
+    message(FATAL_ERROR "${ranks} rank(s): collapse at ${angle} deg (limit ${limit}), not 30 +- 0.5")
+  endif()
+  message(STATUS "${ranks} rank(s): collapse at ${angle} deg")
+endforeach()
