@@ -50,6 +50,15 @@ void declare_slope(dealii::ParameterHandler& ph) {
   ph.declare_entry("Degree", "2", Integer(1, 4), "Polynomial degree of the elements [-]");
   ph.leave_subsection();
 
+  ph.enter_subsection("Boundary");
+  ph.declare_entry("Left", "roller", Selection("free|roller|fixed"),
+                   "x = 0 side of a slope: free, roller (no normal displacement) or fixed; a "
+                   "layer is periodic across its sides and ignores Left and Right");
+  ph.declare_entry("Right", "roller", Selection("free|roller|fixed"),
+                   "Far side of a slope with a foundation (a slope on a rigid base has none)");
+  ph.declare_entry("Bottom", "fixed", Selection("free|roller|fixed"), "Base of the model");
+  ph.leave_subsection();
+
   ph.enter_subsection("Material");
   ph.declare_entry("Law", "drucker-prager", Selection("elastic|drucker-prager"),
                    "elastic: linear isotropic; drucker-prager: perfectly plastic, matched to "
@@ -201,12 +210,21 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
   }
   std::unique_ptr<fem::ConstitutiveLaw> law =
       make_law(mat, loading == "strength-reduction" ? start : 1.0);
-  // Rollers on the sides of a slope, a fixed base; a layer is periodic across its sides.
-  std::vector<fem::DisplacementBC> bcs{{fem::kBottom, true, true, {}}};
+  // From the Boundary section; a layer is periodic across its sides.
+  std::vector<fem::DisplacementBC> bcs;
+  const auto boundary = [&](const char* key, unsigned id, bool normal_is_x) {
+    const std::string kind = prm.get(std::string("Boundary/") + key);
+    if (kind == "fixed") bcs.push_back({id, true, true, {}});
+    if (kind == "roller") bcs.push_back({id, normal_is_x, !normal_is_x, {}});
+  };
+  boundary("Bottom", fem::kBottom, false);
   if (!layer) {
-    bcs.push_back({fem::kLeft, true, false, {}});
-    bcs.push_back({fem::kRight, true, false, {}});
+    boundary("Left", fem::kLeft, true);
+    boundary("Right", fem::kRight, true);
   }
+  if (prm.get("Boundary/Bottom") == "free" && (layer || prm.get("Boundary/Left") == "free"))
+    throw prm.invalid("Boundary/Bottom",
+                      "the model would be free to move as a rigid body: fix or roller the base");
   fem::QuasiStaticSolid solid(tria, *law, mat.density,
                               static_cast<unsigned>(prm.get_integer("Geometry/Degree")), bcs,
                               newton, layer);
