@@ -47,7 +47,7 @@ MaterialResponse LinearElastic::update(const MaterialState& committed,
   return r;
 }
 
-DruckerPrager::DruckerPrager(const DruckerPragerParameters& p) {
+void check_frictional_parameters(const DruckerPragerParameters& p) {
   check_elastic(p.young, p.poisson);
   require(p.cohesion >= 0 && std::isfinite(p.cohesion), "cohesion must be >= 0");
   require(p.friction_deg >= 0 && p.friction_deg < 90, "friction angle must lie in [0, 90) degrees");
@@ -55,6 +55,10 @@ DruckerPrager::DruckerPrager(const DruckerPragerParameters& p) {
           "dilatancy angle must lie in [0, friction angle] degrees");
   require(p.cohesion > 0 || p.friction_deg > 0,
           "cohesion and friction angle are both zero: the material has no strength");
+}
+
+DruckerPrager::DruckerPrager(const DruckerPragerParameters& p) {
+  check_frictional_parameters(p);
   stiffness_ = elastic_stiffness(p.young, p.poisson);
   bulk_ = p.young / (3 * (1 - 2 * p.poisson));
   shear_ = p.young / (2 * (1 + p.poisson));
@@ -104,14 +108,15 @@ MaterialResponse DruckerPrager::update(const MaterialState& committed,
     return r;
   }
   // Apex (alpha > 0 here: without friction q - G dl = k > 0): the stress is the apex, fixed,
-  // so the tangent vanishes; the whole difference to the predictor is plastic.
+  // so the tangent vanishes (up to a trace that keeps the stiffness matrix regular); the
+  // whole difference to the predictor is plastic.
   r.apex = true;
   r.state.stress = (k_ / (3 * alpha_)) * I;
   const Tensor2 excess = trial - r.state.stress;
   r.state.plastic_strain +=
       dealii::deviator(excess) / (2 * G) + (dealii::trace(excess) / (9 * K)) * I;
   r.state.plastic_multiplier += dl;
-  r.tangent = Tensor4();
+  r.tangent = 1e-6 * stiffness_; // see MohrCoulomb: keeps the matrix regular, not the answer
   return r;
 }
 

@@ -34,7 +34,8 @@ struct MaterialResponse {
   MaterialState state; // at the end of the increment (the trial state)
   Tensor4 tangent;     // d stress / d strain, consistent with the update, Pa
   bool plastic = false;
-  bool apex = false; // returned to the apex of the cone (Drucker-Prager)
+  bool apex = false;   // returned to the apex (of the cone or the pyramid)
+  unsigned planes = 0; // yield planes active at the return (Mohr-Coulomb: 1 face, 2 an edge)
 };
 
 // A material law. Virtual: one call per quadrature point and Newton iteration, where the
@@ -74,6 +75,10 @@ struct DruckerPragerParameters {
   double friction_deg = 0;  // phi of Mohr-Coulomb, degrees
   double dilatancy_deg = 0; // psi, degrees (psi = phi: associated flow)
 };
+
+// Throws std::invalid_argument, naming the parameter, unless E > 0, -1 < nu < 0.5, c >= 0,
+// 0 <= phi < 90, 0 <= psi <= phi and not c = phi = 0.
+void check_frictional_parameters(const DruckerPragerParameters& p);
 
 // Perfectly plastic Drucker-Prager, f = sqrt(J2) + alpha I1 - k, plastic potential
 // g = sqrt(J2) + beta I1, matched to Mohr-Coulomb in plane strain:

@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "fem/constitutive.hpp"
+#include "fem/mohr_coulomb.hpp"
 #include "fem/point_history.hpp"
 
 using namespace mesogran::fem;
@@ -59,6 +60,34 @@ double tangent_error(const ConstitutiveLaw& law, const MaterialState& s0, const 
 
 DruckerPragerParameters sand(double psi_deg) {
   return {50e6, 0.3, 10e3, 30.0, psi_deg};
+}
+
+// Plane-strain biaxial compression at constant lateral stress p0 (4000 steps of 2e-5 axial
+// strain), the lateral strain solved by Newton with the law's own tangent, as a solver would
+// use it: returns the axial stress reached, compression positive (NaN if p0 was not held).
+double plane_strain_collapse(const ConstitutiveLaw& law, double p0) {
+  MaterialState s;
+  s.stress = isotropic(p0);
+  for (int step = 0; step < 4000; ++step) {
+    double eyy = 0; // lateral strain increment of this step
+    MaterialResponse r;
+    for (int it = 0; it < 30; ++it) {
+      r = law.update(s, plane_strain(-2e-5, eyy, 0));
+      const double residual = r.state.stress[1][1] + p0;
+      if (std::fabs(residual) < 1e-9 * p0) break;
+      eyy -= residual / r.tangent[1][1][1][1];
+    }
+    if (std::fabs(r.state.stress[1][1] + p0) > 1e-6 * p0) return std::nan("");
+    s = r.state;
+  }
+  return -s.stress[0][0];
+}
+
+// sigma1 of Mohr-Coulomb at lateral stress p0 for the sand of sand() (c = 10 kPa, phi = 30).
+double mohr_coulomb_sigma1(double p0) {
+  const double phi = 30.0 * kPi / 180.0, c = 10e3;
+  return p0 * (1 + std::sin(phi)) / (1 - std::sin(phi)) +
+         2 * c * std::cos(phi) / (1 - std::sin(phi));
 }
 
 } // namespace
@@ -134,7 +163,7 @@ TEST(DruckerPrager, ApexReturnHasZeroTangentAndStaysAtTheApex) {
   const Tensor2 E = random_symmetric(rng, 1.0, false);
   const double h = 1e-9;
   EXPECT_LT((law.update(s0, de + h * E).state.stress - r.state.stress).norm(), 1e-9 * apex);
-  EXPECT_EQ(r.tangent.norm(), 0.0);
+  EXPECT_LT(r.tangent.norm(), 1e-5 * law.elastic_tangent().norm()); // zero but a trace
 }
 
 // Non-associated flow: the plastic strain increment follows dg/dsigma = n / 2 + beta I, so
@@ -157,35 +186,54 @@ TEST(DruckerPrager, PlasticFlowFollowsThePotentialNotTheYieldSurface) {
 // + 2 c cos phi / (1 - sin phi) (compression positive). The lateral strain is solved by
 // Newton with the law's own tangent, so the tangent is exercised as a solver would use it.
 TEST(DruckerPrager, PlaneStrainCollapseStressIsMohrCoulombs) {
-  const double p0 = 100e3;
-  for (double psi : {30.0, 0.0}) {
-    const DruckerPrager law(sand(psi));
-    MaterialState s;
-    s.stress = isotropic(p0);
-    double sigma1 = 0;
-    for (int step = 0; step < 4000; ++step) {
-      double eyy = 0; // lateral strain increment of this step
-      MaterialResponse r;
-      for (int it = 0; it < 30; ++it) {
-        r = law.update(s, plane_strain(-2e-5, eyy, 0));
-        const double residual = r.state.stress[1][1] + p0;
-        if (std::fabs(residual) < 1e-9 * p0) break;
-        eyy -= residual / r.tangent[1][1][1][1];
+  const double p0 = 100e3, mc = mohr_coulomb_sigma1(p0);
+  EXPECT_NEAR(plane_strain_collapse(DruckerPrager(sand(30)), p0), mc, 1e-6 * mc);
+  // non-associated: below the associated collapse stress, and not far
+  const double sigma1 = plane_strain_collapse(DruckerPrager(sand(0)), p0);
+  EXPECT_LT(sigma1, mc * (1 + 1e-9));
+  EXPECT_GT(sigma1, 0.85 * mc);
+}
+
+// Mohr-Coulomb: the consistent tangent of the returns to a face, to an edge and to the apex
+// against central differences, for psi = 0, 10 and 30 deg; every return on f = 0.
+TEST(MohrCoulomb, ReturnTangentsMatchFiniteDifferences) {
+  std::mt19937 rng(5);
+  int faces = 0, edges = 0, apexes = 0;
+  for (double psi : {0.0, 10.0, 30.0}) {
+    const MohrCoulomb law(sand(psi));
+    for (int trial = 0; trial < 200; ++trial) {
+      MaterialState s0;
+      s0.stress = isotropic(100e3) + random_symmetric(rng, 30e3, false);
+      if (law.yield_function(s0.stress) > 0) continue;
+      const bool plane = trial % 2 == 0;
+      const Tensor2 de = random_symmetric(rng, 2e-3, plane) +
+                         (trial % 5 == 0 ? 4e-3 : 0.0) * dealii::unit_symmetric_tensor<3>();
+      const MaterialResponse r = law.update(s0, de);
+      if (!r.plastic) continue;
+      if (r.apex) {
+        ++apexes;
+        EXPECT_LT(r.tangent.norm(), 1e-5 * law.elastic_tangent().norm()); // zero but a trace
+        continue;
       }
-      ASSERT_NEAR(r.state.stress[1][1], -p0, 1e-6 * p0) << "lateral stress not held";
-      s = r.state;
-      sigma1 = -s.stress[0][0];
-    }
-    const double phi = 30.0 * kPi / 180.0, c = 10e3;
-    const double mc = p0 * (1 + std::sin(phi)) / (1 - std::sin(phi)) +
-                      2 * c * std::cos(phi) / (1 - std::sin(phi));
-    if (psi == 30.0) {
-      EXPECT_NEAR(sigma1, mc, 1e-6 * mc);
-    } else { // non-associated: below the associated collapse stress, and not far
-      EXPECT_LT(sigma1, mc * (1 + 1e-9));
-      EXPECT_GT(sigma1, 0.85 * mc);
+      (r.planes == 1 ? faces : edges) += 1;
+      EXPECT_LT(tangent_error(law, s0, de, rng, plane), 1e-5)
+          << "psi " << psi << ", planes " << r.planes;
+      // to the round-off of the eigen-decomposition that f is evaluated with
+      EXPECT_LT(std::fabs(law.yield_function(r.state.stress)),
+                1e-9 * std::max(100e3, r.state.stress.norm()));
     }
   }
+  EXPECT_GE(faces, 20);
+  EXPECT_GE(edges, 10);
+  EXPECT_GE(apexes, 3);
+}
+
+// Unlike the matched Drucker-Prager law, Mohr-Coulomb's plane-strain collapse stress does not
+// depend on the dilatancy angle.
+TEST(MohrCoulomb, PlaneStrainCollapseStressIsMohrCoulombsForAnyDilatancy) {
+  const double p0 = 100e3, mc = mohr_coulomb_sigma1(p0);
+  for (double psi : {30.0, 10.0, 0.0})
+    EXPECT_NEAR(plane_strain_collapse(MohrCoulomb(sand(psi)), p0), mc, 1e-6 * mc) << "psi " << psi;
 }
 
 TEST(PointHistory, CommitRevertAndSerialiseTheCommittedState) {

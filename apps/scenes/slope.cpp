@@ -19,6 +19,7 @@
 #include "dem/io/output.hpp"
 #include "fem/constitutive.hpp"
 #include "fem/geometry.hpp"
+#include "fem/mohr_coulomb.hpp"
 #include "fem/solid.hpp"
 
 namespace mesogran::app {
@@ -60,9 +61,10 @@ void declare_slope(dealii::ParameterHandler& ph) {
   ph.leave_subsection();
 
   ph.enter_subsection("Material");
-  ph.declare_entry("Law", "drucker-prager", Selection("elastic|drucker-prager"),
+  ph.declare_entry("Law", "drucker-prager", Selection("elastic|drucker-prager|mohr-coulomb"),
                    "elastic: linear isotropic; drucker-prager: perfectly plastic, matched to "
-                   "Mohr-Coulomb in plane strain");
+                   "Mohr-Coulomb in plane strain (exact for associated flow only); "
+                   "mohr-coulomb: perfectly plastic, non-associated");
   ph.declare_entry("Young's modulus", "1e8", Double(0), "E [Pa]");
   ph.declare_entry("Poisson's ratio", "0.3", Double(-1, 0.5), "nu [-], below 0.5");
   ph.declare_entry("Density", "2039", Double(0),
@@ -128,8 +130,10 @@ std::unique_ptr<fem::ConstitutiveLaw> make_law(const Material& m, double F) {
   const auto reduce = [F](double deg) {
     return std::atan(std::tan(deg * M_PI / 180.0) / F) * 180.0 / M_PI;
   };
-  return std::make_unique<fem::DruckerPrager>(fem::DruckerPragerParameters{
-      m.young, m.poisson, m.cohesion / F, reduce(m.friction), reduce(m.dilatancy)});
+  const fem::DruckerPragerParameters p{m.young, m.poisson, m.cohesion / F, reduce(m.friction),
+                                       reduce(m.dilatancy)};
+  if (m.law == "mohr-coulomb") return std::make_unique<fem::MohrCoulomb>(p);
+  return std::make_unique<fem::DruckerPrager>(p);
 }
 
 } // namespace
@@ -162,7 +166,7 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
                      prm.get_double("Material/Cohesion"),
                      prm.get_double("Material/Friction angle"),
                      prm.get_double("Material/Dilatancy angle")};
-  if (mat.law == "drucker-prager") {
+  if (mat.law != "elastic") {
     if (mat.dilatancy > mat.friction)
       throw prm.invalid("Material/Dilatancy angle", "must not exceed the friction angle");
     if (mat.cohesion == 0 && mat.friction == 0)
