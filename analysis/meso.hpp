@@ -1,7 +1,8 @@
 // Meso quantities of grain loops (thesis chapter 3): porosity (3.6-3.8), kinetic (3.10-3.13),
 // elastic (3.15, 3.16) and plastic (3.17) meso-energies, meso-stresses (3.36, 3.41, 3.42) of
 // one state, and over an increment between two states the meso-strain (3.26), the
-// second-order meso-works (3.20) and residues (3.23), with their weighted averages (4.3, 4.4).
+// second-order meso-works (3.20) and residues (3.23); their averages over a domain are in
+// domain_stats.hpp.
 //
 // Conventions. Stresses and strains are positive in compression (as the scenes' macro
 // measures), so W2 = dsigma : deps keeps its sign. Volumes are areas times the scene's
@@ -89,36 +90,6 @@ MesoIncrement meso_increment(const MesoState& a, const dem::Simulation& b,
 // Meso-strain (3.26) of each loop of a from state a to state b, however far apart (the loops
 // need not exist in b: their vertices follow their grains and walls). Compression positive.
 std::vector<Tensor2> meso_strain(const MesoState& a, const dem::Simulation& b);
-
-// A domain of interest: an axis-aligned box (loops by centroid, contacts by contact point).
-struct Domain {
-  double x0 = -1e300, x1 = 1e300, y0 = -1e300, y1 = 1e300;
-  bool contains(const Eigen::Vector2d& p) const {
-    return p.x() >= x0 && p.x() <= x1 && p.y() >= y0 && p.y() <= y1;
-  }
-  static Domain all() { return {}; }
-};
-
-// (4.3): sum of p_l^eff |Omega_l| over the loops in d, over the sum of their areas.
-double weighted_porosity(const LoopMeasures& m, const Domain& d, bool effective = true);
-// (4.4): area-weighted mean of per-loop values over the loops in d with the given weights
-// (|Omega_l| for the grain-averaged W2, |V^struct| for Weber and Bagi).
-double weighted_mean(const std::vector<double>& value, const std::vector<double>& weight,
-                     const LoopMeasures& m, const Domain& d);
-// Loops per order and per m^2 in d: L3, L4, L5, L6+ and all.
-std::array<double, 5> loop_density(const LoopSet& loops, const LoopMeasures& m, const Domain& d);
-
-// Sliding index (2.31) |Ft| / (mu Fn) of every frictional contact, with its contact point.
-struct SlidingIndices {
-  std::vector<Eigen::Vector2d> point; // m
-  std::vector<double> value;
-};
-SlidingIndices sliding_indices(const dem::Simulation& sim, const dem::ContactList& contacts);
-
-// Sliding index (2.31) |Ft| / (mu Fn) of every contact whose contact point lies in d,
-// as a histogram of `bins` equal bins over [0, 1] (normalised to a probability density).
-std::vector<double> sliding_index_pdf(const dem::Simulation& sim, const dem::ContactList& contacts,
-                                      const Domain& d, int bins);
 
 // Double contraction a : b.
 inline double contract(const Tensor2& a, const Tensor2& b) {

@@ -10,6 +10,7 @@
 #include <random>
 
 #include "analysis/bursts.hpp"
+#include "analysis/domain_stats.hpp"
 #include "analysis/geometry.hpp"
 #include "analysis/grain_stress.hpp"
 #include "analysis/lifespan.hpp"

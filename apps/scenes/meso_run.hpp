@@ -15,6 +15,7 @@
 #include <string>
 
 #include "analysis/bursts.hpp"
+#include "analysis/domain_stats.hpp"
 #include "analysis/evolution.hpp"
 #include "analysis/lifespan.hpp"
 #include "analysis/meso.hpp"
