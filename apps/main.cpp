@@ -21,7 +21,6 @@
 // Exit codes: 0 success, 1 verification failed, 2 bad input, 3 interrupted (checkpoint
 // written), 4 numerical blow-up.
 #include <CLI/CLI.hpp>
-#include <deal.II/base/mpi.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -36,6 +35,7 @@
 #endif
 
 #include "apps/bench.hpp"
+#include "apps/mpi_session.hpp"
 #include "apps/parameters.hpp"
 #include "apps/scenes/biaxial.hpp"
 #include "apps/scenes/meso_run.hpp"
@@ -159,12 +159,7 @@ int cmd_analyze(const std::string& dir, std::string out, const std::vector<std::
 }
 
 int cmd_verify(const std::vector<std::string>& ids_in, const std::string& csv) {
-  // MPI (and PETSc) for the continuum cases, once for the whole run.
-  int argc = 1;
-  char name[] = "mesogran";
-  char* args[] = {name, nullptr};
-  char** argv = args;
-  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  const MpiSession mpi; // the continuum code needs MPI and PETSc
   std::vector<std::string> ids = ids_in;
   if (ids.empty())
     for (const auto& c : verification_cases())

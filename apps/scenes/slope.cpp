@@ -13,6 +13,7 @@
 #include <memory>
 #include <sstream>
 
+#include "apps/mpi_session.hpp"
 #include "apps/plots.hpp"
 #include "apps/run_directory.hpp"
 #include "dem/error.hpp"
@@ -139,12 +140,7 @@ std::unique_ptr<fem::ConstitutiveLaw> make_law(const Material& m, double F) {
 } // namespace
 
 int run_slope(const SceneParameters& prm, const RunOptions& options) {
-  // MPI (and PETSc) for this command only: the DEM scenes run without it.
-  int argc = 1;
-  char name[] = "mesogran";
-  char* args[] = {name, nullptr};
-  char** argv = args;
-  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  const MpiSession mpi; // the continuum code needs MPI and PETSc
   const MPI_Comm comm = MPI_COMM_WORLD;
   const bool root = dealii::Utilities::MPI::this_mpi_process(comm) == 0;
   const auto t0 = std::chrono::steady_clock::now();
