@@ -187,7 +187,7 @@ Records make_records(const dem::Grains& g, const dem::ContactList& c, const std:
 }
 
 // (3.36), (3.42), (3.41) of loop l from their sums; kept out of line, as the state's per-loop
-// pass runs short of registers with it inlined (measured: 0.5 ms at 20,000 grains).
+// pass runs short of registers with it inlined (measured: about 0.8 ms at 20,000 grains).
 [[gnu::noinline]] void store_stresses(LoopMeasures& m, std::size_t l, const double* grain,
                                       const double* weber, const double* bagi, double inv_at,
                                       double inv_vt) {

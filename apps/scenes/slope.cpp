@@ -146,6 +146,8 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
 
   fem::SlopeGeometry geo;
+  if (prm.get_double("Geometry/Angle") >= 90)
+    throw prm.invalid("Geometry/Angle", "must lie below 90 degrees");
   geo.height = prm.positive("Geometry/Height");
   geo.angle_deg = prm.positive("Geometry/Angle");
   geo.crest_width = prm.get_double("Geometry/Crest width");
@@ -275,16 +277,17 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
   std::vector<std::pair<double, std::string>> pvd;
   double converged_level = std::nan(""), level = start;
   long steps = 0, cuts = 0, cuts_here = 0;
-  bool limit = false, first_negative_seen = false;
-  double first_negative_level = std::nan("");
+  bool limit = false;
+  double first_negative_level = std::nan(""); // NaN until some point has W2 <= 0
   dealii::Point<2> first_negative_point;
   std::string failure;
   auto write_fields = [&](double at) {
     const std::string f = solid.write_vtu(dir + "/fields", "slope", static_cast<unsigned>(steps));
     if (!root) return;
     pvd.emplace_back(at, "fields/" + f);
-    std::ofstream out(dir + "/slope.pvd");
-    dealii::DataOutBase::write_pvd_record(out, pvd);
+    std::ostringstream record; // rewritten whole each time: atomically, never half written
+    dealii::DataOutBase::write_pvd_record(record, pvd);
+    io::write_atomically(dir + "/slope.pvd", record.str());
   };
   bool fields_current = false;
   while (true) {
@@ -316,8 +319,7 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
     ++steps;
     converged_level = level;
     const fem::Vec2 u = solid.displacement_near(control);
-    if (w.points_negative > 0 && !first_negative_seen) {
-      first_negative_seen = true;
+    if (w.points_negative > 0 && std::isnan(first_negative_level)) {
       first_negative_level = level;
       first_negative_point = w.where_min;
     }
@@ -361,10 +363,11 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
     j["steps"] = steps;
     j["cuts"] = cuts;
     j["first_W2_nonpositive_load"] =
-        first_negative_seen ? nlohmann::json(first_negative_level) : nlohmann::json();
+        !std::isnan(first_negative_level) ? nlohmann::json(first_negative_level) : nlohmann::json();
     j["first_W2_nonpositive_point"] =
-        first_negative_seen ? nlohmann::json({first_negative_point[0], first_negative_point[1]})
-                            : nlohmann::json();
+        !std::isnan(first_negative_level)
+            ? nlohmann::json({first_negative_point[0], first_negative_point[1]})
+            : nlohmann::json();
     j["dofs"] = solid.n_dofs();
     j["cells"] = tria.n_global_active_cells();
     j["ranks"] = dealii::Utilities::MPI::n_mpi_processes(comm);
@@ -397,7 +400,8 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
     std::printf("slope: %s, last converged load %.6g after %ld steps (%ld cuts)%s; W2 <= 0 "
                 "first at %s; %u dofs, %.1f s\n",
                 loading.c_str(), converged_level, steps, cuts, limit ? ", limit reached" : "",
-                first_negative_seen ? std::to_string(first_negative_level).c_str() : "never",
+                !std::isnan(first_negative_level) ? std::to_string(first_negative_level).c_str()
+                                                  : "never",
                 static_cast<unsigned>(solid.n_dofs()), seconds);
     run->finish(limit && std::isnan(converged_level) ? "failed: no converged step" : "completed");
   }
