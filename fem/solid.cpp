@@ -45,10 +45,12 @@ private:
 
 QuasiStaticSolid::QuasiStaticSolid(Triangulation& tria, const ConstitutiveLaw& law, double density,
                                    unsigned degree, std::vector<DisplacementBC> bcs,
-                                   NewtonSettings newton, bool periodic_x)
+                                   NewtonSettings newton, bool periodic_x,
+                                   unsigned quadrature_order)
     : comm_(tria.get_communicator()), tria_(tria), law_(&law), density_(density),
-      fe_(dealii::FE_Q<2>(degree), 2), quadrature_(degree + 1), dof_(tria), bcs_(std::move(bcs)),
-      newton_(std::move(newton)), periodic_x_(periodic_x) {
+      fe_(dealii::FE_Q<2>(degree), 2),
+      quadrature_(quadrature_order ? quadrature_order : degree + 1), dof_(tria),
+      bcs_(std::move(bcs)), newton_(std::move(newton)), periodic_x_(periodic_x) {
   setup();
 }
 
@@ -68,6 +70,32 @@ void QuasiStaticSolid::setup() {
     if (cell->is_locally_owned()) history_.initialize(cell, quadrature_.size());
   cell_w2_.reinit(tria_.n_active_cells());
   cell_w2_normalised_.reinit(tria_.n_active_cells());
+}
+
+std::vector<QuadraturePointKey> QuasiStaticSolid::point_keys() const {
+  std::vector<QuadraturePointKey> keys;
+  dealii::FEValues<2> fv(fe_, quadrature_,
+                         dealii::update_quadrature_points | dealii::update_JxW_values);
+  for (const auto& cell : dof_.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    fv.reinit(cell);
+    for (unsigned q = 0; q < quadrature_.size(); ++q)
+      keys.push_back({cell->id(), q, fv.quadrature_point(q), fv.JxW(q)});
+  }
+  return keys;
+}
+
+void QuasiStaticSolid::use_point_state_law(PointStateLaw& law) {
+  const std::vector<MaterialState> initial = law.attach(point_keys());
+  std::size_t k = 0;
+  for (const auto& cell : dof_.active_cell_iterators())
+    if (cell->is_locally_owned())
+      for (const auto& p : history_.get_data(cell))
+        p->committed = p->trial = initial.at(k++);
+  law_ = &law;
+  point_law_ = &law;
+  increments_.resize(k);
+  responses_.resize(k);
 }
 
 // Homogeneous: every Newton correction after the first keeps the boundary values. The first
@@ -119,6 +147,22 @@ double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI:
   std::vector<dealii::SymmetricTensor<2, 2>> strain(nq);
   std::vector<Tensor2> B(n); // symmetric gradients of the shape functions, 3D
   double f_ext2 = 0, f_int2 = 0;
+  if (point_law_) {
+    // All points in one call, so that the law can run its samples side by side.
+    std::size_t k = 0;
+    for (const auto& cell : dof_.active_cell_iterators()) {
+      if (!cell->is_locally_owned()) continue;
+      fv.reinit(cell);
+      fv[u].get_function_symmetric_gradients(ghosted, strain);
+      for (unsigned q = 0; q < nq; ++q)
+        increments_[k++] = embed(strain[q]);
+    }
+    point_law_->update_points(increments_, responses_);
+  }
+  dealii::FEFaceValues<2> ffv(fe_, dealii::QGauss<1>(fe_.degree + 1),
+                              dealii::update_values | dealii::update_JxW_values |
+                                  dealii::update_quadrature_points | dealii::update_normal_vectors);
+  std::size_t k = 0;
   for (const auto& cell : dof_.active_cell_iterators()) {
     if (!cell->is_locally_owned()) continue;
     fv.reinit(cell);
@@ -127,7 +171,12 @@ double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI:
     fv[u].get_function_symmetric_gradients(ghosted, strain);
     const auto points = history_.get_data(cell);
     for (unsigned q = 0; q < nq; ++q) {
-      const MaterialResponse r = points[q]->update(*law_, embed(strain[q]));
+      MaterialResponse own;
+      if (point_law_)
+        points[q]->trial = responses_[k].state;
+      else
+        own = points[q]->update(*law_, embed(strain[q]));
+      const MaterialResponse& r = point_law_ ? responses_[k++] : own;
       const double jxw = fv.JxW(q);
       Vec2 b = density_ * gravity;
       if (body_force_) b += body_force_(fv.quadrature_point(q));
@@ -144,6 +193,22 @@ double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI:
           cell_matrix(i, j) += DBi * B[j] * jxw;
       }
     }
+    if (!tractions_.empty() && cell->at_boundary())
+      for (const auto f : cell->face_indices()) {
+        if (!cell->face(f)->at_boundary()) continue;
+        for (const TractionBC& t : tractions_) {
+          if (cell->face(f)->boundary_id() != t.id) continue;
+          ffv.reinit(cell, f);
+          for (unsigned q = 0; q < ffv.n_quadrature_points; ++q) {
+            const Vec2 tv = t.value(ffv.quadrature_point(q), ffv.normal_vector(q));
+            for (unsigned i = 0; i < n; ++i) {
+              const double ti = (ffv[u].value(i, q) * tv) * ffv.JxW(q);
+              cell_rhs(i) += ti;
+              f_ext2 += ti * ti;
+            }
+          }
+        }
+      }
     cell->get_dof_indices(dofs);
     if (matrix)
       constraints.distribute_local_to_global(cell_matrix, cell_rhs, dofs, tangent_, rhs_);
@@ -173,6 +238,7 @@ void QuasiStaticSolid::linear_solve(dealii::PETScWrappers::MPI::Vector& delta) {
 
 void QuasiStaticSolid::revert() {
   step_ = 0;
+  if (point_law_) point_law_->revert_points();
   for (const auto& cell : tria_.active_cell_iterators())
     if (cell->is_locally_owned())
       for (const auto& p : history_.get_data(cell))
@@ -273,6 +339,17 @@ SecondOrderWork QuasiStaticSolid::commit() {
     area += cell_area, sum += cell_w2;
     cell_w2_[cell->active_cell_index()] = static_cast<float>(cell_w2 / cell_area);
     cell_w2_normalised_[cell->active_cell_index()] = static_cast<float>(cell_norm / cell_area);
+  }
+  if (point_law_) {
+    std::size_t k = 0;
+    for (const auto& cell : dof_.active_cell_iterators()) {
+      if (!cell->is_locally_owned()) continue;
+      fv.reinit(cell);
+      fv[u].get_function_symmetric_gradients(ghosted, strain);
+      for (unsigned q = 0; q < quadrature_.size(); ++q)
+        increments_[k++] = embed(strain[q]);
+    }
+    point_law_->commit_points(increments_);
   }
   total_.add(1.0, step_);
   step_ = 0;

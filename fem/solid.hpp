@@ -24,6 +24,7 @@
 
 #include "fem/constitutive.hpp"
 #include "fem/point_history.hpp"
+#include "fem/point_state_law.hpp"
 
 namespace mesogran::fem {
 
@@ -36,6 +37,13 @@ struct DisplacementBC {
   unsigned id = 0;
   bool x = true, y = true;
   std::function<Vec2(const dealii::Point<2>&)> value;
+};
+
+// Traction (N/m^2, a force per unit area of boundary) on boundary id, from the point and the
+// outward unit normal: a confining pressure p is value = -p n.
+struct TractionBC {
+  unsigned id = 0;
+  std::function<Vec2(const dealii::Point<2>&, const Vec2&)> value;
 };
 
 struct NewtonSettings {
@@ -68,7 +76,18 @@ public:
   // law and tria must outlive the solver; density in kg/m^3.
   // periodic_x: the kLeft and kRight boundaries are a periodic pair (make_layer).
   QuasiStaticSolid(Triangulation& tria, const ConstitutiveLaw& law, double density, unsigned degree,
-                   std::vector<DisplacementBC> bcs, NewtonSettings newton, bool periodic_x = false);
+                   std::vector<DisplacementBC> bcs, NewtonSettings newton, bool periodic_x = false,
+                   unsigned quadrature_order = 0);
+  // quadrature_order: Gauss points per direction (0: degree + 1; Guo & Zhao's REV runs use 2
+  // with Q2 elements).
+
+  // Hands the points to a law that keeps their states itself (one REV per point); it becomes
+  // the law of every following step and must outlive the solver.
+  void use_point_state_law(PointStateLaw& law);
+  // Boundary tractions of the following steps (replacing earlier ones).
+  void set_tractions(std::vector<TractionBC> t) { tractions_ = std::move(t); }
+  // Locally owned quadrature points in the order a PointStateLaw sees them.
+  std::vector<QuadraturePointKey> point_keys() const;
 
   // Equilibrium under the body force density * gravity (m/s^2) and the boundary values, from
   // the committed state. On failure the trial state is the committed one again.
@@ -112,6 +131,10 @@ private:
   MPI_Comm comm_;
   Triangulation& tria_;
   const ConstitutiveLaw* law_;
+  PointStateLaw* point_law_ = nullptr;
+  std::vector<Tensor2> increments_;         // of every point, this iteration (point laws)
+  std::vector<MaterialResponse> responses_; // of every point, this iteration (point laws)
+  std::vector<TractionBC> tractions_;
   double density_;
   dealii::FESystem<2> fe_;
   dealii::QGauss<2> quadrature_;

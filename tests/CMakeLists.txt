@@ -141,3 +141,10 @@ add_test(NAME scene.meso_tilt COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:
 set_tests_properties(scene.meso_tilt PROPERTIES FIXTURES_REQUIRED tilt_pbc)
 add_test(NAME cli.bench COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
          -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_bench.cmake)
+
+# The multiscale REV: preparation, tangent against finite differences, REV law in the solver.
+add_executable(coupling_tests test_rev.cpp)
+target_link_libraries(coupling_tests mesogran_coupling GTest::gtest)
+deal_ii_setup_target(coupling_tests)
+target_compile_options(coupling_tests PRIVATE ${MESOGRAN_WARNINGS} -Wno-shadow)
+gtest_discover_tests(coupling_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "coupling.")

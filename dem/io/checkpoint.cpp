@@ -77,65 +77,67 @@ template <class S, class F> void scalars(S& sim, F&& f) {
 
 } // namespace
 
+void save_simulation(H5File& f, const std::string& R, const Simulation& sim) {
+  f.group(R + "/s");
+  scalars(sim, [&](const char* name, const double& v) { f.write_scalar((R + "/s/") + name, v); });
+  f.write(R + "/s/ints",
+          I64{sim.step, sim.pairs.builds, sim.timestep.update_interval, sim.timestep.allow_unstable,
+              sim.neighbor.sort_grains, sim.cell.periodic_x, sim.cell.periodic_y,
+              sim.forces.contacts, sim.forces.wall_contacts, sim.integration.free_grains,
+              sim.measured_step, sim.diagnostics_interval, sim.threads});
+  f.write(R + "/s/h", mat(sim.cell.h));
+  f.write(R + "/s/L", mat(sim.cell.L));
+  f.write(R + "/s/L_move", mat(sim.L_move));
+  f.write(R + "/s/fabric_prev", mat(sim.fabric_prev));
+  f.write(R + "/s/fabric", mat(sim.forces.fabric_stress));
+  f.write(R + "/s/h_ref", mat(sim.pairs.h_ref));
+  f.write(R + "/s/origin", F64{sim.cell.origin.x(), sim.cell.origin.y()});
+  f.write(R + "/s/wall_force_prev", sim.wall_force_prev);
+  const auto& g = sim.grains;
+  f.group(R + "/g");
+  f.write(R + "/g/x", g.x);
+  f.write(R + "/g/y", g.y);
+  f.write(R + "/g/vx", g.vx);
+  f.write(R + "/g/vy", g.vy);
+  f.write(R + "/g/w", g.w);
+  f.write(R + "/g/theta", g.theta);
+  f.write(R + "/g/r", g.r);
+  f.write(R + "/g/m", g.m);
+  f.write(R + "/g/J", g.J);
+  f.write(R + "/g/blocked", to_i64(g.blocked));
+  f.write(R + "/g/id", g.id);
+  f.group(R + "/p");
+  f.write(R + "/p/start", to_i64(sim.pairs.start));
+  f.write(R + "/p/j", to_i64(sim.pairs.j));
+  f.write(R + "/p/kx", to_i64(sim.pairs.kx));
+  f.write(R + "/p/ky", to_i64(sim.pairs.ky));
+  f.write(R + "/p/ut", sim.pairs.ut);
+  f.write(R + "/p/slip", sim.pairs.slip);
+  f.write_scalar(R + "/p/slip_released", sim.slip_released);
+  f.write(R + "/p/x_ref", sim.pairs.x_ref);
+  f.write(R + "/p/y_ref", sim.pairs.y_ref);
+  f.group(R + "/w");
+  for (std::size_t k = 0; k < sim.walls.size(); ++k) {
+    const auto& w = sim.walls[k];
+    const std::string p = R + "/w/" + std::to_string(k);
+    f.group(p);
+    f.write_string(p + "/name", w.name);
+    f.write(p + "/ints", I64{w.axis, w.side, static_cast<int>(w.control), w.n_contacts});
+    f.write(p + "/vals", F64{w.position, w.velocity, w.target_stress, w.servo_gain, w.max_speed,
+                             w.friction, w.force_normal, w.force_tangent, w.stiffness, w.stress,
+                             w.length, w.position_ref, w.target_position});
+    f.write(p + "/candidates", to_i64(w.candidates));
+    f.write(p + "/ut", w.ut);
+    f.write(p + "/slip", w.slip);
+  }
+  f.write_scalar(R + "/w/count", static_cast<double>(sim.walls.size()));
+}
+
 void save_checkpoint(const Simulation& sim, const SceneState& scene, const std::string& path) {
   const std::string tmp = path + ".tmp";
   {
     H5File f(tmp, H5File::Mode::kCreate);
-    f.group("/s");
-    scalars(sim, [&](const char* name, const double& v) {
-      f.write_scalar(std::string("/s/") + name, v);
-    });
-    f.write("/s/ints", I64{sim.step, sim.pairs.builds, sim.timestep.update_interval,
-                           sim.timestep.allow_unstable, sim.neighbor.sort_grains,
-                           sim.cell.periodic_x, sim.cell.periodic_y, sim.forces.contacts,
-                           sim.forces.wall_contacts, sim.integration.free_grains, sim.measured_step,
-                           sim.diagnostics_interval, sim.threads});
-    f.write("/s/h", mat(sim.cell.h));
-    f.write("/s/L", mat(sim.cell.L));
-    f.write("/s/L_move", mat(sim.L_move));
-    f.write("/s/fabric_prev", mat(sim.fabric_prev));
-    f.write("/s/fabric", mat(sim.forces.fabric_stress));
-    f.write("/s/h_ref", mat(sim.pairs.h_ref));
-    f.write("/s/origin", F64{sim.cell.origin.x(), sim.cell.origin.y()});
-    f.write("/s/wall_force_prev", sim.wall_force_prev);
-    const auto& g = sim.grains;
-    f.group("/g");
-    f.write("/g/x", g.x);
-    f.write("/g/y", g.y);
-    f.write("/g/vx", g.vx);
-    f.write("/g/vy", g.vy);
-    f.write("/g/w", g.w);
-    f.write("/g/theta", g.theta);
-    f.write("/g/r", g.r);
-    f.write("/g/m", g.m);
-    f.write("/g/J", g.J);
-    f.write("/g/blocked", to_i64(g.blocked));
-    f.write("/g/id", g.id);
-    f.group("/p");
-    f.write("/p/start", to_i64(sim.pairs.start));
-    f.write("/p/j", to_i64(sim.pairs.j));
-    f.write("/p/kx", to_i64(sim.pairs.kx));
-    f.write("/p/ky", to_i64(sim.pairs.ky));
-    f.write("/p/ut", sim.pairs.ut);
-    f.write("/p/slip", sim.pairs.slip);
-    f.write_scalar("/p/slip_released", sim.slip_released);
-    f.write("/p/x_ref", sim.pairs.x_ref);
-    f.write("/p/y_ref", sim.pairs.y_ref);
-    f.group("/w");
-    for (std::size_t k = 0; k < sim.walls.size(); ++k) {
-      const auto& w = sim.walls[k];
-      const std::string p = "/w/" + std::to_string(k);
-      f.group(p);
-      f.write_string(p + "/name", w.name);
-      f.write(p + "/ints", I64{w.axis, w.side, static_cast<int>(w.control), w.n_contacts});
-      f.write(p + "/vals", F64{w.position, w.velocity, w.target_stress, w.servo_gain, w.max_speed,
-                               w.friction, w.force_normal, w.force_tangent, w.stiffness, w.stress,
-                               w.length, w.position_ref, w.target_position});
-      f.write(p + "/candidates", to_i64(w.candidates));
-      f.write(p + "/ut", w.ut);
-      f.write(p + "/slip", w.slip);
-    }
-    f.write_scalar("/w/count", static_cast<double>(sim.walls.size()));
+    save_simulation(f, "", sim);
     f.group("/scene");
     for (const auto& [k, v] : scene)
       f.write_scalar("/scene/" + k, v);
@@ -149,11 +151,10 @@ void save_checkpoint(const Simulation& sim, const SceneState& scene, const std::
   std::filesystem::rename(tmp, path);
 }
 
-void load_checkpoint(const std::string& path, Simulation& sim, SceneState& scene) {
-  H5File f(path, H5File::Mode::kRead);
+void load_simulation(const H5File& f, const std::string& R, Simulation& sim) {
   Simulation s;
-  scalars(s, [&](const char* name, double& v) { v = f.read_scalar(std::string("/s/") + name); });
-  const I64 ints = f.read_ints("/s/ints");
+  scalars(s, [&](const char* name, double& v) { v = f.read_scalar((R + "/s/") + name); });
+  const I64 ints = f.read_ints(R + "/s/ints");
   s.step = ints.at(0);
   s.pairs.builds = ints.at(1);
   s.timestep.update_interval = ints.at(2);
@@ -167,49 +168,49 @@ void load_checkpoint(const std::string& path, Simulation& sim, SceneState& scene
   s.measured_step = ints.at(10);
   s.diagnostics_interval = ints.at(11);
   s.threads = static_cast<int>(ints.at(12));
-  s.cell.h = mat(f.read_doubles("/s/h"));
-  s.cell.L = mat(f.read_doubles("/s/L"));
-  s.L_move = mat(f.read_doubles("/s/L_move"));
-  s.fabric_prev = mat(f.read_doubles("/s/fabric_prev"));
-  s.forces.fabric_stress = mat(f.read_doubles("/s/fabric"));
-  s.pairs.h_ref = mat(f.read_doubles("/s/h_ref"));
-  const F64 o = f.read_doubles("/s/origin");
+  s.cell.h = mat(f.read_doubles(R + "/s/h"));
+  s.cell.L = mat(f.read_doubles(R + "/s/L"));
+  s.L_move = mat(f.read_doubles(R + "/s/L_move"));
+  s.fabric_prev = mat(f.read_doubles(R + "/s/fabric_prev"));
+  s.forces.fabric_stress = mat(f.read_doubles(R + "/s/fabric"));
+  s.pairs.h_ref = mat(f.read_doubles(R + "/s/h_ref"));
+  const F64 o = f.read_doubles(R + "/s/origin");
   s.cell.origin = Eigen::Vector2d(o.at(0), o.at(1));
-  s.wall_force_prev = f.read_doubles("/s/wall_force_prev");
+  s.wall_force_prev = f.read_doubles(R + "/s/wall_force_prev");
   auto& g = s.grains;
-  g.x = f.read_doubles("/g/x");
-  g.y = f.read_doubles("/g/y");
-  g.vx = f.read_doubles("/g/vx");
-  g.vy = f.read_doubles("/g/vy");
-  g.w = f.read_doubles("/g/w");
-  g.theta = f.read_doubles("/g/theta");
-  g.r = f.read_doubles("/g/r");
-  g.m = f.read_doubles("/g/m");
-  g.J = f.read_doubles("/g/J");
-  g.blocked = from_i64<std::uint8_t>(f.read_ints("/g/blocked"));
-  g.id = f.read_ints("/g/id");
+  g.x = f.read_doubles(R + "/g/x");
+  g.y = f.read_doubles(R + "/g/y");
+  g.vx = f.read_doubles(R + "/g/vx");
+  g.vy = f.read_doubles(R + "/g/vy");
+  g.w = f.read_doubles(R + "/g/w");
+  g.theta = f.read_doubles(R + "/g/theta");
+  g.r = f.read_doubles(R + "/g/r");
+  g.m = f.read_doubles(R + "/g/m");
+  g.J = f.read_doubles(R + "/g/J");
+  g.blocked = from_i64<std::uint8_t>(f.read_ints(R + "/g/blocked"));
+  g.id = f.read_ints(R + "/g/id");
   g.fx.assign(g.x.size(), 0.0);
   g.fy.assign(g.x.size(), 0.0);
   g.tq.assign(g.x.size(), 0.0);
-  s.pairs.start = from_i64<std::uint32_t>(f.read_ints("/p/start"));
-  s.pairs.j = from_i64<std::uint32_t>(f.read_ints("/p/j"));
-  s.pairs.kx = from_i64<std::int8_t>(f.read_ints("/p/kx"));
-  s.pairs.ky = from_i64<std::int8_t>(f.read_ints("/p/ky"));
-  s.pairs.ut = f.read_doubles("/p/ut");
+  s.pairs.start = from_i64<std::uint32_t>(f.read_ints(R + "/p/start"));
+  s.pairs.j = from_i64<std::uint32_t>(f.read_ints(R + "/p/j"));
+  s.pairs.kx = from_i64<std::int8_t>(f.read_ints(R + "/p/kx"));
+  s.pairs.ky = from_i64<std::int8_t>(f.read_ints(R + "/p/ky"));
+  s.pairs.ut = f.read_doubles(R + "/p/ut");
   // Files from before the per-contact slip account start it at zero.
-  if (f.exists("/p/slip")) {
-    s.pairs.slip = f.read_doubles("/p/slip");
-    s.slip_released = f.read_scalar("/p/slip_released");
+  if (f.exists(R + "/p/slip")) {
+    s.pairs.slip = f.read_doubles(R + "/p/slip");
+    s.slip_released = f.read_scalar(R + "/p/slip_released");
   } else {
     s.pairs.slip.assign(s.pairs.ut.size(), 0.0);
   }
-  s.pairs.x_ref = f.read_doubles("/p/x_ref");
-  s.pairs.y_ref = f.read_doubles("/p/y_ref");
+  s.pairs.x_ref = f.read_doubles(R + "/p/x_ref");
+  s.pairs.y_ref = f.read_doubles(R + "/p/y_ref");
   g.update_inverse_masses();
   dem::update_pair_geometry(g, s.pairs);
-  const auto nw = static_cast<std::size_t>(f.read_scalar("/w/count"));
+  const auto nw = static_cast<std::size_t>(f.read_scalar(R + "/w/count"));
   for (std::size_t k = 0; k < nw; ++k) {
-    const std::string p = "/w/" + std::to_string(k);
+    const std::string p = R + "/w/" + std::to_string(k);
     dem::Wall w;
     const I64 name = f.read_ints(p + "/name");
     w.name.assign(name.begin(), name.end());
@@ -237,6 +238,13 @@ void load_checkpoint(const std::string& path, Simulation& sim, SceneState& scene
     w.slip = f.exists(p + "/slip") ? f.read_doubles(p + "/slip") : F64(w.ut.size(), 0.0);
     s.walls.push_back(std::move(w));
   }
+  s.profile = sim.profile;
+  sim = std::move(s);
+}
+
+void load_checkpoint(const std::string& path, Simulation& sim, SceneState& scene) {
+  H5File f(path, H5File::Mode::kRead);
+  load_simulation(f, "", sim);
   const I64 keys = f.read_ints("/scene_keys");
   std::string all(keys.begin(), keys.end()), key;
   SceneState sc;
@@ -248,8 +256,6 @@ void load_checkpoint(const std::string& path, Simulation& sim, SceneState& scene
       key += ch;
     }
   }
-  s.profile = sim.profile;
-  sim = std::move(s);
   scene = std::move(sc);
 }
 

@@ -6,6 +6,7 @@
 #include <map>
 #include <string>
 
+#include "dem/io/hdf5_file.hpp"
 #include "dem/simulation.hpp"
 
 namespace mesogran::io {
@@ -17,5 +18,11 @@ using SceneState = std::map<std::string, double>;
 void save_checkpoint(const dem::Simulation& sim, const SceneState& scene, const std::string& path);
 // Replaces sim and scene by the content of path; throws std::runtime_error if it is unreadable.
 void load_checkpoint(const std::string& path, dem::Simulation& sim, SceneState& scene);
+
+// Writes the complete state of sim under group root ("" for the file's top; the group root
+// itself must exist), so that one file can hold many systems (the REVs of a rank).
+void save_simulation(H5File& f, const std::string& root, const dem::Simulation& sim);
+// Replaces sim by the system stored under root; throws std::runtime_error if it is missing.
+void load_simulation(const H5File& f, const std::string& root, dem::Simulation& sim);
 
 } // namespace mesogran::io

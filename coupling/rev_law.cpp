@@ -1,0 +1,215 @@
+#include "coupling/rev_law.hpp"
+
+#include <omp.h>
+
+#include <chrono>
+#include <exception>
+#include <filesystem>
+#include <map>
+#include <mutex>
+
+#include "dem/error.hpp"
+#include "dem/io/checkpoint.hpp"
+#include "dem/io/hdf5_file.hpp"
+
+namespace mesogran::coupling {
+
+fem::Tensor2 embed_stress(const Matrix2& s) {
+  fem::Tensor2 t;
+  t[0][0] = s(0, 0), t[1][1] = s(1, 1), t[0][1] = 0.5 * (s(0, 1) + s(1, 0));
+  return t; // zz: a 2D sample carries no out-of-plane stress
+}
+
+fem::Tensor4 embed_tangent(const Tangent3& m) {
+  // Column xy of m answers eps_xy = eps_yx = delta; the tensor splits it over both.
+  const unsigned ii[3] = {0, 1, 0}, jj[3] = {0, 1, 1};
+  fem::Tensor4 c;
+  for (unsigned a = 0; a < 3; ++a)
+    for (unsigned b = 0; b < 3; ++b)
+      c[ii[a]][jj[a]][ii[b]][jj[b]] = b == 2 ? 0.5 * m(a, b) : m(a, b);
+  return c;
+}
+
+Matrix2 in_plane(const fem::Tensor2& e) {
+  Matrix2 m;
+  m << e[0][0], e[0][1], e[0][1], e[1][1];
+  return m;
+}
+
+RevLaw::RevLaw(const dem::Simulation& sample, RevLawSettings settings)
+    : sample_(sample), settings_(std::move(settings)) {
+  MESOGRAN_REQUIRE(settings_.threads >= 1, "REV threads must be >= 1");
+  elastic_ = embed_tangent(Rev(sample_).contact_tangent(false));
+}
+
+fem::MaterialResponse RevLaw::response(const Rev& rev) const {
+  fem::MaterialResponse r;
+  r.state.stress = embed_stress(rev.stress(settings_.driving.kinetic_stress));
+  return r;
+}
+
+std::vector<fem::MaterialState> RevLaw::attach(const std::vector<fem::QuadraturePointKey>& keys) {
+  keys_ = keys;
+  const std::size_t n = keys.size();
+  const Rev prototype(sample_);
+  committed_.assign(n, prototype);
+  trial_.assign(n, prototype);
+  const fem::Tensor4 c0 =
+      embed_tangent(prototype.contact_tangent(settings_.tangent == TangentKind::kContactSliding));
+  committed_tangent_.assign(n, c0);
+  meso_start_.clear();
+  if (settings_.meso) meso_start_.assign(n, rev_meso_state(prototype));
+  kinetic_start_.assign(n, prototype.kinetic_energy());
+  step_.assign(n, RevPointStep{});
+  last_.assign(n, RevPointStep{});
+  strain_.assign(n, fem::Tensor2());
+  cost_.assign(n, 0.0);
+  return std::vector<fem::MaterialState>(n, response(prototype).state);
+}
+
+void RevLaw::update_points(const std::vector<fem::Tensor2>& increments,
+                           std::vector<fem::MaterialResponse>& out) {
+  const long n = static_cast<long>(keys_.size());
+  MESOGRAN_ASSERT(static_cast<long>(increments.size()) == n);
+  out.resize(keys_.size());
+  std::exception_ptr error;
+  std::mutex lock;
+  double seconds = 0;
+  long calls = 0;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(settings_.threads) \
+    reduction(+ : seconds, calls)
+  for (long k = 0; k < n; ++k) {
+    const auto p = static_cast<std::size_t>(k);
+    try {
+      if (increments[p].norm() == 0) { // the first iteration of a step: nothing to run
+        trial_[p] = committed_[p];
+        out[p] = response(committed_[p]);
+        out[p].tangent = committed_tangent_[p];
+        continue;
+      }
+      trial_[p] = committed_[p]; // copy-assign: reuses the trial's buffers
+      const Matrix2 de = in_plane(increments[p]);
+      const RevCall call = trial_[p].deform(de, settings_.driving);
+      double t = call.seconds;
+      out[p] = response(trial_[p]);
+      if (settings_.tangent == TangentKind::kPerturbation) {
+        const auto t0 = std::chrono::steady_clock::now();
+        out[p].tangent = embed_tangent(
+            perturbation_tangent(committed_[p], de, settings_.driving, settings_.perturbation));
+        t += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      } else {
+        out[p].tangent = embed_tangent(
+            trial_[p].contact_tangent(settings_.tangent == TangentKind::kContactSliding));
+      }
+      step_[p].seconds += t;
+      step_[p].calls += 1;
+      step_[p].dem_steps += call.strain_steps + call.relax_steps;
+      step_[p].steady = step_[p].steady && call.steady;
+      cost_[p] += t;
+      seconds += t;
+      calls += 1;
+    } catch (...) {
+      const std::lock_guard<std::mutex> g(lock);
+      if (!error) error = std::current_exception();
+    }
+  }
+  seconds_ += seconds;
+  calls_ += calls;
+  if (error) std::rethrow_exception(error);
+}
+
+void RevLaw::commit_points(const std::vector<fem::Tensor2>& increments) {
+  const long n = static_cast<long>(keys_.size());
+  std::exception_ptr error;
+  std::mutex lock;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(settings_.threads)
+  for (long k = 0; k < n; ++k) {
+    const auto p = static_cast<std::size_t>(k);
+    try {
+      RevPointStep s = step_[p];
+      const fem::Tensor2 ds = embed_stress(trial_[p].stress(settings_.driving.kinetic_stress)) -
+                              embed_stress(committed_[p].stress(settings_.driving.kinetic_stress));
+      s.increment = increments[p];
+      s.w2_macro = ds * increments[p]; // (2.4) at the Gauss point
+      if (settings_.meso) {
+        s.meso = rev_meso(meso_start_[p], kinetic_start_[p], trial_[p], settings_.meso_settings);
+        meso_start_[p] = rev_meso_state(trial_[p]);
+      }
+      kinetic_start_[p] = trial_[p].kinetic_energy();
+      std::swap(committed_[p], trial_[p]);
+      committed_tangent_[p] = embed_tangent(
+          committed_[p].contact_tangent(settings_.tangent == TangentKind::kContactSliding));
+      strain_[p] += increments[p];
+      last_[p] = s;
+      step_[p] = RevPointStep{};
+    } catch (...) {
+      const std::lock_guard<std::mutex> g(lock);
+      if (!error) error = std::current_exception();
+    }
+  }
+  if (error) std::rethrow_exception(error);
+}
+
+void RevLaw::revert_points() {
+  for (RevPointStep& s : step_)
+    s = RevPointStep{}; // the trial REVs are overwritten by the next update
+}
+
+void RevLaw::save(const std::string& path) const {
+  const std::string tmp = path + ".tmp";
+  {
+    io::H5File f(tmp, io::H5File::Mode::kCreate);
+    f.group("/points");
+    std::string ids;
+    std::vector<double> strain, cost;
+    std::vector<std::int64_t> q;
+    for (std::size_t k = 0; k < keys_.size(); ++k) {
+      ids += keys_[k].cell.to_string() + "\n";
+      q.push_back(keys_[k].q);
+      const fem::Tensor2& e = strain_[k];
+      strain.insert(strain.end(), {e[0][0], e[1][1], e[0][1]});
+      cost.push_back(cost_[k]);
+      const std::string g = "/points/" + std::to_string(k);
+      f.group(g);
+      io::save_simulation(f, g, committed_[k].sim);
+    }
+    f.write_string("/cells", ids);
+    f.write("/q", q);
+    f.write("/strain", strain, 3);
+    f.write("/cost", cost);
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+void RevLaw::load(const std::string& path) {
+  const io::H5File f(path, io::H5File::Mode::kRead);
+  const std::vector<std::int64_t> ids_raw = f.read_ints("/cells");
+  const std::string all(ids_raw.begin(), ids_raw.end());
+  const std::vector<std::int64_t> q = f.read_ints("/q");
+  const std::vector<double> strain = f.read_doubles("/strain"), cost = f.read_doubles("/cost");
+  std::map<std::pair<std::string, std::int64_t>, std::size_t> where;
+  std::size_t start = 0, k = 0;
+  for (std::size_t e = all.find('\n'); e != std::string::npos; e = all.find('\n', start)) {
+    where[{all.substr(start, e - start), q.at(k)}] = k;
+    start = e + 1, ++k;
+  }
+  for (std::size_t p = 0; p < keys_.size(); ++p) {
+    const auto it = where.find({keys_[p].cell.to_string(), keys_[p].q});
+    if (it == where.end())
+      throw InputError(path + ": no REV for cell " + keys_[p].cell.to_string() + " point " +
+                       std::to_string(keys_[p].q));
+    const std::size_t s = it->second;
+    io::load_simulation(f, "/points/" + std::to_string(s), committed_[p].sim);
+    trial_[p] = committed_[p];
+    strain_[p] = fem::Tensor2();
+    strain_[p][0][0] = strain.at(3 * s), strain_[p][1][1] = strain.at(3 * s + 1),
+    strain_[p][0][1] = strain.at(3 * s + 2);
+    cost_[p] = cost.at(s);
+    committed_tangent_[p] = embed_tangent(
+        committed_[p].contact_tangent(settings_.tangent == TangentKind::kContactSliding));
+    if (settings_.meso) meso_start_[p] = rev_meso_state(committed_[p]);
+    kinetic_start_[p] = committed_[p].kinetic_energy();
+  }
+}
+
+} // namespace mesogran::coupling

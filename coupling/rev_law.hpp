@@ -1,0 +1,99 @@
+// The REV as a constitutive law of the continuum model (issue 6, item 2): one DEM sample per
+// locally owned Gauss point, committed and trial states as in-memory copies, all points of a
+// Newton iteration run side by side on threads, the cost of every point measured, and the
+// meso-analysis of every REV at every committed step.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "analysis/meso.hpp"
+#include "coupling/rev.hpp"
+#include "coupling/rev_meso.hpp"
+#include "fem/point_state_law.hpp"
+
+namespace mesogran::coupling {
+
+enum class TangentKind {
+  kContact,        // sum_c (kn n(x)l(x)n(x)l + kt t(x)l(x)t(x)l) / V
+  kContactSliding, // the same without kt at sliding contacts
+  kPerturbation    // finite differences: three more REV runs per point and iteration
+};
+
+struct RevLawSettings {
+  RevDriving driving;
+  TangentKind tangent = TangentKind::kContact;
+  double perturbation = -2e-5; // strain of the perturbation tangent
+  int threads = 1;             // OpenMP threads over the points of this rank
+  bool meso = true;            // meso-analysis of every REV at every committed step
+  MesoSettings meso_settings;
+};
+
+// What a point did in its last committed step.
+struct RevPointStep {
+  fem::Tensor2 increment; // strain of the step, tension positive
+  double w2_macro = 0;    // dsigma : deps at the Gauss point, Pa (the same for the REV's cell)
+  RevMeso meso;
+  double seconds = 0; // REV wall time of the step's calls (Newton and line search), s
+  long calls = 0;     // REV runs in the step (zero increments excluded)
+  long dem_steps = 0;
+  bool steady = true; // every relaxation of the step met its criterion
+};
+
+class RevLaw final : public fem::PointStateLaw {
+public:
+  // sample: the prepared periodic REV copied to every point.
+  RevLaw(const dem::Simulation& sample, RevLawSettings settings);
+
+  std::vector<fem::MaterialState> attach(const std::vector<fem::QuadraturePointKey>& keys) override;
+  void update_points(const std::vector<fem::Tensor2>& increments,
+                     std::vector<fem::MaterialResponse>& responses) override;
+  void commit_points(const std::vector<fem::Tensor2>& increments) override;
+  void revert_points() override;
+  fem::Tensor4 elastic_tangent() const override { return elastic_; }
+  std::string name() const override { return "DEM REV"; }
+
+  // Per attached point, in attach order.
+  const std::vector<fem::QuadraturePointKey>& keys() const { return keys_; }
+  const std::vector<Rev>& committed() const { return committed_; }
+  const std::vector<RevPointStep>& last_step() const { return last_; }
+  // Total strain of each point (sum of committed increments), tension positive.
+  const std::vector<fem::Tensor2>& strain() const { return strain_; }
+  // Wall time spent in each point's REV since attach, s (the cell weights of a rebalance).
+  const std::vector<double>& cost() const { return cost_; }
+
+  // Every committed REV of this rank, with its point key, strain and cost, into one HDF5 file.
+  void save(const std::string& path) const;
+  // Replaces the committed REVs by those of save(); points are matched by cell id and index,
+  // so the file of another partition is fine as long as it holds every point of this rank.
+  void load(const std::string& path);
+
+  // Time and count of point calls since attach (zero increments excluded).
+  double seconds() const { return seconds_; }
+  long calls() const { return calls_; }
+
+private:
+  fem::MaterialResponse response(const Rev& rev) const;
+
+  dem::Simulation sample_;
+  RevLawSettings settings_;
+  fem::Tensor4 elastic_;
+  std::vector<fem::QuadraturePointKey> keys_;
+  std::vector<Rev> committed_, trial_;
+  std::vector<fem::Tensor4> committed_tangent_;
+  std::vector<analysis::MesoState> meso_start_;
+  std::vector<double> kinetic_start_;
+  std::vector<RevPointStep> step_, last_;
+  std::vector<fem::Tensor2> strain_;
+  std::vector<double> cost_;
+  double seconds_ = 0;
+  long calls_ = 0;
+};
+
+// Plane-strain embedding of a 2D REV stress and tangent in the FE's 3D tensors.
+fem::Tensor2 embed_stress(const Matrix2& s);
+fem::Tensor4 embed_tangent(const Tangent3& m);
+// In-plane part of a 3D strain.
+Matrix2 in_plane(const fem::Tensor2& e);
+
+} // namespace mesogran::coupling

@@ -1,0 +1,120 @@
+#include "coupling/rev_library.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <functional>
+#include <sstream>
+
+#include "dem/error.hpp"
+#include "dem/io/checkpoint.hpp"
+#include "dem/packing.hpp"
+
+namespace mesogran::coupling {
+
+RevSampleSpec guo_zhao_spec() {
+  return RevSampleSpec{};
+}
+
+RevSampleSpec thesis_spec() {
+  RevSampleSpec s;
+  s.mean_radius = 4e-3;
+  s.size_ratio = 2.0;
+  s.density = 24000;
+  s.mass_model = dem::MassModel::kSphere;
+  s.thickness = 0.04;
+  s.young = 356e6;
+  s.stiffness_ratio = 0.42;
+  s.friction = std::tan(35.0 * M_PI / 180.0);
+  s.damping = 0.05;
+  return s;
+}
+
+dem::Simulation prepare_rev_sample(const RevSampleSpec& spec) {
+  MESOGRAN_REQUIRE(spec.grains >= 20, "an REV needs at least 20 grains");
+  MESOGRAN_REQUIRE(spec.pressure > 0, "REV confining pressure must be positive");
+  dem::Simulation sim;
+  dem::CloudSpec cloud;
+  cloud.count = spec.grains;
+  cloud.mean_radius = spec.mean_radius;
+  cloud.size_ratio = spec.size_ratio;
+  cloud.aspect = 1.0;
+  cloud.density = spec.density;
+  cloud.mass_model = spec.mass_model;
+  cloud.thickness = spec.thickness;
+  cloud.seed = spec.seed;
+  const dem::Box box = dem::make_cloud(sim, cloud);
+  sim.cell.periodic_x = sim.cell.periodic_y = true;
+  sim.cell.h << box.x1 - box.x0, 0.0, 0.0, box.y1 - box.y0;
+  sim.law.normal.young = spec.young;
+  sim.law.tangential.stiffness_ratio = spec.stiffness_ratio;
+  sim.law.friction = spec.preparation_friction;
+  sim.timestep.fraction = spec.timestep_fraction;
+  sim.local_damping = 0.5; // strong damping while compressing: only the end state matters
+  sim.initialize();
+  // Strain-rate feedback on the mean stress, isotropic, slowing down near the target.
+  bool done = false;
+  for (long s = 0; s < 2000000 && !done; ++s) {
+    const bool check = s % 20 == 0;
+    sim.advance(check);
+    if (!check) continue;
+    const double p = 0.5 * sim.stress().trace(); // DEM convention: compression positive
+    const double gap = p / spec.pressure - 1.0;
+    const double rate = std::clamp(gap, -1.0, 1.0) * (p < spec.pressure ? 2.0 : 0.5);
+    sim.cell.L = rate * Eigen::Matrix2d::Identity(); // > 0 expands when p is too high
+    done = s > 2000 && std::fabs(gap) < spec.pressure_tolerance &&
+           sim.unbalanced_force() < spec.unbalanced_tolerance;
+  }
+  if (!done)
+    throw NumericalError("REV preparation did not reach " + std::to_string(spec.pressure) +
+                         " Pa within tolerance in 2e6 steps");
+  sim.cell.L.setZero();
+  sim.law.friction = spec.friction;
+  sim.local_damping = spec.damping;
+  for (std::size_t i = 0; i < sim.grains.size(); ++i)
+    sim.grains.vx[i] = sim.grains.vy[i] = sim.grains.w[i] = 0.0;
+  sim.update_timestep();
+  sim.advance(true); // current forces and stress at rest
+  sim.reset_energy();
+  sim.time = 0;
+  sim.step = 0;
+  return sim;
+}
+
+std::string describe(const RevSampleSpec& s) {
+  std::ostringstream os;
+  os.precision(10);
+  os << "grains=" << s.grains << " mean_radius=" << s.mean_radius << " size_ratio=" << s.size_ratio
+     << " density=" << s.density
+     << " mass=" << (s.mass_model == dem::MassModel::kDisc ? "disc" : "sphere")
+     << " thickness=" << s.thickness << " young=" << s.young << " kt/kn=" << s.stiffness_ratio
+     << " prep_friction=" << s.preparation_friction << " friction=" << s.friction
+     << " pressure=" << s.pressure << " p_tol=" << s.pressure_tolerance
+     << " ufb=" << s.unbalanced_tolerance << " damping=" << s.damping
+     << " dt_fraction=" << s.timestep_fraction << " seed=" << s.seed << " v=1";
+  return os.str();
+}
+
+std::string library_path(const RevSampleSpec& spec, const std::string& dir) {
+  char name[40];
+  std::snprintf(name, sizeof name, "rev_%016zx.h5", std::hash<std::string>{}(describe(spec)));
+  return (std::filesystem::path(dir) / name).string();
+}
+
+dem::Simulation load_or_prepare(const RevSampleSpec& spec, const std::string& dir, bool* prepared) {
+  const std::string path = library_path(spec, dir);
+  dem::Simulation sim;
+  io::SceneState scene;
+  if (std::filesystem::exists(path)) {
+    io::load_checkpoint(path, sim, scene);
+    if (prepared) *prepared = false;
+    return sim;
+  }
+  sim = prepare_rev_sample(spec);
+  std::filesystem::create_directories(dir);
+  io::save_checkpoint(sim, scene, path); // atomic: a concurrent reader never sees half a file
+  if (prepared) *prepared = true;
+  return sim;
+}
+
+} // namespace mesogran::coupling

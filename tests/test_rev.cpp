@@ -1,0 +1,142 @@
+// The REV of the multiscale model (coupling/rev.hpp): preparation to its confining stress,
+// its contact-stiffness tangent against finite differences of the REV itself, and the REV
+// law inside the FE solver against the standalone REV under the same strain path.
+#include <deal.II/base/mpi.h>
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "coupling/rev.hpp"
+#include "coupling/rev_law.hpp"
+#include "coupling/rev_library.hpp"
+#include "fem/geometry.hpp"
+#include "fem/solid.hpp"
+
+namespace mc = mesogran::coupling;
+
+namespace {
+
+// One prepared sample for the whole file: Guo & Zhao's grains, 400 of them.
+const mesogran::dem::Simulation& sample() {
+  static const mesogran::dem::Simulation s = [] {
+    mc::RevSampleSpec spec = mc::guo_zhao_spec();
+    return mc::load_or_prepare(
+        spec, (std::filesystem::temp_directory_path() / "mesogran_test_rev_library").string());
+  }();
+  return s;
+}
+
+double rel(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return (a - b).norm() / b.norm();
+}
+
+} // namespace
+
+TEST(Rev, PreparedAtItsConfiningStress) {
+  const mc::Rev rev(sample());
+  const mc::Matrix2 s = rev.stress(true);
+  // Tension positive: isotropic -100 kPa within the 0.2 % of the preparation, no shear.
+  EXPECT_NEAR(s(0, 0), -1e5, 300);
+  EXPECT_NEAR(s(1, 1), -1e5, 300);
+  EXPECT_LT(std::fabs(s(0, 1)), 1e3);
+  EXPECT_EQ(rev.sim.grains.size(), 400u);
+  std::printf("prepared: sxx %.1f syy %.1f sxy %.1f Pa, %ld contacts\n", s(0, 0), s(1, 1), s(0, 1),
+              rev.sim.forces.contacts);
+}
+
+TEST(Rev, ContactTangentMatchesAnAffinePerturbation) {
+  // Two DEM steps per perturbation and no relaxation: the grains follow the cell almost
+  // affinely, which is what the contact-stiffness operator assumes.
+  const mc::Rev rev(sample());
+  mc::RevDriving fast;
+  fast.steps_per_strain = 0;
+  fast.min_steps = 2;
+  fast.kinetic_stress = false;
+  const mc::Tangent3 c = rev.contact_tangent(false);
+  for (double delta : {-1e-6, 1e-6}) {
+    const mc::Tangent3 fd = mc::perturbation_tangent(rev, mc::Matrix2::Zero(), fast, delta);
+    std::printf("delta %g: contact\n", delta);
+    std::cout << c << "\nperturbation\n" << fd << "\nrel " << rel(fd, c) << "\n";
+    EXPECT_LT(rel(fd, c), 0.05);
+  }
+  // Major symmetry of the operator, and positive definiteness (every contact is loaded).
+  // (The xy column answers eps_xy = eps_yx = delta: halved, the matrix is the tensor's.)
+  mc::Tangent3 d = c;
+  d.col(2) *= 0.5;
+  EXPECT_LT((d - d.transpose()).norm(), 1e-9 * d.norm());
+  EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(d).eigenvalues().minCoeff(), 0);
+}
+
+TEST(Rev, RelaxedPerturbationIsSofterThanTheAffineOperator) {
+  // Holding the cell lets the grains leave the affine field: the response is softer than the
+  // contact-stiffness bound but of the same sign on the diagonal.
+  const mc::Rev rev(sample());
+  mc::RevDriving hold;
+  hold.relax_max_steps = 4000;
+  const mc::Tangent3 c = rev.contact_tangent(false);
+  const mc::Tangent3 fd = mc::perturbation_tangent(rev, mc::Matrix2::Zero(), hold, -1e-5);
+  std::cout << "relaxed perturbation\n" << fd << "\n";
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_GT(fd(a, a), 0.1 * c(a, a));
+    EXPECT_LT(fd(a, a), 1.02 * c(a, a));
+  }
+}
+
+TEST(RevLaw, SingleElementEqualsTheStandaloneRevUnderTheSameStrainPath) {
+  // One Q1 element, 2 x 2 Gauss points, of Guo & Zhao's biaxial sample: bottom and left on
+  // rollers, the top pushed down, the right side under the REV's confining pressure. Every
+  // point must follow a standalone REV driven with the strains the Newton iteration found for
+  // it, to the last bit, and the mean sigma_xx must balance the confining pressure.
+  using namespace mesogran::fem;
+  Triangulation tria(MPI_COMM_WORLD);
+  const double W = 0.05, H = 0.1, p = 1e5, dy = -2e-4 * H;
+  make_rectangle(tria, W, H, 1, 1);
+  int step = 0;
+  std::vector<DisplacementBC> bcs{{kBottom, false, true, {}},
+                                  {kLeft, true, false, {}},
+                                  {kSurface, false, true, [&](const dealii::Point<2>&) {
+                                     Vec2 u;
+                                     u[1] = step * dy;
+                                     return u;
+                                   }}};
+  mc::RevLawSettings settings;
+  settings.driving.relax_max_steps = 2000;
+  settings.driving.steps_per_strain = 1e5;
+  settings.threads = 2;
+  mc::RevLaw law(sample(), settings);
+  NewtonSettings newton;
+  newton.tolerance = 1e-6;
+  newton.line_search = false;
+  newton.max_iterations = 20;
+  QuasiStaticSolid solid(tria, law, 0.0, 1, bcs, newton, false, 2);
+  solid.use_point_state_law(law);
+  solid.set_tractions({{kRight, [&](const dealii::Point<2>&, const Vec2& n) { return -p * n; }}});
+  std::vector<mc::Rev> alone(4, mc::Rev(sample()));
+  for (step = 1; step <= 5; ++step) {
+    const StepReport r = solid.solve(Vec2());
+    ASSERT_TRUE(r.converged) << r.failure;
+    solid.commit();
+    ASSERT_EQ(law.committed().size(), 4u);
+    double sxx = 0, area = 0;
+    for (std::size_t q = 0; q < 4; ++q) {
+      alone[q].deform(mc::in_plane(law.last_step()[q].increment), settings.driving);
+      EXPECT_EQ(law.committed()[q].stress(), alone[q].stress());
+      EXPECT_EQ(law.committed()[q].sim.grains.x, alone[q].sim.grains.x);
+      sxx += alone[q].stress()(0, 0) * law.keys()[q].jxw, area += law.keys()[q].jxw;
+    }
+    const mc::Matrix2 s = alone[0].stress();
+    std::printf("step %d: %u iterations, point 0: eps_xx %.3e eps_yy %.3e, sxx %.1f syy %.1f Pa, "
+                "W2 %.3e Pa; mean sxx %.1f Pa\n",
+                step, r.iterations, law.strain()[0][0][0], law.strain()[0][1][1], s(0, 0), s(1, 1),
+                law.last_step()[0].w2_macro, sxx / area);
+    EXPECT_NEAR(sxx / area, -p, 1e-3 * p); // the lateral confinement, as the tolerance allows
+    EXPECT_LT(s(1, 1), s(0, 0));           // axial compression grows
+  }
+}
+
+int main(int argc, char** argv) {
+  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  ::testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
