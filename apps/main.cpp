@@ -1,7 +1,7 @@
 // mesogran: DEM x FEM framework for the inertial transition of granular materials.
 //
 // This program runs the DEM scenes (drained biaxial test, gravity tilt test), the continuum
-// slope (deal.II), the verification cases and the benchmark.
+// slope (deal.II), the multiscale FEM x DEM model, the verification cases and the benchmark.
 //
 // Sample runs:
 //   mesogran run                                  # default scene (small dense biaxial) -> out/
@@ -11,6 +11,9 @@
 //   mesogran tilt --print-parameters              # every entry, documented with its unit
 //   mesogran slope --out runs/slope               # continuum slope, gravity increase to failure
 //   mpirun -n 2 mesogran slope scenes/slope_strength_reduction.prm --out runs/fs
+//   mesogran multiscale --out runs/ms           # 2 x 4 Q2 elements, a 400-grain REV per Gauss
+//   point mpirun -n 2 mesogran multiscale scenes/multiscale_biaxial_guo_zhao.prm --out runs/gz
+//   mesogran multiscale scenes/multiscale_slope.prm --threads 2
 //   mesogran run scenes/tilt_pbc_dense.prm        # `run` takes the scene type from the file
 //   mesogran run --resume runs/s2                 # continue after Ctrl-C / SIGTERM
 //   mesogran verify --csv verify.csv              # analytic cases a..h, error vs run time
@@ -39,6 +42,7 @@
 #include "apps/parameters.hpp"
 #include "apps/scenes/biaxial.hpp"
 #include "apps/scenes/meso_run.hpp"
+#include "apps/scenes/multiscale.hpp"
 #include "apps/scenes/slope.hpp"
 #include "apps/scenes/tilt.hpp"
 #include "apps/verify/verification.hpp"
@@ -58,7 +62,8 @@ const std::map<std::string, SceneKind>& scene_kinds() {
   static const std::map<std::string, SceneKind> kinds = {
       {"biaxial", {declare_biaxial, run_biaxial}},
       {"tilt", {declare_tilt, run_tilt}},
-      {"slope", {declare_slope, run_slope}}};
+      {"slope", {declare_slope, run_slope}},
+      {"multiscale", {declare_multiscale, run_multiscale}}};
   return kinds;
 }
 
@@ -118,8 +123,8 @@ int cmd_scene(std::string kind, const SceneArgs& a) {
   if (kind.empty()) kind = "biaxial";
   const auto it = scene_kinds().find(kind);
   if (it == scene_kinds().end())
-    throw InputError("unknown scene type '" + kind + "' (biaxial, tilt, slope)", file, scene_line,
-                     "Scene");
+    throw InputError("unknown scene type '" + kind + "' (biaxial, tilt, slope, multiscale)", file,
+                     scene_line, "Scene");
   SceneParameters prm(it->second.declare);
   if (!file.empty()) {
     prm.parse_file(file);
@@ -205,7 +210,7 @@ int main(int argc, char** argv) {
   CLI::App app{"mesogran: DEM x FEM framework for the inertial transition of granular materials"};
   app.require_subcommand(1);
 
-  SceneArgs run_args, biaxial_args, tilt_args, slope_args;
+  SceneArgs run_args, biaxial_args, tilt_args, slope_args, multiscale_args;
   auto* run = app.add_subcommand(
       "run", "Run a scene file of any type (default: the built-in small dense biaxial test)");
   add_scene_options(run, run_args);
@@ -219,6 +224,10 @@ int main(int argc, char** argv) {
       "slope", "Continuum slope (deal.II, plane strain): gravity increase, gravity rotation or "
                "strength reduction to failure; runs under mpirun -n N");
   add_scene_options(slope, slope_args);
+  auto* multiscale = app.add_subcommand(
+      "multiscale", "FEM x DEM: a periodic DEM sample (REV) at every Gauss point of a biaxial "
+                    "sample or a slope, macro vs meso second-order work; runs under mpirun -n N");
+  add_scene_options(multiscale, multiscale_args);
 
   auto* verify =
       app.add_subcommand("verify", "Run the verification cases and print error against run time");
@@ -260,6 +269,7 @@ int main(int argc, char** argv) {
     if (*biaxial) return cmd_scene("biaxial", biaxial_args);
     if (*tilt) return cmd_scene("tilt", tilt_args);
     if (*slope) return cmd_scene("slope", slope_args);
+    if (*multiscale) return cmd_scene("multiscale", multiscale_args);
     if (*verify) return cmd_verify(cases, csv);
     if (*analyze) return cmd_analyze(analyze_dir, analyze_out, analyze_sets);
     if (*bench) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <omp.h>
+#include <type_traits>
 
 namespace mesogran::dem {
 
@@ -21,8 +22,12 @@ inline double advance_dof(double v, double f, double inv_mass, double lambda, do
   return vnew;
 }
 
-// The all-free, non-affine loop. Full adds gravity, kinetic energy and resultants.
-template <bool Full>
+// The all-free loop. Full adds gravity, kinetic energy and resultants; Affine moves the
+// grains with the cell's velocity gradient L about origin o as well (an REV being strained).
+struct AffineField {
+  double l00 = 0, l01 = 0, l10 = 0, l11 = 0, ox = 0, oy = 0;
+};
+template <bool Full, bool Affine>
 void free_fast(const double* __restrict m, const double* __restrict J,
                const double* __restrict inv_m, const double* __restrict inv_J,
                const double* __restrict fxs, const double* __restrict fys,
@@ -30,7 +35,7 @@ void free_fast(const double* __restrict m, const double* __restrict J,
                double* __restrict w, double* __restrict x, double* __restrict y,
                double* __restrict theta, double gx, double gy, double lambda, double dt,
                std::size_t i0, std::size_t i1, double& kinetic_out, double& damping_out,
-               double& wg_out, double& resultant_out) {
+               double& wg_out, double& resultant_out, AffineField a) {
   double kinetic = 0, damping = 0, wg = 0, resultant = 0;
 #pragma omp simd reduction(+ : kinetic, damping, wg, resultant)
   for (std::size_t i = i0; i < i1; ++i) {
@@ -50,8 +55,14 @@ void free_fast(const double* __restrict m, const double* __restrict J,
       resultant += std::sqrt(fx * fx + fy * fy);
       kinetic += 0.5 * m[i] * (vbx * vbx + vby * vby) + 0.5 * J[i] * vbw * vbw; // (3.9)
     }
-    x[i] += vx[i] * dt; // (2.23)
-    y[i] += vy[i] * dt;
+    double ux = vx[i], uy = vy[i];
+    if constexpr (Affine) { // v = v' + L (x - origin)
+      const double rx = x[i] - a.ox, ry = y[i] - a.oy;
+      ux += a.l00 * rx + a.l01 * ry;
+      uy += a.l10 * rx + a.l11 * ry;
+    }
+    x[i] += ux * dt; // (2.23)
+    y[i] += uy * dt;
     theta[i] += w[i] * dt;
   }
   kinetic_out += kinetic;
@@ -84,16 +95,29 @@ void leapfrog_range(Grains& g, const Cell& cell, const Eigen::Vector2d& gravity,
   bool any_blocked = false;
   for (std::size_t i = i0; i < i1; ++i)
     any_blocked |= blocked[i] != kFree;
-  if (!any_blocked && !affine) {
+  if (!any_blocked) {
     // Fast path: no branch in the loop body, so the reductions vectorise (omp simd). Without
     // gravity and off measured steps it does not even read the masses (memory-bound loop).
-    const bool gravity_on = gx != 0.0 || gy != 0.0;
-    if (measure || gravity_on)
-      free_fast<true>(m, J, inv_m, inv_J, fxs, fys, tqs, vx, vy, w, x, y, theta, gx, gy, lambda, dt,
-                      i0, i1, kinetic, damping, wg, resultant);
+    const bool full = measure || gx != 0.0 || gy != 0.0;
+    AffineField a;
+    if (affine)
+      a = {cell.L(0, 0), cell.L(0, 1),    cell.L(1, 0),
+           cell.L(1, 1), cell.origin.x(), cell.origin.y()};
+    const auto run = [&](auto full_tag, auto affine_tag) {
+      free_fast<decltype(full_tag)::value, decltype(affine_tag)::value>(
+          m, J, inv_m, inv_J, fxs, fys, tqs, vx, vy, w, x, y, theta, gx, gy, lambda, dt, i0, i1,
+          kinetic, damping, wg, resultant, a);
+    };
+    using T = std::true_type;
+    using F = std::false_type;
+    if (full && affine)
+      run(T{}, T{});
+    else if (full)
+      run(T{}, F{});
+    else if (affine)
+      run(F{}, T{});
     else
-      free_fast<false>(m, J, inv_m, inv_J, fxs, fys, tqs, vx, vy, w, x, y, theta, gx, gy, lambda,
-                       dt, i0, i1, kinetic, damping, wg, resultant);
+      run(F{}, F{});
     tally.kinetic += kinetic;
     tally.damping += damping;
     tally.work_gravity += wg;

@@ -6,6 +6,7 @@
 #include <deal.II/dofs/dof_tools.h>
 #include <deal.II/fe/fe_q.h>
 #include <deal.II/fe/fe_values.h>
+#include <deal.II/fe/mapping_q1.h>
 #include <deal.II/grid/filtered_iterator.h>
 #include <deal.II/lac/dynamic_sparsity_pattern.h>
 #include <deal.II/lac/petsc_precondition.h>
@@ -14,7 +15,15 @@
 #include <deal.II/numerics/data_out.h>
 #include <deal.II/numerics/vector_tools.h>
 
+#include <boost/archive/binary_iarchive.hpp>
+#include <boost/archive/binary_oarchive.hpp>
+#include <boost/serialization/utility.hpp>
+#include <boost/serialization/vector.hpp>
+
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
 #include <limits>
 #include <sstream>
 
@@ -108,23 +117,30 @@ void QuasiStaticSolid::make_constraints(bool inhomogeneous) {
   if (periodic_x_) dealii::DoFTools::make_periodicity_constraints(dof_, kLeft, kRight, 0, c);
   dealii::PETScWrappers::MPI::Vector ghosted(owned_, relevant_, comm_);
   ghosted = total_;
+  std::map<dealii::types::global_dof_index, dealii::Point<2>> support;
+  for (const DisplacementBC& bc : bcs_)
+    if (bc.where && support.empty())
+      dealii::DoFTools::map_dofs_to_support_points(dealii::MappingQ1<2>(), dof_, support);
   for (const DisplacementBC& bc : bcs_) {
     const dealii::ComponentMask mask(std::vector<bool>{bc.x, bc.y});
-    if (!inhomogeneous) {
-      dealii::VectorTools::interpolate_boundary_values(
-          dof_, bc.id, dealii::Functions::ZeroFunction<2>(2), c, mask);
-      continue;
-    }
-    // Increment = target - committed value, dof by dof.
+    // Increment = target - committed value, dof by dof (homogeneous: zero).
     dealii::AffineConstraints<double> target;
     target.reinit(relevant_);
-    dealii::VectorTools::interpolate_boundary_values(dof_, bc.id, BCFunction(bc), target, mask);
+    if (inhomogeneous)
+      dealii::VectorTools::interpolate_boundary_values(dof_, bc.id, BCFunction(bc), target, mask);
+    else
+      dealii::VectorTools::interpolate_boundary_values(
+          dof_, bc.id, dealii::Functions::ZeroFunction<2>(2), target, mask);
     target.close();
-    for (const auto& line : target.get_lines())
-      if (relevant_.is_element(line.index) && !c.is_constrained(line.index)) {
-        c.add_line(line.index);
-        c.set_inhomogeneity(line.index, line.inhomogeneity - ghosted[line.index]);
+    for (const auto& line : target.get_lines()) {
+      if (!relevant_.is_element(line.index) || c.is_constrained(line.index)) continue;
+      if (bc.where) {
+        const auto at = support.find(line.index);
+        if (at == support.end() || !bc.where(at->second)) continue;
       }
+      c.add_line(line.index);
+      if (inhomogeneous) c.set_inhomogeneity(line.index, line.inhomogeneity - ghosted[line.index]);
+    }
   }
   c.close();
 }
@@ -294,9 +310,22 @@ StepReport QuasiStaticSolid::solve(const Vec2& gravity) {
         if (s < 1) ++report.line_searches;
       }
       step_.add(s, delta);
+      if (std::getenv("MESOGRAN_NEWTON_TRACE"))
+        std::fprintf(stderr, "  newton %u: residual %.3e correction %.3e\n", it, residual,
+                     s * delta.l2_norm() / step_.l2_norm());
+      if (newton_.correction_tolerance > 0 && !first &&
+          s * delta.l2_norm() <= newton_.correction_tolerance * step_.l2_norm()) {
+        const double sc = assemble(false, step_, gravity, homogeneous_); // states at the new step
+        report.iterations = it + 1;
+        report.residual = rhs_.l2_norm() / std::max(sc, 1e-300);
+        report.converged = std::isfinite(report.residual);
+        if (report.converged) return report;
+        report.failure = "the residual is not finite";
+        break;
+      }
     }
   } catch (const std::exception& e) {
-    report.failure = std::string("linear solver: ") + e.what();
+    report.failure = e.what();
   }
   revert();
   return report;
@@ -480,6 +509,44 @@ std::string QuasiStaticSolid::write_vtu(const std::string& dir, const std::strin
   out.add_data_vector(cell_w2_normalised_, "W2_normalised", dealii::DataOut<2>::type_cell_data);
   out.build_patches(fe_.degree);
   return out.write_vtu_with_pvtu_record(dir + "/", name, index, comm_, 4);
+}
+
+void QuasiStaticSolid::save(const std::string& path) const {
+  std::vector<std::pair<dealii::types::global_dof_index, double>> u;
+  for (const auto i : owned_)
+    u.emplace_back(i, total_[i]);
+  std::vector<MaterialState> states;
+  for (const auto& cell : tria_.active_cell_iterators())
+    if (cell->is_locally_owned())
+      for (const auto& p : history_.get_data(cell))
+        states.push_back(p->committed);
+  {
+    std::ofstream f(path + ".tmp", std::ios::binary);
+    boost::archive::binary_oarchive ar(f);
+    ar << u << states;
+  }
+  if (std::rename((path + ".tmp").c_str(), path.c_str()) != 0)
+    throw std::runtime_error("cannot write " + path);
+}
+
+void QuasiStaticSolid::load(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw std::runtime_error("cannot read " + path);
+  std::vector<std::pair<dealii::types::global_dof_index, double>> u;
+  std::vector<MaterialState> states;
+  boost::archive::binary_iarchive ar(f);
+  ar >> u >> states;
+  for (const auto& [i, v] : u)
+    total_[i] = v;
+  total_.compress(dealii::VectorOperation::insert);
+  std::size_t k = 0;
+  for (const auto& cell : tria_.active_cell_iterators())
+    if (cell->is_locally_owned())
+      for (const auto& p : history_.get_data(cell)) {
+        if (k >= states.size()) throw std::runtime_error(path + ": fewer points than the mesh");
+        p->committed = p->trial = states[k++];
+      }
+  if (k != states.size()) throw std::runtime_error(path + ": more points than the mesh");
 }
 
 } // namespace mesogran::fem

@@ -37,6 +37,9 @@ struct DisplacementBC {
   unsigned id = 0;
   bool x = true, y = true;
   std::function<Vec2(const dealii::Point<2>&)> value;
+  // Only the boundary nodes where this holds (empty: all): pins one point, e.g. the centre
+  // of a biaxial sample's base against rigid sliding.
+  std::function<bool(const dealii::Point<2>&)> where;
 };
 
 // Traction (N/m^2, a force per unit area of boundary) on boundary id, from the point and the
@@ -49,6 +52,10 @@ struct TractionBC {
 struct NewtonSettings {
   unsigned max_iterations = 30;
   double tolerance = 1e-9; // |residual| over |external or internal forces|
+  // > 0: also converged when |correction| <= this x |step displacement| (L2 of the dof
+  // vectors), the criterion of Guo & Zhao's FEMxDEM (rtol = 1e-2); the states are then
+  // updated to the corrected displacement before the step is accepted.
+  double correction_tolerance = 0;
   bool line_search = true;
   std::string linear_solver = "mumps"; // "mumps" (direct) or "gmres-amg"
 };
@@ -114,6 +121,11 @@ public:
   // Writes DIR/NAME_NNNN.pvtu (and its .vtu pieces) with the displacement and the cell means
   // of stress, plastic multiplier and the last step's W2; returns the .pvtu file name.
   std::string write_vtu(const std::string& dir, const std::string& name, unsigned index) const;
+
+  // This rank's committed displacement and point states, to a binary file (written through
+  // path.tmp and renamed); load() reads it back on the same mesh and partition.
+  void save(const std::string& path) const;
+  void load(const std::string& path);
 
   dealii::types::global_dof_index n_dofs() const { return dof_.n_dofs(); }
   MPI_Comm communicator() const { return comm_; }

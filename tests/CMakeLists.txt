@@ -148,3 +148,11 @@ target_link_libraries(coupling_tests mesogran_coupling GTest::gtest)
 deal_ii_setup_target(coupling_tests)
 target_compile_options(coupling_tests PRIVATE ${MESOGRAN_WARNINGS} -Wno-shadow)
 gtest_discover_tests(coupling_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "coupling.")
+add_executable(csv_compare csv_compare.cpp)
+add_test(NAME scene.multiscale COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
+         -DCSV_COMPARE=$<TARGET_FILE:csv_compare>
+         -DMPIEXEC=${MPIEXEC_EXECUTABLE} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/scene_multiscale
+         -DLIBRARY=${CMAKE_CURRENT_BINARY_DIR}/rev_library
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/scene_multiscale.cmake)
+set_tests_properties(scene.multiscale PROPERTIES
+  ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")

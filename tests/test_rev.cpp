@@ -93,13 +93,17 @@ TEST(RevLaw, SingleElementEqualsTheStandaloneRevUnderTheSameStrainPath) {
   const double W = 0.05, H = 0.1, p = 1e5, dy = -2e-4 * H;
   make_rectangle(tria, W, H, 1, 1);
   int step = 0;
-  std::vector<DisplacementBC> bcs{{kBottom, false, true, {}},
-                                  {kLeft, true, false, {}},
-                                  {kSurface, false, true, [&](const dealii::Point<2>&) {
+  std::vector<DisplacementBC> bcs{{kBottom, false, true, {}, {}},
+                                  {kLeft, true, false, {}, {}},
+                                  {kSurface,
+                                   false,
+                                   true,
+                                   [&](const dealii::Point<2>&) {
                                      Vec2 u;
                                      u[1] = step * dy;
                                      return u;
-                                   }}};
+                                   },
+                                   {}}};
   mc::RevLawSettings settings;
   settings.driving.relax_max_steps = 2000;
   settings.driving.steps_per_strain = 1e5;

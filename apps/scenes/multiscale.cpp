@@ -1,0 +1,789 @@
+#include "apps/scenes/multiscale.hpp"
+
+#include <deal.II/base/data_out_base.h>
+#include <deal.II/base/mpi.h>
+
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+
+#include "apps/mpi_session.hpp"
+#include "apps/plots.hpp"
+#include "apps/run_directory.hpp"
+#include "coupling/rev_law.hpp"
+#include "coupling/rev_library.hpp"
+#include "dem/error.hpp"
+#include "dem/io/output.hpp"
+#include "fem/geometry.hpp"
+#include "fem/solid.hpp"
+
+namespace mesogran::app {
+
+using dealii::Patterns::Bool;
+using dealii::Patterns::Double;
+using dealii::Patterns::Integer;
+using dealii::Patterns::Selection;
+
+void declare_multiscale(dealii::ParameterHandler& ph) {
+  ph.declare_entry("Scene", "multiscale", Selection("multiscale"),
+                   "Scene type; mandatory in a scene file");
+  ph.enter_subsection("Geometry");
+  ph.declare_entry("Type", "biaxial", Selection("biaxial|slope"),
+                   "biaxial: Guo & Zhao's sample (axial compression under a confining traction); "
+                   "slope: a slope under gravity");
+  ph.declare_entry("Width", "0.05", Double(0), "biaxial: sample width [m]");
+  ph.declare_entry("Height", "0.1", Double(0), "biaxial: sample height; slope: slope height [m]");
+  ph.declare_entry("Cells x", "2", Integer(1, 1000), "biaxial: elements across [-]");
+  ph.declare_entry("Cells y", "4", Integer(1, 1000), "biaxial: elements along the height [-]");
+  ph.declare_entry("Angle", "45", Double(0, 90), "slope: angle of the face [deg]");
+  ph.declare_entry("Crest width", "0.1", Double(0), "slope: flat ground behind the crest [m]");
+  ph.declare_entry("Toe width", "0", Double(0),
+                   "slope: flat ground in front of the toe (needs a foundation) [m]");
+  ph.declare_entry("Foundation depth", "0", Double(0), "slope: layer under the toe [m]");
+  ph.declare_entry("Cells per height", "2", Integer(1, 1000), "slope: elements per height [-]");
+  ph.declare_entry("Degree", "2", Integer(1, 4), "Polynomial degree of the elements [-]");
+  ph.declare_entry("Gauss points", "2", Integer(1, 6),
+                   "Gauss points per direction: one REV each (Guo & Zhao: 2 with Q2) [-]");
+  ph.leave_subsection();
+
+  ph.enter_subsection("REV");
+  ph.declare_entry("Preset", "guo-zhao", Selection("guo-zhao|thesis|user"),
+                   "guo-zhao: the REV of Guo & Zhao's FEMxDEM example (prepareRVE.py); thesis: "
+                   "the thesis grains (S2 set); user: the entries below");
+  ph.declare_entry("Grains", "400", Integer(20), "Grains per REV [-]");
+  ph.declare_entry("Mean radius", "5e-3", Double(0), "user: mean grain radius [m]");
+  ph.declare_entry("Size ratio", "2.3333333", Double(1), "user: Dmax / Dmin [-]");
+  ph.declare_entry("Density", "2650", Double(0), "user: grain density [kg/m^3]");
+  ph.declare_entry("Mass model", "disc", Selection("disc|sphere"),
+                   "user: disc (mass per thickness) or sphere (quasi-2D, §3.1)");
+  ph.declare_entry("Thickness", "0.1", Double(0), "user: out-of-plane thickness [m]");
+  ph.declare_entry("Young's modulus", "6e8", Double(0),
+                   "user: E of kn = E 2r1r2/(r1+r2) (2.7) [Pa]");
+  ph.declare_entry("Stiffness ratio", "0.8", Double(0), "user: kt/kn (2.10) [-]");
+  ph.declare_entry("Friction", "0.5463", Double(0), "user: mu = tan(phi) between grains [-]");
+  ph.declare_entry("Confining pressure", "1e5", Double(0),
+                   "user: isotropic stress of the prepared REV [Pa]");
+  ph.declare_entry("Damping", "0.1", Double(0, 0.99), "user: Cundall local damping (2.29) [-]");
+  ph.declare_entry("Seed", "1", Integer(0), "Random seed of the packing [-]");
+  ph.declare_entry("Library", "", dealii::Patterns::Anything(),
+                   "Folder of prepared REVs (empty: $MESOGRAN_REV_LIBRARY, else "
+                   "~/.cache/mesogran/rev); a sample is prepared once per parameter set");
+  ph.leave_subsection();
+
+  ph.enter_subsection("Driving");
+  ph.declare_entry("Steps per strain", "1e5", Double(0),
+                   "DEM steps per unit of the largest strain increment component [-]");
+  ph.declare_entry("Min steps", "2", Integer(1), "Fewest straining steps per REV call [-]");
+  ph.declare_entry("Max steps", "20000", Integer(1),
+                   "Most straining steps per call; more cuts the load step [-]");
+  ph.declare_entry("Relax max steps", "0", Integer(0),
+                   "Hold with the cell at rest after straining, at most this many steps (0: no "
+                   "hold, as Guo & Zhao) [-]");
+  ph.declare_entry("Check interval", "50", Integer(1), "Steps between steadiness checks [-]");
+  ph.declare_entry("Stress tolerance", "1e-3", Double(0),
+                   "Steady when the stress changed by less than this fraction between checks [-]");
+  ph.declare_entry("Unbalanced tolerance", "1", Double(0),
+                   "and the unbalanced force (2.30) is below this (1: stress alone) [-]");
+  ph.declare_entry("Kinetic stress", "true", Bool(), "Love-Weber stress with sum m v'(x)v'");
+  ph.declare_entry("Tangent", "contact", Selection("contact|contact-sliding|perturbation"),
+                   "contact: sum (kn n(x)l(x)n(x)l + kt t(x)l(x)t(x)l)/V; contact-sliding: "
+                   "without kt at sliding contacts; perturbation: finite differences");
+  ph.declare_entry("Perturbation", "-2e-5", Double(), "Strain of the perturbation tangent [-]");
+  ph.declare_entry("Threads", "1", Integer(1, 256), "Threads over the REVs of each rank [-]");
+  ph.leave_subsection();
+
+  ph.enter_subsection("Loading");
+  ph.declare_entry("Type", "axial-compression",
+                   Selection("axial-compression|gravity-increase|gravity-rotation"),
+                   "biaxial: axial-compression (load = axial strain); slope: gravity-increase "
+                   "(load = gravity factor) or gravity-rotation (load = angle, deg)");
+  ph.declare_entry("Confining pressure", "-1", Double(),
+                   "Traction on the sides (biaxial) or surface (slope); negative: the REV's [Pa]");
+  ph.declare_entry("Gravity", "9.81", Double(0), "slope: magnitude of gravity [m/s^2]");
+  ph.declare_entry("Start", "0.001", Double(), "First load level [load unit]");
+  ph.declare_entry("Step", "0.001", Double(0), "Load increment [load unit]");
+  ph.declare_entry("Min step", "1.25e-4", Double(0), "A step cut below this ends the run");
+  ph.declare_entry("End", "0.004", Double(), "Last load level [load unit]");
+  ph.leave_subsection();
+
+  ph.enter_subsection("Solver");
+  ph.declare_entry("Tolerance", "1e-4", Double(0),
+                   "Newton: |residual| / |forces| (the REV stress is noisy below ~1e-6) [-]");
+  ph.declare_entry("Correction tolerance", "0", Double(0),
+                   "Newton also stops when |correction| / |step displacement| is below this "
+                   "(0: off; Guo & Zhao use 1e-2) [-]");
+  ph.declare_entry("Max iterations", "15", Integer(1), "Newton iterations per step [-]");
+  ph.declare_entry("Line search", "false", Bool(),
+                   "Backtracking on the residual norm (each trial runs every REV)");
+  ph.declare_entry("Linear solver", "mumps", Selection("mumps|gmres-amg"), "PETSc solver");
+  ph.leave_subsection();
+
+  ph.enter_subsection("Meso analysis");
+  ph.declare_entry("Enabled", "true", Bool(), "Loops, meso W2, kinetic energy and bursts per REV");
+  ph.declare_entry("Burst threshold", "5", Double(0),
+                   "k: a grain bursts above k x the REV's mean grain kinetic energy [-]");
+  ph.declare_entry("Burst min grains", "5", Integer(1), "Smallest cluster counted [-]");
+  ph.declare_entry("Burst gap", "0.1", Double(0),
+                   "Neighbours in a burst: gap below this fraction of r_i + r_j [-]");
+  ph.leave_subsection();
+
+  ph.enter_subsection("Output");
+  ph.declare_entry("Plots", "true", Bool(), "PNG plots of timeseries.csv (gnuplot)");
+  ph.declare_entry("Field interval", "1", Integer(0), "Steps between field files (0: last) [-]");
+  ph.declare_entry("Checkpoint interval", "0", Integer(0),
+                   "Steps between checkpoints of every REV and the mesh (0: at the end) [-]");
+  ph.leave_subsection();
+}
+
+namespace {
+
+coupling::RevSampleSpec rev_spec(const SceneParameters& prm) {
+  const std::string preset = prm.get("REV/Preset");
+  coupling::RevSampleSpec s =
+      preset == "thesis" ? coupling::thesis_spec() : coupling::guo_zhao_spec();
+  s.grains = prm.get_integer("REV/Grains");
+  s.seed = static_cast<std::uint64_t>(prm.get_integer("REV/Seed"));
+  if (preset == "user") {
+    s.mean_radius = prm.positive("REV/Mean radius");
+    s.size_ratio = prm.get_double("REV/Size ratio");
+    s.density = prm.positive("REV/Density");
+    s.mass_model =
+        prm.get("REV/Mass model") == "disc" ? dem::MassModel::kDisc : dem::MassModel::kSphere;
+    s.thickness = prm.positive("REV/Thickness");
+    s.young = prm.positive("REV/Young's modulus");
+    s.stiffness_ratio = prm.get_double("REV/Stiffness ratio");
+    s.friction = prm.get_double("REV/Friction");
+    s.pressure = prm.positive("REV/Confining pressure");
+    s.damping = prm.get_double("REV/Damping");
+  }
+  return s;
+}
+
+std::string library_dir(const SceneParameters& prm) {
+  std::string d = prm.get("REV/Library");
+  if (!d.empty()) return d;
+  if (const char* env = std::getenv("MESOGRAN_REV_LIBRARY")) return env;
+  const char* home = std::getenv("HOME");
+  return std::string(home ? home : ".") + "/.cache/mesogran/rev";
+}
+
+// Pearson correlation of two samples (NaN when either is constant).
+double correlation(const std::vector<double>& a, const std::vector<double>& b) {
+  const double n = static_cast<double>(a.size());
+  if (a.size() < 2) return std::nan("");
+  double ma = 0, mb = 0;
+  for (std::size_t k = 0; k < a.size(); ++k)
+    ma += a[k] / n, mb += b[k] / n;
+  double sab = 0, saa = 0, sbb = 0;
+  for (std::size_t k = 0; k < a.size(); ++k)
+    sab += (a[k] - ma) * (b[k] - mb), saa += (a[k] - ma) * (a[k] - ma),
+        sbb += (b[k] - mb) * (b[k] - mb);
+  return saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : std::nan("");
+}
+
+// One piece of the Gauss-point fields (VTK XML, vertices, ASCII: a few thousand points).
+void write_gauss_piece(const std::string& path, const std::vector<dealii::Point<2>>& x,
+                       const std::vector<std::pair<std::string, std::vector<double>>>& fields) {
+  std::ostringstream o;
+  o.precision(9);
+  const std::size_t n = x.size();
+  o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\">\n"
+    << "<UnstructuredGrid><Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << n << "\">\n"
+    << "<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+  for (const auto& p : x)
+    o << p[0] << " " << p[1] << " 0\n";
+  o << "</DataArray></Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" "
+       "format=\"ascii\">\n";
+  for (std::size_t k = 0; k < n; ++k)
+    o << k << "\n";
+  o << "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
+  for (std::size_t k = 0; k < n; ++k)
+    o << k + 1 << "\n";
+  o << "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
+  for (std::size_t k = 0; k < n; ++k)
+    o << "1\n";
+  o << "</DataArray>\n</Cells>\n<PointData>\n";
+  for (const auto& [name, v] : fields) {
+    o << "<DataArray type=\"Float64\" Name=\"" << name << "\" format=\"ascii\">\n";
+    for (double d : v)
+      o << d << "\n";
+    o << "</DataArray>\n";
+  }
+  o << "</PointData>\n</Piece></UnstructuredGrid>\n</VTKFile>\n";
+  io::write_atomically(path, o.str());
+}
+
+void write_gauss_record(const std::string& path, const std::vector<std::string>& pieces,
+                        const std::vector<std::string>& names) {
+  std::ostringstream o;
+  o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"PUnstructuredGrid\" version=\"0.1\">\n"
+    << "<PUnstructuredGrid GhostLevel=\"0\">\n<PPointData>\n";
+  for (const auto& n : names)
+    o << "<PDataArray type=\"Float64\" Name=\"" << n << "\"/>\n";
+  o << "</PPointData>\n<PPoints><PDataArray type=\"Float64\" "
+       "NumberOfComponents=\"3\"/></PPoints>\n";
+  for (const auto& p : pieces)
+    o << "<Piece Source=\"" << p << "\"/>\n";
+  o << "</PUnstructuredGrid>\n</VTKFile>\n";
+  io::write_atomically(path, o.str());
+}
+
+} // namespace
+
+int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
+  const MpiSession mpi;
+  const MPI_Comm comm = MPI_COMM_WORLD;
+  const unsigned rank = dealii::Utilities::MPI::this_mpi_process(comm);
+  const unsigned ranks = dealii::Utilities::MPI::n_mpi_processes(comm);
+  const bool root = rank == 0;
+  const auto t0 = std::chrono::steady_clock::now();
+
+  // ---- Input, all checked before anything runs.
+  const bool biaxial = prm.get("Geometry/Type") == "biaxial";
+  const std::string loading = prm.get("Loading/Type");
+  if (biaxial != (loading == "axial-compression"))
+    throw prm.invalid("Loading/Type", biaxial ? "a biaxial sample is loaded by axial-compression"
+                                              : "a slope is loaded by gravity-increase or "
+                                                "gravity-rotation");
+  const coupling::RevSampleSpec spec = rev_spec(prm);
+  coupling::RevLawSettings settings;
+  settings.driving.steps_per_strain = prm.get_double("Driving/Steps per strain");
+  settings.driving.min_steps = prm.get_integer("Driving/Min steps");
+  settings.driving.max_steps = prm.get_integer("Driving/Max steps");
+  settings.driving.relax_max_steps = prm.get_integer("Driving/Relax max steps");
+  settings.driving.check_interval = prm.get_integer("Driving/Check interval");
+  settings.driving.stress_tolerance = prm.get_double("Driving/Stress tolerance");
+  settings.driving.unbalanced_tolerance = prm.get_double("Driving/Unbalanced tolerance");
+  settings.driving.kinetic_stress = prm.get_bool("Driving/Kinetic stress");
+  const std::string tangent = prm.get("Driving/Tangent");
+  settings.tangent = tangent == "perturbation"      ? coupling::TangentKind::kPerturbation
+                     : tangent == "contact-sliding" ? coupling::TangentKind::kContactSliding
+                                                    : coupling::TangentKind::kContact;
+  settings.perturbation = prm.get_double("Driving/Perturbation");
+  if (settings.perturbation == 0) throw prm.invalid("Driving/Perturbation", "must not be zero");
+  settings.threads =
+      options.threads > 0 ? options.threads : static_cast<int>(prm.get_integer("Driving/Threads"));
+  settings.meso = prm.get_bool("Meso analysis/Enabled");
+  settings.meso_settings.burst_threshold = prm.get_double("Meso analysis/Burst threshold");
+  settings.meso_settings.burst_gap = prm.get_double("Meso analysis/Burst gap");
+  settings.meso_settings.burst_min_grains =
+      static_cast<int>(prm.get_integer("Meso analysis/Burst min grains"));
+  const double start = prm.get_double("Loading/Start"), end = prm.get_double("Loading/End");
+  double step = prm.positive("Loading/Step");
+  const double min_step = prm.positive("Loading/Min step");
+  if (!(end > start)) throw prm.invalid("Loading/End", "must exceed Start");
+  if (min_step > step) throw prm.invalid("Loading/Min step", "must not exceed Step");
+  if (loading == "gravity-rotation" && !(start >= 0 && end < 90))
+    throw prm.invalid("Loading/End", "gravity angles must lie in [0, 90) degrees");
+  const double pressure = prm.get_double("Loading/Confining pressure") < 0
+                              ? spec.pressure
+                              : prm.get_double("Loading/Confining pressure");
+  const double gravity = prm.get_double("Loading/Gravity");
+  fem::NewtonSettings newton;
+  newton.tolerance = prm.positive("Solver/Tolerance");
+  newton.correction_tolerance = prm.get_double("Solver/Correction tolerance");
+  newton.max_iterations = static_cast<unsigned>(prm.get_integer("Solver/Max iterations"));
+  newton.line_search = prm.get_bool("Solver/Line search");
+  newton.linear_solver = prm.get("Solver/Linear solver");
+  const long field_interval = prm.get_integer("Output/Field interval");
+  const long checkpoint_interval = prm.get_integer("Output/Checkpoint interval");
+  const auto degree = static_cast<unsigned>(prm.get_integer("Geometry/Degree"));
+  const auto gauss = static_cast<unsigned>(prm.get_integer("Geometry/Gauss points"));
+
+  // ---- The prepared REV: rank 0 prepares it once for the library, the others read it.
+  const std::string library = library_dir(prm);
+  dem::Simulation sample;
+  bool prepared = false;
+  if (root) sample = coupling::load_or_prepare(spec, library, &prepared);
+  MPI_Barrier(comm);
+  if (!root) sample = coupling::load_or_prepare(spec, library);
+  const double rev_volume = sample.cell.area() * sample.thickness;
+
+  // ---- Mesh, boundary conditions, solver.
+  fem::Triangulation tria(comm);
+  std::vector<fem::DisplacementBC> bcs;
+  std::vector<fem::TractionBC> tractions;
+  const auto confine = [pressure](const dealii::Point<2>&, const fem::Vec2& n) {
+    return -pressure * n;
+  };
+  double width = 0, height = prm.positive("Geometry/Height");
+  double level = start; // load level of the step being solved
+  if (biaxial) {
+    width = prm.positive("Geometry/Width");
+    fem::make_rectangle(tria, width, height,
+                        static_cast<unsigned>(prm.get_integer("Geometry/Cells x")),
+                        static_cast<unsigned>(prm.get_integer("Geometry/Cells y")));
+    // Smooth platens (Guo & Zhao): base and top on rollers, the top pushed down by
+    // level * height; the centre of the base pinned against sliding; sides confined.
+    const double centre = 0.5 * width, tol = 1e-9 * width;
+    bcs.push_back({fem::kBottom, false, true, {}, {}});
+    bcs.push_back({fem::kSurface,
+                   false,
+                   true,
+                   [&level, height](const dealii::Point<2>&) {
+                     fem::Vec2 u;
+                     u[1] = -level * height;
+                     return u;
+                   },
+                   {}});
+    bcs.push_back({fem::kBottom, true, false, {}, [centre, tol](const dealii::Point<2>& p) {
+                     return std::fabs(p[0] - centre) < tol;
+                   }});
+    tractions.push_back({fem::kLeft, confine});
+    tractions.push_back({fem::kRight, confine});
+  } else {
+    fem::SlopeGeometry geo;
+    geo.height = height;
+    geo.angle_deg = prm.positive("Geometry/Angle");
+    if (geo.angle_deg >= 90) throw prm.invalid("Geometry/Angle", "must lie below 90 degrees");
+    geo.crest_width = prm.get_double("Geometry/Crest width");
+    geo.toe_width = prm.get_double("Geometry/Toe width");
+    geo.foundation_depth = prm.get_double("Geometry/Foundation depth");
+    if (geo.toe_width > 0 && geo.foundation_depth == 0)
+      throw prm.invalid("Geometry/Toe width",
+                        "a toe width needs a foundation (Foundation depth > 0)");
+    geo.cells_per_height = static_cast<unsigned>(prm.get_integer("Geometry/Cells per height"));
+    try {
+      fem::make_slope(tria, geo);
+    } catch (const std::invalid_argument& e) {
+      throw prm.invalid("Geometry/Height", e.what());
+    }
+    // Base fixed, sides on rollers; the free surface carries the REVs' confinement, which
+    // balances their initial isotropic stress (a surcharge p on the slope).
+    bcs.push_back({fem::kBottom, true, true, {}, {}});
+    bcs.push_back({fem::kLeft, true, false, {}, {}});
+    bcs.push_back({fem::kRight, true, false, {}, {}});
+    tractions.push_back({fem::kSurface, confine});
+  }
+  coupling::RevLaw law(sample, settings);
+  // The bulk density of the continuum is the REV's: grain mass over cell volume.
+  double mass = 0;
+  for (double m : sample.grains.m)
+    mass += m;
+  fem::QuasiStaticSolid solid(tria, law, biaxial ? 0.0 : mass / rev_volume, degree, bcs, newton,
+                              false, gauss);
+  solid.use_point_state_law(law);
+  solid.set_tractions(tractions);
+  const auto gravity_at = [&](double lv) {
+    fem::Vec2 g;
+    if (loading == "gravity-increase") {
+      g[1] = -gravity * lv;
+    } else if (loading == "gravity-rotation") {
+      g[0] = gravity * std::sin(lv * M_PI / 180.0);
+      g[1] = -gravity * std::cos(lv * M_PI / 180.0);
+    }
+    return g;
+  };
+  // ---- Output folder (or the checkpointed run to continue).
+  const std::string dir = options.resume_dir.empty() ? options.out_dir : options.resume_dir;
+  std::unique_ptr<RunDirectory> run;
+  long steps = 0;
+  double converged_level = std::nan("");
+  const std::string ckpt = dir + "/checkpoint";
+  if (!options.resume_dir.empty()) {
+    std::ifstream meta(ckpt + "/progress.json");
+    if (!meta) throw InputError("no checkpoint in " + dir + " (" + ckpt + "/progress.json)");
+    const nlohmann::json j = nlohmann::json::parse(meta);
+    if (j.at("ranks").get<unsigned>() != ranks)
+      throw InputError("the checkpoint in " + dir + " was written by " +
+                       std::to_string(j.at("ranks").get<unsigned>()) + " ranks; run with as many");
+    steps = j.at("steps").get<long>();
+    converged_level = j.at("level").get<double>();
+    step = j.at("step").get<double>();
+    level = converged_level + step;
+    solid.load(ckpt + "/solid_" + std::to_string(rank) + ".bin");
+    law.load(ckpt + "/revs_" + std::to_string(rank) + ".h5");
+  }
+  if (root) {
+    run = std::make_unique<RunDirectory>(dir);
+    io::write_atomically(run->file("parameters.prm"), prm.to_prm());
+    std::filesystem::create_directories(dir + "/fields");
+    std::filesystem::create_directories(ckpt);
+  }
+  MPI_Barrier(comm);
+  const std::vector<std::string> columns{"step",
+                                         "load",
+                                         "iterations",
+                                         "residual",
+                                         "sigma_xx",
+                                         "sigma_yy",
+                                         "sigma_xy",
+                                         "eps_xx",
+                                         "eps_yy",
+                                         "W2_macro",
+                                         "W2_macro_negative_fraction",
+                                         "W2_meso_grain",
+                                         "W2_meso_weber",
+                                         "W2_meso_negative_fraction",
+                                         "kinetic",
+                                         "kinetic_term",
+                                         "bursts",
+                                         "loops_L3",
+                                         "loops_L4",
+                                         "loops_L5",
+                                         "loops_L6plus",
+                                         "rev_calls",
+                                         "rev_dem_steps",
+                                         "rev_seconds",
+                                         "ms_per_rev_call",
+                                         "step_seconds",
+                                         "not_steady",
+                                         "cuts"};
+  std::ofstream csv;
+  if (root) {
+    const bool append = !options.resume_dir.empty();
+    csv.open(run->file("timeseries.csv"), append ? std::ios::app : std::ios::trunc);
+    if (!append) {
+      for (std::size_t k = 0; k < columns.size(); ++k)
+        csv << (k ? "," : "") << columns[k];
+      csv << "\n";
+    }
+  }
+  const auto n_points = dealii::Utilities::MPI::sum(law.keys().size(), comm);
+  if (root)
+    std::fprintf(stderr,
+                 "multiscale: %s, %u Gauss points (REVs) of %zu grains on %u rank(s) x %d "
+                 "thread(s); REV %s %s\n",
+                 biaxial ? "biaxial" : "slope", static_cast<unsigned>(n_points),
+                 sample.grains.size(), ranks, settings.threads,
+                 prepared ? "prepared into" : "read from",
+                 coupling::library_path(spec, library).c_str());
+
+  // ---- Load steps.
+  std::vector<std::pair<double, std::string>> gauss_pvd, mesh_pvd;
+  struct Vanish {
+    double level = std::nan("");
+    dealii::Point<2> where;
+  };
+  Vanish first_macro, first_meso_grain, first_meso_weber;
+  std::vector<double> all_macro, all_meso, all_gap, all_kinetic_term; // over points and steps
+  std::vector<double> ek_prev(law.keys().size(), std::nan(""));
+  std::vector<double> dek_prev(law.keys().size(), std::nan(""));
+  long cuts = 0, cuts_here = 0;
+  bool limit = false;
+  std::string failure;
+  std::vector<std::string> gauss_names;
+  const auto write_fields = [&](double at) {
+    const auto& keys = law.keys();
+    const auto& last = law.last_step();
+    std::vector<dealii::Point<2>> x;
+    std::vector<std::pair<std::string, std::vector<double>>> f;
+    const char* names[] = {
+        "sigma_xx", "sigma_yy",      "sigma_xy",      "eps_xx",   "eps_yy",      "eps_xy",
+        "W2_macro", "W2_meso_grain", "W2_meso_weber", "kinetic",  "bursts",      "loops_L3",
+        "loops_L4", "loops_L5",      "loops_L6plus",  "rattlers", "rev_seconds", "rank"};
+    for (const char* n : names)
+      f.emplace_back(n, std::vector<double>());
+    for (std::size_t k = 0; k < keys.size(); ++k) {
+      x.push_back(keys[k].position);
+      const coupling::Matrix2 s = law.committed()[k].stress(settings.driving.kinetic_stress);
+      const fem::Tensor2& e = law.strain()[k];
+      const coupling::RevMeso& m = last[k].meso;
+      const double v[] = {s(0, 0),
+                          s(1, 1),
+                          s(0, 1),
+                          e[0][0],
+                          e[1][1],
+                          e[0][1],
+                          last[k].w2_macro,
+                          m.w2_grain,
+                          m.w2_weber,
+                          m.kinetic,
+                          double(m.bursts),
+                          m.loop_fraction[0],
+                          m.loop_fraction[1],
+                          m.loop_fraction[2],
+                          m.loop_fraction[3],
+                          double(m.rattlers),
+                          law.cost()[k],
+                          double(rank)};
+      for (std::size_t c = 0; c < f.size(); ++c)
+        f[c].second.push_back(v[c]);
+    }
+    char piece[64];
+    std::snprintf(piece, sizeof piece, "gauss_%04ld_%03u.vtu", steps, rank);
+    write_gauss_piece(dir + "/fields/" + piece, x, f);
+    const std::string mesh = solid.write_vtu(dir + "/fields", "mesh", static_cast<unsigned>(steps));
+    if (!root) return;
+    std::vector<std::string> pieces, fnames;
+    for (unsigned r = 0; r < ranks; ++r) {
+      std::snprintf(piece, sizeof piece, "gauss_%04ld_%03u.vtu", steps, r);
+      pieces.push_back(piece);
+    }
+    for (const auto& c : f)
+      fnames.push_back(c.first);
+    char record[64];
+    std::snprintf(record, sizeof record, "gauss_%04ld.pvtu", steps);
+    write_gauss_record(dir + "/fields/" + record, pieces, fnames);
+    gauss_pvd.emplace_back(at, std::string("fields/") + record);
+    mesh_pvd.emplace_back(at, "fields/" + mesh);
+    for (const auto& [file, list] : {std::make_pair(std::string("gauss.pvd"), &gauss_pvd),
+                                     std::make_pair(std::string("mesh.pvd"), &mesh_pvd)}) {
+      std::ostringstream o;
+      dealii::DataOutBase::write_pvd_record(o, *list);
+      io::write_atomically(dir + "/" + file, o.str());
+    }
+  };
+  const auto write_checkpoint = [&]() {
+    solid.save(ckpt + "/solid_" + std::to_string(rank) + ".bin");
+    law.save(ckpt + "/revs_" + std::to_string(rank) + ".h5");
+    MPI_Barrier(comm); // every piece is on disk before the progress record names it
+    if (!root) return;
+    nlohmann::json j;
+    j["steps"] = steps;
+    j["level"] = converged_level;
+    j["step"] = step;
+    j["ranks"] = ranks;
+    io::write_atomically(ckpt + "/progress.json", j.dump(2) + "\n");
+  };
+
+  bool fields_current = false;
+  double rev_seconds_total = 0;
+  long rev_calls_total = 0;
+  std::vector<double> step_seconds_all, ms_per_call_all;
+  install_stop_handlers();
+  while (level <= end + 1e-12 * std::fabs(end)) {
+    // SIGINT / SIGTERM on any rank: every rank checkpoints and stops.
+    if (dealii::Utilities::MPI::max(stop_requested() ? 1 : 0, comm) > 0) {
+      if (!std::isnan(converged_level)) write_checkpoint();
+      if (root) run->finish("interrupted (checkpoint written)");
+      return 3;
+    }
+    const auto ts = std::chrono::steady_clock::now();
+    const double sec0 = law.seconds();
+    const long calls0 = law.calls();
+    const fem::StepReport r = solid.solve(gravity_at(level));
+    if (!r.converged) {
+      ++cuts, ++cuts_here;
+      failure = r.failure;
+      step *= 0.5;
+      if (step < min_step) {
+        limit = true;
+        break;
+      }
+      level = (std::isnan(converged_level) ? start - 2 * step : converged_level) + step;
+      if (std::isnan(converged_level)) level = start * std::pow(0.5, double(cuts_here));
+      continue;
+    }
+    solid.commit();
+    ++steps;
+    converged_level = level;
+    const double step_seconds = dealii::Utilities::MPI::max(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count(), comm);
+
+    // Point statistics of the step, area-weighted over every rank.
+    const auto& keys = law.keys();
+    const auto& last = law.last_step();
+    double a = 0, sxx = 0, syy = 0, sxy = 0, exx = 0, eyy = 0, w2 = 0, wneg = 0, wg = 0, ww = 0,
+           mneg = 0, ek = 0, kterm = 0, l[4] = {0, 0, 0, 0};
+    double bursts = 0, dem_steps = 0, not_steady = 0;
+    for (std::size_t k = 0; k < keys.size(); ++k) {
+      const double jxw = keys[k].jxw;
+      const coupling::Matrix2 s = law.committed()[k].stress(settings.driving.kinetic_stress);
+      const coupling::RevMeso& m = last[k].meso;
+      a += jxw;
+      sxx += s(0, 0) * jxw, syy += s(1, 1) * jxw, sxy += s(0, 1) * jxw;
+      exx += law.strain()[k][0][0] * jxw, eyy += law.strain()[k][1][1] * jxw;
+      w2 += last[k].w2_macro * jxw;
+      if (last[k].w2_macro <= 0) wneg += jxw;
+      wg += m.w2_grain * jxw, ww += m.w2_weber * jxw;
+      if (m.w2_grain <= 0) mneg += jxw;
+      ek += m.kinetic;
+      for (int c = 0; c < 4; ++c)
+        l[c] += m.loop_fraction[static_cast<std::size_t>(c)] * jxw;
+      bursts += static_cast<double>(m.bursts);
+      dem_steps += static_cast<double>(last[k].dem_steps);
+      not_steady += last[k].steady ? 0 : 1;
+      // (2.2) per unit REV volume: dt^2 Ec'' = 2 (Ec(t+dt) - Ec(t)) - 2 Ec' dt, with Ec' dt from
+      // the previous step's change; NaN until two steps are known.
+      const double dek = m.kinetic - m.kinetic_start;
+      const double term = std::isnan(dek_prev[k]) ? std::nan("") : 2 * dek - 2 * dek_prev[k];
+      dek_prev[k] = dek;
+      ek_prev[k] = m.kinetic;
+      if (std::isfinite(term)) {
+        kterm += term / rev_volume * jxw;
+        if (settings.meso) {
+          all_gap.push_back(last[k].w2_macro - m.w2_grain);
+          all_kinetic_term.push_back(term / rev_volume);
+        }
+      }
+      if (settings.meso) {
+        all_macro.push_back(last[k].w2_macro);
+        all_meso.push_back(m.w2_grain);
+      }
+      const auto mark = [&](Vanish& v, double value) {
+        if (std::isnan(v.level) && value <= 0) v.level = level, v.where = keys[k].position;
+      };
+      mark(first_macro, last[k].w2_macro);
+      if (settings.meso) {
+        mark(first_meso_grain, m.w2_grain);
+        mark(first_meso_weber, m.w2_weber);
+      }
+    }
+    double sums[] = {a,    sxx, syy,   sxy,  exx,  eyy,  w2,   wneg,   wg,        ww,
+                     mneg, ek,  kterm, l[0], l[1], l[2], l[3], bursts, dem_steps, not_steady};
+    dealii::Utilities::MPI::sum(dealii::ArrayView<const double>(sums, std::size(sums)), comm,
+                                dealii::ArrayView<double>(sums, std::size(sums)));
+    const double area = sums[0];
+    const double secs = dealii::Utilities::MPI::sum(law.seconds() - sec0, comm);
+    const long calls = dealii::Utilities::MPI::sum(law.calls() - calls0, comm);
+    rev_seconds_total += secs, rev_calls_total += calls;
+    step_seconds_all.push_back(step_seconds);
+    if (calls > 0) ms_per_call_all.push_back(1e3 * secs / static_cast<double>(calls));
+    if (root) {
+      csv.precision(10);
+      const double row[] = {double(steps),
+                            level,
+                            double(r.iterations),
+                            r.residual,
+                            sums[1] / area,
+                            sums[2] / area,
+                            sums[3] / area,
+                            sums[4] / area,
+                            sums[5] / area,
+                            sums[6] / area,
+                            sums[7] / area,
+                            sums[8] / area,
+                            sums[9] / area,
+                            sums[10] / area,
+                            sums[11],
+                            sums[12] / area,
+                            sums[17],
+                            sums[13] / area,
+                            sums[14] / area,
+                            sums[15] / area,
+                            sums[16] / area,
+                            double(calls),
+                            sums[18],
+                            secs,
+                            calls > 0 ? 1e3 * secs / double(calls) : 0.0,
+                            step_seconds,
+                            sums[19],
+                            double(cuts_here)};
+      for (std::size_t c = 0; c < std::size(row); ++c)
+        csv << (c ? "," : "") << row[c];
+      csv << "\n";
+      csv.flush();
+      if (options.progress)
+        std::fprintf(stderr,
+                     "step %ld  load %.5g  Newton %u  syy %.4g  W2 macro %.3g meso %.3g  "
+                     "%.2f s (%.2f ms per REV call)\n",
+                     steps, level, r.iterations, sums[2] / area, sums[6] / area, sums[8] / area,
+                     step_seconds, calls > 0 ? 1e3 * secs / double(calls) : 0.0);
+    }
+    cuts_here = 0;
+    fields_current = false;
+    if (field_interval > 0 && steps % field_interval == 0) {
+      write_fields(level);
+      fields_current = true;
+    }
+    if (checkpoint_interval > 0 && steps % checkpoint_interval == 0) write_checkpoint();
+    if (level >= end - 1e-12 * std::fabs(end)) break;
+    level = std::min(level + step, end);
+  }
+  if (!std::isnan(converged_level)) {
+    if (!fields_current) write_fields(converged_level);
+    write_checkpoint();
+  }
+
+  // ---- Macro vs meso W2 report (gathered on rank 0).
+  const auto gather = [&](const std::vector<double>& v) {
+    std::vector<double> out;
+    for (const auto& part : dealii::Utilities::MPI::gather(comm, v, 0))
+      out.insert(out.end(), part.begin(), part.end());
+    return out;
+  };
+  const std::vector<double> macro = gather(all_macro), meso = gather(all_meso),
+                            gap = gather(all_gap), kin = gather(all_kinetic_term);
+  const auto first = [&](const Vanish& v) {
+    // The earliest level over ranks, with its point.
+    const auto m = dealii::Utilities::MPI::min_max_avg(std::isnan(v.level) ? 1e300 : v.level, comm);
+    std::vector<double> xy{v.where[0], v.where[1]};
+    xy = dealii::Utilities::MPI::broadcast(comm, xy, m.min_index);
+    nlohmann::json j;
+    j["load"] = m.min < 1e299 ? nlohmann::json(m.min) : nlohmann::json();
+    j["point"] = m.min < 1e299 ? nlohmann::json(xy) : nlohmann::json();
+    return j;
+  };
+  const nlohmann::json vanish_macro = first(first_macro), vanish_grain = first(first_meso_grain),
+                       vanish_weber = first(first_meso_weber);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (root) {
+    csv.close();
+    const auto median = [](std::vector<double> v) {
+      if (v.empty()) return std::nan("");
+      std::sort(v.begin(), v.end());
+      return v[v.size() / 2];
+    };
+    nlohmann::json j;
+    j["geometry"] = biaxial ? "biaxial" : "slope";
+    j["loading"] = loading;
+    j["last_converged_load"] =
+        std::isnan(converged_level) ? nlohmann::json() : nlohmann::json(converged_level);
+    j["limit_reached"] = limit;
+    j["why"] = limit ? "Newton failed at the smallest step: " + failure : "end of the loading";
+    j["steps"] = steps;
+    j["cuts"] = cuts;
+    j["gauss_points"] = n_points;
+    j["rev_grains"] = sample.grains.size();
+    j["rev_library_file"] = coupling::library_path(spec, library);
+    j["ranks"] = ranks;
+    j["threads_per_rank"] = settings.threads;
+    j["seconds"] = seconds;
+    j["rev_calls"] = rev_calls_total;
+    j["rev_seconds"] = rev_seconds_total;
+    j["median_step_seconds"] = median(step_seconds_all);
+    j["median_ms_per_rev_call"] = median(ms_per_call_all);
+    nlohmann::json w;
+    w["first_macro_W2_nonpositive"] = vanish_macro;
+    w["first_meso_W2_grain_nonpositive"] = vanish_grain;
+    w["first_meso_W2_weber_nonpositive"] = vanish_weber;
+    w["samples"] = macro.size();
+    w["correlation_macro_meso_grain"] = correlation(macro, meso);
+    w["correlation_gap_kinetic_term"] = correlation(gap, kin);
+    w["note"] =
+        "macro: dsigma:deps at the Gauss point (2.4); meso: loop-averaged W2 of (3.20) with the "
+        "grain-averaged meso-stress (4.4); gap = macro - meso against the second-order kinetic "
+        "term of (2.2) per unit REV volume, the term that separates them in (2.1)";
+    j["second_order_work"] = w;
+    io::write_atomically(run->file("multiscale_report.json"), j.dump(2) + "\n");
+    if (prm.get_bool("Output/Plots")) {
+      const std::string unit = biaxial                         ? "axial strain [-]"
+                               : loading == "gravity-rotation" ? "angle [deg]"
+                                                               : "gravity factor [-]";
+      draw_plots(dir, run->file("timeseries.csv"), columns,
+                 {{"stress.png",
+                   "Mean stress over the Gauss points",
+                   "load",
+                   {"sigma_xx", "sigma_yy"},
+                   unit,
+                   "stress [Pa] (tension positive)"},
+                  {"second_order_work.png",
+                   "Macro and meso second-order work",
+                   "load",
+                   {"W2_macro", "W2_meso_grain", "W2_meso_weber"},
+                   unit,
+                   "W2 [Pa]"},
+                  {"cost.png", "Time per load step", "load", {"step_seconds"}, unit, "[s]"}});
+    }
+    std::printf("multiscale: %s, last converged load %.6g after %ld steps (%ld cuts)%s; macro "
+                "W2 <= 0 first at %s, meso at %s; median %.3f s per step, %.3f ms per REV call; "
+                "%.1f s\n",
+                biaxial ? "biaxial" : "slope", converged_level, steps, cuts,
+                limit ? ", limit reached" : "", vanish_macro["load"].dump().c_str(),
+                vanish_grain["load"].dump().c_str(), median(step_seconds_all),
+                median(ms_per_call_all), seconds);
+    run->finish(std::isnan(converged_level) ? "failed: no converged step" : "completed");
+  }
+  return std::isnan(converged_level) ? 4 : 0;
+}
+
+} // namespace mesogran::app

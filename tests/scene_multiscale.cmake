@@ -1,0 +1,105 @@
+# mesogran multiscale, the small default (Guo & Zhao's biaxial sample, 2 x 4 Q2 elements,
+# 32 REVs of 400 grains, 4 steps of 0.1 % axial strain):
+#  - serial and on 2 MPI ranks the stress path, macro and meso W2 agree to 1e-4 (the Newton tolerance);
+#  - the axial stress grows from the confinement, the lateral one stays at -100 kPa within 1 %;
+#  - macro and meso W2 are positive and correlated over points and steps (> 0.9);
+#  - Gauss-point and mesh fields, the report and a checkpoint are written;
+#  - a run of 2 steps continued with --resume to 4 gives the uninterrupted run's rows;
+#  - a loading that does not fit the geometry is refused naming its key.
+set(common --quiet --set "Output/Plots=false")
+foreach(ranks 1 2)
+  set(run ${WORK}/ms_${ranks})
+  file(REMOVE_RECURSE ${run})
+  if(ranks EQUAL 1)
+    set(cmd ${MESOGRAN})
+  else()
+    set(cmd ${MPIEXEC} -n 2 ${MESOGRAN})
+  endif()
+  execute_process(COMMAND ${cmd} multiscale --out ${run} ${common} --set "REV/Library=${LIBRARY}"
+                  RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_VARIABLE out)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "multiscale on ${ranks} rank(s) failed (${rc}): ${err}")
+  endif()
+  file(READ ${run}/multiscale_report.json s)
+  string(JSON n GET "${s}" gauss_points)
+  string(JSON steps GET "${s}" steps)
+  string(JSON corr GET "${s}" second_order_work correlation_macro_meso_grain)
+  if(NOT n EQUAL 32 OR NOT steps EQUAL 4 OR corr LESS 0.9)
+    message(FATAL_ERROR "${ranks} rank(s): ${n} points, ${steps} steps, correlation ${corr}")
+  endif()
+  foreach(f gauss.pvd mesh.pvd fields/gauss_0004.pvtu checkpoint/progress.json)
+    if(NOT EXISTS ${run}/${f})
+      message(FATAL_ERROR "${ranks} rank(s): no ${f}")
+    endif()
+  endforeach()
+  file(STRINGS ${run}/timeseries.csv lines_${ranks})
+endforeach()
+
+# Serial and parallel agree (the sums of the assembly differ in their last bits): stresses,
+# strains within the Newton tolerance (1e-4 relative), W2, a product of increments, to 1e-3
+# (the DEM amplifies the first
+# difference step by step); the lateral stress stays at the confinement, the axial
+# one grows, W2 is positive.
+# (columns, relative, absolute: stresses to 0.1 Pa of 1e5, strains, W2)
+foreach(c "4;6;1e-5;1" "7;8;1e-4;1e-12" "9;13;1e-3;1e-6")
+  list(GET c 0 c0)
+  list(GET c 1 c1)
+  list(GET c 2 tr)
+  list(GET c 3 ta)
+  execute_process(COMMAND ${CSV_COMPARE} ${WORK}/ms_1/timeseries.csv ${WORK}/ms_2/timeseries.csv
+                  ${c0} ${c1} ${tr} ${ta} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "serial and 2 ranks differ: ${err}")
+  endif()
+endforeach()
+function(physics line out)
+  string(REPLACE "," ";" v "${line}")
+  list(SUBLIST v 4 10 p)
+  set(${out} "${p}" PARENT_SCOPE)
+endfunction()
+set(previous_syy -1e5)
+foreach(k 1 2 3 4)
+  list(GET lines_1 ${k} a)
+  physics("${a}" pa)
+  list(GET pa 0 sxx)
+  list(GET pa 1 syy)
+  list(GET pa 5 w2)
+  list(GET pa 7 w2meso)
+  if(syy GREATER_EQUAL previous_syy OR sxx GREATER -99000 OR sxx LESS -101000 OR
+     NOT w2 GREATER 0 OR NOT w2meso GREATER 0)
+    message(FATAL_ERROR "row ${k}: sxx ${sxx}, syy ${syy} after ${previous_syy}, W2 ${w2} / ${w2meso}")
+  endif()
+  set(previous_syy ${syy})
+endforeach()
+
+# Restart: 2 steps, then --resume to the end of the 4: the same numbers, bit for bit.
+set(run ${WORK}/ms_resume)
+file(REMOVE_RECURSE ${run})
+execute_process(COMMAND ${MESOGRAN} multiscale --out ${run} ${common} --set "REV/Library=${LIBRARY}"
+                --set "Loading/End=0.002" RESULT_VARIABLE rc ERROR_VARIABLE err)
+execute_process(COMMAND ${MESOGRAN} multiscale --resume ${run} ${common} --set "Loading/End=0.004"
+                RESULT_VARIABLE rc2 ERROR_VARIABLE err2)
+if(NOT rc EQUAL 0 OR NOT rc2 EQUAL 0)
+  message(FATAL_ERROR "resume test failed (${rc}, ${rc2}): ${err} ${err2}")
+endif()
+file(STRINGS ${run}/timeseries.csv lines_r)
+list(LENGTH lines_r nr)
+if(NOT nr EQUAL 5)
+  message(FATAL_ERROR "resumed run has ${nr} lines, not 5")
+endif()
+foreach(k 1 2 3 4)
+  list(GET lines_1 ${k} a)
+  list(GET lines_r ${k} b)
+  physics("${a}" pa)
+  physics("${b}" pb)
+  if(NOT pa STREQUAL pb)
+    message(FATAL_ERROR "row ${k}: uninterrupted ${pa}\n resumed ${pb}")
+  endif()
+endforeach()
+
+# Bad input: the file, the key and exit code 2.
+execute_process(COMMAND ${MESOGRAN} multiscale --out ${WORK}/ms_bad --quiet
+                --set "Geometry/Type=slope" RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 2 OR NOT err MATCHES "Loading/Type")
+  message(FATAL_ERROR "a slope under axial compression: exit ${rc}, ${err}")
+endif()
