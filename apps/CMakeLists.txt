@@ -3,7 +3,7 @@
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 add_executable(mesogran
-  main.cpp parameters.cpp run_directory.cpp plots.cpp bench.cpp
+  main.cpp parameters.cpp run_directory.cpp plots.cpp bench.cpp rev_study.cpp
   scenes/common.cpp scenes/scene_run.cpp scenes/meso_run.cpp scenes/meso_outputs.cpp scenes/meso_analyze.cpp
   scenes/biaxial.cpp scenes/tilt.cpp scenes/slope.cpp scenes/multiscale.cpp
   verify/verification.cpp verify/fem_cases.cpp)

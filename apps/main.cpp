@@ -19,6 +19,7 @@
 //   mesogran verify --csv verify.csv              # analytic cases a..h, error vs run time
 //   mesogran verify --case d
 //   mesogran bench --grains 20000 --steps 2000 --json
+//   mesogran rev-study --sizes 100 200 400 800 1600 --seeds 4   # REV size study
 //   mesogran bench --grains 20000 --steps 2000 --threads 2 --json
 //
 // Exit codes: 0 success, 1 verification failed, 2 bad input, 3 interrupted (checkpoint
@@ -40,6 +41,7 @@
 #include "apps/bench.hpp"
 #include "apps/mpi_session.hpp"
 #include "apps/parameters.hpp"
+#include "apps/rev_study.hpp"
 #include "apps/scenes/biaxial.hpp"
 #include "apps/scenes/meso_run.hpp"
 #include "apps/scenes/multiscale.hpp"
@@ -253,6 +255,15 @@ int main(int argc, char** argv) {
   bench->add_flag("--analysis", bo.analysis,
                   "Also time the analyses of one snapshot: contact list and grain loops");
 
+  auto* rev_study = app.add_subcommand(
+      "rev-study", "REV size study: stress scatter over seeds, error against the largest REV and "
+                   "time per REV call, for 100 to 1,600 grains (JSON on stdout)");
+  RevStudyOptions ro;
+  rev_study->add_option("--sizes", ro.sizes, "Grains per REV")->capture_default_str();
+  rev_study->add_option("--seeds", ro.seeds, "Samples per size")->capture_default_str();
+  rev_study->add_option("--increments", ro.increments, "Strain increments")->capture_default_str();
+  rev_study->add_option("--library", ro.library, "Folder of prepared REVs");
+
   auto* analyze = app.add_subcommand(
       "analyze", "Meso-analysis of a finished run from the states it saved (Meso analysis/Save "
                  "states = K): meso.csv, bursts, maps and lifespans in DIR/analysis");
@@ -272,6 +283,15 @@ int main(int argc, char** argv) {
     if (*multiscale) return cmd_scene("multiscale", multiscale_args);
     if (*verify) return cmd_verify(cases, csv);
     if (*analyze) return cmd_analyze(analyze_dir, analyze_out, analyze_sets);
+    if (*rev_study) {
+      if (ro.seeds < 2 || ro.sizes.empty() || ro.increments < 1)
+        throw InputError("--seeds must be >= 2, --increments >= 1, --sizes not empty", "rev-study");
+      for (long n : ro.sizes)
+        if (n < 20)
+          throw InputError("every REV size must be >= 20 grains", "rev-study", 0, "--sizes");
+      std::cout << run_rev_study(ro);
+      return 0;
+    }
     if (*bench) {
       if (bo.grains <= 0 || bo.steps <= 0 || bo.threads <= 0)
         throw InputError("--grains, --steps and --threads must be positive", "bench");

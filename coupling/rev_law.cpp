@@ -181,35 +181,65 @@ void RevLaw::save(const std::string& path) const {
   std::filesystem::rename(tmp, path);
 }
 
-void RevLaw::load(const std::string& path) {
-  const io::H5File f(path, io::H5File::Mode::kRead);
-  const std::vector<std::int64_t> ids_raw = f.read_ints("/cells");
-  const std::string all(ids_raw.begin(), ids_raw.end());
+namespace {
+
+// Cell id and point index of every entry of one file of RevLaw::save.
+std::vector<std::pair<std::string, std::int64_t>> saved_points(const io::H5File& f) {
+  const std::vector<std::int64_t> raw = f.read_ints("/cells");
+  const std::string all(raw.begin(), raw.end());
   const std::vector<std::int64_t> q = f.read_ints("/q");
-  const std::vector<double> strain = f.read_doubles("/strain"), cost = f.read_doubles("/cost");
-  std::map<std::pair<std::string, std::int64_t>, std::size_t> where;
-  std::size_t start = 0, k = 0;
+  std::vector<std::pair<std::string, std::int64_t>> out;
+  std::size_t start = 0;
   for (std::size_t e = all.find('\n'); e != std::string::npos; e = all.find('\n', start)) {
-    where[{all.substr(start, e - start), q.at(k)}] = k;
-    start = e + 1, ++k;
+    out.emplace_back(all.substr(start, e - start), q.at(out.size()));
+    start = e + 1;
   }
-  for (std::size_t p = 0; p < keys_.size(); ++p) {
-    const auto it = where.find({keys_[p].cell.to_string(), keys_[p].q});
-    if (it == where.end())
-      throw InputError(path + ": no REV for cell " + keys_[p].cell.to_string() + " point " +
-                       std::to_string(keys_[p].q));
-    const std::size_t s = it->second;
-    io::load_simulation(f, "/points/" + std::to_string(s), committed_[p].sim);
-    trial_[p] = committed_[p];
-    strain_[p] = fem::Tensor2();
-    strain_[p][0][0] = strain.at(3 * s), strain_[p][1][1] = strain.at(3 * s + 1),
-    strain_[p][0][1] = strain.at(3 * s + 2);
-    cost_[p] = cost.at(s);
-    committed_tangent_[p] = embed_tangent(
-        committed_[p].contact_tangent(settings_.tangent == TangentKind::kContactSliding));
-    if (settings_.meso) meso_start_[p] = rev_meso_state(committed_[p]);
-    kinetic_start_[p] = committed_[p].kinetic_energy();
+  return out;
+}
+
+} // namespace
+
+std::map<std::string, double> RevLaw::saved_cell_costs(const std::vector<std::string>& paths) {
+  std::map<std::string, double> cost;
+  for (const std::string& path : paths) {
+    const io::H5File f(path, io::H5File::Mode::kRead);
+    const auto points = saved_points(f);
+    const std::vector<double> c = f.read_doubles("/cost");
+    for (std::size_t k = 0; k < points.size(); ++k)
+      cost[points[k].first] += c.at(k);
   }
+  return cost;
+}
+
+void RevLaw::load(const std::vector<std::string>& paths) {
+  std::map<std::pair<std::string, std::int64_t>, std::size_t> wanted;
+  for (std::size_t p = 0; p < keys_.size(); ++p)
+    wanted[{keys_[p].cell.to_string(), keys_[p].q}] = p;
+  std::size_t found = 0;
+  for (const std::string& path : paths) {
+    const io::H5File f(path, io::H5File::Mode::kRead);
+    const auto points = saved_points(f);
+    const std::vector<double> strain = f.read_doubles("/strain"), cost = f.read_doubles("/cost");
+    for (std::size_t s = 0; s < points.size(); ++s) {
+      const auto it = wanted.find(points[s]);
+      if (it == wanted.end()) continue; // another rank's point
+      const std::size_t p = it->second;
+      io::load_simulation(f, "/points/" + std::to_string(s), committed_[p].sim);
+      trial_[p] = committed_[p];
+      strain_[p] = fem::Tensor2();
+      strain_[p][0][0] = strain.at(3 * s), strain_[p][1][1] = strain.at(3 * s + 1),
+      strain_[p][0][1] = strain.at(3 * s + 2);
+      cost_[p] = cost.at(s);
+      committed_tangent_[p] = embed_tangent(
+          committed_[p].contact_tangent(settings_.tangent == TangentKind::kContactSliding));
+      if (settings_.meso) meso_start_[p] = rev_meso_state(committed_[p]);
+      kinetic_start_[p] = committed_[p].kinetic_energy();
+      ++found;
+    }
+  }
+  if (found != keys_.size())
+    throw InputError("the checkpoint holds " + std::to_string(found) + " of this rank's " +
+                     std::to_string(keys_.size()) + " REVs");
 }
 
 } // namespace mesogran::coupling

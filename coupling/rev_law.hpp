@@ -4,6 +4,7 @@
 // meso-analysis of every REV at every committed step.
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -64,9 +65,11 @@ public:
 
   // Every committed REV of this rank, with its point key, strain and cost, into one HDF5 file.
   void save(const std::string& path) const;
-  // Replaces the committed REVs by those of save(); points are matched by cell id and index,
-  // so the file of another partition is fine as long as it holds every point of this rank.
-  void load(const std::string& path);
+  // Replaces the committed REVs by those of save() in any of paths (the files of every rank
+  // that wrote them); points are matched by cell id and index, so the partition may differ.
+  void load(const std::vector<std::string>& paths);
+  // Cost (s) of every cell in the files of save(), by cell id: the weights of a repartition.
+  static std::map<std::string, double> saved_cell_costs(const std::vector<std::string>& paths);
 
   // Time and count of point calls since attach (zero increments excluded).
   double seconds() const { return seconds_; }

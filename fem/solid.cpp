@@ -173,7 +173,16 @@ double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI:
       for (unsigned q = 0; q < nq; ++q)
         increments_[k++] = embed(strain[q]);
     }
-    point_law_->update_points(increments_, responses_);
+    // A failed point (a blown-up REV) must fail every rank, or the others wait forever in
+    // the next collective call.
+    std::string error;
+    try {
+      point_law_->update_points(increments_, responses_);
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+    if (dealii::Utilities::MPI::max(error.empty() ? 0 : 1, comm_) > 0)
+      throw std::runtime_error(error.empty() ? "a material point failed on another rank" : error);
   }
   dealii::FEFaceValues<2> ffv(fe_, dealii::QGauss<1>(fe_.degree + 1),
                               dealii::update_values | dealii::update_JxW_values |
@@ -511,42 +520,68 @@ std::string QuasiStaticSolid::write_vtu(const std::string& dir, const std::strin
   return out.write_vtu_with_pvtu_record(dir + "/", name, index, comm_, 4);
 }
 
+// Per locally owned cell: its id, the committed displacement of its dofs and its point
+// states. Keyed by cell, so that a restart may use another partition or rank count.
 void QuasiStaticSolid::save(const std::string& path) const {
-  std::vector<std::pair<dealii::types::global_dof_index, double>> u;
-  for (const auto i : owned_)
-    u.emplace_back(i, total_[i]);
+  dealii::PETScWrappers::MPI::Vector ghosted(owned_, relevant_, comm_);
+  ghosted = total_;
+  std::vector<std::string> ids;
+  std::vector<std::vector<double>> values;
   std::vector<MaterialState> states;
-  for (const auto& cell : tria_.active_cell_iterators())
-    if (cell->is_locally_owned())
-      for (const auto& p : history_.get_data(cell))
-        states.push_back(p->committed);
+  dealii::Vector<double> local(fe_.n_dofs_per_cell());
+  for (const auto& cell : dof_.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    ids.push_back(cell->id().to_string());
+    cell->get_dof_values(ghosted, local);
+    values.emplace_back(local.begin(), local.end());
+    for (const auto& p : history_.get_data(cell))
+      states.push_back(p->committed);
+  }
   {
     std::ofstream f(path + ".tmp", std::ios::binary);
     boost::archive::binary_oarchive ar(f);
-    ar << u << states;
+    ar << ids << values << states;
   }
   if (std::rename((path + ".tmp").c_str(), path.c_str()) != 0)
     throw std::runtime_error("cannot write " + path);
 }
 
-void QuasiStaticSolid::load(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw std::runtime_error("cannot read " + path);
-  std::vector<std::pair<dealii::types::global_dof_index, double>> u;
-  std::vector<MaterialState> states;
-  boost::archive::binary_iarchive ar(f);
-  ar >> u >> states;
-  for (const auto& [i, v] : u)
-    total_[i] = v;
+void QuasiStaticSolid::load(const std::vector<std::string>& paths) {
+  struct Saved {
+    std::vector<double> values;
+    std::vector<MaterialState> states;
+  };
+  std::map<std::string, Saved> saved;
+  const unsigned nq = quadrature_.size();
+  for (const std::string& path : paths) {
+    std::ifstream f(path, std::ios::binary);
+    if (!f) throw std::runtime_error("cannot read " + path);
+    std::vector<std::string> ids;
+    std::vector<std::vector<double>> values;
+    std::vector<MaterialState> states;
+    boost::archive::binary_iarchive ar(f);
+    ar >> ids >> values >> states;
+    if (states.size() != ids.size() * nq || values.size() != ids.size())
+      throw std::runtime_error(path + ": another quadrature or element than this mesh's");
+    for (std::size_t c = 0; c < ids.size(); ++c)
+      saved[ids[c]] = {values[c], std::vector<MaterialState>(states.begin() + c * nq,
+                                                             states.begin() + (c + 1) * nq)};
+  }
+  dealii::Vector<double> local(fe_.n_dofs_per_cell());
+  std::vector<dealii::types::global_dof_index> dofs(fe_.n_dofs_per_cell());
+  for (const auto& cell : dof_.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    const auto it = saved.find(cell->id().to_string());
+    if (it == saved.end() || it->second.values.size() != local.size())
+      throw std::runtime_error("the checkpoint has no state for cell " + cell->id().to_string());
+    cell->get_dof_indices(dofs);
+    for (unsigned i = 0; i < dofs.size(); ++i)
+      if (owned_.is_element(dofs[i])) total_[dofs[i]] = it->second.values[i];
+    unsigned q = 0;
+    for (const auto& p : history_.get_data(cell))
+      p->committed = p->trial = it->second.states[q++];
+  }
   total_.compress(dealii::VectorOperation::insert);
-  std::size_t k = 0;
-  for (const auto& cell : tria_.active_cell_iterators())
-    if (cell->is_locally_owned())
-      for (const auto& p : history_.get_data(cell)) {
-        if (k >= states.size()) throw std::runtime_error(path + ": fewer points than the mesh");
-        p->committed = p->trial = states[k++];
-      }
-  if (k != states.size()) throw std::runtime_error(path + ": more points than the mesh");
 }
 
 } // namespace mesogran::fem

@@ -122,10 +122,12 @@ public:
   // of stress, plastic multiplier and the last step's W2; returns the .pvtu file name.
   std::string write_vtu(const std::string& dir, const std::string& name, unsigned index) const;
 
-  // This rank's committed displacement and point states, to a binary file (written through
-  // path.tmp and renamed); load() reads it back on the same mesh and partition.
+  // This rank's committed displacement and point states, cell by cell, to a binary file
+  // (written through path.tmp and renamed).
   void save(const std::string& path) const;
-  void load(const std::string& path);
+  // Reads the files of save() (those of every rank that wrote them): the same mesh, any
+  // partition. Throws std::runtime_error if a locally owned cell is missing.
+  void load(const std::vector<std::string>& paths);
 
   dealii::types::global_dof_index n_dofs() const { return dof_.n_dofs(); }
   MPI_Comm communicator() const { return comm_; }

@@ -4,7 +4,8 @@
 #  - the axial stress grows from the confinement, the lateral one stays at -100 kPa within 1 %;
 #  - macro and meso W2 are positive and correlated over points and steps (> 0.9);
 #  - Gauss-point and mesh fields, the report and a checkpoint are written;
-#  - a run of 2 steps continued with --resume to 4 gives the uninterrupted run's rows;
+#  - a run of 2 steps continued with --resume to 4 gives the uninterrupted run's rows, and
+#    continued on 2 ranks (a partition weighted by the measured REV cost) agrees with it;
 #  - a loading that does not fit the geometry is refused naming its key.
 set(common --quiet --set "Output/Plots=false")
 foreach(ranks 1 2)
@@ -94,6 +95,35 @@ foreach(k 1 2 3 4)
   physics("${b}" pb)
   if(NOT pa STREQUAL pb)
     message(FATAL_ERROR "row ${k}: uninterrupted ${pa}\n resumed ${pb}")
+  endif()
+endforeach()
+
+# The serial checkpoint continued on 2 ranks: the cells are repartitioned by their measured REV
+# cost and every rank finds its REVs in the serial files; rows agree with the serial run
+# within the tolerances above.
+set(run2 ${WORK}/ms_resume_2)
+file(REMOVE_RECURSE ${run2})
+execute_process(COMMAND ${MESOGRAN} multiscale --out ${run2} ${common} --set "REV/Library=${LIBRARY}"
+                --set "Loading/End=0.002" RESULT_VARIABLE rc ERROR_VARIABLE err)
+execute_process(COMMAND ${MPIEXEC} -n 2 ${MESOGRAN} multiscale --resume ${run2} ${common}
+                --set "Loading/End=0.004" RESULT_VARIABLE rc2 ERROR_VARIABLE err2)
+if(NOT rc EQUAL 0 OR NOT rc2 EQUAL 0)
+  message(FATAL_ERROR "resume on 2 ranks failed (${rc}, ${rc2}): ${err} ${err2}")
+endif()
+file(READ ${run2}/multiscale_report.json s)
+string(JSON per_rank LENGTH "${s}" rev_seconds_per_rank)
+if(NOT per_rank EQUAL 2)
+  message(FATAL_ERROR "the resumed run reports ${per_rank} ranks")
+endif()
+foreach(c "4;6;1e-5;1" "7;8;1e-4;1e-12" "9;13;1e-3;1e-6")
+  list(GET c 0 c0)
+  list(GET c 1 c1)
+  list(GET c 2 tr)
+  list(GET c 3 ta)
+  execute_process(COMMAND ${CSV_COMPARE} ${WORK}/ms_1/timeseries.csv ${run2}/timeseries.csv
+                  ${c0} ${c1} ${tr} ${ta} RESULT_VARIABLE rc ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "serial run and its 2-rank continuation differ: ${err}")
   endif()
 endforeach()
 

@@ -28,7 +28,7 @@ TEST_P(PatchTest, AffineDisplacementGivesUniformStressOnADistortedMesh) {
   };
   std::vector<DisplacementBC> bcs;
   for (unsigned id : {kLeft, kRight, kBottom, kSurface})
-    bcs.push_back({id, true, true, affine});
+    bcs.push_back({id, true, true, affine, {}});
   QuasiStaticSolid solid(tria, law, 0.0, GetParam(), bcs, {});
   const StepReport r = solid.solve(Vec2());
   ASSERT_TRUE(r.converged) << r.failure;
@@ -55,7 +55,7 @@ TEST(ElasticColumn, StressUnderGravityIsTheAnalyticOne) {
   make_rectangle(tria, 1.0, H, 2, 10);
   const LinearElastic law(E, nu);
   std::vector<DisplacementBC> bcs{
-      {kLeft, true, false, {}}, {kRight, true, false, {}}, {kBottom, true, true, {}}};
+      {kLeft, true, false, {}, {}}, {kRight, true, false, {}, {}}, {kBottom, true, true, {}, {}}};
   QuasiStaticSolid solid(tria, law, rho, 2, bcs, {});
   Vec2 gravity;
   gravity[1] = -g;

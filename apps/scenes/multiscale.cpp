@@ -110,6 +110,9 @@ void declare_multiscale(dealii::ParameterHandler& ph) {
   ph.declare_entry("Start", "0.001", Double(), "First load level [load unit]");
   ph.declare_entry("Step", "0.001", Double(0), "Load increment [load unit]");
   ph.declare_entry("Min step", "1.25e-4", Double(0), "A step cut below this ends the run");
+  ph.declare_entry("Easy iterations", "6", Integer(1),
+                   "After a cut, a step that converged within this many Newton iterations lets "
+                   "the next one grow by 1.5, up to Step [-]");
   ph.declare_entry("End", "0.004", Double(), "Last load level [load unit]");
   ph.leave_subsection();
 
@@ -277,6 +280,8 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
       static_cast<int>(prm.get_integer("Meso analysis/Burst min grains"));
   const double start = prm.get_double("Loading/Start"), end = prm.get_double("Loading/End");
   double step = prm.positive("Loading/Step");
+  const double max_step = step;
+  const long easy = prm.get_integer("Loading/Easy iterations");
   const double min_step = prm.positive("Loading/Min step");
   if (!(end > start)) throw prm.invalid("Loading/End", "must exceed Start");
   if (min_step > step) throw prm.invalid("Loading/Min step", "must not exceed Step");
@@ -362,6 +367,41 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     bcs.push_back({fem::kRight, true, false, {}, {}});
     tractions.push_back({fem::kSurface, confine});
   }
+  // ---- A continued run: the checkpoint's progress, and the cells repartitioned by the REV
+  // cost measured so far (each cell weighs its REVs' seconds), on any number of ranks.
+  const std::string dir = options.resume_dir.empty() ? options.out_dir : options.resume_dir;
+  const std::string ckpt = dir + "/checkpoint";
+  const bool resumed = !options.resume_dir.empty();
+  std::unique_ptr<RunDirectory> run;
+  long steps = 0;
+  double converged_level = std::nan("");
+  std::vector<std::string> solid_files, rev_files;
+  if (resumed) {
+    std::ifstream meta(ckpt + "/progress.json");
+    if (!meta) throw InputError("no checkpoint in " + dir + " (" + ckpt + "/progress.json)");
+    const nlohmann::json j = nlohmann::json::parse(meta);
+    for (unsigned r = 0; r < j.at("ranks").get<unsigned>(); ++r) {
+      solid_files.push_back(ckpt + "/solid_" + std::to_string(r) + ".bin");
+      rev_files.push_back(ckpt + "/revs_" + std::to_string(r) + ".h5");
+    }
+    steps = j.at("steps").get<long>();
+    converged_level = j.at("level").get<double>();
+    step = j.at("step").get<double>();
+    level = std::min(converged_level + step, end);
+    const std::map<std::string, double> cost = coupling::RevLaw::saved_cell_costs(rev_files);
+    double mean = 0;
+    for (const auto& c : cost)
+      mean += c.second / static_cast<double>(cost.size());
+    auto weights =
+        tria.signals.weight.connect([&](const dealii::Triangulation<2>::cell_iterator& cell,
+                                        const dealii::Triangulation<2>::CellStatus) -> unsigned {
+          const auto it = cost.find(cell->id().to_string());
+          if (it == cost.end() || !(mean > 0)) return 1000;
+          return static_cast<unsigned>(std::max(1L, std::lround(1000 * it->second / mean)));
+        });
+    tria.repartition();
+    weights.disconnect();
+  }
   coupling::RevLaw law(sample, settings);
   // The bulk density of the continuum is the REV's: grain mass over cell volume.
   double mass = 0;
@@ -381,25 +421,9 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     }
     return g;
   };
-  // ---- Output folder (or the checkpointed run to continue).
-  const std::string dir = options.resume_dir.empty() ? options.out_dir : options.resume_dir;
-  std::unique_ptr<RunDirectory> run;
-  long steps = 0;
-  double converged_level = std::nan("");
-  const std::string ckpt = dir + "/checkpoint";
-  if (!options.resume_dir.empty()) {
-    std::ifstream meta(ckpt + "/progress.json");
-    if (!meta) throw InputError("no checkpoint in " + dir + " (" + ckpt + "/progress.json)");
-    const nlohmann::json j = nlohmann::json::parse(meta);
-    if (j.at("ranks").get<unsigned>() != ranks)
-      throw InputError("the checkpoint in " + dir + " was written by " +
-                       std::to_string(j.at("ranks").get<unsigned>()) + " ranks; run with as many");
-    steps = j.at("steps").get<long>();
-    converged_level = j.at("level").get<double>();
-    step = j.at("step").get<double>();
-    level = converged_level + step;
-    solid.load(ckpt + "/solid_" + std::to_string(rank) + ".bin");
-    law.load(ckpt + "/revs_" + std::to_string(rank) + ".h5");
+  if (resumed) {
+    solid.load(solid_files);
+    law.load(rev_files);
   }
   if (root) {
     run = std::make_unique<RunDirectory>(dir);
@@ -438,7 +462,7 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
                                          "cuts"};
   std::ofstream csv;
   if (root) {
-    const bool append = !options.resume_dir.empty();
+    const bool append = resumed;
     csv.open(run->file("timeseries.csv"), append ? std::ios::app : std::ios::trunc);
     if (!append) {
       for (std::size_t k = 0; k < columns.size(); ++k)
@@ -563,6 +587,8 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     if (!r.converged) {
       ++cuts, ++cuts_here;
       failure = r.failure;
+      if (root && options.progress)
+        std::fprintf(stderr, "load %.6g: %s; the step is halved\n", level, failure.c_str());
       step *= 0.5;
       if (step < min_step) {
         limit = true;
@@ -686,6 +712,7 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     }
     if (checkpoint_interval > 0 && steps % checkpoint_interval == 0) write_checkpoint();
     if (level >= end - 1e-12 * std::fabs(end)) break;
+    if (r.iterations <= static_cast<unsigned>(easy)) step = std::min(1.5 * step, max_step);
     level = std::min(level + step, end);
   }
   if (!std::isnan(converged_level)) {
@@ -714,6 +741,8 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   };
   const nlohmann::json vanish_macro = first(first_macro), vanish_grain = first(first_meso_grain),
                        vanish_weber = first(first_meso_weber);
+  // REV time of every rank: the balance the partition achieved.
+  const std::vector<double> rank_seconds = dealii::Utilities::MPI::gather(comm, law.seconds(), 0);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (root) {
@@ -740,6 +769,7 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     j["seconds"] = seconds;
     j["rev_calls"] = rev_calls_total;
     j["rev_seconds"] = rev_seconds_total;
+    j["rev_seconds_per_rank"] = rank_seconds; // this session's (a resumed run starts at zero)
     j["median_step_seconds"] = median(step_seconds_all);
     j["median_ms_per_rev_call"] = median(ms_per_call_all);
     nlohmann::json w;

@@ -216,8 +216,8 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
   std::vector<fem::DisplacementBC> bcs;
   const auto boundary = [&](const char* key, unsigned id, bool normal_is_x) {
     const std::string kind = prm.get(std::string("Boundary/") + key);
-    if (kind == "fixed") bcs.push_back({id, true, true, {}});
-    if (kind == "roller") bcs.push_back({id, normal_is_x, !normal_is_x, {}});
+    if (kind == "fixed") bcs.push_back({id, true, true, {}, {}});
+    if (kind == "roller") bcs.push_back({id, normal_is_x, !normal_is_x, {}, {}});
   };
   boundary("Bottom", fem::kBottom, false);
   if (!layer) {

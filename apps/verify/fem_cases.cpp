@@ -47,7 +47,7 @@ VerifyResult case_manufactured_solution() {
       fem::make_rectangle(tria, 1.0, 1.0, n, n);
       std::vector<fem::DisplacementBC> bcs;
       for (unsigned id : {fem::kLeft, fem::kRight, fem::kBottom, fem::kSurface})
-        bcs.push_back({id, true, true, {}});
+        bcs.push_back({id, true, true, {}, {}});
       fem::QuasiStaticSolid solid(tria, law, 0.0, degree, bcs, {});
       solid.set_body_force(force);
       const fem::StepReport r = solid.solve(fem::Vec2());
