@@ -26,11 +26,12 @@ std::string run_rev_study(const RevStudyOptions& o) {
   struct Row {
     long grains;
     double q_mean, q_scatter, p_mean, p_scatter, ms_per_call, prep_seconds;
-    std::vector<double> q;
+    double q1_mean, q1_scatter; // after the first increment: nearly elastic
+    std::vector<double> q, q1;
   };
   std::vector<Row> rows;
   for (long n : o.sizes) {
-    Row row{n, 0, 0, 0, 0, 0, 0, {}};
+    Row row{n, 0, 0, 0, 0, 0, 0, 0, 0, {}, {}};
     std::vector<double> ps;
     double seconds = 0;
     long calls = 0;
@@ -45,6 +46,10 @@ std::string run_rev_study(const RevStudyOptions& o) {
       for (int k = 0; k < o.increments; ++k) {
         seconds += rev.deform(de, driving).seconds;
         ++calls;
+        if (k == 0) {
+          const coupling::Matrix2 s1 = rev.stress(true);
+          row.q1.push_back(std::fabs(s1(1, 1) - s1(0, 0)));
+        }
       }
       const coupling::Matrix2 st = -rev.stress(true);  // compression positive, as in the thesis
       row.q.push_back(std::fabs(st(1, 1) - st(0, 0))); // (3.1)
@@ -61,23 +66,28 @@ std::string run_rev_study(const RevStudyOptions& o) {
       scatter = std::sqrt(var) / mean;
     };
     stats(row.q, row.q_mean, row.q_scatter);
+    stats(row.q1, row.q1_mean, row.q1_scatter);
     stats(ps, row.p_mean, row.p_scatter);
     row.ms_per_call = 1e3 * seconds / static_cast<double>(calls);
     rows.push_back(row);
   }
-  const double reference = rows.back().q_mean;
+  const double reference = rows.back().q_mean, reference1 = rows.back().q1_mean;
   nlohmann::json j;
   j["path"] = {{"increments", o.increments},
                {"eps_xx", o.lateral},
                {"eps_yy", o.axial},
                {"hold_steps", o.relax_steps},
                {"seeds", o.seeds}};
-  std::fprintf(stderr, "%8s %12s %10s %12s %10s %12s %12s\n", "grains", "q [Pa]", "scatter",
-               "error vs max", "p [Pa]", "ms per call", "prep [s]");
+  std::fprintf(stderr, "%8s %12s %10s %12s | %12s %10s %12s %10s | %12s %10s\n", "grains",
+               "q1 [Pa]", "scatter", "error", "q [Pa]", "scatter", "error", "p [Pa]", "ms per call",
+               "prep [s]");
   for (const Row& r : rows) {
     const double error = std::fabs(r.q_mean - reference) / reference;
-    std::fprintf(stderr, "%8ld %12.1f %9.2f%% %11.2f%% %10.1f %12.2f %12.1f\n", r.grains, r.q_mean,
-                 100 * r.q_scatter, 100 * error, r.p_mean, r.ms_per_call, r.prep_seconds);
+    const double error1 = std::fabs(r.q1_mean - reference1) / reference1;
+    std::fprintf(stderr,
+                 "%8ld %12.1f %9.2f%% %11.2f%% | %12.1f %9.2f%% %11.2f%% %10.1f | %12.2f %10.1f\n",
+                 r.grains, r.q1_mean, 100 * r.q1_scatter, 100 * error1, r.q_mean, 100 * r.q_scatter,
+                 100 * error, r.p_mean, r.ms_per_call, r.prep_seconds);
     j["sizes"].push_back({{"grains", r.grains},
                           {"q_mean", r.q_mean},
                           {"q_scatter", r.q_scatter},
@@ -86,7 +96,10 @@ std::string run_rev_study(const RevStudyOptions& o) {
                           {"p_scatter", r.p_scatter},
                           {"ms_per_call", r.ms_per_call},
                           {"preparation_seconds", r.prep_seconds},
-                          {"q_per_seed", r.q}});
+                          {"q_per_seed", r.q},
+                          {"q_first_mean", r.q1_mean},
+                          {"q_first_scatter", r.q1_scatter},
+                          {"q_first_error_vs_largest", error1}});
   }
   return j.dump(2) + "\n";
 }

@@ -1,7 +1,8 @@
 // `mesogran rev-study`: how large an REV must be. For each size, several independently
 // prepared samples (seeds) follow the same strain path (Guo & Zhao's REV parameters, a hold
 // after every increment); the study prints, per size, the scatter of the final stress over the
-// seeds, its error against the largest size's mean, and the run time per REV call.
+// seeds, its error against the largest size's mean (after the first increment, nearly elastic,
+// and at the end of the path), and the run time per REV call.
 #pragma once
 
 #include <string>

@@ -107,6 +107,9 @@ void declare_multiscale(dealii::ParameterHandler& ph) {
   ph.declare_entry("Confining pressure", "-1", Double(),
                    "Traction on the sides (biaxial) or surface (slope); negative: the REV's [Pa]");
   ph.declare_entry("Gravity", "9.81", Double(0), "slope: magnitude of gravity [m/s^2]");
+  ph.declare_entry("Ramp steps", "8", Integer(1),
+                   "gravity-rotation: steps that bring gravity from 0 to its magnitude at the "
+                   "Start angle before the rotation [-]");
   ph.declare_entry("Start", "0.001", Double(), "First load level [load unit]");
   ph.declare_entry("Step", "0.001", Double(0), "Load increment [load unit]");
   ph.declare_entry("Min step", "1.25e-4", Double(0), "A step cut below this ends the run");
@@ -291,6 +294,7 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
                               ? spec.pressure
                               : prm.get_double("Loading/Confining pressure");
   const double gravity = prm.get_double("Loading/Gravity");
+  const long ramp_steps = prm.get_integer("Loading/Ramp steps");
   fem::NewtonSettings newton;
   newton.tolerance = prm.positive("Solver/Tolerance");
   newton.correction_tolerance = prm.get_double("Solver/Correction tolerance");
@@ -376,6 +380,7 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   long steps = 0;
   double converged_level = std::nan("");
   std::vector<std::string> solid_files, rev_files;
+  double resumed_ramp = 1;
   if (resumed) {
     std::ifstream meta(ckpt + "/progress.json");
     if (!meta) throw InputError("no checkpoint in " + dir + " (" + ckpt + "/progress.json)");
@@ -387,7 +392,8 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     steps = j.at("steps").get<long>();
     converged_level = j.at("level").get<double>();
     step = j.at("step").get<double>();
-    level = std::min(converged_level + step, end);
+    resumed_ramp = j.value("ramp", 1.0);
+    level = resumed_ramp < 1 ? converged_level : std::min(converged_level + step, end);
     const std::map<std::string, double> cost = coupling::RevLaw::saved_cell_costs(rev_files);
     double mean = 0;
     for (const auto& c : cost)
@@ -555,6 +561,7 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
       io::write_atomically(dir + "/" + file, o.str());
     }
   };
+  double ramp = 1; // fraction of the gravity magnitude applied (gravity-rotation's first phase)
   const auto write_checkpoint = [&]() {
     solid.save(ckpt + "/solid_" + std::to_string(rank) + ".bin");
     law.save(ckpt + "/revs_" + std::to_string(rank) + ".h5");
@@ -565,6 +572,7 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     j["level"] = converged_level;
     j["step"] = step;
     j["ranks"] = ranks;
+    j["ramp"] = ramp;
     io::write_atomically(ckpt + "/progress.json", j.dump(2) + "\n");
   };
 
@@ -572,6 +580,11 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   double rev_seconds_total = 0;
   long rev_calls_total = 0;
   std::vector<double> step_seconds_all, ms_per_call_all;
+  // gravity-rotation brings gravity on at the Start angle first (the tilt test's deposit).
+  ramp = loading == "gravity-rotation" ? 1.0 / static_cast<double>(ramp_steps) : 1.0;
+  if (resumed)
+    ramp = std::min(1.0,
+                    resumed_ramp < 1 ? resumed_ramp + 1.0 / static_cast<double>(ramp_steps) : 1.0);
   install_stop_handlers();
   while (level <= end + 1e-12 * std::fabs(end)) {
     // SIGINT / SIGTERM on any rank: every rank checkpoints and stops.
@@ -583,7 +596,12 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     const auto ts = std::chrono::steady_clock::now();
     const double sec0 = law.seconds();
     const long calls0 = law.calls();
-    const fem::StepReport r = solid.solve(gravity_at(level));
+    const fem::StepReport r = solid.solve(ramp * gravity_at(level));
+    if (!r.converged && ramp < 1) { // the body load alone is too much for the slope
+      failure = "gravity ramp at " + std::to_string(ramp) + " of its magnitude: " + r.failure;
+      limit = true;
+      break;
+    }
     if (!r.converged) {
       ++cuts, ++cuts_here;
       failure = r.failure;
@@ -711,6 +729,10 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
       fields_current = true;
     }
     if (checkpoint_interval > 0 && steps % checkpoint_interval == 0) write_checkpoint();
+    if (ramp < 1) { // still bringing gravity on at the Start angle
+      ramp = std::min(1.0, ramp + 1.0 / static_cast<double>(ramp_steps));
+      continue;
+    }
     if (level >= end - 1e-12 * std::fabs(end)) break;
     if (r.iterations <= static_cast<unsigned>(easy)) step = std::min(1.5 * step, max_step);
     level = std::min(level + step, end);
