@@ -129,6 +129,11 @@ if(PVPYTHON)
            COMMAND ${PVPYTHON} --force-offscreen-rendering ${CMAKE_CURRENT_SOURCE_DIR}/paraview_xdmf.py
                    ${CMAKE_CURRENT_BINARY_DIR}/cli_analyze/analyze_run)
   set_tests_properties(io.paraview_reads_xdmf PROPERTIES FIXTURES_REQUIRED analyze_run)
+  # and the Gauss-point and mesh fields of the 2-rank multiscale run.
+  add_test(NAME io.paraview_reads_gauss_points
+           COMMAND ${PVPYTHON} --force-offscreen-rendering ${CMAKE_CURRENT_SOURCE_DIR}/paraview_gauss.py
+                   ${CMAKE_CURRENT_BINARY_DIR}/scene_multiscale/ms_2 32)
+  set_tests_properties(io.paraview_reads_gauss_points PROPERTIES FIXTURES_REQUIRED multiscale_run)
 endif()
 # The small pbc tilt default: columns, plots and the detected inertial transition.
 add_test(NAME scene.tilt_pbc COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
@@ -154,5 +159,5 @@ add_test(NAME scene.multiscale COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE
          -DMPIEXEC=${MPIEXEC_EXECUTABLE} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/scene_multiscale
          -DLIBRARY=${CMAKE_CURRENT_BINARY_DIR}/rev_library
          -P ${CMAKE_CURRENT_SOURCE_DIR}/scene_multiscale.cmake)
-set_tests_properties(scene.multiscale PROPERTIES
+set_tests_properties(scene.multiscale PROPERTIES FIXTURES_SETUP multiscale_run
   ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")

@@ -636,7 +636,7 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
       sxx += s(0, 0) * jxw, syy += s(1, 1) * jxw, sxy += s(0, 1) * jxw;
       exx += law.strain()[k][0][0] * jxw, eyy += law.strain()[k][1][1] * jxw;
       w2 += last[k].w2_macro * jxw;
-      if (last[k].w2_macro <= 0) wneg += jxw;
+      if (last[k].w2_macro <= 0 && last[k].increment.norm() > 0) wneg += jxw;
       wg += m.w2_grain * jxw, ww += m.w2_weber * jxw;
       if (m.w2_grain <= 0) mneg += jxw;
       ek += m.kinetic;
@@ -665,7 +665,7 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
       const auto mark = [&](Vanish& v, double value) {
         if (std::isnan(v.level) && value <= 0) v.level = level, v.where = keys[k].position;
       };
-      mark(first_macro, last[k].w2_macro);
+      if (last[k].increment.norm() > 0) mark(first_macro, last[k].w2_macro); // (not a still point)
       if (settings.meso) {
         mark(first_meso_grain, m.w2_grain);
         mark(first_meso_weber, m.w2_weber);
