@@ -11,7 +11,7 @@
 //   mesogran tilt --print-parameters              # every entry, documented with its unit
 //   mesogran slope --out runs/slope               # continuum slope, gravity increase to failure
 //   mpirun -n 2 mesogran slope scenes/slope_strength_reduction.prm --out runs/fs
-//   mesogran multiscale --out runs/ms           # 2 x 4 Q2 elements, a 400-grain REV per Gauss
+//   mesogran multiscale --out runs/ms           # 2 x 4 Q1 elements, a 400-grain REV per Gauss
 //   point mpirun -n 2 mesogran multiscale scenes/multiscale_biaxial_guo_zhao.prm --out runs/gz
 //   mesogran multiscale scenes/multiscale_slope.prm --threads 2
 //   mesogran run scenes/tilt_pbc_dense.prm        # `run` takes the scene type from the file

@@ -320,8 +320,8 @@ StepReport QuasiStaticSolid::solve(const Vec2& gravity) {
       }
       step_.add(s, delta);
       if (std::getenv("MESOGRAN_NEWTON_TRACE"))
-        std::fprintf(stderr, "  newton %u: residual %.3e correction %.3e\n", it, residual,
-                     s * delta.l2_norm() / step_.l2_norm());
+        std::fprintf(stderr, "  newton %u: residual %.3e |correction| %.3e |step| %.3e max %.3e\n",
+                     it, residual, s * delta.l2_norm(), step_.l2_norm(), delta.linfty_norm());
       if (newton_.correction_tolerance > 0 && !first &&
           s * delta.l2_norm() <= newton_.correction_tolerance * step_.l2_norm()) {
         const double sc = assemble(false, step_, gravity, homogeneous_); // states at the new step

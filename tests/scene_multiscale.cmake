@@ -1,4 +1,4 @@
-# mesogran multiscale, the small default (Guo & Zhao's biaxial sample, 2 x 4 Q2 elements,
+# mesogran multiscale, the small default (Guo & Zhao's biaxial sample, 2 x 4 Q1 elements,
 # 32 REVs of 400 grains, 4 steps of 0.1 % axial strain):
 #  - serial and on 2 MPI ranks the stress path, macro and meso W2 agree to 1e-4 (the Newton tolerance);
 #  - the axial stress grows from the confinement, the lateral one stays at -100 kPa within 1 %;

@@ -48,9 +48,12 @@ void declare_multiscale(dealii::ParameterHandler& ph) {
                    "slope: flat ground in front of the toe (needs a foundation) [m]");
   ph.declare_entry("Foundation depth", "0", Double(0), "slope: layer under the toe [m]");
   ph.declare_entry("Cells per height", "2", Integer(1, 1000), "slope: elements per height [-]");
-  ph.declare_entry("Degree", "2", Integer(1, 4), "Polynomial degree of the elements [-]");
+  ph.declare_entry("Degree", "1", Integer(1, 4),
+                   "Polynomial degree of the elements [-]. Q2 with 2 x 2 Gauss points (Guo & "
+                   "Zhao's reduced integration) has spurious zero-energy modes: Newton "
+                   "corrections then wander in them; Q1 with 2 x 2 is fully integrated");
   ph.declare_entry("Gauss points", "2", Integer(1, 6),
-                   "Gauss points per direction: one REV each (Guo & Zhao: 2 with Q2) [-]");
+                   "Gauss points per direction: one REV each (Guo & Zhao: 2 x 2) [-]");
   ph.leave_subsection();
 
   ph.enter_subsection("REV");
@@ -408,6 +411,10 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     tria.repartition();
     weights.disconnect();
   }
+  // Control point: the top right corner of a biaxial sample, the crest of a slope.
+  const dealii::Point<2> control =
+      biaxial ? dealii::Point<2>(width, height)
+              : dealii::Point<2>(prm.get_double("Geometry/Crest width"), height);
   coupling::RevLaw law(sample, settings);
   // The bulk density of the continuum is the REV's: grain mass over cell volume.
   double mass = 0;
@@ -671,6 +678,7 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
         mark(first_meso_weber, m.w2_weber);
       }
     }
+    const fem::Vec2 u_control = solid.displacement_near(control); // collective
     double sums[] = {a,    sxx, syy,   sxy,  exx,  eyy,  w2,   wneg,   wg,        ww,
                      mneg, ek,  kterm, l[0], l[1], l[2], l[3], bursts, dem_steps, not_steady};
     dealii::Utilities::MPI::sum(dealii::ArrayView<const double>(sums, std::size(sums)), comm,
@@ -710,7 +718,9 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
                             calls > 0 ? 1e3 * secs / double(calls) : 0.0,
                             step_seconds,
                             sums[19],
-                            double(cuts_here)};
+                            double(cuts_here),
+                            u_control[0],
+                            u_control[1]};
       for (std::size_t c = 0; c < std::size(row); ++c)
         csv << (c ? "," : "") << row[c];
       csv << "\n";
