@@ -34,6 +34,18 @@ foreach(ranks 1 2)
     endif()
   endforeach()
   file(STRINGS ${run}/timeseries.csv lines_${ranks})
+  # Every row has the header's columns.
+  list(GET lines_${ranks} 0 header)
+  string(REPLACE "," ";" h "${header}")
+  list(LENGTH h nh)
+  foreach(k 1 2 3 4)
+    list(GET lines_${ranks} ${k} row)
+    string(REPLACE "," ";" r "${row}")
+    list(LENGTH r nr)
+    if(NOT nr EQUAL nh)
+      message(FATAL_ERROR "row ${k} has ${nr} values, the header ${nh} columns")
+    endif()
+  endforeach()
 endforeach()
 
 # Serial and parallel agree (the sums of the assembly differ in their last bits): stresses,

@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -244,24 +245,54 @@ void write_gauss_record(const std::string& path, const std::vector<std::string>&
   io::write_atomically(path, o.str());
 }
 
-} // namespace
+// The committed state of this rank's Gauss points as named fields, for gauss_NNNN.pvtu.
+struct GaussFields {
+  std::vector<dealii::Point<2>> x;
+  std::vector<std::pair<std::string, std::vector<double>>> fields;
+};
+GaussFields gauss_fields(const coupling::RevLaw& law, bool kinetic, unsigned rank) {
+  const auto& keys = law.keys();
+  const auto& last = law.last_step();
+  GaussFields out;
+  auto& x = out.x;
+  auto& f = out.fields;
+  const char* names[] = {
+      "sigma_xx", "sigma_yy",      "sigma_xy",      "eps_xx",   "eps_yy",      "eps_xy",
+      "W2_macro", "W2_meso_grain", "W2_meso_weber", "kinetic",  "bursts",      "loops_L3",
+      "loops_L4", "loops_L5",      "loops_L6plus",  "rattlers", "rev_seconds", "rank"};
+  for (const char* n : names)
+    f.emplace_back(n, std::vector<double>());
+  for (std::size_t k = 0; k < keys.size(); ++k) {
+    x.push_back(keys[k].position);
+    const coupling::Matrix2 s = law.committed()[k].stress(kinetic);
+    const fem::Tensor2& e = law.strain()[k];
+    const coupling::RevMeso& m = last[k].meso;
+    const double v[] = {s(0, 0),
+                        s(1, 1),
+                        s(0, 1),
+                        e[0][0],
+                        e[1][1],
+                        e[0][1],
+                        last[k].w2_macro,
+                        m.w2_grain,
+                        m.w2_weber,
+                        m.kinetic,
+                        double(m.bursts),
+                        m.loop_fraction[0],
+                        m.loop_fraction[1],
+                        m.loop_fraction[2],
+                        m.loop_fraction[3],
+                        double(m.rattlers),
+                        law.cost()[k],
+                        double(rank)};
+    for (std::size_t c = 0; c < f.size(); ++c)
+      f[c].second.push_back(v[c]);
+  }
+  return out;
+}
 
-int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
-  const MpiSession mpi;
-  const MPI_Comm comm = MPI_COMM_WORLD;
-  const unsigned rank = dealii::Utilities::MPI::this_mpi_process(comm);
-  const unsigned ranks = dealii::Utilities::MPI::n_mpi_processes(comm);
-  const bool root = rank == 0;
-  const auto t0 = std::chrono::steady_clock::now();
-
-  // ---- Input, all checked before anything runs.
-  const bool biaxial = prm.get("Geometry/Type") == "biaxial";
-  const std::string loading = prm.get("Loading/Type");
-  if (biaxial != (loading == "axial-compression"))
-    throw prm.invalid("Loading/Type", biaxial ? "a biaxial sample is loaded by axial-compression"
-                                              : "a slope is loaded by gravity-increase or "
-                                                "gravity-rotation");
-  const coupling::RevSampleSpec spec = rev_spec(prm);
+// The REV driving, tangent, threads and meso-analysis from the Driving and Meso sections.
+coupling::RevLawSettings rev_law_settings(const SceneParameters& prm, const RunOptions& options) {
   coupling::RevLawSettings settings;
   settings.driving.steps_per_strain = prm.get_double("Driving/Steps per strain");
   settings.driving.min_steps = prm.get_integer("Driving/Min steps");
@@ -284,6 +315,106 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   settings.meso_settings.burst_gap = prm.get_double("Meso analysis/Burst gap");
   settings.meso_settings.burst_min_grains =
       static_cast<int>(prm.get_integer("Meso analysis/Burst min grains"));
+  return settings;
+}
+
+// Macro and meso W2 of this rank's points, step after step: the area-weighted sums of each
+// committed step for timeseries.csv, and what the report needs (where each W2 first vanishes,
+// the samples of the correlations).
+class W2Record {
+public:
+  // Sums of add_step: area, sigma xx yy xy, eps xx yy, W2 macro, its <= 0 area, W2 grain,
+  // W2 Weber, grain <= 0 area, kinetic energy, kinetic term, L3..L6+, bursts, DEM steps,
+  // REVs not steady.
+  static constexpr std::size_t kSums = 20;
+  struct Vanish {
+    double level = std::nan("");
+    dealii::Point<2> where;
+  };
+  Vanish first_macro, first_meso_grain, first_meso_weber;
+  std::vector<double> macro, meso, gap, kinetic_term; // over points and steps
+
+  W2Record(std::size_t points, double rev_volume, bool meso_on, bool kinetic)
+      : dek_prev_(points, std::nan("")), volume_(rev_volume), meso_(meso_on), kinetic_(kinetic) {}
+
+  // Records the step just committed at load level; returns this rank's sums.
+  std::array<double, kSums> add_step(const coupling::RevLaw& law, double level) {
+    const auto& keys = law.keys();
+    const auto& last = law.last_step();
+    double a = 0, sxx = 0, syy = 0, sxy = 0, exx = 0, eyy = 0, w2 = 0, wneg = 0, wg = 0, ww = 0,
+           mneg = 0, ek = 0, kterm = 0, l[4] = {0, 0, 0, 0};
+    double bursts = 0, dem_steps = 0, not_steady = 0;
+    for (std::size_t k = 0; k < keys.size(); ++k) {
+      const double jxw = keys[k].jxw;
+      const coupling::Matrix2 s = law.committed()[k].stress(kinetic_);
+      const coupling::RevMeso& m = last[k].meso;
+      a += jxw;
+      sxx += s(0, 0) * jxw, syy += s(1, 1) * jxw, sxy += s(0, 1) * jxw;
+      exx += law.strain()[k][0][0] * jxw, eyy += law.strain()[k][1][1] * jxw;
+      w2 += last[k].w2_macro * jxw;
+      if (last[k].w2_macro <= 0 && last[k].increment.norm() > 0) wneg += jxw;
+      wg += m.w2_grain * jxw, ww += m.w2_weber * jxw;
+      if (m.w2_grain <= 0) mneg += jxw;
+      ek += m.kinetic;
+      for (int c = 0; c < 4; ++c)
+        l[c] += m.loop_fraction[static_cast<std::size_t>(c)] * jxw;
+      bursts += static_cast<double>(m.bursts);
+      dem_steps += static_cast<double>(last[k].dem_steps);
+      not_steady += last[k].steady ? 0 : 1;
+      // (2.2) per unit REV volume: dt^2 Ec'' = 2 (Ec(t+dt) - Ec(t)) - 2 Ec' dt, with Ec' dt from
+      // the previous step's change; NaN until two steps are known.
+      const double dek = m.kinetic - m.kinetic_start;
+      const double term = std::isnan(dek_prev_[k]) ? std::nan("") : 2 * dek - 2 * dek_prev_[k];
+      dek_prev_[k] = dek;
+      if (std::isfinite(term)) {
+        kterm += term / volume_ * jxw;
+        if (meso_) {
+          gap.push_back(last[k].w2_macro - m.w2_grain);
+          kinetic_term.push_back(term / volume_);
+        }
+      }
+      if (meso_) {
+        macro.push_back(last[k].w2_macro);
+        meso.push_back(m.w2_grain);
+      }
+      const auto mark = [&](Vanish& v, double value) {
+        if (std::isnan(v.level) && value <= 0) v.level = level, v.where = keys[k].position;
+      };
+      if (last[k].increment.norm() > 0) mark(first_macro, last[k].w2_macro); // (not a still point)
+      if (meso_) {
+        mark(first_meso_grain, m.w2_grain);
+        mark(first_meso_weber, m.w2_weber);
+      }
+    }
+    return {{a,    sxx, syy,   sxy,  exx,  eyy,  w2,   wneg,   wg,        ww,
+             mneg, ek,  kterm, l[0], l[1], l[2], l[3], bursts, dem_steps, not_steady}};
+  }
+
+private:
+  std::vector<double> dek_prev_; // each point's kinetic energy change of the previous step, J
+  double volume_;
+  bool meso_, kinetic_;
+};
+
+} // namespace
+
+int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
+  const MpiSession mpi;
+  const MPI_Comm comm = MPI_COMM_WORLD;
+  const unsigned rank = dealii::Utilities::MPI::this_mpi_process(comm);
+  const unsigned ranks = dealii::Utilities::MPI::n_mpi_processes(comm);
+  const bool root = rank == 0;
+  const auto t0 = std::chrono::steady_clock::now();
+
+  // ---- Input, all checked before anything runs.
+  const bool biaxial = prm.get("Geometry/Type") == "biaxial";
+  const std::string loading = prm.get("Loading/Type");
+  if (biaxial != (loading == "axial-compression"))
+    throw prm.invalid("Loading/Type", biaxial ? "a biaxial sample is loaded by axial-compression"
+                                              : "a slope is loaded by gravity-increase or "
+                                                "gravity-rotation");
+  const coupling::RevSampleSpec spec = rev_spec(prm);
+  const coupling::RevLawSettings settings = rev_law_settings(prm, options);
   const double start = prm.get_double("Loading/Start"), end = prm.get_double("Loading/End");
   double step = prm.positive("Loading/Step");
   const double max_step = step;
@@ -472,7 +603,9 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
                                          "ms_per_rev_call",
                                          "step_seconds",
                                          "not_steady",
-                                         "cuts"};
+                                         "cuts",
+                                         "ux_control",
+                                         "uy_control"};
   std::ofstream csv;
   if (root) {
     const bool append = resumed;
@@ -495,55 +628,15 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
 
   // ---- Load steps.
   std::vector<std::pair<double, std::string>> gauss_pvd, mesh_pvd;
-  struct Vanish {
-    double level = std::nan("");
-    dealii::Point<2> where;
-  };
-  Vanish first_macro, first_meso_grain, first_meso_weber;
-  std::vector<double> all_macro, all_meso, all_gap, all_kinetic_term; // over points and steps
-  std::vector<double> ek_prev(law.keys().size(), std::nan(""));
-  std::vector<double> dek_prev(law.keys().size(), std::nan(""));
+  W2Record record(law.keys().size(), rev_volume, settings.meso, settings.driving.kinetic_stress);
   long cuts = 0, cuts_here = 0;
   bool limit = false;
   std::string failure;
   std::vector<std::string> gauss_names;
   const auto write_fields = [&](double at) {
-    const auto& keys = law.keys();
-    const auto& last = law.last_step();
-    std::vector<dealii::Point<2>> x;
-    std::vector<std::pair<std::string, std::vector<double>>> f;
-    const char* names[] = {
-        "sigma_xx", "sigma_yy",      "sigma_xy",      "eps_xx",   "eps_yy",      "eps_xy",
-        "W2_macro", "W2_meso_grain", "W2_meso_weber", "kinetic",  "bursts",      "loops_L3",
-        "loops_L4", "loops_L5",      "loops_L6plus",  "rattlers", "rev_seconds", "rank"};
-    for (const char* n : names)
-      f.emplace_back(n, std::vector<double>());
-    for (std::size_t k = 0; k < keys.size(); ++k) {
-      x.push_back(keys[k].position);
-      const coupling::Matrix2 s = law.committed()[k].stress(settings.driving.kinetic_stress);
-      const fem::Tensor2& e = law.strain()[k];
-      const coupling::RevMeso& m = last[k].meso;
-      const double v[] = {s(0, 0),
-                          s(1, 1),
-                          s(0, 1),
-                          e[0][0],
-                          e[1][1],
-                          e[0][1],
-                          last[k].w2_macro,
-                          m.w2_grain,
-                          m.w2_weber,
-                          m.kinetic,
-                          double(m.bursts),
-                          m.loop_fraction[0],
-                          m.loop_fraction[1],
-                          m.loop_fraction[2],
-                          m.loop_fraction[3],
-                          double(m.rattlers),
-                          law.cost()[k],
-                          double(rank)};
-      for (std::size_t c = 0; c < f.size(); ++c)
-        f[c].second.push_back(v[c]);
-    }
+    const GaussFields g = gauss_fields(law, settings.driving.kinetic_stress, rank);
+    const auto& x = g.x;
+    const auto& f = g.fields;
     char piece[64];
     std::snprintf(piece, sizeof piece, "gauss_%04ld_%03u.vtu", steps, rank);
     write_gauss_piece(dir + "/fields/" + piece, x, f);
@@ -630,59 +723,10 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count(), comm);
 
     // Point statistics of the step, area-weighted over every rank.
-    const auto& keys = law.keys();
-    const auto& last = law.last_step();
-    double a = 0, sxx = 0, syy = 0, sxy = 0, exx = 0, eyy = 0, w2 = 0, wneg = 0, wg = 0, ww = 0,
-           mneg = 0, ek = 0, kterm = 0, l[4] = {0, 0, 0, 0};
-    double bursts = 0, dem_steps = 0, not_steady = 0;
-    for (std::size_t k = 0; k < keys.size(); ++k) {
-      const double jxw = keys[k].jxw;
-      const coupling::Matrix2 s = law.committed()[k].stress(settings.driving.kinetic_stress);
-      const coupling::RevMeso& m = last[k].meso;
-      a += jxw;
-      sxx += s(0, 0) * jxw, syy += s(1, 1) * jxw, sxy += s(0, 1) * jxw;
-      exx += law.strain()[k][0][0] * jxw, eyy += law.strain()[k][1][1] * jxw;
-      w2 += last[k].w2_macro * jxw;
-      if (last[k].w2_macro <= 0 && last[k].increment.norm() > 0) wneg += jxw;
-      wg += m.w2_grain * jxw, ww += m.w2_weber * jxw;
-      if (m.w2_grain <= 0) mneg += jxw;
-      ek += m.kinetic;
-      for (int c = 0; c < 4; ++c)
-        l[c] += m.loop_fraction[static_cast<std::size_t>(c)] * jxw;
-      bursts += static_cast<double>(m.bursts);
-      dem_steps += static_cast<double>(last[k].dem_steps);
-      not_steady += last[k].steady ? 0 : 1;
-      // (2.2) per unit REV volume: dt^2 Ec'' = 2 (Ec(t+dt) - Ec(t)) - 2 Ec' dt, with Ec' dt from
-      // the previous step's change; NaN until two steps are known.
-      const double dek = m.kinetic - m.kinetic_start;
-      const double term = std::isnan(dek_prev[k]) ? std::nan("") : 2 * dek - 2 * dek_prev[k];
-      dek_prev[k] = dek;
-      ek_prev[k] = m.kinetic;
-      if (std::isfinite(term)) {
-        kterm += term / rev_volume * jxw;
-        if (settings.meso) {
-          all_gap.push_back(last[k].w2_macro - m.w2_grain);
-          all_kinetic_term.push_back(term / rev_volume);
-        }
-      }
-      if (settings.meso) {
-        all_macro.push_back(last[k].w2_macro);
-        all_meso.push_back(m.w2_grain);
-      }
-      const auto mark = [&](Vanish& v, double value) {
-        if (std::isnan(v.level) && value <= 0) v.level = level, v.where = keys[k].position;
-      };
-      if (last[k].increment.norm() > 0) mark(first_macro, last[k].w2_macro); // (not a still point)
-      if (settings.meso) {
-        mark(first_meso_grain, m.w2_grain);
-        mark(first_meso_weber, m.w2_weber);
-      }
-    }
+    std::array<double, W2Record::kSums> sums = record.add_step(law, level);
     const fem::Vec2 u_control = solid.displacement_near(control); // collective
-    double sums[] = {a,    sxx, syy,   sxy,  exx,  eyy,  w2,   wneg,   wg,        ww,
-                     mneg, ek,  kterm, l[0], l[1], l[2], l[3], bursts, dem_steps, not_steady};
-    dealii::Utilities::MPI::sum(dealii::ArrayView<const double>(sums, std::size(sums)), comm,
-                                dealii::ArrayView<double>(sums, std::size(sums)));
+    dealii::Utilities::MPI::sum(dealii::ArrayView<const double>(sums.data(), sums.size()), comm,
+                                dealii::ArrayView<double>(sums.data(), sums.size()));
     const double area = sums[0];
     const double secs = dealii::Utilities::MPI::sum(law.seconds() - sec0, comm);
     const long calls = dealii::Utilities::MPI::sum(law.calls() - calls0, comm);
@@ -759,9 +803,9 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
       out.insert(out.end(), part.begin(), part.end());
     return out;
   };
-  const std::vector<double> macro = gather(all_macro), meso = gather(all_meso),
-                            gap = gather(all_gap), kin = gather(all_kinetic_term);
-  const auto first = [&](const Vanish& v) {
+  const std::vector<double> macro = gather(record.macro), meso = gather(record.meso),
+                            gap = gather(record.gap), kin = gather(record.kinetic_term);
+  const auto first = [&](const W2Record::Vanish& v) {
     // The earliest level over ranks, with its point.
     const auto m = dealii::Utilities::MPI::min_max_avg(std::isnan(v.level) ? 1e300 : v.level, comm);
     std::vector<double> xy{v.where[0], v.where[1]};
@@ -771,8 +815,9 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     j["point"] = m.min < 1e299 ? nlohmann::json(xy) : nlohmann::json();
     return j;
   };
-  const nlohmann::json vanish_macro = first(first_macro), vanish_grain = first(first_meso_grain),
-                       vanish_weber = first(first_meso_weber);
+  const nlohmann::json vanish_macro = first(record.first_macro),
+                       vanish_grain = first(record.first_meso_grain),
+                       vanish_weber = first(record.first_meso_weber);
   // REV time of every rank: the balance the partition achieved.
   const std::vector<double> rank_seconds = dealii::Utilities::MPI::gather(comm, law.seconds(), 0);
   const double seconds =
