@@ -52,6 +52,9 @@ public:
   void commit_points(const std::vector<fem::Tensor2>& increments) override;
   void revert_points() override;
   fem::Tensor4 elastic_tangent() const override { return elastic_; }
+  // The tangent of the following updates (a scene may retry a failed step with another).
+  void set_tangent(TangentKind kind) { settings_.tangent = kind; }
+  TangentKind tangent() const { return settings_.tangent; }
   std::string name() const override { return "DEM REV"; }
 
   // Per attached point, in attach order.

@@ -100,6 +100,10 @@ void declare_multiscale(dealii::ParameterHandler& ph) {
                    "contact: sum (kn n(x)l(x)n(x)l + kt t(x)l(x)t(x)l)/V; contact-sliding: "
                    "without kt at sliding contacts; perturbation: finite differences");
   ph.declare_entry("Perturbation", "-2e-5", Double(), "Strain of the perturbation tangent [-]");
+  ph.declare_entry("Retry with perturbation", "true", Bool(),
+                   "A step that fails with a contact tangent is tried once more with the "
+                   "perturbation tangent (quadratic-like convergence, 4 REV runs per call) "
+                   "before it is cut");
   ph.declare_entry("Threads", "1", Integer(1, 256), "Threads over the REVs of each rank [-]");
   ph.leave_subsection();
 
@@ -629,7 +633,8 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   // ---- Load steps.
   std::vector<std::pair<double, std::string>> gauss_pvd, mesh_pvd;
   W2Record record(law.keys().size(), rev_volume, settings.meso, settings.driving.kinetic_stress);
-  long cuts = 0, cuts_here = 0;
+  long cuts = 0, cuts_here = 0, retries = 0;
+  const bool retry = prm.get_bool("Driving/Retry with perturbation");
   bool limit = false;
   std::string failure;
   std::vector<std::string> gauss_names;
@@ -702,6 +707,15 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
       limit = true;
       break;
     }
+    if (!r.converged && retry && law.tangent() != coupling::TangentKind::kPerturbation) {
+      if (root && options.progress)
+        std::fprintf(stderr, "load %.6g: %s; retried with the perturbation tangent\n", level,
+                     r.failure.c_str());
+      law.set_tangent(coupling::TangentKind::kPerturbation);
+      ++retries;
+      continue;
+    }
+    law.set_tangent(settings.tangent); // back to the scene's tangent after a retry
     if (!r.converged) {
       ++cuts, ++cuts_here;
       failure = r.failure;
@@ -838,6 +852,7 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     j["why"] = limit ? "Newton failed at the smallest step: " + failure : "end of the loading";
     j["steps"] = steps;
     j["cuts"] = cuts;
+    j["perturbation_retries"] = retries;
     j["gauss_points"] = n_points;
     j["rev_grains"] = sample.grains.size();
     j["rev_library_file"] = coupling::library_path(spec, library);
