@@ -13,12 +13,7 @@
 namespace mesogran::app {
 
 std::string run_rev_study(const RevStudyOptions& o) {
-  std::string library = o.library;
-  if (library.empty()) {
-    const char* env = std::getenv("MESOGRAN_REV_LIBRARY");
-    const char* home = std::getenv("HOME");
-    library = env ? env : std::string(home ? home : ".") + "/.cache/mesogran/rev";
-  }
+  const std::string library = o.library.empty() ? coupling::default_library_dir() : o.library;
   coupling::RevDriving driving;
   driving.relax_max_steps = o.relax_steps;
   coupling::Matrix2 de;

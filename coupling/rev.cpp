@@ -2,8 +2,10 @@
 
 #include <chrono>
 #include <cmath>
+#include <numeric>
 #include <string>
 
+#include "analysis/bursts.hpp"
 #include "dem/contacts.hpp"
 #include "dem/error.hpp"
 
@@ -80,11 +82,8 @@ Matrix2 Rev::stress(bool kinetic) const {
 }
 
 double Rev::kinetic_energy() const {
-  const dem::Grains& g = sim.grains;
-  double ek = 0;
-  for (std::size_t i = 0; i < g.size(); ++i)
-    ek += 0.5 * g.m[i] * (g.vx[i] * g.vx[i] + g.vy[i] * g.vy[i]) + 0.5 * g.J[i] * g.w[i] * g.w[i];
-  return ek;
+  const std::vector<double> ek = analysis::grain_kinetic_energies(sim.grains); // (3.9)
+  return std::accumulate(ek.begin(), ek.end(), 0.0);
 }
 
 Tangent3 Rev::contact_tangent(bool exclude_sliding) const {

@@ -37,9 +37,17 @@ Matrix2 in_plane(const fem::Tensor2& e) {
 }
 
 RevLaw::RevLaw(const dem::Simulation& sample, RevLawSettings settings)
-    : sample_(sample), settings_(std::move(settings)) {
+    : sample_(sample), settings_(std::move(settings)),
+      sliding_(settings_.tangent == TangentKind::kContactSliding) {
   MESOGRAN_REQUIRE(settings_.threads >= 1, "REV threads must be >= 1");
   elastic_ = embed_tangent(Rev(sample_).contact_tangent(false));
+}
+
+void RevLaw::rebase(std::size_t p) {
+  // The scene's own kind: a step retried with the perturbation tangent must not change it.
+  committed_tangent_[p] = embed_tangent(committed_[p].contact_tangent(sliding_));
+  if (settings_.meso) meso_start_[p] = rev_meso_state(committed_[p]);
+  kinetic_start_[p] = committed_[p].kinetic_energy();
 }
 
 fem::MaterialResponse RevLaw::response(const Rev& rev) const {
@@ -54,8 +62,7 @@ std::vector<fem::MaterialState> RevLaw::attach(const std::vector<fem::Quadrature
   const Rev prototype(sample_);
   committed_.assign(n, prototype);
   trial_.assign(n, prototype);
-  const fem::Tensor4 c0 =
-      embed_tangent(prototype.contact_tangent(settings_.tangent == TangentKind::kContactSliding));
+  const fem::Tensor4 c0 = embed_tangent(prototype.contact_tangent(sliding_));
   committed_tangent_.assign(n, c0);
   meso_start_.clear();
   if (settings_.meso) meso_start_.assign(n, rev_meso_state(prototype));
@@ -131,14 +138,10 @@ void RevLaw::commit_points(const std::vector<fem::Tensor2>& increments) {
                               embed_stress(committed_[p].stress(settings_.driving.kinetic_stress));
       s.increment = increments[p];
       s.w2_macro = ds * increments[p]; // (2.4) at the Gauss point
-      if (settings_.meso) {
+      if (settings_.meso)
         s.meso = rev_meso(meso_start_[p], kinetic_start_[p], trial_[p], settings_.meso_settings);
-        meso_start_[p] = rev_meso_state(trial_[p]);
-      }
-      kinetic_start_[p] = trial_[p].kinetic_energy();
       std::swap(committed_[p], trial_[p]);
-      committed_tangent_[p] = embed_tangent(
-          committed_[p].contact_tangent(settings_.tangent == TangentKind::kContactSliding));
+      rebase(p);
       strain_[p] += increments[p];
       last_[p] = s;
       step_[p] = RevPointStep{};
@@ -230,10 +233,7 @@ void RevLaw::load(const std::vector<std::string>& paths) {
       strain_[p][0][0] = strain.at(3 * s), strain_[p][1][1] = strain.at(3 * s + 1),
       strain_[p][0][1] = strain.at(3 * s + 2);
       cost_[p] = cost.at(s);
-      committed_tangent_[p] = embed_tangent(
-          committed_[p].contact_tangent(settings_.tangent == TangentKind::kContactSliding));
-      if (settings_.meso) meso_start_[p] = rev_meso_state(committed_[p]);
-      kinetic_start_[p] = committed_[p].kinetic_energy();
+      rebase(p);
       ++found;
     }
   }

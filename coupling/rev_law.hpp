@@ -80,9 +80,12 @@ public:
 
 private:
   fem::MaterialResponse response(const Rev& rev) const;
+  // Tangent at rest, loops and kinetic energy of point p's committed REV (a step starts there).
+  void rebase(std::size_t p);
 
   dem::Simulation sample_;
   RevLawSettings settings_;
+  bool sliding_ = false; // the committed tangent omits kt at sliding contacts (contact-sliding)
   fem::Tensor4 elastic_;
   std::vector<fem::QuadraturePointKey> keys_;
   std::vector<Rev> committed_, trial_;

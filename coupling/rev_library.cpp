@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <functional>
 #include <sstream>
@@ -93,6 +94,12 @@ std::string describe(const RevSampleSpec& s) {
      << " ufb=" << s.unbalanced_tolerance << " damping=" << s.damping
      << " dt_fraction=" << s.timestep_fraction << " seed=" << s.seed << " v=1";
   return os.str();
+}
+
+std::string default_library_dir() {
+  if (const char* env = std::getenv("MESOGRAN_REV_LIBRARY")) return env;
+  const char* home = std::getenv("HOME");
+  return std::string(home ? home : ".") + "/.cache/mesogran/rev";
 }
 
 std::string library_path(const RevSampleSpec& spec, const std::string& dir) {

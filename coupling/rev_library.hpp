@@ -46,6 +46,8 @@ std::string describe(const RevSampleSpec& spec);
 // absent. prepared tells which happened.
 dem::Simulation load_or_prepare(const RevSampleSpec& spec, const std::string& dir,
                                 bool* prepared = nullptr);
+// The library folder when none is given: $MESOGRAN_REV_LIBRARY, else ~/.cache/mesogran/rev.
+std::string default_library_dir();
 // File name load_or_prepare uses for spec in dir.
 std::string library_path(const RevSampleSpec& spec, const std::string& dir);
 

@@ -37,7 +37,7 @@ RevMeso rev_meso(const analysis::MesoState& start, double kinetic_start, const R
         r.loops > 0 ? static_cast<double>(end.loops.count[k]) / static_cast<double>(r.loops) : 0;
 
   const std::vector<double> ek = analysis::grain_kinetic_energies(now.sim.grains);
-  r.kinetic = std::accumulate(ek.begin(), ek.end(), 0.0);
+  r.kinetic = std::accumulate(ek.begin(), ek.end(), 0.0); // = now.kinetic_energy()
   r.kinetic_start = kinetic_start;
   const double mean = ek.empty() ? 0.0 : r.kinetic / static_cast<double>(ek.size());
   if (mean > 0) {

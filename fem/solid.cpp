@@ -354,6 +354,7 @@ SecondOrderWork QuasiStaticSolid::commit() {
   dealii::Point<2> where;
   cell_w2_ = 0;
   cell_w2_normalised_ = 0;
+  std::size_t k = 0; // point index, in the order a point-state law sees them
   for (const auto& cell : dof_.active_cell_iterators()) {
     if (!cell->is_locally_owned()) continue;
     fv.reinit(cell);
@@ -363,6 +364,7 @@ SecondOrderWork QuasiStaticSolid::commit() {
     for (unsigned q = 0; q < quadrature_.size(); ++q) {
       const Tensor2 ds = points[q]->trial.stress - points[q]->committed.stress;
       const Tensor2 de = embed(strain[q]);
+      if (point_law_) increments_[k++] = de;
       const double w2 = ds * de; // (Pa) second-order work of the step at this point
       const double d = ds.norm() * de.norm();
       const double normalised = d > 0 ? w2 / d : 1.0;
@@ -378,17 +380,7 @@ SecondOrderWork QuasiStaticSolid::commit() {
     cell_w2_[cell->active_cell_index()] = static_cast<float>(cell_w2 / cell_area);
     cell_w2_normalised_[cell->active_cell_index()] = static_cast<float>(cell_norm / cell_area);
   }
-  if (point_law_) {
-    std::size_t k = 0;
-    for (const auto& cell : dof_.active_cell_iterators()) {
-      if (!cell->is_locally_owned()) continue;
-      fv.reinit(cell);
-      fv[u].get_function_symmetric_gradients(ghosted, strain);
-      for (unsigned q = 0; q < quadrature_.size(); ++q)
-        increments_[k++] = embed(strain[q]);
-    }
-    point_law_->commit_points(increments_);
-  }
+  if (point_law_) point_law_->commit_points(increments_);
   total_.add(1.0, step_);
   step_ = 0;
   area = dealii::Utilities::MPI::sum(area, comm_);

@@ -18,6 +18,8 @@
 #include "apps/mpi_session.hpp"
 #include "apps/plots.hpp"
 #include "apps/run_directory.hpp"
+#include "apps/scenes/meso_detail.hpp"
+#include "apps/scenes/slope.hpp"
 #include "coupling/rev_law.hpp"
 #include "coupling/rev_library.hpp"
 #include "dem/error.hpp"
@@ -182,10 +184,7 @@ coupling::RevSampleSpec rev_spec(const SceneParameters& prm) {
 
 std::string library_dir(const SceneParameters& prm) {
   std::string d = prm.get("REV/Library");
-  if (!d.empty()) return d;
-  if (const char* env = std::getenv("MESOGRAN_REV_LIBRARY")) return env;
-  const char* home = std::getenv("HOME");
-  return std::string(home ? home : ".") + "/.cache/mesogran/rev";
+  return d.empty() ? coupling::default_library_dir() : d;
 }
 
 // Pearson correlation of two samples (NaN when either is constant).
@@ -559,16 +558,8 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
                               false, gauss);
   solid.use_point_state_law(law);
   solid.set_tractions(tractions);
-  const auto gravity_at = [&](double lv) {
-    fem::Vec2 g;
-    if (loading == "gravity-increase") {
-      g[1] = -gravity * lv;
-    } else if (loading == "gravity-rotation") {
-      g[0] = gravity * std::sin(lv * M_PI / 180.0);
-      g[1] = -gravity * std::cos(lv * M_PI / 180.0);
-    }
-    return g;
-  };
+  // (biaxial: no gravity, the sample is weightless, density 0)
+  const auto gravity_at = [&](double lv) { return gravity_of_loading(loading, gravity, lv); };
   if (resumed) {
     solid.load(solid_files);
     law.load(rev_files);
@@ -838,11 +829,6 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (root) {
     csv.close();
-    const auto median = [](std::vector<double> v) {
-      if (v.empty()) return std::nan("");
-      std::sort(v.begin(), v.end());
-      return v[v.size() / 2];
-    };
     nlohmann::json j;
     j["geometry"] = biaxial ? "biaxial" : "slope";
     j["loading"] = loading;

@@ -139,6 +139,19 @@ std::unique_ptr<fem::ConstitutiveLaw> make_law(const Material& m, double F) {
 
 } // namespace
 
+fem::Vec2 gravity_of_loading(const std::string& loading, double gravity, double level) {
+  fem::Vec2 g;
+  if (loading == "gravity-increase") {
+    g[1] = -gravity * level;
+  } else if (loading == "gravity-rotation") { // towards the toe (+x)
+    g[0] = gravity * std::sin(level * M_PI / 180.0);
+    g[1] = -gravity * std::cos(level * M_PI / 180.0);
+  } else {
+    g[1] = -gravity;
+  }
+  return g;
+}
+
 int run_slope(const SceneParameters& prm, const RunOptions& options) {
   const MpiSession mpi; // the continuum code needs MPI and PETSc
   const MPI_Comm comm = MPI_COMM_WORLD;
@@ -261,18 +274,7 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
       csv << (k ? "," : "") << columns[k];
     csv << "\n";
   }
-  const auto gravity_at = [&](double level) {
-    fem::Vec2 g;
-    if (loading == "gravity-increase") {
-      g[1] = -gravity * level;
-    } else if (loading == "gravity-rotation") { // towards the toe (+x)
-      g[0] = gravity * std::sin(level * M_PI / 180.0);
-      g[1] = -gravity * std::cos(level * M_PI / 180.0);
-    } else {
-      g[1] = -gravity;
-    }
-    return g;
-  };
+  const auto gravity_at = [&](double level) { return gravity_of_loading(loading, gravity, level); };
 
   std::vector<std::pair<double, std::string>> pvd;
   double converged_level = std::nan(""), level = start;

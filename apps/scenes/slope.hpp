@@ -10,10 +10,14 @@
 
 #include "apps/parameters.hpp"
 #include "apps/scenes/scene_run.hpp"
+#include "fem/solid.hpp"
 
 namespace mesogran::app {
 
 void declare_slope(dealii::ParameterHandler& ph);
+// Gravity (m/s^2) at load level: factor x magnitude for gravity-increase, rotated by level
+// degrees towards +x for gravity-rotation, the magnitude straight down otherwise.
+fem::Vec2 gravity_of_loading(const std::string& loading, double gravity, double level);
 // Runs the scene; returns the process exit code (0 completed, 2 bad input).
 int run_slope(const SceneParameters& prm, const RunOptions& options);
 
