@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <string>
 
@@ -25,6 +26,9 @@ Rev::Rev(dem::Simulation s) : sim(std::move(s)) {
   MESOGRAN_REQUIRE(sim.cell.periodic_x && sim.cell.periodic_y,
                    "an REV must be a fully periodic cell");
   sim.cell.L.setZero();
+  // Every call ends on a measured step, which checks for blow-up before the stress is used;
+  // the periodic measured steps in between (4 % of a call) would add nothing.
+  sim.diagnostics_interval = std::numeric_limits<long>::max();
 }
 
 RevCall Rev::deform(const Matrix2& dgrad, const RevDriving& d) {

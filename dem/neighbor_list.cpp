@@ -267,27 +267,40 @@ void update_pair_geometry(const Grains& g, PairList& pairs) {
 bool needs_rebuild(const Grains& g, const std::vector<Wall>& walls, const Cell& cell,
                    const PairList& pairs) {
   if (pairs.start.size() != g.size() + 1) return true;
-  double max2 = 0, sum2 = 0;
   const std::size_t n = g.size();
+  // A pair's branch vector b = x_j - x_i + h k was b_ref at the build. Writing each grain as
+  // x = o + F (x_ref - o) + a with F = h h_ref^-1, b - b_ref = a_j - a_i + (F - I) b_ref: only
+  // the non-affine part a and the strain of the cell move pairs towards each other. (A bound
+  // on absolute displacements instead rebuilds a strained REV at every call: grains far from
+  // the origin ride the affine field by |dF| L, though no pair comes closer.)
+  const bool affine = cell.any_periodic();
+  Eigen::Matrix2d F = Eigen::Matrix2d::Identity();
+  if (affine) F = cell.h * pairs.h_ref.inverse();
+  const double F00 = F(0, 0) - 1, F01 = F(0, 1), F10 = F(1, 0), F11 = F(1, 1) - 1;
+  const double ox = cell.origin.x(), oy = cell.origin.y();
+  double max2 = 0, sum2 = 0, na2 = 0, rmax = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const double dx = g.x[i] - pairs.x_ref[i], dy = g.y[i] - pairs.y_ref[i];
+    const double rx = pairs.x_ref[i] - ox, ry = pairs.y_ref[i] - oy;
+    const double ax = dx - (F00 * rx + F01 * ry), ay = dy - (F10 * rx + F11 * ry);
     max2 = std::max(max2, dx * dx + dy * dy);
+    na2 = std::max(na2, ax * ax + ay * ay);
     sum2 += dx * dx + dy * dy;
+    rmax = std::max(rmax, g.r[i]);
   }
   // A NaN never wins std::max: the sum catches it before it reaches the grid.
   if (!std::isfinite(sum2))
     throw NumericalError("numerical blow-up: a grain position is not finite");
-  // Images move with the cell: |dh k| <= |dh col0| + |dh col1| for |k| <= 1.
-  double cell_shift = 0;
-  if (cell.any_periodic()) {
-    const Eigen::Matrix2d dh = cell.h - pairs.h_ref;
-    cell_shift = dh.col(0).norm() + dh.col(1).norm();
-  }
+  // An unlisted pair had |b_ref| >= r_i + r_j + skin; it can touch only once
+  // 2 max|a| + |F - I| |b_ref| reaches the skin (|F - I| bounded by its Frobenius norm).
+  const double strain = (F - Eigen::Matrix2d::Identity()).norm();
+  const double pair_shift =
+      affine ? 2.0 * std::sqrt(na2) + strain * (2.0 * rmax + pairs.skin) : 2.0 * std::sqrt(max2);
   double wall_shift = 0;
   for (const Wall& w : walls)
     wall_shift = std::max(wall_shift, std::fabs(w.position - w.position_ref));
   const double d = std::sqrt(max2);
-  return std::max(2.0 * d + cell_shift, d + wall_shift) > pairs.skin;
+  return std::max(pair_shift, walls.empty() ? 0.0 : d + wall_shift) > pairs.skin;
 }
 
 std::vector<std::pair<std::uint32_t, std::uint32_t>>

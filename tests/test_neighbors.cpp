@@ -91,3 +91,56 @@ TEST(Neighbors, HistorySurvivesRebuildAndReorder) {
   EXPECT_EQ(found, before.size());
   EXPECT_NE(sim.grains.id, order_before);
 }
+
+// Under an affine deformation of a periodic cell, no pair moves closer except by the cell's
+// strain: the list stays valid without a rebuild. Every contact that exists while
+// needs_rebuild() says false must be in the list, whatever the mix of strain and
+// non-affine motion.
+TEST(Neighbors, AffineMotionOfAPeriodicCellKeepsTheList) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0, 1);
+  long kept = 0, rebuilt = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    Simulation sim;
+    sim.cell.periodic_x = sim.cell.periodic_y = true;
+    sim.cell.origin << 0.01, -0.02;
+    sim.cell.h << 0.1, 0.01, 0.0, 0.08;
+    for (int k = 0; k < 400; ++k)
+      sim.grains.add(0.1 * u(rng) + 0.01 * u(rng), 0.08 * u(rng) - 0.02, 1e-3 + 1e-3 * u(rng), 2600,
+                     MassModel::kSphere, 1.0);
+    std::vector<Wall> walls;
+    const NeighborSettings ns{4e-4, true};
+    build_neighbors(sim.grains, walls, sim.cell, sim.pairs, ns);
+    // A strain up to 4e-3 and non-affine moves up to 3e-4 m, about the origin.
+    Eigen::Matrix2d F = Eigen::Matrix2d::Identity();
+    for (int a = 0; a < 2; ++a)
+      for (int b = 0; b < 2; ++b)
+        F(a, b) += 4e-3 * (2 * u(rng) - 1);
+    const double jitter = trial < 20 ? 0.0 : 3e-4 * u(rng); // the first 20: pure strain
+    for (std::size_t i = 0; i < sim.grains.size(); ++i) {
+      const Eigen::Vector2d x =
+          sim.cell.origin +
+          F * (Eigen::Vector2d(sim.grains.x[i], sim.grains.y[i]) - sim.cell.origin);
+      sim.grains.x[i] = x.x() + jitter * (2 * u(rng) - 1);
+      sim.grains.y[i] = x.y() + jitter * (2 * u(rng) - 1);
+    }
+    sim.cell.h = F * sim.cell.h;
+    if (needs_rebuild(sim.grains, walls, sim.cell, sim.pairs)) {
+      EXPECT_GE(trial, 20) << "pure strain of 4e-3 rebuilt the list";
+      ++rebuilt;
+      continue;
+    }
+    ++kept;
+    const auto listed = by_id(sim.grains, sim.pairs);
+    for (auto [i, j] : brute_force_pairs(sim.grains, sim.cell, 0.0)) {
+      const std::pair<std::int64_t, std::int64_t> key{std::min(sim.grains.id[i], sim.grains.id[j]),
+                                                      std::max(sim.grains.id[i], sim.grains.id[j])};
+      ASSERT_TRUE(std::binary_search(listed.begin(), listed.end(), key))
+          << "contact " << key.first << "-" << key.second << " missing at trial " << trial;
+    }
+  }
+  // Pure strain of 4e-3 moves grains up to 0.5 mm, more than the 0.4 mm skin: a bound on
+  // absolute displacements rebuilds there. Non-affine moves beyond skin / 2 must rebuild.
+  EXPECT_GT(kept, 40);
+  EXPECT_GT(rebuilt, 40);
+}
