@@ -147,9 +147,11 @@ void QuasiStaticSolid::make_constraints(bool inhomogeneous) {
 
 double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI::Vector& du,
                                   const Vec2& gravity,
-                                  const dealii::AffineConstraints<double>& constraints) {
+                                  const dealii::AffineConstraints<double>& constraints,
+                                  dealii::PETScWrappers::MPI::Vector* load_rate, const Vec2& rate) {
   if (matrix) tangent_ = 0;
   rhs_ = 0;
+  if (load_rate) *load_rate = 0;
   dealii::PETScWrappers::MPI::Vector ghosted(owned_, relevant_, comm_);
   ghosted = du;
   dealii::FEValues<2> fv(fe_, quadrature_,
@@ -158,7 +160,7 @@ double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI:
   const dealii::FEValuesExtractors::Vector u(0);
   const unsigned n = fe_.n_dofs_per_cell(), nq = quadrature_.size();
   dealii::FullMatrix<double> cell_matrix(n, n);
-  dealii::Vector<double> cell_rhs(n);
+  dealii::Vector<double> cell_rhs(n), cell_rate(n);
   std::vector<dealii::types::global_dof_index> dofs(n);
   std::vector<dealii::SymmetricTensor<2, 2>> strain(nq);
   std::vector<Tensor2> B(n); // symmetric gradients of the shape functions, 3D
@@ -193,6 +195,7 @@ double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI:
     fv.reinit(cell);
     cell_matrix = 0;
     cell_rhs = 0;
+    cell_rate = 0;
     fv[u].get_function_symmetric_gradients(ghosted, strain);
     const auto points = history_.get_data(cell);
     for (unsigned q = 0; q < nq; ++q) {
@@ -211,6 +214,7 @@ double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI:
         const double fi = B[i] * r.state.stress * jxw;   // internal force
         const double bi = (fv[u].value(i, q) * b) * jxw; // body force
         cell_rhs(i) += bi - fi;
+        if (load_rate) cell_rate(i) += (fv[u].value(i, q) * rate) * density_ * jxw;
         f_ext2 += bi * bi, f_int2 += fi * fi; // per-cell magnitudes: a scale, not a norm
         if (!matrix) continue;
         const Tensor2 DBi = B[i] * r.tangent; // row i of B^T D (D need not be symmetric)
@@ -235,6 +239,7 @@ double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI:
         }
       }
     cell->get_dof_indices(dofs);
+    if (load_rate) homogeneous_.distribute_local_to_global(cell_rate, dofs, *load_rate);
     if (matrix)
       constraints.distribute_local_to_global(cell_matrix, cell_rhs, dofs, tangent_, rhs_);
     else
@@ -242,6 +247,7 @@ double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI:
   }
   if (matrix) tangent_.compress(dealii::VectorOperation::add);
   rhs_.compress(dealii::VectorOperation::add);
+  if (load_rate) load_rate->compress(dealii::VectorOperation::add);
   const double scale = dealii::Utilities::MPI::sum(std::max(f_ext2, f_int2), comm_);
   return std::sqrt(scale);
 }
@@ -271,14 +277,58 @@ void QuasiStaticSolid::revert() {
 }
 
 StepReport QuasiStaticSolid::solve(const Vec2& gravity) {
+  double lambda = 0;
+  return newton([gravity](double) { return gravity; }, lambda, nullptr);
+}
+
+StepReport QuasiStaticSolid::solve(const std::function<Vec2(double)>& gravity, double& lambda,
+                                   const DisplacementControl& control) {
+  return newton(gravity, lambda, &control);
+}
+
+dealii::types::global_dof_index QuasiStaticSolid::control_dof(const DisplacementControl& c) const {
+  double best = std::numeric_limits<double>::infinity();
+  dealii::types::global_dof_index dof = 0;
+  for (const auto& cell : dof_.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    for (const unsigned v : cell->vertex_indices()) {
+      const double d = cell->vertex(v).distance(c.point);
+      if (d < best) best = d, dof = cell->vertex_dof_index(v, c.component);
+    }
+  }
+  const auto m = dealii::Utilities::MPI::min_max_avg(best, comm_);
+  return dealii::Utilities::MPI::broadcast(comm_, dof, m.min_index);
+}
+
+double QuasiStaticSolid::dof_value(const dealii::PETScWrappers::MPI::Vector& v,
+                                   dealii::types::global_dof_index dof) const {
+  return dealii::Utilities::MPI::sum(owned_.is_element(dof) ? v[dof] : 0.0, comm_);
+}
+
+StepReport QuasiStaticSolid::newton(const std::function<Vec2(double)>& gravity_of, double& lambda,
+                                    const DisplacementControl* control) {
   StepReport report;
+  if (control && control->component > 1)
+    throw std::invalid_argument("the controlled displacement component must be 0 (x) or 1 (y)");
   make_constraints(true);
   step_ = 0;
   dealii::PETScWrappers::MPI::Vector delta(owned_, comm_), trial(owned_, comm_);
+  dealii::PETScWrappers::MPI::Vector rate_vec, along;
+  const dealii::types::global_dof_index cdof = control ? control_dof(*control) : 0;
+  if (control) rate_vec.reinit(owned_, comm_), along.reinit(owned_, comm_);
+  // d gravity / d lambda by central differences (exact for a linear gravity increase).
+  const auto rate_of = [&](double l) {
+    const double h = 1e-6 * std::max(1.0, std::fabs(l));
+    return (gravity_of(l + h) - gravity_of(l - h)) / (2 * h);
+  };
+  double dlambda = 0; // change of the load factor over the step
   try {
     for (unsigned it = 0; it <= newton_.max_iterations; ++it) {
       const bool first = it == 0;
-      const double scale = assemble(true, step_, gravity, first ? inhomogeneous_ : homogeneous_);
+      const double l = lambda + dlambda;
+      const double scale =
+          assemble(true, step_, gravity_of(l), first ? inhomogeneous_ : homogeneous_,
+                   control ? &rate_vec : nullptr, control ? rate_of(l) : Vec2());
       const double residual = rhs_.l2_norm() / std::max(scale, 1e-300);
       if (!std::isfinite(residual)) {
         report.failure = "the residual is not finite";
@@ -289,6 +339,7 @@ StepReport QuasiStaticSolid::solve(const Vec2& gravity) {
         report.residual = residual;
         if (residual <= newton_.tolerance) {
           report.converged = true;
+          lambda = l;
           return report;
         }
         if (it == newton_.max_iterations) {
@@ -299,18 +350,35 @@ StepReport QuasiStaticSolid::solve(const Vec2& gravity) {
       delta = 0;
       linear_solve(delta);
       (first ? inhomogeneous_ : homogeneous_).distribute(delta);
-      if (!std::isfinite(delta.l2_norm())) {
+      double dl = 0; // load factor correction
+      if (control) {
+        // K a = r and K b = dF/dlambda; delta = a + dl b keeps the controlled dof on target.
+        rhs_ = rate_vec;
+        along = 0;
+        linear_solve(along);
+        homogeneous_.distribute(along);
+        const double cb = dof_value(along, cdof);
+        if (!(std::fabs(cb) > 0)) {
+          report.failure = "the controlled displacement does not respond to the load";
+          break;
+        }
+        dl = (control->increment - dof_value(step_, cdof) - dof_value(delta, cdof)) / cb;
+        delta.add(dl, along);
+      }
+      if (!std::isfinite(delta.l2_norm()) || !std::isfinite(dl)) {
         report.failure = "the Newton correction is not finite";
         break;
       }
-      // Backtracking on the residual norm: near a limit load the full step overshoots.
+      // Backtracking on the residual norm: near a limit load the full step overshoots. Under
+      // displacement control every correction after the first leaves the controlled dof
+      // alone, so a cut step keeps the constraint.
       double s = 1;
       if (newton_.line_search && !first) {
         bool decrease = false;
         for (int cut = 0; cut < 6 && !decrease; ++cut) {
           trial = step_;
           trial.add(s, delta);
-          const double sc = assemble(false, trial, gravity, homogeneous_);
+          const double sc = assemble(false, trial, gravity_of(l + s * dl), homogeneous_);
           const double r = rhs_.l2_norm() / std::max(sc, 1e-300);
           decrease = std::isfinite(r) && r < (1 - 1e-4 * s) * residual;
           if (!decrease) s *= 0.5;
@@ -319,16 +387,24 @@ StepReport QuasiStaticSolid::solve(const Vec2& gravity) {
         if (s < 1) ++report.line_searches;
       }
       step_.add(s, delta);
+      dlambda += s * dl;
       if (std::getenv("MESOGRAN_NEWTON_TRACE"))
-        std::fprintf(stderr, "  newton %u: residual %.3e |correction| %.3e |step| %.3e max %.3e\n",
-                     it, residual, s * delta.l2_norm(), step_.l2_norm(), delta.linfty_norm());
+        std::fprintf(stderr,
+                     "  newton %u: residual %.3e |correction| %.3e |step| %.3e max %.3e "
+                     "load factor %.6g\n",
+                     it, residual, s * delta.l2_norm(), step_.l2_norm(), delta.linfty_norm(),
+                     lambda + dlambda);
       if (newton_.correction_tolerance > 0 && !first &&
           s * delta.l2_norm() <= newton_.correction_tolerance * step_.l2_norm()) {
-        const double sc = assemble(false, step_, gravity, homogeneous_); // states at the new step
+        // States at the new step
+        const double sc = assemble(false, step_, gravity_of(lambda + dlambda), homogeneous_);
         report.iterations = it + 1;
         report.residual = rhs_.l2_norm() / std::max(sc, 1e-300);
         report.converged = std::isfinite(report.residual);
-        if (report.converged) return report;
+        if (report.converged) {
+          lambda += dlambda;
+          return report;
+        }
         report.failure = "the residual is not finite";
         break;
       }

@@ -60,6 +60,17 @@ struct NewtonSettings {
   std::string linear_solver = "mumps"; // "mumps" (direct) or "gmres-amg"
 };
 
+// Indirect displacement control of a load step (Batoz & Dhatt 1979): the load factor lambda
+// of the body load density * gravity(lambda) becomes an unknown, found with the displacement
+// so that one displacement component at one vertex changes by a prescribed amount. Unlike
+// load control it follows the load through a limit point and past it (the failure load of a
+// slope is the peak of lambda). Tractions and boundary values are held during the step.
+struct DisplacementControl {
+  dealii::Point<2> point; // the vertex nearest this point carries the controlled dof
+  unsigned component = 1; // 0: x, 1: y
+  double increment = 0;   // m, prescribed change of that displacement over the step
+};
+
 struct StepReport {
   bool converged = false;
   unsigned iterations = 0;
@@ -99,6 +110,10 @@ public:
   // Equilibrium under the body force density * gravity (m/s^2) and the boundary values, from
   // the committed state. On failure the trial state is the committed one again.
   StepReport solve(const Vec2& gravity);
+  // The same under displacement control: gravity(lambda) in m/s^2 (smooth in lambda),
+  // lambda the committed load factor on entry and the converged one on success.
+  StepReport solve(const std::function<Vec2(double)>& gravity, double& lambda,
+                   const DisplacementControl& control);
   // Accepts the last converged solve: point states, displacement, and W2 of the step.
   SecondOrderWork commit();
   // The law for the following steps (strength reduction changes it between steps).
@@ -137,8 +152,18 @@ private:
   void make_constraints(bool inhomogeneous);
   // Assembles rhs = f_ext - f_int (and the tangent when matrix) at the step increment du,
   // updating the trial states; returns the reference force norm for the convergence test.
+  // With load_rate, also the body load's derivative in the load factor, density * rate.
   double assemble(bool matrix, const dealii::PETScWrappers::MPI::Vector& du, const Vec2& gravity,
-                  const dealii::AffineConstraints<double>& constraints);
+                  const dealii::AffineConstraints<double>& constraints,
+                  dealii::PETScWrappers::MPI::Vector* load_rate = nullptr,
+                  const Vec2& rate = Vec2());
+  // Newton on the step; with control, lambda is an unknown (see DisplacementControl).
+  StepReport newton(const std::function<Vec2(double)>& gravity, double& lambda,
+                    const DisplacementControl* control);
+  // Global index of the controlled dof (the same on every rank) and a dof's value on all ranks.
+  dealii::types::global_dof_index control_dof(const DisplacementControl& c) const;
+  double dof_value(const dealii::PETScWrappers::MPI::Vector& v,
+                   dealii::types::global_dof_index dof) const;
   void linear_solve(dealii::PETScWrappers::MPI::Vector& delta);
   void revert();
 

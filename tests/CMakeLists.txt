@@ -51,7 +51,7 @@ add_test(NAME fem.solver_on_2_ranks
                  $<TARGET_FILE:fem_solver_tests> ${MPIEXEC_POSTFLAGS})
 set_tests_properties(fem.solver_on_2_ranks PROPERTIES
   ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
-  PASS_REGULAR_EXPRESSION "PASSED.*3 tests" FAIL_REGULAR_EXPRESSION "FAILED")
+  PASS_REGULAR_EXPRESSION "PASSED.*4 tests" FAIL_REGULAR_EXPRESSION "FAILED")
 
 # mesogran slope: the default scene serial and on 2 ranks; the factor of safety of the
 # Griffiths & Lane slope.

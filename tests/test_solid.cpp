@@ -1,7 +1,8 @@
 // The plane-strain solver against exact solutions: the patch test (an affine displacement on
 // a distorted mesh gives the uniform stress at every point, for Q1 and Q2) and the elastic
 // column under gravity (Q2 holds the quadratic settlement exactly: the stress is linear in
-// depth, sigma_xx = nu / (1 - nu) sigma_yy). Run serial and with mpirun -n 2 (ctest).
+// depth, sigma_xx = nu / (1 - nu) sigma_yy), and displacement control through the collapse of
+// a Mohr-Coulomb infinite slope. Run serial and with mpirun -n 2 (ctest).
 #include <gtest/gtest.h>
 
 #include <deal.II/base/mpi.h>
@@ -9,6 +10,7 @@
 #include <cmath>
 
 #include "fem/geometry.hpp"
+#include "fem/mohr_coulomb.hpp"
 #include "fem/solid.hpp"
 
 using namespace mesogran::fem;
@@ -75,6 +77,82 @@ TEST(ElasticColumn, StressUnderGravityIsTheAnalyticOne) {
   const double M = E * (1 - nu) / ((1 + nu) * (1 - 2 * nu));
   const Vec2 top = solid.displacement_near(dealii::Point<2>(0.5, H));
   EXPECT_NEAR(top[1], -rho * g * H * H / (2 * M), 1e-9 * rho * g * H * H / M);
+}
+
+// An infinite slope (a periodic layer of depth H on a rough base, tilted by beta) under a
+// growing gravity lambda g. Its shear stress at depth H - y is lambda rho g sin(beta) (H - y).
+// A Mohr-Coulomb layer with psi = 0 flows in simple shear once the base carries
+// tau = c* + sigma_n tan(phi*), with c* = c cos(phi), tan(phi*) = sin(phi) (Davis 1968), so
+// lambda* = c cos(phi) / (rho g H (sin(beta) - cos(beta) sin(phi))). Driving the surface
+// downslope step by step, displacement control must give the elastic load factor on the way
+// up, rise to a plateau and hold it while the surface keeps moving, where load control
+// fails. The plateau converges to lambda* at first order in the cell size (measured: 5.9, 2.9,
+// 1.4, 0.7 % above it for 5, 10, 20, 40 cells over the depth).
+namespace {
+
+struct LayerRun {
+  double first = 0, last = 0, before_last = 0; // load factors
+  double collapse = 0, elastic = 0;            // lambda*, first step's elastic load factor
+  bool monotone = true;
+};
+
+const double H = 5, rho = 2000, g = 9.81, E = 1e7, nu = 0.3, c = 1e4, phi = 30, beta = 35;
+const double pi = std::acos(-1.0), sb = std::sin(beta * pi / 180), cb = std::cos(beta * pi / 180);
+
+Vec2 tilted(double lambda) {
+  Vec2 v;
+  v[0] = lambda * g * sb, v[1] = -lambda * g * cb;
+  return v;
+}
+
+LayerRun drive_layer(unsigned cells, Triangulation& tria, const MohrCoulomb& law) {
+  LayerRun out;
+  make_layer(tria, 1.0, H, 2, cells);
+  const std::vector<DisplacementBC> bcs{{kBottom, true, true, {}, {}}};
+  QuasiStaticSolid solid(tria, law, rho, 2, bcs, {}, true);
+  out.collapse =
+      c * std::cos(phi * pi / 180) / (rho * g * H * (sb - cb * std::sin(phi * pi / 180)));
+  // Elastic surface displacement downslope per unit load factor: integral of tau / G.
+  const double G = E / (2 * (1 + nu)), per_lambda = rho * g * sb * H * H / (2 * G);
+  const double du = 0.25 * out.collapse * per_lambda; // four elastic steps to lambda*
+  const dealii::Point<2> top(0.5, H);
+  const DisplacementControl control{top, 0, du};
+  out.elastic = du / per_lambda;
+  double lambda = 0;
+  for (unsigned step = 0; step < 24; ++step) { // to 6 times the elastic displacement
+    const double before = lambda;
+    const StepReport r = solid.solve(tilted, lambda, control);
+    EXPECT_TRUE(r.converged) << cells << " cells, step " << step << ": " << r.failure;
+    if (!r.converged) return out;
+    solid.commit();
+    // The controlled dof moved as prescribed; the load factor took what equilibrium needs.
+    EXPECT_NEAR(solid.displacement_near(top)[0], (step + 1) * du, 1e-9 * du);
+    if (step == 0) out.first = lambda;
+    out.monotone = out.monotone && lambda >= before * (1 - 1e-9); // no softening
+    out.before_last = before;
+    out.last = lambda;
+  }
+  return out;
+}
+
+} // namespace
+
+TEST(DisplacementControl, FollowsAnInfiniteSlopeThroughItsCollapse) {
+  const MohrCoulomb law({E, nu, c, phi, 0.0});
+  Triangulation coarse(MPI_COMM_WORLD), fine(MPI_COMM_WORLD);
+  const LayerRun a = drive_layer(10, coarse, law), b = drive_layer(20, fine, law);
+  EXPECT_NEAR(a.first, a.elastic, 1e-8 * a.elastic); // elastic, exact for Q2
+  EXPECT_TRUE(a.monotone && b.monotone);
+  EXPECT_LT(std::fabs(a.last - a.before_last), 1e-3 * a.last); // on the plateau
+  const double ea = a.last / a.collapse - 1, eb = b.last / b.collapse - 1;
+  EXPECT_GT(eb, 0.0);
+  EXPECT_LT(eb, 0.02);
+  EXPECT_NEAR(ea / eb, 2.0, 0.3) << "excess over lambda*: " << ea << " and " << eb;
+  // Load control converges below the plateau and fails above it.
+  const std::vector<DisplacementBC> bcs{{kBottom, true, true, {}, {}}};
+  QuasiStaticSolid loaded(coarse, law, rho, 2, bcs, {}, true);
+  EXPECT_TRUE(loaded.solve(tilted(0.95 * a.collapse)).converged);
+  EXPECT_FALSE(loaded.solve(tilted(1.02 * a.last)).converged);
 }
 
 int main(int argc, char** argv) {
