@@ -157,7 +157,7 @@ add_executable(csv_compare csv_compare.cpp)
 add_test(NAME scene.multiscale COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
          -DCSV_COMPARE=$<TARGET_FILE:csv_compare>
          -DMPIEXEC=${MPIEXEC_EXECUTABLE} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/scene_multiscale
-         -DLIBRARY=${CMAKE_CURRENT_BINARY_DIR}/rev_library
+         -DLIBRARY=${CMAKE_CURRENT_BINARY_DIR}/rev_library -DSCENES=${PROJECT_SOURCE_DIR}/scenes
          -P ${CMAKE_CURRENT_SOURCE_DIR}/scene_multiscale.cmake)
 set_tests_properties(scene.multiscale PROPERTIES FIXTURES_SETUP multiscale_run
   ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")

@@ -1,5 +1,7 @@
 // csv_compare A B FIRST LAST REL ABS: exit 0 when every row of the two CSV files agrees in
 // columns FIRST..LAST (0-based) within |a - b| <= REL (|a| + |b|) / 2 + ABS; prints the worst.
+// csv_compare --steps A COLUMN FROM STEP ABS: exit 0 when, from data row FROM (1-based) on,
+// each row's COLUMN exceeds the previous row's by STEP within ABS.
 // For checks that need floating-point tolerances (CMake scripts only compare numbers).
 #include <cmath>
 #include <cstdio>
@@ -22,7 +24,30 @@ static std::vector<std::vector<std::string>> read(const char* path) {
   return rows;
 }
 
+static int check_steps(char** argv) {
+  const auto a = read(argv[2]);
+  const std::size_t c = std::strtoul(argv[3], nullptr, 10),
+                    from = std::strtoul(argv[4], nullptr, 10);
+  const double step = std::atof(argv[5]), abs = std::atof(argv[6]);
+  if (from < 2 || a.size() < from + 1) {
+    std::fprintf(stderr, "%zu rows: nothing to check from row %zu\n", a.size(), from);
+    return 1;
+  }
+  for (std::size_t r = from; r < a.size(); ++r) {
+    if (c >= a[r].size() || c >= a[r - 1].size()) return 1;
+    const double d = std::atof(a[r][c].c_str()) - std::atof(a[r - 1][c].c_str());
+    if (!(std::fabs(d - step) <= abs)) {
+      std::fprintf(stderr, "row %zu column %s: step %.12g, not %.12g\n", r, a[0][c].c_str(), d,
+                   step);
+      return 1;
+    }
+  }
+  std::printf("every step of %s is %g\n", a[0][c].c_str(), step);
+  return 0;
+}
+
 int main(int argc, char** argv) {
+  if (argc == 7 && std::string(argv[1]) == "--steps") return check_steps(argv);
   if (argc != 7) {
     std::fprintf(stderr, "usage: csv_compare A B FIRST LAST REL ABS\n");
     return 2;

@@ -6,7 +6,8 @@
 #  - Gauss-point and mesh fields, the report and a checkpoint are written;
 #  - a run of 2 steps continued with --resume to 4 gives the uninterrupted run's rows, and
 #    continued on 2 ranks (a partition weighted by the measured REV cost) agrees with it;
-#  - a loading that does not fit the geometry is refused naming its key.
+#  - a loading that does not fit the geometry is refused naming its key;
+#  - the slope under displacement control moves its crest by exactly the prescribed steps.
 set(common --quiet --set "Output/Plots=false")
 foreach(ranks 1 2)
   set(run ${WORK}/ms_${ranks})
@@ -144,4 +145,54 @@ execute_process(COMMAND ${MESOGRAN} multiscale --out ${WORK}/ms_bad --quiet
                 --set "Geometry/Type=slope" RESULT_VARIABLE rc ERROR_VARIABLE err)
 if(NOT rc EQUAL 2 OR NOT err MATCHES "Loading/Type")
   message(FATAL_ERROR "a slope under axial compression: exit ${rc}, ${err}")
+endif()
+
+# The slope under displacement control (1 element per height, 8 REVs): after the first step at
+# Start (load control), each step moves the crest down by exactly the Displacement step and
+# the gravity factor is what equilibrium then needs: it grows before the peak.
+set(run ${WORK}/ms_slope_dc)
+file(REMOVE_RECURSE ${run})
+execute_process(COMMAND ${MESOGRAN} multiscale ${SCENES}/multiscale_slope.prm --out ${run}
+                ${common} --set "REV/Library=${LIBRARY}" --set "Geometry/Cells per height=1"
+                --set "Loading/Control=displacement" --set "Loading/Displacement step=2e-3"
+                --set "Loading/Max displacement=0.007" --set "Driving/Tangent=perturbation"
+                RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "displacement-controlled slope failed (${rc}): ${err}")
+endif()
+file(READ ${run}/multiscale_report.json s)
+string(JSON control GET "${s}" control)
+string(JSON peak GET "${s}" peak_load)
+string(JSON why GET "${s}" why)
+if(NOT control STREQUAL "displacement" OR NOT why MATCHES "Max displacement")
+  message(FATAL_ERROR "control ${control}, peak ${peak}, ended: ${why}")
+endif()
+file(STRINGS ${run}/timeseries.csv rows)
+list(LENGTH rows n)
+if(n LESS 5)
+  message(FATAL_ERROR "displacement control: ${n} lines")
+endif()
+# uy_control (column 29) falls by 2 mm a step from the second step on, to 1 nm.
+execute_process(COMMAND ${CSV_COMPARE} --steps ${run}/timeseries.csv 29 2 -2e-3 1e-9
+                RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "displacement control: ${err}")
+endif()
+math(EXPR last "${n} - 1")
+set(previous_load 0)
+foreach(k RANGE 1 ${last})
+  list(GET rows ${k} row)
+  string(REPLACE "," ";" v "${row}")
+  list(GET v 1 load)
+  if(NOT load GREATER previous_load)
+    message(FATAL_ERROR "row ${k}: gravity factor ${load} after ${previous_load}")
+  endif()
+  set(previous_load ${load})
+endforeach()
+
+# A biaxial sample is driven by its platen: displacement control is refused, naming the key.
+execute_process(COMMAND ${MESOGRAN} multiscale --out ${WORK}/ms_bad_dc --quiet
+                --set "Loading/Control=displacement" RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 2 OR NOT err MATCHES "Loading/Control")
+  message(FATAL_ERROR "a displacement-controlled biaxial sample: exit ${rc}, ${err}")
 endif()

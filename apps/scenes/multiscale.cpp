@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <sstream>
 
@@ -127,6 +128,20 @@ void declare_multiscale(dealii::ParameterHandler& ph) {
                    "After a cut, a step that converged within this many Newton iterations lets "
                    "the next one grow by 1.5, up to Step [-]");
   ph.declare_entry("End", "0.004", Double(), "Last load level [load unit]");
+  ph.declare_entry("Control", "load", Selection("load|displacement"),
+                   "slope: load (each step raises the load by Step) or displacement (after the "
+                   "first step, at Start, each step moves the crest by Displacement step and "
+                   "the load is an unknown: the run follows the load through its peak)");
+  ph.declare_entry("Displacement step", "1e-3", Double(0),
+                   "displacement control: crest displacement per step, downwards "
+                   "(gravity-increase) or downslope (gravity-rotation) [m]");
+  ph.declare_entry("Min displacement step", "1.25e-4", Double(0),
+                   "displacement control: a step cut below this ends the run [m]");
+  ph.declare_entry("Max displacement", "0.1", Double(0),
+                   "displacement control: the run ends when the crest has moved this far [m]");
+  ph.declare_entry("Peak drop", "0.1", Double(0, 1),
+                   "displacement control: the run ends once the load has fallen this fraction "
+                   "below its peak [-]");
   ph.leave_subsection();
 
   ph.enter_subsection("Solver");
@@ -432,6 +447,21 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
                               : prm.get_double("Loading/Confining pressure");
   const double gravity = prm.get_double("Loading/Gravity");
   const long ramp_steps = prm.get_integer("Loading/Ramp steps");
+  // Displacement control: the crest moves down (gravity-increase) or downslope, towards the toe
+  // on the right (gravity-rotation), by dstep per step; the load level is found.
+  const bool controlled = prm.get("Loading/Control") == "displacement";
+  if (controlled && biaxial)
+    throw prm.invalid("Loading/Control", "a biaxial sample is driven by its platen; "
+                                         "displacement control is for slopes");
+  double dstep = prm.positive("Loading/Displacement step");
+  const double max_dstep = dstep, min_dstep = prm.positive("Loading/Min displacement step");
+  if (controlled && min_dstep > dstep)
+    throw prm.invalid("Loading/Min displacement step", "must not exceed Displacement step");
+  const double max_displacement = prm.positive("Loading/Max displacement");
+  const double peak_drop = prm.get_double("Loading/Peak drop");
+  const unsigned component = loading == "gravity-rotation" ? 0 : 1;
+  const double sense = loading == "gravity-rotation" ? 1.0 : -1.0;
+  double peak = -std::numeric_limits<double>::infinity(), peak_moved = 0;
   fem::NewtonSettings newton;
   newton.tolerance = prm.positive("Solver/Tolerance");
   newton.correction_tolerance = prm.get_double("Solver/Correction tolerance");
@@ -530,6 +560,9 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     converged_level = j.at("level").get<double>();
     step = j.at("step").get<double>();
     resumed_ramp = j.value("ramp", 1.0);
+    dstep = j.value("displacement_step", dstep);
+    peak = j.value("peak", peak);
+    peak_moved = j.value("peak_displacement", peak_moved);
     level = resumed_ramp < 1 ? converged_level : std::min(converged_level + step, end);
     const std::map<std::string, double> cost = coupling::RevLaw::saved_cell_costs(rev_files);
     double mean = 0;
@@ -627,7 +660,7 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   long cuts = 0, cuts_here = 0, retries = 0;
   const bool retry = prm.get_bool("Driving/Retry with perturbation");
   bool limit = false;
-  std::string failure;
+  std::string failure, ended = "end of the loading";
   std::vector<std::string> gauss_names;
   const auto write_fields = [&](double at) {
     const GaussFields g = gauss_fields(law, settings.driving.kinetic_stress, rank);
@@ -669,6 +702,11 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     j["step"] = step;
     j["ranks"] = ranks;
     j["ramp"] = ramp;
+    if (controlled) {
+      j["displacement_step"] = dstep;
+      j["peak"] = peak;
+      j["peak_displacement"] = peak_moved;
+    }
     io::write_atomically(ckpt + "/progress.json", j.dump(2) + "\n");
   };
 
@@ -692,7 +730,13 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     const auto ts = std::chrono::steady_clock::now();
     const double sec0 = law.seconds();
     const long calls0 = law.calls();
-    const fem::StepReport r = solid.solve(ramp * gravity_at(level));
+    // Under displacement control every step after the first (and after gravity-rotation's
+    // ramp) finds its load level from the committed one.
+    const bool by_displacement = controlled && !std::isnan(converged_level) && ramp >= 1;
+    double reached = converged_level;
+    const fem::StepReport r =
+        by_displacement ? solid.solve(gravity_at, reached, {control, component, sense * dstep})
+                        : solid.solve(ramp * gravity_at(level));
     if (!r.converged && ramp < 1) { // the body load alone is too much for the slope
       failure = "gravity ramp at " + std::to_string(ramp) + " of its magnitude: " + r.failure;
       limit = true;
@@ -712,6 +756,14 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
       failure = r.failure;
       if (root && options.progress)
         std::fprintf(stderr, "load %.6g: %s; the step is halved\n", level, failure.c_str());
+      if (by_displacement) {
+        dstep *= 0.5;
+        if (dstep < min_dstep) {
+          limit = true;
+          break;
+        }
+        continue;
+      }
       step *= 0.5;
       if (step < min_step) {
         limit = true;
@@ -723,6 +775,7 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     }
     solid.commit();
     ++steps;
+    if (by_displacement) level = reached;
     converged_level = level;
     const double step_seconds = dealii::Utilities::MPI::max(
         std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count(), comm);
@@ -792,6 +845,21 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
       ramp = std::min(1.0, ramp + 1.0 / static_cast<double>(ramp_steps));
       continue;
     }
+    if (controlled) {
+      const double moved = sense * u_control[component];
+      if (level > peak) peak = level, peak_moved = moved;
+      if (level >= end - 1e-12 * std::fabs(end)) break;
+      if (moved >= max_displacement) {
+        ended = "the crest moved Max displacement";
+        break;
+      }
+      if (level < (1 - peak_drop) * peak) {
+        ended = "the load fell Peak drop below its peak";
+        break;
+      }
+      if (r.iterations <= static_cast<unsigned>(easy)) dstep = std::min(1.5 * dstep, max_dstep);
+      continue;
+    }
     if (level >= end - 1e-12 * std::fabs(end)) break;
     if (r.iterations <= static_cast<unsigned>(easy)) step = std::min(1.5 * step, max_step);
     level = std::min(level + step, end);
@@ -835,7 +903,13 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     j["last_converged_load"] =
         std::isnan(converged_level) ? nlohmann::json() : nlohmann::json(converged_level);
     j["limit_reached"] = limit;
-    j["why"] = limit ? "Newton failed at the smallest step: " + failure : "end of the loading";
+    j["why"] = limit ? "Newton failed at the smallest step: " + failure : ended;
+    j["control"] = controlled ? "displacement" : "load";
+    if (controlled && std::isfinite(peak)) {
+      // The failure load of a displacement-controlled run: the peak of the load level.
+      j["peak_load"] = peak;
+      j["crest_displacement_at_peak"] = peak_moved;
+    }
     j["steps"] = steps;
     j["cuts"] = cuts;
     j["perturbation_retries"] = retries;
@@ -882,6 +956,10 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
                    "W2 [Pa]"},
                   {"cost.png", "Time per load step", "load", {"step_seconds"}, unit, "[s]"}});
     }
+    if (controlled && std::isfinite(peak))
+      std::printf("multiscale: displacement control, peak load %.6g at a crest displacement of "
+                  "%.4g m; %s\n",
+                  peak, peak_moved, limit ? "Newton failed at the smallest step" : ended.c_str());
     std::printf("multiscale: %s, last converged load %.6g after %ld steps (%ld cuts)%s; macro "
                 "W2 <= 0 first at %s, meso at %s; median %.3f s per step, %.3f ms per REV call; "
                 "%.1f s\n",
