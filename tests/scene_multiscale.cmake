@@ -5,7 +5,8 @@
 #  - macro and meso W2 are positive and correlated over points and steps (> 0.9);
 #  - Gauss-point and mesh fields, the report and a checkpoint are written;
 #  - a run of 2 steps continued with --resume to 4 gives the uninterrupted run's rows, and
-#    continued on 2 ranks (a partition weighted by the measured REV cost) agrees with it;
+#    continued on 2 ranks (a partition weighted by the measured REV cost) agrees with it, and
+#    so does a 2-rank run repartitioned inside the run after every step;
 #  - a loading that does not fit the geometry is refused naming its key;
 #  - the slope under displacement control moves its crest by exactly the prescribed steps.
 set(common --quiet --set "Output/Plots=false")
@@ -137,6 +138,34 @@ foreach(c "4;6;1e-5;1" "7;8;1e-4;1e-12" "9;13;1e-3;1e-6")
                   ${c0} ${c1} ${tr} ${ta} RESULT_VARIABLE rc ERROR_VARIABLE err)
   if(NOT rc EQUAL 0)
     message(FATAL_ERROR "serial run and its 2-rank continuation differ: ${err}")
+  endif()
+endforeach()
+
+# Rebalanced inside the run: on 2 ranks with a check after every step and a threshold of 1,
+# every step repartitions through a checkpoint and rebuilds the REVs and the solver; the rows
+# still agree with the serial run within the tolerances above.
+set(run3 ${WORK}/ms_rebalanced)
+file(REMOVE_RECURSE ${run3})
+execute_process(COMMAND ${MPIEXEC} -n 2 ${MESOGRAN} multiscale --out ${run3} ${common}
+                --set "REV/Library=${LIBRARY}" --set "Output/Rebalance interval=1"
+                --set "Output/Rebalance threshold=1" RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "rebalanced run failed (${rc}): ${err}")
+endif()
+file(READ ${run3}/multiscale_report.json s)
+string(JSON nreb LENGTH "${s}" rebalances)
+if(nreb LESS 3)
+  message(FATAL_ERROR "the rebalanced run repartitioned ${nreb} times, not after every step")
+endif()
+foreach(c "4;6;1e-5;1" "7;8;1e-4;1e-12" "9;13;1e-3;1e-6")
+  list(GET c 0 c0)
+  list(GET c 1 c1)
+  list(GET c 2 tr)
+  list(GET c 3 ta)
+  execute_process(COMMAND ${CSV_COMPARE} ${WORK}/ms_1/timeseries.csv ${run3}/timeseries.csv
+                  ${c0} ${c1} ${tr} ${ta} RESULT_VARIABLE rc ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "serial and rebalanced 2-rank runs differ: ${err}")
   endif()
 endforeach()
 

@@ -170,6 +170,11 @@ void declare_multiscale(dealii::ParameterHandler& ph) {
   ph.declare_entry("Field interval", "1", Integer(0), "Steps between field files (0: last) [-]");
   ph.declare_entry("Checkpoint interval", "0", Integer(0),
                    "Steps between checkpoints of every REV and the mesh (0: at the end) [-]");
+  ph.declare_entry("Rebalance interval", "0", Integer(0),
+                   "Steps between load-balance checks on several ranks (0: never) [-]");
+  ph.declare_entry("Rebalance threshold", "1.2", Double(1),
+                   "Repartition (through a checkpoint) when the busiest rank's REV time since "
+                   "the last check exceeds the mean by this factor [-]");
   ph.leave_subsection();
 }
 
@@ -310,6 +315,24 @@ GaussFields gauss_fields(const coupling::RevLaw& law, bool kinetic, unsigned ran
 }
 
 // The REV driving, tangent, threads and meso-analysis from the Driving and Meso sections.
+// Repartitions the cells so that each weighs the REV seconds its points have cost so far (the
+// files of RevLaw::save, any rank count): a collective call.
+void repartition_by_cost(fem::Triangulation& tria, const std::vector<std::string>& rev_files) {
+  const std::map<std::string, double> cost = coupling::RevLaw::saved_cell_costs(rev_files);
+  double mean = 0;
+  for (const auto& c : cost)
+    mean += c.second / static_cast<double>(cost.size());
+  auto weights =
+      tria.signals.weight.connect([&](const dealii::Triangulation<2>::cell_iterator& cell,
+                                      const dealii::Triangulation<2>::CellStatus) -> unsigned {
+        const auto it = cost.find(cell->id().to_string());
+        if (it == cost.end() || !(mean > 0)) return 1000;
+        return static_cast<unsigned>(std::max(1L, std::lround(1000 * it->second / mean)));
+      });
+  tria.repartition();
+  weights.disconnect();
+}
+
 coupling::RevLawSettings rev_law_settings(const SceneParameters& prm, const RunOptions& options) {
   coupling::RevLawSettings settings;
   settings.driving.steps_per_strain = prm.get_double("Driving/Steps per strain");
@@ -354,6 +377,9 @@ public:
 
   W2Record(std::size_t points, double rev_volume, bool meso_on, bool kinetic)
       : dek_prev_(points, std::nan("")), volume_(rev_volume), meso_(meso_on), kinetic_(kinetic) {}
+  // The rank now holds points other points (after a repartition): the kinetic term (2.2),
+  // which needs each point's previous step, restarts; the samples so far stay.
+  void reattach(std::size_t points) { dek_prev_.assign(points, std::nan("")); }
 
   // Records the step just committed at load level; returns this rank's sums.
   std::array<double, kSums> add_step(const coupling::RevLaw& law, double level) {
@@ -470,6 +496,8 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   newton.linear_solver = prm.get("Solver/Linear solver");
   const long field_interval = prm.get_integer("Output/Field interval");
   const long checkpoint_interval = prm.get_integer("Output/Checkpoint interval");
+  const long rebalance_interval = prm.get_integer("Output/Rebalance interval");
+  const double rebalance_threshold = prm.get_double("Output/Rebalance threshold");
   const auto degree = static_cast<unsigned>(prm.get_integer("Geometry/Degree"));
   const auto gauss = static_cast<unsigned>(prm.get_integer("Geometry/Gauss points"));
 
@@ -564,39 +592,36 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     peak = j.value("peak", peak);
     peak_moved = j.value("peak_displacement", peak_moved);
     level = resumed_ramp < 1 ? converged_level : std::min(converged_level + step, end);
-    const std::map<std::string, double> cost = coupling::RevLaw::saved_cell_costs(rev_files);
-    double mean = 0;
-    for (const auto& c : cost)
-      mean += c.second / static_cast<double>(cost.size());
-    auto weights =
-        tria.signals.weight.connect([&](const dealii::Triangulation<2>::cell_iterator& cell,
-                                        const dealii::Triangulation<2>::CellStatus) -> unsigned {
-          const auto it = cost.find(cell->id().to_string());
-          if (it == cost.end() || !(mean > 0)) return 1000;
-          return static_cast<unsigned>(std::max(1L, std::lround(1000 * it->second / mean)));
-        });
-    tria.repartition();
-    weights.disconnect();
+    repartition_by_cost(tria, rev_files);
   }
   // Control point: the top right corner of a biaxial sample, the crest of a slope.
   const dealii::Point<2> control =
       biaxial ? dealii::Point<2>(width, height)
               : dealii::Point<2>(prm.get_double("Geometry/Crest width"), height);
-  coupling::RevLaw law(sample, settings);
   // The bulk density of the continuum is the REV's: grain mass over cell volume.
   double mass = 0;
   for (double m : sample.grains.m)
     mass += m;
-  fem::QuasiStaticSolid solid(tria, law, biaxial ? 0.0 : mass / rev_volume, degree, bcs, newton,
-                              false, gauss);
-  solid.use_point_state_law(law);
-  solid.set_tractions(tractions);
+  // The REVs and the solver of the current partition; rebuilt from a checkpoint after a
+  // repartition (the REVs of a cell then live on its new rank).
+  std::unique_ptr<coupling::RevLaw> law;
+  std::unique_ptr<fem::QuasiStaticSolid> solid;
+  const auto build = [&](const std::vector<std::string>& solid_in,
+                         const std::vector<std::string>& revs_in) {
+    solid.reset();
+    law = std::make_unique<coupling::RevLaw>(sample, settings);
+    solid = std::make_unique<fem::QuasiStaticSolid>(tria, *law, biaxial ? 0.0 : mass / rev_volume,
+                                                    degree, bcs, newton, false, gauss);
+    solid->use_point_state_law(*law);
+    solid->set_tractions(tractions);
+    if (!solid_in.empty()) {
+      solid->load(solid_in);
+      law->load(revs_in);
+    }
+  };
+  build(solid_files, rev_files);
   // (biaxial: no gravity, the sample is weightless, density 0)
   const auto gravity_at = [&](double lv) { return gravity_of_loading(loading, gravity, lv); };
-  if (resumed) {
-    solid.load(solid_files);
-    law.load(rev_files);
-  }
   if (root) {
     run = std::make_unique<RunDirectory>(dir);
     io::write_atomically(run->file("parameters.prm"), prm.to_prm());
@@ -644,7 +669,7 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
       csv << "\n";
     }
   }
-  const auto n_points = dealii::Utilities::MPI::sum(law.keys().size(), comm);
+  const auto n_points = dealii::Utilities::MPI::sum(law->keys().size(), comm);
   if (root)
     std::fprintf(stderr,
                  "multiscale: %s, %u Gauss points (REVs) of %zu grains on %u rank(s) x %d "
@@ -656,20 +681,21 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
 
   // ---- Load steps.
   std::vector<std::pair<double, std::string>> gauss_pvd, mesh_pvd;
-  W2Record record(law.keys().size(), rev_volume, settings.meso, settings.driving.kinetic_stress);
+  W2Record record(law->keys().size(), rev_volume, settings.meso, settings.driving.kinetic_stress);
   long cuts = 0, cuts_here = 0, retries = 0;
   const bool retry = prm.get_bool("Driving/Retry with perturbation");
   bool limit = false;
   std::string failure, ended = "end of the loading";
   std::vector<std::string> gauss_names;
   const auto write_fields = [&](double at) {
-    const GaussFields g = gauss_fields(law, settings.driving.kinetic_stress, rank);
+    const GaussFields g = gauss_fields(*law, settings.driving.kinetic_stress, rank);
     const auto& x = g.x;
     const auto& f = g.fields;
     char piece[64];
     std::snprintf(piece, sizeof piece, "gauss_%04ld_%03u.vtu", steps, rank);
     write_gauss_piece(dir + "/fields/" + piece, x, f);
-    const std::string mesh = solid.write_vtu(dir + "/fields", "mesh", static_cast<unsigned>(steps));
+    const std::string mesh =
+        solid->write_vtu(dir + "/fields", "mesh", static_cast<unsigned>(steps));
     if (!root) return;
     std::vector<std::string> pieces, fnames;
     for (unsigned r = 0; r < ranks; ++r) {
@@ -692,8 +718,8 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   };
   double ramp = 1; // fraction of the gravity magnitude applied (gravity-rotation's first phase)
   const auto write_checkpoint = [&]() {
-    solid.save(ckpt + "/solid_" + std::to_string(rank) + ".bin");
-    law.save(ckpt + "/revs_" + std::to_string(rank) + ".h5");
+    solid->save(ckpt + "/solid_" + std::to_string(rank) + ".bin");
+    law->save(ckpt + "/revs_" + std::to_string(rank) + ".h5");
     MPI_Barrier(comm); // every piece is on disk before the progress record names it
     if (!root) return;
     nlohmann::json j;
@@ -711,6 +737,9 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   };
 
   bool fields_current = false;
+  // REV seconds of the laws before the last repartition, and the balance check's mark.
+  double seconds_before = 0, balance_mark = 0;
+  nlohmann::json rebalances = nlohmann::json::array();
   double rev_seconds_total = 0;
   long rev_calls_total = 0;
   std::vector<double> step_seconds_all, ms_per_call_all;
@@ -728,29 +757,29 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
       return 3;
     }
     const auto ts = std::chrono::steady_clock::now();
-    const double sec0 = law.seconds();
-    const long calls0 = law.calls();
+    const double sec0 = law->seconds();
+    const long calls0 = law->calls();
     // Under displacement control every step after the first (and after gravity-rotation's
     // ramp) finds its load level from the committed one.
     const bool by_displacement = controlled && !std::isnan(converged_level) && ramp >= 1;
     double reached = converged_level;
     const fem::StepReport r =
-        by_displacement ? solid.solve(gravity_at, reached, {control, component, sense * dstep})
-                        : solid.solve(ramp * gravity_at(level));
+        by_displacement ? solid->solve(gravity_at, reached, {control, component, sense * dstep})
+                        : solid->solve(ramp * gravity_at(level));
     if (!r.converged && ramp < 1) { // the body load alone is too much for the slope
       failure = "gravity ramp at " + std::to_string(ramp) + " of its magnitude: " + r.failure;
       limit = true;
       break;
     }
-    if (!r.converged && retry && law.tangent() != coupling::TangentKind::kPerturbation) {
+    if (!r.converged && retry && law->tangent() != coupling::TangentKind::kPerturbation) {
       if (root && options.progress)
         std::fprintf(stderr, "load %.6g: %s; retried with the perturbation tangent\n", level,
                      r.failure.c_str());
-      law.set_tangent(coupling::TangentKind::kPerturbation);
+      law->set_tangent(coupling::TangentKind::kPerturbation);
       ++retries;
       continue;
     }
-    law.set_tangent(settings.tangent); // back to the scene's tangent after a retry
+    law->set_tangent(settings.tangent); // back to the scene's tangent after a retry
     if (!r.converged) {
       ++cuts, ++cuts_here;
       failure = r.failure;
@@ -773,7 +802,7 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
       if (std::isnan(converged_level)) level = start * std::pow(0.5, double(cuts_here));
       continue;
     }
-    solid.commit();
+    solid->commit();
     ++steps;
     if (by_displacement) level = reached;
     converged_level = level;
@@ -781,13 +810,13 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count(), comm);
 
     // Point statistics of the step, area-weighted over every rank.
-    std::array<double, W2Record::kSums> sums = record.add_step(law, level);
-    const fem::Vec2 u_control = solid.displacement_near(control); // collective
+    std::array<double, W2Record::kSums> sums = record.add_step(*law, level);
+    const fem::Vec2 u_control = solid->displacement_near(control); // collective
     dealii::Utilities::MPI::sum(dealii::ArrayView<const double>(sums.data(), sums.size()), comm,
                                 dealii::ArrayView<double>(sums.data(), sums.size()));
     const double area = sums[0];
-    const double secs = dealii::Utilities::MPI::sum(law.seconds() - sec0, comm);
-    const long calls = dealii::Utilities::MPI::sum(law.calls() - calls0, comm);
+    const double secs = dealii::Utilities::MPI::sum(law->seconds() - sec0, comm);
+    const long calls = dealii::Utilities::MPI::sum(law->calls() - calls0, comm);
     rev_seconds_total += secs, rev_calls_total += calls;
     step_seconds_all.push_back(step_seconds);
     if (calls > 0) ms_per_call_all.push_back(1e3 * secs / static_cast<double>(calls));
@@ -841,6 +870,38 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
       fields_current = true;
     }
     if (checkpoint_interval > 0 && steps % checkpoint_interval == 0) write_checkpoint();
+    if (rebalance_interval > 0 && ranks > 1 && steps % rebalance_interval == 0) {
+      // The busiest rank's REV time since the last check against the mean: above the
+      // threshold the cells are repartitioned by their measured cost, through a checkpoint.
+      const double mine = seconds_before + law->seconds() - balance_mark;
+      const auto m = dealii::Utilities::MPI::min_max_avg(mine, comm);
+      balance_mark = seconds_before + law->seconds();
+      if (m.avg > 0 && m.max / m.avg > rebalance_threshold) {
+        write_checkpoint();
+        std::vector<std::string> s_files, r_files;
+        for (unsigned q = 0; q < ranks; ++q) {
+          s_files.push_back(ckpt + "/solid_" + std::to_string(q) + ".bin");
+          r_files.push_back(ckpt + "/revs_" + std::to_string(q) + ".h5");
+        }
+        seconds_before += law->seconds();
+        const std::size_t before = law->keys().size();
+        solid.reset();
+        law.reset();
+        repartition_by_cost(tria, r_files);
+        build(s_files, r_files);
+        record.reattach(law->keys().size());
+        balance_mark = seconds_before;
+        nlohmann::json e;
+        e["step"] = steps;
+        e["imbalance"] = m.max / m.avg;
+        e["points_before"] = dealii::Utilities::MPI::gather(comm, before, 0);
+        e["points_after"] = dealii::Utilities::MPI::gather(comm, law->keys().size(), 0);
+        rebalances.push_back(e);
+        if (root && options.progress)
+          std::fprintf(stderr, "step %ld: REV time imbalance %.2f; cells repartitioned\n", steps,
+                       m.max / m.avg);
+      }
+    }
     if (ramp < 1) { // still bringing gravity on at the Start angle
       ramp = std::min(1.0, ramp + 1.0 / static_cast<double>(ramp_steps));
       continue;
@@ -892,7 +953,8 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
                        vanish_grain = first(record.first_meso_grain),
                        vanish_weber = first(record.first_meso_weber);
   // REV time of every rank: the balance the partition achieved.
-  const std::vector<double> rank_seconds = dealii::Utilities::MPI::gather(comm, law.seconds(), 0);
+  const std::vector<double> rank_seconds =
+      dealii::Utilities::MPI::gather(comm, seconds_before + law->seconds(), 0);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (root) {
@@ -913,6 +975,7 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     j["steps"] = steps;
     j["cuts"] = cuts;
     j["perturbation_retries"] = retries;
+    j["rebalances"] = rebalances;
     j["gauss_points"] = n_points;
     j["rev_grains"] = sample.grains.size();
     j["rev_library_file"] = coupling::library_path(spec, library);
