@@ -20,6 +20,7 @@
 #include "apps/plots.hpp"
 #include "apps/run_directory.hpp"
 #include "apps/scenes/meso_detail.hpp"
+#include "apps/scenes/multiscale_outputs.hpp"
 #include "apps/scenes/slope.hpp"
 #include "coupling/rev_law.hpp"
 #include "coupling/rev_library.hpp"
@@ -207,114 +208,6 @@ std::string library_dir(const SceneParameters& prm) {
   return d.empty() ? coupling::default_library_dir() : d;
 }
 
-// Pearson correlation of two samples (NaN when either is constant).
-double correlation(const std::vector<double>& a, const std::vector<double>& b) {
-  const double n = static_cast<double>(a.size());
-  if (a.size() < 2) return std::nan("");
-  double ma = 0, mb = 0;
-  for (std::size_t k = 0; k < a.size(); ++k)
-    ma += a[k] / n, mb += b[k] / n;
-  double sab = 0, saa = 0, sbb = 0;
-  for (std::size_t k = 0; k < a.size(); ++k)
-    sab += (a[k] - ma) * (b[k] - mb), saa += (a[k] - ma) * (a[k] - ma),
-        sbb += (b[k] - mb) * (b[k] - mb);
-  return saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : std::nan("");
-}
-
-// One piece of the Gauss-point fields (VTK XML, vertices, ASCII: a few thousand points).
-void write_gauss_piece(const std::string& path, const std::vector<dealii::Point<2>>& x,
-                       const std::vector<std::pair<std::string, std::vector<double>>>& fields) {
-  std::ostringstream o;
-  o.precision(9);
-  const std::size_t n = x.size();
-  o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\">\n"
-    << "<UnstructuredGrid><Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << n << "\">\n"
-    << "<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-  for (const auto& p : x)
-    o << p[0] << " " << p[1] << " 0\n";
-  o << "</DataArray></Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" "
-       "format=\"ascii\">\n";
-  for (std::size_t k = 0; k < n; ++k)
-    o << k << "\n";
-  o << "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
-  for (std::size_t k = 0; k < n; ++k)
-    o << k + 1 << "\n";
-  o << "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
-  for (std::size_t k = 0; k < n; ++k)
-    o << "1\n";
-  o << "</DataArray>\n</Cells>\n<PointData>\n";
-  for (const auto& [name, v] : fields) {
-    o << "<DataArray type=\"Float64\" Name=\"" << name << "\" format=\"ascii\">\n";
-    for (double d : v)
-      o << d << "\n";
-    o << "</DataArray>\n";
-  }
-  o << "</PointData>\n</Piece></UnstructuredGrid>\n</VTKFile>\n";
-  io::write_atomically(path, o.str());
-}
-
-void write_gauss_record(const std::string& path, const std::vector<std::string>& pieces,
-                        const std::vector<std::string>& names) {
-  std::ostringstream o;
-  o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"PUnstructuredGrid\" version=\"0.1\">\n"
-    << "<PUnstructuredGrid GhostLevel=\"0\">\n<PPointData>\n";
-  for (const auto& n : names)
-    o << "<PDataArray type=\"Float64\" Name=\"" << n << "\"/>\n";
-  o << "</PPointData>\n<PPoints><PDataArray type=\"Float64\" "
-       "NumberOfComponents=\"3\"/></PPoints>\n";
-  for (const auto& p : pieces)
-    o << "<Piece Source=\"" << p << "\"/>\n";
-  o << "</PUnstructuredGrid>\n</VTKFile>\n";
-  io::write_atomically(path, o.str());
-}
-
-// The committed state of this rank's Gauss points as named fields, for gauss_NNNN.pvtu.
-struct GaussFields {
-  std::vector<dealii::Point<2>> x;
-  std::vector<std::pair<std::string, std::vector<double>>> fields;
-};
-GaussFields gauss_fields(const coupling::RevLaw& law, bool kinetic, unsigned rank) {
-  const auto& keys = law.keys();
-  const auto& last = law.last_step();
-  GaussFields out;
-  auto& x = out.x;
-  auto& f = out.fields;
-  const char* names[] = {
-      "sigma_xx", "sigma_yy",      "sigma_xy",      "eps_xx",   "eps_yy",      "eps_xy",
-      "W2_macro", "W2_meso_grain", "W2_meso_weber", "kinetic",  "bursts",      "loops_L3",
-      "loops_L4", "loops_L5",      "loops_L6plus",  "rattlers", "rev_seconds", "rank"};
-  for (const char* n : names)
-    f.emplace_back(n, std::vector<double>());
-  for (std::size_t k = 0; k < keys.size(); ++k) {
-    x.push_back(keys[k].position);
-    const coupling::Matrix2 s = law.committed()[k].stress(kinetic);
-    const fem::Tensor2& e = law.strain()[k];
-    const coupling::RevMeso& m = last[k].meso;
-    const double v[] = {s(0, 0),
-                        s(1, 1),
-                        s(0, 1),
-                        e[0][0],
-                        e[1][1],
-                        e[0][1],
-                        last[k].w2_macro,
-                        m.w2_grain,
-                        m.w2_weber,
-                        m.kinetic,
-                        double(m.bursts),
-                        m.loop_fraction[0],
-                        m.loop_fraction[1],
-                        m.loop_fraction[2],
-                        m.loop_fraction[3],
-                        double(m.rattlers),
-                        law.cost()[k],
-                        double(rank)};
-    for (std::size_t c = 0; c < f.size(); ++c)
-      f[c].second.push_back(v[c]);
-  }
-  return out;
-}
-
-// The REV driving, tangent, threads and meso-analysis from the Driving and Meso sections.
 // Repartitions the cells so that each weighs the REV seconds its points have cost so far (the
 // files of RevLaw::save, any rank count): a collective call.
 void repartition_by_cost(fem::Triangulation& tria, const std::vector<std::string>& rev_files) {
@@ -333,6 +226,7 @@ void repartition_by_cost(fem::Triangulation& tria, const std::vector<std::string
   weights.disconnect();
 }
 
+// The REV driving, tangent, threads and meso-analysis from the Driving and Meso sections.
 coupling::RevLawSettings rev_law_settings(const SceneParameters& prm, const RunOptions& options) {
   coupling::RevLawSettings settings;
   settings.driving.steps_per_strain = prm.get_double("Driving/Steps per strain");
@@ -358,87 +252,6 @@ coupling::RevLawSettings rev_law_settings(const SceneParameters& prm, const RunO
       static_cast<int>(prm.get_integer("Meso analysis/Burst min grains"));
   return settings;
 }
-
-// Macro and meso W2 of this rank's points, step after step: the area-weighted sums of each
-// committed step for timeseries.csv, and what the report needs (where each W2 first vanishes,
-// the samples of the correlations).
-class W2Record {
-public:
-  // Sums of add_step: area, sigma xx yy xy, eps xx yy, W2 macro, its <= 0 area, W2 grain,
-  // W2 Weber, grain <= 0 area, kinetic energy, kinetic term, L3..L6+, bursts, DEM steps,
-  // REVs not steady.
-  static constexpr std::size_t kSums = 20;
-  struct Vanish {
-    double level = std::nan("");
-    dealii::Point<2> where;
-  };
-  Vanish first_macro, first_meso_grain, first_meso_weber;
-  std::vector<double> macro, meso, gap, kinetic_term; // over points and steps
-
-  W2Record(std::size_t points, double rev_volume, bool meso_on, bool kinetic)
-      : dek_prev_(points, std::nan("")), volume_(rev_volume), meso_(meso_on), kinetic_(kinetic) {}
-  // The rank now holds points other points (after a repartition): the kinetic term (2.2),
-  // which needs each point's previous step, restarts; the samples so far stay.
-  void reattach(std::size_t points) { dek_prev_.assign(points, std::nan("")); }
-
-  // Records the step just committed at load level; returns this rank's sums.
-  std::array<double, kSums> add_step(const coupling::RevLaw& law, double level) {
-    const auto& keys = law.keys();
-    const auto& last = law.last_step();
-    double a = 0, sxx = 0, syy = 0, sxy = 0, exx = 0, eyy = 0, w2 = 0, wneg = 0, wg = 0, ww = 0,
-           mneg = 0, ek = 0, kterm = 0, l[4] = {0, 0, 0, 0};
-    double bursts = 0, dem_steps = 0, not_steady = 0;
-    for (std::size_t k = 0; k < keys.size(); ++k) {
-      const double jxw = keys[k].jxw;
-      const coupling::Matrix2 s = law.committed()[k].stress(kinetic_);
-      const coupling::RevMeso& m = last[k].meso;
-      a += jxw;
-      sxx += s(0, 0) * jxw, syy += s(1, 1) * jxw, sxy += s(0, 1) * jxw;
-      exx += law.strain()[k][0][0] * jxw, eyy += law.strain()[k][1][1] * jxw;
-      w2 += last[k].w2_macro * jxw;
-      if (last[k].w2_macro <= 0 && last[k].increment.norm() > 0) wneg += jxw;
-      wg += m.w2_grain * jxw, ww += m.w2_weber * jxw;
-      if (m.w2_grain <= 0) mneg += jxw;
-      ek += m.kinetic;
-      for (int c = 0; c < 4; ++c)
-        l[c] += m.loop_fraction[static_cast<std::size_t>(c)] * jxw;
-      bursts += static_cast<double>(m.bursts);
-      dem_steps += static_cast<double>(last[k].dem_steps);
-      not_steady += last[k].steady ? 0 : 1;
-      // (2.2) per unit REV volume: dt^2 Ec'' = 2 (Ec(t+dt) - Ec(t)) - 2 Ec' dt, with Ec' dt from
-      // the previous step's change; NaN until two steps are known.
-      const double dek = m.kinetic - m.kinetic_start;
-      const double term = std::isnan(dek_prev_[k]) ? std::nan("") : 2 * dek - 2 * dek_prev_[k];
-      dek_prev_[k] = dek;
-      if (std::isfinite(term)) {
-        kterm += term / volume_ * jxw;
-        if (meso_) {
-          gap.push_back(last[k].w2_macro - m.w2_grain);
-          kinetic_term.push_back(term / volume_);
-        }
-      }
-      if (meso_) {
-        macro.push_back(last[k].w2_macro);
-        meso.push_back(m.w2_grain);
-      }
-      const auto mark = [&](Vanish& v, double value) {
-        if (std::isnan(v.level) && value <= 0) v.level = level, v.where = keys[k].position;
-      };
-      if (last[k].increment.norm() > 0) mark(first_macro, last[k].w2_macro); // (not a still point)
-      if (meso_) {
-        mark(first_meso_grain, m.w2_grain);
-        mark(first_meso_weber, m.w2_weber);
-      }
-    }
-    return {{a,    sxx, syy,   sxy,  exx,  eyy,  w2,   wneg,   wg,        ww,
-             mneg, ek,  kterm, l[0], l[1], l[2], l[3], bursts, dem_steps, not_steady}};
-  }
-
-private:
-  std::vector<double> dek_prev_; // each point's kinetic energy change of the previous step, J
-  double volume_;
-  bool meso_, kinetic_;
-};
 
 } // namespace
 

@@ -1,0 +1,146 @@
+#include "apps/scenes/multiscale_outputs.hpp"
+
+#include <deal.II/base/data_out_base.h>
+
+#include <sstream>
+
+#include "dem/io/output.hpp"
+
+namespace mesogran::app {
+
+// Pearson correlation of two samples (NaN when either is constant).
+double correlation(const std::vector<double>& a, const std::vector<double>& b) {
+  const double n = static_cast<double>(a.size());
+  if (a.size() < 2) return std::nan("");
+  double ma = 0, mb = 0;
+  for (std::size_t k = 0; k < a.size(); ++k)
+    ma += a[k] / n, mb += b[k] / n;
+  double sab = 0, saa = 0, sbb = 0;
+  for (std::size_t k = 0; k < a.size(); ++k)
+    sab += (a[k] - ma) * (b[k] - mb), saa += (a[k] - ma) * (a[k] - ma),
+        sbb += (b[k] - mb) * (b[k] - mb);
+  return saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : std::nan("");
+}
+
+// One piece of the Gauss-point fields: deal.II's VTU writer on 0-dimensional patches, one
+// vertex per point (as Particles::DataOut does).
+void write_gauss_piece(const std::string& path, const std::vector<dealii::Point<2>>& x,
+                       const std::vector<std::pair<std::string, std::vector<double>>>& fields) {
+  std::vector<dealii::DataOutBase::Patch<0, 2>> patches(x.size());
+  std::vector<std::string> names;
+  for (const auto& f : fields)
+    names.push_back(f.first);
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    patches[k].vertices[0] = x[k];
+    patches[k].patch_index = static_cast<unsigned>(k);
+    patches[k].data.reinit(fields.size(), 1);
+    for (std::size_t c = 0; c < fields.size(); ++c)
+      patches[k].data(c, 0) = static_cast<float>(fields[c].second[k]);
+  }
+  std::ostringstream o;
+  dealii::DataOutBase::write_vtu(patches, names, {}, dealii::DataOutBase::VtkFlags(), o);
+  io::write_atomically(path, o.str());
+}
+
+// The parallel record naming every rank's piece.
+void write_gauss_record(const std::string& path, const std::vector<std::string>& pieces,
+                        const std::vector<std::string>& names) {
+  std::ostringstream o;
+  dealii::DataOutBase::write_pvtu_record(o, pieces, names, {}, dealii::DataOutBase::VtkFlags());
+  io::write_atomically(path, o.str());
+}
+
+GaussFields gauss_fields(const coupling::RevLaw& law, bool kinetic, unsigned rank) {
+  const auto& keys = law.keys();
+  const auto& last = law.last_step();
+  GaussFields out;
+  auto& x = out.x;
+  auto& f = out.fields;
+  const char* names[] = {
+      "sigma_xx", "sigma_yy",      "sigma_xy",      "eps_xx",   "eps_yy",      "eps_xy",
+      "W2_macro", "W2_meso_grain", "W2_meso_weber", "kinetic",  "bursts",      "loops_L3",
+      "loops_L4", "loops_L5",      "loops_L6plus",  "rattlers", "rev_seconds", "rank"};
+  for (const char* n : names)
+    f.emplace_back(n, std::vector<double>());
+  for (std::size_t k = 0; k < keys.size(); ++k) {
+    x.push_back(keys[k].position);
+    const coupling::Matrix2 s = law.committed()[k].stress(kinetic);
+    const fem::Tensor2& e = law.strain()[k];
+    const coupling::RevMeso& m = last[k].meso;
+    const double v[] = {s(0, 0),
+                        s(1, 1),
+                        s(0, 1),
+                        e[0][0],
+                        e[1][1],
+                        e[0][1],
+                        last[k].w2_macro,
+                        m.w2_grain,
+                        m.w2_weber,
+                        m.kinetic,
+                        double(m.bursts),
+                        m.loop_fraction[0],
+                        m.loop_fraction[1],
+                        m.loop_fraction[2],
+                        m.loop_fraction[3],
+                        double(m.rattlers),
+                        law.cost()[k],
+                        double(rank)};
+    for (std::size_t c = 0; c < f.size(); ++c)
+      f[c].second.push_back(v[c]);
+  }
+  return out;
+}
+
+std::array<double, W2Record::kSums> W2Record::add_step(const coupling::RevLaw& law, double level) {
+  const auto& keys = law.keys();
+  const auto& last = law.last_step();
+  double a = 0, sxx = 0, syy = 0, sxy = 0, exx = 0, eyy = 0, w2 = 0, wneg = 0, wg = 0, ww = 0,
+         mneg = 0, ek = 0, kterm = 0, l[4] = {0, 0, 0, 0};
+  double bursts = 0, dem_steps = 0, not_steady = 0;
+  for (std::size_t k = 0; k < keys.size(); ++k) {
+    const double jxw = keys[k].jxw;
+    const coupling::Matrix2 s = law.committed()[k].stress(kinetic_);
+    const coupling::RevMeso& m = last[k].meso;
+    a += jxw;
+    sxx += s(0, 0) * jxw, syy += s(1, 1) * jxw, sxy += s(0, 1) * jxw;
+    exx += law.strain()[k][0][0] * jxw, eyy += law.strain()[k][1][1] * jxw;
+    w2 += last[k].w2_macro * jxw;
+    if (last[k].w2_macro <= 0 && last[k].increment.norm() > 0) wneg += jxw;
+    wg += m.w2_grain * jxw, ww += m.w2_weber * jxw;
+    if (m.w2_grain <= 0) mneg += jxw;
+    ek += m.kinetic;
+    for (int c = 0; c < 4; ++c)
+      l[c] += m.loop_fraction[static_cast<std::size_t>(c)] * jxw;
+    bursts += static_cast<double>(m.bursts);
+    dem_steps += static_cast<double>(last[k].dem_steps);
+    not_steady += last[k].steady ? 0 : 1;
+    // (2.2) per unit REV volume: dt^2 Ec'' = 2 (Ec(t+dt) - Ec(t)) - 2 Ec' dt, with Ec' dt from
+    // the previous step's change; NaN until two steps are known.
+    const double dek = m.kinetic - m.kinetic_start;
+    const double term = std::isnan(dek_prev_[k]) ? std::nan("") : 2 * dek - 2 * dek_prev_[k];
+    dek_prev_[k] = dek;
+    if (std::isfinite(term)) {
+      kterm += term / volume_ * jxw;
+      if (meso_) {
+        gap.push_back(last[k].w2_macro - m.w2_grain);
+        kinetic_term.push_back(term / volume_);
+      }
+    }
+    if (meso_) {
+      macro.push_back(last[k].w2_macro);
+      meso.push_back(m.w2_grain);
+    }
+    const auto mark = [&](Vanish& v, double value) {
+      if (std::isnan(v.level) && value <= 0) v.level = level, v.where = keys[k].position;
+    };
+    if (last[k].increment.norm() > 0) mark(first_macro, last[k].w2_macro); // (not a still point)
+    if (meso_) {
+      mark(first_meso_grain, m.w2_grain);
+      mark(first_meso_weber, m.w2_weber);
+    }
+  }
+  return {{a,    sxx, syy,   sxy,  exx,  eyy,  w2,   wneg,   wg,        ww,
+           mneg, ek,  kterm, l[0], l[1], l[2], l[3], bursts, dem_steps, not_steady}};
+}
+
+} // namespace mesogran::app
