@@ -49,6 +49,9 @@ struct TractionBC {
   std::function<Vec2(const dealii::Point<2>&, const Vec2&)> value;
 };
 
+// Below this many dofs the direct solver is a sequential LU on every rank (PETSc PCREDUNDANT).
+inline constexpr dealii::types::global_dof_index kRedundantLimit = 5000;
+
 struct NewtonSettings {
   unsigned max_iterations = 30;
   double tolerance = 1e-9; // |residual| over |external or internal forces|
@@ -57,7 +60,8 @@ struct NewtonSettings {
   // updated to the corrected displacement before the step is accepted.
   double correction_tolerance = 0;
   bool line_search = true;
-  std::string linear_solver = "mumps"; // "mumps" (direct) or "gmres-amg"
+  // "mumps" (direct; up to kRedundantLimit dofs a sequential LU on every rank) or "gmres-amg"
+  std::string linear_solver = "mumps";
 };
 
 // Indirect displacement control of a load step (Batoz & Dhatt 1979): the load factor lambda
