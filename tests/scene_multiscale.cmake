@@ -8,7 +8,8 @@
 #    continued on 2 ranks (a partition weighted by the measured REV cost) agrees with it, and
 #    so does a 2-rank run repartitioned inside the run after every step;
 #  - a loading that does not fit the geometry is refused naming its key;
-#  - the slope under displacement control moves its crest by exactly the prescribed steps.
+#  - the slope under displacement control (gravity increase and tilt) moves its crest by
+#    exactly the prescribed steps.
 set(common --quiet --set "Output/Plots=false")
 foreach(ranks 1 2)
   set(run ${WORK}/ms_${ranks})
@@ -224,4 +225,31 @@ execute_process(COMMAND ${MESOGRAN} multiscale --out ${WORK}/ms_bad_dc --quiet
                 --set "Loading/Control=displacement" RESULT_VARIABLE rc ERROR_VARIABLE err)
 if(NOT rc EQUAL 2 OR NOT err MATCHES "Loading/Control")
   message(FATAL_ERROR "a displacement-controlled biaxial sample: exit ${rc}, ${err}")
+endif()
+
+# The tilt under displacement control: gravity comes on at Start = 10 deg in 2 load-controlled
+# ramp steps, then each step moves the crest downslope (+x) by 1 mm and the angle is found.
+set(run ${WORK}/ms_slope_tilt_dc)
+file(REMOVE_RECURSE ${run})
+execute_process(COMMAND ${MESOGRAN} multiscale ${SCENES}/multiscale_slope.prm --out ${run}
+                ${common} --set "REV/Library=${LIBRARY}" --set "Geometry/Cells per height=1"
+                --set "Loading/Type=gravity-rotation" --set "Loading/Gravity=98.1"
+                --set "Loading/Ramp steps=2" --set "Loading/Start=10" --set "Loading/End=80"
+                --set "Loading/Displacement step=1e-3" --set "Loading/Max displacement=0.004"
+                RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "displacement-controlled tilt failed (${rc}): ${err}")
+endif()
+file(STRINGS ${run}/timeseries.csv rows)
+list(GET rows 2 row)
+string(REPLACE "," ";" v "${row}")
+list(GET v 1 angle)
+if(NOT angle EQUAL 10)
+  message(FATAL_ERROR "the ramp's last step is at ${angle} deg, not at Start (10)")
+endif()
+# ux_control (column 28) grows by 1 mm a step from the third step on.
+execute_process(COMMAND ${CSV_COMPARE} --steps ${run}/timeseries.csv 28 3 1e-3 1e-9
+                RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "displacement-controlled tilt: ${err}")
 endif()

@@ -561,6 +561,9 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   if (resumed)
     ramp = std::min(1.0,
                     resumed_ramp < 1 ? resumed_ramp + 1.0 / static_cast<double>(ramp_steps) : 1.0);
+  // The ramp of the last committed step: displacement control starts once the committed
+  // state carries the whole gravity.
+  double committed_ramp = resumed ? resumed_ramp : 0.0;
   install_stop_handlers();
   while (level <= end + 1e-12 * std::fabs(end)) {
     // SIGINT / SIGTERM on any rank: every rank checkpoints and stops.
@@ -574,7 +577,7 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     const long calls0 = law->calls();
     // Under displacement control every step after the first (and after gravity-rotation's
     // ramp) finds its load level from the committed one.
-    const bool by_displacement = controlled && !std::isnan(converged_level) && ramp >= 1;
+    const bool by_displacement = controlled && !std::isnan(converged_level) && committed_ramp >= 1;
     double reached = converged_level;
     const fem::StepReport r =
         by_displacement ? solid->solve(gravity_at, reached, {control, component, sense * dstep})
@@ -619,6 +622,7 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     ++steps;
     if (by_displacement) level = reached;
     converged_level = level;
+    committed_ramp = ramp;
     const double step_seconds = dealii::Utilities::MPI::max(
         std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count(), comm);
 
