@@ -11,10 +11,10 @@
 #include <deal.II/lac/dynamic_sparsity_pattern.h>
 #include <deal.II/lac/petsc_precondition.h>
 #include <deal.II/lac/petsc_solver.h>
-
 #include <deal.II/lac/sparsity_tools.h>
 #include <deal.II/numerics/data_out.h>
 #include <deal.II/numerics/vector_tools.h>
+
 #include <petscksp.h>
 
 #include <boost/archive/binary_iarchive.hpp>
@@ -22,6 +22,7 @@
 #include <boost/serialization/utility.hpp>
 #include <boost/serialization/vector.hpp>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -308,18 +309,22 @@ StepReport QuasiStaticSolid::solve(const std::function<Vec2(double)>& gravity, d
   return newton(gravity, lambda, &control);
 }
 
-dealii::types::global_dof_index QuasiStaticSolid::control_dof(const DisplacementControl& c) const {
+std::array<dealii::types::global_dof_index, 2>
+QuasiStaticSolid::nearest_vertex_dofs(const dealii::Point<2>& p) const {
   double best = std::numeric_limits<double>::infinity();
-  dealii::types::global_dof_index dof = 0;
+  std::array<dealii::types::global_dof_index, 2> dofs{{0, 0}};
   for (const auto& cell : dof_.active_cell_iterators()) {
     if (!cell->is_locally_owned()) continue;
     for (const unsigned v : cell->vertex_indices()) {
-      const double d = cell->vertex(v).distance(c.point);
-      if (d < best) best = d, dof = cell->vertex_dof_index(v, c.component);
+      const double d = cell->vertex(v).distance(p);
+      if (d >= best) continue;
+      best = d;
+      for (unsigned c = 0; c < 2; ++c)
+        dofs[c] = cell->vertex_dof_index(v, c);
     }
   }
   const auto m = dealii::Utilities::MPI::min_max_avg(best, comm_);
-  return dealii::Utilities::MPI::broadcast(comm_, dof, m.min_index);
+  return dealii::Utilities::MPI::broadcast(comm_, dofs, m.min_index);
 }
 
 double QuasiStaticSolid::dof_value(const dealii::PETScWrappers::MPI::Vector& v,
@@ -336,7 +341,8 @@ StepReport QuasiStaticSolid::newton(const std::function<Vec2(double)>& gravity_o
   step_ = 0;
   dealii::PETScWrappers::MPI::Vector delta(owned_, comm_), trial(owned_, comm_);
   dealii::PETScWrappers::MPI::Vector rate_vec, along;
-  const dealii::types::global_dof_index cdof = control ? control_dof(*control) : 0;
+  const dealii::types::global_dof_index cdof =
+      control ? nearest_vertex_dofs(control->point)[control->component] : 0;
   if (control) rate_vec.reinit(owned_, comm_), along.reinit(owned_, comm_);
   // d gravity / d lambda by central differences (exact for a linear gravity increase).
   const auto rate_of = [&](double l) {
@@ -497,25 +503,10 @@ SecondOrderWork QuasiStaticSolid::commit() {
 }
 
 Vec2 QuasiStaticSolid::displacement_near(const dealii::Point<2>& p) const {
-  dealii::PETScWrappers::MPI::Vector ghosted(owned_, relevant_, comm_);
-  ghosted = total_;
-  double best = std::numeric_limits<double>::infinity();
-  Vec2 value;
-  for (const auto& cell : dof_.active_cell_iterators()) {
-    if (!cell->is_locally_owned()) continue;
-    for (const unsigned v : cell->vertex_indices()) {
-      const double d = cell->vertex(v).distance(p);
-      if (d >= best) continue;
-      best = d;
-      for (unsigned c = 0; c < 2; ++c)
-        value[c] = ghosted[cell->vertex_dof_index(v, c)];
-    }
-  }
-  const auto m = dealii::Utilities::MPI::min_max_avg(best, comm_);
-  std::vector<double> uv{value[0], value[1]};
-  uv = dealii::Utilities::MPI::broadcast(comm_, uv, m.min_index);
+  const auto dofs = nearest_vertex_dofs(p);
   Vec2 out;
-  out[0] = uv[0], out[1] = uv[1];
+  for (unsigned c = 0; c < 2; ++c)
+    out[c] = dof_value(total_, dofs[c]);
   return out;
 }
 

@@ -17,6 +17,7 @@
 #include <deal.II/lac/petsc_vector.h>
 #include <deal.II/lac/vector.h>
 
+#include <array>
 #include <functional>
 #include <string>
 #include <utility>
@@ -164,8 +165,10 @@ private:
   // Newton on the step; with control, lambda is an unknown (see DisplacementControl).
   StepReport newton(const std::function<Vec2(double)>& gravity, double& lambda,
                     const DisplacementControl* control);
-  // Global index of the controlled dof (the same on every rank) and a dof's value on all ranks.
-  dealii::types::global_dof_index control_dof(const DisplacementControl& c) const;
+  // Global x and y dofs of the mesh vertex nearest p (the same on every rank; collective), and
+  // a dof's value on all ranks.
+  std::array<dealii::types::global_dof_index, 2>
+  nearest_vertex_dofs(const dealii::Point<2>& p) const;
   double dof_value(const dealii::PETScWrappers::MPI::Vector& v,
                    dealii::types::global_dof_index dof) const;
   void linear_solve(dealii::PETScWrappers::MPI::Vector& delta);
