@@ -53,21 +53,24 @@ endforeach()
 
 # Serial and parallel agree (the sums of the assembly differ in their last bits): stresses,
 # strains within the Newton tolerance (1e-4 relative), W2, a product of increments, to 1e-3
-# (the DEM amplifies the first
-# difference step by step); the lateral stress stays at the confinement, the axial
-# one grows, W2 is positive.
-# (columns, relative, absolute: stresses to 0.1 Pa of 1e5, strains, W2)
-foreach(c "4;6;1e-5;1" "7;8;1e-4;1e-12" "9;13;1e-3;1e-6")
-  list(GET c 0 c0)
-  list(GET c 1 c1)
-  list(GET c 2 tr)
-  list(GET c 3 ta)
-  execute_process(COMMAND ${CSV_COMPARE} ${WORK}/ms_1/timeseries.csv ${WORK}/ms_2/timeseries.csv
-                  ${c0} ${c1} ${tr} ${ta} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "serial and 2 ranks differ: ${err}")
-  endif()
-endforeach()
+# (the DEM amplifies the first difference step by step). agrees_with_serial checks a run's
+# rows against the serial default run so (columns, relative, absolute: stresses to 0.1 Pa of
+# 1e5, strains, W2). Then the lateral stress stays at the confinement, the axial one grows,
+# W2 is positive.
+function(agrees_with_serial csv what)
+  foreach(c "4;6;1e-5;1" "7;8;1e-4;1e-12" "9;13;1e-3;1e-6")
+    list(GET c 0 c0)
+    list(GET c 1 c1)
+    list(GET c 2 tr)
+    list(GET c 3 ta)
+    execute_process(COMMAND ${CSV_COMPARE} ${WORK}/ms_1/timeseries.csv ${csv}
+                    ${c0} ${c1} ${tr} ${ta} RESULT_VARIABLE rc ERROR_VARIABLE err)
+    if(NOT rc EQUAL 0)
+      message(FATAL_ERROR "${what}: ${err}")
+    endif()
+  endforeach()
+endfunction()
+agrees_with_serial(${WORK}/ms_2/timeseries.csv "serial and 2 ranks differ")
 function(physics line out)
   string(REPLACE "," ";" v "${line}")
   list(SUBLIST v 4 10 p)
@@ -130,17 +133,7 @@ string(JSON per_rank LENGTH "${s}" rev_seconds_per_rank)
 if(NOT per_rank EQUAL 2)
   message(FATAL_ERROR "the resumed run reports ${per_rank} ranks")
 endif()
-foreach(c "4;6;1e-5;1" "7;8;1e-4;1e-12" "9;13;1e-3;1e-6")
-  list(GET c 0 c0)
-  list(GET c 1 c1)
-  list(GET c 2 tr)
-  list(GET c 3 ta)
-  execute_process(COMMAND ${CSV_COMPARE} ${WORK}/ms_1/timeseries.csv ${run2}/timeseries.csv
-                  ${c0} ${c1} ${tr} ${ta} RESULT_VARIABLE rc ERROR_VARIABLE err)
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "serial run and its 2-rank continuation differ: ${err}")
-  endif()
-endforeach()
+agrees_with_serial(${run2}/timeseries.csv "serial run and its 2-rank continuation differ")
 
 # Rebalanced inside the run: on 2 ranks with a check after every step and a threshold of 1,
 # every step repartitions through a checkpoint and rebuilds the REVs and the solver; the rows
@@ -158,17 +151,7 @@ string(JSON nreb LENGTH "${s}" rebalances)
 if(nreb LESS 3)
   message(FATAL_ERROR "the rebalanced run repartitioned ${nreb} times, not after every step")
 endif()
-foreach(c "4;6;1e-5;1" "7;8;1e-4;1e-12" "9;13;1e-3;1e-6")
-  list(GET c 0 c0)
-  list(GET c 1 c1)
-  list(GET c 2 tr)
-  list(GET c 3 ta)
-  execute_process(COMMAND ${CSV_COMPARE} ${WORK}/ms_1/timeseries.csv ${run3}/timeseries.csv
-                  ${c0} ${c1} ${tr} ${ta} RESULT_VARIABLE rc ERROR_VARIABLE err)
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "serial and rebalanced 2-rank runs differ: ${err}")
-  endif()
-endforeach()
+agrees_with_serial(${run3}/timeseries.csv "serial and rebalanced 2-rank runs differ")
 
 # Bad input: the file, the key and exit code 2.
 execute_process(COMMAND ${MESOGRAN} multiscale --out ${WORK}/ms_bad --quiet

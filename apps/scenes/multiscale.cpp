@@ -15,6 +15,7 @@
 #include <limits>
 #include <memory>
 #include <sstream>
+#include <tuple>
 
 #include "apps/mpi_session.hpp"
 #include "apps/plots.hpp"
@@ -208,6 +209,24 @@ std::string library_dir(const SceneParameters& prm) {
   return d.empty() ? coupling::default_library_dir() : d;
 }
 
+// The checkpoint files of rank r in folder ckpt: the solver's state and the REVs'.
+std::string solid_file(const std::string& ckpt, unsigned r) {
+  return ckpt + "/solid_" + std::to_string(r) + ".bin";
+}
+std::string revs_file(const std::string& ckpt, unsigned r) {
+  return ckpt + "/revs_" + std::to_string(r) + ".h5";
+}
+// Those of every rank of a run on ranks ranks: {solid files, REV files}.
+std::pair<std::vector<std::string>, std::vector<std::string>>
+checkpoint_files(const std::string& ckpt, unsigned ranks) {
+  std::pair<std::vector<std::string>, std::vector<std::string>> f;
+  for (unsigned r = 0; r < ranks; ++r) {
+    f.first.push_back(solid_file(ckpt, r));
+    f.second.push_back(revs_file(ckpt, r));
+  }
+  return f;
+}
+
 // Repartitions the cells so that each weighs the REV seconds its points have cost so far (the
 // files of RevLaw::save, any rank count): a collective call.
 void repartition_by_cost(fem::Triangulation& tria, const std::vector<std::string>& rev_files) {
@@ -393,10 +412,7 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     std::ifstream meta(ckpt + "/progress.json");
     if (!meta) throw InputError("no checkpoint in " + dir + " (" + ckpt + "/progress.json)");
     const nlohmann::json j = nlohmann::json::parse(meta);
-    for (unsigned r = 0; r < j.at("ranks").get<unsigned>(); ++r) {
-      solid_files.push_back(ckpt + "/solid_" + std::to_string(r) + ".bin");
-      rev_files.push_back(ckpt + "/revs_" + std::to_string(r) + ".h5");
-    }
+    std::tie(solid_files, rev_files) = checkpoint_files(ckpt, j.at("ranks").get<unsigned>());
     steps = j.at("steps").get<long>();
     converged_level = j.at("level").get<double>();
     step = j.at("step").get<double>();
@@ -531,8 +547,8 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   };
   double ramp = 1; // fraction of the gravity magnitude applied (gravity-rotation's first phase)
   const auto write_checkpoint = [&]() {
-    solid->save(ckpt + "/solid_" + std::to_string(rank) + ".bin");
-    law->save(ckpt + "/revs_" + std::to_string(rank) + ".h5");
+    solid->save(solid_file(ckpt, rank));
+    law->save(revs_file(ckpt, rank));
     MPI_Barrier(comm); // every piece is on disk before the progress record names it
     if (!root) return;
     nlohmann::json j;
@@ -695,11 +711,7 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
       balance_mark = seconds_before + law->seconds();
       if (m.avg > 0 && m.max / m.avg > rebalance_threshold) {
         write_checkpoint();
-        std::vector<std::string> s_files, r_files;
-        for (unsigned q = 0; q < ranks; ++q) {
-          s_files.push_back(ckpt + "/solid_" + std::to_string(q) + ".bin");
-          r_files.push_back(ckpt + "/revs_" + std::to_string(q) + ".h5");
-        }
+        const auto [s_files, r_files] = checkpoint_files(ckpt, ranks);
         seconds_before += law->seconds();
         const std::size_t before = law->keys().size();
         solid.reset();
