@@ -255,7 +255,11 @@ double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI:
   return std::sqrt(scale);
 }
 
-void QuasiStaticSolid::linear_solve(dealii::PETScWrappers::MPI::Vector& delta) {
+void QuasiStaticSolid::linear_solve(
+    std::initializer_list<
+        std::pair<dealii::PETScWrappers::MPI::Vector*, const dealii::PETScWrappers::MPI::Vector*>>
+        systems) {
+  // Every right-hand side reuses the first one's factorisation (or AMG set-up).
   if (newton_.linear_solver == "mumps" && dof_.n_dofs() <= kRedundantLimit) {
     // A small system (a few REV elements): every rank factors the whole matrix with PETSc's
     // sequential LU (PCREDUNDANT). MUMPS's parallel set-up costs 2.3 ms for 30 dofs, as much
@@ -267,9 +271,12 @@ void QuasiStaticSolid::linear_solve(dealii::PETScWrappers::MPI::Vector& delta) {
     ierr = ierr ? ierr : KSPSetType(ksp, KSPPREONLY);
     ierr = ierr ? ierr : KSPGetPC(ksp, &pc);
     ierr = ierr ? ierr : PCSetType(pc, PCREDUNDANT);
-    ierr = ierr ? ierr : KSPSolve(ksp, rhs_, delta);
     KSPConvergedReason reason = KSP_CONVERGED_ITERATING;
-    if (!ierr) KSPGetConvergedReason(ksp, &reason);
+    for (const auto& [x, b] : systems) {
+      ierr = ierr ? ierr : KSPSolve(ksp, *b, *x);
+      if (!ierr) KSPGetConvergedReason(ksp, &reason);
+      if (reason < 0) break;
+    }
     KSPDestroy(&ksp);
     if (ierr || reason < 0)
       throw std::runtime_error("the redundant LU solve failed (PETSc error " +
@@ -278,16 +285,19 @@ void QuasiStaticSolid::linear_solve(dealii::PETScWrappers::MPI::Vector& delta) {
   }
   if (newton_.linear_solver == "mumps") {
     dealii::SolverControl control(1, 0);
-    dealii::PETScWrappers::SparseDirectMUMPS solver(control, comm_);
-    solver.solve(tangent_, delta, rhs_);
+    dealii::PETScWrappers::SparseDirectMUMPS solver(control, comm_); // keeps its KSP
+    for (const auto& [x, b] : systems)
+      solver.solve(tangent_, *x, *b);
     return;
   }
-  dealii::SolverControl control(2000, 1e-12 * rhs_.l2_norm());
-  dealii::PETScWrappers::SolverGMRES solver(control, comm_);
   dealii::PETScWrappers::PreconditionBoomerAMG::AdditionalData data;
   data.symmetric_operator = false;
   dealii::PETScWrappers::PreconditionBoomerAMG amg(tangent_, data);
-  solver.solve(tangent_, delta, rhs_, amg);
+  for (const auto& [x, b] : systems) {
+    dealii::SolverControl control(2000, 1e-12 * b->l2_norm());
+    dealii::PETScWrappers::SolverGMRES solver(control, comm_);
+    solver.solve(tangent_, *x, *b, amg);
+  }
 }
 
 void QuasiStaticSolid::revert() {
@@ -376,14 +386,17 @@ StepReport QuasiStaticSolid::newton(const std::function<Vec2(double)>& gravity_o
         }
       }
       delta = 0;
-      linear_solve(delta);
+      // Under displacement control also K b = dF/dlambda, with the same factorisation.
+      if (control) {
+        along = 0;
+        linear_solve({{&delta, &rhs_}, {&along, &rate_vec}});
+      } else {
+        linear_solve({{&delta, &rhs_}});
+      }
       (first ? inhomogeneous_ : homogeneous_).distribute(delta);
       double dl = 0; // load factor correction
       if (control) {
-        // K a = r and K b = dF/dlambda; delta = a + dl b keeps the controlled dof on target.
-        rhs_ = rate_vec;
-        along = 0;
-        linear_solve(along);
+        // delta = a + dl b keeps the controlled dof on target.
         homogeneous_.distribute(along);
         const double cb = dof_value(along, cdof);
         if (!(std::fabs(cb) > 0)) {

@@ -19,6 +19,7 @@
 
 #include <array>
 #include <functional>
+#include <initializer_list>
 #include <string>
 #include <utility>
 #include <vector>
@@ -171,7 +172,11 @@ private:
   nearest_vertex_dofs(const dealii::Point<2>& p) const;
   double dof_value(const dealii::PETScWrappers::MPI::Vector& v,
                    dealii::types::global_dof_index dof) const;
-  void linear_solve(dealii::PETScWrappers::MPI::Vector& delta);
+  // Solves tangent x = b for every (x, b), with one factorisation (or one AMG set-up).
+  void linear_solve(
+      std::initializer_list<
+          std::pair<dealii::PETScWrappers::MPI::Vector*, const dealii::PETScWrappers::MPI::Vector*>>
+          systems);
   void revert();
 
   MPI_Comm comm_;
