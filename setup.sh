@@ -7,7 +7,7 @@ cd "$(dirname "$0")"
 mode=${1:-run}
 shift || true
 
-packages=(cmake make g++ libdeal.ii-dev libeigen3-dev libcli11-dev libhdf5-openmpi-dev libopenmpi-dev openmpi-bin
+packages=(cmake make g++ libdeal.ii-dev petsc-dev libeigen3-dev libcli11-dev libhdf5-openmpi-dev libopenmpi-dev openmpi-bin
           libgtest-dev nlohmann-json3-dev gnuplot-nox coreutils)
 missing=()
 for p in "${packages[@]}"; do
