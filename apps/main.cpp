@@ -22,11 +22,15 @@
 //   mesogran rev-study --sizes 100 200 400 800 1600 --seeds 4   # REV size study
 //   mesogran bench --grains 20000 --steps 2000 --threads 2 --json
 //
-// Exit codes: 0 success, 1 verification failed, 2 bad input, 3 interrupted (checkpoint
-// written), 4 numerical blow-up.
+// Exit codes (README "Exit codes"): 0 success, 1 verification failed, 2 bad input (nothing
+// written or changed), 3 interrupted (checkpoint written), 4 numerical blow-up, 5 a write
+// failed (disk full, size limit; the previous checkpoint is intact), 6 the preparation missed
+// its targets, 7 out of memory, 8 internal error.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -39,12 +43,14 @@
 #endif
 
 #include "apps/bench.hpp"
+#include "apps/build_info.hpp"
 #include "apps/mpi_session.hpp"
 #include "apps/parameters.hpp"
 #include "apps/rev_study.hpp"
 #include "apps/scenes/biaxial.hpp"
 #include "apps/scenes/meso_run.hpp"
 #include "apps/scenes/multiscale.hpp"
+#include "apps/scenes/scene_run.hpp"
 #include "apps/scenes/slope.hpp"
 #include "apps/scenes/tilt.hpp"
 #include "apps/verify/verification.hpp"
@@ -86,8 +92,8 @@ std::pair<std::string, int> scene_of(const std::string& file) {
 struct SceneArgs {
   std::string file, out = "out", resume, sample;
   std::vector<std::string> sets;
-  bool print = false, quiet = false;
-  int threads = 0;
+  bool print = false, quiet = false, overwrite = false, check = false;
+  std::string threads; // parsed here, so that "abc" is an input error like any other
 };
 
 void add_scene_options(CLI::App* c, SceneArgs& a) {
@@ -101,8 +107,21 @@ void add_scene_options(CLI::App* c, SceneArgs& a) {
   c->add_flag("--print-parameters", a.print,
               "Print every entry with its documentation and default");
   c->add_flag("--quiet", a.quiet, "No progress line");
+  c->add_flag("--overwrite", a.overwrite,
+              "Clear an earlier run in the --out folder first (refused for a folder that is not "
+              "a run folder)");
+  c->add_flag("--check", a.check,
+              "Validate the scene, the --set entries, the --sample and the folder; write nothing");
   c->add_option("--threads", a.threads,
                 "OpenMP threads (default 1; on --resume the checkpoint's count)");
+}
+
+// Ranks of the MPI job this process belongs to, read from the launcher's environment
+// (MPI itself is started only by the continuum scenes).
+int launcher_ranks() {
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE", "MPI_LOCALNRANKS"})
+    if (const char* n = std::getenv(v)) return std::max(1, std::atoi(n));
+  return 1;
 }
 
 // kind "": from the scene file (or the resumed run), default biaxial.
@@ -111,6 +130,8 @@ int cmd_scene(std::string kind, const SceneArgs& a) {
   int scene_line = 0;
   if (!a.resume.empty()) {
     if (!file.empty()) throw InputError("give either a scene file or --resume, not both", file);
+    const std::string why = RunDirectory::refusal(a.resume, FolderUse::kResume);
+    if (!why.empty()) throw InputError(why, a.resume, 0, "--resume");
     file = (std::filesystem::path(a.resume) / "parameters.prm").string();
   }
   if (!file.empty()) {
@@ -127,27 +148,59 @@ int cmd_scene(std::string kind, const SceneArgs& a) {
   if (it == scene_kinds().end())
     throw InputError("unknown scene type '" + kind + "' (biaxial, tilt, slope, multiscale)", file,
                      scene_line, "Scene");
+  if ((kind == "biaxial" || kind == "tilt") && launcher_ranks() > 1)
+    throw InputError("a DEM scene runs on one process (use --threads for more cores); start it "
+                     "without mpirun, or run slope/multiscale under mpirun",
+                     file, scene_line, "Scene");
   SceneParameters prm(it->second.declare);
   if (!file.empty()) {
     prm.parse_file(file);
     if (!a.print) prm.check_mandatory();
   }
-  for (const auto& s : a.sets)
-    prm.apply_set(s);
+  RunOptions opt;
+  for (const auto& s : a.sets) {
+    if (!a.resume.empty()) {
+      const std::string path = s.substr(0, s.find('='));
+      const std::string key = path.substr(0, path.find_last_not_of(" \t") + 1);
+      if (!may_change_on_resume(key))
+        throw InputError("cannot change on --resume (the run would become another experiment); "
+                         "only the end of the loading and the Output entries may change",
+                         "--set", 0, key);
+      const std::string before = prm.get(key);
+      prm.apply_set(s);
+      if (prm.get(key) != before) opt.resume_changes.push_back(key + ": " + before + " -> " + prm.get(key));
+    } else {
+      prm.apply_set(s);
+    }
+  }
   if (a.print) { // the defaults, or the effective values of the file and --set
     std::cout << prm.to_prm();
     return 0;
   }
-  RunOptions opt;
   opt.out_dir = a.out;
   opt.resume_dir = a.resume;
   opt.sample_file = a.sample;
   opt.progress = !a.quiet;
-  if (a.threads < 0) throw InputError("--threads must be positive", "--threads");
-  opt.threads = a.threads;
-  return it->second.run(prm, opt);
+  opt.overwrite = a.overwrite;
+  opt.check_only = a.check;
+  if (a.overwrite && !a.resume.empty())
+    throw InputError("--overwrite starts a new run; it cannot go with --resume", "--overwrite");
+  if (!a.threads.empty()) {
+    std::size_t used = 0;
+    int n = 0;
+    try {
+      n = std::stoi(a.threads, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != a.threads.size() || n < 1 || n > 1024)
+      throw InputError("must be a whole number from 1 to 1024, got '" + a.threads + "'", "--threads");
+    opt.threads = n;
+  }
+  const int rc = it->second.run(prm, opt);
+  if (rc == 0 && a.check) std::printf("valid: %s\n", file.empty() ? "(defaults)" : file.c_str());
+  return rc;
 }
-
 // mesogran analyze DIR: the run's own parameters (DIR/parameters.prm) with overrides.
 int cmd_analyze(const std::string& dir, std::string out, const std::vector<std::string>& sets) {
   const std::string file = (std::filesystem::path(dir) / "parameters.prm").string();
@@ -274,7 +327,34 @@ int main(int argc, char** argv) {
   analyze->add_option("--set", analyze_sets,
                       "Override an entry of the run, e.g. \"Meso analysis/Burst threshold=10\"");
 
-  CLI11_PARSE(app, argc, argv);
+  app.set_version_flag("--version", build_line());
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e); // prints the message and the usage hint
+    return 2;
+  }
+  // One message and a documented exit code for every way out; a run folder whose status
+  // still says "running" is told why it stopped.
+  auto fail = [](int code, const std::string& kind, const std::string& what) {
+    std::fprintf(stderr, "%s: %s\n", kind.c_str(), what.c_str());
+    const std::string dir = unfinished_run();
+    if (!dir.empty()) {
+      try {
+        RunDirectory::mark_failed(dir, kind + ": " + what);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "(the status of %s could not be written either: %s)\n", dir.c_str(),
+                     e.what());
+      }
+    }
+    return code;
+  };
   try {
     if (*run) return cmd_scene("", run_args);
     if (*biaxial) return cmd_scene("biaxial", biaxial_args);
@@ -299,14 +379,25 @@ int main(int argc, char** argv) {
       return 0;
     }
   } catch (const InputError& e) {
-    std::fprintf(stderr, "input error: %s\n", e.where().c_str());
-    return 2;
+    return fail(2, "input error", e.where());
   } catch (const NumericalError& e) {
-    std::fprintf(stderr, "numerical error: %s\n", e.what());
-    return 4;
+    return fail(4, "numerical error", e.what());
+  } catch (const IoError& e) {
+    return fail(5, "write error", e.what());
+  } catch (const std::filesystem::filesystem_error& e) {
+    return fail(5, "file system error", e.what());
+  } catch (const PreparationError& e) {
+    return fail(6, "preparation failed", e.what());
   } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "input error: %s\n", e.what());
-    return 2;
+    return fail(2, "input error", e.what());
+  } catch (const std::bad_alloc&) {
+    return fail(7, "out of memory", "the scene needs more memory than this machine gives");
+  } catch (const std::length_error& e) {
+    return fail(7, "out of memory", std::string("an array would be too large: ") + e.what());
+  } catch (const dealii::ExceptionBase& e) {
+    return fail(8, "internal error (deal.II)", e.what());
+  } catch (const std::exception& e) {
+    return fail(8, "internal error", e.what());
   }
   return 0;
 }

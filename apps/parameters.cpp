@@ -1,6 +1,7 @@
 #include "apps/parameters.hpp"
 
 #include <fstream>
+#include <map>
 #include <regex>
 #include <sstream>
 
@@ -21,6 +22,13 @@ std::vector<std::string> split_path(const std::string& path) {
   }
   parts.push_back(cur);
   return parts;
+}
+
+std::string join(const std::vector<std::string>& parts) {
+  std::string s;
+  for (const auto& p : parts)
+    s += (s.empty() ? "" : "/") + p;
+  return s;
 }
 
 std::string trim(const std::string& s) {
@@ -60,10 +68,46 @@ SceneParameters::SceneParameters(const std::function<void(dealii::ParameterHandl
   declare(ph_);
 }
 
+void SceneParameters::prescan(const std::string& path) const {
+  // deal.II keeps the last of two values of a key and reports an unknown subsection without
+  // its name: both are caught here, with the line.
+  std::ifstream in(path);
+  std::vector<std::string> stack;
+  std::map<std::string, int> seen;
+  std::string line;
+  const std::regex sub("^\\s*subsection\\s+(.*?)\\s*$"), end("^\\s*end\\s*$"),
+      set("^\\s*set\\s+(.*?)\\s*=.*$");
+  std::smatch m;
+  for (int n = 1; std::getline(in, line); ++n) {
+    line = line.substr(0, line.find('#'));
+    if (std::regex_match(line, m, sub)) {
+      stack.push_back(m[1]);
+      if (!ph_.subsection_path_exists(stack)) {
+        throw InputError("unknown subsection '" + std::string(m[1]) + "'" +
+                             (stack.size() > 1 ? " inside '" + stack[stack.size() - 2] + "'" : ""),
+                         path, n, join(stack));
+      }
+    } else if (std::regex_match(line, m, end)) {
+      if (stack.empty()) throw InputError("'end' without a subsection", path, n);
+      stack.pop_back();
+    } else if (std::regex_match(line, m, set)) {
+      auto key = stack;
+      key.push_back(m[1]);
+      const auto [it, fresh] = seen.emplace(join(key), n);
+      if (!fresh)
+        throw InputError("set twice (first on line " + std::to_string(it->second) +
+                             "): remove one of the two",
+                         path, n, join(key));
+    }
+  }
+}
+
 void SceneParameters::parse_file(const std::string& path) {
   file_ = path;
   std::ifstream probe(path);
   if (!probe) throw InputError("cannot open the scene file", path);
+  const bool json = path.size() > 5 && path.substr(path.size() - 5) == ".json";
+  if (!json) prescan(path);
   try {
     ph_.parse_input(path, "", false, false);
   } catch (const dealii::ExceptionBase& e) {

@@ -40,6 +40,8 @@ public:
   const std::string& file() const { return file_; }
 
 private:
+  // Duplicate keys and unknown subsections of a .prm file, located; throws InputError.
+  void prescan(const std::string& path) const;
   // Line of "set Key" inside the subsection path in the scene file, or 0.
   int locate(const std::string& path) const;
   mutable dealii::ParameterHandler ph_;

@@ -3,30 +3,107 @@
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
+#include "dem/error.hpp"
 
 #include "dem/io/output.hpp"
 
 namespace mesogran::app {
+
+namespace fs = std::filesystem;
 
 namespace {
 std::atomic<bool> g_stop{false};
 extern "C" void on_signal(int) {
   g_stop.store(true);
 }
+std::string g_unfinished; // folder whose status says "running"
 } // namespace
 
-RunDirectory::RunDirectory(std::string dir) : dir_(std::move(dir)) {
-  std::filesystem::create_directories(dir_);
+std::string read_status(const std::string& dir) {
+  std::ifstream in(fs::path(dir) / "status");
+  std::string line;
+  std::getline(in, line);
+  return line;
+}
+
+std::string RunDirectory::refusal(const std::string& dir, FolderUse use) {
+  if (dir.empty()) return "the output folder name is empty";
+  std::error_code ec;
+  const auto st = fs::status(dir, ec);
+  const bool exists = fs::exists(st);
+  if (exists && !fs::is_directory(st)) return "exists and is not a folder";
+  if (use == FolderUse::kResume) {
+    if (!exists) return "no such run folder";
+    const std::string status = read_status(dir);
+    if (status.empty()) return "not a mesogran run folder (no status file)";
+    if (status == "completed")
+      return "this run is completed: nothing to resume (start a new run with --out, or change its "
+             "end and resume an interrupted one)";
+    return "";
+  }
+  if (!exists) {
+    // The nearest existing parent must be a writable folder.
+    fs::path p = fs::absolute(dir, ec).parent_path();
+    while (!p.empty() && !fs::exists(p, ec))
+      p = p.parent_path();
+    if (p.empty() || !fs::is_directory(p, ec))
+      return "cannot be created: " + p.string() + " is not a folder";
+    if (::access(p.c_str(), W_OK) != 0)
+      return "cannot be created in " + p.string() + ": " + std::strerror(errno);
+    return "";
+  }
+  if (::access(dir.c_str(), W_OK | X_OK) != 0)
+    return std::string("is not writable: ") + std::strerror(errno);
+  if (fs::is_empty(dir, ec)) return "";
+  if (use == FolderUse::kNew) {
+    const std::string status = read_status(dir);
+    return "is not empty" + (status.empty() ? std::string() : " (a run that says '" + status + "')") +
+           ": choose another --out, continue an interrupted run with --resume, or replace an "
+           "earlier run with --overwrite";
+  }
+  if (read_status(dir).empty())
+    return "is not empty and is not a mesogran run folder (no status file): --overwrite clears "
+           "only run folders";
+  return "";
+}
+
+RunDirectory::RunDirectory(std::string dir, FolderUse use) : dir_(std::move(dir)) {
+  const std::string why = refusal(dir_, use);
+  if (!why.empty()) throw InputError(why, dir_, 0, use == FolderUse::kResume ? "--resume" : "--out");
+  std::error_code ec;
+  if (use == FolderUse::kOverwrite && fs::exists(dir_))
+    for (const auto& e : fs::directory_iterator(dir_)) {
+      fs::remove_all(e.path(), ec);
+      if (ec) throw IoError("cannot clear the folder for --overwrite: " + ec.message(), e.path());
+    }
+  fs::create_directories(dir_, ec);
+  if (ec) throw InputError("cannot create the output folder: " + ec.message(), dir_, 0, "--out");
   io::write_atomically(file("status"), "running\n");
+  g_unfinished = dir_;
 }
 
 std::string RunDirectory::file(const std::string& name) const {
-  return (std::filesystem::path(dir_) / name).string();
+  return (fs::path(dir_) / name).string();
 }
 
 void RunDirectory::finish(const std::string& status) const {
+  if (g_unfinished == dir_) g_unfinished.clear();
   io::write_atomically(file("status"), status + "\n");
+}
+
+void RunDirectory::mark_failed(const std::string& dir, const std::string& why) {
+  if (g_unfinished == dir) g_unfinished.clear();
+  io::write_atomically((fs::path(dir) / "status").string(), "failed: " + why + "\n");
+}
+
+std::string unfinished_run() {
+  return g_unfinished;
 }
 
 void install_stop_handlers() {

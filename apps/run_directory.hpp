@@ -1,5 +1,6 @@
-// The output folder of one run: status marker, effective parameters, progress line,
-// and the SIGINT/SIGTERM flag that asks the time loop for a checkpoint and a clean exit.
+// The output folder of one run: who may use it (a new run, an explicit overwrite, a resume),
+// the status marker, the progress line, and the SIGINT/SIGTERM flag that asks the time loop
+// for a checkpoint and a clean exit.
 #pragma once
 
 #include <chrono>
@@ -7,18 +8,36 @@
 
 namespace mesogran::app {
 
+// How a run takes its folder (docs: README "Run folders").
+enum class FolderUse {
+  kNew,       // absent or empty; anything else is refused
+  kOverwrite, // --overwrite: an earlier run folder (it has a status file) is cleared first
+  kResume     // --resume: an earlier run, not completed, with its checkpoint
+};
+
 class RunDirectory {
 public:
-  // Creates dir; writes DIR/status = "running" (a run is complete only when it says so).
-  explicit RunDirectory(std::string dir);
+  // Why dir cannot be used that way ("" if it can); touches nothing.
+  static std::string refusal(const std::string& dir, FolderUse use);
+  // Takes dir (throws InputError with refusal()), clears it for kOverwrite, writes
+  // DIR/status = "running": a run is complete only when it says so.
+  RunDirectory(std::string dir, FolderUse use);
   const std::string& path() const { return dir_; }
   std::string file(const std::string& name) const;
   // Final status line: "completed", "interrupted (checkpoint written)" or "failed: why".
   void finish(const std::string& status) const;
+  // Writes "failed: why" as the status of dir (main, when an exception ended the run).
+  static void mark_failed(const std::string& dir, const std::string& why);
 
 private:
   std::string dir_;
 };
+
+// The folder of the run in progress whose status is still "running" (or ""): main writes
+// "failed: why" there when an exception ends the program.
+std::string unfinished_run();
+// The status file of dir ("" if none), without its newline.
+std::string read_status(const std::string& dir);
 
 // Installs SIGINT/SIGTERM handlers that only set a flag.
 void install_stop_handlers();

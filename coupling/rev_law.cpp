@@ -10,6 +10,7 @@
 
 #include "dem/error.hpp"
 #include "dem/io/checkpoint.hpp"
+#include "dem/io/durable.hpp"
 #include "dem/io/hdf5_file.hpp"
 
 namespace mesogran::coupling {
@@ -159,8 +160,7 @@ void RevLaw::revert_points() {
 }
 
 void RevLaw::save(const std::string& path) const {
-  const std::string tmp = path + ".tmp";
-  {
+  io::replace_file(path, [&](const std::string& tmp) {
     io::H5File f(tmp, io::H5File::Mode::kCreate);
     f.group("/points");
     std::string ids;
@@ -180,8 +180,8 @@ void RevLaw::save(const std::string& path) const {
     f.write("/q", q);
     f.write("/strain", strain, 3);
     f.write("/cost", cost);
-  }
-  std::filesystem::rename(tmp, path);
+    f.close();
+  });
 }
 
 namespace {

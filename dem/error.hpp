@@ -25,6 +25,24 @@ private:
   std::string key_;
 };
 
+// A write or read of an output file failed (disk full, file size limit, permissions);
+// path() names the file. Runs end with exit code 5 and their previous checkpoint intact.
+class IoError : public std::runtime_error {
+public:
+  IoError(const std::string& what, std::string path)
+      : std::runtime_error(path + ": " + what), path_(std::move(path)) {}
+  const std::string& path() const { return path_; }
+
+private:
+  std::string path_;
+};
+
+// A preparation that stopped before its targets (pressure, equilibrium, step budget).
+class PreparationError : public std::runtime_error {
+public:
+  using std::runtime_error::runtime_error;
+};
+
 // The simulation left its domain of validity (NaN, overlap blow-up, lost grain, dt too large).
 class NumericalError : public std::runtime_error {
 public:

@@ -227,8 +227,11 @@ int run_biaxial(const SceneParameters& prm, const RunOptions& opt) {
 
   // Strains are measured from the prepared sample (H0, W0).
   io::SceneState scene{{"phase", 0}, {"H0", 0}, {"W0", 0}};
-  SceneRun run(prm, opt, sim, scene, kColumns);
-  MesoRecorder meso(prm, run.dir(), run.resumed());
+  SceneRun run(prm, opt, sim, scene, kColumns, "a wall box");
+  MesoRecorder meso(prm);
+  if (opt.check_only) return 0; // every input is valid; nothing was written
+  run.open();
+  meso.open(run.dir(), run.resumed());
   run.start_preparation(spec);
   scene.emplace("dmean", mean_diameter(sim.grains)); // final after the radius growth
   auto start_test = [&] {
@@ -251,7 +254,7 @@ int run_biaxial(const SceneParameters& prm, const RunOptions& opt) {
   };
   bool loaded = false;
   if (!run.resumed()) {
-    if ((loaded = run.load_sample("a wall box"))) {
+    if ((loaded = run.load_sample())) {
       sim.initialize(1.0);
       start_test();
     } else {
@@ -286,6 +289,7 @@ int run_biaxial(const SceneParameters& prm, const RunOptions& opt) {
   if (rows.empty()) throw NumericalError("the test wrote no row (timeseries interval too large?)");
   nlohmann::json summary = summarise(rows, critical_from);
   summary["scene"] = "biaxial";
+  describe_validity(summary, run);
   summary["grains"] = sim.grains.size();
   summary["mean_radius"] = 0.5 * mean_diameter(sim.grains);
   summary["steps"] = sim.step;

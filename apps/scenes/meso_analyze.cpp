@@ -41,7 +41,8 @@ int analyze_saved_states(const SceneParameters& prm, const std::string& dir,
                      "overwritten)",
                      out, 0, "--out");
   fs::create_directories(out);
-  MesoRecorder rec(prm, out, false);
+  MesoRecorder rec(prm);
+  rec.open(out, false);
   if (!rec.enabled())
     throw InputError("the meso-analysis is disabled", (fs::path(dir) / "parameters.prm").string(),
                      0, "Meso analysis/Enabled");

@@ -158,8 +158,7 @@ std::vector<double> doubles(const std::string& list) {
 
 } // namespace
 
-MesoRecorder::MesoRecorder(const SceneParameters& prm, const std::string& dir, bool append)
-    : dir_(dir) {
+MesoRecorder::MesoRecorder(const SceneParameters& prm) {
   enabled_ = prm.get_bool("Meso analysis/Enabled");
   if (!enabled_) return;
   interval_ = prm.get_integer("Meso analysis/Interval");
@@ -191,6 +190,11 @@ MesoRecorder::MesoRecorder(const SceneParameters& prm, const std::string& dir, b
   plots_ = prm.get_bool("Output/Plots");
   lapses_ = static_cast<std::size_t>(prm.get_integer("Meso analysis/Time lapses"));
   save_states_ = prm.get_integer("Meso analysis/Save states");
+}
+
+void MesoRecorder::open(const std::string& dir, bool append) {
+  dir_ = dir;
+  if (!enabled_) return;
   if (save_states_ > 0) std::filesystem::create_directories(dir + "/meso_states");
   csv_ = std::make_unique<io::TimeSeries>(dir + "/meso.csv", kMesoColumns, append);
   if (field_interval_ > 0) fields_ = std::make_unique<io::PolygonSeries>(dir, "meso_loops", append);

@@ -39,8 +39,10 @@ void declare_meso(dealii::ParameterHandler& ph, const MesoDefaults& d);
 
 class MesoRecorder {
 public:
-  // Reads and validates the section; opens DIR/meso.csv (appended on resume).
-  MesoRecorder(const SceneParameters& prm, const std::string& dir, bool append);
+  // Reads and validates the section; writes nothing.
+  explicit MesoRecorder(const SceneParameters& prm);
+  // Opens DIR/meso.csv (appended on resume) and the loop fields.
+  void open(const std::string& dir, bool append);
   bool enabled() const { return enabled_; }
   // After each step of the loading phase; loading_per_step converts the loading increment
   // of the section into steps (>= 1).

@@ -333,6 +333,14 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   const auto degree = static_cast<unsigned>(prm.get_integer("Geometry/Degree"));
   const auto gauss = static_cast<unsigned>(prm.get_integer("Geometry/Gauss points"));
 
+  // The folder is checked before minutes of REV preparation (every rank sees the same files).
+  {
+    const std::string why = RunDirectory::refusal(options.dir(), options.folder_use());
+    if (!why.empty())
+      throw InputError(why, options.dir(), 0, options.resume_dir.empty() ? "--out" : "--resume");
+    if (options.check_only) return 0;
+  }
+
   // ---- The prepared REV: rank 0 prepares it once for the library, the others read it.
   const std::string library = library_dir(prm);
   dem::Simulation sample;
@@ -410,8 +418,14 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   double resumed_ramp = 1;
   if (resumed) {
     std::ifstream meta(ckpt + "/progress.json");
-    if (!meta) throw InputError("no checkpoint in " + dir + " (" + ckpt + "/progress.json)");
-    const nlohmann::json j = nlohmann::json::parse(meta);
+    if (!meta) throw InputError("no checkpoint to resume from", ckpt + "/progress.json", 0, "--resume");
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(meta);
+    } catch (const std::exception& e) {
+      throw InputError(std::string("the checkpoint cannot be read: ") + e.what(),
+                       ckpt + "/progress.json", 0, "--resume");
+    }
     std::tie(solid_files, rev_files) = checkpoint_files(ckpt, j.at("ranks").get<unsigned>());
     steps = j.at("steps").get<long>();
     converged_level = j.at("level").get<double>();
@@ -452,7 +466,7 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   // (biaxial: no gravity, the sample is weightless, density 0)
   const auto gravity_at = [&](double lv) { return gravity_of_loading(loading, gravity, lv); };
   if (root) {
-    run = std::make_unique<RunDirectory>(dir);
+    run = std::make_unique<RunDirectory>(dir, options.folder_use());
     io::write_atomically(run->file("parameters.prm"), prm.to_prm());
     std::filesystem::create_directories(dir + "/fields");
     std::filesystem::create_directories(ckpt);

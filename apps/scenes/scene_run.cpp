@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "apps/build_info.hpp"
 #include "dem/error.hpp"
 
 namespace mesogran::app {
@@ -34,7 +35,11 @@ void declare_preparation(dealii::ParameterHandler& ph, bool deposition, const ch
   ph.declare_entry("Local damping", damping, Double(0, 0.99),
                    "Cundall damping during the preparation (thesis: 0.05) [-]");
   ph.declare_entry("Maximum steps", max_steps, Integer(1),
-                   "Give up (with a warning) after this many preparation steps [-]");
+                   "Budget of the preparation; a sample that has not reached its targets by then "
+                   "fails the run (exit 6) [-]");
+  ph.declare_entry("Accept invalid sample", "false", dealii::Patterns::Bool(),
+                   "Go on with a sample that missed its targets (budget, pressure, coordination "
+                   "above 2); summary.json then says \"valid\": false with the reasons [-]");
   if (!deposition) {
     ph.declare_entry("Confining pressure", "1e5", Double(0),
                      "sigma_0: radius growth target, then servo stress of every wall [Pa]");
@@ -98,20 +103,107 @@ void truncate_timeseries(const std::string& path, long last_step) {
 }
 } // namespace
 
+std::string build_line() {
+  return std::string("mesogran ") + build::kVersion + ", commit " + build::kCommit + ", " +
+         build::kCompiler + ", " + build::kBuildType + ", flags '" + build::kFloatFlags + "'";
+}
+
+void describe_build(nlohmann::json& j) {
+  j["build"] = {{"version", build::kVersion},
+                {"commit", build::kCommit},
+                {"compiler", build::kCompiler},
+                {"build_type", build::kBuildType},
+                {"float_flags", build::kFloatFlags}};
+}
+
+void describe_validity(nlohmann::json& j, const SceneRun& run) {
+  const std::string why = run.invalid_reason();
+  j["valid"] = why.empty();
+  j["invalid_reasons"] = why.empty() ? nlohmann::json::array() : nlohmann::json::array({why});
+  describe_build(j);
+}
+
+std::string parameters_text(const SceneParameters& prm, const RunOptions& opt, long step) {
+  std::string history = "# written by " + build_line() + "\n";
+  if (!opt.resume_dir.empty()) {
+    std::ifstream old((std::filesystem::path(opt.resume_dir) / "parameters.prm").string());
+    std::string line;
+    while (std::getline(old, line) && line.rfind("#", 0) == 0)
+      if (line.rfind("# resumed", 0) == 0) history += line + "\n";
+    history += "# resumed at step " + std::to_string(step) +
+               (opt.resume_changes.empty() ? std::string(", nothing changed") : ":");
+    for (const auto& c : opt.resume_changes)
+      history += " [" + c + "]";
+    history += "\n";
+  }
+  return history + prm.to_prm();
+}
+
+bool may_change_on_resume(const std::string& path) {
+  static const char* allowed[] = {"Loading/Final axial strain", "Loading/Critical state from",
+                                  "Tilt/Final angle", "Loading/End", "Loading/Max displacement"};
+  if (path.rfind("Output/", 0) == 0) return true;
+  for (const char* a : allowed)
+    if (path == a) return true;
+  return false;
+}
+
+namespace {
+// What a prepared sample must share with the scene that loads it.
+void check_sample(const dem::Simulation& loaded, const dem::Simulation& scene,
+                  const SceneParameters& prm, const std::string& file) {
+  const bool from_cloud = prm.get("Sample/Grain file").empty();
+  if (from_cloud && loaded.grains.size() != scene.grains.size())
+    throw InputError("the sample has " + std::to_string(loaded.grains.size()) +
+                         " grains, the scene " + std::to_string(scene.grains.size()) +
+                         ": set Sample/Number of grains to the sample's count or prepare a new one",
+                     file, 0, "--sample");
+  auto differs = [](double a, double b) { return std::fabs(a - b) > 1e-9 * std::fabs(b); };
+  const auto& a = loaded.law;
+  const auto& b = scene.law;
+  std::string what;
+  if (differs(a.normal.young, b.normal.young))
+    what = "Contact/Young modulus " + std::to_string(a.normal.young);
+  else if (differs(a.tangential.stiffness_ratio, b.tangential.stiffness_ratio))
+    what = "Contact/Stiffness ratio " + std::to_string(a.tangential.stiffness_ratio);
+  else if (differs(loaded.thickness, scene.thickness))
+    what = "Sample/Thickness " + std::to_string(loaded.thickness);
+  else if (!loaded.grains.m.empty() && !scene.grains.m.empty()) {
+    const double rho_a = loaded.grains.m[0] / std::pow(loaded.grains.r[0], 3);
+    const double rho_b = scene.grains.m[0] / std::pow(scene.grains.r[0], 3);
+    if (std::fabs(rho_a - rho_b) > 1e-6 * rho_b) what = "Sample/Density (or Mass model)";
+  }
+  if (!what.empty())
+    throw InputError("the sample was prepared with another material (" + what +
+                         "): set the scene to the sample's values or prepare a new sample",
+                     file, 0, "--sample");
+}
+} // namespace
+
 SceneRun::SceneRun(const SceneParameters& prm, const RunOptions& opt, dem::Simulation& sim,
-                   io::SceneState& scene, const std::vector<std::string>& columns)
-    : prm_(prm), opt_(opt), sim_(sim), scene_(scene),
-      run_(opt.resume_dir.empty() ? opt.out_dir : opt.resume_dir), columns_(columns) {
+                   io::SceneState& scene, const std::vector<std::string>& columns,
+                   const std::string& sample_kind)
+    : prm_(prm), opt_(opt), sim_(sim), scene_(scene), columns_(columns) {
   resumed_ = !opt.resume_dir.empty();
+  accept_invalid_ = prm.get_bool("Preparation/Accept invalid sample");
   snap_every_ = prm.get_integer("Output/Snapshot interval");
   ckpt_every_ = prm.get_integer("Output/Checkpoint interval");
-  io::write_atomically(run_.file("parameters.prm"), prm.to_prm());
+  const std::string why = RunDirectory::refusal(opt.dir(), opt.folder_use());
+  if (!why.empty())
+    throw InputError(why, opt.dir(), 0, resumed_ ? "--resume" : "--out");
   scene_.emplace("snapshots", 0);
   if (resumed_) {
-    io::load_checkpoint(run_.file("checkpoint.h5"), sim_, scene_);
+    const std::string ckpt = (std::filesystem::path(opt.resume_dir) / "checkpoint.h5").string();
+    if (!std::filesystem::exists(ckpt))
+      throw InputError("no checkpoint to resume from (the run stopped before its first one)",
+                       ckpt, 0, "--resume");
+    try {
+      io::load_checkpoint(ckpt, sim_, scene_);
+    } catch (const std::exception& e) {
+      throw InputError(std::string("the checkpoint cannot be read: ") + e.what(), ckpt, 0,
+                       "--resume");
+    }
     if (opt.threads > 0) sim_.threads = opt.threads; // exact continuation needs the same count
-    truncate_timeseries(run_.file("timeseries.csv"), sim_.step);
-    std::fprintf(stderr, "resumed %s at step %ld\n", dir().c_str(), sim_.step);
     if (scene_.count("prep_phase")) {
       prep_.phase = static_cast<dem::PrepPhase>(static_cast<int>(scene_["prep_phase"]));
       prep_.steps = static_cast<long>(scene_["prep_steps"]);
@@ -119,8 +211,44 @@ SceneRun::SceneRun(const SceneParameters& prm, const RunOptions& opt, dem::Simul
       prep_.grown = scene_["prep_grown"];
       prep_.friction_end = scene_["prep_friction_end"];
     }
+    return;
   }
-  ts_ = std::make_unique<io::TimeSeries>(run_.file("timeseries.csv"), columns_, resumed_);
+  if (opt.sample_file.empty() || !std::filesystem::exists(opt.sample_file)) return;
+  io::SceneState sample;
+  auto loaded = std::make_unique<dem::Simulation>();
+  try {
+    io::load_checkpoint(opt.sample_file, *loaded, sample);
+  } catch (const std::exception& e) {
+    throw InputError(std::string("cannot read the prepared sample: ") + e.what(), opt.sample_file,
+                     0, "--sample");
+  }
+  const bool periodic =
+      sample.count("sample_kind_periodic_x") && sample["sample_kind_periodic_x"] > 0;
+  if (periodic != (sample_kind == "periodic-x"))
+    throw InputError("the prepared sample is " +
+                         std::string(periodic ? "periodic in x" : "a wall box") +
+                         ", this scene needs " + sample_kind,
+                     opt.sample_file, 0, "--sample");
+  check_sample(*loaded, sim_, prm_, opt.sample_file);
+  sample_ = std::move(loaded);
+}
+
+std::string SceneRun::invalid_reason() const {
+  if (!scene_.count("invalid_preparation")) return "";
+  std::ifstream in(run_->file("invalid_sample.txt"));
+  std::string line;
+  std::getline(in, line);
+  return line.empty() ? "the preparation missed its targets" : line;
+}
+
+void SceneRun::open() {
+  run_ = std::make_unique<RunDirectory>(opt_.dir(), opt_.folder_use());
+  io::write_atomically(run_->file("parameters.prm"), parameters_text(prm_, opt_, sim_.step));
+  if (resumed_) {
+    truncate_timeseries(run_->file("timeseries.csv"), sim_.step);
+    std::fprintf(stderr, "resumed %s at step %ld\n", dir().c_str(), sim_.step);
+  }
+  ts_ = std::make_unique<io::TimeSeries>(run_->file("timeseries.csv"), columns_, resumed_);
   snaps_ = std::make_unique<io::SnapshotSeries>(dir());
   snaps_->resume(static_cast<std::size_t>(scene_["snapshots"]));
 }
@@ -141,7 +269,7 @@ void SceneRun::save_preparation_state() {
 void SceneRun::checkpoint() {
   scene_["snapshots"] = static_cast<double>(snaps_->count());
   save_preparation_state();
-  io::save_checkpoint(sim_, scene_, run_.file("checkpoint.h5"));
+  io::save_checkpoint(sim_, scene_, run_->file("checkpoint.h5"));
 }
 
 void SceneRun::start_preparation(const dem::PreparationSpec& spec) {
@@ -151,19 +279,42 @@ void SceneRun::start_preparation(const dem::PreparationSpec& spec) {
 
 bool SceneRun::advance_preparation() {
   if (!dem::advance_preparation(sim_, spec_, prep_)) return false;
-  if (!prep_.converged)
-    std::fprintf(stderr, "\nwarning: preparation stopped after %ld steps without equilibrium\n",
-                 prep_.steps);
+  const double porosity = spec_.porosity ? spec_.porosity(sim_) : sim_.porosity();
   std::fprintf(stderr,
                "\nprepared in %ld steps: %zu grains, porosity %.4f, coordination %.3f, friction "
                "%.1f deg, unbalanced force %.2g\n",
-               prep_.steps, sim_.grains.size(),
-               spec_.porosity ? spec_.porosity(sim_) : sim_.porosity(), sim_.coordination(),
+               prep_.steps, sim_.grains.size(), porosity, sim_.coordination(),
                std::atan(prep_.friction_end) * 180 / M_PI, sim_.unbalanced_force());
+  // A sample that missed its targets is not the experiment the scene describes.
+  std::string why;
+  if (!prep_.converged)
+    why += "; its budget of " + std::to_string(spec_.max_steps) +
+           " steps ran out before equilibrium (Preparation/Maximum steps)";
+  if (sim_.coordination() < kMinCoordination)
+    why += "; coordination " + std::to_string(sim_.coordination()) + " is below " +
+           std::to_string(kMinCoordination) + " (no load-bearing contact network)";
+  if (!spec_.gravity_deposition) {
+    double p = 0;
+    int n = 0;
+    for (const auto& w : sim_.walls)
+      p += w.stress, ++n;
+    p = n ? p / n : 0.0;
+    if (std::fabs(p - spec_.pressure) > spec_.pressure_tolerance * spec_.pressure * 2)
+      why += "; mean wall stress " + std::to_string(p) + " Pa for a target of " +
+             std::to_string(spec_.pressure) + " Pa";
+  }
+  if (!why.empty()) {
+    why = "preparation stopped before its targets" + why;
+    if (!accept_invalid_) throw PreparationError(why);
+    std::fprintf(stderr, "warning: %s (accepted: Preparation/Accept invalid sample)\n",
+                 why.c_str());
+    scene_["invalid_preparation"] = 1;
+    io::write_atomically(run_->file("invalid_sample.txt"), why + "\n");
+  }
   save_preparation_state();
   io::SceneState sample{{"sample_kind_periodic_x", sim_.cell.periodic_x ? 1.0 : 0.0},
                         {"preparation_steps", static_cast<double>(prep_.steps)}};
-  io::save_checkpoint(sim_, sample, run_.file("sample.h5"));
+  io::save_checkpoint(sim_, sample, run_->file("sample.h5"));
   // The same sample as text, readable as a Sample/Grain file and by other codes (YADE peer
   // check, docs/peer_check.md); wall positions in the comments.
   std::ostringstream csv;
@@ -176,28 +327,15 @@ bool SceneRun::advance_preparation() {
   csv << "x,y,r\n";
   for (std::size_t i = 0; i < sim_.grains.size(); ++i)
     csv << sim_.grains.x[i] << "," << sim_.grains.y[i] << "," << sim_.grains.r[i] << "\n";
-  io::write_atomically(run_.file("sample.csv"), csv.str());
+  io::write_atomically(run_->file("sample.csv"), csv.str());
   if (!opt_.sample_file.empty() && !std::filesystem::exists(opt_.sample_file))
     io::save_checkpoint(sim_, sample, opt_.sample_file);
   return true;
 }
 
-bool SceneRun::load_sample(const std::string& kind) {
-  if (opt_.sample_file.empty() || !std::filesystem::exists(opt_.sample_file)) return false;
-  io::SceneState sample;
-  dem::Simulation loaded;
-  try {
-    io::load_checkpoint(opt_.sample_file, loaded, sample);
-  } catch (const std::exception& e) {
-    throw InputError(std::string("cannot read the prepared sample: ") + e.what(), opt_.sample_file);
-  }
-  const bool periodic =
-      sample.count("sample_kind_periodic_x") && sample["sample_kind_periodic_x"] > 0;
-  if (periodic != (kind == "periodic-x"))
-    throw InputError("the prepared sample is " +
-                         std::string(periodic ? "periodic in x" : "a wall box") +
-                         ", this scene needs " + kind,
-                     opt_.sample_file);
+bool SceneRun::load_sample() {
+  if (!sample_) return false;
+  const dem::Simulation& loaded = *sample_;
   // The grains, walls, cell and contact state come from the file; the time and step restart.
   sim_.grains = loaded.grains;
   sim_.walls = loaded.walls;
@@ -224,7 +362,7 @@ int SceneRun::loop(const std::function<bool()>& step, const std::function<double
       if (stop_requested()) {
         progress.done();
         checkpoint();
-        run_.finish("interrupted (checkpoint written at step " + std::to_string(sim_.step) + ")");
+        run_->finish("interrupted (checkpoint written at step " + std::to_string(sim_.step) + ")");
         std::fprintf(stderr, "interrupted: checkpoint written; continue with --resume %s\n",
                      dir().c_str());
         return 3;
@@ -232,9 +370,14 @@ int SceneRun::loop(const std::function<bool()>& step, const std::function<double
     }
   } catch (const NumericalError& e) {
     progress.done();
-    run_.finish(std::string("failed: ") + e.what());
-    std::fprintf(stderr, "error: %s\n", e.what());
+    run_->finish(std::string("failed: numerical blow-up: ") + e.what());
+    std::fprintf(stderr, "numerical error: %s\n", e.what());
     return 4;
+  } catch (const PreparationError& e) {
+    progress.done();
+    run_->finish(std::string("failed: ") + e.what());
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 6;
   }
   progress.done();
   return 0;
@@ -244,8 +387,8 @@ void SceneRun::complete(const std::vector<PlotSpec>& plots) {
   snapshot();
   checkpoint();
   if (prm_.get_bool("Output/Plots"))
-    draw_plots(dir(), run_.file("timeseries.csv"), columns_, plots);
-  run_.finish("completed");
+    draw_plots(dir(), run_->file("timeseries.csv"), columns_, plots);
+  run_->finish("completed");
   std::fprintf(stderr, "completed %ld steps; outputs in %s\n", sim_.step, dir().c_str());
 }
 

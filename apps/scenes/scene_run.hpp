@@ -4,6 +4,8 @@
 // the prepared-sample file of --sample.
 #pragma once
 
+#include <nlohmann/json.hpp>
+
 #include <functional>
 #include <map>
 #include <memory>
@@ -24,8 +26,29 @@ struct RunOptions {
   std::string resume_dir;  // continue the run checkpointed there
   std::string sample_file; // prepared sample: loaded if it exists, else written after preparation
   bool progress = true;
+  bool overwrite = false;  // --overwrite: an earlier run in out_dir is cleared first
+  bool check_only = false; // --check: validate every input, write nothing
   int threads = 0; // OpenMP threads; 0: 1 for a new run, the checkpoint's for --resume
+  // --set on --resume: "Subsection/Key: old -> new", recorded in parameters.prm.
+  std::vector<std::string> resume_changes;
+  FolderUse folder_use() const {
+    return !resume_dir.empty() ? FolderUse::kResume
+                               : (overwrite ? FolderUse::kOverwrite : FolderUse::kNew);
+  }
+  const std::string& dir() const { return resume_dir.empty() ? out_dir : resume_dir; }
 };
+
+// DIR/parameters.prm: the effective parameters, after the history of the changes made on
+// resume (kept from the previous file, plus this resume's at step).
+std::string parameters_text(const SceneParameters& prm, const RunOptions& opt, long step);
+
+// "mesogran 0.1.0, commit ..., compiler, flags": the build that made a result.
+std::string build_line();
+// j["build"]: version, commit, compiler and floating-point flags of this build.
+void describe_build(nlohmann::json& j);
+
+// Entries a --set may change on --resume (end of the loading, output intervals).
+bool may_change_on_resume(const std::string& path);
 
 // Sections every scene has: the preparation protocol (§4.1.1, §5.1.1, §5.1.3).
 // damping and unbalanced are the defaults of the preparation's damping and equilibrium criterion.
@@ -36,15 +59,23 @@ void declare_preparation(dealii::ParameterHandler& ph, bool deposition,
 dem::PreparationSpec preparation_spec(const SceneParameters& prm, bool deposition, double density,
                                       dem::MassModel model);
 
+// Below this mean number of contacts per grain a prepared sample carries no load.
+inline constexpr double kMinCoordination = 2.0;
+
 class SceneRun {
 public:
-  // Opens (or, on resume, reopens) the output folder and writes DIR/parameters.prm; on resume
-  // replaces sim and scene by the checkpoint.
+  // Validates what the run reads, touching nothing: on resume, replaces sim and scene by the
+  // checkpoint (InputError if it is missing or corrupt); otherwise reads the --sample file if
+  // it exists and checks it against the scene (sample_kind "a wall box" or "periodic-x").
   SceneRun(const SceneParameters& prm, const RunOptions& opt, dem::Simulation& sim,
-           io::SceneState& scene, const std::vector<std::string>& columns);
+           io::SceneState& scene, const std::vector<std::string>& columns,
+           const std::string& sample_kind);
+  // Takes the output folder (refusals: RunDirectory), writes DIR/parameters.prm and opens
+  // the timeseries and the snapshots.
+  void open();
   bool resumed() const { return resumed_; }
-  const std::string& dir() const { return run_.path(); }
-  std::string file(const std::string& name) const { return run_.file(name); }
+  const std::string& dir() const { return run_->path(); }
+  std::string file(const std::string& name) const { return run_->file(name); }
 
   void row(const std::vector<double>& values) { ts_->row(values); }
   void snapshot();
@@ -56,8 +87,11 @@ public:
   // sample to DIR/sample.h5 and to the --sample file).
   bool advance_preparation();
   const dem::PreparationState& preparation() const { return prep_; }
-  // Loads the --sample file into sim if it exists; true then (preparation skipped).
-  bool load_sample(const std::string& kind);
+  // Why the prepared sample is not the one the scene asked for ("" if it is); non-empty only
+  // when Preparation/Accept invalid sample let the run go on.
+  std::string invalid_reason() const;
+  // Puts the --sample read by the constructor into sim; true then (preparation skipped).
+  bool load_sample();
 
   // Runs step() until it returns false: checkpoints and snapshots at their intervals,
   // progress, stop on a signal. Returns the exit code (0 done, 3 interrupted, 4 blow-up).
@@ -72,7 +106,8 @@ private:
   RunOptions opt_;
   dem::Simulation& sim_;
   io::SceneState& scene_;
-  RunDirectory run_;
+  std::unique_ptr<RunDirectory> run_;
+  std::unique_ptr<dem::Simulation> sample_; // the --sample, read and checked
   bool resumed_ = false;
   std::vector<std::string> columns_;
   std::unique_ptr<io::TimeSeries> ts_;
@@ -80,7 +115,11 @@ private:
   long snap_every_ = 0, ckpt_every_ = 0;
   dem::PreparationSpec spec_;
   dem::PreparationState prep_;
+  bool accept_invalid_ = false;
 };
+
+// j["valid"], j["invalid_reasons"] of run's sample, and j["build"].
+void describe_validity(nlohmann::json& j, const SceneRun& run);
 
 // Mean grain diameter, m.
 double mean_diameter(const dem::Grains& g);

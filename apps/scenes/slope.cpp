@@ -157,6 +157,14 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
   const MPI_Comm comm = MPI_COMM_WORLD;
   const bool root = dealii::Utilities::MPI::this_mpi_process(comm) == 0;
   const auto t0 = std::chrono::steady_clock::now();
+  if (!options.resume_dir.empty())
+    throw InputError("a continuum slope has no checkpoints to resume from (it runs in seconds to "
+                     "minutes): start it again with --out",
+                     options.resume_dir, 0, "--resume");
+  {
+    const std::string why = RunDirectory::refusal(options.out_dir, options.folder_use());
+    if (!why.empty()) throw InputError(why, options.out_dir, 0, "--out");
+  }
 
   fem::SlopeGeometry geo;
   if (prm.get_double("Geometry/Angle") >= 90)
@@ -244,11 +252,12 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
                               static_cast<unsigned>(prm.get_integer("Geometry/Degree")), bcs,
                               newton, layer);
 
+  if (options.check_only) return 0; // every input is valid; nothing was written
   std::unique_ptr<RunDirectory> run;
   std::ofstream csv;
   const std::string dir = options.out_dir;
   if (root) {
-    run = std::make_unique<RunDirectory>(dir);
+    run = std::make_unique<RunDirectory>(dir, options.folder_use());
     io::write_atomically(run->file("parameters.prm"), prm.to_prm());
     std::filesystem::create_directories(dir + "/fields");
     csv.open(run->file("timeseries.csv"));

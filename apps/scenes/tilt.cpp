@@ -220,8 +220,11 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
                        {"above_rows", 0},    {"above_since_deg", -1}, {"fixed", 0},
                        {"porosity_start", 0}};
   const auto cols = columns();
-  SceneRun run(prm, opt, sim, scene, cols);
-  MesoRecorder meso(prm, run.dir(), run.resumed());
+  SceneRun run(prm, opt, sim, scene, cols, periodic ? "periodic-x" : "a wall box");
+  MesoRecorder meso(prm);
+  if (opt.check_only) return 0; // every input is valid; nothing was written
+  run.open();
+  meso.open(run.dir(), run.resumed());
   run.start_preparation(spec);
   scene.emplace("dmean", mean_diameter(sim.grains)); // final after the preparation
   const int top = sim.wall_index("top");
@@ -305,7 +308,7 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
                  rate / deg, final_angle / deg, L.surface.height, scene["porosity_start"]);
   };
   if (!run.resumed()) {
-    if (run.load_sample(periodic ? "periodic-x" : "a wall box")) {
+    if (run.load_sample()) {
       sim.initialize(1.0);
       start_gravity();
       if (scene["phase"] == kTilt) start_tilt();
@@ -389,6 +392,7 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
   const auto last = measures(kTilt);
   nlohmann::json s;
   s["scene"] = "tilt";
+  describe_validity(s, run);
   s["boundary"] = periodic ? "pbc" : "rbc";
   s["grains"] = sim.grains.size();
   s["fixed_grains"] = scene["fixed"];

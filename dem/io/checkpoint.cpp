@@ -2,6 +2,8 @@
 
 #include <filesystem>
 
+#include "dem/error.hpp"
+#include "dem/io/durable.hpp"
 #include "dem/io/hdf5_file.hpp"
 
 namespace mesogran::io {
@@ -134,8 +136,7 @@ void save_simulation(H5File& f, const std::string& R, const Simulation& sim) {
 }
 
 void save_checkpoint(const Simulation& sim, const SceneState& scene, const std::string& path) {
-  const std::string tmp = path + ".tmp";
-  {
+  auto fill = [&](const std::string& tmp) {
     H5File f(tmp, H5File::Mode::kCreate);
     save_simulation(f, "", sim);
     f.group("/scene");
@@ -147,8 +148,21 @@ void save_checkpoint(const Simulation& sim, const SceneState& scene, const std::
         s += kv.first + "\n";
       return s;
     }());
-  }
-  std::filesystem::rename(tmp, path);
+    f.close();
+  };
+  // Read back everything a resume reads before the old checkpoint is replaced.
+  auto verify = [&](const std::string& tmp) {
+    Simulation back;
+    SceneState sc;
+    try {
+      load_checkpoint(tmp, back, sc);
+    } catch (const std::exception& e) {
+      throw IoError(std::string("the new checkpoint does not read back: ") + e.what(), path);
+    }
+    if (back.step != sim.step || back.grains.size() != sim.grains.size() || sc.size() != scene.size())
+      throw IoError("the new checkpoint reads back different content", path);
+  };
+  replace_file(path, fill, verify);
 }
 
 void load_simulation(const H5File& f, const std::string& R, Simulation& sim) {

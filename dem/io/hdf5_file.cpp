@@ -1,7 +1,12 @@
 #include "dem/io/hdf5_file.hpp"
 
 #include <hdf5.h>
+
+#include <cerrno>
 #include <stdexcept>
+
+#include "dem/error.hpp"
+#include "dem/io/durable.hpp"
 
 namespace mesogran::io {
 
@@ -23,12 +28,13 @@ void write_array(hid_t file, const std::string& path, const std::vector<T>& v, s
       H5Dcreate2(file, path.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
   if (set < 0) {
     H5Sclose(space);
-    throw std::runtime_error("HDF5: cannot create " + path + " in " + fname);
+    throw IoError("HDF5 cannot create the dataset " + path + " (" + os_error(errno) + ")", fname);
   }
   herr_t st = v.empty() ? 0 : H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
-  H5Dclose(set);
+  const int err = errno;
+  if (H5Dclose(set) < 0) st = -1;
   H5Sclose(space);
-  check(st, "write " + path, fname);
+  if (st < 0) throw IoError("HDF5 cannot write the dataset " + path + " (" + os_error(err) + ")", fname);
 }
 
 template <class T>
@@ -52,7 +58,10 @@ H5File::H5File(const std::string& path, Mode mode) : path_(path) {
   const hid_t id = mode == Mode::kCreate
                        ? H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT)
                        : H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (id < 0) throw std::runtime_error("HDF5: cannot open " + path);
+  if (id < 0) {
+    if (mode == Mode::kCreate) throw IoError("HDF5 cannot create the file (" + os_error(errno) + ")", path);
+    throw std::runtime_error("HDF5: cannot open " + path + " (missing, or not an HDF5 file)");
+  }
   id_ = id;
 }
 
@@ -60,9 +69,20 @@ H5File::~H5File() {
   if (id_ >= 0) H5Fclose(fid(id_));
 }
 
+void H5File::close() {
+  if (id_ < 0) return;
+  errno = 0;
+  const herr_t flushed = H5Fflush(fid(id_), H5F_SCOPE_LOCAL);
+  const int err = errno;
+  const herr_t closed = H5Fclose(fid(id_));
+  id_ = -1;
+  if (flushed < 0 || closed < 0)
+    throw IoError("HDF5 could not write the file out (" + os_error(err) + ")", path_);
+}
+
 void H5File::group(const std::string& p) {
   const hid_t g = H5Gcreate2(fid(id_), p.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-  if (g < 0) throw std::runtime_error("HDF5: cannot create group " + p + " in " + path_);
+  if (g < 0) throw IoError("HDF5 cannot create the group " + p + " (" + os_error(errno) + ")", path_);
   H5Gclose(g);
 }
 

@@ -10,15 +10,19 @@ namespace mesogran::io {
 class H5File {
 public:
   enum class Mode { kCreate, kRead };
-  // Opens (kRead) or truncates/creates (kCreate) path; throws std::runtime_error naming it.
+  // Opens (kRead) or truncates/creates (kCreate) path; throws std::runtime_error naming it
+  // (IoError for kCreate).
   H5File(const std::string& path, Mode mode);
+  // Closes without a check (an exception is already on its way): call close() to commit.
   ~H5File();
+  // Flushes and closes; throws IoError when HDF5 could not write the file out.
+  void close();
   H5File(const H5File&) = delete;
   H5File& operator=(const H5File&) = delete;
 
   // Creates the group at path (parents must exist), e.g. "/grains".
   void group(const std::string& path);
-  // Writes a dataset of rows x cols values (cols = 1: a vector).
+  // Writes a dataset of rows x cols values (cols = 1: a vector); throws IoError.
   void write(const std::string& path, const std::vector<double>& v, std::size_t cols = 1);
   void write(const std::string& path, const std::vector<std::int64_t>& v, std::size_t cols = 1);
   void write_scalar(const std::string& path, double v);

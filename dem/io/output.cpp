@@ -1,5 +1,9 @@
 #include "dem/io/output.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -8,22 +12,35 @@
 #include <stdexcept>
 
 #include "dem/contacts.hpp"
+#include "dem/error.hpp"
+#include "dem/io/durable.hpp"
 #include "dem/io/hdf5_file.hpp"
 
 namespace mesogran::io {
 
 namespace fs = std::filesystem;
 
-void write_atomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write " + tmp);
-    out << text;
-    out.flush();
-    if (!out) throw std::runtime_error("cannot write " + tmp);
+void write_all(const std::string& path, const std::string& text) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw IoError("cannot create: " + os_error(errno), path);
+  std::size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int err = n < 0 ? errno : ENOSPC;
+      ::close(fd);
+      throw IoError("write failed after " + std::to_string(done) + " of " +
+                        std::to_string(text.size()) + " bytes: " + os_error(err),
+                    path);
+    }
+    done += static_cast<std::size_t>(n);
   }
-  fs::rename(tmp, path);
+  if (::close(fd) != 0) throw IoError("close failed: " + os_error(errno), path);
+}
+
+void write_atomically(const std::string& path, const std::string& text) {
+  replace_file(path, [&](const std::string& tmp) { write_all(tmp, text); });
 }
 
 ContactTable contact_table(const dem::Simulation& sim) {
@@ -56,7 +73,7 @@ std::string SnapshotSeries::write(const dem::Simulation& sim) {
   const std::string rel = name.str(), path = (fs::path(dir_) / rel).string();
   const auto& g = sim.grains;
   const ContactTable c = contact_table(sim);
-  {
+  try {
     H5File f(path + ".tmp", H5File::Mode::kCreate);
     f.write_scalar("/time", sim.time);
     f.write_scalar("/step", static_cast<double>(sim.step));
@@ -137,8 +154,16 @@ std::string SnapshotSeries::write(const dem::Simulation& sim) {
         std::vector<double>{sim.cell.L(0, 0), sim.cell.L(0, 1), sim.cell.L(1, 0), sim.cell.L(1, 1)},
         2);
     f.write("/cell/origin", std::vector<double>{sim.cell.origin.x(), sim.cell.origin.y()});
+    f.close();
+  } catch (...) {
+    std::error_code ignore;
+    fs::remove(path + ".tmp", ignore);
+    throw;
   }
-  fs::rename(path + ".tmp", path);
+  // Snapshots are not synced (a lost one costs nothing a resume cannot redo): renamed only.
+  std::error_code ec;
+  fs::rename(path + ".tmp", path, ec);
+  if (ec) throw IoError("cannot rename the snapshot: " + ec.message(), path);
   entries_.push_back({rel, sim.time, g.size(), c.i.size(), sim.walls.size()});
   write_index();
   return path;
@@ -217,25 +242,55 @@ void SnapshotSeries::write_index() const {
 
 TimeSeries::TimeSeries(const std::string& path, const std::vector<std::string>& columns,
                        bool append)
-    : columns_(columns) {
+    : path_(path), columns_(columns) {
   const bool fresh = !append || !fs::exists(path);
-  out_.open(path, fresh ? std::ios::trunc : std::ios::app);
-  if (!out_) throw std::runtime_error("cannot write " + path);
+  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC | (fresh ? O_TRUNC : O_APPEND), 0644);
+  if (fd_ < 0) throw IoError("cannot open for writing: " + os_error(errno), path);
   if (fresh) {
+    std::string header;
     for (std::size_t k = 0; k < columns.size(); ++k)
-      out_ << (k ? "," : "") << columns[k];
-    out_ << "\n";
+      header += (k ? "," : "") + columns[k];
+    put(header + "\n");
+    // The header is on disk before any row: a kill in the first second still leaves it.
+    if (::fsync(fd_) != 0 && errno != EINVAL) throw IoError("fsync failed: " + os_error(errno), path_);
   }
-  out_ << std::setprecision(10);
+}
+
+TimeSeries::~TimeSeries() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void TimeSeries::put(const std::string& text) {
+  std::size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd_, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int err = n < 0 ? errno : ENOSPC;
+      // A half row would be read as data: cut the file back to its last whole row.
+      if (done > 0) {
+        const off_t end = ::lseek(fd_, 0, SEEK_END);
+        if (end >= static_cast<off_t>(done)) {
+          if (::ftruncate(fd_, end - static_cast<off_t>(done)) != 0) { /* reported below */
+          }
+        }
+      }
+      throw IoError("cannot append a row: " + os_error(err), path_);
+    }
+    done += static_cast<std::size_t>(n);
+  }
 }
 
 void TimeSeries::row(const std::vector<double>& values) {
   if (values.size() != columns_.size())
     throw std::logic_error("timeseries row does not match its header");
+  std::ostringstream os;
+  os << std::setprecision(10);
   for (std::size_t k = 0; k < values.size(); ++k)
-    out_ << (k ? "," : "") << values[k];
-  out_ << "\n";
-  out_.flush();
+    os << (k ? "," : "") << values[k];
+  os << "\n";
+  // One write() per row: the kernel holds it, so a killed process keeps every row it wrote.
+  put(os.str());
 }
 
 } // namespace mesogran::io

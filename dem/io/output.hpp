@@ -9,8 +9,11 @@
 
 namespace mesogran::io {
 
-// Writes text to path through path.tmp and a rename, so a reader never sees half a file.
+// Writes text to path through path.tmp, fsync and a rename, so a reader never sees half a file
+// and a failed write (IoError) leaves the previous file intact.
 void write_atomically(const std::string& path, const std::string& text);
+// Creates (truncates) path with text, checking every write; throws IoError.
+void write_all(const std::string& path, const std::string& text);
 
 // An XDMF DataItem of rows x cols values (cols = 1: a vector) of type ("Int", "Float"), stored
 // as dataset path of the HDF5 file (relative to the XDMF index).
@@ -48,16 +51,22 @@ private:
   std::vector<Entry> entries_;
 };
 
-// Timeseries CSV with one header line; each row is flushed so a killed run keeps its rows.
+// Timeseries CSV with one header line (synced at creation); each row is one checked write, so
+// a killed run keeps its rows and a full disk throws IoError instead of losing them silently.
 class TimeSeries {
 public:
   TimeSeries(const std::string& path, const std::vector<std::string>& columns, bool append = false);
-  // Appends one row; values must match the columns.
+  ~TimeSeries();
+  TimeSeries(const TimeSeries&) = delete;
+  TimeSeries& operator=(const TimeSeries&) = delete;
+  // Appends one row; values must match the columns; throws IoError.
   void row(const std::vector<double>& values);
   const std::vector<std::string>& columns() const { return columns_; }
 
 private:
-  std::ofstream out_;
+  void put(const std::string& text);
+  std::string path_;
+  int fd_ = -1;
   std::vector<std::string> columns_;
 };
 

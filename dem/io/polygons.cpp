@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "dem/io/durable.hpp"
 #include "dem/io/hdf5_file.hpp"
 #include "dem/io/output.hpp"
 
@@ -60,8 +61,8 @@ std::string PolygonSeries::write(double time, double loading, const PolygonMesh&
       conn.push_back(v);
   }
   Entry e{rel.str(), time, np, nv, conn.size(), {}};
-  {
-    H5File f(path + ".tmp", H5File::Mode::kCreate);
+  replace_file(path, [&](const std::string& tmp) {
+    H5File f(tmp, H5File::Mode::kCreate);
     f.write_scalar("/time", time);
     f.write_scalar("/loading", loading);
     f.group("/polygons");
@@ -76,8 +77,8 @@ std::string PolygonSeries::write(double time, double loading, const PolygonMesh&
       names += (names.empty() ? "" : ",") + name;
     }
     f.write_string("/field_names", names);
-  }
-  fs::rename(path + ".tmp", path);
+    f.close();
+  });
   entries_.push_back(std::move(e));
   write_index();
   return path;
