@@ -77,6 +77,8 @@ endforeach()
 # Command-line behaviour: end-to-end runs, bad input, blow-up, interruption and resume.
 add_test(NAME cli.bad_input COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_bad_input -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input.cmake)
+add_test(NAME cli.disk_full COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
+         -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_disk_full -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_disk_full.cmake)
 add_test(NAME cli.default_scene COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_default -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_default_scene.cmake)
 foreach(scene biaxial tilt)

@@ -11,6 +11,13 @@
 namespace mesogran::io {
 
 namespace {
+std::string os_reason(int err) {
+  // HDF5 does not always leave the OS error in errno: name it only when it is one of a write.
+  if (err == EFBIG || err == ENOSPC || err == EIO || err == EDQUOT || err == EACCES ||
+      err == EROFS || err == EPERM)
+    return os_error(err);
+  return "disk full, file size limit or I/O error";
+}
 hid_t fid(long long id) {
   return static_cast<hid_t>(id);
 }
@@ -28,13 +35,13 @@ void write_array(hid_t file, const std::string& path, const std::vector<T>& v, s
       H5Dcreate2(file, path.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
   if (set < 0) {
     H5Sclose(space);
-    throw IoError("HDF5 cannot create the dataset " + path + " (" + os_error(errno) + ")", fname);
+    throw IoError("HDF5 cannot create the dataset " + path + " (" + os_reason(errno) + ")", fname);
   }
   herr_t st = v.empty() ? 0 : H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
   const int err = errno;
   if (H5Dclose(set) < 0) st = -1;
   H5Sclose(space);
-  if (st < 0) throw IoError("HDF5 cannot write the dataset " + path + " (" + os_error(err) + ")", fname);
+  if (st < 0) throw IoError("HDF5 cannot write the dataset " + path + " (" + os_reason(err) + ")", fname);
 }
 
 template <class T>
@@ -51,15 +58,20 @@ std::vector<T> read_array(hid_t file, const std::string& path, hid_t type,
   check(st, "read " + path, fname);
   return v;
 }
+
 } // namespace
 
 H5File::H5File(const std::string& path, Mode mode) : path_(path) {
+  // A file whose close failed (disk full) stays in HDF5's list; closing it again at exit
+  // crashes the library (seen with HDF5 1.10): the OS closes it instead.
+  static const bool once = [] { return H5dont_atexit() >= 0; }();
+  (void)once;
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); // errors are reported by exceptions
   const hid_t id = mode == Mode::kCreate
                        ? H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT)
                        : H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   if (id < 0) {
-    if (mode == Mode::kCreate) throw IoError("HDF5 cannot create the file (" + os_error(errno) + ")", path);
+    if (mode == Mode::kCreate) throw IoError("HDF5 cannot create the file (" + os_reason(errno) + ")", path);
     throw std::runtime_error("HDF5: cannot open " + path + " (missing, or not an HDF5 file)");
   }
   id_ = id;
@@ -77,12 +89,12 @@ void H5File::close() {
   const herr_t closed = H5Fclose(fid(id_));
   id_ = -1;
   if (flushed < 0 || closed < 0)
-    throw IoError("HDF5 could not write the file out (" + os_error(err) + ")", path_);
+    throw IoError("HDF5 could not write the file out (" + os_reason(err) + ")", path_);
 }
 
 void H5File::group(const std::string& p) {
   const hid_t g = H5Gcreate2(fid(id_), p.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-  if (g < 0) throw IoError("HDF5 cannot create the group " + p + " (" + os_error(errno) + ")", path_);
+  if (g < 0) throw IoError("HDF5 cannot create the group " + p + " (" + os_reason(errno) + ")", path_);
   H5Gclose(g);
 }
 
