@@ -32,8 +32,12 @@ build() { # dir, extra cmake args...
 case "$mode" in
   run)
     build build
-    ./build/apps/mesogran run --out out "$@"
-    echo "outputs: out/ (timeseries.csv, snapshots.xdmf, plots/*.png)"
+    # A run folder belongs to one run: an earlier out/ is kept and the next free name is used.
+    out=out
+    n=2
+    while [ -e "$out" ] && [ -n "$(ls -A "$out" 2>/dev/null)" ]; do out="out.$n"; n=$((n + 1)); done
+    ./build/apps/mesogran run --out "$out" "$@"
+    echo "outputs: $out/ (timeseries.csv, snapshots.xdmf, plots/*.png)"
     ;;
   test)
     # The pure-C++ engine is also built and tested under AddressSanitizer + UBSan; its tests

@@ -28,11 +28,18 @@ public:
   const std::vector<LifeTable>& tables() const { return tables_; }
   // Loading at which the loop with this key was formed (NaN if it is not alive).
   double birth(std::uint64_t key) const;
+  // Saves or restores the whole tracker with an archive ar(x, ...) (checkpoints).
+  template <class Ar> void serialize(Ar& ar) {
+    ar(alive_, rows_, snapshot_);
+    for (auto& t : tables_)
+      ar(t.reference, t.taken, t.birth, t.death);
+  }
 
 private:
   struct Alive {
     double birth = 0;
     long seen = 0; // snapshot index of the last sighting
+    template <class Ar> void serialize(Ar& ar) { ar(birth, seen); }
   };
   std::unordered_map<std::uint64_t, Alive> alive_;
   // Per reference table: key -> row in birth/death.

@@ -130,7 +130,7 @@ int cmd_scene(std::string kind, const SceneArgs& a) {
   int scene_line = 0;
   if (!a.resume.empty()) {
     if (!file.empty()) throw InputError("give either a scene file or --resume, not both", file);
-    const std::string why = RunDirectory::refusal(a.resume, FolderUse::kResume);
+    const std::string why = RunDirectory::refusal(a.resume, FolderUse::kExtend);
     if (!why.empty()) throw InputError(why, a.resume, 0, "--resume");
     file = (std::filesystem::path(a.resume) / "parameters.prm").string();
   }
@@ -172,6 +172,17 @@ int cmd_scene(std::string kind, const SceneArgs& a) {
     } else {
       prm.apply_set(s);
     }
+  }
+  if (!a.resume.empty() && read_status(a.resume) == "completed") {
+    // A completed multiscale run goes on to a later end (its checkpoint holds the last
+    // converged step); a DEM run's outputs were closed at its end: it is refused.
+    bool later_end = false;
+    for (const auto& c : opt.resume_changes)
+      later_end |= c.rfind("Loading/End:", 0) == 0 || c.rfind("Loading/Max displacement:", 0) == 0;
+    if (kind != "multiscale" || !later_end)
+      throw InputError(RunDirectory::refusal(a.resume, FolderUse::kResume), a.resume, 0,
+                       "--resume");
+    opt.extend = true;
   }
   if (a.print) { // the defaults, or the effective values of the file and --set
     std::cout << prm.to_prm();

@@ -38,11 +38,11 @@ std::string RunDirectory::refusal(const std::string& dir, FolderUse use) {
   const auto st = fs::status(dir, ec);
   const bool exists = fs::exists(st);
   if (exists && !fs::is_directory(st)) return "exists and is not a folder";
-  if (use == FolderUse::kResume) {
+  if (use == FolderUse::kResume || use == FolderUse::kExtend) {
     if (!exists) return "no such run folder";
     const std::string status = read_status(dir);
     if (status.empty()) return "not a mesogran run folder (no status file)";
-    if (status == "completed")
+    if (status == "completed" && use == FolderUse::kResume)
       return "this run is completed: nothing to resume (start a new run with --out, or change its "
              "end and resume an interrupted one)";
     return "";
@@ -75,7 +75,7 @@ std::string RunDirectory::refusal(const std::string& dir, FolderUse use) {
 
 RunDirectory::RunDirectory(std::string dir, FolderUse use) : dir_(std::move(dir)) {
   const std::string why = refusal(dir_, use);
-  if (!why.empty()) throw InputError(why, dir_, 0, use == FolderUse::kResume ? "--resume" : "--out");
+  if (!why.empty()) throw InputError(why, dir_, 0, use == FolderUse::kNew || use == FolderUse::kOverwrite ? "--out" : "--resume");
   std::error_code ec;
   if (use == FolderUse::kOverwrite && fs::exists(dir_))
     for (const auto& e : fs::directory_iterator(dir_)) {

@@ -12,7 +12,8 @@ namespace mesogran::app {
 enum class FolderUse {
   kNew,       // absent or empty; anything else is refused
   kOverwrite, // --overwrite: an earlier run folder (it has a status file) is cleared first
-  kResume     // --resume: an earlier run, not completed, with its checkpoint
+  kResume,    // --resume: an earlier run, not completed, with its checkpoint
+  kExtend     // --resume with a later end of the loading: a completed run may go on too
 };
 
 class RunDirectory {

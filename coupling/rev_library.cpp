@@ -53,22 +53,31 @@ dem::Simulation prepare_rev_sample(const RevSampleSpec& spec) {
   sim.timestep.fraction = spec.timestep_fraction;
   sim.local_damping = 0.5; // strong damping while compressing: only the end state matters
   sim.initialize();
-  // Strain-rate feedback on the mean stress, isotropic, slowing down near the target.
+  // Strain-rate feedback on each stress component (sxx, syy, sxy), slowing down near the
+  // target: a servo on the mean stress alone leaves the anisotropy and the shear of the random
+  // packing (up to 4 % and 5 kPa), which then differ from seed to seed and machine to machine.
   bool done = false;
   for (long s = 0; s < 2000000 && !done; ++s) {
     const bool check = s % 20 == 0;
     sim.advance(check);
     if (!check) continue;
-    const double p = 0.5 * sim.stress().trace(); // DEM convention: compression positive
-    const double gap = p / spec.pressure - 1.0;
-    const double rate = std::clamp(gap, -1.0, 1.0) * (p < spec.pressure ? 2.0 : 0.5);
-    sim.cell.L = rate * Eigen::Matrix2d::Identity(); // > 0 expands when p is too high
-    done = s > 2000 && std::fabs(gap) < spec.pressure_tolerance &&
+    const Eigen::Matrix2d gap = sim.stress() / spec.pressure - Eigen::Matrix2d::Identity();
+    Eigen::Matrix2d L;
+    for (int a = 0; a < 2; ++a)
+      for (int b = 0; b < 2; ++b) {
+        const double g = 0.5 * (gap(a, b) + gap(b, a)); // symmetric: no spin of the cell
+        // > 0 expands (normal) or shears against the shear stress (DEM stress: compression +).
+        L(a, b) = std::clamp(g, -1.0, 1.0) * (g < 0 ? 2.0 : 0.5);
+      }
+    sim.cell.L = L;
+    const double worst = std::max({std::fabs(gap(0, 0)), std::fabs(gap(1, 1)),
+                                   std::fabs(0.5 * (gap(0, 1) + gap(1, 0)))});
+    done = s > 2000 && worst < spec.pressure_tolerance &&
            sim.unbalanced_force() < spec.unbalanced_tolerance;
   }
   if (!done)
     throw NumericalError("REV preparation did not reach " + std::to_string(spec.pressure) +
-                         " Pa within tolerance in 2e6 steps");
+                         " Pa on every stress component within tolerance in 2e6 steps");
   sim.cell.L.setZero();
   sim.law.friction = spec.friction;
   sim.local_damping = spec.damping;
@@ -92,7 +101,7 @@ std::string describe(const RevSampleSpec& s) {
      << " prep_friction=" << s.preparation_friction << " friction=" << s.friction
      << " pressure=" << s.pressure << " p_tol=" << s.pressure_tolerance
      << " ufb=" << s.unbalanced_tolerance << " damping=" << s.damping
-     << " dt_fraction=" << s.timestep_fraction << " seed=" << s.seed << " v=1";
+     << " dt_fraction=" << s.timestep_fraction << " seed=" << s.seed << " v=2";
   return os.str();
 }
 

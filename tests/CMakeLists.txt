@@ -79,6 +79,12 @@ add_test(NAME cli.bad_input COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:me
          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_bad_input -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input.cmake)
 add_test(NAME cli.disk_full COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_disk_full -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_disk_full.cmake)
+# Mutated scene files through --check: exit 0 or 2 with a message, never a crash or a hang.
+add_executable(fuzz_scenes fuzz_scenes.cpp)
+set_target_properties(fuzz_scenes PROPERTIES CXX_STANDARD 20)
+target_compile_options(fuzz_scenes PRIVATE ${MESOGRAN_WARNINGS})
+add_test(NAME cli.fuzz_scenes COMMAND fuzz_scenes $<TARGET_FILE:mesogran> ${PROJECT_SOURCE_DIR}/scenes
+         ${CMAKE_CURRENT_BINARY_DIR}/fuzz_scenes 600 1)
 add_test(NAME cli.default_scene COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_default -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_default_scene.cmake)
 foreach(scene biaxial tilt)
@@ -86,16 +92,16 @@ foreach(scene biaxial tilt)
            -DSCENE=${scene} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_resume_${scene}
            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_resume.cmake)
 endforeach()
-add_test(NAME cli.blow_up COMMAND mesogran run --quiet --out ${CMAKE_CURRENT_BINARY_DIR}/cli_blowup
+add_test(NAME cli.blow_up COMMAND mesogran run --quiet --overwrite --out ${CMAKE_CURRENT_BINARY_DIR}/cli_blowup
          --set "Time/Timestep fraction=10" --set "Time/Allow unstable=true")
 set_tests_properties(cli.blow_up PROPERTIES WILL_FAIL TRUE)
-add_test(NAME cli.blow_up_message COMMAND mesogran run --quiet --out ${CMAKE_CURRENT_BINARY_DIR}/cli_blowup2
+add_test(NAME cli.blow_up_message COMMAND mesogran run --quiet --overwrite --out ${CMAKE_CURRENT_BINARY_DIR}/cli_blowup2
          --set "Time/Timestep fraction=10" --set "Time/Allow unstable=true")
 set_tests_properties(cli.blow_up_message PROPERTIES PASS_REGULAR_EXPRESSION "numerical blow-up at step")
 
 # A JSON scene file (deal.II's short JSON form) runs like a .prm one.
 add_test(NAME cli.json_scene COMMAND mesogran run ${CMAKE_CURRENT_SOURCE_DIR}/data/biaxial_tiny.json
-         --quiet --out ${CMAKE_CURRENT_BINARY_DIR}/cli_json)
+         --quiet --overwrite --out ${CMAKE_CURRENT_BINARY_DIR}/cli_json)
 set_tests_properties(cli.json_scene PROPERTIES PASS_REGULAR_EXPRESSION "completed [0-9]+ steps")
 # Every shipped scene file parses (effective parameters printed without running).
 file(GLOB scene_files ${PROJECT_SOURCE_DIR}/scenes/*.prm)

@@ -17,7 +17,7 @@ if(NOT dense_por LESS loose_por)
   message(FATAL_ERROR "dense porosity ${dense_por} not below loose ${loose_por}")
 endif()
 execute_process(COMMAND ${MESOGRAN} biaxial ${SCENES}/biaxial_dense_small.prm --quiet
-                --sample ${WORK}/dense/sample.h5 --out ${WORK}/reuse
+                --sample ${WORK}/dense/sample.h5 --overwrite --out ${WORK}/reuse
                 --set "Loading/Final axial strain=0.01" RESULT_VARIABLE rc ERROR_VARIABLE err)
 if(NOT rc EQUAL 0 OR NOT err MATCHES "loaded prepared sample")
   message(FATAL_ERROR "--sample reuse failed (${rc}): ${err}")

@@ -45,6 +45,24 @@ TEST(Rev, PreparedAtItsConfiningStress) {
               rev.sim.forces.contacts);
 }
 
+// The servo acts on every stress component: four seeds (four random packings) all come out
+// isotropic at the target within the tolerance, whatever the trajectory of this machine.
+TEST(Rev, EverySeedPreparedIsotropicWithoutShear) {
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    mc::RevSampleSpec spec = mc::guo_zhao_spec();
+    spec.seed = seed;
+    const mc::Rev rev(mc::load_or_prepare(
+        spec, (std::filesystem::temp_directory_path() / "mesogran_test_rev_library").string()));
+    const mc::Matrix2 s = rev.stress(true);
+    const double tol = spec.pressure_tolerance * spec.pressure * 1.5; // + the rest state's drift
+    EXPECT_NEAR(s(0, 0), -spec.pressure, tol) << "seed " << seed;
+    EXPECT_NEAR(s(1, 1), -spec.pressure, tol) << "seed " << seed;
+    EXPECT_LT(std::fabs(s(0, 1)), tol) << "seed " << seed;
+    std::printf("seed %lu: sxx %.1f syy %.1f sxy %.1f Pa\n", static_cast<unsigned long>(seed),
+                s(0, 0), s(1, 1), s(0, 1));
+  }
+}
+
 TEST(Rev, ContactTangentMatchesAnAffinePerturbation) {
   // Two DEM steps per perturbation and no relaxation: the grains follow the cell almost
   // affinely, which is what the contact-stiffness operator assumes.

@@ -231,7 +231,8 @@ int run_biaxial(const SceneParameters& prm, const RunOptions& opt) {
   MesoRecorder meso(prm);
   if (opt.check_only) return 0; // every input is valid; nothing was written
   run.open();
-  meso.open(run.dir(), run.resumed());
+  meso.open(run.dir(), run.resumed(), run.resumed_checkpoint());
+  run.add_checkpoint_state([&meso](io::H5File& f) { meso.save_state(f); });
   run.start_preparation(spec);
   scene.emplace("dmean", mean_diameter(sim.grains)); // final after the radius growth
   auto start_test = [&] {

@@ -1,5 +1,7 @@
 #include "apps/scenes/common.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -79,6 +81,14 @@ void declare_output(dealii::ParameterHandler& ph) {
   ph.leave_subsection();
 }
 
+namespace {
+std::string trim_copy(const std::string& s) {
+  const auto a = s.find_first_not_of(" \t\r");
+  const auto b = s.find_last_not_of(" \t\r");
+  return a == std::string::npos ? std::string() : s.substr(a, b - a + 1);
+}
+} // namespace
+
 void read_grain_file(const std::string& path, double density, dem::MassModel model,
                      double thickness, dem::Grains& g, std::vector<int>& line_of_grain) {
   std::ifstream in(path);
@@ -94,9 +104,29 @@ void read_grain_file(const std::string& path, double density, dem::MassModel mod
     std::istringstream row(line);
     double x, y, r;
     if (!(row >> x >> y >> r)) {
-      if (g.size() == 0 && line.find_first_of("xXyYrR") != std::string::npos) continue; // header
+      if (g.size() == 0 && line.find_first_of("xXyYrR") != std::string::npos) {
+        // A header must name the columns the reader takes, in its order.
+        std::istringstream h(line);
+        std::string a, b, c, d;
+        h >> a >> b >> c;
+        auto low = [](std::string v) {
+          for (char& ch : v)
+            ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+          return v;
+        };
+        if (low(a) != "x" || low(b) != "y" || low(c) != "r" || (h >> d))
+          throw InputError("the header names the columns '" + trim_copy(line) +
+                               "'; a grain file has exactly the columns x, y, r",
+                           path, n);
+        continue;
+      }
       throw InputError("expected three numbers x y r", path, n);
     }
+    std::string extra;
+    if (row >> extra)
+      throw InputError("more than three columns ('" + extra +
+                           "' after x y r): a grain file has exactly the columns x, y, r",
+                       path, n);
     if (!(r > 0) || !std::isfinite(x) || !std::isfinite(y))
       throw InputError("radius must be positive and position finite", path, n, "r");
     g.add(x, y, r, density, model, thickness);
@@ -146,9 +176,40 @@ dem::Box build_sample(const SceneParameters& prm, dem::Simulation& sim, double e
       }
     if (!(box.x1 - box.x0 > 0 && box.y1 - box.y0 > 0))
       throw prm.invalid("Sample/Grain file", "the grains span a zero-size box");
+    if (sim.grains.size() < kMinGrains)
+      throw InputError("the file has " + std::to_string(sim.grains.size()) +
+                           " grains; a sample needs at least " + std::to_string(kMinGrains),
+                       file, 0, "Grain file");
+    // A grain far from the others (a typo in a coordinate) makes a box the packing cannot fill.
+    double solid = 0;
+    for (double r : sim.grains.r)
+      solid += M_PI * r * r;
+    const double fill = solid / ((box.x1 - box.x0) * (box.y1 - box.y0));
+    if (fill < kMinFill) {
+      std::vector<double> xs(sim.grains.x), ys(sim.grains.y);
+      std::nth_element(xs.begin(), xs.begin() + xs.size() / 2, xs.end());
+      std::nth_element(ys.begin(), ys.begin() + ys.size() / 2, ys.end());
+      const double mx = xs[xs.size() / 2], my = ys[ys.size() / 2];
+      std::size_t far = 0;
+      for (std::size_t i = 1; i < sim.grains.size(); ++i)
+        if (std::hypot(sim.grains.x[i] - mx, sim.grains.y[i] - my) >
+            std::hypot(sim.grains.x[far] - mx, sim.grains.y[far] - my))
+          far = i;
+      throw InputError("the grains fill " + std::to_string(100 * fill) +
+                           " % of their bounding box (below " + std::to_string(100 * kMinFill) +
+                           " %): the grain on line " + std::to_string(lines[far]) +
+                           " lies far from the others",
+                       file, lines[far], "Grain file");
+    }
   } else {
     dem::CloudSpec spec;
     spec.count = prm.get_integer("Sample/Number of grains");
+    if (spec.count < static_cast<long>(kMinGrains))
+      throw prm.invalid("Sample/Number of grains",
+                        "a sample needs at least " + std::to_string(kMinGrains) + " grains");
+    if (spec.count > 50'000'000)
+      throw prm.invalid("Sample/Number of grains",
+                        "above 50 million grains (about 10 GB): not a sample this program runs");
     spec.mean_radius = prm.positive("Sample/Mean radius");
     spec.size_ratio = prm.get_double("Sample/Size ratio");
     if (spec.size_ratio < 1) throw prm.invalid("Sample/Size ratio", "must be >= 1");

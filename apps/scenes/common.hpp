@@ -9,6 +9,11 @@
 
 namespace mesogran::app {
 
+// Fewest grains a DEM scene makes a packing of (a few grains in four walls are no sample).
+inline constexpr std::size_t kMinGrains = 20;
+// Least solid fraction of a grain file's bounding box (a dense 2D packing fills ~0.85).
+inline constexpr double kMinFill = 0.1;
+
 // Defaults of the Sample section, per scene (the small default of each scene).
 struct SampleDefaults {
   const char* count = "400";

@@ -26,6 +26,10 @@ struct MesoRecorder::Record {
   std::vector<double> sliding; // (2.31) per contact with friction
   std::vector<Eigen::Vector2d> grain;
   std::vector<double> radius, ek;
+  template <class Ar> void serialize(Ar& a) {
+    a(step, time, loading, centroid, area, v_struct, w2_grain, w2_weber);
+    a(porosity_eff, order, key, contact_point, sliding, grain, radius, ek);
+  }
 };
 
 // One CSV row of values, 10 significant digits.

@@ -72,6 +72,7 @@ void MesoRecorder::map_snapshot(const dem::Simulation& sim, const std::vector<do
   if (map_done_ || loading < map_from_) return;
   if (!map_start_) { // the loops at t_i and the weights |V_p n Omega_l| / |Omega_l| of (4.2)
     map_start_ = std::make_unique<analysis::MesoState>(*pending_);
+    if (pending_sim_) map_start_sim_ = std::make_unique<dem::Simulation>(*pending_sim_);
     const auto& L = map_start_->loops;
     map_weight_.assign(L.vx.size(), 0.0);
     for (std::size_t l = 0; l < L.loops.size(); ++l)

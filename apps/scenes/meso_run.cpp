@@ -192,12 +192,25 @@ MesoRecorder::MesoRecorder(const SceneParameters& prm) {
   save_states_ = prm.get_integer("Meso analysis/Save states");
 }
 
-void MesoRecorder::open(const std::string& dir, bool append) {
+void MesoRecorder::open(const std::string& dir, bool append, const std::string& checkpoint) {
   dir_ = dir;
   if (!enabled_) return;
+  std::size_t fields_kept = static_cast<std::size_t>(-1);
+  if (!checkpoint.empty()) {
+    restore_state(checkpoint);
+    fields_kept = fields_count_;
+    // Rows written after the checkpoint are written again by the resumed run.
+    std::ifstream in(dir + "/meso.csv");
+    std::string line, kept;
+    for (long n = -1; n < rows_ && std::getline(in, line); ++n)
+      kept += line + "\n";
+    in.close();
+    io::write_atomically(dir + "/meso.csv", kept);
+  }
   if (save_states_ > 0) std::filesystem::create_directories(dir + "/meso_states");
   csv_ = std::make_unique<io::TimeSeries>(dir + "/meso.csv", kMesoColumns, append);
-  if (field_interval_ > 0) fields_ = std::make_unique<io::PolygonSeries>(dir, "meso_loops", append);
+  if (field_interval_ > 0)
+    fields_ = std::make_unique<io::PolygonSeries>(dir, "meso_loops", append, fields_kept);
 }
 
 void MesoRecorder::after_step(dem::Simulation& sim, double loading, double loading_per_step) {
@@ -222,6 +235,7 @@ void MesoRecorder::capture(dem::Simulation& sim, double loading, double loading_
                         state_path(dir_, rows_, 'a'));
   const dem::ContactList c = dem::active_contacts(sim);
   pending_ = std::make_unique<analysis::MesoState>(analysis::meso_state(sim, c, loading));
+  if (!offline_) pending_sim_ = std::make_unique<dem::Simulation>(sim); // for a checkpoint
   dem::reset_slip(sim); // the next snapshot's loops get the slip of the interval between
   long steps = fixed_steps_;
   if (steps == 0)
@@ -349,6 +363,7 @@ void MesoRecorder::complete(const dem::Simulation& sim) {
     map_end_loading_ = a.loading + rec_extra_[4] * loading_per_step_;
   }
   pending_.reset();
+  pending_sim_.reset();
   while (history_records_.size() > history_)
     history_records_.pop_front();
   for (auto& b : tracker_.finished())

@@ -20,6 +20,7 @@
 #include "analysis/lifespan.hpp"
 #include "analysis/meso.hpp"
 #include "apps/parameters.hpp"
+#include "dem/io/hdf5_file.hpp"
 #include "dem/io/output.hpp"
 #include "dem/io/polygons.hpp"
 
@@ -41,8 +42,12 @@ class MesoRecorder {
 public:
   // Reads and validates the section; writes nothing.
   explicit MesoRecorder(const SceneParameters& prm);
-  // Opens DIR/meso.csv (appended on resume) and the loop fields.
-  void open(const std::string& dir, bool append);
+  // Opens DIR/meso.csv and the loop fields; with checkpoint (a resume), first restores the
+  // recorder's state from that file and cuts meso.csv and the loop fields back to it.
+  void open(const std::string& dir, bool append, const std::string& checkpoint = "");
+  // Writes the recorder's whole state (trackers, histories, the pending increment) under
+  // /meso of a checkpoint, so that a resumed run writes every output as if uninterrupted.
+  void save_state(io::H5File& f);
   bool enabled() const { return enabled_; }
   // After each step of the loading phase; loading_per_step converts the loading increment
   // of the section into steps (>= 1).
@@ -59,6 +64,8 @@ public:
 
 private:
   struct Record; // what a burst's statistics need of one analysed snapshot
+  void restore_state(const std::string& checkpoint);
+  template <class Ar> void visit_state(Ar& ar);
   void capture(dem::Simulation& sim, double loading, double loading_per_step);
   void complete(const dem::Simulation& sim);
   void burst_statistics(const analysis::Burst& b);
@@ -79,6 +86,7 @@ private:
   std::size_t history_ = 0;
   std::unique_ptr<io::TimeSeries> csv_;
   std::unique_ptr<analysis::MesoState> pending_;
+  std::unique_ptr<dem::Simulation> pending_sim_; // its state a, for checkpoints
   long pending_due_ = 0;
   double ek_window_sum_ = 0;
   long ek_window_n_ = 0, rows_ = 0;
@@ -100,6 +108,7 @@ private:
 
   // Loop polygons and per-loop fields for ParaView, every field_interval_ snapshots.
   long field_interval_ = 0;
+  std::size_t fields_count_ = 0; // files in the loop-field series (checkpoints)
   std::unique_ptr<io::PolygonSeries> fields_;
   // Per-loop W2 maps (thesis Figs. 4.25, 4.27, 4.28) at these loadings.
   std::vector<double> w2_maps_;
@@ -108,6 +117,7 @@ private:
   // their members |V_p n Omega_l| / |Omega_l|, and the sum of each grain's kinetic energy.
   double map_from_ = 0, map_to_ = 0;
   std::unique_ptr<analysis::MesoState> map_start_;
+  std::unique_ptr<dem::Simulation> map_start_sim_; // its state, for checkpoints
   std::vector<double> map_weight_;
   std::vector<double> map_ek_sum_; // by grain id
   long map_n_ = 0;

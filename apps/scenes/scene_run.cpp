@@ -269,7 +269,7 @@ void SceneRun::save_preparation_state() {
 void SceneRun::checkpoint() {
   scene_["snapshots"] = static_cast<double>(snaps_->count());
   save_preparation_state();
-  io::save_checkpoint(sim_, scene_, run_->file("checkpoint.h5"));
+  io::save_checkpoint(sim_, scene_, run_->file("checkpoint.h5"), extra_);
 }
 
 void SceneRun::start_preparation(const dem::PreparationSpec& spec) {

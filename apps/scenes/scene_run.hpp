@@ -31,8 +31,9 @@ struct RunOptions {
   int threads = 0; // OpenMP threads; 0: 1 for a new run, the checkpoint's for --resume
   // --set on --resume: "Subsection/Key: old -> new", recorded in parameters.prm.
   std::vector<std::string> resume_changes;
+  bool extend = false; // --resume of a completed multiscale run to a later end of its loading
   FolderUse folder_use() const {
-    return !resume_dir.empty() ? FolderUse::kResume
+    return !resume_dir.empty() ? (extend ? FolderUse::kExtend : FolderUse::kResume)
                                : (overwrite ? FolderUse::kOverwrite : FolderUse::kNew);
   }
   const std::string& dir() const { return resume_dir.empty() ? out_dir : resume_dir; }
@@ -78,6 +79,12 @@ public:
   std::string file(const std::string& name) const { return run_->file(name); }
 
   void row(const std::vector<double>& values) { ts_->row(values); }
+  // More state written into every checkpoint (the meso recorder's).
+  void add_checkpoint_state(std::function<void(io::H5File&)> f) { extra_ = std::move(f); }
+  // The checkpoint a resumed run started from ("" for a new run).
+  std::string resumed_checkpoint() const {
+    return resumed_ ? file("checkpoint.h5") : std::string();
+  }
   void snapshot();
   void checkpoint();
 
@@ -116,6 +123,7 @@ private:
   dem::PreparationSpec spec_;
   dem::PreparationState prep_;
   bool accept_invalid_ = false;
+  std::function<void(io::H5File&)> extra_;
 };
 
 // j["valid"], j["invalid_reasons"] of run's sample, and j["build"].

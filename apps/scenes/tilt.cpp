@@ -224,7 +224,8 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
   MesoRecorder meso(prm);
   if (opt.check_only) return 0; // every input is valid; nothing was written
   run.open();
-  meso.open(run.dir(), run.resumed());
+  meso.open(run.dir(), run.resumed(), run.resumed_checkpoint());
+  run.add_checkpoint_state([&meso](io::H5File& f) { meso.save_state(f); });
   run.start_preparation(spec);
   scene.emplace("dmean", mean_diameter(sim.grains)); // final after the preparation
   const int top = sim.wall_index("top");

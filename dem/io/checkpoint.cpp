@@ -135,7 +135,8 @@ void save_simulation(H5File& f, const std::string& R, const Simulation& sim) {
   f.write_scalar(R + "/w/count", static_cast<double>(sim.walls.size()));
 }
 
-void save_checkpoint(const Simulation& sim, const SceneState& scene, const std::string& path) {
+void save_checkpoint(const Simulation& sim, const SceneState& scene, const std::string& path,
+                     const std::function<void(H5File&)>& extra) {
   auto fill = [&](const std::string& tmp) {
     H5File f(tmp, H5File::Mode::kCreate);
     save_simulation(f, "", sim);
@@ -148,6 +149,7 @@ void save_checkpoint(const Simulation& sim, const SceneState& scene, const std::
         s += kv.first + "\n";
       return s;
     }());
+    if (extra) extra(f);
     f.close();
   };
   // Read back everything a resume reads before the old checkpoint is replaced.

@@ -3,6 +3,7 @@
 // exactly with the same binary and thread count: the neighbour list and its order are saved too.
 #pragma once
 
+#include <functional>
 #include <map>
 #include <string>
 
@@ -14,8 +15,10 @@ namespace mesogran::io {
 // Scene-level state that must survive a restart (protocol phase, counters), by name.
 using SceneState = std::map<std::string, double>;
 
-// Saves sim and scene to path atomically.
-void save_checkpoint(const dem::Simulation& sim, const SceneState& scene, const std::string& path);
+// Saves sim and scene to path atomically (and durably: see durable.hpp); extra writes more
+// state into the same file (an analysis's), so that the whole is replaced at once.
+void save_checkpoint(const dem::Simulation& sim, const SceneState& scene, const std::string& path,
+                     const std::function<void(H5File&)>& extra = {});
 // Replaces sim and scene by the content of path; throws std::runtime_error if it is unreadable.
 void load_checkpoint(const std::string& path, dem::Simulation& sim, SceneState& scene);
 

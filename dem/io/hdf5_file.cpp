@@ -113,6 +113,16 @@ void H5File::write_string(const std::string& p, const std::string& s) {
   write(p, bytes);
 }
 
+void H5File::write_bytes(const std::string& p, const std::string& bytes) {
+  std::vector<std::uint8_t> v(bytes.begin(), bytes.end());
+  write_array(fid(id_), p, v, 1, H5T_NATIVE_UINT8, path_);
+}
+
+std::string H5File::read_bytes(const std::string& p) const {
+  const auto v = read_array<std::uint8_t>(fid(id_), p, H5T_NATIVE_UINT8, path_);
+  return std::string(v.begin(), v.end());
+}
+
 std::string H5File::read_string(const std::string& p) const {
   const auto bytes = read_ints(p);
   return std::string(bytes.begin(), bytes.end());

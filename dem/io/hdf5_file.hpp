@@ -27,6 +27,9 @@ public:
   void write(const std::string& path, const std::vector<std::int64_t>& v, std::size_t cols = 1);
   void write_scalar(const std::string& path, double v);
   void write_string(const std::string& path, const std::string& s);
+  // Bytes as an 8-bit dataset (archives).
+  void write_bytes(const std::string& path, const std::string& bytes);
+  std::string read_bytes(const std::string& path) const;
   // Reads a whole dataset; throws if it is missing.
   std::vector<double> read_doubles(const std::string& path) const;
   std::vector<std::int64_t> read_ints(const std::string& path) const;

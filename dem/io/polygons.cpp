@@ -17,11 +17,11 @@ namespace {
 constexpr std::int64_t kXdmfPolygon = 3; // XDMF Mixed topology cell type of a polygon
 }
 
-PolygonSeries::PolygonSeries(std::string dir, std::string name, bool resume)
+PolygonSeries::PolygonSeries(std::string dir, std::string name, bool resume, std::size_t keep)
     : dir_(std::move(dir)), name_(std::move(name)) {
   fs::create_directories(fs::path(dir_) / name_);
   if (!resume) return;
-  for (std::size_t k = 0;; ++k) {
+  for (std::size_t k = 0; k < keep; ++k) {
     std::ostringstream rel;
     rel << name_ << "/" << name_ << "_" << std::setw(6) << std::setfill('0') << k << ".h5";
     if (!fs::exists(fs::path(dir_) / rel.str())) break;

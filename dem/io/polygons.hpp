@@ -21,8 +21,10 @@ using NamedField = std::pair<std::string, std::vector<double>>;
 
 class PolygonSeries {
 public:
-  // resume: index the files a previous run left in DIR/NAME (a resumed run appends to them).
-  PolygonSeries(std::string dir, std::string name, bool resume);
+  // resume: index the first `keep` files a previous run left in DIR/NAME (a resumed run
+  // appends to them; later ones are written again).
+  PolygonSeries(std::string dir, std::string name, bool resume,
+                std::size_t keep = static_cast<std::size_t>(-1));
   // Writes one file (atomically) and rewrites the index; returns the file's path.
   std::string write(double time, double loading, const PolygonMesh& mesh,
                     const std::vector<NamedField>& fields);
