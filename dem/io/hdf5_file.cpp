@@ -31,8 +31,11 @@ void write_array(hid_t file, const std::string& path, const std::vector<T>& v, s
                  hid_t type, const std::string& fname) {
   const hsize_t dims[2] = {cols ? v.size() / cols : 0, cols};
   const hid_t space = H5Screate_simple(cols == 1 ? 1 : 2, dims, nullptr);
-  const hid_t set =
-      H5Dcreate2(file, path.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  // No modification times: the same state gives the same bytes (resume tests compare files).
+  const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+  H5Pset_obj_track_times(dcpl, false);
+  const hid_t set = H5Dcreate2(file, path.c_str(), type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+  H5Pclose(dcpl);
   if (set < 0) {
     H5Sclose(space);
     throw IoError("HDF5 cannot create the dataset " + path + " (" + os_reason(errno) + ")", fname);
@@ -93,7 +96,10 @@ void H5File::close() {
 }
 
 void H5File::group(const std::string& p) {
-  const hid_t g = H5Gcreate2(fid(id_), p.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  const hid_t gcpl = H5Pcreate(H5P_GROUP_CREATE);
+  H5Pset_obj_track_times(gcpl, false);
+  const hid_t g = H5Gcreate2(fid(id_), p.c_str(), H5P_DEFAULT, gcpl, H5P_DEFAULT);
+  H5Pclose(gcpl);
   if (g < 0) throw IoError("HDF5 cannot create the group " + p + " (" + os_reason(errno) + ")", path_);
   H5Gclose(g);
 }
