@@ -1,5 +1,6 @@
 #include "apps/parameters.hpp"
 
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <regex>
@@ -153,14 +154,26 @@ void SceneParameters::check_mandatory() const {
   }
 }
 
+// deal.II's pattern accepts some values its conversion then refuses (1e-320, a denormal):
+// reported like any bad entry.
+template <class F> auto SceneParameters::converted(const std::string& path, F&& get) const {
+  try {
+    return in_subsection(ph_, path, get);
+  } catch (const dealii::ExceptionBase& e) {
+    throw invalid(path, "cannot be converted: " + info_of(e));
+  }
+}
+
 double SceneParameters::get_double(const std::string& path) const {
-  return in_subsection(ph_, path, [&](const std::string& k) { return ph_.get_double(k); });
+  const double v = converted(path, [&](const std::string& k) { return ph_.get_double(k); });
+  if (!std::isfinite(v)) throw invalid(path, "must be a finite number, got " + get(path));
+  return v;
 }
 long SceneParameters::get_integer(const std::string& path) const {
-  return in_subsection(ph_, path, [&](const std::string& k) { return ph_.get_integer(k); });
+  return converted(path, [&](const std::string& k) { return ph_.get_integer(k); });
 }
 bool SceneParameters::get_bool(const std::string& path) const {
-  return in_subsection(ph_, path, [&](const std::string& k) { return ph_.get_bool(k); });
+  return converted(path, [&](const std::string& k) { return ph_.get_bool(k); });
 }
 std::string SceneParameters::get(const std::string& path) const {
   return in_subsection(ph_, path, [&](const std::string& k) { return ph_.get(k); });

@@ -42,6 +42,7 @@ public:
 private:
   // Duplicate keys and unknown subsections of a .prm file, located; throws InputError.
   void prescan(const std::string& path) const;
+  template <class F> auto converted(const std::string& path, F&& get) const;
   // Line of "set Key" inside the subsection path in the scene file, or 0.
   int locate(const std::string& path) const;
   mutable dealii::ParameterHandler ph_;

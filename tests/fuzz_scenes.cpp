@@ -3,7 +3,7 @@
 // `mesogran run FILE --check`. Every mutation must end with exit 0 (valid) or 2 (a message
 // naming the problem) within the time limit: never a crash, an abort, another code or a hang.
 //
-//   fuzz_scenes MESOGRAN SCENE_DIR WORK_DIR [mutations=600] [seed=1]
+//   fuzz_scenes MESOGRAN SCENE_DIR WORK_DIR [mutations=600] [seed=1] [workers=2]
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -36,6 +36,21 @@ bool is_set(const std::string& l) {
          l.find("set Scene") == std::string::npos;
 }
 
+// "m12.prm" (GCC 12 warns falsely on "m" + std::to_string(n)).
+std::string name(const char* stem, int n, const char* ext) {
+  std::string s(stem);
+  s.append(std::to_string(n));
+  s.append(ext);
+  return s;
+}
+
+std::string with_value(const std::string& line, const std::string& v) {
+  std::string out(line, 0, line.find('=') + 1);
+  out.push_back(' ');
+  out.append(v);
+  return out;
+}
+
 const std::vector<std::string> kValues = {
     "nan", "NaN", "inf", "-inf", "1e308", "-1e308", "1e-320", "0", "-0", "-1", "2147483647",
     "-2147483648", "99999999999999999999", "1e9", "abc", "", "true", "1,2,3", "0x10", "1e",
@@ -59,7 +74,7 @@ std::vector<std::string> mutate(std::vector<std::string> L, std::mt19937_64& rng
   case 0:
   case 1: { // a value replaced
     const std::string v = kValues[pick(kValues.size())];
-    L[k] = L[k].substr(0, L[k].find('=') + 1) + " " + v;
+    L[k] = with_value(L[k], v);
     what = "value '" + v + "' on line " + std::to_string(k + 1);
     break;
   }
@@ -80,7 +95,7 @@ std::vector<std::string> mutate(std::vector<std::string> L, std::mt19937_64& rng
   case 5: { // a subsection name changed or an 'end' removed
     for (std::size_t j = pick(L.size()); j < L.size(); ++j)
       if (L[j].find("subsection") != std::string::npos) {
-        L[j] += pick(2) ? "s" : "";
+        if (pick(2)) L[j].push_back('s');
         if (L[j].back() != 's') {
           for (std::size_t e = j; e < L.size(); ++e)
             if (L[e].find("end") != std::string::npos) {
@@ -94,7 +109,7 @@ std::vector<std::string> mutate(std::vector<std::string> L, std::mt19937_64& rng
         return L;
       }
     what = "no subsection: value emptied";
-    L[k] = L[k].substr(0, L[k].find('=') + 1);
+    L[k] = with_value(L[k], "");
     break;
   }
   case 6: // an unknown key
@@ -103,20 +118,19 @@ std::vector<std::string> mutate(std::vector<std::string> L, std::mt19937_64& rng
     break;
   default: { // numeric extreme scaled
     const std::string v = pick(2) ? "1e300" : "-1e-300";
-    L[k] = L[k].substr(0, L[k].find('=') + 1) + " " + v;
+    L[k] = with_value(L[k], v);
     what = "extreme '" + v + "' on line " + std::to_string(k + 1);
   }
   }
   return L;
 }
 
-// Runs cmd with a time limit; returns the exit code, 128 + signal, or -1 on timeout.
-int run_limited(const std::vector<std::string>& argv, const std::string& log, int seconds) {
+// Starts argv with stderr to log and stdout to /dev/null; returns the child's pid.
+pid_t start(const std::vector<std::string>& argv, const std::string& log) {
   const pid_t pid = fork();
   if (pid == 0) {
-    std::FILE* f = std::freopen(log.c_str(), "w", stderr);
-    (void)f;
-    if (!std::freopen("/dev/null", "w", stdout)) _exit(127);
+    if (!std::freopen(log.c_str(), "w", stderr) || !std::freopen("/dev/null", "w", stdout))
+      _exit(127);
     std::vector<char*> args;
     for (const auto& a : argv)
       args.push_back(const_cast<char*>(a.c_str()));
@@ -124,21 +138,15 @@ int run_limited(const std::vector<std::string>& argv, const std::string& log, in
     execv(args[0], args.data());
     _exit(127);
   }
-  const auto t0 = std::chrono::steady_clock::now();
-  int status = 0;
-  while (true) {
-    const pid_t r = waitpid(pid, &status, WNOHANG);
-    if (r == pid) break;
-    if (std::chrono::steady_clock::now() - t0 > std::chrono::seconds(seconds)) {
-      kill(pid, SIGKILL);
-      waitpid(pid, &status, 0);
-      return -1;
-    }
-    usleep(2000);
-  }
-  if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
-  return WEXITSTATUS(status);
+  return pid;
 }
+
+struct Job {
+  pid_t pid;
+  int n;
+  std::string what, src;
+  std::chrono::steady_clock::time_point t0;
+};
 
 } // namespace
 
@@ -157,35 +165,63 @@ int main(int argc, char** argv) {
   for (const auto& e : fs::directory_iterator(scenes))
     if (e.path().extension() == ".prm") files.push_back(e.path());
   std::sort(files.begin(), files.end());
+  const int workers = argc > 6 ? std::max(1, std::atoi(argv[6])) : 2;
   const auto t0 = std::chrono::steady_clock::now();
   std::map<int, int> codes;
-  int bad = 0;
-  for (int n = 0; n < total; ++n) {
-    const fs::path& src = files[static_cast<std::size_t>(n) % files.size()];
-    std::string what;
-    const auto lines = mutate(lines_of(src), rng, what);
-    const fs::path f = work / ("m" + std::to_string(n) + ".prm");
-    {
-      std::ofstream out(f);
-      for (const auto& l : lines)
-        out << l << "\n";
-    }
-    const std::string log = (work / ("m" + std::to_string(n) + ".log")).string();
-    const int rc = run_limited({mesogran, "run", f.string(), "--check", "--quiet", "--out",
-                                (work / ("out" + std::to_string(n))).string()},
-                               log, 60);
+  int bad = 0, next = 0;
+  std::vector<Job> jobs;
+  auto finish = [&](const Job& j, int rc) {
     ++codes[rc];
+    const fs::path f = work / name("m", j.n, ".prm");
+    const std::string log = (work / name("m", j.n, ".log")).string();
     std::ifstream lg(log);
     std::string msg((std::istreambuf_iterator<char>(lg)), std::istreambuf_iterator<char>());
     const bool ok = rc == 0 || (rc == 2 && msg.find("input error") != std::string::npos);
-    if (!ok || fs::exists(work / ("out" + std::to_string(n)))) {
+    if (!ok || fs::exists(work / name("out", j.n, ""))) {
       ++bad;
-      std::fprintf(stderr, "FAIL %s (%s from %s): exit %d%s\n  %s\n", f.c_str(), what.c_str(),
-                   src.filename().c_str(), rc, rc == -1 ? " (timeout)" : "", msg.c_str());
+      std::fprintf(stderr, "FAIL %s (%s from %s): exit %d%s\n  %s\n", f.c_str(), j.what.c_str(),
+                   j.src.c_str(), rc, rc == -1 ? " (timeout)" : "", msg.c_str());
     } else {
       fs::remove(f);
       fs::remove(log);
     }
+  };
+  while (next < total || !jobs.empty()) {
+    while (next < total && static_cast<int>(jobs.size()) < workers) {
+      const fs::path& src = files[static_cast<std::size_t>(next) % files.size()];
+      Job j{0, next, "", src.filename().string(), std::chrono::steady_clock::now()};
+      const auto lines = mutate(lines_of(src), rng, j.what);
+      const fs::path f = work / name("m", next, ".prm");
+      {
+        std::ofstream out(f);
+        for (const auto& l : lines)
+          out << l << "\n";
+      }
+      j.pid = start({mesogran, "run", f.string(), "--check", "--quiet", "--out",
+                     (work / name("out", next, "")).string()},
+                    (work / name("m", next, ".log")).string());
+      jobs.push_back(j);
+      ++next;
+    }
+    for (std::size_t k = 0; k < jobs.size();) {
+      int status = 0;
+      const pid_t r = waitpid(jobs[k].pid, &status, WNOHANG);
+      int rc = -2;
+      if (r == jobs[k].pid) {
+        rc = WIFSIGNALED(status) ? 128 + WTERMSIG(status) : WEXITSTATUS(status);
+      } else if (std::chrono::steady_clock::now() - jobs[k].t0 > std::chrono::seconds(60)) {
+        kill(jobs[k].pid, SIGKILL);
+        waitpid(jobs[k].pid, &status, 0);
+        rc = -1;
+      }
+      if (rc != -2) {
+        finish(jobs[k], rc);
+        jobs.erase(jobs.begin() + static_cast<long>(k));
+      } else {
+        ++k;
+      }
+    }
+    usleep(2000);
   }
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("%d mutations of %zu scene files in %.1f s:", total, files.size(), secs);

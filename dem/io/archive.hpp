@@ -62,7 +62,10 @@ public:
   template <class T> void seq(std::vector<T>& v) {
     std::uint64_t n = v.size();
     raw(&n, sizeof n);
-    if (reading_) v.assign(checked(n), T{});
+    if (reading_) {
+      v.clear();
+      v.resize(checked(n)); // every element is read next
+    }
     if constexpr (std::is_arithmetic_v<T>)
       raw(v.data(), v.size() * sizeof(T));
     else
