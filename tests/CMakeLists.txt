@@ -79,6 +79,8 @@ add_test(NAME cli.bad_input COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:me
          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_bad_input -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input.cmake)
 add_test(NAME cli.resume_every_output COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_resume_all -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_resume_all.cmake)
+add_test(NAME cli.preparation_targets COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
+         -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_preparation -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_preparation.cmake)
 add_test(NAME cli.disk_full COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_disk_full -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_disk_full.cmake)
 # Mutated scene files through --check: exit 0 or 2 with a message, never a crash or a hang.

@@ -99,6 +99,7 @@ void read_grain_file(const std::string& path, double density, dem::MassModel mod
     ++n;
     line = line.substr(0, line.find('#'));
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const std::string as_written = line;
     for (char& c : line)
       if (c == ',' || c == ';') c = ' ';
     std::istringstream row(line);
@@ -115,7 +116,7 @@ void read_grain_file(const std::string& path, double density, dem::MassModel mod
           return v;
         };
         if (low(a) != "x" || low(b) != "y" || low(c) != "r" || (h >> d))
-          throw InputError("the header names the columns '" + trim_copy(line) +
+          throw InputError("the header names the columns '" + trim_copy(as_written) +
                                "'; a grain file has exactly the columns x, y, r",
                            path, n);
         continue;
