@@ -5,20 +5,30 @@
 # Both: energy residual below 1 % of the plastic dissipation, inertial number below 1e-3.
 # Peaks are on q/p averaged over 1 % of axial strain (summary.json), the critical state is the
 # mean from 15 % to 25 % axial strain.
-file(REMOVE_RECURSE ${WORK}/${KIND})
+# SEED (default 1, the fixture other tests read) draws another packing: the assertions must
+# hold for every seed (ctest runs seeds 1 to 3).
+if(NOT DEFINED SEED OR SEED STREQUAL "1")
+  set(SEED 1)
+else()
+  set(KIND_DIR ${KIND}_seed${SEED})
+endif()
+if(NOT DEFINED KIND_DIR)
+  set(KIND_DIR ${KIND})
+endif()
+file(REMOVE_RECURSE ${WORK}/${KIND_DIR})
 execute_process(COMMAND ${MESOGRAN} biaxial ${SCENES}/biaxial_${KIND}_small.prm --quiet
-                --out ${WORK}/${KIND} RESULT_VARIABLE rc ERROR_VARIABLE err)
+                --set "Sample/Seed=${SEED}" --out ${WORK}/${KIND_DIR} RESULT_VARIABLE rc ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "${KIND} biaxial failed (${rc}): ${err}")
 endif()
 message(STATUS "${err}")
 foreach(f plots/q_axial_strain.png plots/volumetric_strain.png plots/energies.png sample.h5
           sample.csv summary.json)
-  if(NOT EXISTS ${WORK}/${KIND}/${f})
+  if(NOT EXISTS ${WORK}/${KIND_DIR}/${f})
     message(FATAL_ERROR "missing ${f}")
   endif()
 endforeach()
-file(READ ${WORK}/${KIND}/summary.json json)
+file(READ ${WORK}/${KIND_DIR}/summary.json json)
 foreach(key peak_stress_ratio critical_stress_ratio critical_volumetric_strain
             max_residual_over_plastic max_inertial_number)
   string(JSON ${key} GET "${json}" ${key})

@@ -2,8 +2,12 @@
 # angles (I < 1e-3 below 15 deg: the faster tilt of the small default keeps the layer
 # quasi-static), and an inertial transition detected between the layer's
 # internal friction angle and the final angle (thesis pbc: 31 deg).
+if(NOT DEFINED SEED)
+  set(SEED 1)
+endif()
 file(REMOVE_RECURSE ${WORK})
 execute_process(COMMAND ${MESOGRAN} tilt ${SCENES}/tilt_pbc_small.prm --quiet --out ${WORK}
+                --set "Sample/Seed=${SEED}"
                 RESULT_VARIABLE rc ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "tilt failed (${rc}): ${err}")

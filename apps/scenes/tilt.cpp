@@ -37,7 +37,7 @@ void declare_tilt(dealii::ParameterHandler& ph) {
   // Small default: a faster deposition. Under gravity the unbalanced force lingers at 1e-3 to
   // 1e-2 for a million steps (slow creep of the deposit), so the default asks for 1e-2, as
   // YADE users do for gravity deposits.
-  declare_preparation(ph, false, "0.3", "1e-2", "800000");
+  declare_preparation(ph, false, "0.3", "1e-2", "3000000");
   ph.enter_subsection("Tilt");
   ph.declare_entry("Boundary", "pbc", dealii::Patterns::Selection("rbc|pbc"),
                    "rbc: rigid box prepared by radius growth (§5.1.1); pbc: periodic in x, "
@@ -308,6 +308,8 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
     std::fprintf(stderr, "tilting at %.3g deg/s to %.1f deg; packing height %.4f m, phi80 %.4f\n",
                  rate / deg, final_angle / deg, L.surface.height, scene["porosity_start"]);
   };
+  // A resume may move the end of the tilt (Tilt/Final angle): the rotation follows it.
+  if (run.resumed() && scene["phase"] == kTilt) sim.gravity.angle_max = final_angle;
   if (!run.resumed()) {
     if (run.load_sample()) {
       sim.initialize(1.0);

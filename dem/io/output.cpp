@@ -20,21 +20,34 @@ namespace mesogran::io {
 
 namespace fs = std::filesystem;
 
-void write_all(const std::string& path, const std::string& text) {
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw IoError("cannot create: " + os_error(errno), path);
+namespace {
+// Writes text to fd; returns the bytes written, with err = 0 when all were (else errno).
+std::size_t write_fd(int fd, const std::string& text, int& err) {
   std::size_t done = 0;
+  err = 0;
   while (done < text.size()) {
     const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) {
-      const int err = n < 0 ? errno : ENOSPC;
-      ::close(fd);
-      throw IoError("write failed after " + std::to_string(done) + " of " +
-                        std::to_string(text.size()) + " bytes: " + os_error(err),
-                    path);
+      err = n < 0 ? errno : ENOSPC;
+      break;
     }
     done += static_cast<std::size_t>(n);
+  }
+  return done;
+}
+} // namespace
+
+void write_all(const std::string& path, const std::string& text) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw IoError("cannot create: " + os_error(errno), path);
+  int err = 0;
+  const std::size_t done = write_fd(fd, text, err);
+  if (err) {
+    ::close(fd);
+    throw IoError("write failed after " + std::to_string(done) + " of " +
+                      std::to_string(text.size()) + " bytes: " + os_error(err),
+                  path);
   }
   if (::close(fd) != 0) throw IoError("close failed: " + os_error(errno), path);
 }
@@ -261,24 +274,15 @@ TimeSeries::~TimeSeries() {
 }
 
 void TimeSeries::put(const std::string& text) {
-  std::size_t done = 0;
-  while (done < text.size()) {
-    const ssize_t n = ::write(fd_, text.data() + done, text.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const int err = n < 0 ? errno : ENOSPC;
-      // A half row would be read as data: cut the file back to its last whole row.
-      if (done > 0) {
-        const off_t end = ::lseek(fd_, 0, SEEK_END);
-        if (end >= static_cast<off_t>(done)) {
-          if (::ftruncate(fd_, end - static_cast<off_t>(done)) != 0) { /* reported below */
-          }
-        }
-      }
-      throw IoError("cannot append a row: " + os_error(err), path_);
-    }
-    done += static_cast<std::size_t>(n);
-  }
+  int err = 0;
+  const std::size_t done = write_fd(fd_, text, err);
+  if (!err) return;
+  // A half row would be read as data: cut the file back to its last whole row.
+  const off_t end = ::lseek(fd_, 0, SEEK_END);
+  if (done > 0 && end >= static_cast<off_t>(done) &&
+      ::ftruncate(fd_, end - static_cast<off_t>(done)) != 0)
+    throw IoError("cannot append a row (" + os_error(err) + ") nor cut the half row", path_);
+  throw IoError("cannot append a row: " + os_error(err), path_);
 }
 
 void TimeSeries::row(const std::vector<double>& values) {
