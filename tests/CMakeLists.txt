@@ -121,6 +121,13 @@ foreach(kind dense loose)
            -DKIND=${kind} -DSCENES=${PROJECT_SOURCE_DIR}/scenes
            -DWORK=${CMAKE_CURRENT_BINARY_DIR}/scene_biaxial -P ${CMAKE_CURRENT_SOURCE_DIR}/scene_biaxial.cmake)
   set_tests_properties(scene.biaxial_${kind} PROPERTIES FIXTURES_SETUP biaxial_${kind})
+  # The same assertions for two more packings: what a test asserts of a chaotic 3,200-grain
+  # trajectory must hold whatever the seed (and the -march flags) draw.
+  foreach(seed 2 3)
+    add_test(NAME scene.biaxial_${kind}_seed${seed} COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
+             -DKIND=${kind} -DSEED=${seed} -DSCENES=${PROJECT_SOURCE_DIR}/scenes
+             -DWORK=${CMAKE_CURRENT_BINARY_DIR}/scene_biaxial -P ${CMAKE_CURRENT_SOURCE_DIR}/scene_biaxial.cmake)
+  endforeach()
 endforeach()
 add_test(NAME scene.biaxial_critical_state COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
          -DSCENES=${PROJECT_SOURCE_DIR}/scenes -DWORK=${CMAKE_CURRENT_BINARY_DIR}/scene_biaxial
@@ -152,6 +159,11 @@ add_test(NAME scene.tilt_pbc COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:m
          -DSCENES=${PROJECT_SOURCE_DIR}/scenes -DWORK=${CMAKE_CURRENT_BINARY_DIR}/scene_tilt
          -P ${CMAKE_CURRENT_SOURCE_DIR}/scene_tilt.cmake)
 set_tests_properties(scene.tilt_pbc PROPERTIES FIXTURES_SETUP tilt_pbc)
+foreach(seed 2 3)
+  add_test(NAME scene.tilt_pbc_seed${seed} COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
+           -DSEED=${seed} -DSCENES=${PROJECT_SOURCE_DIR}/scenes
+           -DWORK=${CMAKE_CURRENT_BINARY_DIR}/scene_tilt_seed${seed} -P ${CMAKE_CURRENT_SOURCE_DIR}/scene_tilt.cmake)
+endforeach()
 add_test(NAME scene.meso_tilt COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
          -DSCENES=${PROJECT_SOURCE_DIR}/scenes -DWORK=${CMAKE_CURRENT_BINARY_DIR}/scene_tilt
          -P ${CMAKE_CURRENT_SOURCE_DIR}/scene_meso_tilt.cmake)

@@ -467,7 +467,7 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   const auto gravity_at = [&](double lv) { return gravity_of_loading(loading, gravity, lv); };
   if (root) {
     run = std::make_unique<RunDirectory>(dir, options.folder_use());
-    io::write_atomically(run->file("parameters.prm"), prm.to_prm());
+    io::write_atomically(run->file("parameters.prm"), parameters_text(prm, options, steps));
     std::filesystem::create_directories(dir + "/fields");
     std::filesystem::create_directories(ckpt);
   }
@@ -502,16 +502,8 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
                                          "cuts",
                                          "ux_control",
                                          "uy_control"};
-  std::ofstream csv;
-  if (root) {
-    const bool append = resumed;
-    csv.open(run->file("timeseries.csv"), append ? std::ios::app : std::ios::trunc);
-    if (!append) {
-      for (std::size_t k = 0; k < columns.size(); ++k)
-        csv << (k ? "," : "") << columns[k];
-      csv << "\n";
-    }
-  }
+  std::unique_ptr<io::TimeSeries> csv;
+  if (root) csv = std::make_unique<io::TimeSeries>(run->file("timeseries.csv"), columns, resumed);
   const auto n_points = dealii::Utilities::MPI::sum(law->keys().size(), comm);
   if (root)
     std::fprintf(stderr,
@@ -667,9 +659,10 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     rev_seconds_total += secs, rev_calls_total += calls;
     step_seconds_all.push_back(step_seconds);
     if (calls > 0) ms_per_call_all.push_back(1e3 * secs / static_cast<double>(calls));
+    // Only rank 0 writes: a failure is told to every rank, which all stop (no deadlock).
+    std::string failed;
     if (root) {
-      csv.precision(10);
-      const double row[] = {double(steps),
+      const std::vector<double> row = {double(steps),
                             level,
                             double(r.iterations),
                             r.residual,
@@ -699,10 +692,11 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
                             double(cuts_here),
                             u_control[0],
                             u_control[1]};
-      for (std::size_t c = 0; c < std::size(row); ++c)
-        csv << (c ? "," : "") << row[c];
-      csv << "\n";
-      csv.flush();
+      try {
+        csv->row(row);
+      } catch (const IoError& e) {
+        failed = e.what();
+      }
       if (options.progress)
         std::fprintf(stderr,
                      "step %ld  load %.5g  Newton %u  syy %.4g  W2 macro %.3g meso %.3g  "
@@ -710,6 +704,8 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
                      steps, level, r.iterations, sums[2] / area, sums[6] / area, sums[8] / area,
                      step_seconds, calls > 0 ? 1e3 * secs / double(calls) : 0.0);
     }
+    if (dealii::Utilities::MPI::max(failed.empty() ? 0 : 1, comm))
+      throw IoError(root ? failed : "rank 0 could not write a row", dir + "/timeseries.csv");
     cuts_here = 0;
     fields_current = false;
     if (field_interval > 0 && steps % field_interval == 0) {
@@ -801,7 +797,7 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (root) {
-    csv.close();
+    csv.reset();
     nlohmann::json j;
     j["geometry"] = biaxial ? "biaxial" : "slope";
     j["loading"] = loading;
@@ -842,6 +838,7 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
         "grain-averaged meso-stress (4.4); gap = macro - meso against the second-order kinetic "
         "term of (2.2) per unit REV volume, the term that separates them in (2.1)";
     j["second_order_work"] = w;
+    describe_build(j);
     io::write_atomically(run->file("multiscale_report.json"), j.dump(2) + "\n");
     if (prm.get_bool("Output/Plots")) {
       const std::string unit = biaxial                         ? "axial strain [-]"

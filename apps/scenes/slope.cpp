@@ -254,15 +254,8 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
 
   if (options.check_only) return 0; // every input is valid; nothing was written
   std::unique_ptr<RunDirectory> run;
-  std::ofstream csv;
+  std::unique_ptr<io::TimeSeries> csv;
   const std::string dir = options.out_dir;
-  if (root) {
-    run = std::make_unique<RunDirectory>(dir, options.folder_use());
-    io::write_atomically(run->file("parameters.prm"), prm.to_prm());
-    std::filesystem::create_directories(dir + "/fields");
-    csv.open(run->file("timeseries.csv"));
-  }
-  MPI_Barrier(comm); // the folder exists before any rank writes fields
   const std::vector<std::string> columns{"step",
                                          "load",
                                          "iterations",
@@ -279,10 +272,12 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
                                          "plastic_area_fraction",
                                          "cuts"};
   if (root) {
-    for (std::size_t k = 0; k < columns.size(); ++k)
-      csv << (k ? "," : "") << columns[k];
-    csv << "\n";
+    run = std::make_unique<RunDirectory>(dir, options.folder_use());
+    io::write_atomically(run->file("parameters.prm"), parameters_text(prm, options, 0));
+    std::filesystem::create_directories(dir + "/fields");
+    csv = std::make_unique<io::TimeSeries>(run->file("timeseries.csv"), columns);
   }
+  MPI_Barrier(comm); // the folder exists before any rank writes fields
   const auto gravity_at = [&](double level) { return gravity_of_loading(loading, gravity, level); };
 
   std::vector<std::pair<double, std::string>> pvd;
@@ -334,18 +329,22 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
       first_negative_level = level;
       first_negative_point = w.where_min;
     }
+    std::string failed; // rank 0 writes; every rank stops on its failure
     if (root) {
-      csv.precision(10);
-      csv << steps << "," << level << "," << r.iterations << "," << r.line_searches << ","
-          << r.residual << "," << u[0] << "," << u[1] << "," << w.mean << ","
-          << w.area_fraction_negative << "," << w.points_negative << "," << w.min_normalised << ","
-          << w.where_min[0] << "," << w.where_min[1] << "," << w.plastic_area_fraction << ","
-          << cuts_here << "\n";
-      csv.flush();
+      try {
+        csv->row({double(steps), level, double(r.iterations), double(r.line_searches), r.residual,
+                  u[0], u[1], w.mean, w.area_fraction_negative, double(w.points_negative),
+                  w.min_normalised, w.where_min[0], w.where_min[1], w.plastic_area_fraction,
+                  double(cuts_here)});
+      } catch (const IoError& e) {
+        failed = e.what();
+      }
       if (options.progress)
         std::fprintf(stderr, "\rstep %ld  load %.5g  Newton %u  plastic %.3f  W2<=0 %.3f   ", steps,
                      level, r.iterations, w.plastic_area_fraction, w.area_fraction_negative);
     }
+    if (dealii::Utilities::MPI::max(failed.empty() ? 0 : 1, comm))
+      throw IoError(root ? failed : "rank 0 could not write a row", dir + "/timeseries.csv");
     cuts_here = 0;
     fields_current = false;
     if (field_interval > 0 && steps % field_interval == 0) {
@@ -363,7 +362,7 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (root) {
-    csv.close();
+    csv.reset();
     nlohmann::json j;
     j["loading"] = loading;
     j["load_unit"] = loading == "gravity-rotation" ? "deg" : "-";
@@ -383,6 +382,7 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
     j["cells"] = tria.n_global_active_cells();
     j["ranks"] = dealii::Utilities::MPI::n_mpi_processes(comm);
     j["seconds"] = seconds;
+    describe_build(j);
     io::write_atomically(run->file("slope_summary.json"), j.dump(2) + "\n");
     if (prm.get_bool("Output/Plots")) {
       const std::string unit = loading == "gravity-rotation"     ? "angle [deg]"
