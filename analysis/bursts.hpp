@@ -58,7 +58,9 @@ public:
   std::vector<Burst>& finished() { return finished_; }
   const std::vector<Burst>& running() const { return running_; }
   // Saves or restores the whole tracker with an archive ar(x, ...) (checkpoints).
-  template <class Ar> void serialize(Ar& ar) { ar(patience_, reach_, next_id_, running_, finished_); }
+  template <class Ar> void serialize(Ar& ar) {
+    ar(patience_, reach_, next_id_, running_, finished_);
+  }
 
 private:
   int patience_;

@@ -16,6 +16,8 @@
 //   mesogran multiscale scenes/multiscale_slope.prm --threads 2
 //   mesogran run scenes/tilt_pbc_dense.prm        # `run` takes the scene type from the file
 //   mesogran run --resume runs/s2                 # continue after Ctrl-C / SIGTERM
+//   mesogran run scenes/tilt_rbc_dense.prm --check  # validate every input, write nothing
+//   mesogran --version                            # the build that makes the results
 //   mesogran verify --csv verify.csv              # analytic cases a..h, error vs run time
 //   mesogran verify --case d
 //   mesogran bench --grains 20000 --steps 2000 --json
@@ -168,7 +170,8 @@ int cmd_scene(std::string kind, const SceneArgs& a) {
                          "--set", 0, key);
       const std::string before = prm.get(key);
       prm.apply_set(s);
-      if (prm.get(key) != before) opt.resume_changes.push_back(key + ": " + before + " -> " + prm.get(key));
+      if (prm.get(key) != before)
+        opt.resume_changes.push_back(key + ": " + before + " -> " + prm.get(key));
     } else {
       prm.apply_set(s);
     }
@@ -205,7 +208,8 @@ int cmd_scene(std::string kind, const SceneArgs& a) {
       used = 0;
     }
     if (used != a.threads.size() || n < 1 || n > 1024)
-      throw InputError("must be a whole number from 1 to 1024, got '" + a.threads + "'", "--threads");
+      throw InputError("must be a whole number from 1 to 1024, got '" + a.threads + "'",
+                       "--threads");
     opt.threads = n;
   }
   const int rc = it->second.run(prm, opt);

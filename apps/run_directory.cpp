@@ -1,9 +1,9 @@
 #include "apps/run_directory.hpp"
 
 #include <atomic>
+#include <cerrno>
 #include <csignal>
 #include <cstdio>
-#include <cerrno>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -63,7 +63,8 @@ std::string RunDirectory::refusal(const std::string& dir, FolderUse use) {
   if (fs::is_empty(dir, ec)) return "";
   if (use == FolderUse::kNew) {
     const std::string status = read_status(dir);
-    return "is not empty" + (status.empty() ? std::string() : " (a run that says '" + status + "')") +
+    return "is not empty" +
+           (status.empty() ? std::string() : " (a run that says '" + status + "')") +
            ": choose another --out, continue an interrupted run with --resume, or replace an "
            "earlier run with --overwrite";
   }
@@ -75,7 +76,9 @@ std::string RunDirectory::refusal(const std::string& dir, FolderUse use) {
 
 RunDirectory::RunDirectory(std::string dir, FolderUse use) : dir_(std::move(dir)) {
   const std::string why = refusal(dir_, use);
-  if (!why.empty()) throw InputError(why, dir_, 0, use == FolderUse::kNew || use == FolderUse::kOverwrite ? "--out" : "--resume");
+  if (!why.empty())
+    throw InputError(why, dir_, 0,
+                     use == FolderUse::kNew || use == FolderUse::kOverwrite ? "--out" : "--resume");
   std::error_code ec;
   if (use == FolderUse::kOverwrite && fs::exists(dir_))
     for (const auto& e : fs::directory_iterator(dir_)) {

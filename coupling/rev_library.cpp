@@ -70,8 +70,8 @@ dem::Simulation prepare_rev_sample(const RevSampleSpec& spec) {
         L(a, b) = std::clamp(g, -1.0, 1.0) * (g < 0 ? 2.0 : 0.5);
       }
     sim.cell.L = L;
-    const double worst = std::max({std::fabs(gap(0, 0)), std::fabs(gap(1, 1)),
-                                   std::fabs(0.5 * (gap(0, 1) + gap(1, 0)))});
+    const double worst = std::max(
+        {std::fabs(gap(0, 0)), std::fabs(gap(1, 1)), std::fabs(0.5 * (gap(0, 1) + gap(1, 0)))});
     done = s > 2000 && worst < spec.pressure_tolerance &&
            sim.unbalanced_force() < spec.unbalanced_tolerance;
   }

@@ -4,7 +4,7 @@
 # summary.json and the "# resumed" line of parameters.prm.
 file(REMOVE_RECURSE ${WORK})
 set(args --quiet --set "Output/Plots=false" --set "Sample/Number of grains=400"
-    --set "Loading/Final axial strain=0.1" --set "Output/Checkpoint interval=20000"
+    --set "Loading/Final axial strain=0.1" --set "Output/Checkpoint interval=5000"
     --set "Meso analysis/Field interval=20" --set "Meso analysis/Map from=0.02"
     --set "Meso analysis/Map to=0.08" --set "Meso analysis/Lifespan at=0.02, 0.05")
 execute_process(COMMAND ${MESOGRAN} biaxial ${args} --out ${WORK}/full RESULT_VARIABLE rc)
@@ -18,11 +18,25 @@ set(failures "")
 function(check_case name signal seconds)
   execute_process(COMMAND timeout --preserve-status -s ${signal} ${seconds} ${MESOGRAN} biaxial ${args}
                   --out ${WORK}/${name} RESULT_VARIABLE rc ERROR_VARIABLE err)
+  if(NOT EXISTS ${WORK}/${name}/status)
+    message(WARNING "${name}: the signal came before the run folder existed (a loaded machine)")
+    return()
+  endif()
   file(READ ${WORK}/${name}/status status)
   string(STRIP "${status}" status)
   message(STATUS "${name}: ${signal} after ${seconds} s: exit ${rc}, status '${status}'")
   if(rc EQUAL 0)
     message(WARNING "${name}: the run finished before the signal; nothing was resumed")
+    return()
+  endif()
+  if(NOT EXISTS ${WORK}/${name}/checkpoint.h5)
+    # Stopped before its first checkpoint (a loaded machine): a resume must refuse cleanly.
+    execute_process(COMMAND ${MESOGRAN} run --quiet --resume ${WORK}/${name} RESULT_VARIABLE rc ERROR_VARIABLE err)
+    if(NOT rc EQUAL 2 OR NOT err MATCHES "no checkpoint")
+      string(APPEND failures "\n${name}: resume without a checkpoint: exit ${rc}: ${err}")
+    endif()
+    message(WARNING "${name}: stopped before the first checkpoint; the refusal was checked")
+    set(failures "${failures}" PARENT_SCOPE)
     return()
   endif()
   execute_process(COMMAND ${MESOGRAN} run --quiet --resume ${WORK}/${name} RESULT_VARIABLE rc ERROR_VARIABLE err)

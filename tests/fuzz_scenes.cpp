@@ -51,15 +51,41 @@ std::string with_value(const std::string& line, const std::string& v) {
   return out;
 }
 
-const std::vector<std::string> kValues = {
-    "nan", "NaN", "inf", "-inf", "1e308", "-1e308", "1e-320", "0", "-0", "-1", "2147483647",
-    "-2147483648", "99999999999999999999", "1e9", "abc", "", "true", "1,2,3", "0x10", "1e",
-    "--5", "3.5.5", "\"quoted\"", "disc", "pbc", "0.999999", "1.0000001", "1e-12"};
+const std::vector<std::string> kValues = {"nan",
+                                          "NaN",
+                                          "inf",
+                                          "-inf",
+                                          "1e308",
+                                          "-1e308",
+                                          "1e-320",
+                                          "0",
+                                          "-0",
+                                          "-1",
+                                          "2147483647",
+                                          "-2147483648",
+                                          "99999999999999999999",
+                                          "1e9",
+                                          "abc",
+                                          "",
+                                          "true",
+                                          "1,2,3",
+                                          "0x10",
+                                          "1e",
+                                          "--5",
+                                          "3.5.5",
+                                          "\"quoted\"",
+                                          "disc",
+                                          "pbc",
+                                          "0.999999",
+                                          "1.0000001",
+                                          "1e-12"};
 
 // One mutation of a scene file; describes it in what.
 std::vector<std::string> mutate(std::vector<std::string> L, std::mt19937_64& rng,
                                 std::string& what) {
-  auto pick = [&](std::size_t n) { return std::uniform_int_distribution<std::size_t>(0, n - 1)(rng); };
+  auto pick = [&](std::size_t n) {
+    return std::uniform_int_distribution<std::size_t>(0, n - 1)(rng);
+  };
   std::vector<std::size_t> sets;
   for (std::size_t k = 0; k < L.size(); ++k)
     if (is_set(L[k])) sets.push_back(k);

@@ -80,8 +80,8 @@ void MesoRecorder::restore_state(const std::string& checkpoint) {
   } catch (const InputError&) {
     throw;
   } catch (const std::exception& e) {
-    throw InputError(std::string("the meso-analysis state cannot be read: ") + e.what(),
-                     checkpoint, 0, "--resume");
+    throw InputError(std::string("the meso-analysis state cannot be read: ") + e.what(), checkpoint,
+                     0, "--resume");
   }
 }
 

@@ -418,7 +418,8 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   double resumed_ramp = 1;
   if (resumed) {
     std::ifstream meta(ckpt + "/progress.json");
-    if (!meta) throw InputError("no checkpoint to resume from", ckpt + "/progress.json", 0, "--resume");
+    if (!meta)
+      throw InputError("no checkpoint to resume from", ckpt + "/progress.json", 0, "--resume");
     nlohmann::json j;
     try {
       j = nlohmann::json::parse(meta);
@@ -663,35 +664,35 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     std::string failed;
     if (root) {
       const std::vector<double> row = {double(steps),
-                            level,
-                            double(r.iterations),
-                            r.residual,
-                            sums[1] / area,
-                            sums[2] / area,
-                            sums[3] / area,
-                            sums[4] / area,
-                            sums[5] / area,
-                            sums[6] / area,
-                            sums[7] / area,
-                            sums[8] / area,
-                            sums[9] / area,
-                            sums[10] / area,
-                            sums[11],
-                            sums[12] / area,
-                            sums[17],
-                            sums[13] / area,
-                            sums[14] / area,
-                            sums[15] / area,
-                            sums[16] / area,
-                            double(calls),
-                            sums[18],
-                            secs,
-                            calls > 0 ? 1e3 * secs / double(calls) : 0.0,
-                            step_seconds,
-                            sums[19],
-                            double(cuts_here),
-                            u_control[0],
-                            u_control[1]};
+                                       level,
+                                       double(r.iterations),
+                                       r.residual,
+                                       sums[1] / area,
+                                       sums[2] / area,
+                                       sums[3] / area,
+                                       sums[4] / area,
+                                       sums[5] / area,
+                                       sums[6] / area,
+                                       sums[7] / area,
+                                       sums[8] / area,
+                                       sums[9] / area,
+                                       sums[10] / area,
+                                       sums[11],
+                                       sums[12] / area,
+                                       sums[17],
+                                       sums[13] / area,
+                                       sums[14] / area,
+                                       sums[15] / area,
+                                       sums[16] / area,
+                                       double(calls),
+                                       sums[18],
+                                       secs,
+                                       calls > 0 ? 1e3 * secs / double(calls) : 0.0,
+                                       step_seconds,
+                                       sums[19],
+                                       double(cuts_here),
+                                       u_control[0],
+                                       u_control[1]};
       try {
         csv->row(row);
       } catch (const IoError& e) {

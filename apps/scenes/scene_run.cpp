@@ -189,14 +189,13 @@ SceneRun::SceneRun(const SceneParameters& prm, const RunOptions& opt, dem::Simul
   snap_every_ = prm.get_integer("Output/Snapshot interval");
   ckpt_every_ = prm.get_integer("Output/Checkpoint interval");
   const std::string why = RunDirectory::refusal(opt.dir(), opt.folder_use());
-  if (!why.empty())
-    throw InputError(why, opt.dir(), 0, resumed_ ? "--resume" : "--out");
+  if (!why.empty()) throw InputError(why, opt.dir(), 0, resumed_ ? "--resume" : "--out");
   scene_.emplace("snapshots", 0);
   if (resumed_) {
     const std::string ckpt = (std::filesystem::path(opt.resume_dir) / "checkpoint.h5").string();
     if (!std::filesystem::exists(ckpt))
-      throw InputError("no checkpoint to resume from (the run stopped before its first one)",
-                       ckpt, 0, "--resume");
+      throw InputError("no checkpoint to resume from (the run stopped before its first one)", ckpt,
+                       0, "--resume");
     try {
       io::load_checkpoint(ckpt, sim_, scene_);
     } catch (const std::exception& e) {

@@ -28,7 +28,7 @@ struct RunOptions {
   bool progress = true;
   bool overwrite = false;  // --overwrite: an earlier run in out_dir is cleared first
   bool check_only = false; // --check: validate every input, write nothing
-  int threads = 0; // OpenMP threads; 0: 1 for a new run, the checkpoint's for --resume
+  int threads = 0;         // OpenMP threads; 0: 1 for a new run, the checkpoint's for --resume
   // --set on --resume: "Subsection/Key: old -> new", recorded in parameters.prm.
   std::vector<std::string> resume_changes;
   bool extend = false; // --resume of a completed multiscale run to a later end of its loading

@@ -25,7 +25,8 @@ template <class T, class = void> struct has_serialize : std::false_type {};
 
 class Archive;
 template <class T>
-struct has_serialize<T, std::void_t<decltype(std::declval<T&>().serialize(std::declval<Archive&>()))>>
+struct has_serialize<T,
+                     std::void_t<decltype(std::declval<T&>().serialize(std::declval<Archive&>()))>>
     : std::true_type {};
 
 class Archive {
@@ -121,8 +122,7 @@ template <class K, class V> void visit(Archive& a, std::unordered_map<K, V>& m) 
   a.seq(items);
   if (a.reading()) m = std::unordered_map<K, V>(items.begin(), items.end());
 }
-template <class S, int R, int C>
-void visit(Archive& a, Eigen::Matrix<S, R, C>& m) {
+template <class S, int R, int C> void visit(Archive& a, Eigen::Matrix<S, R, C>& m) {
   static_assert(R > 0 && C > 0, "fixed-size Eigen values only");
   a.raw(m.data(), sizeof(S) * R * C);
 }

@@ -161,7 +161,8 @@ void save_checkpoint(const Simulation& sim, const SceneState& scene, const std::
     } catch (const std::exception& e) {
       throw IoError(std::string("the new checkpoint does not read back: ") + e.what(), path);
     }
-    if (back.step != sim.step || back.grains.size() != sim.grains.size() || sc.size() != scene.size())
+    if (back.step != sim.step || back.grains.size() != sim.grains.size() ||
+        sc.size() != scene.size())
       throw IoError("the new checkpoint reads back different content", path);
   };
   replace_file(path, fill, verify);

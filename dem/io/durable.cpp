@@ -24,7 +24,8 @@ void sync_path(const std::string& path, int flags, const std::string& name) {
   const int err = errno;
   ::close(fd);
   // Some file systems (e.g. tmpfs folders) do not sync folders: only real errors count.
-  if (rc != 0 && err != EINVAL && err != EROFS) throw IoError("fsync failed: " + os_error(err), name);
+  if (rc != 0 && err != EINVAL && err != EROFS)
+    throw IoError("fsync failed: " + os_error(err), name);
 }
 } // namespace
 

@@ -44,7 +44,8 @@ void write_array(hid_t file, const std::string& path, const std::vector<T>& v, s
   const int err = errno;
   if (H5Dclose(set) < 0) st = -1;
   H5Sclose(space);
-  if (st < 0) throw IoError("HDF5 cannot write the dataset " + path + " (" + os_reason(err) + ")", fname);
+  if (st < 0)
+    throw IoError("HDF5 cannot write the dataset " + path + " (" + os_reason(err) + ")", fname);
 }
 
 template <class T>
@@ -74,7 +75,8 @@ H5File::H5File(const std::string& path, Mode mode) : path_(path) {
                        ? H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT)
                        : H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   if (id < 0) {
-    if (mode == Mode::kCreate) throw IoError("HDF5 cannot create the file (" + os_reason(errno) + ")", path);
+    if (mode == Mode::kCreate)
+      throw IoError("HDF5 cannot create the file (" + os_reason(errno) + ")", path);
     throw std::runtime_error("HDF5: cannot open " + path + " (missing, or not an HDF5 file)");
   }
   id_ = id;
@@ -100,7 +102,8 @@ void H5File::group(const std::string& p) {
   H5Pset_obj_track_times(gcpl, false);
   const hid_t g = H5Gcreate2(fid(id_), p.c_str(), H5P_DEFAULT, gcpl, H5P_DEFAULT);
   H5Pclose(gcpl);
-  if (g < 0) throw IoError("HDF5 cannot create the group " + p + " (" + os_reason(errno) + ")", path_);
+  if (g < 0)
+    throw IoError("HDF5 cannot create the group " + p + " (" + os_reason(errno) + ")", path_);
   H5Gclose(g);
 }
 

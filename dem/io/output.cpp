@@ -53,7 +53,16 @@ void write_all(const std::string& path, const std::string& text) {
 }
 
 void write_atomically(const std::string& path, const std::string& text) {
-  replace_file(path, [&](const std::string& tmp) { write_all(tmp, text); });
+  auto verify = [&](const std::string& tmp) { // what is on disk is what was meant
+    std::error_code ec;
+    const auto size = fs::file_size(tmp, ec);
+    if (ec || size != text.size())
+      throw IoError("the new file reads back " + std::to_string(ec ? 0 : size) + " of " +
+                        std::to_string(text.size()) + " bytes",
+                    path);
+  };
+  replace_file(
+      path, [&](const std::string& tmp) { write_all(tmp, text); }, verify);
 }
 
 ContactTable contact_table(const dem::Simulation& sim) {
@@ -265,7 +274,8 @@ TimeSeries::TimeSeries(const std::string& path, const std::vector<std::string>& 
       header += (k ? "," : "") + columns[k];
     put(header + "\n");
     // The header is on disk before any row: a kill in the first second still leaves it.
-    if (::fsync(fd_) != 0 && errno != EINVAL) throw IoError("fsync failed: " + os_error(errno), path_);
+    if (::fsync(fd_) != 0 && errno != EINVAL)
+      throw IoError("fsync failed: " + os_error(errno), path_);
   }
 }
 
