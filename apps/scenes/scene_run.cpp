@@ -279,11 +279,12 @@ void SceneRun::start_preparation(const dem::PreparationSpec& spec) {
 bool SceneRun::advance_preparation() {
   if (!dem::advance_preparation(sim_, spec_, prep_)) return false;
   const double porosity = spec_.porosity ? spec_.porosity(sim_) : sim_.porosity();
-  std::fprintf(stderr,
-               "\nprepared in %ld steps: %zu grains, porosity %.4f, coordination %.3f, friction "
-               "%.1f deg, unbalanced force %.2g\n",
-               prep_.steps, sim_.grains.size(), porosity, sim_.coordination(),
-               std::atan(prep_.friction_end) * 180 / M_PI, sim_.unbalanced_force());
+  std::fprintf(
+      stderr,
+      "\npreparation ended after %ld steps: %zu grains, porosity %.4f, coordination %.3f, friction "
+      "%.1f deg, unbalanced force %.2g\n",
+      prep_.steps, sim_.grains.size(), porosity, sim_.coordination(),
+      std::atan(prep_.friction_end) * 180 / M_PI, sim_.unbalanced_force());
   // A sample that missed its targets is not the experiment the scene describes.
   std::string why;
   if (!prep_.converged)
