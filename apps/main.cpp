@@ -132,8 +132,7 @@ int cmd_scene(std::string kind, const SceneArgs& a) {
   int scene_line = 0;
   if (!a.resume.empty()) {
     if (!file.empty()) throw InputError("give either a scene file or --resume, not both", file);
-    const std::string why = RunDirectory::refusal(a.resume, FolderUse::kExtend);
-    if (!why.empty()) throw InputError(why, a.resume, 0, "--resume");
+    RunDirectory::require(a.resume, FolderUse::kExtend);
     file = (std::filesystem::path(a.resume) / "parameters.prm").string();
   }
   if (!file.empty()) {
@@ -182,9 +181,7 @@ int cmd_scene(std::string kind, const SceneArgs& a) {
     bool later_end = false;
     for (const auto& c : opt.resume_changes)
       later_end |= c.rfind("Loading/End:", 0) == 0 || c.rfind("Loading/Max displacement:", 0) == 0;
-    if (kind != "multiscale" || !later_end)
-      throw InputError(RunDirectory::refusal(a.resume, FolderUse::kResume), a.resume, 0,
-                       "--resume");
+    if (kind != "multiscale" || !later_end) RunDirectory::require(a.resume, FolderUse::kResume);
     opt.extend = true;
   }
   if (a.print) { // the defaults, or the effective values of the file and --set

@@ -63,6 +63,32 @@ auto in_subsection(dealii::ParameterHandler& ph, const std::string& path, F&& f)
   return f(parts.back());
 }
 
+enum class PrmLine { kSubsection, kEnd, kSet };
+
+// One pass over a .prm file, comments stripped: on_line(kind, subsection stack, name, line
+// number) for every subsection (stack includes it), end (stack before it closes) and set line;
+// stops when on_line returns true.
+template <class F> void walk_prm(const std::string& path, F&& on_line) {
+  std::ifstream in(path);
+  static const std::regex sub("^\\s*subsection\\s+(.*?)\\s*$"), end("^\\s*end\\s*$"),
+      set("^\\s*set\\s+(.*?)\\s*=.*$");
+  std::vector<std::string> stack;
+  std::string line;
+  std::smatch m;
+  for (int n = 1; std::getline(in, line); ++n) {
+    line = line.substr(0, line.find('#'));
+    if (std::regex_match(line, m, sub)) {
+      stack.push_back(m[1]);
+      if (on_line(PrmLine::kSubsection, stack, stack.back(), n)) return;
+    } else if (std::regex_match(line, m, end)) {
+      if (on_line(PrmLine::kEnd, stack, std::string(), n)) return;
+      if (!stack.empty()) stack.pop_back();
+    } else if (std::regex_match(line, m, set)) {
+      if (on_line(PrmLine::kSet, stack, std::string(m[1]), n)) return;
+    }
+  }
+}
+
 } // namespace
 
 SceneParameters::SceneParameters(const std::function<void(dealii::ParameterHandler&)>& declare) {
@@ -72,35 +98,26 @@ SceneParameters::SceneParameters(const std::function<void(dealii::ParameterHandl
 void SceneParameters::prescan(const std::string& path) const {
   // deal.II keeps the last of two values of a key and reports an unknown subsection without
   // its name: both are caught here, with the line.
-  std::ifstream in(path);
-  std::vector<std::string> stack;
   std::map<std::string, int> seen;
-  std::string line;
-  const std::regex sub("^\\s*subsection\\s+(.*?)\\s*$"), end("^\\s*end\\s*$"),
-      set("^\\s*set\\s+(.*?)\\s*=.*$");
-  std::smatch m;
-  for (int n = 1; std::getline(in, line); ++n) {
-    line = line.substr(0, line.find('#'));
-    if (std::regex_match(line, m, sub)) {
-      stack.push_back(m[1]);
-      if (!ph_.subsection_path_exists(stack)) {
-        throw InputError("unknown subsection '" + std::string(m[1]) + "'" +
-                             (stack.size() > 1 ? " inside '" + stack[stack.size() - 2] + "'" : ""),
-                         path, n, join(stack));
-      }
-    } else if (std::regex_match(line, m, end)) {
-      if (stack.empty()) throw InputError("'end' without a subsection", path, n);
-      stack.pop_back();
-    } else if (std::regex_match(line, m, set)) {
+  walk_prm(path, [&](PrmLine kind, const std::vector<std::string>& stack, const std::string& name,
+                     int n) {
+    if (kind == PrmLine::kSubsection && !ph_.subsection_path_exists(stack))
+      throw InputError("unknown subsection '" + name + "'" +
+                           (stack.size() > 1 ? " inside '" + stack[stack.size() - 2] + "'" : ""),
+                       path, n, join(stack));
+    if (kind == PrmLine::kEnd && stack.empty())
+      throw InputError("'end' without a subsection", path, n);
+    if (kind == PrmLine::kSet) {
       auto key = stack;
-      key.push_back(m[1]);
+      key.push_back(name);
       const auto [it, fresh] = seen.emplace(join(key), n);
       if (!fresh)
         throw InputError("set twice (first on line " + std::to_string(it->second) +
                              "): remove one of the two",
                          path, n, join(key));
     }
-  }
+    return false;
+  });
 }
 
 void SceneParameters::parse_file(const std::string& path) {
@@ -181,26 +198,15 @@ std::string SceneParameters::get(const std::string& path) const {
 
 int SceneParameters::locate(const std::string& path) const {
   if (file_.empty()) return 0;
-  std::ifstream in(file_);
   const auto parts = split_path(path);
-  std::vector<std::string> stack;
-  std::string line;
-  int n = 0;
-  const std::regex sub("^\\s*subsection\\s+(.*?)\\s*$"), end("^\\s*end\\s*$"),
-      set("^\\s*set\\s+(.*?)\\s*=.*$");
-  std::smatch m;
-  while (std::getline(in, line)) {
-    ++n;
-    line = line.substr(0, line.find('#'));
-    if (std::regex_match(line, m, sub))
-      stack.push_back(m[1]);
-    else if (std::regex_match(line, m, end) && !stack.empty())
-      stack.pop_back();
-    else if (std::regex_match(line, m, set) && m[1] == parts.back() &&
-             stack == std::vector<std::string>(parts.begin(), parts.end() - 1))
-      return n;
-  }
-  return 0;
+  const std::vector<std::string> sub(parts.begin(), parts.end() - 1);
+  int found = 0;
+  walk_prm(file_, [&](PrmLine kind, const std::vector<std::string>& stack, const std::string& name,
+                      int n) {
+    if (kind == PrmLine::kSet && name == parts.back() && stack == sub) found = n;
+    return found > 0;
+  });
+  return found;
 }
 
 InputError SceneParameters::invalid(const std::string& path, const std::string& what) const {

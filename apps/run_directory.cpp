@@ -74,11 +74,15 @@ std::string RunDirectory::refusal(const std::string& dir, FolderUse use) {
   return "";
 }
 
-RunDirectory::RunDirectory(std::string dir, FolderUse use) : dir_(std::move(dir)) {
-  const std::string why = refusal(dir_, use);
+void RunDirectory::require(const std::string& dir, FolderUse use) {
+  const std::string why = refusal(dir, use);
   if (!why.empty())
-    throw InputError(why, dir_, 0,
+    throw InputError(why, dir, 0,
                      use == FolderUse::kNew || use == FolderUse::kOverwrite ? "--out" : "--resume");
+}
+
+RunDirectory::RunDirectory(std::string dir, FolderUse use) : dir_(std::move(dir)) {
+  require(dir_, use);
   std::error_code ec;
   if (use == FolderUse::kOverwrite && fs::exists(dir_))
     for (const auto& e : fs::directory_iterator(dir_)) {

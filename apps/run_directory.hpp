@@ -20,6 +20,8 @@ class RunDirectory {
 public:
   // Why dir cannot be used that way ("" if it can); touches nothing.
   static std::string refusal(const std::string& dir, FolderUse use);
+  // Throws InputError (key --out or --resume) with refusal(dir, use), if any; touches nothing.
+  static void require(const std::string& dir, FolderUse use);
   // Takes dir (throws InputError with refusal()), clears it for kOverwrite, writes
   // DIR/status = "running": a run is complete only when it says so.
   RunDirectory(std::string dir, FolderUse use);

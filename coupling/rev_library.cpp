@@ -62,16 +62,11 @@ dem::Simulation prepare_rev_sample(const RevSampleSpec& spec) {
     sim.advance(check);
     if (!check) continue;
     const Eigen::Matrix2d gap = sim.stress() / spec.pressure - Eigen::Matrix2d::Identity();
-    Eigen::Matrix2d L;
-    for (int a = 0; a < 2; ++a)
-      for (int b = 0; b < 2; ++b) {
-        const double g = 0.5 * (gap(a, b) + gap(b, a)); // symmetric: no spin of the cell
-        // > 0 expands (normal) or shears against the shear stress (DEM stress: compression +).
-        L(a, b) = std::clamp(g, -1.0, 1.0) * (g < 0 ? 2.0 : 0.5);
-      }
-    sim.cell.L = L;
-    const double worst = std::max(
-        {std::fabs(gap(0, 0)), std::fabs(gap(1, 1)), std::fabs(0.5 * (gap(0, 1) + gap(1, 0)))});
+    const Eigen::Matrix2d sym = 0.5 * (gap + gap.transpose()); // no spin of the cell
+    // > 0 expands (normal) or shears against the shear stress (DEM stress: compression +).
+    sim.cell.L =
+        sym.unaryExpr([](double g) { return std::clamp(g, -1.0, 1.0) * (g < 0 ? 2.0 : 0.5); });
+    const double worst = sym.cwiseAbs().maxCoeff();
     done = s > 2000 && worst < spec.pressure_tolerance &&
            sim.unbalanced_force() < spec.unbalanced_tolerance;
   }

@@ -32,7 +32,7 @@ bool walls_at_pressure(const Simulation& sim, const PreparationSpec& spec) {
 // unbalanced force while only its first grains collide (a few large contact forces against
 // the weights): a deposit must also be a packing, coordination >= 2.
 bool in_equilibrium(const Simulation& sim, const PreparationSpec& spec) {
-  if (spec.gravity_deposition && sim.coordination() < 2.0) return false;
+  if (spec.gravity_deposition && sim.coordination() < kMinCoordination) return false;
   return sim.forces.contacts > 0 && sim.unbalanced_force() < spec.unbalanced_tolerance;
 }
 
@@ -46,6 +46,24 @@ double porosity_of(const Simulation& sim, const PreparationSpec& spec) {
 }
 
 } // namespace
+
+std::vector<std::string> preparation_shortfalls(const Simulation& sim, const PreparationSpec& spec,
+                                                const PreparationState& state) {
+  std::vector<std::string> out;
+  if (!state.converged)
+    out.push_back("its budget of " + std::to_string(spec.max_steps) +
+                  " steps ran out before equilibrium (Preparation/Maximum steps)");
+  if (sim.coordination() < kMinCoordination)
+    out.push_back("coordination " + std::to_string(sim.coordination()) + " is below " +
+                  std::to_string(kMinCoordination) + " (no load-bearing contact network)");
+  if (!spec.gravity_deposition) {
+    const double p = mean_wall_stress(sim);
+    if (std::fabs(p - spec.pressure) > spec.pressure_tolerance * spec.pressure * 2)
+      out.push_back("mean wall stress " + std::to_string(p) + " Pa for a target of " +
+                    std::to_string(spec.pressure) + " Pa");
+  }
+  return out;
+}
 
 const char* phase_name(PrepPhase phase) {
   switch (phase) {

@@ -5,6 +5,8 @@
 #pragma once
 
 #include <functional>
+#include <string>
+#include <vector>
 
 #include "dem/simulation.hpp"
 
@@ -44,6 +46,16 @@ PreparationState start_preparation(Simulation& sim, const PreparationSpec& spec)
 // Advances one time step of the protocol; returns true once the sample is prepared (phase
 // kDone). Throws NumericalError on blow-up.
 bool advance_preparation(Simulation& sim, const PreparationSpec& spec, PreparationState& state);
+// Below this mean number of contacts per grain a sample carries no load (a deposit is not a
+// packing yet, a prepared sample is not one at all).
+inline constexpr double kMinCoordination = 2.0;
+
+// What a finished preparation missed of its targets, one sentence each (empty: none): its
+// step budget, a load-bearing coordination, and for a wall box a mean wall stress within twice
+// the pressure tolerance.
+std::vector<std::string> preparation_shortfalls(const Simulation& sim, const PreparationSpec& spec,
+                                                const PreparationState& state);
+
 // Name of a phase for progress lines and logs.
 const char* phase_name(PrepPhase phase);
 

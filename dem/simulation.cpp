@@ -136,7 +136,7 @@ void Simulation::servo_walls() {
 
 namespace {
 // The likely cause of a blow-up, from the time step that was used.
-std::string overlap_cause(double dt_ratio) {
+std::string blowup_cause(double dt_ratio) {
   if (dt_ratio > 1.0)
     return "the time step is above the stable limit (Time/Timestep fraction, Allow unstable)";
   return "the time step is stable, so the loading drives it (a wall or cell speed, a servo gain, "
@@ -218,7 +218,7 @@ void Simulation::advance(bool measure) {
                          ": overlap reached " + std::to_string(tally.max_overlap_ratio) +
                          " of a radius (limit " + std::to_string(max_overlap_ratio) + "); dt = " +
                          std::to_string(dt) + " s is " + std::to_string(dt / dt_critical) +
-                         " x the critical step: " + overlap_cause(dt / dt_critical));
+                         " x the critical step: " + blowup_cause(dt / dt_critical));
   // An unstable scheme creates energy from nothing (residual > 0, growing to the whole
   // energy); discretisation errors of collisions are far smaller or lose energy.
   const double scale = energy.kinetic + energy.elastic + energy.dissipated() +
@@ -228,7 +228,7 @@ void Simulation::advance(bool measure) {
                          ": energy balance violated (residual " +
                          std::to_string(energy.residual()) + " J of " + std::to_string(scale) +
                          " J exchanged); dt = " + std::to_string(dt / dt_critical) +
-                         " x the critical step: " + overlap_cause(dt / dt_critical));
+                         " x the critical step: " + blowup_cause(dt / dt_critical));
   if (timestep.update_interval > 0 && step % timestep.update_interval == 0) update_timestep();
   if (profile) timers.other += seconds_since(t0);
 }

@@ -199,13 +199,9 @@ void MesoRecorder::open(const std::string& dir, bool append, const std::string& 
   if (!checkpoint.empty()) {
     restore_state(checkpoint);
     fields_kept = fields_count_;
-    // Rows written after the checkpoint are written again by the resumed run.
-    std::ifstream in(dir + "/meso.csv");
-    std::string line, kept;
-    for (long n = -1; n < rows_ && std::getline(in, line); ++n)
-      kept += line + "\n";
-    in.close();
-    io::write_atomically(dir + "/meso.csv", kept);
+    // Rows written after the checkpoint are written again by the resumed run (by count: the
+    // pending snapshot's row carries a step before the checkpoint's).
+    io::keep_csv_rows(dir + "/meso.csv", [&](long row, const std::string&) { return row < rows_; });
   }
   if (save_states_ > 0) std::filesystem::create_directories(dir + "/meso_states");
   csv_ = std::make_unique<io::TimeSeries>(dir + "/meso.csv", kMesoColumns, append);

@@ -334,12 +334,8 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   const auto gauss = static_cast<unsigned>(prm.get_integer("Geometry/Gauss points"));
 
   // The folder is checked before minutes of REV preparation (every rank sees the same files).
-  {
-    const std::string why = RunDirectory::refusal(options.dir(), options.folder_use());
-    if (!why.empty())
-      throw InputError(why, options.dir(), 0, options.resume_dir.empty() ? "--out" : "--resume");
-    if (options.check_only) return 0;
-  }
+  RunDirectory::require(options.dir(), options.folder_use());
+  if (options.check_only) return 0;
 
   // ---- The prepared REV: rank 0 prepares it once for the library, the others read it.
   const std::string library = library_dir(prm);
@@ -660,44 +656,38 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     rev_seconds_total += secs, rev_calls_total += calls;
     step_seconds_all.push_back(step_seconds);
     if (calls > 0) ms_per_call_all.push_back(1e3 * secs / static_cast<double>(calls));
-    // Only rank 0 writes: a failure is told to every rank, which all stop (no deadlock).
-    std::string failed;
+    const std::vector<double> row = {double(steps),
+                                     level,
+                                     double(r.iterations),
+                                     r.residual,
+                                     sums[1] / area,
+                                     sums[2] / area,
+                                     sums[3] / area,
+                                     sums[4] / area,
+                                     sums[5] / area,
+                                     sums[6] / area,
+                                     sums[7] / area,
+                                     sums[8] / area,
+                                     sums[9] / area,
+                                     sums[10] / area,
+                                     sums[11],
+                                     sums[12] / area,
+                                     sums[17],
+                                     sums[13] / area,
+                                     sums[14] / area,
+                                     sums[15] / area,
+                                     sums[16] / area,
+                                     double(calls),
+                                     sums[18],
+                                     secs,
+                                     calls > 0 ? 1e3 * secs / double(calls) : 0.0,
+                                     step_seconds,
+                                     sums[19],
+                                     double(cuts_here),
+                                     u_control[0],
+                                     u_control[1]};
+    append_on_root(csv.get(), row, comm);
     if (root) {
-      const std::vector<double> row = {double(steps),
-                                       level,
-                                       double(r.iterations),
-                                       r.residual,
-                                       sums[1] / area,
-                                       sums[2] / area,
-                                       sums[3] / area,
-                                       sums[4] / area,
-                                       sums[5] / area,
-                                       sums[6] / area,
-                                       sums[7] / area,
-                                       sums[8] / area,
-                                       sums[9] / area,
-                                       sums[10] / area,
-                                       sums[11],
-                                       sums[12] / area,
-                                       sums[17],
-                                       sums[13] / area,
-                                       sums[14] / area,
-                                       sums[15] / area,
-                                       sums[16] / area,
-                                       double(calls),
-                                       sums[18],
-                                       secs,
-                                       calls > 0 ? 1e3 * secs / double(calls) : 0.0,
-                                       step_seconds,
-                                       sums[19],
-                                       double(cuts_here),
-                                       u_control[0],
-                                       u_control[1]};
-      try {
-        csv->row(row);
-      } catch (const IoError& e) {
-        failed = e.what();
-      }
       if (options.progress)
         std::fprintf(stderr,
                      "step %ld  load %.5g  Newton %u  syy %.4g  W2 macro %.3g meso %.3g  "
@@ -705,8 +695,6 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
                      steps, level, r.iterations, sums[2] / area, sums[6] / area, sums[8] / area,
                      step_seconds, calls > 0 ? 1e3 * secs / double(calls) : 0.0);
     }
-    if (dealii::Utilities::MPI::max(failed.empty() ? 0 : 1, comm))
-      throw IoError(root ? failed : "rank 0 could not write a row", dir + "/timeseries.csv");
     cuts_here = 0;
     fields_current = false;
     if (field_interval > 0 && steps % field_interval == 0) {

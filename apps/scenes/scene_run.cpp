@@ -88,21 +88,6 @@ double mean_diameter(const dem::Grains& g) {
   return g.size() ? d / static_cast<double>(g.size()) : 0.0;
 }
 
-namespace {
-// Keeps the header and the rows with step <= last_step (a resumed run rewrites the rest).
-void truncate_timeseries(const std::string& path, long last_step) {
-  std::ifstream in(path);
-  std::string line, out;
-  bool header = true;
-  while (std::getline(in, line)) {
-    if (header || std::stol(line.substr(0, line.find(','))) <= last_step) out += line + "\n";
-    header = false;
-  }
-  in.close();
-  io::write_atomically(path, out);
-}
-} // namespace
-
 std::string build_line() {
   return std::string("mesogran ") + build::kVersion + ", commit " + build::kCommit + ", " +
          build::kCompiler + ", " + build::kBuildType + ", flags '" + build::kFloatFlags + "'";
@@ -188,8 +173,7 @@ SceneRun::SceneRun(const SceneParameters& prm, const RunOptions& opt, dem::Simul
   accept_invalid_ = prm.get_bool("Preparation/Accept invalid sample");
   snap_every_ = prm.get_integer("Output/Snapshot interval");
   ckpt_every_ = prm.get_integer("Output/Checkpoint interval");
-  const std::string why = RunDirectory::refusal(opt.dir(), opt.folder_use());
-  if (!why.empty()) throw InputError(why, opt.dir(), 0, resumed_ ? "--resume" : "--out");
+  RunDirectory::require(opt.dir(), opt.folder_use());
   scene_.emplace("snapshots", 0);
   if (resumed_) {
     const std::string ckpt = (std::filesystem::path(opt.resume_dir) / "checkpoint.h5").string();
@@ -244,7 +228,10 @@ void SceneRun::open() {
   run_ = std::make_unique<RunDirectory>(opt_.dir(), opt_.folder_use());
   io::write_atomically(run_->file("parameters.prm"), parameters_text(prm_, opt_, sim_.step));
   if (resumed_) {
-    truncate_timeseries(run_->file("timeseries.csv"), sim_.step);
+    // The rows after the checkpoint's step are written again.
+    io::keep_csv_rows(run_->file("timeseries.csv"), [&](long, const std::string& line) {
+      return std::stol(line.substr(0, line.find(','))) <= sim_.step;
+    });
     std::fprintf(stderr, "resumed %s at step %ld\n", dir().c_str(), sim_.step);
   }
   ts_ = std::make_unique<io::TimeSeries>(run_->file("timeseries.csv"), columns_, resumed_);
@@ -287,22 +274,8 @@ bool SceneRun::advance_preparation() {
       std::atan(prep_.friction_end) * 180 / M_PI, sim_.unbalanced_force());
   // A sample that missed its targets is not the experiment the scene describes.
   std::string why;
-  if (!prep_.converged)
-    why += "; its budget of " + std::to_string(spec_.max_steps) +
-           " steps ran out before equilibrium (Preparation/Maximum steps)";
-  if (sim_.coordination() < kMinCoordination)
-    why += "; coordination " + std::to_string(sim_.coordination()) + " is below " +
-           std::to_string(kMinCoordination) + " (no load-bearing contact network)";
-  if (!spec_.gravity_deposition) {
-    double p = 0;
-    int n = 0;
-    for (const auto& w : sim_.walls)
-      p += w.stress, ++n;
-    p = n ? p / n : 0.0;
-    if (std::fabs(p - spec_.pressure) > spec_.pressure_tolerance * spec_.pressure * 2)
-      why += "; mean wall stress " + std::to_string(p) + " Pa for a target of " +
-             std::to_string(spec_.pressure) + " Pa";
-  }
+  for (const std::string& s : dem::preparation_shortfalls(sim_, spec_, prep_))
+    why += "; " + s;
   if (!why.empty()) {
     why = "preparation stopped before its targets" + why;
     if (!accept_invalid_) throw PreparationError(why);

@@ -60,9 +60,6 @@ void declare_preparation(dealii::ParameterHandler& ph, bool deposition,
 dem::PreparationSpec preparation_spec(const SceneParameters& prm, bool deposition, double density,
                                       dem::MassModel model);
 
-// Below this mean number of contacts per grain a prepared sample carries no load.
-inline constexpr double kMinCoordination = 2.0;
-
 class SceneRun {
 public:
   // Validates what the run reads, touching nothing: on resume, replaces sim and scene by the

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -139,6 +140,19 @@ std::unique_ptr<fem::ConstitutiveLaw> make_law(const Material& m, double F) {
 
 } // namespace
 
+void append_on_root(io::TimeSeries* csv, const std::vector<double>& row, MPI_Comm comm) {
+  std::exception_ptr failed;
+  if (csv) try {
+      csv->row(row);
+    } catch (const IoError&) {
+      failed = std::current_exception();
+    }
+  if (dealii::Utilities::MPI::max(failed ? 1 : 0, comm)) {
+    if (failed) std::rethrow_exception(failed);
+    throw IoError("rank 0 could not append a row", "timeseries.csv");
+  }
+}
+
 fem::Vec2 gravity_of_loading(const std::string& loading, double gravity, double level) {
   fem::Vec2 g;
   if (loading == "gravity-increase") {
@@ -161,10 +175,7 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
     throw InputError("a continuum slope has no checkpoints to resume from (it runs in seconds to "
                      "minutes): start it again with --out",
                      options.resume_dir, 0, "--resume");
-  {
-    const std::string why = RunDirectory::refusal(options.out_dir, options.folder_use());
-    if (!why.empty()) throw InputError(why, options.out_dir, 0, "--out");
-  }
+  RunDirectory::require(options.out_dir, options.folder_use());
 
   fem::SlopeGeometry geo;
   if (prm.get_double("Geometry/Angle") >= 90)
@@ -329,22 +340,17 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
       first_negative_level = level;
       first_negative_point = w.where_min;
     }
-    std::string failed; // rank 0 writes; every rank stops on its failure
+    append_on_root(csv.get(),
+                   {double(steps), level, double(r.iterations), double(r.line_searches), r.residual,
+                    u[0], u[1], w.mean, w.area_fraction_negative, double(w.points_negative),
+                    w.min_normalised, w.where_min[0], w.where_min[1], w.plastic_area_fraction,
+                    double(cuts_here)},
+                   comm);
     if (root) {
-      try {
-        csv->row({double(steps), level, double(r.iterations), double(r.line_searches), r.residual,
-                  u[0], u[1], w.mean, w.area_fraction_negative, double(w.points_negative),
-                  w.min_normalised, w.where_min[0], w.where_min[1], w.plastic_area_fraction,
-                  double(cuts_here)});
-      } catch (const IoError& e) {
-        failed = e.what();
-      }
       if (options.progress)
         std::fprintf(stderr, "\rstep %ld  load %.5g  Newton %u  plastic %.3f  W2<=0 %.3f   ", steps,
                      level, r.iterations, w.plastic_area_fraction, w.area_fraction_negative);
     }
-    if (dealii::Utilities::MPI::max(failed.empty() ? 0 : 1, comm))
-      throw IoError(root ? failed : "rank 0 could not write a row", dir + "/timeseries.csv");
     cuts_here = 0;
     fields_current = false;
     if (field_interval > 0 && steps % field_interval == 0) {

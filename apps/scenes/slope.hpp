@@ -17,6 +17,9 @@ namespace mesogran::app {
 void declare_slope(dealii::ParameterHandler& ph);
 // Gravity (m/s^2) at load level: factor x magnitude for gravity-increase, rotated by level
 // degrees towards +x for gravity-rotation, the magnitude straight down otherwise.
+// Appends row to csv on rank 0 (csv null on the others). A failed write stops every rank with
+// an IoError, so that none is left waiting in a collective the others have quit.
+void append_on_root(io::TimeSeries* csv, const std::vector<double>& row, MPI_Comm comm);
 fem::Vec2 gravity_of_loading(const std::string& loading, double gravity, double level);
 // Runs the scene; returns the process exit code (0 completed, 2 bad input).
 int run_slope(const SceneParameters& prm, const RunOptions& options);

@@ -39,32 +39,22 @@ void sync_parent(const std::string& path) {
   sync_path(dir.string(), O_RDONLY | O_DIRECTORY, dir.string());
 }
 
-void commit_file(const std::string& tmp, const std::string& path) {
-  try {
-    sync_file(tmp);
-    std::error_code ec;
-    fs::rename(tmp, path, ec);
-    if (ec) throw IoError("cannot rename " + tmp + " over it: " + ec.message(), path);
-    sync_parent(path);
-  } catch (...) {
-    std::error_code ignore;
-    fs::remove(tmp, ignore);
-    throw;
-  }
-}
-
 void replace_file(const std::string& path, const std::function<void(const std::string&)>& fill,
                   const std::function<void(const std::string&)>& verify) {
   const std::string tmp = path + ".tmp";
   try {
     fill(tmp);
     if (verify) verify(tmp);
+    sync_file(tmp);
+    std::error_code ec;
+    fs::rename(tmp, path, ec);
+    if (ec) throw IoError("cannot rename " + tmp + " over it: " + ec.message(), path);
   } catch (...) {
     std::error_code ignore;
     fs::remove(tmp, ignore);
     throw;
   }
-  commit_file(tmp, path);
+  sync_parent(path);
 }
 
 } // namespace mesogran::io

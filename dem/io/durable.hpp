@@ -12,10 +12,9 @@ namespace mesogran::io {
 void sync_file(const std::string& path);
 // fsync of the folder holding path, so that a rename survives a power cut; throws IoError.
 void sync_parent(const std::string& path);
-// Replaces path by tmp (fsync tmp, rename, fsync folder); throws IoError and removes tmp.
-void commit_file(const std::string& tmp, const std::string& path);
-// Writes fill(tmp) (which creates tmp and throws on failure), runs verify(tmp) if given, then
-// commit_file(); on any failure the .tmp is removed and the exception rethrown.
+// Writes fill(tmp) (which creates tmp and throws on failure), runs verify(tmp) if given, fsyncs
+// tmp, renames it over path and fsyncs the folder; on any failure the .tmp is removed and the
+// exception rethrown (IoError for the sync and the rename).
 void replace_file(const std::string& path, const std::function<void(const std::string&)>& fill,
                   const std::function<void(const std::string&)>& verify = {});
 // "Cannot write ...: <strerror(errno)>" for the errno of the last failed call.

@@ -52,6 +52,16 @@ void write_all(const std::string& path, const std::string& text) {
   if (::close(fd) != 0) throw IoError("close failed: " + os_error(errno), path);
 }
 
+void keep_csv_rows(const std::string& path,
+                   const std::function<bool(long row, const std::string& line)>& keep) {
+  std::ifstream in(path);
+  std::string line, out;
+  for (long row = -1; std::getline(in, line); ++row)
+    if (row < 0 || keep(row, line)) out += line + "\n";
+  in.close();
+  write_atomically(path, out);
+}
+
 void write_atomically(const std::string& path, const std::string& text) {
   auto verify = [&](const std::string& tmp) { // what is on disk is what was meant
     std::error_code ec;
@@ -95,8 +105,8 @@ std::string SnapshotSeries::write(const dem::Simulation& sim) {
   const std::string rel = name.str(), path = (fs::path(dir_) / rel).string();
   const auto& g = sim.grains;
   const ContactTable c = contact_table(sim);
-  try {
-    H5File f(path + ".tmp", H5File::Mode::kCreate);
+  replace_file(path, [&](const std::string& tmp) {
+    H5File f(tmp, H5File::Mode::kCreate);
     f.write_scalar("/time", sim.time);
     f.write_scalar("/step", static_cast<double>(sim.step));
     f.group("/grains");
@@ -177,15 +187,7 @@ std::string SnapshotSeries::write(const dem::Simulation& sim) {
         2);
     f.write("/cell/origin", std::vector<double>{sim.cell.origin.x(), sim.cell.origin.y()});
     f.close();
-  } catch (...) {
-    std::error_code ignore;
-    fs::remove(path + ".tmp", ignore);
-    throw;
-  }
-  // Snapshots are not synced (a lost one costs nothing a resume cannot redo): renamed only.
-  std::error_code ec;
-  fs::rename(path + ".tmp", path, ec);
-  if (ec) throw IoError("cannot rename the snapshot: " + ec.message(), path);
+  });
   entries_.push_back({rel, sim.time, g.size(), c.i.size(), sim.walls.size()});
   write_index();
   return path;

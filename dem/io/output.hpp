@@ -2,6 +2,7 @@
 #pragma once
 
 #include <fstream>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,10 @@ namespace mesogran::io {
 void write_atomically(const std::string& path, const std::string& text);
 // Creates (truncates) path with text, checking every write; throws IoError.
 void write_all(const std::string& path, const std::string& text);
+// Rewrites the CSV file path with its header and the rows (numbered from 0) that keep accepts:
+// a resumed run cuts its tables back to its checkpoint.
+void keep_csv_rows(const std::string& path,
+                   const std::function<bool(long row, const std::string& line)>& keep);
 
 // An XDMF DataItem of rows x cols values (cols = 1: a vector) of type ("Int", "Float"), stored
 // as dataset path of the HDF5 file (relative to the XDMF index).
