@@ -138,13 +138,15 @@ struct ContactRecord {
   double wxx, wxy, wyy; // sym(F (x) l), the Love-Weber term of the branch (3.42), N m
   double ee;            // elastic energy (3.14), J
   double slip;          // slip dissipation (3.17), J
+  double ti, tj;        // torque on i and on j, N m
   std::uint32_t i;      // first grain
+  std::int32_t j;       // second grain, or -1 - wall
 };
 
 // What the per-loop passes read of a grain: radius, kinetic energy (3.9), sym(sigma_p V_p)
-// (the moments of grain_stress_moments), total elastic contact force.
+// (the moments of grain_stress_moments), total elastic contact force and torque.
 struct GrainRecord {
-  double r, ek, mxx, mxy, myy, fx, fy;
+  double r, ek, mxx, mxy, myy, fx, fy, tq;
 };
 
 // Both kinds of records in one pass over the contacts (energies: also the elastic energy of
@@ -159,7 +161,7 @@ Records make_records(const dem::Grains& g, const dem::ContactList& c, const std:
   Records out;
   out.grains.resize(g.size());
   for (std::size_t i = 0; i < g.size(); ++i)
-    out.grains[i] = {g.r[i], ek[i], 0, 0, 0, 0, 0};
+    out.grains[i] = {g.r[i], ek[i], 0, 0, 0, 0, 0, 0};
   out.contacts.resize(c.size());
   double sxx = 0, sxy = 0, syy = 0;
   for (std::size_t k = 0; k < c.size(); ++k) {
@@ -168,16 +170,20 @@ Records make_records(const dem::Grains& g, const dem::ContactList& c, const std:
     const double txx = Fx * nx, txy = 0.5 * (Fx * ny + Fy * nx), tyy = Fy * ny; // sym(F (x) n)
     const double ee =
         energies ? 0.5 * c.fn[k] * c.fn[k] / c.kn[k] + 0.5 * c.ft[k] * c.ft[k] / c.kt[k] : 0.0;
-    out.contacts[k] = {Fx, Fy, l * txx, l * txy, l * tyy, ee, c.slip[k], c.i[k]};
+    // (a_i n) x (-F) = -a_i ft on i, (-a_j n) x F = -a_j ft on j (as the force kernel).
+    const double ti = -c.ai[k] * c.ft[k], tj = -c.aj[k] * c.ft[k];
+    out.contacts[k] = {Fx, Fy, l * txx, l * txy, l * tyy, ee, c.slip[k], ti, tj, c.i[k], c.j[k]};
     // -(force on i) (x) (x_c - x_i) = F (x) a_i n, and F (x) a_j n for j: compression positive.
     GrainRecord& gi = out.grains[c.i[k]];
     gi.mxx += c.ai[k] * txx, gi.mxy += c.ai[k] * txy, gi.myy += c.ai[k] * tyy;
     gi.fx -= Fx, gi.fy -= Fy;
+    gi.tq += ti;
     double a = c.ai[k];
     if (c.j[k] >= 0) {
       GrainRecord& gj = out.grains[static_cast<std::size_t>(c.j[k])];
       gj.mxx += c.aj[k] * txx, gj.mxy += c.aj[k] * txy, gj.myy += c.aj[k] * tyy;
       gj.fx += Fx, gj.fy += Fy;
+      gj.tq += tj;
       a += c.aj[k];
     }
     sxx += a * txx, sxy += a * txy, syy += a * tyy;
@@ -189,11 +195,58 @@ Records make_records(const dem::Grains& g, const dem::ContactList& c, const std:
 // (3.36), (3.42), (3.41) of loop l from their sums; kept out of line, as the state's per-loop
 // pass runs short of registers with it inlined (measured: about 0.8 ms at 20,000 grains).
 [[gnu::noinline]] void store_stresses(LoopMeasures& m, std::size_t l, const double* grain,
-                                      const double* weber, const double* bagi, double inv_at,
-                                      double inv_vt) {
+                                      const double* weber, const double* bagi,
+                                      const double* weber_part, const double* bagi_part,
+                                      double inv_at, double inv_vt) {
   m.sigma_grain[l] = sym_tensor(grain, inv_at);
   m.sigma_weber[l] = sym_tensor(weber, inv_vt);
   m.sigma_bagi[l] = sym_tensor(bagi, inv_vt);
+  m.sigma_weber_part[l] = sym_tensor(weber_part, inv_at);
+  m.sigma_bagi_part[l] = sym_tensor(bagi_part, inv_at);
+}
+
+// Whether vertex k of a loop repeats a disc met earlier along the walk (counted once).
+inline bool repeated_disc(const LoopSet& L, std::size_t v0, std::size_t k) {
+  const std::int32_t gi = L.vgrain[v0 + k];
+  for (std::size_t q = 0; q < k; ++q)
+    if (L.vgrain[v0 + q] == gi && L.vx[v0 + q] == L.vx[v0 + k] && L.vy[v0 + q] == L.vy[v0 + k])
+      return true;
+  return false;
+}
+
+// The partition stresses' share of what lies off the loops' sides and members: a placed
+// rattler's sigma_p V_p, and each contact that bounds no loop, split between its placed
+// rattlers, go to the rattler's loop; what is left is kept as unassigned.
+void add_rattler_stresses(MesoState& s, const Records& rec,
+                          const std::vector<std::uint16_t>& sides_of,
+                          const std::vector<std::uint16_t>& loops_of, double t) {
+  LoopMeasures& m = s.m;
+  std::vector<std::int64_t> loop_of(loops_of.size(), -1);
+  for (const auto& [i, l] : s.rattler_loop)
+    loop_of[static_cast<std::size_t>(i)] = l;
+  auto add = [&](std::vector<Tensor2>& sig, std::int64_t l, double w, double xx, double xy,
+                 double yy) {
+    const double f = w / (m.area[static_cast<std::size_t>(l)] * t);
+    Tensor2& out = sig[static_cast<std::size_t>(l)];
+    out(0, 0) += f * xx, out(0, 1) += f * xy, out(1, 0) += f * xy, out(1, 1) += f * yy;
+  };
+  for (std::size_t i = 0; i < loops_of.size(); ++i) {
+    const GrainRecord& G = rec.grains[i];
+    if (loop_of[i] >= 0)
+      add(m.sigma_bagi_part, loop_of[i], 1.0, G.mxx, G.mxy, G.myy);
+    else if (loops_of[i] == 0)
+      s.bagi_unassigned += (Tensor2() << G.mxx, G.mxy, G.mxy, G.myy).finished();
+  }
+  for (std::size_t k = 0; k < sides_of.size(); ++k) {
+    if (sides_of[k] > 0) continue;
+    const ContactRecord& q = rec.contacts[k];
+    const std::int64_t li = loop_of[q.i];
+    const std::int64_t lj = q.j >= 0 ? loop_of[static_cast<std::size_t>(q.j)] : -1;
+    const double w = (li >= 0 && lj >= 0) ? 0.5 : 1.0;
+    if (li >= 0) add(m.sigma_weber_part, li, w, q.wxx, q.wxy, q.wyy);
+    if (lj >= 0) add(m.sigma_weber_part, lj, w, q.wxx, q.wxy, q.wyy);
+    if (li < 0 && lj < 0) s.weber_unassigned += (Tensor2() << q.wxx, q.wxy, q.wxy, q.wyy).finished();
+  }
 }
 
 // Motion of the loops of state a to state b: vertex displacements and meso-strain (3.26).
@@ -306,7 +359,8 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, doub
   const auto& gr = rec.grains;
   s.grains.resize(n);
   for (std::size_t i = 0; i < n; ++i)
-    s.grains[i] = {g.x[i], g.y[i], ek[i], gr[i].fx, gr[i].fy};
+    s.grains[i] = {g.x[i], g.y[i], ek[i], gr[i].fx, gr[i].fy, g.theta[i], gr[i].tq};
+  s.moment_sum = rec.moment_sum;
 
   const LoopSet& L = s.loops;
   LoopMeasures& m = s.m;
@@ -323,9 +377,24 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, doub
   m.sigma_grain.resize(nl);
   m.sigma_weber.resize(nl);
   m.sigma_bagi.resize(nl);
+  m.sigma_weber_part.resize(nl);
+  m.sigma_bagi_part.resize(nl);
   m.centroid.resize(nl);
   m.share.assign(nv, 0.0);
   m.f_internal.resize(nv);
+  m.t_internal.resize(nv);
+  m.side_share.resize(nv);
+  m.member_share.assign(nv, 0.0);
+  // Partition weights: how many loops each contact bounds and each grain belongs to.
+  std::vector<std::uint16_t> sides_of(c.size(), 0), loops_of(n, 0);
+  for (std::size_t l = 0; l < nl; ++l) {
+    const std::size_t v0 = L.vertex_first[l], nk = L.vertices(l);
+    for (std::size_t k = 0; k < nk; ++k) {
+      if (const std::int32_t e = L.vedge[v0 + k]; e >= 0) ++sides_of[static_cast<std::size_t>(e)];
+      const std::int32_t gi = L.vgrain[v0 + k];
+      if (gi >= 0 && !repeated_disc(L, v0, k)) ++loops_of[static_cast<std::size_t>(gi)];
+    }
+  }
   const double t = sim.thickness;
   Buffer<double> interior(nv); // every vertex's angle first: independent, pipelined
   for (std::size_t l = 0; l < nl; ++l) {
@@ -340,8 +409,10 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, doub
     m.area[l] = A;
     double cx = 0, cy = 0;
     double grain[3] = {0, 0, 0}, bagi[3] = {0, 0, 0}, weber[3] = {0, 0, 0}; // xx, xy, yy
+    double weber_part[3] = {0, 0, 0}, bagi_part[3] = {0, 0, 0};
     double outer = 0, ee = 0, dp = 0, solid = 0, ek_real = 0, ek_part = 0;
     Eigen::Vector2d f_carry = Eigen::Vector2d::Zero(); // the last side's force on vertex k
+    double t_carry = 0;                                // and its torque
     for (std::size_t k = 0; k < nk; ++k) {
       const std::size_t k1 = k + 1 == nk ? 0 : k + 1;
       const double crs = px[k] * py[k1] - px[k1] * py[k];
@@ -349,27 +420,33 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, doub
       cy += (py[k] + py[k1]) * crs;
       const std::int32_t gi = L.vgrain[v0 + k];
       Eigen::Vector2d f_here = Eigen::Vector2d::Zero(), f_next = Eigen::Vector2d::Zero();
+      double t_here = 0, t_next = 0, side_share = 0;
       if (const std::int32_t e = L.vedge[v0 + k]; e >= 0) {
         const ContactRecord& q = cr[static_cast<std::size_t>(e)];
         // The side's force on each of its grains: F on j, -F on i.
         // The orientation is random: arithmetic, not a mispredicted branch.
-        const double sk = 1.0 - 2.0 * (q.i == static_cast<std::uint32_t>(gi));
-        const double sk1 = 1.0 - 2.0 * (q.i == static_cast<std::uint32_t>(L.vgrain[v0 + k1]));
-        if (gi >= 0) f_here = sk * Eigen::Vector2d(q.fx, q.fy);
-        if (L.vgrain[v0 + k1] >= 0) f_next = sk1 * Eigen::Vector2d(q.fx, q.fy);
+        const bool ik = q.i == static_cast<std::uint32_t>(gi);
+        const bool ik1 = q.i == static_cast<std::uint32_t>(L.vgrain[v0 + k1]);
+        const double sk = 1.0 - 2.0 * ik, sk1 = 1.0 - 2.0 * ik1;
+        if (gi >= 0) f_here = sk * Eigen::Vector2d(q.fx, q.fy), t_here = ik ? q.ti : q.tj;
+        if (L.vgrain[v0 + k1] >= 0)
+          f_next = sk1 * Eigen::Vector2d(q.fx, q.fy), t_next = ik1 ? q.ti : q.tj;
         ee += q.ee; // (3.14), (3.15)
         dp += q.slip;
         weber[0] += q.wxx, weber[1] += q.wxy, weber[2] += q.wyy;
+        side_share = 1.0 / sides_of[static_cast<std::size_t>(e)];
+        weber_part[0] += side_share * q.wxx, weber_part[1] += side_share * q.wxy;
+        weber_part[2] += side_share * q.wyy;
       }
       // Vertex k gets sides k - 1 and k; each vertex is written once (vertex 0 is closed
       // after the loop), so the array needs no zero fill.
       m.f_internal[v0 + k] = f_carry + f_here;
+      m.t_internal[v0 + k] = t_carry + t_here;
+      m.side_share[v0 + k] = side_share;
       f_carry = f_next;
+      t_carry = t_next;
       if (gi < 0) continue;
-      bool repeat = false; // the same disc met again along the walk is counted once
-      for (std::size_t q = 0; q < k && !repeat; ++q)
-        repeat = L.vgrain[v0 + q] == gi && px[q] == px[k] && py[q] == py[k];
-      if (repeat) continue;
+      if (repeated_disc(L, v0, k)) continue; // the same disc met again is counted once
       const GrainRecord& G = gr[static_cast<std::size_t>(gi)];
       const double disc = kPi * G.r * G.r;
       const double inside = disc_polygon_area_at_vertex(k, G.r, px, py, nk, interior[v0 + k]);
@@ -381,9 +458,13 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, doub
       ek_part += share * G.ek; // (3.12), share of the grain as the text defines it
       grain[0] += share * G.mxx, grain[1] += share * G.mxy, grain[2] += share * G.myy; // (3.36)
       bagi[0] += G.mxx, bagi[1] += G.mxy, bagi[2] += G.myy; // (3.41): all member contacts
+      const double ms = 1.0 / loops_of[static_cast<std::size_t>(gi)];
+      m.member_share[v0 + k] = ms;
+      bagi_part[0] += ms * G.mxx, bagi_part[1] += ms * G.mxy, bagi_part[2] += ms * G.myy;
     }
     const double V = A + outer, inv_at = 1.0 / (A * t), inv_vt = 1.0 / (V * t);
     m.f_internal[v0] += f_carry;
+    m.t_internal[v0] += t_carry;
     m.solid[l] = solid;
     m.ek_struct_real[l] = ek_real;
     m.ek_part_real[l] = ek_part;
@@ -392,7 +473,7 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, doub
     m.ee_part[l] = 0.5 * ee; // (3.16): each contact bounds two loops
     m.dp_part[l] = 0.5 * dp;
     m.v_struct[l] = V;
-    store_stresses(m, l, grain, weber, bagi, inv_at, inv_vt);
+    store_stresses(m, l, grain, weber, bagi, weber_part, bagi_part, inv_at, inv_vt);
     m.centroid[l] = wrap(sim.cell, Eigen::Vector2d(cx, cy) / (6.0 * A));
     s.slip_in_loops += 0.5 * dp;
   }
@@ -461,6 +542,7 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, doub
             if (!point_in_polygon(pt.x, pt.y, L.vx.data() + v0, L.vy.data() + v0, nk)) continue;
             placed[pt.rattler] = 1;
             const auto i = static_cast<std::size_t>(L.rattler_index[pt.rattler]);
+            s.rattler_loop.emplace_back(static_cast<std::int32_t>(i), static_cast<std::uint32_t>(l));
             m.rattlers[l] += 1;
             m.rattler_area[l] += kPi * g.r[i] * g.r[i]; // A_r of (3.8)
             m.ek_struct_eff[l] += ek[i];
@@ -469,6 +551,7 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, doub
         }
     }
   }
+  add_rattler_stresses(s, rec, sides_of, loops_of, t);
   for (std::size_t l = 0; l < nl; ++l) {
     const double A = m.area[l];
     m.porosity_real[l] = (A - m.solid[l]) / A;                    // (3.7)
@@ -498,9 +581,11 @@ MesoIncrement meso_increment(const MesoState& a, const dem::Simulation& b,
   const LoopMeasures& m = a.m;
   const std::size_t nl = L.loops.size();
   MesoIncrement r;
-  for (auto* v : {&r.deps, &r.dsig_grain, &r.dsig_weber, &r.dsig_bagi})
+  for (auto* v :
+       {&r.deps, &r.dsig_grain, &r.dsig_weber, &r.dsig_bagi, &r.dsig_weber_part, &r.dsig_bagi_part})
     v->resize(nl); // each written once per loop, as are the scalars appended below
-  for (auto* v : {&r.w2_grain, &r.w2_weber, &r.w2_bagi, &r.residue_weber, &r.residue_bagi})
+  for (auto* v : {&r.w2_grain, &r.w2_weber, &r.w2_bagi, &r.w2_weber_part, &r.w2_bagi_part,
+                  &r.residue_weber, &r.residue_bagi})
     v->reserve(nl);
   const std::vector<double> ek = grain_kinetic_energies(g);
   const Records rec = make_records(g, cb, ek, false);
@@ -510,8 +595,30 @@ MesoIncrement meso_increment(const MesoState& a, const dem::Simulation& b,
   const double t = b.thickness, inv_t = 1.0 / t;
 
   const LoopMotion motion(a, b);
+  // The rattlers' part of the partition stresses at b (their loops of a, their contacts at b).
+  std::vector<Tensor2> rattler_weber(nl, Tensor2::Zero()), rattler_bagi(nl, Tensor2::Zero());
+  {
+    std::vector<std::int64_t> loop_of(n, -1);
+    for (const auto& [ia, l] : a.rattler_loop)
+      if (const auto i = motion.grain(static_cast<std::size_t>(ia)).ib; i >= 0)
+        loop_of[static_cast<std::size_t>(i)] = l;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (loop_of[i] < 0) continue;
+      const GrainRecord& G = gr[i];
+      rattler_bagi[static_cast<std::size_t>(loop_of[i])] +=
+          (Tensor2() << G.mxx, G.mxy, G.mxy, G.myy).finished();
+      for (std::uint32_t e = idx.first[i]; e < idx.first[i + 1]; ++e) {
+        const ContactRecord& q = cr[idx.entry[e].contact];
+        const std::int32_t o = idx.entry[e].other;
+        const double w = o >= 0 && loop_of[static_cast<std::size_t>(o)] >= 0 ? 0.5 : 1.0;
+        rattler_weber[static_cast<std::size_t>(loop_of[i])] +=
+            w * (Tensor2() << q.wxx, q.wxy, q.wxy, q.wyy).finished();
+      }
+    }
+  }
   std::vector<Eigen::Vector2d> du;     // displacement of each vertex of the loop
   std::vector<Eigen::Vector2d> f_in_b; // force of the loop's sides on each vertex's grain at b
+  std::vector<double> t_in_b;          // and their torque
   std::vector<long> ib;                // grain index in b of each vertex, -1 for walls
   Tensor2 net_deps = Tensor2::Zero(), net_sig = Tensor2::Zero();
   double net_area = 0;
@@ -524,7 +631,9 @@ MesoIncrement meso_increment(const MesoState& a, const dem::Simulation& b,
 
     // Stresses of b over the domains of a (3.39), and the member forces for (3.23).
     double grain[3] = {0, 0, 0}, bagi[3] = {0, 0, 0}, weber[3] = {0, 0, 0}; // xx, xy, yy
+    double weber_part[3] = {0, 0, 0}, bagi_part[3] = {0, 0, 0};
     f_in_b.assign(nk, Eigen::Vector2d::Zero());
+    t_in_b.assign(nk, 0.0);
     for (std::size_t k = 0; k < nk; ++k) {
       const std::size_t k1 = k + 1 == nk ? 0 : k + 1;
       if (L.vedge[v0 + k] < 0) continue;
@@ -538,9 +647,16 @@ MesoIncrement meso_increment(const MesoState& a, const dem::Simulation& b,
       if (kb < 0) continue; // the contact opened: its side carries no force at b
       const ContactRecord& q = cr[static_cast<std::size_t>(kb)];
       weber[0] += q.wxx, weber[1] += q.wxy, weber[2] += q.wyy;
-      const double sk = q.i == static_cast<std::uint32_t>(ib[gk]) ? -1.0 : 1.0; // F on j
+      const double ss = m.side_share[v0 + k];
+      weber_part[0] += ss * q.wxx, weber_part[1] += ss * q.wxy, weber_part[2] += ss * q.wyy;
+      const bool gk_is_i = q.i == static_cast<std::uint32_t>(ib[gk]);
+      const double sk = gk_is_i ? -1.0 : 1.0; // F on j
       f_in_b[gk] += sk * Eigen::Vector2d(q.fx, q.fy);
-      if (ib[go] >= 0) f_in_b[go] -= sk * Eigen::Vector2d(q.fx, q.fy);
+      t_in_b[gk] += gk_is_i ? q.ti : q.tj;
+      if (ib[go] >= 0) {
+        f_in_b[go] -= sk * Eigen::Vector2d(q.fx, q.fy);
+        t_in_b[go] += gk_is_i ? q.tj : q.ti;
+      }
     }
     double dek = 0, w2_ext = 0;
     for (std::size_t k = 0; k < nk; ++k) {
@@ -551,16 +667,26 @@ MesoIncrement meso_increment(const MesoState& a, const dem::Simulation& b,
       const double sh = m.share[v0 + k];
       grain[0] += sh * G.mxx, grain[1] += sh * G.mxy, grain[2] += sh * G.myy;
       bagi[0] += G.mxx, bagi[1] += G.mxy, bagi[2] += G.myy;
-      dek += G.ek - Ga.ek;
-      // External force on the member = total - internal sides, at a and at b.
+      const double ms = m.member_share[v0 + k];
+      bagi_part[0] += ms * G.mxx, bagi_part[1] += ms * G.mxy, bagi_part[2] += ms * G.myy;
+      dek += G.ek - Ga.ek; // (3.9): translation and rotation
+      // External force and moment on the member = total - internal sides, at a and at b.
       const Eigen::Vector2d fa = Eigen::Vector2d(Ga.fx, Ga.fy) - m.f_internal[v0 + k];
       const Eigen::Vector2d fb = Eigen::Vector2d(G.fx, G.fy) - f_in_b[k];
-      w2_ext += (fb - fa).dot(du[k]);
+      const double ta = Ga.tq - m.t_internal[v0 + k], tb = G.tq - t_in_b[k];
+      w2_ext += (fb - fa).dot(du[k]) + (tb - ta) * (b.grains.theta[i] - Ga.theta);
     }
     const double inv_vt = 1.0 / (V * t);
     r.dsig_grain[l] = sym_tensor(grain, 1.0 / (A * t)) - m.sigma_grain[l];
     r.dsig_weber[l] = sym_tensor(weber, inv_vt) - m.sigma_weber[l];
     r.dsig_bagi[l] = sym_tensor(bagi, inv_vt) - m.sigma_bagi[l];
+    const double inv_at = 1.0 / (A * t);
+    r.dsig_weber_part[l] =
+        sym_tensor(weber_part, inv_at) + rattler_weber[l] * inv_at - m.sigma_weber_part[l];
+    r.dsig_bagi_part[l] =
+        sym_tensor(bagi_part, inv_at) + rattler_bagi[l] * inv_at - m.sigma_bagi_part[l];
+    r.w2_weber_part.push_back(contract(r.dsig_weber_part[l], deps));
+    r.w2_bagi_part.push_back(contract(r.dsig_bagi_part[l], deps));
     const double w2_weber = contract(r.dsig_weber[l], deps);
     const double w2_bagi = contract(r.dsig_bagi[l], deps);
     r.w2_grain.push_back(contract(r.dsig_grain[l], deps)); // (3.20)

@@ -42,9 +42,17 @@ struct LoopMeasures {
   std::vector<Tensor2> sigma_grain;      // grain-averaged meso-stress (3.36), Pa
   std::vector<Tensor2> sigma_weber;      // (3.42), Pa
   std::vector<Tensor2> sigma_bagi;       // (3.41), Pa
+  // Partition (homogenised) forms of (3.42) and (3.41) over |Omega_l|: each contact's term
+  // split between the loops it bounds, each member's sigma_p V_p between the loops it belongs
+  // to, a rattler's with its contacts given to the loop holding its centre. Their
+  // |Omega_l|-weighted sum is the Love-Weber stress of the packing (3.38), Pa.
+  std::vector<Tensor2> sigma_weber_part, sigma_bagi_part;
   std::vector<Eigen::Vector2d> centroid; // of the polygon, wrapped into the cell, m
   std::vector<double> share;             // per vertex: |V_p n Omega_l| / |V_p| (0: wall point)
   std::vector<Eigen::Vector2d> f_internal; // per vertex: force of the loop's sides on its grain, N
+  std::vector<double> t_internal; // per vertex: torque of the loop's sides on its grain, N m
+  std::vector<double> side_share;   // per vertex: 1 / loops bounded by side k -> k + 1 (0: none)
+  std::vector<double> member_share; // per vertex: 1 / loops its grain belongs to (0: repeat, wall)
   std::size_t size() const { return area.size(); }
 };
 
@@ -58,6 +66,8 @@ struct MesoState {
     double x, y;   // centre, m
     double ek;     // kinetic energy (3.9), J
     double fx, fy; // total elastic contact force, N
+    double theta;  // orientation, rad
+    double tq;     // total elastic contact torque, N m
   };
   std::vector<Grain> grains;                     // by grain index of this state (LoopSet::vgrain)
   std::vector<std::int64_t> index_id;            // id of each grain index of this state
@@ -69,6 +79,12 @@ struct MesoState {
   double slip_released = 0; // J, slip of contacts that ended since the last reset (unattributed)
   double slip_total = 0;    // J, slip held by all current contacts
   double slip_in_loops = 0; // J, partition shares summed over the loops
+  // Rattlers placed in a loop (grain index of this state, loop), for the partition stresses.
+  std::vector<std::pair<std::int32_t, std::uint32_t>> rattler_loop;
+  // What no loop took of the Love-Weber sum, N m: contacts that bound no loop and touch no
+  // placed rattler (Weber), grains in no loop and not placed (Bagi).
+  Tensor2 weber_unassigned = Tensor2::Zero(), bagi_unassigned = Tensor2::Zero();
+  Tensor2 moment_sum = Tensor2::Zero(); // sum sym(sigma_p V_p) over all grains (Love-Weber), N m
 };
 
 // Loops and per-loop measures of the current state; loading = axial strain or slope angle.
@@ -79,8 +95,12 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& contact
 struct MesoIncrement {
   std::vector<Tensor2> deps;                              // meso-strain increment (3.26)
   std::vector<Tensor2> dsig_grain, dsig_weber, dsig_bagi; // (3.39)
+  std::vector<Tensor2> dsig_weber_part, dsig_bagi_part;   // (3.39) of the partition forms
   std::vector<double> w2_grain, w2_weber, w2_bagi;        // (3.20), Pa
-  std::vector<double> residue_weber, residue_bagi;        // (3.23), J
+  std::vector<double> w2_weber_part, w2_bagi_part;        // (3.20) of the partition forms, Pa
+  // (3.23), J: Delta E_c of the members (translation and rotation, 3.9) - 1/2 (W2_ext -
+  // |V^struct| t W2), W2_ext with the members' external forces and moments.
+  std::vector<double> residue_weber, residue_bagi;
   Tensor2 macro_deps = Tensor2::Zero(), macro_dsig = Tensor2::Zero();
   double w2_macro = 0; // Pa, from walls or cell (network boundary otherwise)
 };
@@ -94,6 +114,13 @@ std::vector<Tensor2> meso_strain(const MesoState& a, const dem::Simulation& b);
 // Double contraction a : b.
 inline double contract(const Tensor2& a, const Tensor2& b) {
   return (a.array() * b.array()).sum();
+}
+
+// Normalised second-order work ds : de / (|ds| |de|) in [-1, 1] (Frobenius norms; 0 when
+// either increment vanishes): the cosine between the increments, as the continuum reports.
+inline double normalised_w2(const Tensor2& ds, const Tensor2& de) {
+  const double n = ds.norm() * de.norm();
+  return n > 0 ? contract(ds, de) / n : 0.0;
 }
 
 } // namespace mesogran::analysis

@@ -467,3 +467,93 @@ TEST(Bursts, AClusterThatMovedToNeighbouringGrainsContinuesItsBurst) {
     }
   }
 }
+
+namespace {
+// Weighted sums of the partition forms of (3.42) and (3.41) over the loops, N m, against the
+// Love-Weber sum of every contact of the packing (what no loop took reported apart).
+void expect_partition_stresses_add_up(const dem::Simulation& sim, const char* what) {
+  const auto c = dem::active_contacts(sim);
+  const auto st = analysis::meso_state(sim, c, 0.0);
+  Tensor2 weber = Tensor2::Zero(), bagi = Tensor2::Zero(), grain = Tensor2::Zero();
+  double area = 0;
+  for (std::size_t l = 0; l < st.m.size(); ++l) {
+    weber += st.m.area[l] * sim.thickness * st.m.sigma_weber_part[l];
+    bagi += st.m.area[l] * sim.thickness * st.m.sigma_bagi_part[l];
+    grain += st.m.area[l] * sim.thickness * st.m.sigma_grain[l];
+    area += st.m.area[l];
+  }
+  Tensor2 all = Tensor2::Zero();
+  for (const auto& M : analysis::grain_stress_moments(sim, c))
+    all += 0.5 * (M + M.transpose());
+  const double tol = 1e-12 * all.norm();
+  EXPECT_LT((st.moment_sum - all).norm(), tol);
+  EXPECT_LT((weber + st.weber_unassigned - all).norm(), tol) << what;
+  EXPECT_LT((bagi + st.bagi_unassigned - all).norm(), tol) << what;
+  // Nothing is left out here: every contact bounds a loop or touches a placed rattler.
+  EXPECT_LT(st.weber_unassigned.norm(), tol) << what;
+  EXPECT_LT(st.bagi_unassigned.norm(), tol) << what;
+  // The thesis's structural forms, weighted by |V^struct|, count contacts and grains several
+  // times: what the partition weights correct.
+  Tensor2 weber_struct = Tensor2::Zero(), bagi_struct = Tensor2::Zero();
+  double vs = 0;
+  for (std::size_t l = 0; l < st.m.size(); ++l) {
+    weber_struct += st.m.v_struct[l] * st.m.sigma_weber[l];
+    bagi_struct += st.m.v_struct[l] * st.m.sigma_bagi[l];
+    vs += st.m.v_struct[l];
+  }
+  const double p_all = 0.5 * all.trace() / (area * sim.thickness);
+  std::printf("%s: %zu loops; p Love-Weber %.6g Pa; partition Weber %.6g, Bagi %.6g, grain %.6g; "
+              "structural (|V^struct|-weighted) Weber %.4f x, Bagi %.4f x; sum V^struct / sum A "
+              "= %.4f\n",
+              what, st.m.size(), p_all, 0.5 * weber.trace() / (area * sim.thickness),
+              0.5 * bagi.trace() / (area * sim.thickness),
+              0.5 * grain.trace() / (area * sim.thickness),
+              0.5 * weber_struct.trace() / vs / p_all, 0.5 * bagi_struct.trace() / vs / p_all,
+              vs / area);
+}
+} // namespace
+
+TEST(MesoQuantities, PartitionWeberAndBagiStressesAddUpToLoveWeberInABox) {
+  dem::Simulation sim;
+  dem::CloudSpec spec;
+  spec.count = 300;
+  dem::make_dense_box(sim, spec, 1e5);
+  sim.advance(true);
+  expect_partition_stresses_add_up(sim, "box");
+}
+
+TEST(MesoQuantities, PartitionWeberAndBagiStressesAddUpToLoveWeberInAPeriodicCell) {
+  dem::Simulation sim;
+  dem::CloudSpec spec;
+  spec.count = 400;
+  dem::make_periodic_packing(sim, spec, 1e5);
+  sim.advance(true);
+  expect_partition_stresses_add_up(sim, "periodic");
+  // The cell: the loops tile it, so the weighted averages are its macro stress.
+  const auto c = dem::active_contacts(sim);
+  const auto st = analysis::meso_state(sim, c, 0.0);
+  Tensor2 weber = Tensor2::Zero();
+  for (std::size_t l = 0; l < st.m.size(); ++l)
+    weber += st.m.area[l] * st.m.sigma_weber_part[l];
+  EXPECT_LT((weber / sim.cell.area() - st.macro_stress).norm(), 1e-12 * st.macro_stress.norm());
+}
+
+// (3.23) at rest: no motion, no change of force, no residue; and a rigid rotation of every
+// grain about its own centre (theta only) with unchanged forces gives none either.
+TEST(MesoQuantities, ResidueVanishesWithoutChange) {
+  dem::Simulation sim;
+  dem::CloudSpec spec;
+  spec.count = 300;
+  dem::make_dense_box(sim, spec, 1e5);
+  sim.advance(true);
+  const auto st = analysis::meso_state(sim, dem::active_contacts(sim), 0.0);
+  dem::Simulation b = sim;
+  for (auto& th : b.grains.theta)
+    th += 1e-3;
+  const auto inc = analysis::meso_increment(st, b, dem::active_contacts(b));
+  for (std::size_t l = 0; l < inc.residue_weber.size(); ++l) {
+    ASSERT_NEAR(inc.residue_weber[l], 0.0, 1e-20);
+    ASSERT_NEAR(inc.residue_bagi[l], 0.0, 1e-20);
+    ASSERT_NEAR(inc.w2_weber_part[l], 0.0, 1e-20);
+  }
+}
