@@ -1,5 +1,7 @@
 #include "analysis/bursts.hpp"
 
+#include "analysis/burst_catalogue.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -15,58 +17,8 @@ std::vector<double> grain_kinetic_energies(const dem::Grains& g) {
 
 std::vector<BurstCluster> burst_clusters(const dem::Simulation& sim, const std::vector<double>& ek,
                                          double threshold, double gap_ratio, int min_grains) {
-  const dem::Grains& g = sim.grains;
-  const std::size_t n = g.size();
-  std::vector<std::int32_t> parent(n);
-  std::iota(parent.begin(), parent.end(), 0);
-  auto find = [&](std::int32_t a) {
-    while (parent[static_cast<std::size_t>(a)] != a)
-      a = parent[static_cast<std::size_t>(a)] =
-          parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(a)])];
-    return a;
-  };
-  std::vector<char> hot(n, 0);
-  for (std::size_t i = 0; i < n; ++i)
-    hot[i] = ek[i] > threshold;
-  // Neighbours from the pair list (it holds every pair within the contact reach + skin).
-  const dem::PairList& pl = sim.pairs;
-  for (std::size_t i = 0; i + 1 < pl.start.size(); ++i) {
-    if (!hot[i]) continue;
-    for (std::uint32_t k = pl.start[i]; k < pl.start[i + 1]; ++k) {
-      const std::uint32_t j = pl.j[k];
-      if (!hot[j]) continue;
-      const double d = dem::branch_vector(g, pl, sim.cell, i, k).norm();
-      if (d - g.r[i] - g.r[j] < gap_ratio * (g.r[i] + g.r[j]))
-        parent[static_cast<std::size_t>(find(static_cast<std::int32_t>(i)))] =
-            find(static_cast<std::int32_t>(j));
-    }
-  }
-  std::vector<std::int32_t> slot(n, -1);
-  std::vector<BurstCluster> out;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!hot[i]) continue;
-    const auto root = static_cast<std::size_t>(find(static_cast<std::int32_t>(i)));
-    if (slot[root] < 0) {
-      slot[root] = static_cast<std::int32_t>(out.size());
-      out.emplace_back();
-      out.back().lo = Eigen::Vector2d(g.x[i], g.y[i]);
-      out.back().hi = out.back().lo;
-    }
-    BurstCluster& c = out[static_cast<std::size_t>(slot[root])];
-    c.grains.push_back(g.id[i]);
-    c.energy += ek[i];
-    c.centroid += ek[i] * Eigen::Vector2d(g.x[i], g.y[i]);
-    c.lo = c.lo.cwiseMin(Eigen::Vector2d(g.x[i] - g.r[i], g.y[i] - g.r[i]));
-    c.hi = c.hi.cwiseMax(Eigen::Vector2d(g.x[i] + g.r[i], g.y[i] + g.r[i]));
-  }
-  std::vector<BurstCluster> kept;
-  for (auto& c : out)
-    if (static_cast<int>(c.grains.size()) >= min_grains) {
-      c.centroid /= c.energy;
-      std::sort(c.grains.begin(), c.grains.end());
-      kept.push_back(std::move(c));
-    }
-  return kept;
+  // Kept grains >= threshold, hot grains > threshold: the frame holds exactly the hot ones.
+  return frame_clusters(hot_frame(sim, ek, threshold, 0.0), threshold, gap_ratio, min_grains);
 }
 
 namespace {

@@ -34,6 +34,7 @@ struct Burst {
   double onset_loading = 0, peak_loading = 0, end_loading = 0;
   double peak_energy = 0; // J, cluster energy at the peak
   int max_grains = 0;     // largest cluster size
+  double scale = 0;       // rearrangement time d / sqrt(p / rho) at the onset, s
   Eigen::Vector2d lo = Eigen::Vector2d::Constant(1e300), hi = Eigen::Vector2d::Constant(-1e300);
   std::vector<Eigen::Vector3d> path; // (time, x, y) of the centroid at each snapshot
   std::vector<std::int64_t> last;    // grains of the latest cluster (for the matching)
@@ -57,6 +58,8 @@ public:
   void close();
   std::vector<Burst>& finished() { return finished_; }
   const std::vector<Burst>& running() const { return running_; }
+  std::vector<Burst>& running_mut() { return running_; }
+  long next_id() const { return next_id_; }
   // Saves or restores the whole tracker with an archive ar(x, ...) (checkpoints).
   template <class Ar> void serialize(Ar& ar) {
     ar(patience_, reach_, next_id_, running_, finished_);

@@ -245,7 +245,8 @@ void add_rattler_stresses(MesoState& s, const Records& rec,
     const double w = (li >= 0 && lj >= 0) ? 0.5 : 1.0;
     if (li >= 0) add(m.sigma_weber_part, li, w, q.wxx, q.wxy, q.wyy);
     if (lj >= 0) add(m.sigma_weber_part, lj, w, q.wxx, q.wxy, q.wyy);
-    if (li < 0 && lj < 0) s.weber_unassigned += (Tensor2() << q.wxx, q.wxy, q.wxy, q.wyy).finished();
+    if (li < 0 && lj < 0)
+      s.weber_unassigned += (Tensor2() << q.wxx, q.wxy, q.wxy, q.wyy).finished();
   }
 }
 
@@ -542,7 +543,8 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, doub
             if (!point_in_polygon(pt.x, pt.y, L.vx.data() + v0, L.vy.data() + v0, nk)) continue;
             placed[pt.rattler] = 1;
             const auto i = static_cast<std::size_t>(L.rattler_index[pt.rattler]);
-            s.rattler_loop.emplace_back(static_cast<std::int32_t>(i), static_cast<std::uint32_t>(l));
+            s.rattler_loop.emplace_back(static_cast<std::int32_t>(i),
+                                        static_cast<std::uint32_t>(l));
             m.rattlers[l] += 1;
             m.rattler_area[l] += kPi * g.r[i] * g.r[i]; // A_r of (3.8)
             m.ek_struct_eff[l] += ek[i];

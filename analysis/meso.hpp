@@ -24,33 +24,33 @@ using Tensor2 = Eigen::Matrix2d;
 
 // Per-loop measures of one state, structure of arrays indexed like LoopSet::loops.
 struct LoopMeasures {
-  std::vector<double> area;              // |Omega_l| (3.6), m^2: the partition domain
-  std::vector<double> solid;             // sum over members of |disc n Omega_l|, m^2
-  std::vector<double> rattler_area;      // sum of pi R^2 of the rattlers inside, m^2
-  std::vector<int> rattlers;             // rattlers whose centre lies inside
-  std::vector<double> v_struct;          // |V^struct| / thickness: loop + members' outer parts, m^2
-  std::vector<double> porosity_real;     // (3.7)
-  std::vector<double> porosity_eff;      // (3.8)
-  std::vector<double> ek_struct_real;    // (3.11), J
-  std::vector<double> ek_struct_eff;     // (3.10), J
-  std::vector<double> ek_part_real;      // (3.12), J
-  std::vector<double> ek_part_eff;       // (3.13), J
-  std::vector<double> ee_struct;         // (3.15), J: contacts that are sides of the loop
-  std::vector<double> ee_part;           // (3.16), J
-  std::vector<double> dp_struct;         // slip dissipation (3.17) of the loop's contacts, J
-  std::vector<double> dp_part;           // its partition share (one half per contact), J
-  std::vector<Tensor2> sigma_grain;      // grain-averaged meso-stress (3.36), Pa
-  std::vector<Tensor2> sigma_weber;      // (3.42), Pa
-  std::vector<Tensor2> sigma_bagi;       // (3.41), Pa
+  std::vector<double> area;           // |Omega_l| (3.6), m^2: the partition domain
+  std::vector<double> solid;          // sum over members of |disc n Omega_l|, m^2
+  std::vector<double> rattler_area;   // sum of pi R^2 of the rattlers inside, m^2
+  std::vector<int> rattlers;          // rattlers whose centre lies inside
+  std::vector<double> v_struct;       // |V^struct| / thickness: loop + members' outer parts, m^2
+  std::vector<double> porosity_real;  // (3.7)
+  std::vector<double> porosity_eff;   // (3.8)
+  std::vector<double> ek_struct_real; // (3.11), J
+  std::vector<double> ek_struct_eff;  // (3.10), J
+  std::vector<double> ek_part_real;   // (3.12), J
+  std::vector<double> ek_part_eff;    // (3.13), J
+  std::vector<double> ee_struct;      // (3.15), J: contacts that are sides of the loop
+  std::vector<double> ee_part;        // (3.16), J
+  std::vector<double> dp_struct;      // slip dissipation (3.17) of the loop's contacts, J
+  std::vector<double> dp_part;        // its partition share (one half per contact), J
+  std::vector<Tensor2> sigma_grain;   // grain-averaged meso-stress (3.36), Pa
+  std::vector<Tensor2> sigma_weber;   // (3.42), Pa
+  std::vector<Tensor2> sigma_bagi;    // (3.41), Pa
   // Partition (homogenised) forms of (3.42) and (3.41) over |Omega_l|: each contact's term
   // split between the loops it bounds, each member's sigma_p V_p between the loops it belongs
   // to, a rattler's with its contacts given to the loop holding its centre. Their
   // |Omega_l|-weighted sum is the Love-Weber stress of the packing (3.38), Pa.
   std::vector<Tensor2> sigma_weber_part, sigma_bagi_part;
-  std::vector<Eigen::Vector2d> centroid; // of the polygon, wrapped into the cell, m
-  std::vector<double> share;             // per vertex: |V_p n Omega_l| / |V_p| (0: wall point)
+  std::vector<Eigen::Vector2d> centroid;   // of the polygon, wrapped into the cell, m
+  std::vector<double> share;               // per vertex: |V_p n Omega_l| / |V_p| (0: wall point)
   std::vector<Eigen::Vector2d> f_internal; // per vertex: force of the loop's sides on its grain, N
-  std::vector<double> t_internal; // per vertex: torque of the loop's sides on its grain, N m
+  std::vector<double> t_internal;   // per vertex: torque of the loop's sides on its grain, N m
   std::vector<double> side_share;   // per vertex: 1 / loops bounded by side k -> k + 1 (0: none)
   std::vector<double> member_share; // per vertex: 1 / loops its grain belongs to (0: repeat, wall)
   std::size_t size() const { return area.size(); }

@@ -96,6 +96,14 @@ set(small --quiet --set "Output/Plots=false" --set "Sample/Number of grains=400"
 execute_process(COMMAND ${MESOGRAN} run ${small} --out ${WORK}/done RESULT_VARIABLE rc)
 file(GLOB_RECURSE done_before ${WORK}/done/*)
 file(READ ${WORK}/done/timeseries.csv ts_before)
+# An increment of the second-order meso-work that does not fit the snapshot interval is refused
+# before anything runs (it was capped silently).
+expect_cmd(increment_too_long "'Meso analysis/Increment': is [0-9]+ steps .* does not fit the Interval of 10 steps"
+           run --quiet --set "Sample/Number of grains=400" --set "Meso analysis/Interval=10"
+           --set "Meso analysis/Increment=1e-3" --out ${WORK}/out_increment)
+if(EXISTS ${WORK}/out_increment)
+  set(failures "${failures}\nincrement_too_long: an output folder was created")
+endif()
 expect_cmd(out_not_empty "'--out': is not empty \\(a run that says 'completed'\\)" run ${small} --out ${WORK}/done)
 expect_cmd(resume_completed "'--resume': this run is completed" run --quiet --resume ${WORK}/done)
 expect_cmd(resume_set_physics "--set: 'Contact/Friction angle': cannot change on --resume"

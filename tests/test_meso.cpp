@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <random>
 
+#include "analysis/burst_catalogue.hpp"
 #include "analysis/bursts.hpp"
 #include "analysis/domain_stats.hpp"
 #include "analysis/geometry.hpp"
@@ -417,7 +418,8 @@ TEST(Bursts, ClustersOfFastNeighboursAreFollowedFromOnsetToEnd) {
   ASSERT_EQ(clusters.size(), 1u);
   EXPECT_EQ(clusters[0].grains.size(), 7u);
   EXPECT_NEAR(clusters[0].energy, 7e-6, 1e-18);
-  EXPECT_NEAR(clusters[0].centroid.x(), sim.grains.x[centre], 1e-12);
+  // Frames keep positions in float (6e-8 relative): the centroid is exact to that.
+  EXPECT_NEAR(clusters[0].centroid.x(), sim.grains.x[centre], 1.2e-7 * sim.grains.x[centre]);
   analysis::BurstTracker tracker(1);
   tracker.update(100, 0.1, 0.001, clusters);
   clusters[0].energy = 2e-5; // the peak
@@ -507,9 +509,8 @@ void expect_partition_stresses_add_up(const dem::Simulation& sim, const char* wh
               "= %.4f\n",
               what, st.m.size(), p_all, 0.5 * weber.trace() / (area * sim.thickness),
               0.5 * bagi.trace() / (area * sim.thickness),
-              0.5 * grain.trace() / (area * sim.thickness),
-              0.5 * weber_struct.trace() / vs / p_all, 0.5 * bagi_struct.trace() / vs / p_all,
-              vs / area);
+              0.5 * grain.trace() / (area * sim.thickness), 0.5 * weber_struct.trace() / vs / p_all,
+              0.5 * bagi_struct.trace() / vs / p_all, vs / area);
 }
 } // namespace
 
@@ -556,4 +557,43 @@ TEST(MesoQuantities, ResidueVanishesWithoutChange) {
     ASSERT_NEAR(inc.residue_bagi[l], 0.0, 1e-20);
     ASSERT_NEAR(inc.w2_weber_part[l], 0.0, 1e-20);
   }
+}
+
+// Clusters across the periodic boundary of a frame are one; a whole-sample event is a run of
+// snapshots above the threshold; a burst needs its size and duration.
+TEST(Bursts, FrameClustersJoinAcrossThePeriodicBoundaryAndEventsAreRuns) {
+  analysis::HotFrame f;
+  f.h << 0.1, 0, 0, 0.1;
+  f.periodic_x = true;
+  f.grains = 100;
+  for (int k = 0; k < 4; ++k) { // two grains each side of x = 0 / 0.1, touching across it
+    f.id.push_back(k);
+    f.x.push_back(k < 2 ? 0.00105f + 0.002f * static_cast<float>(k)
+                        : 0.09895f - 0.002f * static_cast<float>(k - 2));
+    f.y.push_back(0.05f);
+    f.r.push_back(0.001f);
+    f.ek.push_back(1.0);
+  }
+  EXPECT_EQ(analysis::frame_clusters(f, 0.5, 0.1, 1).size(), 1u);
+  f.periodic_x = false;
+  EXPECT_EQ(analysis::frame_clusters(f, 0.5, 0.1, 1).size(), 2u);
+
+  std::vector<analysis::HotFrame> h(6);
+  const double e[6] = {1, 6, 7, 1, 8, 1};
+  for (int k = 0; k < 6; ++k)
+    h[static_cast<std::size_t>(k)].step = k, h[static_cast<std::size_t>(k)].mean_ek = e[k],
+    h[static_cast<std::size_t>(k)].grains = 1;
+  const auto ev = analysis::kinetic_events(h, 5.0);
+  ASSERT_EQ(ev.size(), 2u);
+  EXPECT_EQ(ev[0].start_step, 1);
+  EXPECT_EQ(ev[0].end_step, 2);
+  EXPECT_EQ(ev[0].peak_energy, 7.0);
+
+  analysis::BurstRule rule;
+  analysis::Burst b;
+  b.max_grains = 10, b.onset_time = 0, b.end_time = 2e-3, b.scale = 1e-3;
+  EXPECT_TRUE(analysis::is_burst(b, rule, 1000));  // 1 % of 1,000 = 10 grains, 2 t_r
+  EXPECT_FALSE(analysis::is_burst(b, rule, 1100)); // 11 needed
+  b.end_time = 0.5e-3;
+  EXPECT_FALSE(analysis::is_burst(b, rule, 1000)); // half a rearrangement time
 }

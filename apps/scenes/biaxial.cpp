@@ -41,8 +41,8 @@ void declare_biaxial(dealii::ParameterHandler& ph) {
   ph.declare_entry("Servo gain", "0.3", Double(0),
                    "Fraction of the wall force gap closed per step, over the wall stiffness [-]");
   ph.leave_subsection();
-  declare_meso(ph,
-               {"axial strain [-]", "1e-6", "true", "0.15", "0.01, 0.05, 0.2", "0.01, 0.05, 0.15"});
+  declare_meso(ph, {"axial strain [-]", "1e-6", "true", "0.15", "0.01, 0.05, 0.2",
+                    "0.01, 0.05, 0.15", "5", "window"});
   declare_output(ph);
 }
 
@@ -229,6 +229,7 @@ int run_biaxial(const SceneParameters& prm, const RunOptions& opt) {
   io::SceneState scene{{"phase", 0}, {"H0", 0}, {"W0", 0}};
   SceneRun run(prm, opt, sim, scene, kColumns, "a wall box");
   MesoRecorder meso(prm);
+  meso.check_increment(prm, rate * sim.dt);
   if (opt.check_only) return 0; // every input is valid; nothing was written
   run.open();
   meso.open(run.dir(), run.resumed(), run.resumed_checkpoint());
@@ -302,6 +303,7 @@ int run_biaxial(const SceneParameters& prm, const RunOptions& opt) {
   if (meso.enabled()) {
     summary["meso_snapshots"] = meso.snapshots();
     summary["bursts"] = meso.bursts();
+    summary["meso"] = meso.summary();
   }
   io::write_atomically(run.file("summary.json"), summary.dump(2) + "\n");
   std::fprintf(

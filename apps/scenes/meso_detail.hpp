@@ -15,23 +15,6 @@
 
 namespace mesogran::app {
 
-struct MesoRecorder::Record {
-  long step = 0;
-  double time = 0, loading = 0;
-  std::vector<Eigen::Vector2d> centroid;
-  std::vector<double> area, v_struct, w2_grain, w2_weber, porosity_eff;
-  std::vector<int> order;
-  std::vector<std::uint64_t> key;
-  std::vector<Eigen::Vector2d> contact_point;
-  std::vector<double> sliding; // (2.31) per contact with friction
-  std::vector<Eigen::Vector2d> grain;
-  std::vector<double> radius, ek;
-  template <class Ar> void serialize(Ar& a) {
-    a(step, time, loading, centroid, area, v_struct, w2_grain, w2_weber);
-    a(porosity_eff, order, key, contact_point, sliding, grain, radius, ek);
-  }
-};
-
 // One CSV row of values, 10 significant digits.
 inline std::string fmt_row(const std::vector<double>& v) {
   std::ostringstream s;

@@ -17,6 +17,7 @@
 #include "apps/scenes/meso_detail.hpp"
 #include "apps/scenes/scene_run.hpp"
 #include "dem/contacts.hpp"
+#include "dem/io/archive.hpp"
 #include "dem/io/checkpoint.hpp"
 
 namespace mesogran::app {
@@ -31,23 +32,46 @@ void declare_meso(dealii::ParameterHandler& ph, const MesoDefaults& d) {
   ph.enter_subsection("Meso analysis");
   ph.declare_entry("Enabled", d.enabled, Bool(),
                    "Grain loops, meso quantities and bursts during the loading phase [-]");
-  ph.declare_entry("Interval", "200", Integer(2),
-                   "Steps between analysed snapshots (bursts are followed at this rate) [-]");
+  ph.declare_entry("Interval", "auto", dealii::Patterns::Anything(),
+                   "Steps between analysed snapshots (bursts are followed at this rate); auto: "
+                   "Snapshots per rearrangement snapshots per d/sqrt(p/rho) [-]");
+  ph.declare_entry("Snapshots per rearrangement", "4", Double(1),
+                   "With Interval = auto: snapshots per rearrangement time d/sqrt(p/rho) "
+                   "(§2.1.3); a coarser explicit Interval gets a warning [-]");
   ph.declare_entry("Increment", d.increment, Double(0),
-                   "Increment of the second-order meso-work (thesis: 1e-6 axial strain), "
-                   "converted to steps; " +
+                   "Increment of the second-order meso-work (thesis §4.3: 1e-6 axial strain), "
+                   "converted to steps; it must fit the Interval (refused otherwise); " +
                        loading);
   ph.declare_entry("Increment steps", "0", Integer(0),
                    "Increment in steps instead (0: use Increment) [-]");
-  ph.declare_entry("Burst threshold", "5", Double(0),
-                   "k: a grain is in a burst when its kinetic energy exceeds k x reference [-]");
-  ph.declare_entry("Burst reference", "current", Selection("current|window"),
+  ph.declare_entry("Burst threshold", d.threshold, Double(0),
+                   "k: a grain is in a burst when its kinetic energy exceeds k x reference "
+                   "(thesis: 5 in the biaxial, §4.1.4; 1 in the tilt, §5.4.2) [-]");
+  ph.declare_entry("Burst reference", d.reference, Selection("current|window"),
                    "current: mean grain kinetic energy of the snapshot (§5.4.2); window: its "
-                   "mean over the snapshots with loading in [Reference from, Reference to] "
-                   "(§4.1.4; the current mean is used before the window) [-]");
+                   "mean over the snapshots with loading in [Reference from, Reference to], the "
+                   "critical state (Table 4.3), known at the end: the final catalogue is made "
+                   "then from DIR/meso_frames.bin, the in-situ one on the mean so far [-]");
   ph.declare_entry("Reference from", d.reference_from, Double(), "Start of the window, " + loading);
   ph.declare_entry("Reference to", "1e300", Double(), "End of the window, " + loading);
-  ph.declare_entry("Burst min grains", "5", Integer(1), "Smallest cluster counted as a burst [-]");
+  ph.declare_entry("Burst min grains", "3", Integer(1), "Smallest cluster tracked [-]");
+  ph.declare_entry("Burst min fraction", "0.01", Double(0, 1),
+                   "A burst reaches at least this fraction of the grains [-]");
+  ph.declare_entry("Burst min duration", "1", Double(0),
+                   "A burst lasts at least this many rearrangement times d/sqrt(p/rho) [-]");
+  ph.declare_entry("Frame floor", "0.4", Double(0, 1),
+                   "With Burst reference = window: grains kept in DIR/meso_frames.bin for the "
+                   "final catalogue, above this fraction of the provisional threshold; frames "
+                   "whose floor lies above the final threshold are counted and warned of [-]");
+  ph.declare_entry("Precursor window", "2", Double(0),
+                   "The precursor: the inner weighted W2 (4.4) vanishes within this many "
+                   "rearrangement times before the onset [-]");
+  ph.declare_entry("Null draws", "8", Integer(0),
+                   "Per burst, random (snapshot, place) draws of a box of its inner domain's size "
+                   "for the same statistic: the null model of the precursor [-]");
+  ph.declare_entry("Detailed bursts", "3", Integer(0),
+                   "Largest bursts on the reference window (the critical state) whose time "
+                   "series are plotted (thesis Figs. 4.17-4.23, 4.26, 4.29, 4.30) [-]");
   ph.declare_entry("Burst gap", "0.1", Double(0),
                    "Burst grains are neighbours when their gap is below this fraction of the "
                    "sum of their radii [-]");
@@ -132,21 +156,37 @@ const std::vector<std::string> kMesoColumns = {"step",
                                                "loss_L6plus",
                                                "gain_L6plus",
                                                "loss_rattlers",
-                                               "gain_rattlers"};
-
-analysis::Domain box_domain(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, double m) {
-  analysis::Domain d;
-  d.x0 = lo.x() - m, d.x1 = hi.x() + m, d.y0 = lo.y() - m, d.y1 = hi.y() + m;
-  return d;
-}
-
-template <class F>
-double weighted(const std::vector<double>& v, const std::vector<double>& w, F in) {
-  double a = 0, b = 0;
-  for (std::size_t l = 0; l < v.size(); ++l)
-    if (in(l)) a += w[l] * v[l], b += w[l];
-  return b > 0 ? a / b : NAN;
-}
+                                               "gain_rattlers",
+                                               "W2_weber_struct",
+                                               "W2_bagi_struct",
+                                               "W2_macro_normalised",
+                                               "W2_grain_normalised",
+                                               "W2_weber_normalised",
+                                               "W2_bagi_normalised",
+                                               "rearrangement_time",
+                                               "kinetic_total",
+                                               "L3_percent",
+                                               "L4_percent",
+                                               "L5_percent",
+                                               "L6plus_percent",
+                                               "sigma_macro_xx",
+                                               "sigma_macro_yy",
+                                               "sigma_macro_xy",
+                                               "sigma_grain_xx",
+                                               "sigma_grain_yy",
+                                               "sigma_grain_xy",
+                                               "sigma_weber_xx",
+                                               "sigma_weber_yy",
+                                               "sigma_weber_xy",
+                                               "sigma_bagi_xx",
+                                               "sigma_bagi_yy",
+                                               "sigma_bagi_xy",
+                                               "sigma_weber_struct_xx",
+                                               "sigma_weber_struct_yy",
+                                               "sigma_weber_struct_xy",
+                                               "sigma_bagi_struct_xx",
+                                               "sigma_bagi_struct_yy",
+                                               "sigma_bagi_struct_xy"};
 
 std::vector<double> doubles(const std::string& list) {
   std::vector<double> out;
@@ -161,23 +201,39 @@ std::vector<double> doubles(const std::string& list) {
 MesoRecorder::MesoRecorder(const SceneParameters& prm) {
   enabled_ = prm.get_bool("Meso analysis/Enabled");
   if (!enabled_) return;
-  interval_ = prm.get_integer("Meso analysis/Interval");
+  const std::string interval = prm.get("Meso analysis/Interval");
+  if (interval != "auto") {
+    char* end = nullptr;
+    const long v = std::strtol(interval.c_str(), &end, 10);
+    if (end == interval.c_str() || *end != '\0' || v < 2)
+      throw prm.invalid("Meso analysis/Interval", "must be auto or an integer >= 2");
+    interval_ = v;
+  }
+  snapshots_per_tr_ = prm.get_double("Meso analysis/Snapshots per rearrangement");
+  density_ = prm.positive("Sample/Density");
   increment_ = prm.get_double("Meso analysis/Increment");
   fixed_steps_ = prm.get_integer("Meso analysis/Increment steps");
   if (fixed_steps_ == 0 && increment_ <= 0)
     throw prm.invalid("Meso analysis/Increment", "must be > 0 when Increment steps is 0");
-  if (fixed_steps_ >= interval_)
+  if (interval_ > 0 && fixed_steps_ >= interval_)
     throw prm.invalid("Meso analysis/Increment steps", "must be below the Interval");
-  k_ = prm.positive("Meso analysis/Burst threshold");
-  window_ref_ = prm.get("Meso analysis/Burst reference") == "window";
-  ref_from_ = prm.get_double("Meso analysis/Reference from");
-  ref_to_ = prm.get_double("Meso analysis/Reference to");
-  if (ref_to_ <= ref_from_)
+  rule_.k = prm.positive("Meso analysis/Burst threshold");
+  rule_.window = prm.get("Meso analysis/Burst reference") == "window";
+  rule_.from = prm.get_double("Meso analysis/Reference from");
+  rule_.to = prm.get_double("Meso analysis/Reference to");
+  if (rule_.to <= rule_.from)
     throw prm.invalid("Meso analysis/Reference to", "must be above Reference from");
-  min_grains_ = static_cast<int>(prm.get_integer("Meso analysis/Burst min grains"));
-  gap_ = prm.get_double("Meso analysis/Burst gap");
+  rule_.cluster_min = static_cast<int>(prm.get_integer("Meso analysis/Burst min grains"));
+  rule_.min_fraction = prm.get_double("Meso analysis/Burst min fraction");
+  rule_.min_duration = prm.get_double("Meso analysis/Burst min duration");
+  rule_.gap = prm.get_double("Meso analysis/Burst gap");
+  rule_.reach = prm.get_double("Meso analysis/Burst reach");
+  detector_ = analysis::BurstDetector(rule_, 0.0);
+  frame_floor_ = prm.get_double("Meso analysis/Frame floor");
+  window_ = prm.get_double("Meso analysis/Precursor window");
+  null_draws_ = static_cast<int>(prm.get_integer("Meso analysis/Null draws"));
+  details_ = static_cast<std::size_t>(prm.get_integer("Meso analysis/Detailed bursts"));
   margin_ = prm.get_double("Meso analysis/Burst margin");
-  reach_ = prm.get_double("Meso analysis/Burst reach");
   history_ = static_cast<std::size_t>(prm.get_integer("Meso analysis/History"));
   field_interval_ = prm.get_integer("Meso analysis/Field interval");
   map_from_ = prm.get_double("Meso analysis/Map from");
@@ -192,6 +248,23 @@ MesoRecorder::MesoRecorder(const SceneParameters& prm) {
   save_states_ = prm.get_integer("Meso analysis/Save states");
 }
 
+long MesoRecorder::increment_steps(double loading_per_step) const {
+  if (fixed_steps_ > 0) return fixed_steps_;
+  return std::max(1L, std::lround(increment_ / std::max(std::fabs(loading_per_step), 1e-300)));
+}
+
+void MesoRecorder::check_increment(const SceneParameters& prm, double loading_per_step) const {
+  if (!enabled_ || interval_ == 0) return;
+  const long steps = increment_steps(loading_per_step);
+  if (steps >= interval_)
+    throw prm.invalid("Meso analysis/Increment",
+                      "is " + std::to_string(steps) +
+                          " steps at this time step and loading "
+                          "rate, which does not fit the Interval of " +
+                          std::to_string(interval_) +
+                          " steps: raise the Interval above it (or set it to auto)");
+}
+
 void MesoRecorder::open(const std::string& dir, bool append, const std::string& checkpoint) {
   dir_ = dir;
   if (!enabled_) return;
@@ -202,9 +275,12 @@ void MesoRecorder::open(const std::string& dir, bool append, const std::string& 
     // Rows written after the checkpoint are written again by the resumed run (by count: the
     // pending snapshot's row carries a step before the checkpoint's).
     io::keep_csv_rows(dir + "/meso.csv", [&](long row, const std::string&) { return row < rows_; });
+    io::RecordLog::keep(dir + "/meso_frames.bin", static_cast<long>(headers_.size()));
   }
   if (save_states_ > 0) std::filesystem::create_directories(dir + "/meso_states");
   csv_ = std::make_unique<io::TimeSeries>(dir + "/meso.csv", kMesoColumns, append);
+  frames_ =
+      std::make_unique<io::RecordLog>(dir + "/meso_frames.bin", append && !checkpoint.empty());
   if (field_interval_ > 0)
     fields_ = std::make_unique<io::PolygonSeries>(dir, "meso_loops", append, fields_kept);
 }
@@ -212,7 +288,8 @@ void MesoRecorder::open(const std::string& dir, bool append, const std::string& 
 void MesoRecorder::after_step(dem::Simulation& sim, double loading, double loading_per_step) {
   if (!enabled_) return;
   if (pending_ && sim.step >= pending_due_) complete(sim);
-  if (!pending_ && sim.step % interval_ == 0) capture(sim, loading, loading_per_step);
+  if (!pending_ && (interval_ == 0 || sim.step % interval_ == 0))
+    capture(sim, loading, loading_per_step);
 }
 
 namespace {
@@ -221,6 +298,12 @@ std::string state_path(const std::string& dir, long row, char which) {
   p << dir << "/meso_states/state_" << std::setw(6) << std::setfill('0') << row << "_" << which
     << ".h5";
   return p.str();
+}
+
+// Mean grain density rho of (2.3): mass over the grains' volume (discs x thickness for the
+// cylinder model, spheres otherwise: the mass model's own volume).
+double mean_pressure(const analysis::MesoState& s) {
+  return 0.5 * s.macro_stress.trace(); // compression positive
 }
 } // namespace
 
@@ -233,25 +316,64 @@ void MesoRecorder::capture(dem::Simulation& sim, double loading, double loading_
   pending_ = std::make_unique<analysis::MesoState>(analysis::meso_state(sim, c, loading));
   if (!offline_) pending_sim_ = std::make_unique<dem::Simulation>(sim); // for a checkpoint
   dem::reset_slip(sim); // the next snapshot's loops get the slip of the interval between
-  long steps = fixed_steps_;
-  if (steps == 0)
-    steps = std::max(1L, std::lround(increment_ / std::max(std::fabs(loading_per_step), 1e-300)));
-  steps = std::min(steps, interval_ - 1);
+  mean_diameter_ = mean_diameter(sim.grains);
+  // The rearrangement time d / sqrt(p / rho) (§2.1.3) sets the snapshot rate and the burst
+  // durations.
+  const double p = mean_pressure(*pending_);
+  const double tr = p > 0 ? mean_diameter_ / std::sqrt(p / density_) : NAN;
+  const long steps = increment_steps(loading_per_step);
+  if (interval_ == 0) { // auto: the first snapshot fixes it
+    const double ideal = tr / (snapshots_per_tr_ * sim.dt);
+    interval_ = std::isfinite(ideal) ? std::max(2L, static_cast<long>(std::floor(ideal))) : 200;
+    if (steps >= interval_) {
+      std::fprintf(stderr,
+                   "warning: Meso analysis: the increment (%ld steps) does not fit %g snapshots "
+                   "per rearrangement time (%ld steps); snapshots every %ld steps\n",
+                   steps, snapshots_per_tr_, interval_, steps + 1);
+      interval_ = steps + 1;
+    }
+    std::fprintf(stderr,
+                 "meso-analysis: rearrangement time %.3g s (%.0f steps), snapshots every "
+                 "%ld steps\n",
+                 tr, tr / sim.dt, interval_);
+  } else if (!warned_interval_ && std::isfinite(tr) &&
+             static_cast<double>(interval_) * sim.dt > tr / snapshots_per_tr_) {
+    std::fprintf(stderr,
+                 "warning: Meso analysis/Interval: %ld steps is coarser than 1/%g of the "
+                 "rearrangement time (%.0f steps): bursts are resolved poorly\n",
+                 interval_, snapshots_per_tr_, tr / sim.dt);
+  }
+  warned_interval_ = true;
+  if (steps >= interval_) // an explicit Interval was checked at input; the time step changed
+    throw InputError("Meso analysis/Increment: " + std::to_string(steps) +
+                     " steps does not fit the Interval of " + std::to_string(interval_));
   pending_due_ = sim.step + steps;
   loading_per_step_ = loading_per_step;
-  mean_diameter_ = mean_diameter(sim.grains);
 
-  // Bursts: the grains above k x reference, clustered and tracked (§4.1.4, §5.4.2).
+  // Bursts in situ on the provisional reference (the mean so far over the window, or the
+  // current mean), from the same frame the final pass reads.
   const std::vector<double> ek = analysis::grain_kinetic_energies(sim.grains);
   const double mean = std::accumulate(ek.begin(), ek.end(), 0.0) / static_cast<double>(ek.size());
   double ref = mean;
-  if (window_ref_ && loading >= ref_from_) {
-    if (loading <= ref_to_) ek_window_sum_ += mean, ++ek_window_n_;
+  if (rule_.window && loading >= rule_.from) {
+    if (loading <= rule_.to) ek_window_sum_ += mean, ++ek_window_n_;
     if (ek_window_n_ > 0) ref = ek_window_sum_ / static_cast<double>(ek_window_n_);
   }
-  const auto clusters = analysis::burst_clusters(sim, ek, k_ * ref, gap_, min_grains_);
-  tracker_.set_reach(reach_ * mean_diameter_);
-  tracker_.update(sim.step, sim.time, loading, clusters);
+  const double floor = rule_.window ? frame_floor_ * rule_.k * std::min(mean, ref) : rule_.k * mean;
+  analysis::HotFrame frame = analysis::hot_frame(sim, ek, floor, tr);
+  frame.loading = loading;
+  if (frames_) {
+    io::Archive ar;
+    ar(frame);
+    frames_->append(ar.bytes());
+  }
+  detector_.set_reach(rule_.reach * mean_diameter_);
+  detector_.feed(frame, rule_.k * ref);
+  {
+    analysis::HotFrame h = frame;
+    h.id.clear(), h.x.clear(), h.y.clear(), h.r.clear(), h.ek.clear();
+    headers_.push_back(std::move(h));
+  }
   life_->update(loading, pending_->loops);
   if (std::isnan(first_loading_)) first_loading_ = loading;
   last_loading_ = loading;
@@ -259,7 +381,7 @@ void MesoRecorder::capture(dem::Simulation& sim, double loading, double loading_
   map_snapshot(sim, ek, loading);
 
   auto rec = std::make_shared<Record>();
-  rec->step = sim.step, rec->time = sim.time, rec->loading = loading;
+  rec->step = sim.step, rec->time = sim.time, rec->loading = loading, rec->rearrangement = tr;
   const auto& m = pending_->m;
   rec->centroid = m.centroid;
   rec->area = m.area;
@@ -280,10 +402,14 @@ void MesoRecorder::capture(dem::Simulation& sim, double loading, double loading_
 
   // The row waits for the increment; what the snapshot itself gives is kept here.
   std::size_t hot = 0;
-  for (const auto& cl : clusters)
-    hot += cl.grains.size();
-  rec_extra_ = {mean, k_ * ref, static_cast<double>(hot),
-                static_cast<double>(tracker_.running().size()), static_cast<double>(steps)};
+  for (std::size_t q = 0; q < frame.ek.size(); ++q)
+    hot += frame.ek[q] > rule_.k * ref;
+  rec_extra_ = {mean,
+                rule_.k * ref,
+                static_cast<double>(hot),
+                static_cast<double>(detector_.tracker().running().size()),
+                static_cast<double>(steps),
+                tr};
 }
 
 void MesoRecorder::complete(const dem::Simulation& sim) {
@@ -295,12 +421,28 @@ void MesoRecorder::complete(const dem::Simulation& sim) {
   const auto& L = a.loops;
   auto all = analysis::Domain::all();
   double res_w = 0, res_b = 0, ek_part = 0, ee_part = 0;
+  std::vector<double> n_grain(m.size()), n_weber(m.size()), n_bagi(m.size());
+  using analysis::Tensor2;
+  Tensor2 s_grain = Tensor2::Zero(), s_weber = Tensor2::Zero(), s_bagi = Tensor2::Zero();
+  Tensor2 s_weber_struct = Tensor2::Zero(), s_bagi_struct = Tensor2::Zero();
+  double area = 0, vstruct = 0;
   for (std::size_t l = 0; l < m.size(); ++l) {
     res_w += std::fabs(inc.residue_weber[l]);
     res_b += std::fabs(inc.residue_bagi[l]);
     ek_part += m.ek_part_eff[l];
     ee_part += m.ee_part[l];
+    n_grain[l] = analysis::normalised_w2(inc.dsig_grain[l], inc.deps[l]);
+    n_weber[l] = analysis::normalised_w2(inc.dsig_weber_part[l], inc.deps[l]);
+    n_bagi[l] = analysis::normalised_w2(inc.dsig_bagi_part[l], inc.deps[l]);
+    s_grain += m.area[l] * m.sigma_grain[l];
+    s_weber += m.area[l] * m.sigma_weber_part[l];
+    s_bagi += m.area[l] * m.sigma_bagi_part[l];
+    s_weber_struct += m.v_struct[l] * m.sigma_weber[l];
+    s_bagi_struct += m.v_struct[l] * m.sigma_bagi[l];
+    area += m.area[l];
+    vstruct += m.v_struct[l];
   }
+  area = std::max(area, 1e-300), vstruct = std::max(vstruct, 1e-300);
   const double nl = std::max<double>(1.0, static_cast<double>(m.size()));
   // Loss and gain (2.32, 2.33) of each kind since the previous analysed snapshot, over its
   // counts (the first snapshot has none: 0).
@@ -325,8 +467,8 @@ void MesoRecorder::complete(const dem::Simulation& sim) {
                              analysis::weighted_porosity(m, all, true),
                              inc.w2_macro,
                              analysis::weighted_mean(inc.w2_grain, m.area, m, all),
-                             analysis::weighted_mean(inc.w2_weber, m.v_struct, m, all),
-                             analysis::weighted_mean(inc.w2_bagi, m.v_struct, m, all),
+                             analysis::weighted_mean(inc.w2_weber_part, m.area, m, all),
+                             analysis::weighted_mean(inc.w2_bagi_part, m.area, m, all),
                              res_w / nl,
                              res_b / nl,
                              rec_extra_[4],
@@ -345,11 +487,29 @@ void MesoRecorder::complete(const dem::Simulation& sim) {
                              static_cast<double>(L.rattlers) / grains_};
   for (std::size_t k = 0; k < analysis::kMesoKinds; ++k)
     row.insert(row.end(), {evo.loss[k], evo.gain[k]});
+  row.insert(row.end(), {analysis::weighted_mean(inc.w2_weber, m.v_struct, m, all),
+                         analysis::weighted_mean(inc.w2_bagi, m.v_struct, m, all),
+                         analysis::normalised_w2(inc.macro_dsig, inc.macro_deps),
+                         analysis::weighted_mean(n_grain, m.area, m, all),
+                         analysis::weighted_mean(n_weber, m.area, m, all),
+                         analysis::weighted_mean(n_bagi, m.area, m, all), rec_extra_[5],
+                         rec_extra_[0] * grains_});
+  const double loops = std::max<double>(1.0, static_cast<double>(L.loops.size()));
+  for (int o = 0; o < 4; ++o)
+    row.push_back(100.0 * static_cast<double>(L.count[o]) / loops); // Fig. 4.4
+  for (const Tensor2& t : {Tensor2(a.macro_stress), Tensor2(s_grain / area),
+                           Tensor2(s_weber / area), Tensor2(s_bagi / area),
+                           Tensor2(s_weber_struct / vstruct), Tensor2(s_bagi_struct / vstruct)})
+    row.insert(row.end(), {t(0, 0), t(1, 1), t(0, 1)});
   csv_->row(row);
   ++rows_;
   Record& rec = *history_records_.back();
   rec.w2_grain = inc.w2_grain;
-  rec.w2_weber = inc.w2_weber;
+  rec.w2_weber = inc.w2_weber_part;
+  rec.w2_weber_struct = inc.w2_weber;
+  rec.w2_bagi = inc.w2_bagi_part;
+  rec.residue_weber = inc.residue_weber;
+  rec.residue_bagi = inc.residue_bagi;
   write_loop_fields(a, inc);
   if (map_start_ && !map_done_) {
     if (map_end_)
@@ -362,157 +522,59 @@ void MesoRecorder::complete(const dem::Simulation& sim) {
   pending_sim_.reset();
   while (history_records_.size() > history_)
     history_records_.pop_front();
-  for (auto& b : tracker_.finished())
-    burst_statistics(b);
-  for (auto& b : tracker_.finished())
-    done_.push_back(std::move(b));
-  tracker_.finished().clear();
+  for (const auto& b : detector_.take_finished())
+    if (analysis::is_burst(b, rule_, static_cast<long>(grains_))) provisional_burst(b);
 }
 
-void MesoRecorder::burst_statistics(const analysis::Burst& b) {
+void MesoRecorder::provisional_burst(const analysis::Burst& b) {
   if (history_records_.empty()) return;
-  const analysis::Domain in = box_domain(b.lo, b.hi, margin_ * mean_diameter_);
-  // The snapshot before the onset and the one after the end (as near as the history has).
-  std::size_t before = 0, after = history_records_.size() - 1, onset = 0;
-  for (std::size_t k = 0; k < history_records_.size(); ++k) {
-    const Record& r = *history_records_[k];
-    if (r.step < b.onset_step) before = k;
-    if (r.step <= b.onset_step) onset = k;
+  const analysis::BurstStatistics st = analysis::burst_statistics(
+      b, history_records_, margin_ * mean_diameter_, window_, null_draws_, 0x6D65736Full);
+  const analysis::Domain& in = st.inner;
+  for (const analysis::DomainSample& d : st.series) {
+    std::vector<double> v = {static_cast<double>(b.id), static_cast<double>(d.step), d.time,
+                             d.loading};
+    for (int q = 0; q < 2; ++q)
+      v.insert(v.end(), {d.w2_grain[q], d.w2_weber[q], d.w2_weber_struct[q], d.w2_bagi[q],
+                         d.residue_weber[q], d.residue_bagi[q], d.ek_per_grain[q], d.porosity[q],
+                         d.loop_density[q], d.sliding_close[q]});
+    for (int o = 0; o < 4; ++o)
+      v.push_back(d.survival_inner[static_cast<std::size_t>(o)]);
+    for (int o = 0; o < 4; ++o)
+      v.push_back(d.survival_outer[static_cast<std::size_t>(o)]);
+    w2_rows_.push_back(fmt_row(v));
   }
-  for (std::size_t k = 0; k < history_records_.size(); ++k)
-    if (history_records_[k]->step > b.end_step) {
-      after = k;
-      break;
-    }
-  const Record &rb = *history_records_[before], &ra = *history_records_[after];
-  auto inner = [&](const Record& r) {
-    return [&r, &in](std::size_t l) { return in.contains(r.centroid[l]); };
-  };
-  auto outer = [&](const Record& r) {
-    return [&r, &in](std::size_t l) { return !in.contains(r.centroid[l]); };
-  };
-  auto porosity = [&](const Record& r, bool inside) {
-    return inside ? weighted(r.porosity_eff, r.area, inner(r))
-                  : weighted(r.porosity_eff, r.area, outer(r)); // (4.3)
-  };
-  auto density = [&](const Record& r, bool inside) {
-    double n = 0, area = 0;
-    for (std::size_t l = 0; l < r.area.size(); ++l)
-      if (in.contains(r.centroid[l]) == inside) n += 1, area += r.area[l];
-    return area > 0 ? n / area : NAN;
-  };
-  // Sliding index (2.31): PDF in 10 bins and the fraction of contacts with I_p >= 0.9.
-  auto sliding = [&](const Record& r, bool inside, const char* when) {
-    std::vector<double> h(10, 0.0);
-    double n = 0, close = 0;
-    for (std::size_t k = 0; k < r.sliding.size(); ++k) {
-      if (in.contains(r.contact_point[k]) != inside) continue;
-      h[static_cast<std::size_t>(std::clamp(static_cast<int>(r.sliding[k] * 10), 0, 9))] += 1;
-      n += 1;
-      close += r.sliding[k] >= 0.9;
-    }
-    for (std::size_t q = 0; q < h.size(); ++q)
-      pdf_rows_.push_back(std::to_string(b.id) + "," + when + "," + (inside ? "inner" : "outer") +
-                          "," + std::to_string(0.1 * static_cast<double>(q)) + "," +
-                          std::to_string(n > 0 ? h[q] * 10 / n : 0.0));
-    return n > 0 ? close / n : NAN;
-  };
-  // Surviving rate (2.34) of each loop order from before to after, inside or outside.
-  auto survival = [&](bool inside) {
-    analysis::MesoSet s0, s1;
-    for (std::size_t l = 0; l < rb.key.size(); ++l)
-      if (in.contains(rb.centroid[l]) == inside)
-        s0.keys[static_cast<std::size_t>(std::clamp(rb.order[l], 3, 6) - 3)].push_back(rb.key[l]);
-    for (std::size_t l = 0; l < ra.key.size(); ++l)
-      s1.keys[static_cast<std::size_t>(std::clamp(ra.order[l], 3, 6) - 3)].push_back(ra.key[l]);
-    for (auto* s : {&s0, &s1})
-      for (auto& v : s->keys)
-        std::sort(v.begin(), v.end());
-    return analysis::surviving_rate(s0, s1);
-  };
-  // Weighted W2 inside and outside (4.4) over the window, and the lead time of its vanishing.
-  double lead[2] = {NAN, NAN}, minimum[2] = {INFINITY, INFINITY};
-  std::vector<double> w2in[2];
-  for (std::size_t k = 0; k < history_records_.size(); ++k) {
-    const Record& r = *history_records_[k];
-    if (r.w2_grain.empty()) continue;
-    const double gi = weighted(r.w2_grain, r.area, inner(r)),
-                 go = weighted(r.w2_grain, r.area, outer(r)),
-                 wi = weighted(r.w2_weber, r.v_struct, inner(r)),
-                 wo = weighted(r.w2_weber, r.v_struct, outer(r));
-    double ek_in = 0, ek_out = 0;
-    for (std::size_t i = 0; i < r.grain.size(); ++i)
-      (in.contains(r.grain[i]) ? ek_in : ek_out) += r.ek[i];
-    if (k <= onset) {
-      minimum[0] = std::min(minimum[0], gi);
-      minimum[1] = std::min(minimum[1], wi);
-    }
-    w2in[0].push_back(gi);
-    w2in[1].push_back(wi);
-    if (k >= before && k <= after + 1)
-      w2_rows_.push_back(fmt_row({static_cast<double>(b.id), static_cast<double>(r.step), r.time,
-                                  r.loading, gi, go, wi, wo, ek_in, ek_out}));
-  }
-  // The stretch of non-positive inner W2 that ends nearest before the onset: lead = onset -
-  // its start. None when W2 stayed positive over the history before the onset.
-  for (int d = 0; d < 2; ++d) {
-    long last = -1;
-    for (long k = static_cast<long>(std::min(onset, w2in[d].size() - 1)); k >= 0; --k)
-      if (w2in[d][static_cast<std::size_t>(k)] <= 0) {
-        last = k;
-        break;
-      }
-    if (last < 0) continue;
-    long first = last;
-    while (first > 0 && w2in[d][static_cast<std::size_t>(first - 1)] <= 0)
-      --first;
-    lead[d] = b.onset_time - history_records_[static_cast<std::size_t>(first)]->time;
-  }
-  const auto s_in = survival(true), s_out = survival(false);
-  const double p_in = porosity(rb, true), p_out = porosity(rb, false);
-  double path = 0;
-  for (std::size_t k = 1; k < b.path.size(); ++k)
-    path += std::hypot(b.path[k].y() - b.path[k - 1].y(), b.path[k].z() - b.path[k - 1].z());
-  std::vector<double> row = {static_cast<double>(b.id),
-                             static_cast<double>(b.onset_step),
-                             b.onset_time,
-                             b.onset_loading,
-                             b.peak_time,
-                             b.peak_loading,
-                             b.end_time,
-                             b.end_loading,
-                             b.end_time - b.onset_time,
-                             b.peak_energy,
-                             static_cast<double>(b.max_grains),
-                             b.path.front().y(),
-                             b.path.front().z(),
-                             b.path.back().y(),
-                             b.path.back().z(),
-                             path,
-                             in.x0,
-                             in.x1,
-                             in.y0,
-                             in.y1,
-                             p_in,
-                             p_out,
-                             density(rb, true),
-                             density(rb, false)};
-  for (const Record* r : {&rb, &ra})
-    for (bool inside : {true, false})
-      row.push_back(sliding(*r, inside, r == &rb ? "before" : "after"));
-  for (int o = 0; o < 4; ++o)
-    row.push_back(s_in[static_cast<std::size_t>(o)]);
-  for (int o = 0; o < 4; ++o)
-    row.push_back(s_out[static_cast<std::size_t>(o)]);
-  row.insert(row.end(), {minimum[0], minimum[1], lead[0], lead[1]});
-  burst_rows_.push_back(fmt_row(row));
-  if (plots_ && lapses_ > 0) time_lapse(b, in, before, after);
-  lead_grain_.push_back(lead[0]);
-  lead_weber_.push_back(lead[1]);
-  por_in_.push_back(p_in);
-  por_out_.push_back(p_out);
-  surv_in_.push_back(s_in[3]);
-  surv_out_.push_back(s_out[3]);
+  static const char* kPdf[4] = {"inner,before", "outer,before", "inner,after", "outer,after"};
+  for (std::size_t q = 0; q < 4; ++q)
+    for (std::size_t k = 0; k < st.pdf[q].size(); ++k)
+      pdf_rows_.push_back(std::to_string(b.id) + "," + kPdf[q] + "," +
+                          fmt_row({0.1 * static_cast<double>(k), st.pdf[q][k]}));
+  std::vector<double> v = {
+      in.x0,           in.x1, in.y0, in.y1, st.porosity_inner, st.porosity_outer, st.density_inner,
+      st.density_outer};
+  for (double x : st.sliding_close)
+    v.push_back(x);
+  for (double x : st.survival_inner)
+    v.push_back(x);
+  for (double x : st.survival_outer)
+    v.push_back(x);
+  v.insert(v.end(), {st.w2_grain_min, st.w2_weber_min, static_cast<double>(st.grain.hit),
+                     st.grain.lead, static_cast<double>(st.weber.hit), st.weber.lead,
+                     st.residue_weber_mean, st.residue_bagi_mean});
+  Provisional p;
+  p.id = b.id;
+  p.onset_time = b.onset_time, p.end_time = b.end_time, p.peak_energy = b.peak_energy;
+  p.lo = b.lo, p.hi = b.hi;
+  p.stats = fmt_row(v);
+  p.lead_grain = st.grain.lead, p.lead_weber = st.weber.lead;
+  p.hit_grain = st.grain.hit, p.hit_weber = st.weber.hit;
+  p.residue_weber = st.residue_weber_mean, p.residue_bagi = st.residue_bagi_mean;
+  p.null_draws = st.null_draws;
+  p.null_hits_grain = st.null_hits_grain, p.null_hits_weber = st.null_hits_weber;
+  p.porosity_in = st.porosity_inner, p.porosity_out = st.porosity_outer;
+  p.survival_in = st.survival_inner[3], p.survival_out = st.survival_outer[3];
+  provisional_.push_back(std::move(p));
+  if (plots_ && lapses_ > 0) time_lapse(b, in, st.before, st.after);
 }
 
 void MesoRecorder::finish(const dem::Simulation& sim) {
@@ -524,79 +586,58 @@ void MesoRecorder::finish(const dem::Simulation& sim) {
       write_maps(sim, last_loading_);
   }
   write_lifespans();
-  tracker_.close();
-  for (auto& b : tracker_.finished())
-    burst_statistics(b);
-  for (auto& b : tracker_.finished())
-    done_.push_back(std::move(b));
-  tracker_.finished().clear();
-  write_csv(dir_ + "/bursts.csv",
-            "id,onset_step,onset_time,onset_loading,peak_time,peak_loading,end_time,end_loading,"
-            "duration,peak_energy,max_grains,centroid_x_onset,centroid_y_onset,centroid_x_end,"
-            "centroid_y_end,centroid_path_length,inner_x0,inner_x1,inner_y0,inner_y1,"
-            "porosity_inner,porosity_outer,loop_density_inner,loop_density_outer,"
-            "sliding_ge_0.9_inner_before,sliding_ge_0.9_outer_before,sliding_ge_0.9_inner_after,"
-            "sliding_ge_0.9_outer_after,survival_L3_inner,survival_L4_inner,survival_L5_inner,"
-            "survival_L6plus_inner,survival_L3_outer,survival_L4_outer,survival_L5_outer,"
-            "survival_L6plus_outer,W2_grain_inner_min_before,W2_weber_inner_min_before,"
-            "lead_time_grain,lead_time_weber",
-            burst_rows_);
-  write_csv(dir_ + "/bursts_w2.csv",
-            "burst,step,time,loading,W2_grain_inner,W2_grain_outer,W2_weber_inner,"
-            "W2_weber_outer,kinetic_inner,kinetic_outer",
-            w2_rows_);
-  write_csv(dir_ + "/bursts_sliding_index.csv", "burst,when,domain,bin_start,density", pdf_rows_);
-  auto count_finite = [](const std::vector<double>& v) {
-    return std::count_if(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
-  };
-  std::vector<double> energy, grains, duration;
-  for (const auto& b : done_) {
-    energy.push_back(b.peak_energy);
-    grains.push_back(b.max_grains);
-    duration.push_back(b.end_time - b.onset_time);
-  }
-  nlohmann::json s;
-  s["bursts"] = done_.size();
-  s["snapshots"] = rows_;
-  s["median_peak_energy"] = num(median(energy));
-  s["median_max_grains"] = num(median(grains));
-  s["median_duration"] = num(median(duration));
-  s["with_grain_w2_precursor"] = count_finite(lead_grain_);
-  s["with_weber_w2_precursor"] = count_finite(lead_weber_);
-  s["median_lead_time_grain"] = num(median(lead_grain_));
-  s["median_lead_time_weber"] = num(median(lead_weber_));
-  s["median_porosity_inner"] = num(median(por_in_));
-  s["median_porosity_outer"] = num(median(por_out_));
-  s["median_survival_L6plus_inner"] = num(median(surv_in_));
-  s["median_survival_L6plus_outer"] = num(median(surv_out_));
-  io::write_atomically(dir_ + "/bursts_summary.json", s.dump(2) + "\n");
-  std::fprintf(stderr,
-               "meso-analysis: %ld snapshots, %zu bursts (W2 precursor: grain-averaged %ld, "
-               "Weber %ld)\n",
-               rows_, done_.size(), static_cast<long>(count_finite(lead_grain_)),
-               static_cast<long>(count_finite(lead_weber_)));
+  detector_.close();
+  for (const auto& b : detector_.take_finished())
+    if (analysis::is_burst(b, rule_, static_cast<long>(grains_))) provisional_burst(b);
+  frames_.reset(); // every frame is on disk
+  final_catalogue();
   if (!plots_ || rows_ == 0) return;
   draw_time_lapses();
   std::vector<PlotSpec> specs = {
+      {"fig_4_4_loop_orders.png",
+       "Grain loops per order, % of the loops (thesis Fig. 4.4)",
+       "loading",
+       {"L3_percent", "L4_percent", "L5_percent", "L6plus_percent"},
+       "loading",
+       "share of the loops [%]"},
       {"meso_loop_orders.png",
-       "Grain loops per order (thesis Fig. 4.4)",
+       "Grain loops per order",
        "loading",
        {"n_L3", "n_L4", "n_L5", "n_L6plus", "n_rattlers"},
        "loading",
        "count [-]"},
       {"meso_w2.png",
-       "Second-order work: macro and weighted meso (4.4)",
+       "Second-order work: macro and weighted meso (4.4), partition forms",
        "loading",
-       {"W2_macro", "W2_grain_avg", "W2_weber"},
+       {"W2_macro", "W2_grain_avg", "W2_weber", "W2_bagi"},
        "loading",
        "W2 [Pa]"},
+      {"meso_w2_normalised.png",
+       "Normalised second-order work W2 / (|ds| |de|)",
+       "loading",
+       {"W2_macro_normalised", "W2_grain_normalised", "W2_weber_normalised", "W2_bagi_normalised"},
+       "loading",
+       "W2 normalised [-]"},
+      {"fig_4_24_stress.png",
+       "Macro stress and weighted meso-stresses (thesis Fig. 4.24)",
+       "loading",
+       {"sigma_macro_xx", "sigma_macro_yy", "sigma_grain_xx", "sigma_grain_yy", "sigma_weber_xx",
+        "sigma_weber_yy", "sigma_bagi_xx", "sigma_bagi_yy", "sigma_weber_struct_yy",
+        "sigma_bagi_struct_yy"},
+       "loading",
+       "stress [Pa]"},
       {"meso_porosity.png",
        "Loop porosity, area-weighted (4.3)",
        "loading",
        {"porosity_real", "porosity_effective"},
        "loading",
        "porosity [-]"},
-      {"meso_bursts.png", "Grains in bursts", "loading", {"burst_grains"}, "loading", "grains [-]"},
+      {"meso_bursts.png",
+       "Grains above the provisional threshold (in situ)",
+       "loading",
+       {"burst_grains"},
+       "loading",
+       "grains [-]"},
       {"meso_loop_evolution.png",
        "Loss and gain of loops per snapshot (2.32, 2.33)",
        "loading",

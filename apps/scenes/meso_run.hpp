@@ -9,11 +9,15 @@
 // their PNG plots. Runs only when the scene's "Meso analysis/Enabled" is true.
 #pragma once
 
+#include <nlohmann/json.hpp>
+
 #include <cmath>
 #include <deque>
 #include <memory>
 #include <string>
 
+#include "analysis/burst_catalogue.hpp"
+#include "analysis/burst_statistics.hpp"
 #include "analysis/bursts.hpp"
 #include "analysis/domain_stats.hpp"
 #include "analysis/evolution.hpp"
@@ -34,6 +38,8 @@ struct MesoDefaults {
   const char* reference_from; // start of the stationary window (bursts, maps)
   const char* w2_maps;        // loadings of the per-loop W2 maps
   const char* lifespans;      // reference loadings of the lifespan tables
+  const char* threshold;      // Burst threshold (thesis: 5 biaxial, 1 tilt)
+  const char* reference;      // Burst reference: window (biaxial) or current (tilt)
 };
 // Declares the "Meso analysis" section.
 void declare_meso(dealii::ParameterHandler& ph, const MesoDefaults& d);
@@ -42,8 +48,11 @@ class MesoRecorder {
 public:
   // Reads and validates the section; writes nothing.
   explicit MesoRecorder(const SceneParameters& prm);
-  // Opens DIR/meso.csv and the loop fields; with checkpoint (a resume), first restores the
-  // recorder's state from that file and cuts meso.csv and the loop fields back to it.
+  // Refuses (InputError naming the key) an increment that does not fit the snapshot interval;
+  // loading_per_step: the loading increment of one step at the scene's time step.
+  void check_increment(const SceneParameters& prm, double loading_per_step) const;
+  // Opens DIR/meso.csv, DIR/meso_frames.bin and the loop fields; with checkpoint (a resume),
+  // first restores the recorder's state from that file and cuts those files back to it.
   void open(const std::string& dir, bool append, const std::string& checkpoint = "");
   // Writes the recorder's whole state (trackers, histories, the pending increment) under
   // /meso of a checkpoint, so that a resumed run writes every output as if uninterrupted.
@@ -56,19 +65,41 @@ public:
   // later, analysed exactly as the run did in situ.
   void analyze_pair(dem::Simulation& a, double loading, double loading_per_step,
                     const dem::Simulation& b);
-  // Ends the running bursts; writes the burst files, the maps (4.1, 4.2) of the interval up to
-  // sim, the lifespan tables and (Output/Plots) the meso plots.
+  // Ends the running bursts; the final burst catalogue on the reference known now (two-pass,
+  // from DIR/meso_frames.bin); writes the burst files, events.csv (Table 4.4), the maps (4.1,
+  // 4.2) of the interval up to sim, the lifespan tables and (Output/Plots) the meso plots.
   void finish(const dem::Simulation& sim);
   long snapshots() const { return rows_; }
-  long bursts() const { return static_cast<long>(done_.size()); }
+  long bursts() const { return final_bursts_; }
+  // The summary's numbers of the meso-analysis (bursts, events, precursor against the null
+  // model, residues), after finish().
+  const nlohmann::json& summary() const { return summary_; }
 
 private:
-  struct Record; // what a burst's statistics need of one analysed snapshot
+  using Record = analysis::SnapshotRecord;
+  // What the final catalogue keeps of an in-situ (provisional) burst: where and when, and its
+  // statistics, formatted.
+  struct Provisional {
+    long id = 0;
+    double onset_time = 0, end_time = 0, peak_energy = 0;
+    Eigen::Vector2d lo = Eigen::Vector2d::Zero(), hi = Eigen::Vector2d::Zero();
+    std::string stats; // the statistics columns of bursts.csv
+    double lead_grain = NAN, lead_weber = NAN, residue_weber = NAN, residue_bagi = NAN;
+    bool hit_grain = false, hit_weber = false;
+    long null_draws = 0, null_hits_grain = 0, null_hits_weber = 0;
+    double porosity_in = NAN, porosity_out = NAN, survival_in = NAN, survival_out = NAN;
+    template <class Ar> void serialize(Ar& a) {
+      a(id, onset_time, end_time, peak_energy, lo, hi, stats, lead_grain, lead_weber);
+      a(residue_weber, residue_bagi, hit_grain, hit_weber, null_draws, null_hits_grain);
+      a(null_hits_weber, porosity_in, porosity_out, survival_in, survival_out);
+    }
+  };
   void restore_state(const std::string& checkpoint);
   template <class Ar> void visit_state(Ar& ar);
   void capture(dem::Simulation& sim, double loading, double loading_per_step);
   void complete(const dem::Simulation& sim);
-  void burst_statistics(const analysis::Burst& b);
+  void provisional_burst(const analysis::Burst& b);
+  void final_catalogue();
   void write_loop_fields(const analysis::MesoState& a, const analysis::MesoIncrement& inc);
   void map_snapshot(const dem::Simulation& sim, const std::vector<double>& ek, double loading);
   void write_maps(const dem::Simulation& sim, double loading);
@@ -76,28 +107,35 @@ private:
   void time_lapse(const analysis::Burst& b, const analysis::Domain& in, std::size_t before,
                   std::size_t after);
   void draw_time_lapses() const;
+  long increment_steps(double loading_per_step) const;
 
   bool enabled_ = false;
   std::string dir_;
-  long interval_ = 0, fixed_steps_ = 0;
-  double increment_ = 0, k_ = 5, ref_from_ = 0, ref_to_ = 0, gap_ = 0, margin_ = 0, reach_ = 1;
-  bool window_ref_ = false;
-  int min_grains_ = 3;
+  long interval_ = 0, fixed_steps_ = 0; // interval_ 0: auto, set at the first snapshot
+  double snapshots_per_tr_ = 4, density_ = 0;
+  double increment_ = 0, margin_ = 0;
+  analysis::BurstRule rule_;
+  double frame_floor_ = 0.4, window_ = 2;
+  int null_draws_ = 8;
+  std::size_t details_ = 3;
   std::size_t history_ = 0;
   std::unique_ptr<io::TimeSeries> csv_;
+  std::unique_ptr<io::RecordLog> frames_;
   std::unique_ptr<analysis::MesoState> pending_;
   std::unique_ptr<dem::Simulation> pending_sim_; // its state a, for checkpoints
   long pending_due_ = 0;
   double ek_window_sum_ = 0;
   long ek_window_n_ = 0, rows_ = 0;
-  analysis::BurstTracker tracker_{1};
-  std::deque<std::shared_ptr<Record>> history_records_;
-  std::vector<std::string> burst_rows_, w2_rows_, pdf_rows_;
-  std::vector<analysis::Burst> done_;
-  std::vector<double> lead_grain_, lead_weber_, por_in_, por_out_, surv_in_, surv_out_;
+  analysis::BurstDetector detector_;        // in situ, on the provisional reference
+  std::vector<analysis::HotFrame> headers_; // every frame without its grains
+  analysis::SnapshotHistory history_records_;
+  std::vector<std::string> w2_rows_, pdf_rows_;
+  std::vector<Provisional> provisional_;
+  long provisional_tracks_ = 0, final_bursts_ = 0;
   double mean_diameter_ = 0;
-  std::vector<double> rec_extra_ = std::vector<double>(5, 0.0); // of the pending snapshot
+  std::vector<double> rec_extra_ = std::vector<double>(6, 0.0); // of the pending snapshot
   bool plots_ = true;
+  bool warned_interval_ = false;
   analysis::MesoSet prev_set_; // identities of the previous analysed snapshot (2.32, 2.33)
   std::size_t lapses_ = 3;     // time lapses kept (largest peak energy)
   std::vector<std::pair<double, long>> lapse_ids_; // (peak energy, burst id) drawn so far
@@ -105,6 +143,7 @@ private:
   bool saving_ = false;  // the pending snapshot's state a was saved
   bool offline_ = false;
   double grains_ = 1; // grain count of the scene, for the per-grain loop counts
+  nlohmann::json summary_;
 
   // Loop polygons and per-loop fields for ParaView, every field_interval_ snapshots.
   long field_interval_ = 0;

@@ -14,7 +14,7 @@ namespace mesogran::analysis {
 void visit(io::Archive& a, Burst& b) {
   a(b.id, b.onset_step, b.peak_step, b.end_step, b.onset_time, b.peak_time, b.end_time);
   a(b.onset_loading, b.peak_loading, b.end_loading, b.peak_energy, b.max_grains, b.lo, b.hi);
-  a(b.path, b.last, b.last_lo, b.last_hi, b.last_centroid, b.missed);
+  a(b.path, b.last, b.last_lo, b.last_hi, b.last_centroid, b.missed, b.scale);
 }
 void visit(io::Archive& a, MesoSet& s) {
   a(s.keys);
@@ -24,9 +24,9 @@ void visit(io::Archive& a, MesoSet& s) {
 namespace mesogran::app {
 
 template <class Ar> void MesoRecorder::visit_state(Ar& a) {
-  a(pending_due_, ek_window_sum_, ek_window_n_, rows_, tracker_, history_records_);
-  a(burst_rows_, w2_rows_, pdf_rows_, done_, lead_grain_, lead_weber_, por_in_, por_out_);
-  a(surv_in_, surv_out_, mean_diameter_, rec_extra_, prev_set_, lapse_ids_, saving_, grains_);
+  a(pending_due_, ek_window_sum_, ek_window_n_, rows_, detector_, headers_, history_records_);
+  a(w2_rows_, pdf_rows_, provisional_, interval_, warned_interval_);
+  a(mean_diameter_, rec_extra_, prev_set_, lapse_ids_, saving_, grains_);
   a(next_w2_map_, map_weight_, map_ek_sum_, map_n_, map_done_, map_end_loading_);
   a(loading_per_step_, *life_, first_loading_, last_loading_, fields_count_);
 }

@@ -78,7 +78,8 @@ void declare_tilt(dealii::ParameterHandler& ph) {
   ph.leave_subsection();
   declare_output(ph);
   // Off by default in the tilt: it costs about as much as the engine on small samples.
-  declare_meso(ph, {"slope angle [deg]", "1e-4", "false", "0", "7.5, 15, 20", "7.5, 18"});
+  declare_meso(
+      ph, {"slope angle [deg]", "1e-4", "false", "0", "7.5, 15, 20", "7.5, 18", "1", "current"});
 }
 
 namespace {
@@ -222,6 +223,7 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
   const auto cols = columns();
   SceneRun run(prm, opt, sim, scene, cols, periodic ? "periodic-x" : "a wall box");
   MesoRecorder meso(prm);
+  meso.check_increment(prm, rate * sim.dt / deg);
   if (opt.check_only) return 0; // every input is valid; nothing was written
   run.open();
   meso.open(run.dir(), run.resumed(), run.resumed_checkpoint());
@@ -411,6 +413,7 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
   if (meso.enabled()) {
     s["meso_snapshots"] = meso.snapshots();
     s["bursts"] = meso.bursts();
+    s["meso"] = meso.summary();
   }
   s["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   io::write_atomically(run.file("summary.json"), s.dump(2) + "\n");

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iomanip>
 #include <sstream>
 #include <stdexcept>
@@ -307,6 +308,65 @@ void TimeSeries::row(const std::vector<double>& values) {
   os << "\n";
   // One write() per row: the kernel holds it, so a killed process keeps every row it wrote.
   put(os.str());
+}
+
+RecordLog::RecordLog(const std::string& path, bool append) : path_(path) {
+  if (append && fs::exists(path)) records_ = read(path, [](std::string&&) {});
+  if (append) keep(path, records_); // a torn last record goes before anything is appended
+  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC | (append ? O_APPEND : O_TRUNC), 0644);
+  if (fd_ < 0) throw IoError("cannot open for writing: " + os_error(errno), path);
+}
+
+RecordLog::~RecordLog() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void RecordLog::append(const std::string& bytes) {
+  const std::uint64_t n = bytes.size();
+  std::string rec(reinterpret_cast<const char*>(&n), sizeof n);
+  rec += bytes;
+  int err = 0;
+  const std::size_t done = write_fd(fd_, rec, err);
+  if (err) {
+    const off_t end = ::lseek(fd_, 0, SEEK_END);
+    if (done > 0 && end >= static_cast<off_t>(done))
+      (void)::ftruncate(fd_, end - static_cast<off_t>(done));
+    throw IoError("cannot append a record: " + os_error(err), path_);
+  }
+  ++records_;
+}
+
+long RecordLog::read(const std::string& path, const std::function<void(std::string&&)>& each) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError("cannot open for reading", path);
+  long count = 0;
+  for (;;) {
+    std::uint64_t n = 0;
+    if (!in.read(reinterpret_cast<char*>(&n), sizeof n)) break;
+    std::string bytes(static_cast<std::size_t>(n), '\0');
+    if (!in.read(bytes.data(), static_cast<std::streamsize>(n))) break; // torn: ignored
+    each(std::move(bytes));
+    ++count;
+  }
+  return count;
+}
+
+void RecordLog::keep(const std::string& path, long n) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError("cannot open for reading", path);
+  const std::uint64_t size = fs::file_size(path);
+  std::uint64_t end = 0;
+  for (long k = 0; k < n; ++k) {
+    std::uint64_t len = 0;
+    if (!in.read(reinterpret_cast<char*>(&len), sizeof len)) break;
+    if (end + sizeof len + len > size) break; // torn
+    end += sizeof len + len;
+    in.seekg(static_cast<std::streamoff>(end));
+  }
+  in.close();
+  std::error_code ec;
+  fs::resize_file(path, end, ec);
+  if (ec) throw IoError("cannot cut to " + std::to_string(n) + " records: " + ec.message(), path);
 }
 
 } // namespace mesogran::io

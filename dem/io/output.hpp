@@ -75,4 +75,28 @@ private:
   std::vector<std::string> columns_;
 };
 
+// An append-only file of binary records (each: its length, then its bytes), one checked
+// write() per record, so a killed process leaves whole records only (a torn last one is
+// ignored by read and cut by keep).
+class RecordLog {
+public:
+  // Creates (truncates) path, or appends to it.
+  RecordLog(const std::string& path, bool append);
+  ~RecordLog();
+  RecordLog(const RecordLog&) = delete;
+  RecordLog& operator=(const RecordLog&) = delete;
+  // Appends one record; throws IoError (the file is cut back to its last whole record).
+  void append(const std::string& bytes);
+  long records() const { return records_; }
+  // Calls each(bytes) for every whole record of path, in order; returns their number.
+  static long read(const std::string& path, const std::function<void(std::string&&)>& each);
+  // Cuts path to its first n whole records (a resume); throws IoError.
+  static void keep(const std::string& path, long n);
+
+private:
+  std::string path_;
+  int fd_ = -1;
+  long records_ = 0;
+};
+
 } // namespace mesogran::io

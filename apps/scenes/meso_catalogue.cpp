@@ -1,0 +1,340 @@
+// The final burst catalogue of a run (the second pass): the reference known at the end (the
+// mean grain kinetic energy over the window, Table 4.3), the bursts detected again from the
+// frames the run kept (DIR/meso_frames.bin), each matched to the in-situ burst whose
+// statistics it takes; the whole-sample events of Table 4.4; the precursor statistic against
+// its null model; the residues of Fig. 4.30; and the figures of the detailed bursts.
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "apps/plots.hpp"
+#include "apps/scenes/meso_detail.hpp"
+#include "apps/scenes/meso_run.hpp"
+#include "dem/io/archive.hpp"
+
+namespace mesogran::app {
+
+namespace {
+
+// A rate k / n with its binomial standard error.
+nlohmann::json rate(double k, double n) {
+  nlohmann::json j;
+  j["count"] = k;
+  j["of"] = n;
+  const double p = n > 0 ? k / n : NAN;
+  j["rate"] = num(p);
+  j["standard_error"] = num(n > 0 ? std::sqrt(p * (1 - p) / n) : NAN);
+  return j;
+}
+
+const char* kBurstHeader =
+    "id,onset_step,onset_time,onset_loading,peak_time,peak_loading,end_time,end_loading,"
+    "duration,duration_rearrangement,peak_energy,max_grains,grain_fraction,centroid_x_onset,"
+    "centroid_y_onset,centroid_x_end,centroid_y_end,centroid_path_length,in_window,"
+    "provisional_id,inner_x0,inner_x1,inner_y0,inner_y1,porosity_inner,porosity_outer,"
+    "loop_density_inner,loop_density_outer,sliding_ge_0.9_inner_before,"
+    "sliding_ge_0.9_outer_before,sliding_ge_0.9_inner_after,sliding_ge_0.9_outer_after,"
+    "survival_L3_inner,survival_L4_inner,survival_L5_inner,survival_L6plus_inner,"
+    "survival_L3_outer,survival_L4_outer,survival_L5_outer,survival_L6plus_outer,"
+    "W2_grain_inner_min_before,W2_weber_inner_min_before,precursor_grain,lead_grain,"
+    "precursor_weber,lead_weber,residue_weber_inner,residue_bagi_inner";
+constexpr int kStatColumns = 28;
+
+const std::vector<std::string> kDetailColumns = {"burst",
+                                                 "step",
+                                                 "time",
+                                                 "loading",
+                                                 "W2_grain_inner",
+                                                 "W2_weber_inner",
+                                                 "W2_weber_struct_inner",
+                                                 "W2_bagi_inner",
+                                                 "residue_weber_inner",
+                                                 "residue_bagi_inner",
+                                                 "kinetic_per_grain_inner",
+                                                 "porosity_inner",
+                                                 "loop_density_inner",
+                                                 "sliding_ge_0.9_inner",
+                                                 "W2_grain_outer",
+                                                 "W2_weber_outer",
+                                                 "W2_weber_struct_outer",
+                                                 "W2_bagi_outer",
+                                                 "residue_weber_outer",
+                                                 "residue_bagi_outer",
+                                                 "kinetic_per_grain_outer",
+                                                 "porosity_outer",
+                                                 "loop_density_outer",
+                                                 "sliding_ge_0.9_outer",
+                                                 "survival_L3_inner",
+                                                 "survival_L4_inner",
+                                                 "survival_L5_inner",
+                                                 "survival_L6plus_inner",
+                                                 "survival_L3_outer",
+                                                 "survival_L4_outer",
+                                                 "survival_L5_outer",
+                                                 "survival_L6plus_outer"};
+
+} // namespace
+
+void MesoRecorder::final_catalogue() {
+  // The reference (Table 4.3): the mean grain kinetic energy over the window.
+  double sum = 0;
+  long n = 0;
+  for (const auto& h : headers_)
+    if (h.loading >= rule_.from && h.loading <= rule_.to) sum += h.mean_ek, ++n;
+  const bool have_window = n > 0;
+  if (!have_window)
+    for (const auto& h : headers_)
+      sum += h.mean_ek, ++n;
+  const double ref = n > 0 ? sum / static_cast<double>(n) : 0.0;
+  if (rule_.window && !have_window && !headers_.empty())
+    std::fprintf(stderr,
+                 "warning: Meso analysis: no snapshot in the reference window [%g, %g]; "
+                 "the final reference is the mean over the whole run\n",
+                 rule_.from, rule_.to);
+  auto threshold = [&](const analysis::HotFrame& f) {
+    return rule_.k * (rule_.window ? ref : f.mean_ek);
+  };
+  long incomplete = 0;
+  for (const auto& h : headers_)
+    incomplete += h.floor > threshold(h) * (1 + 1e-12);
+  if (incomplete > 0)
+    std::fprintf(stderr,
+                 "warning: Meso analysis: %ld frames kept only grains above the final "
+                 "threshold, which the final catalogue may miss there (lower Frame floor)\n",
+                 incomplete);
+
+  // The second pass over the frames, by the same detector, on the final threshold.
+  analysis::BurstDetector det(rule_, 0.0);
+  std::vector<analysis::Burst> tracks;
+  long frames = 0;
+  if (!headers_.empty())
+    frames = io::RecordLog::read(dir_ + "/meso_frames.bin", [&](std::string&& bytes) {
+      io::Archive ar(std::move(bytes));
+      analysis::HotFrame f;
+      ar(f);
+      det.set_reach(rule_.reach * mean_diameter_);
+      det.feed(f, threshold(f));
+      for (auto& b : det.take_finished())
+        tracks.push_back(std::move(b));
+    });
+  det.close();
+  for (auto& b : det.take_finished())
+    tracks.push_back(std::move(b));
+  if (frames != static_cast<long>(headers_.size()))
+    throw IoError("holds " + std::to_string(frames) + " frames where the run analysed " +
+                      std::to_string(headers_.size()),
+                  dir_ + "/meso_frames.bin");
+
+  // Bursts, each with the in-situ burst it overlaps most in time (boxes overlapping).
+  std::vector<std::string> rows;
+  std::vector<double> grains, durations, energy;
+  struct Kept {
+    double energy;
+    long id, prov;
+    bool in_window;
+  };
+  std::vector<Kept> kept;
+  long matched = 0, in_window = 0, with_stats = 0, hits_g = 0, hits_w = 0, nd = 0, nhg = 0, nhw = 0,
+       weber_smaller = 0, residue_n = 0;
+  std::vector<double> lead_g, lead_w, ratio, res_w, res_b, por_in, por_out, surv_in, surv_out;
+  const std::string empty_stats = std::string(kStatColumns - 1, ',');
+  for (const auto& b : tracks) {
+    if (!analysis::is_burst(b, rule_, static_cast<long>(grains_))) continue;
+    const Provisional* best = nullptr;
+    double overlap = 0;
+    for (const auto& p : provisional_) {
+      const double o = std::min(b.end_time, p.end_time) - std::max(b.onset_time, p.onset_time);
+      const bool boxes =
+          (b.lo.array() <= p.hi.array()).all() && (p.lo.array() <= b.hi.array()).all();
+      if (boxes && o >= 0 && (!best || o > overlap)) best = &p, overlap = o;
+    }
+    const bool win = b.onset_loading >= rule_.from && b.onset_loading <= rule_.to;
+    in_window += win;
+    double path = 0;
+    for (std::size_t k = 1; k < b.path.size(); ++k)
+      path += std::hypot(b.path[k].y() - b.path[k - 1].y(), b.path[k].z() - b.path[k - 1].z());
+    const double dur = b.end_time - b.onset_time;
+    std::string row = fmt_row(
+        {static_cast<double>(b.id), static_cast<double>(b.onset_step), b.onset_time,
+         b.onset_loading, b.peak_time, b.peak_loading, b.end_time, b.end_loading, dur,
+         b.scale > 0 ? dur / b.scale : NAN, b.peak_energy, static_cast<double>(b.max_grains),
+         b.max_grains / grains_, b.path.front().y(), b.path.front().z(), b.path.back().y(),
+         b.path.back().z(), path, static_cast<double>(win)});
+    row += "," + (best ? std::to_string(best->id) : std::string()) + "," +
+           (best ? best->stats : empty_stats);
+    rows.push_back(row);
+    grains.push_back(b.max_grains);
+    durations.push_back(b.scale > 0 ? dur / b.scale : NAN);
+    energy.push_back(b.peak_energy);
+    kept.push_back({b.peak_energy, b.id, best ? best->id : -1, win});
+    if (!best) continue;
+    ++matched;
+    ++with_stats;
+    hits_g += best->hit_grain, hits_w += best->hit_weber;
+    nd += best->null_draws, nhg += best->null_hits_grain, nhw += best->null_hits_weber;
+    lead_g.push_back(best->lead_grain), lead_w.push_back(best->lead_weber);
+    por_in.push_back(best->porosity_in), por_out.push_back(best->porosity_out);
+    surv_in.push_back(best->survival_in), surv_out.push_back(best->survival_out);
+    if (std::isfinite(best->residue_weber) && std::isfinite(best->residue_bagi) &&
+        best->residue_weber > 0) {
+      ++residue_n;
+      weber_smaller += best->residue_weber < best->residue_bagi;
+      ratio.push_back(best->residue_bagi / best->residue_weber);
+      res_w.push_back(best->residue_weber), res_b.push_back(best->residue_bagi);
+    }
+  }
+  write_csv(dir_ + "/bursts.csv", kBurstHeader, rows);
+  std::string detail_header;
+  for (std::size_t k = 0; k < kDetailColumns.size(); ++k)
+    detail_header += (k ? "," : "") + kDetailColumns[k];
+  write_csv(dir_ + "/bursts_w2.csv", detail_header, w2_rows_);
+  write_csv(dir_ + "/bursts_sliding_index.csv", "burst,domain,when,bin_start,density", pdf_rows_);
+
+  // Table 4.4: runs of snapshots whose total kinetic energy exceeds k x its window mean.
+  const double ev_threshold = rule_.k * ref * grains_;
+  const auto events = analysis::kinetic_events(headers_, ev_threshold);
+  std::vector<std::string> ev_rows;
+  long ev_window = 0;
+  for (const auto& e : events) {
+    const bool w = e.start_loading >= rule_.from && e.start_loading <= rule_.to;
+    ev_window += w;
+    ev_rows.push_back(fmt_row({static_cast<double>(e.start_step), static_cast<double>(e.end_step),
+                               e.start_loading, e.end_loading, e.peak_loading, e.peak_energy,
+                               static_cast<double>(w)}));
+  }
+  write_csv(dir_ + "/events.csv",
+            "start_step,end_step,start_loading,end_loading,peak_loading,peak_energy,in_window",
+            ev_rows);
+
+  nlohmann::json& s = summary_;
+  s = nlohmann::json::object();
+  s["snapshots"] = rows_;
+  s["frames"] = frames;
+  s["reference"] = rule_.window ? "window" : "current";
+  s["reference_window"] = {rule_.from, rule_.to};
+  s["reference_grain_kinetic_energy"] = num(ref);           // Table 4.3, per grain
+  s["reference_total_kinetic_energy"] = num(ref * grains_); // Table 4.3, total
+  s["threshold_factor"] = rule_.k;
+  s["frames_incomplete"] = incomplete;
+  s["tracks"] = static_cast<long>(tracks.size());
+  s["bursts"] = static_cast<long>(rows.size());
+  s["bursts_in_window"] = in_window;
+  s["min_grains"] = std::max(1.0, std::ceil(rule_.min_fraction * grains_));
+  s["min_duration_rearrangement"] = rule_.min_duration;
+  s["provisional_bursts"] = static_cast<long>(provisional_.size());
+  s["matched_to_provisional"] = matched;
+  s["events"] = static_cast<long>(events.size()); // Table 4.4
+  s["events_in_window"] = ev_window;
+  s["event_threshold_total_kinetic_energy"] = num(ev_threshold);
+  s["median_max_grains"] = num(median(grains));
+  s["median_duration_rearrangement"] = num(median(durations));
+  s["median_peak_energy"] = num(median(energy));
+  nlohmann::json pre;
+  pre["window_rearrangement"] = window_;
+  pre["bursts"] = with_stats;
+  pre["grain_averaged"] = rate(static_cast<double>(hits_g), static_cast<double>(with_stats));
+  pre["weber"] = rate(static_cast<double>(hits_w), static_cast<double>(with_stats));
+  pre["null_grain_averaged"] = rate(static_cast<double>(nhg), static_cast<double>(nd));
+  pre["null_weber"] = rate(static_cast<double>(nhw), static_cast<double>(nd));
+  pre["median_lead_grain_rearrangement"] = num(median(lead_g));
+  pre["median_lead_weber_rearrangement"] = num(median(lead_w));
+  s["precursor"] = pre;
+  nlohmann::json res;
+  res["bursts"] = residue_n;
+  res["weber_smaller"] = weber_smaller;
+  res["median_weber"] = num(median(res_w));
+  res["median_bagi"] = num(median(res_b));
+  res["median_bagi_over_weber"] = num(median(ratio));
+  s["residue"] = res;
+  s["median_porosity_inner"] = num(median(por_in));
+  s["median_porosity_outer"] = num(median(por_out));
+  s["median_survival_L6plus_inner"] = num(median(surv_in));
+  s["median_survival_L6plus_outer"] = num(median(surv_out));
+
+  // The detailed bursts: the largest in the window (the critical-state plateau), as the
+  // thesis picks 3-4 there (§4.1.4).
+  std::sort(kept.begin(), kept.end(),
+            [](const Kept& a, const Kept& b) { return a.energy > b.energy; });
+  std::vector<long> detail;
+  for (const auto& k : kept)
+    if (detail.size() < details_ && k.prov >= 0 && (k.in_window || !rule_.window))
+      detail.push_back(k.prov);
+  s["detailed_bursts"] = detail;
+  io::write_atomically(dir_ + "/bursts_summary.json", s.dump(2) + "\n");
+  std::fprintf(stderr,
+               "meso-analysis: %ld snapshots; reference %.3g J per grain; %zu bursts (of %zu "
+               "tracks) and %zu events (Table 4.4); W2 precursor in %ld (grain-averaged) and %ld "
+               "(Weber) of %ld against null rates %.2f and %.2f\n",
+               rows_, ref, rows.size(), tracks.size(), events.size(), hits_g, hits_w, with_stats,
+               nd > 0 ? static_cast<double>(nhg) / static_cast<double>(nd) : NAN,
+               nd > 0 ? static_cast<double>(nhw) / static_cast<double>(nd) : NAN);
+  if (!plots_ || detail.empty()) return;
+  std::vector<PlotSpec> specs;
+  for (long id : detail) {
+    const std::string b = "_burst_" + std::to_string(id) + ".png",
+                      t = " (burst " + std::to_string(id) + ")";
+    const double v = static_cast<double>(id);
+    specs.push_back({"fig_4_26" + b,
+                     "Weighted grain-averaged W2, inner and outer" + t,
+                     "time",
+                     {"W2_grain_inner", "W2_grain_outer"},
+                     "time [s]",
+                     "W2 [Pa]",
+                     "burst",
+                     v});
+    specs.push_back({"fig_4_29" + b,
+                     "Weighted Bagi and Weber W2, inner" + t,
+                     "time",
+                     {"W2_bagi_inner", "W2_weber_inner", "W2_weber_struct_inner"},
+                     "time [s]",
+                     "W2 [Pa]",
+                     "burst",
+                     v});
+    specs.push_back({"fig_4_30" + b,
+                     "Mean |residue| (3.23), inner" + t,
+                     "time",
+                     {"residue_weber_inner", "residue_bagi_inner"},
+                     "time [s]",
+                     "residue [J]",
+                     "burst",
+                     v});
+    specs.push_back({"fig_4_18" + b,
+                     "Porosity (4.3), inner and outer" + t,
+                     "time",
+                     {"porosity_inner", "porosity_outer"},
+                     "time [s]",
+                     "porosity [-]",
+                     "burst",
+                     v});
+    specs.push_back({"fig_4_19" + b,
+                     "Loop density, inner and outer" + t,
+                     "time",
+                     {"loop_density_inner", "loop_density_outer"},
+                     "time [s]",
+                     "loops per m^2",
+                     "burst",
+                     v});
+    specs.push_back({"fig_4_23" + b,
+                     "Surviving rates (2.34), inner and outer" + t,
+                     "time",
+                     {"survival_L3_inner", "survival_L6plus_inner", "survival_L3_outer",
+                      "survival_L6plus_outer"},
+                     "time [s]",
+                     "surviving rate [-]",
+                     "burst",
+                     v});
+    specs.push_back({"fig_5_26" + b,
+                     "Kinetic energy per grain, inner and outer" + t,
+                     "time",
+                     {"kinetic_per_grain_inner", "kinetic_per_grain_outer"},
+                     "time [s]",
+                     "kinetic energy [J]",
+                     "burst",
+                     v});
+  }
+  draw_plots(dir_, dir_ + "/bursts_w2.csv", kDetailColumns, specs, "bursts_plots.gp");
+}
+
+} // namespace mesogran::app
