@@ -107,6 +107,8 @@ set_tests_properties(cli.blow_up_message PROPERTIES PASS_REGULAR_EXPRESSION "num
 add_test(NAME cli.json_scene COMMAND mesogran run ${CMAKE_CURRENT_SOURCE_DIR}/data/biaxial_tiny.json
          --quiet --overwrite --out ${CMAKE_CURRENT_BINARY_DIR}/cli_json)
 set_tests_properties(cli.json_scene PROPERTIES PASS_REGULAR_EXPRESSION "completed [0-9]+ steps")
+add_test(NAME cli.stiffness_reading COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
+         -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_stiffness -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_stiffness.cmake)
 # Every shipped scene file parses (effective parameters printed without running).
 file(GLOB scene_files ${PROJECT_SOURCE_DIR}/scenes/*.prm)
 foreach(f ${scene_files})

@@ -45,7 +45,11 @@ void declare_sample(dealii::ParameterHandler& ph, const SampleDefaults& d) {
 void declare_contact(dealii::ParameterHandler& ph) {
   ph.enter_subsection("Contact");
   ph.declare_entry("Young modulus", "356e6", Double(),
-                   "E in kn = E 2 r1 r2/(r1+r2) (Eq. 2.7) [Pa]");
+                   "E in kn = E 2 r1 r2/(r1+r2) (Eq. 2.7), or kn/D (Stiffness reading) [Pa]");
+  ph.declare_entry("Stiffness reading", "young", dealii::Patterns::Selection("young|kn_over_D"),
+                   "How Young modulus is read: young, E of Eq. 2.7 (kn/D = E/2 for equal "
+                   "radii; the reading Eqs. 2.7 and 2.28 support); kn_over_D, Table 4.1's "
+                   "label: kn/D = the value, i.e. E = 2 x the value (docs/meso.md) [-]");
   ph.declare_entry("Stiffness ratio", "0.42", Double(), "alpha = kt/kn (Eq. 2.10) [-]");
   ph.declare_entry("Friction angle", "35", Double(),
                    "Grain-grain friction angle phi (Eq. 2.16) [deg]");
@@ -232,7 +236,9 @@ dem::MassModel mass_model(const SceneParameters& prm) {
 
 void apply_contact(const SceneParameters& prm, dem::Simulation& sim) {
   const double deg = M_PI / 180.0;
-  sim.law.normal.young = prm.positive("Contact/Young modulus");
+  // Table 4.1 writes kn/D = 356 MPa; Eq. 2.7 takes E: the two readings differ by 2.
+  const double factor = prm.get("Contact/Stiffness reading") == "kn_over_D" ? 2.0 : 1.0;
+  sim.law.normal.young = factor * prm.positive("Contact/Young modulus");
   sim.law.tangential.stiffness_ratio = prm.positive("Contact/Stiffness ratio", true);
   const double phi = prm.positive("Contact/Friction angle", true),
                phiw = prm.positive("Contact/Wall friction angle", true);
