@@ -130,6 +130,14 @@ BurstStatistics burst_statistics(const Burst& b, const SnapshotHistory& h, doubl
     s.sliding_close[static_cast<std::size_t>(q)] =
         sliding(q < 2 ? rb : ra, in, q % 2 == 0, &s.pdf[static_cast<std::size_t>(q)]);
   const MesoSet s0_in = loop_set(rb, &in, true), s0_out = loop_set(rb, &in, false);
+  auto counts = [&in](const SnapshotRecord& r, bool want) {
+    std::array<double, 4> n{};
+    for (std::size_t l = 0; l < r.order.size(); ++l)
+      if (in.contains(r.centroid[l]) == want)
+        n[static_cast<std::size_t>(std::clamp(r.order[l], 3, 6) - 3)] += 1;
+    return n;
+  };
+  const auto n0_in = counts(rb, true), n0_out = counts(rb, false);
   {
     const MesoSet s1 = loop_set(ra, nullptr, true);
     const auto si = surviving_rate(s0_in, s1), so = surviving_rate(s0_out, s1);
@@ -172,6 +180,11 @@ BurstStatistics burst_statistics(const Burst& b, const SnapshotHistory& h, doubl
     const auto si = surviving_rate(s0_in, now), so = surviving_rate(s0_out, now);
     for (std::size_t o = 0; o < 4; ++o)
       d.survival_inner[o] = si[o], d.survival_outer[o] = so[o];
+    const auto ni = counts(r, true), no = counts(r, false);
+    for (std::size_t o = 0; o < 4; ++o) {
+      d.relative_inner[o] = n0_in[o] > 0 ? (ni[o] - n0_in[o]) / n0_in[o] : NAN;
+      d.relative_outer[o] = n0_out[o] > 0 ? (no[o] - n0_out[o]) / n0_out[o] : NAN;
+    }
     if (r.time >= b.onset_time && r.time <= b.end_time)
       res_w += d.residue_weber[0], res_b += d.residue_bagi[0], res_n += 1;
     s.series.push_back(d);

@@ -56,6 +56,8 @@ struct DomainSample {
   double loop_density[2];                                   // loops per m^2
   double sliding_close[2];                                  // contacts with I_p >= 0.9, fraction
   std::array<double, 4> survival_inner{}, survival_outer{}; // (2.34) from the snapshot before
+  // (N - N0) / N0 of the loops of each order inside / outside, N0 before (Figs. 4.21, 4.22)
+  std::array<double, 4> relative_inner{}, relative_outer{};
 };
 
 // The precursor statistic on a series of inner weighted W2: does it vanish (<= 0) in a

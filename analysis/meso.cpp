@@ -146,7 +146,7 @@ struct ContactRecord {
 // What the per-loop passes read of a grain: radius, kinetic energy (3.9), sym(sigma_p V_p)
 // (the moments of grain_stress_moments), total elastic contact force and torque.
 struct GrainRecord {
-  double r, ek, mxx, mxy, myy, fx, fy, tq;
+  double r, ek, mxx, mxy, myy, fx, fy, tq, theta;
 };
 
 // Both kinds of records in one pass over the contacts (energies: also the elastic energy of
@@ -161,7 +161,7 @@ Records make_records(const dem::Grains& g, const dem::ContactList& c, const std:
   Records out;
   out.grains.resize(g.size());
   for (std::size_t i = 0; i < g.size(); ++i)
-    out.grains[i] = {g.r[i], ek[i], 0, 0, 0, 0, 0, 0};
+    out.grains[i] = {g.r[i], ek[i], 0, 0, 0, 0, 0, 0, g.theta[i]};
   out.contacts.resize(c.size());
   double sxx = 0, sxy = 0, syy = 0;
   for (std::size_t k = 0; k < c.size(); ++k) {
@@ -384,8 +384,8 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, doub
   m.share.assign(nv, 0.0);
   m.f_internal.resize(nv);
   m.t_internal.resize(nv);
-  m.side_share.resize(nv);
-  m.member_share.assign(nv, 0.0);
+  m.side_loops.resize(nv);
+  m.member_loops.assign(nv, 0);
   // Partition weights: how many loops each contact bounds and each grain belongs to.
   std::vector<std::uint16_t> sides_of(c.size(), 0), loops_of(n, 0);
   for (std::size_t l = 0; l < nl; ++l) {
@@ -422,6 +422,7 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, doub
       const std::int32_t gi = L.vgrain[v0 + k];
       Eigen::Vector2d f_here = Eigen::Vector2d::Zero(), f_next = Eigen::Vector2d::Zero();
       double t_here = 0, t_next = 0, side_share = 0;
+      std::uint16_t side_count = 0;
       if (const std::int32_t e = L.vedge[v0 + k]; e >= 0) {
         const ContactRecord& q = cr[static_cast<std::size_t>(e)];
         // The side's force on each of its grains: F on j, -F on i.
@@ -435,7 +436,8 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, doub
         ee += q.ee; // (3.14), (3.15)
         dp += q.slip;
         weber[0] += q.wxx, weber[1] += q.wxy, weber[2] += q.wyy;
-        side_share = 1.0 / sides_of[static_cast<std::size_t>(e)];
+        side_count = sides_of[static_cast<std::size_t>(e)];
+        side_share = 1.0 / side_count;
         weber_part[0] += side_share * q.wxx, weber_part[1] += side_share * q.wxy;
         weber_part[2] += side_share * q.wyy;
       }
@@ -443,7 +445,7 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, doub
       // after the loop), so the array needs no zero fill.
       m.f_internal[v0 + k] = f_carry + f_here;
       m.t_internal[v0 + k] = t_carry + t_here;
-      m.side_share[v0 + k] = side_share;
+      m.side_loops[v0 + k] = static_cast<std::uint8_t>(std::min<std::uint16_t>(side_count, 255));
       f_carry = f_next;
       t_carry = t_next;
       if (gi < 0) continue;
@@ -460,7 +462,8 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, doub
       grain[0] += share * G.mxx, grain[1] += share * G.mxy, grain[2] += share * G.myy; // (3.36)
       bagi[0] += G.mxx, bagi[1] += G.mxy, bagi[2] += G.myy; // (3.41): all member contacts
       const double ms = 1.0 / loops_of[static_cast<std::size_t>(gi)];
-      m.member_share[v0 + k] = ms;
+      m.member_loops[v0 + k] = static_cast<std::uint8_t>(
+          std::min<std::uint16_t>(loops_of[static_cast<std::size_t>(gi)], 255));
       bagi_part[0] += ms * G.mxx, bagi_part[1] += ms * G.mxy, bagi_part[2] += ms * G.myy;
     }
     const double V = A + outer, inv_at = 1.0 / (A * t), inv_vt = 1.0 / (V * t);
@@ -597,24 +600,35 @@ MesoIncrement meso_increment(const MesoState& a, const dem::Simulation& b,
   const double t = b.thickness, inv_t = 1.0 / t;
 
   const LoopMotion motion(a, b);
-  // The rattlers' part of the partition stresses at b (their loops of a, their contacts at b).
-  std::vector<Tensor2> rattler_weber(nl, Tensor2::Zero()), rattler_bagi(nl, Tensor2::Zero());
+  // The rattlers' part of the partition stresses at b (their loops of a, their contacts at b),
+  // kept sparse: a few hundred rattlers against tens of thousands of loops.
+  std::vector<std::int32_t> rattler_slot(nl, -1);
+  std::vector<Tensor2> rattler_weber, rattler_bagi;
   {
-    std::vector<std::int64_t> loop_of(n, -1);
+    std::vector<std::pair<std::int64_t, std::uint32_t>> in_b; // (grain index at b, loop)
     for (const auto& [ia, l] : a.rattler_loop)
       if (const auto i = motion.grain(static_cast<std::size_t>(ia)).ib; i >= 0)
-        loop_of[static_cast<std::size_t>(i)] = l;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (loop_of[i] < 0) continue;
-      const GrainRecord& G = gr[i];
-      rattler_bagi[static_cast<std::size_t>(loop_of[i])] +=
-          (Tensor2() << G.mxx, G.mxy, G.mxy, G.myy).finished();
-      for (std::uint32_t e = idx.first[i]; e < idx.first[i + 1]; ++e) {
+        in_b.emplace_back(i, l);
+    std::sort(in_b.begin(), in_b.end());
+    auto loop_of = [&in_b](std::int64_t i) -> std::int64_t {
+      const auto it = std::lower_bound(in_b.begin(), in_b.end(), std::make_pair(i, 0u));
+      return it != in_b.end() && it->first == i ? static_cast<std::int64_t>(it->second) : -1;
+    };
+    for (const auto& [i, l] : in_b) {
+      if (rattler_slot[l] < 0) {
+        rattler_slot[l] = static_cast<std::int32_t>(rattler_weber.size());
+        rattler_weber.push_back(Tensor2::Zero());
+        rattler_bagi.push_back(Tensor2::Zero());
+      }
+      const auto slot = static_cast<std::size_t>(rattler_slot[l]);
+      const GrainRecord& G = gr[static_cast<std::size_t>(i)];
+      rattler_bagi[slot] += (Tensor2() << G.mxx, G.mxy, G.mxy, G.myy).finished();
+      for (std::uint32_t e = idx.first[static_cast<std::size_t>(i)];
+           e < idx.first[static_cast<std::size_t>(i) + 1]; ++e) {
         const ContactRecord& q = cr[idx.entry[e].contact];
         const std::int32_t o = idx.entry[e].other;
-        const double w = o >= 0 && loop_of[static_cast<std::size_t>(o)] >= 0 ? 0.5 : 1.0;
-        rattler_weber[static_cast<std::size_t>(loop_of[i])] +=
-            w * (Tensor2() << q.wxx, q.wxy, q.wxy, q.wyy).finished();
+        const double w = o >= 0 && loop_of(o) >= 0 ? 0.5 : 1.0;
+        rattler_weber[slot] += w * (Tensor2() << q.wxx, q.wxy, q.wxy, q.wyy).finished();
       }
     }
   }
@@ -649,7 +663,7 @@ MesoIncrement meso_increment(const MesoState& a, const dem::Simulation& b,
       if (kb < 0) continue; // the contact opened: its side carries no force at b
       const ContactRecord& q = cr[static_cast<std::size_t>(kb)];
       weber[0] += q.wxx, weber[1] += q.wxy, weber[2] += q.wyy;
-      const double ss = m.side_share[v0 + k];
+      const double ss = 1.0 / m.side_loops[v0 + k];
       weber_part[0] += ss * q.wxx, weber_part[1] += ss * q.wxy, weber_part[2] += ss * q.wyy;
       const bool gk_is_i = q.i == static_cast<std::uint32_t>(ib[gk]);
       const double sk = gk_is_i ? -1.0 : 1.0; // F on j
@@ -669,24 +683,26 @@ MesoIncrement meso_increment(const MesoState& a, const dem::Simulation& b,
       const double sh = m.share[v0 + k];
       grain[0] += sh * G.mxx, grain[1] += sh * G.mxy, grain[2] += sh * G.myy;
       bagi[0] += G.mxx, bagi[1] += G.mxy, bagi[2] += G.myy;
-      const double ms = m.member_share[v0 + k];
+      const double ms = 1.0 / m.member_loops[v0 + k];
       bagi_part[0] += ms * G.mxx, bagi_part[1] += ms * G.mxy, bagi_part[2] += ms * G.myy;
       dek += G.ek - Ga.ek; // (3.9): translation and rotation
       // External force and moment on the member = total - internal sides, at a and at b.
       const Eigen::Vector2d fa = Eigen::Vector2d(Ga.fx, Ga.fy) - m.f_internal[v0 + k];
       const Eigen::Vector2d fb = Eigen::Vector2d(G.fx, G.fy) - f_in_b[k];
       const double ta = Ga.tq - m.t_internal[v0 + k], tb = G.tq - t_in_b[k];
-      w2_ext += (fb - fa).dot(du[k]) + (tb - ta) * (b.grains.theta[i] - Ga.theta);
+      w2_ext += (fb - fa).dot(du[k]) + (tb - ta) * (G.theta - Ga.theta);
     }
     const double inv_vt = 1.0 / (V * t);
     r.dsig_grain[l] = sym_tensor(grain, 1.0 / (A * t)) - m.sigma_grain[l];
     r.dsig_weber[l] = sym_tensor(weber, inv_vt) - m.sigma_weber[l];
     r.dsig_bagi[l] = sym_tensor(bagi, inv_vt) - m.sigma_bagi[l];
     const double inv_at = 1.0 / (A * t);
-    r.dsig_weber_part[l] =
-        sym_tensor(weber_part, inv_at) + rattler_weber[l] * inv_at - m.sigma_weber_part[l];
-    r.dsig_bagi_part[l] =
-        sym_tensor(bagi_part, inv_at) + rattler_bagi[l] * inv_at - m.sigma_bagi_part[l];
+    r.dsig_weber_part[l] = sym_tensor(weber_part, inv_at) - m.sigma_weber_part[l];
+    r.dsig_bagi_part[l] = sym_tensor(bagi_part, inv_at) - m.sigma_bagi_part[l];
+    if (const std::int32_t q = rattler_slot[l]; q >= 0) {
+      r.dsig_weber_part[l] += rattler_weber[static_cast<std::size_t>(q)] * inv_at;
+      r.dsig_bagi_part[l] += rattler_bagi[static_cast<std::size_t>(q)] * inv_at;
+    }
     r.w2_weber_part.push_back(contract(r.dsig_weber_part[l], deps));
     r.w2_bagi_part.push_back(contract(r.dsig_bagi_part[l], deps));
     const double w2_weber = contract(r.dsig_weber[l], deps);

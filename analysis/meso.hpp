@@ -50,9 +50,10 @@ struct LoopMeasures {
   std::vector<Eigen::Vector2d> centroid;   // of the polygon, wrapped into the cell, m
   std::vector<double> share;               // per vertex: |V_p n Omega_l| / |V_p| (0: wall point)
   std::vector<Eigen::Vector2d> f_internal; // per vertex: force of the loop's sides on its grain, N
-  std::vector<double> t_internal;   // per vertex: torque of the loop's sides on its grain, N m
-  std::vector<double> side_share;   // per vertex: 1 / loops bounded by side k -> k + 1 (0: none)
-  std::vector<double> member_share; // per vertex: 1 / loops its grain belongs to (0: repeat, wall)
+  std::vector<double> t_internal; // per vertex: torque of the loop's sides on its grain, N m
+  // Partition weights per vertex, as counts (the share is 1 / count; 0: none): loops bounded by
+  // side k -> k + 1, and loops the vertex's grain belongs to (0 for a repeat or a wall point).
+  std::vector<std::uint8_t> side_loops, member_loops;
   std::size_t size() const { return area.size(); }
 };
 

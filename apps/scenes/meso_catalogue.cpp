@@ -73,7 +73,17 @@ const std::vector<std::string> kDetailColumns = {"burst",
                                                  "survival_L3_outer",
                                                  "survival_L4_outer",
                                                  "survival_L5_outer",
-                                                 "survival_L6plus_outer"};
+                                                 "survival_L6plus_outer",
+                                                 "relative_L3_inner",
+                                                 "relative_L4_inner",
+                                                 "relative_L5_inner",
+                                                 "relative_L6plus_inner",
+                                                 "relative_L3_outer",
+                                                 "relative_L4_outer",
+                                                 "relative_L5_outer",
+                                                 "relative_L6plus_outer"};
+const std::vector<std::string> kPdfColumns = {
+    "burst", "bin_start", "bin_mid", "inner_before", "outer_before", "inner_after", "outer_after"};
 
 } // namespace
 
@@ -190,7 +200,12 @@ void MesoRecorder::final_catalogue() {
   for (std::size_t k = 0; k < kDetailColumns.size(); ++k)
     detail_header += (k ? "," : "") + kDetailColumns[k];
   write_csv(dir_ + "/bursts_w2.csv", detail_header, w2_rows_);
-  write_csv(dir_ + "/bursts_sliding_index.csv", "burst,domain,when,bin_start,density", pdf_rows_);
+  {
+    std::string h;
+    for (std::size_t k = 0; k < kPdfColumns.size(); ++k)
+      h += (k ? "," : "") + kPdfColumns[k];
+    write_csv(dir_ + "/bursts_sliding_index.csv", h, pdf_rows_);
+  }
 
   // Table 4.4: runs of snapshots whose total kinetic energy exceeds k x its window mean.
   const double ev_threshold = rule_.k * ref * grains_;
@@ -325,6 +340,24 @@ void MesoRecorder::final_catalogue() {
                      "surviving rate [-]",
                      "burst",
                      v});
+    specs.push_back(
+        {"fig_4_21" + b,
+         "Relative variation of the loops per order, inner" + t,
+         "time",
+         {"relative_L3_inner", "relative_L4_inner", "relative_L5_inner", "relative_L6plus_inner"},
+         "time [s]",
+         "(N - N0) / N0 [-]",
+         "burst",
+         v});
+    specs.push_back(
+        {"fig_4_22" + b,
+         "Relative variation of the loops per order, outer" + t,
+         "time",
+         {"relative_L3_outer", "relative_L4_outer", "relative_L5_outer", "relative_L6plus_outer"},
+         "time [s]",
+         "(N - N0) / N0 [-]",
+         "burst",
+         v});
     specs.push_back({"fig_5_26" + b,
                      "Kinetic energy per grain, inner and outer" + t,
                      "time",
@@ -335,6 +368,20 @@ void MesoRecorder::final_catalogue() {
                      v});
   }
   draw_plots(dir_, dir_ + "/bursts_w2.csv", kDetailColumns, specs, "bursts_plots.gp");
+  std::vector<PlotSpec> pdfs;
+  for (long id : detail) {
+    const std::string b = "_burst_" + std::to_string(id) + ".png",
+                      t = " (burst " + std::to_string(id) + ")";
+    pdfs.push_back({"fig_4_17" + b,
+                    "Sliding index PDF before and after, inner and outer" + t,
+                    "bin_mid",
+                    {"inner_before", "outer_before", "inner_after", "outer_after"},
+                    "sliding index I_p [-]",
+                    "probability density [-]",
+                    "burst",
+                    static_cast<double>(id)});
+  }
+  draw_plots(dir_, dir_ + "/bursts_sliding_index.csv", kPdfColumns, pdfs, "bursts_pdf_plots.gp");
 }
 
 } // namespace mesogran::app

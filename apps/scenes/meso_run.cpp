@@ -542,13 +542,16 @@ void MesoRecorder::provisional_burst(const analysis::Burst& b) {
       v.push_back(d.survival_inner[static_cast<std::size_t>(o)]);
     for (int o = 0; o < 4; ++o)
       v.push_back(d.survival_outer[static_cast<std::size_t>(o)]);
+    for (const auto* rel : {&d.relative_inner, &d.relative_outer})
+      for (double x : *rel)
+        v.push_back(x);
     w2_rows_.push_back(fmt_row(v));
   }
-  static const char* kPdf[4] = {"inner,before", "outer,before", "inner,after", "outer,after"};
-  for (std::size_t q = 0; q < 4; ++q)
-    for (std::size_t k = 0; k < st.pdf[q].size(); ++k)
-      pdf_rows_.push_back(std::to_string(b.id) + "," + kPdf[q] + "," +
-                          fmt_row({0.1 * static_cast<double>(k), st.pdf[q][k]}));
+  // Sliding-index PDFs (Figs. 4.17, 5.27, 5.31): one row per bin, the four densities.
+  for (std::size_t k = 0; k < st.pdf[0].size(); ++k)
+    pdf_rows_.push_back(fmt_row({static_cast<double>(b.id), 0.1 * static_cast<double>(k),
+                                 0.1 * static_cast<double>(k) + 0.05, st.pdf[0][k], st.pdf[1][k],
+                                 st.pdf[2][k], st.pdf[3][k]}));
   std::vector<double> v = {
       in.x0,           in.x1, in.y0, in.y1, st.porosity_inner, st.porosity_outer, st.density_inner,
       st.density_outer};
