@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <type_traits>
 
 #include "analysis/bursts.hpp"
 #include "analysis/geometry.hpp"
@@ -143,22 +144,31 @@ struct ContactRecord {
   std::int32_t j;       // second grain, or -1 - wall
 };
 
+// What an increment reads of a contact at its end state: no energies, so that a record is
+// 64 bytes (one cache line for the scattered reads of the sides).
+struct IncrementRecord {
+  double fx, fy, wxx, wxy, wyy, ti, tj; // as ContactRecord
+  std::uint32_t i;
+};
+
 // What the per-loop passes read of a grain: radius, kinetic energy (3.9), sym(sigma_p V_p)
 // (the moments of grain_stress_moments), total elastic contact force and torque.
 struct GrainRecord {
   double r, ek, mxx, mxy, myy, fx, fy, tq, theta;
 };
 
-// Both kinds of records in one pass over the contacts (energies: also the elastic energy of
-// each contact, which only a state's measures need).
-struct Records {
-  Buffer<ContactRecord> contacts; // written once each: no zero fill
+// Both kinds of records in one pass over the contacts (C = ContactRecord for a state's
+// measures, with each contact's energies; IncrementRecord for an increment's end state).
+template <class C> struct RecordsOf {
+  Buffer<C> contacts; // written once each: no zero fill
   Buffer<GrainRecord> grains;
   Tensor2 moment_sum = Tensor2::Zero(); // sum of sym(sigma_p V_p) over the grains, N m
 };
-Records make_records(const dem::Grains& g, const dem::ContactList& c, const std::vector<double>& ek,
-                     bool energies) {
-  Records out;
+using Records = RecordsOf<ContactRecord>;
+template <class C>
+RecordsOf<C> make_records(const dem::Grains& g, const dem::ContactList& c,
+                          const std::vector<double>& ek) {
+  RecordsOf<C> out;
   out.grains.resize(g.size());
   for (std::size_t i = 0; i < g.size(); ++i)
     out.grains[i] = {g.r[i], ek[i], 0, 0, 0, 0, 0, 0, g.theta[i]};
@@ -168,11 +178,14 @@ Records make_records(const dem::Grains& g, const dem::ContactList& c, const std:
     const double Fx = c.force_x(k), Fy = c.force_y(k), nx = c.nx[k], ny = c.ny[k];
     const double l = c.ai[k] + c.aj[k];
     const double txx = Fx * nx, txy = 0.5 * (Fx * ny + Fy * nx), tyy = Fy * ny; // sym(F (x) n)
-    const double ee =
-        energies ? 0.5 * c.fn[k] * c.fn[k] / c.kn[k] + 0.5 * c.ft[k] * c.ft[k] / c.kt[k] : 0.0;
     // (a_i n) x (-F) = -a_i ft on i, (-a_j n) x F = -a_j ft on j (as the force kernel).
     const double ti = -c.ai[k] * c.ft[k], tj = -c.aj[k] * c.ft[k];
-    out.contacts[k] = {Fx, Fy, l * txx, l * txy, l * tyy, ee, c.slip[k], ti, tj, c.i[k], c.j[k]};
+    if constexpr (std::is_same_v<C, ContactRecord>) {
+      const double ee = 0.5 * c.fn[k] * c.fn[k] / c.kn[k] + 0.5 * c.ft[k] * c.ft[k] / c.kt[k];
+      out.contacts[k] = {Fx, Fy, l * txx, l * txy, l * tyy, ee, c.slip[k], ti, tj, c.i[k], c.j[k]};
+    } else {
+      out.contacts[k] = {Fx, Fy, l * txx, l * txy, l * tyy, ti, tj, c.i[k]};
+    }
     // -(force on i) (x) (x_c - x_i) = F (x) a_i n, and F (x) a_j n for j: compression positive.
     GrainRecord& gi = out.grains[c.i[k]];
     gi.mxx += c.ai[k] * txx, gi.mxy += c.ai[k] * txy, gi.myy += c.ai[k] * tyy;
@@ -355,7 +368,7 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, doub
     s.wall_position.push_back(w.position);
   s.index_id = g.id;
   const std::vector<double> ek = grain_kinetic_energies(g);
-  const Records rec = make_records(g, c, ek, true);
+  const Records rec = make_records<ContactRecord>(g, c, ek);
   const auto& cr = rec.contacts;
   const auto& gr = rec.grains;
   s.grains.resize(n);
@@ -593,7 +606,7 @@ MesoIncrement meso_increment(const MesoState& a, const dem::Simulation& b,
                   &r.residue_weber, &r.residue_bagi})
     v->reserve(nl);
   const std::vector<double> ek = grain_kinetic_energies(g);
-  const Records rec = make_records(g, cb, ek, false);
+  const auto rec = make_records<IncrementRecord>(g, cb, ek);
   const auto& cr = rec.contacts;
   const auto& gr = rec.grains;
   const ContactIndex idx(cb, n);
@@ -625,7 +638,7 @@ MesoIncrement meso_increment(const MesoState& a, const dem::Simulation& b,
       rattler_bagi[slot] += (Tensor2() << G.mxx, G.mxy, G.mxy, G.myy).finished();
       for (std::uint32_t e = idx.first[static_cast<std::size_t>(i)];
            e < idx.first[static_cast<std::size_t>(i) + 1]; ++e) {
-        const ContactRecord& q = cr[idx.entry[e].contact];
+        const IncrementRecord& q = cr[idx.entry[e].contact];
         const std::int32_t o = idx.entry[e].other;
         const double w = o >= 0 && loop_of(o) >= 0 ? 0.5 : 1.0;
         rattler_weber[slot] += w * (Tensor2() << q.wxx, q.wxy, q.wxy, q.wyy).finished();
@@ -661,7 +674,7 @@ MesoIncrement meso_increment(const MesoState& a, const dem::Simulation& b,
           ib[go] >= 0 ? static_cast<std::int32_t>(ib[go]) : -1 - L.vwall[v0 + go];
       const long kb = idx.find(static_cast<std::size_t>(ib[gk]), partner);
       if (kb < 0) continue; // the contact opened: its side carries no force at b
-      const ContactRecord& q = cr[static_cast<std::size_t>(kb)];
+      const IncrementRecord& q = cr[static_cast<std::size_t>(kb)];
       weber[0] += q.wxx, weber[1] += q.wxy, weber[2] += q.wyy;
       const double ss = 1.0 / m.side_loops[v0 + k];
       weber_part[0] += ss * q.wxx, weber_part[1] += ss * q.wxy, weber_part[2] += ss * q.wyy;
