@@ -26,6 +26,13 @@ Tensor2 sym(const Tensor2& a) {
   return out;
 }
 
+// The symmetric tensor (xx, xy, yy).
+inline Tensor2 sym_tensor(double xx, double xy, double yy) {
+  Tensor2 out;
+  out << xx, xy, xy, yy;
+  return out;
+}
+
 // Contacts of each grain index in CSR form, for lookups by pair: partner and contact side by
 // side, so that a lookup reads one short run of memory.
 struct ContactIndex {
@@ -239,16 +246,15 @@ void add_rattler_stresses(MesoState& s, const Records& rec,
     loop_of[static_cast<std::size_t>(i)] = l;
   auto add = [&](std::vector<Tensor2>& sig, std::int64_t l, double w, double xx, double xy,
                  double yy) {
-    const double f = w / (m.area[static_cast<std::size_t>(l)] * t);
-    Tensor2& out = sig[static_cast<std::size_t>(l)];
-    out(0, 0) += f * xx, out(0, 1) += f * xy, out(1, 0) += f * xy, out(1, 1) += f * yy;
+    const auto lu = static_cast<std::size_t>(l);
+    sig[lu] += w / (m.area[lu] * t) * sym_tensor(xx, xy, yy);
   };
   for (std::size_t i = 0; i < loops_of.size(); ++i) {
     const GrainRecord& G = rec.grains[i];
     if (loop_of[i] >= 0)
       add(m.sigma_bagi_part, loop_of[i], 1.0, G.mxx, G.mxy, G.myy);
     else if (loops_of[i] == 0)
-      s.bagi_unassigned += (Tensor2() << G.mxx, G.mxy, G.mxy, G.myy).finished();
+      s.bagi_unassigned += sym_tensor(G.mxx, G.mxy, G.myy);
   }
   for (std::size_t k = 0; k < sides_of.size(); ++k) {
     if (sides_of[k] > 0) continue;
@@ -258,8 +264,7 @@ void add_rattler_stresses(MesoState& s, const Records& rec,
     const double w = (li >= 0 && lj >= 0) ? 0.5 : 1.0;
     if (li >= 0) add(m.sigma_weber_part, li, w, q.wxx, q.wxy, q.wyy);
     if (lj >= 0) add(m.sigma_weber_part, lj, w, q.wxx, q.wxy, q.wyy);
-    if (li < 0 && lj < 0)
-      s.weber_unassigned += (Tensor2() << q.wxx, q.wxy, q.wxy, q.wyy).finished();
+    if (li < 0 && lj < 0) s.weber_unassigned += sym_tensor(q.wxx, q.wxy, q.wyy);
   }
 }
 
@@ -635,13 +640,13 @@ MesoIncrement meso_increment(const MesoState& a, const dem::Simulation& b,
       }
       const auto slot = static_cast<std::size_t>(rattler_slot[l]);
       const GrainRecord& G = gr[static_cast<std::size_t>(i)];
-      rattler_bagi[slot] += (Tensor2() << G.mxx, G.mxy, G.mxy, G.myy).finished();
+      rattler_bagi[slot] += sym_tensor(G.mxx, G.mxy, G.myy);
       for (std::uint32_t e = idx.first[static_cast<std::size_t>(i)];
            e < idx.first[static_cast<std::size_t>(i) + 1]; ++e) {
         const IncrementRecord& q = cr[idx.entry[e].contact];
         const std::int32_t o = idx.entry[e].other;
         const double w = o >= 0 && loop_of(o) >= 0 ? 0.5 : 1.0;
-        rattler_weber[slot] += w * (Tensor2() << q.wxx, q.wxy, q.wxy, q.wyy).finished();
+        rattler_weber[slot] += w * sym_tensor(q.wxx, q.wxy, q.wyy);
       }
     }
   }

@@ -146,7 +146,7 @@ void MesoRecorder::final_catalogue() {
     bool in_window;
   };
   std::vector<Kept> kept;
-  long matched = 0, in_window = 0, with_stats = 0, hits_g = 0, hits_w = 0, nd = 0, nhg = 0, nhw = 0,
+  long matched = 0, in_window = 0, hits_g = 0, hits_w = 0, nd = 0, nhg = 0, nhw = 0,
        weber_smaller = 0, residue_n = 0;
   std::vector<double> lead_g, lead_w, ratio, res_w, res_b, por_in, por_out, surv_in, surv_out;
   const std::string empty_stats = std::string(kStatColumns - 1, ',');
@@ -180,8 +180,7 @@ void MesoRecorder::final_catalogue() {
     energy.push_back(b.peak_energy);
     kept.push_back({b.peak_energy, b.id, best ? best->id : -1, win});
     if (!best) continue;
-    ++matched;
-    ++with_stats;
+    ++matched; // the statistics come from the matched provisional burst
     hits_g += best->hit_grain, hits_w += best->hit_weber;
     nd += best->null_draws, nhg += best->null_hits_grain, nhw += best->null_hits_weber;
     lead_g.push_back(best->lead_grain), lead_w.push_back(best->lead_weber);
@@ -248,9 +247,9 @@ void MesoRecorder::final_catalogue() {
   s["median_peak_energy"] = num(median(energy));
   nlohmann::json pre;
   pre["window_rearrangement"] = window_;
-  pre["bursts"] = with_stats;
-  pre["grain_averaged"] = rate(static_cast<double>(hits_g), static_cast<double>(with_stats));
-  pre["weber"] = rate(static_cast<double>(hits_w), static_cast<double>(with_stats));
+  pre["bursts"] = matched;
+  pre["grain_averaged"] = rate(static_cast<double>(hits_g), static_cast<double>(matched));
+  pre["weber"] = rate(static_cast<double>(hits_w), static_cast<double>(matched));
   pre["null_grain_averaged"] = rate(static_cast<double>(nhg), static_cast<double>(nd));
   pre["null_weber"] = rate(static_cast<double>(nhw), static_cast<double>(nd));
   pre["median_lead_grain_rearrangement"] = num(median(lead_g));
@@ -282,7 +281,7 @@ void MesoRecorder::final_catalogue() {
                "meso-analysis: %ld snapshots; reference %.3g J per grain; %zu bursts (of %zu "
                "tracks) and %zu events (Table 4.4); W2 precursor in %ld (grain-averaged) and %ld "
                "(Weber) of %ld against null rates %.2f and %.2f\n",
-               rows_, ref, rows.size(), tracks.size(), events.size(), hits_g, hits_w, with_stats,
+               rows_, ref, rows.size(), tracks.size(), events.size(), hits_g, hits_w, matched,
                nd > 0 ? static_cast<double>(nhg) / static_cast<double>(nd) : NAN,
                nd > 0 ? static_cast<double>(nhw) / static_cast<double>(nd) : NAN);
   if (!plots_ || detail.empty()) return;

@@ -300,8 +300,7 @@ std::string state_path(const std::string& dir, long row, char which) {
   return p.str();
 }
 
-// Mean grain density rho of (2.3): mass over the grains' volume (discs x thickness for the
-// cylinder model, spheres otherwise: the mass model's own volume).
+// Mean stress p = (s_xx + s_yy) / 2 of the state's macro stress (3.1), Pa.
 double mean_pressure(const analysis::MesoState& s) {
   return 0.5 * s.macro_stress.trace(); // compression positive
 }
@@ -369,11 +368,11 @@ void MesoRecorder::capture(dem::Simulation& sim, double loading, double loading_
   }
   detector_.set_reach(rule_.reach * mean_diameter_);
   detector_.feed(frame, rule_.k * ref);
-  {
-    analysis::HotFrame h = frame;
-    h.id.clear(), h.x.clear(), h.y.clear(), h.r.clear(), h.ek.clear();
-    headers_.push_back(std::move(h));
-  }
+  const auto hot = static_cast<std::size_t>(
+      std::count_if(frame.ek.begin(), frame.ek.end(), [&](double e) { return e > rule_.k * ref; }));
+  // The header stays in memory for the final reference and Table 4.4; the grains are on disk.
+  frame.id = {}, frame.x = {}, frame.y = {}, frame.r = {}, frame.ek = {};
+  headers_.push_back(std::move(frame));
   life_->update(loading, pending_->loops);
   if (std::isnan(first_loading_)) first_loading_ = loading;
   last_loading_ = loading;
@@ -401,9 +400,6 @@ void MesoRecorder::capture(dem::Simulation& sim, double loading, double loading_
   history_records_.push_back(rec);
 
   // The row waits for the increment; what the snapshot itself gives is kept here.
-  std::size_t hot = 0;
-  for (std::size_t q = 0; q < frame.ek.size(); ++q)
-    hot += frame.ek[q] > rule_.k * ref;
   rec_extra_ = {mean,
                 rule_.k * ref,
                 static_cast<double>(hot),
