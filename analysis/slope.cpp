@@ -76,4 +76,46 @@ double strip_porosity(const dem::Simulation& sim, double x0, double x1, double b
   return 1.0 - solid / ((x1 - x0) * (top - bottom)); // (5.4)
 }
 
+std::vector<DepthBin> depth_profile(const dem::Simulation& sim, const FreeSurface& s, double x0,
+                                    double x1, int n, double rho, double g, double d) {
+  const dem::Grains& gr = sim.grains;
+  const double top = s.bottom + s.height;
+  if (n < 1 || !(top > s.fixed_top) || !(x1 > x0)) return {};
+  const double h = (top - s.fixed_top) / n;
+  std::vector<DepthBin> b(static_cast<std::size_t>(n));
+  for (int k = 0; k < n; ++k) {
+    auto& L = b[static_cast<std::size_t>(k)];
+    L.y0 = s.fixed_top + k * h;
+    L.y1 = L.y0 + h;
+    L.depth = top - 0.5 * (L.y0 + L.y1);
+    L.porosity = strip_porosity(sim, x0, x1, L.y0, L.y1);
+  }
+  for (std::size_t i = 0; i < gr.size(); ++i) {
+    if (gr.blocked[i] == dem::kBlockAll || gr.x[i] < x0 || gr.x[i] >= x1) continue;
+    const int k = static_cast<int>(std::floor((gr.y[i] - s.fixed_top) / h));
+    if (k < 0 || k >= n) continue;
+    auto& L = b[static_cast<std::size_t>(k)];
+    ++L.grains;
+    L.speed += std::hypot(gr.vx[i], gr.vy[i]);
+    L.vx += gr.vx[i];
+  }
+  double above = 0; // solid fraction integrated from the surface to the top of layer k, m
+  for (int k = n - 1; k >= 0; --k) {
+    auto& L = b[static_cast<std::size_t>(k)];
+    if (L.grains) L.speed /= L.grains, L.vx /= L.grains;
+    L.pressure = rho * g * (above + 0.5 * (1 - L.porosity) * h); // (5.1), local form
+    above += (1 - L.porosity) * h;
+  }
+  for (int k = 0; k < n; ++k) { // (5.2), local form: centred differences, one-sided at the ends
+    const int lo = std::max(0, k - 1), hi = std::min(n - 1, k + 1);
+    auto& L = b[static_cast<std::size_t>(k)];
+    if (hi > lo)
+      L.shear_rate =
+          std::fabs(b[static_cast<std::size_t>(hi)].speed - b[static_cast<std::size_t>(lo)].speed) /
+          ((hi - lo) * h);
+    if (L.pressure > 0) L.inertial = L.shear_rate * d / std::sqrt(L.pressure / rho); // (2.5)
+  }
+  return b;
+}
+
 } // namespace mesogran::analysis

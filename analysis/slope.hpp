@@ -2,6 +2,8 @@
 // packing height, inertial number (2.5, 5.1, 5.2) and the phi_80 porosity (5.4).
 #pragma once
 
+#include <vector>
+
 #include "dem/simulation.hpp"
 
 namespace mesogran::analysis {
@@ -32,6 +34,23 @@ InertialNumber slope_inertial_number(const FreeSurface& s, double porosity, doub
 // (5.4): 1 - (area of the grains inside [x0, x1] x [bottom, bottom + fraction H]) / that area,
 // with exact disc-strip intersections (segments cut by the two horizontal lines).
 double strip_porosity(const dem::Simulation& sim, double x0, double x1, double bottom, double top);
+
+// One layer of a depth profile (thesis Fig. 5.4): grains whose centre lies in [y0, y1).
+struct DepthBin {
+  double y0 = 0, y1 = 0; // m, the layer's bounds
+  double depth = 0;      // m, mid-layer depth below the free surface
+  int grains = 0;        // free grains (not fixed to the bottom) with their centre in the layer
+  double speed = 0;      // m/s, their mean |v|
+  double vx = 0;         // m/s, their mean velocity along the box (down the slope when > 0)
+  double porosity = 0;   // (5.4) over the layer
+  double pressure = 0;   // Pa, rho g times the solid fraction integrated from the surface down
+  double shear_rate = 0; // 1/s, |d speed / d y| by differences between neighbouring layers
+  double inertial = 0;   // (2.5): shear_rate d / sqrt(pressure / rho)
+};
+// Depth profile (Fig. 5.4) of n equal layers from s.fixed_top to the free surface across
+// [x0, x1]: the local forms of (5.1), (5.2) and (2.5), with the speed of (5.2).
+std::vector<DepthBin> depth_profile(const dem::Simulation& sim, const FreeSurface& s, double x0,
+                                    double x1, int n, double rho, double g, double d);
 
 // Area of the part of a disc of radius r centred at height yc that lies below height y.
 double disc_area_below(double r, double yc, double y);

@@ -96,9 +96,36 @@ bool draw_polygon_map(const std::string& dir, const PolygonMapSpec& spec,
   gp << "plot '" << base << ".dat' using 1:2:3 with polygons fs solid noborder fc palette z\n"
      << "unset output\n";
   gp.close();
-  const std::string cmd = "gnuplot '" + base + ".gp' 2> '" + base + ".log'";
+  return run_gnuplot(base + ".gp");
+}
+
+bool draw_segment_map(const std::string& dir, const SegmentMapSpec& spec,
+                      const std::vector<std::array<double, 5>>& segments) {
+  namespace fs = std::filesystem;
+  fs::create_directories(fs::path(dir) / "plots");
+  const std::string base = (fs::path(dir) / "plots" / spec.png).string();
+  {
+    std::ofstream d(base + ".dat");
+    d.precision(9);
+    for (const auto& s : segments)
+      d << s[0] << " " << s[1] << " " << s[2] - s[0] << " " << s[3] - s[1] << " " << s[4] << "\n";
+  }
+  std::ofstream gp(base + ".gp");
+  gp << "set terminal pngcairo size 1000,800 noenhanced\nset output '" << base << "'\n"
+     << "set title '" << spec.title << "'\nset size ratio -1\nunset key\n"
+     << "set xlabel 'x [m]'\nset ylabel 'y [m]'\nset cblabel '" << spec.cblabel << "'\n"
+     << "set palette defined (0 '#f0f0f0', 0.6 '#9ecae1', 0.9 '#2171b5', 1 '#08306b')\n"
+     << "set cbrange [" << spec.lo << ":" << spec.hi << "]\n"
+     << "plot '" << base << ".dat' using 1:2:3:4:5 with vectors nohead lw 1.2 lc palette z\n"
+     << "unset output\n";
+  gp.close();
+  return run_gnuplot(base + ".gp");
+}
+
+bool run_gnuplot(const std::string& script) {
+  const std::string cmd = "gnuplot '" + script + "' 2> '" + script + ".log'";
   if (std::system(cmd.c_str()) != 0) {
-    std::fprintf(stderr, "warning: gnuplot failed (see %s.log); map not drawn\n", base.c_str());
+    std::fprintf(stderr, "warning: gnuplot failed (see %s.log); plot not drawn\n", script.c_str());
     return false;
   }
   return true;

@@ -1,6 +1,7 @@
 // PNG plots of a run's timeseries.csv, drawn by gnuplot (Debian gnuplot-nox).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <utility>
@@ -43,5 +44,17 @@ struct PolygonMapSpec {
 bool draw_polygon_map(const std::string& dir, const PolygonMapSpec& spec,
                       const std::vector<std::uint32_t>& first, const double* x, const double* y,
                       const std::vector<double>& value);
+
+// A map of segments (contact branches) coloured by value over [lo, hi]: DIR/plots/<png>, its
+// data in <png>.dat (x0 y0 x1 y1 value per line). Returns false (with a warning) if gnuplot fails.
+struct SegmentMapSpec {
+  std::string png, title, cblabel;
+  double lo = 0, hi = 1;
+};
+bool draw_segment_map(const std::string& dir, const SegmentMapSpec& spec,
+                      const std::vector<std::array<double, 5>>& segments);
+
+// Runs gnuplot on a script; false (with a warning naming its log) if it fails.
+bool run_gnuplot(const std::string& script);
 
 } // namespace mesogran::app

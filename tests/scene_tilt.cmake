@@ -49,3 +49,26 @@ foreach(row IN LISTS lines) # linear: list(GET) per index would be quadratic
   endif()
 endforeach()
 message(STATUS "inertial transition at ${angle} deg")
+# Depth profiles (Fig. 5.4) and sliding-index maps (Fig. 5.22): past the transition the layer
+# flows fastest at its free surface, and contacts close to sliding (I_p > 0.9) are more
+# frequent at 20 deg than at rest (§5.4.1).
+foreach(f depth_profile_10deg.csv depth_profile_35deg.csv sliding_index_0deg.csv
+          sliding_index_20deg.csv plots/fig_5_4_depth_profiles.png
+          plots/fig_5_22_sliding_index_20deg.png)
+  if(NOT EXISTS ${WORK}/${f})
+    message(FATAL_ERROR "missing output ${f}")
+  endif()
+endforeach()
+string(JSON np LENGTH "${json}" angle_outputs depth_profiles)
+math(EXPR last "${np} - 1")
+string(JSON top GET "${json}" angle_outputs depth_profiles ${last} surface_speed)
+string(JSON bottom GET "${json}" angle_outputs depth_profiles ${last} bottom_speed)
+if(NOT top GREATER bottom)
+  message(FATAL_ERROR "depth profile past the transition: surface speed ${top} <= bottom ${bottom}")
+endif()
+string(JSON rest GET "${json}" angle_outputs sliding_index_maps 0 fraction_above_0_9)
+string(JSON tilted GET "${json}" angle_outputs sliding_index_maps 2 fraction_above_0_9)
+if(NOT tilted GREATER rest)
+  message(FATAL_ERROR "contacts with I_p > 0.9: ${tilted} at 20 deg, not above ${rest} at rest")
+endif()
+message(STATUS "surface/bottom speed at the last profile ${top}/${bottom} m/s; I_p > 0.9: ${rest} at 0 deg, ${tilted} at 20 deg")

@@ -186,3 +186,39 @@ TEST(SlopeMeasures, StripPorosityOfSquareLatticeIsExact) {
   const double solid = 10 * analysis::disc_area_below(r, r, y);
   EXPECT_NEAR(analysis::strip_porosity(sim, 0, 20 * r, 0, y), 1 - solid / (20 * r * y), 1e-12);
 }
+
+// Fig. 5.4 on a square lattice sheared at a known rate: each layer holds one row, its porosity
+// is 1 - pi/4, its speed the imposed one, the shear rate the imposed one, the pressure the
+// weight of the rows above plus half its own, and I follows (2.5).
+TEST(SlopeMeasures, DepthProfileOfAShearedLatticeIsExact) {
+  dem::Simulation sim;
+  const double r = 1e-3, rate = 3.0, rho = 3000, g = 9.81;
+  for (int j = 0; j < 10; ++j)
+    for (int i = 0; i < 10; ++i) {
+      const double y = (2 * j + 1) * r;
+      sim.grains.add((2 * i + 1) * r, y, r, rho, dem::MassModel::kSphere, 1.0);
+      const std::size_t k = sim.grains.size() - 1;
+      if (j == 0)
+        sim.grains.blocked[k] = dem::kBlockAll;
+      else
+        sim.grains.vx[k] = rate * y;
+    }
+  analysis::FreeSurface s;
+  s.bottom = 0, s.fixed_top = 2 * r, s.height = 20 * r;
+  const auto p = analysis::depth_profile(sim, s, 0, 20 * r, 9, rho, g, 2 * r);
+  ASSERT_EQ(p.size(), 9u);
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    const double yc = (2 * static_cast<double>(k) + 3) * r;
+    EXPECT_EQ(p[k].grains, 10);
+    // The layers' bounds touch the discs: acos(-h/r) near h = -r turns a rounding of 1e-16
+    // into sqrt(2e-16) rad, a few 1e-9 of the porosity.
+    EXPECT_NEAR(p[k].porosity, 1 - M_PI / 4, 1e-8);
+    EXPECT_NEAR(p[k].speed, rate * yc, 1e-12);
+    EXPECT_NEAR(p[k].vx, rate * yc, 1e-12);
+    EXPECT_NEAR(p[k].depth, 20 * r - yc, 1e-15);
+    EXPECT_NEAR(p[k].shear_rate, rate, 1e-9);
+    const double P = rho * g * M_PI / 4 * 2 * r * (8.5 - static_cast<double>(k));
+    EXPECT_NEAR(p[k].pressure, P, 1e-8 * P);
+    EXPECT_NEAR(p[k].inertial, rate * 2 * r / std::sqrt(P / rho), 1e-8);
+  }
+}

@@ -11,6 +11,7 @@
 #include "analysis/grain_stress.hpp"
 #include "analysis/slope.hpp"
 #include "apps/scenes/common.hpp"
+#include "apps/scenes/tilt_outputs.hpp"
 #include "dem/contacts.hpp"
 #include "dem/error.hpp"
 
@@ -75,6 +76,7 @@ void declare_tilt(dealii::ParameterHandler& ph) {
                    "this [-] (thesis 1e-3)");
   ph.declare_entry("Transition rows", "5", Integer(1),
                    "... for this many consecutive timeseries rows [-]");
+  declare_tilt_outputs(ph);
   ph.leave_subsection();
   declare_output(ph);
   // Off by default in the tilt: it costs about as much as the engine on small samples.
@@ -220,6 +222,7 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
                        {"layer_y0", 0},      {"layer_y1", 0},         {"transition_deg", -1},
                        {"above_rows", 0},    {"above_since_deg", -1}, {"fixed", 0},
                        {"porosity_start", 0}};
+  TiltOutputs outputs(prm, scene);
   const auto cols = columns();
   SceneRun run(prm, opt, sim, scene, cols, periodic ? "periodic-x" : "a wall box");
   MesoRecorder meso(prm);
@@ -271,6 +274,13 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
     return r;
   };
 
+  auto write_outputs = [&] { // depth profiles and sliding-index maps due at this angle
+    const double a = sim.gravity.angle / deg;
+    if (!outputs.due(a)) return;
+    const Layer L = layer_of(sim);
+    outputs.write(run.dir(), sim, a, L.surface, L.geometry.x0, L.geometry.x1, density, gmag,
+                  scene["dmean"]);
+  };
   auto enter = [&](Phase p) {
     scene["phase"] = p;
     scene["phase_steps"] = 0;
@@ -307,6 +317,7 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
     sim.update_timestep();
     sim.reset_energy(); // the balance is reported over the tilt
     run.snapshot();
+    write_outputs();
     std::fprintf(stderr, "tilting at %.3g deg/s to %.1f deg; packing height %.4f m, phi80 %.4f\n",
                  rate / deg, final_angle / deg, L.surface.height, scene["porosity_start"]);
   };
@@ -342,7 +353,10 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
     }
     sim.advance(measured);
     scene["phase_steps"] += 1;
-    if (phase == kTilt) meso.after_step(sim, sim.gravity.angle / deg, rate * sim.dt / deg);
+    if (phase == kTilt) {
+      meso.after_step(sim, sim.gravity.angle / deg, rate * sim.dt / deg);
+      write_outputs();
+    }
     if (phase == kSettle && sim.last_step_measured() &&
         ((scene["phase_steps"] >= static_cast<double>(settle_min) &&
           sim.unbalanced_force() < ufb_tol) ||
@@ -409,6 +423,7 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
   s["inertial_threshold"] = threshold;
   s["final_angle_deg"] = sim.gravity.angle / deg;
   s["steps"] = sim.step;
+  s["angle_outputs"] = outputs.finish(run.dir(), prm.get_bool("Output/Plots"));
   meso.finish(sim);
   if (meso.enabled()) {
     s["meso_snapshots"] = meso.snapshots();

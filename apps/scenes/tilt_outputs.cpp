@@ -1,0 +1,221 @@
+#include "apps/scenes/tilt_outputs.hpp"
+
+#include <deal.II/base/utilities.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "analysis/domain_stats.hpp"
+#include "apps/plots.hpp"
+#include "apps/scenes/meso_detail.hpp"
+#include "dem/contacts.hpp"
+
+namespace mesogran::app {
+
+namespace {
+
+std::vector<double> sorted_doubles(const std::string& list) {
+  std::vector<double> out;
+  for (const std::string& v : dealii::Utilities::split_string_list(list))
+    out.push_back(dealii::Utilities::string_to_double(v));
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::string angle_tag(double a) {
+  std::ostringstream s;
+  s << a << "deg";
+  return s.str();
+}
+
+std::string profile_file(double a) {
+  return "depth_profile_" + angle_tag(a) + ".csv";
+}
+std::string map_file(double a) {
+  return "sliding_index_" + angle_tag(a) + ".csv";
+}
+
+const std::vector<std::string> kProfileColumns = {
+    "angle_deg", "y0",       "y1",       "depth",      "grains",         "speed",
+    "vx",        "porosity", "pressure", "shear_rate", "inertial_number"};
+
+// Rows of a written CSV (header skipped), as numbers.
+std::vector<std::vector<double>> read_rows(const std::string& path) {
+  std::vector<std::vector<double>> rows;
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    std::vector<double> r;
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ','))
+      r.push_back(std::stod(cell));
+    rows.push_back(std::move(r));
+  }
+  return rows;
+}
+
+} // namespace
+
+void declare_tilt_outputs(dealii::ParameterHandler& ph) {
+  using dealii::Patterns::Double;
+  ph.declare_entry("Profile angles", "10, 20, 25, 30, 35", dealii::Patterns::List(Double(0, 89)),
+                   "Slope angles of the depth profiles of speed and inertial number (thesis "
+                   "Fig. 5.4; depth_profile_<angle>deg.csv) [deg]");
+  ph.declare_entry("Profile layers", "10", dealii::Patterns::Integer(2),
+                   "Layers of equal thickness between the fixed grains and the free surface in "
+                   "a depth profile [-]");
+  ph.declare_entry("Sliding index maps at", "0, 10, 20", dealii::Patterns::List(Double(0, 89)),
+                   "Slope angles of the maps of the contacts' sliding index (2.31), branches "
+                   "coloured by I_p (thesis Fig. 5.22; sliding_index_<angle>deg.csv) [deg]");
+}
+
+TiltOutputs::TiltOutputs(const SceneParameters& prm, io::SceneState& scene)
+    : profile_at_(sorted_doubles(prm.get("Tilt/Profile angles"))),
+      map_at_(sorted_doubles(prm.get("Tilt/Sliding index maps at"))),
+      layers_(static_cast<int>(prm.get_integer("Tilt/Profile layers"))), scene_(scene) {
+  scene_.emplace("profiles_next", 0);
+  scene_.emplace("maps_next", 0);
+}
+
+// A checkpoint of an earlier release lacks the key: the angles it passed are not written again.
+std::size_t TiltOutputs::next(const char* key, const std::vector<double>& at, double a) const {
+  if (const auto it = scene_.find(key); it != scene_.end())
+    return static_cast<std::size_t>(it->second);
+  const auto n = static_cast<std::size_t>(std::lower_bound(at.begin(), at.end(), a) - at.begin());
+  scene_[key] = static_cast<double>(n);
+  return n;
+}
+
+bool TiltOutputs::due(double a) const {
+  const std::size_t p = next("profiles_next", profile_at_, a);
+  const std::size_t m = next("maps_next", map_at_, a);
+  return (p < profile_at_.size() && a >= profile_at_[p]) || (m < map_at_.size() && a >= map_at_[m]);
+}
+
+void TiltOutputs::write(const std::string& dir, const dem::Simulation& sim, double a,
+                        const analysis::FreeSurface& s, double x0, double x1, double rho, double g,
+                        double d) {
+  std::size_t p = next("profiles_next", profile_at_, a);
+  if (p < profile_at_.size() && a >= profile_at_[p]) {
+    std::vector<std::string> rows;
+    for (const auto& b : analysis::depth_profile(sim, s, x0, x1, layers_, rho, g, d))
+      rows.push_back(fmt_row({a, b.y0, b.y1, b.depth, static_cast<double>(b.grains), b.speed, b.vx,
+                              b.porosity, b.pressure, b.shear_rate, b.inertial}));
+    std::string header;
+    for (const auto& c : kProfileColumns)
+      header += (header.empty() ? "" : ",") + c;
+    while (p < profile_at_.size() && a >= profile_at_[p]) // one profile for angles passed at once
+      write_csv(dir + "/" + profile_file(profile_at_[p++]), header, rows);
+    scene_["profiles_next"] = static_cast<double>(p);
+  }
+  std::size_t m = next("maps_next", map_at_, a);
+  if (m < map_at_.size() && a >= map_at_[m]) {
+    const dem::ContactList c = dem::active_contacts(sim);
+    std::vector<std::string> rows;
+    for (std::size_t k = 0; k < c.size(); ++k) {
+      const double mu = c.j[k] >= 0 ? sim.law.friction
+                                    : sim.walls[static_cast<std::size_t>(-1 - c.j[k])].friction;
+      if (mu <= 0 || c.fn[k] <= 0) continue;
+      const std::size_t i = c.i[k];
+      const double len = c.ai[k] + c.aj[k]; // to the other centre (to the wall: contact point)
+      rows.push_back(fmt_row({a, sim.grains.x[i], sim.grains.y[i], sim.grains.x[i] + len * c.nx[k],
+                              sim.grains.y[i] + len * c.ny[k], std::fabs(c.ft[k]) / (mu * c.fn[k]),
+                              c.j[k] < 0 ? 1.0 : 0.0}));
+    }
+    while (m < map_at_.size() && a >= map_at_[m])
+      write_csv(dir + "/" + map_file(map_at_[m++]), "angle_deg,x0,y0,x1,y1,sliding_index,wall",
+                rows);
+    scene_["maps_next"] = static_cast<double>(m);
+  }
+}
+
+nlohmann::json TiltOutputs::finish(const std::string& dir, bool plots) const {
+  namespace fs = std::filesystem;
+  nlohmann::json out;
+  out["depth_profiles"] = nlohmann::json::array();
+  std::ostringstream speed, inertial;
+  for (double a : profile_at_) {
+    const std::string f = dir + "/" + profile_file(a);
+    if (!fs::exists(f)) continue;
+    const auto rows = read_rows(f);
+    if (rows.empty()) continue;
+    double imin = INFINITY, imax = 0;
+    for (const auto& r : rows)
+      if (r[10] > 0) imin = std::min(imin, r[10]), imax = std::max(imax, r[10]);
+    out["depth_profiles"].push_back({{"angle_deg", a},
+                                     {"file", profile_file(a)},
+                                     {"surface_speed", rows.back()[5]},
+                                     {"bottom_speed", rows.front()[5]},
+                                     {"inertial_min", num(imin)},
+                                     {"inertial_max", num(imax)}});
+    speed << (speed.tellp() > 0 ? ", " : "") << "'" << f
+          << "' every ::1 using 6:4 with linespoints lw 2 title '" << a << " deg'";
+    inertial << (inertial.tellp() > 0 ? ", " : "") << "'" << f
+             << "' every ::1 using ($11 > 0 ? $11 : NaN):4 with linespoints lw 2 title '" << a
+             << " deg'";
+  }
+  out["sliding_index_maps"] = nlohmann::json::array();
+  for (double a : map_at_) {
+    const std::string f = dir + "/" + map_file(a);
+    if (!fs::exists(f)) continue;
+    const auto rows = read_rows(f);
+    // Close to sliding (I_p > 0.9) overall and in five horizontal bands: a diffuse failure
+    // (§5.4.1) shows the same fraction in every band.
+    double ylo = INFINITY, yhi = -INFINITY;
+    for (const auto& r : rows)
+      ylo = std::min(ylo, r[2]), yhi = std::max(yhi, r[2]);
+    std::array<double, 5> close{}, all{};
+    std::vector<std::array<double, 5>> seg;
+    for (const auto& r : rows) {
+      const int b =
+          yhi > ylo ? std::clamp(static_cast<int>(5 * (r[2] - ylo) / (yhi - ylo)), 0, 4) : 0;
+      all[static_cast<std::size_t>(b)] += 1;
+      if (r[5] > 0.9) close[static_cast<std::size_t>(b)] += 1;
+      seg.push_back({{r[1], r[2], r[3], r[4], std::min(r[5], 1.0)}});
+    }
+    nlohmann::json bands = nlohmann::json::array();
+    double n_close = 0;
+    for (std::size_t b = 0; b < 5; ++b) {
+      bands.push_back(num(all[b] > 0 ? close[b] / all[b] : NAN));
+      n_close += close[b];
+    }
+    const double frac = rows.empty() ? NAN : n_close / static_cast<double>(rows.size());
+    out["sliding_index_maps"].push_back({{"angle_deg", a},
+                                         {"file", map_file(a)},
+                                         {"contacts", rows.size()},
+                                         {"fraction_above_0_9", num(frac)},
+                                         {"fraction_above_0_9_by_band_bottom_up", bands}});
+    if (plots) {
+      std::ostringstream title;
+      title.precision(3);
+      title << "Sliding index I_p (2.31) of the contacts at " << a << " deg; " << 100 * frac
+            << " % above 0.9 (thesis Fig. 5.22)";
+      draw_segment_map(
+          dir, {"fig_5_22_sliding_index_" + angle_tag(a) + ".png", title.str(), "I_p [-]", 0, 1},
+          seg);
+    }
+  }
+  if (plots && speed.tellp() > 0) {
+    fs::create_directories(fs::path(dir) / "plots");
+    const std::string base = (fs::path(dir) / "plots" / "fig_5_4_depth_profiles").string();
+    std::ofstream gp(base + ".gp");
+    gp << "set datafile separator ','\nset terminal pngcairo size 1200,600 noenhanced\n"
+       << "set output '" << base << ".png'\nset multiplot layout 1,2 title 'Depth profiles "
+       << "(thesis Fig. 5.4): (a) mean speed, (b) inertial number (2.5) by layer'\n"
+       << "set grid\nset yrange [*:*] reverse\nset ylabel 'depth below the free surface [m]'\n"
+       << "set xlabel 'mean speed [m/s]'\nset key bottom right\nplot " << speed.str() << "\n"
+       << "set logscale x\nset xlabel 'inertial number [-]'\nplot " << inertial.str() << "\n"
+       << "unset multiplot\nunset output\n";
+    gp.close();
+    run_gnuplot(base + ".gp");
+  }
+  return out;
+}
+
+} // namespace mesogran::app
