@@ -156,9 +156,8 @@ BurstDetector::BurstDetector(const BurstRule& rule, double mean_diameter)
 void BurstDetector::feed(const HotFrame& f, double threshold) {
   const long before = tracker_.next_id();
   tracker_.update(f.step, f.time, f.loading,
-                  frame_clusters(f, threshold, rule_.gap, rule_.cluster_min));
-  for (auto& b : tracker_.running_mut())
-    if (b.id >= before) b.scale = f.rearrangement, ++tracks_;
+                  frame_clusters(f, threshold, rule_.gap, rule_.cluster_min), f.rearrangement);
+  tracks_ += tracker_.next_id() - before;
 }
 
 void BurstDetector::close() {

@@ -36,7 +36,7 @@ std::size_t shared(const std::vector<std::int64_t>& a, const std::vector<std::in
 } // namespace
 
 void BurstTracker::update(long step, double time, double loading,
-                          const std::vector<BurstCluster>& clusters) {
+                          const std::vector<BurstCluster>& clusters, double scale) {
   std::vector<char> matched(running_.size(), 0);
   for (const BurstCluster& c : clusters) {
     std::size_t best = SIZE_MAX, most = 0;
@@ -59,6 +59,7 @@ void BurstTracker::update(long step, double time, double loading,
       nb.onset_step = nb.peak_step = step;
       nb.onset_time = nb.peak_time = time;
       nb.onset_loading = nb.peak_loading = loading;
+      nb.scale = scale;
       running_.push_back(std::move(nb));
       matched.push_back(0);
       best = running_.size() - 1;

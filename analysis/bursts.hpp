@@ -51,14 +51,15 @@ struct Burst {
 class BurstTracker {
 public:
   explicit BurstTracker(int patience = 1, double reach = 0) : patience_(patience), reach_(reach) {}
-  void update(long step, double time, double loading, const std::vector<BurstCluster>& clusters);
+  // One snapshot's clusters; a burst begun here takes scale (its rearrangement time, s).
+  void update(long step, double time, double loading, const std::vector<BurstCluster>& clusters,
+              double scale = 0);
   // The reach of the box matching, m (0: grains in common only).
   void set_reach(double reach) { reach_ = reach; }
   // Ends every running burst (at the end of the run).
   void close();
   std::vector<Burst>& finished() { return finished_; }
   const std::vector<Burst>& running() const { return running_; }
-  std::vector<Burst>& running_mut() { return running_; }
   long next_id() const { return next_id_; }
   // Saves or restores the whole tracker with an archive ar(x, ...) (checkpoints).
   template <class Ar> void serialize(Ar& ar) {
