@@ -9,6 +9,8 @@
 // thickness (quasi-2D, §3.1.2); a disc's share |V_p n Omega_l| / |V_p| is its area share.
 #pragma once
 
+#include <cmath>
+
 #include <Eigen/Dense>
 #include <array>
 #include <cstdint>
@@ -111,6 +113,11 @@ MesoIncrement meso_increment(const MesoState& a, const dem::Simulation& b,
 // Meso-strain (3.26) of each loop of a from state a to state b, however far apart (the loops
 // need not exist in b: their vertices follow their grains and walls). Compression positive.
 std::vector<Tensor2> meso_strain(const MesoState& a, const dem::Simulation& b);
+
+// Principal difference e_I - e_II of the symmetric part of a 2D tensor (the deviator of 4.1).
+inline double deviator(const Tensor2& e) {
+  return 2.0 * std::hypot(0.5 * (e(0, 0) - e(1, 1)), 0.5 * (e(0, 1) + e(1, 0)));
+}
 
 // Double contraction a : b.
 inline double contract(const Tensor2& a, const Tensor2& b) {

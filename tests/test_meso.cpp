@@ -16,6 +16,7 @@
 #include "analysis/grain_stress.hpp"
 #include "analysis/lifespan.hpp"
 #include "analysis/meso.hpp"
+#include "analysis/meso_map.hpp"
 #include "analysis/slope.hpp"
 #include "dem/contacts.hpp"
 #include "dem/packing.hpp"
@@ -229,6 +230,34 @@ TEST(MesoQuantities, IntervalMesoStrainOfALargeAffineDeformation) {
   const Tensor2 expected = -0.5 * (G + G.transpose());
   for (std::size_t l = 0; l < eps.size(); ++l)
     EXPECT_LT((eps[l] - expected).norm(), 1e-9 * expected.norm()) << l;
+}
+
+// The interval maps (4.1, 4.2) on the same affine field: the deviatoric rate of every loop is
+// the deviator of the imposed strain over the loading change; the weights of (4.2) cover the
+// solid of each loop (they sum to 1 - its real porosity), so grains of equal kinetic energy
+// give each loop that energy times its solid fraction.
+TEST(MesoQuantities, IntervalMapsOfAnAffineDeformation) {
+  Lattice lat;
+  auto& sim = lat.sim;
+  const auto st = analysis::meso_state(sim, dem::active_contacts(sim), 0.0);
+  Tensor2 G;
+  G << -0.05, 0.02, 0.01, 0.03;
+  const dem::Simulation b = affinely_deformed(sim, G);
+  const auto w = analysis::map_weights(st, sim);
+  std::vector<double> ek_sum;
+  const std::vector<double> ek(sim.grains.size(), 2e-6);
+  for (int k = 0; k < 4; ++k)
+    analysis::add_kinetic_by_id(sim, ek, ek_sum);
+  const auto map = analysis::interval_map(st, b, 0.5, w, ek_sum, 4);
+  const double dev = analysis::deviator(-0.5 * (G + G.transpose()));
+  for (std::size_t l = 0; l < st.loops.loops.size(); ++l) {
+    double sum = 0;
+    for (std::size_t v = st.loops.vertex_first[l]; v < st.loops.vertex_first[l + 1]; ++v)
+      sum += w[v];
+    EXPECT_NEAR(sum, 1 - st.m.porosity_real[l], 1e-12) << l;
+    EXPECT_NEAR(map.deviatoric_rate[l], dev / 0.5, 1e-8 * dev) << l;
+    EXPECT_NEAR(map.kinetic[l], 2e-6 * sum, 1e-18) << l;
+  }
 }
 
 // Lifespans (thesis Fig. 5.9): formation and disappearance of the loops alive at a reference.

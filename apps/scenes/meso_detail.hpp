@@ -42,10 +42,7 @@ inline double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-// Principal difference eps_I - eps_II of a symmetric 2D tensor.
-inline double deviator(const analysis::Tensor2& e) {
-  return 2.0 * std::hypot(0.5 * (e(0, 0) - e(1, 1)), 0.5 * (e(0, 1) + e(1, 0)));
-}
+using analysis::deviator;
 
 // A JSON number, or null when not finite.
 inline nlohmann::json num(double v) {

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "analysis/grain_stress.hpp"
+#include "analysis/meso_map.hpp"
 #include "apps/plots.hpp"
 #include "apps/scenes/meso_detail.hpp"
 
@@ -73,24 +74,13 @@ void MesoRecorder::map_snapshot(const dem::Simulation& sim, const std::vector<do
   if (!map_start_) { // the loops at t_i and the weights |V_p n Omega_l| / |Omega_l| of (4.2)
     map_start_ = std::make_unique<analysis::MesoState>(*pending_);
     if (pending_sim_) map_start_sim_ = std::make_unique<dem::Simulation>(*pending_sim_);
-    const auto& L = map_start_->loops;
-    map_weight_.assign(L.vx.size(), 0.0);
-    for (std::size_t l = 0; l < L.loops.size(); ++l)
-      for (std::size_t v = L.vertex_first[l]; v < L.vertex_first[l + 1]; ++v)
-        if (const std::int32_t gi = L.vgrain[v]; gi >= 0) {
-          const double r = sim.grains.r[static_cast<std::size_t>(gi)];
-          map_weight_[v] = map_start_->m.share[v] * M_PI * r * r / map_start_->m.area[l];
-        }
+    map_weight_ = analysis::map_weights(*map_start_, sim);
   }
   if (loading > map_to_) {
     write_maps(sim, loading);
     return;
   }
-  for (std::size_t i = 0; i < sim.grains.size(); ++i) { // <E_c^p> over the interval
-    const auto id = static_cast<std::size_t>(sim.grains.id[i]);
-    if (id >= map_ek_sum_.size()) map_ek_sum_.resize(id + 1, 0.0);
-    map_ek_sum_[id] += ek[i];
-  }
+  analysis::add_kinetic_by_id(sim, ek, map_ek_sum_); // <E_c^p> over the interval
   ++map_n_;
 }
 
@@ -100,18 +90,10 @@ void MesoRecorder::write_maps(const dem::Simulation& sim, double loading) {
   const auto& L = a.loops;
   const std::size_t nl = L.loops.size();
   const double dload = loading - a.loading;
-  const std::vector<analysis::Tensor2> eps = analysis::meso_strain(a, sim); // (3.26) over t_f-t_i
-  std::vector<double> dev(nl), kin(nl, 0.0), order(nl);
-  for (std::size_t l = 0; l < nl; ++l) {
-    dev[l] = dload != 0 ? deviator(eps[l]) / std::fabs(dload) : NAN; // (4.1)
+  auto [dev, kin] = analysis::interval_map(a, sim, dload, map_weight_, map_ek_sum_, map_n_);
+  std::vector<double> order(nl);
+  for (std::size_t l = 0; l < nl; ++l)
     order[l] = L.loops[l].order;
-    for (std::size_t v = L.vertex_first[l]; v < L.vertex_first[l + 1]; ++v) // (4.2)
-      if (const std::int32_t gi = L.vgrain[v]; gi >= 0 && map_n_ > 0) {
-        const auto id = static_cast<std::size_t>(a.index_id[static_cast<std::size_t>(gi)]);
-        if (id < map_ek_sum_.size())
-          kin[l] += map_weight_[v] * map_ek_sum_[id] / static_cast<double>(map_n_);
-      }
-  }
   io::PolygonSeries map(dir_, "meso_map", false);
   const io::PolygonMesh mesh{L.vertex_first, L.vx.data(), L.vy.data()};
   map.write(a.time, a.loading, mesh,
