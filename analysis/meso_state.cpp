@@ -99,13 +99,16 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, doub
   m.side_loops.resize(nv);
   m.member_loops.assign(nv, 0);
   // Partition weights: how many loops each contact bounds and each grain belongs to.
+  // A disc met again along the same walk counts once: marked here, skipped in the main pass.
   std::vector<std::uint16_t> sides_of(c.size(), 0), loops_of(n, 0);
+  Buffer<char> member(nv);
   for (std::size_t l = 0; l < nl; ++l) {
     const std::size_t v0 = L.vertex_first[l], nk = L.vertices(l);
     for (std::size_t k = 0; k < nk; ++k) {
       if (const std::int32_t e = L.vedge[v0 + k]; e >= 0) ++sides_of[static_cast<std::size_t>(e)];
       const std::int32_t gi = L.vgrain[v0 + k];
-      if (gi >= 0 && !repeated_disc(L, v0, k)) ++loops_of[static_cast<std::size_t>(gi)];
+      member[v0 + k] = gi >= 0 && !repeated_disc(L, v0, k);
+      if (member[v0 + k]) ++loops_of[static_cast<std::size_t>(gi)];
     }
   }
   const double t = sim.thickness;
@@ -160,8 +163,7 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, doub
       m.side_loops[v0 + k] = static_cast<std::uint8_t>(std::min<std::uint16_t>(side_count, 255));
       f_carry = f_next;
       t_carry = t_next;
-      if (gi < 0) continue;
-      if (repeated_disc(L, v0, k)) continue; // the same disc met again is counted once
+      if (!member[v0 + k]) continue; // a wall point, or the same disc met again
       const GrainRecord& G = gr[static_cast<std::size_t>(gi)];
       const double disc = kPi * G.r * G.r;
       const double inside = disc_polygon_area_at_vertex(k, G.r, px, py, nk, interior[v0 + k]);
