@@ -25,6 +25,14 @@ double mean_abs(const SnapshotRecord& r, const std::vector<double>& v, const Dom
   return n > 0 ? a / n : NAN;
 }
 
+// |mean| of the per-loop values of v in (or out of) d.
+double abs_mean(const SnapshotRecord& r, const std::vector<double>& v, const Domain& d, bool in) {
+  double a = 0, n = 0;
+  for (std::size_t l = 0; l < v.size(); ++l)
+    if (d.contains(r.centroid[l]) == in) a += v[l], n += 1;
+  return n > 0 ? std::fabs(a / n) : NAN;
+}
+
 MesoSet loop_set(const SnapshotRecord& r, const Domain* d, bool in) {
   MesoSet s;
   for (std::size_t l = 0; l < r.key.size(); ++l)
@@ -146,7 +154,7 @@ BurstStatistics burst_statistics(const Burst& b, const SnapshotHistory& h, doubl
   }
   // Inner weighted W2 of every snapshot (the precursor's series) and the samples around it.
   std::vector<double> w2g(h.size(), NAN), w2w(h.size(), NAN);
-  double res_w = 0, res_b = 0, res_n = 0;
+  double res_w = 0, res_b = 0, res_n = 0, net_w = 0, net_b = 0;
   s.w2_grain_min = s.w2_weber_min = INFINITY;
   for (std::size_t k = 0; k < h.size(); ++k) {
     const SnapshotRecord& r = *h[k];
@@ -168,6 +176,8 @@ BurstStatistics burst_statistics(const Burst& b, const SnapshotHistory& h, doubl
       d.w2_bagi[q] = weighted(r.w2_bagi, r.area, inside(r, want));
       d.residue_weber[q] = mean_abs(r, r.residue_weber, in, want);
       d.residue_bagi[q] = mean_abs(r, r.residue_bagi, in, want);
+      d.residue_weber_net[q] = abs_mean(r, r.residue_weber, in, want);
+      d.residue_bagi_net[q] = abs_mean(r, r.residue_bagi, in, want);
       d.porosity[q] = weighted(r.porosity_eff, r.area, inside(r, want));
       d.loop_density[q] = density(r, want);
       d.sliding_close[q] = sliding(r, in, want, nullptr);
@@ -186,10 +196,14 @@ BurstStatistics burst_statistics(const Burst& b, const SnapshotHistory& h, doubl
       d.relative_outer[o] = n0_out[o] > 0 ? (no[o] - n0_out[o]) / n0_out[o] : NAN;
     }
     if (r.time >= b.onset_time && r.time <= b.end_time)
-      res_w += d.residue_weber[0], res_b += d.residue_bagi[0], res_n += 1;
+      res_w += d.residue_weber[0], res_b += d.residue_bagi[0], res_n += 1,
+          net_w += d.residue_weber_net[0], net_b += d.residue_bagi_net[0];
     s.series.push_back(d);
   }
-  if (res_n > 0) s.residue_weber_mean = res_w / res_n, s.residue_bagi_mean = res_b / res_n;
+  if (res_n > 0) {
+    s.residue_weber_mean = res_w / res_n, s.residue_bagi_mean = res_b / res_n;
+    s.residue_weber_net_mean = net_w / res_n, s.residue_bagi_net_mean = net_b / res_n;
+  }
   if (!std::isfinite(s.w2_grain_min)) s.w2_grain_min = NAN;
   if (!std::isfinite(s.w2_weber_min)) s.w2_weber_min = NAN;
   const double tr = b.scale > 0 ? b.scale : h[s.onset]->rearrangement;

@@ -50,11 +50,12 @@ struct DomainSample {
   long step = 0;
   double time = 0, loading = 0;
   double w2_grain[2], w2_weber[2], w2_weber_struct[2], w2_bagi[2]; // (4.4) inner, outer, Pa
-  double residue_weber[2], residue_bagi[2];                 // mean |residue| (3.23) per loop, J
-  double ek_per_grain[2];                                   // J
-  double porosity[2];                                       // (4.3)
-  double loop_density[2];                                   // loops per m^2
-  double sliding_close[2];                                  // contacts with I_p >= 0.9, fraction
+  double residue_weber[2], residue_bagi[2];         // mean |residue| (3.23) per loop, J
+  double residue_weber_net[2], residue_bagi_net[2]; // |mean residue| per loop (signs cancel), J
+  double ek_per_grain[2];                           // J
+  double porosity[2];                               // (4.3)
+  double loop_density[2];                           // loops per m^2
+  double sliding_close[2];                          // contacts with I_p >= 0.9, fraction
   std::array<double, 4> survival_inner{}, survival_outer{}; // (2.34) from the snapshot before
   // (N - N0) / N0 of the loops of each order inside / outside, N0 before (Figs. 4.21, 4.22)
   std::array<double, 4> relative_inner{}, relative_outer{};
@@ -84,6 +85,8 @@ struct BurstStatistics {
   // random history snapshots; draws and hits per definition.
   long null_draws = 0, null_hits_grain = 0, null_hits_weber = 0;
   double residue_weber_mean = NAN, residue_bagi_mean = NAN; // inner, over the burst
+  // The other reading of Fig. 4.30's "absolute mean residue": |mean| over the inner loops.
+  double residue_weber_net_mean = NAN, residue_bagi_net_mean = NAN;
 };
 
 // Statistics of burst b over the history (the snapshots around it). window: the precursor

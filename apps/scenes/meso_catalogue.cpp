@@ -147,8 +147,9 @@ void MesoRecorder::final_catalogue() {
   };
   std::vector<Kept> kept;
   long matched = 0, in_window = 0, hits_g = 0, hits_w = 0, nd = 0, nhg = 0, nhw = 0,
-       weber_smaller = 0, residue_n = 0;
+       weber_smaller = 0, residue_n = 0, net_smaller = 0;
   std::vector<double> lead_g, lead_w, ratio, res_w, res_b, por_in, por_out, surv_in, surv_out;
+  std::vector<double> net_ratio, net_w, net_b;
   const std::string empty_stats = std::string(kStatColumns - 1, ',');
   for (const auto& b : tracks) {
     if (!analysis::is_burst(b, rule_, static_cast<long>(grains_))) continue;
@@ -192,6 +193,12 @@ void MesoRecorder::final_catalogue() {
       weber_smaller += best->residue_weber < best->residue_bagi;
       ratio.push_back(best->residue_bagi / best->residue_weber);
       res_w.push_back(best->residue_weber), res_b.push_back(best->residue_bagi);
+    }
+    if (std::isfinite(best->residue_weber_net) && std::isfinite(best->residue_bagi_net) &&
+        best->residue_weber_net > 0) {
+      net_smaller += best->residue_weber_net < best->residue_bagi_net;
+      net_ratio.push_back(best->residue_bagi_net / best->residue_weber_net);
+      net_w.push_back(best->residue_weber_net), net_b.push_back(best->residue_bagi_net);
     }
   }
   write_csv(dir_ + "/bursts.csv", kBurstHeader, rows);
@@ -261,6 +268,12 @@ void MesoRecorder::final_catalogue() {
   res["median_weber"] = num(median(res_w));
   res["median_bagi"] = num(median(res_b));
   res["median_bagi_over_weber"] = num(median(ratio));
+  // Fig. 4.30's "absolute mean residue" read as |mean over the inner loops| (signs cancel).
+  res["abs_of_mean"] = {{"bursts", net_ratio.size()},
+                        {"weber_smaller", net_smaller},
+                        {"median_weber", num(median(net_w))},
+                        {"median_bagi", num(median(net_b))},
+                        {"median_bagi_over_weber", num(median(net_ratio))}};
   s["residue"] = res;
   s["median_porosity_inner"] = num(median(por_in));
   s["median_porosity_outer"] = num(median(por_out));

@@ -568,6 +568,7 @@ void MesoRecorder::provisional_burst(const analysis::Burst& b) {
   p.lead_grain = st.grain.lead, p.lead_weber = st.weber.lead;
   p.hit_grain = st.grain.hit, p.hit_weber = st.weber.hit;
   p.residue_weber = st.residue_weber_mean, p.residue_bagi = st.residue_bagi_mean;
+  p.residue_weber_net = st.residue_weber_net_mean, p.residue_bagi_net = st.residue_bagi_net_mean;
   p.null_draws = st.null_draws;
   p.null_hits_grain = st.null_hits_grain, p.null_hits_weber = st.null_hits_weber;
   p.porosity_in = st.porosity_inner, p.porosity_out = st.porosity_outer;

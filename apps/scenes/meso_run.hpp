@@ -88,10 +88,12 @@ private:
     bool hit_grain = false, hit_weber = false;
     long null_draws = 0, null_hits_grain = 0, null_hits_weber = 0;
     double porosity_in = NAN, porosity_out = NAN, survival_in = NAN, survival_out = NAN;
+    double residue_weber_net = NAN, residue_bagi_net = NAN; // |mean| reading of Fig. 4.30
     template <class Ar> void serialize(Ar& a) {
       a(id, onset_time, end_time, peak_energy, lo, hi, stats, lead_grain, lead_weber);
       a(residue_weber, residue_bagi, hit_grain, hit_weber, null_draws, null_hits_grain);
       a(null_hits_weber, porosity_in, porosity_out, survival_in, survival_out);
+      a(residue_weber_net, residue_bagi_net);
     }
   };
   void restore_state(const std::string& checkpoint);
