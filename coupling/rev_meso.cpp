@@ -20,7 +20,8 @@ RevMeso rev_meso(const analysis::MesoState& start, double kinetic_start, const R
   const analysis::LoopMeasures& m = start.m; // updated Lagrangian: the loops of the start
   const analysis::Domain all = analysis::Domain::all();
   r.w2_grain = analysis::weighted_mean(inc.w2_grain, m.area, m, all);
-  r.w2_weber = analysis::weighted_mean(inc.w2_weber, m.v_struct, m, all);
+  r.w2_weber = analysis::weighted_mean(inc.w2_weber_part, m.area, m, all);
+  r.w2_weber_struct = analysis::weighted_mean(inc.w2_weber, m.v_struct, m, all);
   double neg = 0, area = 0;
   for (std::size_t l = 0; l < m.size(); ++l) {
     area += m.area[l];

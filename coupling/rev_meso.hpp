@@ -21,7 +21,10 @@ struct RevMeso {
   long loops = 0, rattlers = 0;
   std::array<double, 4> loop_fraction{}; // L3, L4, L5, L6+ share of the loops
   double w2_grain = 0; // (3.20) with the grain-averaged meso-stress, |Omega_l|-weighted (4.4), Pa
-  double w2_weber = 0; // (3.20) with the Weber meso-stress, |V^struct|-weighted (4.4), Pa
+  double w2_weber = 0; // (3.20) with the partition Weber meso-stress, |Omega_l|-weighted, Pa
+  // (3.20) with the thesis's structural Weber meso-stress (3.42), |V^struct|-weighted (4.4):
+  // each contact is a side of two loops, so it is about half the macro W2 (docs/meso.md).
+  double w2_weber_struct = 0;
   double negative_grain = 0; // share of the loop area where the grain-averaged W2 <= 0
   double w2_cell = 0;        // dsigma : deps of the REV from its cell (3.38), Pa
   double kinetic = 0;        // J at the end of the step

@@ -2,6 +2,7 @@
 // columns FIRST..LAST (0-based) within |a - b| <= REL (|a| + |b|) / 2 + ABS; prints the worst.
 // csv_compare --steps A COLUMN FROM STEP ABS: exit 0 when, from data row FROM (1-based) on,
 // each row's COLUMN exceeds the previous row's by STEP within ABS.
+// csv_compare --ratio A B LO HI: exit 0 when LO <= A / B <= HI (numbers, not files).
 // For checks that need floating-point tolerances (CMake scripts only compare numbers).
 #include <cmath>
 #include <cstdio>
@@ -48,6 +49,12 @@ static int check_steps(char** argv) {
 
 int main(int argc, char** argv) {
   if (argc == 7 && std::string(argv[1]) == "--steps") return check_steps(argv);
+  if (argc == 6 && std::string(argv[1]) == "--ratio") {
+    const double q = std::atof(argv[2]) / std::atof(argv[3]);
+    const bool ok = q >= std::atof(argv[4]) && q <= std::atof(argv[5]);
+    std::fprintf(ok ? stdout : stderr, "ratio %.6g\n", q);
+    return ok ? 0 : 1;
+  }
   if (argc != 7) {
     std::fprintf(stderr, "usage: csv_compare A B FIRST LAST REL ABS\n");
     return 2;

@@ -57,9 +57,10 @@ GaussFields gauss_fields(const coupling::RevLaw& law, bool kinetic, unsigned ran
   auto& x = out.x;
   auto& f = out.fields;
   const char* names[] = {
-      "sigma_xx", "sigma_yy",      "sigma_xy",      "eps_xx",   "eps_yy",      "eps_xy",
-      "W2_macro", "W2_meso_grain", "W2_meso_weber", "kinetic",  "bursts",      "loops_L3",
-      "loops_L4", "loops_L5",      "loops_L6plus",  "rattlers", "rev_seconds", "rank"};
+      "sigma_xx",     "sigma_yy", "sigma_xy",      "eps_xx",        "eps_yy",
+      "eps_xy",       "W2_macro", "W2_meso_grain", "W2_meso_weber", "W2_meso_weber_struct",
+      "kinetic",      "bursts",   "loops_L3",      "loops_L4",      "loops_L5",
+      "loops_L6plus", "rattlers", "rev_seconds",   "rank"};
   for (const char* n : names)
     f.emplace_back(n, std::vector<double>());
   for (std::size_t k = 0; k < keys.size(); ++k) {
@@ -76,6 +77,7 @@ GaussFields gauss_fields(const coupling::RevLaw& law, bool kinetic, unsigned ran
                         last[k].w2_macro,
                         m.w2_grain,
                         m.w2_weber,
+                        m.w2_weber_struct,
                         m.kinetic,
                         double(m.bursts),
                         m.loop_fraction[0],
