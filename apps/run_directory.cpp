@@ -130,9 +130,17 @@ void Progress::update(double fraction, long steps, const std::string& phase) {
   last_ = now;
   const double el = std::chrono::duration<double>(now - start_).count();
   const double rate = el > 0 ? static_cast<double>(steps - steps0_) / el : 0.0;
-  if (fraction > 1e-6)
+  // Time left from the fraction gained since this process first saw one (a resumed run, or one
+  // whose fraction starts after its preparation, does not count the time before against it).
+  if (fraction > 1e-6 && fraction0_ < 0) fraction0_ = fraction, t0_fraction_ = now;
+  const double gained = fraction - fraction0_;
+  const double since = std::chrono::duration<double>(now - t0_fraction_).count();
+  if (fraction > 1e-6 && gained > 1e-6)
     std::fprintf(stderr, "\r[%-11s] %5.1f%%  %9.0f steps/s  %6.0f s left   ", phase.c_str(),
-                 100.0 * fraction, rate, el * (1.0 - fraction) / fraction);
+                 100.0 * fraction, rate, since * (1.0 - fraction) / gained);
+  else if (fraction > 1e-6)
+    std::fprintf(stderr, "\r[%-11s] %5.1f%%  %9.0f steps/s     ... s left   ", phase.c_str(),
+                 100.0 * fraction, rate);
   else
     std::fprintf(stderr, "\r[%-11s]   ...   %9.0f steps/s  step %ld          ", phase.c_str(), rate,
                  steps);

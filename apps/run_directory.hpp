@@ -60,6 +60,8 @@ private:
   bool enabled_;
   std::chrono::steady_clock::time_point start_, last_{};
   long steps0_ = -1;
+  double fraction0_ = -1; // the first fraction seen, and when
+  std::chrono::steady_clock::time_point t0_fraction_{};
 };
 
 } // namespace mesogran::app
