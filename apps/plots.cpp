@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 namespace mesogran::app {
 
@@ -19,10 +20,11 @@ bool draw_plots(const std::string& dir, const std::string& csv,
     return it == columns.end() ? 0 : static_cast<int>(it - columns.begin()) + 1;
   };
   const std::string script = (fs::path(dir) / "plots" / script_name).string();
-  std::ofstream gp(script);
-  gp << "set datafile separator ','\nset terminal pngcairo size 900,600 noenhanced\nset key "
-        "outside right\nset grid\n";
+  const std::string header = "set datafile separator ','\nset terminal pngcairo size 900,600 "
+                             "noenhanced\nset key outside right\nset grid\n";
+  std::vector<std::string> sections;
   for (const PlotSpec& p : plots) {
+    std::ostringstream gp;
     gp << "set output '" << (fs::path(dir) / "plots" / p.png).string() << "'\n"
        << "set title '" << p.title << "'\nset xlabel '" << p.xlabel << "'\nset ylabel '" << p.ylabel
        << "'\n"
@@ -45,17 +47,34 @@ bool draw_plots(const std::string& dir, const std::string& csv,
       gp << (k ? ", " : "") << "'" << csv << "' every ::1 using " << xcol << ":" << ycol
          << " with lines lw 2 title '" << p.y[k] << "'";
     }
-    gp << "\n";
+    gp << "\nunset output\n";
+    sections.push_back(gp.str());
   }
-  gp << "unset output\n";
-  gp.close();
-  const std::string cmd = "gnuplot '" + script + "' 2> '" + script + ".log'";
-  const int rc = std::system(cmd.c_str());
-  if (rc != 0) {
-    std::fprintf(stderr, "warning: gnuplot failed (see %s.log); plots not drawn\n", script.c_str());
-    return false;
+  auto write = [&](const std::string& path, const std::string& body) {
+    std::ofstream f(path);
+    f << header << body;
+  };
+  std::string all;
+  for (const auto& sec : sections)
+    all += sec;
+  write(script, all);
+  if (std::system(("gnuplot '" + script + "' 2> '" + script + ".log'").c_str()) == 0) return true;
+  // gnuplot stops at the first plot it cannot draw (a series with no finite point): draw each
+  // plot alone, so that only those are lost.
+  long lost = 0;
+  for (std::size_t k = 0; k < sections.size(); ++k) {
+    const std::string one = script + "." + std::to_string(k) + ".gp";
+    write(one, sections[k]);
+    const std::string cmd = "gnuplot '" + one + "' 2> '" + one + ".log'";
+    if (std::system(cmd.c_str()) != 0) {
+      std::fprintf(stderr, "warning: %s not drawn (see %s.log)\n", plots[k].png.c_str(),
+                   one.c_str());
+      ++lost;
+    } else {
+      fs::remove(one), fs::remove(one + ".log");
+    }
   }
-  return true;
+  return lost == 0;
 }
 
 bool draw_polygon_map(const std::string& dir, const PolygonMapSpec& spec,

@@ -298,21 +298,27 @@ void MesoRecorder::final_catalogue() {
                nd > 0 ? static_cast<double>(nhg) / static_cast<double>(nd) : NAN,
                nd > 0 ? static_cast<double>(nhw) / static_cast<double>(nd) : NAN);
   if (!plots_ || detail.empty()) return;
+  // The tilt's bursts take the numbers of chapter 5 where the thesis shows the same plot there
+  // (deep burst; the shallow one's number in the title).
+  auto fig = [&](const char* ch4, const char* ch5) { return tilt_figures_ && ch5 ? ch5 : ch4; };
+  auto cite = [&](const char* ch4, const char* ch5) {
+    return std::string(" (thesis Fig. ") + (tilt_figures_ && ch5 ? ch5 : ch4) + ")";
+  };
   std::vector<PlotSpec> specs;
   for (long id : detail) {
     const std::string b = "_burst_" + std::to_string(id) + ".png",
                       t = " (burst " + std::to_string(id) + ")";
     const double v = static_cast<double>(id);
     specs.push_back({"fig_4_26" + b,
-                     "Weighted grain-averaged W2, inner and outer" + t,
+                     "Weighted grain-averaged W2, inner and outer" + t + cite("4.26", nullptr),
                      "time",
                      {"W2_grain_inner", "W2_grain_outer"},
                      "time [s]",
                      "W2 [Pa]",
                      "burst",
                      v});
-    specs.push_back({"fig_4_29" + b,
-                     "Weighted Bagi and Weber W2, inner" + t,
+    specs.push_back({std::string(fig("fig_4_29", "fig_5_30")) + b,
+                     "Weighted Bagi and Weber W2, inner" + t + cite("4.29", "5.30, 5.33"),
                      "time",
                      {"W2_bagi_inner", "W2_weber_inner", "W2_weber_struct_inner"},
                      "time [s]",
@@ -320,7 +326,7 @@ void MesoRecorder::final_catalogue() {
                      "burst",
                      v});
     specs.push_back({"fig_4_30" + b,
-                     "Mean |residue| (3.23), inner" + t,
+                     "Mean |residue| (3.23), inner" + t + cite("4.30", nullptr),
                      "time",
                      {"residue_weber_inner", "residue_bagi_inner"},
                      "time [s]",
@@ -328,7 +334,7 @@ void MesoRecorder::final_catalogue() {
                      "burst",
                      v});
     specs.push_back({"fig_4_18" + b,
-                     "Porosity (4.3), inner and outer" + t,
+                     "Porosity (4.3), inner and outer" + t + cite("4.18", nullptr),
                      "time",
                      {"porosity_inner", "porosity_outer"},
                      "time [s]",
@@ -336,15 +342,15 @@ void MesoRecorder::final_catalogue() {
                      "burst",
                      v});
     specs.push_back({"fig_4_19" + b,
-                     "Loop density, inner and outer" + t,
+                     "Loop density, inner and outer" + t + cite("4.19", nullptr),
                      "time",
                      {"loop_density_inner", "loop_density_outer"},
                      "time [s]",
                      "loops per m^2",
                      "burst",
                      v});
-    specs.push_back({"fig_4_23" + b,
-                     "Surviving rates (2.34), inner and outer" + t,
+    specs.push_back({std::string(fig("fig_4_23", "fig_5_29")) + b,
+                     "Surviving rates (2.34), inner and outer" + t + cite("4.23", "5.29, 5.32c-d"),
                      "time",
                      {"survival_L3_inner", "survival_L6plus_inner", "survival_L3_outer",
                       "survival_L6plus_outer"},
@@ -353,8 +359,8 @@ void MesoRecorder::final_catalogue() {
                      "burst",
                      v});
     specs.push_back(
-        {"fig_4_21" + b,
-         "Relative variation of the loops per order, inner" + t,
+        {std::string(fig("fig_4_21", "fig_5_28a")) + b,
+         "Relative variation of the loops per order, inner" + t + cite("4.21", "5.28a, 5.32a"),
          "time",
          {"relative_L3_inner", "relative_L4_inner", "relative_L5_inner", "relative_L6plus_inner"},
          "time [s]",
@@ -362,8 +368,8 @@ void MesoRecorder::final_catalogue() {
          "burst",
          v});
     specs.push_back(
-        {"fig_4_22" + b,
-         "Relative variation of the loops per order, outer" + t,
+        {std::string(fig("fig_4_22", "fig_5_28b")) + b,
+         "Relative variation of the loops per order, outer" + t + cite("4.22", "5.28b, 5.32b"),
          "time",
          {"relative_L3_outer", "relative_L4_outer", "relative_L5_outer", "relative_L6plus_outer"},
          "time [s]",
@@ -371,7 +377,7 @@ void MesoRecorder::final_catalogue() {
          "burst",
          v});
     specs.push_back({"fig_5_26" + b,
-                     "Kinetic energy per grain, inner and outer" + t,
+                     "Kinetic energy per grain, inner and outer" + t + cite("5.26", nullptr),
                      "time",
                      {"kinetic_per_grain_inner", "kinetic_per_grain_outer"},
                      "time [s]",
@@ -384,14 +390,15 @@ void MesoRecorder::final_catalogue() {
   for (long id : detail) {
     const std::string b = "_burst_" + std::to_string(id) + ".png",
                       t = " (burst " + std::to_string(id) + ")";
-    pdfs.push_back({"fig_4_17" + b,
-                    "Sliding index PDF before and after, inner and outer" + t,
-                    "bin_mid",
-                    {"inner_before", "outer_before", "inner_after", "outer_after"},
-                    "sliding index I_p [-]",
-                    "probability density [-]",
-                    "burst",
-                    static_cast<double>(id)});
+    pdfs.push_back(
+        {std::string(fig("fig_4_17", "fig_5_27")) + b,
+         "Sliding index PDF before and after, inner and outer" + t + cite("4.17", "5.27, 5.31"),
+         "bin_mid",
+         {"inner_before", "outer_before", "inner_after", "outer_after"},
+         "sliding index I_p [-]",
+         "probability density [-]",
+         "burst",
+         static_cast<double>(id)});
   }
   draw_plots(dir_, dir_ + "/bursts_sliding_index.csv", kPdfColumns, pdfs, "bursts_pdf_plots.gp");
 }

@@ -160,6 +160,7 @@ MesoRecorder::MesoRecorder(const SceneParameters& prm) {
       std::make_unique<analysis::LoopLifeTracker>(doubles(prm.get("Meso analysis/Lifespan at")));
   life_bins_ = static_cast<int>(prm.get_integer("Meso analysis/Lifespan bins"));
   plots_ = prm.get_bool("Output/Plots");
+  tilt_figures_ = prm.get("Scene") == "tilt";
   lapses_ = static_cast<std::size_t>(prm.get_integer("Meso analysis/Time lapses"));
   save_states_ = prm.get_integer("Meso analysis/Save states");
 }

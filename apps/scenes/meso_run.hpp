@@ -137,6 +137,7 @@ private:
   double mean_diameter_ = 0;
   std::vector<double> rec_extra_ = std::vector<double>(6, 0.0); // of the pending snapshot
   bool plots_ = true;
+  bool tilt_figures_ = false; // the detailed-burst figures take chapter 5's numbers
   bool warned_interval_ = false;
   analysis::MesoSet prev_set_; // identities of the previous analysed snapshot (2.32, 2.33)
   std::size_t lapses_ = 3;     // time lapses kept (largest peak energy)
