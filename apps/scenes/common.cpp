@@ -48,8 +48,9 @@ void declare_contact(dealii::ParameterHandler& ph) {
                    "E in kn = E 2 r1 r2/(r1+r2) (Eq. 2.7), or kn/D (Stiffness reading) [Pa]");
   ph.declare_entry("Stiffness reading", "young", dealii::Patterns::Selection("young|kn_over_D"),
                    "How Young modulus is read: young, E of Eq. 2.7 (kn/D = E/2 for equal "
-                   "radii; the reading Eqs. 2.7 and 2.28 support); kn_over_D, Table 4.1's "
-                   "label: kn/D = the value, i.e. E = 2 x the value (docs/meso.md) [-]");
+                   "radii; the small scenes); kn_over_D, the label of Tables 4.1, 5.1, 5.2: "
+                   "kn/D = the value, i.e. E = 2 x the value (the thesis scenes: it matches "
+                   "S2's peak strain and porosity better, docs/meso.md) [-]");
   ph.declare_entry("Stiffness ratio", "0.42", Double(), "alpha = kt/kn (Eq. 2.10) [-]");
   ph.declare_entry("Friction angle", "35", Double(),
                    "Grain-grain friction angle phi (Eq. 2.16) [deg]");
