@@ -10,11 +10,18 @@ and the mean total kinetic energy past 15 % (Table 4.3); from timeseries.csv (bi
 kinetic energy past 15 % of axial strain and the rows and runs of rows above 5 x it (Table 4.4).
 """
 import csv
+import os
 import statistics as st
 import sys
 
 
 def main(run):
+    if os.path.exists(run + "/meso.csv"):
+        meso(run)
+    events(run)
+
+
+def meso(run):
     rows = list(csv.DictReader(open(run + "/meso.csv")))
 
     def col(n, rs=rows):
@@ -63,6 +70,8 @@ def main(run):
               % (len(sel), st.median(col("rearrangement_time", sel)),
                  sum(col("kinetic_total", sel)) / len(sel)))
 
+
+def events(run):
     ts = [r for r in csv.DictReader(open(run + "/timeseries.csv")) if r.get("phase") == "1"]
     crit = [r for r in ts if float(r.get("axial_strain", "nan")) >= 0.15]
     if crit:
