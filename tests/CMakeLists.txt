@@ -116,6 +116,8 @@ foreach(f ${scene_files})
   add_test(NAME scene_file.${n} COMMAND mesogran run ${f} --print-parameters)
   set_tests_properties(scene_file.${n} PROPERTIES PASS_REGULAR_EXPRESSION "set Scene")
 endforeach()
+add_test(NAME scene_file.builtin_defaults COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
+         -DSCENES=${PROJECT_SOURCE_DIR}/scenes -P ${CMAKE_CURRENT_SOURCE_DIR}/scene_defaults.cmake)
 # Thesis behaviour of the small biaxial defaults (dense / loose, in parallel), then the
 # comparison of their critical states and the --sample reuse.
 foreach(kind dense loose)

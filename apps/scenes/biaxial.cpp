@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 
 #include "apps/scenes/common.hpp"
@@ -188,7 +189,8 @@ std::vector<std::vector<double>> test_rows(const std::string& path) {
     std::size_t a = 0;
     while (a <= line.size()) {
       const std::size_t b = std::min(line.find(',', a), line.size());
-      r.push_back(std::stod(line.substr(a, b - a)));
+      // strtod: a subnormal value (a kinetic energy of 1e-310 J) is a value; stod throws.
+      r.push_back(std::strtod(line.substr(a, b - a).c_str(), nullptr));
       a = b + 1;
     }
     if (r.size() > 2 && r[2] == 1) rows.push_back(std::move(r));

@@ -42,7 +42,7 @@ void declare_sample(dealii::ParameterHandler& ph, const SampleDefaults& d) {
   ph.leave_subsection();
 }
 
-void declare_contact(dealii::ParameterHandler& ph) {
+void declare_contact(dealii::ParameterHandler& ph, const char* wall_friction) {
   ph.enter_subsection("Contact");
   ph.declare_entry("Young modulus", "356e6", Double(),
                    "E in kn = E 2 r1 r2/(r1+r2) (Eq. 2.7), or kn/D (Stiffness reading) [Pa]");
@@ -54,7 +54,8 @@ void declare_contact(dealii::ParameterHandler& ph) {
   ph.declare_entry("Stiffness ratio", "0.42", Double(), "alpha = kt/kn (Eq. 2.10) [-]");
   ph.declare_entry("Friction angle", "35", Double(),
                    "Grain-grain friction angle phi (Eq. 2.16) [deg]");
-  ph.declare_entry("Wall friction angle", "0", Double(), "Grain-wall friction angle [deg]");
+  ph.declare_entry("Wall friction angle", wall_friction, Double(),
+                   "Grain-wall friction angle [deg]");
   ph.declare_entry("Normal damping ratio", "0", Double(),
                    "Viscous normal dashpot, fraction of critical [-] (thesis: 0)");
   ph.leave_subsection();

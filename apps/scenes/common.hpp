@@ -24,7 +24,8 @@ struct SampleDefaults {
   const char* thickness = "0.04";
 };
 void declare_sample(dealii::ParameterHandler& ph, const SampleDefaults& d = {});
-void declare_contact(dealii::ParameterHandler& ph);
+// wall_friction: the scene's default grain-wall friction angle (deg).
+void declare_contact(dealii::ParameterHandler& ph, const char* wall_friction = "0");
 void declare_time(dealii::ParameterHandler& ph);
 void declare_output(dealii::ParameterHandler& ph);
 

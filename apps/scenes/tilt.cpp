@@ -33,7 +33,7 @@ void declare_tilt(dealii::ParameterHandler& ph) {
   d.density = "3000";
   d.thickness = "0.01435";
   declare_sample(ph, d);
-  declare_contact(ph);
+  declare_contact(ph, "35"); // pbc: particle/wall 35 deg (Table 5.2; rbc files set 0, Table 5.1)
   declare_time(ph);
   // Small default: a faster deposition. Under gravity the unbalanced force lingers at 1e-3 to
   // 1e-2 for a million steps (slow creep of the deposit), so the default asks for 1e-2, as

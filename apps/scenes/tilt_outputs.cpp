@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -53,8 +54,8 @@ std::vector<std::vector<double>> read_rows(const std::string& path) {
     std::vector<double> r;
     std::stringstream ss(line);
     std::string cell;
-    while (std::getline(ss, cell, ','))
-      r.push_back(std::stod(cell));
+    while (std::getline(ss, cell, ',')) // strtod: a subnormal value is a value (stod throws)
+      r.push_back(std::strtod(cell.c_str(), nullptr));
     rows.push_back(std::move(r));
   }
   return rows;

@@ -1,0 +1,28 @@
+# The built-in default scenes are the shipped small files (README: "= built-in default"): the
+# effective values of `mesogran KIND` and `mesogran KIND FILE` agree entry by entry.
+foreach(pair "biaxial;biaxial_dense_small.prm" "tilt;tilt_pbc_small.prm")
+  list(GET pair 0 kind)
+  list(GET pair 1 file)
+  execute_process(COMMAND ${MESOGRAN} ${kind} --print-parameters OUTPUT_VARIABLE builtin
+                  RESULT_VARIABLE rc1)
+  execute_process(COMMAND ${MESOGRAN} ${kind} ${SCENES}/${file} --print-parameters
+                  OUTPUT_VARIABLE shipped RESULT_VARIABLE rc2)
+  if(NOT rc1 EQUAL 0 OR NOT rc2 EQUAL 0)
+    message(FATAL_ERROR "${kind}: --print-parameters failed (${rc1}, ${rc2})")
+  endif()
+  foreach(v builtin shipped)
+    string(REGEX REPLACE "#[^\n]*" "" ${v} "${${v}}")
+    string(REGEX REPLACE "[ \t]+\n" "\n" ${v} "${${v}}")
+    string(REGEX MATCHALL "set [^\n]*" ${v} "${${v}}")
+  endforeach()
+  list(LENGTH builtin n)
+  math(EXPR last "${n} - 1")
+  foreach(k RANGE ${last})
+    list(GET builtin ${k} a)
+    list(GET shipped ${k} b)
+    if(NOT a STREQUAL b)
+      message(FATAL_ERROR "${kind}: built-in '${a}' against ${file} '${b}'")
+    endif()
+  endforeach()
+  message(STATUS "${kind}: ${n} entries, built-in = ${file}")
+endforeach()
