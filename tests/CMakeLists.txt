@@ -88,7 +88,7 @@ add_executable(fuzz_scenes fuzz_scenes.cpp)
 set_target_properties(fuzz_scenes PROPERTIES CXX_STANDARD 20)
 target_compile_options(fuzz_scenes PRIVATE ${MESOGRAN_WARNINGS})
 add_test(NAME cli.fuzz_scenes COMMAND fuzz_scenes $<TARGET_FILE:mesogran> ${PROJECT_SOURCE_DIR}/scenes
-         ${CMAKE_CURRENT_BINARY_DIR}/fuzz_scenes 520 1 2)
+         ${CMAKE_CURRENT_BINARY_DIR}/fuzz_scenes_work 520 1 2)
 add_test(NAME cli.default_scene COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_default -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_default_scene.cmake)
 foreach(scene biaxial tilt)
