@@ -50,6 +50,7 @@ SlidingIndices sliding_indices(const dem::Simulation& sim, const dem::ContactLis
     out.point.emplace_back(sim.grains.x[i] + c.ai[k] * c.nx[k],
                            sim.grains.y[i] + c.ai[k] * c.ny[k]);
     out.value.push_back(std::fabs(c.ft[k]) / (mu * c.fn[k])); // (2.31)
+    out.contact.push_back(k);
   }
   return out;
 }

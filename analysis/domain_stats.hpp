@@ -36,6 +36,7 @@ std::array<double, 5> loop_density(const LoopSet& loops, const LoopMeasures& m, 
 struct SlidingIndices {
   std::vector<Eigen::Vector2d> point; // m
   std::vector<double> value;
+  std::vector<std::size_t> contact; // its index in the ContactList
 };
 SlidingIndices sliding_indices(const dem::Simulation& sim, const dem::ContactList& contacts);
 

@@ -1,5 +1,8 @@
 #include "apps/parameters.hpp"
 
+#include <deal.II/base/utilities.h>
+
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -185,6 +188,13 @@ double SceneParameters::get_double(const std::string& path) const {
   const double v = converted(path, [&](const std::string& k) { return ph_.get_double(k); });
   if (!std::isfinite(v)) throw invalid(path, "must be a finite number, got " + get(path));
   return v;
+}
+std::vector<double> SceneParameters::get_sorted_doubles(const std::string& path) const {
+  std::vector<double> out;
+  for (const std::string& v : dealii::Utilities::split_string_list(get(path)))
+    out.push_back(dealii::Utilities::string_to_double(v));
+  std::sort(out.begin(), out.end());
+  return out;
 }
 long SceneParameters::get_integer(const std::string& path) const {
   return converted(path, [&](const std::string& k) { return ph_.get_integer(k); });

@@ -29,6 +29,8 @@ public:
   long get_integer(const std::string& path) const;
   bool get_bool(const std::string& path) const;
   std::string get(const std::string& path) const;
+  // A List(Double) entry, in increasing order.
+  std::vector<double> get_sorted_doubles(const std::string& path) const;
 
   // InputError for a value that parsed but is out of range, located in the scene file.
   InputError invalid(const std::string& path, const std::string& what) const;

@@ -58,15 +58,14 @@ bool draw_plots(const std::string& dir, const std::string& csv,
   for (const auto& sec : sections)
     all += sec;
   write(script, all);
-  if (std::system(("gnuplot '" + script + "' 2> '" + script + ".log'").c_str()) == 0) return true;
+  if (run_gnuplot(script, false)) return true;
   // gnuplot stops at the first plot it cannot draw (a series with no finite point): draw each
   // plot alone, so that only those are lost.
   long lost = 0;
   for (std::size_t k = 0; k < sections.size(); ++k) {
     const std::string one = script + "." + std::to_string(k) + ".gp";
     write(one, sections[k]);
-    const std::string cmd = "gnuplot '" + one + "' 2> '" + one + ".log'";
-    if (std::system(cmd.c_str()) != 0) {
+    if (!run_gnuplot(one, false)) {
       std::fprintf(stderr, "warning: %s not drawn (see %s.log)\n", plots[k].png.c_str(),
                    one.c_str());
       ++lost;
@@ -141,10 +140,12 @@ bool draw_segment_map(const std::string& dir, const SegmentMapSpec& spec,
   return run_gnuplot(base + ".gp");
 }
 
-bool run_gnuplot(const std::string& script) {
+bool run_gnuplot(const std::string& script, bool warn) {
   const std::string cmd = "gnuplot '" + script + "' 2> '" + script + ".log'";
   if (std::system(cmd.c_str()) != 0) {
-    std::fprintf(stderr, "warning: gnuplot failed (see %s.log); plot not drawn\n", script.c_str());
+    if (warn)
+      std::fprintf(stderr, "warning: gnuplot failed (see %s.log); plot not drawn\n",
+                   script.c_str());
     return false;
   }
   return true;

@@ -54,7 +54,8 @@ struct SegmentMapSpec {
 bool draw_segment_map(const std::string& dir, const SegmentMapSpec& spec,
                       const std::vector<std::array<double, 5>>& segments);
 
-// Runs gnuplot on a script; false (with a warning naming its log) if it fails.
-bool run_gnuplot(const std::string& script);
+// Runs gnuplot on a script, its errors to <script>.log; false if it fails (with a warning
+// naming the log when warn).
+bool run_gnuplot(const std::string& script, bool warn = true);
 
 } // namespace mesogran::app

@@ -6,8 +6,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
-#include <fstream>
 
 #include "apps/scenes/common.hpp"
 #include "apps/scenes/meso_run.hpp"
@@ -180,21 +178,11 @@ nlohmann::json summarise(const std::vector<std::vector<double>>& rows, double cr
 // Rows of timeseries.csv for phase 1 (the test), read back so that a resumed run's summary
 // covers the whole test.
 std::vector<std::vector<double>> test_rows(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::vector<double>> rows;
-  while (std::getline(in, line)) {
-    std::vector<double> r;
-    std::size_t a = 0;
-    while (a <= line.size()) {
-      const std::size_t b = std::min(line.find(',', a), line.size());
-      // strtod: a subnormal value (a kinetic energy of 1e-310 J) is a value; stod throws.
-      r.push_back(std::strtod(line.substr(a, b - a).c_str(), nullptr));
-      a = b + 1;
-    }
-    if (r.size() > 2 && r[2] == 1) rows.push_back(std::move(r));
-  }
+  std::vector<std::vector<double>> rows = csv_numbers(path);
+  rows.erase(
+      std::remove_if(rows.begin(), rows.end(),
+                     [](const std::vector<double>& r) { return !(r.size() > 2 && r[2] == 1); }),
+      rows.end());
   return rows;
 }
 

@@ -18,6 +18,25 @@ namespace mesogran::app {
 
 namespace {
 
+// Weber's residue against Bagi's over the bursts (one reading of Fig. 4.30's residue).
+struct ResidueComparison {
+  long weber_smaller = 0;
+  std::vector<double> weber, bagi, ratio;
+  void add(double w, double b) { // bursts without a finite, positive Weber residue are left out
+    if (!std::isfinite(w) || !std::isfinite(b) || !(w > 0)) return;
+    weber_smaller += w < b;
+    ratio.push_back(b / w);
+    weber.push_back(w), bagi.push_back(b);
+  }
+  nlohmann::json json() const {
+    return {{"bursts", ratio.size()},
+            {"weber_smaller", weber_smaller},
+            {"median_weber", num(median(weber))},
+            {"median_bagi", num(median(bagi))},
+            {"median_bagi_over_weber", num(median(ratio))}};
+  }
+};
+
 // A rate k / n with its binomial standard error.
 nlohmann::json rate(double k, double n) {
   nlohmann::json j;
@@ -146,10 +165,9 @@ void MesoRecorder::final_catalogue() {
     bool in_window;
   };
   std::vector<Kept> kept;
-  long matched = 0, in_window = 0, hits_g = 0, hits_w = 0, nd = 0, nhg = 0, nhw = 0,
-       weber_smaller = 0, residue_n = 0, net_smaller = 0;
-  std::vector<double> lead_g, lead_w, ratio, res_w, res_b, por_in, por_out, surv_in, surv_out;
-  std::vector<double> net_ratio, net_w, net_b;
+  long matched = 0, in_window = 0, hits_g = 0, hits_w = 0, nd = 0, nhg = 0, nhw = 0;
+  std::vector<double> lead_g, lead_w, por_in, por_out, surv_in, surv_out;
+  ResidueComparison mean_abs, abs_mean; // the two readings of Fig. 4.30
   const std::string empty_stats = std::string(kStatColumns - 1, ',');
   for (const auto& b : tracks) {
     if (!analysis::is_burst(b, rule_, static_cast<long>(grains_))) continue;
@@ -187,19 +205,8 @@ void MesoRecorder::final_catalogue() {
     lead_g.push_back(best->lead_grain), lead_w.push_back(best->lead_weber);
     por_in.push_back(best->porosity_in), por_out.push_back(best->porosity_out);
     surv_in.push_back(best->survival_in), surv_out.push_back(best->survival_out);
-    if (std::isfinite(best->residue_weber) && std::isfinite(best->residue_bagi) &&
-        best->residue_weber > 0) {
-      ++residue_n;
-      weber_smaller += best->residue_weber < best->residue_bagi;
-      ratio.push_back(best->residue_bagi / best->residue_weber);
-      res_w.push_back(best->residue_weber), res_b.push_back(best->residue_bagi);
-    }
-    if (std::isfinite(best->residue_weber_net) && std::isfinite(best->residue_bagi_net) &&
-        best->residue_weber_net > 0) {
-      net_smaller += best->residue_weber_net < best->residue_bagi_net;
-      net_ratio.push_back(best->residue_bagi_net / best->residue_weber_net);
-      net_w.push_back(best->residue_weber_net), net_b.push_back(best->residue_bagi_net);
-    }
+    mean_abs.add(best->residue_weber, best->residue_bagi);
+    abs_mean.add(best->residue_weber_net, best->residue_bagi_net);
   }
   write_csv(dir_ + "/bursts.csv", kBurstHeader, rows);
   std::string detail_header;
@@ -262,18 +269,9 @@ void MesoRecorder::final_catalogue() {
   pre["median_lead_grain_rearrangement"] = num(median(lead_g));
   pre["median_lead_weber_rearrangement"] = num(median(lead_w));
   s["precursor"] = pre;
-  nlohmann::json res;
-  res["bursts"] = residue_n;
-  res["weber_smaller"] = weber_smaller;
-  res["median_weber"] = num(median(res_w));
-  res["median_bagi"] = num(median(res_b));
-  res["median_bagi_over_weber"] = num(median(ratio));
+  nlohmann::json res = mean_abs.json();
   // Fig. 4.30's "absolute mean residue" read as |mean over the inner loops| (signs cancel).
-  res["abs_of_mean"] = {{"bursts", net_ratio.size()},
-                        {"weber_smaller", net_smaller},
-                        {"median_weber", num(median(net_w))},
-                        {"median_bagi", num(median(net_b))},
-                        {"median_bagi_over_weber", num(median(net_ratio))}};
+  res["abs_of_mean"] = abs_mean.json();
   s["residue"] = res;
   s["median_porosity_inner"] = num(median(por_in));
   s["median_porosity_outer"] = num(median(por_out));

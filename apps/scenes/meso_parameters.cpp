@@ -102,18 +102,6 @@ void declare_meso(dealii::ParameterHandler& ph, const MesoDefaults& d) {
   ph.leave_subsection();
 }
 
-namespace {
-
-std::vector<double> doubles(const std::string& list) {
-  std::vector<double> out;
-  for (const std::string& v : dealii::Utilities::split_string_list(list))
-    out.push_back(dealii::Utilities::string_to_double(v));
-  std::sort(out.begin(), out.end());
-  return out;
-}
-
-} // namespace
-
 MesoRecorder::MesoRecorder(const SceneParameters& prm) {
   enabled_ = prm.get_bool("Meso analysis/Enabled");
   if (!enabled_) return;
@@ -155,9 +143,9 @@ MesoRecorder::MesoRecorder(const SceneParameters& prm) {
   map_from_ = prm.get_double("Meso analysis/Map from");
   map_to_ = prm.get_double("Meso analysis/Map to");
   if (map_to_ <= map_from_) throw prm.invalid("Meso analysis/Map to", "must be above Map from");
-  w2_maps_ = doubles(prm.get("Meso analysis/W2 maps at"));
-  life_ =
-      std::make_unique<analysis::LoopLifeTracker>(doubles(prm.get("Meso analysis/Lifespan at")));
+  w2_maps_ = prm.get_sorted_doubles("Meso analysis/W2 maps at");
+  life_ = std::make_unique<analysis::LoopLifeTracker>(
+      prm.get_sorted_doubles("Meso analysis/Lifespan at"));
   life_bins_ = static_cast<int>(prm.get_integer("Meso analysis/Lifespan bins"));
   plots_ = prm.get_bool("Output/Plots");
   tilt_figures_ = prm.get("Scene") == "tilt";

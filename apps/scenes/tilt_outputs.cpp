@@ -5,27 +5,19 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "analysis/domain_stats.hpp"
 #include "apps/plots.hpp"
+#include "apps/scenes/common.hpp"
 #include "apps/scenes/meso_detail.hpp"
 #include "dem/contacts.hpp"
 
 namespace mesogran::app {
 
 namespace {
-
-std::vector<double> sorted_doubles(const std::string& list) {
-  std::vector<double> out;
-  for (const std::string& v : dealii::Utilities::split_string_list(list))
-    out.push_back(dealii::Utilities::string_to_double(v));
-  std::sort(out.begin(), out.end());
-  return out;
-}
 
 std::string angle_tag(double a) {
   std::ostringstream s;
@@ -44,23 +36,6 @@ const std::vector<std::string> kProfileColumns = {
     "angle_deg", "y0",       "y1",       "depth",      "grains",         "speed",
     "vx",        "porosity", "pressure", "shear_rate", "inertial_number"};
 
-// Rows of a written CSV (header skipped), as numbers.
-std::vector<std::vector<double>> read_rows(const std::string& path) {
-  std::vector<std::vector<double>> rows;
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  while (std::getline(in, line)) {
-    std::vector<double> r;
-    std::stringstream ss(line);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) // strtod: a subnormal value is a value (stod throws)
-      r.push_back(std::strtod(cell.c_str(), nullptr));
-    rows.push_back(std::move(r));
-  }
-  return rows;
-}
-
 } // namespace
 
 void declare_tilt_outputs(dealii::ParameterHandler& ph) {
@@ -77,8 +52,8 @@ void declare_tilt_outputs(dealii::ParameterHandler& ph) {
 }
 
 TiltOutputs::TiltOutputs(const SceneParameters& prm, io::SceneState& scene)
-    : profile_at_(sorted_doubles(prm.get("Tilt/Profile angles"))),
-      map_at_(sorted_doubles(prm.get("Tilt/Sliding index maps at"))),
+    : profile_at_(prm.get_sorted_doubles("Tilt/Profile angles")),
+      map_at_(prm.get_sorted_doubles("Tilt/Sliding index maps at")),
       layers_(static_cast<int>(prm.get_integer("Tilt/Profile layers"))), scene_(scene) {
   scene_.emplace("profiles_next", 0);
   scene_.emplace("maps_next", 0);
@@ -119,15 +94,13 @@ void TiltOutputs::write(const std::string& dir, const dem::Simulation& sim, doub
   if (m < map_at_.size() && a >= map_at_[m]) {
     const dem::ContactList c = dem::active_contacts(sim);
     std::vector<std::string> rows;
-    for (std::size_t k = 0; k < c.size(); ++k) {
-      const double mu = c.j[k] >= 0 ? sim.law.friction
-                                    : sim.walls[static_cast<std::size_t>(-1 - c.j[k])].friction;
-      if (mu <= 0 || c.fn[k] <= 0) continue;
-      const std::size_t i = c.i[k];
+    const analysis::SlidingIndices si = analysis::sliding_indices(sim, c);
+    for (std::size_t q = 0; q < si.value.size(); ++q) {
+      const std::size_t k = si.contact[q], i = c.i[k];
       const double len = c.ai[k] + c.aj[k]; // to the other centre (to the wall: contact point)
-      rows.push_back(fmt_row({a, sim.grains.x[i], sim.grains.y[i], sim.grains.x[i] + len * c.nx[k],
-                              sim.grains.y[i] + len * c.ny[k], std::fabs(c.ft[k]) / (mu * c.fn[k]),
-                              c.j[k] < 0 ? 1.0 : 0.0}));
+      rows.push_back(
+          fmt_row({a, sim.grains.x[i], sim.grains.y[i], sim.grains.x[i] + len * c.nx[k],
+                   sim.grains.y[i] + len * c.ny[k], si.value[q], c.j[k] < 0 ? 1.0 : 0.0}));
     }
     while (m < map_at_.size() && a >= map_at_[m])
       write_csv(dir + "/" + map_file(map_at_[m++]), "angle_deg,x0,y0,x1,y1,sliding_index,wall",
@@ -144,7 +117,7 @@ nlohmann::json TiltOutputs::finish(const std::string& dir, bool plots) const {
   for (double a : profile_at_) {
     const std::string f = dir + "/" + profile_file(a);
     if (!fs::exists(f)) continue;
-    const auto rows = read_rows(f);
+    const auto rows = csv_numbers(f);
     if (rows.empty()) continue;
     double imin = INFINITY, imax = 0;
     for (const auto& r : rows)
@@ -165,7 +138,7 @@ nlohmann::json TiltOutputs::finish(const std::string& dir, bool plots) const {
   for (double a : map_at_) {
     const std::string f = dir + "/" + map_file(a);
     if (!fs::exists(f)) continue;
-    const auto rows = read_rows(f);
+    const auto rows = csv_numbers(f);
     // Close to sliding (I_p > 0.9) overall and in five horizontal bands: a diffuse failure
     // (§5.4.1) shows the same fraction in every band.
     double ylo = INFINITY, yhi = -INFINITY;
