@@ -8,7 +8,7 @@ target_link_libraries(dem_tests PRIVATE mesogran_dem GTest::gtest_main)
 target_compile_options(dem_tests PRIVATE ${MESOGRAN_WARNINGS})
 gtest_discover_tests(dem_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "dem.")
 
-add_executable(analysis_tests test_analysis.cpp test_loops.cpp test_meso.cpp)
+add_executable(analysis_tests test_analysis.cpp test_loops.cpp test_meso.cpp test_bursts.cpp)
 target_link_libraries(analysis_tests PRIVATE mesogran_analysis GTest::gtest_main)
 target_compile_options(analysis_tests PRIVATE ${MESOGRAN_WARNINGS})
 gtest_discover_tests(analysis_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "analysis.")
