@@ -103,13 +103,32 @@ std::string run_bench(const BenchOptions& opt) {
   sim.law.friction = std::tan(35.0 * M_PI / 180.0);
   sim.local_damping = 0.05;
   sim.profile = true;
-  sim.threads = opt.threads;
   sim.timers = {};
+  // Each timed run starts from the same state. With N > 1 threads, runs of one and of N
+  // threads alternate (a shared machine drifts; alternation exposes both to the same drift)
+  // and the best of each is kept: the efficiency compares like with like in one process.
+  const dem::Simulation start = sim;
   const long builds0 = sim.pairs.builds;
-  const auto t0 = Clock::now();
-  for (long s = 0; s < opt.steps; ++s)
-    sim.advance();
-  const double run_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  const auto timed = [&](int threads, dem::Simulation& out) {
+    out = start;
+    out.threads = threads;
+    const auto t0 = Clock::now();
+    for (long s = 0; s < opt.steps; ++s)
+      out.advance();
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+  };
+  double run_s = INFINITY, one_s = INFINITY;
+  const int rounds = opt.threads > 1 ? std::max(1, opt.rounds) : 1;
+  dem::Simulation probe;
+  for (int r = 0; r < rounds; ++r) {
+    if (opt.threads > 1) one_s = std::min(one_s, timed(1, probe));
+    dem::Simulation run;
+    const double s = timed(opt.threads, run);
+    if (s < run_s) {
+      run_s = s;
+      sim = std::move(run); // the reported profile is the best N-thread run's
+    }
+  }
   const double rss_engine = current_rss(); // before the analyses, whose heap stays mapped
   // Analyses of the final state, as a scene would run them every K steps (best of 5).
   double contacts_ms = 0, loops_ms = 0, state_ms = 0, increment_ms = 0;
@@ -157,7 +176,14 @@ std::string run_bench(const BenchOptions& opt) {
   js.precision(6);
   js << "{\n  \"grains\": " << sim.grains.size() << ",\n  \"steps\": " << opt.steps
      << ",\n  \"threads\": " << opt.threads << ",\n  \"seconds\": " << run_s
-     << ",\n  \"particle_steps_per_second\": " << n * static_cast<double>(opt.steps) / run_s
+     << ",\n  \"particle_steps_per_second\": " << n * static_cast<double>(opt.steps) / run_s;
+  if (opt.threads > 1)
+    js << ",\n  \"rounds\": " << rounds << ",\n  \"one_thread_seconds\": " << one_s
+       << ",\n  \"one_thread_particle_steps_per_second\": "
+       << n * static_cast<double>(opt.steps) / one_s
+       << ",\n  \"speedup_over_one_thread\": " << one_s / run_s
+       << ",\n  \"parallel_efficiency\": " << one_s / run_s / opt.threads;
+  js
      << ",\n  \"contacts_per_grain\": "
      << static_cast<double>(sim.forces.contacts + sim.forces.wall_contacts) / n
      << ",\n  \"pair_list_entries_per_grain\": " << static_cast<double>(sim.pairs.size()) / n

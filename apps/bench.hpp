@@ -14,9 +14,11 @@ struct BenchOptions {
   double skin = 0.2;     // Verlet skin, fraction of the smallest radius
   std::string sample;    // checkpoint of the prepared packing: loaded if it exists, else written
   bool analysis = false; // also time the analyses of one snapshot (contact list, grain loops)
+  int rounds = 3;        // with threads > 1: alternate 1 and N threads this often, keep the best
 };
 
-// Prepares the packing (not timed), runs the steps without I/O; returns the JSON text.
+// Prepares the packing (not timed), runs the steps without I/O; returns the JSON text. With
+// threads > 1 the same steps also run on one thread, alternately, for the parallel efficiency.
 std::string run_bench(const BenchOptions& options);
 
 } // namespace mesogran::app

@@ -316,6 +316,10 @@ int main(int argc, char** argv) {
   bench->add_option(
       "--sample", bo.sample,
       "Prepared packing: loaded if the file exists, otherwise prepared and saved there");
+  bench->add_option("--rounds", bo.rounds,
+                    "With --threads > 1: runs of 1 and N threads, alternated (best of each)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100));
   bench->add_flag("--json", json, "Print JSON (the only format for now)");
   bench->add_flag("--analysis", bo.analysis,
                   "Also time the analyses of one snapshot: contact list and grain loops");

@@ -2,19 +2,32 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <omp.h>
+
+#include "dem/error.hpp"
 
 namespace mesogran::dem {
 
 namespace {
+
+// Where a kernel writes: the grain arrays, and for partners j >= split a window at j - split.
+struct Out {
+  double *fx, *fy, *tq;
+  std::size_t split;
+  double *wx, *wy, *wt;
+};
 
 // One kernel for all cases; Periodic adds the image shift and the affine velocity L d,
 // Damped adds the optional dashpot, Measure the diagnostics (force sums for Eq. 2.30, overlap
 // ratio, contact count, fabric). All compile-time so the common case stays lean.
 template <bool Periodic, bool Damped, bool Measure>
 void pair_kernel(Grains& g, PairList& pl, const LinearCoulombLaw& law, const Cell& cell, double dt,
-                 std::size_t k_begin, std::size_t k_end, double* __restrict fx,
-                 double* __restrict fy, double* __restrict tq, ForceTally& tally) {
+                 std::size_t k_begin, std::size_t k_end, const Out& out, ForceTally& tally) {
+  double* __restrict fx = out.fx;
+  double* __restrict fy = out.fy;
+  double* __restrict tq = out.tq;
+  const std::size_t split = out.split;
   const double* __restrict x = g.x.data();
   const double* __restrict y = g.y.data();
   const double* __restrict vx = g.vx.data();
@@ -101,9 +114,12 @@ void pair_kernel(Grains& g, PairList& pl, const LinearCoulombLaw& law, const Cel
       plastic += slipped;
       slip[k] += slipped;
       const double Fx = fn * nx - ft * ny, Fy = fn * ny + ft * nx; // on j
-      fx[j] += Fx;
-      fy[j] += Fy;
-      tq[j] -= aj * ft;
+      // A partner beyond the caller's grains goes to its window (a select, not a branch).
+      const bool own = j < split;
+      const std::size_t jw = own ? j : j - split;
+      (own ? fx : out.wx)[jw] += Fx;
+      (own ? fy : out.wy)[jw] += Fy;
+      (own ? tq : out.wt)[jw] -= aj * ft;
       fx[i] -= Fx;
       fy[i] -= Fy;
       tq[i] -= ai * ft;
@@ -136,27 +152,29 @@ void pair_kernel(Grains& g, PairList& pl, const LinearCoulombLaw& law, const Cel
 
 template <bool Periodic, bool Damped>
 void dispatch_measure(Grains& g, PairList& pairs, const LinearCoulombLaw& law, const Cell& cell,
-                      double dt, bool measure, std::size_t k0, std::size_t k1, double* fx,
-                      double* fy, double* tq, ForceTally& tally) {
+                      double dt, bool measure, std::size_t k0, std::size_t k1, const Out& out,
+                      ForceTally& tally) {
   if (measure)
-    pair_kernel<Periodic, Damped, true>(g, pairs, law, cell, dt, k0, k1, fx, fy, tq, tally);
+    pair_kernel<Periodic, Damped, true>(g, pairs, law, cell, dt, k0, k1, out, tally);
   else
-    pair_kernel<Periodic, Damped, false>(g, pairs, law, cell, dt, k0, k1, fx, fy, tq, tally);
+    pair_kernel<Periodic, Damped, false>(g, pairs, law, cell, dt, k0, k1, out, tally);
 }
 
 void pair_range(Grains& g, PairList& pairs, const LinearCoulombLaw& law, const Cell& cell,
                 double dt, bool measure, std::size_t k0, std::size_t k1, double* fx, double* fy,
-                double* tq, ForceTally& tally) {
+                double* tq, ForceTally& tally, std::size_t split = SIZE_MAX,
+                double* wx = nullptr, double* wy = nullptr, double* wt = nullptr) {
+  const Out out{fx, fy, tq, split, wx, wy, wt};
   const bool periodic = cell.any_periodic();
   const bool damped = law.damping.active();
   if (periodic && damped)
-    dispatch_measure<true, true>(g, pairs, law, cell, dt, measure, k0, k1, fx, fy, tq, tally);
+    dispatch_measure<true, true>(g, pairs, law, cell, dt, measure, k0, k1, out, tally);
   else if (periodic)
-    dispatch_measure<true, false>(g, pairs, law, cell, dt, measure, k0, k1, fx, fy, tq, tally);
+    dispatch_measure<true, false>(g, pairs, law, cell, dt, measure, k0, k1, out, tally);
   else if (damped)
-    dispatch_measure<false, true>(g, pairs, law, cell, dt, measure, k0, k1, fx, fy, tq, tally);
+    dispatch_measure<false, true>(g, pairs, law, cell, dt, measure, k0, k1, out, tally);
   else
-    dispatch_measure<false, false>(g, pairs, law, cell, dt, measure, k0, k1, fx, fy, tq, tally);
+    dispatch_measure<false, false>(g, pairs, law, cell, dt, measure, k0, k1, out, tally);
 }
 
 void add_tally(ForceTally& into, const ForceTally& t) {
@@ -178,57 +196,86 @@ void pair_forces(Grains& g, PairList& pairs, const LinearCoulombLaw& law, const 
   const std::size_t np = pairs.size();
   const int threads = scratch ? scratch->threads : 1;
   if (threads <= 1 || np < 1024) {
+    if (scratch && scratch->overwrite) {
+      std::fill(g.fx.begin(), g.fx.end(), 0.0);
+      std::fill(g.fy.begin(), g.fy.end(), 0.0);
+      std::fill(g.tq.begin(), g.tq.end(), 0.0);
+    }
     pair_range(g, pairs, law, cell, dt, measure, 0, np, g.fx.data(), g.fy.data(), g.tq.data(),
                tally);
     return;
   }
-  // Fixed partition of the entries and a fixed reduction order: the result depends on the
-  // thread count only. Thread 0 writes the grain arrays, the others private buffers.
+  // Thread t owns the grains [first_t, first_t+1) and the entries of their rows (balanced by
+  // entry count). It writes its own grains directly; a partner j beyond its grains (a few
+  // hundred near the boundary, as the grains are ordered along the grid) goes to a small
+  // window buffer that the owner of j adds after a barrier. Fixed ranges and a fixed order of
+  // the sums: the result depends on the thread count only.
   const std::size_t n = g.size();
-  scratch->resize(n);
-  std::vector<ForceTally>& parts = scratch->tallies; // sized by resize(): no allocation here
+  scratch->partition(pairs, n);
+  std::vector<ForceTally>& parts = scratch->tallies; // sized by partition(): no allocation here
   std::fill(parts.begin(), parts.end(), ForceTally{});
+  const bool overwrite = scratch->overwrite;
 #pragma omp parallel num_threads(threads)
   {
-    const int t = omp_get_thread_num();
-    const std::size_t k0 = np * static_cast<std::size_t>(t) / static_cast<std::size_t>(threads);
-    const std::size_t k1 = np * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(threads);
-    double *fx = g.fx.data(), *fy = g.fy.data(), *tq = g.tq.data();
-    if (t > 0) {
-      // Entries hold j > i, so this thread only touches grains from its first i on.
-      const std::size_t lo = k0 < np ? pairs.i[k0] : n;
-      scratch->lowest[static_cast<std::size_t>(t - 1)] = lo;
-      double* b = scratch->buffers[static_cast<std::size_t>(t - 1)].data();
-      std::fill(b + lo, b + n, 0.0);
-      std::fill(b + n + lo, b + 2 * n, 0.0);
-      std::fill(b + 2 * n + lo, b + 3 * n, 0.0);
-      fx = b;
-      fy = b + n;
-      tq = b + 2 * n;
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    const std::size_t i0 = scratch->first[t], i1 = scratch->first[t + 1];
+    if (overwrite) {
+      std::fill(g.fx.begin() + i0, g.fx.begin() + i1, 0.0);
+      std::fill(g.fy.begin() + i0, g.fy.begin() + i1, 0.0);
+      std::fill(g.tq.begin() + i0, g.tq.begin() + i1, 0.0);
     }
-    pair_range(g, pairs, law, cell, dt, measure, k0, k1, fx, fy, tq,
-               parts[static_cast<std::size_t>(t)]);
+    std::vector<double>& win = scratch->windows[t];
+    std::fill(win.begin(), win.end(), 0.0);
+    const std::size_t w = win.size() / 3;
+    pair_range(g, pairs, law, cell, dt, measure, pairs.start[i0], pairs.start[i1], g.fx.data(),
+               g.fy.data(), g.tq.data(), parts[t], i1, win.data(), win.data() + w,
+               win.data() + 2 * w);
 #pragma omp barrier
-#pragma omp for schedule(static)
-    for (std::size_t i = 0; i < n; ++i)
-      for (int u = 1; u < threads; ++u) {
-        if (i < scratch->lowest[static_cast<std::size_t>(u - 1)]) continue;
-        const double* b = scratch->buffers[static_cast<std::size_t>(u - 1)].data();
-        g.fx[i] += b[i];
-        g.fy[i] += b[n + i];
-        g.tq[i] += b[2 * n + i];
+    for (std::size_t u = 0; u < t; ++u) { // windows of lower threads reaching into our grains
+      const std::vector<double>& b = scratch->windows[u];
+      const std::size_t base = scratch->first[u + 1], wu = b.size() / 3;
+      const std::size_t lo = std::max(i0, base), hi = std::min(i1, base + wu);
+      for (std::size_t i = lo; i < hi; ++i) {
+        g.fx[i] += b[i - base];
+        g.fy[i] += b[wu + i - base];
+        g.tq[i] += b[2 * wu + i - base];
       }
+    }
   }
   for (const ForceTally& t : parts)
     add_tally(tally, t);
 }
 
-void ForceScratch::resize(std::size_t n) {
-  buffers.resize(static_cast<std::size_t>(std::max(0, threads - 1)));
-  lowest.resize(buffers.size());
-  tallies.resize(static_cast<std::size_t>(std::max(1, threads)));
-  for (auto& b : buffers)
-    b.resize(3 * n);
+void ForceScratch::partition(const PairList& pairs, std::size_t n) {
+  const auto T = static_cast<std::size_t>(std::max(1, threads));
+  // One past the highest partner of thread t's rows: its window ends there.
+  const auto top = [&](std::size_t t) {
+    std::size_t end = first[t + 1];
+    for (std::size_t i = first[t]; i < first[t + 1]; ++i)
+      if (pairs.start[i + 1] > pairs.start[i])
+        end = std::max(end, static_cast<std::size_t>(pairs.j[pairs.start[i + 1] - 1]) + 1);
+    return end;
+  };
+  if (key_builds == pairs.builds && key_entries == pairs.size() && key_grains == n &&
+      first.size() == T + 1) {
+    for (std::size_t t = 0; t < T; ++t) // the list is the cached one (debug builds check it)
+      MESOGRAN_ASSERT(windows[t].size() / 3 >= top(t) - first[t + 1]);
+    return;
+  }
+  const std::size_t np = pairs.size();
+  first.assign(T + 1, n);
+  first[0] = 0;
+  for (std::size_t t = 1; t < T; ++t) { // first row whose entries start at or after np t / T
+    const auto it = std::lower_bound(pairs.start.begin(), pairs.start.begin() + n, np * t / T);
+    first[t] = std::max(first[t - 1], static_cast<std::size_t>(it - pairs.start.begin()));
+  }
+  windows.resize(T);
+  for (std::size_t t = 0; t < T; ++t)
+    windows[t].assign(3 * (top(t) - first[t + 1]), 0.0);
+  tallies.resize(T);
+  key_builds = pairs.builds;
+  key_entries = np;
+  key_grains = n;
 }
 
 void wall_forces(Grains& g, std::vector<Wall>& walls, const LinearCoulombLaw& law, double dt,

@@ -24,14 +24,17 @@ struct ForceTally {
   Eigen::Matrix2d fabric_stress = Eigen::Matrix2d::Zero(); // sum f (x) l over pair contacts, N m
 };
 
-// Per-thread force buffers, kept between steps so that the loop never allocates.
+// Per-thread ranges and window buffers, kept between steps so that the loop never allocates.
 struct ForceScratch {
   int threads = 1;
-  std::vector<std::vector<double>> buffers; // fx, fy, tq of threads 1.. (3 n each)
-  std::vector<std::size_t> lowest;          // first grain each buffer holds
+  bool overwrite = false;               // pair_forces sets g.fx, g.fy, g.tq instead of adding
+  std::vector<std::size_t> first;       // thread t owns grains [first[t], first[t+1])
+  std::vector<std::vector<double>> windows; // fx, fy, tq of partners beyond a thread's grains
   std::vector<ForceTally> tallies;
-  // Sizes the buffers for n grains.
-  void resize(std::size_t n);
+  long key_builds = -1;                 // the pair list the partition was made for
+  std::size_t key_entries = 0, key_grains = 0;
+  // Splits the rows of pairs among threads by entry count and sizes the windows (cached).
+  void partition(const PairList& pairs, std::size_t n);
 };
 
 // Adds grain-grain contact forces and torques to g.fx, g.fy, g.tq and updates contact state.

@@ -265,7 +265,7 @@ void update_pair_geometry(const Grains& g, PairList& pairs) {
 }
 
 bool needs_rebuild(const Grains& g, const std::vector<Wall>& walls, const Cell& cell,
-                   const PairList& pairs) {
+                   const PairList& pairs, int threads) {
   if (pairs.start.size() != g.size() + 1) return true;
   const std::size_t n = g.size();
   // A pair's branch vector b = x_j - x_i + h k was b_ref at the build. Writing each grain as
@@ -279,6 +279,11 @@ bool needs_rebuild(const Grains& g, const std::vector<Wall>& walls, const Cell& 
   const double F00 = F(0, 0) - 1, F01 = F(0, 1), F10 = F(1, 0), F11 = F(1, 1) - 1;
   const double ox = cell.origin.x(), oy = cell.origin.y();
   double max2 = 0, sum2 = 0, na2 = 0, rmax = 0;
+  // Every step scans all grains: serial, it cost a third of the second thread's gain. Only
+  // maxima decide, and the sum serves a finiteness check, so the answer is thread-independent.
+  const int team = n < 4096 ? 1 : std::max(1, threads);
+#pragma omp parallel for num_threads(team) schedule(static)                                      \
+    reduction(max : max2, na2, rmax) reduction(+ : sum2)
   for (std::size_t i = 0; i < n; ++i) {
     const double dx = g.x[i] - pairs.x_ref[i], dy = g.y[i] - pairs.y_ref[i];
     const double rx = pairs.x_ref[i] - ox, ry = pairs.y_ref[i] - oy;

@@ -51,9 +51,10 @@ inline Eigen::Vector2d branch_vector(const Grains& g, const PairList& pairs, con
 // Recomputes the derived per-pair data (first index, harmonic radii) from start, j and the grains.
 void update_pair_geometry(const Grains& g, PairList& pairs);
 
-// True when some pair may have come within contact range unseen since the last build.
+// True when some pair may have come within contact range unseen since the last build;
+// threads > 1 scans the grains in parallel (max reductions: same answer for any count).
 bool needs_rebuild(const Grains& g, const std::vector<Wall>& walls, const Cell& cell,
-                   const PairList& pairs);
+                   const PairList& pairs, int threads = 1);
 
 // Reference all-pairs search (O(n^2)), for tests: pairs (i<j) closer than r_i + r_j + skin.
 std::vector<std::pair<std::uint32_t, std::uint32_t>>

@@ -72,7 +72,7 @@ void Simulation::initialize(double overlap_tolerance) {
 }
 
 void Simulation::update_timestep() {
-  dt_critical = critical_timestep(grains, pairs, walls, law, cell);
+  dt_critical = critical_timestep(grains, pairs, walls, law, cell, threads);
   dt = timestep.fraction * dt_critical;
   if (!std::isfinite(dt) || dt <= 0)
     throw NumericalError("no finite critical time step (check radii, masses and E)");
@@ -147,18 +147,16 @@ std::string blowup_cause(double dt_ratio) {
 void Simulation::advance(bool measure) {
   measure = measure || diagnostics_interval <= 1 || (step + 1) % diagnostics_interval == 0;
   auto t0 = Clock::now();
-  if (needs_rebuild(grains, walls, cell, pairs))
+  if (needs_rebuild(grains, walls, cell, pairs, threads))
     build_neighbors(grains, walls, cell, pairs, neighbor);
   if (profile) {
     timers.neighbors += seconds_since(t0);
     t0 = Clock::now();
   }
 
-  std::fill(grains.fx.begin(), grains.fx.end(), 0.0);
-  std::fill(grains.fy.begin(), grains.fy.end(), 0.0);
-  std::fill(grains.tq.begin(), grains.tq.end(), 0.0);
   ForceTally tally;
   scratch_.threads = threads;
+  scratch_.overwrite = true;
   pair_forces(grains, pairs, law, cell, dt_move, tally, measure, &scratch_);
   wall_forces(grains, walls, law, dt_move, tally);
   if (profile) {

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <omp.h>
 
 namespace mesogran::dem {
 
@@ -15,13 +16,16 @@ double pwave_timestep(const Grains& g, const LinearNormal& normal) {
 }
 
 double gershgorin_timestep(const Grains& g, const PairList& pairs, const std::vector<Wall>& walls,
-                           const LinearCoulombLaw& law, const Cell& cell) {
-  const std::size_t n = g.size();
-  // Row sums of |M^-1/2 K M^-1/2| for the x, y and rotation rows of every grain.
-  std::vector<double> rx(n, 0.0), ry(n, 0.0), rr(n, 0.0);
+                           const LinearCoulombLaw& law, const Cell& cell, int threads) {
+  const std::size_t n = g.size(), np = pairs.size();
+  // Row sums of |M^-1/2 K M^-1/2| for the x, y and rotation rows of every grain; thread t
+  // sums its range of entries into its own rows, added in thread order (deterministic).
+  const int team = np < 4096 ? 1 : std::max(1, threads);
+  std::vector<double> rows(3 * n * static_cast<std::size_t>(team), 0.0);
   const double alpha = law.tangential.stiffness_ratio;
-  auto add_side = [&](std::size_t i, double mj, double Jj, double aj, double kn, double nx,
-                      double ny, double ai) {
+  auto add_side = [&](double* row, std::size_t i, double mj, double Jj, double aj, double kn,
+                      double nx, double ny, double ai) {
+    double *rx = row, *ry = row + n, *rr = row + 2 * n;
     const double kt = alpha * kn;
     const double tx = -ny, ty = nx;
     const double mi = g.m[i], Ji = g.J[i];
@@ -36,30 +40,40 @@ double gershgorin_timestep(const Grains& g, const PairList& pairs, const std::ve
         kt * ai * trans * (1.0 / std::sqrt(Ji * mi) + (mj > 0 ? 1.0 / std::sqrt(Ji * mj) : 0.0));
   };
   bool any = false;
-  for (std::size_t i = 0; i + 1 < pairs.start.size(); ++i)
-    for (std::uint32_t k = pairs.start[i]; k < pairs.start[i + 1]; ++k) {
-      const std::uint32_t j = pairs.j[k];
+#pragma omp parallel num_threads(team) reduction(|| : any)
+  {
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    const auto T = static_cast<std::size_t>(team);
+    double* row = rows.data() + 3 * n * t;
+    for (std::size_t k = np * t / T; k < np * (t + 1) / T; ++k) {
+      const std::uint32_t i = pairs.i[k], j = pairs.j[k];
       const Eigen::Vector2d d = branch_vector(g, pairs, cell, i, k);
       const double dx = d.x(), dy = d.y(), dist = std::sqrt(dx * dx + dy * dy);
       if (dist >= g.r[i] + g.r[j] || dist == 0.0) continue;
       any = true;
       const double kn = law.normal.stiffness(g.r[i], g.r[j]);
       const double nx = dx / dist, ny = dy / dist;
-      add_side(i, g.m[j], g.J[j], g.r[j], kn, nx, ny, g.r[i]);
-      add_side(j, g.m[i], g.J[i], g.r[i], kn, -nx, -ny, g.r[j]);
+      add_side(row, i, g.m[j], g.J[j], g.r[j], kn, nx, ny, g.r[i]);
+      add_side(row, j, g.m[i], g.J[i], g.r[i], kn, -nx, -ny, g.r[j]);
     }
+  }
   for (const Wall& w : walls)
     for (std::uint32_t i : w.candidates) {
       const double c = w.axis == 0 ? g.x[i] : g.y[i];
       if (g.r[i] - w.side * (c - w.position) <= 0) continue;
       any = true;
       const double nx = w.axis == 0 ? -w.side : 0.0, ny = w.axis == 1 ? -w.side : 0.0;
-      add_side(i, 0.0, 0.0, 0.0, law.normal.wall_stiffness(g.r[i]), nx, ny, g.r[i]);
+      add_side(rows.data(), i, 0.0, 0.0, 0.0, law.normal.wall_stiffness(g.r[i]), nx, ny, g.r[i]);
     }
   if (!any) return std::numeric_limits<double>::infinity();
   double lam = 0;
-  for (std::size_t i = 0; i < n; ++i)
-    lam = std::max({lam, rx[i], ry[i], rr[i]});
+#pragma omp parallel for num_threads(team) schedule(static) reduction(max : lam)
+  for (std::size_t q = 0; q < 3 * n; ++q) {
+    double sum = rows[q];
+    for (std::size_t t = 1; t < static_cast<std::size_t>(team); ++t)
+      sum += rows[3 * n * t + q];
+    lam = std::max(lam, sum);
+  }
   return 2.0 / std::sqrt(lam); // (2.26)
 }
 
@@ -115,8 +129,9 @@ double exact_critical_timestep(const Grains& g, const PairList& pairs,
 }
 
 double critical_timestep(const Grains& g, const PairList& pairs, const std::vector<Wall>& walls,
-                         const LinearCoulombLaw& law, const Cell& cell) {
-  return std::min(pwave_timestep(g, law.normal), gershgorin_timestep(g, pairs, walls, law, cell));
+                         const LinearCoulombLaw& law, const Cell& cell, int threads) {
+  return std::min(pwave_timestep(g, law.normal),
+                  gershgorin_timestep(g, pairs, walls, law, cell, threads));
 }
 
 } // namespace mesogran::dem

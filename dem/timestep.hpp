@@ -16,9 +16,10 @@ double pwave_timestep(const Grains& g, const LinearNormal& normal);
 
 // dt_cr = 2 / w_max (2.26) with w_max^2 bounded by Gershgorin's theorem on the mass-normalised
 // stiffness of the current contacts (translations and rotations): a rigorous form of (2.27).
-// Returns +infinity when there is no contact.
+// Returns +infinity when there is no contact. threads > 1 splits the entries (the row sums are
+// added in thread order, so the result depends on the count only by rounding).
 double gershgorin_timestep(const Grains& g, const PairList& pairs, const std::vector<Wall>& walls,
-                           const LinearCoulombLaw& law, const Cell& cell);
+                           const LinearCoulombLaw& law, const Cell& cell, int threads = 1);
 
 // Exact 2 / w_max of the linearised current contacts (all springs elastic), from the eigenvalues
 // of the dense M^-1/2 K M^-1/2: O(n^3), for verification of small systems only.
@@ -28,6 +29,6 @@ double exact_critical_timestep(const Grains& g, const PairList& pairs,
 
 // The critical step used: the smaller of the two estimates.
 double critical_timestep(const Grains& g, const PairList& pairs, const std::vector<Wall>& walls,
-                         const LinearCoulombLaw& law, const Cell& cell);
+                         const LinearCoulombLaw& law, const Cell& cell, int threads = 1);
 
 } // namespace mesogran::dem

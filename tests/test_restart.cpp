@@ -13,6 +13,7 @@
 #include "dem/io/hdf5_file.hpp"
 #include "dem/io/output.hpp"
 #include "dem/packing.hpp"
+#include "dem/timestep.hpp"
 
 using namespace mesogran;
 
@@ -83,34 +84,61 @@ TEST_P(Restart, ReproducesUninterruptedRunExactly) {
 
 INSTANTIATE_TEST_SUITE_P(Threads, Restart, ::testing::Values(1, 2));
 
-// Threads only change the order of summation: forces agree to round-off.
-TEST(Threads, ForcesMatchSerialToRoundOff) {
+// Threads only change the order of summation: forces agree to round-off, for any count (3 and
+// 7 put thread boundaries where a lower thread's window reaches past the next thread's grains'
+// start), and overwrite clears whatever the arrays held.
+class ThreadedForces : public ::testing::TestWithParam<int> {};
+TEST_P(ThreadedForces, MatchSerialToRoundOff) {
   dem::Simulation sim = make_run(2);
   sim.threads = 1;
   dem::Grains a = sim.grains, b = sim.grains;
   dem::PairList pa = sim.pairs, pb = sim.pairs;
   dem::ForceTally ta, tb;
-  for (auto* g : {&a, &b}) {
-    std::fill(g->fx.begin(), g->fx.end(), 0.0);
-    std::fill(g->fy.begin(), g->fy.end(), 0.0);
-    std::fill(g->tq.begin(), g->tq.end(), 0.0);
-  }
-  dem::ForceScratch two;
-  two.threads = 2;
+  std::fill(a.fx.begin(), a.fx.end(), 0.0);
+  std::fill(a.fy.begin(), a.fy.end(), 0.0);
+  std::fill(a.tq.begin(), a.tq.end(), 0.0);
+  std::fill(b.fx.begin(), b.fx.end(), 1e9); // stale values: overwrite must clear them
+  std::fill(b.fy.begin(), b.fy.end(), -1e9);
+  std::fill(b.tq.begin(), b.tq.end(), 1e9);
+  dem::ForceScratch team;
+  team.threads = GetParam();
+  team.overwrite = true;
   dem::pair_forces(a, pa, sim.law, sim.cell, sim.dt, ta, true);
-  dem::pair_forces(b, pb, sim.law, sim.cell, sim.dt, tb, true, &two);
+  dem::pair_forces(b, pb, sim.law, sim.cell, sim.dt, tb, true, &team);
   ASSERT_GT(ta.contacts, 2000);
   ASSERT_GE(pa.size(), 1024u); // large enough for the threaded path
+  std::size_t crossing = 0;    // partners written through a window
+  for (std::size_t t = 0; t + 1 < team.windows.size(); ++t)
+    crossing += team.windows[t].size();
+  EXPECT_GT(crossing, 0u);
   EXPECT_EQ(ta.contacts, tb.contacts);
-  double scale = 0, diff = 0;
+  double scale = 0, diff = 0, tscale = 0, tdiff = 0;
   for (std::size_t i = 0; i < a.size(); ++i) {
     scale = std::max(scale, std::hypot(a.fx[i], a.fy[i]));
     diff = std::max(diff, std::hypot(a.fx[i] - b.fx[i], a.fy[i] - b.fy[i]));
+    tscale = std::max(tscale, std::fabs(a.tq[i]));
+    tdiff = std::max(tdiff, std::fabs(a.tq[i] - b.tq[i]));
   }
   EXPECT_LT(diff, 1e-12 * scale);
+  EXPECT_LT(tdiff, 1e-12 * tscale);
   EXPECT_EQ(pa.ut, pb.ut);
   EXPECT_NEAR(ta.elastic, tb.elastic, 1e-12 * ta.elastic);
+  // The other threaded scans of a step give the serial answer.
+  const double dt1 = dem::gershgorin_timestep(sim.grains, sim.pairs, sim.walls, sim.law, sim.cell);
+  const double dtT =
+      dem::gershgorin_timestep(sim.grains, sim.pairs, sim.walls, sim.law, sim.cell, GetParam());
+  EXPECT_NEAR(dtT, dt1, 1e-12 * dt1);
+  dem::Grains moved = sim.grains;
+  moved.x = sim.pairs.x_ref; // as at the build
+  moved.y = sim.pairs.y_ref;
+  for (int shift : {0, 1}) { // then one grain moved by the whole skin
+    moved.x[moved.size() / 2] = sim.pairs.x_ref[moved.size() / 2] + shift * sim.pairs.skin;
+    const bool serial = dem::needs_rebuild(moved, sim.walls, sim.cell, sim.pairs, 1);
+    EXPECT_EQ(dem::needs_rebuild(moved, sim.walls, sim.cell, sim.pairs, GetParam()), serial);
+    if (shift == 1) EXPECT_TRUE(serial);
+  }
 }
+INSTANTIATE_TEST_SUITE_P(Threads, ThreadedForces, ::testing::Values(2, 3, 4, 7));
 
 TEST(Snapshot, WritesGrainsContactsWallsAndIndex) {
   const std::string dir = ::testing::TempDir() + "/mesogran_snap";
