@@ -50,6 +50,71 @@ double state_bytes(const dem::Simulation& sim) {
   return b;
 }
 
+// The same packing, contact law, walls, time step and step count for LAMMPS 2D (peer speed
+// check). LAMMPS's Hooke law has one k_n for all pairs: the mean of ours. No Cundall damping
+// there: the damping and rotational inertia differ, the cost per step does not.
+void write_lammps(const dem::Simulation& sim, long steps, const std::string& dir) {
+  namespace fs = std::filesystem;
+  if (fs::exists(dir) && !fs::is_empty(dir))
+    throw InputError("the folder is not empty: " + dir, dir, 0, "--lammps");
+  fs::create_directories(dir);
+  const auto& g = sim.grains;
+  double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY}, rsum = 0;
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    lo[0] = std::min(lo[0], g.x[i] - g.r[i]);
+    hi[0] = std::max(hi[0], g.x[i] + g.r[i]);
+    lo[1] = std::min(lo[1], g.y[i] - g.r[i]);
+    hi[1] = std::max(hi[1], g.y[i] + g.r[i]);
+    rsum += g.r[i];
+  }
+  for (const auto& w : sim.walls)
+    (w.side > 0 ? lo : hi)[w.axis] = w.position;
+  const double pad = 0.05 * (hi[0] - lo[0]);
+  const auto write = [&](const std::string& name, const std::string& text) {
+    const std::string path = dir + "/" + name;
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    if (!f || std::fwrite(text.data(), 1, text.size(), f) != text.size() || std::fclose(f) != 0)
+      throw IoError("cannot write the LAMMPS file", path);
+  };
+  std::ostringstream d;
+  d.precision(17);
+  d << "mesogran bench packing, " << g.size() << " grains\n\n"
+    << g.size() << " atoms\n1 atom types\n\n"
+    << lo[0] - pad << " " << hi[0] + pad << " xlo xhi\n"
+    << lo[1] - pad << " " << hi[1] + pad << " ylo yhi\n-0.5 0.5 zlo zhi\n\nAtoms # sphere\n\n";
+  for (std::size_t i = 0; i < g.size(); ++i) // id type diameter density x y z; read_data
+    d << i + 1 << " 1 " << 2 * g.r[i] << " "     // gives mass 4/3 pi r^3 density: ours
+      << g.m[i] / (4.0 / 3.0 * M_PI * g.r[i] * g.r[i] * g.r[i]) << " " << g.x[i] << " " << g.y[i]
+      << " 0\n";
+  d << "\nVelocities\n\n";
+  for (std::size_t i = 0; i < g.size(); ++i)
+    d << i + 1 << " " << g.vx[i] << " " << g.vy[i] << " 0 0 0 " << g.w[i] << "\n";
+  write("packing.data", d.str());
+  const double kn = sim.law.normal.young * rsum / static_cast<double>(g.size()); // (2.7), mean r
+  double mass = 0;
+  for (double m : g.m)
+    mass += m;
+  std::ostringstream in;
+  in.precision(12);
+  in << "# LAMMPS gran/hooke/history in 2D on the mesogran bench packing: " << steps
+     << " steps\nunits si\ndimension 2\nboundary f f p\natom_style sphere\n"
+     << "comm_modify vel yes\nread_data packing.data\n"
+     << "variable mass equal mass(all)\nprint \"total mass ${mass} kg (mesogran " << mass
+     << ")\"\n"
+     << "neighbor " << sim.pairs.skin << " bin\nneigh_modify delay 0 every 1 check yes\n"
+     << "pair_style gran/hooke/history " << kn << " "
+     << sim.law.tangential.stiffness_ratio * kn << " 0 NULL " << sim.law.friction
+     << " 1\npair_coeff * *\n"
+     << "fix walls all wall/gran hooke/history " << kn << " "
+     << sim.law.tangential.stiffness_ratio * kn << " 0 NULL 0 1 xplane " << lo[0] << " "
+     << hi[0] << "\nfix wally all wall/gran hooke/history " << kn << " "
+     << sim.law.tangential.stiffness_ratio * kn << " 0 NULL 0 1 yplane " << lo[1] << " "
+     << hi[1] << "\nfix move all nve/sphere disc\nfix plane all enforce2d\n"
+     << "timestep " << sim.dt << "\nthermo " << std::max(1L, steps / 4)
+     << "\nrun 100\nrun " << steps << "\n";
+  write("in.bench", in.str());
+}
+
 } // namespace
 
 std::string run_bench(const BenchOptions& opt) {
@@ -168,6 +233,7 @@ std::string run_bench(const BenchOptions& opt) {
       n_loops = static_cast<long>(L.loops.size());
     }
   }
+  if (!opt.lammps.empty()) write_lammps(start, opt.steps, opt.lammps);
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
   const double peak = static_cast<double>(ru.ru_maxrss) * 1024.0;

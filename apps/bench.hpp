@@ -15,6 +15,7 @@ struct BenchOptions {
   std::string sample;    // checkpoint of the prepared packing: loaded if it exists, else written
   bool analysis = false; // also time the analyses of one snapshot (contact list, grain loops)
   int rounds = 3;        // with threads > 1: alternate 1 and N threads this often, keep the best
+  std::string lammps;    // folder: also write the packing and an input for LAMMPS there
 };
 
 // Prepares the packing (not timed), runs the steps without I/O; returns the JSON text. With

@@ -320,6 +320,9 @@ int main(int argc, char** argv) {
                     "With --threads > 1: runs of 1 and N threads, alternated (best of each)")
       ->capture_default_str()
       ->check(CLI::Range(1, 100));
+  bench->add_option("--lammps", bo.lammps,
+                    "Folder (new or empty): write the packing and an input running the same "
+                    "steps with LAMMPS gran/hooke/history in 2D (tools/peer/lammps_bench.sh)");
   bench->add_flag("--json", json, "Print JSON (the only format for now)");
   bench->add_flag("--analysis", bo.analysis,
                   "Also time the analyses of one snapshot: contact list and grain loops");
