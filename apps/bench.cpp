@@ -54,10 +54,7 @@ double state_bytes(const dem::Simulation& sim) {
 // check). LAMMPS's Hooke law has one k_n for all pairs: the mean of ours. No Cundall damping
 // there: the damping and rotational inertia differ, the cost per step does not.
 void write_lammps(const dem::Simulation& sim, long steps, const std::string& dir) {
-  namespace fs = std::filesystem;
-  if (fs::exists(dir) && !fs::is_empty(dir))
-    throw InputError("the folder is not empty: " + dir, dir, 0, "--lammps");
-  fs::create_directories(dir);
+  std::filesystem::create_directories(dir);
   const auto& g = sim.grains;
   double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY}, rsum = 0;
   for (std::size_t i = 0; i < g.size(); ++i) {
@@ -83,7 +80,7 @@ void write_lammps(const dem::Simulation& sim, long steps, const std::string& dir
     << lo[0] - pad << " " << hi[0] + pad << " xlo xhi\n"
     << lo[1] - pad << " " << hi[1] + pad << " ylo yhi\n-0.5 0.5 zlo zhi\n\nAtoms # sphere\n\n";
   for (std::size_t i = 0; i < g.size(); ++i) // id type diameter density x y z; read_data
-    d << i + 1 << " 1 " << 2 * g.r[i] << " "     // gives mass 4/3 pi r^3 density: ours
+    d << i + 1 << " 1 " << 2 * g.r[i] << " " // gives mass 4/3 pi r^3 density: ours
       << g.m[i] / (4.0 / 3.0 * M_PI * g.r[i] * g.r[i] * g.r[i]) << " " << g.x[i] << " " << g.y[i]
       << " 0\n";
   d << "\nVelocities\n\n";
@@ -99,19 +96,17 @@ void write_lammps(const dem::Simulation& sim, long steps, const std::string& dir
   in << "# LAMMPS gran/hooke/history in 2D on the mesogran bench packing: " << steps
      << " steps\nunits si\ndimension 2\nboundary f f p\natom_style sphere\n"
      << "comm_modify vel yes\nread_data packing.data\n"
-     << "variable mass equal mass(all)\nprint \"total mass ${mass} kg (mesogran " << mass
-     << ")\"\n"
+     << "variable mass equal mass(all)\nprint \"total mass ${mass} kg (mesogran " << mass << ")\"\n"
      << "neighbor " << sim.pairs.skin << " bin\nneigh_modify delay 0 every 1 check yes\n"
-     << "pair_style gran/hooke/history " << kn << " "
-     << sim.law.tangential.stiffness_ratio * kn << " 0 NULL " << sim.law.friction
-     << " 1\npair_coeff * *\n"
+     << "pair_style gran/hooke/history " << kn << " " << sim.law.tangential.stiffness_ratio * kn
+     << " 0 NULL " << sim.law.friction << " 1\npair_coeff * *\n"
      << "fix walls all wall/gran hooke/history " << kn << " "
-     << sim.law.tangential.stiffness_ratio * kn << " 0 NULL 0 1 xplane " << lo[0] << " "
-     << hi[0] << "\nfix wally all wall/gran hooke/history " << kn << " "
-     << sim.law.tangential.stiffness_ratio * kn << " 0 NULL 0 1 yplane " << lo[1] << " "
-     << hi[1] << "\nfix move all nve/sphere disc\nfix plane all enforce2d\n"
-     << "timestep " << sim.dt << "\nthermo " << std::max(1L, steps / 4)
-     << "\nrun 100\nrun " << steps << "\n";
+     << sim.law.tangential.stiffness_ratio * kn << " 0 NULL 0 1 xplane " << lo[0] << " " << hi[0]
+     << "\nfix wally all wall/gran hooke/history " << kn << " "
+     << sim.law.tangential.stiffness_ratio * kn << " 0 NULL 0 1 yplane " << lo[1] << " " << hi[1]
+     << "\nfix move all nve/sphere disc\nfix plane all enforce2d\n"
+     << "timestep " << sim.dt << "\nthermo " << std::max(1L, steps / 4) << "\nrun 100\nrun "
+     << steps << "\n";
   write("in.bench", in.str());
 }
 
@@ -120,6 +115,9 @@ void write_lammps(const dem::Simulation& sim, long steps, const std::string& dir
 std::string run_bench(const BenchOptions& opt) {
   using Clock = std::chrono::steady_clock;
   const double rss0 = current_rss();
+  namespace fs = std::filesystem;
+  if (!opt.lammps.empty() && fs::exists(opt.lammps) && !fs::is_empty(opt.lammps))
+    throw InputError("the folder is not empty (nothing is overwritten)", opt.lammps, 0, "--lammps");
   dem::Simulation sim;
   dem::CloudSpec spec; // S2: R 4e-3 m, Dmax/Dmin 2, rho 24000, t 0.04 m, H/L 1.5
   spec.count = opt.grains;
@@ -249,8 +247,7 @@ std::string run_bench(const BenchOptions& opt) {
        << n * static_cast<double>(opt.steps) / one_s
        << ",\n  \"speedup_over_one_thread\": " << one_s / run_s
        << ",\n  \"parallel_efficiency\": " << one_s / run_s / opt.threads;
-  js
-     << ",\n  \"contacts_per_grain\": "
+  js << ",\n  \"contacts_per_grain\": "
      << static_cast<double>(sim.forces.contacts + sim.forces.wall_contacts) / n
      << ",\n  \"pair_list_entries_per_grain\": " << static_cast<double>(sim.pairs.size()) / n
      << ",\n  \"skin_over_rmin\": " << opt.skin

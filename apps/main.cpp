@@ -22,6 +22,7 @@
 //   mesogran verify --case d
 //   mesogran bench --grains 20000 --steps 2000 --json
 //   mesogran rev-study --sizes 100 200 400 800 1600 --seeds 4   # REV size study
+//   mesogran ensemble scenes/tilt_pbc_small.prm --seeds 5 --out runs/ens  # mean +- std
 //   mesogran bench --grains 20000 --steps 2000 --threads 2 --json
 //
 // Exit codes (README "Exit codes"): 0 success, 1 verification failed, 2 bad input (nothing
@@ -46,6 +47,7 @@
 
 #include "apps/bench.hpp"
 #include "apps/build_info.hpp"
+#include "apps/ensemble.hpp"
 #include "apps/mpi_session.hpp"
 #include "apps/parameters.hpp"
 #include "apps/rev_study.hpp"
@@ -316,8 +318,9 @@ int main(int argc, char** argv) {
   bench->add_option(
       "--sample", bo.sample,
       "Prepared packing: loaded if the file exists, otherwise prepared and saved there");
-  bench->add_option("--rounds", bo.rounds,
-                    "With --threads > 1: runs of 1 and N threads, alternated (best of each)")
+  bench
+      ->add_option("--rounds", bo.rounds,
+                   "With --threads > 1: runs of 1 and N threads, alternated (best of each)")
       ->capture_default_str()
       ->check(CLI::Range(1, 100));
   bench->add_option("--lammps", bo.lammps,
@@ -326,6 +329,25 @@ int main(int argc, char** argv) {
   bench->add_flag("--json", json, "Print JSON (the only format for now)");
   bench->add_flag("--analysis", bo.analysis,
                   "Also time the analyses of one snapshot: contact list and grain loops");
+
+  auto* ensemble = app.add_subcommand(
+      "ensemble", "Run a scene over seeds, one process per core: mean +- standard deviation of "
+                  "every summary number (OUT/ensemble.json) and the curves of all seeds");
+  EnsembleOptions eo;
+  ensemble->add_option("scene", eo.scene, "Scene file (default: the built-in scene of --type)");
+  ensemble->add_option("--type", eo.type, "Built-in scene without a file: biaxial or tilt")
+      ->capture_default_str();
+  ensemble->add_option("--seeds", eo.seeds, "Number of seeds")
+      ->capture_default_str()
+      ->check(CLI::Range(2, 1000));
+  ensemble->add_option("--first-seed", eo.first_seed, "Sample/Seed of the first run")
+      ->capture_default_str();
+  ensemble->add_option("--jobs", eo.jobs, "Runs at once (default: the machine's cores)")
+      ->check(CLI::Range(0, 1024));
+  ensemble->add_option("--out", eo.out, "Output folder")->capture_default_str();
+  ensemble->add_option("--set", eo.sets, "Override an entry in every run (repeatable)");
+  ensemble->add_flag("--resume", eo.resume,
+                     "Continue an ensemble: completed seeds are kept, the others resumed");
 
   auto* rev_study = app.add_subcommand(
       "rev-study", "REV size study: stress scatter over seeds, error against the largest REV and "
@@ -382,6 +404,7 @@ int main(int argc, char** argv) {
     if (*multiscale) return cmd_scene("multiscale", multiscale_args);
     if (*verify) return cmd_verify(cases, csv);
     if (*analyze) return cmd_analyze(analyze_dir, analyze_out, analyze_sets);
+    if (*ensemble) return run_ensemble(eo);
     if (*rev_study) {
       if (ro.seeds < 2 || ro.sizes.empty() || ro.increments < 1)
         throw InputError("--seeds must be >= 2, --increments >= 1, --sizes not empty", "rev-study");

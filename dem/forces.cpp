@@ -162,8 +162,8 @@ void dispatch_measure(Grains& g, PairList& pairs, const LinearCoulombLaw& law, c
 
 void pair_range(Grains& g, PairList& pairs, const LinearCoulombLaw& law, const Cell& cell,
                 double dt, bool measure, std::size_t k0, std::size_t k1, double* fx, double* fy,
-                double* tq, ForceTally& tally, std::size_t split = SIZE_MAX,
-                double* wx = nullptr, double* wy = nullptr, double* wt = nullptr) {
+                double* tq, ForceTally& tally, std::size_t split = SIZE_MAX, double* wx = nullptr,
+                double* wy = nullptr, double* wt = nullptr) {
   const Out out{fx, fy, tq, split, wx, wy, wt};
   const bool periodic = cell.any_periodic();
   const bool damped = law.damping.active();

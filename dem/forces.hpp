@@ -27,11 +27,11 @@ struct ForceTally {
 // Per-thread ranges and window buffers, kept between steps so that the loop never allocates.
 struct ForceScratch {
   int threads = 1;
-  bool overwrite = false;               // pair_forces sets g.fx, g.fy, g.tq instead of adding
-  std::vector<std::size_t> first;       // thread t owns grains [first[t], first[t+1])
+  bool overwrite = false;                   // pair_forces sets g.fx, g.fy, g.tq instead of adding
+  std::vector<std::size_t> first;           // thread t owns grains [first[t], first[t+1])
   std::vector<std::vector<double>> windows; // fx, fy, tq of partners beyond a thread's grains
   std::vector<ForceTally> tallies;
-  long key_builds = -1;                 // the pair list the partition was made for
+  long key_builds = -1; // the pair list the partition was made for
   std::size_t key_entries = 0, key_grains = 0;
   // Splits the rows of pairs among threads by entry count and sizes the windows (cached).
   void partition(const PairList& pairs, std::size_t n);

@@ -173,7 +173,9 @@ add_test(NAME scene.meso_tilt COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:
          -P ${CMAKE_CURRENT_SOURCE_DIR}/scene_meso_tilt.cmake)
 set_tests_properties(scene.meso_tilt PROPERTIES FIXTURES_REQUIRED tilt_pbc)
 add_test(NAME cli.bench COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
-         -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_bench.cmake)
+         -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_bench_work -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_bench.cmake)
+add_test(NAME cli.ensemble COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
+         -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_ensemble -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_ensemble.cmake)
 
 # The multiscale REV: preparation, tangent against finite differences, REV law in the solver.
 add_executable(coupling_tests test_rev.cpp)
