@@ -193,9 +193,8 @@ void add_tally(ForceTally& into, const ForceTally& t) {
 
 void pair_forces(Grains& g, PairList& pairs, const LinearCoulombLaw& law, const Cell& cell,
                  double dt, ForceTally& tally, bool measure, ForceScratch* scratch) {
-  const std::size_t np = pairs.size();
-  const int threads = scratch ? scratch->threads : 1;
-  if (threads <= 1 || np < 1024) {
+  const std::size_t np = pairs.size(), n = g.size();
+  if (!scratch || row_block_count(n) == 1) {
     if (scratch && scratch->overwrite) {
       std::fill(g.fx.begin(), g.fx.end(), 0.0);
       std::fill(g.fy.begin(), g.fy.end(), 0.0);
@@ -205,40 +204,49 @@ void pair_forces(Grains& g, PairList& pairs, const LinearCoulombLaw& law, const 
                tally);
     return;
   }
-  // Thread t owns the grains [first_t, first_t+1) and the entries of their rows (balanced by
-  // entry count). It writes its own grains directly; a partner j beyond its grains (a few
-  // hundred near the boundary, as the grains are ordered along the grid) goes to a small
-  // window buffer that the owner of j adds after a barrier. Fixed ranges and a fixed order of
-  // the sums: the result depends on the thread count only.
-  const std::size_t n = g.size();
+  // Block b writes its own grains directly and a partner beyond them (a few hundred near the
+  // block's end, as the grains are ordered along the grid) to its window; after a barrier
+  // the owner of a grain adds the windows that reach it, in block order. Every sum is made
+  // in the same order whatever the thread count: a run gives the same trajectory on 1 or N
+  // threads (the old per-thread split changed it with the count).
   scratch->partition(pairs, n);
+  const RowBlocks& R = scratch->blocks;
+  const auto B = static_cast<long>(R.blocks());
   std::vector<ForceTally>& parts = scratch->tallies; // sized by partition(): no allocation here
   std::fill(parts.begin(), parts.end(), ForceTally{});
   const bool overwrite = scratch->overwrite;
+  const int threads = std::max(1, std::min(scratch->threads, static_cast<int>(B)));
 #pragma omp parallel num_threads(threads)
   {
-    const auto t = static_cast<std::size_t>(omp_get_thread_num());
-    const std::size_t i0 = scratch->first[t], i1 = scratch->first[t + 1];
-    if (overwrite) {
-      std::fill(g.fx.begin() + i0, g.fx.begin() + i1, 0.0);
-      std::fill(g.fy.begin() + i0, g.fy.begin() + i1, 0.0);
-      std::fill(g.tq.begin() + i0, g.tq.begin() + i1, 0.0);
-    }
-    std::vector<double>& win = scratch->windows[t];
-    std::fill(win.begin(), win.end(), 0.0);
-    const std::size_t w = win.size() / 3;
-    pair_range(g, pairs, law, cell, dt, measure, pairs.start[i0], pairs.start[i1], g.fx.data(),
-               g.fy.data(), g.tq.data(), parts[t], i1, win.data(), win.data() + w,
-               win.data() + 2 * w);
-#pragma omp barrier
-    for (std::size_t u = 0; u < t; ++u) { // windows of lower threads reaching into our grains
-      const std::vector<double>& b = scratch->windows[u];
-      const std::size_t base = scratch->first[u + 1], wu = b.size() / 3;
-      const std::size_t lo = std::max(i0, base), hi = std::min(i1, base + wu);
-      for (std::size_t i = lo; i < hi; ++i) {
-        g.fx[i] += b[i - base];
-        g.fy[i] += b[wu + i - base];
-        g.tq[i] += b[2 * wu + i - base];
+#pragma omp for schedule(static)
+    for (long bl = 0; bl < B; ++bl) {
+      const auto b = static_cast<std::size_t>(bl);
+      const std::size_t i0 = R.first[b], i1 = R.first[b + 1];
+      if (overwrite) {
+        std::fill(g.fx.begin() + i0, g.fx.begin() + i1, 0.0);
+        std::fill(g.fy.begin() + i0, g.fy.begin() + i1, 0.0);
+        std::fill(g.tq.begin() + i0, g.tq.begin() + i1, 0.0);
+      }
+      std::vector<double>& win = scratch->windows[b];
+      std::fill(win.begin(), win.end(), 0.0);
+      const std::size_t w = R.window[b];
+      pair_range(g, pairs, law, cell, dt, measure, pairs.start[i0], pairs.start[i1], g.fx.data(),
+                 g.fy.data(), g.tq.data(), parts[b], i1, win.data(), win.data() + w,
+                 win.data() + 2 * w);
+    } // implicit barrier: every window is complete
+#pragma omp for schedule(static)
+    for (long cl = 0; cl < B; ++cl) {
+      const auto c = static_cast<std::size_t>(cl);
+      const std::size_t i0 = R.first[c], i1 = R.first[c + 1];
+      for (std::size_t b = 0; b < c; ++b) { // windows of lower blocks reaching into block c
+        const std::vector<double>& win = scratch->windows[b];
+        const std::size_t base = R.first[b + 1], w = R.window[b];
+        const std::size_t lo = std::max(i0, base), hi = std::min(i1, base + w);
+        for (std::size_t i = lo; i < hi; ++i) {
+          g.fx[i] += win[i - base];
+          g.fy[i] += win[w + i - base];
+          g.tq[i] += win[2 * w + i - base];
+        }
       }
     }
   }
@@ -247,34 +255,17 @@ void pair_forces(Grains& g, PairList& pairs, const LinearCoulombLaw& law, const 
 }
 
 void ForceScratch::partition(const PairList& pairs, std::size_t n) {
-  const auto T = static_cast<std::size_t>(std::max(1, threads));
-  // One past the highest partner of thread t's rows: its window ends there.
-  const auto top = [&](std::size_t t) {
-    std::size_t end = first[t + 1];
-    for (std::size_t i = first[t]; i < first[t + 1]; ++i)
-      if (pairs.start[i + 1] > pairs.start[i])
-        end = std::max(end, static_cast<std::size_t>(pairs.j[pairs.start[i + 1] - 1]) + 1);
-    return end;
-  };
-  if (key_builds == pairs.builds && key_entries == pairs.size() && key_grains == n &&
-      first.size() == T + 1) {
-    for (std::size_t t = 0; t < T; ++t) // the list is the cached one (debug builds check it)
-      MESOGRAN_ASSERT(windows[t].size() / 3 >= top(t) - first[t + 1]);
+  if (key_builds == pairs.builds && key_entries == pairs.size() && key_grains == n) {
+    MESOGRAN_ASSERT(row_blocks(pairs, n).window == blocks.window); // the cached list (debug)
     return;
   }
-  const std::size_t np = pairs.size();
-  first.assign(T + 1, n);
-  first[0] = 0;
-  for (std::size_t t = 1; t < T; ++t) { // first row whose entries start at or after np t / T
-    const auto it = std::lower_bound(pairs.start.begin(), pairs.start.begin() + n, np * t / T);
-    first[t] = std::max(first[t - 1], static_cast<std::size_t>(it - pairs.start.begin()));
-  }
-  windows.resize(T);
-  for (std::size_t t = 0; t < T; ++t)
-    windows[t].assign(3 * (top(t) - first[t + 1]), 0.0);
-  tallies.resize(T);
+  blocks = row_blocks(pairs, n);
+  windows.resize(blocks.blocks());
+  for (std::size_t b = 0; b < blocks.blocks(); ++b)
+    windows[b].assign(3 * blocks.window[b], 0.0);
+  tallies.resize(blocks.blocks());
   key_builds = pairs.builds;
-  key_entries = np;
+  key_entries = pairs.size();
   key_grains = n;
 }
 

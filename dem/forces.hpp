@@ -24,24 +24,24 @@ struct ForceTally {
   Eigen::Matrix2d fabric_stress = Eigen::Matrix2d::Zero(); // sum f (x) l over pair contacts, N m
 };
 
-// Per-thread ranges and window buffers, kept between steps so that the loop never allocates.
+// Row blocks and their window buffers, kept between steps so that the loop never allocates.
 struct ForceScratch {
   int threads = 1;
-  bool overwrite = false;                   // pair_forces sets g.fx, g.fy, g.tq instead of adding
-  std::vector<std::size_t> first;           // thread t owns grains [first[t], first[t+1])
-  std::vector<std::vector<double>> windows; // fx, fy, tq of partners beyond a thread's grains
-  std::vector<ForceTally> tallies;
-  long key_builds = -1; // the pair list the partition was made for
+  bool overwrite = false; // pair_forces sets g.fx, g.fy, g.tq instead of adding to them
+  RowBlocks blocks;       // of the pair list below (cached)
+  std::vector<std::vector<double>> windows; // fx, fy, tq of the partners beyond each block
+  std::vector<ForceTally> tallies;          // one per block
+  long key_builds = -1;                     // the pair list the blocks were made for
   std::size_t key_entries = 0, key_grains = 0;
-  // Splits the rows of pairs among threads by entry count and sizes the windows (cached).
+  // Makes (or keeps) the blocks of pairs and sizes the windows.
   void partition(const PairList& pairs, std::size_t n);
 };
 
 // Adds grain-grain contact forces and torques to g.fx, g.fy, g.tq and updates contact state.
 // dt is the step that led to the current positions (used for the tangential increment 2.14).
 // Without measure, only the dissipation (and the fabric of a periodic cell) is tallied.
-// With scratch->threads > 1 the entries are split among OpenMP threads (deterministic for a
-// given thread count).
+// Above 2,048 grains (with scratch) the rows are summed in fixed blocks (row_blocks), shared
+// among scratch->threads OpenMP threads: the forces are the same for any thread count.
 void pair_forces(Grains& g, PairList& pairs, const LinearCoulombLaw& law, const Cell& cell,
                  double dt, ForceTally& tally, bool measure = true,
                  ForceScratch* scratch = nullptr);

@@ -5,6 +5,8 @@
 #include <omp.h>
 #include <type_traits>
 
+#include "dem/neighbor_list.hpp"
+
 namespace mesogran::dem {
 
 namespace {
@@ -187,22 +189,24 @@ void leapfrog_range(Grains& g, const Cell& cell, const Eigen::Vector2d& gravity,
 void leapfrog(Grains& g, const Cell& cell, const Eigen::Vector2d& gravity, double lambda, double dt,
               IntegrationTally& tally, bool measure, int threads) {
   const std::size_t n = g.size();
-  if (threads <= 1 || n < 2048) {
+  const std::size_t B = row_block_count(n);
+  if (B == 1) {
     leapfrog_range(g, cell, gravity, lambda, dt, tally, measure, 0, n);
     return;
   }
-  // Fixed ranges and a fixed order of the partial sums: deterministic for a thread count.
-  constexpr int kMaxThreads = 64; // partial sums on the stack: no allocation per step
-  threads = std::min(threads, kMaxThreads);
-  IntegrationTally parts[kMaxThreads];
-#pragma omp parallel num_threads(threads)
-  {
-    const auto t = static_cast<std::size_t>(omp_get_thread_num());
-    const auto T = static_cast<std::size_t>(threads);
-    leapfrog_range(g, cell, gravity, lambda, dt, parts[t], measure, n * t / T, n * (t + 1) / T);
+  // Fixed blocks of grains (their count depends on n only) and their partial sums added in
+  // block order: the same tallies for any thread count.
+  constexpr std::size_t kMaxBlocks = 192; // partial sums on the stack: no allocation per step
+  IntegrationTally parts[kMaxBlocks];
+  const auto nb = static_cast<long>(std::min(B, kMaxBlocks));
+#pragma omp parallel for num_threads(std::max(1, std::min(threads, static_cast <int>(nb))))        \
+    schedule(static)
+  for (long bl = 0; bl < nb; ++bl) {
+    const auto b = static_cast<std::size_t>(bl), T = static_cast<std::size_t>(nb);
+    leapfrog_range(g, cell, gravity, lambda, dt, parts[b], measure, n * b / T, n * (b + 1) / T);
   }
-  for (int t = 0; t < threads; ++t) {
-    const IntegrationTally& p = parts[t];
+  for (long b = 0; b < nb; ++b) {
+    const IntegrationTally& p = parts[b];
     tally.kinetic += p.kinetic;
     tally.damping += p.damping;
     tally.work_gravity += p.work_gravity;

@@ -22,7 +22,8 @@ struct IntegrationTally {
 // Advances velocities by a half step each side of the force time and positions by dt.
 // g.fx/fy/tq hold contact forces; gravity (m/s^2) and the cell's affine field are added here.
 // With measure, the resultant forces of free grains are summed for Eq. 2.30.
-// threads > 1 splits the grains among OpenMP threads (deterministic for a given count).
+// Above 2,048 grains the grains are advanced in fixed blocks (row_block_count) shared among
+// OpenMP threads: the result is the same for any thread count.
 void leapfrog(Grains& g, const Cell& cell, const Eigen::Vector2d& gravity, double local_damping,
               double dt, IntegrationTally& tally, bool measure = true, int threads = 1);
 

@@ -253,6 +253,33 @@ void build_neighbors(Grains& g, std::vector<Wall>& walls, Cell& cell, PairList& 
   ++pairs.builds;
 }
 
+std::size_t row_block_count(std::size_t n) {
+  static constexpr std::size_t kCounts[] = {192, 128, 96, 64, 48, 32, 24, 16, 12, 8, 4, 2};
+  for (std::size_t b : kCounts)
+    if (n >= 1024 * b) return b;
+  return 1;
+}
+
+RowBlocks row_blocks(const PairList& pairs, std::size_t n) {
+  const std::size_t B = row_block_count(n), np = pairs.size();
+  RowBlocks r;
+  r.first.assign(B + 1, n);
+  r.first[0] = 0;
+  for (std::size_t b = 1; b < B; ++b) { // the first row whose entries start at or after np b / B
+    const auto it = std::lower_bound(pairs.start.begin(), pairs.start.begin() + n, np * b / B);
+    r.first[b] = std::max(r.first[b - 1], static_cast<std::size_t>(it - pairs.start.begin()));
+  }
+  r.window.assign(B, 0);
+  for (std::size_t b = 0; b < B; ++b) {
+    std::size_t end = r.first[b + 1]; // one past the highest partner (rows hold sorted j)
+    for (std::size_t i = r.first[b]; i < r.first[b + 1]; ++i)
+      if (pairs.start[i + 1] > pairs.start[i])
+        end = std::max(end, static_cast<std::size_t>(pairs.j[pairs.start[i + 1] - 1]) + 1);
+    r.window[b] = end - r.first[b + 1];
+  }
+  return r;
+}
+
 void update_pair_geometry(const Grains& g, PairList& pairs) {
   pairs.harmonic.resize(pairs.j.size());
   pairs.i.resize(pairs.j.size());

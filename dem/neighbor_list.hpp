@@ -48,6 +48,20 @@ inline Eigen::Vector2d branch_vector(const Grains& g, const PairList& pairs, con
           (g.y[j] - g.y[i]) + (cell.h(1, 0) * kx + cell.h(1, 1) * ky)};
 }
 
+// Fixed blocks of consecutive rows, balanced by entry count; their number depends on the grain
+// count only (row_block_count). Block b owns grains [first[b], first[b+1]); its partners beyond
+// them lie in [first[b+1], first[b+1] + window[b]). Sums made block by block and combined in
+// block order are the same for any thread count (a thread takes whole blocks).
+struct RowBlocks {
+  std::vector<std::size_t> first;  // size blocks + 1
+  std::vector<std::size_t> window; // size blocks
+  std::size_t blocks() const { return window.size(); }
+};
+// 1, 2, 4, 8, 12, 16, 24, ... 192 blocks of at least 1,024 grains (even shares for common
+// thread counts).
+std::size_t row_block_count(std::size_t n);
+RowBlocks row_blocks(const PairList& pairs, std::size_t n);
+
 // Recomputes the derived per-pair data (first index, harmonic radii) from start, j and the grains.
 void update_pair_geometry(const Grains& g, PairList& pairs);
 

@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <omp.h>
@@ -17,35 +18,42 @@ double pwave_timestep(const Grains& g, const LinearNormal& normal) {
 
 double gershgorin_timestep(const Grains& g, const PairList& pairs, const std::vector<Wall>& walls,
                            const LinearCoulombLaw& law, const Cell& cell, int threads) {
-  const std::size_t n = g.size(), np = pairs.size();
-  // Row sums of |M^-1/2 K M^-1/2| for the x, y and rotation rows of every grain; thread t
-  // sums its range of entries into its own rows, added in thread order (deterministic).
-  const int team = np < 4096 ? 1 : std::max(1, threads);
-  std::vector<double> rows(3 * n * static_cast<std::size_t>(team), 0.0);
+  const std::size_t n = g.size();
+  // Row sums of |M^-1/2 K M^-1/2| for the x, y and rotation rows of every grain, in the fixed
+  // row blocks of the force pass (own rows direct, partners beyond a block in its window,
+  // windows added in block order): the same sums, and dt, for any thread count.
+  const RowBlocks R = row_blocks(pairs, n);
+  const auto B = static_cast<long>(R.blocks());
+  std::vector<double> rows(3 * n, 0.0); // rx, ry, rr
+  std::vector<std::vector<double>> windows(R.blocks());
+  for (std::size_t b = 0; b < R.blocks(); ++b)
+    windows[b].assign(3 * R.window[b], 0.0);
   const double alpha = law.tangential.stiffness_ratio;
-  auto add_side = [&](double* row, std::size_t i, double mj, double Jj, double aj, double kn,
-                      double nx, double ny, double ai) {
-    double *rx = row, *ry = row + n, *rr = row + 2 * n;
+  // One side of a contact: what it adds to the x, y and rotation rows of grain i.
+  auto side = [&](std::size_t i, double mj, double Jj, double aj, double kn, double nx, double ny,
+                  double ai) {
     const double kt = alpha * kn;
     const double tx = -ny, ty = nx;
     const double mi = g.m[i], Ji = g.J[i];
     const double self_m = 1.0 / mi + (mj > 0 ? 1.0 / std::sqrt(mi * mj) : 0.0);
     const double cross = std::fabs(kn - kt) * std::fabs(nx * ny);
     const double rot_i = ai / std::sqrt(mi * Ji) + (Jj > 0 ? aj / std::sqrt(mi * Jj) : 0.0);
-    rx[i] += (kn * nx * nx + kt * tx * tx + cross) * self_m + kt * std::fabs(tx) * rot_i;
-    ry[i] += (kn * ny * ny + kt * ty * ty + cross) * self_m + kt * std::fabs(ty) * rot_i;
-    const double trans = std::fabs(tx) + std::fabs(ty);
-    rr[i] +=
+    return std::array<double, 3>{
+        (kn * nx * nx + kt * tx * tx + cross) * self_m + kt * std::fabs(tx) * rot_i,
+        (kn * ny * ny + kt * ty * ty + cross) * self_m + kt * std::fabs(ty) * rot_i,
         kt * ai * ai / Ji + (Jj > 0 ? kt * ai * aj / std::sqrt(Ji * Jj) : 0.0) +
-        kt * ai * trans * (1.0 / std::sqrt(Ji * mi) + (mj > 0 ? 1.0 / std::sqrt(Ji * mj) : 0.0));
+            kt * ai * (std::fabs(tx) + std::fabs(ty)) *
+                (1.0 / std::sqrt(Ji * mi) + (mj > 0 ? 1.0 / std::sqrt(Ji * mj) : 0.0))};
   };
   bool any = false;
-#pragma omp parallel num_threads(team) reduction(|| : any)
-  {
-    const auto t = static_cast<std::size_t>(omp_get_thread_num());
-    const auto T = static_cast<std::size_t>(team);
-    double* row = rows.data() + 3 * n * t;
-    for (std::size_t k = np * t / T; k < np * (t + 1) / T; ++k) {
+#pragma omp parallel for num_threads(std::max(1, std::min(threads, static_cast <int>(B))))         \
+    schedule(static) reduction(||                                                                  \
+                               : any)
+  for (long bl = 0; bl < B; ++bl) {
+    const auto b = static_cast<std::size_t>(bl);
+    const std::size_t split = R.first[b + 1], w = R.window[b];
+    double* win = windows[b].data();
+    for (std::size_t k = pairs.start[R.first[b]]; k < pairs.start[split]; ++k) {
       const std::uint32_t i = pairs.i[k], j = pairs.j[k];
       const Eigen::Vector2d d = branch_vector(g, pairs, cell, i, k);
       const double dx = d.x(), dy = d.y(), dist = std::sqrt(dx * dx + dy * dy);
@@ -53,27 +61,44 @@ double gershgorin_timestep(const Grains& g, const PairList& pairs, const std::ve
       any = true;
       const double kn = law.normal.stiffness(g.r[i], g.r[j]);
       const double nx = dx / dist, ny = dy / dist;
-      add_side(row, i, g.m[j], g.J[j], g.r[j], kn, nx, ny, g.r[i]);
-      add_side(row, j, g.m[i], g.J[i], g.r[i], kn, -nx, -ny, g.r[j]);
+      const auto ri = side(i, g.m[j], g.J[j], g.r[j], kn, nx, ny, g.r[i]);
+      const auto rj = side(j, g.m[i], g.J[i], g.r[i], kn, -nx, -ny, g.r[j]);
+      for (int q = 0; q < 3; ++q)
+        rows[q * n + i] += ri[static_cast<std::size_t>(q)];
+      if (j < split)
+        for (int q = 0; q < 3; ++q)
+          rows[q * n + j] += rj[static_cast<std::size_t>(q)];
+      else
+        for (int q = 0; q < 3; ++q)
+          win[q * w + (j - split)] += rj[static_cast<std::size_t>(q)];
     }
   }
-  for (const Wall& w : walls)
-    for (std::uint32_t i : w.candidates) {
-      const double c = w.axis == 0 ? g.x[i] : g.y[i];
-      if (g.r[i] - w.side * (c - w.position) <= 0) continue;
+#pragma omp parallel for num_threads(std::max(1, std::min(threads, static_cast <int>(B))))         \
+    schedule(static)
+  for (long cl = 0; cl < B; ++cl) {
+    const auto c = static_cast<std::size_t>(cl);
+    for (std::size_t b = 0; b < c; ++b) {
+      const std::size_t base = R.first[b + 1], w = R.window[b];
+      const std::size_t lo = std::max(R.first[c], base), hi = std::min(R.first[c + 1], base + w);
+      for (std::size_t i = lo; i < hi; ++i)
+        for (std::size_t q = 0; q < 3; ++q)
+          rows[q * n + i] += windows[b][q * w + i - base];
+    }
+  }
+  for (const Wall& wl : walls)
+    for (std::uint32_t i : wl.candidates) {
+      const double c = wl.axis == 0 ? g.x[i] : g.y[i];
+      if (g.r[i] - wl.side * (c - wl.position) <= 0) continue;
       any = true;
-      const double nx = w.axis == 0 ? -w.side : 0.0, ny = w.axis == 1 ? -w.side : 0.0;
-      add_side(rows.data(), i, 0.0, 0.0, 0.0, law.normal.wall_stiffness(g.r[i]), nx, ny, g.r[i]);
+      const double nx = wl.axis == 0 ? -wl.side : 0.0, ny = wl.axis == 1 ? -wl.side : 0.0;
+      const auto r = side(i, 0.0, 0.0, 0.0, law.normal.wall_stiffness(g.r[i]), nx, ny, g.r[i]);
+      for (std::size_t q = 0; q < 3; ++q)
+        rows[q * n + i] += r[q];
     }
   if (!any) return std::numeric_limits<double>::infinity();
   double lam = 0;
-#pragma omp parallel for num_threads(team) schedule(static) reduction(max : lam)
-  for (std::size_t q = 0; q < 3 * n; ++q) {
-    double sum = rows[q];
-    for (std::size_t t = 1; t < static_cast<std::size_t>(team); ++t)
-      sum += rows[3 * n * t + q];
-    lam = std::max(lam, sum);
-  }
+  for (double v : rows)
+    lam = std::max(lam, v);
   return 2.0 / std::sqrt(lam); // (2.26)
 }
 

@@ -16,8 +16,8 @@ double pwave_timestep(const Grains& g, const LinearNormal& normal);
 
 // dt_cr = 2 / w_max (2.26) with w_max^2 bounded by Gershgorin's theorem on the mass-normalised
 // stiffness of the current contacts (translations and rotations): a rigorous form of (2.27).
-// Returns +infinity when there is no contact. threads > 1 splits the entries (the row sums are
-// added in thread order, so the result depends on the count only by rounding).
+// Returns +infinity when there is no contact. Summed in the fixed row blocks of the force pass
+// (row_blocks), shared among threads: the same value for any thread count.
 double gershgorin_timestep(const Grains& g, const PairList& pairs, const std::vector<Wall>& walls,
                            const LinearCoulombLaw& law, const Cell& cell, int threads = 1);
 

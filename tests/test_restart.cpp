@@ -17,13 +17,13 @@
 
 using namespace mesogran;
 
-// Threads engage from 2048 grains and 1024 list entries: threaded runs use a larger sample.
+// Row blocks (and threads) engage from 2048 grains: threaded runs use a larger sample.
 // The sample is grown to contact first; a small skin makes the continuation rebuild often.
-static dem::Simulation make_run(int threads = 1) {
+static dem::Simulation make_run(int threads = 1, long count = 0) {
   dem::Simulation sim;
   sim.threads = threads;
   dem::CloudSpec spec;
-  spec.count = threads > 1 ? 2200 : 250;
+  spec.count = count > 0 ? count : threads > 1 ? 2200 : 250;
   spec.gap = 0.01;
   const dem::Box box = dem::make_cloud(sim, spec);
   dem::add_box_walls(sim, box, 0.3);
@@ -84,50 +84,71 @@ TEST_P(Restart, ReproducesUninterruptedRunExactly) {
 
 INSTANTIATE_TEST_SUITE_P(Threads, Restart, ::testing::Values(1, 2));
 
-// Threads only change the order of summation: forces agree to round-off, for any count (3 and
-// 7 put thread boundaries where a lower thread's window reaches past the next thread's grains'
-// start), and overwrite clears whatever the arrays held.
+// The forces are summed in fixed row blocks: any thread count gives the same bits (4,400
+// grains: 4 blocks, so 3 and 7 threads share them unevenly), the blocked sums agree with one
+// plain pass to round-off, and overwrite clears whatever the arrays held.
 class ThreadedForces : public ::testing::TestWithParam<int> {};
-TEST_P(ThreadedForces, MatchSerialToRoundOff) {
-  dem::Simulation sim = make_run(2);
-  sim.threads = 1;
-  dem::Grains a = sim.grains, b = sim.grains;
-  dem::PairList pa = sim.pairs, pb = sim.pairs;
+TEST_P(ThreadedForces, SameBitsForAnyThreadCount) {
+  static const dem::Simulation sim = [] {
+    dem::Simulation s = make_run(2, 4400);
+    s.threads = 1;
+    return s;
+  }();
+  ASSERT_EQ(dem::row_block_count(sim.grains.size()), 4u);
+  const auto blocked = [&](int threads, dem::Grains& g, dem::PairList& pl, dem::ForceTally& t,
+                           dem::ForceScratch& sc) {
+    g = sim.grains;
+    pl = sim.pairs;
+    std::fill(g.fx.begin(), g.fx.end(), 1e9); // stale values: overwrite must clear them
+    std::fill(g.fy.begin(), g.fy.end(), -1e9);
+    std::fill(g.tq.begin(), g.tq.end(), 1e9);
+    sc.threads = threads;
+    sc.overwrite = true;
+    dem::pair_forces(g, pl, sim.law, sim.cell, sim.dt, t, true, &sc);
+  };
+  dem::Grains a, b;
+  dem::PairList pa, pb;
   dem::ForceTally ta, tb;
-  std::fill(a.fx.begin(), a.fx.end(), 0.0);
-  std::fill(a.fy.begin(), a.fy.end(), 0.0);
-  std::fill(a.tq.begin(), a.tq.end(), 0.0);
-  std::fill(b.fx.begin(), b.fx.end(), 1e9); // stale values: overwrite must clear them
-  std::fill(b.fy.begin(), b.fy.end(), -1e9);
-  std::fill(b.tq.begin(), b.tq.end(), 1e9);
-  dem::ForceScratch team;
-  team.threads = GetParam();
-  team.overwrite = true;
-  dem::pair_forces(a, pa, sim.law, sim.cell, sim.dt, ta, true);
-  dem::pair_forces(b, pb, sim.law, sim.cell, sim.dt, tb, true, &team);
-  ASSERT_GT(ta.contacts, 2000);
-  ASSERT_GE(pa.size(), 1024u); // large enough for the threaded path
-  std::size_t crossing = 0;    // partners written through a window
-  for (std::size_t t = 0; t + 1 < team.windows.size(); ++t)
-    crossing += team.windows[t].size();
+  dem::ForceScratch one, team;
+  blocked(1, a, pa, ta, one);
+  blocked(GetParam(), b, pb, tb, team);
+  std::size_t crossing = 0; // partners written through a window
+  for (std::size_t w : team.blocks.window)
+    crossing += w;
   EXPECT_GT(crossing, 0u);
+  EXPECT_EQ(a.fx, b.fx);
+  EXPECT_EQ(a.fy, b.fy);
+  EXPECT_EQ(a.tq, b.tq);
+  EXPECT_EQ(pa.ut, pb.ut);
+  EXPECT_EQ(ta.elastic, tb.elastic);
   EXPECT_EQ(ta.contacts, tb.contacts);
+  EXPECT_EQ(ta.fabric_stress, tb.fabric_stress);
+
+  // One plain pass (no blocks) agrees to round-off.
+  dem::Grains c = sim.grains;
+  dem::PairList pc = sim.pairs;
+  dem::ForceTally tc;
+  std::fill(c.fx.begin(), c.fx.end(), 0.0);
+  std::fill(c.fy.begin(), c.fy.end(), 0.0);
+  std::fill(c.tq.begin(), c.tq.end(), 0.0);
+  dem::pair_forces(c, pc, sim.law, sim.cell, sim.dt, tc, true);
+  ASSERT_GT(tc.contacts, 4000);
   double scale = 0, diff = 0, tscale = 0, tdiff = 0;
   for (std::size_t i = 0; i < a.size(); ++i) {
-    scale = std::max(scale, std::hypot(a.fx[i], a.fy[i]));
-    diff = std::max(diff, std::hypot(a.fx[i] - b.fx[i], a.fy[i] - b.fy[i]));
-    tscale = std::max(tscale, std::fabs(a.tq[i]));
-    tdiff = std::max(tdiff, std::fabs(a.tq[i] - b.tq[i]));
+    scale = std::max(scale, std::hypot(c.fx[i], c.fy[i]));
+    diff = std::max(diff, std::hypot(c.fx[i] - b.fx[i], c.fy[i] - b.fy[i]));
+    tscale = std::max(tscale, std::fabs(c.tq[i]));
+    tdiff = std::max(tdiff, std::fabs(c.tq[i] - b.tq[i]));
   }
   EXPECT_LT(diff, 1e-12 * scale);
   EXPECT_LT(tdiff, 1e-12 * tscale);
-  EXPECT_EQ(pa.ut, pb.ut);
-  EXPECT_NEAR(ta.elastic, tb.elastic, 1e-12 * ta.elastic);
-  // The other threaded scans of a step give the serial answer.
+  EXPECT_NEAR(tc.elastic, tb.elastic, 1e-12 * tc.elastic);
+
+  // The other threaded scans of a step give the same answer for any count.
   const double dt1 = dem::gershgorin_timestep(sim.grains, sim.pairs, sim.walls, sim.law, sim.cell);
-  const double dtT =
-      dem::gershgorin_timestep(sim.grains, sim.pairs, sim.walls, sim.law, sim.cell, GetParam());
-  EXPECT_NEAR(dtT, dt1, 1e-12 * dt1);
+  EXPECT_EQ(
+      dem::gershgorin_timestep(sim.grains, sim.pairs, sim.walls, sim.law, sim.cell, GetParam()),
+      dt1);
   dem::Grains moved = sim.grains;
   moved.x = sim.pairs.x_ref; // as at the build
   moved.y = sim.pairs.y_ref;
@@ -139,6 +160,24 @@ TEST_P(ThreadedForces, MatchSerialToRoundOff) {
   }
 }
 INSTANTIATE_TEST_SUITE_P(Threads, ThreadedForces, ::testing::Values(2, 3, 4, 7));
+
+// A whole run, walls, servo, gravity and rebuilds included, follows the same trajectory on
+// one and on three threads: the thread count is not part of the experiment.
+TEST(Threads, TrajectoryIndependentOfThreadCount) {
+  dem::Simulation a = make_run(1, 4400), b = a;
+  b.threads = 3;
+  for (int s = 0; s < 600; ++s) {
+    a.advance();
+    b.advance();
+  }
+  EXPECT_GT(a.pairs.builds, 1);
+  EXPECT_EQ(a.grains.x, b.grains.x);
+  EXPECT_EQ(a.grains.vy, b.grains.vy);
+  EXPECT_EQ(a.grains.w, b.grains.w);
+  EXPECT_EQ(a.dt, b.dt);
+  EXPECT_EQ(a.energy.kinetic, b.energy.kinetic);
+  EXPECT_EQ(a.energy.plastic, b.energy.plastic);
+}
 
 TEST(Snapshot, WritesGrainsContactsWallsAndIndex) {
   const std::string dir = ::testing::TempDir() + "/mesogran_snap";
