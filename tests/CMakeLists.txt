@@ -174,6 +174,8 @@ add_test(NAME scene.meso_tilt COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:
 set_tests_properties(scene.meso_tilt PROPERTIES FIXTURES_REQUIRED tilt_pbc)
 add_test(NAME cli.bench COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_bench_work -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_bench.cmake)
+add_test(NAME cli.meso_worker COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
+         -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_meso_worker -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_meso_worker.cmake)
 add_test(NAME cli.ensemble COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_ensemble -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_ensemble.cmake)
 

@@ -90,6 +90,9 @@ void declare_meso(dealii::ParameterHandler& ph, const MesoDefaults& d) {
                    "Reference loadings of the lifespan and life-expectancy tables (thesis "
                    "Fig. 5.9), " +
                        loading);
+  ph.declare_entry("In line", "false", Bool(),
+                   "Analyse each snapshot on the main thread, the DEM waiting for it; false: on a "
+                   "worker thread while the DEM goes on with one thread fewer (same outputs) [-]");
   ph.declare_entry("Save states", "0", Integer(0),
                    "Save the full states (a and a + increment) of every K-th analysed snapshot in "
                    "DIR/meso_states for `mesogran analyze DIR` (0: none; about 0.2 MB per 1,000 "
@@ -151,6 +154,7 @@ MesoRecorder::MesoRecorder(const SceneParameters& prm) {
   tilt_figures_ = prm.get("Scene") == "tilt";
   lapses_ = static_cast<std::size_t>(prm.get_integer("Meso analysis/Time lapses"));
   save_states_ = prm.get_integer("Meso analysis/Save states");
+  in_line_ = prm.get_bool("Meso analysis/In line");
 }
 
 long MesoRecorder::increment_steps(double loading_per_step) const {

@@ -11,6 +11,7 @@
 #include <iomanip>
 #include <numeric>
 #include <sstream>
+#include <utility>
 
 #include "analysis/grain_stress.hpp"
 #include "apps/plots.hpp"
@@ -121,11 +122,76 @@ void MesoRecorder::open(const std::string& dir, bool append, const std::string& 
     fields_ = std::make_unique<io::PolygonSeries>(dir, "meso_loops", append, fields_kept);
 }
 
+MesoRecorder::~MesoRecorder() {
+  if (worker_.joinable()) worker_.join();
+}
+
+void MesoRecorder::join() {
+  if (worker_.joinable()) worker_.join();
+  if (throttled_) throttled_->threads = throttled_from_;
+  throttled_ = nullptr;
+  if (worker_error_) std::rethrow_exception(std::exchange(worker_error_, nullptr));
+}
+
+void MesoRecorder::settle(dem::Simulation& sim) {
+  if (!enabled_) return;
+  join();
+  if (captured_) { // analysed now, in line, as it would have been at its snapshot
+    const std::unique_ptr<dem::Simulation> a = std::move(captured_);
+    capture(*a, captured_loading_, captured_per_step_);
+    pending_due_ = captured_due_;
+  }
+  (void)sim;
+}
+
 void MesoRecorder::after_step(dem::Simulation& sim, double loading, double loading_per_step) {
   if (!enabled_) return;
+  const bool snapshot_due = interval_ == 0 || sim.step % interval_ == 0;
+  if (worker_.joinable()) {
+    if (!snapshot_due && !worker_done_.load(std::memory_order_acquire)) return;
+    join();
+  }
+  if (captured_) {
+    if (sim.step < captured_due_) return;
+    // The increment is complete: a and b go to the worker; sim gives it one of its threads.
+    auto a = std::shared_ptr<dem::Simulation>(std::move(captured_));
+    auto b = std::make_shared<dem::Simulation>(sim);
+    const double la = captured_loading_, lps = captured_per_step_;
+    const long due = captured_due_;
+    worker_done_.store(false, std::memory_order_release);
+    throttled_ = &sim;
+    throttled_from_ = sim.threads;
+    sim.threads = std::max(1, sim.threads - 1);
+    worker_ = std::thread([this, a, b, la, lps, due] {
+      try {
+        capture(*a, la, lps);
+        pending_due_ = due;
+        complete(*b);
+      } catch (...) {
+        worker_error_ = std::current_exception();
+      }
+      worker_done_.store(true, std::memory_order_release);
+    });
+    return;
+  }
   if (pending_ && sim.step >= pending_due_) complete(sim);
-  if (!pending_ && (interval_ == 0 || sim.step % interval_ == 0))
+  if (pending_ || !snapshot_due) return;
+  // The first snapshot fixes the interval and checks the increment: in line. So do offline
+  // analyses, runs that save states (a copy per snapshot is their cost already) and
+  // "In line" runs.
+  if (interval_ == 0 || offline_ || in_line_ || save_states_ > 0) {
     capture(sim, loading, loading_per_step);
+    return;
+  }
+  const long steps = increment_steps(loading_per_step);
+  if (steps >= interval_) // an explicit Interval was checked at input; the time step changed
+    throw InputError("Meso analysis/Increment: " + std::to_string(steps) +
+                     " steps does not fit the Interval of " + std::to_string(interval_));
+  captured_ = std::make_unique<dem::Simulation>(sim);
+  captured_loading_ = loading;
+  captured_per_step_ = loading_per_step;
+  captured_due_ = sim.step + steps;
+  dem::reset_slip(sim); // as capture() does: the next loops get the slip from here on
 }
 
 namespace {
@@ -415,6 +481,11 @@ void MesoRecorder::provisional_burst(const analysis::Burst& b) {
 
 void MesoRecorder::finish(const dem::Simulation& sim) {
   if (!enabled_) return;
+  join();
+  if (captured_) { // captured, never completed: its in-line capture, as in an in-line run
+    const std::unique_ptr<dem::Simulation> a = std::move(captured_);
+    capture(*a, captured_loading_, captured_per_step_);
+  }
   if (map_start_ && !map_done_) { // the interval ends with the last analysed state
     if (map_end_)
       write_maps(*map_end_, map_end_loading_);

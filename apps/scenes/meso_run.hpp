@@ -11,10 +11,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include <atomic>
 #include <cmath>
 #include <deque>
+#include <exception>
 #include <memory>
 #include <string>
+#include <thread>
 
 #include "analysis/burst_catalogue.hpp"
 #include "analysis/burst_statistics.hpp"
@@ -48,6 +51,10 @@ class MesoRecorder {
 public:
   // Reads and validates the section; writes nothing.
   explicit MesoRecorder(const SceneParameters& prm);
+  // Waits for a snapshot still being analysed (its error, if any, is lost: the run failed).
+  ~MesoRecorder();
+  MesoRecorder(const MesoRecorder&) = delete;
+  MesoRecorder& operator=(const MesoRecorder&) = delete;
   // Refuses (InputError naming the key) an increment that does not fit the snapshot interval;
   // loading_per_step: the loading increment of one step at the scene's time step.
   void check_increment(const SceneParameters& prm, double loading_per_step) const;
@@ -59,8 +66,14 @@ public:
   void save_state(io::H5File& f);
   bool enabled() const { return enabled_; }
   // After each step of the loading phase; loading_per_step converts the loading increment
-  // of the section into steps (>= 1).
+  // of the section into steps (>= 1). From the second snapshot on, a snapshot's analysis runs
+  // on a worker thread once its increment is complete, while sim goes on with one OpenMP
+  // thread fewer (the same trajectory: the engine's sums do not depend on the count); the
+  // next snapshot waits for it. Outputs are the same as with the analysis in line.
   void after_step(dem::Simulation& sim, double loading, double loading_per_step);
+  // Before a checkpoint: waits for the worker, gives sim its threads back and analyses a
+  // captured state, so that save_state holds what an in-line analysis would.
+  void settle(dem::Simulation& sim);
   // Offline (mesogran analyze): one saved pair, state a at loading and state b an increment
   // later, analysed exactly as the run did in situ.
   void analyze_pair(dem::Simulation& a, double loading, double loading_per_step,
@@ -97,6 +110,7 @@ private:
     }
   };
   void restore_state(const std::string& checkpoint);
+  void join(); // waits for the worker, restores the throttled threads, rethrows its error
   template <class Ar> void visit_state(Ar& ar);
   void capture(dem::Simulation& sim, double loading, double loading_per_step);
   void complete(const dem::Simulation& sim);
@@ -170,6 +184,18 @@ private:
   std::unique_ptr<analysis::LoopLifeTracker> life_;
   int life_bins_ = 40;
   double first_loading_ = NAN, last_loading_ = NAN;
+  // The worker (after_step): state a copied at its snapshot (its slip reset in the live run)
+  // waits for the increment, then a and b go to the worker. The main thread reads nothing
+  // the worker writes until join().
+  bool in_line_ = false; // Meso analysis/In line: no worker
+  std::thread worker_;
+  std::atomic<bool> worker_done_{true};
+  std::exception_ptr worker_error_;
+  std::unique_ptr<dem::Simulation> captured_; // state a, not analysed yet
+  double captured_loading_ = 0, captured_per_step_ = 0;
+  long captured_due_ = 0;
+  dem::Simulation* throttled_ = nullptr; // the live run while it has a thread fewer
+  int throttled_from_ = 1;
 };
 
 // mesogran analyze: the meso-analysis of the pairs of states a run saved in DIR/meso_states,

@@ -253,6 +253,7 @@ void SceneRun::save_preparation_state() {
 }
 
 void SceneRun::checkpoint() {
+  if (before_) before_();
   scene_["snapshots"] = static_cast<double>(snaps_->count());
   save_preparation_state();
   io::save_checkpoint(sim_, scene_, run_->file("checkpoint.h5"), extra_);

@@ -78,6 +78,8 @@ public:
   void row(const std::vector<double>& values) { ts_->row(values); }
   // More state written into every checkpoint (the meso recorder's).
   void add_checkpoint_state(std::function<void(io::H5File&)> f) { extra_ = std::move(f); }
+  // Called first by every checkpoint (an analysis on another thread settles there).
+  void before_checkpoint(std::function<void()> f) { before_ = std::move(f); }
   // The checkpoint a resumed run started from ("" for a new run).
   std::string resumed_checkpoint() const {
     return resumed_ ? file("checkpoint.h5") : std::string();
@@ -121,6 +123,7 @@ private:
   dem::PreparationState prep_;
   bool accept_invalid_ = false;
   std::function<void(io::H5File&)> extra_;
+  std::function<void()> before_;
 };
 
 // j["valid"], j["invalid_reasons"] of run's sample, and j["build"].

@@ -231,6 +231,7 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
   run.open();
   meso.open(run.dir(), run.resumed(), run.resumed_checkpoint());
   run.add_checkpoint_state([&meso](io::H5File& f) { meso.save_state(f); });
+  run.before_checkpoint([&meso, &sim] { meso.settle(sim); });
   run.start_preparation(spec);
   scene.emplace("dmean", mean_diameter(sim.grains)); // final after the preparation
   const int top = sim.wall_index("top");
