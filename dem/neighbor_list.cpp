@@ -256,7 +256,7 @@ void build_neighbors(Grains& g, std::vector<Wall>& walls, Cell& cell, PairList& 
 std::size_t row_block_count(std::size_t n) {
   static constexpr std::size_t kCounts[] = {192, 128, 96, 64, 48, 32, 24, 16, 12, 8, 4, 2};
   for (std::size_t b : kCounts)
-    if (n >= 1024 * b) return b;
+    if (n >= 2500 * b) return b;
   return 1;
 }
 

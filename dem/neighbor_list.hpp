@@ -57,8 +57,8 @@ struct RowBlocks {
   std::vector<std::size_t> window; // size blocks
   std::size_t blocks() const { return window.size(); }
 };
-// 1, 2, 4, 8, 12, 16, 24, ... 192 blocks of at least 1,024 grains (even shares for common
-// thread counts).
+// 1, 2, 4, 8, 12, 16, 24, ... 192 blocks of at least 2,500 grains (even shares for common
+// thread counts; a block's partners beyond it cost a window, a smaller block more of them).
 std::size_t row_block_count(std::size_t n);
 RowBlocks row_blocks(const PairList& pairs, std::size_t n);
 
