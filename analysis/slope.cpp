@@ -118,4 +118,44 @@ std::vector<DepthBin> depth_profile(const dem::Simulation& sim, const FreeSurfac
   return b;
 }
 
+namespace {
+double median_of(std::vector<double> v) {
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  if (v.size() % 2 == 1) return *mid;
+  return 0.5 * (*mid + *std::max_element(v.begin(), mid));
+}
+} // namespace
+
+double transition_angle(const std::vector<double>& angle, const std::vector<double>& inertial,
+                        double threshold, double window) {
+  const std::size_t n = std::min(angle.size(), inertial.size());
+  std::vector<double> w;
+  for (std::size_t k = 0, end = 0; k < n; ++k) {
+    if (angle[n - 1] < angle[k] + window) break; // no full window left
+    end = std::max(end, k);
+    if (!(inertial[k] > threshold)) continue; // the transition starts at a row above it
+    while (end + 1 < n && angle[end + 1] <= angle[k] + window)
+      ++end;
+    w.assign(inertial.begin() + static_cast<std::ptrdiff_t>(k),
+             inertial.begin() + static_cast<std::ptrdiff_t>(end) + 1);
+    if (median_of(w) > threshold) return angle[k];
+  }
+  return NAN;
+}
+
+double quasi_static_inertial(const std::vector<double>& angle, const std::vector<double>& inertial,
+                             double up_to) {
+  double worst = NAN;
+  const std::size_t n = std::min(angle.size(), inertial.size());
+  for (int d = 0; d < static_cast<int>(std::ceil(up_to)); ++d) {
+    std::vector<double> band;
+    for (std::size_t k = 0; k < n; ++k)
+      if (angle[k] >= d && angle[k] < std::min<double>(d + 1, up_to)) band.push_back(inertial[k]);
+    if (!band.empty())
+      worst = std::isnan(worst) ? median_of(band) : std::max(worst, median_of(band));
+  }
+  return worst;
+}
+
 } // namespace mesogran::analysis

@@ -55,4 +55,17 @@ std::vector<DepthBin> depth_profile(const dem::Simulation& sim, const FreeSurfac
 // Area of the part of a disc of radius r centred at height yc that lies below height y.
 double disc_area_below(double r, double yc, double y);
 
+// The inertial transition angle (§5.2.1: the end of the quasi-static regime, I > threshold):
+// the first row angle theta where I is above the threshold and the rows in [theta, theta +
+// window] have a median above it, so that a slip that settles again is not taken for it; NaN
+// if none
+// (or if the rows end before a full window). Rows in increasing angle.
+double transition_angle(const std::vector<double>& angle, const std::vector<double>& inertial,
+                        double threshold, double window);
+
+// The largest median of the inertial number over 1-degree bands of angle in [0, up_to): the
+// quasi-static level the transition stands out from (NaN without rows there).
+double quasi_static_inertial(const std::vector<double>& angle, const std::vector<double>& inertial,
+                             double up_to);
+
 } // namespace mesogran::analysis

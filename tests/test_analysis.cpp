@@ -222,3 +222,24 @@ TEST(SlopeMeasures, DepthProfileOfAShearedLatticeIsExact) {
     EXPECT_NEAR(p[k].inertial, rate * 2 * r / std::sqrt(P / rho), 1e-8);
   }
 }
+
+// The transition over a window (§5.2.1): a slip at 18 deg that settles again is not it; the
+// lasting rise at 31 deg is. The first-crossing rule would say 18. Quasi-static level: the
+// largest 1-degree median below 20 deg sees the slip's median only if it lasts a degree.
+TEST(SlopeMeasures, TransitionIgnoresASlipThatSettles) {
+  std::vector<double> angle, inertial;
+  for (int k = 0; k <= 4000; ++k) { // 0.01 deg per row, up to 40 deg
+    const double a = 0.01 * k;
+    double i = 1e-8;
+    if (a >= 18.0 && a < 18.3) i = 3e-3; // a slip of 0.3 deg
+    if (a >= 31.0) i = 2e-3 * std::exp(a - 31.0);
+    angle.push_back(a);
+    inertial.push_back(i);
+  }
+  EXPECT_NEAR(analysis::transition_angle(angle, inertial, 1e-3, 1.0), 31.0, 0.011);
+  EXPECT_NEAR(analysis::transition_angle(angle, inertial, 1e-3, 0.2), 18.0, 0.011);
+  EXPECT_TRUE(std::isnan(analysis::transition_angle(angle, inertial, 1e3, 1.0)));
+  EXPECT_DOUBLE_EQ(analysis::quasi_static_inertial(angle, inertial, 20.0), 1e-8);
+  const double top = 2e-3 * std::exp(34.5 - 31.0); // the band [34, 35): its median near 34.5 deg
+  EXPECT_NEAR(analysis::quasi_static_inertial(angle, inertial, 35.0), top, 0.01 * top);
+}

@@ -75,7 +75,12 @@ void declare_tilt(dealii::ParameterHandler& ph) {
                    "The quasi-static regime ends when the inertial number (5.1, 5.2) exceeds "
                    "this [-] (thesis 1e-3)");
   ph.declare_entry("Transition rows", "5", Integer(1),
-                   "... for this many consecutive timeseries rows [-]");
+                   "The first crossing (summary: first_crossing_deg, the progress line): I above "
+                   "the threshold for this many consecutive timeseries rows [-]");
+  ph.declare_entry("Transition window", "1", Double(0),
+                   "The transition angle (summary: transition_angle_deg) is the first angle whose "
+                   "rows over the next window degrees have a median I above the threshold: a slip "
+                   "that settles again is not the transition (0: the first crossing) [deg]");
   declare_tilt_outputs(ph);
   ph.leave_subsection();
   declare_output(ph);
@@ -182,6 +187,7 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
   const double fix_tol = prm.positive("Tilt/Fix tolerance", true);
   const double threshold = prm.positive("Tilt/Inertial threshold");
   const long transition_rows = prm.get_integer("Tilt/Transition rows");
+  const double transition_window = prm.get_double("Tilt/Transition window");
   const long ts_every = prm.get_integer("Output/Timeseries interval");
   const double prep_damping = prm.get_double("Preparation/Local damping");
   dem::PreparationSpec spec = preparation_spec(prm, periodic, density, model);
@@ -419,8 +425,23 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
   s["mean_radius"] = 0.5 * scene["dmean"];
   s["porosity_phi80_start"] = scene["porosity_start"];
   s["porosity_phi80_end"] = last[14];
-  s["transition_angle_deg"] = scene["transition_deg"] >= 0 ? nlohmann::json(scene["transition_deg"])
-                                                           : nlohmann::json(nullptr);
+  // The transition over a window of angle (Tilt/Transition window), from the rows written.
+  std::vector<double> tilt_angle, tilt_inertial;
+  for (const auto& r : csv_numbers(run.file("timeseries.csv")))
+    if (r.size() > 19 && r[2] == kTilt) tilt_angle.push_back(r[3]), tilt_inertial.push_back(r[19]);
+  const double windowed =
+      transition_window > 0
+          ? analysis::transition_angle(tilt_angle, tilt_inertial, threshold, transition_window)
+          : (scene["transition_deg"] >= 0 ? scene["transition_deg"] : NAN);
+  const auto number = [](double v) {
+    return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+  };
+  s["transition_angle_deg"] = number(windowed);
+  s["first_crossing_deg"] = number(scene["transition_deg"] >= 0 ? scene["transition_deg"] : NAN);
+  s["transition_window_deg"] = transition_window;
+  // The quasi-static level: the largest 1-degree median of I below 20 degrees.
+  s["quasi_static_inertial_to_20deg"] =
+      number(analysis::quasi_static_inertial(tilt_angle, tilt_inertial, 20.0));
   s["inertial_threshold"] = threshold;
   s["final_angle_deg"] = sim.gravity.angle / deg;
   s["steps"] = sim.step;
@@ -433,9 +454,9 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
   }
   s["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   io::write_atomically(run.file("summary.json"), s.dump(2) + "\n");
-  if (scene["transition_deg"] >= 0)
-    std::fprintf(stderr, "inertial transition at %.2f deg (I > %.1e)\n", scene["transition_deg"],
-                 threshold);
+  if (std::isfinite(windowed))
+    std::fprintf(stderr, "inertial transition at %.2f deg (median I over %g deg > %.1e)\n",
+                 windowed, transition_window, threshold);
   else
     std::fprintf(stderr, "no inertial transition up to %.1f deg (I <= %.1e)\n",
                  sim.gravity.angle / deg, threshold);
@@ -465,7 +486,7 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
   qp.xs = ps;
   // The quasi-static path, up to the transition (after it the layers flow; thesis Fig. 5.7).
   qp.upto_column = "slope_angle_deg";
-  qp.upto_value = scene["transition_deg"] >= 0 ? scene["transition_deg"] : sim.gravity.angle / deg;
+  qp.upto_value = std::isfinite(windowed) ? windowed : sim.gravity.angle / deg;
   run.complete({inertial,
                 {"kinetic_energy.png",
                  "Kinetic energy (thesis Fig. 5.15)",
