@@ -125,19 +125,22 @@ bool stop_requested() {
 void Progress::update(double fraction, long steps, const std::string& phase) {
   if (!enabled_) return;
   const auto now = std::chrono::steady_clock::now();
-  if (steps0_ < 0) steps0_ = steps;
-  if (now - last_ < std::chrono::seconds(1)) return;
+  if (now - last_ < std::chrono::seconds(1) && !recent_.empty()) return;
   last_ = now;
-  const double el = std::chrono::duration<double>(now - start_).count();
-  const double rate = el > 0 ? static_cast<double>(steps - steps0_) / el : 0.0;
-  // Time left from the fraction gained since this process first saw one (a resumed run, or one
-  // whose fraction starts after its preparation, does not count the time before against it).
-  if (fraction > 1e-6 && fraction0_ < 0) fraction0_ = fraction, t0_fraction_ = now;
-  const double gained = fraction - fraction0_;
-  const double since = std::chrono::duration<double>(now - t0_fraction_).count();
-  if (fraction > 1e-6 && gained > 1e-6)
+  // Rate and time left from this phase's last two minutes: not the whole run's elapsed time
+  // (a preparation, a busy spell or a resume before it say nothing of what is left).
+  constexpr double kWindow = 120; // s
+  if (phase != phase_) recent_.clear(), phase_ = phase;
+  recent_.push_back({now, fraction, steps});
+  while (recent_.size() > 2 && std::chrono::duration<double>(now - recent_[1].t).count() > kWindow)
+    recent_.pop_front();
+  const Sample& old = recent_.front();
+  const double span = std::chrono::duration<double>(now - old.t).count();
+  const double rate = span > 0 ? static_cast<double>(steps - old.steps) / span : 0.0;
+  const double gained = fraction - old.fraction;
+  if (fraction > 1e-6 && gained > 1e-9 && span > 0)
     std::fprintf(stderr, "\r[%-11s] %5.1f%%  %9.0f steps/s  %6.0f s left   ", phase.c_str(),
-                 100.0 * fraction, rate, since * (1.0 - fraction) / gained);
+                 100.0 * fraction, rate, span * (1.0 - fraction) / gained);
   else if (fraction > 1e-6)
     std::fprintf(stderr, "\r[%-11s] %5.1f%%  %9.0f steps/s     ... s left   ", phase.c_str(),
                  100.0 * fraction, rate);

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <chrono>
+#include <deque>
 #include <string>
 
 namespace mesogran::app {
@@ -57,11 +58,15 @@ public:
   void done();
 
 private:
+  struct Sample {
+    std::chrono::steady_clock::time_point t;
+    double fraction;
+    long steps;
+  };
   bool enabled_;
   std::chrono::steady_clock::time_point start_, last_{};
-  long steps0_ = -1;
-  double fraction0_ = -1; // the first fraction seen, and when
-  std::chrono::steady_clock::time_point t0_fraction_{};
+  std::deque<Sample> recent_; // one per second, the last kWindow seconds of this phase
+  std::string phase_;
 };
 
 } // namespace mesogran::app
