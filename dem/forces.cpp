@@ -194,7 +194,7 @@ void add_tally(ForceTally& into, const ForceTally& t) {
 void pair_forces(Grains& g, PairList& pairs, const LinearCoulombLaw& law, const Cell& cell,
                  double dt, ForceTally& tally, bool measure, ForceScratch* scratch) {
   const std::size_t np = pairs.size(), n = g.size();
-  if (!scratch || row_block_count(n) == 1) {
+  if (!scratch || row_block_count(n, scratch->min_block_grains) == 1) {
     if (scratch && scratch->overwrite) {
       std::fill(g.fx.begin(), g.fx.end(), 0.0);
       std::fill(g.fy.begin(), g.fy.end(), 0.0);
@@ -256,10 +256,10 @@ void pair_forces(Grains& g, PairList& pairs, const LinearCoulombLaw& law, const 
 
 void ForceScratch::partition(const PairList& pairs, std::size_t n) {
   if (key_builds == pairs.builds && key_entries == pairs.size() && key_grains == n) {
-    MESOGRAN_ASSERT(row_blocks(pairs, n).window == blocks.window); // the cached list (debug)
+    MESOGRAN_ASSERT(row_blocks(pairs, n, min_block_grains).window == blocks.window); // (debug)
     return;
   }
-  blocks = row_blocks(pairs, n);
+  blocks = row_blocks(pairs, n, min_block_grains);
   windows.resize(blocks.blocks());
   for (std::size_t b = 0; b < blocks.blocks(); ++b)
     windows[b].assign(3 * blocks.window[b], 0.0);

@@ -28,10 +28,11 @@ struct ForceTally {
 struct ForceScratch {
   int threads = 1;
   bool overwrite = false; // pair_forces sets g.fx, g.fy, g.tq instead of adding to them
-  RowBlocks blocks;       // of the pair list below (cached)
-  std::vector<std::vector<double>> windows; // fx, fy, tq of the partners beyond each block
-  std::vector<ForceTally> tallies;          // one per block
-  long key_builds = -1;                     // the pair list the blocks were made for
+  std::size_t min_block_grains = kMinBlockGrains; // block size (tests make more blocks)
+  RowBlocks blocks;                               // of the pair list below (cached)
+  std::vector<std::vector<double>> windows;       // fx, fy, tq of the partners beyond each block
+  std::vector<ForceTally> tallies;                // one per block
+  long key_builds = -1;                           // the pair list the blocks were made for
   std::size_t key_entries = 0, key_grains = 0;
   // Makes (or keeps) the blocks of pairs and sizes the windows.
   void partition(const PairList& pairs, std::size_t n);

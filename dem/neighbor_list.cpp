@@ -253,15 +253,15 @@ void build_neighbors(Grains& g, std::vector<Wall>& walls, Cell& cell, PairList& 
   ++pairs.builds;
 }
 
-std::size_t row_block_count(std::size_t n) {
+std::size_t row_block_count(std::size_t n, std::size_t min_grains) {
   static constexpr std::size_t kCounts[] = {192, 128, 96, 64, 48, 32, 24, 16, 12, 8, 4, 2};
   for (std::size_t b : kCounts)
-    if (n >= 2500 * b) return b;
+    if (n >= min_grains * b) return b;
   return 1;
 }
 
-RowBlocks row_blocks(const PairList& pairs, std::size_t n) {
-  const std::size_t B = row_block_count(n), np = pairs.size();
+RowBlocks row_blocks(const PairList& pairs, std::size_t n, std::size_t min_grains) {
+  const std::size_t B = row_block_count(n, min_grains), np = pairs.size();
   RowBlocks r;
   r.first.assign(B + 1, n);
   r.first[0] = 0;

@@ -57,10 +57,12 @@ struct RowBlocks {
   std::vector<std::size_t> window; // size blocks
   std::size_t blocks() const { return window.size(); }
 };
-// 1, 2, 4, 8, 12, 16, 24, ... 192 blocks of at least 2,500 grains (even shares for common
+// 1, 2, 4, 8, 12, 16, 24, ... 192 blocks of at least min_grains grains (even shares for common
 // thread counts; a block's partners beyond it cost a window, a smaller block more of them).
-std::size_t row_block_count(std::size_t n);
-RowBlocks row_blocks(const PairList& pairs, std::size_t n);
+inline constexpr std::size_t kMinBlockGrains = 2500;
+std::size_t row_block_count(std::size_t n, std::size_t min_grains = kMinBlockGrains);
+RowBlocks row_blocks(const PairList& pairs, std::size_t n,
+                     std::size_t min_grains = kMinBlockGrains);
 
 // Recomputes the derived per-pair data (first index, harmonic radii) from start, j and the grains.
 void update_pair_geometry(const Grains& g, PairList& pairs);

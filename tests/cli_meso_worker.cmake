@@ -1,9 +1,9 @@
 # The in-situ meso-analysis on its worker thread gives the outputs of the in-line analysis, and
 # a run on two threads (the DEM throttled to one while the worker runs) the outputs of a run on
-# one: 2,400 grains (two row blocks), the same prepared sample, byte for byte.
+# one: 5,200 grains (two row blocks), the same prepared sample, byte for byte.
 file(REMOVE_RECURSE ${WORK})
 file(MAKE_DIRECTORY ${WORK})
-set(common --quiet --set "Sample/Number of grains=2400" --set "Output/Plots=false"
+set(common --quiet --set "Sample/Number of grains=5200" --set "Output/Plots=false"
     --sample ${WORK}/sample.h5)
 execute_process(COMMAND ${MESOGRAN} biaxial --out ${WORK}/prep ${common}
                         --set "Loading/Final axial strain=0.002" --set "Meso analysis/Enabled=false"
@@ -16,7 +16,7 @@ foreach(run "inline;true;2" "worker;false;2" "one;false;1")
   list(GET run 1 inline)
   list(GET run 2 threads)
   execute_process(COMMAND ${MESOGRAN} biaxial --out ${WORK}/${name} ${common} --threads ${threads}
-                          --set "Loading/Final axial strain=0.006" --set "Meso analysis/In line=${inline}"
+                          --set "Loading/Final axial strain=0.004" --set "Meso analysis/In line=${inline}"
                   RESULT_VARIABLE rc ERROR_VARIABLE err)
   if(NOT rc EQUAL 0)
     message(FATAL_ERROR "${name} failed (${rc}): ${err}")

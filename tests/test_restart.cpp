@@ -85,8 +85,9 @@ TEST_P(Restart, ReproducesUninterruptedRunExactly) {
 INSTANTIATE_TEST_SUITE_P(Threads, Restart, ::testing::Values(1, 2));
 
 // The forces are summed in fixed row blocks: any thread count gives the same bits (4,400
-// grains: 4 blocks, so 3 and 7 threads share them unevenly), the blocked sums agree with one
-// plain pass to round-off, and overwrite clears whatever the arrays held.
+// grains in blocks of at least 1,024: 4 blocks, so 3 and 7 threads share them unevenly), the
+// blocked sums agree with one plain pass to round-off, and overwrite clears whatever the
+// arrays held.
 class ThreadedForces : public ::testing::TestWithParam<int> {};
 TEST_P(ThreadedForces, SameBitsForAnyThreadCount) {
   static const dem::Simulation sim = [] {
@@ -94,7 +95,7 @@ TEST_P(ThreadedForces, SameBitsForAnyThreadCount) {
     s.threads = 1;
     return s;
   }();
-  ASSERT_EQ(dem::row_block_count(sim.grains.size()), 4u);
+  ASSERT_EQ(dem::row_block_count(sim.grains.size(), 1024), 4u);
   const auto blocked = [&](int threads, dem::Grains& g, dem::PairList& pl, dem::ForceTally& t,
                            dem::ForceScratch& sc) {
     g = sim.grains;
@@ -104,6 +105,7 @@ TEST_P(ThreadedForces, SameBitsForAnyThreadCount) {
     std::fill(g.tq.begin(), g.tq.end(), 1e9);
     sc.threads = threads;
     sc.overwrite = true;
+    sc.min_block_grains = 1024;
     dem::pair_forces(g, pl, sim.law, sim.cell, sim.dt, t, true, &sc);
   };
   dem::Grains a, b;
@@ -162,9 +164,11 @@ TEST_P(ThreadedForces, SameBitsForAnyThreadCount) {
 INSTANTIATE_TEST_SUITE_P(Threads, ThreadedForces, ::testing::Values(2, 3, 4, 7));
 
 // A whole run, walls, servo, gravity and rebuilds included, follows the same trajectory on
-// one and on three threads: the thread count is not part of the experiment.
+// one and on three threads (5,200 grains: two row blocks): the thread count is not part of
+// the experiment.
 TEST(Threads, TrajectoryIndependentOfThreadCount) {
-  dem::Simulation a = make_run(1, 4400), b = a;
+  dem::Simulation a = make_run(1, 5200), b = a;
+  ASSERT_EQ(dem::row_block_count(a.grains.size()), 2u);
   b.threads = 3;
   for (int s = 0; s < 600; ++s) {
     a.advance();
