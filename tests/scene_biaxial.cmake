@@ -32,7 +32,7 @@ foreach(f plots/q_axial_strain.png plots/volumetric_strain.png plots/energies.pn
 endforeach()
 file(READ ${WORK}/${KIND_DIR}/summary.json json)
 foreach(key peak_stress_ratio critical_stress_ratio critical_volumetric_strain
-            max_residual_over_plastic max_inertial_number)
+            max_residual_over_plastic max_inertial_number max_contraction)
   string(JSON ${key} GET "${json}" ${key})
 endforeach()
 if(NOT max_residual_over_plastic LESS 0.01)
@@ -59,7 +59,16 @@ else()
   if(excess GREATER 30)
     message(FATAL_ERROR "loose: q/p peaks ${excess} % above its plateau")
   endif()
-  if(NOT critical_volumetric_strain GREATER 0)
-    message(FATAL_ERROR "loose: not contractant (${critical_volumetric_strain})")
+  # Contractant first, then at constant volume (docs/scenes.md: our loose sample starts near
+  # the critical porosity). The sign of the critical volumetric strain is not a property of the
+  # sample: seed 2 gave +0.1 % and, after a last-bit change of the time step (FMA contraction
+  # in the Gershgorin sum), -0.15 % with the same 0.66 % contraction before it. What holds
+  # across seeds and builds is the contraction and the absence of the dense sample's dilatancy
+  # (-3.4 %).
+  if(NOT max_contraction GREATER 0.003)
+    message(FATAL_ERROR "loose: not contractant (largest contraction ${max_contraction})")
+  endif()
+  if(NOT critical_volumetric_strain GREATER -0.005)
+    message(FATAL_ERROR "loose: dilatant at critical state (${critical_volumetric_strain})")
   endif()
 endif()
