@@ -58,8 +58,7 @@ double disc_area_below(double r, double yc, double y);
 // The inertial transition angle (§5.2.1: the end of the quasi-static regime, I > threshold):
 // the first row angle theta where I is above the threshold and the rows in [theta, theta +
 // window] have a median above it, so that a slip that settles again is not taken for it; NaN
-// if none
-// (or if the rows end before a full window). Rows in increasing angle.
+// if none (or if the rows end before a full window). Rows in increasing angle.
 double transition_angle(const std::vector<double>& angle, const std::vector<double>& inertial,
                         double threshold, double window);
 

@@ -215,7 +215,7 @@ void pair_forces(Grains& g, PairList& pairs, const LinearCoulombLaw& law, const 
   std::vector<ForceTally>& parts = scratch->tallies; // sized by partition(): no allocation here
   std::fill(parts.begin(), parts.end(), ForceTally{});
   const bool overwrite = scratch->overwrite;
-  const int threads = std::max(1, std::min(scratch->threads, static_cast<int>(B)));
+  const int threads = block_team(scratch->threads, R.blocks());
 #pragma omp parallel num_threads(threads)
   {
 #pragma omp for schedule(static)
@@ -235,20 +235,9 @@ void pair_forces(Grains& g, PairList& pairs, const LinearCoulombLaw& law, const 
                  win.data() + 2 * w);
     } // implicit barrier: every window is complete
 #pragma omp for schedule(static)
-    for (long cl = 0; cl < B; ++cl) {
-      const auto c = static_cast<std::size_t>(cl);
-      const std::size_t i0 = R.first[c], i1 = R.first[c + 1];
-      for (std::size_t b = 0; b < c; ++b) { // windows of lower blocks reaching into block c
-        const std::vector<double>& win = scratch->windows[b];
-        const std::size_t base = R.first[b + 1], w = R.window[b];
-        const std::size_t lo = std::max(i0, base), hi = std::min(i1, base + w);
-        for (std::size_t i = lo; i < hi; ++i) {
-          g.fx[i] += win[i - base];
-          g.fy[i] += win[w + i - base];
-          g.tq[i] += win[2 * w + i - base];
-        }
-      }
-    }
+    for (long cl = 0; cl < B; ++cl)
+      add_windows(R, static_cast<std::size_t>(cl), scratch->windows,
+                  {g.fx.data(), g.fy.data(), g.tq.data()});
   }
   for (const ForceTally& t : parts)
     add_tally(tally, t);

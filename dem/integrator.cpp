@@ -199,7 +199,7 @@ void leapfrog(Grains& g, const Cell& cell, const Eigen::Vector2d& gravity, doubl
   constexpr std::size_t kMaxBlocks = 192; // partial sums on the stack: no allocation per step
   IntegrationTally parts[kMaxBlocks];
   const auto nb = static_cast<long>(std::min(B, kMaxBlocks));
-#pragma omp parallel for num_threads(std::max(1, std::min(threads, static_cast <int>(nb))))        \
+#pragma omp parallel for num_threads(block_team(threads, static_cast <std::size_t>(nb)))           \
     schedule(static)
   for (long bl = 0; bl < nb; ++bl) {
     const auto b = static_cast<std::size_t>(bl), T = static_cast<std::size_t>(nb);

@@ -280,6 +280,20 @@ RowBlocks row_blocks(const PairList& pairs, std::size_t n, std::size_t min_grain
   return r;
 }
 
+void add_windows(const RowBlocks& R, std::size_t c, const std::vector<std::vector<double>>& windows,
+                 std::initializer_list<double*> into) {
+  for (std::size_t b = 0; b < c; ++b) {
+    const std::size_t base = R.first[b + 1], w = R.window[b];
+    const std::size_t lo = std::max(R.first[c], base), hi = std::min(R.first[c + 1], base + w);
+    std::size_t f = 0;
+    for (double* a : into) {
+      const double* win = windows[b].data() + f++ * w;
+      for (std::size_t i = lo; i < hi; ++i)
+        a[i] += win[i - base];
+    }
+  }
+}
+
 void update_pair_geometry(const Grains& g, PairList& pairs) {
   pairs.harmonic.resize(pairs.j.size());
   pairs.i.resize(pairs.j.size());

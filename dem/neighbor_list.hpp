@@ -4,7 +4,9 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cstdint>
+#include <initializer_list>
 #include <vector>
 
 #include "dem/cell.hpp"
@@ -63,6 +65,15 @@ inline constexpr std::size_t kMinBlockGrains = 2500;
 std::size_t row_block_count(std::size_t n, std::size_t min_grains = kMinBlockGrains);
 RowBlocks row_blocks(const PairList& pairs, std::size_t n,
                      std::size_t min_grains = kMinBlockGrains);
+// Adds to the grains of block c the windows of the lower blocks that reach them, in block
+// order. windows[b] holds into.size() fields of window[b] values each; into[f][i] is grain i.
+void add_windows(const RowBlocks& blocks, std::size_t c,
+                 const std::vector<std::vector<double>>& windows,
+                 std::initializer_list<double*> into);
+// OpenMP threads for a pass over the blocks: at most one per block.
+inline int block_team(int threads, std::size_t blocks) {
+  return std::max(1, std::min(threads, static_cast<int>(blocks)));
+}
 
 // Recomputes the derived per-pair data (first index, harmonic radii) from start, j and the grains.
 void update_pair_geometry(const Grains& g, PairList& pairs);

@@ -46,9 +46,9 @@ double gershgorin_timestep(const Grains& g, const PairList& pairs, const std::ve
                 (1.0 / std::sqrt(Ji * mi) + (mj > 0 ? 1.0 / std::sqrt(Ji * mj) : 0.0))};
   };
   bool any = false;
-#pragma omp parallel for num_threads(std::max(1, std::min(threads, static_cast <int>(B))))         \
-    schedule(static) reduction(||                                                                  \
-                               : any)
+#pragma omp parallel for num_threads(block_team(threads, R.blocks())) schedule(static)             \
+    reduction(||                                                                                   \
+              : any)
   for (long bl = 0; bl < B; ++bl) {
     const auto b = static_cast<std::size_t>(bl);
     const std::size_t split = R.first[b + 1], w = R.window[b];
@@ -73,18 +73,10 @@ double gershgorin_timestep(const Grains& g, const PairList& pairs, const std::ve
           win[q * w + (j - split)] += rj[static_cast<std::size_t>(q)];
     }
   }
-#pragma omp parallel for num_threads(std::max(1, std::min(threads, static_cast <int>(B))))         \
-    schedule(static)
-  for (long cl = 0; cl < B; ++cl) {
-    const auto c = static_cast<std::size_t>(cl);
-    for (std::size_t b = 0; b < c; ++b) {
-      const std::size_t base = R.first[b + 1], w = R.window[b];
-      const std::size_t lo = std::max(R.first[c], base), hi = std::min(R.first[c + 1], base + w);
-      for (std::size_t i = lo; i < hi; ++i)
-        for (std::size_t q = 0; q < 3; ++q)
-          rows[q * n + i] += windows[b][q * w + i - base];
-    }
-  }
+#pragma omp parallel for num_threads(block_team(threads, R.blocks())) schedule(static)
+  for (long cl = 0; cl < B; ++cl)
+    add_windows(R, static_cast<std::size_t>(cl), windows,
+                {rows.data(), rows.data() + n, rows.data() + 2 * n});
   for (const Wall& wl : walls)
     for (std::uint32_t i : wl.candidates) {
       const double c = wl.axis == 0 ? g.x[i] : g.y[i];
