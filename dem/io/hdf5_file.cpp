@@ -3,6 +3,7 @@
 #include <hdf5.h>
 
 #include <cerrno>
+#include <mutex>
 #include <stdexcept>
 
 #include "dem/error.hpp"
@@ -18,6 +19,15 @@ std::string os_reason(int err) {
     return os_error(err);
   return "disk full, file size limit or I/O error";
 }
+// The Debian HDF5 is built without its thread-safe option, and the meso-analysis worker
+// writes loop fields while the main thread writes snapshots: two calls into the library at
+// once crashed a run (a segfault in libhdf5). Every call is made under this lock.
+std::recursive_mutex& library() {
+  static std::recursive_mutex m;
+  return m;
+}
+using Lock = std::lock_guard<std::recursive_mutex>;
+
 hid_t fid(long long id) {
   return static_cast<hid_t>(id);
 }
@@ -29,6 +39,7 @@ void check(herr_t status, const std::string& what, const std::string& file) {
 template <class T>
 void write_array(hid_t file, const std::string& path, const std::vector<T>& v, std::size_t cols,
                  hid_t type, const std::string& fname) {
+  const Lock lock(library());
   const hsize_t dims[2] = {cols ? v.size() / cols : 0, cols};
   const hid_t space = H5Screate_simple(cols == 1 ? 1 : 2, dims, nullptr);
   // No modification times: the same state gives the same bytes (resume tests compare files).
@@ -51,6 +62,7 @@ void write_array(hid_t file, const std::string& path, const std::vector<T>& v, s
 template <class T>
 std::vector<T> read_array(hid_t file, const std::string& path, hid_t type,
                           const std::string& fname) {
+  const Lock lock(library());
   const hid_t set = H5Dopen2(file, path.c_str(), H5P_DEFAULT);
   if (set < 0) throw std::runtime_error("HDF5: dataset " + path + " missing in " + fname);
   const hid_t space = H5Dget_space(set);
@@ -66,6 +78,7 @@ std::vector<T> read_array(hid_t file, const std::string& path, hid_t type,
 } // namespace
 
 H5File::H5File(const std::string& path, Mode mode) : path_(path) {
+  const Lock lock(library());
   // A file whose close failed (disk full) stays in HDF5's list; closing it again at exit
   // crashes the library (seen with HDF5 1.10): the OS closes it instead.
   static const bool once = [] { return H5dont_atexit() >= 0; }();
@@ -83,10 +96,12 @@ H5File::H5File(const std::string& path, Mode mode) : path_(path) {
 }
 
 H5File::~H5File() {
+  const Lock lock(library());
   if (id_ >= 0) H5Fclose(fid(id_));
 }
 
 void H5File::close() {
+  const Lock lock(library());
   if (id_ < 0) return;
   errno = 0;
   const herr_t flushed = H5Fflush(fid(id_), H5F_SCOPE_LOCAL);
@@ -98,6 +113,7 @@ void H5File::close() {
 }
 
 void H5File::group(const std::string& p) {
+  const Lock lock(library());
   const hid_t gcpl = H5Pcreate(H5P_GROUP_CREATE);
   H5Pset_obj_track_times(gcpl, false);
   const hid_t g = H5Gcreate2(fid(id_), p.c_str(), H5P_DEFAULT, gcpl, H5P_DEFAULT);
@@ -149,6 +165,7 @@ double H5File::read_scalar(const std::string& p) const {
   return v[0];
 }
 bool H5File::exists(const std::string& p) const {
+  const Lock lock(library());
   return H5Lexists(fid(id_), p.c_str(), H5P_DEFAULT) > 0;
 }
 
