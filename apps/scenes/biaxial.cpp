@@ -224,7 +224,7 @@ int run_biaxial(const SceneParameters& prm, const RunOptions& opt) {
   run.open();
   meso.open(run.dir(), run.resumed(), run.resumed_checkpoint());
   run.add_checkpoint_state([&meso](io::H5File& f) { meso.save_state(f); });
-  run.before_checkpoint([&meso, &sim] { meso.settle(sim); });
+  run.before_checkpoint([&meso] { meso.settle(); });
   run.start_preparation(spec);
   scene.emplace("dmean", mean_diameter(sim.grains)); // final after the radius growth
   auto start_test = [&] {

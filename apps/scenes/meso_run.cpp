@@ -133,7 +133,7 @@ void MesoRecorder::join() {
   if (worker_error_) std::rethrow_exception(std::exchange(worker_error_, nullptr));
 }
 
-void MesoRecorder::settle(dem::Simulation& sim) {
+void MesoRecorder::settle() {
   if (!enabled_) return;
   join();
   if (captured_) { // analysed now, in line, as it would have been at its snapshot
@@ -141,7 +141,6 @@ void MesoRecorder::settle(dem::Simulation& sim) {
     capture(*a, captured_loading_, captured_per_step_);
     pending_due_ = captured_due_;
   }
-  (void)sim;
 }
 
 void MesoRecorder::after_step(dem::Simulation& sim, double loading, double loading_per_step) {

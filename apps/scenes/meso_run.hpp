@@ -73,7 +73,7 @@ public:
   void after_step(dem::Simulation& sim, double loading, double loading_per_step);
   // Before a checkpoint: waits for the worker, gives sim its threads back and analyses a
   // captured state, so that save_state holds what an in-line analysis would.
-  void settle(dem::Simulation& sim);
+  void settle();
   // Offline (mesogran analyze): one saved pair, state a at loading and state b an increment
   // later, analysed exactly as the run did in situ.
   void analyze_pair(dem::Simulation& a, double loading, double loading_per_step,

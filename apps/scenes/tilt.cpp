@@ -237,7 +237,7 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
   run.open();
   meso.open(run.dir(), run.resumed(), run.resumed_checkpoint());
   run.add_checkpoint_state([&meso](io::H5File& f) { meso.save_state(f); });
-  run.before_checkpoint([&meso, &sim] { meso.settle(sim); });
+  run.before_checkpoint([&meso] { meso.settle(); });
   run.start_preparation(spec);
   scene.emplace("dmean", mean_diameter(sim.grains)); // final after the preparation
   const int top = sim.wall_index("top");
@@ -429,15 +429,16 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
   std::vector<double> tilt_angle, tilt_inertial;
   for (const auto& r : csv_numbers(run.file("timeseries.csv")))
     if (r.size() > 19 && r[2] == kTilt) tilt_angle.push_back(r[3]), tilt_inertial.push_back(r[19]);
+  const double first_crossing = scene["transition_deg"] >= 0 ? scene["transition_deg"] : NAN;
   const double windowed =
       transition_window > 0
           ? analysis::transition_angle(tilt_angle, tilt_inertial, threshold, transition_window)
-          : (scene["transition_deg"] >= 0 ? scene["transition_deg"] : NAN);
+          : first_crossing;
   const auto number = [](double v) {
     return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
   };
   s["transition_angle_deg"] = number(windowed);
-  s["first_crossing_deg"] = number(scene["transition_deg"] >= 0 ? scene["transition_deg"] : NAN);
+  s["first_crossing_deg"] = number(first_crossing);
   s["transition_window_deg"] = transition_window;
   // The quasi-static level: the largest 1-degree median of I below 20 degrees.
   s["quasi_static_inertial_to_20deg"] =
