@@ -4,7 +4,7 @@ file(REMOVE_RECURSE ${WORK})
 # Runs of ~5 s, so that SIGINT at 1.5 s lands mid-run.
 if(SCENE STREQUAL "tilt")
   set(args --quiet --set "Output/Plots=false" --set "Sample/Number of grains=150"
-      --set "Tilt/Box width=0.25" --set "Tilt/Final angle=10" --set "Preparation/Maximum steps=100000"
+      --set "Tilt/Box width=0.25" --set "Tilt/Box height=0.45" --set "Tilt/Final angle=10" --set "Preparation/Maximum steps=100000"
       # 150 grains do not settle to 1e-5 in that budget; the test is about resume, not the sample
       --set "Preparation/Accept invalid sample=true")
 else()

@@ -25,8 +25,8 @@ constexpr int kLayers = 5;
 void declare_tilt(dealii::ParameterHandler& ph) {
   ph.declare_entry("Scene", "tilt", dealii::Patterns::Selection("tilt"),
                    "Scene type; mandatory in a scene file", true);
-  SampleDefaults d; // the small dense pbc default
-  d.count = "400";
+  SampleDefaults d; // the small dense pbc default: half the thesis's cell in each direction
+  d.count = "1250";
   d.mean_radius = "5.4e-3";
   d.size_ratio = "1.98";
   d.aspect = "0.96";
@@ -47,13 +47,13 @@ void declare_tilt(dealii::ParameterHandler& ph) {
   ph.declare_entry("Gravity", "9.81", Double(0), "Magnitude of gravity [m/s^2]");
   ph.declare_entry("Tilt rate", "5", Double(0),
                    "Angular velocity of the gravity vector [deg/s] (thesis: rbc 0.18, pbc 0.5; "
-                   "the small default's 5 keeps I below 1e-3 (3.1e-4 measured) up to 15 deg)");
+                   "the small default's 5 keeps the 1-deg median of I below 1e-4 up to 20 deg)");
   ph.declare_entry("Final angle", "40", Double(0, 89),
                    "The test ends at this slope angle [deg] (rbc 50, pbc 40)");
-  ph.declare_entry("Box width", "0.4", Double(0),
+  ph.declare_entry("Box width", "0.625", Double(0),
                    "pbc: width of the periodic cell, the cloud is spread over it (thesis 1.25); "
                    "0: the cloud's own width [m]");
-  ph.declare_entry("Box height", "0.45", Double(0),
+  ph.declare_entry("Box height", "0.9", Double(0),
                    "pbc: height of the box the cloud is poured from (thesis 1.20); 0: the "
                    "cloud's own height [m]");
   ph.declare_entry("Top wall lift", "5", Double(0),
