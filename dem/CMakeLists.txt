@@ -1,7 +1,7 @@
 # mesogran_dem: the DEM engine. Needs only Eigen: no deal.II, no HDF5.
 add_library(mesogran_dem
   error.cpp grains.cpp neighbor_list.cpp forces.cpp integrator.cpp timestep.cpp
-  simulation.cpp packing.cpp preparation.cpp contacts.cpp)
+  simulation.cpp packing.cpp preparation.cpp contacts.cpp contact/model.cpp)
 target_include_directories(mesogran_dem PUBLIC ${PROJECT_SOURCE_DIR})
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 target_link_libraries(mesogran_dem PUBLIC Eigen3::Eigen PRIVATE OpenMP::OpenMP_CXX)

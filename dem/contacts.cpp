@@ -32,30 +32,52 @@ ContactList active_contacts(const Simulation& sim) {
     v->reserve(bound);
   c.i.reserve(bound);
   c.j.reserve(bound);
+  // The model's own evaluation at the current state: k_n from the harmonic radius the kernel
+  // uses, F_t from the stored displacement, and the dashpot of the current velocities.
+  const ContactModel& model = sim.law;
+  const bool damped = model.damping.active();
+  const Eigen::Matrix2d& L = sim.cell.L;
+  const bool periodic = sim.cell.any_periodic();
   for (std::size_t i = 0; i + 1 < pl.start.size(); ++i)
     for (std::uint32_t k = pl.start[i]; k < pl.start[i + 1]; ++k) {
       const std::uint32_t j = pl.j[k];
       const Eigen::Vector2d b = branch_vector(g, pl, sim.cell, i, k);
       const double d = b.norm(), delta = g.r[i] + g.r[j] - d;
       if (delta <= 0) continue;
-      const double kn = sim.law.normal.stiffness(g.r[i], g.r[j]);
-      const double kt = sim.law.tangential.stiffness(kn);
-      push(static_cast<std::uint32_t>(i), static_cast<std::int32_t>(j), kn * delta, -kt * pl.ut[k],
-           b.x() / d, b.y() / d, g.r[i] - 0.5 * delta, g.r[j] - 0.5 * delta, kn, kt, pl.slip[k]);
+      const double kn = model.normal.stiffness(pl.harmonic[k]); // (2.7)
+      const double kt = model.tangential.stiffness(kn);
+      const double nx = b.x() / d, ny = b.y() / d;
+      double fn = LinearNormal::force(kn, delta);
+      if (damped) {
+        Eigen::Vector2d dv(g.vx[j] - g.vx[i], g.vy[j] - g.vy[i]);
+        if (periodic) dv += L * b;
+        const double meff = g.m[i] * g.m[j] / (g.m[i] + g.m[j]);
+        fn = std::max(0.0, fn + model.damping.force(kn, meff, -(dv.x() * nx + dv.y() * ny)));
+      }
+      push(static_cast<std::uint32_t>(i), static_cast<std::int32_t>(j), fn,
+           CoulombTangential::force(kt, pl.ut[k]), nx, ny, g.r[i] - 0.5 * delta,
+           g.r[j] - 0.5 * delta, kn, kt, pl.slip[k]);
     }
   for (std::size_t w = 0; w < sim.walls.size(); ++w) {
     const Wall& wall = sim.walls[w];
     const double s = wall.side;
     const std::vector<double>& pos = wall.axis == 0 ? g.x : g.y;
+    const double nx = wall.axis == 0 ? -s : 0.0, ny = wall.axis == 1 ? -s : 0.0;
     for (std::size_t q = 0; q < wall.candidates.size(); ++q) {
       const std::uint32_t i = wall.candidates[q];
       const double delta = g.r[i] - s * (pos[i] - wall.position);
       if (delta <= 0) continue;
-      const double kn = sim.law.normal.wall_stiffness(g.r[i]);
-      const double kt = sim.law.tangential.stiffness(kn);
-      push(i, -1 - static_cast<std::int32_t>(w), kn * delta, -kt * wall.ut[q],
-           wall.axis == 0 ? -s : 0.0, wall.axis == 1 ? -s : 0.0, g.r[i] - 0.5 * delta, 0.0, kn, kt,
-           wall.slip[q]);
+      const double kn = model.normal.stiffness(LinearNormal::wall_harmonic(g.r[i]));
+      const double kt = model.tangential.stiffness(kn);
+      double fn = LinearNormal::force(kn, delta);
+      if (damped) {
+        const double vw = wall.velocity;
+        const double vn = (g.vx[i] - (wall.axis == 0 ? vw : 0.0)) * nx +
+                          (g.vy[i] - (wall.axis == 1 ? vw : 0.0)) * ny;
+        fn = std::max(0.0, fn + model.damping.force(kn, g.m[i], vn));
+      }
+      push(i, -1 - static_cast<std::int32_t>(w), fn, CoulombTangential::force(kt, wall.ut[q]), nx,
+           ny, g.r[i] - 0.5 * delta, 0.0, kn, kt, wall.slip[q]);
     }
   }
   return c;

@@ -12,7 +12,7 @@ namespace mesogran::dem {
 struct ContactList {
   std::vector<std::uint32_t> i; // first grain
   std::vector<std::int32_t> j;  // second grain, or -1 - w for wall w
-  std::vector<double> fn, ft;   // N: normal (>= 0, repulsive) and tangential force on j
+  std::vector<double> fn, ft;   // N: normal (>= 0, repulsive, dashpot included) and tangential
   std::vector<double> nx, ny;   // unit normal from i towards j (into the wall)
   std::vector<double> ai, aj;   // m: centre of i / j to the contact point (aj = 0 for walls)
   std::vector<double> kn, kt;   // N/m: normal (2.7) and tangential (2.10) stiffness
@@ -23,7 +23,8 @@ struct ContactList {
   double force_y(std::size_t c) const { return fn[c] * ny[c] + ft[c] * nx[c]; }
 };
 
-// Elastic contact forces of the current positions and contact state (no dashpot part).
+// Contact forces of the current positions, velocities and contact state, by the model the
+// kernel uses (dashpot included when the model has one).
 ContactList active_contacts(const Simulation& sim);
 
 // Starts a new account of slip dissipation per contact: zeroes pairs.slip, Wall::slip and

@@ -22,7 +22,7 @@ struct Out {
 // Damped adds the optional dashpot, Measure the diagnostics (force sums for Eq. 2.30, overlap
 // ratio, contact count, fabric). All compile-time so the common case stays lean.
 template <bool Periodic, bool Damped, bool Measure>
-void pair_kernel(Grains& g, PairList& pl, const LinearCoulombLaw& law, const Cell& cell, double dt,
+void pair_kernel(Grains& g, PairList& pl, const ContactModel& law, const Cell& cell, double dt,
                  std::size_t k_begin, std::size_t k_end, const Out& out, ForceTally& tally) {
   double* __restrict fx = out.fx;
   double* __restrict fy = out.fy;
@@ -43,8 +43,6 @@ void pair_kernel(Grains& g, PairList& pl, const LinearCoulombLaw& law, const Cel
   double* __restrict ut = pl.ut.data();
   double* __restrict slip = pl.slip.data();
 
-  const double young = law.normal.young;
-  const double alpha = law.tangential.stiffness_ratio;
   const double mu = law.friction;
   const double h00 = cell.h(0, 0), h01 = cell.h(0, 1), h10 = cell.h(1, 0), h11 = cell.h(1, 1);
   const double L00 = cell.L(0, 0), L01 = cell.L(0, 1), L10 = cell.L(1, 0), L11 = cell.L(1, 1);
@@ -86,8 +84,7 @@ void pair_kernel(Grains& g, PairList& pl, const LinearCoulombLaw& law, const Cel
       const std::uint32_t i = ii[k], j = jj[k];
       const double nx = nxb[k - k0], ny = nyb[k - k0];
       const double ri = r[i], rj = r[j];
-      const double kn = young * harmonic[k]; // (2.7)
-      const double kt = alpha * kn;          // (2.10)
+      const double kn = law.normal.stiffness(harmonic[k]); // (2.7)
       double dvx = vx[j] - vx[i], dvy = vy[j] - vy[i];
       const double dist = ri + rj - delta;
       const double dx = nx * dist, dy = ny * dist; // branch vector (periodic image)
@@ -97,22 +94,18 @@ void pair_kernel(Grains& g, PairList& pl, const LinearCoulombLaw& law, const Cel
       }
       const double ai = ri - 0.5 * delta, aj = rj - 0.5 * delta;      // lever arms to x_c (2.12)
       const double vt = -ny * dvx + nx * dvy - ai * w[i] - aj * w[j]; // v_1/2 . t (2.13)
-      const double fn_el = LinearNormal::force(kn, delta);            // (2.6)
-      double fn = fn_el;
+      double vn = 0, meff = 0;
       if constexpr (Damped) {
-        const double meff = m[i] * m[j] / (m[i] + m[j]);
-        const double vn = -(dvx * nx + dvy * ny);
-        const double fd = law.damping.force(kn, meff, vn);
-        viscous += fd * vn * dt;
-        fn = std::max(0.0, fn_el + fd);
+        meff = m[i] * m[j] / (m[i] + m[j]);
+        vn = -(dvx * nx + dvy * ny);
       } else {
         (void)m;
       }
-      double slipped = 0;
-      const double ft =
-          CoulombTangential::update(ut[k], vt * dt, kt, fn_el, mu, slipped); // (2.14-2.16)
-      plastic += slipped;
-      slip[k] += slipped;
+      const ContactResponse c = respond<Damped>(law, kn, delta, vn, vt, meff, mu, dt, ut[k]);
+      const double fn = c.fn, ft = c.ft;
+      if constexpr (Damped) viscous += c.viscous;
+      plastic += c.slipped;
+      slip[k] += c.slipped;
       const double Fx = fn * nx - ft * ny, Fy = fn * ny + ft * nx; // on j
       // A partner beyond the caller's grains goes to its window (a select, not a branch).
       const bool own = j < split;
@@ -130,7 +123,7 @@ void pair_kernel(Grains& g, PairList& pl, const LinearCoulombLaw& law, const Cel
         s11 += Fy * dy;
       }
       if constexpr (Measure) {
-        elastic += 0.5 * (fn_el * delta + kt * ut[k] * ut[k]); // (3.14)
+        elastic += stored_energy(c, delta, ut[k]); // (3.14)
         sum_force += std::sqrt(fn * fn + ft * ft);
         max_ratio = std::max(max_ratio, delta / harmonic[k]);
         ++contacts;
@@ -151,7 +144,7 @@ void pair_kernel(Grains& g, PairList& pl, const LinearCoulombLaw& law, const Cel
 }
 
 template <bool Periodic, bool Damped>
-void dispatch_measure(Grains& g, PairList& pairs, const LinearCoulombLaw& law, const Cell& cell,
+void dispatch_measure(Grains& g, PairList& pairs, const ContactModel& law, const Cell& cell,
                       double dt, bool measure, std::size_t k0, std::size_t k1, const Out& out,
                       ForceTally& tally) {
   if (measure)
@@ -160,9 +153,9 @@ void dispatch_measure(Grains& g, PairList& pairs, const LinearCoulombLaw& law, c
     pair_kernel<Periodic, Damped, false>(g, pairs, law, cell, dt, k0, k1, out, tally);
 }
 
-void pair_range(Grains& g, PairList& pairs, const LinearCoulombLaw& law, const Cell& cell,
-                double dt, bool measure, std::size_t k0, std::size_t k1, double* fx, double* fy,
-                double* tq, ForceTally& tally, std::size_t split = SIZE_MAX, double* wx = nullptr,
+void pair_range(Grains& g, PairList& pairs, const ContactModel& law, const Cell& cell, double dt,
+                bool measure, std::size_t k0, std::size_t k1, double* fx, double* fy, double* tq,
+                ForceTally& tally, std::size_t split = SIZE_MAX, double* wx = nullptr,
                 double* wy = nullptr, double* wt = nullptr) {
   const Out out{fx, fy, tq, split, wx, wy, wt};
   const bool periodic = cell.any_periodic();
@@ -191,8 +184,8 @@ void add_tally(ForceTally& into, const ForceTally& t) {
 
 } // namespace
 
-void pair_forces(Grains& g, PairList& pairs, const LinearCoulombLaw& law, const Cell& cell,
-                 double dt, ForceTally& tally, bool measure, ForceScratch* scratch) {
+void pair_forces(Grains& g, PairList& pairs, const ContactModel& law, const Cell& cell, double dt,
+                 ForceTally& tally, bool measure, ForceScratch* scratch) {
   const std::size_t np = pairs.size(), n = g.size();
   if (!scratch || row_block_count(n, scratch->min_block_grains) == 1) {
     if (scratch && scratch->overwrite) {
@@ -258,9 +251,11 @@ void ForceScratch::partition(const PairList& pairs, std::size_t n) {
   key_grains = n;
 }
 
-void wall_forces(Grains& g, std::vector<Wall>& walls, const LinearCoulombLaw& law, double dt,
+namespace {
+
+template <bool Damped>
+void wall_kernel(Grains& g, std::vector<Wall>& walls, const ContactModel& law, double dt,
                  ForceTally& tally) {
-  const double alpha = law.tangential.stiffness_ratio;
   for (Wall& wall : walls) {
     wall.force_normal = wall.force_tangent = wall.stiffness = 0;
     wall.n_contacts = 0;
@@ -281,24 +276,17 @@ void wall_forces(Grains& g, std::vector<Wall>& walls, const LinearCoulombLaw& la
         wall.slip[q] = 0.0;
         continue;
       }
-      const double kn = law.normal.wall_stiffness(ri); // (2.7), r2 -> infinity
-      const double kt = alpha * kn;
+      const double kn = law.normal.stiffness(LinearNormal::wall_harmonic(ri)); // (2.7)
       const double ai = ri - 0.5 * delta;
       const double vt = (vwx - g.vx[i]) * tx + (vwy - g.vy[i]) * ty - ai * g.w[i];
-      const double fn = LinearNormal::force(kn, delta);
-      double fn_tot = fn;
-      if (law.damping.active()) {
-        const double vn = (g.vx[i] - vwx) * nx + (g.vy[i] - vwy) * ny;
-        const double fd = law.damping.force(kn, g.m[i], vn);
-        tally.viscous += fd * vn * dt;
-        fn_tot = std::max(0.0, fn + fd);
-      }
-      double slipped = 0;
-      const double ft =
-          CoulombTangential::update(wall.ut[q], vt * dt, kt, fn, wall.friction, slipped);
-      tally.plastic += slipped;
-      wall.slip[q] += slipped;
-      tally.elastic += 0.5 * (fn * delta + kt * wall.ut[q] * wall.ut[q]);
+      const double vn = Damped ? (g.vx[i] - vwx) * nx + (g.vy[i] - vwy) * ny : 0.0;
+      const ContactResponse r =
+          respond<Damped>(law, kn, delta, vn, vt, g.m[i], wall.friction, dt, wall.ut[q]);
+      if constexpr (Damped) tally.viscous += r.viscous;
+      tally.plastic += r.slipped;
+      wall.slip[q] += r.slipped;
+      tally.elastic += stored_energy(r, delta, wall.ut[q]);
+      const double fn_tot = r.fn, ft = r.ft;
       const double Fx = fn_tot * nx + ft * tx, Fy = fn_tot * ny + ft * ty; // on the wall
       g.fx[i] -= Fx;
       g.fy[i] -= Fy;
@@ -312,6 +300,16 @@ void wall_forces(Grains& g, std::vector<Wall>& walls, const LinearCoulombLaw& la
       ++tally.wall_contacts;
     }
   }
+}
+
+} // namespace
+
+void wall_forces(Grains& g, std::vector<Wall>& walls, const ContactModel& law, double dt,
+                 ForceTally& tally) {
+  if (law.damping.active())
+    wall_kernel<true>(g, walls, law, dt, tally);
+  else
+    wall_kernel<false>(g, walls, law, dt, tally);
 }
 
 } // namespace mesogran::dem

@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "dem/cell.hpp"
-#include "dem/contact_law.hpp"
+#include "dem/contact/model.hpp"
 #include "dem/grains.hpp"
 #include "dem/neighbor_list.hpp"
 #include "dem/walls.hpp"
@@ -43,12 +43,12 @@ struct ForceScratch {
 // Without measure, only the dissipation (and the fabric of a periodic cell) is tallied.
 // Above 2,048 grains (with scratch) the rows are summed in fixed blocks (row_blocks), shared
 // among scratch->threads OpenMP threads: the forces are the same for any thread count.
-void pair_forces(Grains& g, PairList& pairs, const LinearCoulombLaw& law, const Cell& cell,
+void pair_forces(Grains& g, PairList& pairs, const ContactModel& law, const Cell& cell,
                  double dt, ForceTally& tally, bool measure = true,
                  ForceScratch* scratch = nullptr);
 
 // Adds grain-wall forces and fills each wall's force, stiffness and contact count.
-void wall_forces(Grains& g, std::vector<Wall>& walls, const LinearCoulombLaw& law, double dt,
+void wall_forces(Grains& g, std::vector<Wall>& walls, const ContactModel& law, double dt,
                  ForceTally& tally);
 
 } // namespace mesogran::dem

@@ -17,9 +17,9 @@ double seconds_since(Clock::time_point t0) {
 } // namespace
 
 void Simulation::initialize(double overlap_tolerance) {
-  MESOGRAN_REQUIRE(law.normal.young > 0, "contact modulus E must be positive");
-  MESOGRAN_REQUIRE(law.tangential.stiffness_ratio >= 0, "stiffness ratio kt/kn must be >= 0");
-  MESOGRAN_REQUIRE(law.friction >= 0 && law.wall_friction >= 0, "friction must be >= 0");
+  law.validate();
+  for (const Wall& w : walls)
+    MESOGRAN_REQUIRE(w.friction >= 0, "friction of wall '" + w.name + "' must be >= 0");
   MESOGRAN_REQUIRE(thickness > 0, "out-of-plane thickness must be positive");
   MESOGRAN_REQUIRE(timestep.fraction > 0, "time step fraction must be positive");
   MESOGRAN_REQUIRE(

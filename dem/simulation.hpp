@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "dem/cell.hpp"
-#include "dem/contact_law.hpp"
+#include "dem/contact/model.hpp"
 #include "dem/energy.hpp"
 #include "dem/forces.hpp"
 #include "dem/grains.hpp"
@@ -51,7 +51,7 @@ public:
   Grains grains;
   std::vector<Wall> walls;
   Cell cell;
-  LinearCoulombLaw law;
+  ContactModel law;
   NeighborSettings neighbor;
   PairList pairs;
   Gravity gravity;

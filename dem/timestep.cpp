@@ -17,7 +17,7 @@ double pwave_timestep(const Grains& g, const LinearNormal& normal) {
 }
 
 double gershgorin_timestep(const Grains& g, const PairList& pairs, const std::vector<Wall>& walls,
-                           const LinearCoulombLaw& law, const Cell& cell, int threads) {
+                           const ContactModel& law, const Cell& cell, int threads) {
   const std::size_t n = g.size();
   // Row sums of |M^-1/2 K M^-1/2| for the x, y and rotation rows of every grain, in the fixed
   // row blocks of the force pass (own rows direct, partners beyond a block in its window,
@@ -95,7 +95,7 @@ double gershgorin_timestep(const Grains& g, const PairList& pairs, const std::ve
 }
 
 double exact_critical_timestep(const Grains& g, const PairList& pairs,
-                               const std::vector<Wall>& walls, const LinearCoulombLaw& law,
+                               const std::vector<Wall>& walls, const ContactModel& law,
                                const Cell& cell) {
   const int n = static_cast<int>(g.size());
   Eigen::MatrixXd K = Eigen::MatrixXd::Zero(3 * n, 3 * n);
@@ -146,7 +146,7 @@ double exact_critical_timestep(const Grains& g, const PairList& pairs,
 }
 
 double critical_timestep(const Grains& g, const PairList& pairs, const std::vector<Wall>& walls,
-                         const LinearCoulombLaw& law, const Cell& cell, int threads) {
+                         const ContactModel& law, const Cell& cell, int threads) {
   return std::min(pwave_timestep(g, law.normal),
                   gershgorin_timestep(g, pairs, walls, law, cell, threads));
 }

@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "dem/cell.hpp"
-#include "dem/contact_law.hpp"
+#include "dem/contact/model.hpp"
 #include "dem/grains.hpp"
 #include "dem/neighbor_list.hpp"
 #include "dem/walls.hpp"
@@ -19,16 +19,16 @@ double pwave_timestep(const Grains& g, const LinearNormal& normal);
 // Returns +infinity when there is no contact. Summed in the fixed row blocks of the force pass
 // (row_blocks), shared among threads: the same value for any thread count.
 double gershgorin_timestep(const Grains& g, const PairList& pairs, const std::vector<Wall>& walls,
-                           const LinearCoulombLaw& law, const Cell& cell, int threads = 1);
+                           const ContactModel& law, const Cell& cell, int threads = 1);
 
 // Exact 2 / w_max of the linearised current contacts (all springs elastic), from the eigenvalues
 // of the dense M^-1/2 K M^-1/2: O(n^3), for verification of small systems only.
 double exact_critical_timestep(const Grains& g, const PairList& pairs,
-                               const std::vector<Wall>& walls, const LinearCoulombLaw& law,
+                               const std::vector<Wall>& walls, const ContactModel& law,
                                const Cell& cell);
 
 // The critical step used: the smaller of the two estimates.
 double critical_timestep(const Grains& g, const PairList& pairs, const std::vector<Wall>& walls,
-                         const LinearCoulombLaw& law, const Cell& cell, int threads = 1);
+                         const ContactModel& law, const Cell& cell, int threads = 1);
 
 } // namespace mesogran::dem

@@ -1,9 +1,12 @@
 // Contact law parts against their closed forms (thesis Eqs. 2.6-2.16, 3.17).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
-#include "dem/contact_law.hpp"
+#include "dem/contact/model.hpp"
+#include "dem/contacts.hpp"
+#include "dem/error.hpp"
 #include "dem/simulation.hpp"
 
 using namespace mesogran::dem;
@@ -66,4 +69,72 @@ TEST(ContactLaw, HeadOnCollisionDurationAndRestitution) {
   EXPECT_NEAR(d2 / ex, 1.0, 0.02);
   EXPECT_NEAR(e2, 1.0, 1e-3);
   EXPECT_LT(std::fabs(d2 - ex), std::fabs(d1 - ex) + 1e-15);
+}
+
+// The analyses read the force the kernel applied: with a dashpot, the normal force of
+// active_contacts is the kernel's spring + dashpot (it was the spring alone before).
+TEST(ContactLaw, ActiveContactsSeeTheKernelsForceWithADashpot) {
+  for (const double beta : {0.0, 0.3}) {
+    Simulation sim;
+    sim.law.damping.ratio = beta;
+    sim.grains.add(0.0, 0.0, 1e-3, 2600, MassModel::kSphere, 1.0);
+    sim.grains.add(2e-3 - 1e-7, 0.0, 1e-3, 2600, MassModel::kSphere, 1.0);
+    sim.grains.vx = {0.05, -0.05};
+    sim.grains.w = {10.0, 0.0};
+    sim.neighbor.sort_grains = false;
+    sim.initialize();
+    for (int s = 0; s < 3; ++s)
+      sim.advance(true);
+    // Forces at the current state, by the kernel (on copies) and by active_contacts.
+    Grains g = sim.grains;
+    PairList pl = sim.pairs;
+    std::fill(g.fx.begin(), g.fx.end(), 0.0);
+    std::fill(g.fy.begin(), g.fy.end(), 0.0);
+    std::fill(g.tq.begin(), g.tq.end(), 0.0);
+    ForceTally t;
+    pair_forces(g, pl, sim.law, sim.cell, 0.0, t);
+    const ContactList c = active_contacts(sim);
+    ASSERT_EQ(c.size(), 1u);
+    EXPECT_NEAR(c.force_x(0), g.fx[1], 1e-12 * std::fabs(g.fx[1]));
+    EXPECT_NEAR(c.force_y(0), g.fy[1], 1e-9 * std::fabs(g.fx[1]));
+    // Closed form: kn delta + 2 beta sqrt(m* kn) vn, vn the approach speed.
+    const double delta =
+        2e-3 - std::hypot(sim.grains.x[1] - sim.grains.x[0], sim.grains.y[1] - sim.grains.y[0]);
+    const double vn = sim.grains.vx[0] - sim.grains.vx[1], meff = 0.5 * sim.grains.m[0];
+    const double exact = std::max(0.0, c.kn[0] * delta + 2 * beta * std::sqrt(meff * c.kn[0]) * vn);
+    EXPECT_NEAR(c.fn[0], exact, 1e-6 * exact);
+    if (beta > 0) EXPECT_GT(std::fabs(c.fn[0] - c.kn[0] * delta), 0.01 * exact);
+  }
+}
+
+// respond() is the one evaluation: spring, Coulomb slider and dashpot in closed form.
+TEST(ContactLaw, RespondCombinesTheSubModels) {
+  ContactModel m;
+  m.damping.ratio = 0.5;
+  const double kn = 1e5, delta = 1e-4, vn = 0.01, vt = 2.0, meff = 0.01, mu = 0.5, dt = 1e-4;
+  double ut = 0;
+  const ContactResponse r = respond<true>(m, kn, delta, vn, vt, meff, mu, dt, ut);
+  const double fd = 2 * 0.5 * std::sqrt(meff * kn) * vn;
+  EXPECT_DOUBLE_EQ(r.fn_elastic, kn * delta);
+  EXPECT_DOUBLE_EQ(r.fn, kn * delta + fd);
+  EXPECT_DOUBLE_EQ(r.viscous, fd * vn * dt);
+  EXPECT_DOUBLE_EQ(r.kt, 0.42 * kn);
+  // Trial force kt vt dt = 8.4 N > mu fn = 5 N: the slider clips against the spring part only.
+  EXPECT_DOUBLE_EQ(r.ft, -mu * kn * delta);
+  EXPECT_NEAR(r.slipped, mu * kn * delta * (vt * dt - mu * kn * delta / r.kt), 1e-15);
+  double ut2 = 0;
+  const ContactResponse e = respond<false>(m, kn, delta, vn, 1e-3, meff, mu, dt, ut2);
+  EXPECT_DOUBLE_EQ(e.fn, kn * delta);
+  EXPECT_DOUBLE_EQ(e.viscous, 0.0);
+  EXPECT_DOUBLE_EQ(stored_energy(e, delta, ut2), 0.5 * kn * delta * delta + 0.5 * e.kt * ut2 * ut2);
+}
+
+TEST(ContactLaw, ModelRejectsOutOfRangeParameters) {
+  ContactModel m;
+  EXPECT_NO_THROW(m.validate());
+  m.damping.ratio = -0.1;
+  EXPECT_THROW(m.validate(), mesogran::InputError);
+  m = ContactModel{};
+  m.normal.young = 0;
+  EXPECT_THROW(m.validate(), mesogran::InputError);
 }

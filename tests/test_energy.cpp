@@ -46,7 +46,8 @@ TEST(Energy, SlipPerContactAddsUpToTheLedger) {
   spec.count = 300;
   make_dense_box(sim, spec, 1e5);
   sim.law.friction = 0.3;
-  sim.law.wall_friction = 0.2;
+  for (auto& w : sim.walls)
+    w.friction = 0.2; // (the model has no wall friction: each wall has its own)
   sim.local_damping = 0.05;
   sim.update_timestep();
   start_axial_compression(sim, 2.0);

@@ -133,7 +133,6 @@ TEST(GrainLoops, PeriodicLayerOnAWallFollowsEulerOnTheCylinder) {
                      dem::MassModel::kSphere, 0.01);
   sim.gravity.magnitude = 9.81;
   sim.law.friction = 0.5;
-  sim.law.wall_friction = 0.7;
   sim.local_damping = 0.3;
   sim.initialize();
   for (int s = 0; s < 60000; ++s)

@@ -248,9 +248,8 @@ void apply_contact(const SceneParameters& prm, dem::Simulation& sim) {
   if (phi >= 90) throw prm.invalid("Contact/Friction angle", "must be below 90 degrees");
   if (phiw >= 90) throw prm.invalid("Contact/Wall friction angle", "must be below 90 degrees");
   sim.law.friction = std::tan(phi * deg);
-  sim.law.wall_friction = std::tan(phiw * deg);
   for (auto& w : sim.walls)
-    w.friction = sim.law.wall_friction;
+    w.friction = std::tan(phiw * deg);
   sim.law.damping.ratio = prm.positive("Contact/Normal damping ratio", true);
 }
 

@@ -138,7 +138,6 @@ double incline(double theta_deg, double mu, double fraction, double& slip_ratio)
   floor.position = 0.0;
   floor.friction = mu;
   sim.walls.push_back(floor);
-  sim.law.wall_friction = mu;
   sim.gravity.magnitude = g;
   sim.gravity.angle = th;
   sim.timestep.fraction = fraction;
@@ -254,7 +253,6 @@ VerifyResult case_e() {
     spec.count = 300;
     make_dense_box(sim, spec, 1e5);
     sim.law.friction = 0.5;
-    sim.law.wall_friction = 0.2;
     for (auto& w : sim.walls)
       w.friction = 0.2;
     sim.local_damping = 0.05;

@@ -42,11 +42,7 @@ template <class S, class F> void scalars(S& sim, F&& f) {
   f("thickness", sim.thickness);
   f("max_overlap_ratio", sim.max_overlap_ratio);
   f("max_energy_error", sim.max_energy_error);
-  f("young", sim.law.normal.young);
-  f("stiffness_ratio", sim.law.tangential.stiffness_ratio);
-  f("damping_ratio", sim.law.damping.ratio);
-  f("friction", sim.law.friction);
-  f("wall_friction", sim.law.wall_friction);
+  dem::ContactModel::each_parameter(sim.law, f); // grain-wall friction is stored with each wall
   f("skin", sim.neighbor.skin);
   f("pairs_skin", sim.pairs.skin);
   f("gravity_magnitude", sim.gravity.magnitude);
