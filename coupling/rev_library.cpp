@@ -75,6 +75,8 @@ dem::Simulation prepare_rev_sample(const RevSampleSpec& spec) {
                          " Pa on every stress component within tolerance in 2e6 steps");
   sim.cell.L.setZero();
   sim.law.friction = spec.friction;
+  sim.law.rolling.coefficient = spec.rolling_coefficient;
+  sim.law.rolling.stiffness_ratio = spec.rolling_stiffness_ratio;
   sim.local_damping = spec.damping;
   for (std::size_t i = 0; i < sim.grains.size(); ++i)
     sim.grains.vx[i] = sim.grains.vy[i] = sim.grains.w[i] = 0.0;
@@ -97,6 +99,9 @@ std::string describe(const RevSampleSpec& s) {
      << " pressure=" << s.pressure << " p_tol=" << s.pressure_tolerance
      << " ufb=" << s.unbalanced_tolerance << " damping=" << s.damping
      << " dt_fraction=" << s.timestep_fraction << " seed=" << s.seed << " v=2";
+  // Named only when on, so the libraries of samples without it keep their names.
+  if (s.rolling_coefficient > 0)
+    os << " rolling=" << s.rolling_coefficient << " rolling_ratio=" << s.rolling_stiffness_ratio;
   return os.str();
 }
 

@@ -26,7 +26,9 @@ struct RevSampleSpec {
   double pressure_tolerance = 2e-3;   // |p - pressure| / pressure at the end
   double unbalanced_tolerance = 1e-3; // unbalanced force (2.30) at the end
   double damping = 0.1;               // Cundall local damping (2.29) of the REV runs
-  double timestep_fraction = 0.5;     // dt / dt_critical
+  double rolling_coefficient = 0.0;   // mu_r of the rolling resistance (0: none), after preparation
+  double rolling_stiffness_ratio = 1.0; // beta_r in k_r = beta_r k_n R_r^2
+  double timestep_fraction = 0.5;       // dt / dt_critical
   std::uint64_t seed = 1;
 };
 

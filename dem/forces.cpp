@@ -19,9 +19,10 @@ struct Out {
 };
 
 // One kernel for all cases; Periodic adds the image shift and the affine velocity L d,
-// Damped adds the optional dashpot, Measure the diagnostics (force sums for Eq. 2.30, overlap
-// ratio, contact count, fabric). All compile-time so the common case stays lean.
-template <bool Periodic, bool Damped, bool Measure>
+// Damped adds the optional dashpot, Rolling the rolling moment, Measure the diagnostics (force sums
+// for Eq. 2.30, overlap ratio, contact count, fabric). All compile-time so the common case stays
+// lean.
+template <bool Periodic, bool Damped, bool Rolling, bool Measure>
 void pair_kernel(Grains& g, PairList& pl, const ContactModel& law, const Cell& cell, double dt,
                  std::size_t k_begin, std::size_t k_end, const Out& out, ForceTally& tally) {
   double* __restrict fx = out.fx;
@@ -42,12 +43,14 @@ void pair_kernel(Grains& g, PairList& pl, const ContactModel& law, const Cell& c
   const std::int8_t* __restrict kys = pl.ky.data();
   double* __restrict ut = pl.ut.data();
   double* __restrict slip = pl.slip.data();
+  double* __restrict roll = pl.roll.data();
 
   const double mu = law.friction;
   const double h00 = cell.h(0, 0), h01 = cell.h(0, 1), h10 = cell.h(1, 0), h11 = cell.h(1, 1);
   const double L00 = cell.L(0, 0), L01 = cell.L(0, 1), L10 = cell.L(1, 0), L11 = cell.L(1, 1);
 
-  double plastic = 0, viscous = 0, elastic = 0, max_ratio = 0, sum_force = 0, released = 0;
+  double plastic = 0, viscous = 0, rolled = 0, elastic = 0, max_ratio = 0, sum_force = 0,
+         released = 0;
   double s00 = 0, s01 = 0, s10 = 0, s11 = 0;
   long contacts = 0;
   // Entries are processed in blocks, in two passes. Pass 1 (geometry: one sqrt and one division
@@ -77,6 +80,7 @@ void pair_kernel(Grains& g, PairList& pl, const ContactModel& law, const Cell& c
       const double delta = deltab[k - k0];
       if (delta <= 0.0) {
         ut[k] = 0.0; // contact lost: its history ends (2.15 restarts from zero)
+        if constexpr (Rolling) roll[k] = 0.0;
         released += slip[k];
         slip[k] = 0.0;
         continue;
@@ -94,16 +98,26 @@ void pair_kernel(Grains& g, PairList& pl, const ContactModel& law, const Cell& c
       }
       const double ai = ri - 0.5 * delta, aj = rj - 0.5 * delta;      // lever arms to x_c (2.12)
       const double vt = -ny * dvx + nx * dvy - ai * w[i] - aj * w[j]; // v_1/2 . t (2.13)
-      double vn = 0, meff = 0;
+      ContactKinematics kin;
+      kin.kn = kn;
+      kin.delta = delta;
+      kin.vt = vt;
+      kin.mu = mu;
+      kin.dt = dt;
       if constexpr (Damped) {
-        meff = m[i] * m[j] / (m[i] + m[j]);
-        vn = -(dvx * nx + dvy * ny);
+        kin.reduced_mass = m[i] * m[j] / (m[i] + m[j]);
+        kin.vn = -(dvx * nx + dvy * ny);
       } else {
         (void)m;
       }
-      const ContactResponse c = respond<Damped>(law, kn, delta, vn, vt, meff, mu, dt, ut[k]);
+      if constexpr (Rolling) {
+        kin.spin = w[i] - w[j];
+        kin.rolling_radius = ElasticPlasticRolling::radius(harmonic[k]);
+      }
+      const ContactResponse c = respond<Damped, Rolling>(law, kin, ut[k], roll[k]);
       const double fn = c.fn, ft = c.ft;
       if constexpr (Damped) viscous += c.viscous;
+      if constexpr (Rolling) rolled += c.rolled;
       plastic += c.slipped;
       slip[k] += c.slipped;
       const double Fx = fn * nx - ft * ny, Fy = fn * ny + ft * nx; // on j
@@ -116,6 +130,10 @@ void pair_kernel(Grains& g, PairList& pl, const ContactModel& law, const Cell& c
       fx[i] -= Fx;
       fy[i] -= Fy;
       tq[i] -= ai * ft;
+      if constexpr (Rolling) {
+        tq[i] += c.moment;
+        (own ? tq : out.wt)[jw] -= c.moment;
+      }
       if constexpr (Periodic || Measure) {
         s00 += Fx * dx;
         s01 += Fx * dy;
@@ -123,7 +141,7 @@ void pair_kernel(Grains& g, PairList& pl, const ContactModel& law, const Cell& c
         s11 += Fy * dy;
       }
       if constexpr (Measure) {
-        elastic += stored_energy(c, delta, ut[k]); // (3.14)
+        elastic += stored_energy<Rolling>(c, delta, ut[k], roll[k]); // (3.14)
         sum_force += std::sqrt(fn * fn + ft * ft);
         max_ratio = std::max(max_ratio, delta / harmonic[k]);
         ++contacts;
@@ -133,6 +151,7 @@ void pair_kernel(Grains& g, PairList& pl, const ContactModel& law, const Cell& c
   tally.plastic += plastic;
   tally.slip_released += released;
   tally.viscous += viscous;
+  tally.rolling += rolled;
   tally.elastic += elastic;
   tally.sum_force += sum_force;
   tally.max_overlap_ratio = std::max(tally.max_overlap_ratio, max_ratio);
@@ -143,14 +162,29 @@ void pair_kernel(Grains& g, PairList& pl, const ContactModel& law, const Cell& c
   tally.fabric_stress(1, 1) += s11;
 }
 
-template <bool Periodic, bool Damped>
+template <bool Periodic, bool Damped, bool Rolling>
 void dispatch_measure(Grains& g, PairList& pairs, const ContactModel& law, const Cell& cell,
                       double dt, bool measure, std::size_t k0, std::size_t k1, const Out& out,
                       ForceTally& tally) {
   if (measure)
-    pair_kernel<Periodic, Damped, true>(g, pairs, law, cell, dt, k0, k1, out, tally);
+    pair_kernel<Periodic, Damped, Rolling, true>(g, pairs, law, cell, dt, k0, k1, out, tally);
   else
-    pair_kernel<Periodic, Damped, false>(g, pairs, law, cell, dt, k0, k1, out, tally);
+    pair_kernel<Periodic, Damped, Rolling, false>(g, pairs, law, cell, dt, k0, k1, out, tally);
+}
+
+template <bool Periodic>
+void dispatch_model(Grains& g, PairList& pairs, const ContactModel& law, const Cell& cell,
+                    double dt, bool measure, std::size_t k0, std::size_t k1, const Out& out,
+                    ForceTally& tally) {
+  const bool damped = law.damping.active(), rolling = law.rolling.active();
+  if (damped && rolling)
+    dispatch_measure<Periodic, true, true>(g, pairs, law, cell, dt, measure, k0, k1, out, tally);
+  else if (damped)
+    dispatch_measure<Periodic, true, false>(g, pairs, law, cell, dt, measure, k0, k1, out, tally);
+  else if (rolling)
+    dispatch_measure<Periodic, false, true>(g, pairs, law, cell, dt, measure, k0, k1, out, tally);
+  else
+    dispatch_measure<Periodic, false, false>(g, pairs, law, cell, dt, measure, k0, k1, out, tally);
 }
 
 void pair_range(Grains& g, PairList& pairs, const ContactModel& law, const Cell& cell, double dt,
@@ -158,22 +192,17 @@ void pair_range(Grains& g, PairList& pairs, const ContactModel& law, const Cell&
                 ForceTally& tally, std::size_t split = SIZE_MAX, double* wx = nullptr,
                 double* wy = nullptr, double* wt = nullptr) {
   const Out out{fx, fy, tq, split, wx, wy, wt};
-  const bool periodic = cell.any_periodic();
-  const bool damped = law.damping.active();
-  if (periodic && damped)
-    dispatch_measure<true, true>(g, pairs, law, cell, dt, measure, k0, k1, out, tally);
-  else if (periodic)
-    dispatch_measure<true, false>(g, pairs, law, cell, dt, measure, k0, k1, out, tally);
-  else if (damped)
-    dispatch_measure<false, true>(g, pairs, law, cell, dt, measure, k0, k1, out, tally);
+  if (cell.any_periodic())
+    dispatch_model<true>(g, pairs, law, cell, dt, measure, k0, k1, out, tally);
   else
-    dispatch_measure<false, false>(g, pairs, law, cell, dt, measure, k0, k1, out, tally);
+    dispatch_model<false>(g, pairs, law, cell, dt, measure, k0, k1, out, tally);
 }
 
 void add_tally(ForceTally& into, const ForceTally& t) {
   into.plastic += t.plastic;
   into.slip_released += t.slip_released;
   into.viscous += t.viscous;
+  into.rolling += t.rolling;
   into.elastic += t.elastic;
   into.sum_force += t.sum_force;
   into.max_overlap_ratio = std::max(into.max_overlap_ratio, t.max_overlap_ratio);
@@ -253,7 +282,7 @@ void ForceScratch::partition(const PairList& pairs, std::size_t n) {
 
 namespace {
 
-template <bool Damped>
+template <bool Damped, bool Rolling>
 void wall_kernel(Grains& g, std::vector<Wall>& walls, const ContactModel& law, double dt,
                  ForceTally& tally) {
   for (Wall& wall : walls) {
@@ -272,6 +301,7 @@ void wall_kernel(Grains& g, std::vector<Wall>& walls, const ContactModel& law, d
       const double delta = ri - s * (c[i] - wall.position);
       if (delta <= 0) {
         wall.ut[q] = 0.0;
+        if constexpr (Rolling) wall.roll[q] = 0.0;
         tally.slip_released += wall.slip[q];
         wall.slip[q] = 0.0;
         continue;
@@ -279,18 +309,32 @@ void wall_kernel(Grains& g, std::vector<Wall>& walls, const ContactModel& law, d
       const double kn = law.normal.stiffness(LinearNormal::wall_harmonic(ri)); // (2.7)
       const double ai = ri - 0.5 * delta;
       const double vt = (vwx - g.vx[i]) * tx + (vwy - g.vy[i]) * ty - ai * g.w[i];
-      const double vn = Damped ? (g.vx[i] - vwx) * nx + (g.vy[i] - vwy) * ny : 0.0;
-      const ContactResponse r =
-          respond<Damped>(law, kn, delta, vn, vt, g.m[i], wall.friction, dt, wall.ut[q]);
+      ContactKinematics kin;
+      kin.kn = kn;
+      kin.delta = delta;
+      kin.vt = vt;
+      kin.mu = wall.friction;
+      kin.dt = dt;
+      if constexpr (Damped) {
+        kin.vn = (g.vx[i] - vwx) * nx + (g.vy[i] - vwy) * ny;
+        kin.reduced_mass = g.m[i];
+      }
+      if constexpr (Rolling) {
+        kin.spin = g.w[i];
+        kin.rolling_radius = ri; // r1 r2 / (r1 + r2), r2 -> infinity
+      }
+      const ContactResponse r = respond<Damped, Rolling>(law, kin, wall.ut[q], wall.roll[q]);
       if constexpr (Damped) tally.viscous += r.viscous;
+      if constexpr (Rolling) tally.rolling += r.rolled;
       tally.plastic += r.slipped;
       wall.slip[q] += r.slipped;
-      tally.elastic += stored_energy(r, delta, wall.ut[q]);
+      tally.elastic += stored_energy<Rolling>(r, delta, wall.ut[q], wall.roll[q]);
       const double fn_tot = r.fn, ft = r.ft;
       const double Fx = fn_tot * nx + ft * tx, Fy = fn_tot * ny + ft * ty; // on the wall
       g.fx[i] -= Fx;
       g.fy[i] -= Fy;
       g.tq[i] -= ai * ft;
+      if constexpr (Rolling) g.tq[i] += r.moment;
       wall.force_normal += fn_tot;
       wall.force_tangent += ft;
       wall.stiffness += kn;
@@ -306,10 +350,15 @@ void wall_kernel(Grains& g, std::vector<Wall>& walls, const ContactModel& law, d
 
 void wall_forces(Grains& g, std::vector<Wall>& walls, const ContactModel& law, double dt,
                  ForceTally& tally) {
-  if (law.damping.active())
-    wall_kernel<true>(g, walls, law, dt, tally);
+  const bool damped = law.damping.active(), rolling = law.rolling.active();
+  if (damped && rolling)
+    wall_kernel<true, true>(g, walls, law, dt, tally);
+  else if (damped)
+    wall_kernel<true, false>(g, walls, law, dt, tally);
+  else if (rolling)
+    wall_kernel<false, true>(g, walls, law, dt, tally);
   else
-    wall_kernel<false>(g, walls, law, dt, tally);
+    wall_kernel<false, false>(g, walls, law, dt, tally);
 }
 
 } // namespace mesogran::dem

@@ -16,6 +16,7 @@ struct ForceTally {
   double plastic = 0;           // slip dissipation of this step (3.17), J
   double slip_released = 0;     // slip dissipation held by contacts that ended this step, J
   double viscous = 0;           // dashpot dissipation of this step, J
+  double rolling = 0;           // rolling dissipation of this step, J
   double elastic = 0;           // stored elastic energy (3.14), J (pairs: measured steps only)
   double max_overlap_ratio = 0; // max delta / (2 r1 r2 / (r1 + r2)), delta / r at walls
   double sum_force = 0;         // sum of |F_c| over contacts, for the unbalanced force (2.30)
@@ -43,9 +44,8 @@ struct ForceScratch {
 // Without measure, only the dissipation (and the fabric of a periodic cell) is tallied.
 // Above 2,048 grains (with scratch) the rows are summed in fixed blocks (row_blocks), shared
 // among scratch->threads OpenMP threads: the forces are the same for any thread count.
-void pair_forces(Grains& g, PairList& pairs, const ContactModel& law, const Cell& cell,
-                 double dt, ForceTally& tally, bool measure = true,
-                 ForceScratch* scratch = nullptr);
+void pair_forces(Grains& g, PairList& pairs, const ContactModel& law, const Cell& cell, double dt,
+                 ForceTally& tally, bool measure = true, ForceScratch* scratch = nullptr);
 
 // Adds grain-wall forces and fills each wall's force, stiffness and contact count.
 void wall_forces(Grains& g, std::vector<Wall>& walls, const ContactModel& law, double dt,

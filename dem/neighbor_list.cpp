@@ -107,25 +107,22 @@ void build_neighbors(Grains& g, std::vector<Wall>& walls, Cell& cell, PairList& 
     MESOGRAN_REQUIRE(cell.h(0, 1) == 0.0 && cell.h(1, 0) == 0.0,
                      "a sheared cell must be periodic along both axes");
 
-  // History to carry over: contacts with a non-zero tangential state, by old index.
+  // History to carry over: contacts with some non-zero state, by old index.
+  using Values = ContactHistory::Values;
   struct Old {
     std::uint32_t i, j;
-    double ut, slip;
+    Values h;
   };
   std::vector<Old> old;
   for (std::size_t i = 0; i + 1 < pairs.start.size(); ++i)
     for (std::uint32_t k = pairs.start[i]; k < pairs.start[i + 1]; ++k)
-      if (pairs.ut[k] != 0.0 || pairs.slip[k] != 0.0)
-        old.push_back({static_cast<std::uint32_t>(i), pairs.j[k], pairs.ut[k], pairs.slip[k]});
-  std::vector<std::vector<double>> wall_ut(walls.size()), wall_slip(walls.size());
+      if (const Values h = pairs.history(k); ContactHistory::any(h))
+        old.push_back({static_cast<std::uint32_t>(i), pairs.j[k], h});
+  std::vector<std::vector<Values>> wall_old(walls.size());
   for (std::size_t w = 0; w < walls.size(); ++w) {
-    wall_ut[w].assign(n, 0.0);
-    wall_slip[w].assign(n, 0.0);
+    wall_old[w].assign(n, Values{});
     for (std::size_t c = 0; c < walls[w].candidates.size(); ++c)
-      if (const auto i = walls[w].candidates[c]; i < n) {
-        wall_ut[w][i] = walls[w].ut[c];
-        wall_slip[w][i] = walls[w].slip[c];
-      }
+      if (const auto i = walls[w].candidates[c]; i < n) wall_old[w][i] = walls[w].history(c);
   }
 
   wrap_positions(g, cell);
@@ -209,40 +206,37 @@ void build_neighbors(Grains& g, std::vector<Wall>& walls, Cell& cell, PairList& 
     }
     pairs.start[i + 1] = static_cast<std::uint32_t>(pairs.j.size());
   }
-  pairs.ut.assign(pairs.j.size(), 0.0);
-  pairs.slip.assign(pairs.j.size(), 0.0);
+  pairs.assign_history(pairs.j.size());
   update_pair_geometry(g, pairs);
   for (const Old& o : old) {
     std::uint32_t a = new_of_old[o.i], c = new_of_old[o.j];
-    if (a > c) std::swap(a, c); // u_t along t = ez x n is symmetric under the swap
+    // u_t along t = ez x n is symmetric under the swap; theta_r (omega_i - omega_j) is not.
+    const bool swapped = a > c;
+    if (swapped) std::swap(a, c);
     const auto first = pairs.j.begin() + pairs.start[a],
                last = pairs.j.begin() + pairs.start[a + 1];
     const auto it = std::lower_bound(first, last, c);
     if (it != last && *it == c) {
       const auto k = static_cast<std::size_t>(it - pairs.j.begin());
-      pairs.ut[k] = o.ut;
-      pairs.slip[k] = o.slip;
+      pairs.set_history(k, o.h);
+      if (swapped) pairs.roll[k] = -pairs.roll[k];
     }
   }
 
   for (std::size_t w = 0; w < walls.size(); ++w) {
     Wall& wall = walls[w];
-    std::vector<double> by_new(n, 0.0), slip_new(n, 0.0);
-    for (std::size_t i = 0; i < n; ++i) {
-      by_new[new_of_old[i]] = wall_ut[w][i];
-      slip_new[new_of_old[i]] = wall_slip[w][i];
-    }
+    std::vector<Values> by_new(n, Values{});
+    for (std::size_t i = 0; i < n; ++i)
+      by_new[new_of_old[i]] = wall_old[w][i];
     wall.candidates.clear();
-    wall.ut.clear();
-    wall.slip.clear();
+    wall.clear_history();
     wall.position_ref = wall.position;
     const std::vector<double>& c = wall.axis == 0 ? g.x : g.y;
     for (std::size_t i = 0; i < n; ++i) {
       const double gap = wall.side * (c[i] - wall.position);
       if (gap < g.r[i] + settings.skin) {
         wall.candidates.push_back(static_cast<std::uint32_t>(i));
-        wall.ut.push_back(by_new[i]);
-        wall.slip.push_back(slip_new[i]);
+        wall.push_history(by_new[i]);
       }
     }
   }

@@ -10,19 +10,19 @@
 #include <vector>
 
 #include "dem/cell.hpp"
+#include "dem/contact/history.hpp"
 #include "dem/grains.hpp"
 #include "dem/walls.hpp"
 
 namespace mesogran::dem {
 
-struct PairList {
+// The contact history (ut, slip, roll: contact/history.hpp) has one value per entry.
+struct PairList : ContactHistory {
   std::vector<std::uint32_t> start; // CSR row offsets, size n+1
   std::vector<std::uint32_t> i;     // first grain of each entry (derived from start)
   std::vector<std::uint32_t> j;     // partner, j > i
   std::vector<std::int8_t> kx, ky;  // image of j: d = x_j - x_i + h (kx, ky)
-  std::vector<double> ut;           // tangential displacement along t = ez x n, m (0: no contact)
-  std::vector<double> slip;     // slip dissipation (3.17) of the contact since the last reset, J
-  std::vector<double> harmonic; // 2 r_i r_j / (r_i + r_j), m: k_n = E * harmonic (2.7)
+  std::vector<double> harmonic;     // 2 r_i r_j / (r_i + r_j), m: k_n = E * harmonic (2.7)
   std::vector<double> x_ref, y_ref; // positions at the last build, for the skin criterion
   Eigen::Matrix2d h_ref = Eigen::Matrix2d::Identity();
   double skin = 0; // m

@@ -189,6 +189,7 @@ void Simulation::advance(bool measure) {
   energy.plastic += tally.plastic;
   slip_released += tally.slip_released;
   energy.viscous += tally.viscous;
+  energy.rolling += tally.rolling;
   energy.damping += motion.damping;
   energy.work_gravity += motion.work_gravity;
   energy.work_imposed += motion.work_imposed;

@@ -28,22 +28,28 @@ double gershgorin_timestep(const Grains& g, const PairList& pairs, const std::ve
   std::vector<std::vector<double>> windows(R.blocks());
   for (std::size_t b = 0; b < R.blocks(); ++b)
     windows[b].assign(3 * R.window[b], 0.0);
-  const double alpha = law.tangential.stiffness_ratio;
-  // One side of a contact: what it adds to the x, y and rotation rows of grain i.
+  const bool rolling = law.rolling.active();
+  // One side of a contact: what it adds to the x, y and rotation rows of grain i. rr is the
+  // rolling radius: the rolling spring k_r couples the rotations of i and j.
   auto side = [&](std::size_t i, double mj, double Jj, double aj, double kn, double nx, double ny,
-                  double ai) {
-    const double kt = alpha * kn;
+                  double ai, double rr) {
+    const double kt = law.tangential.stiffness(kn);
     const double tx = -ny, ty = nx;
     const double mi = g.m[i], Ji = g.J[i];
     const double self_m = 1.0 / mi + (mj > 0 ? 1.0 / std::sqrt(mi * mj) : 0.0);
     const double cross = std::fabs(kn - kt) * std::fabs(nx * ny);
     const double rot_i = ai / std::sqrt(mi * Ji) + (Jj > 0 ? aj / std::sqrt(mi * Jj) : 0.0);
-    return std::array<double, 3>{
+    std::array<double, 3> row{
         (kn * nx * nx + kt * tx * tx + cross) * self_m + kt * std::fabs(tx) * rot_i,
         (kn * ny * ny + kt * ty * ty + cross) * self_m + kt * std::fabs(ty) * rot_i,
         kt * ai * ai / Ji + (Jj > 0 ? kt * ai * aj / std::sqrt(Ji * Jj) : 0.0) +
             kt * ai * (std::fabs(tx) + std::fabs(ty)) *
                 (1.0 / std::sqrt(Ji * mi) + (mj > 0 ? 1.0 / std::sqrt(Ji * mj) : 0.0))};
+    if (rolling) {
+      const double kr = law.rolling.stiffness(kn, rr);
+      row[2] += kr / Ji + (Jj > 0 ? kr / std::sqrt(Ji * Jj) : 0.0);
+    }
+    return row;
   };
   bool any = false;
 #pragma omp parallel for num_threads(block_team(threads, R.blocks())) schedule(static)             \
@@ -61,8 +67,9 @@ double gershgorin_timestep(const Grains& g, const PairList& pairs, const std::ve
       any = true;
       const double kn = law.normal.stiffness(g.r[i], g.r[j]);
       const double nx = dx / dist, ny = dy / dist;
-      const auto ri = side(i, g.m[j], g.J[j], g.r[j], kn, nx, ny, g.r[i]);
-      const auto rj = side(j, g.m[i], g.J[i], g.r[i], kn, -nx, -ny, g.r[j]);
+      const double rr = ElasticPlasticRolling::radius(pairs.harmonic[k]);
+      const auto ri = side(i, g.m[j], g.J[j], g.r[j], kn, nx, ny, g.r[i], rr);
+      const auto rj = side(j, g.m[i], g.J[i], g.r[i], kn, -nx, -ny, g.r[j], rr);
       for (int q = 0; q < 3; ++q)
         rows[q * n + i] += ri[static_cast<std::size_t>(q)];
       if (j < split)
@@ -83,7 +90,8 @@ double gershgorin_timestep(const Grains& g, const PairList& pairs, const std::ve
       if (g.r[i] - wl.side * (c - wl.position) <= 0) continue;
       any = true;
       const double nx = wl.axis == 0 ? -wl.side : 0.0, ny = wl.axis == 1 ? -wl.side : 0.0;
-      const auto r = side(i, 0.0, 0.0, 0.0, law.normal.wall_stiffness(g.r[i]), nx, ny, g.r[i]);
+      const auto r =
+          side(i, 0.0, 0.0, 0.0, law.normal.wall_stiffness(g.r[i]), nx, ny, g.r[i], g.r[i]);
       for (std::size_t q = 0; q < 3; ++q)
         rows[q * n + i] += r[q];
     }
@@ -101,8 +109,9 @@ double exact_critical_timestep(const Grains& g, const PairList& pairs,
   Eigen::MatrixXd K = Eigen::MatrixXd::Zero(3 * n, 3 * n);
   const double alpha = law.tangential.stiffness_ratio;
   // Relative displacement of j with respect to i at the contact, normal and tangential rows
-  // B; K += kn bn bn^T + kt bt bt^T. j < 0: a wall (no degree of freedom).
-  auto add = [&](int i, int j, double kn, double nx, double ny, double ai, double aj) {
+  // B; K += kn bn bn^T + kt bt bt^T (+ kr br br^T, br the relative rotation, with rolling).
+  // j < 0: a wall (no degree of freedom). rr: the rolling radius.
+  auto add = [&](int i, int j, double kn, double nx, double ny, double ai, double aj, double rr) {
     const double tx = -ny, ty = nx;
     Eigen::VectorXd bn = Eigen::VectorXd::Zero(3 * n), bt = Eigen::VectorXd::Zero(3 * n);
     bn(3 * i) = -nx;
@@ -118,6 +127,12 @@ double exact_critical_timestep(const Grains& g, const PairList& pairs,
       bt(3 * j + 2) = -aj;
     }
     K += kn * bn * bn.transpose() + alpha * kn * bt * bt.transpose();
+    if (law.rolling.active()) {
+      Eigen::VectorXd br = Eigen::VectorXd::Zero(3 * n);
+      br(3 * i + 2) = 1.0;
+      if (j >= 0) br(3 * j + 2) = -1.0;
+      K += law.rolling.stiffness(kn, rr) * br * br.transpose();
+    }
   };
   for (int i = 0; i < n; ++i)
     for (std::uint32_t k = pairs.start[i]; k < pairs.start[i + 1]; ++k) {
@@ -125,14 +140,15 @@ double exact_critical_timestep(const Grains& g, const PairList& pairs,
       const Eigen::Vector2d b = branch_vector(g, pairs, cell, static_cast<std::size_t>(i), k);
       const double d = std::hypot(b.x(), b.y());
       if (d >= g.r[i] + g.r[j]) continue;
-      add(i, j, law.normal.stiffness(g.r[i], g.r[j]), b.x() / d, b.y() / d, g.r[i], g.r[j]);
+      add(i, j, law.normal.stiffness(g.r[i], g.r[j]), b.x() / d, b.y() / d, g.r[i], g.r[j],
+          ElasticPlasticRolling::radius(pairs.harmonic[k]));
     }
   for (const Wall& w : walls)
     for (std::uint32_t i : w.candidates) {
       const double c = w.axis == 0 ? g.x[i] : g.y[i];
       if (g.r[i] - w.side * (c - w.position) <= 0) continue;
       add(static_cast<int>(i), -1, law.normal.wall_stiffness(g.r[i]), w.axis == 0 ? -w.side : 0.0,
-          w.axis == 1 ? -w.side : 0.0, g.r[i], 0.0);
+          w.axis == 1 ? -w.side : 0.0, g.r[i], 0.0, g.r[i]);
     }
   Eigen::VectorXd s(3 * n);
   for (int i = 0; i < n; ++i) {

@@ -6,13 +6,16 @@
 #include <string>
 #include <vector>
 
+#include "dem/contact/history.hpp"
+
 namespace mesogran::dem {
 
 // kFixed: at rest; kVelocity: moves at `velocity`; kPosition: moves towards
 // `target_position` at up to `max_speed` and stops there; kStress: servo on `target_stress`.
 enum class WallControl { kFixed, kVelocity, kStress, kPosition };
 
-struct Wall {
+// The contact history (contact/history.hpp) has one value per candidate.
+struct Wall : ContactHistory {
   std::string name;    // e.g. "left", "top"
   int axis = 0;        // 0: normal along x, 1: along y
   int side = +1;       // +1: grains lie on the + side (a bottom/left wall), -1: on the - side
@@ -35,8 +38,6 @@ struct Wall {
 
   double position_ref = 0;               // position at the last neighbour build, m
   std::vector<std::uint32_t> candidates; // grains within reach, rebuilt with the pair list
-  std::vector<double> ut;                // tangential displacement per candidate, m
-  std::vector<double> slip;              // slip dissipation per candidate since the last reset, J
 };
 
 } // namespace mesogran::dem

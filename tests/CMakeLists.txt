@@ -3,7 +3,7 @@ include(GoogleTest)
 
 # Pure-C++ engine tests: these also run under ASan+UBSan (MESOGRAN_SANITIZE).
 add_executable(dem_tests test_contact_law.cpp test_neighbors.cpp test_timestep.cpp test_energy.cpp
-  test_periodic_gravity.cpp test_preparation.cpp)
+  test_periodic_gravity.cpp test_preparation.cpp test_rolling.cpp)
 target_link_libraries(dem_tests PRIVATE mesogran_dem GTest::gtest_main)
 target_compile_options(dem_tests PRIVATE ${MESOGRAN_WARNINGS})
 gtest_discover_tests(dem_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "dem.")
@@ -69,7 +69,7 @@ set_tests_properties(scene.slope scene.slope_factor_of_safety scene.layer_tilt P
 
 # Verification cases of `mesogran verify`, one test each: the program exits non-zero when a
 # case misses its tolerance.
-foreach(c a b c d e f g h i)
+foreach(c a b c d e f g h i j)
   add_test(NAME verify.${c} COMMAND mesogran verify --case ${c})
   set_tests_properties(verify.${c} PROPERTIES PASS_REGULAR_EXPRESSION "1 passed, 0 failed")
 endforeach()

@@ -112,8 +112,16 @@ TEST(ContactLaw, RespondCombinesTheSubModels) {
   ContactModel m;
   m.damping.ratio = 0.5;
   const double kn = 1e5, delta = 1e-4, vn = 0.01, vt = 2.0, meff = 0.01, mu = 0.5, dt = 1e-4;
-  double ut = 0;
-  const ContactResponse r = respond<true>(m, kn, delta, vn, vt, meff, mu, dt, ut);
+  ContactKinematics c;
+  c.kn = kn;
+  c.delta = delta;
+  c.vn = vn;
+  c.vt = vt;
+  c.reduced_mass = meff;
+  c.mu = mu;
+  c.dt = dt;
+  double ut = 0, roll = 0;
+  const ContactResponse r = respond<true, false>(m, c, ut, roll);
   const double fd = 2 * 0.5 * std::sqrt(meff * kn) * vn;
   EXPECT_DOUBLE_EQ(r.fn_elastic, kn * delta);
   EXPECT_DOUBLE_EQ(r.fn, kn * delta + fd);
@@ -122,11 +130,20 @@ TEST(ContactLaw, RespondCombinesTheSubModels) {
   // Trial force kt vt dt = 8.4 N > mu fn = 5 N: the slider clips against the spring part only.
   EXPECT_DOUBLE_EQ(r.ft, -mu * kn * delta);
   EXPECT_NEAR(r.slipped, mu * kn * delta * (vt * dt - mu * kn * delta / r.kt), 1e-15);
-  double ut2 = 0;
-  const ContactResponse e = respond<false>(m, kn, delta, vn, 1e-3, meff, mu, dt, ut2);
+  // Undamped, with rolling: no dashpot; the moment opposes the spin.
+  m.rolling.coefficient = 0.1;
+  c.vt = 1e-3;
+  c.spin = 5.0;
+  c.rolling_radius = 1e-3;
+  double ut2 = 0, roll2 = 0;
+  const ContactResponse e = respond<false, true>(m, c, ut2, roll2);
   EXPECT_DOUBLE_EQ(e.fn, kn * delta);
   EXPECT_DOUBLE_EQ(e.viscous, 0.0);
-  EXPECT_DOUBLE_EQ(stored_energy(e, delta, ut2), 0.5 * kn * delta * delta + 0.5 * e.kt * ut2 * ut2);
+  EXPECT_DOUBLE_EQ(e.kr, kn * 1e-6);
+  EXPECT_DOUBLE_EQ(roll2, 5.0 * dt);
+  EXPECT_DOUBLE_EQ(e.moment, -e.kr * 5.0 * dt);
+  EXPECT_DOUBLE_EQ(stored_energy<true>(e, delta, ut2, roll2),
+                   0.5 * kn * delta * delta + 0.5 * e.kt * ut2 * ut2 + 0.5 * e.kr * roll2 * roll2);
 }
 
 TEST(ContactLaw, ModelRejectsOutOfRangeParameters) {

@@ -59,6 +59,11 @@ void declare_contact(dealii::ParameterHandler& ph, const char* wall_friction) {
                    "Grain-wall friction angle [deg]");
   ph.declare_entry("Normal damping ratio", "0", Double(),
                    "Viscous normal dashpot, fraction of critical [-] (thesis: 0)");
+  ph.declare_entry("Rolling coefficient", "0", Double(),
+                   "mu_r of the rolling resistance, |M_r| <= mu_r R_r F_n with R_r = r1 r2/(r1+r2) "
+                   "(0: none, the thesis's round grains) [-]");
+  ph.declare_entry("Rolling stiffness ratio", "1", Double(),
+                   "beta_r in the rolling stiffness k_r = beta_r k_n R_r^2 [-]");
   ph.leave_subsection();
 }
 
@@ -251,6 +256,8 @@ void apply_contact(const SceneParameters& prm, dem::Simulation& sim) {
   for (auto& w : sim.walls)
     w.friction = std::tan(phiw * deg);
   sim.law.damping.ratio = prm.positive("Contact/Normal damping ratio", true);
+  sim.law.rolling.coefficient = prm.positive("Contact/Rolling coefficient", true);
+  sim.law.rolling.stiffness_ratio = prm.positive("Contact/Rolling stiffness ratio");
 }
 
 void apply_time(const SceneParameters& prm, dem::Simulation& sim) {

@@ -79,6 +79,11 @@ void declare_multiscale(dealii::ParameterHandler& ph) {
   ph.declare_entry("Friction", "0.5463", Double(0), "user: mu = tan(phi) between grains [-]");
   ph.declare_entry("Confining pressure", "1e5", Double(0),
                    "user: isotropic stress of the prepared REV [Pa]");
+  ph.declare_entry("Rolling coefficient", "0", Double(0),
+                   "Any preset: mu_r of the rolling resistance, |M_r| <= mu_r R_r F_n (0: none; "
+                   "not in the thesis) [-]");
+  ph.declare_entry("Rolling stiffness ratio", "1", Double(0),
+                   "Any preset: beta_r in k_r = beta_r k_n R_r^2, R_r = r1 r2/(r1+r2) [-]");
   ph.declare_entry("Damping", "0.1", Double(0, 0.99), "user: Cundall local damping (2.29) [-]");
   ph.declare_entry("Seed", "1", Integer(0), "Random seed of the packing [-]");
   ph.declare_entry("Library", "", dealii::Patterns::Anything(),
@@ -201,6 +206,8 @@ coupling::RevSampleSpec rev_spec(const SceneParameters& prm) {
     s.pressure = prm.positive("REV/Confining pressure");
     s.damping = prm.get_double("REV/Damping");
   }
+  s.rolling_coefficient = prm.get_double("REV/Rolling coefficient");
+  s.rolling_stiffness_ratio = prm.positive("REV/Rolling stiffness ratio");
   return s;
 }
 

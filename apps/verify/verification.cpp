@@ -1,6 +1,7 @@
 #include "apps/verify/verification.hpp"
 
 #include "apps/verify/fem_cases.hpp"
+#include "apps/verify/rolling_cases.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -454,14 +455,17 @@ std::vector<std::pair<std::string, std::string>> verification_cases() {
       {"f", "frictionless hexagonal lattice in the deforming periodic cell: affine stress"},
       {"g", "time step above the stable limit: blow-up detected"},
       {"h", "stiff contacts (kn x 1000) and wide size ratio (Dmax/Dmin = 10) stay stable"},
-      {"i", "continuum: manufactured solution, L2 and energy error rates of Q1 and Q2"}};
+      {"i", "continuum: manufactured solution, L2 and energy error rates of Q1 and Q2"},
+      {"j", "rolling resistance: a sphere holds below tan th = mu_r, rolls above; oscillation "
+            "period"}};
 }
 
 VerifyResult run_verification(const std::string& id) {
   static const std::map<std::string, std::function<VerifyResult()>> cases = {
-      {"a", case_a}, {"b", case_b}, {"c", case_c},
-      {"d", case_d}, {"e", case_e}, {"f", case_f},
-      {"g", case_g}, {"h", case_h}, {"i", case_manufactured_solution}};
+      {"a", case_a},      {"b", case_b}, {"c", case_c},
+      {"d", case_d},      {"e", case_e}, {"f", case_f},
+      {"g", case_g},      {"h", case_h}, {"i", case_manufactured_solution},
+      {"j", case_rolling}};
   const auto it = cases.find(id);
   if (it == cases.end()) throw std::invalid_argument("unknown verification case '" + id + "'");
   return it->second();

@@ -32,6 +32,21 @@ Eigen::Matrix2d mat(const F64& v) {
   return m;
 }
 
+// Every slot of a contact history under group/name.
+void write_history(H5File& f, const std::string& group, const dem::ContactHistory& h) {
+  dem::ContactHistory::each_slot(
+      h, [&](const char* name, const std::vector<double>& v) { f.write(group + "/" + name, v); });
+}
+// ut is required; a slot added after the file was written (slip, roll) starts at zero.
+void read_history(const H5File& f, const std::string& group, dem::ContactHistory& h) {
+  const std::size_t n = f.read_doubles(group + "/ut").size();
+  dem::ContactHistory::each_slot(h, [&](const char* name, std::vector<double>& v) {
+    const std::string key = group + "/" + name;
+    v = f.exists(key) ? f.read_doubles(key) : F64(n, 0.0);
+    if (v.size() != n) throw IoError("contact history slot of the wrong size", key);
+  });
+}
+
 // Every scalar of the simulation, in one list so save and load cannot drift apart.
 template <class S, class F> void scalars(S& sim, F&& f) {
   f("time", sim.time);
@@ -55,6 +70,7 @@ template <class S, class F> void scalars(S& sim, F&& f) {
   f("e_plastic", sim.energy.plastic);
   f("e_damping", sim.energy.damping);
   f("e_viscous", sim.energy.viscous);
+  f("e_rolling", sim.energy.rolling);
   f("e_work_gravity", sim.energy.work_gravity);
   f("e_work_walls", sim.energy.work_walls);
   f("e_work_cell", sim.energy.work_cell);
@@ -63,6 +79,7 @@ template <class S, class F> void scalars(S& sim, F&& f) {
   // Diagnostics of the last measured step, so that a resumed run takes the same decisions.
   f("d_plastic", sim.forces.plastic);
   f("d_viscous", sim.forces.viscous);
+  f("d_rolling", sim.forces.rolling);
   f("d_elastic", sim.forces.elastic);
   f("d_max_overlap", sim.forces.max_overlap_ratio);
   f("d_sum_force", sim.forces.sum_force);
@@ -109,8 +126,7 @@ void save_simulation(H5File& f, const std::string& R, const Simulation& sim) {
   f.write(R + "/p/j", to_i64(sim.pairs.j));
   f.write(R + "/p/kx", to_i64(sim.pairs.kx));
   f.write(R + "/p/ky", to_i64(sim.pairs.ky));
-  f.write(R + "/p/ut", sim.pairs.ut);
-  f.write(R + "/p/slip", sim.pairs.slip);
+  write_history(f, R + "/p", sim.pairs);
   f.write_scalar(R + "/p/slip_released", sim.slip_released);
   f.write(R + "/p/x_ref", sim.pairs.x_ref);
   f.write(R + "/p/y_ref", sim.pairs.y_ref);
@@ -125,8 +141,7 @@ void save_simulation(H5File& f, const std::string& R, const Simulation& sim) {
                              w.friction, w.force_normal, w.force_tangent, w.stiffness, w.stress,
                              w.length, w.position_ref, w.target_position});
     f.write(p + "/candidates", to_i64(w.candidates));
-    f.write(p + "/ut", w.ut);
-    f.write(p + "/slip", w.slip);
+    write_history(f, p, w);
   }
   f.write_scalar(R + "/w/count", static_cast<double>(sim.walls.size()));
 }
@@ -166,7 +181,12 @@ void save_checkpoint(const Simulation& sim, const SceneState& scene, const std::
 
 void load_simulation(const H5File& f, const std::string& R, Simulation& sim) {
   Simulation s;
-  scalars(s, [&](const char* name, double& v) { v = f.read_scalar((R + "/s/") + name); });
+  scalars(s, [&](const char* name, double& v) {
+    const std::string key = (R + "/s/") + name;
+    // Rolling resistance came after the first checkpoints: without it, it is off.
+    if (!f.exists(key) && std::string(name).find("rolling") != std::string::npos) return;
+    v = f.read_scalar(key);
+  });
   const I64 ints = f.read_ints(R + "/s/ints");
   s.step = ints.at(0);
   s.pairs.builds = ints.at(1);
@@ -209,14 +229,9 @@ void load_simulation(const H5File& f, const std::string& R, Simulation& sim) {
   s.pairs.j = from_i64<std::uint32_t>(f.read_ints(R + "/p/j"));
   s.pairs.kx = from_i64<std::int8_t>(f.read_ints(R + "/p/kx"));
   s.pairs.ky = from_i64<std::int8_t>(f.read_ints(R + "/p/ky"));
-  s.pairs.ut = f.read_doubles(R + "/p/ut");
+  read_history(f, R + "/p", s.pairs);
   // Files from before the per-contact slip account start it at zero.
-  if (f.exists(R + "/p/slip")) {
-    s.pairs.slip = f.read_doubles(R + "/p/slip");
-    s.slip_released = f.read_scalar(R + "/p/slip_released");
-  } else {
-    s.pairs.slip.assign(s.pairs.ut.size(), 0.0);
-  }
+  if (f.exists(R + "/p/slip_released")) s.slip_released = f.read_scalar(R + "/p/slip_released");
   s.pairs.x_ref = f.read_doubles(R + "/p/x_ref");
   s.pairs.y_ref = f.read_doubles(R + "/p/y_ref");
   g.update_inverse_masses();
@@ -247,8 +262,7 @@ void load_simulation(const H5File& f, const std::string& R, Simulation& sim) {
     w.position_ref = v.at(11);
     w.target_position = v.at(12);
     w.candidates = from_i64<std::uint32_t>(f.read_ints(p + "/candidates"));
-    w.ut = f.read_doubles(p + "/ut");
-    w.slip = f.exists(p + "/slip") ? f.read_doubles(p + "/slip") : F64(w.ut.size(), 0.0);
+    read_history(f, p, w);
     s.walls.push_back(std::move(w));
   }
   s.profile = sim.profile;
