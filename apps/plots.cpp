@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 
 namespace mesogran::app {
@@ -66,8 +67,17 @@ bool draw_plots(const std::string& dir, const std::string& csv,
     const std::string one = script + "." + std::to_string(k) + ".gp";
     write(one, sections[k]);
     if (!run_gnuplot(one, false)) {
-      std::fprintf(stderr, "warning: %s not drawn (see %s.log)\n", plots[k].png.c_str(),
-                   one.c_str());
+      std::ifstream log(one + ".log");
+      const std::string text((std::istreambuf_iterator<char>(log)), {});
+      if (text.find("all points") != std::string::npos &&
+          text.find("undefined") != std::string::npos)
+        // Valid data with nothing to draw, e.g. a burst whose inner region held no loop at its
+        // onset (its relative variations are NaN).
+        std::fprintf(stderr, "note: %s not drawn: its series have no finite value (see %s.log)\n",
+                     plots[k].png.c_str(), one.c_str());
+      else
+        std::fprintf(stderr, "warning: %s not drawn (see %s.log)\n", plots[k].png.c_str(),
+                     one.c_str());
       ++lost;
     } else {
       fs::remove(one), fs::remove(one + ".log");
