@@ -1,13 +1,12 @@
 // Rolling resistance (dem/contact/rolling.hpp): the moment law in closed form, the energy
-// ledger with its dissipation, the time-step bound with the rolling spring, and the rolling
-// rotation carried over a neighbour rebuild that reorders the grains.
+// ledger with its dissipation, and the rolling rotation carried over a neighbour rebuild that
+// reorders the grains (its time-step bound: test_timestep.cpp).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <set>
 
 #include "dem/packing.hpp"
-#include "dem/timestep.hpp"
 
 using namespace mesogran::dem;
 
@@ -57,27 +56,6 @@ TEST(Rolling, EnergyBalanceHoldsWithRollingDissipation) {
   EXPECT_LT(coarse, 0.01);
   EXPECT_LT(fine, 0.01);
   EXPECT_LT(fine, coarse);
-}
-
-TEST(Rolling, GershgorinBoundStaysSafeWithTheRollingSpring) {
-  Simulation sim;
-  CloudSpec spec;
-  spec.count = 120;
-  Box box = make_cloud(sim, spec);
-  add_box_walls(sim, box, 0.0);
-  sim.local_damping = 0.3;
-  sim.initialize();
-  compress_isotropic(sim, 2e5, 0.05, 0.05, 20000);
-  build_neighbors(sim.grains, sim.walls, sim.cell, sim.pairs, sim.neighbor);
-  const double without =
-      exact_critical_timestep(sim.grains, sim.pairs, sim.walls, sim.law, sim.cell);
-  sim.law.rolling.coefficient = 0.1;
-  sim.law.rolling.stiffness_ratio = 20; // stiff enough to matter
-  const double bound = gershgorin_timestep(sim.grains, sim.pairs, sim.walls, sim.law, sim.cell);
-  const double exact = exact_critical_timestep(sim.grains, sim.pairs, sim.walls, sim.law, sim.cell);
-  EXPECT_LT(exact, without); // the rolling spring stiffens the rotations
-  EXPECT_LE(bound, exact);
-  EXPECT_GT(bound, 0.3 * exact);
 }
 
 // theta_r accumulates omega_i - omega_j: when a rebuild reorders the grains so that the pair is

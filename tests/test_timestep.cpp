@@ -10,8 +10,8 @@
 
 using namespace mesogran::dem;
 
-TEST(TimeStep, GershgorinBoundIsSafeAndNotTooPessimistic) {
-  Simulation sim;
+// 120 grains compressed in a box to 200 kPa, neighbours current.
+static void compressed_box(Simulation& sim) {
   CloudSpec spec;
   spec.count = 120;
   Box box = make_cloud(sim, spec);
@@ -20,8 +20,27 @@ TEST(TimeStep, GershgorinBoundIsSafeAndNotTooPessimistic) {
   sim.initialize();
   compress_isotropic(sim, 2e5, 0.05, 0.05, 20000);
   build_neighbors(sim.grains, sim.walls, sim.cell, sim.pairs, sim.neighbor);
+}
+
+TEST(TimeStep, GershgorinBoundIsSafeAndNotTooPessimistic) {
+  Simulation sim;
+  compressed_box(sim);
   const double bound = gershgorin_timestep(sim.grains, sim.pairs, sim.walls, sim.law, sim.cell);
   const double exact = exact_critical_timestep(sim.grains, sim.pairs, sim.walls, sim.law, sim.cell);
+  EXPECT_LE(bound, exact);
+  EXPECT_GT(bound, 0.3 * exact);
+}
+
+TEST(TimeStep, GershgorinBoundStaysSafeWithTheRollingSpring) {
+  Simulation sim;
+  compressed_box(sim);
+  const double without =
+      exact_critical_timestep(sim.grains, sim.pairs, sim.walls, sim.law, sim.cell);
+  sim.law.rolling.coefficient = 0.1;
+  sim.law.rolling.stiffness_ratio = 20; // stiff enough to matter
+  const double bound = gershgorin_timestep(sim.grains, sim.pairs, sim.walls, sim.law, sim.cell);
+  const double exact = exact_critical_timestep(sim.grains, sim.pairs, sim.walls, sim.law, sim.cell);
+  EXPECT_LT(exact, without); // the rolling spring stiffens the rotations
   EXPECT_LE(bound, exact);
   EXPECT_GT(bound, 0.3 * exact);
 }
