@@ -103,7 +103,9 @@ TEST(ContactLaw, ActiveContactsSeeTheKernelsForceWithADashpot) {
     const double vn = sim.grains.vx[0] - sim.grains.vx[1], meff = 0.5 * sim.grains.m[0];
     const double exact = std::max(0.0, c.kn[0] * delta + 2 * beta * std::sqrt(meff * c.kn[0]) * vn);
     EXPECT_NEAR(c.fn[0], exact, 1e-6 * exact);
-    if (beta > 0) EXPECT_GT(std::fabs(c.fn[0] - c.kn[0] * delta), 0.01 * exact);
+    if (beta > 0) {
+      EXPECT_GT(std::fabs(c.fn[0] - c.kn[0] * delta), 0.01 * exact);
+    }
   }
 }
 
