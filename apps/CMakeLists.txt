@@ -25,7 +25,8 @@ add_executable(mesogran
   main.cpp parameters.cpp run_directory.cpp plots.cpp bench.cpp ensemble.cpp rev_study.cpp
   scenes/common.cpp scenes/scene_run.cpp scenes/meso_run.cpp scenes/meso_parameters.cpp scenes/meso_catalogue.cpp scenes/meso_outputs.cpp scenes/meso_analyze.cpp scenes/meso_state_io.cpp
   scenes/biaxial.cpp scenes/tilt.cpp scenes/tilt_outputs.cpp scenes/slope.cpp scenes/multiscale.cpp scenes/multiscale_outputs.cpp
-  verify/verification.cpp verify/fem_cases.cpp verify/rolling_cases.cpp)
+  verify/verification.cpp verify/case_tools.cpp verify/fem_cases.cpp
+  verify/rolling_cases.cpp)
 target_include_directories(mesogran PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(mesogran mesogran_dem mesogran_dem_io mesogran_analysis mesogran_fem mesogran_coupling CLI11::CLI11
   nlohmann_json::nlohmann_json)

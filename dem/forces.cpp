@@ -98,12 +98,7 @@ void pair_kernel(Grains& g, PairList& pl, const ContactModel& law, const Cell& c
       }
       const double ai = ri - 0.5 * delta, aj = rj - 0.5 * delta;      // lever arms to x_c (2.12)
       const double vt = -ny * dvx + nx * dvy - ai * w[i] - aj * w[j]; // v_1/2 . t (2.13)
-      ContactKinematics kin;
-      kin.kn = kn;
-      kin.delta = delta;
-      kin.vt = vt;
-      kin.mu = mu;
-      kin.dt = dt;
+      ContactKinematics kin{.kn = kn, .delta = delta, .vt = vt, .mu = mu, .dt = dt};
       if constexpr (Damped) {
         kin.reduced_mass = m[i] * m[j] / (m[i] + m[j]);
         kin.vn = -(dvx * nx + dvy * ny);
@@ -172,30 +167,18 @@ void dispatch_measure(Grains& g, PairList& pairs, const ContactModel& law, const
     pair_kernel<Periodic, Damped, Rolling, false>(g, pairs, law, cell, dt, k0, k1, out, tally);
 }
 
-template <bool Periodic>
-void dispatch_model(Grains& g, PairList& pairs, const ContactModel& law, const Cell& cell,
-                    double dt, bool measure, std::size_t k0, std::size_t k1, const Out& out,
-                    ForceTally& tally) {
-  const bool damped = law.damping.active(), rolling = law.rolling.active();
-  if (damped && rolling)
-    dispatch_measure<Periodic, true, true>(g, pairs, law, cell, dt, measure, k0, k1, out, tally);
-  else if (damped)
-    dispatch_measure<Periodic, true, false>(g, pairs, law, cell, dt, measure, k0, k1, out, tally);
-  else if (rolling)
-    dispatch_measure<Periodic, false, true>(g, pairs, law, cell, dt, measure, k0, k1, out, tally);
-  else
-    dispatch_measure<Periodic, false, false>(g, pairs, law, cell, dt, measure, k0, k1, out, tally);
-}
-
 void pair_range(Grains& g, PairList& pairs, const ContactModel& law, const Cell& cell, double dt,
                 bool measure, std::size_t k0, std::size_t k1, double* fx, double* fy, double* tq,
                 ForceTally& tally, std::size_t split = SIZE_MAX, double* wx = nullptr,
                 double* wy = nullptr, double* wt = nullptr) {
   const Out out{fx, fy, tq, split, wx, wy, wt};
-  if (cell.any_periodic())
-    dispatch_model<true>(g, pairs, law, cell, dt, measure, k0, k1, out, tally);
-  else
-    dispatch_model<false>(g, pairs, law, cell, dt, measure, k0, k1, out, tally);
+  with_sub_models(law, [&](auto damped, auto rolling) {
+    constexpr bool D = decltype(damped)::value, R = decltype(rolling)::value;
+    if (cell.any_periodic())
+      dispatch_measure<true, D, R>(g, pairs, law, cell, dt, measure, k0, k1, out, tally);
+    else
+      dispatch_measure<false, D, R>(g, pairs, law, cell, dt, measure, k0, k1, out, tally);
+  });
 }
 
 void add_tally(ForceTally& into, const ForceTally& t) {
@@ -309,12 +292,7 @@ void wall_kernel(Grains& g, std::vector<Wall>& walls, const ContactModel& law, d
       const double kn = law.normal.stiffness(LinearNormal::wall_harmonic(ri)); // (2.7)
       const double ai = ri - 0.5 * delta;
       const double vt = (vwx - g.vx[i]) * tx + (vwy - g.vy[i]) * ty - ai * g.w[i];
-      ContactKinematics kin;
-      kin.kn = kn;
-      kin.delta = delta;
-      kin.vt = vt;
-      kin.mu = wall.friction;
-      kin.dt = dt;
+      ContactKinematics kin{.kn = kn, .delta = delta, .vt = vt, .mu = wall.friction, .dt = dt};
       if constexpr (Damped) {
         kin.vn = (g.vx[i] - vwx) * nx + (g.vy[i] - vwy) * ny;
         kin.reduced_mass = g.m[i];
@@ -350,15 +328,9 @@ void wall_kernel(Grains& g, std::vector<Wall>& walls, const ContactModel& law, d
 
 void wall_forces(Grains& g, std::vector<Wall>& walls, const ContactModel& law, double dt,
                  ForceTally& tally) {
-  const bool damped = law.damping.active(), rolling = law.rolling.active();
-  if (damped && rolling)
-    wall_kernel<true, true>(g, walls, law, dt, tally);
-  else if (damped)
-    wall_kernel<true, false>(g, walls, law, dt, tally);
-  else if (rolling)
-    wall_kernel<false, true>(g, walls, law, dt, tally);
-  else
-    wall_kernel<false, false>(g, walls, law, dt, tally);
+  with_sub_models(law, [&](auto damped, auto rolling) {
+    wall_kernel<decltype(damped)::value, decltype(rolling)::value>(g, walls, law, dt, tally);
+  });
 }
 
 } // namespace mesogran::dem

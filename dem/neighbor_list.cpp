@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numeric>
 
+#include "dem/contact/normal.hpp"
 #include "dem/error.hpp"
 
 namespace mesogran::dem {
@@ -295,7 +296,7 @@ void update_pair_geometry(const Grains& g, PairList& pairs) {
     for (std::uint32_t k = pairs.start[i]; k < pairs.start[i + 1]; ++k) {
       pairs.i[k] = static_cast<std::uint32_t>(i);
       const double ri = g.r[i], rj = g.r[pairs.j[k]];
-      pairs.harmonic[k] = 2.0 * ri * rj / (ri + rj);
+      pairs.harmonic[k] = LinearNormal::harmonic(ri, rj); // (2.7)
     }
 }
 

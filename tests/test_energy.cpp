@@ -10,12 +10,23 @@
 
 using namespace mesogran::dem;
 
-static double balance_error(double fraction) {
+// What a compression adds to the thesis's law: rolling resistance, wall friction.
+struct Extras {
+  double rolling = 0, wall_friction = 0;
+};
+
+// |residual| / dissipation after 2 % of axial strain; rolling_share: the rolling part of the
+// dissipation.
+static double balance_error(double fraction, Extras extras = {}, double* rolling_share = nullptr) {
   Simulation sim;
   CloudSpec spec;
   spec.count = 300;
   make_dense_box(sim, spec, 1e5);
   sim.law.friction = 0.5;
+  sim.law.rolling.coefficient = extras.rolling;
+  if (extras.wall_friction > 0)
+    for (auto& w : sim.walls)
+      w.friction = extras.wall_friction;
   sim.local_damping = 0.05;
   sim.timestep.fraction = fraction;
   sim.update_timestep();
@@ -28,6 +39,7 @@ static double balance_error(double fraction) {
   EXPECT_GT(e.plastic, 0);
   EXPECT_GT(e.damping, 0);
   EXPECT_GT(e.work_walls, 0);
+  if (rolling_share) *rolling_share = e.rolling / e.dissipated();
   return std::fabs(e.residual()) / e.dissipated();
 }
 
@@ -36,6 +48,19 @@ TEST(Energy, BalanceHoldsInFrictionalDampedCompression) {
   EXPECT_LT(coarse, 0.01);
   EXPECT_LT(fine, 0.01);
   EXPECT_LT(fine, coarse); // the residual is a discretisation error: it must shrink with dt
+}
+
+// With rolling resistance (dem/contact/rolling.hpp) and frictional walls: every joule is still
+// accounted for, the rolling dissipation is part of it, and the residual falls with dt.
+TEST(Energy, BalanceHoldsWithRollingDissipation) {
+  double share_coarse = 0, share_fine = 0;
+  const Extras rolling{0.05, 0.3};
+  const double coarse = balance_error(0.5, rolling, &share_coarse),
+               fine = balance_error(0.125, rolling, &share_fine);
+  EXPECT_GT(share_coarse, 1e-3); // the rolling term is there, not negligible
+  EXPECT_LT(coarse, 0.01);
+  EXPECT_LT(fine, 0.01);
+  EXPECT_LT(fine, coarse);
 }
 
 // The per-contact account of slip dissipation (3.17), which the meso-analysis attributes to

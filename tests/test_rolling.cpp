@@ -1,6 +1,6 @@
-// Rolling resistance (dem/contact/rolling.hpp): the moment law in closed form, the energy
-// ledger with its dissipation, and the rolling rotation carried over a neighbour rebuild that
-// reorders the grains (its time-step bound: test_timestep.cpp).
+// Rolling resistance (dem/contact/rolling.hpp): the moment law in closed form and the rolling
+// rotation carried over a neighbour rebuild that reorders the grains (its energy: test_energy.cpp;
+// its time-step bound: test_timestep.cpp).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -24,38 +24,6 @@ TEST(Rolling, MomentIsElasticThenCapped) {
   EXPECT_DOUBLE_EQ(theta, 5e-3);
   EXPECT_NEAR(dissipated, 1e-2 * 5e-3, 1e-18);
   EXPECT_DOUBLE_EQ(rolling.stiffness(1e5, 2e-3), 1e5 * 4e-6);
-}
-
-// A frictional, damped compression with rolling resistance: every joule is accounted for,
-// the rolling dissipation is part of it, and the residual falls with dt.
-static double balance_error(double fraction, double& rolling_share) {
-  Simulation sim;
-  CloudSpec spec;
-  spec.count = 300;
-  make_dense_box(sim, spec, 1e5);
-  sim.law.friction = 0.5;
-  sim.law.rolling.coefficient = 0.05;
-  for (auto& w : sim.walls)
-    w.friction = 0.3;
-  sim.local_damping = 0.05;
-  sim.timestep.fraction = fraction;
-  sim.update_timestep();
-  sim.reset_energy();
-  start_axial_compression(sim, 1.0);
-  const long steps = static_cast<long>(0.02 / sim.dt);
-  for (long s = 0; s < steps; ++s)
-    sim.advance(s == steps - 1);
-  rolling_share = sim.energy.rolling / sim.energy.dissipated();
-  return std::fabs(sim.energy.residual()) / sim.energy.dissipated();
-}
-
-TEST(Rolling, EnergyBalanceHoldsWithRollingDissipation) {
-  double share_coarse = 0, share_fine = 0;
-  const double coarse = balance_error(0.5, share_coarse), fine = balance_error(0.125, share_fine);
-  EXPECT_GT(share_coarse, 1e-3); // the rolling term is there, not negligible
-  EXPECT_LT(coarse, 0.01);
-  EXPECT_LT(fine, 0.01);
-  EXPECT_LT(fine, coarse);
 }
 
 // theta_r accumulates omega_i - omega_j: when a rebuild reorders the grains so that the pair is

@@ -1,11 +1,8 @@
 #include "apps/verify/rolling_cases.hpp"
 
-#include <Eigen/Dense>
-#include <chrono>
-#include <cmath>
-#include <cstdio>
+#include "apps/verify/case_tools.hpp"
 
-#include "dem/simulation.hpp"
+#include <cmath>
 
 namespace mesogran::app {
 
@@ -13,59 +10,7 @@ using namespace mesogran::dem;
 
 namespace {
 
-constexpr double kR = 4e-3, kG = 9.81, kMu = 0.9, kMuR = 0.2;
-
-double now_s() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-double rel(double m, double e) {
-  return std::fabs(m - e) / std::fabs(e);
-}
-std::string frac_label(double f) {
-  char b[64];
-  std::snprintf(b, sizeof b, "dt=%.4g dt_cr", f);
-  return b;
-}
-
-// A sphere resting on a floor of friction kMu, rolling coefficient kMuR, gravity tilted by
-// theta, at its static overlap.
-Simulation disc_on_floor(double theta, double fraction) {
-  Simulation sim;
-  sim.thickness = 0.04;
-  sim.grains.add(0.0, kR, kR, 24000, MassModel::kSphere, 0.04);
-  Wall floor;
-  floor.name = "bottom";
-  floor.axis = 1;
-  floor.side = +1;
-  floor.friction = kMu;
-  sim.walls.push_back(floor);
-  sim.law.rolling.coefficient = kMuR;
-  sim.gravity.magnitude = kG;
-  sim.gravity.angle = theta;
-  sim.timestep.fraction = fraction;
-  sim.neighbor.sort_grains = false;
-  const double kn = sim.law.normal.wall_stiffness(kR);
-  sim.grains.y[0] = kR - sim.grains.m[0] * kG * std::cos(theta) / kn;
-  sim.initialize();
-  return sim;
-}
-
-// Fitted acceleration along x over 0.05 s (least squares x = c0 + c1 t + c2 t^2), and the
-// largest |x| reached.
-double fitted_acceleration(Simulation& sim, double& max_x) {
-  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d b = Eigen::Vector3d::Zero();
-  max_x = 0;
-  while (sim.time < 0.05) {
-    const double t = sim.time, x = sim.grains.x[0];
-    const Eigen::Vector3d phi(1, t, t * t);
-    A += phi * phi.transpose();
-    b += phi * x;
-    max_x = std::max(max_x, std::fabs(x));
-    sim.advance();
-  }
-  return 2.0 * A.ldlt().solve(b)(2);
-}
+constexpr double kR = kSphereRadius, kG = kGravity, kMu = 0.9, kMuR = 0.2;
 
 // Low angular frequency of the sphere on a flat floor: x and phi coupled by the tangential
 // spring kt (slip u = x + a phi) and the rolling spring kr on phi: det(K - w^2 M) = 0 with
@@ -84,7 +29,7 @@ VerifyResult case_rolling() {
   for (double f : {0.4, 0.2, 0.1}) {
     // Below the threshold: the sphere stays put (only the springs' elastic creep, ~1e-9 m).
     double t0 = now_s(), max_x = 0;
-    Simulation still = disc_on_floor(0.8 * theta_c, f);
+    Simulation still = sphere_on_floor(0.8 * theta_c, kMu, f, kMuR);
     fitted_acceleration(still, max_x);
     res.rows.push_back({"j", "|x| max at 0.8 th_c, rolling resistance holds [m]", frac_label(f),
                         max_x, 0.0, max_x / kR, now_s() - t0});
@@ -92,7 +37,7 @@ VerifyResult case_rolling() {
     // Above: rolling at a = 5/7 g (sin th - mu_r cos th) (moment capped at mu_r r N).
     t0 = now_s();
     const double th = 1.25 * theta_c;
-    Simulation rolls = disc_on_floor(th, f);
+    Simulation rolls = sphere_on_floor(th, kMu, f, kMuR);
     const double a = fitted_acceleration(rolls, max_x);
     const double exact = 5.0 / 7.0 * kG * (std::sin(th) - kMuR * std::cos(th));
     res.rows.push_back({"j", "rolling a at 1.25 th_c [m/s2]", frac_label(f), a, exact,
@@ -103,7 +48,7 @@ VerifyResult case_rolling() {
   double err_prev = 1e300;
   for (double f : {0.4, 0.2, 0.1}) {
     const double t0 = now_s();
-    Simulation sim = disc_on_floor(0.0, f);
+    Simulation sim = sphere_on_floor(0.0, kMu, f, kMuR);
     const double m = sim.grains.m[0], J = sim.grains.J[0];
     const double kn = sim.law.normal.wall_stiffness(kR), delta = kR - sim.grains.y[0];
     const double kt = sim.law.tangential.stiffness(kn), kr = sim.law.rolling.stiffness(kn, kR);

@@ -1,9 +1,9 @@
 #include "apps/verify/verification.hpp"
 
+#include "apps/verify/case_tools.hpp"
 #include "apps/verify/fem_cases.hpp"
 #include "apps/verify/rolling_cases.hpp"
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -20,18 +20,6 @@ namespace mesogran::app {
 using namespace mesogran::dem;
 
 namespace {
-
-double now_s() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-double rel(double m, double e) {
-  return e != 0 ? std::fabs(m - e) / std::fabs(e) : std::fabs(m);
-}
-std::string frac_label(double f) {
-  char b[64];
-  std::snprintf(b, sizeof b, "dt=%.4g dt_cr", f);
-  return b;
-}
 
 // Two grains, free, head-on (vt = 0) or oblique; returns the simulation after separation.
 struct Collision {
@@ -128,36 +116,11 @@ VerifyResult case_b() {
 
 // Sphere resting on a frictional floor, gravity tilted by theta: fitted acceleration along x.
 double incline(double theta_deg, double mu, double fraction, double& slip_ratio) {
-  Simulation sim;
-  sim.thickness = 0.04;
-  const double r = 4e-3, g = 9.81, th = theta_deg * M_PI / 180.0;
-  sim.grains.add(0.0, r, r, 24000, MassModel::kSphere, 0.04);
-  Wall floor;
-  floor.name = "bottom";
-  floor.axis = 1;
-  floor.side = +1;
-  floor.position = 0.0;
-  floor.friction = mu;
-  sim.walls.push_back(floor);
-  sim.gravity.magnitude = g;
-  sim.gravity.angle = th;
-  sim.timestep.fraction = fraction;
-  sim.neighbor.sort_grains = false;
-  const double kn = sim.law.normal.wall_stiffness(r);
-  sim.grains.y[0] = r - sim.grains.m[0] * g * std::cos(th) / kn; // static overlap
-  sim.initialize();
-  // Least squares x(t) = c0 + c1 t + c2 t^2 over 0.05 s.
-  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d b = Eigen::Vector3d::Zero();
-  while (sim.time < 0.05) {
-    const double t = sim.time, x = sim.grains.x[0];
-    const Eigen::Vector3d phi(1, t, t * t);
-    A += phi * phi.transpose();
-    b += phi * x;
-    sim.advance();
-  }
-  slip_ratio = (sim.grains.vx[0] + sim.grains.w[0] * r) / sim.grains.vx[0]; // 0 when rolling
-  return 2.0 * A.ldlt().solve(b)(2);
+  Simulation sim = sphere_on_floor(theta_deg * M_PI / 180.0, mu, fraction);
+  double max_x = 0;
+  const double a = fitted_acceleration(sim, max_x);
+  slip_ratio = (sim.grains.vx[0] + sim.grains.w[0] * kSphereRadius) / sim.grains.vx[0]; // 0: rolls
+  return a;
 }
 
 VerifyResult case_c() {

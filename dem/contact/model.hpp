@@ -5,6 +5,7 @@
 #pragma once
 
 #include <algorithm>
+#include <type_traits>
 
 #include "dem/contact/damping.hpp"
 #include "dem/contact/normal.hpp"
@@ -31,9 +32,23 @@ struct ContactModel {
     f("rolling_coefficient", m.rolling.coefficient);
     f("rolling_stiffness_ratio", m.rolling.stiffness_ratio);
   }
-  // Throws InputError naming the first parameter out of range (contact_model.cpp).
+  // Throws InputError saying which parameter is out of range.
   void validate() const;
 };
+
+// Calls f(damped, rolling), two std::bool_constant, for the optional sub-models the model uses:
+// a kernel templated on them is instantiated for each combination and pays only for its own.
+template <class F> void with_sub_models(const ContactModel& m, F&& f) {
+  const bool damped = m.damping.active(), rolling = m.rolling.active();
+  if (damped && rolling)
+    f(std::true_type{}, std::true_type{});
+  else if (damped)
+    f(std::true_type{}, std::false_type{});
+  else if (rolling)
+    f(std::false_type{}, std::true_type{});
+  else
+    f(std::false_type{}, std::false_type{});
+}
 
 // What the kernel measured of one contact with overlap delta > 0, this step.
 struct ContactKinematics {

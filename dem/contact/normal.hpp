@@ -17,8 +17,6 @@ struct LinearNormal {
   double wall_stiffness(double r1) const { return 2.0 * young * r1; }
   // Repulsive elastic force for overlap delta > 0 (2.6, 2.8).
   static double force(double kn, double delta) { return kn * delta; }
-  // Energy stored by the spring (3.14, normal part).
-  static double energy(double kn, double delta) { return 0.5 * kn * delta * delta; }
 };
 
 } // namespace mesogran::dem

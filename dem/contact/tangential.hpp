@@ -28,8 +28,6 @@ struct CoulombTangential {
   }
   // Force of the stored displacement, without a new increment.
   static double force(double kt, double ut) { return -kt * ut; }
-  // Energy stored by the spring (3.14, tangential part).
-  static double energy(double kt, double ut) { return 0.5 * kt * ut * ut; }
 };
 
 } // namespace mesogran::dem

@@ -1,6 +1,9 @@
 #include "dem/io/checkpoint.hpp"
 
+#include <algorithm>
 #include <filesystem>
+#include <set>
+#include <string_view>
 
 #include "dem/error.hpp"
 #include "dem/io/durable.hpp"
@@ -32,18 +35,30 @@ Eigen::Matrix2d mat(const F64& v) {
   return m;
 }
 
-// Every slot of a contact history under group/name.
-void write_history(H5File& f, const std::string& group, const dem::ContactHistory& h) {
-  dem::ContactHistory::each_slot(
-      h, [&](const char* name, const std::vector<double>& v) { f.write(group + "/" + name, v); });
+// The slot every history has (the first of each_slot): it sizes the others.
+bool required_slot(const char* name) {
+  return std::string_view(name) == "ut";
 }
-// ut is required; a slot added after the file was written (slip, roll) starts at zero.
+
+// Every slot of a contact history under group/name; a slot other than ut that holds only zeros
+// (rolling off, no slip since the reset) is left out, as it reads back as zeros.
+void write_history(H5File& f, const std::string& group, const dem::ContactHistory& h) {
+  dem::ContactHistory::each_slot(h, [&](const char* name, const std::vector<double>& v) {
+    if (required_slot(name) || std::any_of(v.begin(), v.end(), [](double x) { return x != 0.0; }))
+      f.write(group + "/" + name, v);
+  });
+}
+// ut is required; a slot left out (all zeros, or added after the file was written) is zero.
 void read_history(const H5File& f, const std::string& group, dem::ContactHistory& h) {
-  const std::size_t n = f.read_doubles(group + "/ut").size();
+  std::size_t n = 0;
   dem::ContactHistory::each_slot(h, [&](const char* name, std::vector<double>& v) {
     const std::string key = group + "/" + name;
-    v = f.exists(key) ? f.read_doubles(key) : F64(n, 0.0);
-    if (v.size() != n) throw IoError("contact history slot of the wrong size", key);
+    const bool required = required_slot(name);
+    v = required || f.exists(key) ? f.read_doubles(key) : F64(n, 0.0);
+    if (required)
+      n = v.size();
+    else if (v.size() != n)
+      throw IoError("contact history slot of the wrong size", key);
   });
 }
 
@@ -181,10 +196,12 @@ void save_checkpoint(const Simulation& sim, const SceneState& scene, const std::
 
 void load_simulation(const H5File& f, const std::string& R, Simulation& sim) {
   Simulation s;
+  // Scalars added after the first checkpoints (rolling resistance): without them it is off.
+  static const std::set<std::string_view> added_later = {
+      "rolling_coefficient", "rolling_stiffness_ratio", "e_rolling", "d_rolling"};
   scalars(s, [&](const char* name, double& v) {
     const std::string key = (R + "/s/") + name;
-    // Rolling resistance came after the first checkpoints: without it, it is off.
-    if (!f.exists(key) && std::string(name).find("rolling") != std::string::npos) return;
+    if (added_later.count(name) && !f.exists(key)) return;
     v = f.read_scalar(key);
   });
   const I64 ints = f.read_ints(R + "/s/ints");
