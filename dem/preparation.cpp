@@ -41,8 +41,42 @@ void enter(PreparationState& st, PrepPhase phase) {
   st.phase_steps = 0;
 }
 
+// After growth or deposition: the reduction if the friction is to fall, else the equilibrium.
+void enter_reduction(Simulation& sim, const PreparationSpec& spec, PreparationState& st) {
+  if (spec.final_friction >= spec.initial_friction) {
+    enter(st, PrepPhase::kEquilibrate);
+    return;
+  }
+  if (spec.reduction_damping >= 0) sim.local_damping = spec.reduction_damping;
+  enter(st, PrepPhase::kReduceFriction);
+}
+
 double porosity_of(const Simulation& sim, const PreparationSpec& spec) {
   return spec.porosity ? spec.porosity(sim) : sim.porosity();
+}
+
+// A heavily damped packing compacts slowly: a continuous reduction outruns it, and the
+// porosity goes on falling far below the target after phi is frozen. Staged, each drop of phi
+// is followed by equilibrium before the porosity is read, so the stop is quasi-static and
+// overshoots by at most one stage's compaction (§5.1.3: "decreased until the porosity
+// resembles" the target).
+void reduce_friction_staged(Simulation& sim, const PreparationSpec& spec, PreparationState& st,
+                            bool measured) {
+  const double phi1 = std::atan(spec.final_friction);
+  if (!st.settling) {
+    const double phi = std::max(phi1, std::atan(sim.law.friction) - spec.friction_stage);
+    sim.law.friction = std::tan(phi);
+    st.friction_end = sim.law.friction;
+    st.settling = true;
+    ++st.stages;
+    return;
+  }
+  if (!measured || !in_equilibrium(sim, spec)) return;
+  st.settling = false;
+  const bool dense_enough =
+      spec.target_porosity > 0 && porosity_of(sim, spec) <= spec.target_porosity;
+  if (dense_enough || std::atan(sim.law.friction) <= phi1 + 1e-12)
+    enter(st, PrepPhase::kEquilibrate);
 }
 
 } // namespace
@@ -141,19 +175,20 @@ bool advance_preparation(Simulation& sim, const PreparationSpec& spec, Preparati
         w.control = WallControl::kStress;
         w.target_stress = spec.pressure;
       }
-      enter(st, spec.final_friction < spec.initial_friction ? PrepPhase::kReduceFriction
-                                                            : PrepPhase::kEquilibrate);
+      enter_reduction(sim, spec, st);
     } else {
       grow_radii_step(sim, spec.density, spec.mass_model, spec.pressure, spec.growth_rate,
                       st.grown);
     }
     break;
   case PrepPhase::kDeposit:
-    if (measured && in_equilibrium(sim, spec))
-      enter(st, spec.final_friction < spec.initial_friction ? PrepPhase::kReduceFriction
-                                                            : PrepPhase::kEquilibrate);
+    if (measured && in_equilibrium(sim, spec)) enter_reduction(sim, spec, st);
     break;
   case PrepPhase::kReduceFriction: {
+    if (spec.friction_stage > 0) {
+      reduce_friction_staged(sim, spec, st, measured);
+      break;
+    }
     // phi, not mu, decreases linearly: the thesis speaks of friction angles.
     const double s = std::min(1.0, static_cast<double>(st.phase_steps) /
                                        static_cast<double>(std::max(1L, spec.reduction_steps)));

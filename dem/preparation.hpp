@@ -22,9 +22,15 @@ struct PreparationSpec {
   double initial_friction = 0.7002;   // mu = tan(phi) while growing / depositing (35 deg)
   double final_friction = 0.0;        // mu at the end of the reduction
   long reduction_steps = 20000;       // phi decreases linearly over this many steps
-  double target_porosity = 0;         // > 0: the reduction stops once porosity <= this
-  double growth_rate = 2e-4;          // largest relative radius growth per step
-  double density = 24000;             // kg/m^3, for the masses of growing grains
+  // > 0: staged reduction instead: phi drops by this angle [rad], the sample is brought back to
+  // equilibrium, its porosity is measured, and so on until target_porosity or final_friction.
+  double friction_stage = 0;
+  // >= 0: Cundall damping from the friction reduction on (a loose deposit needs heavy damping
+  // to settle without compacting, its reduction a light one to equilibrate); < 0: unchanged.
+  double reduction_damping = -1;
+  double target_porosity = 0; // > 0: the reduction stops once porosity <= this
+  double growth_rate = 2e-4;  // largest relative radius growth per step
+  double density = 24000;     // kg/m^3, for the masses of growing grains
   MassModel mass_model = MassModel::kSphere;
   long max_steps = 1000000; // gives up (converged = false) after this many steps in all
   // Porosity used by target_porosity; default Simulation::porosity().
@@ -37,6 +43,8 @@ struct PreparationState {
   long phase_steps = 0;    // steps in the current phase
   double grown = 0;        // relative radius growth since the last neighbour build
   double friction_end = 0; // mu where the reduction stopped
+  bool settling = false;   // staged reduction: waiting for equilibrium after a drop of phi
+  int stages = 0;          // staged reduction: drops of phi so far
   bool converged = true;   // false when max_steps ran out
 };
 

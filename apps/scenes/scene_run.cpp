@@ -25,6 +25,11 @@ void declare_preparation(dealii::ParameterHandler& ph, bool deposition, const ch
                    "the initial angle: no reduction, loose) [deg]");
   ph.declare_entry("Friction reduction steps", "20000", Integer(1),
                    "Steps of the friction reduction [-]");
+  ph.declare_entry("Friction stage", "0", Double(0, 89),
+                   "> 0: lower the friction angle by this much at a time, each drop followed by "
+                   "equilibrium before the porosity is compared with the target (for heavily "
+                   "damped packings, which compact slower than a continuous reduction); 0: "
+                   "continuous over the reduction steps [deg]");
   ph.declare_entry("Target porosity", "0", Double(0, 0.99),
                    deposition ? "Stop the reduction once the phi_80 porosity (5.4) is at or below "
                                 "this; 0: reduce to the final angle [-]"
@@ -34,6 +39,10 @@ void declare_preparation(dealii::ParameterHandler& ph, bool deposition, const ch
                    "Equilibrium when the unbalanced force (Eq. 2.30) is below this [-]");
   ph.declare_entry("Local damping", damping, Double(0, 0.99),
                    "Cundall damping during the preparation (thesis: 0.05) [-]");
+  ph.declare_entry("Reduction damping", "-1", Double(-1, 0.99),
+                   "Cundall damping from the friction reduction on (a loose deposit settles "
+                   "under heavy damping, and equilibrates faster under a light one); -1: the "
+                   "local damping above [-]");
   ph.declare_entry("Maximum steps", max_steps, Integer(1),
                    "Budget of the preparation; a sample that has not reached its targets by then "
                    "fails the run (exit 6) [-]");
@@ -68,6 +77,8 @@ dem::PreparationSpec preparation_spec(const SceneParameters& prm, bool depositio
   if (s.final_friction > s.initial_friction)
     throw prm.invalid("Preparation/Final friction angle", "must not exceed the initial angle");
   s.reduction_steps = prm.get_integer("Preparation/Friction reduction steps");
+  s.friction_stage = prm.get_double("Preparation/Friction stage") * deg;
+  s.reduction_damping = prm.get_double("Preparation/Reduction damping");
   s.target_porosity = prm.get_double("Preparation/Target porosity");
   s.unbalanced_tolerance = prm.positive("Preparation/Unbalanced force tolerance");
   s.max_steps = prm.get_integer("Preparation/Maximum steps");
@@ -193,6 +204,10 @@ SceneRun::SceneRun(const SceneParameters& prm, const RunOptions& opt, dem::Simul
       prep_.phase_steps = static_cast<long>(scene_["prep_phase_steps"]);
       prep_.grown = scene_["prep_grown"];
       prep_.friction_end = scene_["prep_friction_end"];
+      if (scene_.count("prep_settling")) { // written since the staged reduction
+        prep_.settling = scene_["prep_settling"] > 0;
+        prep_.stages = static_cast<int>(scene_["prep_stages"]);
+      }
     }
     return;
   }
@@ -250,6 +265,8 @@ void SceneRun::save_preparation_state() {
   scene_["prep_phase_steps"] = static_cast<double>(prep_.phase_steps);
   scene_["prep_grown"] = prep_.grown;
   scene_["prep_friction_end"] = prep_.friction_end;
+  scene_["prep_settling"] = prep_.settling ? 1.0 : 0.0;
+  scene_["prep_stages"] = static_cast<double>(prep_.stages);
 }
 
 void SceneRun::checkpoint() {
@@ -270,9 +287,11 @@ bool SceneRun::advance_preparation() {
   std::fprintf(
       stderr,
       "\npreparation ended after %ld steps: %zu grains, porosity %.4f, coordination %.3f, friction "
-      "%.1f deg, unbalanced force %.2g\n",
+      "%.2f deg%s, unbalanced force %.2g\n",
       prep_.steps, sim_.grains.size(), porosity, sim_.coordination(),
-      std::atan(prep_.friction_end) * 180 / M_PI, sim_.unbalanced_force());
+      std::atan(prep_.friction_end) * 180 / M_PI,
+      prep_.stages ? (" after " + std::to_string(prep_.stages) + " stages").c_str() : "",
+      sim_.unbalanced_force());
   // A sample that missed its targets is not the experiment the scene describes.
   std::string why;
   for (const std::string& s : dem::preparation_shortfalls(sim_, spec_, prep_))
