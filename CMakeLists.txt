@@ -14,6 +14,9 @@ set(MESOGRAN_SANITIZED_TESTS_DIR "" CACHE PATH "Build tree made with MESOGRAN_SA
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 set(MESOGRAN_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 
+# __FILE__ relative to the source tree: MESOGRAN_REQUIRE names 'dem/simulation.cpp:24'.
+add_compile_options(-fmacro-prefix-map=${PROJECT_SOURCE_DIR}/=)
+
 if(MESOGRAN_NATIVE AND NOT MESOGRAN_SANITIZE)
   add_compile_options(-march=native)
 endif()
@@ -28,7 +31,8 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 enable_testing()
 
 # Dependency rule, enforced by target links (see docs/architecture.md):
-#   dem <- analysis <- coupling -> fem ;  apps on top.  dem/fem never see each other.
+#   base <- dem <- analysis <- coupling -> fem -> base ;  apps on top.  dem/fem never see each other.
+add_subdirectory(base)
 add_subdirectory(dem)
 add_subdirectory(analysis)
 if(MESOGRAN_WITH_DEALII)

@@ -5,7 +5,7 @@
 #include <memory>
 #include <numeric>
 
-#include "dem/error.hpp"
+#include "base/error.hpp"
 
 namespace mesogran::analysis {
 

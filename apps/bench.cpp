@@ -13,7 +13,7 @@
 #include "analysis/loops.hpp"
 #include "analysis/meso.hpp"
 #include "dem/contacts.hpp"
-#include "dem/error.hpp"
+#include "base/error.hpp"
 #include "dem/io/checkpoint.hpp"
 #include "dem/packing.hpp"
 

@@ -16,7 +16,7 @@
 
 #include "apps/plots.hpp"
 #include "apps/run_directory.hpp"
-#include "dem/error.hpp"
+#include "base/error.hpp"
 #include "dem/io/output.hpp"
 
 namespace mesogran::app {

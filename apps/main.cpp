@@ -58,7 +58,7 @@
 #include "apps/scenes/slope.hpp"
 #include "apps/scenes/tilt.hpp"
 #include "apps/verify/verification.hpp"
-#include "dem/error.hpp"
+#include "base/error.hpp"
 
 using namespace mesogran;
 using namespace mesogran::app;
@@ -178,12 +178,13 @@ int cmd_scene(std::string kind, const SceneArgs& a) {
     }
   }
   if (!a.resume.empty() && read_status(a.resume) == "completed") {
-    // A completed multiscale run goes on to a later end (its checkpoint holds the last
+    // A completed continuum run goes on to a later end (its checkpoint holds the last
     // converged step); a DEM run's outputs were closed at its end: it is refused.
     bool later_end = false;
     for (const auto& c : opt.resume_changes)
       later_end |= c.rfind("Loading/End:", 0) == 0 || c.rfind("Loading/Max displacement:", 0) == 0;
-    if (kind != "multiscale" || !later_end) RunDirectory::require(a.resume, FolderUse::kResume);
+    const bool continuum = kind == "multiscale" || kind == "slope";
+    if (!continuum || !later_end) RunDirectory::require(a.resume, FolderUse::kResume);
     opt.extend = true;
   }
   if (a.print) { // the defaults, or the effective values of the file and --set
@@ -430,8 +431,6 @@ int main(int argc, char** argv) {
     return fail(5, "file system error", e.what());
   } catch (const PreparationError& e) {
     return fail(6, "preparation failed", e.what());
-  } catch (const std::invalid_argument& e) {
-    return fail(2, "input error", e.what());
   } catch (const std::bad_alloc&) {
     return fail(7, "out of memory", "the scene needs more memory than this machine gives");
   } catch (const std::length_error& e) {

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "dem/error.hpp"
+#include "base/error.hpp"
 
 namespace mesogran::app {
 

@@ -9,7 +9,7 @@
 #include <fstream>
 #include <unistd.h>
 
-#include "dem/error.hpp"
+#include "base/error.hpp"
 
 #include "dem/io/output.hpp"
 

@@ -8,7 +8,7 @@
 
 #include "analysis/bursts.hpp"
 #include "dem/contacts.hpp"
-#include "dem/error.hpp"
+#include "base/error.hpp"
 
 namespace mesogran::coupling {
 

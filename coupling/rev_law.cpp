@@ -8,7 +8,7 @@
 #include <map>
 #include <mutex>
 
-#include "dem/error.hpp"
+#include "base/error.hpp"
 #include "dem/io/checkpoint.hpp"
 #include "dem/io/durable.hpp"
 #include "dem/io/hdf5_file.hpp"

@@ -7,7 +7,7 @@
 #include <functional>
 #include <sstream>
 
-#include "dem/error.hpp"
+#include "base/error.hpp"
 #include "dem/io/checkpoint.hpp"
 #include "dem/packing.hpp"
 

@@ -1,10 +1,10 @@
 # mesogran_dem: the DEM engine. Needs only Eigen: no deal.II, no HDF5.
 add_library(mesogran_dem
-  error.cpp grains.cpp neighbor_list.cpp forces.cpp integrator.cpp timestep.cpp
+  grains.cpp neighbor_list.cpp forces.cpp integrator.cpp timestep.cpp
   simulation.cpp packing.cpp preparation.cpp contacts.cpp contact/model.cpp)
 target_include_directories(mesogran_dem PUBLIC ${PROJECT_SOURCE_DIR})
 find_package(OpenMP REQUIRED COMPONENTS CXX)
-target_link_libraries(mesogran_dem PUBLIC Eigen3::Eigen PRIVATE OpenMP::OpenMP_CXX)
+target_link_libraries(mesogran_dem PUBLIC mesogran_base Eigen3::Eigen PRIVATE OpenMP::OpenMP_CXX)
 target_compile_features(mesogran_dem PUBLIC cxx_std_17)
 set_target_properties(mesogran_dem PROPERTIES CXX_STANDARD 20)
 # No errno from sqrt: lets the integrator vectorise and keeps branches out of the force loop.

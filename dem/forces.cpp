@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <omp.h>
 
-#include "dem/error.hpp"
+#include "base/error.hpp"
 
 namespace mesogran::dem {
 

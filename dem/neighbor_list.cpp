@@ -5,7 +5,7 @@
 #include <numeric>
 
 #include "dem/contact/normal.hpp"
-#include "dem/error.hpp"
+#include "base/error.hpp"
 
 namespace mesogran::dem {
 

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <random>
 
-#include "dem/error.hpp"
+#include "base/error.hpp"
 #include "dem/preparation.hpp"
 
 namespace mesogran::dem {

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "dem/error.hpp"
+#include "base/error.hpp"
 #include "dem/timestep.hpp"
 
 namespace mesogran::dem {

@@ -1,5 +1,6 @@
 # mesogran_fem: the deal.II continuum model. Knows nothing of grains: it must not link dem.
-add_library(mesogran_fem constitutive.cpp mohr_coulomb.cpp geometry.cpp solid.cpp)
+add_library(mesogran_fem constitutive.cpp mohr_coulomb.cpp geometry.cpp solid.cpp load_stepping.cpp)
 target_include_directories(mesogran_fem PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(mesogran_fem mesogran_base)
 deal_ii_setup_target(mesogran_fem)
 target_compile_options(mesogran_fem PRIVATE ${MESOGRAN_WARNINGS} -Wno-shadow)

@@ -1,7 +1,7 @@
 #include "fem/constitutive.hpp"
 
+#include "base/error.hpp"
 #include <cmath>
-#include <stdexcept>
 
 namespace mesogran::fem {
 
@@ -10,7 +10,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 void require(bool ok, const std::string& what) {
-  if (!ok) throw std::invalid_argument(what);
+  if (!ok) throw InputError(what);
 }
 
 void check_elastic(double young, double poisson) {

@@ -57,7 +57,7 @@ Tensor4 elastic_stiffness(double young, double poisson);
 // Linear isotropic elasticity.
 class LinearElastic final : public ConstitutiveLaw {
 public:
-  // Throws std::invalid_argument unless young > 0 and -1 < poisson < 0.5.
+  // Throws InputError unless young > 0 and -1 < poisson < 0.5.
   LinearElastic(double young, double poisson);
   MaterialResponse update(const MaterialState& committed,
                           const Tensor2& strain_increment) const override;
@@ -76,7 +76,7 @@ struct DruckerPragerParameters {
   double dilatancy_deg = 0; // psi, degrees (psi = phi: associated flow)
 };
 
-// Throws std::invalid_argument, naming the parameter, unless E > 0, -1 < nu < 0.5, c >= 0,
+// Throws InputError, naming the parameter, unless E > 0, -1 < nu < 0.5, c >= 0,
 // 0 <= phi < 90, 0 <= psi <= phi and not c = phi = 0.
 void check_frictional_parameters(const DruckerPragerParameters& p);
 
@@ -89,7 +89,7 @@ void check_frictional_parameters(const DruckerPragerParameters& p);
 // Return mapping in closed form (linear in the multiplier), to the cone or to its apex.
 class DruckerPrager final : public ConstitutiveLaw {
 public:
-  // Throws std::invalid_argument for unstable or inconsistent parameters (naming the one).
+  // Throws InputError for unstable or inconsistent parameters (naming the one).
   explicit DruckerPrager(const DruckerPragerParameters& p);
   MaterialResponse update(const MaterialState& committed,
                           const Tensor2& strain_increment) const override;

@@ -1,11 +1,12 @@
 #include "fem/geometry.hpp"
 
+#include "base/error.hpp"
+
 #include <deal.II/grid/grid_generator.h>
 #include <deal.II/grid/grid_tools.h>
 
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
 #include <vector>
 
 namespace mesogran::fem {
@@ -38,14 +39,14 @@ std::vector<double> steps(double length, unsigned n) {
 } // namespace
 
 void make_slope(dealii::Triangulation<2>& tria, const SlopeGeometry& g) {
-  if (!(g.height > 0)) throw std::invalid_argument("slope height must be positive");
+  if (!(g.height > 0)) throw InputError("slope height must be positive");
   if (!(g.angle_deg > 0 && g.angle_deg < 90))
-    throw std::invalid_argument("slope angle must lie in (0, 90) degrees");
+    throw InputError("slope angle must lie in (0, 90) degrees");
   if (!(g.crest_width >= 0) || !(g.toe_width >= 0) || !(g.foundation_depth >= 0))
-    throw std::invalid_argument("crest width, toe width and foundation depth must be >= 0");
-  if (g.cells_per_height < 1) throw std::invalid_argument("cells per height must be >= 1");
+    throw InputError("crest width, toe width and foundation depth must be >= 0");
+  if (g.cells_per_height < 1) throw InputError("cells per height must be >= 1");
   if (g.foundation_depth == 0 && g.toe_width > 0)
-    throw std::invalid_argument(
+    throw InputError(
         "a toe width needs a foundation (foundation depth > 0): without one the ground in "
         "front of the toe has no thickness");
   const double run = g.height / std::tan(g.angle_deg * M_PI / 180.0); // horizontal extent
@@ -99,8 +100,8 @@ void make_rectangle(dealii::Triangulation<2>& tria, double width, double height,
 
 void make_layer(dealii::parallel::distributed::Triangulation<2>& tria, double width, double depth,
                 unsigned nx, unsigned ny) {
-  if (!(width > 0) || !(depth > 0)) throw std::invalid_argument("layer size must be positive");
-  if (nx < 2) throw std::invalid_argument("a periodic layer needs at least 2 cells across");
+  if (!(width > 0) || !(depth > 0)) throw InputError("layer size must be positive");
+  if (nx < 2) throw InputError("a periodic layer needs at least 2 cells across");
   make_rectangle(tria, width, depth, nx, ny);
   std::vector<dealii::GridTools::PeriodicFacePair<
       dealii::parallel::distributed::Triangulation<2>::cell_iterator>>

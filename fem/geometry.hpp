@@ -22,7 +22,7 @@ struct SlopeGeometry {
 
 // Slope with its crest on the left (x = 0 at the back), toe at height 0, base at
 // -foundation_depth. Left and right: kLeft, kRight; base: kBottom; crest, face and toe
-// ground: kSurface. Throws std::invalid_argument for an inconsistent geometry.
+// ground: kSurface. Throws InputError for an inconsistent geometry.
 void make_slope(dealii::Triangulation<2>& tria, const SlopeGeometry& g);
 
 // Rectangle [0, width] x [0, height] with nx by ny cells; distortion > 0 moves the interior

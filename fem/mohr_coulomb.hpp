@@ -15,7 +15,7 @@ namespace mesogran::fem {
 class MohrCoulomb final : public ConstitutiveLaw {
 public:
   // The same parameters as DruckerPrager (c, phi, psi of Mohr-Coulomb); throws
-  // std::invalid_argument for unstable or inconsistent ones.
+  // InputError for unstable or inconsistent ones.
   explicit MohrCoulomb(const DruckerPragerParameters& p);
   MaterialResponse update(const MaterialState& committed,
                           const Tensor2& strain_increment) const override;

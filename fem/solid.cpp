@@ -1,5 +1,6 @@
 #include "fem/solid.hpp"
 
+#include "base/error.hpp"
 #include "fem/geometry.hpp"
 
 #include <deal.II/base/mpi.h>
@@ -187,7 +188,7 @@ double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI:
       error = e.what();
     }
     if (dealii::Utilities::MPI::max(error.empty() ? 0 : 1, comm_) > 0)
-      throw std::runtime_error(error.empty() ? "a material point failed on another rank" : error);
+      throw NumericalError(error.empty() ? "a material point failed on another rank" : error);
   }
   dealii::FEFaceValues<2> ffv(fe_, dealii::QGauss<1>(fe_.degree + 1),
                               dealii::update_values | dealii::update_JxW_values |
@@ -279,8 +280,8 @@ void QuasiStaticSolid::linear_solve(
     }
     KSPDestroy(&ksp);
     if (ierr || reason < 0)
-      throw std::runtime_error("the redundant LU solve failed (PETSc error " +
-                               std::to_string(ierr) + ", reason " + std::to_string(reason) + ")");
+      throw NumericalError("the redundant LU solve failed (PETSc error " + std::to_string(ierr) +
+                           ", reason " + std::to_string(reason) + ")");
     return;
   }
   if (newton_.linear_solver == "mumps") {
@@ -346,7 +347,7 @@ StepReport QuasiStaticSolid::newton(const std::function<Vec2(double)>& gravity_o
                                     const DisplacementControl* control) {
   StepReport report;
   if (control && control->component > 1)
-    throw std::invalid_argument("the controlled displacement component must be 0 (x) or 1 (y)");
+    throw InputError("the controlled displacement component must be 0 (x) or 1 (y)");
   make_constraints(true);
   step_ = 0;
   dealii::PETScWrappers::MPI::Vector delta(owned_, comm_), trial(owned_, comm_);
@@ -633,11 +634,16 @@ void QuasiStaticSolid::save(const std::string& path) const {
   }
   {
     std::ofstream f(path + ".tmp", std::ios::binary);
-    boost::archive::binary_oarchive ar(f);
-    ar << ids << values << states;
+    {
+      boost::archive::binary_oarchive ar(f);
+      ar << ids << values << states;
+    }
+    f.close();
+    // A full disk shows here, before the rename could replace the previous checkpoint.
+    if (!f) throw IoError("cannot write the continuum checkpoint", path + ".tmp");
   }
   if (std::rename((path + ".tmp").c_str(), path.c_str()) != 0)
-    throw std::runtime_error("cannot write " + path);
+    throw IoError("cannot rename the continuum checkpoint into place", path);
 }
 
 void QuasiStaticSolid::load(const std::vector<std::string>& paths) {
@@ -649,14 +655,15 @@ void QuasiStaticSolid::load(const std::vector<std::string>& paths) {
   const unsigned nq = quadrature_.size();
   for (const std::string& path : paths) {
     std::ifstream f(path, std::ios::binary);
-    if (!f) throw std::runtime_error("cannot read " + path);
+    if (!f) throw InputError("cannot read the continuum checkpoint", path, 0, "--resume");
     std::vector<std::string> ids;
     std::vector<std::vector<double>> values;
     std::vector<MaterialState> states;
     boost::archive::binary_iarchive ar(f);
     ar >> ids >> values >> states;
     if (states.size() != ids.size() * nq || values.size() != ids.size())
-      throw std::runtime_error(path + ": another quadrature or element than this mesh's");
+      throw InputError("the checkpoint has another quadrature or element than this mesh's", path, 0,
+                       "--resume");
     for (std::size_t c = 0; c < ids.size(); ++c)
       saved[ids[c]] = {values[c], std::vector<MaterialState>(states.begin() + c * nq,
                                                              states.begin() + (c + 1) * nq)};
@@ -667,7 +674,8 @@ void QuasiStaticSolid::load(const std::vector<std::string>& paths) {
     if (!cell->is_locally_owned()) continue;
     const auto it = saved.find(cell->id().to_string());
     if (it == saved.end() || it->second.values.size() != local.size())
-      throw std::runtime_error("the checkpoint has no state for cell " + cell->id().to_string());
+      throw InputError("the checkpoint has no state for cell " + cell->id().to_string(), "", 0,
+                       "--resume");
     cell->get_dof_indices(dofs);
     for (unsigned i = 0; i < dofs.size(); ++i)
       if (owned_.is_element(dofs[i])) total_[dofs[i]] = it->second.values[i];

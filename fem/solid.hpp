@@ -147,7 +147,7 @@ public:
   // (written through path.tmp and renamed).
   void save(const std::string& path) const;
   // Reads the files of save() (those of every rank that wrote them): the same mesh, any
-  // partition. Throws std::runtime_error if a locally owned cell is missing.
+  // partition. Throws InputError if a locally owned cell is missing.
   void load(const std::vector<std::string>& paths);
 
   dealii::types::global_dof_index n_dofs() const { return dof_.n_dofs(); }

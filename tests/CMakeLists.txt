@@ -33,7 +33,7 @@ if(NOT MESOGRAN_WITH_DEALII)
 endif()
 
 # Continuum model: constitutive laws and their tangents.
-add_executable(fem_tests test_constitutive.cpp)
+add_executable(fem_tests test_constitutive.cpp test_load_stepping.cpp)
 target_link_libraries(fem_tests mesogran_fem GTest::gtest_main)
 deal_ii_setup_target(fem_tests)
 target_compile_options(fem_tests PRIVATE ${MESOGRAN_WARNINGS} -Wno-shadow)
@@ -64,7 +64,9 @@ add_test(NAME scene.slope_factor_of_safety COMMAND ${CMAKE_COMMAND}
 add_test(NAME scene.layer_tilt COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
          -DMPIEXEC=${MPIEXEC_EXECUTABLE} -DSCENES=${PROJECT_SOURCE_DIR}/scenes
          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/scene_slope -P ${CMAKE_CURRENT_SOURCE_DIR}/scene_layer_tilt.cmake)
-set_tests_properties(scene.slope scene.slope_factor_of_safety scene.layer_tilt PROPERTIES
+add_test(NAME cli.resume_slope COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
+         -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_resume_slope -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_resume_slope.cmake)
+set_tests_properties(scene.slope scene.slope_factor_of_safety scene.layer_tilt cli.resume_slope PROPERTIES
   ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
 
 # Verification cases of `mesogran verify`, one test each: the program exits non-zero when a

@@ -11,6 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "base/error.hpp"
 #include "fem/constitutive.hpp"
 #include "fem/mohr_coulomb.hpp"
 #include "fem/point_history.hpp"
@@ -106,11 +107,11 @@ TEST(LinearElastic, StressAndTangentAreHookesLaw) {
 }
 
 TEST(DruckerPrager, RejectsUnstableOrInconsistentParameters) {
-  EXPECT_THROW(DruckerPrager({-1, 0.3, 1e3, 30, 0}), std::invalid_argument);
-  EXPECT_THROW(DruckerPrager({1e7, 0.5, 1e3, 30, 0}), std::invalid_argument);
-  EXPECT_THROW(DruckerPrager({1e7, 0.3, 1e3, 30, 35}), std::invalid_argument); // psi > phi
-  EXPECT_THROW(DruckerPrager({1e7, 0.3, 0, 0, 0}), std::invalid_argument);     // no strength
-  EXPECT_THROW(DruckerPrager({1e7, 0.3, -1, 30, 0}), std::invalid_argument);
+  EXPECT_THROW(DruckerPrager({-1, 0.3, 1e3, 30, 0}), mesogran::InputError);
+  EXPECT_THROW(DruckerPrager({1e7, 0.5, 1e3, 30, 0}), mesogran::InputError);
+  EXPECT_THROW(DruckerPrager({1e7, 0.3, 1e3, 30, 35}), mesogran::InputError); // psi > phi
+  EXPECT_THROW(DruckerPrager({1e7, 0.3, 0, 0, 0}), mesogran::InputError);     // no strength
+  EXPECT_THROW(DruckerPrager({1e7, 0.3, -1, 30, 0}), mesogran::InputError);
 }
 
 TEST(DruckerPrager, ElasticInsideTheCone) {

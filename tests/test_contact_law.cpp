@@ -4,9 +4,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "base/error.hpp"
 #include "dem/contact/model.hpp"
 #include "dem/contacts.hpp"
-#include "dem/error.hpp"
 #include "dem/simulation.hpp"
 
 using namespace mesogran::dem;
@@ -156,4 +156,20 @@ TEST(ContactLaw, ModelRejectsOutOfRangeParameters) {
   m = ContactModel{};
   m.normal.young = 0;
   EXPECT_THROW(m.validate(), mesogran::InputError);
+}
+
+// A failed MESOGRAN_REQUIRE says what was wrong, which condition failed and where.
+TEST(ContactLaw, FailedRequirementNamesConditionAndLocation) {
+  ContactModel m;
+  m.tangential.stiffness_ratio = -1;
+  try {
+    m.validate();
+    FAIL() << "validate() accepted kt/kn < 0";
+  } catch (const mesogran::InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("stiffness ratio kt/kn must be >= 0"), std::string::npos) << what;
+    EXPECT_NE(what.find("check 'tangential.stiffness_ratio >= 0' failed at dem/contact/model.cpp:"),
+              std::string::npos)
+        << what;
+  }
 }

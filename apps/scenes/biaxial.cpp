@@ -9,7 +9,7 @@
 
 #include "apps/scenes/common.hpp"
 #include "apps/scenes/meso_run.hpp"
-#include "dem/error.hpp"
+#include "base/error.hpp"
 
 namespace mesogran::app {
 

@@ -7,7 +7,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "dem/error.hpp"
+#include "base/error.hpp"
 
 namespace mesogran::app {
 

@@ -6,7 +6,7 @@
 #include "apps/scenes/meso_detail.hpp"
 #include "apps/scenes/meso_run.hpp"
 #include "dem/contacts.hpp"
-#include "dem/error.hpp"
+#include "base/error.hpp"
 #include "dem/io/archive.hpp"
 #include "dem/io/checkpoint.hpp"
 

@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "apps/build_info.hpp"
-#include "dem/error.hpp"
+#include "base/error.hpp"
 
 namespace mesogran::app {
 

@@ -31,7 +31,7 @@ struct RunOptions {
   int threads = 0;         // OpenMP threads; 0: 1 for a new run, the checkpoint's for --resume
   // --set on --resume: "Subsection/Key: old -> new", recorded in parameters.prm.
   std::vector<std::string> resume_changes;
-  bool extend = false; // --resume of a completed multiscale run to a later end of its loading
+  bool extend = false; // --resume of a completed continuum run to a later end of its loading
   FolderUse folder_use() const {
     return !resume_dir.empty() ? (extend ? FolderUse::kExtend : FolderUse::kResume)
                                : (overwrite ? FolderUse::kOverwrite : FolderUse::kNew);

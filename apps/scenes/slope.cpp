@@ -17,7 +17,8 @@
 #include "apps/mpi_session.hpp"
 #include "apps/plots.hpp"
 #include "apps/run_directory.hpp"
-#include "dem/error.hpp"
+#include "apps/scenes/continuum_run.hpp"
+#include "base/error.hpp"
 #include "dem/io/output.hpp"
 #include "fem/constitutive.hpp"
 #include "fem/geometry.hpp"
@@ -113,6 +114,9 @@ void declare_slope(dealii::ParameterHandler& ph) {
   ph.declare_entry("Field interval", "5", Integer(0),
                    "VTU fields every this many converged steps, and the last one; "
                    "0: only the last [-]");
+  ph.declare_entry("Checkpoint interval", "0", Integer(0),
+                   "Converged steps between checkpoints (0: at the end and on SIGINT only); "
+                   "--resume continues from the last one [-]");
   ph.declare_entry("Control point x", "-1", Double(),
                    "Control point of the displacement columns [m]; negative: the crest edge");
   ph.declare_entry("Control point y", "-1", Double(), "[m]; negative: the crest height");
@@ -126,6 +130,23 @@ struct Material {
   double young, poisson, density, cohesion, friction, dilatancy;
 };
 
+Material read_material(const SceneParameters& prm) {
+  const Material m{prm.get("Material/Law"),
+                   prm.positive("Material/Young's modulus"),
+                   prm.get_double("Material/Poisson's ratio"),
+                   prm.positive("Material/Density"),
+                   prm.get_double("Material/Cohesion"),
+                   prm.get_double("Material/Friction angle"),
+                   prm.get_double("Material/Dilatancy angle")};
+  if (m.law != "elastic") {
+    if (m.dilatancy > m.friction)
+      throw prm.invalid("Material/Dilatancy angle", "must not exceed the friction angle");
+    if (m.cohesion == 0 && m.friction == 0)
+      throw prm.invalid("Material/Cohesion", "cohesion and friction angle are both zero");
+  }
+  return m;
+}
+
 // The law at strength reduction factor F (F = 1: the material itself).
 std::unique_ptr<fem::ConstitutiveLaw> make_law(const Material& m, double F) {
   if (m.law == "elastic") return std::make_unique<fem::LinearElastic>(m.young, m.poisson);
@@ -138,20 +159,98 @@ std::unique_ptr<fem::ConstitutiveLaw> make_law(const Material& m, double F) {
   return std::make_unique<fem::DruckerPrager>(p);
 }
 
-} // namespace
+struct SlopeGeometryInput {
+  fem::SlopeGeometry geo;
+  bool layer = false;
+};
 
-void append_on_root(io::TimeSeries* csv, const std::vector<double>& row, MPI_Comm comm) {
-  std::exception_ptr failed;
-  if (csv) try {
-      csv->row(row);
-    } catch (const IoError&) {
-      failed = std::current_exception();
-    }
-  if (dealii::Utilities::MPI::max(failed ? 1 : 0, comm)) {
-    if (failed) std::rethrow_exception(failed);
-    throw IoError("rank 0 could not append a row", "timeseries.csv");
-  }
+SlopeGeometryInput read_slope_geometry(const SceneParameters& prm) {
+  SlopeGeometryInput in;
+  in.layer = prm.get("Geometry/Type") == "layer";
+  fem::SlopeGeometry& geo = in.geo;
+  if (prm.get_double("Geometry/Angle") >= 90)
+    throw prm.invalid("Geometry/Angle", "must lie below 90 degrees");
+  geo.height = prm.positive("Geometry/Height");
+  geo.angle_deg = prm.positive("Geometry/Angle");
+  geo.crest_width = prm.get_double("Geometry/Crest width");
+  geo.toe_width = prm.get_double("Geometry/Toe width");
+  geo.foundation_depth = prm.get_double("Geometry/Foundation depth");
+  geo.cells_per_height = static_cast<unsigned>(prm.get_integer("Geometry/Cells per height"));
+  if (geo.toe_width > 0 && geo.foundation_depth == 0)
+    throw prm.invalid("Geometry/Toe width",
+                      "a toe width needs a foundation (Foundation depth > 0)");
+  return in;
 }
+
+// The slope or layer mesh; returns the control point of the displacement columns.
+dealii::Point<2> make_slope_mesh(const SceneParameters& prm, const SlopeGeometryInput& in,
+                                 fem::Triangulation& tria) {
+  dealii::Point<2> control(prm.get_double("Output/Control point x"),
+                           prm.get_double("Output/Control point y"));
+  if (control[0] < 0) control[0] = in.geo.crest_width;
+  if (control[1] < 0) control[1] = in.geo.height;
+  try {
+    if (in.layer) {
+      const double width = prm.positive("Geometry/Layer width");
+      const auto nx = static_cast<unsigned>(
+          std::max(2L, std::lround(width / in.geo.height * in.geo.cells_per_height)));
+      fem::make_layer(tria, width, in.geo.height, nx, in.geo.cells_per_height);
+      if (prm.get_double("Output/Control point x") < 0) control[0] = 0.5 * width;
+    } else {
+      fem::make_slope(tria, in.geo);
+    }
+  } catch (const InputError& e) {
+    throw prm.invalid(in.layer ? "Geometry/Layer width" : "Geometry/Height", e.what());
+  }
+  return control;
+}
+
+// From the Boundary section; a layer is periodic across its sides.
+std::vector<fem::DisplacementBC> slope_boundaries(const SceneParameters& prm, bool layer) {
+  std::vector<fem::DisplacementBC> bcs;
+  const auto boundary = [&](const char* key, unsigned id, bool normal_is_x) {
+    const std::string kind = prm.get(std::string("Boundary/") + key);
+    if (kind == "fixed") bcs.push_back({id, true, true, {}, {}});
+    if (kind == "roller") bcs.push_back({id, normal_is_x, !normal_is_x, {}, {}});
+  };
+  boundary("Bottom", fem::kBottom, false);
+  if (!layer) {
+    boundary("Left", fem::kLeft, true);
+    boundary("Right", fem::kRight, true);
+  }
+  if (prm.get("Boundary/Bottom") == "free" && (layer || prm.get("Boundary/Left") == "free"))
+    throw prm.invalid("Boundary/Bottom",
+                      "the model would be free to move as a rigid body: fix or roller the base");
+  return bcs;
+}
+
+void draw_slope_plots(const ContinuumRun& run, const std::vector<std::string>& columns,
+                      const std::string& loading) {
+  const std::string unit = loading == "gravity-rotation"     ? "angle [deg]"
+                           : loading == "strength-reduction" ? "strength reduction factor [-]"
+                                                             : "gravity factor [-]";
+  draw_plots(run.dir(), run.file("timeseries.csv"), columns,
+             {{"control_displacement.png",
+               "Control point displacement",
+               "load",
+               {"ux_control", "uy_control"},
+               unit,
+               "displacement [m]"},
+              {"second_order_work.png",
+               "Area with W2 <= 0 and plastic area",
+               "load",
+               {"W2_negative_area_fraction", "plastic_area_fraction"},
+               unit,
+               "area fraction [-]"},
+              {"newton.png",
+               "Newton iterations per step",
+               "load",
+               {"iterations"},
+               unit,
+               "iterations [-]"}});
+}
+
+} // namespace
 
 fem::Vec2 gravity_of_loading(const std::string& loading, double gravity, double level) {
   fem::Vec2 g;
@@ -171,102 +270,6 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
   const MPI_Comm comm = MPI_COMM_WORLD;
   const bool root = dealii::Utilities::MPI::this_mpi_process(comm) == 0;
   const auto t0 = std::chrono::steady_clock::now();
-  if (!options.resume_dir.empty())
-    throw InputError("a continuum slope has no checkpoints to resume from (it runs in seconds to "
-                     "minutes): start it again with --out",
-                     options.resume_dir, 0, "--resume");
-  RunDirectory::require(options.out_dir, options.folder_use());
-
-  fem::SlopeGeometry geo;
-  if (prm.get_double("Geometry/Angle") >= 90)
-    throw prm.invalid("Geometry/Angle", "must lie below 90 degrees");
-  geo.height = prm.positive("Geometry/Height");
-  geo.angle_deg = prm.positive("Geometry/Angle");
-  geo.crest_width = prm.get_double("Geometry/Crest width");
-  geo.toe_width = prm.get_double("Geometry/Toe width");
-  geo.foundation_depth = prm.get_double("Geometry/Foundation depth");
-  geo.cells_per_height = static_cast<unsigned>(prm.get_integer("Geometry/Cells per height"));
-  if (geo.toe_width > 0 && geo.foundation_depth == 0)
-    throw prm.invalid("Geometry/Toe width",
-                      "a toe width needs a foundation (Foundation depth > 0)");
-  const Material mat{prm.get("Material/Law"),
-                     prm.positive("Material/Young's modulus"),
-                     prm.get_double("Material/Poisson's ratio"),
-                     prm.positive("Material/Density"),
-                     prm.get_double("Material/Cohesion"),
-                     prm.get_double("Material/Friction angle"),
-                     prm.get_double("Material/Dilatancy angle")};
-  if (mat.law != "elastic") {
-    if (mat.dilatancy > mat.friction)
-      throw prm.invalid("Material/Dilatancy angle", "must not exceed the friction angle");
-    if (mat.cohesion == 0 && mat.friction == 0)
-      throw prm.invalid("Material/Cohesion", "cohesion and friction angle are both zero");
-  }
-  const std::string loading = prm.get("Loading/Type");
-  const double gravity = prm.get_double("Loading/Gravity");
-  const double start = prm.get_double("Loading/Start"), end = prm.get_double("Loading/End");
-  double step = prm.positive("Loading/Step");
-  const double min_step = prm.positive("Loading/Min step");
-  const double max_step = prm.positive("Loading/Max step");
-  const double growth = prm.get_double("Loading/Growth");
-  const long easy = prm.get_integer("Loading/Easy iterations");
-  if (loading == "strength-reduction" && !(start > 0))
-    throw prm.invalid("Loading/Start", "a strength reduction factor must be positive");
-  if (loading == "gravity-rotation" && !(start >= 0 && end < 90))
-    throw prm.invalid("Loading/End", "gravity angles must lie in [0, 90) degrees");
-  if (!(end > start)) throw prm.invalid("Loading/End", "must exceed Start");
-  if (min_step > step) throw prm.invalid("Loading/Min step", "must not exceed Step");
-  fem::NewtonSettings newton;
-  newton.tolerance = prm.positive("Solver/Tolerance");
-  newton.max_iterations = static_cast<unsigned>(prm.get_integer("Solver/Max iterations"));
-  newton.line_search = prm.get_bool("Solver/Line search");
-  newton.linear_solver = prm.get("Solver/Linear solver");
-  const long field_interval = prm.get_integer("Output/Field interval");
-  dealii::Point<2> control(prm.get_double("Output/Control point x"),
-                           prm.get_double("Output/Control point y"));
-  if (control[0] < 0) control[0] = geo.crest_width;
-  if (control[1] < 0) control[1] = geo.height;
-
-  const bool layer = prm.get("Geometry/Type") == "layer";
-  fem::Triangulation tria(comm);
-  try {
-    if (layer) {
-      const double width = prm.positive("Geometry/Layer width");
-      const auto nx = static_cast<unsigned>(
-          std::max(2L, std::lround(width / geo.height * geo.cells_per_height)));
-      fem::make_layer(tria, width, geo.height, nx, geo.cells_per_height);
-      if (prm.get_double("Output/Control point x") < 0) control[0] = 0.5 * width;
-    } else {
-      fem::make_slope(tria, geo);
-    }
-  } catch (const std::invalid_argument& e) {
-    throw prm.invalid(layer ? "Geometry/Layer width" : "Geometry/Height", e.what());
-  }
-  std::unique_ptr<fem::ConstitutiveLaw> law =
-      make_law(mat, loading == "strength-reduction" ? start : 1.0);
-  // From the Boundary section; a layer is periodic across its sides.
-  std::vector<fem::DisplacementBC> bcs;
-  const auto boundary = [&](const char* key, unsigned id, bool normal_is_x) {
-    const std::string kind = prm.get(std::string("Boundary/") + key);
-    if (kind == "fixed") bcs.push_back({id, true, true, {}, {}});
-    if (kind == "roller") bcs.push_back({id, normal_is_x, !normal_is_x, {}, {}});
-  };
-  boundary("Bottom", fem::kBottom, false);
-  if (!layer) {
-    boundary("Left", fem::kLeft, true);
-    boundary("Right", fem::kRight, true);
-  }
-  if (prm.get("Boundary/Bottom") == "free" && (layer || prm.get("Boundary/Left") == "free"))
-    throw prm.invalid("Boundary/Bottom",
-                      "the model would be free to move as a rigid body: fix or roller the base");
-  fem::QuasiStaticSolid solid(tria, *law, mat.density,
-                              static_cast<unsigned>(prm.get_integer("Geometry/Degree")), bcs,
-                              newton, layer);
-
-  if (options.check_only) return 0; // every input is valid; nothing was written
-  std::unique_ptr<RunDirectory> run;
-  std::unique_ptr<io::TimeSeries> csv;
-  const std::string dir = options.out_dir;
   const std::vector<std::string> columns{"step",
                                          "load",
                                          "iterations",
@@ -282,102 +285,124 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
                                          "W2_min_y",
                                          "plastic_area_fraction",
                                          "cuts"};
-  if (root) {
-    run = std::make_unique<RunDirectory>(dir, options.folder_use());
-    io::write_atomically(run->file("parameters.prm"), parameters_text(prm, options, 0));
-    std::filesystem::create_directories(dir + "/fields");
-    csv = std::make_unique<io::TimeSeries>(run->file("timeseries.csv"), columns);
-  }
-  MPI_Barrier(comm); // the folder exists before any rank writes fields
-  const auto gravity_at = [&](double level) { return gravity_of_loading(loading, gravity, level); };
+  // The folder is checked first; a resumed run reads its progress record here.
+  ContinuumRun run(prm, options, comm, columns);
 
-  std::vector<std::pair<double, std::string>> pvd;
-  double converged_level = std::nan(""), level = start;
-  long steps = 0, cuts = 0, cuts_here = 0;
-  bool limit = false;
+  // ---- Input, all checked before anything runs.
+  const SlopeGeometryInput in = read_slope_geometry(prm);
+  const Material mat = read_material(prm);
+  const std::string loading = prm.get("Loading/Type");
+  const double gravity = prm.get_double("Loading/Gravity");
+  const fem::LoadStepSettings steps_in = read_load_steps(prm);
+  if (loading == "strength-reduction" && !(steps_in.start > 0))
+    throw prm.invalid("Loading/Start", "a strength reduction factor must be positive");
+  if (loading == "gravity-rotation" && !(steps_in.start >= 0 && steps_in.end < 90))
+    throw prm.invalid("Loading/End", "gravity angles must lie in [0, 90) degrees");
+  fem::LoadStepper stepper(steps_in);
+  const fem::NewtonSettings newton = read_newton(prm, false);
+  const long field_interval = prm.get_integer("Output/Field interval");
+  const long checkpoint_interval = prm.get_integer("Output/Checkpoint interval");
+
+  // ---- Mesh, law, boundary conditions, solver.
+  fem::Triangulation tria(comm);
+  dealii::Point<2> control = make_slope_mesh(prm, in, tria);
+  const double first_level = run.resumed() ? run.saved_state().converged : steps_in.start;
+  std::unique_ptr<fem::ConstitutiveLaw> law =
+      make_law(mat, loading == "strength-reduction" ? first_level : 1.0);
+  const std::vector<fem::DisplacementBC> bcs = slope_boundaries(prm, in.layer);
+  fem::QuasiStaticSolid solid(tria, *law, mat.density,
+                              static_cast<unsigned>(prm.get_integer("Geometry/Degree")), bcs,
+                              newton, in.layer);
+  if (options.check_only) return 0; // every input is valid; nothing was written
+
+  // ---- A continued run: the solver's committed state and the stepper's progress.
   double first_negative_level = std::nan(""); // NaN until some point has W2 <= 0
   dealii::Point<2> first_negative_point;
-  std::string failure;
-  auto write_fields = [&](double at) {
-    const std::string f = solid.write_vtu(dir + "/fields", "slope", static_cast<unsigned>(steps));
-    if (!root) return;
-    pvd.emplace_back(at, "fields/" + f);
-    std::ostringstream record; // rewritten whole each time: atomically, never half written
-    dealii::DataOutBase::write_pvd_record(record, pvd);
-    io::write_atomically(dir + "/slope.pvd", record.str());
+  if (run.resumed()) {
+    stepper.resume(run.saved_state());
+    solid.load(run.saved_pieces("solid", "bin"));
+    const nlohmann::json& s = run.saved_scene();
+    if (s.contains("first_W2_nonpositive_load")) {
+      first_negative_level = s["first_W2_nonpositive_load"].get<double>();
+      first_negative_point = {s["first_W2_nonpositive_point"].at(0).get<double>(),
+                              s["first_W2_nonpositive_point"].at(1).get<double>()};
+    }
+  }
+  run.open(stepper.state().steps);
+  const auto gravity_at = [&](double level) { return gravity_of_loading(loading, gravity, level); };
+  const auto write_fields = [&](double at) {
+    const std::string f = solid.write_vtu(run.dir() + "/fields", "slope",
+                                          static_cast<unsigned>(stepper.state().steps));
+    run.add_field("slope.pvd", at, "fields/" + f);
   };
+  const auto write_checkpoint = [&] {
+    solid.save(run.piece("solid", dealii::Utilities::MPI::this_mpi_process(comm), "bin"));
+    nlohmann::json s = nlohmann::json::object();
+    if (!std::isnan(first_negative_level)) {
+      s["first_W2_nonpositive_load"] = first_negative_level;
+      s["first_W2_nonpositive_point"] = {first_negative_point[0], first_negative_point[1]};
+    }
+    run.checkpoint(stepper.state(), s);
+  };
+
+  // ---- Load steps: solve, cut or commit, record.
   bool fields_current = false;
   while (true) {
+    if (run.stop_requested()) {
+      if (stepper.any_converged()) write_checkpoint();
+      run.finish("interrupted (checkpoint written)");
+      return 3;
+    }
+    const double level = stepper.level();
     if (loading == "strength-reduction") {
       law = make_law(mat, level);
       solid.set_law(*law);
     }
     const fem::StepReport r = solid.solve(gravity_at(level));
     if (!r.converged) { // cut the step and retry from the last converged level
-      ++cuts, ++cuts_here;
-      failure = r.failure;
-      if (std::isnan(converged_level)) { // even the first level failed: come closer to rest
-        if (cuts_here > 10) {
-          limit = true;
-          break;
-        }
-        level = start * std::pow(0.5, static_cast<double>(cuts_here));
-        continue;
-      }
-      step *= 0.5;
-      if (step < min_step) {
-        limit = true;
-        break;
-      }
-      level = converged_level + step;
+      if (!stepper.failed(r.failure)) break;
       continue;
     }
     const fem::SecondOrderWork w = solid.commit();
-    ++steps;
-    converged_level = level;
     const fem::Vec2 u = solid.displacement_near(control);
     if (w.points_negative > 0 && std::isnan(first_negative_level)) {
       first_negative_level = level;
       first_negative_point = w.where_min;
     }
-    append_on_root(csv.get(),
-                   {double(steps), level, double(r.iterations), double(r.line_searches), r.residual,
-                    u[0], u[1], w.mean, w.area_fraction_negative, double(w.points_negative),
-                    w.min_normalised, w.where_min[0], w.where_min[1], w.plastic_area_fraction,
-                    double(cuts_here)},
-                   comm);
-    if (root) {
-      if (options.progress)
-        std::fprintf(stderr, "\rstep %ld  load %.5g  Newton %u  plastic %.3f  W2<=0 %.3f   ", steps,
-                     level, r.iterations, w.plastic_area_fraction, w.area_fraction_negative);
-    }
-    cuts_here = 0;
-    fields_current = false;
-    if (field_interval > 0 && steps % field_interval == 0) {
-      write_fields(level);
-      fields_current = true;
-    }
-    if (level >= end - 1e-12 * std::fabs(end)) break;
-    if (r.iterations <= static_cast<unsigned>(easy) && r.line_searches == 0)
-      step = std::min(step * growth, max_step);
-    level = std::min(level + step, end);
+    const bool more = stepper.converged(level, r.iterations, r.line_searches, 0.0);
+    const long steps = stepper.state().steps;
+    run.row({double(steps), level, double(r.iterations), double(r.line_searches), r.residual, u[0],
+             u[1], w.mean, w.area_fraction_negative, double(w.points_negative), w.min_normalised,
+             w.where_min[0], w.where_min[1], w.plastic_area_fraction, double(stepper.last_cuts())});
+    if (root && options.progress)
+      std::fprintf(stderr, "\rstep %ld  load %.5g  Newton %u  plastic %.3f  W2<=0 %.3f   ", steps,
+                   level, r.iterations, w.plastic_area_fraction, w.area_fraction_negative);
+    fields_current = field_interval > 0 && steps % field_interval == 0;
+    if (fields_current) write_fields(level);
+    if (checkpoint_interval > 0 && steps % checkpoint_interval == 0) write_checkpoint();
+    if (!more) break;
   }
-  if (!std::isnan(converged_level) && !fields_current) write_fields(converged_level);
+  const bool any = stepper.any_converged();
+  if (any) {
+    if (!fields_current) write_fields(stepper.converged_level());
+    write_checkpoint();
+  }
   if (root && options.progress) std::fprintf(stderr, "\n");
 
+  // ---- Summary and plots.
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double converged_level = any ? stepper.converged_level() : std::nan("");
+  const bool limit = stepper.limit_reached();
   if (root) {
-    csv.reset();
     nlohmann::json j;
     j["loading"] = loading;
     j["load_unit"] = loading == "gravity-rotation" ? "deg" : "-";
-    j["last_converged_load"] =
-        std::isnan(converged_level) ? nlohmann::json() : nlohmann::json(converged_level);
+    j["last_converged_load"] = any ? nlohmann::json(converged_level) : nlohmann::json();
     j["limit_reached"] = limit;
-    j["why"] = limit ? "Newton failed at the smallest step: " + failure : "end of the loading";
-    j["steps"] = steps;
-    j["cuts"] = cuts;
+    j["why"] = stepper.why();
+    j["steps"] = stepper.state().steps;
+    j["cuts"] = stepper.state().cuts;
     j["first_W2_nonpositive_load"] =
         !std::isnan(first_negative_level) ? nlohmann::json(first_negative_level) : nlohmann::json();
     j["first_W2_nonpositive_point"] =
@@ -389,40 +414,18 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
     j["ranks"] = dealii::Utilities::MPI::n_mpi_processes(comm);
     j["seconds"] = seconds;
     describe_build(j);
-    io::write_atomically(run->file("slope_summary.json"), j.dump(2) + "\n");
-    if (prm.get_bool("Output/Plots")) {
-      const std::string unit = loading == "gravity-rotation"     ? "angle [deg]"
-                               : loading == "strength-reduction" ? "strength reduction factor [-]"
-                                                                 : "gravity factor [-]";
-      draw_plots(dir, run->file("timeseries.csv"), columns,
-                 {{"control_displacement.png",
-                   "Control point displacement",
-                   "load",
-                   {"ux_control", "uy_control"},
-                   unit,
-                   "displacement [m]"},
-                  {"second_order_work.png",
-                   "Area with W2 <= 0 and plastic area",
-                   "load",
-                   {"W2_negative_area_fraction", "plastic_area_fraction"},
-                   unit,
-                   "area fraction [-]"},
-                  {"newton.png",
-                   "Newton iterations per step",
-                   "load",
-                   {"iterations"},
-                   unit,
-                   "iterations [-]"}});
-    }
+    io::write_atomically(run.file("slope_summary.json"), j.dump(2) + "\n");
+    if (prm.get_bool("Output/Plots")) draw_slope_plots(run, columns, loading);
     std::printf("slope: %s, last converged load %.6g after %ld steps (%ld cuts)%s; W2 <= 0 "
                 "first at %s; %u dofs, %.1f s\n",
-                loading.c_str(), converged_level, steps, cuts, limit ? ", limit reached" : "",
+                loading.c_str(), converged_level, stepper.state().steps, stepper.state().cuts,
+                limit ? ", limit reached" : "",
                 !std::isnan(first_negative_level) ? std::to_string(first_negative_level).c_str()
                                                   : "never",
                 static_cast<unsigned>(solid.n_dofs()), seconds);
-    run->finish(limit && std::isnan(converged_level) ? "failed: no converged step" : "completed");
   }
-  return std::isnan(converged_level) ? 4 : 0;
+  run.finish(limit && !any ? "failed: no converged step" : "completed");
+  return any ? 0 : 4;
 }
 
 } // namespace mesogran::app

@@ -13,7 +13,7 @@
 #include "apps/scenes/common.hpp"
 #include "apps/scenes/tilt_outputs.hpp"
 #include "dem/contacts.hpp"
-#include "dem/error.hpp"
+#include "base/error.hpp"
 
 namespace mesogran::app {
 

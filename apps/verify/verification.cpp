@@ -11,7 +11,7 @@
 #include <random>
 #include <stdexcept>
 
-#include "dem/error.hpp"
+#include "base/error.hpp"
 #include "dem/packing.hpp"
 #include "dem/timestep.hpp"
 
@@ -430,7 +430,7 @@ VerifyResult run_verification(const std::string& id) {
       {"g", case_g},      {"h", case_h}, {"i", case_manufactured_solution},
       {"j", case_rolling}};
   const auto it = cases.find(id);
-  if (it == cases.end()) throw std::invalid_argument("unknown verification case '" + id + "'");
+  if (it == cases.end()) throw InputError("unknown verification case '" + id + "'");
   return it->second();
 }
 

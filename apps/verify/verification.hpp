@@ -22,7 +22,7 @@ struct VerifyResult {
 
 // Case ids in order, with a one-line description each.
 std::vector<std::pair<std::string, std::string>> verification_cases();
-// Runs one case; throws std::invalid_argument for an unknown id.
+// Runs one case; throws InputError for an unknown id.
 VerifyResult run_verification(const std::string& id);
 
 } // namespace mesogran::app

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "dem/error.hpp"
+#include "base/error.hpp"
 
 namespace mesogran::dem {
 

@@ -5,7 +5,7 @@
 #include <set>
 #include <string_view>
 
-#include "dem/error.hpp"
+#include "base/error.hpp"
 #include "dem/io/durable.hpp"
 #include "dem/io/hdf5_file.hpp"
 

@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <unistd.h>
 
-#include "dem/error.hpp"
+#include "base/error.hpp"
 
 namespace mesogran::io {
 

@@ -6,7 +6,7 @@
 #include <mutex>
 #include <stdexcept>
 
-#include "dem/error.hpp"
+#include "base/error.hpp"
 #include "dem/io/durable.hpp"
 
 namespace mesogran::io {

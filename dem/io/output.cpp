@@ -13,7 +13,7 @@
 #include <stdexcept>
 
 #include "dem/contacts.hpp"
-#include "dem/error.hpp"
+#include "base/error.hpp"
 #include "dem/io/durable.hpp"
 #include "dem/io/hdf5_file.hpp"
 

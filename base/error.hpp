@@ -1,6 +1,8 @@
-// Error handling in two kinds, after MFEM's general/error.hpp:
+// The project's error types, shared by every library (dem, analysis, fem, coupling, apps), and
+// error handling in two kinds, after MFEM's general/error.hpp:
 //  - checks that always run, for what a user can get wrong (input, numerical blow-up);
 //  - debug-only invariants (MESOGRAN_ASSERT), compiled out of Release builds.
+// Each type maps to one exit code of the program (apps/main.cpp, docs/usage.md).
 #pragma once
 
 #include <stdexcept>
@@ -49,12 +51,19 @@ public:
   using std::runtime_error::runtime_error;
 };
 
+namespace detail {
+// The InputError of a failed MESOGRAN_REQUIRE: msg, then the condition and its source location.
+[[noreturn]] void require_failed(const std::string& msg, const char* cond, const char* file,
+                                 int line);
+} // namespace detail
+
 } // namespace mesogran
 
-// Always-on check of user input or run-time state.
+// Always-on check of user input or run-time state: throws InputError whose message ends with
+// "(check 'cond' failed at dem/simulation.cpp:24)" (paths relative to the source tree).
 #define MESOGRAN_REQUIRE(cond, msg)                                                                \
   do {                                                                                             \
-    if (!(cond)) throw ::mesogran::InputError(msg);                                                \
+    if (!(cond)) ::mesogran::detail::require_failed(msg, #cond, __FILE__, __LINE__);               \
   } while (false)
 
 #ifdef NDEBUG

@@ -1,4 +1,4 @@
-#include "dem/error.hpp"
+#include "base/error.hpp"
 
 namespace mesogran {
 
@@ -10,5 +10,14 @@ std::string InputError::where() const {
   if (!key_.empty()) s += "'" + key_ + "': ";
   return s + what();
 }
+
+namespace detail {
+
+void require_failed(const std::string& msg, const char* cond, const char* file, int line) {
+  throw InputError(msg + " (check '" + cond + "' failed at " + file + ":" + std::to_string(line) +
+                   ")");
+}
+
+} // namespace detail
 
 } // namespace mesogran

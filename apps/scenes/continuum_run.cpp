@@ -1,0 +1,208 @@
+#include "apps/scenes/continuum_run.hpp"
+
+#include <deal.II/base/data_out_base.h>
+#include <deal.II/base/mpi.h>
+
+#include <cmath>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "base/error.hpp"
+
+namespace mesogran::app {
+
+fem::LoadStepSettings read_load_steps(const SceneParameters& prm) {
+  fem::LoadStepSettings s;
+  s.start = prm.get_double("Loading/Start");
+  s.end = prm.get_double("Loading/End");
+  s.step = prm.positive("Loading/Step");
+  s.min_step = prm.positive("Loading/Min step");
+  s.max_step = prm.positive("Loading/Max step", true);
+  if (s.max_step == 0) s.max_step = s.step;
+  s.growth = prm.get_double("Loading/Growth");
+  s.easy_iterations = static_cast<unsigned>(prm.get_integer("Loading/Easy iterations"));
+  if (!(s.end > s.start)) throw prm.invalid("Loading/End", "must exceed Start");
+  if (s.min_step > s.step) throw prm.invalid("Loading/Min step", "must not exceed Step");
+  if (s.max_step < s.step) throw prm.invalid("Loading/Max step", "must not be below Step");
+  return s;
+}
+
+fem::NewtonSettings read_newton(const SceneParameters& prm, bool correction_tolerance) {
+  fem::NewtonSettings n;
+  n.tolerance = prm.positive("Solver/Tolerance");
+  if (correction_tolerance) n.correction_tolerance = prm.get_double("Solver/Correction tolerance");
+  n.max_iterations = static_cast<unsigned>(prm.get_integer("Solver/Max iterations"));
+  n.line_search = prm.get_bool("Solver/Line search");
+  n.linear_solver = prm.get("Solver/Linear solver");
+  return n;
+}
+
+nlohmann::json to_json(const fem::LoadStepState& s) {
+  return {{"steps", s.steps},
+          {"level", s.level},
+          {"converged", s.converged},
+          {"step", s.step},
+          {"displacement_step", s.displacement_step},
+          {"ramp", s.ramp},
+          {"committed_ramp", s.committed_ramp},
+          {"peak", s.peak},
+          {"peak_displacement", s.peak_displacement},
+          {"has_peak", s.has_peak},
+          {"cuts", s.cuts},
+          {"cuts_here", s.cuts_here}};
+}
+
+fem::LoadStepState load_step_state(const nlohmann::json& j) {
+  fem::LoadStepState s;
+  s.steps = j.value("steps", s.steps);
+  s.level = j.value("level", s.level);
+  s.converged = j.value("converged", s.converged);
+  s.step = j.value("step", s.step);
+  s.displacement_step = j.value("displacement_step", s.displacement_step);
+  s.ramp = j.value("ramp", s.ramp);
+  s.committed_ramp = j.value("committed_ramp", s.committed_ramp);
+  s.peak = j.value("peak", s.peak);
+  s.peak_displacement = j.value("peak_displacement", s.peak_displacement);
+  s.has_peak = j.value("has_peak", s.has_peak);
+  s.cuts = j.value("cuts", s.cuts);
+  s.cuts_here = j.value("cuts_here", s.cuts_here);
+  return s;
+}
+
+namespace {
+
+// A progress record of the first multiscale checkpoints (before the load stepper had its own
+// state): steps, level (converged), step, ramp (committed), displacement_step, peak.
+fem::LoadStepState legacy_state(const nlohmann::json& j) {
+  fem::LoadStepState s;
+  s.steps = j.at("steps").get<long>();
+  s.converged = j.at("level").get<double>();
+  s.level = s.converged;
+  s.step = j.at("step").get<double>();
+  s.committed_ramp = j.value("ramp", 1.0);
+  s.displacement_step = j.value("displacement_step", 0.0);
+  if (j.contains("peak") && j["peak"].is_number()) {
+    s.peak = j["peak"].get<double>();
+    s.peak_displacement = j.value("peak_displacement", 0.0);
+    s.has_peak = true;
+  }
+  return s;
+}
+
+} // namespace
+
+ContinuumRun::ContinuumRun(const SceneParameters& prm, const RunOptions& opt, MPI_Comm comm,
+                           std::vector<std::string> columns)
+    : comm_(comm), root_(dealii::Utilities::MPI::this_mpi_process(comm) == 0),
+      resumed_(!opt.resume_dir.empty()), opt_(opt), prm_(prm), dir_(opt.dir()),
+      columns_(std::move(columns)) {
+  // Checked before minutes of work (every rank sees the same files).
+  RunDirectory::require(dir_, opt_.folder_use());
+  if (!resumed_) return;
+  const std::string path = dir_ + "/checkpoint/progress.json";
+  std::ifstream in(path);
+  if (!in) throw InputError("no checkpoint to resume from", path, 0, "--resume");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+    saved_ranks_ = j.at("ranks").get<unsigned>();
+    if (j.contains("load_stepper")) {
+      saved_state_ = load_step_state(j.at("load_stepper"));
+      saved_scene_ = j.value("scene", nlohmann::json::object());
+      const nlohmann::json fields = j.value("fields", nlohmann::json::object());
+      for (const auto& [name, list] : fields.items())
+        for (const auto& e : list)
+          pvd_[name].emplace_back(e.at(0).get<double>(), e.at(1).get<std::string>());
+    } else {
+      saved_state_ = legacy_state(j);
+    }
+  } catch (const std::exception& e) {
+    throw InputError(std::string("the checkpoint cannot be read: ") + e.what(), path, 0,
+                     "--resume");
+  }
+}
+
+ContinuumRun::~ContinuumRun() = default;
+
+std::string ContinuumRun::piece(const std::string& stem, unsigned r, const std::string& ext) const {
+  return dir_ + "/checkpoint/" + stem + "_" + std::to_string(r) + "." + ext;
+}
+
+std::vector<std::string> ContinuumRun::pieces(const std::string& stem, const std::string& ext,
+                                              unsigned ranks) const {
+  std::vector<std::string> files;
+  for (unsigned r = 0; r < ranks; ++r)
+    files.push_back(piece(stem, r, ext));
+  return files;
+}
+
+void ContinuumRun::open(long steps) {
+  if (root_) {
+    run_ = std::make_unique<RunDirectory>(dir_, opt_.folder_use());
+    io::write_atomically(run_->file("parameters.prm"), parameters_text(prm_, opt_, steps));
+    std::filesystem::create_directories(dir_ + "/fields");
+    std::filesystem::create_directories(dir_ + "/checkpoint");
+    const std::string ts = run_->file("timeseries.csv");
+    // Rows written after the checkpoint are computed again.
+    if (resumed_ && std::filesystem::exists(ts))
+      io::keep_csv_rows(ts, [steps](long, const std::string& line) {
+        return std::stol(line.substr(0, line.find(','))) <= steps;
+      });
+    csv_ = std::make_unique<io::TimeSeries>(ts, columns_, resumed_);
+  }
+  MPI_Barrier(comm_); // the folder exists before any rank writes into it
+  install_stop_handlers();
+}
+
+void ContinuumRun::row(const std::vector<double>& values) {
+  std::exception_ptr failed;
+  if (csv_) try {
+      csv_->row(values);
+    } catch (const IoError&) {
+      failed = std::current_exception();
+    }
+  if (dealii::Utilities::MPI::max(failed ? 1 : 0, comm_)) {
+    if (failed) std::rethrow_exception(failed);
+    throw IoError("rank 0 could not append a row", "timeseries.csv");
+  }
+}
+
+void ContinuumRun::add_field(const std::string& pvd, double at, const std::string& file) {
+  auto& list = pvd_[pvd];
+  list.emplace_back(at, file);
+  if (!root_) return;
+  std::ostringstream o; // rewritten whole each time: atomically, never half written
+  dealii::DataOutBase::write_pvd_record(o, list);
+  io::write_atomically(dir_ + "/" + pvd, o.str());
+}
+
+void ContinuumRun::checkpoint(const fem::LoadStepState& state, const nlohmann::json& scene) {
+  MPI_Barrier(comm_); // every piece is on disk before the progress record names it
+  if (!root_) return;
+  nlohmann::json j;
+  j["ranks"] = dealii::Utilities::MPI::n_mpi_processes(comm_);
+  j["load_stepper"] = to_json(state);
+  j["scene"] = scene;
+  nlohmann::json fields = nlohmann::json::object();
+  for (const auto& [name, list] : pvd_) {
+    nlohmann::json l = nlohmann::json::array();
+    for (const auto& [at, file] : list)
+      l.push_back({at, file});
+    fields[name] = l;
+  }
+  j["fields"] = fields;
+  io::write_atomically(dir_ + "/checkpoint/progress.json", j.dump(2) + "\n");
+}
+
+bool ContinuumRun::stop_requested() const {
+  return dealii::Utilities::MPI::max(app::stop_requested() ? 1 : 0, comm_) > 0;
+}
+
+void ContinuumRun::finish(const std::string& status) {
+  csv_.reset();
+  if (run_) run_->finish(status);
+}
+
+} // namespace mesogran::app

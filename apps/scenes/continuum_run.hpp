@@ -1,0 +1,95 @@
+// What the continuum scenes (slope, multiscale) share, as SceneRun is for the DEM scenes: the
+// run folder (on rank 0) with parameters.prm and status, the time series (cut back to the
+// checkpoint on --resume), the field records (.pvd, kept across a resume), the checkpoint
+// folder and its progress record (the load stepper's state and the scene's own values, each by
+// name), and SIGINT/SIGTERM as a collective "checkpoint and stop". Every call is collective
+// unless it says otherwise.
+#pragma once
+
+#include <mpi.h>
+
+#include <nlohmann/json.hpp>
+
+#include <map>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "apps/parameters.hpp"
+#include "apps/run_directory.hpp"
+#include "apps/scenes/scene_run.hpp"
+#include "dem/io/output.hpp"
+#include "fem/load_stepping.hpp"
+#include "fem/solid.hpp"
+
+namespace mesogran::app {
+
+class ContinuumRun {
+public:
+  // Checks the folder (throws InputError) and, on --resume, reads the progress record; writes
+  // nothing yet. columns: the time series' header.
+  ContinuumRun(const SceneParameters& prm, const RunOptions& opt, MPI_Comm comm,
+               std::vector<std::string> columns);
+  ~ContinuumRun();
+
+  bool resumed() const { return resumed_; }
+  bool root() const { return root_; }
+  const std::string& dir() const { return dir_; }
+  std::string file(const std::string& name) const { return dir_ + "/" + name; }
+  // Checkpoint piece `stem`_r.`ext` of rank r (written by the scene's own save functions).
+  std::string piece(const std::string& stem, unsigned r, const std::string& ext) const;
+  // The pieces of ranks ranks, and those of the run that wrote the checkpoint being resumed.
+  std::vector<std::string> pieces(const std::string& stem, const std::string& ext,
+                                  unsigned ranks) const;
+  std::vector<std::string> saved_pieces(const std::string& stem, const std::string& ext) const {
+    return pieces(stem, ext, saved_ranks_);
+  }
+  // A resumed run's load-stepper state and scene values (those given to checkpoint()).
+  const fem::LoadStepState& saved_state() const { return saved_state_; }
+  const nlohmann::json& saved_scene() const { return saved_scene_; }
+
+  // Takes the folder: status "running", parameters.prm, fields/ and checkpoint/, and the time
+  // series (rows after the checkpoint's step dropped).
+  void open(long steps);
+  // Appends a row on rank 0; a failed write stops every rank with an IoError.
+  void row(const std::vector<double>& values);
+  // Records field file `file` (relative to the folder) at load `at` in the .pvd record `pvd`,
+  // rewritten whole (rank 0 only does the writing; call it on every rank).
+  void add_field(const std::string& pvd, double at, const std::string& file);
+  // After every rank saved its pieces: the progress record, written atomically by rank 0 once
+  // the pieces are all on disk.
+  void checkpoint(const fem::LoadStepState& state, const nlohmann::json& scene);
+  // True on every rank once any rank received SIGINT or SIGTERM.
+  bool stop_requested() const;
+  // Final status line (rank 0), the time series closed first.
+  void finish(const std::string& status);
+
+private:
+  MPI_Comm comm_;
+  bool root_, resumed_;
+  RunOptions opt_;
+  const SceneParameters& prm_;
+  std::string dir_;
+  std::vector<std::string> columns_;
+  unsigned saved_ranks_ = 0;
+  fem::LoadStepState saved_state_;
+  nlohmann::json saved_scene_;
+  std::map<std::string, std::vector<std::pair<double, std::string>>> pvd_;
+  std::unique_ptr<RunDirectory> run_;
+  std::unique_ptr<io::TimeSeries> csv_;
+};
+
+// The Loading section's steps (Start, End, Step, Min step, Max step (0: Step), Growth, Easy
+// iterations), checked with the key named; the displacement control and the ramp are the scene's.
+fem::LoadStepSettings read_load_steps(const SceneParameters& prm);
+// The Solver section: Tolerance, Max iterations, Line search, Linear solver, and Correction
+// tolerance where the scene declares it.
+fem::NewtonSettings read_newton(const SceneParameters& prm, bool correction_tolerance);
+
+// The load stepper's state as a JSON object, field by field, and back (missing fields keep the
+// defaults of LoadStepState).
+nlohmann::json to_json(const fem::LoadStepState& s);
+fem::LoadStepState load_step_state(const nlohmann::json& j);
+
+} // namespace mesogran::app

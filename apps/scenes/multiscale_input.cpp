@@ -1,0 +1,272 @@
+#include "apps/scenes/multiscale_input.hpp"
+
+#include "apps/scenes/continuum_run.hpp"
+#include "apps/scenes/multiscale.hpp"
+#include "base/error.hpp"
+
+namespace mesogran::app {
+
+using dealii::Patterns::Bool;
+using dealii::Patterns::Double;
+using dealii::Patterns::Integer;
+using dealii::Patterns::Selection;
+
+void declare_multiscale(dealii::ParameterHandler& ph) {
+  ph.declare_entry("Scene", "multiscale", Selection("multiscale"),
+                   "Scene type; mandatory in a scene file");
+  ph.enter_subsection("Geometry");
+  ph.declare_entry("Type", "biaxial", Selection("biaxial|slope"),
+                   "biaxial: Guo & Zhao's sample (axial compression under a confining traction); "
+                   "slope: a slope under gravity");
+  ph.declare_entry("Width", "0.05", Double(0), "biaxial: sample width [m]");
+  ph.declare_entry("Height", "0.1", Double(0), "biaxial: sample height; slope: slope height [m]");
+  ph.declare_entry("Cells x", "2", Integer(1, 1000), "biaxial: elements across [-]");
+  ph.declare_entry("Cells y", "4", Integer(1, 1000), "biaxial: elements along the height [-]");
+  ph.declare_entry("Angle", "45", Double(0, 90), "slope: angle of the face [deg]");
+  ph.declare_entry("Crest width", "0.1", Double(0), "slope: flat ground behind the crest [m]");
+  ph.declare_entry("Toe width", "0", Double(0),
+                   "slope: flat ground in front of the toe (needs a foundation) [m]");
+  ph.declare_entry("Foundation depth", "0", Double(0), "slope: layer under the toe [m]");
+  ph.declare_entry("Cells per height", "2", Integer(1, 1000), "slope: elements per height [-]");
+  ph.declare_entry("Degree", "1", Integer(1, 4),
+                   "Polynomial degree of the elements [-]. Q2 with 2 x 2 Gauss points (Guo & "
+                   "Zhao's reduced integration) has spurious zero-energy modes: Newton "
+                   "corrections then wander in them; Q1 with 2 x 2 is fully integrated");
+  ph.declare_entry("Gauss points", "2", Integer(1, 6),
+                   "Gauss points per direction: one REV each (Guo & Zhao: 2 x 2) [-]");
+  ph.leave_subsection();
+
+  ph.enter_subsection("REV");
+  ph.declare_entry("Preset", "guo-zhao", Selection("guo-zhao|thesis|user"),
+                   "guo-zhao: the REV of Guo & Zhao's FEMxDEM example (prepareRVE.py); thesis: "
+                   "the thesis grains (S2 set); user: the entries below");
+  ph.declare_entry("Grains", "400", Integer(20), "Grains per REV [-]");
+  ph.declare_entry("Mean radius", "5e-3", Double(0), "user: mean grain radius [m]");
+  ph.declare_entry("Size ratio", "2.3333333", Double(1), "user: Dmax / Dmin [-]");
+  ph.declare_entry("Density", "2650", Double(0), "user: grain density [kg/m^3]");
+  ph.declare_entry("Mass model", "disc", Selection("disc|sphere"),
+                   "user: disc (mass per thickness) or sphere (quasi-2D, §3.1)");
+  ph.declare_entry("Thickness", "0.1", Double(0), "user: out-of-plane thickness [m]");
+  ph.declare_entry("Young's modulus", "6e8", Double(0),
+                   "user: E of kn = E 2r1r2/(r1+r2) (2.7) [Pa]");
+  ph.declare_entry("Stiffness ratio", "0.8", Double(0), "user: kt/kn (2.10) [-]");
+  ph.declare_entry("Friction", "0.5463", Double(0), "user: mu = tan(phi) between grains [-]");
+  ph.declare_entry("Confining pressure", "1e5", Double(0),
+                   "user: isotropic stress of the prepared REV [Pa]");
+  ph.declare_entry("Rolling coefficient", "0", Double(0),
+                   "Any preset: mu_r of the rolling resistance, |M_r| <= mu_r R_r F_n (0: none; "
+                   "not in the thesis) [-]");
+  ph.declare_entry("Rolling stiffness ratio", "1", Double(0),
+                   "Any preset: beta_r in k_r = beta_r k_n R_r^2, R_r = r1 r2/(r1+r2) [-]");
+  ph.declare_entry("Damping", "0.1", Double(0, 0.99), "user: Cundall local damping (2.29) [-]");
+  ph.declare_entry("Seed", "1", Integer(0), "Random seed of the packing [-]");
+  ph.declare_entry("Library", "", dealii::Patterns::Anything(),
+                   "Folder of prepared REVs (empty: $MESOGRAN_REV_LIBRARY, else "
+                   "~/.cache/mesogran/rev); a sample is prepared once per parameter set");
+  ph.leave_subsection();
+
+  ph.enter_subsection("Driving");
+  ph.declare_entry("Steps per strain", "1e5", Double(0),
+                   "DEM steps per unit of the largest strain increment component [-]");
+  ph.declare_entry("Min steps", "2", Integer(1), "Fewest straining steps per REV call [-]");
+  ph.declare_entry("Max steps", "20000", Integer(1),
+                   "Most straining steps per call; more cuts the load step [-]");
+  ph.declare_entry("Relax max steps", "0", Integer(0),
+                   "Hold with the cell at rest after straining, at most this many steps (0: no "
+                   "hold, as Guo & Zhao) [-]");
+  ph.declare_entry("Check interval", "50", Integer(1), "Steps between steadiness checks [-]");
+  ph.declare_entry("Stress tolerance", "1e-3", Double(0),
+                   "Steady when the stress changed by less than this fraction between checks [-]");
+  ph.declare_entry("Unbalanced tolerance", "1", Double(0),
+                   "and the unbalanced force (2.30) is below this (1: stress alone) [-]");
+  ph.declare_entry("Kinetic stress", "true", Bool(), "Love-Weber stress with sum m v'(x)v'");
+  ph.declare_entry("Tangent", "contact", Selection("contact|contact-sliding|perturbation"),
+                   "contact: sum (kn n(x)l(x)n(x)l + kt t(x)l(x)t(x)l)/V; contact-sliding: "
+                   "without kt at sliding contacts; perturbation: finite differences");
+  ph.declare_entry("Perturbation", "-2e-5", Double(), "Strain of the perturbation tangent [-]");
+  ph.declare_entry("Retry with perturbation", "true", Bool(),
+                   "A step that fails with a contact tangent is tried once more with the "
+                   "perturbation tangent (quadratic-like convergence, 4 REV runs per call) "
+                   "before it is cut");
+  ph.declare_entry("Threads", "1", Integer(1, 256), "Threads over the REVs of each rank [-]");
+  ph.leave_subsection();
+
+  ph.enter_subsection("Loading");
+  ph.declare_entry("Type", "axial-compression",
+                   Selection("axial-compression|gravity-increase|gravity-rotation"),
+                   "biaxial: axial-compression (load = axial strain); slope: gravity-increase "
+                   "(load = gravity factor) or gravity-rotation (load = angle, deg)");
+  ph.declare_entry("Confining pressure", "-1", Double(),
+                   "Traction on the sides (biaxial) or surface (slope); negative: the REV's [Pa]");
+  ph.declare_entry("Gravity", "9.81", Double(0), "slope: magnitude of gravity [m/s^2]");
+  ph.declare_entry("Ramp steps", "8", Integer(1),
+                   "gravity-rotation: steps that bring gravity from 0 to its magnitude at the "
+                   "Start angle before the rotation [-]");
+  ph.declare_entry("Start", "0.001", Double(), "First load level [load unit]");
+  ph.declare_entry("Step", "0.001", Double(0), "Load increment [load unit]");
+  ph.declare_entry("Min step", "1.25e-4", Double(0), "A step cut below this ends the run");
+  ph.declare_entry("Max step", "0", Double(0), "Largest load increment; 0: Step [load unit]");
+  ph.declare_entry("Growth", "1.5", Double(1),
+                   "Step growth after a step that converged in at most Easy iterations without "
+                   "line search, up to Max step (or Displacement step) [-]");
+  ph.declare_entry("Easy iterations", "6", Integer(1), "See Growth [-]");
+  ph.declare_entry("End", "0.004", Double(), "Last load level [load unit]");
+  ph.declare_entry("Control", "load", Selection("load|displacement"),
+                   "slope: load (each step raises the load by Step) or displacement (after the "
+                   "first step, at Start, each step moves the crest by Displacement step and "
+                   "the load is an unknown: the run follows the load through its peak)");
+  ph.declare_entry("Displacement step", "1e-3", Double(0),
+                   "displacement control: crest displacement per step, downwards "
+                   "(gravity-increase) or downslope (gravity-rotation) [m]");
+  ph.declare_entry("Min displacement step", "1.25e-4", Double(0),
+                   "displacement control: a step cut below this ends the run [m]");
+  ph.declare_entry("Max displacement", "0.1", Double(0),
+                   "displacement control: the run ends when the crest has moved this far [m]");
+  ph.declare_entry("Peak drop", "0.1", Double(0, 1),
+                   "displacement control: the run ends once the load has fallen this fraction "
+                   "below its peak [-]");
+  ph.leave_subsection();
+
+  ph.enter_subsection("Solver");
+  ph.declare_entry("Tolerance", "1e-4", Double(0),
+                   "Newton: |residual| / |forces| (the REV stress is noisy below ~1e-6) [-]");
+  ph.declare_entry("Correction tolerance", "0", Double(0),
+                   "Newton also stops when |correction| / |step displacement| is below this "
+                   "(0: off; Guo & Zhao use 1e-2) [-]");
+  ph.declare_entry("Max iterations", "15", Integer(1), "Newton iterations per step [-]");
+  ph.declare_entry("Line search", "false", Bool(),
+                   "Backtracking on the residual norm (each trial runs every REV)");
+  ph.declare_entry("Linear solver", "mumps", Selection("mumps|gmres-amg"), "PETSc solver");
+  ph.leave_subsection();
+
+  ph.enter_subsection("Meso analysis");
+  ph.declare_entry("Enabled", "true", Bool(), "Loops, meso W2, kinetic energy and bursts per REV");
+  ph.declare_entry("Burst threshold", "5", Double(0),
+                   "k: a grain bursts above k x the REV's mean grain kinetic energy [-]");
+  ph.declare_entry("Burst min grains", "5", Integer(1), "Smallest cluster counted [-]");
+  ph.declare_entry("Burst gap", "0.1", Double(0),
+                   "Neighbours in a burst: gap below this fraction of r_i + r_j [-]");
+  ph.leave_subsection();
+
+  ph.enter_subsection("Output");
+  ph.declare_entry("Plots", "true", Bool(), "PNG plots of timeseries.csv (gnuplot)");
+  ph.declare_entry("Field interval", "1", Integer(0), "Steps between field files (0: last) [-]");
+  ph.declare_entry("Checkpoint interval", "0", Integer(0),
+                   "Steps between checkpoints of every REV and the mesh (0: at the end) [-]");
+  ph.declare_entry("Rebalance interval", "0", Integer(0),
+                   "Steps between load-balance checks on several ranks (0: never) [-]");
+  ph.declare_entry("Rebalance threshold", "1.2", Double(1),
+                   "Repartition (through a checkpoint) when the busiest rank's REV time since "
+                   "the last check exceeds the mean by this factor [-]");
+  ph.leave_subsection();
+}
+
+namespace {
+
+coupling::RevSampleSpec rev_spec(const SceneParameters& prm) {
+  const std::string preset = prm.get("REV/Preset");
+  coupling::RevSampleSpec s =
+      preset == "thesis" ? coupling::thesis_spec() : coupling::guo_zhao_spec();
+  s.grains = prm.get_integer("REV/Grains");
+  s.seed = static_cast<std::uint64_t>(prm.get_integer("REV/Seed"));
+  if (preset == "user") {
+    s.mean_radius = prm.positive("REV/Mean radius");
+    s.size_ratio = prm.get_double("REV/Size ratio");
+    s.density = prm.positive("REV/Density");
+    s.mass_model =
+        prm.get("REV/Mass model") == "disc" ? dem::MassModel::kDisc : dem::MassModel::kSphere;
+    s.thickness = prm.positive("REV/Thickness");
+    s.young = prm.positive("REV/Young's modulus");
+    s.stiffness_ratio = prm.get_double("REV/Stiffness ratio");
+    s.friction = prm.get_double("REV/Friction");
+    s.pressure = prm.positive("REV/Confining pressure");
+    s.damping = prm.get_double("REV/Damping");
+  }
+  s.rolling_coefficient = prm.get_double("REV/Rolling coefficient");
+  s.rolling_stiffness_ratio = prm.positive("REV/Rolling stiffness ratio");
+  return s;
+}
+
+} // namespace
+
+std::string library_dir(const SceneParameters& prm) {
+  std::string d = prm.get("REV/Library");
+  return d.empty() ? coupling::default_library_dir() : d;
+}
+
+namespace {
+
+// The REV driving, tangent, threads and meso-analysis from the Driving and Meso sections.
+coupling::RevLawSettings rev_law_settings(const SceneParameters& prm, const RunOptions& options) {
+  coupling::RevLawSettings settings;
+  settings.driving.steps_per_strain = prm.get_double("Driving/Steps per strain");
+  settings.driving.min_steps = prm.get_integer("Driving/Min steps");
+  settings.driving.max_steps = prm.get_integer("Driving/Max steps");
+  settings.driving.relax_max_steps = prm.get_integer("Driving/Relax max steps");
+  settings.driving.check_interval = prm.get_integer("Driving/Check interval");
+  settings.driving.stress_tolerance = prm.get_double("Driving/Stress tolerance");
+  settings.driving.unbalanced_tolerance = prm.get_double("Driving/Unbalanced tolerance");
+  settings.driving.kinetic_stress = prm.get_bool("Driving/Kinetic stress");
+  const std::string tangent = prm.get("Driving/Tangent");
+  settings.tangent = tangent == "perturbation"      ? coupling::TangentKind::kPerturbation
+                     : tangent == "contact-sliding" ? coupling::TangentKind::kContactSliding
+                                                    : coupling::TangentKind::kContact;
+  settings.perturbation = prm.get_double("Driving/Perturbation");
+  if (settings.perturbation == 0) throw prm.invalid("Driving/Perturbation", "must not be zero");
+  settings.threads =
+      options.threads > 0 ? options.threads : static_cast<int>(prm.get_integer("Driving/Threads"));
+  settings.meso = prm.get_bool("Meso analysis/Enabled");
+  settings.meso_settings.burst_threshold = prm.get_double("Meso analysis/Burst threshold");
+  settings.meso_settings.burst_gap = prm.get_double("Meso analysis/Burst gap");
+  settings.meso_settings.burst_min_grains =
+      static_cast<int>(prm.get_integer("Meso analysis/Burst min grains"));
+  return settings;
+}
+
+} // namespace
+
+MultiscaleInput read_multiscale_input(const SceneParameters& prm, const RunOptions& options) {
+  MultiscaleInput in;
+  in.biaxial = prm.get("Geometry/Type") == "biaxial";
+  in.loading = prm.get("Loading/Type");
+  if (in.biaxial != (in.loading == "axial-compression"))
+    throw prm.invalid("Loading/Type", in.biaxial ? "a biaxial sample is loaded by axial-compression"
+                                                 : "a slope is loaded by gravity-increase or "
+                                                   "gravity-rotation");
+  in.spec = rev_spec(prm);
+  in.settings = rev_law_settings(prm, options);
+  in.steps = read_load_steps(prm);
+  if (in.loading == "gravity-rotation" && !(in.steps.start >= 0 && in.steps.end < 90))
+    throw prm.invalid("Loading/End", "gravity angles must lie in [0, 90) degrees");
+  // gravity-rotation brings gravity on at the Start angle first (the tilt test's deposit).
+  if (in.loading == "gravity-rotation") in.steps.ramp_steps = prm.get_integer("Loading/Ramp steps");
+  // Displacement control: the crest moves down (gravity-increase) or downslope, towards the toe
+  // on the right (gravity-rotation), by a displacement step per step; the load level is found.
+  in.steps.displacement_control = prm.get("Loading/Control") == "displacement";
+  if (in.steps.displacement_control && in.biaxial)
+    throw prm.invalid("Loading/Control", "a biaxial sample is driven by its platen; "
+                                         "displacement control is for slopes");
+  in.steps.displacement_step = prm.positive("Loading/Displacement step");
+  in.steps.min_displacement_step = prm.positive("Loading/Min displacement step");
+  if (in.steps.displacement_control && in.steps.min_displacement_step > in.steps.displacement_step)
+    throw prm.invalid("Loading/Min displacement step", "must not exceed Displacement step");
+  in.steps.max_displacement = prm.positive("Loading/Max displacement");
+  in.steps.peak_drop = prm.get_double("Loading/Peak drop");
+  in.component = in.loading == "gravity-rotation" ? 0 : 1;
+  in.sense = in.loading == "gravity-rotation" ? 1.0 : -1.0;
+  in.pressure = prm.get_double("Loading/Confining pressure") < 0
+                    ? in.spec.pressure
+                    : prm.get_double("Loading/Confining pressure");
+  in.gravity = prm.get_double("Loading/Gravity");
+  in.retry = prm.get_bool("Driving/Retry with perturbation");
+  in.newton = read_newton(prm, true);
+  in.field_interval = prm.get_integer("Output/Field interval");
+  in.checkpoint_interval = prm.get_integer("Output/Checkpoint interval");
+  in.rebalance_interval = prm.get_integer("Output/Rebalance interval");
+  in.rebalance_threshold = prm.get_double("Output/Rebalance threshold");
+  in.degree = static_cast<unsigned>(prm.get_integer("Geometry/Degree"));
+  in.gauss = static_cast<unsigned>(prm.get_integer("Geometry/Gauss points"));
+  return in;
+}
+
+} // namespace mesogran::app

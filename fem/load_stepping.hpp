@@ -1,0 +1,89 @@
+// The load-step controller of the continuum scenes: which load level (or control displacement)
+// the next Newton solve aims at, how a failed solve is cut, how easy steps grow, where the peak
+// of a displacement-controlled run is and when the loading ends. Pure bookkeeping: it knows
+// neither the mesh nor the law, so `mesogran slope` and `mesogran multiscale` share it, and its
+// state is a value that a checkpoint stores field by field.
+#pragma once
+
+#include <string>
+
+namespace mesogran::fem {
+
+struct LoadStepSettings {
+  double start = 0;             // first load level, reached in one step from the unloaded state
+  double end = 1;               // last load level
+  double step = 0.1;            // first increment after start
+  double min_step = 1e-3;       // a failed step cut below this ends the run (limit reached)
+  double max_step = 0.5;        // largest increment
+  double growth = 1.5;          // factor on the increment after an easy step
+  unsigned easy_iterations = 4; // an easy step: at most this many Newton iterations, no line search
+  long ramp_steps = 0; // > 0: the body load is brought on in this many steps at start first
+  // Displacement control: after the ramp and the first converged step, each step prescribes
+  // a control displacement and the load level is an unknown of the solve.
+  bool displacement_control = false;
+  double displacement_step = 1e-3;     // [m]
+  double min_displacement_step = 1e-4; // a cut below this ends the run [m]
+  double max_displacement = 0.1;       // the run ends once the control point moved this far [m]
+  double peak_drop = 0.1;              // ... or once the load fell this fraction below its peak
+};
+
+// Everything a continued run needs; a checkpoint stores it by name (apps/scenes/continuum_run).
+struct LoadStepState {
+  long steps = 0;        // converged steps
+  double level = 0;      // the level of the step being solved (load control)
+  double converged = -1; // level of the last converged step; meaningful when steps > 0
+  double step = 0;       // current increment
+  double displacement_step = 0;
+  double ramp = 1;                        // fraction of the body load of the step being solved
+  double committed_ramp = 0;              // ... of the last converged step
+  double peak = 0, peak_displacement = 0; // displacement control: the largest level, and where
+  bool has_peak = false;
+  long cuts = 0;      // failed solves over the run
+  long cuts_here = 0; // failed solves since the last converged step
+};
+
+class LoadStepper {
+public:
+  // Throws InputError for inconsistent settings (end <= start, min_step > step, ...).
+  explicit LoadStepper(const LoadStepSettings& s);
+  // A continued run: the state of its checkpoint, with the next step set up from it.
+  void resume(const LoadStepState& saved);
+
+  const LoadStepSettings& settings() const { return s_; }
+  const LoadStepState& state() const { return st_; }
+  // Level of the next solve under load control.
+  double level() const { return st_.level; }
+  // Fraction of the body load of the next solve (1 once the ramp is over).
+  double ramp() const { return st_.ramp; }
+  bool ramping() const { return st_.ramp < 1; }
+  // True when the next solve prescribes displacement_step() and finds the level.
+  bool by_displacement() const;
+  double displacement_step() const { return st_.displacement_step; }
+  bool any_converged() const { return st_.steps > 0; }
+  double converged_level() const { return st_.converged; }
+
+  // The solve failed: the step is cut. Returns false when it cannot be cut any further (the
+  // limit is reached; why() says so). A failure during the ramp is always the limit.
+  bool failed(const std::string& why);
+  // The solve converged at level reached (the prescribed level under load control) in
+  // iterations with line_searches backtracks; moved is the control point's displacement along
+  // the controlled direction. Returns false when the loading is over.
+  bool converged(double reached, unsigned iterations, unsigned line_searches, double moved);
+
+  // Failed solves before the step that converged last.
+  long last_cuts() const { return last_cuts_; }
+  bool limit_reached() const { return limit_; }
+  // Why the loading ended: "end of the loading", a limit or a displacement-control stop.
+  const std::string& why() const { return why_; }
+
+private:
+  bool at_end(double level) const;
+
+  LoadStepSettings s_;
+  LoadStepState st_;
+  long last_cuts_ = 0;
+  bool limit_ = false;
+  std::string why_ = "end of the loading";
+};
+
+} // namespace mesogran::fem

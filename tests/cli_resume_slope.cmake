@@ -1,0 +1,53 @@
+# mesogran slope checkpoints like the DEM scenes: SIGINT writes a checkpoint and exits with
+# code 3, --resume finishes the run with the uninterrupted run's rows (every column, bit for
+# bit: the continuum solve is deterministic) and a field record that lists the fields written
+# before and after the interruption.
+file(REMOVE_RECURSE ${WORK})
+# ~25 s serial (26 load steps of ~1 s), so that SIGINT at 6 s lands mid-run.
+set(args --quiet --set "Output/Plots=false" --set "Geometry/Cells per height=12"
+    --set "Output/Field interval=4")
+execute_process(COMMAND ${MESOGRAN} slope ${args} --out ${WORK}/full RESULT_VARIABLE rc
+                ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "uninterrupted slope failed (${rc}): ${err}")
+endif()
+execute_process(COMMAND timeout --preserve-status -s INT 6 ${MESOGRAN} slope ${args} --out ${WORK}/cut
+                RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 3)
+  message(FATAL_ERROR "interrupted slope should exit 3 (it exited ${rc}): ${err}")
+endif()
+file(READ ${WORK}/cut/status status)
+if(NOT status MATCHES "^interrupted")
+  message(FATAL_ERROR "status after SIGINT is '${status}'")
+endif()
+file(STRINGS ${WORK}/cut/timeseries.csv cut_rows)
+list(LENGTH cut_rows n_cut)
+execute_process(COMMAND ${MESOGRAN} run --quiet --resume ${WORK}/cut RESULT_VARIABLE rc
+                ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "resume failed (${rc}): ${err}")
+endif()
+file(READ ${WORK}/full/timeseries.csv a)
+file(READ ${WORK}/cut/timeseries.csv b)
+if(NOT a STREQUAL b)
+  message(FATAL_ERROR "resumed timeseries differs from the uninterrupted one")
+endif()
+foreach(run full cut)
+  file(READ ${WORK}/${run}/slope.pvd pvd)
+  string(REGEX MATCHALL "<DataSet" sets "${pvd}")
+  list(LENGTH sets n_${run})
+endforeach()
+if(NOT n_full EQUAL n_cut)
+  message(FATAL_ERROR "slope.pvd lists ${n_cut} fields after the resume, ${n_full} uninterrupted")
+endif()
+file(READ ${WORK}/cut/slope_summary.json s1)
+file(READ ${WORK}/full/slope_summary.json s0)
+foreach(k steps cuts last_converged_load first_W2_nonpositive_load)
+  string(JSON v1 GET "${s1}" ${k})
+  string(JSON v0 GET "${s0}" ${k})
+  if(NOT v1 STREQUAL v0)
+    message(FATAL_ERROR "summary ${k}: ${v1} resumed, ${v0} uninterrupted")
+  endif()
+endforeach()
+math(EXPR n_cut "${n_cut} - 1")
+message(STATUS "interrupted after ${n_cut} steps; resumed run identical to the uninterrupted one")

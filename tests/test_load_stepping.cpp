@@ -1,0 +1,166 @@
+// The load-step controller shared by `mesogran slope` and `mesogran multiscale`: the levels it
+// asks for, its cuts, its growth, the ramp, the peak and the end of a displacement-controlled
+// run, and a resume that continues exactly where an uninterrupted run goes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "base/error.hpp"
+#include "fem/load_stepping.hpp"
+
+using mesogran::fem::LoadStepper;
+using mesogran::fem::LoadStepSettings;
+
+namespace {
+
+LoadStepSettings load_control() {
+  LoadStepSettings s;
+  s.start = 1;
+  s.end = 2;
+  s.step = 0.1;
+  s.min_step = 0.01;
+  s.max_step = 0.4;
+  s.growth = 2;
+  s.easy_iterations = 3;
+  return s;
+}
+
+} // namespace
+
+TEST(LoadStepping, EasyStepsGrowUpToMaxStepAndStopAtTheEnd) {
+  LoadStepper st(load_control());
+  std::vector<double> levels;
+  while (true) {
+    levels.push_back(st.level());
+    if (!st.converged(st.level(), 2, 0, 0)) break;
+  }
+  // 1, then steps 0.2, 0.4, 0.4 (capped), and the last clipped to the end.
+  const std::vector<double> expected{1.0, 1.2, 1.6, 2.0};
+  ASSERT_EQ(levels.size(), expected.size());
+  for (std::size_t i = 0; i < levels.size(); ++i)
+    EXPECT_NEAR(levels[i], expected[i], 1e-12) << i;
+  EXPECT_FALSE(st.limit_reached());
+  EXPECT_EQ(st.why(), "end of the loading");
+}
+
+TEST(LoadStepping, HardOrBacktrackedStepsDoNotGrow) {
+  LoadStepper st(load_control());
+  st.converged(st.level(), 9, 0, 0); // hard
+  EXPECT_NEAR(st.level(), 1.1, 1e-12);
+  st.converged(st.level(), 2, 1, 0); // easy, but with a line search
+  EXPECT_NEAR(st.level(), 1.2, 1e-12);
+}
+
+TEST(LoadStepping, FailuresHalveTheStepFromTheLastConvergedLevelUntilTheLimit) {
+  LoadStepper st(load_control());
+  st.converged(st.level(), 9, 0, 0); // 1.0 converged, next 1.1
+  EXPECT_TRUE(st.failed("no convergence"));
+  EXPECT_NEAR(st.level(), 1.05, 1e-12);
+  EXPECT_TRUE(st.failed("no convergence"));
+  EXPECT_NEAR(st.level(), 1.025, 1e-12);
+  EXPECT_TRUE(st.failed("no convergence"));  // step 0.0125
+  EXPECT_FALSE(st.failed("no convergence")); // 0.00625 < min_step
+  EXPECT_TRUE(st.limit_reached());
+  EXPECT_EQ(st.why(), "Newton failed at the smallest step: no convergence");
+  EXPECT_EQ(st.state().cuts, 4);
+  EXPECT_NEAR(st.converged_level(), 1.0, 1e-12);
+}
+
+TEST(LoadStepping, AFailedFirstLevelComesCloserToRest) {
+  LoadStepper st(load_control());
+  EXPECT_TRUE(st.failed("x"));
+  EXPECT_NEAR(st.level(), 0.5, 1e-12);
+  EXPECT_TRUE(st.failed("x"));
+  EXPECT_NEAR(st.level(), 0.25, 1e-12);
+  st.converged(st.level(), 2, 0, 0);
+  EXPECT_EQ(st.last_cuts(), 2);
+  EXPECT_EQ(st.state().cuts_here, 0);
+  EXPECT_NEAR(st.level(), 0.25 + 0.05, 1e-12); // the halved step, grown by 2 after an easy one
+}
+
+TEST(LoadStepping, TheRampBringsTheBodyLoadOnAtTheFirstLevel) {
+  LoadStepSettings s = load_control();
+  s.ramp_steps = 4;
+  LoadStepper st(s);
+  std::vector<double> ramps;
+  for (int i = 0; i < 4; ++i) {
+    ramps.push_back(st.ramp());
+    EXPECT_NEAR(st.level(), 1.0, 1e-12);
+    st.converged(st.level(), 2, 0, 0);
+  }
+  EXPECT_EQ(ramps, (std::vector<double>{0.25, 0.5, 0.75, 1.0}));
+  EXPECT_FALSE(st.ramping());
+  EXPECT_NEAR(st.level(), 1.2, 1e-12);
+  // A failure during the ramp ends the run at once.
+  LoadStepper again(s);
+  EXPECT_FALSE(again.failed("too heavy"));
+  EXPECT_TRUE(again.limit_reached());
+}
+
+TEST(LoadStepping, DisplacementControlFollowsThePeakAndStopsAfterTheDrop) {
+  LoadStepSettings s = load_control();
+  s.end = 100;
+  s.displacement_control = true;
+  s.displacement_step = 1e-3;
+  s.min_displacement_step = 1e-4;
+  s.max_displacement = 1;
+  s.peak_drop = 0.1;
+  LoadStepper st(s);
+  EXPECT_FALSE(st.by_displacement()); // the first step is at Start, under load control
+  EXPECT_TRUE(st.converged(st.level(), 2, 0, 0.0));
+  EXPECT_TRUE(st.by_displacement());
+  const std::vector<double> found{1.5, 2.0, 1.9, 1.85, 1.79};
+  std::size_t k = 0;
+  double moved = 0;
+  bool more = true;
+  for (; more && k < found.size(); ++k)
+    more = st.converged(found[k], 9, 0, moved += 1e-3);
+  EXPECT_FALSE(more);
+  EXPECT_EQ(k, found.size()); // 1.79 < 0.9 x 2.0
+  EXPECT_NEAR(st.state().peak, 2.0, 1e-12);
+  EXPECT_NEAR(st.state().peak_displacement, 2e-3, 1e-15);
+  EXPECT_EQ(st.why(), "the load fell Peak drop below its peak");
+  // A failed displacement step halves the displacement, not the load step.
+  LoadStepper cut(s);
+  cut.converged(cut.level(), 2, 0, 0.0);
+  EXPECT_TRUE(cut.failed("x"));
+  EXPECT_NEAR(cut.displacement_step(), 5e-4, 1e-15);
+  EXPECT_NEAR(cut.state().step, 0.1, 1e-15);
+}
+
+TEST(LoadStepping, AResumedStepperAsksForTheLevelsOfTheUninterruptedOne) {
+  const LoadStepSettings s = load_control();
+  LoadStepper full(s), first(s);
+  std::vector<double> a, b;
+  const std::vector<unsigned> iterations{2, 9, 2, 2, 5, 2, 2, 2, 2, 2};
+  for (std::size_t i = 0; i < iterations.size(); ++i) {
+    a.push_back(full.level());
+    if (!full.converged(full.level(), iterations[i], 0, 0)) break;
+  }
+  for (std::size_t i = 0; i < 2; ++i) {
+    b.push_back(first.level());
+    first.converged(first.level(), iterations[i], 0, 0);
+  }
+  LoadStepper resumed(s);
+  resumed.resume(first.state());
+  for (std::size_t i = 2; i < iterations.size(); ++i) {
+    b.push_back(resumed.level());
+    if (!resumed.converged(resumed.level(), iterations[i], 0, 0)) break;
+  }
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i)
+    EXPECT_DOUBLE_EQ(a[i], b[i]) << i;
+}
+
+TEST(LoadStepping, InconsistentSettingsAreRefused) {
+  LoadStepSettings s = load_control();
+  s.end = s.start;
+  EXPECT_THROW(LoadStepper{s}, mesogran::InputError);
+  s = load_control();
+  s.min_step = 1;
+  EXPECT_THROW(LoadStepper{s}, mesogran::InputError);
+  s = load_control();
+  s.max_step = 0.05;
+  EXPECT_THROW(LoadStepper{s}, mesogran::InputError);
+}
