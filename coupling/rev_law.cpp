@@ -75,7 +75,8 @@ std::vector<fem::MaterialState> RevLaw::attach(const std::vector<fem::Quadrature
   return std::vector<fem::MaterialState>(n, response(prototype).state);
 }
 
-void RevLaw::update_points(const std::vector<fem::Tensor2>& increments,
+void RevLaw::update_points(const std::vector<fem::MaterialState>& /*committed*/,
+                           const std::vector<fem::Tensor2>& increments,
                            std::vector<fem::MaterialResponse>& out) {
   const long n = static_cast<long>(keys_.size());
   MESOGRAN_ASSERT(static_cast<long>(increments.size()) == n);
@@ -126,7 +127,8 @@ void RevLaw::update_points(const std::vector<fem::Tensor2>& increments,
   if (error) std::rethrow_exception(error);
 }
 
-void RevLaw::commit_points(const std::vector<fem::Tensor2>& increments) {
+void RevLaw::commit_points(const std::vector<fem::Tensor2>& increments,
+                           const std::vector<double>& w2) {
   const long n = static_cast<long>(keys_.size());
   std::exception_ptr error;
   std::mutex lock;
@@ -135,10 +137,8 @@ void RevLaw::commit_points(const std::vector<fem::Tensor2>& increments) {
     const auto p = static_cast<std::size_t>(k);
     try {
       RevPointStep s = step_[p];
-      const fem::Tensor2 ds = embed_stress(trial_[p].stress(settings_.driving.kinetic_stress)) -
-                              embed_stress(committed_[p].stress(settings_.driving.kinetic_stress));
       s.increment = increments[p];
-      s.w2_macro = ds * increments[p]; // (2.4) at the Gauss point
+      s.w2_macro = w2[p]; // (2.4) at the Gauss point, from the solver
       if (settings_.meso)
         s.meso = rev_meso(meso_start_[p], kinetic_start_[p], trial_[p], settings_.meso_settings);
       std::swap(committed_[p], trial_[p]);

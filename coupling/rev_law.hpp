@@ -11,7 +11,7 @@
 #include "analysis/meso.hpp"
 #include "coupling/rev.hpp"
 #include "coupling/rev_meso.hpp"
-#include "fem/point_state_law.hpp"
+#include "fem/point_law.hpp"
 
 namespace mesogran::coupling {
 
@@ -41,15 +41,18 @@ struct RevPointStep {
   bool steady = true; // every relaxation of the step met its criterion
 };
 
-class RevLaw final : public fem::PointStateLaw {
+class RevLaw final : public fem::PointLaw {
 public:
   // sample: the prepared periodic REV copied to every point.
   RevLaw(const dem::Simulation& sample, RevLawSettings settings);
 
   std::vector<fem::MaterialState> attach(const std::vector<fem::QuadraturePointKey>& keys) override;
-  void update_points(const std::vector<fem::Tensor2>& increments,
+  // The committed states are the REVs' own: the solver's copies are not read.
+  void update_points(const std::vector<fem::MaterialState>& committed,
+                     const std::vector<fem::Tensor2>& increments,
                      std::vector<fem::MaterialResponse>& responses) override;
-  void commit_points(const std::vector<fem::Tensor2>& increments) override;
+  void commit_points(const std::vector<fem::Tensor2>& increments,
+                     const std::vector<double>& w2) override;
   void revert_points() override;
   fem::Tensor4 elastic_tangent() const override { return elastic_; }
   // The tangent of the following updates (a scene may retry a failed step with another).

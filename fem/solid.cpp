@@ -60,11 +60,23 @@ QuasiStaticSolid::QuasiStaticSolid(Triangulation& tria, const ConstitutiveLaw& l
                                    unsigned degree, std::vector<DisplacementBC> bcs,
                                    NewtonSettings newton, bool periodic_x,
                                    unsigned quadrature_order)
+    : comm_(tria.get_communicator()), tria_(tria), pointwise_(law), law_(&pointwise_),
+      density_(density), fe_(dealii::FE_Q<2>(degree), 2),
+      quadrature_(quadrature_order ? quadrature_order : degree + 1), dof_(tria),
+      bcs_(std::move(bcs)), newton_(std::move(newton)), periodic_x_(periodic_x) {
+  setup();
+}
+
+QuasiStaticSolid::QuasiStaticSolid(Triangulation& tria, PointLaw& law, double density,
+                                   unsigned degree, std::vector<DisplacementBC> bcs,
+                                   NewtonSettings newton, bool periodic_x,
+                                   unsigned quadrature_order)
     : comm_(tria.get_communicator()), tria_(tria), law_(&law), density_(density),
       fe_(dealii::FE_Q<2>(degree), 2),
       quadrature_(quadrature_order ? quadrature_order : degree + 1), dof_(tria),
       bcs_(std::move(bcs)), newton_(std::move(newton)), periodic_x_(periodic_x) {
   setup();
+  use_point_law(law);
 }
 
 void QuasiStaticSolid::setup() {
@@ -79,8 +91,16 @@ void QuasiStaticSolid::setup() {
   rhs_.reinit(owned_, comm_);
   step_.reinit(owned_, comm_);
   total_.reinit(owned_, comm_);
+  std::size_t points = 0;
   for (const auto& cell : tria_.active_cell_iterators())
-    if (cell->is_locally_owned()) history_.initialize(cell, quadrature_.size());
+    if (cell->is_locally_owned()) {
+      history_.initialize(cell, quadrature_.size());
+      points += quadrature_.size();
+    }
+  committed_.resize(points);
+  increments_.resize(points);
+  responses_.resize(points);
+  w2_.resize(points);
   cell_w2_.reinit(tria_.n_active_cells());
   cell_w2_normalised_.reinit(tria_.n_active_cells());
 }
@@ -98,7 +118,7 @@ std::vector<QuadraturePointKey> QuasiStaticSolid::point_keys() const {
   return keys;
 }
 
-void QuasiStaticSolid::use_point_state_law(PointStateLaw& law) {
+void QuasiStaticSolid::use_point_law(PointLaw& law) {
   const std::vector<MaterialState> initial = law.attach(point_keys());
   std::size_t k = 0;
   for (const auto& cell : dof_.active_cell_iterators())
@@ -106,9 +126,6 @@ void QuasiStaticSolid::use_point_state_law(PointStateLaw& law) {
       for (const auto& p : history_.get_data(cell))
         p->committed = p->trial = initial.at(k++);
   law_ = &law;
-  point_law_ = &law;
-  increments_.resize(k);
-  responses_.resize(k);
 }
 
 // Homogeneous: every Newton correction after the first keeps the boundary values. The first
@@ -169,21 +186,24 @@ double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI:
   std::vector<dealii::SymmetricTensor<2, 2>> strain(nq);
   std::vector<Tensor2> B(n); // symmetric gradients of the shape functions, 3D
   double f_ext2 = 0, f_int2 = 0;
-  if (point_law_) {
-    // All points in one call, so that the law can run its samples side by side.
+  {
+    // All points in one call, so that a law can run its samples side by side.
     std::size_t k = 0;
     for (const auto& cell : dof_.active_cell_iterators()) {
       if (!cell->is_locally_owned()) continue;
       fv.reinit(cell);
       fv[u].get_function_symmetric_gradients(ghosted, strain);
-      for (unsigned q = 0; q < nq; ++q)
-        increments_[k++] = embed(strain[q]);
+      const auto points = history_.get_data(cell);
+      for (unsigned q = 0; q < nq; ++q, ++k) {
+        increments_[k] = embed(strain[q]);
+        committed_[k] = points[q]->committed;
+      }
     }
-    // A failed point (a blown-up REV) must fail every rank, or the others wait forever in
-    // the next collective call.
+    // A failed point (a blown-up REV, a failed return mapping) must fail every rank, or the
+    // others wait forever in the next collective call.
     std::string error;
     try {
-      point_law_->update_points(increments_, responses_);
+      law_->update_points(committed_, increments_, responses_);
     } catch (const std::exception& e) {
       error = e.what();
     }
@@ -200,15 +220,10 @@ double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI:
     cell_matrix = 0;
     cell_rhs = 0;
     cell_rate = 0;
-    fv[u].get_function_symmetric_gradients(ghosted, strain);
     const auto points = history_.get_data(cell);
     for (unsigned q = 0; q < nq; ++q) {
-      MaterialResponse own;
-      if (point_law_)
-        points[q]->trial = responses_[k].state;
-      else
-        own = points[q]->update(*law_, embed(strain[q]));
-      const MaterialResponse& r = point_law_ ? responses_[k++] : own;
+      const MaterialResponse& r = responses_[k++];
+      points[q]->trial = r.state;
       const double jxw = fv.JxW(q);
       Vec2 b = density_ * gravity;
       if (body_force_) b += body_force_(fv.quadrature_point(q));
@@ -303,7 +318,7 @@ void QuasiStaticSolid::linear_solve(
 
 void QuasiStaticSolid::revert() {
   step_ = 0;
-  if (point_law_) point_law_->revert_points();
+  law_->revert_points();
   for (const auto& cell : tria_.active_cell_iterators())
     if (cell->is_locally_owned())
       for (const auto& p : history_.get_data(cell))
@@ -482,8 +497,9 @@ SecondOrderWork QuasiStaticSolid::commit() {
     for (unsigned q = 0; q < quadrature_.size(); ++q) {
       const Tensor2 ds = points[q]->trial.stress - points[q]->committed.stress;
       const Tensor2 de = embed(strain[q]);
-      if (point_law_) increments_[k++] = de;
-      const double w2 = ds * de; // (Pa) second-order work of the step at this point
+      const double w2 = ds * de; // (Pa) second-order work of the step at this point (2.4)
+      increments_[k] = de;
+      w2_[k++] = w2;
       const double d = ds.norm() * de.norm();
       const double normalised = d > 0 ? w2 / d : 1.0;
       const double jxw = fv.JxW(q);
@@ -498,7 +514,7 @@ SecondOrderWork QuasiStaticSolid::commit() {
     cell_w2_[cell->active_cell_index()] = static_cast<float>(cell_w2 / cell_area);
     cell_w2_normalised_[cell->active_cell_index()] = static_cast<float>(cell_norm / cell_area);
   }
-  if (point_law_) point_law_->commit_points(increments_);
+  law_->commit_points(increments_, w2_);
   total_.add(1.0, step_);
   step_ = 0;
   area = dealii::Utilities::MPI::sum(area, comm_);

@@ -26,7 +26,7 @@
 
 #include "fem/constitutive.hpp"
 #include "fem/point_history.hpp"
-#include "fem/point_state_law.hpp"
+#include "fem/point_law.hpp"
 
 namespace mesogran::fem {
 
@@ -104,13 +104,17 @@ public:
                    unsigned quadrature_order = 0);
   // quadrature_order: Gauss points per direction (0: degree + 1; Guo & Zhao's REV runs use 2
   // with Q2 elements).
+  // The same with a law that keeps its points' states itself, attached at once (use_point_law).
+  QuasiStaticSolid(Triangulation& tria, PointLaw& law, double density, unsigned degree,
+                   std::vector<DisplacementBC> bcs, NewtonSettings newton, bool periodic_x = false,
+                   unsigned quadrature_order = 0);
 
   // Hands the points to a law that keeps their states itself (one REV per point); it becomes
   // the law of every following step and must outlive the solver.
-  void use_point_state_law(PointStateLaw& law);
+  void use_point_law(PointLaw& law);
   // Boundary tractions of the following steps (replacing earlier ones).
   void set_tractions(std::vector<TractionBC> t) { tractions_ = std::move(t); }
-  // Locally owned quadrature points in the order a PointStateLaw sees them.
+  // Locally owned quadrature points in the order a PointLaw sees them.
   std::vector<QuadraturePointKey> point_keys() const;
 
   // Equilibrium under the body force density * gravity (m/s^2) and the boundary values, from
@@ -122,8 +126,12 @@ public:
                    const DisplacementControl& control);
   // Accepts the last converged solve: point states, displacement, and W2 of the step.
   SecondOrderWork commit();
-  // The law for the following steps (strength reduction changes it between steps).
-  void set_law(const ConstitutiveLaw& law) { law_ = &law; }
+  // The law for the following steps (strength reduction changes it between steps), applied
+  // point by point.
+  void set_law(const ConstitutiveLaw& law) {
+    pointwise_.set(law);
+    law_ = &pointwise_;
+  }
   // An extra body force field (N/m^3) added to density * gravity (manufactured solutions).
   void set_body_force(std::function<Vec2(const dealii::Point<2>&)> f) {
     body_force_ = std::move(f);
@@ -181,10 +189,14 @@ private:
 
   MPI_Comm comm_;
   Triangulation& tria_;
-  const ConstitutiveLaw* law_;
-  PointStateLaw* point_law_ = nullptr;
-  std::vector<Tensor2> increments_;         // of every point, this iteration (point laws)
-  std::vector<MaterialResponse> responses_; // of every point, this iteration (point laws)
+  PointwiseLaw pointwise_; // the ConstitutiveLaw of the constructor or of set_law
+  PointLaw* law_;          // pointwise_ or the law of use_point_law
+  // Of every locally owned point, in point_keys() order: the committed states, this
+  // iteration's increments and responses, and the W2 of the step being committed.
+  std::vector<MaterialState> committed_;
+  std::vector<Tensor2> increments_;
+  std::vector<MaterialResponse> responses_;
+  std::vector<double> w2_;
   std::vector<TractionBC> tractions_;
   double density_;
   dealii::FESystem<2> fe_;

@@ -132,7 +132,6 @@ TEST(RevLaw, SingleElementEqualsTheStandaloneRevUnderTheSameStrainPath) {
   newton.line_search = false;
   newton.max_iterations = 20;
   QuasiStaticSolid solid(tria, law, 0.0, 1, bcs, newton, false, 2);
-  solid.use_point_state_law(law);
   solid.set_tractions({{kRight, [&](const dealii::Point<2>&, const Vec2& n) { return -p * n; }}});
   std::vector<mc::Rev> alone(4, mc::Rev(sample()));
   for (step = 1; step <= 5; ++step) {

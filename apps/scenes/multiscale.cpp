@@ -318,7 +318,6 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     solid =
         std::make_unique<fem::QuasiStaticSolid>(tria, *law, in.biaxial ? 0.0 : mass / rev_volume,
                                                 in.degree, model.bcs, in.newton, false, in.gauss);
-    solid->use_point_state_law(*law);
     solid->set_tractions(model.tractions);
     if (!solid_in.empty()) {
       solid->load(solid_in);

@@ -1,0 +1,74 @@
+// How the solver sees its material: the locally owned quadrature points as one batch, updated in
+// one call per Newton iteration, told when a load step commits (with the macro W2 of each point,
+// computed once by the solver) or reverts. A ConstitutiveLaw whose state fits in MaterialState
+// runs point by point behind PointwiseLaw; a law that keeps far larger states itself (a DEM
+// sample per Gauss point, coupling/) implements the batch directly, spreading the points over
+// threads. fem knows nothing of what such a law holds. One interface, so the assembly and the
+// commit have one path.
+#pragma once
+
+#include <deal.II/base/point.h>
+#include <deal.II/grid/cell_id.h>
+
+#include <string>
+#include <vector>
+
+#include "fem/constitutive.hpp"
+
+namespace mesogran::fem {
+
+// Identity of a locally owned quadrature point: cell, index in the cell, where, and weight.
+struct QuadraturePointKey {
+  dealii::CellId cell;
+  unsigned q = 0;
+  dealii::Point<2> position;
+  double jxw = 0; // m^2 (per unit thickness)
+};
+
+class PointLaw {
+public:
+  virtual ~PointLaw() = default;
+  // Registers the points, in the order every later call uses; returns their initial states.
+  virtual std::vector<MaterialState> attach(const std::vector<QuadraturePointKey>& points) = 0;
+  // Trial responses for the strain increments of the step from the committed states (the
+  // solver's copies; a law with its own states may ignore them).
+  virtual void update_points(const std::vector<MaterialState>& committed,
+                             const std::vector<Tensor2>& increments,
+                             std::vector<MaterialResponse>& responses) = 0;
+  // The load step converged with these increments; w2[k] = dsigma : deps of point k (2.4).
+  virtual void commit_points(const std::vector<Tensor2>& increments,
+                             const std::vector<double>& w2) = 0;
+  // The load step failed: the trial states are the committed ones again.
+  virtual void revert_points() = 0;
+  // Elastic stiffness, for error estimates, Pa.
+  virtual Tensor4 elastic_tangent() const = 0;
+  virtual std::string name() const = 0;
+};
+
+// A ConstitutiveLaw applied point by point; its state is the solver's MaterialState.
+class PointwiseLaw final : public PointLaw {
+public:
+  // law must outlive its use; set() replaces it between load steps (strength reduction).
+  PointwiseLaw() = default;
+  explicit PointwiseLaw(const ConstitutiveLaw& law) : law_(&law) {}
+  void set(const ConstitutiveLaw& law) { law_ = &law; }
+
+  std::vector<MaterialState> attach(const std::vector<QuadraturePointKey>& points) override {
+    return std::vector<MaterialState>(points.size());
+  }
+  void update_points(const std::vector<MaterialState>& committed,
+                     const std::vector<Tensor2>& increments,
+                     std::vector<MaterialResponse>& responses) override {
+    for (std::size_t k = 0; k < increments.size(); ++k)
+      responses[k] = law_->update(committed[k], increments[k]);
+  }
+  void commit_points(const std::vector<Tensor2>&, const std::vector<double>&) override {}
+  void revert_points() override {}
+  Tensor4 elastic_tangent() const override { return law_->elastic_tangent(); }
+  std::string name() const override { return law_->name(); }
+
+private:
+  const ConstitutiveLaw* law_ = nullptr;
+};
+
+} // namespace mesogran::fem
