@@ -24,7 +24,7 @@ if(MESOGRAN_SANITIZED_TESTS_DIR)
     ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1;UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
 endif()
 
-add_executable(io_tests test_restart.cpp test_hdf5_threads.cpp)
+add_executable(io_tests test_restart.cpp test_hdf5_threads.cpp test_output.cpp)
 target_link_libraries(io_tests PRIVATE mesogran_dem_io GTest::gtest_main)
 gtest_discover_tests(io_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "io.")
 

@@ -156,7 +156,7 @@ void ContinuumRun::open(long steps) {
   install_stop_handlers();
 }
 
-void ContinuumRun::row(const std::vector<double>& values) {
+void ContinuumRun::row(const io::Row& values) {
   std::exception_ptr failed;
   if (csv_) try {
       csv_->row(values);

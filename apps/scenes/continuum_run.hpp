@@ -53,7 +53,7 @@ public:
   // series (rows after the checkpoint's step dropped).
   void open(long steps);
   // Appends a row on rank 0; a failed write stops every rank with an IoError.
-  void row(const std::vector<double>& values);
+  void row(const io::Row& values);
   // Records field file `file` (relative to the folder) at load `at` in the .pvd record `pvd`,
   // rewritten whole (rank 0 only does the writing; call it on every rank).
   void add_field(const std::string& pvd, double at, const std::string& file);

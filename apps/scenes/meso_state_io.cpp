@@ -5,8 +5,8 @@
 #include "analysis/evolution.hpp"
 #include "apps/scenes/meso_detail.hpp"
 #include "apps/scenes/meso_run.hpp"
-#include "dem/contacts.hpp"
 #include "base/error.hpp"
+#include "dem/contacts.hpp"
 #include "dem/io/archive.hpp"
 #include "dem/io/checkpoint.hpp"
 

@@ -444,12 +444,16 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     const double step_seconds = dealii::Utilities::MPI::max(
         std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count(), comm);
 
-    // Point statistics of the step, area-weighted over every rank.
-    std::array<double, W2Record::kSums> sums = record.add_step(*law, level);
+    // Point statistics of the step, summed over every rank.
+    W2Sums sums = record.add_step(*law, level);
+    std::vector<double> packed;
+    sums.each([&](double& v) { packed.push_back(v); });
+    dealii::Utilities::MPI::sum(dealii::ArrayView<const double>(packed.data(), packed.size()), comm,
+                                dealii::ArrayView<double>(packed.data(), packed.size()));
+    std::size_t i = 0;
+    sums.each([&](double& v) { v = packed[i++]; });
     const fem::Vec2 u_control = solid->displacement_near(model.control); // collective
-    dealii::Utilities::MPI::sum(dealii::ArrayView<const double>(sums.data(), sums.size()), comm,
-                                dealii::ArrayView<double>(sums.data(), sums.size()));
-    const double area = sums[0];
+    const double area = sums.area;
     const double secs = dealii::Utilities::MPI::sum(law->seconds() - sec0, comm);
     const long calls = dealii::Utilities::MPI::sum(law->calls() - calls0, comm);
     cost.seconds += secs, cost.calls += calls;
@@ -458,42 +462,45 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     const bool more =
         stepper.converged(level, r.iterations, r.line_searches, in.sense * u_control[in.component]);
     const long steps = stepper.state().steps;
-    run.row({double(steps),
-             level,
-             double(r.iterations),
-             r.residual,
-             sums[1] / area,
-             sums[2] / area,
-             sums[3] / area,
-             sums[4] / area,
-             sums[5] / area,
-             sums[6] / area,
-             sums[7] / area,
-             sums[8] / area,
-             sums[9] / area,
-             sums[10] / area,
-             sums[11],
-             sums[12] / area,
-             sums[17],
-             sums[13] / area,
-             sums[14] / area,
-             sums[15] / area,
-             sums[16] / area,
-             double(calls),
-             sums[18],
-             secs,
-             calls > 0 ? 1e3 * secs / double(calls) : 0.0,
-             step_seconds,
-             sums[19],
-             double(stepper.last_cuts()),
-             u_control[0],
-             u_control[1]});
+    io::Row row(kColumns);
+    row["step"] = double(steps);
+    row["load"] = level;
+    row["iterations"] = double(r.iterations);
+    row["residual"] = r.residual;
+    row["sigma_xx"] = sums.sigma_xx / area;
+    row["sigma_yy"] = sums.sigma_yy / area;
+    row["sigma_xy"] = sums.sigma_xy / area;
+    row["eps_xx"] = sums.eps_xx / area;
+    row["eps_yy"] = sums.eps_yy / area;
+    row["W2_macro"] = sums.w2_macro / area;
+    row["W2_macro_negative_fraction"] = sums.w2_macro_negative_area / area;
+    row["W2_meso_grain"] = sums.w2_grain / area;
+    row["W2_meso_weber"] = sums.w2_weber / area;
+    row["W2_meso_negative_fraction"] = sums.w2_grain_negative_area / area;
+    row["kinetic"] = sums.kinetic;
+    row["kinetic_term"] = sums.kinetic_term / area;
+    row["bursts"] = sums.bursts;
+    row["loops_L3"] = sums.loops_L3 / area;
+    row["loops_L4"] = sums.loops_L4 / area;
+    row["loops_L5"] = sums.loops_L5 / area;
+    row["loops_L6plus"] = sums.loops_L6plus / area;
+    row["rev_calls"] = double(calls);
+    row["rev_dem_steps"] = sums.dem_steps;
+    row["rev_seconds"] = secs;
+    row["ms_per_rev_call"] = calls > 0 ? 1e3 * secs / double(calls) : 0.0;
+    row["step_seconds"] = step_seconds;
+    row["not_steady"] = sums.not_steady;
+    row["cuts"] = double(stepper.last_cuts());
+    row["ux_control"] = u_control[0];
+    row["uy_control"] = u_control[1];
+    run.row(row);
     if (root && options.progress)
       std::fprintf(stderr,
                    "step %ld  load %.5g  Newton %u  syy %.4g  W2 macro %.3g meso %.3g  "
                    "%.2f s (%.2f ms per REV call)\n",
-                   steps, level, r.iterations, sums[2] / area, sums[6] / area, sums[8] / area,
-                   step_seconds, calls > 0 ? 1e3 * secs / double(calls) : 0.0);
+                   steps, level, r.iterations, sums.sigma_yy / area, sums.w2_macro / area,
+                   sums.w2_grain / area, step_seconds,
+                   calls > 0 ? 1e3 * secs / double(calls) : 0.0);
     fields_current = in.field_interval > 0 && steps % in.field_interval == 0;
     if (fields_current) write_fields(level);
     if (in.checkpoint_interval > 0 && steps % in.checkpoint_interval == 0) write_checkpoint();

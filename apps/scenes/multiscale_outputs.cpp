@@ -93,36 +93,34 @@ GaussFields gauss_fields(const coupling::RevLaw& law, bool kinetic, unsigned ran
   return out;
 }
 
-std::array<double, W2Record::kSums> W2Record::add_step(const coupling::RevLaw& law, double level) {
+W2Sums W2Record::add_step(const coupling::RevLaw& law, double level) {
   const auto& keys = law.keys();
   const auto& last = law.last_step();
-  double a = 0, sxx = 0, syy = 0, sxy = 0, exx = 0, eyy = 0, w2 = 0, wneg = 0, wg = 0, ww = 0,
-         mneg = 0, ek = 0, kterm = 0, l[4] = {0, 0, 0, 0};
-  double bursts = 0, dem_steps = 0, not_steady = 0;
+  W2Sums sum;
   for (std::size_t k = 0; k < keys.size(); ++k) {
     const double jxw = keys[k].jxw;
     const coupling::Matrix2 s = law.committed()[k].stress(kinetic_);
     const coupling::RevMeso& m = last[k].meso;
-    a += jxw;
-    sxx += s(0, 0) * jxw, syy += s(1, 1) * jxw, sxy += s(0, 1) * jxw;
-    exx += law.strain()[k][0][0] * jxw, eyy += law.strain()[k][1][1] * jxw;
-    w2 += last[k].w2_macro * jxw;
-    if (last[k].w2_macro <= 0 && last[k].increment.norm() > 0) wneg += jxw;
-    wg += m.w2_grain * jxw, ww += m.w2_weber * jxw;
-    if (m.w2_grain <= 0) mneg += jxw;
-    ek += m.kinetic;
-    for (int c = 0; c < 4; ++c)
-      l[c] += m.loop_fraction[static_cast<std::size_t>(c)] * jxw;
-    bursts += static_cast<double>(m.bursts);
-    dem_steps += static_cast<double>(last[k].dem_steps);
-    not_steady += last[k].steady ? 0 : 1;
+    sum.area += jxw;
+    sum.sigma_xx += s(0, 0) * jxw, sum.sigma_yy += s(1, 1) * jxw, sum.sigma_xy += s(0, 1) * jxw;
+    sum.eps_xx += law.strain()[k][0][0] * jxw, sum.eps_yy += law.strain()[k][1][1] * jxw;
+    sum.w2_macro += last[k].w2_macro * jxw;
+    if (last[k].w2_macro <= 0 && last[k].increment.norm() > 0) sum.w2_macro_negative_area += jxw;
+    sum.w2_grain += m.w2_grain * jxw, sum.w2_weber += m.w2_weber * jxw;
+    if (m.w2_grain <= 0) sum.w2_grain_negative_area += jxw;
+    sum.kinetic += m.kinetic;
+    sum.loops_L3 += m.loop_fraction[0] * jxw, sum.loops_L4 += m.loop_fraction[1] * jxw;
+    sum.loops_L5 += m.loop_fraction[2] * jxw, sum.loops_L6plus += m.loop_fraction[3] * jxw;
+    sum.bursts += static_cast<double>(m.bursts);
+    sum.dem_steps += static_cast<double>(last[k].dem_steps);
+    sum.not_steady += last[k].steady ? 0 : 1;
     // (2.2) per unit REV volume: dt^2 Ec'' = 2 (Ec(t+dt) - Ec(t)) - 2 Ec' dt, with Ec' dt from
     // the previous step's change; NaN until two steps are known.
     const double dek = m.kinetic - m.kinetic_start;
     const double term = std::isnan(dek_prev_[k]) ? std::nan("") : 2 * dek - 2 * dek_prev_[k];
     dek_prev_[k] = dek;
     if (std::isfinite(term)) {
-      kterm += term / volume_ * jxw;
+      sum.kinetic_term += term / volume_ * jxw;
       if (meso_) {
         gap.push_back(last[k].w2_macro - m.w2_grain);
         kinetic_term.push_back(term / volume_);
@@ -141,8 +139,7 @@ std::array<double, W2Record::kSums> W2Record::add_step(const coupling::RevLaw& l
       mark(first_meso_weber, m.w2_weber);
     }
   }
-  return {{a,    sxx, syy,   sxy,  exx,  eyy,  w2,   wneg,   wg,        ww,
-           mneg, ek,  kterm, l[0], l[1], l[2], l[3], bursts, dem_steps, not_steady}};
+  return sum;
 }
 
 } // namespace mesogran::app

@@ -34,15 +34,49 @@ struct GaussFields {
 // This rank's points: their positions and fields (rank: the owner, written as a field).
 GaussFields gauss_fields(const coupling::RevLaw& law, bool kinetic, unsigned rank);
 
-// Macro and meso W2 of this rank's points, step after step: the area-weighted sums of each
-// committed step for timeseries.csv, and what the report needs (where each W2 first vanishes,
-// the samples of the correlations).
+// This rank's sums over its points of one committed step, by name: area-weighted where
+// timeseries.csv shows a mean (divide by area), plain for totals.
+struct W2Sums {
+  double area = 0;                                 // m^2 (per unit thickness)
+  double sigma_xx = 0, sigma_yy = 0, sigma_xy = 0; // Pa m^2
+  double eps_xx = 0, eps_yy = 0;                   // m^2
+  double w2_macro = 0, w2_macro_negative_area = 0; // Pa m^2, m^2
+  double w2_grain = 0, w2_weber = 0, w2_grain_negative_area = 0;
+  double kinetic = 0;                                                // J, total
+  double kinetic_term = 0;                                           // Pa m^2
+  double loops_L3 = 0, loops_L4 = 0, loops_L5 = 0, loops_L6plus = 0; // fractions x m^2
+  double bursts = 0, dem_steps = 0, not_steady = 0;                  // totals
+  // Every field, for the sum over ranks.
+  template <class F> void each(F&& f) {
+    for (double* v : {&area,
+                      &sigma_xx,
+                      &sigma_yy,
+                      &sigma_xy,
+                      &eps_xx,
+                      &eps_yy,
+                      &w2_macro,
+                      &w2_macro_negative_area,
+                      &w2_grain,
+                      &w2_weber,
+                      &w2_grain_negative_area,
+                      &kinetic,
+                      &kinetic_term,
+                      &loops_L3,
+                      &loops_L4,
+                      &loops_L5,
+                      &loops_L6plus,
+                      &bursts,
+                      &dem_steps,
+                      &not_steady})
+      f(*v);
+  }
+};
+
+// Macro and meso W2 of this rank's points, step after step: the sums of each committed step
+// for timeseries.csv, and what the report needs (where each W2 first vanishes, the samples of
+// the correlations).
 class W2Record {
 public:
-  // Sums of add_step: area, sigma xx yy xy, eps xx yy, W2 macro, its <= 0 area, W2 grain,
-  // W2 Weber, grain <= 0 area, kinetic energy, kinetic term, L3..L6+, bursts, DEM steps,
-  // REVs not steady.
-  static constexpr std::size_t kSums = 20;
   struct Vanish {
     double level = std::nan("");
     dealii::Point<2> where;
@@ -57,7 +91,7 @@ public:
   void reattach(std::size_t points) { dek_prev_.assign(points, std::nan("")); }
 
   // Records the step just committed at load level; returns this rank's sums.
-  std::array<double, kSums> add_step(const coupling::RevLaw& law, double level);
+  W2Sums add_step(const coupling::RevLaw& law, double level);
 
 private:
   std::vector<double> dek_prev_; // each point's kinetic energy change of the previous step, J

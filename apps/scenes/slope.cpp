@@ -371,9 +371,23 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
     }
     const bool more = stepper.converged(level, r.iterations, r.line_searches, 0.0);
     const long steps = stepper.state().steps;
-    run.row({double(steps), level, double(r.iterations), double(r.line_searches), r.residual, u[0],
-             u[1], w.mean, w.area_fraction_negative, double(w.points_negative), w.min_normalised,
-             w.where_min[0], w.where_min[1], w.plastic_area_fraction, double(stepper.last_cuts())});
+    io::Row row(columns);
+    row["step"] = double(steps);
+    row["load"] = level;
+    row["iterations"] = double(r.iterations);
+    row["line_searches"] = double(r.line_searches);
+    row["residual"] = r.residual;
+    row["ux_control"] = u[0];
+    row["uy_control"] = u[1];
+    row["W2_mean"] = w.mean;
+    row["W2_negative_area_fraction"] = w.area_fraction_negative;
+    row["W2_points_negative"] = double(w.points_negative);
+    row["W2_min_normalised"] = w.min_normalised;
+    row["W2_min_x"] = w.where_min[0];
+    row["W2_min_y"] = w.where_min[1];
+    row["plastic_area_fraction"] = w.plastic_area_fraction;
+    row["cuts"] = double(stepper.last_cuts());
+    run.row(row);
     if (root && options.progress)
       std::fprintf(stderr, "\rstep %ld  load %.5g  Newton %u  plastic %.3f  W2<=0 %.3f   ", steps,
                    level, r.iterations, w.plastic_area_fraction, w.area_fraction_negative);

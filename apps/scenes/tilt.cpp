@@ -12,8 +12,8 @@
 #include "analysis/slope.hpp"
 #include "apps/scenes/common.hpp"
 #include "apps/scenes/tilt_outputs.hpp"
-#include "dem/contacts.hpp"
 #include "base/error.hpp"
+#include "dem/contacts.hpp"
 
 namespace mesogran::app {
 

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <set>
 #include <string_view>
+#include <type_traits>
 
 #include "base/error.hpp"
 #include "dem/io/durable.hpp"
@@ -105,16 +106,76 @@ template <class S, class F> void scalars(S& sim, F&& f) {
   f("d_sum_resultant", sim.integration.sum_resultant);
 }
 
+// Every integer of the simulation by name. The order is that of the positional "ints" array
+// that checkpoints held before named records (read_integers still reads those).
+template <class S, class F> void integers(S& sim, F&& f) {
+  f("step", sim.step);
+  f("pair_builds", sim.pairs.builds);
+  f("timestep_update_interval", sim.timestep.update_interval);
+  f("allow_unstable", sim.timestep.allow_unstable);
+  f("sort_grains", sim.neighbor.sort_grains);
+  f("periodic_x", sim.cell.periodic_x);
+  f("periodic_y", sim.cell.periodic_y);
+  f("contacts", sim.forces.contacts);
+  f("wall_contacts", sim.forces.wall_contacts);
+  f("free_grains", sim.integration.free_grains);
+  f("measured_step", sim.measured_step);
+  f("diagnostics_interval", sim.diagnostics_interval);
+  f("threads", sim.threads);
+}
+
+// A wall's integers and values by name; the orders are those of the former "ints" and "vals".
+template <class W, class F> void wall_integers(W& w, F&& f) {
+  f("axis", w.axis);
+  f("side", w.side);
+  f("control", w.control);
+  f("n_contacts", w.n_contacts);
+}
+template <class W, class F> void wall_values(W& w, F&& f) {
+  f("position", w.position);
+  f("velocity", w.velocity);
+  f("target_stress", w.target_stress);
+  f("servo_gain", w.servo_gain);
+  f("max_speed", w.max_speed);
+  f("friction", w.friction);
+  f("force_normal", w.force_normal);
+  f("force_tangent", w.force_tangent);
+  f("stiffness", w.stiffness);
+  f("stress", w.stress);
+  f("length", w.length);
+  f("position_ref", w.position_ref);
+  f("target_position", w.target_position);
+}
+
+// Writes each integer of visit as the one-element dataset group/name.
+template <class T, class V>
+void write_integers(H5File& f, const std::string& group, const T& obj, V&& visit) {
+  f.group(group);
+  visit(obj, [&](const char* name, const auto& v) {
+    f.write(group + "/" + name, I64{static_cast<std::int64_t>(v)});
+  });
+}
+
+// Reads them back; a file from before named records has them in order in the array legacy.
+template <class T, class V>
+void read_integers(const H5File& f, const std::string& group, const std::string& legacy, T& obj,
+                   V&& visit) {
+  const bool named = f.exists(group);
+  const I64 old = named ? I64{} : f.read_ints(legacy);
+  std::size_t k = 0;
+  visit(obj, [&](const char* name, auto& v) {
+    using U = std::decay_t<decltype(v)>;
+    const std::int64_t x = named ? f.read_ints(group + "/" + name).at(0) : old.at(k++);
+    v = static_cast<U>(x);
+  });
+}
+
 } // namespace
 
 void save_simulation(H5File& f, const std::string& R, const Simulation& sim) {
   f.group(R + "/s");
   scalars(sim, [&](const char* name, const double& v) { f.write_scalar((R + "/s/") + name, v); });
-  f.write(R + "/s/ints",
-          I64{sim.step, sim.pairs.builds, sim.timestep.update_interval, sim.timestep.allow_unstable,
-              sim.neighbor.sort_grains, sim.cell.periodic_x, sim.cell.periodic_y,
-              sim.forces.contacts, sim.forces.wall_contacts, sim.integration.free_grains,
-              sim.measured_step, sim.diagnostics_interval, sim.threads});
+  write_integers(f, R + "/s/i", sim, [](const Simulation& s, auto&& visit) { integers(s, visit); });
   f.write(R + "/s/h", mat(sim.cell.h));
   f.write(R + "/s/L", mat(sim.cell.L));
   f.write(R + "/s/L_move", mat(sim.L_move));
@@ -151,10 +212,10 @@ void save_simulation(H5File& f, const std::string& R, const Simulation& sim) {
     const std::string p = R + "/w/" + std::to_string(k);
     f.group(p);
     f.write_string(p + "/name", w.name);
-    f.write(p + "/ints", I64{w.axis, w.side, static_cast<int>(w.control), w.n_contacts});
-    f.write(p + "/vals", F64{w.position, w.velocity, w.target_stress, w.servo_gain, w.max_speed,
-                             w.friction, w.force_normal, w.force_tangent, w.stiffness, w.stress,
-                             w.length, w.position_ref, w.target_position});
+    write_integers(f, p + "/i", w,
+                   [](const dem::Wall& x, auto&& visit) { wall_integers(x, visit); });
+    f.group(p + "/v");
+    wall_values(w, [&](const char* name, const double& v) { f.write_scalar(p + "/v/" + name, v); });
     f.write(p + "/candidates", to_i64(w.candidates));
     write_history(f, p, w);
   }
@@ -204,20 +265,8 @@ void load_simulation(const H5File& f, const std::string& R, Simulation& sim) {
     if (added_later.count(name) && !f.exists(key)) return;
     v = f.read_scalar(key);
   });
-  const I64 ints = f.read_ints(R + "/s/ints");
-  s.step = ints.at(0);
-  s.pairs.builds = ints.at(1);
-  s.timestep.update_interval = ints.at(2);
-  s.timestep.allow_unstable = ints.at(3) != 0;
-  s.neighbor.sort_grains = ints.at(4) != 0;
-  s.cell.periodic_x = ints.at(5) != 0;
-  s.cell.periodic_y = ints.at(6) != 0;
-  s.forces.contacts = ints.at(7);
-  s.forces.wall_contacts = ints.at(8);
-  s.integration.free_grains = ints.at(9);
-  s.measured_step = ints.at(10);
-  s.diagnostics_interval = ints.at(11);
-  s.threads = static_cast<int>(ints.at(12));
+  read_integers(f, R + "/s/i", R + "/s/ints", s,
+                [](Simulation& x, auto&& visit) { integers(x, visit); });
   s.cell.h = mat(f.read_doubles(R + "/s/h"));
   s.cell.L = mat(f.read_doubles(R + "/s/L"));
   s.L_move = mat(f.read_doubles(R + "/s/L_move"));
@@ -259,25 +308,15 @@ void load_simulation(const H5File& f, const std::string& R, Simulation& sim) {
     dem::Wall w;
     const I64 name = f.read_ints(p + "/name");
     w.name.assign(name.begin(), name.end());
-    const I64 wi = f.read_ints(p + "/ints");
-    w.axis = static_cast<int>(wi.at(0));
-    w.side = static_cast<int>(wi.at(1));
-    w.control = static_cast<dem::WallControl>(wi.at(2));
-    w.n_contacts = static_cast<int>(wi.at(3));
-    const F64 v = f.read_doubles(p + "/vals");
-    w.position = v.at(0);
-    w.velocity = v.at(1);
-    w.target_stress = v.at(2);
-    w.servo_gain = v.at(3);
-    w.max_speed = v.at(4);
-    w.friction = v.at(5);
-    w.force_normal = v.at(6);
-    w.force_tangent = v.at(7);
-    w.stiffness = v.at(8);
-    w.stress = v.at(9);
-    w.length = v.at(10);
-    w.position_ref = v.at(11);
-    w.target_position = v.at(12);
+    read_integers(f, p + "/i", p + "/ints", w,
+                  [](dem::Wall& x, auto&& visit) { wall_integers(x, visit); });
+    if (f.exists(p + "/v")) {
+      wall_values(w, [&](const char* key, double& v) { v = f.read_scalar(p + "/v/" + key); });
+    } else { // before named records: the values in order
+      const F64 old = f.read_doubles(p + "/vals");
+      std::size_t i = 0;
+      wall_values(w, [&](const char*, double& v) { v = old.at(i++); });
+    }
     w.candidates = from_i64<std::uint32_t>(f.read_ints(p + "/candidates"));
     read_history(f, p, w);
     s.walls.push_back(std::move(w));

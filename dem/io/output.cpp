@@ -1,5 +1,7 @@
 #include "dem/io/output.hpp"
 
+#include <algorithm>
+
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -12,8 +14,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "dem/contacts.hpp"
 #include "base/error.hpp"
+#include "dem/contacts.hpp"
 #include "dem/io/durable.hpp"
 #include "dem/io/hdf5_file.hpp"
 
@@ -296,6 +298,28 @@ void TimeSeries::put(const std::string& text) {
       ::ftruncate(fd_, end - static_cast<off_t>(done)) != 0)
     throw IoError("cannot append a row (" + os_error(err) + ") nor cut the half row", path_);
   throw IoError("cannot append a row: " + os_error(err), path_);
+}
+
+Row::Row(const std::vector<std::string>& columns)
+    : columns_(&columns), values_(columns.size(), 0.0), set_(columns.size(), false) {}
+
+double& Row::operator[](const std::string& column) {
+  const auto it = std::find(columns_->begin(), columns_->end(), column);
+  if (it == columns_->end()) throw std::logic_error("no column '" + column + "' in this table");
+  const auto k = static_cast<std::size_t>(it - columns_->begin());
+  set_[k] = true;
+  return values_[k];
+}
+
+const std::vector<double>& Row::values() const {
+  for (std::size_t k = 0; k < set_.size(); ++k)
+    if (!set_[k]) throw std::logic_error("column '" + (*columns_)[k] + "' of a row was not set");
+  return values_;
+}
+
+void TimeSeries::row(const Row& r) {
+  if (r.columns() != columns_) throw std::logic_error("a row of another table");
+  row(r.values());
 }
 
 void TimeSeries::row(const std::vector<double>& values) {

@@ -58,6 +58,22 @@ private:
 
 // Timeseries CSV with one header line (synced at creation); each row is one checked write, so
 // a killed run keeps its rows and a full disk throws IoError instead of losing them silently.
+// One row of a table, filled by column name, so that a writer and its header cannot drift
+// apart: an unknown name, or a column left unset when the row is written, is a logic_error.
+class Row {
+public:
+  explicit Row(const std::vector<std::string>& columns);
+  double& operator[](const std::string& column);
+  const std::vector<std::string>& columns() const { return *columns_; }
+  // The values in column order; throws std::logic_error naming a column never set.
+  const std::vector<double>& values() const;
+
+private:
+  const std::vector<std::string>* columns_;
+  std::vector<double> values_;
+  std::vector<bool> set_;
+};
+
 class TimeSeries {
 public:
   TimeSeries(const std::string& path, const std::vector<std::string>& columns, bool append = false);
@@ -66,6 +82,9 @@ public:
   TimeSeries& operator=(const TimeSeries&) = delete;
   // Appends one row; values must match the columns; throws IoError.
   void row(const std::vector<double>& values);
+  // Appends a named row (built on this series' columns()); throws as the other and for an
+  // unset column.
+  void row(const Row& r);
   const std::vector<std::string>& columns() const { return columns_; }
 
 private:
