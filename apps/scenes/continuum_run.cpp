@@ -13,6 +13,45 @@
 
 namespace mesogran::app {
 
+void declare_load_steps(dealii::ParameterHandler& ph, const LoadStepDefaults& d) {
+  using dealii::Patterns::Double;
+  using dealii::Patterns::Integer;
+  ph.declare_entry("Start", d.start, Double(),
+                   "First load level, reached in one step from the unloaded state [load unit]");
+  ph.declare_entry("Step", d.step, Double(0), "First load increment after Start [load unit]");
+  ph.declare_entry("Min step", d.min_step, Double(0),
+                   "The run ends (limit reached) when a failed step would be cut below this "
+                   "[load unit]");
+  ph.declare_entry("Max step", d.max_step, Double(0),
+                   "Largest load increment; 0: Step [load unit]");
+  ph.declare_entry("End", d.end, Double(), "Last load level [load unit]");
+  ph.declare_entry("Growth", "1.5", Double(1),
+                   "Step growth after a step that converged in at most Easy iterations without "
+                   "line search, up to Max step (or Displacement step) [-]");
+  ph.declare_entry("Easy iterations", d.easy_iterations, Integer(1), "See Growth [-]");
+}
+
+void declare_solver(dealii::ParameterHandler& ph, const SolverDefaults& d) {
+  using dealii::Patterns::Bool;
+  using dealii::Patterns::Double;
+  using dealii::Patterns::Integer;
+  using dealii::Patterns::Selection;
+  ph.enter_subsection("Solver");
+  ph.declare_entry("Tolerance", d.tolerance, Double(0),
+                   "Newton: |residual| / |forces| (an REV stress is noisy below ~1e-6) [-]");
+  ph.declare_entry("Correction tolerance", "0", Double(0),
+                   "Newton also stops when |correction| / |step displacement| is below this "
+                   "(0: off; Guo & Zhao use 1e-2) [-]");
+  ph.declare_entry("Max iterations", d.max_iterations, Integer(1),
+                   "Newton iterations per step [-]");
+  ph.declare_entry("Line search", d.line_search, Bool(),
+                   "Backtracking on the residual norm (with REVs each trial runs every REV)");
+  ph.declare_entry("Linear solver", "mumps", Selection("mumps|gmres-amg"),
+                   "mumps: direct (robust near the limit load); gmres-amg: iterative, for "
+                   "large meshes");
+  ph.leave_subsection();
+}
+
 fem::LoadStepSettings read_load_steps(const SceneParameters& prm) {
   fem::LoadStepSettings s;
   s.start = prm.get_double("Loading/Start");
@@ -29,10 +68,10 @@ fem::LoadStepSettings read_load_steps(const SceneParameters& prm) {
   return s;
 }
 
-fem::NewtonSettings read_newton(const SceneParameters& prm, bool correction_tolerance) {
+fem::NewtonSettings read_newton(const SceneParameters& prm) {
   fem::NewtonSettings n;
   n.tolerance = prm.positive("Solver/Tolerance");
-  if (correction_tolerance) n.correction_tolerance = prm.get_double("Solver/Correction tolerance");
+  n.correction_tolerance = prm.get_double("Solver/Correction tolerance");
   n.max_iterations = static_cast<unsigned>(prm.get_integer("Solver/Max iterations"));
   n.line_search = prm.get_bool("Solver/Line search");
   n.linear_solver = prm.get("Solver/Linear solver");

@@ -6,6 +6,8 @@
 // unless it says otherwise.
 #pragma once
 
+#include <deal.II/base/parameter_handler.h>
+
 #include <mpi.h>
 
 #include <nlohmann/json.hpp>
@@ -80,12 +82,24 @@ private:
   std::unique_ptr<io::TimeSeries> csv_;
 };
 
-// The Loading section's steps (Start, End, Step, Min step, Max step (0: Step), Growth, Easy
-// iterations), checked with the key named; the displacement control and the ramp are the scene's.
+// The sections both continuum scenes have, each declared and read side by side (step-44
+// style): one name, one unit and one meaning per entry; the scene gives its defaults.
+
+// Loading section, its load steps: Start, Step, Min step, Max step (0: Step), End, Growth,
+// Easy iterations (the Type and its own entries are the scene's). Call inside the section.
+struct LoadStepDefaults {
+  const char *start, *step, *min_step, *max_step, *end, *easy_iterations;
+};
+void declare_load_steps(dealii::ParameterHandler& ph, const LoadStepDefaults& d);
+// Checked with the key named; the displacement control and the ramp are the scene's.
 fem::LoadStepSettings read_load_steps(const SceneParameters& prm);
-// The Solver section: Tolerance, Max iterations, Line search, Linear solver, and Correction
-// tolerance where the scene declares it.
-fem::NewtonSettings read_newton(const SceneParameters& prm, bool correction_tolerance);
+
+// Solver section: Tolerance, Correction tolerance, Max iterations, Line search, Linear solver.
+struct SolverDefaults {
+  const char *tolerance, *max_iterations, *line_search;
+};
+void declare_solver(dealii::ParameterHandler& ph, const SolverDefaults& d);
+fem::NewtonSettings read_newton(const SceneParameters& prm);
 
 // The load stepper's state as a JSON object, field by field, and back (missing fields keep the
 // defaults of LoadStepState).

@@ -102,15 +102,7 @@ void declare_multiscale(dealii::ParameterHandler& ph) {
   ph.declare_entry("Ramp steps", "8", Integer(1),
                    "gravity-rotation: steps that bring gravity from 0 to its magnitude at the "
                    "Start angle before the rotation [-]");
-  ph.declare_entry("Start", "0.001", Double(), "First load level [load unit]");
-  ph.declare_entry("Step", "0.001", Double(0), "Load increment [load unit]");
-  ph.declare_entry("Min step", "1.25e-4", Double(0), "A step cut below this ends the run");
-  ph.declare_entry("Max step", "0", Double(0), "Largest load increment; 0: Step [load unit]");
-  ph.declare_entry("Growth", "1.5", Double(1),
-                   "Step growth after a step that converged in at most Easy iterations without "
-                   "line search, up to Max step (or Displacement step) [-]");
-  ph.declare_entry("Easy iterations", "6", Integer(1), "See Growth [-]");
-  ph.declare_entry("End", "0.004", Double(), "Last load level [load unit]");
+  declare_load_steps(ph, {"0.001", "0.001", "1.25e-4", "0", "0.004", "6"});
   ph.declare_entry("Control", "load", Selection("load|displacement"),
                    "slope: load (each step raises the load by Step) or displacement (after the "
                    "first step, at Start, each step moves the crest by Displacement step and "
@@ -127,17 +119,7 @@ void declare_multiscale(dealii::ParameterHandler& ph) {
                    "below its peak [-]");
   ph.leave_subsection();
 
-  ph.enter_subsection("Solver");
-  ph.declare_entry("Tolerance", "1e-4", Double(0),
-                   "Newton: |residual| / |forces| (the REV stress is noisy below ~1e-6) [-]");
-  ph.declare_entry("Correction tolerance", "0", Double(0),
-                   "Newton also stops when |correction| / |step displacement| is below this "
-                   "(0: off; Guo & Zhao use 1e-2) [-]");
-  ph.declare_entry("Max iterations", "15", Integer(1), "Newton iterations per step [-]");
-  ph.declare_entry("Line search", "false", Bool(),
-                   "Backtracking on the residual norm (each trial runs every REV)");
-  ph.declare_entry("Linear solver", "mumps", Selection("mumps|gmres-amg"), "PETSc solver");
-  ph.leave_subsection();
+  declare_solver(ph, {"1e-4", "15", "false"});
 
   ph.enter_subsection("Meso analysis");
   ph.declare_entry("Enabled", "true", Bool(), "Loops, meso W2, kinetic energy and bursts per REV");
@@ -259,7 +241,7 @@ MultiscaleInput read_multiscale_input(const SceneParameters& prm, const RunOptio
                     : prm.get_double("Loading/Confining pressure");
   in.gravity = prm.get_double("Loading/Gravity");
   in.retry = prm.get_bool("Driving/Retry with perturbation");
-  in.newton = read_newton(prm, true);
+  in.newton = read_newton(prm);
   in.field_interval = prm.get_integer("Output/Field interval");
   in.checkpoint_interval = prm.get_integer("Output/Checkpoint interval");
   in.rebalance_interval = prm.get_integer("Output/Rebalance interval");

@@ -86,28 +86,10 @@ void declare_slope(dealii::ParameterHandler& ph) {
       "towards the toe by an angle (the DEM tilt test); strength-reduction: full gravity, c "
       "and tan(phi) divided by a factor (psi too when it is nonzero)");
   ph.declare_entry("Gravity", "9.81", Double(0), "Magnitude of gravity [m/s^2]");
-  ph.declare_entry("Start", "0.5", Double(),
-                   "First load level: gravity factor [-], angle [deg] or strength "
-                   "reduction factor [-]; reached in one step from the unloaded state");
-  ph.declare_entry("Step", "0.1", Double(0), "First load increment after Start [load unit]");
-  ph.declare_entry("Min step", "1e-3", Double(0),
-                   "The run ends (limit reached) when a failed step would be cut below this");
-  ph.declare_entry("Max step", "0.5", Double(0), "Largest load increment [load unit]");
-  ph.declare_entry("End", "5", Double(), "Last load level [load unit]");
-  ph.declare_entry("Growth", "1.5", Double(1),
-                   "Step growth after a step that converged in at most Easy iterations [-]");
-  ph.declare_entry("Easy iterations", "4", Integer(1), "See Growth [-]");
+  declare_load_steps(ph, {"0.5", "0.1", "1e-3", "0.5", "5", "4"});
   ph.leave_subsection();
 
-  ph.enter_subsection("Solver");
-  ph.declare_entry("Tolerance", "1e-9", Double(0),
-                   "Newton: residual norm over the norm of the forces [-]");
-  ph.declare_entry("Max iterations", "25", Integer(1), "Newton iterations per step [-]");
-  ph.declare_entry("Line search", "true", Bool(), "Backtracking on the residual norm");
-  ph.declare_entry("Linear solver", "mumps", Selection("mumps|gmres-amg"),
-                   "mumps: direct (robust near the limit load); gmres-amg: iterative, for "
-                   "large meshes");
-  ph.leave_subsection();
+  declare_solver(ph, {"1e-9", "25", "true"});
 
   ph.enter_subsection("Output");
   ph.declare_entry("Plots", "true", Bool(), "PNG plots of timeseries.csv (gnuplot)");
@@ -299,7 +281,7 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
   if (loading == "gravity-rotation" && !(steps_in.start >= 0 && steps_in.end < 90))
     throw prm.invalid("Loading/End", "gravity angles must lie in [0, 90) degrees");
   fem::LoadStepper stepper(steps_in);
-  const fem::NewtonSettings newton = read_newton(prm, false);
+  const fem::NewtonSettings newton = read_newton(prm);
   const long field_interval = prm.get_integer("Output/Field interval");
   const long checkpoint_interval = prm.get_integer("Output/Checkpoint interval");
 
