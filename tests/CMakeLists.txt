@@ -65,7 +65,8 @@ add_test(NAME scene.layer_tilt COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE
          -DMPIEXEC=${MPIEXEC_EXECUTABLE} -DSCENES=${PROJECT_SOURCE_DIR}/scenes
          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/scene_slope -P ${CMAKE_CURRENT_SOURCE_DIR}/scene_layer_tilt.cmake)
 add_test(NAME cli.resume_slope COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
-         -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_resume_slope -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_resume_slope.cmake)
+         -DSCENE=slope -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_resume_slope
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_resume.cmake)
 set_tests_properties(scene.slope scene.slope_factor_of_safety scene.layer_tilt cli.resume_slope PROPERTIES
   ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
 

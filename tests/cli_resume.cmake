@@ -1,8 +1,16 @@
 # SIGINT writes a checkpoint and exits with code 3; --resume then finishes the run with a
-# timeseries identical to the uninterrupted run's. SCENE: biaxial or tilt.
+# timeseries identical to the uninterrupted run's. SCENE: biaxial, tilt or slope (whose
+# continuum solve is deterministic too, and whose field record must list the fields written
+# before and after the interruption).
 file(REMOVE_RECURSE ${WORK})
-# Runs of ~5 s, so that SIGINT at 1.5 s lands mid-run.
-if(SCENE STREQUAL "tilt")
+# Runs of ~5 s, so that SIGINT at 1.5 s lands mid-run; the slope: ~25 s (26 load steps of
+# ~1 s), SIGINT at 6 s.
+set(after 1.5)
+if(SCENE STREQUAL "slope")
+  set(after 6)
+  set(args --quiet --set "Output/Plots=false" --set "Geometry/Cells per height=12"
+      --set "Output/Field interval=4")
+elseif(SCENE STREQUAL "tilt")
   set(args --quiet --set "Output/Plots=false" --set "Sample/Number of grains=150"
       --set "Tilt/Box width=0.25" --set "Tilt/Box height=0.45" --set "Tilt/Final angle=10" --set "Preparation/Maximum steps=100000"
       # 150 grains do not settle to 1e-5 in that budget; the test is about resume, not the sample
@@ -15,7 +23,7 @@ execute_process(COMMAND ${MESOGRAN} ${SCENE} ${args} --out ${WORK}/full RESULT_V
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "uninterrupted run failed: ${rc}")
 endif()
-execute_process(COMMAND timeout --preserve-status -s INT 1.5 ${MESOGRAN} ${SCENE} ${args} --out ${WORK}/cut RESULT_VARIABLE rc ERROR_VARIABLE err)
+execute_process(COMMAND timeout --preserve-status -s INT ${after} ${MESOGRAN} ${SCENE} ${args} --out ${WORK}/cut RESULT_VARIABLE rc ERROR_VARIABLE err)
 if(NOT rc EQUAL 3)
   message(FATAL_ERROR "interrupted run should exit 3 (it exited ${rc}): ${err}")
 endif()
@@ -31,5 +39,24 @@ file(READ ${WORK}/full/timeseries.csv a)
 file(READ ${WORK}/cut/timeseries.csv b)
 if(NOT a STREQUAL b)
   message(FATAL_ERROR "resumed timeseries differs from the uninterrupted one")
+endif()
+if(SCENE STREQUAL "slope")
+  foreach(run full cut)
+    file(READ ${WORK}/${run}/slope.pvd pvd)
+    string(REGEX MATCHALL "<DataSet" sets "${pvd}")
+    list(LENGTH sets n_${run})
+  endforeach()
+  if(NOT n_full EQUAL n_cut)
+    message(FATAL_ERROR "slope.pvd lists ${n_cut} fields after the resume, ${n_full} uninterrupted")
+  endif()
+  file(READ ${WORK}/cut/slope_summary.json s1)
+  file(READ ${WORK}/full/slope_summary.json s0)
+  foreach(k steps cuts last_converged_load first_W2_nonpositive_load)
+    string(JSON v1 GET "${s1}" ${k})
+    string(JSON v0 GET "${s0}" ${k})
+    if(NOT v1 STREQUAL v0)
+      message(FATAL_ERROR "summary ${k}: ${v1} resumed, ${v0} uninterrupted")
+    endif()
+  endforeach()
 endif()
 message(STATUS "resumed run identical to the uninterrupted one")
