@@ -18,9 +18,14 @@ struct Prepared {
   double porosity, mean_radius, friction_end, ufb;
   long steps;
   bool converged;
+  int stages;
+  double damping;
 };
 
-Prepared prepare_box(double final_phi_deg, double target_porosity) {
+// stage_deg > 0: the staged reduction (a drop of phi, then equilibrium, then the porosity),
+// with the reduction under reduction_damping (< 0: unchanged).
+Prepared prepare_box(double final_phi_deg, double target_porosity, double stage_deg = 0,
+                     double reduction_damping = -1) {
   Simulation sim;
   CloudSpec spec;
   spec.count = 300;
@@ -36,6 +41,8 @@ Prepared prepare_box(double final_phi_deg, double target_porosity) {
   p.unbalanced_tolerance = 1e-5;
   p.growth_rate = 2e-5;
   p.max_steps = 600000;
+  p.friction_stage = stage_deg * M_PI / 180;
+  p.reduction_damping = reduction_damping;
   PreparationState st = start_preparation(sim, p);
   while (!advance_preparation(sim, p, st)) {
   }
@@ -46,7 +53,8 @@ Prepared prepare_box(double final_phi_deg, double target_porosity) {
     rm += r;
   return {sim.porosity(),  rm / static_cast<double>(sim.grains.size()),
           st.friction_end, sim.unbalanced_force(),
-          st.steps,        st.converged};
+          st.steps,        st.converged,
+          st.stages,       sim.local_damping};
 }
 
 } // namespace
@@ -71,6 +79,28 @@ TEST(Preparation, GrowthThenFrictionReductionDensifies) {
   EXPECT_GT(mid.friction_end, 0.0);
   EXPECT_LT(mid.friction_end, std::tan(35 * M_PI / 180));
   EXPECT_LT(mid.porosity, target + 0.01);
+}
+
+// The staged reduction stops in equilibrium at the first stage whose porosity is at or below
+// the target: its angle is a whole number of stages below 35 deg, one stage earlier would not
+// have been dense enough (the porosity of the previous stage's equilibrium was above it).
+TEST(Preparation, StagedReductionStopsAtTheFirstStageDenseEnough) {
+  const Prepared loose = prepare_box(35, 0), dense = prepare_box(0, 0);
+  const double target = 0.5 * (dense.porosity + loose.porosity);
+  const Prepared staged = prepare_box(0, target, 5, 0.1);
+  const double phi = std::atan(staged.friction_end) * 180 / M_PI;
+  std::printf("target %.4f: staged porosity %.4f after %d stages, friction %.2f deg\n", target,
+              staged.porosity, staged.stages, phi);
+  EXPECT_TRUE(staged.converged);
+  EXPECT_LT(staged.ufb, 1e-5);
+  EXPECT_LE(staged.porosity, target + 1e-3); // the pressure servo moves it a little after
+  EXPECT_NEAR(phi, 35 - 5 * staged.stages, 1e-9);
+  EXPECT_GT(staged.stages, 0);
+  EXPECT_DOUBLE_EQ(staged.damping, 0.1); // the reduction damping took over
+  if (staged.stages > 1) {               // one stage fewer: not dense enough
+    const Prepared before = prepare_box(35 - 5.0 * (staged.stages - 1), 0, 0);
+    EXPECT_GT(before.porosity, target - 2e-3) << "stage " << staged.stages - 1;
+  }
 }
 
 TEST(Preparation, DepositionWaitsForTheCloudToLand) {
