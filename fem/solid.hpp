@@ -95,6 +95,13 @@ struct SecondOrderWork {
   double plastic_area_fraction = 0; // of the domain that flowed plastically in the step
 };
 
+// The in-plane strain of a plane-strain problem as a 3D tensor (zz, xz, yz zero).
+inline Tensor2 embed(const dealii::SymmetricTensor<2, 2>& e) {
+  Tensor2 out;
+  out[0][0] = e[0][0], out[1][1] = e[1][1], out[0][1] = e[0][1];
+  return out;
+}
+
 class QuasiStaticSolid {
 public:
   // law and tria must outlive the solver; density in kg/m^3.

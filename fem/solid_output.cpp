@@ -1,0 +1,195 @@
+// What the solver reports and keeps, beside its load steps (solid.cpp): the displacement at a
+// control point, error norms against an exact field, the point states, VTU fields and the
+// checkpoint of the committed state.
+#include "fem/solid.hpp"
+
+#include "base/error.hpp"
+
+#include <deal.II/base/mpi.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/numerics/data_out.h>
+#include <deal.II/numerics/vector_tools.h>
+
+#include <boost/archive/binary_iarchive.hpp>
+#include <boost/archive/binary_oarchive.hpp>
+#include <boost/serialization/utility.hpp>
+#include <boost/serialization/vector.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+namespace mesogran::fem {
+
+Vec2 QuasiStaticSolid::displacement_near(const dealii::Point<2>& p) const {
+  const auto dofs = nearest_vertex_dofs(p);
+  Vec2 out;
+  for (unsigned c = 0; c < 2; ++c)
+    out[c] = dof_value(total_, dofs[c]);
+  return out;
+}
+
+std::pair<double, double> QuasiStaticSolid::errors(
+    const std::function<Vec2(const dealii::Point<2>&)>& exact,
+    const std::function<dealii::SymmetricTensor<2, 2>(const dealii::Point<2>&)>& strain) const {
+  dealii::PETScWrappers::MPI::Vector ghosted(owned_, relevant_, comm_);
+  ghosted = total_;
+  const dealii::QGauss<2> q(fe_.degree + 3); // beyond the solution's degree
+  dealii::FEValues<2> fv(fe_, q,
+                         dealii::update_values | dealii::update_gradients |
+                             dealii::update_quadrature_points | dealii::update_JxW_values);
+  const dealii::FEValuesExtractors::Vector u(0);
+  std::vector<Vec2> uh(q.size());
+  std::vector<dealii::SymmetricTensor<2, 2>> eh(q.size());
+  const Tensor4 C = law_->elastic_tangent();
+  double l2 = 0, energy = 0;
+  for (const auto& cell : dof_.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    fv.reinit(cell);
+    fv[u].get_function_values(ghosted, uh);
+    fv[u].get_function_symmetric_gradients(ghosted, eh);
+    for (unsigned k = 0; k < q.size(); ++k) {
+      const dealii::Point<2>& x = fv.quadrature_point(k);
+      const Tensor2 de = embed(eh[k] - strain(x));
+      l2 += (uh[k] - exact(x)).norm_square() * fv.JxW(k);
+      energy += de * (C * de) * fv.JxW(k);
+    }
+  }
+  return {std::sqrt(dealii::Utilities::MPI::sum(l2, comm_)),
+          std::sqrt(dealii::Utilities::MPI::sum(energy, comm_))};
+}
+
+void QuasiStaticSolid::for_each_point(
+    const std::function<void(const dealii::Point<2>&, double, const MaterialState&)>& f) const {
+  dealii::FEValues<2> fv(fe_, quadrature_,
+                         dealii::update_quadrature_points | dealii::update_JxW_values);
+  for (const auto& cell : dof_.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    fv.reinit(cell);
+    const auto points = history_.get_data(cell);
+    for (unsigned q = 0; q < quadrature_.size(); ++q)
+      f(fv.quadrature_point(q), fv.JxW(q), points[q]->committed);
+  }
+}
+
+std::string QuasiStaticSolid::write_vtu(const std::string& dir, const std::string& name,
+                                        unsigned index) const {
+  dealii::PETScWrappers::MPI::Vector ghosted(owned_, relevant_, comm_);
+  ghosted = total_;
+  const unsigned nc = tria_.n_active_cells();
+  std::vector<dealii::Vector<float>> fields(7, dealii::Vector<float>(nc));
+  const char* names[] = {"sigma_xx", "sigma_yy",           "sigma_xy", "sigma_zz",
+                         "mises",    "plastic_multiplier", "subdomain"};
+  dealii::FEValues<2> fv(fe_, quadrature_, dealii::update_JxW_values);
+  for (const auto& cell : dof_.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    fv.reinit(cell);
+    const auto points = history_.get_data(cell);
+    double a = 0, m[6] = {0, 0, 0, 0, 0, 0};
+    for (unsigned q = 0; q < quadrature_.size(); ++q) {
+      const MaterialState& s = points[q]->committed;
+      const double jxw = fv.JxW(q);
+      const Tensor2 dev = dealii::deviator(s.stress);
+      const double v[6] = {s.stress[0][0],
+                           s.stress[1][1],
+                           s.stress[0][1],
+                           s.stress[2][2],
+                           std::sqrt(1.5 * (dev * dev)),
+                           s.plastic_multiplier};
+      for (int k = 0; k < 6; ++k)
+        m[k] += v[k] * jxw;
+      a += jxw;
+    }
+    const auto c = cell->active_cell_index();
+    for (int k = 0; k < 6; ++k)
+      fields[k][c] = static_cast<float>(m[k] / a);
+    fields[6][c] = static_cast<float>(tria_.locally_owned_subdomain());
+  }
+  dealii::DataOut<2> out;
+  out.attach_dof_handler(dof_);
+  const std::vector<std::string> u_names{"displacement", "displacement"};
+  const std::vector<dealii::DataComponentInterpretation::DataComponentInterpretation> kind(
+      2, dealii::DataComponentInterpretation::component_is_part_of_vector);
+  out.add_data_vector(ghosted, u_names, dealii::DataOut<2>::type_dof_data, kind);
+  for (int k = 0; k < 7; ++k)
+    out.add_data_vector(fields[static_cast<std::size_t>(k)], names[k],
+                        dealii::DataOut<2>::type_cell_data);
+  out.add_data_vector(cell_w2_, "W2", dealii::DataOut<2>::type_cell_data);
+  out.add_data_vector(cell_w2_normalised_, "W2_normalised", dealii::DataOut<2>::type_cell_data);
+  out.build_patches(fe_.degree);
+  return out.write_vtu_with_pvtu_record(dir + "/", name, index, comm_, 4);
+}
+
+// Per locally owned cell: its id, the committed displacement of its dofs and its point
+// states. Keyed by cell, so that a restart may use another partition or rank count.
+void QuasiStaticSolid::save(const std::string& path) const {
+  dealii::PETScWrappers::MPI::Vector ghosted(owned_, relevant_, comm_);
+  ghosted = total_;
+  std::vector<std::string> ids;
+  std::vector<std::vector<double>> values;
+  std::vector<MaterialState> states;
+  dealii::Vector<double> local(fe_.n_dofs_per_cell());
+  for (const auto& cell : dof_.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    ids.push_back(cell->id().to_string());
+    cell->get_dof_values(ghosted, local);
+    values.emplace_back(local.begin(), local.end());
+    for (const auto& p : history_.get_data(cell))
+      states.push_back(p->committed);
+  }
+  {
+    std::ofstream f(path + ".tmp", std::ios::binary);
+    {
+      boost::archive::binary_oarchive ar(f);
+      ar << ids << values << states;
+    }
+    f.close();
+    // A full disk shows here, before the rename could replace the previous checkpoint.
+    if (!f) throw IoError("cannot write the continuum checkpoint", path + ".tmp");
+  }
+  if (std::rename((path + ".tmp").c_str(), path.c_str()) != 0)
+    throw IoError("cannot rename the continuum checkpoint into place", path);
+}
+
+void QuasiStaticSolid::load(const std::vector<std::string>& paths) {
+  struct Saved {
+    std::vector<double> values;
+    std::vector<MaterialState> states;
+  };
+  std::map<std::string, Saved> saved;
+  const unsigned nq = quadrature_.size();
+  for (const std::string& path : paths) {
+    std::ifstream f(path, std::ios::binary);
+    if (!f) throw InputError("cannot read the continuum checkpoint", path, 0, "--resume");
+    std::vector<std::string> ids;
+    std::vector<std::vector<double>> values;
+    std::vector<MaterialState> states;
+    boost::archive::binary_iarchive ar(f);
+    ar >> ids >> values >> states;
+    if (states.size() != ids.size() * nq || values.size() != ids.size())
+      throw InputError("the checkpoint has another quadrature or element than this mesh's", path, 0,
+                       "--resume");
+    for (std::size_t c = 0; c < ids.size(); ++c)
+      saved[ids[c]] = {values[c], std::vector<MaterialState>(states.begin() + c * nq,
+                                                             states.begin() + (c + 1) * nq)};
+  }
+  dealii::Vector<double> local(fe_.n_dofs_per_cell());
+  std::vector<dealii::types::global_dof_index> dofs(fe_.n_dofs_per_cell());
+  for (const auto& cell : dof_.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    const auto it = saved.find(cell->id().to_string());
+    if (it == saved.end() || it->second.values.size() != local.size())
+      throw InputError("the checkpoint has no state for cell " + cell->id().to_string(), "", 0,
+                       "--resume");
+    cell->get_dof_indices(dofs);
+    for (unsigned i = 0; i < dofs.size(); ++i)
+      if (owned_.is_element(dofs[i])) total_[dofs[i]] = it->second.values[i];
+    unsigned q = 0;
+    for (const auto& p : history_.get_data(cell))
+      p->committed = p->trial = it->second.states[q++];
+  }
+  total_.compress(dealii::VectorOperation::insert);
+}
+
+} // namespace mesogran::fem
