@@ -40,6 +40,22 @@ struct LoadStepState {
   bool has_peak = false;
   long cuts = 0;      // failed solves over the run
   long cuts_here = 0; // failed solves since the last converged step
+  // Every field with its name, one list for saving and loading (a checkpoint reads them back
+  // by name).
+  template <class S, class F> static void each(S& s, F&& f) {
+    f("steps", s.steps);
+    f("level", s.level);
+    f("converged", s.converged);
+    f("step", s.step);
+    f("displacement_step", s.displacement_step);
+    f("ramp", s.ramp);
+    f("committed_ramp", s.committed_ramp);
+    f("peak", s.peak);
+    f("peak_displacement", s.peak_displacement);
+    f("has_peak", s.has_peak);
+    f("cuts", s.cuts);
+    f("cuts_here", s.cuts_here);
+  }
 };
 
 class LoadStepper {

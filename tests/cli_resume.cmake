@@ -4,10 +4,10 @@
 # before and after the interruption).
 file(REMOVE_RECURSE ${WORK})
 # Runs of ~5 s, so that SIGINT at 1.5 s lands mid-run; the slope: ~25 s (26 load steps of
-# ~1 s), SIGINT at 6 s.
+# ~1 s), SIGINT at 10 s, well past the MPI and solver set-up on a loaded machine.
 set(after 1.5)
 if(SCENE STREQUAL "slope")
-  set(after 6)
+  set(after 10)
   set(args --quiet --set "Output/Plots=false" --set "Geometry/Cells per height=12"
       --set "Output/Field interval=4")
 elseif(SCENE STREQUAL "tilt")

@@ -79,34 +79,14 @@ fem::NewtonSettings read_newton(const SceneParameters& prm) {
 }
 
 nlohmann::json to_json(const fem::LoadStepState& s) {
-  return {{"steps", s.steps},
-          {"level", s.level},
-          {"converged", s.converged},
-          {"step", s.step},
-          {"displacement_step", s.displacement_step},
-          {"ramp", s.ramp},
-          {"committed_ramp", s.committed_ramp},
-          {"peak", s.peak},
-          {"peak_displacement", s.peak_displacement},
-          {"has_peak", s.has_peak},
-          {"cuts", s.cuts},
-          {"cuts_here", s.cuts_here}};
+  nlohmann::json j = nlohmann::json::object();
+  fem::LoadStepState::each(s, [&](const char* name, const auto& v) { j[name] = v; });
+  return j;
 }
 
 fem::LoadStepState load_step_state(const nlohmann::json& j) {
   fem::LoadStepState s;
-  s.steps = j.value("steps", s.steps);
-  s.level = j.value("level", s.level);
-  s.converged = j.value("converged", s.converged);
-  s.step = j.value("step", s.step);
-  s.displacement_step = j.value("displacement_step", s.displacement_step);
-  s.ramp = j.value("ramp", s.ramp);
-  s.committed_ramp = j.value("committed_ramp", s.committed_ramp);
-  s.peak = j.value("peak", s.peak);
-  s.peak_displacement = j.value("peak_displacement", s.peak_displacement);
-  s.has_peak = j.value("has_peak", s.has_peak);
-  s.cuts = j.value("cuts", s.cuts);
-  s.cuts_here = j.value("cuts_here", s.cuts_here);
+  fem::LoadStepState::each(s, [&](const char* name, auto& v) { v = j.value(name, v); });
   return s;
 }
 
@@ -139,6 +119,9 @@ ContinuumRun::ContinuumRun(const SceneParameters& prm, const RunOptions& opt, MP
       columns_(std::move(columns)) {
   // Checked before minutes of work (every rank sees the same files).
   RunDirectory::require(dir_, opt_.folder_use());
+  // From here on SIGINT / SIGTERM only ask the load loop to stop: a signal during the set-up
+  // (REV preparation, mesh, solver) must not kill the process half-way.
+  install_stop_handlers();
   if (!resumed_) return;
   const std::string path = dir_ + "/checkpoint/progress.json";
   std::ifstream in(path);
@@ -192,7 +175,6 @@ void ContinuumRun::open(long steps) {
     csv_ = std::make_unique<io::TimeSeries>(ts, columns_, resumed_);
   }
   MPI_Barrier(comm_); // the folder exists before any rank writes into it
-  install_stop_handlers();
 }
 
 void ContinuumRun::row(const io::Row& values) {

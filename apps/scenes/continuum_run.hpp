@@ -29,8 +29,8 @@ namespace mesogran::app {
 
 class ContinuumRun {
 public:
-  // Checks the folder (throws InputError) and, on --resume, reads the progress record; writes
-  // nothing yet. columns: the time series' header.
+  // Checks the folder (throws InputError), installs the SIGINT/SIGTERM flag and, on --resume,
+  // reads the progress record; writes nothing yet. columns: the time series' header.
   ContinuumRun(const SceneParameters& prm, const RunOptions& opt, MPI_Comm comm,
                std::vector<std::string> columns);
   ~ContinuumRun();

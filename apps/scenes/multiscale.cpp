@@ -1,6 +1,5 @@
 #include "apps/scenes/multiscale.hpp"
 
-#include <deal.II/base/data_out_base.h>
 #include <deal.II/base/mpi.h>
 
 #include <nlohmann/json.hpp>
@@ -9,17 +8,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
-#include <limits>
 #include <memory>
-#include <sstream>
-#include <tuple>
 
 #include "apps/mpi_session.hpp"
 #include "apps/plots.hpp"
-#include "apps/run_directory.hpp"
 #include "apps/scenes/continuum_run.hpp"
 #include "apps/scenes/meso_detail.hpp"
 #include "apps/scenes/multiscale_input.hpp"

@@ -1,6 +1,5 @@
 #include "apps/scenes/slope.hpp"
 
-#include <deal.II/base/data_out_base.h>
 #include <deal.II/base/mpi.h>
 
 #include <nlohmann/json.hpp>
@@ -9,14 +8,10 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
-#include <filesystem>
-#include <fstream>
 #include <memory>
-#include <sstream>
 
 #include "apps/mpi_session.hpp"
 #include "apps/plots.hpp"
-#include "apps/run_directory.hpp"
 #include "apps/scenes/continuum_run.hpp"
 #include "base/error.hpp"
 #include "dem/io/output.hpp"
