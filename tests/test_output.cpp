@@ -1,5 +1,6 @@
 // Named rows: a table's writer fills its row by column name, and a row that misses a column or
-// names one the table does not have is refused instead of shifting every later value.
+// names one the table does not have is refused instead of shifting every later value; a
+// reader takes its columns by name too.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -8,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "base/error.hpp"
 #include "dem/io/output.hpp"
 
 namespace {
@@ -50,6 +52,24 @@ TEST(NamedRow, ATimeSeriesWritesItsOwnRowsOnly) {
   EXPECT_EQ(header, "step,load");
   EXPECT_EQ(line, "7,2");
   std::filesystem::remove(path);
+}
+
+TEST(CsvTable, ColumnsAreReadByNameAndATornRowIsLeftOut) {
+  const auto path = std::filesystem::temp_directory_path() / "mesogran_csv_table.csv";
+  {
+    std::ofstream out(path);
+    out << "step,phase,angle\n1,0,0.5\n2,3,1e-316\n3,3,2.5\n4,3\n";
+  }
+  const mesogran::io::CsvTable t(path.string());
+  EXPECT_EQ(t.size(), 3u); // the last line has two fields of three
+  EXPECT_EQ(t.column("step"), (std::vector<double>{1, 2, 3}));
+  const mesogran::io::CsvTable tilt = t.where("phase", 3);
+  ASSERT_EQ(tilt.size(), 2u);
+  EXPECT_GT(tilt.at(0, "angle"), 0.0); // a subnormal value is read, not refused
+  EXPECT_EQ(tilt.at(1, "angle"), 2.5);
+  EXPECT_THROW(t.column("angel"), std::logic_error);
+  std::filesystem::remove(path);
+  EXPECT_THROW(mesogran::io::CsvTable(path.string()), mesogran::IoError);
 }
 
 } // namespace

@@ -83,8 +83,8 @@ struct Reference {
   double width, height;
 };
 
-std::vector<double> row_of(const dem::Simulation& sim, int phase, const Reference& ref,
-                           double dmean, double density) {
+io::Row row_of(const dem::Simulation& sim, int phase, const Reference& ref, double dmean,
+               double density) {
   const double W = sim.extent(0), H = sim.extent(1);
   // True (logarithmic) strains: their rates are the conjugates of the stresses in (3.5), and
   // ev = ea + el (3.2) stays the area change ln(A0/A) at the 25 % strains of the test.
@@ -95,36 +95,42 @@ std::vector<double> row_of(const dem::Simulation& sim, int phase, const Referenc
   for (const auto& w : sim.walls)
     if (w.axis == 1) (w.side < 0 ? vtop : vbot) = w.velocity;
   const double rate = std::fabs(vtop - vbot) / H;
-  const double inertial = p > 0 ? rate * dmean / std::sqrt(p / density) : 0.0; // (2.5)
   const auto& e = sim.energy;
-  return {static_cast<double>(sim.step),
-          sim.time,
-          static_cast<double>(phase),
-          ea,
-          el,
-          ea + el,                  // (3.2)
-          0.5 * std::fabs(ea - el), // (3.4)
-          sxx,
-          syy,
-          p,
-          q,
-          e.kinetic,
-          e.elastic,
-          e.plastic,
-          e.damping,
-          e.external_work(),
-          e.residual(),
-          sim.unbalanced_force(),
-          static_cast<double>(sim.forces.contacts + sim.forces.wall_contacts),
-          sim.coordination(),
-          sim.porosity(),
-          inertial,
-          sim.dt};
+  io::Row r(kColumns);
+  r["step"] = static_cast<double>(sim.step);
+  r["time"] = sim.time;
+  r["phase"] = phase;
+  r["axial_strain"] = ea;
+  r["lateral_strain"] = el;
+  r["volumetric_strain"] = ea + el;                  // (3.2)
+  r["deviatoric_strain"] = 0.5 * std::fabs(ea - el); // (3.4)
+  r["sxx"] = sxx;
+  r["syy"] = syy;
+  r["p"] = p;
+  r["q"] = q;
+  r["kinetic_energy"] = e.kinetic;
+  r["elastic_energy"] = e.elastic;
+  r["plastic_dissipation"] = e.plastic;
+  r["damping_dissipation"] = e.damping;
+  r["external_work"] = e.external_work();
+  r["energy_residual"] = e.residual();
+  r["unbalanced_force"] = sim.unbalanced_force();
+  r["n_contacts"] = static_cast<double>(sim.forces.contacts + sim.forces.wall_contacts);
+  r["coordination"] = sim.coordination();
+  r["porosity"] = sim.porosity();
+  r["inertial_number"] = p > 0 ? rate * dmean / std::sqrt(p / density) : 0.0; // (2.5)
+  r["dt"] = sim.dt;
+  return r;
 }
 
 // The figures a reader of the run wants first, from the rows of the test.
-nlohmann::json summarise(const std::vector<std::vector<double>>& rows, double critical_from) {
-  enum { kEa = 3, kEv = 5, kP = 9, kQ = 10, kPlastic = 13, kResidual = 16, kPor = 20, kI = 21 };
+nlohmann::json summarise(const io::CsvTable& t, double critical_from) {
+  const std::vector<double> ea = t.column("axial_strain"), ev = t.column("volumetric_strain"),
+                            p = t.column("p"), q = t.column("q"),
+                            plastic = t.column("plastic_dissipation"),
+                            residual = t.column("energy_residual"), por = t.column("porosity"),
+                            inertial = t.column("inertial_number");
+  const std::size_t n = t.size();
   nlohmann::json s;
   double peak = 0, at_peak = 0, ev_max = -1e300, ev_at_max = 0, crit = 0, crit_por = 0, at10 = NAN;
   double res_max = 0, imax = 0, crit_ev = 0;
@@ -132,29 +138,28 @@ nlohmann::json summarise(const std::vector<std::vector<double>>& rows, double cr
   // The peak is taken on q/p averaged over a window of 1 % axial strain: a 1600-grain sample
   // has stress drops (bursts) that a single row would count as peaks.
   std::vector<double> ratios;
-  for (const auto& r : rows)
-    ratios.push_back(r[kP] > 0 ? r[kQ] / r[kP] : 0.0);
+  for (std::size_t k = 0; k < n; ++k)
+    ratios.push_back(p[k] > 0 ? q[k] / p[k] : 0.0);
   std::size_t a = 0, b = 0;
   double window_sum = 0;
-  for (std::size_t k = 0; k < rows.size(); ++k) {
-    while (b < rows.size() && rows[b][kEa] <= rows[k][kEa] + 0.005)
+  for (std::size_t k = 0; k < n; ++k) {
+    while (b < n && ea[b] <= ea[k] + 0.005)
       window_sum += ratios[b++];
-    while (rows[a][kEa] < rows[k][kEa] - 0.005)
+    while (ea[a] < ea[k] - 0.005)
       window_sum -= ratios[a++];
     const double smooth = window_sum / static_cast<double>(b - a);
-    if (smooth > peak) peak = smooth, at_peak = rows[k][kEa];
+    if (smooth > peak) peak = smooth, at_peak = ea[k];
   }
-  for (std::size_t k = 0; k < rows.size(); ++k) {
-    const auto& r = rows[k];
+  for (std::size_t k = 0; k < n; ++k) {
     const double ratio = ratios[k];
-    if (r[kEv] > ev_max) ev_max = r[kEv], ev_at_max = r[kEa];
-    if (r[kEa] >= critical_from) crit += ratio, crit_por += r[kPor], crit_ev += r[kEv], ++ncrit;
-    if (std::isnan(at10) && r[kEa] >= 0.1) at10 = ratio; // single row, as read off a plot
-    if (r[kEa] >= 0.01 && r[kPlastic] > 0)
-      res_max = std::max(res_max, std::fabs(r[kResidual]) / r[kPlastic]);
-    imax = std::max(imax, r[kI]);
+    if (ev[k] > ev_max) ev_max = ev[k], ev_at_max = ea[k];
+    if (ea[k] >= critical_from) crit += ratio, crit_por += por[k], crit_ev += ev[k], ++ncrit;
+    if (std::isnan(at10) && ea[k] >= 0.1) at10 = ratio; // single row, as read off a plot
+    if (ea[k] >= 0.01 && plastic[k] > 0)
+      res_max = std::max(res_max, std::fabs(residual[k]) / plastic[k]);
+    imax = std::max(imax, inertial[k]);
   }
-  const auto& last = rows.back();
+  const std::size_t last = n - 1;
   s["peak_stress_ratio"] = peak; // over a 1 % strain window
   s["peak_single_row_stress_ratio"] = *std::max_element(ratios.begin(), ratios.end());
   s["axial_strain_at_peak"] = at_peak;
@@ -163,27 +168,16 @@ nlohmann::json summarise(const std::vector<std::vector<double>>& rows, double cr
   s["critical_porosity"] = ncrit ? crit_por / static_cast<double>(ncrit) : 0.0;
   s["critical_volumetric_strain"] = ncrit ? crit_ev / static_cast<double>(ncrit) : 0.0;
   s["critical_state_rows"] = ncrit;
-  s["final_stress_ratio"] = last[kP] > 0 ? last[kQ] / last[kP] : 0.0;
+  s["final_stress_ratio"] = p[last] > 0 ? q[last] / p[last] : 0.0;
   s["max_contraction"] = ev_max;
   s["axial_strain_at_max_contraction"] = ev_at_max;
-  s["final_volumetric_strain"] = last[kEv];
-  s["final_axial_strain"] = last[kEa];
+  s["final_volumetric_strain"] = ev[last];
+  s["final_axial_strain"] = ea[last];
   s["max_residual_over_plastic"] = res_max;
   s["final_residual_over_plastic"] =
-      last[kPlastic] > 0 ? std::fabs(last[kResidual]) / last[kPlastic] : 0.0;
+      plastic[last] > 0 ? std::fabs(residual[last]) / plastic[last] : 0.0;
   s["max_inertial_number"] = imax;
   return s;
-}
-
-// Rows of timeseries.csv for phase 1 (the test), read back so that a resumed run's summary
-// covers the whole test.
-std::vector<std::vector<double>> test_rows(const std::string& path) {
-  std::vector<std::vector<double>> rows = csv_numbers(path);
-  rows.erase(
-      std::remove_if(rows.begin(), rows.end(),
-                     [](const std::vector<double>& r) { return !(r.size() > 2 && r[2] == 1); }),
-      rows.end());
-  return rows;
 }
 
 } // namespace
@@ -278,7 +272,8 @@ int run_biaxial(const SceneParameters& prm, const RunOptions& opt) {
   const int rc = run.loop(step, fraction, phase);
   if (rc != 0) return rc;
 
-  const auto rows = test_rows(run.file("timeseries.csv"));
+  // Read back, so that a resumed run's summary covers the whole test (phase 1).
+  const io::CsvTable rows = io::CsvTable(run.file("timeseries.csv")).where("phase", 1);
   if (rows.empty()) throw NumericalError("the test wrote no row (timeseries interval too large?)");
   nlohmann::json summary = summarise(rows, critical_from);
   summary["scene"] = "biaxial";
@@ -288,8 +283,8 @@ int run_biaxial(const SceneParameters& prm, const RunOptions& opt) {
   summary["steps"] = sim.step;
   summary["wall_seconds"] =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  summary["prepared_porosity"] = rows.front()[20]; // the first test row: the prepared state
-  summary["prepared_coordination"] = rows.front()[19];
+  summary["prepared_porosity"] = rows.at(0, "porosity"); // the first test row: the prepared state
+  summary["prepared_coordination"] = rows.at(0, "coordination");
   meso.finish(sim);
   if (meso.enabled()) {
     summary["meso_snapshots"] = meso.snapshots();

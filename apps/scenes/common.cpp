@@ -275,22 +275,4 @@ void apply_time(const SceneParameters& prm, dem::Simulation& sim) {
   sim.neighbor.skin = prm.positive("Time/Skin") * rmin;
 }
 
-std::vector<std::vector<double>> csv_numbers(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::vector<double>> rows;
-  while (std::getline(in, line)) {
-    std::vector<double> r;
-    std::size_t a = 0;
-    while (a <= line.size()) {
-      const std::size_t b = std::min(line.find(',', a), line.size());
-      r.push_back(std::strtod(line.substr(a, b - a).c_str(), nullptr));
-      a = b + 1;
-    }
-    rows.push_back(std::move(r));
-  }
-  return rows;
-}
-
 } // namespace mesogran::app

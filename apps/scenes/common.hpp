@@ -39,10 +39,6 @@ dem::MassModel mass_model(const SceneParameters& prm);
 void apply_contact(const SceneParameters& prm, dem::Simulation& sim);
 void apply_time(const SceneParameters& prm, dem::Simulation& sim);
 
-// The data rows of a CSV file the run wrote (header line skipped), as numbers; strtod, since a
-// subnormal value (1e-316) is a value where stod throws.
-std::vector<std::vector<double>> csv_numbers(const std::string& path);
-
 // Reads "x,y,r" rows (m; header line optional, '#' comments) into g; errors name file and line.
 void read_grain_file(const std::string& path, double density, dem::MassModel model,
                      double thickness, dem::Grains& g, std::vector<int>& line_of_grain);

@@ -17,7 +17,7 @@ void MesoRecorder::analyze_pair(dem::Simulation& a, double loading, double loadi
   if (!enabled_) return;
   offline_ = true;
   capture(a, loading, loading_per_step);
-  rec_extra_[4] = static_cast<double>(b.step - a.step); // the increment the run saved
+  extras_.increment_steps = static_cast<double>(b.step - a.step); // the increment the run saved
   complete(b);
 }
 

@@ -48,61 +48,9 @@ nlohmann::json rate(double k, double n) {
   return j;
 }
 
-const char* kBurstHeader =
-    "id,onset_step,onset_time,onset_loading,peak_time,peak_loading,end_time,end_loading,"
-    "duration,duration_rearrangement,peak_energy,max_grains,grain_fraction,centroid_x_onset,"
-    "centroid_y_onset,centroid_x_end,centroid_y_end,centroid_path_length,in_window,"
-    "provisional_id,inner_x0,inner_x1,inner_y0,inner_y1,porosity_inner,porosity_outer,"
-    "loop_density_inner,loop_density_outer,sliding_ge_0.9_inner_before,"
-    "sliding_ge_0.9_outer_before,sliding_ge_0.9_inner_after,sliding_ge_0.9_outer_after,"
-    "survival_L3_inner,survival_L4_inner,survival_L5_inner,survival_L6plus_inner,"
-    "survival_L3_outer,survival_L4_outer,survival_L5_outer,survival_L6plus_outer,"
-    "W2_grain_inner_min_before,W2_weber_inner_min_before,precursor_grain,lead_grain,"
-    "precursor_weber,lead_weber,residue_weber_inner,residue_bagi_inner";
-constexpr int kStatColumns = 28;
-
-const std::vector<std::string> kDetailColumns = {"burst",
-                                                 "step",
-                                                 "time",
-                                                 "loading",
-                                                 "W2_grain_inner",
-                                                 "W2_weber_inner",
-                                                 "W2_weber_struct_inner",
-                                                 "W2_bagi_inner",
-                                                 "residue_weber_inner",
-                                                 "residue_bagi_inner",
-                                                 "kinetic_per_grain_inner",
-                                                 "porosity_inner",
-                                                 "loop_density_inner",
-                                                 "sliding_ge_0.9_inner",
-                                                 "W2_grain_outer",
-                                                 "W2_weber_outer",
-                                                 "W2_weber_struct_outer",
-                                                 "W2_bagi_outer",
-                                                 "residue_weber_outer",
-                                                 "residue_bagi_outer",
-                                                 "kinetic_per_grain_outer",
-                                                 "porosity_outer",
-                                                 "loop_density_outer",
-                                                 "sliding_ge_0.9_outer",
-                                                 "survival_L3_inner",
-                                                 "survival_L4_inner",
-                                                 "survival_L5_inner",
-                                                 "survival_L6plus_inner",
-                                                 "survival_L3_outer",
-                                                 "survival_L4_outer",
-                                                 "survival_L5_outer",
-                                                 "survival_L6plus_outer",
-                                                 "relative_L3_inner",
-                                                 "relative_L4_inner",
-                                                 "relative_L5_inner",
-                                                 "relative_L6plus_inner",
-                                                 "relative_L3_outer",
-                                                 "relative_L4_outer",
-                                                 "relative_L5_outer",
-                                                 "relative_L6plus_outer"};
-const std::vector<std::string> kPdfColumns = {
-    "burst", "bin_start", "bin_mid", "inner_before", "outer_before", "inner_after", "outer_after"};
+const std::vector<std::string> kEventColumns = {"start_step",  "end_step",     "start_loading",
+                                                "end_loading", "peak_loading", "peak_energy",
+                                                "in_window"};
 
 } // namespace
 
@@ -168,7 +116,7 @@ void MesoRecorder::final_catalogue() {
   long matched = 0, in_window = 0, hits_g = 0, hits_w = 0, nd = 0, nhg = 0, nhw = 0;
   std::vector<double> lead_g, lead_w, por_in, por_out, surv_in, surv_out;
   ResidueComparison mean_abs, abs_mean; // the two readings of Fig. 4.30
-  const std::string empty_stats = std::string(kStatColumns - 1, ',');
+  const std::string empty_stats = std::string(kBurstStatColumns.size() - 1, ',');
   for (const auto& b : tracks) {
     if (!analysis::is_burst(b, rule_, static_cast<long>(grains_))) continue;
     const Provisional* best = nullptr;
@@ -185,12 +133,27 @@ void MesoRecorder::final_catalogue() {
     for (std::size_t k = 1; k < b.path.size(); ++k)
       path += std::hypot(b.path[k].y() - b.path[k - 1].y(), b.path[k].z() - b.path[k - 1].z());
     const double dur = b.end_time - b.onset_time;
-    std::string row = fmt_row(
-        {static_cast<double>(b.id), static_cast<double>(b.onset_step), b.onset_time,
-         b.onset_loading, b.peak_time, b.peak_loading, b.end_time, b.end_loading, dur,
-         b.scale > 0 ? dur / b.scale : NAN, b.peak_energy, static_cast<double>(b.max_grains),
-         b.max_grains / grains_, b.path.front().y(), b.path.front().z(), b.path.back().y(),
-         b.path.back().z(), path, static_cast<double>(win)});
+    io::Row r(kBurstColumns);
+    r["id"] = static_cast<double>(b.id);
+    r["onset_step"] = static_cast<double>(b.onset_step);
+    r["onset_time"] = b.onset_time;
+    r["onset_loading"] = b.onset_loading;
+    r["peak_time"] = b.peak_time;
+    r["peak_loading"] = b.peak_loading;
+    r["end_time"] = b.end_time;
+    r["end_loading"] = b.end_loading;
+    r["duration"] = dur;
+    r["duration_rearrangement"] = b.scale > 0 ? dur / b.scale : NAN;
+    r["peak_energy"] = b.peak_energy;
+    r["max_grains"] = static_cast<double>(b.max_grains);
+    r["grain_fraction"] = b.max_grains / grains_;
+    r["centroid_x_onset"] = b.path.front().y();
+    r["centroid_y_onset"] = b.path.front().z();
+    r["centroid_x_end"] = b.path.back().y();
+    r["centroid_y_end"] = b.path.back().z();
+    r["centroid_path_length"] = path;
+    r["in_window"] = static_cast<double>(win);
+    std::string row = fmt_row(r);
     row += "," + (best ? std::to_string(best->id) : std::string()) + "," +
            (best ? best->stats : empty_stats);
     rows.push_back(row);
@@ -208,17 +171,11 @@ void MesoRecorder::final_catalogue() {
     mean_abs.add(best->residue_weber, best->residue_bagi);
     abs_mean.add(best->residue_weber_net, best->residue_bagi_net);
   }
-  write_csv(dir_ + "/bursts.csv", kBurstHeader, rows);
-  std::string detail_header;
-  for (std::size_t k = 0; k < kDetailColumns.size(); ++k)
-    detail_header += (k ? "," : "") + kDetailColumns[k];
-  write_csv(dir_ + "/bursts_w2.csv", detail_header, w2_rows_);
-  {
-    std::string h;
-    for (std::size_t k = 0; k < kPdfColumns.size(); ++k)
-      h += (k ? "," : "") + kPdfColumns[k];
-    write_csv(dir_ + "/bursts_sliding_index.csv", h, pdf_rows_);
-  }
+  write_csv(dir_ + "/bursts.csv",
+            io::csv_header(kBurstColumns) + ",provisional_id," + io::csv_header(kBurstStatColumns),
+            rows);
+  write_csv(dir_ + "/bursts_w2.csv", io::csv_header(kBurstDetailColumns), w2_rows_);
+  write_csv(dir_ + "/bursts_sliding_index.csv", io::csv_header(kBurstPdfColumns), pdf_rows_);
 
   // Table 4.4: runs of snapshots whose total kinetic energy exceeds k x its window mean.
   const double ev_threshold = rule_.k * ref * grains_;
@@ -228,13 +185,17 @@ void MesoRecorder::final_catalogue() {
   for (const auto& e : events) {
     const bool w = e.start_loading >= rule_.from && e.start_loading <= rule_.to;
     ev_window += w;
-    ev_rows.push_back(fmt_row({static_cast<double>(e.start_step), static_cast<double>(e.end_step),
-                               e.start_loading, e.end_loading, e.peak_loading, e.peak_energy,
-                               static_cast<double>(w)}));
+    io::Row r(kEventColumns);
+    r["start_step"] = static_cast<double>(e.start_step);
+    r["end_step"] = static_cast<double>(e.end_step);
+    r["start_loading"] = e.start_loading;
+    r["end_loading"] = e.end_loading;
+    r["peak_loading"] = e.peak_loading;
+    r["peak_energy"] = e.peak_energy;
+    r["in_window"] = static_cast<double>(w);
+    ev_rows.push_back(fmt_row(r));
   }
-  write_csv(dir_ + "/events.csv",
-            "start_step,end_step,start_loading,end_loading,peak_loading,peak_energy,in_window",
-            ev_rows);
+  write_csv(dir_ + "/events.csv", io::csv_header(kEventColumns), ev_rows);
 
   nlohmann::json& s = summary_;
   s = nlohmann::json::object();
@@ -383,7 +344,7 @@ void MesoRecorder::final_catalogue() {
                      "burst",
                      v});
   }
-  draw_plots(dir_, dir_ + "/bursts_w2.csv", kDetailColumns, specs, "bursts_plots.gp");
+  draw_plots(dir_, dir_ + "/bursts_w2.csv", kBurstDetailColumns, specs, "bursts_plots.gp");
   std::vector<PlotSpec> pdfs;
   for (long id : detail) {
     const std::string b = "_burst_" + std::to_string(id) + ".png",
@@ -398,7 +359,8 @@ void MesoRecorder::final_catalogue() {
          "burst",
          static_cast<double>(id)});
   }
-  draw_plots(dir_, dir_ + "/bursts_sliding_index.csv", kPdfColumns, pdfs, "bursts_pdf_plots.gp");
+  draw_plots(dir_, dir_ + "/bursts_sliding_index.csv", kBurstPdfColumns, pdfs,
+             "bursts_pdf_plots.gp");
 }
 
 } // namespace mesogran::app

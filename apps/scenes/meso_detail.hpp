@@ -24,6 +24,11 @@ inline std::string fmt_row(const std::vector<double>& v) {
   return s.str();
 }
 
+// One CSV row of a named row's values (throws for a column left unset).
+inline std::string fmt_row(const io::Row& r) {
+  return fmt_row(r.values());
+}
+
 // Writes header and rows to path atomically.
 inline void write_csv(const std::string& path, const std::string& header,
                       const std::vector<std::string>& rows) {
@@ -33,6 +38,103 @@ inline void write_csv(const std::string& path, const std::string& header,
     s << r << "\n";
   io::write_atomically(path, s.str());
 }
+
+// The names of L3, L4, L5, L6+ in column names.
+inline const char* const kOrderNames[4] = {"L3", "L4", "L5", "L6plus"};
+
+// bursts.csv: a burst of the final catalogue, then "provisional_id" and the statistics of the
+// in-situ burst it matched (kBurstStatColumns; empty fields when none).
+inline const std::vector<std::string> kBurstColumns = {"id",
+                                                       "onset_step",
+                                                       "onset_time",
+                                                       "onset_loading",
+                                                       "peak_time",
+                                                       "peak_loading",
+                                                       "end_time",
+                                                       "end_loading",
+                                                       "duration",
+                                                       "duration_rearrangement",
+                                                       "peak_energy",
+                                                       "max_grains",
+                                                       "grain_fraction",
+                                                       "centroid_x_onset",
+                                                       "centroid_y_onset",
+                                                       "centroid_x_end",
+                                                       "centroid_y_end",
+                                                       "centroid_path_length",
+                                                       "in_window"};
+inline const std::vector<std::string> kBurstStatColumns = {"inner_x0",
+                                                           "inner_x1",
+                                                           "inner_y0",
+                                                           "inner_y1",
+                                                           "porosity_inner",
+                                                           "porosity_outer",
+                                                           "loop_density_inner",
+                                                           "loop_density_outer",
+                                                           "sliding_ge_0.9_inner_before",
+                                                           "sliding_ge_0.9_outer_before",
+                                                           "sliding_ge_0.9_inner_after",
+                                                           "sliding_ge_0.9_outer_after",
+                                                           "survival_L3_inner",
+                                                           "survival_L4_inner",
+                                                           "survival_L5_inner",
+                                                           "survival_L6plus_inner",
+                                                           "survival_L3_outer",
+                                                           "survival_L4_outer",
+                                                           "survival_L5_outer",
+                                                           "survival_L6plus_outer",
+                                                           "W2_grain_inner_min_before",
+                                                           "W2_weber_inner_min_before",
+                                                           "precursor_grain",
+                                                           "lead_grain",
+                                                           "precursor_weber",
+                                                           "lead_weber",
+                                                           "residue_weber_inner",
+                                                           "residue_bagi_inner"};
+// bursts_w2.csv: one row per snapshot of a detailed burst, the inner and outer domains.
+inline const std::vector<std::string> kBurstDetailColumns = {"burst",
+                                                             "step",
+                                                             "time",
+                                                             "loading",
+                                                             "W2_grain_inner",
+                                                             "W2_weber_inner",
+                                                             "W2_weber_struct_inner",
+                                                             "W2_bagi_inner",
+                                                             "residue_weber_inner",
+                                                             "residue_bagi_inner",
+                                                             "kinetic_per_grain_inner",
+                                                             "porosity_inner",
+                                                             "loop_density_inner",
+                                                             "sliding_ge_0.9_inner",
+                                                             "W2_grain_outer",
+                                                             "W2_weber_outer",
+                                                             "W2_weber_struct_outer",
+                                                             "W2_bagi_outer",
+                                                             "residue_weber_outer",
+                                                             "residue_bagi_outer",
+                                                             "kinetic_per_grain_outer",
+                                                             "porosity_outer",
+                                                             "loop_density_outer",
+                                                             "sliding_ge_0.9_outer",
+                                                             "survival_L3_inner",
+                                                             "survival_L4_inner",
+                                                             "survival_L5_inner",
+                                                             "survival_L6plus_inner",
+                                                             "survival_L3_outer",
+                                                             "survival_L4_outer",
+                                                             "survival_L5_outer",
+                                                             "survival_L6plus_outer",
+                                                             "relative_L3_inner",
+                                                             "relative_L4_inner",
+                                                             "relative_L5_inner",
+                                                             "relative_L6plus_inner",
+                                                             "relative_L3_outer",
+                                                             "relative_L4_outer",
+                                                             "relative_L5_outer",
+                                                             "relative_L6plus_outer"};
+// bursts_sliding_index.csv: the sliding-index densities of a burst's domains, one bin a row.
+inline const std::vector<std::string> kBurstPdfColumns = {
+    "burst", "bin_start", "bin_mid", "inner_before", "outer_before", "inner_after", "outer_after"};
 
 // Median of the finite values (NaN if none).
 inline double median(std::vector<double> v) {

@@ -123,6 +123,11 @@ void MesoRecorder::write_maps(const dem::Simulation& sim, double loading) {
                    L.vertex_first, L.vx.data(), L.vy.data(), kin);
 }
 
+namespace {
+const std::vector<std::string> kLifespanColumns = {"table",   "reference", "bin_start",
+                                                   "bin_mid", "born",      "died"};
+} // namespace
+
 void MesoRecorder::write_lifespans() {
   const auto& tables = life_->tables();
   if (tables.empty() || std::isnan(first_loading_)) return;
@@ -136,10 +141,16 @@ void MesoRecorder::write_lifespans() {
     const auto born = analysis::histogram(T.birth, lo, hi, life_bins_);
     const auto died = analysis::histogram(T.death, lo, hi, life_bins_);
     const double w = (hi - lo) / life_bins_;
-    for (int b = 0; b < life_bins_; ++b)
-      rows.push_back(
-          fmt_row({static_cast<double>(t), T.reference, lo + b * w, lo + (b + 0.5) * w,
-                   born[static_cast<std::size_t>(b)], died[static_cast<std::size_t>(b)]}));
+    for (int b = 0; b < life_bins_; ++b) {
+      io::Row r(kLifespanColumns);
+      r["table"] = static_cast<double>(t);
+      r["reference"] = T.reference;
+      r["bin_start"] = lo + b * w;
+      r["bin_mid"] = lo + (b + 0.5) * w;
+      r["born"] = born[static_cast<std::size_t>(b)];
+      r["died"] = died[static_cast<std::size_t>(b)];
+      rows.push_back(fmt_row(r));
+    }
     const auto alive =
         std::count_if(T.death.begin(), T.death.end(), [](double d) { return std::isnan(d); });
     j.push_back({{"reference", T.reference},
@@ -154,15 +165,10 @@ void MesoRecorder::write_lifespans() {
     specs.emplace_back(png.str(), title.str(), "bin_mid", std::vector<std::string>{"born", "died"},
                        "loading", "loops per bin [-]", "table", static_cast<double>(t));
   }
-  const std::vector<std::string> columns = {"table",   "reference", "bin_start",
-                                            "bin_mid", "born",      "died"};
-  std::string header;
-  for (const std::string& c : columns)
-    header += (header.empty() ? "" : ",") + c;
-  write_csv(dir_ + "/meso_lifespans.csv", header, rows);
+  write_csv(dir_ + "/meso_lifespans.csv", io::csv_header(kLifespanColumns), rows);
   io::write_atomically(dir_ + "/meso_lifespans.json", j.dump(2) + "\n");
   if (plots_ && !specs.empty())
-    draw_plots(dir_, dir_ + "/meso_lifespans.csv", columns, specs, "meso_lifespans.gp");
+    draw_plots(dir_, dir_ + "/meso_lifespans.csv", kLifespanColumns, specs, "meso_lifespans.gp");
 }
 
 // The largest bursts so far (by peak energy) keep the data of their time lapse: up to six

@@ -100,6 +100,9 @@ const std::vector<std::string> kMesoColumns = {"step",
                                                "sigma_bagi_struct_yy",
                                                "sigma_bagi_struct_xy"};
 
+// The column names of analysis::MesoKind.
+const char* const kKindNames[analysis::kMesoKinds] = {"L3", "L4", "L5", "L6plus", "rattlers"};
+
 } // namespace
 
 void MesoRecorder::open(const std::string& dir, bool append, const std::string& checkpoint) {
@@ -301,12 +304,12 @@ void MesoRecorder::capture(dem::Simulation& sim, double loading, double loading_
   history_records_.push_back(rec);
 
   // The row waits for the increment; what the snapshot itself gives is kept here.
-  rec_extra_ = {mean,
-                rule_.k * ref,
-                static_cast<double>(hot),
-                static_cast<double>(detector_.tracker().running().size()),
-                static_cast<double>(steps),
-                tr};
+  extras_.grain_kinetic_mean = mean;
+  extras_.burst_threshold = rule_.k * ref;
+  extras_.burst_grains = static_cast<double>(hot);
+  extras_.bursts_running = static_cast<double>(detector_.tracker().running().size());
+  extras_.increment_steps = static_cast<double>(steps);
+  extras_.rearrangement_time = tr;
 }
 
 void MesoRecorder::complete(const dem::Simulation& sim) {
@@ -348,56 +351,65 @@ void MesoRecorder::complete(const dem::Simulation& sim) {
   if (!prev_set_.keys[0].empty() || !prev_set_.keys[analysis::kRattler].empty())
     evo = analysis::relative_evolution(prev_set_, now, prev_set_);
   prev_set_ = std::move(now);
-  std::vector<double> row = {static_cast<double>(a.step),
-                             a.time,
-                             a.loading,
-                             static_cast<double>(L.nodes),
-                             static_cast<double>(L.edges),
-                             static_cast<double>(L.components),
-                             static_cast<double>(L.loops.size()),
-                             static_cast<double>(L.count[0]),
-                             static_cast<double>(L.count[1]),
-                             static_cast<double>(L.count[2]),
-                             static_cast<double>(L.count[3]),
-                             static_cast<double>(L.rattlers),
-                             analysis::weighted_porosity(m, all, false),
-                             analysis::weighted_porosity(m, all, true),
-                             inc.w2_macro,
-                             analysis::weighted_mean(inc.w2_grain, m.area, m, all),
-                             analysis::weighted_mean(inc.w2_weber_part, m.area, m, all),
-                             analysis::weighted_mean(inc.w2_bagi_part, m.area, m, all),
-                             res_w / nl,
-                             res_b / nl,
-                             rec_extra_[4],
-                             ek_part,
-                             ee_part,
-                             a.slip_in_loops,
-                             a.slip_released + a.slip_total - a.slip_in_loops,
-                             rec_extra_[0],
-                             rec_extra_[1],
-                             rec_extra_[2],
-                             rec_extra_[3],
-                             static_cast<double>(L.count[0]) / grains_,
-                             static_cast<double>(L.count[1]) / grains_,
-                             static_cast<double>(L.count[2]) / grains_,
-                             static_cast<double>(L.count[3]) / grains_,
-                             static_cast<double>(L.rattlers) / grains_};
-  for (std::size_t k = 0; k < analysis::kMesoKinds; ++k)
-    row.insert(row.end(), {evo.loss[k], evo.gain[k]});
-  row.insert(row.end(), {analysis::weighted_mean(inc.w2_weber, m.v_struct, m, all),
-                         analysis::weighted_mean(inc.w2_bagi, m.v_struct, m, all),
-                         analysis::normalised_w2(inc.macro_dsig, inc.macro_deps),
-                         analysis::weighted_mean(n_grain, m.area, m, all),
-                         analysis::weighted_mean(n_weber, m.area, m, all),
-                         analysis::weighted_mean(n_bagi, m.area, m, all), rec_extra_[5],
-                         rec_extra_[0] * grains_});
+  io::Row row(kMesoColumns);
+  row["step"] = static_cast<double>(a.step);
+  row["time"] = a.time;
+  row["loading"] = a.loading;
+  row["n_nodes"] = static_cast<double>(L.nodes);
+  row["n_edges"] = static_cast<double>(L.edges);
+  row["n_components"] = static_cast<double>(L.components);
+  row["n_loops"] = static_cast<double>(L.loops.size());
+  row["n_rattlers"] = static_cast<double>(L.rattlers);
+  row["porosity_real"] = analysis::weighted_porosity(m, all, false);
+  row["porosity_effective"] = analysis::weighted_porosity(m, all, true);
+  row["W2_macro"] = inc.w2_macro;
+  row["W2_grain_avg"] = analysis::weighted_mean(inc.w2_grain, m.area, m, all);
+  row["W2_weber"] = analysis::weighted_mean(inc.w2_weber_part, m.area, m, all);
+  row["W2_bagi"] = analysis::weighted_mean(inc.w2_bagi_part, m.area, m, all);
+  row["residue_weber"] = res_w / nl;
+  row["residue_bagi"] = res_b / nl;
+  row["increment_steps"] = extras_.increment_steps;
+  row["kinetic_meso_partition"] = ek_part;
+  row["elastic_meso_partition"] = ee_part;
+  row["plastic_in_loops"] = a.slip_in_loops;
+  row["plastic_unattributed"] = a.slip_released + a.slip_total - a.slip_in_loops;
+  row["grain_kinetic_mean"] = extras_.grain_kinetic_mean;
+  row["burst_threshold"] = extras_.burst_threshold;
+  row["burst_grains"] = extras_.burst_grains;
+  row["bursts_running"] = extras_.bursts_running;
+  row["rattlers_per_grain"] = static_cast<double>(L.rattlers) / grains_;
   const double loops = std::max<double>(1.0, static_cast<double>(L.loops.size()));
-  for (int o = 0; o < 4; ++o)
-    row.push_back(100.0 * static_cast<double>(L.count[o]) / loops); // Fig. 4.4
-  for (const Tensor2& t : {Tensor2(a.macro_stress), Tensor2(s_grain / area),
-                           Tensor2(s_weber / area), Tensor2(s_bagi / area),
-                           Tensor2(s_weber_struct / vstruct), Tensor2(s_bagi_struct / vstruct)})
-    row.insert(row.end(), {t(0, 0), t(1, 1), t(0, 1)});
+  for (std::size_t k = 0; k < analysis::kMesoKinds; ++k) {
+    const std::string kind = kKindNames[k];
+    if (k < analysis::kRattler) {
+      const auto count = static_cast<double>(L.count[k]);
+      row["n_" + kind] = count;
+      row[kind + "_per_grain"] = count / grains_;
+      row[kind + "_percent"] = 100.0 * count / loops; // Fig. 4.4
+    }
+    row["loss_" + kind] = evo.loss[k];
+    row["gain_" + kind] = evo.gain[k];
+  }
+  row["W2_weber_struct"] = analysis::weighted_mean(inc.w2_weber, m.v_struct, m, all);
+  row["W2_bagi_struct"] = analysis::weighted_mean(inc.w2_bagi, m.v_struct, m, all);
+  row["W2_macro_normalised"] = analysis::normalised_w2(inc.macro_dsig, inc.macro_deps);
+  row["W2_grain_normalised"] = analysis::weighted_mean(n_grain, m.area, m, all);
+  row["W2_weber_normalised"] = analysis::weighted_mean(n_weber, m.area, m, all);
+  row["W2_bagi_normalised"] = analysis::weighted_mean(n_bagi, m.area, m, all);
+  row["rearrangement_time"] = extras_.rearrangement_time;
+  row["kinetic_total"] = extras_.grain_kinetic_mean * grains_;
+  const std::pair<const char*, Tensor2> stresses[] = {{"macro", a.macro_stress},
+                                                      {"grain", s_grain / area},
+                                                      {"weber", s_weber / area},
+                                                      {"bagi", s_bagi / area},
+                                                      {"weber_struct", s_weber_struct / vstruct},
+                                                      {"bagi_struct", s_bagi_struct / vstruct}};
+  for (const auto& [name, t] : stresses) {
+    const std::string base = std::string("sigma_") + name;
+    row[base + "_xx"] = t(0, 0);
+    row[base + "_yy"] = t(1, 1);
+    row[base + "_xy"] = t(0, 1);
+  }
   csv_->row(row);
   ++rows_;
   Record& rec = *history_records_.back();
@@ -413,7 +425,7 @@ void MesoRecorder::complete(const dem::Simulation& sim) {
       *map_end_ = sim;
     else
       map_end_ = std::make_unique<dem::Simulation>(sim);
-    map_end_loading_ = a.loading + rec_extra_[4] * loading_per_step_;
+    map_end_loading_ = a.loading + extras_.increment_steps * loading_per_step_;
   }
   pending_.reset();
   pending_sim_.reset();
@@ -429,38 +441,71 @@ void MesoRecorder::provisional_burst(const analysis::Burst& b) {
       b, history_records_, margin_ * mean_diameter_, window_, null_draws_, 0x6D65736Full);
   const analysis::Domain& in = st.inner;
   for (const analysis::DomainSample& d : st.series) {
-    std::vector<double> v = {static_cast<double>(b.id), static_cast<double>(d.step), d.time,
-                             d.loading};
-    for (int q = 0; q < 2; ++q)
-      v.insert(v.end(), {d.w2_grain[q], d.w2_weber[q], d.w2_weber_struct[q], d.w2_bagi[q],
-                         d.residue_weber[q], d.residue_bagi[q], d.ek_per_grain[q], d.porosity[q],
-                         d.loop_density[q], d.sliding_close[q]});
-    for (int o = 0; o < 4; ++o)
-      v.push_back(d.survival_inner[static_cast<std::size_t>(o)]);
-    for (int o = 0; o < 4; ++o)
-      v.push_back(d.survival_outer[static_cast<std::size_t>(o)]);
-    for (const auto* rel : {&d.relative_inner, &d.relative_outer})
-      for (double x : *rel)
-        v.push_back(x);
-    w2_rows_.push_back(fmt_row(v));
+    io::Row r(kBurstDetailColumns);
+    r["burst"] = static_cast<double>(b.id);
+    r["step"] = static_cast<double>(d.step);
+    r["time"] = d.time;
+    r["loading"] = d.loading;
+    for (int q = 0; q < 2; ++q) {
+      const std::string side = q == 0 ? "_inner" : "_outer";
+      r["W2_grain" + side] = d.w2_grain[q];
+      r["W2_weber" + side] = d.w2_weber[q];
+      r["W2_weber_struct" + side] = d.w2_weber_struct[q];
+      r["W2_bagi" + side] = d.w2_bagi[q];
+      r["residue_weber" + side] = d.residue_weber[q];
+      r["residue_bagi" + side] = d.residue_bagi[q];
+      r["kinetic_per_grain" + side] = d.ek_per_grain[q];
+      r["porosity" + side] = d.porosity[q];
+      r["loop_density" + side] = d.loop_density[q];
+      r["sliding_ge_0.9" + side] = d.sliding_close[q];
+    }
+    for (std::size_t o = 0; o < 4; ++o) {
+      const std::string order = kOrderNames[o];
+      r["survival_" + order + "_inner"] = d.survival_inner[o];
+      r["survival_" + order + "_outer"] = d.survival_outer[o];
+      r["relative_" + order + "_inner"] = d.relative_inner[o];
+      r["relative_" + order + "_outer"] = d.relative_outer[o];
+    }
+    w2_rows_.push_back(fmt_row(r));
   }
   // Sliding-index PDFs (Figs. 4.17, 5.27, 5.31): one row per bin, the four densities.
-  for (std::size_t k = 0; k < st.pdf[0].size(); ++k)
-    pdf_rows_.push_back(fmt_row({static_cast<double>(b.id), 0.1 * static_cast<double>(k),
-                                 0.1 * static_cast<double>(k) + 0.05, st.pdf[0][k], st.pdf[1][k],
-                                 st.pdf[2][k], st.pdf[3][k]}));
-  std::vector<double> v = {
-      in.x0,           in.x1, in.y0, in.y1, st.porosity_inner, st.porosity_outer, st.density_inner,
-      st.density_outer};
-  for (double x : st.sliding_close)
-    v.push_back(x);
-  for (double x : st.survival_inner)
-    v.push_back(x);
-  for (double x : st.survival_outer)
-    v.push_back(x);
-  v.insert(v.end(), {st.w2_grain_min, st.w2_weber_min, static_cast<double>(st.grain.hit),
-                     st.grain.lead, static_cast<double>(st.weber.hit), st.weber.lead,
-                     st.residue_weber_mean, st.residue_bagi_mean});
+  for (std::size_t k = 0; k < st.pdf[0].size(); ++k) {
+    io::Row r(kBurstPdfColumns);
+    r["burst"] = static_cast<double>(b.id);
+    r["bin_start"] = 0.1 * static_cast<double>(k);
+    r["bin_mid"] = 0.1 * static_cast<double>(k) + 0.05;
+    r["inner_before"] = st.pdf[0][k];
+    r["outer_before"] = st.pdf[1][k];
+    r["inner_after"] = st.pdf[2][k];
+    r["outer_after"] = st.pdf[3][k];
+    pdf_rows_.push_back(fmt_row(r));
+  }
+  io::Row v(kBurstStatColumns);
+  v["inner_x0"] = in.x0;
+  v["inner_x1"] = in.x1;
+  v["inner_y0"] = in.y0;
+  v["inner_y1"] = in.y1;
+  v["porosity_inner"] = st.porosity_inner;
+  v["porosity_outer"] = st.porosity_outer;
+  v["loop_density_inner"] = st.density_inner;
+  v["loop_density_outer"] = st.density_outer;
+  v["sliding_ge_0.9_inner_before"] = st.sliding_close[0]; // the order of st.pdf
+  v["sliding_ge_0.9_outer_before"] = st.sliding_close[1];
+  v["sliding_ge_0.9_inner_after"] = st.sliding_close[2];
+  v["sliding_ge_0.9_outer_after"] = st.sliding_close[3];
+  for (std::size_t o = 0; o < 4; ++o) {
+    const std::string order = kOrderNames[o];
+    v["survival_" + order + "_inner"] = st.survival_inner[o];
+    v["survival_" + order + "_outer"] = st.survival_outer[o];
+  }
+  v["W2_grain_inner_min_before"] = st.w2_grain_min;
+  v["W2_weber_inner_min_before"] = st.w2_weber_min;
+  v["precursor_grain"] = static_cast<double>(st.grain.hit);
+  v["lead_grain"] = st.grain.lead;
+  v["precursor_weber"] = static_cast<double>(st.weber.hit);
+  v["lead_weber"] = st.weber.lead;
+  v["residue_weber_inner"] = st.residue_weber_mean;
+  v["residue_bagi_inner"] = st.residue_bagi_mean;
   Provisional p;
   p.id = b.id;
   p.onset_time = b.onset_time, p.end_time = b.end_time, p.peak_energy = b.peak_energy;

@@ -13,9 +13,11 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <deque>
 #include <exception>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <thread>
 
@@ -46,6 +48,24 @@ struct MesoDefaults {
 };
 // Declares the "Meso analysis" section.
 void declare_meso(dealii::ParameterHandler& ph, const MesoDefaults& d);
+
+// What a snapshot gives its meso.csv row, kept until its increment completes.
+struct SnapshotExtras {
+  double grain_kinetic_mean = 0; // J
+  double burst_threshold = 0;    // k x the reference grain kinetic energy, J
+  double burst_grains = 0;       // grains above it
+  double bursts_running = 0;
+  double increment_steps = 0;
+  double rearrangement_time = 0; // s
+  // In the checkpoint as the six values in this order (the layout of the former array).
+  template <class Ar> void serialize(Ar& a) {
+    std::uint64_t n = 6;
+    a(n);
+    if (n != 6) throw std::runtime_error("meso state: snapshot extras of another layout");
+    a(grain_kinetic_mean, burst_threshold, burst_grains, bursts_running, increment_steps,
+      rearrangement_time);
+  }
+};
 
 class MesoRecorder {
 public:
@@ -149,7 +169,7 @@ private:
   std::vector<Provisional> provisional_;
   long provisional_tracks_ = 0, final_bursts_ = 0;
   double mean_diameter_ = 0;
-  std::vector<double> rec_extra_ = std::vector<double>(6, 0.0); // of the pending snapshot
+  SnapshotExtras extras_; // of the pending snapshot
   bool plots_ = true;
   bool tilt_figures_ = false; // the detailed-burst figures take chapter 5's numbers
   bool warned_interval_ = false;

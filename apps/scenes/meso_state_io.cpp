@@ -26,7 +26,7 @@ namespace mesogran::app {
 template <class Ar> void MesoRecorder::visit_state(Ar& a) {
   a(pending_due_, ek_window_sum_, ek_window_n_, rows_, detector_, headers_, history_records_);
   a(w2_rows_, pdf_rows_, provisional_, interval_, warned_interval_);
-  a(mean_diameter_, rec_extra_, prev_set_, lapse_ids_, saving_, grains_);
+  a(mean_diameter_, extras_, prev_set_, lapse_ids_, saving_, grains_);
   a(next_w2_map_, map_weight_, map_ek_sum_, map_n_, map_done_, map_end_loading_);
   a(loading_per_step_, *life_, first_loading_, last_loading_, fields_count_);
 }
@@ -38,17 +38,20 @@ void MesoRecorder::save_state(io::H5File& f) {
   visit_state(a);
   f.group("/meso");
   f.write_bytes("/meso/state", a.bytes());
-  double flags[3] = {pending_ ? 1.0 : 0.0, map_start_ ? 1.0 : 0.0, map_end_ ? 1.0 : 0.0};
-  f.write("/meso/flags", std::vector<double>(flags, flags + 3));
-  f.write("/meso/loadings", std::vector<double>{pending_ ? pending_->loading : 0.0,
-                                                map_start_ ? map_start_->loading : 0.0});
+  // A state is in the checkpoint when its group is; the loading it was taken at beside it.
   auto sim_group = [&](const char* name, const dem::Simulation& s) {
     const std::string g = std::string("/meso/") + name;
     f.group(g);
     io::save_simulation(f, g, s);
   };
-  if (pending_) sim_group("pending", *pending_sim_);
-  if (map_start_) sim_group("map_start", *map_start_sim_);
+  if (pending_) {
+    sim_group("pending", *pending_sim_);
+    f.write("/meso/pending_loading", std::vector<double>{pending_->loading});
+  }
+  if (map_start_) {
+    sim_group("map_start", *map_start_sim_);
+    f.write("/meso/map_start_loading", std::vector<double>{map_start_->loading});
+  }
   if (map_end_) sim_group("map_end", *map_end_);
 }
 
@@ -63,16 +66,26 @@ void MesoRecorder::restore_state(const std::string& checkpoint) {
     io::Archive a(f.read_bytes("/meso/state"));
     visit_state(a);
     if (!a.at_end()) throw std::runtime_error("the meso state has trailing bytes");
-    const std::vector<double> flags = f.read_doubles("/meso/flags");
-    const std::vector<double> loadings = f.read_doubles("/meso/loadings");
+    // Before named records: three flags and two loadings in order.
+    const bool legacy = f.exists("/meso/flags");
+    const std::vector<double> flags =
+        legacy ? f.read_doubles("/meso/flags")
+               : std::vector<double>{f.exists("/meso/pending") ? 1.0 : 0.0,
+                                     f.exists("/meso/map_start") ? 1.0 : 0.0,
+                                     f.exists("/meso/map_end") ? 1.0 : 0.0};
+    auto loading_of = [&](const char* name, std::size_t k) {
+      if (legacy) return f.read_doubles("/meso/loadings").at(k);
+      return f.read_doubles(std::string("/meso/") + name + "_loading").at(0);
+    };
     auto state_of = [&](const char* name, double loading, std::unique_ptr<dem::Simulation>& keep) {
       keep = std::make_unique<dem::Simulation>();
       io::load_simulation(f, std::string("/meso/") + name, *keep);
       const dem::ContactList c = dem::active_contacts(*keep);
       return std::make_unique<analysis::MesoState>(analysis::meso_state(*keep, c, loading));
     };
-    if (flags.at(0) > 0) pending_ = state_of("pending", loadings.at(0), pending_sim_);
-    if (flags.at(1) > 0) map_start_ = state_of("map_start", loadings.at(1), map_start_sim_);
+    if (flags.at(0) > 0) pending_ = state_of("pending", loading_of("pending", 0), pending_sim_);
+    if (flags.at(1) > 0)
+      map_start_ = state_of("map_start", loading_of("map_start", 1), map_start_sim_);
     if (flags.at(2) > 0) {
       map_end_ = std::make_unique<dem::Simulation>();
       io::load_simulation(f, "/meso/map_end", *map_end_);

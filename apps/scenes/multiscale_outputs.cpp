@@ -50,45 +50,49 @@ void write_gauss_record(const std::string& path, const std::vector<std::string>&
   io::write_atomically(path, o.str());
 }
 
+namespace {
+const std::vector<std::string> kGaussColumns = {
+    "sigma_xx",     "sigma_yy", "sigma_xy",      "eps_xx",        "eps_yy",
+    "eps_xy",       "W2_macro", "W2_meso_grain", "W2_meso_weber", "W2_meso_weber_struct",
+    "kinetic",      "bursts",   "loops_L3",      "loops_L4",      "loops_L5",
+    "loops_L6plus", "rattlers", "rev_seconds",   "rank"};
+} // namespace
+
 GaussFields gauss_fields(const coupling::RevLaw& law, bool kinetic, unsigned rank) {
   const auto& keys = law.keys();
   const auto& last = law.last_step();
   GaussFields out;
-  auto& x = out.x;
-  auto& f = out.fields;
-  const char* names[] = {
-      "sigma_xx",     "sigma_yy", "sigma_xy",      "eps_xx",        "eps_yy",
-      "eps_xy",       "W2_macro", "W2_meso_grain", "W2_meso_weber", "W2_meso_weber_struct",
-      "kinetic",      "bursts",   "loops_L3",      "loops_L4",      "loops_L5",
-      "loops_L6plus", "rattlers", "rev_seconds",   "rank"};
-  for (const char* n : names)
-    f.emplace_back(n, std::vector<double>());
+  // Every rank names the same fields, points or not (the parallel record lists them once).
+  for (const std::string& n : kGaussColumns)
+    out.fields.emplace_back(n, std::vector<double>());
   for (std::size_t k = 0; k < keys.size(); ++k) {
-    x.push_back(keys[k].position);
+    out.x.push_back(keys[k].position);
     const coupling::Matrix2 s = law.committed()[k].stress(kinetic);
     const fem::Tensor2& e = law.strain()[k];
     const coupling::RevMeso& m = last[k].meso;
-    const double v[] = {s(0, 0),
-                        s(1, 1),
-                        s(0, 1),
-                        e[0][0],
-                        e[1][1],
-                        e[0][1],
-                        last[k].w2_macro,
-                        m.w2_grain,
-                        m.w2_weber,
-                        m.w2_weber_struct,
-                        m.kinetic,
-                        double(m.bursts),
-                        m.loop_fraction[0],
-                        m.loop_fraction[1],
-                        m.loop_fraction[2],
-                        m.loop_fraction[3],
-                        double(m.rattlers),
-                        law.cost()[k],
-                        double(rank)};
-    for (std::size_t c = 0; c < f.size(); ++c)
-      f[c].second.push_back(v[c]);
+    io::Row r(kGaussColumns);
+    r["sigma_xx"] = s(0, 0);
+    r["sigma_yy"] = s(1, 1);
+    r["sigma_xy"] = s(0, 1);
+    r["eps_xx"] = e[0][0];
+    r["eps_yy"] = e[1][1];
+    r["eps_xy"] = e[0][1];
+    r["W2_macro"] = last[k].w2_macro;
+    r["W2_meso_grain"] = m.w2_grain;
+    r["W2_meso_weber"] = m.w2_weber;
+    r["W2_meso_weber_struct"] = m.w2_weber_struct;
+    r["kinetic"] = m.kinetic;
+    r["bursts"] = static_cast<double>(m.bursts);
+    r["loops_L3"] = m.loop_fraction[0];
+    r["loops_L4"] = m.loop_fraction[1];
+    r["loops_L5"] = m.loop_fraction[2];
+    r["loops_L6plus"] = m.loop_fraction[3];
+    r["rattlers"] = static_cast<double>(m.rattlers);
+    r["rev_seconds"] = law.cost()[k];
+    r["rank"] = static_cast<double>(rank);
+    const std::vector<double>& v = r.values();
+    for (std::size_t c = 0; c < v.size(); ++c)
+      out.fields[c].second.push_back(v[c]);
   }
   return out;
 }

@@ -75,7 +75,8 @@ public:
   const std::string& dir() const { return run_->path(); }
   std::string file(const std::string& name) const { return run_->file(name); }
 
-  void row(const std::vector<double>& values) { ts_->row(values); }
+  // Appends a row of timeseries.csv, filled by column name.
+  void row(const io::Row& r) { ts_->row(r); }
   // More state written into every checkpoint (the meso recorder's).
   void add_checkpoint_state(std::function<void(io::H5File&)> f) { extra_ = std::move(f); }
   // Called first by every checkpoint (an analysis on another thread settles there).

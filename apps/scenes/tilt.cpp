@@ -251,32 +251,34 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
     const double ly1 = scene["layer_y1"] > 0 ? scene["layer_y1"] : g.bottom + fs.height;
     const auto layers = analysis::layer_stresses(sim, moments, ly0, ly1, g.x1 - g.x0, kLayers);
     const auto& e = sim.energy;
-    std::vector<double> r = {static_cast<double>(sim.step),
-                             sim.time,
-                             static_cast<double>(phase),
-                             sim.gravity.angle / deg,
-                             e.kinetic,
-                             e.elastic,
-                             e.plastic,
-                             e.damping,
-                             e.external_work(),
-                             e.residual(),
-                             sim.unbalanced_force(),
-                             static_cast<double>(sim.forces.contacts + sim.forces.wall_contacts),
-                             sim.coordination(),
-                             fs.height,
-                             phi80,
-                             fs.v_surface,
-                             fs.v_bottom,
-                             in.pressure,
-                             in.shear_rate,
-                             in.value,
-                             top >= 0 ? sim.walls[static_cast<std::size_t>(top)].force_normal : 0.0,
-                             sim.dt};
-    for (int k = kLayers - 1; k >= 0; --k) { // layer 1 is the top one, as in thesis Fig. 5.7
-      const auto inv = analysis::invariants(layers[static_cast<std::size_t>(k)].sigma);
-      r.push_back(inv.q);
-      r.push_back(inv.p);
+    io::Row r(cols);
+    r["step"] = static_cast<double>(sim.step);
+    r["time"] = sim.time;
+    r["phase"] = phase;
+    r["slope_angle_deg"] = sim.gravity.angle / deg;
+    r["kinetic_energy"] = e.kinetic;
+    r["elastic_energy"] = e.elastic;
+    r["plastic_dissipation"] = e.plastic;
+    r["damping_dissipation"] = e.damping;
+    r["external_work"] = e.external_work();
+    r["energy_residual"] = e.residual();
+    r["unbalanced_force"] = sim.unbalanced_force();
+    r["n_contacts"] = static_cast<double>(sim.forces.contacts + sim.forces.wall_contacts);
+    r["coordination"] = sim.coordination();
+    r["packing_height"] = fs.height;
+    r["porosity_phi80"] = phi80;
+    r["v_surface"] = fs.v_surface;
+    r["v_bottom"] = fs.v_bottom;
+    r["pressure_5_1"] = in.pressure;
+    r["shear_rate_5_2"] = in.shear_rate;
+    r["inertial_number"] = in.value;
+    r["top_wall_force"] = top >= 0 ? sim.walls[static_cast<std::size_t>(top)].force_normal : 0.0;
+    r["dt"] = sim.dt;
+    for (int k = 0; k < kLayers; ++k) { // layer 1 is the top one, as in thesis Fig. 5.7
+      const auto inv =
+          analysis::invariants(layers[static_cast<std::size_t>(kLayers - 1 - k)].sigma);
+      r["q_layer" + std::to_string(k + 1)] = inv.q;
+      r["p_layer" + std::to_string(k + 1)] = inv.p;
     }
     return r;
   };
@@ -381,11 +383,11 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
       }
     }
     if (sim.step % ts_every == 0) {
-      const auto r = measures(phase);
+      auto r = measures(phase);
       run.row(r);
       if (phase == kTilt && scene["transition_deg"] < 0) {
-        if (r[19] > threshold) {
-          if (scene["above_rows"] == 0) scene["above_since_deg"] = r[3];
+        if (r["inertial_number"] > threshold) {
+          if (scene["above_rows"] == 0) scene["above_since_deg"] = r["slope_angle_deg"];
           scene["above_rows"] += 1;
           if (scene["above_rows"] >= static_cast<double>(transition_rows)) {
             scene["transition_deg"] = scene["above_since_deg"];
@@ -415,7 +417,7 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
   const int rc = run.loop(step, fraction, phase_label);
   if (rc != 0) return rc;
 
-  const auto last = measures(kTilt);
+  auto last = measures(kTilt);
   nlohmann::json s;
   s["scene"] = "tilt";
   describe_validity(s, run);
@@ -424,11 +426,11 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
   s["fixed_grains"] = scene["fixed"];
   s["mean_radius"] = 0.5 * scene["dmean"];
   s["porosity_phi80_start"] = scene["porosity_start"];
-  s["porosity_phi80_end"] = last[14];
+  s["porosity_phi80_end"] = last["porosity_phi80"];
   // The transition over a window of angle (Tilt/Transition window), from the rows written.
-  std::vector<double> tilt_angle, tilt_inertial;
-  for (const auto& r : csv_numbers(run.file("timeseries.csv")))
-    if (r.size() > 19 && r[2] == kTilt) tilt_angle.push_back(r[3]), tilt_inertial.push_back(r[19]);
+  const io::CsvTable tilt_rows = io::CsvTable(run.file("timeseries.csv")).where("phase", kTilt);
+  const std::vector<double> tilt_angle = tilt_rows.column("slope_angle_deg"),
+                            tilt_inertial = tilt_rows.column("inertial_number");
   const double first_crossing = scene["transition_deg"] >= 0 ? scene["transition_deg"] : NAN;
   const double windowed =
       transition_window > 0

@@ -35,6 +35,14 @@ std::string map_file(double a) {
 const std::vector<std::string> kProfileColumns = {
     "angle_deg", "y0",       "y1",       "depth",      "grains",         "speed",
     "vx",        "porosity", "pressure", "shear_rate", "inertial_number"};
+const std::vector<std::string> kMapColumns = {"angle_deg",     "x0",  "y0", "x1", "y1",
+                                              "sliding_index", "wall"};
+
+// gnuplot's number (from 1) of a column of the depth profiles.
+std::string gnuplot_column(const std::string& name) {
+  const auto it = std::find(kProfileColumns.begin(), kProfileColumns.end(), name);
+  return std::to_string(it - kProfileColumns.begin() + 1);
+}
 
 } // namespace
 
@@ -80,12 +88,22 @@ void TiltOutputs::write(const std::string& dir, const dem::Simulation& sim, doub
   std::size_t p = next("profiles_next", profile_at_, a);
   if (p < profile_at_.size() && a >= profile_at_[p]) {
     std::vector<std::string> rows;
-    for (const auto& b : analysis::depth_profile(sim, s, x0, x1, layers_, rho, g, d))
-      rows.push_back(fmt_row({a, b.y0, b.y1, b.depth, static_cast<double>(b.grains), b.speed, b.vx,
-                              b.porosity, b.pressure, b.shear_rate, b.inertial}));
-    std::string header;
-    for (const auto& c : kProfileColumns)
-      header += (header.empty() ? "" : ",") + c;
+    for (const auto& b : analysis::depth_profile(sim, s, x0, x1, layers_, rho, g, d)) {
+      io::Row r(kProfileColumns);
+      r["angle_deg"] = a;
+      r["y0"] = b.y0;
+      r["y1"] = b.y1;
+      r["depth"] = b.depth;
+      r["grains"] = static_cast<double>(b.grains);
+      r["speed"] = b.speed;
+      r["vx"] = b.vx;
+      r["porosity"] = b.porosity;
+      r["pressure"] = b.pressure;
+      r["shear_rate"] = b.shear_rate;
+      r["inertial_number"] = b.inertial;
+      rows.push_back(fmt_row(r.values()));
+    }
+    const std::string header = io::csv_header(kProfileColumns);
     while (p < profile_at_.size() && a >= profile_at_[p]) // one profile for angles passed at once
       write_csv(dir + "/" + profile_file(profile_at_[p++]), header, rows);
     scene_["profiles_next"] = static_cast<double>(p);
@@ -98,13 +116,18 @@ void TiltOutputs::write(const std::string& dir, const dem::Simulation& sim, doub
     for (std::size_t q = 0; q < si.value.size(); ++q) {
       const std::size_t k = si.contact[q], i = c.i[k];
       const double len = c.ai[k] + c.aj[k]; // to the other centre (to the wall: contact point)
-      rows.push_back(
-          fmt_row({a, sim.grains.x[i], sim.grains.y[i], sim.grains.x[i] + len * c.nx[k],
-                   sim.grains.y[i] + len * c.ny[k], si.value[q], c.j[k] < 0 ? 1.0 : 0.0}));
+      io::Row r(kMapColumns);
+      r["angle_deg"] = a;
+      r["x0"] = sim.grains.x[i];
+      r["y0"] = sim.grains.y[i];
+      r["x1"] = sim.grains.x[i] + len * c.nx[k];
+      r["y1"] = sim.grains.y[i] + len * c.ny[k];
+      r["sliding_index"] = si.value[q];
+      r["wall"] = c.j[k] < 0 ? 1.0 : 0.0;
+      rows.push_back(fmt_row(r.values()));
     }
     while (m < map_at_.size() && a >= map_at_[m])
-      write_csv(dir + "/" + map_file(map_at_[m++]), "angle_deg,x0,y0,x1,y1,sliding_index,wall",
-                rows);
+      write_csv(dir + "/" + map_file(map_at_[m++]), io::csv_header(kMapColumns), rows);
     scene_["maps_next"] = static_cast<double>(m);
   }
 }
@@ -117,41 +140,46 @@ nlohmann::json TiltOutputs::finish(const std::string& dir, bool plots) const {
   for (double a : profile_at_) {
     const std::string f = dir + "/" + profile_file(a);
     if (!fs::exists(f)) continue;
-    const auto rows = csv_numbers(f);
+    const io::CsvTable rows(f);
     if (rows.empty()) continue;
     double imin = INFINITY, imax = 0;
-    for (const auto& r : rows)
-      if (r[10] > 0) imin = std::min(imin, r[10]), imax = std::max(imax, r[10]);
+    for (double i : rows.column("inertial_number"))
+      if (i > 0) imin = std::min(imin, i), imax = std::max(imax, i);
     out["depth_profiles"].push_back({{"angle_deg", a},
                                      {"file", profile_file(a)},
-                                     {"surface_speed", rows.back()[5]},
-                                     {"bottom_speed", rows.front()[5]},
+                                     {"surface_speed", rows.at(rows.size() - 1, "speed")},
+                                     {"bottom_speed", rows.at(0, "speed")},
                                      {"inertial_min", num(imin)},
                                      {"inertial_max", num(imax)}});
-    speed << (speed.tellp() > 0 ? ", " : "") << "'" << f
-          << "' every ::1 using 6:4 with linespoints lw 2 title '" << a << " deg'";
-    inertial << (inertial.tellp() > 0 ? ", " : "") << "'" << f
-             << "' every ::1 using ($11 > 0 ? $11 : NaN):4 with linespoints lw 2 title '" << a
+    const std::string depth = gnuplot_column("depth"), ic = gnuplot_column("inertial_number");
+    speed << (speed.tellp() > 0 ? ", " : "") << "'" << f << "' every ::1 using "
+          << gnuplot_column("speed") << ":" << depth << " with linespoints lw 2 title '" << a
+          << " deg'";
+    inertial << (inertial.tellp() > 0 ? ", " : "") << "'" << f << "' every ::1 using ($" << ic
+             << " > 0 ? $" << ic << " : NaN):" << depth << " with linespoints lw 2 title '" << a
              << " deg'";
   }
   out["sliding_index_maps"] = nlohmann::json::array();
   for (double a : map_at_) {
     const std::string f = dir + "/" + map_file(a);
     if (!fs::exists(f)) continue;
-    const auto rows = csv_numbers(f);
+    const io::CsvTable map(f);
+    const std::vector<double> x0 = map.column("x0"), y0 = map.column("y0"), x1 = map.column("x1"),
+                              y1 = map.column("y1"), ip = map.column("sliding_index");
+    const std::size_t contacts = map.size();
     // Close to sliding (I_p > 0.9) overall and in five horizontal bands: a diffuse failure
     // (§5.4.1) shows the same fraction in every band.
     double ylo = INFINITY, yhi = -INFINITY;
-    for (const auto& r : rows)
-      ylo = std::min(ylo, r[2]), yhi = std::max(yhi, r[2]);
+    for (double y : y0)
+      ylo = std::min(ylo, y), yhi = std::max(yhi, y);
     std::array<double, 5> close{}, all{};
     std::vector<std::array<double, 5>> seg;
-    for (const auto& r : rows) {
+    for (std::size_t k = 0; k < contacts; ++k) {
       const int b =
-          yhi > ylo ? std::clamp(static_cast<int>(5 * (r[2] - ylo) / (yhi - ylo)), 0, 4) : 0;
+          yhi > ylo ? std::clamp(static_cast<int>(5 * (y0[k] - ylo) / (yhi - ylo)), 0, 4) : 0;
       all[static_cast<std::size_t>(b)] += 1;
-      if (r[5] > 0.9) close[static_cast<std::size_t>(b)] += 1;
-      seg.push_back({{r[1], r[2], r[3], r[4], std::min(r[5], 1.0)}});
+      if (ip[k] > 0.9) close[static_cast<std::size_t>(b)] += 1;
+      seg.push_back({{x0[k], y0[k], x1[k], y1[k], std::min(ip[k], 1.0)}});
     }
     nlohmann::json bands = nlohmann::json::array();
     double n_close = 0;
@@ -159,10 +187,10 @@ nlohmann::json TiltOutputs::finish(const std::string& dir, bool plots) const {
       bands.push_back(num(all[b] > 0 ? close[b] / all[b] : NAN));
       n_close += close[b];
     }
-    const double frac = rows.empty() ? NAN : n_close / static_cast<double>(rows.size());
+    const double frac = contacts == 0 ? NAN : n_close / static_cast<double>(contacts);
     out["sliding_index_maps"].push_back({{"angle_deg", a},
                                          {"file", map_file(a)},
-                                         {"contacts", rows.size()},
+                                         {"contacts", contacts},
                                          {"fraction_above_0_9", num(frac)},
                                          {"fraction_above_0_9_by_band_bottom_up", bands}});
     if (plots) {

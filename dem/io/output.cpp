@@ -317,6 +317,60 @@ const std::vector<double>& Row::values() const {
   return values_;
 }
 
+CsvTable::CsvTable(const std::string& path) : path_(path) {
+  std::ifstream in(path);
+  std::string line;
+  if (!in || !std::getline(in, line)) throw IoError("cannot read the table", path);
+  auto split = [](const std::string& l, auto&& each) {
+    std::size_t a = 0;
+    while (a <= l.size()) {
+      const std::size_t b = std::min(l.find(',', a), l.size());
+      each(l.substr(a, b - a));
+      a = b + 1;
+    }
+  };
+  split(line, [&](std::string f) { columns_.push_back(std::move(f)); });
+  while (std::getline(in, line)) {
+    std::vector<double> r;
+    r.reserve(columns_.size());
+    // strtod: a subnormal value (1e-316) is a value, where stod throws.
+    split(line, [&](const std::string& f) { r.push_back(std::strtod(f.c_str(), nullptr)); });
+    if (r.size() == columns_.size()) rows_.push_back(std::move(r));
+  }
+}
+
+std::size_t CsvTable::index(const std::string& column) const {
+  const auto it = std::find(columns_.begin(), columns_.end(), column);
+  if (it == columns_.end()) throw std::logic_error("no column '" + column + "' in " + path_);
+  return static_cast<std::size_t>(it - columns_.begin());
+}
+
+std::vector<double> CsvTable::column(const std::string& name) const {
+  const std::size_t k = index(name);
+  std::vector<double> v;
+  v.reserve(rows_.size());
+  for (const auto& r : rows_)
+    v.push_back(r[k]);
+  return v;
+}
+
+CsvTable CsvTable::where(const std::string& column, double value) const {
+  const std::size_t k = index(column);
+  CsvTable t;
+  t.path_ = path_;
+  t.columns_ = columns_;
+  for (const auto& r : rows_)
+    if (r[k] == value) t.rows_.push_back(r);
+  return t;
+}
+
+std::string csv_header(const std::vector<std::string>& columns) {
+  std::string h;
+  for (std::size_t k = 0; k < columns.size(); ++k)
+    h += (k ? "," : "") + columns[k];
+  return h;
+}
+
 void TimeSeries::row(const Row& r) {
   if (r.columns() != columns_) throw std::logic_error("a row of another table");
   row(r.values());

@@ -74,6 +74,35 @@ private:
   std::vector<bool> set_;
 };
 
+// A table of numbers written by a run (one header line), read back by column name, so that a
+// reader cannot pick a column by a position its writer has since moved. A row with another
+// number of fields than the header (a line torn by a kill) is left out.
+class CsvTable {
+public:
+  // Reads path; throws IoError if it cannot be opened or has no header.
+  explicit CsvTable(const std::string& path);
+  std::size_t size() const { return rows_.size(); }
+  bool empty() const { return rows_.empty(); }
+  const std::vector<std::string>& columns() const { return columns_; }
+  // The position of column; throws std::logic_error naming it and the file.
+  std::size_t index(const std::string& column) const;
+  // Row k's value in column.
+  double at(std::size_t k, const std::string& column) const { return rows_.at(k)[index(column)]; }
+  // The column's values in row order.
+  std::vector<double> column(const std::string& name) const;
+  // The rows whose column equals value.
+  CsvTable where(const std::string& column, double value) const;
+
+private:
+  CsvTable() = default;
+  std::string path_;
+  std::vector<std::string> columns_;
+  std::vector<std::vector<double>> rows_;
+};
+
+// The header line of columns (no newline).
+std::string csv_header(const std::vector<std::string>& columns);
+
 class TimeSeries {
 public:
   TimeSeries(const std::string& path, const std::vector<std::string>& columns, bool append = false);
