@@ -92,6 +92,15 @@ template <class F> void walk_prm(const std::string& path, F&& on_line) {
   }
 }
 
+// Entries of earlier releases that changed their unit (an alias cannot convert): what to
+// write instead. Renamed entries of the same unit are deal.II aliases where they are declared.
+const std::map<std::string, std::string>& removed_entries() {
+  static const std::map<std::string, std::string> m = {
+      {"REV/Friction", "removed: the REV's friction is now 'Friction angle' in degrees (atan of "
+                       "the coefficient), as in Contact"}};
+  return m;
+}
+
 } // namespace
 
 SceneParameters::SceneParameters(const std::function<void(dealii::ParameterHandler&)>& declare) {
@@ -113,6 +122,8 @@ void SceneParameters::prescan(const std::string& path) const {
     if (kind == PrmLine::kSet) {
       auto key = stack;
       key.push_back(name);
+      if (const auto r = removed_entries().find(join(key)); r != removed_entries().end())
+        throw InputError(r->second, path, n, join(key));
       const auto [it, fresh] = seen.emplace(join(key), n);
       if (!fresh)
         throw InputError("set twice (first on line " + std::to_string(it->second) +
@@ -155,6 +166,8 @@ void SceneParameters::apply_set(const std::string& assignment) {
     throw InputError("expected \"Subsection/Key=value\" in --set, got \"" + assignment + "\"",
                      "--set");
   const std::string path = trim(assignment.substr(0, eq)), value = trim(assignment.substr(eq + 1));
+  if (const auto r = removed_entries().find(path); r != removed_entries().end())
+    throw InputError(r->second, "--set", 0, path);
   try {
     in_subsection(ph_, path, [&](const std::string& key) {
       ph_.set(key, value);

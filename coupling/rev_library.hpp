@@ -34,7 +34,7 @@ struct RevSampleSpec {
 
 // Guo & Zhao's example REV: 400 discs, r = 5 mm +-40 %, E = 6e8, kt/kn = 0.8, 0.5 rad, 100 kPa.
 RevSampleSpec guo_zhao_spec();
-// The thesis grains (S2 set: E = 356 MPa, kt/kn = 0.42, 35 deg, 2,400 kg/m^3 spheres), 400 grains.
+// The thesis grains (S2 set: E = 356 MPa, kt/kn = 0.42, 35 deg, 24,000 kg/m^3 spheres), 400 grains.
 RevSampleSpec thesis_spec();
 
 // Compresses a random cloud in a fully periodic cell to spec.pressure (frictionless unless

@@ -40,6 +40,14 @@ expect_error(negative_grain "set Scene = biaxial\nsubsection Sample\n  set Grain
 expect_error(unstable "set Scene = biaxial\nsubsection Time\n  set Timestep fraction = 3\nend\n"
              "unstable.prm:3: 'Time/Timestep fraction': above 1 exceeds the stable limit")
 
+# The REV reads the Contact and Sample entries: friction is an angle there too.
+expect_error(rev_friction_coefficient "set Scene = multiscale\nsubsection REV\n  set Friction = 0.5463\nend\n"
+             "rev_friction_coefficient.prm:3: 'REV/Friction': removed: the REV's friction is now 'Friction angle' in degrees")
+expect_error(rev_friction_angle "set Scene = multiscale\nsubsection REV\n  set Preset = user\n  set Friction angle = 95\nend\n"
+             "rev_friction_angle.prm:4: 'REV/Friction angle': must be below 90 degrees")
+expect_error(rev_grains "set Scene = multiscale\nsubsection REV\n  set Number of grains = 10\nend\n"
+             "rev_grains.prm:3: 'REV/Number of grains': an REV needs at least 20 grains")
+
 expect_error(duplicate_key "set Scene = biaxial\nsubsection Sample\n  set Seed = 2\n  set Seed = 3\nend\n"
              "duplicate_key.prm:4: 'Sample/Seed': set twice \\(first on line 3\\)")
 expect_error(unknown_subsection "set Scene = biaxial\nsubsection Samples\n  set Seed = 2\nend\n"

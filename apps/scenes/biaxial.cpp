@@ -18,11 +18,9 @@ using dealii::Patterns::Double;
 void declare_biaxial(dealii::ParameterHandler& ph) {
   ph.declare_entry("Scene", "biaxial", dealii::Patterns::Selection("biaxial"),
                    "Scene type; mandatory in a scene file", true);
-  SampleDefaults d;
+  SampleSection::Defaults d;
   d.count = "3200"; // the small dense S2 default: ~1 min on one core
-  declare_sample(ph, d);
-  declare_contact(ph);
-  declare_time(ph);
+  declare_dem_sections(ph, d);
   declare_preparation(ph, false);
   ph.enter_subsection("Loading");
   ph.declare_entry("Confining pressure", "1e5", Double(0),
@@ -186,11 +184,12 @@ int run_biaxial(const SceneParameters& prm, const RunOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   // Everything that can be wrong in the input is checked before anything is written.
   dem::Simulation sim;
-  const double density = prm.positive("Sample/Density");
-  const auto model = mass_model(prm);
-  build_sample(prm, sim, prm.get_double("Preparation/Expected porosity"));
-  apply_contact(prm, sim);
-  apply_time(prm, sim);
+  const DemSections sections = DemSections::parse(prm);
+  const double density = sections.sample.grains.density;
+  const auto model = sections.sample.grains.mass_model;
+  build_sample(sections.sample, sim, prm.get_double("Preparation/Expected porosity"));
+  sections.contact.apply(sim);
+  sections.time.apply(sim);
   dem::PreparationSpec spec = preparation_spec(prm, false, density, model);
   const double prep_damping = prm.get_double("Preparation/Local damping");
   const double p0 = prm.positive("Loading/Confining pressure");
@@ -207,7 +206,7 @@ int run_biaxial(const SceneParameters& prm, const RunOptions& opt) {
     w.max_speed = prep_vmax, w.servo_gain = prep_gain;
   sim.local_damping = prep_damping;
   sim.threads = std::max(1, opt.threads);
-  sim.initialize(prm.positive("Sample/Overlap tolerance", true));
+  sim.initialize(sections.sample.overlap_tolerance);
 
   // Strains are measured from the prepared sample (H0, W0).
   io::SceneState scene{{"phase", 0}, {"H0", 0}, {"W0", 0}};

@@ -2,9 +2,15 @@
 
 #include "apps/scenes/continuum_run.hpp"
 #include "apps/scenes/multiscale.hpp"
+#include "apps/scenes/sections.hpp"
 #include "base/error.hpp"
 
 namespace mesogran::app {
+
+namespace {
+// The REV's contact entries: Guo & Zhao's law (0.5 rad of friction), no walls, no dashpot.
+const ContactSection::Defaults kRevContact{"6e8", "0.8", "28.64788975654116", nullptr, false};
+} // namespace
 
 using dealii::Patterns::Bool;
 using dealii::Patterns::Double;
@@ -36,30 +42,30 @@ void declare_multiscale(dealii::ParameterHandler& ph) {
                    "Gauss points per direction: one REV each (Guo & Zhao: 2 x 2) [-]");
   ph.leave_subsection();
 
+  // The REV's grains and contact law are declared by the Sample and Contact sections' own
+  // functions: one name, unit and default per quantity (friction as an angle, deg).
   ph.enter_subsection("REV");
   ph.declare_entry("Preset", "guo-zhao", Selection("guo-zhao|thesis|user"),
                    "guo-zhao: the REV of Guo & Zhao's FEMxDEM example (prepareRVE.py); thesis: "
-                   "the thesis grains (S2 set); user: the entries below");
-  ph.declare_entry("Grains", "400", Integer(20), "Grains per REV [-]");
-  ph.declare_entry("Mean radius", "5e-3", Double(0), "user: mean grain radius [m]");
-  ph.declare_entry("Size ratio", "2.3333333", Double(1), "user: Dmax / Dmin [-]");
-  ph.declare_entry("Density", "2650", Double(0), "user: grain density [kg/m^3]");
-  ph.declare_entry("Mass model", "disc", Selection("disc|sphere"),
-                   "user: disc (mass per thickness) or sphere (quasi-2D, §3.1)");
-  ph.declare_entry("Thickness", "0.1", Double(0), "user: out-of-plane thickness [m]");
-  ph.declare_entry("Young's modulus", "6e8", Double(0),
-                   "user: E of kn = E 2r1r2/(r1+r2) (2.7) [Pa]");
-  ph.declare_entry("Stiffness ratio", "0.8", Double(0), "user: kt/kn (2.10) [-]");
-  ph.declare_entry("Friction", "0.5463", Double(0), "user: mu = tan(phi) between grains [-]");
+                   "the thesis grains (S2 set); user: every entry below. A preset takes from "
+                   "below only Number of grains, Seed, Library and the rolling entries");
+  GrainSection::Defaults grains; // Guo & Zhao's REV (guo_zhao_spec)
+  grains.count = "400";
+  grains.mean_radius = "5e-3";
+  grains.size_ratio = "2.3333333";
+  grains.density = "2650";
+  grains.mass_model = "disc";
+  grains.thickness = "0.1";
+  GrainSection::declare(ph, grains);
+  ContactSection::declare(ph, kRevContact);
   ph.declare_entry("Confining pressure", "1e5", Double(0),
                    "user: isotropic stress of the prepared REV [Pa]");
-  ph.declare_entry("Rolling coefficient", "0", Double(0),
-                   "Any preset: mu_r of the rolling resistance, |M_r| <= mu_r R_r F_n (0: none; "
-                   "not in the thesis) [-]");
-  ph.declare_entry("Rolling stiffness ratio", "1", Double(0),
-                   "Any preset: beta_r in k_r = beta_r k_n R_r^2, R_r = r1 r2/(r1+r2) [-]");
-  ph.declare_entry("Damping", "0.1", Double(0, 0.99), "user: Cundall local damping (2.29) [-]");
-  ph.declare_entry("Seed", "1", Integer(0), "Random seed of the packing [-]");
+  ph.declare_entry("Local damping", "0.1", Double(0, 0.99),
+                   "user: Cundall local damping lambda_d (Eq. 2.29) of the REV runs [-]");
+  // The names of earlier releases, still read (REV/Friction, a coefficient: apps/parameters.cpp).
+  ph.declare_alias("Number of grains", "Grains", true);
+  ph.declare_alias("Young modulus", "Young's modulus", true);
+  ph.declare_alias("Local damping", "Damping", true);
   ph.declare_entry("Library", "", dealii::Patterns::Anything(),
                    "Folder of prepared REVs (empty: $MESOGRAN_REV_LIBRARY, else "
                    "~/.cache/mesogran/rev); a sample is prepared once per parameter set");
@@ -147,25 +153,30 @@ namespace {
 
 coupling::RevSampleSpec rev_spec(const SceneParameters& prm) {
   const std::string preset = prm.get("REV/Preset");
+  const bool user = preset == "user";
   coupling::RevSampleSpec s =
       preset == "thesis" ? coupling::thesis_spec() : coupling::guo_zhao_spec();
-  s.grains = prm.get_integer("REV/Grains");
-  s.seed = static_cast<std::uint64_t>(prm.get_integer("REV/Seed"));
-  if (preset == "user") {
-    s.mean_radius = prm.positive("REV/Mean radius");
-    s.size_ratio = prm.get_double("REV/Size ratio");
-    s.density = prm.positive("REV/Density");
-    s.mass_model =
-        prm.get("REV/Mass model") == "disc" ? dem::MassModel::kDisc : dem::MassModel::kSphere;
-    s.thickness = prm.positive("REV/Thickness");
-    s.young = prm.positive("REV/Young's modulus");
-    s.stiffness_ratio = prm.get_double("REV/Stiffness ratio");
-    s.friction = prm.get_double("REV/Friction");
+  const GrainSection g = GrainSection::parse(prm, "REV", user);
+  const ContactSection c = ContactSection::parse(prm, "REV", kRevContact);
+  s.grains = g.count;
+  if (s.grains < static_cast<long>(kMinGrains))
+    throw prm.invalid("REV/Number of grains",
+                      "an REV needs at least " + std::to_string(kMinGrains) + " grains");
+  s.seed = g.seed;
+  if (user) {
+    s.mean_radius = g.mean_radius;
+    s.size_ratio = g.size_ratio;
+    s.density = g.density;
+    s.mass_model = g.mass_model;
+    s.thickness = g.thickness;
+    s.young = c.young;
+    s.stiffness_ratio = c.stiffness_ratio;
+    s.friction = c.friction();
     s.pressure = prm.positive("REV/Confining pressure");
-    s.damping = prm.get_double("REV/Damping");
+    s.damping = prm.get_double("REV/Local damping");
   }
-  s.rolling_coefficient = prm.get_double("REV/Rolling coefficient");
-  s.rolling_stiffness_ratio = prm.positive("REV/Rolling stiffness ratio");
+  s.rolling_coefficient = c.rolling_coefficient;
+  s.rolling_stiffness_ratio = c.rolling_stiffness_ratio;
   return s;
 }
 

@@ -63,7 +63,8 @@ void declare_slope(dealii::ParameterHandler& ph) {
                    "elastic: linear isotropic; drucker-prager: perfectly plastic, matched to "
                    "Mohr-Coulomb in plane strain (exact for associated flow only); "
                    "mohr-coulomb: perfectly plastic, non-associated");
-  ph.declare_entry("Young's modulus", "1e8", Double(0), "E [Pa]");
+  ph.declare_entry("Young modulus", "1e8", Double(0), "E of the continuum [Pa]");
+  ph.declare_alias("Young modulus", "Young's modulus", true); // the name of earlier releases
   ph.declare_entry("Poisson's ratio", "0.3", Double(-1, 0.5), "nu [-], below 0.5");
   ph.declare_entry("Density", "2039", Double(0),
                    "[kg/m^3]; 2039 gives a unit weight of 20 kN/m^3 under 9.81 m/s^2");
@@ -109,7 +110,7 @@ struct Material {
 
 Material read_material(const SceneParameters& prm) {
   const Material m{prm.get("Material/Law"),
-                   prm.positive("Material/Young's modulus"),
+                   prm.positive("Material/Young modulus"),
                    prm.get_double("Material/Poisson's ratio"),
                    prm.positive("Material/Density"),
                    prm.get_double("Material/Cohesion"),

@@ -25,16 +25,16 @@ constexpr int kLayers = 5;
 void declare_tilt(dealii::ParameterHandler& ph) {
   ph.declare_entry("Scene", "tilt", dealii::Patterns::Selection("tilt"),
                    "Scene type; mandatory in a scene file", true);
-  SampleDefaults d; // the small dense pbc default: half the thesis's cell in each direction
+  SampleSection::Defaults
+      d; // the small dense pbc default: half the thesis's cell in each direction
   d.count = "1250";
   d.mean_radius = "5.4e-3";
   d.size_ratio = "1.98";
   d.aspect = "0.96";
   d.density = "3000";
   d.thickness = "0.01435";
-  declare_sample(ph, d);
-  declare_contact(ph, "35"); // pbc: particle/wall 35 deg (Table 5.2; rbc files set 0, Table 5.1)
-  declare_time(ph);
+  // pbc: particle/wall 35 deg (Table 5.2; rbc files set 0, Table 5.1)
+  declare_dem_sections(ph, d, "35");
   // Small default: a faster deposition. Under gravity the unbalanced force lingers at 1e-3 to
   // 1e-2 for a million steps (slow creep of the deposit), so the default asks for 1e-2, as
   // YADE users do for gravity deposits.
@@ -170,11 +170,13 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   dem::Simulation sim;
   const bool periodic = prm.get("Tilt/Boundary") == "pbc";
-  const double density = prm.positive("Sample/Density");
-  const auto model = mass_model(prm);
-  build_sample(prm, sim, periodic ? 0.0 : prm.get_double("Preparation/Expected porosity"));
-  apply_contact(prm, sim);
-  apply_time(prm, sim);
+  const DemSections sections = DemSections::parse(prm);
+  const double density = sections.sample.grains.density;
+  const auto model = sections.sample.grains.mass_model;
+  build_sample(sections.sample, sim,
+               periodic ? 0.0 : prm.get_double("Preparation/Expected porosity"));
+  sections.contact.apply(sim);
+  sections.time.apply(sim);
   const double deg = M_PI / 180;
   const double gmag = prm.positive("Tilt/Gravity");
   const double rate = prm.positive("Tilt/Tilt rate") * deg;
@@ -222,7 +224,7 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
   const double test_friction = sim.law.friction, test_damping = sim.local_damping;
   sim.local_damping = prep_damping;
   sim.threads = std::max(1, opt.threads);
-  sim.initialize(prm.positive("Sample/Overlap tolerance", true));
+  sim.initialize(sections.sample.overlap_tolerance);
 
   io::SceneState scene{{"phase", kPrepare},  {"phase_steps", 0},      {"top_target", 0},
                        {"layer_y0", 0},      {"layer_y1", 0},         {"transition_deg", -1},
