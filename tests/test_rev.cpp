@@ -4,6 +4,8 @@
 #include <deal.II/base/mpi.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <cstdio>
 #include <filesystem>
 
@@ -27,8 +29,15 @@ const mesogran::dem::Simulation& sample() {
   return s;
 }
 
+// Element by element: Eigen's vectorised norm of a dynamic matrix trips GCC 12's false
+// -Wmaybe-uninitialized in the AVX-512 headers (GCC bug 105593) on -march=native builds.
 double rel(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
-  return (a - b).norm() / b.norm();
+  double d = 0, n = 0;
+  for (Eigen::Index k = 0; k < b.size(); ++k) {
+    const double x = a.data()[k] - b.data()[k], y = b.data()[k];
+    d += x * x, n += y * y;
+  }
+  return std::sqrt(d / n);
 }
 
 } // namespace
