@@ -93,10 +93,7 @@ io::Row row_of(const dem::Simulation& sim, int phase, const Reference& ref, doub
   for (const auto& w : sim.walls)
     if (w.axis == 1) (w.side < 0 ? vtop : vbot) = w.velocity;
   const double rate = std::fabs(vtop - vbot) / H;
-  const auto& e = sim.energy;
   io::Row r(kColumns);
-  r["step"] = static_cast<double>(sim.step);
-  r["time"] = sim.time;
   r["phase"] = phase;
   r["axial_strain"] = ea;
   r["lateral_strain"] = el;
@@ -106,15 +103,7 @@ io::Row row_of(const dem::Simulation& sim, int phase, const Reference& ref, doub
   r["syy"] = syy;
   r["p"] = p;
   r["q"] = q;
-  r["kinetic_energy"] = e.kinetic;
-  r["elastic_energy"] = e.elastic;
-  r["plastic_dissipation"] = e.plastic;
-  r["damping_dissipation"] = e.damping;
-  r["external_work"] = e.external_work();
-  r["energy_residual"] = e.residual();
-  r["unbalanced_force"] = sim.unbalanced_force();
-  r["n_contacts"] = static_cast<double>(sim.forces.contacts + sim.forces.wall_contacts);
-  r["coordination"] = sim.coordination();
+  put_state_columns(r, sim);
   r["porosity"] = sim.porosity();
   r["inertial_number"] = p > 0 ? rate * dmean / std::sqrt(p / density) : 0.0; // (2.5)
   r["dt"] = sim.dt;

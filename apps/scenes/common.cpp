@@ -95,6 +95,21 @@ void read_grain_file(const std::string& path, double density, dem::MassModel mod
   if (g.size() == 0) throw InputError("no grain in the file", path);
 }
 
+void put_state_columns(io::Row& r, const dem::Simulation& sim) {
+  const auto& e = sim.energy;
+  r["step"] = static_cast<double>(sim.step);
+  r["time"] = sim.time;
+  r["kinetic_energy"] = e.kinetic;
+  r["elastic_energy"] = e.elastic;
+  r["plastic_dissipation"] = e.plastic;
+  r["damping_dissipation"] = e.damping;
+  r["external_work"] = e.external_work();
+  r["energy_residual"] = e.residual();
+  r["unbalanced_force"] = sim.unbalanced_force();
+  r["n_contacts"] = static_cast<double>(sim.forces.contacts + sim.forces.wall_contacts);
+  r["coordination"] = sim.coordination();
+}
+
 dem::Box build_sample(const SampleSection& sample, dem::Simulation& sim, double expected_porosity) {
   const GrainSection& g = sample.grains;
   const double density = g.density, thickness = g.thickness;

@@ -6,6 +6,7 @@
 
 #include "apps/parameters.hpp"
 #include "apps/scenes/sections.hpp"
+#include "dem/io/output.hpp"
 #include "dem/packing.hpp"
 
 namespace mesogran::app {
@@ -24,6 +25,10 @@ void declare_output(dealii::ParameterHandler& ph);
 // (dem::make_growth_cloud). Throws InputError naming the grain file and line.
 dem::Box build_sample(const SampleSection& sample, dem::Simulation& sim,
                       double expected_porosity = 0);
+
+// The columns every DEM scene's timeseries.csv has: step, time, the energy ledger,
+// unbalanced force (2.30), contacts and coordination.
+void put_state_columns(io::Row& r, const dem::Simulation& sim);
 
 // Reads "x,y,r" rows (m; header line optional, '#' comments) into g; errors name file and line.
 void read_grain_file(const std::string& path, double density, dem::MassModel model,

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "analysis/lifespan.hpp"
+#include "apps/scenes/sections.hpp"
 
 // The recorder's parameters: declared with their units and defaults, read and validated
 // before anything is written.
@@ -35,9 +36,7 @@ void declare_meso(dealii::ParameterHandler& ph, const MesoDefaults& d) {
                        loading);
   ph.declare_entry("Increment steps", "0", Integer(0),
                    "Increment in steps instead (0: use Increment) [-]");
-  ph.declare_entry("Burst threshold", d.threshold, Double(0),
-                   "k: a grain is in a burst when its kinetic energy exceeds k x reference "
-                   "(thesis: 5 in the biaxial, §4.1.4; 1 in the tilt, §5.4.2) [-]");
+  BurstSection::declare(ph, {d.threshold, "3"}); // threshold, min grains, gap: shared with the REV
   ph.declare_entry("Burst reference", d.reference, Selection("current|window"),
                    "current: mean grain kinetic energy of the snapshot (§5.4.2); window: its "
                    "mean over the snapshots with loading in [Reference from, Reference to], the "
@@ -45,7 +44,6 @@ void declare_meso(dealii::ParameterHandler& ph, const MesoDefaults& d) {
                    "then from DIR/meso_frames.bin, the in-situ one on the mean so far [-]");
   ph.declare_entry("Reference from", d.reference_from, Double(), "Start of the window, " + loading);
   ph.declare_entry("Reference to", "1e300", Double(), "End of the window, " + loading);
-  ph.declare_entry("Burst min grains", "3", Integer(1), "Smallest cluster tracked [-]");
   ph.declare_entry("Burst min fraction", "0.01", Double(0, 1),
                    "A burst reaches at least this fraction of the grains [-]");
   ph.declare_entry("Burst min duration", "1", Double(0),
@@ -63,9 +61,6 @@ void declare_meso(dealii::ParameterHandler& ph, const MesoDefaults& d) {
   ph.declare_entry("Detailed bursts", "3", Integer(0),
                    "Largest bursts on the reference window (the critical state) whose time "
                    "series are plotted (thesis Figs. 4.17-4.23, 4.26, 4.29, 4.30) [-]");
-  ph.declare_entry("Burst gap", "0.1", Double(0),
-                   "Burst grains are neighbours when their gap is below this fraction of the "
-                   "sum of their radii [-]");
   ph.declare_entry("Burst reach", "1", Double(0),
                    "A cluster with no grain in common with a running burst continues it when "
                    "their boxes, grown by this many mean diameters, overlap (0: grains only) [-]");
@@ -124,16 +119,17 @@ MesoRecorder::MesoRecorder(const SceneParameters& prm) {
     throw prm.invalid("Meso analysis/Increment", "must be > 0 when Increment steps is 0");
   if (interval_ > 0 && fixed_steps_ >= interval_)
     throw prm.invalid("Meso analysis/Increment steps", "must be below the Interval");
-  rule_.k = prm.positive("Meso analysis/Burst threshold");
+  const BurstSection burst = BurstSection::parse(prm, "Meso analysis");
+  rule_.k = burst.threshold;
   rule_.window = prm.get("Meso analysis/Burst reference") == "window";
   rule_.from = prm.get_double("Meso analysis/Reference from");
   rule_.to = prm.get_double("Meso analysis/Reference to");
   if (rule_.to <= rule_.from)
     throw prm.invalid("Meso analysis/Reference to", "must be above Reference from");
-  rule_.cluster_min = static_cast<int>(prm.get_integer("Meso analysis/Burst min grains"));
+  rule_.cluster_min = burst.min_grains;
   rule_.min_fraction = prm.get_double("Meso analysis/Burst min fraction");
   rule_.min_duration = prm.get_double("Meso analysis/Burst min duration");
-  rule_.gap = prm.get_double("Meso analysis/Burst gap");
+  rule_.gap = burst.gap;
   rule_.reach = prm.get_double("Meso analysis/Burst reach");
   detector_ = analysis::BurstDetector(rule_, 0.0);
   frame_floor_ = prm.get_double("Meso analysis/Frame floor");

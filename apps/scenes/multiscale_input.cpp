@@ -129,11 +129,7 @@ void declare_multiscale(dealii::ParameterHandler& ph) {
 
   ph.enter_subsection("Meso analysis");
   ph.declare_entry("Enabled", "true", Bool(), "Loops, meso W2, kinetic energy and bursts per REV");
-  ph.declare_entry("Burst threshold", "5", Double(0),
-                   "k: a grain bursts above k x the REV's mean grain kinetic energy [-]");
-  ph.declare_entry("Burst min grains", "5", Integer(1), "Smallest cluster counted [-]");
-  ph.declare_entry("Burst gap", "0.1", Double(0),
-                   "Neighbours in a burst: gap below this fraction of r_i + r_j [-]");
+  BurstSection::declare(ph, {"5", "5"}); // the scenes' entries (threshold, min grains, gap)
   ph.leave_subsection();
 
   ph.enter_subsection("Output");
@@ -209,10 +205,10 @@ coupling::RevLawSettings rev_law_settings(const SceneParameters& prm, const RunO
   settings.threads =
       options.threads > 0 ? options.threads : static_cast<int>(prm.get_integer("Driving/Threads"));
   settings.meso = prm.get_bool("Meso analysis/Enabled");
-  settings.meso_settings.burst_threshold = prm.get_double("Meso analysis/Burst threshold");
-  settings.meso_settings.burst_gap = prm.get_double("Meso analysis/Burst gap");
-  settings.meso_settings.burst_min_grains =
-      static_cast<int>(prm.get_integer("Meso analysis/Burst min grains"));
+  const BurstSection burst = BurstSection::parse(prm, "Meso analysis");
+  settings.meso_settings.burst_threshold = burst.threshold;
+  settings.meso_settings.burst_gap = burst.gap;
+  settings.meso_settings.burst_min_grains = burst.min_grains;
   return settings;
 }
 

@@ -41,8 +41,8 @@ GrainSection GrainSection::parse(const SceneParameters& prm, const std::string& 
   GrainSection g;
   g.density = prm.positive(s + "Density");
   g.thickness = prm.positive(s + "Thickness");
-  g.mass_model = prm.get(s + "Mass model") == "disc" ? dem::MassModel::kDisc
-                                                     : dem::MassModel::kSphere;
+  g.mass_model =
+      prm.get(s + "Mass model") == "disc" ? dem::MassModel::kDisc : dem::MassModel::kSphere;
   g.count = prm.get_integer(s + "Number of grains");
   if (with_count) {
     if (g.count < static_cast<long>(kMinGrains))
@@ -157,6 +157,26 @@ void TimeSection::apply(dem::Simulation& sim) const {
   for (double r : sim.grains.r)
     rmin = std::min(rmin, r);
   sim.neighbor.skin = skin * rmin;
+}
+
+void BurstSection::declare(dealii::ParameterHandler& ph, const Defaults& d) {
+  ph.declare_entry("Burst threshold", d.threshold, Double(0),
+                   "k: a grain is in a burst when its kinetic energy exceeds k x reference "
+                   "(thesis: 5 in the biaxial, §4.1.4; 1 in the tilt, §5.4.2; an REV: its mean "
+                   "grain kinetic energy) [-]");
+  ph.declare_entry("Burst min grains", d.min_grains, Integer(1), "Smallest cluster tracked [-]");
+  ph.declare_entry("Burst gap", "0.1", Double(0),
+                   "Burst grains are neighbours when their gap is below this fraction of the "
+                   "sum of their radii [-]");
+}
+
+BurstSection BurstSection::parse(const SceneParameters& prm, const std::string& section) {
+  const std::string s = section + "/";
+  BurstSection b;
+  b.threshold = prm.positive(s + "Burst threshold");
+  b.min_grains = static_cast<int>(prm.get_integer(s + "Burst min grains"));
+  b.gap = prm.get_double(s + "Burst gap");
+  return b;
 }
 
 void SampleSection::declare(dealii::ParameterHandler& ph, const Defaults& d) {

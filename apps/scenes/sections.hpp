@@ -86,6 +86,22 @@ struct TimeSection {
   void apply(dem::Simulation& sim) const;
 };
 
+// How a burst is told (Meso analysis of the DEM scenes and of the REV): the threshold k, the
+// smallest cluster and the neighbour gap.
+struct BurstSection {
+  struct Defaults {
+    const char* threshold = "5";
+    const char* min_grains = "3";
+  };
+  double threshold = 5; // k x the reference grain kinetic energy
+  int min_grains = 3;
+  double gap = 0.1; // fraction of r_i + r_j
+
+  // Declares the entries in the handler's current subsection.
+  static void declare(dealii::ParameterHandler& ph, const Defaults& d);
+  static BurstSection parse(const SceneParameters& prm, const std::string& section);
+};
+
 // The Sample section: the grains, the cloud's box or a grain file.
 struct SampleSection {
   struct Defaults : GrainSection::Defaults {
