@@ -97,7 +97,7 @@ void draw_overlay(const std::string& out, const std::string& scene,
                   const std::vector<std::pair<long, std::string>>& runs) {
   const bool tilt = scene == "tilt";
   const std::string x = tilt ? "slope_angle_deg" : "axial_strain";
-  const std::string png = out + "/ensemble_overlay.png";
+  const std::string png = plot_png(out, "ensemble_overlay.png"); // its script in plots/source
   std::ostringstream gp;
   gp << "set terminal pngcairo size 1000,700\nset output '" << png << "'\n"
      << "set datafile separator ','\nset grid\nset key left top\n"
@@ -132,7 +132,7 @@ void draw_overlay(const std::string& out, const std::string& scene,
   for (std::size_t k = 0; k < series.size(); ++k)
     gp << (k ? ", \\\n     " : "") << series[k];
   gp << "\n";
-  const std::string script = out + "/ensemble_overlay.gp";
+  const std::string script = plot_source(out, "ensemble_overlay.gp");
   io::write_atomically(script, gp.str());
   run_gnuplot(script);
 }

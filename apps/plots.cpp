@@ -11,22 +11,38 @@
 
 namespace mesogran::app {
 
+namespace fs = std::filesystem;
+
+std::string plot_png(const std::string& dir, const std::string& png) {
+  fs::create_directories(fs::path(dir) / "plots");
+  return (fs::path(dir) / "plots" / png).string();
+}
+
+std::string plot_source(const std::string& dir, const std::string& name) {
+  fs::create_directories(fs::path(dir) / "plots" / "source");
+  return (fs::path(dir) / "plots" / "source" / name).string();
+}
+
+std::string plot_stem(const std::string& png) {
+  return png.size() > 4 && png.compare(png.size() - 4, 4, ".png") == 0
+             ? png.substr(0, png.size() - 4)
+             : png;
+}
+
 bool draw_plots(const std::string& dir, const std::string& csv,
                 const std::vector<std::string>& columns, const std::vector<PlotSpec>& plots,
                 const std::string& script_name) {
-  namespace fs = std::filesystem;
-  fs::create_directories(fs::path(dir) / "plots");
   auto col = [&](const std::string& name) {
     const auto it = std::find(columns.begin(), columns.end(), name);
     return it == columns.end() ? 0 : static_cast<int>(it - columns.begin()) + 1;
   };
-  const std::string script = (fs::path(dir) / "plots" / script_name).string();
+  const std::string script = plot_source(dir, script_name);
   const std::string header = "set datafile separator ','\nset terminal pngcairo size 900,600 "
                              "noenhanced\nset key outside right\nset grid\n";
   std::vector<std::string> sections;
   for (const PlotSpec& p : plots) {
     std::ostringstream gp;
-    gp << "set output '" << (fs::path(dir) / "plots" / p.png).string() << "'\n"
+    gp << "set output '" << plot_png(dir, p.png) << "'\n"
        << "set title '" << p.title << "'\nset xlabel '" << p.xlabel << "'\nset ylabel '" << p.ylabel
        << "'\n"
        << (p.log_y ? "set logscale y\n" : "unset logscale y\n") << "plot ";
@@ -89,20 +105,20 @@ bool draw_plots(const std::string& dir, const std::string& csv,
 bool draw_polygon_map(const std::string& dir, const PolygonMapSpec& spec,
                       const std::vector<std::uint32_t>& first, const double* x, const double* y,
                       const std::vector<double>& value) {
-  namespace fs = std::filesystem;
-  fs::create_directories(fs::path(dir) / "plots");
-  const std::string base = (fs::path(dir) / "plots" / spec.png).string();
+  const std::string png = plot_png(dir, spec.png);
+  const std::string data = plot_source(dir, plot_stem(spec.png) + ".csv");
   std::vector<double> mags; // the colour range: 95th percentile of |value| (outliers saturate)
   {
-    std::ofstream d(base + ".dat");
+    std::ofstream d(data);
     d.precision(9);
+    d << "polygon,x,y,value\n";
     for (std::size_t p = 0; p + 1 < first.size(); ++p) {
       const double v = value[p];
       if (!std::isfinite(v) || (spec.log_scale && v <= 0)) continue;
       mags.push_back(std::fabs(v));
       for (std::uint32_t k = first[p]; k < first[p + 1]; ++k)
-        d << x[k] << " " << y[k] << " " << v << "\n";
-      d << "\n";
+        d << p << "," << x[k] << "," << y[k] << "," << v << "\n";
+      d << "\n"; // gnuplot closes a polygon at a blank line
     }
   }
   double top = 0;
@@ -111,8 +127,10 @@ bool draw_polygon_map(const std::string& dir, const PolygonMapSpec& spec,
     std::nth_element(mags.begin(), q, mags.end());
     top = *q > 0 ? *q : 1.0;
   }
-  std::ofstream gp(base + ".gp");
-  gp << "set terminal pngcairo size 800,1000 noenhanced\nset output '" << base << "'\n"
+  const std::string script = plot_source(dir, plot_stem(spec.png) + ".gp");
+  std::ofstream gp(script);
+  gp << "set datafile separator ','\nset datafile columnheaders\n"
+     << "set terminal pngcairo size 800,1000 noenhanced\nset output '" << png << "'\n"
      << "set title '" << spec.title << "'\nset size ratio -1\nunset key\n"
      << "set xlabel 'x [m]'\nset ylabel 'y [m]'\nset cblabel '" << spec.cblabel << "'\n";
   if (spec.symmetric) // blue - white - red, centred on zero
@@ -121,33 +139,36 @@ bool draw_polygon_map(const std::string& dir, const PolygonMapSpec& spec,
   else
     gp << "set palette rgb 33,13,10\n";
   if (spec.log_scale) gp << "set logscale cb\n";
-  gp << "plot '" << base << ".dat' using 1:2:3 with polygons fs solid noborder fc palette z\n"
+  gp << "plot '" << data << "' using 2:3:4 with polygons fs solid noborder fc palette z\n"
      << "unset output\n";
   gp.close();
-  return run_gnuplot(base + ".gp");
+  return run_gnuplot(script);
 }
 
 bool draw_segment_map(const std::string& dir, const SegmentMapSpec& spec,
                       const std::vector<std::array<double, 5>>& segments) {
-  namespace fs = std::filesystem;
-  fs::create_directories(fs::path(dir) / "plots");
-  const std::string base = (fs::path(dir) / "plots" / spec.png).string();
+  const std::string png = plot_png(dir, spec.png);
+  const std::string data = plot_source(dir, plot_stem(spec.png) + ".csv");
   {
-    std::ofstream d(base + ".dat");
+    std::ofstream d(data);
     d.precision(9);
+    d << "x0,y0,x1,y1,value\n";
     for (const auto& s : segments)
-      d << s[0] << " " << s[1] << " " << s[2] - s[0] << " " << s[3] - s[1] << " " << s[4] << "\n";
+      d << s[0] << "," << s[1] << "," << s[2] << "," << s[3] << "," << s[4] << "\n";
   }
-  std::ofstream gp(base + ".gp");
-  gp << "set terminal pngcairo size 1000,800 noenhanced\nset output '" << base << "'\n"
+  const std::string script = plot_source(dir, plot_stem(spec.png) + ".gp");
+  std::ofstream gp(script);
+  gp << "set datafile separator ','\nset datafile columnheaders\n"
+     << "set terminal pngcairo size 1000,800 noenhanced\nset output '" << png << "'\n"
      << "set title '" << spec.title << "'\nset size ratio -1\nunset key\n"
      << "set xlabel 'x [m]'\nset ylabel 'y [m]'\nset cblabel '" << spec.cblabel << "'\n"
      << "set palette defined (0 '#f0f0f0', 0.6 '#9ecae1', 0.9 '#2171b5', 1 '#08306b')\n"
      << "set cbrange [" << spec.lo << ":" << spec.hi << "]\n"
-     << "plot '" << base << ".dat' using 1:2:3:4:5 with vectors nohead lw 1.2 lc palette z\n"
+     << "plot '" << data
+     << "' using 1:2:($3-$1):($4-$2):5 with vectors nohead lw 1.2 lc palette z\n"
      << "unset output\n";
   gp.close();
-  return run_gnuplot(base + ".gp");
+  return run_gnuplot(script);
 }
 
 bool run_gnuplot(const std::string& script, bool warn) {

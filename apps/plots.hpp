@@ -1,4 +1,6 @@
-// PNG plots of a run's timeseries.csv, drawn by gnuplot (Debian gnuplot-nox).
+// PNG plots of a run, drawn by gnuplot (Debian gnuplot-nox). DIR/plots holds the PNGs only;
+// their gnuplot scripts, the data of the maps (named CSV columns) and gnuplot's logs are in
+// DIR/plots/source, so a user re-plots from there.
 #pragma once
 
 #include <array>
@@ -8,6 +10,13 @@
 #include <vector>
 
 namespace mesogran::app {
+
+// DIR/plots/<png>, the PNG's path (DIR/plots is created).
+std::string plot_png(const std::string& dir, const std::string& png);
+// DIR/plots/source/<name>, where a plot's script, data and log go (the folder is created).
+std::string plot_source(const std::string& dir, const std::string& name);
+// A PNG's file name without ".png" (its script and data are named after it).
+std::string plot_stem(const std::string& png);
 
 struct PlotSpec {
   PlotSpec(std::string png_, std::string title_, std::string x_, std::vector<std::string> y_,
@@ -28,12 +37,14 @@ struct PlotSpec {
   double upto_value = 0;
 };
 
-// Writes DIR/plots/<script_name> and runs gnuplot; returns false (with a warning) if gnuplot fails.
+// Writes DIR/plots/source/<script_name> (plotting the named columns of csv) and runs gnuplot;
+// returns false (with a warning) if gnuplot fails.
 bool draw_plots(const std::string& dir, const std::string& csv,
                 const std::vector<std::string>& columns, const std::vector<PlotSpec>& plots,
                 const std::string& script_name = "plots.gp");
 
-// A map of polygons (grain loops) filled by value: DIR/plots/<png>, its data in <png>.dat.
+// A map of polygons (grain loops) filled by value: DIR/plots/<png>, its data in
+// source/<stem>.csv (polygon,x,y,value; a blank line between polygons).
 // symmetric: a diverging palette centred on zero (signed fields such as W2). NaN values are
 // left out. Returns false (with a warning) if gnuplot fails.
 struct PolygonMapSpec {
@@ -46,7 +57,7 @@ bool draw_polygon_map(const std::string& dir, const PolygonMapSpec& spec,
                       const std::vector<double>& value);
 
 // A map of segments (contact branches) coloured by value over [lo, hi]: DIR/plots/<png>, its
-// data in <png>.dat (x0 y0 x1 y1 value per line). Returns false (with a warning) if gnuplot fails.
+// data in source/<stem>.csv (x0,y0,x1,y1,value). Returns false (with a warning) if gnuplot fails.
 struct SegmentMapSpec {
   std::string png, title, cblabel;
   double lo = 0, hi = 1;

@@ -177,43 +177,45 @@ void MesoRecorder::write_lifespans() {
 void MesoRecorder::time_lapse(const analysis::Burst& b, const analysis::Domain& in,
                               std::size_t before, std::size_t after) {
   namespace fs = std::filesystem;
-  auto png = [&](long id) {
-    return (fs::path(dir_) / "plots" / ("meso_burst_" + std::to_string(id) + ".png")).string();
-  };
+  auto stem = [](long id) { return "meso_burst_" + std::to_string(id); };
   if (lapse_ids_.size() >= lapses_) {
     const auto low = std::min_element(lapse_ids_.begin(), lapse_ids_.end());
     if (low->first >= b.peak_energy) return;
-    for (const char* ext : {"", ".dat", ".gp", ".log"})
-      fs::remove(png(low->second) + ext);
+    const std::string s = stem(low->second);
+    for (const std::string& f : {plot_png(dir_, s + ".png"), plot_source(dir_, s + ".csv"),
+                                 plot_source(dir_, s + ".gp"), plot_source(dir_, s + ".gp.log")})
+      fs::remove(f);
     lapse_ids_.erase(low);
   }
   lapse_ids_.emplace_back(b.peak_energy, b.id);
-  fs::create_directories(fs::path(dir_) / "plots");
   const double grow = in.x1 - in.x0 > 0 ? 0.5 * std::min(in.x1 - in.x0, in.y1 - in.y0) : 0.0;
   const double x0 = in.x0 - grow, x1 = in.x1 + grow, y0 = in.y0 - grow, y1 = in.y1 + grow;
   std::vector<std::size_t> frames;
   const std::size_t n = after - before + 1, count = std::min<std::size_t>(6, n);
   for (std::size_t k = 0; k < count; ++k)
     frames.push_back(before + (count > 1 ? k * (n - 1) / (count - 1) : 0));
-  const std::string base = png(b.id);
-  std::ofstream d(base + ".dat");
+  const std::string png = plot_png(dir_, stem(b.id) + ".png");
+  const std::string data = plot_source(dir_, stem(b.id) + ".csv");
+  std::ofstream d(data);
   d.precision(8);
+  d << "frame,x,y,radius,kinetic_energy\n";
   double lo = INFINITY, hi = 0;
-  for (std::size_t f : frames) {
-    const Record& r = *history_records_[f];
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    const Record& r = *history_records_[frames[k]];
     for (std::size_t i = 0; i < r.grain.size(); ++i) {
       const Eigen::Vector2d& p = r.grain[i];
       if (p.x() < x0 || p.x() > x1 || p.y() < y0 || p.y() > y1) continue;
       const double e = std::max(r.ek[i], 1e-300);
-      d << p.x() << " " << p.y() << " " << r.radius[i] << " " << e << "\n";
+      d << k << "," << p.x() << "," << p.y() << "," << r.radius[i] << "," << e << "\n";
       lo = std::min(lo, e), hi = std::max(hi, e);
     }
-    d << "\n\n";
+    d << "\n\n"; // one gnuplot index per frame
   }
   d.close();
-  std::ofstream gp(base + ".gp");
-  gp << "set terminal pngcairo size " << 330 * frames.size() << ",420 noenhanced\n"
-     << "set output '" << base << "'\nset multiplot layout 1," << frames.size() << " title 'Burst "
+  std::ofstream gp(plot_source(dir_, stem(b.id) + ".gp"));
+  gp << "set datafile separator ','\nset datafile columnheaders\n"
+     << "set terminal pngcairo size " << 330 * frames.size() << ",420 noenhanced\n"
+     << "set output '" << png << "'\nset multiplot layout 1," << frames.size() << " title 'Burst "
      << b.id << ": peak " << b.peak_energy << " J at loading " << b.peak_loading << ", "
      << b.max_grains << " grains (thesis Figs. 4.9, 4.15)'\n"
      << "set size ratio -1\nunset key\nset palette rgb 33,13,10\nset logscale cb\n"
@@ -225,23 +227,16 @@ void MesoRecorder::time_lapse(const analysis::Burst& b, const analysis::Domain& 
   for (std::size_t k = 0; k < frames.size(); ++k) {
     const Record& r = *history_records_[frames[k]];
     gp << "set title 'loading " << r.loading << "'\n"
-       << "plot '" << base << ".dat' index " << k
-       << " using 1:2:3:4 with circles fs solid noborder lc palette\n";
+       << "plot '" << data << "' index " << k
+       << " using 2:3:4:5 with circles fs solid noborder lc palette\n";
   }
   gp << "unset multiplot\nunset output\n";
   // Drawn by finish(): a top-N burst may still be displaced, and gnuplot costs 0.3 s a call.
 }
 
 void MesoRecorder::draw_time_lapses() const {
-  namespace fs = std::filesystem;
-  for (const auto& [energy, id] : lapse_ids_) {
-    const std::string base =
-        (fs::path(dir_) / "plots" / ("meso_burst_" + std::to_string(id) + ".png")).string();
-    const std::string cmd = "gnuplot '" + base + ".gp' 2> '" + base + ".log'";
-    if (std::system(cmd.c_str()) != 0)
-      std::fprintf(stderr, "warning: gnuplot failed (see %s.log); time lapse not drawn\n",
-                   base.c_str());
-  }
+  for (const auto& [energy, id] : lapse_ids_)
+    run_gnuplot(plot_source(dir_, "meso_burst_" + std::to_string(id) + ".gp"));
 }
 
 } // namespace mesogran::app

@@ -204,18 +204,18 @@ nlohmann::json TiltOutputs::finish(const std::string& dir, bool plots) const {
     }
   }
   if (plots && speed.tellp() > 0) {
-    fs::create_directories(fs::path(dir) / "plots");
-    const std::string base = (fs::path(dir) / "plots" / "fig_5_4_depth_profiles").string();
-    std::ofstream gp(base + ".gp");
+    const std::string script = plot_source(dir, "fig_5_4_depth_profiles.gp");
+    std::ofstream gp(script);
     gp << "set datafile separator ','\nset terminal pngcairo size 1200,600 noenhanced\n"
-       << "set output '" << base << ".png'\nset multiplot layout 1,2 title 'Depth profiles "
+       << "set output '" << plot_png(dir, "fig_5_4_depth_profiles.png")
+       << "'\nset multiplot layout 1,2 title 'Depth profiles "
        << "(thesis Fig. 5.4): (a) mean speed, (b) inertial number (2.5) by layer'\n"
        << "set grid\nset yrange [*:*] reverse\nset ylabel 'depth below the free surface [m]'\n"
        << "set xlabel 'mean speed [m/s]'\nset key bottom right\nplot " << speed.str() << "\n"
        << "set logscale x\nset xlabel 'inertial number [-]'\nplot " << inertial.str() << "\n"
        << "unset multiplot\nunset output\n";
     gp.close();
-    run_gnuplot(base + ".gp");
+    run_gnuplot(script);
   }
   return out;
 }
