@@ -164,12 +164,160 @@ long fix_bottom_grains(dem::Simulation& sim, double tolerance) {
   return n;
 }
 
+// The Tilt section, read and checked once (angles in radians).
+struct TiltSection {
+  bool periodic = true;
+  double gravity = 9.81, rate = 0, final_angle = 0; // m/s^2, rad/s, rad
+  double lift = 0, lift_speed = 0;                  // mean radii, m/s
+  double ufb_tol = 0, fix_tol = 0, threshold = 0, transition_window = 0;
+  long settle_min = 0, settle_max = 0, transition_rows = 0;
+  double box_width = 0, box_height = 0; // pbc: the cell the cloud is spread over, m
+
+  static TiltSection parse(const SceneParameters& prm) {
+    const double deg = M_PI / 180;
+    TiltSection t;
+    t.periodic = prm.get("Tilt/Boundary") == "pbc";
+    t.gravity = prm.positive("Tilt/Gravity");
+    t.rate = prm.positive("Tilt/Tilt rate") * deg;
+    t.final_angle = prm.positive("Tilt/Final angle") * deg;
+    t.lift = prm.positive("Tilt/Top wall lift", true);
+    t.lift_speed = prm.positive("Tilt/Lift speed");
+    t.ufb_tol = prm.positive("Tilt/Unbalanced force tolerance");
+    t.settle_min = prm.get_integer("Tilt/Settle steps");
+    t.settle_max = prm.get_integer("Tilt/Maximum settle steps");
+    t.fix_tol = prm.positive("Tilt/Fix tolerance", true);
+    t.threshold = prm.positive("Tilt/Inertial threshold");
+    t.transition_rows = prm.get_integer("Tilt/Transition rows");
+    t.transition_window = prm.get_double("Tilt/Transition window");
+    if (t.periodic) {
+      t.box_width = prm.positive("Tilt/Box width", true);
+      t.box_height = prm.positive("Tilt/Box height", true);
+    }
+    return t;
+  }
+};
+
+// pbc: the cloud spread over the cell width and poured from the box height (§5.1.3); the side
+// walls give way to a periodic x.
+void make_periodic_cell(const SceneParameters& prm, const TiltSection& t, dem::Simulation& sim) {
+  const double W = t.box_width, Hb = t.box_height;
+  const Geometry g0{sim.walls[0].position, sim.walls[1].position, sim.walls[2].position};
+  const double sx = W > 0 ? W / (g0.x1 - g0.x0) : 1.0;
+  const double sy = Hb > 0 ? Hb / (sim.walls[3].position - g0.bottom) : 1.0;
+  if (sx < 1 || sy < 1)
+    throw prm.invalid(sx < 1 ? "Tilt/Box width" : "Tilt/Box height",
+                      "the cloud of this many grains needs a larger box");
+  for (std::size_t i = 0; i < sim.grains.size(); ++i) {
+    sim.grains.x[i] = g0.x0 + sx * (sim.grains.x[i] - g0.x0);
+    sim.grains.y[i] = g0.bottom + sy * (sim.grains.y[i] - g0.bottom);
+  }
+  const double top = g0.bottom + sy * (sim.walls[3].position - g0.bottom);
+  sim.walls.erase(sim.walls.begin(), sim.walls.begin() + 2); // left, right
+  sim.walls[1].position = top;
+  sim.cell.periodic_x = true;
+  sim.cell.h << sx * (g0.x1 - g0.x0), 0.0, 0.0, top - g0.bottom;
+  sim.cell.origin = Eigen::Vector2d(g0.x0, g0.bottom);
+  sim.gravity.magnitude = t.gravity;
+}
+
+// The tilt's figures; the layers' q-p paths up to qp_upto degrees (the transition).
+std::vector<PlotSpec> tilt_plots(double qp_upto) {
+  std::vector<std::string> qs, ps;
+  for (int k = 1; k <= kLayers; ++k) {
+    qs.push_back("q_layer" + std::to_string(k));
+    ps.push_back("p_layer" + std::to_string(k));
+  }
+  PlotSpec inertial{"inertial_number.png",
+                    "Inertial number (5.1, 5.2; thesis Fig. 5.5)",
+                    "slope_angle_deg",
+                    {"inertial_number"},
+                    "slope angle [deg]",
+                    "I [-]",
+                    "phase",
+                    kTilt};
+  inertial.log_y = true;
+  PlotSpec qp{"layer_q_p.png",
+              "Layer q-p paths up to the transition (5.3; thesis Fig. 5.7, layer 1 on top)",
+              "p_layer1",
+              qs,
+              "p [Pa]",
+              "q [Pa]",
+              "phase",
+              kTilt};
+  qp.xs = ps;
+  // The quasi-static path, up to the transition (after it the layers flow; thesis Fig. 5.7).
+  qp.upto_column = "slope_angle_deg";
+  qp.upto_value = qp_upto;
+  return {inertial,
+          {"kinetic_energy.png",
+           "Kinetic energy (thesis Fig. 5.15)",
+           "slope_angle_deg",
+           {"kinetic_energy"},
+           "slope angle [deg]",
+           "energy [J]",
+           "phase",
+           kTilt},
+          {"energies.png",
+           "Energies since the start of the tilt",
+           "slope_angle_deg",
+           {"kinetic_energy", "elastic_energy", "plastic_dissipation", "damping_dissipation",
+            "external_work", "energy_residual"},
+           "slope angle [deg]",
+           "energy [J]",
+           "phase",
+           kTilt},
+          {"porosity_phi80.png",
+           "phi_80 porosity (5.4; thesis Fig. 5.10)",
+           "slope_angle_deg",
+           {"porosity_phi80"},
+           "slope angle [deg]",
+           "porosity [-]",
+           "phase",
+           kTilt},
+          qp};
+}
+
+// A row of timeseries.csv: the state, the free surface and phi80 (5.4), the inertial number
+// (5.1, 5.2) and the q, p of the five layers (5.3), layer 1 on top.
+io::Row tilt_row(const dem::Simulation& sim, io::SceneState& scene,
+                 const std::vector<std::string>& cols, int phase, double density, double gmag,
+                 int top) {
+  const double deg = M_PI / 180;
+  const auto [g, fs, phi80] = layer_of(sim);
+  const auto in = analysis::slope_inertial_number(fs, phi80, density, gmag, scene["dmean"]);
+  const auto contacts = dem::active_contacts(sim);
+  const auto moments = analysis::grain_stress_moments(sim, contacts);
+  const double ly0 = scene["layer_y1"] > 0 ? scene["layer_y0"] : g.bottom;
+  const double ly1 = scene["layer_y1"] > 0 ? scene["layer_y1"] : g.bottom + fs.height;
+  const auto layers = analysis::layer_stresses(sim, moments, ly0, ly1, g.x1 - g.x0, kLayers);
+  io::Row r(cols);
+  r["phase"] = phase;
+  r["slope_angle_deg"] = sim.gravity.angle / deg;
+  put_state_columns(r, sim);
+  r["packing_height"] = fs.height;
+  r["porosity_phi80"] = phi80;
+  r["v_surface"] = fs.v_surface;
+  r["v_bottom"] = fs.v_bottom;
+  r["pressure_5_1"] = in.pressure;
+  r["shear_rate_5_2"] = in.shear_rate;
+  r["inertial_number"] = in.value;
+  r["top_wall_force"] = top >= 0 ? sim.walls[static_cast<std::size_t>(top)].force_normal : 0.0;
+  r["dt"] = sim.dt;
+  for (int k = 0; k < kLayers; ++k) { // layer 1 is the top one, as in thesis Fig. 5.7
+    const auto inv = analysis::invariants(layers[static_cast<std::size_t>(kLayers - 1 - k)].sigma);
+    r["q_layer" + std::to_string(k + 1)] = inv.q;
+    r["p_layer" + std::to_string(k + 1)] = inv.p;
+  }
+  return r;
+}
+
 } // namespace
 
 int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   dem::Simulation sim;
-  const bool periodic = prm.get("Tilt/Boundary") == "pbc";
+  const TiltSection tilt = TiltSection::parse(prm);
+  const bool periodic = tilt.periodic;
   const DemSections sections = DemSections::parse(prm);
   const double density = sections.sample.grains.density;
   const auto model = sections.sample.grains.mass_model;
@@ -178,42 +326,13 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
   sections.contact.apply(sim);
   sections.time.apply(sim);
   const double deg = M_PI / 180;
-  const double gmag = prm.positive("Tilt/Gravity");
-  const double rate = prm.positive("Tilt/Tilt rate") * deg;
-  const double final_angle = prm.positive("Tilt/Final angle") * deg;
-  const double lift = prm.positive("Tilt/Top wall lift", true);
-  const double lift_speed = prm.positive("Tilt/Lift speed");
-  const double ufb_tol = prm.positive("Tilt/Unbalanced force tolerance");
-  const long settle_min = prm.get_integer("Tilt/Settle steps");
-  const long settle_max = prm.get_integer("Tilt/Maximum settle steps");
-  const double fix_tol = prm.positive("Tilt/Fix tolerance", true);
-  const double threshold = prm.positive("Tilt/Inertial threshold");
-  const long transition_rows = prm.get_integer("Tilt/Transition rows");
-  const double transition_window = prm.get_double("Tilt/Transition window");
+  const double gmag = tilt.gravity, rate = tilt.rate, final_angle = tilt.final_angle;
+  const double threshold = tilt.threshold;
   const long ts_every = prm.get_integer("Output/Timeseries interval");
   const double prep_damping = prm.get_double("Preparation/Local damping");
   dem::PreparationSpec spec = preparation_spec(prm, periodic, density, model);
   if (periodic) {
-    // The cloud is spread over the cell width and poured from the box height (§5.1.3).
-    const double W = prm.positive("Tilt/Box width", true),
-                 Hb = prm.positive("Tilt/Box height", true);
-    const Geometry g0{sim.walls[0].position, sim.walls[1].position, sim.walls[2].position};
-    const double sx = W > 0 ? W / (g0.x1 - g0.x0) : 1.0;
-    const double sy = Hb > 0 ? Hb / (sim.walls[3].position - g0.bottom) : 1.0;
-    if (sx < 1 || sy < 1)
-      throw prm.invalid(sx < 1 ? "Tilt/Box width" : "Tilt/Box height",
-                        "the cloud of this many grains needs a larger box");
-    for (std::size_t i = 0; i < sim.grains.size(); ++i) {
-      sim.grains.x[i] = g0.x0 + sx * (sim.grains.x[i] - g0.x0);
-      sim.grains.y[i] = g0.bottom + sy * (sim.grains.y[i] - g0.bottom);
-    }
-    const double top = g0.bottom + sy * (sim.walls[3].position - g0.bottom);
-    sim.walls.erase(sim.walls.begin(), sim.walls.begin() + 2); // left, right
-    sim.walls[1].position = top;
-    sim.cell.periodic_x = true;
-    sim.cell.h << sx * (g0.x1 - g0.x0), 0.0, 0.0, top - g0.bottom;
-    sim.cell.origin = Eigen::Vector2d(g0.x0, g0.bottom);
-    sim.gravity.magnitude = gmag;
+    make_periodic_cell(prm, tilt, sim);
     spec.porosity = [](const dem::Simulation& s) { return layer_of(s).phi80; };
   } else {
     for (auto& w : sim.walls) {
@@ -244,35 +363,7 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
   scene.emplace("dmean", mean_diameter(sim.grains)); // final after the preparation
   const int top = sim.wall_index("top");
 
-  auto measures = [&](int phase) {
-    const auto [g, fs, phi80] = layer_of(sim);
-    const auto in = analysis::slope_inertial_number(fs, phi80, density, gmag, scene["dmean"]);
-    const auto contacts = dem::active_contacts(sim);
-    const auto moments = analysis::grain_stress_moments(sim, contacts);
-    const double ly0 = scene["layer_y1"] > 0 ? scene["layer_y0"] : g.bottom;
-    const double ly1 = scene["layer_y1"] > 0 ? scene["layer_y1"] : g.bottom + fs.height;
-    const auto layers = analysis::layer_stresses(sim, moments, ly0, ly1, g.x1 - g.x0, kLayers);
-    io::Row r(cols);
-    r["phase"] = phase;
-    r["slope_angle_deg"] = sim.gravity.angle / deg;
-    put_state_columns(r, sim);
-    r["packing_height"] = fs.height;
-    r["porosity_phi80"] = phi80;
-    r["v_surface"] = fs.v_surface;
-    r["v_bottom"] = fs.v_bottom;
-    r["pressure_5_1"] = in.pressure;
-    r["shear_rate_5_2"] = in.shear_rate;
-    r["inertial_number"] = in.value;
-    r["top_wall_force"] = top >= 0 ? sim.walls[static_cast<std::size_t>(top)].force_normal : 0.0;
-    r["dt"] = sim.dt;
-    for (int k = 0; k < kLayers; ++k) { // layer 1 is the top one, as in thesis Fig. 5.7
-      const auto inv =
-          analysis::invariants(layers[static_cast<std::size_t>(kLayers - 1 - k)].sigma);
-      r["q_layer" + std::to_string(k + 1)] = inv.q;
-      r["p_layer" + std::to_string(k + 1)] = inv.p;
-    }
-    return r;
-  };
+  auto measures = [&](int phase) { return tilt_row(sim, scene, cols, phase, density, gmag, top); };
 
   auto write_outputs = [&] { // depth profiles and sliding-index maps due at this angle
     const double a = sim.gravity.angle / deg;
@@ -295,13 +386,13 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
       w.control = dem::WallControl::kFixed;
       w.velocity = 0;
     }
-    scene["fixed"] = static_cast<double>(fix_bottom_grains(sim, fix_tol));
+    scene["fixed"] = static_cast<double>(fix_bottom_grains(sim, tilt.fix_tol));
     std::fprintf(stderr, "gravity on, %.0f grains fixed to the bottom\n", scene["fixed"]);
     if (periodic || top < 0) {
       enter(kTilt);
     } else {
       scene["top_target"] =
-          sim.walls[static_cast<std::size_t>(top)].position + lift * 0.5 * scene["dmean"];
+          sim.walls[static_cast<std::size_t>(top)].position + tilt.lift * 0.5 * scene["dmean"];
       enter(kSettle);
     }
   };
@@ -347,9 +438,10 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
     const bool measured = (sim.step + 1) % ts_every == 0;
     if (phase == kLift) { // lift only while the packing stays in equilibrium (§5.1.2)
       auto& w = sim.walls[static_cast<std::size_t>(top)];
-      const bool calm = sim.unbalanced_force() < ufb_tol;
+      const bool calm = sim.unbalanced_force() < tilt.ufb_tol;
       w.control = dem::WallControl::kVelocity;
-      w.velocity = calm ? std::min(lift_speed, (scene["top_target"] - w.position) / sim.dt) : 0.0;
+      w.velocity =
+          calm ? std::min(tilt.lift_speed, (scene["top_target"] - w.position) / sim.dt) : 0.0;
     }
     sim.advance(measured);
     scene["phase_steps"] += 1;
@@ -358,15 +450,15 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
       write_outputs();
     }
     if (phase == kSettle && sim.last_step_measured() &&
-        ((scene["phase_steps"] >= static_cast<double>(settle_min) &&
-          sim.unbalanced_force() < ufb_tol) ||
-         scene["phase_steps"] >= static_cast<double>(settle_max)))
+        ((scene["phase_steps"] >= static_cast<double>(tilt.settle_min) &&
+          sim.unbalanced_force() < tilt.ufb_tol) ||
+         scene["phase_steps"] >= static_cast<double>(tilt.settle_max)))
       enter(kLift);
     if (phase == kLift) {
       auto& w = sim.walls[static_cast<std::size_t>(top)];
       const bool there = w.position >= scene["top_target"] - 1e-12;
-      if ((there && sim.last_step_measured() && sim.unbalanced_force() < ufb_tol) ||
-          scene["phase_steps"] >= static_cast<double>(settle_max)) {
+      if ((there && sim.last_step_measured() && sim.unbalanced_force() < tilt.ufb_tol) ||
+          scene["phase_steps"] >= static_cast<double>(tilt.settle_max)) {
         w.control = dem::WallControl::kFixed;
         w.velocity = 0;
         enter(kTilt);
@@ -380,7 +472,7 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
         if (r["inertial_number"] > threshold) {
           if (scene["above_rows"] == 0) scene["above_since_deg"] = r["slope_angle_deg"];
           scene["above_rows"] += 1;
-          if (scene["above_rows"] >= static_cast<double>(transition_rows)) {
+          if (scene["above_rows"] >= static_cast<double>(tilt.transition_rows)) {
             scene["transition_deg"] = scene["above_since_deg"];
             std::fprintf(stderr, "\ninertial transition: I > %.1e from %.2f deg\n", threshold,
                          scene["transition_deg"]);
@@ -424,15 +516,15 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
                             tilt_inertial = tilt_rows.column("inertial_number");
   const double first_crossing = scene["transition_deg"] >= 0 ? scene["transition_deg"] : NAN;
   const double windowed =
-      transition_window > 0
-          ? analysis::transition_angle(tilt_angle, tilt_inertial, threshold, transition_window)
+      tilt.transition_window > 0
+          ? analysis::transition_angle(tilt_angle, tilt_inertial, threshold, tilt.transition_window)
           : first_crossing;
   const auto number = [](double v) {
     return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
   };
   s["transition_angle_deg"] = number(windowed);
   s["first_crossing_deg"] = number(first_crossing);
-  s["transition_window_deg"] = transition_window;
+  s["transition_window_deg"] = tilt.transition_window;
   // The quasi-static level: the largest 1-degree median of I below 20 degrees.
   s["quasi_static_inertial_to_20deg"] =
       number(analysis::quasi_static_inertial(tilt_angle, tilt_inertial, 20.0));
@@ -450,64 +542,12 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
   io::write_atomically(run.file("summary.json"), s.dump(2) + "\n");
   if (std::isfinite(windowed))
     std::fprintf(stderr, "inertial transition at %.2f deg (median I over %g deg > %.1e)\n",
-                 windowed, transition_window, threshold);
+                 windowed, tilt.transition_window, threshold);
   else
     std::fprintf(stderr, "no inertial transition up to %.1f deg (I <= %.1e)\n",
                  sim.gravity.angle / deg, threshold);
 
-  std::vector<std::string> qs, ps, qp_titles;
-  for (int k = 1; k <= kLayers; ++k) {
-    qs.push_back("q_layer" + std::to_string(k));
-    ps.push_back("p_layer" + std::to_string(k));
-  }
-  PlotSpec inertial{"inertial_number.png",
-                    "Inertial number (5.1, 5.2; thesis Fig. 5.5)",
-                    "slope_angle_deg",
-                    {"inertial_number"},
-                    "slope angle [deg]",
-                    "I [-]",
-                    "phase",
-                    kTilt};
-  inertial.log_y = true;
-  PlotSpec qp{"layer_q_p.png",
-              "Layer q-p paths up to the transition (5.3; thesis Fig. 5.7, layer 1 on top)",
-              "p_layer1",
-              qs,
-              "p [Pa]",
-              "q [Pa]",
-              "phase",
-              kTilt};
-  qp.xs = ps;
-  // The quasi-static path, up to the transition (after it the layers flow; thesis Fig. 5.7).
-  qp.upto_column = "slope_angle_deg";
-  qp.upto_value = std::isfinite(windowed) ? windowed : sim.gravity.angle / deg;
-  run.complete({inertial,
-                {"kinetic_energy.png",
-                 "Kinetic energy (thesis Fig. 5.15)",
-                 "slope_angle_deg",
-                 {"kinetic_energy"},
-                 "slope angle [deg]",
-                 "energy [J]",
-                 "phase",
-                 kTilt},
-                {"energies.png",
-                 "Energies since the start of the tilt",
-                 "slope_angle_deg",
-                 {"kinetic_energy", "elastic_energy", "plastic_dissipation", "damping_dissipation",
-                  "external_work", "energy_residual"},
-                 "slope angle [deg]",
-                 "energy [J]",
-                 "phase",
-                 kTilt},
-                {"porosity_phi80.png",
-                 "phi_80 porosity (5.4; thesis Fig. 5.10)",
-                 "slope_angle_deg",
-                 {"porosity_phi80"},
-                 "slope angle [deg]",
-                 "porosity [-]",
-                 "phase",
-                 kTilt},
-                qp});
+  run.complete(tilt_plots(std::isfinite(windowed) ? windowed : sim.gravity.angle / deg));
   return 0;
 }
 
