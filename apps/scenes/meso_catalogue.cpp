@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 
 #include "apps/plots.hpp"
 #include "apps/scenes/meso_detail.hpp"
@@ -54,6 +55,34 @@ const std::vector<std::string> kEventColumns = {"start_step",  "end_step",     "
 
 } // namespace
 
+// The bursts detected again from DIR/meso_frames.bin on threshold(frame); frames: how many
+// the file held (an IoError if not every analysed snapshot's).
+std::vector<analysis::Burst>
+MesoRecorder::redetect(const std::function<double(const analysis::HotFrame&)>& threshold,
+                       long& frames) const {
+  analysis::BurstDetector det(rule_, 0.0);
+  std::vector<analysis::Burst> tracks;
+  frames = 0;
+  if (!headers_.empty())
+    frames = io::RecordLog::read(dir_ + "/meso_frames.bin", [&](std::string&& bytes) {
+      io::Archive ar(std::move(bytes));
+      analysis::HotFrame f;
+      ar(f);
+      det.set_reach(rule_.reach * mean_diameter_);
+      det.feed(f, threshold(f));
+      for (auto& b : det.take_finished())
+        tracks.push_back(std::move(b));
+    });
+  det.close();
+  for (auto& b : det.take_finished())
+    tracks.push_back(std::move(b));
+  if (frames != static_cast<long>(headers_.size()))
+    throw IoError("holds " + std::to_string(frames) + " frames where the run analysed " +
+                      std::to_string(headers_.size()),
+                  dir_ + "/meso_frames.bin");
+  return tracks;
+}
+
 void MesoRecorder::final_catalogue() {
   // The reference (Table 4.3): the mean grain kinetic energy over the window.
   double sum = 0;
@@ -83,26 +112,8 @@ void MesoRecorder::final_catalogue() {
                  incomplete);
 
   // The second pass over the frames, by the same detector, on the final threshold.
-  analysis::BurstDetector det(rule_, 0.0);
-  std::vector<analysis::Burst> tracks;
   long frames = 0;
-  if (!headers_.empty())
-    frames = io::RecordLog::read(dir_ + "/meso_frames.bin", [&](std::string&& bytes) {
-      io::Archive ar(std::move(bytes));
-      analysis::HotFrame f;
-      ar(f);
-      det.set_reach(rule_.reach * mean_diameter_);
-      det.feed(f, threshold(f));
-      for (auto& b : det.take_finished())
-        tracks.push_back(std::move(b));
-    });
-  det.close();
-  for (auto& b : det.take_finished())
-    tracks.push_back(std::move(b));
-  if (frames != static_cast<long>(headers_.size()))
-    throw IoError("holds " + std::to_string(frames) + " frames where the run analysed " +
-                      std::to_string(headers_.size()),
-                  dir_ + "/meso_frames.bin");
+  const std::vector<analysis::Burst> tracks = redetect(threshold, frames);
 
   // Bursts, each with the in-situ burst it overlaps most in time (boxes overlapping).
   std::vector<std::string> rows;
@@ -256,7 +267,11 @@ void MesoRecorder::final_catalogue() {
                rows_, ref, rows.size(), tracks.size(), events.size(), hits_g, hits_w, matched,
                nd > 0 ? static_cast<double>(nhg) / static_cast<double>(nd) : NAN,
                nd > 0 ? static_cast<double>(nhw) / static_cast<double>(nd) : NAN);
-  if (!plots_ || detail.empty()) return;
+  if (plots_ && !detail.empty()) draw_detailed_bursts(detail);
+}
+
+// The figures of the detailed bursts, from bursts_w2.csv and bursts_sliding_index.csv.
+void MesoRecorder::draw_detailed_bursts(const std::vector<long>& detail) const {
   // The tilt's bursts take the numbers of chapter 5 where the thesis shows the same plot there
   // (deep burst; the shallow one's number in the title).
   auto fig = [&](const char* ch4, const char* ch5) { return tilt_figures_ && ch5 ? ch5 : ch4; };

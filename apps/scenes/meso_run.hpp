@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <deque>
 #include <exception>
+#include <functional>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -136,6 +137,9 @@ private:
   void complete(const dem::Simulation& sim);
   void provisional_burst(const analysis::Burst& b);
   void final_catalogue();
+  void draw_detailed_bursts(const std::vector<long>& detail) const;
+  std::vector<analysis::Burst>
+  redetect(const std::function<double(const analysis::HotFrame&)>& threshold, long& frames) const;
   void write_loop_fields(const analysis::MesoState& a, const analysis::MesoIncrement& inc);
   void map_snapshot(const dem::Simulation& sim, const std::vector<double>& ek, double loading);
   void write_maps(const dem::Simulation& sim, double loading);
