@@ -23,7 +23,10 @@ LoadStepper::LoadStepper(const LoadStepSettings& s) : s_(s) {
 
 void LoadStepper::resume(const LoadStepState& saved) {
   st_ = saved;
-  st_.cuts_here = 0;
+  // Stopped right after a failed solve: failed() already set the next attempt (the halved
+  // step, its level, the first level's approach to rest) and the cuts the next converged step
+  // reports; rebuilding them from the last converged level would forget the cuts.
+  if (st_.cuts_here > 0) return;
   if (st_.committed_ramp < 1) { // the ramp goes on from its last converged step
     st_.ramp = std::min(1.0, st_.committed_ramp + 1.0 / static_cast<double>(s_.ramp_steps));
     st_.level = st_.converged;

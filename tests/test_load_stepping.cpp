@@ -153,6 +153,42 @@ TEST(LoadStepping, AResumedStepperAsksForTheLevelsOfTheUninterruptedOne) {
     EXPECT_DOUBLE_EQ(a[i], b[i]) << i;
 }
 
+// A run stopped (SIGINT) right after a failed solve: the resumed one retries the same halved
+// level and counts that cut in the step it converges, as the uninterrupted run does (the cut
+// used to be forgotten, so cli.resume_slope failed when the signal landed on a cut).
+TEST(LoadStepping, AResumeAfterACutKeepsTheCut) {
+  const LoadStepSettings s = load_control();
+  LoadStepper full(s), first(s);
+  for (LoadStepper* st : {&full, &first}) {
+    st->converged(st->level(), 9, 0, 0);       // 1.0, next 1.1
+    EXPECT_TRUE(st->failed("no convergence")); // next 1.05
+  }
+  LoadStepper resumed(s);
+  resumed.resume(first.state());
+  EXPECT_DOUBLE_EQ(resumed.level(), full.level());
+  full.converged(full.level(), 2, 0, 0);
+  resumed.converged(resumed.level(), 2, 0, 0);
+  EXPECT_EQ(full.last_cuts(), 1);
+  EXPECT_EQ(resumed.last_cuts(), full.last_cuts());
+  EXPECT_EQ(resumed.state().cuts, full.state().cuts);
+  EXPECT_DOUBLE_EQ(resumed.level(), full.level());
+}
+
+// Cut before any level converged: the first level comes closer to rest the same way.
+TEST(LoadStepping, AResumeAfterAFailedFirstLevelKeepsItsCuts) {
+  const LoadStepSettings s = load_control();
+  LoadStepper full(s), first(s);
+  for (LoadStepper* st : {&full, &first}) {
+    EXPECT_TRUE(st->failed("no convergence"));
+    EXPECT_TRUE(st->failed("no convergence"));
+  }
+  LoadStepper resumed(s);
+  resumed.resume(first.state());
+  EXPECT_TRUE(full.failed("no convergence"));
+  EXPECT_TRUE(resumed.failed("no convergence"));
+  EXPECT_DOUBLE_EQ(resumed.level(), full.level());
+}
+
 TEST(LoadStepping, InconsistentSettingsAreRefused) {
   LoadStepSettings s = load_control();
   s.end = s.start;
