@@ -11,11 +11,8 @@
 
 namespace mesogran::app {
 
-using dealii::Patterns::Anything;
 using dealii::Patterns::Bool;
-using dealii::Patterns::Double;
 using dealii::Patterns::Integer;
-using dealii::Patterns::Selection;
 
 void declare_dem_sections(dealii::ParameterHandler& ph, const SampleSection::Defaults& sample,
                           const char* wall_friction) {
