@@ -167,6 +167,48 @@ nlohmann::json summarise(const io::CsvTable& t, double critical_from) {
   return s;
 }
 
+// The biaxial test's figures; a loaded sample has no preparation rows to draw.
+std::vector<PlotSpec> biaxial_plots(bool loaded) {
+  std::vector<PlotSpec> plots = {{"q_axial_strain.png",
+                                  "Deviatoric stress (thesis Fig. 4.3)",
+                                  "axial_strain",
+                                  {"q", "p"},
+                                  "axial strain [-]",
+                                  "stress [Pa]",
+                                  "phase",
+                                  1},
+                                 {"volumetric_strain.png",
+                                  "Volumetric strain, compression + (thesis Fig. 4.3)",
+                                  "axial_strain",
+                                  {"volumetric_strain"},
+                                  "axial strain [-]",
+                                  "volumetric strain [-]",
+                                  "phase",
+                                  1},
+                                 {"energies.png",
+                                  "Energies since the start of the test (thesis Fig. 4.5)",
+                                  "axial_strain",
+                                  {"kinetic_energy", "elastic_energy", "plastic_dissipation",
+                                   "damping_dissipation", "external_work", "energy_residual"},
+                                  "axial strain [-]",
+                                  "energy [J]",
+                                  "phase",
+                                  1},
+                                 {"kinetic_energy.png",
+                                  "Kinetic energy (thesis Fig. 4.5, right axis)",
+                                  "axial_strain",
+                                  {"kinetic_energy"},
+                                  "axial strain [-]",
+                                  "energy [J]",
+                                  "phase",
+                                  1}};
+  // A loaded sample has no preparation rows to draw.
+  if (!loaded)
+    plots.push_back(
+        {"preparation.png", "Preparation", "step", {"p", "q"}, "step", "stress [Pa]", "phase", 0});
+  return plots;
+}
+
 } // namespace
 
 int run_biaxial(const SceneParameters& prm, const RunOptions& opt) {
@@ -291,44 +333,7 @@ int run_biaxial(const SceneParameters& prm, const RunOptions& opt) {
       summary["final_volumetric_strain"].get<double>(),
       summary["max_residual_over_plastic"].get<double>());
 
-  std::vector<PlotSpec> plots = {{"q_axial_strain.png",
-                                  "Deviatoric stress (thesis Fig. 4.3)",
-                                  "axial_strain",
-                                  {"q", "p"},
-                                  "axial strain [-]",
-                                  "stress [Pa]",
-                                  "phase",
-                                  1},
-                                 {"volumetric_strain.png",
-                                  "Volumetric strain, compression + (thesis Fig. 4.3)",
-                                  "axial_strain",
-                                  {"volumetric_strain"},
-                                  "axial strain [-]",
-                                  "volumetric strain [-]",
-                                  "phase",
-                                  1},
-                                 {"energies.png",
-                                  "Energies since the start of the test (thesis Fig. 4.5)",
-                                  "axial_strain",
-                                  {"kinetic_energy", "elastic_energy", "plastic_dissipation",
-                                   "damping_dissipation", "external_work", "energy_residual"},
-                                  "axial strain [-]",
-                                  "energy [J]",
-                                  "phase",
-                                  1},
-                                 {"kinetic_energy.png",
-                                  "Kinetic energy (thesis Fig. 4.5, right axis)",
-                                  "axial_strain",
-                                  {"kinetic_energy"},
-                                  "axial strain [-]",
-                                  "energy [J]",
-                                  "phase",
-                                  1}};
-  // A loaded sample has no preparation rows to draw.
-  if (!loaded)
-    plots.push_back(
-        {"preparation.png", "Preparation", "step", {"p", "q"}, "step", "stress [Pa]", "phase", 0});
-  run.complete(plots);
+  run.complete(biaxial_plots(loaded));
   return 0;
 }
 
