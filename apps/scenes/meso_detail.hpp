@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "analysis/evolution.hpp"
 #include "apps/scenes/meso_run.hpp"
 
 namespace mesogran::app {
@@ -115,8 +116,9 @@ inline const std::vector<std::string> kMesoColumns = {"step",
                                                       "sigma_bagi_struct_yy",
                                                       "sigma_bagi_struct_xy"};
 
-// The names of L3, L4, L5, L6+ in column names.
-inline const char* const kOrderNames[4] = {"L3", "L4", "L5", "L6plus"};
+// The names of analysis::MesoKind in column names (L3, L4, L5, L6+ first, then rattlers).
+inline const char* const kKindNames[analysis::kMesoKinds] = {"L3", "L4", "L5", "L6plus",
+                                                             "rattlers"};
 
 // bursts.csv: a burst of the final catalogue, then "provisional_id" and the statistics of the
 // in-situ burst it matched (kBurstStatColumns; empty fields when none).

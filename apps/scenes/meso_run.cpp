@@ -23,13 +23,6 @@
 
 namespace mesogran::app {
 
-namespace {
-
-// The column names of analysis::MesoKind.
-const char* const kKindNames[analysis::kMesoKinds] = {"L3", "L4", "L5", "L6plus", "rattlers"};
-
-} // namespace
-
 void MesoRecorder::open(const std::string& dir, bool append, const std::string& checkpoint) {
   dir_ = dir;
   if (!enabled_) return;
@@ -385,7 +378,7 @@ void MesoRecorder::provisional_burst(const analysis::Burst& b) {
       r["sliding_ge_0.9" + side] = d.sliding_close[q];
     }
     for (std::size_t o = 0; o < 4; ++o) {
-      const std::string order = kOrderNames[o];
+      const std::string order = kKindNames[o];
       r["survival_" + order + "_inner"] = d.survival_inner[o];
       r["survival_" + order + "_outer"] = d.survival_outer[o];
       r["relative_" + order + "_inner"] = d.relative_inner[o];
@@ -419,7 +412,7 @@ void MesoRecorder::provisional_burst(const analysis::Burst& b) {
   v["sliding_ge_0.9_inner_after"] = st.sliding_close[2];
   v["sliding_ge_0.9_outer_after"] = st.sliding_close[3];
   for (std::size_t o = 0; o < 4; ++o) {
-    const std::string order = kOrderNames[o];
+    const std::string order = kKindNames[o];
     v["survival_" + order + "_inner"] = st.survival_inner[o];
     v["survival_" + order + "_outer"] = st.survival_outer[o];
   }

@@ -66,13 +66,14 @@ void MesoRecorder::restore_state(const std::string& checkpoint) {
     io::Archive a(f.read_bytes("/meso/state"));
     visit_state(a);
     if (!a.at_end()) throw std::runtime_error("the meso state has trailing bytes");
-    // Before named records: three flags and two loadings in order.
+    // Before named records: the flags of pending, map_start, map_end and the loadings of the
+    // first two, in that order.
     const bool legacy = f.exists("/meso/flags");
-    const std::vector<double> flags =
-        legacy ? f.read_doubles("/meso/flags")
-               : std::vector<double>{f.exists("/meso/pending") ? 1.0 : 0.0,
-                                     f.exists("/meso/map_start") ? 1.0 : 0.0,
-                                     f.exists("/meso/map_end") ? 1.0 : 0.0};
+    const std::vector<double> old_flags =
+        legacy ? f.read_doubles("/meso/flags") : std::vector<double>{};
+    auto saved = [&](const char* name, std::size_t k) {
+      return legacy ? old_flags.at(k) > 0 : f.exists(std::string("/meso/") + name);
+    };
     auto loading_of = [&](const char* name, std::size_t k) {
       if (legacy) return f.read_doubles("/meso/loadings").at(k);
       return f.read_doubles(std::string("/meso/") + name + "_loading").at(0);
@@ -83,10 +84,10 @@ void MesoRecorder::restore_state(const std::string& checkpoint) {
       const dem::ContactList c = dem::active_contacts(*keep);
       return std::make_unique<analysis::MesoState>(analysis::meso_state(*keep, c, loading));
     };
-    if (flags.at(0) > 0) pending_ = state_of("pending", loading_of("pending", 0), pending_sim_);
-    if (flags.at(1) > 0)
+    if (saved("pending", 0)) pending_ = state_of("pending", loading_of("pending", 0), pending_sim_);
+    if (saved("map_start", 1))
       map_start_ = state_of("map_start", loading_of("map_start", 1), map_start_sim_);
-    if (flags.at(2) > 0) {
+    if (saved("map_end", 2)) {
       map_end_ = std::make_unique<dem::Simulation>();
       io::load_simulation(f, "/meso/map_end", *map_end_);
     }

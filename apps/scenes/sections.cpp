@@ -36,7 +36,7 @@ void GrainSection::declare(dealii::ParameterHandler& ph, const Defaults& d) {
 }
 
 GrainSection GrainSection::parse(const SceneParameters& prm, const std::string& section,
-                                 bool with_count) {
+                                 bool cloud) {
   const std::string s = section + "/";
   GrainSection g;
   g.density = prm.positive(s + "Density");
@@ -44,7 +44,7 @@ GrainSection GrainSection::parse(const SceneParameters& prm, const std::string& 
   g.mass_model =
       prm.get(s + "Mass model") == "disc" ? dem::MassModel::kDisc : dem::MassModel::kSphere;
   g.count = prm.get_integer(s + "Number of grains");
-  if (with_count) {
+  if (cloud) {
     if (g.count < static_cast<long>(kMinGrains))
       throw prm.invalid(s + "Number of grains",
                         "a sample needs at least " + std::to_string(kMinGrains) + " grains");

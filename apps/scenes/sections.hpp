@@ -38,9 +38,10 @@ struct GrainSection {
 
   // Declares the entries in the handler's current subsection.
   static void declare(dealii::ParameterHandler& ph, const Defaults& d);
-  // Reads and checks the entries of section; with_count: Number of grains is used (>= 20).
+  // Reads and checks the entries of section; cloud: a random cloud is made from them, so
+  // Number of grains (>= 20), Mean radius and Size ratio are read and checked too.
   static GrainSection parse(const SceneParameters& prm, const std::string& section,
-                            bool with_count = true);
+                            bool cloud = true);
 };
 
 // The contact law of Chapter 2: stiffnesses, friction, dashpot, rolling resistance; its

@@ -101,7 +101,7 @@ void TiltOutputs::write(const std::string& dir, const dem::Simulation& sim, doub
       r["pressure"] = b.pressure;
       r["shear_rate"] = b.shear_rate;
       r["inertial_number"] = b.inertial;
-      rows.push_back(fmt_row(r.values()));
+      rows.push_back(fmt_row(r));
     }
     const std::string header = io::csv_header(kProfileColumns);
     while (p < profile_at_.size() && a >= profile_at_[p]) // one profile for angles passed at once
@@ -124,7 +124,7 @@ void TiltOutputs::write(const std::string& dir, const dem::Simulation& sim, doub
       r["y1"] = sim.grains.y[i] + len * c.ny[k];
       r["sliding_index"] = si.value[q];
       r["wall"] = c.j[k] < 0 ? 1.0 : 0.0;
-      rows.push_back(fmt_row(r.values()));
+      rows.push_back(fmt_row(r));
     }
     while (m < map_at_.size() && a >= map_at_[m])
       write_csv(dir + "/" + map_file(map_at_[m++]), io::csv_header(kMapColumns), rows);
