@@ -47,21 +47,52 @@ struct UnionFind {
   }
 };
 
-} // namespace
+// One record per node: the walk reads all of it for each vertex.
+struct Node {
+  double x, y;         // position, m
+  std::int64_t id;     // grain id, or -1 for wall nodes
+  std::int32_t index;  // grain index, -1 for wall nodes
+  std::int32_t wall;   // wall index of a wall node (corners: the first wall), else -1
+  std::int32_t wall2;  // second wall of a corner, else -1
+  std::int32_t anchor; // grain of a wall point's contact, else -1
+};
 
-std::uint64_t identity_hash(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ull;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
-  return x ^ (x >> 31);
+// A node's outgoing half-edge and the pseudo-angle its ring is sorted by.
+struct Out {
+  double angle;   // increasing with atan2(dy, dx) over (-pi, pi]: sorting needs only the order
+  std::int32_t h; // half-edge
+};
+
+// The planar graph of one state. Half-edges by their first node in CSR form:
+// out_edges[first[v] .. first[v + 1]); after sort_rings, ring v is the live ones,
+// out_edges[first[v] .. first[v] + live[v]), counterclockwise.
+struct Graph {
+  std::vector<Node> node;
+  HalfEdges he;
+  std::vector<std::int32_t> first;
+  Buffer<Out> out_edges;
+  std::vector<char> alive_edge, alive_node;
+  std::vector<std::int32_t> live;
+  Graph(std::size_t node_bound, std::size_t half_edge_bound) : he(half_edge_bound) {
+    node.reserve(node_bound);
+  }
+  std::int32_t add_wall_node(std::int32_t w, std::int32_t w2, double x, double y,
+                             std::int32_t anchor) {
+    node.push_back({x, y, -1, -1, w, w2, anchor});
+    return static_cast<std::int32_t>(node.size() - 1);
+  }
+};
+
+void count_rattler(LoopSet& out, std::int64_t id, std::int32_t index) {
+  ++out.rattlers;
+  out.rattler_ids.push_back(id);
+  out.rattler_index.push_back(index);
 }
 
-LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
-  const dem::Grains& g = sim.grains;
-  const std::size_t n = g.size(), nw = sim.walls.size();
-  LoopSet out;
-
-  // 1. Prune rattlers: grains with fewer than two contacts, until none is left (chains go too).
+// Step 1: grains with fewer than two contacts are pruned until none is left (chains go too);
+// returns which grains are kept.
+std::vector<char> prune_rattlers(const dem::Grains& g, const dem::ContactList& c, LoopSet& out) {
+  const std::size_t n = g.size();
   std::vector<int> degree(n, 0);
   std::vector<char> kept(n, 1);
   // Contact partners of each grain in CSR form (no allocation per grain).
@@ -93,53 +124,45 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
     stack.pop_back();
     if (!kept[i]) continue;
     kept[i] = 0;
-    ++out.rattlers;
-    out.rattler_ids.push_back(g.id[i]);
-    out.rattler_index.push_back(static_cast<std::int32_t>(i));
+    count_rattler(out, g.id[i], static_cast<std::int32_t>(i));
     for (std::uint32_t q = nbr_first[i]; q < nbr_first[i + 1]; ++q)
       if (const std::uint32_t j = nbr[q]; kept[j] && --degree[j] == 1) stack.push_back(j);
   }
+  return kept;
+}
 
-  // 2. Nodes: kept grains, then wall points (one per grain-wall contact) and box corners.
+// Step 2a: kept grains become nodes, their contacts edges; returns each grain's node (-1 if
+// pruned).
+std::vector<std::int32_t> add_grains(Graph& G, const dem::Grains& g, const dem::ContactList& c,
+                                     const std::vector<char>& kept) {
+  const std::size_t n = g.size();
   std::vector<std::int32_t> node_of(n, -1);
-  // One record per node: the walk reads all of it for each vertex.
-  struct Node {
-    double x, y;         // position, m
-    std::int64_t id;     // grain id, or -1 for wall nodes
-    std::int32_t index;  // grain index, -1 for wall nodes
-    std::int32_t wall;   // wall index of a wall node (corners: the first wall), else -1
-    std::int32_t wall2;  // second wall of a corner, else -1
-    std::int32_t anchor; // grain of a wall point's contact, else -1
-  };
-  std::vector<Node> node;
-  node.reserve(n + c.size() + 8);
   for (std::size_t i = 0; i < n; ++i)
     if (kept[i]) {
-      node_of[i] = static_cast<std::int32_t>(node.size());
-      node.push_back({g.x[i], g.y[i], g.id[i], static_cast<std::int32_t>(i), -1, -1, -1});
+      node_of[i] = static_cast<std::int32_t>(G.node.size());
+      G.node.push_back({g.x[i], g.y[i], g.id[i], static_cast<std::int32_t>(i), -1, -1, -1});
     }
-  // Bound: two per grain-grain contact, two per wall contact and two per wall-chain segment
-  // (at most one per wall contact, plus the corners and periodic closures).
-  HalfEdges he(4 * c.size() + 4 * nw + 8);
   for (std::size_t k = 0; k < c.size(); ++k) // grain-grain edges
     if (c.fn[k] > 0 && c.j[k] >= 0 && kept[c.i[k]] && kept[static_cast<std::size_t>(c.j[k])]) {
       const double l = c.ai[k] + c.aj[k];
-      he.add(node_of[c.i[k]], node_of[static_cast<std::size_t>(c.j[k])], l * c.nx[k], l * c.ny[k],
-             static_cast<std::int32_t>(k));
+      G.he.add(node_of[c.i[k]], node_of[static_cast<std::size_t>(c.j[k])], l * c.nx[k], l * c.ny[k],
+               static_cast<std::int32_t>(k));
     }
-  // Wall chains: the contact points along each wall, sorted, ended by corners where the
-  // perpendicular wall also carries contacts; periodic walls close on themselves.
+  return node_of;
+}
+
+// Step 2b: wall chains: the contact points along each wall, sorted, ended by corners where the
+// perpendicular wall also carries contacts; periodic walls close on themselves.
+void add_wall_chains(Graph& G, const dem::Simulation& sim, const dem::ContactList& c,
+                     const std::vector<char>& kept, const std::vector<std::int32_t>& node_of) {
+  const dem::Grains& g = sim.grains;
+  const std::size_t nw = sim.walls.size();
   struct Point {
     double t;          // coordinate along the wall
     std::int32_t node; // wall node
   };
   std::vector<std::vector<Point>> along(nw);
   std::vector<char> touched(nw, 0);
-  auto new_wall_node = [&](std::int32_t w, std::int32_t w2, double x, double y,
-                           std::int32_t anchor) {
-    node.push_back({x, y, -1, -1, w, w2, anchor});
-    return static_cast<std::int32_t>(node.size() - 1);
-  };
   for (std::size_t k = 0; k < c.size(); ++k) {
     if (c.fn[k] <= 0 || c.j[k] >= 0 || !kept[c.i[k]]) continue;
     const auto w = static_cast<std::int32_t>(-1 - c.j[k]);
@@ -149,8 +172,8 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
     double d[2] = {0, 0};
     d[wall.axis] = wall.position - xi[wall.axis];
     const std::int32_t v =
-        new_wall_node(w, -1, xi[0] + d[0], xi[1] + d[1], static_cast<std::int32_t>(i));
-    he.add(node_of[i], v, d[0], d[1], static_cast<std::int32_t>(k));
+        G.add_wall_node(w, -1, xi[0] + d[0], xi[1] + d[1], static_cast<std::int32_t>(i));
+    G.he.add(node_of[i], v, d[0], d[1], static_cast<std::int32_t>(k));
     along[static_cast<std::size_t>(w)].push_back({xi[1 - wall.axis], v});
     touched[static_cast<std::size_t>(w)] = 1;
   }
@@ -197,7 +220,7 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
                       &wb = sim.walls[static_cast<std::size_t>(hi)];
       const double x = wa.axis == 0 ? wa.position : wb.position;
       const double y = wa.axis == 1 ? wa.position : wb.position;
-      slot = new_wall_node(lo, hi, x, y, -1);
+      slot = G.add_wall_node(lo, hi, x, y, -1);
     }
     return slot;
   };
@@ -212,29 +235,29 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
     for (std::size_t k = 0; k + 1 < pts.size(); ++k) {
       double d[2] = {0, 0};
       d[other] = pts[k + 1].t - pts[k].t;
-      he.add(pts[k].node, pts[k + 1].node, d[0], d[1], -1);
+      G.he.add(pts[k].node, pts[k + 1].node, d[0], d[1], -1);
     }
     if (periodic && pts.size() > 1) {
       double d[2] = {0, 0};
       d[other] = pts.front().t + sim.cell.width(other) - pts.back().t;
-      he.add(pts.back().node, pts.front().node, d[0], d[1], -1);
+      G.he.add(pts.back().node, pts.front().node, d[0], d[1], -1);
     }
   }
+}
 
-  // 3. Wall chain ends that lead nowhere (a wall touched on one side only) are pruned like
-  // rattlers, so that the open side of the packing stays the outer face.
-  const std::size_t nn = node.size(), nh = he.n;
-  std::vector<char> alive_edge(nh, 1), alive_node(nn, 1);
-  // Half-edges by their first node, CSR: out_edges[first[v] .. first[v + 1]), each with the
-  // pseudo-angle that step 4 sorts by, computed here where the half-edges are read in order.
-  struct Out {
-    double angle;   // increasing with atan2(dy, dx) over (-pi, pi]: sorting needs only the order
-    std::int32_t h; // half-edge
-  };
-  std::vector<std::int32_t> first(nn + 1, 0);
-  Buffer<Out> out_edges(nh);
+// Step 3: the half-edges by node (CSR) with their angles; then wall chain ends that lead
+// nowhere (a wall touched on one side only) are pruned like rattlers, so that the open side of
+// the packing stays the outer face.
+void prune_open_ends(Graph& G, LoopSet& out) {
+  const std::size_t nn = G.node.size(), nh = G.he.n;
+  const HalfEdge* he = G.he.e.get();
+  G.alive_edge.assign(nh, 1);
+  G.alive_node.assign(nn, 1);
+  G.first.assign(nn + 1, 0);
+  G.out_edges.resize(nh);
+  auto& first = G.first;
   for (std::size_t h = 0; h < nh; ++h)
-    ++first[static_cast<std::size_t>(he.e[h].from) + 1];
+    ++first[static_cast<std::size_t>(he[h].from) + 1];
   std::vector<int> deg(nn);
   for (std::size_t v = 0; v < nn; ++v)
     deg[v] = first[v + 1];
@@ -245,11 +268,11 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
     };
     std::vector<std::int32_t> fill(first.begin(), first.end() - 1);
     for (std::size_t h = 0; h < nh; h += 2) { // a twin points the other way: one division
-      const HalfEdge &e = he.e[h], &t = he.e[h + 1];
+      const HalfEdge &e = he[h], &t = he[h + 1];
       const double q = e.dy / (std::fabs(e.dx) + std::fabs(e.dy));
-      out_edges[static_cast<std::size_t>(fill[static_cast<std::size_t>(e.from)]++)] = {
+      G.out_edges[static_cast<std::size_t>(fill[static_cast<std::size_t>(e.from)]++)] = {
           pseudo(e.dx, e.dy, q), static_cast<std::int32_t>(h)};
-      out_edges[static_cast<std::size_t>(fill[static_cast<std::size_t>(t.from)]++)] = {
+      G.out_edges[static_cast<std::size_t>(fill[static_cast<std::size_t>(t.from)]++)] = {
           pseudo(t.dx, t.dy, -q), static_cast<std::int32_t>(h + 1)};
     }
   }
@@ -259,32 +282,31 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
   while (!todo.empty()) {
     const auto v = static_cast<std::size_t>(todo.back());
     todo.pop_back();
-    if (!alive_node[v]) continue;
-    alive_node[v] = 0;
-    if (node[v].id >= 0) {
-      ++out.rattlers;
-      out.rattler_ids.push_back(node[v].id);
-      out.rattler_index.push_back(node[v].index);
-    }
+    if (!G.alive_node[v]) continue;
+    G.alive_node[v] = 0;
+    if (G.node[v].id >= 0) count_rattler(out, G.node[v].id, G.node[v].index);
     for (std::int32_t q = first[v]; q < first[v + 1]; ++q) {
-      const std::int32_t h = out_edges[static_cast<std::size_t>(q)].h;
-      if (!alive_edge[static_cast<std::size_t>(h)]) continue;
-      alive_edge[static_cast<std::size_t>(h)] = 0;
-      alive_edge[static_cast<std::size_t>(h ^ 1)] = 0;
-      const auto u = static_cast<std::size_t>(he.e[static_cast<std::size_t>(h)].to);
-      if (alive_node[u] && --deg[u] == 1) todo.push_back(static_cast<std::int32_t>(u));
+      const std::int32_t h = G.out_edges[static_cast<std::size_t>(q)].h;
+      if (!G.alive_edge[static_cast<std::size_t>(h)]) continue;
+      G.alive_edge[static_cast<std::size_t>(h)] = 0;
+      G.alive_edge[static_cast<std::size_t>(h ^ 1)] = 0;
+      const auto u = static_cast<std::size_t>(he[static_cast<std::size_t>(h)].to);
+      if (G.alive_node[u] && --deg[u] == 1) todo.push_back(static_cast<std::int32_t>(u));
     }
   }
+}
 
-  // 4. Half-edges of each node sorted counterclockwise: the live ones, in place, so that ring
-  // v is out_edges[first[v] .. first[v] + live[v]).
-  std::vector<std::int32_t> live(nn, 0);
+// Step 4: each node's live half-edges sorted counterclockwise, in place; the graph's nodes,
+// edges and connected components counted.
+void sort_rings(Graph& G, LoopSet& out) {
+  const std::size_t nn = G.node.size(), nh = G.he.n;
+  G.live.assign(nn, 0);
   for (std::size_t v = 0; v < nn; ++v) {
-    if (!alive_node[v]) continue;
-    Out* ring = out_edges.data() + first[v];
+    if (!G.alive_node[v]) continue;
+    Out* ring = G.out_edges.data() + G.first[v];
     std::size_t m = 0;
-    for (std::int32_t q = 0; q < first[v + 1] - first[v]; ++q)
-      if (alive_edge[static_cast<std::size_t>(ring[q].h)]) ring[m++] = ring[q];
+    for (std::int32_t q = 0; q < G.first[v + 1] - G.first[v]; ++q)
+      if (G.alive_edge[static_cast<std::size_t>(ring[q].h)]) ring[m++] = ring[q];
     for (std::size_t a = 1; a < m; ++a) { // a handful of edges: insertion sort
       const Out x = ring[a];
       std::size_t b = a;
@@ -292,29 +314,34 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
         ring[b] = ring[b - 1];
       ring[b] = x;
     }
-    live[v] = static_cast<std::int32_t>(m);
+    G.live[v] = static_cast<std::int32_t>(m);
   }
   UnionFind uf(nn);
   for (std::size_t h = 0; h < nh; h += 2) // half-edges come in twin pairs (h, h + 1)
-    if (alive_edge[h]) uf.unite(he.e[h].from, he.e[h].to);
+    if (G.alive_edge[h]) uf.unite(G.he.e[h].from, G.he.e[h].to);
   for (std::size_t v = 0; v < nn; ++v)
-    if (alive_node[v]) {
+    if (G.alive_node[v]) {
       ++out.nodes;
       if (uf.find(static_cast<std::int32_t>(v)) == static_cast<std::int32_t>(v)) ++out.components;
     }
   for (std::size_t h = 0; h < nh; ++h)
-    if (alive_edge[h]) ++out.edges;
+    if (G.alive_edge[h]) ++out.edges;
   out.edges /= 2;
+}
 
-  // 5. Faces: from (u -> v) go on to the neighbour of v just clockwise of u, the smallest
-  // left turn (Fig. 2.8a). Counterclockwise faces of positive area that close in the plane
-  // are loops; the outer face runs clockwise, faces around a periodic axis do not close.
-  // The walk follows next through memory it reads once: one record per half-edge.
-  HalfEdge* step = he.e.get();
+// Step 5: faces. From (u -> v) go on to the neighbour of v just clockwise of u, the smallest
+// left turn (Fig. 2.8a). Counterclockwise faces of positive area that close in the plane
+// are loops; the outer face runs clockwise, faces around a periodic axis do not close.
+// The walk follows next through memory it reads once: one record per half-edge.
+void walk_faces(Graph& G, LoopSet& out) {
+  const std::size_t nn = G.node.size(), nh = G.he.n;
+  const std::vector<Node>& node = G.node;
+  HalfEdge* step = G.he.e.get();
   for (std::size_t v = 0; v < nn; ++v) {
-    const Out* around = out_edges.data() + first[v];
-    for (std::int32_t k = 0; k < live[v]; ++k) // in along around[k]'s twin, out along around[k-1]
-      step[static_cast<std::size_t>(around[k].h ^ 1)].next = around[k == 0 ? live[v] - 1 : k - 1].h;
+    const Out* around = G.out_edges.data() + G.first[v];
+    const std::int32_t m = G.live[v];
+    for (std::int32_t k = 0; k < m; ++k) // in along around[k]'s twin, out along around[k-1]
+      step[static_cast<std::size_t>(around[k].h ^ 1)].next = around[k == 0 ? m - 1 : k - 1].h;
   }
   // Every live half-edge is one vertex of one face: nh bounds the output, which is written
   // through a cursor and trimmed at the end (no reallocation in the walk).
@@ -329,7 +356,7 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
   out.member_first.reserve(nh / 3 + 2);
   out.member_id.reserve(nh);
   for (std::size_t h0 = 0; h0 < nh; ++h0) {
-    if (!alive_edge[h0] || step[h0].next < 0) continue;
+    if (!G.alive_edge[h0] || step[h0].next < 0) continue;
     // Positions relative to the first vertex; the node of each vertex waits in vgrain.
     const std::size_t base = nv;
     double px = 0, py = 0, area2 = 0;
@@ -404,6 +431,30 @@ LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
     v->resize(nv);
   out.vx.resize(nv);
   out.vy.resize(nv);
+}
+
+} // namespace
+
+std::uint64_t identity_hash(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ull;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+  return x ^ (x >> 31);
+}
+
+LoopSet find_loops(const dem::Simulation& sim, const dem::ContactList& c) {
+  LoopSet out;
+  const std::vector<char> kept = prune_rattlers(sim.grains, c, out);
+  // Nodes: kept grains, then wall points (one per grain-wall contact) and box corners.
+  // Half-edges: two per grain-grain contact, two per wall contact and two per wall-chain
+  // segment (at most one per wall contact, plus the corners and periodic closures).
+  const std::size_t nw = sim.walls.size();
+  Graph G(sim.grains.size() + c.size() + 8, 4 * c.size() + 4 * nw + 8);
+  const std::vector<std::int32_t> node_of = add_grains(G, sim.grains, c, kept);
+  add_wall_chains(G, sim, c, kept, node_of);
+  prune_open_ends(G, out);
+  sort_rings(G, out);
+  walk_faces(G, out);
   return out;
 }
 

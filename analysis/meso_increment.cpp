@@ -108,6 +108,75 @@ private:
   bool periodic_;
 };
 
+// The rattlers' part of the partition stresses at b (their loops of a, their contacts at b),
+// kept sparse: a few hundred rattlers against tens of thousands of loops. slot[l] indexes
+// weber and bagi for loop l (-1: no rattler).
+struct RattlerPartition {
+  std::vector<std::int32_t> slot;
+  std::vector<Tensor2> weber, bagi; // sums of the rattlers' w and m tensors, N m
+};
+template <class Rec>
+RattlerPartition rattler_partition(const MesoState& a, const LoopMotion& motion, const Rec& rec,
+                                   const ContactIndex& idx) {
+  const auto& cr = rec.contacts;
+  const auto& gr = rec.grains;
+  RattlerPartition rp{std::vector<std::int32_t>(a.loops.loops.size(), -1), {}, {}};
+  auto& rattler_slot = rp.slot;
+  auto& rattler_weber = rp.weber;
+  auto& rattler_bagi = rp.bagi;
+  std::vector<std::pair<std::int64_t, std::uint32_t>> in_b; // (grain index at b, loop)
+  for (const auto& [ia, l] : a.rattler_loop)
+    if (const auto i = motion.grain(static_cast<std::size_t>(ia)).ib; i >= 0)
+      in_b.emplace_back(i, l);
+  std::sort(in_b.begin(), in_b.end());
+  auto loop_of = [&in_b](std::int64_t i) -> std::int64_t {
+    const auto it = std::lower_bound(in_b.begin(), in_b.end(), std::make_pair(i, 0u));
+    return it != in_b.end() && it->first == i ? static_cast<std::int64_t>(it->second) : -1;
+  };
+  for (const auto& [i, l] : in_b) {
+    if (rattler_slot[l] < 0) {
+      rattler_slot[l] = static_cast<std::int32_t>(rattler_weber.size());
+      rattler_weber.push_back(Tensor2::Zero());
+      rattler_bagi.push_back(Tensor2::Zero());
+    }
+    const auto slot = static_cast<std::size_t>(rattler_slot[l]);
+    const GrainRecord& G = gr[static_cast<std::size_t>(i)];
+    rattler_bagi[slot] += sym_tensor(G.mxx, G.mxy, G.myy);
+    for (std::uint32_t e = idx.first[static_cast<std::size_t>(i)];
+         e < idx.first[static_cast<std::size_t>(i) + 1]; ++e) {
+      const IncrementRecord& q = cr[idx.entry[e].contact];
+      const std::int32_t o = idx.entry[e].other;
+      const double w = o >= 0 && loop_of(o) >= 0 ? 0.5 : 1.0;
+      rattler_weber[slot] += w * sym_tensor(q.wxx, q.wxy, q.wyy);
+    }
+  }
+  return rp;
+}
+
+// The macro increment (stress and strain) of the sample from a to b: the walls' or the cell's,
+// else the network boundary's (its strain the area-weighted meso-strain), given the sums
+// net_deps = sum A deps, net_sig = sum of the grain stresses times t, net_area = sum A.
+template <class Rec>
+void macro_increment(MesoIncrement& r, const MesoState& a, const dem::Simulation& b,
+                     const dem::ContactList& cb, const Rec& rec, const Tensor2& net_deps,
+                     const Tensor2& net_sig, double net_area) {
+  Tensor2 sb;
+  Eigen::Vector2d box;
+  if (macro_stress(b, cb, rec.moment_sum, sb, box)) {
+    r.macro_dsig = sb - a.macro_stress;
+    if (box.x() > 0 && a.box.x() > 0) {
+      r.macro_deps.setZero();
+      for (int k = 0; k < 2; ++k)
+        r.macro_deps(k, k) = -std::log(box[k] / a.box[k]); // true strain, compression positive
+    } else {
+      r.macro_deps = -sym(b.cell.h * a.h.inverse() - Tensor2::Identity());
+    }
+  } else if (net_area > 0) { // the network boundary (its strain = the area-weighted meso-strain)
+    r.macro_dsig = net_sig / net_area - a.macro_stress;
+    r.macro_deps = net_deps / net_area;
+  }
+}
+
 } // namespace
 
 MesoIncrement meso_increment(const MesoState& a, const dem::Simulation& b,
@@ -132,38 +201,7 @@ MesoIncrement meso_increment(const MesoState& a, const dem::Simulation& b,
   const double t = b.thickness, inv_t = 1.0 / t;
 
   const LoopMotion motion(a, b);
-  // The rattlers' part of the partition stresses at b (their loops of a, their contacts at b),
-  // kept sparse: a few hundred rattlers against tens of thousands of loops.
-  std::vector<std::int32_t> rattler_slot(nl, -1);
-  std::vector<Tensor2> rattler_weber, rattler_bagi;
-  {
-    std::vector<std::pair<std::int64_t, std::uint32_t>> in_b; // (grain index at b, loop)
-    for (const auto& [ia, l] : a.rattler_loop)
-      if (const auto i = motion.grain(static_cast<std::size_t>(ia)).ib; i >= 0)
-        in_b.emplace_back(i, l);
-    std::sort(in_b.begin(), in_b.end());
-    auto loop_of = [&in_b](std::int64_t i) -> std::int64_t {
-      const auto it = std::lower_bound(in_b.begin(), in_b.end(), std::make_pair(i, 0u));
-      return it != in_b.end() && it->first == i ? static_cast<std::int64_t>(it->second) : -1;
-    };
-    for (const auto& [i, l] : in_b) {
-      if (rattler_slot[l] < 0) {
-        rattler_slot[l] = static_cast<std::int32_t>(rattler_weber.size());
-        rattler_weber.push_back(Tensor2::Zero());
-        rattler_bagi.push_back(Tensor2::Zero());
-      }
-      const auto slot = static_cast<std::size_t>(rattler_slot[l]);
-      const GrainRecord& G = gr[static_cast<std::size_t>(i)];
-      rattler_bagi[slot] += sym_tensor(G.mxx, G.mxy, G.myy);
-      for (std::uint32_t e = idx.first[static_cast<std::size_t>(i)];
-           e < idx.first[static_cast<std::size_t>(i) + 1]; ++e) {
-        const IncrementRecord& q = cr[idx.entry[e].contact];
-        const std::int32_t o = idx.entry[e].other;
-        const double w = o >= 0 && loop_of(o) >= 0 ? 0.5 : 1.0;
-        rattler_weber[slot] += w * sym_tensor(q.wxx, q.wxy, q.wyy);
-      }
-    }
-  }
+  const RattlerPartition rattlers = rattler_partition(a, motion, rec, idx);
   std::vector<Eigen::Vector2d> du;     // displacement of each vertex of the loop
   std::vector<Eigen::Vector2d> f_in_b; // force of the loop's sides on each vertex's grain at b
   std::vector<double> t_in_b;          // and their torque
@@ -231,9 +269,9 @@ MesoIncrement meso_increment(const MesoState& a, const dem::Simulation& b,
     const double inv_at = 1.0 / (A * t);
     r.dsig_weber_part[l] = sym_tensor(weber_part, inv_at) - m.sigma_weber_part[l];
     r.dsig_bagi_part[l] = sym_tensor(bagi_part, inv_at) - m.sigma_bagi_part[l];
-    if (const std::int32_t q = rattler_slot[l]; q >= 0) {
-      r.dsig_weber_part[l] += rattler_weber[static_cast<std::size_t>(q)] * inv_at;
-      r.dsig_bagi_part[l] += rattler_bagi[static_cast<std::size_t>(q)] * inv_at;
+    if (const std::int32_t q = rattlers.slot[l]; q >= 0) {
+      r.dsig_weber_part[l] += rattlers.weber[static_cast<std::size_t>(q)] * inv_at;
+      r.dsig_bagi_part[l] += rattlers.bagi[static_cast<std::size_t>(q)] * inv_at;
     }
     r.w2_weber_part.push_back(contract(r.dsig_weber_part[l], deps));
     r.w2_bagi_part.push_back(contract(r.dsig_bagi_part[l], deps));
@@ -249,21 +287,7 @@ MesoIncrement meso_increment(const MesoState& a, const dem::Simulation& b,
     net_area += A;
   }
 
-  Tensor2 sb;
-  Eigen::Vector2d box;
-  if (macro_stress(b, cb, rec.moment_sum, sb, box)) {
-    r.macro_dsig = sb - a.macro_stress;
-    if (box.x() > 0 && a.box.x() > 0) {
-      r.macro_deps.setZero();
-      for (int k = 0; k < 2; ++k)
-        r.macro_deps(k, k) = -std::log(box[k] / a.box[k]); // true strain, compression positive
-    } else {
-      r.macro_deps = -sym(b.cell.h * a.h.inverse() - Tensor2::Identity());
-    }
-  } else if (net_area > 0) { // the network boundary (its strain = the area-weighted meso-strain)
-    r.macro_dsig = net_sig / net_area - a.macro_stress;
-    r.macro_deps = net_deps / net_area;
-  }
+  macro_increment(r, a, b, cb, rec, net_deps, net_sig, net_area);
   r.w2_macro = contract(r.macro_dsig, r.macro_deps);
   return r;
 }

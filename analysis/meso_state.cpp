@@ -52,34 +52,10 @@ void add_rattler_stresses(MesoState& s, const Records& rec,
   }
 }
 
-} // namespace
-
-MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, double loading) {
-  const dem::Grains& g = sim.grains;
-  const std::size_t n = g.size();
-  MesoState s;
-  s.step = sim.step;
-  s.time = sim.time;
-  s.loading = loading;
-  s.loops = find_loops(sim, c);
-  s.h = sim.cell.h;
-  for (const dem::Wall& w : sim.walls)
-    s.wall_position.push_back(w.position);
-  s.index_id = g.id;
-  const std::vector<double> ek = grain_kinetic_energies(g);
-  const Records rec = make_records<ContactRecord>(g, c, ek);
-  const auto& cr = rec.contacts;
-  const auto& gr = rec.grains;
-  s.grains.resize(n);
-  for (std::size_t i = 0; i < n; ++i)
-    s.grains[i] = {g.x[i], g.y[i], ek[i], gr[i].fx, gr[i].fy, g.theta[i], gr[i].tq};
-  s.moment_sum = rec.moment_sum;
-
-  const LoopSet& L = s.loops;
-  LoopMeasures& m = s.m;
-  const std::size_t nl = L.loops.size(), nv = L.vx.size();
-  // Sums start at zero; what each loop writes once is appended (no zero fill of megabytes
-  // that are overwritten at once), and Eigen types are left uninitialised by resize.
+// Sizes the measures of nl loops with nv vertices in all. Sums start at zero; what each loop
+// writes once is appended (no zero fill of megabytes that are overwritten at once), and Eigen
+// types are left uninitialised by resize.
+void size_measures(LoopMeasures& m, std::size_t nl, std::size_t nv) {
   for (auto* v : {&m.rattler_area, &m.ek_struct_eff, &m.ek_part_eff})
     v->assign(nl, 0.0);
   for (auto* v :
@@ -98,10 +74,21 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, doub
   m.t_internal.resize(nv);
   m.side_loops.resize(nv);
   m.member_loops.assign(nv, 0);
-  // Partition weights: how many loops each contact bounds and each grain belongs to.
-  // A disc met again along the same walk counts once: marked here, skipped in the main pass.
-  std::vector<std::uint16_t> sides_of(c.size(), 0), loops_of(n, 0);
-  Buffer<char> member(nv);
+}
+
+// Partition weights: how many loops each contact bounds and each grain belongs to. A disc met
+// again along the same walk counts once: member marks the vertices that count.
+struct PartitionWeights {
+  std::vector<std::uint16_t> sides_of, loops_of; // per contact, per grain
+  Buffer<char> member;                           // per vertex
+};
+PartitionWeights partition_weights(const LoopSet& L, std::size_t contacts, std::size_t grains) {
+  const std::size_t nl = L.loops.size(), nv = L.vx.size();
+  PartitionWeights w{std::vector<std::uint16_t>(contacts, 0), std::vector<std::uint16_t>(grains, 0),
+                     Buffer<char>(nv)};
+  auto& sides_of = w.sides_of;
+  auto& loops_of = w.loops_of;
+  auto& member = w.member;
   for (std::size_t l = 0; l < nl; ++l) {
     const std::size_t v0 = L.vertex_first[l], nk = L.vertices(l);
     for (std::size_t k = 0; k < nk; ++k) {
@@ -111,6 +98,21 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, doub
       if (member[v0 + k]) ++loops_of[static_cast<std::size_t>(gi)];
     }
   }
+  return w;
+}
+
+// The per-loop pass: geometry, energies (3.11-3.16), the meso-stresses and the internal forces
+// of each vertex.
+void measure_loops(MesoState& s, const dem::Simulation& sim, const Records& rec,
+                   const PartitionWeights& w) {
+  const LoopSet& L = s.loops;
+  LoopMeasures& m = s.m;
+  const std::size_t nl = L.loops.size(), nv = L.vx.size();
+  const auto& cr = rec.contacts;
+  const auto& gr = rec.grains;
+  const auto& sides_of = w.sides_of;
+  const auto& loops_of = w.loops_of;
+  const auto& member = w.member;
   const double t = sim.thickness;
   Buffer<double> interior(nv); // every vertex's angle first: independent, pipelined
   for (std::size_t l = 0; l < nl; ++l) {
@@ -195,10 +197,16 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, doub
     m.centroid[l] = wrap(sim.cell, Eigen::Vector2d(cx, cy) / (6.0 * A));
     s.slip_in_loops += 0.5 * dp;
   }
+}
 
-  // Rattlers inside loops (3.8, 3.10, 3.13): the rattler centres (and their periodic images)
-  // on a grid of about a loop's size; each loop tests the few centres in the cells its box
-  // covers. Loops in index order, so a centre on a shared side goes to the first loop.
+// Rattlers inside loops (3.8, 3.10, 3.13): the rattler centres (and their periodic images)
+// on a grid of about a loop's size; each loop tests the few centres in the cells its box
+// covers. Loops in index order, so a centre on a shared side goes to the first loop.
+void place_rattlers(MesoState& s, const dem::Simulation& sim, const std::vector<double>& ek) {
+  const dem::Grains& g = sim.grains;
+  const LoopSet& L = s.loops;
+  LoopMeasures& m = s.m;
+  const std::size_t nl = L.loops.size();
   if (nl > 0 && !L.rattler_ids.empty()) {
     struct Centre {
       double x, y;
@@ -270,7 +278,37 @@ MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, doub
         }
     }
   }
-  add_rattler_stresses(s, rec, sides_of, loops_of, t);
+}
+
+} // namespace
+
+MesoState meso_state(const dem::Simulation& sim, const dem::ContactList& c, double loading) {
+  const dem::Grains& g = sim.grains;
+  const std::size_t n = g.size();
+  MesoState s;
+  s.step = sim.step;
+  s.time = sim.time;
+  s.loading = loading;
+  s.loops = find_loops(sim, c);
+  s.h = sim.cell.h;
+  for (const dem::Wall& w : sim.walls)
+    s.wall_position.push_back(w.position);
+  s.index_id = g.id;
+  const std::vector<double> ek = grain_kinetic_energies(g);
+  const Records rec = make_records<ContactRecord>(g, c, ek);
+  const auto& gr = rec.grains;
+  s.grains.resize(n);
+  for (std::size_t i = 0; i < n; ++i)
+    s.grains[i] = {g.x[i], g.y[i], ek[i], gr[i].fx, gr[i].fy, g.theta[i], gr[i].tq};
+  s.moment_sum = rec.moment_sum;
+
+  LoopMeasures& m = s.m;
+  const std::size_t nl = s.loops.loops.size();
+  size_measures(m, nl, s.loops.vx.size());
+  const PartitionWeights w = partition_weights(s.loops, c.size(), n);
+  measure_loops(s, sim, rec, w);
+  place_rattlers(s, sim, ek);
+  add_rattler_stresses(s, rec, w.sides_of, w.loops_of, sim.thickness);
   for (std::size_t l = 0; l < nl; ++l) {
     const double A = m.area[l];
     m.porosity_real[l] = (A - m.solid[l]) / A;                    // (3.7)

@@ -32,15 +32,24 @@ std::string plot_stem(const std::string& png) {
 bool draw_plots(const std::string& dir, const std::string& csv,
                 const std::vector<std::string>& columns, const std::vector<PlotSpec>& plots,
                 const std::string& script_name) {
+  // A name that is not a column would plot gnuplot's $0 (the row number): such a plot is not
+  // drawn, and says which name it lacks.
+  std::string missing;
   auto col = [&](const std::string& name) {
     const auto it = std::find(columns.begin(), columns.end(), name);
-    return it == columns.end() ? 0 : static_cast<int>(it - columns.begin()) + 1;
+    if (it != columns.end()) return static_cast<int>(it - columns.begin()) + 1;
+    missing = name;
+    return 0;
   };
   const std::string script = plot_source(dir, script_name);
   const std::string header = "set datafile separator ','\nset terminal pngcairo size 900,600 "
                              "noenhanced\nset key outside right\nset grid\n";
   std::vector<std::string> sections;
-  for (const PlotSpec& p : plots) {
+  std::vector<std::size_t> drawn; // index in plots of each section
+  long lost = 0;
+  for (std::size_t s = 0; s < plots.size(); ++s) {
+    const PlotSpec& p = plots[s];
+    missing.clear();
     std::ostringstream gp;
     gp << "set output '" << plot_png(dir, p.png) << "'\n"
        << "set title '" << p.title << "'\nset xlabel '" << p.xlabel << "'\nset ylabel '" << p.ylabel
@@ -65,7 +74,14 @@ bool draw_plots(const std::string& dir, const std::string& csv,
          << " with lines lw 2 title '" << p.y[k] << "'";
     }
     gp << "\nunset output\n";
+    if (!missing.empty()) {
+      std::fprintf(stderr, "warning: %s not drawn: '%s' is not a column of %s\n", p.png.c_str(),
+                   missing.c_str(), csv.c_str());
+      ++lost;
+      continue;
+    }
     sections.push_back(gp.str());
+    drawn.push_back(s);
   }
   auto write = [&](const std::string& path, const std::string& body) {
     std::ofstream f(path);
@@ -75,10 +91,9 @@ bool draw_plots(const std::string& dir, const std::string& csv,
   for (const auto& sec : sections)
     all += sec;
   write(script, all);
-  if (run_gnuplot(script, false)) return true;
+  if (run_gnuplot(script, false)) return lost == 0;
   // gnuplot stops at the first plot it cannot draw (a series with no finite point): draw each
   // plot alone, so that only those are lost.
-  long lost = 0;
   for (std::size_t k = 0; k < sections.size(); ++k) {
     const std::string one = script + "." + std::to_string(k) + ".gp";
     write(one, sections[k]);
@@ -90,9 +105,9 @@ bool draw_plots(const std::string& dir, const std::string& csv,
         // Valid data with nothing to draw, e.g. a burst whose inner region held no loop at its
         // onset (its relative variations are NaN).
         std::fprintf(stderr, "note: %s not drawn: its series have no finite value (see %s.log)\n",
-                     plots[k].png.c_str(), one.c_str());
+                     plots[drawn[k]].png.c_str(), one.c_str());
       else
-        std::fprintf(stderr, "warning: %s not drawn (see %s.log)\n", plots[k].png.c_str(),
+        std::fprintf(stderr, "warning: %s not drawn (see %s.log)\n", plots[drawn[k]].png.c_str(),
                      one.c_str());
       ++lost;
     } else {

@@ -38,7 +38,8 @@ struct PlotSpec {
 };
 
 // Writes DIR/plots/source/<script_name> (plotting the named columns of csv) and runs gnuplot;
-// returns false (with a warning) if gnuplot fails.
+// returns false (with a warning) if gnuplot fails or a plot names a column not in columns (that
+// plot is not drawn).
 bool draw_plots(const std::string& dir, const std::string& csv,
                 const std::vector<std::string>& columns, const std::vector<PlotSpec>& plots,
                 const std::string& script_name = "plots.gp");
