@@ -12,8 +12,8 @@
 
 #include "analysis/loops.hpp"
 #include "analysis/meso.hpp"
-#include "dem/contacts.hpp"
 #include "base/error.hpp"
+#include "dem/contacts.hpp"
 #include "dem/io/checkpoint.hpp"
 #include "dem/packing.hpp"
 
@@ -112,19 +112,15 @@ void write_lammps(const dem::Simulation& sim, long steps, const std::string& dir
 
 } // namespace
 
-std::string run_bench(const BenchOptions& opt) {
+// The bench's packing in sim: loaded from --sample, or prepared (S2 grains, dense, servo walls
+// at 100 kPa) and saved there; prep and prep_s: its preparation steps and seconds. Returns
+// whether it was loaded.
+bool bench_sample(const BenchOptions& opt, dem::Simulation& sim, long& prep, double& prep_s) {
   using Clock = std::chrono::steady_clock;
-  const double rss0 = current_rss();
-  namespace fs = std::filesystem;
-  if (!opt.lammps.empty() && fs::exists(opt.lammps) && !fs::is_empty(opt.lammps))
-    throw InputError("the folder is not empty (nothing is overwritten)", opt.lammps, 0, "--lammps");
-  dem::Simulation sim;
   dem::CloudSpec spec; // S2: R 4e-3 m, Dmax/Dmin 2, rho 24000, t 0.04 m, H/L 1.5
   spec.count = opt.grains;
   spec.seed = opt.seed;
   spec.gap = 0.01;
-  long prep = 0;
-  double prep_s = 0;
   const bool cached = !opt.sample.empty() && std::filesystem::exists(opt.sample);
   if (cached) {
     io::SceneState scene;
@@ -156,6 +152,64 @@ std::string run_bench(const BenchOptions& opt) {
                            {"preparation_steps", static_cast<double>(prep)}},
                           opt.sample);
   }
+  return cached;
+}
+
+// Times of the analyses of one snapshot, ms (best of 5 tries).
+struct AnalysisTimes {
+  double contacts_ms = 0, loops_ms = 0, state_ms = 0, increment_ms = 0;
+  long n_loops = 0;
+  std::vector<double> snapshot_ms; // whole snapshots (contacts, increment, state), each try
+};
+AnalysisTimes time_analyses(const dem::Simulation& sim) {
+  using Clock = std::chrono::steady_clock;
+  AnalysisTimes t;
+  t.contacts_ms = t.loops_ms = t.state_ms = t.increment_ms = INFINITY;
+  // A snapshot of the in-situ analysis: contacts, loops and their measures (meso_state),
+  // and the increment from the previous snapshot (10 steps earlier here).
+  for (int k = 0; k < 5; ++k) {
+    const analysis::MesoState a = analysis::meso_state(sim, dem::active_contacts(sim), 0.0);
+    dem::Simulation b = sim;
+    for (int s = 0; s < 10; ++s)
+      b.advance();
+    const auto t1 = Clock::now();
+    const dem::ContactList cb = dem::active_contacts(b);
+    const auto t2 = Clock::now();
+    const analysis::MesoIncrement inc = analysis::meso_increment(a, b, cb);
+    const auto t3 = Clock::now();
+    const analysis::MesoState sb = analysis::meso_state(b, cb, 0.0);
+    const auto t4 = Clock::now();
+    t.increment_ms =
+        std::min(t.increment_ms, std::chrono::duration<double, std::milli>(t3 - t2).count());
+    t.state_ms = std::min(t.state_ms, std::chrono::duration<double, std::milli>(t4 - t3).count());
+    t.snapshot_ms.push_back(std::chrono::duration<double, std::milli>(t4 - t1).count());
+    (void)inc;
+    (void)sb;
+  }
+  for (int k = 0; k < 5; ++k) {
+    const auto a = Clock::now();
+    const dem::ContactList c = dem::active_contacts(sim);
+    const auto b = Clock::now();
+    const analysis::LoopSet L = analysis::find_loops(sim, c);
+    const auto e = Clock::now();
+    t.contacts_ms =
+        std::min(t.contacts_ms, std::chrono::duration<double, std::milli>(b - a).count());
+    t.loops_ms = std::min(t.loops_ms, std::chrono::duration<double, std::milli>(e - b).count());
+    t.n_loops = static_cast<long>(L.loops.size());
+  }
+  return t;
+}
+
+std::string run_bench(const BenchOptions& opt) {
+  using Clock = std::chrono::steady_clock;
+  const double rss0 = current_rss();
+  namespace fs = std::filesystem;
+  if (!opt.lammps.empty() && fs::exists(opt.lammps) && !fs::is_empty(opt.lammps))
+    throw InputError("the folder is not empty (nothing is overwritten)", opt.lammps, 0, "--lammps");
+  dem::Simulation sim;
+  long prep = 0;
+  double prep_s = 0;
+  const bool cached = bench_sample(opt, sim, prep, prep_s);
   double rmin = sim.grains.r[0];
   for (double r : sim.grains.r)
     rmin = std::min(rmin, r);
@@ -194,43 +248,7 @@ std::string run_bench(const BenchOptions& opt) {
   }
   const double rss_engine = current_rss(); // before the analyses, whose heap stays mapped
   // Analyses of the final state, as a scene would run them every K steps (best of 5).
-  double contacts_ms = 0, loops_ms = 0, state_ms = 0, increment_ms = 0;
-  long n_loops = 0;
-  std::vector<double> snapshot_ms; // whole snapshots (contacts, increment, state), each try
-  if (opt.analysis) {
-    contacts_ms = loops_ms = state_ms = increment_ms = INFINITY;
-    // A snapshot of the in-situ analysis: contacts, loops and their measures (meso_state),
-    // and the increment from the previous snapshot (10 steps earlier here).
-    for (int k = 0; k < 5; ++k) {
-      const analysis::MesoState a = analysis::meso_state(sim, dem::active_contacts(sim), 0.0);
-      dem::Simulation b = sim;
-      for (int s = 0; s < 10; ++s)
-        b.advance();
-      const auto t1 = Clock::now();
-      const dem::ContactList cb = dem::active_contacts(b);
-      const auto t2 = Clock::now();
-      const analysis::MesoIncrement inc = analysis::meso_increment(a, b, cb);
-      const auto t3 = Clock::now();
-      const analysis::MesoState sb = analysis::meso_state(b, cb, 0.0);
-      const auto t4 = Clock::now();
-      increment_ms =
-          std::min(increment_ms, std::chrono::duration<double, std::milli>(t3 - t2).count());
-      state_ms = std::min(state_ms, std::chrono::duration<double, std::milli>(t4 - t3).count());
-      snapshot_ms.push_back(std::chrono::duration<double, std::milli>(t4 - t1).count());
-      (void)inc;
-      (void)sb;
-    }
-    for (int k = 0; k < 5; ++k) {
-      const auto a = Clock::now();
-      const dem::ContactList c = dem::active_contacts(sim);
-      const auto b = Clock::now();
-      const analysis::LoopSet L = analysis::find_loops(sim, c);
-      const auto e = Clock::now();
-      contacts_ms = std::min(contacts_ms, std::chrono::duration<double, std::milli>(b - a).count());
-      loops_ms = std::min(loops_ms, std::chrono::duration<double, std::milli>(e - b).count());
-      n_loops = static_cast<long>(L.loops.size());
-    }
-  }
+  const AnalysisTimes at = opt.analysis ? time_analyses(sim) : AnalysisTimes{};
   if (!opt.lammps.empty()) write_lammps(start, opt.steps, opt.lammps);
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
@@ -266,11 +284,13 @@ std::string run_bench(const BenchOptions& opt) {
      << ", \"forces\": " << sim.timers.forces << ", \"integration\": " << sim.timers.integration
      << ", \"other\": " << sim.timers.other << "}";
   if (opt.analysis) {
-    js << ",\n  \"contact_list_ms\": " << contacts_ms
-       << ",\n  \"loops_ms_per_snapshot\": " << loops_ms << ",\n  \"loops\": " << n_loops
-       << ",\n  \"meso_state_ms\": " << state_ms << ",\n  \"meso_increment_ms\": " << increment_ms
-       << ",\n  \"analysis_ms_per_snapshot\": " << contacts_ms + state_ms + increment_ms;
+    js << ",\n  \"contact_list_ms\": " << at.contacts_ms
+       << ",\n  \"loops_ms_per_snapshot\": " << at.loops_ms << ",\n  \"loops\": " << at.n_loops
+       << ",\n  \"meso_state_ms\": " << at.state_ms
+       << ",\n  \"meso_increment_ms\": " << at.increment_ms
+       << ",\n  \"analysis_ms_per_snapshot\": " << at.contacts_ms + at.state_ms + at.increment_ms;
     // The sum of bests hides the variation between tries: the median whole snapshot too.
+    std::vector<double> snapshot_ms = at.snapshot_ms;
     std::sort(snapshot_ms.begin(), snapshot_ms.end());
     js << ",\n  \"analysis_ms_per_snapshot_median\": " << snapshot_ms[snapshot_ms.size() / 2];
   }

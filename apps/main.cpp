@@ -269,6 +269,109 @@ int cmd_verify(const std::vector<std::string>& ids_in, const std::string& csv) {
 
 } // namespace
 
+// The bench subcommand; its options go to bo and json.
+CLI::App* add_bench_command(CLI::App& app, BenchOptions& bo, bool& json) {
+  auto* bench = app.add_subcommand("bench", "Benchmark the DEM engine on a dense S2 packing");
+  bench->add_option("--grains", bo.grains, "Number of grains")->capture_default_str();
+  bench->add_option("--steps", bo.steps, "Timed steps")->capture_default_str();
+  bench->add_option("--seed", bo.seed, "Random seed of the packing")->capture_default_str();
+  bench->add_option("--threads", bo.threads, "OpenMP threads of the timed steps")
+      ->capture_default_str();
+  bench->add_option("--skin", bo.skin, "Verlet skin, fraction of the smallest radius")
+      ->capture_default_str();
+  bench->add_option(
+      "--sample", bo.sample,
+      "Prepared packing: loaded if the file exists, otherwise prepared and saved there");
+  bench
+      ->add_option("--rounds", bo.rounds,
+                   "With --threads > 1: runs of 1 and N threads, alternated (best of each)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100));
+  bench->add_option("--lammps", bo.lammps,
+                    "Folder (new or empty): write the packing and an input running the same "
+                    "steps with LAMMPS gran/hooke/history in 2D (tools/peer/lammps_bench.sh)");
+  bench->add_flag("--json", json, "Print JSON (the only format for now)");
+  bench->add_flag("--analysis", bo.analysis,
+                  "Also time the analyses of one snapshot: contact list and grain loops");
+
+  return bench;
+}
+
+// The ensemble subcommand; its options go to eo.
+CLI::App* add_ensemble_command(CLI::App& app, EnsembleOptions& eo) {
+  auto* ensemble = app.add_subcommand(
+      "ensemble", "Run a scene over seeds, one process per core: mean +- standard deviation of "
+                  "every summary number (OUT/ensemble.json) and the curves of all seeds");
+  ensemble->add_option("scene", eo.scene, "Scene file (default: the built-in scene of --type)");
+  ensemble->add_option("--type", eo.type, "Built-in scene without a file: biaxial or tilt")
+      ->capture_default_str();
+  ensemble->add_option("--seeds", eo.seeds, "Number of seeds")
+      ->capture_default_str()
+      ->check(CLI::Range(2, 1000));
+  ensemble->add_option("--first-seed", eo.first_seed, "Sample/Seed of the first run")
+      ->capture_default_str();
+  ensemble->add_option("--jobs", eo.jobs, "Runs at once (default: the machine's cores)")
+      ->check(CLI::Range(0, 1024));
+  ensemble->add_option("--out", eo.out, "Output folder")->capture_default_str();
+  ensemble->add_option("--set", eo.sets, "Override an entry in every run (repeatable)");
+  ensemble->add_flag("--resume", eo.resume,
+                     "Continue an ensemble: completed seeds are kept, the others resumed");
+
+  return ensemble;
+}
+
+// The rev-study subcommand; its options go to ro.
+CLI::App* add_rev_study_command(CLI::App& app, RevStudyOptions& ro) {
+  auto* rev_study = app.add_subcommand(
+      "rev-study", "REV size study: stress scatter over seeds, error against the largest REV and "
+                   "time per REV call, for 100 to 1,600 grains (JSON on stdout)");
+  rev_study->add_option("--sizes", ro.sizes, "Grains per REV")->capture_default_str();
+  rev_study->add_option("--seeds", ro.seeds, "Samples per size")->capture_default_str();
+  rev_study->add_option("--increments", ro.increments, "Strain increments")->capture_default_str();
+  rev_study->add_option("--library", ro.library, "Folder of prepared REVs");
+
+  return rev_study;
+}
+
+// Runs body: one message and a documented exit code for every way out; a run folder whose
+// status still says "running" is told why it stopped.
+template <class Body> int run_reporting_errors(Body&& body) {
+  auto fail = [](int code, const std::string& kind, const std::string& what) {
+    std::fprintf(stderr, "%s: %s\n", kind.c_str(), what.c_str());
+    const std::string dir = unfinished_run();
+    if (!dir.empty()) {
+      try {
+        RunDirectory::mark_failed(dir, kind + ": " + what);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "(the status of %s could not be written either: %s)\n", dir.c_str(),
+                     e.what());
+      }
+    }
+    return code;
+  };
+  try {
+    return body();
+  } catch (const InputError& e) {
+    return fail(2, "input error", e.where());
+  } catch (const NumericalError& e) {
+    return fail(4, "numerical error", e.what());
+  } catch (const IoError& e) {
+    return fail(5, "write error", e.what());
+  } catch (const std::filesystem::filesystem_error& e) {
+    return fail(5, "file system error", e.what());
+  } catch (const PreparationError& e) {
+    return fail(6, "preparation failed", e.what());
+  } catch (const std::bad_alloc&) {
+    return fail(7, "out of memory", "the scene needs more memory than this machine gives");
+  } catch (const std::length_error& e) {
+    return fail(7, "out of memory", std::string("an array would be too large: ") + e.what());
+  } catch (const dealii::ExceptionBase& e) {
+    return fail(8, "internal error (deal.II)", e.what());
+  } catch (const std::exception& e) {
+    return fail(8, "internal error", e.what());
+  }
+}
+
 int main(int argc, char** argv) {
 #ifdef __GLIBC__
   // The meso-analysis builds and frees arrays of a few MB at every snapshot. glibc would give
@@ -306,58 +409,13 @@ int main(int argc, char** argv) {
   verify->add_option("--case", cases, "Case id a..i (repeatable; default all)");
   verify->add_option("--csv", csv, "Also write the table as CSV");
 
-  auto* bench = app.add_subcommand("bench", "Benchmark the DEM engine on a dense S2 packing");
   BenchOptions bo;
   bool json = false;
-  bench->add_option("--grains", bo.grains, "Number of grains")->capture_default_str();
-  bench->add_option("--steps", bo.steps, "Timed steps")->capture_default_str();
-  bench->add_option("--seed", bo.seed, "Random seed of the packing")->capture_default_str();
-  bench->add_option("--threads", bo.threads, "OpenMP threads of the timed steps")
-      ->capture_default_str();
-  bench->add_option("--skin", bo.skin, "Verlet skin, fraction of the smallest radius")
-      ->capture_default_str();
-  bench->add_option(
-      "--sample", bo.sample,
-      "Prepared packing: loaded if the file exists, otherwise prepared and saved there");
-  bench
-      ->add_option("--rounds", bo.rounds,
-                   "With --threads > 1: runs of 1 and N threads, alternated (best of each)")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 100));
-  bench->add_option("--lammps", bo.lammps,
-                    "Folder (new or empty): write the packing and an input running the same "
-                    "steps with LAMMPS gran/hooke/history in 2D (tools/peer/lammps_bench.sh)");
-  bench->add_flag("--json", json, "Print JSON (the only format for now)");
-  bench->add_flag("--analysis", bo.analysis,
-                  "Also time the analyses of one snapshot: contact list and grain loops");
-
-  auto* ensemble = app.add_subcommand(
-      "ensemble", "Run a scene over seeds, one process per core: mean +- standard deviation of "
-                  "every summary number (OUT/ensemble.json) and the curves of all seeds");
+  auto* bench = add_bench_command(app, bo, json);
   EnsembleOptions eo;
-  ensemble->add_option("scene", eo.scene, "Scene file (default: the built-in scene of --type)");
-  ensemble->add_option("--type", eo.type, "Built-in scene without a file: biaxial or tilt")
-      ->capture_default_str();
-  ensemble->add_option("--seeds", eo.seeds, "Number of seeds")
-      ->capture_default_str()
-      ->check(CLI::Range(2, 1000));
-  ensemble->add_option("--first-seed", eo.first_seed, "Sample/Seed of the first run")
-      ->capture_default_str();
-  ensemble->add_option("--jobs", eo.jobs, "Runs at once (default: the machine's cores)")
-      ->check(CLI::Range(0, 1024));
-  ensemble->add_option("--out", eo.out, "Output folder")->capture_default_str();
-  ensemble->add_option("--set", eo.sets, "Override an entry in every run (repeatable)");
-  ensemble->add_flag("--resume", eo.resume,
-                     "Continue an ensemble: completed seeds are kept, the others resumed");
-
-  auto* rev_study = app.add_subcommand(
-      "rev-study", "REV size study: stress scatter over seeds, error against the largest REV and "
-                   "time per REV call, for 100 to 1,600 grains (JSON on stdout)");
+  auto* ensemble = add_ensemble_command(app, eo);
   RevStudyOptions ro;
-  rev_study->add_option("--sizes", ro.sizes, "Grains per REV")->capture_default_str();
-  rev_study->add_option("--seeds", ro.seeds, "Samples per size")->capture_default_str();
-  rev_study->add_option("--increments", ro.increments, "Strain increments")->capture_default_str();
-  rev_study->add_option("--library", ro.library, "Folder of prepared REVs");
+  auto* rev_study = add_rev_study_command(app, ro);
 
   auto* analyze = app.add_subcommand(
       "analyze", "Meso-analysis of a finished run from the states it saved (Meso analysis/Save "
@@ -382,22 +440,7 @@ int main(int argc, char** argv) {
     app.exit(e); // prints the message and the usage hint
     return 2;
   }
-  // One message and a documented exit code for every way out; a run folder whose status
-  // still says "running" is told why it stopped.
-  auto fail = [](int code, const std::string& kind, const std::string& what) {
-    std::fprintf(stderr, "%s: %s\n", kind.c_str(), what.c_str());
-    const std::string dir = unfinished_run();
-    if (!dir.empty()) {
-      try {
-        RunDirectory::mark_failed(dir, kind + ": " + what);
-      } catch (const std::exception& e) {
-        std::fprintf(stderr, "(the status of %s could not be written either: %s)\n", dir.c_str(),
-                     e.what());
-      }
-    }
-    return code;
-  };
-  try {
+  return run_reporting_errors([&]() -> int {
     if (*run) return cmd_scene("", run_args);
     if (*biaxial) return cmd_scene("biaxial", biaxial_args);
     if (*tilt) return cmd_scene("tilt", tilt_args);
@@ -421,24 +464,6 @@ int main(int argc, char** argv) {
       std::cout << run_bench(bo);
       return 0;
     }
-  } catch (const InputError& e) {
-    return fail(2, "input error", e.where());
-  } catch (const NumericalError& e) {
-    return fail(4, "numerical error", e.what());
-  } catch (const IoError& e) {
-    return fail(5, "write error", e.what());
-  } catch (const std::filesystem::filesystem_error& e) {
-    return fail(5, "file system error", e.what());
-  } catch (const PreparationError& e) {
-    return fail(6, "preparation failed", e.what());
-  } catch (const std::bad_alloc&) {
-    return fail(7, "out of memory", "the scene needs more memory than this machine gives");
-  } catch (const std::length_error& e) {
-    return fail(7, "out of memory", std::string("an array would be too large: ") + e.what());
-  } catch (const dealii::ExceptionBase& e) {
-    return fail(8, "internal error (deal.II)", e.what());
-  } catch (const std::exception& e) {
-    return fail(8, "internal error", e.what());
-  }
-  return 0;
+    return 0;
+  });
 }

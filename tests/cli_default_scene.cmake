@@ -5,6 +5,10 @@ execute_process(COMMAND ${MESOGRAN} run --quiet --out ${WORK} --set "Sample/Numb
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "default scene failed (${rc}): ${err}")
 endif()
+# Every curve names columns of its CSV (a name that is not one would plot the row number).
+if(err MATCHES "is not a column")
+  message(FATAL_ERROR "a plot names a missing column: ${err}")
+endif()
 foreach(f status parameters.prm timeseries.csv snapshots.xdmf checkpoint.h5 snapshots/snap_000000.h5
           plots/q_axial_strain.png plots/volumetric_strain.png plots/energies.png summary.json sample.h5)
   if(NOT EXISTS ${WORK}/${f})

@@ -12,6 +12,10 @@ execute_process(COMMAND ${MESOGRAN} tilt ${SCENES}/tilt_pbc_small.prm --quiet --
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "tilt failed (${rc}): ${err}")
 endif()
+# Every curve names columns of its CSV (a name that is not one would plot the row number).
+if(err MATCHES "is not a column")
+  message(FATAL_ERROR "a plot names a missing column: ${err}")
+endif()
 message(STATUS "${err}")
 foreach(f status parameters.prm timeseries.csv summary.json snapshots.xdmf plots/inertial_number.png
           plots/kinetic_energy.png plots/layer_q_p.png plots/porosity_phi80.png)

@@ -31,6 +31,38 @@ void declare_load_steps(dealii::ParameterHandler& ph, const LoadStepDefaults& d)
   ph.declare_entry("Easy iterations", d.easy_iterations, Integer(1), "See Growth [-]");
 }
 
+void declare_slope_shape(dealii::ParameterHandler& ph, const SlopeShapeDefaults& d) {
+  using dealii::Patterns::Double;
+  using dealii::Patterns::Integer;
+  ph.declare_entry("Angle", d.angle, Double(0, 90),
+                   "slope: angle of the face to the horizontal, below 90 [deg] (26.57: a 2:1 "
+                   "slope)");
+  ph.declare_entry("Crest width", d.crest_width, Double(0),
+                   "slope: flat ground behind the crest [m]");
+  ph.declare_entry("Toe width", "0", Double(0),
+                   "slope: flat ground in front of the toe [m]; needs a foundation");
+  ph.declare_entry("Foundation depth", "0", Double(0),
+                   "slope: soil below the toe level [m]; 0: the slope stands on a rigid base");
+  ph.declare_entry("Cells per height", d.cells_per_height, Integer(1, 1000),
+                   "slope: elements over the slope height (the mesh size is Height / this) [-]");
+}
+
+fem::SlopeGeometry read_slope_shape(const SceneParameters& prm) {
+  fem::SlopeGeometry geo;
+  if (prm.get_double("Geometry/Angle") >= 90)
+    throw prm.invalid("Geometry/Angle", "must lie below 90 degrees");
+  geo.height = prm.positive("Geometry/Height");
+  geo.angle_deg = prm.positive("Geometry/Angle");
+  geo.crest_width = prm.get_double("Geometry/Crest width");
+  geo.toe_width = prm.get_double("Geometry/Toe width");
+  geo.foundation_depth = prm.get_double("Geometry/Foundation depth");
+  geo.cells_per_height = static_cast<unsigned>(prm.get_integer("Geometry/Cells per height"));
+  if (geo.toe_width > 0 && geo.foundation_depth == 0)
+    throw prm.invalid("Geometry/Toe width",
+                      "a toe width needs a foundation (Foundation depth > 0)");
+  return geo;
+}
+
 void declare_solver(dealii::ParameterHandler& ph, const SolverDefaults& d) {
   using dealii::Patterns::Bool;
   using dealii::Patterns::Double;

@@ -22,6 +22,7 @@
 #include "apps/run_directory.hpp"
 #include "apps/scenes/scene_run.hpp"
 #include "dem/io/output.hpp"
+#include "fem/geometry.hpp"
 #include "fem/load_stepping.hpp"
 #include "fem/solid.hpp"
 
@@ -93,6 +94,15 @@ struct LoadStepDefaults {
 void declare_load_steps(dealii::ParameterHandler& ph, const LoadStepDefaults& d);
 // Checked with the key named; the displacement control and the ramp are the scene's.
 fem::LoadStepSettings read_load_steps(const SceneParameters& prm);
+
+// Geometry section, a slope's shape: Angle, Crest width, Toe width, Foundation depth, Cells
+// per height (Type, Height and the rest are the scene's). Call inside the section.
+struct SlopeShapeDefaults {
+  const char *angle, *crest_width, *cells_per_height;
+};
+void declare_slope_shape(dealii::ParameterHandler& ph, const SlopeShapeDefaults& d);
+// Geometry/Height and the slope's shape, checked with the key named.
+fem::SlopeGeometry read_slope_shape(const SceneParameters& prm);
 
 // Solver section: Tolerance, Correction tolerance, Max iterations, Line search, Linear solver.
 struct SolverDefaults {

@@ -53,6 +53,119 @@ const std::vector<std::string> kEventColumns = {"start_step",  "end_step",     "
                                                 "end_loading", "peak_loading", "peak_energy",
                                                 "in_window"};
 
+// The reference of the final catalogue (Table 4.3): the mean grain kinetic energy of the
+// frames in the rule's window, J; the whole run's (with a warning) when the window holds none.
+double reference_grain_energy(const std::vector<analysis::HotFrame>& headers,
+                              const analysis::BurstRule& rule) {
+  double sum = 0;
+  long n = 0;
+  for (const auto& h : headers)
+    if (h.loading >= rule.from && h.loading <= rule.to) sum += h.mean_ek, ++n;
+  const bool have_window = n > 0;
+  if (!have_window)
+    for (const auto& h : headers)
+      sum += h.mean_ek, ++n;
+  if (rule.window && !have_window && !headers.empty())
+    std::fprintf(stderr,
+                 "warning: Meso analysis: no snapshot in the reference window [%g, %g]; "
+                 "the final reference is the mean over the whole run\n",
+                 rule.from, rule.to);
+  return n > 0 ? sum / static_cast<double>(n) : 0.0;
+}
+
+// One row of bursts.csv (its kBurstColumns part) for a final burst of a sample of grains.
+io::Row burst_row(const analysis::Burst& b, bool in_window, double grains) {
+  double path = 0;
+  for (std::size_t k = 1; k < b.path.size(); ++k)
+    path += std::hypot(b.path[k].y() - b.path[k - 1].y(), b.path[k].z() - b.path[k - 1].z());
+  const double dur = b.end_time - b.onset_time;
+  io::Row r(kBurstColumns);
+  r["id"] = static_cast<double>(b.id);
+  r["onset_step"] = static_cast<double>(b.onset_step);
+  r["onset_time"] = b.onset_time;
+  r["onset_loading"] = b.onset_loading;
+  r["peak_time"] = b.peak_time;
+  r["peak_loading"] = b.peak_loading;
+  r["end_time"] = b.end_time;
+  r["end_loading"] = b.end_loading;
+  r["duration"] = dur;
+  r["duration_rearrangement"] = b.scale > 0 ? dur / b.scale : NAN;
+  r["peak_energy"] = b.peak_energy;
+  r["max_grains"] = static_cast<double>(b.max_grains);
+  r["grain_fraction"] = b.max_grains / grains;
+  r["centroid_x_onset"] = b.path.front().y();
+  r["centroid_y_onset"] = b.path.front().z();
+  r["centroid_x_end"] = b.path.back().y();
+  r["centroid_y_end"] = b.path.back().z();
+  r["centroid_path_length"] = path;
+  r["in_window"] = static_cast<double>(in_window);
+  return r;
+}
+
+// The statistics of the final bursts, taken from the provisional bursts they matched.
+struct MatchTally {
+  long matched = 0, hits_g = 0, hits_w = 0, nd = 0, nhg = 0, nhw = 0;
+  std::vector<double> lead_g, lead_w, por_in, por_out, surv_in, surv_out;
+  ResidueComparison mean_abs, abs_mean; // the two readings of Fig. 4.30
+  template <class Provisional> void add(const Provisional& p) {
+    ++matched;
+    hits_g += p.hit_grain, hits_w += p.hit_weber;
+    nd += p.null_draws, nhg += p.null_hits_grain, nhw += p.null_hits_weber;
+    lead_g.push_back(p.lead_grain), lead_w.push_back(p.lead_weber);
+    por_in.push_back(p.porosity_in), por_out.push_back(p.porosity_out);
+    surv_in.push_back(p.survival_in), surv_out.push_back(p.survival_out);
+    mean_abs.add(p.residue_weber, p.residue_bagi);
+    abs_mean.add(p.residue_weber_net, p.residue_bagi_net);
+  }
+  double null_rate(long hits) const {
+    return nd > 0 ? static_cast<double>(hits) / static_cast<double>(nd) : NAN;
+  }
+  // The precursor (against its null model, window in rearrangement times), residue, porosity
+  // and survival entries of the summary.
+  void put(nlohmann::json& s, double window) const {
+    nlohmann::json pre;
+    pre["window_rearrangement"] = window;
+    pre["bursts"] = matched;
+    pre["grain_averaged"] = rate(static_cast<double>(hits_g), static_cast<double>(matched));
+    pre["weber"] = rate(static_cast<double>(hits_w), static_cast<double>(matched));
+    pre["null_grain_averaged"] = rate(static_cast<double>(nhg), static_cast<double>(nd));
+    pre["null_weber"] = rate(static_cast<double>(nhw), static_cast<double>(nd));
+    pre["median_lead_grain_rearrangement"] = num(median(lead_g));
+    pre["median_lead_weber_rearrangement"] = num(median(lead_w));
+    s["precursor"] = pre;
+    nlohmann::json res = mean_abs.json();
+    // Fig. 4.30's "absolute mean residue" read as |mean over the inner loops| (signs cancel).
+    res["abs_of_mean"] = abs_mean.json();
+    s["residue"] = res;
+    s["median_porosity_inner"] = num(median(por_in));
+    s["median_porosity_outer"] = num(median(por_out));
+    s["median_survival_L6plus_inner"] = num(median(surv_in));
+    s["median_survival_L6plus_outer"] = num(median(surv_out));
+  }
+};
+
+// Writes events.csv (Table 4.4's events); returns how many start in the rule's window.
+long write_events(const std::string& path, const std::vector<analysis::KineticEvent>& events,
+                  const analysis::BurstRule& rule) {
+  std::vector<std::string> rows;
+  long in_window = 0;
+  for (const auto& e : events) {
+    const bool w = e.start_loading >= rule.from && e.start_loading <= rule.to;
+    in_window += w;
+    io::Row r(kEventColumns);
+    r["start_step"] = static_cast<double>(e.start_step);
+    r["end_step"] = static_cast<double>(e.end_step);
+    r["start_loading"] = e.start_loading;
+    r["end_loading"] = e.end_loading;
+    r["peak_loading"] = e.peak_loading;
+    r["peak_energy"] = e.peak_energy;
+    r["in_window"] = static_cast<double>(w);
+    rows.push_back(fmt_row(r));
+  }
+  write_csv(path, io::csv_header(kEventColumns), rows);
+  return in_window;
+}
+
 } // namespace
 
 // The bursts detected again from DIR/meso_frames.bin on threshold(frame); frames: how many
@@ -84,21 +197,7 @@ MesoRecorder::redetect(const std::function<double(const analysis::HotFrame&)>& t
 }
 
 void MesoRecorder::final_catalogue() {
-  // The reference (Table 4.3): the mean grain kinetic energy over the window.
-  double sum = 0;
-  long n = 0;
-  for (const auto& h : headers_)
-    if (h.loading >= rule_.from && h.loading <= rule_.to) sum += h.mean_ek, ++n;
-  const bool have_window = n > 0;
-  if (!have_window)
-    for (const auto& h : headers_)
-      sum += h.mean_ek, ++n;
-  const double ref = n > 0 ? sum / static_cast<double>(n) : 0.0;
-  if (rule_.window && !have_window && !headers_.empty())
-    std::fprintf(stderr,
-                 "warning: Meso analysis: no snapshot in the reference window [%g, %g]; "
-                 "the final reference is the mean over the whole run\n",
-                 rule_.from, rule_.to);
+  const double ref = reference_grain_energy(headers_, rule_);
   auto threshold = [&](const analysis::HotFrame& f) {
     return rule_.k * (rule_.window ? ref : f.mean_ek);
   };
@@ -124,9 +223,8 @@ void MesoRecorder::final_catalogue() {
     bool in_window;
   };
   std::vector<Kept> kept;
-  long matched = 0, in_window = 0, hits_g = 0, hits_w = 0, nd = 0, nhg = 0, nhw = 0;
-  std::vector<double> lead_g, lead_w, por_in, por_out, surv_in, surv_out;
-  ResidueComparison mean_abs, abs_mean; // the two readings of Fig. 4.30
+  long in_window = 0;
+  MatchTally tally;
   const std::string empty_stats = std::string(kBurstStatColumns.size() - 1, ',');
   for (const auto& b : tracks) {
     if (!analysis::is_burst(b, rule_, static_cast<long>(grains_))) continue;
@@ -140,47 +238,16 @@ void MesoRecorder::final_catalogue() {
     }
     const bool win = b.onset_loading >= rule_.from && b.onset_loading <= rule_.to;
     in_window += win;
-    double path = 0;
-    for (std::size_t k = 1; k < b.path.size(); ++k)
-      path += std::hypot(b.path[k].y() - b.path[k - 1].y(), b.path[k].z() - b.path[k - 1].z());
-    const double dur = b.end_time - b.onset_time;
-    io::Row r(kBurstColumns);
-    r["id"] = static_cast<double>(b.id);
-    r["onset_step"] = static_cast<double>(b.onset_step);
-    r["onset_time"] = b.onset_time;
-    r["onset_loading"] = b.onset_loading;
-    r["peak_time"] = b.peak_time;
-    r["peak_loading"] = b.peak_loading;
-    r["end_time"] = b.end_time;
-    r["end_loading"] = b.end_loading;
-    r["duration"] = dur;
-    r["duration_rearrangement"] = b.scale > 0 ? dur / b.scale : NAN;
-    r["peak_energy"] = b.peak_energy;
-    r["max_grains"] = static_cast<double>(b.max_grains);
-    r["grain_fraction"] = b.max_grains / grains_;
-    r["centroid_x_onset"] = b.path.front().y();
-    r["centroid_y_onset"] = b.path.front().z();
-    r["centroid_x_end"] = b.path.back().y();
-    r["centroid_y_end"] = b.path.back().z();
-    r["centroid_path_length"] = path;
-    r["in_window"] = static_cast<double>(win);
+    io::Row r = burst_row(b, win, grains_);
     std::string row = fmt_row(r);
     row += "," + (best ? std::to_string(best->id) : std::string()) + "," +
            (best ? best->stats : empty_stats);
     rows.push_back(row);
     grains.push_back(b.max_grains);
-    durations.push_back(b.scale > 0 ? dur / b.scale : NAN);
+    durations.push_back(r["duration_rearrangement"]);
     energy.push_back(b.peak_energy);
     kept.push_back({b.peak_energy, b.id, best ? best->id : -1, win});
-    if (!best) continue;
-    ++matched; // the statistics come from the matched provisional burst
-    hits_g += best->hit_grain, hits_w += best->hit_weber;
-    nd += best->null_draws, nhg += best->null_hits_grain, nhw += best->null_hits_weber;
-    lead_g.push_back(best->lead_grain), lead_w.push_back(best->lead_weber);
-    por_in.push_back(best->porosity_in), por_out.push_back(best->porosity_out);
-    surv_in.push_back(best->survival_in), surv_out.push_back(best->survival_out);
-    mean_abs.add(best->residue_weber, best->residue_bagi);
-    abs_mean.add(best->residue_weber_net, best->residue_bagi_net);
+    if (best) tally.add(*best); // the statistics come from the matched provisional burst
   }
   write_csv(dir_ + "/bursts.csv",
             io::csv_header(kBurstColumns) + ",provisional_id," + io::csv_header(kBurstStatColumns),
@@ -191,22 +258,7 @@ void MesoRecorder::final_catalogue() {
   // Table 4.4: runs of snapshots whose total kinetic energy exceeds k x its window mean.
   const double ev_threshold = rule_.k * ref * grains_;
   const auto events = analysis::kinetic_events(headers_, ev_threshold);
-  std::vector<std::string> ev_rows;
-  long ev_window = 0;
-  for (const auto& e : events) {
-    const bool w = e.start_loading >= rule_.from && e.start_loading <= rule_.to;
-    ev_window += w;
-    io::Row r(kEventColumns);
-    r["start_step"] = static_cast<double>(e.start_step);
-    r["end_step"] = static_cast<double>(e.end_step);
-    r["start_loading"] = e.start_loading;
-    r["end_loading"] = e.end_loading;
-    r["peak_loading"] = e.peak_loading;
-    r["peak_energy"] = e.peak_energy;
-    r["in_window"] = static_cast<double>(w);
-    ev_rows.push_back(fmt_row(r));
-  }
-  write_csv(dir_ + "/events.csv", io::csv_header(kEventColumns), ev_rows);
+  const long ev_window = write_events(dir_ + "/events.csv", events, rule_);
 
   nlohmann::json& s = summary_;
   s = nlohmann::json::object();
@@ -224,31 +276,14 @@ void MesoRecorder::final_catalogue() {
   s["min_grains"] = std::max(1.0, std::ceil(rule_.min_fraction * grains_));
   s["min_duration_rearrangement"] = rule_.min_duration;
   s["provisional_bursts"] = static_cast<long>(provisional_.size());
-  s["matched_to_provisional"] = matched;
+  s["matched_to_provisional"] = tally.matched;
   s["events"] = static_cast<long>(events.size()); // Table 4.4
   s["events_in_window"] = ev_window;
   s["event_threshold_total_kinetic_energy"] = num(ev_threshold);
   s["median_max_grains"] = num(median(grains));
   s["median_duration_rearrangement"] = num(median(durations));
   s["median_peak_energy"] = num(median(energy));
-  nlohmann::json pre;
-  pre["window_rearrangement"] = window_;
-  pre["bursts"] = matched;
-  pre["grain_averaged"] = rate(static_cast<double>(hits_g), static_cast<double>(matched));
-  pre["weber"] = rate(static_cast<double>(hits_w), static_cast<double>(matched));
-  pre["null_grain_averaged"] = rate(static_cast<double>(nhg), static_cast<double>(nd));
-  pre["null_weber"] = rate(static_cast<double>(nhw), static_cast<double>(nd));
-  pre["median_lead_grain_rearrangement"] = num(median(lead_g));
-  pre["median_lead_weber_rearrangement"] = num(median(lead_w));
-  s["precursor"] = pre;
-  nlohmann::json res = mean_abs.json();
-  // Fig. 4.30's "absolute mean residue" read as |mean over the inner loops| (signs cancel).
-  res["abs_of_mean"] = abs_mean.json();
-  s["residue"] = res;
-  s["median_porosity_inner"] = num(median(por_in));
-  s["median_porosity_outer"] = num(median(por_out));
-  s["median_survival_L6plus_inner"] = num(median(surv_in));
-  s["median_survival_L6plus_outer"] = num(median(surv_out));
+  tally.put(s, window_);
 
   // The detailed bursts: the largest in the window (the critical-state plateau), as the
   // thesis picks 3-4 there (§4.1.4).
@@ -264,9 +299,8 @@ void MesoRecorder::final_catalogue() {
                "meso-analysis: %ld snapshots; reference %.3g J per grain; %zu bursts (of %zu "
                "tracks) and %zu events (Table 4.4); W2 precursor in %ld (grain-averaged) and %ld "
                "(Weber) of %ld against null rates %.2f and %.2f\n",
-               rows_, ref, rows.size(), tracks.size(), events.size(), hits_g, hits_w, matched,
-               nd > 0 ? static_cast<double>(nhg) / static_cast<double>(nd) : NAN,
-               nd > 0 ? static_cast<double>(nhw) / static_cast<double>(nd) : NAN);
+               rows_, ref, rows.size(), tracks.size(), events.size(), tally.hits_g, tally.hits_w,
+               tally.matched, tally.null_rate(tally.nhg), tally.null_rate(tally.nhw));
   if (plots_ && !detail.empty()) draw_detailed_bursts(detail);
 }
 

@@ -99,17 +99,7 @@ ContinuumModel make_model(const SceneParameters& prm, const MultiscaleInput& in,
     m.control = dealii::Point<2>(width, height);
     return m;
   }
-  fem::SlopeGeometry geo;
-  geo.height = height;
-  geo.angle_deg = prm.positive("Geometry/Angle");
-  if (geo.angle_deg >= 90) throw prm.invalid("Geometry/Angle", "must lie below 90 degrees");
-  geo.crest_width = prm.get_double("Geometry/Crest width");
-  geo.toe_width = prm.get_double("Geometry/Toe width");
-  geo.foundation_depth = prm.get_double("Geometry/Foundation depth");
-  if (geo.toe_width > 0 && geo.foundation_depth == 0)
-    throw prm.invalid("Geometry/Toe width",
-                      "a toe width needs a foundation (Foundation depth > 0)");
-  geo.cells_per_height = static_cast<unsigned>(prm.get_integer("Geometry/Cells per height"));
+  const fem::SlopeGeometry geo = read_slope_shape(prm);
   try {
     fem::make_slope(tria, geo);
   } catch (const InputError& e) {
@@ -161,6 +151,12 @@ struct RevCost {
   double seconds = 0;
   long calls = 0;
   std::vector<double> step_seconds, ms_per_call;
+  // A committed step: secs of REV time over calls REV calls, step_seconds of wall time.
+  void add(double secs, long n, double step_secs) {
+    seconds += secs, calls += n;
+    step_seconds.push_back(step_secs);
+    if (n > 0) ms_per_call.push_back(1e3 * secs / static_cast<double>(n));
+  }
 };
 
 // The macro vs meso W2 report, gathered on rank 0 (a collective call), then the plots.
@@ -266,6 +262,153 @@ void write_report(const SceneParameters& prm, const MultiscaleInput& in, Continu
               median(cost.step_seconds), median(cost.ms_per_call), seconds);
 }
 
+// The Gauss-point fields of a committed step (one VTU piece per rank, the record written by
+// rank 0) and the mesh fields, added to gauss.pvd and mesh.pvd at loading at.
+void write_step_fields(ContinuumRun& run, const coupling::RevLaw& law,
+                       const fem::QuasiStaticSolid& solid, bool kinetic_stress, long steps,
+                       double at, unsigned rank, unsigned ranks) {
+  const GaussFields g = gauss_fields(law, kinetic_stress, rank);
+  char piece[64];
+  std::snprintf(piece, sizeof piece, "gauss_%04ld_%03u.vtu", steps, rank);
+  write_gauss_piece(run.dir() + "/fields/" + piece, g.x, g.fields);
+  const std::string mesh =
+      solid.write_vtu(run.dir() + "/fields", "mesh", static_cast<unsigned>(steps));
+  std::vector<std::string> pieces, fnames;
+  for (unsigned r = 0; r < ranks; ++r) {
+    std::snprintf(piece, sizeof piece, "gauss_%04ld_%03u.vtu", steps, r);
+    pieces.push_back(piece);
+  }
+  for (const auto& c : g.fields)
+    fnames.push_back(c.first);
+  char record[64];
+  std::snprintf(record, sizeof record, "gauss_%04ld.pvtu", steps);
+  if (rank == 0) write_gauss_record(run.dir() + "/fields/" + record, pieces, fnames);
+  run.add_field("gauss.pvd", at, std::string("fields/") + record);
+  run.add_field("mesh.pvd", at, "fields/" + mesh);
+}
+
+// Sums a step's point statistics over every rank (collective).
+void sum_over_ranks(W2Sums& sums, MPI_Comm comm) {
+  std::vector<double> packed;
+  sums.each([&](double& v) { packed.push_back(v); });
+  dealii::Utilities::MPI::sum(dealii::ArrayView<const double>(packed.data(), packed.size()), comm,
+                              dealii::ArrayView<double>(packed.data(), packed.size()));
+  std::size_t i = 0;
+  sums.each([&](double& v) { v = packed[i++]; });
+}
+
+// The timeseries row of committed step steps at loading level: means over the area of the
+// rank-summed sums, the REV cost (calls, secs) and the control point's displacement.
+io::Row step_row(long steps, double level, const fem::StepReport& r, const W2Sums& sums, long calls,
+                 double secs, double step_seconds, long cuts, const fem::Vec2& u_control) {
+  const double area = sums.area;
+  io::Row row(kColumns);
+  row["step"] = double(steps);
+  row["load"] = level;
+  row["iterations"] = double(r.iterations);
+  row["residual"] = r.residual;
+  row["sigma_xx"] = sums.sigma_xx / area;
+  row["sigma_yy"] = sums.sigma_yy / area;
+  row["sigma_xy"] = sums.sigma_xy / area;
+  row["eps_xx"] = sums.eps_xx / area;
+  row["eps_yy"] = sums.eps_yy / area;
+  row["W2_macro"] = sums.w2_macro / area;
+  row["W2_macro_negative_fraction"] = sums.w2_macro_negative_area / area;
+  row["W2_meso_grain"] = sums.w2_grain / area;
+  row["W2_meso_weber"] = sums.w2_weber / area;
+  row["W2_meso_negative_fraction"] = sums.w2_grain_negative_area / area;
+  row["kinetic"] = sums.kinetic;
+  row["kinetic_term"] = sums.kinetic_term / area;
+  row["bursts"] = sums.bursts;
+  row["loops_L3"] = sums.loops_L3 / area;
+  row["loops_L4"] = sums.loops_L4 / area;
+  row["loops_L5"] = sums.loops_L5 / area;
+  row["loops_L6plus"] = sums.loops_L6plus / area;
+  row["rev_calls"] = double(calls);
+  row["rev_dem_steps"] = sums.dem_steps;
+  row["rev_seconds"] = secs;
+  row["ms_per_rev_call"] = calls > 0 ? 1e3 * secs / double(calls) : 0.0;
+  row["step_seconds"] = step_seconds;
+  row["not_steady"] = sums.not_steady;
+  row["cuts"] = double(cuts);
+  row["ux_control"] = u_control[0];
+  row["uy_control"] = u_control[1];
+  return row;
+}
+
+// The REVs and the solver of the current partition; rebuilt from a checkpoint after a
+// repartition (the REVs of a cell then live on its new rank).
+class RevSolid {
+public:
+  RevSolid(const dem::Simulation& sample, const MultiscaleInput& in, fem::Triangulation& tria,
+           const ContinuumModel& model, double density, MPI_Comm comm)
+      : sample_(sample), in_(in), tria_(tria), model_(model), density_(density), comm_(comm),
+        rank_(dealii::Utilities::MPI::this_mpi_process(comm)),
+        ranks_(dealii::Utilities::MPI::n_mpi_processes(comm)) {}
+  // New REVs and solver on the current partition, loaded from the pieces when given.
+  void build(const std::vector<std::string>& solid_in, const std::vector<std::string>& revs_in) {
+    solid_.reset();
+    law_ = std::make_unique<coupling::RevLaw>(sample_, in_.settings);
+    solid_ = std::make_unique<fem::QuasiStaticSolid>(tria_, *law_, density_, in_.degree, model_.bcs,
+                                                     in_.newton, false, in_.gauss);
+    solid_->set_tractions(model_.tractions);
+    if (!solid_in.empty()) {
+      solid_->load(solid_in);
+      law_->load(revs_in);
+    }
+  }
+  coupling::RevLaw& law() { return *law_; }
+  fem::QuasiStaticSolid& solid() { return *solid_; }
+  // This rank's REV seconds over every partition of the run.
+  double seconds() const { return seconds_before_ + law_->seconds(); }
+  // This rank's pieces and the run's checkpoint of state (collective).
+  void checkpoint(ContinuumRun& run, const fem::LoadStepState& state) {
+    solid_->save(run.piece("solid", rank_, "bin"));
+    law_->save(run.piece("revs", rank_, "h5"));
+    run.checkpoint(state, nlohmann::json::object());
+  }
+  // Load balance: the busiest rank's REV time since the last check against the mean; above
+  // threshold the cells are repartitioned by their measured cost, through a checkpoint.
+  // Returns the record of the repartition (step, imbalance, points per rank before and
+  // after), or null (collective).
+  nlohmann::json rebalance_if_needed(ContinuumRun& run, const fem::LoadStepState& state,
+                                     double threshold) {
+    const double mine = seconds() - balance_mark_;
+    const auto m = dealii::Utilities::MPI::min_max_avg(mine, comm_);
+    balance_mark_ = seconds();
+    if (!(m.avg > 0 && m.max / m.avg > threshold)) return nullptr;
+    checkpoint(run, state);
+    const std::vector<std::string> s_files = run.pieces("solid", "bin", ranks_),
+                                   r_files = run.pieces("revs", "h5", ranks_);
+    seconds_before_ += law_->seconds();
+    const std::size_t before = law_->keys().size();
+    solid_.reset();
+    law_.reset();
+    repartition_by_cost(tria_, r_files);
+    build(s_files, r_files);
+    balance_mark_ = seconds_before_;
+    nlohmann::json e;
+    e["step"] = state.steps;
+    e["imbalance"] = m.max / m.avg;
+    e["points_before"] = dealii::Utilities::MPI::gather(comm_, before, 0);
+    e["points_after"] = dealii::Utilities::MPI::gather(comm_, law_->keys().size(), 0);
+    return e;
+  }
+
+private:
+  const dem::Simulation& sample_;
+  const MultiscaleInput& in_;
+  fem::Triangulation& tria_;
+  const ContinuumModel& model_;
+  double density_;
+  MPI_Comm comm_;
+  unsigned rank_, ranks_;
+  std::unique_ptr<coupling::RevLaw> law_;
+  std::unique_ptr<fem::QuasiStaticSolid> solid_;
+  double seconds_before_ = 0; // REV seconds of the laws before the last repartition
+  double balance_mark_ = 0;   // the balance check's mark
+};
+
 } // namespace
 
 int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
@@ -299,30 +442,14 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   double mass = 0;
   for (double m : sample.grains.m)
     mass += m;
-  // The REVs and the solver of the current partition; rebuilt from a checkpoint after a
-  // repartition (the REVs of a cell then live on its new rank).
-  std::unique_ptr<coupling::RevLaw> law;
-  std::unique_ptr<fem::QuasiStaticSolid> solid;
-  const auto build = [&](const std::vector<std::string>& solid_in,
-                         const std::vector<std::string>& revs_in) {
-    solid.reset();
-    law = std::make_unique<coupling::RevLaw>(sample, in.settings);
-    solid =
-        std::make_unique<fem::QuasiStaticSolid>(tria, *law, in.biaxial ? 0.0 : mass / rev_volume,
-                                                in.degree, model.bcs, in.newton, false, in.gauss);
-    solid->set_tractions(model.tractions);
-    if (!solid_in.empty()) {
-      solid->load(solid_in);
-      law->load(revs_in);
-    }
-  };
+  RevSolid rs(sample, in, tria, model, in.biaxial ? 0.0 : mass / rev_volume, comm);
   if (run.resumed())
-    build(run.saved_pieces("solid", "bin"), run.saved_pieces("revs", "h5"));
+    rs.build(run.saved_pieces("solid", "bin"), run.saved_pieces("revs", "h5"));
   else
-    build({}, {});
+    rs.build({}, {});
   const auto gravity_at = [&](double lv) { return gravity_of_loading(in.loading, in.gravity, lv); };
   run.open(stepper.state().steps);
-  const auto n_points = dealii::Utilities::MPI::sum(law->keys().size(), comm);
+  const auto n_points = dealii::Utilities::MPI::sum(rs.law().keys().size(), comm);
   if (root)
     std::fprintf(stderr,
                  "multiscale: %s, %u Gauss points (REVs) of %zu grains on %u rank(s) x %d "
@@ -334,63 +461,21 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
 
   // ---- Outputs of a committed step: Gauss-point and mesh fields, checkpoints.
   const auto write_fields = [&](double at) {
-    const long steps = stepper.state().steps;
-    const GaussFields g = gauss_fields(*law, in.settings.driving.kinetic_stress, rank);
-    char piece[64];
-    std::snprintf(piece, sizeof piece, "gauss_%04ld_%03u.vtu", steps, rank);
-    write_gauss_piece(run.dir() + "/fields/" + piece, g.x, g.fields);
-    const std::string mesh =
-        solid->write_vtu(run.dir() + "/fields", "mesh", static_cast<unsigned>(steps));
-    std::vector<std::string> pieces, fnames;
-    for (unsigned r = 0; r < ranks; ++r) {
-      std::snprintf(piece, sizeof piece, "gauss_%04ld_%03u.vtu", steps, r);
-      pieces.push_back(piece);
-    }
-    for (const auto& c : g.fields)
-      fnames.push_back(c.first);
-    char record[64];
-    std::snprintf(record, sizeof record, "gauss_%04ld.pvtu", steps);
-    if (root) write_gauss_record(run.dir() + "/fields/" + record, pieces, fnames);
-    run.add_field("gauss.pvd", at, std::string("fields/") + record);
-    run.add_field("mesh.pvd", at, "fields/" + mesh);
+    write_step_fields(run, rs.law(), rs.solid(), in.settings.driving.kinetic_stress,
+                      stepper.state().steps, at, rank, ranks);
   };
-  const auto write_checkpoint = [&] {
-    solid->save(run.piece("solid", rank, "bin"));
-    law->save(run.piece("revs", rank, "h5"));
-    run.checkpoint(stepper.state(), nlohmann::json::object());
-  };
-  // Load balance: the busiest rank's REV time since the last check against the mean; above
-  // the threshold the cells are repartitioned by their measured cost, through a checkpoint.
-  double seconds_before = 0, balance_mark = 0; // REV seconds of the laws before the last
-                                               // repartition, and the balance check's mark
+  const auto write_checkpoint = [&] { rs.checkpoint(run, stepper.state()); };
   nlohmann::json rebalances = nlohmann::json::array();
-  W2Record record(law->keys().size(), rev_volume, in.settings.meso,
+  W2Record record(rs.law().keys().size(), rev_volume, in.settings.meso,
                   in.settings.driving.kinetic_stress);
   const auto rebalance_if_needed = [&] {
-    const double mine = seconds_before + law->seconds() - balance_mark;
-    const auto m = dealii::Utilities::MPI::min_max_avg(mine, comm);
-    balance_mark = seconds_before + law->seconds();
-    if (!(m.avg > 0 && m.max / m.avg > in.rebalance_threshold)) return;
-    write_checkpoint();
-    const std::vector<std::string> s_files = run.pieces("solid", "bin", ranks),
-                                   r_files = run.pieces("revs", "h5", ranks);
-    seconds_before += law->seconds();
-    const std::size_t before = law->keys().size();
-    solid.reset();
-    law.reset();
-    repartition_by_cost(tria, r_files);
-    build(s_files, r_files);
-    record.reattach(law->keys().size());
-    balance_mark = seconds_before;
-    nlohmann::json e;
-    e["step"] = stepper.state().steps;
-    e["imbalance"] = m.max / m.avg;
-    e["points_before"] = dealii::Utilities::MPI::gather(comm, before, 0);
-    e["points_after"] = dealii::Utilities::MPI::gather(comm, law->keys().size(), 0);
-    rebalances.push_back(e);
+    nlohmann::json e = rs.rebalance_if_needed(run, stepper.state(), in.rebalance_threshold);
+    if (e.is_null()) return;
+    record.reattach(rs.law().keys().size());
     if (root && options.progress)
       std::fprintf(stderr, "step %ld: REV time imbalance %.2f; cells repartitioned\n",
-                   stepper.state().steps, m.max / m.avg);
+                   stepper.state().steps, e["imbalance"].get<double>());
+    rebalances.push_back(std::move(e));
   };
 
   // ---- Load steps: solve (retried once with the perturbation tangent), cut or commit, record.
@@ -405,25 +490,25 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
       return 3;
     }
     const auto ts = std::chrono::steady_clock::now();
-    const double sec0 = law->seconds();
-    const long calls0 = law->calls();
+    const double sec0 = rs.law().seconds();
+    const long calls0 = rs.law().calls();
     const bool by_displacement = stepper.by_displacement();
     double reached = stepper.converged_level();
-    const fem::StepReport r =
-        by_displacement
-            ? solid->solve(gravity_at, reached,
-                           {model.control, in.component, in.sense * stepper.displacement_step()})
-            : solid->solve(stepper.ramp() * gravity_at(stepper.level()));
+    const fem::StepReport r = by_displacement
+                                  ? rs.solid().solve(gravity_at, reached,
+                                                     {model.control, in.component,
+                                                      in.sense * stepper.displacement_step()})
+                                  : rs.solid().solve(stepper.ramp() * gravity_at(stepper.level()));
     if (!r.converged && !stepper.ramping() && in.retry &&
-        law->tangent() != coupling::TangentKind::kPerturbation) {
+        rs.law().tangent() != coupling::TangentKind::kPerturbation) {
       if (root && options.progress)
         std::fprintf(stderr, "load %.6g: %s; retried with the perturbation tangent\n",
                      stepper.level(), r.failure.c_str());
-      law->set_tangent(coupling::TangentKind::kPerturbation);
+      rs.law().set_tangent(coupling::TangentKind::kPerturbation);
       ++retries;
       continue;
     }
-    law->set_tangent(in.settings.tangent); // back to the scene's tangent after a retry
+    rs.law().set_tangent(in.settings.tangent); // back to the scene's tangent after a retry
     if (!r.converged) {
       if (root && options.progress && !stepper.ramping())
         std::fprintf(stderr, "load %.6g: %s; the step is halved\n", stepper.level(),
@@ -431,67 +516,29 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
       if (!stepper.failed(r.failure)) break;
       continue;
     }
-    solid->commit();
+    rs.solid().commit();
     const double level = by_displacement ? reached : stepper.level();
     const double step_seconds = dealii::Utilities::MPI::max(
         std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count(), comm);
 
     // Point statistics of the step, summed over every rank.
-    W2Sums sums = record.add_step(*law, level);
-    std::vector<double> packed;
-    sums.each([&](double& v) { packed.push_back(v); });
-    dealii::Utilities::MPI::sum(dealii::ArrayView<const double>(packed.data(), packed.size()), comm,
-                                dealii::ArrayView<double>(packed.data(), packed.size()));
-    std::size_t i = 0;
-    sums.each([&](double& v) { v = packed[i++]; });
-    const fem::Vec2 u_control = solid->displacement_near(model.control); // collective
-    const double area = sums.area;
-    const double secs = dealii::Utilities::MPI::sum(law->seconds() - sec0, comm);
-    const long calls = dealii::Utilities::MPI::sum(law->calls() - calls0, comm);
-    cost.seconds += secs, cost.calls += calls;
-    cost.step_seconds.push_back(step_seconds);
-    if (calls > 0) cost.ms_per_call.push_back(1e3 * secs / static_cast<double>(calls));
+    W2Sums sums = record.add_step(rs.law(), level);
+    sum_over_ranks(sums, comm);
+    const fem::Vec2 u_control = rs.solid().displacement_near(model.control); // collective
+    const double secs = dealii::Utilities::MPI::sum(rs.law().seconds() - sec0, comm);
+    const long calls = dealii::Utilities::MPI::sum(rs.law().calls() - calls0, comm);
+    cost.add(secs, calls, step_seconds);
     const bool more =
         stepper.converged(level, r.iterations, r.line_searches, in.sense * u_control[in.component]);
     const long steps = stepper.state().steps;
-    io::Row row(kColumns);
-    row["step"] = double(steps);
-    row["load"] = level;
-    row["iterations"] = double(r.iterations);
-    row["residual"] = r.residual;
-    row["sigma_xx"] = sums.sigma_xx / area;
-    row["sigma_yy"] = sums.sigma_yy / area;
-    row["sigma_xy"] = sums.sigma_xy / area;
-    row["eps_xx"] = sums.eps_xx / area;
-    row["eps_yy"] = sums.eps_yy / area;
-    row["W2_macro"] = sums.w2_macro / area;
-    row["W2_macro_negative_fraction"] = sums.w2_macro_negative_area / area;
-    row["W2_meso_grain"] = sums.w2_grain / area;
-    row["W2_meso_weber"] = sums.w2_weber / area;
-    row["W2_meso_negative_fraction"] = sums.w2_grain_negative_area / area;
-    row["kinetic"] = sums.kinetic;
-    row["kinetic_term"] = sums.kinetic_term / area;
-    row["bursts"] = sums.bursts;
-    row["loops_L3"] = sums.loops_L3 / area;
-    row["loops_L4"] = sums.loops_L4 / area;
-    row["loops_L5"] = sums.loops_L5 / area;
-    row["loops_L6plus"] = sums.loops_L6plus / area;
-    row["rev_calls"] = double(calls);
-    row["rev_dem_steps"] = sums.dem_steps;
-    row["rev_seconds"] = secs;
-    row["ms_per_rev_call"] = calls > 0 ? 1e3 * secs / double(calls) : 0.0;
-    row["step_seconds"] = step_seconds;
-    row["not_steady"] = sums.not_steady;
-    row["cuts"] = double(stepper.last_cuts());
-    row["ux_control"] = u_control[0];
-    row["uy_control"] = u_control[1];
-    run.row(row);
+    run.row(
+        step_row(steps, level, r, sums, calls, secs, step_seconds, stepper.last_cuts(), u_control));
     if (root && options.progress)
       std::fprintf(stderr,
-                   "step %ld  load %.5g  Newton %u  syy %.4g  W2 macro %.3g meso %.3g  "
-                   "%.2f s (%.2f ms per REV call)\n",
-                   steps, level, r.iterations, sums.sigma_yy / area, sums.w2_macro / area,
-                   sums.w2_grain / area, step_seconds,
+                   "step %ld  load %.5g  Newton %u  syy %.4g  W2 macro %.3g meso %.3g  %.2f s "
+                   "(%.2f ms per REV call)\n",
+                   steps, level, r.iterations, sums.sigma_yy / sums.area, sums.w2_macro / sums.area,
+                   sums.w2_grain / sums.area, step_seconds,
                    calls > 0 ? 1e3 * secs / double(calls) : 0.0);
     fields_current = in.field_interval > 0 && steps % in.field_interval == 0;
     if (fields_current) write_fields(level);
@@ -513,8 +560,7 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   facts["rev_library_file"] = coupling::library_path(in.spec, library);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  write_report(prm, in, run, stepper, record, cost, rebalances, seconds_before + law->seconds(),
-               facts, comm, seconds);
+  write_report(prm, in, run, stepper, record, cost, rebalances, rs.seconds(), facts, comm, seconds);
   run.finish(stepper.any_converged() ? "completed" : "failed: no converged step");
   return stepper.any_converged() ? 0 : 4;
 }

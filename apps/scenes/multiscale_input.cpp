@@ -28,12 +28,7 @@ void declare_multiscale(dealii::ParameterHandler& ph) {
   ph.declare_entry("Height", "0.1", Double(0), "biaxial: sample height; slope: slope height [m]");
   ph.declare_entry("Cells x", "2", Integer(1, 1000), "biaxial: elements across [-]");
   ph.declare_entry("Cells y", "4", Integer(1, 1000), "biaxial: elements along the height [-]");
-  ph.declare_entry("Angle", "45", Double(0, 90), "slope: angle of the face [deg]");
-  ph.declare_entry("Crest width", "0.1", Double(0), "slope: flat ground behind the crest [m]");
-  ph.declare_entry("Toe width", "0", Double(0),
-                   "slope: flat ground in front of the toe (needs a foundation) [m]");
-  ph.declare_entry("Foundation depth", "0", Double(0), "slope: layer under the toe [m]");
-  ph.declare_entry("Cells per height", "2", Integer(1, 1000), "slope: elements per height [-]");
+  declare_slope_shape(ph, {"45", "0.1", "2"});
   ph.declare_entry("Degree", "1", Integer(1, 4),
                    "Polynomial degree of the elements [-]. Q2 with 2 x 2 Gauss points (Guo & "
                    "Zhao's reduced integration) has spurious zero-energy modes: Newton "

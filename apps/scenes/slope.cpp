@@ -37,15 +37,7 @@ void declare_slope(dealii::ParameterHandler& ph) {
   ph.declare_entry("Height", "10", Double(0),
                    "Height of the crest above the toe, or depth of the layer [m]");
   ph.declare_entry("Layer width", "2", Double(0), "layer: period along x [m]");
-  ph.declare_entry("Angle", "26.57", Double(0, 90),
-                   "Angle of the slope face to the horizontal [deg] (26.57: a 2:1 slope)");
-  ph.declare_entry("Crest width", "10", Double(0), "Flat ground behind the crest [m]");
-  ph.declare_entry("Toe width", "0", Double(0),
-                   "Flat ground in front of the toe [m]; needs a foundation");
-  ph.declare_entry("Foundation depth", "0", Double(0),
-                   "Soil below the toe level [m]; 0: the slope stands on a rigid base");
-  ph.declare_entry("Cells per height", "4", Integer(1, 1000),
-                   "Elements over the slope height (the mesh size is Height / this) [-]");
+  declare_slope_shape(ph, {"26.57", "10", "4"});
   ph.declare_entry("Degree", "2", Integer(1, 4), "Polynomial degree of the elements [-]");
   ph.leave_subsection();
 
@@ -145,18 +137,7 @@ struct SlopeGeometryInput {
 SlopeGeometryInput read_slope_geometry(const SceneParameters& prm) {
   SlopeGeometryInput in;
   in.layer = prm.get("Geometry/Type") == "layer";
-  fem::SlopeGeometry& geo = in.geo;
-  if (prm.get_double("Geometry/Angle") >= 90)
-    throw prm.invalid("Geometry/Angle", "must lie below 90 degrees");
-  geo.height = prm.positive("Geometry/Height");
-  geo.angle_deg = prm.positive("Geometry/Angle");
-  geo.crest_width = prm.get_double("Geometry/Crest width");
-  geo.toe_width = prm.get_double("Geometry/Toe width");
-  geo.foundation_depth = prm.get_double("Geometry/Foundation depth");
-  geo.cells_per_height = static_cast<unsigned>(prm.get_integer("Geometry/Cells per height"));
-  if (geo.toe_width > 0 && geo.foundation_depth == 0)
-    throw prm.invalid("Geometry/Toe width",
-                      "a toe width needs a foundation (Foundation depth > 0)");
+  in.geo = read_slope_shape(prm);
   return in;
 }
 
@@ -228,6 +209,75 @@ void draw_slope_plots(const ContinuumRun& run, const std::vector<std::string>& c
                "iterations [-]"}});
 }
 
+const std::vector<std::string> kSlopeColumns{"step",
+                                             "load",
+                                             "iterations",
+                                             "line_searches",
+                                             "residual",
+                                             "ux_control",
+                                             "uy_control",
+                                             "W2_mean",
+                                             "W2_negative_area_fraction",
+                                             "W2_points_negative",
+                                             "W2_min_normalised",
+                                             "W2_min_x",
+                                             "W2_min_y",
+                                             "plastic_area_fraction",
+                                             "cuts"};
+
+// The timeseries row of committed step steps at loading level.
+io::Row slope_row(long steps, double level, const fem::StepReport& r, const fem::Vec2& u,
+                  const fem::SecondOrderWork& w, long cuts) {
+  io::Row row(kSlopeColumns);
+  row["step"] = double(steps);
+  row["load"] = level;
+  row["iterations"] = double(r.iterations);
+  row["line_searches"] = double(r.line_searches);
+  row["residual"] = r.residual;
+  row["ux_control"] = u[0];
+  row["uy_control"] = u[1];
+  row["W2_mean"] = w.mean;
+  row["W2_negative_area_fraction"] = w.area_fraction_negative;
+  row["W2_points_negative"] = double(w.points_negative);
+  row["W2_min_normalised"] = w.min_normalised;
+  row["W2_min_x"] = w.where_min[0];
+  row["W2_min_y"] = w.where_min[1];
+  row["plastic_area_fraction"] = w.plastic_area_fraction;
+  row["cuts"] = double(cuts);
+  return row;
+}
+
+// slope_summary.json: the last converged load, why the run stopped, where W2 first reached
+// zero (level NaN: never) and the run's size and time.
+void write_slope_summary(const ContinuumRun& run, const fem::LoadStepper& stepper,
+                         const std::string& loading, double first_negative_level,
+                         const dealii::Point<2>& first_negative_point, std::size_t dofs,
+                         std::size_t cells, unsigned ranks, double seconds) {
+  const bool any = stepper.any_converged();
+  const double converged_level = any ? stepper.converged_level() : std::nan("");
+  const bool limit = stepper.limit_reached();
+  nlohmann::json j;
+  j["loading"] = loading;
+  j["load_unit"] = loading == "gravity-rotation" ? "deg" : "-";
+  j["last_converged_load"] = any ? nlohmann::json(converged_level) : nlohmann::json();
+  j["limit_reached"] = limit;
+  j["why"] = stepper.why();
+  j["steps"] = stepper.state().steps;
+  j["cuts"] = stepper.state().cuts;
+  j["first_W2_nonpositive_load"] =
+      !std::isnan(first_negative_level) ? nlohmann::json(first_negative_level) : nlohmann::json();
+  j["first_W2_nonpositive_point"] =
+      !std::isnan(first_negative_level)
+          ? nlohmann::json({first_negative_point[0], first_negative_point[1]})
+          : nlohmann::json();
+  j["dofs"] = dofs;
+  j["cells"] = cells;
+  j["ranks"] = ranks;
+  j["seconds"] = seconds;
+  describe_build(j);
+  io::write_atomically(run.file("slope_summary.json"), j.dump(2) + "\n");
+}
+
 } // namespace
 
 fem::Vec2 gravity_of_loading(const std::string& loading, double gravity, double level) {
@@ -248,21 +298,7 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
   const MPI_Comm comm = MPI_COMM_WORLD;
   const bool root = dealii::Utilities::MPI::this_mpi_process(comm) == 0;
   const auto t0 = std::chrono::steady_clock::now();
-  const std::vector<std::string> columns{"step",
-                                         "load",
-                                         "iterations",
-                                         "line_searches",
-                                         "residual",
-                                         "ux_control",
-                                         "uy_control",
-                                         "W2_mean",
-                                         "W2_negative_area_fraction",
-                                         "W2_points_negative",
-                                         "W2_min_normalised",
-                                         "W2_min_x",
-                                         "W2_min_y",
-                                         "plastic_area_fraction",
-                                         "cuts"};
+  const std::vector<std::string>& columns = kSlopeColumns;
   // The folder is checked first; a resumed run reads its progress record here.
   ContinuumRun run(prm, options, comm, columns);
 
@@ -349,23 +385,7 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
     }
     const bool more = stepper.converged(level, r.iterations, r.line_searches, 0.0);
     const long steps = stepper.state().steps;
-    io::Row row(columns);
-    row["step"] = double(steps);
-    row["load"] = level;
-    row["iterations"] = double(r.iterations);
-    row["line_searches"] = double(r.line_searches);
-    row["residual"] = r.residual;
-    row["ux_control"] = u[0];
-    row["uy_control"] = u[1];
-    row["W2_mean"] = w.mean;
-    row["W2_negative_area_fraction"] = w.area_fraction_negative;
-    row["W2_points_negative"] = double(w.points_negative);
-    row["W2_min_normalised"] = w.min_normalised;
-    row["W2_min_x"] = w.where_min[0];
-    row["W2_min_y"] = w.where_min[1];
-    row["plastic_area_fraction"] = w.plastic_area_fraction;
-    row["cuts"] = double(stepper.last_cuts());
-    run.row(row);
+    run.row(slope_row(steps, level, r, u, w, stepper.last_cuts()));
     if (root && options.progress)
       std::fprintf(stderr, "\rstep %ld  load %.5g  Newton %u  plastic %.3f  W2<=0 %.3f   ", steps,
                    level, r.iterations, w.plastic_area_fraction, w.area_fraction_negative);
@@ -387,26 +407,9 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
   const double converged_level = any ? stepper.converged_level() : std::nan("");
   const bool limit = stepper.limit_reached();
   if (root) {
-    nlohmann::json j;
-    j["loading"] = loading;
-    j["load_unit"] = loading == "gravity-rotation" ? "deg" : "-";
-    j["last_converged_load"] = any ? nlohmann::json(converged_level) : nlohmann::json();
-    j["limit_reached"] = limit;
-    j["why"] = stepper.why();
-    j["steps"] = stepper.state().steps;
-    j["cuts"] = stepper.state().cuts;
-    j["first_W2_nonpositive_load"] =
-        !std::isnan(first_negative_level) ? nlohmann::json(first_negative_level) : nlohmann::json();
-    j["first_W2_nonpositive_point"] =
-        !std::isnan(first_negative_level)
-            ? nlohmann::json({first_negative_point[0], first_negative_point[1]})
-            : nlohmann::json();
-    j["dofs"] = solid.n_dofs();
-    j["cells"] = tria.n_global_active_cells();
-    j["ranks"] = dealii::Utilities::MPI::n_mpi_processes(comm);
-    j["seconds"] = seconds;
-    describe_build(j);
-    io::write_atomically(run.file("slope_summary.json"), j.dump(2) + "\n");
+    write_slope_summary(run, stepper, loading, first_negative_level, first_negative_point,
+                        solid.n_dofs(), tria.n_global_active_cells(),
+                        dealii::Utilities::MPI::n_mpi_processes(comm), seconds);
     if (prm.get_bool("Output/Plots")) draw_slope_plots(run, columns, loading);
     std::printf("slope: %s, last converged load %.6g after %ld steps (%ld cuts)%s; W2 <= 0 "
                 "first at %s; %u dofs, %.1f s\n",

@@ -313,6 +313,121 @@ io::Row tilt_row(const dem::Simulation& sim, io::SceneState& scene,
 
 } // namespace
 
+// The first crossing of the inertial threshold held for Tilt/Transition rows rows, from the
+// rows of the tilt as they are written (scene's transition_deg, above_rows, above_since_deg).
+void track_transition(io::SceneState& scene, io::Row& r, const TiltSection& tilt) {
+  if (scene["transition_deg"] >= 0) return;
+  if (r["inertial_number"] > tilt.threshold) {
+    if (scene["above_rows"] == 0) scene["above_since_deg"] = r["slope_angle_deg"];
+    scene["above_rows"] += 1;
+    if (scene["above_rows"] >= static_cast<double>(tilt.transition_rows)) {
+      scene["transition_deg"] = scene["above_since_deg"];
+      std::fprintf(stderr, "\ninertial transition: I > %.1e from %.2f deg\n", tilt.threshold,
+                   scene["transition_deg"]);
+    }
+  } else {
+    scene["above_rows"] = 0;
+  }
+}
+
+// Writes summary.json of a finished tilt (last: the final row); returns the transition angle
+// by the window rule (NaN if none).
+double write_tilt_summary(const SceneParameters& prm, const SceneRun& run,
+                          const dem::Simulation& sim, io::SceneState& scene,
+                          const TiltSection& tilt, const TiltOutputs& outputs, MesoRecorder& meso,
+                          io::Row last, std::chrono::steady_clock::time_point t0) {
+  const double deg = M_PI / 180;
+  const bool periodic = tilt.periodic;
+  nlohmann::json s;
+  s["scene"] = "tilt";
+  describe_validity(s, run);
+  s["boundary"] = periodic ? "pbc" : "rbc";
+  s["grains"] = sim.grains.size();
+  s["fixed_grains"] = scene["fixed"];
+  s["mean_radius"] = 0.5 * scene["dmean"];
+  s["porosity_phi80_start"] = scene["porosity_start"];
+  s["porosity_phi80_end"] = last["porosity_phi80"];
+  // The transition over a window of angle (Tilt/Transition window), from the rows written.
+  const io::CsvTable tilt_rows = io::CsvTable(run.file("timeseries.csv")).where("phase", kTilt);
+  const std::vector<double> tilt_angle = tilt_rows.column("slope_angle_deg"),
+                            tilt_inertial = tilt_rows.column("inertial_number");
+  const double first_crossing = scene["transition_deg"] >= 0 ? scene["transition_deg"] : NAN;
+  const double windowed = tilt.transition_window > 0
+                              ? analysis::transition_angle(tilt_angle, tilt_inertial,
+                                                           tilt.threshold, tilt.transition_window)
+                              : first_crossing;
+  const auto number = [](double v) {
+    return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+  };
+  s["transition_angle_deg"] = number(windowed);
+  s["first_crossing_deg"] = number(first_crossing);
+  s["transition_window_deg"] = tilt.transition_window;
+  // The quasi-static level: the largest 1-degree median of I below 20 degrees.
+  s["quasi_static_inertial_to_20deg"] =
+      number(analysis::quasi_static_inertial(tilt_angle, tilt_inertial, 20.0));
+  s["inertial_threshold"] = tilt.threshold;
+  s["final_angle_deg"] = sim.gravity.angle / deg;
+  s["steps"] = sim.step;
+  s["angle_outputs"] = outputs.finish(run.dir(), prm.get_bool("Output/Plots"));
+  meso.finish(sim);
+  if (meso.enabled()) {
+    s["meso_snapshots"] = meso.snapshots();
+    s["bursts"] = meso.bursts();
+    s["meso"] = meso.summary();
+  }
+  s["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  io::write_atomically(run.file("summary.json"), s.dump(2) + "\n");
+  if (std::isfinite(windowed))
+    std::fprintf(stderr, "inertial transition at %.2f deg (median I over %g deg > %.1e)\n",
+                 windowed, tilt.transition_window, tilt.threshold);
+  else
+    std::fprintf(stderr, "no inertial transition up to %.1f deg (I <= %.1e)\n",
+                 sim.gravity.angle / deg, tilt.threshold);
+
+  return windowed;
+}
+
+// The preparation of a tilt: the periodic cell (its porosity read as phi80) or the servo of
+// the box walls, and the preparation's damping.
+dem::PreparationSpec tilt_preparation(const SceneParameters& prm, const TiltSection& tilt,
+                                      double density, dem::MassModel model, dem::Simulation& sim) {
+  dem::PreparationSpec spec = preparation_spec(prm, tilt.periodic, density, model);
+  if (tilt.periodic) {
+    make_periodic_cell(prm, tilt, sim);
+    spec.porosity = [](const dem::Simulation& s) { return layer_of(s).phi80; };
+  } else {
+    for (auto& w : sim.walls) {
+      w.max_speed = prm.positive("Preparation/Wall max speed");
+      w.servo_gain = prm.positive("Preparation/Servo gain");
+    }
+  }
+  sim.local_damping = prm.get_double("Preparation/Local damping");
+  return spec;
+}
+
+// The top wall's lift (§5.1.2): towards target, m, only while the packing stays in
+// equilibrium.
+void drive_lift(dem::Simulation& sim, int top, const TiltSection& tilt, double target) {
+  auto& w = sim.walls[static_cast<std::size_t>(top)];
+  const bool calm = sim.unbalanced_force() < tilt.ufb_tol;
+  w.control = dem::WallControl::kVelocity;
+  w.velocity = calm ? std::min(tilt.lift_speed, (target - w.position) / sim.dt) : 0.0;
+}
+
+// The progress line's phase: the preparation's own phase, then settling, lift and tilt.
+std::string tilt_phase_label(int phase, const SceneRun& run) {
+  switch (phase) {
+  case kPrepare:
+    return dem::phase_name(run.preparation().phase);
+  case kSettle:
+    return "settling";
+  case kLift:
+    return "lift";
+  default:
+    return "tilt";
+  }
+}
+
 int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   dem::Simulation sim;
@@ -327,21 +442,9 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
   sections.time.apply(sim);
   const double deg = M_PI / 180;
   const double gmag = tilt.gravity, rate = tilt.rate, final_angle = tilt.final_angle;
-  const double threshold = tilt.threshold;
   const long ts_every = prm.get_integer("Output/Timeseries interval");
-  const double prep_damping = prm.get_double("Preparation/Local damping");
-  dem::PreparationSpec spec = preparation_spec(prm, periodic, density, model);
-  if (periodic) {
-    make_periodic_cell(prm, tilt, sim);
-    spec.porosity = [](const dem::Simulation& s) { return layer_of(s).phi80; };
-  } else {
-    for (auto& w : sim.walls) {
-      w.max_speed = prm.positive("Preparation/Wall max speed");
-      w.servo_gain = prm.positive("Preparation/Servo gain");
-    }
-  }
   const double test_friction = sim.law.friction, test_damping = sim.local_damping;
-  sim.local_damping = prep_damping;
+  const dem::PreparationSpec spec = tilt_preparation(prm, tilt, density, model, sim);
   sim.threads = std::max(1, opt.threads);
   sim.initialize(sections.sample.overlap_tolerance);
 
@@ -436,13 +539,7 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
     }
     if (phase == kTilt && sim.gravity.angle >= final_angle) return false;
     const bool measured = (sim.step + 1) % ts_every == 0;
-    if (phase == kLift) { // lift only while the packing stays in equilibrium (§5.1.2)
-      auto& w = sim.walls[static_cast<std::size_t>(top)];
-      const bool calm = sim.unbalanced_force() < tilt.ufb_tol;
-      w.control = dem::WallControl::kVelocity;
-      w.velocity =
-          calm ? std::min(tilt.lift_speed, (scene["top_target"] - w.position) / sim.dt) : 0.0;
-    }
+    if (phase == kLift) drive_lift(sim, top, tilt, scene["top_target"]);
     sim.advance(measured);
     scene["phase_steps"] += 1;
     if (phase == kTilt) {
@@ -468,85 +565,17 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
     if (sim.step % ts_every == 0) {
       auto r = measures(phase);
       run.row(r);
-      if (phase == kTilt && scene["transition_deg"] < 0) {
-        if (r["inertial_number"] > threshold) {
-          if (scene["above_rows"] == 0) scene["above_since_deg"] = r["slope_angle_deg"];
-          scene["above_rows"] += 1;
-          if (scene["above_rows"] >= static_cast<double>(tilt.transition_rows)) {
-            scene["transition_deg"] = scene["above_since_deg"];
-            std::fprintf(stderr, "\ninertial transition: I > %.1e from %.2f deg\n", threshold,
-                         scene["transition_deg"]);
-          }
-        } else {
-          scene["above_rows"] = 0;
-        }
-      }
+      if (phase == kTilt) track_transition(scene, r, tilt);
     }
     return true;
   };
   auto fraction = [&] { return scene["phase"] == kTilt ? sim.gravity.angle / final_angle : 0.0; };
-  auto phase_label = [&]() -> std::string {
-    switch (static_cast<int>(scene["phase"])) {
-    case kPrepare:
-      return dem::phase_name(run.preparation().phase);
-    case kSettle:
-      return "settling";
-    case kLift:
-      return "lift";
-    default:
-      return "tilt";
-    }
-  };
+  auto phase_label = [&] { return tilt_phase_label(static_cast<int>(scene["phase"]), run); };
   const int rc = run.loop(step, fraction, phase_label);
   if (rc != 0) return rc;
 
-  auto last = measures(kTilt);
-  nlohmann::json s;
-  s["scene"] = "tilt";
-  describe_validity(s, run);
-  s["boundary"] = periodic ? "pbc" : "rbc";
-  s["grains"] = sim.grains.size();
-  s["fixed_grains"] = scene["fixed"];
-  s["mean_radius"] = 0.5 * scene["dmean"];
-  s["porosity_phi80_start"] = scene["porosity_start"];
-  s["porosity_phi80_end"] = last["porosity_phi80"];
-  // The transition over a window of angle (Tilt/Transition window), from the rows written.
-  const io::CsvTable tilt_rows = io::CsvTable(run.file("timeseries.csv")).where("phase", kTilt);
-  const std::vector<double> tilt_angle = tilt_rows.column("slope_angle_deg"),
-                            tilt_inertial = tilt_rows.column("inertial_number");
-  const double first_crossing = scene["transition_deg"] >= 0 ? scene["transition_deg"] : NAN;
   const double windowed =
-      tilt.transition_window > 0
-          ? analysis::transition_angle(tilt_angle, tilt_inertial, threshold, tilt.transition_window)
-          : first_crossing;
-  const auto number = [](double v) {
-    return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
-  };
-  s["transition_angle_deg"] = number(windowed);
-  s["first_crossing_deg"] = number(first_crossing);
-  s["transition_window_deg"] = tilt.transition_window;
-  // The quasi-static level: the largest 1-degree median of I below 20 degrees.
-  s["quasi_static_inertial_to_20deg"] =
-      number(analysis::quasi_static_inertial(tilt_angle, tilt_inertial, 20.0));
-  s["inertial_threshold"] = threshold;
-  s["final_angle_deg"] = sim.gravity.angle / deg;
-  s["steps"] = sim.step;
-  s["angle_outputs"] = outputs.finish(run.dir(), prm.get_bool("Output/Plots"));
-  meso.finish(sim);
-  if (meso.enabled()) {
-    s["meso_snapshots"] = meso.snapshots();
-    s["bursts"] = meso.bursts();
-    s["meso"] = meso.summary();
-  }
-  s["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  io::write_atomically(run.file("summary.json"), s.dump(2) + "\n");
-  if (std::isfinite(windowed))
-    std::fprintf(stderr, "inertial transition at %.2f deg (median I over %g deg > %.1e)\n",
-                 windowed, tilt.transition_window, threshold);
-  else
-    std::fprintf(stderr, "no inertial transition up to %.1f deg (I <= %.1e)\n",
-                 sim.gravity.angle / deg, threshold);
-
+      write_tilt_summary(prm, run, sim, scene, tilt, outputs, meso, measures(kTilt), t0);
   run.complete(tilt_plots(std::isfinite(windowed) ? windowed : sim.gravity.angle / deg));
   return 0;
 }
