@@ -30,12 +30,15 @@ def at_angle(rs, key, angle):
 
 def main(run):
     s = json.load(open(os.path.join(run, "summary.json")))
-    print(f"transition (1-deg window) {s['transition_angle_deg']:.2f} deg, first crossing "
-          f"{s['first_crossing_deg']:.2f} deg, quasi-static I to 20 deg "
+    def deg(v):  # null in summary.json: no transition
+        return "none" if v is None else f"{v:.2f} deg"
+    print(f"transition (1-deg window) {deg(s['transition_angle_deg'])}, first crossing "
+          f"{deg(s['first_crossing_deg'])}, quasi-static I to 20 deg "
           f"{s['quasi_static_inertial_to_20deg']:.2e}, steps {s['steps']}, wall "
           f"{s['wall_seconds']:.0f} s")
     ts = [r for r in rows(os.path.join(run, "timeseries.csv")) if r["phase"] == "3"]
-    t = s["first_crossing_deg"] or s["transition_angle_deg"]
+    # the layers and loops up to the transition (the final angle if there is none)
+    t = s["first_crossing_deg"] or s["transition_angle_deg"] or s["final_angle_deg"]
     phis = [f"{a}: {float(at_angle(ts, 'slope_angle_deg', a)['porosity_phi80']):.4f}"
             for a in (0, 20, 30, 40)]
     print(f"phi80 start {s['porosity_phi80_start']:.4f}, end {s['porosity_phi80_end']:.4f}; at "
