@@ -115,9 +115,8 @@ struct RattlerPartition {
   std::vector<std::int32_t> slot;
   std::vector<Tensor2> weber, bagi; // sums of the rattlers' w and m tensors, N m
 };
-template <class Rec>
-RattlerPartition rattler_partition(const MesoState& a, const LoopMotion& motion, const Rec& rec,
-                                   const ContactIndex& idx) {
+RattlerPartition rattler_partition(const MesoState& a, const LoopMotion& motion,
+                                   const RecordsOf<IncrementRecord>& rec, const ContactIndex& idx) {
   const auto& cr = rec.contacts;
   const auto& gr = rec.grains;
   RattlerPartition rp{std::vector<std::int32_t>(a.loops.loops.size(), -1), {}, {}};
@@ -156,10 +155,9 @@ RattlerPartition rattler_partition(const MesoState& a, const LoopMotion& motion,
 // The macro increment (stress and strain) of the sample from a to b: the walls' or the cell's,
 // else the network boundary's (its strain the area-weighted meso-strain), given the sums
 // net_deps = sum A deps, net_sig = sum of the grain stresses times t, net_area = sum A.
-template <class Rec>
 void macro_increment(MesoIncrement& r, const MesoState& a, const dem::Simulation& b,
-                     const dem::ContactList& cb, const Rec& rec, const Tensor2& net_deps,
-                     const Tensor2& net_sig, double net_area) {
+                     const dem::ContactList& cb, const RecordsOf<IncrementRecord>& rec,
+                     const Tensor2& net_deps, const Tensor2& net_sig, double net_area) {
   Tensor2 sb;
   Eigen::Vector2d box;
   if (macro_stress(b, cb, rec.moment_sum, sb, box)) {

@@ -110,8 +110,6 @@ void write_lammps(const dem::Simulation& sim, long steps, const std::string& dir
   write("in.bench", in.str());
 }
 
-} // namespace
-
 // The bench's packing in sim: loaded from --sample, or prepared (S2 grains, dense, servo walls
 // at 100 kPa) and saved there; prep and prep_s: its preparation steps and seconds. Returns
 // whether it was loaded.
@@ -199,6 +197,8 @@ AnalysisTimes time_analyses(const dem::Simulation& sim) {
   }
   return t;
 }
+
+} // namespace
 
 std::string run_bench(const BenchOptions& opt) {
   using Clock = std::chrono::steady_clock;

@@ -267,8 +267,6 @@ int cmd_verify(const std::vector<std::string>& ids_in, const std::string& csv) {
   return failed ? 1 : 0;
 }
 
-} // namespace
-
 // The bench subcommand; its options go to bo and json.
 CLI::App* add_bench_command(CLI::App& app, BenchOptions& bo, bool& json) {
   auto* bench = app.add_subcommand("bench", "Benchmark the DEM engine on a dense S2 packing");
@@ -371,6 +369,8 @@ template <class Body> int run_reporting_errors(Body&& body) {
     return fail(8, "internal error", e.what());
   }
 }
+
+} // namespace
 
 int main(int argc, char** argv) {
 #ifdef __GLIBC__

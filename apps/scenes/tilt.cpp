@@ -311,8 +311,6 @@ io::Row tilt_row(const dem::Simulation& sim, io::SceneState& scene,
   return r;
 }
 
-} // namespace
-
 // The first crossing of the inertial threshold held for Tilt/Transition rows rows, from the
 // rows of the tilt as they are written (scene's transition_deg, above_rows, above_since_deg).
 void track_transition(io::SceneState& scene, io::Row& r, const TiltSection& tilt) {
@@ -330,12 +328,13 @@ void track_transition(io::SceneState& scene, io::Row& r, const TiltSection& tilt
   }
 }
 
-// Writes summary.json of a finished tilt (last: the final row); returns the transition angle
-// by the window rule (NaN if none).
-double write_tilt_summary(const SceneParameters& prm, const SceneRun& run,
-                          const dem::Simulation& sim, io::SceneState& scene,
-                          const TiltSection& tilt, const TiltOutputs& outputs, MesoRecorder& meso,
-                          io::Row last, std::chrono::steady_clock::time_point t0) {
+// Writes summary.json of a finished tilt (last: the final row; angle_outputs: what
+// TiltOutputs::finish wrote; meso finished); returns the transition angle by the window rule
+// (NaN if none).
+double write_tilt_summary(const SceneRun& run, const dem::Simulation& sim, io::SceneState& scene,
+                          const TiltSection& tilt, const nlohmann::json& angle_outputs,
+                          const MesoRecorder& meso, io::Row last,
+                          std::chrono::steady_clock::time_point t0) {
   const double deg = M_PI / 180;
   const bool periodic = tilt.periodic;
   nlohmann::json s;
@@ -368,8 +367,7 @@ double write_tilt_summary(const SceneParameters& prm, const SceneRun& run,
   s["inertial_threshold"] = tilt.threshold;
   s["final_angle_deg"] = sim.gravity.angle / deg;
   s["steps"] = sim.step;
-  s["angle_outputs"] = outputs.finish(run.dir(), prm.get_bool("Output/Plots"));
-  meso.finish(sim);
+  s["angle_outputs"] = angle_outputs;
   if (meso.enabled()) {
     s["meso_snapshots"] = meso.snapshots();
     s["bursts"] = meso.bursts();
@@ -427,6 +425,8 @@ std::string tilt_phase_label(int phase, const SceneRun& run) {
     return "tilt";
   }
 }
+
+} // namespace
 
 int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -574,8 +574,11 @@ int run_tilt(const SceneParameters& prm, const RunOptions& opt) {
   const int rc = run.loop(step, fraction, phase_label);
   if (rc != 0) return rc;
 
+  io::Row last = measures(kTilt);
+  const nlohmann::json angle_outputs = outputs.finish(run.dir(), prm.get_bool("Output/Plots"));
+  meso.finish(sim);
   const double windowed =
-      write_tilt_summary(prm, run, sim, scene, tilt, outputs, meso, measures(kTilt), t0);
+      write_tilt_summary(run, sim, scene, tilt, angle_outputs, meso, std::move(last), t0);
   run.complete(tilt_plots(std::isfinite(windowed) ? windowed : sim.gravity.angle / deg));
   return 0;
 }
