@@ -3,11 +3,10 @@
 # continuum solve is deterministic too, and whose field record must list the fields written
 # before and after the interruption).
 file(REMOVE_RECURSE ${WORK})
-# Runs of ~5 s, so that SIGINT at 1.5 s lands mid-run; the slope: ~25 s (26 load steps of
-# ~1 s), SIGINT at 10 s, well past the MPI and solver set-up on a loaded machine.
-set(after 1.5)
+# SIGINT is sent once the interrupted run has written a quarter of the uninterrupted run's
+# timeseries rows, not after a fixed time: on a loaded machine a fixed 1.5 s could land before
+# the run had installed its handler (exit 130), or after it had finished.
 if(SCENE STREQUAL "slope")
-  set(after 10)
   set(args --quiet --set "Output/Plots=false" --set "Geometry/Cells per height=12"
       --set "Output/Field interval=4")
 elseif(SCENE STREQUAL "tilt")
@@ -23,7 +22,22 @@ execute_process(COMMAND ${MESOGRAN} ${SCENE} ${args} --out ${WORK}/full RESULT_V
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "uninterrupted run failed: ${rc}")
 endif()
-execute_process(COMMAND timeout --preserve-status -s INT ${after} ${MESOGRAN} ${SCENE} ${args} --out ${WORK}/cut RESULT_VARIABLE rc ERROR_VARIABLE err)
+file(STRINGS ${WORK}/full/timeseries.csv rows)
+list(LENGTH rows n_rows)
+math(EXPR target "${n_rows} / 4 + 2")
+# The shell starts the run, polls its timeseries every 50 ms and interrupts it at the target.
+set(interrupt [=[
+"$0" "$@" & pid=$!
+while kill -0 $pid 2>/dev/null; do
+  if [ -f "$CUT/timeseries.csv" ] && [ "$(wc -l < "$CUT/timeseries.csv")" -ge "$TARGET" ]; then
+    kill -INT $pid; break
+  fi
+  sleep 0.05
+done
+wait $pid]=])
+execute_process(COMMAND ${CMAKE_COMMAND} -E env CUT=${WORK}/cut TARGET=${target}
+                        sh -c "${interrupt}" ${MESOGRAN} ${SCENE} ${args} --out ${WORK}/cut
+                RESULT_VARIABLE rc ERROR_VARIABLE err)
 if(NOT rc EQUAL 3)
   message(FATAL_ERROR "interrupted run should exit 3 (it exited ${rc}): ${err}")
 endif()
