@@ -118,9 +118,10 @@ MaterialResponse MohrCoulomb::update(const MaterialState& committed,
     r.apex = true;
     const double apex = cohesion_ * cos_phi_ / sin_phi_;
     s = Vec3{{apex, apex, apex}};
-    // The consistent tangent vanishes at the apex. A trace of the elastic one keeps the
-    // stiffness matrix regular where a whole cell sits at the apex (near a free surface in
-    // tension); the residual is exact, so converged solutions do not change.
+    // The consistent tangent vanishes at the apex. kApexStiffness x the elastic one (normal
+    // and shear parts, below) keeps the stiffness matrix regular where a whole cell sits at
+    // the apex (near a free surface in tension); the residual is exact, so converged
+    // solutions do not change.
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j)
         J[i][j] = kApexStiffness * (i == j);
@@ -154,7 +155,10 @@ MaterialResponse MohrCoulomb::update(const MaterialState& committed,
   for (int a = 0; a < 3; ++a)
     for (int b = a + 1; b < 3; ++b) {
       const double gap = st[a] - st[b];
-      const double coef = std::fabs(gap) > 1e-10 * (std::fabs(st[0]) + std::fabs(st[2]) + cc)
+      // At the apex s_a = s_b, so the spin term would remove all shear stiffness: the
+      // elastic shear modulus times kApexStiffness takes its place (the regular trace above).
+      const double coef = r.apex ? kApexStiffness * 2 * G
+                          : std::fabs(gap) > 1e-10 * (std::fabs(st[0]) + std::fabs(st[2]) + cc)
                               ? 2 * G * (s[a] - s[b]) / gap
                               : Dp[a][a] - Dp[a][b]; // the limit for coincident trial values
       const Tensor2 M = dealii::symmetrize(dealii::outer_product(eig[a].second, eig[b].second));

@@ -58,16 +58,19 @@ set_tests_properties(fem.solver_on_2_ranks PROPERTIES
 add_test(NAME scene.slope COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
          -DMPIEXEC=${MPIEXEC_EXECUTABLE} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/scene_slope
          -P ${CMAKE_CURRENT_SOURCE_DIR}/scene_slope.cmake)
-add_test(NAME scene.slope_factor_of_safety COMMAND ${CMAKE_COMMAND}
-         -DMESOGRAN=$<TARGET_FILE:mesogran> -DSCENES=${PROJECT_SOURCE_DIR}/scenes
-         -DWORK=${CMAKE_CURRENT_BINARY_DIR}/scene_slope -P ${CMAKE_CURRENT_SOURCE_DIR}/scene_slope_fs.cmake)
+foreach(case associated nonassociated)
+  add_test(NAME scene.slope_factor_of_safety_${case} COMMAND ${CMAKE_COMMAND}
+           -DMESOGRAN=$<TARGET_FILE:mesogran> -DSCENES=${PROJECT_SOURCE_DIR}/scenes -DCASE=${case}
+           -DWORK=${CMAKE_CURRENT_BINARY_DIR}/scene_slope -P ${CMAKE_CURRENT_SOURCE_DIR}/scene_slope_fs.cmake)
+endforeach()
 add_test(NAME scene.layer_tilt COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
          -DMPIEXEC=${MPIEXEC_EXECUTABLE} -DSCENES=${PROJECT_SOURCE_DIR}/scenes
          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/scene_slope -P ${CMAKE_CURRENT_SOURCE_DIR}/scene_layer_tilt.cmake)
 add_test(NAME cli.resume_slope COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
          -DSCENE=slope -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_resume_slope
          -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_resume.cmake)
-set_tests_properties(scene.slope scene.slope_factor_of_safety scene.layer_tilt cli.resume_slope PROPERTIES
+set_tests_properties(scene.slope scene.slope_factor_of_safety_associated
+  scene.slope_factor_of_safety_nonassociated scene.layer_tilt cli.resume_slope PROPERTIES
   ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
 
 # Verification cases of `mesogran verify`, one test each: the program exits non-zero when a

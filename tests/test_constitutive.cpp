@@ -213,7 +213,10 @@ TEST(MohrCoulomb, ReturnTangentsMatchFiniteDifferences) {
       if (!r.plastic) continue;
       if (r.apex) {
         ++apexes;
-        EXPECT_LT(r.tangent.norm(), 1e-5 * law.elastic_tangent().norm()); // zero but a trace
+        // zero but a trace of the elastic tangent, shear included (the matrix stays regular)
+        const Tensor4 trace = 1e-6 * law.elastic_tangent();
+        EXPECT_LT((r.tangent - trace).norm(), 1e-9 * trace.norm());
+        EXPECT_GT(r.tangent[0][1][0][1], 0.5 * trace[0][1][0][1]);
         continue;
       }
       (r.planes == 1 ? faces : edges) += 1;

@@ -4,9 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <type_traits>
 #include <vector>
 
 #include "base/error.hpp"
+#include "fem/collapse.hpp"
 #include "fem/load_stepping.hpp"
 
 using mesogran::fem::LoadStepper;
@@ -199,4 +201,45 @@ TEST(LoadStepping, InconsistentSettingsAreRefused) {
   s = load_control();
   s.max_step = 0.05;
   EXPECT_THROW(LoadStepper{s}, mesogran::InputError);
+}
+
+// Strength reduction's collapse test on the displacement histories of docs/fem.md: Griffiths
+// & Lane's slope (associated flow, 16 cells per height) ends on a mechanism, non-associated
+// Mohr-Coulomb's Newton stall at F = 1.006 does not.
+TEST(CollapseDetector, TellsAMechanismFromANewtonStall) {
+  using mesogran::fem::CollapseDetector;
+  CollapseDetector collapse, stall;
+  EXPECT_TRUE(std::isnan(collapse.rate()));
+  EXPECT_FALSE(collapse.mechanism());
+  const double fa[] = {0.8, 0.9, 1.05, 1.25, 1.35, 1.375, 1.3875, 1.39375, 1.396875};
+  const double ua[] = {7.0106e-3, 7.1503e-3, 7.4321e-3, 8.0622e-3, 8.9176e-3,
+                       9.5647e-3, 1.1907e-2, 2.3702e-2, 1.1064e-1};
+  for (int i = 0; i < 9; ++i) {
+    collapse.add(fa[i], ua[i]);
+    if (i == 4) {
+      EXPECT_FALSE(collapse.mechanism()) << "F = 1.35 is 3.4 % short of collapse";
+    }
+  }
+  EXPECT_TRUE(collapse.mechanism());
+  EXPECT_NEAR(collapse.rate(), 1.396875 * (1.1064e-1 - 2.3702e-2) / (0.003125 * 7.0106e-3),
+              1e-9 * collapse.rate());
+  EXPECT_NEAR(collapse.growth(), 1.1064e-1 / 7.0106e-3, 1e-12);
+  const double fs[] = {0.8, 0.95, 0.959375, 0.96875, 1.00390625, 1.00625};
+  const double us[] = {6.9089e-3, 6.9309e-3, 6.9505e-3, 6.9780e-3, 7.1048e-3, 7.1138e-3};
+  for (int i = 0; i < 6; ++i)
+    stall.add(fs[i], us[i]);
+  EXPECT_FALSE(stall.mechanism());
+  EXPECT_LT(stall.rate(), 1.0);
+
+  // The checkpointed fields bring a detector back to the same verdict.
+  CollapseDetector back;
+  std::vector<double> values;
+  CollapseDetector::each(collapse,
+                         [&](const char*, const auto& v) { values.push_back(double(v)); });
+  std::size_t k = 0;
+  CollapseDetector::each(back, [&](const char*, auto& v) {
+    v = static_cast<std::remove_reference_t<decltype(v)>>(values[k++]);
+  });
+  EXPECT_EQ(back.rate(), collapse.rate());
+  EXPECT_TRUE(back.mechanism());
 }

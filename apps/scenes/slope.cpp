@@ -9,12 +9,14 @@
 #include <cstdio>
 #include <exception>
 #include <memory>
+#include <type_traits>
 
 #include "apps/mpi_session.hpp"
 #include "apps/plots.hpp"
 #include "apps/scenes/continuum_run.hpp"
 #include "base/error.hpp"
 #include "dem/io/output.hpp"
+#include "fem/collapse.hpp"
 #include "fem/constitutive.hpp"
 #include "fem/geometry.hpp"
 #include "fem/mohr_coulomb.hpp"
@@ -75,6 +77,12 @@ void declare_slope(dealii::ParameterHandler& ph) {
       "and tan(phi) divided by a factor (psi too when it is nonzero)");
   ph.declare_entry("Gravity", "9.81", Double(0), "Magnitude of gravity [m/s^2]");
   declare_load_steps(ph, {"0.5", "0.1", "1e-3", "0.5", "5", "4"});
+  ph.declare_entry("Collapse rate", "10", Double(0),
+                   "strength-reduction: when Newton fails below Min step, the last converged "
+                   "factor is a factor of safety only if the control displacement's rate "
+                   "F (du/dF) / u(first step) over the last converged increment reached this "
+                   "(a mechanism); else Newton stalled and the factor of safety is not "
+                   "determined [-]");
   ph.leave_subsection();
 
   declare_solver(ph, {"1e-9", "25", "true"});
@@ -247,12 +255,38 @@ io::Row slope_row(long steps, double level, const fem::StepReport& r, const fem:
   return row;
 }
 
+// Strength reduction's verdict on a run: "mechanism" (the last converged factor is the factor
+// of safety), "newton stall" (it is not), or "not reached" (the run ended at Loading/End).
+std::string collapse_verdict(const fem::LoadStepper& stepper, const fem::CollapseDetector& c) {
+  if (!stepper.limit_reached()) return "not reached";
+  return c.mechanism() ? "mechanism" : "newton stall";
+}
+
+// The strength reduction's part of slope_summary.json (fem/collapse.hpp).
+void add_strength_reduction(nlohmann::json& j, const fem::LoadStepper& stepper,
+                            const fem::CollapseDetector& c) {
+  const std::string verdict = collapse_verdict(stepper, c);
+  const auto number = [](double v) { return std::isnan(v) ? nlohmann::json() : nlohmann::json(v); };
+  j["collapse"] = verdict;
+  j["factor_of_safety"] =
+      verdict == "mechanism" ? nlohmann::json(stepper.converged_level()) : nlohmann::json();
+  j["displacement_rate"] = number(c.rate());
+  j["displacement_rate_threshold"] = c.threshold();
+  j["displacement_growth"] = number(c.growth());
+  // Under a constant load, int dsigma : deps = (external work increment) = 0: the mean W2 is
+  // zero by equilibrium, so some area must have W2 <= 0 whatever the stability.
+  j["W2_criterion"] = "not applicable: the load is constant, so the mean W2 is zero by "
+                      "equilibrium and some area has W2 <= 0 at every step";
+}
+
 // slope_summary.json: the last converged load, why the run stopped, where W2 first reached
-// zero (level NaN: never) and the run's size and time.
+// zero (level NaN: never), strength reduction's verdict (collapse non-null) and the run's size
+// and time.
 void write_slope_summary(const ContinuumRun& run, const fem::LoadStepper& stepper,
                          const std::string& loading, double first_negative_level,
-                         const dealii::Point<2>& first_negative_point, std::size_t dofs,
-                         std::size_t cells, unsigned ranks, double seconds) {
+                         const dealii::Point<2>& first_negative_point,
+                         const fem::CollapseDetector* collapse, std::size_t dofs, std::size_t cells,
+                         unsigned ranks, double seconds) {
   const bool any = stepper.any_converged();
   const double converged_level = any ? stepper.converged_level() : std::nan("");
   const bool limit = stepper.limit_reached();
@@ -270,6 +304,7 @@ void write_slope_summary(const ContinuumRun& run, const fem::LoadStepper& steppe
       !std::isnan(first_negative_level)
           ? nlohmann::json({first_negative_point[0], first_negative_point[1]})
           : nlohmann::json();
+  if (collapse) add_strength_reduction(j, stepper, *collapse);
   j["dofs"] = dofs;
   j["cells"] = cells;
   j["ranks"] = ranks;
@@ -313,6 +348,8 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
   if (loading == "gravity-rotation" && !(steps_in.start >= 0 && steps_in.end < 90))
     throw prm.invalid("Loading/End", "gravity angles must lie in [0, 90) degrees");
   fem::LoadStepper stepper(steps_in);
+  const bool reduction = loading == "strength-reduction";
+  fem::CollapseDetector collapse(prm.positive("Loading/Collapse rate"));
   const fem::NewtonSettings newton = read_newton(prm);
   const long field_interval = prm.get_integer("Output/Field interval");
   const long checkpoint_interval = prm.get_integer("Output/Checkpoint interval");
@@ -341,6 +378,10 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
       first_negative_point = {s["first_W2_nonpositive_point"].at(0).get<double>(),
                               s["first_W2_nonpositive_point"].at(1).get<double>()};
     }
+    if (reduction)
+      fem::CollapseDetector::each(collapse, [&](const char* k, auto& v) {
+        if (s.contains(k)) v = s[k].get<std::remove_reference_t<decltype(v)>>();
+      });
   }
   run.open(stepper.state().steps);
   const auto gravity_at = [&](double level) { return gravity_of_loading(loading, gravity, level); };
@@ -356,6 +397,8 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
       s["first_W2_nonpositive_load"] = first_negative_level;
       s["first_W2_nonpositive_point"] = {first_negative_point[0], first_negative_point[1]};
     }
+    if (reduction)
+      fem::CollapseDetector::each(collapse, [&](const char* k, const auto& v) { s[k] = v; });
     run.checkpoint(stepper.state(), s);
   };
 
@@ -379,6 +422,7 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
     }
     const fem::SecondOrderWork w = solid.commit();
     const fem::Vec2 u = solid.displacement_near(control);
+    collapse.add(level, u.norm());
     if (w.points_negative > 0 && std::isnan(first_negative_level)) {
       first_negative_level = level;
       first_negative_point = w.where_min;
@@ -408,8 +452,9 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
   const bool limit = stepper.limit_reached();
   if (root) {
     write_slope_summary(run, stepper, loading, first_negative_level, first_negative_point,
-                        solid.n_dofs(), tria.n_global_active_cells(),
-                        dealii::Utilities::MPI::n_mpi_processes(comm), seconds);
+                        reduction ? &collapse : nullptr, solid.n_dofs(),
+                        tria.n_global_active_cells(), dealii::Utilities::MPI::n_mpi_processes(comm),
+                        seconds);
     if (prm.get_bool("Output/Plots")) draw_slope_plots(run, columns, loading);
     std::printf("slope: %s, last converged load %.6g after %ld steps (%ld cuts)%s; W2 <= 0 "
                 "first at %s; %u dofs, %.1f s\n",
@@ -418,6 +463,16 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
                 !std::isnan(first_negative_level) ? std::to_string(first_negative_level).c_str()
                                                   : "never",
                 static_cast<unsigned>(solid.n_dofs()), seconds);
+    if (reduction && collapse_verdict(stepper, collapse) == "mechanism")
+      std::printf("factor of safety %.6g: a mechanism (displacement rate F du/dF / u1 = %.3g, "
+                  "threshold %.3g)\n",
+                  converged_level, collapse.rate(), collapse.threshold());
+    if (reduction && collapse_verdict(stepper, collapse) == "newton stall")
+      std::fprintf(stderr,
+                   "warning: Newton stalled at F = %.6g without a mechanism (displacement rate "
+                   "F du/dF / u1 = %.3g, below Loading/Collapse rate = %.3g; displacement %.3g x "
+                   "the first step's): the factor of safety is not determined\n",
+                   converged_level, collapse.rate(), collapse.threshold(), collapse.growth());
   }
   run.finish(limit && !any ? "failed: no converged step" : "completed");
   return any ? 0 : 4;

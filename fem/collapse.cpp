@@ -1,0 +1,17 @@
+#include "fem/collapse.hpp"
+
+namespace mesogran::fem {
+
+void CollapseDetector::add(double level, double u) {
+  if (n_ == 0) first_u_ = u;
+  prev_level_ = last_level_, prev_u_ = last_u_;
+  last_level_ = level, last_u_ = u;
+  ++n_;
+}
+
+double CollapseDetector::rate() const {
+  if (n_ < 2 || !(first_u_ > 0) || last_level_ == prev_level_) return std::nan("");
+  return last_level_ * (last_u_ - prev_u_) / ((last_level_ - prev_level_) * first_u_);
+}
+
+} // namespace mesogran::fem

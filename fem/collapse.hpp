@@ -1,0 +1,46 @@
+// Collapse or stall of a strength reduction: a failed Newton solve at factor F is a collapse
+// only if the structure was becoming a mechanism, its displacement growing without bound as F
+// nears the factor of safety. Non-associated Mohr-Coulomb can stall Newton short of that
+// (docs/fem.md): reading its last converged F as a factor of safety would be wrong. Pure
+// bookkeeping on the converged steps, so slope runs, resumes and unit tests share it.
+#pragma once
+
+#include <cmath>
+
+namespace mesogran::fem {
+
+// The relative displacement rate rho = F (du/dF) / u_1 over the last converged increment,
+// u the control point's displacement magnitude and u_1 its value at the first converged step.
+// On Griffiths & Lane's slope rho stays below 2 until F is within 2 % of collapse and
+// exceeds 5,000 at the last converged step; a Newton stall shows rho ~ 0.5 (docs/fem.md).
+class CollapseDetector {
+public:
+  // threshold: rho at or above which the last converged step counts as a mechanism.
+  explicit CollapseDetector(double threshold = 10) : threshold_(threshold) {}
+  // Records a converged step at factor level with control displacement magnitude u (m).
+  void add(double level, double u);
+  // rho of the last converged increment; NaN before two converged steps.
+  double rate() const;
+  // u of the last converged step over that of the first (NaN before one).
+  double growth() const { return n_ > 0 ? last_u_ / first_u_ : std::nan(""); }
+  // Whether the last converged step was on its way to a mechanism (rate() >= threshold).
+  bool mechanism() const { return rate() >= threshold_; }
+  double threshold() const { return threshold_; }
+
+  // Every field with its name, for a checkpoint (read back by name).
+  template <class S, class F> static void each(S& s, F&& f) {
+    f("collapse_n", s.n_);
+    f("collapse_first_u", s.first_u_);
+    f("collapse_prev_level", s.prev_level_);
+    f("collapse_prev_u", s.prev_u_);
+    f("collapse_last_level", s.last_level_);
+    f("collapse_last_u", s.last_u_);
+  }
+
+private:
+  double threshold_;
+  long n_ = 0;
+  double first_u_ = 0, prev_level_ = 0, prev_u_ = 0, last_level_ = 0, last_u_ = 0;
+};
+
+} // namespace mesogran::fem
