@@ -73,9 +73,9 @@ void free_fast(const double* __restrict m, const double* __restrict J,
   resultant_out += resultant;
 }
 
-void leapfrog_range(Grains& g, const Cell& cell, const Eigen::Vector2d& gravity, double lambda,
-                    double dt, IntegrationTally& tally, bool measure, std::size_t i0,
-                    std::size_t i1) {
+// Grains [i0, i1), some of them blocked: one branch per grain.
+void mixed_range(Grains& g, const Cell& cell, const Eigen::Vector2d& gravity, double lambda,
+                 double dt, IntegrationTally& tally, bool measure, std::size_t i0, std::size_t i1) {
   const bool affine = cell.deforming();
   const double gx = gravity.x(), gy = gravity.y();
   double* __restrict x = g.x.data();
@@ -94,41 +94,6 @@ void leapfrog_range(Grains& g, const Cell& cell, const Eigen::Vector2d& gravity,
   const std::uint8_t* __restrict blocked = g.blocked.data();
   double kinetic = 0, damping = 0, wg = 0, wimp = 0, resultant = 0;
   long free_grains = 0;
-  bool any_blocked = false;
-  for (std::size_t i = i0; i < i1; ++i)
-    any_blocked |= blocked[i] != kFree;
-  if (!any_blocked) {
-    // Fast path: no branch in the loop body, so the reductions vectorise (omp simd). Without
-    // gravity and off measured steps it does not even read the masses (memory-bound loop).
-    const bool full = measure || gx != 0.0 || gy != 0.0;
-    AffineField a;
-    if (affine)
-      a = {cell.L(0, 0), cell.L(0, 1),    cell.L(1, 0),
-           cell.L(1, 1), cell.origin.x(), cell.origin.y()};
-    const auto run = [&](auto full_tag, auto affine_tag) {
-      free_fast<decltype(full_tag)::value, decltype(affine_tag)::value>(
-          m, J, inv_m, inv_J, fxs, fys, tqs, vx, vy, w, x, y, theta, gx, gy, lambda, dt, i0, i1,
-          kinetic, damping, wg, resultant, a);
-    };
-    using T = std::true_type;
-    using F = std::false_type;
-    if (full && affine)
-      run(T{}, T{});
-    else if (full)
-      run(T{}, F{});
-    else if (affine)
-      run(F{}, T{});
-    else
-      run(F{}, F{});
-    tally.kinetic += kinetic;
-    tally.damping += damping;
-    tally.work_gravity += wg;
-    if (measure) {
-      tally.sum_resultant += resultant;
-      tally.free_grains += static_cast<long>(i1 - i0);
-    }
-    return;
-  }
   for (std::size_t i = i0; i < i1; ++i) {
     const std::uint8_t b = blocked[i];
     const double fx = fxs[i] + m[i] * gx, fy = fys[i] + m[i] * gy, tq = tqs[i];
@@ -182,6 +147,62 @@ void leapfrog_range(Grains& g, const Cell& cell, const Eigen::Vector2d& gravity,
   tally.work_imposed += wimp;
   tally.sum_resultant += resultant;
   tally.free_grains += free_grains;
+}
+
+// Grains [i0, i1), none blocked: no branch in the loop body, so the reductions vectorise (omp
+// simd). Without gravity and off measured steps it does not even read the masses.
+void free_range(Grains& g, const Cell& cell, const Eigen::Vector2d& gravity, double lambda,
+                double dt, IntegrationTally& tally, bool measure, std::size_t i0, std::size_t i1) {
+  const double gx = gravity.x(), gy = gravity.y();
+  const bool full = measure || gx != 0.0 || gy != 0.0, affine = cell.deforming();
+  AffineField a;
+  if (affine)
+    a = {cell.L(0, 0), cell.L(0, 1), cell.L(1, 0), cell.L(1, 1), cell.origin.x(), cell.origin.y()};
+  double kinetic = 0, damping = 0, wg = 0, resultant = 0;
+  const auto run = [&](auto full_tag, auto affine_tag) {
+    free_fast<decltype(full_tag)::value, decltype(affine_tag)::value>(
+        g.m.data(), g.J.data(), g.inv_m.data(), g.inv_J.data(), g.fx.data(), g.fy.data(),
+        g.tq.data(), g.vx.data(), g.vy.data(), g.w.data(), g.x.data(), g.y.data(), g.theta.data(),
+        gx, gy, lambda, dt, i0, i1, kinetic, damping, wg, resultant, a);
+  };
+  using T = std::true_type;
+  using F = std::false_type;
+  if (full && affine)
+    run(T{}, T{});
+  else if (full)
+    run(T{}, F{});
+  else if (affine)
+    run(F{}, T{});
+  else
+    run(F{}, F{});
+  tally.kinetic += kinetic;
+  tally.damping += damping;
+  tally.work_gravity += wg;
+  if (measure) {
+    tally.sum_resultant += resultant;
+    tally.free_grains += static_cast<long>(i1 - i0);
+  }
+}
+
+// Grains [i0, i1): runs of free grains on the fast path, the blocked ones between them one by
+// one. (A range holding one fixed grain used to take the slow path for all its grains: in a
+// tilt box, whose bottom grains are fixed, that made the first thread's share 2.3 x slower.)
+void leapfrog_range(Grains& g, const Cell& cell, const Eigen::Vector2d& gravity, double lambda,
+                    double dt, IntegrationTally& tally, bool measure, std::size_t i0,
+                    std::size_t i1) {
+  const std::uint8_t* blocked = g.blocked.data();
+  std::size_t i = i0;
+  while (i < i1) {
+    std::size_t k = i;
+    while (k < i1 && blocked[k] == kFree)
+      ++k;
+    if (k > i) free_range(g, cell, gravity, lambda, dt, tally, measure, i, k);
+    i = k;
+    while (k < i1 && blocked[k] != kFree)
+      ++k;
+    if (k > i) mixed_range(g, cell, gravity, lambda, dt, tally, measure, i, k);
+    i = k;
+  }
 }
 
 } // namespace
