@@ -9,6 +9,7 @@
 #include <mutex>
 
 #include "base/error.hpp"
+#include "coupling/rev_library.hpp"
 #include "dem/io/checkpoint.hpp"
 #include "dem/io/durable.hpp"
 #include "dem/io/hdf5_file.hpp"
@@ -38,10 +39,17 @@ Matrix2 in_plane(const fem::Tensor2& e) {
 }
 
 RevLaw::RevLaw(const dem::Simulation& sample, RevLawSettings settings)
-    : sample_(sample), settings_(std::move(settings)),
+    : RevLaw(std::vector<dem::Simulation>{sample}, std::move(settings)) {}
+
+RevLaw::RevLaw(std::vector<dem::Simulation> samples, RevLawSettings settings)
+    : samples_(std::move(samples)), settings_(std::move(settings)),
       sliding_(settings_.tangent == TangentKind::kContactSliding) {
   MESOGRAN_REQUIRE(settings_.threads >= 1, "REV threads must be >= 1");
-  elastic_ = embed_tangent(Rev(sample_).contact_tangent(false));
+  MESOGRAN_REQUIRE(!samples_.empty(), "an REV law needs at least one sample");
+  // The mean over the library: the stiffness of the first iteration of a step.
+  for (const dem::Simulation& s : samples_)
+    elastic_ += embed_tangent(Rev(s).contact_tangent(false));
+  elastic_ /= static_cast<double>(samples_.size());
 }
 
 void RevLaw::rebase(std::size_t p) {
@@ -60,19 +68,44 @@ fem::MaterialResponse RevLaw::response(const Rev& rev) const {
 std::vector<fem::MaterialState> RevLaw::attach(const std::vector<fem::QuadraturePointKey>& keys) {
   keys_ = keys;
   const std::size_t n = keys.size();
-  const Rev prototype(sample_);
-  committed_.assign(n, prototype);
-  trial_.assign(n, prototype);
-  const fem::Tensor4 c0 = embed_tangent(prototype.contact_tangent(sliding_));
-  committed_tangent_.assign(n, c0);
+  std::vector<Rev> prototypes;
+  for (const dem::Simulation& s : samples_)
+    prototypes.emplace_back(s);
+  sample_index_.resize(n);
+  committed_.clear();
+  for (std::size_t p = 0; p < n; ++p) {
+    sample_index_[p] =
+        static_cast<unsigned>(draw_sample(keys[p].cell.to_string(), keys[p].q, samples_.size()));
+    committed_.push_back(prototypes[sample_index_[p]]);
+  }
+  trial_ = committed_;
+  // What rebase() would give, once per library sample.
+  std::vector<fem::Tensor4> c0;
+  std::vector<analysis::MesoState> m0;
+  std::vector<double> k0;
+  for (const Rev& r : prototypes) {
+    c0.push_back(embed_tangent(r.contact_tangent(sliding_)));
+    if (settings_.meso) m0.push_back(rev_meso_state(r));
+    k0.push_back(r.kinetic_energy());
+  }
+  committed_tangent_.resize(n);
   meso_start_.clear();
-  if (settings_.meso) meso_start_.assign(n, rev_meso_state(prototype));
-  kinetic_start_.assign(n, prototype.kinetic_energy());
+  if (settings_.meso) meso_start_.resize(n);
+  kinetic_start_.resize(n);
+  for (std::size_t p = 0; p < n; ++p) {
+    const unsigned k = sample_index_[p];
+    committed_tangent_[p] = c0[k];
+    if (settings_.meso) meso_start_[p] = m0[k];
+    kinetic_start_[p] = k0[k];
+  }
   step_.assign(n, RevPointStep{});
   last_.assign(n, RevPointStep{});
   strain_.assign(n, fem::Tensor2());
   cost_.assign(n, 0.0);
-  return std::vector<fem::MaterialState>(n, response(prototype).state);
+  std::vector<fem::MaterialState> states(n);
+  for (std::size_t p = 0; p < n; ++p)
+    states[p] = response(committed_[p]).state;
+  return states;
 }
 
 void RevLaw::update_points(const std::vector<fem::MaterialState>& /*committed*/,
@@ -139,6 +172,10 @@ void RevLaw::commit_points(const std::vector<fem::Tensor2>& increments,
       RevPointStep s = step_[p];
       s.increment = increments[p];
       s.w2_macro = w2[p]; // (2.4) at the Gauss point, from the solver
+      const Matrix2 ds = trial_[p].stress(settings_.driving.kinetic_stress) -
+                         committed_[p].stress(settings_.driving.kinetic_stress);
+      const double norms = ds.norm() * in_plane(increments[p]).norm();
+      s.w2_normalised = norms > 0 ? w2[p] / norms : std::nan("");
       if (settings_.meso)
         s.meso = rev_meso(meso_start_[p], kinetic_start_[p], trial_[p], settings_.meso_settings);
       std::swap(committed_[p], trial_[p]);

@@ -4,6 +4,7 @@
 // meso-analysis of every REV at every committed step.
 #pragma once
 
+#include <cmath>
 #include <map>
 #include <string>
 #include <vector>
@@ -34,6 +35,10 @@ struct RevLawSettings {
 struct RevPointStep {
   fem::Tensor2 increment; // strain of the step, tension positive
   double w2_macro = 0;    // dsigma : deps at the Gauss point, Pa (the same for the REV's cell)
+  // w2_macro / (|dsigma| |deps|), Frobenius norms of the in-plane tensors: the cosine of the
+  // angle between stress and strain increments, so that steps of any size compare (NaN: a
+  // zero increment).
+  double w2_normalised = std::nan("");
   RevMeso meso;
   double seconds = 0; // REV wall time of the step's calls (Newton and line search), s
   long calls = 0;     // REV runs in the step (zero increments excluded)
@@ -45,6 +50,8 @@ class RevLaw final : public fem::PointLaw {
 public:
   // sample: the prepared periodic REV copied to every point.
   RevLaw(const dem::Simulation& sample, RevLawSettings settings);
+  // samples: a library; each point gets the one draw_sample picks for its cell id and index.
+  RevLaw(std::vector<dem::Simulation> samples, RevLawSettings settings);
 
   std::vector<fem::MaterialState> attach(const std::vector<fem::QuadraturePointKey>& keys) override;
   // The committed states are the REVs' own: the solver's copies are not read.
@@ -63,6 +70,14 @@ public:
   // Per attached point, in attach order.
   const std::vector<fem::QuadraturePointKey>& keys() const { return keys_; }
   const std::vector<Rev>& committed() const { return committed_; }
+  // Library sample each point was drawn from, in attach order.
+  const std::vector<unsigned>& sample_index() const { return sample_index_; }
+  std::size_t library_size() const { return samples_.size(); }
+  // Volume (cell area x thickness) of the library sample of point p when prepared, m^3.
+  double initial_volume(std::size_t p) const {
+    const dem::Simulation& s = samples_[sample_index_[p]];
+    return s.cell.area() * s.thickness;
+  }
   const std::vector<RevPointStep>& last_step() const { return last_; }
   // Total strain of each point (sum of committed increments), tension positive.
   const std::vector<fem::Tensor2>& strain() const { return strain_; }
@@ -86,11 +101,12 @@ private:
   // Tangent at rest, loops and kinetic energy of point p's committed REV (a step starts there).
   void rebase(std::size_t p);
 
-  dem::Simulation sample_;
+  std::vector<dem::Simulation> samples_;
   RevLawSettings settings_;
   bool sliding_ = false; // the committed tangent omits kt at sliding contacts (contact-sliding)
   fem::Tensor4 elastic_;
   std::vector<fem::QuadraturePointKey> keys_;
+  std::vector<unsigned> sample_index_;
   std::vector<Rev> committed_, trial_;
   std::vector<fem::Tensor4> committed_tangent_;
   std::vector<analysis::MesoState> meso_start_;

@@ -117,6 +117,36 @@ std::string library_path(const RevSampleSpec& spec, const std::string& dir) {
   return (std::filesystem::path(dir) / name).string();
 }
 
+std::vector<RevSampleSpec> library_specs(const RevSampleSpec& spec, int count) {
+  MESOGRAN_REQUIRE(count >= 1, "an REV library needs at least one sample");
+  std::vector<RevSampleSpec> out(static_cast<std::size_t>(count), spec);
+  for (int k = 0; k < count; ++k)
+    out[static_cast<std::size_t>(k)].seed = spec.seed + static_cast<std::uint64_t>(k);
+  return out;
+}
+
+std::size_t draw_sample(const std::string& cell_id, unsigned q, std::size_t count) {
+  MESOGRAN_REQUIRE(count >= 1, "an REV library needs at least one sample");
+  std::uint64_t h = 14695981039346656037ull; // FNV-1a, 64 bits, then a finaliser
+  const auto mix = [&h](unsigned char c) {
+    h ^= c;
+    h *= 1099511628211ull;
+  };
+  for (char c : cell_id)
+    mix(static_cast<unsigned char>(c));
+  mix('/');
+  for (int b = 0; b < 4; ++b)
+    mix(static_cast<unsigned char>((q >> (8 * b)) & 0xffu));
+  // FNV-1a alone mixes short keys that differ in one byte poorly (a sample of 8 got half its
+  // share of 512 points): MurmurHash3's 64-bit finaliser spreads every input bit.
+  h ^= h >> 33;
+  h *= 0xff51afd7ed558ccdull;
+  h ^= h >> 33;
+  h *= 0xc4ceb9fe1a85ec53ull;
+  h ^= h >> 33;
+  return static_cast<std::size_t>(h % count);
+}
+
 dem::Simulation load_or_prepare(const RevSampleSpec& spec, const std::string& dir, bool* prepared) {
   const std::string path = library_path(spec, dir);
   dem::Simulation sim;

@@ -3,8 +3,10 @@
 // configuration of Guo & Zhao's FEMxDEM example (prepareRVE.py) and the thesis's S2 grains.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "dem/grains.hpp"
 #include "dem/simulation.hpp"
@@ -52,5 +54,12 @@ dem::Simulation load_or_prepare(const RevSampleSpec& spec, const std::string& di
 std::string default_library_dir();
 // File name load_or_prepare uses for spec in dir.
 std::string library_path(const RevSampleSpec& spec, const std::string& dir);
+
+// The specs of a library of count samples: spec with seeds spec.seed, ..., spec.seed + count - 1.
+std::vector<RevSampleSpec> library_specs(const RevSampleSpec& spec, int count);
+// The sample, in [0, count), that Gauss point q of the cell named cell_id draws: FNV-1a of both
+// and MurmurHash3's finaliser, so the draw is the same on any partition, rank count, resume,
+// machine or compiler.
+std::size_t draw_sample(const std::string& cell_id, unsigned q, std::size_t count);
 
 } // namespace mesogran::coupling

@@ -2,12 +2,15 @@
 // its contact-stiffness tangent against finite differences of the REV itself, and the REV
 // law inside the FE solver against the standalone REV under the same strain path.
 #include <deal.II/base/mpi.h>
+#include <deal.II/grid/grid_generator.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include <cstdio>
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include "coupling/rev.hpp"
 #include "coupling/rev_law.hpp"
@@ -163,6 +166,63 @@ TEST(RevLaw, SingleElementEqualsTheStandaloneRevUnderTheSameStrainPath) {
     EXPECT_NEAR(sxx / area, -p, 1e-3 * p); // the lateral confinement, as the tolerance allows
     EXPECT_LT(s(1, 1), s(0, 0));           // axial compression grows
   }
+}
+
+// The draw of a Gauss point's library sample: a function of its cell id and index only (the
+// same on any partition and in a resumed run), in range, and spread over the whole library.
+TEST(RevLibrary, DrawIsStableInRangeAndCoversTheLibrary) {
+  const std::size_t count = 8;
+  std::vector<int> hits(count, 0);
+  for (int c = 0; c < 128; ++c)
+    for (unsigned q = 0; q < 4; ++q) {
+      const std::string id = "0_2:" + std::to_string(c / 10) + std::to_string(c % 10);
+      const std::size_t k = mc::draw_sample(id, q, count);
+      ASSERT_LT(k, count);
+      EXPECT_EQ(k, mc::draw_sample(id, q, count));
+      ++hits[k];
+    }
+  // 512 draws, 64 expected per sample: a fair draw stays within 64 +- 4 sd (sd = 7.5).
+  for (std::size_t k = 0; k < count; ++k) {
+    EXPECT_GT(hits[k], 34) << "sample " << k;
+    EXPECT_LT(hits[k], 94) << "sample " << k;
+  }
+  EXPECT_EQ(mc::draw_sample("0_0:", 0, 1), 0u);
+  const auto specs = mc::library_specs(mc::guo_zhao_spec(), 3);
+  ASSERT_EQ(specs.size(), 3u);
+  EXPECT_EQ(specs[2].seed, mc::guo_zhao_spec().seed + 2);
+  EXPECT_NE(mc::library_path(specs[0], "d"), mc::library_path(specs[1], "d"));
+}
+
+// A law on a library gives each point the stress and contacts of the sample it drew.
+TEST(RevLibrary, EachPointStartsFromItsDrawnSample) {
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / "mesogran_test_rev_library").string();
+  std::vector<mesogran::dem::Simulation> samples;
+  for (const auto& spec : mc::library_specs(mc::guo_zhao_spec(), 3))
+    samples.push_back(mc::load_or_prepare(spec, dir));
+  mc::RevLaw law(samples, mc::RevLawSettings{});
+  std::vector<mesogran::fem::QuadraturePointKey> keys;
+  mesogran::fem::Triangulation tria(MPI_COMM_WORLD);
+  dealii::GridGenerator::subdivided_hyper_rectangle(tria, {4, 4}, dealii::Point<2>(0, 0),
+                                                    dealii::Point<2>(1, 1));
+  for (const auto& cell : tria.active_cell_iterators())
+    for (unsigned q = 0; q < 4; ++q)
+      keys.push_back({cell->id(), q, cell->center(), 1.0});
+  const auto states = law.attach(keys);
+  std::vector<int> used(3, 0);
+  for (std::size_t p = 0; p < keys.size(); ++p) {
+    const unsigned k = law.sample_index()[p];
+    ASSERT_EQ(k, mc::draw_sample(keys[p].cell.to_string(), keys[p].q, 3));
+    ++used[k];
+    EXPECT_EQ(law.committed()[p].stress(), mc::Rev(samples[k]).stress());
+    EXPECT_EQ(law.committed()[p].sim.grains.x, samples[k].grains.x);
+    EXPECT_DOUBLE_EQ(states[p].stress[0][0], mc::Rev(samples[k]).stress()(0, 0));
+    EXPECT_DOUBLE_EQ(law.initial_volume(p), samples[k].cell.area() * samples[k].thickness);
+  }
+  for (int u : used)
+    EXPECT_GT(u, 0);
+  // Different seeds are different packings at the same pressure.
+  EXPECT_NE(samples[0].grains.x, samples[1].grains.x);
 }
 
 int main(int argc, char** argv) {

@@ -46,16 +46,25 @@ void repartition_by_cost(fem::Triangulation& tria, const std::vector<std::string
   weights.disconnect();
 }
 
-// The prepared REV: rank 0 prepares it once for the library, the others then read it.
-dem::Simulation prepared_rev(const coupling::RevSampleSpec& spec, const std::string& library,
-                             MPI_Comm comm, bool& prepared) {
-  dem::Simulation sample;
-  prepared = false;
-  const bool root = dealii::Utilities::MPI::this_mpi_process(comm) == 0;
-  if (root) sample = coupling::load_or_prepare(spec, library, &prepared);
-  MPI_Barrier(comm);
-  if (!root) sample = coupling::load_or_prepare(spec, library);
-  return sample;
+// The REV library: each rank prepares its share of the missing samples (sample k on rank
+// k mod ranks), then every rank reads them all. prepared: how many were made (all ranks).
+std::vector<dem::Simulation> prepared_library(const coupling::RevSampleSpec& spec, int seeds,
+                                              const std::string& library, MPI_Comm comm,
+                                              unsigned& prepared) {
+  const std::vector<coupling::RevSampleSpec> specs = coupling::library_specs(spec, seeds);
+  const unsigned rank = dealii::Utilities::MPI::this_mpi_process(comm),
+                 ranks = dealii::Utilities::MPI::n_mpi_processes(comm);
+  unsigned mine = 0;
+  for (std::size_t k = rank; k < specs.size(); k += ranks) {
+    bool made = false;
+    coupling::load_or_prepare(specs[k], library, &made);
+    mine += made ? 1 : 0;
+  }
+  prepared = dealii::Utilities::MPI::sum(mine, comm);
+  std::vector<dem::Simulation> samples;
+  for (const coupling::RevSampleSpec& s : specs)
+    samples.push_back(coupling::load_or_prepare(s, library));
+  return samples;
 }
 
 // The mesh and its loads: Guo & Zhao's biaxial sample or a slope.
@@ -144,7 +153,10 @@ const std::vector<std::string> kColumns{"step",
                                         "not_steady",
                                         "cuts",
                                         "ux_control",
-                                        "uy_control"};
+                                        "uy_control",
+                                        "rev_pressure_outside",
+                                        "rev_pressure_ratio_min",
+                                        "rev_pressure_ratio_max"};
 
 // The REV cost of the run: totals for the report, per step for the medians.
 struct RevCost {
@@ -287,16 +299,6 @@ void write_step_fields(ContinuumRun& run, const coupling::RevLaw& law,
   run.add_field("mesh.pvd", at, "fields/" + mesh);
 }
 
-// Sums a step's point statistics over every rank (collective).
-void sum_over_ranks(W2Sums& sums, MPI_Comm comm) {
-  std::vector<double> packed;
-  sums.each([&](double& v) { packed.push_back(v); });
-  dealii::Utilities::MPI::sum(dealii::ArrayView<const double>(packed.data(), packed.size()), comm,
-                              dealii::ArrayView<double>(packed.data(), packed.size()));
-  std::size_t i = 0;
-  sums.each([&](double& v) { v = packed[i++]; });
-}
-
 // The timeseries row of committed step steps at loading level: means over the area of the
 // rank-summed sums, the REV cost (calls, secs) and the control point's displacement.
 io::Row step_row(long steps, double level, const fem::StepReport& r, const W2Sums& sums, long calls,
@@ -333,6 +335,9 @@ io::Row step_row(long steps, double level, const fem::StepReport& r, const W2Sum
   row["cuts"] = double(cuts);
   row["ux_control"] = u_control[0];
   row["uy_control"] = u_control[1];
+  row["rev_pressure_outside"] = sums.pressure_outside;
+  row["rev_pressure_ratio_min"] = sums.pressure_ratio_min;
+  row["rev_pressure_ratio_max"] = sums.pressure_ratio_max;
   return row;
 }
 
@@ -340,15 +345,15 @@ io::Row step_row(long steps, double level, const fem::StepReport& r, const W2Sum
 // repartition (the REVs of a cell then live on its new rank).
 class RevSolid {
 public:
-  RevSolid(const dem::Simulation& sample, const MultiscaleInput& in, fem::Triangulation& tria,
-           const ContinuumModel& model, double density, MPI_Comm comm)
-      : sample_(sample), in_(in), tria_(tria), model_(model), density_(density), comm_(comm),
+  RevSolid(const std::vector<dem::Simulation>& samples, const MultiscaleInput& in,
+           fem::Triangulation& tria, const ContinuumModel& model, double density, MPI_Comm comm)
+      : samples_(samples), in_(in), tria_(tria), model_(model), density_(density), comm_(comm),
         rank_(dealii::Utilities::MPI::this_mpi_process(comm)),
         ranks_(dealii::Utilities::MPI::n_mpi_processes(comm)) {}
   // New REVs and solver on the current partition, loaded from the pieces when given.
   void build(const std::vector<std::string>& solid_in, const std::vector<std::string>& revs_in) {
     solid_.reset();
-    law_ = std::make_unique<coupling::RevLaw>(sample_, in_.settings);
+    law_ = std::make_unique<coupling::RevLaw>(samples_, in_.settings);
     solid_ = std::make_unique<fem::QuasiStaticSolid>(tria_, *law_, density_, in_.degree, model_.bcs,
                                                      in_.newton, false, in_.gauss);
     solid_->set_tractions(model_.tractions);
@@ -396,7 +401,7 @@ public:
   }
 
 private:
-  const dem::Simulation& sample_;
+  const std::vector<dem::Simulation>& samples_;
   const MultiscaleInput& in_;
   fem::Triangulation& tria_;
   const ContinuumModel& model_;
@@ -428,21 +433,26 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   // ---- The REV, the mesh and, for a continued run, the progress and a partition weighted by
   // the REV cost measured so far (each cell weighs its REVs' seconds), on any number of ranks.
   const std::string library = library_dir(prm);
-  bool prepared = false;
-  const dem::Simulation sample = prepared_rev(in.spec, library, comm, prepared);
-  const double rev_volume = sample.cell.area() * sample.thickness;
+  unsigned prepared = 0;
+  const std::vector<dem::Simulation> samples =
+      prepared_library(in.spec, in.library_seeds, library, comm, prepared);
+  const dem::Simulation& sample = samples.front();
   fem::Triangulation tria(comm);
   const ContinuumModel model = make_model(prm, in, tria, stepper);
   if (run.resumed()) {
     stepper.resume(run.saved_state());
     repartition_by_cost(tria, run.saved_pieces("revs", "h5"));
   }
-  // The bulk density of the continuum is the REV's: grain mass over cell volume
-  // (biaxial: no gravity, the sample is weightless, density 0).
-  double mass = 0;
-  for (double m : sample.grains.m)
-    mass += m;
-  RevSolid rs(sample, in, tria, model, in.biaxial ? 0.0 : mass / rev_volume, comm);
+  // The bulk density of the continuum is the REVs': grain mass over cell volume, averaged
+  // over the library (biaxial: no gravity, the sample is weightless, density 0).
+  double density = 0;
+  for (const dem::Simulation& s : samples) {
+    double mass = 0;
+    for (double m : s.grains.m)
+      mass += m;
+    density += mass / (s.cell.area() * s.thickness) / static_cast<double>(samples.size());
+  }
+  RevSolid rs(samples, in, tria, model, in.biaxial ? 0.0 : density, comm);
   if (run.resumed())
     rs.build(run.saved_pieces("solid", "bin"), run.saved_pieces("revs", "h5"));
   else
@@ -453,11 +463,10 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   if (root)
     std::fprintf(stderr,
                  "multiscale: %s, %u Gauss points (REVs) of %zu grains on %u rank(s) x %d "
-                 "thread(s); REV %s %s\n",
+                 "thread(s); REV library of %d seeds (%u prepared) in %s\n",
                  in.biaxial ? "biaxial" : "slope", static_cast<unsigned>(n_points),
-                 sample.grains.size(), ranks, in.settings.threads,
-                 prepared ? "prepared into" : "read from",
-                 coupling::library_path(in.spec, library).c_str());
+                 sample.grains.size(), ranks, in.settings.threads, in.library_seeds, prepared,
+                 library.c_str());
 
   // ---- Outputs of a committed step: Gauss-point and mesh fields, checkpoints.
   const auto write_fields = [&](double at) {
@@ -466,8 +475,8 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   };
   const auto write_checkpoint = [&] { rs.checkpoint(run, stepper.state()); };
   nlohmann::json rebalances = nlohmann::json::array();
-  W2Record record(rs.law().keys().size(), rev_volume, in.settings.meso,
-                  in.settings.driving.kinetic_stress);
+  W2Record record(rs.law().keys().size(), in.settings.meso, in.settings.driving.kinetic_stress,
+                  in.spec.pressure, in.pressure_range);
   const auto rebalance_if_needed = [&] {
     nlohmann::json e = rs.rebalance_if_needed(run, stepper.state(), in.rebalance_threshold);
     if (e.is_null()) return;
@@ -481,6 +490,7 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   // ---- Load steps: solve (retried once with the perturbation tangent), cut or commit, record.
   RevCost cost;
   long retries = 0;
+  double warned_outside = 0; // REVs out of their pressure range at the last warning
   bool fields_current = false;
   while (true) {
     // SIGINT / SIGTERM on any rank: every rank checkpoints and stops.
@@ -523,7 +533,7 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
 
     // Point statistics of the step, summed over every rank.
     W2Sums sums = record.add_step(rs.law(), level);
-    sum_over_ranks(sums, comm);
+    sums.sum_over_ranks(comm);
     const fem::Vec2 u_control = rs.solid().displacement_near(model.control); // collective
     const double secs = dealii::Utilities::MPI::sum(rs.law().seconds() - sec0, comm);
     const long calls = dealii::Utilities::MPI::sum(rs.law().calls() - calls0, comm);
@@ -533,6 +543,14 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     const long steps = stepper.state().steps;
     run.row(
         step_row(steps, level, r, sums, calls, secs, step_seconds, stepper.last_cuts(), u_control));
+    if (root && sums.pressure_outside > warned_outside) // each time more points are out
+      std::fprintf(stderr,
+                   "warning: step %ld: %.0f of %u REVs at a mean pressure outside [p0 / %g, %g "
+                   "p0] of their preparation (p / p0 from %.3g to %.3g); they answer far from "
+                   "the state they were prepared in (REV/Pressure range)\n",
+                   steps, sums.pressure_outside, static_cast<unsigned>(n_points), in.pressure_range,
+                   in.pressure_range, sums.pressure_ratio_min, sums.pressure_ratio_max);
+    warned_outside = std::max(warned_outside, sums.pressure_outside);
     if (root && options.progress)
       std::fprintf(stderr,
                    "step %ld  load %.5g  Newton %u  syy %.4g  W2 macro %.3g meso %.3g  %.2f s "
@@ -557,7 +575,11 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   facts["perturbation_retries"] = retries;
   facts["gauss_points"] = n_points;
   facts["rev_grains"] = sample.grains.size();
-  facts["rev_library_file"] = coupling::library_path(in.spec, library);
+  facts["rev_library_seeds"] = in.library_seeds;
+  facts["rev_library_files"] = nlohmann::json::array();
+  for (const coupling::RevSampleSpec& s : coupling::library_specs(in.spec, in.library_seeds))
+    facts["rev_library_files"].push_back(coupling::library_path(s, library));
+  facts["rev_library"] = library_report(samples);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   write_report(prm, in, run, stepper, record, cost, rebalances, rs.seconds(), facts, comm, seconds);

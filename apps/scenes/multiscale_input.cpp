@@ -61,6 +61,12 @@ void declare_multiscale(dealii::ParameterHandler& ph) {
   ph.declare_alias("Number of grains", "Grains", true);
   ph.declare_alias("Young modulus", "Young's modulus", true);
   ph.declare_alias("Local damping", "Damping", true);
+  ph.declare_entry("Library seeds", "8", Integer(1, 10000),
+                   "Samples in the REV library, seeds Seed ... Seed + this - 1; each Gauss point "
+                   "draws one by a hash of its cell and index (the same on any partition) [-]");
+  ph.declare_entry("Pressure range", "4", Double(1),
+                   "A warning names the REVs whose mean pressure p leaves [p0 / this, this p0], "
+                   "p0 the preparation's confining pressure; timeseries.csv counts them [-]");
   ph.declare_entry("Library", "", dealii::Patterns::Anything(),
                    "Folder of prepared REVs (empty: $MESOGRAN_REV_LIBRARY, else "
                    "~/.cache/mesogran/rev); a sample is prepared once per parameter set");
@@ -218,6 +224,8 @@ MultiscaleInput read_multiscale_input(const SceneParameters& prm, const RunOptio
                                                  : "a slope is loaded by gravity-increase or "
                                                    "gravity-rotation");
   in.spec = rev_spec(prm);
+  in.library_seeds = static_cast<int>(prm.get_integer("REV/Library seeds"));
+  in.pressure_range = prm.get_double("REV/Pressure range");
   in.settings = rev_law_settings(prm, options);
   in.steps = read_load_steps(prm);
   if (in.loading == "gravity-rotation" && !(in.steps.start >= 0 && in.steps.end < 90))

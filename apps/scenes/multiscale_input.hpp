@@ -20,7 +20,9 @@ namespace mesogran::app {
 struct MultiscaleInput {
   bool biaxial = true;
   std::string loading;
-  coupling::RevSampleSpec spec;
+  coupling::RevSampleSpec spec; // the library's first sample
+  int library_seeds = 8;        // samples in the library (seeds spec.seed, spec.seed + 1, ...)
+  double pressure_range = 4;    // warn outside [p0 / this, this p0]
   coupling::RevLawSettings settings;
   fem::LoadStepSettings steps;
   fem::NewtonSettings newton;

@@ -2,7 +2,10 @@
 
 #include <deal.II/base/data_out_base.h>
 
+#include <algorithm>
 #include <sstream>
+
+#include "coupling/rev.hpp"
 
 #include "dem/io/output.hpp"
 
@@ -51,11 +54,27 @@ void write_gauss_record(const std::string& path, const std::vector<std::string>&
 }
 
 namespace {
-const std::vector<std::string> kGaussColumns = {
-    "sigma_xx",     "sigma_yy", "sigma_xy",      "eps_xx",        "eps_yy",
-    "eps_xy",       "W2_macro", "W2_meso_grain", "W2_meso_weber", "W2_meso_weber_struct",
-    "kinetic",      "bursts",   "loops_L3",      "loops_L4",      "loops_L5",
-    "loops_L6plus", "rattlers", "rev_seconds",   "rank"};
+const std::vector<std::string> kGaussColumns = {"sigma_xx",
+                                                "sigma_yy",
+                                                "sigma_xy",
+                                                "eps_xx",
+                                                "eps_yy",
+                                                "eps_xy",
+                                                "W2_macro",
+                                                "W2_macro_normalised",
+                                                "W2_meso_grain",
+                                                "W2_meso_weber",
+                                                "W2_meso_weber_struct",
+                                                "kinetic",
+                                                "bursts",
+                                                "loops_L3",
+                                                "loops_L4",
+                                                "loops_L5",
+                                                "loops_L6plus",
+                                                "rattlers",
+                                                "rev_seconds",
+                                                "rank",
+                                                "rev_sample"};
 } // namespace
 
 GaussFields gauss_fields(const coupling::RevLaw& law, bool kinetic, unsigned rank) {
@@ -78,6 +97,7 @@ GaussFields gauss_fields(const coupling::RevLaw& law, bool kinetic, unsigned ran
     r["eps_yy"] = e[1][1];
     r["eps_xy"] = e[0][1];
     r["W2_macro"] = last[k].w2_macro;
+    r["W2_macro_normalised"] = last[k].w2_normalised;
     r["W2_meso_grain"] = m.w2_grain;
     r["W2_meso_weber"] = m.w2_weber;
     r["W2_meso_weber_struct"] = m.w2_weber_struct;
@@ -90,11 +110,53 @@ GaussFields gauss_fields(const coupling::RevLaw& law, bool kinetic, unsigned ran
     r["rattlers"] = static_cast<double>(m.rattlers);
     r["rev_seconds"] = law.cost()[k];
     r["rank"] = static_cast<double>(rank);
+    r["rev_sample"] = static_cast<double>(law.sample_index()[k]);
     const std::vector<double>& v = r.values();
     for (std::size_t c = 0; c < v.size(); ++c)
       out.fields[c].second.push_back(v[c]);
   }
   return out;
+}
+
+nlohmann::json library_report(const std::vector<dem::Simulation>& samples) {
+  // Per sample: porosity, mean stress p and deviator q (tension positive, Pa), and the
+  // contact tangent's C_xxxx, C_yyyy, C_xxyy, C_xyxy (Pa): the REV-to-REV scatter at rest.
+  const std::vector<std::string> names{"porosity", "p",      "q_over_p", "C_xxxx",
+                                       "C_yyyy",   "C_xxyy", "C_xyxy"};
+  std::vector<std::vector<double>> v(names.size());
+  for (const dem::Simulation& sim : samples) {
+    const coupling::Rev rev(sim);
+    const coupling::Matrix2 st = rev.stress(true);
+    const coupling::Tangent3 c = rev.contact_tangent(false);
+    const double p = -0.5 * st.trace();
+    const double q =
+        0.5 * std::sqrt((st(0, 0) - st(1, 1)) * (st(0, 0) - st(1, 1)) + 4 * st(0, 1) * st(0, 1));
+    const double row[] = {sim.porosity(), p, q / p, c(0, 0), c(1, 1), c(0, 1), c(2, 2)};
+    for (std::size_t k = 0; k < names.size(); ++k)
+      v[k].push_back(row[k]);
+  }
+  nlohmann::json j;
+  j["samples"] = samples.size();
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    double mean = 0, var = 0;
+    for (double x : v[k])
+      mean += x / static_cast<double>(v[k].size());
+    for (double x : v[k])
+      var += (x - mean) * (x - mean) / std::max<double>(1.0, static_cast<double>(v[k].size()) - 1);
+    j[names[k]] = {{"mean", mean}, {"sd", std::sqrt(var)}, {"values", v[k]}};
+  }
+  return j;
+}
+
+void W2Sums::sum_over_ranks(MPI_Comm comm) {
+  std::vector<double> packed;
+  each([&](double& v) { packed.push_back(v); });
+  dealii::Utilities::MPI::sum(dealii::ArrayView<const double>(packed.data(), packed.size()), comm,
+                              dealii::ArrayView<double>(packed.data(), packed.size()));
+  std::size_t i = 0;
+  each([&](double& v) { v = packed[i++]; });
+  pressure_ratio_min = dealii::Utilities::MPI::min(pressure_ratio_min, comm);
+  pressure_ratio_max = dealii::Utilities::MPI::max(pressure_ratio_max, comm);
 }
 
 W2Sums W2Record::add_step(const coupling::RevLaw& law, double level) {
@@ -118,16 +180,20 @@ W2Sums W2Record::add_step(const coupling::RevLaw& law, double level) {
     sum.bursts += static_cast<double>(m.bursts);
     sum.dem_steps += static_cast<double>(last[k].dem_steps);
     sum.not_steady += last[k].steady ? 0 : 1;
+    const double ratio = -0.5 * s.trace() / p0_; // tension positive: p = -(sxx + syy) / 2
+    sum.pressure_ratio_min = std::min(sum.pressure_ratio_min, ratio);
+    sum.pressure_ratio_max = std::max(sum.pressure_ratio_max, ratio);
+    if (!(ratio >= 1 / range_ && ratio <= range_)) sum.pressure_outside += 1;
     // (2.2) per unit REV volume: dt^2 Ec'' = 2 (Ec(t+dt) - Ec(t)) - 2 Ec' dt, with Ec' dt from
     // the previous step's change; NaN until two steps are known.
     const double dek = m.kinetic - m.kinetic_start;
     const double term = std::isnan(dek_prev_[k]) ? std::nan("") : 2 * dek - 2 * dek_prev_[k];
     dek_prev_[k] = dek;
     if (std::isfinite(term)) {
-      sum.kinetic_term += term / volume_ * jxw;
+      sum.kinetic_term += term / law.initial_volume(k) * jxw;
       if (meso_) {
         gap.push_back(last[k].w2_macro - m.w2_grain);
-        kinetic_term.push_back(term / volume_);
+        kinetic_term.push_back(term / law.initial_volume(k));
       }
     }
     if (meso_) {

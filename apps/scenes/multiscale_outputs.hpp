@@ -3,7 +3,10 @@
 // and the statistics the report needs.
 #pragma once
 
+#include <deal.II/base/mpi.h>
 #include <deal.II/base/point.h>
+
+#include <nlohmann/json.hpp>
 
 #include <array>
 #include <cmath>
@@ -34,6 +37,10 @@ struct GaussFields {
 // This rank's points: their positions and fields (rank: the owner, written as a field).
 GaussFields gauss_fields(const coupling::RevLaw& law, bool kinetic, unsigned rank);
 
+// The library's samples at rest, each and as mean and standard deviation: porosity, p, q/p
+// and the contact tangent's components (the REV scatter reported beside the results).
+nlohmann::json library_report(const std::vector<dem::Simulation>& samples);
+
 // This rank's sums over its points of one committed step, by name: area-weighted where
 // timeseries.csv shows a mean (divide by area), plain for totals.
 struct W2Sums {
@@ -46,6 +53,11 @@ struct W2Sums {
   double kinetic_term = 0;                                           // Pa m^2
   double loops_L3 = 0, loops_L4 = 0, loops_L5 = 0, loops_L6plus = 0; // fractions x m^2
   double bursts = 0, dem_steps = 0, not_steady = 0;                  // totals
+  double pressure_outside = 0; // points whose REV pressure p left [p0 / range, range p0]
+  // min and max over points of p / p0 (over ranks by min and max, so not in each())
+  double pressure_ratio_min = HUGE_VAL, pressure_ratio_max = -HUGE_VAL;
+  // Sums every field over the ranks, the pressure ratios by min and max (collective).
+  void sum_over_ranks(MPI_Comm comm);
   // Every field, for the sum over ranks.
   template <class F> void each(F&& f) {
     for (double* v : {&area,
@@ -67,7 +79,8 @@ struct W2Sums {
                       &loops_L6plus,
                       &bursts,
                       &dem_steps,
-                      &not_steady})
+                      &not_steady,
+                      &pressure_outside})
       f(*v);
   }
 };
@@ -84,8 +97,10 @@ public:
   Vanish first_macro, first_meso_grain, first_meso_weber;
   std::vector<double> macro, meso, gap, kinetic_term; // over points and steps
 
-  W2Record(std::size_t points, double rev_volume, bool meso_on, bool kinetic)
-      : dek_prev_(points, std::nan("")), volume_(rev_volume), meso_(meso_on), kinetic_(kinetic) {}
+  // p0: the REVs' preparation pressure (Pa); range: the factor of REV/Pressure range.
+  W2Record(std::size_t points, bool meso_on, bool kinetic, double p0, double range)
+      : dek_prev_(points, std::nan("")), meso_(meso_on), kinetic_(kinetic), p0_(p0), range_(range) {
+  }
   // The rank now holds points other points (after a repartition): the kinetic term (2.2),
   // which needs each point's previous step, restarts; the samples so far stay.
   void reattach(std::size_t points) { dek_prev_.assign(points, std::nan("")); }
@@ -95,8 +110,8 @@ public:
 
 private:
   std::vector<double> dek_prev_; // each point's kinetic energy change of the previous step, J
-  double volume_;
   bool meso_, kinetic_;
+  double p0_, range_;
 };
 
 } // namespace mesogran::app
