@@ -123,21 +123,25 @@ void RevLaw::update_points(const std::vector<fem::MaterialState>& /*committed*/,
   for (long k = 0; k < n; ++k) {
     const auto p = static_cast<std::size_t>(k);
     try {
-      if (increments[p].norm() == 0) { // the first iteration of a step: nothing to run
+      Matrix2 dg = in_plane(increments[p]);
+      if (settings_.full_gradient) {
+        MESOGRAN_ASSERT(gradients_.size() == keys_.size());
+        dg << gradients_[p][0][0], gradients_[p][0][1], gradients_[p][1][0], gradients_[p][1][1];
+      }
+      if (dg.cwiseAbs().maxCoeff() == 0) { // the first iteration of a step: nothing to run
         trial_[p] = committed_[p];
         out[p] = response(committed_[p]);
         out[p].tangent = committed_tangent_[p];
         continue;
       }
       trial_[p] = committed_[p]; // copy-assign: reuses the trial's buffers
-      const Matrix2 de = in_plane(increments[p]);
-      const RevCall call = trial_[p].deform(de, settings_.driving);
+      const RevCall call = trial_[p].deform(dg, settings_.driving);
       double t = call.seconds;
       out[p] = response(trial_[p]);
       if (settings_.tangent == TangentKind::kPerturbation) {
         const auto t0 = std::chrono::steady_clock::now();
         out[p].tangent = embed_tangent(
-            perturbation_tangent(committed_[p], de, settings_.driving, settings_.perturbation));
+            perturbation_tangent(committed_[p], dg, settings_.driving, settings_.perturbation));
         t += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       } else {
         out[p].tangent = embed_tangent(

@@ -27,7 +27,10 @@ struct RevLawSettings {
   TangentKind tangent = TangentKind::kContact;
   double perturbation = -2e-5; // strain of the perturbation tangent
   int threads = 1;             // OpenMP threads over the points of this rank
-  bool meso = true;            // meso-analysis of every REV at every committed step
+  // The full displacement-gradient increment (spin included) into the REV, as Guo & Zhao's
+  // FEMxDEM; false: its symmetric part, the small strain.
+  bool full_gradient = false;
+  bool meso = true; // meso-analysis of every REV at every committed step
   MesoSettings meso_settings;
 };
 
@@ -61,6 +64,8 @@ public:
   void commit_points(const std::vector<fem::Tensor2>& increments,
                      const std::vector<double>& w2) override;
   void revert_points() override;
+  bool wants_gradients() const override { return settings_.full_gradient; }
+  void set_gradients(const std::vector<dealii::Tensor<2, 2>>& g) override { gradients_ = g; }
   fem::Tensor4 elastic_tangent() const override { return elastic_; }
   // The tangent of the following updates (a scene may retry a failed step with another).
   void set_tangent(TangentKind kind) { settings_.tangent = kind; }
@@ -113,6 +118,7 @@ private:
   std::vector<double> kinetic_start_;
   std::vector<RevPointStep> step_, last_;
   std::vector<fem::Tensor2> strain_;
+  std::vector<dealii::Tensor<2, 2>> gradients_; // of the next update_points (full_gradient)
   std::vector<double> cost_;
   double seconds_ = 0;
   long calls_ = 0;

@@ -7,6 +7,8 @@
 // commit have one path.
 #pragma once
 
+#include <deal.II/base/tensor.h>
+
 #include <deal.II/base/point.h>
 #include <deal.II/grid/cell_id.h>
 
@@ -35,6 +37,11 @@ public:
   virtual void update_points(const std::vector<MaterialState>& committed,
                              const std::vector<Tensor2>& increments,
                              std::vector<MaterialResponse>& responses) = 0;
+  // True when the law takes the full displacement-gradient increment, its skew part (the
+  // spin) included: the solver then calls set_gradients() before each update_points().
+  virtual bool wants_gradients() const { return false; }
+  // The displacement-gradient increments du_i/dx_j of the points, in attach order.
+  virtual void set_gradients(const std::vector<dealii::Tensor<2, 2>>& /*gradients*/) {}
   // The load step converged with these increments; w2[k] = dsigma : deps of point k (2.4).
   virtual void commit_points(const std::vector<Tensor2>& increments,
                              const std::vector<double>& w2) = 0;

@@ -169,21 +169,27 @@ double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI:
   dealii::Vector<double> cell_rhs(n), cell_rate(n);
   std::vector<dealii::types::global_dof_index> dofs(n);
   std::vector<dealii::SymmetricTensor<2, 2>> strain(nq);
+  std::vector<dealii::Tensor<2, 2>> gradient(nq);
   std::vector<Tensor2> B(n); // symmetric gradients of the shape functions, 3D
   double f_ext2 = 0, f_int2 = 0;
   {
     // All points in one call, so that a law can run its samples side by side.
     std::size_t k = 0;
+    const bool gradients = law_->wants_gradients();
+    gradients_.resize(gradients ? increments_.size() : 0);
     for (const auto& cell : dof_.active_cell_iterators()) {
       if (!cell->is_locally_owned()) continue;
       fv.reinit(cell);
       fv[u].get_function_symmetric_gradients(ghosted, strain);
+      if (gradients) fv[u].get_function_gradients(ghosted, gradient);
       const auto points = history_.get_data(cell);
       for (unsigned q = 0; q < nq; ++q, ++k) {
         increments_[k] = embed(strain[q]);
+        if (gradients) gradients_[k] = gradient[q];
         committed_[k] = points[q]->committed;
       }
     }
+    if (gradients) law_->set_gradients(gradients_);
     // A failed point (a blown-up REV, a failed return mapping) must fail every rank, or the
     // others wait forever in the next collective call.
     std::string error;

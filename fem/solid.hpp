@@ -202,6 +202,7 @@ private:
   // iteration's increments and responses, and the W2 of the step being committed.
   std::vector<MaterialState> committed_;
   std::vector<Tensor2> increments_;
+  std::vector<dealii::Tensor<2, 2>> gradients_; // when the law wants_gradients()
   std::vector<MaterialResponse> responses_;
   std::vector<double> w2_;
   std::vector<TractionBC> tractions_;

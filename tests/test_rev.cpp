@@ -225,6 +225,43 @@ TEST(RevLibrary, EachPointStartsFromItsDrawnSample) {
   EXPECT_NE(samples[0].grains.x, samples[1].grains.x);
 }
 
+// Full kinematics: a rigid spin of the Gauss point turns an anisotropic REV's stress with
+// it (d sigma = W sigma - sigma W to first order), where the small strain sees no increment.
+TEST(RevLaw, FullGradientTurnsTheStressWithTheSpin) {
+  mc::Rev loaded(sample());
+  mc::Matrix2 compress;
+  compress << 0, 0, 0, -2e-3;
+  loaded.deform(compress, mc::RevDriving{}); // an axial stress above the lateral one
+  const mc::Matrix2 s0 = loaded.stress();
+  std::vector<mesogran::fem::QuadraturePointKey> keys{
+      {dealii::CellId(0, std::vector<std::uint8_t>{}), 0, dealii::Point<2>(), 1.0}};
+  const double theta = 1e-2;
+  std::vector<dealii::Tensor<2, 2>> spin(1);
+  spin[0][0][1] = -theta, spin[0][1][0] = theta;
+  for (bool full : {false, true}) {
+    mc::RevLawSettings settings;
+    settings.full_gradient = full;
+    mc::RevLaw law(loaded.sim, settings);
+    ASSERT_EQ(law.wants_gradients(), full);
+    const auto states = law.attach(keys);
+    if (full) law.set_gradients(spin);
+    std::vector<mesogran::fem::MaterialResponse> out;
+    law.update_points(states, {mesogran::fem::Tensor2()}, out);
+    const double dxy = out[0].state.stress[0][1] - s0(0, 1);
+    const double expected = theta * (s0(0, 0) - s0(1, 1)); // (W s - s W)_xy
+    std::printf("%s: s0 xx %.1f yy %.1f xy %.1f Pa; d sxy %.1f Pa (rotation: %.1f)\n",
+                full ? "full gradient" : "small strain", s0(0, 0), s0(1, 1), s0(0, 1), dxy,
+                expected);
+    if (full) {
+      EXPECT_NEAR(dxy, expected, 0.25 * std::fabs(expected));
+      EXPECT_NEAR(out[0].state.stress[0][0] + out[0].state.stress[1][1], s0.trace(),
+                  0.02 * std::fabs(s0.trace()));
+    } else {
+      EXPECT_EQ(dxy, 0.0); // a zero strain increment: the REV does not run
+    }
+  }
+}
+
 int main(int argc, char** argv) {
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
   ::testing::InitGoogleTest(&argc, argv);

@@ -73,6 +73,11 @@ void declare_multiscale(dealii::ParameterHandler& ph) {
   ph.leave_subsection();
 
   ph.enter_subsection("Driving");
+  ph.declare_entry("Kinematics", "small-strain",
+                   dealii::Patterns::Selection("small-strain|full-gradient"),
+                   "What an REV receives of its Gauss point's displacement-gradient increment: "
+                   "small-strain, its symmetric part; full-gradient, all of it, the spin "
+                   "included (Guo & Zhao's FEMxDEM), so the REV's stress turns with the material");
   ph.declare_entry("Steps per strain", "1e5", Double(0),
                    "DEM steps per unit of the largest strain increment component [-]");
   ph.declare_entry("Min steps", "2", Integer(1), "Fewest straining steps per REV call [-]");
@@ -190,6 +195,7 @@ namespace {
 coupling::RevLawSettings rev_law_settings(const SceneParameters& prm, const RunOptions& options) {
   coupling::RevLawSettings settings;
   settings.driving.steps_per_strain = prm.get_double("Driving/Steps per strain");
+  settings.full_gradient = prm.get("Driving/Kinematics") == "full-gradient";
   settings.driving.min_steps = prm.get_integer("Driving/Min steps");
   settings.driving.max_steps = prm.get_integer("Driving/Max steps");
   settings.driving.relax_max_steps = prm.get_integer("Driving/Relax max steps");
