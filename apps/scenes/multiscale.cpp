@@ -443,16 +443,8 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     stepper.resume(run.saved_state());
     repartition_by_cost(tria, run.saved_pieces("revs", "h5"));
   }
-  // The bulk density of the continuum is the REVs': grain mass over cell volume, averaged
-  // over the library (biaxial: no gravity, the sample is weightless, density 0).
-  double density = 0;
-  for (const dem::Simulation& s : samples) {
-    double mass = 0;
-    for (double m : s.grains.m)
-      mass += m;
-    density += mass / (s.cell.area() * s.thickness) / static_cast<double>(samples.size());
-  }
-  RevSolid rs(samples, in, tria, model, in.biaxial ? 0.0 : density, comm);
+  // Biaxial: no gravity, the sample is weightless (density 0).
+  RevSolid rs(samples, in, tria, model, in.biaxial ? 0.0 : library_density(samples), comm);
   if (run.resumed())
     rs.build(run.saved_pieces("solid", "bin"), run.saved_pieces("revs", "h5"));
   else
@@ -543,14 +535,7 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     const long steps = stepper.state().steps;
     run.row(
         step_row(steps, level, r, sums, calls, secs, step_seconds, stepper.last_cuts(), u_control));
-    if (root && sums.pressure_outside > warned_outside) // each time more points are out
-      std::fprintf(stderr,
-                   "warning: step %ld: %.0f of %u REVs at a mean pressure outside [p0 / %g, %g "
-                   "p0] of their preparation (p / p0 from %.3g to %.3g); they answer far from "
-                   "the state they were prepared in (REV/Pressure range)\n",
-                   steps, sums.pressure_outside, static_cast<unsigned>(n_points), in.pressure_range,
-                   in.pressure_range, sums.pressure_ratio_min, sums.pressure_ratio_max);
-    warned_outside = std::max(warned_outside, sums.pressure_outside);
+    if (root) warn_pressure(sums, steps, n_points, in.pressure_range, warned_outside);
     if (root && options.progress)
       std::fprintf(stderr,
                    "step %ld  load %.5g  Newton %u  syy %.4g  W2 macro %.3g meso %.3g  %.2f s "
@@ -575,11 +560,7 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   facts["perturbation_retries"] = retries;
   facts["gauss_points"] = n_points;
   facts["rev_grains"] = sample.grains.size();
-  facts["rev_library_seeds"] = in.library_seeds;
-  facts["rev_library_files"] = nlohmann::json::array();
-  for (const coupling::RevSampleSpec& s : coupling::library_specs(in.spec, in.library_seeds))
-    facts["rev_library_files"].push_back(coupling::library_path(s, library));
-  facts["rev_library"] = library_report(samples);
+  add_library_facts(facts, in, library, samples);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   write_report(prm, in, run, stepper, record, cost, rebalances, rs.seconds(), facts, comm, seconds);

@@ -3,9 +3,11 @@
 #include <deal.II/base/data_out_base.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <sstream>
 
 #include "coupling/rev.hpp"
+#include "coupling/rev_library.hpp"
 
 #include "dem/io/output.hpp"
 
@@ -157,6 +159,41 @@ void W2Sums::sum_over_ranks(MPI_Comm comm) {
   each([&](double& v) { v = packed[i++]; });
   pressure_ratio_min = dealii::Utilities::MPI::min(pressure_ratio_min, comm);
   pressure_ratio_max = dealii::Utilities::MPI::max(pressure_ratio_max, comm);
+}
+
+// The continuum's bulk density: grain mass over cell volume, the library's mean, kg/m^3.
+double library_density(const std::vector<dem::Simulation>& samples) {
+  double density = 0;
+  for (const dem::Simulation& s : samples) {
+    double mass = 0;
+    for (double m : s.grains.m)
+      mass += m;
+    density += mass / (s.cell.area() * s.thickness) / static_cast<double>(samples.size());
+  }
+  return density;
+}
+
+// The library's seeds, files and scatter at rest, into the report's facts.
+void add_library_facts(nlohmann::json& facts, const MultiscaleInput& in, const std::string& library,
+                       const std::vector<dem::Simulation>& samples) {
+  facts["rev_library_seeds"] = in.library_seeds;
+  facts["rev_library_files"] = nlohmann::json::array();
+  for (const coupling::RevSampleSpec& s : coupling::library_specs(in.spec, in.library_seeds))
+    facts["rev_library_files"].push_back(coupling::library_path(s, library));
+  facts["rev_library"] = library_report(samples);
+}
+
+// Warns each time more REVs than at the last warning have left their pressure range.
+void warn_pressure(const W2Sums& sums, long steps, std::size_t points, double range,
+                   double& warned) {
+  if (sums.pressure_outside > warned)
+    std::fprintf(stderr,
+                 "warning: step %ld: %.0f of %zu REVs at a mean pressure outside [p0 / %g, %g p0] "
+                 "of their preparation (p / p0 from %.3g to %.3g); they answer far from the "
+                 "state they were prepared in (REV/Pressure range)\n",
+                 steps, sums.pressure_outside, points, range, range, sums.pressure_ratio_min,
+                 sums.pressure_ratio_max);
+  warned = std::max(warned, sums.pressure_outside);
 }
 
 W2Sums W2Record::add_step(const coupling::RevLaw& law, double level) {

@@ -14,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "apps/scenes/multiscale_input.hpp"
 #include "coupling/rev_law.hpp"
 
 namespace mesogran::app {
@@ -40,6 +41,19 @@ GaussFields gauss_fields(const coupling::RevLaw& law, bool kinetic, unsigned ran
 // The library's samples at rest, each and as mean and standard deviation: porosity, p, q/p
 // and the contact tangent's components (the REV scatter reported beside the results).
 nlohmann::json library_report(const std::vector<dem::Simulation>& samples);
+
+// The continuum's bulk density: grain mass over cell volume, the library's mean, kg/m^3.
+double library_density(const std::vector<dem::Simulation>& samples);
+
+// The library's seeds, files and scatter at rest (library_report), into the report's facts.
+void add_library_facts(nlohmann::json& facts, const MultiscaleInput& in, const std::string& library,
+                       const std::vector<dem::Simulation>& samples);
+
+struct W2Sums;
+// Warns (stderr) each time more REVs than at the last warning (warned, updated) have left
+// [p0 / range, range p0].
+void warn_pressure(const W2Sums& sums, long steps, std::size_t points, double range,
+                   double& warned);
 
 // This rank's sums over its points of one committed step, by name: area-weighted where
 // timeseries.csv shows a mean (divide by area), plain for totals.
