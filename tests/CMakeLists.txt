@@ -45,6 +45,11 @@ target_link_libraries(fem_solver_tests mesogran_fem GTest::gtest)
 deal_ii_setup_target(fem_solver_tests)
 target_compile_options(fem_solver_tests PRIVATE ${MESOGRAN_WARNINGS} -Wno-shadow)
 gtest_discover_tests(fem_solver_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "fem.")
+add_executable(fem_second_gradient_tests test_second_gradient.cpp)
+target_link_libraries(fem_second_gradient_tests mesogran_fem GTest::gtest)
+deal_ii_setup_target(fem_second_gradient_tests)
+target_compile_options(fem_second_gradient_tests PRIVATE ${MESOGRAN_WARNINGS} -Wno-shadow)
+gtest_discover_tests(fem_second_gradient_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "fem.")
 find_package(MPI REQUIRED COMPONENTS CXX)
 add_test(NAME fem.solver_on_2_ranks
          COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 ${MPIEXEC_PREFLAGS}

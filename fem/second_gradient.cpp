@@ -1,0 +1,300 @@
+#include "fem/second_gradient.hpp"
+
+#include <deal.II/base/mpi.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_dgq.h>
+#include <deal.II/fe/fe_q.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/petsc_solver.h>
+#include <deal.II/lac/sparsity_tools.h>
+#include <deal.II/numerics/vector_tools.h>
+
+#include <cmath>
+#include <limits>
+
+#include "base/error.hpp"
+
+namespace mesogran::fem {
+
+namespace {
+
+// Components: u 0-1, v 2-5 (v_00, v_01, v_10, v_11), lambda 6-9.
+const dealii::FEValuesExtractors::Vector kU(0);
+const dealii::FEValuesExtractors::Tensor<2> kV(2), kLambda(6);
+
+class BCValues : public dealii::Function<2> {
+public:
+  explicit BCValues(const DisplacementBC& bc) : dealii::Function<2>(10), bc_(bc) {}
+  double value(const dealii::Point<2>& p, const unsigned int c) const override {
+    return bc_.value && c < 2 ? bc_.value(p)[c] : 0.0;
+  }
+
+private:
+  const DisplacementBC& bc_;
+};
+
+// sym(g) as the FE's 3D tensor (plane strain).
+Tensor2 strain_of(const dealii::Tensor<2, 2>& g) {
+  Tensor2 e;
+  e[0][0] = g[0][0], e[1][1] = g[1][1], e[0][1] = 0.5 * (g[0][1] + g[1][0]);
+  return e;
+}
+
+} // namespace
+
+SecondGradientSolid::SecondGradientSolid(Triangulation& tria, const ConstitutiveLaw& law,
+                                         double density, double modulus,
+                                         std::vector<DisplacementBC> bcs, NewtonSettings newton)
+    : comm_(tria.get_communicator()), tria_(tria), law_(law), density_(density), modulus_(modulus),
+      fe_(dealii::FE_Q<2>(2), 2, dealii::FE_Q<2>(1), 4, dealii::FE_DGQ<2>(0), 4), quadrature_(3),
+      dof_(tria), bcs_(std::move(bcs)), newton_(std::move(newton)) {
+  if (!(modulus_ > 0))
+    throw InputError("the second-gradient modulus D must be positive (D = 0 leaves v free)");
+  dof_.distribute_dofs(fe_);
+  owned_ = dof_.locally_owned_dofs();
+  dealii::DoFTools::extract_locally_relevant_dofs(dof_, relevant_);
+  make_constraints(false);
+  dealii::DynamicSparsityPattern dsp(relevant_);
+  dealii::DoFTools::make_sparsity_pattern(dof_, dsp, homogeneous_, false);
+  dealii::SparsityTools::distribute_sparsity_pattern(dsp, owned_, comm_, relevant_);
+  tangent_.reinit(owned_, owned_, dsp, comm_);
+  rhs_.reinit(owned_, comm_);
+  step_.reinit(owned_, comm_);
+  total_.reinit(owned_, comm_);
+  for (const auto& cell : tria_.active_cell_iterators())
+    if (cell->is_locally_owned()) history_.initialize(cell, quadrature_.size());
+}
+
+void SecondGradientSolid::make_constraints(bool inhomogeneous) {
+  dealii::AffineConstraints<double>& c = inhomogeneous ? inhomogeneous_ : homogeneous_;
+  c.clear();
+  c.reinit(relevant_);
+  dealii::DoFTools::make_hanging_node_constraints(dof_, c);
+  dealii::PETScWrappers::MPI::Vector ghosted(owned_, relevant_, comm_);
+  ghosted = total_;
+  for (const DisplacementBC& bc : bcs_) {
+    std::vector<bool> mask(10, false);
+    mask[0] = bc.x, mask[1] = bc.y;
+    dealii::AffineConstraints<double> target;
+    target.reinit(relevant_);
+    if (inhomogeneous)
+      dealii::VectorTools::interpolate_boundary_values(dof_, bc.id, BCValues(bc), target,
+                                                       dealii::ComponentMask(mask));
+    else
+      dealii::VectorTools::interpolate_boundary_values(
+          dof_, bc.id, dealii::Functions::ZeroFunction<2>(10), target, dealii::ComponentMask(mask));
+    target.close();
+    for (const auto& line : target.get_lines()) {
+      if (!relevant_.is_element(line.index) || c.is_constrained(line.index)) continue;
+      c.add_line(line.index);
+      if (inhomogeneous) c.set_inhomogeneity(line.index, line.inhomogeneity - ghosted[line.index]);
+    }
+  }
+  c.close();
+}
+
+double SecondGradientSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI::Vector& du,
+                                     const Vec2& gravity,
+                                     const dealii::AffineConstraints<double>& constraints) {
+  if (matrix) tangent_ = 0;
+  rhs_ = 0;
+  dealii::PETScWrappers::MPI::Vector ghosted(owned_, relevant_, comm_),
+      whole(owned_, relevant_, comm_);
+  ghosted = du;
+  {
+    dealii::PETScWrappers::MPI::Vector sum(owned_, comm_);
+    sum = total_;
+    sum += du;
+    whole = sum;
+  }
+  dealii::FEValues<2> fv(fe_, quadrature_,
+                         dealii::update_values | dealii::update_gradients |
+                             dealii::update_JxW_values | dealii::update_quadrature_points);
+  dealii::FEFaceValues<2> ffv(fe_, dealii::QGauss<1>(3),
+                              dealii::update_values | dealii::update_JxW_values |
+                                  dealii::update_quadrature_points | dealii::update_normal_vectors);
+  const unsigned n = fe_.n_dofs_per_cell(), nq = quadrature_.size();
+  dealii::FullMatrix<double> cell_matrix(n, n);
+  dealii::Vector<double> cell_rhs(n);
+  std::vector<dealii::types::global_dof_index> dofs(n);
+  std::vector<dealii::Tensor<2, 2>> dgrad(nq), grad(nq), v(nq), lam(nq);
+  std::vector<dealii::Tensor<3, 2>> gv(nq);
+  std::vector<Tensor2> B(n);
+  std::vector<dealii::Tensor<2, 2>> Gu(n), Pv(n), Pl(n);
+  std::vector<dealii::Tensor<3, 2>> Gv(n);
+  double f_ext2 = 0, f_int2 = 0;
+  for (const auto& cell : dof_.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    fv.reinit(cell);
+    fv[kU].get_function_gradients(ghosted, dgrad);
+    fv[kU].get_function_gradients(whole, grad);
+    fv[kV].get_function_values(whole, v);
+    fv[kV].get_function_gradients(whole, gv);
+    fv[kLambda].get_function_values(whole, lam);
+    const auto points = history_.get_data(cell);
+    cell_matrix = 0;
+    cell_rhs = 0;
+    for (unsigned q = 0; q < nq; ++q) {
+      const MaterialResponse r = law_.update(points[q]->committed, strain_of(dgrad[q]));
+      points[q]->trial = r.state;
+      const double jxw = fv.JxW(q);
+      const Vec2 b = density_ * gravity;
+      const dealii::Tensor<2, 2> c = grad[q] - v[q]; // the constraint grad u - v
+      for (unsigned i = 0; i < n; ++i) {
+        Gu[i] = fv[kU].gradient(i, q);
+        B[i] = strain_of(Gu[i]);
+        Pv[i] = fv[kV].value(i, q);
+        Gv[i] = fv[kV].gradient(i, q);
+        Pl[i] = fv[kLambda].value(i, q);
+      }
+      for (unsigned i = 0; i < n; ++i) {
+        // internal: sigma : grad u* + D grad v : grad v* - lambda : (grad u* - v*)
+        //           - lambda* : (grad u - v)
+        const double fi =
+            (B[i] * r.state.stress + modulus_ * dealii::scalar_product(gv[q], Gv[i]) -
+             dealii::scalar_product(lam[q], Gu[i] - Pv[i]) - dealii::scalar_product(Pl[i], c)) *
+            jxw;
+        const double bi = (fv[kU].value(i, q) * b) * jxw;
+        cell_rhs(i) += bi - fi;
+        f_ext2 += bi * bi, f_int2 += fi * fi;
+        if (!matrix) continue;
+        const Tensor2 DBi = B[i] * r.tangent;
+        for (unsigned j = 0; j < n; ++j)
+          cell_matrix(i, j) += (DBi * B[j] + modulus_ * dealii::scalar_product(Gv[i], Gv[j]) -
+                                dealii::scalar_product(Pl[j], Gu[i] - Pv[i]) -
+                                dealii::scalar_product(Pl[i], Gu[j] - Pv[j])) *
+                               jxw;
+      }
+    }
+    if (!tractions_.empty() && cell->at_boundary())
+      for (const auto f : cell->face_indices()) {
+        if (!cell->face(f)->at_boundary()) continue;
+        for (const TractionBC& t : tractions_) {
+          if (cell->face(f)->boundary_id() != t.id) continue;
+          ffv.reinit(cell, f);
+          for (unsigned q = 0; q < ffv.n_quadrature_points; ++q) {
+            const Vec2 tv = t.value(ffv.quadrature_point(q), ffv.normal_vector(q));
+            for (unsigned i = 0; i < n; ++i) {
+              const double ti = (ffv[kU].value(i, q) * tv) * ffv.JxW(q);
+              cell_rhs(i) += ti;
+              f_ext2 += ti * ti;
+            }
+          }
+        }
+      }
+    cell->get_dof_indices(dofs);
+    if (matrix)
+      constraints.distribute_local_to_global(cell_matrix, cell_rhs, dofs, tangent_, rhs_);
+    else
+      constraints.distribute_local_to_global(cell_rhs, dofs, rhs_);
+  }
+  if (matrix) tangent_.compress(dealii::VectorOperation::add);
+  rhs_.compress(dealii::VectorOperation::add);
+  return std::sqrt(dealii::Utilities::MPI::sum(std::max(f_ext2, f_int2), comm_));
+}
+
+void SecondGradientSolid::revert() {
+  step_ = 0;
+  for (const auto& cell : tria_.active_cell_iterators())
+    if (cell->is_locally_owned())
+      for (const auto& p : history_.get_data(cell))
+        p->revert();
+}
+
+StepReport SecondGradientSolid::solve(const Vec2& gravity) {
+  StepReport report;
+  make_constraints(true);
+  step_ = 0;
+  dealii::PETScWrappers::MPI::Vector delta(owned_, comm_);
+  try {
+    for (unsigned it = 0; it <= newton_.max_iterations; ++it) {
+      const bool first = it == 0;
+      const double scale = assemble(true, step_, gravity, first ? inhomogeneous_ : homogeneous_);
+      const double residual = rhs_.l2_norm() / std::max(scale, 1e-300);
+      if (!std::isfinite(residual)) {
+        report.failure = "the residual is not finite";
+        break;
+      }
+      if (!first) {
+        report.iterations = it;
+        report.residual = residual;
+        if (residual <= newton_.tolerance) {
+          report.converged = true;
+          return report;
+        }
+        if (it == newton_.max_iterations) {
+          report.failure = "no convergence in " + std::to_string(it) + " iterations";
+          break;
+        }
+      }
+      delta = 0;
+      dealii::SolverControl control(1, 0);
+      dealii::PETScWrappers::SparseDirectMUMPS solver(control, comm_);
+      solver.solve(tangent_, delta, rhs_);
+      (first ? inhomogeneous_ : homogeneous_).distribute(delta);
+      if (!std::isfinite(delta.l2_norm())) {
+        report.failure = "the Newton correction is not finite";
+        break;
+      }
+      step_ += delta;
+    }
+  } catch (const std::exception& e) {
+    report.failure = e.what();
+  }
+  revert();
+  return report;
+}
+
+void SecondGradientSolid::commit() {
+  for (const auto& cell : tria_.active_cell_iterators())
+    if (cell->is_locally_owned())
+      for (const auto& p : history_.get_data(cell))
+        p->commit();
+  total_ += step_;
+  step_ = 0;
+}
+
+Vec2 SecondGradientSolid::displacement_near(const dealii::Point<2>& p) const {
+  double best = std::numeric_limits<double>::infinity();
+  Vec2 u;
+  dealii::PETScWrappers::MPI::Vector ghosted(owned_, relevant_, comm_);
+  ghosted = total_;
+  for (const auto& cell : dof_.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    for (const unsigned vx : cell->vertex_indices()) {
+      const double d = cell->vertex(vx).distance(p);
+      if (d >= best) continue;
+      best = d;
+      for (unsigned c = 0; c < 2; ++c)
+        u[c] = ghosted[cell->vertex_dof_index(vx, c)];
+    }
+  }
+  const auto m = dealii::Utilities::MPI::min_max_avg(best, comm_);
+  return dealii::Utilities::MPI::broadcast(comm_, u, m.min_index);
+}
+
+void SecondGradientSolid::for_each_point(
+    const std::function<void(const dealii::Point<2>&, double, const MaterialState&,
+                             const dealii::Tensor<2, 2>&, const dealii::Tensor<2, 2>&,
+                             const dealii::Tensor<2, 2>&)>& f) const {
+  dealii::PETScWrappers::MPI::Vector ghosted(owned_, relevant_, comm_);
+  ghosted = total_;
+  dealii::FEValues<2> fv(fe_, quadrature_,
+                         dealii::update_values | dealii::update_gradients |
+                             dealii::update_JxW_values | dealii::update_quadrature_points);
+  const unsigned nq = quadrature_.size();
+  std::vector<dealii::Tensor<2, 2>> grad(nq), v(nq), lam(nq);
+  for (const auto& cell : dof_.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    fv.reinit(cell);
+    fv[kU].get_function_gradients(ghosted, grad);
+    fv[kV].get_function_values(ghosted, v);
+    fv[kLambda].get_function_values(ghosted, lam);
+    const auto points = history_.get_data(cell);
+    for (unsigned q = 0; q < nq; ++q)
+      f(fv.quadrature_point(q), fv.JxW(q), points[q]->committed, grad[q], v[q], lam[q]);
+  }
+}
+
+} // namespace mesogran::fem

@@ -1,0 +1,81 @@
+// Local second-gradient continuum (Chambon, Caillerie & Matsushima 2001; Matsushima, Chambon &
+// Caillerie 2002), issue 19 item 3: a regularised plane-strain solid whose shear bands keep a
+// width set by a material length instead of the cell size. Mixed u-v-lambda formulation:
+//   find u (Q2), v ~ grad u (Q1, a 2x2 tensor field) and lambda (Q0, its Lagrange multiplier)
+//   with, for every virtual u*, v*, lambda*,
+//     int sigma : grad u* + Sigma : grad v* - lambda : (grad u* - v*)  =  int f.u* + int t.u*
+//     int lambda* : (grad u - v)                                         =  0
+// sigma from a first-gradient ConstitutiveLaw of the small strain sym(grad u), and the elastic
+// second-gradient law Sigma_ijk = D dv_ij/dx_k (the one-parameter law of Matsushima et al.);
+// D (N, i.e. Pa m^2) sets an internal length ~ sqrt(D / G); it must be positive (D = 0 leaves
+// v undetermined between the cell means that lambda fixes).
+// The Newton system is the symmetric saddle point of those three fields, solved by MUMPS.
+#pragma once
+
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/base/quadrature_point_data.h>
+#include <deal.II/distributed/tria.h>
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/fe/fe_system.h>
+#include <deal.II/lac/affine_constraints.h>
+#include <deal.II/lac/petsc_sparse_matrix.h>
+#include <deal.II/lac/petsc_vector.h>
+
+#include <functional>
+#include <vector>
+
+#include "fem/constitutive.hpp"
+#include "fem/point_history.hpp"
+#include "fem/solid.hpp"
+
+namespace mesogran::fem {
+
+class SecondGradientSolid {
+public:
+  // law and tria must outlive the solver; density kg/m^3; modulus D of Sigma = D grad v (N).
+  // bcs act on u only (v and lambda carry natural conditions: no double traction).
+  SecondGradientSolid(Triangulation& tria, const ConstitutiveLaw& law, double density,
+                      double modulus, std::vector<DisplacementBC> bcs, NewtonSettings newton);
+
+  void set_tractions(std::vector<TractionBC> t) { tractions_ = std::move(t); }
+  // Equilibrium under density * gravity and the boundary values, from the committed state; on
+  // failure the trial state is the committed one again.
+  StepReport solve(const Vec2& gravity);
+  // Accepts the last converged solve.
+  void commit();
+  // Total committed displacement at the mesh vertex nearest p (all ranks), m.
+  Vec2 displacement_near(const dealii::Point<2>& p) const;
+  // Visits every locally owned quadrature point: position, JxW, committed state, and the
+  // committed grad u, v and lambda there.
+  void for_each_point(
+      const std::function<void(const dealii::Point<2>&, double, const MaterialState&,
+                               const dealii::Tensor<2, 2>& grad_u, const dealii::Tensor<2, 2>& v,
+                               const dealii::Tensor<2, 2>& lambda)>& f) const;
+  dealii::types::global_dof_index n_dofs() const { return dof_.n_dofs(); }
+
+private:
+  void make_constraints(bool inhomogeneous);
+  // rhs = f_ext - f_int at the step increment du (and the tangent when matrix); returns the
+  // force scale of the convergence test.
+  double assemble(bool matrix, const dealii::PETScWrappers::MPI::Vector& du, const Vec2& gravity,
+                  const dealii::AffineConstraints<double>& constraints);
+  void revert();
+
+  MPI_Comm comm_;
+  Triangulation& tria_;
+  const ConstitutiveLaw& law_;
+  double density_, modulus_;
+  dealii::FESystem<2> fe_;
+  dealii::QGauss<2> quadrature_;
+  dealii::DoFHandler<2> dof_;
+  std::vector<DisplacementBC> bcs_;
+  std::vector<TractionBC> tractions_;
+  NewtonSettings newton_;
+  dealii::IndexSet owned_, relevant_;
+  dealii::AffineConstraints<double> homogeneous_, inhomogeneous_;
+  dealii::PETScWrappers::MPI::SparseMatrix tangent_;
+  dealii::PETScWrappers::MPI::Vector rhs_, step_, total_;
+  dealii::CellDataStorage<typename dealii::Triangulation<2>::cell_iterator, PointHistory> history_;
+};
+
+} // namespace mesogran::fem

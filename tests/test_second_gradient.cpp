@@ -1,0 +1,109 @@
+// The local second-gradient solid (fem/second_gradient.hpp) against exact solutions: an
+// affine displacement (v = grad u uniform, lambda = 0, the first-gradient stress at every
+// point on a distorted mesh) and the elastic column under gravity, whose settlement the
+// second gradient must keep while its strain grows a boundary layer with D.
+#include <gtest/gtest.h>
+
+#include <deal.II/base/mpi.h>
+
+#include <cmath>
+
+#include "fem/geometry.hpp"
+#include "fem/second_gradient.hpp"
+#include "fem/solid.hpp"
+
+using namespace mesogran::fem;
+
+TEST(SecondGradient, AffineDisplacementGivesTheUniformFirstGradientState) {
+  Triangulation tria(MPI_COMM_WORLD);
+  make_rectangle(tria, 2.0, 1.0, 4, 3, 0.25);
+  const LinearElastic law(1e7, 0.3);
+  const double A[2][2] = {{1e-3, 2e-4}, {-5e-4, -1e-3}}; // displacement gradient
+  auto affine = [A](const dealii::Point<2>& p) {
+    Vec2 u;
+    for (int i = 0; i < 2; ++i)
+      u[i] = A[i][0] * p[0] + A[i][1] * p[1];
+    return u;
+  };
+  std::vector<DisplacementBC> bcs;
+  for (unsigned id : {kLeft, kRight, kBottom, kSurface})
+    bcs.push_back({id, true, true, affine, {}});
+  SecondGradientSolid solid(tria, law, 0.0, 1e4, bcs, {});
+  const StepReport r = solid.solve(Vec2());
+  ASSERT_TRUE(r.converged) << r.failure;
+  solid.commit();
+  Tensor2 e;
+  e[0][0] = A[0][0], e[1][1] = A[1][1], e[0][1] = 0.5 * (A[0][1] + A[1][0]);
+  const Tensor2 exact = law.elastic_tangent() * e;
+  double stress = 0, gradient = 0, multiplier = 0;
+  solid.for_each_point([&](const dealii::Point<2>&, double, const MaterialState& s,
+                           const dealii::Tensor<2, 2>& gu, const dealii::Tensor<2, 2>& v,
+                           const dealii::Tensor<2, 2>& lambda) {
+    stress = std::max(stress, (s.stress - exact).norm() / exact.norm());
+    for (int i = 0; i < 2; ++i)
+      for (int j = 0; j < 2; ++j)
+        gradient =
+            std::max({gradient, std::fabs(gu[i][j] - A[i][j]), std::fabs(v[i][j] - A[i][j])});
+    multiplier = std::max(multiplier, lambda.norm() / exact.norm());
+  });
+  EXPECT_LT(dealii::Utilities::MPI::max(stress, MPI_COMM_WORLD), 1e-9);
+  EXPECT_LT(dealii::Utilities::MPI::max(gradient, MPI_COMM_WORLD), 1e-12);
+  EXPECT_LT(dealii::Utilities::MPI::max(multiplier, MPI_COMM_WORLD), 1e-9);
+}
+
+// A column on rollers under gravity. The second gradient only moves strain along the column:
+// sigma_yy - lambda_yy carries the weight, and lambda_yy = dSigma_yyy/dy integrates to zero
+// over the height because the double traction vanishes at both ends, so the settlement stays
+// the first-gradient rho g H^2 / (2 M) for every D while the strain departs from
+// -rho g (H - y) / M in a boundary layer of length ~ sqrt(D / M), more for a larger D.
+TEST(SecondGradient, ColumnKeepsItsSettlementAndGrowsABoundaryLayerWithD) {
+  const double H = 10, rho = 2000, g = 9.81, E = 1e7, nu = 0.3;
+  const double M = E * (1 - nu) / ((1 + nu) * (1 - 2 * nu));
+  const double exact = -rho * g * H * H / (2 * M), strain_scale = rho * g * H / M;
+  Vec2 gravity;
+  gravity[1] = -g;
+  const LinearElastic law(E, nu);
+  std::vector<DisplacementBC> bcs{
+      {kLeft, true, false, {}, {}}, {kRight, true, false, {}, {}}, {kBottom, true, true, {}, {}}};
+  std::vector<double> departure, errors;
+  const double ratio = 1e-2, l = std::sqrt(ratio) * H; // D / (M H^2): a layer of 1 m
+  for (unsigned cells : {25u, 50u, 100u, 200u}) {
+    Triangulation tria(MPI_COMM_WORLD);
+    make_rectangle(tria, 1.0, H, 1, cells);
+    SecondGradientSolid solid(tria, law, rho, ratio * M * H * H, bcs, {});
+    const StepReport r = solid.solve(gravity);
+    ASSERT_TRUE(r.converged) << r.failure;
+    EXPECT_LE(r.iterations, 2u); // linear
+    solid.commit();
+    const double top = solid.displacement_near(dealii::Point<2>(0.5, H))[1];
+    EXPECT_NEAR(top, exact, 1e-9 * std::fabs(exact));
+    // M e - D e'' = -rho g (H - y), e' = 0 at both ends (no double traction): the strain is
+    // the first-gradient one plus l rho g / M (exp(-y / l) - exp(-(H - y) / l)), l = sqrt(D/M).
+    double worst = 0, error = 0;
+    solid.for_each_point([&](const dealii::Point<2>& x, double, const MaterialState&,
+                             const dealii::Tensor<2, 2>& gu, const dealii::Tensor<2, 2>&,
+                             const dealii::Tensor<2, 2>&) {
+      const double first = -rho * g * (H - x[1]) / M;
+      const double layer = l * rho * g / M * (std::exp(-x[1] / l) - std::exp(-(H - x[1]) / l));
+      worst = std::max(worst, std::fabs(gu[1][1] - first) / strain_scale);
+      error = std::max(error, std::fabs(gu[1][1] - first - layer) / (l / H * strain_scale));
+    });
+    departure.push_back(dealii::Utilities::MPI::max(worst, MPI_COMM_WORLD));
+    error = dealii::Utilities::MPI::max(error, MPI_COMM_WORLD);
+    errors.push_back(error);
+    std::printf("%u cells, l = %.3f m: settlement %.6e m (first gradient %.6e), largest strain "
+                "departure %.3e of rho g H / M (analytic at the ends %.3e), error against the "
+                "analytic layer %.2e of its height\n",
+                cells, l, top, exact, departure.back(), l / H, error);
+    EXPECT_GT(departure.back(), 0.5 * l / H); // a real boundary layer, not round-off
+  }
+  for (std::size_t k = 1; k < errors.size(); ++k)
+    EXPECT_LT(errors[k], 0.6 * errors[k - 1]) << "no convergence to the analytic layer";
+  EXPECT_LT(errors.back(), 0.02);
+}
+
+int main(int argc, char** argv) {
+  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  ::testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
