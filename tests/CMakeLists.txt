@@ -54,6 +54,12 @@ find_package(MPI REQUIRED COMPONENTS CXX)
 add_test(NAME fem.solver_on_2_ranks
          COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 ${MPIEXEC_PREFLAGS}
                  $<TARGET_FILE:fem_solver_tests> ${MPIEXEC_POSTFLAGS})
+add_test(NAME fem.second_gradient_on_2_ranks
+         COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 ${MPIEXEC_PREFLAGS}
+                 $<TARGET_FILE:fem_second_gradient_tests> ${MPIEXEC_POSTFLAGS})
+set_tests_properties(fem.second_gradient_on_2_ranks PROPERTIES
+  ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
+  PASS_REGULAR_EXPRESSION "PASSED.*2 tests" FAIL_REGULAR_EXPRESSION "FAILED")
 set_tests_properties(fem.solver_on_2_ranks PROPERTIES
   ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
   PASS_REGULAR_EXPRESSION "PASSED.*4 tests" FAIL_REGULAR_EXPRESSION "FAILED")
