@@ -200,8 +200,14 @@ list(LENGTH rows n)
 if(n LESS 5)
   message(FATAL_ERROR "displacement control: ${n} lines")
 endif()
-# uy_control (column 29) falls by 2 mm a step from the second step on, to 1 nm.
-execute_process(COMMAND ${CSV_COMPARE} --steps ${run}/timeseries.csv 29 2 -2e-3 1e-9
+# uy_control falls by 2 mm a step from the second step on, to 1 nm (its column found by name).
+list(GET rows 0 header)
+string(REPLACE "," ";" names "${header}")
+list(FIND names uy_control uy_column)
+if(uy_column LESS 0)
+  message(FATAL_ERROR "timeseries.csv has no uy_control column")
+endif()
+execute_process(COMMAND ${CSV_COMPARE} --steps ${run}/timeseries.csv ${uy_column} 2 -2e-3 1e-9
                 RESULT_VARIABLE rc ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "displacement control: ${err}")
@@ -245,8 +251,14 @@ list(GET v 1 angle)
 if(NOT angle EQUAL 10)
   message(FATAL_ERROR "the ramp's last step is at ${angle} deg, not at Start (10)")
 endif()
-# ux_control (column 28) grows by 1 mm a step from the third step on.
-execute_process(COMMAND ${CSV_COMPARE} --steps ${run}/timeseries.csv 28 3 1e-3 1e-9
+# ux_control grows by 1 mm a step from the third step on (its column found by name).
+list(GET rows 0 header)
+string(REPLACE "," ";" names "${header}")
+list(FIND names ux_control ux_column)
+if(ux_column LESS 0)
+  message(FATAL_ERROR "timeseries.csv has no ux_control column")
+endif()
+execute_process(COMMAND ${CSV_COMPARE} --steps ${run}/timeseries.csv ${ux_column} 3 1e-3 1e-9
                 RESULT_VARIABLE rc ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "displacement-controlled tilt: ${err}")

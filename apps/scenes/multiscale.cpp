@@ -135,6 +135,8 @@ const std::vector<std::string> kColumns{"step",
                                         "eps_yy",
                                         "W2_macro",
                                         "W2_macro_negative_fraction",
+                                        "W2_macro_normalised",
+                                        "W2_macro_normalised_min",
                                         "W2_meso_grain",
                                         "W2_meso_weber",
                                         "W2_meso_negative_fraction",
@@ -183,7 +185,8 @@ void write_report(const SceneParameters& prm, const MultiscaleInput& in, Continu
     return out;
   };
   const std::vector<double> macro = gather(record.macro), meso = gather(record.meso),
-                            gap = gather(record.gap), kin = gather(record.kinetic_term);
+                            gap = gather(record.gap), kin = gather(record.kinetic_term),
+                            step_of = gather(record.step_of), sample_of = gather(record.sample_of);
   const auto first = [&](const W2Record::Vanish& v) {
     // The earliest level over ranks, with its point.
     const auto m = dealii::Utilities::MPI::min_max_avg(std::isnan(v.level) ? 1e300 : v.level, comm);
@@ -232,7 +235,13 @@ void write_report(const SceneParameters& prm, const MultiscaleInput& in, Continu
   w["first_meso_W2_grain_nonpositive"] = vanish_grain;
   w["first_meso_W2_weber_nonpositive"] = vanish_weber;
   w["samples"] = macro.size();
+  // Pooled over points and steps: dominated by the loading trend all REVs share, and by copies
+  // of one sample; the within-step correlation over independent REVs is the one to read.
   w["correlation_macro_meso_grain"] = correlation(macro, meso);
+  const IndependentCorrelation ind = within_step_correlation(macro, meso, step_of, sample_of);
+  w["correlation_macro_meso_grain_independent"] =
+      std::isnan(ind.r) ? nlohmann::json() : nlohmann::json(ind.r);
+  w["independent_values"] = ind.values;
   w["correlation_gap_kinetic_term"] = correlation(gap, kin);
   w["note"] =
       "macro: dsigma:deps at the Gauss point (2.4); meso: loop-averaged W2 of (3.20) with the "
@@ -316,6 +325,10 @@ io::Row step_row(long steps, double level, const fem::StepReport& r, const W2Sum
   row["eps_yy"] = sums.eps_yy / area;
   row["W2_macro"] = sums.w2_macro / area;
   row["W2_macro_negative_fraction"] = sums.w2_macro_negative_area / area;
+  row["W2_macro_normalised"] =
+      sums.w2_normalised_area > 0 ? sums.w2_normalised / sums.w2_normalised_area : std::nan("");
+  row["W2_macro_normalised_min"] =
+      sums.w2_normalised_area > 0 ? sums.w2_normalised_min : std::nan("");
   row["W2_meso_grain"] = sums.w2_grain / area;
   row["W2_meso_weber"] = sums.w2_weber / area;
   row["W2_meso_negative_fraction"] = sums.w2_grain_negative_area / area;

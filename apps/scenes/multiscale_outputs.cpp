@@ -3,7 +3,9 @@
 #include <deal.II/base/data_out_base.h>
 
 #include <algorithm>
+#include <array>
 #include <cstdio>
+#include <map>
 #include <sstream>
 
 #include "coupling/rev.hpp"
@@ -25,6 +27,34 @@ double correlation(const std::vector<double>& a, const std::vector<double>& b) {
     sab += (a[k] - ma) * (b[k] - mb), saa += (a[k] - ma) * (a[k] - ma),
         sbb += (b[k] - mb) * (b[k] - mb);
   return saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : std::nan("");
+}
+
+IndependentCorrelation within_step_correlation(const std::vector<double>& a,
+                                               const std::vector<double>& b,
+                                               const std::vector<double>& step,
+                                               const std::vector<double>& sample) {
+  // (step, sample) -> sums of a, b and the count
+  std::map<std::pair<double, double>, std::array<double, 3>> cells;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    auto& c = cells[{step[k], sample[k]}];
+    c[0] += a[k], c[1] += b[k], c[2] += 1;
+  }
+  std::map<double, std::vector<std::pair<double, double>>> by_step;
+  for (const auto& [key, c] : cells)
+    by_step[key.first].emplace_back(c[0] / c[2], c[1] / c[2]);
+  std::vector<double> da, db;
+  for (const auto& [s, v] : by_step) {
+    if (v.size() < 2) continue;
+    double ma = 0, mb = 0;
+    for (const auto& [x, y] : v)
+      ma += x / static_cast<double>(v.size()), mb += y / static_cast<double>(v.size());
+    for (const auto& [x, y] : v)
+      da.push_back(x - ma), db.push_back(y - mb);
+  }
+  IndependentCorrelation out;
+  out.values = da.size();
+  if (da.size() >= 3) out.r = correlation(da, db);
+  return out;
 }
 
 // One piece of the Gauss-point fields: deal.II's VTU writer on 0-dimensional patches, one
@@ -159,6 +189,7 @@ void W2Sums::sum_over_ranks(MPI_Comm comm) {
   each([&](double& v) { v = packed[i++]; });
   pressure_ratio_min = dealii::Utilities::MPI::min(pressure_ratio_min, comm);
   pressure_ratio_max = dealii::Utilities::MPI::max(pressure_ratio_max, comm);
+  w2_normalised_min = dealii::Utilities::MPI::min(w2_normalised_min, comm);
 }
 
 // The continuum's bulk density: grain mass over cell volume, the library's mean, kg/m^3.
@@ -221,6 +252,10 @@ W2Sums W2Record::add_step(const coupling::RevLaw& law, double level) {
     sum.pressure_ratio_min = std::min(sum.pressure_ratio_min, ratio);
     sum.pressure_ratio_max = std::max(sum.pressure_ratio_max, ratio);
     if (!(ratio >= 1 / range_ && ratio <= range_)) sum.pressure_outside += 1;
+    if (std::isfinite(last[k].w2_normalised)) {
+      sum.w2_normalised += last[k].w2_normalised * jxw, sum.w2_normalised_area += jxw;
+      sum.w2_normalised_min = std::min(sum.w2_normalised_min, last[k].w2_normalised);
+    }
     // (2.2) per unit REV volume: dt^2 Ec'' = 2 (Ec(t+dt) - Ec(t)) - 2 Ec' dt, with Ec' dt from
     // the previous step's change; NaN until two steps are known.
     const double dek = m.kinetic - m.kinetic_start;
@@ -236,6 +271,8 @@ W2Sums W2Record::add_step(const coupling::RevLaw& law, double level) {
     if (meso_) {
       macro.push_back(last[k].w2_macro);
       meso.push_back(m.w2_grain);
+      step_of.push_back(level);
+      sample_of.push_back(static_cast<double>(law.sample_index()[k]));
     }
     const auto mark = [&](Vanish& v, double value) {
       if (std::isnan(v.level) && value <= 0) v.level = level, v.where = keys[k].position;

@@ -22,6 +22,19 @@ namespace mesogran::app {
 // Pearson correlation of two samples (NaN when either is constant).
 double correlation(const std::vector<double>& a, const std::vector<double>& b);
 
+// The correlation of a and b over independent REVs: within each step, a and b are averaged
+// over the points of each library sample (copies under a homogeneous strain) and the step's
+// mean over samples is taken away (the loading trend every REV shares); the deviations of
+// all steps are then pooled. NaN with fewer than two samples in every step.
+struct IndependentCorrelation {
+  double r = std::nan("");
+  std::size_t values = 0; // (step, sample) pairs pooled
+};
+IndependentCorrelation within_step_correlation(const std::vector<double>& a,
+                                               const std::vector<double>& b,
+                                               const std::vector<double>& step,
+                                               const std::vector<double>& sample);
+
 // One piece of the Gauss-point fields (one VTK vertex per point), written atomically.
 void write_gauss_piece(const std::string& path, const std::vector<dealii::Point<2>>& x,
                        const std::vector<std::pair<std::string, std::vector<double>>>& fields);
@@ -68,6 +81,8 @@ struct W2Sums {
   double loops_L3 = 0, loops_L4 = 0, loops_L5 = 0, loops_L6plus = 0; // fractions x m^2
   double bursts = 0, dem_steps = 0, not_steady = 0;                  // totals
   double pressure_outside = 0; // points whose REV pressure p left [p0 / range, range p0]
+  double w2_normalised = 0, w2_normalised_area = 0; // cos(dsigma, deps) x m^2, m^2 where defined
+  double w2_normalised_min = HUGE_VAL;              // min over points (over ranks by min)
   // min and max over points of p / p0 (over ranks by min and max, so not in each())
   double pressure_ratio_min = HUGE_VAL, pressure_ratio_max = -HUGE_VAL;
   // Sums every field over the ranks, the pressure ratios by min and max (collective).
@@ -94,7 +109,9 @@ struct W2Sums {
                       &bursts,
                       &dem_steps,
                       &not_steady,
-                      &pressure_outside})
+                      &pressure_outside,
+                      &w2_normalised,
+                      &w2_normalised_area})
       f(*v);
   }
 };
@@ -110,6 +127,7 @@ public:
   };
   Vanish first_macro, first_meso_grain, first_meso_weber;
   std::vector<double> macro, meso, gap, kinetic_term; // over points and steps
+  std::vector<double> step_of, sample_of;             // of each macro / meso entry
 
   // p0: the REVs' preparation pressure (Pa); range: the factor of REV/Pressure range.
   W2Record(std::size_t points, bool meso_on, bool kinetic, double p0, double range)
