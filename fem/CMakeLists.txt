@@ -1,5 +1,5 @@
 # mesogran_fem: the deal.II continuum model. Knows nothing of grains: it must not link dem.
-add_library(mesogran_fem constitutive.cpp mohr_coulomb.cpp geometry.cpp solid.cpp solid_output.cpp load_stepping.cpp collapse.cpp
+add_library(mesogran_fem constitutive.cpp mohr_coulomb.cpp geometry.cpp solid.cpp solid_output.cpp load_stepping.cpp collapse.cpp boundary.cpp
             second_gradient.cpp)
 target_include_directories(mesogran_fem PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mesogran_fem mesogran_base)

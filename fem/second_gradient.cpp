@@ -14,6 +14,7 @@
 #include <limits>
 
 #include "base/error.hpp"
+#include "fem/boundary.hpp"
 
 namespace mesogran::fem {
 
@@ -22,17 +23,6 @@ namespace {
 // Components: u 0-1, v 2-5 (v_00, v_01, v_10, v_11), lambda 6-9.
 const dealii::FEValuesExtractors::Vector kU(0);
 const dealii::FEValuesExtractors::Tensor<2> kV(2), kLambda(6);
-
-class BCValues : public dealii::Function<2> {
-public:
-  explicit BCValues(const DisplacementBC& bc) : dealii::Function<2>(10), bc_(bc) {}
-  double value(const dealii::Point<2>& p, const unsigned int c) const override {
-    return bc_.value && c < 2 ? bc_.value(p)[c] : 0.0;
-  }
-
-private:
-  const DisplacementBC& bc_;
-};
 
 // sym(g) as the FE's 3D tensor (plane strain).
 Tensor2 strain_of(const dealii::Tensor<2, 2>& g) {
@@ -73,24 +63,7 @@ void SecondGradientSolid::make_constraints(bool inhomogeneous) {
   dealii::DoFTools::make_hanging_node_constraints(dof_, c);
   dealii::PETScWrappers::MPI::Vector ghosted(owned_, relevant_, comm_);
   ghosted = total_;
-  for (const DisplacementBC& bc : bcs_) {
-    std::vector<bool> mask(10, false);
-    mask[0] = bc.x, mask[1] = bc.y;
-    dealii::AffineConstraints<double> target;
-    target.reinit(relevant_);
-    if (inhomogeneous)
-      dealii::VectorTools::interpolate_boundary_values(dof_, bc.id, BCValues(bc), target,
-                                                       dealii::ComponentMask(mask));
-    else
-      dealii::VectorTools::interpolate_boundary_values(
-          dof_, bc.id, dealii::Functions::ZeroFunction<2>(10), target, dealii::ComponentMask(mask));
-    target.close();
-    for (const auto& line : target.get_lines()) {
-      if (!relevant_.is_element(line.index) || c.is_constrained(line.index)) continue;
-      c.add_line(line.index);
-      if (inhomogeneous) c.set_inhomogeneity(line.index, line.inhomogeneity - ghosted[line.index]);
-    }
-  }
+  add_displacement_constraints(dof_, bcs_, relevant_, ghosted, inhomogeneous, c);
   c.close();
 }
 
@@ -167,22 +140,7 @@ double SecondGradientSolid::assemble(bool matrix, const dealii::PETScWrappers::M
                                jxw;
       }
     }
-    if (!tractions_.empty() && cell->at_boundary())
-      for (const auto f : cell->face_indices()) {
-        if (!cell->face(f)->at_boundary()) continue;
-        for (const TractionBC& t : tractions_) {
-          if (cell->face(f)->boundary_id() != t.id) continue;
-          ffv.reinit(cell, f);
-          for (unsigned q = 0; q < ffv.n_quadrature_points; ++q) {
-            const Vec2 tv = t.value(ffv.quadrature_point(q), ffv.normal_vector(q));
-            for (unsigned i = 0; i < n; ++i) {
-              const double ti = (ffv[kU].value(i, q) * tv) * ffv.JxW(q);
-              cell_rhs(i) += ti;
-              f_ext2 += ti * ti;
-            }
-          }
-        }
-      }
+    add_tractions(cell, ffv, kU, tractions_, cell_rhs, f_ext2);
     cell->get_dof_indices(dofs);
     if (matrix)
       constraints.distribute_local_to_global(cell_matrix, cell_rhs, dofs, tangent_, rhs_);

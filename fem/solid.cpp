@@ -1,6 +1,7 @@
 #include "fem/solid.hpp"
 
 #include "base/error.hpp"
+#include "fem/boundary.hpp"
 #include "fem/geometry.hpp"
 
 #include <deal.II/base/mpi.h>
@@ -24,22 +25,6 @@
 #include <limits>
 
 namespace mesogran::fem {
-
-namespace {
-
-// Boundary values of the BCs as a deal.II function of the two displacement components.
-class BCFunction : public dealii::Function<2> {
-public:
-  explicit BCFunction(const DisplacementBC& bc) : dealii::Function<2>(2), bc_(bc) {}
-  double value(const dealii::Point<2>& p, const unsigned int c) const override {
-    return bc_.value ? bc_.value(p)[c] : 0.0;
-  }
-
-private:
-  const DisplacementBC& bc_;
-};
-
-} // namespace
 
 QuasiStaticSolid::QuasiStaticSolid(Triangulation& tria, const ConstitutiveLaw& law, double density,
                                    unsigned degree, std::vector<DisplacementBC> bcs,
@@ -123,31 +108,7 @@ void QuasiStaticSolid::make_constraints(bool inhomogeneous) {
   if (periodic_x_) dealii::DoFTools::make_periodicity_constraints(dof_, kLeft, kRight, 0, c);
   dealii::PETScWrappers::MPI::Vector ghosted(owned_, relevant_, comm_);
   ghosted = total_;
-  std::map<dealii::types::global_dof_index, dealii::Point<2>> support;
-  for (const DisplacementBC& bc : bcs_)
-    if (bc.where && support.empty())
-      dealii::DoFTools::map_dofs_to_support_points(dealii::MappingQ1<2>(), dof_, support);
-  for (const DisplacementBC& bc : bcs_) {
-    const dealii::ComponentMask mask(std::vector<bool>{bc.x, bc.y});
-    // Increment = target - committed value, dof by dof (homogeneous: zero).
-    dealii::AffineConstraints<double> target;
-    target.reinit(relevant_);
-    if (inhomogeneous)
-      dealii::VectorTools::interpolate_boundary_values(dof_, bc.id, BCFunction(bc), target, mask);
-    else
-      dealii::VectorTools::interpolate_boundary_values(
-          dof_, bc.id, dealii::Functions::ZeroFunction<2>(2), target, mask);
-    target.close();
-    for (const auto& line : target.get_lines()) {
-      if (!relevant_.is_element(line.index) || c.is_constrained(line.index)) continue;
-      if (bc.where) {
-        const auto at = support.find(line.index);
-        if (at == support.end() || !bc.where(at->second)) continue;
-      }
-      c.add_line(line.index);
-      if (inhomogeneous) c.set_inhomogeneity(line.index, line.inhomogeneity - ghosted[line.index]);
-    }
-  }
+  add_displacement_constraints(dof_, bcs_, relevant_, ghosted, inhomogeneous, c);
   c.close();
 }
 
@@ -232,22 +193,7 @@ double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI:
           cell_matrix(i, j) += DBi * B[j] * jxw;
       }
     }
-    if (!tractions_.empty() && cell->at_boundary())
-      for (const auto f : cell->face_indices()) {
-        if (!cell->face(f)->at_boundary()) continue;
-        for (const TractionBC& t : tractions_) {
-          if (cell->face(f)->boundary_id() != t.id) continue;
-          ffv.reinit(cell, f);
-          for (unsigned q = 0; q < ffv.n_quadrature_points; ++q) {
-            const Vec2 tv = t.value(ffv.quadrature_point(q), ffv.normal_vector(q));
-            for (unsigned i = 0; i < n; ++i) {
-              const double ti = (ffv[u].value(i, q) * tv) * ffv.JxW(q);
-              cell_rhs(i) += ti;
-              f_ext2 += ti * ti;
-            }
-          }
-        }
-      }
+    add_tractions(cell, ffv, u, tractions_, cell_rhs, f_ext2);
     cell->get_dof_indices(dofs);
     if (load_rate) homogeneous_.distribute_local_to_global(cell_rate, dofs, *load_rate);
     if (matrix)

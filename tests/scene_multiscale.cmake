@@ -10,10 +10,21 @@
 #  - a loading that does not fit the geometry is refused naming its key;
 #  - the slope under displacement control (gravity increase and tilt) moves its crest by
 #    exactly the prescribed steps.
+# The 0-based index of column name in the header of the CSV lines rows, into out.
+function(column_of rows name out)
+  list(GET rows 0 header)
+  string(REPLACE "," ";" names "${header}")
+  list(FIND names ${name} index)
+  if(index LESS 0)
+    message(FATAL_ERROR "timeseries.csv has no ${name} column")
+  endif()
+  set(${out} ${index} PARENT_SCOPE)
+endfunction()
+
 set(common --quiet --set "Output/Plots=false")
 foreach(ranks 1 2)
   set(run ${WORK}/ms_${ranks})
-  file(REMOVE_RECURSE ${run})
+file(REMOVE_RECURSE ${run})
   if(ranks EQUAL 1)
     set(cmd ${MESOGRAN})
   else()
@@ -201,12 +212,7 @@ if(n LESS 5)
   message(FATAL_ERROR "displacement control: ${n} lines")
 endif()
 # uy_control falls by 2 mm a step from the second step on, to 1 nm (its column found by name).
-list(GET rows 0 header)
-string(REPLACE "," ";" names "${header}")
-list(FIND names uy_control uy_column)
-if(uy_column LESS 0)
-  message(FATAL_ERROR "timeseries.csv has no uy_control column")
-endif()
+column_of("${rows}" uy_control uy_column)
 execute_process(COMMAND ${CSV_COMPARE} --steps ${run}/timeseries.csv ${uy_column} 2 -2e-3 1e-9
                 RESULT_VARIABLE rc ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
@@ -252,12 +258,7 @@ if(NOT angle EQUAL 10)
   message(FATAL_ERROR "the ramp's last step is at ${angle} deg, not at Start (10)")
 endif()
 # ux_control grows by 1 mm a step from the third step on (its column found by name).
-list(GET rows 0 header)
-string(REPLACE "," ";" names "${header}")
-list(FIND names ux_control ux_column)
-if(ux_column LESS 0)
-  message(FATAL_ERROR "timeseries.csv has no ux_control column")
-endif()
+column_of("${rows}" ux_control ux_column)
 execute_process(COMMAND ${CSV_COMPARE} --steps ${run}/timeseries.csv ${ux_column} 3 1e-3 1e-9
                 RESULT_VARIABLE rc ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)

@@ -1,0 +1,88 @@
+#include "fem/boundary.hpp"
+
+#include <deal.II/base/function.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/mapping_q1.h>
+#include <deal.II/numerics/vector_tools.h>
+
+#include <map>
+
+namespace mesogran::fem {
+
+namespace {
+
+// The BC's displacement on components 0 and 1 of an n-component element, zero elsewhere.
+class BCFunction : public dealii::Function<2> {
+public:
+  BCFunction(const DisplacementBC& bc, unsigned components)
+      : dealii::Function<2>(components), bc_(bc) {}
+  double value(const dealii::Point<2>& p, const unsigned int c) const override {
+    return bc_.value && c < 2 ? bc_.value(p)[c] : 0.0;
+  }
+
+private:
+  const DisplacementBC& bc_;
+};
+
+} // namespace
+
+void add_displacement_constraints(const dealii::DoFHandler<2>& dof,
+                                  const std::vector<DisplacementBC>& bcs,
+                                  const dealii::IndexSet& relevant,
+                                  const dealii::PETScWrappers::MPI::Vector& committed,
+                                  bool inhomogeneous, dealii::AffineConstraints<double>& c) {
+  const unsigned n = dof.get_fe().n_components();
+  std::map<dealii::types::global_dof_index, dealii::Point<2>> support;
+  for (const DisplacementBC& bc : bcs)
+    if (bc.where && support.empty())
+      dealii::DoFTools::map_dofs_to_support_points(dealii::MappingQ1<2>(), dof, support);
+  for (const DisplacementBC& bc : bcs) {
+    std::vector<bool> components(n, false);
+    components[0] = bc.x, components[1] = bc.y;
+    const dealii::ComponentMask mask(components);
+    // Increment = target - committed value, dof by dof (homogeneous: zero).
+    dealii::AffineConstraints<double> target;
+    target.reinit(relevant);
+    if (inhomogeneous)
+      dealii::VectorTools::interpolate_boundary_values(dof, bc.id, BCFunction(bc, n), target, mask);
+    else
+      dealii::VectorTools::interpolate_boundary_values(
+          dof, bc.id, dealii::Functions::ZeroFunction<2>(n), target, mask);
+    target.close();
+    for (const auto& line : target.get_lines()) {
+      if (!relevant.is_element(line.index) || c.is_constrained(line.index)) continue;
+      if (bc.where) {
+        const auto at = support.find(line.index);
+        if (at == support.end() || !bc.where(at->second)) continue;
+      }
+      c.add_line(line.index);
+      if (inhomogeneous)
+        c.set_inhomogeneity(line.index, line.inhomogeneity - committed[line.index]);
+    }
+  }
+}
+
+void add_tractions(const typename dealii::DoFHandler<2>::active_cell_iterator& cell,
+                   dealii::FEFaceValues<2>& ffv, const dealii::FEValuesExtractors::Vector& u,
+                   const std::vector<TractionBC>& tractions, dealii::Vector<double>& cell_rhs,
+                   double& f_ext2) {
+  if (tractions.empty() || !cell->at_boundary()) return;
+  const unsigned n = cell_rhs.size();
+  for (const auto f : cell->face_indices()) {
+    if (!cell->face(f)->at_boundary()) continue;
+    for (const TractionBC& t : tractions) {
+      if (cell->face(f)->boundary_id() != t.id) continue;
+      ffv.reinit(cell, f);
+      for (unsigned q = 0; q < ffv.n_quadrature_points; ++q) {
+        const Vec2 tv = t.value(ffv.quadrature_point(q), ffv.normal_vector(q));
+        for (unsigned i = 0; i < n; ++i) {
+          const double ti = (ffv[u].value(i, q) * tv) * ffv.JxW(q);
+          cell_rhs(i) += ti;
+          f_ext2 += ti * ti;
+        }
+      }
+    }
+  }
+}
+
+} // namespace mesogran::fem
