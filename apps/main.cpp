@@ -22,6 +22,7 @@
 //   mesogran verify --case d
 //   mesogran bench --grains 20000 --steps 2000 --json
 //   mesogran rev-study --sizes 100 200 400 800 1600 --seeds 4   # REV size study
+//   mesogran localisation --cells 10 20 40     # shear band, classical vs second gradient
 //   mesogran ensemble scenes/tilt_pbc_small.prm --seeds 5 --out runs/ens  # mean +- std
 //   mesogran bench --grains 20000 --steps 2000 --threads 2 --json
 //
@@ -48,6 +49,7 @@
 #include "apps/bench.hpp"
 #include "apps/build_info.hpp"
 #include "apps/ensemble.hpp"
+#include "apps/localisation_study.hpp"
 #include "apps/mpi_session.hpp"
 #include "apps/parameters.hpp"
 #include "apps/rev_study.hpp"
@@ -416,6 +418,8 @@ int main(int argc, char** argv) {
   auto* ensemble = add_ensemble_command(app, eo);
   RevStudyOptions ro;
   auto* rev_study = add_rev_study_command(app, ro);
+  LocalisationOptions lo;
+  auto* localisation = add_localisation_command(app, lo);
 
   auto* analyze = app.add_subcommand(
       "analyze", "Meso-analysis of a finished run from the states it saved (Meso analysis/Save "
@@ -456,6 +460,15 @@ int main(int argc, char** argv) {
         if (n < 20)
           throw InputError("every REV size must be >= 20 grains", "rev-study", 0, "--sizes");
       std::cout << run_rev_study(ro);
+      return 0;
+    }
+    if (*localisation) {
+      if (lo.cells.empty() || lo.moduli.empty())
+        throw InputError("--cells and --moduli need at least one value", "localisation");
+      for (double D : lo.moduli)
+        if (!(D >= 0))
+          throw InputError("every modulus must be >= 0", "localisation", 0, "--moduli");
+      std::cout << run_localisation_study(lo);
       return 0;
     }
     if (*bench) {

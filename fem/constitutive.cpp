@@ -55,6 +55,9 @@ void check_frictional_parameters(const DruckerPragerParameters& p) {
           "dilatancy angle must lie in [0, friction angle] degrees");
   require(p.cohesion > 0 || p.friction_deg > 0,
           "cohesion and friction angle are both zero: the material has no strength");
+  require(p.softening >= 0 && std::isfinite(p.softening), "softening modulus must be >= 0");
+  require(p.residual_cohesion >= 0 && p.residual_cohesion <= p.cohesion,
+          "residual cohesion must lie in [0, cohesion]");
 }
 
 DruckerPrager::DruckerPrager(const DruckerPragerParameters& p) {
@@ -65,12 +68,20 @@ DruckerPrager::DruckerPrager(const DruckerPragerParameters& p) {
   alpha_ = plane_strain_match(p.friction_deg);
   beta_ = plane_strain_match(p.dilatancy_deg);
   const double t = std::tan(p.friction_deg * kPi / 180.0);
-  k_ = 3 * p.cohesion / std::sqrt(9.0 + 12.0 * t * t);
+  match_ = 3 / std::sqrt(9.0 + 12.0 * t * t);
+  cohesion_ = p.cohesion, softening_ = p.softening, residual_ = p.residual_cohesion;
+  require(match_ * softening_ < shear_ + 9 * bulk_ * alpha_ * beta_,
+          "softening modulus too large: H m must stay below G + 9 K alpha beta (" +
+              std::to_string((shear_ + 9 * bulk_ * alpha_ * beta_) / match_) + " Pa here)");
 }
 
-double DruckerPrager::yield_function(const Tensor2& stress) const {
+double DruckerPrager::k(double kappa) const {
+  return match_ * std::max(residual_, cohesion_ - softening_ * kappa);
+}
+
+double DruckerPrager::yield_function(const Tensor2& stress, double kappa) const {
   const Tensor2 s = dealii::deviator(stress);
-  return std::sqrt(0.5 * (s * s)) + alpha_ * dealii::trace(stress) - k_;
+  return std::sqrt(0.5 * (s * s)) + alpha_ * dealii::trace(stress) - k(kappa);
 }
 
 MaterialResponse DruckerPrager::update(const MaterialState& committed,
@@ -81,9 +92,10 @@ MaterialResponse DruckerPrager::update(const MaterialState& committed,
   const double I1 = dealii::trace(trial);
   const Tensor2 s = dealii::deviator(trial);
   const double q = std::sqrt(0.5 * (s * s)); // sqrt(J2)
-  const double f = q + alpha_ * I1 - k_;
+  const double kappa = committed.plastic_multiplier, k0 = k(kappa);
+  double f = q + alpha_ * I1 - k0;
   // Admissible to round-off of the trial stress: elastic.
-  if (f <= 1e-12 * (k_ + q + std::fabs(alpha_ * I1))) {
+  if (f <= 1e-12 * (k0 + q + std::fabs(alpha_ * I1))) {
     r.state.stress = trial;
     r.tangent = stiffness_;
     return r;
@@ -91,8 +103,16 @@ MaterialResponse DruckerPrager::update(const MaterialState& committed,
   r.plastic = true;
   const double G = shear_, K = bulk_;
   const Tensor2 I = dealii::unit_symmetric_tensor<3>();
-  // Cone: sqrt(J2) and I1 fall linearly with the multiplier, f(dl) = f - dl (G + 9 K a b).
-  const double dl = f / (G + 9 * K * alpha_ * beta_);
+  // Cone: sqrt(J2) and I1 fall linearly with the multiplier and, while c softens, so does k:
+  // f(dl) = f - dl (G + 9 K a b - m H). Past the residual cohesion k is constant again.
+  double slope = k(kappa) > match_ * residual_ ? match_ * softening_ : 0.0;
+  double A = G + 9 * K * alpha_ * beta_ - slope;
+  double dl = f / A;
+  if (slope > 0 && k(kappa + dl) <= match_ * residual_) {
+    f = q + alpha_ * I1 - match_ * residual_;
+    A = G + 9 * K * alpha_ * beta_;
+    dl = f / A;
+  }
   if (q - G * dl > 0) {
     const Tensor2 n = s / q;                           // dg/dsigma = n / 2 + beta I
     const Tensor2 flow = G * n + 3 * K * beta_ * I;    // C : dg/dsigma
@@ -103,7 +123,7 @@ MaterialResponse DruckerPrager::update(const MaterialState& committed,
     // Consistent tangent: the predictor, less the multiplier's change along the flow, less
     // the rotation of n at fixed multiplier (non-symmetric unless alpha = beta).
     r.tangent =
-        stiffness_ - dealii::outer_product(flow, normal) / (G + 9 * K * alpha_ * beta_) -
+        stiffness_ - dealii::outer_product(flow, normal) / A -
         (2 * G * G * dl / q) * (dealii::deviator_tensor<3>() - 0.5 * dealii::outer_product(n, n));
     return r;
   }
@@ -111,7 +131,7 @@ MaterialResponse DruckerPrager::update(const MaterialState& committed,
   // so the tangent vanishes (up to a trace that keeps the stiffness matrix regular); the
   // whole difference to the predictor is plastic.
   r.apex = true;
-  r.state.stress = (k_ / (3 * alpha_)) * I;
+  r.state.stress = (k(kappa + dl) / (3 * alpha_)) * I;
   const Tensor2 excess = trial - r.state.stress;
   r.state.plastic_strain +=
       dealii::deviator(excess) / (2 * G) + (dealii::trace(excess) / (9 * K)) * I;

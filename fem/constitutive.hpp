@@ -74,10 +74,14 @@ struct DruckerPragerParameters {
   double cohesion = 0;      // c of Mohr-Coulomb, Pa
   double friction_deg = 0;  // phi of Mohr-Coulomb, degrees
   double dilatancy_deg = 0; // psi, degrees (psi = phi: associated flow)
+  // Linear cohesion softening (Drucker-Prager only): c(kappa) = max(c_r, c - H kappa), kappa
+  // the accumulated plastic multiplier (the equivalent plastic shear strain sqrt(2 e^p:e^p)).
+  double softening = 0;         // H, Pa per unit plastic shear strain; 0: perfectly plastic
+  double residual_cohesion = 0; // c_r, Pa, in [0, c]
 };
 
 // Throws InputError, naming the parameter, unless E > 0, -1 < nu < 0.5, c >= 0,
-// 0 <= phi < 90, 0 <= psi <= phi and not c = phi = 0.
+// 0 <= phi < 90, 0 <= psi <= phi, not c = phi = 0, H >= 0 and 0 <= c_r <= c.
 void check_frictional_parameters(const DruckerPragerParameters& p);
 
 // Perfectly plastic Drucker-Prager, f = sqrt(J2) + alpha I1 - k, plastic potential
@@ -86,24 +90,28 @@ void check_frictional_parameters(const DruckerPragerParameters& p);
 //   beta  = tan(psi) / sqrt(9 + 12 tan^2 psi).
 // With associated flow the plane-strain collapse stress is Mohr-Coulomb's exactly (the
 // plastic strain rate out of plane vanishes at collapse); with psi < phi it is close.
-// Return mapping in closed form (linear in the multiplier), to the cone or to its apex.
+// Return mapping in closed form (linear in the multiplier), to the cone or to its apex. With
+// softening the cone shrinks, k(kappa) = m c(kappa) with m = 3 / sqrt(9 + 12 tan^2 phi); the
+// return stays linear on each branch of c (softening, then the residual plateau).
 class DruckerPrager final : public ConstitutiveLaw {
 public:
-  // Throws InputError for unstable or inconsistent parameters (naming the one).
+  // Throws InputError for unstable or inconsistent parameters (naming the one), and for a
+  // softening so steep that the return has no solution (H m >= G + 9 K alpha beta).
   explicit DruckerPrager(const DruckerPragerParameters& p);
   MaterialResponse update(const MaterialState& committed,
                           const Tensor2& strain_increment) const override;
   Tensor4 elastic_tangent() const override { return stiffness_; }
   std::string name() const override { return "Drucker-Prager (plane-strain Mohr-Coulomb match)"; }
-  // f of a stress, Pa: <= 0 admissible.
-  double yield_function(const Tensor2& stress) const;
+  // f of a stress at the accumulated plastic multiplier kappa, Pa: <= 0 admissible.
+  double yield_function(const Tensor2& stress, double kappa = 0) const;
   double alpha() const { return alpha_; }
   double beta() const { return beta_; }
-  double k() const { return k_; }
+  // k at kappa, Pa.
+  double k(double kappa = 0) const;
 
 private:
   Tensor4 stiffness_;
-  double bulk_, shear_, alpha_, beta_, k_;
+  double bulk_, shear_, alpha_, beta_, match_, cohesion_, softening_, residual_;
 };
 
 } // namespace mesogran::fem

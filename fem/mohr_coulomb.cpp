@@ -5,6 +5,8 @@
 #include <array>
 #include <cmath>
 
+#include "base/error.hpp"
+
 namespace mesogran::fem {
 
 namespace {
@@ -23,6 +25,8 @@ double dot(const Vec3& a, const Vec3& b) {
 
 MohrCoulomb::MohrCoulomb(const DruckerPragerParameters& p) {
   check_frictional_parameters(p);
+  if (p.softening != 0)
+    throw InputError("cohesion softening is implemented for the Drucker-Prager law only");
   stiffness_ = elastic_stiffness(p.young, p.poisson);
   bulk_ = p.young / (3 * (1 - 2 * p.poisson));
   shear_ = p.young / (2 * (1 + p.poisson));

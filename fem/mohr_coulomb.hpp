@@ -14,7 +14,7 @@ namespace mesogran::fem {
 
 class MohrCoulomb final : public ConstitutiveLaw {
 public:
-  // The same parameters as DruckerPrager (c, phi, psi of Mohr-Coulomb); throws
+  // The same parameters as DruckerPrager (c, phi, psi of Mohr-Coulomb; no softening); throws
   // InputError for unstable or inconsistent ones.
   explicit MohrCoulomb(const DruckerPragerParameters& p);
   MaterialResponse update(const MaterialState& committed,

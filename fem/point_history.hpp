@@ -4,6 +4,12 @@
 // commits it, a failed step (the load step is cut) reverts it.
 #pragma once
 
+#include <deal.II/base/quadrature_point_data.h>
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/fe/fe_values.h>
+
+#include <functional>
+
 #include "fem/constitutive.hpp"
 
 namespace mesogran::fem {
@@ -25,5 +31,26 @@ struct PointHistory {
     if (Archive::is_loading::value) trial = committed;
   }
 };
+
+using PointStorage =
+    dealii::CellDataStorage<typename dealii::Triangulation<2>::cell_iterator, PointHistory>;
+
+// Sets the committed (and trial) state of every locally owned point of history from its
+// position: f(point, state).
+inline void
+set_point_states(const dealii::DoFHandler<2>& dof, const dealii::FiniteElement<2>& fe,
+                 const dealii::Quadrature<2>& quadrature, PointStorage& history,
+                 const std::function<void(const dealii::Point<2>&, MaterialState&)>& f) {
+  dealii::FEValues<2> fv(fe, quadrature, dealii::update_quadrature_points);
+  for (const auto& cell : dof.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    fv.reinit(cell);
+    const auto points = history.get_data(cell);
+    for (unsigned q = 0; q < quadrature.size(); ++q) {
+      f(fv.quadrature_point(q), points[q]->committed);
+      points[q]->trial = points[q]->committed;
+    }
+  }
+}
 
 } // namespace mesogran::fem

@@ -10,7 +10,11 @@
 #include <deal.II/lac/sparsity_tools.h>
 #include <deal.II/numerics/vector_tools.h>
 
+#include <petscsys.h>
+
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 
 #include "base/error.hpp"
@@ -38,9 +42,18 @@ SecondGradientSolid::SecondGradientSolid(Triangulation& tria, const Constitutive
                                          std::vector<DisplacementBC> bcs, NewtonSettings newton)
     : comm_(tria.get_communicator()), tria_(tria), law_(law), density_(density), modulus_(modulus),
       fe_(dealii::FE_Q<2>(2), 2, dealii::FE_Q<2>(1), 4, dealii::FE_DGQ<2>(0), 4), quadrature_(3),
-      dof_(tria), bcs_(std::move(bcs)), newton_(std::move(newton)) {
+      dof_(tria), bcs_(std::move(bcs)), newton_(std::move(newton)),
+      lambda_scale_(law.elastic_tangent()[0][1][0][1]) {
   if (!(modulus_ > 0))
     throw InputError("the second-gradient modulus D must be positive (D = 0 leaves v free)");
+  if (!(lambda_scale_ > 0)) throw InputError("the first-gradient law has no shear stiffness");
+  // The zero block of the multiplier makes MUMPS delay pivots beyond its default workspace
+  // (20 % over the analysis's estimate); it then returned an infinite correction without an
+  // error (8 x 16 cells on one rank, 20 x 40 on two). 200 % is enough on every mesh tried; a
+  // value the user gives (PETSC_OPTIONS) is kept.
+  PetscBool given = PETSC_FALSE;
+  PetscOptionsHasName(nullptr, nullptr, "-mat_mumps_icntl_14", &given);
+  if (!given) PetscOptionsSetValue(nullptr, "-mat_mumps_icntl_14", "200");
   dof_.distribute_dofs(fe_);
   owned_ = dof_.locally_owned_dofs();
   dealii::DoFTools::extract_locally_relevant_dofs(dof_, relevant_);
@@ -96,6 +109,9 @@ double SecondGradientSolid::assemble(bool matrix, const dealii::PETScWrappers::M
   std::vector<Tensor2> B(n);
   std::vector<dealii::Tensor<2, 2>> Gu(n), Pv(n), Pl(n);
   std::vector<dealii::Tensor<3, 2>> Gv(n);
+  std::vector<unsigned> field(n); // 0 u, 1 v, 2 lambda
+  for (unsigned i = 0; i < n; ++i)
+    field[i] = fe_.system_to_base_index(i).first.first;
   double f_ext2 = 0, f_int2 = 0;
   for (const auto& cell : dof_.active_cell_iterators()) {
     if (!cell->is_locally_owned()) continue;
@@ -105,6 +121,8 @@ double SecondGradientSolid::assemble(bool matrix, const dealii::PETScWrappers::M
     fv[kV].get_function_values(whole, v);
     fv[kV].get_function_gradients(whole, gv);
     fv[kLambda].get_function_values(whole, lam);
+    for (auto& l : lam)
+      l *= lambda_scale_;
     const auto points = history_.get_data(cell);
     cell_matrix = 0;
     cell_rhs = 0;
@@ -119,7 +137,7 @@ double SecondGradientSolid::assemble(bool matrix, const dealii::PETScWrappers::M
         B[i] = strain_of(Gu[i]);
         Pv[i] = fv[kV].value(i, q);
         Gv[i] = fv[kV].gradient(i, q);
-        Pl[i] = fv[kLambda].value(i, q);
+        Pl[i] = lambda_scale_ * fv[kLambda].value(i, q);
       }
       for (unsigned i = 0; i < n; ++i) {
         // internal: sigma : grad u* + D grad v : grad v* - lambda : (grad u* - v*)
@@ -132,12 +150,22 @@ double SecondGradientSolid::assemble(bool matrix, const dealii::PETScWrappers::M
         cell_rhs(i) += bi - fi;
         f_ext2 += bi * bi, f_int2 += fi * fi;
         if (!matrix) continue;
-        const Tensor2 DBi = B[i] * r.tangent;
-        for (unsigned j = 0; j < n; ++j)
-          cell_matrix(i, j) += (DBi * B[j] + modulus_ * dealii::scalar_product(Gv[i], Gv[j]) -
-                                dealii::scalar_product(Pl[j], Gu[i] - Pv[i]) -
-                                dealii::scalar_product(Pl[i], Gu[j] - Pv[j])) *
-                               jxw;
+        // The derivative of fi, block by block (a shape function of one field is zero in the
+        // others): u-u sigma, v-v Sigma, and the multiplier's couplings to u and v.
+        const Tensor2 DBi = field[i] == 0 ? Tensor2(B[i] * r.tangent) : Tensor2();
+        for (unsigned j = 0; j < n; ++j) {
+          double a = 0;
+          if (field[i] == 0)
+            a = field[j] == 0 ? DBi * B[j]
+                              : (field[j] == 2 ? -dealii::scalar_product(Pl[j], Gu[i]) : 0.0);
+          else if (field[i] == 1)
+            a = field[j] == 1 ? modulus_ * dealii::scalar_product(Gv[i], Gv[j])
+                              : (field[j] == 2 ? dealii::scalar_product(Pl[j], Pv[i]) : 0.0);
+          else if (field[j] != 2)
+            a = field[j] == 0 ? -dealii::scalar_product(Pl[i], Gu[j])
+                              : dealii::scalar_product(Pl[i], Pv[j]);
+          cell_matrix(i, j) += a * jxw;
+        }
       }
     }
     add_tractions(cell, ffv, kU, tractions_, cell_rhs, f_ext2);
@@ -164,7 +192,7 @@ StepReport SecondGradientSolid::solve(const Vec2& gravity) {
   StepReport report;
   make_constraints(true);
   step_ = 0;
-  dealii::PETScWrappers::MPI::Vector delta(owned_, comm_);
+  dealii::PETScWrappers::MPI::Vector delta(owned_, comm_), trial(owned_, comm_);
   try {
     for (unsigned it = 0; it <= newton_.max_iterations; ++it) {
       const bool first = it == 0;
@@ -195,7 +223,26 @@ StepReport SecondGradientSolid::solve(const Vec2& gravity) {
         report.failure = "the Newton correction is not finite";
         break;
       }
-      step_ += delta;
+      // Backtracking on the residual norm, as in QuasiStaticSolid: where the band forms the
+      // full step overshoots.
+      double s = 1;
+      if (newton_.line_search && !first) {
+        bool decrease = false;
+        for (int cut = 0; cut < 6 && !decrease; ++cut) {
+          trial = step_;
+          trial.add(s, delta);
+          const double sc = assemble(false, trial, gravity, homogeneous_);
+          const double r = rhs_.l2_norm() / std::max(sc, 1e-300);
+          decrease = std::isfinite(r) && r < (1 - 1e-4 * s) * residual;
+          if (!decrease) s *= 0.5;
+        }
+        if (!decrease) s = 1; // no decrease found: take the full step, let Newton decide
+        if (s < 1) ++report.line_searches;
+      }
+      step_.add(s, delta);
+      if (std::getenv("MESOGRAN_NEWTON_TRACE"))
+        std::fprintf(stderr, "  newton %u: residual %.3e |correction| %.3e step %.3g\n", it,
+                     residual, s * delta.l2_norm(), s);
     }
   } catch (const std::exception& e) {
     report.failure = e.what();
@@ -211,6 +258,11 @@ void SecondGradientSolid::commit() {
         p->commit();
   total_ += step_;
   step_ = 0;
+}
+
+void SecondGradientSolid::set_initial_states(
+    const std::function<void(const dealii::Point<2>&, MaterialState&)>& f) {
+  set_point_states(dof_, fe_, quadrature_, history_, f);
 }
 
 Vec2 SecondGradientSolid::displacement_near(const dealii::Point<2>& p) const {
@@ -251,7 +303,8 @@ void SecondGradientSolid::for_each_point(
     fv[kLambda].get_function_values(ghosted, lam);
     const auto points = history_.get_data(cell);
     for (unsigned q = 0; q < nq; ++q)
-      f(fv.quadrature_point(q), fv.JxW(q), points[q]->committed, grad[q], v[q], lam[q]);
+      f(fv.quadrature_point(q), fv.JxW(q), points[q]->committed, grad[q], v[q],
+        lambda_scale_ * lam[q]);
   }
 }
 

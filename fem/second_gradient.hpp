@@ -9,7 +9,8 @@
 // second-gradient law Sigma_ijk = D dv_ij/dx_k (the one-parameter law of Matsushima et al.);
 // D (N, i.e. Pa m^2) sets an internal length ~ sqrt(D / G); it must be positive (D = 0 leaves
 // v undetermined between the cell means that lambda fixes).
-// The Newton system is the symmetric saddle point of those three fields, solved by MUMPS.
+// The Newton system is the saddle point of those three fields (symmetric for an associated
+// law), solved by MUMPS, with the residual backtracking of QuasiStaticSolid.
 #pragma once
 
 #include <deal.II/base/quadrature_lib.h>
@@ -43,6 +44,9 @@ public:
   StepReport solve(const Vec2& gravity);
   // Accepts the last converged solve.
   void commit();
+  // Sets the committed state of every locally owned point from its position (before the
+  // first step: an initial stress, a weakened zone).
+  void set_initial_states(const std::function<void(const dealii::Point<2>&, MaterialState&)>& f);
   // Total committed displacement at the mesh vertex nearest p (all ranks), m.
   Vec2 displacement_near(const dealii::Point<2>& p) const;
   // Visits every locally owned quadrature point: position, JxW, committed state, and the
@@ -71,11 +75,15 @@ private:
   std::vector<DisplacementBC> bcs_;
   std::vector<TractionBC> tractions_;
   NewtonSettings newton_;
+  // The dofs of lambda are lambda / lambda_scale_ (the law's elastic shear modulus): its rows
+  // and columns then weigh like the displacement's, where with D << G l^2 of a cell the
+  // unscaled saddle point was too ill-conditioned for MUMPS's pivoting.
+  double lambda_scale_;
   dealii::IndexSet owned_, relevant_;
   dealii::AffineConstraints<double> homogeneous_, inhomogeneous_;
   dealii::PETScWrappers::MPI::SparseMatrix tangent_;
   dealii::PETScWrappers::MPI::Vector rhs_, step_, total_;
-  dealii::CellDataStorage<typename dealii::Triangulation<2>::cell_iterator, PointHistory> history_;
+  PointStorage history_;
 };
 
 } // namespace mesogran::fem

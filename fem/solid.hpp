@@ -139,6 +139,9 @@ public:
     pointwise_.set(law);
     law_ = &pointwise_;
   }
+  // Sets the committed state of every locally owned point from its position, before the first
+  // step (an initial stress, a weakened zone); a PointLaw's own states are not touched.
+  void set_initial_states(const std::function<void(const dealii::Point<2>&, MaterialState&)>& f);
   // An extra body force field (N/m^3) added to density * gravity (manufactured solutions).
   void set_body_force(std::function<Vec2(const dealii::Point<2>&)> f) {
     body_force_ = std::move(f);
@@ -217,7 +220,7 @@ private:
   dealii::AffineConstraints<double> homogeneous_, inhomogeneous_;
   dealii::PETScWrappers::MPI::SparseMatrix tangent_;
   dealii::PETScWrappers::MPI::Vector rhs_, step_, total_; // owned: rhs, step increment, committed u
-  dealii::CellDataStorage<typename dealii::Triangulation<2>::cell_iterator, PointHistory> history_;
+  PointStorage history_;
   dealii::Vector<float> cell_w2_, cell_w2_normalised_; // last committed step, per active cell
   std::function<Vec2(const dealii::Point<2>&)> body_force_;
 };

@@ -73,6 +73,11 @@ void QuasiStaticSolid::for_each_point(
   }
 }
 
+void QuasiStaticSolid::set_initial_states(
+    const std::function<void(const dealii::Point<2>&, MaterialState&)>& f) {
+  set_point_states(dof_, fe_, quadrature_, history_, f);
+}
+
 std::string QuasiStaticSolid::write_vtu(const std::string& dir, const std::string& name,
                                         unsigned index) const {
   dealii::PETScWrappers::MPI::Vector ghosted(owned_, relevant_, comm_);

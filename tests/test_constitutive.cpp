@@ -63,13 +63,17 @@ DruckerPragerParameters sand(double psi_deg) {
   return {50e6, 0.3, 10e3, 30.0, psi_deg};
 }
 
-// Plane-strain biaxial compression at constant lateral stress p0 (4000 steps of 2e-5 axial
-// strain), the lateral strain solved by Newton with the law's own tangent, as a solver would
-// use it: returns the axial stress reached, compression positive (NaN if p0 was not held).
-double plane_strain_collapse(const ConstitutiveLaw& law, double p0) {
+// Plane-strain biaxial compression at constant lateral stress p0 (steps of 2e-5 axial strain),
+// the lateral strain solved by Newton with the law's own tangent, as a solver would use it.
+struct BiaxialPath {
+  double peak = 0, end = 0; // axial stress, compression positive (NaN if p0 was not held)
+  double kappa = 0;         // accumulated plastic multiplier at the end
+};
+BiaxialPath plane_strain_path(const ConstitutiveLaw& law, double p0, int steps = 4000) {
   MaterialState s;
   s.stress = isotropic(p0);
-  for (int step = 0; step < 4000; ++step) {
+  BiaxialPath path;
+  for (int step = 0; step < steps; ++step) {
     double eyy = 0; // lateral strain increment of this step
     MaterialResponse r;
     for (int it = 0; it < 30; ++it) {
@@ -78,15 +82,23 @@ double plane_strain_collapse(const ConstitutiveLaw& law, double p0) {
       if (std::fabs(residual) < 1e-9 * p0) break;
       eyy -= residual / r.tangent[1][1][1][1];
     }
-    if (std::fabs(r.state.stress[1][1] + p0) > 1e-6 * p0) return std::nan("");
+    if (std::fabs(r.state.stress[1][1] + p0) > 1e-6 * p0) return {std::nan(""), std::nan(""), 0};
     s = r.state;
+    path.peak = std::max(path.peak, -s.stress[0][0]);
   }
-  return -s.stress[0][0];
+  path.end = -s.stress[0][0];
+  path.kappa = s.plastic_multiplier;
+  return path;
+}
+
+// The axial stress at the end of 4000 steps (8 % axial strain).
+double plane_strain_collapse(const ConstitutiveLaw& law, double p0) {
+  return plane_strain_path(law, p0).end;
 }
 
 // sigma1 of Mohr-Coulomb at lateral stress p0 for the sand of sand() (c = 10 kPa, phi = 30).
-double mohr_coulomb_sigma1(double p0) {
-  const double phi = 30.0 * kPi / 180.0, c = 10e3;
+double mohr_coulomb_sigma1(double p0, double c = 10e3) {
+  const double phi = 30.0 * kPi / 180.0;
   return p0 * (1 + std::sin(phi)) / (1 - std::sin(phi)) +
          2 * c * std::cos(phi) / (1 - std::sin(phi));
 }
@@ -193,6 +205,66 @@ TEST(DruckerPrager, PlaneStrainCollapseStressIsMohrCoulombs) {
   const double sigma1 = plane_strain_collapse(DruckerPrager(sand(0)), p0);
   EXPECT_LT(sigma1, mc * (1 + 1e-9));
   EXPECT_GT(sigma1, 0.85 * mc);
+}
+
+// Cohesion softening, c(kappa) = max(c_r, c - H kappa): the cone return's tangent against
+// finite differences on the softening branch and on the residual plateau, and the return on
+// the surface of the new kappa.
+TEST(DruckerPrager, SofteningTangentMatchesFiniteDifferences) {
+  std::mt19937 rng(5);
+  for (double psi : {0.0, 30.0}) {
+    DruckerPragerParameters p = sand(psi);
+    p.softening = 2e6, p.residual_cohesion = 2e3; // c reaches c_r at kappa = 4e-3
+    const DruckerPrager law(p);
+    int plastic = 0;
+    for (int trial = 0; trial < 40; ++trial) {
+      MaterialState s0;
+      s0.plastic_multiplier = trial % 4 < 2 ? 1e-3 : 6e-3; // softening, residual
+      s0.stress = isotropic(100e3) + random_symmetric(rng, 20e3, trial % 2 == 0);
+      if (law.yield_function(s0.stress, s0.plastic_multiplier) > 0) continue;
+      const bool plane = trial % 2 == 0;
+      const Tensor2 de = random_symmetric(rng, 1e-3, plane);
+      const MaterialResponse r = law.update(s0, de);
+      if (!r.plastic || r.apex) continue;
+      const double kappa = r.state.plastic_multiplier;
+      if (s0.plastic_multiplier < 4e-3 && kappa > 3.9e-3) continue; // crosses the kink
+      ++plastic;
+      EXPECT_LT(tangent_error(law, s0, de, rng, plane), 1e-5) << "psi " << psi;
+      EXPECT_LT(std::fabs(law.yield_function(r.state.stress, kappa)), 1e-9 * 100e3);
+    }
+    EXPECT_GE(plastic, 8) << "too few plastic cases to test, psi " << psi;
+  }
+}
+
+// Associated softening under plane-strain biaxial compression: the peak lies between the
+// first yield and Mohr-Coulomb's collapse stress with c, the end (8 % strain, far past kappa = (c -
+// c_r) / H) Mohr-Coulomb's with c_r, and a softening too steep for the return is refused.
+TEST(DruckerPrager, SofteningGoesFromThePeakToTheResidualMohrCoulombStress) {
+  DruckerPragerParameters p = sand(30);
+  p.softening = 0.5e6, p.residual_cohesion = 2e3; // c_r at kappa = 0.016
+  const double p0 = 100e3;
+  const DruckerPrager law(p);
+  const BiaxialPath path = plane_strain_path(law, p0);
+  // First yield on the elastic path sigma = -p0 I - s diag(1, 0, nu): softening starts there,
+  // before the state can reach Mohr-Coulomb's collapse stress (the out-of-plane plastic
+  // strain rate vanishes only at collapse), so the peak lies between the two.
+  const double nu = p.poisson, m = (1 + nu) / 3;
+  const double dev = std::sqrt(0.5 * ((m - 1) * (m - 1) + m * m + (m - nu) * (m - nu)));
+  const double first_yield = p0 + (law.k() + 3 * law.alpha() * p0) / (dev - law.alpha() * (1 + nu));
+  std::printf("first yield %.1f Pa, peak %.1f Pa, Mohr-Coulomb %.1f Pa, end %.1f Pa (residual "
+              "Mohr-Coulomb %.1f Pa)\n",
+              first_yield, path.peak, mohr_coulomb_sigma1(p0), path.end,
+              mohr_coulomb_sigma1(p0, 2e3));
+  EXPECT_GE(path.peak, first_yield * (1 - 1e-9));
+  EXPECT_LE(path.peak, mohr_coulomb_sigma1(p0));
+  EXPECT_NEAR(path.end, mohr_coulomb_sigma1(p0, 2e3), 1e-6 * mohr_coulomb_sigma1(p0, 2e3));
+  EXPECT_GT(path.kappa, 0.016);
+  p.softening = 1e9;
+  EXPECT_THROW(DruckerPrager{p}, mesogran::InputError);
+  p.softening = 0, p.residual_cohesion = 2 * p.cohesion;
+  EXPECT_THROW(DruckerPrager{p}, mesogran::InputError);
+  p.residual_cohesion = 0, p.softening = 1e6;
+  EXPECT_THROW(MohrCoulomb{p}, mesogran::InputError);
 }
 
 // Mohr-Coulomb: the consistent tangent of the returns to a face, to an edge and to the apex

@@ -1,0 +1,136 @@
+#include "apps/localisation_study.hpp"
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include "apps/mpi_session.hpp"
+#include "apps/run_directory.hpp"
+#include "dem/io/output.hpp"
+
+namespace mesogran::app {
+
+CLI::App* add_localisation_command(CLI::App& app, LocalisationOptions& o) {
+  auto* c = app.add_subcommand(
+      "localisation", "Shear band in a softening plane-strain biaxial test, classical and "
+                      "second-gradient, on several meshes: load-displacement curves and band "
+                      "widths in metres (JSON on stdout); runs under mpirun -n N");
+  auto& s = o.setup;
+  auto& m = s.material;
+  c->add_option("--cells", o.cells, "Cells across the width, one run each")->capture_default_str();
+  c->add_option("--moduli", o.moduli, "Second-gradient modulus D per model, N (0: classical)")
+      ->capture_default_str();
+  c->add_option("--width", s.width, "Sample width, m")->capture_default_str();
+  c->add_option("--height", s.height, "Sample height, m")->capture_default_str();
+  c->add_option("--young", m.young, "Young's modulus, Pa")->capture_default_str();
+  c->add_option("--poisson", m.poisson, "Poisson's ratio")->capture_default_str();
+  c->add_option("--cohesion", m.cohesion, "Peak cohesion c, Pa")->capture_default_str();
+  c->add_option("--friction", m.friction_deg, "Friction angle, degrees")->capture_default_str();
+  c->add_option("--dilatancy", m.dilatancy_deg, "Dilatancy angle, degrees")->capture_default_str();
+  c->add_option("--softening", m.softening,
+                "Softening modulus H, Pa (c falls by H per unit plastic shear strain)")
+      ->capture_default_str();
+  c->add_option("--residual-cohesion", m.residual_cohesion, "Residual cohesion c_r, Pa")
+      ->capture_default_str();
+  c->add_option("--confining", s.confining, "Confining pressure, Pa")->capture_default_str();
+  c->add_option("--axial-strain", s.axial_strain, "Top displacement at the end / height")
+      ->capture_default_str();
+  c->add_option("--steps", s.steps, "Displacement increments")->capture_default_str();
+  c->add_option("--weak-size", s.weak_size, "Side of the weak square at the bottom-left, m")
+      ->capture_default_str();
+  c->add_option("--weak-cohesion", s.weak_cohesion, "Its cohesion over c")->capture_default_str();
+  c->add_option("--fields", o.fields,
+                "New folder for each run's final point field (x, y, plastic shear strain, its "
+                "growth since the peak), one CSV per run");
+  return c;
+}
+
+std::string run_localisation_study(const LocalisationOptions& o) {
+  const MpiSession mpi;
+  const bool root = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
+  if (!o.fields.empty()) RunDirectory::require(o.fields, FolderUse::kNew); // before any run
+  std::unique_ptr<RunDirectory> folder;
+  if (!o.fields.empty() && root) folder = std::make_unique<RunDirectory>(o.fields, FolderUse::kNew);
+  const auto& m = o.setup.material;
+  const double shear = m.young / (2 * (1 + m.poisson));
+  nlohmann::json j;
+  j["setup"] = {
+      {"width_m", o.setup.width},
+      {"height_m", o.setup.height},
+      {"young_Pa", m.young},
+      {"poisson", m.poisson},
+      {"cohesion_Pa", m.cohesion},
+      {"friction_deg", m.friction_deg},
+      {"dilatancy_deg", m.dilatancy_deg},
+      {"softening_Pa", m.softening},
+      {"residual_cohesion_Pa", m.residual_cohesion},
+      {"confining_Pa", o.setup.confining},
+      {"axial_strain", o.setup.axial_strain},
+      {"steps", o.setup.steps},
+      {"weak_size_m", o.setup.weak_size},
+      {"weak_cohesion", o.setup.weak_cohesion},
+      {"mohr_coulomb_peak_Pa", fem::mohr_coulomb_axial_stress(o.setup, m.cohesion)},
+      {"mohr_coulomb_residual_Pa", fem::mohr_coulomb_axial_stress(o.setup, m.residual_cohesion)},
+      {"ranks", dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD)}};
+  if (root)
+    std::fprintf(stderr, "%10s %12s %6s %8s | %10s %9s %12s | %9s %6s %8s | %8s %6s %s\n", "D [N]",
+                 "l=sqrt(D/G)", "cells", "dofs", "peak [Pa]", "at strain", "2x peak [Pa]",
+                 "band [m]", "cells", "angle", "time [s]", "iter", "stopped");
+  for (const double D : o.moduli)
+    for (const unsigned n : o.cells) {
+      fem::BiaxialLocalisation s = o.setup;
+      s.modulus = D;
+      const fem::LocalisationRun r = fem::run_biaxial_localisation(s, n);
+      const double l = std::sqrt(D / shear);
+      if (root)
+        std::fprintf(stderr,
+                     "%10.4g %12.4g %6u %8lu | %10.1f %9.5f %12.1f | %9.4f %6.2f %8.1f | "
+                     "%8.1f %6u %s\n",
+                     D, l, n, r.dofs, r.peak_stress, r.peak_strain, r.stress_at_twice_peak,
+                     r.band_width, r.band_cells, r.band_angle_deg, r.seconds, r.iterations,
+                     r.stopped.c_str());
+      j["runs"].push_back({{"model", D > 0 ? "second-gradient" : "classical"},
+                           {"modulus_N", D},
+                           {"internal_length_m", l},
+                           {"cells_x", r.cells_x},
+                           {"cells_y", r.cells_y},
+                           {"dofs", r.dofs},
+                           {"peak_stress_Pa", r.peak_stress},
+                           {"peak_strain", r.peak_strain},
+                           {"stress_at_twice_peak_strain_Pa", r.stress_at_twice_peak},
+                           {"end_strain", r.end_strain},
+                           {"stopped", r.stopped},
+                           {"band_width_m", r.band_width},
+                           {"band_width_cells", r.band_cells},
+                           {"band_angle_deg", r.band_angle_deg},
+                           {"band_rows", r.band_rows},
+                           {"seconds", r.seconds},
+                           {"newton_iterations", r.iterations},
+                           {"failed_steps", r.failed_steps},
+                           {"strain", r.strain},
+                           {"stress_Pa", r.stress}});
+      if (folder) {
+        std::string csv = "x_m,y_m,plastic_shear_strain,growth_since_peak\n";
+        char line[128];
+        for (std::size_t i = 0; i + 3 < r.field.size(); i += 4) {
+          std::snprintf(line, sizeof line, "%.6g,%.6g,%.6e,%.6e\n", r.field[i], r.field[i + 1],
+                        r.field[i + 2], r.field[i + 3]);
+          csv += line;
+        }
+        const std::string name = (D > 0 ? "second_gradient_D" + std::to_string(std::lround(D))
+                                        : std::string("classical")) +
+                                 "_" + std::to_string(n) + ".csv";
+        io::write_atomically(folder->file(name), csv);
+      }
+    }
+  if (folder) {
+    io::write_atomically(folder->file("study.json"), j.dump(1) + "\n");
+    folder->finish("completed");
+  }
+  return root ? j.dump(1) + "\n" : std::string();
+}
+
+} // namespace mesogran::app

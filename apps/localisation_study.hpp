@@ -1,0 +1,31 @@
+// `mesogran localisation`: the shear-band study of issue 19 item 3 (fem/localisation.hpp) on
+// several meshes, for the classical and the second-gradient solid: per run the curve, the
+// peak, the stress at twice the peak strain and the band width in metres and in cells, with a
+// table on standard error and JSON on standard output. Runs under mpirun -n N.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "fem/localisation.hpp"
+
+namespace CLI {
+class App;
+}
+
+namespace mesogran::app {
+
+struct LocalisationOptions {
+  std::vector<unsigned> cells{10, 20, 40}; // across the width
+  std::vector<double> moduli{0, 100};      // D per model, N; 0: classical
+  fem::BiaxialLocalisation setup;
+  std::string fields; // folder for each run's point field (CSV); empty: none
+};
+
+// Adds the subcommand and its options (every entry of the setup, with units) to app.
+CLI::App* add_localisation_command(CLI::App& app, LocalisationOptions& o);
+// Runs every (D, mesh) pair; returns the JSON (rank 0; "" elsewhere). Throws InputError for a
+// setup the law or the mesh refuses.
+std::string run_localisation_study(const LocalisationOptions& o);
+
+} // namespace mesogran::app

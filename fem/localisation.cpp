@@ -1,0 +1,243 @@
+#include "fem/localisation.hpp"
+
+#include <deal.II/base/mpi.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <functional>
+
+#include "base/error.hpp"
+#include "fem/geometry.hpp"
+#include "fem/second_gradient.hpp"
+#include "fem/solid.hpp"
+
+namespace mesogran::fem {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// What the study reads at a point: position, weight, state and the yy component of the
+// second-gradient multiplier (zero for the classical solid), whose difference with sigma_yy
+// is the stress that balances the platen force.
+using PointVisitor =
+    std::function<void(const dealii::Point<2>&, double, const MaterialState&, double)>;
+
+void visit(const QuasiStaticSolid& s, const PointVisitor& f) {
+  s.for_each_point(
+      [&](const dealii::Point<2>& x, double w, const MaterialState& m) { f(x, w, m, 0.0); });
+}
+
+void visit(const SecondGradientSolid& s, const PointVisitor& f) {
+  s.for_each_point([&](const dealii::Point<2>& x, double w, const MaterialState& m,
+                       const dealii::Tensor<2, 2>&, const dealii::Tensor<2, 2>&,
+                       const dealii::Tensor<2, 2>& lambda) { f(x, w, m, lambda[1][1]); });
+}
+
+// Width of the contiguous region around the largest value where the profile (x sorted)
+// stays above half of it, by linear interpolation between samples; and where the peak is.
+std::pair<double, double> half_maximum_width(const std::vector<double>& x,
+                                             const std::vector<double>& v) {
+  if (x.size() < 2) return {0, 0};
+  const std::size_t top = std::max_element(v.begin(), v.end()) - v.begin();
+  const double half = 0.5 * v[top];
+  if (!(half > 0)) return {0, x[top]};
+  std::size_t l = top, r = top;
+  while (l > 0 && v[l - 1] >= half)
+    --l;
+  while (r + 1 < x.size() && v[r + 1] >= half)
+    ++r;
+  double left = x[l], right = x[r];
+  if (l > 0) left = x[l - 1] + (half - v[l - 1]) / (v[l] - v[l - 1]) * (x[l] - x[l - 1]);
+  if (r + 1 < x.size()) right = x[r] + (v[r] - half) / (v[r] - v[r + 1]) * (x[r + 1] - x[r]);
+  return {right - left, x[top]};
+}
+
+// Rows of cells crossed by the band: in each, the half-maximum width of the plastic strain
+// grown since the peak (the mean over the points of one x) and where its maximum is. A row
+// counts if its maximum is at least half the largest and lies 0.1 of the width inside the
+// sides (away from where the band meets a side). The band's angle is the least-squares slope
+// of those maxima, its width the median row width times sin(angle), normal to the band.
+template <class Solid>
+void measure_band(const Solid& solid, const std::vector<double>& kappa,
+                  const std::vector<double>& kappa_at_peak, const BiaxialLocalisation& s,
+                  LocalisationRun& out) {
+  const MPI_Comm comm = MPI_COMM_WORLD;
+  const double hy = s.height / out.cells_y;
+  std::vector<double> local; // x, y, kappa, growth
+  std::size_t k = 0;
+  visit(solid, [&](const dealii::Point<2>& x, double, const MaterialState&, double) {
+    const double grown = kappa[k] - (kappa_at_peak.empty() ? kappa[k] : kappa_at_peak[k]);
+    local.insert(local.end(), {x[0], x[1], kappa[k], grown});
+    ++k;
+  });
+  std::vector<std::vector<std::pair<double, double>>> rows(out.cells_y);
+  double largest = 0;
+  out.field.clear();
+  for (const auto& part : dealii::Utilities::MPI::all_gather(comm, local)) {
+    out.field.insert(out.field.end(), part.begin(), part.end());
+    for (std::size_t i = 0; i + 3 < part.size(); i += 4) {
+      const auto row =
+          std::min<std::size_t>(out.cells_y - 1, static_cast<std::size_t>(part[i + 1] / hy));
+      rows[row].emplace_back(part[i], part[i + 3]);
+      largest = std::max(largest, part[i + 3]);
+    }
+  }
+  std::vector<double> widths, ys, xs;
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    auto& row = rows[r];
+    std::sort(row.begin(), row.end());
+    std::vector<double> x, v, n; // the mean over the points of one x
+    for (const auto& [px, pv] : row) {
+      if (x.empty() || px - x.back() > 1e-9 * s.width) {
+        x.push_back(px), v.push_back(pv), n.push_back(1);
+      } else {
+        v.back() += pv, n.back() += 1;
+      }
+    }
+    for (std::size_t i = 0; i < v.size(); ++i)
+      v[i] /= n[i];
+    if (v.empty() || *std::max_element(v.begin(), v.end()) < 0.5 * largest) continue;
+    const auto [width, where] = half_maximum_width(x, v);
+    if (where < 0.1 * s.width || where > 0.9 * s.width) continue;
+    widths.push_back(width), ys.push_back((static_cast<double>(r) + 0.5) * hy), xs.push_back(where);
+  }
+  out.band_rows = static_cast<unsigned>(widths.size());
+  if (widths.size() < 2 || !(largest > 0)) return;
+  double my = 0, mx = 0, syy = 0, sxy = 0;
+  const double rows_measured = static_cast<double>(ys.size());
+  for (std::size_t i = 0; i < ys.size(); ++i)
+    my += ys[i] / rows_measured, mx += xs[i] / rows_measured;
+  for (std::size_t i = 0; i < ys.size(); ++i)
+    syy += (ys[i] - my) * (ys[i] - my), sxy += (ys[i] - my) * (xs[i] - mx);
+  const double dxdy = syy > 0 ? sxy / syy : 0.0; // the band's run per unit rise
+  out.band_angle_deg = std::atan2(1.0, std::fabs(dxdy)) * 180.0 / kPi;
+  std::nth_element(widths.begin(), widths.begin() + widths.size() / 2, widths.end());
+  out.band_width = widths[widths.size() / 2] / std::sqrt(1 + dxdy * dxdy);
+  out.band_cells = out.band_width / (s.width / out.cells_x);
+}
+
+template <class Solid>
+void drive(Solid& solid, double& target, const BiaxialLocalisation& s, LocalisationRun& out) {
+  const MPI_Comm comm = MPI_COMM_WORLD;
+  const double total = s.axial_strain * s.height, full = total / s.steps;
+  const double area = s.width * s.height;
+  std::vector<double> kappa_at_peak, kappa;
+  double done = 0, increment = full;
+  unsigned cuts = 0, successes = 0;
+  out.strain.push_back(0);
+  out.stress.push_back(s.confining);
+  visit(solid, [&](const dealii::Point<2>&, double, const MaterialState& m, double) {
+    kappa.push_back(m.plastic_multiplier);
+  });
+  while (done < total * (1 - 1e-12)) {
+    const double inc = std::min(increment, total - done);
+    target = -(done + inc);
+    const StepReport r = solid.solve(Vec2());
+    out.iterations += r.iterations;
+    if (!r.converged) {
+      ++out.failed_steps;
+      if (cuts == s.max_cuts) {
+        out.stopped = "no convergence at axial strain " + std::to_string((done + inc) / s.height) +
+                      " after " + std::to_string(cuts) + " cuts: " + r.failure;
+        break;
+      }
+      increment /= 2, ++cuts, successes = 0;
+      continue;
+    }
+    solid.commit();
+    done += inc;
+    if (cuts > 0 && ++successes >= 2) increment *= 2, --cuts, successes = 0;
+    double force = 0;
+    kappa.clear();
+    visit(solid, [&](const dealii::Point<2>&, double w, const MaterialState& m, double lyy) {
+      force -= (m.stress[1][1] - lyy) * w;
+      kappa.push_back(m.plastic_multiplier);
+    });
+    const double stress = dealii::Utilities::MPI::sum(force, comm) / area;
+    out.strain.push_back(done / s.height);
+    out.stress.push_back(stress);
+    if (stress > out.peak_stress) {
+      out.peak_stress = stress, out.peak_strain = done / s.height;
+      kappa_at_peak = kappa;
+    }
+  }
+  out.end_strain = done / s.height;
+  for (std::size_t k = 1; k < out.strain.size(); ++k)
+    if (out.strain[k] >= 2 * out.peak_strain) {
+      const double t =
+          (2 * out.peak_strain - out.strain[k - 1]) / (out.strain[k] - out.strain[k - 1]);
+      out.stress_at_twice_peak = out.stress[k - 1] + t * (out.stress[k] - out.stress[k - 1]);
+      break;
+    }
+  measure_band(solid, kappa, kappa_at_peak, s, out);
+}
+
+} // namespace
+
+double mohr_coulomb_axial_stress(const BiaxialLocalisation& setup, double cohesion) {
+  const double phi = setup.material.friction_deg * kPi / 180.0;
+  return (setup.confining * (1 + std::sin(phi)) + 2 * cohesion * std::cos(phi)) /
+         (1 - std::sin(phi));
+}
+
+LocalisationRun run_biaxial_localisation(const BiaxialLocalisation& s, unsigned nx) {
+  const auto start = std::chrono::steady_clock::now();
+  LocalisationRun out;
+  out.cells_x = nx;
+  const double ny = s.height / s.width * nx;
+  if (nx == 0 || std::fabs(ny - std::round(ny)) > 1e-9)
+    throw InputError("the height must be a whole number of cells of width " +
+                     std::to_string(s.width / std::max(nx, 1u)) + " m");
+  out.cells_y = static_cast<unsigned>(std::lround(ny));
+  if (s.weak_cohesion < 1 && !(s.material.softening > 0))
+    throw InputError("a weakened zone needs a softening modulus (its cohesion is lowered by an "
+                     "initial plastic strain)");
+  if (!(s.weak_cohesion > 0 && s.weak_cohesion <= 1))
+    throw InputError("the weak zone's cohesion fraction must lie in (0, 1]");
+  const DruckerPrager law(s.material);
+  Triangulation tria(MPI_COMM_WORLD);
+  make_rectangle(tria, s.width, s.height, nx, out.cells_y);
+  double target = 0; // the top's total vertical displacement, m (read by its BC)
+  std::vector<DisplacementBC> bcs{
+      {kBottom, false, true, {}, {}},
+      {kBottom, true, false, {}, [](const dealii::Point<2>& p) { return p.norm() < 1e-9; }},
+      {kSurface,
+       false,
+       true,
+       [&target](const dealii::Point<2>&) {
+         return Vec2({0, target});
+       },
+       {}}};
+  const double p = s.confining;
+  const std::vector<TractionBC> sides{
+      {kLeft, [p](const dealii::Point<2>&, const Vec2& n) { return -p * n; }},
+      {kRight, [p](const dealii::Point<2>&, const Vec2& n) { return -p * n; }}};
+  const double kappa0 = s.weak_cohesion < 1
+                            ? (1 - s.weak_cohesion) * s.material.cohesion / s.material.softening
+                            : 0.0;
+  const auto initial = [&](const dealii::Point<2>& x, MaterialState& m) {
+    m.stress = -p * dealii::unit_symmetric_tensor<3>();
+    if (x[0] < s.weak_size && x[1] < s.weak_size) m.plastic_multiplier = kappa0;
+  };
+  NewtonSettings newton;
+  newton.max_iterations = 30;
+  if (s.modulus > 0) {
+    SecondGradientSolid solid(tria, law, 0.0, s.modulus, bcs, newton);
+    solid.set_tractions(sides);
+    solid.set_initial_states(initial);
+    out.dofs = solid.n_dofs();
+    drive(solid, target, s, out);
+  } else {
+    QuasiStaticSolid solid(tria, law, 0.0, 2, bcs, newton, false, 3);
+    solid.set_tractions(sides);
+    solid.set_initial_states(initial);
+    out.dofs = solid.n_dofs();
+    drive(solid, target, s, out);
+  }
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+} // namespace mesogran::fem

@@ -1,0 +1,61 @@
+// Shear banding in a plane-strain biaxial test (issue 19 item 3): a softening Drucker-Prager
+// solid (the plane-strain Mohr-Coulomb match, cohesion falling linearly with the plastic shear
+// strain) under a confining pressure, compressed by a smooth top platen. A weakened square at
+// the bottom-left corner (its cohesion reduced by an initial plastic strain, sized in metres,
+// the same on every mesh) seeds one band. The classical solid's band is as narrow as the mesh
+// lets it be, so its softening branch falls ever more steeply as the cells shrink; the local
+// second-gradient solid's band keeps a width set by its modulus D. A run reports the
+// load-displacement curve and the band's width in metres, so that one table separates
+// localisation from discretisation.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "fem/constitutive.hpp"
+
+namespace mesogran::fem {
+
+struct BiaxialLocalisation {
+  double width = 1, height = 2; // m
+  DruckerPragerParameters material{40e6, 0.3, 50e3, 30.0, 10.0, 0.5e6, 5e3};
+  double confining = 100e3;   // Pa, on the sides and as the initial isotropic stress
+  double axial_strain = 0.04; // top displacement at the end over the height
+  unsigned steps = 80;        // equal displacement increments (cut in two on a failure)
+  double weak_size = 0.1;     // m, side of the weakened square at the bottom-left corner
+  double weak_cohesion = 0.9; // its cohesion over c (by an initial plastic strain)
+  double modulus = 0;         // D of the second-gradient law, N; 0: the classical solid
+  unsigned max_cuts = 6;      // halvings of a failing increment before the run stops
+};
+
+struct LocalisationRun {
+  unsigned cells_x = 0, cells_y = 0;
+  unsigned long dofs = 0;
+  std::vector<double> strain, stress; // axial strain (top displacement / height) and axial
+                                      // stress (top force / width, compression positive, Pa)
+  double peak_stress = 0, peak_strain = 0;
+  double stress_at_twice_peak = -1; // Pa at twice the peak strain (-1: not reached)
+  double end_strain = 0;            // strain reached (axial_strain unless the run stopped)
+  std::string stopped;              // why it stopped early ("" if it did not)
+  // The band: its width (m) normal to it, over which the plastic shear strain grown since the
+  // peak exceeds half its largest value (the median over the rows of cells it crosses), that
+  // width in cells, its angle to the horizontal (degrees) and the rows measured.
+  double band_width = 0, band_cells = 0, band_angle_deg = 0;
+  unsigned band_rows = 0;
+  // Every point at the end (all ranks): x, y (m), plastic shear strain, its growth since the
+  // peak, four numbers a point.
+  std::vector<double> field;
+  unsigned iterations = 0, failed_steps = 0; // Newton iterations of all solves; cut steps
+  double seconds = 0;
+};
+
+// Runs the test on nx x (nx * height / width) cells (Q2 displacement, 3 x 3 Gauss points in
+// both solids); collective over MPI_COMM_WORLD. Throws InputError for a setup that cannot
+// run (no softening for the weak zone, a height not a multiple of the cell size).
+LocalisationRun run_biaxial_localisation(const BiaxialLocalisation& setup, unsigned nx);
+
+// Axial stress of Mohr-Coulomb's plane-strain collapse at cohesion c, Pa (compression
+// positive): the residual plateau of a fully softened band when c = c_r.
+double mohr_coulomb_axial_stress(const BiaxialLocalisation& setup, double cohesion);
+
+} // namespace mesogran::fem
