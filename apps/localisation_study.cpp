@@ -51,7 +51,13 @@ CLI::App* add_localisation_command(CLI::App& app, LocalisationOptions& o) {
 std::string run_localisation_study(const LocalisationOptions& o) {
   const MpiSession mpi;
   const bool root = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
-  if (!o.fields.empty()) RunDirectory::require(o.fields, FolderUse::kNew); // before any run
+  for (const double D : o.moduli) // every input before the folder is touched
+    for (const unsigned n : o.cells) {
+      fem::BiaxialLocalisation s = o.setup;
+      s.modulus = D;
+      fem::check_biaxial_localisation(s, n);
+    }
+  if (!o.fields.empty()) RunDirectory::require(o.fields, FolderUse::kNew);
   std::unique_ptr<RunDirectory> folder;
   if (!o.fields.empty() && root) folder = std::make_unique<RunDirectory>(o.fields, FolderUse::kNew);
   const auto& m = o.setup.material;

@@ -182,20 +182,29 @@ double mohr_coulomb_axial_stress(const BiaxialLocalisation& setup, double cohesi
          (1 - std::sin(phi));
 }
 
-LocalisationRun run_biaxial_localisation(const BiaxialLocalisation& s, unsigned nx) {
-  const auto start = std::chrono::steady_clock::now();
-  LocalisationRun out;
-  out.cells_x = nx;
+void check_biaxial_localisation(const BiaxialLocalisation& s, unsigned nx) {
   const double ny = s.height / s.width * nx;
-  if (nx == 0 || std::fabs(ny - std::round(ny)) > 1e-9)
+  if (!(s.width > 0 && s.height > 0)) throw InputError("the sample's width and height must be > 0");
+  if (nx == 0 || std::fabs(ny - std::round(ny)) > 1e-9 * ny)
     throw InputError("the height must be a whole number of cells of width " +
                      std::to_string(s.width / std::max(nx, 1u)) + " m");
-  out.cells_y = static_cast<unsigned>(std::lround(ny));
+  if (!(s.weak_cohesion > 0 && s.weak_cohesion <= 1))
+    throw InputError("the weak zone's cohesion fraction must lie in (0, 1]");
   if (s.weak_cohesion < 1 && !(s.material.softening > 0))
     throw InputError("a weakened zone needs a softening modulus (its cohesion is lowered by an "
                      "initial plastic strain)");
-  if (!(s.weak_cohesion > 0 && s.weak_cohesion <= 1))
-    throw InputError("the weak zone's cohesion fraction must lie in (0, 1]");
+  if (!(s.confining >= 0 && s.axial_strain > 0 && s.steps > 0 && s.modulus >= 0))
+    throw InputError("the confining pressure must be >= 0, the axial strain and the steps > 0, "
+                     "the modulus >= 0");
+  const DruckerPrager law(s.material); // throws for bad material parameters
+}
+
+LocalisationRun run_biaxial_localisation(const BiaxialLocalisation& s, unsigned nx) {
+  check_biaxial_localisation(s, nx);
+  const auto start = std::chrono::steady_clock::now();
+  LocalisationRun out;
+  out.cells_x = nx;
+  out.cells_y = static_cast<unsigned>(std::lround(s.height / s.width * nx));
   const DruckerPrager law(s.material);
   Triangulation tria(MPI_COMM_WORLD);
   make_rectangle(tria, s.width, s.height, nx, out.cells_y);

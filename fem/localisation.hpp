@@ -49,9 +49,12 @@ struct LocalisationRun {
   double seconds = 0;
 };
 
+// Throws InputError, saying why, for a setup that cannot run on nx cells across: a height not
+// a whole number of cells, a weak zone without softening, bad material parameters.
+void check_biaxial_localisation(const BiaxialLocalisation& setup, unsigned nx);
+
 // Runs the test on nx x (nx * height / width) cells (Q2 displacement, 3 x 3 Gauss points in
-// both solids); collective over MPI_COMM_WORLD. Throws InputError for a setup that cannot
-// run (no softening for the weak zone, a height not a multiple of the cell size).
+// both solids); collective over MPI_COMM_WORLD. Throws InputError as check_biaxial_localisation.
 LocalisationRun run_biaxial_localisation(const BiaxialLocalisation& setup, unsigned nx);
 
 // Axial stress of Mohr-Coulomb's plane-strain collapse at cohesion c, Pa (compression

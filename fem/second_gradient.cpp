@@ -227,16 +227,12 @@ StepReport SecondGradientSolid::solve(const Vec2& gravity) {
       // full step overshoots.
       double s = 1;
       if (newton_.line_search && !first) {
-        bool decrease = false;
-        for (int cut = 0; cut < 6 && !decrease; ++cut) {
+        s = backtrack(residual, [&](double t) {
           trial = step_;
-          trial.add(s, delta);
+          trial.add(t, delta);
           const double sc = assemble(false, trial, gravity, homogeneous_);
-          const double r = rhs_.l2_norm() / std::max(sc, 1e-300);
-          decrease = std::isfinite(r) && r < (1 - 1e-4 * s) * residual;
-          if (!decrease) s *= 0.5;
-        }
-        if (!decrease) s = 1; // no decrease found: take the full step, let Newton decide
+          return rhs_.l2_norm() / std::max(sc, 1e-300);
+        });
         if (s < 1) ++report.line_searches;
       }
       step_.add(s, delta);

@@ -26,6 +26,15 @@
 
 namespace mesogran::fem {
 
+double backtrack(double residual, const std::function<double(double)>& residual_at) {
+  double s = 1;
+  for (int cut = 0; cut < 6; ++cut, s *= 0.5) {
+    const double r = residual_at(s);
+    if (std::isfinite(r) && r < (1 - 1e-4 * s) * residual) return s;
+  }
+  return 1; // no decrease found: take the full step, let Newton decide
+}
+
 QuasiStaticSolid::QuasiStaticSolid(Triangulation& tria, const ConstitutiveLaw& law, double density,
                                    unsigned degree, std::vector<DisplacementBC> bcs,
                                    NewtonSettings newton, bool periodic_x,
@@ -368,16 +377,12 @@ StepReport QuasiStaticSolid::newton(const std::function<Vec2(double)>& gravity_o
       // alone, so a cut step keeps the constraint.
       double s = 1;
       if (newton_.line_search && !first) {
-        bool decrease = false;
-        for (int cut = 0; cut < 6 && !decrease; ++cut) {
+        s = backtrack(residual, [&](double t) {
           trial = step_;
-          trial.add(s, delta);
-          const double sc = assemble(false, trial, gravity_of(l + s * dl), homogeneous_);
-          const double r = rhs_.l2_norm() / std::max(sc, 1e-300);
-          decrease = std::isfinite(r) && r < (1 - 1e-4 * s) * residual;
-          if (!decrease) s *= 0.5;
-        }
-        if (!decrease) s = 1; // no decrease found: take the full step, let Newton decide
+          trial.add(t, delta);
+          const double sc = assemble(false, trial, gravity_of(l + t * dl), homogeneous_);
+          return rhs_.l2_norm() / std::max(sc, 1e-300);
+        });
         if (s < 1) ++report.line_searches;
       }
       step_.add(s, delta);

@@ -85,6 +85,10 @@ struct StepReport {
   std::string failure;        // why it did not converge
 };
 
+// Backtracking on the residual norm: the first s of 1, 1/2, ..., 1/32 with
+// residual_at(s) < (1 - 1e-4 s) residual, else 1 (the full step; Newton decides).
+double backtrack(double residual, const std::function<double(double)>& residual_at);
+
 // Second-order work of a committed step at the quadrature points, W2 = dsigma : deps (Pa).
 struct SecondOrderWork {
   double mean = 0;                   // area-weighted, Pa

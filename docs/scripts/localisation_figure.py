@@ -1,0 +1,51 @@
+#!/usr/bin/env python3
+"""The figure of the localisation study in docs/fem.md (numpy and matplotlib).
+
+Usage: python3 docs/scripts/localisation_figure.py STUDY_DIR OUT.png
+STUDY_DIR is the --fields folder of `mesogran localisation` (study.json and one CSV per run).
+Top: axial stress against axial strain for every run. Below: the plastic shear strain grown
+since the peak at every Gauss point, one panel per run (classical left, second gradient right).
+"""
+import json
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def name(run):
+    if run["model"] == "classical":
+        return "classical_%d" % run["cells_x"]
+    return "second_gradient_D%d_%d" % (round(run["modulus_N"]), run["cells_x"])
+
+
+def main(study, out):
+    runs = json.load(open(study + "/study.json"))["runs"]
+    fig = plt.figure(figsize=(3 * len(runs) / 1.3, 9))
+    grid = fig.add_gridspec(2, len(runs), height_ratios=[1, 1.6])
+    curves = fig.add_subplot(grid[0, :])
+    for r in runs:
+        label = "%s, %d x %d cells" % (r["model"], r["cells_x"], r["cells_y"])
+        style = "--" if r["model"] == "classical" else "-"
+        curves.plot(np.array(r["strain"]) * 100, np.array(r["stress_Pa"]) / 1e3, style, label=label)
+    curves.set_xlabel("axial strain (%)")
+    curves.set_ylabel("axial stress (kPa)")
+    curves.legend(fontsize=7)
+    for k, r in enumerate(runs):
+        ax = fig.add_subplot(grid[1, k])
+        d = np.loadtxt("%s/%s.csv" % (study, name(r)), delimiter=",", skiprows=1)
+        ax.scatter(d[:, 0], d[:, 1], c=d[:, 3], s=2 if r["cells_x"] > 20 else 5, cmap="viridis")
+        ax.set_aspect("equal")
+        ax.set_title("%s\n%d cells, band %.3f m" % (r["model"], r["cells_x"], r["band_width_m"]),
+                     fontsize=7)
+        ax.set_xticks([0, 1])
+        ax.set_yticks([0, 1, 2])
+    fig.tight_layout()
+    fig.savefig(out, dpi=70)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1], sys.argv[2])

@@ -1,0 +1,57 @@
+# `mesogran localisation`: bad input exits 2 with the reason and creates no folder; a used
+# folder is refused; a small run writes its fields, its JSON and "completed".
+file(REMOVE_RECURSE ${WORK})
+file(MAKE_DIRECTORY ${WORK})
+set(failures "")
+
+function(expect_refusal name pattern)
+  execute_process(COMMAND ${MESOGRAN} localisation ${ARGN} --fields ${WORK}/out_${name}
+                  RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_VARIABLE out)
+  if(NOT rc EQUAL 2)
+    set(failures "${failures}\n${name}: exit code ${rc}, expected 2")
+  elseif(NOT err MATCHES "${pattern}")
+    set(failures "${failures}\n${name}: message does not match '${pattern}': ${err}")
+  endif()
+  if(EXISTS ${WORK}/out_${name})
+    set(failures "${failures}\n${name}: an output folder was created")
+  endif()
+  set(failures "${failures}" PARENT_SCOPE)
+endfunction()
+
+expect_refusal(cells "whole number of cells" --cells 3 --height 1.9)
+expect_refusal(softening "softening modulus too large" --softening 1e9)
+expect_refusal(residual "residual cohesion" --residual-cohesion 1e6)
+expect_refusal(weak "needs a softening modulus" --softening 0)
+expect_refusal(modulus "modulus must be >= 0" --moduli -1)
+
+# A small run: two coarse meshes of the classical solid, a few steps past the peak.
+execute_process(COMMAND ${MESOGRAN} localisation --cells 4 --moduli 0 --steps 16
+                        --axial-strain 0.016 --fields ${WORK}/run
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_VARIABLE out)
+if(NOT rc EQUAL 0)
+  set(failures "${failures}\nrun: exit code ${rc}: ${err}")
+else()
+  file(READ ${WORK}/run/status status)
+  if(NOT status MATCHES "^completed")
+    set(failures "${failures}\nrun: status '${status}'")
+  endif()
+  foreach(f classical_4.csv study.json)
+    if(NOT EXISTS ${WORK}/run/${f})
+      set(failures "${failures}\nrun: ${f} missing")
+    endif()
+  endforeach()
+  string(JSON peak GET "${out}" runs 0 peak_stress_Pa)
+  if(NOT peak GREATER 300000)
+    set(failures "${failures}\nrun: peak ${peak} Pa")
+  endif()
+endif()
+# The same folder again: refused, its files kept.
+execute_process(COMMAND ${MESOGRAN} localisation --cells 4 --moduli 0 --steps 2 --fields ${WORK}/run
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_VARIABLE out)
+if(NOT rc EQUAL 2 OR NOT EXISTS ${WORK}/run/classical_4.csv)
+  set(failures "${failures}\nreuse: exit ${rc}, the folder's files must be kept: ${err}")
+endif()
+
+if(failures)
+  message(FATAL_ERROR "localisation command:${failures}")
+endif()
