@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""The figure of the localisation study in docs/fem.md (numpy and matplotlib).
+"""The figure of the localisation study in docs/fem.md (numpy and matplotlib: apt-get install
+python3-numpy python3-matplotlib; setup.sh does not, the build and tests need neither).
 
 Usage: python3 docs/scripts/localisation_figure.py STUDY_DIR OUT.png
 STUDY_DIR is the --fields folder of `mesogran localisation` (study.json and one CSV per run).
