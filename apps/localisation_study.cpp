@@ -42,6 +42,19 @@ CLI::App* add_localisation_command(CLI::App& app, LocalisationOptions& o) {
   c->add_option("--weak-size", s.weak_size, "Side of the weak square at the bottom-left, m")
       ->capture_default_str();
   c->add_option("--weak-cohesion", s.weak_cohesion, "Its cohesion over c")->capture_default_str();
+  c->add_option("--path", o.path,
+                "How the platen is driven: displacement (equal increments) or dissipation (from "
+                "near the peak on, each step dissipates a prescribed plastic work: follows a "
+                "snap-back; the classical runs only, the second-gradient ones stay under "
+                "displacement control)")
+      ->check(CLI::IsMember({"displacement", "dissipation"}))
+      ->capture_default_str();
+  c->add_option("--switch-slope", s.switch_slope,
+                "Dissipation control starts once a step's stress-strain slope falls below this "
+                "fraction of the first step's")
+      ->capture_default_str();
+  c->add_option("--max-steps", s.max_steps, "Converged steps at most under dissipation control")
+      ->capture_default_str();
   c->add_option("--fields", o.fields,
                 "New folder for each run's final point field (x, y, plastic shear strain, its "
                 "growth since the peak), one CSV per run");
@@ -55,6 +68,7 @@ std::string run_localisation_study(const LocalisationOptions& o) {
     for (const unsigned n : o.cells) {
       fem::BiaxialLocalisation s = o.setup;
       s.modulus = D;
+      s.dissipation_control = o.path == "dissipation" && D == 0;
       fem::check_biaxial_localisation(s, n);
     }
   if (!o.fields.empty()) RunDirectory::require(o.fields, FolderUse::kNew);
@@ -78,6 +92,9 @@ std::string run_localisation_study(const LocalisationOptions& o) {
       {"steps", o.setup.steps},
       {"weak_size_m", o.setup.weak_size},
       {"weak_cohesion", o.setup.weak_cohesion},
+      {"path", o.path},
+      {"switch_slope", o.setup.switch_slope},
+      {"max_steps", o.setup.max_steps},
       {"mohr_coulomb_peak_Pa", fem::mohr_coulomb_axial_stress(o.setup, m.cohesion)},
       {"mohr_coulomb_residual_Pa", fem::mohr_coulomb_axial_stress(o.setup, m.residual_cohesion)},
       {"ranks", dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD)}};
@@ -89,6 +106,7 @@ std::string run_localisation_study(const LocalisationOptions& o) {
     for (const unsigned n : o.cells) {
       fem::BiaxialLocalisation s = o.setup;
       s.modulus = D;
+      s.dissipation_control = o.path == "dissipation" && D == 0;
       const fem::LocalisationRun r = fem::run_biaxial_localisation(s, n);
       const double l = std::sqrt(D / shear);
       if (root)
@@ -98,26 +116,40 @@ std::string run_localisation_study(const LocalisationOptions& o) {
                      D, l, n, r.dofs, r.peak_stress, r.peak_strain, r.stress_at_twice_peak,
                      r.band_width, r.band_cells, r.band_angle_deg, r.seconds, r.iterations,
                      r.stopped.c_str());
-      j["runs"].push_back({{"model", D > 0 ? "second-gradient" : "classical"},
-                           {"modulus_N", D},
-                           {"internal_length_m", l},
-                           {"cells_x", r.cells_x},
-                           {"cells_y", r.cells_y},
-                           {"dofs", r.dofs},
-                           {"peak_stress_Pa", r.peak_stress},
-                           {"peak_strain", r.peak_strain},
-                           {"stress_at_twice_peak_strain_Pa", r.stress_at_twice_peak},
-                           {"end_strain", r.end_strain},
-                           {"stopped", r.stopped},
-                           {"band_width_m", r.band_width},
-                           {"band_width_cells", r.band_cells},
-                           {"band_angle_deg", r.band_angle_deg},
-                           {"band_rows", r.band_rows},
-                           {"seconds", r.seconds},
-                           {"newton_iterations", r.iterations},
-                           {"failed_steps", r.failed_steps},
-                           {"strain", r.strain},
-                           {"stress_Pa", r.stress}});
+      j["runs"].push_back(
+          {{"model", D > 0 ? "second-gradient" : "classical"},
+           {"modulus_N", D},
+           {"internal_length_m", l},
+           {"cells_x", r.cells_x},
+           {"cells_y", r.cells_y},
+           {"dofs", r.dofs},
+           {"peak_stress_Pa", r.peak_stress},
+           {"peak_strain", r.peak_strain},
+           {"stress_at_twice_peak_strain_Pa", r.stress_at_twice_peak},
+           {"end_strain", r.end_strain},
+           {"stopped", r.stopped},
+           {"band_width_m", r.band_width},
+           {"band_width_cells", r.band_cells},
+           {"band_angle_deg", r.band_angle_deg},
+           {"band_rows", r.band_rows},
+           {"seconds", r.seconds},
+           {"newton_iterations", r.iterations},
+           {"failed_steps", r.failed_steps},
+           {"first_controlled_step", r.first_controlled_step},
+           {"snap_back_strain", r.snap_back},
+           {"first_w2_negative",
+            {{"step", r.first_w2_step},
+             {"strain", r.first_w2_strain},
+             {"stress_Pa", r.first_w2_stress},
+             {"x_m", r.first_w2_x},
+             {"y_m", r.first_w2_y},
+             {"distance_to_band_m", r.first_w2_band_distance}}},
+           {"band_line", {{"x_m", r.band_x}, {"y_m", r.band_y}, {"slope", r.band_slope}}},
+           {"strain", r.strain},
+           {"stress_Pa", r.stress},
+           {"dissipation_J_per_m", r.dissipation},
+           {"w2_negative_area_fraction", r.w2_negative_fraction},
+           {"w2_min_normalised", r.w2_min_normalised}});
       if (folder) {
         std::string csv = "x_m,y_m,plastic_shear_strain,growth_since_peak\n";
         char line[128];

@@ -19,7 +19,8 @@ struct LocalisationOptions {
   std::vector<unsigned> cells{10, 20, 40}; // across the width
   std::vector<double> moduli{0, 100};      // D per model, N; 0: classical
   fem::BiaxialLocalisation setup;
-  std::string fields; // folder for each run's point field (CSV); empty: none
+  std::string fields;                // folder for each run's point field (CSV); empty: none
+  std::string path = "displacement"; // or "dissipation" (the classical runs)
 };
 
 // Adds the subcommand and its options (every entry of the setup, with units) to app.

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <type_traits>
 
 #include "base/error.hpp"
 #include "fem/geometry.hpp"
@@ -112,43 +113,135 @@ void measure_band(const Solid& solid, const std::vector<double>& kappa,
   for (std::size_t i = 0; i < ys.size(); ++i)
     syy += (ys[i] - my) * (ys[i] - my), sxy += (ys[i] - my) * (xs[i] - mx);
   const double dxdy = syy > 0 ? sxy / syy : 0.0; // the band's run per unit rise
+  out.band_x = mx, out.band_y = my, out.band_slope = dxdy;
   out.band_angle_deg = std::atan2(1.0, std::fabs(dxdy)) * 180.0 / kPi;
   std::nth_element(widths.begin(), widths.begin() + widths.size() / 2, widths.end());
   out.band_width = widths[widths.size() / 2] / std::sqrt(1 + dxdy * dxdy);
   out.band_cells = out.band_width / (s.width / out.cells_x);
 }
 
+// The plastic work and the second-order work of each committed step, point by point, from the
+// states alone, so that both solids are read alike (they carry the same law): the strain
+// increment is de = C^-1 : ds + de_p, exact for an elastoplastic law of constant stiffness C.
+class StepWork {
+public:
+  struct Step {
+    double dissipation = 0;       // J/m, s1 : de_p
+    double negative_fraction = 0; // of the area where W2 <= 0 (points that changed)
+    double min_normalised = 1;    // W2 / (|ds| |de|)
+    dealii::Point<2> where;       // of that minimum
+  };
+  explicit StepWork(const ConstitutiveLaw& law)
+      : compliance_(dealii::invert(law.elastic_tangent())) {}
+  // Records the committed states (the start of the next step).
+  template <class Solid> void start(const Solid& solid) {
+    stress_.clear(), plastic_.clear();
+    visit(solid, [&](const dealii::Point<2>&, double, const MaterialState& m, double) {
+      stress_.push_back(m.stress), plastic_.push_back(m.plastic_strain);
+    });
+  }
+  // The step from the recorded states to the committed ones; records those. Collective.
+  template <class Solid> Step step(const Solid& solid) {
+    Step out;
+    double work = 0, negative = 0, area = 0;
+    std::size_t k = 0;
+    visit(solid, [&](const dealii::Point<2>& x, double w, const MaterialState& m, double) {
+      const Tensor2 ds = m.stress - stress_[k], dp = m.plastic_strain - plastic_[k];
+      const Tensor2 de = compliance_ * ds + dp;
+      work += (m.stress * dp) * w; // as fem/dissipation.hpp
+      const double w2 = ds * de, scale = ds.norm() * de.norm();
+      const double normalised = scale > 0 ? w2 / scale : 1.0;
+      area += w;
+      if (scale > 0 && w2 <= 0) negative += w;
+      if (normalised < out.min_normalised) out.min_normalised = normalised, out.where = x;
+      stress_[k] = m.stress, plastic_[k] = m.plastic_strain;
+      ++k;
+    });
+    const MPI_Comm comm = MPI_COMM_WORLD;
+    out.dissipation = dealii::Utilities::MPI::sum(work, comm);
+    out.negative_fraction =
+        dealii::Utilities::MPI::sum(negative, comm) / dealii::Utilities::MPI::sum(area, comm);
+    const auto m = dealii::Utilities::MPI::min_max_avg(out.min_normalised, comm);
+    out.min_normalised = m.min;
+    std::vector<double> xy{out.where[0], out.where[1]};
+    xy = dealii::Utilities::MPI::broadcast(comm, xy, m.min_index);
+    out.where = dealii::Point<2>(xy[0], xy[1]);
+    return out;
+  }
+
+private:
+  Tensor4 compliance_;
+  std::vector<Tensor2> stress_, plastic_;
+};
+
+// One load step: the platen moved by inc (displacement control), or moved as far as the
+// dissipation tau asks (the classical solid under dissipation control).
 template <class Solid>
-void drive(Solid& solid, double& target, const BiaxialLocalisation& s, LocalisationRun& out) {
+StepReport solve_step(Solid& solid, double& target, bool controlled, double inc, double tau) {
+  if constexpr (std::is_same_v<Solid, QuasiStaticSolid>) {
+    if (controlled) {
+      DissipationControl c;
+      c.boundary = 2, c.direction = Vec2({0, 1}), c.dissipation = tau; // the top platen
+      double motion = target;
+      const StepReport r = solid.solve(motion, c);
+      if (r.converged) target = motion;
+      return r;
+    }
+  }
+  (void)controlled, (void)tau;
+  target -= inc;
+  const StepReport r = solid.solve(Vec2());
+  if (!r.converged) target += inc;
+  return r;
+}
+
+template <class Solid>
+void drive(Solid& solid, double& target, const ConstitutiveLaw& law, const BiaxialLocalisation& s,
+           LocalisationRun& out) {
   const MPI_Comm comm = MPI_COMM_WORLD;
   const double total = s.axial_strain * s.height, full = total / s.steps;
   const double area = s.width * s.height;
   std::vector<double> kappa_at_peak, kappa;
-  double done = 0, increment = full;
+  double increment = full, tau = 0, tau_max = 0, first_slope = 0, most_strain = 0;
   unsigned cuts = 0, successes = 0;
-  out.strain.push_back(0);
-  out.stress.push_back(s.confining);
+  bool controlled = false;
+  StepWork work(law);
+  work.start(solid);
+  out.strain.push_back(0), out.stress.push_back(s.confining);
+  out.dissipation.push_back(0), out.w2_negative_fraction.push_back(0);
+  out.w2_min_normalised.push_back(1);
   visit(solid, [&](const dealii::Point<2>&, double, const MaterialState& m, double) {
     kappa.push_back(m.plastic_multiplier);
   });
-  while (done < total * (1 - 1e-12)) {
-    const double inc = std::min(increment, total - done);
-    target = -(done + inc);
-    const StepReport r = solid.solve(Vec2());
+  while (-target < total * (1 - 1e-12)) {
+    if (out.strain.size() > s.max_steps) {
+      out.stopped = "the step limit (" + std::to_string(s.max_steps) + ") at axial strain " +
+                    std::to_string(-target / s.height);
+      break;
+    }
+    const double inc = std::min(increment, total + target), before = target;
+    const StepReport r = solve_step(solid, target, controlled, inc, tau);
     out.iterations += r.iterations;
     if (!r.converged) {
       ++out.failed_steps;
       if (cuts == s.max_cuts) {
-        out.stopped = "no convergence at axial strain " + std::to_string((done + inc) / s.height) +
-                      " after " + std::to_string(cuts) + " cuts: " + r.failure;
+        out.stopped = "no convergence at axial strain " + std::to_string(-target / s.height) +
+                      (controlled ? " under dissipation control" : "") + " after " +
+                      std::to_string(cuts) + " cuts: " + r.failure;
         break;
       }
-      increment /= 2, ++cuts, successes = 0;
+      (controlled ? tau : increment) /= 2, ++cuts, successes = 0;
       continue;
     }
     solid.commit();
-    done += inc;
-    if (cuts > 0 && ++successes >= 2) increment *= 2, --cuts, successes = 0;
+    if (cuts > 0 && ++successes >= 2)
+      (controlled ? tau : increment) *= 2, --cuts, successes = 0;
+    else if (controlled && cuts == 0 && r.iterations <= 6)
+      tau = std::min(1.5 * tau, tau_max);
+    // A controlled step moves the platen at most as far as a displacement step: the curve
+    // keeps the resolution of the displacement-controlled one (its peak among others).
+    const double moved = std::fabs(target - before);
+    if (controlled && moved > full) tau *= full / moved;
     double force = 0;
     kappa.clear();
     visit(solid, [&](const dealii::Point<2>&, double w, const MaterialState& m, double lyy) {
@@ -156,22 +249,49 @@ void drive(Solid& solid, double& target, const BiaxialLocalisation& s, Localisat
       kappa.push_back(m.plastic_multiplier);
     });
     const double stress = dealii::Utilities::MPI::sum(force, comm) / area;
-    out.strain.push_back(done / s.height);
-    out.stress.push_back(stress);
+    const double strain = -target / s.height;
+    const StepWork::Step w = work.step(solid);
+    const double slope =
+        (stress - out.stress.back()) / std::max(strain - out.strain.back(), 1e-300);
+    out.strain.push_back(strain), out.stress.push_back(stress);
+    out.dissipation.push_back(w.dissipation);
+    out.w2_negative_fraction.push_back(w.negative_fraction);
+    out.w2_min_normalised.push_back(w.min_normalised);
+    if (out.first_w2_step < 0 && w.min_normalised < 0) {
+      out.first_w2_step = static_cast<long>(out.strain.size()) - 1;
+      out.first_w2_strain = strain, out.first_w2_stress = stress;
+      out.first_w2_x = w.where[0], out.first_w2_y = w.where[1];
+    }
     if (stress > out.peak_stress) {
-      out.peak_stress = stress, out.peak_strain = done / s.height;
+      out.peak_stress = stress, out.peak_strain = strain;
       kappa_at_peak = kappa;
+      most_strain = strain; // from the peak on
+    }
+    most_strain = std::max(most_strain, strain);
+    out.snap_back = std::max(out.snap_back, most_strain - strain);
+    if (out.strain.size() == 2) first_slope = slope;
+    if (s.dissipation_control && !controlled && out.strain.size() > 2 && w.dissipation > 0 &&
+        slope < s.switch_slope * first_slope) {
+      // Near the peak: from here each step dissipates what this one did, up to the work of a
+      // full displacement step at the peak force.
+      controlled = true, tau = w.dissipation, cuts = 0, successes = 0;
+      tau_max = std::max(tau, out.peak_stress * s.width * full);
+      out.first_controlled_step = static_cast<long>(out.strain.size());
     }
   }
-  out.end_strain = done / s.height;
+  out.end_strain = -target / s.height;
   for (std::size_t k = 1; k < out.strain.size(); ++k)
-    if (out.strain[k] >= 2 * out.peak_strain) {
+    if (out.strain[k] >= 2 * out.peak_strain && out.strain[k - 1] < 2 * out.peak_strain) {
       const double t =
           (2 * out.peak_strain - out.strain[k - 1]) / (out.strain[k] - out.strain[k - 1]);
       out.stress_at_twice_peak = out.stress[k - 1] + t * (out.stress[k] - out.stress[k - 1]);
       break;
     }
   measure_band(solid, kappa, kappa_at_peak, s, out);
+  if (out.first_w2_step >= 0 && out.band_rows >= 2)
+    out.first_w2_band_distance =
+        std::fabs(out.first_w2_x - out.band_x - out.band_slope * (out.first_w2_y - out.band_y)) /
+        std::sqrt(1 + out.band_slope * out.band_slope);
 }
 
 } // namespace
@@ -193,6 +313,10 @@ void check_biaxial_localisation(const BiaxialLocalisation& s, unsigned nx) {
   if (s.weak_cohesion < 1 && !(s.material.softening > 0))
     throw InputError("a weakened zone needs a softening modulus (its cohesion is lowered by an "
                      "initial plastic strain)");
+  if (s.dissipation_control && s.modulus > 0)
+    throw InputError("dissipation control runs on the classical solid only (modulus 0)");
+  if (!(s.switch_slope > 0 && s.switch_slope < 1 && s.max_steps > 0))
+    throw InputError("the switch slope must lie in (0, 1) and the step limit be > 0");
   if (!(s.confining >= 0 && s.axial_strain > 0 && s.steps > 0 && s.modulus >= 0))
     throw InputError("the confining pressure must be >= 0, the axial strain and the steps > 0, "
                      "the modulus >= 0");
@@ -237,13 +361,13 @@ LocalisationRun run_biaxial_localisation(const BiaxialLocalisation& s, unsigned 
     solid.set_tractions(sides);
     solid.set_initial_states(initial);
     out.dofs = solid.n_dofs();
-    drive(solid, target, s, out);
+    drive(solid, target, law, s, out);
   } else {
     QuasiStaticSolid solid(tria, law, 0.0, 2, bcs, newton, false, 3);
     solid.set_tractions(sides);
     solid.set_initial_states(initial);
     out.dofs = solid.n_dofs();
-    drive(solid, target, s, out);
+    drive(solid, target, law, s, out);
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;

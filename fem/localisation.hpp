@@ -26,6 +26,13 @@ struct BiaxialLocalisation {
   double weak_cohesion = 0.9; // its cohesion over c (by an initial plastic strain)
   double modulus = 0;         // D of the second-gradient law, N; 0: the classical solid
   unsigned max_cuts = 6;      // halvings of a failing increment before the run stops
+  // Path following (issue 19 item 4, classical solid only): once the stress-strain slope of a
+  // displacement step falls below switch_slope of the first step's (near the peak), each step
+  // dissipates a prescribed plastic work and the platen's motion is an unknown, so the run
+  // follows a snap-back; it ends at axial_strain or after max_steps steps.
+  bool dissipation_control = false;
+  double switch_slope = 0.2;
+  unsigned max_steps = 400;
 };
 
 struct LocalisationRun {
@@ -47,6 +54,21 @@ struct LocalisationRun {
   std::vector<double> field;
   unsigned iterations = 0, failed_steps = 0; // Newton iterations of all solves; cut steps
   double seconds = 0;
+  // Along the path, beside strain and stress (the first entry is the initial state): the plastic
+  // work of each step (J/m), and the second-order work W2 = dsigma : deps of its points (2.4),
+  // normalised by |dsigma| |deps|: the area fraction where it is <= 0 and its minimum.
+  std::vector<double> dissipation, w2_negative_fraction, w2_min_normalised;
+  long first_controlled_step = -1; // index of the first dissipation-controlled step (-1: none)
+  // The largest fall of the axial strain below its running maximum after the peak (> 0: the
+  // path snapped back, the platen moving back while the band slid on).
+  double snap_back = 0;
+  // The first step with a point of W2 < 0: its strain and stress, where that point is, and
+  // its distance from the band's centre line at the end (m; -1 when no band was measured).
+  long first_w2_step = -1;
+  double first_w2_strain = 0, first_w2_stress = 0, first_w2_band_distance = -1;
+  double first_w2_x = 0, first_w2_y = 0;
+  // The band's centre line, x = band_x + band_slope (y - band_y) (m).
+  double band_x = 0, band_y = 0, band_slope = 0;
 };
 
 // Throws InputError, saying why, for a setup that cannot run on nx cells across: a height not

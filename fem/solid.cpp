@@ -2,6 +2,7 @@
 
 #include "base/error.hpp"
 #include "fem/boundary.hpp"
+#include "fem/dissipation.hpp"
 #include "fem/geometry.hpp"
 
 #include <deal.II/base/mpi.h>
@@ -70,6 +71,7 @@ void QuasiStaticSolid::setup() {
   rhs_.reinit(owned_, comm_);
   step_.reinit(owned_, comm_);
   total_.reinit(owned_, comm_);
+  last_step_.reinit(owned_, comm_);
   std::size_t points = 0;
   for (const auto& cell : tria_.active_cell_iterators())
     if (cell->is_locally_owned()) {
@@ -124,10 +126,19 @@ void QuasiStaticSolid::make_constraints(bool inhomogeneous) {
 double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI::Vector& du,
                                   const Vec2& gravity,
                                   const dealii::AffineConstraints<double>& constraints,
-                                  dealii::PETScWrappers::MPI::Vector* load_rate, const Vec2& rate) {
+                                  Extras* extras) {
   if (matrix) tangent_ = 0;
   rhs_ = 0;
+  dealii::PETScWrappers::MPI::Vector* load_rate = extras ? extras->load_rate : nullptr;
+  dealii::PETScWrappers::MPI::Vector* motion_rate =
+      extras && matrix && extras->motion ? extras->motion_rate : nullptr;
+  dealii::PETScWrappers::MPI::Vector* gradient_out =
+      extras && extras->want_dissipation ? extras->dissipation_gradient : nullptr;
+  const Vec2 rate = extras ? extras->rate : Vec2();
   if (load_rate) *load_rate = 0;
+  if (motion_rate) *motion_rate = 0;
+  if (gradient_out) *gradient_out = 0;
+  double dissipation = 0;
   dealii::PETScWrappers::MPI::Vector ghosted(owned_, relevant_, comm_);
   ghosted = du;
   dealii::FEValues<2> fv(fe_, quadrature_,
@@ -136,7 +147,7 @@ double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI:
   const dealii::FEValuesExtractors::Vector u(0);
   const unsigned n = fe_.n_dofs_per_cell(), nq = quadrature_.size();
   dealii::FullMatrix<double> cell_matrix(n, n);
-  dealii::Vector<double> cell_rhs(n), cell_rate(n);
+  dealii::Vector<double> cell_rhs(n), cell_rate(n), cell_gradient(n), zero(n);
   std::vector<dealii::types::global_dof_index> dofs(n);
   std::vector<dealii::SymmetricTensor<2, 2>> strain(nq);
   std::vector<dealii::Tensor<2, 2>> gradient(nq);
@@ -181,11 +192,21 @@ double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI:
     cell_matrix = 0;
     cell_rhs = 0;
     cell_rate = 0;
+    cell_gradient = 0;
     const auto points = history_.get_data(cell);
-    for (unsigned q = 0; q < nq; ++q) {
-      const MaterialResponse& r = responses_[k++];
+    for (unsigned q = 0; q < nq; ++q, ++k) {
+      const MaterialResponse& r = responses_[k];
       points[q]->trial = r.state;
       const double jxw = fv.JxW(q);
+      Tensor2 dissipation_rate; // d (plastic work) / d strain at this point
+      if (extras && extras->want_dissipation) {
+        const Tensor2& s0 = committed_[k].stress;
+        dissipation +=
+            step_dissipation(s0, r.state.stress, increments_[k], extras->compliance) * jxw;
+        if (gradient_out)
+          dissipation_rate = step_dissipation_gradient(s0, r.state.stress, increments_[k],
+                                                       r.tangent, extras->compliance);
+      }
       Vec2 b = density_ * gravity;
       if (body_force_) b += body_force_(fv.quadrature_point(q));
       for (unsigned i = 0; i < n; ++i)
@@ -195,6 +216,7 @@ double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI:
         const double bi = (fv[u].value(i, q) * b) * jxw; // body force
         cell_rhs(i) += bi - fi;
         if (load_rate) cell_rate(i) += (fv[u].value(i, q) * rate) * density_ * jxw;
+        if (gradient_out) cell_gradient(i) += (B[i] * dissipation_rate) * jxw;
         f_ext2 += bi * bi, f_int2 += fi * fi; // per-cell magnitudes: a scale, not a norm
         if (!matrix) continue;
         const Tensor2 DBi = B[i] * r.tangent; // row i of B^T D (D need not be symmetric)
@@ -205,6 +227,9 @@ double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI:
     add_tractions(cell, ffv, u, tractions_, cell_rhs, f_ext2);
     cell->get_dof_indices(dofs);
     if (load_rate) homogeneous_.distribute_local_to_global(cell_rate, dofs, *load_rate);
+    if (motion_rate)
+      extras->motion->distribute_local_to_global(zero, dofs, *motion_rate, cell_matrix);
+    if (gradient_out) gradient_out->add(dofs, cell_gradient); // unconstrained: a plain derivative
     if (matrix)
       constraints.distribute_local_to_global(cell_matrix, cell_rhs, dofs, tangent_, rhs_);
     else
@@ -213,6 +238,9 @@ double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI:
   if (matrix) tangent_.compress(dealii::VectorOperation::add);
   rhs_.compress(dealii::VectorOperation::add);
   if (load_rate) load_rate->compress(dealii::VectorOperation::add);
+  if (motion_rate) motion_rate->compress(dealii::VectorOperation::add);
+  if (gradient_out) gradient_out->compress(dealii::VectorOperation::add);
+  if (extras) extras->dissipation = dealii::Utilities::MPI::sum(dissipation, comm_);
   const double scale = dealii::Utilities::MPI::sum(std::max(f_ext2, f_int2), comm_);
   return std::sqrt(scale);
 }
@@ -326,9 +354,11 @@ StepReport QuasiStaticSolid::newton(const std::function<Vec2(double)>& gravity_o
     for (unsigned it = 0; it <= newton_.max_iterations; ++it) {
       const bool first = it == 0;
       const double l = lambda + dlambda;
+      Extras extras;
+      extras.load_rate = &rate_vec, extras.rate = control ? rate_of(l) : Vec2();
       const double scale =
           assemble(true, step_, gravity_of(l), first ? inhomogeneous_ : homogeneous_,
-                   control ? &rate_vec : nullptr, control ? rate_of(l) : Vec2());
+                   control ? &extras : nullptr);
       const double residual = rhs_.l2_norm() / std::max(scale, 1e-300);
       if (!std::isfinite(residual)) {
         report.failure = "the residual is not finite";
@@ -424,7 +454,8 @@ SecondOrderWork QuasiStaticSolid::commit() {
                              dealii::update_quadrature_points);
   const dealii::FEValuesExtractors::Vector u(0);
   std::vector<dealii::SymmetricTensor<2, 2>> strain(quadrature_.size());
-  double area = 0, negative = 0, sum = 0, plastic = 0;
+  double area = 0, negative = 0, sum = 0, plastic = 0, dissipated = 0;
+  const Tensor4 compliance = dealii::invert(law_->elastic_tangent());
   double min_normalised = 1;
   dealii::Point<2> where;
   cell_w2_ = 0;
@@ -445,6 +476,9 @@ SecondOrderWork QuasiStaticSolid::commit() {
       const double d = ds.norm() * de.norm();
       const double normalised = d > 0 ? w2 / d : 1.0;
       const double jxw = fv.JxW(q);
+      dissipated +=
+          step_dissipation(points[q]->committed.stress, points[q]->trial.stress, de, compliance) *
+          jxw;
       cell_area += jxw, cell_w2 += w2 * jxw, cell_norm += normalised * jxw;
       if (d > 0 && w2 <= 0) negative += jxw, ++w.points_negative;
       if (points[q]->trial.plastic_multiplier > points[q]->committed.plastic_multiplier)
@@ -458,7 +492,9 @@ SecondOrderWork QuasiStaticSolid::commit() {
   }
   law_->commit_points(increments_, w2_);
   total_.add(1.0, step_);
+  last_step_ = step_;
   step_ = 0;
+  w.dissipation = last_dissipation_ = dealii::Utilities::MPI::sum(dissipated, comm_);
   area = dealii::Utilities::MPI::sum(area, comm_);
   w.mean = dealii::Utilities::MPI::sum(sum, comm_) / area;
   w.area_fraction_negative = dealii::Utilities::MPI::sum(negative, comm_) / area;

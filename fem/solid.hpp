@@ -77,6 +77,19 @@ struct DisplacementControl {
   double increment = 0;   // m, prescribed change of that displacement over the step
 };
 
+// Dissipation control of a load step (Gutierrez 2004; Verhoosel, Remmers & Gutierrez 2009;
+// fem/dissipation.hpp): one Dirichlet boundary moves rigidly by an unknown amount along
+// direction, found so that the step dissipates a prescribed plastic work. Unlike displacement
+// control it follows a snap-back, where the platen moves back while a band slides on. Every
+// other boundary value and the body load are held over the step; the first iteration
+// predicts from the last committed step (which must have dissipated).
+struct DissipationControl {
+  unsigned boundary = 0;   // index of the moving boundary in the solver's DisplacementBCs
+  Vec2 direction{{0, 1}};  // its displacement per unit of the motion (m/m)
+  double dissipation = 0;  // J per metre of thickness to dissipate over the step, > 0
+  double tolerance = 1e-6; // on |dissipated - dissipation| / dissipation
+};
+
 struct StepReport {
   bool converged = false;
   unsigned iterations = 0;
@@ -97,6 +110,7 @@ struct SecondOrderWork {
   double min_normalised = 1;        // min over points of W2 / (|dsigma| |deps|)
   dealii::Point<2> where_min;       // point of that minimum
   double plastic_area_fraction = 0; // of the domain that flowed plastically in the step
+  double dissipation = 0;           // J/m: plastic work of the step (fem/dissipation.hpp)
 };
 
 // The in-plane strain of a plane-strain problem as a 3D tensor (zz, xz, yz zero).
@@ -135,6 +149,10 @@ public:
   // lambda the committed load factor on entry and the converged one on success.
   StepReport solve(const std::function<Vec2(double)>& gravity, double& lambda,
                    const DisplacementControl& control);
+  // The same under dissipation control: motion, the moving boundary's committed displacement
+  // along the direction on entry, is the converged one on success (m). Fails, saying why,
+  // when no committed step dissipated yet. gravity in m/s^2, held.
+  StepReport solve(double& motion, const DissipationControl& control, const Vec2& gravity = Vec2());
   // Accepts the last converged solve: point states, displacement, and W2 of the step.
   SecondOrderWork commit();
   // The law for the following steps (strength reduction changes it between steps), applied
@@ -178,13 +196,25 @@ public:
 private:
   void setup();
   void make_constraints(bool inhomogeneous);
+  // What an assembly computes besides the residual and the tangent (path following).
+  struct Extras {
+    dealii::PETScWrappers::MPI::Vector* load_rate = nullptr; // body load d/d lambda, density * rate
+    Vec2 rate;
+    // With the tangent: -K_fc e_c, the load of a unit motion e of motion's inhomogeneities.
+    dealii::PETScWrappers::MPI::Vector* motion_rate = nullptr;
+    const dealii::AffineConstraints<double>* motion = nullptr;
+    dealii::PETScWrappers::MPI::Vector* dissipation_gradient = nullptr; // d dissipation / d du
+    bool want_dissipation = false; // compute the step's plastic work, with compliance
+    Tensor4 compliance;            // the law's elastic compliance
+    double dissipation = 0;        // out: the step's plastic work at du, J/m (all ranks)
+  };
   // Assembles rhs = f_ext - f_int (and the tangent when matrix) at the step increment du,
   // updating the trial states; returns the reference force norm for the convergence test.
-  // With load_rate, also the body load's derivative in the load factor, density * rate.
   double assemble(bool matrix, const dealii::PETScWrappers::MPI::Vector& du, const Vec2& gravity,
-                  const dealii::AffineConstraints<double>& constraints,
-                  dealii::PETScWrappers::MPI::Vector* load_rate = nullptr,
-                  const Vec2& rate = Vec2());
+                  const dealii::AffineConstraints<double>& constraints, Extras* extras = nullptr);
+  // The constraints of a unit rigid motion of bcs_[bc] along direction (every other
+  // boundary value held), into motion_.
+  void make_motion_constraints(unsigned bc, const Vec2& direction);
   // Newton on the step; with control, lambda is an unknown (see DisplacementControl).
   StepReport newton(const std::function<Vec2(double)>& gravity, double& lambda,
                     const DisplacementControl* control);
@@ -221,9 +251,11 @@ private:
   NewtonSettings newton_;
   bool periodic_x_;
   dealii::IndexSet owned_, relevant_;
-  dealii::AffineConstraints<double> homogeneous_, inhomogeneous_;
+  dealii::AffineConstraints<double> homogeneous_, inhomogeneous_, motion_;
   dealii::PETScWrappers::MPI::SparseMatrix tangent_;
   dealii::PETScWrappers::MPI::Vector rhs_, step_, total_; // owned: rhs, step increment, committed u
+  dealii::PETScWrappers::MPI::Vector last_step_; // the increment of the last committed step
+  double last_dissipation_ = 0;                  // ... and its plastic work, J/m
   PointStorage history_;
   dealii::Vector<float> cell_w2_, cell_w2_normalised_; // last committed step, per active cell
   std::function<Vec2(const dealii::Point<2>&)> body_force_;

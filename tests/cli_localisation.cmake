@@ -23,10 +23,13 @@ expect_refusal(softening "softening modulus too large" --softening 1e9)
 expect_refusal(residual "residual cohesion" --residual-cohesion 1e6)
 expect_refusal(weak "needs a softening modulus" --softening 0)
 expect_refusal(modulus "modulus must be >= 0" --moduli -1)
+expect_refusal(path "path: .*not in" --path arc-length)
+expect_refusal(switch "switch slope" --path dissipation --switch-slope 1.5)
 
-# A small run: two coarse meshes of the classical solid, a few steps past the peak.
+# A small run: a coarse mesh of the classical solid, a few steps past the peak, dissipation-
+# controlled from near the peak on.
 execute_process(COMMAND ${MESOGRAN} localisation --cells 4 --moduli 0 --steps 16
-                        --axial-strain 0.016 --fields ${WORK}/run
+                        --axial-strain 0.016 --path dissipation --fields ${WORK}/run
                 RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_VARIABLE out)
 if(NOT rc EQUAL 0)
   set(failures "${failures}\nrun: exit code ${rc}: ${err}")
@@ -43,6 +46,10 @@ else()
   string(JSON peak GET "${out}" runs 0 peak_stress_Pa)
   if(NOT peak GREATER 300000)
     set(failures "${failures}\nrun: peak ${peak} Pa")
+  endif()
+  string(JSON switched GET "${out}" runs 0 first_controlled_step)
+  if(NOT switched GREATER 0)
+    set(failures "${failures}\nrun: dissipation control never started")
   endif()
 endif()
 # The same folder again: refused, its files kept.

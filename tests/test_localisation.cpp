@@ -1,11 +1,13 @@
 // Shear banding in the softening plane-strain biaxial test (fem/localisation.hpp), the
 // regularisation study of issue 19 item 3 in small: the classical solid's band is as wide as
-// the mesh allows (about two cells, so half as wide in metres when the cells halve), while the
-// second-gradient solid's band keeps its width in metres and its softening branch converges.
+// the mesh allows (about two cells, so half as wide in metres when the cells halve) and snaps
+// back on the finer mesh (followed by dissipation control, item 4), while the second-gradient
+// solid's band keeps its width in metres and its softening branch converges.
 #include <gtest/gtest.h>
 
 #include <deal.II/base/mpi.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -25,7 +27,7 @@ void print(const char* model, const LocalisationRun& r) {
 
 } // namespace
 
-TEST(Localisation, ClassicalBandIsAsNarrowAsTheMesh) {
+TEST(Localisation, ClassicalBandIsAsNarrowAsTheMeshAndSnapsBack) {
   BiaxialLocalisation setup;
   setup.axial_strain = 0.02, setup.steps = 20;
   const LocalisationRun coarse = run_biaxial_localisation(setup, 10);
@@ -42,6 +44,35 @@ TEST(Localisation, ClassicalBandIsAsNarrowAsTheMesh) {
     EXPECT_NEAR(r->band_angle_deg, 50, 8);
   }
   EXPECT_LT(fine.band_width, 0.7 * coarse.band_width); // narrower in metres
+
+  // On 20 cells the band is narrow enough for a snap-back: displacement control stopped just
+  // past the peak; dissipation control passes it (the platen moving back) and follows the
+  // band's softening past twice the peak strain to the residual plateau, Mohr-Coulomb's
+  // collapse stress at c_r. On the way the second-order work first turns negative just before
+  // the peak, in the weak corner the band starts from.
+  EXPECT_FALSE(fine.stopped.empty()) << "displacement control passed the snap-back";
+  EXPECT_LT(fine.end_strain, 1.2 * fine.peak_strain);
+  setup.dissipation_control = true;
+  setup.axial_strain = 0.03, setup.steps = 30; // the same displacement steps until the switch
+  const LocalisationRun path = run_biaxial_localisation(setup, 20);
+  print("classical by dissipation", path);
+  std::printf("snap-back %.3g strain; first W2 < 0 at step %ld, strain %.5f, (%.3f, %.3f) m, "
+              "%.3f m from the band\n",
+              path.snap_back, path.first_w2_step, path.first_w2_strain, path.first_w2_x,
+              path.first_w2_y, path.first_w2_band_distance);
+  ASSERT_TRUE(path.stopped.empty()) << path.stopped;
+  EXPECT_GT(path.snap_back, 5e-5); // the platen moved back (1.4e-4 measured)
+  EXPECT_NEAR(path.peak_stress / fine.peak_stress, 1.0, 2e-3);
+  ASSERT_GT(path.stress_at_twice_peak, 0) << "twice the peak strain not reached";
+  EXPECT_LT(path.stress_at_twice_peak, 0.85 * path.peak_stress);
+  const double residual = mohr_coulomb_axial_stress(setup, setup.material.residual_cohesion);
+  EXPECT_NEAR(path.stress.back() / residual, 1.0, 0.03);
+  ASSERT_GE(path.band_rows, 4u) << "no band crossed the sample";
+  EXPECT_LT(path.band_cells, 2.5);
+  ASSERT_GE(path.first_w2_step, 0) << "W2 never turned negative";
+  EXPECT_LE(path.first_w2_strain, path.peak_strain);
+  EXPECT_LT(path.first_w2_x, setup.weak_size);
+  EXPECT_LT(path.first_w2_y, setup.weak_size);
 }
 
 TEST(Localisation, SecondGradientBandKeepsItsWidthInMetres) {
@@ -64,6 +95,44 @@ TEST(Localisation, SecondGradientBandKeepsItsWidthInMetres) {
   EXPECT_NEAR(fine.stress_at_twice_peak / coarse.stress_at_twice_peak, 1.0, 0.02);
   // It softened: the band carries the drop.
   EXPECT_LT(fine.stress_at_twice_peak, 0.9 * fine.peak_stress);
+}
+
+// Without a weak zone the sample softens homogeneously and has a unique path: dissipation
+// control must retrace the displacement-controlled curve, step sizes aside, through the peak
+// to the residual plateau, and dissipate what each of its steps is asked to (> 0).
+TEST(Localisation, DissipationControlRetracesTheHomogeneousPath) {
+  BiaxialLocalisation setup;
+  setup.weak_cohesion = 1; // no imperfection: no band
+  setup.axial_strain = 0.03, setup.steps = 60;
+  const LocalisationRun by_displacement = run_biaxial_localisation(setup, 2);
+  setup.dissipation_control = true;
+  const LocalisationRun by_dissipation = run_biaxial_localisation(setup, 2);
+  print("homogeneous, by displacement", by_displacement);
+  print("homogeneous, by dissipation", by_dissipation);
+  ASSERT_TRUE(by_displacement.stopped.empty()) << by_displacement.stopped;
+  ASSERT_TRUE(by_dissipation.stopped.empty()) << by_dissipation.stopped;
+  ASSERT_GT(by_dissipation.first_controlled_step, 0) << "dissipation control never started";
+  EXPECT_EQ(by_dissipation.snap_back, 0);
+  const auto& e = by_displacement.strain;
+  const auto& s = by_displacement.stress;
+  int compared = 0;
+  for (std::size_t k = static_cast<std::size_t>(by_dissipation.first_controlled_step);
+       k < by_dissipation.strain.size(); ++k) {
+    EXPECT_GT(by_dissipation.dissipation[k], 0);
+    const double x = by_dissipation.strain[k];
+    const auto hi = std::upper_bound(e.begin(), e.end(), x);
+    if (hi == e.begin() || hi == e.end()) continue;
+    const std::size_t j = static_cast<std::size_t>(hi - e.begin());
+    // The displacement-controlled curve between its steps, by linear interpolation: its steps
+    // are 5e-4 apart, so the comparison holds to the curve's curvature over a step.
+    const double t = (x - e[j - 1]) / (e[j] - e[j - 1]);
+    const double expected = s[j - 1] + t * (s[j] - s[j - 1]);
+    EXPECT_NEAR(by_dissipation.stress[k] / expected, 1.0, 2e-3) << "at strain " << x;
+    ++compared;
+  }
+  EXPECT_GE(compared, 10);
+  EXPECT_NEAR(by_dissipation.peak_stress / by_displacement.peak_stress, 1.0, 2e-3);
+  EXPECT_LT(by_dissipation.stress.back(), 0.9 * by_dissipation.peak_stress); // it softened
 }
 
 int main(int argc, char** argv) {
