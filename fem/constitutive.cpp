@@ -105,7 +105,7 @@ MaterialResponse DruckerPrager::update(const MaterialState& committed,
   const Tensor2 I = dealii::unit_symmetric_tensor<3>();
   // Cone: sqrt(J2) and I1 fall linearly with the multiplier and, while c softens, so does k:
   // f(dl) = f - dl (G + 9 K a b - m H). Past the residual cohesion k is constant again.
-  double slope = k(kappa) > match_ * residual_ ? match_ * softening_ : 0.0;
+  const double slope = k(kappa) > match_ * residual_ ? match_ * softening_ : 0.0;
   double A = G + 9 * K * alpha_ * beta_ - slope;
   double dl = f / A;
   if (slope > 0 && k(kappa + dl) <= match_ * residual_) {

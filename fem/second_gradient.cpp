@@ -22,6 +22,16 @@
 
 namespace mesogran::fem {
 
+ScopedPetscOption::ScopedPetscOption(const char* name, const char* value) : name_(name) {
+  PetscBool given = PETSC_FALSE;
+  PetscOptionsHasName(nullptr, nullptr, name, &given);
+  if (!given) set_ = PetscOptionsSetValue(nullptr, name, value) == 0;
+}
+
+ScopedPetscOption::~ScopedPetscOption() {
+  if (set_) PetscOptionsClearValue(nullptr, name_.c_str());
+}
+
 namespace {
 
 // Components: u 0-1, v 2-5 (v_00, v_01, v_10, v_11), lambda 6-9.
@@ -47,13 +57,6 @@ SecondGradientSolid::SecondGradientSolid(Triangulation& tria, const Constitutive
   if (!(modulus_ > 0))
     throw InputError("the second-gradient modulus D must be positive (D = 0 leaves v free)");
   if (!(lambda_scale_ > 0)) throw InputError("the first-gradient law has no shear stiffness");
-  // The zero block of the multiplier makes MUMPS delay pivots beyond its default workspace
-  // (20 % over the analysis's estimate); it then returned an infinite correction without an
-  // error (8 x 16 cells on one rank, 20 x 40 on two). 200 % is enough on every mesh tried; a
-  // value the user gives (PETSC_OPTIONS) is kept.
-  PetscBool given = PETSC_FALSE;
-  PetscOptionsHasName(nullptr, nullptr, "-mat_mumps_icntl_14", &given);
-  if (!given) PetscOptionsSetValue(nullptr, "-mat_mumps_icntl_14", "200");
   dof_.distribute_dofs(fe_);
   owned_ = dof_.locally_owned_dofs();
   dealii::DoFTools::extract_locally_relevant_dofs(dof_, relevant_);
@@ -217,7 +220,15 @@ StepReport SecondGradientSolid::solve(const Vec2& gravity) {
       delta = 0;
       dealii::SolverControl control(1, 0);
       dealii::PETScWrappers::SparseDirectMUMPS solver(control, comm_);
-      solver.solve(tangent_, delta, rhs_);
+      {
+        // The zero block of the multiplier makes MUMPS delay pivots beyond its default
+        // workspace (20 % over the analysis's estimate); it then returned an infinite
+        // correction without an error (8 x 16 cells on one rank, 20 x 40 on two). 200 % is
+        // enough on every mesh tried. Only for this factorisation: other solvers keep PETSc's
+        // default.
+        const ScopedPetscOption workspace("-mat_mumps_icntl_14", "200");
+        solver.solve(tangent_, delta, rhs_);
+      }
       (first ? inhomogeneous_ : homogeneous_).distribute(delta);
       if (!std::isfinite(delta.l2_norm())) {
         report.failure = "the Newton correction is not finite";

@@ -23,6 +23,7 @@
 #include <deal.II/lac/petsc_vector.h>
 
 #include <functional>
+#include <string>
 #include <vector>
 
 #include "fem/constitutive.hpp"
@@ -30,6 +31,20 @@
 #include "fem/solid.hpp"
 
 namespace mesogran::fem {
+
+// A PETSc option set for one scope, unless the user gave it (PETSC_OPTIONS, kept): cleared on
+// leaving, so that solvers elsewhere keep PETSc's default.
+class ScopedPetscOption {
+public:
+  ScopedPetscOption(const char* name, const char* value);
+  ~ScopedPetscOption();
+  ScopedPetscOption(const ScopedPetscOption&) = delete;
+  ScopedPetscOption& operator=(const ScopedPetscOption&) = delete;
+
+private:
+  std::string name_;
+  bool set_ = false;
+};
 
 class SecondGradientSolid {
 public:

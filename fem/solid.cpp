@@ -455,7 +455,10 @@ SecondOrderWork QuasiStaticSolid::commit() {
   const dealii::FEValuesExtractors::Vector u(0);
   std::vector<dealii::SymmetricTensor<2, 2>> strain(quadrature_.size());
   double area = 0, negative = 0, sum = 0, plastic = 0, dissipated = 0;
-  const Tensor4 compliance = dealii::invert(law_->elastic_tangent());
+  // The plastic work needs a constant elastic stiffness: a ConstitutiveLaw's. An REV's
+  // "elastic" tangent is its contact tangent, singular out of plane.
+  const bool continuum = law_ == &pointwise_;
+  const Tensor4 compliance = continuum ? dealii::invert(law_->elastic_tangent()) : Tensor4();
   double min_normalised = 1;
   dealii::Point<2> where;
   cell_w2_ = 0;
@@ -476,9 +479,10 @@ SecondOrderWork QuasiStaticSolid::commit() {
       const double d = ds.norm() * de.norm();
       const double normalised = d > 0 ? w2 / d : 1.0;
       const double jxw = fv.JxW(q);
-      dissipated +=
-          step_dissipation(points[q]->committed.stress, points[q]->trial.stress, de, compliance) *
-          jxw;
+      if (continuum)
+        dissipated +=
+            step_dissipation(points[q]->committed.stress, points[q]->trial.stress, de, compliance) *
+            jxw;
       cell_area += jxw, cell_w2 += w2 * jxw, cell_norm += normalised * jxw;
       if (d > 0 && w2 <= 0) negative += jxw, ++w.points_negative;
       if (points[q]->trial.plastic_multiplier > points[q]->committed.plastic_multiplier)

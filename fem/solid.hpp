@@ -110,7 +110,8 @@ struct SecondOrderWork {
   double min_normalised = 1;        // min over points of W2 / (|dsigma| |deps|)
   dealii::Point<2> where_min;       // point of that minimum
   double plastic_area_fraction = 0; // of the domain that flowed plastically in the step
-  double dissipation = 0;           // J/m: plastic work of the step (fem/dissipation.hpp)
+  double dissipation = 0;           // J/m: plastic work of the step (fem/dissipation.hpp); 0 for a
+                                    // PointLaw that keeps its own states (an REV)
 };
 
 // The in-plane strain of a plane-strain problem as a 3D tensor (zz, xz, yz zero).
@@ -151,7 +152,7 @@ public:
                    const DisplacementControl& control);
   // The same under dissipation control: motion, the moving boundary's committed displacement
   // along the direction on entry, is the converged one on success (m). Fails, saying why,
-  // when no committed step dissipated yet. gravity in m/s^2, held.
+  // when no committed step dissipated yet (always, for an REV law). gravity in m/s^2, held.
   StepReport solve(double& motion, const DissipationControl& control, const Vec2& gravity = Vec2());
   // Accepts the last converged solve: point states, displacement, and W2 of the step.
   SecondOrderWork commit();

@@ -3,19 +3,13 @@ file(REMOVE_RECURSE ${WORK})
 file(MAKE_DIRECTORY ${WORK})
 set(failures "")
 
+include(${CMAKE_CURRENT_LIST_DIR}/cli_expect.cmake)
+
 function(expect_error name content pattern)
   set(prm ${WORK}/${name}.prm)
   file(WRITE ${prm} "${content}")
-  execute_process(COMMAND ${MESOGRAN} run ${prm} --quiet --out ${WORK}/out_${name}
-                  RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_VARIABLE out)
-  if(rc EQUAL 0)
-    set(failures "${failures}\n${name}: exit code 0")
-  elseif(NOT err MATCHES "${pattern}")
-    set(failures "${failures}\n${name}: message does not match '${pattern}': ${err}")
-  endif()
-  if(EXISTS ${WORK}/out_${name})
-    set(failures "${failures}\n${name}: an output folder was created")
-  endif()
+  expect_refused(${name} NONZERO "${pattern}" ${WORK}/out_${name}
+                 ${MESOGRAN} run ${prm} --quiet --out ${WORK}/out_${name})
   set(failures "${failures}" PARENT_SCOPE)
 endfunction()
 

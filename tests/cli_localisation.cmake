@@ -4,17 +4,11 @@ file(REMOVE_RECURSE ${WORK})
 file(MAKE_DIRECTORY ${WORK})
 set(failures "")
 
+include(${CMAKE_CURRENT_LIST_DIR}/cli_expect.cmake)
+
 function(expect_refusal name pattern)
-  execute_process(COMMAND ${MESOGRAN} localisation ${ARGN} --fields ${WORK}/out_${name}
-                  RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_VARIABLE out)
-  if(NOT rc EQUAL 2)
-    set(failures "${failures}\n${name}: exit code ${rc}, expected 2")
-  elseif(NOT err MATCHES "${pattern}")
-    set(failures "${failures}\n${name}: message does not match '${pattern}': ${err}")
-  endif()
-  if(EXISTS ${WORK}/out_${name})
-    set(failures "${failures}\n${name}: an output folder was created")
-  endif()
+  expect_refused(${name} 2 "${pattern}" ${WORK}/out_${name}
+                 ${MESOGRAN} localisation ${ARGN} --fields ${WORK}/out_${name})
   set(failures "${failures}" PARENT_SCOPE)
 endfunction()
 

@@ -4,6 +4,8 @@
 // second gradient must keep while its strain grows a boundary layer with D.
 #include <gtest/gtest.h>
 
+#include <petscsys.h>
+
 #include <deal.II/base/mpi.h>
 
 #include <cmath>
@@ -32,6 +34,10 @@ TEST(SecondGradient, AffineDisplacementGivesTheUniformFirstGradientState) {
   const StepReport r = solid.solve(Vec2());
   ASSERT_TRUE(r.converged) << r.failure;
   solid.commit();
+  // Its MUMPS workspace option lasted for its own factorisations only.
+  PetscBool left = PETSC_TRUE;
+  PetscOptionsHasName(nullptr, nullptr, "-mat_mumps_icntl_14", &left);
+  EXPECT_FALSE(left) << "the solver left a global PETSc option behind";
   Tensor2 e;
   e[0][0] = A[0][0], e[1][1] = A[1][1], e[0][1] = 0.5 * (A[0][1] + A[1][0]);
   const Tensor2 exact = law.elastic_tangent() * e;
