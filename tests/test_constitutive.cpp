@@ -15,6 +15,7 @@
 #include "fem/constitutive.hpp"
 #include "fem/mohr_coulomb.hpp"
 #include "fem/point_history.hpp"
+#include "random_tensors.hpp"
 
 using namespace mesogran::fem;
 
@@ -32,14 +33,7 @@ Tensor2 plane_strain(double xx, double yy, double xy) {
   return e;
 }
 
-Tensor2 random_symmetric(std::mt19937& rng, double scale, bool plane) {
-  std::uniform_real_distribution<double> u(-1, 1);
-  Tensor2 e;
-  for (unsigned i = 0; i < 3; ++i)
-    for (unsigned j = i; j < 3; ++j)
-      e[i][j] = (plane && (i == 2 || j == 2)) ? 0.0 : scale * u(rng);
-  return e;
-}
+using test_support::random_symmetric;
 
 // Largest |D : E - (sigma(de + h E) - sigma(de - h E)) / 2h| over random directions E,
 // relative to |D : E|.

@@ -9,19 +9,13 @@
 
 #include "fem/constitutive.hpp"
 #include "fem/dissipation.hpp"
+#include "random_tensors.hpp"
 
 using namespace mesogran::fem;
 
 namespace {
 
-Tensor2 random_symmetric(std::mt19937& rng, double scale, bool plane) {
-  std::uniform_real_distribution<double> u(-1, 1);
-  Tensor2 e;
-  for (unsigned i = 0; i < 3; ++i)
-    for (unsigned j = i; j < 3; ++j)
-      e[i][j] = (plane && (i == 2 || j == 2)) ? 0.0 : scale * u(rng);
-  return e;
-}
+using test_support::random_symmetric;
 
 DruckerPragerParameters softening_sand(double psi_deg) {
   DruckerPragerParameters p{50e6, 0.3, 10e3, 30.0, psi_deg};
