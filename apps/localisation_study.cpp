@@ -53,7 +53,8 @@ CLI::App* add_localisation_command(CLI::App& app, LocalisationOptions& o) {
                 "Dissipation control starts once a step's stress-strain slope falls below this "
                 "fraction of the first step's")
       ->capture_default_str();
-  c->add_option("--max-steps", s.max_steps, "Converged steps at most under dissipation control")
+  c->add_option("--max-steps", s.max_steps,
+                "Converged steps at most (a run that needs more stops, saying so)")
       ->capture_default_str();
   c->add_option("--fields", o.fields,
                 "New folder for each run's final point field (x, y, plastic shear strain, its "

@@ -29,7 +29,7 @@ struct BiaxialLocalisation {
   // Path following (issue 19 item 4, classical solid only): once the stress-strain slope of a
   // displacement step falls below switch_slope of the first step's (near the peak), each step
   // dissipates a prescribed plastic work and the platen's motion is an unknown, so the run
-  // follows a snap-back; it ends at axial_strain or after max_steps steps.
+  // follows a snap-back. A run ends at axial_strain, or stops after max_steps steps.
   bool dissipation_control = false;
   double switch_slope = 0.2;
   unsigned max_steps = 400;
