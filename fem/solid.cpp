@@ -112,14 +112,20 @@ void QuasiStaticSolid::use_point_law(PointLaw& law) {
 // Homogeneous: every Newton correction after the first keeps the boundary values. The first
 // correction of a step carries the change of the boundary values over the step.
 void QuasiStaticSolid::make_constraints(bool inhomogeneous) {
-  dealii::AffineConstraints<double>& c = inhomogeneous ? inhomogeneous_ : homogeneous_;
+  dealii::PETScWrappers::MPI::Vector ghosted(owned_, relevant_, comm_);
+  ghosted = total_;
+  fill_constraints(bcs_, ghosted, inhomogeneous, inhomogeneous ? inhomogeneous_ : homogeneous_);
+}
+
+void QuasiStaticSolid::fill_constraints(const std::vector<DisplacementBC>& bcs,
+                                        const dealii::PETScWrappers::MPI::Vector& committed,
+                                        bool inhomogeneous,
+                                        dealii::AffineConstraints<double>& c) const {
   c.clear();
   c.reinit(relevant_);
   dealii::DoFTools::make_hanging_node_constraints(dof_, c);
   if (periodic_x_) dealii::DoFTools::make_periodicity_constraints(dof_, kLeft, kRight, 0, c);
-  dealii::PETScWrappers::MPI::Vector ghosted(owned_, relevant_, comm_);
-  ghosted = total_;
-  add_displacement_constraints(dof_, bcs_, relevant_, ghosted, inhomogeneous, c);
+  add_displacement_constraints(dof_, bcs, relevant_, committed, inhomogeneous, c);
   c.close();
 }
 
@@ -240,7 +246,8 @@ double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI:
   if (load_rate) load_rate->compress(dealii::VectorOperation::add);
   if (motion_rate) motion_rate->compress(dealii::VectorOperation::add);
   if (gradient_out) gradient_out->compress(dealii::VectorOperation::add);
-  if (extras) extras->dissipation = dealii::Utilities::MPI::sum(dissipation, comm_);
+  if (extras && extras->want_dissipation)
+    extras->dissipation = dealii::Utilities::MPI::sum(dissipation, comm_);
   const double scale = dealii::Utilities::MPI::sum(std::max(f_ext2, f_int2), comm_);
   return std::sqrt(scale);
 }

@@ -197,6 +197,11 @@ public:
 private:
   void setup();
   void make_constraints(bool inhomogeneous);
+  // The lines of every constraint into c: hanging nodes, the periodic pair, then bcs (their
+  // change from committed, ghosted, when inhomogeneous; else zero).
+  void fill_constraints(const std::vector<DisplacementBC>& bcs,
+                        const dealii::PETScWrappers::MPI::Vector& committed, bool inhomogeneous,
+                        dealii::AffineConstraints<double>& c) const;
   // What an assembly computes besides the residual and the tangent (path following).
   struct Extras {
     dealii::PETScWrappers::MPI::Vector* load_rate = nullptr; // body load d/d lambda, density * rate

@@ -3,17 +3,12 @@
 // correction of the displacement at a fixed boundary motion, a, and for the response to a unit
 // motion of the moving boundary, b, with one factorisation; the motion's correction then
 // satisfies the linearised constraint dissipation(du + a + dm b) = prescribed.
-#include <deal.II/base/mpi.h>
-#include <deal.II/dofs/dof_tools.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 
 #include "base/error.hpp"
-#include "fem/boundary.hpp"
-#include "fem/geometry.hpp"
 #include "fem/solid.hpp"
 
 namespace mesogran::fem {
@@ -33,13 +28,8 @@ void QuasiStaticSolid::make_motion_constraints(unsigned bc, const Vec2& directio
   for (unsigned i = 0; i < unit.size(); ++i)
     unit[i].value = nullptr;
   unit[bc].value = [direction](const dealii::Point<2>&) { return direction; };
-  dealii::PETScWrappers::MPI::Vector zero(owned_, relevant_, comm_);
-  motion_.clear();
-  motion_.reinit(relevant_);
-  dealii::DoFTools::make_hanging_node_constraints(dof_, motion_);
-  if (periodic_x_) dealii::DoFTools::make_periodicity_constraints(dof_, kLeft, kRight, 0, motion_);
-  add_displacement_constraints(dof_, unit, relevant_, zero, true, motion_);
-  motion_.close();
+  const dealii::PETScWrappers::MPI::Vector zero(owned_, relevant_, comm_);
+  fill_constraints(unit, zero, true, motion_);
 }
 
 StepReport QuasiStaticSolid::solve(double& motion, const DissipationControl& control,
@@ -75,11 +65,10 @@ StepReport QuasiStaticSolid::solve(double& motion, const DissipationControl& con
   Extras x;
   x.want_dissipation = true;
   x.compliance = dealii::invert(law_->elastic_tangent());
-  x.motion = &motion_;
+  x.motion = &motion_, x.motion_rate = &rate, x.dissipation_gradient = &gradient;
   double first_residual = 0;
   try {
     for (unsigned it = 0; it <= newton_.max_iterations; ++it) {
-      x.motion_rate = &rate, x.dissipation_gradient = &gradient;
       const double sc = assemble(true, step_, gravity, homogeneous_, &x);
       const double residual = rhs_.l2_norm() / std::max(sc, 1e-300);
       const double mismatch = x.dissipation / control.dissipation - 1;
