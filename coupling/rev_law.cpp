@@ -180,6 +180,7 @@ void RevLaw::commit_points(const std::vector<fem::Tensor2>& increments,
                          committed_[p].stress(settings_.driving.kinetic_stress);
       const double norms = ds.norm() * in_plane(increments[p]).norm();
       s.w2_normalised = norms > 0 ? w2[p] / norms : std::nan("");
+      s.w2_scale = norms > 0 ? norms : std::nan("");
       if (settings_.meso)
         s.meso = rev_meso(meso_start_[p], kinetic_start_[p], trial_[p], settings_.meso_settings);
       std::swap(committed_[p], trial_[p]);

@@ -42,6 +42,7 @@ struct RevPointStep {
   // angle between stress and strain increments, so that steps of any size compare (NaN: a
   // zero increment).
   double w2_normalised = std::nan("");
+  double w2_scale = std::nan(""); // |dsigma| |deps|, Pa: normalises the meso W2 the same way
   RevMeso meso;
   double seconds = 0; // REV wall time of the step's calls (Newton and line search), s
   long calls = 0;     // REV runs in the step (zero increments excluded)

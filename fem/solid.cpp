@@ -1,6 +1,7 @@
 #include "fem/solid.hpp"
 
 #include "base/error.hpp"
+#include "fem/anderson.hpp"
 #include "fem/boundary.hpp"
 #include "fem/dissipation.hpp"
 #include "fem/geometry.hpp"
@@ -344,9 +345,14 @@ StepReport QuasiStaticSolid::newton(const std::function<Vec2(double)>& gravity_o
   StepReport report;
   if (control && control->component > 1)
     throw InputError("the controlled displacement component must be 0 (x) or 1 (y)");
+  if (control && newton_.anderson_depth > 0)
+    throw InputError("Anderson acceleration is for steps without displacement control");
   make_constraints(true);
   step_ = 0;
   dealii::PETScWrappers::MPI::Vector delta(owned_, comm_), trial(owned_, comm_);
+  dealii::PETScWrappers::MPI::Vector plain;
+  AndersonMixer mixer(newton_.anderson_depth);
+  if (newton_.anderson_depth > 0) plain.reinit(owned_, comm_);
   dealii::PETScWrappers::MPI::Vector rate_vec, along;
   const dealii::types::global_dof_index cdof =
       control ? nearest_vertex_dofs(control->point)[control->component] : 0;
@@ -409,6 +415,14 @@ StepReport QuasiStaticSolid::newton(const std::function<Vec2(double)>& gravity_o
         report.failure = "the Newton correction is not finite";
         break;
       }
+      // The plain correction's size, for the correction criterion: it says how far the
+      // iterate is from its own update, whatever the mixer makes of it.
+      double correction = delta.l2_norm();
+      if (newton_.anderson_depth > 0 && !first) {
+        plain = delta;
+        mixer.accelerate(step_, plain, delta);
+        if (mixer.used() > 0) ++report.accelerated;
+      }
       // Backtracking on the residual norm: near a limit load the full step overshoots. Under
       // displacement control every correction after the first leaves the controlled dof
       // alone, so a cut step keeps the constraint.
@@ -430,8 +444,9 @@ StepReport QuasiStaticSolid::newton(const std::function<Vec2(double)>& gravity_o
                      "load factor %.6g\n",
                      it, residual, s * delta.l2_norm(), step_.l2_norm(), delta.linfty_norm(),
                      lambda + dlambda);
+      correction = std::max(correction, s * delta.l2_norm());
       if (newton_.correction_tolerance > 0 && !first &&
-          s * delta.l2_norm() <= newton_.correction_tolerance * step_.l2_norm()) {
+          correction <= newton_.correction_tolerance * step_.l2_norm()) {
         // States at the new step
         const double sc = assemble(false, step_, gravity_of(lambda + dlambda), homogeneous_);
         report.iterations = it + 1;

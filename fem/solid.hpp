@@ -62,6 +62,10 @@ struct NewtonSettings {
   // updated to the corrected displacement before the step is accepted.
   double correction_tolerance = 0;
   bool line_search = true;
+  // > 0: Anderson acceleration (fem/anderson.hpp) over this many previous iterations, for a
+  // tangent that is not the consistent one (an REV's contact tangent); steps without
+  // displacement control only.
+  unsigned anderson_depth = 0;
   // "mumps" (direct; up to kRedundantLimit dofs a sequential LU on every rank) or "gmres-amg"
   std::string linear_solver = "mumps";
 };
@@ -95,6 +99,7 @@ struct StepReport {
   unsigned iterations = 0;
   double residual = 0;        // relative residual at exit
   unsigned line_searches = 0; // iterations whose full Newton step was cut
+  unsigned accelerated = 0;   // iterations whose correction the Anderson mixer combined
   std::string failure;        // why it did not converge
 };
 

@@ -2,13 +2,17 @@
 // a distorted mesh gives the uniform stress at every point, for Q1 and Q2) and the elastic
 // column under gravity (Q2 holds the quadratic settlement exactly: the stress is linear in
 // depth, sigma_xx = nu / (1 - nu) sigma_yy), and displacement control through the collapse of
-// a Mohr-Coulomb infinite slope. Run serial and with mpirun -n 2 (ctest).
+// a Mohr-Coulomb infinite slope, and the Anderson-accelerated initial-stiffness iteration
+// against the consistent tangent through a softening peak. Run serial and with mpirun -n 2.
 #include <gtest/gtest.h>
 
 #include <deal.II/base/mpi.h>
 
 #include <cmath>
+#include <cstdio>
+#include <vector>
 
+#include "fem/constitutive.hpp"
 #include "fem/geometry.hpp"
 #include "fem/mohr_coulomb.hpp"
 #include "fem/solid.hpp"
@@ -153,6 +157,99 @@ TEST(DisplacementControl, FollowsAnInfiniteSlopeThroughItsCollapse) {
   QuasiStaticSolid loaded(coarse, law, rho, 2, bcs, {}, true);
   EXPECT_TRUE(loaded.solve(tilted(0.95 * a.collapse)).converged);
   EXPECT_FALSE(loaded.solve(tilted(1.02 * a.last)).converged);
+}
+
+namespace {
+
+// Drucker-Prager's response with its elastic stiffness as tangent (the "initial stiffness"
+// iteration): a tangent stiffer than the material, as an REV's contact tangent is.
+class InitialStiffness final : public ConstitutiveLaw {
+public:
+  explicit InitialStiffness(const DruckerPrager& law) : law_(law) {}
+  MaterialResponse update(const MaterialState& committed, const Tensor2& de) const override {
+    MaterialResponse r = law_.update(committed, de);
+    r.tangent = law_.elastic_tangent();
+    return r;
+  }
+  Tensor4 elastic_tangent() const override { return law_.elastic_tangent(); }
+  std::string name() const override { return "initial stiffness"; }
+
+private:
+  const DruckerPrager& law_;
+};
+
+struct UnconfinedRun {
+  std::vector<double> stress; // sigma_yy at every step, Pa
+  unsigned iterations = 0;    // all steps
+  bool converged = true;
+};
+
+// Unconfined compression of a 1 x 2 m softening sample (2 x 4 Q1, base on rollers, its left
+// corner pinned, the top pushed down by 1e-4 m a step): a homogeneous path through the peak.
+UnconfinedRun compress(const ConstitutiveLaw& law, NewtonSettings newton, unsigned steps) {
+  Triangulation tria(MPI_COMM_WORLD);
+  make_rectangle(tria, 1.0, 2.0, 2, 4);
+  double level = 0;
+  const std::vector<DisplacementBC> bcs{
+      {kBottom, false, true, {}, {}},
+      {kSurface,
+       false,
+       true,
+       [&level](const dealii::Point<2>&) {
+         return Vec2({0.0, -level});
+       },
+       {}},
+      {kBottom, true, false, {}, [](const dealii::Point<2>& p) { return p[0] < 1e-9; }}};
+  QuasiStaticSolid solid(tria, law, 0.0, 1, bcs, newton);
+  UnconfinedRun out;
+  for (unsigned k = 1; k <= steps && out.converged; ++k) {
+    level = 1e-4 * k;
+    const StepReport r = solid.solve(Vec2());
+    out.iterations += r.iterations;
+    out.converged = r.converged;
+    if (!r.converged) break;
+    solid.commit();
+    double s = 0, area = 0;
+    solid.for_each_point([&](const dealii::Point<2>&, double jxw, const MaterialState& m) {
+      s += m.stress[1][1] * jxw, area += jxw;
+    });
+    out.stress.push_back(dealii::Utilities::MPI::sum(s, MPI_COMM_WORLD) /
+                         dealii::Utilities::MPI::sum(area, MPI_COMM_WORLD));
+  }
+  return out;
+}
+
+} // namespace
+
+// The initial-stiffness iteration, accelerated, converges to the consistent-tangent solution
+// through a softening peak in far fewer iterations than plain (fem/anderson.hpp).
+TEST(AndersonAcceleration, InitialStiffnessIterationReachesTheConsistentSolutionFaster) {
+  DruckerPragerParameters p{50e6, 0.3, 10e3, 30.0, 10.0};
+  p.softening = 1e6, p.residual_cohesion = 5e3;
+  const DruckerPrager dp(p);
+  const InitialStiffness stiff(dp);
+  NewtonSettings newton;
+  newton.tolerance = 1e-9, newton.max_iterations = 200, newton.line_search = false;
+  const unsigned steps = 16; // the peak comes at about 7e-4, step 7
+  const UnconfinedRun exact = compress(dp, newton, steps);
+  const UnconfinedRun plain = compress(stiff, newton, steps);
+  newton.anderson_depth = 5;
+  const UnconfinedRun fast = compress(stiff, newton, steps);
+  ASSERT_TRUE(exact.converged);
+  ASSERT_TRUE(fast.converged);
+  ASSERT_EQ(fast.stress.size(), steps);
+  double peak = 0;
+  for (unsigned k = 0; k < steps; ++k) {
+    peak = std::min(peak, exact.stress[k]);
+    EXPECT_NEAR(fast.stress[k], exact.stress[k], 1e-6 * std::fabs(exact.stress[k])) << k;
+  }
+  EXPECT_GT(exact.stress.back(), 1.05 * peak); // it softened past the peak (compression < 0)
+  // The plain iteration needs several times the accelerated one's iterations, or fails.
+  EXPECT_TRUE(!plain.converged || plain.iterations > 3 * fast.iterations)
+      << plain.iterations << " against " << fast.iterations;
+  std::printf("iterations over %u steps: consistent %u, initial stiffness %u%s, accelerated %u\n",
+              steps, exact.iterations, plain.iterations, plain.converged ? "" : " (failed)",
+              fast.iterations);
 }
 
 int main(int argc, char** argv) {

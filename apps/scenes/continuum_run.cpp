@@ -78,6 +78,10 @@ void declare_solver(dealii::ParameterHandler& ph, const SolverDefaults& d) {
                    "Newton iterations per step [-]");
   ph.declare_entry("Line search", d.line_search, Bool(),
                    "Backtracking on the residual norm (with REVs each trial runs every REV)");
+  ph.declare_entry("Anderson depth", "0", Integer(0, 20),
+                   "Anderson acceleration of Newton over this many previous iterations (0: "
+                   "off), for the REVs' contact tangent, stiffer than the REVs: near a peak its "
+                   "plain iterations contract by ~0.95 each; not with displacement control [-]");
   ph.declare_entry("Linear solver", "mumps", Selection("mumps|gmres-amg"),
                    "mumps: direct (robust near the limit load); gmres-amg: iterative, for "
                    "large meshes");
@@ -106,6 +110,7 @@ fem::NewtonSettings read_newton(const SceneParameters& prm) {
   n.correction_tolerance = prm.get_double("Solver/Correction tolerance");
   n.max_iterations = static_cast<unsigned>(prm.get_integer("Solver/Max iterations"));
   n.line_search = prm.get_bool("Solver/Line search");
+  n.anderson_depth = static_cast<unsigned>(prm.get_integer("Solver/Anderson depth"));
   n.linear_solver = prm.get("Solver/Linear solver");
   return n;
 }

@@ -158,7 +158,10 @@ const std::vector<std::string> kColumns{"step",
                                         "uy_control",
                                         "rev_pressure_outside",
                                         "rev_pressure_ratio_min",
-                                        "rev_pressure_ratio_max"};
+                                        "rev_pressure_ratio_max",
+                                        "W2_meso_weber_normalised",
+                                        "W2_meso_weber_normalised_min",
+                                        "W2_meso_weber_negative_fraction"};
 
 // The REV cost of the run: totals for the report, per step for the medians.
 struct RevCost {
@@ -332,6 +335,12 @@ io::Row step_row(long steps, double level, const fem::StepReport& r, const W2Sum
   row["W2_meso_grain"] = sums.w2_grain / area;
   row["W2_meso_weber"] = sums.w2_weber / area;
   row["W2_meso_negative_fraction"] = sums.w2_grain_negative_area / area;
+  row["W2_meso_weber_normalised"] = sums.w2_weber_normalised_area > 0
+                                        ? sums.w2_weber_normalised / sums.w2_weber_normalised_area
+                                        : std::nan("");
+  row["W2_meso_weber_normalised_min"] =
+      sums.w2_weber_normalised_area > 0 ? sums.w2_weber_normalised_min : std::nan("");
+  row["W2_meso_weber_negative_fraction"] = sums.w2_weber_negative_area / area;
   row["kinetic"] = sums.kinetic;
   row["kinetic_term"] = sums.kinetic_term / area;
   row["bursts"] = sums.bursts;

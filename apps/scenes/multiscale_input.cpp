@@ -258,12 +258,20 @@ MultiscaleInput read_multiscale_input(const SceneParameters& prm, const RunOptio
   in.gravity = prm.get_double("Loading/Gravity");
   in.retry = prm.get_bool("Driving/Retry with perturbation");
   in.newton = read_newton(prm);
+  if (in.newton.anderson_depth > 0 && in.steps.displacement_control)
+    throw prm.invalid("Solver/Anderson depth",
+                      "is for load steps without displacement control (Loading/Control)");
   in.field_interval = prm.get_integer("Output/Field interval");
   in.checkpoint_interval = prm.get_integer("Output/Checkpoint interval");
   in.rebalance_interval = prm.get_integer("Output/Rebalance interval");
   in.rebalance_threshold = prm.get_double("Output/Rebalance threshold");
   in.degree = static_cast<unsigned>(prm.get_integer("Geometry/Degree"));
   in.gauss = static_cast<unsigned>(prm.get_integer("Geometry/Gauss points"));
+  // The base centre is pinned in x; with no node there the sample keeps a rigid x mode and
+  // its stiffness matrix is singular (a 1-cell Q1 run "ended" after cuts instead of failing).
+  if (in.biaxial && (prm.get_integer("Geometry/Cells x") * in.degree) % 2 != 0)
+    throw prm.invalid("Geometry/Cells x",
+                      "times Degree must be even, so that a node sits at the base centre");
   return in;
 }
 

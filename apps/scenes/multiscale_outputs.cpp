@@ -106,7 +106,8 @@ const std::vector<std::string> kGaussColumns = {"sigma_xx",
                                                 "rattlers",
                                                 "rev_seconds",
                                                 "rank",
-                                                "rev_sample"};
+                                                "rev_sample",
+                                                "W2_meso_weber_normalised"};
 } // namespace
 
 GaussFields gauss_fields(const coupling::RevLaw& law, bool kinetic, unsigned rank) {
@@ -133,6 +134,7 @@ GaussFields gauss_fields(const coupling::RevLaw& law, bool kinetic, unsigned ran
     r["W2_meso_grain"] = m.w2_grain;
     r["W2_meso_weber"] = m.w2_weber;
     r["W2_meso_weber_struct"] = m.w2_weber_struct;
+    r["W2_meso_weber_normalised"] = m.w2_weber / last[k].w2_scale; // NaN for a zero increment
     r["kinetic"] = m.kinetic;
     r["bursts"] = static_cast<double>(m.bursts);
     r["loops_L3"] = m.loop_fraction[0];
@@ -190,6 +192,7 @@ void W2Sums::sum_over_ranks(MPI_Comm comm) {
   pressure_ratio_min = dealii::Utilities::MPI::min(pressure_ratio_min, comm);
   pressure_ratio_max = dealii::Utilities::MPI::max(pressure_ratio_max, comm);
   w2_normalised_min = dealii::Utilities::MPI::min(w2_normalised_min, comm);
+  w2_weber_normalised_min = dealii::Utilities::MPI::min(w2_weber_normalised_min, comm);
 }
 
 // The continuum's bulk density: grain mass over cell volume, the library's mean, kg/m^3.
@@ -242,6 +245,12 @@ W2Sums W2Record::add_step(const coupling::RevLaw& law, double level) {
     if (last[k].w2_macro <= 0 && last[k].increment.norm() > 0) sum.w2_macro_negative_area += jxw;
     sum.w2_grain += m.w2_grain * jxw, sum.w2_weber += m.w2_weber * jxw;
     if (m.w2_grain <= 0) sum.w2_grain_negative_area += jxw;
+    if (meso_ && m.w2_weber <= 0) sum.w2_weber_negative_area += jxw;
+    if (meso_ && std::isfinite(last[k].w2_scale)) {
+      const double w = m.w2_weber / last[k].w2_scale;
+      sum.w2_weber_normalised += w * jxw, sum.w2_weber_normalised_area += jxw;
+      sum.w2_weber_normalised_min = std::min(sum.w2_weber_normalised_min, w);
+    }
     sum.kinetic += m.kinetic;
     sum.loops_L3 += m.loop_fraction[0] * jxw, sum.loops_L4 += m.loop_fraction[1] * jxw;
     sum.loops_L5 += m.loop_fraction[2] * jxw, sum.loops_L6plus += m.loop_fraction[3] * jxw;

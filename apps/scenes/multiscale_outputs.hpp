@@ -83,6 +83,10 @@ struct W2Sums {
   double pressure_outside = 0; // points whose REV pressure p left [p0 / range, range p0]
   double w2_normalised = 0, w2_normalised_area = 0; // cos(dsigma, deps) x m^2, m^2 where defined
   double w2_normalised_min = HUGE_VAL;              // min over points (over ranks by min)
+  // The Weber meso W2 over the same |dsigma| |deps| (x m^2, m^2 where defined), its min, and
+  // the area where the Weber meso W2 <= 0 (m^2).
+  double w2_weber_normalised = 0, w2_weber_normalised_area = 0, w2_weber_negative_area = 0;
+  double w2_weber_normalised_min = HUGE_VAL;
   // min and max over points of p / p0 (over ranks by min and max, so not in each())
   double pressure_ratio_min = HUGE_VAL, pressure_ratio_max = -HUGE_VAL;
   // Sums every field over the ranks, the pressure ratios by min and max (collective).
@@ -111,7 +115,10 @@ struct W2Sums {
                       &not_steady,
                       &pressure_outside,
                       &w2_normalised,
-                      &w2_normalised_area})
+                      &w2_normalised_area,
+                      &w2_weber_normalised,
+                      &w2_weber_normalised_area,
+                      &w2_weber_negative_area})
       f(*v);
   }
 };
