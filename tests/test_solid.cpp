@@ -181,6 +181,7 @@ private:
 struct UnconfinedRun {
   std::vector<double> stress; // sigma_yy at every step, Pa
   unsigned iterations = 0;    // all steps
+  unsigned accelerated = 0;   // iterations the Anderson mixer combined
   bool converged = true;
 };
 
@@ -206,6 +207,7 @@ UnconfinedRun compress(const ConstitutiveLaw& law, NewtonSettings newton, unsign
     level = 1e-4 * k;
     const StepReport r = solid.solve(Vec2());
     out.iterations += r.iterations;
+    out.accelerated += r.accelerated;
     out.converged = r.converged;
     if (!r.converged) break;
     solid.commit();
@@ -238,6 +240,8 @@ TEST(AndersonAcceleration, InitialStiffnessIterationReachesTheConsistentSolution
   ASSERT_TRUE(exact.converged);
   ASSERT_TRUE(fast.converged);
   ASSERT_EQ(fast.stress.size(), steps);
+  EXPECT_EQ(plain.accelerated, 0u);
+  EXPECT_GT(fast.accelerated, fast.iterations / 2); // the mixer did the work
   double peak = 0;
   for (unsigned k = 0; k < steps; ++k) {
     peak = std::min(peak, exact.stress[k]);
