@@ -9,7 +9,7 @@ principal axis of those points. Printed: the band's share of the points, its wid
 line (2 x the weighted rms distance), its angle to the horizontal, the ratio of the largest
 gamma to the median, and for each W2 the share of points <= 0 inside and outside the band and
 the mean distance of the W2 <= 0 points to the line.
-Usage: gauss_band.py RUN [--first-w2 STEP]   (RUN/gauss.pvd must exist)"""
+Usage: gauss_band.py RUN   (RUN/gauss.pvd must exist; one frame per Output/Field interval)"""
 import base64, re, struct, sys, zlib
 import numpy as np
 
