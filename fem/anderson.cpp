@@ -7,27 +7,22 @@
 
 namespace mesogran::fem {
 
-void AndersonMixer::reset() {
-  restart();
-  has_prev_ = false;
-}
-
 void AndersonMixer::restart() {
   dx_.clear(), df_.clear();
   used_ = 0;
 }
 
-void AndersonMixer::accelerate(const Vector& x, const Vector& f, Vector& d, double growth) {
+void AndersonMixer::accelerate(const Vector& x, Vector& correction, double growth) {
   used_ = 0;
-  d = f;
   if (depth_ == 0) return;
   if (has_prev_) {
-    Vector dx(x), df(f);
+    Vector dx(x), df(correction);
     dx -= x_prev_, df -= f_prev_;
     if (dx_.size() == depth_) dx_.erase(dx_.begin()), df_.erase(df_.begin());
     dx_.push_back(std::move(dx)), df_.push_back(std::move(df));
   }
-  x_prev_ = x, f_prev_ = f, has_prev_ = true;
+  x_prev_ = x, f_prev_ = correction, has_prev_ = true; // f_prev_ is the plain f from here on
+  const Vector& f = f_prev_;
   const unsigned m = static_cast<unsigned>(df_.size());
   if (m == 0) return;
   // gamma = argmin |f - dF gamma|, by the pseudo-inverse of the small Gram matrix (the
@@ -46,12 +41,12 @@ void AndersonMixer::accelerate(const Vector& x, const Vector& f, Vector& d, doub
   gram.compute_inverse_svd(1e-12); // singular values below 1e-12 x the largest dropped
   gram.vmult(gamma, rhs);
   for (unsigned i = 0; i < m; ++i) {
-    d.add(-gamma(i), dx_[i]);
-    d.add(-gamma(i), df_[i]);
+    correction.add(-gamma(i), dx_[i]);
+    correction.add(-gamma(i), df_[i]);
   }
-  const double nd = d.l2_norm(), nf = f.l2_norm();
+  const double nd = correction.l2_norm(), nf = f.l2_norm();
   if (!std::isfinite(nd) || nd > growth * nf) {
-    d = f;
+    correction = f;
     restart();
     return;
   }

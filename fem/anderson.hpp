@@ -15,15 +15,14 @@ namespace mesogran::fem {
 class AndersonMixer {
 public:
   using Vector = dealii::PETScWrappers::MPI::Vector;
-  // depth: differences kept (0: the plain correction is returned).
+  // depth: differences kept (0: every correction stays plain).
   explicit AndersonMixer(unsigned depth) : depth_(depth) {}
-  // Forgets the history (a new load step, or after a rejected combination).
-  void reset();
-  // x: the current iterate, f: the plain correction at x. Returns the accelerated correction
-  // in d (same layout); it is f itself while no history exists or when the combination is not
-  // finite or over `growth` times |f| long, which also restarts the history. Collective.
-  void accelerate(const Vector& x, const Vector& f, Vector& d, double growth = 10);
-  // Differences used by the last accelerate() (0: plain).
+  // x: the current iterate; correction: the plain correction at x, replaced by the
+  // accelerated one. It stays plain while no history exists, and when the combination is not
+  // finite or over `growth` times the plain one long, which also restarts the history.
+  // Collective.
+  void accelerate(const Vector& x, Vector& correction, double growth = 10);
+  // Differences combined by the last accelerate() (0: the correction stayed plain).
   unsigned used() const { return used_; }
 
 private:

@@ -350,9 +350,7 @@ StepReport QuasiStaticSolid::newton(const std::function<Vec2(double)>& gravity_o
   make_constraints(true);
   step_ = 0;
   dealii::PETScWrappers::MPI::Vector delta(owned_, comm_), trial(owned_, comm_);
-  dealii::PETScWrappers::MPI::Vector plain;
   AndersonMixer mixer(newton_.anderson_depth);
-  if (newton_.anderson_depth > 0) plain.reinit(owned_, comm_);
   dealii::PETScWrappers::MPI::Vector rate_vec, along;
   const dealii::types::global_dof_index cdof =
       control ? nearest_vertex_dofs(control->point)[control->component] : 0;
@@ -415,12 +413,11 @@ StepReport QuasiStaticSolid::newton(const std::function<Vec2(double)>& gravity_o
         report.failure = "the Newton correction is not finite";
         break;
       }
-      // The plain correction's size, for the correction criterion: it says how far the
+      // The plain correction's size also enters the correction criterion: it says how far the
       // iterate is from its own update, whatever the mixer makes of it.
-      double correction = delta.l2_norm();
-      if (newton_.anderson_depth > 0 && !first) {
-        plain = delta;
-        mixer.accelerate(step_, plain, delta);
+      const double plain = newton_.anderson_depth > 0 ? delta.l2_norm() : 0.0;
+      if (!first) {
+        mixer.accelerate(step_, delta);
         if (mixer.used() > 0) ++report.accelerated;
       }
       // Backtracking on the residual norm: near a limit load the full step overshoots. Under
@@ -444,7 +441,9 @@ StepReport QuasiStaticSolid::newton(const std::function<Vec2(double)>& gravity_o
                      "load factor %.6g\n",
                      it, residual, s * delta.l2_norm(), step_.l2_norm(), delta.linfty_norm(),
                      lambda + dlambda);
-      correction = std::max(correction, s * delta.l2_norm());
+      // Without the mixer: the applied correction, as before it existed.
+      const double correction =
+          newton_.anderson_depth > 0 ? std::max(plain, s * delta.l2_norm()) : s * delta.l2_norm();
       if (newton_.correction_tolerance > 0 && !first &&
           correction <= newton_.correction_tolerance * step_.l2_norm()) {
         // States at the new step
