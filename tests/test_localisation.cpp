@@ -63,7 +63,7 @@ TEST(Localisation, ClassicalBandIsAsNarrowAsTheMeshAndSnapsBack) {
   ASSERT_TRUE(path.stopped.empty()) << path.stopped;
   EXPECT_GT(path.snap_back, 5e-5); // the platen moved back (1.4e-4 measured)
   // The peak is sampled at other strains once the steps differ (0.13 % apart measured).
-  EXPECT_NEAR(path.peak_stress / fine.peak_stress, 1.0, 5e-3);
+  EXPECT_NEAR(path.peak_stress / fine.peak_stress, 1.0, 2e-3);
   ASSERT_GT(path.stress_at_twice_peak, 0) << "twice the peak strain not reached";
   EXPECT_LT(path.stress_at_twice_peak, 0.85 * path.peak_stress);
   const double residual = mohr_coulomb_axial_stress(setup, setup.material.residual_cohesion);
