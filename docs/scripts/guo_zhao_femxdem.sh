@@ -34,4 +34,4 @@ export PYTHONPATH="/usr/lib/python3-escript:$py:."
 export LD_LIBRARY_PATH=/usr/lib/python3-escript/lib
 start=$(date +%s.%N)
 /usr/bin/python3 biaxialSmooth.py
-echo "GZTOTAL $(echo "$(date +%s.%N) - $start" | bc) s"
+echo "GZTOTAL $(awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN { print b - a }') s"

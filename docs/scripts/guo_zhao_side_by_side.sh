@@ -15,7 +15,7 @@ here=$(cd "$(dirname "$0")" && pwd)
 [ -e "$work" ] && { echo "guo_zhao_side_by_side.sh: $work exists; give a new folder" >&2; exit 2; }
 mkdir -p "$work"
 "$here/guo_zhao_femxdem.sh" "$work/guo_zhao" > "$work/guo_zhao.log" 2>&1
-end=$(echo "$STEPS * 0.001" | bc -l)
+end=$(awk -v n="$STEPS" 'BEGIN { print n * 0.001 }')
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 mpirun -n "$NP" "$bin" multiscale "$here/../../scenes/multiscale_biaxial_guo_zhao.prm" \
   --set "Geometry/Cells x=$NX" --set "Geometry/Cells y=$NY" --set "Loading/End=$end" \

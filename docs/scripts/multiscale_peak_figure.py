@@ -5,11 +5,14 @@ beside Guo & Zhao's run and ours, with the first macro and meso W2 <= 0 marked. 
 where the normalised macro and Weber meso W2 are <= 0 along our runs.
 Usage: multiscale_peak_figure.py ENVELOPE_CSV THEIRS_LOG RUN_2x4 RUN_8x16 OUT.png
 (docs/multiscale.md, "Through the peak", has the commands of the runs.)"""
-import csv, sys
+import csv, os, sys
 import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from rev_envelope import run_curve  # noqa: E402  (reads a Guo & Zhao log or a run)
 
 env_csv, theirs, run_small, run_large, out = sys.argv[1:6]
 env = list(csv.DictReader(open(env_csv)))
@@ -25,11 +28,8 @@ def ours(run):
     meso = np.array([float(r["W2_meso_weber_negative_fraction"]) for r in rows])
     return x, q, macro, meso
 
-gx, gq = [0.0], [0.0]
-for line in open(theirs):
-    if line.startswith("GZSTEP"):
-        f = line.split()
-        gx.append(0.1 * int(f[1])); gq.append(-(float(f[4]) / float(f[5])) / 1e3 - 100.0)
+gx, gq = run_curve(theirs)
+gx = 100 * gx
 
 fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.2))
 a.fill_between(e, lo, hi, color="0.9", label="REV envelope: range (8 samples)")

@@ -24,35 +24,40 @@ def run_curve(path):
     q = [0.0] + [(float(r["sigma_xx"]) - float(r["sigma_yy"])) / 1e3 for r in rows]
     return np.array(e), np.array(q)
 
-ap = argparse.ArgumentParser()
-ap.add_argument("--csv")
-ap.add_argument("--compare", action="append", default=[])
-ap.add_argument("dirs", nargs="+")
-a = ap.parse_args()
-curves = [run_curve(d) for d in a.dirs]
-end = min(c[0][-1] for c in curves)
-grid = np.round(np.arange(1e-3, end + 1e-9, 1e-3), 6)
-Q = np.array([np.interp(grid, e, q) for e, q in curves])
-mean, sd = Q.mean(0), Q.std(0, ddof=1)
-cmp = [(c, run_curve(c)) for c in a.compare]
-print("strain_%  mean_kPa  sd_kPa  min_kPa  max_kPa" + "".join("  %s(sd)" % c for c, _ in cmp))
-rows = []
-for i, g in enumerate(grid):
-    extra = ""
-    for _, (e, q) in cmp:
-        extra += "  %.1f(%+.1f)" % (np.interp(g, e, q), (np.interp(g, e, q) - mean[i]) / sd[i]) \
-            if g <= e[-1] + 1e-9 else "  -"
-    print("%.1f  %.1f  %.1f  %.1f  %.1f%s" % (100 * g, mean[i], sd[i], Q[:, i].min(), Q[:, i].max(), extra))
-    rows.append([g, mean[i], sd[i], Q[:, i].min(), Q[:, i].max()])
-peaks = np.array([[q.max(), e[q.argmax()]] for e, q in curves])
-for d, (p, at) in zip(a.dirs, peaks):
-    print("peak %s: %.1f kPa at %.2f %%" % (d, p, 100 * at))
-print("peak over samples: %.1f +- %.1f kPa at %.2f +- %.2f %%" % (
-    peaks[:, 0].mean(), peaks[:, 0].std(ddof=1), 100 * peaks[:, 1].mean(), 100 * peaks[:, 1].std(ddof=1)))
-for c, (e, q) in cmp:
-    print("peak %s: %.1f kPa at %.2f %% (last strain %.2f %%)" % (c, q.max(), 100 * e[q.argmax()], 100 * e[-1]))
-if a.csv:
-    with open(a.csv, "w") as f:
-        w = csv.writer(f)
-        w.writerow(["axial_strain", "q_mean_kPa", "q_sd_kPa", "q_min_kPa", "q_max_kPa"])
-        w.writerows(rows)
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--csv")
+    ap.add_argument("--compare", action="append", default=[])
+    ap.add_argument("dirs", nargs="+")
+    a = ap.parse_args()
+    curves = [run_curve(d) for d in a.dirs]
+    end = min(c[0][-1] for c in curves)
+    grid = np.round(np.arange(1e-3, end + 1e-9, 1e-3), 6)
+    Q = np.array([np.interp(grid, e, q) for e, q in curves])
+    mean, sd = Q.mean(0), Q.std(0, ddof=1)
+    cmp = [(c, run_curve(c)) for c in a.compare]
+    print("strain_%  mean_kPa  sd_kPa  min_kPa  max_kPa" + "".join("  %s(sd)" % c for c, _ in cmp))
+    rows = []
+    for i, g in enumerate(grid):
+        extra = ""
+        for _, (e, q) in cmp:
+            extra += "  %.1f(%+.1f)" % (np.interp(g, e, q), (np.interp(g, e, q) - mean[i]) / sd[i]) \
+                if g <= e[-1] + 1e-9 else "  -"
+        print("%.1f  %.1f  %.1f  %.1f  %.1f%s" % (100 * g, mean[i], sd[i], Q[:, i].min(), Q[:, i].max(), extra))
+        rows.append([g, mean[i], sd[i], Q[:, i].min(), Q[:, i].max()])
+    peaks = np.array([[q.max(), e[q.argmax()]] for e, q in curves])
+    for d, (p, at) in zip(a.dirs, peaks):
+        print("peak %s: %.1f kPa at %.2f %%" % (d, p, 100 * at))
+    print("peak over samples: %.1f +- %.1f kPa at %.2f +- %.2f %%" % (
+        peaks[:, 0].mean(), peaks[:, 0].std(ddof=1), 100 * peaks[:, 1].mean(), 100 * peaks[:, 1].std(ddof=1)))
+    for c, (e, q) in cmp:
+        print("peak %s: %.1f kPa at %.2f %% (last strain %.2f %%)" % (c, q.max(), 100 * e[q.argmax()], 100 * e[-1]))
+    if a.csv:
+        with open(a.csv, "w") as f:
+            w = csv.writer(f)
+            w.writerow(["axial_strain", "q_mean_kPa", "q_sd_kPa", "q_min_kPa", "q_max_kPa"])
+            w.writerows(rows)
+
+
+if __name__ == "__main__":
+    main()
