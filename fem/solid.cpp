@@ -5,6 +5,7 @@
 #include "fem/boundary.hpp"
 #include "fem/dissipation.hpp"
 #include "fem/geometry.hpp"
+#include "fem/noise_floor.hpp"
 
 #include <deal.II/base/mpi.h>
 #include <deal.II/dofs/dof_tools.h>
@@ -361,10 +362,15 @@ StepReport QuasiStaticSolid::newton(const std::function<Vec2(double)>& gravity_o
     return (gravity_of(l + h) - gravity_of(l - h)) / (2 * h);
   };
   double dlambda = 0; // change of the load factor over the step
+  dealii::PETScWrappers::MPI::Vector probes;
   try {
     for (unsigned it = 0; it <= newton_.max_iterations; ++it) {
       const bool first = it == 0;
       const double l = lambda + dlambda;
+      // The noise floor, probed before the assembly at step_, so that the trial states stay
+      // step_'s.
+      const bool probe = newton_.noise_factor > 0 && it == kNoiseProbeIteration;
+      if (probe) probes.reinit(owned_, comm_), probe_residuals(gravity_of(l), probes);
       Extras extras;
       extras.load_rate = &rate_vec, extras.rate = control ? rate_of(l) : Vec2();
       const double scale =
@@ -375,11 +381,14 @@ StepReport QuasiStaticSolid::newton(const std::function<Vec2(double)>& gravity_o
         report.failure = "the residual is not finite";
         break;
       }
+      if (probe) report.noise = residual_noise(probes, rhs_, scale);
       if (!first) {
         report.iterations = it;
         report.residual = residual;
-        if (residual <= newton_.tolerance) {
+        const bool at_floor = residual <= newton_.noise_factor * report.noise;
+        if (residual <= newton_.tolerance || at_floor) {
           report.converged = true;
+          report.at_noise_floor = residual > newton_.tolerance;
           lambda = l;
           return report;
         }
@@ -438,9 +447,9 @@ StepReport QuasiStaticSolid::newton(const std::function<Vec2(double)>& gravity_o
       if (std::getenv("MESOGRAN_NEWTON_TRACE"))
         std::fprintf(stderr,
                      "  newton %u: residual %.3e |correction| %.3e |step| %.3e max %.3e "
-                     "load factor %.6g\n",
+                     "load factor %.6g noise %.3e\n",
                      it, residual, s * delta.l2_norm(), step_.l2_norm(), delta.linfty_norm(),
-                     lambda + dlambda);
+                     lambda + dlambda, report.noise);
       // Without the mixer: the applied correction, as before it existed.
       const double correction =
           newton_.anderson_depth > 0 ? std::max(plain, s * delta.l2_norm()) : s * delta.l2_norm();

@@ -54,6 +54,10 @@ struct TractionBC {
 // Below this many dofs the direct solver is a sequential LU on every rank (PETSc PCREDUNDANT).
 inline constexpr dealii::types::global_dof_index kRedundantLimit = 5000;
 
+// Steps that converge before this iteration are not probed for their noise floor: they pay
+// nothing for it.
+inline constexpr unsigned kNoiseProbeIteration = 5;
+
 struct NewtonSettings {
   unsigned max_iterations = 30;
   double tolerance = 1e-9; // |residual| over |external or internal forces|
@@ -66,6 +70,13 @@ struct NewtonSettings {
   // tangent that is not the consistent one (an REV's contact tangent); steps without
   // displacement control only.
   unsigned anderson_depth = 0;
+  // > 0: a step is also converged when its residual is at most this many times the noise of
+  // the law's response (fem/noise_floor.hpp), measured once per step at iteration
+  // kNoiseProbeIteration. For a law whose stress is a rough function of the strain (a chaotic
+  // DEM sample), below which Newton cannot go; the report says which steps it accepted so.
+  double noise_factor = 0;
+  // Size of the probe changes of the step that measure the noise, a fraction of the step.
+  double noise_probe = 0.25;
   // "mumps" (direct; up to kRedundantLimit dofs a sequential LU on every rank) or "gmres-amg"
   std::string linear_solver = "mumps";
 };
@@ -97,10 +108,12 @@ struct DissipationControl {
 struct StepReport {
   bool converged = false;
   unsigned iterations = 0;
-  double residual = 0;        // relative residual at exit
-  unsigned line_searches = 0; // iterations whose full Newton step was cut
-  unsigned accelerated = 0;   // iterations whose correction the Anderson mixer combined
-  std::string failure;        // why it did not converge
+  double residual = 0;         // relative residual at exit
+  unsigned line_searches = 0;  // iterations whose full Newton step was cut
+  unsigned accelerated = 0;    // iterations whose correction the Anderson mixer combined
+  double noise = 0;            // relative residual noise measured in the step (0: not measured)
+  bool at_noise_floor = false; // converged by the noise criterion, its residual above tolerance
+  std::string failure;         // why it did not converge
 };
 
 // Backtracking on the residual norm: the first s of 1, 1/2, ..., 1/32 with
@@ -241,6 +254,9 @@ private:
           std::pair<dealii::PETScWrappers::MPI::Vector*, const dealii::PETScWrappers::MPI::Vector*>>
           systems);
   void revert();
+  // r(step_ (1 + 2 p)) - 3 r(step_ (1 + p)) - r(step_ (1 - p)), p = noise_probe, into sum, for
+  // residual_noise(); leaves the trial states at the last probe.
+  void probe_residuals(const Vec2& gravity, dealii::PETScWrappers::MPI::Vector& sum);
 
   MPI_Comm comm_;
   Triangulation& tria_;

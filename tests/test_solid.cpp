@@ -9,7 +9,9 @@
 #include <deal.II/base/mpi.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <vector>
 
 #include "fem/constitutive.hpp"
@@ -254,6 +256,162 @@ TEST(AndersonAcceleration, InitialStiffnessIterationReachesTheConsistentSolution
   std::printf("iterations over %u steps: consistent %u, initial stiffness %u%s, accelerated %u\n",
               steps, exact.iterations, plain.iterations, plain.converged ? "" : " (failed)",
               fast.iterations);
+}
+
+namespace {
+
+// Linear elasticity plus a deterministic "chaotic" stress: each component moves by up to
+// amplitude (Pa), a hash of the strain increment's bits, as an REV's stress does with its
+// strain (no smaller for a smaller change).
+class RoughElastic final : public ConstitutiveLaw {
+public:
+  RoughElastic(double young, double poisson, double amplitude)
+      : elastic_(young, poisson), amplitude_(amplitude) {}
+  MaterialResponse update(const MaterialState& committed, const Tensor2& de) const override {
+    MaterialResponse r = elastic_.update(committed, de);
+    std::uint64_t h = 0x9e3779b97f4a7c15ull;
+    for (unsigned i = 0; i < 2; ++i)
+      for (unsigned j = 0; j < 2; ++j) {
+        std::uint64_t bits = 0;
+        const double x = de[i][j];
+        std::memcpy(&bits, &x, sizeof bits);
+        h = mix(h ^ bits);
+      }
+    const auto unit = [&h] {
+      return static_cast<double>(h = mix(h)) * 0x1p-64 * 2.0 - 1.0;
+    }; // in [-1, 1)
+    const double xy = amplitude_ * unit();
+    r.state.stress[0][0] += amplitude_ * unit();
+    r.state.stress[1][1] += amplitude_ * unit();
+    r.state.stress[0][1] += xy, r.state.stress[1][0] += xy;
+    return r;
+  }
+  Tensor4 elastic_tangent() const override { return elastic_.elastic_tangent(); }
+  std::string name() const override { return "rough elastic"; }
+
+private:
+  static std::uint64_t mix(std::uint64_t z) { // splitmix64's finaliser
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+  }
+  LinearElastic elastic_;
+  double amplitude_;
+};
+
+// sigma = C : eps + (young / e1) (tr eps)^2 I: smooth, quadratic in the strain (eps kept in
+// plastic_strain); its pressure term moves the lateral strain of an unconfined sample away from
+// Hooke's, so that Newton with the elastic tangent iterates.
+class Quadratic final : public ConstitutiveLaw {
+public:
+  Quadratic(double young, double poisson, double e1)
+      : stiffness_(elastic_stiffness(young, poisson)), modulus_(young / e1) {}
+  MaterialResponse update(const MaterialState& committed, const Tensor2& de) const override {
+    MaterialResponse r;
+    r.state.plastic_strain = committed.plastic_strain + de;
+    const Tensor2& e = r.state.plastic_strain;
+    const double t = dealii::trace(e);
+    r.state.stress = stiffness_ * e + modulus_ * t * t * dealii::unit_symmetric_tensor<3>();
+    r.tangent = stiffness_;
+    return r;
+  }
+  Tensor4 elastic_tangent() const override { return stiffness_; }
+  std::string name() const override { return "quadratic"; }
+
+private:
+  Tensor4 stiffness_;
+  double modulus_;
+};
+
+struct NoisyRun {
+  UnconfinedRun run;
+  std::vector<double> noise; // measured relative noise of each step (0: not measured)
+  unsigned at_floor = 0;     // steps accepted by the noise criterion
+};
+
+NoisyRun compress_noisy(const ConstitutiveLaw& law, NewtonSettings newton, unsigned steps) {
+  NoisyRun out;
+  Triangulation tria(MPI_COMM_WORLD);
+  make_rectangle(tria, 1.0, 2.0, 2, 4);
+  double level = 0;
+  const std::vector<DisplacementBC> bcs{
+      {kBottom, false, true, {}, {}},
+      {kSurface,
+       false,
+       true,
+       [&level](const dealii::Point<2>&) {
+         return Vec2({0.0, -level});
+       },
+       {}},
+      {kBottom, true, false, {}, [](const dealii::Point<2>& p) { return p[0] < 1e-9; }}};
+  QuasiStaticSolid solid(tria, law, 0.0, 1, bcs, newton);
+  for (unsigned k = 1; k <= steps; ++k) {
+    level = 1e-4 * k;
+    const StepReport r = solid.solve(Vec2());
+    out.run.iterations += r.iterations;
+    if (!(out.run.converged = r.converged)) break;
+    out.noise.push_back(r.noise);
+    out.at_floor += r.at_noise_floor;
+    solid.commit();
+    double s = 0, area = 0;
+    solid.for_each_point([&](const dealii::Point<2>&, double jxw, const MaterialState& m) {
+      s += m.stress[1][1] * jxw, area += jxw;
+    });
+    out.run.stress.push_back(dealii::Utilities::MPI::sum(s, MPI_COMM_WORLD) /
+                             dealii::Utilities::MPI::sum(area, MPI_COMM_WORLD));
+  }
+  return out;
+}
+
+} // namespace
+
+// A law with a rough stress (as an REV's) leaves Newton a residual it cannot lower; the noise
+// criterion measures that floor, in proportion to the roughness, accepts the steps there, and
+// the response stays within the roughness of the smooth one. On a smooth law it accepts
+// nothing early: the softening peak is reached as without it.
+TEST(NoiseFloor, RoughResponseIsAcceptedAtItsMeasuredNoiseAndSmoothOneIsNot) {
+  const double E = 50e6, nu = 0.3, step_stress = E * 1e-4 / 2; // ~2.5 kPa of sigma_yy a step
+  NewtonSettings newton;
+  newton.tolerance = 1e-10, newton.max_iterations = 20, newton.line_search = false;
+  const unsigned steps = 6;
+  const RoughElastic smooth(E, nu, 0.0), rough(E, nu, 1e-3 * step_stress),
+      rougher(E, nu, 1e-2 * step_stress);
+  const NoisyRun exact = compress_noisy(smooth, newton, steps);
+  ASSERT_TRUE(exact.run.converged);
+  EXPECT_FALSE(compress_noisy(rough, newton, steps).run.converged); // stuck at its floor
+  newton.noise_factor = 2;
+  const NoisyRun a = compress_noisy(rough, newton, steps),
+                 b = compress_noisy(rougher, newton, steps);
+  ASSERT_TRUE(a.run.converged);
+  ASSERT_TRUE(b.run.converged);
+  EXPECT_EQ(a.at_floor, steps);
+  EXPECT_EQ(b.at_floor, steps);
+  for (unsigned k = 0; k < steps; ++k) {
+    // Ten times the roughness, ten times the floor (within the scatter of 3 x 8 points).
+    EXPECT_GT(a.noise[k], 0.0) << k;
+    EXPECT_GT(b.noise[k] / a.noise[k], 4.0) << k;
+    EXPECT_LT(b.noise[k] / a.noise[k], 25.0) << k;
+    EXPECT_NEAR(b.run.stress[k], exact.run.stress[k], 0.05 * step_stress * (k + 1)) << k;
+    std::printf("step %u: noise floor %.2e (roughness 1e-3 of a step), %.2e (1e-2)\n", k + 1,
+                a.noise[k], b.noise[k]);
+  }
+
+  // A smooth law with a quadratic response and its initial stiffness as tangent: many
+  // iterations, and a floor of zero (the third difference cancels the quadratic part, where a
+  // second difference read 1e-8 of the forces), so nothing is accepted early.
+  const Quadratic quadratic(E, nu, 1e-3);
+  newton.noise_factor = 0, newton.tolerance = 1e-11, newton.max_iterations = 100;
+  const NoisyRun plain = compress_noisy(quadratic, newton, steps);
+  newton.noise_factor = 2;
+  const NoisyRun probed = compress_noisy(quadratic, newton, steps);
+  ASSERT_TRUE(plain.run.converged);
+  ASSERT_TRUE(probed.run.converged);
+  EXPECT_EQ(probed.at_floor, 0u);
+  for (unsigned k = 0; k < steps; ++k) {
+    EXPECT_EQ(probed.run.stress[k], plain.run.stress[k]) << k;
+    EXPECT_LT(probed.noise[k], 1e-12) << k;
+  }
+  EXPECT_GT(probed.run.iterations, steps * kNoiseProbeIteration); // it probed every step
 }
 
 int main(int argc, char** argv) {

@@ -82,6 +82,15 @@ void declare_solver(dealii::ParameterHandler& ph, const SolverDefaults& d) {
                    "Anderson acceleration of Newton over this many previous iterations (0: "
                    "off), for the REVs' contact tangent, stiffer than the REVs: near a peak its "
                    "plain iterations contract by ~0.95 each; not with displacement control [-]");
+  ph.declare_entry("Noise floor factor", "0", Double(0),
+                   "A step is also converged when its residual is at most this many times the "
+                   "noise of the point laws' response, measured at Newton's 5th iteration by "
+                   "three probe changes of the step (0: off; for REVs, whose stress is a rough "
+                   "function of the strain; a yield kink reads as noise too) [-]");
+  ph.declare_entry("Noise probe", "0.25", Double(1e-12, 0.5),
+                   "Size of the probe changes of the step that measure the noise, a fraction "
+                   "of the step; the REVs' roughness grows with it, so match Newton's "
+                   "corrections near a stall (5-50 % of the step) [-]");
   ph.declare_entry("Linear solver", "mumps", Selection("mumps|gmres-amg"),
                    "mumps: direct (robust near the limit load); gmres-amg: iterative, for "
                    "large meshes");
@@ -111,6 +120,8 @@ fem::NewtonSettings read_newton(const SceneParameters& prm) {
   n.max_iterations = static_cast<unsigned>(prm.get_integer("Solver/Max iterations"));
   n.line_search = prm.get_bool("Solver/Line search");
   n.anderson_depth = static_cast<unsigned>(prm.get_integer("Solver/Anderson depth"));
+  n.noise_factor = prm.get_double("Solver/Noise floor factor");
+  n.noise_probe = prm.get_double("Solver/Noise probe");
   n.linear_solver = prm.get("Solver/Linear solver");
   return n;
 }

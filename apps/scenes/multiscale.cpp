@@ -161,7 +161,9 @@ const std::vector<std::string> kColumns{"step",
                                         "rev_pressure_ratio_max",
                                         "W2_meso_weber_normalised",
                                         "W2_meso_weber_normalised_min",
-                                        "W2_meso_weber_negative_fraction"};
+                                        "W2_meso_weber_negative_fraction",
+                                        "newton_noise",
+                                        "at_noise_floor"};
 
 // The REV cost of the run: totals for the report, per step for the medians.
 struct RevCost {
@@ -341,6 +343,8 @@ io::Row step_row(long steps, double level, const fem::StepReport& r, const W2Sum
   row["W2_meso_weber_normalised_min"] =
       sums.w2_weber_normalised_area > 0 ? sums.w2_weber_normalised_min : std::nan("");
   row["W2_meso_weber_negative_fraction"] = sums.w2_weber_negative_area / area;
+  row["newton_noise"] = r.noise;
+  row["at_noise_floor"] = r.at_noise_floor ? 1.0 : 0.0;
   row["kinetic"] = sums.kinetic;
   row["kinetic_term"] = sums.kinetic_term / area;
   row["bursts"] = sums.bursts;
@@ -560,11 +564,11 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     if (root) warn_pressure(sums, steps, n_points, in.pressure_range, warned_outside);
     if (root && options.progress)
       std::fprintf(stderr,
-                   "step %ld  load %.5g  Newton %u  syy %.4g  W2 macro %.3g meso %.3g  %.2f s "
+                   "step %ld  load %.5g  Newton %u%s  syy %.4g  W2 macro %.3g meso %.3g  %.2f s "
                    "(%.2f ms per REV call)\n",
-                   steps, level, r.iterations, sums.sigma_yy / sums.area, sums.w2_macro / sums.area,
-                   sums.w2_grain / sums.area, step_seconds,
-                   calls > 0 ? 1e3 * secs / double(calls) : 0.0);
+                   steps, level, r.iterations, r.at_noise_floor ? " (at the noise floor)" : "",
+                   sums.sigma_yy / sums.area, sums.w2_macro / sums.area, sums.w2_grain / sums.area,
+                   step_seconds, calls > 0 ? 1e3 * secs / double(calls) : 0.0);
     fields_current = in.field_interval > 0 && steps % in.field_interval == 0;
     if (fields_current) write_fields(level);
     if (in.checkpoint_interval > 0 && steps % in.checkpoint_interval == 0) write_checkpoint();
