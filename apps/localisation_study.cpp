@@ -43,14 +43,16 @@ CLI::App* add_localisation_command(CLI::App& app, LocalisationOptions& o) {
       ->capture_default_str();
   c->add_option("--weak-cohesion", s.weak_cohesion, "Its cohesion over c")->capture_default_str();
   c->add_option("--path", o.path,
-                "How the platen is driven: displacement (equal increments) or dissipation (from "
+                "How the platen is driven: displacement (equal increments), dissipation (from "
                 "near the peak on, each step dissipates a prescribed plastic work: follows a "
-                "snap-back; the classical runs only, the second-gradient ones stay under "
-                "displacement control)")
-      ->check(CLI::IsMember({"displacement", "dissipation"}))
+                "snap-back) or arc-length (from near the peak on, each step as long as the last "
+                "displacement step, its platen motion an unknown: follows a snap-back); path "
+                "following in the classical runs only, the second-gradient ones stay under "
+                "displacement control")
+      ->check(CLI::IsMember({"displacement", "dissipation", "arc-length"}))
       ->capture_default_str();
   c->add_option("--switch-slope", s.switch_slope,
-                "Dissipation control starts once a step's stress-strain slope falls below this "
+                "Path following starts once a step's stress-strain slope falls below this "
                 "fraction of the first step's")
       ->capture_default_str();
   c->add_option("--max-steps", s.max_steps,
@@ -70,6 +72,7 @@ std::string run_localisation_study(const LocalisationOptions& o) {
       fem::BiaxialLocalisation s = o.setup;
       s.modulus = D;
       s.dissipation_control = o.path == "dissipation" && D == 0;
+      s.arc_length = o.path == "arc-length" && D == 0;
       fem::check_biaxial_localisation(s, n);
     }
   if (!o.fields.empty()) RunDirectory::require(o.fields, FolderUse::kNew);
@@ -108,6 +111,7 @@ std::string run_localisation_study(const LocalisationOptions& o) {
       fem::BiaxialLocalisation s = o.setup;
       s.modulus = D;
       s.dissipation_control = o.path == "dissipation" && D == 0;
+      s.arc_length = o.path == "arc-length" && D == 0;
       const fem::LocalisationRun r = fem::run_biaxial_localisation(s, n);
       const double l = std::sqrt(D / shear);
       if (root)

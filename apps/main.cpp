@@ -168,9 +168,11 @@ int cmd_scene(std::string kind, const SceneArgs& a) {
       const std::string path = s.substr(0, s.find('='));
       const std::string key = path.substr(0, path.find_last_not_of(" \t") + 1);
       if (!may_change_on_resume(key))
-        throw InputError("cannot change on --resume (the run would become another experiment); "
-                         "only the end of the loading and the Output entries may change",
-                         "--set", 0, key);
+        throw InputError(
+            "cannot change on --resume (the run would become another experiment); "
+            "only the end of the loading, the Output entries and the Newton settings (Solver, "
+            "Driving/Tangent) may change",
+            "--set", 0, key);
       const std::string before = prm.get(key);
       prm.apply_set(s);
       if (prm.get(key) != before)

@@ -23,6 +23,15 @@ LoadStepper::LoadStepper(const LoadStepSettings& s) : s_(s) {
 
 void LoadStepper::resume(const LoadStepState& saved) {
   st_ = saved;
+  // Stopped at the limit (the step cut below its minimum): a resume, with other Solver
+  // settings, starts again from the last converged level with the scene's steps.
+  if (st_.steps > 0 &&
+      (st_.step < s_.min_step ||
+       (s_.displacement_control && st_.displacement_step < s_.min_displacement_step))) {
+    st_.step = s_.step;
+    st_.displacement_step = s_.displacement_step;
+    st_.cuts_here = 0;
+  }
   // Stopped right after a failed solve: failed() already set the next attempt (the halved
   // step, its level, the first level's approach to rest) and the cuts the next converged step
   // reports; rebuilding them from the last converged level would forget the cuts.

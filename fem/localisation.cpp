@@ -176,19 +176,28 @@ private:
 
 // One load step: the platen moved by inc (displacement control), or moved as far as the
 // dissipation tau asks (the classical solid under dissipation control).
+// Under arc-length control tau is the step's length (m).
 template <class Solid>
-StepReport solve_step(Solid& solid, double& target, bool controlled, double inc, double tau) {
+StepReport solve_step(Solid& solid, double& target, bool controlled, double inc, double tau,
+                      bool arc_length) {
   if constexpr (std::is_same_v<Solid, QuasiStaticSolid>) {
     if (controlled) {
-      DissipationControl c;
-      c.boundary = 2, c.direction = Vec2({0, 1}), c.dissipation = tau; // the top platen
       double motion = target;
-      const StepReport r = solid.solve(motion, c);
+      StepReport r;
+      if (arc_length) {
+        ArcLengthControl c;
+        c.boundary = 2, c.direction = Vec2({0, 1}), c.length = tau; // the top platen
+        r = solid.solve(motion, c);
+      } else {
+        DissipationControl c;
+        c.boundary = 2, c.direction = Vec2({0, 1}), c.dissipation = tau;
+        r = solid.solve(motion, c);
+      }
       if (r.converged) target = motion;
       return r;
     }
   }
-  (void)controlled, (void)tau;
+  (void)controlled, (void)tau, (void)arc_length;
   target -= inc;
   const StepReport r = solid.solve(Vec2());
   if (!r.converged) target += inc;
@@ -220,7 +229,7 @@ void drive(Solid& solid, double& target, const ConstitutiveLaw& law, const Biaxi
       break;
     }
     const double inc = std::min(increment, total + target), before = target;
-    const StepReport r = solve_step(solid, target, controlled, inc, tau);
+    const StepReport r = solve_step(solid, target, controlled, inc, tau, s.arc_length);
     out.iterations += r.iterations;
     if (!r.converged) {
       ++out.failed_steps;
@@ -278,6 +287,14 @@ void drive(Solid& solid, double& target, const ConstitutiveLaw& law, const Biaxi
       tau_max = std::max(tau, out.peak_stress * s.width * full);
       out.first_controlled_step = static_cast<long>(out.strain.size());
     }
+    if constexpr (std::is_same_v<Solid, QuasiStaticSolid>) {
+      if (s.arc_length && !controlled && out.strain.size() > 2 &&
+          slope < s.switch_slope * first_slope) {
+        // Near the peak: from here each step is as long as this one.
+        controlled = true, tau = tau_max = solid.last_step_rms(), cuts = 0, successes = 0;
+        out.first_controlled_step = static_cast<long>(out.strain.size());
+      }
+    }
   }
   out.end_strain = -target / s.height;
   for (std::size_t k = 1; k < out.strain.size(); ++k)
@@ -313,8 +330,10 @@ void check_biaxial_localisation(const BiaxialLocalisation& s, unsigned nx) {
   if (s.weak_cohesion < 1 && !(s.material.softening > 0))
     throw InputError("a weakened zone needs a softening modulus (its cohesion is lowered by an "
                      "initial plastic strain)");
-  if (s.dissipation_control && s.modulus > 0)
-    throw InputError("dissipation control runs on the classical solid only (modulus 0)");
+  if ((s.dissipation_control || s.arc_length) && s.modulus > 0)
+    throw InputError("path following runs on the classical solid only (modulus 0)");
+  if (s.dissipation_control && s.arc_length)
+    throw InputError("dissipation and arc-length control exclude each other");
   if (!(s.switch_slope > 0 && s.switch_slope < 1 && s.max_steps > 0))
     throw InputError("the switch slope must lie in (0, 1) and the step limit be > 0");
   if (!(s.confining >= 0 && s.axial_strain > 0 && s.steps > 0 && s.modulus >= 0))

@@ -31,6 +31,9 @@ struct BiaxialLocalisation {
   // dissipates a prescribed plastic work and the platen's motion is an unknown, so the run
   // follows a snap-back. A run ends at axial_strain, or stops after max_steps steps.
   bool dissipation_control = false;
+  // The same switch, then arc-length control instead (fem/solid.hpp, ArcLengthControl): each
+  // step as long, in root-mean-square nodal displacement, as the last displacement step.
+  bool arc_length = false;
   double switch_slope = 0.2;
   unsigned max_steps = 400;
 };

@@ -18,6 +18,7 @@
 #include <deal.II/lac/vector.h>
 
 #include <array>
+#include <cmath>
 #include <functional>
 #include <initializer_list>
 #include <string>
@@ -105,6 +106,20 @@ struct DissipationControl {
   double tolerance = 1e-6; // on |dissipated - dissipation| / dissipation
 };
 
+// Arc-length control of a load step (Riks 1979; Crisfield 1981, the normal plane), for any
+// point law, an REV's included (dissipation control needs a constant elastic stiffness): one
+// Dirichlet boundary moves rigidly by an unknown amount along direction, found so that the
+// step's displacement increment du has the projection length sqrt(n) on the last committed
+// step t, t . du = |t| length sqrt(n) (n the number of dofs: length is a root-mean-square
+// nodal displacement, m). Every correction stays in the plane normal to t. Unlike
+// displacement control of the boundary it follows a snap-back, where the platen moves back
+// while a band slides on. Every other boundary value and the body load are held.
+struct ArcLengthControl {
+  unsigned boundary = 0;  // index of the moving boundary in the solver's DisplacementBCs
+  Vec2 direction{{0, 1}}; // its displacement per unit of the motion (m/m)
+  double length = 0;      // m, > 0
+};
+
 struct StepReport {
   bool converged = false;
   unsigned iterations = 0;
@@ -172,6 +187,9 @@ public:
   // along the direction on entry, is the converged one on success (m). Fails, saying why,
   // when no committed step dissipated yet (always, for an REV law). gravity in m/s^2, held.
   StepReport solve(double& motion, const DissipationControl& control, const Vec2& gravity = Vec2());
+  // The same under arc-length control; fails, saying why, when no step is committed yet (the
+  // first step is load-controlled). gravity in m/s^2, held.
+  StepReport solve(double& motion, const ArcLengthControl& control, const Vec2& gravity = Vec2());
   // Accepts the last converged solve: point states, displacement, and W2 of the step.
   SecondOrderWork commit();
   // The law for the following steps (strength reduction changes it between steps), applied
@@ -210,6 +228,11 @@ public:
   void load(const std::vector<std::string>& paths);
 
   dealii::types::global_dof_index n_dofs() const { return dof_.n_dofs(); }
+  // Root-mean-square nodal displacement of the last committed step, m (the unit of
+  // ArcLengthControl::length; collective).
+  double last_step_rms() const {
+    return last_step_.l2_norm() / std::sqrt(static_cast<double>(dof_.n_dofs()));
+  }
   MPI_Comm communicator() const { return comm_; }
 
 private:

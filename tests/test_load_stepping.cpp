@@ -69,6 +69,29 @@ TEST(LoadStepping, FailuresHalveTheStepFromTheLastConvergedLevelUntilTheLimit) {
   EXPECT_NEAR(st.converged_level(), 1.0, 1e-12);
 }
 
+// A run stopped at the limit resumes (with other Solver settings) from its last converged
+// level with the scene's step; one stopped between cuts keeps its halved step.
+TEST(LoadStepping, AResumeAfterTheLimitStartsAgainWithTheScenesStep) {
+  LoadStepper st(load_control());
+  st.converged(st.level(), 9, 0, 0); // 1.0 converged
+  while (st.failed("no convergence")) {
+  }
+  ASSERT_TRUE(st.limit_reached());
+  LoadStepper again(load_control());
+  again.resume(st.state());
+  EXPECT_FALSE(again.limit_reached());
+  EXPECT_NEAR(again.level(), 1.1, 1e-12);
+  EXPECT_EQ(again.state().cuts_here, 0);
+  EXPECT_EQ(again.state().cuts, 4);
+  LoadStepper cut(load_control());
+  cut.converged(cut.level(), 9, 0, 0);
+  EXPECT_TRUE(cut.failed("no convergence")); // step 0.05, level 1.05
+  LoadStepper later(load_control());
+  later.resume(cut.state());
+  EXPECT_NEAR(later.level(), 1.05, 1e-12);
+  EXPECT_EQ(later.state().cuts_here, 1);
+}
+
 TEST(LoadStepping, AFailedFirstLevelComesCloserToRest) {
   LoadStepper st(load_control());
   EXPECT_TRUE(st.failed("x"));

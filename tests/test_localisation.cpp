@@ -76,6 +76,30 @@ TEST(Localisation, ClassicalBandIsAsNarrowAsTheMeshAndSnapsBack) {
   EXPECT_LT(path.first_w2_y, setup.weak_size);
 }
 
+// Arc-length control, which needs no elastic stiffness (so an REV law can use it), follows the
+// same snap-back: the same path as dissipation control, its peak, its stress at twice the peak
+// strain, and its residual plateau.
+TEST(Localisation, ArcLengthControlFollowsTheSnapBackAsDissipationControlDoes) {
+  BiaxialLocalisation setup;
+  setup.axial_strain = 0.03, setup.steps = 30;
+  setup.dissipation_control = true;
+  const LocalisationRun by_dissipation = run_biaxial_localisation(setup, 20);
+  setup.dissipation_control = false, setup.arc_length = true;
+  const LocalisationRun by_arc = run_biaxial_localisation(setup, 20);
+  print("classical by dissipation", by_dissipation);
+  print("classical by arc length", by_arc);
+  ASSERT_TRUE(by_arc.stopped.empty()) << by_arc.stopped;
+  ASSERT_GT(by_arc.first_controlled_step, 0) << "arc-length control never started";
+  std::printf("snap-back %.3g strain by arc length, %.3g by dissipation\n", by_arc.snap_back,
+              by_dissipation.snap_back);
+  EXPECT_GT(by_arc.snap_back, 5e-5); // the platen moved back
+  EXPECT_NEAR(by_arc.peak_stress / by_dissipation.peak_stress, 1.0, 2e-3);
+  ASSERT_GT(by_arc.stress_at_twice_peak, 0) << "twice the peak strain not reached";
+  EXPECT_NEAR(by_arc.stress_at_twice_peak / by_dissipation.stress_at_twice_peak, 1.0, 0.02);
+  EXPECT_NEAR(by_arc.stress.back() / by_dissipation.stress.back(), 1.0, 0.02);
+  EXPECT_LT(by_arc.band_cells, 2.5);
+}
+
 TEST(Localisation, SecondGradientBandKeepsItsWidthInMetres) {
   BiaxialLocalisation setup;
   setup.modulus = 1000; // N: a band of about 0.3 m, 2.7 and 3.6 cells on these meshes

@@ -590,8 +590,23 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   write_report(prm, in, run, stepper, record, cost, rebalances, rs.seconds(), facts, comm, seconds);
-  run.finish(stepper.any_converged() ? "completed" : "failed: no converged step");
-  return stepper.any_converged() ? 0 : 4;
+  if (!stepper.any_converged()) {
+    run.finish("failed: no converged step");
+    return 4;
+  }
+  // A run that ended where Newton failed below the minimum step did not do what it was asked:
+  // it says so, and --resume may go on from its last step with other Solver settings.
+  if (stepper.limit_reached()) {
+    char why[200];
+    std::snprintf(why, sizeof why,
+                  "stopped at the limit: Newton failed below the minimum step after load %.6g, "
+                  "before the end",
+                  stepper.converged_level());
+    run.finish(why);
+    return kExitStoppedAtLimit;
+  }
+  run.finish("completed");
+  return 0;
 }
 
 } // namespace mesogran::app

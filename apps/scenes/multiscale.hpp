@@ -16,8 +16,13 @@
 
 namespace mesogran::app {
 
+// The exit code of a run that stopped where Newton failed below the minimum step, before its
+// end (README, "Exit codes").
+inline constexpr int kExitStoppedAtLimit = 9;
+
 void declare_multiscale(dealii::ParameterHandler& ph);
-// Runs the scene; returns the process exit code (0 completed, 2 bad input, 4 no step).
+// Runs the scene; returns the process exit code (0 completed, 2 bad input, 4 no step, 9 stopped
+// at the limit).
 int run_multiscale(const SceneParameters& prm, const RunOptions& options);
 
 } // namespace mesogran::app
