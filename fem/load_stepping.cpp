@@ -32,6 +32,8 @@ void LoadStepper::resume(const LoadStepState& saved) {
     st_.displacement_step = s_.displacement_step;
     st_.cuts_here = 0;
   }
+  // A resume never steps further than the scene asks (its control may have changed).
+  st_.displacement_step = std::min(st_.displacement_step, s_.displacement_step);
   // Stopped right after a failed solve: failed() already set the next attempt (the halved
   // step, its level, the first level's approach to rest) and the cuts the next converged step
   // reports; rebuilding them from the last converged level would forget the cuts.

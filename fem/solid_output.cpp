@@ -131,8 +131,10 @@ std::string QuasiStaticSolid::write_vtu(const std::string& dir, const std::strin
 void QuasiStaticSolid::save(const std::string& path) const {
   dealii::PETScWrappers::MPI::Vector ghosted(owned_, relevant_, comm_);
   ghosted = total_;
+  dealii::PETScWrappers::MPI::Vector last(owned_, relevant_, comm_);
+  last = last_step_;
   std::vector<std::string> ids;
-  std::vector<std::vector<double>> values;
+  std::vector<std::vector<double>> values, steps;
   std::vector<MaterialState> states;
   dealii::Vector<double> local(fe_.n_dofs_per_cell());
   for (const auto& cell : dof_.active_cell_iterators()) {
@@ -140,14 +142,17 @@ void QuasiStaticSolid::save(const std::string& path) const {
     ids.push_back(cell->id().to_string());
     cell->get_dof_values(ghosted, local);
     values.emplace_back(local.begin(), local.end());
+    cell->get_dof_values(last, local);
+    steps.emplace_back(local.begin(), local.end());
     for (const auto& p : history_.get_data(cell))
       states.push_back(p->committed);
   }
   {
     std::ofstream f(path + ".tmp", std::ios::binary);
     {
+      // The last step last: path following predicts from it; older checkpoints end before it.
       boost::archive::binary_oarchive ar(f);
-      ar << ids << values << states;
+      ar << ids << values << states << steps;
     }
     f.close();
     // A full disk shows here, before the rename could replace the previous checkpoint.
@@ -161,6 +166,7 @@ void QuasiStaticSolid::load(const std::vector<std::string>& paths) {
   struct Saved {
     std::vector<double> values;
     std::vector<MaterialState> states;
+    std::vector<double> step; // empty in checkpoints written before it was kept
   };
   std::map<std::string, Saved> saved;
   const unsigned nq = quadrature_.size();
@@ -170,14 +176,23 @@ void QuasiStaticSolid::load(const std::vector<std::string>& paths) {
     std::vector<std::string> ids;
     std::vector<std::vector<double>> values;
     std::vector<MaterialState> states;
+    std::vector<std::vector<double>> steps;
     boost::archive::binary_iarchive ar(f);
     ar >> ids >> values >> states;
-    if (states.size() != ids.size() * nq || values.size() != ids.size())
+    try {
+      ar >> steps;
+    } catch (const boost::archive::archive_exception&) {
+      steps.clear(); // an older checkpoint: no last step
+    }
+    if (states.size() != ids.size() * nq || values.size() != ids.size() ||
+        (!steps.empty() && steps.size() != ids.size()))
       throw InputError("the checkpoint has another quadrature or element than this mesh's", path, 0,
                        "--resume");
     for (std::size_t c = 0; c < ids.size(); ++c)
-      saved[ids[c]] = {values[c], std::vector<MaterialState>(states.begin() + c * nq,
-                                                             states.begin() + (c + 1) * nq)};
+      saved[ids[c]] = {
+          values[c],
+          std::vector<MaterialState>(states.begin() + c * nq, states.begin() + (c + 1) * nq),
+          steps.empty() ? std::vector<double>() : steps[c]};
   }
   dealii::Vector<double> local(fe_.n_dofs_per_cell());
   std::vector<dealii::types::global_dof_index> dofs(fe_.n_dofs_per_cell());
@@ -189,12 +204,16 @@ void QuasiStaticSolid::load(const std::vector<std::string>& paths) {
                        "--resume");
     cell->get_dof_indices(dofs);
     for (unsigned i = 0; i < dofs.size(); ++i)
-      if (owned_.is_element(dofs[i])) total_[dofs[i]] = it->second.values[i];
+      if (owned_.is_element(dofs[i])) {
+        total_[dofs[i]] = it->second.values[i];
+        if (!it->second.step.empty()) last_step_[dofs[i]] = it->second.step[i];
+      }
     unsigned q = 0;
     for (const auto& p : history_.get_data(cell))
       p->committed = p->trial = it->second.states[q++];
   }
   total_.compress(dealii::VectorOperation::insert);
+  last_step_.compress(dealii::VectorOperation::insert);
 }
 
 } // namespace mesogran::fem

@@ -17,7 +17,7 @@ expect_refusal(softening "softening modulus too large" --softening 1e9)
 expect_refusal(residual "residual cohesion" --residual-cohesion 1e6)
 expect_refusal(weak "needs a softening modulus" --softening 0)
 expect_refusal(modulus "modulus must be >= 0" --moduli -1)
-expect_refusal(path "path: .*not in" --path arc-length)
+expect_refusal(path "path: .*not in" --path riks)
 expect_refusal(switch "switch slope" --path dissipation --switch-slope 1.5)
 
 # A small run: a coarse mesh of the classical solid, a few steps past the peak, dissipation-

@@ -3,7 +3,11 @@
 // csv_compare --steps A COLUMN FROM STEP ABS: exit 0 when, from data row FROM (1-based) on,
 // each row's COLUMN exceeds the previous row's by STEP within ABS.
 // csv_compare --ratio A B LO HI: exit 0 when LO <= A / B <= HI (numbers, not files).
+// csv_compare --curve A B X Y REL: exit 0 when every row of A whose column X lies inside B's
+// range of X has column Y within REL (relative) of B's Y there, interpolated linearly in X
+// (B's X increasing); at least two rows compared.
 // For checks that need floating-point tolerances (CMake scripts only compare numbers).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -47,7 +51,42 @@ static int check_steps(char** argv) {
   return 0;
 }
 
+static int check_curve(char** argv) {
+  const auto a = read(argv[2]), b = read(argv[3]);
+  const std::size_t x = std::strtoul(argv[4], nullptr, 10), y = std::strtoul(argv[5], nullptr, 10);
+  const double rel = std::atof(argv[6]);
+  const auto at = [](const std::vector<std::string>& row, std::size_t c) {
+    return c < row.size() ? std::atof(row[c].c_str()) : std::nan("");
+  };
+  int compared = 0;
+  double worst = 0;
+  for (std::size_t r = 1; r < a.size(); ++r) {
+    const double xa = at(a[r], x), ya = at(a[r], y);
+    for (std::size_t k = 2; k < b.size(); ++k) {
+      const double x0 = at(b[k - 1], x), x1 = at(b[k], x);
+      if (!(x0 <= xa && xa <= x1 && x1 > x0)) continue;
+      const double yb = at(b[k - 1], y) + (xa - x0) / (x1 - x0) * (at(b[k], y) - at(b[k - 1], y));
+      const double d = std::fabs(ya - yb) / std::fabs(yb);
+      worst = std::max(worst, d);
+      if (!(d <= rel)) {
+        std::fprintf(stderr, "at %s = %.9g: %s %.9g against %.9g\n", a[0][x].c_str(), xa,
+                     a[0][y].c_str(), ya, yb);
+        return 1;
+      }
+      ++compared;
+      break;
+    }
+  }
+  if (compared < 2) {
+    std::fprintf(stderr, "%d rows compared\n", compared);
+    return 1;
+  }
+  std::printf("%d rows, worst relative difference %.3g\n", compared, worst);
+  return 0;
+}
+
 int main(int argc, char** argv) {
+  if (argc == 7 && std::string(argv[1]) == "--curve") return check_curve(argv);
   if (argc == 7 && std::string(argv[1]) == "--steps") return check_steps(argv);
   if (argc == 6 && std::string(argv[1]) == "--ratio") {
     const double q = std::atof(argv[2]) / std::atof(argv[3]);

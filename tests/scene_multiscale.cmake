@@ -7,6 +7,8 @@
 #  - a run of 2 steps continued with --resume to 4 gives the uninterrupted run's rows, and
 #    continued on 2 ranks (a partition weighted by the measured REV cost) agrees with it, and
 #    so does a 2-rank run repartitioned inside the run after every step;
+#  - under arc-length control the biaxial retraces the load-controlled curve (sigma_yy within
+#    1 % at the same strain) and a slope is refused;
 #  - a loading that does not fit the geometry is refused naming its key;
 #  - the slope under displacement control (gravity increase and tilt) moves its crest by
 #    exactly the prescribed steps.
@@ -235,6 +237,36 @@ execute_process(COMMAND ${MESOGRAN} multiscale --out ${WORK}/ms_bad_dc --quiet
                 --set "Loading/Control=displacement" RESULT_VARIABLE rc ERROR_VARIABLE err)
 if(NOT rc EQUAL 2 OR NOT err MATCHES "Loading/Control")
   message(FATAL_ERROR "a displacement-controlled biaxial sample: exit ${rc}, ${err}")
+endif()
+
+# The biaxial under arc-length control: after the load-controlled first step the platen's
+# motion is found, each step 2.5e-5 m long (RMS nodal displacement, about 5e-4 of strain here);
+# on the hardening path it retraces the load-controlled run's curve: sigma_yy within 1 % at the
+# same axial strain (REV chaos apart, the same equilibrium path), and the strain grows.
+set(run ${WORK}/ms_arc)
+file(REMOVE_RECURSE ${run})
+execute_process(COMMAND ${MESOGRAN} multiscale --out ${run} ${common}
+                --set "REV/Library=${LIBRARY}" --set "Loading/Control=arc-length"
+                --set "Loading/Displacement step=2.5e-5" --set "Loading/Min displacement step=1e-7"
+                RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "arc-length biaxial failed (${rc}): ${err}")
+endif()
+file(STRINGS ${run}/timeseries.csv rows)
+column_of("${rows}" load load_column)
+column_of("${rows}" sigma_yy syy_column)
+execute_process(COMMAND ${CSV_COMPARE} --curve ${run}/timeseries.csv ${WORK}/ms_1/timeseries.csv
+                        ${load_column} ${syy_column} 0.01 RESULT_VARIABLE rc ERROR_VARIABLE err
+                OUTPUT_VARIABLE out)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "arc-length biaxial off the load-controlled curve: ${err}")
+endif()
+message(STATUS "arc-length biaxial against load control: ${out}")
+# A slope's load is its gravity, not a platen's motion: arc-length control is refused there.
+execute_process(COMMAND ${MESOGRAN} multiscale ${SCENES}/multiscale_slope.prm --out ${WORK}/ms_bad_al
+                --quiet --set "Loading/Control=arc-length" RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 2 OR NOT err MATCHES "Loading/Control")
+  message(FATAL_ERROR "an arc-length-controlled slope: exit ${rc}, ${err}")
 endif()
 
 # The tilt under displacement control: gravity comes on at Start = 10 deg in 2 load-controlled

@@ -72,6 +72,7 @@ struct ContinuumModel {
   std::vector<fem::DisplacementBC> bcs;
   std::vector<fem::TractionBC> tractions;
   dealii::Point<2> control; // top right corner of a biaxial sample, the crest of a slope
+  double height = 0;        // m, of the sample or the slope
 };
 
 ContinuumModel make_model(const SceneParameters& prm, const MultiscaleInput& in,
@@ -82,6 +83,7 @@ ContinuumModel make_model(const SceneParameters& prm, const MultiscaleInput& in,
     return -pressure * n;
   };
   const double height = prm.positive("Geometry/Height");
+  m.height = height;
   if (in.biaxial) {
     const double width = prm.positive("Geometry/Width");
     fem::make_rectangle(tria, width, height,
@@ -218,8 +220,9 @@ void write_report(const SceneParameters& prm, const MultiscaleInput& in, Continu
   j["last_converged_load"] = any ? nlohmann::json(stepper.converged_level()) : nlohmann::json();
   j["limit_reached"] = limit;
   j["why"] = stepper.why();
-  j["control"] = controlled ? "displacement" : "load";
-  if (controlled && st.has_peak) {
+  j["control"] = in.arc_length ? "arc-length" : controlled ? "displacement" : "load";
+  if (in.arc_length && st.has_peak) j["largest_axial_strain"] = st.peak; // before a snap-back
+  if (controlled && st.has_peak && !in.biaxial) {
     // The failure load of a displacement-controlled run: the peak of the load level.
     j["peak_load"] = st.peak;
     j["crest_displacement_at_peak"] = st.peak_displacement;
@@ -274,7 +277,7 @@ void write_report(const SceneParameters& prm, const MultiscaleInput& in, Continu
                  "W2 [Pa]"},
                 {"cost.png", "Time per load step", "load", {"step_seconds"}, unit, "[s]"}});
   }
-  if (controlled && st.has_peak)
+  if (controlled && st.has_peak && !in.biaxial)
     std::printf("multiscale: displacement control, peak load %.6g at a crest displacement of "
                 "%.4g m; %s\n",
                 st.peak, st.peak_displacement,
@@ -522,11 +525,20 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     const long calls0 = rs.law().calls();
     const bool by_displacement = stepper.by_displacement();
     double reached = stepper.converged_level();
-    const fem::StepReport r = by_displacement
-                                  ? rs.solid().solve(gravity_at, reached,
-                                                     {model.control, in.component,
-                                                      in.sense * stepper.displacement_step()})
-                                  : rs.solid().solve(stepper.ramp() * gravity_at(stepper.level()));
+    fem::StepReport r;
+    if (by_displacement && in.arc_length) {
+      // The platen (boundary condition 1) moves along y by the unknown motion, -level height.
+      double motion = -reached * model.height;
+      fem::ArcLengthControl c;
+      c.boundary = 1, c.direction = fem::Vec2({0.0, 1.0}), c.length = stepper.displacement_step();
+      r = rs.solid().solve(motion, c);
+      reached = -motion / model.height;
+    } else if (by_displacement) {
+      r = rs.solid().solve(gravity_at, reached,
+                           {model.control, in.component, in.sense * stepper.displacement_step()});
+    } else {
+      r = rs.solid().solve(stepper.ramp() * gravity_at(stepper.level()));
+    }
     if (!r.converged && !stepper.ramping() && in.retry &&
         rs.law().tangent() != coupling::TangentKind::kPerturbation) {
       if (root && options.progress)

@@ -115,13 +115,18 @@ void declare_multiscale(dealii::ParameterHandler& ph) {
                    "gravity-rotation: steps that bring gravity from 0 to its magnitude at the "
                    "Start angle before the rotation [-]");
   declare_load_steps(ph, {"0.001", "0.001", "1.25e-4", "0", "0.004", "6"});
-  ph.declare_entry("Control", "load", Selection("load|displacement"),
+  ph.declare_entry("Control", "load", Selection("load|displacement|arc-length"),
                    "slope: load (each step raises the load by Step) or displacement (after the "
                    "first step, at Start, each step moves the crest by Displacement step and "
-                   "the load is an unknown: the run follows the load through its peak)");
+                   "the load is an unknown: the run follows the load through its peak). "
+                   "biaxial: load (each step moves the platen by Step of strain) or arc-length "
+                   "(after the first step, at Start, each step is Displacement step long and "
+                   "the platen's motion is an unknown: the run follows a snap-back)");
   ph.declare_entry("Displacement step", "1e-3", Double(0),
                    "displacement control: crest displacement per step, downwards "
-                   "(gravity-increase) or downslope (gravity-rotation) [m]");
+                   "(gravity-increase) or downslope (gravity-rotation); arc-length: the "
+                   "root-mean-square nodal displacement of a step, about half the platen's "
+                   "motion in a homogeneous sample [m]");
   ph.declare_entry("Min displacement step", "1.25e-4", Double(0),
                    "displacement control: a step cut below this ends the run [m]");
   ph.declare_entry("Max displacement", "0.1", Double(0),
@@ -240,16 +245,25 @@ MultiscaleInput read_multiscale_input(const SceneParameters& prm, const RunOptio
   if (in.loading == "gravity-rotation") in.steps.ramp_steps = prm.get_integer("Loading/Ramp steps");
   // Displacement control: the crest moves down (gravity-increase) or downslope, towards the toe
   // on the right (gravity-rotation), by a displacement step per step; the load level is found.
-  in.steps.displacement_control = prm.get("Loading/Control") == "displacement";
-  if (in.steps.displacement_control && in.biaxial)
+  // Arc-length control (biaxial): the platen's motion is the unknown, the step's length the
+  // control; the stepper treats that length as its displacement step.
+  const std::string control = prm.get("Loading/Control");
+  in.arc_length = control == "arc-length";
+  in.steps.displacement_control = control != "load";
+  if (control == "displacement" && in.biaxial)
     throw prm.invalid("Loading/Control", "a biaxial sample is driven by its platen; "
-                                         "displacement control is for slopes");
+                                         "displacement control is for slopes (arc-length "
+                                         "follows a biaxial sample's snap-back)");
+  if (in.arc_length && !in.biaxial)
+    throw prm.invalid("Loading/Control", "arc-length control moves a biaxial sample's platen; "
+                                         "a slope follows its peak by displacement control");
   in.steps.displacement_step = prm.positive("Loading/Displacement step");
   in.steps.min_displacement_step = prm.positive("Loading/Min displacement step");
   if (in.steps.displacement_control && in.steps.min_displacement_step > in.steps.displacement_step)
     throw prm.invalid("Loading/Min displacement step", "must not exceed Displacement step");
   in.steps.max_displacement = prm.positive("Loading/Max displacement");
-  in.steps.peak_drop = prm.get_double("Loading/Peak drop");
+  // In a snap-back the axial strain falls back: it is not the load whose drop ends a run.
+  in.steps.peak_drop = in.arc_length ? 1.0 : prm.get_double("Loading/Peak drop");
   in.component = in.loading == "gravity-rotation" ? 0 : 1;
   in.sense = in.loading == "gravity-rotation" ? 1.0 : -1.0;
   in.pressure = prm.get_double("Loading/Confining pressure") < 0
@@ -260,7 +274,8 @@ MultiscaleInput read_multiscale_input(const SceneParameters& prm, const RunOptio
   in.newton = read_newton(prm);
   if (in.newton.anderson_depth > 0 && in.steps.displacement_control)
     throw prm.invalid("Solver/Anderson depth",
-                      "is for load steps without displacement control (Loading/Control)");
+                      "is for load steps without displacement or arc-length control "
+                      "(Loading/Control)");
   in.field_interval = prm.get_integer("Output/Field interval");
   in.checkpoint_interval = prm.get_integer("Output/Checkpoint interval");
   in.rebalance_interval = prm.get_integer("Output/Rebalance interval");

@@ -19,6 +19,7 @@ namespace mesogran::app {
 // Everything the Geometry, REV, Driving, Loading, Solver and Output sections say, checked.
 struct MultiscaleInput {
   bool biaxial = true;
+  bool arc_length = false; // biaxial under arc-length control (Loading/Control)
   std::string loading;
   coupling::RevSampleSpec spec; // the library's first sample
   int library_seeds = 8;        // samples in the library (seeds spec.seed, spec.seed + 1, ...)

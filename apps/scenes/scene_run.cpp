@@ -136,13 +136,21 @@ std::string parameters_text(const SceneParameters& prm, const RunOptions& opt, l
 }
 
 bool may_change_on_resume(const std::string& path) {
-  // The end of the loading, the outputs, and how a continuum step seeks its equilibrium (the
-  // Newton settings and the REV tangent: a method, not the physics; the change is recorded in
-  // parameters.prm), so that a run stalled near a peak can go on with another method.
-  static const char* allowed[] = {"Loading/Final axial strain", "Loading/Critical state from",
-                                  "Tilt/Final angle",           "Loading/End",
-                                  "Loading/Max displacement",   "Driving/Tangent",
-                                  "Driving/Perturbation",       "Driving/Retry with perturbation"};
+  // The end of the loading, the outputs, and how a continuum step seeks its equilibrium and
+  // follows its path (the Newton settings, the REV tangent, load, displacement or arc-length
+  // control: a method, not the physics; the change is recorded in parameters.prm), so that a
+  // run stalled near a peak can go on with another method.
+  static const char* allowed[] = {"Loading/Final axial strain",
+                                  "Loading/Critical state from",
+                                  "Tilt/Final angle",
+                                  "Loading/End",
+                                  "Loading/Max displacement",
+                                  "Driving/Tangent",
+                                  "Driving/Perturbation",
+                                  "Driving/Retry with perturbation",
+                                  "Loading/Control",
+                                  "Loading/Displacement step",
+                                  "Loading/Min displacement step"};
   if (path.rfind("Output/", 0) == 0 || path.rfind("Solver/", 0) == 0) return true;
   for (const char* a : allowed)
     if (path == a) return true;
