@@ -453,18 +453,11 @@ StepReport QuasiStaticSolid::newton(const std::function<Vec2(double)>& gravity_o
       // Without the mixer: the applied correction, as before it existed.
       const double correction =
           newton_.anderson_depth > 0 ? std::max(plain, s * delta.l2_norm()) : s * delta.l2_norm();
-      if (newton_.correction_tolerance > 0 && !first &&
-          correction <= newton_.correction_tolerance * step_.l2_norm()) {
-        // States at the new step
-        const double sc = assemble(false, step_, gravity_of(lambda + dlambda), homogeneous_);
-        report.iterations = it + 1;
-        report.residual = rhs_.l2_norm() / std::max(sc, 1e-300);
-        report.converged = std::isfinite(report.residual);
+      if (small_correction(correction, it, gravity_of(lambda + dlambda), report)) {
         if (report.converged) {
           lambda += dlambda;
           return report;
         }
-        report.failure = "the residual is not finite";
         break;
       }
     }
@@ -473,6 +466,19 @@ StepReport QuasiStaticSolid::newton(const std::function<Vec2(double)>& gravity_o
   }
   revert();
   return report;
+}
+
+bool QuasiStaticSolid::small_correction(double correction, unsigned it, const Vec2& gravity,
+                                        StepReport& report) {
+  if (!(newton_.correction_tolerance > 0 && it > 0 &&
+        correction <= newton_.correction_tolerance * step_.l2_norm()))
+    return false;
+  const double sc = assemble(false, step_, gravity, homogeneous_); // the states at the new step
+  report.iterations = it + 1;
+  report.residual = rhs_.l2_norm() / std::max(sc, 1e-300);
+  report.converged = std::isfinite(report.residual);
+  if (!report.converged) report.failure = "the residual is not finite";
+  return true;
 }
 
 SecondOrderWork QuasiStaticSolid::commit() {

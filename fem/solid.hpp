@@ -277,6 +277,10 @@ private:
           std::pair<dealii::PETScWrappers::MPI::Vector*, const dealii::PETScWrappers::MPI::Vector*>>
           systems);
   void revert();
+  // Guo & Zhao's criterion (NewtonSettings::correction_tolerance) after iteration it's
+  // correction: false when it does not apply; else the states and the report's residual at
+  // step_, and report.converged says whether the step is accepted.
+  bool small_correction(double correction, unsigned it, const Vec2& gravity, StepReport& report);
   // r(step_ (1 + 2 p)) - 3 r(step_ (1 + p)) - r(step_ (1 - p)), p = noise_probe, into sum, for
   // residual_noise(); leaves the trial states at the last probe.
   void probe_residuals(const Vec2& gravity, dealii::PETScWrappers::MPI::Vector& sum);

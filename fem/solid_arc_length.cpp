@@ -106,17 +106,11 @@ StepReport QuasiStaticSolid::solve(double& motion, const ArcLengthControl& contr
                      "  newton %u (arc length): residual %.3e |correction| %.3e motion %.6g m "
                      "noise %.3e\n",
                      it, residual, s * delta.l2_norm(), motion + dm, report.noise);
-      if (newton_.correction_tolerance > 0 && it > 0 &&
-          s * delta.l2_norm() <= newton_.correction_tolerance * step_.l2_norm()) {
-        const double st = assemble(false, step_, gravity, homogeneous_); // states at the new step
-        report.iterations = it + 1;
-        report.residual = rhs_.l2_norm() / std::max(st, 1e-300);
-        report.converged = std::isfinite(report.residual);
+      if (small_correction(s * delta.l2_norm(), it, gravity, report)) {
         if (report.converged) {
           motion += dm;
           return report;
         }
-        report.failure = "the residual is not finite";
         break;
       }
     }

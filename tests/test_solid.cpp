@@ -182,8 +182,10 @@ private:
 
 struct UnconfinedRun {
   std::vector<double> stress; // sigma_yy at every step, Pa
+  std::vector<double> noise;  // measured relative noise floor of each step (0: not measured)
   unsigned iterations = 0;    // all steps
   unsigned accelerated = 0;   // iterations the Anderson mixer combined
+  unsigned at_floor = 0;      // steps accepted by the noise criterion
   bool converged = true;
 };
 
@@ -212,6 +214,8 @@ UnconfinedRun compress(const ConstitutiveLaw& law, NewtonSettings newton, unsign
     out.accelerated += r.accelerated;
     out.converged = r.converged;
     if (!r.converged) break;
+    out.noise.push_back(r.noise);
+    out.at_floor += r.at_noise_floor;
     solid.commit();
     double s = 0, area = 0;
     solid.for_each_point([&](const dealii::Point<2>&, double jxw, const MaterialState& m) {
@@ -323,46 +327,6 @@ private:
   double modulus_;
 };
 
-struct NoisyRun {
-  UnconfinedRun run;
-  std::vector<double> noise; // measured relative noise of each step (0: not measured)
-  unsigned at_floor = 0;     // steps accepted by the noise criterion
-};
-
-NoisyRun compress_noisy(const ConstitutiveLaw& law, NewtonSettings newton, unsigned steps) {
-  NoisyRun out;
-  Triangulation tria(MPI_COMM_WORLD);
-  make_rectangle(tria, 1.0, 2.0, 2, 4);
-  double level = 0;
-  const std::vector<DisplacementBC> bcs{
-      {kBottom, false, true, {}, {}},
-      {kSurface,
-       false,
-       true,
-       [&level](const dealii::Point<2>&) {
-         return Vec2({0.0, -level});
-       },
-       {}},
-      {kBottom, true, false, {}, [](const dealii::Point<2>& p) { return p[0] < 1e-9; }}};
-  QuasiStaticSolid solid(tria, law, 0.0, 1, bcs, newton);
-  for (unsigned k = 1; k <= steps; ++k) {
-    level = 1e-4 * k;
-    const StepReport r = solid.solve(Vec2());
-    out.run.iterations += r.iterations;
-    if (!(out.run.converged = r.converged)) break;
-    out.noise.push_back(r.noise);
-    out.at_floor += r.at_noise_floor;
-    solid.commit();
-    double s = 0, area = 0;
-    solid.for_each_point([&](const dealii::Point<2>&, double jxw, const MaterialState& m) {
-      s += m.stress[1][1] * jxw, area += jxw;
-    });
-    out.run.stress.push_back(dealii::Utilities::MPI::sum(s, MPI_COMM_WORLD) /
-                             dealii::Utilities::MPI::sum(area, MPI_COMM_WORLD));
-  }
-  return out;
-}
-
 } // namespace
 
 // A law with a rough stress (as an REV's) leaves Newton a residual it cannot lower; the noise
@@ -376,14 +340,13 @@ TEST(NoiseFloor, RoughResponseIsAcceptedAtItsMeasuredNoiseAndSmoothOneIsNot) {
   const unsigned steps = 6;
   const RoughElastic smooth(E, nu, 0.0), rough(E, nu, 1e-3 * step_stress),
       rougher(E, nu, 1e-2 * step_stress);
-  const NoisyRun exact = compress_noisy(smooth, newton, steps);
-  ASSERT_TRUE(exact.run.converged);
-  EXPECT_FALSE(compress_noisy(rough, newton, steps).run.converged); // stuck at its floor
+  const UnconfinedRun exact = compress(smooth, newton, steps);
+  ASSERT_TRUE(exact.converged);
+  EXPECT_FALSE(compress(rough, newton, steps).converged); // stuck at its floor
   newton.noise_factor = 2;
-  const NoisyRun a = compress_noisy(rough, newton, steps),
-                 b = compress_noisy(rougher, newton, steps);
-  ASSERT_TRUE(a.run.converged);
-  ASSERT_TRUE(b.run.converged);
+  const UnconfinedRun a = compress(rough, newton, steps), b = compress(rougher, newton, steps);
+  ASSERT_TRUE(a.converged);
+  ASSERT_TRUE(b.converged);
   EXPECT_EQ(a.at_floor, steps);
   EXPECT_EQ(b.at_floor, steps);
   for (unsigned k = 0; k < steps; ++k) {
@@ -391,7 +354,7 @@ TEST(NoiseFloor, RoughResponseIsAcceptedAtItsMeasuredNoiseAndSmoothOneIsNot) {
     EXPECT_GT(a.noise[k], 0.0) << k;
     EXPECT_GT(b.noise[k] / a.noise[k], 4.0) << k;
     EXPECT_LT(b.noise[k] / a.noise[k], 25.0) << k;
-    EXPECT_NEAR(b.run.stress[k], exact.run.stress[k], 0.05 * step_stress * (k + 1)) << k;
+    EXPECT_NEAR(b.stress[k], exact.stress[k], 0.05 * step_stress * (k + 1)) << k;
     std::printf("step %u: noise floor %.2e (roughness 1e-3 of a step), %.2e (1e-2)\n", k + 1,
                 a.noise[k], b.noise[k]);
   }
@@ -401,17 +364,17 @@ TEST(NoiseFloor, RoughResponseIsAcceptedAtItsMeasuredNoiseAndSmoothOneIsNot) {
   // second difference read 1e-8 of the forces), so nothing is accepted early.
   const Quadratic quadratic(E, nu, 1e-3);
   newton.noise_factor = 0, newton.tolerance = 1e-11, newton.max_iterations = 100;
-  const NoisyRun plain = compress_noisy(quadratic, newton, steps);
+  const UnconfinedRun plain = compress(quadratic, newton, steps);
   newton.noise_factor = 2;
-  const NoisyRun probed = compress_noisy(quadratic, newton, steps);
-  ASSERT_TRUE(plain.run.converged);
-  ASSERT_TRUE(probed.run.converged);
+  const UnconfinedRun probed = compress(quadratic, newton, steps);
+  ASSERT_TRUE(plain.converged);
+  ASSERT_TRUE(probed.converged);
   EXPECT_EQ(probed.at_floor, 0u);
   for (unsigned k = 0; k < steps; ++k) {
-    EXPECT_EQ(probed.run.stress[k], plain.run.stress[k]) << k;
+    EXPECT_EQ(probed.stress[k], plain.stress[k]) << k;
     EXPECT_LT(probed.noise[k], 1e-12) << k;
   }
-  EXPECT_GT(probed.run.iterations, steps * kNoiseProbeIteration); // it probed every step
+  EXPECT_GT(probed.iterations, steps * kNoiseProbeIteration); // it probed every step
 }
 
 int main(int argc, char** argv) {

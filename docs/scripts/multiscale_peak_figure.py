@@ -3,7 +3,7 @@
 Left: q against the axial strain, the REV envelope (mean +- sd, and range) of the element tests
 beside Guo & Zhao's run and ours, with the first macro and meso W2 <= 0 marked. Right: the area
 where the normalised macro and Weber meso W2 are <= 0 along our runs.
-Usage: multiscale_peak_figure.py ENVELOPE_CSV THEIRS_LOG RUN_2x4 RUN_8x16 OUT.png
+Usage: multiscale_peak_figure.py ENVELOPE_CSV THEIRS_LOG OUT.png LABEL=RUN [LABEL=RUN ...]
 (docs/multiscale.md, "Through the peak", has the commands of the runs.)"""
 import csv, os, sys
 import matplotlib
@@ -14,7 +14,9 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from rev_envelope import run_curve  # noqa: E402  (reads a Guo & Zhao log or a run)
 
-env_csv, theirs, run_small, run_large, out = sys.argv[1:6]
+env_csv, theirs, out = sys.argv[1:4]
+runs = [a.split("=", 1) for a in sys.argv[4:]]
+colours = ["tab:blue", "tab:red", "tab:green", "tab:purple", "tab:orange"]
 env = list(csv.DictReader(open(env_csv)))
 e = np.array([float(r["axial_strain"]) for r in env]) * 100
 mean, sd = (np.array([float(r[k]) for r in env]) for k in ("q_mean_kPa", "q_sd_kPa"))
@@ -36,11 +38,11 @@ a.fill_between(e, lo, hi, color="0.9", label="REV envelope: range (8 samples)")
 a.fill_between(e, mean - sd, mean + sd, color="0.75", label="REV envelope: mean ± sd")
 a.plot(e, mean, color="0.4", lw=1)
 a.plot(gx, gq, "k--", label="Guo & Zhao's code, 2 × 4 (one packing)")
-for run, name, c in ((run_small, "mesogran 2 × 4", "tab:blue"), (run_large, "mesogran 8 × 16", "tab:red")):
+for (name, run), c in zip(runs, colours):
     x, q, macro, meso = ours(run)
     a.plot(x, q, color=c, label=name)
-    b.plot(x, 100 * macro, color=c, label=name + ": macro W2 ≤ 0")
-    b.plot(x, 100 * meso, color=c, ls=":", label=name + ": Weber meso W2 ≤ 0")
+    b.plot(x, 100 * macro, color=c, lw=1, label=name + ": macro W2 ≤ 0")
+    b.plot(x, 100 * meso, color=c, lw=1, ls=":", label=name + ": Weber meso W2 ≤ 0")
     for frac, m in ((macro, "v"), (meso, "^")):
         k = np.argmax(frac > 0)
         if frac[k] > 0:
@@ -48,7 +50,7 @@ for run, name, c in ((run_small, "mesogran 2 × 4", "tab:blue"), (run_large, "me
     a.plot(x[np.argmax(q)], q.max(), "o", color=c, ms=6)
 a.set_xlabel("axial strain (%)"); a.set_ylabel("q = σxx − σyy (kPa)")
 a.set_title("q: ▽ first macro W2 ≤ 0, △ first meso W2 ≤ 0, ● peak", fontsize=9)
-a.set_xlim(0, 4); a.legend(fontsize=7, loc="lower right")
+a.set_xlim(0, 4.6); a.legend(fontsize=7, loc="lower right")
 b.set_xlabel("axial strain (%)"); b.set_ylabel("area with W2 ≤ 0 (%)")
-b.set_xlim(0, 2.6); b.legend(fontsize=7, loc="upper left")
+b.set_xlim(0, 4.6); b.legend(fontsize=6, loc="upper left")
 fig.tight_layout(); fig.savefig(out, dpi=130)
