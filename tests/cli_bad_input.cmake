@@ -42,11 +42,13 @@ expect_error(rev_friction_angle "set Scene = multiscale\nsubsection REV\n  set P
 expect_error(rev_grains "set Scene = multiscale\nsubsection REV\n  set Number of grains = 10\nend\n"
              "rev_grains.prm:3: 'REV/Number of grains': an REV needs at least 20 grains")
 # A biaxial base centre with no node leaves a rigid x mode; Anderson acceleration is for
-# steps without displacement control.
+# steps without displacement or arc-length control.
 expect_error(biaxial_odd_cells "set Scene = multiscale\nsubsection Geometry\n  set Cells x = 3\nend\n"
              "biaxial_odd_cells.prm:3: 'Geometry/Cells x': times Degree must be even")
 expect_error(anderson_displacement_control "set Scene = multiscale\nsubsection Geometry\n  set Type = slope\nend\nsubsection Loading\n  set Type = gravity-increase\n  set Control = displacement\nend\nsubsection Solver\n  set Anderson depth = 3\nend\n"
-             "anderson_displacement_control.prm:10: 'Solver/Anderson depth': is for load steps without displacement control")
+             "anderson_displacement_control.prm:10: 'Solver/Anderson depth': is for load steps without displacement or arc-length control")
+expect_error(anderson_arc_length "set Scene = multiscale\nsubsection Loading\n  set Control = arc-length\nend\nsubsection Solver\n  set Anderson depth = 3\nend\n"
+             "anderson_arc_length.prm:6: 'Solver/Anderson depth': is for load steps without displacement or arc-length control")
 
 expect_error(duplicate_key "set Scene = biaxial\nsubsection Sample\n  set Seed = 2\n  set Seed = 3\nend\n"
              "duplicate_key.prm:4: 'Sample/Seed': set twice \\(first on line 3\\)")
