@@ -385,10 +385,7 @@ StepReport QuasiStaticSolid::newton(const std::function<Vec2(double)>& gravity_o
       if (!first) {
         report.iterations = it;
         report.residual = residual;
-        const bool at_floor = residual <= newton_.noise_factor * report.noise;
-        if (residual <= newton_.tolerance || at_floor) {
-          report.converged = true;
-          report.at_noise_floor = residual > newton_.tolerance;
+        if (accepts(residual, report)) {
           lambda = l;
           return report;
         }
@@ -466,6 +463,14 @@ StepReport QuasiStaticSolid::newton(const std::function<Vec2(double)>& gravity_o
   }
   revert();
   return report;
+}
+
+bool QuasiStaticSolid::accepts(double residual, StepReport& report) const {
+  const bool at_floor = residual <= newton_.noise_factor * report.noise;
+  if (!(residual <= newton_.tolerance || at_floor)) return false;
+  report.converged = true;
+  report.at_noise_floor = residual > newton_.tolerance;
+  return true;
 }
 
 bool QuasiStaticSolid::small_correction(double correction, unsigned it, const Vec2& gravity,

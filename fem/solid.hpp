@@ -277,6 +277,9 @@ private:
           std::pair<dealii::PETScWrappers::MPI::Vector*, const dealii::PETScWrappers::MPI::Vector*>>
           systems);
   void revert();
+  // Whether residual ends the step: at most the tolerance, or the noise factor times the
+  // floor measured in report; sets report.converged and at_noise_floor when it does.
+  bool accepts(double residual, StepReport& report) const;
   // Guo & Zhao's criterion (NewtonSettings::correction_tolerance) after iteration it's
   // correction: false when it does not apply; else the states and the report's residual at
   // step_, and report.converged says whether the step is accepted.

@@ -60,10 +60,7 @@ StepReport QuasiStaticSolid::solve(double& motion, const ArcLengthControl& contr
       if (probe) report.noise = residual_noise(probes, rhs_, sc);
       report.iterations = it;
       report.residual = residual;
-      const bool at_floor = residual <= newton_.noise_factor * report.noise;
-      if (it > 0 && (residual <= newton_.tolerance || at_floor)) {
-        report.converged = true;
-        report.at_noise_floor = residual > newton_.tolerance;
+      if (it > 0 && accepts(residual, report)) {
         motion += dm;
         return report;
       }

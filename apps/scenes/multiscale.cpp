@@ -126,47 +126,6 @@ ContinuumModel make_model(const SceneParameters& prm, const MultiscaleInput& in,
   return m;
 }
 
-const std::vector<std::string> kColumns{"step",
-                                        "load",
-                                        "iterations",
-                                        "residual",
-                                        "sigma_xx",
-                                        "sigma_yy",
-                                        "sigma_xy",
-                                        "eps_xx",
-                                        "eps_yy",
-                                        "W2_macro",
-                                        "W2_macro_negative_fraction",
-                                        "W2_macro_normalised",
-                                        "W2_macro_normalised_min",
-                                        "W2_meso_grain",
-                                        "W2_meso_weber",
-                                        "W2_meso_negative_fraction",
-                                        "kinetic",
-                                        "kinetic_term",
-                                        "bursts",
-                                        "loops_L3",
-                                        "loops_L4",
-                                        "loops_L5",
-                                        "loops_L6plus",
-                                        "rev_calls",
-                                        "rev_dem_steps",
-                                        "rev_seconds",
-                                        "ms_per_rev_call",
-                                        "step_seconds",
-                                        "not_steady",
-                                        "cuts",
-                                        "ux_control",
-                                        "uy_control",
-                                        "rev_pressure_outside",
-                                        "rev_pressure_ratio_min",
-                                        "rev_pressure_ratio_max",
-                                        "W2_meso_weber_normalised",
-                                        "W2_meso_weber_normalised_min",
-                                        "W2_meso_weber_negative_fraction",
-                                        "newton_noise",
-                                        "at_noise_floor"};
-
 // The REV cost of the run: totals for the report, per step for the medians.
 struct RevCost {
   double seconds = 0;
@@ -262,7 +221,7 @@ void write_report(const SceneParameters& prm, const MultiscaleInput& in, Continu
     const std::string unit = in.biaxial                         ? "axial strain [-]"
                              : in.loading == "gravity-rotation" ? "angle [deg]"
                                                                 : "gravity factor [-]";
-    draw_plots(run.dir(), run.file("timeseries.csv"), kColumns,
+    draw_plots(run.dir(), run.file("timeseries.csv"), kMultiscaleColumns,
                {{"stress.png",
                  "Mean stress over the Gauss points",
                  "load",
@@ -314,60 +273,6 @@ void write_step_fields(ContinuumRun& run, const coupling::RevLaw& law,
   if (rank == 0) write_gauss_record(run.dir() + "/fields/" + record, pieces, fnames);
   run.add_field("gauss.pvd", at, std::string("fields/") + record);
   run.add_field("mesh.pvd", at, "fields/" + mesh);
-}
-
-// The timeseries row of committed step steps at loading level: means over the area of the
-// rank-summed sums, the REV cost (calls, secs) and the control point's displacement.
-io::Row step_row(long steps, double level, const fem::StepReport& r, const W2Sums& sums, long calls,
-                 double secs, double step_seconds, long cuts, const fem::Vec2& u_control) {
-  const double area = sums.area;
-  io::Row row(kColumns);
-  row["step"] = double(steps);
-  row["load"] = level;
-  row["iterations"] = double(r.iterations);
-  row["residual"] = r.residual;
-  row["sigma_xx"] = sums.sigma_xx / area;
-  row["sigma_yy"] = sums.sigma_yy / area;
-  row["sigma_xy"] = sums.sigma_xy / area;
-  row["eps_xx"] = sums.eps_xx / area;
-  row["eps_yy"] = sums.eps_yy / area;
-  row["W2_macro"] = sums.w2_macro / area;
-  row["W2_macro_negative_fraction"] = sums.w2_macro_negative_area / area;
-  row["W2_macro_normalised"] =
-      sums.w2_normalised_area > 0 ? sums.w2_normalised / sums.w2_normalised_area : std::nan("");
-  row["W2_macro_normalised_min"] =
-      sums.w2_normalised_area > 0 ? sums.w2_normalised_min : std::nan("");
-  row["W2_meso_grain"] = sums.w2_grain / area;
-  row["W2_meso_weber"] = sums.w2_weber / area;
-  row["W2_meso_negative_fraction"] = sums.w2_grain_negative_area / area;
-  row["W2_meso_weber_normalised"] = sums.w2_weber_normalised_area > 0
-                                        ? sums.w2_weber_normalised / sums.w2_weber_normalised_area
-                                        : std::nan("");
-  row["W2_meso_weber_normalised_min"] =
-      sums.w2_weber_normalised_area > 0 ? sums.w2_weber_normalised_min : std::nan("");
-  row["W2_meso_weber_negative_fraction"] = sums.w2_weber_negative_area / area;
-  row["newton_noise"] = r.noise;
-  row["at_noise_floor"] = r.at_noise_floor ? 1.0 : 0.0;
-  row["kinetic"] = sums.kinetic;
-  row["kinetic_term"] = sums.kinetic_term / area;
-  row["bursts"] = sums.bursts;
-  row["loops_L3"] = sums.loops_L3 / area;
-  row["loops_L4"] = sums.loops_L4 / area;
-  row["loops_L5"] = sums.loops_L5 / area;
-  row["loops_L6plus"] = sums.loops_L6plus / area;
-  row["rev_calls"] = double(calls);
-  row["rev_dem_steps"] = sums.dem_steps;
-  row["rev_seconds"] = secs;
-  row["ms_per_rev_call"] = calls > 0 ? 1e3 * secs / double(calls) : 0.0;
-  row["step_seconds"] = step_seconds;
-  row["not_steady"] = sums.not_steady;
-  row["cuts"] = double(cuts);
-  row["ux_control"] = u_control[0];
-  row["uy_control"] = u_control[1];
-  row["rev_pressure_outside"] = sums.pressure_outside;
-  row["rev_pressure_ratio_min"] = sums.pressure_ratio_min;
-  row["rev_pressure_ratio_max"] = sums.pressure_ratio_max;
-  return row;
 }
 
 // The REVs and the solver of the current partition; rebuilt from a checkpoint after a
@@ -456,7 +361,7 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   // ---- Input, all checked before anything runs; the folder before minutes of REV preparation.
   const MultiscaleInput in = read_multiscale_input(prm, options);
   fem::LoadStepper stepper(in.steps);
-  ContinuumRun run(prm, options, comm, kColumns);
+  ContinuumRun run(prm, options, comm, kMultiscaleColumns);
   if (options.check_only) return 0;
 
   // ---- The REV, the mesh and, for a continued run, the progress and a partition weighted by

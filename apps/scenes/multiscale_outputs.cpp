@@ -295,4 +295,99 @@ W2Sums W2Record::add_step(const coupling::RevLaw& law, double level) {
   return sum;
 }
 
+const std::vector<std::string> kMultiscaleColumns{"step",
+                                                  "load",
+                                                  "iterations",
+                                                  "residual",
+                                                  "sigma_xx",
+                                                  "sigma_yy",
+                                                  "sigma_xy",
+                                                  "eps_xx",
+                                                  "eps_yy",
+                                                  "W2_macro",
+                                                  "W2_macro_negative_fraction",
+                                                  "W2_macro_normalised",
+                                                  "W2_macro_normalised_min",
+                                                  "W2_meso_grain",
+                                                  "W2_meso_weber",
+                                                  "W2_meso_negative_fraction",
+                                                  "kinetic",
+                                                  "kinetic_term",
+                                                  "bursts",
+                                                  "loops_L3",
+                                                  "loops_L4",
+                                                  "loops_L5",
+                                                  "loops_L6plus",
+                                                  "rev_calls",
+                                                  "rev_dem_steps",
+                                                  "rev_seconds",
+                                                  "ms_per_rev_call",
+                                                  "step_seconds",
+                                                  "not_steady",
+                                                  "cuts",
+                                                  "ux_control",
+                                                  "uy_control",
+                                                  "rev_pressure_outside",
+                                                  "rev_pressure_ratio_min",
+                                                  "rev_pressure_ratio_max",
+                                                  "W2_meso_weber_normalised",
+                                                  "W2_meso_weber_normalised_min",
+                                                  "W2_meso_weber_negative_fraction",
+                                                  "newton_noise",
+                                                  "at_noise_floor"};
+
+// The timeseries row of committed step steps at loading level: means over the area of the
+// rank-summed sums, the REV cost (calls, secs) and the control point's displacement.
+io::Row step_row(long steps, double level, const fem::StepReport& r, const W2Sums& sums, long calls,
+                 double secs, double step_seconds, long cuts, const fem::Vec2& u_control) {
+  const double area = sums.area;
+  io::Row row(kMultiscaleColumns);
+  row["step"] = double(steps);
+  row["load"] = level;
+  row["iterations"] = double(r.iterations);
+  row["residual"] = r.residual;
+  row["sigma_xx"] = sums.sigma_xx / area;
+  row["sigma_yy"] = sums.sigma_yy / area;
+  row["sigma_xy"] = sums.sigma_xy / area;
+  row["eps_xx"] = sums.eps_xx / area;
+  row["eps_yy"] = sums.eps_yy / area;
+  row["W2_macro"] = sums.w2_macro / area;
+  row["W2_macro_negative_fraction"] = sums.w2_macro_negative_area / area;
+  row["W2_macro_normalised"] =
+      sums.w2_normalised_area > 0 ? sums.w2_normalised / sums.w2_normalised_area : std::nan("");
+  row["W2_macro_normalised_min"] =
+      sums.w2_normalised_area > 0 ? sums.w2_normalised_min : std::nan("");
+  row["W2_meso_grain"] = sums.w2_grain / area;
+  row["W2_meso_weber"] = sums.w2_weber / area;
+  row["W2_meso_negative_fraction"] = sums.w2_grain_negative_area / area;
+  row["W2_meso_weber_normalised"] = sums.w2_weber_normalised_area > 0
+                                        ? sums.w2_weber_normalised / sums.w2_weber_normalised_area
+                                        : std::nan("");
+  row["W2_meso_weber_normalised_min"] =
+      sums.w2_weber_normalised_area > 0 ? sums.w2_weber_normalised_min : std::nan("");
+  row["W2_meso_weber_negative_fraction"] = sums.w2_weber_negative_area / area;
+  row["newton_noise"] = r.noise;
+  row["at_noise_floor"] = r.at_noise_floor ? 1.0 : 0.0;
+  row["kinetic"] = sums.kinetic;
+  row["kinetic_term"] = sums.kinetic_term / area;
+  row["bursts"] = sums.bursts;
+  row["loops_L3"] = sums.loops_L3 / area;
+  row["loops_L4"] = sums.loops_L4 / area;
+  row["loops_L5"] = sums.loops_L5 / area;
+  row["loops_L6plus"] = sums.loops_L6plus / area;
+  row["rev_calls"] = double(calls);
+  row["rev_dem_steps"] = sums.dem_steps;
+  row["rev_seconds"] = secs;
+  row["ms_per_rev_call"] = calls > 0 ? 1e3 * secs / double(calls) : 0.0;
+  row["step_seconds"] = step_seconds;
+  row["not_steady"] = sums.not_steady;
+  row["cuts"] = double(cuts);
+  row["ux_control"] = u_control[0];
+  row["uy_control"] = u_control[1];
+  row["rev_pressure_outside"] = sums.pressure_outside;
+  row["rev_pressure_ratio_min"] = sums.pressure_ratio_min;
+  row["rev_pressure_ratio_max"] = sums.pressure_ratio_max;
+  return row;
+}
+
 } // namespace mesogran::app

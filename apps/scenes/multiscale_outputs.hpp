@@ -16,6 +16,8 @@
 
 #include "apps/scenes/multiscale_input.hpp"
 #include "coupling/rev_law.hpp"
+#include "dem/io/output.hpp"
+#include "fem/solid.hpp"
 
 namespace mesogran::app {
 
@@ -152,5 +154,14 @@ private:
   bool meso_, kinetic_;
   double p0_, range_;
 };
+
+// The columns of a multiscale run's timeseries.csv, in order (new ones are appended, so that
+// earlier readers keep working).
+extern const std::vector<std::string> kMultiscaleColumns;
+
+// The timeseries row of committed step steps at loading level: means over the area of the
+// rank-summed sums, the REV cost (calls, secs) and the control point's displacement.
+io::Row step_row(long steps, double level, const fem::StepReport& r, const W2Sums& sums, long calls,
+                 double secs, double step_seconds, long cuts, const fem::Vec2& u_control);
 
 } // namespace mesogran::app
