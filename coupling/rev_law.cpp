@@ -47,8 +47,11 @@ RevLaw::RevLaw(std::vector<dem::Simulation> samples, RevLawSettings settings)
   MESOGRAN_REQUIRE(settings_.threads >= 1, "REV threads must be >= 1");
   MESOGRAN_REQUIRE(!samples_.empty(), "an REV law needs at least one sample");
   // The mean over the library: the stiffness of the first iteration of a step.
-  for (const dem::Simulation& s : samples_)
-    elastic_ += embed_tangent(Rev(s).contact_tangent(false));
+  for (const dem::Simulation& s : samples_) {
+    const Rev r(s);
+    elastic_ += embed_tangent(r.contact_tangent(false));
+    sample_pressure_.push_back(-0.5 * r.stress(settings_.driving.kinetic_stress).trace());
+  }
   elastic_ /= static_cast<double>(samples_.size());
 }
 
@@ -65,6 +68,14 @@ fem::MaterialResponse RevLaw::response(const Rev& rev) const {
   return r;
 }
 
+void RevLaw::set_groups(std::size_t per_group,
+                        std::function<std::size_t(const fem::QuadraturePointKey&)> group_of) {
+  MESOGRAN_REQUIRE(per_group > 0 && samples_.size() % per_group == 0,
+                   "REV library groups must split the library evenly");
+  per_group_ = per_group;
+  group_of_ = std::move(group_of);
+}
+
 std::vector<fem::MaterialState> RevLaw::attach(const std::vector<fem::QuadraturePointKey>& keys) {
   keys_ = keys;
   const std::size_t n = keys.size();
@@ -74,8 +85,11 @@ std::vector<fem::MaterialState> RevLaw::attach(const std::vector<fem::Quadrature
   sample_index_.resize(n);
   committed_.clear();
   for (std::size_t p = 0; p < n; ++p) {
+    const std::size_t per = per_group_ > 0 ? per_group_ : samples_.size();
+    const std::size_t group = per_group_ > 0 ? group_of_(keys[p]) : 0;
+    MESOGRAN_REQUIRE(group < samples_.size() / per, "REV library group out of range");
     sample_index_[p] =
-        static_cast<unsigned>(draw_sample(keys[p].cell.to_string(), keys[p].q, samples_.size()));
+        static_cast<unsigned>(group * per + draw_sample(keys[p].cell.to_string(), keys[p].q, per));
     committed_.push_back(prototypes[sample_index_[p]]);
   }
   trial_ = committed_;
@@ -175,6 +189,11 @@ void RevLaw::commit_points(const std::vector<fem::Tensor2>& increments,
     try {
       RevPointStep s = step_[p];
       s.increment = increments[p];
+      s.gradient = in_plane(increments[p]);
+      if (settings_.full_gradient && gradients_.size() == keys_.size())
+        for (unsigned i = 0; i < 2; ++i)
+          for (unsigned j = 0; j < 2; ++j)
+            s.gradient(i, j) = gradients_[p][i][j];
       s.w2_macro = w2[p]; // (2.4) at the Gauss point, from the solver
       const Matrix2 ds = trial_[p].stress(settings_.driving.kinetic_stress) -
                          committed_[p].stress(settings_.driving.kinetic_stress);

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cmath>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -37,7 +38,10 @@ struct RevLawSettings {
 // What a point did in its last committed step.
 struct RevPointStep {
   fem::Tensor2 increment; // strain of the step, tension positive
-  double w2_macro = 0;    // dsigma : deps at the Gauss point, Pa (the same for the REV's cell)
+  // The displacement-gradient increment the REV received (its symmetric part under
+  // small-strain kinematics), extension positive.
+  Matrix2 gradient = Matrix2::Zero();
+  double w2_macro = 0; // dsigma : deps at the Gauss point, Pa (the same for the REV's cell)
   // w2_macro / (|dsigma| |deps|), Frobenius norms of the in-plane tensors: the cosine of the
   // angle between stress and strain increments, so that steps of any size compare (NaN: a
   // zero increment).
@@ -57,6 +61,11 @@ public:
   // samples: a library; each point gets the one draw_sample picks for its cell id and index.
   RevLaw(std::vector<dem::Simulation> samples, RevLawSettings settings);
 
+  // The library in groups of per_group consecutive samples (a pressure level each): a point
+  // draws within the group group_of gives for its key (by position: the same on any
+  // partition). Call before attach; without it, one group of every sample.
+  void set_groups(std::size_t per_group,
+                  std::function<std::size_t(const fem::QuadraturePointKey&)> group_of);
   std::vector<fem::MaterialState> attach(const std::vector<fem::QuadraturePointKey>& keys) override;
   // The committed states are the REVs' own: the solver's copies are not read.
   void update_points(const std::vector<fem::MaterialState>& committed,
@@ -79,6 +88,8 @@ public:
   // Library sample each point was drawn from, in attach order.
   const std::vector<unsigned>& sample_index() const { return sample_index_; }
   std::size_t library_size() const { return samples_.size(); }
+  // Mean pressure p = -(sigma_xx + sigma_yy) / 2 of point p's library sample at rest, Pa.
+  double preparation_pressure(std::size_t p) const { return sample_pressure_[sample_index_[p]]; }
   // Volume (cell area x thickness) of the library sample of point p when prepared, m^3.
   double initial_volume(std::size_t p) const {
     const dem::Simulation& s = samples_[sample_index_[p]];
@@ -113,6 +124,9 @@ private:
   fem::Tensor4 elastic_;
   std::vector<fem::QuadraturePointKey> keys_;
   std::vector<unsigned> sample_index_;
+  std::vector<double> sample_pressure_; // of each library sample at rest, Pa
+  std::size_t per_group_ = 0;           // 0: one group
+  std::function<std::size_t(const fem::QuadraturePointKey&)> group_of_;
   std::vector<Rev> committed_, trial_;
   std::vector<fem::Tensor4> committed_tangent_;
   std::vector<analysis::MesoState> meso_start_;

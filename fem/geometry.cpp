@@ -38,6 +38,11 @@ std::vector<double> steps(double length, unsigned n) {
 
 } // namespace
 
+double slope_surface(const SlopeGeometry& g, double x) {
+  const double tan_a = std::tan(g.angle_deg * M_PI / 180.0);
+  return std::clamp(g.height - (x - g.crest_width) * tan_a, 0.0, g.height);
+}
+
 void make_slope(dealii::Triangulation<2>& tria, const SlopeGeometry& g) {
   if (!(g.height > 0)) throw InputError("slope height must be positive");
   if (!(g.angle_deg > 0 && g.angle_deg < 90))

@@ -24,6 +24,8 @@ struct SlopeGeometry {
 // -foundation_depth. Left and right: kLeft, kRight; base: kBottom; crest, face and toe
 // ground: kSurface. Throws InputError for an inconsistent geometry.
 void make_slope(dealii::Triangulation<2>& tria, const SlopeGeometry& g);
+// Height of make_slope's free surface above abscissa x (crest, face, toe ground), m.
+double slope_surface(const SlopeGeometry& g, double x);
 
 // Rectangle [0, width] x [0, height] with nx by ny cells; distortion > 0 moves the interior
 // vertices at random by up to that fraction of a cell (patch tests).

@@ -245,6 +245,8 @@ double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI:
   }
   if (matrix) tangent_.compress(dealii::VectorOperation::add);
   rhs_.compress(dealii::VectorOperation::add);
+  if (imbalance_scale_ != 0 && imbalance_.size() == rhs_.size())
+    rhs_.add(-imbalance_scale_, imbalance_);
   if (load_rate) load_rate->compress(dealii::VectorOperation::add);
   if (motion_rate) motion_rate->compress(dealii::VectorOperation::add);
   if (gradient_out) gradient_out->compress(dealii::VectorOperation::add);
@@ -306,6 +308,16 @@ void QuasiStaticSolid::revert() {
     if (cell->is_locally_owned())
       for (const auto& p : history_.get_data(cell))
         p->revert();
+}
+
+void QuasiStaticSolid::hold_imbalance(const Vec2& gravity) {
+  make_constraints(true);
+  step_ = 0;
+  imbalance_scale_ = 0;
+  assemble(false, step_, gravity, homogeneous_, nullptr);
+  imbalance_.reinit(owned_, comm_);
+  imbalance_ = rhs_;
+  law_->revert_points(); // the zero increment ran no point; nothing to keep
 }
 
 StepReport QuasiStaticSolid::solve(const Vec2& gravity) {

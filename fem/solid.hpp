@@ -190,6 +190,13 @@ public:
   // The same under arc-length control; fails, saying why, when no step is committed yet (the
   // first step is load-controlled). gravity in m/s^2, held.
   StepReport solve(double& motion, const ArcLengthControl& control, const Vec2& gravity = Vec2());
+  // An initial state out of equilibrium (REVs prepared at an estimated geostatic stress):
+  // keeps the residual of the committed state under gravity (m/s^2) as an imbalance, which the
+  // following solves add back scaled by set_imbalance_scale (1: the committed state is an
+  // equilibrium; 0, the default: the true problem). Ramping the scale from 1 to 0 brings the
+  // out-of-balance force on in steps. Kept by save() and load().
+  void hold_imbalance(const Vec2& gravity);
+  void set_imbalance_scale(double s) { imbalance_scale_ = s; }
   // Accepts the last converged solve: point states, displacement, and W2 of the step.
   SecondOrderWork commit();
   // The law for the following steps (strength reduction changes it between steps), applied
@@ -313,6 +320,8 @@ private:
   dealii::PETScWrappers::MPI::Vector rhs_, step_, total_; // owned: rhs, step increment, committed u
   dealii::PETScWrappers::MPI::Vector last_step_; // the increment of the last committed step
   double last_dissipation_ = 0;                  // ... and its plastic work, J/m
+  dealii::PETScWrappers::MPI::Vector imbalance_; // hold_imbalance's residual (empty: none)
+  double imbalance_scale_ = 0;
   PointStorage history_;
   dealii::Vector<float> cell_w2_, cell_w2_normalised_; // last committed step, per active cell
   std::function<Vec2(const dealii::Point<2>&)> body_force_;

@@ -6,6 +6,10 @@
 // csv_compare --curve A B X Y REL: exit 0 when every row of A whose column X lies inside B's
 // range of X has column Y within REL (relative) of B's Y there, interpolated linearly in X
 // (B's X increasing); at least two rows compared.
+// csv_compare --within A VALUE CENTRE SCALE K: exit 0 when every data row of A has
+// |VALUE - CENTRE| <= K SCALE with SCALE > 0 (columns by name).
+// csv_compare --range A COLUMN LO HI: exit 0 when every data row of A has LO <= COLUMN <= HI
+// (column by name).
 // For checks that need floating-point tolerances (CMake scripts only compare numbers).
 #include <algorithm>
 #include <cmath>
@@ -85,7 +89,64 @@ static int check_curve(char** argv) {
   return 0;
 }
 
+static int check_within(char** argv) {
+  const auto a = read(argv[2]);
+  const double k = std::atof(argv[6]);
+  if (a.size() < 2) return 1;
+  std::size_t c[3];
+  for (int i = 0; i < 3; ++i) {
+    const auto it = std::find(a[0].begin(), a[0].end(), std::string(argv[3 + i]));
+    if (it == a[0].end()) {
+      std::fprintf(stderr, "no column %s\n", argv[3 + i]);
+      return 1;
+    }
+    c[i] = static_cast<std::size_t>(it - a[0].begin());
+  }
+  double worst = 0;
+  for (std::size_t r = 1; r < a.size(); ++r) {
+    const auto at = [&](std::size_t j) {
+      return c[j] < a[r].size() ? std::atof(a[r][c[j]].c_str()) : std::nan("");
+    };
+    const double d = std::fabs(at(0) - at(1)) / at(2);
+    if (!(at(2) > 0 && d <= k)) {
+      std::fprintf(stderr, "row %zu: %s %.9g, %s %.9g, %s %.9g\n", r, argv[3], at(0), argv[4],
+                   at(1), argv[5], at(2));
+      return 1;
+    }
+    worst = std::max(worst, d);
+  }
+  std::printf("%zu rows, worst |%s - %s| = %.3g %s\n", a.size() - 1, argv[3], argv[4], worst,
+              argv[5]);
+  return 0;
+}
+
+static int check_range(char** argv) {
+  const auto a = read(argv[2]);
+  const double lo = std::atof(argv[4]), hi = std::atof(argv[5]);
+  if (a.size() < 2) {
+    std::fprintf(stderr, "no rows in %s\n", argv[2]);
+    return 1;
+  }
+  const auto it = std::find(a[0].begin(), a[0].end(), std::string(argv[3]));
+  if (it == a[0].end()) {
+    std::fprintf(stderr, "no column %s\n", argv[3]);
+    return 1;
+  }
+  const auto c = static_cast<std::size_t>(it - a[0].begin());
+  for (std::size_t r = 1; r < a.size(); ++r) {
+    const double v = c < a[r].size() ? std::atof(a[r][c].c_str()) : std::nan("");
+    if (!(v >= lo && v <= hi)) {
+      std::fprintf(stderr, "row %zu: %s %.9g outside [%g, %g]\n", r, argv[3], v, lo, hi);
+      return 1;
+    }
+  }
+  std::printf("%zu rows of %s in [%g, %g]\n", a.size() - 1, argv[3], lo, hi);
+  return 0;
+}
+
 int main(int argc, char** argv) {
+  if (argc == 6 && std::string(argv[1]) == "--range") return check_range(argv);
+  if (argc == 7 && std::string(argv[1]) == "--within") return check_within(argv);
   if (argc == 7 && std::string(argv[1]) == "--curve") return check_curve(argv);
   if (argc == 7 && std::string(argv[1]) == "--steps") return check_steps(argv);
   if (argc == 6 && std::string(argv[1]) == "--ratio") {

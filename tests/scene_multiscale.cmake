@@ -119,6 +119,24 @@ foreach(k 1 2 3 4)
   set(previous_syy ${syy})
 endforeach()
 
+# The REV envelope: the 8 library samples driven beside the run, each an element test (the
+# lateral stress held at the confinement within 0.5 %, every step); the run's q lies within
+# 2 sd of their mean at every step (the docs' per-seed runs: within 0.2 sd) and they scatter.
+file(READ ${WORK}/ms_1/multiscale_report.json s)
+string(JSON env_n GET "${s}" rev_envelope samples)
+string(JSON env_unmet GET "${s}" rev_envelope steps_with_unmet_lateral_stress)
+string(JSON env_sd GET "${s}" rev_envelope witness_peak_q sd)
+if(NOT env_n EQUAL 8 OR NOT env_unmet EQUAL 0 OR NOT env_sd GREATER 100)
+  message(FATAL_ERROR "envelope: ${env_n} samples, ${env_unmet} unmet steps, peak sd ${env_sd}")
+endif()
+foreach(c "q;envelope_q;envelope_q_sd;2" "envelope_sigma_xx;sigma_xx;envelope_p;0.01")
+  execute_process(COMMAND ${CSV_COMPARE} --within ${WORK}/ms_1/timeseries.csv ${c}
+                  RESULT_VARIABLE rc ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "envelope (${c}): ${err}")
+  endif()
+endforeach()
+
 # Restart: 2 steps, then --resume to the end of the 4: the same numbers, bit for bit.
 set(run ${WORK}/ms_resume)
 file(REMOVE_RECURSE ${run})
@@ -143,6 +161,16 @@ foreach(k 1 2 3 4)
     message(FATAL_ERROR "row ${k}: uninterrupted ${pa}\n resumed ${pb}")
   endif()
 endforeach()
+# ... the envelope too: its witnesses and record come back from the checkpoint.
+column_of("${lines_1}" envelope_sigma_xx e0)
+column_of("${lines_1}" envelope_p_sd e1)
+execute_process(COMMAND ${CSV_COMPARE} ${WORK}/ms_1/timeseries.csv ${run}/timeseries.csv ${e0}
+                ${e1} 0 1e-9 RESULT_VARIABLE rc ERROR_VARIABLE err)
+file(READ ${run}/multiscale_report.json s)
+string(JSON env_steps GET "${s}" rev_envelope steps)
+if(NOT rc EQUAL 0 OR NOT env_steps EQUAL 4)
+  message(FATAL_ERROR "resumed envelope: ${err}, ${env_steps} steps in its record")
+endif()
 
 # The serial checkpoint continued on 2 ranks: the cells are repartitioned by their measured REV
 # cost and every rank finds its REVs in the serial files; rows agree with the serial run
@@ -180,6 +208,53 @@ if(nreb LESS 3)
   message(FATAL_ERROR "the rebalanced run repartitioned ${nreb} times, not after every step")
 endif()
 agrees_with_serial(${run3}/timeseries.csv "serial and rebalanced 2-rank runs differ")
+
+# Geostatic REVs (a 1 m slope of 1 cell per height, 8 REVs from 2 seeds, load steps of 5 g):
+# each point draws from the pressure level nearest its overburden at the first 5 g (its
+# out-of-balance force brought on in 2 ramp steps), so at 5 and 10 g its REV lies within
+# [0.75, 1.2] of its preparation pressure; prepared at 100 kPa, the same REVs are already at
+# 1.3-3 times theirs. The report counts the points per level.
+foreach(prep isotropic geostatic)
+  set(run ${WORK}/ms_slope_${prep})
+  file(REMOVE_RECURSE ${run})
+  execute_process(COMMAND ${MESOGRAN} multiscale ${SCENES}/multiscale_slope.prm --out ${run}
+                  ${common} --set "REV/Library=${LIBRARY}" --set "Geometry/Cells per height=1"
+                  --set "Loading/Control=load" --set "Loading/End=10" --set "REV/Library seeds=2"
+                  --set "REV/Preparation stress=${prep}" --set "Loading/Ramp steps=2"
+                  RESULT_VARIABLE rc ERROR_VARIABLE err)
+  if(prep STREQUAL "geostatic")
+    set(bounds 0.75 1.2)
+  else()
+    set(bounds 1.3 3)
+  endif()
+  foreach(c rev_pressure_ratio_min rev_pressure_ratio_max)
+    execute_process(COMMAND ${CSV_COMPARE} --range ${run}/timeseries.csv ${c} ${bounds}
+                    RESULT_VARIABLE rc2 ERROR_VARIABLE err2)
+    if(NOT rc EQUAL 0 OR NOT rc2 EQUAL 0)
+      if(prep STREQUAL "geostatic" OR c STREQUAL rev_pressure_ratio_max)
+        message(FATAL_ERROR "${prep} slope REVs (${rc}): ${err} ${err2}")
+      endif()
+    endif()
+  endforeach()
+endforeach()
+file(READ ${run}/multiscale_report.json s)
+string(JSON nlevels LENGTH "${s}" rev_geostatic_levels)
+set(points 0)
+math(EXPR last "${nlevels} - 1")
+foreach(k RANGE ${last})
+  string(JSON n GET "${s}" rev_geostatic_levels ${k} gauss_points)
+  math(EXPR points "${points} + ${n}")
+endforeach()
+if(nlevels LESS 3 OR NOT points EQUAL 8)
+  message(FATAL_ERROR "geostatic library: ${nlevels} levels holding ${points} points")
+endif()
+execute_process(COMMAND ${MESOGRAN} multiscale ${SCENES}/multiscale_slope.prm --out ${WORK}/ms_bad
+                --quiet --set "REV/Preparation stress=geostatic"
+                --set "Loading/Type=gravity-rotation" --set "Loading/Start=0"
+                --set "Loading/End=30" RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 2 OR NOT err MATCHES "REV/Preparation stress")
+  message(FATAL_ERROR "geostatic REVs under gravity-rotation: exit ${rc}, ${err}")
+endif()
 
 # Bad input: the file, the key and exit code 2.
 execute_process(COMMAND ${MESOGRAN} multiscale --out ${WORK}/ms_bad --quiet

@@ -5,6 +5,7 @@
 #include <deal.II/grid/grid_generator.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include <cstdio>
@@ -12,7 +13,9 @@
 #include <string>
 #include <vector>
 
+#include "base/error.hpp"
 #include "coupling/rev.hpp"
+#include "coupling/rev_envelope.hpp"
 #include "coupling/rev_law.hpp"
 #include "coupling/rev_library.hpp"
 #include "fem/geometry.hpp"
@@ -259,7 +262,83 @@ TEST(RevLaw, FullGradientTurnsTheStressWithTheSpin) {
     } else {
       EXPECT_EQ(dxy, 0.0); // a zero strain increment: the REV does not run
     }
+    // The step records what the REV received: the spin, or nothing of it.
+    law.commit_points({mesogran::fem::Tensor2()}, {0.0});
+    EXPECT_EQ(law.last_step()[0].gradient(0, 1), full ? -theta : 0.0);
+    EXPECT_EQ(law.last_step()[0].gradient(1, 0), full ? theta : 0.0);
   }
+}
+
+namespace {
+
+std::vector<mesogran::dem::Simulation> library(int n) {
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / "mesogran_test_rev_library").string();
+  std::vector<mesogran::dem::Simulation> samples;
+  for (const auto& spec : mc::library_specs(mc::guo_zhao_spec(), n))
+    samples.push_back(mc::load_or_prepare(spec, dir));
+  return samples;
+}
+
+} // namespace
+
+// Driven by a gradient alone, a witness is its sample's REV under that gradient, bit for bit,
+// also after a save and a load on another split of the witnesses.
+TEST(RevEnvelope, AWitnessIsItsSampleUnderTheMeanGradient) {
+  const auto samples = library(3);
+  mc::RevEnvelope env(samples, {0, 2}, mc::EnvelopeSettings{});
+  mc::Rev alone(samples[2]);
+  mc::Matrix2 g;
+  g << 2e-4, 1e-4, -5e-5, -1e-3;
+  for (int k = 0; k < 2; ++k) {
+    const mc::EnvelopeStep st = env.advance(g, std::nullopt);
+    alone.deform(g, mc::RevDriving{});
+    EXPECT_EQ(st.calls, 2);
+    EXPECT_EQ(st.stress[1], alone.stress());
+  }
+  const std::string file =
+      (std::filesystem::temp_directory_path() / "mesogran_test_envelope.h5").string();
+  env.save(file);
+  mc::RevEnvelope back(samples, {2}, mc::EnvelopeSettings{});
+  back.load({file});
+  alone.deform(g, mc::RevDriving{});
+  EXPECT_EQ(back.advance(g, std::nullopt).stress[0], alone.stress());
+  mc::RevEnvelope missing(samples, {1}, mc::EnvelopeSettings{});
+  EXPECT_THROW(missing.load({file}), mesogran::InputError);
+  std::filesystem::remove(file);
+}
+
+// Holding sigma_xx: an element test of each sample. Under axial compression every witness
+// keeps its lateral stress at the confinement within the tolerance while q grows, the samples
+// differ (the REV scatter), and the lateral strain found is an extension (dilatancy and
+// Poisson), unlike the zero lateral strain of the driving gradient.
+TEST(RevEnvelope, HeldLateralStressMakesElementTests) {
+  const auto samples = library(3);
+  mc::EnvelopeSettings settings;
+  mc::RevEnvelope env(samples, {0, 1, 2}, settings);
+  mc::Matrix2 g;
+  g << 0, 0, 0, -1e-3;
+  double q_prev = 0;
+  for (int k = 0; k < 3; ++k) {
+    const mc::EnvelopeStep st = env.advance(g, -1e5);
+    EXPECT_EQ(st.unmet, 0);
+    EXPECT_LE(st.calls, 3 * settings.max_calls);
+    std::vector<double> q;
+    for (const mc::Matrix2& s : st.stress) {
+      EXPECT_NEAR(s(0, 0), -1e5, settings.tolerance * 1e5);
+      q.push_back(mc::deviator_q(s));
+    }
+    const double mean = (q[0] + q[1] + q[2]) / 3;
+    std::printf("step %d: q %.1f %.1f %.1f Pa, %ld calls\n", k + 1, q[0], q[1], q[2], st.calls);
+    EXPECT_GT(mean, q_prev);
+    EXPECT_GT(*std::max_element(q.begin(), q.end()) - *std::min_element(q.begin(), q.end()),
+              1e-3 * mean);
+    q_prev = mean;
+  }
+  for (const mc::Rev& w : env.witnesses())
+    EXPECT_GT(w.strain()(0, 0), 0);
+  EXPECT_DOUBLE_EQ(mc::deviator_q((mc::Matrix2() << -1, 2, 2, -1).finished()), 4.0);
+  EXPECT_DOUBLE_EQ(mc::pressure_p((mc::Matrix2() << -1, 2, 2, -3).finished()), 2.0);
 }
 
 int main(int argc, char** argv) {

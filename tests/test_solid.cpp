@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <string>
 #include <vector>
 
 #include "fem/constitutive.hpp"
@@ -83,6 +84,54 @@ TEST(ElasticColumn, StressUnderGravityIsTheAnalyticOne) {
   const double M = E * (1 - nu) / ((1 + nu) * (1 - 2 * nu));
   const Vec2 top = solid.displacement_near(dealii::Point<2>(0.5, H));
   EXPECT_NEAR(top[1], -rho * g * H * H / (2 * M), 1e-9 * rho * g * H * H / M);
+}
+
+// An initial state out of equilibrium (the column weightless at u = 0 under gravity) held as an
+// imbalance and brought on in four steps: at scale 1 nothing moves, at scale s the settlement
+// is (1 - s) of the analytic one (linear), at 0 the analytic one; the imbalance survives a
+// checkpoint, so a solid loaded half-way ends where the first one does.
+TEST(ElasticColumn, HeldImbalanceIsBroughtOnInSteps) {
+  const double H = 10, rho = 2000, g = 9.81, E = 1e7, nu = 0.3;
+  const double M = E * (1 - nu) / ((1 + nu) * (1 - 2 * nu)), full = -rho * g * H * H / (2 * M);
+  Triangulation tria(MPI_COMM_WORLD);
+  make_rectangle(tria, 1.0, H, 2, 10);
+  const LinearElastic law(E, nu);
+  std::vector<DisplacementBC> bcs{
+      {kLeft, true, false, {}, {}}, {kRight, true, false, {}, {}}, {kBottom, true, true, {}, {}}};
+  Vec2 gravity;
+  gravity[1] = -g;
+  const dealii::Point<2> top(0.5, H);
+  const std::string file =
+      "held_imbalance_" + std::to_string(dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD)) +
+      "_" + std::to_string(dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD));
+  QuasiStaticSolid solid(tria, law, rho, 2, bcs, {});
+  solid.hold_imbalance(gravity);
+  solid.set_imbalance_scale(1);
+  StepReport r = solid.solve(gravity);
+  ASSERT_TRUE(r.converged) << r.failure;
+  solid.commit();
+  EXPECT_EQ(solid.displacement_near(top)[1], 0.0);
+  for (const double scale : {0.75, 0.5, 0.25, 0.0}) {
+    solid.set_imbalance_scale(scale);
+    r = solid.solve(gravity);
+    ASSERT_TRUE(r.converged) << r.failure;
+    solid.commit();
+    EXPECT_NEAR(solid.displacement_near(top)[1], (1 - scale) * full, 1e-9 * std::fabs(full));
+    if (scale == 0.5) solid.save(file);
+  }
+  QuasiStaticSolid again(tria, law, rho, 2, bcs, {});
+  std::vector<std::string> files;
+  for (unsigned k = 0; k < dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD); ++k)
+    files.push_back(file.substr(0, file.rfind('_') + 1) + std::to_string(k));
+  again.load(files);
+  for (const double scale : {0.25, 0.0}) {
+    again.set_imbalance_scale(scale);
+    ASSERT_TRUE(again.solve(gravity).converged);
+    again.commit();
+    EXPECT_NEAR(again.displacement_near(top)[1], (1 - scale) * full, 1e-9 * std::fabs(full));
+  }
+  MPI_Barrier(MPI_COMM_WORLD);
+  std::remove(file.c_str());
 }
 
 // An infinite slope (a periodic layer of depth H on a rough base, tilted by beta) under a

@@ -8,13 +8,17 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <memory>
+#include <optional>
 
 #include "apps/mpi_session.hpp"
 #include "apps/plots.hpp"
 #include "apps/scenes/continuum_run.hpp"
 #include "apps/scenes/meso_detail.hpp"
+#include "apps/scenes/multiscale_envelope.hpp"
 #include "apps/scenes/multiscale_input.hpp"
+#include "apps/scenes/multiscale_library.hpp"
 #include "apps/scenes/multiscale_outputs.hpp"
 #include "apps/scenes/slope.hpp"
 #include "base/error.hpp"
@@ -44,27 +48,6 @@ void repartition_by_cost(fem::Triangulation& tria, const std::vector<std::string
       });
   tria.repartition();
   weights.disconnect();
-}
-
-// The REV library: each rank prepares its share of the missing samples (sample k on rank
-// k mod ranks), then every rank reads them all. prepared: how many were made (all ranks).
-std::vector<dem::Simulation> prepared_library(const coupling::RevSampleSpec& spec, int seeds,
-                                              const std::string& library, MPI_Comm comm,
-                                              unsigned& prepared) {
-  const std::vector<coupling::RevSampleSpec> specs = coupling::library_specs(spec, seeds);
-  const unsigned rank = dealii::Utilities::MPI::this_mpi_process(comm),
-                 ranks = dealii::Utilities::MPI::n_mpi_processes(comm);
-  unsigned mine = 0;
-  for (std::size_t k = rank; k < specs.size(); k += ranks) {
-    bool made = false;
-    coupling::load_or_prepare(specs[k], library, &made);
-    mine += made ? 1 : 0;
-  }
-  prepared = dealii::Utilities::MPI::sum(mine, comm);
-  std::vector<dem::Simulation> samples;
-  for (const coupling::RevSampleSpec& s : specs)
-    samples.push_back(coupling::load_or_prepare(s, library));
-  return samples;
 }
 
 // The mesh and its loads: Guo & Zhao's biaxial sample or a slope.
@@ -279,15 +262,19 @@ void write_step_fields(ContinuumRun& run, const coupling::RevLaw& law,
 // repartition (the REVs of a cell then live on its new rank).
 class RevSolid {
 public:
-  RevSolid(const std::vector<dem::Simulation>& samples, const MultiscaleInput& in,
-           fem::Triangulation& tria, const ContinuumModel& model, double density, MPI_Comm comm)
-      : samples_(samples), in_(in), tria_(tria), model_(model), density_(density), comm_(comm),
+  // group_of: each point's pressure level of the library (geostatic REVs), or null.
+  RevSolid(const RevLibrary& lib, const MultiscaleInput& in, fem::Triangulation& tria,
+           const ContinuumModel& model, double density,
+           std::function<std::size_t(const fem::QuadraturePointKey&)> group_of, MPI_Comm comm)
+      : lib_(lib), in_(in), tria_(tria), model_(model), density_(density),
+        group_of_(std::move(group_of)), comm_(comm),
         rank_(dealii::Utilities::MPI::this_mpi_process(comm)),
         ranks_(dealii::Utilities::MPI::n_mpi_processes(comm)) {}
   // New REVs and solver on the current partition, loaded from the pieces when given.
   void build(const std::vector<std::string>& solid_in, const std::vector<std::string>& revs_in) {
     solid_.reset();
-    law_ = std::make_unique<coupling::RevLaw>(samples_, in_.settings);
+    law_ = std::make_unique<coupling::RevLaw>(lib_.samples, in_.settings);
+    if (group_of_) law_->set_groups(lib_.seeds, group_of_);
     solid_ = std::make_unique<fem::QuasiStaticSolid>(tria_, *law_, density_, in_.degree, model_.bcs,
                                                      in_.newton, false, in_.gauss);
     solid_->set_tractions(model_.tractions);
@@ -300,11 +287,18 @@ public:
   fem::QuasiStaticSolid& solid() { return *solid_; }
   // This rank's REV seconds over every partition of the run.
   double seconds() const { return seconds_before_ + law_->seconds(); }
+  // The envelope saved with every checkpoint (none: null).
+  void set_envelope(RunEnvelope* e) { envelope_ = e; }
   // This rank's pieces and the run's checkpoint of state (collective).
   void checkpoint(ContinuumRun& run, const fem::LoadStepState& state) {
     solid_->save(run.piece("solid", rank_, "bin"));
     law_->save(run.piece("revs", rank_, "h5"));
-    run.checkpoint(state, nlohmann::json::object());
+    nlohmann::json scene = nlohmann::json::object();
+    if (envelope_) {
+      envelope_->save(run.piece("envelope", rank_, "h5"));
+      scene["envelope"] = envelope_->record();
+    }
+    run.checkpoint(state, scene);
   }
   // Load balance: the busiest rank's REV time since the last check against the mean; above
   // threshold the cells are repartitioned by their measured cost, through a checkpoint.
@@ -335,17 +329,19 @@ public:
   }
 
 private:
-  const std::vector<dem::Simulation>& samples_;
+  const RevLibrary& lib_;
   const MultiscaleInput& in_;
   fem::Triangulation& tria_;
   const ContinuumModel& model_;
   double density_;
+  std::function<std::size_t(const fem::QuadraturePointKey&)> group_of_;
   MPI_Comm comm_;
   unsigned rank_, ranks_;
   std::unique_ptr<coupling::RevLaw> law_;
   std::unique_ptr<fem::QuasiStaticSolid> solid_;
   double seconds_before_ = 0; // REV seconds of the laws before the last repartition
   double balance_mark_ = 0;   // the balance check's mark
+  RunEnvelope* envelope_ = nullptr;
 };
 
 } // namespace
@@ -367,9 +363,10 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   // ---- The REV, the mesh and, for a continued run, the progress and a partition weighted by
   // the REV cost measured so far (each cell weighs its REVs' seconds), on any number of ranks.
   const std::string library = library_dir(prm);
-  unsigned prepared = 0;
-  const std::vector<dem::Simulation> samples =
-      prepared_library(in.spec, in.library_seeds, library, comm, prepared);
+  const std::optional<fem::SlopeGeometry> geo =
+      in.biaxial ? std::nullopt : std::optional(read_slope_shape(prm));
+  const RevLibrary lib = prepare_library(in, geo ? &*geo : nullptr, library, comm);
+  const std::vector<dem::Simulation>& samples = lib.samples;
   const dem::Simulation& sample = samples.front();
   fem::Triangulation tria(comm);
   const ContinuumModel model = make_model(prm, in, tria, stepper);
@@ -378,21 +375,55 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     repartition_by_cost(tria, run.saved_pieces("revs", "h5"));
   }
   // Biaxial: no gravity, the sample is weightless (density 0).
-  RevSolid rs(samples, in, tria, model, in.biaxial ? 0.0 : library_density(samples), comm);
+  const double density = in.biaxial ? 0.0 : library_density(samples);
+  // Geostatic REVs: each point's level from its overburden at the first gravity factor.
+  std::function<std::size_t(const fem::QuadraturePointKey&)> group_of;
+  if (in.geostatic)
+    group_of = [&](const fem::QuadraturePointKey& key) {
+      return nearest_level(lib, geostatic_pressure(*geo, in.spec.pressure, in.steps.start,
+                                                   in.gravity, density, key.position));
+    };
+  RevSolid rs(lib, in, tria, model, density, group_of, comm);
   if (run.resumed())
     rs.build(run.saved_pieces("solid", "bin"), run.saved_pieces("revs", "h5"));
   else
     rs.build({}, {});
+  // Geostatic REVs carry the stress of gravity at Start, nearly: what they miss of equilibrium
+  // is ramped on (a resumed or rebuilt solid reads it from the checkpoint).
+  if (in.geostatic && !run.resumed())
+    rs.solid().hold_imbalance(gravity_of_loading(in.loading, in.gravity, in.steps.start));
   const auto gravity_at = [&](double lv) { return gravity_of_loading(in.loading, in.gravity, lv); };
+  // The library beside the run; a run resumed from a checkpoint without it goes on without.
+  std::unique_ptr<RunEnvelope> envelope;
+  const bool envelope_saved = !run.resumed() || run.saved_scene().contains("envelope");
+  if (in.envelope && envelope_saved) {
+    // Geostatic REVs: the level of the slope's mid-height overburden.
+    const std::size_t level =
+        in.geostatic
+            ? nearest_level(lib,
+                            geostatic_pressure(*geo, in.spec.pressure, in.steps.start, in.gravity,
+                                               density, dealii::Point<2>(0, 0.5 * geo->height)))
+            : 0;
+    envelope = std::make_unique<RunEnvelope>(
+        lib.level(level), in.settings,
+        in.biaxial ? std::optional<double>(-in.pressure) : std::nullopt, comm);
+    if (run.resumed())
+      envelope->load(run.saved_pieces("envelope", "h5"), run.saved_scene().at("envelope"));
+    rs.set_envelope(envelope.get());
+  } else if (in.envelope && root) {
+    std::fprintf(stderr, "multiscale: the checkpoint holds no REV envelope; the run goes on "
+                         "without one\n");
+  }
   run.open(stepper.state().steps);
   const auto n_points = dealii::Utilities::MPI::sum(rs.law().keys().size(), comm);
   if (root)
     std::fprintf(stderr,
                  "multiscale: %s, %u Gauss points (REVs) of %zu grains on %u rank(s) x %d "
-                 "thread(s); REV library of %d seeds (%u prepared) in %s\n",
+                 "thread(s); REV library of %d seeds x %zu pressure level(s) (%u prepared) in "
+                 "%s\n",
                  in.biaxial ? "biaxial" : "slope", static_cast<unsigned>(n_points),
-                 sample.grains.size(), ranks, in.settings.threads, in.library_seeds, prepared,
-                 library.c_str());
+                 sample.grains.size(), ranks, in.settings.threads, in.library_seeds,
+                 lib.levels.size(), lib.prepared, library.c_str());
 
   // ---- Outputs of a committed step: Gauss-point and mesh fields, checkpoints.
   const auto write_fields = [&](double at) {
@@ -402,7 +433,7 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   const auto write_checkpoint = [&] { rs.checkpoint(run, stepper.state()); };
   nlohmann::json rebalances = nlohmann::json::array();
   W2Record record(rs.law().keys().size(), in.settings.meso, in.settings.driving.kinetic_stress,
-                  in.spec.pressure, in.pressure_range);
+                  in.pressure_range);
   const auto rebalance_if_needed = [&] {
     nlohmann::json e = rs.rebalance_if_needed(run, stepper.state(), in.rebalance_threshold);
     if (e.is_null()) return;
@@ -417,7 +448,7 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   RevCost cost;
   long retries = 0;
   double warned_outside = 0; // REVs out of their pressure range at the last warning
-  bool fields_current = false;
+  bool fields_current = false, envelope_warned = false;
   while (true) {
     // SIGINT / SIGTERM on any rank: every rank checkpoints and stops.
     if (run.stop_requested()) {
@@ -430,6 +461,7 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     const long calls0 = rs.law().calls();
     const bool by_displacement = stepper.by_displacement();
     double reached = stepper.converged_level();
+    if (in.geostatic) rs.solid().set_imbalance_scale(1 - stepper.ramp());
     fem::StepReport r;
     if (by_displacement && in.arc_length) {
       // The platen (boundary condition 1) moves along y by the unknown motion, -level height.
@@ -442,7 +474,8 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
       r = rs.solid().solve(gravity_at, reached,
                            {model.control, in.component, in.sense * stepper.displacement_step()});
     } else {
-      r = rs.solid().solve(stepper.ramp() * gravity_at(stepper.level()));
+      // The ramp brings gravity on, or (geostatic REVs) their out-of-balance force.
+      r = rs.solid().solve((in.geostatic ? 1.0 : stepper.ramp()) * gravity_at(stepper.level()));
     }
     if (!r.converged && !stepper.ramping() && in.retry &&
         rs.law().tangent() != coupling::TangentKind::kPerturbation) {
@@ -473,11 +506,23 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     const double secs = dealii::Utilities::MPI::sum(rs.law().seconds() - sec0, comm);
     const long calls = dealii::Utilities::MPI::sum(rs.law().calls() - calls0, comm);
     cost.add(secs, calls, step_seconds);
+    std::optional<EnvelopeRow> erow;
+    if (envelope) {
+      coupling::Matrix2 run_mean;
+      run_mean << sums.sigma_xx, sums.sigma_xy, sums.sigma_xy, sums.sigma_yy;
+      erow = envelope->step(rs.law(), level, run_mean / sums.area);
+      if (!erow && root && !envelope_warned)
+        std::fprintf(stderr, "multiscale: the REV envelope stopped %s; the run goes on\n",
+                     envelope->stopped().c_str());
+      envelope_warned = !erow;
+    }
     const bool more =
         stepper.converged(level, r.iterations, r.line_searches, in.sense * u_control[in.component]);
     const long steps = stepper.state().steps;
-    run.row(
-        step_row(steps, level, r, sums, calls, secs, step_seconds, stepper.last_cuts(), u_control));
+    io::Row row =
+        step_row(steps, level, r, sums, calls, secs, step_seconds, stepper.last_cuts(), u_control);
+    fill_envelope(row, erow ? &*erow : nullptr);
+    run.row(row);
     if (root) warn_pressure(sums, steps, n_points, in.pressure_range, warned_outside);
     if (root && options.progress)
       std::fprintf(stderr,
@@ -503,7 +548,14 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   facts["perturbation_retries"] = retries;
   facts["gauss_points"] = n_points;
   facts["rev_grains"] = sample.grains.size();
-  add_library_facts(facts, in, library, samples);
+  std::vector<double> per_level(lib.levels.size(), 0.0);
+  for (unsigned k : rs.law().sample_index())
+    per_level.at(k / lib.seeds) += 1;
+  dealii::Utilities::MPI::sum(dealii::ArrayView<const double>(per_level.data(), per_level.size()),
+                              comm, dealii::ArrayView<double>(per_level.data(), per_level.size()));
+  add_library_facts(facts, in, library, lib, per_level);
+  facts["rev_envelope"] = envelope ? envelope->report() : nlohmann::json();
+  if (root && envelope) print_envelope(facts["rev_envelope"]);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   write_report(prm, in, run, stepper, record, cost, rebalances, rs.seconds(), facts, comm, seconds);

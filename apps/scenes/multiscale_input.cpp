@@ -67,6 +67,21 @@ void declare_multiscale(dealii::ParameterHandler& ph) {
   ph.declare_entry("Pressure range", "4", Double(1),
                    "A warning names the REVs whose mean pressure p leaves [p0 / this, this p0], "
                    "p0 the preparation's confining pressure; timeseries.csv counts them [-]");
+  ph.declare_entry("Preparation stress", "isotropic", Selection("isotropic|geostatic"),
+                   "isotropic: every REV prepared at the confining pressure p0; geostatic "
+                   "(slope, gravity-increase): each Gauss point's REV prepared at its "
+                   "isotropic overburden p0 + Start g rho depth, on a ladder of levels p0 r^k "
+                   "(r: Geostatic level ratio); the run starts at gravity factor Start, where "
+                   "Loading/Ramp steps bring on what the REVs miss of equilibrium");
+  ph.declare_entry("Geostatic level ratio", "1.25", Double(1.01),
+                   "geostatic: ratio of successive preparation pressures; a point takes the "
+                   "nearest level, within a factor sqrt(ratio) of its own pressure [-]");
+  ph.declare_entry("Envelope", "true", Bool(),
+                   "Drive every library sample beside the run, off the mesh, by the area mean "
+                   "of the Gauss points' gradient increments (a biaxial holds each sample's "
+                   "lateral stress at the confinement): timeseries.csv and the report give "
+                   "their q, mean, sd and range, against the run's q. Costs about 2-3 REV "
+                   "calls per sample and step");
   ph.declare_entry("Library", "", dealii::Patterns::Anything(),
                    "Folder of prepared REVs (empty: $MESOGRAN_REV_LIBRARY, else "
                    "~/.cache/mesogran/rev); a sample is prepared once per parameter set");
@@ -113,7 +128,8 @@ void declare_multiscale(dealii::ParameterHandler& ph) {
   ph.declare_entry("Gravity", "9.81", Double(0), "slope: magnitude of gravity [m/s^2]");
   ph.declare_entry("Ramp steps", "8", Integer(1),
                    "gravity-rotation: steps that bring gravity from 0 to its magnitude at the "
-                   "Start angle before the rotation [-]");
+                   "Start angle before the rotation; geostatic REVs (REV/Preparation stress): "
+                   "steps that bring on their out-of-balance force at Start [-]");
   declare_load_steps(ph, {"0.001", "0.001", "1.25e-4", "0", "0.004", "6"});
   ph.declare_entry("Control", "load", Selection("load|displacement|arc-length"),
                    "slope: load (each step raises the load by Step) or displacement (after the "
@@ -237,6 +253,9 @@ MultiscaleInput read_multiscale_input(const SceneParameters& prm, const RunOptio
   in.spec = rev_spec(prm);
   in.library_seeds = static_cast<int>(prm.get_integer("REV/Library seeds"));
   in.pressure_range = prm.get_double("REV/Pressure range");
+  in.envelope = prm.get_bool("REV/Envelope");
+  in.geostatic = prm.get("REV/Preparation stress") == "geostatic";
+  in.level_ratio = prm.get_double("REV/Geostatic level ratio");
   in.settings = rev_law_settings(prm, options);
   in.steps = read_load_steps(prm);
   if (in.loading == "gravity-rotation" && !(in.steps.start >= 0 && in.steps.end < 90))
@@ -270,6 +289,15 @@ MultiscaleInput read_multiscale_input(const SceneParameters& prm, const RunOptio
                     ? in.spec.pressure
                     : prm.get_double("Loading/Confining pressure");
   in.gravity = prm.get_double("Loading/Gravity");
+  if (in.geostatic && in.loading != "gravity-increase")
+    throw prm.invalid("REV/Preparation stress",
+                      "geostatic REVs are for a slope under gravity-increase (the overburden of "
+                      "its first gravity factor, Loading/Start)");
+  if (in.geostatic && !(in.steps.start > 0))
+    throw prm.invalid("Loading/Start", "geostatic REVs need a positive first gravity factor");
+  // Geostatic REVs are only near an equilibrium (isotropic, the face's shear not carried): their
+  // out-of-balance force at Start is brought on in the ramp's steps.
+  if (in.geostatic) in.steps.ramp_steps = prm.get_integer("Loading/Ramp steps");
   in.retry = prm.get_bool("Driving/Retry with perturbation");
   in.newton = read_newton(prm);
   if (in.newton.anderson_depth > 0 && in.steps.displacement_control)

@@ -24,6 +24,9 @@ struct MultiscaleInput {
   coupling::RevSampleSpec spec; // the library's first sample
   int library_seeds = 8;        // samples in the library (seeds spec.seed, spec.seed + 1, ...)
   double pressure_range = 4;    // warn outside [p0 / this, this p0]
+  bool envelope = true;         // the library driven beside the run (REV/Envelope)
+  bool geostatic = false;       // slope REVs prepared at their geostatic pressure
+  double level_ratio = 1.25;    // ... on a ladder of pressures p0 r^k
   coupling::RevLawSettings settings;
   fem::LoadStepSettings steps;
   fem::NewtonSettings newton;

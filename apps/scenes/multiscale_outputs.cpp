@@ -1,5 +1,7 @@
 #include "apps/scenes/multiscale_outputs.hpp"
 
+#include "coupling/rev_envelope.hpp"
+
 #include <deal.II/base/data_out_base.h>
 
 #include <algorithm>
@@ -152,36 +154,6 @@ GaussFields gauss_fields(const coupling::RevLaw& law, bool kinetic, unsigned ran
   return out;
 }
 
-nlohmann::json library_report(const std::vector<dem::Simulation>& samples) {
-  // Per sample: porosity, mean stress p and deviator q (tension positive, Pa), and the
-  // contact tangent's C_xxxx, C_yyyy, C_xxyy, C_xyxy (Pa): the REV-to-REV scatter at rest.
-  const std::vector<std::string> names{"porosity", "p",      "q_over_p", "C_xxxx",
-                                       "C_yyyy",   "C_xxyy", "C_xyxy"};
-  std::vector<std::vector<double>> v(names.size());
-  for (const dem::Simulation& sim : samples) {
-    const coupling::Rev rev(sim);
-    const coupling::Matrix2 st = rev.stress(true);
-    const coupling::Tangent3 c = rev.contact_tangent(false);
-    const double p = -0.5 * st.trace();
-    const double q =
-        0.5 * std::sqrt((st(0, 0) - st(1, 1)) * (st(0, 0) - st(1, 1)) + 4 * st(0, 1) * st(0, 1));
-    const double row[] = {sim.porosity(), p, q / p, c(0, 0), c(1, 1), c(0, 1), c(2, 2)};
-    for (std::size_t k = 0; k < names.size(); ++k)
-      v[k].push_back(row[k]);
-  }
-  nlohmann::json j;
-  j["samples"] = samples.size();
-  for (std::size_t k = 0; k < names.size(); ++k) {
-    double mean = 0, var = 0;
-    for (double x : v[k])
-      mean += x / static_cast<double>(v[k].size());
-    for (double x : v[k])
-      var += (x - mean) * (x - mean) / std::max<double>(1.0, static_cast<double>(v[k].size()) - 1);
-    j[names[k]] = {{"mean", mean}, {"sd", std::sqrt(var)}, {"values", v[k]}};
-  }
-  return j;
-}
-
 void W2Sums::sum_over_ranks(MPI_Comm comm) {
   std::vector<double> packed;
   each([&](double& v) { packed.push_back(v); });
@@ -193,28 +165,6 @@ void W2Sums::sum_over_ranks(MPI_Comm comm) {
   pressure_ratio_max = dealii::Utilities::MPI::max(pressure_ratio_max, comm);
   w2_normalised_min = dealii::Utilities::MPI::min(w2_normalised_min, comm);
   w2_weber_normalised_min = dealii::Utilities::MPI::min(w2_weber_normalised_min, comm);
-}
-
-// The continuum's bulk density: grain mass over cell volume, the library's mean, kg/m^3.
-double library_density(const std::vector<dem::Simulation>& samples) {
-  double density = 0;
-  for (const dem::Simulation& s : samples) {
-    double mass = 0;
-    for (double m : s.grains.m)
-      mass += m;
-    density += mass / (s.cell.area() * s.thickness) / static_cast<double>(samples.size());
-  }
-  return density;
-}
-
-// The library's seeds, files and scatter at rest, into the report's facts.
-void add_library_facts(nlohmann::json& facts, const MultiscaleInput& in, const std::string& library,
-                       const std::vector<dem::Simulation>& samples) {
-  facts["rev_library_seeds"] = in.library_seeds;
-  facts["rev_library_files"] = nlohmann::json::array();
-  for (const coupling::RevSampleSpec& s : coupling::library_specs(in.spec, in.library_seeds))
-    facts["rev_library_files"].push_back(coupling::library_path(s, library));
-  facts["rev_library"] = library_report(samples);
 }
 
 // Warns each time more REVs than at the last warning have left their pressure range.
@@ -257,7 +207,8 @@ W2Sums W2Record::add_step(const coupling::RevLaw& law, double level) {
     sum.bursts += static_cast<double>(m.bursts);
     sum.dem_steps += static_cast<double>(last[k].dem_steps);
     sum.not_steady += last[k].steady ? 0 : 1;
-    const double ratio = -0.5 * s.trace() / p0_; // tension positive: p = -(sxx + syy) / 2
+    // Against the point's own sample at rest (tension positive: p = -(sxx + syy) / 2).
+    const double ratio = -0.5 * s.trace() / law.preparation_pressure(k);
     sum.pressure_ratio_min = std::min(sum.pressure_ratio_min, ratio);
     sum.pressure_ratio_max = std::max(sum.pressure_ratio_max, ratio);
     if (!(ratio >= 1 / range_ && ratio <= range_)) sum.pressure_outside += 1;
@@ -334,7 +285,19 @@ const std::vector<std::string> kMultiscaleColumns{"step",
                                                   "W2_meso_weber_normalised_min",
                                                   "W2_meso_weber_negative_fraction",
                                                   "newton_noise",
-                                                  "at_noise_floor"};
+                                                  "at_noise_floor",
+                                                  "q",
+                                                  "envelope_sigma_xx",
+                                                  "envelope_sigma_yy",
+                                                  "envelope_sigma_xy",
+                                                  "envelope_q",
+                                                  "envelope_q_sd",
+                                                  "envelope_q_min",
+                                                  "envelope_q_max",
+                                                  "envelope_p",
+                                                  "envelope_p_sd",
+                                                  "envelope_calls",
+                                                  "envelope_unmet"};
 
 // The timeseries row of committed step steps at loading level: means over the area of the
 // rank-summed sums, the REV cost (calls, secs) and the control point's displacement.
@@ -387,6 +350,9 @@ io::Row step_row(long steps, double level, const fem::StepReport& r, const W2Sum
   row["rev_pressure_outside"] = sums.pressure_outside;
   row["rev_pressure_ratio_min"] = sums.pressure_ratio_min;
   row["rev_pressure_ratio_max"] = sums.pressure_ratio_max;
+  coupling::Matrix2 mean;
+  mean << sums.sigma_xx / area, sums.sigma_xy / area, sums.sigma_xy / area, sums.sigma_yy / area;
+  row["q"] = coupling::deviator_q(mean);
   return row;
 }
 

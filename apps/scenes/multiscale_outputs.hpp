@@ -53,17 +53,6 @@ struct GaussFields {
 // This rank's points: their positions and fields (rank: the owner, written as a field).
 GaussFields gauss_fields(const coupling::RevLaw& law, bool kinetic, unsigned rank);
 
-// The library's samples at rest, each and as mean and standard deviation: porosity, p, q/p
-// and the contact tangent's components (the REV scatter reported beside the results).
-nlohmann::json library_report(const std::vector<dem::Simulation>& samples);
-
-// The continuum's bulk density: grain mass over cell volume, the library's mean, kg/m^3.
-double library_density(const std::vector<dem::Simulation>& samples);
-
-// The library's seeds, files and scatter at rest (library_report), into the report's facts.
-void add_library_facts(nlohmann::json& facts, const MultiscaleInput& in, const std::string& library,
-                       const std::vector<dem::Simulation>& samples);
-
 struct W2Sums;
 // Warns (stderr) each time more REVs than at the last warning (warned, updated) have left
 // [p0 / range, range p0].
@@ -138,10 +127,10 @@ public:
   std::vector<double> macro, meso, gap, kinetic_term; // over points and steps
   std::vector<double> step_of, sample_of;             // of each macro / meso entry
 
-  // p0: the REVs' preparation pressure (Pa); range: the factor of REV/Pressure range.
-  W2Record(std::size_t points, bool meso_on, bool kinetic, double p0, double range)
-      : dek_prev_(points, std::nan("")), meso_(meso_on), kinetic_(kinetic), p0_(p0), range_(range) {
-  }
+  // range: the factor of REV/Pressure range around each point's preparation pressure p0
+  // (its library sample's at rest).
+  W2Record(std::size_t points, bool meso_on, bool kinetic, double range)
+      : dek_prev_(points, std::nan("")), meso_(meso_on), kinetic_(kinetic), range_(range) {}
   // The rank now holds points other points (after a repartition): the kinetic term (2.2),
   // which needs each point's previous step, restarts; the samples so far stay.
   void reattach(std::size_t points) { dek_prev_.assign(points, std::nan("")); }
@@ -152,7 +141,7 @@ public:
 private:
   std::vector<double> dek_prev_; // each point's kinetic energy change of the previous step, J
   bool meso_, kinetic_;
-  double p0_, range_;
+  double range_;
 };
 
 // The columns of a multiscale run's timeseries.csv, in order (new ones are appended, so that

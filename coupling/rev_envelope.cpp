@@ -1,0 +1,149 @@
+#include "coupling/rev_envelope.hpp"
+
+#include <omp.h>
+
+#include <cmath>
+#include <exception>
+#include <map>
+#include <mutex>
+
+#include "base/error.hpp"
+#include "dem/io/checkpoint.hpp"
+#include "dem/io/durable.hpp"
+#include "dem/io/hdf5_file.hpp"
+
+namespace mesogran::coupling {
+
+double deviator_q(const Matrix2& s) {
+  const double half = 0.5 * (s(0, 0) - s(1, 1)), shear = 0.5 * (s(0, 1) + s(1, 0));
+  return 2 * std::sqrt(half * half + shear * shear);
+}
+
+double pressure_p(const Matrix2& s) {
+  return -0.5 * (s(0, 0) + s(1, 1));
+}
+
+RevEnvelope::RevEnvelope(const std::vector<dem::Simulation>& samples, std::vector<unsigned> owned,
+                         EnvelopeSettings settings)
+    : owned_(std::move(owned)), settings_(settings) {
+  MESOGRAN_REQUIRE(settings_.threads >= 1 && settings_.max_calls >= 1,
+                   "envelope threads and calls must be >= 1");
+  for (unsigned k : owned_) {
+    MESOGRAN_REQUIRE(k < samples.size(), "envelope witness beyond the library");
+    witnesses_.emplace_back(samples[k]);
+  }
+  lateral_ratio_.assign(owned_.size(), std::nan(""));
+}
+
+namespace {
+
+// One witness through one step: dgrad as it is, or its xx component searched so that
+// sigma_xx meets target (secant, the contact tangent's C_xxxx for the first correction).
+// Returns the calls made; met tells whether the target was met.
+long drive(Rev& w, Matrix2 dgrad, const std::optional<double>& target, double& ratio,
+           const EnvelopeSettings& s, bool& met) {
+  met = true;
+  if (!target) {
+    w.deform(dgrad, s.driving);
+    return 1;
+  }
+  if (std::isfinite(ratio) && dgrad(1, 1) != 0) dgrad(0, 0) = ratio * dgrad(1, 1);
+  const Rev start = w;
+  Rev best;
+  double best_miss = HUGE_VAL, best_x = dgrad(0, 0), x_prev = 0, r_prev = 0;
+  long calls = 0;
+  for (int it = 0; it < s.max_calls; ++it) {
+    w = start;
+    w.deform(dgrad, s.driving);
+    ++calls;
+    const double r = w.stress(s.driving.kinetic_stress)(0, 0) - *target;
+    if (std::fabs(r) < best_miss) best_miss = std::fabs(r), best = w, best_x = dgrad(0, 0);
+    if (std::fabs(r) <= s.tolerance * std::fabs(*target)) break;
+    double slope = w.contact_tangent(false)(0, 0); // d sigma_xx / d eps_xx, Pa
+    if (it > 0 && dgrad(0, 0) != x_prev) slope = (r - r_prev) / (dgrad(0, 0) - x_prev);
+    if (!(slope > 0)) slope = w.contact_tangent(false)(0, 0); // a secant across noise
+    x_prev = dgrad(0, 0), r_prev = r;
+    dgrad(0, 0) -= r / slope;
+  }
+  met = best_miss <= s.tolerance * std::fabs(*target);
+  w = best;
+  // From the increment itself: a resumed witness, whose accumulated strain restarts at zero,
+  // then guesses the same next step.
+  if (dgrad(1, 1) != 0) ratio = best_x / dgrad(1, 1);
+  return calls;
+}
+
+} // namespace
+
+EnvelopeStep RevEnvelope::advance(const Matrix2& dgrad, std::optional<double> hold_xx) {
+  const long n = static_cast<long>(witnesses_.size());
+  EnvelopeStep out;
+  out.stress.resize(witnesses_.size());
+  std::exception_ptr error;
+  std::mutex lock;
+  long calls = 0;
+  int unmet = 0;
+  double seconds = 0;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(settings_.threads) \
+    reduction(+ : calls, unmet, seconds)
+  for (long k = 0; k < n; ++k) {
+    const auto p = static_cast<std::size_t>(k);
+    try {
+      const double t0 = omp_get_wtime();
+      bool met = true;
+      calls += drive(witnesses_[p], dgrad, hold_xx, lateral_ratio_[p], settings_, met);
+      unmet += met ? 0 : 1;
+      out.stress[p] = witnesses_[p].stress(settings_.driving.kinetic_stress);
+      seconds += omp_get_wtime() - t0;
+    } catch (...) {
+      const std::lock_guard<std::mutex> g(lock);
+      if (!error) error = std::current_exception();
+    }
+  }
+  if (error) std::rethrow_exception(error);
+  out.calls = calls, out.unmet = unmet, out.seconds = seconds;
+  return out;
+}
+
+void RevEnvelope::save(const std::string& path) const {
+  io::replace_file(path, [&](const std::string& tmp) {
+    io::H5File f(tmp, io::H5File::Mode::kCreate);
+    f.group("/witnesses");
+    std::vector<std::int64_t> index;
+    std::vector<double> strain;
+    for (std::size_t k = 0; k < witnesses_.size(); ++k) {
+      index.push_back(owned_[k]);
+      const std::string g = "/witnesses/" + std::to_string(k);
+      f.group(g);
+      io::save_simulation(f, g, witnesses_[k].sim);
+      strain.push_back(lateral_ratio_[k]);
+    }
+    f.write("/sample", index);
+    f.write("/lateral_ratio", strain);
+    f.close();
+  });
+}
+
+void RevEnvelope::load(const std::vector<std::string>& paths) {
+  std::map<std::int64_t, std::size_t> wanted;
+  for (std::size_t k = 0; k < owned_.size(); ++k)
+    wanted[owned_[k]] = k;
+  std::size_t found = 0;
+  for (const std::string& path : paths) {
+    const io::H5File f(path, io::H5File::Mode::kRead);
+    const std::vector<std::int64_t> index = f.read_ints("/sample");
+    const std::vector<double> ratio = f.read_doubles("/lateral_ratio");
+    for (std::size_t s = 0; s < index.size(); ++s) {
+      const auto it = wanted.find(index[s]);
+      if (it == wanted.end()) continue; // another rank's witness
+      io::load_simulation(f, "/witnesses/" + std::to_string(s), witnesses_[it->second].sim);
+      lateral_ratio_[it->second] = ratio.at(s);
+      ++found;
+    }
+  }
+  if (found != owned_.size())
+    throw InputError("the checkpoint holds " + std::to_string(found) + " of this rank's " +
+                     std::to_string(owned_.size()) + " envelope witnesses");
+}
+
+} // namespace mesogran::coupling
