@@ -209,21 +209,22 @@ if(nreb LESS 3)
 endif()
 agrees_with_serial(${run3}/timeseries.csv "serial and rebalanced 2-rank runs differ")
 
-# Geostatic REVs (a 1 m slope of 1 cell per height, 8 REVs from 2 seeds, load steps of 5 g):
-# each point draws from the pressure level nearest its overburden at the first 5 g (its
-# out-of-balance force brought on in 2 ramp steps), so at 5 and 10 g its REV lies within
-# [0.75, 1.2] of its preparation pressure; prepared at 100 kPa, the same REVs are already at
-# 1.3-3 times theirs. The report counts the points per level.
+# Geostatic REVs (a 1 m slope of 1 cell per height, 8 REVs from 2 seeds, 5 g then 6 g): each
+# point draws from the pressure level nearest its overburden at the first 5 g (its
+# out-of-balance force brought on in 2 ramp steps), so at 5 and 6 g its REV lies within
+# [0.8, 1.15] of its preparation pressure (measured 0.88-1.06); prepared at 100 kPa, the same
+# REVs are at 1.3-3 times theirs (1.12-1.46). The report counts the points per level.
 foreach(prep isotropic geostatic)
   set(run ${WORK}/ms_slope_${prep})
   file(REMOVE_RECURSE ${run})
   execute_process(COMMAND ${MESOGRAN} multiscale ${SCENES}/multiscale_slope.prm --out ${run}
                   ${common} --set "REV/Library=${LIBRARY}" --set "Geometry/Cells per height=1"
-                  --set "Loading/Control=load" --set "Loading/End=10" --set "REV/Library seeds=2"
-                  --set "REV/Preparation stress=${prep}" --set "Loading/Ramp steps=2"
+                  --set "Loading/Control=load" --set "Loading/Step=1" --set "Loading/End=6"
+                  --set "REV/Library seeds=2" --set "REV/Preparation stress=${prep}"
+                  --set "Loading/Ramp steps=2"
                   RESULT_VARIABLE rc ERROR_VARIABLE err)
   if(prep STREQUAL "geostatic")
-    set(bounds 0.75 1.2)
+    set(bounds 0.8 1.15)
   else()
     set(bounds 1.3 3)
   endif()

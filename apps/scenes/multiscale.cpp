@@ -344,6 +344,25 @@ private:
   RunEnvelope* envelope_ = nullptr;
 };
 
+// The library beside the run (REV/Envelope): for geostatic REVs the level of the slope's
+// mid-height overburden; none when a resumed checkpoint holds none (collective).
+std::unique_ptr<RunEnvelope> make_envelope(const MultiscaleInput& in, const RevLibrary& lib,
+                                           const ContinuumRun& run, MPI_Comm comm) {
+  if (!in.envelope) return nullptr;
+  if (run.resumed() && !run.saved_scene().contains("envelope")) {
+    if (run.root())
+      std::fprintf(stderr, "multiscale: the checkpoint holds no REV envelope; the run goes on "
+                           "without one\n");
+    return nullptr;
+  }
+  const std::size_t level = lib.slope ? lib.level_at({0, 0.5 * lib.slope->height}) : 0;
+  auto e = std::make_unique<RunEnvelope>(
+      lib.level(level), in.settings,
+      in.biaxial ? std::optional<double>(-in.pressure) : std::nullopt, comm);
+  if (run.resumed()) e->load(run.saved_pieces("envelope", "h5"), run.saved_scene().at("envelope"));
+  return e;
+}
+
 } // namespace
 
 int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
@@ -374,16 +393,10 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     stepper.resume(run.saved_state());
     repartition_by_cost(tria, run.saved_pieces("revs", "h5"));
   }
-  // Biaxial: no gravity, the sample is weightless (density 0).
-  const double density = in.biaxial ? 0.0 : library_density(samples);
-  // Geostatic REVs: each point's level from its overburden at the first gravity factor.
-  std::function<std::size_t(const fem::QuadraturePointKey&)> group_of;
-  if (in.geostatic)
-    group_of = [&](const fem::QuadraturePointKey& key) {
-      return nearest_level(lib, geostatic_pressure(*geo, in.spec.pressure, in.steps.start,
-                                                   in.gravity, density, key.position));
-    };
-  RevSolid rs(lib, in, tria, model, density, group_of, comm);
+  // Biaxial: no gravity, the sample is weightless (density 0). Geostatic REVs: each point's
+  // level from its overburden at the first gravity factor.
+  RevSolid rs(lib, in, tria, model, in.biaxial ? 0.0 : library_density(samples), lib.groups(),
+              comm);
   if (run.resumed())
     rs.build(run.saved_pieces("solid", "bin"), run.saved_pieces("revs", "h5"));
   else
@@ -393,27 +406,8 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   if (in.geostatic && !run.resumed())
     rs.solid().hold_imbalance(gravity_of_loading(in.loading, in.gravity, in.steps.start));
   const auto gravity_at = [&](double lv) { return gravity_of_loading(in.loading, in.gravity, lv); };
-  // The library beside the run; a run resumed from a checkpoint without it goes on without.
-  std::unique_ptr<RunEnvelope> envelope;
-  const bool envelope_saved = !run.resumed() || run.saved_scene().contains("envelope");
-  if (in.envelope && envelope_saved) {
-    // Geostatic REVs: the level of the slope's mid-height overburden.
-    const std::size_t level =
-        in.geostatic
-            ? nearest_level(lib,
-                            geostatic_pressure(*geo, in.spec.pressure, in.steps.start, in.gravity,
-                                               density, dealii::Point<2>(0, 0.5 * geo->height)))
-            : 0;
-    envelope = std::make_unique<RunEnvelope>(
-        lib.level(level), in.settings,
-        in.biaxial ? std::optional<double>(-in.pressure) : std::nullopt, comm);
-    if (run.resumed())
-      envelope->load(run.saved_pieces("envelope", "h5"), run.saved_scene().at("envelope"));
-    rs.set_envelope(envelope.get());
-  } else if (in.envelope && root) {
-    std::fprintf(stderr, "multiscale: the checkpoint holds no REV envelope; the run goes on "
-                         "without one\n");
-  }
+  const std::unique_ptr<RunEnvelope> envelope = make_envelope(in, lib, run, comm);
+  rs.set_envelope(envelope.get());
   run.open(stepper.state().steps);
   const auto n_points = dealii::Utilities::MPI::sum(rs.law().keys().size(), comm);
   if (root)
@@ -548,12 +542,7 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   facts["perturbation_retries"] = retries;
   facts["gauss_points"] = n_points;
   facts["rev_grains"] = sample.grains.size();
-  std::vector<double> per_level(lib.levels.size(), 0.0);
-  for (unsigned k : rs.law().sample_index())
-    per_level.at(k / lib.seeds) += 1;
-  dealii::Utilities::MPI::sum(dealii::ArrayView<const double>(per_level.data(), per_level.size()),
-                              comm, dealii::ArrayView<double>(per_level.data(), per_level.size()));
-  add_library_facts(facts, in, library, lib, per_level);
+  add_library_facts(facts, in, library, lib, points_per_level(lib, rs.law(), comm));
   facts["rev_envelope"] = envelope ? envelope->report() : nlohmann::json();
   if (root && envelope) print_envelope(facts["rev_envelope"]);
   const double seconds =

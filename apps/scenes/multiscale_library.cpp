@@ -54,6 +54,25 @@ std::size_t nearest_level(const RevLibrary& lib, double p) {
   return best;
 }
 
+std::size_t RevLibrary::level_at(const dealii::Point<2>& x) const {
+  return slope ? nearest_level(*this, geostatic_pressure(*slope, p0, factor, gravity, rho, x)) : 0;
+}
+
+std::function<std::size_t(const fem::QuadraturePointKey&)> RevLibrary::groups() const {
+  if (!slope) return nullptr;
+  return [this](const fem::QuadraturePointKey& key) { return level_at(key.position); };
+}
+
+std::vector<double> points_per_level(const RevLibrary& lib, const coupling::RevLaw& law,
+                                     MPI_Comm comm) {
+  std::vector<double> n(lib.levels.size(), 0.0);
+  for (unsigned k : law.sample_index())
+    n.at(k / lib.seeds) += 1;
+  dealii::Utilities::MPI::sum(dealii::ArrayView<const double>(n.data(), n.size()), comm,
+                              dealii::ArrayView<double>(n.data(), n.size()));
+  return n;
+}
+
 RevLibrary prepare_library(const MultiscaleInput& in, const fem::SlopeGeometry* geo,
                            const std::string& dir, MPI_Comm comm) {
   RevLibrary lib;

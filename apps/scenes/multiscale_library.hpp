@@ -9,6 +9,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,8 +25,16 @@ struct RevLibrary {
   std::vector<double> levels;           // preparation pressure of each level, Pa
   std::size_t seeds = 1;                // samples per level
   unsigned prepared = 0;                // made by this run (all ranks)
+  // Geostatic: the slope, and p0 + factor g rho depth's terms (Pa, -, m/s^2, kg/m^3).
+  std::optional<fem::SlopeGeometry> slope;
+  double p0 = 0, factor = 0, gravity = 0, rho = 0;
+
   // The samples of level k.
   std::vector<dem::Simulation> level(std::size_t k) const;
+  // The level of the overburden at x (geostatic_pressure), 0 for an isotropic library.
+  std::size_t level_at(const dealii::Point<2>& x) const;
+  // Each Gauss point's level for RevLaw::set_groups; null for an isotropic library.
+  std::function<std::size_t(const fem::QuadraturePointKey&)> groups() const;
 };
 
 // The isotropic library (one level at in.spec.pressure), or the geostatic ladder for slope
@@ -41,6 +51,10 @@ double geostatic_pressure(const fem::SlopeGeometry& geo, double p0, double facto
 
 // The level of lib nearest pressure p (in log).
 std::size_t nearest_level(const RevLibrary& lib, double p);
+
+// The Gauss points of law on each level, summed over ranks (collective).
+std::vector<double> points_per_level(const RevLibrary& lib, const coupling::RevLaw& law,
+                                     MPI_Comm comm);
 
 // The samples at rest, each and as mean and standard deviation: porosity, p, q/p and the
 // contact tangent's components (the REV scatter reported beside the results).
