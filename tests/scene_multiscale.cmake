@@ -209,24 +209,27 @@ if(nreb LESS 3)
 endif()
 agrees_with_serial(${run3}/timeseries.csv "serial and rebalanced 2-rank runs differ")
 
-# Geostatic REVs (a 1 m slope of 1 cell per height, 8 REVs from 2 seeds, 5 g then 6 g): each
-# point draws from the pressure level nearest its overburden at the first 5 g (its
-# out-of-balance force brought on in 2 ramp steps), so at 5 and 6 g its REV lies within
-# [0.8, 1.15] of its preparation pressure (measured 0.88-1.06); prepared at 100 kPa, the same
-# REVs are at 1.3-3 times theirs (1.12-1.46). The report counts the points per level.
+# Geostatic REVs (a 1 m slope of 1 cell per height, 8 REVs from 2 seeds, 30 g then 31 g): each
+# point draws from the pressure level nearest its overburden at the first 30 g (100-750 kPa,
+# 10 levels; its out-of-balance force brought on in 2 ramp steps), so at 30 and 31 g its REV
+# lies within [0.6, 1.25] of its preparation pressure (measured 0.70-1.07); prepared at
+# 100 kPa, the same REVs are at 1.5-8 times theirs (1.72-3.56). A draw over all levels, not
+# the point's own, fails the first.
+# The report counts the points per level.
 foreach(prep isotropic geostatic)
   set(run ${WORK}/ms_slope_${prep})
   file(REMOVE_RECURSE ${run})
   execute_process(COMMAND ${MESOGRAN} multiscale ${SCENES}/multiscale_slope.prm --out ${run}
                   ${common} --set "REV/Library=${LIBRARY}" --set "Geometry/Cells per height=1"
-                  --set "Loading/Control=load" --set "Loading/Step=1" --set "Loading/End=6"
-                  --set "REV/Library seeds=2" --set "REV/Preparation stress=${prep}"
+                  --set "Loading/Control=load" --set "Loading/Start=30" --set "Loading/Step=1"
+                  --set "Loading/End=31" --set "REV/Library seeds=2"
+                  --set "REV/Preparation stress=${prep}"
                   --set "Loading/Ramp steps=2"
                   RESULT_VARIABLE rc ERROR_VARIABLE err)
   if(prep STREQUAL "geostatic")
-    set(bounds 0.8 1.15)
+    set(bounds 0.6 1.25)
   else()
-    set(bounds 1.3 3)
+    set(bounds 1.5 8)
   endif()
   foreach(c rev_pressure_ratio_min rev_pressure_ratio_max)
     execute_process(COMMAND ${CSV_COMPARE} --range ${run}/timeseries.csv ${c} ${bounds}

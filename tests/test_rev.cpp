@@ -228,6 +228,37 @@ TEST(RevLibrary, EachPointStartsFromItsDrawnSample) {
   EXPECT_NE(samples[0].grains.x, samples[1].grains.x);
 }
 
+// Grouped (pressure levels): a point draws only among its group's samples, by position.
+TEST(RevLibrary, AGroupedLibraryDrawsWithinEachPointsGroup) {
+  const auto specs = mc::library_specs(mc::guo_zhao_spec(), 4);
+  std::vector<mesogran::dem::Simulation> samples;
+  for (const auto& spec : specs)
+    samples.push_back(mc::load_or_prepare(
+        spec, (std::filesystem::temp_directory_path() / "mesogran_test_rev_library").string()));
+  mc::RevLaw law(samples, mc::RevLawSettings{});
+  law.set_groups(2, [](const mesogran::fem::QuadraturePointKey& k) -> std::size_t {
+    return k.position[0] < 0.5 ? 0 : 1;
+  });
+  std::vector<mesogran::fem::QuadraturePointKey> keys;
+  mesogran::fem::Triangulation tria(MPI_COMM_WORLD);
+  dealii::GridGenerator::subdivided_hyper_rectangle(tria, {4, 4}, dealii::Point<2>(0, 0),
+                                                    dealii::Point<2>(1, 1));
+  for (const auto& cell : tria.active_cell_iterators())
+    for (unsigned q = 0; q < 4; ++q)
+      keys.push_back({cell->id(), q, cell->center(), 1.0});
+  law.attach(keys);
+  std::vector<int> used(4, 0);
+  for (std::size_t p = 0; p < keys.size(); ++p) {
+    const unsigned k = law.sample_index()[p];
+    EXPECT_EQ(k / 2, keys[p].position[0] < 0.5 ? 0u : 1u);
+    EXPECT_EQ(k % 2, mc::draw_sample(keys[p].cell.to_string(), keys[p].q, 2));
+    EXPECT_DOUBLE_EQ(law.preparation_pressure(p), -0.5 * mc::Rev(samples[k]).stress().trace());
+    ++used[k];
+  }
+  for (int u : used)
+    EXPECT_GT(u, 0);
+}
+
 // Full kinematics: a rigid spin of the Gauss point turns an anisotropic REV's stress with
 // it (d sigma = W sigma - sigma W to first order), where the small strain sees no increment.
 TEST(RevLaw, FullGradientTurnsTheStressWithTheSpin) {

@@ -82,9 +82,11 @@ RevLibrary prepare_library(const MultiscaleInput& in, const fem::SlopeGeometry* 
   if (!in.geostatic) return lib;
   MESOGRAN_REQUIRE(geo != nullptr, "geostatic REVs need a slope");
   // The deepest point's pressure at the first gravity factor, with the first level's density.
-  const double rho = library_density(lib.samples);
+  lib.slope = *geo;
+  lib.p0 = in.spec.pressure, lib.factor = in.steps.start, lib.gravity = in.gravity;
+  lib.rho = library_density(lib.samples);
   const double deepest =
-      in.spec.pressure + in.steps.start * in.gravity * rho * (geo->height + geo->foundation_depth);
+      lib.p0 + lib.factor * lib.gravity * lib.rho * (geo->height + geo->foundation_depth);
   for (double p = in.spec.pressure * in.level_ratio; p < deepest * std::sqrt(in.level_ratio);
        p *= in.level_ratio) {
     coupling::RevSampleSpec spec = in.spec;
@@ -94,6 +96,7 @@ RevLibrary prepare_library(const MultiscaleInput& in, const fem::SlopeGeometry* 
     lib.samples.insert(lib.samples.end(), more.begin(), more.end());
     lib.levels.push_back(p);
   }
+  MESOGRAN_REQUIRE(lib.groups() != nullptr, "geostatic REVs need their levels");
   return lib;
 }
 
