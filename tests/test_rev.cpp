@@ -46,6 +46,27 @@ double rel(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
   return std::sqrt(d / n);
 }
 
+// The first n samples of the Guo & Zhao library, prepared once in a temporary folder.
+std::vector<mesogran::dem::Simulation> library(int n) {
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / "mesogran_test_rev_library").string();
+  std::vector<mesogran::dem::Simulation> samples;
+  for (const auto& spec : mc::library_specs(mc::guo_zhao_spec(), n))
+    samples.push_back(mc::load_or_prepare(spec, dir));
+  return samples;
+}
+
+// Four points per cell of a 4 x 4 grid on the unit square, at the cell centres.
+std::vector<mesogran::fem::QuadraturePointKey> grid_keys(mesogran::fem::Triangulation& tria) {
+  dealii::GridGenerator::subdivided_hyper_rectangle(tria, {4, 4}, dealii::Point<2>(0, 0),
+                                                    dealii::Point<2>(1, 1));
+  std::vector<mesogran::fem::QuadraturePointKey> keys;
+  for (const auto& cell : tria.active_cell_iterators())
+    for (unsigned q = 0; q < 4; ++q)
+      keys.push_back({cell->id(), q, cell->center(), 1.0});
+  return keys;
+}
+
 } // namespace
 
 TEST(Rev, PreparedAtItsConfiningStress) {
@@ -198,19 +219,10 @@ TEST(RevLibrary, DrawIsStableInRangeAndCoversTheLibrary) {
 
 // A law on a library gives each point the stress and contacts of the sample it drew.
 TEST(RevLibrary, EachPointStartsFromItsDrawnSample) {
-  const std::string dir =
-      (std::filesystem::temp_directory_path() / "mesogran_test_rev_library").string();
-  std::vector<mesogran::dem::Simulation> samples;
-  for (const auto& spec : mc::library_specs(mc::guo_zhao_spec(), 3))
-    samples.push_back(mc::load_or_prepare(spec, dir));
+  const auto samples = library(3);
   mc::RevLaw law(samples, mc::RevLawSettings{});
-  std::vector<mesogran::fem::QuadraturePointKey> keys;
   mesogran::fem::Triangulation tria(MPI_COMM_WORLD);
-  dealii::GridGenerator::subdivided_hyper_rectangle(tria, {4, 4}, dealii::Point<2>(0, 0),
-                                                    dealii::Point<2>(1, 1));
-  for (const auto& cell : tria.active_cell_iterators())
-    for (unsigned q = 0; q < 4; ++q)
-      keys.push_back({cell->id(), q, cell->center(), 1.0});
+  const auto keys = grid_keys(tria);
   const auto states = law.attach(keys);
   std::vector<int> used(3, 0);
   for (std::size_t p = 0; p < keys.size(); ++p) {
@@ -230,22 +242,13 @@ TEST(RevLibrary, EachPointStartsFromItsDrawnSample) {
 
 // Grouped (pressure levels): a point draws only among its group's samples, by position.
 TEST(RevLibrary, AGroupedLibraryDrawsWithinEachPointsGroup) {
-  const auto specs = mc::library_specs(mc::guo_zhao_spec(), 4);
-  std::vector<mesogran::dem::Simulation> samples;
-  for (const auto& spec : specs)
-    samples.push_back(mc::load_or_prepare(
-        spec, (std::filesystem::temp_directory_path() / "mesogran_test_rev_library").string()));
+  const auto samples = library(4);
   mc::RevLaw law(samples, mc::RevLawSettings{});
   law.set_groups(2, [](const mesogran::fem::QuadraturePointKey& k) -> std::size_t {
     return k.position[0] < 0.5 ? 0 : 1;
   });
-  std::vector<mesogran::fem::QuadraturePointKey> keys;
   mesogran::fem::Triangulation tria(MPI_COMM_WORLD);
-  dealii::GridGenerator::subdivided_hyper_rectangle(tria, {4, 4}, dealii::Point<2>(0, 0),
-                                                    dealii::Point<2>(1, 1));
-  for (const auto& cell : tria.active_cell_iterators())
-    for (unsigned q = 0; q < 4; ++q)
-      keys.push_back({cell->id(), q, cell->center(), 1.0});
+  const auto keys = grid_keys(tria);
   law.attach(keys);
   std::vector<int> used(4, 0);
   for (std::size_t p = 0; p < keys.size(); ++p) {
@@ -299,19 +302,6 @@ TEST(RevLaw, FullGradientTurnsTheStressWithTheSpin) {
     EXPECT_EQ(law.last_step()[0].gradient(1, 0), full ? theta : 0.0);
   }
 }
-
-namespace {
-
-std::vector<mesogran::dem::Simulation> library(int n) {
-  const std::string dir =
-      (std::filesystem::temp_directory_path() / "mesogran_test_rev_library").string();
-  std::vector<mesogran::dem::Simulation> samples;
-  for (const auto& spec : mc::library_specs(mc::guo_zhao_spec(), n))
-    samples.push_back(mc::load_or_prepare(spec, dir));
-  return samples;
-}
-
-} // namespace
 
 // Driven by a gradient alone, a witness is its sample's REV under that gradient, bit for bit,
 // also after a save and a load on another split of the witnesses.
