@@ -7,13 +7,22 @@
 #include <string>
 
 #include "analysis/bursts.hpp"
-#include "dem/contacts.hpp"
 #include "base/error.hpp"
+#include "dem/contacts.hpp"
 
 namespace mesogran::coupling {
 
 Eigen::Vector3d voigt(const Matrix2& s) {
   return {s(0, 0), s(1, 1), 0.5 * (s(0, 1) + s(1, 0))};
+}
+
+double deviator_q(const Matrix2& s) {
+  const double half = 0.5 * (s(0, 0) - s(1, 1)), shear = 0.5 * (s(0, 1) + s(1, 0));
+  return 2 * std::sqrt(half * half + shear * shear);
+}
+
+double pressure_p(const Matrix2& s) {
+  return -0.5 * (s(0, 0) + s(1, 1));
 }
 
 Matrix2 from_voigt(const Eigen::Vector3d& v) {

@@ -76,6 +76,11 @@ private:
 Tangent3 perturbation_tangent(const Rev& rev, const Matrix2& dgrad, const RevDriving& driving,
                               double delta);
 
+// Deviator q = sigma_1 - sigma_3 and pressure p = -(sigma_xx + sigma_yy) / 2 of a plane
+// stress (tension positive), p compression positive (the thesis's 2D invariants).
+double deviator_q(const Matrix2& s);
+double pressure_p(const Matrix2& s);
+
 // Component a of a symmetric 2x2 tensor in the (xx, yy, xy) basis, and back.
 Eigen::Vector3d voigt(const Matrix2& s);
 Matrix2 from_voigt(const Eigen::Vector3d& v);

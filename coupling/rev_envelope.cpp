@@ -1,7 +1,5 @@
 #include "coupling/rev_envelope.hpp"
 
-#include <omp.h>
-
 #include <cmath>
 #include <exception>
 #include <map>
@@ -13,15 +11,6 @@
 #include "dem/io/hdf5_file.hpp"
 
 namespace mesogran::coupling {
-
-double deviator_q(const Matrix2& s) {
-  const double half = 0.5 * (s(0, 0) - s(1, 1)), shear = 0.5 * (s(0, 1) + s(1, 0));
-  return 2 * std::sqrt(half * half + shear * shear);
-}
-
-double pressure_p(const Matrix2& s) {
-  return -0.5 * (s(0, 0) + s(1, 1));
-}
 
 RevEnvelope::RevEnvelope(const std::vector<dem::Simulation>& samples, std::vector<unsigned> owned,
                          EnvelopeSettings settings)
@@ -59,9 +48,10 @@ long drive(Rev& w, Matrix2 dgrad, const std::optional<double>& target, double& r
     const double r = w.stress(s.driving.kinetic_stress)(0, 0) - *target;
     if (std::fabs(r) < best_miss) best_miss = std::fabs(r), best = w, best_x = dgrad(0, 0);
     if (std::fabs(r) <= s.tolerance * std::fabs(*target)) break;
-    double slope = w.contact_tangent(false)(0, 0); // d sigma_xx / d eps_xx, Pa
-    if (it > 0 && dgrad(0, 0) != x_prev) slope = (r - r_prev) / (dgrad(0, 0) - x_prev);
-    if (!(slope > 0)) slope = w.contact_tangent(false)(0, 0); // a secant across noise
+    // d sigma_xx / d eps_xx (Pa): the secant of the last two tries, else (first try, or a
+    // secant across noise) the contact tangent.
+    double slope = it > 0 && dgrad(0, 0) != x_prev ? (r - r_prev) / (dgrad(0, 0) - x_prev) : 0;
+    if (!(slope > 0)) slope = w.contact_tangent(false)(0, 0);
     x_prev = dgrad(0, 0), r_prev = r;
     dgrad(0, 0) -= r / slope;
   }
@@ -83,25 +73,22 @@ EnvelopeStep RevEnvelope::advance(const Matrix2& dgrad, std::optional<double> ho
   std::mutex lock;
   long calls = 0;
   int unmet = 0;
-  double seconds = 0;
 #pragma omp parallel for schedule(dynamic, 1) num_threads(settings_.threads) \
-    reduction(+ : calls, unmet, seconds)
+    reduction(+ : calls, unmet)
   for (long k = 0; k < n; ++k) {
     const auto p = static_cast<std::size_t>(k);
     try {
-      const double t0 = omp_get_wtime();
       bool met = true;
       calls += drive(witnesses_[p], dgrad, hold_xx, lateral_ratio_[p], settings_, met);
       unmet += met ? 0 : 1;
       out.stress[p] = witnesses_[p].stress(settings_.driving.kinetic_stress);
-      seconds += omp_get_wtime() - t0;
     } catch (...) {
       const std::lock_guard<std::mutex> g(lock);
       if (!error) error = std::current_exception();
     }
   }
   if (error) std::rethrow_exception(error);
-  out.calls = calls, out.unmet = unmet, out.seconds = seconds;
+  out.calls = calls, out.unmet = unmet;
   return out;
 }
 
@@ -110,16 +97,16 @@ void RevEnvelope::save(const std::string& path) const {
     io::H5File f(tmp, io::H5File::Mode::kCreate);
     f.group("/witnesses");
     std::vector<std::int64_t> index;
-    std::vector<double> strain;
+    std::vector<double> ratio;
     for (std::size_t k = 0; k < witnesses_.size(); ++k) {
       index.push_back(owned_[k]);
       const std::string g = "/witnesses/" + std::to_string(k);
       f.group(g);
       io::save_simulation(f, g, witnesses_[k].sim);
-      strain.push_back(lateral_ratio_[k]);
+      ratio.push_back(lateral_ratio_[k]);
     }
     f.write("/sample", index);
-    f.write("/lateral_ratio", strain);
+    f.write("/lateral_ratio", ratio);
     f.close();
   });
 }

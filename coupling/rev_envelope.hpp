@@ -28,13 +28,7 @@ struct EnvelopeStep {
   std::vector<Matrix2> stress; // per witness, tension positive, Pa
   long calls = 0;              // REV runs of the step, all witnesses
   int unmet = 0;               // witnesses whose held component missed its tolerance
-  double seconds = 0;          // REV wall time of the step, all witnesses
 };
-
-// Deviator q = sigma_1 - sigma_3 and pressure p = -(sigma_xx + sigma_yy) / 2 of a plane
-// stress, compression positive for p (the thesis's 2D invariants).
-double deviator_q(const Matrix2& s);
-double pressure_p(const Matrix2& s);
 
 class RevEnvelope {
 public:

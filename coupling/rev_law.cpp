@@ -50,7 +50,7 @@ RevLaw::RevLaw(std::vector<dem::Simulation> samples, RevLawSettings settings)
   for (const dem::Simulation& s : samples_) {
     const Rev r(s);
     elastic_ += embed_tangent(r.contact_tangent(false));
-    sample_pressure_.push_back(-0.5 * r.stress(settings_.driving.kinetic_stress).trace());
+    sample_pressure_.push_back(pressure_p(r.stress(settings_.driving.kinetic_stress)));
   }
   elastic_ /= static_cast<double>(samples_.size());
 }

@@ -110,7 +110,7 @@ nlohmann::json library_report(const std::vector<dem::Simulation>& samples) {
     const coupling::Rev rev(sim);
     const coupling::Matrix2 st = rev.stress(true);
     const coupling::Tangent3 c = rev.contact_tangent(false);
-    const double p = -0.5 * st.trace();
+    const double p = coupling::pressure_p(st);
     const double q =
         0.5 * std::sqrt((st(0, 0) - st(1, 1)) * (st(0, 0) - st(1, 1)) + 4 * st(0, 1) * st(0, 1));
     const double row[] = {sim.porosity(), p, q / p, c(0, 0), c(1, 1), c(0, 1), c(2, 2)};

@@ -1,7 +1,5 @@
 #include "apps/scenes/multiscale_outputs.hpp"
 
-#include "coupling/rev_envelope.hpp"
-
 #include <deal.II/base/data_out_base.h>
 
 #include <algorithm>
@@ -208,7 +206,7 @@ W2Sums W2Record::add_step(const coupling::RevLaw& law, double level) {
     sum.dem_steps += static_cast<double>(last[k].dem_steps);
     sum.not_steady += last[k].steady ? 0 : 1;
     // Against the point's own sample at rest (tension positive: p = -(sxx + syy) / 2).
-    const double ratio = -0.5 * s.trace() / law.preparation_pressure(k);
+    const double ratio = coupling::pressure_p(s) / law.preparation_pressure(k);
     sum.pressure_ratio_min = std::min(sum.pressure_ratio_min, ratio);
     sum.pressure_ratio_max = std::max(sum.pressure_ratio_max, ratio);
     if (!(ratio >= 1 / range_ && ratio <= range_)) sum.pressure_outside += 1;
