@@ -82,8 +82,16 @@ public:
   TangentKind tangent() const { return settings_.tangent; }
   std::string name() const override { return "DEM REV"; }
 
-  // Per attached point, in attach order.
+  // Per attached point, in attach order (reference positions and weights: the draw's).
   const std::vector<fem::QuadraturePointKey>& keys() const { return keys_; }
+  // The same on the committed configuration (moved under updated Lagrangian): the weights of
+  // the area means of Cauchy stress.
+  const std::vector<fem::QuadraturePointKey>& current_keys() const {
+    return current_.empty() ? keys_ : current_;
+  }
+  void set_configuration(const std::vector<fem::QuadraturePointKey>& current) override {
+    current_ = current;
+  }
   const std::vector<Rev>& committed() const { return committed_; }
   // Library sample each point was drawn from, in attach order.
   const std::vector<unsigned>& sample_index() const { return sample_index_; }
@@ -122,7 +130,7 @@ private:
   RevLawSettings settings_;
   bool sliding_ = false; // the committed tangent omits kt at sliding contacts (contact-sliding)
   fem::Tensor4 elastic_;
-  std::vector<fem::QuadraturePointKey> keys_;
+  std::vector<fem::QuadraturePointKey> keys_, current_;
   std::vector<unsigned> sample_index_;
   std::vector<double> sample_pressure_; // of each library sample at rest, Pa
   std::size_t per_group_ = 0;           // 0: one group

@@ -1,4 +1,5 @@
 #include "fem/boundary.hpp"
+#include "fem/kinematics.hpp"
 
 #include <deal.II/base/function.h>
 #include <deal.II/dofs/dof_tools.h>
@@ -65,18 +66,32 @@ void add_displacement_constraints(const dealii::DoFHandler<2>& dof,
 void add_tractions(const typename dealii::DoFHandler<2>::active_cell_iterator& cell,
                    dealii::FEFaceValues<2>& ffv, const dealii::FEValuesExtractors::Vector& u,
                    const std::vector<TractionBC>& tractions, dealii::Vector<double>& cell_rhs,
-                   double& f_ext2) {
+                   double& f_ext2, const dealii::PETScWrappers::MPI::Vector* configuration) {
   if (tractions.empty() || !cell->at_boundary()) return;
   const unsigned n = cell_rhs.size();
+  std::vector<Vec2> uq(configuration ? ffv.n_quadrature_points : 0);
+  std::vector<dealii::Tensor<2, 2>> gq(uq.size());
   for (const auto f : cell->face_indices()) {
     if (!cell->face(f)->at_boundary()) continue;
     for (const TractionBC& t : tractions) {
       if (cell->face(f)->boundary_id() != t.id) continue;
       ffv.reinit(cell, f);
+      if (configuration) {
+        ffv[u].get_function_values(*configuration, uq);
+        ffv[u].get_function_gradients(*configuration, gq);
+      }
       for (unsigned q = 0; q < ffv.n_quadrature_points; ++q) {
-        const Vec2 tv = t.value(ffv.quadrature_point(q), ffv.normal_vector(q));
+        dealii::Point<2> x = ffv.quadrature_point(q);
+        Vec2 normal = ffv.normal_vector(q);
+        double length = ffv.JxW(q);
+        if (configuration) {
+          // The moved face: n da = J F^-T N dA (Nanson).
+          const Vec2 a = kinematics::nanson(kinematics::deformation_gradient(gq[q]), normal);
+          x += uq[q], length *= a.norm(), normal = a / a.norm();
+        }
+        const Vec2 tv = t.value(x, normal);
         for (unsigned i = 0; i < n; ++i) {
-          const double ti = (ffv[u].value(i, q) * tv) * ffv.JxW(q);
+          const double ti = (ffv[u].value(i, q) * tv) * length;
           cell_rhs(i) += ti;
           f_ext2 += ti * ti;
         }

@@ -25,10 +25,13 @@ void add_displacement_constraints(const dealii::DoFHandler<2>& dof,
                                   bool inhomogeneous, dealii::AffineConstraints<double>& c);
 
 // Adds the tractions acting on the boundary faces of cell to cell_rhs (u the displacement
-// view of ffv's element) and their squared magnitudes to f_ext2.
+// view of ffv's element) and their squared magnitudes to f_ext2. configuration (ghosted total
+// displacement; ffv with gradients): on the moved boundary, its point, normal and length
+// (updated Lagrangian); null: on the reference one.
 void add_tractions(const typename dealii::DoFHandler<2>::active_cell_iterator& cell,
                    dealii::FEFaceValues<2>& ffv, const dealii::FEValuesExtractors::Vector& u,
                    const std::vector<TractionBC>& tractions, dealii::Vector<double>& cell_rhs,
-                   double& f_ext2);
+                   double& f_ext2,
+                   const dealii::PETScWrappers::MPI::Vector* configuration = nullptr);
 
 } // namespace mesogran::fem

@@ -42,6 +42,9 @@ public:
   virtual bool wants_gradients() const { return false; }
   // The displacement-gradient increments du_i/dx_j of the points, in attach order.
   virtual void set_gradients(const std::vector<dealii::Tensor<2, 2>>& /*gradients*/) {}
+  // Updated Lagrangian: the points' positions and weights (jxw) on the committed
+  // configuration, in attach order, after each commit and when the option is set.
+  virtual void set_configuration(const std::vector<QuadraturePointKey>& /*current*/) {}
   // The load step converged with these increments; w2[k] = dsigma : deps of point k (2.4).
   virtual void commit_points(const std::vector<Tensor2>& increments,
                              const std::vector<double>& w2) = 0;

@@ -5,6 +5,7 @@
 #include "fem/boundary.hpp"
 #include "fem/dissipation.hpp"
 #include "fem/geometry.hpp"
+#include "fem/kinematics.hpp"
 #include "fem/noise_floor.hpp"
 
 #include <deal.II/base/mpi.h>
@@ -149,6 +150,17 @@ double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI:
   double dissipation = 0;
   dealii::PETScWrappers::MPI::Vector ghosted(owned_, relevant_, comm_);
   ghosted = du;
+  // Updated Lagrangian (fem/kinematics.hpp): the committed and the trial configuration.
+  const bool ul = updated_lagrangian_;
+  dealii::PETScWrappers::MPI::Vector at_commit, at_trial;
+  if (ul) {
+    at_commit = ghosted_total();
+    dealii::PETScWrappers::MPI::Vector sum(owned_, comm_);
+    sum = total_;
+    sum += du;
+    at_trial.reinit(owned_, relevant_, comm_);
+    at_trial = sum;
+  }
   dealii::FEValues<2> fv(fe_, quadrature_,
                          dealii::update_values | dealii::update_gradients |
                              dealii::update_JxW_values | dealii::update_quadrature_points);
@@ -158,24 +170,41 @@ double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI:
   dealii::Vector<double> cell_rhs(n), cell_rate(n), cell_gradient(n), zero(n);
   std::vector<dealii::types::global_dof_index> dofs(n);
   std::vector<dealii::SymmetricTensor<2, 2>> strain(nq);
-  std::vector<dealii::Tensor<2, 2>> gradient(nq);
-  std::vector<Tensor2> B(n); // symmetric gradients of the shape functions, 3D
+  std::vector<dealii::Tensor<2, 2>> gradient(nq), grad_n(nq), grad_t(nq);
+  // Symmetric gradients of the shape functions, 3D: B on the configuration of equilibrium,
+  // Bn on the one the strain is measured on (the same but under updated Lagrangian).
+  std::vector<Tensor2> B(n), Bn(ul ? n : 0);
+  const std::vector<Tensor2>& Bs = ul ? Bn : B;
   double f_ext2 = 0, f_int2 = 0;
   {
     // All points in one call, so that a law can run its samples side by side.
     std::size_t k = 0;
     const bool gradients = law_->wants_gradients();
+    const bool rotate = ul && law_ == &pointwise_; // a law with own states turns them itself
     gradients_.resize(gradients ? increments_.size() : 0);
     for (const auto& cell : dof_.active_cell_iterators()) {
       if (!cell->is_locally_owned()) continue;
       fv.reinit(cell);
-      fv[u].get_function_symmetric_gradients(ghosted, strain);
-      if (gradients) fv[u].get_function_gradients(ghosted, gradient);
+      if (!ul) fv[u].get_function_symmetric_gradients(ghosted, strain);
+      if (gradients || ul) fv[u].get_function_gradients(ghosted, gradient);
+      if (ul) fv[u].get_function_gradients(at_commit, grad_n);
       const auto points = history_.get_data(cell);
       for (unsigned q = 0; q < nq; ++q, ++k) {
-        increments_[k] = embed(strain[q]);
-        if (gradients) gradients_[k] = gradient[q];
         committed_[k] = points[q]->committed;
+        if (!ul) {
+          increments_[k] = embed(strain[q]);
+          if (gradients) gradients_[k] = gradient[q];
+          continue;
+        }
+        const dealii::Tensor<2, 2> L = kinematics::spatial_increment(gradient[q], grad_n[q]);
+        increments_[k] = embed(dealii::symmetrize(L));
+        if (gradients) gradients_[k] = L;
+        if (rotate) {
+          const dealii::Tensor<2, 2> R = kinematics::incremental_rotation(L);
+          committed_[k].stress = kinematics::rotate_in_plane(committed_[k].stress, R);
+          committed_[k].plastic_strain =
+              kinematics::rotate_in_plane(committed_[k].plastic_strain, R);
+        }
       }
     }
     if (gradients) law_->set_gradients(gradients_);
@@ -192,11 +221,16 @@ double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI:
   }
   dealii::FEFaceValues<2> ffv(fe_, dealii::QGauss<1>(fe_.degree + 1),
                               dealii::update_values | dealii::update_JxW_values |
-                                  dealii::update_quadrature_points | dealii::update_normal_vectors);
+                                  dealii::update_quadrature_points | dealii::update_normal_vectors |
+                                  (ul ? dealii::update_gradients : dealii::update_default));
   std::size_t k = 0;
   for (const auto& cell : dof_.active_cell_iterators()) {
     if (!cell->is_locally_owned()) continue;
     fv.reinit(cell);
+    if (ul) {
+      fv[u].get_function_gradients(at_commit, grad_n);
+      fv[u].get_function_gradients(at_trial, grad_t);
+    }
     cell_matrix = 0;
     cell_rhs = 0;
     cell_rate = 0;
@@ -205,7 +239,16 @@ double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI:
     for (unsigned q = 0; q < nq; ++q, ++k) {
       const MaterialResponse& r = responses_[k];
       points[q]->trial = r.state;
-      const double jxw = fv.JxW(q);
+      // The mass of a point is its reference one (rho_0 dX): jxw0 weighs the body load.
+      const double jxw0 = fv.JxW(q);
+      dealii::Tensor<2, 2> Fn_inv, Ft_inv;
+      double jxw = jxw0; // on the configuration of equilibrium
+      if (ul) {
+        const dealii::Tensor<2, 2> Ft = kinematics::deformation_gradient(grad_t[q]);
+        Fn_inv = dealii::invert(kinematics::deformation_gradient(grad_n[q]));
+        Ft_inv = dealii::invert(Ft);
+        jxw = jxw0 * dealii::determinant(Ft);
+      }
       Tensor2 dissipation_rate; // d (plastic work) / d strain at this point
       if (extras && extras->want_dissipation) {
         const Tensor2& s0 = committed_[k].stress;
@@ -217,22 +260,32 @@ double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI:
       }
       Vec2 b = density_ * gravity;
       if (body_force_) b += body_force_(fv.quadrature_point(q));
-      for (unsigned i = 0; i < n; ++i)
-        B[i] = embed(fv[u].symmetric_gradient(i, q));
       for (unsigned i = 0; i < n; ++i) {
-        const double fi = B[i] * r.state.stress * jxw;   // internal force
-        const double bi = (fv[u].value(i, q) * b) * jxw; // body force
+        if (!ul) {
+          B[i] = embed(fv[u].symmetric_gradient(i, q));
+          continue;
+        }
+        const dealii::Tensor<2, 2> g = fv[u].gradient(i, q);
+        B[i] = embed(dealii::symmetrize(g * Ft_inv));
+        Bn[i] = embed(dealii::symmetrize(g * Fn_inv));
+      }
+      for (unsigned i = 0; i < n; ++i) {
+        const double fi = B[i] * r.state.stress * jxw;    // internal force
+        const double bi = (fv[u].value(i, q) * b) * jxw0; // body force
         cell_rhs(i) += bi - fi;
-        if (load_rate) cell_rate(i) += (fv[u].value(i, q) * rate) * density_ * jxw;
-        if (gradient_out) cell_gradient(i) += (B[i] * dissipation_rate) * jxw;
+        if (load_rate) cell_rate(i) += (fv[u].value(i, q) * rate) * density_ * jxw0;
+        if (gradient_out) cell_gradient(i) += (Bs[i] * dissipation_rate) * jxw;
         f_ext2 += bi * bi, f_int2 += fi * fi; // per-cell magnitudes: a scale, not a norm
         if (!matrix) continue;
-        const Tensor2 DBi = B[i] * r.tangent; // row i of B^T D (D need not be symmetric)
+        // Row i of B^T D (D need not be symmetric). The material part only: the change of
+        // the configuration with du (the initial-stress term, of order sigma / D against 1)
+        // is left out, as in Guo & Zhao's FEMxDEM.
+        const Tensor2 DBi = B[i] * r.tangent;
         for (unsigned j = 0; j < n; ++j)
-          cell_matrix(i, j) += DBi * B[j] * jxw;
+          cell_matrix(i, j) += DBi * Bs[j] * jxw;
       }
     }
-    add_tractions(cell, ffv, u, tractions_, cell_rhs, f_ext2);
+    add_tractions(cell, ffv, u, tractions_, cell_rhs, f_ext2, ul ? &at_trial : nullptr);
     cell->get_dof_indices(dofs);
     if (load_rate) homogeneous_.distribute_local_to_global(cell_rate, dofs, *load_rate);
     if (motion_rate)
@@ -496,75 +549,6 @@ bool QuasiStaticSolid::small_correction(double correction, unsigned it, const Ve
   report.converged = std::isfinite(report.residual);
   if (!report.converged) report.failure = "the residual is not finite";
   return true;
-}
-
-SecondOrderWork QuasiStaticSolid::commit() {
-  SecondOrderWork w;
-  dealii::PETScWrappers::MPI::Vector ghosted(owned_, relevant_, comm_);
-  ghosted = step_;
-  dealii::FEValues<2> fv(fe_, quadrature_,
-                         dealii::update_gradients | dealii::update_JxW_values |
-                             dealii::update_quadrature_points);
-  const dealii::FEValuesExtractors::Vector u(0);
-  std::vector<dealii::SymmetricTensor<2, 2>> strain(quadrature_.size());
-  double area = 0, negative = 0, sum = 0, plastic = 0, dissipated = 0;
-  // The plastic work needs a constant elastic stiffness: a ConstitutiveLaw's. An REV's
-  // "elastic" tangent is its contact tangent, singular out of plane.
-  const bool continuum = law_ == &pointwise_;
-  const Tensor4 compliance = continuum ? dealii::invert(law_->elastic_tangent()) : Tensor4();
-  double min_normalised = 1;
-  dealii::Point<2> where;
-  cell_w2_ = 0;
-  cell_w2_normalised_ = 0;
-  std::size_t k = 0; // point index, in the order a point-state law sees them
-  for (const auto& cell : dof_.active_cell_iterators()) {
-    if (!cell->is_locally_owned()) continue;
-    fv.reinit(cell);
-    fv[u].get_function_symmetric_gradients(ghosted, strain);
-    const auto points = history_.get_data(cell);
-    double cell_area = 0, cell_w2 = 0, cell_norm = 0;
-    for (unsigned q = 0; q < quadrature_.size(); ++q) {
-      const Tensor2 ds = points[q]->trial.stress - points[q]->committed.stress;
-      const Tensor2 de = embed(strain[q]);
-      const double w2 = ds * de; // (Pa) second-order work of the step at this point (2.4)
-      increments_[k] = de;
-      w2_[k++] = w2;
-      const double d = ds.norm() * de.norm();
-      const double normalised = d > 0 ? w2 / d : 1.0;
-      const double jxw = fv.JxW(q);
-      if (continuum)
-        dissipated +=
-            step_dissipation(points[q]->committed.stress, points[q]->trial.stress, de, compliance) *
-            jxw;
-      cell_area += jxw, cell_w2 += w2 * jxw, cell_norm += normalised * jxw;
-      if (d > 0 && w2 <= 0) negative += jxw, ++w.points_negative;
-      if (points[q]->trial.plastic_multiplier > points[q]->committed.plastic_multiplier)
-        plastic += jxw;
-      if (normalised < min_normalised) min_normalised = normalised, where = fv.quadrature_point(q);
-      points[q]->commit();
-    }
-    area += cell_area, sum += cell_w2;
-    cell_w2_[cell->active_cell_index()] = static_cast<float>(cell_w2 / cell_area);
-    cell_w2_normalised_[cell->active_cell_index()] = static_cast<float>(cell_norm / cell_area);
-  }
-  law_->commit_points(increments_, w2_);
-  total_.add(1.0, step_);
-  last_step_ = step_;
-  step_ = 0;
-  w.dissipation = last_dissipation_ = dealii::Utilities::MPI::sum(dissipated, comm_);
-  area = dealii::Utilities::MPI::sum(area, comm_);
-  w.mean = dealii::Utilities::MPI::sum(sum, comm_) / area;
-  w.area_fraction_negative = dealii::Utilities::MPI::sum(negative, comm_) / area;
-  w.plastic_area_fraction = dealii::Utilities::MPI::sum(plastic, comm_) / area;
-  w.points_negative = dealii::Utilities::MPI::sum(w.points_negative, comm_);
-  // The global minimum and its point: the rank holding it broadcasts.
-  const auto m = dealii::Utilities::MPI::min_max_avg(min_normalised, comm_);
-  w.min_normalised = m.min;
-  const unsigned owner = m.min_index;
-  std::vector<double> xy{where[0], where[1]};
-  xy = dealii::Utilities::MPI::broadcast(comm_, xy, owner);
-  w.where_min = dealii::Point<2>(xy[0], xy[1]);
-  return w;
 }
 
 } // namespace mesogran::fem

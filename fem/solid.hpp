@@ -173,8 +173,20 @@ public:
   void use_point_law(PointLaw& law);
   // Boundary tractions of the following steps (replacing earlier ones).
   void set_tractions(std::vector<TractionBC> t) { tractions_ = std::move(t); }
-  // Locally owned quadrature points in the order a PointLaw sees them.
+  // Locally owned quadrature points in the order a PointLaw sees them (reference positions
+  // and weights).
   std::vector<QuadraturePointKey> point_keys() const;
+  // The same on the committed configuration: moved positions and weights under updated
+  // Lagrangian, else point_keys().
+  std::vector<QuadraturePointKey> configuration_keys() const;
+  // Updated Lagrangian (fem/kinematics.hpp; Guo & Zhao's scheme): each step's strain and spin
+  // measured on the configuration of the last commit, equilibrium on the step's own (the
+  // reference body load kept: mass is conserved), tractions on the moved boundary, a
+  // ConstitutiveLaw's committed stress turned by the step's spin (Hughes & Winget). A PointLaw
+  // with its own states gets the spatial gradient increments and set_configuration() after
+  // each commit. Call after load() (a resumed run) and before the next step; off: small strain.
+  void set_updated_lagrangian(bool on);
+  bool updated_lagrangian() const { return updated_lagrangian_; }
 
   // Equilibrium under the body force density * gravity (m/s^2) and the boundary values, from
   // the committed state. On failure the trial state is the committed one again.
@@ -220,7 +232,8 @@ public:
 
   // Total committed displacement at the mesh vertex nearest p (all ranks get it), m.
   Vec2 displacement_near(const dealii::Point<2>& p) const;
-  // Visits the committed state of every locally owned quadrature point.
+  // Visits the committed state of every locally owned quadrature point (position and weight
+  // on the committed configuration: moved under updated Lagrangian).
   void for_each_point(const std::function<void(const dealii::Point<2>&, double jxw,
                                                const MaterialState&)>& f) const;
   // Writes DIR/NAME_NNNN.pvtu (and its .vtu pieces) with the displacement and the cell means
@@ -284,6 +297,8 @@ private:
           std::pair<dealii::PETScWrappers::MPI::Vector*, const dealii::PETScWrappers::MPI::Vector*>>
           systems);
   void revert();
+  // The committed displacement with ghosts.
+  dealii::PETScWrappers::MPI::Vector ghosted_total() const;
   // Whether residual ends the step: at most the tolerance, or the noise factor times the
   // floor measured in report; sets report.converged and at_noise_floor when it does.
   bool accepts(double residual, StepReport& report) const;
@@ -325,6 +340,7 @@ private:
   PointStorage history_;
   dealii::Vector<float> cell_w2_, cell_w2_normalised_; // last committed step, per active cell
   std::function<Vec2(const dealii::Point<2>&)> body_force_;
+  bool updated_lagrangian_ = false;
 };
 
 } // namespace mesogran::fem

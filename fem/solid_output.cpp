@@ -4,6 +4,7 @@
 #include "fem/solid.hpp"
 
 #include "base/error.hpp"
+#include "fem/kinematics.hpp"
 
 #include <deal.II/base/mpi.h>
 #include <deal.II/fe/fe_values.h>
@@ -21,6 +22,39 @@
 #include <sstream>
 
 namespace mesogran::fem {
+
+std::vector<QuadraturePointKey> QuasiStaticSolid::configuration_keys() const {
+  if (!updated_lagrangian_) return point_keys();
+  const dealii::PETScWrappers::MPI::Vector at_commit = ghosted_total();
+  std::vector<QuadraturePointKey> keys;
+  dealii::FEValues<2> fv(fe_, quadrature_,
+                         dealii::update_values | dealii::update_gradients |
+                             dealii::update_quadrature_points | dealii::update_JxW_values);
+  const dealii::FEValuesExtractors::Vector u(0);
+  std::vector<Vec2> un(quadrature_.size());
+  std::vector<dealii::Tensor<2, 2>> gn(quadrature_.size());
+  for (const auto& cell : dof_.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    fv.reinit(cell);
+    fv[u].get_function_values(at_commit, un);
+    fv[u].get_function_gradients(at_commit, gn);
+    for (unsigned q = 0; q < quadrature_.size(); ++q)
+      keys.push_back({cell->id(), q, fv.quadrature_point(q) + un[q],
+                      fv.JxW(q) * dealii::determinant(kinematics::deformation_gradient(gn[q]))});
+  }
+  return keys;
+}
+
+dealii::PETScWrappers::MPI::Vector QuasiStaticSolid::ghosted_total() const {
+  dealii::PETScWrappers::MPI::Vector g(owned_, relevant_, comm_);
+  g = total_;
+  return g;
+}
+
+void QuasiStaticSolid::set_updated_lagrangian(bool on) {
+  updated_lagrangian_ = on;
+  if (on) law_->set_configuration(configuration_keys());
+}
 
 Vec2 QuasiStaticSolid::displacement_near(const dealii::Point<2>& p) const {
   const auto dofs = nearest_vertex_dofs(p);
@@ -62,14 +96,14 @@ std::pair<double, double> QuasiStaticSolid::errors(
 
 void QuasiStaticSolid::for_each_point(
     const std::function<void(const dealii::Point<2>&, double, const MaterialState&)>& f) const {
-  dealii::FEValues<2> fv(fe_, quadrature_,
-                         dealii::update_quadrature_points | dealii::update_JxW_values);
+  const std::vector<QuadraturePointKey> keys = configuration_keys();
+  std::size_t k = 0;
   for (const auto& cell : dof_.active_cell_iterators()) {
     if (!cell->is_locally_owned()) continue;
-    fv.reinit(cell);
-    const auto points = history_.get_data(cell);
-    for (unsigned q = 0; q < quadrature_.size(); ++q)
-      f(fv.quadrature_point(q), fv.JxW(q), points[q]->committed);
+    for (const auto& p : history_.get_data(cell)) {
+      f(keys[k].position, keys[k].jxw, p->committed);
+      ++k;
+    }
   }
 }
 
@@ -238,6 +272,7 @@ void QuasiStaticSolid::load(const std::vector<std::string>& paths) {
   total_.compress(dealii::VectorOperation::insert);
   last_step_.compress(dealii::VectorOperation::insert);
   if (imbalanced) imbalance_.compress(dealii::VectorOperation::insert);
+  if (updated_lagrangian_) law_->set_configuration(configuration_keys());
 }
 
 } // namespace mesogran::fem

@@ -40,7 +40,7 @@ target_compile_options(fem_tests PRIVATE ${MESOGRAN_WARNINGS} -Wno-shadow)
 gtest_discover_tests(fem_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "fem.")
 
 # The plane-strain solver against exact solutions, serial and on two MPI ranks.
-add_executable(fem_solver_tests test_solid.cpp)
+add_executable(fem_solver_tests test_solid.cpp test_updated_lagrangian.cpp)
 target_link_libraries(fem_solver_tests mesogran_fem GTest::gtest)
 deal_ii_setup_target(fem_solver_tests)
 target_compile_options(fem_solver_tests PRIVATE ${MESOGRAN_WARNINGS} -Wno-shadow)
@@ -68,7 +68,7 @@ set_tests_properties(fem.second_gradient_on_2_ranks PROPERTIES
   PASS_REGULAR_EXPRESSION "PASSED.*2 tests" FAIL_REGULAR_EXPRESSION "FAILED")
 set_tests_properties(fem.solver_on_2_ranks PROPERTIES
   ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
-  PASS_REGULAR_EXPRESSION "PASSED.*7 tests" FAIL_REGULAR_EXPRESSION "FAILED")
+  PASS_REGULAR_EXPRESSION "PASSED.*10 tests" FAIL_REGULAR_EXPRESSION "FAILED")
 
 # mesogran slope: the default scene serial and on 2 ranks; the factor of safety of the
 # Griffiths & Lane slope.

@@ -9,6 +9,8 @@
 #    so does a 2-rank run repartitioned inside the run after every step;
 #  - under arc-length control the biaxial retraces the load-controlled curve (sigma_yy within
 #    1 % at the same strain) and a slope is refused;
+#  - updated Lagrangian stays within 1 % of small strain over 0.4 % but differs from it, and
+#    resumes bit for bit;
 #  - a loading that does not fit the geometry is refused naming its key;
 #  - the slope under displacement control (gravity increase and tilt) moves its crest by
 #    exactly the prescribed steps.
@@ -171,6 +173,44 @@ string(JSON env_steps GET "${s}" rev_envelope steps)
 if(NOT rc EQUAL 0 OR NOT env_steps EQUAL 4)
   message(FATAL_ERROR "resumed envelope: ${err}, ${env_steps} steps in its record")
 endif()
+
+# Updated Lagrangian (Driving/Kinematics = updated-lagrangian): over the 4 steps (0.4 %) the
+# stresses stay within 1 % of the small-strain run's, yet the moved mesh does change them (not
+# within 1e-6); 2 steps resumed to 4 give the uninterrupted rows bit for bit (the moved mesh
+# comes back from the checkpoint's displacement).
+set(ul --set "Driving/Kinematics=updated-lagrangian")
+set(run_ul ${WORK}/ms_ul)
+set(run_ulr ${WORK}/ms_ul_resume)
+file(REMOVE_RECURSE ${run_ul} ${run_ulr})
+execute_process(COMMAND ${MESOGRAN} multiscale --out ${run_ul} ${common} ${ul}
+                --set "REV/Library=${LIBRARY}" RESULT_VARIABLE rc ERROR_VARIABLE err)
+execute_process(COMMAND ${MESOGRAN} multiscale --out ${run_ulr} ${common} ${ul}
+                --set "REV/Library=${LIBRARY}" --set "Loading/End=0.002" RESULT_VARIABLE rc2
+                ERROR_VARIABLE err2)
+execute_process(COMMAND ${MESOGRAN} multiscale --resume ${run_ulr} ${common}
+                --set "Loading/End=0.004" RESULT_VARIABLE rc3 ERROR_VARIABLE err3)
+if(NOT rc EQUAL 0 OR NOT rc2 EQUAL 0 OR NOT rc3 EQUAL 0)
+  message(FATAL_ERROR "updated Lagrangian runs failed (${rc}, ${rc2}, ${rc3}): ${err} ${err2} ${err3}")
+endif()
+execute_process(COMMAND ${CSV_COMPARE} ${WORK}/ms_1/timeseries.csv ${run_ul}/timeseries.csv 4 6
+                1e-2 1 RESULT_VARIABLE rc ERROR_VARIABLE err)
+execute_process(COMMAND ${CSV_COMPARE} ${WORK}/ms_1/timeseries.csv ${run_ul}/timeseries.csv 5 5
+                1e-6 0 RESULT_VARIABLE rc2 ERROR_VARIABLE err2)
+if(NOT rc EQUAL 0 OR rc2 EQUAL 0)
+  message(FATAL_ERROR "updated Lagrangian against small strain (within 1 %: ${err}; "
+                      "not within 1e-6: ${err2})")
+endif()
+file(STRINGS ${run_ul}/timeseries.csv lines_ul)
+file(STRINGS ${run_ulr}/timeseries.csv lines_ulr)
+foreach(k 1 2 3 4)
+  list(GET lines_ul ${k} a)
+  list(GET lines_ulr ${k} b)
+  physics("${a}" pa)
+  physics("${b}" pb)
+  if(NOT pa STREQUAL pb)
+    message(FATAL_ERROR "updated Lagrangian row ${k}: uninterrupted ${pa}\n resumed ${pb}")
+  endif()
+endforeach()
 
 # The serial checkpoint continued on 2 ranks: the cells are repartitioned by their measured REV
 # cost and every rank finds its REVs in the serial files; rows agree with the serial run

@@ -282,6 +282,7 @@ public:
       solid_->load(solid_in);
       law_->load(revs_in);
     }
+    solid_->set_updated_lagrangian(in_.updated_lagrangian); // after load: the moved mesh
   }
   coupling::RevLaw& law() { return *law_; }
   fem::QuasiStaticSolid& solid() { return *solid_; }

@@ -51,7 +51,7 @@ std::optional<EnvelopeRow> RunEnvelope::step(const coupling::RevLaw& law, double
   // The area mean of the gradient increments: the path of a homogeneous sample.
   std::vector<double> sum(5, 0.0);
   for (std::size_t p = 0; p < law.keys().size(); ++p) {
-    const double w = law.keys()[p].jxw;
+    const double w = law.current_keys()[p].jxw;
     const coupling::Matrix2& g = law.last_step()[p].gradient;
     sum[0] += w * g(0, 0), sum[1] += w * g(0, 1), sum[2] += w * g(1, 0), sum[3] += w * g(1, 1);
     sum[4] += w;

@@ -89,10 +89,13 @@ void declare_multiscale(dealii::ParameterHandler& ph) {
 
   ph.enter_subsection("Driving");
   ph.declare_entry("Kinematics", "small-strain",
-                   dealii::Patterns::Selection("small-strain|full-gradient"),
+                   dealii::Patterns::Selection("small-strain|full-gradient|updated-lagrangian"),
                    "What an REV receives of its Gauss point's displacement-gradient increment: "
                    "small-strain, its symmetric part; full-gradient, all of it, the spin "
-                   "included (Guo & Zhao's FEMxDEM), so the REV's stress turns with the material");
+                   "included, so the REV's stress turns with the material; updated-lagrangian, "
+                   "the full gradient measured on the mesh moved by the committed displacement, "
+                   "with equilibrium and the confining traction on the moved mesh (Guo & "
+                   "Zhao's FEMxDEM; docs/multiscale.md)");
   ph.declare_entry("Steps per strain", "1e5", Double(0),
                    "DEM steps per unit of the largest strain increment component [-]");
   ph.declare_entry("Min steps", "2", Integer(1), "Fewest straining steps per REV call [-]");
@@ -216,7 +219,7 @@ namespace {
 coupling::RevLawSettings rev_law_settings(const SceneParameters& prm, const RunOptions& options) {
   coupling::RevLawSettings settings;
   settings.driving.steps_per_strain = prm.get_double("Driving/Steps per strain");
-  settings.full_gradient = prm.get("Driving/Kinematics") == "full-gradient";
+  settings.full_gradient = prm.get("Driving/Kinematics") != "small-strain";
   settings.driving.min_steps = prm.get_integer("Driving/Min steps");
   settings.driving.max_steps = prm.get_integer("Driving/Max steps");
   settings.driving.relax_max_steps = prm.get_integer("Driving/Relax max steps");
@@ -308,6 +311,7 @@ MultiscaleInput read_multiscale_input(const SceneParameters& prm, const RunOptio
   in.checkpoint_interval = prm.get_integer("Output/Checkpoint interval");
   in.rebalance_interval = prm.get_integer("Output/Rebalance interval");
   in.rebalance_threshold = prm.get_double("Output/Rebalance threshold");
+  in.updated_lagrangian = prm.get("Driving/Kinematics") == "updated-lagrangian";
   in.degree = static_cast<unsigned>(prm.get_integer("Geometry/Degree"));
   in.gauss = static_cast<unsigned>(prm.get_integer("Geometry/Gauss points"));
   // The base centre is pinned in x; with no node there the sample keeps a rigid x mode and

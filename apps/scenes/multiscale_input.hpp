@@ -32,8 +32,9 @@ struct MultiscaleInput {
   fem::NewtonSettings newton;
   double pressure = 0, gravity = 0;
   bool retry = true;
-  unsigned component = 1; // of the control displacement: x (tilt) or y
-  double sense = -1;      // ... and its sign: downslope or down
+  bool updated_lagrangian = false; // Driving/Kinematics = updated-lagrangian
+  unsigned component = 1;          // of the control displacement: x (tilt) or y
+  double sense = -1;               // ... and its sign: downslope or down
   long field_interval = 1, checkpoint_interval = 0, rebalance_interval = 0;
   double rebalance_threshold = 1.2;
   unsigned degree = 1, gauss = 2;

@@ -179,7 +179,7 @@ void warn_pressure(const W2Sums& sums, long steps, std::size_t points, double ra
 }
 
 W2Sums W2Record::add_step(const coupling::RevLaw& law, double level) {
-  const auto& keys = law.keys();
+  const auto& keys = law.current_keys(); // Cauchy stress: the moved areas (updated Lagrangian)
   const auto& last = law.last_step();
   W2Sums sum;
   for (std::size_t k = 0; k < keys.size(); ++k) {

@@ -1,0 +1,67 @@
+// Updated-Lagrangian kinematics of a plane-strain load step (issue 19 item 2), the scheme of
+// Guo & Zhao's FEMxDEM (yade's msFEM2D.solve): the step's displacement increment du is
+// differentiated on the configuration of the last commit, x_n = X + u_n, and equilibrium is
+// written on the trial configuration x = X + u_n + du. The solver keeps the reference mesh and
+// maps through F = I + grad_X u, exact for an isoparametric element: its Eulerian mapping
+// x(xi) = X(xi) + u_h(X(xi)) has dx/dX = I + grad_X u_h.
+#pragma once
+
+#include <deal.II/base/symmetric_tensor.h>
+#include <deal.II/base/tensor.h>
+
+#include "fem/constitutive.hpp"
+
+namespace mesogran::fem::kinematics {
+
+using Grad2 = dealii::Tensor<2, 2>;
+using Vec2 = dealii::Tensor<1, 2>;
+
+inline Grad2 identity() {
+  Grad2 I;
+  I[0][0] = I[1][1] = 1;
+  return I;
+}
+
+// F = I + grad u.
+inline Grad2 deformation_gradient(const Grad2& grad_u) {
+  return identity() + grad_u;
+}
+
+// d du / d x_n = grad_X du F_n^-1, F_n = I + grad_X u_n: the increment's gradient on the
+// configuration of the last commit.
+inline Grad2 spatial_increment(const Grad2& grad_du, const Grad2& grad_un) {
+  return grad_du * dealii::invert(deformation_gradient(grad_un));
+}
+
+// grad_X N F^-1: a shape function's gradient on the configuration of F.
+inline Vec2 spatial_gradient(const Vec2& grad_n, const Grad2& F_inverse) {
+  return grad_n * F_inverse;
+}
+
+// Hughes & Winget (1980): the incremental rotation of the spin W = skew(L),
+// R = (I - W/2)^-1 (I + W/2), orthogonal for any W; turns a stress with the material.
+inline Grad2 incremental_rotation(const Grad2& L) {
+  const Grad2 W = 0.5 * (L - dealii::transpose(L));
+  const Grad2 I = identity();
+  return dealii::invert(I - 0.5 * W) * (I + 0.5 * W);
+}
+
+// R s R^T on the in-plane block of a plane-strain tensor (zz kept; xz, yz zero).
+inline Tensor2 rotate_in_plane(const Tensor2& s, const Grad2& R) {
+  Grad2 a;
+  for (unsigned i = 0; i < 2; ++i)
+    for (unsigned j = 0; j < 2; ++j)
+      a[i][j] = s[i][j];
+  const Grad2 r = R * a * dealii::transpose(R);
+  Tensor2 out = s;
+  out[0][0] = r[0][0], out[1][1] = r[1][1], out[0][1] = 0.5 * (r[0][1] + r[1][0]);
+  return out;
+}
+
+// Nanson's formula: the area vector n da = det(F) F^-T N dA of a reference face element
+// (unit normal N, length dA = 1), m/m.
+inline Vec2 nanson(const Grad2& F, const Vec2& N) {
+  return dealii::determinant(F) * (dealii::transpose(dealii::invert(F)) * N);
+}
+
+} // namespace mesogran::fem::kinematics

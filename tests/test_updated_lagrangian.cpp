@@ -1,0 +1,145 @@
+// The updated-Lagrangian option of the plane-strain solver (fem/kinematics.hpp) against what
+// its scheme must give exactly: a stretch in steps accumulates the sum of the steps' true
+// strains on the moved mesh, a pressure on a face that moves gives the Cauchy stress of that
+// pressure (Nanson's area), and a prestressed block turned rigidly carries its stress round
+// with it, with an error of first order in the step. Serial and on two ranks (test_solid.cpp's
+// main).
+#include <gtest/gtest.h>
+
+#include <deal.II/base/mpi.h>
+
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include "fem/constitutive.hpp"
+#include "fem/geometry.hpp"
+#include "fem/solid.hpp"
+
+using namespace mesogran::fem;
+
+namespace {
+
+// Area-weighted mean committed stress and the area, over all ranks.
+std::pair<Tensor2, double> mean_stress(const QuasiStaticSolid& solid) {
+  Tensor2 sum;
+  double area = 0;
+  solid.for_each_point([&](const dealii::Point<2>&, double w, const MaterialState& s) {
+    sum += w * s.stress, area += w;
+  });
+  for (unsigned i = 0; i < 3; ++i)
+    for (unsigned j = i; j < 3; ++j)
+      sum[i][j] = dealii::Utilities::MPI::sum(sum[i][j], MPI_COMM_WORLD);
+  area = dealii::Utilities::MPI::sum(area, MPI_COMM_WORLD);
+  return {sum / area, area};
+}
+
+} // namespace
+
+// nu = 0 and rollers: a homogeneous uniaxial stretch. Step n strains the mesh of height
+// H_{n-1} by d / H_{n-1}, so sigma_yy = E sum_n d / (H + (n - 1) d), the discrete true strain
+// (ln 1.2 = 0.182 at 20 %), where small strain gives E 0.2.
+TEST(UpdatedLagrangian, StretchInStepsAccumulatesTheTrueStrain) {
+  const double E = 1e7, H = 1, d = 0.02;
+  const unsigned steps = 10;
+  for (const bool ul : {false, true}) {
+    Triangulation tria(MPI_COMM_WORLD);
+    make_rectangle(tria, 1.0, H, 2, 2);
+    const LinearElastic law(E, 0.0);
+    double top = 0;
+    std::vector<DisplacementBC> bcs{{kLeft, true, false, {}, {}},
+                                    {kBottom, false, true, {}, {}},
+                                    {kSurface,
+                                     false,
+                                     true,
+                                     [&top](const dealii::Point<2>&) {
+                                       Vec2 u;
+                                       u[1] = top;
+                                       return u;
+                                     },
+                                     {}}};
+    QuasiStaticSolid solid(tria, law, 0.0, 2, bcs, {});
+    solid.set_updated_lagrangian(ul);
+    double expected = 0;
+    for (unsigned n = 1; n <= steps; ++n) {
+      top = n * d;
+      expected += ul ? d / (H + (n - 1) * d) : d / H;
+      const StepReport r = solid.solve(Vec2());
+      ASSERT_TRUE(r.converged) << r.failure;
+      solid.commit();
+    }
+    const auto [s, area] = mean_stress(solid);
+    EXPECT_NEAR(s[1][1], E * expected, 1e-9 * E) << (ul ? "updated" : "small strain");
+    EXPECT_NEAR(s[0][0], 0.0, 1e-9 * E);
+    EXPECT_NEAR(area, ul ? H + steps * d : H, 1e-12); // the moved mesh's area
+    if (ul) {
+      EXPECT_NEAR(expected, std::log(1.2), 2e-3);
+    }
+    std::printf("%s: sigma_yy / E = %.6f, area %.4f m^2\n", ul ? "updated" : "small strain",
+                s[1][1] / E, area);
+  }
+}
+
+// A pressure p on the right face, rollers left and bottom, the top free, nu = 0.3: the face
+// grows by nu / (1 - nu) of the lateral strain (4 % here). On the moved mesh the Cauchy stress
+// is -p exactly; a traction on the reference face would give -p L0 / L.
+TEST(UpdatedLagrangian, PressureOnAMovingFaceGivesItsCauchyStress) {
+  const double E = 1e6, nu = 0.3, p = 1e5;
+  Triangulation tria(MPI_COMM_WORLD);
+  make_rectangle(tria, 1.0, 1.0, 2, 2);
+  const LinearElastic law(E, nu);
+  std::vector<DisplacementBC> bcs{{kLeft, true, false, {}, {}}, {kBottom, false, true, {}, {}}};
+  QuasiStaticSolid solid(tria, law, 0.0, 2, bcs, {});
+  solid.set_updated_lagrangian(true);
+  solid.set_tractions({{kRight, [p](const dealii::Point<2>&, const Vec2& n) { return -p * n; }}});
+  const StepReport r = solid.solve(Vec2());
+  ASSERT_TRUE(r.converged) << r.failure;
+  solid.commit();
+  const auto [s, area] = mean_stress(solid);
+  EXPECT_NEAR(s[0][0], -p, 1e-7 * p);
+  EXPECT_NEAR(s[1][1], 0.0, 1e-7 * p);
+  const double grown = solid.displacement_near(dealii::Point<2>(1, 1))[1];
+  EXPECT_GT(grown, 0.03); // the face did move: the test can tell
+  std::printf("face grown by %.4f m; sigma_xx / p = %.9f\n", grown, s[0][0] / p);
+  EXPECT_NEAR(area, (1 + solid.displacement_near(dealii::Point<2>(1, 1))[0]) * (1 + grown), 1e-9);
+}
+
+// A block prestressed by sigma_xx = -p, turned rigidly by 90 degrees in N steps on every
+// boundary: its stress turns with it (Hughes & Winget) to sigma_yy = -p. The scheme's error
+// (the sym(R - I) each step reads as a strain) is of first order: it halves with the step.
+TEST(UpdatedLagrangian, RigidRotationTurnsThePrestress) {
+  const double E = 1e5, nu = 0.25, p = 1e5, pi = std::acos(-1.0);
+  std::vector<double> error;
+  for (const unsigned steps : {90u, 180u}) {
+    Triangulation tria(MPI_COMM_WORLD);
+    make_rectangle(tria, 1.0, 1.0, 1, 1);
+    const LinearElastic law(E, nu);
+    double angle = 0;
+    const auto turned = [&angle](const dealii::Point<2>& x) {
+      Vec2 u;
+      u[0] = (std::cos(angle) - 1) * x[0] - std::sin(angle) * x[1];
+      u[1] = std::sin(angle) * x[0] + (std::cos(angle) - 1) * x[1];
+      return u;
+    };
+    std::vector<DisplacementBC> bcs;
+    for (unsigned id : {kLeft, kRight, kBottom, kSurface})
+      bcs.push_back({id, true, true, turned, {}});
+    QuasiStaticSolid solid(tria, law, 0.0, 1, bcs, {});
+    solid.set_updated_lagrangian(true);
+    solid.set_initial_states(
+        [p](const dealii::Point<2>&, MaterialState& m) { m.stress[0][0] = -p; });
+    for (unsigned n = 1; n <= steps; ++n) {
+      angle = 0.5 * pi * n / steps;
+      const StepReport r = solid.solve(Vec2());
+      ASSERT_TRUE(r.converged) << r.failure;
+      solid.commit();
+    }
+    const Tensor2 s = mean_stress(solid).first;
+    EXPECT_NEAR(s[1][1], -p, 0.05 * p) << steps;
+    EXPECT_NEAR(s[0][0], 0.0, 0.05 * p) << steps;
+    error.push_back(std::hypot(s[1][1] + p, s[0][0], s[0][1]) / p);
+  }
+  std::printf("turned in 90 steps: error %.4f p; in 180: %.4f p\n", error[0], error[1]);
+  EXPECT_GT(error[0], 0.0);
+  EXPECT_NEAR(error[1] / error[0], 0.5, 0.1);
+}
