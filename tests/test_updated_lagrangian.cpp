@@ -100,7 +100,8 @@ TEST(UpdatedLagrangian, PressureOnAMovingFaceGivesItsCauchyStress) {
   EXPECT_NEAR(s[1][1], 0.0, 1e-7 * p);
   const double grown = solid.displacement_near(dealii::Point<2>(1, 1))[1];
   EXPECT_GT(grown, 0.03); // the face did move: the test can tell
-  std::printf("face grown by %.4f m; sigma_xx / p = %.9f\n", grown, s[0][0] / p);
+  std::printf("face grown by %.4f m; sigma_xx / p = %.9f; %u Newton iterations\n", grown,
+              s[0][0] / p, r.iterations);
   EXPECT_NEAR(area, (1 + solid.displacement_near(dealii::Point<2>(1, 1))[0]) * (1 + grown), 1e-9);
 }
 
