@@ -10,8 +10,9 @@ void CollapseDetector::add(double level, double u) {
 }
 
 double CollapseDetector::rate() const {
-  if (n_ < 2 || !(first_u_ > 0) || last_level_ == prev_level_) return std::nan("");
-  return last_level_ * (last_u_ - prev_u_) / ((last_level_ - prev_level_) * first_u_);
+  const double scale = scale_free_ ? last_u_ : first_u_;
+  if (n_ < 2 || !(scale > 0) || last_level_ == prev_level_) return std::nan("");
+  return last_level_ * (last_u_ - prev_u_) / ((last_level_ - prev_level_) * scale);
 }
 
 } // namespace mesogran::fem

@@ -1,8 +1,8 @@
-// Collapse or stall of a strength reduction: a failed Newton solve at factor F is a collapse
-// only if the structure was becoming a mechanism, its displacement growing without bound as F
-// nears the factor of safety. Non-associated Mohr-Coulomb can stall Newton short of that
-// (docs/fem.md): reading its last converged F as a factor of safety would be wrong. Pure
-// bookkeeping on the converged steps, so slope runs, resumes and unit tests share it.
+// Collapse or stall of a load limit: a failed Newton solve at factor F is a collapse only if
+// the structure was becoming a mechanism, its displacement growing without bound as F nears
+// the limit. Non-associated Mohr-Coulomb can stall Newton short of that (docs/fem.md):
+// reading its last converged F as a factor of safety, or as a failure load, would be wrong.
+// Pure bookkeeping on the converged steps, so slope runs, resumes and unit tests share it.
 #pragma once
 
 #include <cmath>
@@ -13,10 +13,13 @@ namespace mesogran::fem {
 // u the control point's displacement magnitude and u_1 its value at the first converged step.
 // On Griffiths & Lane's slope rho stays below 2 until F is within 2 % of collapse and
 // exceeds 5,000 at the last converged step; a Newton stall shows rho ~ 0.5 (docs/fem.md).
+// Scale-free (a growing load, where u grows with F from the start): rho = F (du/dF) / u, the
+// slope d ln u / d ln F, 1 for an elastic response and unbounded at a mechanism.
 class CollapseDetector {
 public:
   // threshold: rho at or above which the last converged step counts as a mechanism.
-  explicit CollapseDetector(double threshold = 10) : threshold_(threshold) {}
+  explicit CollapseDetector(double threshold = 10, bool scale_free = false)
+      : threshold_(threshold), scale_free_(scale_free) {}
   // Records a converged step at factor level with control displacement magnitude u (m).
   void add(double level, double u);
   // rho of the last converged increment; NaN before two converged steps.
@@ -26,6 +29,7 @@ public:
   // Whether the last converged step was on its way to a mechanism (rate() >= threshold).
   bool mechanism() const { return rate() >= threshold_; }
   double threshold() const { return threshold_; }
+  bool scale_free() const { return scale_free_; }
 
   // Every field with its name, for a checkpoint (read back by name).
   template <class S, class F> static void each(S& s, F&& f) {
@@ -39,6 +43,7 @@ public:
 
 private:
   double threshold_;
+  bool scale_free_;
   long n_ = 0;
   double first_u_ = 0, prev_level_ = 0, prev_u_ = 0, last_level_ = 0, last_u_ = 0;
 };

@@ -266,3 +266,36 @@ TEST(CollapseDetector, TellsAMechanismFromANewtonStall) {
   EXPECT_EQ(back.rate(), collapse.rate());
   EXPECT_TRUE(back.mechanism());
 }
+
+// Under a growing load the displacement grows with the load from the first step: the
+// scale-free rate d ln u / d ln F is 1 for an elastic response at any F, where the first
+// step's scale reads F / F1 (10 at 50 g from a first step at 5 g: a false mechanism). On the
+// gravity-increase histories of docs/multiscale.md ("A continuum reference"), the associated
+// Drucker-Prager slope ends at a rate of 485 and non-associated Mohr-Coulomb's stall at
+// 51.6 g (2.6 % of the area plastic) below 10.
+TEST(CollapseDetector, ScaleFreeRateTellsAGrowingLoadsMechanismFromAStall) {
+  using mesogran::fem::CollapseDetector;
+  CollapseDetector elastic(10, true), first_step(10, false);
+  for (const double g : {5.0, 12.5, 22.5, 32.5, 42.5, 52.5}) {
+    elastic.add(g, 1e-4 * g);
+    first_step.add(g, 1e-4 * g);
+  }
+  EXPECT_NEAR(elastic.rate(), 1.0, 1e-12);
+  EXPECT_FALSE(elastic.mechanism());
+  EXPECT_NEAR(first_step.rate(), 52.5 / 5.0, 1e-9);
+  EXPECT_TRUE(first_step.mechanism()); // why a growing load needs the scale-free rate
+
+  CollapseDetector dp(10, true), mc(10, true);
+  const double gd[] = {5, 84.5703125, 84.58984375, 84.609375};
+  const double ud[] = {8.47806e-4, 0.811055, 0.911806, 1.02664};
+  for (int i = 0; i < 4; ++i)
+    dp.add(gd[i], ud[i]);
+  EXPECT_GT(dp.rate(), 400.0);
+  EXPECT_TRUE(dp.mechanism());
+  const double gm[] = {5, 51.25, 51.5625, 51.6015625};
+  const double um[] = {8.47806e-4, 8.75551e-3, 8.83589e-3, 8.88534e-3};
+  for (int i = 0; i < 4; ++i)
+    mc.add(gm[i], um[i]);
+  EXPECT_LT(mc.rate(), 10.0);
+  EXPECT_FALSE(mc.mechanism());
+}

@@ -78,11 +78,13 @@ void declare_slope(dealii::ParameterHandler& ph) {
   ph.declare_entry("Gravity", "9.81", Double(0), "Magnitude of gravity [m/s^2]");
   declare_load_steps(ph, {"0.5", "0.1", "1e-3", "0.5", "5", "4"});
   ph.declare_entry("Collapse rate", "10", Double(0),
-                   "strength-reduction: when Newton fails below Min step, the last converged "
-                   "factor is a factor of safety only if the control displacement's rate "
-                   "F (du/dF) / u(first step) over the last converged increment reached this "
-                   "(a mechanism); else Newton stalled and the factor of safety is not "
-                   "determined [-]");
+                   "When Newton fails below Min step, the last converged factor is a factor of "
+                   "safety (strength-reduction) or a failure load (gravity-increase, "
+                   "gravity-rotation) only if the control displacement's rate over the last "
+                   "converged increment reached this (a mechanism); else Newton stalled and "
+                   "the limit is not determined. The rate is F (du/dF) / u(first step) for "
+                   "strength-reduction, F (du/dF) / u = d ln u / d ln F (1 when elastic) for "
+                   "the gravity loadings [-]");
   ph.leave_subsection();
 
   declare_solver(ph, {"1e-9", "25", "true"});
@@ -255,37 +257,40 @@ io::Row slope_row(long steps, double level, const fem::StepReport& r, const fem:
   return row;
 }
 
-// Strength reduction's verdict on a run: "mechanism" (the last converged factor is the factor
-// of safety), "newton stall" (it is not), or "not reached" (the run ended at Loading/End).
+// The verdict on a run's limit: "mechanism" (the last converged factor is the factor of safety
+// or the failure load), "newton stall" (it is not), or "not reached" (the run ended at
+// Loading/End).
 std::string collapse_verdict(const fem::LoadStepper& stepper, const fem::CollapseDetector& c) {
   if (!stepper.limit_reached()) return "not reached";
   return c.mechanism() ? "mechanism" : "newton stall";
 }
 
-// The strength reduction's part of slope_summary.json (fem/collapse.hpp).
-void add_strength_reduction(nlohmann::json& j, const fem::LoadStepper& stepper,
-                            const fem::CollapseDetector& c) {
+// The verdict's part of slope_summary.json (fem/collapse.hpp): the factor of safety of a
+// strength reduction, the failure load of a gravity loading, each only for a mechanism.
+void add_collapse(nlohmann::json& j, const fem::LoadStepper& stepper,
+                  const fem::CollapseDetector& c, bool reduction) {
   const std::string verdict = collapse_verdict(stepper, c);
   const auto number = [](double v) { return std::isnan(v) ? nlohmann::json() : nlohmann::json(v); };
   j["collapse"] = verdict;
-  j["factor_of_safety"] =
+  j[reduction ? "factor_of_safety" : "failure_load"] =
       verdict == "mechanism" ? nlohmann::json(stepper.converged_level()) : nlohmann::json();
   j["displacement_rate"] = number(c.rate());
+  j["displacement_rate_kind"] = c.scale_free() ? "F du/dF / u" : "F du/dF / u(first step)";
   j["displacement_rate_threshold"] = c.threshold();
   j["displacement_growth"] = number(c.growth());
   // Under a constant load, int dsigma : deps = (external work increment) = 0: the mean W2 is
   // zero by equilibrium, so some area must have W2 <= 0 whatever the stability.
-  j["W2_criterion"] = "not applicable: the load is constant, so the mean W2 is zero by "
-                      "equilibrium and some area has W2 <= 0 at every step";
+  if (reduction)
+    j["W2_criterion"] = "not applicable: the load is constant, so the mean W2 is zero by "
+                        "equilibrium and some area has W2 <= 0 at every step";
 }
 
 // slope_summary.json: the last converged load, why the run stopped, where W2 first reached
-// zero (level NaN: never), strength reduction's verdict (collapse non-null) and the run's size
-// and time.
+// zero (level NaN: never), the verdict on the limit and the run's size and time.
 void write_slope_summary(const ContinuumRun& run, const fem::LoadStepper& stepper,
                          const std::string& loading, double first_negative_level,
                          const dealii::Point<2>& first_negative_point,
-                         const fem::CollapseDetector* collapse, std::size_t dofs, std::size_t cells,
+                         const fem::CollapseDetector& collapse, std::size_t dofs, std::size_t cells,
                          unsigned ranks, double seconds) {
   const bool any = stepper.any_converged();
   const double converged_level = any ? stepper.converged_level() : std::nan("");
@@ -304,7 +309,7 @@ void write_slope_summary(const ContinuumRun& run, const fem::LoadStepper& steppe
       !std::isnan(first_negative_level)
           ? nlohmann::json({first_negative_point[0], first_negative_point[1]})
           : nlohmann::json();
-  if (collapse) add_strength_reduction(j, stepper, *collapse);
+  add_collapse(j, stepper, collapse, loading == "strength-reduction");
   j["dofs"] = dofs;
   j["cells"] = cells;
   j["ranks"] = ranks;
@@ -349,7 +354,7 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
     throw prm.invalid("Loading/End", "gravity angles must lie in [0, 90) degrees");
   fem::LoadStepper stepper(steps_in);
   const bool reduction = loading == "strength-reduction";
-  fem::CollapseDetector collapse(prm.positive("Loading/Collapse rate"));
+  fem::CollapseDetector collapse(prm.positive("Loading/Collapse rate"), !reduction);
   const fem::NewtonSettings newton = read_newton(prm);
   const long field_interval = prm.get_integer("Output/Field interval");
   const long checkpoint_interval = prm.get_integer("Output/Checkpoint interval");
@@ -378,10 +383,9 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
       first_negative_point = {s["first_W2_nonpositive_point"].at(0).get<double>(),
                               s["first_W2_nonpositive_point"].at(1).get<double>()};
     }
-    if (reduction)
-      fem::CollapseDetector::each(collapse, [&](const char* k, auto& v) {
-        if (s.contains(k)) v = s[k].get<std::remove_reference_t<decltype(v)>>();
-      });
+    fem::CollapseDetector::each(collapse, [&](const char* k, auto& v) {
+      if (s.contains(k)) v = s[k].get<std::remove_reference_t<decltype(v)>>();
+    });
   }
   run.open(stepper.state().steps);
   const auto gravity_at = [&](double level) { return gravity_of_loading(loading, gravity, level); };
@@ -397,8 +401,7 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
       s["first_W2_nonpositive_load"] = first_negative_level;
       s["first_W2_nonpositive_point"] = {first_negative_point[0], first_negative_point[1]};
     }
-    if (reduction)
-      fem::CollapseDetector::each(collapse, [&](const char* k, const auto& v) { s[k] = v; });
+    fem::CollapseDetector::each(collapse, [&](const char* k, const auto& v) { s[k] = v; });
     run.checkpoint(stepper.state(), s);
   };
 
@@ -451,10 +454,9 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
   const double converged_level = any ? stepper.converged_level() : std::nan("");
   const bool limit = stepper.limit_reached();
   if (root) {
-    write_slope_summary(run, stepper, loading, first_negative_level, first_negative_point,
-                        reduction ? &collapse : nullptr, solid.n_dofs(),
-                        tria.n_global_active_cells(), dealii::Utilities::MPI::n_mpi_processes(comm),
-                        seconds);
+    write_slope_summary(run, stepper, loading, first_negative_level, first_negative_point, collapse,
+                        solid.n_dofs(), tria.n_global_active_cells(),
+                        dealii::Utilities::MPI::n_mpi_processes(comm), seconds);
     if (prm.get_bool("Output/Plots")) draw_slope_plots(run, columns, loading);
     std::printf("slope: %s, last converged load %.6g after %ld steps (%ld cuts)%s; W2 <= 0 "
                 "first at %s; %u dofs, %.1f s\n",
@@ -463,16 +465,19 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
                 !std::isnan(first_negative_level) ? std::to_string(first_negative_level).c_str()
                                                   : "never",
                 static_cast<unsigned>(solid.n_dofs()), seconds);
-    if (reduction && collapse_verdict(stepper, collapse) == "mechanism")
-      std::printf("factor of safety %.6g: a mechanism (displacement rate F du/dF / u1 = %.3g, "
-                  "threshold %.3g)\n",
-                  converged_level, collapse.rate(), collapse.threshold());
-    if (reduction && collapse_verdict(stepper, collapse) == "newton stall")
+    const std::string verdict = collapse_verdict(stepper, collapse);
+    const char* what = reduction ? "factor of safety" : "failure load";
+    const char* rate = reduction ? "F du/dF / u1" : "F du/dF / u";
+    if (verdict == "mechanism")
+      std::printf("%s %.6g: a mechanism (displacement rate %s = %.3g, threshold %.3g)\n", what,
+                  converged_level, rate, collapse.rate(), collapse.threshold());
+    if (verdict == "newton stall")
       std::fprintf(stderr,
                    "warning: Newton stalled at F = %.6g without a mechanism (displacement rate "
-                   "F du/dF / u1 = %.3g, below Loading/Collapse rate = %.3g; displacement %.3g x "
-                   "the first step's): the factor of safety is not determined\n",
-                   converged_level, collapse.rate(), collapse.threshold(), collapse.growth());
+                   "%s = %.3g, below Loading/Collapse rate = %.3g; displacement %.3g x "
+                   "the first step's): the %s is not determined\n",
+                   converged_level, rate, collapse.rate(), collapse.threshold(), collapse.growth(),
+                   what);
   }
   run.finish(limit && !any ? "failed: no converged step" : "completed");
   return any ? 0 : 4;

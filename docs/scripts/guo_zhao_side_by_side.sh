@@ -4,7 +4,8 @@
 # STEPS steps of 0.1 % axial strain, their Newton criterion |du|/|u| < 1e-2, 400-grain REVs.
 # Theirs: docs/scripts/guo_zhao_femxdem.sh (their own driver; its overheads are named there).
 # Ours: scenes/multiscale_biaxial_guo_zhao.prm with the mesh and the end set from the same
-# variables. Prints: step, their s (solves), our s (iterations), ratio; then the totals.
+# variables, as shipped and without what theirs does not compute (the meso analysis and the
+# envelope). Prints: step, their s (solves), our s (iterations), ratio, for both; then the totals.
 # Usage: NX=2 NY=4 STEPS=5 NP=2 docs/scripts/guo_zhao_side_by_side.sh MESOGRAN WORKDIR
 set -eu
 bin=${1:?usage: guo_zhao_side_by_side.sh MESOGRAN WORKDIR}
@@ -21,6 +22,12 @@ mpirun -n "$NP" "$bin" multiscale "$here/../../scenes/multiscale_biaxial_guo_zha
   --set "Geometry/Cells x=$NX" --set "Geometry/Cells y=$NY" --set "Loading/End=$end" \
   --set "Output/Field interval=0" --set "Output/Plots=false" --out "$work/mesogran" \
   > "$work/mesogran.log" 2>&1
+# ... and again with what theirs does not compute left out: the meso analysis and the envelope.
+mpirun -n "$NP" "$bin" multiscale "$here/../../scenes/multiscale_biaxial_guo_zhao.prm" \
+  --set "Geometry/Cells x=$NX" --set "Geometry/Cells y=$NY" --set "Loading/End=$end" \
+  --set "Output/Field interval=0" --set "Output/Plots=false" \
+  --set "Meso analysis/Enabled=false" --set "REV/Envelope=false" --out "$work/mesogran_bare" \
+  > "$work/mesogran_bare.log" 2>&1
 /usr/bin/python3 - "$work" <<'PY'
 import csv, re, sys
 work = sys.argv[1]
@@ -30,11 +37,15 @@ for line in open(work + "/guo_zhao.log"):
     if line.startswith("GZSTEP"):
         f = line.split(); theirs.append((float(f[2]), float(f[4]) / float(f[5]))); solves.append(n); n = 0
 ours = list(csv.DictReader(open(work + "/mesogran/timeseries.csv")))
-print("step  theirs_s (solves)  sigma_yy_kPa | ours_s (iterations)  sigma_yy_kPa | speed-up")
-tt = to = 0
-for k, (t, o) in enumerate(zip(theirs, ours)):
-    s = float(o["step_seconds"]); tt += t[0]; to += s
-    print("%4d  %8.2f (%d)  %9.1f | %8.3f (%s)  %9.1f | %5.1fx" % (k + 1, t[0], solves[k], t[1] / 1e3,
-          s, o["iterations"], float(o["sigma_yy"]) / 1e3, t[0] / s))
-print("total %8.2f s | %8.3f s | %5.1fx" % (tt, to, tt / to if to > 0 else float("nan")))
+bare = list(csv.DictReader(open(work + "/mesogran_bare/timeseries.csv")))
+print("step  theirs_s (solves)  sigma_yy_kPa | ours_s (iterations)  sigma_yy_kPa | speed-up"
+      " | without meso analysis and envelope: s (iterations) speed-up")
+tt = to = tb = 0
+for k, (t, o, b) in enumerate(zip(theirs, ours, bare)):
+    s, sb = float(o["step_seconds"]), float(b["step_seconds"]); tt += t[0]; to += s; tb += sb
+    print("%4d  %8.2f (%d)  %9.1f | %8.3f (%s)  %9.1f | %5.1fx | %8.3f (%s) %5.1fx" % (
+          k + 1, t[0], solves[k], t[1] / 1e3, s, o["iterations"], float(o["sigma_yy"]) / 1e3,
+          t[0] / s, sb, b["iterations"], t[0] / sb))
+print("total %8.2f s | %8.3f s | %5.1fx | %8.3f s %5.1fx" % (
+      tt, to, tt / to if to > 0 else float("nan"), tb, tt / tb if tb > 0 else float("nan")))
 PY
