@@ -50,10 +50,44 @@ Tensor2 strain_of(const dealii::Tensor<2, 2>& g) {
 SecondGradientSolid::SecondGradientSolid(Triangulation& tria, const ConstitutiveLaw& law,
                                          double density, double modulus,
                                          std::vector<DisplacementBC> bcs, NewtonSettings newton)
-    : comm_(tria.get_communicator()), tria_(tria), law_(law), density_(density), modulus_(modulus),
+    : comm_(tria.get_communicator()), tria_(tria), pointwise_(law), law_(&pointwise_),
+      density_(density), modulus_(modulus),
       fe_(dealii::FE_Q<2>(2), 2, dealii::FE_Q<2>(1), 4, dealii::FE_DGQ<2>(0), 4), quadrature_(3),
       dof_(tria), bcs_(std::move(bcs)), newton_(std::move(newton)),
       lambda_scale_(law.elastic_tangent()[0][1][0][1]) {
+  setup();
+}
+
+SecondGradientSolid::SecondGradientSolid(Triangulation& tria, PointLaw& law, double density,
+                                         double modulus, std::vector<DisplacementBC> bcs,
+                                         NewtonSettings newton)
+    : comm_(tria.get_communicator()), tria_(tria), law_(&law), density_(density), modulus_(modulus),
+      fe_(dealii::FE_Q<2>(2), 2, dealii::FE_Q<2>(1), 4, dealii::FE_DGQ<2>(0), 4), quadrature_(3),
+      dof_(tria), bcs_(std::move(bcs)), newton_(std::move(newton)),
+      lambda_scale_(law.elastic_tangent()[0][1][0][1]) {
+  setup();
+  const std::vector<MaterialState> initial = law.attach(point_keys());
+  std::size_t k = 0;
+  for (const auto& cell : dof_.active_cell_iterators())
+    if (cell->is_locally_owned())
+      for (const auto& p : history_.get_data(cell))
+        p->committed = p->trial = initial.at(k++);
+}
+
+std::vector<QuadraturePointKey> SecondGradientSolid::point_keys() const {
+  std::vector<QuadraturePointKey> keys;
+  dealii::FEValues<2> fv(fe_, quadrature_,
+                         dealii::update_quadrature_points | dealii::update_JxW_values);
+  for (const auto& cell : dof_.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    fv.reinit(cell);
+    for (unsigned q = 0; q < quadrature_.size(); ++q)
+      keys.push_back({cell->id(), q, fv.quadrature_point(q), fv.JxW(q)});
+  }
+  return keys;
+}
+
+void SecondGradientSolid::setup() {
   if (!(modulus_ > 0))
     throw InputError("the second-gradient modulus D must be positive (D = 0 leaves v free)");
   if (!(lambda_scale_ > 0)) throw InputError("the first-gradient law has no shear stiffness");
@@ -68,8 +102,15 @@ SecondGradientSolid::SecondGradientSolid(Triangulation& tria, const Constitutive
   rhs_.reinit(owned_, comm_);
   step_.reinit(owned_, comm_);
   total_.reinit(owned_, comm_);
+  std::size_t points = 0;
   for (const auto& cell : tria_.active_cell_iterators())
-    if (cell->is_locally_owned()) history_.initialize(cell, quadrature_.size());
+    if (cell->is_locally_owned()) {
+      history_.initialize(cell, quadrature_.size());
+      points += quadrature_.size();
+    }
+  committed_.resize(points);
+  increments_.resize(points);
+  responses_.resize(points);
 }
 
 void SecondGradientSolid::make_constraints(bool inhomogeneous) {
@@ -116,6 +157,34 @@ double SecondGradientSolid::assemble(bool matrix, const dealii::PETScWrappers::M
   for (unsigned i = 0; i < n; ++i)
     field[i] = fe_.system_to_base_index(i).first.first;
   double f_ext2 = 0, f_int2 = 0;
+  {
+    // All points in one call, so that a law can run its samples side by side.
+    std::size_t k = 0;
+    const bool gradients = law_->wants_gradients();
+    gradients_.resize(gradients ? increments_.size() : 0);
+    for (const auto& cell : dof_.active_cell_iterators()) {
+      if (!cell->is_locally_owned()) continue;
+      fv.reinit(cell);
+      fv[kU].get_function_gradients(ghosted, dgrad);
+      const auto points = history_.get_data(cell);
+      for (unsigned q = 0; q < nq; ++q, ++k) {
+        increments_[k] = strain_of(dgrad[q]);
+        if (gradients) gradients_[k] = dgrad[q];
+        committed_[k] = points[q]->committed;
+      }
+    }
+    if (gradients) law_->set_gradients(gradients_);
+    // A failed point (a blown-up REV) must fail every rank, or the others wait forever.
+    std::string error;
+    try {
+      law_->update_points(committed_, increments_, responses_);
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+    if (dealii::Utilities::MPI::max(error.empty() ? 0 : 1, comm_) > 0)
+      throw NumericalError(error.empty() ? "a material point failed on another rank" : error);
+  }
+  std::size_t k = 0;
   for (const auto& cell : dof_.active_cell_iterators()) {
     if (!cell->is_locally_owned()) continue;
     fv.reinit(cell);
@@ -129,8 +198,8 @@ double SecondGradientSolid::assemble(bool matrix, const dealii::PETScWrappers::M
     const auto points = history_.get_data(cell);
     cell_matrix = 0;
     cell_rhs = 0;
-    for (unsigned q = 0; q < nq; ++q) {
-      const MaterialResponse r = law_.update(points[q]->committed, strain_of(dgrad[q]));
+    for (unsigned q = 0; q < nq; ++q, ++k) {
+      const MaterialResponse& r = responses_[k];
       points[q]->trial = r.state;
       const double jxw = fv.JxW(q);
       const Vec2 b = density_ * gravity;
@@ -185,6 +254,7 @@ double SecondGradientSolid::assemble(bool matrix, const dealii::PETScWrappers::M
 
 void SecondGradientSolid::revert() {
   step_ = 0;
+  law_->revert_points();
   for (const auto& cell : tria_.active_cell_iterators())
     if (cell->is_locally_owned())
       for (const auto& p : history_.get_data(cell))
@@ -259,10 +329,17 @@ StepReport SecondGradientSolid::solve(const Vec2& gravity) {
 }
 
 void SecondGradientSolid::commit() {
-  for (const auto& cell : tria_.active_cell_iterators())
+  // The last assembly was at the accepted step: its increments are the step's.
+  std::vector<double> w2(increments_.size());
+  std::size_t k = 0;
+  for (const auto& cell : dof_.active_cell_iterators())
     if (cell->is_locally_owned())
-      for (const auto& p : history_.get_data(cell))
+      for (const auto& p : history_.get_data(cell)) {
+        w2[k] = (p->trial.stress - p->committed.stress) * increments_[k]; // (2.4)
+        ++k;
         p->commit();
+      }
+  law_->commit_points(increments_, w2);
   total_ += step_;
   step_ = 0;
 }

@@ -5,7 +5,8 @@
 //   with, for every virtual u*, v*, lambda*,
 //     int sigma : grad u* + Sigma : grad v* - lambda : (grad u* - v*)  =  int f.u* + int t.u*
 //     int lambda* : (grad u - v)                                         =  0
-// sigma from a first-gradient ConstitutiveLaw of the small strain sym(grad u), and the elastic
+// sigma from a first-gradient law of the small strain sym(grad u) (a ConstitutiveLaw, or any
+// PointLaw: an REV per Gauss point, coupling/), and the elastic
 // second-gradient law Sigma_ijk = D dv_ij/dx_k (the one-parameter law of Matsushima et al.);
 // D (N, i.e. Pa m^2) sets an internal length ~ sqrt(D / G); it must be positive (D = 0 leaves
 // v undetermined between the cell means that lambda fixes).
@@ -28,6 +29,7 @@
 
 #include "fem/constitutive.hpp"
 #include "fem/point_history.hpp"
+#include "fem/point_law.hpp"
 #include "fem/solid.hpp"
 
 namespace mesogran::fem {
@@ -52,13 +54,19 @@ public:
   // bcs act on u only (v and lambda carry natural conditions: no double traction).
   SecondGradientSolid(Triangulation& tria, const ConstitutiveLaw& law, double density,
                       double modulus, std::vector<DisplacementBC> bcs, NewtonSettings newton);
+  // The same with a law that keeps its points' states itself (an REV per Gauss point),
+  // attached at once; it must outlive the solver. Its elastic tangent scales the multiplier.
+  SecondGradientSolid(Triangulation& tria, PointLaw& law, double density, double modulus,
+                      std::vector<DisplacementBC> bcs, NewtonSettings newton);
 
   void set_tractions(std::vector<TractionBC> t) { tractions_ = std::move(t); }
   // Equilibrium under density * gravity and the boundary values, from the committed state; on
   // failure the trial state is the committed one again.
   StepReport solve(const Vec2& gravity);
-  // Accepts the last converged solve.
+  // Accepts the last converged solve (a PointLaw gets each point's W2 = dsigma : deps).
   void commit();
+  // Locally owned quadrature points in the order a PointLaw sees them.
+  std::vector<QuadraturePointKey> point_keys() const;
   // Sets the committed state of every locally owned point from its position (before the
   // first step: an initial stress, a weakened zone).
   void set_initial_states(const std::function<void(const dealii::Point<2>&, MaterialState&)>& f);
@@ -80,9 +88,18 @@ private:
                   const dealii::AffineConstraints<double>& constraints);
   void revert();
 
+  void setup();
+
   MPI_Comm comm_;
   Triangulation& tria_;
-  const ConstitutiveLaw& law_;
+  PointwiseLaw pointwise_; // the ConstitutiveLaw of the first constructor
+  PointLaw* law_;          // pointwise_ or the PointLaw of the second
+  // Of every locally owned point, in point_keys() order: committed states, this assembly's
+  // increments (and gradients, for a law that wants them) and responses.
+  std::vector<MaterialState> committed_;
+  std::vector<Tensor2> increments_;
+  std::vector<dealii::Tensor<2, 2>> gradients_;
+  std::vector<MaterialResponse> responses_;
   double density_, modulus_;
   dealii::FESystem<2> fe_;
   dealii::QGauss<2> quadrature_;

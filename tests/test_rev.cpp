@@ -1,6 +1,7 @@
 // The REV of the multiscale model (coupling/rev.hpp): preparation to its confining stress,
 // its contact-stiffness tangent against finite differences of the REV itself, and the REV
-// law inside the FE solver against the standalone REV under the same strain path.
+// law inside the FE solvers (the plane-strain solid and the second-gradient one) against the
+// standalone REV under the same strain path.
 #include <deal.II/base/mpi.h>
 #include <deal.II/grid/grid_generator.h>
 #include <gtest/gtest.h>
@@ -19,6 +20,7 @@
 #include "coupling/rev_law.hpp"
 #include "coupling/rev_library.hpp"
 #include "fem/geometry.hpp"
+#include "fem/second_gradient.hpp"
 #include "fem/solid.hpp"
 
 namespace mc = mesogran::coupling;
@@ -189,6 +191,61 @@ TEST(RevLaw, SingleElementEqualsTheStandaloneRevUnderTheSameStrainPath) {
                 law.last_step()[0].w2_macro, sxx / area);
     EXPECT_NEAR(sxx / area, -p, 1e-3 * p); // the lateral confinement, as the tolerance allows
     EXPECT_LT(s(1, 1), s(0, 0));           // axial compression grows
+  }
+}
+
+TEST(RevLaw, SecondGradientSolidRunsEachPointAsAStandaloneRev) {
+  // The REV as the first-gradient law of the second-gradient solid (issue 19 item 3): one Q2
+  // element, 3 x 3 Gauss points, the same biaxial loading as above. Every point must follow a
+  // standalone REV driven with the increments the Newton iteration found for it, to the last
+  // bit, and the mean sigma_xx balance the confining pressure (the field is homogeneous, so
+  // v = grad u and the multiplier vanish).
+  using namespace mesogran::fem;
+  Triangulation tria(MPI_COMM_WORLD);
+  const double W = 0.05, H = 0.1, p = 1e5, dy = -2e-4 * H;
+  make_rectangle(tria, W, H, 1, 1);
+  int step = 0;
+  std::vector<DisplacementBC> bcs{{kBottom, false, true, {}, {}},
+                                  {kLeft, true, false, {}, {}},
+                                  {kSurface,
+                                   false,
+                                   true,
+                                   [&](const dealii::Point<2>&) {
+                                     Vec2 u;
+                                     u[1] = step * dy;
+                                     return u;
+                                   },
+                                   {}}};
+  mc::RevLawSettings settings;
+  settings.driving.relax_max_steps = 2000;
+  settings.driving.steps_per_strain = 1e5;
+  settings.threads = 2;
+  mc::RevLaw law(sample(), settings);
+  NewtonSettings newton;
+  newton.tolerance = 1e-6;
+  newton.line_search = false;
+  newton.max_iterations = 20;
+  SecondGradientSolid solid(tria, law, 0.0, 1e3, bcs, newton);
+  solid.set_tractions({{kRight, [&](const dealii::Point<2>&, const Vec2& n) { return -p * n; }}});
+  ASSERT_EQ(law.keys().size(), 9u);
+  std::vector<mc::Rev> alone(9, mc::Rev(sample()));
+  for (step = 1; step <= 3; ++step) {
+    const StepReport r = solid.solve(Vec2());
+    ASSERT_TRUE(r.converged) << r.failure;
+    solid.commit();
+    double sxx = 0, area = 0;
+    for (std::size_t q = 0; q < 9; ++q) {
+      alone[q].deform(mc::in_plane(law.last_step()[q].increment), settings.driving);
+      EXPECT_EQ(law.committed()[q].stress(), alone[q].stress());
+      sxx += alone[q].stress()(0, 0) * law.keys()[q].jxw, area += law.keys()[q].jxw;
+    }
+    const mc::Matrix2 s = alone[4].stress();
+    std::printf("step %d: %u iterations, centre point: sxx %.1f syy %.1f Pa, W2 %.3e Pa; mean "
+                "sxx %.1f Pa\n",
+                step, r.iterations, s(0, 0), s(1, 1), law.last_step()[4].w2_macro, sxx / area);
+    EXPECT_NEAR(sxx / area, -p, 1e-3 * p);
+    EXPECT_LT(s(1, 1), s(0, 0));
+    EXPECT_GT(law.last_step()[4].w2_macro, 0.0); // commit_points got the step's W2
   }
 }
 
