@@ -53,26 +53,43 @@ dem::Simulation prepare_rev_sample(const RevSampleSpec& spec) {
   sim.timestep.fraction = spec.timestep_fraction;
   sim.local_damping = 0.5; // strong damping while compressing: only the end state matters
   sim.initialize();
-  // Strain-rate feedback on each stress component (sxx, syy, sxy), slowing down near the
-  // target: a servo on the mean stress alone leaves the anisotropy and the shear of the random
-  // packing (up to 4 % and 5 kPa), which then differ from seed to seed and machine to machine.
-  bool done = false;
-  for (long s = 0; s < 2000000 && !done; ++s) {
-    const bool check = s % 20 == 0;
-    sim.advance(check);
-    if (!check) continue;
-    const Eigen::Matrix2d gap = sim.stress() / spec.pressure - Eigen::Matrix2d::Identity();
-    const Eigen::Matrix2d sym = 0.5 * (gap + gap.transpose()); // no spin of the cell
-    // > 0 expands (normal) or shears against the shear stress (DEM stress: compression +).
-    sim.cell.L =
-        sym.unaryExpr([](double g) { return std::clamp(g, -1.0, 1.0) * (g < 0 ? 2.0 : 0.5); });
-    const double worst = sym.cwiseAbs().maxCoeff();
-    done = s > 2000 && worst < spec.pressure_tolerance &&
-           sim.unbalanced_force() < spec.unbalanced_tolerance;
+  // Strain-rate feedback on each stress component (sxx, syy, sxy) towards target (Pa, DEM
+  // convention: compression +), relative to scale, slowing down near it: a servo on the mean
+  // stress alone leaves the anisotropy and the shear of the random packing (up to 4 % and
+  // 5 kPa), which then differ from seed to seed and machine to machine.
+  const auto servo = [&](const Eigen::Matrix2d& target, double scale) {
+    bool done = false;
+    for (long s = 0; s < 2000000 && !done; ++s) {
+      const bool check = s % 20 == 0;
+      sim.advance(check);
+      if (!check) continue;
+      // (As sigma / scale - target / scale: for an isotropic target sigma / p - I, the
+      // arithmetic of the samples prepared before K0 existed, so they are found again.)
+      const Eigen::Matrix2d gap = sim.stress() / scale - target / scale;
+      const Eigen::Matrix2d sym = 0.5 * (gap + gap.transpose()); // no spin of the cell
+      // > 0 expands (normal) or shears against the shear stress.
+      sim.cell.L =
+          sym.unaryExpr([](double g) { return std::clamp(g, -1.0, 1.0) * (g < 0 ? 2.0 : 0.5); });
+      const double worst = sym.cwiseAbs().maxCoeff();
+      done = s > 2000 && worst < spec.pressure_tolerance &&
+             sim.unbalanced_force() < spec.unbalanced_tolerance;
+    }
+    if (!done)
+      throw NumericalError("REV preparation did not reach (" + std::to_string(target(0, 0)) +
+                           ", " + std::to_string(target(1, 1)) +
+                           ") Pa on every stress component within tolerance in 2e6 steps");
+  };
+  const double K = spec.lateral_ratio;
+  MESOGRAN_REQUIRE(K > 0 && K <= 1, "the REV's lateral stress ratio must lie in (0, 1]");
+  servo(K * spec.pressure * Eigen::Matrix2d::Identity(), K * spec.pressure);
+  if (K != 1) {
+    // A K0 state needs friction to hold its deviator: the run's friction on, the cell
+    // compressed vertically at the lateral stress held.
+    sim.law.friction = spec.friction;
+    Eigen::Matrix2d target;
+    target << K * spec.pressure, 0, 0, spec.pressure;
+    servo(target, spec.pressure);
   }
-  if (!done)
-    throw NumericalError("REV preparation did not reach " + std::to_string(spec.pressure) +
-                         " Pa on every stress component within tolerance in 2e6 steps");
   sim.cell.L.setZero();
   sim.law.friction = spec.friction;
   sim.law.rolling.coefficient = spec.rolling_coefficient;
@@ -99,7 +116,8 @@ std::string describe(const RevSampleSpec& s) {
      << " pressure=" << s.pressure << " p_tol=" << s.pressure_tolerance
      << " ufb=" << s.unbalanced_tolerance << " damping=" << s.damping
      << " dt_fraction=" << s.timestep_fraction << " seed=" << s.seed << " v=2";
-  // Named only when on, so the libraries of samples without it keep their names.
+  // Named only when on, so the libraries of samples without them keep their names.
+  if (s.lateral_ratio != 1) os << " k0=" << s.lateral_ratio;
   if (s.rolling_coefficient > 0)
     os << " rolling=" << s.rolling_coefficient << " rolling_ratio=" << s.rolling_stiffness_ratio;
   return os.str();

@@ -24,7 +24,8 @@ struct RevSampleSpec {
   double stiffness_ratio = 0.8;       // kt / kn (2.10)
   double preparation_friction = 0.0;  // mu while compressing (0: densest)
   double friction = 0.5463024898;     // mu = tan(0.5 rad) after preparation
-  double pressure = 1e5;              // isotropic confining stress of the prepared cell, Pa
+  double pressure = 1e5;              // confining stress of the prepared cell (sigma_yy), Pa
+  double lateral_ratio = 1.0;         // sigma_xx / sigma_yy of the prepared cell (K0; 1: isotropic)
   double pressure_tolerance = 2e-3;   // |p - pressure| / pressure at the end
   double unbalanced_tolerance = 1e-3; // unbalanced force (2.30) at the end
   double damping = 0.1;               // Cundall local damping (2.29) of the REV runs
@@ -41,7 +42,9 @@ RevSampleSpec thesis_spec();
 
 // Compresses a random cloud in a fully periodic cell to spec.pressure (frictionless unless
 // preparation_friction > 0), then sets the friction and damping of the runs and brings the
-// grains to rest. Throws NumericalError if the tolerances are not met in 2e6 steps.
+// grains to rest. With lateral_ratio K != 1 the frictionless compression goes to K pressure,
+// and then, with the run's friction, sigma_yy to pressure at sigma_xx = K pressure (a K0
+// state). Throws NumericalError if the tolerances are not met in 2e6 steps.
 dem::Simulation prepare_rev_sample(const RevSampleSpec& spec);
 
 // Text naming every parameter of spec; the library file is found by its hash.

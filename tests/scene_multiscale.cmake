@@ -299,6 +299,12 @@ execute_process(COMMAND ${MESOGRAN} multiscale ${SCENES}/multiscale_slope.prm --
 if(NOT rc EQUAL 2 OR NOT err MATCHES "REV/Preparation stress")
   message(FATAL_ERROR "geostatic REVs under gravity-rotation: exit ${rc}, ${err}")
 endif()
+# A K0 other than 1 is for geostatic REVs only.
+execute_process(COMMAND ${MESOGRAN} multiscale --out ${WORK}/ms_bad_k0 --quiet
+                --set "REV/Geostatic lateral ratio=0.5" RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 2 OR NOT err MATCHES "REV/Geostatic lateral ratio" OR EXISTS ${WORK}/ms_bad_k0)
+  message(FATAL_ERROR "a lateral ratio without geostatic REVs: exit ${rc}, ${err}")
+endif()
 
 # Bad input: the file, the key and exit code 2.
 execute_process(COMMAND ${MESOGRAN} multiscale --out ${WORK}/ms_bad --quiet

@@ -101,6 +101,31 @@ TEST(Rev, EverySeedPreparedIsotropicWithoutShear) {
   }
 }
 
+// A K0 state (REV/Geostatic lateral ratio): two seeds prepared at sigma_yy = 100 kPa and
+// K0 = 0.5 hold sigma_xx = 50 kPa at rest, with the run's friction, and no shear; their name
+// in the library differs from the isotropic sample's, which keeps its own.
+TEST(Rev, K0PreparationHoldsItsLateralStressAtRest) {
+  for (std::uint64_t seed = 1; seed <= 2; ++seed) {
+    mc::RevSampleSpec spec = mc::guo_zhao_spec();
+    spec.seed = seed;
+    spec.lateral_ratio = 0.5;
+    const mc::Rev rev(mc::load_or_prepare(
+        spec, (std::filesystem::temp_directory_path() / "mesogran_test_rev_library").string()));
+    const mc::Matrix2 s = rev.stress(true);
+    const double tol = spec.pressure_tolerance * spec.pressure * 1.5;
+    EXPECT_NEAR(s(1, 1), -spec.pressure, tol) << "seed " << seed;
+    EXPECT_NEAR(s(0, 0), -0.5 * spec.pressure, tol) << "seed " << seed;
+    EXPECT_LT(std::fabs(s(0, 1)), tol) << "seed " << seed;
+    EXPECT_EQ(rev.sim.law.friction, spec.friction);
+    std::printf("K0 0.5, seed %lu: sxx %.1f syy %.1f sxy %.1f Pa, porosity %.4f\n",
+                static_cast<unsigned long>(seed), s(0, 0), s(1, 1), s(0, 1), rev.sim.porosity());
+  }
+  mc::RevSampleSpec iso = mc::guo_zhao_spec(), k0 = iso;
+  k0.lateral_ratio = 0.5;
+  EXPECT_NE(mc::describe(iso), mc::describe(k0));
+  EXPECT_EQ(mc::describe(iso).find("k0"), std::string::npos);
+}
+
 TEST(Rev, ContactTangentMatchesAnAffinePerturbation) {
   // Two DEM steps per perturbation and no relaxation: the grains follow the cell almost
   // affinely, which is what the contact-stiffness operator assumes.

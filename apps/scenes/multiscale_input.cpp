@@ -76,6 +76,11 @@ void declare_multiscale(dealii::ParameterHandler& ph) {
   ph.declare_entry("Geostatic level ratio", "1.25", Double(1.01),
                    "geostatic: ratio of successive preparation pressures; a point takes the "
                    "nearest level, within a factor sqrt(ratio) of its own pressure [-]");
+  ph.declare_entry("Geostatic lateral ratio", "1", Double(0.05, 1),
+                   "geostatic: K0 = sigma_xx / sigma_yy of every level's REVs, whose pressure is "
+                   "then their vertical stress; below 1 each is compressed frictionless to K0 "
+                   "times it, then vertically with the run's friction at that lateral stress "
+                   "(1: isotropic) [-]");
   ph.declare_entry("Envelope", "true", Bool(),
                    "Drive every library sample beside the run, off the mesh, by the area mean "
                    "of the Gauss points' gradient increments (a biaxial holds each sample's "
@@ -259,6 +264,10 @@ MultiscaleInput read_multiscale_input(const SceneParameters& prm, const RunOptio
   in.envelope = prm.get_bool("REV/Envelope");
   in.geostatic = prm.get("REV/Preparation stress") == "geostatic";
   in.level_ratio = prm.get_double("REV/Geostatic level ratio");
+  in.spec.lateral_ratio = prm.get_double("REV/Geostatic lateral ratio");
+  if (!in.geostatic && in.spec.lateral_ratio != 1)
+    throw prm.invalid("REV/Geostatic lateral ratio",
+                      "a lateral ratio other than 1 needs REV/Preparation stress = geostatic");
   in.settings = rev_law_settings(prm, options);
   in.steps = read_load_steps(prm);
   if (in.loading == "gravity-rotation" && !(in.steps.start >= 0 && in.steps.end < 90))

@@ -163,6 +163,7 @@ void add_library_facts(nlohmann::json& facts, const MultiscaleInput& in, const s
   }
   facts["rev_library"] = library_report(lib.level(0));
   facts["rev_preparation"] = in.geostatic ? "geostatic" : "isotropic";
+  facts["rev_lateral_ratio"] = in.spec.lateral_ratio;
   if (!in.geostatic) return;
   nlohmann::json levels = nlohmann::json::array();
   for (std::size_t k = 0; k < lib.levels.size(); ++k)
