@@ -15,7 +15,14 @@
 #include <string>
 #include <vector>
 
+#include <deal.II/base/quadrature.h>
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/fe/fe.h>
+
+#include <mpi.h>
+
 #include "fem/constitutive.hpp"
+#include "fem/point_history.hpp"
 
 namespace mesogran::fem {
 
@@ -54,6 +61,21 @@ public:
   virtual Tensor4 elastic_tangent() const = 0;
   virtual std::string name() const = 0;
 };
+
+// The locally owned quadrature points of dof (fe, quadrature) in cell order: the order every
+// PointLaw call uses.
+std::vector<QuadraturePointKey> point_keys_of(const dealii::DoFHandler<2>& dof,
+                                              const dealii::FiniteElement<2>& fe,
+                                              const dealii::Quadrature<2>& quadrature);
+// Attaches law to keys and makes its initial states the committed and trial ones of history.
+void attach_point_law(PointLaw& law, const std::vector<QuadraturePointKey>& keys,
+                      const dealii::DoFHandler<2>& dof, PointStorage& history);
+// One update of every point (the gradients first, when the law wants them); a point failing
+// on any rank throws NumericalError on every rank (collective over comm).
+void update_all_points(PointLaw& law, const std::vector<MaterialState>& committed,
+                       const std::vector<Tensor2>& increments,
+                       const std::vector<dealii::Tensor<2, 2>>& gradients,
+                       std::vector<MaterialResponse>& responses, MPI_Comm comm);
 
 // A ConstitutiveLaw applied point by point; its state is the solver's MaterialState.
 class PointwiseLaw final : public PointLaw {

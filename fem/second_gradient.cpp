@@ -66,25 +66,11 @@ SecondGradientSolid::SecondGradientSolid(Triangulation& tria, PointLaw& law, dou
       dof_(tria), bcs_(std::move(bcs)), newton_(std::move(newton)),
       lambda_scale_(law.elastic_tangent()[0][1][0][1]) {
   setup();
-  const std::vector<MaterialState> initial = law.attach(point_keys());
-  std::size_t k = 0;
-  for (const auto& cell : dof_.active_cell_iterators())
-    if (cell->is_locally_owned())
-      for (const auto& p : history_.get_data(cell))
-        p->committed = p->trial = initial.at(k++);
+  attach_point_law(law, point_keys(), dof_, history_);
 }
 
 std::vector<QuadraturePointKey> SecondGradientSolid::point_keys() const {
-  std::vector<QuadraturePointKey> keys;
-  dealii::FEValues<2> fv(fe_, quadrature_,
-                         dealii::update_quadrature_points | dealii::update_JxW_values);
-  for (const auto& cell : dof_.active_cell_iterators()) {
-    if (!cell->is_locally_owned()) continue;
-    fv.reinit(cell);
-    for (unsigned q = 0; q < quadrature_.size(); ++q)
-      keys.push_back({cell->id(), q, fv.quadrature_point(q), fv.JxW(q)});
-  }
-  return keys;
+  return point_keys_of(dof_, fe_, quadrature_);
 }
 
 void SecondGradientSolid::setup() {
@@ -173,16 +159,7 @@ double SecondGradientSolid::assemble(bool matrix, const dealii::PETScWrappers::M
         committed_[k] = points[q]->committed;
       }
     }
-    if (gradients) law_->set_gradients(gradients_);
-    // A failed point (a blown-up REV) must fail every rank, or the others wait forever.
-    std::string error;
-    try {
-      law_->update_points(committed_, increments_, responses_);
-    } catch (const std::exception& e) {
-      error = e.what();
-    }
-    if (dealii::Utilities::MPI::max(error.empty() ? 0 : 1, comm_) > 0)
-      throw NumericalError(error.empty() ? "a material point failed on another rank" : error);
+    update_all_points(*law_, committed_, increments_, gradients_, responses_, comm_);
   }
   std::size_t k = 0;
   for (const auto& cell : dof_.active_cell_iterators()) {

@@ -90,25 +90,11 @@ void QuasiStaticSolid::setup() {
 }
 
 std::vector<QuadraturePointKey> QuasiStaticSolid::point_keys() const {
-  std::vector<QuadraturePointKey> keys;
-  dealii::FEValues<2> fv(fe_, quadrature_,
-                         dealii::update_quadrature_points | dealii::update_JxW_values);
-  for (const auto& cell : dof_.active_cell_iterators()) {
-    if (!cell->is_locally_owned()) continue;
-    fv.reinit(cell);
-    for (unsigned q = 0; q < quadrature_.size(); ++q)
-      keys.push_back({cell->id(), q, fv.quadrature_point(q), fv.JxW(q)});
-  }
-  return keys;
+  return point_keys_of(dof_, fe_, quadrature_);
 }
 
 void QuasiStaticSolid::use_point_law(PointLaw& law) {
-  const std::vector<MaterialState> initial = law.attach(point_keys());
-  std::size_t k = 0;
-  for (const auto& cell : dof_.active_cell_iterators())
-    if (cell->is_locally_owned())
-      for (const auto& p : history_.get_data(cell))
-        p->committed = p->trial = initial.at(k++);
+  attach_point_law(law, point_keys(), dof_, history_);
   law_ = &law;
 }
 
@@ -207,17 +193,7 @@ double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI:
         }
       }
     }
-    if (gradients) law_->set_gradients(gradients_);
-    // A failed point (a blown-up REV, a failed return mapping) must fail every rank, or the
-    // others wait forever in the next collective call.
-    std::string error;
-    try {
-      law_->update_points(committed_, increments_, responses_);
-    } catch (const std::exception& e) {
-      error = e.what();
-    }
-    if (dealii::Utilities::MPI::max(error.empty() ? 0 : 1, comm_) > 0)
-      throw NumericalError(error.empty() ? "a material point failed on another rank" : error);
+    update_all_points(*law_, committed_, increments_, gradients_, responses_, comm_);
   }
   dealii::FEFaceValues<2> ffv(fe_, dealii::QGauss<1>(fe_.degree + 1),
                               dealii::update_values | dealii::update_JxW_values |

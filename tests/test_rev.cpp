@@ -69,6 +69,40 @@ std::vector<mesogran::fem::QuadraturePointKey> grid_keys(mesogran::fem::Triangul
   return keys;
 }
 
+// One element of Guo & Zhao's biaxial sample: bottom and left on rollers, the top pushed down
+// by step * dy (m; step read at each solve).
+std::vector<mesogran::fem::DisplacementBC> element_bcs(const int& step, double dy) {
+  using namespace mesogran::fem;
+  return {{kBottom, false, true, {}, {}},
+          {kLeft, true, false, {}, {}},
+          {kSurface,
+           false,
+           true,
+           [&step, dy](const dealii::Point<2>&) {
+             Vec2 u;
+             u[1] = step * dy;
+             return u;
+           },
+           {}}};
+}
+
+// The REV driving and Newton settings of the element tests.
+mc::RevLawSettings element_settings() {
+  mc::RevLawSettings settings;
+  settings.driving.relax_max_steps = 2000;
+  settings.driving.steps_per_strain = 1e5;
+  settings.threads = 2;
+  return settings;
+}
+
+mesogran::fem::NewtonSettings element_newton() {
+  mesogran::fem::NewtonSettings newton;
+  newton.tolerance = 1e-6;
+  newton.line_search = false;
+  newton.max_iterations = 20;
+  return newton;
+}
+
 } // namespace
 
 TEST(Rev, PreparedAtItsConfiningStress) {
@@ -174,26 +208,10 @@ TEST(RevLaw, SingleElementEqualsTheStandaloneRevUnderTheSameStrainPath) {
   const double W = 0.05, H = 0.1, p = 1e5, dy = -2e-4 * H;
   make_rectangle(tria, W, H, 1, 1);
   int step = 0;
-  std::vector<DisplacementBC> bcs{{kBottom, false, true, {}, {}},
-                                  {kLeft, true, false, {}, {}},
-                                  {kSurface,
-                                   false,
-                                   true,
-                                   [&](const dealii::Point<2>&) {
-                                     Vec2 u;
-                                     u[1] = step * dy;
-                                     return u;
-                                   },
-                                   {}}};
-  mc::RevLawSettings settings;
-  settings.driving.relax_max_steps = 2000;
-  settings.driving.steps_per_strain = 1e5;
-  settings.threads = 2;
+  const std::vector<DisplacementBC> bcs = element_bcs(step, dy);
+  const mc::RevLawSettings settings = element_settings();
   mc::RevLaw law(sample(), settings);
-  NewtonSettings newton;
-  newton.tolerance = 1e-6;
-  newton.line_search = false;
-  newton.max_iterations = 20;
+  const NewtonSettings newton = element_newton();
   QuasiStaticSolid solid(tria, law, 0.0, 1, bcs, newton, false, 2);
   solid.set_tractions({{kRight, [&](const dealii::Point<2>&, const Vec2& n) { return -p * n; }}});
   std::vector<mc::Rev> alone(4, mc::Rev(sample()));
@@ -230,26 +248,10 @@ TEST(RevLaw, SecondGradientSolidRunsEachPointAsAStandaloneRev) {
   const double W = 0.05, H = 0.1, p = 1e5, dy = -2e-4 * H;
   make_rectangle(tria, W, H, 1, 1);
   int step = 0;
-  std::vector<DisplacementBC> bcs{{kBottom, false, true, {}, {}},
-                                  {kLeft, true, false, {}, {}},
-                                  {kSurface,
-                                   false,
-                                   true,
-                                   [&](const dealii::Point<2>&) {
-                                     Vec2 u;
-                                     u[1] = step * dy;
-                                     return u;
-                                   },
-                                   {}}};
-  mc::RevLawSettings settings;
-  settings.driving.relax_max_steps = 2000;
-  settings.driving.steps_per_strain = 1e5;
-  settings.threads = 2;
+  const std::vector<DisplacementBC> bcs = element_bcs(step, dy);
+  const mc::RevLawSettings settings = element_settings();
   mc::RevLaw law(sample(), settings);
-  NewtonSettings newton;
-  newton.tolerance = 1e-6;
-  newton.line_search = false;
-  newton.max_iterations = 20;
+  const NewtonSettings newton = element_newton();
   SecondGradientSolid solid(tria, law, 0.0, 1e3, bcs, newton);
   solid.set_tractions({{kRight, [&](const dealii::Point<2>&, const Vec2& n) { return -p * n; }}});
   ASSERT_EQ(law.keys().size(), 9u);

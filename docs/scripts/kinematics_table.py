@@ -5,26 +5,22 @@ interpolation on the load), each run's peak, and the REV envelope carried by the
 A run is a multiscale folder or a Guo & Zhao log with GZSTEP lines (docs/scripts/
 guo_zhao_femxdem.sh). Usage: kinematics_table.py LABEL=RUN [LABEL=RUN ...]
 (docs/multiscale.md, "Updated Lagrangian", has the commands of the runs.)"""
-import csv, sys
+import csv, os, sys
 import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from rev_envelope import run_curve  # (strain, q) of a folder or a Guo & Zhao log
 
 def curve(path):
     """(axial strain, q kPa, envelope mean, envelope sd) of a run; envelope NaN for a log."""
+    e, q = run_curve(path)
     if path.endswith(".log"):
-        e, q = [0.0], [0.0]
-        for line in open(path):
-            if line.startswith("GZSTEP"):
-                f = line.split()
-                e.append(1e-3 * int(f[1]))
-                q.append(-(float(f[4]) / float(f[5])) / 1e3 - 100.0)  # sigma_xx = -100 kPa
         nan = np.full(len(e), np.nan)
-        return np.array(e), np.array(q), nan, nan
+        return e, q, nan, nan
     rows = list(csv.DictReader(open(path + "/timeseries.csv")))
-    e = [0.0] + [float(r["load"]) for r in rows]
-    q = [0.0] + [(float(r["sigma_xx"]) - float(r["sigma_yy"])) / 1e3 for r in rows]
     m = [0.0] + [float(r.get("envelope_q", "nan")) / 1e3 for r in rows]
     s = [np.nan] + [float(r.get("envelope_q_sd", "nan")) / 1e3 for r in rows]
-    return np.array(e), np.array(q), np.array(m), np.array(s)
+    return e, q, np.array(m), np.array(s)
 
 def main():
     runs = [a.split("=", 1) for a in sys.argv[1:]]
