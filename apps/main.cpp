@@ -167,16 +167,24 @@ int cmd_scene(std::string kind, const SceneArgs& a) {
     if (!a.resume.empty()) {
       const std::string path = s.substr(0, s.find('='));
       const std::string key = path.substr(0, path.find_last_not_of(" \t") + 1);
-      if (!may_change_on_resume(key))
+      // The run's own value again (a command repeated whole) changes nothing and is accepted;
+      // an unknown key gets apply_set's error.
+      std::string before;
+      try {
+        before = prm.get(key);
+      } catch (const std::exception&) {
+        prm.apply_set(s);
+        throw;
+      }
+      prm.apply_set(s);
+      const bool changed = prm.get(key) != before;
+      if (changed && !may_change_on_resume(key))
         throw InputError(
             "cannot change on --resume (the run would become another experiment); "
             "only the end of the loading, the Output entries and the Newton settings (Solver, "
             "Driving/Tangent) may change",
             "--set", 0, key);
-      const std::string before = prm.get(key);
-      prm.apply_set(s);
-      if (prm.get(key) != before)
-        opt.resume_changes.push_back(key + ": " + before + " -> " + prm.get(key));
+      if (changed) opt.resume_changes.push_back(key + ": " + before + " -> " + prm.get(key));
     } else {
       prm.apply_set(s);
     }

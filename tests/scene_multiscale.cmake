@@ -181,7 +181,8 @@ endif()
 # Updated Lagrangian (Driving/Kinematics = updated-lagrangian): over the 4 steps (0.4 %) the
 # stresses stay within 1 % of the small-strain run's, yet the moved mesh does change them (not
 # within 1e-6); 2 steps resumed to 4 give the uninterrupted rows bit for bit (the moved mesh
-# comes back from the checkpoint's displacement).
+# comes back from the checkpoint's displacement; the resume repeats the run's own Kinematics,
+# which is accepted as no change).
 set(ul --set "Driving/Kinematics=updated-lagrangian")
 set(run_ul ${WORK}/ms_ul)
 set(run_ulr ${WORK}/ms_ul_resume)
@@ -191,7 +192,7 @@ execute_process(COMMAND ${MESOGRAN} multiscale --out ${run_ul} ${common} ${ul}
 execute_process(COMMAND ${MESOGRAN} multiscale --out ${run_ulr} ${common} ${ul}
                 --set "REV/Library=${LIBRARY}" --set "Loading/End=0.002" RESULT_VARIABLE rc2
                 ERROR_VARIABLE err2)
-execute_process(COMMAND ${MESOGRAN} multiscale --resume ${run_ulr} ${common}
+execute_process(COMMAND ${MESOGRAN} multiscale --resume ${run_ulr} ${common} ${ul}
                 --set "Loading/End=0.004" RESULT_VARIABLE rc3 ERROR_VARIABLE err3)
 if(NOT rc EQUAL 0 OR NOT rc2 EQUAL 0 OR NOT rc3 EQUAL 0)
   message(FATAL_ERROR "updated Lagrangian runs failed (${rc}, ${rc2}, ${rc3}): ${err} ${err2} ${err3}")
