@@ -35,6 +35,19 @@ struct PointHistory {
 using PointStorage =
     dealii::CellDataStorage<typename dealii::Triangulation<2>::cell_iterator, PointHistory>;
 
+// Gives every locally owned cell of tria n points of history; returns how many points that
+// makes on this rank.
+inline std::size_t initialize_history(const dealii::Triangulation<2>& tria, unsigned n,
+                                      PointStorage& history) {
+  std::size_t points = 0;
+  for (const auto& cell : tria.active_cell_iterators())
+    if (cell->is_locally_owned()) {
+      history.initialize(cell, n);
+      points += n;
+    }
+  return points;
+}
+
 // Sets the committed (and trial) state of every locally owned point of history from its
 // position: f(point, state).
 inline void

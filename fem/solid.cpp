@@ -75,12 +75,7 @@ void QuasiStaticSolid::setup() {
   step_.reinit(owned_, comm_);
   total_.reinit(owned_, comm_);
   last_step_.reinit(owned_, comm_);
-  std::size_t points = 0;
-  for (const auto& cell : tria_.active_cell_iterators())
-    if (cell->is_locally_owned()) {
-      history_.initialize(cell, quadrature_.size());
-      points += quadrature_.size();
-    }
+  const std::size_t points = initialize_history(tria_, quadrature_.size(), history_);
   committed_.resize(points);
   increments_.resize(points);
   responses_.resize(points);
