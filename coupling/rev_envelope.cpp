@@ -1,5 +1,6 @@
 #include "coupling/rev_envelope.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <exception>
 #include <map>
@@ -26,6 +27,10 @@ RevEnvelope::RevEnvelope(const std::vector<dem::Simulation>& samples, std::vecto
 
 namespace {
 
+// Largest |lateral / axial| increment a held search tries: 4, beyond the (1 + sin psi) /
+// (1 - sin psi) = 3 of a 30-degree dilatancy, the most a dense packing shows.
+constexpr double kLateralReach = 4;
+
 // One witness through one step: dgrad as it is, or its xx component searched so that
 // sigma_xx meets target (secant, the contact tangent's C_xxxx for the first correction).
 // Returns the calls made; met tells whether the target was met.
@@ -36,7 +41,12 @@ long drive(Rev& w, Matrix2 dgrad, const std::optional<double>& target, double& r
     w.deform(dgrad, s.driving);
     return 1;
   }
+  // The search stays within kLateralReach axial increments: a secant across the REV's stress
+  // noise can be nearly flat and ask a lateral strain no sample's dilatancy reaches (one asked
+  // 0.228 at an axial step of 2.5e-5, beyond the REV's Max steps, and stopped the envelope).
+  const double reach = dgrad(1, 1) != 0 ? kLateralReach * std::fabs(dgrad(1, 1)) : HUGE_VAL;
   if (std::isfinite(ratio) && dgrad(1, 1) != 0) dgrad(0, 0) = ratio * dgrad(1, 1);
+  dgrad(0, 0) = std::clamp(dgrad(0, 0), -reach, reach);
   const Rev start = w;
   Rev best;
   double best_miss = HUGE_VAL, best_x = dgrad(0, 0), x_prev = 0, r_prev = 0;
@@ -53,7 +63,8 @@ long drive(Rev& w, Matrix2 dgrad, const std::optional<double>& target, double& r
     double slope = it > 0 && dgrad(0, 0) != x_prev ? (r - r_prev) / (dgrad(0, 0) - x_prev) : 0;
     if (!(slope > 0)) slope = w.contact_tangent(false)(0, 0);
     x_prev = dgrad(0, 0), r_prev = r;
-    dgrad(0, 0) -= r / slope;
+    dgrad(0, 0) = std::clamp(dgrad(0, 0) - r / slope, -reach, reach);
+    if (dgrad(0, 0) == x_prev) break; // at the reach: a further try would repeat this one
   }
   met = best_miss <= s.tolerance * std::fabs(*target);
   w = best;

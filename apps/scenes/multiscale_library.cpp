@@ -101,7 +101,7 @@ RevLibrary prepare_library(const MultiscaleInput& in, const fem::SlopeGeometry* 
 }
 
 nlohmann::json library_report(const std::vector<dem::Simulation>& samples) {
-  // Per sample: porosity, mean stress p and deviator q (tension positive, Pa), and the
+  // Per sample: porosity, mean stress p (compression positive, Pa), q / p, and the
   // contact tangent's C_xxxx, C_yyyy, C_xxyy, C_xyxy (Pa): the REV-to-REV scatter at rest.
   const std::vector<std::string> names{"porosity", "p",      "q_over_p", "C_xxxx",
                                        "C_yyyy",   "C_xxyy", "C_xyxy"};
@@ -111,8 +111,9 @@ nlohmann::json library_report(const std::vector<dem::Simulation>& samples) {
     const coupling::Matrix2 st = rev.stress(true);
     const coupling::Tangent3 c = rev.contact_tangent(false);
     const double p = coupling::pressure_p(st);
-    const double q =
-        0.5 * std::sqrt((st(0, 0) - st(1, 1)) * (st(0, 0) - st(1, 1)) + 4 * st(0, 1) * st(0, 1));
+    // q = sigma_1 - sigma_3, the thesis's 2D deviator, as the envelope's and the run's q
+    // (before, half of it here: two conventions in one report).
+    const double q = coupling::deviator_q(st);
     const double row[] = {sim.porosity(), p, q / p, c(0, 0), c(1, 1), c(0, 1), c(2, 2)};
     for (std::size_t k = 0; k < names.size(); ++k)
       v[k].push_back(row[k]);
