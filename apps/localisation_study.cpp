@@ -8,7 +8,12 @@
 #include <memory>
 
 #include "apps/mpi_session.hpp"
+#include "apps/parameters.hpp"
 #include "apps/run_directory.hpp"
+#include "apps/scenes/multiscale.hpp"
+#include "apps/scenes/multiscale_library.hpp"
+#include "base/error.hpp"
+#include "coupling/rev_law.hpp"
 #include "dem/io/output.hpp"
 
 namespace mesogran::app {
@@ -46,9 +51,9 @@ CLI::App* add_localisation_command(CLI::App& app, LocalisationOptions& o) {
                 "How the platen is driven: displacement (equal increments), dissipation (from "
                 "near the peak on, each step dissipates a prescribed plastic work: follows a "
                 "snap-back) or arc-length (from near the peak on, each step as long as the last "
-                "displacement step, its platen motion an unknown: follows a snap-back); path "
-                "following in the classical runs only, the second-gradient ones stay under "
-                "displacement control")
+                "displacement step, its platen motion an unknown: follows a snap-back, in both "
+                "solids); dissipation control in the classical runs only, the second-gradient "
+                "ones then stay under displacement control")
       ->check(CLI::IsMember({"displacement", "dissipation", "arc-length"}))
       ->capture_default_str();
   c->add_option("--switch-slope", s.switch_slope,
@@ -58,32 +63,91 @@ CLI::App* add_localisation_command(CLI::App& app, LocalisationOptions& o) {
   c->add_option("--max-steps", s.max_steps,
                 "Converged steps at most (a run that needs more stops, saying so)")
       ->capture_default_str();
+  c->add_option("--rev-scene", o.rev_scene,
+                "A multiscale biaxial scene (e.g. scenes/multiscale_biaxial_guo_zhao.prm): its "
+                "REV library becomes the first-gradient law, one REV per Gauss point, and its "
+                "width, height, confinement and Solver section replace --width, --height, "
+                "--confining and the Newton settings; no weak zone (the REVs' own scatter seeds "
+                "the band), which is then read on the shear strain eps_1 - eps_2")
+      ->check(CLI::ExistingFile);
+  c->add_option("--rev-set", o.rev_sets,
+                "Override an entry of the REV scene, e.g. \"REV/Library seeds=4\" (repeatable)");
   c->add_option("--fields", o.fields,
                 "New folder for each run's final point field (x, y, plastic shear strain, its "
                 "growth since the peak), one CSV per run");
   return c;
 }
 
+namespace {
+
+// The REV scene's library and what the test takes from it (collective).
+struct RevSetup {
+  std::unique_ptr<SceneParameters> prm;
+  MultiscaleInput in;
+  RevLibrary lib;
+  std::string dir;
+};
+
+std::unique_ptr<RevSetup> read_rev_scene(const LocalisationOptions& o,
+                                         fem::BiaxialLocalisation& setup) {
+  if (o.rev_scene.empty()) {
+    if (!o.rev_sets.empty())
+      throw InputError("--rev-set needs --rev-scene", "localisation", 0, "--rev-set");
+    return nullptr;
+  }
+  auto r = std::make_unique<RevSetup>();
+  r->prm = std::make_unique<SceneParameters>(declare_multiscale);
+  r->prm->parse_file(o.rev_scene);
+  for (const std::string& a : o.rev_sets)
+    r->prm->apply_set(a);
+  r->prm->check_mandatory();
+  if (r->prm->get("Geometry/Type") != "biaxial")
+    throw r->prm->invalid("Geometry/Type", "the localisation study needs a biaxial scene");
+  if (o.path == "dissipation")
+    throw InputError("dissipation control needs the plastic work, which REVs do not give",
+                     "localisation", 0, "--path");
+  if (r->prm->get("Driving/Kinematics") == "updated-lagrangian")
+    throw r->prm->invalid("Driving/Kinematics",
+                          "the localisation study is small strain (small-strain or full-gradient)");
+  RunOptions run;
+  run.threads = 1;
+  r->in = read_multiscale_input(*r->prm, run);
+  setup.width = r->prm->get_double("Geometry/Width");
+  setup.height = r->prm->get_double("Geometry/Height");
+  setup.confining = r->in.pressure;
+  setup.newton = r->in.newton;
+  setup.weak_cohesion = 1;
+  r->dir = library_dir(*r->prm);
+  return r;
+}
+
+} // namespace
+
 std::string run_localisation_study(const LocalisationOptions& o) {
   const MpiSession mpi;
   const bool root = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
+  fem::BiaxialLocalisation setup = o.setup;
+  const std::unique_ptr<RevSetup> rev = read_rev_scene(o, setup);
   for (const double D : o.moduli) // every input before the folder is touched
     for (const unsigned n : o.cells) {
-      fem::BiaxialLocalisation s = o.setup;
+      fem::BiaxialLocalisation s = setup;
       s.modulus = D;
       s.dissipation_control = o.path == "dissipation" && D == 0;
-      s.arc_length = o.path == "arc-length" && D == 0;
+      s.arc_length = o.path == "arc-length";
       fem::check_biaxial_localisation(s, n);
     }
   if (!o.fields.empty()) RunDirectory::require(o.fields, FolderUse::kNew);
   std::unique_ptr<RunDirectory> folder;
   if (!o.fields.empty() && root) folder = std::make_unique<RunDirectory>(o.fields, FolderUse::kNew);
-  const auto& m = o.setup.material;
-  const double shear = m.young / (2 * (1 + m.poisson));
+  if (rev) rev->lib = prepare_library(rev->in, nullptr, rev->dir, MPI_COMM_WORLD);
+  const auto& m = setup.material;
+  double shear = m.young / (2 * (1 + m.poisson));
+  if (rev) // the library's C_xyxy: G of l = sqrt(D / G)
+    shear = coupling::RevLaw(rev->lib.samples, rev->in.settings).elastic_tangent()[0][1][0][1];
   nlohmann::json j;
   j["setup"] = {
-      {"width_m", o.setup.width},
-      {"height_m", o.setup.height},
+      {"width_m", setup.width},
+      {"height_m", setup.height},
       {"young_Pa", m.young},
       {"poisson", m.poisson},
       {"cohesion_Pa", m.cohesion},
@@ -91,28 +155,47 @@ std::string run_localisation_study(const LocalisationOptions& o) {
       {"dilatancy_deg", m.dilatancy_deg},
       {"softening_Pa", m.softening},
       {"residual_cohesion_Pa", m.residual_cohesion},
-      {"confining_Pa", o.setup.confining},
+      {"confining_Pa", setup.confining},
       {"axial_strain", o.setup.axial_strain},
       {"steps", o.setup.steps},
       {"weak_size_m", o.setup.weak_size},
-      {"weak_cohesion", o.setup.weak_cohesion},
+      {"weak_cohesion", setup.weak_cohesion},
       {"path", o.path},
       {"switch_slope", o.setup.switch_slope},
       {"max_steps", o.setup.max_steps},
-      {"mohr_coulomb_peak_Pa", fem::mohr_coulomb_axial_stress(o.setup, m.cohesion)},
-      {"mohr_coulomb_residual_Pa", fem::mohr_coulomb_axial_stress(o.setup, m.residual_cohesion)},
-      {"ranks", dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD)}};
+      {"mohr_coulomb_peak_Pa", fem::mohr_coulomb_axial_stress(setup, m.cohesion)},
+      {"mohr_coulomb_residual_Pa", fem::mohr_coulomb_axial_stress(setup, m.residual_cohesion)},
+      {"ranks", dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD)},
+      {"shear_modulus_Pa", shear}};
+  if (rev) {
+    for (const char* k : {"young_Pa", "poisson", "cohesion_Pa", "friction_deg", "dilatancy_deg",
+                          "softening_Pa", "residual_cohesion_Pa", "mohr_coulomb_peak_Pa",
+                          "mohr_coulomb_residual_Pa", "weak_size_m"})
+      j["setup"].erase(k);
+    j["setup"]["law"] = "REV library";
+    j["setup"]["rev_scene"] = o.rev_scene;
+    j["setup"]["rev_sets"] = o.rev_sets;
+    j["setup"]["rev_library"] = library_report(rev->lib.samples);
+    j["setup"]["rev_grains"] = rev->lib.samples.front().grains.size();
+    j["setup"]["newton_tolerance"] = setup.newton.tolerance;
+    j["setup"]["correction_tolerance"] = setup.newton.correction_tolerance;
+  } else {
+    j["setup"]["law"] = "drucker-prager";
+  }
   if (root)
     std::fprintf(stderr, "%10s %12s %6s %8s | %10s %9s %12s | %9s %6s %8s | %8s %6s %s\n", "D [N]",
                  "l=sqrt(D/G)", "cells", "dofs", "peak [Pa]", "at strain", "2x peak [Pa]",
                  "band [m]", "cells", "angle", "time [s]", "iter", "stopped");
   for (const double D : o.moduli)
     for (const unsigned n : o.cells) {
-      fem::BiaxialLocalisation s = o.setup;
+      fem::BiaxialLocalisation s = setup;
       s.modulus = D;
       s.dissipation_control = o.path == "dissipation" && D == 0;
-      s.arc_length = o.path == "arc-length" && D == 0;
-      const fem::LocalisationRun r = fem::run_biaxial_localisation(s, n);
+      s.arc_length = o.path == "arc-length";
+      // A fresh law per run: it is attached to that run's points.
+      std::unique_ptr<coupling::RevLaw> law;
+      if (rev) law = std::make_unique<coupling::RevLaw>(rev->lib.samples, rev->in.settings);
+      const fem::LocalisationRun r = fem::run_biaxial_localisation(s, n, law.get());
       const double l = std::sqrt(D / shear);
       if (root)
         std::fprintf(stderr,
@@ -156,7 +239,8 @@ std::string run_localisation_study(const LocalisationOptions& o) {
            {"w2_negative_area_fraction", r.w2_negative_fraction},
            {"w2_min_normalised", r.w2_min_normalised}});
       if (folder) {
-        std::string csv = "x_m,y_m,plastic_shear_strain,growth_since_peak\n";
+        std::string csv = rev ? "x_m,y_m,shear_strain,growth_since_peak\n"
+                              : "x_m,y_m,plastic_shear_strain,growth_since_peak\n";
         char line[128];
         for (std::size_t i = 0; i + 3 < r.field.size(); i += 4) {
           std::snprintf(line, sizeof line, "%.6g,%.6g,%.6e,%.6e\n", r.field[i], r.field[i + 1],

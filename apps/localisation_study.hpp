@@ -21,6 +21,11 @@ struct LocalisationOptions {
   fem::BiaxialLocalisation setup;
   std::string fields;                // folder for each run's point field (CSV); empty: none
   std::string path = "displacement"; // or "dissipation" (the classical runs)
+  // A multiscale biaxial scene file: its REV library is the first-gradient law (an REV per
+  // Gauss point) and its geometry, confinement and Solver settings the test's; empty: the
+  // Drucker-Prager law of setup.material.
+  std::string rev_scene;
+  std::vector<std::string> rev_sets; // "Subsection/Key=value" on that scene
 };
 
 // Adds the subcommand and its options (every entry of the setup, with units) to app.

@@ -19,21 +19,35 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// What the study reads at a point: position, weight, state and the yy component of the
+// What the study reads at a point: position, weight, state, the yy component of the
 // second-gradient multiplier (zero for the classical solid), whose difference with sigma_yy
-// is the stress that balances the platen force.
-using PointVisitor =
-    std::function<void(const dealii::Point<2>&, double, const MaterialState&, double)>;
+// is the stress that balances the platen force, and the committed small strain sym(grad u).
+using PointVisitor = std::function<void(const dealii::Point<2>&, double, const MaterialState&,
+                                        double, const Tensor2&)>;
+
+Tensor2 plane_strain(const dealii::Tensor<2, 2>& g) {
+  Tensor2 e;
+  e[0][0] = g[0][0], e[1][1] = g[1][1], e[0][1] = 0.5 * (g[0][1] + g[1][0]);
+  return e;
+}
+
+// Largest shear strain of a plane strain, (eps_1 - eps_2): the band's measure when the law's
+// states carry no plastic strain (an REV).
+double shear_strain(const Tensor2& e) {
+  return std::sqrt((e[0][0] - e[1][1]) * (e[0][0] - e[1][1]) + 4 * e[0][1] * e[0][1]);
+}
 
 void visit(const QuasiStaticSolid& s, const PointVisitor& f) {
-  s.for_each_point(
-      [&](const dealii::Point<2>& x, double w, const MaterialState& m) { f(x, w, m, 0.0); });
+  s.for_each_point_with_gradient(
+      [&](const dealii::Point<2>& x, double w, const MaterialState& m,
+          const dealii::Tensor<2, 2>& g) { f(x, w, m, 0.0, plane_strain(g)); });
 }
 
 void visit(const SecondGradientSolid& s, const PointVisitor& f) {
-  s.for_each_point([&](const dealii::Point<2>& x, double w, const MaterialState& m,
-                       const dealii::Tensor<2, 2>&, const dealii::Tensor<2, 2>&,
-                       const dealii::Tensor<2, 2>& lambda) { f(x, w, m, lambda[1][1]); });
+  s.for_each_point(
+      [&](const dealii::Point<2>& x, double w, const MaterialState& m,
+          const dealii::Tensor<2, 2>& g, const dealii::Tensor<2, 2>&,
+          const dealii::Tensor<2, 2>& lambda) { f(x, w, m, lambda[1][1], plane_strain(g)); });
 }
 
 // Width of the contiguous region around the largest value where the profile (x sorted)
@@ -68,11 +82,12 @@ void measure_band(const Solid& solid, const std::vector<double>& kappa,
   const double hy = s.height / out.cells_y;
   std::vector<double> local; // x, y, kappa, growth
   std::size_t k = 0;
-  visit(solid, [&](const dealii::Point<2>& x, double, const MaterialState&, double) {
-    const double grown = kappa[k] - (kappa_at_peak.empty() ? kappa[k] : kappa_at_peak[k]);
-    local.insert(local.end(), {x[0], x[1], kappa[k], grown});
-    ++k;
-  });
+  visit(solid,
+        [&](const dealii::Point<2>& x, double, const MaterialState&, double, const Tensor2&) {
+          const double grown = kappa[k] - (kappa_at_peak.empty() ? kappa[k] : kappa_at_peak[k]);
+          local.insert(local.end(), {x[0], x[1], kappa[k], grown});
+          ++k;
+        });
   std::vector<std::vector<std::pair<double, double>>> rows(out.cells_y);
   double largest = 0;
   out.field.clear();
@@ -123,6 +138,8 @@ void measure_band(const Solid& solid, const std::vector<double>& kappa,
 // The plastic work and the second-order work of each committed step, point by point, from the
 // states alone, so that both solids are read alike (they carry the same law): the strain
 // increment is de = C^-1 : ds + de_p, exact for an elastoplastic law of constant stiffness C.
+// For a law without plastic strain in its states (an REV), de is the step's strain increment
+// sym(grad du) and the plastic work is not known (0).
 class StepWork {
 public:
   struct Step {
@@ -131,24 +148,28 @@ public:
     double min_normalised = 1;    // W2 / (|ds| |de|)
     dealii::Point<2> where;       // of that minimum
   };
-  explicit StepWork(const ConstitutiveLaw& law)
-      : compliance_(dealii::invert(law.elastic_tangent())) {}
+  // from_strain: de from the strain field, else from the law's elastic compliance.
+  StepWork(const Tensor4& elastic_tangent, bool from_strain)
+      : compliance_(dealii::invert(elastic_tangent)), from_strain_(from_strain) {}
   // Records the committed states (the start of the next step).
   template <class Solid> void start(const Solid& solid) {
-    stress_.clear(), plastic_.clear();
-    visit(solid, [&](const dealii::Point<2>&, double, const MaterialState& m, double) {
-      stress_.push_back(m.stress), plastic_.push_back(m.plastic_strain);
-    });
+    stress_.clear(), plastic_.clear(), strain_.clear();
+    visit(solid,
+          [&](const dealii::Point<2>&, double, const MaterialState& m, double, const Tensor2& e) {
+            stress_.push_back(m.stress), plastic_.push_back(m.plastic_strain), strain_.push_back(e);
+          });
   }
   // The step from the recorded states to the committed ones; records those. Collective.
   template <class Solid> Step step(const Solid& solid) {
     Step out;
     double work = 0, negative = 0, area = 0;
     std::size_t k = 0;
-    visit(solid, [&](const dealii::Point<2>& x, double w, const MaterialState& m, double) {
+    visit(solid, [&](const dealii::Point<2>& x, double w, const MaterialState& m, double,
+                     const Tensor2& e) {
       const Tensor2 ds = m.stress - stress_[k], dp = m.plastic_strain - plastic_[k];
-      const Tensor2 de = compliance_ * ds + dp;
-      work += (m.stress * dp) * w; // as fem/dissipation.hpp
+      const Tensor2 de = from_strain_ ? e - strain_[k] : compliance_ * ds + dp;
+      strain_[k] = e;
+      if (!from_strain_) work += (m.stress * dp) * w; // as fem/dissipation.hpp
       const double w2 = ds * de, scale = ds.norm() * de.norm();
       const double normalised = scale > 0 ? w2 / scale : 1.0;
       area += w;
@@ -171,7 +192,8 @@ public:
 
 private:
   Tensor4 compliance_;
-  std::vector<Tensor2> stress_, plastic_;
+  bool from_strain_;
+  std::vector<Tensor2> stress_, plastic_, strain_;
 };
 
 // One load step: the platen moved by inc (displacement control), or moved as far as the
@@ -180,22 +202,20 @@ private:
 template <class Solid>
 StepReport solve_step(Solid& solid, double& target, bool controlled, double inc, double tau,
                       bool arc_length) {
-  if constexpr (std::is_same_v<Solid, QuasiStaticSolid>) {
-    if (controlled) {
-      double motion = target;
-      StepReport r;
-      if (arc_length) {
-        ArcLengthControl c;
-        c.boundary = 2, c.direction = Vec2({0, 1}), c.length = tau; // the top platen
-        r = solid.solve(motion, c);
-      } else {
-        DissipationControl c;
-        c.boundary = 2, c.direction = Vec2({0, 1}), c.dissipation = tau;
-        r = solid.solve(motion, c);
-      }
-      if (r.converged) target = motion;
-      return r;
+  if (controlled) {
+    double motion = target;
+    StepReport r;
+    if (arc_length) {
+      ArcLengthControl c;
+      c.boundary = 2, c.direction = Vec2({0, 1}), c.length = tau; // the top platen
+      r = solid.solve(motion, c);
+    } else if constexpr (std::is_same_v<Solid, QuasiStaticSolid>) {
+      DissipationControl c;
+      c.boundary = 2, c.direction = Vec2({0, 1}), c.dissipation = tau;
+      r = solid.solve(motion, c);
     }
+    if (r.converged) target = motion;
+    return r;
   }
   (void)controlled, (void)tau, (void)arc_length;
   target -= inc;
@@ -204,9 +224,20 @@ StepReport solve_step(Solid& solid, double& target, bool controlled, double inc,
   return r;
 }
 
+// The platen's stress: its force over the width (compression positive), from the points'
+// stresses less the multiplier's yy part (collective).
+template <class Solid> double axial_stress(const Solid& solid, const BiaxialLocalisation& s) {
+  double force = 0;
+  visit(solid, [&](const dealii::Point<2>&, double w, const MaterialState& m, double lyy,
+                   const Tensor2&) { force -= (m.stress[1][1] - lyy) * w; });
+  return dealii::Utilities::MPI::sum(force, MPI_COMM_WORLD) / (s.width * s.height);
+}
+
+// point_law: the law keeps its own states (an REV): the band is read on the shear strain, the
+// initial stress is measured, and W2 comes from the strain field.
 template <class Solid>
-void drive(Solid& solid, double& target, const ConstitutiveLaw& law, const BiaxialLocalisation& s,
-           LocalisationRun& out) {
+void drive(Solid& solid, double& target, const Tensor4& elastic, bool point_law,
+           const BiaxialLocalisation& s, LocalisationRun& out) {
   const MPI_Comm comm = MPI_COMM_WORLD;
   const double total = s.axial_strain * s.height, full = total / s.steps;
   const double area = s.width * s.height;
@@ -214,14 +245,17 @@ void drive(Solid& solid, double& target, const ConstitutiveLaw& law, const Biaxi
   double increment = full, tau = 0, tau_max = 0, first_slope = 0, most_strain = 0;
   unsigned cuts = 0, successes = 0;
   bool controlled = false;
-  StepWork work(law);
+  StepWork work(elastic, point_law);
   work.start(solid);
-  out.strain.push_back(0), out.stress.push_back(s.confining);
+  const auto band_measure = [point_law](const MaterialState& m, const Tensor2& e) {
+    return point_law ? shear_strain(e) : m.plastic_multiplier;
+  };
+  out.strain.push_back(0);
+  out.stress.push_back(point_law ? axial_stress(solid, s) : s.confining);
   out.dissipation.push_back(0), out.w2_negative_fraction.push_back(0);
   out.w2_min_normalised.push_back(1);
-  visit(solid, [&](const dealii::Point<2>&, double, const MaterialState& m, double) {
-    kappa.push_back(m.plastic_multiplier);
-  });
+  visit(solid, [&](const dealii::Point<2>&, double, const MaterialState& m, double,
+                   const Tensor2& e) { kappa.push_back(band_measure(m, e)); });
   while (-target < total * (1 - 1e-12)) {
     if (out.strain.size() > s.max_steps) {
       out.stopped = "the step limit (" + std::to_string(s.max_steps) + ") at axial strain " +
@@ -253,9 +287,10 @@ void drive(Solid& solid, double& target, const ConstitutiveLaw& law, const Biaxi
     if (controlled && moved > full) tau *= full / moved;
     double force = 0;
     kappa.clear();
-    visit(solid, [&](const dealii::Point<2>&, double w, const MaterialState& m, double lyy) {
+    visit(solid, [&](const dealii::Point<2>&, double w, const MaterialState& m, double lyy,
+                     const Tensor2& e) {
       force -= (m.stress[1][1] - lyy) * w;
-      kappa.push_back(m.plastic_multiplier);
+      kappa.push_back(band_measure(m, e));
     });
     const double stress = dealii::Utilities::MPI::sum(force, comm) / area;
     const double strain = -target / s.height;
@@ -287,13 +322,11 @@ void drive(Solid& solid, double& target, const ConstitutiveLaw& law, const Biaxi
       tau_max = std::max(tau, out.peak_stress * s.width * full);
       out.first_controlled_step = static_cast<long>(out.strain.size());
     }
-    if constexpr (std::is_same_v<Solid, QuasiStaticSolid>) {
-      if (s.arc_length && !controlled && out.strain.size() > 2 &&
-          slope < s.switch_slope * first_slope) {
-        // Near the peak: from here each step is as long as this one.
-        controlled = true, tau = tau_max = solid.last_step_rms(), cuts = 0, successes = 0;
-        out.first_controlled_step = static_cast<long>(out.strain.size());
-      }
+    if (s.arc_length && !controlled && out.strain.size() > 2 &&
+        slope < s.switch_slope * first_slope) {
+      // Near the peak: from here each step is as long as this one.
+      controlled = true, tau = tau_max = solid.last_step_rms(), cuts = 0, successes = 0;
+      out.first_controlled_step = static_cast<long>(out.strain.size());
     }
   }
   out.end_strain = -target / s.height;
@@ -330,8 +363,8 @@ void check_biaxial_localisation(const BiaxialLocalisation& s, unsigned nx) {
   if (s.weak_cohesion < 1 && !(s.material.softening > 0))
     throw InputError("a weakened zone needs a softening modulus (its cohesion is lowered by an "
                      "initial plastic strain)");
-  if ((s.dissipation_control || s.arc_length) && s.modulus > 0)
-    throw InputError("path following runs on the classical solid only (modulus 0)");
+  if (s.dissipation_control && s.modulus > 0)
+    throw InputError("dissipation control runs on the classical solid only (modulus 0)");
   if (s.dissipation_control && s.arc_length)
     throw InputError("dissipation and arc-length control exclude each other");
   if (!(s.switch_slope > 0 && s.switch_slope < 1 && s.max_steps > 0))
@@ -342,8 +375,15 @@ void check_biaxial_localisation(const BiaxialLocalisation& s, unsigned nx) {
   const DruckerPrager law(s.material); // throws for bad material parameters
 }
 
-LocalisationRun run_biaxial_localisation(const BiaxialLocalisation& s, unsigned nx) {
+LocalisationRun run_biaxial_localisation(const BiaxialLocalisation& s, unsigned nx,
+                                         PointLaw* point_law) {
   check_biaxial_localisation(s, nx);
+  if (point_law && s.weak_cohesion < 1)
+    throw InputError("a weak zone lowers the Drucker-Prager cohesion; a point law (REVs) is "
+                     "seeded by its own scatter: weak cohesion must be 1");
+  if (point_law && s.dissipation_control)
+    throw InputError("dissipation control needs the plastic work, which a point law's states "
+                     "do not give");
   const auto start = std::chrono::steady_clock::now();
   LocalisationRun out;
   out.cells_x = nx;
@@ -373,20 +413,26 @@ LocalisationRun run_biaxial_localisation(const BiaxialLocalisation& s, unsigned 
     m.stress = -p * dealii::unit_symmetric_tensor<3>();
     if (x[0] < s.weak_size && x[1] < s.weak_size) m.plastic_multiplier = kappa0;
   };
-  NewtonSettings newton;
-  newton.max_iterations = 30;
-  if (s.modulus > 0) {
-    SecondGradientSolid solid(tria, law, 0.0, s.modulus, bcs, newton);
+  // A point law's points start from its own states (an REV's prepared stress).
+  const auto prepare = [&](auto& solid) {
     solid.set_tractions(sides);
-    solid.set_initial_states(initial);
+    if (!point_law) solid.set_initial_states(initial);
     out.dofs = solid.n_dofs();
-    drive(solid, target, law, s, out);
+    drive(solid, target, point_law ? point_law->elastic_tangent() : law.elastic_tangent(),
+          point_law != nullptr, s, out);
+  };
+  if (s.modulus > 0 && point_law) {
+    SecondGradientSolid solid(tria, *point_law, 0.0, s.modulus, bcs, s.newton);
+    prepare(solid);
+  } else if (s.modulus > 0) {
+    SecondGradientSolid solid(tria, law, 0.0, s.modulus, bcs, s.newton);
+    prepare(solid);
+  } else if (point_law) {
+    QuasiStaticSolid solid(tria, *point_law, 0.0, 2, bcs, s.newton, false, 3);
+    prepare(solid);
   } else {
-    QuasiStaticSolid solid(tria, law, 0.0, 2, bcs, newton, false, 3);
-    solid.set_tractions(sides);
-    solid.set_initial_states(initial);
-    out.dofs = solid.n_dofs();
-    drive(solid, target, law, s, out);
+    QuasiStaticSolid solid(tria, law, 0.0, 2, bcs, s.newton, false, 3);
+    prepare(solid);
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;

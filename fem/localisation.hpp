@@ -13,6 +13,8 @@
 #include <vector>
 
 #include "fem/constitutive.hpp"
+#include "fem/point_law.hpp"
+#include "fem/solid.hpp"
 
 namespace mesogran::fem {
 
@@ -26,7 +28,8 @@ struct BiaxialLocalisation {
   double weak_cohesion = 0.9; // its cohesion over c (by an initial plastic strain)
   double modulus = 0;         // D of the second-gradient law, N; 0: the classical solid
   unsigned max_cuts = 6;      // halvings of a failing increment before the run stops
-  // Path following (issue 19 item 4, classical solid only): once the stress-strain slope of a
+  // Path following (issue 19 item 4; dissipation control in the classical solid only, arc
+  // length in both): once the stress-strain slope of a
   // displacement step falls below switch_slope of the first step's (near the peak), each step
   // dissipates a prescribed plastic work and the platen's motion is an unknown, so the run
   // follows a snap-back. A run ends at axial_strain, or stops after max_steps steps.
@@ -36,6 +39,7 @@ struct BiaxialLocalisation {
   bool arc_length = false;
   double switch_slope = 0.2;
   unsigned max_steps = 400;
+  NewtonSettings newton; // of both solids (with REVs: a looser tolerance, their noise)
 };
 
 struct LocalisationRun {
@@ -80,7 +84,13 @@ void check_biaxial_localisation(const BiaxialLocalisation& setup, unsigned nx);
 
 // Runs the test on nx x (nx * height / width) cells (Q2 displacement, 3 x 3 Gauss points in
 // both solids); collective over MPI_COMM_WORLD. Throws InputError as check_biaxial_localisation.
-LocalisationRun run_biaxial_localisation(const BiaxialLocalisation& setup, unsigned nx);
+// point_law (optional; it must outlive the call and be fresh: it is attached to the run's
+// points): the first-gradient law instead of setup.material's, e.g. an REV per Gauss point.
+// Its points start from its own states, the band is read on the shear strain eps_1 - eps_2
+// grown since the peak (the field's "plastic" columns), W2 on the strain increments, and the
+// plastic work is 0 (not known); no weak zone, no dissipation control.
+LocalisationRun run_biaxial_localisation(const BiaxialLocalisation& setup, unsigned nx,
+                                         PointLaw* point_law = nullptr);
 
 // Axial stress of Mohr-Coulomb's plane-strain collapse at cohesion c, Pa (compression
 // positive): the residual plateau of a fully softened band when c = c_r.

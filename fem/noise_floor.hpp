@@ -13,11 +13,26 @@
 
 #include <deal.II/lac/petsc_vector.h>
 
+#include <functional>
+
 namespace mesogran::fem {
+
+struct StepReport;
 
 // |probes + 3 residual| / (sqrt 20 scale): the size of the residual's fluctuation relative to
 // the force scale, from probes = r(u (1 + 2 p)) - 3 r(u (1 + p)) - r(u (1 - p)) and r(u).
 double residual_noise(const dealii::PETScWrappers::MPI::Vector& probe_sum,
                       const dealii::PETScWrappers::MPI::Vector& residual, double scale);
+
+// sum = r(u (1 + 2 p)) - 3 r(u (1 + p)) - r(u (1 - p)) for the step u, residual_at(trial)
+// giving r there (any solver's residual assembly).
+void probe_sum(const dealii::PETScWrappers::MPI::Vector& step, double p,
+               const std::function<const dealii::PETScWrappers::MPI::Vector&(
+                   const dealii::PETScWrappers::MPI::Vector&)>& residual_at,
+               dealii::PETScWrappers::MPI::Vector& sum);
+
+// Newton's acceptance with the noise criterion: residual at most tolerance, or at most
+// factor x the measured noise (0: not measured); sets converged and at_noise_floor.
+bool accept_residual(double residual, double tolerance, double factor, StepReport& report);
 
 } // namespace mesogran::fem

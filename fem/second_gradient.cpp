@@ -19,6 +19,7 @@
 
 #include "base/error.hpp"
 #include "fem/boundary.hpp"
+#include "fem/noise_floor.hpp"
 
 namespace mesogran::fem {
 
@@ -79,6 +80,7 @@ void SecondGradientSolid::setup() {
   if (!(lambda_scale_ > 0)) throw InputError("the first-gradient law has no shear stiffness");
   dof_.distribute_dofs(fe_);
   owned_ = dof_.locally_owned_dofs();
+  u_dofs_ = dealii::DoFTools::extract_dofs(dof_, fe_.component_mask(kU)) & owned_;
   dealii::DoFTools::extract_locally_relevant_dofs(dof_, relevant_);
   make_constraints(false);
   dealii::DynamicSparsityPattern dsp(relevant_);
@@ -88,6 +90,7 @@ void SecondGradientSolid::setup() {
   rhs_.reinit(owned_, comm_);
   step_.reinit(owned_, comm_);
   total_.reinit(owned_, comm_);
+  last_step_.reinit(owned_, comm_);
   const std::size_t points = initialize_history(tria_, quadrature_.size(), history_);
   committed_.resize(points);
   increments_.resize(points);
@@ -107,9 +110,13 @@ void SecondGradientSolid::make_constraints(bool inhomogeneous) {
 
 double SecondGradientSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI::Vector& du,
                                      const Vec2& gravity,
-                                     const dealii::AffineConstraints<double>& constraints) {
+                                     const dealii::AffineConstraints<double>& constraints,
+                                     dealii::PETScWrappers::MPI::Vector* motion_rate) {
   if (matrix) tangent_ = 0;
   rhs_ = 0;
+  if (!matrix) motion_rate = nullptr;
+  if (motion_rate) *motion_rate = 0;
+  const dealii::Vector<double> zero(fe_.n_dofs_per_cell());
   dealii::PETScWrappers::MPI::Vector ghosted(owned_, relevant_, comm_),
       whole(owned_, relevant_, comm_);
   ghosted = du;
@@ -214,6 +221,7 @@ double SecondGradientSolid::assemble(bool matrix, const dealii::PETScWrappers::M
     }
     add_tractions(cell, ffv, kU, tractions_, cell_rhs, f_ext2);
     cell->get_dof_indices(dofs);
+    if (motion_rate) motion_.distribute_local_to_global(zero, dofs, *motion_rate, cell_matrix);
     if (matrix)
       constraints.distribute_local_to_global(cell_matrix, cell_rhs, dofs, tangent_, rhs_);
     else
@@ -221,6 +229,7 @@ double SecondGradientSolid::assemble(bool matrix, const dealii::PETScWrappers::M
   }
   if (matrix) tangent_.compress(dealii::VectorOperation::add);
   rhs_.compress(dealii::VectorOperation::add);
+  if (motion_rate) motion_rate->compress(dealii::VectorOperation::add);
   return std::sqrt(dealii::Utilities::MPI::sum(std::max(f_ext2, f_int2), comm_));
 }
 
@@ -237,40 +246,43 @@ StepReport SecondGradientSolid::solve(const Vec2& gravity) {
   StepReport report;
   make_constraints(true);
   step_ = 0;
-  dealii::PETScWrappers::MPI::Vector delta(owned_, comm_), trial(owned_, comm_);
+  dealii::PETScWrappers::MPI::Vector delta(owned_, comm_), trial(owned_, comm_), probes;
   try {
     for (unsigned it = 0; it <= newton_.max_iterations; ++it) {
       const bool first = it == 0;
+      // The noise floor (fem/noise_floor.hpp), probed before the assembly at step_, so that
+      // the trial states stay step_'s.
+      const bool probe = newton_.noise_factor > 0 && it == kNoiseProbeIteration;
+      if (probe) {
+        probes.reinit(owned_, comm_);
+        probe_sum(
+            step_, newton_.noise_probe,
+            [&](const dealii::PETScWrappers::MPI::Vector& t)
+                -> const dealii::PETScWrappers::MPI::Vector& {
+              assemble(false, t, gravity, homogeneous_);
+              return rhs_;
+            },
+            probes);
+      }
       const double scale = assemble(true, step_, gravity, first ? inhomogeneous_ : homogeneous_);
       const double residual = rhs_.l2_norm() / std::max(scale, 1e-300);
       if (!std::isfinite(residual)) {
         report.failure = "the residual is not finite";
         break;
       }
+      if (probe) report.noise = residual_noise(probes, rhs_, scale);
       if (!first) {
         report.iterations = it;
         report.residual = residual;
-        if (residual <= newton_.tolerance) {
-          report.converged = true;
+        if (accept_residual(residual, newton_.tolerance, newton_.noise_factor, report))
           return report;
-        }
         if (it == newton_.max_iterations) {
           report.failure = "no convergence in " + std::to_string(it) + " iterations";
           break;
         }
       }
       delta = 0;
-      dealii::SolverControl control(1, 0);
-      dealii::PETScWrappers::SparseDirectMUMPS solver(control, comm_);
-      {
-        // The zero block of the multiplier makes MUMPS delay pivots beyond its default
-        // workspace (20 % over the analysis's estimate); it then returned an infinite
-        // correction without an error (8 x 16 cells on one rank, 20 x 40 on two). 200 % is
-        // enough on every mesh tried. Only for this factorisation: other solvers keep PETSc's
-        // default.
-        const ScopedPetscOption workspace("-mat_mumps_icntl_14", "200");
-        solver.solve(tangent_, delta, rhs_);
-      }
+      linear_solve(delta, rhs_);
       (first ? inhomogeneous_ : homogeneous_).distribute(delta);
       if (!std::isfinite(delta.l2_norm())) {
         report.failure = "the Newton correction is not finite";
@@ -292,12 +304,50 @@ StepReport SecondGradientSolid::solve(const Vec2& gravity) {
       if (std::getenv("MESOGRAN_NEWTON_TRACE"))
         std::fprintf(stderr, "  newton %u: residual %.3e |correction| %.3e step %.3g\n", it,
                      residual, s * delta.l2_norm(), s);
+      if (!first && small_correction(s * u_norm(delta), it, gravity, report)) {
+        if (report.converged) return report;
+        break;
+      }
     }
   } catch (const std::exception& e) {
     report.failure = e.what();
   }
   revert();
   return report;
+}
+
+void SecondGradientSolid::linear_solve(dealii::PETScWrappers::MPI::Vector& x,
+                                       const dealii::PETScWrappers::MPI::Vector& b) {
+  dealii::SolverControl control(1, 0);
+  dealii::PETScWrappers::SparseDirectMUMPS solver(control, comm_);
+  // The zero block of the multiplier makes MUMPS delay pivots beyond its default workspace
+  // (20 % over the analysis's estimate); it then returned an infinite correction without an
+  // error (8 x 16 cells on one rank, 20 x 40 on two). 200 % is enough on every mesh tried.
+  // Only for this factorisation: other solvers keep PETSc's default.
+  const ScopedPetscOption workspace("-mat_mumps_icntl_14", "200");
+  solver.solve(tangent_, x, b);
+}
+
+bool SecondGradientSolid::small_correction(double correction, unsigned it, const Vec2& gravity,
+                                           StepReport& report) {
+  // Guo & Zhao's criterion on the displacement alone (v and lambda have other units); the
+  // states are then those of the corrected step.
+  if (!(newton_.correction_tolerance > 0 &&
+        correction <= newton_.correction_tolerance * u_norm(step_)))
+    return false;
+  const double sc = assemble(false, step_, gravity, homogeneous_);
+  report.iterations = it + 1;
+  report.residual = rhs_.l2_norm() / std::max(sc, 1e-300);
+  report.converged = std::isfinite(report.residual);
+  if (!report.converged) report.failure = "the residual is not finite";
+  return true;
+}
+
+double SecondGradientSolid::u_norm(const dealii::PETScWrappers::MPI::Vector& x) const {
+  double sum = 0;
+  for (const auto i : u_dofs_)
+    sum += x[i] * x[i];
+  return std::sqrt(dealii::Utilities::MPI::sum(sum, comm_));
 }
 
 void SecondGradientSolid::commit() {
@@ -313,6 +363,7 @@ void SecondGradientSolid::commit() {
       }
   law_->commit_points(increments_, w2);
   total_ += step_;
+  last_step_ = step_;
   step_ = 0;
 }
 

@@ -11,7 +11,9 @@
 // D (N, i.e. Pa m^2) sets an internal length ~ sqrt(D / G); it must be positive (D = 0 leaves
 // v undetermined between the cell means that lambda fixes).
 // The Newton system is the saddle point of those three fields (symmetric for an associated
-// law), solved by MUMPS, with the residual backtracking of QuasiStaticSolid.
+// law), solved by MUMPS, with the residual backtracking of QuasiStaticSolid and, for a rough
+// law (REVs), its NewtonSettings' correction criterion (on the displacement dofs) and noise
+// floor criterion.
 #pragma once
 
 #include <deal.II/base/quadrature_lib.h>
@@ -23,6 +25,7 @@
 #include <deal.II/lac/petsc_sparse_matrix.h>
 #include <deal.II/lac/petsc_vector.h>
 
+#include <cmath>
 #include <functional>
 #include <string>
 #include <vector>
@@ -63,6 +66,15 @@ public:
   // Equilibrium under density * gravity and the boundary values, from the committed state; on
   // failure the trial state is the committed one again.
   StepReport solve(const Vec2& gravity);
+  // The same under arc-length control (fem/solid.hpp, ArcLengthControl): boundary
+  // control.boundary moves by the unknown motion (m, along control.direction; the committed
+  // motion on entry, the converged one on success), the step as long as control.length in
+  // root-mean-square dof change, in the direction of the last committed step. Needs one.
+  StepReport solve(double& motion, const ArcLengthControl& control, const Vec2& gravity = Vec2());
+  // Root-mean-square dof change of the last committed step (all fields), for arc lengths.
+  double last_step_rms() const {
+    return last_step_.l2_norm() / std::sqrt(static_cast<double>(dof_.n_dofs()));
+  }
   // Accepts the last converged solve (a PointLaw gets each point's W2 = dsigma : deps).
   void commit();
   // Locally owned quadrature points in the order a PointLaw sees them.
@@ -84,9 +96,21 @@ private:
   void make_constraints(bool inhomogeneous);
   // rhs = f_ext - f_int at the step increment du (and the tangent when matrix); returns the
   // force scale of the convergence test.
+  // With motion_rate (and matrix): also -K_fc e_c of motion's unit motion e into it.
   double assemble(bool matrix, const dealii::PETScWrappers::MPI::Vector& du, const Vec2& gravity,
-                  const dealii::AffineConstraints<double>& constraints);
+                  const dealii::AffineConstraints<double>& constraints,
+                  dealii::PETScWrappers::MPI::Vector* motion_rate = nullptr);
+  // The homogeneous constraints with boundary bc's values the unit motion along direction.
+  void make_motion_constraints(unsigned bc, const Vec2& direction);
+  // MUMPS on each (x, b), one tangent.
+  void linear_solve(dealii::PETScWrappers::MPI::Vector& x,
+                    const dealii::PETScWrappers::MPI::Vector& b);
+  // The correction criterion (NewtonSettings::correction_tolerance) after iteration it, with
+  // the states then set at step_; true when it ended the step (report says how).
+  bool small_correction(double correction, unsigned it, const Vec2& gravity, StepReport& report);
   void revert();
+  // L2 norm of x's displacement dofs, all ranks (collective).
+  double u_norm(const dealii::PETScWrappers::MPI::Vector& x) const;
 
   void setup();
 
@@ -112,9 +136,10 @@ private:
   // unscaled saddle point was too ill-conditioned for MUMPS's pivoting.
   double lambda_scale_;
   dealii::IndexSet owned_, relevant_;
-  dealii::AffineConstraints<double> homogeneous_, inhomogeneous_;
+  dealii::IndexSet u_dofs_; // locally owned displacement dofs (the correction criterion)
+  dealii::AffineConstraints<double> homogeneous_, inhomogeneous_, motion_;
   dealii::PETScWrappers::MPI::SparseMatrix tangent_;
-  dealii::PETScWrappers::MPI::Vector rhs_, step_, total_;
+  dealii::PETScWrappers::MPI::Vector rhs_, step_, total_, last_step_;
   PointStorage history_;
 };
 

@@ -502,11 +502,7 @@ StepReport QuasiStaticSolid::newton(const std::function<Vec2(double)>& gravity_o
 }
 
 bool QuasiStaticSolid::accepts(double residual, StepReport& report) const {
-  const bool at_floor = residual <= newton_.noise_factor * report.noise;
-  if (!(residual <= newton_.tolerance || at_floor)) return false;
-  report.converged = true;
-  report.at_noise_floor = residual > newton_.tolerance;
-  return true;
+  return accept_residual(residual, newton_.tolerance, newton_.noise_factor, report);
 }
 
 bool QuasiStaticSolid::small_correction(double correction, unsigned it, const Vec2& gravity,

@@ -236,6 +236,10 @@ public:
   // on the committed configuration: moved under updated Lagrangian).
   void for_each_point(const std::function<void(const dealii::Point<2>&, double jxw,
                                                const MaterialState&)>& f) const;
+  // The same with the committed displacement gradient du/dX there (reference mesh).
+  void for_each_point_with_gradient(
+      const std::function<void(const dealii::Point<2>&, double jxw, const MaterialState&,
+                               const dealii::Tensor<2, 2>& grad_u)>& f) const;
   // Writes DIR/NAME_NNNN.pvtu (and its .vtu pieces) with the displacement and the cell means
   // of stress, plastic multiplier and the last step's W2; returns the .pvtu file name.
   std::string write_vtu(const std::string& dir, const std::string& name, unsigned index) const;

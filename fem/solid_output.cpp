@@ -107,6 +107,26 @@ void QuasiStaticSolid::for_each_point(
   }
 }
 
+void QuasiStaticSolid::for_each_point_with_gradient(
+    const std::function<void(const dealii::Point<2>&, double, const MaterialState&,
+                             const dealii::Tensor<2, 2>&)>& f) const {
+  dealii::PETScWrappers::MPI::Vector ghosted(owned_, relevant_, comm_);
+  ghosted = total_;
+  const std::vector<QuadraturePointKey> keys = configuration_keys();
+  dealii::FEValues<2> fv(fe_, quadrature_, dealii::update_gradients);
+  const dealii::FEValuesExtractors::Vector u(0);
+  std::vector<dealii::Tensor<2, 2>> grad(quadrature_.size());
+  std::size_t k = 0;
+  for (const auto& cell : dof_.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    fv.reinit(cell);
+    fv[u].get_function_gradients(ghosted, grad);
+    const auto points = history_.get_data(cell);
+    for (unsigned q = 0; q < points.size(); ++q, ++k)
+      f(keys[k].position, keys[k].jxw, points[q]->committed, grad[q]);
+  }
+}
+
 void QuasiStaticSolid::set_initial_states(
     const std::function<void(const dealii::Point<2>&, MaterialState&)>& f) {
   set_point_states(dof_, fe_, quadrature_, history_, f);

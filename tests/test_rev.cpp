@@ -20,6 +20,7 @@
 #include "coupling/rev_law.hpp"
 #include "coupling/rev_library.hpp"
 #include "fem/geometry.hpp"
+#include "fem/localisation.hpp"
 #include "fem/second_gradient.hpp"
 #include "fem/solid.hpp"
 
@@ -276,6 +277,49 @@ TEST(RevLaw, SecondGradientSolidRunsEachPointAsAStandaloneRev) {
   }
 }
 
+// The localisation study with an REV per Gauss point (issue 19 item 3), on one cell of one
+// sample: the field is homogeneous, so the classical and the second-gradient solid give the
+// same axial stress (the multiplier vanishes), the curve starts at the REV's own prepared
+// stress, and each step is the sample's element test: a witness with its lateral stress held
+// at the confinement, driven by the same axial increments, has the same axial stress.
+TEST(RevLaw, LocalisationStudyOfOneSampleIsItsElementTest) {
+  using namespace mesogran::fem;
+  BiaxialLocalisation s;
+  s.width = 0.05, s.height = 0.1, s.confining = 1e5;
+  s.axial_strain = 6e-4, s.steps = 3, s.weak_cohesion = 1;
+  s.newton = element_newton();
+  s.newton.tolerance = 1e-5;
+  const mc::RevLawSettings settings = element_settings();
+  std::vector<LocalisationRun> runs;
+  for (const double D : {0.0, 1e3}) {
+    s.modulus = D;
+    mc::RevLaw law(sample(), settings);
+    runs.push_back(run_biaxial_localisation(s, 1, &law));
+    ASSERT_TRUE(runs.back().stopped.empty()) << runs.back().stopped;
+    EXPECT_NEAR(runs.back().end_strain, s.axial_strain, 1e-12);
+  }
+  // The homogeneous field: the same end stress (the steps may have been cut differently).
+  EXPECT_NEAR(runs[1].stress.back(), runs[0].stress.back(), 5e-4 * runs[0].stress.back());
+  mc::EnvelopeSettings es;
+  es.driving = settings.driving, es.tolerance = 1e-3, es.max_calls = 10;
+  mc::RevEnvelope witness({sample()}, {0}, es);
+  const LocalisationRun& r = runs[0];
+  EXPECT_NEAR(r.stress[0], -mc::Rev(sample()).stress()(1, 1), 1e-9 * s.confining);
+  for (std::size_t k = 1; k < r.strain.size(); ++k) {
+    mc::Matrix2 g;
+    g << 0, 0, 0, -(r.strain[k] - r.strain[k - 1]);
+    const double alone = -witness.advance(g, -s.confining).stress[0](1, 1);
+    std::printf("strain %.2e: axial stress %.1f Pa, its element test %.1f Pa\n", r.strain[k],
+                r.stress[k], alone);
+    EXPECT_NEAR(r.stress[k], alone, 2e-3 * alone);
+    EXPECT_GT(r.stress[k], r.stress[k - 1]);
+  }
+  std::printf("second gradient: %.1f Pa at the end\n", runs[1].stress.back());
+  s.weak_cohesion = 0.9; // a weak zone is a Drucker-Prager cohesion: refused for REVs
+  mc::RevLaw law(sample(), settings);
+  EXPECT_THROW(run_biaxial_localisation(s, 1, &law), mesogran::InputError);
+}
+
 // The draw of a Gauss point's library sample: a function of its cell id and index only (the
 // same on any partition and in a resumed run), in range, and spread over the whole library.
 TEST(RevLibrary, DrawIsStableInRangeAndCoversTheLibrary) {
@@ -444,6 +488,24 @@ TEST(RevEnvelope, HeldLateralStressMakesElementTests) {
     EXPECT_GT(w.strain()(0, 0), 0);
   EXPECT_DOUBLE_EQ(mc::deviator_q((mc::Matrix2() << -1, 2, 2, -1).finished()), 4.0);
   EXPECT_DOUBLE_EQ(mc::pressure_p((mc::Matrix2() << -1, 2, 2, -3).finished()), 2.0);
+}
+
+// A held stress no lateral strain can reach (10 GPa of confinement): the search stays within
+// its reach of 4 axial increments, says the target was missed, and the step goes on; an
+// unbounded secant asked the REV a lateral increment beyond its Max steps and threw.
+TEST(RevEnvelope, AnUnreachableHeldStressIsMissedNotThrown) {
+  const auto samples = library(1);
+  mc::EnvelopeSettings settings;
+  mc::RevEnvelope env(samples, {0}, settings);
+  mc::Matrix2 g;
+  g << 0, 0, 0, -1e-3;
+  mc::EnvelopeStep st;
+  ASSERT_NO_THROW(st = env.advance(g, -1e10));
+  EXPECT_EQ(st.unmet, 1);
+  EXPECT_LE(st.calls, settings.max_calls);
+  EXPECT_LE(std::fabs(env.witnesses()[0].strain()(0, 0)), 4e-3 * (1 + 1e-12));
+  EXPECT_LT(env.witnesses()[0].strain()(0, 0), 0); // it went the right way, as far as allowed
+  EXPECT_NO_THROW(env.advance(g, -1e10));          // and the next step guesses from there
 }
 
 int main(int argc, char** argv) {

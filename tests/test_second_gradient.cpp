@@ -10,6 +10,7 @@
 
 #include <cmath>
 
+#include "base/error.hpp"
 #include "fem/geometry.hpp"
 #include "fem/second_gradient.hpp"
 #include "fem/solid.hpp"
@@ -55,6 +56,49 @@ TEST(SecondGradient, AffineDisplacementGivesTheUniformFirstGradientState) {
   EXPECT_LT(dealii::Utilities::MPI::max(stress, MPI_COMM_WORLD), 1e-9);
   EXPECT_LT(dealii::Utilities::MPI::max(gradient, MPI_COMM_WORLD), 1e-12);
   EXPECT_LT(dealii::Utilities::MPI::max(multiplier, MPI_COMM_WORLD), 1e-9);
+}
+
+// Arc-length control (fem/second_gradient_path.cpp) on a linear solid whose response is
+// proportional to the platen's motion: a clamped block (a non-uniform field, so v and lambda
+// take part) pressed by one displacement step, then one arc-length step as long as it: the
+// motion found is twice the first, the displacement everywhere twice the first step's, and
+// the committed step as long as asked.
+TEST(SecondGradient, ArcLengthStepOfALinearSolidRepeatsTheDisplacementStep) {
+  Triangulation tria(MPI_COMM_WORLD);
+  make_rectangle(tria, 1.0, 2.0, 2, 4);
+  const LinearElastic law(1e7, 0.3);
+  double target = -1e-3;
+  std::vector<DisplacementBC> bcs{{kBottom, true, true, {}, {}},
+                                  {kSurface,
+                                   false,
+                                   true,
+                                   [&target](const dealii::Point<2>&) {
+                                     return Vec2({0, target});
+                                   },
+                                   {}}};
+  SecondGradientSolid solid(tria, law, 0.0, 1e3, bcs, {});
+  ASSERT_TRUE(solid.solve(Vec2()).converged);
+  solid.commit();
+  const dealii::Point<2> corner(1.0, 2.0), side(1.0, 1.0);
+  const Vec2 u_corner = solid.displacement_near(corner), u_side = solid.displacement_near(side);
+  const double rms = solid.last_step_rms();
+  ArcLengthControl c;
+  c.boundary = 1, c.direction = Vec2({0, 1}), c.length = rms;
+  double motion = target;
+  const StepReport r = solid.solve(motion, c);
+  ASSERT_TRUE(r.converged) << r.failure;
+  solid.commit();
+  target = motion;
+  EXPECT_NEAR(motion, -2e-3, 1e-12);
+  EXPECT_NEAR(solid.last_step_rms(), rms, 1e-9 * rms);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_NEAR(solid.displacement_near(corner)[i], 2 * u_corner[i], 1e-9 * u_corner.norm());
+    EXPECT_NEAR(solid.displacement_near(side)[i], 2 * u_side[i], 1e-9 * u_side.norm());
+  }
+  EXPECT_GT(std::fabs(u_side[0]), 1e-6); // the clamped block bulges: not a uniform field
+  ArcLengthControl bad = c;
+  bad.boundary = 2;
+  EXPECT_THROW(solid.solve(motion, bad), mesogran::InputError);
 }
 
 // A column on rollers under gravity. The second gradient only moves strain along the column:
