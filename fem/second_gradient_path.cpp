@@ -1,8 +1,6 @@
 // Arc-length-controlled load steps of SecondGradientSolid (issue 19 items 3 and 4): the
-// regularised solid past its peak, as QuasiStaticSolid's (fem/solid_arc_length.cpp). Each
-// Newton iteration solves for the correction a at a fixed boundary motion and for the
-// response b to a unit motion of the moving boundary; the motion's correction keeps the
-// iterate on the plane t . du = |t| L sqrt(n), t the last committed step (u, v and lambda).
+// regularised solid past its peak, with QuasiStaticSolid's iterations (fem/arc_length.hpp);
+// t, the last committed step, holds u, v and lambda.
 #include <deal.II/base/mpi.h>
 #include <deal.II/dofs/dof_tools.h>
 
@@ -11,6 +9,7 @@
 #include <cstdlib>
 
 #include "base/error.hpp"
+#include "fem/arc_length.hpp"
 #include "fem/boundary.hpp"
 #include "fem/noise_floor.hpp"
 #include "fem/second_gradient.hpp"
@@ -46,8 +45,7 @@ StepReport SecondGradientSolid::solve(double& motion, const ArcLengthControl& co
   }
   make_constraints(false);
   make_motion_constraints(control.boundary, control.direction);
-  dealii::PETScWrappers::MPI::Vector unit(owned_, comm_), delta(owned_, comm_),
-      along(owned_, comm_), rate(owned_, comm_), trial(owned_, comm_), probes;
+  dealii::PETScWrappers::MPI::Vector unit(owned_, comm_);
   motion_.distribute(unit);
   const double uu = unit * unit;
   if (!(uu > 0))
@@ -67,70 +65,38 @@ StepReport SecondGradientSolid::solve(double& motion, const ArcLengthControl& co
     assemble(false, t, gravity, homogeneous_);
     return rhs_;
   };
+  ArcLengthSystem sys;
+  sys.assemble = [&](const dealii::PETScWrappers::MPI::Vector& st,
+                     dealii::PETScWrappers::MPI::Vector& r) {
+    return assemble(true, st, gravity, homogeneous_, &r);
+  };
+  sys.rhs = &rhs_;
+  sys.solve = [&](dealii::PETScWrappers::MPI::Vector& d, dealii::PETScWrappers::MPI::Vector& a,
+                  const dealii::PETScWrappers::MPI::Vector& r) {
+    linear_solve(d, rhs_);
+    linear_solve(a, r);
+    homogeneous_.distribute(d);
+    motion_.distribute(a);
+  };
+  sys.probe = [&](const dealii::PETScWrappers::MPI::Vector& st,
+                  dealii::PETScWrappers::MPI::Vector& p) {
+    probe_sum(st, newton_.noise_probe, residual_at, p);
+  };
+  sys.residual_at = [&](const dealii::PETScWrappers::MPI::Vector& trial) {
+    const double sc = assemble(false, trial, gravity, homogeneous_);
+    return rhs_.l2_norm() / std::max(sc, 1e-300);
+  };
+  sys.accepts = [&](double residual, StepReport& r) {
+    return accept_residual(residual, newton_.tolerance, newton_.noise_factor, r);
+  };
+  // The correction criterion on the displacement dofs alone (v and lambda have other units).
+  sys.small_correction = [&](const dealii::PETScWrappers::MPI::Vector& c, unsigned it,
+                             StepReport& r) { return small_correction(u_norm(c), it, gravity, r); };
   try {
-    for (unsigned it = 0; it <= newton_.max_iterations; ++it) {
-      const bool probe = newton_.noise_factor > 0 && it == kNoiseProbeIteration;
-      if (probe)
-        probes.reinit(owned_, comm_), probe_sum(step_, newton_.noise_probe, residual_at, probes);
-      const double sc = assemble(true, step_, gravity, homogeneous_, &rate);
-      const double residual = rhs_.l2_norm() / std::max(sc, 1e-300);
-      if (!std::isfinite(residual)) {
-        report.failure = "the residual is not finite";
-        break;
-      }
-      if (probe) report.noise = residual_noise(probes, rhs_, sc);
-      report.iterations = it;
-      report.residual = residual;
-      if (it > 0 && accept_residual(residual, newton_.tolerance, newton_.noise_factor, report)) {
-        motion += dm;
-        return report;
-      }
-      if (it == newton_.max_iterations) {
-        report.failure = "no convergence in " + std::to_string(it) + " iterations";
-        break;
-      }
-      delta = 0, along = 0;
-      linear_solve(delta, rhs_);
-      linear_solve(along, rate);
-      homogeneous_.distribute(delta);
-      motion_.distribute(along);
-      const double tb = last_step_ * along;
-      if (!(std::fabs(tb) > 0)) {
-        report.failure = "the arc length does not respond to the boundary's motion";
-        break;
-      }
-      const double dl = (target - last_step_ * step_ - last_step_ * delta) / tb;
-      delta.add(dl, along);
-      if (!std::isfinite(delta.l2_norm()) || !std::isfinite(dl)) {
-        report.failure = "the Newton correction is not finite";
-        break;
-      }
-      // Backtracking on the residual; a cut step stays on the plane once the first
-      // correction has put the iterate on it.
-      double s = 1;
-      if (newton_.line_search && it > 0) {
-        s = backtrack(residual, [&](double t) {
-          trial = step_;
-          trial.add(t, delta);
-          const double st = assemble(false, trial, gravity, homogeneous_);
-          return rhs_.l2_norm() / std::max(st, 1e-300);
-        });
-        if (s < 1) ++report.line_searches;
-      }
-      step_.add(s, delta);
-      dm += s * dl;
-      if (std::getenv("MESOGRAN_NEWTON_TRACE"))
-        std::fprintf(stderr,
-                     "  newton %u (arc length): residual %.3e |correction| %.3e motion %.6g m "
-                     "noise %.3e\n",
-                     it, residual, s * delta.l2_norm(), motion + dm, report.noise);
-      if (it > 0 && small_correction(s * u_norm(delta), it, gravity, report)) {
-        if (report.converged) {
-          motion += dm;
-          return report;
-        }
-        break;
-      }
+    report = arc_length_iterations(sys, newton_, last_step_, target, step_, dm, motion);
+    if (report.converged) {
+      motion += dm;
+      return report;
     }
   } catch (const std::exception& e) {
     report.failure = e.what();

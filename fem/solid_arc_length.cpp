@@ -1,14 +1,13 @@
 // Arc-length-controlled load steps of QuasiStaticSolid (issue 19 item 4): the path following
 // of a multiscale biaxial test through the point where a platen-controlled step finds no
-// equilibrium. Each Newton iteration solves, with one factorisation, for the correction a at
-// a fixed boundary motion and for the response b to a unit motion of the moving boundary; the
-// motion's correction then keeps the iterate on the plane t . du = |t| L sqrt(n).
+// equilibrium; the iterations are fem/arc_length.hpp's, one factorisation for both solves.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 
 #include "base/error.hpp"
+#include "fem/arc_length.hpp"
 #include "fem/noise_floor.hpp"
 #include "fem/solid.hpp"
 
@@ -29,8 +28,7 @@ StepReport QuasiStaticSolid::solve(double& motion, const ArcLengthControl& contr
     return report;
   }
   make_motion_constraints(control.boundary, control.direction);
-  dealii::PETScWrappers::MPI::Vector unit(owned_, comm_), delta(owned_, comm_),
-      along(owned_, comm_), rate(owned_, comm_), trial(owned_, comm_), probes;
+  dealii::PETScWrappers::MPI::Vector unit(owned_, comm_);
   motion_.distribute(unit);
   const double uu = unit * unit;
   if (!(uu > 0))
@@ -45,71 +43,36 @@ StepReport QuasiStaticSolid::solve(double& motion, const ArcLengthControl& contr
   homogeneous_.distribute(step_);               // hanging nodes; every boundary value zero
   double dm = scale * (unit * last_step_) / uu; // motion over the step
   step_.add(dm, unit);
-  Extras x;
-  x.motion = &motion_, x.motion_rate = &rate;
+  ArcLengthSystem sys;
+  sys.assemble = [&](const dealii::PETScWrappers::MPI::Vector& st,
+                     dealii::PETScWrappers::MPI::Vector& r) {
+    Extras x;
+    x.motion = &motion_, x.motion_rate = &r;
+    return assemble(true, st, gravity, homogeneous_, &x);
+  };
+  sys.rhs = &rhs_;
+  sys.solve = [&](dealii::PETScWrappers::MPI::Vector& d, dealii::PETScWrappers::MPI::Vector& a,
+                  const dealii::PETScWrappers::MPI::Vector& r) {
+    linear_solve({{&d, &rhs_}, {&a, &r}});
+    homogeneous_.distribute(d);
+    motion_.distribute(a);
+  };
+  sys.probe = [&](const dealii::PETScWrappers::MPI::Vector&,
+                  dealii::PETScWrappers::MPI::Vector& p) { probe_residuals(gravity, p); };
+  sys.residual_at = [&](const dealii::PETScWrappers::MPI::Vector& trial) {
+    const double st = assemble(false, trial, gravity, homogeneous_);
+    return rhs_.l2_norm() / std::max(st, 1e-300);
+  };
+  sys.accepts = [&](double residual, StepReport& r) { return accepts(residual, r); };
+  sys.small_correction = [&](const dealii::PETScWrappers::MPI::Vector& c, unsigned it,
+                             StepReport& r) {
+    return small_correction(c.l2_norm(), it, gravity, r);
+  };
   try {
-    for (unsigned it = 0; it <= newton_.max_iterations; ++it) {
-      const bool probe = newton_.noise_factor > 0 && it == kNoiseProbeIteration;
-      if (probe) probes.reinit(owned_, comm_), probe_residuals(gravity, probes);
-      const double sc = assemble(true, step_, gravity, homogeneous_, &x);
-      const double residual = rhs_.l2_norm() / std::max(sc, 1e-300);
-      if (!std::isfinite(residual)) {
-        report.failure = "the residual is not finite";
-        break;
-      }
-      if (probe) report.noise = residual_noise(probes, rhs_, sc);
-      report.iterations = it;
-      report.residual = residual;
-      if (it > 0 && accepts(residual, report)) {
-        motion += dm;
-        return report;
-      }
-      if (it == newton_.max_iterations) {
-        report.failure = "no convergence in " + std::to_string(it) + " iterations";
-        break;
-      }
-      delta = 0, along = 0;
-      linear_solve({{&delta, &rhs_}, {&along, &rate}});
-      homogeneous_.distribute(delta);
-      motion_.distribute(along);
-      // The plane: t . (step + delta + dl along) = target.
-      const double tb = last_step_ * along;
-      if (!(std::fabs(tb) > 0)) {
-        report.failure = "the arc length does not respond to the boundary's motion";
-        break;
-      }
-      const double dl = (target - last_step_ * step_ - last_step_ * delta) / tb;
-      delta.add(dl, along);
-      if (!std::isfinite(delta.l2_norm()) || !std::isfinite(dl)) {
-        report.failure = "the Newton correction is not finite";
-        break;
-      }
-      // Backtracking on the residual; a cut step stays on the plane (delta is normal to t
-      // once the first correction has put the iterate on it).
-      double s = 1;
-      if (newton_.line_search && it > 0) {
-        s = backtrack(residual, [&](double t) {
-          trial = step_;
-          trial.add(t, delta);
-          const double st = assemble(false, trial, gravity, homogeneous_);
-          return rhs_.l2_norm() / std::max(st, 1e-300);
-        });
-        if (s < 1) ++report.line_searches;
-      }
-      step_.add(s, delta);
-      dm += s * dl;
-      if (std::getenv("MESOGRAN_NEWTON_TRACE"))
-        std::fprintf(stderr,
-                     "  newton %u (arc length): residual %.3e |correction| %.3e motion %.6g m "
-                     "noise %.3e\n",
-                     it, residual, s * delta.l2_norm(), motion + dm, report.noise);
-      if (small_correction(s * delta.l2_norm(), it, gravity, report)) {
-        if (report.converged) {
-          motion += dm;
-          return report;
-        }
-        break;
-      }
+    report = arc_length_iterations(sys, newton_, last_step_, target, step_, dm, motion);
+    if (report.converged) {
+      motion += dm;
+      return report;
     }
   } catch (const std::exception& e) {
     report.failure = e.what();

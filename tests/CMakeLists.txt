@@ -74,6 +74,7 @@ set_tests_properties(fem.solver_on_2_ranks PROPERTIES
 # Griffiths & Lane slope.
 add_test(NAME scene.slope COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
          -DMPIEXEC=${MPIEXEC_EXECUTABLE} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/scene_slope
+         -DCSV_COMPARE=$<TARGET_FILE:csv_compare>
          -P ${CMAKE_CURRENT_SOURCE_DIR}/scene_slope.cmake)
 foreach(case associated nonassociated)
   add_test(NAME scene.slope_factor_of_safety_${case} COMMAND ${CMAKE_COMMAND}

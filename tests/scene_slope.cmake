@@ -58,3 +58,33 @@ endforeach()
 if(NOT load_1 EQUAL load_2 AND NOT load_1 STREQUAL load_2)
   message(FATAL_ERROR "limit gravity factor ${load_1} serial, ${load_2} on 2 ranks")
 endif()
+
+# Geometry/Kinematics = updated-lagrangian: the first step (a small strain) moves the crest as
+# the small-strain run does to 1 %, but not identically (the strain is measured on the moved
+# mesh from the second Newton iteration on); the entry is recorded in parameters.prm.
+set(run ${WORK}/slope_ul)
+file(REMOVE_RECURSE ${run})
+execute_process(COMMAND ${MESOGRAN} slope --quiet --out ${run} --set "Output/Plots=false"
+                --set "Geometry/Kinematics=updated-lagrangian" --set "Loading/End=1"
+                RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "the updated-Lagrangian slope failed (${rc}): ${err}")
+endif()
+file(STRINGS ${run}/parameters.prm kin REGEX "set Kinematics *= *updated-lagrangian")
+if(NOT kin)
+  message(FATAL_ERROR "parameters.prm does not record Kinematics = updated-lagrangian")
+endif()
+foreach(which ul 1)
+  file(STRINGS ${WORK}/slope_${which}/timeseries.csv lines)
+  list(GET lines 1 line)
+  string(REPLACE "," ";" v "${line}")
+  list(GET v 1 level_${which})
+  list(GET v 6 uy_${which})
+endforeach()
+if(NOT level_ul EQUAL level_1)
+  message(FATAL_ERROR "first load ${level_ul} (updated) against ${level_1}")
+endif()
+execute_process(COMMAND ${CSV_COMPARE} --ratio ${uy_ul} ${uy_1} 0.99 1.01 RESULT_VARIABLE close)
+if(NOT close EQUAL 0 OR uy_ul STREQUAL uy_1)
+  message(FATAL_ERROR "first crest settlement ${uy_ul} (updated) against ${uy_1} (small strain)")
+endif()

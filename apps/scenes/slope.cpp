@@ -41,6 +41,11 @@ void declare_slope(dealii::ParameterHandler& ph) {
   ph.declare_entry("Layer width", "2", Double(0), "layer: period along x [m]");
   declare_slope_shape(ph, {"26.57", "10", "4"});
   ph.declare_entry("Degree", "2", Integer(1, 4), "Polynomial degree of the elements [-]");
+  ph.declare_entry("Kinematics", "small-strain", Selection("small-strain|updated-lagrangian"),
+                   "small-strain: strain and equilibrium on the reference mesh; "
+                   "updated-lagrangian: each step's strain measured on the configuration moved "
+                   "by the committed displacement, equilibrium on the moved one, the stress "
+                   "turned by the spin (Hughes & Winget; docs/fem.md, Solver)");
   ph.leave_subsection();
 
   ph.enter_subsection("Boundary");
@@ -387,6 +392,8 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
       if (s.contains(k)) v = s[k].get<std::remove_reference_t<decltype(v)>>();
     });
   }
+  solid.set_updated_lagrangian(prm.get("Geometry/Kinematics") ==
+                               "updated-lagrangian"); // after load
   run.open(stepper.state().steps);
   const auto gravity_at = [&](double level) { return gravity_of_loading(loading, gravity, level); };
   const auto write_fields = [&](double at) {

@@ -1,0 +1,45 @@
+// The Newton iterations of an arc-length-controlled load step (issue 19 items 3 and 4), shared
+// by QuasiStaticSolid (fem/solid_arc_length.cpp) and SecondGradientSolid
+// (fem/second_gradient_path.cpp). Each iteration solves, with one tangent, for the correction
+// a at a fixed boundary motion and for the response b to a unit motion of the moving boundary;
+// the motion's correction dl then keeps the iterate on the plane t . du = target, t the last
+// committed step.
+#pragma once
+
+#include <deal.II/lac/petsc_vector.h>
+
+#include <functional>
+
+#include "fem/solid.hpp"
+
+namespace mesogran::fem {
+
+// What the iterations ask of a solver; every vector is locally owned.
+struct ArcLengthSystem {
+  using Vector = dealii::PETScWrappers::MPI::Vector;
+  // rhs = f_ext - f_int at step (and the tangent, and rate = -K_fc e_c of the unit motion);
+  // returns the force scale of the convergence test.
+  std::function<double(const Vector& step, Vector& rate)> assemble;
+  const Vector* rhs = nullptr; // what assemble fills
+  // delta = K^-1 rhs and along = K^-1 rate, each with its constraints distributed.
+  std::function<void(Vector& delta, Vector& along, const Vector& rate)> solve;
+  // The noise floor's probe sum at step (fem/noise_floor.hpp).
+  std::function<void(const Vector& step, Vector& probes)> probe;
+  // Relative residual at a trial step (backtracking).
+  std::function<double(const Vector& trial)> residual_at;
+  // Newton's acceptance of a residual (tolerance or noise floor); sets the report.
+  std::function<bool(double residual, StepReport& report)> accepts;
+  // The correction criterion after iteration it for a correction of size s delta (the solver
+  // measures it); true when it ended the step.
+  std::function<bool(const Vector& correction, unsigned it, StepReport& report)> small_correction;
+};
+
+// Iterates from the predictor step (updated in place) with the motion dm over it (the
+// predictor's on entry, the converged one on success); last_step is t. Returns the report;
+// on failure the caller reverts.
+StepReport arc_length_iterations(const ArcLengthSystem& sys, const NewtonSettings& newton,
+                                 const dealii::PETScWrappers::MPI::Vector& last_step, double target,
+                                 dealii::PETScWrappers::MPI::Vector& step, double& dm,
+                                 double motion);
+
+} // namespace mesogran::fem
