@@ -102,6 +102,7 @@ endforeach()
 add_test(NAME cli.bad_input COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_bad_input -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input.cmake)
 add_test(NAME cli.localisation COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
+         -DSCENES=${PROJECT_SOURCE_DIR}/scenes
          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_localisation -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_localisation.cmake)
 add_test(NAME cli.resume_every_output COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_resume_all -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_resume_all.cmake)
