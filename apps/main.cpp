@@ -23,6 +23,8 @@
 //   mesogran bench --grains 20000 --steps 2000 --json
 //   mesogran rev-study --sizes 100 200 400 800 1600 --seeds 4   # REV size study
 //   mesogran localisation --cells 10 20 40     # shear band, classical vs second gradient
+//   mesogran localisation --rev-scene scenes/multiscale_biaxial_guo_zhao.prm --cells 2 4
+//       --moduli 0 40 --path arc-length        # the same with an REV per Gauss point
 //   mesogran ensemble scenes/tilt_pbc_small.prm --seeds 5 --out runs/ens  # mean +- std
 //   mesogran bench --grains 20000 --steps 2000 --threads 2 --json
 //

@@ -4,14 +4,18 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "base/error.hpp"
 #include "fem/noise_floor.hpp"
 
 namespace mesogran::fem {
 
-StepReport arc_length_iterations(const ArcLengthSystem& sys, const NewtonSettings& newton,
-                                 const dealii::PETScWrappers::MPI::Vector& last_step, double target,
-                                 dealii::PETScWrappers::MPI::Vector& step, double& dm,
-                                 double motion) {
+namespace {
+
+// Iterates from the predictor step (updated in place) with the motion dm over it (the
+// predictor's on entry, the converged one on success); last_step is t.
+StepReport iterate(const ArcLengthSystem& sys, const NewtonSettings& newton,
+                   const dealii::PETScWrappers::MPI::Vector& last_step, double target,
+                   dealii::PETScWrappers::MPI::Vector& step, double& dm, double motion) {
   using Vector = dealii::PETScWrappers::MPI::Vector;
   StepReport report;
   Vector delta(step), along(step), rate(step), probes(step);
@@ -68,6 +72,52 @@ StepReport arc_length_iterations(const ArcLengthSystem& sys, const NewtonSetting
                    it, residual, delta.l2_norm(), motion + dm, report.noise);
     if (it > 0 && sys.small_correction(delta, it, report)) return report;
   }
+  return report;
+}
+
+} // namespace
+
+StepReport arc_length_step(const ArcLengthSystem& sys, const NewtonSettings& newton,
+                           const ArcLengthControl& control,
+                           const dealii::PETScWrappers::MPI::Vector& last_step,
+                           dealii::PETScWrappers::MPI::Vector& step, double& motion) {
+  StepReport report;
+  if (control.boundary >= sys.n_bcs)
+    throw InputError("the moving boundary " + std::to_string(control.boundary) +
+                     " is not one of the " + std::to_string(sys.n_bcs) + " displacement BCs");
+  if (!(control.length > 0)) throw InputError("the arc length must be > 0");
+  const double tt = last_step * last_step;
+  if (!(tt > 0)) {
+    report.failure = "arc-length control needs a committed step to follow";
+    return report;
+  }
+  sys.make_motion();
+  dealii::PETScWrappers::MPI::Vector unit(last_step);
+  unit = 0;
+  sys.motion->distribute(unit); // the unit motion alone: the moving dofs at direction
+  const double uu = unit * unit;
+  if (!(uu > 0))
+    throw InputError("the moving boundary has no constrained displacement along the direction");
+  // Predictor: the last step, rescaled to the length asked for; it keeps its direction, so a
+  // step that moved the platen back predicts the next one moving back too.
+  const double target = std::sqrt(tt) * control.length * std::sqrt(double(sys.n_dofs));
+  const double scale = target / tt;
+  step = last_step;
+  step *= scale;
+  sys.homogeneous->set_zero(step);
+  sys.homogeneous->distribute(step);           // hanging nodes; every boundary value zero
+  double dm = scale * (unit * last_step) / uu; // motion over the step
+  step.add(dm, unit);
+  try {
+    report = iterate(sys, newton, last_step, target, step, dm, motion);
+    if (report.converged) {
+      motion += dm;
+      return report;
+    }
+  } catch (const std::exception& e) {
+    report.failure = e.what();
+  }
+  sys.revert();
   return report;
 }
 

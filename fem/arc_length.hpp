@@ -6,6 +6,7 @@
 // committed step.
 #pragma once
 
+#include <deal.II/lac/affine_constraints.h>
 #include <deal.II/lac/petsc_vector.h>
 
 #include <functional>
@@ -32,14 +33,21 @@ struct ArcLengthSystem {
   // The correction criterion after iteration it for a correction of size s delta (the solver
   // measures it); true when it ended the step.
   std::function<bool(const Vector& correction, unsigned it, StepReport& report)> small_correction;
+  unsigned n_bcs = 0;                         // displacement BCs of the solver
+  dealii::types::global_dof_index n_dofs = 0; // all fields
+  std::function<void()> make_motion;          // fills *motion for the control (a valid BC)
+  const dealii::AffineConstraints<double>* homogeneous = nullptr;
+  const dealii::AffineConstraints<double>* motion = nullptr;
+  std::function<void()> revert; // the trial states back to the committed ones
 };
 
-// Iterates from the predictor step (updated in place) with the motion dm over it (the
-// predictor's on entry, the converged one on success); last_step is t. Returns the report;
-// on failure the caller reverts.
-StepReport arc_length_iterations(const ArcLengthSystem& sys, const NewtonSettings& newton,
-                                 const dealii::PETScWrappers::MPI::Vector& last_step, double target,
-                                 dealii::PETScWrappers::MPI::Vector& step, double& dm,
-                                 double motion);
+// One arc-length step: checks the control (InputError), predicts from last_step (t) rescaled
+// to the length asked for, iterates; step is the solver's step increment, motion the moving
+// boundary's committed motion on entry and the converged one on success. On failure the
+// trial state is the committed one again (sys.revert).
+StepReport arc_length_step(const ArcLengthSystem& sys, const NewtonSettings& newton,
+                           const ArcLengthControl& control,
+                           const dealii::PETScWrappers::MPI::Vector& last_step,
+                           dealii::PETScWrappers::MPI::Vector& step, double& motion);
 
 } // namespace mesogran::fem

@@ -52,6 +52,7 @@ void visit(const SecondGradientSolid& s, const PointVisitor& f) {
 
 // Width of the contiguous region around the largest value where the profile (x sorted)
 // stays above half of it, by linear interpolation between samples; and where the peak is.
+// A profile above half its maximum from side to side has no band: width -1.
 std::pair<double, double> half_maximum_width(const std::vector<double>& x,
                                              const std::vector<double>& v) {
   if (x.size() < 2) return {0, 0};
@@ -63,6 +64,7 @@ std::pair<double, double> half_maximum_width(const std::vector<double>& x,
     --l;
   while (r + 1 < x.size() && v[r + 1] >= half)
     ++r;
+  if (l == 0 && r + 1 == x.size()) return {-1, x[top]};
   double left = x[l], right = x[r];
   if (l > 0) left = x[l - 1] + (half - v[l - 1]) / (v[l] - v[l - 1]) * (x[l] - x[l - 1]);
   if (r + 1 < x.size()) right = x[r] + (v[r] - half) / (v[r] - v[r + 1]) * (x[r + 1] - x[r]);
@@ -72,7 +74,8 @@ std::pair<double, double> half_maximum_width(const std::vector<double>& x,
 // Rows of cells crossed by the band: in each, the half-maximum width of the plastic strain
 // grown since the peak (the mean over the points of one x) and where its maximum is. A row
 // counts if its maximum is at least half the largest and lies 0.1 of the width inside the
-// sides (away from where the band meets a side). The band's angle is the least-squares slope
+// sides (away from where the band meets a side), and the field falls below half that maximum
+// on some side of it (else the row strains throughout: no band). The band's angle is the least-squares slope
 // of those maxima, its width the median row width times sin(angle), normal to the band.
 template <class Solid>
 void measure_band(const Solid& solid, const std::vector<double>& kappa,
@@ -116,6 +119,7 @@ void measure_band(const Solid& solid, const std::vector<double>& kappa,
       v[i] /= n[i];
     if (v.empty() || *std::max_element(v.begin(), v.end()) < 0.5 * largest) continue;
     const auto [width, where] = half_maximum_width(x, v);
+    if (width < 0) continue; // a diffuse row (a second-gradient solid straining throughout)
     if (where < 0.1 * s.width || where > 0.9 * s.width) continue;
     widths.push_back(width), ys.push_back((static_cast<double>(r) + 0.5) * hy), xs.push_back(where);
   }
@@ -269,8 +273,10 @@ void drive(Solid& solid, double& target, const Tensor4& elastic, bool point_law,
       ++out.failed_steps;
       if (cuts == s.max_cuts) {
         out.stopped = "no convergence at axial strain " + std::to_string(-target / s.height) +
-                      (controlled ? " under dissipation control" : "") + " after " +
-                      std::to_string(cuts) + " cuts: " + r.failure;
+                      (controlled ? (s.arc_length ? " under arc-length control"
+                                                  : " under dissipation control")
+                                  : "") +
+                      " after " + std::to_string(cuts) + " cuts: " + r.failure;
         break;
       }
       (controlled ? tau : increment) /= 2, ++cuts, successes = 0;

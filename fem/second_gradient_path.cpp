@@ -33,33 +33,7 @@ void SecondGradientSolid::make_motion_constraints(unsigned bc, const Vec2& direc
 
 StepReport SecondGradientSolid::solve(double& motion, const ArcLengthControl& control,
                                       const Vec2& gravity) {
-  StepReport report;
-  if (control.boundary >= bcs_.size())
-    throw InputError("the moving boundary " + std::to_string(control.boundary) +
-                     " is not one of the " + std::to_string(bcs_.size()) + " displacement BCs");
-  if (!(control.length > 0)) throw InputError("the arc length must be > 0");
-  const double tt = last_step_ * last_step_;
-  if (!(tt > 0)) {
-    report.failure = "arc-length control needs a committed step to follow";
-    return report;
-  }
   make_constraints(false);
-  make_motion_constraints(control.boundary, control.direction);
-  dealii::PETScWrappers::MPI::Vector unit(owned_, comm_);
-  motion_.distribute(unit);
-  const double uu = unit * unit;
-  if (!(uu > 0))
-    throw InputError("the moving boundary has no constrained displacement along the direction");
-  // Predictor: the last step rescaled to the length asked for, its direction kept (a step
-  // that moved the platen back predicts the next one moving back too).
-  const double target = std::sqrt(tt) * control.length * std::sqrt(double(dof_.n_dofs()));
-  const double scale = target / tt;
-  step_ = last_step_;
-  step_ *= scale;
-  homogeneous_.set_zero(step_);
-  homogeneous_.distribute(step_);
-  double dm = scale * (unit * last_step_) / uu; // motion over the step
-  step_.add(dm, unit);
   const auto residual_at = [&](const dealii::PETScWrappers::MPI::Vector& t)
       -> const dealii::PETScWrappers::MPI::Vector& {
     assemble(false, t, gravity, homogeneous_);
@@ -92,17 +66,11 @@ StepReport SecondGradientSolid::solve(double& motion, const ArcLengthControl& co
   // The correction criterion on the displacement dofs alone (v and lambda have other units).
   sys.small_correction = [&](const dealii::PETScWrappers::MPI::Vector& c, unsigned it,
                              StepReport& r) { return small_correction(u_norm(c), it, gravity, r); };
-  try {
-    report = arc_length_iterations(sys, newton_, last_step_, target, step_, dm, motion);
-    if (report.converged) {
-      motion += dm;
-      return report;
-    }
-  } catch (const std::exception& e) {
-    report.failure = e.what();
-  }
-  revert();
-  return report;
+  sys.n_bcs = static_cast<unsigned>(bcs_.size()), sys.n_dofs = dof_.n_dofs();
+  sys.make_motion = [&] { make_motion_constraints(control.boundary, control.direction); };
+  sys.homogeneous = &homogeneous_, sys.motion = &motion_;
+  sys.revert = [&] { revert(); };
+  return arc_length_step(sys, newton_, control, last_step_, step_, motion);
 }
 
 } // namespace mesogran::fem

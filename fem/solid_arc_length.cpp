@@ -15,34 +15,8 @@ namespace mesogran::fem {
 
 StepReport QuasiStaticSolid::solve(double& motion, const ArcLengthControl& control,
                                    const Vec2& gravity) {
-  StepReport report;
-  if (control.boundary >= bcs_.size())
-    throw InputError("the moving boundary " + std::to_string(control.boundary) +
-                     " is not one of the " + std::to_string(bcs_.size()) + " displacement BCs");
-  if (!(control.length > 0)) throw InputError("the arc length must be > 0");
   if (newton_.anderson_depth > 0)
     throw InputError("Anderson acceleration is for steps without path following");
-  const double tt = last_step_ * last_step_;
-  if (!(tt > 0)) {
-    report.failure = "arc-length control needs a committed step to follow";
-    return report;
-  }
-  make_motion_constraints(control.boundary, control.direction);
-  dealii::PETScWrappers::MPI::Vector unit(owned_, comm_);
-  motion_.distribute(unit);
-  const double uu = unit * unit;
-  if (!(uu > 0))
-    throw InputError("the moving boundary has no constrained displacement along the direction");
-  // Predictor: the last step, rescaled to the length asked for; it keeps its direction, so a
-  // step that moved the platen back predicts the next one moving back too.
-  const double target = std::sqrt(tt) * control.length * std::sqrt(double(dof_.n_dofs()));
-  const double scale = target / tt;
-  step_ = last_step_;
-  step_ *= scale;
-  homogeneous_.set_zero(step_);
-  homogeneous_.distribute(step_);               // hanging nodes; every boundary value zero
-  double dm = scale * (unit * last_step_) / uu; // motion over the step
-  step_.add(dm, unit);
   ArcLengthSystem sys;
   sys.assemble = [&](const dealii::PETScWrappers::MPI::Vector& st,
                      dealii::PETScWrappers::MPI::Vector& r) {
@@ -68,17 +42,11 @@ StepReport QuasiStaticSolid::solve(double& motion, const ArcLengthControl& contr
                              StepReport& r) {
     return small_correction(c.l2_norm(), it, gravity, r);
   };
-  try {
-    report = arc_length_iterations(sys, newton_, last_step_, target, step_, dm, motion);
-    if (report.converged) {
-      motion += dm;
-      return report;
-    }
-  } catch (const std::exception& e) {
-    report.failure = e.what();
-  }
-  revert();
-  return report;
+  sys.n_bcs = static_cast<unsigned>(bcs_.size()), sys.n_dofs = dof_.n_dofs();
+  sys.make_motion = [&] { make_motion_constraints(control.boundary, control.direction); };
+  sys.homogeneous = &homogeneous_, sys.motion = &motion_;
+  sys.revert = [&] { revert(); };
+  return arc_length_step(sys, newton_, control, last_step_, step_, motion);
 }
 
 } // namespace mesogran::fem

@@ -65,7 +65,7 @@ add_test(NAME fem.second_gradient_on_2_ranks
                  $<TARGET_FILE:fem_second_gradient_tests> ${MPIEXEC_POSTFLAGS})
 set_tests_properties(fem.second_gradient_on_2_ranks PROPERTIES
   ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
-  PASS_REGULAR_EXPRESSION "PASSED.*2 tests" FAIL_REGULAR_EXPRESSION "FAILED")
+  PASS_REGULAR_EXPRESSION "PASSED.*3 tests" FAIL_REGULAR_EXPRESSION "FAILED")
 set_tests_properties(fem.solver_on_2_ranks PROPERTIES
   ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
   PASS_REGULAR_EXPRESSION "PASSED.*10 tests" FAIL_REGULAR_EXPRESSION "FAILED")

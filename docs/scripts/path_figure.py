@@ -4,6 +4,9 @@ apt-get install python3-numpy python3-matplotlib; setup.sh does not, the build a
 neither).
 
 Usage: python3 docs/scripts/path_figure.py OUT.png STUDY.json [STUDY.json ...]
+       python3 docs/scripts/path_figure.py --inset X0,X1,Y0,Y1 OUT.png STUDY.json ...
+(the inset's strain range in % and stress range in kPa; by default that of the softening
+Drucker-Prager study around its peak)
 Each STUDY.json is the stdout (or the --fields folder's study.json) of `mesogran localisation`.
 Left: axial stress against axial strain, each run's first step with a point of W2 < 0 marked
 (a circle) and its peak (a cross); an inset magnifies the peak, where a snap-back turns the
@@ -24,7 +27,7 @@ def label(r):
     return "%s, %d cells" % (model, r["cells_x"])
 
 
-def main(out, studies):
+def main(out, studies, box=(0.95, 1.3, 300, 425)):
     runs = [r for s in studies for r in json.load(open(s))["runs"]]
     fig, (curves, w2) = plt.subplots(1, 2, figsize=(12, 4.8))
     inset = curves.inset_axes([0.5, 0.45, 0.45, 0.5])
@@ -42,8 +45,8 @@ def main(out, studies):
         for ax in (curves, inset):
             ax.plot(r["peak_strain"] * 100, r["peak_stress_Pa"] / 1e3, "x", color=c)
         w2.plot(e, r["w2_negative_area_fraction"], style, color=c, lw=1.2, label=label(r))
-    inset.set_xlim(0.95, 1.3)
-    inset.set_ylim(300, 425)
+    inset.set_xlim(box[0], box[1])
+    inset.set_ylim(box[2], box[3])
     inset.tick_params(labelsize=7)
     curves.set_xlabel("axial strain (%)")
     curves.set_ylabel("axial stress (kPa)")
@@ -56,4 +59,8 @@ def main(out, studies):
 
 
 if __name__ == "__main__":
-    main(sys.argv[1], sys.argv[2:])
+    args = sys.argv[1:]
+    if args[0] == "--inset":
+        main(args[2], args[3:], tuple(float(v) for v in args[1].split(",")))
+    else:
+        main(args[0], args[1:])
