@@ -75,8 +75,9 @@ std::pair<double, double> half_maximum_width(const std::vector<double>& x,
 // grown since the peak (the mean over the points of one x) and where its maximum is. A row
 // counts if its maximum is at least half the largest and lies 0.1 of the width inside the
 // sides (away from where the band meets a side), and the field falls below half that maximum
-// on some side of it (else the row strains throughout: no band). The band's angle is the least-squares slope
-// of those maxima, its width the median row width times sin(angle), normal to the band.
+// on some side of it (else the row strains throughout: no band). The band's angle is the
+// least-squares slope of those maxima, its width the median row width times sin(angle),
+// normal to the band.
 template <class Solid>
 void measure_band(const Solid& solid, const std::vector<double>& kappa,
                   const std::vector<double>& kappa_at_peak, const BiaxialLocalisation& s,
