@@ -145,33 +145,18 @@ std::string run_localisation_study(const LocalisationOptions& o) {
   if (rev) // the library's C_xyxy: G of l = sqrt(D / G)
     shear = coupling::RevLaw(rev->lib.samples, rev->in.settings).elastic_tangent()[0][1][0][1];
   nlohmann::json j;
-  j["setup"] = {
-      {"width_m", setup.width},
-      {"height_m", setup.height},
-      {"young_Pa", m.young},
-      {"poisson", m.poisson},
-      {"cohesion_Pa", m.cohesion},
-      {"friction_deg", m.friction_deg},
-      {"dilatancy_deg", m.dilatancy_deg},
-      {"softening_Pa", m.softening},
-      {"residual_cohesion_Pa", m.residual_cohesion},
-      {"confining_Pa", setup.confining},
-      {"axial_strain", o.setup.axial_strain},
-      {"steps", o.setup.steps},
-      {"weak_size_m", o.setup.weak_size},
-      {"weak_cohesion", setup.weak_cohesion},
-      {"path", o.path},
-      {"switch_slope", o.setup.switch_slope},
-      {"max_steps", o.setup.max_steps},
-      {"mohr_coulomb_peak_Pa", fem::mohr_coulomb_axial_stress(setup, m.cohesion)},
-      {"mohr_coulomb_residual_Pa", fem::mohr_coulomb_axial_stress(setup, m.residual_cohesion)},
-      {"ranks", dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD)},
-      {"shear_modulus_Pa", shear}};
+  j["setup"] = {{"width_m", setup.width},
+                {"height_m", setup.height},
+                {"confining_Pa", setup.confining},
+                {"axial_strain", o.setup.axial_strain},
+                {"steps", o.setup.steps},
+                {"weak_cohesion", setup.weak_cohesion},
+                {"path", o.path},
+                {"switch_slope", o.setup.switch_slope},
+                {"max_steps", o.setup.max_steps},
+                {"ranks", dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD)},
+                {"shear_modulus_Pa", shear}};
   if (rev) {
-    for (const char* k : {"young_Pa", "poisson", "cohesion_Pa", "friction_deg", "dilatancy_deg",
-                          "softening_Pa", "residual_cohesion_Pa", "mohr_coulomb_peak_Pa",
-                          "mohr_coulomb_residual_Pa", "weak_size_m"})
-      j["setup"].erase(k);
     j["setup"]["law"] = "REV library";
     j["setup"]["rev_scene"] = o.rev_scene;
     j["setup"]["rev_sets"] = o.rev_sets;
@@ -180,7 +165,18 @@ std::string run_localisation_study(const LocalisationOptions& o) {
     j["setup"]["newton_tolerance"] = setup.newton.tolerance;
     j["setup"]["correction_tolerance"] = setup.newton.correction_tolerance;
   } else {
-    j["setup"]["law"] = "drucker-prager";
+    j["setup"].update(
+        {{"law", "drucker-prager"},
+         {"young_Pa", m.young},
+         {"poisson", m.poisson},
+         {"cohesion_Pa", m.cohesion},
+         {"friction_deg", m.friction_deg},
+         {"dilatancy_deg", m.dilatancy_deg},
+         {"softening_Pa", m.softening},
+         {"residual_cohesion_Pa", m.residual_cohesion},
+         {"weak_size_m", o.setup.weak_size},
+         {"mohr_coulomb_peak_Pa", fem::mohr_coulomb_axial_stress(setup, m.cohesion)},
+         {"mohr_coulomb_residual_Pa", fem::mohr_coulomb_axial_stress(setup, m.residual_cohesion)}});
   }
   if (root)
     std::fprintf(stderr, "%10s %12s %6s %8s | %10s %9s %12s | %9s %6s %8s | %8s %6s %s\n", "D [N]",

@@ -18,11 +18,11 @@ StepReport iterate(const ArcLengthSystem& sys, const NewtonSettings& newton,
                    dealii::PETScWrappers::MPI::Vector& step, double& dm, double motion) {
   using Vector = dealii::PETScWrappers::MPI::Vector;
   StepReport report;
-  Vector delta(step), along(step), rate(step), probes(step);
+  Vector delta(step), along(step), rate(step), probes(step), trial(step);
   for (unsigned it = 0; it <= newton.max_iterations; ++it) {
     // The noise floor, probed before the assembly at step, so that the trial states stay its.
     const bool probe = newton.noise_factor > 0 && it == kNoiseProbeIteration;
-    if (probe) sys.probe(step, probes);
+    if (probe) sys.probe(probes);
     const double sc = sys.assemble(step, rate);
     const double residual = sys.rhs->l2_norm() / std::max(sc, 1e-300);
     if (!std::isfinite(residual)) {
@@ -56,7 +56,7 @@ StepReport iterate(const ArcLengthSystem& sys, const NewtonSettings& newton,
     double s = 1;
     if (newton.line_search && it > 0) {
       s = backtrack(residual, [&](double t) {
-        Vector trial(step);
+        trial = step;
         trial.add(t, delta);
         return sys.residual_at(trial);
       });

@@ -24,8 +24,8 @@ struct ArcLengthSystem {
   const Vector* rhs = nullptr; // what assemble fills
   // delta = K^-1 rhs and along = K^-1 rate, each with its constraints distributed.
   std::function<void(Vector& delta, Vector& along, const Vector& rate)> solve;
-  // The noise floor's probe sum at step (fem/noise_floor.hpp).
-  std::function<void(const Vector& step, Vector& probes)> probe;
+  // The noise floor's probe sum at the solver's step (fem/noise_floor.hpp).
+  std::function<void(Vector& probes)> probe;
   // Relative residual at a trial step (backtracking).
   std::function<double(const Vector& trial)> residual_at;
   // Newton's acceptance of a residual (tolerance or noise floor); sets the report.

@@ -27,6 +27,14 @@ private:
 
 } // namespace
 
+std::vector<DisplacementBC> unit_motion_bcs(std::vector<DisplacementBC> bcs, unsigned bc,
+                                            const Vec2& direction) {
+  for (DisplacementBC& b : bcs)
+    b.value = nullptr;
+  bcs.at(bc).value = [direction](const dealii::Point<2>&) { return direction; };
+  return bcs;
+}
+
 void add_displacement_constraints(const dealii::DoFHandler<2>& dof,
                                   const std::vector<DisplacementBC>& bcs,
                                   const dealii::IndexSet& relevant,

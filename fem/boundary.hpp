@@ -24,6 +24,12 @@ void add_displacement_constraints(const dealii::DoFHandler<2>& dof,
                                   const dealii::PETScWrappers::MPI::Vector& committed,
                                   bool inhomogeneous, dealii::AffineConstraints<double>& c);
 
+// The BCs of a moving boundary's unit motion: bcs with boundary bc's value the direction and
+// every other value dropped (held at the committed displacement), for arc-length and
+// dissipation control.
+std::vector<DisplacementBC> unit_motion_bcs(std::vector<DisplacementBC> bcs, unsigned bc,
+                                            const Vec2& direction);
+
 // Adds the tractions acting on the boundary faces of cell to cell_rhs (u the displacement
 // view of ffv's element) and their squared magnitudes to f_ext2. configuration (ghosted total
 // displacement; ffv with gradients): on the moved boundary, its point, normal and length

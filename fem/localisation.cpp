@@ -229,15 +229,6 @@ StepReport solve_step(Solid& solid, double& target, bool controlled, double inc,
   return r;
 }
 
-// The platen's stress: its force over the width (compression positive), from the points'
-// stresses less the multiplier's yy part (collective).
-template <class Solid> double axial_stress(const Solid& solid, const BiaxialLocalisation& s) {
-  double force = 0;
-  visit(solid, [&](const dealii::Point<2>&, double w, const MaterialState& m, double lyy,
-                   const Tensor2&) { force -= (m.stress[1][1] - lyy) * w; });
-  return dealii::Utilities::MPI::sum(force, MPI_COMM_WORLD) / (s.width * s.height);
-}
-
 // point_law: the law keeps its own states (an REV): the band is read on the shear strain, the
 // initial stress is measured, and W2 comes from the strain field.
 template <class Solid>
@@ -252,15 +243,24 @@ void drive(Solid& solid, double& target, const Tensor4& elastic, bool point_law,
   bool controlled = false;
   StepWork work(elastic, point_law);
   work.start(solid);
-  const auto band_measure = [point_law](const MaterialState& m, const Tensor2& e) {
-    return point_law ? shear_strain(e) : m.plastic_multiplier;
+  // The committed state: each point's band measure into kappa, and the platen's stress (its
+  // force over the width, compression positive: the points' stresses less the multiplier's
+  // yy part). Collective.
+  const auto read = [&] {
+    double force = 0;
+    kappa.clear();
+    visit(solid, [&](const dealii::Point<2>&, double w, const MaterialState& m, double lyy,
+                     const Tensor2& e) {
+      force -= (m.stress[1][1] - lyy) * w;
+      kappa.push_back(point_law ? shear_strain(e) : m.plastic_multiplier);
+    });
+    return dealii::Utilities::MPI::sum(force, comm) / area;
   };
+  const double initial = read();
   out.strain.push_back(0);
-  out.stress.push_back(point_law ? axial_stress(solid, s) : s.confining);
+  out.stress.push_back(point_law ? initial : s.confining);
   out.dissipation.push_back(0), out.w2_negative_fraction.push_back(0);
   out.w2_min_normalised.push_back(1);
-  visit(solid, [&](const dealii::Point<2>&, double, const MaterialState& m, double,
-                   const Tensor2& e) { kappa.push_back(band_measure(m, e)); });
   while (-target < total * (1 - 1e-12)) {
     if (out.strain.size() > s.max_steps) {
       out.stopped = "the step limit (" + std::to_string(s.max_steps) + ") at axial strain " +
@@ -292,14 +292,7 @@ void drive(Solid& solid, double& target, const Tensor4& elastic, bool point_law,
     // keeps the resolution of the displacement-controlled one (its peak among others).
     const double moved = std::fabs(target - before);
     if (controlled && moved > full) tau *= full / moved;
-    double force = 0;
-    kappa.clear();
-    visit(solid, [&](const dealii::Point<2>&, double w, const MaterialState& m, double lyy,
-                     const Tensor2& e) {
-      force -= (m.stress[1][1] - lyy) * w;
-      kappa.push_back(band_measure(m, e));
-    });
-    const double stress = dealii::Utilities::MPI::sum(force, comm) / area;
+    const double stress = read();
     const double strain = -target / s.height;
     const StepWork::Step w = work.step(solid);
     const double slope =

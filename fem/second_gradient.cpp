@@ -98,13 +98,19 @@ void SecondGradientSolid::setup() {
 }
 
 void SecondGradientSolid::make_constraints(bool inhomogeneous) {
-  dealii::AffineConstraints<double>& c = inhomogeneous ? inhomogeneous_ : homogeneous_;
+  dealii::PETScWrappers::MPI::Vector ghosted(owned_, relevant_, comm_);
+  ghosted = total_;
+  fill_constraints(bcs_, ghosted, inhomogeneous, inhomogeneous ? inhomogeneous_ : homogeneous_);
+}
+
+void SecondGradientSolid::fill_constraints(const std::vector<DisplacementBC>& bcs,
+                                           const dealii::PETScWrappers::MPI::Vector& committed,
+                                           bool inhomogeneous,
+                                           dealii::AffineConstraints<double>& c) const {
   c.clear();
   c.reinit(relevant_);
   dealii::DoFTools::make_hanging_node_constraints(dof_, c);
-  dealii::PETScWrappers::MPI::Vector ghosted(owned_, relevant_, comm_);
-  ghosted = total_;
-  add_displacement_constraints(dof_, bcs_, relevant_, ghosted, inhomogeneous, c);
+  add_displacement_constraints(dof_, bcs, relevant_, committed, inhomogeneous, c);
   c.close();
 }
 
@@ -253,17 +259,7 @@ StepReport SecondGradientSolid::solve(const Vec2& gravity) {
       // The noise floor (fem/noise_floor.hpp), probed before the assembly at step_, so that
       // the trial states stay step_'s.
       const bool probe = newton_.noise_factor > 0 && it == kNoiseProbeIteration;
-      if (probe) {
-        probes.reinit(owned_, comm_);
-        probe_sum(
-            step_, newton_.noise_probe,
-            [&](const dealii::PETScWrappers::MPI::Vector& t)
-                -> const dealii::PETScWrappers::MPI::Vector& {
-              assemble(false, t, gravity, homogeneous_);
-              return rhs_;
-            },
-            probes);
-      }
+      if (probe) probes.reinit(owned_, comm_), probe_residuals(gravity, probes);
       const double scale = assemble(true, step_, gravity, first ? inhomogeneous_ : homogeneous_);
       const double residual = rhs_.l2_norm() / std::max(scale, 1e-300);
       if (!std::isfinite(residual)) {
@@ -282,7 +278,7 @@ StepReport SecondGradientSolid::solve(const Vec2& gravity) {
         }
       }
       delta = 0;
-      linear_solve(delta, rhs_);
+      linear_solve({{&delta, &rhs_}});
       (first ? inhomogeneous_ : homogeneous_).distribute(delta);
       if (!std::isfinite(delta.l2_norm())) {
         report.failure = "the Newton correction is not finite";
@@ -316,16 +312,31 @@ StepReport SecondGradientSolid::solve(const Vec2& gravity) {
   return report;
 }
 
-void SecondGradientSolid::linear_solve(dealii::PETScWrappers::MPI::Vector& x,
-                                       const dealii::PETScWrappers::MPI::Vector& b) {
+void SecondGradientSolid::linear_solve(
+    std::initializer_list<
+        std::pair<dealii::PETScWrappers::MPI::Vector*, const dealii::PETScWrappers::MPI::Vector*>>
+        systems) {
   dealii::SolverControl control(1, 0);
-  dealii::PETScWrappers::SparseDirectMUMPS solver(control, comm_);
+  dealii::PETScWrappers::SparseDirectMUMPS solver(control, comm_); // keeps its factorisation
   // The zero block of the multiplier makes MUMPS delay pivots beyond its default workspace
   // (20 % over the analysis's estimate); it then returned an infinite correction without an
   // error (8 x 16 cells on one rank, 20 x 40 on two). 200 % is enough on every mesh tried.
   // Only for this factorisation: other solvers keep PETSc's default.
   const ScopedPetscOption workspace("-mat_mumps_icntl_14", "200");
-  solver.solve(tangent_, x, b);
+  for (const auto& [x, b] : systems)
+    solver.solve(tangent_, *x, *b);
+}
+
+void SecondGradientSolid::probe_residuals(const Vec2& gravity,
+                                          dealii::PETScWrappers::MPI::Vector& sum) {
+  probe_sum(
+      step_, newton_.noise_probe,
+      [&](const dealii::PETScWrappers::MPI::Vector& trial)
+          -> const dealii::PETScWrappers::MPI::Vector& {
+        assemble(false, trial, gravity, homogeneous_);
+        return rhs_;
+      },
+      sum);
 }
 
 bool SecondGradientSolid::small_correction(double correction, unsigned it, const Vec2& gravity,

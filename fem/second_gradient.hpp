@@ -27,7 +27,9 @@
 
 #include <cmath>
 #include <functional>
+#include <initializer_list>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "fem/constitutive.hpp"
@@ -102,9 +104,17 @@ private:
                   dealii::PETScWrappers::MPI::Vector* motion_rate = nullptr);
   // The homogeneous constraints with boundary bc's values the unit motion along direction.
   void make_motion_constraints(unsigned bc, const Vec2& direction);
-  // MUMPS on each (x, b), one tangent.
-  void linear_solve(dealii::PETScWrappers::MPI::Vector& x,
-                    const dealii::PETScWrappers::MPI::Vector& b);
+  // The constraints of bcs from the committed displacement (ghosted) into c.
+  void fill_constraints(const std::vector<DisplacementBC>& bcs,
+                        const dealii::PETScWrappers::MPI::Vector& committed, bool inhomogeneous,
+                        dealii::AffineConstraints<double>& c) const;
+  // MUMPS on each (x, b) with one factorisation of the tangent.
+  void linear_solve(
+      std::initializer_list<
+          std::pair<dealii::PETScWrappers::MPI::Vector*, const dealii::PETScWrappers::MPI::Vector*>>
+          systems);
+  // The noise floor's probe sum at step_ (fem/noise_floor.hpp), states left at step_'s.
+  void probe_residuals(const Vec2& gravity, dealii::PETScWrappers::MPI::Vector& sum);
   // The correction criterion (NewtonSettings::correction_tolerance) after iteration it, with
   // the states then set at step_; true when it ended the step (report says how).
   bool small_correction(double correction, unsigned it, const Vec2& gravity, StepReport& report);

@@ -19,26 +19,13 @@ namespace mesogran::fem {
 void SecondGradientSolid::make_motion_constraints(unsigned bc, const Vec2& direction) {
   // The lines of homogeneous_, with the moving boundary's inhomogeneity the unit motion and
   // every other boundary value held.
-  std::vector<DisplacementBC> unit = bcs_;
-  for (DisplacementBC& b : unit)
-    b.value = nullptr;
-  unit[bc].value = [direction](const dealii::Point<2>&) { return direction; };
   const dealii::PETScWrappers::MPI::Vector zero(owned_, relevant_, comm_);
-  motion_.clear();
-  motion_.reinit(relevant_);
-  dealii::DoFTools::make_hanging_node_constraints(dof_, motion_);
-  add_displacement_constraints(dof_, unit, relevant_, zero, true, motion_);
-  motion_.close();
+  fill_constraints(unit_motion_bcs(bcs_, bc, direction), zero, true, motion_);
 }
 
 StepReport SecondGradientSolid::solve(double& motion, const ArcLengthControl& control,
                                       const Vec2& gravity) {
   make_constraints(false);
-  const auto residual_at = [&](const dealii::PETScWrappers::MPI::Vector& t)
-      -> const dealii::PETScWrappers::MPI::Vector& {
-    assemble(false, t, gravity, homogeneous_);
-    return rhs_;
-  };
   ArcLengthSystem sys;
   sys.assemble = [&](const dealii::PETScWrappers::MPI::Vector& st,
                      dealii::PETScWrappers::MPI::Vector& r) {
@@ -47,15 +34,11 @@ StepReport SecondGradientSolid::solve(double& motion, const ArcLengthControl& co
   sys.rhs = &rhs_;
   sys.solve = [&](dealii::PETScWrappers::MPI::Vector& d, dealii::PETScWrappers::MPI::Vector& a,
                   const dealii::PETScWrappers::MPI::Vector& r) {
-    linear_solve(d, rhs_);
-    linear_solve(a, r);
+    linear_solve({{&d, &rhs_}, {&a, &r}});
     homogeneous_.distribute(d);
     motion_.distribute(a);
   };
-  sys.probe = [&](const dealii::PETScWrappers::MPI::Vector& st,
-                  dealii::PETScWrappers::MPI::Vector& p) {
-    probe_sum(st, newton_.noise_probe, residual_at, p);
-  };
+  sys.probe = [&](dealii::PETScWrappers::MPI::Vector& p) { probe_residuals(gravity, p); };
   sys.residual_at = [&](const dealii::PETScWrappers::MPI::Vector& trial) {
     const double sc = assemble(false, trial, gravity, homogeneous_);
     return rhs_.l2_norm() / std::max(sc, 1e-300);

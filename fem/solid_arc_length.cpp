@@ -31,8 +31,7 @@ StepReport QuasiStaticSolid::solve(double& motion, const ArcLengthControl& contr
     homogeneous_.distribute(d);
     motion_.distribute(a);
   };
-  sys.probe = [&](const dealii::PETScWrappers::MPI::Vector&,
-                  dealii::PETScWrappers::MPI::Vector& p) { probe_residuals(gravity, p); };
+  sys.probe = [&](dealii::PETScWrappers::MPI::Vector& p) { probe_residuals(gravity, p); };
   sys.residual_at = [&](const dealii::PETScWrappers::MPI::Vector& trial) {
     const double st = assemble(false, trial, gravity, homogeneous_);
     return rhs_.l2_norm() / std::max(st, 1e-300);

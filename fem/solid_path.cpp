@@ -9,6 +9,7 @@
 #include <cstdlib>
 
 #include "base/error.hpp"
+#include "fem/boundary.hpp"
 #include "fem/solid.hpp"
 
 namespace mesogran::fem {
@@ -24,12 +25,8 @@ constexpr double kDiverged = 1e3;
 void QuasiStaticSolid::make_motion_constraints(unsigned bc, const Vec2& direction) {
   // The same lines as homogeneous_ (the global tangent's constrained rows), with the moving
   // boundary's inhomogeneity the unit motion: each other BC's value is dropped (held).
-  std::vector<DisplacementBC> unit = bcs_;
-  for (unsigned i = 0; i < unit.size(); ++i)
-    unit[i].value = nullptr;
-  unit[bc].value = [direction](const dealii::Point<2>&) { return direction; };
   const dealii::PETScWrappers::MPI::Vector zero(owned_, relevant_, comm_);
-  fill_constraints(unit, zero, true, motion_);
+  fill_constraints(unit_motion_bcs(bcs_, bc, direction), zero, true, motion_);
 }
 
 StepReport QuasiStaticSolid::solve(double& motion, const DissipationControl& control,
