@@ -22,8 +22,8 @@ StepReport iterate(const ArcLengthSystem& sys, const NewtonSettings& newton,
   for (unsigned it = 0; it <= newton.max_iterations; ++it) {
     // The noise floor, probed before the assembly at step, so that the trial states stay its.
     const bool probe = newton.noise_factor > 0 && it == kNoiseProbeIteration;
-    if (probe) sys.probe(probes);
-    const double sc = sys.assemble(step, rate);
+    if (probe) sys.probe(motion + dm, probes);
+    const double sc = sys.assemble(step, motion + dm, rate);
     const double residual = sys.rhs->l2_norm() / std::max(sc, 1e-300);
     if (!std::isfinite(residual)) {
       report.failure = "the residual is not finite";
@@ -42,7 +42,8 @@ StepReport iterate(const ArcLengthSystem& sys, const NewtonSettings& newton,
     // The plane: t . (step + delta + dl along) = target.
     const double tb = last_step * along;
     if (!(std::fabs(tb) > 0)) {
-      report.failure = "the arc length does not respond to the boundary's motion";
+      report.failure = sys.body_load ? "the arc length does not respond to the body load"
+                                     : "the arc length does not respond to the boundary's motion";
       return report;
     }
     const double dl = (target - last_step * step - last_step * delta) / tb;
@@ -58,7 +59,7 @@ StepReport iterate(const ArcLengthSystem& sys, const NewtonSettings& newton,
       s = backtrack(residual, [&](double t) {
         trial = step;
         trial.add(t, delta);
-        return sys.residual_at(trial);
+        return sys.residual_at(trial, motion + dm + t * dl);
       });
       if (s < 1) ++report.line_searches;
     }
@@ -67,10 +68,10 @@ StepReport iterate(const ArcLengthSystem& sys, const NewtonSettings& newton,
     delta *= s;
     if (std::getenv("MESOGRAN_NEWTON_TRACE"))
       std::fprintf(stderr,
-                   "  newton %u (arc length): residual %.3e |correction| %.3e motion %.6g m "
+                   "  newton %u (arc length): residual %.3e |correction| %.3e parameter %.6g "
                    "noise %.3e\n",
                    it, residual, delta.l2_norm(), motion + dm, report.noise);
-    if (it > 0 && sys.small_correction(delta, it, report)) return report;
+    if (it > 0 && sys.small_correction(delta, it, motion + dm, report)) return report;
   }
   return report;
 }
@@ -82,7 +83,7 @@ StepReport arc_length_step(const ArcLengthSystem& sys, const NewtonSettings& new
                            const dealii::PETScWrappers::MPI::Vector& last_step,
                            dealii::PETScWrappers::MPI::Vector& step, double& motion) {
   StepReport report;
-  if (control.boundary >= sys.n_bcs)
+  if (!sys.body_load && control.boundary >= sys.n_bcs)
     throw InputError("the moving boundary " + std::to_string(control.boundary) +
                      " is not one of the " + std::to_string(sys.n_bcs) + " displacement BCs");
   if (!(control.length > 0)) throw InputError("the arc length must be > 0");
@@ -91,13 +92,14 @@ StepReport arc_length_step(const ArcLengthSystem& sys, const NewtonSettings& new
     report.failure = "arc-length control needs a committed step to follow";
     return report;
   }
-  sys.make_motion();
   dealii::PETScWrappers::MPI::Vector unit(last_step);
   unit = 0;
-  sys.motion->distribute(unit); // the unit motion alone: the moving dofs at direction
-  const double uu = unit * unit;
-  if (!(uu > 0))
-    throw InputError("the moving boundary has no constrained displacement along the direction");
+  if (!sys.body_load) {
+    sys.make_motion();
+    sys.motion->distribute(unit); // the unit motion alone: the moving dofs at direction
+    if (!(unit * unit > 0))
+      throw InputError("the moving boundary has no constrained displacement along the direction");
+  }
   // Predictor: the last step, rescaled to the length asked for; it keeps its direction, so a
   // step that moved the platen back predicts the next one moving back too.
   const double target = std::sqrt(tt) * control.length * std::sqrt(double(sys.n_dofs));
@@ -105,9 +107,10 @@ StepReport arc_length_step(const ArcLengthSystem& sys, const NewtonSettings& new
   step = last_step;
   step *= scale;
   sys.homogeneous->set_zero(step);
-  sys.homogeneous->distribute(step);           // hanging nodes; every boundary value zero
-  double dm = scale * (unit * last_step) / uu; // motion over the step
-  step.add(dm, unit);
+  sys.homogeneous->distribute(step); // hanging nodes; every boundary value zero
+  // The parameter over the step: a motion is read off the step's moving dofs.
+  double dm = scale * (sys.body_load ? sys.last_load : (unit * last_step) / (unit * unit));
+  if (!sys.body_load) step.add(dm, unit);
   try {
     report = iterate(sys, newton, last_step, target, step, dm, motion);
     if (report.converged) {

@@ -26,6 +26,8 @@ public:
   double rate() const;
   // u of the last converged step over that of the first (NaN before one).
   double growth() const { return n_ > 0 ? last_u_ / first_u_ : std::nan(""); }
+  // u of the last converged step, m (NaN before one).
+  double last_displacement() const { return n_ > 0 ? last_u_ : std::nan(""); }
   // Whether the last converged step was on its way to a mechanism (rate() >= threshold).
   bool mechanism() const { return rate() >= threshold_; }
   double threshold() const { return threshold_; }

@@ -15,6 +15,7 @@ LoadStepper::LoadStepper(const LoadStepSettings& s) : s_(s) {
   if (s_.growth < 1) throw InputError("the step growth must be at least 1");
   if (s_.displacement_control && s_.min_displacement_step > s_.displacement_step)
     throw InputError("the displacement step must be at least the smallest displacement step");
+  if (s_.past_peak < 0) throw InputError("the past-peak multiple must not be negative");
   st_.level = s_.start;
   st_.step = s_.step;
   st_.displacement_step = s_.displacement_step;
@@ -82,6 +83,7 @@ bool LoadStepper::failed(const std::string& why) {
 bool LoadStepper::converged(double reached, unsigned iterations, unsigned line_searches,
                             double moved) {
   const bool displaced = by_displacement();
+  st_.previous = st_.steps > 0 ? st_.converged : 0.0;
   ++st_.steps;
   if (displaced) st_.level = reached;
   st_.converged = st_.level;
@@ -106,6 +108,11 @@ bool LoadStepper::converged(double reached, unsigned iterations, unsigned line_s
     }
     if (st_.level < (1 - s_.peak_drop) * st_.peak) {
       why_ = "the load fell Peak drop below its peak";
+      return false;
+    }
+    if (s_.past_peak > 0 && st_.level < st_.peak && st_.peak_displacement > 0 &&
+        moved >= s_.past_peak * st_.peak_displacement) {
+      why_ = "past the peak, the control point moved Past peak times its displacement there";
       return false;
     }
     if (easy)

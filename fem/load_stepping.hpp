@@ -25,6 +25,9 @@ struct LoadStepSettings {
   double min_displacement_step = 1e-4; // a cut below this ends the run [m]
   double max_displacement = 0.1;       // the run ends once the control point moved this far [m]
   double peak_drop = 0.1;              // ... or once the load fell this fraction below its peak
+  // > 0: ... or once, past the peak (the load below it), the control point moved this many
+  // times its displacement at the peak (issue 19 item 4: "to twice the peak displacement").
+  double past_peak = 0;
 };
 
 // Everything a continued run needs; a checkpoint stores it by name (apps/scenes/continuum_run).
@@ -32,6 +35,7 @@ struct LoadStepState {
   long steps = 0;        // converged steps
   double level = 0;      // the level of the step being solved (load control)
   double converged = -1; // level of the last converged step; meaningful when steps > 0
+  double previous = 0;   // level of the converged step before it (0 before the second)
   double step = 0;       // current increment
   double displacement_step = 0;
   double ramp = 1;                        // fraction of the body load of the step being solved
@@ -46,6 +50,7 @@ struct LoadStepState {
     f("steps", s.steps);
     f("level", s.level);
     f("converged", s.converged);
+    f("previous", s.previous);
     f("step", s.step);
     f("displacement_step", s.displacement_step);
     f("ramp", s.ramp);
@@ -77,6 +82,8 @@ public:
   double displacement_step() const { return st_.displacement_step; }
   bool any_converged() const { return st_.steps > 0; }
   double converged_level() const { return st_.converged; }
+  // The level's change over the last converged step (an arc-length step's predictor).
+  double last_increment() const { return st_.converged - st_.previous; }
 
   // The solve failed: the step is cut. Returns false when it cannot be cut any further (the
   // limit is reached; why() says so). A failure during the ramp is always the limit.

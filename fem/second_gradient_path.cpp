@@ -27,7 +27,7 @@ StepReport SecondGradientSolid::solve(double& motion, const ArcLengthControl& co
                                       const Vec2& gravity) {
   make_constraints(false);
   ArcLengthSystem sys;
-  sys.assemble = [&](const dealii::PETScWrappers::MPI::Vector& st,
+  sys.assemble = [&](const dealii::PETScWrappers::MPI::Vector& st, double,
                      dealii::PETScWrappers::MPI::Vector& r) {
     return assemble(true, st, gravity, homogeneous_, &r);
   };
@@ -38,8 +38,8 @@ StepReport SecondGradientSolid::solve(double& motion, const ArcLengthControl& co
     homogeneous_.distribute(d);
     motion_.distribute(a);
   };
-  sys.probe = [&](dealii::PETScWrappers::MPI::Vector& p) { probe_residuals(gravity, p); };
-  sys.residual_at = [&](const dealii::PETScWrappers::MPI::Vector& trial) {
+  sys.probe = [&](double, dealii::PETScWrappers::MPI::Vector& p) { probe_residuals(gravity, p); };
+  sys.residual_at = [&](const dealii::PETScWrappers::MPI::Vector& trial, double) {
     const double sc = assemble(false, trial, gravity, homogeneous_);
     return rhs_.l2_norm() / std::max(sc, 1e-300);
   };
@@ -47,7 +47,7 @@ StepReport SecondGradientSolid::solve(double& motion, const ArcLengthControl& co
     return accept_residual(residual, newton_.tolerance, newton_.noise_factor, r);
   };
   // The correction criterion on the displacement dofs alone (v and lambda have other units).
-  sys.small_correction = [&](const dealii::PETScWrappers::MPI::Vector& c, unsigned it,
+  sys.small_correction = [&](const dealii::PETScWrappers::MPI::Vector& c, unsigned it, double,
                              StepReport& r) { return small_correction(u_norm(c), it, gravity, r); };
   sys.n_bcs = static_cast<unsigned>(bcs_.size()), sys.n_dofs = dof_.n_dofs();
   sys.make_motion = [&] { make_motion_constraints(control.boundary, control.direction); };

@@ -344,6 +344,11 @@ void QuasiStaticSolid::hold_imbalance(const Vec2& gravity) {
   law_->revert_points(); // the zero increment ran no point; nothing to keep
 }
 
+Vec2 gravity_rate(const std::function<Vec2(double)>& gravity, double lambda) {
+  const double h = 1e-6 * std::max(1.0, std::fabs(lambda));
+  return (gravity(lambda + h) - gravity(lambda - h)) / (2 * h);
+}
+
 StepReport QuasiStaticSolid::solve(const Vec2& gravity) {
   double lambda = 0;
   return newton([gravity](double) { return gravity; }, lambda, nullptr);
@@ -392,11 +397,6 @@ StepReport QuasiStaticSolid::newton(const std::function<Vec2(double)>& gravity_o
   const dealii::types::global_dof_index cdof =
       control ? nearest_vertex_dofs(control->point)[control->component] : 0;
   if (control) rate_vec.reinit(owned_, comm_), along.reinit(owned_, comm_);
-  // d gravity / d lambda by central differences (exact for a linear gravity increase).
-  const auto rate_of = [&](double l) {
-    const double h = 1e-6 * std::max(1.0, std::fabs(l));
-    return (gravity_of(l + h) - gravity_of(l - h)) / (2 * h);
-  };
   double dlambda = 0; // change of the load factor over the step
   dealii::PETScWrappers::MPI::Vector probes;
   try {
@@ -408,7 +408,7 @@ StepReport QuasiStaticSolid::newton(const std::function<Vec2(double)>& gravity_o
       const bool probe = newton_.noise_factor > 0 && it == kNoiseProbeIteration;
       if (probe) probes.reinit(owned_, comm_), probe_residuals(gravity_of(l), probes);
       Extras extras;
-      extras.load_rate = &rate_vec, extras.rate = control ? rate_of(l) : Vec2();
+      extras.load_rate = &rate_vec, extras.rate = control ? gravity_rate(gravity_of, l) : Vec2();
       const double scale =
           assemble(true, step_, gravity_of(l), first ? inhomogeneous_ : homogeneous_,
                    control ? &extras : nullptr);

@@ -120,6 +120,21 @@ struct ArcLengthControl {
   double length = 0;      // m, > 0
 };
 
+// Arc-length control with the body load's factor lambda as the unknown instead of a boundary's
+// motion (a slope past its peak under gravity increase or rotation; Crisfield 1981's normal
+// plane as in ArcLengthControl): the body load is density * gravity(lambda), every boundary
+// value and traction is held. Unlike DisplacementControl of one vertex it follows a snap-back
+// of that vertex, and needs no choice of where the mechanism will show.
+struct LoadArcLengthControl {
+  double length = 0;         // m, > 0: the root-mean-square nodal displacement of the step
+  double last_increment = 0; // lambda's change over the last committed step (the predictor)
+};
+
+// d gravity / d lambda by central differences (exact for a linear gravity increase).
+Vec2 gravity_rate(const std::function<Vec2(double)>& gravity, double lambda);
+
+struct ArcLengthSystem; // fem/arc_length.hpp
+
 struct StepReport {
   bool converged = false;
   unsigned iterations = 0;
@@ -202,6 +217,11 @@ public:
   // The same under arc-length control; fails, saying why, when no step is committed yet (the
   // first step is load-controlled). gravity in m/s^2, held.
   StepReport solve(double& motion, const ArcLengthControl& control, const Vec2& gravity = Vec2());
+  // The same with the body load's factor lambda as the unknown (LoadArcLengthControl): lambda
+  // the committed factor on entry and the converged one on success; fails, saying why, when
+  // no step is committed yet.
+  StepReport solve(const std::function<Vec2(double)>& gravity, double& lambda,
+                   const LoadArcLengthControl& control);
   // An initial state out of equilibrium (REVs prepared at an estimated geostatic stress):
   // keeps the residual of the committed state under gravity (m/s^2) as an imbalance, which the
   // following solves add back scaled by set_imbalance_scale (1: the committed state is an
@@ -283,6 +303,9 @@ private:
   // updating the trial states; returns the reference force norm for the convergence test.
   double assemble(bool matrix, const dealii::PETScWrappers::MPI::Vector& du, const Vec2& gravity,
                   const dealii::AffineConstraints<double>& constraints, Extras* extras = nullptr);
+  // The callbacks of an arc-length step at the body load gravity(parameter); with body_load
+  // the parameter is the load's factor, else a boundary's motion (gravity then constant).
+  ArcLengthSystem arc_length_system(std::function<Vec2(double)> gravity, bool body_load);
   // The constraints of a unit rigid motion of bcs_[bc] along direction (every other
   // boundary value held), into motion_.
   void make_motion_constraints(unsigned bc, const Vec2& direction);

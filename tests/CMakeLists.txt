@@ -40,7 +40,7 @@ target_compile_options(fem_tests PRIVATE ${MESOGRAN_WARNINGS} -Wno-shadow)
 gtest_discover_tests(fem_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "fem.")
 
 # The plane-strain solver against exact solutions, serial and on two MPI ranks.
-add_executable(fem_solver_tests test_solid.cpp test_updated_lagrangian.cpp)
+add_executable(fem_solver_tests test_solid.cpp test_updated_lagrangian.cpp test_slope_path.cpp)
 target_link_libraries(fem_solver_tests mesogran_fem GTest::gtest)
 deal_ii_setup_target(fem_solver_tests)
 target_compile_options(fem_solver_tests PRIVATE ${MESOGRAN_WARNINGS} -Wno-shadow)
@@ -68,7 +68,7 @@ set_tests_properties(fem.second_gradient_on_2_ranks PROPERTIES
   PASS_REGULAR_EXPRESSION "PASSED.*3 tests" FAIL_REGULAR_EXPRESSION "FAILED")
 set_tests_properties(fem.solver_on_2_ranks PROPERTIES
   ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
-  PASS_REGULAR_EXPRESSION "PASSED.*10 tests" FAIL_REGULAR_EXPRESSION "FAILED")
+  PASS_REGULAR_EXPRESSION "PASSED.*12 tests" FAIL_REGULAR_EXPRESSION "FAILED")
 
 # mesogran slope: the default scene serial and on 2 ranks; the factor of safety of the
 # Griffiths & Lane slope.
@@ -81,13 +81,17 @@ foreach(case associated nonassociated)
            -DMESOGRAN=$<TARGET_FILE:mesogran> -DSCENES=${PROJECT_SOURCE_DIR}/scenes -DCASE=${case}
            -DWORK=${CMAKE_CURRENT_BINARY_DIR}/scene_slope -P ${CMAKE_CURRENT_SOURCE_DIR}/scene_slope_fs.cmake)
 endforeach()
+add_test(NAME scene.slope_arc_length COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
+         -DMPIEXEC=${MPIEXEC_EXECUTABLE} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/scene_slope_path
+         -DCSV_COMPARE=$<TARGET_FILE:csv_compare>
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/scene_slope_path.cmake)
 add_test(NAME scene.layer_tilt COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
          -DMPIEXEC=${MPIEXEC_EXECUTABLE} -DSCENES=${PROJECT_SOURCE_DIR}/scenes
          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/scene_slope -P ${CMAKE_CURRENT_SOURCE_DIR}/scene_layer_tilt.cmake)
 add_test(NAME cli.resume_slope COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
          -DSCENE=slope -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_resume_slope
          -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_resume.cmake)
-set_tests_properties(scene.slope scene.slope_factor_of_safety_associated
+set_tests_properties(scene.slope scene.slope_arc_length scene.slope_factor_of_safety_associated
   scene.slope_factor_of_safety_nonassociated scene.layer_tilt cli.resume_slope PROPERTIES
   ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
 

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
+#include <string>
 #include <type_traits>
 #include <vector>
 
@@ -13,6 +15,7 @@
 
 using mesogran::fem::LoadStepper;
 using mesogran::fem::LoadStepSettings;
+using mesogran::fem::LoadStepState;
 
 namespace {
 
@@ -152,6 +155,46 @@ TEST(LoadStepping, DisplacementControlFollowsThePeakAndStopsAfterTheDrop) {
   EXPECT_TRUE(cut.failed("x"));
   EXPECT_NEAR(cut.displacement_step(), 5e-4, 1e-15);
   EXPECT_NEAR(cut.state().step, 0.1, 1e-15);
+}
+
+// Arc length past a peak (issue 19 item 4): the run goes on below the peak until the control
+// point has moved Past peak times its displacement there; each step knows the level's last
+// increment (the predictor of the next arc-length step), a checkpoint keeps it.
+TEST(LoadStepping, PastPeakStopsAtAMultipleOfThePeakDisplacement) {
+  LoadStepSettings s = load_control();
+  s.end = 100;
+  s.displacement_control = true;
+  s.displacement_step = 1e-3;
+  s.min_displacement_step = 1e-4;
+  s.max_displacement = 1;
+  s.peak_drop = 0.9;
+  s.past_peak = 2;
+  LoadStepper st(s);
+  EXPECT_TRUE(st.converged(st.level(), 2, 0, 1e-3));
+  EXPECT_NEAR(st.last_increment(), s.start, 1e-15); // from rest
+  // The peak at 2e-3 m; the run must not stop at 2e-3 x 2 while the load is still rising.
+  const std::vector<double> found{1.5, 2.0, 1.9, 1.8, 1.85};
+  const std::vector<double> moved{1.5e-3, 2e-3, 3e-3, 3.5e-3, 4e-3};
+  std::vector<bool> more;
+  for (std::size_t k = 0; k < found.size(); ++k)
+    more.push_back(st.converged(found[k], 3, 0, moved[k]));
+  EXPECT_EQ(more, (std::vector<bool>{true, true, true, true, false}));
+  EXPECT_NEAR(st.state().peak_displacement, 2e-3, 1e-15);
+  EXPECT_NEAR(st.last_increment(), 1.85 - 1.8, 1e-12);
+  EXPECT_EQ(st.why(),
+            "past the peak, the control point moved Past peak times its displacement there");
+  // Through the checkpoint's field list, by name.
+  std::map<std::string, double> fields;
+  LoadStepState::each(st.state(), [&](const char* n, const auto& v) { fields[n] = double(v); });
+  LoadStepState saved;
+  LoadStepState::each(saved, [&](const char* n, auto& v) {
+    v = static_cast<std::remove_reference_t<decltype(v)>>(fields.at(n));
+  });
+  LoadStepper resumed(s);
+  resumed.resume(saved);
+  EXPECT_NEAR(resumed.last_increment(), st.last_increment(), 1e-15);
+  s.past_peak = -1;
+  EXPECT_THROW(LoadStepper{s}, mesogran::InputError);
 }
 
 TEST(LoadStepping, AResumedStepperAsksForTheLevelsOfTheUninterruptedOne) {

@@ -113,6 +113,32 @@ fem::LoadStepSettings read_load_steps(const SceneParameters& prm) {
   return s;
 }
 
+void declare_path_control(dealii::ParameterHandler& ph, const char* step_help) {
+  using dealii::Patterns::Double;
+  ph.declare_entry("Displacement step", "1e-3", Double(0), step_help);
+  ph.declare_entry("Min displacement step", "1.25e-4", Double(0),
+                   "path following: a step cut below this ends the run [m]");
+  ph.declare_entry("Max displacement", "0.1", Double(0),
+                   "path following: the run ends when the control point has moved this far [m]");
+  ph.declare_entry("Peak drop", "0.1", Double(0, 1),
+                   "path following: the run ends once the load has fallen this fraction below "
+                   "its peak [-]");
+  ph.declare_entry("Past peak", "0", Double(0),
+                   "path following: > 0, the run ends once, past the peak (the load below it), "
+                   "the control point has moved this many times its displacement at the peak "
+                   "(2: to twice the peak displacement); 0: no such stop [-]");
+}
+
+void read_path_control(const SceneParameters& prm, fem::LoadStepSettings& s) {
+  s.displacement_step = prm.positive("Loading/Displacement step");
+  s.min_displacement_step = prm.positive("Loading/Min displacement step");
+  if (s.displacement_control && s.min_displacement_step > s.displacement_step)
+    throw prm.invalid("Loading/Min displacement step", "must not exceed Displacement step");
+  s.max_displacement = prm.positive("Loading/Max displacement");
+  s.peak_drop = prm.get_double("Loading/Peak drop");
+  s.past_peak = prm.get_double("Loading/Past peak");
+}
+
 fem::NewtonSettings read_newton(const SceneParameters& prm) {
   fem::NewtonSettings n;
   n.tolerance = prm.positive("Solver/Tolerance");

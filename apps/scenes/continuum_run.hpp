@@ -28,6 +28,10 @@
 
 namespace mesogran::app {
 
+// The exit code of a continuum run that stopped where Newton failed below the minimum step,
+// before its end (README, "Exit codes").
+inline constexpr int kExitStoppedAtLimit = 9;
+
 class ContinuumRun {
 public:
   // Checks the folder (throws InputError), installs the SIGINT/SIGTERM flag and, on --resume,
@@ -94,6 +98,13 @@ struct LoadStepDefaults {
 void declare_load_steps(dealii::ParameterHandler& ph, const LoadStepDefaults& d);
 // Checked with the key named; the displacement control and the ramp are the scene's.
 fem::LoadStepSettings read_load_steps(const SceneParameters& prm);
+
+// Loading section, the path following's stops and step (both continuum scenes): Displacement
+// step, Min displacement step, Max displacement, Peak drop, Past peak; each scene declares its
+// own Control. Call inside the section; read_path_control fills them into s when the scene's
+// Control asks for path following (checked with the key named).
+void declare_path_control(dealii::ParameterHandler& ph, const char* step_help);
+void read_path_control(const SceneParameters& prm, fem::LoadStepSettings& s);
 
 // Geometry section, a slope's shape: Angle, Crest width, Toe width, Foundation depth, Cells
 // per height (Type, Height and the rest are the scene's). Call inside the section.

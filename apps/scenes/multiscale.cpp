@@ -163,9 +163,10 @@ void write_report(const SceneParameters& prm, const MultiscaleInput& in, Continu
   j["limit_reached"] = limit;
   j["why"] = stepper.why();
   j["control"] = in.arc_length ? "arc-length" : controlled ? "displacement" : "load";
-  if (in.arc_length && st.has_peak) j["largest_axial_strain"] = st.peak; // before a snap-back
+  if (in.arc_length && in.biaxial && st.has_peak)
+    j["largest_axial_strain"] = st.peak; // before a snap-back
   if (controlled && st.has_peak && !in.biaxial) {
-    // The failure load of a displacement-controlled run: the peak of the load level.
+    // The failure load of a path-following run: the peak of the load level.
     j["peak_load"] = st.peak;
     j["crest_displacement_at_peak"] = st.peak_displacement;
   }
@@ -220,9 +221,9 @@ void write_report(const SceneParameters& prm, const MultiscaleInput& in, Continu
                 {"cost.png", "Time per load step", "load", {"step_seconds"}, unit, "[s]"}});
   }
   if (controlled && st.has_peak && !in.biaxial)
-    std::printf("multiscale: displacement control, peak load %.6g at a crest displacement of "
-                "%.4g m; %s\n",
-                st.peak, st.peak_displacement,
+    std::printf("multiscale: %s control, peak load %.6g at a crest displacement of %.4g m; "
+                "%s\n",
+                in.arc_length ? "arc-length" : "displacement", st.peak, st.peak_displacement,
                 limit ? "Newton failed at the smallest step" : stepper.why().c_str());
   std::printf("multiscale: %s, last converged load %.6g after %ld steps (%ld cuts)%s; macro "
               "W2 <= 0 first at %s, meso at %s; median %.3f s per step, %.3f ms per REV call; "
@@ -458,7 +459,12 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     double reached = stepper.converged_level();
     if (in.geostatic) rs.solid().set_imbalance_scale(1 - stepper.ramp());
     fem::StepReport r;
-    if (by_displacement && in.arc_length) {
+    if (by_displacement && in.arc_length && !in.biaxial) {
+      // The slope past its peak: the gravity factor (or angle) is the unknown of the path.
+      r = rs.solid().solve(
+          gravity_at, reached,
+          fem::LoadArcLengthControl{stepper.displacement_step(), stepper.last_increment()});
+    } else if (by_displacement && in.arc_length) {
       // The platen (boundary condition 1) moves along y by the unknown motion, -level height.
       double motion = -reached * model.height;
       fem::ArcLengthControl c;

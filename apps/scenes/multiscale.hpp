@@ -12,13 +12,10 @@
 #include <deal.II/base/parameter_handler.h>
 
 #include "apps/parameters.hpp"
+#include "apps/scenes/continuum_run.hpp"
 #include "apps/scenes/scene_run.hpp"
 
 namespace mesogran::app {
-
-// The exit code of a run that stopped where Newton failed below the minimum step, before its
-// end (README, "Exit codes").
-inline constexpr int kExitStoppedAtLimit = 9;
 
 void declare_multiscale(dealii::ParameterHandler& ph);
 // Runs the scene; returns the process exit code (0 completed, 2 bad input, 4 no step, 9 stopped

@@ -140,24 +140,19 @@ void declare_multiscale(dealii::ParameterHandler& ph) {
                    "steps that bring on their out-of-balance force at Start [-]");
   declare_load_steps(ph, {"0.001", "0.001", "1.25e-4", "0", "0.004", "6"});
   ph.declare_entry("Control", "load", Selection("load|displacement|arc-length"),
-                   "slope: load (each step raises the load by Step) or displacement (after the "
+                   "slope: load (each step raises the load by Step), displacement (after the "
                    "first step, at Start, each step moves the crest by Displacement step and "
-                   "the load is an unknown: the run follows the load through its peak). "
-                   "biaxial: load (each step moves the platen by Step of strain) or arc-length "
-                   "(after the first step, at Start, each step is Displacement step long and "
-                   "the platen's motion is an unknown: the run follows a snap-back)");
-  ph.declare_entry("Displacement step", "1e-3", Double(0),
-                   "displacement control: crest displacement per step, downwards "
-                   "(gravity-increase) or downslope (gravity-rotation); arc-length: the "
-                   "root-mean-square nodal displacement of a step, about half the platen's "
-                   "motion in a homogeneous sample [m]");
-  ph.declare_entry("Min displacement step", "1.25e-4", Double(0),
-                   "displacement control: a step cut below this ends the run [m]");
-  ph.declare_entry("Max displacement", "0.1", Double(0),
-                   "displacement control: the run ends when the crest has moved this far [m]");
-  ph.declare_entry("Peak drop", "0.1", Double(0, 1),
-                   "displacement control: the run ends once the load has fallen this fraction "
-                   "below its peak [-]");
+                   "the load is an unknown: the run follows the load through its peak) or "
+                   "arc-length (after the first step each step is Displacement step long and "
+                   "the gravity factor or angle is the unknown: the run follows the slope past "
+                   "its peak, a snap-back of the crest included). biaxial: load (each step "
+                   "moves the platen by Step of strain) or arc-length (after the first step, "
+                   "at Start, each step is Displacement step long and the platen's motion is "
+                   "an unknown: the run follows a snap-back)");
+  declare_path_control(ph, "displacement control: crest displacement per step, downwards "
+                           "(gravity-increase) or downslope (gravity-rotation); arc-length: the "
+                           "root-mean-square nodal displacement of a step, about half the "
+                           "platen's motion in a homogeneous sample [m]");
   ph.leave_subsection();
 
   declare_solver(ph, {"1e-4", "15", "false"});
@@ -285,16 +280,10 @@ MultiscaleInput read_multiscale_input(const SceneParameters& prm, const RunOptio
     throw prm.invalid("Loading/Control", "a biaxial sample is driven by its platen; "
                                          "displacement control is for slopes (arc-length "
                                          "follows a biaxial sample's snap-back)");
-  if (in.arc_length && !in.biaxial)
-    throw prm.invalid("Loading/Control", "arc-length control moves a biaxial sample's platen; "
-                                         "a slope follows its peak by displacement control");
-  in.steps.displacement_step = prm.positive("Loading/Displacement step");
-  in.steps.min_displacement_step = prm.positive("Loading/Min displacement step");
-  if (in.steps.displacement_control && in.steps.min_displacement_step > in.steps.displacement_step)
-    throw prm.invalid("Loading/Min displacement step", "must not exceed Displacement step");
-  in.steps.max_displacement = prm.positive("Loading/Max displacement");
-  // In a snap-back the axial strain falls back: it is not the load whose drop ends a run.
-  in.steps.peak_drop = in.arc_length ? 1.0 : prm.get_double("Loading/Peak drop");
+  read_path_control(prm, in.steps);
+  // In a biaxial snap-back the axial strain falls back: it is not the load whose drop ends a
+  // run.
+  if (in.arc_length && in.biaxial) in.steps.peak_drop = 1.0;
   in.component = in.loading == "gravity-rotation" ? 0 : 1;
   in.sense = in.loading == "gravity-rotation" ? 1.0 : -1.0;
   in.pressure = prm.get_double("Loading/Confining pressure") < 0

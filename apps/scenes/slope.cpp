@@ -72,6 +72,11 @@ void declare_slope(dealii::ParameterHandler& ph) {
   ph.declare_entry("Friction angle", "20", Double(0, 89.9), "phi of Mohr-Coulomb [deg]");
   ph.declare_entry("Dilatancy angle", "0", Double(0, 89.9),
                    "psi [deg], at most the friction angle (psi = phi: associated flow)");
+  ph.declare_entry("Softening modulus", "0", Double(0),
+                   "drucker-prager: H of the linear cohesion softening c(kappa) = max(c_r, c - H "
+                   "kappa), kappa the equivalent plastic shear strain; 0: perfectly plastic [Pa]");
+  ph.declare_entry("Residual cohesion", "0", Double(0),
+                   "drucker-prager with softening: c_r, at most Cohesion [Pa]");
   ph.leave_subsection();
 
   ph.enter_subsection("Loading");
@@ -82,6 +87,12 @@ void declare_slope(dealii::ParameterHandler& ph) {
       "and tan(phi) divided by a factor (psi too when it is nonzero)");
   ph.declare_entry("Gravity", "9.81", Double(0), "Magnitude of gravity [m/s^2]");
   declare_load_steps(ph, {"0.5", "0.1", "1e-3", "0.5", "5", "4"});
+  ph.declare_entry("Control", "load", Selection("load|arc-length"),
+                   "gravity-increase and gravity-rotation: load (each step raises the load by "
+                   "Step) or arc-length (after the first step, at Start, each step is "
+                   "Displacement step long and the gravity factor or angle is the unknown: the "
+                   "run follows the slope through its peak and past it, to a stop below)");
+  declare_path_control(ph, "arc-length: the root-mean-square nodal displacement of a step [m]");
   ph.declare_entry("Collapse rate", "10", Double(0),
                    "When Newton fails below Min step, the last converged factor is a factor of "
                    "safety (strength-reduction) or a failure load (gravity-increase, "
@@ -112,7 +123,7 @@ namespace {
 
 struct Material {
   std::string law;
-  double young, poisson, density, cohesion, friction, dilatancy;
+  double young, poisson, density, cohesion, friction, dilatancy, softening, residual;
 };
 
 Material read_material(const SceneParameters& prm) {
@@ -122,7 +133,13 @@ Material read_material(const SceneParameters& prm) {
                    prm.positive("Material/Density"),
                    prm.get_double("Material/Cohesion"),
                    prm.get_double("Material/Friction angle"),
-                   prm.get_double("Material/Dilatancy angle")};
+                   prm.get_double("Material/Dilatancy angle"),
+                   prm.get_double("Material/Softening modulus"),
+                   prm.get_double("Material/Residual cohesion")};
+  if (m.softening > 0 && m.law != "drucker-prager")
+    throw prm.invalid("Material/Softening modulus", "cohesion softening is Drucker-Prager's");
+  if (m.softening > 0 && m.residual > m.cohesion)
+    throw prm.invalid("Material/Residual cohesion", "must not exceed Cohesion");
   if (m.law != "elastic") {
     if (m.dilatancy > m.friction)
       throw prm.invalid("Material/Dilatancy angle", "must not exceed the friction angle");
@@ -138,8 +155,9 @@ std::unique_ptr<fem::ConstitutiveLaw> make_law(const Material& m, double F) {
   const auto reduce = [F](double deg) {
     return std::atan(std::tan(deg * M_PI / 180.0) / F) * 180.0 / M_PI;
   };
-  const fem::DruckerPragerParameters p{m.young, m.poisson, m.cohesion / F, reduce(m.friction),
-                                       reduce(m.dilatancy)};
+  const fem::DruckerPragerParameters p{
+      m.young,     m.poisson,     m.cohesion / F, reduce(m.friction), reduce(m.dilatancy),
+      m.softening, m.residual / F};
   if (m.law == "mohr-coulomb") return std::make_unique<fem::MohrCoulomb>(p);
   return std::make_unique<fem::DruckerPrager>(p);
 }
@@ -262,10 +280,20 @@ io::Row slope_row(long steps, double level, const fem::StepReport& r, const fem:
   return row;
 }
 
-// The verdict on a run's limit: "mechanism" (the last converged factor is the factor of safety
-// or the failure load), "newton stall" (it is not), or "not reached" (the run ended at
-// Loading/End).
+// A fall of the load below its peak along a followed path that counts as a limit point passed
+// (a plateau's load wanders by the Newton tolerance, far less).
+constexpr double kLimitPointFall = 1e-3;
+
+// The verdict on a run's limit: "limit point" (arc length: the load peaked and fell, its peak
+// is the failure load), "mechanism" (the last converged factor is the factor of safety or the
+// failure load: the displacement grew without bound at it), "newton stall" (it is not), or
+// "not reached" (the run ended at Loading/End).
 std::string collapse_verdict(const fem::LoadStepper& stepper, const fem::CollapseDetector& c) {
+  const fem::LoadStepState& st = stepper.state();
+  const bool path = stepper.settings().displacement_control;
+  if (path && st.has_peak && stepper.converged_level() < (1 - kLimitPointFall) * st.peak)
+    return "limit point";
+  if (path && c.mechanism()) return "mechanism"; // a plateau: the load held, the crest moving on
   if (!stepper.limit_reached()) return "not reached";
   return c.mechanism() ? "mechanism" : "newton stall";
 }
@@ -278,7 +306,16 @@ void add_collapse(nlohmann::json& j, const fem::LoadStepper& stepper,
   const auto number = [](double v) { return std::isnan(v) ? nlohmann::json() : nlohmann::json(v); };
   j["collapse"] = verdict;
   j[reduction ? "factor_of_safety" : "failure_load"] =
-      verdict == "mechanism" ? nlohmann::json(stepper.converged_level()) : nlohmann::json();
+      verdict == "limit point" ? nlohmann::json(stepper.state().peak)
+      : verdict == "mechanism" ? nlohmann::json(stepper.converged_level())
+                               : nlohmann::json();
+  if (stepper.settings().displacement_control && stepper.state().has_peak) {
+    // Arc length: the largest load along the path, the control point's displacement there and
+    // at the end (its multiple of the peak's: how far past the peak the run went).
+    j["peak_load"] = stepper.state().peak;
+    j["control_displacement_at_peak"] = stepper.state().peak_displacement;
+    j["control_displacement_at_end"] = c.last_displacement();
+  }
   j["displacement_rate"] = number(c.rate());
   j["displacement_rate_kind"] = c.scale_free() ? "F du/dF / u" : "F du/dF / u(first step)";
   j["displacement_rate_threshold"] = c.threshold();
@@ -352,7 +389,13 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
   const Material mat = read_material(prm);
   const std::string loading = prm.get("Loading/Type");
   const double gravity = prm.get_double("Loading/Gravity");
-  const fem::LoadStepSettings steps_in = read_load_steps(prm);
+  fem::LoadStepSettings steps_in = read_load_steps(prm);
+  steps_in.displacement_control = prm.get("Loading/Control") == "arc-length";
+  if (steps_in.displacement_control && loading == "strength-reduction")
+    throw prm.invalid("Loading/Control", "arc-length control follows a body load (gravity "
+                                         "increase or rotation); a strength reduction changes "
+                                         "the law, not a load");
+  read_path_control(prm, steps_in);
   if (loading == "strength-reduction" && !(steps_in.start > 0))
     throw prm.invalid("Loading/Start", "a strength reduction factor must be positive");
   if (loading == "gravity-rotation" && !(steps_in.start >= 0 && steps_in.end < 90))
@@ -420,12 +463,18 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
       run.finish("interrupted (checkpoint written)");
       return 3;
     }
-    const double level = stepper.level();
+    // Arc length after the first step: the load is an unknown, from the last converged one.
+    const bool by_path = stepper.by_displacement();
+    double level = by_path ? stepper.converged_level() : stepper.level();
     if (loading == "strength-reduction") {
       law = make_law(mat, level);
       solid.set_law(*law);
     }
-    const fem::StepReport r = solid.solve(gravity_at(level));
+    const fem::StepReport r =
+        by_path ? solid.solve(gravity_at, level,
+                              fem::LoadArcLengthControl{stepper.displacement_step(),
+                                                        stepper.last_increment()})
+                : solid.solve(gravity_at(level));
     if (!r.converged) { // cut the step and retry from the last converged level
       if (!stepper.failed(r.failure)) break;
       continue;
@@ -437,7 +486,7 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
       first_negative_level = level;
       first_negative_point = w.where_min;
     }
-    const bool more = stepper.converged(level, r.iterations, r.line_searches, 0.0);
+    const bool more = stepper.converged(level, r.iterations, r.line_searches, u.norm());
     const long steps = stepper.state().steps;
     run.row(slope_row(steps, level, r, u, w, stepper.last_cuts()));
     if (root && options.progress)
@@ -475,6 +524,12 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
     const std::string verdict = collapse_verdict(stepper, collapse);
     const char* what = reduction ? "factor of safety" : "failure load";
     const char* rate = reduction ? "F du/dF / u1" : "F du/dF / u";
+    const fem::LoadStepState& st = stepper.state();
+    if (verdict == "limit point")
+      std::printf("%s %.6g: a limit point passed (the load fell to %.6g, %.1f %% below it; the "
+                  "control point moved %.4g m there, %.4g m at the end)\n",
+                  what, st.peak, converged_level, 100 * (1 - converged_level / st.peak),
+                  st.peak_displacement, collapse.last_displacement());
     if (verdict == "mechanism")
       std::printf("%s %.6g: a mechanism (displacement rate %s = %.3g, threshold %.3g)\n", what,
                   converged_level, rate, collapse.rate(), collapse.threshold());
@@ -486,8 +541,20 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
                    converged_level, rate, collapse.rate(), collapse.threshold(), collapse.growth(),
                    what);
   }
-  run.finish(limit && !any ? "failed: no converged step" : "completed");
-  return any ? 0 : 4;
+  if (!any) {
+    run.finish("failed: no converged step");
+    return 4;
+  }
+  // Under load control Newton failing below Min step is how the limit is found; a followed
+  // path that is lost there did not go where it was asked to (--resume may go on, with other
+  // Solver settings).
+  if (limit && steps_in.displacement_control) {
+    run.finish("stopped at the limit: Newton failed below the minimum step after load " +
+               std::to_string(converged_level) + ", before the path's end");
+    return kExitStoppedAtLimit;
+  }
+  run.finish("completed");
+  return 0;
 }
 
 } // namespace mesogran::app

@@ -1,0 +1,148 @@
+// Arc-length control with the body load's factor as the unknown (fem/solid.hpp,
+// LoadArcLengthControl), on the infinite slope of test_solid.cpp (a periodic layer on a rigid
+// base under gravity tilted by beta, its factor lambda the load): elastic steps are exact, a
+// perfectly plastic layer is taken to the plateau that displacement control of its surface
+// finds, and a layer with cohesion softening is followed past its peak to twice the surface
+// displacement there, on to its residual strength. Run serial and with mpirun -n 2.
+#include <gtest/gtest.h>
+
+#include <deal.II/base/mpi.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include "fem/constitutive.hpp"
+#include "fem/geometry.hpp"
+#include "fem/mohr_coulomb.hpp"
+#include "fem/solid.hpp"
+
+using namespace mesogran::fem;
+
+namespace {
+
+const double H = 5, rho = 2000, g = 9.81, E = 1e7, nu = 0.3, c = 1e4, phi = 30, beta = 35;
+const double pi = std::acos(-1.0), sb = std::sin(beta * pi / 180), cb = std::cos(beta * pi / 180);
+const dealii::Point<2> top(0.5, H);
+
+Vec2 tilted(double lambda) {
+  Vec2 v;
+  v[0] = lambda * g * sb, v[1] = -lambda * g * cb;
+  return v;
+}
+
+// Elastic surface displacement downslope per unit load factor: integral of tau / G.
+double per_lambda() {
+  return rho * g * sb * H * H / (2 * (E / (2 * (1 + nu))));
+}
+
+struct Path {
+  std::vector<double> lambda, u; // load factor and downslope surface displacement per step
+  bool converged = true;
+  std::size_t peak() const {
+    return std::max_element(lambda.begin(), lambda.end()) - lambda.begin();
+  }
+};
+
+// The first step under load control at lambda0, then arc-length steps of length (m, rms)
+// until the surface has moved u_end or steps are done.
+Path follow(const ConstitutiveLaw& law, unsigned cells, double lambda0, double length, double u_end,
+            unsigned steps) {
+  Triangulation tria(MPI_COMM_WORLD);
+  make_layer(tria, 1.0, H, 2, cells);
+  const std::vector<DisplacementBC> bcs{{kBottom, true, true, {}, {}}};
+  QuasiStaticSolid solid(tria, law, rho, 2, bcs, {}, true);
+  Path p;
+  double lambda = lambda0, before = 0;
+  StepReport r = solid.solve(tilted(lambda));
+  for (unsigned k = 0; r.converged; ++k) {
+    solid.commit();
+    p.lambda.push_back(lambda);
+    p.u.push_back(solid.displacement_near(top)[0]);
+    if (k == steps || p.u.back() >= u_end) return p;
+    const double increment = lambda - before;
+    before = lambda;
+    r = solid.solve(tilted, lambda, LoadArcLengthControl{length, increment});
+  }
+  ADD_FAILURE() << "step " << p.lambda.size() << ": " << r.failure;
+  p.converged = false;
+  return p;
+}
+
+// The largest load factor that displacement control of the surface reaches, steps of du.
+double plateau_by_displacement(const ConstitutiveLaw& law, unsigned cells, double du,
+                               unsigned steps) {
+  Triangulation tria(MPI_COMM_WORLD);
+  make_layer(tria, 1.0, H, 2, cells);
+  const std::vector<DisplacementBC> bcs{{kBottom, true, true, {}, {}}};
+  QuasiStaticSolid solid(tria, law, rho, 2, bcs, {}, true);
+  double lambda = 0, best = 0;
+  for (unsigned k = 0; k < steps; ++k) {
+    const StepReport r = solid.solve(tilted, lambda, DisplacementControl{top, 0, du});
+    if (!r.converged) break;
+    solid.commit();
+    best = std::max(best, lambda);
+  }
+  return best;
+}
+
+// rms nodal displacement of an elastic step of the layer from 0 to lambda (m): the length
+// unit of the arc, about a third of the surface displacement (linear in depth, two
+// components).
+double elastic_rms(double lambda) {
+  return 0.4 * lambda * per_lambda();
+}
+
+} // namespace
+
+TEST(LoadArcLength, ElasticStepsAreExactAndThePlasticPlateauIsDisplacementControls) {
+  const MohrCoulomb law({E, nu, c, phi, 0.0});
+  const double collapse =
+      c * std::cos(phi * pi / 180) / (rho * g * H * (sb - cb * std::sin(phi * pi / 180)));
+  const double lambda0 = 0.25 * collapse;
+  const Path p = follow(law, 10, lambda0, elastic_rms(lambda0), 6 * collapse * per_lambda(), 80);
+  ASSERT_TRUE(p.converged);
+  // The second step is elastic: u / lambda is the first step's (Q2 holds it exactly).
+  ASSERT_GE(p.lambda.size(), 3u);
+  EXPECT_GT(p.lambda[1], p.lambda[0]);
+  EXPECT_NEAR(p.u[1] / p.lambda[1], p.u[0] / p.lambda[0], 1e-8 * p.u[0] / p.lambda[0]);
+  // Then the plateau: no softening, so lambda never falls, and it levels at what displacement
+  // control of the surface finds on the same mesh (both about 2.9 % above Davis's lambda*).
+  for (std::size_t k = 1; k < p.lambda.size(); ++k)
+    EXPECT_GE(p.lambda[k], p.lambda[k - 1] * (1 - 1e-6)) << "step " << k;
+  const double by_u = plateau_by_displacement(law, 10, 0.25 * collapse * per_lambda(), 24);
+  if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0)
+    std::printf("plateau %.6f (arc length, %zu steps), %.6f (displacement control), lambda* %.6f\n",
+                p.lambda.back(), p.lambda.size(), by_u, collapse);
+  EXPECT_NEAR(p.lambda.back(), by_u, 1e-3 * by_u);
+  EXPECT_GT(p.u.back(), 5 * collapse * per_lambda());
+}
+
+TEST(LoadArcLength, FollowsASofteningLayerPastItsPeakToItsResidualStrength) {
+  DruckerPragerParameters sp{E, nu, c, phi, 0.0};
+  sp.softening = 2e5, sp.residual_cohesion = 0.3 * c;
+  const DruckerPrager soft(sp);
+  DruckerPragerParameters rp{E, nu, sp.residual_cohesion, phi, 0.0};
+  const DruckerPrager residual(rp);
+  const double lambda_r = plateau_by_displacement(residual, 10, 2e-3, 40);
+  const double lambda0 = 0.25 * lambda_r / 0.3;
+  const Path p = follow(soft, 10, lambda0, 0.5 * elastic_rms(lambda0), 0.06, 80);
+  ASSERT_TRUE(p.converged);
+  const std::size_t k = p.peak();
+  if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0)
+    std::printf("peak %.6f at u = %.5f m (step %zu); end %.6f at u = %.5f m after %zu steps; "
+                "residual plateau %.6f\n",
+                p.lambda[k], p.u[k], k, p.lambda.back(), p.u.back(), p.lambda.size(), lambda_r);
+  // A peak inside the path, then the load falls (by half: c_r is 0.3 c) while the surface
+  // moves on, to at least twice its displacement at the peak.
+  ASSERT_GT(k, 0u);
+  ASSERT_LT(k + 1, p.lambda.size());
+  EXPECT_LT(p.lambda.back(), 0.6 * p.lambda[k]);
+  EXPECT_GE(p.u.back(), 2 * p.u[k]);
+  for (std::size_t i = 1; i < p.u.size(); ++i)
+    EXPECT_GT(p.u[i], p.u[i - 1]) << "step " << i; // no snap-back of the surface here
+  // Where the base has softened to c_r the layer carries what the perfectly plastic law with
+  // c_r carries (its plateau under displacement control).
+  EXPECT_NEAR(p.lambda.back(), lambda_r, 1e-3 * lambda_r);
+}
