@@ -18,6 +18,17 @@
 
 namespace mesogran::app {
 
+namespace {
+
+// "a (slope: b)": the default of an option both geometries read.
+std::string both_defaults(double a, double b) {
+  char text[64];
+  std::snprintf(text, sizeof text, "%g (slope: %g)", a, b);
+  return text;
+}
+
+} // namespace
+
 CLI::App* add_localisation_command(CLI::App& app, LocalisationOptions& o) {
   auto* c = app.add_subcommand(
       "localisation", "Shear band in a softening plane-strain biaxial test, classical and "
@@ -25,21 +36,46 @@ CLI::App* add_localisation_command(CLI::App& app, LocalisationOptions& o) {
                       "widths in metres (JSON on stdout); runs under mpirun -n N");
   auto& s = o.setup;
   auto& m = s.material;
-  c->add_option("--cells", o.cells, "Cells across the width, one run each")->capture_default_str();
+  auto& sl = o.slope;
+  c->add_option("--geometry", o.geometry,
+                "biaxial, or slope: a softening Drucker-Prager slope (1 m, 45 degrees, on a "
+                "rigid base) under gravity increase, past its peak by arc length (the gravity "
+                "factor an unknown), to --past-peak times the crest's displacement at the peak")
+      ->check(CLI::IsMember({"biaxial", "slope"}))
+      ->capture_default_str();
+  c->add_option("--cells", o.cells, "Cells across the width (slope: per height), one run each")
+      ->capture_default_str();
   c->add_option("--moduli", o.moduli, "Second-gradient modulus D per model, N (0: classical)")
       ->capture_default_str();
   c->add_option("--width", s.width, "Sample width, m")->capture_default_str();
   c->add_option("--height", s.height, "Sample height, m")->capture_default_str();
-  c->add_option("--young", m.young, "Young's modulus, Pa")->capture_default_str();
-  c->add_option("--poisson", m.poisson, "Poisson's ratio")->capture_default_str();
-  c->add_option("--cohesion", m.cohesion, "Peak cohesion c, Pa")->capture_default_str();
-  c->add_option("--friction", m.friction_deg, "Friction angle, degrees")->capture_default_str();
-  c->add_option("--dilatancy", m.dilatancy_deg, "Dilatancy angle, degrees")->capture_default_str();
-  c->add_option("--softening", m.softening,
-                "Softening modulus H, Pa (c falls by H per unit plastic shear strain)")
+  // The material options set both geometries' law (each keeps its own defaults).
+  const auto material = [&](const char* name, double fem::DruckerPragerParameters::*field,
+                            const std::string& what) {
+    c->add_option_function<double>(
+         name, [&o, field](double v) { o.setup.material.*field = v, o.slope.material.*field = v; },
+         what)
+        ->default_str(both_defaults(m.*field, sl.material.*field));
+  };
+  material("--young", &fem::DruckerPragerParameters::young, "Young's modulus, Pa");
+  material("--poisson", &fem::DruckerPragerParameters::poisson, "Poisson's ratio");
+  material("--cohesion", &fem::DruckerPragerParameters::cohesion, "Peak cohesion c, Pa");
+  material("--friction", &fem::DruckerPragerParameters::friction_deg, "Friction angle, degrees");
+  material("--dilatancy", &fem::DruckerPragerParameters::dilatancy_deg, "Dilatancy angle, degrees");
+  material("--softening", &fem::DruckerPragerParameters::softening,
+           "Softening modulus H, Pa (c falls by H per unit plastic shear strain)");
+  material("--residual-cohesion", &fem::DruckerPragerParameters::residual_cohesion,
+           "Residual cohesion c_r, Pa");
+  c->add_option("--start", sl.start, "slope: gravity factor of the first, load-controlled step")
       ->capture_default_str();
-  c->add_option("--residual-cohesion", m.residual_cohesion, "Residual cohesion c_r, Pa")
+  c->add_option("--arc-length", sl.length,
+                "slope: length of an arc-length step, the root-mean-square nodal displacement, m")
       ->capture_default_str();
+  c->add_option("--past-peak", sl.past_peak,
+                "slope: the run ends below the peak once the crest moved this many times its "
+                "displacement at the peak")
+      ->capture_default_str();
+  c->add_option("--density", sl.density, "slope: density, kg/m^3")->capture_default_str();
   c->add_option("--confining", s.confining, "Confining pressure, Pa")->capture_default_str();
   c->add_option("--axial-strain", s.axial_strain, "Top displacement at the end / height")
       ->capture_default_str();
@@ -55,14 +91,16 @@ CLI::App* add_localisation_command(CLI::App& app, LocalisationOptions& o) {
                 "solids); dissipation control in the classical runs only, the second-gradient "
                 "ones then stay under displacement control")
       ->check(CLI::IsMember({"displacement", "dissipation", "arc-length"}))
-      ->capture_default_str();
+      ->capture_default_str()
+      ->each([&o](const std::string&) { o.path_given = true; });
   c->add_option("--switch-slope", s.switch_slope,
                 "Path following starts once a step's stress-strain slope falls below this "
                 "fraction of the first step's")
       ->capture_default_str();
-  c->add_option("--max-steps", s.max_steps,
-                "Converged steps at most (a run that needs more stops, saying so)")
-      ->capture_default_str();
+  c->add_option_function<unsigned>(
+       "--max-steps", [&o](unsigned v) { o.setup.max_steps = v, o.slope.max_steps = v; },
+       "Converged steps at most (a run that needs more stops, saying so)")
+      ->default_str(both_defaults(s.max_steps, sl.max_steps));
   c->add_option("--rev-scene", o.rev_scene,
                 "A multiscale biaxial scene (e.g. scenes/multiscale_biaxial_guo_zhao.prm): its "
                 "REV library becomes the first-gradient law, one REV per Gauss point, and its "
@@ -124,6 +162,7 @@ std::unique_ptr<RevSetup> read_rev_scene(const LocalisationOptions& o,
 } // namespace
 
 std::string run_localisation_study(const LocalisationOptions& o) {
+  if (o.geometry == "slope") return run_slope_localisation_study(o);
   const MpiSession mpi;
   const bool root = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
   fem::BiaxialLocalisation setup = o.setup;

@@ -1,13 +1,15 @@
 // `mesogran localisation`: the shear-band study of issue 19 item 3 (fem/localisation.hpp) on
 // several meshes, for the classical and the second-gradient solid: per run the curve, the
 // peak, the stress at twice the peak strain and the band width in metres and in cells, with a
-// table on standard error and JSON on standard output. Runs under mpirun -n N.
+// table on standard error and JSON on standard output; with --geometry slope the same for a
+// softening slope past its peak (fem/slope_localisation.hpp). Runs under mpirun -n N.
 #pragma once
 
 #include <string>
 #include <vector>
 
 #include "fem/localisation.hpp"
+#include "fem/slope_localisation.hpp"
 
 namespace CLI {
 class App;
@@ -26,6 +28,11 @@ struct LocalisationOptions {
   // Drucker-Prager law of setup.material.
   std::string rev_scene;
   std::vector<std::string> rev_sets; // "Subsection/Key=value" on that scene
+  // "biaxial" (setup) or "slope" (slope: the softening slope past its peak by arc length,
+  // fem/slope_localisation.hpp; cells are then per height, the material options set its law).
+  std::string geometry = "biaxial";
+  fem::SlopeLocalisation slope;
+  bool path_given = false; // --path was on the command line (refused for the slope)
 };
 
 // Adds the subcommand and its options (every entry of the setup, with units) to app.
@@ -33,5 +40,7 @@ CLI::App* add_localisation_command(CLI::App& app, LocalisationOptions& o);
 // Runs every (D, mesh) pair; returns the JSON (rank 0; "" elsewhere). Throws InputError for a
 // setup the law or the mesh refuses.
 std::string run_localisation_study(const LocalisationOptions& o);
+// The same for --geometry slope (apps/slope_localisation_study.cpp).
+std::string run_slope_localisation_study(const LocalisationOptions& o);
 
 } // namespace mesogran::app

@@ -117,11 +117,14 @@ void SecondGradientSolid::fill_constraints(const std::vector<DisplacementBC>& bc
 double SecondGradientSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI::Vector& du,
                                      const Vec2& gravity,
                                      const dealii::AffineConstraints<double>& constraints,
-                                     dealii::PETScWrappers::MPI::Vector* motion_rate) {
+                                     dealii::PETScWrappers::MPI::Vector* motion_rate,
+                                     dealii::PETScWrappers::MPI::Vector* load_rate,
+                                     const Vec2& rate) {
   if (matrix) tangent_ = 0;
   rhs_ = 0;
   if (!matrix) motion_rate = nullptr;
   if (motion_rate) *motion_rate = 0;
+  if (load_rate) *load_rate = 0;
   const dealii::Vector<double> zero(fe_.n_dofs_per_cell());
   dealii::PETScWrappers::MPI::Vector ghosted(owned_, relevant_, comm_),
       whole(owned_, relevant_, comm_);
@@ -140,7 +143,7 @@ double SecondGradientSolid::assemble(bool matrix, const dealii::PETScWrappers::M
                                   dealii::update_quadrature_points | dealii::update_normal_vectors);
   const unsigned n = fe_.n_dofs_per_cell(), nq = quadrature_.size();
   dealii::FullMatrix<double> cell_matrix(n, n);
-  dealii::Vector<double> cell_rhs(n);
+  dealii::Vector<double> cell_rhs(n), cell_rate(n);
   std::vector<dealii::types::global_dof_index> dofs(n);
   std::vector<dealii::Tensor<2, 2>> dgrad(nq), grad(nq), v(nq), lam(nq);
   std::vector<dealii::Tensor<3, 2>> gv(nq);
@@ -183,6 +186,7 @@ double SecondGradientSolid::assemble(bool matrix, const dealii::PETScWrappers::M
     const auto points = history_.get_data(cell);
     cell_matrix = 0;
     cell_rhs = 0;
+    cell_rate = 0;
     for (unsigned q = 0; q < nq; ++q, ++k) {
       const MaterialResponse& r = responses_[k];
       points[q]->trial = r.state;
@@ -205,6 +209,7 @@ double SecondGradientSolid::assemble(bool matrix, const dealii::PETScWrappers::M
             jxw;
         const double bi = (fv[kU].value(i, q) * b) * jxw;
         cell_rhs(i) += bi - fi;
+        if (load_rate) cell_rate(i) += (fv[kU].value(i, q) * rate) * density_ * jxw;
         f_ext2 += bi * bi, f_int2 += fi * fi;
         if (!matrix) continue;
         // The derivative of fi, block by block (a shape function of one field is zero in the
@@ -228,6 +233,7 @@ double SecondGradientSolid::assemble(bool matrix, const dealii::PETScWrappers::M
     add_tractions(cell, ffv, kU, tractions_, cell_rhs, f_ext2);
     cell->get_dof_indices(dofs);
     if (motion_rate) motion_.distribute_local_to_global(zero, dofs, *motion_rate, cell_matrix);
+    if (load_rate) homogeneous_.distribute_local_to_global(cell_rate, dofs, *load_rate);
     if (matrix)
       constraints.distribute_local_to_global(cell_matrix, cell_rhs, dofs, tangent_, rhs_);
     else
@@ -236,6 +242,7 @@ double SecondGradientSolid::assemble(bool matrix, const dealii::PETScWrappers::M
   if (matrix) tangent_.compress(dealii::VectorOperation::add);
   rhs_.compress(dealii::VectorOperation::add);
   if (motion_rate) motion_rate->compress(dealii::VectorOperation::add);
+  if (load_rate) load_rate->compress(dealii::VectorOperation::add);
   return std::sqrt(dealii::Utilities::MPI::sum(std::max(f_ext2, f_int2), comm_));
 }
 

@@ -73,6 +73,11 @@ public:
   // motion on entry, the converged one on success), the step as long as control.length in
   // root-mean-square dof change, in the direction of the last committed step. Needs one.
   StepReport solve(double& motion, const ArcLengthControl& control, const Vec2& gravity = Vec2());
+  // The same with the body load's factor lambda as the unknown (fem/solid.hpp,
+  // LoadArcLengthControl): density * gravity(lambda), every boundary value held; lambda the
+  // committed factor on entry, the converged one on success.
+  StepReport solve(const std::function<Vec2(double)>& gravity, double& lambda,
+                   const LoadArcLengthControl& control);
   // Root-mean-square dof change of the last committed step (all fields), for arc lengths.
   double last_step_rms() const {
     return last_step_.l2_norm() / std::sqrt(static_cast<double>(dof_.n_dofs()));
@@ -98,10 +103,15 @@ private:
   void make_constraints(bool inhomogeneous);
   // rhs = f_ext - f_int at the step increment du (and the tangent when matrix); returns the
   // force scale of the convergence test.
-  // With motion_rate (and matrix): also -K_fc e_c of motion's unit motion e into it.
+  // With motion_rate (and matrix): also -K_fc e_c of motion's unit motion e into it. With
+  // load_rate: also the body load of density * rate (its derivative by the gravity factor).
   double assemble(bool matrix, const dealii::PETScWrappers::MPI::Vector& du, const Vec2& gravity,
                   const dealii::AffineConstraints<double>& constraints,
-                  dealii::PETScWrappers::MPI::Vector* motion_rate = nullptr);
+                  dealii::PETScWrappers::MPI::Vector* motion_rate = nullptr,
+                  dealii::PETScWrappers::MPI::Vector* load_rate = nullptr, const Vec2& rate = {});
+  // The callbacks of an arc-length step at the body load gravity(parameter); with body_load
+  // the parameter is the load's factor, else a boundary's motion (gravity then constant).
+  ArcLengthSystem arc_length_system(std::function<Vec2(double)> gravity, bool body_load);
   // The homogeneous constraints with boundary bc's values the unit motion along direction.
   void make_motion_constraints(unsigned bc, const Vec2& direction);
   // The constraints of bcs from the committed displacement (ghosted) into c.

@@ -23,37 +23,56 @@ void SecondGradientSolid::make_motion_constraints(unsigned bc, const Vec2& direc
   fill_constraints(unit_motion_bcs(bcs_, bc, direction), zero, true, motion_);
 }
 
-StepReport SecondGradientSolid::solve(double& motion, const ArcLengthControl& control,
-                                      const Vec2& gravity) {
+ArcLengthSystem SecondGradientSolid::arc_length_system(std::function<Vec2(double)> gravity,
+                                                       bool body_load) {
+  using Vector = dealii::PETScWrappers::MPI::Vector;
   make_constraints(false);
   ArcLengthSystem sys;
-  sys.assemble = [&](const dealii::PETScWrappers::MPI::Vector& st, double,
-                     dealii::PETScWrappers::MPI::Vector& r) {
-    return assemble(true, st, gravity, homogeneous_, &r);
+  sys.assemble = [this, gravity, body_load](const Vector& st, double load, Vector& r) {
+    if (body_load) // d rhs / d factor: the unit body load
+      return assemble(true, st, gravity(load), homogeneous_, nullptr, &r,
+                      gravity_rate(gravity, load));
+    return assemble(true, st, gravity(load), homogeneous_, &r); // -K_fc e_c
   };
   sys.rhs = &rhs_;
-  sys.solve = [&](dealii::PETScWrappers::MPI::Vector& d, dealii::PETScWrappers::MPI::Vector& a,
-                  const dealii::PETScWrappers::MPI::Vector& r) {
+  sys.solve = [this, body_load](Vector& d, Vector& a, const Vector& r) {
     linear_solve({{&d, &rhs_}, {&a, &r}});
     homogeneous_.distribute(d);
-    motion_.distribute(a);
+    (body_load ? homogeneous_ : motion_).distribute(a);
   };
-  sys.probe = [&](double, dealii::PETScWrappers::MPI::Vector& p) { probe_residuals(gravity, p); };
-  sys.residual_at = [&](const dealii::PETScWrappers::MPI::Vector& trial, double) {
-    const double sc = assemble(false, trial, gravity, homogeneous_);
+  sys.probe = [this, gravity](double load, Vector& p) { probe_residuals(gravity(load), p); };
+  sys.residual_at = [this, gravity](const Vector& trial, double load) {
+    const double sc = assemble(false, trial, gravity(load), homogeneous_);
     return rhs_.l2_norm() / std::max(sc, 1e-300);
   };
-  sys.accepts = [&](double residual, StepReport& r) {
+  sys.accepts = [this](double residual, StepReport& r) {
     return accept_residual(residual, newton_.tolerance, newton_.noise_factor, r);
   };
   // The correction criterion on the displacement dofs alone (v and lambda have other units).
-  sys.small_correction = [&](const dealii::PETScWrappers::MPI::Vector& c, unsigned it, double,
-                             StepReport& r) { return small_correction(u_norm(c), it, gravity, r); };
+  sys.small_correction = [this, gravity](const Vector& c, unsigned it, double load, StepReport& r) {
+    return small_correction(u_norm(c), it, gravity(load), r);
+  };
+  sys.body_load = body_load;
   sys.n_bcs = static_cast<unsigned>(bcs_.size()), sys.n_dofs = dof_.n_dofs();
-  sys.make_motion = [&] { make_motion_constraints(control.boundary, control.direction); };
   sys.homogeneous = &homogeneous_, sys.motion = &motion_;
-  sys.revert = [&] { revert(); };
+  sys.revert = [this] { revert(); };
+  return sys;
+}
+
+StepReport SecondGradientSolid::solve(double& motion, const ArcLengthControl& control,
+                                      const Vec2& gravity) {
+  ArcLengthSystem sys = arc_length_system([gravity](double) { return gravity; }, false);
+  sys.make_motion = [&] { make_motion_constraints(control.boundary, control.direction); };
   return arc_length_step(sys, newton_, control, last_step_, step_, motion);
+}
+
+StepReport SecondGradientSolid::solve(const std::function<Vec2(double)>& gravity, double& lambda,
+                                      const LoadArcLengthControl& control) {
+  ArcLengthSystem sys = arc_length_system(gravity, true);
+  sys.last_load = control.last_increment;
+  ArcLengthControl c;
+  c.length = control.length;
+  return arc_length_step(sys, newton_, c, last_step_, step_, lambda);
 }
 
 } // namespace mesogran::fem

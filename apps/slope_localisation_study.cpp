@@ -1,0 +1,121 @@
+// `mesogran localisation --geometry slope`: the softening slope past its peak
+// (fem/slope_localisation.hpp) for every (D, mesh) pair: a table on standard error, JSON on
+// standard output, and with --fields each run's point field and the study's JSON in a new
+// folder.
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include "apps/localisation_study.hpp"
+#include "apps/mpi_session.hpp"
+#include "apps/run_directory.hpp"
+#include "base/error.hpp"
+#include "dem/io/output.hpp"
+
+namespace mesogran::app {
+
+std::string run_slope_localisation_study(const LocalisationOptions& o) {
+  if (!o.rev_scene.empty() || !o.rev_sets.empty())
+    throw InputError("REVs in the slope study are not offered (the multiscale slope is "
+                     "`mesogran multiscale` with Loading/Control = arc-length)",
+                     "localisation", 0, "--rev-scene");
+  if (o.path_given)
+    throw InputError("the slope is followed by arc length on its gravity factor; --path is "
+                     "the biaxial test's",
+                     "localisation", 0, "--path");
+  const MpiSession mpi;
+  const bool root = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
+  for (const double D : o.moduli) { // every input before the folder is touched
+    fem::SlopeLocalisation s = o.slope;
+    s.modulus = D;
+    fem::check_slope_localisation(s);
+  }
+  for (const unsigned n : o.cells)
+    if (n < 1) throw InputError("cells per height must be >= 1", "localisation", 0, "--cells");
+  if (!o.fields.empty()) RunDirectory::require(o.fields, FolderUse::kNew);
+  std::unique_ptr<RunDirectory> folder;
+  if (!o.fields.empty() && root) folder = std::make_unique<RunDirectory>(o.fields, FolderUse::kNew);
+  const fem::SlopeLocalisation& sl = o.slope;
+  const auto& m = sl.material;
+  const double shear = m.young / (2 * (1 + m.poisson));
+  nlohmann::json j;
+  j["setup"] = {{"geometry", "slope"},
+                {"height_m", sl.geometry.height},
+                {"angle_deg", sl.geometry.angle_deg},
+                {"crest_width_m", sl.geometry.crest_width},
+                {"law", "drucker-prager"},
+                {"young_Pa", m.young},
+                {"poisson", m.poisson},
+                {"cohesion_Pa", m.cohesion},
+                {"friction_deg", m.friction_deg},
+                {"dilatancy_deg", m.dilatancy_deg},
+                {"softening_Pa", m.softening},
+                {"residual_cohesion_Pa", m.residual_cohesion},
+                {"density_kg_per_m3", sl.density},
+                {"first_gravity_factor", sl.start},
+                {"arc_length_m", sl.length},
+                {"past_peak", sl.past_peak},
+                {"max_steps", sl.max_steps},
+                {"ranks", dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD)},
+                {"shear_modulus_Pa", shear}};
+  if (root)
+    std::fprintf(stderr, "%10s %12s %6s %8s | %10s %9s %12s | %9s %6s %8s | %8s %6s %s\n", "D [N]",
+                 "l=sqrt(D/G)", "cells", "dofs", "peak [g]", "crest [m]", "2x crest [g]",
+                 "band [m]", "cells", "area", "time [s]", "iter", "stopped");
+  for (const double D : o.moduli)
+    for (const unsigned n : o.cells) {
+      fem::SlopeLocalisation s = sl;
+      s.modulus = D;
+      const fem::SlopeLocalisationRun r = fem::run_slope_localisation(s, n);
+      const double l = std::sqrt(D / shear);
+      if (root)
+        std::fprintf(stderr,
+                     "%10.4g %12.4g %6u %8lu | %10.3f %9.5f %12.3f | %9.4f %6.2f %8.4f | "
+                     "%8.1f %6u %s\n",
+                     D, l, n, r.dofs, r.peak_load, r.crest_at_peak, r.load_at_twice_peak,
+                     r.band_width, r.band_cells, r.band_area, r.seconds, r.iterations,
+                     r.stopped.c_str());
+      j["runs"].push_back({{"model", D > 0 ? "second-gradient" : "classical"},
+                           {"modulus_N", D},
+                           {"internal_length_m", l},
+                           {"cells_per_height", n},
+                           {"cells", r.cells},
+                           {"dofs", r.dofs},
+                           {"peak_gravity_factor", r.peak_load},
+                           {"crest_displacement_at_peak_m", r.crest_at_peak},
+                           {"gravity_factor_at_twice_peak_displacement", r.load_at_twice_peak},
+                           {"end_crest_displacement_m", r.end_crest},
+                           {"stopped", r.stopped},
+                           {"band_area_m2", r.band_area},
+                           {"band_length_m", r.band_length},
+                           {"band_width_m", r.band_width},
+                           {"band_width_cells", r.band_cells},
+                           {"seconds", r.seconds},
+                           {"newton_iterations", r.iterations},
+                           {"failed_steps", r.failed_steps},
+                           {"gravity_factor", r.load},
+                           {"crest_displacement_m", r.crest}});
+      if (folder) {
+        std::string csv = "x_m,y_m,plastic_shear_strain,growth_since_peak\n";
+        char line[128];
+        for (std::size_t i = 0; i + 3 < r.field.size(); i += 4) {
+          std::snprintf(line, sizeof line, "%.6g,%.6g,%.6e,%.6e\n", r.field[i], r.field[i + 1],
+                        r.field[i + 2], r.field[i + 3]);
+          csv += line;
+        }
+        const std::string name = (D > 0 ? "second_gradient_D" + std::to_string(std::lround(D))
+                                        : std::string("classical")) +
+                                 "_" + std::to_string(n) + ".csv";
+        io::write_atomically(folder->file(name), csv);
+      }
+    }
+  if (folder) {
+    io::write_atomically(folder->file("study.json"), j.dump(1) + "\n");
+    folder->finish("completed");
+  }
+  return root ? j.dump(1) + "\n" : std::string();
+}
+
+} // namespace mesogran::app

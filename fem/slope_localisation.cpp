@@ -1,0 +1,181 @@
+#include "fem/slope_localisation.hpp"
+
+#include <deal.II/base/mpi.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <functional>
+
+#include "base/error.hpp"
+#include "fem/second_gradient.hpp"
+
+namespace mesogran::fem {
+
+namespace {
+
+// A fall of the load below its running maximum that marks the peak as passed (a limit point),
+// well above the Newton tolerance's wander on a plateau.
+constexpr double kFall = 1e-3;
+
+// Position and plastic shear strain of every locally owned point, in a fixed order.
+using PointVisitor = std::function<void(const dealii::Point<2>&, double, double)>;
+
+void visit(const QuasiStaticSolid& s, const PointVisitor& f) {
+  s.for_each_point([&](const dealii::Point<2>& x, double w, const MaterialState& m) {
+    f(x, w, m.plastic_multiplier);
+  });
+}
+
+void visit(const SecondGradientSolid& s, const PointVisitor& f) {
+  s.for_each_point([&](const dealii::Point<2>& x, double w, const MaterialState& m,
+                       const dealii::Tensor<2, 2>&, const dealii::Tensor<2, 2>&,
+                       const dealii::Tensor<2, 2>&) { f(x, w, m.plastic_multiplier); });
+}
+
+// The band on the plastic shear strain grown since the peak, and the point field (all ranks).
+template <class Solid>
+void measure_band(const Solid& solid, const std::vector<double>& at_peak,
+                  const SlopeLocalisation& s, SlopeLocalisationRun& out) {
+  const MPI_Comm comm = MPI_COMM_WORLD;
+  std::vector<double> local; // x, y, kappa, growth, weight
+  std::size_t k = 0;
+  visit(solid, [&](const dealii::Point<2>& x, double w, double kappa) {
+    const double grown = kappa - (k < at_peak.size() ? at_peak[k] : 0.0);
+    local.insert(local.end(), {x[0], x[1], kappa, grown, w});
+    ++k;
+  });
+  std::vector<double> all;
+  for (const auto& part : dealii::Utilities::MPI::all_gather(comm, local))
+    all.insert(all.end(), part.begin(), part.end());
+  double most = 0;
+  for (std::size_t i = 0; i + 4 < all.size(); i += 5)
+    most = std::max(most, all[i + 3]);
+  std::vector<dealii::Point<2>> band;
+  for (std::size_t i = 0; i + 4 < all.size(); i += 5) {
+    out.field.insert(out.field.end(), {all[i], all[i + 1], all[i + 2], all[i + 3]});
+    if (most > 0 && all[i + 3] > 0.5 * most) {
+      out.band_area += all[i + 4];
+      band.emplace_back(all[i], all[i + 1]);
+    }
+  }
+  for (std::size_t i = 0; i < band.size(); ++i)
+    for (std::size_t j = i + 1; j < band.size(); ++j)
+      out.band_length = std::max(out.band_length, band[i].distance(band[j]));
+  if (out.band_length > 0) out.band_width = out.band_area / out.band_length;
+  out.band_cells = out.band_width * s.geometry.cells_per_height / s.geometry.height;
+}
+
+template <class Solid>
+void drive(Solid& solid, const SlopeLocalisation& s, SlopeLocalisationRun& out) {
+  const MPI_Comm comm = MPI_COMM_WORLD;
+  const dealii::Point<2> crest(s.geometry.crest_width, s.geometry.height);
+  const auto gravity = [&s](double l) { return Vec2({0.0, -s.gravity * l}); };
+  std::vector<double> kappa, at_peak;
+  const auto read = [&] {
+    kappa.clear();
+    visit(solid, [&](const dealii::Point<2>&, double, double k) { kappa.push_back(k); });
+    return solid.displacement_near(crest).norm();
+  };
+  StepReport r = solid.solve(gravity(s.start));
+  out.iterations += r.iterations;
+  if (!r.converged) {
+    out.stopped =
+        "the first step (gravity factor " + std::to_string(s.start) + ") failed: " + r.failure;
+    return;
+  }
+  solid.commit();
+  double lambda = s.start, before = 0, length = s.length;
+  unsigned cuts = 0, successes = 0;
+  // The peak is the first limit point: frozen once the load has fallen below it (a
+  // second-gradient solid hardens again later, its double stress growing with the slip).
+  bool passed = false;
+  std::size_t peak_index = 0;
+  out.load.push_back(lambda), out.crest.push_back(read());
+  out.peak_load = lambda, out.crest_at_peak = out.crest.back(), at_peak = kappa;
+  while (true) {
+    if (out.load.size() > s.max_steps) {
+      out.stopped = "the step limit (" + std::to_string(s.max_steps) + ")";
+      break;
+    }
+    double l = lambda;
+    r = solid.solve(gravity, l, LoadArcLengthControl{length, lambda - before});
+    out.iterations += r.iterations;
+    if (!r.converged) {
+      ++out.failed_steps;
+      if (cuts == s.max_cuts) {
+        out.stopped = "no convergence at gravity factor " + std::to_string(lambda) + " after " +
+                      std::to_string(cuts) + " cuts: " + r.failure;
+        break;
+      }
+      length /= 2, ++cuts, successes = 0;
+      continue;
+    }
+    solid.commit();
+    before = lambda, lambda = l;
+    if (cuts > 0 && ++successes >= 2) length *= 2, --cuts, successes = 0;
+    const double u = read();
+    out.load.push_back(lambda), out.crest.push_back(u);
+    if (!passed && lambda > out.peak_load) {
+      out.peak_load = lambda, out.crest_at_peak = u, at_peak = kappa;
+      peak_index = out.load.size() - 1;
+    }
+    passed = passed || lambda < (1 - kFall) * out.peak_load;
+    if (passed && u >= s.past_peak * out.crest_at_peak) break;
+  }
+  out.end_crest = out.crest.back();
+  if (!passed) out.peak_load = 0, out.crest_at_peak = 0; // no limit point on the path
+  const double twice = 2 * out.crest_at_peak;
+  for (std::size_t k = peak_index + 1; passed && k < out.crest.size(); ++k)
+    if (out.crest[k] >= twice && out.crest[k - 1] < twice) {
+      const double t = (twice - out.crest[k - 1]) / (out.crest[k] - out.crest[k - 1]);
+      out.load_at_twice_peak = out.load[k - 1] + t * (out.load[k] - out.load[k - 1]);
+      break;
+    }
+  (void)comm;
+  measure_band(solid, at_peak, s, out);
+}
+
+} // namespace
+
+void check_slope_localisation(const SlopeLocalisation& s) {
+  check_frictional_parameters(s.material);
+  if (!(s.material.softening > 0))
+    throw InputError("the slope study follows a softening branch: the softening modulus must "
+                     "be > 0");
+  if (!(s.start > 0) || !(s.length > 0) || !(s.density > 0) || !(s.gravity > 0))
+    throw InputError("the first gravity factor, the arc length, the density and gravity must "
+                     "be > 0");
+  if (!(s.past_peak >= 1)) throw InputError("past_peak must be at least 1");
+  if (s.modulus < 0) throw InputError("the second-gradient modulus must be >= 0");
+}
+
+SlopeLocalisationRun run_slope_localisation(const SlopeLocalisation& setup,
+                                            unsigned cells_per_height) {
+  check_slope_localisation(setup);
+  const auto t0 = std::chrono::steady_clock::now();
+  SlopeLocalisation s = setup;
+  s.geometry.cells_per_height = cells_per_height;
+  Triangulation tria(MPI_COMM_WORLD);
+  make_slope(tria, s.geometry);
+  const DruckerPrager law(s.material);
+  // A rigid base, smooth sides (fem/geometry.hpp: the slope stands on its base).
+  const std::vector<DisplacementBC> bcs{
+      {kBottom, true, true, {}, {}}, {kLeft, true, false, {}, {}}, {kRight, true, false, {}, {}}};
+  SlopeLocalisationRun out;
+  out.cells_per_height = cells_per_height;
+  out.cells = tria.n_global_active_cells();
+  if (s.modulus > 0) {
+    SecondGradientSolid solid(tria, law, s.density, s.modulus, bcs, s.newton);
+    out.dofs = solid.n_dofs();
+    drive(solid, s, out);
+  } else {
+    QuasiStaticSolid solid(tria, law, s.density, 2, bcs, s.newton, false, 3);
+    out.dofs = solid.n_dofs();
+    drive(solid, s, out);
+  }
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+} // namespace mesogran::fem

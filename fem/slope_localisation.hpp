@@ -1,0 +1,72 @@
+// A softening slope past its peak (issue 19 items 3 and 4): a Drucker-Prager slope (the
+// plane-strain Mohr-Coulomb match, cohesion falling linearly with the plastic shear strain) on
+// a rigid base, between smooth sides, loaded by raising gravity; after a first load step the
+// gravity factor is the unknown of an arc-length path (fem/solid.hpp, LoadArcLengthControl),
+// so that the run follows the slope through its peak and down its softening branch. The same
+// run in the classical solid (its band as narrow as the mesh lets it be) and in the local
+// second-gradient solid (a band set by its modulus D), on several meshes: the peak and the
+// post-peak gravity factor, and the band's width in metres, separate localisation from
+// discretisation on the slope as fem/localisation.hpp does on the biaxial test.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "fem/constitutive.hpp"
+#include "fem/geometry.hpp"
+#include "fem/solid.hpp"
+
+namespace mesogran::fem {
+
+struct SlopeLocalisation {
+  // 1 m, 45 degrees, a crest as wide as the slope is high, on a rigid base (cells_per_height
+  // is each run's).
+  SlopeGeometry geometry{1.0, 45.0, 1.0, 0.0, 0.0, 8};
+  // The continuum reference's material of docs/multiscale.md (its REVs' peak angle and
+  // c = p0 tan phi), softening to a third of its cohesion.
+  DruckerPragerParameters material{5e7, 0.3, 58.4e3, 30.3, 30.3, 2e6, 20e3};
+  double density = 2650;    // kg/m^3
+  double gravity = 9.81;    // m/s^2 at factor 1
+  double start = 20;        // gravity factor of the first, load-controlled step
+  double length = 2e-3;     // m: arc length of a step (root-mean-square nodal displacement)
+  double past_peak = 2;     // the run ends, past the peak, once the crest moved this many
+                            // times its displacement at the peak
+  unsigned max_steps = 300; // converged steps at most
+  unsigned max_cuts = 6;    // halvings of a failing step before the run stops
+  double modulus = 0;       // D of the second-gradient law, N; 0: the classical solid
+  NewtonSettings newton;
+};
+
+struct SlopeLocalisationRun {
+  unsigned cells_per_height = 0;
+  unsigned long cells = 0, dofs = 0;
+  // Along the path (the first entry is the first step): gravity factor and the crest edge's
+  // displacement magnitude (m).
+  std::vector<double> load, crest;
+  // The first limit point: the largest load before it fell by 0.1 % (0: the load never fell).
+  double peak_load = 0, crest_at_peak = 0;
+  double load_at_twice_peak = -1; // gravity factor where the crest moved twice its peak
+                                  // displacement (-1: not reached)
+  double end_crest = 0;           // crest displacement reached
+  std::string stopped;            // why the run stopped before past_peak ("" if it did not)
+  // The band: the points whose plastic shear strain grew since the peak by more than half the
+  // largest growth; its area (m^2), its length (the largest distance between two of its
+  // points, m) and width = area / length (m), and that width in cells.
+  double band_area = 0, band_length = 0, band_width = 0, band_cells = 0;
+  // Every point at the end (all ranks): x, y (m), plastic shear strain, its growth since the
+  // peak, four numbers a point.
+  std::vector<double> field;
+  unsigned iterations = 0, failed_steps = 0; // Newton iterations of all solves; cut steps
+  double seconds = 0;
+};
+
+// Throws InputError, saying why, for a setup that cannot run: bad material parameters, no
+// softening, a first factor or arc length that is not positive, past_peak below 1.
+void check_slope_localisation(const SlopeLocalisation& setup);
+
+// Runs the slope on setup.geometry with cells_per_height cells over its height (Q2
+// displacement, 3 x 3 Gauss points in both solids); collective over MPI_COMM_WORLD.
+SlopeLocalisationRun run_slope_localisation(const SlopeLocalisation& setup,
+                                            unsigned cells_per_height);
+
+} // namespace mesogran::fem

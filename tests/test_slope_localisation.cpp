@@ -1,0 +1,59 @@
+// The softening slope past its peak (fem/slope_localisation.hpp), issue 19 items 3 and 4 in
+// small: the classical solid passes its first limit point and follows the softening branch to
+// twice the crest's displacement there, and its peak falls when the cells halve (the band
+// follows the mesh); the second-gradient solid starts as the classical one (elastic, l << h)
+// and its double stress only adds strength: its peak lies above the classical one's.
+#include <gtest/gtest.h>
+
+#include <deal.II/base/mpi.h>
+
+#include <cstdio>
+
+#include "fem/slope_localisation.hpp"
+
+using namespace mesogran::fem;
+
+namespace {
+
+void print(const char* model, const SlopeLocalisationRun& r) {
+  if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) != 0) return;
+  std::printf("%s, %u cells per height: peak %.3f g at a crest displacement of %.5f m, %.3f g "
+              "at twice that, band %.4f m (%.2f cells), %zu steps, %u Newton iterations, "
+              "%.1f s%s%s\n",
+              model, r.cells_per_height, r.peak_load, r.crest_at_peak, r.load_at_twice_peak,
+              r.band_width, r.band_cells, r.load.size(), r.iterations, r.seconds,
+              r.stopped.empty() ? "" : ", stopped: ", r.stopped.c_str());
+}
+
+} // namespace
+
+TEST(SlopeLocalisation, ClassicalSlopeSoftensPastItsPeakAndItsPeakFollowsTheMesh) {
+  const SlopeLocalisation setup;
+  const SlopeLocalisationRun coarse = run_slope_localisation(setup, 4);
+  const SlopeLocalisationRun fine = run_slope_localisation(setup, 8);
+  print("classical", coarse);
+  print("classical", fine);
+  for (const auto* r : {&coarse, &fine}) {
+    EXPECT_TRUE(r->stopped.empty()) << r->stopped;
+    EXPECT_GT(r->peak_load, 1.5 * setup.start); // a limit point well above the first step
+    EXPECT_GT(r->load_at_twice_peak, 0.0);      // reached twice the peak displacement ...
+    EXPECT_LT(r->load_at_twice_peak, 0.97 * r->peak_load); // ... on a falling branch
+    EXPECT_GE(r->end_crest, setup.past_peak * r->crest_at_peak);
+  }
+  // The band is as narrow as the mesh lets it be, so halving the cells weakens the slope.
+  EXPECT_LT(fine.peak_load, 0.97 * coarse.peak_load);
+  // The first step is elastic and the same on both meshes (Q2 converged to 1 %).
+  EXPECT_NEAR(fine.crest.front(), coarse.crest.front(), 1e-2 * coarse.crest.front());
+}
+
+TEST(SlopeLocalisation, SecondGradientStartsAsTheClassicalSolidAndIsStronger) {
+  SlopeLocalisation setup;
+  const SlopeLocalisationRun classical = run_slope_localisation(setup, 4);
+  setup.modulus = 1000; // l = sqrt(D / G) = 7 mm, far below the 0.25 m cells
+  const SlopeLocalisationRun regularised = run_slope_localisation(setup, 4);
+  print("classical", classical);
+  print("second gradient, D = 1000 N", regularised);
+  EXPECT_TRUE(regularised.stopped.empty()) << regularised.stopped;
+  EXPECT_NEAR(regularised.crest.front(), classical.crest.front(), 1e-2 * classical.crest.front());
+  EXPECT_GT(regularised.peak_load, classical.peak_load);
+}
