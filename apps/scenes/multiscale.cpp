@@ -445,6 +445,10 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   long retries = 0;
   double warned_outside = 0; // REVs out of their pressure range at the last warning
   bool fields_current = false, envelope_warned = false;
+  // A slope under arc length: the largest crest displacement so far, and the step where the
+  // path turned back into elastic unloading (0: it did not).
+  double most_moved = -HUGE_VAL;
+  long turned_back = 0;
   while (true) {
     // SIGINT / SIGTERM on any rank: every rank checkpoints and stops.
     if (run.stop_requested()) {
@@ -517,8 +521,14 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
                      envelope->stopped().c_str());
       envelope_warned = !erow;
     }
-    const bool more =
-        stepper.converged(level, r.iterations, r.line_searches, in.sense * u_control[in.component]);
+    const double moved = in.sense * u_control[in.component];
+    const bool more = stepper.converged(level, r.iterations, r.line_searches, moved);
+    // Past the peak the crest moving back with W2 > 0 everywhere is elastic unloading, not a
+    // snap-back (whose band goes on straining, W2 <= 0): the softening branch is lost.
+    const bool unloading = by_displacement && in.arc_length && !in.biaxial &&
+                           stepper.state().has_peak && level < stepper.state().peak &&
+                           moved < most_moved && !(sums.w2_macro_negative_area > 0);
+    most_moved = std::max(most_moved, moved);
     const long steps = stepper.state().steps;
     io::Row row =
         step_row(steps, level, r, sums, calls, secs, step_seconds, stepper.last_cuts(), u_control);
@@ -537,6 +547,10 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     if (in.checkpoint_interval > 0 && steps % in.checkpoint_interval == 0) write_checkpoint();
     if (in.rebalance_interval > 0 && ranks > 1 && steps % in.rebalance_interval == 0)
       rebalance_if_needed();
+    if (unloading) { // the status says so
+      turned_back = steps;
+      break;
+    }
     if (!more) break;
   }
   if (stepper.any_converged()) {
@@ -547,6 +561,8 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   // ---- Report.
   nlohmann::json facts;
   facts["perturbation_retries"] = retries;
+  facts["path_turned_back_at_step"] =
+      turned_back > 0 ? nlohmann::json(turned_back) : nlohmann::json();
   facts["gauss_points"] = n_points;
   facts["rev_grains"] = sample.grains.size();
   add_library_facts(facts, in, library, lib, points_per_level(lib, rs.law(), comm));
@@ -561,6 +577,13 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   }
   // A run that ended where Newton failed below the minimum step did not do what it was asked:
   // it says so, and --resume may go on from its last step with other Solver settings.
+  if (turned_back > 0) {
+    if (run.root()) std::fprintf(stderr, "multiscale: the path turned back (status)\n");
+    run.finish("stopped: past the peak the path turned into elastic unloading at step " +
+               std::to_string(turned_back) + " (load " + std::to_string(stepper.converged_level()) +
+               "): the softening branch is lost");
+    return kExitStoppedAtLimit;
+  }
   if (stepper.limit_reached()) {
     char why[200];
     std::snprintf(why, sizeof why,
