@@ -273,21 +273,30 @@ std::string run_localisation_study(const LocalisationOptions& o) {
            {"dissipation_J_per_m", r.dissipation},
            {"w2_negative_area_fraction", r.w2_negative_fraction},
            {"w2_min_normalised", r.w2_min_normalised}});
-      if (folder) {
-        std::string csv = rev ? "x_m,y_m,shear_strain,growth_since_peak\n"
-                              : "x_m,y_m,plastic_shear_strain,growth_since_peak\n";
-        char line[128];
-        for (std::size_t i = 0; i + 3 < r.field.size(); i += 4) {
-          std::snprintf(line, sizeof line, "%.6g,%.6g,%.6e,%.6e\n", r.field[i], r.field[i + 1],
-                        r.field[i + 2], r.field[i + 3]);
-          csv += line;
-        }
-        const std::string name = (D > 0 ? "second_gradient_D" + std::to_string(std::lround(D))
-                                        : std::string("classical")) +
-                                 "_" + std::to_string(n) + ".csv";
-        io::write_atomically(folder->file(name), csv);
-      }
+      if (folder)
+        write_point_field(*folder, D, n, r.field,
+                          rev ? "x_m,y_m,shear_strain,growth_since_peak\n"
+                              : "x_m,y_m,plastic_shear_strain,growth_since_peak\n");
     }
+  return finish_study(folder.get(), j, root);
+}
+
+void write_point_field(const RunDirectory& folder, double D, unsigned n,
+                       const std::vector<double>& field, const std::string& header) {
+  std::string csv = header;
+  char line[128];
+  for (std::size_t i = 0; i + 3 < field.size(); i += 4) {
+    std::snprintf(line, sizeof line, "%.6g,%.6g,%.6e,%.6e\n", field[i], field[i + 1], field[i + 2],
+                  field[i + 3]);
+    csv += line;
+  }
+  const std::string name =
+      (D > 0 ? "second_gradient_D" + std::to_string(std::lround(D)) : std::string("classical")) +
+      "_" + std::to_string(n) + ".csv";
+  io::write_atomically(folder.file(name), csv);
+}
+
+std::string finish_study(const RunDirectory* folder, const nlohmann::json& j, bool root) {
   if (folder) {
     io::write_atomically(folder->file("study.json"), j.dump(1) + "\n");
     folder->finish("completed");

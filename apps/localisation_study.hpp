@@ -5,6 +5,8 @@
 // softening slope past its peak (fem/slope_localisation.hpp). Runs under mpirun -n N.
 #pragma once
 
+#include <nlohmann/json.hpp>
+
 #include <string>
 #include <vector>
 
@@ -42,5 +44,14 @@ CLI::App* add_localisation_command(CLI::App& app, LocalisationOptions& o);
 std::string run_localisation_study(const LocalisationOptions& o);
 // The same for --geometry slope (apps/slope_localisation_study.cpp).
 std::string run_slope_localisation_study(const LocalisationOptions& o);
+
+class RunDirectory;
+// One run's point field (x, y, a measure, its growth since the peak: four numbers a point) as
+// FOLDER/classical_N.csv or second_gradient_DD_N.csv under header (checked write).
+void write_point_field(const RunDirectory& folder, double D, unsigned n,
+                       const std::vector<double>& field, const std::string& header);
+// Writes the study's JSON into folder (if any) and marks it completed; returns the JSON on
+// rank 0 (root), "" elsewhere.
+std::string finish_study(const RunDirectory* folder, const nlohmann::json& j, bool root);
 
 } // namespace mesogran::app

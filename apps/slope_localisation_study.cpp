@@ -12,7 +12,6 @@
 #include "apps/mpi_session.hpp"
 #include "apps/run_directory.hpp"
 #include "base/error.hpp"
-#include "dem/io/output.hpp"
 
 namespace mesogran::app {
 
@@ -97,25 +96,11 @@ std::string run_slope_localisation_study(const LocalisationOptions& o) {
                            {"failed_steps", r.failed_steps},
                            {"gravity_factor", r.load},
                            {"crest_displacement_m", r.crest}});
-      if (folder) {
-        std::string csv = "x_m,y_m,plastic_shear_strain,growth_since_peak\n";
-        char line[128];
-        for (std::size_t i = 0; i + 3 < r.field.size(); i += 4) {
-          std::snprintf(line, sizeof line, "%.6g,%.6g,%.6e,%.6e\n", r.field[i], r.field[i + 1],
-                        r.field[i + 2], r.field[i + 3]);
-          csv += line;
-        }
-        const std::string name = (D > 0 ? "second_gradient_D" + std::to_string(std::lround(D))
-                                        : std::string("classical")) +
-                                 "_" + std::to_string(n) + ".csv";
-        io::write_atomically(folder->file(name), csv);
-      }
+      if (folder)
+        write_point_field(*folder, D, n, r.field,
+                          "x_m,y_m,plastic_shear_strain,growth_since_peak\n");
     }
-  if (folder) {
-    io::write_atomically(folder->file("study.json"), j.dump(1) + "\n");
-    folder->finish("completed");
-  }
-  return root ? j.dump(1) + "\n" : std::string();
+  return finish_study(folder.get(), j, root);
 }
 
 } // namespace mesogran::app

@@ -124,4 +124,15 @@ StepReport arc_length_step(const ArcLengthSystem& sys, const NewtonSettings& new
   return report;
 }
 
+StepReport load_arc_length_step(ArcLengthSystem sys, const NewtonSettings& newton,
+                                const LoadArcLengthControl& control,
+                                const dealii::PETScWrappers::MPI::Vector& last_step,
+                                dealii::PETScWrappers::MPI::Vector& step, double& lambda) {
+  sys.body_load = true;
+  sys.last_load = control.last_increment;
+  ArcLengthControl c;
+  c.length = control.length;
+  return arc_length_step(sys, newton, c, last_step, step, lambda);
+}
+
 } // namespace mesogran::fem

@@ -59,4 +59,11 @@ StepReport arc_length_step(const ArcLengthSystem& sys, const NewtonSettings& new
                            const dealii::PETScWrappers::MPI::Vector& last_step,
                            dealii::PETScWrappers::MPI::Vector& step, double& motion);
 
+// The same with the body load's factor as the parameter (sys.body_load): lambda the committed
+// factor on entry, the converged one on success.
+StepReport load_arc_length_step(ArcLengthSystem sys, const NewtonSettings& newton,
+                                const LoadArcLengthControl& control,
+                                const dealii::PETScWrappers::MPI::Vector& last_step,
+                                dealii::PETScWrappers::MPI::Vector& step, double& lambda);
+
 } // namespace mesogran::fem

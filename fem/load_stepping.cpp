@@ -97,6 +97,8 @@ bool LoadStepper::converged(double reached, unsigned iterations, unsigned line_s
     return true;
   }
   if (s_.displacement_control) {
+    st_.moved_back = moved < st_.most_moved;
+    st_.most_moved = std::max(st_.most_moved, moved);
     if (!st_.has_peak || st_.level > st_.peak) {
       st_.peak = st_.level, st_.peak_displacement = moved;
       st_.has_peak = true;

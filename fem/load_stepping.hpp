@@ -42,8 +42,10 @@ struct LoadStepState {
   double committed_ramp = 0;              // ... of the last converged step
   double peak = 0, peak_displacement = 0; // displacement control: the largest level, and where
   bool has_peak = false;
-  long cuts = 0;      // failed solves over the run
-  long cuts_here = 0; // failed solves since the last converged step
+  double most_moved = 0;   // the control point's largest displacement so far
+  bool moved_back = false; // ... and whether the last converged step moved it back from there
+  long cuts = 0;           // failed solves over the run
+  long cuts_here = 0;      // failed solves since the last converged step
   // Every field with its name, one list for saving and loading (a checkpoint reads them back
   // by name).
   template <class S, class F> static void each(S& s, F&& f) {
@@ -58,6 +60,8 @@ struct LoadStepState {
     f("peak", s.peak);
     f("peak_displacement", s.peak_displacement);
     f("has_peak", s.has_peak);
+    f("most_moved", s.most_moved);
+    f("moved_back", s.moved_back);
     f("cuts", s.cuts);
     f("cuts_here", s.cuts_here);
   }
@@ -93,6 +97,12 @@ public:
   // the controlled direction. Returns false when the loading is over.
   bool converged(double reached, unsigned iterations, unsigned line_searches, double moved);
 
+  // Past the peak (the load below it), the last converged step moved the control point back
+  // from its largest displacement: elastic unloading, or a snap-back (the caller tells them
+  // apart by whether the band still strains).
+  bool moving_back_past_peak() const {
+    return st_.has_peak && st_.converged < st_.peak && st_.moved_back;
+  }
   // Failed solves before the step that converged last.
   long last_cuts() const { return last_cuts_; }
   bool limit_reached() const { return limit_; }

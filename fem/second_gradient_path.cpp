@@ -68,11 +68,8 @@ StepReport SecondGradientSolid::solve(double& motion, const ArcLengthControl& co
 
 StepReport SecondGradientSolid::solve(const std::function<Vec2(double)>& gravity, double& lambda,
                                       const LoadArcLengthControl& control) {
-  ArcLengthSystem sys = arc_length_system(gravity, true);
-  sys.last_load = control.last_increment;
-  ArcLengthControl c;
-  c.length = control.length;
-  return arc_length_step(sys, newton_, c, last_step_, step_, lambda);
+  return load_arc_length_step(arc_length_system(gravity, true), newton_, control, last_step_, step_,
+                              lambda);
 }
 
 } // namespace mesogran::fem

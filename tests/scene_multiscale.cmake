@@ -384,12 +384,6 @@ if(NOT rc EQUAL 0)
   message(FATAL_ERROR "arc-length biaxial off the load-controlled curve: ${err}")
 endif()
 message(STATUS "arc-length biaxial against load control: ${out}")
-# A slope's load is its gravity, not a platen's motion: arc-length control is refused there.
-execute_process(COMMAND ${MESOGRAN} multiscale ${SCENES}/multiscale_slope.prm --out ${WORK}/ms_bad_al
-                --quiet --set "Loading/Control=arc-length" RESULT_VARIABLE rc ERROR_VARIABLE err)
-if(NOT rc EQUAL 2 OR NOT err MATCHES "Loading/Control")
-  message(FATAL_ERROR "an arc-length-controlled slope: exit ${rc}, ${err}")
-endif()
 
 # The tilt under displacement control: gravity comes on at Start = 10 deg in 2 load-controlled
 # ramp steps, then each step moves the crest downslope (+x) by 1 mm and the angle is found.
@@ -418,3 +412,26 @@ execute_process(COMMAND ${CSV_COMPARE} --steps ${run}/timeseries.csv ${ux_column
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "displacement-controlled tilt: ${err}")
 endif()
+# The same tilt under arc length (the angle the unknown, steps of 0.5 mm rms): on the curve
+# of the displacement-controlled run (angle against the crest's downslope displacement, 2 %).
+set(run_al ${WORK}/ms_slope_tilt_al)
+file(REMOVE_RECURSE ${run_al})
+execute_process(COMMAND ${MESOGRAN} multiscale ${SCENES}/multiscale_slope.prm --out ${run_al}
+                ${common} --set "REV/Library=${LIBRARY}" --set "Geometry/Cells per height=1"
+                --set "Loading/Type=gravity-rotation" --set "Loading/Gravity=98.1"
+                --set "Loading/Ramp steps=2" --set "Loading/Start=10" --set "Loading/End=80"
+                --set "Loading/Control=arc-length" --set "Loading/Displacement step=5e-4"
+                --set "Loading/Max displacement=0.004" RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "arc-length tilt failed (${rc}): ${err}")
+endif()
+file(READ ${run_al}/multiscale_report.json report)
+string(JSON control GET "${report}" control)
+column_of("${rows}" load load_column)
+execute_process(COMMAND ${CSV_COMPARE} --curve ${run_al}/timeseries.csv ${run}/timeseries.csv
+                        ${ux_column} ${load_column} 0.02 RESULT_VARIABLE rc ERROR_VARIABLE err
+                OUTPUT_VARIABLE out)
+if(NOT rc EQUAL 0 OR NOT control STREQUAL "arc-length")
+  message(FATAL_ERROR "arc-length tilt (${control}) off the displacement-controlled curve: ${err}")
+endif()
+message(STATUS "arc-length tilt against displacement control: ${out}")

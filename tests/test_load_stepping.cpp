@@ -31,6 +31,19 @@ LoadStepSettings load_control() {
   return s;
 }
 
+// The same steps, then path following (displacement or arc-length control) after the first,
+// the run ending once the load fell peak_drop below its peak.
+LoadStepSettings path_control(double peak_drop) {
+  LoadStepSettings s = load_control();
+  s.end = 100;
+  s.displacement_control = true;
+  s.displacement_step = 1e-3;
+  s.min_displacement_step = 1e-4;
+  s.max_displacement = 1;
+  s.peak_drop = peak_drop;
+  return s;
+}
+
 } // namespace
 
 TEST(LoadStepping, EasyStepsGrowUpToMaxStepAndStopAtTheEnd) {
@@ -127,13 +140,7 @@ TEST(LoadStepping, TheRampBringsTheBodyLoadOnAtTheFirstLevel) {
 }
 
 TEST(LoadStepping, DisplacementControlFollowsThePeakAndStopsAfterTheDrop) {
-  LoadStepSettings s = load_control();
-  s.end = 100;
-  s.displacement_control = true;
-  s.displacement_step = 1e-3;
-  s.min_displacement_step = 1e-4;
-  s.max_displacement = 1;
-  s.peak_drop = 0.1;
+  const LoadStepSettings s = path_control(0.1);
   LoadStepper st(s);
   EXPECT_FALSE(st.by_displacement()); // the first step is at Start, under load control
   EXPECT_TRUE(st.converged(st.level(), 2, 0, 0.0));
@@ -161,13 +168,7 @@ TEST(LoadStepping, DisplacementControlFollowsThePeakAndStopsAfterTheDrop) {
 // point has moved Past peak times its displacement there; each step knows the level's last
 // increment (the predictor of the next arc-length step), a checkpoint keeps it.
 TEST(LoadStepping, PastPeakStopsAtAMultipleOfThePeakDisplacement) {
-  LoadStepSettings s = load_control();
-  s.end = 100;
-  s.displacement_control = true;
-  s.displacement_step = 1e-3;
-  s.min_displacement_step = 1e-4;
-  s.max_displacement = 1;
-  s.peak_drop = 0.9;
+  LoadStepSettings s = path_control(0.9);
   s.past_peak = 2;
   LoadStepper st(s);
   EXPECT_TRUE(st.converged(st.level(), 2, 0, 1e-3));
@@ -179,6 +180,7 @@ TEST(LoadStepping, PastPeakStopsAtAMultipleOfThePeakDisplacement) {
   for (std::size_t k = 0; k < found.size(); ++k)
     more.push_back(st.converged(found[k], 3, 0, moved[k]));
   EXPECT_EQ(more, (std::vector<bool>{true, true, true, true, false}));
+  EXPECT_FALSE(st.moving_back_past_peak()); // the crest moved on at every step
   EXPECT_NEAR(st.state().peak_displacement, 2e-3, 1e-15);
   EXPECT_NEAR(st.last_increment(), 1.85 - 1.8, 1e-12);
   EXPECT_EQ(st.why(),
@@ -195,6 +197,22 @@ TEST(LoadStepping, PastPeakStopsAtAMultipleOfThePeakDisplacement) {
   EXPECT_NEAR(resumed.last_increment(), st.last_increment(), 1e-15);
   s.past_peak = -1;
   EXPECT_THROW(LoadStepper{s}, mesogran::InputError);
+}
+
+// Past the peak, a step that brings the control point back from its largest displacement is
+// flagged (a multiscale slope stops there when no point has W2 <= 0: elastic unloading); one
+// that moves it back before the peak, or moves it on, is not.
+TEST(LoadStepping, AStepBackPastThePeakIsFlagged) {
+  LoadStepper st(path_control(0.9));
+  const std::vector<double> level{1.0, 1.5, 1.4, 1.6, 2.0, 1.9, 1.8, 1.7};
+  const std::vector<double> moved{1.0, 2.0, 1.9, 2.5, 3.0, 3.2, 3.1, 3.3};
+  std::vector<bool> back;
+  for (std::size_t k = 0; k < level.size(); ++k) {
+    st.converged(k == 0 ? st.level() : level[k], 3, 0, moved[k]);
+    back.push_back(st.moving_back_past_peak());
+  }
+  // Step 2 moves back below a running peak (1.4 < 1.5): flagged too; step 6 past the peak 2.0.
+  EXPECT_EQ(back, (std::vector<bool>{false, false, true, false, false, false, true, false}));
 }
 
 TEST(LoadStepping, AResumedStepperAsksForTheLevelsOfTheUninterruptedOne) {

@@ -445,10 +445,7 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   long retries = 0;
   double warned_outside = 0; // REVs out of their pressure range at the last warning
   bool fields_current = false, envelope_warned = false;
-  // A slope under arc length: the largest crest displacement so far, and the step where the
-  // path turned back into elastic unloading (0: it did not).
-  double most_moved = -HUGE_VAL;
-  long turned_back = 0;
+  long turned_back = 0; // a slope's arc-length step that turned into elastic unloading
   while (true) {
     // SIGINT / SIGTERM on any rank: every rank checkpoints and stops.
     if (run.stop_requested()) {
@@ -526,9 +523,7 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     // Past the peak the crest moving back with W2 > 0 everywhere is elastic unloading, not a
     // snap-back (whose band goes on straining, W2 <= 0): the softening branch is lost.
     const bool unloading = by_displacement && in.arc_length && !in.biaxial &&
-                           stepper.state().has_peak && level < stepper.state().peak &&
-                           moved < most_moved && !(sums.w2_macro_negative_area > 0);
-    most_moved = std::max(most_moved, moved);
+                           stepper.moving_back_past_peak() && !(sums.w2_macro_negative_area > 0);
     const long steps = stepper.state().steps;
     io::Row row =
         step_row(steps, level, r, sums, calls, secs, step_seconds, stepper.last_cuts(), u_control);
