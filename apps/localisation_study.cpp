@@ -175,9 +175,7 @@ std::string run_localisation_study(const LocalisationOptions& o) {
       s.arc_length = o.path == "arc-length";
       fem::check_biaxial_localisation(s, n);
     }
-  if (!o.fields.empty()) RunDirectory::require(o.fields, FolderUse::kNew);
-  std::unique_ptr<RunDirectory> folder;
-  if (!o.fields.empty() && root) folder = std::make_unique<RunDirectory>(o.fields, FolderUse::kNew);
+  const std::unique_ptr<RunDirectory> folder = open_fields_folder(o.fields, root);
   if (rev) rev->lib = prepare_library(rev->in, nullptr, rev->dir, MPI_COMM_WORLD);
   const auto& m = setup.material;
   double shear = m.young / (2 * (1 + m.poisson));
@@ -204,16 +202,9 @@ std::string run_localisation_study(const LocalisationOptions& o) {
     j["setup"]["newton_tolerance"] = setup.newton.tolerance;
     j["setup"]["correction_tolerance"] = setup.newton.correction_tolerance;
   } else {
+    j["setup"].update(material_json(m));
     j["setup"].update(
-        {{"law", "drucker-prager"},
-         {"young_Pa", m.young},
-         {"poisson", m.poisson},
-         {"cohesion_Pa", m.cohesion},
-         {"friction_deg", m.friction_deg},
-         {"dilatancy_deg", m.dilatancy_deg},
-         {"softening_Pa", m.softening},
-         {"residual_cohesion_Pa", m.residual_cohesion},
-         {"weak_size_m", o.setup.weak_size},
+        {{"weak_size_m", o.setup.weak_size},
          {"mohr_coulomb_peak_Pa", fem::mohr_coulomb_axial_stress(setup, m.cohesion)},
          {"mohr_coulomb_residual_Pa", fem::mohr_coulomb_axial_stress(setup, m.residual_cohesion)}});
   }
@@ -279,6 +270,19 @@ std::string run_localisation_study(const LocalisationOptions& o) {
                               : "x_m,y_m,plastic_shear_strain,growth_since_peak\n");
     }
   return finish_study(folder.get(), j, root);
+}
+
+std::unique_ptr<RunDirectory> open_fields_folder(const std::string& path, bool root) {
+  if (path.empty()) return nullptr;
+  RunDirectory::require(path, FolderUse::kNew);
+  return root ? std::make_unique<RunDirectory>(path, FolderUse::kNew) : nullptr;
+}
+
+nlohmann::json material_json(const fem::DruckerPragerParameters& m) {
+  return {{"law", "drucker-prager"},        {"young_Pa", m.young},
+          {"poisson", m.poisson},           {"cohesion_Pa", m.cohesion},
+          {"friction_deg", m.friction_deg}, {"dilatancy_deg", m.dilatancy_deg},
+          {"softening_Pa", m.softening},    {"residual_cohesion_Pa", m.residual_cohesion}};
 }
 
 void write_point_field(const RunDirectory& folder, double D, unsigned n,

@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,11 @@ std::string run_localisation_study(const LocalisationOptions& o);
 std::string run_slope_localisation_study(const LocalisationOptions& o);
 
 class RunDirectory;
+// The --fields folder, new (checked on every rank, made on rank 0: root); null without
+// --fields or off rank 0.
+std::unique_ptr<RunDirectory> open_fields_folder(const std::string& path, bool root);
+// The Drucker-Prager law's entries of a study's setup JSON, with units in their names.
+nlohmann::json material_json(const fem::DruckerPragerParameters& m);
 // One run's point field (x, y, a measure, its growth since the peak: four numbers a point) as
 // FOLDER/classical_N.csv or second_gradient_DD_N.csv under header (checked write).
 void write_point_field(const RunDirectory& folder, double D, unsigned n,

@@ -33,9 +33,7 @@ std::string run_slope_localisation_study(const LocalisationOptions& o) {
   }
   for (const unsigned n : o.cells)
     if (n < 1) throw InputError("cells per height must be >= 1", "localisation", 0, "--cells");
-  if (!o.fields.empty()) RunDirectory::require(o.fields, FolderUse::kNew);
-  std::unique_ptr<RunDirectory> folder;
-  if (!o.fields.empty() && root) folder = std::make_unique<RunDirectory>(o.fields, FolderUse::kNew);
+  const std::unique_ptr<RunDirectory> folder = open_fields_folder(o.fields, root);
   const fem::SlopeLocalisation& sl = o.slope;
   const auto& m = sl.material;
   const double shear = m.young / (2 * (1 + m.poisson));
@@ -44,14 +42,6 @@ std::string run_slope_localisation_study(const LocalisationOptions& o) {
                 {"height_m", sl.geometry.height},
                 {"angle_deg", sl.geometry.angle_deg},
                 {"crest_width_m", sl.geometry.crest_width},
-                {"law", "drucker-prager"},
-                {"young_Pa", m.young},
-                {"poisson", m.poisson},
-                {"cohesion_Pa", m.cohesion},
-                {"friction_deg", m.friction_deg},
-                {"dilatancy_deg", m.dilatancy_deg},
-                {"softening_Pa", m.softening},
-                {"residual_cohesion_Pa", m.residual_cohesion},
                 {"density_kg_per_m3", sl.density},
                 {"first_gravity_factor", sl.start},
                 {"arc_length_m", sl.length},
@@ -59,6 +49,7 @@ std::string run_slope_localisation_study(const LocalisationOptions& o) {
                 {"max_steps", sl.max_steps},
                 {"ranks", dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD)},
                 {"shear_modulus_Pa", shear}};
+  j["setup"].update(material_json(m));
   if (root)
     std::fprintf(stderr, "%10s %12s %6s %8s | %10s %9s %12s | %9s %6s %8s | %8s %6s %s\n", "D [N]",
                  "l=sqrt(D/G)", "cells", "dofs", "peak [g]", "crest [m]", "2x crest [g]",

@@ -68,7 +68,6 @@ void measure_band(const Solid& solid, const std::vector<double>& at_peak,
 
 template <class Solid>
 void drive(Solid& solid, const SlopeLocalisation& s, SlopeLocalisationRun& out) {
-  const MPI_Comm comm = MPI_COMM_WORLD;
   const dealii::Point<2> crest(s.geometry.crest_width, s.geometry.height);
   const auto gravity = [&s](double l) { return Vec2({0.0, -s.gravity * l}); };
   std::vector<double> kappa, at_peak;
@@ -132,7 +131,6 @@ void drive(Solid& solid, const SlopeLocalisation& s, SlopeLocalisationRun& out) 
       out.load_at_twice_peak = out.load[k - 1] + t * (out.load[k] - out.load[k - 1]);
       break;
     }
-  (void)comm;
   measure_band(solid, at_peak, s, out);
 }
 
