@@ -81,10 +81,12 @@ bool LoadStepper::failed(const std::string& why) {
 }
 
 bool LoadStepper::converged(double reached, unsigned iterations, unsigned line_searches,
-                            double moved) {
+                            double moved, const std::array<double, 2>& u) {
   const bool displaced = by_displacement();
+  const bool pointed = by_control_point();
   st_.previous = st_.steps > 0 ? st_.converged : 0.0;
   ++st_.steps;
+  if (pointed && st_.control_point_from == 0) st_.control_point_from = st_.steps;
   if (displaced) st_.level = reached;
   st_.converged = st_.level;
   st_.committed_ramp = st_.ramp;
@@ -101,6 +103,7 @@ bool LoadStepper::converged(double reached, unsigned iterations, unsigned line_s
     st_.most_moved = std::max(st_.most_moved, moved);
     if (!st_.has_peak || st_.level > st_.peak) {
       st_.peak = st_.level, st_.peak_displacement = moved;
+      st_.peak_ux = u[0], st_.peak_uy = u[1];
       st_.has_peak = true;
     }
     if (at_end(st_.level)) return false;

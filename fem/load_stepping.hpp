@@ -5,6 +5,7 @@
 // state is a value that a checkpoint stores field by field.
 #pragma once
 
+#include <array>
 #include <string>
 
 namespace mesogran::fem {
@@ -28,7 +29,17 @@ struct LoadStepSettings {
   // > 0: ... or once, past the peak (the load below it), the control point moved this many
   // times its displacement at the peak (issue 19 item 4: "to twice the peak displacement").
   double past_peak = 0;
+  // Arc-length runs: past the limit point (below) each step prescribes the control point's
+  // displacement by displacement_step instead, the load the unknown (indirect displacement
+  // control). At a bifurcation from the peak the normal-plane predictor may follow elastic
+  // unloading, where the control point moves back; a prescribed advance keeps the band
+  // sliding.
+  bool control_point_past_limit = false;
 };
+
+// The load has passed a limit point once it fell this fraction below its peak (smaller falls
+// are within an REV's noise or a load-control step's rounding).
+constexpr double kLimitPointFall = 1e-3;
 
 // Everything a continued run needs; a checkpoint stores it by name (apps/scenes/continuum_run).
 struct LoadStepState {
@@ -41,11 +52,13 @@ struct LoadStepState {
   double ramp = 1;                        // fraction of the body load of the step being solved
   double committed_ramp = 0;              // ... of the last converged step
   double peak = 0, peak_displacement = 0; // displacement control: the largest level, and where
+  double peak_ux = 0, peak_uy = 0;        // ... the control point's displacement there (m)
   bool has_peak = false;
-  double most_moved = 0;   // the control point's largest displacement so far
-  bool moved_back = false; // ... and whether the last converged step moved it back from there
-  long cuts = 0;           // failed solves over the run
-  long cuts_here = 0;      // failed solves since the last converged step
+  double most_moved = 0;       // the control point's largest displacement so far
+  bool moved_back = false;     // ... and whether the last converged step moved it back from there
+  long cuts = 0;               // failed solves over the run
+  long cuts_here = 0;          // failed solves since the last converged step
+  long control_point_from = 0; // first step that control_point_past_limit prescribed (0: none)
   // Every field with its name, one list for saving and loading (a checkpoint reads them back
   // by name).
   template <class S, class F> static void each(S& s, F&& f) {
@@ -59,11 +72,14 @@ struct LoadStepState {
     f("committed_ramp", s.committed_ramp);
     f("peak", s.peak);
     f("peak_displacement", s.peak_displacement);
+    f("peak_ux", s.peak_ux);
+    f("peak_uy", s.peak_uy);
     f("has_peak", s.has_peak);
     f("most_moved", s.most_moved);
     f("moved_back", s.moved_back);
     f("cuts", s.cuts);
     f("cuts_here", s.cuts_here);
+    f("control_point_from", s.control_point_from);
   }
 };
 
@@ -94,14 +110,25 @@ public:
   bool failed(const std::string& why);
   // The solve converged at level reached (the prescribed level under load control) in
   // iterations with line_searches backtracks; moved is the control point's displacement along
-  // the controlled direction. Returns false when the loading is over.
-  bool converged(double reached, unsigned iterations, unsigned line_searches, double moved);
+  // the controlled direction, u its displacement vector (kept at the peak). Returns false when
+  // the loading is over.
+  bool converged(double reached, unsigned iterations, unsigned line_searches, double moved,
+                 const std::array<double, 2>& u = {{0, 0}});
 
   // Past the peak (the load below it), the last converged step moved the control point back
   // from its largest displacement: elastic unloading, or a snap-back (the caller tells them
   // apart by whether the band still strains).
   bool moving_back_past_peak() const {
     return st_.has_peak && st_.converged < st_.peak && st_.moved_back;
+  }
+  // The load fell kLimitPointFall below its peak after it (path following).
+  bool past_limit_point() const {
+    return st_.has_peak && st_.converged < (1 - kLimitPointFall) * st_.peak;
+  }
+  // True when the next solve prescribes the control point's displacement (by
+  // displacement_step()) although the run is arc-length controlled (control_point_past_limit).
+  bool by_control_point() const {
+    return s_.control_point_past_limit && by_displacement() && past_limit_point();
   }
   // Failed solves before the step that converged last.
   long last_cuts() const { return last_cuts_; }

@@ -394,10 +394,33 @@ StepReport QuasiStaticSolid::newton(const std::function<Vec2(double)>& gravity_o
   dealii::PETScWrappers::MPI::Vector delta(owned_, comm_), trial(owned_, comm_);
   AndersonMixer mixer(newton_.anderson_depth);
   dealii::PETScWrappers::MPI::Vector rate_vec, along;
-  const dealii::types::global_dof_index cdof =
-      control ? nearest_vertex_dofs(control->point)[control->component] : 0;
+  // The controlled displacement n . u at the vertex: n a unit direction or a component's.
+  const std::array<dealii::types::global_dof_index, 2> cdofs =
+      control ? nearest_vertex_dofs(control->point)
+              : std::array<dealii::types::global_dof_index, 2>{{0, 0}};
+  Vec2 n;
+  if (control && control->direction.norm() > 0)
+    n = control->direction / control->direction.norm();
+  else if (control)
+    n[control->component] = 1;
+  const auto controlled = [&](const dealii::PETScWrappers::MPI::Vector& v) {
+    return n[0] * dof_value(v, cdofs[0]) + n[1] * dof_value(v, cdofs[1]);
+  };
   if (control) rate_vec.reinit(owned_, comm_), along.reinit(owned_, comm_);
   double dlambda = 0; // change of the load factor over the step
+  bool predicted = false;
+  if (control && control->from_last_step) {
+    const double advanced = controlled(last_step_);
+    if (advanced * control->increment > 0) {
+      const double scale = control->increment / advanced;
+      step_ = last_step_;
+      step_ *= scale;
+      homogeneous_.set_zero(step_);
+      homogeneous_.distribute(step_); // hanging nodes; every boundary value held
+      dlambda = scale * control->last_load_increment;
+      predicted = true;
+    }
+  }
   dealii::PETScWrappers::MPI::Vector probes;
   try {
     for (unsigned it = 0; it <= newton_.max_iterations; ++it) {
@@ -409,8 +432,10 @@ StepReport QuasiStaticSolid::newton(const std::function<Vec2(double)>& gravity_o
       if (probe) probes.reinit(owned_, comm_), probe_residuals(gravity_of(l), probes);
       Extras extras;
       extras.load_rate = &rate_vec, extras.rate = control ? gravity_rate(gravity_of, l) : Vec2();
+      // The first iteration brings the boundary values on, unless a predictor held them.
+      const bool bc_step = first && !predicted;
       const double scale =
-          assemble(true, step_, gravity_of(l), first ? inhomogeneous_ : homogeneous_,
+          assemble(true, step_, gravity_of(l), bc_step ? inhomogeneous_ : homogeneous_,
                    control ? &extras : nullptr);
       const double residual = rhs_.l2_norm() / std::max(scale, 1e-300);
       if (!std::isfinite(residual)) {
@@ -438,17 +463,17 @@ StepReport QuasiStaticSolid::newton(const std::function<Vec2(double)>& gravity_o
       } else {
         linear_solve({{&delta, &rhs_}});
       }
-      (first ? inhomogeneous_ : homogeneous_).distribute(delta);
+      (bc_step ? inhomogeneous_ : homogeneous_).distribute(delta);
       double dl = 0; // load factor correction
       if (control) {
         // delta = a + dl b keeps the controlled dof on target.
         homogeneous_.distribute(along);
-        const double cb = dof_value(along, cdof);
+        const double cb = controlled(along);
         if (!(std::fabs(cb) > 0)) {
           report.failure = "the controlled displacement does not respond to the load";
           break;
         }
-        dl = (control->increment - dof_value(step_, cdof) - dof_value(delta, cdof)) / cb;
+        dl = (control->increment - controlled(step_) - controlled(delta)) / cb;
         delta.add(dl, along);
       }
       if (!std::isfinite(delta.l2_norm()) || !std::isfinite(dl)) {

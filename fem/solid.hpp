@@ -91,6 +91,15 @@ struct DisplacementControl {
   dealii::Point<2> point; // the vertex nearest this point carries the controlled dof
   unsigned component = 1; // 0: x, 1: y
   double increment = 0;   // m, prescribed change of that displacement over the step
+  // Nonzero: the controlled displacement is direction . u at the vertex (direction normalised;
+  // component unused), e.g. an advance along the vertex's own last motion.
+  Vec2 direction;
+  // Start from the last committed step rescaled to the increment, lambda changed by as much of
+  // last_load_increment (the arc-length predictor; every boundary value held), when that step
+  // moved the controlled displacement the same way: past a peak the first iteration then keeps
+  // the plastic points loading, where a start from rest finds elastic unloading.
+  bool from_last_step = false;
+  double last_load_increment = 0;
 };
 
 // Dissipation control of a load step (Gutierrez 2004; Verhoosel, Remmers & Gutierrez 2009;
@@ -252,6 +261,8 @@ public:
 
   // Total committed displacement at the mesh vertex nearest p (all ranks get it), m.
   Vec2 displacement_near(const dealii::Point<2>& p) const;
+  // Its change over the last committed step (all ranks get it), m.
+  Vec2 last_step_near(const dealii::Point<2>& p) const;
   // Visits the committed state of every locally owned quadrature point (position and weight
   // on the committed configuration: moved under updated Lagrangian).
   void for_each_point(const std::function<void(const dealii::Point<2>&, double jxw,

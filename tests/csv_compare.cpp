@@ -5,7 +5,7 @@
 // csv_compare --ratio A B LO HI: exit 0 when LO <= A / B <= HI (numbers, not files).
 // csv_compare --curve A B X Y REL: exit 0 when every row of A whose column X lies inside B's
 // range of X has column Y within REL (relative) of B's Y there, interpolated linearly in X
-// (B's X increasing); at least two rows compared.
+// (B's X monotone, increasing or decreasing); at least two rows compared.
 // csv_compare --within A VALUE CENTRE SCALE K: exit 0 when every data row of A has
 // |VALUE - CENTRE| <= K SCALE with SCALE > 0 (columns by name).
 // csv_compare --range A COLUMN LO HI: exit 0 when every data row of A has LO <= COLUMN <= HI
@@ -68,7 +68,7 @@ static int check_curve(char** argv) {
     const double xa = at(a[r], x), ya = at(a[r], y);
     for (std::size_t k = 2; k < b.size(); ++k) {
       const double x0 = at(b[k - 1], x), x1 = at(b[k], x);
-      if (!(x0 <= xa && xa <= x1 && x1 > x0)) continue;
+      if (!(std::min(x0, x1) <= xa && xa <= std::max(x0, x1) && x1 != x0)) continue;
       const double yb = at(b[k - 1], y) + (xa - x0) / (x1 - x0) * (at(b[k], y) - at(b[k - 1], y));
       const double d = std::fabs(ya - yb) / std::fabs(yb);
       worst = std::max(worst, d);

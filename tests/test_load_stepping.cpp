@@ -215,6 +215,36 @@ TEST(LoadStepping, AStepBackPastThePeakIsFlagged) {
   EXPECT_EQ(back, (std::vector<bool>{false, false, true, false, false, false, true, false}));
 }
 
+// Past peak control = displacement: an arc-length run hands the following steps to the control
+// point once the load fell 0.1 % below its peak (not for a smaller dip, REV noise), says from
+// which step, keeps that through a checkpoint, and takes the path back if the load climbs over
+// the old peak again.
+TEST(LoadStepping, PastTheLimitPointTheControlPointTakesOver) {
+  LoadStepSettings s = path_control(0.9);
+  s.control_point_past_limit = true;
+  LoadStepper st(s);
+  st.converged(st.level(), 2, 0, 1e-3);
+  const std::vector<double> level{1.5, 2.0, 1.9995, 1.9, 1.8, 2.1, 2.0};
+  const std::vector<double> moved{1.5e-3, 2e-3, 2.5e-3, 3e-3, 4e-3, 5e-3, 6e-3};
+  std::vector<bool> pointed;
+  for (std::size_t k = 0; k < level.size(); ++k) {
+    st.converged(level[k], 3, 0, moved[k]);
+    pointed.push_back(st.by_control_point());
+  }
+  // 1.9995 is 0.025 % below the peak 2.0: still arc length; from 1.9 (step 5) the control
+  // point; 2.1 is a new peak: arc length again, until the load falls from it.
+  EXPECT_EQ(pointed, (std::vector<bool>{false, false, false, true, true, false, true}));
+  EXPECT_EQ(st.state().control_point_from, 6); // the first step solved under it
+  LoadStepper resumed(s);
+  resumed.resume(st.state());
+  EXPECT_TRUE(resumed.by_control_point());
+  EXPECT_EQ(resumed.state().control_point_from, 6);
+  s.control_point_past_limit = false;
+  LoadStepper plain(s);
+  plain.resume(st.state());
+  EXPECT_FALSE(plain.by_control_point());
+}
+
 TEST(LoadStepping, AResumedStepperAsksForTheLevelsOfTheUninterruptedOne) {
   const LoadStepSettings s = load_control();
   LoadStepper full(s), first(s);

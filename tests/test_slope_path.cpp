@@ -79,7 +79,7 @@ double plateau_by_displacement(const ConstitutiveLaw& law, unsigned cells, doubl
   QuasiStaticSolid solid(tria, law, rho, 2, bcs, {}, true);
   double lambda = 0, best = 0;
   for (unsigned k = 0; k < steps; ++k) {
-    const StepReport r = solid.solve(tilted, lambda, DisplacementControl{top, 0, du});
+    const StepReport r = solid.solve(tilted, lambda, DisplacementControl{top, 0, du, {}});
     if (!r.converged) break;
     solid.commit();
     best = std::max(best, lambda);

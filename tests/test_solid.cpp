@@ -171,7 +171,7 @@ LayerRun drive_layer(unsigned cells, Triangulation& tria, const MohrCoulomb& law
   const double G = E / (2 * (1 + nu)), per_lambda = rho * g * sb * H * H / (2 * G);
   const double du = 0.25 * out.collapse * per_lambda; // four elastic steps to lambda*
   const dealii::Point<2> top(0.5, H);
-  const DisplacementControl control{top, 0, du};
+  const DisplacementControl control{top, 0, du, {}};
   out.elastic = du / per_lambda;
   double lambda = 0;
   for (unsigned step = 0; step < 24; ++step) { // to 6 times the elastic displacement

@@ -127,6 +127,14 @@ void declare_path_control(dealii::ParameterHandler& ph, const char* step_help) {
                    "path following: > 0, the run ends once, past the peak (the load below it), "
                    "the control point has moved this many times its displacement at the peak "
                    "(2: to twice the peak displacement); 0: no such stop [-]");
+  ph.declare_entry("Past peak control", "arc-length",
+                   dealii::Patterns::Selection("arc-length|displacement"),
+                   "arc-length control of a slope: arc-length (every step) or displacement "
+                   "(once the load has fallen 0.1 % below its peak, each step moves the control "
+                   "point on by Displacement step along its motion since the peak, and the load "
+                   "is the unknown: past a limit point the path cannot turn into elastic "
+                   "unloading, where the control point moves back; a snap-back of the control "
+                   "point cannot be followed either)");
 }
 
 void read_path_control(const SceneParameters& prm, fem::LoadStepSettings& s) {
@@ -137,6 +145,22 @@ void read_path_control(const SceneParameters& prm, fem::LoadStepSettings& s) {
   s.max_displacement = prm.positive("Loading/Max displacement");
   s.peak_drop = prm.get_double("Loading/Peak drop");
   s.past_peak = prm.get_double("Loading/Past peak");
+  s.control_point_past_limit = prm.get("Loading/Past peak control") == "displacement";
+}
+
+fem::DisplacementControl advance_control_point(const fem::QuasiStaticSolid& solid,
+                                               const dealii::Point<2>& p,
+                                               const fem::LoadStepper& stepper) {
+  fem::DisplacementControl c;
+  c.point = p;
+  const fem::LoadStepState& st = stepper.state();
+  c.direction = solid.displacement_near(p);
+  c.direction[0] -= st.peak_ux, c.direction[1] -= st.peak_uy;
+  if (st.moved_back) c.direction *= -1.0;
+  if (!(c.direction.norm() > 0)) throw std::runtime_error("the control point did not move");
+  c.increment = stepper.displacement_step();
+  c.from_last_step = true, c.last_load_increment = stepper.last_increment();
+  return c;
 }
 
 fem::NewtonSettings read_newton(const SceneParameters& prm) {

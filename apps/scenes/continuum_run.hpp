@@ -105,6 +105,13 @@ fem::LoadStepSettings read_load_steps(const SceneParameters& prm);
 // Control asks for path following (checked with the key named).
 void declare_path_control(dealii::ParameterHandler& ph, const char* step_help);
 void read_path_control(const SceneParameters& prm, fem::LoadStepSettings& s);
+// A step past the limit point under Past peak control = displacement (stepper.by_control_point):
+// the control point p advances by the stepper's displacement step along its motion since the
+// peak, or against it when the last step brought it back (elastic unloading); so the band
+// slides on whichever way the mechanism moves the point (collective).
+fem::DisplacementControl advance_control_point(const fem::QuasiStaticSolid& solid,
+                                               const dealii::Point<2>& p,
+                                               const fem::LoadStepper& stepper);
 
 // Geometry section, a slope's shape: Angle, Crest width, Toe width, Foundation depth, Cells
 // per height (Type, Height and the rest are the scene's). Call inside the section.

@@ -20,6 +20,7 @@
 #include "apps/scenes/multiscale_input.hpp"
 #include "apps/scenes/multiscale_library.hpp"
 #include "apps/scenes/multiscale_outputs.hpp"
+#include "apps/scenes/multiscale_report.hpp"
 #include "apps/scenes/slope.hpp"
 #include "base/error.hpp"
 #include "coupling/rev_law.hpp"
@@ -107,131 +108,6 @@ ContinuumModel make_model(const SceneParameters& prm, const MultiscaleInput& in,
   m.tractions.push_back({fem::kSurface, confine});
   m.control = dealii::Point<2>(geo.crest_width, height);
   return m;
-}
-
-// The REV cost of the run: totals for the report, per step for the medians.
-struct RevCost {
-  double seconds = 0;
-  long calls = 0;
-  std::vector<double> step_seconds, ms_per_call;
-  // A committed step: secs of REV time over calls REV calls, step_seconds of wall time.
-  void add(double secs, long n, double step_secs) {
-    seconds += secs, calls += n;
-    step_seconds.push_back(step_secs);
-    if (n > 0) ms_per_call.push_back(1e3 * secs / static_cast<double>(n));
-  }
-};
-
-// The macro vs meso W2 report, gathered on rank 0 (a collective call), then the plots.
-void write_report(const SceneParameters& prm, const MultiscaleInput& in, ContinuumRun& run,
-                  const fem::LoadStepper& stepper, const W2Record& record, const RevCost& cost,
-                  const nlohmann::json& rebalances, double rank_seconds_here,
-                  const nlohmann::json& facts, MPI_Comm comm, double seconds) {
-  const auto gather = [&](const std::vector<double>& v) {
-    std::vector<double> out;
-    for (const auto& part : dealii::Utilities::MPI::gather(comm, v, 0))
-      out.insert(out.end(), part.begin(), part.end());
-    return out;
-  };
-  const std::vector<double> macro = gather(record.macro), meso = gather(record.meso),
-                            gap = gather(record.gap), kin = gather(record.kinetic_term),
-                            step_of = gather(record.step_of), sample_of = gather(record.sample_of);
-  const auto first = [&](const W2Record::Vanish& v) {
-    // The earliest level over ranks, with its point.
-    const auto m = dealii::Utilities::MPI::min_max_avg(std::isnan(v.level) ? 1e300 : v.level, comm);
-    std::vector<double> xy{v.where[0], v.where[1]};
-    xy = dealii::Utilities::MPI::broadcast(comm, xy, m.min_index);
-    nlohmann::json j;
-    j["load"] = m.min < 1e299 ? nlohmann::json(m.min) : nlohmann::json();
-    j["point"] = m.min < 1e299 ? nlohmann::json(xy) : nlohmann::json();
-    return j;
-  };
-  const nlohmann::json vanish_macro = first(record.first_macro),
-                       vanish_grain = first(record.first_meso_grain),
-                       vanish_weber = first(record.first_meso_weber);
-  // REV time of every rank: the balance the partition achieved.
-  const std::vector<double> rank_seconds =
-      dealii::Utilities::MPI::gather(comm, rank_seconds_here, 0);
-  if (!run.root()) return;
-  const bool any = stepper.any_converged(), limit = stepper.limit_reached();
-  const bool controlled = in.steps.displacement_control;
-  const fem::LoadStepState& st = stepper.state();
-  nlohmann::json j = facts;
-  j["geometry"] = in.biaxial ? "biaxial" : "slope";
-  j["loading"] = in.loading;
-  j["last_converged_load"] = any ? nlohmann::json(stepper.converged_level()) : nlohmann::json();
-  j["limit_reached"] = limit;
-  j["why"] = stepper.why();
-  j["control"] = in.arc_length ? "arc-length" : controlled ? "displacement" : "load";
-  if (in.arc_length && in.biaxial && st.has_peak)
-    j["largest_axial_strain"] = st.peak; // before a snap-back
-  if (controlled && st.has_peak && !in.biaxial) {
-    // The failure load of a path-following run: the peak of the load level.
-    j["peak_load"] = st.peak;
-    j["crest_displacement_at_peak"] = st.peak_displacement;
-  }
-  j["steps"] = st.steps;
-  j["cuts"] = st.cuts;
-  j["rebalances"] = rebalances;
-  j["ranks"] = dealii::Utilities::MPI::n_mpi_processes(comm);
-  j["threads_per_rank"] = in.settings.threads;
-  j["seconds"] = seconds;
-  j["rev_calls"] = cost.calls;
-  j["rev_seconds"] = cost.seconds;
-  j["rev_seconds_per_rank"] = rank_seconds; // this session's (a resumed run starts at zero)
-  j["median_step_seconds"] = median(cost.step_seconds);
-  j["median_ms_per_rev_call"] = median(cost.ms_per_call);
-  nlohmann::json w;
-  w["first_macro_W2_nonpositive"] = vanish_macro;
-  w["first_meso_W2_grain_nonpositive"] = vanish_grain;
-  w["first_meso_W2_weber_nonpositive"] = vanish_weber;
-  w["samples"] = macro.size();
-  // Pooled over points and steps: dominated by the loading trend all REVs share, and by copies
-  // of one sample; the within-step correlation over independent REVs is the one to read.
-  w["correlation_macro_meso_grain"] = correlation(macro, meso);
-  const IndependentCorrelation ind = within_step_correlation(macro, meso, step_of, sample_of);
-  w["correlation_macro_meso_grain_independent"] =
-      std::isnan(ind.r) ? nlohmann::json() : nlohmann::json(ind.r);
-  w["independent_values"] = ind.values;
-  w["correlation_gap_kinetic_term"] = correlation(gap, kin);
-  w["note"] =
-      "macro: dsigma:deps at the Gauss point (2.4); meso: loop-averaged W2 of (3.20) with the "
-      "grain-averaged meso-stress (4.4); gap = macro - meso against the second-order kinetic "
-      "term of (2.2) per unit REV volume, the term that separates them in (2.1)";
-  j["second_order_work"] = w;
-  describe_build(j);
-  io::write_atomically(run.file("multiscale_report.json"), j.dump(2) + "\n");
-  if (prm.get_bool("Output/Plots")) {
-    const std::string unit = in.biaxial                         ? "axial strain [-]"
-                             : in.loading == "gravity-rotation" ? "angle [deg]"
-                                                                : "gravity factor [-]";
-    draw_plots(run.dir(), run.file("timeseries.csv"), kMultiscaleColumns,
-               {{"stress.png",
-                 "Mean stress over the Gauss points",
-                 "load",
-                 {"sigma_xx", "sigma_yy"},
-                 unit,
-                 "stress [Pa] (tension positive)"},
-                {"second_order_work.png",
-                 "Macro and meso second-order work",
-                 "load",
-                 {"W2_macro", "W2_meso_grain", "W2_meso_weber"},
-                 unit,
-                 "W2 [Pa]"},
-                {"cost.png", "Time per load step", "load", {"step_seconds"}, unit, "[s]"}});
-  }
-  if (controlled && st.has_peak && !in.biaxial)
-    std::printf("multiscale: %s control, peak load %.6g at a crest displacement of %.4g m; "
-                "%s\n",
-                in.arc_length ? "arc-length" : "displacement", st.peak, st.peak_displacement,
-                limit ? "Newton failed at the smallest step" : stepper.why().c_str());
-  std::printf("multiscale: %s, last converged load %.6g after %ld steps (%ld cuts)%s; macro "
-              "W2 <= 0 first at %s, meso at %s; median %.3f s per step, %.3f ms per REV call; "
-              "%.1f s\n",
-              in.biaxial ? "biaxial" : "slope", any ? stepper.converged_level() : std::nan(""),
-              st.steps, st.cuts, limit ? ", limit reached" : "",
-              vanish_macro["load"].dump().c_str(), vanish_grain["load"].dump().c_str(),
-              median(cost.step_seconds), median(cost.ms_per_call), seconds);
 }
 
 // The Gauss-point fields of a committed step (one VTU piece per rank, the record written by
@@ -460,21 +336,27 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     double reached = stepper.converged_level();
     if (in.geostatic) rs.solid().set_imbalance_scale(1 - stepper.ramp());
     fem::StepReport r;
-    if (by_displacement && in.arc_length && !in.biaxial) {
+    // Past the limit point (Past peak control = displacement) the crest's advance is prescribed.
+    const bool by_crest = stepper.by_control_point();
+    if (by_displacement && in.arc_length && !in.biaxial && !by_crest) {
       // The slope past its peak: the gravity factor (or angle) is the unknown of the path.
       r = rs.solid().solve(
           gravity_at, reached,
           fem::LoadArcLengthControl{stepper.displacement_step(), stepper.last_increment()});
-    } else if (by_displacement && in.arc_length) {
+    } else if (by_displacement && in.arc_length && in.biaxial) {
       // The platen (boundary condition 1) moves along y by the unknown motion, -level height.
       double motion = -reached * model.height;
       fem::ArcLengthControl c;
       c.boundary = 1, c.direction = fem::Vec2({0.0, 1.0}), c.length = stepper.displacement_step();
       r = rs.solid().solve(motion, c);
       reached = -motion / model.height;
-    } else if (by_displacement) {
+    } else if (by_crest) {
       r = rs.solid().solve(gravity_at, reached,
-                           {model.control, in.component, in.sense * stepper.displacement_step()});
+                           advance_control_point(rs.solid(), model.control, stepper));
+    } else if (by_displacement) {
+      r = rs.solid().solve(
+          gravity_at, reached,
+          {model.control, in.component, in.sense * stepper.displacement_step(), {}});
     } else {
       // The ramp brings gravity on, or (geostatic REVs) their out-of-balance force.
       r = rs.solid().solve((in.geostatic ? 1.0 : stepper.ramp()) * gravity_at(stepper.level()));
@@ -519,11 +401,14 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
       envelope_warned = !erow;
     }
     const double moved = in.sense * u_control[in.component];
-    const bool more = stepper.converged(level, r.iterations, r.line_searches, moved);
+    const bool more = stepper.converged(level, r.iterations, r.line_searches, moved,
+                                        {{u_control[0], u_control[1]}});
     // Past the peak the crest moving back with W2 > 0 everywhere is elastic unloading, not a
     // snap-back (whose band goes on straining, W2 <= 0): the softening branch is lost.
+    // A prescribed advance of the crest (Past peak control) reloads from there instead.
     const bool unloading = by_displacement && in.arc_length && !in.biaxial &&
-                           stepper.moving_back_past_peak() && !(sums.w2_macro_negative_area > 0);
+                           !in.steps.control_point_past_limit && stepper.moving_back_past_peak() &&
+                           !(sums.w2_macro_negative_area > 0);
     const long steps = stepper.state().steps;
     io::Row row =
         step_row(steps, level, r, sums, calls, secs, step_seconds, stepper.last_cuts(), u_control);

@@ -281,6 +281,10 @@ MultiscaleInput read_multiscale_input(const SceneParameters& prm, const RunOptio
                                          "displacement control is for slopes (arc-length "
                                          "follows a biaxial sample's snap-back)");
   read_path_control(prm, in.steps);
+  if (in.steps.control_point_past_limit && (!in.arc_length || in.biaxial))
+    throw prm.invalid("Loading/Past peak control",
+                      "displacement past the limit point follows a slope's arc-length path "
+                      "(Loading/Control = arc-length; a biaxial sample's platen is its control)");
   // In a biaxial snap-back the axial strain falls back: it is not the load whose drop ends a
   // run.
   if (in.arc_length && in.biaxial) in.steps.peak_drop = 1.0;

@@ -282,17 +282,13 @@ io::Row slope_row(long steps, double level, const fem::StepReport& r, const fem:
 
 // A fall of the load below its peak along a followed path that counts as a limit point passed
 // (a plateau's load wanders by the Newton tolerance, far less).
-constexpr double kLimitPointFall = 1e-3;
-
 // The verdict on a run's limit: "limit point" (arc length: the load peaked and fell, its peak
 // is the failure load), "mechanism" (the last converged factor is the factor of safety or the
 // failure load: the displacement grew without bound at it), "newton stall" (it is not), or
 // "not reached" (the run ended at Loading/End).
 std::string collapse_verdict(const fem::LoadStepper& stepper, const fem::CollapseDetector& c) {
-  const fem::LoadStepState& st = stepper.state();
   const bool path = stepper.settings().displacement_control;
-  if (path && st.has_peak && stepper.converged_level() < (1 - kLimitPointFall) * st.peak)
-    return "limit point";
+  if (path && stepper.past_limit_point()) return "limit point";
   if (path && c.mechanism()) return "mechanism"; // a plateau: the load held, the crest moving on
   if (!stepper.limit_reached()) return "not reached";
   return c.mechanism() ? "mechanism" : "newton stall";
@@ -315,6 +311,8 @@ void add_collapse(nlohmann::json& j, const fem::LoadStepper& stepper,
     j["peak_load"] = stepper.state().peak;
     j["control_displacement_at_peak"] = stepper.state().peak_displacement;
     j["control_displacement_at_end"] = c.last_displacement();
+    const long from = stepper.state().control_point_from;
+    j["control_point_from_step"] = from > 0 ? nlohmann::json(from) : nlohmann::json();
   }
   j["displacement_rate"] = number(c.rate());
   j["displacement_rate_kind"] = c.scale_free() ? "F du/dF / u" : "F du/dF / u(first step)";
@@ -396,6 +394,10 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
                                          "increase or rotation); a strength reduction changes "
                                          "the law, not a load");
   read_path_control(prm, steps_in);
+  if (steps_in.control_point_past_limit && !steps_in.displacement_control)
+    throw prm.invalid("Loading/Past peak control",
+                      "displacement past the limit point follows an arc-length path "
+                      "(Loading/Control = arc-length)");
   if (loading == "strength-reduction" && !(steps_in.start > 0))
     throw prm.invalid("Loading/Start", "a strength reduction factor must be positive");
   if (loading == "gravity-rotation" && !(steps_in.start >= 0 && steps_in.end < 90))
@@ -463,7 +465,9 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
       run.finish("interrupted (checkpoint written)");
       return 3;
     }
-    // Arc length after the first step: the load is an unknown, from the last converged one.
+    // Arc length after the first step: the load is an unknown, from the last converged one;
+    // past the limit point, with Past peak control = displacement, the control point's advance
+    // is prescribed instead.
     const bool by_path = stepper.by_displacement();
     double level = by_path ? stepper.converged_level() : stepper.level();
     if (loading == "strength-reduction") {
@@ -471,10 +475,12 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
       solid.set_law(*law);
     }
     const fem::StepReport r =
-        by_path ? solid.solve(gravity_at, level,
-                              fem::LoadArcLengthControl{stepper.displacement_step(),
-                                                        stepper.last_increment()})
-                : solid.solve(gravity_at(level));
+        stepper.by_control_point()
+            ? solid.solve(gravity_at, level, advance_control_point(solid, control, stepper))
+        : by_path ? solid.solve(gravity_at, level,
+                                fem::LoadArcLengthControl{stepper.displacement_step(),
+                                                          stepper.last_increment()})
+                  : solid.solve(gravity_at(level));
     if (!r.converged) { // cut the step and retry from the last converged level
       if (!stepper.failed(r.failure)) break;
       continue;
@@ -486,7 +492,8 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
       first_negative_level = level;
       first_negative_point = w.where_min;
     }
-    const bool more = stepper.converged(level, r.iterations, r.line_searches, u.norm());
+    const bool more =
+        stepper.converged(level, r.iterations, r.line_searches, u.norm(), {{u[0], u[1]}});
     const long steps = stepper.state().steps;
     run.row(slope_row(steps, level, r, u, w, stepper.last_cuts()));
     if (root && options.progress)
