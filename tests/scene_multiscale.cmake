@@ -360,6 +360,13 @@ execute_process(COMMAND ${MESOGRAN} multiscale --out ${WORK}/ms_bad_dc --quiet
 if(NOT rc EQUAL 2 OR NOT err MATCHES "Loading/Control")
   message(FATAL_ERROR "a displacement-controlled biaxial sample: exit ${rc}, ${err}")
 endif()
+# ... and the crest's advance past the limit point is a slope's (its platen is its control).
+execute_process(COMMAND ${MESOGRAN} multiscale --out ${WORK}/ms_bad_pp --quiet
+                --set "Loading/Control=arc-length" --set "Loading/Past peak control=displacement"
+                RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 2 OR NOT err MATCHES "Past peak control" OR EXISTS ${WORK}/ms_bad_pp)
+  message(FATAL_ERROR "Past peak control on a biaxial sample: exit ${rc}, ${err}")
+endif()
 
 # The biaxial under arc-length control: after the load-controlled first step the platen's
 # motion is found, each step 2.5e-5 m long (RMS nodal displacement, about 5e-4 of strain here);

@@ -4,9 +4,12 @@
 #   moves on; the run ends at Past peak = 2 (the crest at twice its displacement at the peak)
 #   with the verdict "limit point" and the peak as failure load; serial and on two ranks the
 #   same peak;
+# - with Past peak control = displacement the same peak, then the crest's advance to twice its
+#   peak displacement;
 # - perfectly plastic, the path levels on the plateau that load control finds as its limit
 #   (within 0.5 %), verdict "mechanism";
-# - arc length under strength reduction and softening with Mohr-Coulomb are refused (exit 2).
+# - arc length under strength reduction, softening with Mohr-Coulomb and Past peak control
+#   under load control are refused (exit 2).
 set(common --set "Geometry/Height=1" --set "Geometry/Angle=45" --set "Geometry/Crest width=1"
     --set "Geometry/Toe width=0" --set "Geometry/Cells per height=4" --set "Geometry/Degree=2"
     --set "Material/Law=drucker-prager" --set "Material/Friction angle=30.3"
@@ -67,6 +70,33 @@ foreach(ranks 1 2)
 endforeach()
 ratio_within(${peak_2} ${peak_1} 0.999999 1.000001 "the peak on 2 ranks against 1")
 
+# ---- Past peak control = displacement: the same peak (the same steps up to the limit point),
+# then the crest's prescribed advance along its motion since the peak to twice its peak
+# displacement, the load staying below the peak.
+set(run ${WORK}/soft_advance)
+file(REMOVE_RECURSE ${run})
+execute_process(COMMAND ${MESOGRAN} slope --quiet --out ${run} ${common}
+                --set "Material/Softening modulus=2e6" --set "Material/Residual cohesion=20e3"
+                --set "Loading/Control=arc-length" --set "Loading/Displacement step=2e-3"
+                --set "Loading/Past peak=2" --set "Loading/Past peak control=displacement"
+                RESULT_VARIABLE rc ERROR_VARIABLE err)
+file(READ ${run}/status status)
+if(NOT rc EQUAL 0 OR NOT status MATCHES "^completed")
+  message(FATAL_ERROR "softening slope with the crest's advance: exit ${rc}, ${status}: ${err}")
+endif()
+json_of(${run} collapse verdict)
+json_of(${run} peak_load peak_advance)
+json_of(${run} control_point_from_step from)
+json_of(${run} control_displacement_at_peak u_peak)
+json_of(${run} control_displacement_at_end u_end)
+json_of(${run} last_converged_load last)
+if(NOT verdict STREQUAL "limit point" OR NOT from GREATER 2)
+  message(FATAL_ERROR "crest's advance: ${verdict}, control point from step ${from}")
+endif()
+ratio_within(${peak_advance} ${peak_1} 0.999999 1.000001 "the peak with the crest's advance")
+ratio_within(${u_end} ${u_peak} 2 1e9 "the crest's displacement at the end (crest's advance)")
+ratio_within(${last} ${peak_advance} 0 0.97 "the load at the end (crest's advance)")
+
 # ---- Perfectly plastic: the path levels where load control reaches its limit.
 foreach(control load arc-length)
   set(run ${WORK}/plastic_${control})
@@ -102,5 +132,12 @@ foreach(case "Loading/Type=strength-reduction|Loading/Control"
     message(FATAL_ERROR "${entry}: exit ${rc} (2 expected, naming ${key}): ${err}")
   endif()
 endforeach()
+set(run ${WORK}/refused)
+file(REMOVE_RECURSE ${run})
+execute_process(COMMAND ${MESOGRAN} slope --quiet --out ${run} ${common}
+                --set "Loading/Past peak control=displacement" RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 2 OR NOT err MATCHES "Past peak control" OR EXISTS ${run})
+  message(FATAL_ERROR "Past peak control under load control: exit ${rc} (2 expected): ${err}")
+endif()
 message(STATUS "arc length: softening peak ${peak_1} passed to twice its crest displacement; "
                "plastic plateau ${failure_arc-length} against ${failure_load} by load control")

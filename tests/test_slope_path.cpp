@@ -3,7 +3,8 @@
 // base under gravity tilted by beta, its factor lambda the load): elastic steps are exact, a
 // perfectly plastic layer is taken to the plateau that displacement control of its surface
 // finds, and a layer with cohesion softening is followed past its peak to twice the surface
-// displacement there, on to its residual strength. Run serial and with mpirun -n 2.
+// displacement there, on to its residual strength, also when past the limit point the surface's
+// advance is prescribed instead (Past peak control). Run serial and with mpirun -n 2.
 #include <gtest/gtest.h>
 
 #include <deal.II/base/mpi.h>
@@ -64,6 +65,41 @@ Path follow(const ConstitutiveLaw& law, unsigned cells, double lambda0, double l
     const double increment = lambda - before;
     before = lambda;
     r = solid.solve(tilted, lambda, LoadArcLengthControl{length, increment});
+  }
+  ADD_FAILURE() << "step " << p.lambda.size() << ": " << r.failure;
+  p.converged = false;
+  return p;
+}
+
+// The same path, but once the load fell 0.1 % below its peak each step prescribes the surface's
+// advance by du along its motion since the peak, starting from the last step (the scenes'
+// Past peak control = displacement).
+Path follow_then_advance(const ConstitutiveLaw& law, unsigned cells, double lambda0, double length,
+                         double du, double u_end, unsigned steps) {
+  Triangulation tria(MPI_COMM_WORLD);
+  make_layer(tria, 1.0, H, 2, cells);
+  const std::vector<DisplacementBC> bcs{{kBottom, true, true, {}, {}}};
+  QuasiStaticSolid solid(tria, law, rho, 2, bcs, {}, true);
+  Path p;
+  double lambda = lambda0, before = 0, peak = 0;
+  Vec2 at_peak;
+  StepReport r = solid.solve(tilted(lambda));
+  for (unsigned k = 0; r.converged; ++k) {
+    solid.commit();
+    p.lambda.push_back(lambda);
+    const Vec2 u = solid.displacement_near(top);
+    p.u.push_back(u[0]);
+    if (lambda > peak) peak = lambda, at_peak = u;
+    if (k == steps || p.u.back() >= u_end) return p;
+    const double increment = lambda - before;
+    before = lambda;
+    if (lambda < (1 - 1e-3) * peak) {
+      DisplacementControl c{top, 0, du, u - at_peak};
+      c.from_last_step = true, c.last_load_increment = increment;
+      r = solid.solve(tilted, lambda, c);
+    } else {
+      r = solid.solve(tilted, lambda, LoadArcLengthControl{length, increment});
+    }
   }
   ADD_FAILURE() << "step " << p.lambda.size() << ": " << r.failure;
   p.converged = false;
@@ -145,4 +181,38 @@ TEST(LoadArcLength, FollowsASofteningLayerPastItsPeakToItsResidualStrength) {
   // Where the base has softened to c_r the layer carries what the perfectly plastic law with
   // c_r carries (its plateau under displacement control).
   EXPECT_NEAR(p.lambda.back(), lambda_r, 1e-3 * lambda_r);
+}
+
+// Past the limit point the surface's prescribed advance (along its motion since the peak, from
+// the last step) takes the layer down its softening branch to the same residual strength as
+// arc length, the surface moving on at every step. (The branch in between is not compared point
+// by point: which base points soften and which unload depends on the steps, as a finer arc
+// length moves the peak itself by 2 %.)
+TEST(LoadArcLength, PastTheLimitPointAnAdvanceOfTheSurfaceFollowsTheSameBranch) {
+  DruckerPragerParameters sp{E, nu, c, phi, 0.0};
+  sp.softening = 2e5, sp.residual_cohesion = 0.3 * c;
+  const DruckerPrager soft(sp);
+  DruckerPragerParameters rp{E, nu, sp.residual_cohesion, phi, 0.0};
+  const DruckerPrager residual(rp);
+  const double lambda_r = plateau_by_displacement(residual, 10, 2e-3, 40);
+  const double lambda0 = 0.25 * lambda_r / 0.3;
+  const double length = 0.5 * elastic_rms(lambda0);
+  const Path a = follow(soft, 10, lambda0, length, 0.06, 80);
+  const Path b = follow_then_advance(soft, 10, lambda0, length, 2e-3, 0.06, 80);
+  ASSERT_TRUE(a.converged && b.converged);
+  const std::size_t k = b.peak();
+  if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0)
+    std::printf("advance past the limit: peak %.6f (arc length %.6f), end %.6f at u = %.5f m "
+                "after %zu steps (arc length: %.6f after %zu)\n",
+                b.lambda[k], a.lambda[a.peak()], b.lambda.back(), b.u.back(), b.lambda.size(),
+                a.lambda.back(), a.lambda.size());
+  // The same steps up to the limit point, so the same peak.
+  EXPECT_NEAR(b.lambda[k], a.lambda[a.peak()], 1e-9 * a.lambda[a.peak()]);
+  ASSERT_GT(k, 0u);
+  EXPECT_GE(b.u.back(), 2 * b.u[k]);
+  for (std::size_t i = 1; i < b.u.size(); ++i)
+    EXPECT_GT(b.u[i], b.u[i - 1]) << "step " << i;
+  for (std::size_t i = k + 1; i < b.u.size(); ++i)
+    EXPECT_LT(b.lambda[i], b.lambda[k]) << "step " << i;
+  EXPECT_NEAR(b.lambda.back(), lambda_r, 1e-3 * lambda_r);
 }
