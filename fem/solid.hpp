@@ -261,8 +261,6 @@ public:
 
   // Total committed displacement at the mesh vertex nearest p (all ranks get it), m.
   Vec2 displacement_near(const dealii::Point<2>& p) const;
-  // Its change over the last committed step (all ranks get it), m.
-  Vec2 last_step_near(const dealii::Point<2>& p) const;
   // Visits the committed state of every locally owned quadrature point (position and weight
   // on the committed configuration: moved under updated Lagrangian).
   void for_each_point(const std::function<void(const dealii::Point<2>&, double jxw,

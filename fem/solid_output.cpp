@@ -64,14 +64,6 @@ Vec2 QuasiStaticSolid::displacement_near(const dealii::Point<2>& p) const {
   return out;
 }
 
-Vec2 QuasiStaticSolid::last_step_near(const dealii::Point<2>& p) const {
-  const auto dofs = nearest_vertex_dofs(p);
-  Vec2 out;
-  for (unsigned c = 0; c < 2; ++c)
-    out[c] = dof_value(last_step_, dofs[c]);
-  return out;
-}
-
 std::pair<double, double> QuasiStaticSolid::errors(
     const std::function<Vec2(const dealii::Point<2>&)>& exact,
     const std::function<dealii::SymmetricTensor<2, 2>(const dealii::Point<2>&)>& strain) const {

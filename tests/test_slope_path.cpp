@@ -130,6 +130,19 @@ double elastic_rms(double lambda) {
   return 0.4 * lambda * per_lambda();
 }
 
+// The layer whose cohesion softens from c to 0.3 c, the residual plateau lambda_r of the
+// perfectly plastic law with 0.3 c (displacement control) and a first load factor below it.
+struct SofteningLayer {
+  static DruckerPragerParameters parameters(double cohesion, double softening) {
+    DruckerPragerParameters p{E, nu, cohesion, phi, 0.0};
+    p.softening = softening, p.residual_cohesion = 0.3 * c;
+    return p;
+  }
+  DruckerPrager soft{parameters(c, 2e5)};
+  double lambda_r = plateau_by_displacement(DruckerPrager(parameters(0.3 * c, 0)), 10, 2e-3, 40);
+  double lambda0 = 0.25 * lambda_r / 0.3;
+};
+
 } // namespace
 
 TEST(LoadArcLength, ElasticStepsAreExactAndThePlasticPlateauIsDisplacementControls) {
@@ -156,13 +169,9 @@ TEST(LoadArcLength, ElasticStepsAreExactAndThePlasticPlateauIsDisplacementContro
 }
 
 TEST(LoadArcLength, FollowsASofteningLayerPastItsPeakToItsResidualStrength) {
-  DruckerPragerParameters sp{E, nu, c, phi, 0.0};
-  sp.softening = 2e5, sp.residual_cohesion = 0.3 * c;
-  const DruckerPrager soft(sp);
-  DruckerPragerParameters rp{E, nu, sp.residual_cohesion, phi, 0.0};
-  const DruckerPrager residual(rp);
-  const double lambda_r = plateau_by_displacement(residual, 10, 2e-3, 40);
-  const double lambda0 = 0.25 * lambda_r / 0.3;
+  const SofteningLayer layer;
+  const DruckerPrager& soft = layer.soft;
+  const double lambda_r = layer.lambda_r, lambda0 = layer.lambda0;
   const Path p = follow(soft, 10, lambda0, 0.5 * elastic_rms(lambda0), 0.06, 80);
   ASSERT_TRUE(p.converged);
   const std::size_t k = p.peak();
@@ -189,13 +198,9 @@ TEST(LoadArcLength, FollowsASofteningLayerPastItsPeakToItsResidualStrength) {
 // by point: which base points soften and which unload depends on the steps, as a finer arc
 // length moves the peak itself by 2 %.)
 TEST(LoadArcLength, PastTheLimitPointAnAdvanceOfTheSurfaceFollowsTheSameBranch) {
-  DruckerPragerParameters sp{E, nu, c, phi, 0.0};
-  sp.softening = 2e5, sp.residual_cohesion = 0.3 * c;
-  const DruckerPrager soft(sp);
-  DruckerPragerParameters rp{E, nu, sp.residual_cohesion, phi, 0.0};
-  const DruckerPrager residual(rp);
-  const double lambda_r = plateau_by_displacement(residual, 10, 2e-3, 40);
-  const double lambda0 = 0.25 * lambda_r / 0.3;
+  const SofteningLayer layer;
+  const DruckerPrager& soft = layer.soft;
+  const double lambda_r = layer.lambda_r, lambda0 = layer.lambda0;
   const double length = 0.5 * elastic_rms(lambda0);
   const Path a = follow(soft, 10, lambda0, length, 0.06, 80);
   const Path b = follow_then_advance(soft, 10, lambda0, length, 2e-3, 0.06, 80);
