@@ -167,6 +167,8 @@ public:
   double seconds() const { return seconds_before_ + law_->seconds(); }
   // The envelope saved with every checkpoint (none: null).
   void set_envelope(RunEnvelope* e) { envelope_ = e; }
+  // The run's first W2 <= 0, saved with every checkpoint (none: null).
+  void set_record(const W2Record* r) { record_ = r; }
   // This rank's pieces and the run's checkpoint of state (collective).
   void checkpoint(ContinuumRun& run, const fem::LoadStepState& state) {
     solid_->save(run.piece("solid", rank_, "bin"));
@@ -176,6 +178,7 @@ public:
       envelope_->save(run.piece("envelope", rank_, "h5"));
       scene["envelope"] = envelope_->record();
     }
+    if (record_) scene["w2_first"] = record_->first_vanish(comm_);
     run.checkpoint(state, scene);
   }
   // Load balance: the busiest rank's REV time since the last check against the mean; above
@@ -220,6 +223,7 @@ private:
   double seconds_before_ = 0; // REV seconds of the laws before the last repartition
   double balance_mark_ = 0;   // the balance check's mark
   RunEnvelope* envelope_ = nullptr;
+  const W2Record* record_ = nullptr;
 };
 
 // The library beside the run (REV/Envelope): for geostatic REVs the level of the slope's
@@ -306,6 +310,9 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
   nlohmann::json rebalances = nlohmann::json::array();
   W2Record record(rs.law().keys().size(), in.settings.meso, in.settings.driving.kinetic_stress,
                   in.pressure_range);
+  if (run.resumed() && run.saved_scene().contains("w2_first"))
+    record.restore(run.saved_scene()["w2_first"]);
+  rs.set_record(&record);
   const auto rebalance_if_needed = [&] {
     nlohmann::json e = rs.rebalance_if_needed(run, stepper.state(), in.rebalance_threshold);
     if (e.is_null()) return;
@@ -384,7 +391,8 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count(), comm);
 
     // Point statistics of the step, summed over every rank.
-    W2Sums sums = record.add_step(rs.law(), level);
+    W2Sums sums = record.add_step(rs.law(), level, stepper.state().steps + 1,
+                                  !stepper.ramping()); // (before converged)
     sums.sum_over_ranks(comm);
     const fem::Vec2 u_control = rs.solid().displacement_near(model.control); // collective
     const double secs = dealii::Utilities::MPI::sum(rs.law().seconds() - sec0, comm);

@@ -178,7 +178,7 @@ void warn_pressure(const W2Sums& sums, long steps, std::size_t points, double ra
   warned = std::max(warned, sums.pressure_outside);
 }
 
-W2Sums W2Record::add_step(const coupling::RevLaw& law, double level) {
+W2Sums W2Record::add_step(const coupling::RevLaw& law, double level, long step, bool loading) {
   const auto& keys = law.current_keys(); // Cauchy stress: the moved areas (updated Lagrangian)
   const auto& last = law.last_step();
   W2Sums sum;
@@ -233,7 +233,8 @@ W2Sums W2Record::add_step(const coupling::RevLaw& law, double level) {
       sample_of.push_back(static_cast<double>(law.sample_index()[k]));
     }
     const auto mark = [&](Vanish& v, double value) {
-      if (std::isnan(v.level) && value <= 0) v.level = level, v.where = keys[k].position;
+      if (loading && v.step == 0 && value <= 0)
+        v.level = level, v.step = step, v.where = keys[k].position;
     };
     if (last[k].increment.norm() > 0) mark(first_macro, last[k].w2_macro); // (not a still point)
     if (meso_) {
@@ -352,6 +353,38 @@ io::Row step_row(long steps, double level, const fem::StepReport& r, const W2Sum
   mean << sums.sigma_xx / area, sums.sigma_xy / area, sums.sigma_xy / area, sums.sigma_yy / area;
   row["q"] = coupling::deviator_q(mean);
   return row;
+}
+
+nlohmann::json W2Record::first_vanish(MPI_Comm comm) const {
+  const auto one = [&](const Vanish& v) {
+    // The earliest step over ranks (not the lowest load: past a peak the load falls).
+    const double at = v.step > 0 ? static_cast<double>(v.step) : 1e300;
+    const auto m = dealii::Utilities::MPI::min_max_avg(at, comm);
+    std::vector<double> x{v.level, v.where[0], v.where[1]};
+    x = dealii::Utilities::MPI::broadcast(comm, x, m.min_index);
+    nlohmann::json j;
+    const bool found = m.min < 1e299;
+    j["load"] = found ? nlohmann::json(x[0]) : nlohmann::json();
+    j["step"] = found ? nlohmann::json(std::lround(m.min)) : nlohmann::json();
+    j["point"] = found ? nlohmann::json({x[1], x[2]}) : nlohmann::json();
+    return j;
+  };
+  nlohmann::json j;
+  j["macro"] = one(first_macro);
+  j["meso_grain"] = one(first_meso_grain);
+  j["meso_weber"] = one(first_meso_weber);
+  return j;
+}
+
+void W2Record::restore(const nlohmann::json& first) {
+  const auto one = [&](Vanish& v, const nlohmann::json& j) {
+    if (!j.contains("step") || !j["step"].is_number()) return;
+    v.level = j["load"].get<double>(), v.step = j["step"].get<long>();
+    v.where = dealii::Point<2>(j["point"].at(0).get<double>(), j["point"].at(1).get<double>());
+  };
+  one(first_macro, first.at("macro"));
+  one(first_meso_grain, first.at("meso_grain"));
+  one(first_meso_weber, first.at("meso_weber"));
 }
 
 } // namespace mesogran::app

@@ -121,6 +121,7 @@ class W2Record {
 public:
   struct Vanish {
     double level = std::nan("");
+    long step = 0; // the committed step (0: not yet)
     dealii::Point<2> where;
   };
   Vanish first_macro, first_meso_grain, first_meso_weber;
@@ -135,8 +136,15 @@ public:
   // which needs each point's previous step, restarts; the samples so far stay.
   void reattach(std::size_t points) { dek_prev_.assign(points, std::nan("")); }
 
-  // Records the step just committed at load level; returns this rank's sums.
-  W2Sums add_step(const coupling::RevLaw& law, double level);
+  // Records committed step number step at load level; returns this rank's sums. The first W2
+  // <= 0 is marked only on a loading step (not in a ramp that brings gravity or a geostatic
+  // imbalance on at Start: there the REVs settle, the load does not move).
+  W2Sums add_step(const coupling::RevLaw& law, double level, long step, bool loading);
+  // The first W2 <= 0 over every rank (the earliest step, its load and point): "macro",
+  // "meso_grain", "meso_weber", each {load, step, point} or nulls (collective).
+  nlohmann::json first_vanish(MPI_Comm comm) const;
+  // A continued run: the first W2 <= 0 of its checkpoint (first_vanish's record).
+  void restore(const nlohmann::json& first);
 
 private:
   std::vector<double> dek_prev_; // each point's kinetic energy change of the previous step, J

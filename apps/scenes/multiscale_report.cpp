@@ -25,19 +25,9 @@ void write_report(const SceneParameters& prm, const MultiscaleInput& in, Continu
   const std::vector<double> macro = gather(record.macro), meso = gather(record.meso),
                             gap = gather(record.gap), kin = gather(record.kinetic_term),
                             step_of = gather(record.step_of), sample_of = gather(record.sample_of);
-  const auto first = [&](const W2Record::Vanish& v) {
-    // The earliest level over ranks, with its point.
-    const auto m = dealii::Utilities::MPI::min_max_avg(std::isnan(v.level) ? 1e300 : v.level, comm);
-    std::vector<double> xy{v.where[0], v.where[1]};
-    xy = dealii::Utilities::MPI::broadcast(comm, xy, m.min_index);
-    nlohmann::json j;
-    j["load"] = m.min < 1e299 ? nlohmann::json(m.min) : nlohmann::json();
-    j["point"] = m.min < 1e299 ? nlohmann::json(xy) : nlohmann::json();
-    return j;
-  };
-  const nlohmann::json vanish_macro = first(record.first_macro),
-                       vanish_grain = first(record.first_meso_grain),
-                       vanish_weber = first(record.first_meso_weber);
+  const nlohmann::json vanish = record.first_vanish(comm);
+  const nlohmann::json &vanish_macro = vanish["macro"], &vanish_grain = vanish["meso_grain"],
+                       &vanish_weber = vanish["meso_weber"];
   // REV time of every rank: the balance the partition achieved.
   const std::vector<double> rank_seconds =
       dealii::Utilities::MPI::gather(comm, rank_seconds_here, 0);
