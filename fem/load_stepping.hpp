@@ -37,8 +37,9 @@ struct LoadStepSettings {
   bool control_point_past_limit = false;
 };
 
-// The load has passed a limit point once it fell this fraction below its peak (smaller falls
-// are within an REV's noise or a load-control step's rounding).
+// The load has passed a limit point once it fell this fraction below its peak along a followed
+// path (a plateau's load wanders by the Newton tolerance, far less; smaller falls are within
+// an REV's noise).
 constexpr double kLimitPointFall = 1e-3;
 
 // Everything a continued run needs; a checkpoint stores it by name (apps/scenes/continuum_run).

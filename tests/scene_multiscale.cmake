@@ -394,13 +394,14 @@ message(STATUS "arc-length biaxial against load control: ${out}")
 
 # The tilt under displacement control: gravity comes on at Start = 10 deg in 2 load-controlled
 # ramp steps, then each step moves the crest downslope (+x) by 1 mm and the angle is found.
+set(tilt ${common} --set "REV/Library=${LIBRARY}" --set "Geometry/Cells per height=1"
+    --set "Loading/Type=gravity-rotation" --set "Loading/Gravity=98.1"
+    --set "Loading/Ramp steps=2" --set "Loading/Start=10" --set "Loading/End=80"
+    --set "Loading/Max displacement=0.004")
 set(run ${WORK}/ms_slope_tilt_dc)
 file(REMOVE_RECURSE ${run})
 execute_process(COMMAND ${MESOGRAN} multiscale ${SCENES}/multiscale_slope.prm --out ${run}
-                ${common} --set "REV/Library=${LIBRARY}" --set "Geometry/Cells per height=1"
-                --set "Loading/Type=gravity-rotation" --set "Loading/Gravity=98.1"
-                --set "Loading/Ramp steps=2" --set "Loading/Start=10" --set "Loading/End=80"
-                --set "Loading/Displacement step=1e-3" --set "Loading/Max displacement=0.004"
+                ${tilt} --set "Loading/Displacement step=1e-3"
                 RESULT_VARIABLE rc ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "displacement-controlled tilt failed (${rc}): ${err}")
@@ -424,11 +425,8 @@ endif()
 set(run_al ${WORK}/ms_slope_tilt_al)
 file(REMOVE_RECURSE ${run_al})
 execute_process(COMMAND ${MESOGRAN} multiscale ${SCENES}/multiscale_slope.prm --out ${run_al}
-                ${common} --set "REV/Library=${LIBRARY}" --set "Geometry/Cells per height=1"
-                --set "Loading/Type=gravity-rotation" --set "Loading/Gravity=98.1"
-                --set "Loading/Ramp steps=2" --set "Loading/Start=10" --set "Loading/End=80"
-                --set "Loading/Control=arc-length" --set "Loading/Displacement step=5e-4"
-                --set "Loading/Max displacement=0.004" RESULT_VARIABLE rc ERROR_VARIABLE err)
+                ${tilt} --set "Loading/Control=arc-length" --set "Loading/Displacement step=5e-4"
+                RESULT_VARIABLE rc ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "arc-length tilt failed (${rc}): ${err}")
 endif()

@@ -33,24 +33,31 @@ function(ratio_within a b lo hi what)
   endif()
 endfunction()
 
+# The softening law and arc length to twice the peak's crest displacement.
+set(softening --set "Material/Softening modulus=2e6" --set "Material/Residual cohesion=20e3"
+    --set "Loading/Control=arc-length" --set "Loading/Displacement step=2e-3"
+    --set "Loading/Past peak=2")
+
+# Runs the command in ARGN, which writes run; it must exit 0 with the status "completed".
+function(run_completed run what)
+  file(REMOVE_RECURSE ${run})
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc ERROR_VARIABLE err)
+  file(READ ${run}/status status)
+  if(NOT rc EQUAL 0 OR NOT status MATCHES "^completed")
+    message(FATAL_ERROR "${what}: exit ${rc}, ${status}: ${err}")
+  endif()
+endfunction()
+
 # ---- Softening: past the peak to twice its crest displacement.
 foreach(ranks 1 2)
   set(run ${WORK}/soft_${ranks})
-  file(REMOVE_RECURSE ${run})
   if(ranks EQUAL 1)
     set(cmd ${MESOGRAN})
   else()
     set(cmd ${MPIEXEC} -n 2 ${MESOGRAN})
   endif()
-  execute_process(COMMAND ${cmd} slope --quiet --out ${run} ${common}
-                  --set "Material/Softening modulus=2e6" --set "Material/Residual cohesion=20e3"
-                  --set "Loading/Control=arc-length" --set "Loading/Displacement step=2e-3"
-                  --set "Loading/Past peak=2"
-                  RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_VARIABLE out)
-  file(READ ${run}/status status)
-  if(NOT rc EQUAL 0 OR NOT status MATCHES "^completed")
-    message(FATAL_ERROR "softening slope on ${ranks} rank(s): exit ${rc}, ${status}: ${err}")
-  endif()
+  run_completed(${run} "softening slope on ${ranks} rank(s)" ${cmd} slope --quiet --out ${run}
+                ${common} ${softening})
   json_of(${run} collapse verdict)
   json_of(${run} failure_load failure)
   json_of(${run} peak_load peak)
@@ -74,16 +81,8 @@ ratio_within(${peak_2} ${peak_1} 0.999999 1.000001 "the peak on 2 ranks against 
 # then the crest's prescribed advance along its motion since the peak to twice its peak
 # displacement, the load staying below the peak.
 set(run ${WORK}/soft_advance)
-file(REMOVE_RECURSE ${run})
-execute_process(COMMAND ${MESOGRAN} slope --quiet --out ${run} ${common}
-                --set "Material/Softening modulus=2e6" --set "Material/Residual cohesion=20e3"
-                --set "Loading/Control=arc-length" --set "Loading/Displacement step=2e-3"
-                --set "Loading/Past peak=2" --set "Loading/Past peak control=displacement"
-                RESULT_VARIABLE rc ERROR_VARIABLE err)
-file(READ ${run}/status status)
-if(NOT rc EQUAL 0 OR NOT status MATCHES "^completed")
-  message(FATAL_ERROR "softening slope with the crest's advance: exit ${rc}, ${status}: ${err}")
-endif()
+run_completed(${run} "softening slope with the crest's advance" ${MESOGRAN} slope --quiet --out
+              ${run} ${common} ${softening} --set "Loading/Past peak control=displacement")
 json_of(${run} collapse verdict)
 json_of(${run} peak_load peak_advance)
 json_of(${run} control_point_from_step from)

@@ -343,23 +343,22 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
     double reached = stepper.converged_level();
     if (in.geostatic) rs.solid().set_imbalance_scale(1 - stepper.ramp());
     fem::StepReport r;
-    // Past the limit point (Past peak control = displacement) the crest's advance is prescribed.
-    const bool by_crest = stepper.by_control_point();
-    if (by_displacement && in.arc_length && !in.biaxial && !by_crest) {
+    if (stepper.by_control_point()) {
+      // Past the limit point (Past peak control = displacement): the crest's advance.
+      r = rs.solid().solve(gravity_at, reached,
+                           advance_control_point(rs.solid(), model.control, stepper));
+    } else if (by_displacement && in.arc_length && !in.biaxial) {
       // The slope past its peak: the gravity factor (or angle) is the unknown of the path.
       r = rs.solid().solve(
           gravity_at, reached,
           fem::LoadArcLengthControl{stepper.displacement_step(), stepper.last_increment()});
-    } else if (by_displacement && in.arc_length && in.biaxial) {
+    } else if (by_displacement && in.arc_length) {
       // The platen (boundary condition 1) moves along y by the unknown motion, -level height.
       double motion = -reached * model.height;
       fem::ArcLengthControl c;
       c.boundary = 1, c.direction = fem::Vec2({0.0, 1.0}), c.length = stepper.displacement_step();
       r = rs.solid().solve(motion, c);
       reached = -motion / model.height;
-    } else if (by_crest) {
-      r = rs.solid().solve(gravity_at, reached,
-                           advance_control_point(rs.solid(), model.control, stepper));
     } else if (by_displacement) {
       r = rs.solid().solve(
           gravity_at, reached,

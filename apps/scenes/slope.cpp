@@ -280,8 +280,6 @@ io::Row slope_row(long steps, double level, const fem::StepReport& r, const fem:
   return row;
 }
 
-// A fall of the load below its peak along a followed path that counts as a limit point passed
-// (a plateau's load wanders by the Newton tolerance, far less).
 // The verdict on a run's limit: "limit point" (arc length: the load peaked and fell, its peak
 // is the failure load), "mechanism" (the last converged factor is the factor of safety or the
 // failure load: the displacement grew without bound at it), "newton stall" (it is not), or
