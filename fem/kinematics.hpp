@@ -58,6 +58,39 @@ inline Tensor2 rotate_in_plane(const Tensor2& s, const Grad2& R) {
   return out;
 }
 
+// The change of R s R^T (rotate_in_plane, s symmetric) with the increment's gradient L along
+// dL: dR s R^T + R s dR^T, where dR = A^-1 (dW / 2) (R + I), A = I - W/2, dW = skew(dL)
+// (differentiating R = A^-1 (I + W/2)); zz and the out-of-plane shears zero.
+inline Tensor2 rotated_stress_derivative(const Tensor2& s, const Grad2& L, const Grad2& dL) {
+  const Grad2 I = identity();
+  const Grad2 W = 0.5 * (L - dealii::transpose(L));
+  const Grad2 dW = 0.5 * (dL - dealii::transpose(dL));
+  const Grad2 R = incremental_rotation(L);
+  const Grad2 dR = dealii::invert(I - 0.5 * W) * (0.5 * dW) * (R + I);
+  Grad2 a;
+  for (unsigned i = 0; i < 2; ++i)
+    for (unsigned j = 0; j < 2; ++j)
+      a[i][j] = s[i][j];
+  const Grad2 d = dR * a * dealii::transpose(R) + R * a * dealii::transpose(dR);
+  Tensor2 out;
+  out[0][0] = d[0][0], out[1][1] = d[1][1], out[0][1] = 0.5 * (d[0][1] + d[1][0]);
+  return out;
+}
+
+// The initial-stress part of the tangent of the internal force int (grad_X N_i F^-1) : s J dX
+// between two vector shape functions whose gradients on the configuration x are gi and gj
+// (grad_X N F^-1): d(F^-1) = -F^-1 grad_X N_j F^-1 and dJ = J tr(gj) give
+// -(gi gj) : s + (gi : s) tr(gj), per unit of J dX (s the in-plane Cauchy stress).
+inline double initial_stress_stiffness(const Grad2& gi, const Grad2& gj, const Tensor2& s) {
+  double a = 0, b = 0;
+  for (unsigned i = 0; i < 2; ++i)
+    for (unsigned j = 0; j < 2; ++j) {
+      a += (gi[i][0] * gj[0][j] + gi[i][1] * gj[1][j]) * s[i][j];
+      b += gi[i][j] * s[i][j];
+    }
+  return -a + b * (gj[0][0] + gj[1][1]);
+}
+
 // Nanson's formula: the area vector n da = det(F) F^-T N dA of a reference face element
 // (unit normal N, length dA = 1), m/m.
 inline Vec2 nanson(const Grad2& F, const Vec2& N) {

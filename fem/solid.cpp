@@ -156,6 +156,10 @@ double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI:
   // Bn on the one the strain is measured on (the same but under updated Lagrangian).
   std::vector<Tensor2> B(n), Bn(ul ? n : 0);
   const std::vector<Tensor2>& Bs = ul ? Bn : B;
+  // Updated Lagrangian: the shape gradients on both configurations, and the change of the
+  // turned committed stress with each shape function (the spin's part of the tangent).
+  std::vector<dealii::Tensor<2, 2>> G(ul ? n : 0), Gn(ul ? n : 0);
+  std::vector<Tensor2> turn(ul ? n : 0);
   double f_ext2 = 0, f_int2 = 0;
   {
     // All points in one call, so that a law can run its samples side by side.
@@ -190,6 +194,11 @@ double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI:
     }
     update_all_points(*law_, committed_, increments_, gradients_, responses_, comm_);
   }
+  // A ConstitutiveLaw's stress depends on its turned committed stress through the elastic
+  // predictor only, so d sigma / d sigma_n = C_t : C_e^-1 (exact for the laws of fem/).
+  const bool turn_tangent = matrix && ul && law_ == &pointwise_;
+  const Tensor4 compliance =
+      turn_tangent ? dealii::invert(pointwise_.elastic_tangent()) : Tensor4();
   dealii::FEFaceValues<2> ffv(fe_, dealii::QGauss<1>(fe_.degree + 1),
                               dealii::update_values | dealii::update_JxW_values |
                                   dealii::update_quadrature_points | dealii::update_normal_vectors |
@@ -237,8 +246,17 @@ double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI:
           continue;
         }
         const dealii::Tensor<2, 2> g = fv[u].gradient(i, q);
-        B[i] = embed(dealii::symmetrize(g * Ft_inv));
-        Bn[i] = embed(dealii::symmetrize(g * Fn_inv));
+        G[i] = g * Ft_inv, Gn[i] = g * Fn_inv;
+        B[i] = embed(dealii::symmetrize(G[i]));
+        Bn[i] = embed(dealii::symmetrize(Gn[i]));
+      }
+      if (turn_tangent) {
+        const dealii::Tensor<2, 2> L =
+            kinematics::spatial_increment(grad_t[q] - grad_n[q], grad_n[q]);
+        const Tensor4 M = r.tangent * compliance;
+        for (unsigned j = 0; j < n; ++j)
+          turn[j] =
+              M * kinematics::rotated_stress_derivative(points[q]->committed.stress, L, Gn[j]);
       }
       for (unsigned i = 0; i < n; ++i) {
         const double fi = B[i] * r.state.stress * jxw;    // internal force
@@ -248,12 +266,18 @@ double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI:
         if (gradient_out) cell_gradient(i) += (Bs[i] * dissipation_rate) * jxw;
         f_ext2 += bi * bi, f_int2 += fi * fi; // per-cell magnitudes: a scale, not a norm
         if (!matrix) continue;
-        // Row i of B^T D (D need not be symmetric). The material part only: the change of
-        // the configuration with du (the initial-stress term, of order sigma / D against 1)
-        // is left out, as in Guo & Zhao's FEMxDEM.
+        // Row i of B^T D (D need not be symmetric): the material part.
         const Tensor2 DBi = B[i] * r.tangent;
         for (unsigned j = 0; j < n; ++j)
           cell_matrix(i, j) += DBi * Bs[j] * jxw;
+        if (!ul) continue;
+        // The change of the configuration with du (the initial-stress part, of order
+        // sigma / D against the material one) and of the committed stress's turn: Guo &
+        // Zhao's FEMxDEM leaves both out, and Newton then stalls near a limit load.
+        for (unsigned j = 0; j < n; ++j)
+          cell_matrix(i, j) += (kinematics::initial_stress_stiffness(G[i], G[j], r.state.stress) +
+                                (turn_tangent ? B[i] * turn[j] : 0.0)) *
+                               jxw;
       }
     }
     add_tractions(cell, ffv, u, tractions_, cell_rhs, f_ext2, ul ? &at_trial : nullptr);

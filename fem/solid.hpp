@@ -13,6 +13,7 @@
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/fe/fe_system.h>
 #include <deal.II/lac/affine_constraints.h>
+#include <deal.II/lac/full_matrix.h>
 #include <deal.II/lac/petsc_sparse_matrix.h>
 #include <deal.II/lac/petsc_vector.h>
 #include <deal.II/lac/vector.h>
@@ -280,6 +281,12 @@ public:
   // partition. Throws InputError if a locally owned cell is missing.
   void load(const std::vector<std::string>& paths);
 
+  // One rank only: the residual f_ext - f_int at the step increment du (its constrained entries
+  // taken as zero: every boundary value held) from the committed state under gravity (m/s^2),
+  // and the tangent d f_int / d du there, dense, the constrained rows and columns zero: for
+  // checks of the tangent against finite differences. Leaves the trial states at du.
+  void linearise(const dealii::Vector<double>& du, const Vec2& gravity,
+                 dealii::Vector<double>& residual, dealii::FullMatrix<double>& tangent);
   dealii::types::global_dof_index n_dofs() const { return dof_.n_dofs(); }
   // Root-mean-square nodal displacement of the last committed step, m (the unit of
   // ArcLengthControl::length; collective).

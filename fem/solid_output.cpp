@@ -1,6 +1,6 @@
 // What the solver reports and keeps, beside its load steps (solid.cpp): the displacement at a
-// control point, error norms against an exact field, the point states, VTU fields and the
-// checkpoint of the committed state.
+// control point, error norms against an exact field, the point states, VTU fields, the
+// checkpoint of the committed state, and the linearisation for checks of the tangent.
 #include "fem/solid.hpp"
 
 #include "base/error.hpp"
@@ -54,6 +54,27 @@ dealii::PETScWrappers::MPI::Vector QuasiStaticSolid::ghosted_total() const {
 void QuasiStaticSolid::set_updated_lagrangian(bool on) {
   updated_lagrangian_ = on;
   if (on) law_->set_configuration(configuration_keys());
+}
+
+void QuasiStaticSolid::linearise(const dealii::Vector<double>& du, const Vec2& gravity,
+                                 dealii::Vector<double>& residual,
+                                 dealii::FullMatrix<double>& tangent) {
+  if (dealii::Utilities::MPI::n_mpi_processes(comm_) != 1 || du.size() != dof_.n_dofs())
+    throw NumericalError("linearise: one rank and one value per dof only");
+  dealii::PETScWrappers::MPI::Vector v(owned_, comm_);
+  for (unsigned i = 0; i < du.size(); ++i)
+    v[i] = du[i];
+  v.compress(dealii::VectorOperation::insert);
+  homogeneous_.set_zero(v);
+  assemble(true, v, gravity, homogeneous_);
+  residual.reinit(du.size());
+  tangent.reinit(du.size(), du.size());
+  for (unsigned i = 0; i < du.size(); ++i) {
+    residual[i] = rhs_[i];
+    if (homogeneous_.is_constrained(i)) continue; // its diagonal only: left zero
+    for (auto e = tangent_.begin(i); e != tangent_.end(i); ++e)
+      tangent(i, e->column()) = e->value();
+  }
 }
 
 Vec2 QuasiStaticSolid::displacement_near(const dealii::Point<2>& p) const {

@@ -144,3 +144,71 @@ TEST(UpdatedLagrangian, RigidRotationTurnsThePrestress) {
   EXPECT_GT(error[0], 0.0);
   EXPECT_NEAR(error[1] / error[0], 0.5, 0.1);
 }
+
+// The updated-Lagrangian tangent (material, initial-stress and spin parts) against central
+// finite differences of the residual, after ten committed steps that sheared and squeezed the
+// block by 5 % (F_n far from I). Elastic with a prestress of 2-5 % of E: without the spin part
+// the error was 3e-2. Drucker-Prager, every point plastic after the
+// shear: its spin part goes through the return (C_t : C_e^-1); the law's own tangent is exact
+// to about 1e-6 here (the same check under small strain), against 4e-3 without the spin part.
+TEST(UpdatedLagrangian, TangentMatchesFiniteDifferencesOfTheResidual) {
+  if (dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) != 1) GTEST_SKIP() << "one rank";
+  const double E = 1e7, nu = 0.3;
+  const LinearElastic elastic(E, nu);
+  DruckerPragerParameters dp;
+  dp.young = E, dp.poisson = nu, dp.cohesion = 2e4, dp.friction_deg = 30, dp.dilatancy_deg = 10;
+  const DruckerPrager plastic(dp);
+  for (const ConstitutiveLaw* law : {static_cast<const ConstitutiveLaw*>(&elastic),
+                                     static_cast<const ConstitutiveLaw*>(&plastic)}) {
+    const bool elastic_law = law == &elastic;
+    double error[2] = {0, 0}; // small strain, updated Lagrangian
+    for (const bool ul : {false, true}) {
+      Triangulation tria(MPI_COMM_WORLD);
+      make_rectangle(tria, 1.0, 1.0, 2, 2);
+      Vec2 top;
+      std::vector<DisplacementBC> bcs{
+          {kBottom, true, true, {}, {}},
+          {kSurface, true, true, [&top](const dealii::Point<2>&) { return top; }, {}}};
+      QuasiStaticSolid solid(tria, *law, 2000.0, 2, bcs, {});
+      solid.set_updated_lagrangian(ul);
+      if (elastic_law)
+        solid.set_initial_states([&](const dealii::Point<2>&, MaterialState& m) {
+          m.stress[0][0] = -0.02 * E, m.stress[1][1] = -0.05 * E, m.stress[0][1] = 0.01 * E;
+          m.stress[2][2] = -0.03 * E;
+        });
+      const Vec2 g({0, -10});
+      for (unsigned k = 1; k <= 10; ++k) {
+        top[0] = 0.005 * k, top[1] = -0.005 * k;
+        const StepReport step = solid.solve(g);
+        ASSERT_TRUE(step.converged) << step.failure << ", step " << k;
+        solid.commit();
+      }
+      // An increment of about 1 % strain, different at every dof (stretch, shear and spin).
+      const unsigned n = solid.n_dofs();
+      dealii::Vector<double> du(n), r0, rp, rm;
+      for (unsigned i = 0; i < n; ++i)
+        du[i] = 0.01 * std::sin(1.7 * i + 0.3) * (i % 2 ? 1 : -0.5);
+      dealii::FullMatrix<double> K, unused;
+      solid.linearise(du, g, r0, K);
+      double worst = 0, scale = 0;
+      const double h = 1e-7; // the error stays the same from 1e-5 to 1e-9
+      for (unsigned j = 0; j < n; ++j) {
+        dealii::Vector<double> d = du;
+        d[j] += h;
+        solid.linearise(d, g, rp, unused);
+        d[j] -= 2 * h;
+        solid.linearise(d, g, rm, unused);
+        for (unsigned i = 0; i < n; ++i) {
+          const double fd = -(rp[i] - rm[i]) / (2 * h); // d f_int / d du
+          worst = std::max(worst, std::abs(fd - K(i, j)));
+          scale = std::max(scale, std::abs(K(i, j)));
+        }
+      }
+      error[ul] = worst / scale;
+    }
+    std::printf("%s: |K - K_fd| / max |K| = %.2e (small strain: %.2e)\n", law->name().c_str(),
+                error[1], error[0]);
+    EXPECT_LT(error[1], elastic_law ? 1e-8 : 1e-5) << law->name();
+    EXPECT_LT(error[0], elastic_law ? 1e-8 : 1e-5) << law->name();
+  }
+}
