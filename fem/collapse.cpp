@@ -7,6 +7,10 @@ void CollapseDetector::add(double level, double u) {
   prev_level_ = last_level_, prev_u_ = last_u_;
   last_level_ = level, last_u_ = u;
   ++n_;
+  const double r = rate();
+  if (std::isnan(r)) return;
+  if (!(largest_rate_ >= r)) largest_rate_ = r, largest_rate_level_ = level;
+  if (r >= threshold_ && std::isnan(first_mechanism_level_)) first_mechanism_level_ = level;
 }
 
 double CollapseDetector::rate() const {

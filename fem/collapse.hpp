@@ -30,6 +30,13 @@ public:
   double last_displacement() const { return n_ > 0 ? last_u_ : std::nan(""); }
   // Whether the last converged step was on its way to a mechanism (rate() >= threshold).
   bool mechanism() const { return rate() >= threshold_; }
+  // The factor of the first converged step whose rate reached the threshold (NaN: none). Under
+  // finite strain a mechanism can form there and the structure stiffen again as its geometry
+  // changes (docs/fem.md), so the last step's rate no longer tells.
+  double first_mechanism_level() const { return first_mechanism_level_; }
+  // The largest rate over the converged steps and the factor of its step (NaN before two).
+  double largest_rate() const { return largest_rate_; }
+  double largest_rate_level() const { return largest_rate_level_; }
   double threshold() const { return threshold_; }
   bool scale_free() const { return scale_free_; }
 
@@ -41,6 +48,9 @@ public:
     f("collapse_prev_u", s.prev_u_);
     f("collapse_last_level", s.last_level_);
     f("collapse_last_u", s.last_u_);
+    f("collapse_first_mechanism_level", s.first_mechanism_level_);
+    f("collapse_largest_rate", s.largest_rate_);
+    f("collapse_largest_rate_level", s.largest_rate_level_);
   }
 
 private:
@@ -48,6 +58,8 @@ private:
   bool scale_free_;
   long n_ = 0;
   double first_u_ = 0, prev_level_ = 0, prev_u_ = 0, last_level_ = 0, last_u_ = 0;
+  double first_mechanism_level_ = std::nan(""), largest_rate_ = std::nan("");
+  double largest_rate_level_ = std::nan("");
 };
 
 } // namespace mesogran::fem

@@ -337,6 +337,10 @@ TEST(CollapseDetector, TellsAMechanismFromANewtonStall) {
   EXPECT_TRUE(collapse.mechanism());
   EXPECT_NEAR(collapse.rate(), 1.396875 * (1.1064e-1 - 2.3702e-2) / (0.003125 * 7.0106e-3),
               1e-9 * collapse.rate());
+  // The first step over the threshold: F = 1.3875 (rate 5.1 at 1.375, 37.1 at 1.3875).
+  EXPECT_EQ(collapse.first_mechanism_level(), 1.3875);
+  EXPECT_EQ(collapse.largest_rate(), collapse.rate());
+  EXPECT_EQ(collapse.largest_rate_level(), 1.396875);
   EXPECT_NEAR(collapse.growth(), 1.1064e-1 / 7.0106e-3, 1e-12);
   const double fs[] = {0.8, 0.95, 0.959375, 0.96875, 1.00390625, 1.00625};
   const double us[] = {6.9089e-3, 6.9309e-3, 6.9505e-3, 6.9780e-3, 7.1048e-3, 7.1138e-3};
@@ -344,6 +348,7 @@ TEST(CollapseDetector, TellsAMechanismFromANewtonStall) {
     stall.add(fs[i], us[i]);
   EXPECT_FALSE(stall.mechanism());
   EXPECT_LT(stall.rate(), 1.0);
+  EXPECT_TRUE(std::isnan(stall.first_mechanism_level()));
 
   // The checkpointed fields bring a detector back to the same verdict.
   CollapseDetector back;
@@ -356,6 +361,23 @@ TEST(CollapseDetector, TellsAMechanismFromANewtonStall) {
   });
   EXPECT_EQ(back.rate(), collapse.rate());
   EXPECT_TRUE(back.mechanism());
+  EXPECT_EQ(back.first_mechanism_level(), 1.3875);
+}
+
+// Under finite strain the associated slope of docs/fem.md (8 cells, E = 5e9, updated
+// Lagrangian) becomes a mechanism at 97.5 g and stiffens again: its last steps' rate is
+// below the threshold, but the first step over it and the largest rate are kept.
+TEST(CollapseDetector, KeepsAMechanismThatStiffenedAgain) {
+  using mesogran::fem::CollapseDetector;
+  CollapseDetector c(10, true);
+  const double f[] = {82.5, 92.5, 97.5, 102.5, 122.5, 152.5, 192.5};
+  const double u[] = {3.0e-5, 5.8e-4, 5.82e-3, 1.245e-2, 3.818e-2, 6.865e-2, 9.737e-2};
+  for (int i = 0; i < 7; ++i)
+    c.add(f[i], u[i]);
+  EXPECT_FALSE(c.mechanism());
+  EXPECT_EQ(c.first_mechanism_level(), 97.5); // rate 8.8 at 92.5 g, 17.6 at 97.5, 10.9 at 102.5
+  EXPECT_EQ(c.largest_rate_level(), 97.5);
+  EXPECT_NEAR(c.largest_rate(), 97.5 * (5.82e-3 - 5.8e-4) / (5 * 5.82e-3), 1e-12);
 }
 
 // Under a growing load the displacement grows with the load from the first step: the

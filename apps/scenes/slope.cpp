@@ -316,6 +316,9 @@ void add_collapse(nlohmann::json& j, const fem::LoadStepper& stepper,
   j["displacement_rate_kind"] = c.scale_free() ? "F du/dF / u" : "F du/dF / u(first step)";
   j["displacement_rate_threshold"] = c.threshold();
   j["displacement_growth"] = number(c.growth());
+  j["mechanism_first_at"] = number(c.first_mechanism_level());
+  j["displacement_rate_largest"] = number(c.largest_rate());
+  j["displacement_rate_largest_at"] = number(c.largest_rate_level());
   // Under a constant load, int dsigma : deps = (external work increment) = 0: the mean W2 is
   // zero by equilibrium, so some area must have W2 <= 0 whatever the stability.
   if (reduction)
@@ -432,7 +435,8 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
                               s["first_W2_nonpositive_point"].at(1).get<double>()};
     }
     fem::CollapseDetector::each(collapse, [&](const char* k, auto& v) {
-      if (s.contains(k)) v = s[k].get<std::remove_reference_t<decltype(v)>>();
+      // NaN is written as null; a checkpoint of an earlier version lacks the later fields.
+      if (s.contains(k) && !s[k].is_null()) v = s[k].get<std::remove_reference_t<decltype(v)>>();
     });
   }
   solid.set_updated_lagrangian(prm.get("Geometry/Kinematics") ==
@@ -545,6 +549,13 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
                    "the first step's): the %s is not determined\n",
                    converged_level, rate, collapse.rate(), collapse.threshold(), collapse.growth(),
                    what);
+    if (verdict != "mechanism" && !std::isnan(collapse.first_mechanism_level()))
+      std::fprintf(stderr,
+                   "warning: the displacement rate reached the threshold earlier, at F = %.6g "
+                   "(largest %.3g at F = %.6g), and fell again: a mechanism that stiffened (under "
+                   "finite strain, its changing geometry; docs/fem.md)\n",
+                   collapse.first_mechanism_level(), collapse.largest_rate(),
+                   collapse.largest_rate_level());
   }
   if (!any) {
     run.finish("failed: no converged step");
