@@ -71,10 +71,51 @@ void add_displacement_constraints(const dealii::DoFHandler<2>& dof,
   }
 }
 
+namespace {
+
+// Minus d/du of the force int N_i . t(x, n) |a| dA at face point q, a = J F^-T N the moved area
+// vector: with l = grad_X N_j F^-1, da = (tr l I - l^T) a, d|a| = n . da,
+// dn = (I - n n) da / |a|, dx = N_j (Nanson's formula differentiated).
+void add_follower_tangent(dealii::FEFaceValues<2>& ffv, const dealii::FEValuesExtractors::Vector& u,
+                          unsigned q, const TractionBC& t, const dealii::Point<2>& x,
+                          const Vec2& normal, double length, const dealii::Tensor<2, 2>& F,
+                          dealii::FullMatrix<double>& cell_matrix) {
+  // The traction's derivatives by its point and its normal: central differences (exact for
+  // a pressure -p n, which is linear in n).
+  dealii::Tensor<2, 2> dt_dx, dt_dn;
+  const double hx = 1e-7 * (1 + x.norm()), hn = 1e-7;
+  for (unsigned k = 0; k < 2; ++k) {
+    dealii::Point<2> xp = x, xm = x;
+    xp[k] += hx, xm[k] -= hx;
+    Vec2 np = normal, nm = normal;
+    np[k] += hn, nm[k] -= hn;
+    const Vec2 cx = (t.value(xp, normal) - t.value(xm, normal)) / (2 * hx);
+    const Vec2 cn = (t.value(x, np) - t.value(x, nm)) / (2 * hn);
+    for (unsigned r = 0; r < 2; ++r)
+      dt_dx[r][k] = cx[r], dt_dn[r][k] = cn[r];
+  }
+  const Vec2 tv = t.value(x, normal);
+  const Vec2 a = length / ffv.JxW(q) * normal; // |a| per reference length, along n
+  const double a_norm = a.norm();
+  const dealii::Tensor<2, 2> F_inverse = dealii::invert(F);
+  const auto n = static_cast<unsigned>(cell_matrix.m());
+  for (unsigned j = 0; j < n; ++j) {
+    const dealii::Tensor<2, 2> l = ffv[u].gradient(j, q) * F_inverse;
+    const Vec2 da = dealii::trace(l) * a - dealii::transpose(l) * a;
+    const Vec2 dn = (da - (normal * da) * normal) / a_norm;
+    const Vec2 dforce = (dt_dx * ffv[u].value(j, q) + dt_dn * dn) * a_norm + tv * (normal * da);
+    for (unsigned i = 0; i < n; ++i)
+      cell_matrix(i, j) -= (ffv[u].value(i, q) * dforce) * ffv.JxW(q);
+  }
+}
+
+} // namespace
+
 void add_tractions(const typename dealii::DoFHandler<2>::active_cell_iterator& cell,
                    dealii::FEFaceValues<2>& ffv, const dealii::FEValuesExtractors::Vector& u,
                    const std::vector<TractionBC>& tractions, dealii::Vector<double>& cell_rhs,
-                   double& f_ext2, const dealii::PETScWrappers::MPI::Vector* configuration) {
+                   double& f_ext2, const dealii::PETScWrappers::MPI::Vector* configuration,
+                   dealii::FullMatrix<double>* cell_matrix) {
   if (tractions.empty() || !cell->at_boundary()) return;
   const unsigned n = cell_rhs.size();
   std::vector<Vec2> uq(configuration ? ffv.n_quadrature_points : 0);
@@ -103,6 +144,9 @@ void add_tractions(const typename dealii::DoFHandler<2>::active_cell_iterator& c
           cell_rhs(i) += ti;
           f_ext2 += ti * ti;
         }
+        if (cell_matrix && configuration)
+          add_follower_tangent(ffv, u, q, t, x, normal, length,
+                               kinematics::deformation_gradient(gq[q]), *cell_matrix);
       }
     }
   }

@@ -6,6 +6,7 @@
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/fe/fe_values.h>
 #include <deal.II/lac/affine_constraints.h>
+#include <deal.II/lac/full_matrix.h>
 #include <deal.II/lac/petsc_vector.h>
 #include <deal.II/lac/vector.h>
 
@@ -33,11 +34,14 @@ std::vector<DisplacementBC> unit_motion_bcs(std::vector<DisplacementBC> bcs, uns
 // Adds the tractions acting on the boundary faces of cell to cell_rhs (u the displacement
 // view of ffv's element) and their squared magnitudes to f_ext2. configuration (ghosted total
 // displacement; ffv with gradients): on the moved boundary, its point, normal and length
-// (updated Lagrangian); null: on the reference one.
+// (updated Lagrangian); null: on the reference one. cell_matrix (with configuration): minus
+// the change of those forces with the displacement is added to it (the follower part of the
+// tangent; the traction's own change with the point and the normal by central differences).
 void add_tractions(const typename dealii::DoFHandler<2>::active_cell_iterator& cell,
                    dealii::FEFaceValues<2>& ffv, const dealii::FEValuesExtractors::Vector& u,
                    const std::vector<TractionBC>& tractions, dealii::Vector<double>& cell_rhs,
                    double& f_ext2,
-                   const dealii::PETScWrappers::MPI::Vector* configuration = nullptr);
+                   const dealii::PETScWrappers::MPI::Vector* configuration = nullptr,
+                   dealii::FullMatrix<double>* cell_matrix = nullptr);
 
 } // namespace mesogran::fem

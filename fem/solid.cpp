@@ -280,7 +280,8 @@ double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI:
                                jxw;
       }
     }
-    add_tractions(cell, ffv, u, tractions_, cell_rhs, f_ext2, ul ? &at_trial : nullptr);
+    add_tractions(cell, ffv, u, tractions_, cell_rhs, f_ext2, ul ? &at_trial : nullptr,
+                  matrix && ul ? &cell_matrix : nullptr);
     cell->get_dof_indices(dofs);
     if (load_rate) homogeneous_.distribute_local_to_global(cell_rate, dofs, *load_rate);
     if (motion_rate)

@@ -147,10 +147,11 @@ TEST(UpdatedLagrangian, RigidRotationTurnsThePrestress) {
 
 // The updated-Lagrangian tangent (material, initial-stress and spin parts) against central
 // finite differences of the residual, after ten committed steps that sheared and squeezed the
-// block by 5 % (F_n far from I). Elastic with a prestress of 2-5 % of E: without the spin part
-// the error was 3e-2. Drucker-Prager, every point plastic after the
-// shear: its spin part goes through the return (C_t : C_e^-1); the law's own tangent is exact
-// to about 1e-6 here (the same check under small strain), against 4e-3 without the spin part.
+// block by 5 % (F_n far from I), a pressure on one face that varies along it. Elastic with a
+// prestress of 2-5 % of E: without the spin part the error was 3e-2. Drucker-Prager, every point
+// plastic after the shear: its spin part goes through the return (C_t : C_e^-1); the law's own
+// tangent is exact to about 1e-6 here (the same check under small strain), against 4e-3 without the
+// spin part.
 TEST(UpdatedLagrangian, TangentMatchesFiniteDifferencesOfTheResidual) {
   if (dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) != 1) GTEST_SKIP() << "one rank";
   const double E = 1e7, nu = 0.3;
@@ -171,6 +172,12 @@ TEST(UpdatedLagrangian, TangentMatchesFiniteDifferencesOfTheResidual) {
           {kSurface, true, true, [&top](const dealii::Point<2>&) { return top; }, {}}};
       QuasiStaticSolid solid(tria, *law, 2000.0, 2, bcs, {});
       solid.set_updated_lagrangian(ul);
+      // A pressure on the right face that grows with height: on the moved face it follows
+      // the normal and the point (the follower part of the tangent).
+      const double p = elastic_law ? 0.01 * E : 1e4;
+      solid.set_tractions({{kRight, [p](const dealii::Point<2>& x, const Vec2& normal) {
+                              return -p * (1 + 0.5 * x[1]) * normal;
+                            }}});
       if (elastic_law)
         solid.set_initial_states([&](const dealii::Point<2>&, MaterialState& m) {
           m.stress[0][0] = -0.02 * E, m.stress[1][1] = -0.05 * E, m.stress[0][1] = 0.01 * E;
