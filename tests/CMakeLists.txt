@@ -68,7 +68,7 @@ set_tests_properties(fem.second_gradient_on_2_ranks PROPERTIES
   PASS_REGULAR_EXPRESSION "PASSED.*3 tests" FAIL_REGULAR_EXPRESSION "FAILED")
 set_tests_properties(fem.solver_on_2_ranks PROPERTIES
   ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
-  PASS_REGULAR_EXPRESSION "PASSED.*13 tests" FAIL_REGULAR_EXPRESSION "FAILED")
+  PASS_REGULAR_EXPRESSION "PASSED.*14 tests" FAIL_REGULAR_EXPRESSION "FAILED")
 
 # mesogran slope: the default scene serial and on 2 ranks; the factor of safety of the
 # Griffiths & Lane slope.

@@ -219,3 +219,61 @@ TEST(UpdatedLagrangian, TangentMatchesFiniteDifferencesOfTheResidual) {
     EXPECT_LT(error[0], elastic_law ? 1e-8 : 1e-5) << law->name();
   }
 }
+
+// A dilatant plastic flow changes the geometry it flows in: a plane-strain block of associated
+// Drucker-Prager (matched to Mohr-Coulomb, phi = psi = 30 degrees) squeezed between smooth
+// platens, its right side free, flows at Mohr-Coulomb's unconfined strength
+// sigma_yy = -2 c cos(phi) / (1 - sin(phi)) with D_xx / D_yy = r = -(1 + sin psi) / (1 - sin psi)
+// = -3 once the out-of-plane stress is steady. So each step widens it by
+// w_{n+1} / w_n = 1 - r d / h_n, and the platen force rises with the width: from 5 to 20 % the
+// width grows 1.665 times, where small strain (linear in the reference lengths) gives 1.390.
+TEST(UpdatedLagrangian, DilatantPlasticFlowWidensTheBlockAsItsFlowRuleSays) {
+  DruckerPragerParameters dp;
+  dp.young = 1e8, dp.poisson = 0.3, dp.cohesion = 1e5, dp.friction_deg = 30, dp.dilatancy_deg = 30;
+  const DruckerPrager law(dp);
+  const double pi = std::acos(-1.0), sin_phi = std::sin(pi / 6);
+  const double strength = 2 * dp.cohesion * std::cos(pi / 6) / (1 - sin_phi);
+  const double r = -(1 + sin_phi) / (1 - sin_phi);
+  Triangulation tria(MPI_COMM_WORLD);
+  make_rectangle(tria, 1.0, 1.0, 2, 2);
+  double top = 0;
+  std::vector<DisplacementBC> bcs{{kLeft, true, false, {}, {}},
+                                  {kBottom, false, true, {}, {}},
+                                  {kSurface,
+                                   false,
+                                   true,
+                                   [&top](const dealii::Point<2>&) {
+                                     Vec2 u;
+                                     u[1] = top;
+                                     return u;
+                                   },
+                                   {}}};
+  QuasiStaticSolid solid(tria, law, 0.0, 2, bcs, {});
+  solid.set_updated_lagrangian(true);
+  const double d = 0.005; // per step, m
+  double w1 = 0, h1 = 0, force1 = 0, product = 1;
+  for (unsigned n = 1; n <= 40; ++n) {
+    const double h_before = 1 - (n - 1) * d;
+    top = -double(n) * d;
+    const StepReport step = solid.solve(Vec2());
+    ASSERT_TRUE(step.converged) << step.failure << " at step " << n;
+    solid.commit();
+    const double w = 1 + solid.displacement_near(dealii::Point<2>(1, 1))[0], h = 1 + top;
+    const Tensor2 s = mean_stress(solid).first;
+    if (n >= 10) {
+      EXPECT_NEAR(s[1][1], -strength, 1e-6 * strength) << "step " << n;
+      EXPECT_NEAR(s[0][0], 0.0, 1e-6 * strength) << "step " << n;
+    }
+    if (n == 10) w1 = w, h1 = h, force1 = -s[1][1] * w; // 5 %
+    if (n > 10) product *= 1 - r * d / h_before;
+    if (n == 40) {
+      const double grown = w / w1, force = -s[1][1] * w, small = (w1 - r * (h1 - h)) / w1;
+      std::printf("from 5 to 20 %%: width %.6f -> %.6f (x %.6f; 1 - r d / h_n: x %.6f; small "
+                  "strain x %.6f); platen force x %.6f; sigma_yy = %.1f Pa\n",
+                  w1, w, grown, product, small, force / force1, s[1][1]);
+      EXPECT_NEAR(grown, product, 1e-6);
+      EXPECT_GT(std::abs(grown - small), 0.2); // what small strain would give is far off
+      EXPECT_NEAR(force / force1, grown, 1e-6 * grown);
+    }
+  }
+}
