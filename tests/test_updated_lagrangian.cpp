@@ -34,6 +34,21 @@ std::pair<Tensor2, double> mean_stress(const QuasiStaticSolid& solid) {
   return {sum / area, area};
 }
 
+// Rollers on the left and the bottom, the top's y displacement held at top (read at each step).
+std::vector<DisplacementBC> rollers_and_top(const double& top) {
+  return {{kLeft, true, false, {}, {}},
+          {kBottom, false, true, {}, {}},
+          {kSurface,
+           false,
+           true,
+           [&top](const dealii::Point<2>&) {
+             Vec2 u;
+             u[1] = top;
+             return u;
+           },
+           {}}};
+}
+
 } // namespace
 
 // nu = 0 and rollers: a homogeneous uniaxial stretch. Step n strains the mesh of height
@@ -47,18 +62,7 @@ TEST(UpdatedLagrangian, StretchInStepsAccumulatesTheTrueStrain) {
     make_rectangle(tria, 1.0, H, 2, 2);
     const LinearElastic law(E, 0.0);
     double top = 0;
-    std::vector<DisplacementBC> bcs{{kLeft, true, false, {}, {}},
-                                    {kBottom, false, true, {}, {}},
-                                    {kSurface,
-                                     false,
-                                     true,
-                                     [&top](const dealii::Point<2>&) {
-                                       Vec2 u;
-                                       u[1] = top;
-                                       return u;
-                                     },
-                                     {}}};
-    QuasiStaticSolid solid(tria, law, 0.0, 2, bcs, {});
+    QuasiStaticSolid solid(tria, law, 0.0, 2, rollers_and_top(top), {});
     solid.set_updated_lagrangian(ul);
     double expected = 0;
     for (unsigned n = 1; n <= steps; ++n) {
@@ -237,18 +241,7 @@ TEST(UpdatedLagrangian, DilatantPlasticFlowWidensTheBlockAsItsFlowRuleSays) {
   Triangulation tria(MPI_COMM_WORLD);
   make_rectangle(tria, 1.0, 1.0, 2, 2);
   double top = 0;
-  std::vector<DisplacementBC> bcs{{kLeft, true, false, {}, {}},
-                                  {kBottom, false, true, {}, {}},
-                                  {kSurface,
-                                   false,
-                                   true,
-                                   [&top](const dealii::Point<2>&) {
-                                     Vec2 u;
-                                     u[1] = top;
-                                     return u;
-                                   },
-                                   {}}};
-  QuasiStaticSolid solid(tria, law, 0.0, 2, bcs, {});
+  QuasiStaticSolid solid(tria, law, 0.0, 2, rollers_and_top(top), {});
   solid.set_updated_lagrangian(true);
   const double d = 0.005; // per step, m
   double w1 = 0, h1 = 0, force1 = 0, product = 1;
