@@ -73,13 +73,13 @@ void add_displacement_constraints(const dealii::DoFHandler<2>& dof,
 
 namespace {
 
-// Minus d/du of the force int N_i . t(x, n) |a| dA at face point q, a = J F^-T N the moved area
-// vector: with l = grad_X N_j F^-1, da = (tr l I - l^T) a, d|a| = n . da,
-// dn = (I - n n) da / |a|, dx = N_j (Nanson's formula differentiated).
+// Minus d/du of the force int N_i . t(x, n) |a| dA at face point q (tv = t(x, n) there),
+// a = J F^-T N the moved area vector: with l = grad_X N_j F^-1, da = (tr l I - l^T) a,
+// d|a| = n . da, dn = (I - n n) da / |a|, dx = N_j (Nanson's formula differentiated).
 void add_follower_tangent(dealii::FEFaceValues<2>& ffv, const dealii::FEValuesExtractors::Vector& u,
                           unsigned q, const TractionBC& t, const dealii::Point<2>& x,
-                          const Vec2& normal, double length, const dealii::Tensor<2, 2>& F,
-                          dealii::FullMatrix<double>& cell_matrix) {
+                          const Vec2& normal, const Vec2& tv, double length,
+                          const dealii::Tensor<2, 2>& F, dealii::FullMatrix<double>& cell_matrix) {
   // The traction's derivatives by its point and its normal: central differences (exact for
   // a pressure -p n, which is linear in n).
   dealii::Tensor<2, 2> dt_dx, dt_dn;
@@ -94,7 +94,6 @@ void add_follower_tangent(dealii::FEFaceValues<2>& ffv, const dealii::FEValuesEx
     for (unsigned r = 0; r < 2; ++r)
       dt_dx[r][k] = cx[r], dt_dn[r][k] = cn[r];
   }
-  const Vec2 tv = t.value(x, normal);
   const Vec2 a = length / ffv.JxW(q) * normal; // |a| per reference length, along n
   const double a_norm = a.norm();
   const dealii::Tensor<2, 2> F_inverse = dealii::invert(F);
@@ -133,9 +132,11 @@ void add_tractions(const typename dealii::DoFHandler<2>::active_cell_iterator& c
         dealii::Point<2> x = ffv.quadrature_point(q);
         Vec2 normal = ffv.normal_vector(q);
         double length = ffv.JxW(q);
+        dealii::Tensor<2, 2> F;
         if (configuration) {
           // The moved face: n da = J F^-T N dA (Nanson).
-          const Vec2 a = kinematics::nanson(kinematics::deformation_gradient(gq[q]), normal);
+          F = kinematics::deformation_gradient(gq[q]);
+          const Vec2 a = kinematics::nanson(F, normal);
           x += uq[q], length *= a.norm(), normal = a / a.norm();
         }
         const Vec2 tv = t.value(x, normal);
@@ -145,8 +146,7 @@ void add_tractions(const typename dealii::DoFHandler<2>::active_cell_iterator& c
           f_ext2 += ti * ti;
         }
         if (cell_matrix && configuration)
-          add_follower_tangent(ffv, u, q, t, x, normal, length,
-                               kinematics::deformation_gradient(gq[q]), *cell_matrix);
+          add_follower_tangent(ffv, u, q, t, x, normal, tv, length, F, *cell_matrix);
       }
     }
   }

@@ -46,36 +46,43 @@ inline Grad2 incremental_rotation(const Grad2& L) {
   return dealii::invert(I - 0.5 * W) * (I + 0.5 * W);
 }
 
-// R s R^T on the in-plane block of a plane-strain tensor (zz kept; xz, yz zero).
-inline Tensor2 rotate_in_plane(const Tensor2& s, const Grad2& R) {
+// The in-plane block of a plane-strain tensor.
+inline Grad2 in_plane(const Tensor2& s) {
   Grad2 a;
   for (unsigned i = 0; i < 2; ++i)
     for (unsigned j = 0; j < 2; ++j)
       a[i][j] = s[i][j];
-  const Grad2 r = R * a * dealii::transpose(R);
+  return a;
+}
+
+// R s R^T on the in-plane block of a plane-strain tensor (zz kept; xz, yz zero).
+inline Tensor2 rotate_in_plane(const Tensor2& s, const Grad2& R) {
+  const Grad2 r = R * in_plane(s) * dealii::transpose(R);
   Tensor2 out = s;
   out[0][0] = r[0][0], out[1][1] = r[1][1], out[0][1] = 0.5 * (r[0][1] + r[1][0]);
   return out;
 }
 
-// The change of R s R^T (rotate_in_plane, s symmetric) with the increment's gradient L along
-// dL: dR s R^T + R s dR^T, where dR = A^-1 (dW / 2) (R + I), A = I - W/2, dW = skew(dL)
-// (differentiating R = A^-1 (I + W/2)); zz and the out-of-plane shears zero.
-inline Tensor2 rotated_stress_derivative(const Tensor2& s, const Grad2& L, const Grad2& dL) {
-  const Grad2 I = identity();
-  const Grad2 W = 0.5 * (L - dealii::transpose(L));
-  const Grad2 dW = 0.5 * (dL - dealii::transpose(dL));
-  const Grad2 R = incremental_rotation(L);
-  const Grad2 dR = dealii::invert(I - 0.5 * W) * (0.5 * dW) * (R + I);
-  Grad2 a;
-  for (unsigned i = 0; i < 2; ++i)
-    for (unsigned j = 0; j < 2; ++j)
-      a[i][j] = s[i][j];
-  const Grad2 d = dR * a * dealii::transpose(R) + R * a * dealii::transpose(dR);
-  Tensor2 out;
-  out[0][0] = d[0][0], out[1][1] = d[1][1], out[0][1] = 0.5 * (d[0][1] + d[1][0]);
-  return out;
-}
+// The change of R s R^T (rotate_in_plane, s symmetric) with the increment's gradient L, set up
+// once per point for the derivatives along every shape function.
+class RotatedStressDerivative {
+public:
+  RotatedStressDerivative(const Tensor2& s, const Grad2& L)
+      : a_(in_plane(s)), R_(incremental_rotation(L)),
+        A_inverse_(dealii::invert(identity() - 0.25 * (L - dealii::transpose(L)))) {}
+  // Along dL: dR s R^T + R s dR^T, where dR = A^-1 (dW / 2) (R + I), A = I - W/2,
+  // dW = skew(dL) (differentiating R = A^-1 (I + W/2)); zz and the out-of-plane shears zero.
+  Tensor2 along(const Grad2& dL) const {
+    const Grad2 dR = A_inverse_ * (0.25 * (dL - dealii::transpose(dL))) * (R_ + identity());
+    const Grad2 d = dR * a_ * dealii::transpose(R_) + R_ * a_ * dealii::transpose(dR);
+    Tensor2 out;
+    out[0][0] = d[0][0], out[1][1] = d[1][1], out[0][1] = 0.5 * (d[0][1] + d[1][0]);
+    return out;
+  }
+
+private:
+  Grad2 a_, R_, A_inverse_;
+};
 
 // The initial-stress part of the tangent of the internal force int (grad_X N_i F^-1) : s J dX
 // between two vector shape functions whose gradients on the configuration x are gi and gj

@@ -254,9 +254,9 @@ double QuasiStaticSolid::assemble(bool matrix, const dealii::PETScWrappers::MPI:
         const dealii::Tensor<2, 2> L =
             kinematics::spatial_increment(grad_t[q] - grad_n[q], grad_n[q]);
         const Tensor4 M = r.tangent * compliance;
+        const kinematics::RotatedStressDerivative turned(points[q]->committed.stress, L);
         for (unsigned j = 0; j < n; ++j)
-          turn[j] =
-              M * kinematics::rotated_stress_derivative(points[q]->committed.stress, L, Gn[j]);
+          turn[j] = M * turned.along(Gn[j]);
       }
       for (unsigned i = 0; i < n; ++i) {
         const double fi = B[i] * r.state.stress * jxw;    // internal force
