@@ -51,9 +51,9 @@ std::string run_slope_localisation_study(const LocalisationOptions& o) {
                 {"shear_modulus_Pa", shear}};
   j["setup"].update(material_json(m));
   if (root)
-    std::fprintf(stderr, "%10s %12s %6s %8s | %10s %9s %12s | %9s %6s %8s | %8s %6s %s\n", "D [N]",
-                 "l=sqrt(D/G)", "cells", "dofs", "peak [g]", "crest [m]", "2x crest [g]",
-                 "band [m]", "cells", "area", "time [s]", "iter", "stopped");
+    std::fprintf(stderr, "%10s %12s %6s %8s | %10s %9s %12s | %9s %6s %8s %7s | %8s %6s %s\n",
+                 "D [N]", "l=sqrt(D/G)", "cells", "dofs", "peak [g]", "crest [m]", "2x crest [g]",
+                 "band [m]", "cells", "area", "scatter", "time [s]", "iter", "stopped");
   for (const double D : o.moduli)
     for (const unsigned n : o.cells) {
       fem::SlopeLocalisation s = sl;
@@ -62,11 +62,11 @@ std::string run_slope_localisation_study(const LocalisationOptions& o) {
       const double l = std::sqrt(D / shear);
       if (root)
         std::fprintf(stderr,
-                     "%10.4g %12.4g %6u %8lu | %10.3f %9.5f %12.3f | %9.4f %6.2f %8.4f | "
+                     "%10.4g %12.4g %6u %8lu | %10.3f %9.5f %12.3f | %9.4f %6.2f %8.4f %7.2f | "
                      "%8.1f %6u %s\n",
                      D, l, n, r.dofs, r.peak_load, r.crest_at_peak, r.load_at_twice_peak,
-                     r.band_width, r.band_cells, r.band_area, r.seconds, r.iterations,
-                     r.stopped.c_str());
+                     r.band_width, r.band_cells, r.band_area, r.band_point_scatter, r.seconds,
+                     r.iterations, r.stopped.c_str());
       j["runs"].push_back({{"model", D > 0 ? "second-gradient" : "classical"},
                            {"modulus_N", D},
                            {"internal_length_m", l},
@@ -82,6 +82,7 @@ std::string run_slope_localisation_study(const LocalisationOptions& o) {
                            {"band_length_m", r.band_length},
                            {"band_width_m", r.band_width},
                            {"band_width_cells", r.band_cells},
+                           {"band_point_scatter", r.band_point_scatter},
                            {"seconds", r.seconds},
                            {"newton_iterations", r.iterations},
                            {"failed_steps", r.failed_steps},

@@ -9,6 +9,7 @@
 #include <type_traits>
 
 #include "base/error.hpp"
+#include "fem/band_profile.hpp"
 #include "fem/geometry.hpp"
 #include "fem/second_gradient.hpp"
 #include "fem/solid.hpp"
@@ -48,27 +49,6 @@ void visit(const SecondGradientSolid& s, const PointVisitor& f) {
       [&](const dealii::Point<2>& x, double w, const MaterialState& m,
           const dealii::Tensor<2, 2>& g, const dealii::Tensor<2, 2>&,
           const dealii::Tensor<2, 2>& lambda) { f(x, w, m, lambda[1][1], plane_strain(g)); });
-}
-
-// Width of the contiguous region around the largest value where the profile (x sorted)
-// stays above half of it, by linear interpolation between samples; and where the peak is.
-// A profile above half its maximum from side to side has no band: width -1.
-std::pair<double, double> half_maximum_width(const std::vector<double>& x,
-                                             const std::vector<double>& v) {
-  if (x.size() < 2) return {0, 0};
-  const std::size_t top = std::max_element(v.begin(), v.end()) - v.begin();
-  const double half = 0.5 * v[top];
-  if (!(half > 0)) return {0, x[top]};
-  std::size_t l = top, r = top;
-  while (l > 0 && v[l - 1] >= half)
-    --l;
-  while (r + 1 < x.size() && v[r + 1] >= half)
-    ++r;
-  if (l == 0 && r + 1 == x.size()) return {-1, x[top]};
-  double left = x[l], right = x[r];
-  if (l > 0) left = x[l - 1] + (half - v[l - 1]) / (v[l] - v[l - 1]) * (x[l] - x[l - 1]);
-  if (r + 1 < x.size()) right = x[r] + (v[r] - half) / (v[r] - v[r + 1]) * (x[r + 1] - x[r]);
-  return {right - left, x[top]};
 }
 
 // Rows of cells crossed by the band: in each, the half-maximum width of the plastic strain
@@ -126,17 +106,10 @@ void measure_band(const Solid& solid, const std::vector<double>& kappa,
   }
   out.band_rows = static_cast<unsigned>(widths.size());
   if (widths.size() < 2 || !(largest > 0)) return;
-  double my = 0, mx = 0, syy = 0, sxy = 0;
-  const double rows_measured = static_cast<double>(ys.size());
-  for (std::size_t i = 0; i < ys.size(); ++i)
-    my += ys[i] / rows_measured, mx += xs[i] / rows_measured;
-  for (std::size_t i = 0; i < ys.size(); ++i)
-    syy += (ys[i] - my) * (ys[i] - my), sxy += (ys[i] - my) * (xs[i] - mx);
-  const double dxdy = syy > 0 ? sxy / syy : 0.0; // the band's run per unit rise
-  out.band_x = mx, out.band_y = my, out.band_slope = dxdy;
-  out.band_angle_deg = std::atan2(1.0, std::fabs(dxdy)) * 180.0 / kPi;
-  std::nth_element(widths.begin(), widths.begin() + widths.size() / 2, widths.end());
-  out.band_width = widths[widths.size() / 2] / std::sqrt(1 + dxdy * dxdy);
+  const BandLine line = fit_band_line(ys, xs); // the band's run per unit rise
+  out.band_x = line.x0, out.band_y = line.y0, out.band_slope = line.slope;
+  out.band_angle_deg = band_angle_deg(line.slope);
+  out.band_width = normal_width(widths, line.slope);
   out.band_cells = out.band_width / (s.width / out.cells_x);
 }
 

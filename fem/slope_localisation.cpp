@@ -33,37 +33,74 @@ void visit(const SecondGradientSolid& s, const PointVisitor& f) {
                        const dealii::Tensor<2, 2>&) { f(x, w, m.plastic_multiplier); });
 }
 
+// Both solids integrate with 3 x 3 Gauss points and visit them cell by cell.
+constexpr std::size_t kPointsPerCell = 9;
+
+// The toe, where the rigid base meets the free face, concentrates strain on any mesh (a corner
+// singularity): the band is read beyond this many slope heights from it, so that its largest
+// growth is the band's, not the corner's.
+constexpr double kToeZone = 0.25;
+
 // The band on the plastic shear strain grown since the peak, and the point field (all ranks).
+// Read on cell means: within a cell the points' plastic strains can alternate (the Q0
+// multiplier ties v to the cell mean of grad u only), so a point-wise half maximum would
+// measure that oscillation, not the band. The band is the cells, beyond kToeZone of the toe,
+// whose mean growth exceeds half the largest such mean; its width is their area over its
+// length (the largest distance between two of their centres).
 template <class Solid>
 void measure_band(const Solid& solid, const std::vector<double>& at_peak,
                   const SlopeLocalisation& s, SlopeLocalisationRun& out) {
   const MPI_Comm comm = MPI_COMM_WORLD;
-  std::vector<double> local; // x, y, kappa, growth, weight
+  std::vector<double> points; // x, y, kappa, growth, weight
   std::size_t k = 0;
   visit(solid, [&](const dealii::Point<2>& x, double w, double kappa) {
     const double grown = kappa - (k < at_peak.size() ? at_peak[k] : 0.0);
-    local.insert(local.end(), {x[0], x[1], kappa, grown, w});
+    points.insert(points.end(), {x[0], x[1], kappa, grown, w});
     ++k;
   });
+  Assert(points.size() % (5 * kPointsPerCell) == 0, dealii::ExcInternalError());
+  std::vector<double> cells; // centre x, y, area, mean growth, its weighted sd over the cell
+  for (std::size_t c = 0; c < points.size(); c += 5 * kPointsPerCell) {
+    double x = 0, y = 0, area = 0, mean = 0, square = 0;
+    for (std::size_t q = c; q < c + 5 * kPointsPerCell; q += 5) {
+      const double w = points[q + 4];
+      x += w * points[q], y += w * points[q + 1], area += w;
+      mean += w * points[q + 3], square += w * points[q + 3] * points[q + 3];
+    }
+    x /= area, y /= area, mean /= area;
+    const double sd = std::sqrt(std::max(0.0, square / area - mean * mean));
+    cells.insert(cells.end(), {x, y, area, mean, sd});
+  }
+  for (const auto& part : dealii::Utilities::MPI::all_gather(comm, points))
+    for (std::size_t i = 0; i + 4 < part.size(); i += 5)
+      out.field.insert(out.field.end(), {part[i], part[i + 1], part[i + 2], part[i + 3]});
   std::vector<double> all;
-  for (const auto& part : dealii::Utilities::MPI::all_gather(comm, local))
+  for (const auto& part : dealii::Utilities::MPI::all_gather(comm, cells))
     all.insert(all.end(), part.begin(), part.end());
+  const dealii::Point<2> toe(s.geometry.crest_width +
+                                 s.geometry.height /
+                                     std::tan(s.geometry.angle_deg * 3.14159265358979323846 / 180),
+                             0.0);
+  const auto beyond_toe = [&](std::size_t i) {
+    return dealii::Point<2>(all[i], all[i + 1]).distance(toe) > kToeZone * s.geometry.height;
+  };
   double most = 0;
   for (std::size_t i = 0; i + 4 < all.size(); i += 5)
-    most = std::max(most, all[i + 3]);
+    if (beyond_toe(i)) most = std::max(most, all[i + 3]);
   std::vector<dealii::Point<2>> band;
-  for (std::size_t i = 0; i + 4 < all.size(); i += 5) {
-    out.field.insert(out.field.end(), {all[i], all[i + 1], all[i + 2], all[i + 3]});
-    if (most > 0 && all[i + 3] > 0.5 * most) {
-      out.band_area += all[i + 4];
+  double scatter = 0;
+  for (std::size_t i = 0; i + 4 < all.size(); i += 5)
+    if (most > 0 && beyond_toe(i) && all[i + 3] > 0.5 * most) {
+      out.band_area += all[i + 2];
+      scatter += all[i + 4] / all[i + 3];
       band.emplace_back(all[i], all[i + 1]);
     }
-  }
   for (std::size_t i = 0; i < band.size(); ++i)
     for (std::size_t j = i + 1; j < band.size(); ++j)
       out.band_length = std::max(out.band_length, band[i].distance(band[j]));
   if (out.band_length > 0) out.band_width = out.band_area / out.band_length;
   out.band_cells = out.band_width * s.geometry.cells_per_height / s.geometry.height;
+  out.band_point_scatter = band.empty() ? 0.0 : scatter / static_cast<double>(band.size());
 }
 
 template <class Solid>

@@ -49,10 +49,14 @@ struct SlopeLocalisationRun {
                                   // displacement (-1: not reached)
   double end_crest = 0;           // crest displacement reached
   std::string stopped;            // why the run stopped before past_peak ("" if it did not)
-  // The band: the points whose plastic shear strain grew since the peak by more than half the
-  // largest growth; its area (m^2), its length (the largest distance between two of its
-  // points, m) and width = area / length (m), and that width in cells.
+  // The band, read on cell means beyond a quarter of the height from the toe (a corner
+  // singularity): the cells whose mean plastic shear strain grew since the peak by more than
+  // half the largest such growth; their area (m^2), the band's length (the largest distance
+  // between two of their centres, m) and width = area / length (m), that width in cells, and
+  // the mean over those cells of the points' scatter about the cell mean over that mean (an
+  // oscillation between points of one cell the second-gradient term does not see).
   double band_area = 0, band_length = 0, band_width = 0, band_cells = 0;
+  double band_point_scatter = 0;
   // Every point at the end (all ranks): x, y (m), plastic shear strain, its growth since the
   // peak, four numbers a point.
   std::vector<double> field;

@@ -2,7 +2,10 @@
 // small: the classical solid passes its first limit point and follows the softening branch to
 // twice the crest's displacement there, and its peak falls when the cells halve (the band
 // follows the mesh); the second-gradient solid starts as the classical one (elastic, l << h)
-// and its double stress only adds strength: its peak lies above the classical one's.
+// and its double stress only adds strength: its peak lies above the classical one's. With a
+// slower softening (H = 0.5 MPa, the biaxial study's) the contrast of issue 19 item 3: on 8 and
+// 16 cells the classical peak falls and its band halves in metres, the second-gradient curve
+// holds within 2 % through its peak and down its softening branch.
 #include <gtest/gtest.h>
 
 #include <deal.II/base/mpi.h>
@@ -18,11 +21,12 @@ namespace {
 void print(const char* model, const SlopeLocalisationRun& r) {
   if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) != 0) return;
   std::printf("%s, %u cells per height: peak %.3f g at a crest displacement of %.5f m, %.3f g "
-              "at twice that, band %.4f m (%.2f cells), %zu steps, %u Newton iterations, "
+              "at twice that, band %.4f m (%.2f cells, point scatter %.2f), %zu steps, %u Newton "
+              "iterations, "
               "%.1f s%s%s\n",
               model, r.cells_per_height, r.peak_load, r.crest_at_peak, r.load_at_twice_peak,
-              r.band_width, r.band_cells, r.load.size(), r.iterations, r.seconds,
-              r.stopped.empty() ? "" : ", stopped: ", r.stopped.c_str());
+              r.band_width, r.band_cells, r.band_point_scatter, r.load.size(), r.iterations,
+              r.seconds, r.stopped.empty() ? "" : ", stopped: ", r.stopped.c_str());
 }
 
 } // namespace
@@ -56,4 +60,34 @@ TEST(SlopeLocalisation, SecondGradientStartsAsTheClassicalSolidAndIsStronger) {
   EXPECT_TRUE(regularised.stopped.empty()) << regularised.stopped;
   EXPECT_NEAR(regularised.crest.front(), classical.crest.front(), 1e-2 * classical.crest.front());
   EXPECT_GT(regularised.peak_load, classical.peak_load);
+}
+
+TEST(SlopeLocalisation, SecondGradientCurveHoldsOnTwoMeshesWhereTheClassicalOneFalls) {
+  SlopeLocalisation setup;
+  setup.material.softening = 5e5; // Pa: c falls to c_r over a plastic shear strain of 7.7 %
+  const SlopeLocalisationRun classical8 = run_slope_localisation(setup, 8);
+  const SlopeLocalisationRun classical16 = run_slope_localisation(setup, 16);
+  setup.modulus = 1000; // l = 7.2 mm
+  const SlopeLocalisationRun regularised8 = run_slope_localisation(setup, 8);
+  const SlopeLocalisationRun regularised16 = run_slope_localisation(setup, 16);
+  print("classical, H = 0.5 MPa", classical8);
+  print("classical, H = 0.5 MPa", classical16);
+  print("second gradient, D = 1000 N, H = 0.5 MPa", regularised8);
+  print("second gradient, D = 1000 N, H = 0.5 MPa", regularised16);
+  for (const auto* r : {&classical8, &classical16, &regularised8, &regularised16}) {
+    ASSERT_TRUE(r->stopped.empty()) << r->stopped;
+    ASSERT_GT(r->load_at_twice_peak, 0.0);
+    EXPECT_LT(r->load_at_twice_peak, 0.9 * r->peak_load); // softening, not hardening again
+  }
+  // The classical band is under a cell on both meshes, so it halves in metres and the slope
+  // weakens with the mesh.
+  EXPECT_LT(classical16.band_cells, 1.0);
+  EXPECT_LT(classical16.band_width, 0.7 * classical8.band_width);
+  EXPECT_LT(classical16.peak_load, 0.95 * classical8.peak_load);
+  // The second-gradient band spans more than a cell and its curve holds within 2 %.
+  EXPECT_GT(regularised16.band_cells, 1.2);
+  EXPECT_NEAR(regularised16.peak_load / regularised8.peak_load, 1.0, 0.02);
+  EXPECT_NEAR(regularised16.load_at_twice_peak / regularised8.load_at_twice_peak, 1.0, 0.02);
+  // And it is stronger than the classical solid on either mesh (its double stress adds work).
+  EXPECT_GT(regularised8.peak_load, classical8.peak_load);
 }
