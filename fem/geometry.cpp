@@ -43,6 +43,10 @@ double slope_surface(const SlopeGeometry& g, double x) {
   return std::clamp(g.height - (x - g.crest_width) * tan_a, 0.0, g.height);
 }
 
+double slope_toe_x(const SlopeGeometry& g) {
+  return g.crest_width + g.height / std::tan(g.angle_deg * M_PI / 180.0);
+}
+
 void make_slope(dealii::Triangulation<2>& tria, const SlopeGeometry& g) {
   if (!(g.height > 0)) throw InputError("slope height must be positive");
   if (!(g.angle_deg > 0 && g.angle_deg < 90))
@@ -55,8 +59,8 @@ void make_slope(dealii::Triangulation<2>& tria, const SlopeGeometry& g) {
         "a toe width needs a foundation (foundation depth > 0): without one the ground in "
         "front of the toe has no thickness");
   const double run = g.height / std::tan(g.angle_deg * M_PI / 180.0); // horizontal extent
-  const double base = g.crest_width + run;
-  const double h = g.height / g.cells_per_height; // target cell size
+  const double base = slope_toe_x(g);                                 // crest_width + run
+  const double h = g.height / g.cells_per_height;                     // target cell size
   const auto n_of = [h](double length) {
     return std::max(1u, static_cast<unsigned>(std::lround(length / h)));
   };

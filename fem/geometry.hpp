@@ -24,6 +24,8 @@ struct SlopeGeometry {
 // -foundation_depth. Left and right: kLeft, kRight; base: kBottom; crest, face and toe
 // ground: kSurface. Throws InputError for an inconsistent geometry.
 void make_slope(dealii::Triangulation<2>& tria, const SlopeGeometry& g);
+// Abscissa of make_slope's toe (the foot of the face, at height 0), m.
+double slope_toe_x(const SlopeGeometry& g);
 // Height of make_slope's free surface above abscissa x (crest, face, toe ground), m.
 double slope_surface(const SlopeGeometry& g, double x);
 

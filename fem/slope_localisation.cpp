@@ -77,10 +77,7 @@ void measure_band(const Solid& solid, const std::vector<double>& at_peak,
   std::vector<double> all;
   for (const auto& part : dealii::Utilities::MPI::all_gather(comm, cells))
     all.insert(all.end(), part.begin(), part.end());
-  const dealii::Point<2> toe(s.geometry.crest_width +
-                                 s.geometry.height /
-                                     std::tan(s.geometry.angle_deg * 3.14159265358979323846 / 180),
-                             0.0);
+  const dealii::Point<2> toe(slope_toe_x(s.geometry), 0.0);
   const auto beyond_toe = [&](std::size_t i) {
     return dealii::Point<2>(all[i], all[i + 1]).distance(toe) > kToeZone * s.geometry.height;
   };
