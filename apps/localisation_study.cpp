@@ -112,7 +112,15 @@ CLI::App* add_localisation_command(CLI::App& app, LocalisationOptions& o) {
                 "Override an entry of the REV scene, e.g. \"REV/Library seeds=4\" (repeatable)");
   c->add_option("--fields", o.fields,
                 "New folder for each run's final point field (x, y, plastic shear strain, its "
-                "growth since the peak), one CSV per run");
+                "growth since the peak), one CSV per run, and the study's JSON; the slope's "
+                "also holds its checkpoints");
+  c->add_option("--resume", o.resume,
+                "slope: continue the interrupted study in this folder (its --fields): the same "
+                "command with --resume DIR in place of --fields DIR");
+  c->add_option("--checkpoint-every", o.checkpoint_every,
+                "slope, with --fields: converged steps between checkpoints of the run in "
+                "progress (0: on SIGINT / SIGTERM only)")
+      ->capture_default_str();
   return c;
 }
 
@@ -161,8 +169,12 @@ std::unique_ptr<RevSetup> read_rev_scene(const LocalisationOptions& o,
 
 } // namespace
 
-std::string run_localisation_study(const LocalisationOptions& o) {
+StudyOutput run_localisation_study(const LocalisationOptions& o) {
   if (o.geometry == "slope") return run_slope_localisation_study(o);
+  if (!o.resume.empty())
+    throw InputError("checkpoints and --resume are offered for --geometry slope only (a biaxial "
+                     "study runs start to end)",
+                     "localisation", 0, "--resume");
   const MpiSession mpi;
   const bool root = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
   fem::BiaxialLocalisation setup = o.setup;
@@ -175,7 +187,7 @@ std::string run_localisation_study(const LocalisationOptions& o) {
       s.arc_length = o.path == "arc-length";
       fem::check_biaxial_localisation(s, n);
     }
-  const std::unique_ptr<RunDirectory> folder = open_fields_folder(o.fields, root);
+  const std::unique_ptr<RunDirectory> folder = open_study_folder(o, root);
   if (rev) rev->lib = prepare_library(rev->in, nullptr, rev->dir, MPI_COMM_WORLD);
   const auto& m = setup.material;
   double shear = m.young / (2 * (1 + m.poisson));
@@ -269,13 +281,18 @@ std::string run_localisation_study(const LocalisationOptions& o) {
                           rev ? "x_m,y_m,shear_strain,growth_since_peak\n"
                               : "x_m,y_m,plastic_shear_strain,growth_since_peak\n");
     }
-  return finish_study(folder.get(), j, root);
+  return {finish_study(folder.get(), j, root), 0};
 }
 
-std::unique_ptr<RunDirectory> open_fields_folder(const std::string& path, bool root) {
+std::unique_ptr<RunDirectory> open_study_folder(const LocalisationOptions& o, bool root) {
+  if (!o.resume.empty() && !o.fields.empty())
+    throw InputError("--resume continues the study in its folder: give it in place of --fields",
+                     "localisation", 0, "--resume");
+  const std::string& path = o.resume.empty() ? o.fields : o.resume;
   if (path.empty()) return nullptr;
-  RunDirectory::require(path, FolderUse::kNew);
-  return root ? std::make_unique<RunDirectory>(path, FolderUse::kNew) : nullptr;
+  const FolderUse use = o.resume.empty() ? FolderUse::kNew : FolderUse::kResume;
+  RunDirectory::require(path, use);
+  return root ? std::make_unique<RunDirectory>(path, use) : nullptr;
 }
 
 nlohmann::json material_json(const fem::DruckerPragerParameters& m) {

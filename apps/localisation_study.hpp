@@ -36,20 +36,31 @@ struct LocalisationOptions {
   std::string geometry = "biaxial";
   fem::SlopeLocalisation slope;
   bool path_given = false; // --path was on the command line (refused for the slope)
+  // The slope: a study's interrupted folder (its --fields) to continue, the same command
+  // otherwise; checkpoints of the run in progress every this many converged steps.
+  std::string resume;
+  unsigned checkpoint_every = 10;
+};
+
+// A study's JSON (rank 0; "" elsewhere and when interrupted) and the program's exit code (0, or
+// 3: interrupted, its checkpoint written).
+struct StudyOutput {
+  std::string json;
+  int exit_code = 0;
 };
 
 // Adds the subcommand and its options (every entry of the setup, with units) to app.
 CLI::App* add_localisation_command(CLI::App& app, LocalisationOptions& o);
-// Runs every (D, mesh) pair; returns the JSON (rank 0; "" elsewhere). Throws InputError for a
-// setup the law or the mesh refuses.
-std::string run_localisation_study(const LocalisationOptions& o);
-// The same for --geometry slope (apps/slope_localisation_study.cpp).
-std::string run_slope_localisation_study(const LocalisationOptions& o);
+// Runs every (D, mesh) pair. Throws InputError for a setup the law or the mesh refuses.
+StudyOutput run_localisation_study(const LocalisationOptions& o);
+// The same for --geometry slope (apps/slope_localisation_study.cpp), with checkpoints in its
+// folder and --resume.
+StudyOutput run_slope_localisation_study(const LocalisationOptions& o);
 
 class RunDirectory;
-// The --fields folder, new (checked on every rank, made on rank 0: root); null without
-// --fields or off rank 0.
-std::unique_ptr<RunDirectory> open_fields_folder(const std::string& path, bool root);
+// The study's folder: --fields, new, or --resume, an interrupted one (checked on every rank,
+// taken on rank 0: root); null without either or off rank 0.
+std::unique_ptr<RunDirectory> open_study_folder(const LocalisationOptions& o, bool root);
 // The Drucker-Prager law's entries of a study's setup JSON, with units in their names.
 nlohmann::json material_json(const fem::DruckerPragerParameters& m);
 // One run's point field (x, y, a measure, its growth since the peak: four numbers a point) as

@@ -480,8 +480,9 @@ int main(int argc, char** argv) {
       for (double D : lo.moduli)
         if (!(D >= 0))
           throw InputError("every modulus must be >= 0", "localisation", 0, "--moduli");
-      std::cout << run_localisation_study(lo);
-      return 0;
+      const StudyOutput out = run_localisation_study(lo);
+      std::cout << out.json;
+      return out.exit_code;
     }
     if (*bench) {
       if (bo.grains <= 0 || bo.steps <= 0 || bo.threads <= 0)

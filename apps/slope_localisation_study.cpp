@@ -1,21 +1,66 @@
 // `mesogran localisation --geometry slope`: the softening slope past its peak
 // (fem/slope_localisation.hpp) for every (D, mesh) pair: a table on standard error, JSON on
 // standard output, and with --fields each run's point field and the study's JSON in a new
-// folder.
+// folder, with a checkpoint of the run in progress every --checkpoint-every steps (and on
+// SIGINT / SIGTERM) and each finished run's JSON, so that --resume continues the study.
 #include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 
 #include "apps/localisation_study.hpp"
 #include "apps/mpi_session.hpp"
 #include "apps/run_directory.hpp"
 #include "base/error.hpp"
+#include "dem/io/output.hpp"
 
 namespace mesogran::app {
 
-std::string run_slope_localisation_study(const LocalisationOptions& o) {
+namespace {
+
+// A run's name in the folder: classical_N or second_gradient_DD_N (its point field's stem).
+std::string run_tag(double D, unsigned n) {
+  return (D > 0 ? "second_gradient_D" + std::to_string(std::lround(D)) : std::string("classical")) +
+         "_" + std::to_string(n);
+}
+
+// The row of one run's table (rank 0).
+void print_row(const nlohmann::json& r) {
+  std::fprintf(
+      stderr,
+      "%10.4g %12.4g %6u %8lu | %10.3f %9.5f %12.3f | %9.4f %6.2f %8.4f %7.2f | %8.1f "
+      "%6u %s\n",
+      r["modulus_N"].get<double>(), r["internal_length_m"].get<double>(),
+      r["cells_per_height"].get<unsigned>(), r["dofs"].get<unsigned long>(),
+      r["peak_gravity_factor"].get<double>(), r["crest_displacement_at_peak_m"].get<double>(),
+      r["gravity_factor_at_twice_peak_displacement"].get<double>(), r["band_width_m"].get<double>(),
+      r["band_width_cells"].get<double>(), r["band_area_m2"].get<double>(),
+      r["band_point_scatter"].get<double>(), r["seconds"].get<double>(),
+      r["newton_iterations"].get<unsigned>(), r["stopped"].get<std::string>().c_str());
+}
+
+// The first key where a and b differ ("" if none), a.b.c for nested objects.
+std::string first_difference(const nlohmann::json& a, const nlohmann::json& b,
+                             const std::string& at = "") {
+  if (a.is_object() && b.is_object()) {
+    for (const auto& [k, v] : a.items()) {
+      if (!b.contains(k)) return at + k;
+      const std::string d = first_difference(v, b[k], at + k + ".");
+      if (!d.empty()) return d;
+    }
+    for (const auto& [k, v] : b.items())
+      if (!a.contains(k)) return at + k;
+    return "";
+  }
+  return a == b ? "" : (at.empty() ? "(the whole)" : at.substr(0, at.size() - 1));
+}
+
+} // namespace
+
+StudyOutput run_slope_localisation_study(const LocalisationOptions& o) {
   if (!o.rev_scene.empty() || !o.rev_sets.empty())
     throw InputError("REVs in the slope study are not offered (the multiscale slope is "
                      "`mesogran multiscale` with Loading/Control = arc-length)",
@@ -33,7 +78,6 @@ std::string run_slope_localisation_study(const LocalisationOptions& o) {
   }
   for (const unsigned n : o.cells)
     if (n < 1) throw InputError("cells per height must be >= 1", "localisation", 0, "--cells");
-  const std::unique_ptr<RunDirectory> folder = open_fields_folder(o.fields, root);
   const fem::SlopeLocalisation& sl = o.slope;
   const auto& m = sl.material;
   const double shear = m.young / (2 * (1 + m.poisson));
@@ -50,26 +94,72 @@ std::string run_slope_localisation_study(const LocalisationOptions& o) {
                 {"ranks", dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD)},
                 {"shear_modulus_Pa", shear}};
   j["setup"].update(material_json(m));
+  // What a resumed study must repeat: its setup and its runs, in the same order.
+  const nlohmann::json study = {{"setup", j["setup"]}, {"cells", o.cells}, {"moduli", o.moduli}};
+  const std::unique_ptr<RunDirectory> folder = open_study_folder(o, root);
+  const std::string dir = o.resume.empty() ? o.fields : o.resume;
+  const std::string checkpoints = dir + "/checkpoint";
+  if (!dir.empty()) {
+    if (!o.resume.empty()) {
+      std::ifstream in(checkpoints + "/study.json");
+      nlohmann::json saved;
+      try {
+        saved = nlohmann::json::parse(in);
+      } catch (const std::exception&) {
+        throw InputError("no study to resume (or it cannot be read)", checkpoints + "/study.json",
+                         0, "--resume");
+      }
+      const std::string d = first_difference(saved, study);
+      if (!d.empty())
+        throw InputError("the study in the folder was run with another " + d +
+                             ": repeat its command with --resume in place of --fields",
+                         checkpoints + "/study.json", 0, "--resume");
+    } else if (root) {
+      std::filesystem::create_directories(checkpoints);
+      io::write_atomically(checkpoints + "/study.json", study.dump(1) + "\n");
+    }
+    install_stop_handlers(); // from here SIGINT / SIGTERM ask for a checkpoint
+  }
   if (root)
     std::fprintf(stderr, "%10s %12s %6s %8s | %10s %9s %12s | %9s %6s %8s %7s | %8s %6s %s\n",
                  "D [N]", "l=sqrt(D/G)", "cells", "dofs", "peak [g]", "crest [m]", "2x crest [g]",
                  "band [m]", "cells", "area", "scatter", "time [s]", "iter", "stopped");
   for (const double D : o.moduli)
     for (const unsigned n : o.cells) {
+      const std::string tag = run_tag(D, n);
+      const std::string done = checkpoints + "/" + tag + ".json";
+      if (!o.resume.empty() && std::filesystem::exists(done)) { // finished before the stop
+        std::ifstream in(done);
+        j["runs"].push_back(nlohmann::json::parse(in));
+        if (root) print_row(j["runs"].back());
+        continue;
+      }
       fem::SlopeLocalisation s = sl;
       s.modulus = D;
-      const fem::SlopeLocalisationRun r = fem::run_slope_localisation(s, n);
-      const double l = std::sqrt(D / shear);
-      if (root)
-        std::fprintf(stderr,
-                     "%10.4g %12.4g %6u %8lu | %10.3f %9.5f %12.3f | %9.4f %6.2f %8.4f %7.2f | "
-                     "%8.1f %6u %s\n",
-                     D, l, n, r.dofs, r.peak_load, r.crest_at_peak, r.load_at_twice_peak,
-                     r.band_width, r.band_cells, r.band_area, r.band_point_scatter, r.seconds,
-                     r.iterations, r.stopped.c_str());
+      fem::RunCheckpoints ck;
+      if (!dir.empty()) {
+        ck.dir = checkpoints + "/" + tag;
+        if (root) std::filesystem::create_directories(ck.dir);
+        MPI_Barrier(MPI_COMM_WORLD);
+        ck.every = o.checkpoint_every;
+        ck.resume = !o.resume.empty() && fem::has_slope_checkpoint(ck.dir);
+        ck.stop = [] {
+          return dealii::Utilities::MPI::max(stop_requested() ? 1 : 0, MPI_COMM_WORLD) > 0;
+        };
+      }
+      const fem::SlopeLocalisationRun r = fem::run_slope_localisation(s, n, ck);
+      if (r.interrupted) {
+        if (folder) folder->finish("interrupted (checkpoint written)");
+        if (root)
+          std::fprintf(stderr,
+                       "interrupted at step %zu of %s: checkpoint written; continue with the same "
+                       "command and --resume %s in place of --fields\n",
+                       r.load.size(), tag.c_str(), dir.c_str());
+        return {"", 3};
+      }
       j["runs"].push_back({{"model", D > 0 ? "second-gradient" : "classical"},
                            {"modulus_N", D},
-                           {"internal_length_m", l},
+                           {"internal_length_m", std::sqrt(D / shear)},
                            {"cells_per_height", n},
                            {"cells", r.cells},
                            {"dofs", r.dofs},
@@ -84,15 +174,23 @@ std::string run_slope_localisation_study(const LocalisationOptions& o) {
                            {"band_width_cells", r.band_cells},
                            {"band_point_scatter", r.band_point_scatter},
                            {"seconds", r.seconds},
+                           {"resumed_at_step", r.resumed_at},
                            {"newton_iterations", r.iterations},
                            {"failed_steps", r.failed_steps},
                            {"gravity_factor", r.load},
                            {"crest_displacement_m", r.crest}});
-      if (folder)
+      if (root) print_row(j["runs"].back());
+      if (folder) {
         write_point_field(*folder, D, n, r.field,
                           "x_m,y_m,plastic_shear_strain,growth_since_peak\n");
+        io::write_atomically(done, j["runs"].back().dump(1) + "\n");
+      }
+      if (root && !ck.dir.empty()) { // its result is on disk: the path's state is not needed
+        std::error_code ec;
+        std::filesystem::remove_all(ck.dir, ec);
+      }
     }
-  return finish_study(folder.get(), j, root);
+  return {finish_study(folder.get(), j, root), 0};
 }
 
 } // namespace mesogran::app

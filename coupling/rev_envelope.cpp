@@ -8,7 +8,7 @@
 
 #include "base/error.hpp"
 #include "dem/io/checkpoint.hpp"
-#include "dem/io/durable.hpp"
+#include "base/durable.hpp"
 #include "dem/io/hdf5_file.hpp"
 
 namespace mesogran::coupling {

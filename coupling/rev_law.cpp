@@ -11,7 +11,7 @@
 #include "base/error.hpp"
 #include "coupling/rev_library.hpp"
 #include "dem/io/checkpoint.hpp"
-#include "dem/io/durable.hpp"
+#include "base/durable.hpp"
 #include "dem/io/hdf5_file.hpp"
 
 namespace mesogran::coupling {

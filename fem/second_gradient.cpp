@@ -19,6 +19,7 @@
 
 #include "base/error.hpp"
 #include "fem/boundary.hpp"
+#include "fem/cell_checkpoint.hpp"
 #include "fem/noise_floor.hpp"
 
 namespace mesogran::fem {
@@ -431,6 +432,18 @@ void SecondGradientSolid::for_each_point(
       f(fv.quadrature_point(q), fv.JxW(q), points[q]->committed, grad[q], v[q],
         lambda_scale_ * lam[q]);
   }
+}
+
+void SecondGradientSolid::save(const std::string& path) const {
+  dealii::PETScWrappers::MPI::Vector ghosted(owned_, relevant_, comm_),
+      last(owned_, relevant_, comm_);
+  ghosted = total_;
+  last = last_step_;
+  save_cells(path, dof_, ghosted, last, nullptr, history_);
+}
+
+void SecondGradientSolid::load(const std::vector<std::string>& paths) {
+  restore_cells(read_cells(paths, quadrature_.size()), dof_, total_, last_step_, nullptr, history_);
 }
 
 } // namespace mesogran::fem

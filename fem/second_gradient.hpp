@@ -98,6 +98,13 @@ public:
                                const dealii::Tensor<2, 2>& grad_u, const dealii::Tensor<2, 2>& v,
                                const dealii::Tensor<2, 2>& lambda)>& f) const;
   dealii::types::global_dof_index n_dofs() const { return dof_.n_dofs(); }
+  // This rank's committed solution (u, v, lambda), last step and point states, cell by cell, to
+  // a binary file (fem/cell_checkpoint.hpp: through path.tmp and renamed). A PointLaw that
+  // keeps its points' states itself (an REV per point) saves them on its own.
+  void save(const std::string& path) const;
+  // Reads the files of save() (every rank's): the same mesh, any partition. Throws InputError
+  // (key --resume) for a missing cell or a file of another element.
+  void load(const std::vector<std::string>& paths);
 
 private:
   void make_constraints(bool inhomogeneous);

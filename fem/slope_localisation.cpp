@@ -2,12 +2,21 @@
 
 #include <deal.II/base/mpi.h>
 
+#include <boost/archive/binary_iarchive.hpp>
+#include <boost/archive/binary_oarchive.hpp>
+#include <boost/serialization/vector.hpp>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <functional>
+#include <memory>
 
+#include "base/durable.hpp"
 #include "base/error.hpp"
+#include "fem/path_checkpoint.hpp"
 #include "fem/second_gradient.hpp"
 
 namespace mesogran::fem {
@@ -100,72 +109,168 @@ void measure_band(const Solid& solid, const std::vector<double>& at_peak,
   out.band_point_scatter = band.empty() ? 0.0 : scatter / static_cast<double>(band.size());
 }
 
-template <class Solid>
-void drive(Solid& solid, const SlopeLocalisation& s, SlopeLocalisationRun& out) {
-  const dealii::Point<2> crest(s.geometry.crest_width, s.geometry.height);
-  const auto gravity = [&s](double l) { return Vec2({0.0, -s.gravity * l}); };
-  std::vector<double> kappa, at_peak;
-  const auto read = [&] {
-    kappa.clear();
-    visit(solid, [&](const dealii::Point<2>&, double, double k) { kappa.push_back(k); });
-    return solid.displacement_near(crest).norm();
-  };
-  StepReport r = solid.solve(gravity(s.start));
-  out.iterations += r.iterations;
-  if (!r.converged) {
-    out.stopped =
-        "the first step (gravity factor " + std::to_string(s.start) + ") failed: " + r.failure;
-    return;
-  }
-  solid.commit();
-  double lambda = s.start, before = 0, length = s.length;
+// What the path's loop carries from one step to the next, beside the solid and out's curve.
+struct PathState {
+  double lambda = 0, before = 0, length = 0;
   unsigned cuts = 0, successes = 0;
   // The peak is the first limit point: frozen once the load has fallen below it (a
   // second-gradient solid hardens again later, its double stress growing with the slip).
   bool passed = false;
   std::size_t peak_index = 0;
-  out.load.push_back(lambda), out.crest.push_back(read());
-  out.peak_load = lambda, out.crest_at_peak = out.crest.back(), at_peak = kappa;
+  std::vector<double> at_peak; // this rank's points' plastic shear strain at the peak
+};
+
+// Every value of a resumed path, in one list for saving and loading.
+template <class Archive>
+void path_fields(Archive& ar, PathState& p, SlopeLocalisationRun& out, double& seconds) {
+  ar& p.lambda& p.before& p.length& p.cuts& p.successes& p.passed& p.peak_index& p.at_peak;
+  ar& out.load& out.crest& out.peak_load& out.crest_at_peak& out.iterations& out.failed_steps;
+  ar& seconds;
+}
+
+// What a checkpoint must match to be resumed: the run's mesh, solid, material and path.
+std::string fingerprint(const SlopeLocalisation& s) {
+  const auto& m = s.material;
+  char f[512];
+  std::snprintf(f, sizeof f,
+                "cells_per_height=%u height=%.17g angle=%.17g crest=%.17g E=%.17g nu=%.17g "
+                "c=%.17g phi=%.17g psi=%.17g H=%.17g c_r=%.17g rho=%.17g g=%.17g start=%.17g "
+                "arc=%.17g past_peak=%.17g D=%.17g",
+                s.geometry.cells_per_height, s.geometry.height, s.geometry.angle_deg,
+                s.geometry.crest_width, m.young, m.poisson, m.cohesion, m.friction_deg,
+                m.dilatancy_deg, m.softening, m.residual_cohesion, s.density, s.gravity, s.start,
+                s.length, s.past_peak, s.modulus);
+  return f;
+}
+
+template <class Solid>
+void save_path(PathCheckpointFolder& folder, const Solid& solid, const SlopeLocalisation& s,
+               PathState& p, SlopeLocalisationRun& out, double seconds) {
+  folder.write(static_cast<long>(out.load.size()), fingerprint(s), [&](const std::string& prefix) {
+    solid.save(folder.this_rank(prefix, "solid"));
+    io::replace_file(folder.this_rank(prefix, "path"), [&](const std::string& tmp) {
+      std::ofstream f(tmp, std::ios::binary);
+      {
+        boost::archive::binary_oarchive ar(f);
+        path_fields(ar, p, out, seconds);
+      }
+      f.close();
+      if (!f) throw IoError("cannot write the path's checkpoint", tmp);
+    });
+  });
+  ++out.checkpoints;
+}
+
+template <class Solid>
+void load_path(const PathCheckpointFolder& folder, Solid& solid, const SlopeLocalisation& s,
+               PathState& p, SlopeLocalisationRun& out, double& seconds) {
+  long steps = 0;
+  const std::string prefix = folder.newest(fingerprint(s), steps);
+  solid.load(folder.every_rank(prefix, "solid"));
+  const std::string path = folder.this_rank(prefix, "path");
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw InputError("cannot read the path's checkpoint", path, 0, "--resume");
+  try {
+    boost::archive::binary_iarchive ar(f);
+    path_fields(ar, p, out, seconds);
+  } catch (const boost::archive::archive_exception& e) {
+    throw InputError(std::string("the path's checkpoint cannot be read: ") + e.what(), path, 0,
+                     "--resume");
+  }
+  if (static_cast<long>(out.load.size()) != steps)
+    throw InputError("the path's checkpoint has " + std::to_string(out.load.size()) +
+                         " steps where its record says " + std::to_string(steps),
+                     path, 0, "--resume");
+  out.resumed_at = steps;
+}
+
+template <class Solid>
+void drive(Solid& solid, const SlopeLocalisation& s, const RunCheckpoints& ck,
+           SlopeLocalisationRun& out) {
+  const auto t0 = std::chrono::steady_clock::now();
+  double seconds = 0; // of the parts run before a resume
+  const auto elapsed = [&] {
+    return seconds + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  std::unique_ptr<PathCheckpointFolder> folder;
+  if (!ck.dir.empty()) folder = std::make_unique<PathCheckpointFolder>(ck.dir, MPI_COMM_WORLD);
+  const dealii::Point<2> crest(s.geometry.crest_width, s.geometry.height);
+  const auto gravity = [&s](double l) { return Vec2({0.0, -s.gravity * l}); };
+  std::vector<double> kappa;
+  const auto read = [&] {
+    kappa.clear();
+    visit(solid, [&](const dealii::Point<2>&, double, double k) { kappa.push_back(k); });
+    return solid.displacement_near(crest).norm();
+  };
+  PathState p;
+  if (ck.resume) {
+    if (!folder) throw InputError("a resume needs the checkpoint folder", "", 0, "--resume");
+    load_path(*folder, solid, s, p, out, seconds);
+  } else {
+    StepReport r = solid.solve(gravity(s.start));
+    out.iterations += r.iterations;
+    if (!r.converged) {
+      out.stopped =
+          "the first step (gravity factor " + std::to_string(s.start) + ") failed: " + r.failure;
+      out.seconds = elapsed();
+      return;
+    }
+    solid.commit();
+    p.lambda = s.start, p.length = s.length;
+    out.load.push_back(p.lambda), out.crest.push_back(read());
+    out.peak_load = p.lambda, out.crest_at_peak = out.crest.back(), p.at_peak = kappa;
+  }
   while (true) {
+    if (ck.stop && ck.stop()) {
+      if (folder) save_path(*folder, solid, s, p, out, elapsed());
+      out.interrupted = true;
+      out.stopped = "interrupted";
+      out.seconds = elapsed();
+      return;
+    }
     if (out.load.size() > s.max_steps) {
       out.stopped = "the step limit (" + std::to_string(s.max_steps) + ")";
       break;
     }
-    double l = lambda;
-    r = solid.solve(gravity, l, LoadArcLengthControl{length, lambda - before});
+    double l = p.lambda;
+    const StepReport r =
+        solid.solve(gravity, l, LoadArcLengthControl{p.length, p.lambda - p.before});
     out.iterations += r.iterations;
     if (!r.converged) {
       ++out.failed_steps;
-      if (cuts == s.max_cuts) {
-        out.stopped = "no convergence at gravity factor " + std::to_string(lambda) + " after " +
-                      std::to_string(cuts) + " cuts: " + r.failure;
+      if (p.cuts == s.max_cuts) {
+        out.stopped = "no convergence at gravity factor " + std::to_string(p.lambda) + " after " +
+                      std::to_string(p.cuts) + " cuts: " + r.failure;
         break;
       }
-      length /= 2, ++cuts, successes = 0;
+      p.length /= 2, ++p.cuts, p.successes = 0;
       continue;
     }
     solid.commit();
-    before = lambda, lambda = l;
-    if (cuts > 0 && ++successes >= 2) length *= 2, --cuts, successes = 0;
+    p.before = p.lambda, p.lambda = l;
+    if (p.cuts > 0 && ++p.successes >= 2) p.length *= 2, --p.cuts, p.successes = 0;
     const double u = read();
-    out.load.push_back(lambda), out.crest.push_back(u);
-    if (!passed && lambda > out.peak_load) {
-      out.peak_load = lambda, out.crest_at_peak = u, at_peak = kappa;
-      peak_index = out.load.size() - 1;
+    out.load.push_back(p.lambda), out.crest.push_back(u);
+    if (!p.passed && p.lambda > out.peak_load) {
+      out.peak_load = p.lambda, out.crest_at_peak = u, p.at_peak = kappa;
+      p.peak_index = out.load.size() - 1;
     }
-    passed = passed || lambda < (1 - kFall) * out.peak_load;
-    if (passed && u >= s.past_peak * out.crest_at_peak) break;
+    p.passed = p.passed || p.lambda < (1 - kFall) * out.peak_load;
+    if (p.passed && u >= s.past_peak * out.crest_at_peak) break;
+    if (folder && ck.every > 0 && out.load.size() % ck.every == 0)
+      save_path(*folder, solid, s, p, out, elapsed());
   }
   out.end_crest = out.crest.back();
-  if (!passed) out.peak_load = 0, out.crest_at_peak = 0; // no limit point on the path
+  if (!p.passed) out.peak_load = 0, out.crest_at_peak = 0; // no limit point on the path
   const double twice = 2 * out.crest_at_peak;
-  for (std::size_t k = peak_index + 1; passed && k < out.crest.size(); ++k)
+  for (std::size_t k = p.peak_index + 1; p.passed && k < out.crest.size(); ++k)
     if (out.crest[k] >= twice && out.crest[k - 1] < twice) {
       const double t = (twice - out.crest[k - 1]) / (out.crest[k] - out.crest[k - 1]);
       out.load_at_twice_peak = out.load[k - 1] + t * (out.load[k] - out.load[k - 1]);
       break;
     }
-  measure_band(solid, at_peak, s, out);
+  measure_band(solid, p.at_peak, s, out);
+  out.seconds = elapsed();
 }
 
 } // namespace
@@ -183,9 +288,9 @@ void check_slope_localisation(const SlopeLocalisation& s) {
 }
 
 SlopeLocalisationRun run_slope_localisation(const SlopeLocalisation& setup,
-                                            unsigned cells_per_height) {
+                                            unsigned cells_per_height,
+                                            const RunCheckpoints& checkpoints) {
   check_slope_localisation(setup);
-  const auto t0 = std::chrono::steady_clock::now();
   SlopeLocalisation s = setup;
   s.geometry.cells_per_height = cells_per_height;
   Triangulation tria(MPI_COMM_WORLD);
@@ -200,14 +305,17 @@ SlopeLocalisationRun run_slope_localisation(const SlopeLocalisation& setup,
   if (s.modulus > 0) {
     SecondGradientSolid solid(tria, law, s.density, s.modulus, bcs, s.newton);
     out.dofs = solid.n_dofs();
-    drive(solid, s, out);
+    drive(solid, s, checkpoints, out);
   } else {
     QuasiStaticSolid solid(tria, law, s.density, 2, bcs, s.newton, false, 3);
     out.dofs = solid.n_dofs();
-    drive(solid, s, out);
+    drive(solid, s, checkpoints, out);
   }
-  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
+}
+
+bool has_slope_checkpoint(const std::string& dir) {
+  return PathCheckpointFolder::exists(dir);
 }
 
 } // namespace mesogran::fem

@@ -9,6 +9,7 @@
 // discretisation on the slope as fem/localisation.hpp does on the biaxial test.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,18 @@ struct SlopeLocalisation {
   NewtonSettings newton;
 };
 
+// Checkpoints of one run, so that a run on a fine mesh can span sessions: every `every`
+// converged steps, and when stop() says so, the solid and the path's state go to dir in one
+// of two slots, the slot named last in dir/progress (a kill during a write leaves the previous
+// checkpoint whole). A resumed run continues from dir's checkpoint, with the same setup and
+// number of ranks, along the path the uninterrupted run would have taken.
+struct RunCheckpoints {
+  std::string dir;            // an existing folder for this run's files ("": no checkpoints)
+  unsigned every = 10;        // converged steps between checkpoints (0: on stop only)
+  bool resume = false;        // continue from dir's checkpoint
+  std::function<bool()> stop; // collective; true: checkpoint and return, interrupted
+};
+
 struct SlopeLocalisationRun {
   unsigned cells_per_height = 0;
   unsigned long cells = 0, dofs = 0;
@@ -61,7 +74,10 @@ struct SlopeLocalisationRun {
   // peak, four numbers a point.
   std::vector<double> field;
   unsigned iterations = 0, failed_steps = 0; // Newton iterations of all solves; cut steps
-  double seconds = 0;
+  double seconds = 0;                        // wall time of the whole path, resumed parts summed
+  bool interrupted = false;                  // stop() ended it: its checkpoint is in dir
+  long resumed_at = -1;     // converged steps of the checkpoint it resumed from (-1: not resumed)
+  unsigned checkpoints = 0; // written by this call
 };
 
 // Throws InputError, saying why, for a setup that cannot run: bad material parameters, no
@@ -69,8 +85,14 @@ struct SlopeLocalisationRun {
 void check_slope_localisation(const SlopeLocalisation& setup);
 
 // Runs the slope on setup.geometry with cells_per_height cells over its height (Q2
-// displacement, 3 x 3 Gauss points in both solids); collective over MPI_COMM_WORLD.
+// displacement, 3 x 3 Gauss points in both solids); collective over MPI_COMM_WORLD. With
+// checkpoints.dir, checkpoints as RunCheckpoints says; a resume throws InputError (key
+// --resume) when dir has no checkpoint or one of another setup or number of ranks.
 SlopeLocalisationRun run_slope_localisation(const SlopeLocalisation& setup,
-                                            unsigned cells_per_height);
+                                            unsigned cells_per_height,
+                                            const RunCheckpoints& checkpoints = {});
+
+// Whether dir holds a checkpoint of run_slope_localisation (its progress record).
+bool has_slope_checkpoint(const std::string& dir);
 
 } // namespace mesogran::fem

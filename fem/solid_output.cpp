@@ -4,6 +4,7 @@
 #include "fem/solid.hpp"
 
 #include "base/error.hpp"
+#include "fem/cell_checkpoint.hpp"
 #include "fem/kinematics.hpp"
 
 #include <deal.II/base/mpi.h>
@@ -11,14 +12,8 @@
 #include <deal.II/numerics/data_out.h>
 #include <deal.II/numerics/vector_tools.h>
 
-#include <boost/archive/binary_iarchive.hpp>
-#include <boost/archive/binary_oarchive.hpp>
-#include <boost/serialization/utility.hpp>
-#include <boost/serialization/vector.hpp>
-
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <sstream>
 
 namespace mesogran::fem {
@@ -211,108 +206,17 @@ void QuasiStaticSolid::save(const std::string& path) const {
   const bool imbalanced = imbalance_.size() == total_.size();
   dealii::PETScWrappers::MPI::Vector held(owned_, relevant_, comm_);
   if (imbalanced) held = imbalance_;
-  std::vector<std::string> ids;
-  std::vector<std::vector<double>> values, steps, imbalance;
-  std::vector<MaterialState> states;
-  dealii::Vector<double> local(fe_.n_dofs_per_cell());
-  for (const auto& cell : dof_.active_cell_iterators()) {
-    if (!cell->is_locally_owned()) continue;
-    ids.push_back(cell->id().to_string());
-    cell->get_dof_values(ghosted, local);
-    values.emplace_back(local.begin(), local.end());
-    cell->get_dof_values(last, local);
-    steps.emplace_back(local.begin(), local.end());
-    if (imbalanced) {
-      cell->get_dof_values(held, local);
-      imbalance.emplace_back(local.begin(), local.end());
-    }
-    for (const auto& p : history_.get_data(cell))
-      states.push_back(p->committed);
-  }
-  {
-    std::ofstream f(path + ".tmp", std::ios::binary);
-    {
-      // The last step, then the held imbalance (empty: none), appended: older checkpoints end
-      // before them.
-      boost::archive::binary_oarchive ar(f);
-      ar << ids << values << states << steps << imbalance;
-    }
-    f.close();
-    // A full disk shows here, before the rename could replace the previous checkpoint.
-    if (!f) throw IoError("cannot write the continuum checkpoint", path + ".tmp");
-  }
-  if (std::rename((path + ".tmp").c_str(), path.c_str()) != 0)
-    throw IoError("cannot rename the continuum checkpoint into place", path);
+  save_cells(path, dof_, ghosted, last, imbalanced ? &held : nullptr, history_);
 }
 
 void QuasiStaticSolid::load(const std::vector<std::string>& paths) {
-  struct Saved {
-    std::vector<double> values;
-    std::vector<MaterialState> states;
-    std::vector<double> step;      // empty in checkpoints written before it was kept
-    std::vector<double> imbalance; // empty: none held
-  };
-  std::map<std::string, Saved> saved;
-  const unsigned nq = quadrature_.size();
-  for (const std::string& path : paths) {
-    std::ifstream f(path, std::ios::binary);
-    if (!f) throw InputError("cannot read the continuum checkpoint", path, 0, "--resume");
-    std::vector<std::string> ids;
-    std::vector<std::vector<double>> values;
-    std::vector<MaterialState> states;
-    std::vector<std::vector<double>> steps, imbalance;
-    boost::archive::binary_iarchive ar(f);
-    ar >> ids >> values >> states;
-    try {
-      ar >> steps;
-    } catch (const boost::archive::archive_exception&) {
-      steps.clear(); // an older checkpoint: no last step
-    }
-    try {
-      if (!steps.empty()) ar >> imbalance;
-    } catch (const boost::archive::archive_exception&) {
-      imbalance.clear(); // none held, or a checkpoint written before it was kept
-    }
-    if (states.size() != ids.size() * nq || values.size() != ids.size() ||
-        (!steps.empty() && steps.size() != ids.size()) ||
-        (!imbalance.empty() && imbalance.size() != ids.size()))
-      throw InputError("the checkpoint has another quadrature or element than this mesh's", path, 0,
-                       "--resume");
-    for (std::size_t c = 0; c < ids.size(); ++c)
-      saved[ids[c]] = {
-          values[c],
-          std::vector<MaterialState>(states.begin() + c * nq, states.begin() + (c + 1) * nq),
-          steps.empty() ? std::vector<double>() : steps[c],
-          imbalance.empty() ? std::vector<double>() : imbalance[c]};
-  }
-  dealii::Vector<double> local(fe_.n_dofs_per_cell());
-  std::vector<dealii::types::global_dof_index> dofs(fe_.n_dofs_per_cell());
+  const SavedCells saved = read_cells(paths, quadrature_.size());
   bool imbalanced = false;
   for (const auto& s : saved)
     imbalanced = imbalanced || !s.second.imbalance.empty();
   imbalanced = dealii::Utilities::MPI::max(imbalanced ? 1 : 0, comm_) > 0;
   if (imbalanced) imbalance_.reinit(owned_, comm_);
-  for (const auto& cell : dof_.active_cell_iterators()) {
-    if (!cell->is_locally_owned()) continue;
-    const auto it = saved.find(cell->id().to_string());
-    if (it == saved.end() || it->second.values.size() != local.size())
-      throw InputError("the checkpoint has no state for cell " + cell->id().to_string(), "", 0,
-                       "--resume");
-    cell->get_dof_indices(dofs);
-    for (unsigned i = 0; i < dofs.size(); ++i)
-      if (owned_.is_element(dofs[i])) {
-        total_[dofs[i]] = it->second.values[i];
-        if (!it->second.step.empty()) last_step_[dofs[i]] = it->second.step[i];
-        if (imbalanced && !it->second.imbalance.empty())
-          imbalance_[dofs[i]] = it->second.imbalance[i];
-      }
-    unsigned q = 0;
-    for (const auto& p : history_.get_data(cell))
-      p->committed = p->trial = it->second.states[q++];
-  }
-  total_.compress(dealii::VectorOperation::insert);
-  last_step_.compress(dealii::VectorOperation::insert);
-  if (imbalanced) imbalance_.compress(dealii::VectorOperation::insert);
+  restore_cells(saved, dof_, total_, last_step_, imbalanced ? &imbalance_ : nullptr, history_);
   if (updated_lagrangian_) law_->set_configuration(configuration_keys());
 }
 

@@ -56,7 +56,19 @@ target_link_libraries(fem_second_gradient_tests mesogran_fem GTest::gtest)
 deal_ii_setup_target(fem_second_gradient_tests)
 target_compile_options(fem_second_gradient_tests PRIVATE ${MESOGRAN_WARNINGS} -Wno-shadow)
 gtest_discover_tests(fem_second_gradient_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "fem.")
+# Checkpoints of a followed path: a stopped and resumed slope run is the uninterrupted one.
+add_executable(fem_path_checkpoint_tests test_path_checkpoint.cpp)
+target_link_libraries(fem_path_checkpoint_tests mesogran_fem GTest::gtest)
+deal_ii_setup_target(fem_path_checkpoint_tests)
+target_compile_options(fem_path_checkpoint_tests PRIVATE ${MESOGRAN_WARNINGS} -Wno-shadow)
+gtest_discover_tests(fem_path_checkpoint_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "fem.")
 find_package(MPI REQUIRED COMPONENTS CXX)
+add_test(NAME fem.path_checkpoint_on_2_ranks
+         COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 ${MPIEXEC_PREFLAGS}
+                 $<TARGET_FILE:fem_path_checkpoint_tests> ${MPIEXEC_POSTFLAGS})
+set_tests_properties(fem.path_checkpoint_on_2_ranks PROPERTIES
+  ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
+  PASS_REGULAR_EXPRESSION "PASSED.*4 tests" FAIL_REGULAR_EXPRESSION "FAILED")
 add_test(NAME fem.solver_on_2_ranks
          COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 ${MPIEXEC_PREFLAGS}
                  $<TARGET_FILE:fem_solver_tests> ${MPIEXEC_POSTFLAGS})
@@ -108,6 +120,8 @@ add_test(NAME cli.bad_input COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:me
 add_test(NAME cli.localisation COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
          -DSCENES=${PROJECT_SOURCE_DIR}/scenes
          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_localisation -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_localisation.cmake)
+add_test(NAME cli.localisation_resume COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
+         -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_localisation_resume -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_localisation_resume.cmake)
 add_test(NAME cli.resume_every_output COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_resume_all -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_resume_all.cmake)
 add_test(NAME cli.preparation_targets COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>

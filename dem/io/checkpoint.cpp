@@ -7,7 +7,7 @@
 #include <type_traits>
 
 #include "base/error.hpp"
-#include "dem/io/durable.hpp"
+#include "base/durable.hpp"
 #include "dem/io/hdf5_file.hpp"
 
 namespace mesogran::io {

@@ -7,7 +7,7 @@
 #include <stdexcept>
 
 #include "base/error.hpp"
-#include "dem/io/durable.hpp"
+#include "base/durable.hpp"
 
 namespace mesogran::io {
 

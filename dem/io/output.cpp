@@ -16,7 +16,7 @@
 
 #include "base/error.hpp"
 #include "dem/contacts.hpp"
-#include "dem/io/durable.hpp"
+#include "base/durable.hpp"
 #include "dem/io/hdf5_file.hpp"
 
 namespace mesogran::io {

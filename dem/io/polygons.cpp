@@ -5,7 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "dem/io/durable.hpp"
+#include "base/durable.hpp"
 #include "dem/io/hdf5_file.hpp"
 #include "dem/io/output.hpp"
 

@@ -1,4 +1,4 @@
-#include "dem/io/durable.hpp"
+#include "base/durable.hpp"
 
 #include <cerrno>
 #include <cstring>

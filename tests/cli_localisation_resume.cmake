@@ -1,0 +1,74 @@
+# `mesogran localisation --geometry slope`: SIGINT during the second run of a study writes its
+# checkpoint and exits 3 ("interrupted"); --resume with another setup is refused (exit 2,
+# naming what differs); --resume with the same command takes the first run's result from the
+# folder, continues the second from its checkpoint and gives the curves of the uninterrupted
+# study, value for value.
+file(REMOVE_RECURSE ${WORK})
+file(MAKE_DIRECTORY ${WORK})
+set(base localisation --geometry slope --cells 6 --moduli 0 1000 --softening 5e5
+         --checkpoint-every 2)
+set(args ${base} --arc-length 5e-4)
+execute_process(COMMAND ${MESOGRAN} ${args} --fields ${WORK}/full
+                RESULT_VARIABLE rc OUTPUT_VARIABLE full ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "uninterrupted study failed (${rc}): ${err}")
+endif()
+# Interrupted once the second run has written its first checkpoint (polled, not timed: a
+# loaded machine must not move the signal before the handler or past the end).
+set(interrupt [=[
+"$0" "$@" & pid=$!
+while kill -0 $pid 2>/dev/null; do
+  if [ -f "$CUT/checkpoint/second_gradient_D1000_6/progress" ]; then
+    kill -INT $pid; break
+  fi
+  sleep 0.05
+done
+wait $pid]=])
+execute_process(COMMAND ${CMAKE_COMMAND} -E env CUT=${WORK}/cut
+                        sh -c "${interrupt}" ${MESOGRAN} ${args} --fields ${WORK}/cut
+                RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 3)
+  message(FATAL_ERROR "interrupted study should exit 3 (it exited ${rc}): ${err}")
+endif()
+file(READ ${WORK}/cut/status status)
+if(NOT status MATCHES "^interrupted")
+  message(FATAL_ERROR "status after SIGINT is '${status}'")
+endif()
+if(NOT EXISTS ${WORK}/cut/checkpoint/classical_6.json OR EXISTS ${WORK}/cut/study.json)
+  message(FATAL_ERROR "the first run's result should be kept, the study's JSON not yet written")
+endif()
+execute_process(COMMAND ${MESOGRAN} ${base} --arc-length 1e-3 --resume ${WORK}/cut
+                RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 2 OR NOT err MATCHES "arc_length_m")
+  message(FATAL_ERROR "a resume with another arc length must be refused, naming it (${rc}): ${err}")
+endif()
+execute_process(COMMAND ${MESOGRAN} ${args} --resume ${WORK}/cut
+                RESULT_VARIABLE rc OUTPUT_VARIABLE cut ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "resume failed (${rc}): ${err}")
+endif()
+file(READ ${WORK}/cut/status status)
+if(NOT status MATCHES "^completed")
+  message(FATAL_ERROR "status after the resume is '${status}'")
+endif()
+string(JSON resumed GET "${cut}" runs 1 resumed_at_step)
+if(NOT resumed GREATER 0)
+  message(FATAL_ERROR "the second run was not resumed from its checkpoint (${resumed})")
+endif()
+foreach(run 0 1)
+  foreach(key gravity_factor crest_displacement_m peak_gravity_factor band_width_m)
+    string(JSON a GET "${full}" runs ${run} ${key})
+    string(JSON b GET "${cut}" runs ${run} ${key})
+    if(NOT a STREQUAL b)
+      message(FATAL_ERROR "run ${run}: ${key} differs after the resume:\n${a}\n${b}")
+    endif()
+  endforeach()
+endforeach()
+file(READ ${WORK}/full/second_gradient_D1000_6.csv a)
+file(READ ${WORK}/cut/second_gradient_D1000_6.csv b)
+if(NOT a STREQUAL b)
+  message(FATAL_ERROR "the resumed run's point field differs from the uninterrupted one's")
+endif()
+if(EXISTS ${WORK}/cut/checkpoint/second_gradient_D1000_6)
+  message(FATAL_ERROR "a finished run's checkpoint should be removed")
+endif()

@@ -1,0 +1,162 @@
+// Checkpoints of a followed path (fem/path_checkpoint.hpp, RunCheckpoints of
+// fem/slope_localisation.hpp): a slope run stopped half-way and resumed from its checkpoint in
+// a fresh solid follows, bit for bit, the path of the run that was never stopped, in both
+// solids; a checkpoint whose pieces failed to write leaves the previous one the newest; a
+// checkpoint of another setup is refused, naming what differs.
+#include <gtest/gtest.h>
+
+#include <deal.II/base/mpi.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "base/error.hpp"
+#include "fem/path_checkpoint.hpp"
+#include "fem/slope_localisation.hpp"
+
+using namespace mesogran;
+using namespace mesogran::fem;
+
+namespace {
+
+// A fresh folder for one test, the same name on every rank.
+std::string folder(const std::string& name) {
+  const std::string dir = (std::filesystem::temp_directory_path() / ("mesogran_" + name)).string();
+  if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0) {
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+  }
+  MPI_Barrier(MPI_COMM_WORLD);
+  return dir;
+}
+
+// The slower softening of the regularised study and its shorter arc length: more steps past the
+// peak than the default's.
+SlopeLocalisation setup(double modulus) {
+  SlopeLocalisation s;
+  s.material.softening = 5e5;
+  s.length = 5e-4;
+  s.modulus = modulus;
+  return s;
+}
+
+// Serially the resumed path is the same bit for bit. On several ranks two uninterrupted runs
+// already differ by rounding (the order of MUMPS's and PETSc's parallel sums varies: 1e-15 of
+// the load), so the paths must agree to 1e-10 there.
+void expect_same_path(const SlopeLocalisationRun& a, const SlopeLocalisationRun& b) {
+  const double tol = dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) > 1 ? 1e-10 : 0.0;
+  const auto same = [tol](double x, double y, const char* what, std::size_t k) {
+    EXPECT_LE(std::abs(x - y), tol * std::abs(x)) << what << " " << k << ": " << x << " vs " << y;
+  };
+  ASSERT_EQ(a.load.size(), b.load.size());
+  for (std::size_t k = 0; k < a.load.size(); ++k) {
+    same(a.load[k], b.load[k], "load, step", k);
+    same(a.crest[k], b.crest[k], "crest, step", k);
+  }
+  same(a.peak_load, b.peak_load, "peak", 0);
+  same(a.load_at_twice_peak, b.load_at_twice_peak, "load at twice the peak displacement", 0);
+  same(a.band_width, b.band_width, "band width", 0);
+  ASSERT_EQ(a.field.size(), b.field.size());
+  for (std::size_t k = 0; k < a.field.size(); ++k)
+    EXPECT_NEAR(a.field[k], b.field[k], tol * std::max(1.0, std::abs(a.field[k]))) << "field " << k;
+  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_EQ(a.failed_steps, b.failed_steps);
+}
+
+void resume_follows_the_path(double modulus, const std::string& name) {
+  const SlopeLocalisation s = setup(modulus);
+  const SlopeLocalisationRun whole = run_slope_localisation(s, 4);
+  ASSERT_TRUE(whole.stopped.empty()) << whole.stopped;
+  ASSERT_GT(whole.load.size(), 12u);
+  // Stopped once it has about half its steps: a checkpoint every 3 steps before that, and one
+  // on the stop (between two of them).
+  RunCheckpoints ck;
+  ck.dir = folder(name);
+  ck.every = 3;
+  unsigned calls = 0;
+  const unsigned stop_at = static_cast<unsigned>(whole.load.size() / 2) + 1;
+  ck.stop = [&calls, stop_at] { return ++calls == stop_at; };
+  const SlopeLocalisationRun first = run_slope_localisation(s, 4, ck);
+  ASSERT_TRUE(first.interrupted);
+  EXPECT_EQ(first.load.size(), stop_at);
+  EXPECT_GE(first.checkpoints, 2u);
+  EXPECT_TRUE(has_slope_checkpoint(ck.dir));
+  ck.resume = true;
+  ck.stop = {};
+  const SlopeLocalisationRun rest = run_slope_localisation(s, 4, ck);
+  EXPECT_FALSE(rest.interrupted);
+  EXPECT_EQ(rest.resumed_at, static_cast<long>(stop_at));
+  expect_same_path(whole, rest);
+  if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0)
+    std::printf("D = %g N: %zu steps, stopped at %u and resumed, peak %.6f g\n", modulus,
+                whole.load.size(), stop_at, rest.peak_load);
+}
+
+} // namespace
+
+TEST(PathCheckpoint, ResumedClassicalSlopeFollowsTheUninterruptedPath) {
+  resume_follows_the_path(0, "classical_resume");
+}
+
+TEST(PathCheckpoint, ResumedSecondGradientSlopeFollowsTheUninterruptedPath) {
+  resume_follows_the_path(1000, "second_gradient_resume");
+}
+
+TEST(PathCheckpoint, AFailedWriteLeavesThePreviousCheckpointTheNewest) {
+  const std::string dir = folder("failed_write");
+  PathCheckpointFolder f(dir, MPI_COMM_WORLD);
+  const auto piece = [&f](const std::string& prefix, const std::string& text) {
+    std::FILE* out = std::fopen(f.this_rank(prefix, "piece").c_str(), "w");
+    ASSERT_NE(out, nullptr);
+    std::fputs(text.c_str(), out);
+    std::fclose(out);
+  };
+  f.write(3, "setup A", [&](const std::string& prefix) { piece(prefix, "three"); });
+  EXPECT_THROW(f.write(6, "setup A",
+                       [&](const std::string& prefix) {
+                         piece(prefix, "six, half");
+                         throw IoError("disk full", prefix);
+                       }),
+               IoError);
+  long steps = 0;
+  const std::string prefix = PathCheckpointFolder(dir, MPI_COMM_WORLD).newest("setup A", steps);
+  EXPECT_EQ(steps, 3);
+  std::FILE* in = std::fopen(f.this_rank(prefix, "piece").c_str(), "r");
+  ASSERT_NE(in, nullptr);
+  char text[16] = {};
+  EXPECT_NE(std::fgets(text, sizeof text, in), nullptr);
+  std::fclose(in);
+  EXPECT_STREQ(text, "three");
+  // The next checkpoint goes to the other slot again, and is then the newest.
+  f.write(9, "setup A", [&](const std::string& prefix) { piece(prefix, "nine"); });
+  EXPECT_NE(PathCheckpointFolder(dir, MPI_COMM_WORLD).newest("setup A", steps), prefix);
+  EXPECT_EQ(steps, 9);
+}
+
+TEST(PathCheckpoint, ACheckpointOfAnotherSetupIsRefused) {
+  SlopeLocalisation s = setup(0);
+  s.max_steps = 4; // a few steps are enough for a checkpoint
+  RunCheckpoints ck;
+  ck.dir = folder("other_setup");
+  ck.every = 2;
+  run_slope_localisation(s, 4, ck);
+  ASSERT_TRUE(has_slope_checkpoint(ck.dir));
+  s.length *= 2;
+  ck.resume = true;
+  try {
+    run_slope_localisation(s, 4, ck);
+    FAIL() << "a checkpoint of another arc length was resumed";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("arc=0.0005"), std::string::npos) << e.what();
+    EXPECT_EQ(e.key(), "--resume");
+  }
+}
+
+int main(int argc, char** argv) {
+  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  ::testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
