@@ -12,6 +12,7 @@
 #include "apps/run_directory.hpp"
 #include "apps/scenes/multiscale.hpp"
 #include "apps/scenes/multiscale_library.hpp"
+#include "apps/study_checkpoints.hpp"
 #include "base/error.hpp"
 #include "coupling/rev_law.hpp"
 #include "dem/io/output.hpp"
@@ -112,14 +113,13 @@ CLI::App* add_localisation_command(CLI::App& app, LocalisationOptions& o) {
                 "Override an entry of the REV scene, e.g. \"REV/Library seeds=4\" (repeatable)");
   c->add_option("--fields", o.fields,
                 "New folder for each run's final point field (x, y, plastic shear strain, its "
-                "growth since the peak), one CSV per run, and the study's JSON; the slope's "
-                "also holds its checkpoints");
+                "growth since the peak), one CSV per run, the study's JSON and its checkpoints");
   c->add_option("--resume", o.resume,
-                "slope: continue the interrupted study in this folder (its --fields): the same "
-                "command with --resume DIR in place of --fields DIR");
+                "Continue the interrupted study in this folder (its --fields): the same command "
+                "with --resume DIR in place of --fields DIR");
   c->add_option("--checkpoint-every", o.checkpoint_every,
-                "slope, with --fields: converged steps between checkpoints of the run in "
-                "progress (0: on SIGINT / SIGTERM only)")
+                "With --fields: converged steps between checkpoints of the run in progress (0: "
+                "on SIGINT / SIGTERM only)")
       ->capture_default_str();
   return c;
 }
@@ -167,14 +167,24 @@ std::unique_ptr<RevSetup> read_rev_scene(const LocalisationOptions& o,
   return r;
 }
 
+// The row of one run's table (rank 0).
+void print_row(const nlohmann::json& r) {
+  std::fprintf(stderr,
+               "%10.4g %12.4g %6u %8lu | %10.1f %9.5f %12.1f | %9.4f %6.2f %8.1f | %8.1f %6u "
+               "%s\n",
+               r["modulus_N"].get<double>(), r["internal_length_m"].get<double>(),
+               r["cells_x"].get<unsigned>(), r["dofs"].get<unsigned long>(),
+               r["peak_stress_Pa"].get<double>(), r["peak_strain"].get<double>(),
+               r["stress_at_twice_peak_strain_Pa"].get<double>(), r["band_width_m"].get<double>(),
+               r["band_width_cells"].get<double>(), r["band_angle_deg"].get<double>(),
+               r["seconds"].get<double>(), r["newton_iterations"].get<unsigned>(),
+               r["stopped"].get<std::string>().c_str());
+}
+
 } // namespace
 
 StudyOutput run_localisation_study(const LocalisationOptions& o) {
   if (o.geometry == "slope") return run_slope_localisation_study(o);
-  if (!o.resume.empty())
-    throw InputError("checkpoints and --resume are offered for --geometry slope only (a biaxial "
-                     "study runs start to end)",
-                     "localisation", 0, "--resume");
   const MpiSession mpi;
   const bool root = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
   fem::BiaxialLocalisation setup = o.setup;
@@ -220,6 +230,10 @@ StudyOutput run_localisation_study(const LocalisationOptions& o) {
          {"mohr_coulomb_peak_Pa", fem::mohr_coulomb_axial_stress(setup, m.cohesion)},
          {"mohr_coulomb_residual_Pa", fem::mohr_coulomb_axial_stress(setup, m.residual_cohesion)}});
   }
+  const nlohmann::json study = {
+      {"setup", j["setup"]}, {"cells", o.cells}, {"moduli", o.moduli}, {"path", o.path}};
+  const StudyCheckpoints checkpoints(o.resume.empty() ? o.fields : o.resume, !o.resume.empty(),
+                                     study, o.checkpoint_every, root);
   if (root)
     std::fprintf(stderr, "%10s %12s %6s %8s | %10s %9s %12s | %9s %6s %8s | %8s %6s %s\n", "D [N]",
                  "l=sqrt(D/G)", "cells", "dofs", "peak [Pa]", "at strain", "2x peak [Pa]",
@@ -230,18 +244,23 @@ StudyOutput run_localisation_study(const LocalisationOptions& o) {
       s.modulus = D;
       s.dissipation_control = o.path == "dissipation" && D == 0;
       s.arc_length = o.path == "arc-length";
+      const std::string tag = run_tag(D, n);
+      if (const auto done = checkpoints.finished(tag)) { // finished before the stop
+        j["runs"].push_back(*done);
+        if (root) print_row(*done);
+        continue;
+      }
       // A fresh law per run: it is attached to that run's points.
       std::unique_ptr<coupling::RevLaw> law;
       if (rev) law = std::make_unique<coupling::RevLaw>(rev->lib.samples, rev->in.settings);
-      const fem::LocalisationRun r = fem::run_biaxial_localisation(s, n, law.get());
+      const fem::LocalisationRun r =
+          fem::run_biaxial_localisation(s, n, law.get(), checkpoints.run(tag));
+      if (r.interrupted) {
+        if (folder) folder->finish("interrupted (checkpoint written)");
+        checkpoints.interrupted(tag, r.strain.size());
+        return {"", 3};
+      }
       const double l = std::sqrt(D / shear);
-      if (root)
-        std::fprintf(stderr,
-                     "%10.4g %12.4g %6u %8lu | %10.1f %9.5f %12.1f | %9.4f %6.2f %8.1f | "
-                     "%8.1f %6u %s\n",
-                     D, l, n, r.dofs, r.peak_stress, r.peak_strain, r.stress_at_twice_peak,
-                     r.band_width, r.band_cells, r.band_angle_deg, r.seconds, r.iterations,
-                     r.stopped.c_str());
       j["runs"].push_back(
           {{"model", D > 0 ? "second-gradient" : "classical"},
            {"modulus_N", D},
@@ -276,10 +295,13 @@ StudyOutput run_localisation_study(const LocalisationOptions& o) {
            {"dissipation_J_per_m", r.dissipation},
            {"w2_negative_area_fraction", r.w2_negative_fraction},
            {"w2_min_normalised", r.w2_min_normalised}});
+      j["runs"].back()["resumed_at_step"] = r.resumed_at;
+      if (root) print_row(j["runs"].back());
       if (folder)
         write_point_field(*folder, D, n, r.field,
                           rev ? "x_m,y_m,shear_strain,growth_since_peak\n"
                               : "x_m,y_m,plastic_shear_strain,growth_since_peak\n");
+      checkpoints.finish(tag, j["runs"].back());
     }
   return {finish_study(folder.get(), j, root), 0};
 }

@@ -36,8 +36,8 @@ struct LocalisationOptions {
   std::string geometry = "biaxial";
   fem::SlopeLocalisation slope;
   bool path_given = false; // --path was on the command line (refused for the slope)
-  // The slope: a study's interrupted folder (its --fields) to continue, the same command
-  // otherwise; checkpoints of the run in progress every this many converged steps.
+  // A study's interrupted folder (its --fields) to continue, the same command otherwise;
+  // checkpoints of the run in progress every this many converged steps (apps/study_checkpoints).
   std::string resume;
   unsigned checkpoint_every = 10;
 };
@@ -51,10 +51,10 @@ struct StudyOutput {
 
 // Adds the subcommand and its options (every entry of the setup, with units) to app.
 CLI::App* add_localisation_command(CLI::App& app, LocalisationOptions& o);
-// Runs every (D, mesh) pair. Throws InputError for a setup the law or the mesh refuses.
+// Runs every (D, mesh) pair, with checkpoints in its folder and --resume. Throws InputError for
+// a setup the law or the mesh refuses.
 StudyOutput run_localisation_study(const LocalisationOptions& o);
-// The same for --geometry slope (apps/slope_localisation_study.cpp), with checkpoints in its
-// folder and --resume.
+// The same for --geometry slope (apps/slope_localisation_study.cpp).
 StudyOutput run_slope_localisation_study(const LocalisationOptions& o);
 
 class RunDirectory;

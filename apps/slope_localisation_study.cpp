@@ -7,25 +7,17 @@
 
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <memory>
 
 #include "apps/localisation_study.hpp"
 #include "apps/mpi_session.hpp"
 #include "apps/run_directory.hpp"
+#include "apps/study_checkpoints.hpp"
 #include "base/error.hpp"
-#include "dem/io/output.hpp"
 
 namespace mesogran::app {
 
 namespace {
-
-// A run's name in the folder: classical_N or second_gradient_DD_N (its point field's stem).
-std::string run_tag(double D, unsigned n) {
-  return (D > 0 ? "second_gradient_D" + std::to_string(std::lround(D)) : std::string("classical")) +
-         "_" + std::to_string(n);
-}
 
 // The row of one run's table (rank 0).
 void print_row(const nlohmann::json& r) {
@@ -40,22 +32,6 @@ void print_row(const nlohmann::json& r) {
       r["band_width_cells"].get<double>(), r["band_area_m2"].get<double>(),
       r["band_point_scatter"].get<double>(), r["seconds"].get<double>(),
       r["newton_iterations"].get<unsigned>(), r["stopped"].get<std::string>().c_str());
-}
-
-// The first key where a and b differ ("" if none), a.b.c for nested objects.
-std::string first_difference(const nlohmann::json& a, const nlohmann::json& b,
-                             const std::string& at = "") {
-  if (a.is_object() && b.is_object()) {
-    for (const auto& [k, v] : a.items()) {
-      if (!b.contains(k)) return at + k;
-      const std::string d = first_difference(v, b[k], at + k + ".");
-      if (!d.empty()) return d;
-    }
-    for (const auto& [k, v] : b.items())
-      if (!a.contains(k)) return at + k;
-    return "";
-  }
-  return a == b ? "" : (at.empty() ? "(the whole)" : at.substr(0, at.size() - 1));
 }
 
 } // namespace
@@ -97,29 +73,8 @@ StudyOutput run_slope_localisation_study(const LocalisationOptions& o) {
   // What a resumed study must repeat: its setup and its runs, in the same order.
   const nlohmann::json study = {{"setup", j["setup"]}, {"cells", o.cells}, {"moduli", o.moduli}};
   const std::unique_ptr<RunDirectory> folder = open_study_folder(o, root);
-  const std::string dir = o.resume.empty() ? o.fields : o.resume;
-  const std::string checkpoints = dir + "/checkpoint";
-  if (!dir.empty()) {
-    if (!o.resume.empty()) {
-      std::ifstream in(checkpoints + "/study.json");
-      nlohmann::json saved;
-      try {
-        saved = nlohmann::json::parse(in);
-      } catch (const std::exception&) {
-        throw InputError("no study to resume (or it cannot be read)", checkpoints + "/study.json",
-                         0, "--resume");
-      }
-      const std::string d = first_difference(saved, study);
-      if (!d.empty())
-        throw InputError("the study in the folder was run with another " + d +
-                             ": repeat its command with --resume in place of --fields",
-                         checkpoints + "/study.json", 0, "--resume");
-    } else if (root) {
-      std::filesystem::create_directories(checkpoints);
-      io::write_atomically(checkpoints + "/study.json", study.dump(1) + "\n");
-    }
-    install_stop_handlers(); // from here SIGINT / SIGTERM ask for a checkpoint
-  }
+  const StudyCheckpoints checkpoints(o.resume.empty() ? o.fields : o.resume, !o.resume.empty(),
+                                     study, o.checkpoint_every, root);
   if (root)
     std::fprintf(stderr, "%10s %12s %6s %8s | %10s %9s %12s | %9s %6s %8s %7s | %8s %6s %s\n",
                  "D [N]", "l=sqrt(D/G)", "cells", "dofs", "peak [g]", "crest [m]", "2x crest [g]",
@@ -127,34 +82,17 @@ StudyOutput run_slope_localisation_study(const LocalisationOptions& o) {
   for (const double D : o.moduli)
     for (const unsigned n : o.cells) {
       const std::string tag = run_tag(D, n);
-      const std::string done = checkpoints + "/" + tag + ".json";
-      if (!o.resume.empty() && std::filesystem::exists(done)) { // finished before the stop
-        std::ifstream in(done);
-        j["runs"].push_back(nlohmann::json::parse(in));
-        if (root) print_row(j["runs"].back());
+      if (const auto done = checkpoints.finished(tag)) { // finished before the stop
+        j["runs"].push_back(*done);
+        if (root) print_row(*done);
         continue;
       }
       fem::SlopeLocalisation s = sl;
       s.modulus = D;
-      fem::RunCheckpoints ck;
-      if (!dir.empty()) {
-        ck.dir = checkpoints + "/" + tag;
-        if (root) std::filesystem::create_directories(ck.dir);
-        MPI_Barrier(MPI_COMM_WORLD);
-        ck.every = o.checkpoint_every;
-        ck.resume = !o.resume.empty() && fem::has_slope_checkpoint(ck.dir);
-        ck.stop = [] {
-          return dealii::Utilities::MPI::max(stop_requested() ? 1 : 0, MPI_COMM_WORLD) > 0;
-        };
-      }
-      const fem::SlopeLocalisationRun r = fem::run_slope_localisation(s, n, ck);
+      const fem::SlopeLocalisationRun r = fem::run_slope_localisation(s, n, checkpoints.run(tag));
       if (r.interrupted) {
         if (folder) folder->finish("interrupted (checkpoint written)");
-        if (root)
-          std::fprintf(stderr,
-                       "interrupted at step %zu of %s: checkpoint written; continue with the same "
-                       "command and --resume %s in place of --fields\n",
-                       r.load.size(), tag.c_str(), dir.c_str());
+        checkpoints.interrupted(tag, r.load.size());
         return {"", 3};
       }
       j["runs"].push_back({{"model", D > 0 ? "second-gradient" : "classical"},
@@ -180,15 +118,10 @@ StudyOutput run_slope_localisation_study(const LocalisationOptions& o) {
                            {"gravity_factor", r.load},
                            {"crest_displacement_m", r.crest}});
       if (root) print_row(j["runs"].back());
-      if (folder) {
+      if (folder)
         write_point_field(*folder, D, n, r.field,
                           "x_m,y_m,plastic_shear_strain,growth_since_peak\n");
-        io::write_atomically(done, j["runs"].back().dump(1) + "\n");
-      }
-      if (root && !ck.dir.empty()) { // its result is on disk: the path's state is not needed
-        std::error_code ec;
-        std::filesystem::remove_all(ck.dir, ec);
-      }
+      checkpoints.finish(tag, j["runs"].back());
     }
   return {finish_study(folder.get(), j, root), 0};
 }

@@ -110,10 +110,10 @@ public:
   const std::vector<double>& cost() const { return cost_; }
 
   // Every committed REV of this rank, with its point key, strain and cost, into one HDF5 file.
-  void save(const std::string& path) const;
+  void save(const std::string& path) const override;
   // Replaces the committed REVs by those of save() in any of paths (the files of every rank
   // that wrote them); points are matched by cell id and index, so the partition may differ.
-  void load(const std::vector<std::string>& paths);
+  void load(const std::vector<std::string>& paths) override;
   // Cost (s) of every cell in the files of save(), by cell id: the weights of a repartition.
   static std::map<std::string, double> saved_cell_costs(const std::vector<std::string>& paths);
 

@@ -5,6 +5,7 @@
 #include <boost/serialization/utility.hpp>
 #include <boost/serialization/vector.hpp>
 
+#include <algorithm>
 #include <fstream>
 
 #include "base/durable.hpp"
@@ -15,7 +16,8 @@ namespace mesogran::fem {
 void save_cells(const std::string& path, const dealii::DoFHandler<2>& dof,
                 const dealii::PETScWrappers::MPI::Vector& total,
                 const dealii::PETScWrappers::MPI::Vector& last,
-                const dealii::PETScWrappers::MPI::Vector* imbalance, const PointStorage& history) {
+                const dealii::PETScWrappers::MPI::Vector* imbalance, const PointStorage& history,
+                double last_dissipation) {
   std::vector<std::string> ids;
   std::vector<std::vector<double>> values, steps, held;
   std::vector<MaterialState> states;
@@ -37,10 +39,10 @@ void save_cells(const std::string& path, const dealii::DoFHandler<2>& dof,
   io::replace_file(path, [&](const std::string& tmp) {
     std::ofstream f(tmp, std::ios::binary);
     {
-      // The last step, then the held imbalance (empty: none), after the states: checkpoints
-      // written before they were kept end before them.
+      // The last step, the held imbalance (empty: none) and the last step's plastic work after
+      // the states: checkpoints written before they were kept end before them.
       boost::archive::binary_oarchive ar(f);
-      ar << ids << values << states << steps << held;
+      ar << ids << values << states << steps << held << last_dissipation;
     }
     f.close();
     // A full disk shows here, before the rename could replace the previous checkpoint.
@@ -56,6 +58,7 @@ SavedCells read_cells(const std::vector<std::string>& paths, unsigned nq) {
     std::vector<std::string> ids;
     std::vector<std::vector<double>> values, steps, held;
     std::vector<MaterialState> states;
+    double dissipated = 0;
     try {
       boost::archive::binary_iarchive ar(f);
       ar >> ids >> values >> states;
@@ -69,6 +72,11 @@ SavedCells read_cells(const std::vector<std::string>& paths, unsigned nq) {
       } catch (const boost::archive::archive_exception&) {
         held.clear(); // none held, or a checkpoint written before it was kept
       }
+      try {
+        if (!steps.empty()) ar >> dissipated;
+      } catch (const boost::archive::archive_exception&) {
+        dissipated = 0; // a checkpoint written before it was kept
+      }
     } catch (const boost::archive::archive_exception& e) {
       throw InputError(std::string("the continuum checkpoint cannot be read: ") + e.what(), path, 0,
                        "--resume");
@@ -78,8 +86,9 @@ SavedCells read_cells(const std::vector<std::string>& paths, unsigned nq) {
         (!held.empty() && held.size() != ids.size()))
       throw InputError("the checkpoint has another quadrature or element than this mesh's", path, 0,
                        "--resume");
+    saved.last_dissipation = std::max(saved.last_dissipation, dissipated);
     for (std::size_t c = 0; c < ids.size(); ++c)
-      saved[ids[c]] = {
+      saved.cells[ids[c]] = {
           values[c], steps.empty() ? std::vector<double>() : steps[c],
           held.empty() ? std::vector<double>() : held[c],
           std::vector<MaterialState>(states.begin() + c * nq, states.begin() + (c + 1) * nq)};
@@ -95,8 +104,8 @@ void restore_cells(const SavedCells& saved, const dealii::DoFHandler<2>& dof,
   std::vector<dealii::types::global_dof_index> dofs(dof.get_fe().n_dofs_per_cell());
   for (const auto& cell : dof.active_cell_iterators()) {
     if (!cell->is_locally_owned()) continue;
-    const auto it = saved.find(cell->id().to_string());
-    if (it == saved.end() || it->second.values.size() != dofs.size())
+    const auto it = saved.cells.find(cell->id().to_string());
+    if (it == saved.cells.end() || it->second.values.size() != dofs.size())
       throw InputError("the checkpoint has no state for cell " + cell->id().to_string(), "", 0,
                        "--resume");
     const SavedCell& s = it->second;

@@ -19,16 +19,20 @@ struct SavedCell {
   std::vector<double> values, step, imbalance; // step, imbalance: empty when not kept
   std::vector<MaterialState> states;
 };
-using SavedCells = std::map<std::string, SavedCell>; // by cell id
+struct SavedCells {
+  std::map<std::string, SavedCell> cells; // by cell id
+  double last_dissipation = 0; // plastic work of the last committed step, J/m (0: not kept)
+};
 
 // Writes this rank's locally owned cells of dof (total, last and imbalance ghosted; imbalance
-// may be null: none held) with the committed states of history, through path.tmp, fsync and
-// a rename (base/durable.hpp). Throws IoError when the write fails (the previous file at path
-// is then intact).
+// may be null: none held) with the committed states of history and the last step's plastic
+// work (the same on every rank), through path.tmp, fsync and a rename (base/durable.hpp). Throws
+// IoError when the write fails (the previous file at path is then intact).
 void save_cells(const std::string& path, const dealii::DoFHandler<2>& dof,
                 const dealii::PETScWrappers::MPI::Vector& total,
                 const dealii::PETScWrappers::MPI::Vector& last,
-                const dealii::PETScWrappers::MPI::Vector* imbalance, const PointStorage& history);
+                const dealii::PETScWrappers::MPI::Vector* imbalance, const PointStorage& history,
+                double last_dissipation = 0);
 
 // Reads the files of save_cells (those of every rank that wrote them) for cells of
 // points_per_cell points. Throws InputError (key --resume) for a file that cannot be read or

@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <functional>
+#include <memory>
 #include <type_traits>
 
 #include "base/error.hpp"
@@ -204,18 +206,83 @@ StepReport solve_step(Solid& solid, double& target, bool controlled, double inc,
 
 // point_law: the law keeps its own states (an REV): the band is read on the shear strain, the
 // initial stress is measured, and W2 comes from the strain field.
-template <class Solid>
-void drive(Solid& solid, double& target, const Tensor4& elastic, bool point_law,
-           const BiaxialLocalisation& s, LocalisationRun& out) {
-  const MPI_Comm comm = MPI_COMM_WORLD;
-  const double total = s.axial_strain * s.height, full = total / s.steps;
-  const double area = s.width * s.height;
-  std::vector<double> kappa_at_peak, kappa;
-  double increment = full, tau = 0, tau_max = 0, first_slope = 0, most_strain = 0;
+// What the path's loop carries from one step to the next, beside the solid and out's curves.
+struct PathState {
+  double increment = 0, tau = 0, tau_max = 0, first_slope = 0, most_strain = 0;
   unsigned cuts = 0, successes = 0;
   bool controlled = false;
+  std::vector<double> kappa_at_peak; // this rank's points' band measure at the peak
+};
+
+// Every value of a resumed path (target: the platen's displacement), in one list for saving
+// and loading.
+auto path_fields(PathState& p, double& target, LocalisationRun& o, double& seconds) {
+  return [&](auto& ar) {
+    ar& p.increment& p.tau& p.tau_max& p.first_slope& p.most_strain& p.cuts& p.successes;
+    ar& p.controlled& p.kappa_at_peak& target;
+    ar& o.strain& o.stress& o.dissipation& o.w2_negative_fraction& o.w2_min_normalised;
+    ar& o.peak_stress& o.peak_strain& o.first_controlled_step& o.snap_back& o.first_w2_step;
+    ar& o.first_w2_strain& o.first_w2_stress& o.first_w2_x& o.first_w2_y& o.iterations;
+    ar& o.failed_steps& seconds;
+  };
+}
+
+// What a checkpoint must match to be resumed: the mesh, the solid, the law and the path.
+std::string fingerprint(const BiaxialLocalisation& s, unsigned nx, const std::string& law) {
+  const auto& m = s.material;
+  char f[640];
+  std::snprintf(f, sizeof f,
+                "cells_x=%u width=%.17g height=%.17g law=%s E=%.17g nu=%.17g c=%.17g phi=%.17g "
+                "psi=%.17g H=%.17g c_r=%.17g confining=%.17g axial_strain=%.17g steps=%u "
+                "weak_size=%.17g weak_cohesion=%.17g D=%.17g dissipation=%d arc=%d "
+                "switch=%.17g",
+                nx, s.width, s.height, law.c_str(), m.young, m.poisson, m.cohesion, m.friction_deg,
+                m.dilatancy_deg, m.softening, m.residual_cohesion, s.confining, s.axial_strain,
+                s.steps, s.weak_size, s.weak_cohesion, s.modulus, s.dissipation_control ? 1 : 0,
+                s.arc_length ? 1 : 0, s.switch_slope);
+  return f;
+}
+
+template <class Solid>
+void drive(Solid& solid, double& target, const Tensor4& elastic, PointLaw* law,
+           const BiaxialLocalisation& s, unsigned nx, const RunCheckpoints& ck,
+           LocalisationRun& out) {
+  const MPI_Comm comm = MPI_COMM_WORLD;
+  const bool point_law = law != nullptr;
+  const double total = s.axial_strain * s.height, full = total / s.steps;
+  const double area = s.width * s.height;
+  const auto t0 = std::chrono::steady_clock::now();
+  double seconds = 0; // of the parts run before a resume
+  const auto elapsed = [&] {
+    return seconds + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  std::unique_ptr<PathCheckpointFolder> folder;
+  if (!ck.dir.empty()) folder = std::make_unique<PathCheckpointFolder>(ck.dir, comm);
+  const std::string id = fingerprint(s, nx, point_law ? law->name() : "drucker-prager");
+  PathState p;
+  p.increment = full;
+  const auto save = [&](double t) {
+    save_path(*folder, static_cast<long>(out.strain.size()), id, solid, law,
+              path_fields(p, target, out, t));
+    ++out.checkpoints;
+  };
+  std::vector<double>& kappa_at_peak = p.kappa_at_peak;
+  std::vector<double> kappa;
+  double &increment = p.increment, &tau = p.tau, &tau_max = p.tau_max;
+  double &first_slope = p.first_slope, &most_strain = p.most_strain;
+  unsigned &cuts = p.cuts, &successes = p.successes;
+  bool& controlled = p.controlled;
+  if (ck.resume) {
+    if (!folder) throw InputError("a resume needs the checkpoint folder", "", 0, "--resume");
+    const long steps = load_path(*folder, id, solid, law, path_fields(p, target, out, seconds));
+    if (static_cast<long>(out.strain.size()) != steps)
+      throw InputError("the path's checkpoint has " + std::to_string(out.strain.size()) +
+                           " steps where its record says " + std::to_string(steps),
+                       ck.dir, 0, "--resume");
+    out.resumed_at = steps;
+  }
   StepWork work(elastic, point_law);
-  work.start(solid);
+  work.start(solid); // the committed state, also of a resumed run
   // The committed state: each point's band measure into kappa, and the platen's stress (its
   // force over the width, compression positive: the points' stresses less the multiplier's
   // yy part). Collective.
@@ -229,12 +296,23 @@ void drive(Solid& solid, double& target, const Tensor4& elastic, bool point_law,
     });
     return dealii::Utilities::MPI::sum(force, comm) / area;
   };
-  const double initial = read();
-  out.strain.push_back(0);
-  out.stress.push_back(point_law ? initial : s.confining);
-  out.dissipation.push_back(0), out.w2_negative_fraction.push_back(0);
-  out.w2_min_normalised.push_back(1);
+  if (ck.resume) {
+    read(); // kappa of the committed state, should the path end before another step
+  } else {
+    const double initial = read();
+    out.strain.push_back(0);
+    out.stress.push_back(point_law ? initial : s.confining);
+    out.dissipation.push_back(0), out.w2_negative_fraction.push_back(0);
+    out.w2_min_normalised.push_back(1);
+  }
   while (-target < total * (1 - 1e-12)) {
+    if (ck.stop && ck.stop()) {
+      if (folder) save(elapsed());
+      out.interrupted = true;
+      out.stopped = "interrupted";
+      out.seconds = elapsed();
+      return;
+    }
     if (out.strain.size() > s.max_steps) {
       out.stopped = "the step limit (" + std::to_string(s.max_steps) + ") at axial strain " +
                     std::to_string(-target / s.height);
@@ -301,6 +379,7 @@ void drive(Solid& solid, double& target, const Tensor4& elastic, bool point_law,
       controlled = true, tau = tau_max = solid.last_step_rms(), cuts = 0, successes = 0;
       out.first_controlled_step = static_cast<long>(out.strain.size());
     }
+    if (folder && ck.every > 0 && out.strain.size() % ck.every == 0) save(elapsed());
   }
   out.end_strain = -target / s.height;
   for (std::size_t k = 1; k < out.strain.size(); ++k)
@@ -315,6 +394,7 @@ void drive(Solid& solid, double& target, const Tensor4& elastic, bool point_law,
     out.first_w2_band_distance =
         std::fabs(out.first_w2_x - out.band_x - out.band_slope * (out.first_w2_y - out.band_y)) /
         std::sqrt(1 + out.band_slope * out.band_slope);
+  out.seconds = elapsed();
 }
 
 } // namespace
@@ -349,7 +429,7 @@ void check_biaxial_localisation(const BiaxialLocalisation& s, unsigned nx) {
 }
 
 LocalisationRun run_biaxial_localisation(const BiaxialLocalisation& s, unsigned nx,
-                                         PointLaw* point_law) {
+                                         PointLaw* point_law, const RunCheckpoints& checkpoints) {
   check_biaxial_localisation(s, nx);
   if (point_law && s.weak_cohesion < 1)
     throw InputError("a weak zone lowers the Drucker-Prager cohesion; a point law (REVs) is "
@@ -357,7 +437,6 @@ LocalisationRun run_biaxial_localisation(const BiaxialLocalisation& s, unsigned 
   if (point_law && s.dissipation_control)
     throw InputError("dissipation control needs the plastic work, which a point law's states "
                      "do not give");
-  const auto start = std::chrono::steady_clock::now();
   LocalisationRun out;
   out.cells_x = nx;
   out.cells_y = static_cast<unsigned>(std::lround(s.height / s.width * nx));
@@ -392,7 +471,7 @@ LocalisationRun run_biaxial_localisation(const BiaxialLocalisation& s, unsigned 
     if (!point_law) solid.set_initial_states(initial);
     out.dofs = solid.n_dofs();
     drive(solid, target, point_law ? point_law->elastic_tangent() : law.elastic_tangent(),
-          point_law != nullptr, s, out);
+          point_law, s, nx, checkpoints, out);
   };
   if (s.modulus > 0 && point_law) {
     SecondGradientSolid solid(tria, *point_law, 0.0, s.modulus, bcs, s.newton);
@@ -407,7 +486,6 @@ LocalisationRun run_biaxial_localisation(const BiaxialLocalisation& s, unsigned 
     QuasiStaticSolid solid(tria, law, 0.0, 2, bcs, s.newton, false, 3);
     prepare(solid);
   }
-  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
 }
 

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "fem/constitutive.hpp"
+#include "fem/path_checkpoint.hpp"
 #include "fem/point_law.hpp"
 #include "fem/solid.hpp"
 
@@ -60,7 +61,10 @@ struct LocalisationRun {
   // peak, four numbers a point.
   std::vector<double> field;
   unsigned iterations = 0, failed_steps = 0; // Newton iterations of all solves; cut steps
-  double seconds = 0;
+  double seconds = 0;                        // wall time of the whole path, resumed parts summed
+  bool interrupted = false;                  // checkpoints.stop ended it: its checkpoint is written
+  long resumed_at = -1;     // converged steps of the checkpoint it resumed from (-1: not resumed)
+  unsigned checkpoints = 0; // written by this call
   // Along the path, beside strain and stress (the first entry is the initial state): the plastic
   // work of each step (J/m), and the second-order work W2 = dsigma : deps of its points (2.4),
   // normalised by |dsigma| |deps|: the area fraction where it is <= 0 and its minimum.
@@ -88,9 +92,13 @@ void check_biaxial_localisation(const BiaxialLocalisation& setup, unsigned nx);
 // points): the first-gradient law instead of setup.material's, e.g. an REV per Gauss point.
 // Its points start from its own states, the band is read on the shear strain eps_1 - eps_2
 // grown since the peak (the field's "plastic" columns), W2 on the strain increments, and the
-// plastic work is 0 (not known); no weak zone, no dissipation control.
+// plastic work is 0 (not known); no weak zone, no dissipation control. With checkpoints.dir,
+// checkpoints as RunCheckpoints (fem/path_checkpoint.hpp) says, the point law's own states
+// (an REV's) in them; a resume throws InputError (key --resume) when dir has no checkpoint or
+// one of another setup, law or number of ranks.
 LocalisationRun run_biaxial_localisation(const BiaxialLocalisation& setup, unsigned nx,
-                                         PointLaw* point_law = nullptr);
+                                         PointLaw* point_law = nullptr,
+                                         const RunCheckpoints& checkpoints = {});
 
 // Axial stress of Mohr-Coulomb's plane-strain collapse at cohesion c, Pa (compression
 // positive): the residual plateau of a fully softened band when c = c_r.

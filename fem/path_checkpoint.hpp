@@ -6,11 +6,33 @@
 
 #include <mpi.h>
 
+#include <boost/archive/binary_iarchive.hpp>
+#include <boost/archive/binary_oarchive.hpp>
+#include <boost/serialization/string.hpp>
+#include <boost/serialization/vector.hpp>
+
+#include <fstream>
 #include <functional>
 #include <string>
 #include <vector>
 
+#include "base/durable.hpp"
+#include "base/error.hpp"
+#include "fem/point_law.hpp"
+
 namespace mesogran::fem {
+
+// Checkpoints of one followed path, so that a run on a fine mesh can span sessions: every
+// `every` converged steps, and when stop() says so, the solid, the point law's own states and
+// the path's state go to dir (PathCheckpointFolder). A resumed run continues from dir's
+// checkpoint, with the same setup and number of ranks, along the path the uninterrupted run
+// would have taken.
+struct RunCheckpoints {
+  std::string dir;            // an existing folder for this run's files ("": no checkpoints)
+  unsigned every = 10;        // converged steps between checkpoints (0: on stop only)
+  bool resume = false;        // continue from dir's checkpoint
+  std::function<bool()> stop; // collective; true: checkpoint and return, interrupted
+};
 
 class PathCheckpointFolder {
 public:
@@ -39,5 +61,49 @@ private:
   int rank_ = 0, ranks_ = 1;
   int slot_ = -1; // slot of the newest checkpoint (-1: none yet)
 };
+
+// Writes a checkpoint after `steps` converged steps: the solid's save(), the law's save()
+// (law may be null), and fields(archive) of this rank's path state (a generic lambda that
+// applies `ar & x` to every value, the same for loading). Collective; throws IoError.
+template <class Solid, class Fields>
+void save_path(PathCheckpointFolder& folder, long steps, const std::string& fingerprint,
+               const Solid& solid, const PointLaw* law, Fields&& fields) {
+  folder.write(steps, fingerprint, [&](const std::string& prefix) {
+    solid.save(folder.this_rank(prefix, "solid"));
+    if (law) law->save(folder.this_rank(prefix, "law"));
+    io::replace_file(folder.this_rank(prefix, "path"), [&](const std::string& tmp) {
+      std::ofstream f(tmp, std::ios::binary);
+      {
+        boost::archive::binary_oarchive ar(f);
+        fields(ar);
+      }
+      f.close();
+      if (!f) throw IoError("cannot write the path's checkpoint", tmp);
+    });
+  });
+}
+
+// Reads the newest checkpoint of save_path into solid, law (may be null) and fields; returns
+// its steps. Throws InputError (key --resume) as PathCheckpointFolder::newest and for a file
+// that cannot be read.
+template <class Solid, class Fields>
+long load_path(const PathCheckpointFolder& folder, const std::string& fingerprint, Solid& solid,
+               PointLaw* law, Fields&& fields) {
+  long steps = 0;
+  const std::string prefix = folder.newest(fingerprint, steps);
+  solid.load(folder.every_rank(prefix, "solid"));
+  if (law) law->load(folder.every_rank(prefix, "law"));
+  const std::string path = folder.this_rank(prefix, "path");
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw InputError("cannot read the path's checkpoint", path, 0, "--resume");
+  try {
+    boost::archive::binary_iarchive ar(f);
+    fields(ar);
+  } catch (const boost::archive::archive_exception& e) {
+    throw InputError(std::string("the path's checkpoint cannot be read: ") + e.what(), path, 0,
+                     "--resume");
+  }
+  return steps;
+}
 
 } // namespace mesogran::fem

@@ -60,6 +60,11 @@ public:
   // Elastic stiffness, for error estimates, Pa.
   virtual Tensor4 elastic_tangent() const = 0;
   virtual std::string name() const = 0;
+  // The committed states the law keeps itself (beyond the solver's MaterialState), this rank's
+  // into one file (a checkpoint, beside the solver's), and back from every rank's files,
+  // matched by point key (any partition). Throws IoError / InputError.
+  virtual void save(const std::string& path) const = 0;
+  virtual void load(const std::vector<std::string>& paths) = 0;
 };
 
 // The locally owned quadrature points of dof (fe, quadrature) in cell order: the order every
@@ -98,6 +103,9 @@ public:
   void revert_points() override {}
   Tensor4 elastic_tangent() const override { return law_->elastic_tangent(); }
   std::string name() const override { return law_->name(); }
+  // Its states are the solver's, which the solver's checkpoint holds: nothing of its own.
+  void save(const std::string&) const override {}
+  void load(const std::vector<std::string>&) override {}
 
 private:
   const ConstitutiveLaw* law_ = nullptr;

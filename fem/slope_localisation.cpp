@@ -2,19 +2,13 @@
 
 #include <deal.II/base/mpi.h>
 
-#include <boost/archive/binary_iarchive.hpp>
-#include <boost/archive/binary_oarchive.hpp>
-#include <boost/serialization/vector.hpp>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <functional>
 #include <memory>
 
-#include "base/durable.hpp"
 #include "base/error.hpp"
 #include "fem/path_checkpoint.hpp"
 #include "fem/second_gradient.hpp"
@@ -121,11 +115,12 @@ struct PathState {
 };
 
 // Every value of a resumed path, in one list for saving and loading.
-template <class Archive>
-void path_fields(Archive& ar, PathState& p, SlopeLocalisationRun& out, double& seconds) {
-  ar& p.lambda& p.before& p.length& p.cuts& p.successes& p.passed& p.peak_index& p.at_peak;
-  ar& out.load& out.crest& out.peak_load& out.crest_at_peak& out.iterations& out.failed_steps;
-  ar& seconds;
+auto path_fields(PathState& p, SlopeLocalisationRun& out, double& seconds) {
+  return [&](auto& ar) {
+    ar& p.lambda& p.before& p.length& p.cuts& p.successes& p.passed& p.peak_index& p.at_peak;
+    ar& out.load& out.crest& out.peak_load& out.crest_at_peak& out.iterations& out.failed_steps;
+    ar& seconds;
+  };
 }
 
 // What a checkpoint must match to be resumed: the run's mesh, solid, material and path.
@@ -141,47 +136,6 @@ std::string fingerprint(const SlopeLocalisation& s) {
                 m.dilatancy_deg, m.softening, m.residual_cohesion, s.density, s.gravity, s.start,
                 s.length, s.past_peak, s.modulus);
   return f;
-}
-
-template <class Solid>
-void save_path(PathCheckpointFolder& folder, const Solid& solid, const SlopeLocalisation& s,
-               PathState& p, SlopeLocalisationRun& out, double seconds) {
-  folder.write(static_cast<long>(out.load.size()), fingerprint(s), [&](const std::string& prefix) {
-    solid.save(folder.this_rank(prefix, "solid"));
-    io::replace_file(folder.this_rank(prefix, "path"), [&](const std::string& tmp) {
-      std::ofstream f(tmp, std::ios::binary);
-      {
-        boost::archive::binary_oarchive ar(f);
-        path_fields(ar, p, out, seconds);
-      }
-      f.close();
-      if (!f) throw IoError("cannot write the path's checkpoint", tmp);
-    });
-  });
-  ++out.checkpoints;
-}
-
-template <class Solid>
-void load_path(const PathCheckpointFolder& folder, Solid& solid, const SlopeLocalisation& s,
-               PathState& p, SlopeLocalisationRun& out, double& seconds) {
-  long steps = 0;
-  const std::string prefix = folder.newest(fingerprint(s), steps);
-  solid.load(folder.every_rank(prefix, "solid"));
-  const std::string path = folder.this_rank(prefix, "path");
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw InputError("cannot read the path's checkpoint", path, 0, "--resume");
-  try {
-    boost::archive::binary_iarchive ar(f);
-    path_fields(ar, p, out, seconds);
-  } catch (const boost::archive::archive_exception& e) {
-    throw InputError(std::string("the path's checkpoint cannot be read: ") + e.what(), path, 0,
-                     "--resume");
-  }
-  if (static_cast<long>(out.load.size()) != steps)
-    throw InputError("the path's checkpoint has " + std::to_string(out.load.size()) +
-                         " steps where its record says " + std::to_string(steps),
-                     path, 0, "--resume");
-  out.resumed_at = steps;
 }
 
 template <class Solid>
@@ -203,9 +157,20 @@ void drive(Solid& solid, const SlopeLocalisation& s, const RunCheckpoints& ck,
     return solid.displacement_near(crest).norm();
   };
   PathState p;
+  const auto save = [&](double t) {
+    save_path(*folder, static_cast<long>(out.load.size()), fingerprint(s), solid, nullptr,
+              path_fields(p, out, t));
+    ++out.checkpoints;
+  };
   if (ck.resume) {
     if (!folder) throw InputError("a resume needs the checkpoint folder", "", 0, "--resume");
-    load_path(*folder, solid, s, p, out, seconds);
+    const long steps =
+        load_path(*folder, fingerprint(s), solid, nullptr, path_fields(p, out, seconds));
+    if (static_cast<long>(out.load.size()) != steps)
+      throw InputError("the path's checkpoint has " + std::to_string(out.load.size()) +
+                           " steps where its record says " + std::to_string(steps),
+                       ck.dir, 0, "--resume");
+    out.resumed_at = steps;
   } else {
     StepReport r = solid.solve(gravity(s.start));
     out.iterations += r.iterations;
@@ -222,7 +187,7 @@ void drive(Solid& solid, const SlopeLocalisation& s, const RunCheckpoints& ck,
   }
   while (true) {
     if (ck.stop && ck.stop()) {
-      if (folder) save_path(*folder, solid, s, p, out, elapsed());
+      if (folder) save(elapsed());
       out.interrupted = true;
       out.stopped = "interrupted";
       out.seconds = elapsed();
@@ -257,8 +222,7 @@ void drive(Solid& solid, const SlopeLocalisation& s, const RunCheckpoints& ck,
     }
     p.passed = p.passed || p.lambda < (1 - kFall) * out.peak_load;
     if (p.passed && u >= s.past_peak * out.crest_at_peak) break;
-    if (folder && ck.every > 0 && out.load.size() % ck.every == 0)
-      save_path(*folder, solid, s, p, out, elapsed());
+    if (folder && ck.every > 0 && out.load.size() % ck.every == 0) save(elapsed());
   }
   out.end_crest = out.crest.back();
   if (!p.passed) out.peak_load = 0, out.crest_at_peak = 0; // no limit point on the path
@@ -312,10 +276,6 @@ SlopeLocalisationRun run_slope_localisation(const SlopeLocalisation& setup,
     drive(solid, s, checkpoints, out);
   }
   return out;
-}
-
-bool has_slope_checkpoint(const std::string& dir) {
-  return PathCheckpointFolder::exists(dir);
 }
 
 } // namespace mesogran::fem

@@ -9,12 +9,12 @@
 // discretisation on the slope as fem/localisation.hpp does on the biaxial test.
 #pragma once
 
-#include <functional>
 #include <string>
 #include <vector>
 
 #include "fem/constitutive.hpp"
 #include "fem/geometry.hpp"
+#include "fem/path_checkpoint.hpp"
 #include "fem/solid.hpp"
 
 namespace mesogran::fem {
@@ -36,18 +36,6 @@ struct SlopeLocalisation {
   unsigned max_cuts = 6;    // halvings of a failing step before the run stops
   double modulus = 0;       // D of the second-gradient law, N; 0: the classical solid
   NewtonSettings newton;
-};
-
-// Checkpoints of one run, so that a run on a fine mesh can span sessions: every `every`
-// converged steps, and when stop() says so, the solid and the path's state go to dir in one
-// of two slots, the slot named last in dir/progress (a kill during a write leaves the previous
-// checkpoint whole). A resumed run continues from dir's checkpoint, with the same setup and
-// number of ranks, along the path the uninterrupted run would have taken.
-struct RunCheckpoints {
-  std::string dir;            // an existing folder for this run's files ("": no checkpoints)
-  unsigned every = 10;        // converged steps between checkpoints (0: on stop only)
-  bool resume = false;        // continue from dir's checkpoint
-  std::function<bool()> stop; // collective; true: checkpoint and return, interrupted
 };
 
 struct SlopeLocalisationRun {
@@ -91,8 +79,5 @@ void check_slope_localisation(const SlopeLocalisation& setup);
 SlopeLocalisationRun run_slope_localisation(const SlopeLocalisation& setup,
                                             unsigned cells_per_height,
                                             const RunCheckpoints& checkpoints = {});
-
-// Whether dir holds a checkpoint of run_slope_localisation (its progress record).
-bool has_slope_checkpoint(const std::string& dir);
 
 } // namespace mesogran::fem

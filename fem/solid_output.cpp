@@ -206,17 +206,18 @@ void QuasiStaticSolid::save(const std::string& path) const {
   const bool imbalanced = imbalance_.size() == total_.size();
   dealii::PETScWrappers::MPI::Vector held(owned_, relevant_, comm_);
   if (imbalanced) held = imbalance_;
-  save_cells(path, dof_, ghosted, last, imbalanced ? &held : nullptr, history_);
+  save_cells(path, dof_, ghosted, last, imbalanced ? &held : nullptr, history_, last_dissipation_);
 }
 
 void QuasiStaticSolid::load(const std::vector<std::string>& paths) {
   const SavedCells saved = read_cells(paths, quadrature_.size());
   bool imbalanced = false;
-  for (const auto& s : saved)
+  for (const auto& s : saved.cells)
     imbalanced = imbalanced || !s.second.imbalance.empty();
   imbalanced = dealii::Utilities::MPI::max(imbalanced ? 1 : 0, comm_) > 0;
   if (imbalanced) imbalance_.reinit(owned_, comm_);
   restore_cells(saved, dof_, total_, last_step_, imbalanced ? &imbalance_ : nullptr, history_);
+  last_dissipation_ = saved.last_dissipation; // dissipation control predicts from it
   if (updated_lagrangian_) law_->set_configuration(configuration_keys());
 }
 

@@ -68,7 +68,7 @@ add_test(NAME fem.path_checkpoint_on_2_ranks
                  $<TARGET_FILE:fem_path_checkpoint_tests> ${MPIEXEC_POSTFLAGS})
 set_tests_properties(fem.path_checkpoint_on_2_ranks PROPERTIES
   ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
-  PASS_REGULAR_EXPRESSION "PASSED.*4 tests" FAIL_REGULAR_EXPRESSION "FAILED")
+  PASS_REGULAR_EXPRESSION "PASSED.*5 tests" FAIL_REGULAR_EXPRESSION "FAILED")
 add_test(NAME fem.solver_on_2_ranks
          COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 ${MPIEXEC_PREFLAGS}
                  $<TARGET_FILE:fem_solver_tests> ${MPIEXEC_POSTFLAGS})

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "base/error.hpp"
+#include "fem/localisation.hpp"
 #include "fem/path_checkpoint.hpp"
 #include "fem/slope_localisation.hpp"
 
@@ -83,7 +84,7 @@ void resume_follows_the_path(double modulus, const std::string& name) {
   ASSERT_TRUE(first.interrupted);
   EXPECT_EQ(first.load.size(), stop_at);
   EXPECT_GE(first.checkpoints, 2u);
-  EXPECT_TRUE(has_slope_checkpoint(ck.dir));
+  EXPECT_TRUE(PathCheckpointFolder::exists(ck.dir));
   ck.resume = true;
   ck.stop = {};
   const SlopeLocalisationRun rest = run_slope_localisation(s, 4, ck);
@@ -103,6 +104,54 @@ TEST(PathCheckpoint, ResumedClassicalSlopeFollowsTheUninterruptedPath) {
 
 TEST(PathCheckpoint, ResumedSecondGradientSlopeFollowsTheUninterruptedPath) {
   resume_follows_the_path(1000, "second_gradient_resume");
+}
+
+// The biaxial test: stopped half-way along its path (after the switch to path control) and
+// resumed, it gives the uninterrupted run's curve and W2 record.
+void biaxial_resume_follows_the_path(double modulus, bool arc_length, const std::string& name) {
+  BiaxialLocalisation s;
+  s.modulus = modulus;
+  s.arc_length = arc_length;
+  s.dissipation_control = !arc_length;
+  s.steps = 40;
+  s.axial_strain = 0.02;
+  const LocalisationRun whole = run_biaxial_localisation(s, 4);
+  ASSERT_GT(whole.first_controlled_step, 0);
+  ASSERT_GT(whole.strain.size(), static_cast<std::size_t>(whole.first_controlled_step) + 4);
+  RunCheckpoints ck;
+  ck.dir = folder(name);
+  ck.every = 3;
+  unsigned calls = 0;
+  const unsigned stop_at = static_cast<unsigned>(whole.first_controlled_step) + 2;
+  ck.stop = [&calls, stop_at] { return ++calls == stop_at; };
+  const LocalisationRun first = run_biaxial_localisation(s, 4, nullptr, ck);
+  ASSERT_TRUE(first.interrupted);
+  ck.resume = true;
+  ck.stop = {};
+  const LocalisationRun rest = run_biaxial_localisation(s, 4, nullptr, ck);
+  EXPECT_EQ(rest.resumed_at, static_cast<long>(stop_at));
+  EXPECT_EQ(whole.stopped, rest.stopped);
+  const double tol = dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) > 1 ? 1e-10 : 0.0;
+  ASSERT_EQ(whole.strain.size(), rest.strain.size());
+  for (std::size_t k = 0; k < whole.strain.size(); ++k) {
+    EXPECT_LE(std::abs(whole.strain[k] - rest.strain[k]), tol * std::abs(whole.strain[k])) << k;
+    EXPECT_LE(std::abs(whole.stress[k] - rest.stress[k]), tol * std::abs(whole.stress[k])) << k;
+    EXPECT_NEAR(whole.w2_min_normalised[k], rest.w2_min_normalised[k], tol) << k;
+  }
+  EXPECT_EQ(whole.first_controlled_step, rest.first_controlled_step);
+  EXPECT_EQ(whole.first_w2_step, rest.first_w2_step);
+  EXPECT_NEAR(whole.band_width, rest.band_width, tol * whole.band_width);
+  EXPECT_EQ(whole.iterations, rest.iterations);
+  if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0)
+    std::printf("biaxial, D = %g N, %s: %zu steps (path control from %ld), stopped at %u and "
+                "resumed, peak %.1f Pa\n",
+                modulus, arc_length ? "arc length" : "dissipation", whole.strain.size(),
+                whole.first_controlled_step, stop_at, rest.peak_stress);
+}
+
+TEST(PathCheckpoint, ResumedBiaxialRunsFollowTheUninterruptedPath) {
+  biaxial_resume_follows_the_path(0, false, "biaxial_dissipation");
+  biaxial_resume_follows_the_path(100, true, "biaxial_arc_length");
 }
 
 TEST(PathCheckpoint, AFailedWriteLeavesThePreviousCheckpointTheNewest) {
@@ -143,7 +192,7 @@ TEST(PathCheckpoint, ACheckpointOfAnotherSetupIsRefused) {
   ck.dir = folder("other_setup");
   ck.every = 2;
   run_slope_localisation(s, 4, ck);
-  ASSERT_TRUE(has_slope_checkpoint(ck.dir));
+  ASSERT_TRUE(PathCheckpointFolder::exists(ck.dir));
   s.length *= 2;
   ck.resume = true;
   try {

@@ -320,6 +320,44 @@ TEST(RevLaw, LocalisationStudyOfOneSampleIsItsElementTest) {
   EXPECT_THROW(run_biaxial_localisation(s, 1, &law), mesogran::InputError);
 }
 
+// The same study stopped after two steps and resumed from its checkpoint (the solid's state and
+// every REV's, RevLaw::save / load, in a fresh law): the uninterrupted run's curve, value for
+// value, in the second-gradient solid.
+TEST(RevLaw, LocalisationRunResumedFromItsCheckpointIsTheSameRun) {
+  using namespace mesogran::fem;
+  BiaxialLocalisation s;
+  s.width = 0.05, s.height = 0.1, s.confining = 1e5;
+  s.axial_strain = 8e-4, s.steps = 4, s.weak_cohesion = 1, s.modulus = 1e3;
+  s.newton = element_newton();
+  s.newton.tolerance = 1e-5;
+  const mc::RevLawSettings settings = element_settings();
+  mc::RevLaw whole_law(sample(), settings);
+  const LocalisationRun whole = run_biaxial_localisation(s, 1, &whole_law);
+  ASSERT_TRUE(whole.stopped.empty()) << whole.stopped;
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / "mesogran_rev_localisation_resume").string();
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  RunCheckpoints ck;
+  ck.dir = dir, ck.every = 0;
+  unsigned calls = 0;
+  ck.stop = [&calls] { return ++calls == 3; };
+  mc::RevLaw first_law(sample(), settings);
+  const LocalisationRun first = run_biaxial_localisation(s, 1, &first_law, ck);
+  ASSERT_TRUE(first.interrupted);
+  ASSERT_EQ(first.strain.size(), 3u);
+  ck.resume = true, ck.stop = {};
+  mc::RevLaw rest_law(sample(), settings);
+  const LocalisationRun rest = run_biaxial_localisation(s, 1, &rest_law, ck);
+  ASSERT_EQ(rest.strain.size(), whole.strain.size());
+  for (std::size_t k = 0; k < whole.strain.size(); ++k) {
+    EXPECT_EQ(rest.strain[k], whole.strain[k]) << k;
+    EXPECT_EQ(rest.stress[k], whole.stress[k]) << k;
+  }
+  std::printf("stopped after 2 steps and resumed: end stress %.3f Pa, uninterrupted %.3f Pa\n",
+              rest.stress.back(), whole.stress.back());
+}
+
 // The draw of a Gauss point's library sample: a function of its cell id and index only (the
 // same on any partition and in a resumed run), in range, and spread over the whole library.
 TEST(RevLibrary, DrawIsStableInRangeAndCoversTheLibrary) {
