@@ -215,15 +215,15 @@ struct PathState {
 };
 
 // Every value of a resumed path (target: the platen's displacement), in one list for saving
-// and loading.
-auto path_fields(PathState& p, double& target, LocalisationRun& o, double& seconds) {
+// and loading (PathRecorder appends the wall time).
+auto path_fields(PathState& p, double& target, LocalisationRun& o) {
   return [&](auto& ar) {
     ar& p.increment& p.tau& p.tau_max& p.first_slope& p.most_strain& p.cuts& p.successes;
     ar& p.controlled& p.kappa_at_peak& target;
     ar& o.strain& o.stress& o.dissipation& o.w2_negative_fraction& o.w2_min_normalised;
     ar& o.peak_stress& o.peak_strain& o.first_controlled_step& o.snap_back& o.first_w2_step;
     ar& o.first_w2_strain& o.first_w2_stress& o.first_w2_x& o.first_w2_y& o.iterations;
-    ar& o.failed_steps& seconds;
+    ar& o.failed_steps;
   };
 }
 
@@ -251,36 +251,18 @@ void drive(Solid& solid, double& target, const Tensor4& elastic, PointLaw* law,
   const bool point_law = law != nullptr;
   const double total = s.axial_strain * s.height, full = total / s.steps;
   const double area = s.width * s.height;
-  const auto t0 = std::chrono::steady_clock::now();
-  double seconds = 0; // of the parts run before a resume
-  const auto elapsed = [&] {
-    return seconds + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  };
-  std::unique_ptr<PathCheckpointFolder> folder;
-  if (!ck.dir.empty()) folder = std::make_unique<PathCheckpointFolder>(ck.dir, comm);
-  const std::string id = fingerprint(s, nx, point_law ? law->name() : "drucker-prager");
+  PathRecorder rec(ck, fingerprint(s, nx, point_law ? law->name() : "drucker-prager"), comm);
   PathState p;
   p.increment = full;
-  const auto save = [&](double t) {
-    save_path(*folder, static_cast<long>(out.strain.size()), id, solid, law,
-              path_fields(p, target, out, t));
-    ++out.checkpoints;
-  };
+  const auto save = [&] { rec.save(out.strain.size(), solid, law, path_fields(p, target, out)); };
   std::vector<double>& kappa_at_peak = p.kappa_at_peak;
   std::vector<double> kappa;
   double &increment = p.increment, &tau = p.tau, &tau_max = p.tau_max;
   double &first_slope = p.first_slope, &most_strain = p.most_strain;
   unsigned &cuts = p.cuts, &successes = p.successes;
   bool& controlled = p.controlled;
-  if (ck.resume) {
-    if (!folder) throw InputError("a resume needs the checkpoint folder", "", 0, "--resume");
-    const long steps = load_path(*folder, id, solid, law, path_fields(p, target, out, seconds));
-    if (static_cast<long>(out.strain.size()) != steps)
-      throw InputError("the path's checkpoint has " + std::to_string(out.strain.size()) +
-                           " steps where its record says " + std::to_string(steps),
-                       ck.dir, 0, "--resume");
-    out.resumed_at = steps;
-  }
+  if (rec.resuming())
+    out.resumed_at = rec.resume(solid, law, path_fields(p, target, out), out.strain);
   StepWork work(elastic, point_law);
   work.start(solid); // the committed state, also of a resumed run
   // The committed state: each point's band measure into kappa, and the platen's stress (its
@@ -296,7 +278,7 @@ void drive(Solid& solid, double& target, const Tensor4& elastic, PointLaw* law,
     });
     return dealii::Utilities::MPI::sum(force, comm) / area;
   };
-  if (ck.resume) {
+  if (rec.resuming()) {
     read(); // kappa of the committed state, should the path end before another step
   } else {
     const double initial = read();
@@ -306,11 +288,11 @@ void drive(Solid& solid, double& target, const Tensor4& elastic, PointLaw* law,
     out.w2_min_normalised.push_back(1);
   }
   while (-target < total * (1 - 1e-12)) {
-    if (ck.stop && ck.stop()) {
-      if (folder) save(elapsed());
+    if (rec.stop()) {
+      save();
       out.interrupted = true;
       out.stopped = "interrupted";
-      out.seconds = elapsed();
+      out.seconds = rec.elapsed(), out.checkpoints = rec.written();
       return;
     }
     if (out.strain.size() > s.max_steps) {
@@ -379,7 +361,7 @@ void drive(Solid& solid, double& target, const Tensor4& elastic, PointLaw* law,
       controlled = true, tau = tau_max = solid.last_step_rms(), cuts = 0, successes = 0;
       out.first_controlled_step = static_cast<long>(out.strain.size());
     }
-    if (folder && ck.every > 0 && out.strain.size() % ck.every == 0) save(elapsed());
+    if (rec.due(out.strain.size())) save();
   }
   out.end_strain = -target / s.height;
   for (std::size_t k = 1; k < out.strain.size(); ++k)
@@ -394,7 +376,7 @@ void drive(Solid& solid, double& target, const Tensor4& elastic, PointLaw* law,
     out.first_w2_band_distance =
         std::fabs(out.first_w2_x - out.band_x - out.band_slope * (out.first_w2_y - out.band_y)) /
         std::sqrt(1 + out.band_slope * out.band_slope);
-  out.seconds = elapsed();
+  out.seconds = rec.elapsed(), out.checkpoints = rec.written();
 }
 
 } // namespace

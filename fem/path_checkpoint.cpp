@@ -100,6 +100,15 @@ std::string PathCheckpointFolder::newest(const std::string& fingerprint, long& s
   return dir_ + "/slot" + std::to_string(p.slot) + "_";
 }
 
+PathRecorder::PathRecorder(const RunCheckpoints& ck, std::string fingerprint, MPI_Comm comm)
+    : ck_(ck), fingerprint_(std::move(fingerprint)), start_(std::chrono::steady_clock::now()) {
+  if (!ck_.dir.empty()) folder_ = std::make_unique<PathCheckpointFolder>(ck_.dir, comm);
+}
+
+double PathRecorder::elapsed() const {
+  return before_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+}
+
 std::vector<std::string> PathCheckpointFolder::every_rank(const std::string& prefix,
                                                           const std::string& stem) const {
   std::vector<std::string> files;

@@ -11,8 +11,10 @@
 #include <boost/serialization/string.hpp>
 #include <boost/serialization/vector.hpp>
 
+#include <chrono>
 #include <fstream>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -105,5 +107,58 @@ long load_path(const PathCheckpointFolder& folder, const std::string& fingerprin
   }
   return steps;
 }
+
+// A drive's side of its checkpoints: the folder (none without RunCheckpoints::dir), the wall
+// time of the whole path (the resumed parts summed, saved after the drive's own fields), and
+// the stop and the schedule of RunCheckpoints.
+class PathRecorder {
+public:
+  // fingerprint: what a resumed checkpoint must match (the run's setup).
+  PathRecorder(const RunCheckpoints& ck, std::string fingerprint, MPI_Comm comm);
+  // Seconds of the path so far, the parts before a resume included.
+  double elapsed() const;
+  // Collective: stop() of RunCheckpoints (false without one).
+  bool stop() const { return ck_.stop && ck_.stop(); }
+  // A checkpoint is due after this many converged steps.
+  bool due(std::size_t steps) const { return folder_ && ck_.every > 0 && steps % ck_.every == 0; }
+  bool resuming() const { return ck_.resume; }
+  unsigned written() const { return written_; }
+  // Writes a checkpoint after `steps` steps (nothing without a folder): save_path with
+  // fields and the elapsed time. Collective; throws IoError.
+  template <class Solid, class Fields>
+  void save(std::size_t steps, const Solid& solid, const PointLaw* law, Fields&& fields) {
+    if (!folder_) return;
+    double t = elapsed();
+    save_path(*folder_, static_cast<long>(steps), fingerprint_, solid, law, [&](auto& ar) {
+      fields(ar);
+      ar& t;
+    });
+    ++written_;
+  }
+  // Reads the newest checkpoint into solid, law and fields (load_path); curve is a field it
+  // fills with a value per step, checked against the record's steps. Returns the steps; throws
+  // InputError (key --resume).
+  template <class Solid, class Fields>
+  long resume(Solid& solid, PointLaw* law, Fields&& fields, const std::vector<double>& curve) {
+    if (!folder_) throw InputError("a resume needs the checkpoint folder", "", 0, "--resume");
+    const long steps = load_path(*folder_, fingerprint_, solid, law, [&](auto& ar) {
+      fields(ar);
+      ar& before_;
+    });
+    if (static_cast<long>(curve.size()) != steps)
+      throw InputError("the path's checkpoint has " + std::to_string(curve.size()) +
+                           " steps where its record says " + std::to_string(steps),
+                       ck_.dir, 0, "--resume");
+    return steps;
+  }
+
+private:
+  RunCheckpoints ck_;
+  std::string fingerprint_;
+  std::unique_ptr<PathCheckpointFolder> folder_;
+  double before_ = 0; // seconds of the parts before a resume
+  std::chrono::steady_clock::time_point start_;
+  unsigned written_ = 0;
+};
 
 } // namespace mesogran::fem

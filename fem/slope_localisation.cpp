@@ -114,12 +114,12 @@ struct PathState {
   std::vector<double> at_peak; // this rank's points' plastic shear strain at the peak
 };
 
-// Every value of a resumed path, in one list for saving and loading.
-auto path_fields(PathState& p, SlopeLocalisationRun& out, double& seconds) {
+// Every value of a resumed path, in one list for saving and loading (PathRecorder appends the
+// wall time).
+auto path_fields(PathState& p, SlopeLocalisationRun& out) {
   return [&](auto& ar) {
     ar& p.lambda& p.before& p.length& p.cuts& p.successes& p.passed& p.peak_index& p.at_peak;
     ar& out.load& out.crest& out.peak_load& out.crest_at_peak& out.iterations& out.failed_steps;
-    ar& seconds;
   };
 }
 
@@ -141,13 +141,7 @@ std::string fingerprint(const SlopeLocalisation& s) {
 template <class Solid>
 void drive(Solid& solid, const SlopeLocalisation& s, const RunCheckpoints& ck,
            SlopeLocalisationRun& out) {
-  const auto t0 = std::chrono::steady_clock::now();
-  double seconds = 0; // of the parts run before a resume
-  const auto elapsed = [&] {
-    return seconds + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  };
-  std::unique_ptr<PathCheckpointFolder> folder;
-  if (!ck.dir.empty()) folder = std::make_unique<PathCheckpointFolder>(ck.dir, MPI_COMM_WORLD);
+  PathRecorder rec(ck, fingerprint(s), MPI_COMM_WORLD);
   const dealii::Point<2> crest(s.geometry.crest_width, s.geometry.height);
   const auto gravity = [&s](double l) { return Vec2({0.0, -s.gravity * l}); };
   std::vector<double> kappa;
@@ -157,27 +151,16 @@ void drive(Solid& solid, const SlopeLocalisation& s, const RunCheckpoints& ck,
     return solid.displacement_near(crest).norm();
   };
   PathState p;
-  const auto save = [&](double t) {
-    save_path(*folder, static_cast<long>(out.load.size()), fingerprint(s), solid, nullptr,
-              path_fields(p, out, t));
-    ++out.checkpoints;
-  };
-  if (ck.resume) {
-    if (!folder) throw InputError("a resume needs the checkpoint folder", "", 0, "--resume");
-    const long steps =
-        load_path(*folder, fingerprint(s), solid, nullptr, path_fields(p, out, seconds));
-    if (static_cast<long>(out.load.size()) != steps)
-      throw InputError("the path's checkpoint has " + std::to_string(out.load.size()) +
-                           " steps where its record says " + std::to_string(steps),
-                       ck.dir, 0, "--resume");
-    out.resumed_at = steps;
+  const auto finish = [&] { out.seconds = rec.elapsed(), out.checkpoints = rec.written(); };
+  if (rec.resuming()) {
+    out.resumed_at = rec.resume(solid, nullptr, path_fields(p, out), out.load);
   } else {
     StepReport r = solid.solve(gravity(s.start));
     out.iterations += r.iterations;
     if (!r.converged) {
       out.stopped =
           "the first step (gravity factor " + std::to_string(s.start) + ") failed: " + r.failure;
-      out.seconds = elapsed();
+      finish();
       return;
     }
     solid.commit();
@@ -186,11 +169,11 @@ void drive(Solid& solid, const SlopeLocalisation& s, const RunCheckpoints& ck,
     out.peak_load = p.lambda, out.crest_at_peak = out.crest.back(), p.at_peak = kappa;
   }
   while (true) {
-    if (ck.stop && ck.stop()) {
-      if (folder) save(elapsed());
+    if (rec.stop()) {
+      rec.save(out.load.size(), solid, nullptr, path_fields(p, out));
       out.interrupted = true;
       out.stopped = "interrupted";
-      out.seconds = elapsed();
+      finish();
       return;
     }
     if (out.load.size() > s.max_steps) {
@@ -222,7 +205,7 @@ void drive(Solid& solid, const SlopeLocalisation& s, const RunCheckpoints& ck,
     }
     p.passed = p.passed || p.lambda < (1 - kFall) * out.peak_load;
     if (p.passed && u >= s.past_peak * out.crest_at_peak) break;
-    if (folder && ck.every > 0 && out.load.size() % ck.every == 0) save(elapsed());
+    if (rec.due(out.load.size())) rec.save(out.load.size(), solid, nullptr, path_fields(p, out));
   }
   out.end_crest = out.crest.back();
   if (!p.passed) out.peak_load = 0, out.crest_at_peak = 0; // no limit point on the path
@@ -234,7 +217,7 @@ void drive(Solid& solid, const SlopeLocalisation& s, const RunCheckpoints& ck,
       break;
     }
   measure_band(solid, p.at_peak, s, out);
-  out.seconds = elapsed();
+  finish();
 }
 
 } // namespace
