@@ -197,7 +197,7 @@ StudyOutput run_localisation_study(const LocalisationOptions& o) {
       s.arc_length = o.path == "arc-length";
       fem::check_biaxial_localisation(s, n);
     }
-  const std::unique_ptr<RunDirectory> folder = open_study_folder(o, root);
+  const std::string dir = check_study_folder(o); // before the library's preparation
   if (rev) rev->lib = prepare_library(rev->in, nullptr, rev->dir, MPI_COMM_WORLD);
   const auto& m = setup.material;
   double shear = m.young / (2 * (1 + m.poisson));
@@ -232,8 +232,9 @@ StudyOutput run_localisation_study(const LocalisationOptions& o) {
   }
   const nlohmann::json study = {
       {"setup", j["setup"]}, {"cells", o.cells}, {"moduli", o.moduli}, {"path", o.path}};
-  const StudyCheckpoints checkpoints(o.resume.empty() ? o.fields : o.resume, !o.resume.empty(),
-                                     study, o.checkpoint_every, root);
+  const StudyCheckpoints checkpoints(dir, !o.resume.empty(), study, o.checkpoint_every, root);
+  const std::unique_ptr<RunDirectory> folder = open_study_folder(o, root);
+  checkpoints.begin();
   if (root)
     std::fprintf(stderr, "%10s %12s %6s %8s | %10s %9s %12s | %9s %6s %8s | %8s %6s %s\n", "D [N]",
                  "l=sqrt(D/G)", "cells", "dofs", "peak [Pa]", "at strain", "2x peak [Pa]",
@@ -306,15 +307,21 @@ StudyOutput run_localisation_study(const LocalisationOptions& o) {
   return {finish_study(folder.get(), j, root), 0};
 }
 
-std::unique_ptr<RunDirectory> open_study_folder(const LocalisationOptions& o, bool root) {
+std::string check_study_folder(const LocalisationOptions& o) {
   if (!o.resume.empty() && !o.fields.empty())
     throw InputError("--resume continues the study in its folder: give it in place of --fields",
                      "localisation", 0, "--resume");
   const std::string& path = o.resume.empty() ? o.fields : o.resume;
-  if (path.empty()) return nullptr;
-  const FolderUse use = o.resume.empty() ? FolderUse::kNew : FolderUse::kResume;
-  RunDirectory::require(path, use);
-  return root ? std::make_unique<RunDirectory>(path, use) : nullptr;
+  if (!path.empty())
+    RunDirectory::require(path, o.resume.empty() ? FolderUse::kNew : FolderUse::kResume);
+  return path;
+}
+
+std::unique_ptr<RunDirectory> open_study_folder(const LocalisationOptions& o, bool root) {
+  const std::string path = check_study_folder(o);
+  if (path.empty() || !root) return nullptr;
+  return std::make_unique<RunDirectory>(path,
+                                        o.resume.empty() ? FolderUse::kNew : FolderUse::kResume);
 }
 
 nlohmann::json material_json(const fem::DruckerPragerParameters& m) {

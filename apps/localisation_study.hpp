@@ -58,8 +58,11 @@ StudyOutput run_localisation_study(const LocalisationOptions& o);
 StudyOutput run_slope_localisation_study(const LocalisationOptions& o);
 
 class RunDirectory;
-// The study's folder: --fields, new, or --resume, an interrupted one (checked on every rank,
-// taken on rank 0: root); null without either or off rank 0.
+// The study's folder, --fields (new) or --resume (an interrupted one), checked as
+// RunDirectory::require (InputError) and not touched; "" without either.
+std::string check_study_folder(const LocalisationOptions& o);
+// The same folder taken (on rank 0: root; checked on every rank); null without either or off
+// rank 0.
 std::unique_ptr<RunDirectory> open_study_folder(const LocalisationOptions& o, bool root);
 // The Drucker-Prager law's entries of a study's setup JSON, with units in their names.
 nlohmann::json material_json(const fem::DruckerPragerParameters& m);

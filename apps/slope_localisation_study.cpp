@@ -72,9 +72,10 @@ StudyOutput run_slope_localisation_study(const LocalisationOptions& o) {
   j["setup"].update(material_json(m));
   // What a resumed study must repeat: its setup and its runs, in the same order.
   const nlohmann::json study = {{"setup", j["setup"]}, {"cells", o.cells}, {"moduli", o.moduli}};
+  const StudyCheckpoints checkpoints(check_study_folder(o), !o.resume.empty(), study,
+                                     o.checkpoint_every, root);
   const std::unique_ptr<RunDirectory> folder = open_study_folder(o, root);
-  const StudyCheckpoints checkpoints(o.resume.empty() ? o.fields : o.resume, !o.resume.empty(),
-                                     study, o.checkpoint_every, root);
+  checkpoints.begin();
   if (root)
     std::fprintf(stderr, "%10s %12s %6s %8s | %10s %9s %12s | %9s %6s %8s %7s | %8s %6s %s\n",
                  "D [N]", "l=sqrt(D/G)", "cells", "dofs", "peak [g]", "crest [m]", "2x crest [g]",

@@ -38,27 +38,30 @@ std::string run_tag(double D, unsigned n) {
          "_" + std::to_string(n);
 }
 
-StudyCheckpoints::StudyCheckpoints(std::string dir, bool resume, const nlohmann::json& study,
+StudyCheckpoints::StudyCheckpoints(std::string dir, bool resume, nlohmann::json study,
                                    unsigned every, bool root)
-    : dir_(std::move(dir)), resume_(resume), root_(root), every_(every) {
-  if (dir_.empty()) return;
+    : dir_(std::move(dir)), study_(std::move(study)), resume_(resume), root_(root), every_(every) {
+  if (dir_.empty() || !resume_) return;
   const std::string record = checkpoint() + "/study.json";
-  if (resume_) {
-    std::ifstream in(record);
-    nlohmann::json saved;
-    try {
-      saved = nlohmann::json::parse(in);
-    } catch (const std::exception&) {
-      throw InputError("no study to resume (or it cannot be read)", record, 0, "--resume");
-    }
-    const std::string d = first_difference(saved, study);
-    if (!d.empty())
-      throw InputError("the study in the folder was run with another " + d +
-                           ": repeat its command with --resume in place of --fields",
-                       record, 0, "--resume");
-  } else if (root_) {
+  std::ifstream in(record);
+  nlohmann::json saved;
+  try {
+    saved = nlohmann::json::parse(in);
+  } catch (const std::exception&) {
+    throw InputError("no study to resume (or it cannot be read)", record, 0, "--resume");
+  }
+  const std::string d = first_difference(saved, study_);
+  if (!d.empty())
+    throw InputError("the study in the folder was run with another " + d +
+                         ": repeat its command with --resume in place of --fields",
+                     record, 0, "--resume");
+}
+
+void StudyCheckpoints::begin() const {
+  if (dir_.empty()) return;
+  if (!resume_ && root_) {
     std::filesystem::create_directories(checkpoint());
-    io::write_atomically(record, study.dump(1) + "\n");
+    io::write_atomically(checkpoint() + "/study.json", study_.dump(1) + "\n");
   }
   install_stop_handlers(); // from here SIGINT / SIGTERM ask for a checkpoint
 }

@@ -20,10 +20,12 @@ std::string run_tag(double D, unsigned n);
 class StudyCheckpoints {
 public:
   // dir "": no checkpoints. resume: study must equal DIR/checkpoint/study.json (else InputError,
-  // key --resume, naming the first entry that differs); otherwise it is written there (root).
-  // Installs the stop handlers. Collective.
-  StudyCheckpoints(std::string dir, bool resume, const nlohmann::json& study, unsigned every,
-                   bool root);
+  // key --resume, naming the first entry that differs). Touches nothing: call it before the
+  // study's folder is taken, so that a refused resume leaves the folder as it was.
+  StudyCheckpoints(std::string dir, bool resume, nlohmann::json study, unsigned every, bool root);
+  // Once the folder is taken: writes the record of a new study (root) and installs the stop
+  // handlers.
+  void begin() const;
   bool enabled() const { return !dir_.empty(); }
   // The JSON of run tag when a resumed study had finished it.
   std::optional<nlohmann::json> finished(const std::string& tag) const;
@@ -37,6 +39,7 @@ public:
 private:
   std::string checkpoint() const { return dir_ + "/checkpoint"; }
   std::string dir_;
+  nlohmann::json study_;
   bool resume_, root_;
   unsigned every_;
 };

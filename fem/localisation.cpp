@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <functional>
 #include <memory>
 #include <type_traits>
@@ -204,8 +203,6 @@ StepReport solve_step(Solid& solid, double& target, bool controlled, double inc,
   return r;
 }
 
-// point_law: the law keeps its own states (an REV): the band is read on the shear strain, the
-// initial stress is measured, and W2 comes from the strain field.
 // What the path's loop carries from one step to the next, beside the solid and out's curves.
 struct PathState {
   double increment = 0, tau = 0, tau_max = 0, first_slope = 0, most_strain = 0;
@@ -230,19 +227,17 @@ auto path_fields(PathState& p, double& target, LocalisationRun& o) {
 // What a checkpoint must match to be resumed: the mesh, the solid, the law and the path.
 std::string fingerprint(const BiaxialLocalisation& s, unsigned nx, const std::string& law) {
   const auto& m = s.material;
-  char f[640];
-  std::snprintf(f, sizeof f,
-                "cells_x=%u width=%.17g height=%.17g law=%s E=%.17g nu=%.17g c=%.17g phi=%.17g "
-                "psi=%.17g H=%.17g c_r=%.17g confining=%.17g axial_strain=%.17g steps=%u "
-                "weak_size=%.17g weak_cohesion=%.17g D=%.17g dissipation=%d arc=%d "
-                "switch=%.17g",
-                nx, s.width, s.height, law.c_str(), m.young, m.poisson, m.cohesion, m.friction_deg,
-                m.dilatancy_deg, m.softening, m.residual_cohesion, s.confining, s.axial_strain,
-                s.steps, s.weak_size, s.weak_cohesion, s.modulus, s.dissipation_control ? 1 : 0,
-                s.arc_length ? 1 : 0, s.switch_slope);
-  return f;
+  return SetupFingerprint()("cells_x", nx)("width", s.width)("height", s.height)("law", law)(
+             "E", m.young)("nu", m.poisson)("c", m.cohesion)("phi", m.friction_deg)(
+             "psi", m.dilatancy_deg)("H", m.softening)("c_r", m.residual_cohesion)(
+             "confining", s.confining)("axial_strain", s.axial_strain)("steps", s.steps)(
+             "weak_size", s.weak_size)("weak_cohesion", s.weak_cohesion)("D", s.modulus)(
+             "dissipation", s.dissipation_control)("arc", s.arc_length)("switch", s.switch_slope)
+      .str();
 }
 
+// point_law: the law keeps its own states (an REV): the band is read on the shear strain, the
+// initial stress is measured, and W2 comes from the strain field.
 template <class Solid>
 void drive(Solid& solid, double& target, const Tensor4& elastic, PointLaw* law,
            const BiaxialLocalisation& s, unsigned nx, const RunCheckpoints& ck,

@@ -68,8 +68,8 @@ void PathCheckpointFolder::write(long steps, const std::string& fingerprint,
     failed = 1, why = e.what();
   }
   int any = 0;
-  MPI_Allreduce(&failed, &any, 1, MPI_INT, MPI_MAX,
-                comm_); // every piece is on disk, or none counts
+  // Every piece is on disk, or none counts.
+  MPI_Allreduce(&failed, &any, 1, MPI_INT, MPI_MAX, comm_);
   if (any)
     throw IoError("a piece of the checkpoint was not written" + (why.empty() ? "" : ": " + why),
                   prefix);

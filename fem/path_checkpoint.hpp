@@ -15,6 +15,7 @@
 #include <fstream>
 #include <functional>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,24 @@ struct RunCheckpoints {
   unsigned every = 10;        // converged steps between checkpoints (0: on stop only)
   bool resume = false;        // continue from dir's checkpoint
   std::function<bool()> stop; // collective; true: checkpoint and return, interrupted
+};
+
+// A run's setup as "key=value key=value ...", what a resumed checkpoint must match: doubles
+// to 17 significant digits (as printf's %.17g, so that every value is told apart), of any
+// length.
+class SetupFingerprint {
+public:
+  SetupFingerprint() { text_.precision(17); }
+  // Appends key=value (a bool as 0 or 1).
+  template <class T> SetupFingerprint& operator()(const char* key, const T& value) {
+    if (text_.tellp() > 0) text_ << ' ';
+    text_ << key << '=' << value;
+    return *this;
+  }
+  std::string str() const { return text_.str(); }
+
+private:
+  std::ostringstream text_;
 };
 
 class PathCheckpointFolder {

@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <functional>
 #include <memory>
 
@@ -126,16 +125,13 @@ auto path_fields(PathState& p, SlopeLocalisationRun& out) {
 // What a checkpoint must match to be resumed: the run's mesh, solid, material and path.
 std::string fingerprint(const SlopeLocalisation& s) {
   const auto& m = s.material;
-  char f[512];
-  std::snprintf(f, sizeof f,
-                "cells_per_height=%u height=%.17g angle=%.17g crest=%.17g E=%.17g nu=%.17g "
-                "c=%.17g phi=%.17g psi=%.17g H=%.17g c_r=%.17g rho=%.17g g=%.17g start=%.17g "
-                "arc=%.17g past_peak=%.17g D=%.17g",
-                s.geometry.cells_per_height, s.geometry.height, s.geometry.angle_deg,
-                s.geometry.crest_width, m.young, m.poisson, m.cohesion, m.friction_deg,
-                m.dilatancy_deg, m.softening, m.residual_cohesion, s.density, s.gravity, s.start,
-                s.length, s.past_peak, s.modulus);
-  return f;
+  return SetupFingerprint()("cells_per_height", s.geometry.cells_per_height)("height",
+                                                                             s.geometry.height)(
+             "angle", s.geometry.angle_deg)("crest", s.geometry.crest_width)("E", m.young)(
+             "nu", m.poisson)("c", m.cohesion)("phi", m.friction_deg)("psi", m.dilatancy_deg)(
+             "H", m.softening)("c_r", m.residual_cohesion)("rho", s.density)("g", s.gravity)(
+             "start", s.start)("arc", s.length)("past_peak", s.past_peak)("D", s.modulus)
+      .str();
 }
 
 template <class Solid>

@@ -1,6 +1,6 @@
 # `mesogran localisation --geometry slope`: SIGINT during the second run of a study writes its
 # checkpoint and exits 3 ("interrupted"); --resume with another setup is refused (exit 2,
-# naming what differs); --resume with the same command takes the first run's result from the
+# naming what differs, the folder's status unchanged); --resume with the same command takes the first run's result from the
 # folder, continues the second from its checkpoint and gives the curves of the uninterrupted
 # study, value for value.
 file(REMOVE_RECURSE ${WORK})
@@ -41,6 +41,10 @@ execute_process(COMMAND ${MESOGRAN} ${base} --arc-length 1e-3 --resume ${WORK}/c
                 RESULT_VARIABLE rc ERROR_VARIABLE err)
 if(NOT rc EQUAL 2 OR NOT err MATCHES "arc_length_m")
   message(FATAL_ERROR "a resume with another arc length must be refused, naming it (${rc}): ${err}")
+endif()
+file(READ ${WORK}/cut/status status)
+if(NOT status MATCHES "^interrupted")
+  message(FATAL_ERROR "a refused resume must leave the folder as it was; its status is '${status}'")
 endif()
 execute_process(COMMAND ${MESOGRAN} ${args} --resume ${WORK}/cut
                 RESULT_VARIABLE rc OUTPUT_VARIABLE cut ERROR_VARIABLE err)
