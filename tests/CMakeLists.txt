@@ -63,24 +63,19 @@ deal_ii_setup_target(fem_path_checkpoint_tests)
 target_compile_options(fem_path_checkpoint_tests PRIVATE ${MESOGRAN_WARNINGS} -Wno-shadow)
 gtest_discover_tests(fem_path_checkpoint_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "fem.")
 find_package(MPI REQUIRED COMPONENTS CXX)
-add_test(NAME fem.path_checkpoint_on_2_ranks
-         COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 ${MPIEXEC_PREFLAGS}
-                 $<TARGET_FILE:fem_path_checkpoint_tests> ${MPIEXEC_POSTFLAGS})
-set_tests_properties(fem.path_checkpoint_on_2_ranks PROPERTIES
-  ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
-  PASS_REGULAR_EXPRESSION "PASSED.*5 tests" FAIL_REGULAR_EXPRESSION "FAILED")
-add_test(NAME fem.solver_on_2_ranks
-         COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 ${MPIEXEC_PREFLAGS}
-                 $<TARGET_FILE:fem_solver_tests> ${MPIEXEC_POSTFLAGS})
-add_test(NAME fem.second_gradient_on_2_ranks
-         COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 ${MPIEXEC_PREFLAGS}
-                 $<TARGET_FILE:fem_second_gradient_tests> ${MPIEXEC_POSTFLAGS})
-set_tests_properties(fem.second_gradient_on_2_ranks PROPERTIES
-  ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
-  PASS_REGULAR_EXPRESSION "PASSED.*3 tests" FAIL_REGULAR_EXPRESSION "FAILED")
-set_tests_properties(fem.solver_on_2_ranks PROPERTIES
-  ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
-  PASS_REGULAR_EXPRESSION "PASSED.*14 tests" FAIL_REGULAR_EXPRESSION "FAILED")
+# A gtest program on 2 MPI ranks (as root, more ranks than cores allowed): it passes when
+# every rank ran all `count` tests.
+function(add_two_rank_test name target count)
+  add_test(NAME ${name}
+           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 ${MPIEXEC_PREFLAGS}
+                   $<TARGET_FILE:${target}> ${MPIEXEC_POSTFLAGS})
+  set_tests_properties(${name} PROPERTIES
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
+    PASS_REGULAR_EXPRESSION "PASSED.*${count} tests" FAIL_REGULAR_EXPRESSION "FAILED")
+endfunction()
+add_two_rank_test(fem.path_checkpoint_on_2_ranks fem_path_checkpoint_tests 5)
+add_two_rank_test(fem.solver_on_2_ranks fem_solver_tests 14)
+add_two_rank_test(fem.second_gradient_on_2_ranks fem_second_gradient_tests 3)
 
 # mesogran slope: the default scene serial and on 2 ranks; the factor of safety of the
 # Griffiths & Lane slope.
