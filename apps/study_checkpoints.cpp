@@ -80,6 +80,9 @@ std::optional<nlohmann::json> StudyCheckpoints::finished(const std::string& tag)
 
 fem::RunCheckpoints StudyCheckpoints::run(const std::string& tag) const {
   fem::RunCheckpoints ck;
+  ck.progress = [tag](const std::string& line) {
+    std::fprintf(stderr, "%s %s\n", tag.c_str(), line.c_str());
+  };
   if (dir_.empty()) return ck;
   ck.dir = checkpoint() + "/" + tag;
   if (root_) std::filesystem::create_directories(ck.dir);

@@ -29,7 +29,8 @@ public:
   bool enabled() const { return !dir_.empty(); }
   // The JSON of run tag when a resumed study had finished it.
   std::optional<nlohmann::json> finished(const std::string& tag) const;
-  // The checkpoints of run tag (its folder made; resumed when it holds one). Collective.
+  // The checkpoints of run tag (its folder made; resumed when it holds one) and its progress
+  // lines, "<tag> step N: ...", on stderr. Collective.
   fem::RunCheckpoints run(const std::string& tag) const;
   // Keeps the finished run's JSON and removes its path's checkpoint (root).
   void finish(const std::string& tag, const nlohmann::json& run) const;

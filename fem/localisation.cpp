@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <memory>
 #include <type_traits>
@@ -357,6 +358,11 @@ void drive(Solid& solid, double& target, const Tensor4& elastic, PointLaw* law,
       out.first_controlled_step = static_cast<long>(out.strain.size());
     }
     if (rec.due(out.strain.size())) save();
+    char what[128];
+    std::snprintf(what, sizeof what,
+                  "axial strain %.4f %%, axial stress %.2f kPa%s, W2 <= 0 on %.1f %%", 100 * strain,
+                  stress / 1e3, controlled ? " (path controlled)" : "", 100 * w.negative_fraction);
+    rec.progress(out.strain.size() - 1, what, out.iterations);
   }
   out.end_strain = -target / s.height;
   for (std::size_t k = 1; k < out.strain.size(); ++k)

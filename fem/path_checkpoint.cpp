@@ -1,5 +1,6 @@
 #include "fem/path_checkpoint.hpp"
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -103,6 +104,16 @@ std::string PathCheckpointFolder::newest(const std::string& fingerprint, long& s
 PathRecorder::PathRecorder(const RunCheckpoints& ck, std::string fingerprint, MPI_Comm comm)
     : ck_(ck), fingerprint_(std::move(fingerprint)), start_(std::chrono::steady_clock::now()) {
   if (!ck_.dir.empty()) folder_ = std::make_unique<PathCheckpointFolder>(ck_.dir, comm);
+  int rank = 0;
+  MPI_Comm_rank(comm, &rank);
+  root_ = rank == 0;
+}
+
+void PathRecorder::progress(std::size_t steps, const std::string& what, unsigned iterations) const {
+  if (!root_ || !ck_.progress) return;
+  char tail[96];
+  std::snprintf(tail, sizeof tail, ", %u Newton iterations so far, %.0f s", iterations, elapsed());
+  ck_.progress("step " + std::to_string(steps) + ": " + what + tail);
 }
 
 double PathRecorder::elapsed() const {

@@ -35,6 +35,9 @@ struct RunCheckpoints {
   unsigned every = 10;        // converged steps between checkpoints (0: on stop only)
   bool resume = false;        // continue from dir's checkpoint
   std::function<bool()> stop; // collective; true: checkpoint and return, interrupted
+  // Called on rank 0 after every converged step with a one-line summary (the step, the load,
+  // the Newton iterations, the wall time so far), so that an hour-long run shows where it is.
+  std::function<void(const std::string& line)> progress;
 };
 
 // A run's setup as "key=value key=value ...", what a resumed checkpoint must match: doubles
@@ -142,6 +145,9 @@ public:
   bool due(std::size_t steps) const { return folder_ && ck_.every > 0 && steps % ck_.every == 0; }
   bool resuming() const { return ck_.resume; }
   unsigned written() const { return written_; }
+  // Reports converged step `steps` through RunCheckpoints::progress (rank 0; nothing without
+  // one): what (the drive's load and measure), the iterations so far and the elapsed time.
+  void progress(std::size_t steps, const std::string& what, unsigned iterations) const;
   // Writes a checkpoint after `steps` steps (nothing without a folder): save_path with
   // fields and the elapsed time. Collective; throws IoError.
   template <class Solid, class Fields>
@@ -178,6 +184,7 @@ private:
   double before_ = 0; // seconds of the parts before a resume
   std::chrono::steady_clock::time_point start_;
   unsigned written_ = 0;
+  bool root_ = false; // rank 0 of comm: the one that reports progress
 };
 
 } // namespace mesogran::fem

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <memory>
 
@@ -202,6 +203,10 @@ void drive(Solid& solid, const SlopeLocalisation& s, const RunCheckpoints& ck,
     p.passed = p.passed || p.lambda < (1 - kFall) * out.peak_load;
     if (p.passed && u >= s.past_peak * out.crest_at_peak) break;
     if (rec.due(out.load.size())) rec.save(out.load.size(), solid, nullptr, path_fields(p, out));
+    char what[96];
+    std::snprintf(what, sizeof what, "gravity factor %.3f g, crest displacement %.3f mm%s",
+                  p.lambda, 1e3 * u, p.passed ? " (past the peak)" : "");
+    rec.progress(out.load.size(), what, out.iterations); // the first solve is a step too
   }
   out.end_crest = out.crest.back();
   if (!p.passed) out.peak_load = 0, out.crest_at_peak = 0; // no limit point on the path

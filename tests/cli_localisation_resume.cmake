@@ -2,7 +2,8 @@
 # checkpoint and exits 3 ("interrupted"); --resume with another setup is refused (exit 2,
 # naming what differs, the folder's status unchanged); --resume with the same command takes the first run's result from the
 # folder, continues the second from its checkpoint and gives the curves of the uninterrupted
-# study, value for value.
+# study, value for value; each converged step prints a progress line on stderr, a resumed run's
+# numbered on from its checkpoint.
 file(REMOVE_RECURSE ${WORK})
 file(MAKE_DIRECTORY ${WORK})
 set(base localisation --geometry slope --cells 6 --moduli 0 1000 --softening 5e5
@@ -12,6 +13,9 @@ execute_process(COMMAND ${MESOGRAN} ${args} --fields ${WORK}/full
                 RESULT_VARIABLE rc OUTPUT_VARIABLE full ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "uninterrupted study failed (${rc}): ${err}")
+endif()
+if(NOT err MATCHES "classical_6 step [0-9]+: gravity factor [0-9.]+ g, crest displacement")
+  message(FATAL_ERROR "each converged step should print a progress line: ${err}")
 endif()
 # Interrupted once the second run has written its first checkpoint (polled, not timed: a
 # loaded machine must not move the signal before the handler or past the end).
@@ -58,6 +62,12 @@ endif()
 string(JSON resumed GET "${cut}" runs 1 resumed_at_step)
 if(NOT resumed GREATER 0)
   message(FATAL_ERROR "the second run was not resumed from its checkpoint (${resumed})")
+endif()
+# Its progress lines go on from the checkpoint's step, not from 1.
+string(REGEX MATCH "second_gradient_D1000_6 step ([0-9]+):" line "${err}")
+math(EXPR next "${resumed} + 1")
+if(NOT CMAKE_MATCH_1 EQUAL next)
+  message(FATAL_ERROR "the resumed run's first progress line is '${line}', not step ${next}")
 endif()
 foreach(run 0 1)
   foreach(key gravity_factor crest_displacement_m peak_gravity_factor band_width_m)
