@@ -318,8 +318,11 @@ std::string check_study_folder(const LocalisationOptions& o) {
 }
 
 std::unique_ptr<RunDirectory> open_study_folder(const LocalisationOptions& o, bool root) {
-  const std::string path = check_study_folder(o);
-  if (path.empty() || !root) return nullptr;
+  // Every rank has checked the folder (check_study_folder) before rank 0 takes it: a rank that
+  // looked after that would find it in use and abort the study, leaving it 'running'.
+  MPI_Barrier(MPI_COMM_WORLD);
+  const std::string& path = o.resume.empty() ? o.fields : o.resume;
+  if (path.empty() || !root) return nullptr; // RunDirectory's constructor checks it again
   return std::make_unique<RunDirectory>(path,
                                         o.resume.empty() ? FolderUse::kNew : FolderUse::kResume);
 }

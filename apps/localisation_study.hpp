@@ -61,8 +61,8 @@ class RunDirectory;
 // The study's folder, --fields (new) or --resume (an interrupted one), checked as
 // RunDirectory::require (InputError) and not touched; "" without either.
 std::string check_study_folder(const LocalisationOptions& o);
-// The same folder taken (on rank 0: root; checked on every rank); null without either or off
-// rank 0.
+// The same folder taken on rank 0 (root), once every rank has passed check_study_folder
+// (collective); null without either or off rank 0.
 std::unique_ptr<RunDirectory> open_study_folder(const LocalisationOptions& o, bool root);
 // The Drucker-Prager law's entries of a study's setup JSON, with units in their names.
 nlohmann::json material_json(const fem::DruckerPragerParameters& m);

@@ -116,7 +116,10 @@ add_test(NAME cli.localisation COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE
          -DSCENES=${PROJECT_SOURCE_DIR}/scenes
          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_localisation -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_localisation.cmake)
 add_test(NAME cli.localisation_resume COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
+         -DMPIEXEC=${MPIEXEC_EXECUTABLE}
          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_localisation_resume -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_localisation_resume.cmake)
+set_tests_properties(cli.localisation_resume PROPERTIES
+  ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
 add_test(NAME cli.resume_every_output COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_resume_all -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_resume_all.cmake)
 add_test(NAME cli.preparation_targets COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>

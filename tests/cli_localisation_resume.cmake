@@ -86,3 +86,25 @@ endif()
 if(EXISTS ${WORK}/cut/checkpoint/second_gradient_D1000_6)
   message(FATAL_ERROR "a finished run's checkpoint should be removed")
 endif()
+# On 2 ranks the folder is checked by every rank before rank 0 takes it (a rank that looked
+# after that found it in use and aborted the study, its status left 'running'): a race, so
+# several studies; each must complete, its result the serial one's to rounding.
+foreach(k 1 2 3)
+  execute_process(COMMAND ${MPIEXEC} -n 2 ${MESOGRAN} ${args} --fields ${WORK}/ranks2_${k}
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE two ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "the study on 2 ranks failed (${rc}): ${err}")
+  endif()
+  file(READ ${WORK}/ranks2_${k}/status status)
+  if(NOT status MATCHES "^completed")
+    message(FATAL_ERROR "status of the 2-rank study is '${status}'")
+  endif()
+endforeach()
+string(JSON a GET "${full}" runs 1 peak_gravity_factor)
+string(JSON b GET "${two}" runs 1 peak_gravity_factor)
+# CMake has no floating point: the first 10 characters compared as text
+string(SUBSTRING "${a}" 0 10 a9)
+string(SUBSTRING "${b}" 0 10 b9)
+if(NOT a9 STREQUAL b9)
+  message(FATAL_ERROR "the 2-rank study's peak differs from the serial one's: ${a} against ${b}")
+endif()

@@ -2,8 +2,9 @@
 """The figure of the localisation study in docs/fem.md (numpy and matplotlib: apt-get install
 python3-numpy python3-matplotlib; setup.sh does not, the build and tests need neither).
 
-Usage: python3 docs/scripts/localisation_figure.py STUDY_DIR OUT.png
-STUDY_DIR is the --fields folder of `mesogran localisation` (study.json and one CSV per run).
+Usage: python3 docs/scripts/localisation_figure.py STUDY_DIR [STUDY_DIR ...] OUT.png
+STUDY_DIR is the --fields folder of `mesogran localisation` (study.json and one CSV per run);
+the runs of several studies are drawn side by side.
 Top: axial stress against axial strain for every run. Below: the plastic shear strain grown
 since the peak at every Gauss point, one panel per run (classical left, second gradient right).
 """
@@ -23,8 +24,12 @@ def name(run):
     return "second_gradient_D%d_%d" % (round(run["modulus_N"]), run["cells_x"])
 
 
-def main(study, out):
-    runs = json.load(open(study + "/study.json"))["runs"]
+def main(studies, out):
+    runs = []
+    for study in studies:
+        for r in json.load(open(study + "/study.json"))["runs"]:
+            r["dir"] = study
+            runs.append(r)
     fig = plt.figure(figsize=(3 * len(runs) / 1.3, 9))
     grid = fig.add_gridspec(2, len(runs), height_ratios=[1, 1.6])
     curves = fig.add_subplot(grid[0, :])
@@ -37,16 +42,17 @@ def main(study, out):
     curves.legend(fontsize=7)
     for k, r in enumerate(runs):
         ax = fig.add_subplot(grid[1, k])
-        d = np.loadtxt("%s/%s.csv" % (study, name(r)), delimiter=",", skiprows=1)
+        d = np.loadtxt("%s/%s.csv" % (r["dir"], name(r)), delimiter=",", skiprows=1)
         ax.scatter(d[:, 0], d[:, 1], c=d[:, 3], s=2 if r["cells_x"] > 20 else 5, cmap="viridis")
         ax.set_aspect("equal")
-        ax.set_title("%s\n%d cells, band %.3f m" % (r["model"], r["cells_x"], r["band_width_m"]),
+        ax.set_title("%s\n%d cells, band %.3g m" % (r["model"], r["cells_x"], r["band_width_m"]),
                      fontsize=7)
-        ax.set_xticks([0, 1])
-        ax.set_yticks([0, 1, 2])
+        ax.locator_params(nbins=3)
     fig.tight_layout()
     fig.savefig(out, dpi=70)
 
 
 if __name__ == "__main__":
-    main(sys.argv[1], sys.argv[2])
+    if len(sys.argv) < 3:
+        sys.exit(__doc__)
+    main(sys.argv[1:-1], sys.argv[-1])
