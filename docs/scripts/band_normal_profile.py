@@ -1,0 +1,112 @@
+#!/usr/bin/env python3
+"""The width of a biaxial run's shear band measured on a profile normal to the band
+(numpy: apt-get install python3-numpy), for runs where the study's row-by-row measure is thrown
+by a hot spot where the band ends (an REV band meeting a platen corner: docs/multiscale.md).
+
+Usage: python3 docs/scripts/band_normal_profile.py STUDY_DIR [STUDY_DIR ...]
+STUDY_DIR: the --fields folder of a biaxial `mesogran localisation` study (study.json and each
+run's point field, x_m, y_m, shear_strain, growth_since_peak).
+
+The band's line is the straight line across the sample, at 15-75 degrees to the horizontal,
+along which the strain grown since the peak has the largest mean (over the points within a
+twentieth of the sample's width of it), among the lines at least as long in the sample as its
+width (a short line through a corner's hot spot does not count); its profile is that field averaged over bins of distance from the
+line (bins of a twentieth of the width over the fitted line's central 60 %, so that neither its
+ends at the sides nor a corner's hot spot weigh in), and its width the full width at half that
+profile's maximum, normal to the band. Prints per run the angle, the width, the profile's
+peak, and how far from the line the first point with W2 < 0 was.
+"""
+import json
+import sys
+
+import numpy as np
+
+
+def best_line(x, y, g, width, height):
+    best = (-1.0, 0.0, 0.0, 0.0)
+    band = 0.1 * width
+    fewest = 0.9 * len(x) * band / height  # the points of a strip as long as the width
+    for deg in np.arange(15.0, 75.01, 0.5):
+        for sign in (1.0, -1.0):
+            t = np.radians(deg)
+            n = np.array([-np.sin(t) * sign, np.cos(t)])  # normal of direction (cos t * sign, sin t)
+            d = x * n[0] + y * n[1]
+            for c in np.linspace(d.min(), d.max(), 200):
+                near = np.abs(d - c) < band / 2
+                if near.sum() < fewest:
+                    continue
+                m = g[near].mean()
+                if m > best[0]:
+                    best = (m, deg, sign, c)
+    return best
+
+
+def profile(x, y, g, width, line):
+    _, deg, sign, c = line
+    t = np.radians(deg)
+    u = np.array([np.cos(t) * sign, np.sin(t)])
+    n = np.array([-np.sin(t) * sign, np.cos(t)])
+    d = x * n[0] + y * n[1] - c
+    s = x * u[0] + y * u[1]
+    on = np.abs(d) < 0.05 * width
+    lo, hi = s[on].min(), s[on].max()
+    mid = (s > lo + 0.2 * (hi - lo)) & (s < hi - 0.2 * (hi - lo))
+    bin_width = width / 20
+    edges = np.arange(-0.5 * width, 0.5 * width + 1e-12, bin_width)
+    centres, values = [], []
+    for a, b in zip(edges[:-1], edges[1:]):
+        sel = mid & (d >= a) & (d < b)
+        if sel.sum() >= 3:
+            centres.append(0.5 * (a + b)), values.append(g[sel].mean())
+    return np.array(centres), np.array(values)
+
+
+def half_width(c, v):
+    top = int(np.argmax(v))
+    half = 0.5 * v[top]
+    lo = top
+    while lo > 0 and v[lo - 1] >= half:
+        lo -= 1
+    hi = top
+    while hi + 1 < len(v) and v[hi + 1] >= half:
+        hi += 1
+    if lo == 0 or hi + 1 == len(v):
+        return float("nan")  # the profile does not fall to half on both sides: no band
+    left = c[lo - 1] + (half - v[lo - 1]) / (v[lo] - v[lo - 1]) * (c[lo] - c[lo - 1])
+    right = c[hi] + (v[hi] - half) / (v[hi] - v[hi + 1]) * (c[hi + 1] - c[hi])
+    return right - left
+
+
+def name(run):
+    if run["model"] == "classical":
+        return "classical_%d" % run["cells_x"]
+    return "second_gradient_D%d_%d" % (round(run["modulus_N"]), run["cells_x"])
+
+
+def main(studies):
+    if not studies:
+        sys.exit(__doc__)
+    for study in studies:
+        j = json.load(open(study + "/study.json"))
+        width, height = j["setup"]["width_m"], j["setup"]["height_m"]
+        for r in j["runs"]:
+            d = np.loadtxt("%s/%s.csv" % (study, name(r)), delimiter=",", skiprows=1)
+            x, y, g = d[:, 0], d[:, 1], d[:, 3]
+            line = best_line(x, y, g, width, height)
+            c, v = profile(x, y, g, width, line)
+            t = np.radians(line[1])
+            n = np.array([-np.sin(t) * line[2], np.cos(t)])
+            w2 = r.get("first_w2_negative", {})
+            where = ""
+            if "x_m" in w2:
+                where = ", first W2 < 0 at (%.4f, %.4f) m, %.4f m from the line" % (
+                    w2["x_m"], w2["y_m"], abs(w2["x_m"] * n[0] + w2["y_m"] * n[1] - line[3]))
+            print("%s %dx%d: angle %.1f deg (%s), width %.4f m (%.2f cells), profile peak %.4f%s"
+                  % (study, r["cells_x"], r["cells_y"], line[1],
+                     "rising to the right" if line[2] > 0 else "rising to the left",
+                     half_width(c, v), half_width(c, v) / (width / r["cells_x"]), v.max(), where))
+            print("  profile (m: growth) " + " ".join("%.4f:%.3f" % p for p in zip(c, v)))
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
