@@ -1,9 +1,11 @@
 #!/usr/bin/env python3
-"""The width of a biaxial run's shear band measured on a profile normal to the band
-(numpy: apt-get install python3-numpy), for runs where the study's row-by-row measure is thrown
-by a hot spot where the band ends (an REV band meeting a platen corner: docs/multiscale.md).
+"""The rows of docs/multiscale.md's resolved-band table (numpy: apt-get install python3-numpy):
+for each run of biaxial localisation studies, the peak, the axial stress at 2.5-4.5 % strain,
+and the width of its shear band measured on a profile normal to the band, for runs where the
+study's row-by-row measure is thrown by a hot spot where the band ends (an REV band meeting a
+platen corner).
 
-Usage: python3 docs/scripts/band_normal_profile.py STUDY_DIR [STUDY_DIR ...]
+Usage: python3 docs/scripts/band_table.py STUDY_DIR [STUDY_DIR ...]
 STUDY_DIR: the --fields folder of a biaxial `mesogran localisation` study (study.json and each
 run's point field, x_m, y_m, shear_strain, growth_since_peak).
 
@@ -77,6 +79,20 @@ def half_width(c, v):
     return right - left
 
 
+def curve(r):
+    """Axial stress (kPa) where the strain first reaches 2.5 ... 4.5 %, interpolated."""
+    e, s = np.array(r["strain"]), np.array(r["stress_Pa"]) / 1e3
+    out = []
+    for t in (0.025, 0.03, 0.035, 0.04, 0.045):
+        k = int(np.argmax(e >= t))
+        if e[k] < t:
+            out.append("%.1f %%: not reached" % (100 * t))
+        else:
+            f = (t - e[k - 1]) / (e[k] - e[k - 1])
+            out.append("%.1f %%: %.1f" % (100 * t, s[k - 1] + f * (s[k] - s[k - 1])))
+    return out
+
+
 def name(run):
     if run["model"] == "classical":
         return "classical_%d" % run["cells_x"]
@@ -106,6 +122,11 @@ def main(studies):
                      "rising to the right" if line[2] > 0 else "rising to the left",
                      half_width(c, v), half_width(c, v) / (width / r["cells_x"]), v.max(), where))
             print("  profile (m: growth) " + " ".join("%.4f:%.3f" % p for p in zip(c, v)))
+            print("  curve: peak %.2f kPa at %.2f %%, at twice its strain %.1f kPa; at %s"
+                  % (r["peak_stress_Pa"] / 1e3, 100 * r["peak_strain"],
+                     r["stress_at_twice_peak_strain_Pa"] / 1e3, ", ".join(curve(r))))
+            print("  %d steps, %d Newton iterations, %.0f s" % (len(r["strain"]) - 1,
+                                                              r["newton_iterations"], r["seconds"]))
 
 
 if __name__ == "__main__":
