@@ -16,7 +16,8 @@ width (a short line through a corner's hot spot does not count); its profile is 
 line (bins of a twentieth of the width over the fitted line's central 60 %, so that neither its
 ends at the sides nor a corner's hot spot weigh in), and its width the full width at half that
 profile's maximum, normal to the band. Prints per run the angle, the width, the profile's
-peak, and how far from the line the first point with W2 < 0 was.
+peak, and how far from the line the first point with W2 < 0 was; for a mesh run with several
+REV libraries (studies with another REV/Seed), the mean and standard deviation over them.
 """
 import json
 import sys
@@ -79,18 +80,22 @@ def half_width(c, v):
     return right - left
 
 
-def curve(r):
-    """Axial stress (kPa) where the strain first reaches 2.5 ... 4.5 %, interpolated."""
+STRAINS = (0.025, 0.03, 0.035, 0.04, 0.045)
+
+
+def stresses(r):
+    """Axial stress (kPa) where the strain first reaches each of STRAINS (nan: not reached)."""
     e, s = np.array(r["strain"]), np.array(r["stress_Pa"]) / 1e3
     out = []
-    for t in (0.025, 0.03, 0.035, 0.04, 0.045):
+    for t in STRAINS:
         k = int(np.argmax(e >= t))
-        if e[k] < t:
-            out.append("%.1f %%: not reached" % (100 * t))
-        else:
-            f = (t - e[k - 1]) / (e[k] - e[k - 1])
-            out.append("%.1f %%: %.1f" % (100 * t, s[k - 1] + f * (s[k] - s[k - 1])))
+        f = (t - e[k - 1]) / (e[k] - e[k - 1]) if e[k] >= t else float("nan")
+        out.append(s[k - 1] + f * (s[k] - s[k - 1]))
     return out
+
+
+def curve(r):
+    return ["%.1f %%: %.1f" % (100 * t, v) for t, v in zip(STRAINS, stresses(r))]
 
 
 def name(run):
@@ -102,6 +107,7 @@ def name(run):
 def main(studies):
     if not studies:
         sys.exit(__doc__)
+    groups = {}
     for study in studies:
         j = json.load(open(study + "/study.json"))
         width, height = j["setup"]["width_m"], j["setup"]["height_m"]
@@ -127,6 +133,18 @@ def main(studies):
                      r["stress_at_twice_peak_strain_Pa"] / 1e3, ", ".join(curve(r))))
             print("  %d steps, %d Newton iterations, %.0f s" % (len(r["strain"]) - 1,
                                                               r["newton_iterations"], r["seconds"]))
+            values = [r["peak_stress_Pa"] / 1e3, r["stress_at_twice_peak_strain_Pa"] / 1e3]
+            values += stresses(r) + [1e3 * half_width(c, v)]
+            groups.setdefault((r["cells_x"], r["modulus_N"]), []).append(values)
+    names = ["peak", "at twice the peak strain"] + ["at %.1f %%" % (100 * t) for t in STRAINS]
+    for (cells, modulus), runs in groups.items():
+        if len(runs) < 2:
+            continue
+        a = np.array(runs)
+        m, sd = a.mean(axis=0), a.std(axis=0, ddof=1)
+        print("%d cells, D = %g N, %d libraries, mean +- sd: " % (cells, modulus, len(runs))
+              + ", ".join("%s %.1f +- %.1f kPa" % (n, x, y) for n, x, y in zip(names, m, sd))
+              + ", band %.1f +- %.1f mm" % (m[-1], sd[-1]))
 
 
 if __name__ == "__main__":
