@@ -142,9 +142,11 @@ def main(studies):
             continue
         a = np.array(runs)
         m, sd = a.mean(axis=0), a.std(axis=0, ddof=1)
+        bands = a[np.isfinite(a[:, -1]), -1]
         print("%d cells, D = %g N, %d libraries, mean +- sd: " % (cells, modulus, len(runs))
               + ", ".join("%s %.1f +- %.1f kPa" % (n, x, y) for n, x, y in zip(names, m, sd))
-              + ", band %.1f +- %.1f mm" % (m[-1], sd[-1]))
+              + ", band %.1f +- %.1f mm (%d with a band)"
+              % (bands.mean(), bands.std(ddof=1) if len(bands) > 1 else 0, len(bands)))
 
 
 if __name__ == "__main__":
