@@ -181,6 +181,13 @@ void print_row(const nlohmann::json& r) {
                r["stopped"].get<std::string>().c_str());
 }
 
+// The study's folder: --resume (an interrupted study's, continued) or --fields (a new one).
+const std::string& study_path(const LocalisationOptions& o) {
+  return o.resume.empty() ? o.fields : o.resume;
+}
+FolderUse study_use(const LocalisationOptions& o) {
+  return o.resume.empty() ? FolderUse::kNew : FolderUse::kResume;
+}
 } // namespace
 
 StudyOutput run_localisation_study(const LocalisationOptions& o) {
@@ -311,9 +318,8 @@ std::string check_study_folder(const LocalisationOptions& o) {
   if (!o.resume.empty() && !o.fields.empty())
     throw InputError("--resume continues the study in its folder: give it in place of --fields",
                      "localisation", 0, "--resume");
-  const std::string& path = o.resume.empty() ? o.fields : o.resume;
-  if (!path.empty())
-    RunDirectory::require(path, o.resume.empty() ? FolderUse::kNew : FolderUse::kResume);
+  const std::string& path = study_path(o);
+  if (!path.empty()) RunDirectory::require(path, study_use(o));
   return path;
 }
 
@@ -321,10 +327,9 @@ std::unique_ptr<RunDirectory> open_study_folder(const LocalisationOptions& o, bo
   // Every rank has checked the folder (check_study_folder) before rank 0 takes it: a rank that
   // looked after that would find it in use and abort the study, leaving it 'running'.
   MPI_Barrier(MPI_COMM_WORLD);
-  const std::string& path = o.resume.empty() ? o.fields : o.resume;
+  const std::string& path = study_path(o);
   if (path.empty() || !root) return nullptr; // RunDirectory's constructor checks it again
-  return std::make_unique<RunDirectory>(path,
-                                        o.resume.empty() ? FolderUse::kNew : FolderUse::kResume);
+  return std::make_unique<RunDirectory>(path, study_use(o));
 }
 
 nlohmann::json material_json(const fem::DruckerPragerParameters& m) {
