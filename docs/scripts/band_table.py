@@ -24,6 +24,8 @@ import sys
 
 import numpy as np
 
+from study_runs import name
+
 
 def best_line(x, y, g, width, height):
     best = (-1.0, 0.0, 0.0, 0.0)
@@ -31,8 +33,7 @@ def best_line(x, y, g, width, height):
     fewest = 0.9 * len(x) * band / height  # the points of a strip as long as the width
     for deg in np.arange(15.0, 75.01, 0.5):
         for sign in (1.0, -1.0):
-            t = np.radians(deg)
-            n = np.array([-np.sin(t) * sign, np.cos(t)])  # normal of direction (cos t * sign, sin t)
+            n = axes((0, deg, sign, 0))[1]
             d = x * n[0] + y * n[1]
             for c in np.linspace(d.min(), d.max(), 200):
                 near = np.abs(d - c) < band / 2
@@ -44,11 +45,15 @@ def best_line(x, y, g, width, height):
     return best
 
 
+def axes(line):
+    """The line's unit direction and unit normal."""
+    t = np.radians(line[1])
+    return np.array([np.cos(t) * line[2], np.sin(t)]), np.array([-np.sin(t) * line[2], np.cos(t)])
+
+
 def profile(x, y, g, width, line):
-    _, deg, sign, c = line
-    t = np.radians(deg)
-    u = np.array([np.cos(t) * sign, np.sin(t)])
-    n = np.array([-np.sin(t) * sign, np.cos(t)])
+    c = line[3]
+    u, n = axes(line)
     d = x * n[0] + y * n[1] - c
     s = x * u[0] + y * u[1]
     on = np.abs(d) < 0.05 * width
@@ -98,12 +103,6 @@ def curve(r):
     return ["%.1f %%: %.1f" % (100 * t, v) for t, v in zip(STRAINS, stresses(r))]
 
 
-def name(run):
-    if run["model"] == "classical":
-        return "classical_%d" % run["cells_x"]
-    return "second_gradient_D%d_%d" % (round(run["modulus_N"]), run["cells_x"])
-
-
 def main(studies):
     if not studies:
         sys.exit(__doc__)
@@ -116,8 +115,8 @@ def main(studies):
             x, y, g = d[:, 0], d[:, 1], d[:, 3]
             line = best_line(x, y, g, width, height)
             c, v = profile(x, y, g, width, line)
-            t = np.radians(line[1])
-            n = np.array([-np.sin(t) * line[2], np.cos(t)])
+            n = axes(line)[1]
+            w = half_width(c, v)
             w2 = r.get("first_w2_negative", {})
             where = ""
             if "x_m" in w2:
@@ -126,7 +125,7 @@ def main(studies):
             print("%s %dx%d: angle %.1f deg (%s), width %.4f m (%.2f cells), profile peak %.4f%s"
                   % (study, r["cells_x"], r["cells_y"], line[1],
                      "rising to the right" if line[2] > 0 else "rising to the left",
-                     half_width(c, v), half_width(c, v) / (width / r["cells_x"]), v.max(), where))
+                     w, w / (width / r["cells_x"]), v.max(), where))
             print("  profile (m: growth) " + " ".join("%.4f:%.3f" % p for p in zip(c, v)))
             print("  curve: peak %.2f kPa at %.2f %%, at twice its strain %.1f kPa; at %s"
                   % (r["peak_stress_Pa"] / 1e3, 100 * r["peak_strain"],
@@ -134,7 +133,7 @@ def main(studies):
             print("  %d steps, %d Newton iterations, %.0f s" % (len(r["strain"]) - 1,
                                                               r["newton_iterations"], r["seconds"]))
             values = [r["peak_stress_Pa"] / 1e3, r["stress_at_twice_peak_strain_Pa"] / 1e3]
-            values += stresses(r) + [1e3 * half_width(c, v)]
+            values += stresses(r) + [1e3 * w]
             groups.setdefault((r["cells_x"], r["modulus_N"]), []).append(values)
     names = ["peak", "at twice the peak strain"] + ["at %.1f %%" % (100 * t) for t in STRAINS]
     for (cells, modulus), runs in groups.items():

@@ -16,12 +16,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-
-
-def name(run):
-    if run["model"] == "classical":
-        return "classical_%d" % run["cells_x"]
-    return "second_gradient_D%d_%d" % (round(run["modulus_N"]), run["cells_x"])
+from study_runs import name  # noqa: E402
 
 
 def main(studies, out):
