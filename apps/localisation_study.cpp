@@ -170,15 +170,16 @@ std::unique_ptr<RevSetup> read_rev_scene(const LocalisationOptions& o,
 // The row of one run's table (rank 0).
 void print_row(const nlohmann::json& r) {
   std::fprintf(stderr,
-               "%10.4g %12.4g %6u %8lu | %10.1f %9.5f %12.1f | %9.4f %6.2f %8.1f | %8.1f %6u "
-               "%s\n",
+               "%10.4g %12.4g %6u %8lu | %10.1f %9.5f %12.1f | %9.4f %6.2f %8.1f | %9.4f %8.1f "
+               "| %8.1f %6u %s\n",
                r["modulus_N"].get<double>(), r["internal_length_m"].get<double>(),
                r["cells_x"].get<unsigned>(), r["dofs"].get<unsigned long>(),
                r["peak_stress_Pa"].get<double>(), r["peak_strain"].get<double>(),
                r["stress_at_twice_peak_strain_Pa"].get<double>(), r["band_width_m"].get<double>(),
                r["band_width_cells"].get<double>(), r["band_angle_deg"].get<double>(),
-               r["seconds"].get<double>(), r["newton_iterations"].get<unsigned>(),
-               r["stopped"].get<std::string>().c_str());
+               r["band_across"]["width_m"].get<double>(),
+               r["band_across"]["angle_deg"].get<double>(), r["seconds"].get<double>(),
+               r["newton_iterations"].get<unsigned>(), r["stopped"].get<std::string>().c_str());
 }
 
 // The study's folder: --resume (an interrupted study's, continued) or --fields (a new one).
@@ -243,9 +244,10 @@ StudyOutput run_localisation_study(const LocalisationOptions& o) {
   const std::unique_ptr<RunDirectory> folder = open_study_folder(o, root);
   checkpoints.begin();
   if (root)
-    std::fprintf(stderr, "%10s %12s %6s %8s | %10s %9s %12s | %9s %6s %8s | %8s %6s %s\n", "D [N]",
-                 "l=sqrt(D/G)", "cells", "dofs", "peak [Pa]", "at strain", "2x peak [Pa]",
-                 "band [m]", "cells", "angle", "time [s]", "iter", "stopped");
+    std::fprintf(stderr, "%10s %12s %6s %8s | %10s %9s %12s | %9s %6s %8s | %9s %8s | %8s %6s %s\n",
+                 "D [N]", "l=sqrt(D/G)", "cells", "dofs", "peak [Pa]", "at strain", "2x peak [Pa]",
+                 "band [m]", "cells", "angle", "across [m]", "angle", "time [s]", "iter",
+                 "stopped");
   for (const double D : o.moduli)
     for (const unsigned n : o.cells) {
       fem::BiaxialLocalisation s = setup;
@@ -285,6 +287,14 @@ StudyOutput run_localisation_study(const LocalisationOptions& o) {
            {"band_width_cells", r.band_cells},
            {"band_angle_deg", r.band_angle_deg},
            {"band_rows", r.band_rows},
+           {"band_across",
+            {{"width_m", r.profile.width},
+             {"width_cells", r.profile.width > 0 ? r.profile.width * n / s.width : -1.0},
+             {"angle_deg", r.profile.angle_deg},
+             {"rises", r.profile.rises_right ? "right" : "left"},
+             {"offset_m", r.profile.offset},
+             {"peak", r.profile.peak},
+             {"bin_m", r.profile.bin}}},
            {"seconds", r.seconds},
            {"newton_iterations", r.iterations},
            {"failed_steps", r.failed_steps},
@@ -296,7 +306,8 @@ StudyOutput run_localisation_study(const LocalisationOptions& o) {
              {"stress_Pa", r.first_w2_stress},
              {"x_m", r.first_w2_x},
              {"y_m", r.first_w2_y},
-             {"distance_to_band_m", r.first_w2_band_distance}}},
+             {"distance_to_band_m", r.first_w2_band_distance},
+             {"distance_to_band_across_m", r.first_w2_profile_distance}}},
            {"band_line", {{"x_m", r.band_x}, {"y_m", r.band_y}, {"slope", r.band_slope}}},
            {"strain", r.strain},
            {"stress_Pa", r.stress},

@@ -1,6 +1,7 @@
 // Reading a shear band off a field sampled along rows (fem/localisation.cpp on the biaxial
 // test, fem/slope_localisation.cpp on the slope): the half-maximum width of one row's profile
-// and the straight centre line through the rows' maxima.
+// and the straight centre line through the rows' maxima; and on a profile normal to the band
+// (the biaxial test's REV bands, whose hot spot at a platen corner throws the rows).
 #pragma once
 
 #include <utility>
@@ -27,5 +28,27 @@ double normal_width(std::vector<double> widths, double slope);
 
 // The band's angle to the horizontal (degrees) from its run per unit rise.
 double band_angle_deg(double slope);
+
+// A band read across itself in a width x height sample with its corner at the origin.
+struct ProfileBand {
+  double angle_deg = 0;    // of the centre line to the horizontal, 15-75
+  bool rises_right = true; // the line rises to the right (else to the left)
+  double offset = 0;       // n . x on the line, n its unit normal (-sin a s, cos a), s = +-1
+  double width = -1;       // m normal to the band; -1: no band (not half the peak both sides)
+  double peak = 0;         // the profile's maximum
+  double bin = 0;          // the profile's bin (m): a band under about two bins is not resolved
+  // Distance (m) of the point (x, y) from the centre line.
+  double distance(double x, double y) const;
+};
+
+// The band of the field g at the points (x, y): its centre line is the straight line at
+// 15-75 degrees (steps of 0.5) along which g has the largest mean over the points within
+// width / 20 of it, among the lines at least as long in the sample as its width (so that a
+// corner's hot spot does not count); its profile is g averaged in bins of width / 20 of the
+// distance from that line over the line's central 60 % (neither its ends at the sides nor a
+// corner weigh in), and its width the profile's full width at half maximum. The three
+// arrays are of one size, at least one point.
+ProfileBand profile_band(const std::vector<double>& x, const std::vector<double>& y,
+                         const std::vector<double>& g, double width, double height);
 
 } // namespace mesogran::fem

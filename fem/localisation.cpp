@@ -86,6 +86,10 @@ void measure_band(const Solid& solid, const std::vector<double>& kappa,
       largest = std::max(largest, part[i + 3]);
     }
   }
+  std::vector<double> px, py, pg;
+  for (std::size_t i = 0; i + 3 < out.field.size(); i += 4)
+    px.push_back(out.field[i]), py.push_back(out.field[i + 1]), pg.push_back(out.field[i + 3]);
+  if (!px.empty()) out.profile = profile_band(px, py, pg, s.width, s.height);
   std::vector<double> widths, ys, xs;
   for (std::size_t r = 0; r < rows.size(); ++r) {
     auto& row = rows[r];
@@ -377,6 +381,8 @@ void drive(Solid& solid, double& target, const Tensor4& elastic, PointLaw* law,
     out.first_w2_band_distance =
         std::fabs(out.first_w2_x - out.band_x - out.band_slope * (out.first_w2_y - out.band_y)) /
         std::sqrt(1 + out.band_slope * out.band_slope);
+  if (out.first_w2_step >= 0 && out.profile.width > 0)
+    out.first_w2_profile_distance = out.profile.distance(out.first_w2_x, out.first_w2_y);
   out.seconds = rec.elapsed(), out.checkpoints = rec.written();
 }
 

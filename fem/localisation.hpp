@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "fem/band_profile.hpp"
 #include "fem/constitutive.hpp"
 #include "fem/path_checkpoint.hpp"
 #include "fem/point_law.hpp"
@@ -57,6 +58,9 @@ struct LocalisationRun {
   // width in cells, its angle to the horizontal (degrees) and the rows measured.
   double band_width = 0, band_cells = 0, band_angle_deg = 0;
   unsigned band_rows = 0;
+  // The same field read across the band (fem/band_profile.hpp), not thrown by a hot spot where
+  // the band meets a platen corner (an REV band's): its line, width (-1: none) and peak.
+  ProfileBand profile;
   // Every point at the end (all ranks): x, y (m), plastic shear strain, its growth since the
   // peak, four numbers a point.
   std::vector<double> field;
@@ -78,6 +82,7 @@ struct LocalisationRun {
   long first_w2_step = -1;
   double first_w2_strain = 0, first_w2_stress = 0, first_w2_band_distance = -1;
   double first_w2_x = 0, first_w2_y = 0;
+  double first_w2_profile_distance = -1; // from the profile's line (-1: no band across)
   // The band's centre line, x = band_x + band_slope (y - band_y) (m).
   double band_x = 0, band_y = 0, band_slope = 0;
 };

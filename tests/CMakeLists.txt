@@ -33,7 +33,8 @@ if(NOT MESOGRAN_WITH_DEALII)
 endif()
 
 # Continuum model: constitutive laws and their tangents.
-add_executable(fem_tests test_constitutive.cpp test_load_stepping.cpp test_dissipation.cpp)
+add_executable(fem_tests test_constitutive.cpp test_load_stepping.cpp test_dissipation.cpp
+  test_band_profile.cpp)
 target_link_libraries(fem_tests mesogran_fem GTest::gtest_main)
 deal_ii_setup_target(fem_tests)
 target_compile_options(fem_tests PRIVATE ${MESOGRAN_WARNINGS} -Wno-shadow)

@@ -19,9 +19,11 @@ namespace {
 
 void print(const char* model, const LocalisationRun& r) {
   std::printf("%s, %u x %u cells: peak %.1f Pa at strain %.5f, %.1f Pa at twice that, band "
-              "%.4f m (%.2f cells, %.1f deg, %u rows), %u Newton iterations, %.1f s%s%s\n",
+              "%.4f m (%.2f cells, %.1f deg, %u rows), across it %.4f m at %.1f deg, %u Newton "
+              "iterations, %.1f s%s%s\n",
               model, r.cells_x, r.cells_y, r.peak_stress, r.peak_strain, r.stress_at_twice_peak,
-              r.band_width, r.band_cells, r.band_angle_deg, r.band_rows, r.iterations, r.seconds,
+              r.band_width, r.band_cells, r.band_angle_deg, r.band_rows, r.profile.width,
+              r.profile.angle_deg, r.iterations, r.seconds,
               r.stopped.empty() ? "" : ", stopped: ", r.stopped.c_str());
 }
 
@@ -112,6 +114,9 @@ TEST(Localisation, SecondGradientBandKeepsItsWidthInMetres) {
     EXPECT_TRUE(r->stopped.empty()) << r->stopped;
     ASSERT_GE(r->band_rows, 4u) << "no band crossed the sample";
     EXPECT_GT(r->band_cells, 2.5); // wider than the classical band can be on any mesh
+    // Read across the band (6-7 of its bins wide) the same band (2-11 % wider measured).
+    EXPECT_NEAR(r->profile.width / r->band_width, 1.0, 0.15);
+    EXPECT_NEAR(r->profile.angle_deg, r->band_angle_deg, 5);
   }
   EXPECT_NEAR(fine.band_width / coarse.band_width, 1.0, 0.2);
   EXPECT_NEAR(fine.peak_stress / coarse.peak_stress, 1.0, 0.005);

@@ -18,6 +18,8 @@ ends at the sides nor a corner's hot spot weigh in), and its width the full widt
 profile's maximum, normal to the band. Prints per run the angle, the width, the profile's
 peak, and how far from the line the first point with W2 < 0 was; for a mesh run with several
 REV libraries (studies with another REV/Seed), the mean and standard deviation over them.
+Studies since the band_across entry of study.json (the same measure in C++, fem/band_profile.hpp)
+print that beside it.
 """
 import json
 import sys
@@ -126,6 +128,10 @@ def main(studies):
                   % (study, r["cells_x"], r["cells_y"], line[1],
                      "rising to the right" if line[2] > 0 else "rising to the left",
                      w, w / (width / r["cells_x"]), v.max(), where))
+            if "band_across" in r:  # the study's own reading of the same (fem/band_profile.hpp)
+                a = r["band_across"]
+                print("  the study's band_across: width %.4f m at %.1f deg (%s)"
+                      % (a["width_m"], a["angle_deg"], a["rises"]))
             print("  profile (m: growth) " + " ".join("%.4f:%.3f" % p for p in zip(c, v)))
             print("  curve: peak %.2f kPa at %.2f %%, at twice its strain %.1f kPa; at %s"
                   % (r["peak_stress_Pa"] / 1e3, 100 * r["peak_strain"],
