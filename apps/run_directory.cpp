@@ -5,8 +5,10 @@
 #include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <fcntl.h>
 #include <filesystem>
 #include <fstream>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include "base/error.hpp"
@@ -23,6 +25,22 @@ extern "C" void on_signal(int) {
   g_stop.store(true);
 }
 std::string g_unfinished; // folder whose status says "running"
+
+constexpr const char* kLock = "lock";
+
+// True when a live process holds dir's lock (an flock: released when its holder dies).
+bool locked_by_another(const std::string& dir) {
+  const int fd = ::open((fs::path(dir) / kLock).c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false; // no lock file: no run of this build has used the folder
+  const bool held = ::flock(fd, LOCK_SH | LOCK_NB) != 0 && errno == EWOULDBLOCK;
+  ::close(fd);
+  return held;
+}
+
+// The command-line key an error about the folder names.
+const char* folder_key(FolderUse use) {
+  return use == FolderUse::kNew || use == FolderUse::kOverwrite ? "--out" : "--resume";
+}
 } // namespace
 
 std::string read_status(const std::string& dir) {
@@ -38,6 +56,9 @@ std::string RunDirectory::refusal(const std::string& dir, FolderUse use) {
   const auto st = fs::status(dir, ec);
   const bool exists = fs::exists(st);
   if (exists && !fs::is_directory(st)) return "exists and is not a folder";
+  if (exists && locked_by_another(dir))
+    return "is in use by a running mesogran process: wait for it, or stop it (SIGINT writes its "
+           "checkpoint) and then resume";
   if (use == FolderUse::kResume || use == FolderUse::kExtend) {
     if (!exists) return "no such run folder";
     const std::string status = read_status(dir);
@@ -76,23 +97,34 @@ std::string RunDirectory::refusal(const std::string& dir, FolderUse use) {
 
 void RunDirectory::require(const std::string& dir, FolderUse use) {
   const std::string why = refusal(dir, use);
-  if (!why.empty())
-    throw InputError(why, dir, 0,
-                     use == FolderUse::kNew || use == FolderUse::kOverwrite ? "--out" : "--resume");
+  if (!why.empty()) throw InputError(why, dir, 0, folder_key(use));
 }
 
 RunDirectory::RunDirectory(std::string dir, FolderUse use) : dir_(std::move(dir)) {
   require(dir_, use);
   std::error_code ec;
-  if (use == FolderUse::kOverwrite && fs::exists(dir_))
+  fs::create_directories(dir_, ec);
+  if (ec) throw InputError("cannot create the output folder: " + ec.message(), dir_, 0, "--out");
+  // Locked before anything in it changes: of two runs given one folder at once, one takes it.
+  lock_.fd = ::open(file(kLock).c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (lock_.fd < 0)
+    throw IoError(std::string("cannot create the folder's lock: ") + std::strerror(errno),
+                  file(kLock));
+  if (::flock(lock_.fd, LOCK_EX | LOCK_NB) != 0)
+    throw InputError("is in use by a running mesogran process (it took the folder just now)", dir_,
+                     0, folder_key(use));
+  if (use == FolderUse::kOverwrite)
     for (const auto& e : fs::directory_iterator(dir_)) {
+      if (e.path().filename() == kLock) continue; // another file would be another lock
       fs::remove_all(e.path(), ec);
       if (ec) throw IoError("cannot clear the folder for --overwrite: " + ec.message(), e.path());
     }
-  fs::create_directories(dir_, ec);
-  if (ec) throw InputError("cannot create the output folder: " + ec.message(), dir_, 0, "--out");
   io::write_atomically(file("status"), "running\n");
   g_unfinished = dir_;
+}
+
+RunDirectory::Lock::~Lock() {
+  if (fd >= 0) ::close(fd);
 }
 
 std::string RunDirectory::file(const std::string& name) const {

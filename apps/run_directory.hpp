@@ -23,7 +23,9 @@ public:
   static std::string refusal(const std::string& dir, FolderUse use);
   // Throws InputError (key --out or --resume) with refusal(dir, use), if any; touches nothing.
   static void require(const std::string& dir, FolderUse use);
-  // Takes dir (throws InputError with refusal()), clears it for kOverwrite, writes
+  // Takes dir (throws InputError with refusal()), locks it (DIR/lock, held while this object
+  // lives and released by the system when the process dies, so a crashed run's folder can be
+  // resumed and a live one's cannot be taken), clears it for kOverwrite, writes
   // DIR/status = "running": a run is complete only when it says so.
   RunDirectory(std::string dir, FolderUse use);
   const std::string& path() const { return dir_; }
@@ -34,7 +36,17 @@ public:
   static void mark_failed(const std::string& dir, const std::string& why);
 
 private:
+  // The descriptor holding DIR/lock; closing it releases the lock (the file stays: removing
+  // it would race a new taker, who would lock another file).
+  struct Lock {
+    int fd = -1;
+    Lock() = default;
+    Lock(const Lock&) = delete;
+    Lock& operator=(const Lock&) = delete;
+    ~Lock();
+  };
   std::string dir_;
+  Lock lock_;
 };
 
 // The folder of the run in progress whose status is still "running" (or ""): main writes

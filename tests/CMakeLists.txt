@@ -113,6 +113,8 @@ endforeach()
 # Command-line behaviour: end-to-end runs, bad input, blow-up, interruption and resume.
 add_test(NAME cli.bad_input COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_bad_input -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input.cmake)
+add_test(NAME cli.folder_lock COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
+         -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_folder_lock -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_folder_lock.cmake)
 add_test(NAME cli.localisation COMMAND ${CMAKE_COMMAND} -DMESOGRAN=$<TARGET_FILE:mesogran>
          -DSCENES=${PROJECT_SOURCE_DIR}/scenes
          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_localisation -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_localisation.cmake)
