@@ -1,4 +1,5 @@
 #include "fem/cell_checkpoint.hpp"
+#include "fem/collective.hpp"
 
 #include <boost/archive/binary_iarchive.hpp>
 #include <boost/archive/binary_oarchive.hpp>
@@ -102,24 +103,27 @@ void restore_cells(const SavedCells& saved, const dealii::DoFHandler<2>& dof,
                    dealii::PETScWrappers::MPI::Vector* imbalance, PointStorage& history) {
   const dealii::IndexSet& owned = dof.locally_owned_dofs();
   std::vector<dealii::types::global_dof_index> dofs(dof.get_fe().n_dofs_per_cell());
-  for (const auto& cell : dof.active_cell_iterators()) {
-    if (!cell->is_locally_owned()) continue;
-    const auto it = saved.cells.find(cell->id().to_string());
-    if (it == saved.cells.end() || it->second.values.size() != dofs.size())
-      throw InputError("the checkpoint has no state for cell " + cell->id().to_string(), "", 0,
-                       "--resume");
-    const SavedCell& s = it->second;
-    cell->get_dof_indices(dofs);
-    for (unsigned i = 0; i < dofs.size(); ++i)
-      if (owned.is_element(dofs[i])) {
-        total[dofs[i]] = s.values[i];
-        if (!s.step.empty()) last[dofs[i]] = s.step[i];
-        if (imbalance && !s.imbalance.empty()) (*imbalance)[dofs[i]] = s.imbalance[i];
-      }
-    unsigned q = 0;
-    for (const auto& p : history.get_data(cell))
-      p->committed = p->trial = s.states[q++];
-  }
+  // A cell missing on one rank fails every rank before the collective compress below.
+  on_every_rank(dof.get_communicator(), [&] {
+    for (const auto& cell : dof.active_cell_iterators()) {
+      if (!cell->is_locally_owned()) continue;
+      const auto it = saved.cells.find(cell->id().to_string());
+      if (it == saved.cells.end() || it->second.values.size() != dofs.size())
+        throw InputError("the checkpoint has no state for cell " + cell->id().to_string(), "", 0,
+                         "--resume");
+      const SavedCell& s = it->second;
+      cell->get_dof_indices(dofs);
+      for (unsigned i = 0; i < dofs.size(); ++i)
+        if (owned.is_element(dofs[i])) {
+          total[dofs[i]] = s.values[i];
+          if (!s.step.empty()) last[dofs[i]] = s.step[i];
+          if (imbalance && !s.imbalance.empty()) (*imbalance)[dofs[i]] = s.imbalance[i];
+        }
+      unsigned q = 0;
+      for (const auto& p : history.get_data(cell))
+        p->committed = p->trial = s.states[q++];
+    }
+  });
   total.compress(dealii::VectorOperation::insert);
   last.compress(dealii::VectorOperation::insert);
   if (imbalance) imbalance->compress(dealii::VectorOperation::insert);

@@ -21,6 +21,7 @@
 
 #include "base/durable.hpp"
 #include "base/error.hpp"
+#include "fem/collective.hpp"
 #include "fem/point_law.hpp"
 
 namespace mesogran::fem {
@@ -77,6 +78,7 @@ public:
   std::vector<std::string> every_rank(const std::string& prefix, const std::string& stem) const;
   // prefix + stem + "_<this rank>.bin".
   std::string this_rank(const std::string& prefix, const std::string& stem) const;
+  MPI_Comm comm() const { return comm_; }
 
 private:
   std::string progress() const { return dir_ + "/progress"; }
@@ -116,17 +118,20 @@ long load_path(const PathCheckpointFolder& folder, const std::string& fingerprin
   long steps = 0;
   const std::string prefix = folder.newest(fingerprint, steps);
   solid.load(folder.every_rank(prefix, "solid"));
-  if (law) law->load(folder.every_rank(prefix, "law"));
-  const std::string path = folder.this_rank(prefix, "path");
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw InputError("cannot read the path's checkpoint", path, 0, "--resume");
-  try {
-    boost::archive::binary_iarchive ar(f);
-    fields(ar);
-  } catch (const boost::archive::archive_exception& e) {
-    throw InputError(std::string("the path's checkpoint cannot be read: ") + e.what(), path, 0,
-                     "--resume");
-  }
+  // Each rank reads its own REVs and path fields: a failure there fails every rank.
+  on_every_rank(folder.comm(), [&] {
+    if (law) law->load(folder.every_rank(prefix, "law"));
+    const std::string path = folder.this_rank(prefix, "path");
+    std::ifstream f(path, std::ios::binary);
+    if (!f) throw InputError("cannot read the path's checkpoint", path, 0, "--resume");
+    try {
+      boost::archive::binary_iarchive ar(f);
+      fields(ar);
+    } catch (const boost::archive::archive_exception& e) {
+      throw InputError(std::string("the path's checkpoint cannot be read: ") + e.what(), path, 0,
+                       "--resume");
+    }
+  });
   return steps;
 }
 

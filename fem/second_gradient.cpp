@@ -20,6 +20,7 @@
 #include "base/error.hpp"
 #include "fem/boundary.hpp"
 #include "fem/cell_checkpoint.hpp"
+#include "fem/collective.hpp"
 #include "fem/noise_floor.hpp"
 
 namespace mesogran::fem {
@@ -443,7 +444,9 @@ void SecondGradientSolid::save(const std::string& path) const {
 }
 
 void SecondGradientSolid::load(const std::vector<std::string>& paths) {
-  restore_cells(read_cells(paths, quadrature_.size()), dof_, total_, last_step_, nullptr, history_);
+  SavedCells saved;
+  on_every_rank(comm_, [&] { saved = read_cells(paths, quadrature_.size()); });
+  restore_cells(saved, dof_, total_, last_step_, nullptr, history_);
 }
 
 } // namespace mesogran::fem

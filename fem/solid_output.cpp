@@ -5,6 +5,7 @@
 
 #include "base/error.hpp"
 #include "fem/cell_checkpoint.hpp"
+#include "fem/collective.hpp"
 #include "fem/kinematics.hpp"
 
 #include <deal.II/base/mpi.h>
@@ -210,7 +211,8 @@ void QuasiStaticSolid::save(const std::string& path) const {
 }
 
 void QuasiStaticSolid::load(const std::vector<std::string>& paths) {
-  const SavedCells saved = read_cells(paths, quadrature_.size());
+  SavedCells saved;
+  on_every_rank(comm_, [&] { saved = read_cells(paths, quadrature_.size()); });
   bool imbalanced = false;
   for (const auto& s : saved.cells)
     imbalanced = imbalanced || !s.second.imbalance.empty();

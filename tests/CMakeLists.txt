@@ -74,7 +74,7 @@ function(add_two_rank_test name target count)
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
     PASS_REGULAR_EXPRESSION "PASSED.*${count} tests" FAIL_REGULAR_EXPRESSION "FAILED")
 endfunction()
-add_two_rank_test(fem.path_checkpoint_on_2_ranks fem_path_checkpoint_tests 5)
+add_two_rank_test(fem.path_checkpoint_on_2_ranks fem_path_checkpoint_tests 6)
 add_two_rank_test(fem.solver_on_2_ranks fem_solver_tests 14)
 add_two_rank_test(fem.second_gradient_on_2_ranks fem_second_gradient_tests 3)
 

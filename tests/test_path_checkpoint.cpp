@@ -204,6 +204,44 @@ TEST(PathCheckpoint, ACheckpointOfAnotherSetupIsRefused) {
   }
 }
 
+// A piece only one rank reads (its own path fields) damaged: every rank refuses the resume with
+// that rank's InputError, none is left waiting in a collective call (the job aborted, the
+// study's folder kept saying 'running').
+TEST(PathCheckpoint, APieceDamagedOnOneRankFailsEveryRank) {
+  SlopeLocalisation s = setup(0);
+  s.max_steps = 4;
+  RunCheckpoints ck;
+  ck.dir = folder("damaged_piece");
+  ck.every = 2;
+  run_slope_localisation(s, 4, ck);
+  ASSERT_TRUE(PathCheckpointFolder::exists(ck.dir));
+  const int ranks = static_cast<int>(dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD));
+  const int last = ranks - 1;
+  // Truncate every rank-`last` path piece (both slots): what that rank alone reads.
+  if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0)
+    for (const auto& e : std::filesystem::directory_iterator(ck.dir)) {
+      const std::string name = e.path().filename().string();
+      if (name.find("path_" + std::to_string(last) + ".bin") != std::string::npos)
+        std::filesystem::resize_file(e.path(), 3);
+    }
+  MPI_Barrier(MPI_COMM_WORLD);
+  ck.resume = true;
+  try {
+    run_slope_localisation(s, 4, ck);
+    FAIL() << "a damaged checkpoint was resumed";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("checkpoint cannot be read"), std::string::npos)
+        << e.what();
+    EXPECT_EQ(e.key(), "--resume");
+    EXPECT_NE(e.file().find("path_" + std::to_string(last)), std::string::npos) << e.file();
+    if (ranks > 1 && dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0) {
+      EXPECT_NE(std::string(e.what()).find("(on rank " + std::to_string(last) + ")"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+}
+
 int main(int argc, char** argv) {
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
   ::testing::InitGoogleTest(&argc, argv);

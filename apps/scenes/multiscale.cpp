@@ -26,6 +26,7 @@
 #include "coupling/rev_law.hpp"
 #include "coupling/rev_library.hpp"
 #include "dem/io/output.hpp"
+#include "fem/collective.hpp"
 #include "fem/geometry.hpp"
 #include "fem/solid.hpp"
 
@@ -157,7 +158,7 @@ public:
     solid_->set_tractions(model_.tractions);
     if (!solid_in.empty()) {
       solid_->load(solid_in);
-      law_->load(revs_in);
+      fem::on_every_rank(comm_, [&] { law_->load(revs_in); }); // each rank's own REVs
     }
     solid_->set_updated_lagrangian(in_.updated_lagrangian); // after load: the moved mesh
   }
@@ -241,7 +242,10 @@ std::unique_ptr<RunEnvelope> make_envelope(const MultiscaleInput& in, const RevL
   auto e = std::make_unique<RunEnvelope>(
       lib.level(level), in.settings,
       in.biaxial ? std::optional<double>(-in.pressure) : std::nullopt, comm);
-  if (run.resumed()) e->load(run.saved_pieces("envelope", "h5"), run.saved_scene().at("envelope"));
+  if (run.resumed())
+    fem::on_every_rank(comm, [&] {
+      e->load(run.saved_pieces("envelope", "h5"), run.saved_scene().at("envelope"));
+    });
   return e;
 }
 
