@@ -18,7 +18,8 @@ ends at the sides nor a corner's hot spot weigh in), and its width the full widt
 profile's maximum, normal to the band. Prints per run the angle, the width, the profile's
 peak, and how far from the line the first point with W2 < 0 was; for a mesh run with several
 REV libraries (studies with another REV/Seed), the mean and standard deviation over them.
-Studies since the band_across entry of study.json (the same measure in C++, fem/band_profile.hpp)
+For each REV library run on several meshes, the difference between its two finest meshes, and
+that difference's mean and standard deviation over the libraries. Studies since the band_across entry of study.json (the same measure in C++, fem/band_profile.hpp)
 print that beside it.
 """
 import json
@@ -108,7 +109,7 @@ def curve(r):
 def main(studies):
     if not studies:
         sys.exit(__doc__)
-    groups = {}
+    groups, by_draw = {}, {}
     for study in studies:
         j = json.load(open(study + "/study.json"))
         width, height = j["setup"]["width_m"], j["setup"]["height_m"]
@@ -141,6 +142,7 @@ def main(studies):
             values = [r["peak_stress_Pa"] / 1e3, r["stress_at_twice_peak_strain_Pa"] / 1e3]
             values += stresses(r) + [1e3 * w]
             groups.setdefault((r["cells_x"], r["modulus_N"]), []).append(values)
+            by_draw.setdefault((seed(j), r["modulus_N"]), {})[r["cells_x"]] = values
     names = ["peak", "at twice the peak strain"] + ["at %.1f %%" % (100 * t) for t in STRAINS]
     for (cells, modulus), runs in groups.items():
         if len(runs) < 2:
@@ -152,6 +154,38 @@ def main(studies):
               + ", ".join("%s %.1f +- %.1f kPa" % (n, x, y) for n, x, y in zip(names, m, sd))
               + ", band %.1f +- %.1f mm (%d with a band)"
               % (bands.mean(), bands.std(ddof=1) if len(bands) > 1 else 0, len(bands)))
+
+    paired(by_draw, names)
+
+
+def seed(study):
+    """The study's REV/Seed (its --rev-set, else the scene's default, 1)."""
+    for entry in study["setup"].get("rev_sets", []):
+        key, _, value = entry.partition("=")
+        if key.strip() == "REV/Seed":
+            return int(value)
+    return 1
+
+
+def paired(by_draw, names):
+    """For each REV library run on several meshes: the two finest meshes' difference (finer
+    minus coarser, % of the coarser), so that the mesh's part is read on one draw; then its mean
+    and standard deviation over the libraries."""
+    diffs = []
+    for (draw, modulus), meshes in sorted(by_draw.items()):
+        if len(meshes) < 2:
+            continue
+        coarse, fine = sorted(meshes)[-2:]
+        a, b = np.array(meshes[coarse][:-1]), np.array(meshes[fine][:-1])
+        d = 100 * (b - a) / a
+        diffs.append(d)
+        print("REV/Seed=%d, D = %g N, %d vs %d cells (%%): " % (draw, modulus, fine, coarse)
+              + ", ".join("%s %+.1f" % (n, x) for n, x in zip(names, d)))
+    if len(diffs) > 1:
+        a = np.array(diffs)
+        print("over %d libraries, mean +- sd (%%): " % len(diffs)
+              + ", ".join("%s %+.1f +- %.1f" % (n, x, y)
+                          for n, x, y in zip(names, a.mean(axis=0), a.std(axis=0, ddof=1))))
 
 
 if __name__ == "__main__":
