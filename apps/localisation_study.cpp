@@ -297,6 +297,7 @@ StudyOutput run_localisation_study(const LocalisationOptions& o) {
              {"bin_m", r.profile.bin}}},
            {"seconds", r.seconds},
            {"newton_iterations", r.iterations},
+           {"peak_rss_MB_per_rank", peak_rss_mb(MPI_COMM_WORLD)},
            {"failed_steps", r.failed_steps},
            {"first_controlled_step", r.first_controlled_step},
            {"snap_back_strain", r.snap_back},

@@ -4,6 +4,10 @@
 
 #include <deal.II/base/mpi.h>
 
+#include <sys/resource.h>
+
+#include <vector>
+
 namespace mesogran::app {
 
 class MpiSession {
@@ -20,5 +24,13 @@ private:
   char** argv_;
   dealii::Utilities::MPI::MPI_InitFinalize mpi_;
 };
+
+// Each rank's peak resident memory so far (MB; the process's, since it started), on every
+// rank: a study's memory per REV is read from runs of different sizes (collective).
+inline std::vector<double> peak_rss_mb(MPI_Comm comm) {
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  return dealii::Utilities::MPI::all_gather(comm, static_cast<double>(ru.ru_maxrss) / 1024.0);
+}
 
 } // namespace mesogran::app

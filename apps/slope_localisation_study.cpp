@@ -115,6 +115,7 @@ StudyOutput run_slope_localisation_study(const LocalisationOptions& o) {
                            {"seconds", r.seconds},
                            {"resumed_at_step", r.resumed_at},
                            {"newton_iterations", r.iterations},
+                           {"peak_rss_MB_per_rank", peak_rss_mb(MPI_COMM_WORLD)},
                            {"failed_steps", r.failed_steps},
                            {"gravity_factor", r.load},
                            {"crest_displacement_m", r.crest}});
