@@ -43,6 +43,8 @@ def main(studies, out):
     curves = fig.add_subplot(grid[0, :])
     for r in runs:
         label = "%s, %d x %d cells" % (r["model"], r["cells_x"], r["cells_y"])
+        if r["setup"].get("law") == "REV library":
+            label += ", REV/Seed=%d" % band_table.seed(r)
         style = "--" if r["model"] == "classical" else "-"
         curves.plot(np.array(r["strain"]) * 100, np.array(r["stress_Pa"]) / 1e3, style, label=label)
     curves.set_xlabel("axial strain (%)")
@@ -56,8 +58,8 @@ def main(studies, out):
         title = "%s\n%d cells, band %.3g m" % (r["model"], r["cells_x"], r["band_width_m"])
         if r["setup"].get("law") == "REV library":
             w = across(r, d, r["setup"]["width_m"], r["setup"]["height_m"])
-            title = "%s\n%d cells, band across it %s" % (
-                r["model"], r["cells_x"], "none" if np.isnan(w) else "%.3g m" % w)
+            title = "REV/Seed=%d\n%d cells, band across it %s" % (
+                band_table.seed(r), r["cells_x"], "none" if np.isnan(w) else "%.3g m" % w)
         ax.set_title(title, fontsize=7)
         ax.locator_params(nbins=3)
     fig.tight_layout()
