@@ -37,6 +37,14 @@ bool locked_by_another(const std::string& dir) {
   return held;
 }
 
+// True when dir holds nothing but, perhaps, its lock (a run that stopped before its status).
+bool holds_nothing(const std::string& dir) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    if (e.path().filename() != kLock) return false;
+  return !ec;
+}
+
 // The command-line key an error about the folder names.
 const char* folder_key(FolderUse use) {
   return use == FolderUse::kNew || use == FolderUse::kOverwrite ? "--out" : "--resume";
@@ -81,7 +89,7 @@ std::string RunDirectory::refusal(const std::string& dir, FolderUse use) {
   }
   if (::access(dir.c_str(), W_OK | X_OK) != 0)
     return std::string("is not writable: ") + std::strerror(errno);
-  if (fs::is_empty(dir, ec)) return "";
+  if (holds_nothing(dir)) return "";
   if (use == FolderUse::kNew) {
     const std::string status = read_status(dir);
     return "is not empty" +

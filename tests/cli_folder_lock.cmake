@@ -7,6 +7,14 @@ file(MAKE_DIRECTORY ${WORK})
 set(failures "")
 set(small --quiet --set "Output/Plots=false" --set "Sample/Number of grains=400"
     --set "Meso analysis/Enabled=false")
+# A folder left with nothing but its lock (a run that stopped before writing its status) is
+# empty for a new run.
+file(WRITE ${WORK}/only_lock/lock "")
+execute_process(COMMAND ${MESOGRAN} run --check ${small} --out ${WORK}/only_lock RESULT_VARIABLE rc
+                ERROR_VARIABLE err OUTPUT_QUIET)
+if(NOT rc EQUAL 0)
+  set(failures "${failures}\na folder with only its lock is refused: exit ${rc}: ${err}")
+endif()
 # Long enough to be alive throughout the checks (a few seconds); killed at the end.
 execute_process(COMMAND sh -c "${MESOGRAN} run --quiet --set 'Output/Plots=false' \
 --set 'Sample/Number of grains=400' --set 'Meso analysis/Enabled=false' \
