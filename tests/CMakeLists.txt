@@ -65,14 +65,16 @@ target_compile_options(fem_path_checkpoint_tests PRIVATE ${MESOGRAN_WARNINGS} -W
 gtest_discover_tests(fem_path_checkpoint_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "fem.")
 find_package(MPI REQUIRED COMPONENTS CXX)
 # A gtest program on 2 MPI ranks (as root, more ranks than cores allowed): it passes when
-# every rank ran all `count` tests.
+# every rank ran all `count` tests; a rank left waiting on another (a hang) fails it in 300 s
+# (these take 1-11 s).
 function(add_two_rank_test name target count)
   add_test(NAME ${name}
            COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 ${MPIEXEC_PREFLAGS}
                    $<TARGET_FILE:${target}> ${MPIEXEC_POSTFLAGS})
   set_tests_properties(${name} PROPERTIES
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
-    PASS_REGULAR_EXPRESSION "PASSED.*${count} tests" FAIL_REGULAR_EXPRESSION "FAILED")
+    PASS_REGULAR_EXPRESSION "PASSED.*${count} tests" FAIL_REGULAR_EXPRESSION "FAILED"
+    TIMEOUT 300)
 endfunction()
 add_two_rank_test(fem.path_checkpoint_on_2_ranks fem_path_checkpoint_tests 6)
 add_two_rank_test(fem.solver_on_2_ranks fem_solver_tests 14)
