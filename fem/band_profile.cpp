@@ -10,9 +10,7 @@ namespace mesogran::fem {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr int kBins = 20; // of the band's profile, across the sample's width
-} // namespace
 
-namespace {
 // The samples l..r around the largest value top that stay at or above half of it, and the
 // interpolated crossings of half the maximum beside them (the end samples where none).
 struct HalfSpan {
@@ -33,6 +31,19 @@ HalfSpan half_span(const std::vector<double>& x, const std::vector<double>& v) {
   if (l > 0) h.left = x[l - 1] + (half - v[l - 1]) / (v[l] - v[l - 1]) * (x[l] - x[l - 1]);
   if (r + 1 < x.size()) h.right = x[r] + (v[r] - half) / (v[r] - v[r + 1]) * (x[r + 1] - x[r]);
   return h;
+}
+
+// The line's unit direction and unit normal.
+std::array<double, 4> line_axes(double angle_deg, bool rises_right) {
+  const double t = angle_deg * kPi / 180.0, s = rises_right ? 1.0 : -1.0;
+  return {{std::cos(t) * s, std::sin(t), -std::sin(t) * s, std::cos(t)}};
+}
+// The point's coordinate along the line of axes a, and across it.
+double along(const std::array<double, 4>& a, double x, double y) {
+  return x * a[0] + y * a[1];
+}
+double across(const std::array<double, 4>& a, double x, double y) {
+  return x * a[2] + y * a[3];
 }
 } // namespace
 
@@ -67,17 +78,8 @@ double band_angle_deg(double slope) {
   return std::atan2(1.0, std::fabs(slope)) * 180.0 / kPi;
 }
 
-namespace {
-// The line's unit direction and unit normal.
-std::array<double, 4> line_axes(double angle_deg, bool rises_right) {
-  const double t = angle_deg * kPi / 180.0, s = rises_right ? 1.0 : -1.0;
-  return {{std::cos(t) * s, std::sin(t), -std::sin(t) * s, std::cos(t)}};
-}
-} // namespace
-
 double ProfileBand::distance(double x, double y) const {
-  const auto a = line_axes(angle_deg, rises_right);
-  return std::fabs(x * a[2] + y * a[3] - offset);
+  return std::fabs(across(line_axes(angle_deg, rises_right), x, y) - offset);
 }
 
 ProfileBand profile_band(const std::vector<double>& x, const std::vector<double>& y,
@@ -95,7 +97,7 @@ ProfileBand profile_band(const std::vector<double>& x, const std::vector<double>
       const double deg = 15.0 + 0.5 * k;
       const auto a = line_axes(deg, right);
       for (std::size_t i = 0; i < n; ++i)
-        d[i] = {x[i] * a[2] + y[i] * a[3], g[i]};
+        d[i] = {across(a, x[i], y[i]), g[i]};
       std::sort(d.begin(), d.end());
       for (std::size_t i = 0; i < n; ++i)
         sum[i + 1] = sum[i] + d[i].second;
@@ -118,16 +120,15 @@ ProfileBand profile_band(const std::vector<double>& x, const std::vector<double>
   const auto a = line_axes(band.angle_deg, band.rises_right);
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   for (std::size_t i = 0; i < n; ++i)
-    if (std::fabs(x[i] * a[2] + y[i] * a[3] - band.offset) < strip / 2) {
-      const double s = x[i] * a[0] + y[i] * a[1];
+    if (std::fabs(across(a, x[i], y[i]) - band.offset) < strip / 2) {
+      const double s = along(a, x[i], y[i]);
       lo = std::min(lo, s), hi = std::max(hi, s);
     }
   std::array<double, kBins> total{}, count{};
   for (std::size_t i = 0; i < n; ++i) {
-    const double s = x[i] * a[0] + y[i] * a[1];
+    const double s = along(a, x[i], y[i]);
     if (!(s > lo + 0.2 * (hi - lo) && s < hi - 0.2 * (hi - lo))) continue;
-    const double bin =
-        std::floor((x[i] * a[2] + y[i] * a[3] - band.offset) / band.bin + 0.5 * kBins);
+    const double bin = std::floor((across(a, x[i], y[i]) - band.offset) / band.bin + 0.5 * kBins);
     if (bin < 0 || bin >= kBins) continue;
     total[static_cast<int>(bin)] += g[i], count[static_cast<int>(bin)] += 1;
   }

@@ -76,6 +76,7 @@ void measure_band(const Solid& solid, const std::vector<double>& kappa,
         });
   std::vector<std::vector<std::pair<double, double>>> rows(out.cells_y);
   double largest = 0;
+  std::vector<double> all_x, all_y, all_g; // every point's x, y and growth, for the profile
   out.field.clear();
   for (const auto& part : dealii::Utilities::MPI::all_gather(comm, local)) {
     out.field.insert(out.field.end(), part.begin(), part.end());
@@ -83,13 +84,11 @@ void measure_band(const Solid& solid, const std::vector<double>& kappa,
       const auto row =
           std::min<std::size_t>(out.cells_y - 1, static_cast<std::size_t>(part[i + 1] / hy));
       rows[row].emplace_back(part[i], part[i + 3]);
+      all_x.push_back(part[i]), all_y.push_back(part[i + 1]), all_g.push_back(part[i + 3]);
       largest = std::max(largest, part[i + 3]);
     }
   }
-  std::vector<double> px, py, pg;
-  for (std::size_t i = 0; i + 3 < out.field.size(); i += 4)
-    px.push_back(out.field[i]), py.push_back(out.field[i + 1]), pg.push_back(out.field[i + 3]);
-  if (!px.empty()) out.profile = profile_band(px, py, pg, s.width, s.height);
+  if (!all_x.empty()) out.profile = profile_band(all_x, all_y, all_g, s.width, s.height);
   std::vector<double> widths, ys, xs;
   for (std::size_t r = 0; r < rows.size(); ++r) {
     auto& row = rows[r];

@@ -16,9 +16,11 @@ if(NOT rc EQUAL 0)
   set(failures "${failures}\na folder with only its lock is refused: exit ${rc}: ${err}")
 endif()
 # Long enough to be alive throughout the checks (a few seconds); killed at the end.
-execute_process(COMMAND sh -c "${MESOGRAN} run --quiet --set 'Output/Plots=false' \
---set 'Sample/Number of grains=400' --set 'Meso analysis/Enabled=false' \
---set 'Loading/Final axial strain=0.5' --out ${WORK}/live > ${WORK}/live.log 2>&1 & echo $!"
+# In the background through sh, the command as its arguments ("$0" "$@"), so ${small} is
+# passed as it is to the other commands.
+execute_process(COMMAND sh -c "exec \"$0\" \"$@\" > ${WORK}/live.log 2>&1 & echo $!"
+                        ${MESOGRAN} run ${small} --set "Loading/Final axial strain=0.5"
+                        --out ${WORK}/live
                 OUTPUT_VARIABLE pid OUTPUT_STRIP_TRAILING_WHITESPACE)
 foreach(i RANGE 300)
   if(EXISTS ${WORK}/live/checkpoint.h5)
