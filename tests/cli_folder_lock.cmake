@@ -16,6 +16,7 @@ if(NOT rc EQUAL 0)
   set(failures "${failures}\na folder with only its lock is refused: exit ${rc}: ${err}")
 endif()
 # Long enough to be alive throughout the checks (a few seconds); killed at the end.
+# sh's own kill below: /bin/kill is procps', which setup.sh does not install.
 # In the background through sh, the command as its arguments ("$0" "$@"), so ${small} is
 # passed as it is to the other commands.
 execute_process(COMMAND sh -c "exec \"$0\" \"$@\" > ${WORK}/live.log 2>&1 & echo $!"
@@ -29,7 +30,7 @@ foreach(i RANGE 300)
   execute_process(COMMAND sleep 0.1)
 endforeach()
 if(NOT EXISTS ${WORK}/live/checkpoint.h5)
-  execute_process(COMMAND kill -KILL ${pid})
+  execute_process(COMMAND sh -c "kill -KILL ${pid}")
   file(READ ${WORK}/live.log log)
   message(FATAL_ERROR "the live run wrote no checkpoint in 30 s: ${log}")
 endif()
@@ -52,14 +53,14 @@ if(NOT status STREQUAL "running\n" OR NOT prm_before STREQUAL prm_after
    OR NOT EXISTS ${WORK}/live/checkpoint.h5)
   set(failures "${failures}\nthe refusals changed the live run's folder (status '${status}')")
 endif()
-execute_process(COMMAND kill -0 ${pid} RESULT_VARIABLE alive)
+execute_process(COMMAND sh -c "kill -0 ${pid}" RESULT_VARIABLE alive ERROR_QUIET)
 if(NOT alive EQUAL 0)
   set(failures "${failures}\nthe live run ended during the checks: too short to test the lock")
 endif()
 
-execute_process(COMMAND kill -KILL ${pid})
+execute_process(COMMAND sh -c "kill -KILL ${pid}")
 foreach(i RANGE 100)
-  execute_process(COMMAND kill -0 ${pid} RESULT_VARIABLE alive)
+  execute_process(COMMAND sh -c "kill -0 ${pid}" RESULT_VARIABLE alive ERROR_QUIET)
   if(NOT alive EQUAL 0)
     break()
   endif()
