@@ -94,6 +94,11 @@ CLI::App* add_localisation_command(CLI::App& app, LocalisationOptions& o) {
       ->check(CLI::IsMember({"displacement", "dissipation", "arc-length"}))
       ->capture_default_str()
       ->each([&o](const std::string&) { o.path_given = true; });
+  c->add_option("--w2-window", s.w2_window,
+                "W2 is also read over windows of this much platen travel over the height (0: "
+                "one displacement step), so that path following's short steps are read at the "
+                "resolution of the displacement steps")
+      ->capture_default_str();
   c->add_option("--switch-slope", s.switch_slope,
                 "Path following starts once a step's stress-strain slope falls below this "
                 "fraction of the first step's")
@@ -180,6 +185,43 @@ void print_row(const nlohmann::json& r) {
                r["band_across"]["width_m"].get<double>(),
                r["band_across"]["angle_deg"].get<double>(), r["seconds"].get<double>(),
                r["newton_iterations"].get<unsigned>(), r["stopped"].get<std::string>().c_str());
+}
+
+// W2 over windows of the platen's travel (fem/localisation.hpp) and where it first vanishes,
+// against the band read across it and against places and windows drawn at random: the share
+// of the area as close to the band, the band's share of the area, and the windows up to the
+// peak (a first window drawn among them falls k windows before the peak with chance 1 / that).
+nlohmann::json w2_window_json(const fem::LocalisationRun& r, const fem::BiaxialLocalisation& s) {
+  long peak = 0;
+  for (std::size_t k = 0; k < r.stress.size(); ++k)
+    if (r.stress[k] == r.peak_stress) peak = static_cast<long>(k);
+  long to_peak = 0;
+  for (const long k : r.window_step)
+    to_peak += k <= peak;
+  nlohmann::json first = {{"window", r.first_window_w2}};
+  if (r.first_window_w2 >= 0) {
+    const long k = r.window_step[static_cast<std::size_t>(r.first_window_w2)];
+    first.update({{"step", k},
+                  {"strain", r.strain[static_cast<std::size_t>(k)]},
+                  {"stress_Pa", r.stress[static_cast<std::size_t>(k)]},
+                  {"x_m", r.first_window_w2_x},
+                  {"y_m", r.first_window_w2_y},
+                  {"distance_to_band_across_m", r.first_window_w2_distance},
+                  {"area_share_as_close", r.first_window_w2_share_as_close},
+                  {"negative_area_share_in_band", r.first_window_negative_in_band},
+                  {"negative_points",
+                   r.window_negative_points[static_cast<std::size_t>(r.first_window_w2)]}});
+  }
+  return {{"travel_over_height", s.w2_window > 0 ? s.w2_window : s.axial_strain / s.steps},
+          {"peak_step", peak},
+          {"windows_to_peak", to_peak},
+          {"band_area_share", r.band_area_share},
+          {"step", r.window_step},
+          {"negative_area_fraction", r.window_negative_fraction},
+          {"min_normalised", r.window_min_normalised},
+          {"negative_points", r.window_negative_points},
+          {"negative_area_share_in_band", r.window_negative_in_band},
+          {"first_negative", first}};
 }
 
 // The study's folder: --resume (an interrupted study's, continued) or --fields (a new one).
@@ -308,7 +350,9 @@ StudyOutput run_localisation_study(const LocalisationOptions& o) {
              {"x_m", r.first_w2_x},
              {"y_m", r.first_w2_y},
              {"distance_to_band_m", r.first_w2_band_distance},
-             {"distance_to_band_across_m", r.first_w2_profile_distance}}},
+             {"distance_to_band_across_m", r.first_w2_profile_distance},
+             {"area_share_as_close", r.first_w2_share_as_close}}},
+           {"w2_window", w2_window_json(r, s)},
            {"band_line", {{"x_m", r.band_x}, {"y_m", r.band_y}, {"slope", r.band_slope}}},
            {"strain", r.strain},
            {"stress_Pa", r.stress},

@@ -13,6 +13,7 @@
 #include "base/error.hpp"
 #include "fem/band_profile.hpp"
 #include "fem/geometry.hpp"
+#include "fem/localisation_work.hpp"
 #include "fem/second_gradient.hpp"
 #include "fem/solid.hpp"
 
@@ -20,37 +21,14 @@ namespace mesogran::fem {
 
 namespace {
 
+using namespace localisation_detail;
+
 constexpr double kPi = 3.14159265358979323846;
-
-// What the study reads at a point: position, weight, state, the yy component of the
-// second-gradient multiplier (zero for the classical solid), whose difference with sigma_yy
-// is the stress that balances the platen force, and the committed small strain sym(grad u).
-using PointVisitor = std::function<void(const dealii::Point<2>&, double, const MaterialState&,
-                                        double, const Tensor2&)>;
-
-Tensor2 plane_strain(const dealii::Tensor<2, 2>& g) {
-  Tensor2 e;
-  e[0][0] = g[0][0], e[1][1] = g[1][1], e[0][1] = 0.5 * (g[0][1] + g[1][0]);
-  return e;
-}
 
 // Largest shear strain of a plane strain, (eps_1 - eps_2): the band's measure when the law's
 // states carry no plastic strain (an REV).
 double shear_strain(const Tensor2& e) {
   return std::sqrt((e[0][0] - e[1][1]) * (e[0][0] - e[1][1]) + 4 * e[0][1] * e[0][1]);
-}
-
-void visit(const QuasiStaticSolid& s, const PointVisitor& f) {
-  s.for_each_point_with_gradient(
-      [&](const dealii::Point<2>& x, double w, const MaterialState& m,
-          const dealii::Tensor<2, 2>& g) { f(x, w, m, 0.0, plane_strain(g)); });
-}
-
-void visit(const SecondGradientSolid& s, const PointVisitor& f) {
-  s.for_each_point(
-      [&](const dealii::Point<2>& x, double w, const MaterialState& m,
-          const dealii::Tensor<2, 2>& g, const dealii::Tensor<2, 2>&,
-          const dealii::Tensor<2, 2>& lambda) { f(x, w, m, lambda[1][1], plane_strain(g)); });
 }
 
 // Rows of cells crossed by the band: in each, the half-maximum width of the plastic strain
@@ -118,67 +96,6 @@ void measure_band(const Solid& solid, const std::vector<double>& kappa,
   out.band_cells = out.band_width / (s.width / out.cells_x);
 }
 
-// The plastic work and the second-order work of each committed step, point by point, from the
-// states alone, so that both solids are read alike (they carry the same law): the strain
-// increment is de = C^-1 : ds + de_p, exact for an elastoplastic law of constant stiffness C.
-// For a law without plastic strain in its states (an REV), de is the step's strain increment
-// sym(grad du) and the plastic work is not known (0).
-class StepWork {
-public:
-  struct Step {
-    double dissipation = 0;       // J/m, s1 : de_p
-    double negative_fraction = 0; // of the area where W2 <= 0 (points that changed)
-    double min_normalised = 1;    // W2 / (|ds| |de|)
-    dealii::Point<2> where;       // of that minimum
-  };
-  // from_strain: de from the strain field, else from the law's elastic compliance.
-  StepWork(const Tensor4& elastic_tangent, bool from_strain)
-      : compliance_(dealii::invert(elastic_tangent)), from_strain_(from_strain) {}
-  // Records the committed states (the start of the next step).
-  template <class Solid> void start(const Solid& solid) {
-    stress_.clear(), plastic_.clear(), strain_.clear();
-    visit(solid,
-          [&](const dealii::Point<2>&, double, const MaterialState& m, double, const Tensor2& e) {
-            stress_.push_back(m.stress), plastic_.push_back(m.plastic_strain), strain_.push_back(e);
-          });
-  }
-  // The step from the recorded states to the committed ones; records those. Collective.
-  template <class Solid> Step step(const Solid& solid) {
-    Step out;
-    double work = 0, negative = 0, area = 0;
-    std::size_t k = 0;
-    visit(solid, [&](const dealii::Point<2>& x, double w, const MaterialState& m, double,
-                     const Tensor2& e) {
-      const Tensor2 ds = m.stress - stress_[k], dp = m.plastic_strain - plastic_[k];
-      const Tensor2 de = from_strain_ ? e - strain_[k] : compliance_ * ds + dp;
-      strain_[k] = e;
-      if (!from_strain_) work += (m.stress * dp) * w; // as fem/dissipation.hpp
-      const double w2 = ds * de, scale = ds.norm() * de.norm();
-      const double normalised = scale > 0 ? w2 / scale : 1.0;
-      area += w;
-      if (scale > 0 && w2 <= 0) negative += w;
-      if (normalised < out.min_normalised) out.min_normalised = normalised, out.where = x;
-      stress_[k] = m.stress, plastic_[k] = m.plastic_strain;
-      ++k;
-    });
-    const MPI_Comm comm = MPI_COMM_WORLD;
-    out.dissipation = dealii::Utilities::MPI::sum(work, comm);
-    out.negative_fraction =
-        dealii::Utilities::MPI::sum(negative, comm) / dealii::Utilities::MPI::sum(area, comm);
-    const auto m = dealii::Utilities::MPI::min_max_avg(out.min_normalised, comm);
-    out.min_normalised = m.min;
-    std::vector<double> xy{out.where[0], out.where[1]};
-    xy = dealii::Utilities::MPI::broadcast(comm, xy, m.min_index);
-    out.where = dealii::Point<2>(xy[0], xy[1]);
-    return out;
-  }
-
-private:
-  Tensor4 compliance_;
-  bool from_strain_;
-  std::vector<Tensor2> stress_, plastic_, strain_;
-};
-
 // One load step: the platen moved by inc (displacement control), or moved as far as the
 // dissipation tau asks (the classical solid under dissipation control).
 // Under arc-length control tau is the step's length (m).
@@ -213,6 +130,8 @@ struct PathState {
   unsigned cuts = 0, successes = 0;
   bool controlled = false;
   std::vector<double> kappa_at_peak; // this rank's points' band measure at the peak
+  PointStates window;                // this rank's points at the start of the W2 window
+  double window_travel = 0;          // the platen's travel since then, m
 };
 
 // Every value of a resumed path (target: the platen's displacement), in one list for saving
@@ -225,6 +144,9 @@ auto path_fields(PathState& p, double& target, LocalisationRun& o) {
     ar& o.peak_stress& o.peak_strain& o.first_controlled_step& o.snap_back& o.first_w2_step;
     ar& o.first_w2_strain& o.first_w2_stress& o.first_w2_x& o.first_w2_y& o.iterations;
     ar& o.failed_steps;
+    ar& p.window& p.window_travel& o.window_step& o.window_negative_fraction;
+    ar& o.window_min_normalised& o.first_window_w2& o.first_window_w2_x& o.first_window_w2_y;
+    ar& o.window_negative& o.window_negative_points;
   };
 }
 
@@ -236,8 +158,37 @@ std::string fingerprint(const BiaxialLocalisation& s, unsigned nx, const std::st
              "psi", m.dilatancy_deg)("H", m.softening)("c_r", m.residual_cohesion)(
              "confining", s.confining)("axial_strain", s.axial_strain)("steps", s.steps)(
              "weak_size", s.weak_size)("weak_cohesion", s.weak_cohesion)("D", s.modulus)(
-             "dissipation", s.dissipation_control)("arc", s.arc_length)("switch", s.switch_slope)
+             "dissipation", s.dissipation_control)("arc", s.arc_length)("switch", s.switch_slope)(
+             "w2_window", s.w2_window)
       .str();
+}
+
+// Where the first W2 <= 0 lies against the band read across it, beside what places drawn at
+// random would give (the sample's area share as close to the band's line). Collective.
+template <class Solid> void place_against_band(const Solid& solid, LocalisationRun& out) {
+  const ProfileBand& band = out.profile;
+  const auto distance = [&band](double x, double y) { return band.distance(x, y); };
+  if (out.first_w2_step >= 0) {
+    out.first_w2_profile_distance = distance(out.first_w2_x, out.first_w2_y);
+    out.first_w2_share_as_close = area_share_within(solid, distance, out.first_w2_profile_distance);
+  }
+  out.band_area_share = area_share_within(solid, distance, 0.5 * band.width);
+  const auto& n = out.window_negative;
+  std::size_t i = 0;
+  for (const unsigned points : out.window_negative_points) {
+    double in = 0, all = 0;
+    for (const std::size_t end = i + 3 * points; i < end; i += 3) {
+      all += n[i + 2];
+      if (distance(n[i], n[i + 1]) <= 0.5 * band.width) in += n[i + 2];
+    }
+    out.window_negative_in_band.push_back(all > 0 ? in / all : -1);
+  }
+  if (out.first_window_w2 < 0) return;
+  out.first_window_w2_distance = distance(out.first_window_w2_x, out.first_window_w2_y);
+  out.first_window_w2_share_as_close =
+      area_share_within(solid, distance, out.first_window_w2_distance);
+  out.first_window_negative_in_band =
+      out.window_negative_in_band[static_cast<std::size_t>(out.first_window_w2)];
 }
 
 // point_law: the law keeps its own states (an REV): the band is read on the shear strain, the
@@ -262,8 +213,10 @@ void drive(Solid& solid, double& target, const Tensor4& elastic, PointLaw* law,
   bool& controlled = p.controlled;
   if (rec.resuming())
     out.resumed_at = rec.resume(solid, law, path_fields(p, target, out), out.strain);
-  StepWork work(elastic, point_law);
-  work.start(solid); // the committed state, also of a resumed run
+  const IncrementWork work(elastic, point_law);
+  PointStates step_start = snapshot(solid); // the committed state, also of a resumed run
+  if (!rec.resuming()) p.window = step_start;
+  const double window = s.w2_window > 0 ? s.w2_window * s.height : full; // of travel, m
   // The committed state: each point's band measure into kappa, and the platen's stress (its
   // force over the width, compression positive: the points' stresses less the multiplier's
   // yy part). Collective.
@@ -326,7 +279,7 @@ void drive(Solid& solid, double& target, const Tensor4& elastic, PointLaw* law,
     if (controlled && moved > full) tau *= full / moved;
     const double stress = read();
     const double strain = -target / s.height;
-    const StepWork::Step w = work.step(solid);
+    const IncrementWork::Reading w = work.read(solid, step_start);
     const double slope =
         (stress - out.stress.back()) / std::max(strain - out.strain.back(), 1e-300);
     out.strain.push_back(strain), out.stress.push_back(stress);
@@ -337,6 +290,20 @@ void drive(Solid& solid, double& target, const Tensor4& elastic, PointLaw* law,
       out.first_w2_step = static_cast<long>(out.strain.size()) - 1;
       out.first_w2_strain = strain, out.first_w2_stress = stress;
       out.first_w2_x = w.where[0], out.first_w2_y = w.where[1];
+    }
+    p.window_travel += moved;
+    if (p.window_travel >= window * (1 - 1e-9)) {
+      const IncrementWork::Reading v = work.read(solid, p.window, true);
+      out.window_step.push_back(static_cast<long>(out.strain.size()) - 1);
+      out.window_negative_fraction.push_back(v.negative_fraction);
+      out.window_min_normalised.push_back(v.min_normalised);
+      out.window_negative.insert(out.window_negative.end(), v.negative.begin(), v.negative.end());
+      out.window_negative_points.push_back(static_cast<unsigned>(v.negative.size() / 3));
+      if (out.first_window_w2 < 0 && v.min_normalised < 0) {
+        out.first_window_w2 = static_cast<long>(out.window_step.size()) - 1;
+        out.first_window_w2_x = v.where[0], out.first_window_w2_y = v.where[1];
+      }
+      p.window_travel = 0;
     }
     if (stress > out.peak_stress) {
       out.peak_stress = stress, out.peak_strain = strain;
@@ -366,6 +333,11 @@ void drive(Solid& solid, double& target, const Tensor4& elastic, PointLaw* law,
                   "axial strain %.4f %%, axial stress %.2f kPa%s, W2 <= 0 on %.1f %%", 100 * strain,
                   stress / 1e3, controlled ? " (path controlled)" : "", 100 * w.negative_fraction);
     rec.progress(out.strain.size() - 1, what, out.iterations);
+    if (strain < 0) { // arc length can choose the unloading branch and follow it on
+      out.stopped = "the path turned back: the platen rose above its start (axial strain " +
+                    std::to_string(strain) + ")";
+      break;
+    }
   }
   out.end_strain = -target / s.height;
   for (std::size_t k = 1; k < out.strain.size(); ++k)
@@ -380,8 +352,7 @@ void drive(Solid& solid, double& target, const Tensor4& elastic, PointLaw* law,
     out.first_w2_band_distance =
         std::fabs(out.first_w2_x - out.band_x - out.band_slope * (out.first_w2_y - out.band_y)) /
         std::sqrt(1 + out.band_slope * out.band_slope);
-  if (out.first_w2_step >= 0 && out.profile.width > 0)
-    out.first_w2_profile_distance = out.profile.distance(out.first_w2_x, out.first_w2_y);
+  if (out.profile.width > 0) place_against_band(solid, out);
   out.seconds = rec.elapsed(), out.checkpoints = rec.written();
 }
 
@@ -410,6 +381,9 @@ void check_biaxial_localisation(const BiaxialLocalisation& s, unsigned nx) {
     throw InputError("dissipation and arc-length control exclude each other");
   if (!(s.switch_slope > 0 && s.switch_slope < 1 && s.max_steps > 0))
     throw InputError("the switch slope must lie in (0, 1) and the step limit be > 0");
+  if (!(s.w2_window >= 0 && s.w2_window < s.axial_strain))
+    throw InputError("the W2 window must be >= 0 (0: one displacement step) and below the axial "
+                     "strain");
   if (!(s.confining >= 0 && s.axial_strain > 0 && s.steps > 0 && s.modulus >= 0))
     throw InputError("the confining pressure must be >= 0, the axial strain and the steps > 0, "
                      "the modulus >= 0");

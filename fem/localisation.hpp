@@ -41,6 +41,10 @@ struct BiaxialLocalisation {
   bool arc_length = false;
   double switch_slope = 0.2;
   unsigned max_steps = 400;
+  // W2 is also read over windows of this much platen travel over the height (0: one
+  // displacement step, axial_strain / steps), so that the short steps of path following are
+  // read at the resolution of the displacement steps (fem/localisation_work.hpp).
+  double w2_window = 0;
   NewtonSettings newton; // of both solids (with REVs: a looser tolerance, their noise)
 };
 
@@ -83,6 +87,26 @@ struct LocalisationRun {
   double first_w2_strain = 0, first_w2_stress = 0, first_w2_band_distance = -1;
   double first_w2_x = 0, first_w2_y = 0;
   double first_w2_profile_distance = -1; // from the profile's line (-1: no band across)
+  // The area share of the sample as close to that line: a random place's chance (-1: no band).
+  double first_w2_share_as_close = -1;
+  // W2 over windows of the platen's travel (BiaxialLocalisation::w2_window): each window's
+  // last step (an index of strain), its area fraction with W2 <= 0 and its least normalised W2.
+  std::vector<long> window_step;
+  std::vector<double> window_negative_fraction, window_min_normalised;
+  // The first window with a point of W2 < 0 (an index of window_step; -1: none), that point,
+  // its distance from the profile's line and the area share as close to it (-1: no band); the
+  // area share of the window's W2 <= 0 points lying within half the band's width of its line,
+  // against the sample's share there (band_area_share: what random places would give).
+  long first_window_w2 = -1;
+  double first_window_w2_x = 0, first_window_w2_y = 0;
+  double first_window_w2_distance = -1, first_window_w2_share_as_close = -1;
+  double first_window_negative_in_band = -1, band_area_share = -1;
+  // Every window's points with W2 <= 0 (x, y, weight; window after window, so many a window)
+  // and the share of each window's W2 <= 0 area within half the band's width of its line
+  // (-1: no such point or no band), against band_area_share.
+  std::vector<double> window_negative;
+  std::vector<unsigned> window_negative_points;
+  std::vector<double> window_negative_in_band;
   // The band's centre line, x = band_x + band_slope (y - band_y) (m).
   double band_x = 0, band_y = 0, band_slope = 0;
 };

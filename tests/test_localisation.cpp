@@ -100,6 +100,46 @@ TEST(Localisation, ArcLengthControlFollowsTheSnapBackAsDissipationControlDoes) {
   EXPECT_NEAR(by_arc.stress_at_twice_peak / by_dissipation.stress_at_twice_peak, 1.0, 0.02);
   EXPECT_NEAR(by_arc.stress.back() / by_dissipation.stress.back(), 1.0, 0.02);
   EXPECT_LT(by_arc.band_cells, 2.5);
+
+  // W2 read over windows of one displacement step: until the switch those are the steps
+  // themselves; past it a window gathers the shorter arc-length steps, so there are fewer
+  // windows than steps. The first window with W2 < 0 is, as the first step, in the weak corner
+  // the band starts from, at or before the peak.
+  const auto& r = by_arc;
+  ASSERT_EQ(r.window_step.size(), r.window_negative_fraction.size());
+  ASSERT_GT(r.window_step.size(), 5u);
+  for (std::size_t k = 0; k < r.window_step.size(); ++k) {
+    const auto j = static_cast<std::size_t>(r.window_step[k]);
+    if (k > 0) {
+      EXPECT_GT(r.window_step[k], r.window_step[k - 1]);
+    }
+    if (static_cast<long>(j) >= r.first_controlled_step) continue;
+    EXPECT_EQ(j, k + 1); // no cut step before the switch (it would make a window of two)
+    EXPECT_EQ(r.window_negative_fraction[k], r.w2_negative_fraction[j]) << k;
+    EXPECT_EQ(r.window_min_normalised[k], r.w2_min_normalised[j]) << k;
+  }
+  EXPECT_LT(r.window_step.size() + 5, r.strain.size() - 1);
+  ASSERT_GE(r.first_window_w2, 0) << "no window with W2 < 0";
+  const auto first =
+      static_cast<std::size_t>(r.window_step[static_cast<std::size_t>(r.first_window_w2)]);
+  std::printf("first window with W2 < 0: %ld (step %zu, strain %.5f, peak at %.5f), at (%.3f, "
+              "%.3f) m; %u of its points W2 <= 0, %.2f of their area in the band (%.2f of the "
+              "sample's); band across %.4f m\n",
+              r.first_window_w2, first, r.strain[first], r.peak_strain, r.first_window_w2_x,
+              r.first_window_w2_y,
+              r.window_negative_points[static_cast<std::size_t>(r.first_window_w2)],
+              r.first_window_negative_in_band, r.band_area_share, r.profile.width);
+  EXPECT_LE(r.strain[first], r.peak_strain);
+  EXPECT_LT(r.first_window_w2_x, setup.weak_size);
+  EXPECT_LT(r.first_window_w2_y, setup.weak_size);
+  EXPECT_EQ(r.window_negative_in_band.size(), r.window_step.size());
+  // Against random places: the band (a strip across the whole width, 1 / cos(angle) long)
+  // holds about 8 % of the area, and 84 % of that window's W2 <= 0 area (measured).
+  ASSERT_GT(r.profile.width, 0) << "no band across";
+  const double strip =
+      r.profile.width / (setup.height * std::cos(r.profile.angle_deg * M_PI / 180));
+  EXPECT_NEAR(r.band_area_share / strip, 1.0, 0.15);
+  EXPECT_GT(r.first_window_negative_in_band, 3 * r.band_area_share);
 }
 
 TEST(Localisation, SecondGradientBandKeepsItsWidthInMetres) {

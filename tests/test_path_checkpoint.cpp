@@ -115,6 +115,7 @@ void biaxial_resume_follows_the_path(double modulus, bool arc_length, const std:
   s.dissipation_control = !arc_length;
   s.steps = 40;
   s.axial_strain = 0.02;
+  s.w2_window = 3 * s.axial_strain / s.steps; // windows of several steps: one is cut by the stop
   const LocalisationRun whole = run_biaxial_localisation(s, 4);
   ASSERT_GT(whole.first_controlled_step, 0);
   ASSERT_GT(whole.strain.size(), static_cast<std::size_t>(whole.first_controlled_step) + 4);
@@ -140,6 +141,16 @@ void biaxial_resume_follows_the_path(double modulus, bool arc_length, const std:
   }
   EXPECT_EQ(whole.first_controlled_step, rest.first_controlled_step);
   EXPECT_EQ(whole.first_w2_step, rest.first_w2_step);
+  // The W2 windows, one of them open across the stop, read as in the uninterrupted run.
+  ASSERT_EQ(whole.window_step, rest.window_step);
+  const auto& ws = whole.window_step;
+  EXPECT_EQ(std::count(ws.begin(), ws.end(), rest.resumed_at - 1), 0)
+      << "the stop fell at a window's end: the test does not cut a window";
+  for (std::size_t k = 0; k < ws.size(); ++k) {
+    EXPECT_NEAR(whole.window_min_normalised[k], rest.window_min_normalised[k], tol) << k;
+    EXPECT_NEAR(whole.window_negative_fraction[k], rest.window_negative_fraction[k], tol) << k;
+  }
+  EXPECT_EQ(whole.first_window_w2, rest.first_window_w2);
   EXPECT_NEAR(whole.band_width, rest.band_width, tol * whole.band_width);
   EXPECT_EQ(whole.iterations, rest.iterations);
   if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0)
