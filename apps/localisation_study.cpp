@@ -353,6 +353,21 @@ StudyOutput run_localisation_study(const LocalisationOptions& o) {
              {"distance_to_band_across_m", r.first_w2_profile_distance},
              {"area_share_as_close", r.first_w2_share_as_close}}},
            {"w2_window", w2_window_json(r, s)},
+           {"meso_w2",
+            {{"negative_area_fraction", r.meso_w2_negative_fraction},
+             {"min_normalised", r.meso_w2_min_normalised},
+             {"first_negative",
+              {{"step", r.first_meso_w2_step},
+               {"strain", r.first_meso_w2_step >= 0
+                              ? r.strain[static_cast<std::size_t>(r.first_meso_w2_step)]
+                              : 0.0},
+               {"stress_Pa", r.first_meso_w2_step >= 0
+                                 ? r.stress[static_cast<std::size_t>(r.first_meso_w2_step)]
+                                 : 0.0},
+               {"x_m", r.first_meso_w2_x},
+               {"y_m", r.first_meso_w2_y},
+               {"distance_to_band_across_m", r.first_meso_w2_distance},
+               {"area_share_as_close", r.first_meso_w2_share_as_close}}}}},
            {"band_line", {{"x_m", r.band_x}, {"y_m", r.band_y}, {"slope", r.band_slope}}},
            {"strain", r.strain},
            {"stress_Pa", r.stress},

@@ -8,10 +8,10 @@
 #include <map>
 #include <mutex>
 
+#include "base/durable.hpp"
 #include "base/error.hpp"
 #include "coupling/rev_library.hpp"
 #include "dem/io/checkpoint.hpp"
-#include "base/durable.hpp"
 #include "dem/io/hdf5_file.hpp"
 
 namespace mesogran::coupling {
@@ -213,6 +213,14 @@ void RevLaw::commit_points(const std::vector<fem::Tensor2>& increments,
     }
   }
   if (error) std::rethrow_exception(error);
+}
+
+bool RevLaw::internal_w2(std::vector<double>& normalised) const {
+  if (!settings_.meso) return false;
+  normalised.resize(last_.size());
+  for (std::size_t p = 0; p < last_.size(); ++p)
+    normalised[p] = last_[p].meso.w2_weber / last_[p].w2_scale; // NaN scale: no step yet
+  return true;
 }
 
 void RevLaw::revert_points() {

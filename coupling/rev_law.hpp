@@ -114,6 +114,9 @@ public:
   // Replaces the committed REVs by those of save() in any of paths (the files of every rank
   // that wrote them); points are matched by cell id and index, so the partition may differ.
   void load(const std::vector<std::string>& paths) override;
+  // The Weber meso W2 (3.20) of each point's last step over its |dsigma| |deps| (as the
+  // multiscale scene's W2_meso_weber_normalised); false without the meso analysis.
+  bool internal_w2(std::vector<double>& normalised) const override;
   // Cost (s) of every cell in the files of save(), by cell id: the weights of a repartition.
   static std::map<std::string, double> saved_cell_costs(const std::vector<std::string>& paths);
 

@@ -146,7 +146,8 @@ auto path_fields(PathState& p, double& target, LocalisationRun& o) {
     ar& o.failed_steps;
     ar& p.window& p.window_travel& o.window_step& o.window_negative_fraction;
     ar& o.window_min_normalised& o.first_window_w2& o.first_window_w2_x& o.first_window_w2_y;
-    ar& o.window_negative& o.window_negative_points;
+    ar& o.window_negative& o.window_negative_points& o.meso_w2_negative_fraction;
+    ar& o.meso_w2_min_normalised& o.first_meso_w2_step& o.first_meso_w2_x& o.first_meso_w2_y;
   };
 }
 
@@ -171,6 +172,11 @@ template <class Solid> void place_against_band(const Solid& solid, LocalisationR
   if (out.first_w2_step >= 0) {
     out.first_w2_profile_distance = distance(out.first_w2_x, out.first_w2_y);
     out.first_w2_share_as_close = area_share_within(solid, distance, out.first_w2_profile_distance);
+  }
+  if (out.first_meso_w2_step >= 0) {
+    out.first_meso_w2_distance = distance(out.first_meso_w2_x, out.first_meso_w2_y);
+    out.first_meso_w2_share_as_close =
+        area_share_within(solid, distance, out.first_meso_w2_distance);
   }
   out.band_area_share = area_share_within(solid, distance, 0.5 * band.width);
   const auto& n = out.window_negative;
@@ -290,6 +296,18 @@ void drive(Solid& solid, double& target, const Tensor4& elastic, PointLaw* law,
       out.first_w2_step = static_cast<long>(out.strain.size()) - 1;
       out.first_w2_strain = strain, out.first_w2_stress = stress;
       out.first_w2_x = w.where[0], out.first_w2_y = w.where[1];
+    }
+    std::vector<double> meso;
+    if (law && law->internal_w2(meso)) {
+      const InternalReading m = read_internal(solid, meso);
+      if (out.meso_w2_negative_fraction.empty()) // the initial state's entry
+        out.meso_w2_negative_fraction.push_back(0), out.meso_w2_min_normalised.push_back(1);
+      out.meso_w2_negative_fraction.push_back(m.negative_fraction);
+      out.meso_w2_min_normalised.push_back(m.min_normalised);
+      if (out.first_meso_w2_step < 0 && m.min_normalised < 0) {
+        out.first_meso_w2_step = static_cast<long>(out.strain.size()) - 1;
+        out.first_meso_w2_x = m.where[0], out.first_meso_w2_y = m.where[1];
+      }
     }
     p.window_travel += moved;
     if (p.window_travel >= window * (1 - 1e-9)) {

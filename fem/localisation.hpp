@@ -89,6 +89,15 @@ struct LocalisationRun {
   double first_w2_profile_distance = -1; // from the profile's line (-1: no band across)
   // The area share of the sample as close to that line: a random place's chance (-1: no band).
   double first_w2_share_as_close = -1;
+  // The point law's own W2 of each step (PointLaw::internal_w2: an REV's Weber meso W2,
+  // (3.20)), normalised by the point's |dsigma| |deps|: the area fraction where it is <= 0
+  // and its minimum (empty: the law has none), and the first step with a point below 0
+  // (-1: none), that point and its distance from the profile's line (-1: no band across).
+  // Per step only: over the short arc-length steps it carries the grains' fluctuation.
+  std::vector<double> meso_w2_negative_fraction, meso_w2_min_normalised;
+  long first_meso_w2_step = -1;
+  double first_meso_w2_x = 0, first_meso_w2_y = 0, first_meso_w2_distance = -1;
+  double first_meso_w2_share_as_close = -1;
   // W2 over windows of the platen's travel (BiaxialLocalisation::w2_window): each window's
   // last step (an index of strain), its area fraction with W2 <= 0 and its least normalised W2.
   std::vector<long> window_step;

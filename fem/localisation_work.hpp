@@ -9,6 +9,7 @@
 
 #include <deal.II/base/mpi.h>
 
+#include <cmath>
 #include <functional>
 #include <vector>
 
@@ -120,6 +121,37 @@ private:
   Tensor4 compliance_;
   bool from_strain_;
 };
+
+// A law's own W2 of the last step at the points (normalised, in visit order, which is the
+// law's attach order; NaN: not known): the area fraction where it is <= 0, its minimum and
+// where that is. Collective.
+struct InternalReading {
+  double negative_fraction = 0, min_normalised = 1;
+  dealii::Point<2> where;
+};
+template <class Solid>
+InternalReading read_internal(const Solid& solid, const std::vector<double>& normalised) {
+  InternalReading out;
+  double negative = 0, area = 0;
+  std::size_t k = 0;
+  visit(solid,
+        [&](const dealii::Point<2>& x, double w, const MaterialState&, double, const Tensor2&) {
+          const double v = normalised.at(k++);
+          area += w;
+          if (!std::isfinite(v)) return;
+          if (v <= 0) negative += w;
+          if (v < out.min_normalised) out.min_normalised = v, out.where = x;
+        });
+  const MPI_Comm comm = MPI_COMM_WORLD;
+  out.negative_fraction =
+      dealii::Utilities::MPI::sum(negative, comm) / dealii::Utilities::MPI::sum(area, comm);
+  const auto m = dealii::Utilities::MPI::min_max_avg(out.min_normalised, comm);
+  out.min_normalised = m.min;
+  std::vector<double> xy{out.where[0], out.where[1]};
+  xy = dealii::Utilities::MPI::broadcast(comm, xy, m.min_index);
+  out.where = dealii::Point<2>(xy[0], xy[1]);
+  return out;
+}
 
 // Area share of the solid's points within distance d of a band line (distance(x, y) its
 // distance from the line): the chance that a place drawn at random lies as close. Collective.

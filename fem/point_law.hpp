@@ -65,6 +65,10 @@ public:
   // matched by point key (any partition). Throws IoError / InputError.
   virtual void save(const std::string& path) const = 0;
   virtual void load(const std::vector<std::string>& paths) = 0;
+  // The law's own second-order work of each point's last committed step over that point's
+  // |dsigma| |deps| (attach order; NaN: no increment or not known), e.g. an REV's meso W2
+  // from its grains (3.20); false when the law has none.
+  virtual bool internal_w2(std::vector<double>& /*normalised*/) const { return false; }
 };
 
 // The locally owned quadrature points of dof (fe, quadrature) in cell order: the order every

@@ -6,6 +6,8 @@
 #include <deal.II/grid/grid_generator.h>
 #include <gtest/gtest.h>
 
+#include <memory>
+
 #include <algorithm>
 #include <cmath>
 
@@ -291,10 +293,11 @@ TEST(RevLaw, LocalisationStudyOfOneSampleIsItsElementTest) {
   s.newton.tolerance = 1e-5;
   const mc::RevLawSettings settings = element_settings();
   std::vector<LocalisationRun> runs;
+  std::vector<std::unique_ptr<mc::RevLaw>> laws;
   for (const double D : {0.0, 1e3}) {
     s.modulus = D;
-    mc::RevLaw law(sample(), settings);
-    runs.push_back(run_biaxial_localisation(s, 1, &law));
+    laws.push_back(std::make_unique<mc::RevLaw>(sample(), settings));
+    runs.push_back(run_biaxial_localisation(s, 1, laws.back().get()));
     ASSERT_TRUE(runs.back().stopped.empty()) << runs.back().stopped;
     EXPECT_NEAR(runs.back().end_strain, s.axial_strain, 1e-12);
   }
@@ -315,6 +318,23 @@ TEST(RevLaw, LocalisationStudyOfOneSampleIsItsElementTest) {
     EXPECT_GT(r.stress[k], r.stress[k - 1]);
   }
   std::printf("second gradient: %.1f Pa at the end\n", runs[1].stress.back());
+  // The REVs' own (meso, Weber) W2 read by the study, step by step: positive while the sample
+  // hardens, and at the last step the least of the law's own points' values.
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const LocalisationRun& run = runs[i];
+    ASSERT_EQ(run.meso_w2_min_normalised.size(), run.strain.size());
+    double least = 1;
+    for (const mc::RevPointStep& p : laws[i]->last_step())
+      least = std::min(least, p.meso.w2_weber / p.w2_scale);
+    std::printf("meso W2 / (|ds| |de|) at the last step: %.4f (the law's points: %.4f)\n",
+                run.meso_w2_min_normalised.back(), least);
+    EXPECT_DOUBLE_EQ(run.meso_w2_min_normalised.back(), least);
+    for (std::size_t k = 1; k < run.strain.size(); ++k) {
+      EXPECT_EQ(run.meso_w2_negative_fraction[k], 0) << k;
+      EXPECT_GT(run.meso_w2_min_normalised[k], 0) << k;
+    }
+    EXPECT_EQ(run.first_meso_w2_step, -1);
+  }
   s.weak_cohesion = 0.9; // a weak zone is a Drucker-Prager cohesion: refused for REVs
   mc::RevLaw law(sample(), settings);
   EXPECT_THROW(run_biaxial_localisation(s, 1, &law), mesogran::InputError);
