@@ -197,6 +197,39 @@ template <class Solid> void place_against_band(const Solid& solid, LocalisationR
       out.window_negative_in_band[static_cast<std::size_t>(out.first_window_w2)];
 }
 
+// The point law's own W2 of the step just committed, when it has one (an REV's meso W2).
+template <class Solid>
+void record_meso(const Solid& solid, const PointLaw* law, LocalisationRun& out) {
+  std::vector<double> meso;
+  if (!law || !law->internal_w2(meso)) return;
+  const InternalReading m = read_internal(solid, meso);
+  if (out.meso_w2_negative_fraction.empty()) // the initial state's entry
+    out.meso_w2_negative_fraction.push_back(0), out.meso_w2_min_normalised.push_back(1);
+  out.meso_w2_negative_fraction.push_back(m.negative_fraction);
+  out.meso_w2_min_normalised.push_back(m.min_normalised);
+  if (out.first_meso_w2_step < 0 && m.min_normalised < 0) {
+    out.first_meso_w2_step = static_cast<long>(out.strain.size()) - 1;
+    out.first_meso_w2_x = m.where[0], out.first_meso_w2_y = m.where[1];
+  }
+}
+
+// Closes the W2 window at the step just committed and opens the next one there.
+template <class Solid>
+void record_window(const Solid& solid, const IncrementWork& work, PathState& p,
+                   LocalisationRun& out) {
+  const IncrementWork::Reading v = work.read(solid, p.window, true);
+  out.window_step.push_back(static_cast<long>(out.strain.size()) - 1);
+  out.window_negative_fraction.push_back(v.negative_fraction);
+  out.window_min_normalised.push_back(v.min_normalised);
+  out.window_negative.insert(out.window_negative.end(), v.negative.begin(), v.negative.end());
+  out.window_negative_points.push_back(static_cast<unsigned>(v.negative.size() / 3));
+  if (out.first_window_w2 < 0 && v.min_normalised < 0) {
+    out.first_window_w2 = static_cast<long>(out.window_step.size()) - 1;
+    out.first_window_w2_x = v.where[0], out.first_window_w2_y = v.where[1];
+  }
+  p.window_travel = 0;
+}
+
 // point_law: the law keeps its own states (an REV): the band is read on the shear strain, the
 // initial stress is measured, and W2 comes from the strain field.
 template <class Solid>
@@ -297,32 +330,9 @@ void drive(Solid& solid, double& target, const Tensor4& elastic, PointLaw* law,
       out.first_w2_strain = strain, out.first_w2_stress = stress;
       out.first_w2_x = w.where[0], out.first_w2_y = w.where[1];
     }
-    std::vector<double> meso;
-    if (law && law->internal_w2(meso)) {
-      const InternalReading m = read_internal(solid, meso);
-      if (out.meso_w2_negative_fraction.empty()) // the initial state's entry
-        out.meso_w2_negative_fraction.push_back(0), out.meso_w2_min_normalised.push_back(1);
-      out.meso_w2_negative_fraction.push_back(m.negative_fraction);
-      out.meso_w2_min_normalised.push_back(m.min_normalised);
-      if (out.first_meso_w2_step < 0 && m.min_normalised < 0) {
-        out.first_meso_w2_step = static_cast<long>(out.strain.size()) - 1;
-        out.first_meso_w2_x = m.where[0], out.first_meso_w2_y = m.where[1];
-      }
-    }
+    record_meso(solid, law, out);
     p.window_travel += moved;
-    if (p.window_travel >= window * (1 - 1e-9)) {
-      const IncrementWork::Reading v = work.read(solid, p.window, true);
-      out.window_step.push_back(static_cast<long>(out.strain.size()) - 1);
-      out.window_negative_fraction.push_back(v.negative_fraction);
-      out.window_min_normalised.push_back(v.min_normalised);
-      out.window_negative.insert(out.window_negative.end(), v.negative.begin(), v.negative.end());
-      out.window_negative_points.push_back(static_cast<unsigned>(v.negative.size() / 3));
-      if (out.first_window_w2 < 0 && v.min_normalised < 0) {
-        out.first_window_w2 = static_cast<long>(out.window_step.size()) - 1;
-        out.first_window_w2_x = v.where[0], out.first_window_w2_y = v.where[1];
-      }
-      p.window_travel = 0;
-    }
+    if (p.window_travel >= window * (1 - 1e-9)) record_window(solid, work, p, out);
     if (stress > out.peak_stress) {
       out.peak_stress = stress, out.peak_strain = strain;
       kappa_at_peak = kappa;

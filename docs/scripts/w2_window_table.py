@@ -5,10 +5,10 @@ step and over windows of the platen's travel (`w2_window` in study.json), beside
 usage: w2_window_table.py STUDY_DIR...
 
 For each run: the first step and the first window with a point of W2 < 0 (strain, stress in % of
-the peak, windows before the peak); the area fraction with W2 <= 0 per step and per window,
+the peak, windows before the peak), and the first step with a point of meso (Weber) W2 < 0; the area fraction with W2 <= 0 per step and per window,
 before and after the switch to path control; and two null models. Random places: the share of
 the sample as close to the band's line as the first point (its chance to fall that close), and
-the band's share of the area against that of the first window's W2 <= 0 points. Random windows:
+the band's share of the area against that of each window's W2 <= 0 points. Random windows:
 a first window drawn uniformly among the windows up to the peak falls k or fewer windows before
 it with chance (k + 1) / (windows up to the peak).
 """
@@ -41,6 +41,12 @@ def run_lines(study, r):
                    "%.4f m from the band (area share as close %.2f)"
                    % (f["step"], 100 * f["strain"], 100 * f["stress_Pa"] / peak,
                       f["distance_to_band_across_m"], f.get("area_share_as_close", -1)))
+    m = r.get("meso_w2", {}).get("first_negative", {"step": -1})
+    if m["step"] >= 0:
+        out.append("  first step with meso (Weber) W2 < 0: %d, %.2f %% strain, %.1f %% of the peak "
+                   "stress, at (%.4f, %.4f) m, %.4f m from the band (area share as close %.2f)"
+                   % (m["step"], 100 * m["strain"], 100 * m["stress_Pa"] / peak, m["x_m"],
+                      m["y_m"], m["distance_to_band_across_m"], m["area_share_as_close"]))
     g = w["first_negative"]
     if g["window"] >= 0:
         k = w["windows_to_peak"] - 1 - g["window"]  # windows before the peak's
@@ -66,6 +72,22 @@ def run_lines(study, r):
                                 or [float("nan")])),
                   mean_after(per_step, steps, switch), mean_after(per_window, w["step"], switch),
                   len(per_window), len(steps) - 1))
+    inband = w.get("negative_area_share_in_band", [])
+    if inband:
+        after = [x for x, k in zip(inband, w["step"]) if k > w["peak_step"] and x >= 0]
+        before = [x for x, k in zip(inband, w["step"]) if k <= w["peak_step"] and x >= 0]
+        out.append("  share of the W2 <= 0 area in the band (its share of the area %.2f): windows "
+                   "up to the peak %s, after it %s"
+                   % (w["band_area_share"],
+                      "%.2f +- %.2f (%d)" % (np.mean(before), np.std(before), len(before))
+                      if before else "none",
+                      "%.2f +- %.2f (%d)" % (np.mean(after), np.std(after), len(after))
+                      if after else "none"))
+    meso = r.get("meso_w2", {}).get("negative_area_fraction", [])
+    if meso:
+        out.append("  meso W2 <= 0 area, mean per step: before the switch %.3f, from it on %.3f"
+                   % (float(np.mean(meso[1:switch])) if switch > 1 else float("nan"),
+                      mean_after(meso, steps, switch)))
     out.append("  per window: " + " ".join("%d:%.2f" % (k, x)
                                           for k, x in zip(w["step"], per_window)))
     return out
