@@ -61,6 +61,18 @@ template <class Solid> PointStates snapshot(const Solid& solid) {
   return s;
 }
 
+// This rank's W2 <= 0 area and area, least normalised W2 and its place, over every rank:
+// returns the area fraction, sets least and where to the least of all ranks. Collective.
+inline double over_ranks(double negative, double area, double& least, dealii::Point<2>& where) {
+  const MPI_Comm comm = MPI_COMM_WORLD;
+  const auto m = dealii::Utilities::MPI::min_max_avg(least, comm);
+  least = m.min;
+  std::vector<double> xy{where[0], where[1]};
+  xy = dealii::Utilities::MPI::broadcast(comm, xy, m.min_index);
+  where = dealii::Point<2>(xy[0], xy[1]);
+  return dealii::Utilities::MPI::sum(negative, comm) / dealii::Utilities::MPI::sum(area, comm);
+}
+
 // The work of an increment of every point, read from its states alone, so that both solids
 // are read alike (they carry the same law): the strain increment is de = C^-1 : ds + de_p,
 // exact for an elastoplastic law of constant stiffness C. For a law without plastic strain in
@@ -104,13 +116,7 @@ public:
     });
     const MPI_Comm comm = MPI_COMM_WORLD;
     out.dissipation = dealii::Utilities::MPI::sum(work, comm);
-    out.negative_fraction =
-        dealii::Utilities::MPI::sum(negative, comm) / dealii::Utilities::MPI::sum(area, comm);
-    const auto m = dealii::Utilities::MPI::min_max_avg(out.min_normalised, comm);
-    out.min_normalised = m.min;
-    std::vector<double> xy{out.where[0], out.where[1]};
-    xy = dealii::Utilities::MPI::broadcast(comm, xy, m.min_index);
-    out.where = dealii::Point<2>(xy[0], xy[1]);
+    out.negative_fraction = over_ranks(negative, area, out.min_normalised, out.where);
     if (gather_negative)
       for (const auto& part : dealii::Utilities::MPI::all_gather(comm, mine))
         out.negative.insert(out.negative.end(), part.begin(), part.end());
@@ -142,14 +148,7 @@ InternalReading read_internal(const Solid& solid, const std::vector<double>& nor
           if (v <= 0) negative += w;
           if (v < out.min_normalised) out.min_normalised = v, out.where = x;
         });
-  const MPI_Comm comm = MPI_COMM_WORLD;
-  out.negative_fraction =
-      dealii::Utilities::MPI::sum(negative, comm) / dealii::Utilities::MPI::sum(area, comm);
-  const auto m = dealii::Utilities::MPI::min_max_avg(out.min_normalised, comm);
-  out.min_normalised = m.min;
-  std::vector<double> xy{out.where[0], out.where[1]};
-  xy = dealii::Utilities::MPI::broadcast(comm, xy, m.min_index);
-  out.where = dealii::Point<2>(xy[0], xy[1]);
+  out.negative_fraction = over_ranks(negative, area, out.min_normalised, out.where);
   return out;
 }
 
