@@ -191,6 +191,12 @@ void print_row(const nlohmann::json& r) {
 // against the band read across it and against places and windows drawn at random: the share
 // of the area as close to the band, the band's share of the area, and the windows up to the
 // peak (a first window drawn among them falls k windows before the peak with chance 1 / that).
+// The strain and stress of step k of r (zeros for k < 0: no such step).
+nlohmann::json at_step(const fem::LocalisationRun& r, long k) {
+  const auto i = static_cast<std::size_t>(k);
+  return {{"strain", k >= 0 ? r.strain[i] : 0.0}, {"stress_Pa", k >= 0 ? r.stress[i] : 0.0}};
+}
+
 nlohmann::json w2_window_json(const fem::LocalisationRun& r, const fem::BiaxialLocalisation& s) {
   long peak = 0;
   for (std::size_t k = 0; k < r.stress.size(); ++k)
@@ -200,17 +206,17 @@ nlohmann::json w2_window_json(const fem::LocalisationRun& r, const fem::BiaxialL
     to_peak += k <= peak;
   nlohmann::json first = {{"window", r.first_window_w2}};
   if (r.first_window_w2 >= 0) {
-    const long k = r.window_step[static_cast<std::size_t>(r.first_window_w2)];
+    const auto i = static_cast<std::size_t>(r.first_window_w2);
+    const long k = r.window_step[i];
+    first.update(at_step(r, k));
     first.update({{"step", k},
-                  {"strain", r.strain[static_cast<std::size_t>(k)]},
-                  {"stress_Pa", r.stress[static_cast<std::size_t>(k)]},
                   {"x_m", r.first_window_w2_x},
                   {"y_m", r.first_window_w2_y},
                   {"distance_to_band_across_m", r.first_window_w2_distance},
                   {"area_share_as_close", r.first_window_w2_share_as_close},
-                  {"negative_area_share_in_band", r.first_window_negative_in_band},
-                  {"negative_points",
-                   r.window_negative_points[static_cast<std::size_t>(r.first_window_w2)]}});
+                  {"negative_area_share_in_band",
+                   r.window_negative_in_band.empty() ? -1.0 : r.window_negative_in_band[i]},
+                  {"negative_points", r.window_negative_points[i]}});
   }
   return {{"travel_over_height", s.w2_window > 0 ? s.w2_window : s.axial_strain / s.steps},
           {"peak_step", peak},
@@ -221,6 +227,19 @@ nlohmann::json w2_window_json(const fem::LocalisationRun& r, const fem::BiaxialL
           {"min_normalised", r.window_min_normalised},
           {"negative_points", r.window_negative_points},
           {"negative_area_share_in_band", r.window_negative_in_band},
+          {"first_negative", first}};
+}
+
+// The point law's own (an REV's meso) W2 step by step, and where it first vanishes.
+nlohmann::json meso_w2_json(const fem::LocalisationRun& r) {
+  nlohmann::json first = at_step(r, r.first_meso_w2_step);
+  first.update({{"step", r.first_meso_w2_step},
+                {"x_m", r.first_meso_w2_x},
+                {"y_m", r.first_meso_w2_y},
+                {"distance_to_band_across_m", r.first_meso_w2_distance},
+                {"area_share_as_close", r.first_meso_w2_share_as_close}});
+  return {{"negative_area_fraction", r.meso_w2_negative_fraction},
+          {"min_normalised", r.meso_w2_min_normalised},
           {"first_negative", first}};
 }
 
@@ -353,21 +372,7 @@ StudyOutput run_localisation_study(const LocalisationOptions& o) {
              {"distance_to_band_across_m", r.first_w2_profile_distance},
              {"area_share_as_close", r.first_w2_share_as_close}}},
            {"w2_window", w2_window_json(r, s)},
-           {"meso_w2",
-            {{"negative_area_fraction", r.meso_w2_negative_fraction},
-             {"min_normalised", r.meso_w2_min_normalised},
-             {"first_negative",
-              {{"step", r.first_meso_w2_step},
-               {"strain", r.first_meso_w2_step >= 0
-                              ? r.strain[static_cast<std::size_t>(r.first_meso_w2_step)]
-                              : 0.0},
-               {"stress_Pa", r.first_meso_w2_step >= 0
-                                 ? r.stress[static_cast<std::size_t>(r.first_meso_w2_step)]
-                                 : 0.0},
-               {"x_m", r.first_meso_w2_x},
-               {"y_m", r.first_meso_w2_y},
-               {"distance_to_band_across_m", r.first_meso_w2_distance},
-               {"area_share_as_close", r.first_meso_w2_share_as_close}}}}},
+           {"meso_w2", meso_w2_json(r)},
            {"band_line", {{"x_m", r.band_x}, {"y_m", r.band_y}, {"slope", r.band_slope}}},
            {"strain", r.strain},
            {"stress_Pa", r.stress},

@@ -169,15 +169,20 @@ std::string fingerprint(const BiaxialLocalisation& s, unsigned nx, const std::st
 template <class Solid> void place_against_band(const Solid& solid, LocalisationRun& out) {
   const ProfileBand& band = out.profile;
   const auto distance = [&band](double x, double y) { return band.distance(x, y); };
-  if (out.first_w2_step >= 0) {
-    out.first_w2_profile_distance = distance(out.first_w2_x, out.first_w2_y);
-    out.first_w2_share_as_close = area_share_within(solid, distance, out.first_w2_profile_distance);
-  }
-  if (out.first_meso_w2_step >= 0) {
-    out.first_meso_w2_distance = distance(out.first_meso_w2_x, out.first_meso_w2_y);
-    out.first_meso_w2_share_as_close =
-        area_share_within(solid, distance, out.first_meso_w2_distance);
-  }
+  // A point's distance from the line, and the area share as close.
+  const auto place = [&](double x, double y, double& d, double& share) {
+    d = distance(x, y);
+    share = area_share_within(solid, distance, d);
+  };
+  if (out.first_w2_step >= 0)
+    place(out.first_w2_x, out.first_w2_y, out.first_w2_profile_distance,
+          out.first_w2_share_as_close);
+  if (out.first_meso_w2_step >= 0)
+    place(out.first_meso_w2_x, out.first_meso_w2_y, out.first_meso_w2_distance,
+          out.first_meso_w2_share_as_close);
+  if (out.first_window_w2 >= 0)
+    place(out.first_window_w2_x, out.first_window_w2_y, out.first_window_w2_distance,
+          out.first_window_w2_share_as_close);
   out.band_area_share = area_share_within(solid, distance, 0.5 * band.width);
   const auto& n = out.window_negative;
   std::size_t i = 0;
@@ -189,12 +194,6 @@ template <class Solid> void place_against_band(const Solid& solid, LocalisationR
     }
     out.window_negative_in_band.push_back(all > 0 ? in / all : -1);
   }
-  if (out.first_window_w2 < 0) return;
-  out.first_window_w2_distance = distance(out.first_window_w2_x, out.first_window_w2_y);
-  out.first_window_w2_share_as_close =
-      area_share_within(solid, distance, out.first_window_w2_distance);
-  out.first_window_negative_in_band =
-      out.window_negative_in_band[static_cast<std::size_t>(out.first_window_w2)];
 }
 
 // The point law's own W2 of the step just committed, when it has one (an REV's meso W2).

@@ -104,15 +104,15 @@ struct LocalisationRun {
   std::vector<double> window_negative_fraction, window_min_normalised;
   // The first window with a point of W2 < 0 (an index of window_step; -1: none), that point,
   // its distance from the profile's line and the area share as close to it (-1: no band); the
-  // area share of the window's W2 <= 0 points lying within half the band's width of its line,
-  // against the sample's share there (band_area_share: what random places would give).
+  // sample's area share within half the band's width of its line (band_area_share: what
+  // random places would give; -1: no band).
   long first_window_w2 = -1;
   double first_window_w2_x = 0, first_window_w2_y = 0;
   double first_window_w2_distance = -1, first_window_w2_share_as_close = -1;
-  double first_window_negative_in_band = -1, band_area_share = -1;
+  double band_area_share = -1;
   // Every window's points with W2 <= 0 (x, y, weight; window after window, so many a window)
   // and the share of each window's W2 <= 0 area within half the band's width of its line
-  // (-1: no such point or no band), against band_area_share.
+  // (-1: no such point; empty: no band), against band_area_share.
   std::vector<double> window_negative;
   std::vector<unsigned> window_negative_points;
   std::vector<double> window_negative_in_band;

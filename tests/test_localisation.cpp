@@ -120,26 +120,26 @@ TEST(Localisation, ArcLengthControlFollowsTheSnapBackAsDissipationControlDoes) {
   }
   EXPECT_LT(r.window_step.size() + 5, r.strain.size() - 1);
   ASSERT_GE(r.first_window_w2, 0) << "no window with W2 < 0";
-  const auto first =
-      static_cast<std::size_t>(r.window_step[static_cast<std::size_t>(r.first_window_w2)]);
+  ASSERT_EQ(r.window_negative_in_band.size(), r.window_step.size());
+  const auto window = static_cast<std::size_t>(r.first_window_w2);
+  const auto first = static_cast<std::size_t>(r.window_step[window]);
+  const double in_band = r.window_negative_in_band[window];
   std::printf("first window with W2 < 0: %ld (step %zu, strain %.5f, peak at %.5f), at (%.3f, "
               "%.3f) m; %u of its points W2 <= 0, %.2f of their area in the band (%.2f of the "
               "sample's); band across %.4f m\n",
               r.first_window_w2, first, r.strain[first], r.peak_strain, r.first_window_w2_x,
-              r.first_window_w2_y,
-              r.window_negative_points[static_cast<std::size_t>(r.first_window_w2)],
-              r.first_window_negative_in_band, r.band_area_share, r.profile.width);
+              r.first_window_w2_y, r.window_negative_points[window], in_band, r.band_area_share,
+              r.profile.width);
   EXPECT_LE(r.strain[first], r.peak_strain);
   EXPECT_LT(r.first_window_w2_x, setup.weak_size);
   EXPECT_LT(r.first_window_w2_y, setup.weak_size);
-  EXPECT_EQ(r.window_negative_in_band.size(), r.window_step.size());
   // Against random places: the band (a strip across the whole width, 1 / cos(angle) long)
   // holds about 8 % of the area, and 84 % of that window's W2 <= 0 area (measured).
   ASSERT_GT(r.profile.width, 0) << "no band across";
   const double strip =
       r.profile.width / (setup.height * std::cos(r.profile.angle_deg * M_PI / 180));
   EXPECT_NEAR(r.band_area_share / strip, 1.0, 0.15);
-  EXPECT_GT(r.first_window_negative_in_band, 3 * r.band_area_share);
+  EXPECT_GT(in_band, 3 * r.band_area_share);
 }
 
 TEST(Localisation, SecondGradientBandKeepsItsWidthInMetres) {
