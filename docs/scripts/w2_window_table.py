@@ -2,7 +2,8 @@
 """Where and when W2 first vanishes in localisation studies (`mesogran localisation`), read per
 step and over windows of the platen's travel (`w2_window` in study.json), beside null models.
 
-usage: w2_window_table.py STUDY_DIR...
+usage: w2_window_table.py STUDY_DIR...   (numpy: apt-get install python3-numpy; setup.sh does
+not, the build and tests need none of the docs scripts)
 
 For each run: the first step and the first window with a point of W2 < 0 (strain, stress in % of
 the peak, windows before the peak), and the first step with a point of meso (Weber) W2 < 0; the area fraction with W2 <= 0 per step and per window,
