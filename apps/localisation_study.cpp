@@ -243,6 +243,16 @@ nlohmann::json meso_w2_json(const fem::LocalisationRun& r) {
           {"first_negative", first}};
 }
 
+// The point law's internal motion (an REV's kinetic energy and grain bursts) step by step,
+// and against the band (empty: no band or no such law).
+nlohmann::json kinetics_json(const fem::LocalisationRun& r) {
+  return {{"burst_area_fraction", r.burst_area_fraction},
+          {"kinetic_mean_J", r.kinetic_mean},
+          {"burst_area_share_in_band", r.burst_in_band},
+          {"kinetic_in_band_over_outside", r.kinetic_band_ratio},
+          {"band_area_share", r.band_area_share}};
+}
+
 // The study's folder: --resume (an interrupted study's, continued) or --fields (a new one).
 const std::string& study_path(const LocalisationOptions& o) {
   return o.resume.empty() ? o.fields : o.resume;
@@ -373,6 +383,7 @@ StudyOutput run_localisation_study(const LocalisationOptions& o) {
              {"area_share_as_close", r.first_w2_share_as_close}}},
            {"w2_window", w2_window_json(r, s)},
            {"meso_w2", meso_w2_json(r)},
+           {"kinetics", kinetics_json(r)},
            {"band_line", {{"x_m", r.band_x}, {"y_m", r.band_y}, {"slope", r.band_slope}}},
            {"strain", r.strain},
            {"stress_Pa", r.stress},

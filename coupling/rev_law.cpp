@@ -223,6 +223,18 @@ bool RevLaw::internal_w2(std::vector<double>& normalised) const {
   return true;
 }
 
+bool RevLaw::internal_kinetics(std::vector<double>& kinetic,
+                               std::vector<double>& burst_share) const {
+  if (!settings_.meso) return false;
+  kinetic.resize(last_.size()), burst_share.resize(last_.size());
+  for (std::size_t p = 0; p < last_.size(); ++p) {
+    kinetic[p] = last_[p].meso.kinetic;
+    const auto grains = static_cast<double>(committed_[p].sim.grains.size());
+    burst_share[p] = grains > 0 ? static_cast<double>(last_[p].meso.burst_grains) / grains : 0;
+  }
+  return true;
+}
+
 void RevLaw::revert_points() {
   for (RevPointStep& s : step_)
     s = RevPointStep{}; // the trial REVs are overwritten by the next update

@@ -117,6 +117,10 @@ public:
   // The Weber meso W2 (3.20) of each point's last step over its |dsigma| |deps| (as the
   // multiscale scene's W2_meso_weber_normalised); false without the meso analysis.
   bool internal_w2(std::vector<double>& normalised) const override;
+  // Each REV's kinetic energy at the end of its last step and the share of its grains in
+  // burst clusters (RevMeso); false without the meso analysis.
+  bool internal_kinetics(std::vector<double>& kinetic,
+                         std::vector<double>& burst_share) const override;
   // Cost (s) of every cell in the files of save(), by cell id: the weights of a repartition.
   static std::map<std::string, double> saved_cell_costs(const std::vector<std::string>& paths);
 

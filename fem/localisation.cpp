@@ -132,6 +132,7 @@ struct PathState {
   std::vector<double> kappa_at_peak; // this rank's points' band measure at the peak
   PointStates window;                // this rank's points at the start of the W2 window
   double window_travel = 0;          // the platen's travel since then, m
+  KineticsHistory kinetics;          // this rank's points' internal motion, step by step
 };
 
 // Every value of a resumed path (target: the platen's displacement), in one list for saving
@@ -148,6 +149,7 @@ auto path_fields(PathState& p, double& target, LocalisationRun& o) {
     ar& o.window_min_normalised& o.first_window_w2& o.first_window_w2_x& o.first_window_w2_y;
     ar& o.window_negative& o.window_negative_points& o.meso_w2_negative_fraction;
     ar& o.meso_w2_min_normalised& o.first_meso_w2_step& o.first_meso_w2_x& o.first_meso_w2_y;
+    ar& p.kinetics& o.burst_area_fraction& o.kinetic_mean;
   };
 }
 
@@ -166,7 +168,8 @@ std::string fingerprint(const BiaxialLocalisation& s, unsigned nx, const std::st
 
 // Where the first W2 <= 0 lies against the band read across it, beside what places drawn at
 // random would give (the sample's area share as close to the band's line). Collective.
-template <class Solid> void place_against_band(const Solid& solid, LocalisationRun& out) {
+template <class Solid>
+void place_against_band(const Solid& solid, const KineticsHistory& kinetics, LocalisationRun& out) {
   const ProfileBand& band = out.profile;
   const auto distance = [&band](double x, double y) { return band.distance(x, y); };
   // A point's distance from the line, and the area share as close.
@@ -184,6 +187,20 @@ template <class Solid> void place_against_band(const Solid& solid, LocalisationR
     place(out.first_window_w2_x, out.first_window_w2_y, out.first_window_w2_distance,
           out.first_window_w2_share_as_close);
   out.band_area_share = area_share_within(solid, distance, 0.5 * band.width);
+  if (!kinetics.kinetic.empty()) {
+    std::vector<char> inside;
+    std::vector<double> weight;
+    visit(solid,
+          [&](const dealii::Point<2>& x, double w, const MaterialState&, double, const Tensor2&) {
+            inside.push_back(distance(x[0], x[1]) <= 0.5 * band.width), weight.push_back(w);
+          });
+    const KineticsAgainstBand k = against_band(kinetics, inside, weight);
+    out.burst_in_band.assign(1, -1), out.kinetic_band_ratio.assign(1, -1); // the initial state
+    out.burst_in_band.insert(out.burst_in_band.end(), k.burst_in_band.begin(),
+                             k.burst_in_band.end());
+    out.kinetic_band_ratio.insert(out.kinetic_band_ratio.end(), k.kinetic_ratio.begin(),
+                                  k.kinetic_ratio.end());
+  }
   const auto& n = out.window_negative;
   std::size_t i = 0;
   for (const unsigned points : out.window_negative_points) {
@@ -210,6 +227,29 @@ void record_meso(const Solid& solid, const PointLaw* law, LocalisationRun& out) 
     out.first_meso_w2_step = static_cast<long>(out.strain.size()) - 1;
     out.first_meso_w2_x = m.where[0], out.first_meso_w2_y = m.where[1];
   }
+}
+
+// The law's internal motion at the step just committed, when it has one (an REV's kinetic
+// energy and bursts): this rank's points into the history, the area means into out.
+template <class Solid>
+void record_kinetics(const Solid& solid, const PointLaw* law, KineticsHistory& h,
+                     LocalisationRun& out) {
+  std::vector<double> kinetic, burst;
+  if (!law || !law->internal_kinetics(kinetic, burst)) return;
+  std::vector<double> sums(3, 0.0); // burst area, kinetic x area, area
+  std::size_t k = 0;
+  visit(solid,
+        [&](const dealii::Point<2>&, double w, const MaterialState&, double, const Tensor2&) {
+          sums[0] += burst.at(k) > 0 ? w : 0, sums[1] += kinetic.at(k) * w, sums[2] += w;
+          ++k;
+        });
+  sums = sum_over_ranks(sums);
+  if (out.kinetic_mean.empty()) // the initial state's entry
+    out.burst_area_fraction.push_back(0), out.kinetic_mean.push_back(0);
+  out.burst_area_fraction.push_back(sums[0] / sums[2]);
+  out.kinetic_mean.push_back(sums[1] / sums[2]);
+  h.kinetic.insert(h.kinetic.end(), kinetic.begin(), kinetic.end());
+  h.burst_share.insert(h.burst_share.end(), burst.begin(), burst.end());
 }
 
 // Closes the W2 window at the step just committed and opens the next one there.
@@ -330,6 +370,7 @@ void drive(Solid& solid, double& target, const Tensor4& elastic, PointLaw* law,
       out.first_w2_x = w.where[0], out.first_w2_y = w.where[1];
     }
     record_meso(solid, law, out);
+    record_kinetics(solid, law, p.kinetics, out);
     p.window_travel += moved;
     if (p.window_travel >= window * (1 - 1e-9)) record_window(solid, work, p, out);
     if (stress > out.peak_stress) {
@@ -379,7 +420,7 @@ void drive(Solid& solid, double& target, const Tensor4& elastic, PointLaw* law,
     out.first_w2_band_distance =
         std::fabs(out.first_w2_x - out.band_x - out.band_slope * (out.first_w2_y - out.band_y)) /
         std::sqrt(1 + out.band_slope * out.band_slope);
-  if (out.profile.width > 0) place_against_band(solid, out);
+  if (out.profile.width > 0) place_against_band(solid, p.kinetics, out);
   out.seconds = rec.elapsed(), out.checkpoints = rec.written();
 }
 

@@ -7,6 +7,7 @@
 // hardening steps, where the REVs give no W2 <= 0 (docs/multiscale.md).
 #pragma once
 
+#include <deal.II/base/array_view.h>
 #include <deal.II/base/mpi.h>
 
 #include <cmath>
@@ -59,6 +60,14 @@ template <class Solid> PointStates snapshot(const Solid& solid) {
     s.stress.push_back(m.stress), s.plastic.push_back(m.plastic_strain), s.strain.push_back(e);
   });
   return s;
+}
+
+// Element-wise sum of v over every rank. Collective.
+inline std::vector<double> sum_over_ranks(const std::vector<double>& v) {
+  std::vector<double> out(v.size());
+  dealii::Utilities::MPI::sum(dealii::make_array_view(v), MPI_COMM_WORLD,
+                              dealii::make_array_view(out));
+  return out;
 }
 
 // This rank's W2 <= 0 area and area, least normalised W2 and its place, over every rank:
@@ -165,6 +174,47 @@ double area_share_within(const Solid& solid, const Distance& distance, double d)
   const MPI_Comm comm = MPI_COMM_WORLD;
   return dealii::Utilities::MPI::sum(near, comm) /
          std::max(dealii::Utilities::MPI::sum(area, comm), 1e-300);
+}
+
+// The law's internal motion (PointLaw::internal_kinetics: an REV's kinetic energy and grain
+// bursts) step after step, kept for this rank's points in visit order so that it can be read
+// against the band once the band is known. Saved with a checkpoint.
+struct KineticsHistory {
+  std::vector<double> kinetic, burst_share; // steps x points, a step's points together
+  template <class Archive> void serialize(Archive& ar, unsigned) { ar& kinetic& burst_share; }
+};
+
+// Per step of a history, over every rank: the share of the burst area (points with a burst)
+// that lies inside (-1: no burst), and the area-mean kinetic energy inside over that outside
+// (-1: a side empty). inside and weight: this rank's points in visit order. Collective.
+struct KineticsAgainstBand {
+  std::vector<double> burst_in_band, kinetic_ratio;
+};
+inline KineticsAgainstBand against_band(const KineticsHistory& h, const std::vector<char>& inside,
+                                        const std::vector<double>& weight) {
+  const std::size_t n = weight.size(), steps = n > 0 ? h.kinetic.size() / n : 0;
+  // burst area in, burst area, kinetic x area in, area in, kinetic x area out, area out
+  const double all_steps = dealii::Utilities::MPI::max(static_cast<double>(steps), MPI_COMM_WORLD);
+  std::vector<double> sums(6 * static_cast<std::size_t>(all_steps), 0.0); // a rank may own none
+  for (std::size_t t = 0; t < steps; ++t)
+    for (std::size_t k = 0; k < n; ++k) {
+      const double w = weight[k], e = h.kinetic[t * n + k];
+      double* s = &sums[6 * t];
+      if (h.burst_share[t * n + k] > 0) s[0] += inside[k] ? w : 0, s[1] += w;
+      if (inside[k])
+        s[2] += e * w, s[3] += w;
+      else
+        s[4] += e * w, s[5] += w;
+    }
+  sums = sum_over_ranks(sums);
+  KineticsAgainstBand out;
+  for (std::size_t t = 0; 6 * t < sums.size(); ++t) {
+    const double* s = &sums[6 * t];
+    out.burst_in_band.push_back(s[1] > 0 ? s[0] / s[1] : -1);
+    const bool both = s[3] > 0 && s[5] > 0 && s[4] > 0;
+    out.kinetic_ratio.push_back(both ? (s[2] / s[3]) / (s[4] / s[5]) : -1);
+  }
+  return out;
 }
 
 } // namespace mesogran::fem::localisation_detail

@@ -69,6 +69,14 @@ public:
   // |dsigma| |deps| (attach order; NaN: no increment or not known), e.g. an REV's meso W2
   // from its grains (3.20); false when the law has none.
   virtual bool internal_w2(std::vector<double>& /*normalised*/) const { return false; }
+  // Each point's internal motion at the end of its last committed step (attach order): its
+  // kinetic energy (J) and the share of its internal degrees of freedom moving in bursts (an
+  // REV: grains in clusters above k x the mean grain kinetic energy, thesis §4.2); false
+  // when the law has none.
+  virtual bool internal_kinetics(std::vector<double>& /*kinetic*/,
+                                 std::vector<double>& /*burst_share*/) const {
+    return false;
+  }
 };
 
 // The locally owned quadrature points of dof (fe, quadrature) in cell order: the order every

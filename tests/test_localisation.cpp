@@ -12,6 +12,7 @@
 #include <cstdio>
 
 #include "fem/localisation.hpp"
+#include "fem/localisation_work.hpp"
 
 using namespace mesogran::fem;
 
@@ -203,6 +204,29 @@ TEST(Localisation, DissipationControlRetracesTheHomogeneousPath) {
   EXPECT_GE(compared, 10);
   EXPECT_NEAR(by_dissipation.peak_stress / by_displacement.peak_stress, 1.0, 2e-3);
   EXPECT_LT(by_dissipation.stress.back(), 0.9 * by_dissipation.peak_stress); // it softened
+}
+
+// The bursts and kinetic energy of a law's points read against a band (the null model of the
+// REVs' bursts along the branch): the burst area's share inside the band, and the mean kinetic
+// energy inside over outside, step by step, whatever the number of ranks (each gives the same
+// points, so the shares and ratios are the one rank's).
+TEST(Localisation, BurstsAreReadAgainstTheBandByArea) {
+  using mesogran::fem::localisation_detail::against_band;
+  using mesogran::fem::localisation_detail::KineticsHistory;
+  const std::vector<char> inside{1, 1, 0, 0};
+  const std::vector<double> weight{1, 3, 2, 2}; // the band is half the area
+  KineticsHistory h;
+  // step 1: one burst, inside; step 2: bursts on either side; step 3: none, energy uniform
+  h.burst_share = {0.05, 0, 0, 0, 0, 0.1, 0.2, 0, 0, 0, 0, 0};
+  h.kinetic = {4, 4, 1, 1, 2, 6, 4, 4, 3, 3, 3, 3};
+  const auto r = against_band(h, inside, weight);
+  ASSERT_EQ(r.burst_in_band.size(), 3u);
+  EXPECT_DOUBLE_EQ(r.burst_in_band[0], 1.0);
+  EXPECT_DOUBLE_EQ(r.burst_in_band[1], 3.0 / 5.0); // weight 3 inside, 2 outside
+  EXPECT_DOUBLE_EQ(r.burst_in_band[2], -1.0);
+  EXPECT_DOUBLE_EQ(r.kinetic_ratio[0], 4.0);
+  EXPECT_DOUBLE_EQ(r.kinetic_ratio[1], ((2 * 1 + 6 * 3) / 4.0) / 4.0);
+  EXPECT_DOUBLE_EQ(r.kinetic_ratio[2], 1.0);
 }
 
 int main(int argc, char** argv) {

@@ -334,6 +334,25 @@ TEST(RevLaw, LocalisationStudyOfOneSampleIsItsElementTest) {
       EXPECT_GT(run.meso_w2_min_normalised[k], 0) << k;
     }
     EXPECT_EQ(run.first_meso_w2_step, -1);
+    // The REVs' kinetic energy and bursts, step by step: at the last step the area mean of the
+    // law's own.
+    ASSERT_EQ(run.kinetic_mean.size(), run.strain.size());
+    ASSERT_EQ(run.burst_area_fraction.size(), run.strain.size());
+    std::vector<double> kinetic, burst;
+    ASSERT_TRUE(laws[i]->internal_kinetics(kinetic, burst));
+    double mean = 0, area = 0;
+    for (std::size_t k = 0; k < kinetic.size(); ++k)
+      mean += kinetic[k] * laws[i]->keys()[k].jxw, area += laws[i]->keys()[k].jxw;
+    mean /= area;
+    std::printf("REV kinetic energy at the last step: %.3e J (the law's points: %.3e J), burst "
+                "area %.2f\n",
+                run.kinetic_mean.back(), mean, run.burst_area_fraction.back());
+    EXPECT_NEAR(run.kinetic_mean.back(), mean, 1e-12 * mean);
+    for (std::size_t k = 1; k < run.strain.size(); ++k) {
+      EXPECT_GT(run.kinetic_mean[k], 0) << k; // the grains move while it is strained
+      EXPECT_GE(run.burst_area_fraction[k], 0) << k;
+      EXPECT_LE(run.burst_area_fraction[k], 1) << k;
+    }
   }
   s.weak_cohesion = 0.9; // a weak zone is a Drucker-Prager cohesion: refused for REVs
   mc::RevLaw law(sample(), settings);
