@@ -396,6 +396,8 @@ StudyOutput run_localisation_study(const LocalisationOptions& o) {
         write_point_field(*folder, D, n, r.field,
                           rev ? "x_m,y_m,shear_strain,growth_since_peak\n"
                               : "x_m,y_m,plastic_shear_strain,growth_since_peak\n");
+      if (folder && !r.kinetics_points.empty())
+        write_kinetics(*folder, D, n, r.kinetics_points, r.kinetic_mean.size() - 1);
       checkpoints.finish(tag, j["runs"].back());
     }
   return {finish_study(folder.get(), j, root), 0};
@@ -426,6 +428,30 @@ nlohmann::json material_json(const fem::DruckerPragerParameters& m) {
           {"softening_Pa", m.softening},    {"residual_cohesion_Pa", m.residual_cohesion}};
 }
 
+// The run's file name in the study folder (without its extension).
+std::string run_file(double D, unsigned n) {
+  return (D > 0 ? "second_gradient_D" + std::to_string(std::lround(D)) : std::string("classical")) +
+         "_" + std::to_string(n);
+}
+
+void write_kinetics(const RunDirectory& folder, double D, unsigned n,
+                    const std::vector<double>& points, std::size_t steps) {
+  std::string csv = "x_m,y_m,weight_m2";
+  for (const char* what : {",kinetic_J_", ",burst_share_"})
+    for (std::size_t t = 1; t <= steps; ++t)
+      csv += what + std::to_string(t);
+  csv += "\n";
+  char value[32];
+  for (std::size_t i = 0; i + 3 + 2 * steps <= points.size(); i += 3 + 2 * steps) {
+    for (std::size_t k = 0; k < 3 + 2 * steps; ++k) {
+      std::snprintf(value, sizeof value, k == 0 ? "%.6g" : ",%.6g", points[i + k]);
+      csv += value;
+    }
+    csv += "\n";
+  }
+  io::write_atomically(folder.file(run_file(D, n) + "_kinetics.csv"), csv);
+}
+
 void write_point_field(const RunDirectory& folder, double D, unsigned n,
                        const std::vector<double>& field, const std::string& header) {
   std::string csv = header;
@@ -435,10 +461,7 @@ void write_point_field(const RunDirectory& folder, double D, unsigned n,
                   field[i + 3]);
     csv += line;
   }
-  const std::string name =
-      (D > 0 ? "second_gradient_D" + std::to_string(std::lround(D)) : std::string("classical")) +
-      "_" + std::to_string(n) + ".csv";
-  io::write_atomically(folder.file(name), csv);
+  io::write_atomically(folder.file(run_file(D, n) + ".csv"), csv);
 }
 
 std::string finish_study(const RunDirectory* folder, const nlohmann::json& j, bool root) {

@@ -70,6 +70,10 @@ nlohmann::json material_json(const fem::DruckerPragerParameters& m);
 // FOLDER/classical_N.csv or second_gradient_DD_N.csv under header (checked write).
 void write_point_field(const RunDirectory& folder, double D, unsigned n,
                        const std::vector<double>& field, const std::string& header);
+// One run's points' kinetic energy and burst share at each of its steps (points as
+// LocalisationRun::kinetics_points) as FOLDER/<run>_kinetics.csv (checked write).
+void write_kinetics(const RunDirectory& folder, double D, unsigned n,
+                    const std::vector<double>& points, std::size_t steps);
 // Writes the study's JSON into folder (if any) and marks it completed; returns the JSON on
 // rank 0 (root), "" elsewhere.
 std::string finish_study(const RunDirectory* folder, const nlohmann::json& j, bool root);

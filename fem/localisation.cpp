@@ -252,6 +252,27 @@ void record_kinetics(const Solid& solid, const PointLaw* law, KineticsHistory& h
   h.burst_share.insert(h.burst_share.end(), burst.begin(), burst.end());
 }
 
+// Every point's internal motion over the path, gathered from every rank into
+// out.kinetics_points (a point's place, weight, kinetic energy and burst share step by step).
+template <class Solid>
+void gather_kinetics(const Solid& solid, const KineticsHistory& h, LocalisationRun& out) {
+  std::vector<dealii::Point<2>> x;
+  std::vector<double> w, mine;
+  visit(solid, [&](const dealii::Point<2>& p, double weight, const MaterialState&, double,
+                   const Tensor2&) { x.push_back(p), w.push_back(weight); });
+  const std::size_t n = x.size(), steps = n > 0 ? h.kinetic.size() / n : 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    mine.insert(mine.end(), {x[k][0], x[k][1], w[k]});
+    for (std::size_t t = 0; t < steps; ++t)
+      mine.push_back(h.kinetic[t * n + k]);
+    for (std::size_t t = 0; t < steps; ++t)
+      mine.push_back(h.burst_share[t * n + k]);
+  }
+  out.kinetics_points.clear();
+  for (const auto& part : dealii::Utilities::MPI::all_gather(MPI_COMM_WORLD, mine))
+    out.kinetics_points.insert(out.kinetics_points.end(), part.begin(), part.end());
+}
+
 // Closes the W2 window at the step just committed and opens the next one there.
 template <class Solid>
 void record_window(const Solid& solid, const IncrementWork& work, PathState& p,
@@ -421,6 +442,7 @@ void drive(Solid& solid, double& target, const Tensor4& elastic, PointLaw* law,
         std::fabs(out.first_w2_x - out.band_x - out.band_slope * (out.first_w2_y - out.band_y)) /
         std::sqrt(1 + out.band_slope * out.band_slope);
   if (out.profile.width > 0) place_against_band(solid, p.kinetics, out);
+  if (!out.kinetic_mean.empty()) gather_kinetics(solid, p.kinetics, out);
   out.seconds = rec.elapsed(), out.checkpoints = rec.written();
 }
 

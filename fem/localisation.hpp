@@ -105,6 +105,9 @@ struct LocalisationRun {
   // the line (-1: no burst; random places give band_area_share) and the mean kinetic energy
   // inside over outside.
   std::vector<double> burst_area_fraction, kinetic_mean, burst_in_band, kinetic_band_ratio;
+  // Every point's (all ranks) x, y (m) and weight (m^2), then its kinetic energy (J) and burst
+  // share at each step from the first: 3 + 2 x steps numbers a point (empty: no such law).
+  std::vector<double> kinetics_points;
   // W2 over windows of the platen's travel (BiaxialLocalisation::w2_window): each window's
   // last step (an index of strain), its area fraction with W2 <= 0 and its least normalised W2.
   std::vector<long> window_step;

@@ -348,6 +348,16 @@ TEST(RevLaw, LocalisationStudyOfOneSampleIsItsElementTest) {
                 "area %.2f\n",
                 run.kinetic_mean.back(), mean, run.burst_area_fraction.back());
     EXPECT_NEAR(run.kinetic_mean.back(), mean, 1e-12 * mean);
+    // Every point's history, gathered: its area means are the steps' own.
+    const std::size_t steps = run.strain.size() - 1, stride = 3 + 2 * steps;
+    ASSERT_EQ(run.kinetics_points.size(), kinetic.size() * stride);
+    for (std::size_t t = 0; t < steps; ++t) {
+      double e = 0, a = 0;
+      for (std::size_t i = 0; i < run.kinetics_points.size(); i += stride)
+        e += run.kinetics_points[i + 3 + t] * run.kinetics_points[i + 2],
+            a += run.kinetics_points[i + 2];
+      EXPECT_NEAR(e / a, run.kinetic_mean[t + 1], 1e-12 * run.kinetic_mean[t + 1]) << t;
+    }
     for (std::size_t k = 1; k < run.strain.size(); ++k) {
       EXPECT_GT(run.kinetic_mean[k], 0) << k; // the grains move while it is strained
       EXPECT_GE(run.burst_area_fraction[k], 0) << k;
