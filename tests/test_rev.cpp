@@ -344,9 +344,6 @@ TEST(RevLaw, LocalisationStudyOfOneSampleIsItsElementTest) {
     for (std::size_t k = 0; k < kinetic.size(); ++k)
       mean += kinetic[k] * laws[i]->keys()[k].jxw, area += laws[i]->keys()[k].jxw;
     mean /= area;
-    std::printf("REV kinetic energy at the last step: %.3e J (the law's points: %.3e J), burst "
-                "area %.2f\n",
-                run.kinetic_mean.back(), mean, run.burst_area_fraction.back());
     EXPECT_NEAR(run.kinetic_mean.back(), mean, 1e-12 * mean);
     // Every point's history, gathered: its area means are the steps' own.
     const std::size_t steps = run.strain.size() - 1, stride = 3 + 2 * steps;
@@ -360,8 +357,7 @@ TEST(RevLaw, LocalisationStudyOfOneSampleIsItsElementTest) {
     }
     for (std::size_t k = 1; k < run.strain.size(); ++k) {
       EXPECT_GT(run.kinetic_mean[k], 0) << k; // the grains move while it is strained
-      EXPECT_GE(run.burst_area_fraction[k], 0) << k;
-      EXPECT_LE(run.burst_area_fraction[k], 1) << k;
+      EXPECT_TRUE(run.burst_area_fraction[k] >= 0 && run.burst_area_fraction[k] <= 1) << k;
     }
   }
   s.weak_cohesion = 0.9; // a weak zone is a Drucker-Prager cohesion: refused for REVs

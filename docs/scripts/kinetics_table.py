@@ -11,15 +11,60 @@ localises; in space, the band's share of the area, which bursts placed at random
 with the scatter of that share for as many points drawn at random (binomial).
 """
 import json
+import math
+import os
 import sys
 
 import numpy as np
+
+from study_runs import name
 
 
 def spread(values):
     """mean +- sd of a list ('-' when empty)."""
     v = np.asarray([x for x in values if x >= 0], dtype=float)
     return "%.2f +- %.2f (%d)" % (v.mean(), v.std(ddof=1) if v.size > 1 else 0, v.size) if v.size else "-"
+
+
+def band_distance(band, x, y):
+    """Distance (m) of points from the band's centre line (fem/band_profile.hpp)."""
+    t = math.radians(band["angle_deg"])
+    s = 1.0 if band["rises"] == "right" else -1.0
+    return np.abs(-math.sin(t) * s * x + math.cos(t) * y - band["offset_m"])
+
+
+def fixed_reference_lines(study, r, peak, hard, after):
+    """Events against one fixed reference, as the thesis's (4.2.1): an REV whose kinetic energy
+    exceeds 5 x the area-mean REV kinetic energy over the steps past the peak (the flowing
+    branch), from <run>_kinetics.csv."""
+    path = "%s/%s_kinetics.csv" % (study, name(r))
+    if not os.path.exists(path):
+        return ["  (no %s: per-point kinetics not written by this build)" % os.path.basename(path)]
+    d = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    steps = (d.shape[1] - 3) // 2
+    x, y, w = d[:, 0], d[:, 1], d[:, 2]
+    ek = d[:, 3:3 + steps].T  # steps x points, step t + 1 of the path in row t
+    post = [t - 1 for t in after if t - 1 < steps]
+    ref = float((ek[post] * w).sum() / (w.sum() * len(post)))
+    event = ek > 5 * ref
+    frac = (event * w).sum(axis=1) / w.sum()
+    out = ["  fixed reference: 5 x the area-mean REV kinetic energy past the peak (that mean %.3e J):"
+           % ref,
+           "    REVs above it: hardening steps %s, up to the peak %s, after it %s"
+           % (spread(frac[[t - 1 for t in hard]]), spread(frac[:peak]), spread(frac[post]))]
+    band = r.get("band_across", {})
+    if band.get("width_m", -1) > 0:
+        inside = band_distance(band, x, y) <= 0.5 * band["width_m"]
+        share = [((event[t] & inside) * w).sum() / (event[t] * w).sum() if event[t].any() else -1
+                 for t in range(steps)]
+        share = np.asarray(share)
+        out.append("    share of their area in the band: up to the peak %s, after it %s (the "
+                   "band's area share %.2f)" % (spread(share[:peak]), spread(share[post]),
+                                               (inside * w).sum() / w.sum()))
+        own = [(ek[t][inside] * w[inside]).sum() / w[inside].sum() for t in range(steps)]
+        out.append("    REV kinetic energy in the band over its fixed reference: at the peak "
+                   "%.2f, largest %.2f" % (own[peak - 1] / ref, max(own) / ref))
+    return out
 
 
 def run_lines(study, r):
@@ -42,6 +87,7 @@ def run_lines(study, r):
                "largest %.3e J at %.2f %%, last %.3e J"
                % (ek[1], ek[peak], ek[peak] / ek[1], ek.max(), 100 * strain[int(np.argmax(ek))],
                   ek[-1]))
+    out += fixed_reference_lines(study, r, peak, hard, after)
     band = k["band_area_share"]
     inside = np.asarray(k["burst_area_share_in_band"])
     ratio = np.asarray(k["kinetic_in_band_over_outside"])
