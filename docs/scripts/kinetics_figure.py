@@ -3,11 +3,13 @@
 REVs' bursts along the branch"; numpy and matplotlib, as localisation_figure.py).
 
 Usage: python3 docs/scripts/kinetics_figure.py STUDY_DIR [STUDY_DIR ...] OUT.png
-Top, one panel a study: the area fraction of REVs with a burst per step against the axial
-strain, with the hardening steps' mean +- sd (the null model in time, shaded), the share of the
-burst area in the band (dots) and the band's share of the area (dashed: random places); the
-axial stress over its peak in grey. Below: the area-mean REV kinetic energy (log scale) and the
-mean kinetic energy in the band over outside (right axis, 1 dotted).
+Top, one panel a study: the area fraction of REVs with their own burst cluster per step against
+the axial strain, with the hardening steps' mean +- sd (the null model in time, shaded) and the
+share of that area in the band (open dots); the area fraction of REVs above 5 x the mean REV
+kinetic energy past the peak (x 10; kinetics_table.py) and the share of it in the band (dots);
+the band's share of the area (dashed: random places); the axial stress over its peak in grey.
+Below: the area-mean REV kinetic energy (log scale) and the mean kinetic energy in the band
+over outside (right axis, 1 dotted).
 """
 import json
 import sys
@@ -17,6 +19,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from kinetics_table import band_distance, load_points  # noqa: E402
 
 
 def main(studies, out):
@@ -27,7 +30,8 @@ def main(studies, out):
                 runs.append((study, r))
     if not runs:
         sys.exit("no run with kinetics in " + " ".join(studies))
-    fig, ax = plt.subplots(2, len(runs), figsize=(4.2 * len(runs), 6.5), squeeze=False)
+    fig, ax = plt.subplots(2, len(runs), figsize=(4.6 * len(runs), 8), squeeze=False,
+                           gridspec_kw={"height_ratios": [1.2, 1], "hspace": 0.55})
     for i, (study, r) in enumerate(runs):
         k = r["kinetics"]
         strain = np.array(r["strain"]) * 100
@@ -39,12 +43,26 @@ def main(studies, out):
         a.axhspan(hard.mean() - hard.std(ddof=1), hard.mean() + hard.std(ddof=1), color="C1",
                   alpha=0.15, label="hardening steps, mean ± sd")
         inside = k.get("burst_area_share_in_band", [])
+        band = r.get("band_across", {})
         if inside:
             pts = [(x, v) for x, v in zip(strain, inside) if v >= 0]
             if pts:
-                a.plot(*zip(*pts), ".", color="k", ms=4, label="share of it in the band")
+                a.plot(*zip(*pts), "o", mfc="none", color="C1", ms=3, label="share of it in the band")
             a.axhline(k["band_area_share"], color="k", ls="--", lw=0.8,
                       label="band's share of the area")
+        p = load_points(study, r)
+        if p:
+            x, y, w, e = p
+            peak = int(np.argmax(r["stress_Pa"]))
+            ref = (e[peak:] * w).sum() / (w.sum() * (len(e) - peak))
+            ev = e > 5 * ref
+            a.plot(strain[1:], 10 * (ev * w).sum(axis=1) / w.sum(), "-", color="C3",
+                   label="REVs above 5 x the mean past the peak (area x 10)")
+            if band.get("width_m", -1) > 0:
+                ins = band_distance(band, x, y) <= 0.5 * band["width_m"]
+                sh = [(s, ((v & ins) * w).sum() / (v * w).sum())
+                      for s, v in zip(strain[1:], ev) if v.any()]
+                a.plot(*zip(*sh), ".", color="C3", ms=4, label="share of them in the band")
         stress = np.array(r["stress_Pa"])
         a.plot(strain, stress / stress.max(), "-", color="grey", lw=0.8, label="stress / peak")
         a.axvline(100 * r["peak_strain"], color="grey", lw=0.8)
@@ -54,7 +72,7 @@ def main(studies, out):
                     fontsize=9)
         if i == 0:
             a.set_ylabel("area fraction")
-            a.legend(fontsize=7, loc="lower right")
+            a.legend(fontsize=6.5, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2)
         b = ax[1][i]
         b.semilogy(strain[1:], np.array(k["kinetic_mean_J"])[1:], "-", color="C0")
         b.axvline(100 * r["peak_strain"], color="grey", lw=0.8)
@@ -69,7 +87,7 @@ def main(studies, out):
                 c.plot(*zip(*pts), ".", color="C3", ms=4)
             c.axhline(1, color="C3", ls=":", lw=0.8)
             c.set_ylabel("kinetic energy in the band / outside", color="C3")
-    fig.tight_layout()
+    fig.subplots_adjust(left=0.17, right=0.84, top=0.95, bottom=0.07)
     fig.savefig(out, dpi=110)
 
 
