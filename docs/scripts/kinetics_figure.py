@@ -31,7 +31,7 @@ def main(studies, out):
     if not runs:
         sys.exit("no run with kinetics in " + " ".join(studies))
     fig, ax = plt.subplots(2, len(runs), figsize=(4.6 * len(runs), 8), squeeze=False,
-                           gridspec_kw={"height_ratios": [1.2, 1], "hspace": 0.55})
+                           gridspec_kw={"height_ratios": [1.2, 1], "hspace": 0.55, "wspace": 0.35})
     for i, (study, r) in enumerate(runs):
         k = r["kinetics"]
         strain = np.array(r["strain"]) * 100
@@ -86,7 +86,8 @@ def main(studies, out):
             if pts:
                 c.plot(*zip(*pts), ".", color="C3", ms=4)
             c.axhline(1, color="C3", ls=":", lw=0.8)
-            c.set_ylabel("kinetic energy in the band / outside", color="C3")
+            if i == len(runs) - 1:
+                c.set_ylabel("kinetic energy in the band / outside", color="C3")
     fig.subplots_adjust(left=0.17, right=0.84, top=0.95, bottom=0.07)
     fig.savefig(out, dpi=110)
 
