@@ -149,7 +149,7 @@ auto path_fields(PathState& p, double& target, LocalisationRun& o) {
     ar& o.window_min_normalised& o.first_window_w2& o.first_window_w2_x& o.first_window_w2_y;
     ar& o.window_negative& o.window_negative_points& o.meso_w2_negative_fraction;
     ar& o.meso_w2_min_normalised& o.first_meso_w2_step& o.first_meso_w2_x& o.first_meso_w2_y;
-    ar& p.kinetics& o.burst_area_fraction& o.kinetic_mean;
+    ar& p.kinetics;
   };
 }
 
@@ -168,8 +168,7 @@ std::string fingerprint(const BiaxialLocalisation& s, unsigned nx, const std::st
 
 // Where the first W2 <= 0 lies against the band read across it, beside what places drawn at
 // random would give (the sample's area share as close to the band's line). Collective.
-template <class Solid>
-void place_against_band(const Solid& solid, const KineticsHistory& kinetics, LocalisationRun& out) {
+template <class Solid> void place_against_band(const Solid& solid, LocalisationRun& out) {
   const ProfileBand& band = out.profile;
   const auto distance = [&band](double x, double y) { return band.distance(x, y); };
   // A point's distance from the line, and the area share as close.
@@ -187,20 +186,6 @@ void place_against_band(const Solid& solid, const KineticsHistory& kinetics, Loc
     place(out.first_window_w2_x, out.first_window_w2_y, out.first_window_w2_distance,
           out.first_window_w2_share_as_close);
   out.band_area_share = area_share_within(solid, distance, 0.5 * band.width);
-  if (!kinetics.kinetic.empty()) {
-    std::vector<char> inside;
-    std::vector<double> weight;
-    visit(solid,
-          [&](const dealii::Point<2>& x, double w, const MaterialState&, double, const Tensor2&) {
-            inside.push_back(distance(x[0], x[1]) <= 0.5 * band.width), weight.push_back(w);
-          });
-    const KineticsAgainstBand k = against_band(kinetics, inside, weight);
-    out.burst_in_band.assign(1, -1), out.kinetic_band_ratio.assign(1, -1); // the initial state
-    out.burst_in_band.insert(out.burst_in_band.end(), k.burst_in_band.begin(),
-                             k.burst_in_band.end());
-    out.kinetic_band_ratio.insert(out.kinetic_band_ratio.end(), k.kinetic_ratio.begin(),
-                                  k.kinetic_ratio.end());
-  }
   const auto& n = out.window_negative;
   std::size_t i = 0;
   for (const unsigned points : out.window_negative_points) {
@@ -230,43 +215,51 @@ void record_meso(const Solid& solid, const PointLaw* law, LocalisationRun& out) 
 }
 
 // The law's internal motion at the step just committed, when it has one (an REV's kinetic
-// energy and bursts): this rank's points into the history, the area means into out.
-template <class Solid>
-void record_kinetics(const Solid& solid, const PointLaw* law, KineticsHistory& h,
-                     LocalisationRun& out) {
+// energy and bursts): this rank's points into the history.
+void record_kinetics(const PointLaw* law, KineticsHistory& h) {
   std::vector<double> kinetic, burst;
   if (!law || !law->internal_kinetics(kinetic, burst)) return;
-  std::vector<double> sums(3, 0.0); // burst area, kinetic x area, area
-  std::size_t k = 0;
-  visit(solid,
-        [&](const dealii::Point<2>&, double w, const MaterialState&, double, const Tensor2&) {
-          sums[0] += burst.at(k) > 0 ? w : 0, sums[1] += kinetic.at(k) * w, sums[2] += w;
-          ++k;
-        });
-  sums = sum_over_ranks(sums);
-  if (out.kinetic_mean.empty()) // the initial state's entry
-    out.burst_area_fraction.push_back(0), out.kinetic_mean.push_back(0);
-  out.burst_area_fraction.push_back(sums[0] / sums[2]);
-  out.kinetic_mean.push_back(sums[1] / sums[2]);
   h.kinetic.insert(h.kinetic.end(), kinetic.begin(), kinetic.end());
   h.burst_share.insert(h.burst_share.end(), burst.begin(), burst.end());
 }
 
-// Every point's internal motion over the path, gathered from every rank into
-// out.kinetics_points (a point's place, weight, kinetic energy and burst share step by step).
+// The internal motion over the whole path, once the band is known: the steps' area means and
+// their reading against the band (when there is one) into out, and every point's history,
+// gathered from every rank, into out.kinetics_points (its place, weight, kinetic energy and
+// burst share step by step). Collective; nothing without a history on any rank.
 template <class Solid>
-void gather_kinetics(const Solid& solid, const KineticsHistory& h, LocalisationRun& out) {
-  std::vector<dealii::Point<2>> x;
+void finish_kinetics(const Solid& solid, const KineticsHistory& h, LocalisationRun& out) {
+  if (dealii::Utilities::MPI::max(static_cast<double>(h.kinetic.size()), MPI_COMM_WORLD) == 0)
+    return;
+  const bool band = out.profile.width > 0;
+  std::vector<char> inside;
   std::vector<double> w, mine;
+  std::vector<dealii::Point<2>> x;
   visit(solid, [&](const dealii::Point<2>& p, double weight, const MaterialState&, double,
-                   const Tensor2&) { x.push_back(p), w.push_back(weight); });
+                   const Tensor2&) {
+    x.push_back(p), w.push_back(weight);
+    inside.push_back(band && out.profile.distance(p[0], p[1]) <= 0.5 * out.profile.width);
+  });
+  const KineticsReading k = read_kinetics(h, inside, w);
+  // The first entry is the initial state's, as for strain and stress.
+  const auto with_start = [](double start, const std::vector<double>& v) {
+    std::vector<double> all{start};
+    all.insert(all.end(), v.begin(), v.end());
+    return all;
+  };
+  out.burst_area_fraction = with_start(0, k.burst_area_fraction);
+  out.kinetic_mean = with_start(0, k.kinetic_mean);
+  if (band) {
+    out.burst_in_band = with_start(-1, k.burst_in_band);
+    out.kinetic_band_ratio = with_start(-1, k.kinetic_ratio);
+  }
   const std::size_t n = x.size(), steps = n > 0 ? h.kinetic.size() / n : 0;
-  for (std::size_t k = 0; k < n; ++k) {
-    mine.insert(mine.end(), {x[k][0], x[k][1], w[k]});
+  for (std::size_t p = 0; p < n; ++p) {
+    mine.insert(mine.end(), {x[p][0], x[p][1], w[p]});
     for (std::size_t t = 0; t < steps; ++t)
-      mine.push_back(h.kinetic[t * n + k]);
+      mine.push_back(h.kinetic[t * n + p]);
     for (std::size_t t = 0; t < steps; ++t)
-      mine.push_back(h.burst_share[t * n + k]);
+      mine.push_back(h.burst_share[t * n + p]);
   }
   out.kinetics_points.clear();
   for (const auto& part : dealii::Utilities::MPI::all_gather(MPI_COMM_WORLD, mine))
@@ -391,7 +384,7 @@ void drive(Solid& solid, double& target, const Tensor4& elastic, PointLaw* law,
       out.first_w2_x = w.where[0], out.first_w2_y = w.where[1];
     }
     record_meso(solid, law, out);
-    record_kinetics(solid, law, p.kinetics, out);
+    record_kinetics(law, p.kinetics);
     p.window_travel += moved;
     if (p.window_travel >= window * (1 - 1e-9)) record_window(solid, work, p, out);
     if (stress > out.peak_stress) {
@@ -441,8 +434,8 @@ void drive(Solid& solid, double& target, const Tensor4& elastic, PointLaw* law,
     out.first_w2_band_distance =
         std::fabs(out.first_w2_x - out.band_x - out.band_slope * (out.first_w2_y - out.band_y)) /
         std::sqrt(1 + out.band_slope * out.band_slope);
-  if (out.profile.width > 0) place_against_band(solid, p.kinetics, out);
-  if (!out.kinetic_mean.empty()) gather_kinetics(solid, p.kinetics, out);
+  if (out.profile.width > 0) place_against_band(solid, out);
+  finish_kinetics(solid, p.kinetics, out);
   out.seconds = rec.elapsed(), out.checkpoints = rec.written();
 }
 

@@ -99,11 +99,11 @@ struct LocalisationRun {
   double first_meso_w2_x = 0, first_meso_w2_y = 0, first_meso_w2_distance = -1;
   double first_meso_w2_share_as_close = -1;
   // The law's internal motion per step (PointLaw::internal_kinetics: an REV's kinetic energy
-  // and grain bursts; empty: the law has none; the first entry is the initial state): the
-  // area fraction of points with a burst and the area-mean kinetic energy (J); against the
-  // band at the end (empty: no band) the share of the burst area inside half its width of
-  // the line (-1: no burst; random places give band_area_share) and the mean kinetic energy
-  // inside over outside.
+  // and grain bursts; empty: the law has none; the first entry is the initial state), read at
+  // the end of the path from every point's history: the area fraction of points with a burst
+  // and the area-mean kinetic energy (J); against the band (empty: no band) the share of the burst
+  // area inside half its width of the line (-1: no burst; random places give band_area_share) and
+  // the mean kinetic energy inside over outside.
   std::vector<double> burst_area_fraction, kinetic_mean, burst_in_band, kinetic_band_ratio;
   // Every point's (all ranks) x, y (m) and weight (m^2), then its kinetic energy (J) and burst
   // share at each step from the first: 3 + 2 x steps numbers a point (empty: no such law).

@@ -184,14 +184,15 @@ struct KineticsHistory {
   template <class Archive> void serialize(Archive& ar, unsigned) { ar& kinetic& burst_share; }
 };
 
-// Per step of a history, over every rank: the share of the burst area (points with a burst)
-// that lies inside (-1: no burst), and the area-mean kinetic energy inside over that outside
-// (-1: a side empty). inside and weight: this rank's points in visit order. Collective.
-struct KineticsAgainstBand {
-  std::vector<double> burst_in_band, kinetic_ratio;
+// Per step of a history, over every rank: the area fraction of points with a burst and the
+// area-mean kinetic energy; against a band (inside: this rank's points in it; all false
+// without one) the share of the burst area inside (-1: no burst) and the mean kinetic energy
+// inside over that outside (-1: a side empty). inside and weight in visit order. Collective.
+struct KineticsReading {
+  std::vector<double> burst_area_fraction, kinetic_mean, burst_in_band, kinetic_ratio;
 };
-inline KineticsAgainstBand against_band(const KineticsHistory& h, const std::vector<char>& inside,
-                                        const std::vector<double>& weight) {
+inline KineticsReading read_kinetics(const KineticsHistory& h, const std::vector<char>& inside,
+                                     const std::vector<double>& weight) {
   const std::size_t n = weight.size(), steps = n > 0 ? h.kinetic.size() / n : 0;
   // burst area in, burst area, kinetic x area in, area in, kinetic x area out, area out
   const double all_steps = dealii::Utilities::MPI::max(static_cast<double>(steps), MPI_COMM_WORLD);
@@ -207,9 +208,12 @@ inline KineticsAgainstBand against_band(const KineticsHistory& h, const std::vec
         s[4] += e * w, s[5] += w;
     }
   sums = sum_over_ranks(sums);
-  KineticsAgainstBand out;
+  KineticsReading out;
   for (std::size_t t = 0; 6 * t < sums.size(); ++t) {
     const double* s = &sums[6 * t];
+    const double area = s[3] + s[5];
+    out.burst_area_fraction.push_back(s[1] / area);
+    out.kinetic_mean.push_back((s[2] + s[4]) / area);
     out.burst_in_band.push_back(s[1] > 0 ? s[0] / s[1] : -1);
     const bool both = s[3] > 0 && s[5] > 0 && s[4] > 0;
     out.kinetic_ratio.push_back(both ? (s[2] / s[3]) / (s[4] / s[5]) : -1);

@@ -211,15 +211,15 @@ TEST(Localisation, DissipationControlRetracesTheHomogeneousPath) {
 // energy inside over outside, step by step, whatever the number of ranks (each gives the same
 // points, so the shares and ratios are the one rank's).
 TEST(Localisation, BurstsAreReadAgainstTheBandByArea) {
-  using mesogran::fem::localisation_detail::against_band;
   using mesogran::fem::localisation_detail::KineticsHistory;
+  using mesogran::fem::localisation_detail::read_kinetics;
   const std::vector<char> inside{1, 1, 0, 0};
   const std::vector<double> weight{1, 3, 2, 2}; // the band is half the area
   KineticsHistory h;
   // step 1: one burst, inside; step 2: bursts on either side; step 3: none, energy uniform
   h.burst_share = {0.05, 0, 0, 0, 0, 0.1, 0.2, 0, 0, 0, 0, 0};
   h.kinetic = {4, 4, 1, 1, 2, 6, 4, 4, 3, 3, 3, 3};
-  const auto r = against_band(h, inside, weight);
+  const auto r = read_kinetics(h, inside, weight);
   ASSERT_EQ(r.burst_in_band.size(), 3u);
   EXPECT_DOUBLE_EQ(r.burst_in_band[0], 1.0);
   EXPECT_DOUBLE_EQ(r.burst_in_band[1], 3.0 / 5.0); // weight 3 inside, 2 outside
@@ -227,6 +227,12 @@ TEST(Localisation, BurstsAreReadAgainstTheBandByArea) {
   EXPECT_DOUBLE_EQ(r.kinetic_ratio[0], 4.0);
   EXPECT_DOUBLE_EQ(r.kinetic_ratio[1], ((2 * 1 + 6 * 3) / 4.0) / 4.0);
   EXPECT_DOUBLE_EQ(r.kinetic_ratio[2], 1.0);
+  // and over the whole sample: the burst area's fraction and the area-mean kinetic energy
+  EXPECT_DOUBLE_EQ(r.burst_area_fraction[0], 1.0 / 8.0);
+  EXPECT_DOUBLE_EQ(r.burst_area_fraction[1], 5.0 / 8.0);
+  EXPECT_DOUBLE_EQ(r.burst_area_fraction[2], 0.0);
+  EXPECT_DOUBLE_EQ(r.kinetic_mean[0], (4 * 1 + 4 * 3 + 1 * 2 + 1 * 2) / 8.0);
+  EXPECT_DOUBLE_EQ(r.kinetic_mean[2], 3.0);
 }
 
 int main(int argc, char** argv) {
