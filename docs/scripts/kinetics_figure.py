@@ -19,7 +19,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from kinetics_table import band_distance, load_points  # noqa: E402
+from kinetics_table import fixed_reference_events, load_points  # noqa: E402
 
 
 def main(studies, out):
@@ -43,7 +43,6 @@ def main(studies, out):
         a.axhspan(hard.mean() - hard.std(ddof=1), hard.mean() + hard.std(ddof=1), color="C1",
                   alpha=0.15, label="hardening steps, mean ± sd")
         inside = k.get("burst_area_share_in_band", [])
-        band = r.get("band_across", {})
         if inside:
             pts = [(x, v) for x, v in zip(strain, inside) if v >= 0]
             if pts:
@@ -52,16 +51,11 @@ def main(studies, out):
                       label="band's share of the area")
         p = load_points(study, r)
         if p:
-            x, y, w, e = p
-            peak = int(np.argmax(r["stress_Pa"]))
-            ref = (e[peak:] * w).sum() / (w.sum() * (len(e) - peak))
-            ev = e > 5 * ref
-            a.plot(strain[1:], 10 * (ev * w).sum(axis=1) / w.sum(), "-", color="C3",
+            _, _, frac, share = fixed_reference_events(r, p)
+            a.plot(strain[1:], 10 * frac[1:], "-", color="C3",
                    label="REVs above 5 x the mean past the peak (area x 10)")
-            if band.get("width_m", -1) > 0:
-                ins = band_distance(band, x, y) <= 0.5 * band["width_m"]
-                sh = [(s, ((v & ins) * w).sum() / (v * w).sum())
-                      for s, v in zip(strain[1:], ev) if v.any()]
+            if share is not None:
+                sh = [(x, v) for x, v in zip(strain, share) if v >= 0]
                 a.plot(*zip(*sh), ".", color="C3", ms=4, label="share of them in the band")
         stress = np.array(r["stress_Pa"])
         a.plot(strain, stress / stress.max(), "-", color="grey", lw=0.8, label="stress / peak")

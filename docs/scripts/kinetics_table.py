@@ -18,13 +18,12 @@ for as many points placed at random. The kinetic energy in the band over that ou
 against its own scatter up to the peak (mean + 3 sd).
 """
 import json
-import math
 import os
 import sys
 
 import numpy as np
 
-from study_runs import name
+from study_runs import band_distance, name
 
 
 def spread(values, digits=2):
@@ -36,13 +35,6 @@ def spread(values, digits=2):
     return (f + " +- " + f + " (%d)") % (v.mean(), v.std(ddof=1) if v.size > 1 else 0, v.size)
 
 
-def band_distance(band, x, y):
-    """Distance (m) of points from the band's centre line (fem/band_profile.hpp)."""
-    t = math.radians(band["angle_deg"])
-    s = 1.0 if band["rises"] == "right" else -1.0
-    return np.abs(-math.sin(t) * s * x + math.cos(t) * y - band["offset_m"])
-
-
 def load_points(study, r):
     """x, y, weight and the kinetic energy (steps x points; row t is step t + 1), or None."""
     path = "%s/%s_kinetics.csv" % (study, name(r))
@@ -51,6 +43,25 @@ def load_points(study, r):
     d = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
     steps = (d.shape[1] - 3) // 2
     return d[:, 0], d[:, 1], d[:, 2], d[:, 3:3 + steps].T
+
+
+def fixed_reference_events(r, pts):
+    """The thesis's fixed-reference events (4.2.1) from a run's points (load_points): the
+    reference (the area-mean REV kinetic energy over the steps past the peak, J), the events
+    (steps x points, row 0 the initial state's: none), each step's area fraction of REVs above
+    5 x the reference and the share of that area in the band (-1: no event; None: no band)."""
+    x, y, w, e = pts
+    peak = int(np.argmax(r["stress_Pa"]))
+    ref = float((e[peak:] * w).sum() / (w.sum() * (len(e) - peak)))
+    events = np.vstack([np.zeros(len(w), bool), e > 5 * ref])
+    frac = (events * w).sum(axis=1) / w.sum()
+    band = r.get("band_across", {})
+    share = None
+    if band.get("width_m", -1) > 0:
+        inside = band_distance(band, x, y) <= 0.5 * band["width_m"]
+        share = np.array([((ev & inside) * w).sum() / (ev * w).sum() if ev.any() else -1
+                          for ev in events])
+    return ref, events, frac, share
 
 
 def first_step(mask, strain):
@@ -99,18 +110,12 @@ def run_lines(study, r):
                       first_step(np.arange(n) == (stays[0] if stays else -1), strain)))
     events = None
     if pts:
-        x, y, w, e = pts
-        ref = float((e[[t - 1 for t in after]] * w).sum() / (w.sum() * len(after)))
-        events = np.vstack([np.zeros(len(w), bool), e > 5 * ref])  # row t: step t
-        frac = (events * w).sum(axis=1) / w.sum()
+        ref, events, frac, ev_in = fixed_reference_events(r, pts)
         out.append("  REVs above 5 x the mean past the peak (%.3e J), area: hardening steps %s, "
                    "up to the peak %s, after it %s; first at %s"
                    % (ref, spread(frac[hard], 3), spread(frac[up], 3), spread(frac[after], 3),
                       first_step(events.any(axis=1), strain)))
         if has_band:
-            inside = band_distance(band, x, y) <= 0.5 * band["width_m"]
-            ev_in = np.array([((ev & inside) * w).sum() / (ev * w).sum() if ev.any() else -1
-                              for ev in events])
             t0 = int(np.argmax(events.any(axis=1)))
             out.append("    their area's share in the band: the first step's %.2f, up to the "
                        "peak %s, after it %s" % (ev_in[t0], spread(ev_in[up]),
