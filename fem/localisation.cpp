@@ -153,6 +153,11 @@ auto path_fields(PathState& p, double& target, LocalisationRun& o) {
   };
 }
 
+// The layout of path_fields: raise it with every change there, so that a checkpoint of another
+// layout is refused by its fingerprint rather than read into the wrong fields (the archive
+// cannot tell). 2: the W2 windows, the law's W2 and the internal-motion history.
+constexpr int kPathFieldsLayout = 2;
+
 // What a checkpoint must match to be resumed: the mesh, the solid, the law and the path.
 std::string fingerprint(const BiaxialLocalisation& s, unsigned nx, const std::string& law) {
   const auto& m = s.material;
@@ -162,7 +167,7 @@ std::string fingerprint(const BiaxialLocalisation& s, unsigned nx, const std::st
              "confining", s.confining)("axial_strain", s.axial_strain)("steps", s.steps)(
              "weak_size", s.weak_size)("weak_cohesion", s.weak_cohesion)("D", s.modulus)(
              "dissipation", s.dissipation_control)("arc", s.arc_length)("switch", s.switch_slope)(
-             "w2_window", s.w2_window)
+             "w2_window", s.w2_window)("layout", kPathFieldsLayout)
       .str();
 }
 
