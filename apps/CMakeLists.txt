@@ -22,7 +22,7 @@ string(STRIP "${MESOGRAN_FLOAT_FLAGS}" MESOGRAN_FLOAT_FLAGS)
 configure_file(build_info.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/apps/build_info.hpp @ONLY)
 find_package(nlohmann_json 3 REQUIRED)
 add_executable(mesogran
-  main.cpp parameters.cpp run_directory.cpp plots.cpp bench.cpp ensemble.cpp rev_study.cpp localisation_study.cpp slope_localisation_study.cpp study_checkpoints.cpp
+  main.cpp parameters.cpp run_directory.cpp plots.cpp bench.cpp ensemble.cpp rev_study.cpp localisation_study.cpp localisation_rev.cpp slope_localisation_study.cpp study_checkpoints.cpp
   scenes/common.cpp scenes/sections.cpp scenes/scene_run.cpp scenes/meso_run.cpp scenes/meso_parameters.cpp scenes/meso_catalogue.cpp scenes/meso_outputs.cpp scenes/meso_analyze.cpp scenes/meso_state_io.cpp
   scenes/biaxial.cpp scenes/tilt.cpp scenes/tilt_outputs.cpp scenes/continuum_run.cpp scenes/slope.cpp scenes/multiscale.cpp scenes/multiscale_input.cpp scenes/multiscale_outputs.cpp scenes/multiscale_report.cpp scenes/multiscale_envelope.cpp scenes/multiscale_library.cpp
   verify/verification.cpp verify/case_tools.cpp verify/fem_cases.cpp

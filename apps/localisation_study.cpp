@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <memory>
 
+#include "apps/localisation_rev.hpp"
 #include "apps/mpi_session.hpp"
 #include "apps/parameters.hpp"
 #include "apps/run_directory.hpp"
@@ -108,11 +109,16 @@ CLI::App* add_localisation_command(CLI::App& app, LocalisationOptions& o) {
        "Converged steps at most (a run that needs more stops, saying so)")
       ->default_str(both_defaults(s.max_steps, sl.max_steps));
   c->add_option("--rev-scene", o.rev_scene,
-                "A multiscale biaxial scene (e.g. scenes/multiscale_biaxial_guo_zhao.prm): its "
-                "REV library becomes the first-gradient law, one REV per Gauss point, and its "
-                "width, height, confinement and Solver section replace --width, --height, "
-                "--confining and the Newton settings; no weak zone (the REVs' own scatter seeds "
-                "the band), which is then read on the shear strain eps_1 - eps_2")
+                "A multiscale scene (e.g. scenes/multiscale_biaxial_guo_zhao.prm): its REV "
+                "library becomes the first-gradient law, one REV per Gauss point, and its "
+                "Solver section the Newton settings. Biaxial: its width, height and "
+                "confinement replace --width, --height and --confining; no weak zone (the "
+                "REVs' own scatter seeds the band). Slope (a slope scene, e.g. "
+                "scenes/multiscale_slope.prm): its shape, Loading/Gravity, Start, Step and Ramp "
+                "steps replace the slope's and --start (the REVs' out-of-balance force at Start "
+                "taken off in Ramp steps, then one load-controlled Step, then arc length), the "
+                "density is the library's. The band is then read on the shear strain "
+                "eps_1 - eps_2")
       ->check(CLI::ExistingFile);
   c->add_option("--rev-set", o.rev_sets,
                 "Override an entry of the REV scene, e.g. \"REV/Library seeds=4\" (repeatable)");
@@ -131,45 +137,17 @@ CLI::App* add_localisation_command(CLI::App& app, LocalisationOptions& o) {
 
 namespace {
 
-// The REV scene's library and what the test takes from it (collective).
-struct RevSetup {
-  std::unique_ptr<SceneParameters> prm;
-  MultiscaleInput in;
-  RevLibrary lib;
-  std::string dir;
-};
-
-std::unique_ptr<RevSetup> read_rev_scene(const LocalisationOptions& o,
-                                         fem::BiaxialLocalisation& setup) {
-  if (o.rev_scene.empty()) {
-    if (!o.rev_sets.empty())
-      throw InputError("--rev-set needs --rev-scene", "localisation", 0, "--rev-set");
-    return nullptr;
-  }
-  auto r = std::make_unique<RevSetup>();
-  r->prm = std::make_unique<SceneParameters>(declare_multiscale);
-  r->prm->parse_file(o.rev_scene);
-  for (const std::string& a : o.rev_sets)
-    r->prm->apply_set(a);
-  r->prm->check_mandatory();
-  if (r->prm->get("Geometry/Type") != "biaxial")
-    throw r->prm->invalid("Geometry/Type", "the localisation study needs a biaxial scene");
+// The biaxial test's setup from the REV scene: its geometry, confinement and Newton settings.
+void apply_rev_scene(const RevScene& r, const LocalisationOptions& o,
+                     fem::BiaxialLocalisation& setup) {
   if (o.path == "dissipation")
     throw InputError("dissipation control needs the plastic work, which REVs do not give",
                      "localisation", 0, "--path");
-  if (r->prm->get("Driving/Kinematics") == "updated-lagrangian")
-    throw r->prm->invalid("Driving/Kinematics",
-                          "the localisation study is small strain (small-strain or full-gradient)");
-  RunOptions run;
-  run.threads = 1;
-  r->in = read_multiscale_input(*r->prm, run);
-  setup.width = r->prm->get_double("Geometry/Width");
-  setup.height = r->prm->get_double("Geometry/Height");
-  setup.confining = r->in.pressure;
-  setup.newton = r->in.newton;
+  setup.width = r.prm->get_double("Geometry/Width");
+  setup.height = r.prm->get_double("Geometry/Height");
+  setup.confining = r.in.pressure;
+  setup.newton = r.in.newton;
   setup.weak_cohesion = 1;
-  r->dir = library_dir(*r->prm);
-  return r;
 }
 
 // The row of one run's table (rank 0).
@@ -267,7 +245,8 @@ StudyOutput run_localisation_study(const LocalisationOptions& o) {
   const MpiSession mpi;
   const bool root = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
   fem::BiaxialLocalisation setup = o.setup;
-  const std::unique_ptr<RevSetup> rev = read_rev_scene(o, setup);
+  const std::unique_ptr<RevScene> rev = read_rev_scene(o, "biaxial");
+  if (rev) apply_rev_scene(*rev, o, setup);
   for (const double D : o.moduli) // every input before the folder is touched
     for (const unsigned n : o.cells) {
       fem::BiaxialLocalisation s = setup;
@@ -277,11 +256,10 @@ StudyOutput run_localisation_study(const LocalisationOptions& o) {
       fem::check_biaxial_localisation(s, n);
     }
   const std::string dir = check_study_folder(o); // before the library's preparation
-  if (rev) rev->lib = prepare_library(rev->in, nullptr, rev->dir, MPI_COMM_WORLD);
+  if (rev) prepare_rev_library(*rev, nullptr);
   const auto& m = setup.material;
   double shear = m.young / (2 * (1 + m.poisson));
-  if (rev) // the library's C_xyxy: G of l = sqrt(D / G)
-    shear = coupling::RevLaw(rev->lib.samples, rev->in.settings).elastic_tangent()[0][1][0][1];
+  if (rev) shear = rev_shear_modulus(*rev); // G of l = sqrt(D / G)
   nlohmann::json j;
   j["setup"] = {{"width_m", setup.width},
                 {"height_m", setup.height},
@@ -295,13 +273,7 @@ StudyOutput run_localisation_study(const LocalisationOptions& o) {
                 {"ranks", dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD)},
                 {"shear_modulus_Pa", shear}};
   if (rev) {
-    j["setup"]["law"] = "REV library";
-    j["setup"]["rev_scene"] = o.rev_scene;
-    j["setup"]["rev_sets"] = o.rev_sets;
-    j["setup"]["rev_library"] = library_report(rev->lib.samples);
-    j["setup"]["rev_grains"] = rev->lib.samples.front().grains.size();
-    j["setup"]["newton_tolerance"] = setup.newton.tolerance;
-    j["setup"]["correction_tolerance"] = setup.newton.correction_tolerance;
+    j["setup"].update(rev_setup_json(o, *rev));
   } else {
     j["setup"].update(material_json(m));
     j["setup"].update(
@@ -332,8 +304,7 @@ StudyOutput run_localisation_study(const LocalisationOptions& o) {
         continue;
       }
       // A fresh law per run: it is attached to that run's points.
-      std::unique_ptr<coupling::RevLaw> law;
-      if (rev) law = std::make_unique<coupling::RevLaw>(rev->lib.samples, rev->in.settings);
+      const std::unique_ptr<coupling::RevLaw> law = rev ? make_rev_law(*rev) : nullptr;
       const fem::LocalisationRun r =
           fem::run_biaxial_localisation(s, n, law.get(), checkpoints.run(tag));
       if (r.interrupted) {

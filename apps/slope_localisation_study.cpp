@@ -9,9 +9,11 @@
 #include <cstdio>
 #include <memory>
 
+#include "apps/localisation_rev.hpp"
 #include "apps/localisation_study.hpp"
 #include "apps/mpi_session.hpp"
 #include "apps/run_directory.hpp"
+#include "apps/scenes/continuum_run.hpp"
 #include "apps/study_checkpoints.hpp"
 #include "base/error.hpp"
 
@@ -34,29 +36,55 @@ void print_row(const nlohmann::json& r) {
       r["newton_iterations"].get<unsigned>(), r["stopped"].get<std::string>().c_str());
 }
 
+// The slope's setup from the REV scene: its shape, gravity, first factor, ramp, first step
+// and Newton settings (the density is the library's, once it is prepared).
+void apply_rev_scene(const RevScene& r, fem::SlopeLocalisation& s) {
+  if (r.in.loading != "gravity-increase")
+    throw r.prm->invalid("Loading/Type", "the slope study raises gravity (gravity-increase)");
+  const long ramp = r.prm->get_integer("Loading/Ramp steps");
+  if (ramp < 1)
+    throw r.prm->invalid("Loading/Ramp steps",
+                         "REVs at rest are not in equilibrium under gravity: their out-of-balance "
+                         "force is taken off in at least one step");
+  if (!(r.in.steps.start > 0))
+    throw r.prm->invalid("Loading/Start", "the slope study needs a positive first gravity factor");
+  s.geometry = read_slope_shape(*r.prm);
+  s.gravity = r.in.gravity;
+  s.start = r.in.steps.start;
+  s.ramp_steps = static_cast<unsigned>(ramp);
+  s.first_step = r.prm->get_double("Loading/Step");
+  if (!(s.first_step > 0))
+    throw r.prm->invalid("Loading/Step", "the load-controlled step after the ramp must be > 0");
+  s.newton = r.in.newton;
+  s.surcharge = r.in.pressure; // Loading/Confining pressure, by default the REVs' own
+}
+
 } // namespace
 
 StudyOutput run_slope_localisation_study(const LocalisationOptions& o) {
-  if (!o.rev_scene.empty() || !o.rev_sets.empty())
-    throw InputError("REVs in the slope study are not offered (the multiscale slope is "
-                     "`mesogran multiscale` with Loading/Control = arc-length)",
-                     "localisation", 0, "--rev-scene");
   if (o.path_given)
     throw InputError("the slope is followed by arc length on its gravity factor; --path is "
                      "the biaxial test's",
                      "localisation", 0, "--path");
   const MpiSession mpi;
   const bool root = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
+  fem::SlopeLocalisation sl = o.slope;
+  const std::unique_ptr<RevScene> rev = read_rev_scene(o, "slope");
+  if (rev) apply_rev_scene(*rev, sl);
   for (const double D : o.moduli) { // every input before the folder is touched
-    fem::SlopeLocalisation s = o.slope;
+    fem::SlopeLocalisation s = sl;
     s.modulus = D;
-    fem::check_slope_localisation(s);
+    fem::check_slope_localisation(s, rev != nullptr);
   }
   for (const unsigned n : o.cells)
     if (n < 1) throw InputError("cells per height must be >= 1", "localisation", 0, "--cells");
-  const fem::SlopeLocalisation& sl = o.slope;
+  const std::string dir = check_study_folder(o); // before the library's preparation
+  if (rev) { // geostatic REVs: levels over the slope at the first factor
+    prepare_rev_library(*rev, &sl.geometry);
+    sl.density = library_density(rev->lib.samples); // grains' mass over the cell volume
+  }
   const auto& m = sl.material;
-  const double shear = m.young / (2 * (1 + m.poisson));
+  const double shear = rev ? rev_shear_modulus(*rev) : m.young / (2 * (1 + m.poisson));
   nlohmann::json j;
   j["setup"] = {{"geometry", "slope"},
                 {"height_m", sl.geometry.height},
@@ -68,12 +96,14 @@ StudyOutput run_slope_localisation_study(const LocalisationOptions& o) {
                 {"past_peak", sl.past_peak},
                 {"max_steps", sl.max_steps},
                 {"ranks", dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD)},
+                {"ramp_steps", sl.ramp_steps},
+                {"first_step", sl.first_step},
+                {"surcharge_Pa", sl.surcharge},
                 {"shear_modulus_Pa", shear}};
-  j["setup"].update(material_json(m));
+  j["setup"].update(rev ? rev_setup_json(o, *rev) : material_json(m));
   // What a resumed study must repeat: its setup and its runs, in the same order.
   const nlohmann::json study = {{"setup", j["setup"]}, {"cells", o.cells}, {"moduli", o.moduli}};
-  const StudyCheckpoints checkpoints(check_study_folder(o), !o.resume.empty(), study,
-                                     o.checkpoint_every, root);
+  const StudyCheckpoints checkpoints(dir, !o.resume.empty(), study, o.checkpoint_every, root);
   const std::unique_ptr<RunDirectory> folder = open_study_folder(o, root);
   checkpoints.begin();
   if (root)
@@ -90,7 +120,10 @@ StudyOutput run_slope_localisation_study(const LocalisationOptions& o) {
       }
       fem::SlopeLocalisation s = sl;
       s.modulus = D;
-      const fem::SlopeLocalisationRun r = fem::run_slope_localisation(s, n, checkpoints.run(tag));
+      // A fresh law per run: it is attached to that run's points.
+      const std::unique_ptr<coupling::RevLaw> law = rev ? make_rev_law(*rev) : nullptr;
+      const fem::SlopeLocalisationRun r =
+          fem::run_slope_localisation(s, n, checkpoints.run(tag), law.get());
       if (r.interrupted) {
         if (folder) folder->finish("interrupted (checkpoint written)");
         checkpoints.interrupted(tag, r.load.size());
@@ -106,6 +139,7 @@ StudyOutput run_slope_localisation_study(const LocalisationOptions& o) {
                            {"crest_displacement_at_peak_m", r.crest_at_peak},
                            {"gravity_factor_at_twice_peak_displacement", r.load_at_twice_peak},
                            {"end_crest_displacement_m", r.end_crest},
+                           {"vertical_equilibrium_misfit", r.vertical_equilibrium},
                            {"stopped", r.stopped},
                            {"band_area_m2", r.band_area},
                            {"band_length_m", r.band_length},
@@ -122,7 +156,8 @@ StudyOutput run_slope_localisation_study(const LocalisationOptions& o) {
       if (root) print_row(j["runs"].back());
       if (folder)
         write_point_field(*folder, D, n, r.field,
-                          "x_m,y_m,plastic_shear_strain,growth_since_peak\n");
+                          rev ? "x_m,y_m,shear_strain,growth_since_peak\n"
+                              : "x_m,y_m,plastic_shear_strain,growth_since_peak\n");
       checkpoints.finish(tag, j["runs"].back());
     }
   return {finish_study(folder.get(), j, root), 0};

@@ -25,12 +25,6 @@ using namespace localisation_detail;
 
 constexpr double kPi = 3.14159265358979323846;
 
-// Largest shear strain of a plane strain, (eps_1 - eps_2): the band's measure when the law's
-// states carry no plastic strain (an REV).
-double shear_strain(const Tensor2& e) {
-  return std::sqrt((e[0][0] - e[1][1]) * (e[0][0] - e[1][1]) + 4 * e[0][1] * e[0][1]);
-}
-
 // Rows of cells crossed by the band: in each, the half-maximum width of the plastic strain
 // grown since the peak (the mean over the points of one x) and where its maximum is. A row
 // counts if its maximum is at least half the largest and lies 0.1 of the width inside the

@@ -1,4 +1,5 @@
-// What the localisation study reads at its points, step by step (fem/localisation.cpp only):
+// What the localisation study reads at its points, step by step (fem/localisation.cpp; the
+// slope's, fem/slope_localisation.cpp, its visits):
 // the plastic work and the second-order work W2 = dsigma : deps (2.4) of each committed step,
 // and W2 over windows of the platen's travel. A rough law's stress (an REV's) fluctuates at
 // the scale of its contacts' thresholds; over the short steps of arc-length control those
@@ -31,6 +32,12 @@ inline Tensor2 plane_strain(const dealii::Tensor<2, 2>& g) {
   Tensor2 e;
   e[0][0] = g[0][0], e[1][1] = g[1][1], e[0][1] = 0.5 * (g[0][1] + g[1][0]);
   return e;
+}
+
+// Largest shear strain of a plane strain, (eps_1 - eps_2): the band's measure when the law's
+// states carry no plastic strain (an REV).
+inline double shear_strain(const Tensor2& e) {
+  return std::sqrt((e[0][0] - e[1][1]) * (e[0][0] - e[1][1]) + 4 * e[0][1] * e[0][1]);
 }
 
 inline void visit(const QuasiStaticSolid& s, const PointVisitor& f) {

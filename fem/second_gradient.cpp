@@ -243,6 +243,8 @@ double SecondGradientSolid::assemble(bool matrix, const dealii::PETScWrappers::M
   }
   if (matrix) tangent_.compress(dealii::VectorOperation::add);
   rhs_.compress(dealii::VectorOperation::add);
+  if (imbalance_scale_ != 0 && imbalance_.size() == rhs_.size())
+    rhs_.add(-imbalance_scale_, imbalance_);
   if (motion_rate) motion_rate->compress(dealii::VectorOperation::add);
   if (load_rate) load_rate->compress(dealii::VectorOperation::add);
   return std::sqrt(dealii::Utilities::MPI::sum(std::max(f_ext2, f_int2), comm_));
@@ -370,6 +372,16 @@ double SecondGradientSolid::u_norm(const dealii::PETScWrappers::MPI::Vector& x) 
   return std::sqrt(dealii::Utilities::MPI::sum(sum, comm_));
 }
 
+void SecondGradientSolid::hold_imbalance(const Vec2& gravity) {
+  make_constraints(true);
+  step_ = 0;
+  imbalance_scale_ = 0;
+  assemble(false, step_, gravity, homogeneous_);
+  imbalance_.reinit(owned_, comm_);
+  imbalance_ = rhs_;
+  law_->revert_points(); // the zero increment ran no point; nothing to keep
+}
+
 void SecondGradientSolid::commit() {
   // The last assembly was at the accepted step: its increments are the step's.
   std::vector<double> w2(increments_.size());
@@ -440,13 +452,21 @@ void SecondGradientSolid::save(const std::string& path) const {
       last(owned_, relevant_, comm_);
   ghosted = total_;
   last = last_step_;
-  save_cells(path, dof_, ghosted, last, nullptr, history_);
+  const bool imbalanced = imbalance_.size() == total_.size();
+  dealii::PETScWrappers::MPI::Vector held(owned_, relevant_, comm_);
+  if (imbalanced) held = imbalance_;
+  save_cells(path, dof_, ghosted, last, imbalanced ? &held : nullptr, history_);
 }
 
 void SecondGradientSolid::load(const std::vector<std::string>& paths) {
   SavedCells saved;
   on_every_rank(comm_, [&] { saved = read_cells(paths, quadrature_.size()); });
-  restore_cells(saved, dof_, total_, last_step_, nullptr, history_);
+  bool imbalanced = false;
+  for (const auto& c : saved.cells)
+    imbalanced = imbalanced || !c.second.imbalance.empty();
+  imbalanced = dealii::Utilities::MPI::max(imbalanced ? 1 : 0, comm_) > 0;
+  if (imbalanced) imbalance_.reinit(owned_, comm_);
+  restore_cells(saved, dof_, total_, last_step_, imbalanced ? &imbalance_ : nullptr, history_);
 }
 
 } // namespace mesogran::fem

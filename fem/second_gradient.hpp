@@ -82,6 +82,12 @@ public:
   double last_step_rms() const {
     return last_step_.l2_norm() / std::sqrt(static_cast<double>(dof_.n_dofs()));
   }
+  // An initial state out of equilibrium (REVs prepared at an estimated geostatic stress), as
+  // QuasiStaticSolid::hold_imbalance: keeps the residual of the committed state under gravity
+  // (m/s^2), added back to the following solves scaled by set_imbalance_scale (1: the
+  // committed state is an equilibrium; 0, the default: the true problem). Kept by save/load.
+  void hold_imbalance(const Vec2& gravity);
+  void set_imbalance_scale(double s) { imbalance_scale_ = s; }
   // Accepts the last converged solve (a PointLaw gets each point's W2 = dsigma : deps).
   void commit();
   // Locally owned quadrature points in the order a PointLaw sees them.
@@ -167,6 +173,8 @@ private:
   dealii::AffineConstraints<double> homogeneous_, inhomogeneous_, motion_;
   dealii::PETScWrappers::MPI::SparseMatrix tangent_;
   dealii::PETScWrappers::MPI::Vector rhs_, step_, total_, last_step_;
+  dealii::PETScWrappers::MPI::Vector imbalance_; // hold_imbalance's residual (empty: none)
+  double imbalance_scale_ = 0;
   PointStorage history_;
 };
 

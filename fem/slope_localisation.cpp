@@ -10,6 +10,7 @@
 #include <memory>
 
 #include "base/error.hpp"
+#include "fem/localisation_work.hpp"
 #include "fem/path_checkpoint.hpp"
 #include "fem/second_gradient.hpp"
 
@@ -21,19 +22,15 @@ namespace {
 // well above the Newton tolerance's wander on a plateau.
 constexpr double kFall = 1e-3;
 
-// Position and plastic shear strain of every locally owned point, in a fixed order.
+// Position, weight and band measure of every locally owned point, in a fixed order: the
+// plastic shear strain, or for a point law without one (an REV) the shear strain.
 using PointVisitor = std::function<void(const dealii::Point<2>&, double, double)>;
 
-void visit(const QuasiStaticSolid& s, const PointVisitor& f) {
-  s.for_each_point([&](const dealii::Point<2>& x, double w, const MaterialState& m) {
-    f(x, w, m.plastic_multiplier);
+template <class Solid> void visit(const Solid& s, bool point_law, const PointVisitor& f) {
+  localisation_detail::visit(s, [&](const dealii::Point<2>& x, double w, const MaterialState& m,
+                                    double, const Tensor2& e) {
+    f(x, w, point_law ? localisation_detail::shear_strain(e) : m.plastic_multiplier);
   });
-}
-
-void visit(const SecondGradientSolid& s, const PointVisitor& f) {
-  s.for_each_point([&](const dealii::Point<2>& x, double w, const MaterialState& m,
-                       const dealii::Tensor<2, 2>&, const dealii::Tensor<2, 2>&,
-                       const dealii::Tensor<2, 2>&) { f(x, w, m.plastic_multiplier); });
 }
 
 // Both solids integrate with 3 x 3 Gauss points and visit them cell by cell.
@@ -51,12 +48,12 @@ constexpr double kToeZone = 0.25;
 // whose mean growth exceeds half the largest such mean; its width is their area over its
 // length (the largest distance between two of their centres).
 template <class Solid>
-void measure_band(const Solid& solid, const std::vector<double>& at_peak,
+void measure_band(const Solid& solid, bool point_law, const std::vector<double>& at_peak,
                   const SlopeLocalisation& s, SlopeLocalisationRun& out) {
   const MPI_Comm comm = MPI_COMM_WORLD;
   std::vector<double> points; // x, y, kappa, growth, weight
   std::size_t k = 0;
-  visit(solid, [&](const dealii::Point<2>& x, double w, double kappa) {
+  visit(solid, point_law, [&](const dealii::Point<2>& x, double w, double kappa) {
     const double grown = kappa - (k < at_peak.size() ? at_peak[k] : 0.0);
     points.insert(points.end(), {x[0], x[1], kappa, grown, w});
     ++k;
@@ -103,71 +100,106 @@ void measure_band(const Solid& solid, const std::vector<double>& at_peak,
   out.band_point_scatter = band.empty() ? 0.0 : scatter / static_cast<double>(band.size());
 }
 
+// The vertical equilibrium check of SlopeLocalisationRun at gravity factor lambda (all ranks):
+// the virtual displacement (0, y - base) against the weight and the surcharge, whose work is
+// p times the area under the surface (exact: the surface is linear between its kinks).
+template <class Solid>
+double vertical_equilibrium(const Solid& solid, const SlopeLocalisation& s, double lambda) {
+  const SlopeGeometry& g = s.geometry;
+  const double base = -g.foundation_depth;
+  std::vector<double> sums{0, 0}; // int (sigma_yy - lambda_yy), int (y - base)
+  localisation_detail::visit(solid, [&](const dealii::Point<2>& x, double w, const MaterialState& m,
+                                        double lyy, const Tensor2&) {
+    sums[0] += (m.stress[1][1] - lyy) * w, sums[1] += (x[1] - base) * w;
+  });
+  sums = localisation_detail::sum_over_ranks(sums);
+  const double toe = slope_toe_x(g), end = toe + (g.foundation_depth > 0 ? g.toe_width : 0.0);
+  double under = 0; // int (y_s - base) dx
+  for (const auto& [a, b] : {std::pair{0.0, g.crest_width}, {g.crest_width, toe}, {toe, end}})
+    under += 0.5 * (b - a) * (slope_surface(g, a) + slope_surface(g, b) - 2 * base);
+  const double load = s.density * s.gravity * lambda * sums[1] + s.surcharge * under;
+  return std::fabs(sums[0] + load) / load;
+}
+
+// The phases of a path: the held out-of-balance force taken off at the first factor, a
+// load-controlled rise of gravity, then arc length.
+enum Phase : unsigned { kRamp = 0, kLoad = 1, kArc = 2 };
+
 // What the path's loop carries from one step to the next, beside the solid and out's curve.
 struct PathState {
-  double lambda = 0, before = 0, length = 0;
+  double lambda = 0, before = 0;
+  unsigned phase = kLoad;
+  double ramp = 1;      // share of the held imbalance taken off (committed)
+  double ramp_step = 0; // share a ramp step takes off
+  double load_step = 0; // gravity factor rise of the load-controlled step
+  double length = 0;    // arc length of a step, m
   unsigned cuts = 0, successes = 0;
   // The peak is the first limit point: frozen once the load has fallen below it (a
   // second-gradient solid hardens again later, its double stress growing with the slip).
   bool passed = false;
   std::size_t peak_index = 0;
-  std::vector<double> at_peak; // this rank's points' plastic shear strain at the peak
+  std::vector<double> at_peak; // this rank's points' band measure at the peak
+  // The step size of the phase: halved on a failure, doubled back after two successes.
+  double& size() { return phase == kRamp ? ramp_step : phase == kLoad ? load_step : length; }
 };
 
 // Every value of a resumed path, in one list for saving and loading (PathRecorder appends the
-// wall time).
+// wall time). A change to it raises kPathFieldsLayout, so that an older checkpoint is refused.
 auto path_fields(PathState& p, SlopeLocalisationRun& out) {
   return [&](auto& ar) {
-    ar& p.lambda& p.before& p.length& p.cuts& p.successes& p.passed& p.peak_index& p.at_peak;
+    ar& p.lambda& p.before& p.phase& p.ramp& p.ramp_step& p.load_step& p.length& p.cuts;
+    ar& p.successes& p.passed& p.peak_index& p.at_peak;
     ar& out.load& out.crest& out.peak_load& out.crest_at_peak& out.iterations& out.failed_steps;
   };
 }
+constexpr int kPathFieldsLayout = 2; // 1: before the ramp (no layout in the fingerprint)
 
-// What a checkpoint must match to be resumed: the run's mesh, solid, material and path.
-std::string fingerprint(const SlopeLocalisation& s) {
+// What a checkpoint must match to be resumed: the run's mesh, solid, law, material and path.
+std::string fingerprint(const SlopeLocalisation& s, const std::string& law) {
   const auto& m = s.material;
-  return SetupFingerprint()("cells_per_height", s.geometry.cells_per_height)("height",
-                                                                             s.geometry.height)(
-             "angle", s.geometry.angle_deg)("crest", s.geometry.crest_width)("E", m.young)(
+  return SetupFingerprint()("layout", kPathFieldsLayout)("law", law)(
+             "cells_per_height", s.geometry.cells_per_height)("height", s.geometry.height)(
+             "angle", s.geometry.angle_deg)("crest", s.geometry.crest_width)(
+             "toe", s.geometry.toe_width)("foundation", s.geometry.foundation_depth)("E", m.young)(
              "nu", m.poisson)("c", m.cohesion)("phi", m.friction_deg)("psi", m.dilatancy_deg)(
              "H", m.softening)("c_r", m.residual_cohesion)("rho", s.density)("g", s.gravity)(
-             "start", s.start)("arc", s.length)("past_peak", s.past_peak)("D", s.modulus)
+             "start", s.start)("arc", s.length)("past_peak", s.past_peak)("D", s.modulus)(
+             "ramp", s.ramp_steps)("first_step", s.first_step)
       .str();
 }
 
+// The path: (with ramp_steps) the held imbalance taken off at the first factor, a
+// load-controlled step, then arc length on the gravity factor until the crest has moved
+// past_peak times its displacement at the peak. A failing step is halved, max_cuts times.
 template <class Solid>
-void drive(Solid& solid, const SlopeLocalisation& s, const RunCheckpoints& ck,
+void drive(Solid& solid, PointLaw* law, const SlopeLocalisation& s, const RunCheckpoints& ck,
            SlopeLocalisationRun& out) {
-  PathRecorder rec(ck, fingerprint(s), MPI_COMM_WORLD);
+  PathRecorder rec(ck, fingerprint(s, law ? law->name() : "drucker-prager"), MPI_COMM_WORLD);
   const dealii::Point<2> crest(s.geometry.crest_width, s.geometry.height);
   const auto gravity = [&s](double l) { return Vec2({0.0, -s.gravity * l}); };
   std::vector<double> kappa;
   const auto read = [&] {
     kappa.clear();
-    visit(solid, [&](const dealii::Point<2>&, double, double k) { kappa.push_back(k); });
+    visit(solid, law != nullptr,
+          [&](const dealii::Point<2>&, double, double k) { kappa.push_back(k); });
     return solid.displacement_near(crest).norm();
   };
   PathState p;
   const auto finish = [&] { out.seconds = rec.elapsed(), out.checkpoints = rec.written(); };
+  const auto save = [&] { rec.save(out.load.size(), solid, law, path_fields(p, out)); };
   if (rec.resuming()) {
-    out.resumed_at = rec.resume(solid, nullptr, path_fields(p, out), out.load);
+    out.resumed_at = rec.resume(solid, law, path_fields(p, out), out.load);
+  } else if (s.ramp_steps > 0) {
+    solid.hold_imbalance(gravity(s.start));
+    p.lambda = s.start, p.phase = kRamp, p.ramp = 0, p.ramp_step = 1.0 / s.ramp_steps;
+    p.load_step = s.first_step, p.length = s.length;
   } else {
-    StepReport r = solid.solve(gravity(s.start));
-    out.iterations += r.iterations;
-    if (!r.converged) {
-      out.stopped =
-          "the first step (gravity factor " + std::to_string(s.start) + ") failed: " + r.failure;
-      finish();
-      return;
-    }
-    solid.commit();
-    p.lambda = s.start, p.length = s.length;
-    out.load.push_back(p.lambda), out.crest.push_back(read());
-    out.peak_load = p.lambda, out.crest_at_peak = out.crest.back(), p.at_peak = kappa;
+    p.load_step = s.start, p.length = s.length;
   }
+  const char* names[] = {"the ramp", "the load-controlled step", "the arc-length path"};
   while (true) {
-    if (rec.stop()) {
-      rec.save(out.load.size(), solid, nullptr, path_fields(p, out));
+    if (!out.load.empty() && rec.stop()) { // a checkpoint holds at least one step
+      save();
       out.interrupted = true;
       out.stopped = "interrupted";
       finish();
@@ -177,23 +209,40 @@ void drive(Solid& solid, const SlopeLocalisation& s, const RunCheckpoints& ck,
       out.stopped = "the step limit (" + std::to_string(s.max_steps) + ")";
       break;
     }
-    double l = p.lambda;
-    const StepReport r =
-        solid.solve(gravity, l, LoadArcLengthControl{p.length, p.lambda - p.before});
+    double l = p.lambda, ramp = p.ramp;
+    StepReport r;
+    if (p.phase == kRamp) {
+      ramp = std::min(1.0, p.ramp + p.ramp_step);
+      solid.set_imbalance_scale(1 - ramp);
+      r = solid.solve(gravity(l));
+    } else if (p.phase == kLoad) {
+      l = p.lambda + p.load_step;
+      r = solid.solve(gravity(l));
+    } else {
+      r = solid.solve(gravity, l, LoadArcLengthControl{p.length, p.lambda - p.before});
+    }
     out.iterations += r.iterations;
     if (!r.converged) {
       ++out.failed_steps;
       if (p.cuts == s.max_cuts) {
-        out.stopped = "no convergence at gravity factor " + std::to_string(p.lambda) + " after " +
-                      std::to_string(p.cuts) + " cuts: " + r.failure;
+        out.stopped = std::string("no convergence in ") + names[p.phase] + " at gravity factor " +
+                      std::to_string(p.lambda) + " after " + std::to_string(p.cuts) +
+                      " cuts: " + r.failure;
         break;
       }
-      p.length /= 2, ++p.cuts, p.successes = 0;
+      p.size() /= 2, ++p.cuts, p.successes = 0;
       continue;
     }
     solid.commit();
-    p.before = p.lambda, p.lambda = l;
-    if (p.cuts > 0 && ++p.successes >= 2) p.length *= 2, --p.cuts, p.successes = 0;
+    if (p.cuts > 0 && ++p.successes >= 2) p.size() *= 2, --p.cuts, p.successes = 0;
+    const unsigned phase = p.phase;
+    if (phase == kRamp) {
+      p.ramp = ramp;
+      if (p.ramp >= 1) p.phase = kLoad, p.cuts = 0, p.successes = 0;
+    } else {
+      p.before = p.lambda, p.lambda = l;
+      if (phase == kLoad) p.phase = kArc, p.cuts = 0, p.successes = 0;
+    }
     const double u = read();
     out.load.push_back(p.lambda), out.crest.push_back(u);
     if (!p.passed && p.lambda > out.peak_load) {
@@ -202,13 +251,18 @@ void drive(Solid& solid, const SlopeLocalisation& s, const RunCheckpoints& ck,
     }
     p.passed = p.passed || p.lambda < (1 - kFall) * out.peak_load;
     if (p.passed && u >= s.past_peak * out.crest_at_peak) break;
-    if (rec.due(out.load.size())) rec.save(out.load.size(), solid, nullptr, path_fields(p, out));
-    char what[96];
-    std::snprintf(what, sizeof what, "gravity factor %.3f g, crest displacement %.3f mm%s",
-                  p.lambda, 1e3 * u, p.passed ? " (past the peak)" : "");
+    if (rec.due(out.load.size())) save();
+    char what[128];
+    if (phase == kRamp)
+      std::snprintf(what, sizeof what,
+                    "imbalance %.0f %% off at gravity factor %.3f g, crest %.3f mm", 100 * p.ramp,
+                    p.lambda, 1e3 * u);
+    else
+      std::snprintf(what, sizeof what, "gravity factor %.3f g, crest displacement %.3f mm%s",
+                    p.lambda, 1e3 * u, p.passed ? " (past the peak)" : "");
     rec.progress(out.load.size(), what, out.iterations); // the first solve is a step too
   }
-  out.end_crest = out.crest.back();
+  out.end_crest = out.crest.empty() ? 0.0 : out.crest.back();
   if (!p.passed) out.peak_load = 0, out.crest_at_peak = 0; // no limit point on the path
   const double twice = 2 * out.crest_at_peak;
   for (std::size_t k = p.peak_index + 1; p.passed && k < out.crest.size(); ++k)
@@ -217,47 +271,66 @@ void drive(Solid& solid, const SlopeLocalisation& s, const RunCheckpoints& ck,
       out.load_at_twice_peak = out.load[k - 1] + t * (out.load[k] - out.load[k - 1]);
       break;
     }
-  measure_band(solid, p.at_peak, s, out);
+  measure_band(solid, law != nullptr, p.at_peak, s, out);
+  if (!out.load.empty()) out.vertical_equilibrium = vertical_equilibrium(solid, s, p.lambda);
   finish();
 }
 
 } // namespace
 
-void check_slope_localisation(const SlopeLocalisation& s) {
-  check_frictional_parameters(s.material);
-  if (!(s.material.softening > 0))
-    throw InputError("the slope study follows a softening branch: the softening modulus must "
-                     "be > 0");
+void check_slope_localisation(const SlopeLocalisation& s, bool point_law) {
+  if (!point_law) {
+    check_frictional_parameters(s.material);
+    if (!(s.material.softening > 0))
+      throw InputError("the slope study follows a softening branch: the softening modulus must "
+                       "be > 0");
+  }
   if (!(s.start > 0) || !(s.length > 0) || !(s.density > 0) || !(s.gravity > 0))
     throw InputError("the first gravity factor, the arc length, the density and gravity must "
                      "be > 0");
+  if (s.ramp_steps > 0 && !(s.first_step > 0))
+    throw InputError("the load-controlled step after the ramp must be > 0");
   if (!(s.past_peak >= 1)) throw InputError("past_peak must be at least 1");
   if (s.modulus < 0) throw InputError("the second-gradient modulus must be >= 0");
 }
 
 SlopeLocalisationRun run_slope_localisation(const SlopeLocalisation& setup,
                                             unsigned cells_per_height,
-                                            const RunCheckpoints& checkpoints) {
-  check_slope_localisation(setup);
+                                            const RunCheckpoints& checkpoints,
+                                            PointLaw* point_law) {
+  check_slope_localisation(setup, point_law != nullptr);
   SlopeLocalisation s = setup;
   s.geometry.cells_per_height = cells_per_height;
   Triangulation tria(MPI_COMM_WORLD);
   make_slope(tria, s.geometry);
-  const DruckerPrager law(s.material);
   // A rigid base, smooth sides (fem/geometry.hpp: the slope stands on its base).
   const std::vector<DisplacementBC> bcs{
       {kBottom, true, true, {}, {}}, {kLeft, true, false, {}, {}}, {kRight, true, false, {}, {}}};
   SlopeLocalisationRun out;
   out.cells_per_height = cells_per_height;
   out.cells = tria.n_global_active_cells();
-  if (s.modulus > 0) {
+  const double p = s.surcharge;
+  const auto run = [&](auto& solid) {
+    if (p != 0)
+      solid.set_tractions(
+          {{kSurface, [p](const dealii::Point<2>&, const Vec2& n) { return Vec2(-p * n); }}});
+    out.dofs = solid.n_dofs();
+    drive(solid, point_law, s, checkpoints, out);
+  };
+  if (point_law && s.modulus > 0) {
+    SecondGradientSolid solid(tria, *point_law, s.density, s.modulus, bcs, s.newton);
+    run(solid);
+  } else if (point_law) {
+    QuasiStaticSolid solid(tria, *point_law, s.density, 2, bcs, s.newton, false, 3);
+    run(solid);
+  } else if (s.modulus > 0) {
+    const DruckerPrager law(s.material);
     SecondGradientSolid solid(tria, law, s.density, s.modulus, bcs, s.newton);
-    out.dofs = solid.n_dofs();
-    drive(solid, s, checkpoints, out);
+    run(solid);
   } else {
+    const DruckerPrager law(s.material);
     QuasiStaticSolid solid(tria, law, s.density, 2, bcs, s.newton, false, 3);
-    out.dofs = solid.n_dofs();
-    drive(solid, s, checkpoints, out);
+    run(solid);
   }
   return out;
 }

@@ -35,6 +35,16 @@ struct SlopeLocalisation {
   unsigned max_steps = 300; // converged steps at most
   unsigned max_cuts = 6;    // halvings of a failing step before the run stops
   double modulus = 0;       // D of the second-gradient law, N; 0: the classical solid
+  // > 0: the first state's out-of-balance force at gravity factor start (REVs prepared at an
+  // estimated stress) is held and taken off in this many steps at that factor, then gravity
+  // rises by first_step under load control before the arc-length path. 0: one load-controlled
+  // step from rest to start.
+  unsigned ramp_steps = 0;
+  double first_step = 5;
+  // Pa: a pressure on the free surface (crest, face, toe ground). REVs prepared at p0 carry it
+  // as the multiscale slope does (Loading/Confining pressure), the confinement that gives a
+  // cohesionless REV its strength at the face (the continuum reference's c = p0 tan phi).
+  double surcharge = 0;
   NewtonSettings newton;
 };
 
@@ -49,7 +59,12 @@ struct SlopeLocalisationRun {
   double load_at_twice_peak = -1; // gravity factor where the crest moved twice its peak
                                   // displacement (-1: not reached)
   double end_crest = 0;           // crest displacement reached
-  std::string stopped;            // why the run stopped before past_peak ("" if it did not)
+  // Global vertical equilibrium at the end, a check of the solution (and that a held
+  // imbalance is gone): the virtual displacement (0, y) gives int (sigma_yy - lambda_yy) =
+  // -rho g lambda int y - p int y_s dx on a rigid base between smooth sides (p the surcharge,
+  // y_s the surface's height; y from the base); this is the relative misfit.
+  double vertical_equilibrium = -1;
+  std::string stopped; // why the run stopped before past_peak ("" if it did not)
   // The band, read on cell means beyond a quarter of the height from the toe (a corner
   // singularity): the cells whose mean plastic shear strain grew since the peak by more than
   // half the largest such growth; their area (m^2), the band's length (the largest distance
@@ -68,16 +83,20 @@ struct SlopeLocalisationRun {
   unsigned checkpoints = 0; // written by this call
 };
 
-// Throws InputError, saying why, for a setup that cannot run: bad material parameters, no
-// softening, a first factor or arc length that is not positive, past_peak below 1.
-void check_slope_localisation(const SlopeLocalisation& setup);
+// Throws InputError, saying why, for a setup that cannot run: bad material parameters or no
+// softening (unless point_law: the material is then not used), a first factor, first step or
+// arc length that is not positive, past_peak below 1.
+void check_slope_localisation(const SlopeLocalisation& setup, bool point_law = false);
 
 // Runs the slope on setup.geometry with cells_per_height cells over its height (Q2
 // displacement, 3 x 3 Gauss points in both solids); collective over MPI_COMM_WORLD. With
 // checkpoints.dir, checkpoints as RunCheckpoints says; a resume throws InputError (key
 // --resume) when dir has no checkpoint or one of another setup or number of ranks.
+// point_law: every point's law in place of setup.material (an REV per point, its groups set;
+// fresh, outliving the call): the band is then read on the shear strain.
 SlopeLocalisationRun run_slope_localisation(const SlopeLocalisation& setup,
                                             unsigned cells_per_height,
-                                            const RunCheckpoints& checkpoints = {});
+                                            const RunCheckpoints& checkpoints = {},
+                                            PointLaw* point_law = nullptr);
 
 } // namespace mesogran::fem

@@ -19,8 +19,8 @@ expect_refusal(weak "needs a softening modulus" --softening 0)
 expect_refusal(modulus "modulus must be >= 0" --moduli -1)
 expect_refusal(path "path: .*not in" --path riks)
 expect_refusal(switch "switch slope" --path dissipation --switch-slope 1.5)
-# REVs as the law (--rev-scene): a biaxial multiscale scene only, its entries checked, no
-# dissipation control (REV states give no plastic work).
+# REVs as the law (--rev-scene): a scene of the study's geometry, its entries checked, no
+# dissipation control (REV states give no plastic work); the slope raises gravity.
 set(gz ${SCENES}/multiscale_biaxial_guo_zhao.prm)
 expect_refusal(rev_set "--rev-set needs --rev-scene" --rev-set "REV/Seed=2")
 expect_refusal(rev_slope "needs a biaxial scene" --rev-scene ${SCENES}/multiscale_slope.prm)
@@ -28,6 +28,12 @@ expect_refusal(rev_key "Nonsense" --rev-scene ${gz} --rev-set "REV/Nonsense=1")
 expect_refusal(rev_dissipation "plastic work" --rev-scene ${gz} --path dissipation)
 expect_refusal(rev_ul "small strain" --rev-scene ${gz}
                --rev-set "Driving/Kinematics=updated-lagrangian")
+expect_refusal(rev_biaxial "needs a slope scene" --geometry slope --rev-scene ${gz})
+expect_refusal(rev_rotation "raises gravity" --geometry slope
+               --rev-scene ${SCENES}/multiscale_slope.prm --rev-set "Loading/Type=gravity-rotation"
+               --rev-set "Loading/End=40")
+expect_refusal(rev_step "Loading/Step" --geometry slope --rev-scene ${SCENES}/multiscale_slope.prm
+               --rev-set "Loading/Step=0")
 
 # A small run: a coarse mesh of the classical solid, a few steps past the peak, dissipation-
 # controlled from near the peak on.

@@ -1,8 +1,9 @@
 // Checkpoints of a followed path (fem/path_checkpoint.hpp, RunCheckpoints of
 // fem/slope_localisation.hpp): a slope run stopped half-way and resumed from its checkpoint in
 // a fresh solid follows, bit for bit, the path of the run that was never stopped, in both
-// solids; a checkpoint whose pieces failed to write leaves the previous one the newest; a
-// checkpoint of another setup is refused, naming what differs.
+// solids, also from within the imbalance ramp of an REV slope; a checkpoint whose pieces failed to
+// write leaves the previous one the newest; a checkpoint of another setup is refused, naming what
+// differs.
 #include <gtest/gtest.h>
 
 #include <deal.II/base/mpi.h>
@@ -67,8 +68,12 @@ void expect_same_path(const SlopeLocalisationRun& a, const SlopeLocalisationRun&
   EXPECT_EQ(a.failed_steps, b.failed_steps);
 }
 
-void resume_follows_the_path(double modulus, const std::string& name) {
-  const SlopeLocalisation s = setup(modulus);
+// ramp_steps > 0: the path of an REV slope (its held imbalance, here the weight, taken off in
+// steps first), stopped at step stop (0: half-way) with a checkpoint every 3 steps before.
+void resume_follows_the_path(double modulus, const std::string& name, unsigned ramp_steps = 0,
+                             unsigned stop = 0) {
+  SlopeLocalisation s = setup(modulus);
+  s.ramp_steps = ramp_steps, s.first_step = 2;
   const SlopeLocalisationRun whole = run_slope_localisation(s, 4);
   ASSERT_TRUE(whole.stopped.empty()) << whole.stopped;
   ASSERT_GT(whole.load.size(), 12u);
@@ -78,7 +83,7 @@ void resume_follows_the_path(double modulus, const std::string& name) {
   ck.dir = folder(name);
   ck.every = 3;
   unsigned calls = 0;
-  const unsigned stop_at = static_cast<unsigned>(whole.load.size() / 2) + 1;
+  const unsigned stop_at = stop > 0 ? stop : static_cast<unsigned>(whole.load.size() / 2) + 1;
   ck.stop = [&calls, stop_at] { return ++calls == stop_at; };
   const SlopeLocalisationRun first = run_slope_localisation(s, 4, ck);
   ASSERT_TRUE(first.interrupted);
@@ -104,6 +109,13 @@ TEST(PathCheckpoint, ResumedClassicalSlopeFollowsTheUninterruptedPath) {
 
 TEST(PathCheckpoint, ResumedSecondGradientSlopeFollowsTheUninterruptedPath) {
   resume_follows_the_path(1000, "second_gradient_resume");
+}
+
+// Stopped within the ramp (its held imbalance and the share taken off in the checkpoint) and,
+// once the ramp is over, before the load-controlled step.
+TEST(PathCheckpoint, SlopeResumedWithinItsImbalanceRampFollowsTheUninterruptedPath) {
+  resume_follows_the_path(1000, "second_gradient_ramp_resume", 4, 3);
+  resume_follows_the_path(0, "classical_ramp_resume", 4, 4);
 }
 
 // The biaxial test: stopped half-way along its path (after the switch to path control) and

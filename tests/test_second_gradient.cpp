@@ -9,6 +9,8 @@
 #include <deal.II/base/mpi.h>
 
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #include "base/error.hpp"
 #include "fem/geometry.hpp"
@@ -150,6 +152,57 @@ TEST(SecondGradient, ColumnKeepsItsSettlementAndGrowsABoundaryLayerWithD) {
   for (std::size_t k = 1; k < errors.size(); ++k)
     EXPECT_LT(errors[k], 0.6 * errors[k - 1]) << "no convergence to the analytic layer";
   EXPECT_LT(errors.back(), 0.02);
+}
+
+// An initial stress out of equilibrium (a uniform pressure in a block with a free top, as REVs
+// prepared at rest): held as an imbalance (fem/second_gradient.hpp) a solve at scale 1 stays
+// where it is, and on a linear solid taking it off in four steps ends where one solve of the
+// true problem from the same state ends, with the imbalance kept through a save and load.
+TEST(SecondGradient, HeldImbalanceTakenOffInStepsEndsAtTheTrueSolution) {
+  const LinearElastic law(1e7, 0.3);
+  const Vec2 gravity({0.0, -9.81});
+  std::vector<DisplacementBC> bcs{
+      {kBottom, true, true, {}, {}}, {kLeft, true, false, {}, {}}, {kRight, true, false, {}, {}}};
+  const auto prestress = [](const dealii::Point<2>& x, MaterialState& m) {
+    m.stress = -(1e5 + 2e4 * x[0]) * dealii::unit_symmetric_tensor<3>();
+  };
+  const dealii::Point<2> top(1.0, 2.0), middle(0.5, 1.0);
+  Triangulation tria(MPI_COMM_WORLD);
+  make_rectangle(tria, 1.0, 2.0, 2, 4, 0.2);
+  SecondGradientSolid truth(tria, law, 2000, 1e3, bcs, {});
+  truth.set_initial_states(prestress);
+  ASSERT_TRUE(truth.solve(gravity).converged);
+  truth.commit();
+  const Vec2 exact = truth.displacement_near(top), inside = truth.displacement_near(middle);
+  ASSERT_GT(exact.norm(), 1e-4); // the free top rises: far from equilibrium at rest
+
+  SecondGradientSolid held(tria, law, 2000, 1e3, bcs, {});
+  held.set_initial_states(prestress);
+  held.hold_imbalance(gravity);
+  held.set_imbalance_scale(1);
+  ASSERT_TRUE(held.solve(gravity).converged);
+  held.commit();
+  EXPECT_LT(held.displacement_near(top).norm(), 1e-12 * exact.norm());
+  for (const double scale : {0.75, 0.5}) {
+    held.set_imbalance_scale(scale);
+    ASSERT_TRUE(held.solve(gravity).converged);
+    held.commit();
+  }
+  const std::string file = "second_gradient_imbalance_" +
+                           std::to_string(dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD));
+  held.save(file);
+  SecondGradientSolid again(tria, law, 2000, 1e3, bcs, {});
+  again.load({file});
+  std::remove(file.c_str());
+  EXPECT_NEAR((again.displacement_near(top) - held.displacement_near(top)).norm(), 0.0,
+              1e-15 * exact.norm());
+  for (const double scale : {0.25, 0.0}) {
+    again.set_imbalance_scale(scale);
+    ASSERT_TRUE(again.solve(gravity).converged);
+    again.commit();
+  }
+  EXPECT_NEAR((again.displacement_near(top) - exact).norm(), 0.0, 1e-6 * exact.norm());
+  EXPECT_NEAR((again.displacement_near(middle) - inside).norm(), 0.0, 1e-6 * exact.norm());
 }
 
 int main(int argc, char** argv) {

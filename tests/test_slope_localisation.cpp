@@ -47,6 +47,43 @@ TEST(SlopeLocalisation, ClassicalSlopeSoftensPastItsPeakAndItsPeakFollowsTheMesh
   EXPECT_LT(fine.peak_load, 0.97 * coarse.peak_load);
   // The first step is elastic and the same on both meshes (Q2 converged to 1 %).
   EXPECT_NEAR(fine.crest.front(), coarse.crest.front(), 1e-2 * coarse.crest.front());
+  // The solution carries the slope's weight: int sigma_yy = -rho g lambda int y.
+  EXPECT_LT(coarse.vertical_equilibrium, 1e-6);
+  EXPECT_LT(fine.vertical_equilibrium, 1e-6);
+}
+
+// The path of an REV slope (held imbalance taken off at the first factor, a load-controlled
+// step, arc length) on the Drucker-Prager slope, which starts unstressed: its imbalance at the
+// first factor is the weight, so the ramp brings gravity on in four steps and ends where the
+// one-step start does (elastic). The regularised solid then goes on to the same peak (the
+// classical one's sharp peak moves with the path's steps by a few per cent: not compared).
+TEST(SlopeLocalisation, ImbalanceRampEndsWhereTheFirstStepDoesAndFindsTheSamePeak) {
+  SlopeLocalisation setup;
+  setup.length = 5e-4; // m: steps short enough to find the peak's factor within 1 %
+  for (const double D : {0.0, 1000.0}) {
+    setup.modulus = D;
+    setup.ramp_steps = 0;
+    const SlopeLocalisationRun plain = run_slope_localisation(setup, 4);
+    setup.ramp_steps = 4, setup.first_step = 2;
+    const SlopeLocalisationRun ramped = run_slope_localisation(setup, 4);
+    print(D > 0 ? "second gradient, D = 1000 N" : "classical", plain);
+    print(D > 0 ? "second gradient, D = 1000 N, ramped" : "classical, ramped", ramped);
+    ASSERT_TRUE(ramped.stopped.empty()) << ramped.stopped;
+    ASSERT_GE(ramped.load.size(), 6u);
+    for (unsigned k = 0; k < 4; ++k)
+      EXPECT_EQ(ramped.load[k], setup.start) << k;
+    EXPECT_NEAR(ramped.load[4], setup.start + setup.first_step, 1e-12);
+    EXPECT_NEAR(ramped.crest[3], plain.crest.front(), 1e-6 * plain.crest.front());
+    EXPECT_LT(ramped.crest[0], 0.3 * ramped.crest[3]); // a quarter on at the first ramp step
+    if (D > 0) {
+      EXPECT_NEAR(ramped.peak_load, plain.peak_load, 0.01 * plain.peak_load);
+    }
+    EXPECT_LT(ramped.vertical_equilibrium, 1e-6);
+  }
+  // A surcharge on the free surface (REVs' confinement) is part of the weight the base carries.
+  setup.surcharge = 3e4, setup.modulus = 0, setup.max_steps = 8;
+  const SlopeLocalisationRun loaded = run_slope_localisation(setup, 4);
+  EXPECT_LT(loaded.vertical_equilibrium, 1e-6);
 }
 
 TEST(SlopeLocalisation, SecondGradientStartsAsTheClassicalSolidAndIsStronger) {
