@@ -59,6 +59,11 @@ void apply_rev_scene(const RevScene& r, fem::SlopeLocalisation& s) {
   s.surcharge = r.in.pressure; // Loading/Confining pressure, by default the REVs' own
 }
 
+// Entry k of v (0 for k < 0: no such step).
+double at(const std::vector<double>& v, long k) {
+  return k >= 0 ? v.at(static_cast<std::size_t>(k)) : 0.0;
+}
+
 } // namespace
 
 StudyOutput run_slope_localisation_study(const LocalisationOptions& o) {
@@ -151,6 +156,24 @@ StudyOutput run_slope_localisation_study(const LocalisationOptions& o) {
                            {"newton_iterations", r.iterations},
                            {"peak_rss_MB_per_rank", peak_rss_mb(MPI_COMM_WORLD)},
                            {"failed_steps", r.failed_steps},
+                           {"first_arc_length_step", r.first_arc_step},
+                           {"first_w2_negative",
+                            {{"step", r.first_w2_step},
+                             {"gravity_factor", at(r.load, r.first_w2_step)},
+                             {"crest_displacement_m", at(r.crest, r.first_w2_step)},
+                             {"x_m", r.first_w2_x},
+                             {"y_m", r.first_w2_y}}},
+                           {"first_meso_w2_negative",
+                            {{"step", r.first_meso_w2_step},
+                             {"gravity_factor", at(r.load, r.first_meso_w2_step)},
+                             {"crest_displacement_m", at(r.crest, r.first_meso_w2_step)},
+                             {"x_m", r.first_meso_w2_x},
+                             {"y_m", r.first_meso_w2_y}}},
+                           {"w2_negative_area_fraction", r.w2_negative_fraction},
+                           {"w2_min_normalised", r.w2_min_normalised},
+                           {"meso_w2_negative_area_fraction", r.meso_w2_negative_fraction},
+                           {"meso_w2_min_normalised", r.meso_w2_min_normalised},
+                           {"kinetic_mean_J", r.kinetic_mean},
                            {"gravity_factor", r.load},
                            {"crest_displacement_m", r.crest}});
       if (root) print_row(j["runs"].back());

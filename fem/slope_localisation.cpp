@@ -121,6 +121,40 @@ double vertical_equilibrium(const Solid& solid, const SlopeLocalisation& s, doub
   return std::fabs(sums[0] + load) / load;
 }
 
+// The step just committed (index k of out's curve) into out's W2 and kinetic records: W2 of
+// the increment from `from` (then the committed states), the law's own W2 and kinetic energy.
+// Collective.
+template <class Solid>
+void record_step(const Solid& solid, const PointLaw* law,
+                 const localisation_detail::IncrementWork& work, bool arc,
+                 localisation_detail::PointStates& from, SlopeLocalisationRun& out) {
+  using namespace localisation_detail;
+  const long k = static_cast<long>(out.load.size()) - 1;
+  const IncrementWork::Reading w = work.read(solid, from);
+  out.w2_negative_fraction.push_back(w.negative_fraction);
+  out.w2_min_normalised.push_back(w.min_normalised);
+  if (arc && out.first_w2_step < 0 && w.min_normalised <= 0)
+    out.first_w2_step = k, out.first_w2_x = w.where[0], out.first_w2_y = w.where[1];
+  std::vector<double> meso, kinetic, burst;
+  if (law && law->internal_w2(meso)) {
+    const InternalReading m = read_internal(solid, meso);
+    out.meso_w2_negative_fraction.push_back(m.negative_fraction);
+    out.meso_w2_min_normalised.push_back(m.min_normalised);
+    if (arc && out.first_meso_w2_step < 0 && m.min_normalised <= 0)
+      out.first_meso_w2_step = k, out.first_meso_w2_x = m.where[0],
+      out.first_meso_w2_y = m.where[1];
+  }
+  if (law && law->internal_kinetics(kinetic, burst)) {
+    std::vector<double> sums{0, 0};
+    std::size_t q = 0;
+    localisation_detail::visit(
+        solid, [&](const dealii::Point<2>&, double wt, const MaterialState&, double,
+                   const Tensor2&) { sums[0] += kinetic.at(q++) * wt, sums[1] += wt; });
+    sums = sum_over_ranks(sums);
+    out.kinetic_mean.push_back(sums[0] / sums[1]);
+  }
+}
+
 // The phases of a path: the held out-of-balance force taken off at the first factor, a
 // load-controlled rise of gravity, then arc length.
 enum Phase : unsigned { kRamp = 0, kLoad = 1, kArc = 2 };
@@ -138,7 +172,8 @@ struct PathState {
   // second-gradient solid hardens again later, its double stress growing with the slip).
   bool passed = false;
   std::size_t peak_index = 0;
-  std::vector<double> at_peak; // this rank's points' band measure at the peak
+  std::vector<double> at_peak;           // this rank's points' band measure at the peak
+  localisation_detail::PointStates from; // this rank's points at the last committed step
   // The step size of the phase: halved on a failure, doubled back after two successes.
   double& size() { return phase == kRamp ? ramp_step : phase == kLoad ? load_step : length; }
 };
@@ -148,11 +183,15 @@ struct PathState {
 auto path_fields(PathState& p, SlopeLocalisationRun& out) {
   return [&](auto& ar) {
     ar& p.lambda& p.before& p.phase& p.ramp& p.ramp_step& p.load_step& p.length& p.cuts;
-    ar& p.successes& p.passed& p.peak_index& p.at_peak;
+    ar& p.successes& p.passed& p.peak_index& p.at_peak& p.from;
     ar& out.load& out.crest& out.peak_load& out.crest_at_peak& out.iterations& out.failed_steps;
+    ar& out.w2_negative_fraction& out.w2_min_normalised& out.meso_w2_negative_fraction;
+    ar& out.meso_w2_min_normalised& out.kinetic_mean& out.first_w2_step& out.first_meso_w2_step;
+    ar& out.first_w2_x& out.first_w2_y& out.first_meso_w2_x& out.first_meso_w2_y;
+    ar& out.first_arc_step;
   };
 }
-constexpr int kPathFieldsLayout = 2; // 1: before the ramp (no layout in the fingerprint)
+constexpr int kPathFieldsLayout = 3; // 1: no layout in the fingerprint; 2: no W2 record
 
 // What a checkpoint must match to be resumed: the run's mesh, solid, law, material and path.
 std::string fingerprint(const SlopeLocalisation& s, const std::string& law) {
@@ -172,9 +211,10 @@ std::string fingerprint(const SlopeLocalisation& s, const std::string& law) {
 // load-controlled step, then arc length on the gravity factor until the crest has moved
 // past_peak times its displacement at the peak. A failing step is halved, max_cuts times.
 template <class Solid>
-void drive(Solid& solid, PointLaw* law, const SlopeLocalisation& s, const RunCheckpoints& ck,
-           SlopeLocalisationRun& out) {
+void drive(Solid& solid, PointLaw* law, const Tensor4& elastic, const SlopeLocalisation& s,
+           const RunCheckpoints& ck, SlopeLocalisationRun& out) {
   PathRecorder rec(ck, fingerprint(s, law ? law->name() : "drucker-prager"), MPI_COMM_WORLD);
+  const localisation_detail::IncrementWork work(elastic, law != nullptr);
   const dealii::Point<2> crest(s.geometry.crest_width, s.geometry.height);
   const auto gravity = [&s](double l) { return Vec2({0.0, -s.gravity * l}); };
   std::vector<double> kappa;
@@ -187,6 +227,7 @@ void drive(Solid& solid, PointLaw* law, const SlopeLocalisation& s, const RunChe
   PathState p;
   const auto finish = [&] { out.seconds = rec.elapsed(), out.checkpoints = rec.written(); };
   const auto save = [&] { rec.save(out.load.size(), solid, law, path_fields(p, out)); };
+  if (!rec.resuming()) p.from = localisation_detail::snapshot(solid);
   if (rec.resuming()) {
     out.resumed_at = rec.resume(solid, law, path_fields(p, out), out.load);
   } else if (s.ramp_steps > 0) {
@@ -245,6 +286,9 @@ void drive(Solid& solid, PointLaw* law, const SlopeLocalisation& s, const RunChe
     }
     const double u = read();
     out.load.push_back(p.lambda), out.crest.push_back(u);
+    if (phase == kArc && out.first_arc_step < 0)
+      out.first_arc_step = static_cast<long>(out.load.size()) - 1;
+    record_step(solid, law, work, phase == kArc, p.from, out);
     if (!p.passed && p.lambda > out.peak_load) {
       out.peak_load = p.lambda, out.crest_at_peak = u, p.at_peak = kappa;
       p.peak_index = out.load.size() - 1;
@@ -310,27 +354,27 @@ SlopeLocalisationRun run_slope_localisation(const SlopeLocalisation& setup,
   out.cells_per_height = cells_per_height;
   out.cells = tria.n_global_active_cells();
   const double p = s.surcharge;
-  const auto run = [&](auto& solid) {
+  const auto run = [&](auto& solid, const Tensor4& elastic) {
     if (p != 0)
       solid.set_tractions(
           {{kSurface, [p](const dealii::Point<2>&, const Vec2& n) { return Vec2(-p * n); }}});
     out.dofs = solid.n_dofs();
-    drive(solid, point_law, s, checkpoints, out);
+    drive(solid, point_law, elastic, s, checkpoints, out);
   };
   if (point_law && s.modulus > 0) {
     SecondGradientSolid solid(tria, *point_law, s.density, s.modulus, bcs, s.newton);
-    run(solid);
+    run(solid, point_law->elastic_tangent());
   } else if (point_law) {
     QuasiStaticSolid solid(tria, *point_law, s.density, 2, bcs, s.newton, false, 3);
-    run(solid);
+    run(solid, point_law->elastic_tangent());
   } else if (s.modulus > 0) {
     const DruckerPrager law(s.material);
     SecondGradientSolid solid(tria, law, s.density, s.modulus, bcs, s.newton);
-    run(solid);
+    run(solid, law.elastic_tangent());
   } else {
     const DruckerPrager law(s.material);
     QuasiStaticSolid solid(tria, law, s.density, 2, bcs, s.newton, false, 3);
-    run(solid);
+    run(solid, law.elastic_tangent());
   }
   return out;
 }

@@ -76,6 +76,16 @@ struct SlopeLocalisationRun {
   // Every point at the end (all ranks): x, y (m), plastic shear strain, its growth since the
   // peak, four numbers a point.
   std::vector<double> field;
+  // Step by step (as load): the area fraction where W2 = dsigma : deps <= 0 (2.4) and the
+  // least W2 / (|dsigma| |deps|); the law's own W2 likewise (an REV's meso Weber W2, empty for
+  // a law without one) and the area-mean of its points' internal kinetic energy (J, an REV's
+  // fluctuating motion; empty without). The first step of the arc-length path with W2 <= 0
+  // somewhere (macro, meso; -1: none): ramp and load-controlled steps are not monotonic loading.
+  std::vector<double> w2_negative_fraction, w2_min_normalised;
+  std::vector<double> meso_w2_negative_fraction, meso_w2_min_normalised, kinetic_mean;
+  long first_w2_step = -1, first_meso_w2_step = -1;
+  double first_w2_x = 0, first_w2_y = 0, first_meso_w2_x = 0, first_meso_w2_y = 0; // m
+  long first_arc_step = -1;                  // index of the first arc-length step
   unsigned iterations = 0, failed_steps = 0; // Newton iterations of all solves; cut steps
   double seconds = 0;                        // wall time of the whole path, resumed parts summed
   bool interrupted = false;                  // stop() ended it: its checkpoint is in dir

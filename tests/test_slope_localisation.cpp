@@ -79,6 +79,20 @@ TEST(SlopeLocalisation, ImbalanceRampEndsWhereTheFirstStepDoesAndFindsTheSamePea
       EXPECT_NEAR(ramped.peak_load, plain.peak_load, 0.01 * plain.peak_load);
     }
     EXPECT_LT(ramped.vertical_equilibrium, 1e-6);
+    // W2 step by step: positive while the slope is elastic (the ramp), negative somewhere on
+    // the softening branch, first on the arc-length path, not before the load-controlled step.
+    ASSERT_EQ(ramped.w2_min_normalised.size(), ramped.load.size());
+    ASSERT_EQ(ramped.w2_negative_fraction.size(), ramped.load.size());
+    for (unsigned k = 0; k < 4; ++k)
+      EXPECT_GT(ramped.w2_min_normalised[k], 0.5) << k;
+    EXPECT_EQ(ramped.first_arc_step, 5);
+    EXPECT_GE(ramped.first_w2_step, ramped.first_arc_step);
+    ASSERT_GE(ramped.first_w2_step, 0);
+    const auto k = static_cast<std::size_t>(ramped.first_w2_step);
+    EXPECT_LE(ramped.w2_min_normalised[k], 0.0);
+    EXPECT_GT(ramped.w2_negative_fraction[k], 0.0);
+    EXPECT_TRUE(ramped.meso_w2_min_normalised.empty()); // the law has no W2 of its own
+    EXPECT_TRUE(ramped.kinetic_mean.empty());
   }
   // A surcharge on the free surface (REVs' confinement) is part of the weight the base carries.
   setup.surcharge = 3e4, setup.modulus = 0, setup.max_steps = 8;
