@@ -1,5 +1,10 @@
 #include "apps/localisation_rev.hpp"
 
+#include <deal.II/base/mpi.h>
+
+#include <algorithm>
+#include <cstdio>
+
 #include "apps/scenes/multiscale.hpp"
 #include "base/error.hpp"
 
@@ -43,6 +48,28 @@ std::unique_ptr<coupling::RevLaw> make_rev_law(const RevScene& r) {
 
 double rev_shear_modulus(const RevScene& r) {
   return coupling::RevLaw(r.lib.level(0), r.in.settings).elastic_tangent()[0][1][0][1];
+}
+
+nlohmann::json rev_pressure_report(const coupling::RevLaw& law, double range,
+                                   const std::string& run) {
+  const MPI_Comm comm = MPI_COMM_WORLD;
+  double least = 1e300, most = 0, outside = 0;
+  for (std::size_t k = 0; k < law.committed().size(); ++k) {
+    const double ratio =
+        coupling::pressure_p(law.committed()[k].stress(true)) / law.preparation_pressure(k);
+    least = std::min(least, ratio), most = std::max(most, ratio);
+    if (ratio < 1 / range || ratio > range) outside += 1;
+  }
+  least = dealii::Utilities::MPI::min(least, comm), most = dealii::Utilities::MPI::max(most, comm);
+  outside = dealii::Utilities::MPI::sum(outside, comm);
+  const double points =
+      dealii::Utilities::MPI::sum(static_cast<double>(law.committed().size()), comm);
+  if (outside > 0 && dealii::Utilities::MPI::this_mpi_process(comm) == 0)
+    std::fprintf(stderr,
+                 "warning: %s: %.0f of %.0f REVs end at a mean pressure outside [p0 / %g, %g p0] "
+                 "of their preparation (p / p0 from %.3g to %.3g; REV/Pressure range)\n",
+                 run.c_str(), outside, points, range, range, least, most);
+  return {{"least", least}, {"largest", most}, {"outside", outside}, {"range", range}};
 }
 
 nlohmann::json rev_setup_json(const LocalisationOptions& o, const RevScene& r) {

@@ -36,6 +36,12 @@ void prepare_rev_library(RevScene& r, const fem::SlopeGeometry* geo);
 std::unique_ptr<coupling::RevLaw> make_rev_law(const RevScene& r);
 // The library's elastic shear modulus C_xyxy (the G of l = sqrt(D / G)), Pa.
 double rev_shear_modulus(const RevScene& r);
+// Each REV's mean pressure at the end of a run over its preparation pressure, over every rank:
+// least, largest and how many lie outside [1 / range, range] (REV/Pressure range), with a
+// warning on standard error (rank 0) when any does: such REVs answer far from the state they
+// were prepared in. Collective.
+nlohmann::json rev_pressure_report(const coupling::RevLaw& law, double range,
+                                   const std::string& run);
 // The entries of the study's setup JSON that say which REVs ran: the scene, its overrides, the
 // library's scatter at rest (level by level) and the Newton tolerances.
 nlohmann::json rev_setup_json(const LocalisationOptions& o, const RevScene& r);

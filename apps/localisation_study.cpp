@@ -41,8 +41,9 @@ CLI::App* add_localisation_command(CLI::App& app, LocalisationOptions& o) {
   auto& sl = o.slope;
   c->add_option("--geometry", o.geometry,
                 "biaxial, or slope: a softening Drucker-Prager slope (1 m, 45 degrees, on a "
-                "rigid base) under gravity increase, past its peak by arc length (the gravity "
-                "factor an unknown), to --past-peak times the crest's displacement at the peak")
+                "rigid base; with --rev-scene a slope scene's shape and REVs) under gravity "
+                "increase, past its peak by arc length (the gravity factor an unknown), to "
+                "--past-peak times the crest's displacement at the peak")
       ->check(CLI::IsMember({"biaxial", "slope"}))
       ->capture_default_str();
   c->add_option("--cells", o.cells, "Cells across the width (slope: per height), one run each")
@@ -362,6 +363,9 @@ StudyOutput run_localisation_study(const LocalisationOptions& o) {
            {"w2_negative_area_fraction", r.w2_negative_fraction},
            {"w2_min_normalised", r.w2_min_normalised}});
       j["runs"].back()["resumed_at_step"] = r.resumed_at;
+      if (law)
+        j["runs"].back()["rev_pressure_at_end"] =
+            rev_pressure_report(*law, rev->in.pressure_range, tag);
       if (root) print_row(j["runs"].back());
       if (folder)
         write_point_field(*folder, D, n, r.field,

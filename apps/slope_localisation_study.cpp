@@ -176,6 +176,9 @@ StudyOutput run_slope_localisation_study(const LocalisationOptions& o) {
                            {"kinetic_mean_J", r.kinetic_mean},
                            {"gravity_factor", r.load},
                            {"crest_displacement_m", r.crest}});
+      if (law)
+        j["runs"].back()["rev_pressure_at_end"] =
+            rev_pressure_report(*law, rev->in.pressure_range, tag);
       if (root) print_row(j["runs"].back());
       if (folder)
         write_point_field(*folder, D, n, r.field,

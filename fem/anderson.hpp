@@ -22,6 +22,11 @@ public:
   // finite or over `growth` times the plain one long, which also restarts the history.
   // Collective.
   void accelerate(const Vector& x, Vector& correction, double growth = 10);
+  // The same for an iterate with one more unknown (an arc-length step's load parameter):
+  // (x, xs) and its correction (correction, fs), the scalar weighted by `weight` in the least
+  // squares (its units against the vector's). Use one form per mixer.
+  void accelerate(const Vector& x, double xs, Vector& correction, double& fs, double weight,
+                  double growth = 10);
   // Differences combined by the last accelerate() (0: the correction stayed plain).
   unsigned used() const { return used_; }
 
@@ -30,8 +35,10 @@ private:
 
   unsigned depth_;
   unsigned used_ = 0;
-  std::vector<Vector> dx_, df_; // oldest first
+  std::vector<Vector> dx_, df_;   // oldest first
+  std::vector<double> dxs_, dfs_; // their scalar parts (zero without one)
   Vector x_prev_, f_prev_;
+  double xs_prev_ = 0, fs_prev_ = 0;
   bool has_prev_ = false;
 };
 

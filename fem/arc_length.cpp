@@ -5,6 +5,7 @@
 #include <cstdlib>
 
 #include "base/error.hpp"
+#include "fem/anderson.hpp"
 #include "fem/noise_floor.hpp"
 
 namespace mesogran::fem {
@@ -18,7 +19,13 @@ StepReport iterate(const ArcLengthSystem& sys, const NewtonSettings& newton,
                    dealii::PETScWrappers::MPI::Vector& step, double& dm, double motion) {
   using Vector = dealii::PETScWrappers::MPI::Vector;
   StepReport report;
-  Vector delta(step), along(step), rate(step), probes(step), trial(step);
+  Vector delta(step), along(step), rate(step), probes(step), trial(step), plain(step);
+  // Anderson mixing of the pair (step, parameter) (fem/anderson.hpp): every plain iterate lies
+  // on the plane, so their combinations do too. The parameter weighs as the displacement it
+  // moved over the last step (a boundary's motion is one already).
+  AndersonMixer mixer(newton.anderson_depth);
+  const double weight =
+      sys.body_load && sys.last_load != 0 ? last_step.l2_norm() / std::fabs(sys.last_load) : 1.0;
   for (unsigned it = 0; it <= newton.max_iterations; ++it) {
     // The noise floor, probed before the assembly at step, so that the trial states stay its.
     const bool probe = newton.noise_factor > 0 && it == kNoiseProbeIteration;
@@ -46,11 +53,20 @@ StepReport iterate(const ArcLengthSystem& sys, const NewtonSettings& newton,
                                      : "the arc length does not respond to the boundary's motion";
       return report;
     }
-    const double dl = (target - last_step * step - last_step * delta) / tb;
+    double dl = (target - last_step * step - last_step * delta) / tb;
     delta.add(dl, along);
     if (!std::isfinite(delta.l2_norm()) || !std::isfinite(dl)) {
       report.failure = "the Newton correction is not finite";
       return report;
+    }
+    // The plain correction also enters the correction criterion, as in QuasiStaticSolid.
+    const bool mixing = newton.anderson_depth > 0 && it > 0;
+    if (mixing) {
+      plain = delta;
+      double mixed = dl;
+      mixer.accelerate(step, motion + dm, delta, mixed, weight);
+      dl = mixed;
+      if (mixer.used() > 0) ++report.accelerated;
     }
     // Backtracking on the residual; a cut step stays on the plane (delta is normal to t once
     // the first correction has put the iterate on it).
@@ -71,7 +87,9 @@ StepReport iterate(const ArcLengthSystem& sys, const NewtonSettings& newton,
                    "  newton %u (arc length): residual %.3e |correction| %.3e parameter %.6g "
                    "noise %.3e\n",
                    it, residual, delta.l2_norm(), motion + dm, report.noise);
-    if (it > 0 && sys.small_correction(delta, it, motion + dm, report)) return report;
+    const bool plain_larger = mixing && plain.l2_norm() > delta.l2_norm();
+    if (it > 0 && sys.small_correction(plain_larger ? plain : delta, it, motion + dm, report))
+      return report;
   }
   return report;
 }

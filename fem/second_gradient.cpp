@@ -18,6 +18,7 @@
 #include <limits>
 
 #include "base/error.hpp"
+#include "fem/anderson.hpp"
 #include "fem/boundary.hpp"
 #include "fem/cell_checkpoint.hpp"
 #include "fem/collective.hpp"
@@ -264,6 +265,7 @@ StepReport SecondGradientSolid::solve(const Vec2& gravity) {
   make_constraints(true);
   step_ = 0;
   dealii::PETScWrappers::MPI::Vector delta(owned_, comm_), trial(owned_, comm_), probes;
+  AndersonMixer mixer(newton_.anderson_depth); // as QuasiStaticSolid's (fem/anderson.hpp)
   try {
     for (unsigned it = 0; it <= newton_.max_iterations; ++it) {
       const bool first = it == 0;
@@ -295,6 +297,12 @@ StepReport SecondGradientSolid::solve(const Vec2& gravity) {
         report.failure = "the Newton correction is not finite";
         break;
       }
+      // The plain correction's size also enters the correction criterion (QuasiStaticSolid).
+      const double plain = newton_.anderson_depth > 0 && !first ? u_norm(delta) : 0.0;
+      if (!first) {
+        mixer.accelerate(step_, delta);
+        if (mixer.used() > 0) ++report.accelerated;
+      }
       // Backtracking on the residual norm, as in QuasiStaticSolid: where the band forms the
       // full step overshoots.
       double s = 1;
@@ -311,7 +319,7 @@ StepReport SecondGradientSolid::solve(const Vec2& gravity) {
       if (std::getenv("MESOGRAN_NEWTON_TRACE"))
         std::fprintf(stderr, "  newton %u: residual %.3e |correction| %.3e step %.3g\n", it,
                      residual, s * delta.l2_norm(), s);
-      if (!first && small_correction(s * u_norm(delta), it, gravity, report)) {
+      if (!first && small_correction(std::max(plain, s * u_norm(delta)), it, gravity, report)) {
         if (report.converged) return report;
         break;
       }

@@ -14,8 +14,6 @@ namespace mesogran::fem {
 ArcLengthSystem QuasiStaticSolid::arc_length_system(std::function<Vec2(double)> gravity,
                                                     bool body_load) {
   using Vector = dealii::PETScWrappers::MPI::Vector;
-  if (newton_.anderson_depth > 0)
-    throw InputError("Anderson acceleration is for steps without path following");
   ArcLengthSystem sys;
   sys.assemble = [this, gravity, body_load](const Vector& st, double load, Vector& r) {
     Extras x;

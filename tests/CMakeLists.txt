@@ -78,7 +78,7 @@ function(add_two_rank_test name target count)
 endfunction()
 add_two_rank_test(fem.path_checkpoint_on_2_ranks fem_path_checkpoint_tests 7)
 add_two_rank_test(fem.solver_on_2_ranks fem_solver_tests 14)
-add_two_rank_test(fem.second_gradient_on_2_ranks fem_second_gradient_tests 4)
+add_two_rank_test(fem.second_gradient_on_2_ranks fem_second_gradient_tests 5)
 
 # mesogran slope: the default scene serial and on 2 ranks; the factor of safety of the
 # Griffiths & Lane slope.

@@ -11,11 +11,13 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "base/error.hpp"
 #include "fem/geometry.hpp"
 #include "fem/second_gradient.hpp"
 #include "fem/solid.hpp"
+#include "initial_stiffness.hpp"
 
 using namespace mesogran::fem;
 
@@ -203,6 +205,99 @@ TEST(SecondGradient, HeldImbalanceTakenOffInStepsEndsAtTheTrueSolution) {
   }
   EXPECT_NEAR((again.displacement_near(top) - exact).norm(), 0.0, 1e-6 * exact.norm());
   EXPECT_NEAR((again.displacement_near(middle) - inside).norm(), 0.0, 1e-6 * exact.norm());
+}
+
+namespace {
+
+struct PathRun {
+  std::vector<double> stress; // mean sigma_yy at every step, Pa
+  unsigned iterations = 0, accelerated = 0;
+  bool converged = true;
+};
+
+// Unconfined compression of a softening 1 x 2 m block in the second-gradient solid (2 x 4
+// cells, base on rollers, a corner pinned): one platen step of 1e-4 m, then arc-length steps
+// as long as it, the platen's motion the unknown, through the peak.
+PathRun follow(const ConstitutiveLaw& law, NewtonSettings newton, unsigned steps) {
+  Triangulation tria(MPI_COMM_WORLD);
+  make_rectangle(tria, 1.0, 2.0, 2, 4);
+  double target = -1e-4;
+  const std::vector<DisplacementBC> bcs{
+      {kBottom, false, true, {}, {}},
+      {kSurface,
+       false,
+       true,
+       [&target](const dealii::Point<2>&) {
+         return Vec2({0.0, target});
+       },
+       {}},
+      {kBottom, true, false, {}, [](const dealii::Point<2>& p) { return p[0] < 1e-9; }}};
+  SecondGradientSolid solid(tria, law, 0.0, 1e3, bcs, newton);
+  PathRun out;
+  const auto record = [&] {
+    double sum = 0, area = 0;
+    solid.for_each_point(
+        [&](const dealii::Point<2>&, double w, const MaterialState& m, const dealii::Tensor<2, 2>&,
+            const dealii::Tensor<2, 2>&,
+            const dealii::Tensor<2, 2>&) { sum += m.stress[1][1] * w, area += w; });
+    out.stress.push_back(dealii::Utilities::MPI::sum(sum, MPI_COMM_WORLD) /
+                         dealii::Utilities::MPI::sum(area, MPI_COMM_WORLD));
+  };
+  StepReport r = solid.solve(Vec2());
+  out.converged = r.converged;
+  if (!r.converged) return out;
+  solid.commit();
+  record();
+  ArcLengthControl c;
+  c.boundary = 1, c.direction = Vec2({0.0, 1.0}), c.length = solid.last_step_rms();
+  for (unsigned k = 1; k < steps; ++k) {
+    double motion = target;
+    r = solid.solve(motion, c);
+    out.iterations += r.iterations, out.accelerated += r.accelerated;
+    out.converged = r.converged;
+    if (!r.converged) return out;
+    solid.commit();
+    target = motion;
+    record();
+  }
+  return out;
+}
+
+} // namespace
+
+// Arc length with Anderson mixing of the pair (step, platen motion) (fem/arc_length.cpp): the
+// initial-stiffness iteration, a tangent stiffer than the material as an REV's contact tangent
+// is, follows the consistent-tangent path through a softening peak in far fewer iterations
+// than plain.
+TEST(SecondGradient, AndersonMixedArcLengthFollowsTheConsistentPathThroughThePeak) {
+  DruckerPragerParameters p{50e6, 0.3, 10e3, 30.0, 10.0};
+  p.softening = 1e6, p.residual_cohesion = 5e3;
+  const DruckerPrager dp(p);
+  const InitialStiffness stiff(dp);
+  NewtonSettings newton;
+  newton.tolerance = 1e-9, newton.max_iterations = 300, newton.line_search = false;
+  const unsigned steps = 16;
+  const PathRun exact = follow(dp, newton, steps);
+  const PathRun plain = follow(stiff, newton, steps);
+  newton.anderson_depth = 5;
+  const PathRun fast = follow(stiff, newton, steps);
+  ASSERT_TRUE(exact.converged);
+  ASSERT_TRUE(fast.converged);
+  ASSERT_EQ(fast.stress.size(), steps);
+  EXPECT_EQ(plain.accelerated, 0u);
+  EXPECT_GE(fast.accelerated, steps / 2); // mixed in most steps (from each one's second iteration)
+  double peak = 0;
+  for (unsigned k = 0; k < steps; ++k) {
+    peak = std::min(peak, exact.stress[k]);
+    EXPECT_NEAR(fast.stress[k], exact.stress[k], 1e-6 * std::fabs(exact.stress[k])) << k;
+  }
+  EXPECT_GT(exact.stress.back(), 1.05 * peak); // past the peak (compression < 0)
+  EXPECT_TRUE(!plain.converged || plain.iterations > 3 * fast.iterations)
+      << plain.iterations << " against " << fast.iterations;
+  std::printf("arc length, iterations over %u steps: consistent %u, initial stiffness %u%s, "
+              "accelerated %u\n",
+              steps, exact.iterations, plain.iterations, plain.converged ? "" : " (failed)",
+              fast.iterations);
 }
 
 int main(int argc, char** argv) {

@@ -1,0 +1,54 @@
+#!/usr/bin/env python3
+"""The slope-study table of docs/multiscale.md (no packages).
+
+Usage: python3 docs/scripts/slope_table.py DIR [DIR ...]
+DIR: a --fields folder of `mesogran localisation --geometry slope` (its study.json). One row
+per run: model and mesh, Gauss points (REVs with --rev-scene), the first limit point (gravity
+factor, crest displacement), the factor at twice that displacement, where the run ended and
+why, the first step of the arc-length path with macro and meso W2 <= 0 (its factor, over the
+peak's, and its place), the vertical equilibrium misfit, Newton iterations and wall time.
+"""
+import json
+import os
+import sys
+
+
+def first(event, run):
+    """The event's factor over the peak's (over the largest factor without a limit point)."""
+    if event["step"] < 0:
+        return "none"
+    peak = run["peak_gravity_factor"]
+    ref, what = (peak, "peak") if peak > 0 else (max(run["gravity_factor"]), "largest")
+    return "%.1f g (%.3f of %s) at (%.2f, %.2f) m" % (event["gravity_factor"],
+                                                     event["gravity_factor"] / ref, what,
+                                                     event["x_m"], event["y_m"])
+
+
+def main(dirs):
+    print("| run | model | cells/height | points | peak [g] | crest at peak [mm] | at 2x crest [g] "
+          "| end crest [mm] | first macro W2 <= 0 | first meso W2 <= 0 | equilibrium misfit "
+          "| iterations | time [s] | stopped |")
+    print("|" + "---|" * 14)
+    for d in dirs:
+        study = json.load(open(os.path.join(d, "study.json")))
+        for r in study["runs"]:
+            model = ("classical" if r["model"] == "classical"
+                     else "SG, D = %g N (l = %.1f mm)" % (r["modulus_N"],
+                                                          1e3 * r["internal_length_m"]))
+            peak = r["peak_gravity_factor"]
+            twice = r["gravity_factor_at_twice_peak_displacement"]
+            print("| %s | %s | %d | %d | %s | %s | %s | %.1f | %s | %s | %.1e | %d | %.0f | %s |" % (
+                os.path.basename(os.path.normpath(d)), model, r["cells_per_height"],
+                9 * r["cells"], "%.2f" % peak if peak > 0 else "no limit point",
+                "%.1f" % (1e3 * r["crest_displacement_at_peak_m"]) if peak > 0 else "-",
+                "%.2f" % twice if twice > 0 else "not reached",
+                1e3 * r["end_crest_displacement_m"], first(r["first_w2_negative"], r),
+                first(r["first_meso_w2_negative"], r) if r["meso_w2_min_normalised"] else "-",
+                r["vertical_equilibrium_misfit"], r["newton_iterations"], r["seconds"],
+                r["stopped"] or "twice the peak displacement"))
+
+
+if __name__ == "__main__":
+    if len(sys.argv) < 2:
+        sys.exit(__doc__)
+    main(sys.argv[1:])
