@@ -295,6 +295,10 @@ void drive(Solid& solid, PointLaw* law, const Tensor4& elastic, const SlopeLocal
     }
     p.passed = p.passed || p.lambda < (1 - kFall) * out.peak_load;
     if (p.passed && u >= s.past_peak * out.crest_at_peak) break;
+    if (p.lambda <= 0) { // beyond it gravity would pull the slope up: no longer a slope
+      out.stopped = "the gravity factor fell to zero: the slope has no strength left";
+      break;
+    }
     if (rec.due(out.load.size())) save();
     char what[128];
     if (phase == kRamp)
