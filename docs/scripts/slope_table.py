@@ -15,6 +15,8 @@ import sys
 
 def first(event, run):
     """The event's factor over the peak's (over the largest factor without a limit point)."""
+    if event is None:
+        return "not recorded"  # a study before the W2 record (14e904b)
     if event["step"] < 0:
         return "none"
     peak = run["peak_gravity_factor"]
@@ -37,14 +39,15 @@ def main(dirs):
                                                           1e3 * r["internal_length_m"]))
             peak = r["peak_gravity_factor"]
             twice = r["gravity_factor_at_twice_peak_displacement"]
+            reached = peak > 0 and r["end_crest_displacement_m"] >= 2 * r["crest_displacement_at_peak_m"]
             print("| %s | %s | %d | %d | %s | %s | %s | %.1f | %s | %s | %.1e | %d | %.0f | %s |" % (
                 os.path.basename(os.path.normpath(d)), model, r["cells_per_height"],
                 9 * r["cells"], "%.2f" % peak if peak > 0 else "no limit point",
                 "%.1f" % (1e3 * r["crest_displacement_at_peak_m"]) if peak > 0 else "-",
-                "%.2f" % twice if twice > 0 else "not reached",
-                1e3 * r["end_crest_displacement_m"], first(r["first_w2_negative"], r),
-                first(r["first_meso_w2_negative"], r) if r["meso_w2_min_normalised"] else "-",
-                r["vertical_equilibrium_misfit"], r["newton_iterations"], r["seconds"],
+                "%.2f" % twice if reached else "not reached",
+                1e3 * r["end_crest_displacement_m"], first(r.get("first_w2_negative"), r),
+                first(r.get("first_meso_w2_negative"), r) if r.get("meso_w2_min_normalised", [0]) else "-",
+                r.get("vertical_equilibrium_misfit", float("nan")), r["newton_iterations"], r["seconds"],
                 r["stopped"] or "twice the peak displacement"))
 
 
