@@ -246,7 +246,7 @@ void drive(Solid& solid, PointLaw* law, const Tensor4& elastic, const SlopeLocal
       finish();
       return;
     }
-    if (out.load.size() > s.max_steps) {
+    if (out.load.size() >= s.max_steps) {
       out.stopped = "the step limit (" + std::to_string(s.max_steps) + ")";
       break;
     }

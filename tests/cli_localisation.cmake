@@ -66,6 +66,46 @@ else()
     set(failures "${failures}\nrun: dissipation control never started")
   endif()
 endif()
+# The REV slope in the second-gradient solid, small (1 cell per height, 2 seeds of 100 grains):
+# the held imbalance taken off in 4 steps at Start, the load-controlled Step, then arc length
+# to the step limit; the solution carries its weight and the surface's confinement; W2 and the
+# REVs' kinetic energy recorded step by step.
+execute_process(COMMAND ${CMAKE_COMMAND} -E env MESOGRAN_REV_LIBRARY=${WORK}/revlib
+                        ${MESOGRAN} localisation --geometry slope
+                        --rev-scene ${SCENES}/multiscale_slope.prm
+                        --rev-set "REV/Number of grains=100" --rev-set "REV/Library seeds=2"
+                        --rev-set "Driving/Tangent=contact" --rev-set "Solver/Noise floor factor=2"
+                        --rev-set "Solver/Correction tolerance=1e-2"
+                        --rev-set "Solver/Max iterations=30" --rev-set "Loading/Ramp steps=4"
+                        --cells 1 --moduli 100 --max-steps 7 --fields ${WORK}/rev_slope
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_VARIABLE out)
+if(NOT rc EQUAL 0)
+  set(failures "${failures}\nrev slope: exit code ${rc}: ${err}")
+else()
+  file(READ ${WORK}/rev_slope/status status)
+  if(NOT status MATCHES "^completed")
+    set(failures "${failures}\nrev slope: status '${status}'")
+  endif()
+  string(JSON stopped GET "${out}" runs 0 stopped)
+  string(JSON steps LENGTH "${out}" runs 0 gravity_factor)
+  string(JSON first GET "${out}" runs 0 gravity_factor 0)
+  string(JSON ramped GET "${out}" runs 0 gravity_factor 3)
+  string(JSON loaded GET "${out}" runs 0 gravity_factor 4)
+  string(JSON misfit GET "${out}" runs 0 vertical_equilibrium_misfit)
+  string(JSON meso LENGTH "${out}" runs 0 meso_w2_min_normalised)
+  string(JSON kinetic LENGTH "${out}" runs 0 kinetic_mean_J)
+  string(JSON surcharge GET "${out}" setup surcharge_Pa)
+  string(JSON outside GET "${out}" runs 0 rev_pressure_at_end outside)
+  if(NOT stopped MATCHES "step limit" OR NOT steps EQUAL 7 OR NOT first EQUAL 5
+     OR NOT ramped EQUAL 5 OR NOT loaded EQUAL 10)
+    set(failures "${failures}\nrev slope: ${steps} steps (${first}, ${ramped}, ${loaded} g), stopped '${stopped}'")
+  endif()
+  if(NOT misfit LESS 1e-2 OR NOT meso EQUAL 7 OR NOT kinetic EQUAL 7 OR NOT surcharge EQUAL 100000
+     OR outside STREQUAL "")
+    set(failures "${failures}\nrev slope: misfit ${misfit}, ${meso} meso W2 and ${kinetic} kinetic entries, surcharge ${surcharge}")
+  endif()
+endif()
+
 # The same folder again: refused, its files kept.
 execute_process(COMMAND ${MESOGRAN} localisation --cells 4 --moduli 0 --steps 2 --fields ${WORK}/run
                 RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_VARIABLE out)
