@@ -59,9 +59,16 @@ void apply_rev_scene(const RevScene& r, fem::SlopeLocalisation& s) {
   s.surcharge = r.in.pressure; // Loading/Confining pressure, by default the REVs' own
 }
 
-// Entry k of v (0 for k < 0: no such step).
-double at(const std::vector<double>& v, long k) {
-  return k >= 0 ? v.at(static_cast<std::size_t>(k)) : 0.0;
+// A first W2 <= 0 event of run r at step k (-1: none; factor and crest 0), at (x, y).
+nlohmann::json first_event(const fem::SlopeLocalisationRun& r, long k, double x, double y) {
+  const auto at = [k](const std::vector<double>& v) {
+    return k >= 0 ? v.at(static_cast<std::size_t>(k)) : 0.0;
+  };
+  return {{"step", k},
+          {"gravity_factor", at(r.load)},
+          {"crest_displacement_m", at(r.crest)},
+          {"x_m", x},
+          {"y_m", y}};
 }
 
 } // namespace
@@ -134,48 +141,40 @@ StudyOutput run_slope_localisation_study(const LocalisationOptions& o) {
         checkpoints.interrupted(tag, r.load.size());
         return {"", 3};
       }
-      j["runs"].push_back({{"model", D > 0 ? "second-gradient" : "classical"},
-                           {"modulus_N", D},
-                           {"internal_length_m", std::sqrt(D / shear)},
-                           {"cells_per_height", n},
-                           {"cells", r.cells},
-                           {"dofs", r.dofs},
-                           {"peak_gravity_factor", r.peak_load},
-                           {"crest_displacement_at_peak_m", r.crest_at_peak},
-                           {"gravity_factor_at_twice_peak_displacement", r.load_at_twice_peak},
-                           {"end_crest_displacement_m", r.end_crest},
-                           {"vertical_equilibrium_misfit", r.vertical_equilibrium},
-                           {"stopped", r.stopped},
-                           {"band_area_m2", r.band_area},
-                           {"band_length_m", r.band_length},
-                           {"band_width_m", r.band_width},
-                           {"band_width_cells", r.band_cells},
-                           {"band_point_scatter", r.band_point_scatter},
-                           {"seconds", r.seconds},
-                           {"resumed_at_step", r.resumed_at},
-                           {"newton_iterations", r.iterations},
-                           {"peak_rss_MB_per_rank", peak_rss_mb(MPI_COMM_WORLD)},
-                           {"failed_steps", r.failed_steps},
-                           {"first_arc_length_step", r.first_arc_step},
-                           {"first_w2_negative",
-                            {{"step", r.first_w2_step},
-                             {"gravity_factor", at(r.load, r.first_w2_step)},
-                             {"crest_displacement_m", at(r.crest, r.first_w2_step)},
-                             {"x_m", r.first_w2_x},
-                             {"y_m", r.first_w2_y}}},
-                           {"first_meso_w2_negative",
-                            {{"step", r.first_meso_w2_step},
-                             {"gravity_factor", at(r.load, r.first_meso_w2_step)},
-                             {"crest_displacement_m", at(r.crest, r.first_meso_w2_step)},
-                             {"x_m", r.first_meso_w2_x},
-                             {"y_m", r.first_meso_w2_y}}},
-                           {"w2_negative_area_fraction", r.w2_negative_fraction},
-                           {"w2_min_normalised", r.w2_min_normalised},
-                           {"meso_w2_negative_area_fraction", r.meso_w2_negative_fraction},
-                           {"meso_w2_min_normalised", r.meso_w2_min_normalised},
-                           {"kinetic_mean_J", r.kinetic_mean},
-                           {"gravity_factor", r.load},
-                           {"crest_displacement_m", r.crest}});
+      j["runs"].push_back(
+          {{"model", D > 0 ? "second-gradient" : "classical"},
+           {"modulus_N", D},
+           {"internal_length_m", std::sqrt(D / shear)},
+           {"cells_per_height", n},
+           {"cells", r.cells},
+           {"dofs", r.dofs},
+           {"peak_gravity_factor", r.peak_load},
+           {"crest_displacement_at_peak_m", r.crest_at_peak},
+           {"gravity_factor_at_twice_peak_displacement", r.load_at_twice_peak},
+           {"end_crest_displacement_m", r.end_crest},
+           {"vertical_equilibrium_misfit", r.vertical_equilibrium},
+           {"stopped", r.stopped},
+           {"band_area_m2", r.band_area},
+           {"band_length_m", r.band_length},
+           {"band_width_m", r.band_width},
+           {"band_width_cells", r.band_cells},
+           {"band_point_scatter", r.band_point_scatter},
+           {"seconds", r.seconds},
+           {"resumed_at_step", r.resumed_at},
+           {"newton_iterations", r.iterations},
+           {"peak_rss_MB_per_rank", peak_rss_mb(MPI_COMM_WORLD)},
+           {"failed_steps", r.failed_steps},
+           {"first_arc_length_step", r.first_arc_step},
+           {"first_w2_negative", first_event(r, r.first_w2_step, r.first_w2_x, r.first_w2_y)},
+           {"first_meso_w2_negative",
+            first_event(r, r.first_meso_w2_step, r.first_meso_w2_x, r.first_meso_w2_y)},
+           {"w2_negative_area_fraction", r.w2_negative_fraction},
+           {"w2_min_normalised", r.w2_min_normalised},
+           {"meso_w2_negative_area_fraction", r.meso_w2_negative_fraction},
+           {"meso_w2_min_normalised", r.meso_w2_min_normalised},
+           {"kinetic_mean_J", r.kinetic_mean},
+           {"gravity_factor", r.load},
+           {"crest_displacement_m", r.crest}});
       if (law)
         j["runs"].back()["rev_pressure_at_end"] =
             rev_pressure_report(*law, rev->in.pressure_range, tag);

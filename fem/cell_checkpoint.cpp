@@ -129,4 +129,11 @@ void restore_cells(const SavedCells& saved, const dealii::DoFHandler<2>& dof,
   if (imbalance) imbalance->compress(dealii::VectorOperation::insert);
 }
 
+bool holds_imbalance(const SavedCells& saved, MPI_Comm comm) {
+  bool held = false;
+  for (const auto& c : saved.cells)
+    held = held || !c.second.imbalance.empty();
+  return dealii::Utilities::MPI::max(held ? 1 : 0, comm) > 0;
+}
+
 } // namespace mesogran::fem

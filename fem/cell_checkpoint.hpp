@@ -38,6 +38,8 @@ void save_cells(const std::string& path, const dealii::DoFHandler<2>& dof,
 // points_per_cell points. Throws InputError (key --resume) for a file that cannot be read or
 // was written for another element or quadrature.
 SavedCells read_cells(const std::vector<std::string>& paths, unsigned points_per_cell);
+// Whether any rank's saved cells hold an imbalance (collective).
+bool holds_imbalance(const SavedCells& saved, MPI_Comm comm);
 
 // Sets total, last (and imbalance, when not null) and the committed and trial states of history
 // on every locally owned cell of dof from saved; the vectors are compressed. Throws InputError

@@ -469,10 +469,7 @@ void SecondGradientSolid::save(const std::string& path) const {
 void SecondGradientSolid::load(const std::vector<std::string>& paths) {
   SavedCells saved;
   on_every_rank(comm_, [&] { saved = read_cells(paths, quadrature_.size()); });
-  bool imbalanced = false;
-  for (const auto& c : saved.cells)
-    imbalanced = imbalanced || !c.second.imbalance.empty();
-  imbalanced = dealii::Utilities::MPI::max(imbalanced ? 1 : 0, comm_) > 0;
+  const bool imbalanced = holds_imbalance(saved, comm_);
   if (imbalanced) imbalance_.reinit(owned_, comm_);
   restore_cells(saved, dof_, total_, last_step_, imbalanced ? &imbalance_ : nullptr, history_);
 }

@@ -213,10 +213,7 @@ void QuasiStaticSolid::save(const std::string& path) const {
 void QuasiStaticSolid::load(const std::vector<std::string>& paths) {
   SavedCells saved;
   on_every_rank(comm_, [&] { saved = read_cells(paths, quadrature_.size()); });
-  bool imbalanced = false;
-  for (const auto& s : saved.cells)
-    imbalanced = imbalanced || !s.second.imbalance.empty();
-  imbalanced = dealii::Utilities::MPI::max(imbalanced ? 1 : 0, comm_) > 0;
+  const bool imbalanced = holds_imbalance(saved, comm_);
   if (imbalanced) imbalance_.reinit(owned_, comm_);
   restore_cells(saved, dof_, total_, last_step_, imbalanced ? &imbalance_ : nullptr, history_);
   last_dissipation_ = saved.last_dissipation; // dissipation control predicts from it

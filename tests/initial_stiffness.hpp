@@ -1,4 +1,4 @@
-// A test law: Drucker-Prager's response with its elastic stiffness as tangent (the "initial
+// Test laws: Drucker-Prager's response with its elastic stiffness as tangent (the "initial
 // stiffness" iteration), a tangent stiffer than the material, as an REV's contact tangent is.
 #pragma once
 
@@ -22,5 +22,13 @@ public:
 private:
   const DruckerPrager& law_;
 };
+
+// The softening sample of the acceleration tests: Drucker-Prager, c = 10 kPa falling to 5 kPa
+// at H = 1 MPa, phi = 30, psi = 10 degrees.
+inline DruckerPragerParameters softening_sample() {
+  DruckerPragerParameters p{50e6, 0.3, 10e3, 30.0, 10.0};
+  p.softening = 1e6, p.residual_cohesion = 5e3;
+  return p;
+}
 
 } // namespace mesogran::fem

@@ -270,9 +270,7 @@ PathRun follow(const ConstitutiveLaw& law, NewtonSettings newton, unsigned steps
 // is, follows the consistent-tangent path through a softening peak in far fewer iterations
 // than plain.
 TEST(SecondGradient, AndersonMixedArcLengthFollowsTheConsistentPathThroughThePeak) {
-  DruckerPragerParameters p{50e6, 0.3, 10e3, 30.0, 10.0};
-  p.softening = 1e6, p.residual_cohesion = 5e3;
-  const DruckerPrager dp(p);
+  const DruckerPrager dp(softening_sample());
   const InitialStiffness stiff(dp);
   NewtonSettings newton;
   newton.tolerance = 1e-9, newton.max_iterations = 300, newton.line_search = false;

@@ -265,9 +265,7 @@ UnconfinedRun compress(const ConstitutiveLaw& law, NewtonSettings newton, unsign
 // The initial-stiffness iteration, accelerated, converges to the consistent-tangent solution
 // through a softening peak in far fewer iterations than plain (fem/anderson.hpp).
 TEST(AndersonAcceleration, InitialStiffnessIterationReachesTheConsistentSolutionFaster) {
-  DruckerPragerParameters p{50e6, 0.3, 10e3, 30.0, 10.0};
-  p.softening = 1e6, p.residual_cohesion = 5e3;
-  const DruckerPrager dp(p);
+  const DruckerPrager dp(softening_sample());
   const InitialStiffness stiff(dp);
   NewtonSettings newton;
   newton.tolerance = 1e-9, newton.max_iterations = 200, newton.line_search = false;
