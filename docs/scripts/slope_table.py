@@ -2,15 +2,26 @@
 """The slope-study table of docs/multiscale.md (no packages).
 
 Usage: python3 docs/scripts/slope_table.py DIR [DIR ...]
-DIR: a --fields folder of `mesogran localisation --geometry slope` (its study.json). One row
+DIR: a --fields folder of `mesogran localisation --geometry slope` (its study.json, or for an
+interrupted study the finished runs in its checkpoint/ folder). One row
 per run: model and mesh, Gauss points (REVs with --rev-scene), the first limit point (gravity
 factor, crest displacement), the factor at twice that displacement, where the run ended and
 why, the first step of the arc-length path with macro and meso W2 <= 0 (its factor, over the
 peak's, and its place), the vertical equilibrium misfit, Newton iterations and wall time.
 """
+import glob
 import json
 import os
 import sys
+
+
+def runs_of(d):
+    """A study's runs: study.json's, or an interrupted study's finished ones."""
+    path = os.path.join(d, "study.json")
+    if os.path.exists(path):
+        return json.load(open(path))["runs"]
+    done = [json.load(open(f)) for f in sorted(glob.glob(os.path.join(d, "checkpoint", "*.json")))]
+    return [r for r in done if "model" in r]
 
 
 def first(event, run):
@@ -32,8 +43,7 @@ def main(dirs):
           "| iterations | time [s] | stopped |")
     print("|" + "---|" * 14)
     for d in dirs:
-        study = json.load(open(os.path.join(d, "study.json")))
-        for r in study["runs"]:
+        for r in runs_of(d):
             model = ("classical" if r["model"] == "classical"
                      else "SG, D = %g N (l = %.1f mm)" % (r["modulus_N"],
                                                           1e3 * r["internal_length_m"]))
