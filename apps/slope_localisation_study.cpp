@@ -41,17 +41,14 @@ void print_row(const nlohmann::json& r) {
 void apply_rev_scene(const RevScene& r, fem::SlopeLocalisation& s) {
   if (r.in.loading != "gravity-increase")
     throw r.prm->invalid("Loading/Type", "the slope study raises gravity (gravity-increase)");
-  const long ramp = r.prm->get_integer("Loading/Ramp steps");
-  if (ramp < 1)
-    throw r.prm->invalid("Loading/Ramp steps",
-                         "REVs at rest are not in equilibrium under gravity: their out-of-balance "
-                         "force is taken off in at least one step");
+  // Loading/Ramp steps is declared Integer(1): the scene already refuses a ramp of none, which
+  // REVs at rest (out of equilibrium under gravity) cannot do without.
   if (!(r.in.steps.start > 0))
     throw r.prm->invalid("Loading/Start", "the slope study needs a positive first gravity factor");
   s.geometry = read_slope_shape(*r.prm);
   s.gravity = r.in.gravity;
   s.start = r.in.steps.start;
-  s.ramp_steps = static_cast<unsigned>(ramp);
+  s.ramp_steps = static_cast<unsigned>(r.prm->get_integer("Loading/Ramp steps"));
   s.first_step = r.prm->get_double("Loading/Step");
   if (!(s.first_step > 0))
     throw r.prm->invalid("Loading/Step", "the load-controlled step after the ramp must be > 0");
