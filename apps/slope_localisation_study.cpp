@@ -170,6 +170,10 @@ StudyOutput run_slope_localisation_study(const LocalisationOptions& o) {
            {"meso_w2_negative_area_fraction", r.meso_w2_negative_fraction},
            {"meso_w2_min_normalised", r.meso_w2_min_normalised},
            {"kinetic_mean_J", r.kinetic_mean},
+           {"step_residual", r.step_residual},
+           {"step_residual_noise", r.step_noise},
+           {"step_accepted_at_noise_floor", r.step_at_noise_floor},
+           {"step_newton_iterations", r.step_iterations},
            {"gravity_factor", r.load},
            {"crest_displacement_m", r.crest}});
       if (law)

@@ -188,10 +188,12 @@ auto path_fields(PathState& p, SlopeLocalisationRun& out) {
     ar& out.w2_negative_fraction& out.w2_min_normalised& out.meso_w2_negative_fraction;
     ar& out.meso_w2_min_normalised& out.kinetic_mean& out.first_w2_step& out.first_meso_w2_step;
     ar& out.first_w2_x& out.first_w2_y& out.first_meso_w2_x& out.first_meso_w2_y;
-    ar& out.first_arc_step;
+    ar& out.first_arc_step& out.step_residual& out.step_noise& out.step_at_noise_floor;
+    ar& out.step_iterations;
   };
 }
-constexpr int kPathFieldsLayout = 3; // 1: no layout in the fingerprint; 2: no W2 record
+// 1: no layout in the fingerprint; 2: no W2 record; 3: no step acceptance record
+constexpr int kPathFieldsLayout = 4;
 
 // What a checkpoint must match to be resumed: the run's mesh, solid, law, material and path.
 std::string fingerprint(const SlopeLocalisation& s, const std::string& law) {
@@ -286,6 +288,9 @@ void drive(Solid& solid, PointLaw* law, const Tensor4& elastic, const SlopeLocal
     }
     const double u = read();
     out.load.push_back(p.lambda), out.crest.push_back(u);
+    out.step_residual.push_back(r.residual), out.step_noise.push_back(r.noise);
+    out.step_at_noise_floor.push_back(r.at_noise_floor ? 1 : 0);
+    out.step_iterations.push_back(r.iterations);
     if (phase == kArc && out.first_arc_step < 0)
       out.first_arc_step = static_cast<long>(out.load.size()) - 1;
     record_step(solid, law, work, phase == kArc, p.from, out);

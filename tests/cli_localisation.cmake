@@ -96,13 +96,15 @@ else()
   string(JSON kinetic LENGTH "${out}" runs 0 kinetic_mean_J)
   string(JSON surcharge GET "${out}" setup surcharge_Pa)
   string(JSON outside GET "${out}" runs 0 rev_pressure_at_end outside)
+  string(JSON accepted LENGTH "${out}" runs 0 step_accepted_at_noise_floor)
+  string(JSON residuals LENGTH "${out}" runs 0 step_residual)
   if(NOT stopped MATCHES "step limit" OR NOT steps EQUAL 7 OR NOT first EQUAL 5
      OR NOT ramped EQUAL 5 OR NOT loaded EQUAL 10)
     set(failures "${failures}\nrev slope: ${steps} steps (${first}, ${ramped}, ${loaded} g), stopped '${stopped}'")
   endif()
   if(NOT misfit LESS 1e-2 OR NOT meso EQUAL 7 OR NOT kinetic EQUAL 7 OR NOT surcharge EQUAL 100000
-     OR outside STREQUAL "")
-    set(failures "${failures}\nrev slope: misfit ${misfit}, ${meso} meso W2 and ${kinetic} kinetic entries, surcharge ${surcharge}")
+     OR outside STREQUAL "" OR NOT accepted EQUAL 7 OR NOT residuals EQUAL 7)
+    set(failures "${failures}\nrev slope: misfit ${misfit}, ${meso} meso W2, ${kinetic} kinetic, ${accepted} acceptance and ${residuals} residual entries, surcharge ${surcharge}")
   endif()
 endif()
 

@@ -42,6 +42,16 @@ TEST(SlopeLocalisation, ClassicalSlopeSoftensPastItsPeakAndItsPeakFollowsTheMesh
     EXPECT_GT(r->load_at_twice_peak, 0.0);      // reached twice the peak displacement ...
     EXPECT_LT(r->load_at_twice_peak, 0.97 * r->peak_load); // ... on a falling branch
     EXPECT_GE(r->end_crest, setup.past_peak * r->crest_at_peak);
+    // Every step's acceptance is on record: a smooth law converges to the tolerance, never
+    // at a noise floor (off), and in at least one iteration.
+    ASSERT_EQ(r->step_residual.size(), r->load.size());
+    ASSERT_EQ(r->step_at_noise_floor.size(), r->load.size());
+    ASSERT_EQ(r->step_iterations.size(), r->load.size());
+    for (std::size_t k = 0; k < r->load.size(); ++k) {
+      EXPECT_LE(r->step_residual[k], setup.newton.tolerance) << "step " << k;
+      EXPECT_EQ(r->step_at_noise_floor[k], 0.0) << "step " << k;
+      EXPECT_GE(r->step_iterations[k], 1.0) << "step " << k;
+    }
   }
   // The band is as narrow as the mesh lets it be, so halving the cells weakens the slope.
   EXPECT_LT(fine.peak_load, 0.97 * coarse.peak_load);

@@ -8,11 +8,17 @@ per run: model and mesh, Gauss points (REVs with --rev-scene), the first limit p
 factor, crest displacement), the factor at twice that displacement, where the run ended and
 why, the first step of the arc-length path with macro and meso W2 <= 0 (its factor, over the
 peak's, and its place), the vertical equilibrium misfit, Newton iterations and wall time.
+A second table: the gravity factor where the crest first reaches each of CREST mm (linear
+between steps; the path is compared at the same displacement, not at its largest step, whose
+place depends on the step size), and the steps the noise criterion accepted (runs since the
+acceptance record).
 """
 import glob
 import json
 import os
 import sys
+
+CREST_MM = (13, 15, 18, 21, 24, 30, 35, 40)
 
 
 def runs_of(d):
@@ -59,6 +65,34 @@ def main(dirs):
                 first(r.get("first_meso_w2_negative"), r) if r.get("meso_w2_min_normalised", [0]) else "-",
                 r.get("vertical_equilibrium_misfit", float("nan")), r["newton_iterations"], r["seconds"],
                 r["stopped"] or "twice the peak displacement"))
+
+    print()
+    print("| run | cells/height | " + " | ".join("%g mm" % c for c in CREST_MM)
+          + " | steps at the noise floor |")
+    print("|" + "---|" * (len(CREST_MM) + 3))
+    for d in dirs:
+        for r in runs_of(d):
+            print("| %s | %d | %s | %s |" % (
+                os.path.basename(os.path.normpath(d)), r["cells_per_height"],
+                " | ".join(at_crest(r, 1e-3 * c) for c in CREST_MM), noise_steps(r)))
+
+
+def at_crest(run, u):
+    """The gravity factor where the crest first reaches u (m), linear between steps."""
+    load, crest = run["gravity_factor"], run["crest_displacement_m"]
+    for k in range(1, len(crest)):
+        if crest[k - 1] < u <= crest[k]:
+            t = (u - crest[k - 1]) / (crest[k] - crest[k - 1])
+            return "%.2f" % (load[k - 1] + t * (load[k] - load[k - 1]))
+    return "-"
+
+
+def noise_steps(run):
+    """Steps accepted by the noise criterion, of all (not recorded before the record)."""
+    flags = run.get("step_accepted_at_noise_floor")
+    if flags is None:
+        return "not recorded"
+    return "%d of %d" % (sum(1 for f in flags if f), len(flags))
 
 
 if __name__ == "__main__":
