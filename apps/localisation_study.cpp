@@ -428,7 +428,8 @@ void write_kinetics(const RunDirectory& folder, double D, unsigned n,
 }
 
 void write_point_field(const RunDirectory& folder, double D, unsigned n,
-                       const std::vector<double>& field, const std::string& header) {
+                       const std::vector<double>& field, const std::string& header,
+                       const std::string& suffix) {
   std::string csv = header;
   char line[128];
   for (std::size_t i = 0; i + 3 < field.size(); i += 4) {
@@ -436,7 +437,7 @@ void write_point_field(const RunDirectory& folder, double D, unsigned n,
                   field[i + 3]);
     csv += line;
   }
-  io::write_atomically(folder.file(run_file(D, n) + ".csv"), csv);
+  io::write_atomically(folder.file(run_file(D, n) + suffix + ".csv"), csv);
 }
 
 std::string finish_study(const RunDirectory* folder, const nlohmann::json& j, bool root) {

@@ -67,9 +67,11 @@ std::unique_ptr<RunDirectory> open_study_folder(const LocalisationOptions& o, bo
 // The Drucker-Prager law's entries of a study's setup JSON, with units in their names.
 nlohmann::json material_json(const fem::DruckerPragerParameters& m);
 // One run's point field (x, y, a measure, its growth since the peak: four numbers a point) as
-// FOLDER/classical_N.csv or second_gradient_DD_N.csv under header (checked write).
+// FOLDER/classical_N<suffix>.csv or second_gradient_DD_N<suffix>.csv under header (checked
+// write).
 void write_point_field(const RunDirectory& folder, double D, unsigned n,
-                       const std::vector<double>& field, const std::string& header);
+                       const std::vector<double>& field, const std::string& header,
+                       const std::string& suffix = "");
 // One run's points' kinetic energy and burst share at each of its steps (points as
 // LocalisationRun::kinetics_points) as FOLDER/<run>_kinetics.csv (checked write).
 void write_kinetics(const RunDirectory& folder, double D, unsigned n,

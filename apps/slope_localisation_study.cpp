@@ -56,6 +56,21 @@ void apply_rev_scene(const RevScene& r, fem::SlopeLocalisation& s) {
   s.surcharge = r.in.pressure; // Loading/Confining pressure, by default the REVs' own
 }
 
+// The band where r's load first fell fem::kBandFall below its peak (step -1: it did not).
+nlohmann::json band_at_fall(const fem::SlopeLocalisationRun& r) {
+  const long k = r.fall_step;
+  const auto at = [&](const std::vector<double>& v) { return k >= 0 ? v.at(k) : 0.0; };
+  return {{"fall_from_peak", fem::kBandFall},
+          {"step", k},
+          {"gravity_factor", at(r.load)},
+          {"crest_displacement_m", at(r.crest)},
+          {"band_area_m2", r.band_at_fall.area},
+          {"band_length_m", r.band_at_fall.length},
+          {"band_width_m", r.band_at_fall.width},
+          {"band_width_cells", r.band_at_fall.cells},
+          {"band_point_scatter", r.band_at_fall.point_scatter}};
+}
+
 // A first W2 <= 0 event of run r at step k (-1: none; factor and crest 0), at (x, y).
 nlohmann::json first_event(const fem::SlopeLocalisationRun& r, long k, double x, double y) {
   const auto at = [k](const std::vector<double>& v) {
@@ -151,11 +166,12 @@ StudyOutput run_slope_localisation_study(const LocalisationOptions& o) {
            {"end_crest_displacement_m", r.end_crest},
            {"vertical_equilibrium_misfit", r.vertical_equilibrium},
            {"stopped", r.stopped},
-           {"band_area_m2", r.band_area},
-           {"band_length_m", r.band_length},
-           {"band_width_m", r.band_width},
-           {"band_width_cells", r.band_cells},
-           {"band_point_scatter", r.band_point_scatter},
+           {"band_area_m2", r.band.area},
+           {"band_length_m", r.band.length},
+           {"band_width_m", r.band.width},
+           {"band_width_cells", r.band.cells},
+           {"band_point_scatter", r.band.point_scatter},
+           {"band_at_fall", band_at_fall(r)},
            {"seconds", r.seconds},
            {"resumed_at_step", r.resumed_at},
            {"newton_iterations", r.iterations},
@@ -180,10 +196,11 @@ StudyOutput run_slope_localisation_study(const LocalisationOptions& o) {
         j["runs"].back()["rev_pressure_at_end"] =
             rev_pressure_report(*law, rev->in.pressure_range, tag);
       if (root) print_row(j["runs"].back());
-      if (folder)
-        write_point_field(*folder, D, n, r.field,
-                          rev ? "x_m,y_m,shear_strain,growth_since_peak\n"
-                              : "x_m,y_m,plastic_shear_strain,growth_since_peak\n");
+      const char* header = rev ? "x_m,y_m,shear_strain,growth_since_peak\n"
+                               : "x_m,y_m,plastic_shear_strain,growth_since_peak\n";
+      if (folder) write_point_field(*folder, D, n, r.field, header);
+      if (folder && r.fall_step >= 0)
+        write_point_field(*folder, D, n, r.field_at_fall, header, "_fall");
       checkpoints.finish(tag, j["runs"].back());
     }
   return {finish_study(folder.get(), j, root), 0};

@@ -48,8 +48,8 @@ constexpr double kToeZone = 0.25;
 // whose mean growth exceeds half the largest such mean; its width is their area over its
 // length (the largest distance between two of their centres).
 template <class Solid>
-void measure_band(const Solid& solid, bool point_law, const std::vector<double>& at_peak,
-                  const SlopeLocalisation& s, SlopeLocalisationRun& out) {
+SlopeBand measure_band(const Solid& solid, bool point_law, const std::vector<double>& at_peak,
+                       const SlopeLocalisation& s, std::vector<double>& field) {
   const MPI_Comm comm = MPI_COMM_WORLD;
   std::vector<double> points; // x, y, kappa, growth, weight
   std::size_t k = 0;
@@ -71,9 +71,10 @@ void measure_band(const Solid& solid, bool point_law, const std::vector<double>&
     const double sd = std::sqrt(std::max(0.0, square / area - mean * mean));
     cells.insert(cells.end(), {x, y, area, mean, sd});
   }
+  field.clear();
   for (const auto& part : dealii::Utilities::MPI::all_gather(comm, points))
     for (std::size_t i = 0; i + 4 < part.size(); i += 5)
-      out.field.insert(out.field.end(), {part[i], part[i + 1], part[i + 2], part[i + 3]});
+      field.insert(field.end(), {part[i], part[i + 1], part[i + 2], part[i + 3]});
   std::vector<double> all;
   for (const auto& part : dealii::Utilities::MPI::all_gather(comm, cells))
     all.insert(all.end(), part.begin(), part.end());
@@ -84,20 +85,22 @@ void measure_band(const Solid& solid, bool point_law, const std::vector<double>&
   double most = 0;
   for (std::size_t i = 0; i + 4 < all.size(); i += 5)
     if (beyond_toe(i)) most = std::max(most, all[i + 3]);
+  SlopeBand out;
   std::vector<dealii::Point<2>> band;
   double scatter = 0;
   for (std::size_t i = 0; i + 4 < all.size(); i += 5)
     if (most > 0 && beyond_toe(i) && all[i + 3] > 0.5 * most) {
-      out.band_area += all[i + 2];
+      out.area += all[i + 2];
       scatter += all[i + 4] / all[i + 3];
       band.emplace_back(all[i], all[i + 1]);
     }
   for (std::size_t i = 0; i < band.size(); ++i)
     for (std::size_t j = i + 1; j < band.size(); ++j)
-      out.band_length = std::max(out.band_length, band[i].distance(band[j]));
-  if (out.band_length > 0) out.band_width = out.band_area / out.band_length;
-  out.band_cells = out.band_width * s.geometry.cells_per_height / s.geometry.height;
-  out.band_point_scatter = band.empty() ? 0.0 : scatter / static_cast<double>(band.size());
+      out.length = std::max(out.length, band[i].distance(band[j]));
+  if (out.length > 0) out.width = out.area / out.length;
+  out.cells = out.width * s.geometry.cells_per_height / s.geometry.height;
+  out.point_scatter = band.empty() ? 0.0 : scatter / static_cast<double>(band.size());
+  return out;
 }
 
 // The vertical equilibrium check of SlopeLocalisationRun at gravity factor lambda (all ranks):
@@ -189,11 +192,14 @@ auto path_fields(PathState& p, SlopeLocalisationRun& out) {
     ar& out.meso_w2_min_normalised& out.kinetic_mean& out.first_w2_step& out.first_meso_w2_step;
     ar& out.first_w2_x& out.first_w2_y& out.first_meso_w2_x& out.first_meso_w2_y;
     ar& out.first_arc_step& out.step_residual& out.step_noise& out.step_at_noise_floor;
-    ar& out.step_iterations;
+    ar& out.step_iterations& out.fall_step& out.band_at_fall.area& out.band_at_fall.length;
+    ar& out.band_at_fall.width& out.band_at_fall.cells& out.band_at_fall.point_scatter;
+    ar& out.field_at_fall;
   };
 }
-// 1: no layout in the fingerprint; 2: no W2 record; 3: no step acceptance record
-constexpr int kPathFieldsLayout = 4;
+// 1: no layout in the fingerprint; 2: no W2 record; 3: no step acceptance record; 4: no band
+// at the fall
+constexpr int kPathFieldsLayout = 5;
 
 // What a checkpoint must match to be resumed: the run's mesh, solid, law, material and path.
 std::string fingerprint(const SlopeLocalisation& s, const std::string& law) {
@@ -299,6 +305,10 @@ void drive(Solid& solid, PointLaw* law, const Tensor4& elastic, const SlopeLocal
       p.peak_index = out.load.size() - 1;
     }
     p.passed = p.passed || p.lambda < (1 - kFall) * out.peak_load;
+    if (p.passed && out.fall_step < 0 && p.lambda <= (1 - kBandFall) * out.peak_load) {
+      out.fall_step = static_cast<long>(out.load.size()) - 1;
+      out.band_at_fall = measure_band(solid, law != nullptr, p.at_peak, s, out.field_at_fall);
+    }
     if (p.passed && u >= s.past_peak * out.crest_at_peak) break;
     if (p.lambda <= 0) { // beyond it gravity would pull the slope up: no longer a slope
       out.stopped = "the gravity factor fell to zero: the slope has no strength left";
@@ -324,7 +334,7 @@ void drive(Solid& solid, PointLaw* law, const Tensor4& elastic, const SlopeLocal
       out.load_at_twice_peak = out.load[k - 1] + t * (out.load[k] - out.load[k - 1]);
       break;
     }
-  measure_band(solid, law != nullptr, p.at_peak, s, out);
+  out.band = measure_band(solid, law != nullptr, p.at_peak, s, out.field);
   if (!out.load.empty()) out.vertical_equilibrium = vertical_equilibrium(solid, s, p.lambda);
   finish();
 }

@@ -48,6 +48,19 @@ struct SlopeLocalisation {
   NewtonSettings newton;
 };
 
+// A slope's band, read on cell means beyond a quarter of the height from the toe (a corner
+// singularity): the cells whose mean plastic shear strain grew since the peak by more than
+// half the largest such growth; their area (m^2), the band's length (the largest distance
+// between two of their centres, m) and width = area / length (m), that width in cells, and
+// the mean over those cells of the points' scatter about the cell mean over that mean (an
+// oscillation between points of one cell the second-gradient term does not see).
+struct SlopeBand {
+  double area = 0, length = 0, width = 0, cells = 0, point_scatter = 0;
+};
+
+// The load's fall from the peak at which the band is also read (SlopeLocalisationRun).
+constexpr double kBandFall = 0.1;
+
 struct SlopeLocalisationRun {
   unsigned cells_per_height = 0;
   unsigned long cells = 0, dofs = 0;
@@ -65,17 +78,14 @@ struct SlopeLocalisationRun {
   // y_s the surface's height; y from the base); this is the relative misfit.
   double vertical_equilibrium = -1;
   std::string stopped; // why the run stopped before past_peak ("" if it did not)
-  // The band, read on cell means beyond a quarter of the height from the toe (a corner
-  // singularity): the cells whose mean plastic shear strain grew since the peak by more than
-  // half the largest such growth; their area (m^2), the band's length (the largest distance
-  // between two of their centres, m) and width = area / length (m), that width in cells, and
-  // the mean over those cells of the points' scatter about the cell mean over that mean (an
-  // oscillation between points of one cell the second-gradient term does not see).
-  double band_area = 0, band_length = 0, band_width = 0, band_cells = 0;
-  double band_point_scatter = 0;
+  // The band at the end, and where the load first fell kBandFall below the peak (a state
+  // two meshes share; the end is not one: a path may snap back to zero load). fall_step: that
+  // step's index (-1: the load never fell so far).
+  SlopeBand band, band_at_fall;
+  long fall_step = -1;
   // Every point at the end (all ranks): x, y (m), plastic shear strain, its growth since the
-  // peak, four numbers a point.
-  std::vector<double> field;
+  // peak, four numbers a point; field_at_fall: the same at fall_step.
+  std::vector<double> field, field_at_fall;
   // Step by step (as load): the area fraction where W2 = dsigma : deps <= 0 (2.4) and the
   // least W2 / (|dsigma| |deps|); the law's own W2 likewise (an REV's meso Weber W2, empty for
   // a law without one) and the area-mean of its points' internal kinetic energy (J, an REV's

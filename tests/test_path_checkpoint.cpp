@@ -60,7 +60,9 @@ void expect_same_path(const SlopeLocalisationRun& a, const SlopeLocalisationRun&
   }
   same(a.peak_load, b.peak_load, "peak", 0);
   same(a.load_at_twice_peak, b.load_at_twice_peak, "load at twice the peak displacement", 0);
-  same(a.band_width, b.band_width, "band width", 0);
+  same(a.band.width, b.band.width, "band width", 0);
+  EXPECT_EQ(a.fall_step, b.fall_step);
+  same(a.band_at_fall.width, b.band_at_fall.width, "band width at the fall", 0);
   ASSERT_EQ(a.field.size(), b.field.size());
   for (std::size_t k = 0; k < a.field.size(); ++k)
     EXPECT_NEAR(a.field[k], b.field[k], tol * std::max(1.0, std::abs(a.field[k]))) << "field " << k;

@@ -24,7 +24,7 @@ void print(const char* model, const SlopeLocalisationRun& r) {
               "at twice that, band %.4f m (%.2f cells, point scatter %.2f), %zu steps, %u Newton "
               "iterations, %.1f s%s%s\n",
               model, r.cells_per_height, r.peak_load, r.crest_at_peak, r.load_at_twice_peak,
-              r.band_width, r.band_cells, r.band_point_scatter, r.load.size(), r.iterations,
+              r.band.width, r.band.cells, r.band.point_scatter, r.load.size(), r.iterations,
               r.seconds, r.stopped.empty() ? "" : ", stopped: ", r.stopped.c_str());
 }
 
@@ -138,14 +138,21 @@ TEST(SlopeLocalisation, SecondGradientCurveHoldsOnTwoMeshesWhereTheClassicalOneF
     ASSERT_TRUE(r->stopped.empty()) << r->stopped;
     ASSERT_GT(r->load_at_twice_peak, 0.0);
     EXPECT_LT(r->load_at_twice_peak, 0.9 * r->peak_load); // softening, not hardening again
+    // The band is also read, with the field, where the load first fell kBandFall below it.
+    const long fall = r->fall_step;
+    ASSERT_GE(fall, 1);
+    EXPECT_LE(r->load[fall], (1 - kBandFall) * r->peak_load);
+    EXPECT_GT(r->load[fall - 1], (1 - kBandFall) * r->peak_load);
+    EXPECT_GT(r->band_at_fall.width, 0.0);
+    EXPECT_EQ(r->field_at_fall.size(), r->field.size());
   }
   // The classical band is under a cell on both meshes, so it halves in metres and the slope
   // weakens with the mesh.
-  EXPECT_LT(classical16.band_cells, 1.0);
-  EXPECT_LT(classical16.band_width, 0.7 * classical8.band_width);
+  EXPECT_LT(classical16.band.cells, 1.0);
+  EXPECT_LT(classical16.band.width, 0.7 * classical8.band.width);
   EXPECT_LT(classical16.peak_load, 0.95 * classical8.peak_load);
   // The second-gradient band spans more than a cell and its curve holds within 2 %.
-  EXPECT_GT(regularised16.band_cells, 1.2);
+  EXPECT_GT(regularised16.band.cells, 1.2);
   EXPECT_NEAR(regularised16.peak_load / regularised8.peak_load, 1.0, 0.02);
   EXPECT_NEAR(regularised16.load_at_twice_peak / regularised8.load_at_twice_peak, 1.0, 0.02);
   // And it is stronger than the classical solid on either mesh (its double stress adds work).
