@@ -5,9 +5,11 @@
 // SIGINT / SIGTERM) and each finished run's JSON, so that --resume continues the study.
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <utility>
 
 #include "apps/localisation_rev.hpp"
 #include "apps/localisation_study.hpp"
@@ -54,6 +56,13 @@ void apply_rev_scene(const RevScene& r, fem::SlopeLocalisation& s) {
     throw r.prm->invalid("Loading/Step", "the load-controlled step after the ramp must be > 0");
   s.newton = r.in.newton;
   s.surcharge = r.in.pressure; // Loading/Confining pressure, by default the REVs' own
+}
+
+// The largest gravity factor of r's path and the crest's displacement there (0, 0: no step):
+// with REVs the first limit point (peak_load) can be a dip within their noise.
+std::pair<double, double> largest(const fem::SlopeLocalisationRun& r) {
+  const auto k = std::max_element(r.load.begin(), r.load.end()) - r.load.begin();
+  return r.load.empty() ? std::pair{0.0, 0.0} : std::pair{r.load[k], r.crest[k]};
 }
 
 // The band where r's load first fell fem::kBandFall below its peak (step -1: it did not).
@@ -161,6 +170,8 @@ StudyOutput run_slope_localisation_study(const LocalisationOptions& o) {
            {"cells", r.cells},
            {"dofs", r.dofs},
            {"peak_gravity_factor", r.peak_load},
+           {"largest_gravity_factor", largest(r).first},
+           {"crest_displacement_at_largest_m", largest(r).second},
            {"crest_displacement_at_peak_m", r.crest_at_peak},
            {"gravity_factor_at_twice_peak_displacement", r.load_at_twice_peak},
            {"end_crest_displacement_m", r.end_crest},

@@ -98,13 +98,16 @@ else()
   string(JSON outside GET "${out}" runs 0 rev_pressure_at_end outside)
   string(JSON accepted LENGTH "${out}" runs 0 step_accepted_at_noise_floor)
   string(JSON residuals LENGTH "${out}" runs 0 step_residual)
+  string(JSON largest GET "${out}" runs 0 largest_gravity_factor)
+  string(JSON last GET "${out}" runs 0 gravity_factor 6)
   if(NOT stopped MATCHES "step limit" OR NOT steps EQUAL 7 OR NOT first EQUAL 5
      OR NOT ramped EQUAL 5 OR NOT loaded EQUAL 10)
     set(failures "${failures}\nrev slope: ${steps} steps (${first}, ${ramped}, ${loaded} g), stopped '${stopped}'")
   endif()
   if(NOT misfit LESS 1e-2 OR NOT meso EQUAL 7 OR NOT kinetic EQUAL 7 OR NOT surcharge EQUAL 100000
-     OR outside STREQUAL "" OR NOT accepted EQUAL 7 OR NOT residuals EQUAL 7)
-    set(failures "${failures}\nrev slope: misfit ${misfit}, ${meso} meso W2, ${kinetic} kinetic, ${accepted} acceptance and ${residuals} residual entries, surcharge ${surcharge}")
+     OR outside STREQUAL "" OR NOT accepted EQUAL 7 OR NOT residuals EQUAL 7
+     OR largest LESS loaded OR largest LESS last)
+    set(failures "${failures}\nrev slope: misfit ${misfit}, ${meso} meso W2, ${kinetic} kinetic, ${accepted} acceptance and ${residuals} residual entries, largest ${largest} g, surcharge ${surcharge}")
   endif()
 endif()
 

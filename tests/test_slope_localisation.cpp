@@ -21,11 +21,11 @@ namespace {
 void print(const char* model, const SlopeLocalisationRun& r) {
   if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) != 0) return;
   std::printf("%s, %u cells per height: peak %.3f g at a crest displacement of %.5f m, %.3f g "
-              "at twice that, band %.4f m (%.2f cells, point scatter %.2f), %zu steps, %u Newton "
-              "iterations, %.1f s%s%s\n",
+              "at twice that, band %.4f m (%.2f cells, point scatter %.2f; %.4f m where the load "
+              "fell 10 %%), %zu steps, %u Newton iterations, %.1f s%s%s\n",
               model, r.cells_per_height, r.peak_load, r.crest_at_peak, r.load_at_twice_peak,
-              r.band.width, r.band.cells, r.band.point_scatter, r.load.size(), r.iterations,
-              r.seconds, r.stopped.empty() ? "" : ", stopped: ", r.stopped.c_str());
+              r.band.width, r.band.cells, r.band.point_scatter, r.band_at_fall.width, r.load.size(),
+              r.iterations, r.seconds, r.stopped.empty() ? "" : ", stopped: ", r.stopped.c_str());
 }
 
 } // namespace

@@ -10,8 +10,9 @@ why, the first step of the arc-length path with macro and meso W2 <= 0 (its fact
 peak's, and its place), the vertical equilibrium misfit, Newton iterations and wall time.
 A second table: the gravity factor where the crest first reaches each of CREST mm (linear
 between steps; the path is compared at the same displacement, not at its largest step, whose
-place depends on the step size), and the steps the noise criterion accepted (runs since the
-acceptance record).
+place depends on the step size), the largest factor of the path (with REVs a first limit
+point can be a dip within the noise) and the steps the noise criterion accepted (runs since
+the acceptance record).
 """
 import glob
 import json
@@ -68,13 +69,16 @@ def main(dirs):
 
     print()
     print("| run | cells/height | " + " | ".join("%g mm" % c for c in CREST_MM)
-          + " | steps at the noise floor |")
-    print("|" + "---|" * (len(CREST_MM) + 3))
+          + " | largest [g] (crest [mm]) | steps at the noise floor |")
+    print("|" + "---|" * (len(CREST_MM) + 4))
     for d in dirs:
         for r in runs_of(d):
-            print("| %s | %d | %s | %s |" % (
+            load = r["gravity_factor"]
+            k = max(range(len(load)), key=lambda i: load[i])
+            print("| %s | %d | %s | %.2f (%.1f) | %s |" % (
                 os.path.basename(os.path.normpath(d)), r["cells_per_height"],
-                " | ".join(at_crest(r, 1e-3 * c) for c in CREST_MM), noise_steps(r)))
+                " | ".join(at_crest(r, 1e-3 * c) for c in CREST_MM), load[k],
+                1e3 * r["crest_displacement_m"][k], noise_steps(r)))
 
 
 def at_crest(run, u):
