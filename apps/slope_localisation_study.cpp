@@ -65,31 +65,36 @@ std::pair<double, double> largest(const fem::SlopeLocalisationRun& r) {
   return r.load.empty() ? std::pair{0.0, 0.0} : std::pair{r.load[k], r.crest[k]};
 }
 
+// Step k of r's path (-1: none; factor and crest 0): its index, gravity factor and crest.
+nlohmann::json path_step(const fem::SlopeLocalisationRun& r, long k) {
+  const auto at = [k](const std::vector<double>& v) {
+    return k >= 0 ? v.at(static_cast<std::size_t>(k)) : 0.0;
+  };
+  return {{"step", k}, {"gravity_factor", at(r.load)}, {"crest_displacement_m", at(r.crest)}};
+}
+
+// A band's entries of a run's JSON, with units in their names.
+nlohmann::json band_json(const fem::SlopeBand& b) {
+  return {{"band_area_m2", b.area},
+          {"band_length_m", b.length},
+          {"band_width_m", b.width},
+          {"band_width_cells", b.cells},
+          {"band_point_scatter", b.point_scatter}};
+}
+
 // The band where r's load first fell fem::kBandFall below its peak (step -1: it did not).
 nlohmann::json band_at_fall(const fem::SlopeLocalisationRun& r) {
-  const long k = r.fall_step;
-  const auto at = [&](const std::vector<double>& v) { return k >= 0 ? v.at(k) : 0.0; };
-  return {{"fall_from_peak", fem::kBandFall},
-          {"step", k},
-          {"gravity_factor", at(r.load)},
-          {"crest_displacement_m", at(r.crest)},
-          {"band_area_m2", r.band_at_fall.area},
-          {"band_length_m", r.band_at_fall.length},
-          {"band_width_m", r.band_at_fall.width},
-          {"band_width_cells", r.band_at_fall.cells},
-          {"band_point_scatter", r.band_at_fall.point_scatter}};
+  nlohmann::json j = path_step(r, r.fall_step);
+  j.update(band_json(r.band_at_fall));
+  j["fall_from_peak"] = fem::kBandFall;
+  return j;
 }
 
 // A first W2 <= 0 event of run r at step k (-1: none; factor and crest 0), at (x, y).
 nlohmann::json first_event(const fem::SlopeLocalisationRun& r, long k, double x, double y) {
-  const auto at = [k](const std::vector<double>& v) {
-    return k >= 0 ? v.at(static_cast<std::size_t>(k)) : 0.0;
-  };
-  return {{"step", k},
-          {"gravity_factor", at(r.load)},
-          {"crest_displacement_m", at(r.crest)},
-          {"x_m", x},
-          {"y_m", y}};
+  nlohmann::json j = path_step(r, k);
+  j["x_m"] = x, j["y_m"] = y;
+  return j;
 }
 
 } // namespace
@@ -162,6 +167,7 @@ StudyOutput run_slope_localisation_study(const LocalisationOptions& o) {
         checkpoints.interrupted(tag, r.load.size());
         return {"", 3};
       }
+      const std::pair<double, double> top = largest(r);
       j["runs"].push_back(
           {{"model", D > 0 ? "second-gradient" : "classical"},
            {"modulus_N", D},
@@ -170,18 +176,13 @@ StudyOutput run_slope_localisation_study(const LocalisationOptions& o) {
            {"cells", r.cells},
            {"dofs", r.dofs},
            {"peak_gravity_factor", r.peak_load},
-           {"largest_gravity_factor", largest(r).first},
-           {"crest_displacement_at_largest_m", largest(r).second},
+           {"largest_gravity_factor", top.first},
+           {"crest_displacement_at_largest_m", top.second},
            {"crest_displacement_at_peak_m", r.crest_at_peak},
            {"gravity_factor_at_twice_peak_displacement", r.load_at_twice_peak},
            {"end_crest_displacement_m", r.end_crest},
            {"vertical_equilibrium_misfit", r.vertical_equilibrium},
            {"stopped", r.stopped},
-           {"band_area_m2", r.band.area},
-           {"band_length_m", r.band.length},
-           {"band_width_m", r.band.width},
-           {"band_width_cells", r.band.cells},
-           {"band_point_scatter", r.band.point_scatter},
            {"band_at_fall", band_at_fall(r)},
            {"seconds", r.seconds},
            {"resumed_at_step", r.resumed_at},
@@ -203,6 +204,7 @@ StudyOutput run_slope_localisation_study(const LocalisationOptions& o) {
            {"step_newton_iterations", r.step_iterations},
            {"gravity_factor", r.load},
            {"crest_displacement_m", r.crest}});
+      j["runs"].back().update(band_json(r.band));
       if (law)
         j["runs"].back()["rev_pressure_at_end"] =
             rev_pressure_report(*law, rev->in.pressure_range, tag);
