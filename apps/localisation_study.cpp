@@ -363,6 +363,7 @@ StudyOutput run_localisation_study(const LocalisationOptions& o) {
            {"w2_negative_area_fraction", r.w2_negative_fraction},
            {"w2_min_normalised", r.w2_min_normalised}});
       j["runs"].back()["resumed_at_step"] = r.resumed_at;
+      j["runs"].back().update(acceptance_json(r.acceptance));
       if (law)
         j["runs"].back()["rev_pressure_at_end"] =
             rev_pressure_report(*law, rev->in.pressure_range, tag);
@@ -401,6 +402,14 @@ nlohmann::json material_json(const fem::DruckerPragerParameters& m) {
           {"poisson", m.poisson},           {"cohesion_Pa", m.cohesion},
           {"friction_deg", m.friction_deg}, {"dilatancy_deg", m.dilatancy_deg},
           {"softening_Pa", m.softening},    {"residual_cohesion_Pa", m.residual_cohesion}};
+}
+
+nlohmann::json acceptance_json(const fem::StepAcceptance& a) {
+  return {{"step_residual", a.residual},
+          {"step_residual_noise", a.noise},
+          {"step_accepted_at_noise_floor", a.at_noise_floor},
+          {"step_newton_iterations", a.iterations},
+          {"step_stabilisation_share", a.stabilisation_share}};
 }
 
 // The run's file name in the study folder (without its extension).

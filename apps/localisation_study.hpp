@@ -66,6 +66,8 @@ std::string check_study_folder(const LocalisationOptions& o);
 std::unique_ptr<RunDirectory> open_study_folder(const LocalisationOptions& o, bool root);
 // The Drucker-Prager law's entries of a study's setup JSON, with units in their names.
 nlohmann::json material_json(const fem::DruckerPragerParameters& m);
+// A path's step acceptance (fem/solid.hpp) as the run's step_* entries.
+nlohmann::json acceptance_json(const fem::StepAcceptance& a);
 // One run's point field (x, y, a measure, its growth since the peak: four numbers a point) as
 // FOLDER/classical_N<suffix>.csv or second_gradient_DD_N<suffix>.csv under header (checked
 // write).

@@ -198,13 +198,10 @@ StudyOutput run_slope_localisation_study(const LocalisationOptions& o) {
            {"meso_w2_negative_area_fraction", r.meso_w2_negative_fraction},
            {"meso_w2_min_normalised", r.meso_w2_min_normalised},
            {"kinetic_mean_J", r.kinetic_mean},
-           {"step_residual", r.step_residual},
-           {"step_residual_noise", r.step_noise},
-           {"step_accepted_at_noise_floor", r.step_at_noise_floor},
-           {"step_newton_iterations", r.step_iterations},
            {"gravity_factor", r.load},
            {"crest_displacement_m", r.crest}});
       j["runs"].back().update(band_json(r.band));
+      j["runs"].back().update(acceptance_json(r.acceptance));
       if (law)
         j["runs"].back()["rev_pressure_at_end"] =
             rev_pressure_report(*law, rev->in.pressure_range, tag);

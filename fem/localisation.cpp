@@ -143,14 +143,15 @@ auto path_fields(PathState& p, double& target, LocalisationRun& o) {
     ar& o.window_min_normalised& o.first_window_w2& o.first_window_w2_x& o.first_window_w2_y;
     ar& o.window_negative& o.window_negative_points& o.meso_w2_negative_fraction;
     ar& o.meso_w2_min_normalised& o.first_meso_w2_step& o.first_meso_w2_x& o.first_meso_w2_y;
-    ar& p.kinetics;
+    ar& p.kinetics& o.acceptance;
   };
 }
 
 // The layout of path_fields: raise it with every change there, so that a checkpoint of another
 // layout is refused by its fingerprint rather than read into the wrong fields (the archive
-// cannot tell). 2: the W2 windows, the law's W2 and the internal-motion history.
-constexpr int kPathFieldsLayout = 2;
+// cannot tell). 2: the W2 windows, the law's W2 and the internal-motion history; 3: each
+// step's acceptance.
+constexpr int kPathFieldsLayout = 3;
 
 // What a checkpoint must match to be resumed: the mesh, the solid, the law and the path.
 std::string fingerprint(const BiaxialLocalisation& s, unsigned nx, const std::string& law) {
@@ -161,7 +162,8 @@ std::string fingerprint(const BiaxialLocalisation& s, unsigned nx, const std::st
              "confining", s.confining)("axial_strain", s.axial_strain)("steps", s.steps)(
              "weak_size", s.weak_size)("weak_cohesion", s.weak_cohesion)("D", s.modulus)(
              "dissipation", s.dissipation_control)("arc", s.arc_length)("switch", s.switch_slope)(
-             "w2_window", s.w2_window)("layout", kPathFieldsLayout)
+             "w2_window", s.w2_window)("layout", kPathFieldsLayout)("stabilisation",
+                                                                    s.newton.stabilisation)
       .str();
 }
 
@@ -360,6 +362,7 @@ void drive(Solid& solid, double& target, const Tensor4& elastic, PointLaw* law,
       continue;
     }
     solid.commit();
+    out.acceptance.record(r);
     if (cuts > 0 && ++successes >= 2)
       (controlled ? tau : increment) *= 2, --cuts, successes = 0;
     else if (controlled && cuts == 0 && r.iterations <= 6)

@@ -68,6 +68,8 @@ struct LocalisationRun {
   // Every point at the end (all ranks): x, y (m), plastic shear strain, its growth since the
   // peak, four numbers a point.
   std::vector<double> field;
+  // Step by step, as strain's entries after the first (fem/solid.hpp).
+  StepAcceptance acceptance;
   unsigned iterations = 0, failed_steps = 0; // Newton iterations of all solves; cut steps
   double seconds = 0;                        // wall time of the whole path, resumed parts summed
   bool interrupted = false;                  // checkpoints.stop ended it: its checkpoint is written

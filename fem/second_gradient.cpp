@@ -149,6 +149,8 @@ double SecondGradientSolid::assemble(bool matrix, const dealii::PETScWrappers::M
   dealii::Vector<double> cell_rhs(n), cell_rate(n);
   std::vector<dealii::types::global_dof_index> dofs(n);
   std::vector<dealii::Tensor<2, 2>> dgrad(nq), grad(nq), v(nq), lam(nq);
+  std::vector<Vec2> du_q(nq); // the step's displacement, for the stabilisation
+  const double k_stab = density_ * newton_.stabilisation;
   std::vector<dealii::Tensor<3, 2>> gv(nq);
   std::vector<Tensor2> B(n);
   std::vector<dealii::Tensor<2, 2>> Gu(n), Pv(n), Pl(n);
@@ -184,6 +186,7 @@ double SecondGradientSolid::assemble(bool matrix, const dealii::PETScWrappers::M
     fv[kV].get_function_values(whole, v);
     fv[kV].get_function_gradients(whole, gv);
     fv[kLambda].get_function_values(whole, lam);
+    if (k_stab > 0) fv[kU].get_function_values(ghosted, du_q);
     for (auto& l : lam)
       l *= lambda_scale_;
     const auto points = history_.get_data(cell);
@@ -211,7 +214,10 @@ double SecondGradientSolid::assemble(bool matrix, const dealii::PETScWrappers::M
              dealii::scalar_product(lam[q], Gu[i] - Pv[i]) - dealii::scalar_product(Pl[i], c)) *
             jxw;
         const double bi = (fv[kU].value(i, q) * b) * jxw;
-        cell_rhs(i) += bi - fi;
+        // The stabilisation resists the step's motion; a force on the solid, not in f_int's
+        // scale, so that the convergence test weighs the solid's equilibrium.
+        const double si = k_stab > 0 ? k_stab * (fv[kU].value(i, q) * du_q[q]) * jxw : 0.0;
+        cell_rhs(i) += bi - fi - si;
         if (load_rate) cell_rate(i) += (fv[kU].value(i, q) * rate) * density_ * jxw;
         f_ext2 += bi * bi, f_int2 += fi * fi;
         if (!matrix) continue;
@@ -221,7 +227,7 @@ double SecondGradientSolid::assemble(bool matrix, const dealii::PETScWrappers::M
         for (unsigned j = 0; j < n; ++j) {
           double a = 0;
           if (field[i] == 0)
-            a = field[j] == 0 ? DBi * B[j]
+            a = field[j] == 0 ? DBi * B[j] + k_stab * (fv[kU].value(i, q) * fv[kU].value(j, q))
                               : (field[j] == 2 ? -dealii::scalar_product(Pl[j], Gu[i]) : 0.0);
           else if (field[i] == 1)
             a = field[j] == 1 ? modulus_ * dealii::scalar_product(Gv[i], Gv[j])
@@ -249,6 +255,30 @@ double SecondGradientSolid::assemble(bool matrix, const dealii::PETScWrappers::M
   if (motion_rate) motion_rate->compress(dealii::VectorOperation::add);
   if (load_rate) load_rate->compress(dealii::VectorOperation::add);
   return std::sqrt(dealii::Utilities::MPI::sum(std::max(f_ext2, f_int2), comm_));
+}
+
+double SecondGradientSolid::stabilisation_share(const Vec2& gravity) const {
+  if (!(newton_.stabilisation > 0)) return 0;
+  dealii::PETScWrappers::MPI::Vector ghosted(owned_, relevant_, comm_);
+  ghosted = step_;
+  dealii::FEValues<2> fv(fe_, quadrature_, dealii::update_values | dealii::update_JxW_values);
+  std::vector<Vec2> du(quadrature_.size());
+  std::vector<double> sums{0, 0}; // int k |du|^2, int g.du (per density)
+  for (const auto& cell : dof_.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    fv.reinit(cell);
+    fv[kU].get_function_values(ghosted, du);
+    for (unsigned q = 0; q < du.size(); ++q)
+      sums[0] += newton_.stabilisation * du[q].norm_square() * fv.JxW(q),
+          sums[1] += (gravity * du[q]) * fv.JxW(q);
+  }
+  dealii::Utilities::MPI::sum(sums, comm_, sums);
+  return sums[0] / std::max(std::fabs(sums[1]), 1e-300);
+}
+
+StepReport SecondGradientSolid::finished(StepReport r, const Vec2& gravity) const {
+  if (r.converged) r.stabilisation_share = stabilisation_share(gravity);
+  return r;
 }
 
 void SecondGradientSolid::revert() {
@@ -284,7 +314,7 @@ StepReport SecondGradientSolid::solve(const Vec2& gravity) {
         report.iterations = it;
         report.residual = residual;
         if (accept_residual(residual, newton_.tolerance, newton_.noise_factor, report))
-          return report;
+          return finished(report, gravity);
         if (it == newton_.max_iterations) {
           report.failure = "no convergence in " + std::to_string(it) + " iterations";
           break;
@@ -320,7 +350,7 @@ StepReport SecondGradientSolid::solve(const Vec2& gravity) {
         std::fprintf(stderr, "  newton %u: residual %.3e |correction| %.3e step %.3g\n", it,
                      residual, s * delta.l2_norm(), s);
       if (!first && small_correction(std::max(plain, s * u_norm(delta)), it, gravity, report)) {
-        if (report.converged) return report;
+        if (report.converged) return finished(report, gravity);
         break;
       }
     }

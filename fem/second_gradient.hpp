@@ -12,8 +12,8 @@
 // v undetermined between the cell means that lambda fixes).
 // The Newton system is the saddle point of those three fields (symmetric for an associated
 // law), solved by MUMPS, with the residual backtracking of QuasiStaticSolid and, for a rough
-// law (REVs), its NewtonSettings' correction criterion (on the displacement dofs) and noise
-// floor criterion.
+// law (REVs), its NewtonSettings' correction criterion (on the displacement dofs), noise
+// floor criterion and stabilisation.
 #pragma once
 
 #include <deal.II/base/quadrature_lib.h>
@@ -142,6 +142,10 @@ private:
   // the states then set at step_; true when it ended the step (report says how).
   bool small_correction(double correction, unsigned it, const Vec2& gravity, StepReport& report);
   void revert();
+  // StepReport::stabilisation_share of step_ under density * gravity (collective).
+  double stabilisation_share(const Vec2& gravity) const;
+  // r with its stabilisation share when it converged, for returning (collective).
+  StepReport finished(StepReport r, const Vec2& gravity) const;
   // L2 norm of x's displacement dofs, all ranks (collective).
   double u_norm(const dealii::PETScWrappers::MPI::Vector& x) const;
 

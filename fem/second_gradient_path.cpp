@@ -63,13 +63,14 @@ StepReport SecondGradientSolid::solve(double& motion, const ArcLengthControl& co
                                       const Vec2& gravity) {
   ArcLengthSystem sys = arc_length_system([gravity](double) { return gravity; }, false);
   sys.make_motion = [&] { make_motion_constraints(control.boundary, control.direction); };
-  return arc_length_step(sys, newton_, control, last_step_, step_, motion);
+  return finished(arc_length_step(sys, newton_, control, last_step_, step_, motion), gravity);
 }
 
 StepReport SecondGradientSolid::solve(const std::function<Vec2(double)>& gravity, double& lambda,
                                       const LoadArcLengthControl& control) {
-  return load_arc_length_step(arc_length_system(gravity, true), newton_, control, last_step_, step_,
-                              lambda);
+  const StepReport r = load_arc_length_step(arc_length_system(gravity, true), newton_, control,
+                                            last_step_, step_, lambda);
+  return finished(r, gravity(lambda));
 }
 
 } // namespace mesogran::fem

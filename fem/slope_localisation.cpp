@@ -191,8 +191,8 @@ auto path_fields(PathState& p, SlopeLocalisationRun& out) {
     ar& out.w2_negative_fraction& out.w2_min_normalised& out.meso_w2_negative_fraction;
     ar& out.meso_w2_min_normalised& out.kinetic_mean& out.first_w2_step& out.first_meso_w2_step;
     ar& out.first_w2_x& out.first_w2_y& out.first_meso_w2_x& out.first_meso_w2_y;
-    ar& out.first_arc_step& out.step_residual& out.step_noise& out.step_at_noise_floor;
-    ar& out.step_iterations& out.fall_step& out.band_at_fall.area& out.band_at_fall.length;
+    ar& out.first_arc_step& out.acceptance& out.fall_step& out.band_at_fall.area& out.band_at_fall
+        .length;
     ar& out.band_at_fall.width& out.band_at_fall.cells& out.band_at_fall.point_scatter;
     ar& out.field_at_fall;
   };
@@ -211,7 +211,8 @@ std::string fingerprint(const SlopeLocalisation& s, const std::string& law) {
              "nu", m.poisson)("c", m.cohesion)("phi", m.friction_deg)("psi", m.dilatancy_deg)(
              "H", m.softening)("c_r", m.residual_cohesion)("rho", s.density)("g", s.gravity)(
              "start", s.start)("arc", s.length)("past_peak", s.past_peak)("D", s.modulus)(
-             "ramp", s.ramp_steps)("first_step", s.first_step)
+             "ramp", s.ramp_steps)("first_step", s.first_step)("stabilisation",
+                                                               s.newton.stabilisation)
       .str();
 }
 
@@ -294,9 +295,7 @@ void drive(Solid& solid, PointLaw* law, const Tensor4& elastic, const SlopeLocal
     }
     const double u = read();
     out.load.push_back(p.lambda), out.crest.push_back(u);
-    out.step_residual.push_back(r.residual), out.step_noise.push_back(r.noise);
-    out.step_at_noise_floor.push_back(r.at_noise_floor ? 1 : 0);
-    out.step_iterations.push_back(r.iterations);
+    out.acceptance.record(r);
     if (phase == kArc && out.first_arc_step < 0)
       out.first_arc_step = static_cast<long>(out.load.size()) - 1;
     record_step(solid, law, work, phase == kArc, p.from, out);

@@ -95,12 +95,8 @@ struct SlopeLocalisationRun {
   std::vector<double> meso_w2_negative_fraction, meso_w2_min_normalised, kinetic_mean;
   long first_w2_step = -1, first_meso_w2_step = -1;
   double first_w2_x = 0, first_w2_y = 0, first_meso_w2_x = 0, first_meso_w2_y = 0; // m
-  long first_arc_step = -1; // index of the first arc-length step
-  // Step by step (as load): how Newton accepted it, its relative residual at exit, the
-  // residual noise measured in it (0: not measured), 1 where the noise criterion accepted it
-  // (its residual above the tolerance), and its iterations: a rough law's steps end at
-  // different residuals, which a comparison of two runs must see.
-  std::vector<double> step_residual, step_noise, step_at_noise_floor, step_iterations;
+  long first_arc_step = -1;                  // index of the first arc-length step
+  StepAcceptance acceptance;                 // step by step, as load (fem/solid.hpp)
   unsigned iterations = 0, failed_steps = 0; // Newton iterations of all solves; cut steps
   double seconds = 0;                        // wall time of the whole path, resumed parts summed
   bool interrupted = false;                  // stop() ended it: its checkpoint is in dir

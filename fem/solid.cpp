@@ -63,6 +63,10 @@ QuasiStaticSolid::QuasiStaticSolid(Triangulation& tria, PointLaw& law, double de
 }
 
 void QuasiStaticSolid::setup() {
+  if (newton_.stabilisation > 0)
+    throw InputError("the stabilisation acts in the second-gradient solid only (mesogran "
+                     "localisation with a modulus D > 0)",
+                     {}, 0, "Solver/Stabilisation");
   dof_.distribute_dofs(fe_);
   owned_ = dof_.locally_owned_dofs();
   dealii::DoFTools::extract_locally_relevant_dofs(dof_, relevant_);

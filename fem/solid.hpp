@@ -81,6 +81,13 @@ struct NewtonSettings {
   double noise_probe = 0.25;
   // "mumps" (direct; up to kRedundantLimit dofs a sequential LU on every rank) or "gmres-amg"
   std::string linear_solver = "mumps";
+  // > 0 (1/s^2; SecondGradientSolid only): a stabilising body force -density x this x the
+  // step's displacement, as though each step's motion were resisted by a spring to the
+  // committed state (the proximal point of a viscous pseudo-time step; Abaqus's STABILIZE in
+  // spirit). It adds density x this to the tangent's mass-like block, so that Newton
+  // contracts where the law's tangent is poor past a peak; the equilibrium it finds is off
+  // by that force, whose share of the body load's work each step reports.
+  double stabilisation = 0;
 };
 
 // Indirect displacement control of a load step (Batoz & Dhatt 1979): the load factor lambda
@@ -153,7 +160,29 @@ struct StepReport {
   unsigned accelerated = 0;    // iterations whose correction the Anderson mixer combined
   double noise = 0;            // relative residual noise measured in the step (0: not measured)
   bool at_noise_floor = false; // converged by the noise criterion, its residual above tolerance
-  std::string failure;         // why it did not converge
+  // NewtonSettings::stabilisation's work over the body load's in the step: int density k
+  // |du|^2 / |int density g.du| (0: off)
+  double stabilisation_share = 0;
+  std::string failure; // why it did not converge
+};
+
+// How Newton accepted each committed step of a path: its relative residual at exit, the
+// residual noise measured in it (0: not measured), 1 where the noise criterion accepted it
+// (its residual above the tolerance), its iterations and its stabilisation share. A rough law's
+// steps end at different residuals, which a comparison of two runs must see.
+struct StepAcceptance {
+  std::vector<double> residual, noise, at_noise_floor, iterations;
+  std::vector<double> stabilisation_share; // StepReport's
+  // Appends the entries of r, a converged step.
+  void record(const StepReport& r) {
+    residual.push_back(r.residual), noise.push_back(r.noise);
+    at_noise_floor.push_back(r.at_noise_floor ? 1 : 0), iterations.push_back(r.iterations);
+    stabilisation_share.push_back(r.stabilisation_share);
+  }
+  std::size_t size() const { return residual.size(); }
+  template <class Archive> void serialize(Archive& ar, unsigned) {
+    ar& residual& noise& at_noise_floor& iterations& stabilisation_share;
+  }
 };
 
 // Backtracking on the residual norm: the first s of 1, 1/2, ..., 1/32 with

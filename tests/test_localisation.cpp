@@ -101,6 +101,16 @@ TEST(Localisation, ArcLengthControlFollowsTheSnapBackAsDissipationControlDoes) {
   EXPECT_NEAR(by_arc.stress_at_twice_peak / by_dissipation.stress_at_twice_peak, 1.0, 0.02);
   EXPECT_NEAR(by_arc.stress.back() / by_dissipation.stress.back(), 1.0, 0.02);
   EXPECT_LT(by_arc.band_cells, 2.5);
+  // Every committed step's acceptance is on record, one per step after the initial state: a
+  // smooth law converges to the tolerance, never at a noise floor (off).
+  for (const LocalisationRun* run : {&by_dissipation, &by_arc}) {
+    ASSERT_EQ(run->acceptance.size() + 1, run->strain.size());
+    for (std::size_t k = 0; k < run->acceptance.size(); ++k) {
+      EXPECT_LE(run->acceptance.residual[k], setup.newton.tolerance) << "step " << k;
+      EXPECT_EQ(run->acceptance.at_noise_floor[k], 0.0) << "step " << k;
+      EXPECT_GE(run->acceptance.iterations[k], 1.0) << "step " << k;
+    }
+  }
 
   // W2 read over windows of one displacement step: until the switch those are the steps
   // themselves; past it a window gathers the shorter arc-length steps, so there are fewer

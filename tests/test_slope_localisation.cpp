@@ -10,7 +10,10 @@
 
 #include <deal.II/base/mpi.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include "fem/slope_localisation.hpp"
 
@@ -44,13 +47,13 @@ TEST(SlopeLocalisation, ClassicalSlopeSoftensPastItsPeakAndItsPeakFollowsTheMesh
     EXPECT_GE(r->end_crest, setup.past_peak * r->crest_at_peak);
     // Every step's acceptance is on record: a smooth law converges to the tolerance, never
     // at a noise floor (off), and in at least one iteration.
-    ASSERT_EQ(r->step_residual.size(), r->load.size());
-    ASSERT_EQ(r->step_at_noise_floor.size(), r->load.size());
-    ASSERT_EQ(r->step_iterations.size(), r->load.size());
+    ASSERT_EQ(r->acceptance.size(), r->load.size());
+    ASSERT_EQ(r->acceptance.at_noise_floor.size(), r->load.size());
+    ASSERT_EQ(r->acceptance.iterations.size(), r->load.size());
     for (std::size_t k = 0; k < r->load.size(); ++k) {
-      EXPECT_LE(r->step_residual[k], setup.newton.tolerance) << "step " << k;
-      EXPECT_EQ(r->step_at_noise_floor[k], 0.0) << "step " << k;
-      EXPECT_GE(r->step_iterations[k], 1.0) << "step " << k;
+      EXPECT_LE(r->acceptance.residual[k], setup.newton.tolerance) << "step " << k;
+      EXPECT_EQ(r->acceptance.at_noise_floor[k], 0.0) << "step " << k;
+      EXPECT_GE(r->acceptance.iterations[k], 1.0) << "step " << k;
     }
   }
   // The band is as narrow as the mesh lets it be, so halving the cells weakens the slope.
@@ -157,4 +160,39 @@ TEST(SlopeLocalisation, SecondGradientCurveHoldsOnTwoMeshesWhereTheClassicalOneF
   EXPECT_NEAR(regularised16.load_at_twice_peak / regularised8.load_at_twice_peak, 1.0, 0.02);
   // And it is stronger than the classical solid on either mesh (its double stress adds work).
   EXPECT_GT(regularised8.peak_load, classical8.peak_load);
+}
+
+// Solver/Stabilisation (fem/solid.hpp): a force resisting each step's motion that the
+// equilibrium carries beside the body load. On the regularised softening slope it is on
+// record at every step, its share grows with its coefficient (one force, linear in it), and
+// the peak moves by no more than about that share: the price of the stabilisation is known.
+TEST(SlopeLocalisation, StabilisationMovesTheCurveByNoMoreThanItsReportedShare) {
+  SlopeLocalisation setup;
+  setup.material.softening = 5e5;
+  setup.modulus = 1000;
+  const SlopeLocalisationRun plain = run_slope_localisation(setup, 8);
+  std::vector<SlopeLocalisationRun> stabilised;
+  for (double k : {300.0, 3000.0}) {
+    setup.newton.stabilisation = k;
+    stabilised.push_back(run_slope_localisation(setup, 8));
+  }
+  print("second gradient, H = 0.5 MPa", plain);
+  for (const auto& r : plain.acceptance.stabilisation_share)
+    EXPECT_EQ(r, 0.0); // off
+  std::vector<double> largest;
+  for (const auto& r : stabilised) {
+    print("the same, stabilised", r);
+    ASSERT_TRUE(r.stopped.empty()) << r.stopped;
+    ASSERT_EQ(r.acceptance.stabilisation_share.size(), r.load.size());
+    double most = 0; // the largest share up to the peak
+    for (std::size_t k = 0; k < r.load.size(); ++k) {
+      EXPECT_GT(r.acceptance.stabilisation_share[k], 0.0) << "step " << k;
+      if (r.crest[k] <= r.crest_at_peak) most = std::max(most, r.acceptance.stabilisation_share[k]);
+    }
+    largest.push_back(most);
+    const double moved = std::fabs(r.peak_load / plain.peak_load - 1);
+    std::printf("stabilisation share up to the peak at most %.3e, peak moved %.3e\n", most, moved);
+    EXPECT_LE(moved, 2 * most + 2e-3);
+  }
+  EXPECT_GT(largest[1], 3 * largest[0]);
 }

@@ -91,6 +91,11 @@ void declare_solver(dealii::ParameterHandler& ph, const SolverDefaults& d) {
                    "Size of the probe changes of the step that measure the noise, a fraction "
                    "of the step; the REVs' roughness grows with it, so match Newton's "
                    "corrections near a stall (5-50 % of the step) [-]");
+  ph.declare_entry("Stabilisation", "0", Double(0),
+                   "A body force -density x this x the step's displacement resisting each "
+                   "step's motion, for Newton past a peak with REVs; its share of the body "
+                   "load's work is reported per step (0: off; the second-gradient solid of "
+                   "mesogran localisation only) [1/s^2]");
   ph.declare_entry("Linear solver", "mumps", Selection("mumps|gmres-amg"),
                    "mumps: direct (robust near the limit load); gmres-amg: iterative, for "
                    "large meshes");
@@ -173,6 +178,7 @@ fem::NewtonSettings read_newton(const SceneParameters& prm) {
   n.noise_factor = prm.get_double("Solver/Noise floor factor");
   n.noise_probe = prm.get_double("Solver/Noise probe");
   n.linear_solver = prm.get("Solver/Linear solver");
+  n.stabilisation = prm.get_double("Solver/Stabilisation");
   return n;
 }
 
