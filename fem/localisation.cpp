@@ -450,6 +450,7 @@ double mohr_coulomb_axial_stress(const BiaxialLocalisation& setup, double cohesi
 }
 
 void check_biaxial_localisation(const BiaxialLocalisation& s, unsigned nx) {
+  check_stabilisation(s.newton, s.modulus);
   const double ny = s.height / s.width * nx;
   if (!(s.width > 0 && s.height > 0)) throw InputError("the sample's width and height must be > 0");
   if (nx == 0 || std::fabs(ny - std::round(ny)) > 1e-9 * ny)

@@ -341,6 +341,7 @@ void drive(Solid& solid, PointLaw* law, const Tensor4& elastic, const SlopeLocal
 } // namespace
 
 void check_slope_localisation(const SlopeLocalisation& s, bool point_law) {
+  check_stabilisation(s.newton, s.modulus);
   if (!point_law) {
     check_frictional_parameters(s.material);
     if (!(s.material.softening > 0))

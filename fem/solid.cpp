@@ -62,11 +62,15 @@ QuasiStaticSolid::QuasiStaticSolid(Triangulation& tria, PointLaw& law, double de
   use_point_law(law);
 }
 
-void QuasiStaticSolid::setup() {
-  if (newton_.stabilisation > 0)
+void check_stabilisation(const NewtonSettings& newton, double modulus) {
+  if (newton.stabilisation > 0 && !(modulus > 0))
     throw InputError("the stabilisation acts in the second-gradient solid only (mesogran "
                      "localisation with a modulus D > 0)",
                      {}, 0, "Solver/Stabilisation");
+}
+
+void QuasiStaticSolid::setup() {
+  check_stabilisation(newton_, 0);
   dof_.distribute_dofs(fe_);
   owned_ = dof_.locally_owned_dofs();
   dealii::DoFTools::extract_locally_relevant_dofs(dof_, relevant_);

@@ -166,6 +166,10 @@ struct StepReport {
   std::string failure; // why it did not converge
 };
 
+// Throws InputError (key Solver/Stabilisation) for a stabilisation outside the
+// second-gradient solid (modulus D = 0 picks the classical one).
+void check_stabilisation(const NewtonSettings& newton, double modulus);
+
 // How Newton accepted each committed step of a path: its relative residual at exit, the
 // residual noise measured in it (0: not measured), 1 where the noise criterion accepted it
 // (its residual above the tolerance), its iterations and its stabilisation share. A rough law's

@@ -49,6 +49,11 @@ expect_error(anderson_displacement_control "set Scene = multiscale\nsubsection G
              "anderson_displacement_control.prm:10: 'Solver/Anderson depth': is for load steps without displacement or arc-length control")
 expect_error(anderson_arc_length "set Scene = multiscale\nsubsection Loading\n  set Control = arc-length\nend\nsubsection Solver\n  set Anderson depth = 3\nend\n"
              "anderson_arc_length.prm:6: 'Solver/Anderson depth': is for load steps without displacement or arc-length control")
+# The stabilisation acts in the second-gradient solid of `mesogran localisation` only.
+expect_error(stabilisation_multiscale "set Scene = multiscale\nsubsection Solver\n  set Stabilisation = 100\nend\n"
+             "stabilisation_multiscale.prm:3: 'Solver/Stabilisation': acts in the second-gradient solid")
+expect_error(stabilisation_slope "set Scene = slope\nsubsection Solver\n  set Stabilisation = 100\nend\n"
+             "stabilisation_slope.prm:3: 'Solver/Stabilisation': acts in the second-gradient solid")
 
 expect_error(duplicate_key "set Scene = biaxial\nsubsection Sample\n  set Seed = 2\n  set Seed = 3\nend\n"
              "duplicate_key.prm:4: 'Sample/Seed': set twice \\(first on line 3\\)")

@@ -32,6 +32,9 @@ expect_refusal(rev_biaxial "needs a slope scene" --geometry slope --rev-scene ${
 expect_refusal(rev_rotation "raises gravity" --geometry slope
                --rev-scene ${SCENES}/multiscale_slope.prm --rev-set "Loading/Type=gravity-rotation"
                --rev-set "Loading/End=40")
+expect_refusal(rev_stabilisation "second-gradient solid only" --geometry slope
+               --rev-scene ${SCENES}/multiscale_slope.prm --rev-set "Solver/Stabilisation=100"
+               --moduli 0)
 expect_refusal(rev_step "Loading/Step" --geometry slope --rev-scene ${SCENES}/multiscale_slope.prm
                --rev-set "Loading/Step=0")
 
@@ -60,6 +63,13 @@ else()
   string(JSON across ERROR_VARIABLE missing GET "${out}" runs 0 band_across width_m)
   if(missing OR NOT across MATCHES "^-?[0-9.e+-]+$")
     set(failures "${failures}\nrun: no band_across width (${missing})")
+  endif()
+  string(JSON accepted LENGTH "${out}" runs 0 step_residual)
+  string(JSON shares LENGTH "${out}" runs 0 step_stabilisation_share)
+  string(JSON points LENGTH "${out}" runs 0 strain)
+  math(EXPR steps "${points} - 1")
+  if(NOT accepted EQUAL steps OR NOT shares EQUAL steps)
+    set(failures "${failures}\nrun: ${accepted} acceptance and ${shares} share entries for ${steps} steps")
   endif()
   string(JSON switched GET "${out}" runs 0 first_controlled_step)
   if(NOT switched GREATER 0)

@@ -11,8 +11,9 @@ peak's, and its place), the vertical equilibrium misfit, Newton iterations and w
 A second table: the gravity factor where the crest first reaches each of CREST mm (linear
 between steps; the path is compared at the same displacement, not at its largest step, whose
 place depends on the step size), the largest factor of the path (with REVs a first limit
-point can be a dip within the noise) and the steps the noise criterion accepted (runs since
-the acceptance record).
+point can be a dip within the noise), the steps the noise criterion accepted (runs since
+the acceptance record) and the largest stabilisation share of a step (Solver/Stabilisation)
+up to the largest factor and after it.
 """
 import glob
 import json
@@ -69,16 +70,16 @@ def main(dirs):
 
     print()
     print("| run | cells/height | " + " | ".join("%g mm" % c for c in CREST_MM)
-          + " | largest [g] (crest [mm]) | steps at the noise floor |")
-    print("|" + "---|" * (len(CREST_MM) + 4))
+          + " | largest [g] (crest [mm]) | steps at the noise floor | stabilisation share, to / after the largest |")
+    print("|" + "---|" * (len(CREST_MM) + 5))
     for d in dirs:
         for r in runs_of(d):
             load = r["gravity_factor"]
             k = max(range(len(load)), key=lambda i: load[i])
-            print("| %s | %d | %s | %.2f (%.1f) | %s |" % (
+            print("| %s | %d | %s | %.2f (%.1f) | %s | %s |" % (
                 os.path.basename(os.path.normpath(d)), r["cells_per_height"],
                 " | ".join(at_crest(r, 1e-3 * c) for c in CREST_MM), load[k],
-                1e3 * r["crest_displacement_m"][k], noise_steps(r)))
+                1e3 * r["crest_displacement_m"][k], noise_steps(r), shares(r, k)))
 
 
 def at_crest(run, u):
@@ -97,6 +98,15 @@ def noise_steps(run):
     if flags is None:
         return "not recorded"
     return "%d of %d" % (sum(1 for f in flags if f), len(flags))
+
+
+def shares(run, k):
+    """The largest stabilisation share up to step k and after it ("-": off or not recorded)."""
+    share = run.get("step_stabilisation_share")
+    if not share or not any(share):
+        return "-"
+    after = max(share[k + 1:]) if k + 1 < len(share) else 0.0
+    return "%.1e / %.1e" % (max(share[:k + 1]), after)
 
 
 if __name__ == "__main__":
