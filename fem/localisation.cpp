@@ -450,7 +450,10 @@ double mohr_coulomb_axial_stress(const BiaxialLocalisation& setup, double cohesi
 }
 
 void check_biaxial_localisation(const BiaxialLocalisation& s, unsigned nx) {
-  check_stabilisation(s.newton, s.modulus);
+  if (s.newton.stabilisation > 0) // its share is read against a body load's work
+    throw InputError("the stabilisation is for the slope study (its share of the body load's "
+                     "work): the biaxial has no body load",
+                     {}, 0, "Solver/Stabilisation");
   const double ny = s.height / s.width * nx;
   if (!(s.width > 0 && s.height > 0)) throw InputError("the sample's width and height must be > 0");
   if (nx == 0 || std::fabs(ny - std::round(ny)) > 1e-9 * ny)

@@ -35,6 +35,8 @@ expect_refusal(rev_rotation "raises gravity" --geometry slope
 expect_refusal(rev_stabilisation "second-gradient solid only" --geometry slope
                --rev-scene ${SCENES}/multiscale_slope.prm --rev-set "Solver/Stabilisation=100"
                --moduli 0)
+expect_refusal(rev_stabilisation_biaxial "the biaxial has no body load" --rev-scene ${gz}
+               --rev-set "Solver/Stabilisation=100" --moduli 40)
 expect_refusal(rev_step "Loading/Step" --geometry slope --rev-scene ${SCENES}/multiscale_slope.prm
                --rev-set "Loading/Step=0")
 

@@ -95,7 +95,7 @@ void declare_solver(dealii::ParameterHandler& ph, const SolverDefaults& d) {
                    "A body force -density x this x the step's displacement resisting each "
                    "step's motion, for Newton past a peak with REVs; its share of the body "
                    "load's work is reported per step (0: off; the second-gradient solid of "
-                   "mesogran localisation only) [1/s^2]");
+                   "the slope study, mesogran localisation --geometry slope, only) [1/s^2]");
   ph.declare_entry("Linear solver", "mumps", Selection("mumps|gmres-amg"),
                    "mumps: direct (robust near the limit load); gmres-amg: iterative, for "
                    "large meshes");
