@@ -154,6 +154,7 @@ double SecondGradientSolid::assemble(bool matrix, const dealii::PETScWrappers::M
   std::vector<dealii::Tensor<3, 2>> gv(nq);
   std::vector<Tensor2> B(n);
   std::vector<dealii::Tensor<2, 2>> Gu(n), Pv(n), Pl(n);
+  std::vector<Vec2> Nu(n);
   std::vector<dealii::Tensor<3, 2>> Gv(n);
   std::vector<unsigned> field(n); // 0 u, 1 v, 2 lambda
   for (unsigned i = 0; i < n; ++i)
@@ -200,6 +201,7 @@ double SecondGradientSolid::assemble(bool matrix, const dealii::PETScWrappers::M
       const Vec2 b = density_ * gravity;
       const dealii::Tensor<2, 2> c = grad[q] - v[q]; // the constraint grad u - v
       for (unsigned i = 0; i < n; ++i) {
+        Nu[i] = fv[kU].value(i, q);
         Gu[i] = fv[kU].gradient(i, q);
         B[i] = strain_of(Gu[i]);
         Pv[i] = fv[kV].value(i, q);
@@ -213,12 +215,12 @@ double SecondGradientSolid::assemble(bool matrix, const dealii::PETScWrappers::M
             (B[i] * r.state.stress + modulus_ * dealii::scalar_product(gv[q], Gv[i]) -
              dealii::scalar_product(lam[q], Gu[i] - Pv[i]) - dealii::scalar_product(Pl[i], c)) *
             jxw;
-        const double bi = (fv[kU].value(i, q) * b) * jxw;
+        const double bi = (Nu[i] * b) * jxw;
         // The stabilisation resists the step's motion; a force on the solid, not in f_int's
         // scale, so that the convergence test weighs the solid's equilibrium.
-        const double si = k_stab > 0 ? k_stab * (fv[kU].value(i, q) * du_q[q]) * jxw : 0.0;
+        const double si = k_stab > 0 ? k_stab * (Nu[i] * du_q[q]) * jxw : 0.0;
         cell_rhs(i) += bi - fi - si;
-        if (load_rate) cell_rate(i) += (fv[kU].value(i, q) * rate) * density_ * jxw;
+        if (load_rate) cell_rate(i) += (Nu[i] * rate) * density_ * jxw;
         f_ext2 += bi * bi, f_int2 += fi * fi;
         if (!matrix) continue;
         // The derivative of fi, block by block (a shape function of one field is zero in the
@@ -227,7 +229,7 @@ double SecondGradientSolid::assemble(bool matrix, const dealii::PETScWrappers::M
         for (unsigned j = 0; j < n; ++j) {
           double a = 0;
           if (field[i] == 0)
-            a = field[j] == 0 ? DBi * B[j] + k_stab * (fv[kU].value(i, q) * fv[kU].value(j, q))
+            a = field[j] == 0 ? DBi * B[j] + (k_stab > 0 ? k_stab * (Nu[i] * Nu[j]) : 0.0)
                               : (field[j] == 2 ? -dealii::scalar_product(Pl[j], Gu[i]) : 0.0);
           else if (field[i] == 1)
             a = field[j] == 1 ? modulus_ * dealii::scalar_product(Gv[i], Gv[j])

@@ -191,9 +191,9 @@ auto path_fields(PathState& p, SlopeLocalisationRun& out) {
     ar& out.w2_negative_fraction& out.w2_min_normalised& out.meso_w2_negative_fraction;
     ar& out.meso_w2_min_normalised& out.kinetic_mean& out.first_w2_step& out.first_meso_w2_step;
     ar& out.first_w2_x& out.first_w2_y& out.first_meso_w2_x& out.first_meso_w2_y;
-    ar& out.first_arc_step& out.acceptance& out.fall_step& out.band_at_fall.area& out.band_at_fall
-        .length;
-    ar& out.band_at_fall.width& out.band_at_fall.cells& out.band_at_fall.point_scatter;
+    ar& out.first_arc_step& out.acceptance& out.fall_step& out.band_at_fall.area;
+    ar& out.band_at_fall.length& out.band_at_fall.width& out.band_at_fall.cells;
+    ar& out.band_at_fall.point_scatter;
     ar& out.field_at_fall;
   };
 }

@@ -182,6 +182,12 @@ fem::NewtonSettings read_newton(const SceneParameters& prm) {
   return n;
 }
 
+void refuse_stabilisation(const SceneParameters& prm, const fem::NewtonSettings& newton) {
+  if (newton.stabilisation > 0)
+    throw prm.invalid("Solver/Stabilisation",
+                      "acts in the second-gradient solid of mesogran localisation only");
+}
+
 nlohmann::json to_json(const fem::LoadStepState& s) {
   nlohmann::json j = nlohmann::json::object();
   fem::LoadStepState::each(s, [&](const char* name, const auto& v) { j[name] = v; });

@@ -128,6 +128,9 @@ struct SolverDefaults {
 };
 void declare_solver(dealii::ParameterHandler& ph, const SolverDefaults& d);
 fem::NewtonSettings read_newton(const SceneParameters& prm);
+// Throws prm.invalid for Solver/Stabilisation in a scene (its solids are QuasiStaticSolid; the
+// stabilisation is the second-gradient slope study's).
+void refuse_stabilisation(const SceneParameters& prm, const fem::NewtonSettings& newton);
 
 // The load stepper's state as a JSON object, field by field, and back (missing fields keep the
 // defaults of LoadStepState).

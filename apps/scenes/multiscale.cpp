@@ -261,9 +261,7 @@ int run_multiscale(const SceneParameters& prm, const RunOptions& options) {
 
   // ---- Input, all checked before anything runs; the folder before minutes of REV preparation.
   const MultiscaleInput in = read_multiscale_input(prm, options);
-  if (in.newton.stabilisation > 0)
-    throw prm.invalid("Solver/Stabilisation",
-                      "acts in the second-gradient solid of mesogran localisation only");
+  refuse_stabilisation(prm, in.newton);
   fem::LoadStepper stepper(in.steps);
   ContinuumRun run(prm, options, comm, kMultiscaleColumns);
   if (options.check_only) return 0;

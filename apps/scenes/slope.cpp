@@ -407,9 +407,7 @@ int run_slope(const SceneParameters& prm, const RunOptions& options) {
   const bool reduction = loading == "strength-reduction";
   fem::CollapseDetector collapse(prm.positive("Loading/Collapse rate"), !reduction);
   const fem::NewtonSettings newton = read_newton(prm);
-  if (newton.stabilisation > 0)
-    throw prm.invalid("Solver/Stabilisation",
-                      "acts in the second-gradient solid of mesogran localisation only");
+  refuse_stabilisation(prm, newton);
   const long field_interval = prm.get_integer("Output/Field interval");
   const long checkpoint_interval = prm.get_integer("Output/Checkpoint interval");
 
